@@ -1,0 +1,48 @@
+/*
+ * vmm/host/run.h -- run files (interfaces.md): a header row of column names, then one row per
+ * sample, comma separated. Held as a table of doubles, n rows x ncol columns, row-major.
+ *
+ * Reading: '#' starts a comment, blank lines are ignored. A field that is empty or spelled
+ * nan/NaN is read as NaN (a missing measurement); any other text that is not a number is an
+ * error naming file, line and column. Duplicate column names, a row with the wrong number of
+ * fields, and a file with no header or no rows are errors. Time, when present, must be finite
+ * and strictly increasing (error names the line).
+ */
+#ifndef VMM_HOST_RUN_H
+#define VMM_HOST_RUN_H
+
+#include <stddef.h>
+#include "vmm/host/err.h"
+
+typedef struct vmm_run {
+    size_t n;        /* rows (samples) */
+    size_t ncol;     /* columns */
+    size_t cap;      /* allocated rows */
+    char **names;    /* ncol column names */
+    double *data;    /* n * ncol, row-major: data[i*ncol + j] */
+} vmm_run;
+
+void vmm_run_init(vmm_run *run);
+void vmm_run_free(vmm_run *run);
+/* Reads a run file. On error returns -1 with err naming "file:line: column 'name': ..." */
+int vmm_run_read(vmm_run *run, const char *path, vmm_err *err);
+/* Parses run-file text held in memory (used by the reader and the fuzz target); name is used in messages. */
+int vmm_run_parse(vmm_run *run, const char *text, size_t len, const char *name, vmm_err *err);
+/* Writes with %.17g (round-trips doubles). */
+int vmm_run_write(const vmm_run *run, const char *path, vmm_err *err);
+/* Column index by name, or -1. */
+int vmm_run_col(const vmm_run *run, const char *name);
+/* Adds a column (filled with NaN) or returns the existing one; -1 on allocation failure. */
+int vmm_run_add_col(vmm_run *run, const char *name);
+/* Appends a row of ncol values (NULL: NaN row); -1 on allocation failure. */
+int vmm_run_append(vmm_run *run, const double *row);
+/* Requires every column in the NULL-terminated list; err names the file and the first missing one. */
+int vmm_run_require(const vmm_run *run, const char *path, const char *const *names, vmm_err *err);
+/* Requires every value of a column to be finite; err names file, line and column. */
+int vmm_run_require_finite(const vmm_run *run, const char *path, const char *name, vmm_err *err);
+/* The line number (1-based, in the file as read) of row i; rows of generated runs count from 2. */
+size_t vmm_run_line(const vmm_run *run, size_t i);
+
+#define VMM_RUN_AT(run, i, j) ((run)->data[(size_t)(i) * (run)->ncol + (size_t)(j)])
+
+#endif

@@ -1,0 +1,123 @@
+/*
+ * vmm/model.h -- the manoeuvring models LVMM, AVMM, MAVMM (method.md sec. 3-4) in the
+ * prime system, as named-term tables, and the state derivative f(x, c) with its analytic
+ * Jacobian.
+ *
+ * A model is, per degree of freedom (X surge, Y sway, N yaw), a list of terms; a term is a
+ * monomial of primed quantities u', v', r', delta [rad], T' (thrust) with a coefficient:
+ *   X_D' = sum_k X[k] * u'^a v'^b r'^c delta^d T'^e.
+ * Y and N share one monomial list (the same index k names the same monomial in both).
+ * Coefficient names spell the monomial, factors in the order thrust, u, v, r, delta:
+ * "Xuu", "Xvr", "Xdeltadelta", "Xthrust", "Ythrustdelta", "Yvvdelta", "Y0" (constant) ...
+ *
+ * Fixed and tied terms (method sec. 4):
+ *   - X_thrust is fixed at 1 - t_df;
+ *   - on twin-screw ships (n_prop == 2) Y_thrust and N_thrust are fixed at 0;
+ *   - with tie_rudder set, every Y term whose monomial contains delta is tied:
+ *     Y[k] = N[k] / x_r', x_r' = x_r / L.  vmm_model_apply_ties() enforces this.
+ */
+#ifndef VMM_MODEL_H
+#define VMM_MODEL_H
+
+#include "vmm/config.h"
+#include "vmm/status.h"
+#include "vmm/ship.h"
+#include "vmm/dynamics.h"
+
+typedef enum vmm_model_kind { VMM_LVMM = 0, VMM_AVMM = 1, VMM_MAVMM = 2 } vmm_model_kind;
+typedef enum vmm_dof { VMM_DOF_X = 0, VMM_DOF_Y = 1, VMM_DOF_N = 2 } vmm_dof;
+
+/* Exponents of one monomial. */
+typedef struct vmm_monomial {
+    unsigned char u, v, r, delta, thrust;
+} vmm_monomial;
+
+/* One entry of a static term table: the name suffix ("uu", "thrustdelta", "0"), exponents. */
+typedef struct vmm_term {
+    const char *suffix;
+    vmm_monomial e;
+} vmm_term;
+
+/* Term status flags. */
+enum { VMM_TERM_FREE = 0, VMM_TERM_FIXED = 1, VMM_TERM_TIED = 2 };
+
+typedef struct vmm_model {
+    vmm_model_kind kind;
+    int linear_eom;            /* 1: linearised equations of motion (LVMM, sec. 4) */
+    int tie_rudder;            /* 1: Y delta-terms tied to N (sec. 4) */
+    vmm_real x_r_prime;        /* x_r / L used by the ties */
+    /* added masses, prime (sec. 2): Xudot/(1/2 rho L^3), Yvdot likewise, Yrdot and Nvdot over
+       1/2 rho L^4, Nrdot over 1/2 rho L^5 */
+    vmm_real Xudot, Yvdot, Yrdot, Nvdot, Nrdot;
+    size_t nX, nYN;            /* number of X terms; of Y (= N) terms */
+    const vmm_term *tX;        /* static table, nX entries */
+    const vmm_term *tYN;       /* static table, nYN entries */
+    vmm_real X[VMM_MAX_TERMS], Y[VMM_MAX_TERMS], N[VMM_MAX_TERMS];         /* coefficients */
+    vmm_real seX[VMM_MAX_TERMS], seY[VMM_MAX_TERMS], seN[VMM_MAX_TERMS];   /* std errors, 0 if unknown */
+    unsigned char flagX[VMM_MAX_TERMS], flagY[VMM_MAX_TERMS], flagN[VMM_MAX_TERMS]; /* VMM_TERM_* */
+} vmm_model;
+
+/* Initialises an empty model of a kind for a ship: term tables set, all coefficients 0, the
+ * fixed terms (X_thrust = 1 - tdf, twin-screw Y/N_thrust = 0) and ties flagged,
+ * x_r_prime = ship->x_r / ship->L, tie_rudder = 1, linear_eom = (kind == VMM_LVMM). */
+vmm_status vmm_model_init(vmm_model *model, vmm_model_kind kind, const vmm_ship *ship);
+/* "lvmm" / "avmm" / "mavmm". */
+const char *vmm_model_kind_name(vmm_model_kind kind);
+/* Parses a kind name (case-sensitive as above). VMM_ENOTFOUND otherwise. */
+vmm_status vmm_model_kind_parse(vmm_model_kind *kind, const char *name);
+
+/* Writes the full coefficient name, e.g. "Yvvdelta", into buf[size]; VMM_EBUFFER if too small. */
+vmm_status vmm_model_term_name(char *buf, size_t size, const vmm_model *model, vmm_dof dof, size_t k);
+/* Finds a coefficient by full name. Added masses are not terms (see vmm_model_added_mass). */
+vmm_status vmm_model_find_term(const vmm_model *model, const char *name, vmm_dof *dof, size_t *k);
+/* Pointer to the coefficient (or standard error, or flag) array of a dof. */
+vmm_real *vmm_model_coef(vmm_model *model, vmm_dof dof);
+const vmm_real *vmm_model_coef_c(const vmm_model *model, vmm_dof dof);
+vmm_real *vmm_model_se(vmm_model *model, vmm_dof dof);
+unsigned char *vmm_model_flags(vmm_model *model, vmm_dof dof);
+size_t vmm_model_nterms(const vmm_model *model, vmm_dof dof);
+const vmm_term *vmm_model_terms(const vmm_model *model, vmm_dof dof);
+/* Set Y[k] = N[k] / x_r' (and se likewise) for every tied Y term. */
+vmm_status vmm_model_apply_ties(vmm_model *model);
+
+/* Value of a monomial at primed (u, v, r, delta, T) and its partial derivatives
+ * d[0..4] with respect to u', v', r', delta, T'. d may be NULL. */
+vmm_real vmm_monomial_eval(const vmm_monomial *e, vmm_real u, vmm_real v, vmm_real r,
+                           vmm_real delta, vmm_real T, vmm_real *d);
+
+/* How the thrust that enters the model is obtained from the controls. */
+typedef enum vmm_thrust_source {
+    VMM_THRUST_GIVEN = 0,     /* controls.thrust [N] as given */
+    VMM_THRUST_FROM_REV = 1   /* predicted by the propeller model from u, v, r, delta and controls.rev */
+} vmm_thrust_source;
+
+/* A ship + model pair ready for evaluation, with the prime mass matrix precomputed. */
+typedef struct vmm_system {
+    vmm_ship ship;
+    vmm_model model;
+    vmm_thrust_source thrust_source;
+    /* precomputed (prime): m', I_z', x_G', the mass-matrix entries and S (sec. 3) */
+    vmm_real m_p, Iz_p, xG_p;
+    vmm_real Mu;               /* m' - Xudot' */
+    vmm_real Mvv, Mvr, Mrv, Mrr; /* (m'-Yvdot'), (m'x_G'-Yrdot'), (m'x_G'-Nvdot'), (I_z'-Nrdot') */
+    vmm_real S;                /* Mvv*Mrr - Mvr*Mrv */
+} vmm_system;
+
+/* Copies ship and model into sys and precomputes. VMM_ESINGULAR when S or Mu is ~0. */
+vmm_status vmm_system_init(vmm_system *sys, const vmm_ship *ship, const vmm_model *model,
+                           vmm_thrust_source thrust_source);
+
+/* The state derivative and, if dfdx != NULL, its analytic Jacobian (vmm_dynamics_fn with
+ * ctx = const vmm_system *). VMM_ESPEED when V = sqrt(u^2+v^2) < VMM_MIN_SPEED. */
+vmm_status vmm_system_f(const void *ctx, vmm_real *xdot, vmm_real *dfdx,
+                        const vmm_real *x, const vmm_controls *c);
+
+/* The thrust [N] the system uses for a state and controls (given, or predicted). */
+vmm_status vmm_system_thrust(vmm_real *thrust, const vmm_system *sys, const vmm_real *x,
+                             const vmm_controls *c);
+
+/* Hydrodynamic prime forces X_D', Y_D', N_D' (out[3]) at primed states and controls. */
+vmm_status vmm_model_forces(vmm_real *out, const vmm_model *model, vmm_real u, vmm_real v,
+                            vmm_real r, vmm_real delta, vmm_real T);
+
+#endif

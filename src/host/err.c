@@ -1,0 +1,28 @@
+#include "vmm/host/err.h"
+
+#include <stdio.h>
+#include <string.h>
+
+int vmm_err_set(vmm_err *err, const char *fmt, ...)
+{
+    va_list ap;
+    if (!err) return -1;
+    va_start(ap, fmt);
+    vsnprintf(err->msg, sizeof err->msg, fmt, ap);
+    va_end(ap);
+    return -1;
+}
+
+int vmm_err_prefix(vmm_err *err, const char *fmt, ...)
+{
+    char pre[512], old[sizeof err->msg];
+    va_list ap;
+    if (!err) return -1;
+    va_start(ap, fmt);
+    vsnprintf(pre, sizeof pre, fmt, ap);
+    va_end(ap);
+    memcpy(old, err->msg, sizeof old);
+    old[sizeof old - 1] = '\0';
+    snprintf(err->msg, sizeof err->msg, "%s: %s", pre, old);
+    return -1;
+}

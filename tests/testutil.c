@@ -1,0 +1,75 @@
+#include "testutil.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+void vmm_assert_close_(double a, double b, double rel_tol, double abs_tol,
+                       const char *expr, const char *file, int line)
+{
+    double tol = abs_tol + rel_tol * fabs(b);
+    if (!(fabs(a - b) <= tol)) {
+        print_error("%s:%d: %s = %.17g, expected %.17g (tol %.3g, diff %.3g)\n",
+                    file, line, expr, a, b, tol, fabs(a - b));
+        _fail(file, line);
+    }
+}
+
+const char *vmm_test_prog(void)
+{
+    const char *p = getenv("VMM");
+    return p && *p ? p : "build/vmm";
+}
+
+int vmm_test_run(char *out, size_t size, const char *fmt, ...)
+{
+    char cmd[8192];
+    va_list ap;
+    FILE *p;
+    size_t len = 0;
+    int st;
+    va_start(ap, fmt);
+    vsnprintf(cmd, sizeof cmd - 8, fmt, ap);
+    va_end(ap);
+    strcat(cmd, " 2>&1");
+    p = popen(cmd, "r");
+    if (!p) return -1;
+    if (out && size) {
+        size_t k;
+        while (len + 1 < size && (k = fread(out + len, 1, size - 1 - len, p)) > 0) len += k;
+        out[len] = '\0';
+    }
+    { char sink[4096]; while (fread(sink, 1, sizeof sink, p) > 0) {} }
+    st = pclose(p);
+    if (st == -1) return -1;
+    return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + (WIFSIGNALED(st) ? WTERMSIG(st) : 0);
+}
+
+int vmm_test_write(const char *path, const char *text)
+{
+    FILE *f = fopen(path, "wb");
+    if (!f) return -1;
+    fputs(text, f);
+    return fclose(f);
+}
+
+const char *vmm_test_tmpdir(void)
+{
+    static char buf[64];
+    strcpy(buf, "/tmp/vmm-test-XXXXXX");
+    if (!mkdtemp(buf)) return "/tmp";
+    return buf;
+}
+
+const char *vmm_test_kvlcc2_dir(void)
+{
+    static const char *dir = "../shared/data/kvlcc2_hsva";
+    struct stat st;
+    char p[256];
+    snprintf(p, sizeof p, "%s/HSVA_CPMC_KVLCC2_Z_35_05.dat", dir);
+    return stat(p, &st) == 0 ? dir : NULL;
+}

@@ -1,0 +1,28 @@
+/* tests/testutil.h -- shared helpers for the CMocka tests. */
+#ifndef VMM_TESTUTIL_H
+#define VMM_TESTUTIL_H
+
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+/* |a - b| <= abs_tol + rel_tol * |b|, in double (assert_float_equal casts to float). */
+void vmm_assert_close_(double a, double b, double rel_tol, double abs_tol,
+                       const char *expr, const char *file, int line);
+#define assert_close(a, b, rel, abs_) vmm_assert_close_((double)(a), (double)(b), (rel), (abs_), #a, __FILE__, __LINE__)
+
+/* Path of the vmm program under test ($VMM, default build/vmm). */
+const char *vmm_test_prog(void);
+/* Runs a shell command; returns its exit status (-1 if it could not run). Output captured into
+ * out[size] (stdout and stderr merged) when out != NULL. */
+int vmm_test_run(char *out, size_t size, const char *fmt, ...);
+/* Writes text to a file; returns 0 on success. */
+int vmm_test_write(const char *path, const char *text);
+/* A fresh temporary directory path (created), e.g. /tmp/vmm-test-XXXXXX. */
+const char *vmm_test_tmpdir(void);
+/* Directory of the shared KVLCC2 data, or NULL (the caller skips, saying so). */
+const char *vmm_test_kvlcc2_dir(void);
+
+#endif

@@ -1,0 +1,63 @@
+/* tools/vmm.c -- `vmm COMMAND [options]`: dispatch to the subcommands. */
+#include <stdio.h>
+#include <string.h>
+
+#include "cmds.h"
+
+typedef struct {
+    const char *name;
+    int (*fn)(int, char **);
+    const char *help;
+} cmd_entry;
+
+static const cmd_entry cmds[] = {
+    {"simulate", vmm_cmd_simulate, vmm_help_simulate},
+    {"predict", vmm_cmd_predict, vmm_help_predict},
+    {"brix", vmm_cmd_brix, vmm_help_brix},
+    {"filter", vmm_cmd_filter, vmm_help_filter},
+    {"identify", vmm_cmd_identify, vmm_help_identify},
+    {"select", vmm_cmd_select, vmm_help_select},
+    {"convert", vmm_cmd_convert, vmm_help_convert},
+    {"propeller", vmm_cmd_propeller, vmm_help_propeller},
+    {"bridge", vmm_cmd_bridge, vmm_help_bridge},
+    {"lcm-replay", vmm_cmd_lcm_replay, vmm_help_lcm_replay},
+    {"lcm-dump", vmm_cmd_lcm_dump, vmm_help_lcm_dump},
+    {"plot", vmm_cmd_plot, vmm_help_plot},
+};
+#define NCMDS (sizeof cmds / sizeof cmds[0])
+
+static void usage(FILE *f)
+{
+    size_t i;
+    fprintf(f, "usage: vmm COMMAND [options]\n\n"
+               "Identifies ship manoeuvring models (LVMM, AVMM, MAVMM) from trajectories and\n"
+               "predicts manoeuvres. Commands:\n\n");
+    for (i = 0; i < NCMDS; i++) fprintf(f, "%s\n", cmds[i].help);
+    fprintf(f, "vmm help [COMMAND]\n    this text, or one command's\n");
+}
+
+int main(int argc, char **argv)
+{
+    size_t i;
+    if (argc < 2) {
+        usage(stderr);
+        return 2;
+    }
+    if (!strcmp(argv[1], "help") || !strcmp(argv[1], "--help") || !strcmp(argv[1], "-h")) {
+        if (argc > 2) {
+            for (i = 0; i < NCMDS; i++)
+                if (!strcmp(argv[2], cmds[i].name)) {
+                    printf("%s\n", cmds[i].help);
+                    return 0;
+                }
+            fprintf(stderr, "vmm: unknown command '%s'\n", argv[2]);
+            return 2;
+        }
+        usage(stdout);
+        return 0;
+    }
+    for (i = 0; i < NCMDS; i++)
+        if (!strcmp(argv[1], cmds[i].name)) return cmds[i].fn(argc - 1, argv + 1);
+    fprintf(stderr, "vmm: unknown command '%s' (try 'vmm help')\n", argv[1]);
+    return 2;
+}
