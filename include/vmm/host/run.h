@@ -20,6 +20,7 @@ typedef struct vmm_run {
     size_t cap;      /* allocated rows */
     char **names;    /* ncol column names */
     double *data;    /* n * ncol, row-major: data[i*ncol + j] */
+    size_t *lines;   /* cap entries: line number in the file of each row; NULL for generated runs */
 } vmm_run;
 
 void vmm_run_init(vmm_run *run);
@@ -42,6 +43,16 @@ int vmm_run_require(const vmm_run *run, const char *path, const char *const *nam
 int vmm_run_require_finite(const vmm_run *run, const char *path, const char *name, vmm_err *err);
 /* The line number (1-based, in the file as read) of row i; rows of generated runs count from 2. */
 size_t vmm_run_line(const vmm_run *run, size_t i);
+
+/* Helpers shared by the host readers (run, ship, parameter and HSVA files). */
+/* Reads a whole file into a malloc'd, NUL-terminated buffer (*len excludes the NUL; the text may
+ * itself contain NUL bytes). The caller frees *text. err: "path: cannot open: reason". */
+int vmm_read_file(char **text, size_t *len, const char *path, vmm_err *err);
+/* Parses the number s[0..n) (blanks around it are ignored): C strtod decimal syntax (".05",
+ * "-1e-3"), the whole field, finite. Empty or "nan" give NaN when allow_nan, an error otherwise;
+ * "inf", hex floats and trailing text are errors. On error returns -1 and *why (may be NULL)
+ * is a static reason ("not a number", "empty value", ...). */
+int vmm_parse_number(double *v, const char *s, size_t n, int allow_nan, const char **why);
 
 #define VMM_RUN_AT(run, i, j) ((run)->data[(size_t)(i) * (run)->ncol + (size_t)(j)])
 
