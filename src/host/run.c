@@ -42,7 +42,7 @@ static char *dup_n(const char *s, size_t n)
 }
 
 /* Quotes text[0..n) for a message: printable ASCII kept, others as \xHH, cut at QUOTE_MAX. */
-static void quote(char *buf, size_t size, const char *s, size_t n)
+void vmm_quote(char *buf, size_t size, const char *s, size_t n)
 {
     size_t i, o = 0;
     for (i = 0; i < n && o + 5 < size; i++) {
@@ -218,21 +218,21 @@ int vmm_run_parse(vmm_run *run, const char *text, size_t len, const char *name, 
                 for (j = 0; j < (size_t)(e - b); j++) {
                     unsigned char c = (unsigned char)b[j];
                     if (c < 32 || c >= 127) {
-                        quote(q, sizeof q, b, (size_t)(e - b));
+                        vmm_quote(q, sizeof q, b, (size_t)(e - b));
                         vmm_err_set(err, "%s:%zu:%zu: header: column name '%s' contains a "
                                     "non-printable or non-ASCII byte", name, line, col_char, q);
                         goto fail;
                     }
                 }
                 if (parse_number(&dv, b, (size_t)(e - b), 0, &why) == 0) {
-                    quote(q, sizeof q, b, (size_t)(e - b));
+                    vmm_quote(q, sizeof q, b, (size_t)(e - b));
                     vmm_err_set(err, "%s:%zu:%zu: header: expected a row of column names, found the "
                                 "number '%s'", name, line, col_char, q);
                     goto fail;
                 }
                 for (j = 0; j < run->ncol; j++)
                     if (strlen(run->names[j]) == (size_t)(e - b) && !memcmp(run->names[j], b, (size_t)(e - b))) {
-                        quote(q, sizeof q, b, (size_t)(e - b));
+                        vmm_quote(q, sizeof q, b, (size_t)(e - b));
                         vmm_err_set(err, "%s:%zu:%zu: header: duplicate column '%s' (columns %zu and %zu)",
                                     name, line, col_char, q, j + 1, run->ncol + 1);
                         goto fail;
@@ -260,7 +260,7 @@ int vmm_run_parse(vmm_run *run, const char *text, size_t len, const char *name, 
                 col_char = (size_t)(b - ls) + 1;
                 if (nf < run->ncol) {
                     if (parse_number(&row[nf], b, (size_t)(e - b), 1, &why)) {
-                        quote(q, sizeof q, b, (size_t)(e - b));
+                        vmm_quote(q, sizeof q, b, (size_t)(e - b));
                         vmm_err_set(err, "%s:%zu:%zu: column '%s': %s: '%s'", name, line, col_char,
                                     run->names[nf], why, q);
                         goto fail;

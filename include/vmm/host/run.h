@@ -53,6 +53,9 @@ int vmm_read_file(char **text, size_t *len, const char *path, vmm_err *err);
  * "inf", hex floats and trailing text are errors. On error returns -1 and *why (may be NULL)
  * is a static reason ("not a number", "empty value", ...). */
 int vmm_parse_number(double *v, const char *s, size_t n, int allow_nan, const char **why);
+/* Copies s[0..n) into buf[size] for a message: printable ASCII kept, other bytes as \xHH, cut
+ * after 40 characters with "...". */
+void vmm_quote(char *buf, size_t size, const char *s, size_t n);
 
 #define VMM_RUN_AT(run, i, j) ((run)->data[(size_t)(i) * (run)->ncol + (size_t)(j)])
 
