@@ -15,6 +15,21 @@
  *   - on twin-screw ships (n_prop == 2) Y_thrust and N_thrust are fixed at 0;
  *   - with tie_rudder set, every Y term whose monomial contains delta is tied:
  *     Y[k] = N[k] / x_r', x_r' = x_r / L.  vmm_model_apply_ties() enforces this.
+ *
+ * The coefficient names of each model (parameter files use exactly these, prime units):
+ *   LVMM  X: Xu Xv Xr Xdelta
+ *         Y: Yu Yv Yr Ydelta                       N: Nu Nv Nr Ndelta
+ *   AVMM  X: Xu Xuu Xuuu Xvv Xrr Xvr Xdeltadelta Xudeltadelta Xvdelta Xuvdelta Xuvv Xurr Xuvr
+ *            Xrdelta Xurdelta Xthrust
+ *         Y: Yv Yr Yvvv Yvvr Yrrr Yvrr Yuuv Yuur Yuv Yur Ydelta Ydeltadeltadelta Yudelta Yuudelta
+ *            Yvdeltadelta Yvvdelta Yrdeltadelta Yrrdelta Yvrdelta Ythrustdelta Ythrust Y0 Yu Yuu
+ *         N: the same suffixes with N (Nv Nr ... N0 Nu Nuu)
+ *   MAVMM X: Xu Xuu Xrr Xvr Xdeltadelta Xthrust
+ *         Y: Yv Yr Yu Yur Ydelta Ythrustdelta Ythrust Yvvdelta
+ *         N: Nv Nr Nu Nur Ndelta Nthrustdelta Nthrust Nvvdelta
+ *   added masses (all kinds): Xudot Yvdot Yrdot Nvdot Nrdot
+ * LVMM has no thrust term (sec. 4). Fixed: Xthrust (AVMM, MAVMM); Ythrust, Nthrust when
+ * n_prop == 2. Tied (tie_rudder): every Y name containing "delta".
  */
 #ifndef VMM_MODEL_H
 #define VMM_MODEL_H
@@ -68,7 +83,8 @@ vmm_status vmm_model_kind_parse(vmm_model_kind *kind, const char *name);
 
 /* Writes the full coefficient name, e.g. "Yvvdelta", into buf[size]; VMM_EBUFFER if too small. */
 vmm_status vmm_model_term_name(char *buf, size_t size, const vmm_model *model, vmm_dof dof, size_t k);
-/* Finds a coefficient by full name. Added masses are not terms (see vmm_model_added_mass). */
+/* Finds a coefficient by full name (case-sensitive). VMM_ENOTFOUND when the model has no such
+ * term. Added masses are not terms (see vmm_model_added_mass). */
 vmm_status vmm_model_find_term(const vmm_model *model, const char *name, vmm_dof *dof, size_t *k);
 /* Pointer to the coefficient (or standard error, or flag) array of a dof. */
 vmm_real *vmm_model_coef(vmm_model *model, vmm_dof dof);
@@ -77,8 +93,16 @@ vmm_real *vmm_model_se(vmm_model *model, vmm_dof dof);
 unsigned char *vmm_model_flags(vmm_model *model, vmm_dof dof);
 size_t vmm_model_nterms(const vmm_model *model, vmm_dof dof);
 const vmm_term *vmm_model_terms(const vmm_model *model, vmm_dof dof);
-/* Set Y[k] = N[k] / x_r' (and se likewise) for every tied Y term. */
+/* Set Y[k] = N[k] / x_r' (and se = se_N / |x_r'|) for every Y term flagged VMM_TERM_TIED,
+ * when tie_rudder is set (no-op otherwise). VMM_EINVAL when x_r' is 0. */
 vmm_status vmm_model_apply_ties(vmm_model *model);
+
+/* The five prime added masses, in this order, by name: "Xudot" "Yvdot" "Yrdot" "Nvdot" "Nrdot". */
+#define VMM_N_ADDED_MASS 5
+/* Name of added mass i (0..4), NULL beyond. */
+const char *vmm_added_mass_name(size_t i);
+/* *p = address of the added mass named name in model (VMM_ENOTFOUND if no such name). */
+vmm_status vmm_model_added_mass(vmm_real **p, vmm_model *model, const char *name);
 
 /* Value of a monomial at primed (u, v, r, delta, T) and its partial derivatives
  * d[0..4] with respect to u', v', r', delta, T'. d may be NULL. */
@@ -101,22 +125,39 @@ typedef struct vmm_system {
     vmm_real Mu;               /* m' - Xudot' */
     vmm_real Mvv, Mvr, Mrv, Mrr; /* (m'-Yvdot'), (m'x_G'-Yrdot'), (m'x_G'-Nvdot'), (I_z'-Nrdot') */
     vmm_real S;                /* Mvv*Mrr - Mvr*Mrv */
+    /* further precomputed values (additions; set by vmm_system_init, do not edit) */
+    vmm_real iMu;              /* 1 / Mu */
+    vmm_real Minv[4];          /* inverse of [[Mvv, Mvr], [Mrv, Mrr]], row-major */
+    vmm_real half_rho_L2;      /* 1/2 rho L^2 [kg/m]: the force denominator is half_rho_L2 V^2 */
+    vmm_real iL, iL2;          /* 1/L [1/m], 1/L^2 [1/m^2] */
+    int uses_thrust;           /* nonzero when some term of the model contains T' */
 } vmm_system;
 
-/* Copies ship and model into sys and precomputes. VMM_ESINGULAR when S or Mu is ~0. */
+/* Copies ship and model into sys and precomputes; the copy's tied Y terms are recomputed
+ * from N (vmm_model_apply_ties). Any later change of sys->model or sys->ship needs a new
+ * vmm_system_init. VMM_ESINGULAR when S or Mu is ~0; VMM_EINVAL for a ship failing
+ * vmm_ship_check or VMM_THRUST_FROM_REV without a propeller model; VMM_ERANGE for a term
+ * exponent above 4. sys must not alias ship or model. */
 vmm_status vmm_system_init(vmm_system *sys, const vmm_ship *ship, const vmm_model *model,
                            vmm_thrust_source thrust_source);
 
 /* The state derivative and, if dfdx != NULL, its analytic Jacobian (vmm_dynamics_fn with
- * ctx = const vmm_system *). VMM_ESPEED when V = sqrt(u^2+v^2) < VMM_MIN_SPEED. */
+ * ctx = const vmm_system *). x[6] SI (m, m, rad, m/s, m/s, rad/s); xdot[6] SI per second;
+ * dfdx[36] row-major d xdot_i / d x_j. The forces are evaluated in the prime system with the
+ * instantaneous V; the Jacobian includes the chain rule through V in u', v', r', T' and, with
+ * VMM_THRUST_FROM_REV, through the propeller thrust's dependence on u, v, r (delta and rev are
+ * controls, not states). VMM_ESPEED when V = sqrt(u^2+v^2) < VMM_MIN_SPEED; VMM_ENONFINITE for
+ * a non-finite input or result. xdot, dfdx, x must not alias. */
 vmm_status vmm_system_f(const void *ctx, vmm_real *xdot, vmm_real *dfdx,
                         const vmm_real *x, const vmm_controls *c);
 
-/* The thrust [N] the system uses for a state and controls (given, or predicted). */
+/* The thrust [N] the system uses for a state x[6] and controls (given, or predicted). */
 vmm_status vmm_system_thrust(vmm_real *thrust, const vmm_system *sys, const vmm_real *x,
                              const vmm_controls *c);
 
-/* Hydrodynamic prime forces X_D', Y_D', N_D' (out[3]) at primed states and controls. */
+/* Hydrodynamic prime forces X_D', Y_D', N_D' (out[3]) at primed states u', v', r', delta [rad]
+ * and T'. Sums every term of the model as stored (tied Y terms as they are: call
+ * vmm_model_apply_ties first). VMM_ENONFINITE when a force is not finite. */
 vmm_status vmm_model_forces(vmm_real *out, const vmm_model *model, vmm_real u, vmm_real v,
                             vmm_real r, vmm_real delta, vmm_real T);
 

@@ -1,0 +1,246 @@
+/* model.c -- the generic named-term machinery of the manoeuvring models (vmm/model.h):
+ * kinds, names, lookup, fixed and tied terms, monomial evaluation and prime forces. */
+#include "vmm/model.h"
+#include "model_internal.h"
+
+#include <string.h>
+
+static const char *const kind_names[3] = {"lvmm", "avmm", "mavmm"};
+static const char *const added_mass_names[VMM_N_ADDED_MASS] = {"Xudot", "Yvdot", "Yrdot", "Nvdot", "Nrdot"};
+
+static int is_thrust_only(const vmm_monomial *e)
+{
+    return e->thrust == 1 && e->u == 0 && e->v == 0 && e->r == 0 && e->delta == 0;
+}
+
+vmm_status vmm_model_init(vmm_model *model, vmm_model_kind kind, const vmm_ship *ship)
+{
+    size_t k;
+    vmm_status st;
+    if (!model || !ship) return VMM_EINVAL;
+    if (!(ship->L > VMM_R(0.0)) || !VMM_ISFINITE(ship->L) || !VMM_ISFINITE(ship->x_r) ||
+        !VMM_ISFINITE(ship->tdf))
+        return VMM_EINVAL;
+    memset(model, 0, sizeof *model);
+    model->kind = kind;
+    switch (kind) {
+    case VMM_LVMM: st = vmm_model_tables_lvmm(model); break;
+    case VMM_AVMM: st = vmm_model_tables_avmm(model); break;
+    case VMM_MAVMM: st = vmm_model_tables_mavmm(model); break;
+    default: return VMM_EINVAL;
+    }
+    if (st != VMM_OK) return st;
+    if (model->nX > VMM_MAX_TERMS || model->nYN > VMM_MAX_TERMS) return VMM_ERANGE;
+    model->tie_rudder = 1;
+    model->x_r_prime = ship->x_r / ship->L;
+    for (k = 0; k < model->nX; k++) {
+        if (is_thrust_only(&model->tX[k].e)) {
+            model->X[k] = VMM_R(1.0) - ship->tdf;
+            model->flagX[k] = VMM_TERM_FIXED;
+        }
+    }
+    for (k = 0; k < model->nYN; k++) {
+        const vmm_monomial *e = &model->tYN[k].e;
+        if (ship->n_prop == 2 && is_thrust_only(e)) {
+            model->flagY[k] = VMM_TERM_FIXED;
+            model->flagN[k] = VMM_TERM_FIXED;
+        }
+        if (e->delta > 0) model->flagY[k] = VMM_TERM_TIED;
+    }
+    return VMM_OK;
+}
+
+const char *vmm_model_kind_name(vmm_model_kind kind)
+{
+    if ((int)kind < 0 || (int)kind > 2) return "unknown";
+    return kind_names[kind];
+}
+
+vmm_status vmm_model_kind_parse(vmm_model_kind *kind, const char *name)
+{
+    int i;
+    if (!kind || !name) return VMM_EINVAL;
+    for (i = 0; i < 3; i++)
+        if (strcmp(name, kind_names[i]) == 0) {
+            *kind = (vmm_model_kind)i;
+            return VMM_OK;
+        }
+    return VMM_ENOTFOUND;
+}
+
+static char dof_letter(vmm_dof dof)
+{
+    return dof == VMM_DOF_X ? 'X' : dof == VMM_DOF_Y ? 'Y' : 'N';
+}
+
+vmm_status vmm_model_term_name(char *buf, size_t size, const vmm_model *model, vmm_dof dof, size_t k)
+{
+    const vmm_term *t;
+    size_t len;
+    if (!buf || !model || size == 0) return VMM_EINVAL;
+    if ((int)dof < 0 || (int)dof > 2) return VMM_EINVAL;
+    if (k >= vmm_model_nterms(model, dof)) return VMM_ERANGE;
+    t = vmm_model_terms(model, dof) + k;
+    len = strlen(t->suffix);
+    if (len + 2 > size) {
+        buf[0] = '\0';
+        return VMM_EBUFFER;
+    }
+    buf[0] = dof_letter(dof);
+    memcpy(buf + 1, t->suffix, len + 1);
+    return VMM_OK;
+}
+
+vmm_status vmm_model_find_term(const vmm_model *model, const char *name, vmm_dof *dof, size_t *k)
+{
+    vmm_dof d;
+    const vmm_term *t;
+    size_t i, n;
+    if (!model || !name || !dof || !k) return VMM_EINVAL;
+    switch (name[0]) {
+    case 'X': d = VMM_DOF_X; break;
+    case 'Y': d = VMM_DOF_Y; break;
+    case 'N': d = VMM_DOF_N; break;
+    default: return VMM_ENOTFOUND;
+    }
+    t = vmm_model_terms(model, d);
+    n = vmm_model_nterms(model, d);
+    for (i = 0; i < n; i++)
+        if (strcmp(name + 1, t[i].suffix) == 0) {
+            *dof = d;
+            *k = i;
+            return VMM_OK;
+        }
+    return VMM_ENOTFOUND;
+}
+
+vmm_real *vmm_model_coef(vmm_model *model, vmm_dof dof)
+{
+    if (!model) return NULL;
+    return dof == VMM_DOF_X ? model->X : dof == VMM_DOF_Y ? model->Y : model->N;
+}
+
+const vmm_real *vmm_model_coef_c(const vmm_model *model, vmm_dof dof)
+{
+    if (!model) return NULL;
+    return dof == VMM_DOF_X ? model->X : dof == VMM_DOF_Y ? model->Y : model->N;
+}
+
+vmm_real *vmm_model_se(vmm_model *model, vmm_dof dof)
+{
+    if (!model) return NULL;
+    return dof == VMM_DOF_X ? model->seX : dof == VMM_DOF_Y ? model->seY : model->seN;
+}
+
+unsigned char *vmm_model_flags(vmm_model *model, vmm_dof dof)
+{
+    if (!model) return NULL;
+    return dof == VMM_DOF_X ? model->flagX : dof == VMM_DOF_Y ? model->flagY : model->flagN;
+}
+
+size_t vmm_model_nterms(const vmm_model *model, vmm_dof dof)
+{
+    if (!model) return 0;
+    return dof == VMM_DOF_X ? model->nX : model->nYN;
+}
+
+const vmm_term *vmm_model_terms(const vmm_model *model, vmm_dof dof)
+{
+    if (!model) return NULL;
+    return dof == VMM_DOF_X ? model->tX : model->tYN;
+}
+
+vmm_status vmm_model_apply_ties(vmm_model *model)
+{
+    size_t k;
+    if (!model) return VMM_EINVAL;
+    if (!model->tie_rudder) return VMM_OK;
+    if (model->x_r_prime == VMM_R(0.0) || !VMM_ISFINITE(model->x_r_prime)) return VMM_EINVAL;
+    for (k = 0; k < model->nYN; k++) {
+        if (model->flagY[k] != VMM_TERM_TIED) continue;
+        model->Y[k] = model->N[k] / model->x_r_prime;
+        model->seY[k] = model->seN[k] / VMM_FABS(model->x_r_prime);
+    }
+    return VMM_OK;
+}
+
+const char *vmm_added_mass_name(size_t i)
+{
+    return i < VMM_N_ADDED_MASS ? added_mass_names[i] : NULL;
+}
+
+vmm_status vmm_model_added_mass(vmm_real **p, vmm_model *model, const char *name)
+{
+    vmm_real *fields[VMM_N_ADDED_MASS];
+    size_t i;
+    if (!p || !model || !name) return VMM_EINVAL;
+    fields[0] = &model->Xudot;
+    fields[1] = &model->Yvdot;
+    fields[2] = &model->Yrdot;
+    fields[3] = &model->Nvdot;
+    fields[4] = &model->Nrdot;
+    for (i = 0; i < VMM_N_ADDED_MASS; i++)
+        if (strcmp(name, added_mass_names[i]) == 0) {
+            *p = fields[i];
+            return VMM_OK;
+        }
+    return VMM_ENOTFOUND;
+}
+
+/* x^n and, in *dx, d(x^n)/dx for a small integer n, by multiplication. */
+static vmm_real ipow_d(vmm_real x, unsigned n, vmm_real *dx)
+{
+    vmm_real p = VMM_R(1.0);
+    unsigned i;
+    if (n == 0) {
+        *dx = VMM_R(0.0);
+        return VMM_R(1.0);
+    }
+    for (i = 1; i < n; i++) p *= x;        /* p = x^(n-1) */
+    *dx = (vmm_real)n * p;
+    return p * x;
+}
+
+vmm_real vmm_monomial_eval(const vmm_monomial *e, vmm_real u, vmm_real v, vmm_real r,
+                           vmm_real delta, vmm_real T, vmm_real *d)
+{
+    vmm_real f[5], df[5], val;
+    int i, j;
+    if (!e) return VMM_R(0.0);
+    f[0] = ipow_d(u, e->u, &df[0]);
+    f[1] = ipow_d(v, e->v, &df[1]);
+    f[2] = ipow_d(r, e->r, &df[2]);
+    f[3] = ipow_d(delta, e->delta, &df[3]);
+    f[4] = ipow_d(T, e->thrust, &df[4]);
+    val = f[0] * f[1] * f[2] * f[3] * f[4];
+    if (d) {
+        for (i = 0; i < 5; i++) {
+            vmm_real p = df[i];
+            for (j = 0; j < 5; j++)
+                if (j != i) p *= f[j];
+            d[i] = p;
+        }
+    }
+    return val;
+}
+
+vmm_status vmm_model_forces(vmm_real *out, const vmm_model *model, vmm_real u, vmm_real v,
+                            vmm_real r, vmm_real delta, vmm_real T)
+{
+    size_t k;
+    vmm_real X = VMM_R(0.0), Y = VMM_R(0.0), N = VMM_R(0.0);
+    if (!out || !model || !model->tX || !model->tYN) return VMM_EINVAL;
+    if (model->nX > VMM_MAX_TERMS || model->nYN > VMM_MAX_TERMS) return VMM_ERANGE;
+    for (k = 0; k < model->nX; k++)
+        X += model->X[k] * vmm_monomial_eval(&model->tX[k].e, u, v, r, delta, T, NULL);
+    for (k = 0; k < model->nYN; k++) {
+        const vmm_real m = vmm_monomial_eval(&model->tYN[k].e, u, v, r, delta, T, NULL);
+        Y += model->Y[k] * m;
+        N += model->N[k] * m;
+    }
+    out[0] = X;
+    out[1] = Y;
+    out[2] = N;
+    if (!VMM_ISFINITE(X) || !VMM_ISFINITE(Y) || !VMM_ISFINITE(N)) return VMM_ENONFINITE;
+    return VMM_OK;
+}
