@@ -1,0 +1,104 @@
+/*
+ * vmm/ekf.h -- fixed-size extended Kalman filter for the ship state (method.md sec. 7).
+ *
+ * State x = [x0, y0, psi, u, v, r] (m, m, rad, m/s, m/s, rad/s), measurement z = [x0, y0, psi]
+ * = C x with C = [I3 0]. Process noise enters the velocities only: E = [0; I3].
+ *
+ * Per step k (dt the step's own time step [s], controls held over the step):
+ *   predict  x- = x + dt f(x, c)                  (VMM_EKF_EULER, the method's forward Euler)
+ *            P- = A P A^T + (dt E) Q (dt E)^T,   A = I + dt df/dx(x, c)
+ *         or x- = RK4 step, A = d(RK4 step)/dx   (VMM_EKF_RK4, the exact transition of the
+ *                                                  RK4 map, for sparse data)
+ *   update   S = P-[rows,rows] + R[rows,rows],  K = P-[:,rows] S^-1,  nu = z[rows] - x-[rows]
+ *            (the heading innovation wrapped to (-pi, pi]),  NIS = nu^T S^-1 nu,
+ *            x+ = x- + K nu,  P+ = (I - K C) P- (I - K C)^T + K R K^T, forced symmetric.
+ * With dt = h and Q = diag(q_u, q_v, q_r pi/180) h this is exactly method sec. 7.
+ *
+ * Everything is caller-owned (a vmm_ekf is a plain struct, no allocation, no globals). Matrices
+ * are flat row-major: P[6 x 6], Q[3 x 3], R[3 x 3], A[6 x 6], S[3 x 3].
+ * All functions are transactional: on any error other than VMM_EREJECTED the filter (state,
+ * covariance, diagnostics, counters) is left exactly as it was.
+ * Stack: each function keeps a handful of 6x6 locals (< 1.5 KiB per frame, no recursion).
+ */
+#ifndef VMM_EKF_H
+#define VMM_EKF_H
+
+#include "vmm/config.h"
+#include "vmm/status.h"
+#include "vmm/dynamics.h"
+
+/* Propagation of the mean and the transition matrix over one step. */
+typedef enum vmm_ekf_prop {
+    VMM_EKF_EULER = 0,   /* forward Euler, A = I + dt df/dx (the method; default) */
+    VMM_EKF_RK4 = 1      /* classical RK4 mean, A = the Jacobian of the RK4 map */
+} vmm_ekf_prop;
+
+/* Measurement mask bits (which of z = [x0, y0, psi] are present). */
+enum {
+    VMM_EKF_MEAS_X0 = 1u,
+    VMM_EKF_MEAS_Y0 = 2u,
+    VMM_EKF_MEAS_PSI = 4u,
+    VMM_EKF_MEAS_ALL = 7u
+};
+
+typedef struct vmm_ekf {
+    vmm_real x[VMM_NX];            /* current estimate (after the last update or predict) */
+    vmm_real P[VMM_NX * VMM_NX];   /* its covariance, symmetric positive definite */
+    vmm_real Q[VMM_NV * VMM_NV];   /* velocity process noise, added as dt^2 Q (see above) */
+    vmm_real R[VMM_NY * VMM_NY];   /* measurement noise covariance [m^2, m^2, rad^2] */
+    vmm_real gate;                 /* chi-square gate on the NIS; <= 0: off (init sets 0).
+                                      The same threshold applies whatever the number of rows
+                                      (e.g. 11.345, the 99 % quantile of chi2(3)). */
+    vmm_ekf_prop prop;             /* propagation mode (init sets VMM_EKF_EULER) */
+    /* diagnostics of the last update attempt that got as far as the innovation
+       (also set when the gate rejects): */
+    vmm_real innov[VMM_NY];        /* innovation nu; 0 for rows not measured */
+    vmm_real S[VMM_NY * VMM_NY];   /* innovation covariance; rows/cols not measured are 0 */
+    vmm_real nis;                  /* normalised innovation squared nu^T S^-1 nu */
+    unsigned rows;                 /* number of measurement rows used (0..3) */
+    unsigned mask;                 /* the mask of those rows */
+    /* counters */
+    unsigned long n_accepted;      /* updates applied */
+    unsigned long n_rejected;      /* updates rejected by the gate */
+    unsigned long n_predict_only;  /* updates with no measured row (mask 0) */
+} vmm_ekf;
+
+/* Initialises the filter: x = x0[6], P = P0[36] (must be symmetric positive definite, else
+ * VMM_ENOTPD; P is stored symmetrized), Q[9] and R[9] (R positive definite, Q positive
+ * semi-definite; both stored symmetrized, (M + M^T)/2; only finiteness is checked here, R's
+ * definiteness shows at each update).
+ * Gate off, Euler propagation, diagnostics and counters zero. Non-finite input: VMM_ENONFINITE.
+ * On error *ekf is unchanged. No argument may alias a member of *ekf. */
+vmm_status vmm_ekf_init(vmm_ekf *ekf, const vmm_real *x0, const vmm_real *P0,
+                        const vmm_real *Q, const vmm_real *R);
+
+/* Prediction over dt [s] (> 0, finite, else VMM_EINVAL) with controls c held: replaces x, P by
+ * x-, P-. A_out[36] (may be NULL) receives the transition matrix used (for the RTS smoother).
+ * Errors from f (VMM_ESPEED ...) are returned as they are; a non-finite x- or P-
+ * gives VMM_ENONFINITE. On error nothing (not even A_out) is written. */
+vmm_status vmm_ekf_predict(vmm_ekf *ekf, vmm_dynamics_fn f, const void *ctx,
+                           const vmm_controls *c, vmm_real dt, vmm_real *A_out);
+
+/* Measurement update with z[3] = [x0, y0, psi] (m, m, rad); mask selects the present rows
+ * (VMM_EKF_MEAS_* bits; elements not in the mask are not read, and may be NaN).
+ *   mask 0                      : nothing to update, n_predict_only += 1, VMM_OK;
+ *   non-finite z in the mask    : VMM_ENONFINITE;   mask > 7: VMM_EINVAL;
+ *   S not positive definite     : VMM_ENOTPD;
+ *   updated P not PD / not finite : VMM_ENOTPD / VMM_ENONFINITE;
+ *   gate on and NIS > gate      : VMM_EREJECTED, n_rejected += 1, x and P stay the prediction,
+ *                                 innov/S/nis/rows/mask describe the rejected measurement;
+ *   otherwise                   : VMM_OK, n_accepted += 1.
+ * z must not alias a member of *ekf. */
+vmm_status vmm_ekf_update(vmm_ekf *ekf, const vmm_real *z, unsigned mask);
+
+/* One whole step, predict then update, transactional as a whole: on an error from either
+ * part (other than VMM_EREJECTED) the filter and A_out are untouched. On VMM_EREJECTED the
+ * filter holds the prediction and A_out[36] (may be NULL) the transition. */
+vmm_status vmm_ekf_step(vmm_ekf *ekf, vmm_dynamics_fn f, const void *ctx,
+                        const vmm_controls *c, vmm_real dt, const vmm_real *z, unsigned mask,
+                        vmm_real *A_out);
+
+/* *out = a wrapped to (-pi, pi] [rad]. VMM_ENONFINITE for a non-finite a (*out unchanged). */
+vmm_status vmm_ekf_wrap_angle(vmm_real *out, vmm_real a);
+
+#endif

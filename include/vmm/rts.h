@@ -1,0 +1,44 @@
+/*
+ * vmm/rts.h -- Rauch-Tung-Striebel smoother (method.md sec. 7) over caller-owned arrays.
+ *
+ * Backward step k (k = n-2 ... 0), with A_{k+1} the transition from sample k to k+1:
+ *   G    = Pf_k A_{k+1}^T (Pp_{k+1})^-1        (Cholesky solve, no explicit inverse)
+ *   xs_k = xf_k + G (xs_{k+1} - xp_{k+1})      (the psi difference wrapped to (-pi, pi])
+ *   Ps_k = Pf_k + G (Ps_{k+1} - Pp_{k+1}) G^T  (forced symmetric)
+ * xs_{n-1} = xf_{n-1}, Ps_{n-1} = Pf_{n-1}.
+ *
+ * Vectors are [6], matrices flat row-major [6 x 6]. No allocation; stack < 1.5 KiB per frame.
+ */
+#ifndef VMM_RTS_H
+#define VMM_RTS_H
+
+#include "vmm/config.h"
+#include "vmm/status.h"
+
+/* One backward step. Inputs: the filtered (posterior) xf_k[6], Pf_k[36] at sample k; the
+ * prediction xp_k1[6], Pp_k1[36] of sample k+1 from k (the EKF's prior at k+1); the transition
+ * A_k1[36] of that prediction; the smoothed xs_k1[6], Ps_k1[36] at k+1.
+ * Outputs xs_k[6], Ps_k[36]; they may alias xf_k and Pf_k respectively (in-place smoothing), no
+ * other aliasing. G_out[36] (may be NULL) receives the smoother gain.
+ * VMM_ENOTPD when Pp_k1 is not positive definite, VMM_ENONFINITE on a non-finite input or
+ * result; on error no output is written. */
+vmm_status vmm_rts_step(vmm_real *xs_k, vmm_real *Ps_k, vmm_real *G_out,
+                        const vmm_real *xf_k, const vmm_real *Pf_k,
+                        const vmm_real *xp_k1, const vmm_real *Pp_k1, const vmm_real *A_k1,
+                        const vmm_real *xs_k1, const vmm_real *Ps_k1);
+
+/* The whole backward pass over n >= 1 samples. Arrays (sample k at offset 6k resp. 36k):
+ *   xf[n*6], Pf[n*36]  the filtered estimates (after the update of sample k, or the prediction
+ *                      where sample k had no accepted update);
+ *   xp[n*6], Pp[n*36]  the predictions of sample k from k-1 (the EKF's prior at k);
+ *   A[n*36]            the transition from k-1 to k;  entries of index 0 of xp, Pp, A are not
+ *                      read (sample 0 has no predecessor).
+ * Writes the smoothed xs[n*6], Ps[n*36]. xs may be the same array as xf and Ps the same as Pf
+ * (in-place); no other overlap. On error returns the status with *k_fail (may be NULL) = the
+ * sample k whose step failed; samples k+1 .. n-1 of xs, Ps are then smoothed, the others are
+ * unspecified (and, in place, may still hold filtered values). n == 0 or NULL: VMM_EINVAL. */
+vmm_status vmm_rts_smooth(vmm_real *xs, vmm_real *Ps, size_t *k_fail,
+                          const vmm_real *xf, const vmm_real *Pf,
+                          const vmm_real *xp, const vmm_real *Pp, const vmm_real *A, size_t n);
+
+#endif

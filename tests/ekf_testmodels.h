@@ -1,0 +1,138 @@
+/* tests/ekf_testmodels.h -- small dynamics used by the EKF/RTS/filter tests (header-only).
+ *
+ * lin_f: a linear (affine) ship model at constant speed U = 1 m/s, i.e. an LVMM-type sway/yaw
+ * model with the kinematics linearised about a straight course psi = 0:
+ *   x0' = u,  y0' = v + U psi,  psi' = r,
+ *   u'  = -0.1 (u - U) + 0.01 thrust,
+ *   v'  = -0.5 v - 0.2 r + 0.3 delta,
+ *   r'  = -0.1 v - 0.8 r - 0.4 delta.
+ * The Euler transition A = I + dt F is then exact for the filter, so EKF = KF and RTS = the
+ * linear-Gaussian smoother; the tests compare it with a batch least-squares solution.
+ *
+ * kin_f: nonlinear kinematics with constant-velocity body speeds (x0' = u cos psi - v sin psi,
+ * y0' = u sin psi + v cos psi, psi' = r, u' = v' = r' = 0), with its analytic Jacobian. */
+#ifndef EKF_TESTMODELS_H
+#define EKF_TESTMODELS_H
+
+#include <math.h>
+#include <string.h>
+#include "vmm/dynamics.h"
+
+static const double LIN_U = 1.0;
+
+static inline void lin_F(double *F)
+{
+    memset(F, 0, 36 * sizeof *F);
+    F[0 * 6 + 3] = 1.0;
+    F[1 * 6 + 4] = 1.0;
+    F[1 * 6 + 2] = LIN_U;
+    F[2 * 6 + 5] = 1.0;
+    F[3 * 6 + 3] = -0.1;
+    F[4 * 6 + 4] = -0.5;
+    F[4 * 6 + 5] = -0.2;
+    F[5 * 6 + 4] = -0.1;
+    F[5 * 6 + 5] = -0.8;
+}
+
+static inline void lin_b(double *b, const vmm_controls *c)
+{
+    b[0] = b[1] = b[2] = 0.0;
+    b[3] = 0.1 * LIN_U + 0.01 * c->thrust;
+    b[4] = 0.3 * c->delta;
+    b[5] = -0.4 * c->delta;
+}
+
+static inline vmm_status lin_f(const void *ctx, vmm_real *xdot, vmm_real *dfdx, const vmm_real *x,
+                        const vmm_controls *c)
+{
+    double F[36], b[6];
+    int i, j;
+    (void)ctx;
+    lin_F(F);
+    lin_b(b, c);
+    for (i = 0; i < 6; i++) {
+        double s = b[i];
+        for (j = 0; j < 6; j++) s += F[i * 6 + j] * x[j];
+        xdot[i] = s;
+    }
+    if (dfdx) memcpy(dfdx, F, sizeof F);
+    return VMM_OK;
+}
+
+static inline vmm_status kin_f(const void *ctx, vmm_real *xdot, vmm_real *dfdx, const vmm_real *x,
+                        const vmm_controls *c)
+{
+    double cp = cos(x[2]), sp = sin(x[2]);
+    (void)ctx;
+    (void)c;
+    xdot[0] = x[3] * cp - x[4] * sp;
+    xdot[1] = x[3] * sp + x[4] * cp;
+    xdot[2] = x[5];
+    xdot[3] = xdot[4] = xdot[5] = 0.0;
+    if (dfdx) {
+        memset(dfdx, 0, 36 * sizeof *dfdx);
+        dfdx[0 * 6 + 2] = -x[3] * sp - x[4] * cp;
+        dfdx[0 * 6 + 3] = cp;
+        dfdx[0 * 6 + 4] = -sp;
+        dfdx[1 * 6 + 2] = x[3] * cp - x[4] * sp;
+        dfdx[1 * 6 + 3] = sp;
+        dfdx[1 * 6 + 4] = cp;
+        dfdx[2 * 6 + 5] = 1.0;
+    }
+    return VMM_OK;
+}
+
+/* A nonlinear f with coupled velocity dynamics (for the RK4-transition check). */
+static inline vmm_status nl_f(const void *ctx, vmm_real *xdot, vmm_real *dfdx, const vmm_real *x,
+                       const vmm_controls *c)
+{
+    double J[36];
+    kin_f(ctx, xdot, J, x, c);
+    xdot[3] = -0.2 * x[3] * x[3] + 0.1 * x[5] * x[4];
+    xdot[4] = -0.7 * x[4] - 0.3 * x[3] * x[5] + 0.2 * c->delta;
+    xdot[5] = -0.5 * x[5] * fabs(x[5]) - 0.2 * x[4] - 0.3 * c->delta;
+    if (dfdx) {
+        memcpy(dfdx, J, sizeof J);
+        dfdx[3 * 6 + 3] = -0.4 * x[3];
+        dfdx[3 * 6 + 4] = 0.1 * x[5];
+        dfdx[3 * 6 + 5] = 0.1 * x[4];
+        dfdx[4 * 6 + 3] = -0.3 * x[5];
+        dfdx[4 * 6 + 4] = -0.7;
+        dfdx[4 * 6 + 5] = -0.3 * x[3];
+        dfdx[5 * 6 + 4] = -0.2;
+        dfdx[5 * 6 + 5] = -1.0 * fabs(x[5]);
+    }
+    return VMM_OK;
+}
+
+/* Deterministic Gaussian random numbers (xorshift64* + Box-Muller). */
+typedef struct trng {
+    unsigned long long s;
+    int have;
+    double spare;
+} trng;
+
+static inline double trng_uniform(trng *g)
+{
+    g->s ^= g->s >> 12;
+    g->s ^= g->s << 25;
+    g->s ^= g->s >> 27;
+    return ((double)((g->s * 2685821657736338717ULL) >> 11) + 0.5) / 9007199254740992.0;
+}
+
+static inline double trng_normal(trng *g)
+{
+    double u1, u2, rr;
+    if (g->have) {
+        g->have = 0;
+        return g->spare;
+    }
+    u1 = trng_uniform(g);
+    u2 = trng_uniform(g);
+    rr = sqrt(-2.0 * log(u1));
+    g->spare = rr * sin(2.0 * M_PI * u2);
+    g->have = 1;
+    return rr * cos(2.0 * M_PI * u2);
+}
+
+#endif

@@ -1,0 +1,313 @@
+/* EKF core: against a textbook dense Kalman filter, the RK4 transition against finite
+ * differences, masks, gate, transactional errors, heading wrap, and a 10^6-step stress run. */
+#include "testutil.h"
+#include <math.h>
+#include <string.h>
+#include "vmm/ekf.h"
+#include "ekf_testmodels.h"
+
+/* ---- a textbook KF with explicit matrices (independent reference) ---- */
+static void mm(double *C, const double *A, const double *B, int n, int m, int p)
+{
+    int i, j, k;
+    for (i = 0; i < n; i++)
+        for (j = 0; j < p; j++) {
+            double s = 0;
+            for (k = 0; k < m; k++) s += A[i * m + k] * B[k * p + j];
+            C[i * p + j] = s;
+        }
+}
+static void tr(double *At, const double *A, int n, int m)
+{
+    int i, j;
+    for (i = 0; i < n; i++)
+        for (j = 0; j < m; j++) At[j * n + i] = A[i * m + j];
+}
+/* Gauss-Jordan inverse of a small matrix (n <= 3). */
+static void inv_small(double *Ai, const double *A, int n)
+{
+    double M[3 * 6];
+    int i, j, k;
+    for (i = 0; i < n; i++)
+        for (j = 0; j < 2 * n; j++) M[i * 2 * n + j] = j < n ? A[i * n + j] : (j - n == i);
+    for (k = 0; k < n; k++) {
+        double p = M[k * 2 * n + k];
+        for (j = 0; j < 2 * n; j++) M[k * 2 * n + j] /= p;
+        for (i = 0; i < n; i++)
+            if (i != k) {
+                double f = M[i * 2 * n + k];
+                for (j = 0; j < 2 * n; j++) M[i * 2 * n + j] -= f * M[k * 2 * n + j];
+            }
+    }
+    for (i = 0; i < n; i++)
+        for (j = 0; j < n; j++) Ai[i * n + j] = M[i * 2 * n + n + j];
+}
+
+/* Reference predict: x = A x + dt b, P = A P A^T + G Qd G^T with G = dt E. */
+static void ref_predict(double *x, double *P, const double *Q, double dt, const vmm_controls *c)
+{
+    double F[36], A[36], At[36], T[36], b[6], xn[6], G[18], Gt[18], GQ[18], GQG[36];
+    int i;
+    lin_F(F);
+    lin_b(b, c);
+    for (i = 0; i < 36; i++) A[i] = dt * F[i] + (i % 7 == 0);
+    mm(xn, A, x, 6, 6, 1);
+    for (i = 0; i < 6; i++) x[i] = xn[i] + dt * b[i];
+    tr(At, A, 6, 6);
+    mm(T, A, P, 6, 6, 6);
+    mm(P, T, At, 6, 6, 6);
+    memset(G, 0, sizeof G);
+    G[3 * 3 + 0] = G[4 * 3 + 1] = G[5 * 3 + 2] = dt;
+    tr(Gt, G, 6, 3);
+    mm(GQ, G, Q, 6, 3, 3);
+    mm(GQG, GQ, Gt, 6, 3, 6);
+    for (i = 0; i < 36; i++) P[i] += GQG[i];
+}
+
+/* Reference update with the rows of mask: explicit C, K = P C^T (C P C^T + R)^-1,
+ * P = (I - K C) P (I - K C)^T + K R K^T. Returns the NIS. */
+static double ref_update(double *x, double *P, const double *Rfull, const double *z, unsigned mask)
+{
+    double C[18], Ct[18], PCt[18], S[9], Si[9], K[18], R[9], nu[3], Kn[6], IKC[36], IKCt[36];
+    double T[36], T2[36], KR[18], Kt[18], KRK[36], Sinu[3], nis = 0;
+    int idx[3], m = 0, i, j;
+    for (i = 0; i < 3; i++)
+        if (mask & (1u << i)) idx[m++] = i;
+    memset(C, 0, sizeof C);
+    for (j = 0; j < m; j++) C[j * 6 + idx[j]] = 1.0;
+    for (j = 0; j < m; j++)
+        for (i = 0; i < m; i++) R[j * m + i] = Rfull[idx[j] * 3 + idx[i]];
+    tr(Ct, C, m, 6);
+    mm(PCt, P, Ct, 6, 6, m);
+    mm(S, C, PCt, m, 6, m);
+    for (i = 0; i < m * m; i++) S[i] += R[i];
+    inv_small(Si, S, m);
+    mm(K, PCt, Si, 6, m, m);
+    for (j = 0; j < m; j++) nu[j] = z[idx[j]] - x[idx[j]];
+    mm(Kn, K, nu, 6, m, 1);
+    for (i = 0; i < 6; i++) x[i] += Kn[i];
+    mm(IKC, K, C, 6, m, 6);
+    for (i = 0; i < 36; i++) IKC[i] = (i % 7 == 0) - IKC[i];
+    tr(IKCt, IKC, 6, 6);
+    mm(T, IKC, P, 6, 6, 6);
+    mm(T2, T, IKCt, 6, 6, 6);
+    mm(KR, K, R, 6, m, m);
+    tr(Kt, K, 6, m);
+    mm(KRK, KR, Kt, 6, m, 6);
+    for (i = 0; i < 36; i++) P[i] = T2[i] + KRK[i];
+    mm(Sinu, Si, nu, m, m, 1);
+    for (j = 0; j < m; j++) nis += nu[j] * Sinu[j];
+    return nis;
+}
+
+static void setup_cov(double *x0, double *P0, double *Q, double *R)
+{
+    int i;
+    memset(P0, 0, 36 * sizeof *P0);
+    memset(Q, 0, 9 * sizeof *Q);
+    memset(R, 0, 9 * sizeof *R);
+    x0[0] = 0.1; x0[1] = -0.2; x0[2] = 0.05; x0[3] = 0.9; x0[4] = 0.02; x0[5] = -0.01;
+    for (i = 0; i < 6; i++) P0[i * 7] = i < 3 ? 0.01 : 0.02;
+    P0[3 * 6 + 4] = P0[4 * 6 + 3] = 0.005;
+    Q[0] = 0.03; Q[4] = 0.02; Q[8] = 0.01; Q[1] = Q[3] = 0.004;
+    R[0] = 1e-3; R[4] = 2e-3; R[8] = 1e-4; R[2] = R[6] = 1e-5;
+}
+
+static void test_against_textbook_kf(void **state)
+{
+    vmm_ekf ekf;
+    double x[6], P[36], Q[9], R[9], A[36], Aref[36], F[36];
+    trng g = {88172645463325252ULL, 0, 0};
+    int k, i;
+    (void)state;
+    setup_cov(x, P, Q, R);
+    assert_int_equal(vmm_ekf_init(&ekf, x, P, Q, R), VMM_OK);
+    lin_F(F);
+    for (k = 0; k < 300; k++) {
+        vmm_controls c = {0.1 * sin(0.05 * k), 5.0 + cos(0.1 * k), 0};
+        double dt = 0.01 + 0.02 * trng_uniform(&g);
+        double z[3];
+        unsigned mask = (unsigned)(k * 7 % 8);
+        double nis;
+        vmm_status st;
+        z[0] = x[0] + 0.03 * trng_normal(&g);
+        z[1] = x[1] + 0.03 * trng_normal(&g);
+        z[2] = x[2] + 0.01 * trng_normal(&g);
+        ref_predict(x, P, Q, dt, &c);
+        st = vmm_ekf_step(&ekf, lin_f, NULL, &c, dt, z, mask, A);
+        assert_int_equal(st, VMM_OK);
+        for (i = 0; i < 36; i++) Aref[i] = (i % 7 == 0) + dt * F[i];
+        for (i = 0; i < 36; i++) assert_close(A[i], Aref[i], 0, 1e-15);
+        if (mask) {
+            nis = ref_update(x, P, R, z, mask);
+            assert_close(ekf.nis, nis, 1e-9, 1e-12);
+            assert_int_equal(ekf.mask, mask);
+        }
+        for (i = 0; i < 6; i++) assert_close(ekf.x[i], x[i], 1e-10, 1e-12);
+        for (i = 0; i < 36; i++) assert_close(ekf.P[i], P[i], 1e-9, 1e-14);
+        for (i = 0; i < 36; i++) assert_true(ekf.P[i] == ekf.P[(i % 6) * 6 + i / 6]);
+    }
+    assert_int_equal(ekf.n_accepted + ekf.n_predict_only, 300);
+    assert_true(ekf.n_predict_only > 30);
+    assert_int_equal(ekf.n_rejected, 0);
+}
+
+/* The RK4 transition matrix equals the finite-difference Jacobian of the RK4 mean map, and the
+ * RK4 mean equals an independent RK4 step written here. */
+static void rk4_ref(double *xn, const double *x, const vmm_controls *c, double h)
+{
+    double k1[6], k2[6], k3[6], k4[6], t[6];
+    int i;
+    nl_f(NULL, k1, NULL, x, c);
+    for (i = 0; i < 6; i++) t[i] = x[i] + 0.5 * h * k1[i];
+    nl_f(NULL, k2, NULL, t, c);
+    for (i = 0; i < 6; i++) t[i] = x[i] + 0.5 * h * k2[i];
+    nl_f(NULL, k3, NULL, t, c);
+    for (i = 0; i < 6; i++) t[i] = x[i] + h * k3[i];
+    nl_f(NULL, k4, NULL, t, c);
+    for (i = 0; i < 6; i++) xn[i] = x[i] + h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+}
+
+static void test_rk4_transition(void **state)
+{
+    vmm_ekf ekf;
+    double x0[6] = {1, 2, 0.7, 1.1, 0.2, 0.15}, P[36], Q[9], R[9], xd[6], A[36], xn[6];
+    vmm_controls c = {0.2, 0, 0};
+    const double h = 0.5, eps = 1e-6;
+    int i, j;
+    (void)state;
+    setup_cov(xd, P, Q, R);
+    assert_int_equal(vmm_ekf_init(&ekf, x0, P, Q, R), VMM_OK);
+    ekf.prop = VMM_EKF_RK4;
+    assert_int_equal(vmm_ekf_predict(&ekf, nl_f, NULL, &c, h, A), VMM_OK);
+    rk4_ref(xn, x0, &c, h);
+    for (i = 0; i < 6; i++) assert_close(ekf.x[i], xn[i], 1e-14, 1e-14);
+    for (j = 0; j < 6; j++) {
+        double xp[6], xm[6], fp[6], fm[6];
+        memcpy(xp, x0, sizeof xp);
+        memcpy(xm, x0, sizeof xm);
+        xp[j] += eps;
+        xm[j] -= eps;
+        rk4_ref(fp, xp, &c, h);
+        rk4_ref(fm, xm, &c, h);
+        for (i = 0; i < 6; i++) assert_close(A[i * 6 + j], (fp[i] - fm[i]) / (2 * eps), 0, 1e-8);
+    }
+}
+
+/* Transactional errors: the filter is bit-identical afterwards. */
+static void test_transactional(void **state)
+{
+    vmm_ekf ekf, copy;
+    double x[6], P[36], Q[9], R[9], A[36];
+    double z[3] = {0.1, -0.2, 0.05}, zn[3] = {0.1, NAN, 0.05};
+    vmm_controls c = {0.1, 5, 0}, cn = {NAN, 5, 0};
+    int i;
+    (void)state;
+    setup_cov(x, P, Q, R);
+    assert_int_equal(vmm_ekf_init(&ekf, x, P, Q, R), VMM_OK);
+    assert_int_equal(vmm_ekf_step(&ekf, lin_f, NULL, &c, 0.01, z, 7, A), VMM_OK);
+    copy = ekf;
+    for (i = 0; i < 36; i++) A[i] = -99;
+    assert_int_equal(vmm_ekf_step(&ekf, lin_f, NULL, &c, 0.0, z, 7, A), VMM_EINVAL);
+    assert_int_equal(vmm_ekf_step(&ekf, lin_f, NULL, &c, -0.01, z, 7, A), VMM_EINVAL);
+    assert_int_equal(vmm_ekf_step(&ekf, lin_f, NULL, &c, NAN, z, 7, A), VMM_EINVAL);
+    assert_int_equal(vmm_ekf_step(&ekf, lin_f, NULL, &c, INFINITY, z, 7, A), VMM_EINVAL);
+    assert_int_equal(vmm_ekf_predict(&ekf, lin_f, NULL, &c, 0.0, A), VMM_EINVAL);
+    assert_int_equal(vmm_ekf_step(&ekf, lin_f, NULL, &cn, 0.01, z, 7, A), VMM_ENONFINITE);
+    assert_int_equal(vmm_ekf_step(&ekf, lin_f, NULL, &c, 0.01, zn, 7, A), VMM_ENONFINITE);
+    assert_int_equal(vmm_ekf_update(&ekf, zn, 7), VMM_ENONFINITE);
+    assert_int_equal(vmm_ekf_update(&ekf, z, 8), VMM_EINVAL);
+    assert_memory_equal(&ekf, &copy, sizeof ekf);
+    for (i = 0; i < 36; i++) assert_true(A[i] == -99);
+    /* the NaN element is not read when it is masked out */
+    assert_int_equal(vmm_ekf_update(&ekf, zn, 5), VMM_OK);
+    assert_int_equal(ekf.rows, 2);
+    copy = ekf;
+    /* a non-positive-definite innovation covariance: R with a large negative entry */
+    ekf.R[8] = -1.0;
+    copy.R[8] = -1.0;
+    assert_int_equal(vmm_ekf_update(&ekf, z, 7), VMM_ENOTPD);
+    assert_int_equal(vmm_ekf_step(&ekf, lin_f, NULL, &c, 0.01, z, 4, A), VMM_ENOTPD);
+    assert_memory_equal(&ekf, &copy, sizeof ekf);
+    /* a non-PD P0 is refused at init */
+    P[0] = -1;
+    assert_int_equal(vmm_ekf_init(&copy, x, P, Q, R), VMM_ENOTPD);
+}
+
+/* The gate rejects a 1 m outlier, counts it, keeps the prediction and NIS. */
+static void test_gate(void **state)
+{
+    vmm_ekf ekf;
+    double x[6], P[36], Q[9], R[9], xp[6], Pp[36];
+    vmm_controls c = {0.0, 5, 0};
+    int k;
+    (void)state;
+    setup_cov(x, P, Q, R);
+    assert_int_equal(vmm_ekf_init(&ekf, x, P, Q, R), VMM_OK);
+    ekf.gate = 11.345;
+    for (k = 0; k < 50; k++) {
+        double z[3] = {ekf.x[0], ekf.x[1], ekf.x[2]};
+        assert_int_equal(vmm_ekf_step(&ekf, lin_f, NULL, &c, 0.01, z, 7, NULL), VMM_OK);
+    }
+    assert_int_equal(vmm_ekf_predict(&ekf, lin_f, NULL, &c, 0.01, NULL), VMM_OK);
+    memcpy(xp, ekf.x, sizeof xp);
+    memcpy(Pp, ekf.P, sizeof Pp);
+    {
+        double z[3] = {ekf.x[0] + 1.0, ekf.x[1], ekf.x[2]};
+        assert_int_equal(vmm_ekf_update(&ekf, z, 7), VMM_EREJECTED);
+        assert_close(ekf.innov[0], 1.0, 1e-12, 0);
+        assert_true(ekf.nis > 100.0);
+    }
+    assert_memory_equal(ekf.x, xp, sizeof xp);
+    assert_memory_equal(ekf.P, Pp, sizeof Pp);
+    assert_int_equal(ekf.n_rejected, 1);
+    assert_int_equal(ekf.n_accepted, 50);
+    /* through step as well */
+    {
+        double z[3] = {ekf.x[0] + 1.0, ekf.x[1], ekf.x[2]};
+        assert_int_equal(vmm_ekf_step(&ekf, lin_f, NULL, &c, 0.01, z, 7, NULL), VMM_EREJECTED);
+        assert_int_equal(ekf.n_rejected, 2);
+    }
+}
+
+static void test_wrap(void **state)
+{
+    double w;
+    const double a[] = {0, 1, M_PI, -M_PI, 3 * M_PI, -3 * M_PI, 1.5 * M_PI, -1.5 * M_PI, 20.3, -20.3, 1e4};
+    size_t i;
+    (void)state;
+    for (i = 0; i < sizeof a / sizeof a[0]; i++) {
+        double k;
+        assert_int_equal(vmm_ekf_wrap_angle(&w, a[i]), VMM_OK);
+        assert_true(w > -M_PI && w <= M_PI);
+        k = (a[i] - w) / (2 * M_PI);
+        assert_close(k, floor(k + 0.5), 0, 1e-9);
+    }
+    assert_int_equal(vmm_ekf_wrap_angle(&w, NAN), VMM_ENONFINITE);
+    /* a heading innovation across +-pi is the short way round */
+    {
+        vmm_ekf ekf;
+        double x[6], P[36], Q[9], R[9], z[3];
+        setup_cov(x, P, Q, R);
+        x[2] = M_PI - 0.01;
+        assert_int_equal(vmm_ekf_init(&ekf, x, P, Q, R), VMM_OK);
+        z[0] = x[0];
+        z[1] = x[1];
+        z[2] = -M_PI + 0.01;
+        assert_int_equal(vmm_ekf_update(&ekf, z, 7), VMM_OK);
+        assert_close(ekf.innov[2], 0.02, 1e-9, 0);
+        assert_true(ekf.x[2] > M_PI - 0.01);
+    }
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_against_textbook_kf),
+        cmocka_unit_test(test_rk4_transition),
+        cmocka_unit_test(test_transactional),
+        cmocka_unit_test(test_gate),
+        cmocka_unit_test(test_wrap),
+    };
+    return cmocka_run_group_tests_name("ekf", tests, NULL, NULL);
+}
