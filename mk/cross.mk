@@ -1,0 +1,64 @@
+# mk/cross.mk -- the Cortex-M cross build of the core (issue #7).
+#
+#   make cross      build/m4f/libvmm.a (Cortex-M4F, float) and build/m7/libvmm.a (Cortex-M7,
+#                   double) with arm-none-eabi-gcc; fails when a core object references the
+#                   heap or stdio, or (M4F) software double arithmetic; links the example
+#                   firmware (examples/firmware) and prints/keeps build/cross-report.txt.
+#   make bench      also prints ekf_step_instructions rts_step_instructions (callgrind, host,
+#                   double), core_text_bytes_m4f core_text_bytes_m7 max_stack_bytes.
+#
+# The cross trees do not depend on REAL/BUILD: build/m4f and build/m7 are always these two.
+
+CROSS ?= arm-none-eabi-
+CROSS_CC := $(CROSS)gcc
+CROSS_AR := $(CROSS)ar
+
+# -Wframe-larger-than is an error through -Werror in WARN_CORE: no frame above 2 KiB.
+CROSS_CFLAGS := $(WARN_CORE) -Os -ffunction-sections -fdata-sections -fstack-usage \
+                -Wdouble-promotion -Wframe-larger-than=2048 -Iinclude
+CROSS_M4F := -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -DVMM_REAL_FLOAT
+CROSS_M7 := -mcpu=cortex-m7 -mthumb -mfpu=fpv5-d16 -mfloat-abi=hard
+
+M4F_OBJ := $(patsubst src/%.c,build/m4f/core/%.o,$(CORE_SRC))
+M7_OBJ := $(patsubst src/%.c,build/m7/core/%.o,$(CORE_SRC))
+CORE_HDR := $(wildcard include/vmm/*.h)
+
+build/m4f/core/%.o: src/%.c $(CORE_HDR)
+	@mkdir -p $(@D)
+	$(CROSS_CC) $(CROSS_CFLAGS) $(CROSS_M4F) -c $< -o $@
+
+build/m7/core/%.o: src/%.c $(CORE_HDR)
+	@mkdir -p $(@D)
+	$(CROSS_CC) $(CROSS_CFLAGS) $(CROSS_M7) -c $< -o $@
+
+# The archive is rebuilt when the list of core files changes (a removed src/*.c must not
+# linger in it): build/*/objs.list holds the list and is rewritten only when it differs.
+build/m4f/objs.list build/m7/objs.list: cross-force
+	@mkdir -p $(@D)
+	@echo "$(CORE_SRC)" | cmp -s - $@ || echo "$(CORE_SRC)" > $@
+
+build/m4f/libvmm.a: $(M4F_OBJ) build/m4f/objs.list
+	rm -f $@ && $(CROSS_AR) rcs $@ $(M4F_OBJ)
+
+build/m7/libvmm.a: $(M7_OBJ) build/m7/objs.list
+	rm -f $@ && $(CROSS_AR) rcs $@ $(M7_OBJ)
+
+.PHONY: cross-force
+cross-force:
+
+# ---- the example firmware (examples/firmware) ----
+FW_SRC := $(wildcard examples/firmware/*.c)
+FW_CFLAGS := $(CROSS_CFLAGS) $(CROSS_M4F)
+
+# The firmware proper: default newlib linker layout, nosys stubs (it need not run).
+build/firmware/firmware.elf: $(FW_SRC) $(wildcard examples/firmware/*.h) build/m4f/libvmm.a
+	@mkdir -p $(@D)
+	$(CROSS_CC) $(FW_CFLAGS) -o $@ $(filter %.c,$^) build/m4f/libvmm.a -lm \
+	    -specs=nano.specs -specs=nosys.specs -Wl,--gc-sections -Wl,-Map=build/firmware/firmware.map
+
+.PHONY: cross cross-libs cross-report
+cross-libs: build/m4f/libvmm.a build/m7/libvmm.a
+
+CROSS_FW := $(if $(FW_SRC),build/firmware/firmware.elf)
+cross: build/m4f/libvmm.a build/m7/libvmm.a $(CROSS_FW)
+	@sh scripts/cross-report.sh build/cross-report.txt
