@@ -13,6 +13,19 @@ void vmm_assert_close_(double a, double b, double rel_tol, double abs_tol,
                        const char *expr, const char *file, int line);
 #define assert_close(a, b, rel, abs_) vmm_assert_close_((double)(a), (double)(b), (rel), (abs_), #a, __FILE__, __LINE__)
 
+/* A tolerance chosen by the real type of the core under test: VMM_TOL(double_tol, float_tol).
+ * `make check REAL=float` compiles the tests with -DVMM_REAL_FLOAT (vmm_real = float, eps
+ * 1.2e-7); use this where a double tolerance cannot hold in float, e.g.
+ *     assert_close(x, ref, VMM_TOL(1e-12, 1e-5), VMM_TOL(1e-14, 1e-6));
+ * The double build keeps its tolerance unchanged. VMM_TEST_FLOAT is 1 in the float build. */
+#ifdef VMM_REAL_FLOAT
+#define VMM_TOL(double_tol, float_tol) (float_tol)
+#define VMM_TEST_FLOAT 1
+#else
+#define VMM_TOL(double_tol, float_tol) (double_tol)
+#define VMM_TEST_FLOAT 0
+#endif
+
 /* Path of the vmm program under test ($VMM, default build/vmm). */
 const char *vmm_test_prog(void);
 /* Runs a shell command; returns its exit status (-1 if it could not run). Output captured into
