@@ -52,7 +52,7 @@ vmm_status vmm_model_init(vmm_model *model, vmm_model_kind kind, const vmm_ship 
 
 const char *vmm_model_kind_name(vmm_model_kind kind)
 {
-    if ((int)kind < 0 || (int)kind > 2) return "unknown";
+    if ((unsigned)kind > 2u) return "unknown"; /* enums may be unsigned char (arm-none-eabi short enums) */
     return kind_names[kind];
 }
 
@@ -78,7 +78,7 @@ vmm_status vmm_model_term_name(char *buf, size_t size, const vmm_model *model, v
     const vmm_term *t;
     size_t len;
     if (!buf || !model || size == 0) return VMM_EINVAL;
-    if ((int)dof < 0 || (int)dof > 2) return VMM_EINVAL;
+    if ((unsigned)dof > 2u) return VMM_EINVAL;
     if (k >= vmm_model_nterms(model, dof)) return VMM_ERANGE;
     t = vmm_model_terms(model, dof) + k;
     len = strlen(t->suffix);
