@@ -1,0 +1,328 @@
+/* lcm_codec.c -- LCM wire format of vmm.measurement_t, vmm.filtered_state_t and
+ * vmm.prediction_t without liblcm (see vmm/lcm_codec.h). */
+#include <string.h>
+
+#include "vmm/lcm_codec.h"
+
+/* ---- member tables (declaration order of lcm_types/NAME.lcm) ---- */
+static const vmm_lcm_member members_measurement[] = {
+    {"utime", "int64_t", 0, ""}, {"x0", "double", 0, ""},     {"y0", "double", 0, ""},
+    {"psi", "double", 0, ""},    {"delta", "double", 0, ""},  {"thrust", "double", 0, ""},
+    {"rev", "double", 0, ""},    {"valid", "int8_t", 0, ""},
+};
+static const vmm_lcm_member members_filtered_state[] = {
+    {"utime", "int64_t", 0, ""},      {"x", "double", 1, "6"},
+    {"P", "double", 1, "36"},         {"innovation", "double", 1, "3"},
+    {"nis", "double", 0, ""},         {"delta", "double", 0, ""},
+    {"thrust", "double", 0, ""},      {"rev", "double", 0, ""},
+    {"status", "int32_t", 0, ""},     {"n_accepted", "int32_t", 0, ""},
+    {"n_rejected", "int32_t", 0, ""}, {"n_dropped", "int32_t", 0, ""},
+    {"n_reinit", "int32_t", 0, ""},
+};
+static const vmm_lcm_member members_prediction[] = {
+    {"utime", "int64_t", 0, ""},  {"horizon", "double", 0, ""},  {"step", "double", 0, ""},
+    {"n", "int32_t", 0, ""},      {"status", "int32_t", 0, ""},  {"x0", "double", 1, "128"},
+    {"y0", "double", 1, "128"},   {"psi", "double", 1, "128"},
+};
+
+/* ---- the lcm-gen hash ---- */
+/* v = ((v << 8) ^ (v >> 55)) + c on int64_t with an arithmetic right shift, done in uint64_t
+ * (well defined). c is a (signed) char as in lcm-gen. */
+static uint64_t hash_update(uint64_t v, int c)
+{
+    uint64_t sr = v >> 55;
+    if (v >> 63) sr |= ~(uint64_t)0 << 9; /* sign extension of the arithmetic shift */
+    return ((v << 8) ^ sr) + (uint64_t)(int64_t)c;
+}
+
+static uint64_t hash_string_update(uint64_t v, const char *s)
+{
+    size_t n = strlen(s);
+    v = hash_update(v, (int)(signed char)(unsigned char)n);
+    for (; *s != 0; s++) v = hash_update(v, (int)(signed char)*s);
+    return v;
+}
+
+vmm_status vmm_lcm_hash(uint64_t *hash, const vmm_lcm_member *members, size_t n)
+{
+    uint64_t v = UINT64_C(0x12345678);
+    size_t i;
+    if (!hash || (!members && n)) return VMM_EINVAL;
+    for (i = 0; i < n; i++) {
+        const vmm_lcm_member *m = &members[i];
+        if (!m->name || !m->type || m->ndim < 0 || m->ndim > 1 || (m->ndim && !m->dim))
+            return VMM_EINVAL;
+        v = hash_string_update(v, m->name);
+        v = hash_string_update(v, m->type); /* all members are primitive */
+        v = hash_update(v, m->ndim);
+        if (m->ndim == 1) {
+            v = hash_update(v, 0); /* LCM_CONST */
+            v = hash_string_update(v, m->dim);
+        }
+    }
+    *hash = v;
+    return VMM_OK;
+}
+
+vmm_status vmm_lcm_type_hash(uint64_t *hash, vmm_lcm_type type)
+{
+    switch (type) {
+    case VMM_LCM_MEASUREMENT:
+        return vmm_lcm_hash(hash, members_measurement,
+                            sizeof members_measurement / sizeof members_measurement[0]);
+    case VMM_LCM_FILTERED_STATE:
+        return vmm_lcm_hash(hash, members_filtered_state,
+                            sizeof members_filtered_state / sizeof members_filtered_state[0]);
+    case VMM_LCM_PREDICTION:
+        return vmm_lcm_hash(hash, members_prediction,
+                            sizeof members_prediction / sizeof members_prediction[0]);
+    }
+    return VMM_EINVAL;
+}
+
+static uint64_t rotl1(uint64_t hash) { return (hash << 1) + ((hash >> 63) & 1u); }
+
+vmm_status vmm_lcm_fingerprint(uint64_t *fp, uint64_t hash)
+{
+    if (!fp) return VMM_EINVAL;
+    *fp = rotl1(hash);
+    return VMM_OK;
+}
+
+/* ---- big-endian primitives ---- */
+static unsigned char *put_u64(unsigned char *p, uint64_t v)
+{
+    int i;
+    for (i = 7; i >= 0; i--) {
+        p[i] = (unsigned char)(v & 0xffu);
+        v >>= 8;
+    }
+    return p + 8;
+}
+static unsigned char *put_i64(unsigned char *p, int64_t v) { return put_u64(p, (uint64_t)v); }
+static unsigned char *put_f64(unsigned char *p, double d)
+{
+    uint64_t v;
+    memcpy(&v, &d, sizeof v);
+    return put_u64(p, v);
+}
+static unsigned char *put_f64s(unsigned char *p, const double *d, size_t n)
+{
+    size_t i;
+    for (i = 0; i < n; i++) p = put_f64(p, d[i]);
+    return p;
+}
+static unsigned char *put_i32(unsigned char *p, int32_t x)
+{
+    uint32_t v = (uint32_t)x;
+    p[0] = (unsigned char)(v >> 24);
+    p[1] = (unsigned char)((v >> 16) & 0xffu);
+    p[2] = (unsigned char)((v >> 8) & 0xffu);
+    p[3] = (unsigned char)(v & 0xffu);
+    return p + 4;
+}
+static unsigned char *put_i8(unsigned char *p, int8_t x)
+{
+    p[0] = (unsigned char)x;
+    return p + 1;
+}
+
+static const unsigned char *get_u64(uint64_t *v, const unsigned char *p)
+{
+    uint64_t x = 0;
+    int i;
+    for (i = 0; i < 8; i++) x = (x << 8) | p[i];
+    *v = x;
+    return p + 8;
+}
+static const unsigned char *get_i64(int64_t *v, const unsigned char *p)
+{
+    uint64_t x;
+    p = get_u64(&x, p);
+    /* two's complement without implementation-defined conversion of values > INT64_MAX */
+    if (x >> 63) *v = -(int64_t)(~x) - 1;
+    else *v = (int64_t)x;
+    return p;
+}
+static const unsigned char *get_f64(double *d, const unsigned char *p)
+{
+    uint64_t x;
+    p = get_u64(&x, p);
+    memcpy(d, &x, sizeof *d);
+    return p;
+}
+static const unsigned char *get_f64s(double *d, const unsigned char *p, size_t n)
+{
+    size_t i;
+    for (i = 0; i < n; i++) p = get_f64(&d[i], p);
+    return p;
+}
+static const unsigned char *get_i32(int32_t *v, const unsigned char *p)
+{
+    uint32_t x = ((uint32_t)p[0] << 24) | ((uint32_t)p[1] << 16) | ((uint32_t)p[2] << 8) | p[3];
+    if (x >> 31) *v = -(int32_t)(~x) - 1;
+    else *v = (int32_t)x;
+    return p + 4;
+}
+static const unsigned char *get_i8(int8_t *v, const unsigned char *p)
+{
+    unsigned x = p[0];
+    *v = (x & 0x80u) ? (int8_t)(-(int)(~x & 0xffu) - 1) : (int8_t)x;
+    return p + 1;
+}
+
+static vmm_status check_fingerprint(const unsigned char *buf, size_t len, size_t size,
+                                    uint64_t hash)
+{
+    uint64_t fp;
+    if (len < size) return VMM_EBUFFER;
+    get_u64(&fp, buf);
+    if (fp != rotl1(hash)) return VMM_EFORMAT;
+    if (len > size) return VMM_EFORMAT;
+    return VMM_OK;
+}
+
+/* ---- measurement ---- */
+vmm_status vmm_lcm_measurement_encode(unsigned char *buf, size_t size, size_t *len,
+                                      const vmm_lcm_measurement *msg)
+{
+    unsigned char *p = buf;
+    if (!buf || !msg) return VMM_EINVAL;
+    if (size < VMM_LCM_MEASUREMENT_SIZE) return VMM_EBUFFER;
+    p = put_u64(p, rotl1(VMM_LCM_MEASUREMENT_HASH));
+    p = put_i64(p, msg->utime);
+    p = put_f64(p, msg->x0);
+    p = put_f64(p, msg->y0);
+    p = put_f64(p, msg->psi);
+    p = put_f64(p, msg->delta);
+    p = put_f64(p, msg->thrust);
+    p = put_f64(p, msg->rev);
+    p = put_i8(p, msg->valid);
+    if (len) *len = (size_t)(p - buf);
+    return VMM_OK;
+}
+
+vmm_status vmm_lcm_measurement_decode(vmm_lcm_measurement *msg, const unsigned char *buf,
+                                      size_t len)
+{
+    const unsigned char *p = buf;
+    vmm_status st;
+    if (!buf || !msg) return VMM_EINVAL;
+    st = check_fingerprint(buf, len, VMM_LCM_MEASUREMENT_SIZE, VMM_LCM_MEASUREMENT_HASH);
+    if (st != VMM_OK) return st;
+    p += 8;
+    p = get_i64(&msg->utime, p);
+    p = get_f64(&msg->x0, p);
+    p = get_f64(&msg->y0, p);
+    p = get_f64(&msg->psi, p);
+    p = get_f64(&msg->delta, p);
+    p = get_f64(&msg->thrust, p);
+    p = get_f64(&msg->rev, p);
+    (void)get_i8(&msg->valid, p);
+    return VMM_OK;
+}
+
+/* ---- filtered state ---- */
+vmm_status vmm_lcm_filtered_state_encode(unsigned char *buf, size_t size, size_t *len,
+                                         const vmm_lcm_filtered_state *msg)
+{
+    unsigned char *p = buf;
+    if (!buf || !msg) return VMM_EINVAL;
+    if (size < VMM_LCM_FILTERED_STATE_SIZE) return VMM_EBUFFER;
+    p = put_u64(p, rotl1(VMM_LCM_FILTERED_STATE_HASH));
+    p = put_i64(p, msg->utime);
+    p = put_f64s(p, msg->x, 6);
+    p = put_f64s(p, msg->P, 36);
+    p = put_f64s(p, msg->innovation, 3);
+    p = put_f64(p, msg->nis);
+    p = put_f64(p, msg->delta);
+    p = put_f64(p, msg->thrust);
+    p = put_f64(p, msg->rev);
+    p = put_i32(p, msg->status);
+    p = put_i32(p, msg->n_accepted);
+    p = put_i32(p, msg->n_rejected);
+    p = put_i32(p, msg->n_dropped);
+    p = put_i32(p, msg->n_reinit);
+    if (len) *len = (size_t)(p - buf);
+    return VMM_OK;
+}
+
+vmm_status vmm_lcm_filtered_state_decode(vmm_lcm_filtered_state *msg, const unsigned char *buf,
+                                         size_t len)
+{
+    const unsigned char *p = buf;
+    vmm_status st;
+    if (!buf || !msg) return VMM_EINVAL;
+    st = check_fingerprint(buf, len, VMM_LCM_FILTERED_STATE_SIZE, VMM_LCM_FILTERED_STATE_HASH);
+    if (st != VMM_OK) return st;
+    p += 8;
+    p = get_i64(&msg->utime, p);
+    p = get_f64s(msg->x, p, 6);
+    p = get_f64s(msg->P, p, 36);
+    p = get_f64s(msg->innovation, p, 3);
+    p = get_f64(&msg->nis, p);
+    p = get_f64(&msg->delta, p);
+    p = get_f64(&msg->thrust, p);
+    p = get_f64(&msg->rev, p);
+    p = get_i32(&msg->status, p);
+    p = get_i32(&msg->n_accepted, p);
+    p = get_i32(&msg->n_rejected, p);
+    p = get_i32(&msg->n_dropped, p);
+    (void)get_i32(&msg->n_reinit, p);
+    return VMM_OK;
+}
+
+/* ---- prediction ---- */
+vmm_status vmm_lcm_prediction_encode(unsigned char *buf, size_t size, size_t *len,
+                                     const vmm_lcm_prediction *msg)
+{
+    unsigned char *p = buf;
+    if (!buf || !msg) return VMM_EINVAL;
+    if (msg->n < 0 || msg->n > VMM_LCM_PRED_MAX) return VMM_EINVAL;
+    if (size < VMM_LCM_PREDICTION_SIZE) return VMM_EBUFFER;
+    p = put_u64(p, rotl1(VMM_LCM_PREDICTION_HASH));
+    p = put_i64(p, msg->utime);
+    p = put_f64(p, msg->horizon);
+    p = put_f64(p, msg->step);
+    p = put_i32(p, msg->n);
+    p = put_i32(p, msg->status);
+    p = put_f64s(p, msg->x0, VMM_LCM_PRED_MAX);
+    p = put_f64s(p, msg->y0, VMM_LCM_PRED_MAX);
+    p = put_f64s(p, msg->psi, VMM_LCM_PRED_MAX);
+    if (len) *len = (size_t)(p - buf);
+    return VMM_OK;
+}
+
+vmm_status vmm_lcm_prediction_decode(vmm_lcm_prediction *msg, const unsigned char *buf,
+                                     size_t len)
+{
+    const unsigned char *p = buf;
+    vmm_status st;
+    if (!buf || !msg) return VMM_EINVAL;
+    st = check_fingerprint(buf, len, VMM_LCM_PREDICTION_SIZE, VMM_LCM_PREDICTION_HASH);
+    if (st != VMM_OK) return st;
+    p += 8;
+    p = get_i64(&msg->utime, p);
+    p = get_f64(&msg->horizon, p);
+    p = get_f64(&msg->step, p);
+    p = get_i32(&msg->n, p);
+    p = get_i32(&msg->status, p);
+    if (msg->n < 0 || msg->n > VMM_LCM_PRED_MAX) return VMM_EFORMAT;
+    p = get_f64s(msg->x0, p, VMM_LCM_PRED_MAX);
+    p = get_f64s(msg->y0, p, VMM_LCM_PRED_MAX);
+    (void)get_f64s(msg->psi, p, VMM_LCM_PRED_MAX);
+    return VMM_OK;
+}
+
+vmm_status vmm_lcm_identify(vmm_lcm_type *type, const unsigned char *buf, size_t len)
+{
+    uint64_t fp;
+    if (!type || !buf) return VMM_EINVAL;
+    if (len < 8) return VMM_EBUFFER;
+    get_u64(&fp, buf);
+    if (fp == rotl1(VMM_LCM_MEASUREMENT_HASH)) *type = VMM_LCM_MEASUREMENT;
+    else if (fp == rotl1(VMM_LCM_FILTERED_STATE_HASH)) *type = VMM_LCM_FILTERED_STATE;
+    else if (fp == rotl1(VMM_LCM_PREDICTION_HASH)) *type = VMM_LCM_PREDICTION;
+    else return VMM_ENOTFOUND;
+    return VMM_OK;
+}
