@@ -14,11 +14,24 @@
 
 int vmm_ship_read(vmm_ship *ship, const char *path, vmm_err *err);
 int vmm_ship_write(const vmm_ship *ship, const char *path, vmm_err *err);
+/* Parses ship-file text held in memory (used by the reader and the fuzz target); name is used in
+ * messages. Required: L B T CB volume m I_z x_G rho n_prop D x_p x_r w_p0 tdf lambda speed
+ * rudder_rate (L B T CB volume m I_z rho D lambda speed rudder_rate > 0, n_prop a whole number
+ * 1..64, 0 <= w_p0, tdf < 1, x_r != 0). kt0 kt1 kt2 wake_c1_pos..wake_c4_pos
+ * wake_c1_neg..wake_c4_neg are all or none; all present sets has_propeller = 1. */
+int vmm_ship_parse(vmm_ship *ship, const char *text, size_t len, const char *name, vmm_err *err);
+/* Writes the ship in ship-file syntax (%.17g, a comment per value). */
+int vmm_ship_fprint(FILE *f, const vmm_ship *ship);
 
 /* Reads "model lvmm|avmm|mavmm" then "name value [se]" lines into a model initialised for the
  * ship (fixed terms from the ship; a file value for a fixed term must agree with it). Missing
  * terms are zero. Ties are applied after reading. */
 int vmm_params_read(vmm_model *model, const vmm_ship *ship, const char *path, vmm_err *err);
+/* Parses parameter-file text held in memory; name is used in messages. A tied Y term given in
+ * the text must agree with N / x_r' (relative 1e-9; 1e-5 in the float build), a fixed term with
+ * the ship's value, or it is an error. */
+int vmm_params_parse(vmm_model *model, const vmm_ship *ship, const char *text, size_t len,
+                     const char *name, vmm_err *err);
 /* Writes every term (with se when nonzero) and the added masses; tied/fixed terms marked. */
 int vmm_params_write(const vmm_model *model, const char *path, vmm_err *err);
 int vmm_params_fprint(FILE *f, const vmm_model *model);

@@ -1,0 +1,508 @@
+/*
+ * src/host/io.c -- ship files (*.ship) and parameter files (*.params), interfaces.md.
+ * See include/vmm/host/io.h for the rules.
+ */
+#include "vmm/host/io.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stddef.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "vmm/host/run.h"
+
+#define TOK_MAX 4
+#define QBUF 200
+
+/* Relative tolerance when a fixed or tied value given in a file is compared with the derived one. */
+#ifdef VMM_REAL_FLOAT
+#define AGREE_TOL 1e-5
+#else
+#define AGREE_TOL 1e-9
+#endif
+
+/* The shortest %.Ng (N = 15..17) that reads back as the same double. */
+static const char *g17(char *buf, double v)
+{
+    int prec;
+    for (prec = 15; prec < 17; prec++) {
+        snprintf(buf, 32, "%.*g", prec, v);
+        if (strtod(buf, NULL) == v) return buf;
+    }
+    snprintf(buf, 32, "%.17g", v);
+    return buf;
+}
+
+typedef struct {
+    const char *s;
+    size_t n;
+    size_t col; /* 1-based character column */
+} tok;
+
+/* A line iterator over text[0..len). */
+typedef struct {
+    const char *p, *end, *name;
+    size_t line;
+} lines;
+
+/* Next non-blank line split into blank-separated tokens (comment removed). Returns the number
+ * of tokens (> 0), 0 at the end, -1 on error (NUL byte, too many tokens: err set). */
+static int next_line(lines *it, tok *t, int max, vmm_err *err)
+{
+    while (it->p < it->end) {
+        const char *ls = it->p, *le, *ce, *q;
+        int n = 0;
+        it->line++;
+        le = memchr(ls, '\n', (size_t)(it->end - ls));
+        if (!le) le = it->end;
+        it->p = le < it->end ? le + 1 : it->end;
+        ce = memchr(ls, '#', (size_t)(le - ls));
+        if (!ce) ce = le;
+        if ((q = memchr(ls, '\0', (size_t)(ce - ls))) != NULL)
+            return vmm_err_set(err, "%s:%zu:%zu: NUL byte in the text (binary file?)", it->name, it->line,
+                               (size_t)(q - ls) + 1);
+        q = ls;
+        for (;;) {
+            const char *b;
+            while (q < ce && (*q == ' ' || *q == '\t' || *q == '\r' || *q == '\v' || *q == '\f')) q++;
+            if (q >= ce) break;
+            b = q;
+            while (q < ce && !(*q == ' ' || *q == '\t' || *q == '\r' || *q == '\v' || *q == '\f')) q++;
+            if (n >= max) {
+                char qb[QBUF];
+                vmm_quote(qb, sizeof qb, b, (size_t)(ce - b));
+                return vmm_err_set(err, "%s:%zu:%zu: field '%.*s': unexpected text '%s' (expected at most "
+                                   "%d items on a line)", it->name, it->line, (size_t)(b - ls) + 1,
+                                   t[0].n < 64 ? (int)t[0].n : 64, t[0].s, qb, max);
+            }
+            t[n].s = b;
+            t[n].n = (size_t)(q - b);
+            t[n].col = (size_t)(b - ls) + 1;
+            n++;
+        }
+        if (n > 0) return n;
+    }
+    return 0;
+}
+
+static int tok_eq(const tok *t, const char *lit)
+{
+    return strlen(lit) == t->n && !memcmp(t->s, lit, t->n);
+}
+
+/* Quoted name of a token, for messages. */
+static const char *tq(char *buf, const tok *t)
+{
+    vmm_quote(buf, QBUF, t->s, t->n);
+    return buf;
+}
+
+/* Parses a token as a finite number; error "file:line:col: field 'name': problem: 'text'". */
+static int tok_number(double *v, const tok *t, const lines *it, const char *field, vmm_err *err)
+{
+    const char *why = "not a number";
+    char qb[QBUF];
+    if (vmm_parse_number(v, t->s, t->n, 0, &why))
+        return vmm_err_set(err, "%s:%zu:%zu: field '%s': %s: '%s'", it->name, it->line, t->col, field, why,
+                           tq(qb, t));
+    return 0;
+}
+
+/* ------------------------------------------------------------------ ship files */
+
+enum { SF_REAL = 0, SF_INT = 1 };
+/* Checks: what a valid value must be. */
+enum { CK_ANY = 0, CK_POS = 1, CK_NONNEG = 2, CK_UNIT = 3 /* 0 <= v < 1 */, CK_NONZERO = 4 };
+
+typedef struct {
+    const char *name;
+    size_t off;
+    int type;
+    int check;
+    int group; /* 0 required, 1 propeller model group (all or none) */
+    const char *what;
+} ship_field;
+
+#define SO(f) offsetof(vmm_ship, f)
+static const ship_field ship_fields[] = {
+    {"L", SO(L), SF_REAL, CK_POS, 0, "length between perpendiculars [m]"},
+    {"B", SO(B), SF_REAL, CK_POS, 0, "beam [m]"},
+    {"T", SO(T), SF_REAL, CK_POS, 0, "draught [m]"},
+    {"CB", SO(CB), SF_REAL, CK_POS, 0, "block coefficient [-]"},
+    {"volume", SO(volume), SF_REAL, CK_POS, 0, "displacement volume [m^3]"},
+    {"m", SO(m), SF_REAL, CK_POS, 0, "mass [kg]"},
+    {"I_z", SO(I_z), SF_REAL, CK_POS, 0, "yaw moment of inertia [kg m^2]"},
+    {"x_G", SO(x_G), SF_REAL, CK_ANY, 0, "centre of gravity from midship [m]"},
+    {"rho", SO(rho), SF_REAL, CK_POS, 0, "water density [kg/m^3]"},
+    {"n_prop", SO(n_prop), SF_INT, CK_POS, 0, "number of propellers"},
+    {"D", SO(D), SF_REAL, CK_POS, 0, "propeller diameter [m]"},
+    {"x_p", SO(x_p), SF_REAL, CK_ANY, 0, "propeller position [m]"},
+    {"x_r", SO(x_r), SF_REAL, CK_NONZERO, 0, "rudder position [m]"},
+    {"w_p0", SO(w_p0), SF_REAL, CK_UNIT, 0, "wake fraction straight ahead [-]"},
+    {"tdf", SO(tdf), SF_REAL, CK_UNIT, 0, "thrust deduction factor [-]"},
+    {"lambda", SO(lambda), SF_REAL, CK_POS, 0, "model scale [-]"},
+    {"speed", SO(speed), SF_REAL, CK_POS, 0, "default approach speed [m/s]"},
+    {"rudder_rate", SO(rudder_rate), SF_REAL, CK_POS, 0, "default rudder rate [deg/s]"},
+    {"kt0", SO(kt[0]), SF_REAL, CK_ANY, 1, "K_T polynomial, constant"},
+    {"kt1", SO(kt[1]), SF_REAL, CK_ANY, 1, "K_T polynomial, J"},
+    {"kt2", SO(kt[2]), SF_REAL, CK_ANY, 1, "K_T polynomial, J^2"},
+    {"wake_c1_pos", SO(wake_pos[0]), SF_REAL, CK_ANY, 1, "wake C1 (delta), beta_p > 0"},
+    {"wake_c2_pos", SO(wake_pos[1]), SF_REAL, CK_ANY, 1, "wake C2 (delta^2), beta_p > 0"},
+    {"wake_c3_pos", SO(wake_pos[2]), SF_REAL, CK_ANY, 1, "wake C3 (beta_p^2), beta_p > 0"},
+    {"wake_c4_pos", SO(wake_pos[3]), SF_REAL, CK_ANY, 1, "wake C4 (u) [s/m], beta_p > 0"},
+    {"wake_c1_neg", SO(wake_neg[0]), SF_REAL, CK_ANY, 1, "wake C1 (delta), beta_p <= 0"},
+    {"wake_c2_neg", SO(wake_neg[1]), SF_REAL, CK_ANY, 1, "wake C2 (delta^2), beta_p <= 0"},
+    {"wake_c3_neg", SO(wake_neg[2]), SF_REAL, CK_ANY, 1, "wake C3 (beta_p^2), beta_p <= 0"},
+    {"wake_c4_neg", SO(wake_neg[3]), SF_REAL, CK_ANY, 1, "wake C4 (u) [s/m], beta_p <= 0"},
+};
+#define NSHIP (sizeof ship_fields / sizeof ship_fields[0])
+
+static const char *check_problem(int check, double v)
+{
+    switch (check) {
+    case CK_POS: return v > 0 ? NULL : (v == 0 ? "must be positive, is zero" : "must be positive, is negative");
+    case CK_NONNEG: return v >= 0 ? NULL : "must not be negative";
+    case CK_UNIT: return (v >= 0 && v < 1) ? NULL : "must be in [0, 1)";
+    case CK_NONZERO: return v != 0 ? NULL : "must not be zero";
+    default: return NULL;
+    }
+}
+
+int vmm_ship_parse(vmm_ship *ship, const char *text, size_t len, const char *name, vmm_err *err)
+{
+    lines it;
+    tok t[TOK_MAX];
+    size_t seen[NSHIP];
+    size_t k, ngroup = 0;
+    int n;
+    char qb[QBUF];
+    if (!name) name = "<memory>";
+    if (!ship) return vmm_err_set(err, "%s: no ship given", name);
+    memset(ship, 0, sizeof *ship);
+    memset(seen, 0, sizeof seen);
+    it.p = text;
+    it.end = text ? text + len : text;
+    it.name = name;
+    it.line = 0;
+    while ((n = next_line(&it, t, 2, err)) != 0) {
+        double v;
+        const char *why;
+        const ship_field *f = NULL;
+        if (n < 0) return -1;
+        for (k = 0; k < NSHIP; k++)
+            if (tok_eq(&t[0], ship_fields[k].name)) {
+                f = &ship_fields[k];
+                break;
+            }
+        if (!f)
+            return vmm_err_set(err, "%s:%zu:%zu: field '%s': unknown name (a ship file names L B T CB volume m "
+                               "I_z x_G rho n_prop D x_p x_r w_p0 tdf lambda speed rudder_rate, and optionally "
+                               "kt0 kt1 kt2 wake_c1_pos..wake_c4_pos wake_c1_neg..wake_c4_neg)",
+                               name, it.line, t[0].col, tq(qb, &t[0]));
+        if (seen[k])
+            return vmm_err_set(err, "%s:%zu:%zu: field '%s': duplicate (first given on line %zu)", name,
+                               it.line, t[0].col, f->name, seen[k]);
+        if (n < 2)
+            return vmm_err_set(err, "%s:%zu: field '%s': value missing", name, it.line, f->name);
+        if (tok_number(&v, &t[1], &it, f->name, err)) return -1;
+        if ((why = check_problem(f->check, v)) != NULL)
+            return vmm_err_set(err, "%s:%zu:%zu: field '%s': %s (%s): %s", name, it.line, t[1].col, f->name,
+                               why, f->what, tq(qb, &t[1]));
+        if (f->type == SF_INT) {
+            if (v != floor(v) || v > 64)
+                return vmm_err_set(err, "%s:%zu:%zu: field '%s': must be a whole number from 1 to 64: '%s'", name,
+                                   it.line, t[1].col, f->name, tq(qb, &t[1]));
+            *(int *)(void *)((char *)ship + f->off) = (int)v;
+        } else {
+            *(vmm_real *)(void *)((char *)ship + f->off) = (vmm_real)v;
+        }
+        seen[k] = it.line;
+        if (f->group) ngroup++;
+    }
+    {
+        int any = 0;
+        for (k = 0; k < NSHIP; k++) any |= seen[k] != 0;
+        if (!any) return vmm_err_set(err, "%s:%zu: empty ship file (no 'name value' lines)", name,
+                                     it.line ? it.line : 1);
+    }
+    for (k = 0; k < NSHIP; k++)
+        if (!ship_fields[k].group && !seen[k])
+            return vmm_err_set(err, "%s:%zu: field '%s': missing (%s)", name, it.line ? it.line : 1,
+                               ship_fields[k].name, ship_fields[k].what);
+    if (ngroup) {
+        for (k = 0; k < NSHIP; k++)
+            if (ship_fields[k].group && !seen[k]) {
+                size_t first = 0, j;
+                for (j = 0; j < NSHIP; j++)
+                    if (ship_fields[j].group && seen[j]) {
+                        first = j;
+                        break;
+                    }
+                return vmm_err_set(err, "%s:%zu: field '%s': missing; the propeller model is all or none "
+                                   "(kt0 kt1 kt2 and wake_c1..c4 _pos/_neg), and '%s' is given on line %zu",
+                                   name, it.line, ship_fields[k].name, ship_fields[first].name, seen[first]);
+            }
+        ship->has_propeller = 1;
+    }
+    return 0;
+}
+
+int vmm_ship_read(vmm_ship *ship, const char *path, vmm_err *err)
+{
+    char *text;
+    size_t len;
+    int rc;
+    if (vmm_read_file(&text, &len, path, err)) return -1;
+    rc = vmm_ship_parse(ship, text, len, path, err);
+    free(text);
+    return rc;
+}
+
+int vmm_ship_fprint(FILE *f, const vmm_ship *ship)
+{
+    size_t k;
+    for (k = 0; k < NSHIP; k++) {
+        const ship_field *sf = &ship_fields[k];
+        if (sf->group && !ship->has_propeller) continue;
+        if (sf->type == SF_INT)
+            fprintf(f, "%-12s %d\n", sf->name, *(const int *)(const void *)((const char *)ship + sf->off));
+        else
+        {
+            char b[32];
+            fprintf(f, "%-12s %s  # %s\n", sf->name,
+                    g17(b, (double)*(const vmm_real *)(const void *)((const char *)ship + sf->off)), sf->what);
+        }
+    }
+    return ferror(f) ? -1 : 0;
+}
+
+int vmm_ship_write(const vmm_ship *ship, const char *path, vmm_err *err)
+{
+    FILE *f;
+    if (!ship || !path) return vmm_err_set(err, "%s: nothing to write", path ? path : "<null>");
+    f = fopen(path, "w");
+    if (!f) return vmm_err_set(err, "%s: cannot create: %s", path, strerror(errno));
+    fprintf(f, "# vmm ship file: name value, SI at model scale, x positions from midship (forward +)\n");
+    if (vmm_ship_fprint(f, ship)) {
+        fclose(f);
+        return vmm_err_set(err, "%s: write error", path);
+    }
+    if (fclose(f)) return vmm_err_set(err, "%s: write error: %s", path, strerror(errno));
+    return 0;
+}
+
+/* ------------------------------------------------------------------ parameter files */
+
+static const char *const added_names[5] = {"Xudot", "Yvdot", "Yrdot", "Nvdot", "Nrdot"};
+
+static vmm_real *added_ptr(vmm_model *m, int i)
+{
+    switch (i) {
+    case 0: return &m->Xudot;
+    case 1: return &m->Yvdot;
+    case 2: return &m->Yrdot;
+    case 3: return &m->Nvdot;
+    default: return &m->Nrdot;
+    }
+}
+
+static int agrees(double a, double b)
+{
+    return fabs(a - b) <= AGREE_TOL * (fabs(a) > fabs(b) ? fabs(a) : fabs(b)) + 1e-300;
+}
+
+int vmm_params_parse(vmm_model *model, const vmm_ship *ship, const char *text, size_t len, const char *name,
+                     vmm_err *err)
+{
+    lines it;
+    tok t[TOK_MAX];
+    size_t seen[3][VMM_MAX_TERMS];
+    size_t seen_added[5];
+    double given[3][VMM_MAX_TERMS];
+    vmm_real fixed0[3][VMM_MAX_TERMS];
+    size_t model_line = 0;
+    vmm_status st;
+    int n, d;
+    size_t k;
+    char qb[QBUF];
+    if (!name) name = "<memory>";
+    if (!model || !ship) return vmm_err_set(err, "%s: no model or ship given", name);
+    memset(seen, 0, sizeof seen);
+    memset(seen_added, 0, sizeof seen_added);
+    it.p = text;
+    it.end = text ? text + len : text;
+    it.name = name;
+    it.line = 0;
+    while ((n = next_line(&it, t, 3, err)) != 0) {
+        vmm_dof dof;
+        double v, se = 0.0;
+        int ai = -1;
+        char nm[VMM_NAME_MAX + 1];
+        if (n < 0) return -1;
+        if (!model_line) {
+            vmm_model_kind kind;
+            char kn[16];
+            if (!tok_eq(&t[0], "model"))
+                return vmm_err_set(err, "%s:%zu:%zu: field 'model': the first line must be 'model lvmm|avmm|mavmm', "
+                                   "found '%s'", name, it.line, t[0].col, tq(qb, &t[0]));
+            if (n != 2)
+                return vmm_err_set(err, "%s:%zu: field 'model': expected 'model lvmm|avmm|mavmm'", name, it.line);
+            if (t[1].n >= sizeof kn || (memcpy(kn, t[1].s, t[1].n), kn[t[1].n] = '\0',
+                                        vmm_model_kind_parse(&kind, kn) != VMM_OK))
+                return vmm_err_set(err, "%s:%zu:%zu: field 'model': unknown model '%s' (lvmm, avmm or mavmm)", name,
+                                   it.line, t[1].col, tq(qb, &t[1]));
+            st = vmm_model_init(model, kind, ship);
+            if (st != VMM_OK)
+                return vmm_err_set(err, "%s:%zu: field 'model': cannot set up the model for this ship: %s", name,
+                                   it.line, vmm_status_str(st));
+            model_line = it.line;
+            for (d = 0; d < 3; d++) {
+                const vmm_real *c = vmm_model_coef_c(model, (vmm_dof)d);
+                for (k = 0; k < vmm_model_nterms(model, (vmm_dof)d); k++) {
+                    given[d][k] = (double)c[k];
+                    fixed0[d][k] = c[k];
+                }
+            }
+            continue;
+        }
+        if (tok_eq(&t[0], "model"))
+            return vmm_err_set(err, "%s:%zu: field 'model': duplicate (first given on line %zu)", name, it.line,
+                               model_line);
+        if (t[0].n > VMM_NAME_MAX)
+            return vmm_err_set(err, "%s:%zu:%zu: field '%s': unknown coefficient name", name, it.line, t[0].col,
+                               tq(qb, &t[0]));
+        memcpy(nm, t[0].s, t[0].n);
+        nm[t[0].n] = '\0';
+        for (d = 0; d < 5; d++)
+            if (!strcmp(nm, added_names[d])) ai = d;
+        if (ai < 0 && vmm_model_find_term(model, nm, &dof, &k) != VMM_OK)
+            return vmm_err_set(err, "%s:%zu:%zu: field '%s': unknown coefficient name for the %s model "
+                               "(names spell the monomial, e.g. Xuu Yvvdelta Nthrustdelta; added masses Xudot "
+                               "Yvdot Yrdot Nvdot Nrdot)", name, it.line, t[0].col, tq(qb, &t[0]),
+                               vmm_model_kind_name(model->kind));
+        if (ai >= 0 ? seen_added[ai] != 0 : seen[dof][k] != 0)
+            return vmm_err_set(err, "%s:%zu:%zu: field '%s': duplicate (first given on line %zu)", name, it.line,
+                               t[0].col, nm, ai >= 0 ? seen_added[ai] : seen[dof][k]);
+        if (n < 2) return vmm_err_set(err, "%s:%zu: field '%s': value missing", name, it.line, nm);
+        if (tok_number(&v, &t[1], &it, nm, err)) return -1;
+        if (n == 3) {
+            const char *why = "not a number";
+            if (vmm_parse_number(&se, t[2].s, t[2].n, 0, &why))
+                return vmm_err_set(err, "%s:%zu:%zu: field '%s': standard error: %s: '%s'", name, it.line,
+                                   t[2].col, nm, why, tq(qb, &t[2]));
+            if (se < 0)
+                return vmm_err_set(err, "%s:%zu:%zu: field '%s': standard error must not be negative: '%s'", name,
+                                   it.line, t[2].col, nm, tq(qb, &t[2]));
+        }
+        if (ai >= 0) {
+            if (n == 3 && se != 0)
+                return vmm_err_set(err, "%s:%zu:%zu: field '%s': added masses take no standard error", name,
+                                   it.line, t[2].col, nm);
+            *added_ptr(model, ai) = (vmm_real)v;
+            seen_added[ai] = it.line;
+            continue;
+        }
+        {
+            unsigned char fl = vmm_model_flags(model, dof)[k];
+            char b1[32], b2[32];
+            if (fl == VMM_TERM_FIXED && !agrees(v, given[dof][k]))
+                return vmm_err_set(err, "%s:%zu:%zu: field '%s': fixed term: the file gives %s but the ship "
+                                   "fixes it at %s (%s); remove the line or make it agree", name, it.line,
+                                   t[1].col, nm, g17(b1, v), g17(b2, given[dof][k]),
+                                   dof == VMM_DOF_X ? "1 - tdf" : "0 on a twin-screw ship");
+            vmm_model_coef(model, dof)[k] = (vmm_real)v;
+            vmm_model_se(model, dof)[k] = (vmm_real)se;
+            given[dof][k] = v;
+            seen[dof][k] = it.line;
+        }
+    }
+    if (!model_line)
+        return vmm_err_set(err, "%s:%zu: field 'model': missing; the first line must be 'model lvmm|avmm|mavmm'",
+                           name, it.line ? it.line : 1);
+    /* fixed terms keep the ship's values exactly */
+    for (d = 0; d < 3; d++) {
+        vmm_real *c = vmm_model_coef(model, (vmm_dof)d);
+        const unsigned char *fl = vmm_model_flags(model, (vmm_dof)d);
+        for (k = 0; k < vmm_model_nterms(model, (vmm_dof)d); k++)
+            if (fl[k] == VMM_TERM_FIXED) c[k] = fixed0[d][k];
+    }
+    st = vmm_model_apply_ties(model);
+    if (st != VMM_OK)
+        return vmm_err_set(err, "%s: applying the rudder ties failed: %s", name, vmm_status_str(st));
+    /* a tied term given in the file must agree with its N counterpart / x_r' */
+    for (k = 0; k < vmm_model_nterms(model, VMM_DOF_Y); k++) {
+        if (vmm_model_flags(model, VMM_DOF_Y)[k] != VMM_TERM_TIED || !seen[VMM_DOF_Y][k]) continue;
+        if (!agrees(given[VMM_DOF_Y][k], (double)vmm_model_coef_c(model, VMM_DOF_Y)[k])) {
+            char nm[VMM_NAME_MAX + 1], nn[VMM_NAME_MAX + 1], b1[32], b2[32];
+            vmm_model_term_name(nm, sizeof nm, model, VMM_DOF_Y, k);
+            vmm_model_term_name(nn, sizeof nn, model, VMM_DOF_N, k);
+            return vmm_err_set(err, "%s:%zu: field '%s': tied term: the file gives %s but %s / x_r' = %s; "
+                               "remove the line or make it agree", name, seen[VMM_DOF_Y][k], nm,
+                               g17(b1, given[VMM_DOF_Y][k]), nn,
+                               g17(b2, (double)vmm_model_coef_c(model, VMM_DOF_Y)[k]));
+        }
+    }
+    return 0;
+}
+
+int vmm_params_read(vmm_model *model, const vmm_ship *ship, const char *path, vmm_err *err)
+{
+    char *text;
+    size_t len;
+    int rc;
+    if (vmm_read_file(&text, &len, path, err)) return -1;
+    rc = vmm_params_parse(model, ship, text, len, path, err);
+    free(text);
+    return rc;
+}
+
+int vmm_params_fprint(FILE *f, const vmm_model *model)
+{
+    int d, i;
+    size_t k;
+    char nm[VMM_NAME_MAX + 1], b1[32];
+    fprintf(f, "model %s\n", vmm_model_kind_name(model->kind));
+    fprintf(f, "# added masses (prime)\n");
+    for (i = 0; i < 5; i++) fprintf(f, "%-14s %s\n", added_names[i], g17(b1, (double)*added_ptr((vmm_model *)model, i)));
+    for (d = 0; d < 3; d++) {
+        const vmm_real *c = vmm_model_coef_c(model, (vmm_dof)d);
+        const vmm_real *se = vmm_model_se((vmm_model *)model, (vmm_dof)d);
+        const unsigned char *fl = vmm_model_flags((vmm_model *)model, (vmm_dof)d);
+        fprintf(f, "# %c terms: name value [se]\n", "XYN"[d]);
+        for (k = 0; k < vmm_model_nterms(model, (vmm_dof)d); k++) {
+            if (vmm_model_term_name(nm, sizeof nm, model, (vmm_dof)d, k) != VMM_OK) return -1;
+            {
+                char line[160], b2[32];
+                size_t len;
+                int tagged = fl[k] == VMM_TERM_FIXED || fl[k] == VMM_TERM_TIED;
+                snprintf(line, sizeof line, "%-14s %-23s %-23s", nm, g17(b1, (double)c[k]),
+                         se[k] != 0 ? g17(b2, (double)se[k]) : "");
+                len = strlen(line);
+                while (len > 0 && line[len - 1] == ' ') line[--len] = '\0';
+                if (!tagged) fprintf(f, "%s\n", line);
+                else if (fl[k] == VMM_TERM_FIXED) fprintf(f, "%-62s # fixed\n", line);
+                else {
+                    char nn[VMM_NAME_MAX + 1];
+                    vmm_model_term_name(nn, sizeof nn, model, VMM_DOF_N, k);
+                    fprintf(f, "%-62s # tied = %s / x_r'\n", line, nn);
+                }
+            }
+        }
+    }
+    return ferror(f) ? -1 : 0;
+}
+
+int vmm_params_write(const vmm_model *model, const char *path, vmm_err *err)
+{
+    FILE *f;
+    if (!model || !path) return vmm_err_set(err, "%s: nothing to write", path ? path : "<null>");
+    f = fopen(path, "w");
+    if (!f) return vmm_err_set(err, "%s: cannot create: %s", path, strerror(errno));
+    if (vmm_params_fprint(f, model)) {
+        fclose(f);
+        return vmm_err_set(err, "%s: write error", path);
+    }
+    if (fclose(f)) return vmm_err_set(err, "%s: write error: %s", path, strerror(errno));
+    return 0;
+}

@@ -1,0 +1,444 @@
+/* Ship and parameter files: the data/ ship files against method.md sec. 13 (typed in here), the parameter files
+ * against sec. 14 and the sec. 6 table (to the printed digits), the ties and fixed terms of sec. 4,
+ * bit-exact write/read round trips, and the error rules (file:line: field 'x': problem). */
+#include "testutil.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "vmm/host/io.h"
+
+static void read_ship(vmm_ship *s, const char *path)
+{
+    vmm_err err;
+    if (vmm_ship_read(s, path, &err)) {
+        print_error("%s\n", err.msg);
+        fail();
+    }
+}
+
+static void read_params(vmm_model *m, const vmm_ship *s, const char *path)
+{
+    vmm_err err;
+    if (vmm_params_read(m, s, path, &err)) {
+        print_error("%s\n", err.msg);
+        fail();
+    }
+}
+
+static double coef(vmm_model *m, const char *name)
+{
+    vmm_dof d;
+    size_t k;
+    if (vmm_model_find_term(m, name, &d, &k) != VMM_OK) {
+        print_error("no term %s\n", name);
+        fail();
+    }
+    return (double)vmm_model_coef(m, d)[k];
+}
+
+static double se_of(vmm_model *m, const char *name)
+{
+    vmm_dof d;
+    size_t k;
+    assert_int_equal(vmm_model_find_term(m, name, &d, &k), VMM_OK);
+    return (double)vmm_model_se(m, d)[k];
+}
+
+static int flag_of(vmm_model *m, const char *name)
+{
+    vmm_dof d;
+    size_t k;
+    assert_int_equal(vmm_model_find_term(m, name, &d, &k), VMM_OK);
+    return vmm_model_flags(m, d)[k];
+}
+
+/* |a - b| below half a unit of the last printed digit of b x1000 (dec decimals). */
+static void assert_printed(double a, double b1000, int dec)
+{
+    assert_close(a * 1000.0, b1000, 0, 0.5 * pow(10.0, -dec) + 1e-9);
+}
+
+static void test_ship_files(void **state)
+{
+    vmm_ship s;
+    const double eps = VMM_TOL(1e-15, 1.2e-7);
+    (void)state;
+    read_ship(&s, "data/wpcc.ship");
+    assert_close(s.L, 5.014563106796117, eps, 0);
+    assert_close(s.B, 0.9466019417475728, eps, 0);
+    assert_close(s.T, 0.2063106796116504, eps, 0);
+    assert_close(s.CB, 0.45034232, eps, 0);
+    assert_close(s.volume, 0.4410267843660858, eps, 0);
+    assert_close(s.m, 441.0267843660858, eps, 0);
+    assert_close(s.I_z, 693.124396594905, eps, 0);
+    assert_close(s.x_G, 0, 0, 0);
+    assert_close(s.rho, 1000, 0, 0);
+    assert_int_equal(s.n_prop, 2);
+    assert_close(s.D, 0.12, eps, 0);
+    assert_close(s.x_p, -2.42, eps, 0);
+    assert_close(s.x_r, -2.42, eps, 0);
+    assert_close(s.w_p0, 0.15, eps, 0);
+    assert_close(1 - s.tdf, 0.883, VMM_TOL(1e-15, 1.2e-7), 0);
+    assert_close(s.lambda, 41.2, eps, 0);
+    assert_close(s.speed, 0.96177, eps, 0);
+    assert_close(s.rudder_rate, 2.32 * sqrt(41.2), 0, 0.01); /* sec. 11, rounded to 14.9 */
+    assert_int_equal(s.has_propeller, 0);
+    /* consistency of the table: m = rho volume, I_z = m (0.25 L)^2 */
+    assert_close(s.m, s.rho * s.volume, VMM_TOL(1e-14, 1e-6), 0);
+    assert_close(s.I_z, s.m * pow(0.25 * s.L, 2), VMM_TOL(1e-13, 1e-6), 0);
+
+    read_ship(&s, "data/kvlcc2.ship");
+    assert_close(s.L, 7.0, eps, 0);
+    assert_close(s.B, 1.2688, eps, 0);
+    assert_close(s.T, 0.455, eps, 0);
+    assert_close(s.CB, 0.810, eps, 0);
+    assert_close(s.volume, 3.27, eps, 0);
+    assert_close(s.m, 3272, eps, 0);
+    assert_close(s.I_z, 9908.58464288, eps, 0);
+    assert_close(s.I_z, s.m * pow(0.2486 * s.L, 2), VMM_TOL(1e-12, 1e-6), 0);
+    assert_close(s.x_G, 0.2436, eps, 0);
+    assert_int_equal(s.n_prop, 1);
+    assert_close(s.D, 0.204, eps, 0);
+    assert_close(s.x_p, -3.386214442013129, eps, 0);
+    assert_close(s.x_r, -3.5, eps, 0);
+    assert_close(s.w_p0, 0.40, eps, 0);
+    assert_close(1 - s.tdf, 0.755, VMM_TOL(1e-15, 1.2e-7), 0);
+    assert_close(s.lambda, 45.7, eps, 0);
+    assert_close(s.speed, 1.18, eps, 0);
+    assert_close(s.rudder_rate, 2.32 * sqrt(45.7), 0, 0.005);
+    assert_int_equal(s.has_propeller, 1);
+    assert_close(s.kt[0], 0.32419, eps, 0);
+    assert_close(s.kt[1], -0.22091, eps, 0);
+    assert_close(s.kt[2], -0.14905, eps, 0);
+    {
+        const double pos[4] = {-0.1735, 0.4589, -1.8865, 0.0515}, neg[4] = {-0.1066, 0.0771, 1.2958, 0.0514};
+        int i;
+        for (i = 0; i < 4; i++) {
+            assert_close(s.wake_pos[i], pos[i], eps, 0);
+            assert_close(s.wake_neg[i], neg[i], eps, 0);
+        }
+    }
+}
+
+static void test_ship_roundtrip(void **state)
+{
+    vmm_ship a, b;
+    vmm_err err;
+    char path[256];
+    const char *files[2] = {"data/wpcc.ship", "data/kvlcc2.ship"};
+    int f;
+    (void)state;
+    snprintf(path, sizeof path, "%s/s.ship", vmm_test_tmpdir());
+    for (f = 0; f < 2; f++) {
+        read_ship(&a, files[f]);
+        a.L = (vmm_real)(a.L * (1 + 1e-13)); /* a value needing all 17 digits */
+        assert_int_equal(vmm_ship_write(&a, path, &err), 0);
+        read_ship(&b, path);
+        assert_memory_equal(&a, &b, sizeof a);
+    }
+    remove(path);
+}
+
+static void expect_ship_error(const char *text, const char *const *frags)
+{
+    vmm_ship s;
+    vmm_err err;
+    size_t k;
+    err.msg[0] = '\0';
+    assert_int_equal(vmm_ship_parse(&s, text, strlen(text), "s.ship", &err), -1);
+    for (k = 0; frags[k]; k++)
+        if (!strstr(err.msg, frags[k])) {
+            print_error("message '%s' lacks '%s'\n", err.msg, frags[k]);
+            fail();
+        }
+}
+
+#define SHIP_BASE \
+    "L 7\nB 1.2688\nT .455\nCB 0.81\nvolume 3.27\nm 3272\nI_z 9908.58464288\nx_G 0.2436\nrho 1000\n" \
+    "n_prop 1\nD 0.204\nx_p -3.38\nx_r -3.5\nw_p0 0.4\ntdf 0.245\nlambda 45.7\nspeed 1.18\n"
+/* line 18 follows */
+
+static void test_ship_errors(void **state)
+{
+    vmm_ship s;
+    vmm_err err;
+    (void)state;
+    {
+        const char *t = SHIP_BASE "rudder_rate 15.68   # the last required one\n";
+        assert_int_equal(vmm_ship_parse(&s, t, strlen(t), "s.ship", &err), 0);
+        assert_int_equal(s.has_propeller, 0);
+        assert_close(s.T, 0.455, VMM_TOL(1e-15, 1.2e-7), 0);
+    }
+    { const char *f[] = {"s.ship", "field 'rudder_rate'", "missing", NULL}; expect_ship_error(SHIP_BASE, f); }
+    { const char *f[] = {"s.ship:18:1", "field 'rudder_rat'", "unknown name", NULL};
+      expect_ship_error(SHIP_BASE "rudder_rat 15\n", f); }
+    { const char *f[] = {"s.ship:19", "field 'L'", "duplicate", "line 1", NULL};
+      expect_ship_error(SHIP_BASE "rudder_rate 15\nL 7\n", f); }
+    { const char *f[] = {"s.ship:18:13", "field 'rudder_rate'", "NaN", NULL};
+      expect_ship_error(SHIP_BASE "rudder_rate nan\n", f); }
+    { const char *f[] = {"s.ship:18", "field 'rudder_rate'", "infinite", NULL};
+      expect_ship_error(SHIP_BASE "rudder_rate inf\n", f); }
+    { const char *f[] = {"s.ship:18", "field 'rudder_rate'", "not a number", "'fast'", NULL};
+      expect_ship_error(SHIP_BASE "rudder_rate fast\n", f); }
+    { const char *f[] = {"s.ship:18", "field 'rudder_rate'", "not a number", "'15deg'", NULL};
+      expect_ship_error(SHIP_BASE "rudder_rate 15deg\n", f); }
+    { const char *f[] = {"s.ship:18", "field 'rudder_rate'", "unexpected text", "'deg/s'", NULL};
+      expect_ship_error(SHIP_BASE "rudder_rate 15 deg/s\n", f); }
+    { const char *f[] = {"s.ship:18", "field 'rudder_rate'", "value missing", NULL};
+      expect_ship_error(SHIP_BASE "rudder_rate\n", f); }
+    { const char *f[] = {"s.ship:1", "field 'L'", "positive", "zero", NULL};
+      expect_ship_error("L 0\n", f); }
+    { const char *f[] = {"s.ship:1", "field 'm'", "negative", NULL};
+      expect_ship_error("m -3272\n", f); }
+    { const char *f[] = {"s.ship:1", "field 'speed'", "positive", NULL};
+      expect_ship_error("speed 0\n", f); }
+    { const char *f[] = {"s.ship:1", "field 'x_r'", "zero", NULL};
+      expect_ship_error("x_r 0\n", f); }
+    { const char *f[] = {"s.ship:1", "field 'tdf'", "[0, 1)", NULL};
+      expect_ship_error("tdf 1.2\n", f); }
+    { const char *f[] = {"s.ship:1", "field 'n_prop'", "whole number", NULL};
+      expect_ship_error("n_prop 1.5\n", f); }
+    { const char *f[] = {"s.ship", "empty ship file", NULL}; expect_ship_error("", f); }
+    { const char *f[] = {"s.ship", "empty ship file", NULL}; expect_ship_error("# comment\n\n  \n", f); }
+    { const char *f[] = {"s.ship:2", "NUL", NULL};
+      static const char t[] = "L 7\nB \0\x01\n";
+      assert_int_equal(vmm_ship_parse(&s, t, sizeof t - 1, "s.ship", &err), -1);
+      assert_non_null(strstr(err.msg, f[0])); assert_non_null(strstr(err.msg, f[1])); }
+    /* propeller group: all or none */
+    { const char *f[] = {"s.ship", "field 'kt2'", "missing", "all or none", "'kt0'", "line 19", NULL};
+      expect_ship_error(SHIP_BASE "rudder_rate 15\nkt0 0.3\nkt1 -0.2\n", f); }
+    {
+        const char *t = SHIP_BASE "rudder_rate 15\nkt0 0.3\nkt1 -0.2\nkt2 -.1\nwake_c1_pos 1\nwake_c2_pos 2\n"
+                                  "wake_c3_pos 3\nwake_c4_pos 4\nwake_c1_neg 5\nwake_c2_neg 6\nwake_c3_neg 7\n"
+                                  "wake_c4_neg 8\n";
+        assert_int_equal(vmm_ship_parse(&s, t, strlen(t), "s.ship", &err), 0);
+        assert_int_equal(s.has_propeller, 1);
+        assert_close(s.kt[2], -0.1, VMM_TOL(1e-15, 1.2e-7), 0);
+        assert_close(s.wake_pos[3], 4, 0, 0);
+        assert_close(s.wake_neg[0], 5, 0, 0);
+    }
+    assert_int_equal(vmm_ship_read(&s, "/nonexistent/a.ship", &err), -1);
+    assert_non_null(strstr(err.msg, "cannot open"));
+}
+
+static void test_params_wpcc(void **state)
+{
+    vmm_ship s;
+    vmm_model m;
+    double xr;
+    (void)state;
+    read_ship(&s, "data/wpcc.ship");
+    read_params(&m, &s, "data/wpcc_mavmm.params");
+    assert_int_equal(m.kind, VMM_MAVMM);
+    /* sec. 14 (x1000) */
+    assert_printed(coef(&m, "Xu"), -20.948, 3);
+    assert_printed(coef(&m, "Xuu"), 20.124, 3);
+    assert_printed(coef(&m, "Xrr"), -1.413, 3);
+    assert_printed(coef(&m, "Xvr"), -7.737, 3);
+    assert_printed(coef(&m, "Xdeltadelta"), -2.927, 3);
+    assert_printed(coef(&m, "Yv"), -20.347, 3);
+    assert_printed(coef(&m, "Yr"), 64.14, 2);
+    assert_printed(coef(&m, "Yu"), -0.027, 3);
+    assert_printed(coef(&m, "Yur"), -65.507, 3);
+    assert_printed(coef(&m, "Nv"), -0.05, 2);
+    assert_printed(coef(&m, "Nr"), -37.341, 3);
+    assert_printed(coef(&m, "Nu"), -0.003, 3);
+    assert_printed(coef(&m, "Nur"), 35.525, 3);
+    assert_printed(coef(&m, "Ndelta"), -1.993, 3);
+    assert_printed(coef(&m, "Nthrustdelta"), -5.392, 3);
+    assert_printed(coef(&m, "Nvvdelta"), -19.051, 3);
+    /* fixed and tied (sec. 4) */
+    assert_close(coef(&m, "Xthrust"), 0.883, VMM_TOL(1e-15, 1.2e-7), 0);
+    assert_int_equal(flag_of(&m, "Xthrust"), VMM_TERM_FIXED);
+    assert_close(coef(&m, "Ythrust"), 0, 0, 0);
+    assert_close(coef(&m, "Nthrust"), 0, 0, 0);
+    assert_int_equal(flag_of(&m, "Ythrust"), VMM_TERM_FIXED);
+    assert_int_equal(flag_of(&m, "Nthrust"), VMM_TERM_FIXED);
+    xr = -2.42 / 5.014563106796117;
+    assert_close(coef(&m, "Ydelta"), -1.993e-3 / xr, VMM_TOL(1e-12, 1e-6), 0);
+    assert_close(coef(&m, "Ythrustdelta"), -5.392e-3 / xr, VMM_TOL(1e-12, 1e-6), 0);
+    assert_close(coef(&m, "Yvvdelta"), -19.051e-3 / xr, VMM_TOL(1e-12, 1e-6), 0);
+    assert_int_equal(flag_of(&m, "Ydelta"), VMM_TERM_TIED);
+    /* added masses: the sec. 6 table x1000 to its printed digits */
+    assert_printed(m.Xudot, 0.179, 3);
+    assert_printed(m.Yvdot, -6.109, 3);
+    assert_printed(m.Yrdot, -0.303, 3);
+    assert_printed(m.Nvdot, -0.128, 3);
+    assert_printed(m.Nrdot, -0.299, 3);
+    assert_close(se_of(&m, "Xu"), 0, 0, 0);
+}
+
+static void test_params_kvlcc2(void **state)
+{
+    vmm_ship s;
+    vmm_model m;
+    (void)state;
+    read_ship(&s, "data/kvlcc2.ship");
+    read_params(&m, &s, "data/kvlcc2_mavmm.params");
+    assert_printed(coef(&m, "Xu"), -81.415, 3);
+    assert_printed(se_of(&m, "Xu"), 0.618, 3);
+    assert_printed(coef(&m, "Xuu"), 80.508, 3);
+    assert_printed(coef(&m, "Xrr"), -1.406, 3);
+    assert_printed(se_of(&m, "Xrr"), 0.068, 3);
+    assert_printed(coef(&m, "Xvr"), -11.454, 3);
+    assert_printed(coef(&m, "Xdeltadelta"), -2.719, 3);
+    assert_printed(se_of(&m, "Xdeltadelta"), 0.013, 3);
+    assert_printed(coef(&m, "Yv"), -24.467, 3);
+    assert_printed(se_of(&m, "Yv"), 0.02, 2);
+    assert_printed(coef(&m, "Yr"), 256.065, 3);
+    assert_printed(coef(&m, "Yu"), -0.119, 3);
+    assert_printed(coef(&m, "Yur"), -252.991, 3);
+    assert_printed(coef(&m, "Ythrust"), 77.34, 2);
+    assert_printed(se_of(&m, "Ythrust"), 1.23, 2);
+    assert_int_equal(flag_of(&m, "Ythrust"), VMM_TERM_FREE); /* single screw */
+    assert_printed(coef(&m, "Nv"), -7.156, 3);
+    assert_printed(coef(&m, "Nr"), -105.618, 3);
+    assert_printed(coef(&m, "Nu"), 0.063, 3);
+    assert_printed(se_of(&m, "Nu"), 0.001, 3);
+    assert_printed(coef(&m, "Nur"), 102.252, 3);
+    assert_printed(coef(&m, "Ndelta"), -1.274, 3);
+    assert_printed(coef(&m, "Nthrustdelta"), -391.596, 3);
+    assert_printed(se_of(&m, "Nthrustdelta"), 0.941, 3);
+    assert_printed(coef(&m, "Nthrust"), -32.523, 3);
+    assert_printed(coef(&m, "Nvvdelta"), -19.257, 3);
+    assert_close(coef(&m, "Xthrust"), 0.755, VMM_TOL(1e-15, 1.2e-7), 0);
+    assert_close(coef(&m, "Ydelta"), -1.274e-3 / -0.5, VMM_TOL(1e-12, 1e-6), 0);
+    assert_close(se_of(&m, "Ydelta"), 0.003e-3 / 0.5, VMM_TOL(1e-12, 1e-6), 0);
+    assert_close(coef(&m, "Ythrustdelta"), -391.596e-3 / -0.5, VMM_TOL(1e-12, 1e-6), 0);
+    assert_printed(m.Xudot, 1.05, 2);
+    assert_printed(m.Yvdot, -15.846, 3);
+    assert_printed(m.Yrdot, -1.271, 3);
+    assert_printed(m.Nvdot, -1.166, 3);
+    assert_printed(m.Nrdot, -0.822, 3);
+}
+
+static void test_params_roundtrip(void **state)
+{
+    vmm_ship s;
+    vmm_model a, b;
+    vmm_err err;
+    char path[256];
+    const char *ships[2] = {"data/wpcc.ship", "data/kvlcc2.ship"};
+    const char *params[2] = {"data/wpcc_mavmm.params", "data/kvlcc2_mavmm.params"};
+    int f;
+    vmm_model_kind kind;
+    (void)state;
+    snprintf(path, sizeof path, "%s/p.params", vmm_test_tmpdir());
+    for (f = 0; f < 2; f++) {
+        read_ship(&s, ships[f]);
+        read_params(&a, &s, params[f]);
+        assert_int_equal(vmm_params_write(&a, path, &err), 0);
+        read_params(&b, &s, path);
+        assert_memory_equal(&a, &b, sizeof a);
+    }
+    /* every model kind, every term set to a value needing 17 digits */
+    read_ship(&s, "data/kvlcc2.ship");
+    for (kind = VMM_LVMM; kind <= VMM_MAVMM; kind = (vmm_model_kind)(kind + 1)) {
+        int d;
+        size_t k;
+        FILE *fp;
+        char buf[8192];
+        size_t n;
+        assert_int_equal(vmm_model_init(&a, kind, &s), VMM_OK);
+        for (d = 0; d < 3; d++)
+            for (k = 0; k < vmm_model_nterms(&a, (vmm_dof)d); k++)
+                if (vmm_model_flags(&a, (vmm_dof)d)[k] == VMM_TERM_FREE) {
+                    vmm_model_coef(&a, (vmm_dof)d)[k] = (vmm_real)(1.0 / (3.0 + (double)k + 10.0 * d));
+                    vmm_model_se(&a, (vmm_dof)d)[k] = (vmm_real)(k % 2 ? 0.0 : 1e-3 / 7.0);
+                }
+        a.Xudot = (vmm_real)(1.0 / 7.0);
+        a.Nrdot = (vmm_real)(-2.0 / 7.0);
+        assert_int_equal(vmm_model_apply_ties(&a), VMM_OK);
+        assert_int_equal(vmm_params_write(&a, path, &err), 0);
+        read_params(&b, &s, path);
+        assert_memory_equal(&a, &b, sizeof a);
+        /* the written file marks fixed and tied terms */
+        fp = fopen(path, "r");
+        assert_non_null(fp);
+        n = fread(buf, 1, sizeof buf - 1, fp);
+        buf[n] = '\0';
+        fclose(fp);
+        assert_non_null(strstr(buf, "model "));
+        assert_non_null(strstr(buf, "# tied"));
+        if (kind != VMM_LVMM) assert_non_null(strstr(buf, "# fixed"));
+    }
+    remove(path);
+}
+
+static void expect_params_error(const vmm_ship *s, const char *text, const char *const *frags)
+{
+    vmm_model m;
+    vmm_err err;
+    size_t k;
+    err.msg[0] = '\0';
+    assert_int_equal(vmm_params_parse(&m, s, text, strlen(text), "p.params", &err), -1);
+    for (k = 0; frags[k]; k++)
+        if (!strstr(err.msg, frags[k])) {
+            print_error("message '%s' lacks '%s'\n", err.msg, frags[k]);
+            fail();
+        }
+}
+
+static void test_params_errors(void **state)
+{
+    vmm_ship s;
+    vmm_model m;
+    vmm_err err;
+    (void)state;
+    read_ship(&s, "data/wpcc.ship");
+    {
+        const char *t = "# comment\nmodel mavmm\nXu -.02 .001\nNdelta -0.002\nXthrust 0.883 # fixed, agrees\n";
+        assert_int_equal(vmm_params_parse(&m, &s, t, strlen(t), "p.params", &err), 0);
+        assert_close(coef(&m, "Xu"), -0.02, VMM_TOL(1e-15, 1.2e-7), 0);
+        assert_close(se_of(&m, "Xu"), 0.001, VMM_TOL(1e-15, 1.2e-7), 0);
+        assert_close(coef(&m, "Ydelta"), -0.002 / (-2.42 / 5.014563106796117), VMM_TOL(1e-12, 1e-6), 0); /* tie applied */
+        assert_close(coef(&m, "Xuu"), 0, 0, 0); /* missing terms are zero */
+    }
+    { const char *f[] = {"p.params:2:1", "field 'Xuuu'", "unknown coefficient", "mavmm", NULL};
+      expect_params_error(&s, "model mavmm\nXuuu 1\n", f); }
+    { const char *f[] = {"p.params:2", "field 'Xu'", "NaN", NULL}; expect_params_error(&s, "model mavmm\nXu nan\n", f); }
+    { const char *f[] = {"p.params:2", "field 'Xu'", "not a number", "'abc'", NULL};
+      expect_params_error(&s, "model mavmm\nXu abc\n", f); }
+    { const char *f[] = {"p.params:2", "field 'Xu'", "standard error", "not a number", NULL};
+      expect_params_error(&s, "model mavmm\nXu 1 x\n", f); }
+    { const char *f[] = {"p.params:2", "field 'Xu'", "standard error", "negative", NULL};
+      expect_params_error(&s, "model mavmm\nXu 1 -0.1\n", f); }
+    { const char *f[] = {"p.params:2", "field 'Xu'", "unexpected text", NULL};
+      expect_params_error(&s, "model mavmm\nXu 1 0.1 0.2\n", f); }
+    { const char *f[] = {"p.params:3", "field 'Xu'", "duplicate", "line 2", NULL};
+      expect_params_error(&s, "model mavmm\nXu 1\nXu 2\n", f); }
+    { const char *f[] = {"p.params:3", "field 'Yvdot'", "duplicate", NULL};
+      expect_params_error(&s, "model mavmm\nYvdot 1\nYvdot 2\n", f); }
+    { const char *f[] = {"p.params:1", "field 'model'", "unknown model 'mmg'", NULL};
+      expect_params_error(&s, "model mmg\n", f); }
+    { const char *f[] = {"p.params:1", "field 'model'", "first line", "'Xu'", NULL};
+      expect_params_error(&s, "Xu 1\nmodel mavmm\n", f); }
+    { const char *f[] = {"p.params", "field 'model'", "missing", NULL}; expect_params_error(&s, "", f); }
+    { const char *f[] = {"p.params:3", "field 'model'", "duplicate", NULL};
+      expect_params_error(&s, "model mavmm\nXu 1\nmodel lvmm\n", f); }
+    { const char *f[] = {"p.params:2", "field 'Xthrust'", "fixed", "0.9", "0.883", NULL};
+      expect_params_error(&s, "model mavmm\nXthrust 0.9\n", f); }
+    { const char *f[] = {"p.params:2", "field 'Ythrust'", "fixed", "twin-screw", NULL};
+      expect_params_error(&s, "model mavmm\nYthrust 0.07\n", f); }
+    { const char *f[] = {"p.params:3", "field 'Ydelta'", "tied", "Ndelta", NULL};
+      expect_params_error(&s, "model mavmm\nNdelta -0.002\nYdelta 0.003\n", f); }
+    { const char *f[] = {"p.params:2", "field 'Xudot'", "no standard error", NULL};
+      expect_params_error(&s, "model mavmm\nXudot 0.001 0.1\n", f); }
+    { const char *f[] = {"p.params:2", "field 'Xuu'", "unknown coefficient", "lvmm", NULL};
+      expect_params_error(&s, "model lvmm\nXuu 1\n", f); }
+    assert_int_equal(vmm_params_read(&m, &s, "/nonexistent/p.params", &err), -1);
+    assert_non_null(strstr(err.msg, "cannot open"));
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_ship_files),    cmocka_unit_test(test_ship_roundtrip),
+        cmocka_unit_test(test_ship_errors),   cmocka_unit_test(test_params_wpcc),
+        cmocka_unit_test(test_params_kvlcc2), cmocka_unit_test(test_params_roundtrip),
+        cmocka_unit_test(test_params_errors),
+    };
+    return cmocka_run_group_tests_name("io", tests, NULL, NULL);
+}
