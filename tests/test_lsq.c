@@ -4,6 +4,13 @@
 #include <string.h>
 #include "vmm/lsq.h"
 
+/* Tolerances are for the double core; the float core (make check REAL=float) gets float ones. */
+#ifdef VMM_REAL_FLOAT
+#define TOL(t) ((t) > 5e-4 ? (t) : 5e-4)
+#else
+#define TOL(t) (t)
+#endif
+
 /* Deterministic standard normals: xorshift64* + Box-Muller (test-local, independent of the
  * library's RNG). */
 static unsigned long long rng_s = 88172645463325252ULL;
@@ -56,21 +63,21 @@ static void test_line_se(void **state)
     s2 = ssr / (n - 2);
     assert_int_equal(vmm_lsq_solve(&res, &acc, NULL, 0), VMM_OK);
     assert_int_equal(res.bad, 2);
-    assert_close(res.b[0], a, 1e-10, 0);
-    assert_close(res.b[1], b, 1e-10, 0);
-    assert_close(res.ssr, ssr, 1e-8, 0);
-    assert_close(res.sigma2, s2, 1e-8, 0);
-    assert_close(res.se[1], sqrt(s2 / Sxx), 1e-8, 0);
-    assert_close(res.se[0], sqrt(s2 * (1.0 / n + xbar * xbar / Sxx)), 1e-8, 0);
+    assert_close(res.b[0], a, TOL(1e-10), TOL(0));
+    assert_close(res.b[1], b, TOL(1e-10), TOL(0));
+    assert_close(res.ssr, ssr, TOL(1e-8), TOL(0));
+    assert_close(res.sigma2, s2, TOL(1e-8), TOL(0));
+    assert_close(res.se[1], sqrt(s2 / Sxx), TOL(1e-8), TOL(0));
+    assert_close(res.se[0], sqrt(s2 * (1.0 / n + xbar * xbar / Sxx)), TOL(1e-8), TOL(0));
     /* cov(a, b) = -xbar s2 / Sxx */
-    assert_close(res.cov[1], -xbar * s2 / Sxx, 1e-8, 0);
-    assert_close(res.cov[2], res.cov[1], 0, 0);
+    assert_close(res.cov[1], -xbar * s2 / Sxx, TOL(1e-8), TOL(0));
+    assert_close(res.cov[2], res.cov[1], TOL(0), TOL(0));
     /* the noise was sigma 0.2: the estimate is near (chi-square with 1998 dof: 3 % is > 4 sd) */
-    assert_close(sqrt(res.sigma2), 0.2, 0.03, 0);
+    assert_close(sqrt(res.sigma2), 0.2, TOL(0.03), TOL(0));
     /* the exact SSR replaces the normal-equation one without changing anything else */
     res2 = res;
     assert_int_equal(vmm_lsq_set_ssr(&res2, ssr), VMM_OK);
-    assert_close(res2.se[1], sqrt(s2 / Sxx), 1e-12, 0);
+    assert_close(res2.se[1], sqrt(s2 / Sxx), TOL(1e-12), TOL(0));
 }
 
 /* Two halves merged equal everything accumulated at once; merging into itself doubles. */
@@ -91,25 +98,25 @@ static void test_merge(void **state)
     }
     assert_int_equal(vmm_lsq_merge(&acc2, &acc3), VMM_OK);
     assert_int_equal(acc2.n, 1000);
-    for (i = 0; i < 36; i++) assert_close(acc2.G[i], acc.G[i], 1e-13, 1e-12);
+    for (i = 0; i < 36; i++) assert_close(acc2.G[i], acc.G[i], TOL(1e-13), TOL(1e-12));
     {
         vmm_real w[2] = {1.0, -0.5};
         assert_int_equal(vmm_lsq_solve(&res, &acc, w, 0), VMM_OK);
         assert_int_equal(vmm_lsq_solve(&res2, &acc2, w, 0), VMM_OK);
         for (i = 0; i < 4; i++) {
-            assert_close(res2.b[i], res.b[i], 1e-12, 1e-14);
-            assert_close(res2.se[i], res.se[i], 1e-9, 0);
+            assert_close(res2.b[i], res.b[i], TOL(1e-12), TOL(1e-14));
+            assert_close(res2.se[i], res.se[i], TOL(1e-9), TOL(0));
         }
         /* y = l0 - 0.5 l1 = 2 f0 - f1 - 0.5 f2 + 0.5 f3 + noise */
-        assert_close(res.b[0], 2.0, 0, 3e-3);
-        assert_close(res.b[1], -1.0, 0, 3e-3);
-        assert_close(res.b[2], -0.5, 0, 3e-3);
-        assert_close(res.b[3], 0.5, 0, 3e-3);
+        assert_close(res.b[0], 2.0, TOL(0), TOL(3e-3));
+        assert_close(res.b[1], -1.0, TOL(0), TOL(3e-3));
+        assert_close(res.b[2], -0.5, TOL(0), TOL(3e-3));
+        assert_close(res.b[3], 0.5, TOL(0), TOL(3e-3));
     }
     acc3 = acc;
     assert_int_equal(vmm_lsq_merge(&acc3, &acc3), VMM_OK);
     assert_int_equal(acc3.n, 2000);
-    assert_close(acc3.G[0], 2 * acc.G[0], 1e-15, 0);
+    assert_close(acc3.G[0], 2 * acc.G[0], TOL(1e-15), TOL(0));
     assert_int_equal(vmm_lsq_init(&acc2, 3, 2), VMM_OK);
     assert_int_equal(vmm_lsq_merge(&acc, &acc2), VMM_EINVAL);
 }
@@ -131,10 +138,10 @@ static void test_label_combination(void **state)
         vmm_real w[3] = {0.3, -1.7, 2.0};
         assert_int_equal(vmm_lsq_solve(&res, &acc, w, 0), VMM_OK);
         assert_int_equal(vmm_lsq_solve(&res2, &acc2, NULL, 0), VMM_OK);
-        assert_close(res.b[0], res2.b[0], 1e-12, 1e-14);
-        assert_close(res.b[1], res2.b[1], 1e-12, 1e-14);
-        assert_close(res.ssr, res2.ssr, 1e-10, 0);
-        assert_close(res.yty, res2.yty, 1e-12, 0);
+        assert_close(res.b[0], res2.b[0], TOL(1e-12), TOL(1e-14));
+        assert_close(res.b[1], res2.b[1], TOL(1e-12), TOL(1e-14));
+        assert_close(res.ssr, res2.ssr, TOL(1e-10), TOL(0));
+        assert_close(res.yty, res2.yty, TOL(1e-12), TOL(0));
     }
 }
 
@@ -220,7 +227,7 @@ static void test_condition(void **state)
     }
     c = s01 / sqrt(s00 * s11);
     assert_int_equal(vmm_lsq_solve(&res, &acc, NULL, 0), VMM_OK);
-    assert_close(res.cond, (1 + c) / (1 - c), 1e-10, 0);
+    assert_close(res.cond, (1 + c) / (1 - c), TOL(1e-10), TOL(0));
 }
 
 /* Jacobi eigenvalues of Q diag(d) Q^T (Q from Householder reflection) give d back. */
@@ -247,7 +254,7 @@ static void test_eigen(void **state)
     assert_int_equal(vmm_sym_eigenvalues(ev, A, n, work), VMM_OK);
     {
         double sorted[n] = {-1.0, 1e-6, 0.001, 2.0, 3.0, 5.0, 100.0};
-        for (i = 0; i < n; i++) assert_close(ev[i], sorted[i], 0, 1e-12);
+        for (i = 0; i < n; i++) assert_close(ev[i], sorted[i], TOL(0), TOL(1e-12));
     }
 }
 
@@ -272,7 +279,7 @@ static void test_draw(void **state)
         for (i = 0; i < 3; i++)
             for (j = 0; j < 3; j++) S[i * 3 + j] += (bd[i] - res.b[i]) * (bd[j] - res.b[j]);
     }
-    for (i = 0; i < 9; i++) assert_close(S[i], res.cov[i], 1e-10, 1e-15);
+    for (i = 0; i < 9; i++) assert_close(S[i], res.cov[i], TOL(1e-10), TOL(1e-15));
 }
 
 int main(void)
