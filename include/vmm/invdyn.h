@@ -1,0 +1,92 @@
+/*
+ * vmm/invdyn.h -- inverse dynamics (method.md sec. 8) and the per-dof regressions of a model's
+ * coefficients from samples, with the fixed and tied terms of sec. 4 moved to the labels.
+ *
+ * One sample is a state x[6] = [x0, y0, psi, u, v, r] (SI), its accelerations
+ * a[3] = [u_dot, v_dot, r_dot] (m/s^2, m/s^2, rad/s^2; numerical derivatives of the smoothed
+ * velocities, not the model's own f) and the controls. Each sample is primed with its own
+ * V = sqrt(u^2 + v^2) (below VMM_MIN_SPEED: VMM_ESPEED) and the labels are the prime
+ * hydrodynamic forces solved from the equations of motion of sec. 3:
+ *   X_D' = (m' - X_udot') u_dot' - m' r' v' - m' x_G' r'^2
+ *   Y_D' = (m' - Y_vdot') v_dot' + (m' x_G' - Y_rdot') r_dot' + m' u' r'
+ *   N_D' = (I_z' - N_rdot') r_dot' + (m' x_G' - N_vdot') v_dot' + m' x_G' u' r'
+ * with u_dot' = u_dot L / V^2, v_dot' likewise, r_dot' = r_dot L^2 / V^2. A model with linearised
+ * equations of motion (LVMM, linear_eom) uses X_D' = (m' - X_udot') u_dot' and u' = 1 in the
+ * Y and N rigid-body terms (as vmm_system_f does).
+ *
+ * The regression of a dof uses as features the monomials of its FREE terms; the label is the
+ * force minus the fixed terms (y_X = X_D' - X_T T'); N is solved first, then
+ * y_Y = Y_D' - sum_fixed Y_k m_k - sum_tied (N_k / x_r') m_k. So that every sample is visited
+ * once, the Y accumulator carries the tied monomials as extra label columns (vmm/lsq.h), and
+ * the tie weights are applied at the solve.
+ */
+#ifndef VMM_INVDYN_H
+#define VMM_INVDYN_H
+
+#include "vmm/config.h"
+#include "vmm/status.h"
+#include "vmm/model.h"
+#include "vmm/lsq.h"
+
+/* Primed sample quantities: u', v', r', delta [rad], T' and V [m/s]. */
+enum { VMM_PU = 0, VMM_PV = 1, VMM_PR = 2, VMM_PDELTA = 3, VMM_PT = 4, VMM_PVSPEED = 5, VMM_NPRIME = 6 };
+
+/* Whether a model has any term with a thrust factor (then the thrust is needed). */
+int vmm_model_uses_thrust(const vmm_model *model);
+
+/*
+ * Inverse dynamics of one sample: forces[3] = X_D', Y_D', N_D' (prime) and, when prime is not
+ * NULL, prime[VMM_NPRIME] (see above). sys supplies the ship, the added masses, linear_eom and
+ * the thrust source (the thrust is vmm_system_thrust(); only evaluated when the model has thrust
+ * terms, else T' = 0). x[6], a[3] SI. VMM_ESPEED below VMM_MIN_SPEED, VMM_ENONFINITE on a
+ * non-finite input. Outputs must not alias inputs.
+ */
+vmm_status vmm_invdyn(vmm_real *forces, vmm_real *prime, const vmm_system *sys,
+                      const vmm_real *x, const vmm_real *a, const vmm_controls *c);
+
+/* Values of all the monomials of a dof at a primed sample (prime[VMM_NPRIME]):
+ * vals[vmm_model_nterms(model, dof)]. */
+vmm_status vmm_model_monomials(vmm_real *vals, const vmm_model *model, vmm_dof dof, const vmm_real *prime);
+/* The feature row of a dof: the monomials of its FREE terms, in term order, into feat[*nfeat]
+ * (room for VMM_MAX_TERMS); idx (may be NULL) receives their term indices. */
+vmm_status vmm_model_features(vmm_real *feat, size_t *nfeat, size_t *idx, const vmm_model *model,
+                              vmm_dof dof, const vmm_real *prime);
+
+/* The three accumulators of one identification. */
+typedef struct vmm_ident {
+    vmm_system sys;                    /* ship, template model (terms, flags, fixed values), mass matrix */
+    size_t nfree[3];                   /* free terms per dof (X, Y, N) */
+    size_t free_idx[3][VMM_MAX_TERMS]; /* their term indices */
+    size_t ntied;                      /* tied Y terms */
+    size_t tied_idx[VMM_MAX_TERMS];    /* their term indices (the N partner has the same index) */
+    vmm_lsq acc[3];                    /* X, Y, N normal equations */
+    size_t nslow;                      /* samples refused below VMM_MIN_SPEED */
+} vmm_ident;
+
+/* Prepares an identification for the model in sys (its kind, terms, flags, fixed values, added
+ * masses, linear_eom). A dof without free terms is an error (VMM_EINVAL). */
+vmm_status vmm_ident_init(vmm_ident *id, const vmm_system *sys);
+/* Adds one sample (x[6], a[3] SI, controls). A sample below VMM_MIN_SPEED returns VMM_ESPEED,
+ * is counted in nslow and not used; other errors leave the accumulators unchanged. */
+vmm_status vmm_ident_add(vmm_ident *id, const vmm_real *x, const vmm_real *a, const vmm_controls *c);
+/* id += other (same model template, else VMM_EINVAL). */
+vmm_status vmm_ident_merge(vmm_ident *id, const vmm_ident *other);
+/*
+ * Solves N, then Y (with the ties on the just-solved N), then X. model receives a copy of the
+ * template with every free coefficient and its standard error set, the tied ones set from N
+ * (Y_k = N_k / x_r', se likewise), fixed ones unchanged. res[3] (X, Y, N) receives the full
+ * regression results, feature j of dof d being term id->free_idx[d][j]. On VMM_ESINGULAR,
+ * *bad_dof names the failing dof (res[*bad_dof].bad/dep name the features); bad_dof may be NULL.
+ * rank_tol as vmm_lsq_solve. model is untouched on error.
+ */
+vmm_status vmm_ident_solve(vmm_model *model, vmm_lsq_result *res, vmm_dof *bad_dof,
+                           const vmm_ident *id, vmm_real rank_tol);
+
+/* Residuals of one sample against a model: resid[3] = (forces from vmm_invdyn with sys) minus
+ * vmm_model_forces(model) at the primed sample; label[3] (may be NULL) receives the labels the
+ * regression used (force minus the fixed and tied terms, tied as in model). */
+vmm_status vmm_ident_residual(vmm_real *resid, vmm_real *label, const vmm_system *sys,
+                              const vmm_model *model, const vmm_real *x, const vmm_real *a,
+                              const vmm_controls *c);
+
+#endif

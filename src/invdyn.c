@@ -1,0 +1,282 @@
+/* src/invdyn.c -- inverse dynamics and the per-dof regressions (vmm/invdyn.h). */
+#include "vmm/invdyn.h"
+
+static int term_uses_thrust(const vmm_term *t, size_t n)
+{
+    size_t k;
+    for (k = 0; k < n; k++)
+        if (t[k].e.thrust) return 1;
+    return 0;
+}
+
+int vmm_model_uses_thrust(const vmm_model *model)
+{
+    if (!model || !model->tX || !model->tYN) return 0;
+    return term_uses_thrust(model->tX, model->nX) || term_uses_thrust(model->tYN, model->nYN);
+}
+
+vmm_status vmm_invdyn(vmm_real *forces, vmm_real *prime, const vmm_system *sys,
+                      const vmm_real *x, const vmm_real *a, const vmm_controls *c)
+{
+    vmm_real u, v, r, V2, V, L, up, vp, rp, udp, vdp, rdp, T = VMM_R(0.0), Tp, m, xg;
+    size_t i;
+    vmm_status st;
+    if (!forces || !sys || !x || !a || !c) return VMM_EINVAL;
+    for (i = 3; i < 6; i++)
+        if (!VMM_ISFINITE(x[i])) return VMM_ENONFINITE;
+    for (i = 0; i < 3; i++)
+        if (!VMM_ISFINITE(a[i])) return VMM_ENONFINITE;
+    if (!VMM_ISFINITE(c->delta)) return VMM_ENONFINITE;
+    u = x[VMM_U];
+    v = x[VMM_V];
+    r = x[VMM_R];
+    V2 = u * u + v * v;
+    V = VMM_SQRT(V2);
+    if (!(V >= VMM_MIN_SPEED)) return VMM_ESPEED;
+    L = sys->ship.L;
+    up = u / V;
+    vp = v / V;
+    rp = r * L / V;
+    udp = a[0] * L / V2;
+    vdp = a[1] * L / V2;
+    rdp = a[2] * L * L / V2;
+    if (vmm_model_uses_thrust(&sys->model)) {
+        st = vmm_system_thrust(&T, sys, x, c);
+        if (st != VMM_OK) return st;
+        if (!VMM_ISFINITE(T)) return VMM_ENONFINITE;
+    }
+    Tp = T / (VMM_R(0.5) * sys->ship.rho * V2 * L * L);
+    m = sys->m_p;
+    xg = sys->xG_p;
+    if (sys->model.linear_eom) {
+        forces[0] = sys->Mu * udp;
+        forces[1] = sys->Mvv * vdp + sys->Mvr * rdp + m * rp;
+        forces[2] = sys->Mrr * rdp + sys->Mrv * vdp + m * xg * rp;
+    } else {
+        forces[0] = sys->Mu * udp - m * rp * vp - m * xg * rp * rp;
+        forces[1] = sys->Mvv * vdp + sys->Mvr * rdp + m * up * rp;
+        forces[2] = sys->Mrr * rdp + sys->Mrv * vdp + m * xg * up * rp;
+    }
+    for (i = 0; i < 3; i++)
+        if (!VMM_ISFINITE(forces[i])) return VMM_ENONFINITE;
+    if (prime) {
+        prime[VMM_PU] = up;
+        prime[VMM_PV] = vp;
+        prime[VMM_PR] = rp;
+        prime[VMM_PDELTA] = c->delta;
+        prime[VMM_PT] = Tp;
+        prime[VMM_PVSPEED] = V;
+    }
+    return VMM_OK;
+}
+
+vmm_status vmm_model_monomials(vmm_real *vals, const vmm_model *model, vmm_dof dof, const vmm_real *prime)
+{
+    const vmm_term *t;
+    size_t n, k;
+    if (!vals || !model || !prime) return VMM_EINVAL;
+    t = vmm_model_terms(model, dof);
+    n = vmm_model_nterms(model, dof);
+    if (!t || n > VMM_MAX_TERMS) return VMM_EINVAL;
+    for (k = 0; k < n; k++) {
+        vals[k] = vmm_monomial_eval(&t[k].e, prime[VMM_PU], prime[VMM_PV], prime[VMM_PR],
+                                    prime[VMM_PDELTA], prime[VMM_PT], NULL);
+        if (!VMM_ISFINITE(vals[k])) return VMM_ENONFINITE;
+    }
+    return VMM_OK;
+}
+
+vmm_status vmm_model_features(vmm_real *feat, size_t *nfeat, size_t *idx, const vmm_model *model,
+                              vmm_dof dof, const vmm_real *prime)
+{
+    vmm_real vals[VMM_MAX_TERMS];
+    const unsigned char *fl;
+    size_t n, k, j = 0;
+    vmm_status st;
+    if (!feat || !nfeat || !model) return VMM_EINVAL;
+    st = vmm_model_monomials(vals, model, dof, prime);
+    if (st != VMM_OK) return st;
+    n = vmm_model_nterms(model, dof);
+    fl = dof == VMM_DOF_X ? model->flagX : dof == VMM_DOF_Y ? model->flagY : model->flagN;
+    for (k = 0; k < n; k++)
+        if (fl[k] == VMM_TERM_FREE) {
+            if (idx) idx[j] = k;
+            feat[j++] = vals[k];
+        }
+    *nfeat = j;
+    return VMM_OK;
+}
+
+static const unsigned char *flags_c(const vmm_model *m, int d)
+{
+    return d == VMM_DOF_X ? m->flagX : d == VMM_DOF_Y ? m->flagY : m->flagN;
+}
+
+vmm_status vmm_ident_init(vmm_ident *id, const vmm_system *sys)
+{
+    const vmm_model *m;
+    size_t k;
+    int d;
+    vmm_status st;
+    if (!id || !sys || !sys->model.tX || !sys->model.tYN) return VMM_EINVAL;
+    id->sys = *sys;
+    m = &id->sys.model;
+    if (m->nX > VMM_MAX_TERMS || m->nYN > VMM_MAX_TERMS) return VMM_ERANGE;
+    id->ntied = 0;
+    id->nslow = 0;
+    for (d = 0; d < 3; d++) {
+        const unsigned char *fl = flags_c(m, d);
+        size_t n = vmm_model_nterms(m, (vmm_dof)d);
+        id->nfree[d] = 0;
+        for (k = 0; k < n; k++) {
+            if (fl[k] == VMM_TERM_FREE) id->free_idx[d][id->nfree[d]++] = k;
+            if (d == VMM_DOF_Y && fl[k] == VMM_TERM_TIED) id->tied_idx[id->ntied++] = k;
+        }
+        if (id->nfree[d] == 0) return VMM_EINVAL;
+    }
+    st = vmm_lsq_init(&id->acc[VMM_DOF_X], id->nfree[VMM_DOF_X], 1);
+    if (st == VMM_OK) st = vmm_lsq_init(&id->acc[VMM_DOF_Y], id->nfree[VMM_DOF_Y], 1 + id->ntied);
+    if (st == VMM_OK) st = vmm_lsq_init(&id->acc[VMM_DOF_N], id->nfree[VMM_DOF_N], 1);
+    return st;
+}
+
+/* Label columns and features of the three dofs at one sample. */
+static vmm_status sample_rows(vmm_real feat[3][VMM_MAX_TERMS], vmm_real lab[3][VMM_LSQ_MAX_LABELS],
+                              const vmm_ident *id, const vmm_real *x, const vmm_real *a,
+                              const vmm_controls *c)
+{
+    const vmm_model *m = &id->sys.model;
+    vmm_real F[3], prime[VMM_NPRIME], vals[VMM_MAX_TERMS];
+    size_t k, j;
+    int d;
+    vmm_status st = vmm_invdyn(F, prime, &id->sys, x, a, c);
+    if (st != VMM_OK) return st;
+    for (d = 0; d < 3; d++) {
+        const unsigned char *fl = flags_c(m, d);
+        const vmm_real *coef = vmm_model_coef_c(m, (vmm_dof)d);
+        size_t n = vmm_model_nterms(m, (vmm_dof)d);
+        vmm_real y = F[d];
+        st = vmm_model_monomials(vals, m, (vmm_dof)d, prime);
+        if (st != VMM_OK) return st;
+        for (j = 0; j < id->nfree[d]; j++) feat[d][j] = vals[id->free_idx[d][j]];
+        for (k = 0; k < n; k++)
+            if (fl[k] == VMM_TERM_FIXED) y -= coef[k] * vals[k];
+        lab[d][0] = y;
+        if (d == VMM_DOF_Y)
+            for (j = 0; j < id->ntied; j++) lab[d][1 + j] = vals[id->tied_idx[j]];
+    }
+    return VMM_OK;
+}
+
+vmm_status vmm_ident_add(vmm_ident *id, const vmm_real *x, const vmm_real *a, const vmm_controls *c)
+{
+    vmm_real feat[3][VMM_MAX_TERMS], lab[3][VMM_LSQ_MAX_LABELS];
+    size_t i, j;
+    int d;
+    vmm_status st;
+    if (!id || !x || !a || !c) return VMM_EINVAL;
+    st = sample_rows(feat, lab, id, x, a, c);
+    if (st == VMM_ESPEED) {
+        id->nslow++;
+        return st;
+    }
+    if (st != VMM_OK) return st;
+    for (d = 0; d < 3; d++) {
+        for (j = 0; j < id->nfree[d]; j++)
+            if (!VMM_ISFINITE(feat[d][j])) return VMM_ENONFINITE;
+        for (i = 0; i < id->acc[d].nl; i++)
+            if (!VMM_ISFINITE(lab[d][i])) return VMM_ENONFINITE;
+    }
+    for (d = 0; d < 3; d++) {
+        st = vmm_lsq_add(&id->acc[d], feat[d], lab[d]);
+        if (st != VMM_OK) return st; /* cannot happen after the checks above */
+    }
+    return VMM_OK;
+}
+
+vmm_status vmm_ident_merge(vmm_ident *id, const vmm_ident *other)
+{
+    int d;
+    vmm_status st;
+    if (!id || !other) return VMM_EINVAL;
+    if (id->sys.model.kind != other->sys.model.kind || id->ntied != other->ntied) return VMM_EINVAL;
+    for (d = 0; d < 3; d++)
+        if (id->nfree[d] != other->nfree[d]) return VMM_EINVAL;
+    for (d = 0; d < 3; d++) {
+        st = vmm_lsq_merge(&id->acc[d], &other->acc[d]);
+        if (st != VMM_OK) return st;
+    }
+    id->nslow += other->nslow;
+    return VMM_OK;
+}
+
+vmm_status vmm_ident_solve(vmm_model *model, vmm_lsq_result *res, vmm_dof *bad_dof,
+                           const vmm_ident *id, vmm_real rank_tol)
+{
+    static const int order[3] = {VMM_DOF_N, VMM_DOF_Y, VMM_DOF_X};
+    vmm_real w[VMM_LSQ_MAX_LABELS], xr;
+    vmm_real Nsol[VMM_MAX_TERMS];
+    size_t j, oi;
+    vmm_status st;
+    if (!model || !res || !id) return VMM_EINVAL;
+    xr = id->sys.model.x_r_prime;
+    if (id->ntied > 0 && !(VMM_FABS(xr) > VMM_R(0.0))) return VMM_EINVAL;
+    for (j = 0; j < VMM_MAX_TERMS; j++) Nsol[j] = id->sys.model.N[j];
+    for (oi = 0; oi < 3; oi++) {
+        int d = order[oi];
+        const vmm_real *wp = NULL;
+        if (d == VMM_DOF_Y) {
+            /* the N coefficients as solved (free) or as given (fixed) */
+            for (j = 0; j < id->nfree[VMM_DOF_N]; j++) Nsol[id->free_idx[VMM_DOF_N][j]] = res[VMM_DOF_N].b[j];
+            w[0] = VMM_R(1.0);
+            for (j = 0; j < id->ntied; j++) w[1 + j] = -Nsol[id->tied_idx[j]] / xr;
+            wp = w;
+        }
+        st = vmm_lsq_solve(&res[d], &id->acc[d], wp, rank_tol);
+        if (st != VMM_OK) {
+            if (bad_dof) *bad_dof = (vmm_dof)d;
+            return st;
+        }
+    }
+    *model = id->sys.model;
+    for (oi = 0; oi < 3; oi++) {
+        int d = order[oi];
+        vmm_real *coef = vmm_model_coef(model, (vmm_dof)d);
+        vmm_real *se = vmm_model_se(model, (vmm_dof)d);
+        for (j = 0; j < id->nfree[d]; j++) {
+            coef[id->free_idx[d][j]] = res[d].b[j];
+            se[id->free_idx[d][j]] = res[d].se[j];
+        }
+    }
+    return vmm_model_apply_ties(model);
+}
+
+vmm_status vmm_ident_residual(vmm_real *resid, vmm_real *label, const vmm_system *sys,
+                              const vmm_model *model, const vmm_real *x, const vmm_real *a,
+                              const vmm_controls *c)
+{
+    vmm_real F[3], P[3], prime[VMM_NPRIME], vals[VMM_MAX_TERMS];
+    int d;
+    size_t k;
+    vmm_status st;
+    if (!resid || !sys || !model) return VMM_EINVAL;
+    st = vmm_invdyn(F, prime, sys, x, a, c);
+    if (st != VMM_OK) return st;
+    st = vmm_model_forces(P, model, prime[VMM_PU], prime[VMM_PV], prime[VMM_PR], prime[VMM_PDELTA],
+                          prime[VMM_PT]);
+    if (st != VMM_OK) return st;
+    for (d = 0; d < 3; d++) resid[d] = F[d] - P[d];
+    if (label) {
+        for (d = 0; d < 3; d++) {
+            const unsigned char *fl = flags_c(model, d);
+            const vmm_real *coef = vmm_model_coef_c(model, (vmm_dof)d);
+            size_t n = vmm_model_nterms(model, (vmm_dof)d);
+            st = vmm_model_monomials(vals, model, (vmm_dof)d, prime);
+            if (st != VMM_OK) return st;
+            label[d] = F[d];
+            for (k = 0; k < n; k++)
+                if (fl[k] != VMM_TERM_FREE) label[d] -= coef[k] * vals[k];
+        }
+    }
+    return VMM_OK;
+}
