@@ -47,18 +47,37 @@ build/m7/libvmm.a: $(M7_OBJ) build/m7/objs.list
 cross-force:
 
 # ---- the example firmware (examples/firmware) ----
-FW_SRC := $(wildcard examples/firmware/*.c)
-FW_CFLAGS := $(CROSS_CFLAGS) $(CROSS_M4F)
+# firmware.elf: the loop (main.c, wpcc.c) on a bare M4F board (board_m4f.c: SysTick, WFI), own
+# start-up and linker script (no heap, see m4f.ld), newlib nano + nosys. It does not run here.
+# firmware-qemu.elf: the same loop with board_qemu.c (Linux system calls, 60 simulated seconds,
+# checks the estimate against the stub's truth); make cross runs it when qemu-arm exists.
+FW_DIR := examples/firmware
+FW_COMMON := $(FW_DIR)/main.c $(FW_DIR)/wpcc.c
+FW_HDR := $(wildcard $(FW_DIR)/*.h) $(CORE_HDR)
+FW_CFLAGS := $(CROSS_CFLAGS) $(CROSS_M4F) -I$(FW_DIR)
+FW_LIBS := -specs=nano.specs -specs=nosys.specs -nostartfiles -Wl,--gc-sections build/m4f/libvmm.a -lm
+QEMU_ARM ?= qemu-arm
 
-# The firmware proper: default newlib linker layout, nosys stubs (it need not run).
-build/firmware/firmware.elf: $(FW_SRC) $(wildcard examples/firmware/*.h) build/m4f/libvmm.a
+build/firmware/firmware.elf: $(FW_COMMON) $(FW_DIR)/board_m4f.c $(FW_DIR)/startup_m4f.c $(FW_DIR)/m4f.ld $(FW_HDR) build/m4f/libvmm.a
 	@mkdir -p $(@D)
-	$(CROSS_CC) $(FW_CFLAGS) -o $@ $(filter %.c,$^) build/m4f/libvmm.a -lm \
-	    -specs=nano.specs -specs=nosys.specs -Wl,--gc-sections -Wl,-Map=build/firmware/firmware.map
+	$(CROSS_CC) $(FW_CFLAGS) -T $(FW_DIR)/m4f.ld -Wl,-Map=$(@:.elf=.map) -o $@ \
+	    $(FW_COMMON) $(FW_DIR)/board_m4f.c $(FW_DIR)/startup_m4f.c $(FW_LIBS)
+
+build/firmware/firmware-qemu.elf: $(FW_COMMON) $(FW_DIR)/board_qemu.c $(FW_DIR)/qemu_sys.c $(FW_HDR) build/m4f/libvmm.a
+	@mkdir -p $(@D)
+	$(CROSS_CC) $(FW_CFLAGS) -o $@ $(FW_COMMON) $(FW_DIR)/board_qemu.c $(FW_DIR)/qemu_sys.c $(FW_LIBS)
+
+# The qemu run: -cpu max (an A-profile core in Thumb state runs the M4F code; qemu's M-profile
+# user mode does not start), output kept for the report.
+build/firmware/qemu-run.txt: build/firmware/firmware-qemu.elf
+	@if command -v $(QEMU_ARM) >/dev/null 2>&1; then \
+	    $(QEMU_ARM) -cpu max $< > $@.tmp 2>&1; rc=$$?; cat $@.tmp; \
+	    if [ $$rc -ne 0 ]; then echo "cross: FAIL firmware-qemu.elf exited $$rc" >&2; rm -f $@.tmp; exit 1; fi; \
+	    mv $@.tmp $@; \
+	else echo "qemu-arm not installed: firmware-qemu.elf not run" > $@; fi
 
 .PHONY: cross cross-libs cross-report
 cross-libs: build/m4f/libvmm.a build/m7/libvmm.a
 
-CROSS_FW := $(if $(FW_SRC),build/firmware/firmware.elf)
-cross: build/m4f/libvmm.a build/m7/libvmm.a $(CROSS_FW)
+cross: build/m4f/libvmm.a build/m7/libvmm.a build/firmware/firmware.elf build/firmware/qemu-run.txt
 	@sh scripts/cross-report.sh build/cross-report.txt

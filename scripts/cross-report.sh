@@ -93,6 +93,11 @@ if [ -f build/firmware/firmware.elf ]; then
         { printf "%8d %8d %8d\n", $1, $2, $3 }' >> "$tmp"
     heap=$($NM build/firmware/firmware.elf | awk '$3 ~ /^(_?malloc|_malloc_r|_sbrk|_sbrk_r)$/ { print $3 }' | sort -u | tr '\n' ' ')
     say "heap functions linked: ${heap:-none}"
+    say ""
+fi
+if [ -f build/firmware/qemu-run.txt ]; then
+    say "## build/firmware/firmware-qemu.elf under qemu-arm -cpu max (the same loop, 60 simulated s)"
+    cat build/firmware/qemu-run.txt >> "$tmp"
 fi
 # machine-readable lines for the bench target
 {
