@@ -1,0 +1,665 @@
+/* Plots (vmm/host/plot.h, `vmm plot`): every kind draws a non-empty SVG and PNG from synthetic
+ * runs; the SVG has one group (one path) per plotted series named by the legend; the data blocks
+ * of the script equal the run values bit for bit; the hull outline and the Monte Carlo band are
+ * checked against values computed here independently; bad input gives clear errors. */
+#include "testutil.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "vmm/host/plot.h"
+#include "vmm/host/run.h"
+
+static char dir[128];
+
+/* ------------------------------------------------------------------ helpers */
+
+static char *slurp(const char *path, size_t *len)
+{
+    FILE *f = fopen(path, "rb");
+    char *s;
+    long n;
+    if (!f) return NULL;
+    fseek(f, 0, SEEK_END);
+    n = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    s = malloc((size_t)n + 1);
+    if (!s) { fclose(f); return NULL; }
+    if (fread(s, 1, (size_t)n, f) != (size_t)n) { free(s); fclose(f); return NULL; }
+    s[n] = '\0';
+    fclose(f);
+    if (len) *len = (size_t)n;
+    return s;
+}
+
+/* A turning-circle-like run: straight, then a circle of radius R turning to starboard.
+ * Values are deliberately not round so that the %.17g round trip is exercised. */
+static void make_run(vmm_run *run, size_t n, double R, double y_off, int with_uvr)
+{
+    static const char *const all[] = {"time", "x0", "y0", "psi", "u", "v", "r", "delta"};
+    size_t ncol = with_uvr ? 8 : 5, i;
+    const char *cols5[] = {"time", "x0", "y0", "psi", "delta"};
+    vmm_run_init(run);
+    for (i = 0; i < ncol; i++) assert_true(vmm_run_add_col(run, with_uvr ? all[i] : cols5[i]) >= 0);
+    for (i = 0; i < n; i++) {
+        double t = 0.1 * (double)i + 1.0 / 3.0, U = 0.96177, x, y, psi, r = 0, delta = 0, v = 0;
+        double row[8];
+        double t0 = 0.1 * (double)n / 8;
+        if (t <= t0) { x = U * t; y = 0; psi = 0; }
+        else {
+            double a = (t - t0) * U / R;
+            x = U * t0 + R * sin(a); y = R * (1 - cos(a)); psi = a; r = U / R;
+            delta = -35 * 3.14159265358979 / 180; v = -0.0123456789;
+        }
+        row[0] = t; row[1] = x; row[2] = y + y_off; row[3] = psi;
+        if (with_uvr) { row[4] = U; row[5] = v; row[6] = r; row[7] = delta; }
+        else row[4] = delta;
+        assert_int_equal(vmm_run_append(run, row), 0);
+    }
+}
+
+static void write_run(const vmm_run *run, const char *name, char *path, size_t size)
+{
+    vmm_err err;
+    snprintf(path, size, "%s/%s", dir, name);
+    if (vmm_run_write(run, path, &err)) {
+        print_error("%s\n", err.msg);
+        fail();
+    }
+}
+
+/* Rough SVG check: XML prolog, <svg ... </svg>, balanced <g> groups. */
+static void check_svg(const char *path)
+{
+    size_t len, opens = 0, closes = 0;
+    char *s = slurp(path, &len), *p;
+    assert_non_null(s);
+    assert_true(len > 1000);
+    assert_non_null(strstr(s, "<?xml"));
+    assert_non_null(strstr(s, "<svg"));
+    assert_non_null(strstr(s, "</svg>"));
+    for (p = s; (p = strstr(p, "<g")) != NULL; p += 2)
+        if (p[2] == ' ' || p[2] == '>') {
+            char *e = strchr(p, '>');
+            if (!(e && e[-1] == '/')) opens++;
+        }
+    for (p = s; (p = strstr(p, "</g>")) != NULL; p += 4) closes++;
+    assert_int_equal(opens, closes);
+    free(s);
+}
+
+static void check_png(const char *path)
+{
+    static const unsigned char sig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    size_t len;
+    char *s = slurp(path, &len);
+    assert_non_null(s);
+    assert_true(len > 2000);
+    assert_memory_equal(s, sig, 8);
+    free(s);
+}
+
+/* Series groups of a gnuplot SVG: titles[k] (the legend name, or gnuplot_plot_N for notitle) and
+ * the number of <path and <polygon elements inside each group (a series drawn with points only:
+ * minus the number of markers). Returns the number of groups. Groups that are
+ * key-only redraws (no path) are not counted. */
+static size_t svg_series(const char *svg, char titles[][128], int *paths, size_t max)
+{
+    size_t n = 0;
+    const char *p = svg;
+    while ((p = strstr(p, "<g id=\"gnuplot_plot_")) != NULL && n < max) {
+        const char *q = p, *t = strstr(p, "<title>"), *te;
+        int depth = 0, np = 0, nu = 0;
+        /* walk to the end of this group */
+        for (;;) {
+            const char *go = strstr(q, "<g"), *gc = strstr(q, "</g>"), *pp = strstr(q, "<path"),
+                       *pg = strstr(q, "<polygon"), *pu = strstr(q, "<use");
+            if (pg && (!pp || pg < pp)) pp = pg;
+            if (pu && (!pp || pu < pp)) pp = pu;
+            const char *next = gc;
+            if (go && go < next) next = go;
+            if (pp && pp < next) next = pp;
+            if (!next) break;
+            if (next == pp) { if (pp[1] == 'u') nu++; else np++; q = pp + 4; continue; }
+            if (next == go) { depth++; q = go + 2; continue; }
+            depth--; q = gc + 4;
+            if (depth == 0) break;
+        }
+        if (t && t < q) {
+            te = strstr(t, "</title>");
+            snprintf(titles[n], 128, "%.*s", (int)(te - t - 7), t + 7);
+        } else titles[n][0] = '\0';
+        paths[n] = np ? np : -nu; /* point series: minus the number of markers */
+        p = q;
+        n++;
+    }
+    return n;
+}
+
+/* The data block $name of a script: rows x cols values into v (malloc'd). */
+static double *read_block(const char *script, const char *name, size_t *rows, size_t *cols)
+{
+    char head[64];
+    const char *p, *end;
+    double *v = NULL;
+    size_t n = 0, cap = 0, c = 0;
+    snprintf(head, sizeof head, "$%s << EOD\n", name);
+    p = strstr(script, head);
+    if (!p) return NULL;
+    p += strlen(head);
+    end = strstr(p, "\nEOD\n");
+    *rows = 0;
+    while (p < end) {
+        const char *eol = strchr(p, '\n');
+        size_t k = 0;
+        if (!eol || eol > end) eol = end;
+        if (*p != '#' && eol > p) {
+            const char *q = p;
+            while (q < eol) {
+                char *e;
+                double x = strtod(q, &e);
+                if (e == q) break;
+                if (n == cap) { cap = cap ? 2 * cap : 1024; v = realloc(v, cap * sizeof *v); }
+                v[n++] = x;
+                k++;
+                q = e;
+            }
+            if (c == 0) c = k;
+            assert_int_equal(k, c);
+            (*rows)++;
+        }
+        p = eol + 1;
+    }
+    *cols = c;
+    return v;
+}
+
+static int same(double a, double b)
+{
+    return (isnan(a) && isnan(b)) || a == b;
+}
+
+/* ------------------------------------------------------------------ kinds, both formats */
+
+static void draw_both(vmm_plot_kind kind, const vmm_plot_input *in, size_t nin,
+                      const vmm_plot_opts *o, const char *stem)
+{
+    char out[256];
+    vmm_err err;
+    err.msg[0] = '\0';
+    snprintf(out, sizeof out, "%s/%s.svg", dir, stem);
+    if (vmm_plot_runs(kind, in, nin, out, o, &err)) { print_error("%s\n", err.msg); fail(); }
+    check_svg(out);
+    snprintf(out, sizeof out, "%s/%s.png", dir, stem);
+    if (vmm_plot_runs(kind, in, nin, out, o, &err)) { print_error("%s\n", err.msg); fail(); }
+    check_png(out);
+}
+
+static void expect_titles(const char *svgpath, const char *const *want, size_t nwant, size_t ngroups)
+{
+    char *s = slurp(svgpath, NULL), titles[64][128];
+    int paths[64];
+    size_t n, k, j;
+    assert_non_null(s);
+    n = svg_series(s, titles, paths, 64);
+    if (n != ngroups) {
+        print_error("%s: %zu series groups, expected %zu\n", svgpath, n, ngroups);
+        fail();
+    }
+    /* one path per plotted line series; filled bands may be split into several polygons;
+     * measured samples drawn as points: one marker each (and one in the key) */
+    for (k = 0; k < n; k++) {
+        int fill = !strcmp(titles[k], "Monte Carlo range") || !strcmp(titles[k], "±2σ");
+        if (fill ? paths[k] < 1 : paths[k] != 1 && paths[k] > -2) {
+            print_error("%s: series '%s' drawn with %d elements\n", svgpath, titles[k], paths[k]);
+            fail();
+        }
+    }
+    for (j = 0; j < nwant; j++) {
+        int found = 0;
+        for (k = 0; k < n; k++) found |= !strcmp(titles[k], want[j]);
+        if (!found) { print_error("%s: no series titled '%s'\n", svgpath, want[j]); fail(); }
+    }
+    free(s);
+}
+
+static void test_track(void **state)
+{
+    vmm_run a, b;
+    vmm_plot_input in[2] = {{&a, "runs/a_1.csv", NULL}, {&b, "runs/b.csv", "sim 2"}};
+    vmm_plot_opts o;
+    char svg[256], gp[256];
+    (void)state;
+    make_run(&a, 300, 12.5, 0, 1);
+    make_run(&b, 250, 14.0, 0.75, 0);
+    vmm_plot_opts_init(&o);
+    o.outline_every = 5;
+    draw_both(VMM_PLOT_TRACK, in, 2, &o, "track");
+    snprintf(svg, sizeof svg, "%s/track.svg", dir);
+    {
+        /* two tracks and two outline series (the second untitled) */
+        const char *want[] = {"a_1.csv", "sim 2", "ship every 5 s"};
+        expect_titles(svg, want, 3, 4);
+    }
+    /* equal scale is requested, y0 across, x0 up */
+    snprintf(gp, sizeof gp, "%s/track.gp", dir);
+    {
+        char *s = slurp(gp, NULL);
+        assert_non_null(s);
+        assert_non_null(strstr(s, "set size ratio -1"));
+        assert_non_null(strstr(s, "set xlabel 'y0 [m]"));
+        free(s);
+    }
+    vmm_run_free(&a);
+    vmm_run_free(&b);
+}
+
+static void test_timeseries_compare(void **state)
+{
+    vmm_run a, b, c;
+    vmm_plot_input in[3] = {{&a, "meas.csv", NULL}, {&b, "sim_lvmm.csv", NULL}, {&c, "x.csv", "MAVMM"}};
+    char svg[256];
+    (void)state;
+    make_run(&a, 200, 10, 0, 1);
+    make_run(&b, 200, 11, 0.3, 1);
+    make_run(&c, 180, 9, -0.2, 0); /* no u v r: absent from those panels */
+    draw_both(VMM_PLOT_TIMESERIES, in, 2, NULL, "ts");
+    snprintf(svg, sizeof svg, "%s/ts.svg", dir);
+    {
+        const char *want[] = {"meas.csv", "sim_lvmm.csv"};
+        expect_titles(svg, want, 2, 10); /* 5 panels x 2 runs */
+    }
+    draw_both(VMM_PLOT_COMPARE, in, 3, NULL, "cmp");
+    snprintf(svg, sizeof svg, "%s/cmp.svg", dir);
+    {
+        /* track: 3 runs + 3 outlines; psi, delta: 3 each; r u v: 2 each */
+        const char *want[] = {"meas.csv", "sim_lvmm.csv", "MAVMM"};
+        expect_titles(svg, want, 3, 6 + 3 + 3 + 3 * 2);
+    }
+    vmm_run_free(&a);
+    vmm_run_free(&b);
+    vmm_run_free(&c);
+}
+
+/* A filter output as `vmm filter` writes it (smoothed states, variances, innovations). */
+static void make_filtered(vmm_run *f, const vmm_run *m)
+{
+    static const char *const cols[] = {"time", "x0", "y0", "psi", "u", "v", "r",
+                                       "P_x0", "P_y0", "P_psi", "innov_x0", "innov_y0", "innov_psi"};
+    size_t i, j;
+    vmm_run_init(f);
+    for (j = 0; j < 13; j++) assert_true(vmm_run_add_col(f, cols[j]) >= 0);
+    for (i = 0; i < m->n; i++) {
+        double row[13];
+        for (j = 0; j < 7; j++) row[j] = VMM_RUN_AT(m, i, j) + (j ? 0.01 * sin((double)i) : 0);
+        row[7] = row[8] = 0.0004 + 1e-5 * (double)i;
+        row[9] = 3e-5;
+        row[10] = 0.01 * cos((double)i);
+        row[11] = -0.01 * sin((double)i);
+        row[12] = 0.001 * sin(0.3 * (double)i);
+        assert_int_equal(vmm_run_append(f, row), 0);
+    }
+}
+
+static void test_filter(void **state)
+{
+    vmm_run m, f;
+    vmm_plot_input in[2] = {{&m, "meas.csv", NULL}, {&f, "filtered.csv", NULL}};
+    char svg[256];
+    (void)state;
+    make_run(&m, 200, 10, 0, 1);
+    make_filtered(&f, &m);
+    draw_both(VMM_PLOT_FILTER, in, 2, NULL, "filter");
+    snprintf(svg, sizeof svg, "%s/filter.svg", dir);
+    {
+        /* track: measured + smoothed; 3 panels x (band, measured, smoothed); innovations: 3 */
+        const char *want[] = {"meas.csv", "filtered.csv", "±2σ", "smoothed", "measured", "x0", "y0", "psi [deg]"};
+        expect_titles(svg, want, 8, 2 + 9 + 3);
+    }
+    /* the filtered file alone (no measurement) also draws */
+    draw_both(VMM_PLOT_FILTER, &in[1], 1, NULL, "filter1");
+    vmm_run_free(&m);
+    vmm_run_free(&f);
+}
+
+/* Monte Carlo, wide layout: nominal + K realisations; the band must be their min and max. */
+static void make_mc(vmm_run *w, size_t n, size_t K)
+{
+    size_t i, k, j;
+    char name[32];
+    static const char *const q[] = {"x0", "y0", "psi", "u", "v", "r"};
+    make_run(w, n, 10, 0, 1);
+    for (k = 1; k <= K; k++)
+        for (j = 0; j < 6; j++) {
+            snprintf(name, sizeof name, "%s_mc%zu", q[j], k);
+            assert_true(vmm_run_add_col(w, name) >= 0);
+        }
+    for (i = 0; i < n; i++)
+        for (k = 1; k <= K; k++)
+            for (j = 0; j < 6; j++) {
+                int src = vmm_run_col(w, q[j]);
+                snprintf(name, sizeof name, "%s_mc%zu", q[j], k);
+                VMM_RUN_AT(w, i, vmm_run_col(w, name)) =
+                    (k == 2 && i > n / 2) ? NAN /* a realisation that stopped */
+                                          : VMM_RUN_AT(w, i, src) * (1 + 0.02 * ((double)k - 2.5)) +
+                                                0.001 * sin((double)(i * k));
+            }
+}
+
+static void test_montecarlo(void **state)
+{
+    vmm_run w, meas;
+    vmm_plot_input in[1] = {{&w, "mc.csv", "nominal"}};
+    vmm_plot_input mi = {&meas, "measured.csv", NULL};
+    vmm_plot_opts o;
+    char svg[256], gp[256], *s;
+    double *band;
+    size_t rows, cols, i, k;
+    (void)state;
+    make_mc(&w, 150, 4);
+    make_run(&meas, 150, 10.3, 0.1, 1);
+    vmm_plot_opts_init(&o);
+    o.measured = &mi;
+    draw_both(VMM_PLOT_MONTECARLO, in, 1, &o, "mc");
+    snprintf(svg, sizeof svg, "%s/mc.svg", dir);
+    {
+        /* track: realisations, nominal, outline, measured; 4 panels x (band, nominal, measured) */
+        const char *want[] = {"4 realisations", "nominal", "measured.csv", "Monte Carlo range"};
+        expect_titles(svg, want, 4, 4 + 12);
+    }
+    snprintf(gp, sizeof gp, "%s/mc.gp", dir);
+    s = slurp(gp, NULL);
+    assert_non_null(s);
+    band = read_block(s, "band", &rows, &cols);
+    assert_non_null(band);
+    assert_int_equal(rows, 150);
+    assert_int_equal(cols, 9);
+    {
+        static const char *const bq[4] = {"psi", "r", "u", "v"};
+        for (i = 0; i < rows; i++)
+            for (k = 0; k < 4; k++) {
+                double lo = INFINITY, hi = -INFINITY;
+                size_t r;
+                char name[32];
+                for (r = 1; r <= 4; r++) {
+                    double v;
+                    snprintf(name, sizeof name, "%s_mc%zu", bq[k], r);
+                    v = VMM_RUN_AT(&w, i, vmm_run_col(&w, name));
+                    if (isnan(v)) continue;
+                    lo = fmin(lo, v);
+                    hi = fmax(hi, v);
+                }
+                assert_true(band[i * 9 + 1 + 2 * k] == lo);
+                assert_true(band[i * 9 + 2 + 2 * k] == hi);
+            }
+    }
+    free(band);
+    free(s);
+    vmm_run_free(&w);
+    vmm_run_free(&meas);
+}
+
+/* Monte Carlo, several files: the nominal and one run per realisation on the same grid. */
+static void test_montecarlo_files(void **state)
+{
+    vmm_run r[3];
+    vmm_plot_input in[3] = {{&r[0], "nominal.csv", NULL}, {&r[1], "mc1.csv", NULL}, {&r[2], "mc2.csv", NULL}};
+    char svg[256];
+    vmm_err err;
+    (void)state;
+    make_run(&r[0], 120, 10, 0, 1);
+    make_run(&r[1], 120, 10.5, 0.1, 1);
+    make_run(&r[2], 120, 9.5, -0.1, 1);
+    draw_both(VMM_PLOT_MONTECARLO, in, 3, NULL, "mcf");
+    snprintf(svg, sizeof svg, "%s/mcf.svg", dir);
+    {
+        const char *want[] = {"2 realisations", "nominal.csv"};
+        expect_titles(svg, want, 2, 3 + 8);
+    }
+    /* a realisation on another grid is refused */
+    vmm_run_free(&r[2]);
+    make_run(&r[2], 119, 9.5, -0.1, 1);
+    snprintf(svg, sizeof svg, "%s/mcbad.svg", dir);
+    assert_int_equal(vmm_plot_runs(VMM_PLOT_MONTECARLO, in, 3, svg, NULL, &err), -1);
+    assert_non_null(strstr(err.msg, "mc2.csv"));
+    assert_non_null(strstr(err.msg, "time grid"));
+    for (int k = 0; k < 3; k++) vmm_run_free(&r[k]);
+}
+
+/* ------------------------------------------------------------------ data and geometry */
+
+static void test_data_blocks_equal_run(void **state)
+{
+    vmm_run a, back;
+    char csv[256], out[256], gp[256], *s;
+    double *v;
+    size_t rows, cols, i, j;
+    vmm_err err;
+    const char *argv_labels = "--label 'first run'";
+    (void)state;
+    make_run(&a, 321, 7.25, 0.125, 1);
+    VMM_RUN_AT(&a, 17, 5) = NAN; /* a missing sample stays missing */
+    write_run(&a, "data.csv", csv, sizeof csv);
+    snprintf(out, sizeof out, "%s/data.svg", dir);
+    assert_int_equal(vmm_test_run(NULL, 0, "%s plot compare %s %s %s --out %s", vmm_test_prog(),
+                                  csv, csv, argv_labels, out), 0);
+    snprintf(gp, sizeof gp, "%s/data.gp", dir);
+    s = slurp(gp, NULL);
+    assert_non_null(s);
+    /* the script reads what the file holds: compare with the file read back */
+    vmm_run_init(&back);
+    assert_int_equal(vmm_run_read(&back, csv, &err), 0);
+    v = read_block(s, "run1", &rows, &cols);
+    assert_non_null(v);
+    assert_int_equal(rows, back.n);
+    assert_int_equal(cols, 8); /* time x0 y0 psi r delta u v */
+    {
+        static const char *const order[] = {"time", "x0", "y0", "psi", "r", "delta", "u", "v"};
+        for (j = 0; j < 8; j++) {
+            int c = vmm_run_col(&back, order[j]);
+            assert_true(c >= 0);
+            for (i = 0; i < rows; i++)
+                if (!same(v[i * cols + j], VMM_RUN_AT(&back, i, c))) {
+                    print_error("row %zu column %s: script %.17g, file %.17g\n", i, order[j],
+                                v[i * cols + j], VMM_RUN_AT(&back, i, c));
+                    fail();
+                }
+        }
+    }
+    assert_true(isnan(v[17 * cols + 7]));
+    assert_non_null(strstr(s, "title 'first run'"));
+    assert_non_null(strstr(s, "title 'data.csv'"));
+    free(v);
+    free(s);
+    vmm_run_free(&a);
+    vmm_run_free(&back);
+}
+
+/* The hull outline: its bow vertex is L/2 ahead of the position along the heading, its
+ * shoulders B/2 to either side; the outline times are every 'outline_every' seconds. */
+static void test_outline_geometry(void **state)
+{
+    vmm_run a;
+    vmm_plot_input in = {&a, "a.csv", NULL};
+    vmm_plot_opts o;
+    vmm_err err;
+    char out[256], gp[256], *s;
+    double *v;
+    size_t rows, cols, k;
+    const double L = 2.5, B = 0.4, every = 3.0;
+    (void)state;
+    make_run(&a, 400, 8, 0, 1);
+    vmm_plot_opts_init(&o);
+    o.L = L;
+    o.B = B;
+    o.outline_every = every;
+    o.script_only = 1;
+    snprintf(out, sizeof out, "%s/geom.svg", dir);
+    assert_int_equal(vmm_plot_runs(VMM_PLOT_TRACK, &in, 1, out, &o, &err), 0);
+    snprintf(gp, sizeof gp, "%s/geom.gp", dir);
+    s = slurp(gp, NULL);
+    assert_non_null(s);
+    v = read_block(s, "outline1", &rows, &cols);
+    assert_non_null(v);
+    assert_int_equal(cols, 2);
+    /* 10 vertices per outline; time span 39.9 s -> outlines at t0 + 0, 3, ..., 39 : 14 */
+    assert_int_equal(rows % 10, 0);
+    assert_int_equal(rows / 10, 14);
+    for (k = 0; k < rows / 10; k++) {
+        size_t i = (size_t)llround((double)k * every / 0.1); /* sample index of the outline */
+        double x = VMM_RUN_AT(&a, i, 1), y = VMM_RUN_AT(&a, i, 2), p = VMM_RUN_AT(&a, i, 3);
+        const double *bow = &v[(k * 10 + 4) * 2], *stbd = &v[(k * 10 + 6) * 2];
+        assert_close(bow[0], x + L / 2 * cos(p), 0, 1e-12);
+        assert_close(bow[1], y + L / 2 * sin(p), 0, 1e-12);
+        /* starboard shoulder (0.2 L forward, B/2 to starboard) */
+        assert_close(stbd[0], x + 0.2 * L * cos(p) - B / 2 * sin(p), 0, 1e-12);
+        assert_close(stbd[1], y + 0.2 * L * sin(p) + B / 2 * cos(p), 0, 1e-12);
+    }
+    free(v);
+    free(s);
+    vmm_run_free(&a);
+}
+
+/* ------------------------------------------------------------------ errors */
+
+static void expect_msg(const char *msg, const char *const *frags)
+{
+    size_t k;
+    for (k = 0; frags[k]; k++)
+        if (!strstr(msg, frags[k])) {
+            print_error("message '%s' lacks '%s'\n", msg, frags[k]);
+            fail();
+        }
+}
+
+static void test_errors_api(void **state)
+{
+    vmm_run a, one;
+    vmm_plot_input in = {&a, "nopsi.csv", NULL};
+    vmm_err err;
+    char out[256];
+    (void)state;
+    snprintf(out, sizeof out, "%s/err.svg", dir);
+    /* missing column for the kind */
+    vmm_run_init(&a);
+    assert_true(vmm_run_add_col(&a, "time") >= 0);
+    assert_true(vmm_run_add_col(&a, "x0") >= 0);
+    assert_true(vmm_run_add_col(&a, "y0") >= 0);
+    assert_true(vmm_run_add_col(&a, "delta") >= 0);
+    {
+        double r0[4] = {0, 0, 0, 0}, r1[4] = {1, 1, 0, 0}, r2[4] = {0.5, 2, 0, 0};
+        assert_int_equal(vmm_run_append(&a, r0), 0);
+        assert_int_equal(vmm_run_append(&a, r1), 0);
+        assert_int_equal(vmm_plot_runs(VMM_PLOT_TRACK, &in, 1, out, NULL, &err), -1);
+        { const char *f[] = {"nopsi.csv", "column 'psi' missing", "track", NULL}; expect_msg(err.msg, f); }
+        assert_int_equal(vmm_plot_runs(VMM_PLOT_TIMESERIES, &in, 1, out, NULL, &err), -1);
+        { const char *f[] = {"nopsi.csv", "'psi'", "timeseries", NULL}; expect_msg(err.msg, f); }
+        assert_int_equal(vmm_plot_runs(VMM_PLOT_FILTER, &in, 1, out, NULL, &err), -1);
+        { const char *f[] = {"nopsi.csv", "'psi'", "filter", NULL}; expect_msg(err.msg, f); }
+        /* non-monotonic time (a generated run: lines count from 2, the third row is line 4) */
+        assert_true(vmm_run_add_col(&a, "psi") >= 0);
+        assert_int_equal(vmm_run_append(&a, NULL), 0);
+        VMM_RUN_AT(&a, 2, 0) = r2[0];
+        assert_int_equal(vmm_plot_runs(VMM_PLOT_TRACK, &in, 1, out, NULL, &err), -1);
+        { const char *f[] = {"nopsi.csv:4", "column 'time'", "increase", NULL}; expect_msg(err.msg, f); }
+    }
+    /* one row */
+    make_run(&one, 1, 10, 0, 1);
+    in.run = &one;
+    in.path = "one.csv";
+    assert_int_equal(vmm_plot_runs(VMM_PLOT_TRACK, &in, 1, out, NULL, &err), -1);
+    { const char *f[] = {"one.csv", "1 row", "at least 2", NULL}; expect_msg(err.msg, f); }
+    /* bad extension, missing gnuplot */
+    vmm_run_free(&one);
+    make_run(&one, 20, 10, 0, 1);
+    assert_int_equal(vmm_plot_runs(VMM_PLOT_TRACK, &in, 1, "x.pdf", NULL, &err), -1);
+    { const char *f[] = {"x.pdf", ".svg or .png", NULL}; expect_msg(err.msg, f); }
+    {
+        vmm_plot_opts o;
+        vmm_plot_opts_init(&o);
+        o.gnuplot = "/nonexistent/gnuplot";
+        assert_int_equal(vmm_plot_runs(VMM_PLOT_TRACK, &in, 1, out, &o, &err), -1);
+        { const char *f[] = {"gnuplot", "gnuplot-nox", NULL}; expect_msg(err.msg, f); }
+    }
+    vmm_run_free(&a);
+    vmm_run_free(&one);
+}
+
+static void test_errors_cli(void **state)
+{
+    char out[4096], csv[256], bad[256], pic[256];
+    vmm_run a;
+    (void)state;
+    make_run(&a, 50, 10, 0, 0);
+    write_run(&a, "cli.csv", csv, sizeof csv);
+    snprintf(pic, sizeof pic, "%s/cli.svg", dir);
+    /* gnuplot missing from PATH */
+    assert_int_not_equal(vmm_test_run(out, sizeof out, "env PATH=/nonexistent VMM_GNUPLOT= %s plot track %s --out %s",
+                                      vmm_test_prog(), csv, pic), 0);
+    { const char *f[] = {"gnuplot", "not found on PATH", "gnuplot-nox", NULL}; expect_msg(out, f); }
+    /* a column missing for the kind (no r u v is fine for timeseries; no x0 for track is not) */
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s plot timeseries %s --out %s", vmm_test_prog(), csv, pic), 0);
+    snprintf(bad, sizeof bad, "%s/nox.csv", dir);
+    vmm_test_write(bad, "time,y0,psi,delta\n0,0,0,0\n1,1,0,0\n");
+    assert_int_not_equal(vmm_test_run(out, sizeof out, "%s plot track %s --out %s", vmm_test_prog(), bad, pic), 0);
+    { const char *f[] = {"nox.csv", "column 'x0' missing", NULL}; expect_msg(out, f); }
+    /* non-monotonic time in a file: the line is named */
+    vmm_test_write(bad, "time,x0,y0,psi,delta\n0,0,0,0,0\n1,1,0,0,0\n0.5,2,0,0,0\n");
+    assert_int_not_equal(vmm_test_run(out, sizeof out, "%s plot track %s --out %s", vmm_test_prog(), bad, pic), 0);
+    { const char *f[] = {"nox.csv:4", "time", NULL}; expect_msg(out, f); }
+    /* one row, and a header only */
+    vmm_test_write(bad, "time,x0,y0,psi,delta\n0,0,0,0,0\n");
+    assert_int_not_equal(vmm_test_run(out, sizeof out, "%s plot track %s --out %s", vmm_test_prog(), bad, pic), 0);
+    { const char *f[] = {"nox.csv", "1 row", NULL}; expect_msg(out, f); }
+    vmm_test_write(bad, "time,x0,y0,psi,delta\n");
+    assert_int_not_equal(vmm_test_run(out, sizeof out, "%s plot track %s --out %s", vmm_test_prog(), bad, pic), 0);
+    { const char *f[] = {"nox.csv", NULL}; expect_msg(out, f); }
+    /* usage errors */
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s plot circles %s --out %s", vmm_test_prog(), csv, pic), 2);
+    { const char *f[] = {"unknown kind 'circles'", NULL}; expect_msg(out, f); }
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s plot track %s", vmm_test_prog(), csv), 2);
+    { const char *f[] = {"--out", NULL}; expect_msg(out, f); }
+    /* a picture and the script next to it */
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s plot track %s --out %s/cli.png --size 400x300", vmm_test_prog(), csv, dir), 0);
+    snprintf(pic, sizeof pic, "%s/cli.png", dir);
+    check_png(pic);
+    snprintf(pic, sizeof pic, "%s/cli.gp", dir);
+    { struct stat st; assert_int_equal(stat(pic, &st), 0); }
+    /* the kept script redraws the picture by itself */
+    assert_int_equal(vmm_test_run(out, sizeof out, "cd %s && rm -f cli.png && gnuplot cli.gp && test -s cli.png", dir), 0);
+    vmm_run_free(&a);
+}
+
+static int setup(void **state)
+{
+    (void)state;
+    snprintf(dir, sizeof dir, "%s", vmm_test_tmpdir());
+    return 0;
+}
+
+static int teardown(void **state)
+{
+    char out[64];
+    (void)state;
+    if (strncmp(dir, "/tmp/vmm-test-", 14) == 0) vmm_test_run(out, sizeof out, "rm -rf '%s'", dir);
+    return 0;
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_track),
+        cmocka_unit_test(test_timeseries_compare),
+        cmocka_unit_test(test_filter),
+        cmocka_unit_test(test_montecarlo),
+        cmocka_unit_test(test_montecarlo_files),
+        cmocka_unit_test(test_data_blocks_equal_run),
+        cmocka_unit_test(test_outline_geometry),
+        cmocka_unit_test(test_errors_api),
+        cmocka_unit_test(test_errors_cli),
+    };
+    return cmocka_run_group_tests_name("plot", tests, setup, teardown);
+}
