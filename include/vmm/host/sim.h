@@ -23,7 +23,9 @@
  *   VMM_SIM_RK4: classical RK4 at a fixed step h (vmm_rk4_step of the core), the last step
  *     before a breakpoint/event/end shortened to land on it.
  * Output samples at t0 + k*dt_out (k = 0, 1, ...; CVODE's interpolant, for RK4 the cubic
- * Hermite interpolant of the step, exact at step points), plus the final time.
+ * Hermite interpolant of the step, exact at step points), plus the final time. With
+ * dt_out <= 0 (and next_break set) the samples are t0, every breakpoint and the final time
+ * (used to replay a run at its own sample times).
  */
 #ifndef VMM_HOST_SIM_H
 #define VMM_HOST_SIM_H
@@ -69,7 +71,7 @@ typedef struct vmm_sim_opts {
     double rtol;           /* CVODE relative tolerance (default 1e-8) */
     double atol;           /* CVODE absolute tolerance, all components (default 1e-10) */
     double h;              /* RK4 step [s] (default 0.01) */
-    double dt_out;         /* output interval [s] (> 0) */
+    double dt_out;         /* output interval [s]; <= 0: output at the breakpoints */
     long max_steps;        /* CVODE steps between outputs (default 100000) */
 } vmm_sim_opts;
 
