@@ -40,8 +40,8 @@ void vmm_turning_metrics(vmm_metrics *m, const double *p0, double psi0, const do
 static int track_cols(const vmm_run *tr, int *ct, int *cx, int *cy, int *cp, vmm_err *err)
 {
     *ct = vmm_run_col(tr, "time");
-    *cx = cx ? vmm_run_col(tr, "x0") : 0;
-    *cy = cy ? vmm_run_col(tr, "y0") : 0;
+    if (cx) *cx = vmm_run_col(tr, "x0");
+    if (cy) *cy = vmm_run_col(tr, "y0");
     *cp = vmm_run_col(tr, "psi");
     if (*ct < 0) return vmm_err_set(err, "metrics: track has no column 'time'");
     if (cx && *cx < 0) return vmm_err_set(err, "metrics: track has no column 'x0'");
@@ -114,11 +114,10 @@ int vmm_turning_metrics_track(vmm_metrics *m, const vmm_run *tr, double t_exec, 
 int vmm_zigzag_metrics_track(vmm_metrics *m, const vmm_run *tr, double t_exec,
                              double rudder_deg, double trigger_deg, vmm_err *err)
 {
-    int ct, cp, k, cx = 0, cy = 0;
+    int ct, cp, k;
     size_t i0, i, hint = 0;
     double psi0, b = trigger_deg * DEG, s = rudder_deg > 0 ? -1.0 : 1.0; /* port rudder: psi falls */
     double over[2] = {NAN, NAN};
-    (void)cx; (void)cy;
     if (track_cols(tr, &ct, NULL, NULL, &cp, err) != 0) return -1;
     if (!(trigger_deg > 0) || !(rudder_deg != 0) || !isfinite(rudder_deg))
         return vmm_err_set(err, "metrics: zigzag needs a nonzero rudder and a trigger > 0 (got %g/%g)",
