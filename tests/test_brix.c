@@ -15,7 +15,7 @@ static void check_printed(double v, const pub *p, const char *ship)
     double scaled = v * 1000.0, f = pow(10.0, p->decimals);
     double rounded = floor(scaled * f + 0.5) / f;
     fprintf(stderr, "brix %-6s %-7s %10.5f (paper %g)\n", ship, p->name, scaled, p->value);
-    assert_close(rounded, p->value, 1e-12, 1e-12);
+    assert_close(rounded, p->value, VMM_TOL(1e-12, 3e-5), VMM_TOL(1e-12, 1e-05));
 }
 
 static double get(vmm_model *m, const char *name)
@@ -49,7 +49,7 @@ static void check_ship(const vmm_ship *s, const pub *tab, size_t n, const char *
         vmm_model p;
         assert_int_equal(vmm_brix(&p, s, VMM_XUDOT_PHYSICAL), VMM_OK);
         assert_true(m.Xudot > 0);
-        assert_close(p.Xudot, -m.Xudot, 1e-15, 0);
+        assert_close(p.Xudot, -m.Xudot, VMM_TOL(1e-15, 3e-5), 0);
         assert_close(p.Yvdot, m.Yvdot, 0, 0);
         assert_close(p.Nrdot, m.Nrdot, 0, 0);
         for (k = 0; k < m.nYN; k++) assert_close(p.N[k], m.N[k], 0, 0);

@@ -10,7 +10,10 @@
 #include "core_fixtures.h"
 
 #define NSTATES 300
-#define REL_TOL 1e-6
+/* float: FD in single precision cannot resolve 1e-6; the step is larger there too */
+#define REL_TOL VMM_TOL(1e-6, 2e-2)
+#define FLOOR VMM_TOL(1e-3, 1e-1)  /* entries below FLOOR x the row's largest are compared absolutely */
+#define FD_STEP VMM_TOL(1e-3, 1e-2)
 
 typedef struct jac_stats { int n; int skipped; double worst; } jac_stats;
 
@@ -50,10 +53,10 @@ static void check_state(jac_stats *st, const vmm_system *sys, const vmm_real *x,
     {   /* f with and without the Jacobian request must agree */
         vmm_real f2[6];
         assert_int_equal(vmm_system_f(sys, f2, NULL, x, c), VMM_OK);
-        for (i = 0; i < 6; i++) assert_close(f2[i], f[i], 1e-10, 1e-14);
+        for (i = 0; i < 6; i++) assert_close(f2[i], f[i], VMM_TOL(1e-10, 3e-5), VMM_TOL(1e-14, 1e-07));
     }
     for (j = 0; j < 6; j++) {
-        fd_column(col, sys, x, c, j, 1e-3 * scale[j]);
+        fd_column(col, sys, x, c, j, FD_STEP * scale[j]);
         for (i = 0; i < 6; i++) Jfd[i * 6 + j] = col[i];
     }
     for (i = 0; i < 6; i++) {
@@ -66,7 +69,7 @@ static void check_state(jac_stats *st, const vmm_system *sys, const vmm_real *x,
     for (i = 0; i < 6; i++)
         for (j = 0; j < 6; j++) {
             double a = J[i * 6 + j], b = Jfd[i * 6 + j];
-            double den = fmax(fabs(b), 1e-3 * rowmax[i] / scale[j]);
+            double den = fmax(fabs(b), FLOOR * rowmax[i] / scale[j]);
             double err = den > 0 ? fabs(a - b) / den : fabs(a - b);
             if (err > st->worst) st->worst = err;
             if (!(err <= REL_TOL)) {

@@ -55,23 +55,23 @@ static void test_chol_known(void **state)
             A[i * 4 + j] = (vmm_real)s;
         }
     assert_int_equal(vmm_chol(L, A, 4), VMM_OK);
-    for (i = 0; i < 16; i++) assert_close(L[i], L0[i], 1e-5, 1e-5);
+    for (i = 0; i < 16; i++) assert_close(L[i], L0[i], VMM_TOL(1e-5, 3e-5), 1e-5);
     /* in place: L aliases A; upper triangle zeroed */
     assert_int_equal(vmm_chol(A, A, 4), VMM_OK);
-    for (i = 0; i < 16; i++) assert_close(A[i], L0[i], 1e-5, 1e-5);
+    for (i = 0; i < 16; i++) assert_close(A[i], L0[i], VMM_TOL(1e-5, 3e-5), 1e-5);
     /* triangular solves: residuals */
     b[0] = 1; b[1] = -2; b[2] = 0.5; b[3] = 3;
     assert_int_equal(vmm_trsv_lower(x, L, b, 4), VMM_OK);
     for (i = 0; i < 4; i++) {
         double s = 0;
         for (k = 0; k < 4; k++) s += L[i * 4 + k] * x[k];
-        assert_close(s, b[i], 1e-5, 1e-6);
+        assert_close(s, b[i], VMM_TOL(1e-5, 3e-5), 1e-6);
     }
     assert_int_equal(vmm_trsv_lower_t(x, L, b, 4), VMM_OK);
     for (i = 0; i < 4; i++) {
         double s = 0;
         for (k = 0; k < 4; k++) s += L[k * 4 + i] * x[k];
-        assert_close(s, b[i], 1e-5, 1e-6);
+        assert_close(s, b[i], VMM_TOL(1e-5, 3e-5), 1e-6);
     }
     /* chol_solve with x aliasing b */
     for (i = 0; i < 4; i++) r[i] = b[i];
@@ -122,7 +122,7 @@ static void test_spd_inv_hilbert(void **state)
         for (i = 0; i < n; i++)
             for (j = 0; j < n; j++) assert_close(P[i * n + j], i == j ? 1.0 : 0.0, 0, sizeof(vmm_real) == 4 ? 5e-2 : 1e-9);
         assert_int_equal(vmm_spd_inv(H, H, n, W), VMM_OK);
-        for (i = 0; i < n * n; i++) assert_close(H[i], Hi[i], 1e-12, 0);
+        for (i = 0; i < n * n; i++) assert_close(H[i], Hi[i], VMM_TOL(1e-12, 3e-5), 0);
     }
 }
 

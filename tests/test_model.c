@@ -154,7 +154,7 @@ static void test_fixed_and_tied(void **state)
     fx_ship_wpcc(&s);
     assert_int_equal(fx_mavmm_wpcc(&m, &s), 0);
     assert_int_equal(flag_of(&m, "Xthrust"), VMM_TERM_FIXED);
-    assert_close(coef_of(&m, "Xthrust"), 0.883, 1e-12, 0);
+    assert_close(coef_of(&m, "Xthrust"), 0.883, VMM_TOL(1e-12, 3e-5), 0);
     assert_int_equal(flag_of(&m, "Ythrust"), VMM_TERM_FIXED);
     assert_int_equal(flag_of(&m, "Nthrust"), VMM_TERM_FIXED);
     assert_int_equal(flag_of(&m, "Ydelta"), VMM_TERM_TIED);
@@ -163,15 +163,15 @@ static void test_fixed_and_tied(void **state)
     assert_int_equal(flag_of(&m, "Yv"), VMM_TERM_FREE);
     assert_int_equal(flag_of(&m, "Ndelta"), VMM_TERM_FREE);
     /* Y = N / x_r', x_r' = -2.42 / 5.0146 */
-    assert_close(coef_of(&m, "Ydelta"), -1.993e-3 / (-2.42 / 5.014563106796117), 1e-12, 0);
-    assert_close(coef_of(&m, "Yvvdelta"), -19.051e-3 / (-2.42 / 5.014563106796117), 1e-12, 0);
+    assert_close(coef_of(&m, "Ydelta"), -1.993e-3 / (-2.42 / 5.014563106796117), VMM_TOL(1e-12, 3e-5), 0);
+    assert_close(coef_of(&m, "Yvvdelta"), -19.051e-3 / (-2.42 / 5.014563106796117), VMM_TOL(1e-12, 3e-5), 0);
     /* KVLCC2: single screw, Ythrust free */
     fx_ship_kvlcc2(&s);
     assert_int_equal(fx_mavmm_kvlcc2(&m, &s), 0);
     assert_int_equal(flag_of(&m, "Ythrust"), VMM_TERM_FREE);
     assert_int_equal(flag_of(&m, "Nthrust"), VMM_TERM_FREE);
-    assert_close(coef_of(&m, "Xthrust"), 0.755, 1e-12, 0);
-    assert_close(coef_of(&m, "Ythrustdelta"), -391.596e-3 / (-3.5 / 7.0), 1e-12, 0);
+    assert_close(coef_of(&m, "Xthrust"), 0.755, VMM_TOL(1e-12, 3e-5), 0);
+    assert_close(coef_of(&m, "Ythrustdelta"), -391.596e-3 / (-3.5 / 7.0), VMM_TOL(1e-12, 3e-5), 0);
     /* AVMM: every Y term with delta is tied */
     assert_int_equal(vmm_model_init(&m, VMM_AVMM, &s), VMM_OK);
     {
@@ -213,9 +213,9 @@ static void test_forces_mavmm(void **state)
                    -1.274e-3 / xr * d - 391.596e-3 / xr * T * d + 77.34e-3 * T - 19.257e-3 / xr * v * v * d;
         assert_int_equal(vmm_model_forces(F, &m, (vmm_real)u, (vmm_real)v, (vmm_real)r, (vmm_real)d,
                                           (vmm_real)T), VMM_OK);
-        assert_close(F[0], X, 1e-12, 1e-15);
-        assert_close(F[1], Y, 1e-12, 1e-15);
-        assert_close(F[2], N, 1e-12, 1e-15);
+        assert_close(F[0], X, VMM_TOL(1e-12, 3e-5), VMM_TOL(1e-15, 1e-7));
+        assert_close(F[1], Y, VMM_TOL(1e-12, 3e-5), VMM_TOL(1e-15, 1e-7));
+        assert_close(F[2], N, VMM_TOL(1e-12, 3e-5), VMM_TOL(1e-15, 1e-7));
     }
 }
 
@@ -229,16 +229,16 @@ static void test_monomial(void **state)
     int i;
     (void)state;
     val = (double)vmm_monomial_eval(&e, 0.9, -0.2, 0.3, 0.15, 0.01, d);
-    assert_close(val, 0.81 * -0.2 * 0.027 * 0.15 * 0.01, 1e-12, 0);
+    assert_close(val, 0.81 * -0.2 * 0.027 * 0.15 * 0.01, VMM_TOL(1e-12, 3e-5), 0);
     for (i = 0; i < 5; i++) {
-        double pp[5], pm[5], h = 1e-6, fp, fm;
+        double pp[5], pm[5], h = VMM_TOL(1e-6, 1e-3), fp, fm;
         memcpy(pp, p, sizeof pp);
         memcpy(pm, p, sizeof pm);
         pp[i] += h;
         pm[i] -= h;
         fp = (double)vmm_monomial_eval(&e, pp[0], pp[1], pp[2], pp[3], pp[4], NULL);
         fm = (double)vmm_monomial_eval(&e, pm[0], pm[1], pm[2], pm[3], pm[4], d2);
-        assert_close(d[i], (fp - fm) / (2 * h), 1e-6, 1e-15);
+        assert_close(d[i], (fp - fm) / ((double)(vmm_real)pp[i] - (double)(vmm_real)pm[i]), VMM_TOL(1e-6, 1e-3), VMM_TOL(1e-15, 1e-9));
     }
 }
 

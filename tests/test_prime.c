@@ -24,11 +24,11 @@ static void test_denominators(void **state)
         vmm_real den, p, back;
         const double x = 0.37 + (double)i;
         assert_int_equal(vmm_prime_denominator(&den, tab[i].k, (vmm_real)L, (vmm_real)rho, (vmm_real)V), VMM_OK);
-        assert_close(den, tab[i].den, 1e-14, 0);
+        assert_close(den, tab[i].den, VMM_TOL(1e-14, 3e-5), 0);
         assert_int_equal(vmm_prime(&p, (vmm_real)x, tab[i].k, (vmm_real)L, (vmm_real)rho, (vmm_real)V), VMM_OK);
-        assert_close(p, x / tab[i].den, 1e-14, 0);
+        assert_close(p, x / tab[i].den, VMM_TOL(1e-14, 3e-5), 0);
         assert_int_equal(vmm_unprime(&back, p, tab[i].k, (vmm_real)L, (vmm_real)rho, (vmm_real)V), VMM_OK);
-        assert_close(back, x, 1e-14, 0);
+        assert_close(back, x, VMM_TOL(1e-14, 3e-5), 0);
         /* zero speed: refused for the kinds that depend on V, fine for the others */
         {
             vmm_status st = vmm_prime(&p, (vmm_real)x, tab[i].k, (vmm_real)L, (vmm_real)rho, 0);
@@ -47,7 +47,7 @@ static void test_total_speed(void **state)
     vmm_real V;
     (void)state;
     assert_int_equal(vmm_total_speed(&V, 3, -4), VMM_OK);
-    assert_close(V, 5, 1e-15, 0);
+    assert_close(V, 5, VMM_TOL(1e-15, 3e-5), 0);
     assert_int_equal(vmm_total_speed(&V, 0, 0), VMM_ESPEED);
     assert_close(V, 0, 0, 0);
     assert_int_equal(vmm_total_speed(&V, (vmm_real)(0.5 * VMM_MIN_SPEED), 0), VMM_ESPEED);
@@ -111,11 +111,11 @@ static void compare(const char *name, const vmm_ship *s, const vmm_model *m, vmm
         for (i = 0; i < 3; i++) {
             double e = fabs(f[3 + i] - acc[i]) / (fabs(acc[i]) + 1e-9);
             if (e > worst) worst = e;
-            assert_close(f[3 + i], acc[i], 1e-10, 1e-14);
+            assert_close(f[3 + i], acc[i], VMM_TOL(1e-10, 3e-4), VMM_TOL(1e-14, 1e-6));
         }
         /* kinematics */
-        assert_close(f[0], x[3] * cos(x[2]) - x[4] * sin(x[2]), 1e-12, 1e-15);
-        assert_close(f[1], x[3] * sin(x[2]) + x[4] * cos(x[2]), 1e-12, 1e-15);
+        assert_close(f[0], x[3] * cos(x[2]) - x[4] * sin(x[2]), VMM_TOL(1e-12, 3e-5), VMM_TOL(1e-15, 1e-08));
+        assert_close(f[1], x[3] * sin(x[2]) + x[4] * cos(x[2]), VMM_TOL(1e-12, 3e-5), VMM_TOL(1e-15, 1e-08));
         assert_close(f[2], x[5], 0, 0);
     }
     fprintf(stderr, "prime vs SI %-14s worst rel diff %.2e\n", name, worst);

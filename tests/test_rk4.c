@@ -46,13 +46,14 @@ static void test_order(void **state)
 {
     double e1, e2, e3;
     (void)state;
-    e1 = run_err(0.1, 4.0);
-    e2 = run_err(0.05, 4.0);
-    e3 = run_err(0.025, 4.0);
+    /* float: larger steps so that the truncation error stays well above single-precision rounding */
+    e1 = run_err(VMM_TOL(0.1, 0.4), 4.0);
+    e2 = run_err(VMM_TOL(0.05, 0.2), 4.0);
+    e3 = run_err(VMM_TOL(0.025, 0.1), 4.0);
     fprintf(stderr, "rk4 errors %.3e %.3e %.3e, ratios %.2f %.2f\n", e1, e2, e3, e1 / e2, e2 / e3);
-    assert_true(e1 < 1e-3);
-    assert_close(e1 / e2, 16.0, 0.1, 0);
-    assert_close(e2 / e3, 16.0, 0.1, 0);
+    assert_true(e1 < VMM_TOL(1e-3, 0.1));
+    assert_close(e1 / e2, 16.0, VMM_TOL(0.1, 0.2), 0);
+    assert_close(e2 / e3, 16.0, VMM_TOL(0.1, 0.2), 0);
 }
 
 static void test_euler_order(void **state)
@@ -110,12 +111,12 @@ static void test_straight_line(void **state)
     c.rev = 0;
     x[0] = 0; x[1] = 0; x[2] = (vmm_real)psi0; x[3] = (vmm_real)U; x[4] = 0; x[5] = 0;
     for (k = 0; k < n; k++) assert_int_equal(vmm_rk4_step(x, vmm_system_f, &sys, x, &c, (vmm_real)h), VMM_OK);
-    assert_close(x[3], U, 1e-9, 0);
-    assert_close(x[4], 0, 0, 1e-12);
-    assert_close(x[5], 0, 0, 1e-12);
-    assert_close(x[2], psi0, 1e-12, 0);
-    assert_close(x[0], U * tend * cos(psi0), 1e-9, 0);
-    assert_close(x[1], U * tend * sin(psi0), 1e-9, 0);
+    assert_close(x[3], U, VMM_TOL(1e-9, 3e-4), 0);
+    assert_close(x[4], 0, 0, VMM_TOL(1e-12, 1e-05));
+    assert_close(x[5], 0, 0, VMM_TOL(1e-12, 1e-05));
+    assert_close(x[2], psi0, VMM_TOL(1e-12, 3e-5), 0);
+    assert_close(x[0], U * tend * cos(psi0), VMM_TOL(1e-9, 3e-4), 0);
+    assert_close(x[1], U * tend * sin(psi0), VMM_TOL(1e-9, 3e-4), 0);
 }
 
 int main(void)
