@@ -76,6 +76,21 @@ build/firmware/qemu-run.txt: build/firmware/firmware-qemu.elf
 	    mv $@.tmp $@; \
 	else echo "qemu-arm not installed: firmware-qemu.elf not run" > $@; fi
 
+# ---- instruction counts (make bench) ----
+build/bench/cross_steps: bench/cross_steps.c $(FW_DIR)/wpcc.c $(FW_HDR) $(BUILD)/libvmm.a
+	@mkdir -p $(@D)
+	$(CC) $(WARN_CORE) -O2 -g $(CPPFLAGS_ALL) -I$(FW_DIR) -o $@ bench/cross_steps.c $(FW_DIR)/wpcc.c \
+	    $(BUILD)/libvmm.a -lm
+
+build/firmware/cross_steps-m4f.elf: bench/cross_steps.c $(FW_DIR)/wpcc.c $(FW_DIR)/qemu_sys.c $(FW_HDR) build/m4f/libvmm.a
+	@mkdir -p $(@D)
+	$(CROSS_CC) $(FW_CFLAGS) -DSTEPS_QEMU -o $@ bench/cross_steps.c $(FW_DIR)/wpcc.c $(FW_DIR)/qemu_sys.c $(FW_LIBS)
+
+BENCH_EXTRA += bench-cross
+.PHONY: bench-cross
+bench-cross: cross build/bench/cross_steps build/firmware/cross_steps-m4f.elf
+	@sh scripts/bench-cross.sh build/bench/cross_steps build/firmware/cross_steps-m4f.elf
+
 .PHONY: cross cross-libs cross-report
 cross-libs: build/m4f/libvmm.a build/m7/libvmm.a
 

@@ -1,0 +1,102 @@
+/* bench/cross_steps.c -- a fixed workload for counting instructions per EKF and RTS step:
+ *     cross_steps MODE N      (N <= STEPS_NMAX samples of the firmware's synthetic zigzag)
+ *   MODE 0  setup only: the stub makes N measurements, the system and the filter are set up;
+ *   MODE 1  setup + N-1 EKF steps (vmm_ekf_step: Euler predict + Joseph update);
+ *   MODE 2  setup + N-1 EKF steps that keep x, P, x-, P-, A for the smoother;
+ *   MODE 3  mode 2 + the RTS backward pass over the N samples (vmm_rts_smooth);
+ *   MODE 4  setup + N-1 RK4 steps of 0.1 s from the last stub state (the firmware's 30 s
+ *           prediction is FW_PREDICT_N = 300 of them).
+ * Per step: cost(1, N2) - cost(0, N2) - (cost(1, N1) - cost(0, N1)), divided by N2 - N1
+ * (setup and the stub cancel), and likewise 3 against 2 for RTS (scripts/bench-cross.sh).
+ * Built for the host (double core; counted by callgrind) and for the M4F (float core; run and
+ * counted by qemu-arm, entry from examples/firmware/qemu_sys.c). Static storage only, no stdio. */
+#include "firmware.h"
+#include "vmm/ekf.h"
+#include "vmm/rts.h"
+#include "vmm/rk4.h"
+
+#define STEPS_NMAX 400
+
+static fw_stub stub;
+static vmm_system sys;
+static vmm_ekf ekf;
+static vmm_real Z[STEPS_NMAX * 3];
+static vmm_controls C[STEPS_NMAX];
+static vmm_real Xf[STEPS_NMAX * 6], Pf[STEPS_NMAX * 36], Xp[STEPS_NMAX * 6],
+    Pp[STEPS_NMAX * 36], A[STEPS_NMAX * 36];
+
+static int steps_parse(const char *s)
+{
+    int v = 0;
+    if (!s || !*s) return -1;
+    for (; *s; s++) {
+        if (*s < '0' || *s > '9' || v > 100000) return -1;
+        v = 10 * v + (*s - '0');
+    }
+    return v;
+}
+
+static int steps_run(int mode, int n)
+{
+    const vmm_real h = VMM_R(0.01);
+    const vmm_real s_pos = VMM_R(0.05) / VMM_R(3.0), s_psi = VMM_DEG2RAD(VMM_R(0.5)) / VMM_R(3.0);
+    const vmm_real q[3] = {VMM_R(0.003) * h, VMM_R(0.003) * h, VMM_R(0.0019) * VMM_PI / VMM_R(180.0) * h};
+    vmm_real x0[6], P0[36], Q[9], R[9];
+    vmm_status st;
+    int i, k;
+
+    st = fw_stub_init(&stub);
+    for (k = 0; k < n && st == VMM_OK; k++) st = fw_stub_measure(&stub, Z + 3 * k, C + k);
+    if (st == VMM_OK) st = fw_wpcc_system(&sys);
+    for (i = 0; i < 36; i++) P0[i] = VMM_R(0.0);
+    for (i = 0; i < 9; i++) Q[i] = R[i] = VMM_R(0.0);
+    for (i = 0; i < 3; i++) Q[4 * i] = q[i];
+    R[0] = R[4] = s_pos * s_pos;
+    R[8] = s_psi * s_psi;
+    P0[0] = P0[7] = s_pos * s_pos;
+    P0[14] = s_psi * s_psi;
+    P0[21] = q[0]; P0[28] = q[1]; P0[35] = q[2];
+    for (i = 0; i < 3; i++) x0[i] = Z[i];
+    x0[3] = VMM_R(0.96177); x0[4] = VMM_R(0.0); x0[5] = VMM_R(0.0);
+    if (st == VMM_OK) st = vmm_ekf_init(&ekf, x0, P0, Q, R);
+    if (st != VMM_OK || mode == 0) return (int)st;
+    if (mode == 4) {
+        vmm_real x[6];
+        for (i = 0; i < 6; i++) x[i] = stub.x[i];
+        for (k = 1; k < n && st == VMM_OK; k++)
+            st = vmm_rk4_step(x, vmm_system_f, &sys, x, C + n - 1, FW_PREDICT_H);
+        return (int)st;
+    }
+    for (i = 0; i < 6; i++) Xf[i] = ekf.x[i];
+    for (i = 0; i < 36; i++) Pf[i] = ekf.P[i];
+    for (k = 1; k < n && st == VMM_OK; k++) {
+        if (mode == 1) {
+            st = vmm_ekf_step(&ekf, vmm_system_f, &sys, C + k, h, Z + 3 * k, VMM_EKF_MEAS_ALL, NULL);
+            continue;
+        }
+        st = vmm_ekf_predict(&ekf, vmm_system_f, &sys, C + k, h, A + 36 * k);
+        for (i = 0; i < 6; i++) Xp[6 * k + i] = ekf.x[i];
+        for (i = 0; i < 36; i++) Pp[36 * k + i] = ekf.P[i];
+        if (st == VMM_OK) st = vmm_ekf_update(&ekf, Z + 3 * k, VMM_EKF_MEAS_ALL);
+        for (i = 0; i < 6; i++) Xf[6 * k + i] = ekf.x[i];
+        for (i = 0; i < 36; i++) Pf[36 * k + i] = ekf.P[i];
+    }
+    if (st == VMM_OK && mode == 3)
+        st = vmm_rts_smooth(Xf, Pf, NULL, Xf, Pf, Xp, Pp, A, (size_t)n);
+    return (int)st;
+}
+
+static int steps_main(int argc, char **argv)
+{
+    int mode = argc > 1 ? steps_parse(argv[1]) : -1, n = argc > 2 ? steps_parse(argv[2]) : -1;
+    if (mode < 0 || mode > 4 || n < 2 || n > STEPS_NMAX) return 2;
+    return steps_run(mode, n) == VMM_OK ? 0 : 1;
+}
+
+#ifdef STEPS_QEMU
+int qemu_main(int argc, char **argv);
+int qemu_main(int argc, char **argv) { return steps_main(argc, argv); }
+#else
+int main(int argc, char **argv);
+int main(int argc, char **argv) { return steps_main(argc, argv); }
+#endif
