@@ -57,8 +57,12 @@ vmm_status vmm_prime(vmm_real *dst, vmm_real src, vmm_prime_kind kind, vmm_real 
     if (!dst) return VMM_EINVAL;
     st = vmm_prime_denominator(&den, kind, L, rho, V);
     if (st != VMM_OK) return st;
-    *dst = src / den;
-    return VMM_ISFINITE(*dst) ? VMM_OK : VMM_ENONFINITE;
+    {
+        const vmm_real y = src / den;
+        if (!VMM_ISFINITE(y)) return VMM_ENONFINITE;
+        *dst = y;
+    }
+    return VMM_OK;
 }
 
 vmm_status vmm_unprime(vmm_real *dst, vmm_real src, vmm_prime_kind kind, vmm_real L, vmm_real rho, vmm_real V)
@@ -68,6 +72,10 @@ vmm_status vmm_unprime(vmm_real *dst, vmm_real src, vmm_prime_kind kind, vmm_rea
     if (!dst) return VMM_EINVAL;
     st = vmm_prime_denominator(&den, kind, L, rho, V);
     if (st != VMM_OK) return st;
-    *dst = src * den;
-    return VMM_ISFINITE(*dst) ? VMM_OK : VMM_ENONFINITE;
+    {
+        const vmm_real y = src * den;
+        if (!VMM_ISFINITE(y)) return VMM_ENONFINITE;
+        *dst = y;
+    }
+    return VMM_OK;
 }

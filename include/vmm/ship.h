@@ -33,8 +33,10 @@ typedef struct vmm_ship {
     vmm_real wake_neg[4]; /* C1..C4 for beta_p <= 0 */
 } vmm_ship;
 
-/* Checks that a ship description is physically usable (positive L, m, I_z, rho, ...).
- * VMM_EINVAL or VMM_ENONFINITE otherwise. */
+/* Checks that a ship description is physically usable: every real finite (VMM_ENONFINITE);
+ * L, B, T, CB (<= 1), volume, m, I_z, rho, lambda > 0; n_prop >= 0; tdf < 1; speed and
+ * rudder_rate >= 0; x_r != 0 (the rudder ties divide by it); with has_propeller: n_prop >= 1,
+ * D > 0, 0 <= w_p0 < 1 and finite kt and wake coefficients (VMM_EINVAL otherwise). */
 vmm_status vmm_ship_check(const vmm_ship *ship);
 
 #endif
