@@ -105,7 +105,7 @@ int vmm_hsva_parse(vmm_run *run, const char *text, size_t len, const char *name,
             }
         }
         if (run->n > 0 && !(in[0] > tprev)) {
-            vmm_err_set(err, "%s:%zu: column 'time': time %.17g %s the previous row's %.17g; time must "
+            vmm_err_set(err, "%s:%zu: column 'time': time %.9f %s the previous row's %.9f; time must "
                         "increase strictly", name, line, in[0], in[0] == tprev ? "repeats" : "is before", tprev);
             goto fail;
         }

@@ -228,8 +228,8 @@ int vmm_ship_parse(vmm_ship *ship, const char *text, size_t len, const char *nam
     }
     for (k = 0; k < NSHIP; k++)
         if (!ship_fields[k].group && !seen[k])
-            return vmm_err_set(err, "%s:%zu: field '%s': missing (%s)", name, it.line ? it.line : 1,
-                               ship_fields[k].name, ship_fields[k].what);
+            return vmm_err_set(err, "%s:%zu: field '%s': missing (%s): not given in the file's %zu lines", name,
+                               it.line ? it.line : 1, ship_fields[k].name, ship_fields[k].what, it.line);
     if (ngroup) {
         for (k = 0; k < NSHIP; k++)
             if (ship_fields[k].group && !seen[k]) {

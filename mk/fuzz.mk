@@ -1,0 +1,65 @@
+# mk/fuzz.mk -- libFuzzer targets (issue #2).
+#
+#   make fuzz                 builds every tests/fuzz/fuzz_NAME.c with clang
+#                             -fsanitize=fuzzer,address,undefined into build/fuzz/fuzz_NAME and runs
+#                             each for FUZZ_SECONDS (default 60) on a copy of its seed corpus
+#                             tests/fuzz/corpus_NAME/ (when present; new inputs go to
+#                             build/fuzz/corpus_NAME, the seeds in the repository stay as they are)
+#   make fuzz-smoke           the same for FUZZ_SMOKE_SECONDS (default 10) per target; part of
+#                             `make check` (CHECK_EXTRA); skipped with a message without clang
+#   make fuzz-build           only builds the targets
+#   make fuzz FUZZ_TARGETS=run   one target only
+#
+# Adding a target: drop tests/fuzz/fuzz_NAME.c (defining LLVMFuzzerTestOneInput). It is linked
+# with all core sources (src/*.c) and -lm. A target needing more sets, in its own mk fragment or
+# here, FUZZ_SRCS_NAME (extra .c files) and FUZZ_LIBS_NAME (extra -l flags), and optionally
+# FUZZ_ARGS_NAME (extra libFuzzer options, e.g. -max_len=4096).
+
+FUZZ_CC ?= clang
+FUZZ_SECONDS ?= 60
+FUZZ_SMOKE_SECONDS ?= 10
+FUZZ_DIR := build/fuzz
+FUZZ_CFLAGS := -std=c99 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
+               -fno-omit-frame-pointer -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -Iinclude \
+               -I/usr/include/suitesparse -I$(BUILD)/gen
+FUZZ_ALL := $(patsubst tests/fuzz/fuzz_%.c,%,$(wildcard tests/fuzz/fuzz_*.c))
+FUZZ_TARGETS ?= $(FUZZ_ALL)
+
+# the host text readers (fuzz_run.c)
+FUZZ_SRCS_run := src/host/err.c src/host/run.c src/host/io.c src/host/hsva.c
+FUZZ_ARGS_run := -max_len=8192
+
+$(FUZZ_DIR)/fuzz_%: tests/fuzz/fuzz_%.c $(CORE_SRC) $(HOST_SRC) $(wildcard include/vmm/*.h include/vmm/host/*.h src/*.h)
+	@mkdir -p $(@D)
+	$(FUZZ_CC) $(FUZZ_CFLAGS) -o $@ $< $(CORE_SRC) $(FUZZ_SRCS_$*) -lm $(FUZZ_LIBS_$*)
+
+.PHONY: fuzz fuzz-build fuzz-smoke fuzz-run
+fuzz-build: $(patsubst %,$(FUZZ_DIR)/fuzz_%,$(FUZZ_TARGETS))
+
+# fuzz-run: runs each built target for FUZZ_SECONDS; a crash stops with its reproducer path.
+fuzz-run: fuzz-build
+	@for t in $(FUZZ_TARGETS); do \
+	  mkdir -p $(FUZZ_DIR)/corpus_$$t $(FUZZ_DIR)/artifacts_$$t; \
+	  seeds=""; [ -d tests/fuzz/corpus_$$t ] && seeds=tests/fuzz/corpus_$$t; \
+	  echo "fuzz: $$t for $(FUZZ_SECONDS) s"; \
+	  $(FUZZ_DIR)/fuzz_$$t -max_total_time=$(FUZZ_SECONDS) -rss_limit_mb=2048 -print_final_stats=1 \
+	    -artifact_prefix=$(FUZZ_DIR)/artifacts_$$t/ $(FUZZ_ARGS_$$t) \
+	    $(FUZZ_DIR)/corpus_$$t $$seeds > $(FUZZ_DIR)/fuzz_$$t.log 2>&1 \
+	    || { tail -40 $(FUZZ_DIR)/fuzz_$$t.log; echo "fuzz: $$t FAILED (log $(FUZZ_DIR)/fuzz_$$t.log)"; exit 1; }; \
+	  grep -E '^stat::number_of_executed_units' $(FUZZ_DIR)/fuzz_$$t.log | sed "s/^/fuzz: $$t /"; \
+	done
+
+fuzz:
+	@if ! command -v $(FUZZ_CC) >/dev/null 2>&1; then echo "fuzz: $(FUZZ_CC) not found, cannot build libFuzzer targets" >&2; exit 1; fi
+	@$(MAKE) --no-print-directory fuzz-run
+
+fuzz-smoke:
+	@if ! command -v $(FUZZ_CC) >/dev/null 2>&1; then \
+	  echo "fuzz-smoke: SKIPPED: $(FUZZ_CC) not found (libFuzzer targets need clang)"; \
+	elif ! printf 'int LLVMFuzzerTestOneInput(const char *d, unsigned long n){(void)d;(void)n;return 0;}\n' | \
+	    $(FUZZ_CC) -x c -fsanitize=fuzzer,address,undefined -o $(FUZZ_DIR)-probe - >/dev/null 2>&1; then \
+	  echo "fuzz-smoke: SKIPPED: $(FUZZ_CC) cannot link -fsanitize=fuzzer (install libclang-rt-14-dev)"; \
+	else rm -f $(FUZZ_DIR)-probe; \
+	  $(MAKE) --no-print-directory fuzz-run FUZZ_SECONDS=$(FUZZ_SMOKE_SECONDS); fi
+
+CHECK_EXTRA += fuzz-smoke
