@@ -12,6 +12,7 @@
 
 #include "vmm/host/plot.h"
 #include "vmm/host/run.h"
+#include "vmm/host/io.h"
 
 static char dir[128];
 
@@ -630,6 +631,27 @@ static void test_errors_cli(void **state)
     { struct stat st; assert_int_equal(stat(pic, &st), 0); }
     /* the kept script redraws the picture by itself */
     assert_int_equal(vmm_test_run(out, sizeof out, "cd %s && rm -f cli.png && gnuplot cli.gp && test -s cli.png", dir), 0);
+    /* --ship: the outline has the ship's length and beam (the first outline sits at the start) */
+    {
+        vmm_ship ship;
+        vmm_err err;
+        char *s;
+        double *v;
+        size_t rows, cols;
+        assert_int_equal(vmm_ship_read(&ship, "data/wpcc.ship", &err), 0);
+        assert_int_equal(vmm_test_run(out, sizeof out, "%s plot track %s --ship data/wpcc.ship --script-only --out %s/ship.svg",
+                                      vmm_test_prog(), csv, dir), 0);
+        snprintf(pic, sizeof pic, "%s/ship.gp", dir);
+        s = slurp(pic, NULL);
+        assert_non_null(s);
+        v = read_block(s, "outline1", &rows, &cols);
+        assert_non_null(v);
+        /* psi = 0 at the start: bow at x0 + L/2; the starboard shoulder at y0 + B/2 */
+        assert_close(v[4 * 2 + 0], VMM_RUN_AT(&a, 0, 1) + 0.5 * (double)ship.L, 0, 1e-12);
+        assert_close(v[6 * 2 + 1], VMM_RUN_AT(&a, 0, 2) + 0.5 * (double)ship.B, 0, 1e-12);
+        free(v);
+        free(s);
+    }
     vmm_run_free(&a);
 }
 

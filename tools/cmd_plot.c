@@ -6,6 +6,7 @@
 #include "cmds.h"
 #include "vmm/host/plot.h"
 #include "vmm/host/run.h"
+#include "vmm/host/io.h"
 
 const char vmm_help_plot[] =
     "vmm plot KIND RUN.csv... --out FILE.svg|FILE.png [options]\n"
@@ -21,7 +22,9 @@ const char vmm_help_plot[] =
     "    --out FILE          picture, .svg or .png (required)\n"
     "    --label NAME        legend name of the next run, in order (repeatable; default file name)\n"
     "    --measured RUN.csv  montecarlo: a measured run to overlay\n"
-    "    --length L --beam B hull outline size [m] (default: a tenth of the track extent)\n"
+    "    --ship S.ship       hull outline length L and beam B from the ship file\n"
+    "    --length L --beam B hull outline size [m] (default: --ship, else a tenth of the track\n"
+    "                        extent and B = 0.18 L)\n"
     "    --outline-every S   seconds between ship outlines (default: about ten; 0 none)\n"
     "    --title TEXT        picture title\n"
     "    --size WxH          picture size in pixels\n"
@@ -43,7 +46,7 @@ int vmm_cmd_plot(int argc, char **argv)
     vmm_plot_kind kind;
     vmm_plot_opts o;
     vmm_err err = {{0}};
-    const char *out = NULL, *measured = NULL;
+    const char *out = NULL, *measured = NULL, *ship = NULL;
     const char **paths, **labels;
     size_t np = 0, nl = 0;
     int i, rc = 1;
@@ -88,6 +91,7 @@ int vmm_cmd_plot(int argc, char **argv)
         else if (!strcmp(a, "--label")) labels[nl++] = argv[++i];
         else if (!strcmp(a, "--measured")) measured = argv[++i];
         else if (!strcmp(a, "--title")) o.title = argv[++i];
+        else if (!strcmp(a, "--ship")) ship = argv[++i];
         else if (!strcmp(a, "--length")) {
             if (num_arg(&v, a, argv[++i]) || !(v > 0)) goto bad_value;
             o.L = v;
@@ -122,6 +126,15 @@ int vmm_cmd_plot(int argc, char **argv)
     if (nl > np) {
         fprintf(stderr, "vmm plot: %zu labels for %zu run files\n", nl, np);
         goto done_usage;
+    }
+    if (ship) {
+        vmm_ship sh;
+        if (vmm_ship_read(&sh, ship, &err)) {
+            fprintf(stderr, "vmm plot: %s\n", err.msg);
+            goto done;
+        }
+        if (!(o.L > 0)) o.L = (double)sh.L;
+        if (!(o.B > 0)) o.B = (double)sh.B;
     }
     if (measured) {
         if (kind != VMM_PLOT_MONTECARLO) {

@@ -15,7 +15,7 @@
 #include <unistd.h>
 
 #define PI 3.14159265358979323846
-#define MAXQ 16
+#define VMM_PLOT_MAXIN 64 /* runs considered for the track axes */
 
 static const char *const palette[] = {"#d62728", "#1f77b4", "#2ca02c", "#ff7f0e",
                                       "#9467bd", "#8c564b", "#e377c2", "#17becf"};
@@ -311,6 +311,67 @@ static double nice_step(double raw)
     e = pow(10, floor(log10(raw)));
     m = raw / e;
     return (m < 1.5 ? 1 : m < 3.5 ? 2 : m < 7.5 ? 5 : 10) * e;
+}
+
+
+/* Is column name a track coordinate c ("x0"/"y0"): c, c_meas or c_mcK? */
+static int is_coord(const char *name, const char *c)
+{
+    size_t n = strlen(c);
+    const char *t;
+    if (strncmp(name, c, n)) return 0;
+    t = name + n;
+    if (!*t || !strcmp(t, "_meas")) return 1;
+    if (strncmp(t, "_mc", 3) || !t[3]) return 0;
+    for (t += 3; *t; t++)
+        if (*t < '0' || *t > '9') return 0;
+    return 1;
+}
+
+/* Equal-scale axes for a track panel: ranges over every run's x0/y0 columns (plus the outline
+ * half-length), each at least 0.4 times the other so a long straight run stays readable, and the
+ * same tic step on both axes. Resets with put_track_axes_reset. */
+static void put_track_axes(FILE *f, const vmm_run *const *runs, size_t nr, double pad)
+{
+    double lo[2] = {HUGE_VAL, HUGE_VAL}, hi[2] = {-HUGE_VAL, -HUGE_VAL}, span[2], c[2], step, big;
+    size_t k, i, j;
+    int a;
+    for (k = 0; k < nr; k++) {
+        const vmm_run *r = runs[k];
+        if (!r) continue;
+        for (j = 0; j < r->ncol; j++) {
+            a = is_coord(r->names[j], "x0") ? 0 : is_coord(r->names[j], "y0") ? 1 : -1;
+            if (a < 0) continue;
+            for (i = 0; i < r->n; i++) {
+                double v = VMM_RUN_AT(r, i, j);
+                if (!isfinite(v)) continue;
+                if (v < lo[a]) lo[a] = v;
+                if (v > hi[a]) hi[a] = v;
+            }
+        }
+    }
+    if (!(lo[0] <= hi[0]) || !(lo[1] <= hi[1])) return;
+    for (a = 0; a < 2; a++) {
+        lo[a] -= pad;
+        hi[a] += pad;
+        span[a] = hi[a] - lo[a];
+        c[a] = 0.5 * (lo[a] + hi[a]);
+    }
+    big = fmax(span[0], span[1]);
+    if (!(big > 0)) big = 1;
+    for (a = 0; a < 2; a++) {
+        double s = fmax(span[a], 0.4 * big) * 1.06;
+        lo[a] = c[a] - 0.5 * s;
+        hi[a] = c[a] + 0.5 * s;
+    }
+    step = nice_step(big * 1.06 / 8);
+    fprintf(f, "set xrange [%.10g:%.10g]\nset yrange [%.10g:%.10g]\nset xtics %.10g\nset ytics %.10g\n",
+            lo[1], hi[1], lo[0], hi[0], step, step);
+}
+
+static void put_track_axes_reset(FILE *f)
+{
+    fputs("set autoscale xy\nset xtics autofreq\nset ytics autofreq\n", f);
 }
 
 typedef struct {
@@ -620,6 +681,13 @@ static int plot_montecarlo(FILE *f, const vmm_plot_input *in, size_t nin, runblk
     fputs("set multiplot\n", f);
     put_title(f, o, NULL);
     fputs("set size ratio -1 0.5,1\nset origin 0,0\n", f);
+    {
+        const vmm_run *tr[VMM_PLOT_MAXIN + 1];
+        size_t nt = 0;
+        for (k = 0; k < nin && nt < VMM_PLOT_MAXIN; k++) tr[nt++] = in[k].run;
+        if (nrb > 1) tr[nt++] = rb[1].run;
+        put_track_axes(f, tr, nt, 0.5 * oc.L);
+    }
     fputs("set xlabel 'y0 [m]  (east)'\nset ylabel 'x0 [m]  (north)'\nplot ", f);
     fprintf(f, "$mcreal using 3:2 with lines lw 0.5 lc rgb '#a0a0a0' title '%zu realisations'", mc.K);
     fprintf(f, ", \\\n     $run1 using %d:%d with lines lw 2 lc rgb '%s' title ", rb[0].bcol[Q_Y0],
@@ -636,6 +704,7 @@ static int plot_montecarlo(FILE *f, const vmm_plot_input *in, size_t nin, runblk
         fputs(" noenhanced", f);
     }
     fputs("\nunset title\n", f);
+    put_track_axes_reset(f);
     for (p = 0; p < 4; p++)
         if (rb[0].bcol[tsq[p]] || p < 1) np++;
     {
@@ -781,6 +850,12 @@ static int plot_filter(FILE *f, const vmm_plot_input *in, size_t nin, const vmm_
         fputs("set multiplot\n", f);
         put_title(f, o, NULL);
         fputs("set size ratio -1 0.45,1\nset origin 0,0\n", f);
+        {
+            const vmm_run *tr[2];
+            tr[0] = fr;
+            tr[1] = min ? min->run : NULL;
+            put_track_axes(f, tr, 2, 0);
+        }
         fputs("set xlabel 'y0 [m]  (east)'\nset ylabel 'x0 [m]  (north)'\nplot ", f);
         if (havem) {
             fprintf(f, "%s using %s:%s with points pt 7 ps 0.3 lc rgb '#808080' title ", mblk,
@@ -792,6 +867,7 @@ static int plot_filter(FILE *f, const vmm_plot_input *in, size_t nin, const vmm_
         fputs("$filt using 3:2 with lines lw 2 lc rgb '#d62728' title ", f);
         put_str(f, fin->label ? fin->label : base_name(fpath));
         fputs(" noenhanced\n", f);
+        put_track_axes_reset(f);
         h = 1.0 / rows;
         for (row = 0; row < 3; row++) {
             const char *deg = row == 2 ? "*180/pi" : "";
@@ -935,6 +1011,11 @@ int vmm_plot_runs(vmm_plot_kind kind, const vmm_plot_input *in, size_t nin, cons
         for (k = 0; k < nrb; k++) noutl[k] = put_outline(f, (int)k + 1, rb[k].run, oc);
         put_title(f, &o, NULL);
         fputs("set size ratio -1\n", f);
+        {
+            const vmm_run *tr[VMM_PLOT_MAXIN];
+            for (k = 0; k < nrb && k < VMM_PLOT_MAXIN; k++) tr[k] = rb[k].run;
+            put_track_axes(f, tr, k, 0.5 * oc.L);
+        }
         put_track_plot(f, rb, nrb, noutl, oc.every, 0);
         free(noutl);
         break;
@@ -963,7 +1044,13 @@ int vmm_plot_runs(vmm_plot_kind kind, const vmm_plot_input *in, size_t nin, cons
         fputs("set multiplot\n", f);
         put_title(f, &o, NULL);
         fputs("set size ratio -1 0.5,1\nset origin 0,0\n", f);
+        {
+            const vmm_run *tr[VMM_PLOT_MAXIN];
+            for (k = 0; k < nrb && k < VMM_PLOT_MAXIN; k++) tr[k] = rb[k].run;
+            put_track_axes(f, tr, k, 0.5 * oc.L);
+        }
         put_track_plot(f, rb, nrb, noutl, oc.every, 1);
+        put_track_axes_reset(f);
         fputs("unset title\nset lmargin 12\n", f);
         for (i = 0; i < nq; i++) {
             double hh = 1.0 / nq;

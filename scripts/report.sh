@@ -1,0 +1,277 @@
+#!/bin/sh
+# scripts/report.sh VMM OUTDIR -- the HTML report of `make report` (mk/report.mk).
+#
+# Pages: OUTDIR/index.html (overview: data sets, which parts are present or missing and why,
+# timings) and one page per data set, OUTDIR/<set>.html, with
+#   1. the identified coefficients (vmm identify), with standard errors and, for the synthetic
+#      wPCC set, the truth model that generated the data;
+#   2. the multicollinearity report (vmm identify --report);
+#   3. each run's fit: the measured run against the identified model driven by the run's
+#      controls (vmm simulate --manoeuvre replay:RUN), a compare plot and the position RMSE;
+#   4. the turning circle (35 deg) and zigzags predicted by the identified model against the
+#      IMO limits (vmm predict), with the track plot;
+#   5. the Monte Carlo band of the turning circle (vmm predict --monte-carlo), when available.
+# Data sets: data/wpcc_sim (the demo: runs simulated by vmm from the published wPCC MAVMM) and
+# ../shared/data/kvlcc2_hsva (HSVA KVLCC2 model tests) when present. Everything derived from the
+# shared data stays under OUTDIR (build/), never in the repository.
+# Every step that fails or lacks its input is reported on the page with the reason; the script
+# itself fails only when it cannot write the report.
+set -u
+VMM=${1:-build/vmm}
+OUT=${2:-build/report}
+SHARED=${VMM_SHARED:-../shared}
+MC_N=${VMM_REPORT_MC:-50}
+mkdir -p "$OUT" || exit 1
+case $VMM in /*) ;; *) VMM=$(pwd)/$VMM ;; esac
+
+now() { date +%s.%N 2>/dev/null || date +%s; }
+T_ALL=$(now)
+elapsed() { awk -v a="$1" -v b="$(now)" 'BEGIN { printf "%.1f", b - a }'; }
+esc() { sed -e 's/&/\&amp;/g' -e 's/</\&lt;/g' -e 's/>/\&gt;/g'; }
+# last lines of a log as the reason of a failure, one line, escaped
+reason() { tail -n 4 "$1" 2>/dev/null | tr '\n' ' ' | cut -c1-600 | esc; }
+
+STATUS="$OUT/.status"      # lines: set|part|ok/missing|text
+: > "$STATUS"
+note() { printf '%s|%s|%s|%s\n' "$1" "$2" "$3" "$4" >> "$STATUS"; }
+
+page_head() { # file title
+    cat > "$1" <<EOF
+<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>$2</title>
+<style>
+body { font-family: sans-serif; max-width: 1250px; margin: 1em auto; padding: 0 1em; color: #222; }
+table { border-collapse: collapse; margin: 0.5em 0 1em; }
+td, th { border: 1px solid #bbb; padding: 2px 8px; text-align: right; font-size: 90%; }
+th { background: #eee; } td.l, th.l { text-align: left; }
+.missing { color: #a00; } .ok { color: #070; } .pass { color: #070; font-weight: bold; }
+.fail { color: #a00; font-weight: bold; }
+pre { background: #f6f6f6; padding: 0.5em; overflow-x: auto; font-size: 85%; }
+img { max-width: 100%; border: 1px solid #ddd; }
+</style></head><body>
+<h1>$2</h1>
+EOF
+}
+missing_html() { # page part reason
+    printf '<p class="missing">Missing: %s</p>\n' "$3" >> "$1"
+}
+
+# params file -> HTML table rows (name, value, se, x1000, mark[, truth x1000])
+params_table() { # page params [truth]
+    awk -v truth="${3:-}" '
+    function load(f,   l, a, n) {
+        while ((getline l < f) > 0) {
+            sub(/^[ \t]+/, "", l); if (l == "" || l ~ /^#/ || l ~ /^model /) continue
+            n = split(l, a, /[ \t]+/); tv[a[1]] = a[2] }
+    }
+    BEGIN { if (truth != "") load(truth)
+            printf "<table><tr><th class=\"l\">coefficient</th><th>value</th><th>se</th><th>value &times; 1000</th><th class=\"l\">note</th>%s</tr>\n", truth != "" ? "<th>truth &times; 1000</th>" : "" }
+    /^[ \t]*#/ || /^[ \t]*$/ { next }
+    $1 == "model" { model = $2; next }
+    { mark = ""; if (match($0, /#.*/)) { mark = substr($0, RSTART + 1); sub(/^[ \t]+/, "", mark) }
+      se = ($3 != "" && $3 !~ /^#/) ? $3 : ""
+      printf "<tr><td class=\"l\">%s</td><td>%.6g</td><td>%s</td><td>%.3f</td><td class=\"l\">%s</td>", $1, $2, se == "" ? "" : sprintf("%.3g", se), 1000 * $2, mark
+      if (truth != "") printf "<td>%s</td>", ($1 in tv) ? sprintf("%.3f", 1000 * tv[$1]) : ""
+      printf "</tr>\n" }
+    END { print "</table>"; if (model != "") printf "<p>model: %s</p>\n", model }' "$2" >> "$1"
+}
+
+# position RMSE between a measured and a simulated run on the same time grid (empty if not)
+rmse() {
+    awk -F, '
+    function cols(line, m,   a, n, i) { n = split(line, a, /[ \t]*,[ \t]*/); for (i = 1; i <= n; i++) { gsub(/[ \t]/, "", a[i]); m[a[i]] = i } }
+    FNR == 1 { file++ }
+    /^[ \t]*#/ || /^[ \t]*$/ { next }
+    file == 1 && !h1 { cols($0, A); h1 = 1; next }
+    file == 2 && !h2 { cols($0, S); h2 = 1; next }
+    file == 1 { n1++; t1[n1] = $A["time"]; x1[n1] = $A["x0"]; y1[n1] = $A["y0"]; next }
+    file == 2 { n2++; t2[n2] = $S["time"]; x2[n2] = $S["x0"]; y2[n2] = $S["y0"] }
+    END { if (!("time" in A) || !("time" in S)) exit; n = 0; s = 0
+          for (i = 1; i <= n1 && i <= n2; i++) {
+              dt = t1[i] - t2[i]; if (dt < 0) dt = -dt; if (dt > 1e-6) exit
+              if (x1[i] == "" || x2[i] == "" || tolower(x1[i]) == "nan" || tolower(x2[i]) == "nan") continue
+              d2 = (x1[i] - x2[i])^2 + (y1[i] - y2[i])^2; if (d2 != d2) continue; s += d2; n++ }
+          if (n > 0) printf "%.4g\n", sqrt(s / n) }' "$1" "$2"
+}
+
+# the metrics of `vmm predict` as a table; the IMO lines shown pass/fail
+metrics_table() { # page file
+    awk 'BEGIN { print "<table><tr><th class=\"l\">metric</th><th>value</th></tr>" }
+         /^[ \t]*#/ || NF < 2 { next }
+         $1 == "imo" { cls = ($2 == "pass") ? "pass" : "fail"; printf "<tr><td class=\"l\">IMO</td><td class=\"%s\">%s</td></tr>\n", cls, $2; next }
+         { printf "<tr><td class=\"l\">%s</td><td>%s</td></tr>\n", $1, $2 }
+         END { print "</table>" }' "$2" >> "$1"
+}
+
+# ---------------------------------------------------------------- one data set
+# do_set NAME TITLE SHIP TRUTH(params or "") COVPRESET IDENT_EXTRA RUN.csv...
+do_set() {
+    name=$1; title=$2; ship=$3; truth=$4; cov=$5; extra=$6; shift 6
+    d="$OUT/$name"; mkdir -p "$d"
+    page="$OUT/$name.html"
+    page_head "$page" "$title"
+    T_SET=$(now)
+    printf '<p><a href="index.html">&larr; report index</a> &middot; ship file %s &middot; %d runs</p>\n' "$ship" "$#" >> "$page"
+
+    # 1 + 2: identification with the multicollinearity report
+    params="$d/identified.params"
+    echo '<h2>1. Identified coefficients</h2>' >> "$page"
+    T=$(now)
+    if "$VMM" identify --ship "$ship" --model mavmm --covariances "$cov" $extra --report "$@" \
+           --out "$params" > "$d/identify.txt" 2> "$d/identify.log"; then
+        note "$name" "identification" ok "$(elapsed "$T") s"
+        printf '<p>vmm identify --model mavmm --covariances %s %s --report, %d runs: %s s.' "$cov" "$extra" "$#" "$(elapsed "$T")" >> "$page"
+        [ -n "$truth" ] && printf ' The truth column is the model that generated the runs (%s).' "$truth" >> "$page"
+        echo '</p>' >> "$page"
+        params_table "$page" "$params" "$truth"
+        head -n 1 "$d/identify.txt" | grep '^#' | esc | sed 's/^/<p>/; s/$/<\/p>/' >> "$page"
+        echo '<h2>2. Multicollinearity</h2><p>Correlations, variance inflation factors and condition numbers of the regressions (vmm identify --report):</p><pre>' >> "$page"
+        sed -n '/^[^#]/,$p' "$d/identify.txt" | awk 'BEGIN{s=0} /[Cc]ollinear|VIF|[Cc]ondition|correlation|CHOLMOD/ {s=1} s' | esc >> "$page"
+        echo '</pre>' >> "$page"
+        if ! grep -qiE 'VIF|condition' "$d/identify.txt"; then
+            note "$name" "multicollinearity" missing "vmm identify --report printed no VIF / condition number"
+        else note "$name" "multicollinearity" ok ""; fi
+    else
+        r=$(reason "$d/identify.log")
+        note "$name" "identification" missing "vmm identify failed: $r"
+        note "$name" "multicollinearity" missing "needs the identification"
+        missing_html "$page" identify "vmm identify failed: $r"
+        echo '<h2>2. Multicollinearity</h2>' >> "$page"
+        missing_html "$page" collinearity "needs the identification (above)"
+        params=""
+    fi
+
+    # 3: fits
+    echo '<h2>3. Fit of each run</h2>' >> "$page"
+    if [ -z "$params" ]; then
+        missing_html "$page" fit "needs the identified model"
+        note "$name" "fits" missing "needs the identified model"
+    else
+        echo '<p>The measured run (black) against the identified MAVMM driven by the run'"'"'s controls from its first state (<code>vmm simulate --manoeuvre replay:RUN.csv</code>). RMSE: root mean square of the distance between measured and simulated positions.</p>' >> "$page"
+        echo '<table><tr><th class="l">run</th><th>samples</th><th>RMSE [m]</th></tr>' > "$d/fits.tmp"
+        nok=0; nbad=0; fails=""; rm -f "$d/fits.img"
+        for run in "$@"; do
+            b=$(basename "$run" .csv)
+            sim="$d/sim_$b.csv"
+            if "$VMM" simulate --ship "$ship" --params "$params" --manoeuvre "replay:$run" --out "$sim" \
+                   > "$d/sim_$b.log" 2>&1 &&
+               "$VMM" plot compare "$run" "$sim" --label "$b (measured)" --label "identified MAVMM" \
+                   --ship "$ship" --title "$b" --out "$d/fit_$b.svg" >> "$d/sim_$b.log" 2>&1; then
+                nok=$((nok + 1))
+                e=$(rmse "$run" "$sim")
+                rows=$(grep -cvE '^[[:space:]]*(#|$)' "$run"); rows=$((rows - 1))
+                printf '<tr><td class="l"><a href="#fit_%s">%s</a></td><td>%s</td><td>%s</td></tr>\n' "$b" "$b" "$rows" "${e:-n/a}" >> "$d/fits.tmp"
+                printf '<h3 id="fit_%s">%s</h3><img src="%s/fit_%s.svg" alt="fit of %s">\n' "$b" "$b" "$name" "$b" "$b" >> "$d/fits.img"
+            else
+                nbad=$((nbad + 1)); fails="$fails $b: $(reason "$d/sim_$b.log")"
+                printf '<tr><td class="l">%s</td><td colspan="2" class="missing">%s</td></tr>\n' "$b" "$(reason "$d/sim_$b.log")" >> "$d/fits.tmp"
+            fi
+        done
+        echo '</table>' >> "$d/fits.tmp"
+        cat "$d/fits.tmp" >> "$page"; [ -f "$d/fits.img" ] && cat "$d/fits.img" >> "$page"
+        rm -f "$d/fits.tmp" "$d/fits.img"
+        if [ $nbad -eq 0 ]; then note "$name" "fits" ok "$nok runs"
+        else note "$name" "fits" missing "$nbad of $# runs failed:$fails"; fi
+    fi
+
+    # 4: manoeuvres against IMO
+    echo '<h2>4. Turning circle and zigzags against the IMO limits</h2>' >> "$page"
+    if [ -z "$params" ]; then
+        missing_html "$page" imo "needs the identified model"
+        note "$name" "IMO manoeuvres" missing "needs the identified model"
+    else
+        okm=0; badm=""
+        for m in turning:35 zigzag:10/10 zigzag:20/20; do
+            tag=$(echo "$m" | tr ':/' '__')
+            printf '<h3>%s</h3>\n' "$m" >> "$page"
+            if "$VMM" predict --ship "$ship" --params "$params" --manoeuvre "$m" > "$d/$tag.txt" 2> "$d/$tag.log"; then
+                okm=$((okm + 1))
+                metrics_table "$page" "$d/$tag.txt"
+                if "$VMM" simulate --ship "$ship" --params "$params" --manoeuvre "$m" --out "$d/$tag.csv" >> "$d/$tag.log" 2>&1; then
+                    kind=track; [ "${m%%:*}" = zigzag ] && kind=timeseries
+                    if "$VMM" plot $kind "$d/$tag.csv" --ship "$ship" --label "identified MAVMM" --title "$m" --out "$d/$tag.svg" >> "$d/$tag.log" 2>&1; then
+                        printf '<img src="%s/%s.svg" alt="%s">\n' "$name" "$tag" "$m" >> "$page"
+                    else missing_html "$page" plot "plot failed: $(reason "$d/$tag.log")"; fi
+                else missing_html "$page" plot "vmm simulate failed: $(reason "$d/$tag.log")"; fi
+            else
+                badm="$badm $m: $(reason "$d/$tag.log")"
+                missing_html "$page" "$m" "vmm predict failed: $(reason "$d/$tag.log")"
+            fi
+        done
+        if [ -z "$badm" ]; then note "$name" "IMO manoeuvres" ok "turning circle, zigzag 10/10, 20/20"
+        else note "$name" "IMO manoeuvres" missing "$badm"; fi
+    fi
+
+    # 5: Monte Carlo
+    echo '<h2>5. Monte Carlo band of the turning circle</h2>' >> "$page"
+    if [ -z "$params" ]; then
+        missing_html "$page" mc "needs the identified model"
+        note "$name" "Monte Carlo" missing "needs the identified model"
+    elif "$VMM" predict --ship "$ship" --params "$params" --manoeuvre turning:35 --monte-carlo "$MC_N" \
+             --out "$d/mc.csv" > "$d/mc.txt" 2> "$d/mc.log" &&
+         "$VMM" plot montecarlo "$d/mc.csv" --ship "$ship" --label "nominal" --title "turning:35, $MC_N realisations" \
+             --out "$d/mc.svg" >> "$d/mc.log" 2>&1; then
+        printf '<p>%s coefficient vectors drawn from the regression covariance (vmm predict --monte-carlo %s).</p><pre>' "$MC_N" "$MC_N" >> "$page"
+        esc < "$d/mc.txt" >> "$page"
+        printf '</pre><img src="%s/mc.svg" alt="Monte Carlo">\n' "$name" >> "$page"
+        note "$name" "Monte Carlo" ok "$MC_N realisations"
+    else
+        r=$(reason "$d/mc.log")
+        missing_html "$page" mc "vmm predict --monte-carlo failed: $r"
+        note "$name" "Monte Carlo" missing "vmm predict --monte-carlo failed: $r"
+    fi
+    printf '<p>This page took %s s.</p></body></html>\n' "$(elapsed "$T_SET")" >> "$page"
+    note "$name" "time" ok "$(elapsed "$T_SET") s"
+}
+
+# ---------------------------------------------------------------- data sets
+SETS=""
+if ls data/wpcc_sim/*.csv > /dev/null 2>&1; then
+    SETS="$SETS wpcc_sim"
+    truth=""; [ -f data/wpcc_mavmm.params ] && truth=data/wpcc_mavmm.params
+    do_set wpcc_sim "wPCC (synthetic demo data, data/wpcc_sim)" data/wpcc.ship "$truth" wpcc "" data/wpcc_sim/*.csv
+else
+    note wpcc_sim "data" missing "data/wpcc_sim/*.csv not found (the demo runs simulated by vmm)"
+fi
+KD="$SHARED/data/kvlcc2_hsva"
+if ls "$KD"/*.dat > /dev/null 2>&1; then
+    mkdir -p "$OUT/kvlcc2/runs"
+    conv_bad=""
+    for f in "$KD"/HSVA_CPMC_KVLCC2_Z_*.dat; do
+        b=$(basename "$f" .dat)
+        "$VMM" convert --from hsva "$f" --out "$OUT/kvlcc2/runs/$b.csv" > "$OUT/kvlcc2/runs/$b.log" 2>&1 ||
+            { conv_bad="$conv_bad $b: $(reason "$OUT/kvlcc2/runs/$b.log")"; rm -f "$OUT/kvlcc2/runs/$b.csv"; }
+    done
+    if ls "$OUT"/kvlcc2/runs/*.csv > /dev/null 2>&1; then
+        [ -n "$conv_bad" ] && note kvlcc2 "conversion" missing "vmm convert failed for$conv_bad"
+        SETS="$SETS kvlcc2"
+        extra=""
+        head -n 40 "$OUT"/kvlcc2/runs/*.csv 2>/dev/null | grep -q 'rev' && extra="--thrust-from-rev"
+        do_set kvlcc2 "KVLCC2 (HSVA model tests, $KD)" data/kvlcc2.ship "" kvlcc2 "$extra" "$OUT"/kvlcc2/runs/*.csv
+    else
+        note kvlcc2 "data" missing "vmm convert --from hsva failed for every file:$conv_bad"
+    fi
+else
+    note kvlcc2 "data" missing "$KD not present"
+fi
+
+# ---------------------------------------------------------------- index
+idx="$OUT/index.html"
+page_head "$idx" "vmm report"
+printf '<p>Built by <code>make report</code> on %s with %s.</p>\n' "$(date -u '+%Y-%m-%d %H:%M UTC')" "$VMM" >> "$idx"
+echo '<h2>Data sets</h2><ul>' >> "$idx"
+for s in $SETS; do printf '<li><a href="%s.html">%s</a></li>\n' "$s" "$s" >> "$idx"; done
+[ -z "$SETS" ] && echo '<li class="missing">none available</li>' >> "$idx"
+echo '</ul><h2>Parts of the report</h2><table><tr><th class="l">data set</th><th class="l">part</th><th class="l">status</th><th class="l">detail</th></tr>' >> "$idx"
+while IFS='|' read -r s p st txt; do
+    [ "$p" = time ] && continue
+    cls=ok; [ "$st" = ok ] || cls=missing
+    printf '<tr><td class="l">%s</td><td class="l">%s</td><td class="l %s">%s</td><td class="l">%s</td></tr>\n' "$s" "$p" "$cls" "$st" "$(printf '%s' "$txt" | esc)" >> "$idx"
+done < "$STATUS"
+echo '</table><h2>Time</h2><ul>' >> "$idx"
+grep '|time|' "$STATUS" | while IFS='|' read -r s p st txt; do printf '<li>%s: %s</li>\n' "$s" "$txt" >> "$idx"; done
+printf '<li>total: %s s</li></ul></body></html>\n' "$(elapsed "$T_ALL")" >> "$idx"
+nmiss=$(grep -c '|missing|' "$STATUS")
+echo "report: $idx ($(elapsed "$T_ALL") s; $nmiss part(s) missing, listed in the index)"
+rm -f "$STATUS"
+exit 0
