@@ -1,10 +1,144 @@
-/* STUB: replaced by the issue that delivers `vmm lcm-dump`. */
+/* tools/cmd_lcm_dump.c -- `vmm lcm-dump LOG --out OUT.csv`: filtered states (and predictions)
+ * of an LCM log as run files. */
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <lcm/eventlog.h>
+
 #include "cmds.h"
-const char vmm_help_lcm_dump[] = "vmm lcm-dump ...\n    (not built yet)";
+#include "vmm/lcm_codec.h"
+#include "vmm/host/bridge.h"
+#include "vmm/host/run.h"
+
+const char vmm_help_lcm_dump[] =
+    "vmm lcm-dump LOG --out OUT.csv [--predictions PRED.csv] [--state-channel C]\n"
+    "             [--pred-channel C]\n"
+    "    writes the vmm.filtered_state_t messages of an LCM log as a run file: time [s] (utime\n"
+    "    / 1e6), x0 y0 psi u v r, the controls delta thrust rev, the covariance diagonal\n"
+    "    P_x0 .. P_r, the innovations nu_x0 nu_y0 nu_psi, nis, status and the counters; with\n"
+    "    --predictions the vmm.prediction_t messages, one row per point: start [s], ahead [s],\n"
+    "    t = start + ahead [s], x0 y0 psi, status. Channels default VMM_STATE, VMM_PREDICTION;\n"
+    "    messages on them that do not decode are counted and skipped.\n";
+
+static const char *state_cols[] = {
+    "time", "x0", "y0", "psi", "u", "v", "r", "delta", "thrust", "rev",
+    "P_x0", "P_y0", "P_psi", "P_u", "P_v", "P_r", "nu_x0", "nu_y0", "nu_psi", "nis",
+    "status", "n_accepted", "n_rejected", "n_dropped", "n_reinit"};
+static const char *pred_cols[] = {"start", "ahead", "t", "x0", "y0", "psi", "status"};
+#define NSC (sizeof state_cols / sizeof state_cols[0])
+#define NPC (sizeof pred_cols / sizeof pred_cols[0])
+
+static int add_cols(vmm_run *r, const char **names, size_t n)
+{
+    size_t i;
+    for (i = 0; i < n; i++)
+        if (vmm_run_add_col(r, names[i]) < 0) return -1;
+    return 0;
+}
+
 int vmm_cmd_lcm_dump(int argc, char **argv)
 {
-    (void)argc; (void)argv;
-    fprintf(stderr, "vmm lcm-dump: not implemented yet\n");
-    return 2;
+    const char *log_path = NULL, *out = NULL, *pred_out = NULL;
+    const char *ch_state = VMM_BRIDGE_CH_STATE, *ch_pred = VMM_BRIDGE_CH_PRED;
+    vmm_run rs, rp;
+    vmm_err err;
+    lcm_eventlog_t *log;
+    lcm_eventlog_event_t *ev;
+    unsigned long nstate = 0, npred = 0, nbad = 0, nother = 0;
+    int i, rc = 0;
+
+    for (i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "--out") && i + 1 < argc) out = argv[++i];
+        else if (!strcmp(argv[i], "--predictions") && i + 1 < argc) pred_out = argv[++i];
+        else if (!strcmp(argv[i], "--state-channel") && i + 1 < argc) ch_state = argv[++i];
+        else if (!strcmp(argv[i], "--pred-channel") && i + 1 < argc) ch_pred = argv[++i];
+        else if (argv[i][0] != '-' && !log_path) log_path = argv[i];
+        else {
+            fprintf(stderr, "vmm lcm-dump: unknown or incomplete option '%s'\nusage: %s", argv[i],
+                    vmm_help_lcm_dump);
+            return 2;
+        }
+    }
+    if (!log_path || !out) {
+        fprintf(stderr, "vmm lcm-dump: LOG and --out are required\nusage: %s", vmm_help_lcm_dump);
+        return 2;
+    }
+    log = lcm_eventlog_create(log_path, "r");
+    if (!log) {
+        fprintf(stderr, "vmm lcm-dump: %s: cannot open the log\n", log_path);
+        return 1;
+    }
+    vmm_run_init(&rs);
+    vmm_run_init(&rp);
+    if (add_cols(&rs, state_cols, NSC) || add_cols(&rp, pred_cols, NPC)) {
+        fprintf(stderr, "vmm lcm-dump: out of memory\n");
+        rc = 1;
+        goto done;
+    }
+    while ((ev = lcm_eventlog_read_next_event(log)) != NULL) {
+        const unsigned char *d = (const unsigned char *)ev->data;
+        size_t len = (size_t)ev->datalen;
+        if (!strcmp(ev->channel, ch_state)) {
+            vmm_lcm_filtered_state s;
+            if (vmm_lcm_filtered_state_decode(&s, d, len) != VMM_OK) {
+                nbad++;
+            } else {
+                double row[NSC];
+                int k;
+                row[0] = (double)s.utime / 1e6;
+                for (k = 0; k < 6; k++) row[1 + k] = s.x[k];
+                row[7] = s.delta;
+                row[8] = s.thrust;
+                row[9] = s.rev;
+                for (k = 0; k < 6; k++) row[10 + k] = s.P[k * 7];
+                for (k = 0; k < 3; k++) row[16 + k] = s.innovation[k];
+                row[19] = s.nis;
+                row[20] = s.status;
+                row[21] = s.n_accepted;
+                row[22] = s.n_rejected;
+                row[23] = s.n_dropped;
+                row[24] = s.n_reinit;
+                if (vmm_run_append(&rs, row)) rc = 1;
+                nstate++;
+            }
+        } else if (pred_out && !strcmp(ev->channel, ch_pred)) {
+            static vmm_lcm_prediction p;
+            if (vmm_lcm_prediction_decode(&p, d, len) != VMM_OK) {
+                nbad++;
+            } else {
+                int k;
+                for (k = 0; k < p.n; k++) {
+                    double row[NPC];
+                    row[0] = (double)p.utime / 1e6;
+                    row[1] = k * p.step;
+                    row[2] = row[0] + row[1];
+                    row[3] = p.x0[k];
+                    row[4] = p.y0[k];
+                    row[5] = p.psi[k];
+                    row[6] = p.status;
+                    if (vmm_run_append(&rp, row)) rc = 1;
+                }
+                npred++;
+            }
+        } else {
+            nother++;
+        }
+        lcm_eventlog_free_event(ev);
+        if (rc) {
+            fprintf(stderr, "vmm lcm-dump: out of memory\n");
+            goto done;
+        }
+    }
+    if (vmm_run_write(&rs, out, &err) || (pred_out && vmm_run_write(&rp, pred_out, &err))) {
+        fprintf(stderr, "vmm lcm-dump: %s\n", err.msg);
+        rc = 1;
+        goto done;
+    }
+    printf("states %lu\npredictions %lu\nundecodable %lu\nother %lu\n", nstate, npred, nbad, nother);
+done:
+    lcm_eventlog_destroy(log);
+    vmm_run_free(&rs);
+    vmm_run_free(&rp);
+    return rc;
 }

@@ -1,0 +1,143 @@
+/*
+ * vmm/host/bridge.h -- the LCM bridge (`vmm bridge`): measurements in, filtered states and
+ * predictions out (types in lcm_types/, wire format in vmm/lcm_codec.h).
+ *
+ * Per measurement message, in arrival order, single-threaded:
+ *   - undecodable bytes (wrong size or fingerprint): counted, ignored;
+ *   - utime <= the last processed utime (duplicate or backwards): dropped, counted;
+ *   - a field is masked when its valid bit is clear or its value is not finite; a masked
+ *     control holds its last valid value (0 before any), masked positions are left out of the
+ *     update (vmm_ekf_update's mask);
+ *   - until the filter is initialised the messages are buffered (n_init of them with all of
+ *     x0, y0, psi valid); then the initial state is computed exactly as `vmm filter` does and the
+ *     buffered messages are filtered and published at once (status STATUS_INIT on the first);
+ *   - afterwards one EKF step per message: predict over dt = utime difference with the previous
+ *     message's controls, update with the valid positions, publish the filtered state;
+ *   - a gap dt > gap_factor * h (h the filter's nominal step) is predicted in equal sub-steps of
+ *     at most h (STATUS_GAP); when dt, or the time since the last accepted update, exceeds
+ *     max_gap the filter re-initialises (STATUS_INIT on the next published state, counted,
+ *     one line on stderr);
+ *   - every pred_every published states, a prediction: the current state simulated horizon
+ *     seconds ahead with the current controls held (RK4, step pred_h), sampled every pred_step.
+ * A failed filter step (VMM_ESPEED, non-finite ...) leaves the state as it was
+ * (STATUS_ERROR, counted); nothing here aborts on bad input.
+ */
+#ifndef VMM_HOST_BRIDGE_H
+#define VMM_HOST_BRIDGE_H
+
+#include <stdio.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <lcm/lcm.h>
+
+#include "vmm/model.h"
+#include "vmm/ekf.h"
+#include "vmm/lcm_codec.h"
+#include "vmm/host/err.h"
+
+#define VMM_BRIDGE_CH_MEAS "VMM_MEASUREMENT"
+#define VMM_BRIDGE_CH_STATE "VMM_STATE"
+#define VMM_BRIDGE_CH_PRED "VMM_PREDICTION"
+#define VMM_BRIDGE_INIT_MAX 64
+
+typedef struct vmm_bridge_options {
+    const char *ch_meas, *ch_state, *ch_pred; /* channel names */
+    int pred_every;        /* K: a prediction every K published states (0: none) [default 10] */
+    double horizon;        /* T [s], default 60 */
+    double pred_step;      /* spacing of the predicted points [s], default 0.5
+                              (horizon / pred_step + 1 <= VMM_LCM_PRED_MAX) */
+    double pred_h;         /* RK4 step of the prediction [s], default 0.05 (divides pred_step) */
+    double max_gap;        /* [s], default 5 */
+    double gap_factor;     /* dt > gap_factor * h is a gap [default 1.5] */
+    int verbose;           /* 1: a line per re-initialisation on stderr (default 1) */
+    /* filter settings (the same meaning and defaults as `vmm filter`) */
+    double q_u, q_v, q_r;  /* process variances (q_r in deg units, method sec. 7) */
+    double e_pos, e_psi;   /* maximum measurement errors [m], [deg] */
+    double h;              /* nominal step for Q [s]; <= 0: the mean step of the first samples */
+    double gate;           /* chi-square gate on the NIS (<= 0: off) */
+    int rk4;               /* 1: RK4 propagation in the EKF (else forward Euler, the method) */
+    int n_init;            /* samples for the initial state, default 5 (<= VMM_BRIDGE_INIT_MAX) */
+} vmm_bridge_options;
+
+typedef struct vmm_bridge_counts {
+    unsigned long received;      /* messages on the measurement channel */
+    unsigned long undecodable;   /* wrong size or fingerprint */
+    unsigned long dropped;       /* duplicate or backwards utime */
+    unsigned long masked;        /* messages with at least one masked field */
+    unsigned long accepted;      /* measurement updates applied */
+    unsigned long rejected;      /* updates refused by the gate */
+    unsigned long predict_only;  /* steps without any valid position */
+    unsigned long gaps;          /* sub-stepped gaps */
+    unsigned long reinit;        /* re-initialisations after a gap */
+    unsigned long errors;        /* failed filter steps (state held) */
+    unsigned long states;        /* filtered states published */
+    unsigned long predictions;   /* predictions published */
+    unsigned long publish_failed;/* lcm_publish (or emit) failures */
+} vmm_bridge_counts;
+
+/* Where encoded output goes: (channel, bytes). Returns 0 on success. */
+typedef int (*vmm_bridge_emit_fn)(void *user, const char *channel, const unsigned char *buf,
+                                  size_t len);
+
+typedef struct vmm_bridge vmm_bridge;
+
+/* The defaults above (channels VMM_MEASUREMENT, VMM_STATE, VMM_PREDICTION). */
+void vmm_bridge_options_default(vmm_bridge_options *opt);
+/* Parses one bridge option at argv[*i] (advancing *i past its value): 1 if consumed, 0 if not
+ * a bridge option, -1 on a bad value (err says which). Options: --channel C (measurements),
+ * --state-channel C, --pred-channel C, --pred-every K, --horizon T, --pred-step S, --pred-h H,
+ * --max-gap S, --gap-factor F, --quiet, and the filter options --q-u --q-v --q-r --e-pos
+ * --e-psi --h --gate --rk4 --n-init. */
+int vmm_bridge_option(vmm_bridge_options *opt, int argc, char **argv, int *i, vmm_err *err);
+#define VMM_BRIDGE_OPTIONS_HELP \
+    "    --channel C        measurement channel (VMM_MEASUREMENT)\n" \
+    "    --state-channel C  filtered-state channel (VMM_STATE)\n" \
+    "    --pred-channel C   prediction channel (VMM_PREDICTION)\n" \
+    "    --pred-every K     a prediction every K filtered states, 0: none (10)\n" \
+    "    --horizon T        prediction horizon [s] (60)\n" \
+    "    --pred-step S      spacing of the predicted points [s] (0.5; at most 128 points)\n" \
+    "    --pred-h H         RK4 step of the prediction [s] (0.05)\n" \
+    "    --max-gap S        re-initialise after a gap longer than S [s] (5)\n" \
+    "    --gap-factor F     a step longer than F*h is sub-stepped as a gap (1.5)\n" \
+    "    --quiet            no line per re-initialisation\n" \
+    "    --q-u Q --q-v Q --q-r Q   process variances (0.003 0.003 0.0019; q_r in deg)\n" \
+    "    --e-pos M --e-psi DEG     maximum measurement errors (0.05 m, 0.5 deg)\n" \
+    "    --h H              nominal step for Q [s] (default: mean step of the first samples)\n" \
+    "    --gate G           chi-square gate on the NIS, 0: off (0)\n" \
+    "    --rk4              RK4 propagation in the EKF (default: forward Euler)\n" \
+    "    --n-init N         samples for the initial state (5)\n"
+/* Help text of these options (static). */
+const char *vmm_bridge_options_help(void);
+
+/* A bridge for a system (ship + model, copied). emit receives every encoded output message.
+ * NULL with err set on bad options. */
+vmm_bridge *vmm_bridge_new(const vmm_system *sys, const vmm_bridge_options *opt,
+                           vmm_bridge_emit_fn emit, void *user, vmm_err *err);
+void vmm_bridge_free(vmm_bridge *b);
+
+/* Processes one encoded measurement message (the bytes of one LCM message). Never fails on
+ * bad bytes (they are counted); returns the number of states published by this call. */
+int vmm_bridge_feed(vmm_bridge *b, const unsigned char *data, size_t len);
+/* Processes one decoded measurement (as vmm_bridge_feed after decoding). */
+int vmm_bridge_feed_msg(vmm_bridge *b, const vmm_lcm_measurement *m);
+
+const vmm_bridge_counts *vmm_bridge_counts_get(const vmm_bridge *b);
+/* The summary lines "name value" of the counts. */
+void vmm_bridge_print_summary(FILE *f, const vmm_bridge *b);
+
+/* The prediction of the bridge's current filtered state (utime of that state); VMM_EINVAL
+ * before initialisation. Usable without LCM (benchmarks). */
+int vmm_bridge_predict(vmm_bridge *b, vmm_lcm_prediction *pred);
+
+/* LCM glue: an emit function publishing on an lcm_t (user = the lcm_t *). */
+int vmm_bridge_emit_lcm(void *user, const char *channel, const unsigned char *buf, size_t len);
+/* Subscribes the bridge to its measurement channel on lcm (raw bytes, decoded by the core
+ * codec) and raises the subscription's queue capacity so a log replays without drops.
+ * Returns 0, or -1 with err set. */
+int vmm_bridge_subscribe(vmm_bridge *b, lcm_t *lcm, vmm_err *err);
+
+/* URL helper: a file:// URL for reading (no mode= or mode=r) without a speed= gets speed=0
+ * (as fast as possible). Writes into out[size]; returns 0, -1 if too long. */
+int vmm_bridge_input_url(char *out, size_t size, const char *url);
+
+#endif

@@ -1,0 +1,555 @@
+/* bridge.c -- the LCM bridge: measurements in, filtered states and predictions out
+ * (vmm/host/bridge.h). */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "vmm/host/bridge.h"
+#include "vmm/rk4.h"
+
+typedef struct sample {
+    int64_t utime;
+    vmm_real z[3];
+    unsigned mask;     /* valid positions, VMM_EKF_MEAS_* */
+    vmm_controls c;    /* controls after masking (held values filled in) */
+    int masked;        /* some field was masked */
+} sample;
+
+struct vmm_bridge {
+    vmm_system sys;
+    vmm_bridge_options opt;
+    vmm_bridge_emit_fn emit;
+    void *user;
+    vmm_bridge_counts n;
+    vmm_ekf ekf;
+    int running;                 /* 1 once initialised */
+    int reinit_pending;          /* the next published state carries STATUS_INIT */
+    sample buf[VMM_BRIDGE_INIT_MAX];
+    int nbuf, nfull;             /* buffered samples, of which with all positions */
+    int have_last;
+    int64_t last_utime;          /* last processed (not dropped) message */
+    int64_t last_update_utime;   /* last accepted update */
+    vmm_controls c_last;         /* controls of the last processed message */
+    vmm_controls c_hold;         /* last valid value of each control */
+    double h;                    /* nominal filter step [s] */
+    unsigned long since_pred;    /* states published since the last prediction */
+    vmm_lcm_prediction pred;     /* prediction scratch (3 KB) */
+    unsigned char pbuf[VMM_LCM_PREDICTION_SIZE];
+};
+
+/* ---- options ---- */
+void vmm_bridge_options_default(vmm_bridge_options *o)
+{
+    memset(o, 0, sizeof *o);
+    o->ch_meas = VMM_BRIDGE_CH_MEAS;
+    o->ch_state = VMM_BRIDGE_CH_STATE;
+    o->ch_pred = VMM_BRIDGE_CH_PRED;
+    o->pred_every = 10;
+    o->horizon = 60.0;
+    o->pred_step = 0.5;
+    o->pred_h = 0.05;
+    o->max_gap = 5.0;
+    o->gap_factor = 1.5;
+    o->verbose = 1;
+    o->q_u = 0.003;
+    o->q_v = 0.003;
+    o->q_r = 0.0019;
+    o->e_pos = 0.05;
+    o->e_psi = 0.5;
+    o->h = 0.0;
+    o->gate = 0.0;
+    o->rk4 = 0;
+    o->n_init = 5;
+}
+
+const char *vmm_bridge_options_help(void) { return VMM_BRIDGE_OPTIONS_HELP; }
+
+static int parse_double(double *v, const char *name, const char *s, vmm_err *err)
+{
+    char *end;
+    if (!s) return vmm_err_set(err, "option %s: missing value", name);
+    *v = strtod(s, &end);
+    if (end == s || *end || !isfinite(*v))
+        return vmm_err_set(err, "option %s: '%s' is not a finite number", name, s);
+    return 0;
+}
+
+static int parse_int(int *v, const char *name, const char *s, vmm_err *err)
+{
+    char *end;
+    long x;
+    if (!s) return vmm_err_set(err, "option %s: missing value", name);
+    x = strtol(s, &end, 10);
+    if (end == s || *end || x < 0 || x > 1000000000L)
+        return vmm_err_set(err, "option %s: '%s' is not a non-negative integer", name, s);
+    *v = (int)x;
+    return 0;
+}
+
+int vmm_bridge_option(vmm_bridge_options *o, int argc, char **argv, int *i, vmm_err *err)
+{
+    const char *a = argv[*i], *v = *i + 1 < argc ? argv[*i + 1] : NULL;
+    struct { const char *name; double *d; } dd[] = {
+        {"--horizon", &o->horizon}, {"--pred-step", &o->pred_step}, {"--pred-h", &o->pred_h},
+        {"--max-gap", &o->max_gap}, {"--gap-factor", &o->gap_factor}, {"--q-u", &o->q_u},
+        {"--q-v", &o->q_v}, {"--q-r", &o->q_r}, {"--e-pos", &o->e_pos}, {"--e-psi", &o->e_psi},
+        {"--h", &o->h}, {"--gate", &o->gate}};
+    size_t k;
+    for (k = 0; k < sizeof dd / sizeof dd[0]; k++)
+        if (!strcmp(a, dd[k].name)) {
+            if (parse_double(dd[k].d, a, v, err)) return -1;
+            (*i)++;
+            return 1;
+        }
+    if (!strcmp(a, "--pred-every") || !strcmp(a, "--n-init")) {
+        if (parse_int(a[2] == 'p' ? &o->pred_every : &o->n_init, a, v, err)) return -1;
+        (*i)++;
+        return 1;
+    }
+    if (!strcmp(a, "--channel") || !strcmp(a, "--state-channel") || !strcmp(a, "--pred-channel")) {
+        if (!v || !*v) return vmm_err_set(err, "option %s: missing channel name", a);
+        if (a[2] == 'c') o->ch_meas = v;
+        else if (a[2] == 's') o->ch_state = v;
+        else o->ch_pred = v;
+        (*i)++;
+        return 1;
+    }
+    if (!strcmp(a, "--quiet")) { o->verbose = 0; return 1; }
+    if (!strcmp(a, "--rk4")) { o->rk4 = 1; return 1; }
+    return 0;
+}
+
+static int check_options(const vmm_bridge_options *o, vmm_err *err)
+{
+    double np;
+    if (!o->ch_meas || !o->ch_state || !o->ch_pred || !*o->ch_meas || !*o->ch_state || !*o->ch_pred)
+        return vmm_err_set(err, "bridge: empty channel name");
+    if (o->n_init < 2 || o->n_init > VMM_BRIDGE_INIT_MAX / 2)
+        return vmm_err_set(err, "option --n-init: %d outside 2..%d", o->n_init, VMM_BRIDGE_INIT_MAX / 2);
+    if (!(o->max_gap > 0)) return vmm_err_set(err, "option --max-gap: must be > 0");
+    if (!(o->gap_factor >= 1)) return vmm_err_set(err, "option --gap-factor: must be >= 1");
+    if (!(o->q_u >= 0 && o->q_v >= 0 && o->q_r >= 0))
+        return vmm_err_set(err, "options --q-u/--q-v/--q-r: must be >= 0");
+    if (!(o->e_pos > 0 && o->e_psi > 0)) return vmm_err_set(err, "options --e-pos/--e-psi: must be > 0");
+    if (o->h < 0) return vmm_err_set(err, "option --h: must be > 0 (or 0: automatic)");
+    if (o->pred_every) {
+        if (!(o->horizon > 0)) return vmm_err_set(err, "option --horizon: must be > 0");
+        if (!(o->pred_step > 0)) return vmm_err_set(err, "option --pred-step: must be > 0");
+        if (!(o->pred_h > 0) || o->pred_h > o->pred_step)
+            return vmm_err_set(err, "option --pred-h: must be > 0 and <= --pred-step");
+        np = floor(o->horizon / o->pred_step + 0.5) + 1;
+        if (np > VMM_LCM_PRED_MAX)
+            return vmm_err_set(err, "options --horizon/--pred-step: %.0f points, at most %d", np,
+                               VMM_LCM_PRED_MAX);
+    }
+    return 0;
+}
+
+vmm_bridge *vmm_bridge_new(const vmm_system *sys, const vmm_bridge_options *opt,
+                           vmm_bridge_emit_fn emit, void *user, vmm_err *err)
+{
+    vmm_bridge *b;
+    if (!sys || !opt || !emit) {
+        vmm_err_set(err, "bridge: missing system, options or output");
+        return NULL;
+    }
+    if (check_options(opt, err)) return NULL;
+    b = calloc(1, sizeof *b);
+    if (!b) {
+        vmm_err_set(err, "bridge: out of memory");
+        return NULL;
+    }
+    b->sys = *sys;
+    b->opt = *opt;
+    b->emit = emit;
+    b->user = user;
+    return b;
+}
+
+void vmm_bridge_free(vmm_bridge *b) { free(b); }
+
+const vmm_bridge_counts *vmm_bridge_counts_get(const vmm_bridge *b) { return &b->n; }
+
+void vmm_bridge_print_summary(FILE *f, const vmm_bridge *b)
+{
+    const vmm_bridge_counts *n = &b->n;
+    fprintf(f, "received %lu\nundecodable %lu\ndropped %lu\nmasked %lu\naccepted %lu\n"
+               "rejected %lu\npredict_only %lu\ngaps %lu\nreinit %lu\nerrors %lu\n"
+               "states %lu\npredictions %lu\npublish_failed %lu\n",
+            n->received, n->undecodable, n->dropped, n->masked, n->accepted, n->rejected,
+            n->predict_only, n->gaps, n->reinit, n->errors, n->states, n->predictions,
+            n->publish_failed);
+}
+
+/* ---- output ---- */
+static void emit(vmm_bridge *b, const char *ch, const unsigned char *buf, size_t len)
+{
+    if (b->emit(b->user, ch, buf, len)) b->n.publish_failed++;
+}
+
+static int32_t clamp32(unsigned long v) { return v > 2147483647UL ? 2147483647 : (int32_t)v; }
+
+static void publish_state(vmm_bridge *b, const sample *s, int32_t status, int updated)
+{
+    vmm_lcm_filtered_state m;
+    unsigned char buf[VMM_LCM_FILTERED_STATE_SIZE];
+    size_t len;
+    int i;
+    memset(&m, 0, sizeof m);
+    m.utime = s->utime;
+    for (i = 0; i < 6; i++) m.x[i] = b->ekf.x[i];
+    for (i = 0; i < 36; i++) m.P[i] = b->ekf.P[i];
+    if (updated) {
+        for (i = 0; i < 3; i++) m.innovation[i] = b->ekf.innov[i];
+        m.nis = b->ekf.nis;
+    }
+    m.delta = s->c.delta;
+    m.thrust = s->c.thrust;
+    m.rev = s->c.rev;
+    if (b->reinit_pending) {
+        status |= VMM_LCM_STATUS_INIT;
+        b->reinit_pending = 0;
+    }
+    if (s->masked) status |= VMM_LCM_STATUS_MASKED;
+    m.status = status;
+    m.n_accepted = clamp32(b->n.accepted);
+    m.n_rejected = clamp32(b->n.rejected + b->n.errors + b->n.predict_only);
+    m.n_dropped = clamp32(b->n.dropped);
+    m.n_reinit = clamp32(b->n.reinit);
+    if (vmm_lcm_filtered_state_encode(buf, sizeof buf, &len, &m) != VMM_OK) {
+        b->n.publish_failed++;
+        return;
+    }
+    emit(b, b->opt.ch_state, buf, len);
+    b->n.states++;
+    if (b->opt.pred_every > 0 && ++b->since_pred >= (unsigned long)b->opt.pred_every) {
+        b->since_pred = 0;
+        if (vmm_bridge_predict(b, &b->pred) == 0
+            && vmm_lcm_prediction_encode(b->pbuf, sizeof b->pbuf, &len, &b->pred) == VMM_OK) {
+            emit(b, b->opt.ch_pred, b->pbuf, len);
+            b->n.predictions++;
+        } else {
+            b->n.publish_failed++;
+        }
+    }
+}
+
+/* ---- prediction ---- */
+int vmm_bridge_predict(vmm_bridge *b, vmm_lcm_prediction *p)
+{
+    const vmm_bridge_options *o = &b->opt;
+    vmm_real x[VMM_NX];
+    int npts, nsub, i, j;
+    vmm_real hh;
+    if (!b->running) return -1;
+    memset(p, 0, sizeof *p);
+    npts = (int)floor(o->horizon / o->pred_step + 0.5) + 1;
+    if (npts > VMM_LCM_PRED_MAX) npts = VMM_LCM_PRED_MAX;
+    nsub = (int)floor(o->pred_step / o->pred_h + 0.5);
+    if (nsub < 1) nsub = 1;
+    hh = (vmm_real)(o->pred_step / nsub);
+    p->utime = b->last_utime;
+    p->horizon = o->horizon;
+    p->step = o->pred_step;
+    for (i = 0; i < VMM_NX; i++) x[i] = b->ekf.x[i];
+    for (i = 0; i < npts; i++) {
+        if (i > 0) {
+            for (j = 0; j < nsub; j++)
+                if (vmm_rk4_step(x, vmm_system_f, &b->sys, x, &b->c_last, hh) != VMM_OK) break;
+            if (j < nsub) {
+                p->status = 1;
+                break;
+            }
+        }
+        p->x0[i] = x[VMM_X0];
+        p->y0[i] = x[VMM_Y0];
+        p->psi[i] = x[VMM_PSI];
+        p->n = i + 1;
+    }
+    return 0;
+}
+
+/* ---- filter ---- */
+static void sigmas(const vmm_bridge_options *o, double h, vmm_real *Q, vmm_real *R, vmm_real *P0d)
+{
+    double sp = o->e_pos / 3.0, sa = (o->e_psi / 3.0) * M_PI / 180.0;
+    memset(Q, 0, 9 * sizeof *Q);
+    memset(R, 0, 9 * sizeof *R);
+    Q[0] = (vmm_real)(o->q_u * h);
+    Q[4] = (vmm_real)(o->q_v * h);
+    Q[8] = (vmm_real)(o->q_r * M_PI / 180.0 * h);
+    R[0] = R[4] = (vmm_real)(sp * sp);
+    R[8] = (vmm_real)(sa * sa);
+    P0d[0] = R[0];
+    P0d[1] = R[4];
+    P0d[2] = R[8];
+    P0d[3] = Q[0];
+    P0d[4] = Q[4];
+    P0d[5] = Q[8];
+}
+
+/* Initial state from the buffered samples with all positions: mean position and heading
+ * (heading unwrapped), velocities from the finite differences (first to last), rotated into
+ * body axes. Returns 0, or -1 when the state cannot be formed. */
+static int initial_state(vmm_bridge *b, vmm_real *x0, double *h_mean)
+{
+    double sx = 0, sy = 0, spsi = 0, psi0 = 0, prev = 0, t0 = 0, t1 = 0, xa = 0, ya = 0, pa = 0;
+    double xb = 0, yb = 0, pb = 0, vx, vy, dt, psi;
+    int k, m = 0;
+    for (k = 0; k < b->nbuf; k++) {
+        const sample *s = &b->buf[k];
+        double p;
+        if (s->mask != VMM_EKF_MEAS_ALL) continue;
+        p = s->z[2];
+        if (m == 0) {
+            psi0 = prev = p;
+            t0 = (double)s->utime / 1e6;
+            xa = s->z[0];
+            ya = s->z[1];
+            pa = p;
+        } else {
+            while (p - prev > M_PI) p -= 2 * M_PI;
+            while (p - prev < -M_PI) p += 2 * M_PI;
+            prev = p;
+        }
+        sx += s->z[0];
+        sy += s->z[1];
+        spsi += p;
+        t1 = (double)s->utime / 1e6;
+        xb = s->z[0];
+        yb = s->z[1];
+        pb = p;
+        m++;
+    }
+    (void)psi0;
+    if (m < 2 || !(t1 > t0)) return -1;
+    dt = t1 - t0;
+    vx = (xb - xa) / dt;
+    vy = (yb - ya) / dt;
+    psi = spsi / m;
+    x0[VMM_X0] = (vmm_real)(sx / m);
+    x0[VMM_Y0] = (vmm_real)(sy / m);
+    x0[VMM_PSI] = (vmm_real)psi;
+    x0[VMM_U] = (vmm_real)(vx * cos(psi) + vy * sin(psi));
+    x0[VMM_V] = (vmm_real)(-vx * sin(psi) + vy * cos(psi));
+    x0[VMM_R] = (vmm_real)((pb - pa) / dt);
+    *h_mean = (double)(b->buf[b->nbuf - 1].utime - b->buf[0].utime) / 1e6 / (b->nbuf - 1);
+    return 0;
+}
+
+/* One filter step to sample s from the previous one (dt > 0 [s]); returns the status bits. */
+static int32_t step(vmm_bridge *b, const sample *s, double dt, int *updated)
+{
+    int32_t status = 0;
+    int nsub = 1, k;
+    vmm_status st;
+    vmm_ekf save = b->ekf;
+    *updated = 0;
+    if (dt > b->opt.gap_factor * b->h) {
+        nsub = (int)ceil(dt / b->h);
+        status |= VMM_LCM_STATUS_GAP;
+        b->n.gaps++;
+    }
+    for (k = 0; k < nsub; k++) {
+        st = vmm_ekf_predict(&b->ekf, vmm_system_f, &b->sys, &b->c_last, (vmm_real)(dt / nsub), NULL);
+        if (st != VMM_OK) {
+            b->ekf = save;
+            b->n.errors++;
+            return status | VMM_LCM_STATUS_ERROR;
+        }
+    }
+    if (s->mask == 0) {
+        b->n.predict_only++;
+        return status | VMM_LCM_STATUS_PREDICT_ONLY;
+    }
+    st = vmm_ekf_update(&b->ekf, s->z, s->mask);
+    if (st == VMM_OK) {
+        b->n.accepted++;
+        b->last_update_utime = s->utime;
+        *updated = 1;
+        return status | VMM_LCM_STATUS_UPDATED;
+    }
+    if (st == VMM_EREJECTED) {
+        b->n.rejected++;
+        *updated = 1; /* innovation and NIS describe the rejected measurement */
+        return status | VMM_LCM_STATUS_PREDICT_ONLY;
+    }
+    b->ekf = save;
+    b->n.errors++;
+    return status | VMM_LCM_STATUS_ERROR;
+}
+
+/* Initialises from the buffer and filters and publishes the buffered samples. */
+static int start(vmm_bridge *b)
+{
+    vmm_real x0[VMM_NX], P0[36], Q[9], R[9], P0d[6];
+    double hm;
+    int k, published = 0, updated;
+    if (initial_state(b, x0, &hm)) return 0;
+    b->h = b->opt.h > 0 ? b->opt.h : hm;
+    sigmas(&b->opt, b->h, Q, R, P0d);
+    memset(P0, 0, sizeof P0);
+    for (k = 0; k < 6; k++) P0[k * 7] = P0d[k];
+    if (vmm_ekf_init(&b->ekf, x0, P0, Q, R) != VMM_OK) {
+        b->n.errors++;
+        b->nbuf = b->nfull = 0;
+        return 0;
+    }
+    b->ekf.gate = (vmm_real)b->opt.gate;
+    b->ekf.prop = b->opt.rk4 ? VMM_EKF_RK4 : VMM_EKF_EULER;
+    b->running = 1;
+    b->reinit_pending = 1;
+    for (k = 0; k < b->nbuf; k++) {
+        const sample *s = &b->buf[k];
+        int32_t status;
+        if (k == 0) {
+            vmm_status st;
+            updated = 0;
+            status = 0;
+            if (s->mask) {
+                st = vmm_ekf_update(&b->ekf, s->z, s->mask);
+                if (st == VMM_OK) {
+                    b->n.accepted++;
+                    b->last_update_utime = s->utime;
+                    updated = 1;
+                    status = VMM_LCM_STATUS_UPDATED;
+                } else if (st == VMM_EREJECTED) {
+                    b->n.rejected++;
+                    updated = 1;
+                    status = VMM_LCM_STATUS_PREDICT_ONLY;
+                } else {
+                    b->n.errors++;
+                    status = VMM_LCM_STATUS_ERROR;
+                }
+            } else {
+                b->n.predict_only++;
+                status = VMM_LCM_STATUS_PREDICT_ONLY;
+            }
+            b->last_update_utime = s->utime;
+        } else {
+            status = step(b, s, (double)(s->utime - b->buf[k - 1].utime) / 1e6, &updated);
+        }
+        b->c_last = s->c;
+        b->last_utime = s->utime;
+        publish_state(b, s, status, updated);
+        published++;
+    }
+    b->nbuf = b->nfull = 0;
+    return published;
+}
+
+static void restart(vmm_bridge *b, const sample *s, const char *why, double gap)
+{
+    b->n.reinit++;
+    if (b->opt.verbose)
+        fprintf(stderr, "bridge: %s of %.6g s before utime %lld (max gap %g s): re-initialising\n",
+                why, gap, (long long)s->utime, b->opt.max_gap);
+    b->running = 0;
+    b->nbuf = b->nfull = 0;
+}
+
+static int process(vmm_bridge *b, const sample *s)
+{
+    double dt;
+    int updated;
+    int32_t status;
+    if (b->have_last && s->utime <= b->last_utime) {
+        b->n.dropped++;
+        return 0;
+    }
+    dt = b->have_last ? (double)(s->utime - b->last_utime) / 1e6 : 0.0;
+    b->have_last = 1;
+    if (b->running) {
+        double since = (double)(s->utime - b->last_update_utime) / 1e6;
+        if (dt > b->opt.max_gap) restart(b, s, "gap", dt);
+        else if (since > b->opt.max_gap) restart(b, s, "no update for a time", since);
+    }
+    if (!b->running) {
+        /* buffering: a gap inside the buffer restarts it */
+        if (b->nbuf > 0 && dt > b->opt.max_gap) b->nbuf = b->nfull = 0;
+        if (b->nbuf == VMM_BRIDGE_INIT_MAX) b->nbuf = b->nfull = 0; /* too few valid samples */
+        b->buf[b->nbuf++] = *s;
+        if (s->mask == VMM_EKF_MEAS_ALL) b->nfull++;
+        b->last_utime = s->utime;
+        b->c_last = s->c;
+        if (b->nfull >= b->opt.n_init) return start(b);
+        return 0;
+    }
+    status = step(b, s, dt, &updated);
+    b->c_last = s->c;
+    b->last_utime = s->utime;
+    publish_state(b, s, status, updated);
+    return 1;
+}
+
+int vmm_bridge_feed_msg(vmm_bridge *b, const vmm_lcm_measurement *m)
+{
+    sample s;
+    int v = m->valid, masked = 0;
+    memset(&s, 0, sizeof s);
+    b->n.received++;
+    s.utime = m->utime;
+    s.z[0] = (vmm_real)m->x0;
+    s.z[1] = (vmm_real)m->y0;
+    s.z[2] = (vmm_real)m->psi;
+    if ((v & VMM_LCM_VALID_X0) && isfinite(m->x0)) s.mask |= VMM_EKF_MEAS_X0; else masked = 1;
+    if ((v & VMM_LCM_VALID_Y0) && isfinite(m->y0)) s.mask |= VMM_EKF_MEAS_Y0; else masked = 1;
+    if ((v & VMM_LCM_VALID_PSI) && isfinite(m->psi)) s.mask |= VMM_EKF_MEAS_PSI; else masked = 1;
+    if ((v & VMM_LCM_VALID_DELTA) && isfinite(m->delta)) b->c_hold.delta = (vmm_real)m->delta;
+    else masked = 1;
+    if ((v & VMM_LCM_VALID_THRUST) && isfinite(m->thrust)) b->c_hold.thrust = (vmm_real)m->thrust;
+    else if (b->sys.thrust_source == VMM_THRUST_GIVEN) masked = 1;
+    if ((v & VMM_LCM_VALID_REV) && isfinite(m->rev)) b->c_hold.rev = (vmm_real)m->rev;
+    else if (b->sys.thrust_source == VMM_THRUST_FROM_REV) masked = 1;
+    s.c = b->c_hold;
+    s.masked = masked;
+    if (masked) b->n.masked++;
+    return process(b, &s);
+}
+
+int vmm_bridge_feed(vmm_bridge *b, const unsigned char *data, size_t len)
+{
+    vmm_lcm_measurement m;
+    if (!data || vmm_lcm_measurement_decode(&m, data, len) != VMM_OK) {
+        b->n.received++;
+        b->n.undecodable++;
+        return 0;
+    }
+    return vmm_bridge_feed_msg(b, &m);
+}
+
+/* ---- LCM glue ---- */
+int vmm_bridge_emit_lcm(void *user, const char *channel, const unsigned char *buf, size_t len)
+{
+    return lcm_publish((lcm_t *)user, channel, buf, (unsigned int)len) < 0 ? -1 : 0;
+}
+
+static void on_raw(const lcm_recv_buf_t *rbuf, const char *channel, void *user)
+{
+    (void)channel;
+    vmm_bridge_feed((vmm_bridge *)user, (const unsigned char *)rbuf->data, rbuf->data_size);
+}
+
+int vmm_bridge_subscribe(vmm_bridge *b, lcm_t *lcm, vmm_err *err)
+{
+    lcm_subscription_t *sub = lcm_subscribe(lcm, b->opt.ch_meas, on_raw, b);
+    if (!sub) return vmm_err_set(err, "bridge: cannot subscribe to channel '%s'", b->opt.ch_meas);
+    /* LCM's default queue of 30 messages drops under a fast log replay */
+    if (lcm_subscription_set_queue_capacity(sub, 1 << 20) < 0)
+        return vmm_err_set(err, "bridge: cannot raise the queue capacity of '%s'", b->opt.ch_meas);
+    return 0;
+}
+
+int vmm_bridge_input_url(char *out, size_t size, const char *url)
+{
+    const char *q;
+    int n;
+    if (!url) url = "";
+    q = strchr(url, '?');
+    if (strncmp(url, "file://", 7) != 0 || (q && strstr(q, "speed="))
+        || (q && strstr(q, "mode=") && !strstr(q, "mode=r")))
+        n = snprintf(out, size, "%s", url);
+    else
+        n = snprintf(out, size, "%s%cspeed=0", url, q ? '&' : '?');
+    return n < 0 || (size_t)n >= size ? -1 : 0;
+}

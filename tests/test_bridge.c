@@ -1,0 +1,513 @@
+/* The LCM bridge (vmm/host/bridge.h), in process over memq:// and through the commands over
+ * file:// logs. References: the truth model that generated the measurements (tracking), a
+ * second, finer integration of the same model (predictions), `vmm filter --forward-only`
+ * (identical filtered states, when that command is built), and counts of what was fed in. */
+#include "testutil.h"
+#include <malloc.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "vmm/host/bridge.h"
+#include "vmm/host/io.h"
+#include "vmm/host/run.h"
+#include "vmm/rk4.h"
+
+#if defined(__SANITIZE_ADDRESS__)
+#define UNDER_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define UNDER_ASAN 1
+#endif
+#endif
+#ifndef UNDER_ASAN
+#define UNDER_ASAN 0
+#endif
+
+static vmm_system sys;
+/* float builds: the state is float inside the filter and the predictor */
+#define FLT (sizeof(vmm_real) == sizeof(float))
+#define TOL_C (FLT ? 1e-7 : 1e-15)
+#define TOL_POS (FLT ? 2e-2 : 1e-6)
+#define TOL_PSI (FLT ? 1e-3 : 1e-8)
+
+/* ---- synthetic data: the wPCC truth model, rudder sin(0.05 t)*15 deg, thrust 10.85 N ---- */
+#define DT 0.1
+static double rudder(double t) { return 15.0 * M_PI / 180.0 * sin(0.05 * t); }
+static uint64_t rng = 12345;
+static double urand(void)
+{
+    rng = rng * 6364136223846793005ULL + 1442695040888963407ULL;
+    return ((rng >> 11) + 0.5) / 9007199254740992.0;
+}
+static double gauss(void) { return sqrt(-2 * log(urand())) * cos(2 * M_PI * urand()); }
+
+/* truth[k*6..], k = 0..n-1 at t = k*DT; integrated with RK4 steps of DT/10 */
+static void simulate(double *truth, size_t n)
+{
+    vmm_real x[6] = {0, 0, 0.3, 0.96177, 0, 0};
+    size_t k;
+    int j;
+    for (k = 0; k < n; k++) {
+        vmm_controls c = {(vmm_real)rudder(k * DT), 10.85, 0};
+        for (j = 0; j < 6; j++) truth[k * 6 + j] = x[j];
+        for (j = 0; j < 10; j++) vmm_rk4_step(x, vmm_system_f, &sys, x, &c, DT / 10);
+    }
+}
+
+static void measurement(vmm_lcm_measurement *m, const double *truth, size_t k, double noise)
+{
+    memset(m, 0, sizeof *m);
+    m->utime = 1000000000LL + (int64_t)k * 100000;
+    m->x0 = truth[k * 6 + 0] + noise * gauss();
+    m->y0 = truth[k * 6 + 1] + noise * gauss();
+    m->psi = truth[k * 6 + 2] + noise * 0.01 * gauss();
+    m->delta = rudder(k * DT);
+    m->thrust = 10.85;
+    m->rev = NAN;
+    m->valid = VMM_LCM_VALID_X0 | VMM_LCM_VALID_Y0 | VMM_LCM_VALID_PSI | VMM_LCM_VALID_DELTA
+               | VMM_LCM_VALID_THRUST;
+}
+
+/* ---- capture of the bridge output ---- */
+typedef struct capture {
+    vmm_lcm_filtered_state *s;
+    size_t ns, cap;
+    vmm_lcm_prediction last_pred;
+    size_t np;
+    size_t bad;
+} capture;
+
+static int cap_emit(void *user, const char *ch, const unsigned char *buf, size_t len)
+{
+    capture *c = user;
+    if (!strcmp(ch, VMM_BRIDGE_CH_STATE)) {
+        if (c->ns == c->cap) {
+            c->cap = c->cap ? 2 * c->cap : 1024;
+            c->s = realloc(c->s, c->cap * sizeof *c->s);
+        }
+        if (vmm_lcm_filtered_state_decode(&c->s[c->ns], buf, len) == VMM_OK) c->ns++;
+        else c->bad++;
+    } else if (!strcmp(ch, VMM_BRIDGE_CH_PRED)) {
+        if (vmm_lcm_prediction_decode(&c->last_pred, buf, len) == VMM_OK) c->np++;
+        else c->bad++;
+    } else {
+        c->bad++;
+    }
+    return 0;
+}
+
+static void on_state(const lcm_recv_buf_t *rb, const char *ch, void *user)
+{
+    cap_emit(user, ch, rb->data, rb->data_size);
+}
+
+static int setup(void **state)
+{
+    vmm_ship ship;
+    vmm_model model;
+    vmm_err err;
+    (void)state;
+    if (vmm_ship_read(&ship, "data/wpcc.ship", &err) || vmm_params_read(&model, &ship, "data/wpcc_mavmm.params", &err)) {
+        fprintf(stderr, "%s\n", err.msg);
+        return -1;
+    }
+    return vmm_system_init(&sys, &ship, &model, VMM_THRUST_GIVEN) == VMM_OK ? 0 : -1;
+}
+
+/* Over memq: the bridge subscribed on one lcm_t, the test publishing measurements and
+ * receiving states on the same one. The filtered states track the truth that generated the
+ * noisy measurements, velocities included (which are never measured). */
+static void test_memq_tracks_truth(void **state)
+{
+    enum { N = 600 };
+    static double truth[N * 6];
+    lcm_t *lcm = lcm_create("memq://");
+    vmm_bridge_options opt;
+    vmm_bridge *b;
+    vmm_err err;
+    capture cap;
+    size_t k;
+    double eu = 0, er = 0, ep = 0;
+    (void)state;
+    assert_non_null(lcm);
+    memset(&cap, 0, sizeof cap);
+    simulate(truth, N);
+    vmm_bridge_options_default(&opt);
+    opt.pred_every = 0;
+    b = vmm_bridge_new(&sys, &opt, vmm_bridge_emit_lcm, lcm, &err);
+    assert_non_null(b);
+    assert_int_equal(vmm_bridge_subscribe(b, lcm, &err), 0);
+    lcm_subscribe(lcm, VMM_BRIDGE_CH_STATE, on_state, &cap);
+    for (k = 0; k < N; k++) {
+        vmm_lcm_measurement m;
+        unsigned char buf[VMM_LCM_MEASUREMENT_SIZE];
+        measurement(&m, truth, k, 0.01);
+        vmm_lcm_measurement_encode(buf, sizeof buf, NULL, &m);
+        assert_true(lcm_publish(lcm, VMM_BRIDGE_CH_MEAS, buf, sizeof buf) >= 0);
+        while (lcm_handle_timeout(lcm, 0) > 0) {}
+    }
+    assert_int_equal(cap.ns, N);
+    assert_int_equal(cap.bad, 0);
+    assert_int_equal(vmm_bridge_counts_get(b)->accepted, N);
+    assert_true(cap.s[0].status & VMM_LCM_STATUS_INIT);
+    for (k = 0; k < N; k++) {
+        assert_true(cap.s[k].utime == 1000000000LL + (int64_t)k * 100000);
+        assert_true(cap.s[k].status & VMM_LCM_STATUS_UPDATED);
+        if (k >= 200) {
+            eu = fmax(eu, fabs(cap.s[k].x[3] - truth[k * 6 + 3]));
+            er = fmax(er, fabs(cap.s[k].x[5] - truth[k * 6 + 5]));
+            ep = fmax(ep, hypot(cap.s[k].x[0] - truth[k * 6], cap.s[k].x[1] - truth[k * 6 + 1]));
+        }
+    }
+    /* noise 1 cm on position; the filtered state is better than the raw measurement and the
+       unmeasured velocities are close to the truth */
+    fprintf(stderr, "tracking after 20 s: position %.3g m, u %.3g m/s, r %.3g rad/s\n", ep, eu, er);
+    assert_true(ep < 0.02);
+    assert_true(eu < 0.02);
+    assert_true(er < 0.005);
+    assert_int_equal(cap.s[N - 1].n_accepted, N);
+    vmm_bridge_free(b);
+    lcm_destroy(lcm);
+    free(cap.s);
+}
+
+/* Predictions every K states: the current state simulated ahead with the controls held,
+ * against a second integration of the same model with a ten times finer step. */
+static void test_prediction_vs_fine_integration(void **state)
+{
+    enum { N = 100 };
+    static double truth[N * 6];
+    vmm_bridge_options opt;
+    vmm_bridge *b;
+    vmm_err err;
+    capture cap;
+    size_t k;
+    int i, j;
+    vmm_real x[6];
+    vmm_controls c;
+    (void)state;
+    memset(&cap, 0, sizeof cap);
+    simulate(truth, N);
+    vmm_bridge_options_default(&opt);
+    opt.pred_every = 25;
+    b = vmm_bridge_new(&sys, &opt, cap_emit, &cap, &err);
+    assert_non_null(b);
+    for (k = 0; k < N; k++) {
+        vmm_lcm_measurement m;
+        measurement(&m, truth, k, 0.0);
+        vmm_bridge_feed_msg(b, &m);
+    }
+    assert_int_equal(cap.np, N / 25);
+    assert_int_equal(cap.last_pred.n, 121);
+    assert_int_equal(cap.last_pred.status, 0);
+    assert_true(cap.last_pred.utime == cap.s[N - 1].utime);
+    assert_close(cap.last_pred.horizon, 60.0, 0, 0);
+    assert_close(cap.last_pred.step, 0.5, 0, 0);
+    for (j = 0; j < 6; j++) x[j] = (vmm_real)cap.s[N - 1].x[j];
+    c.delta = (vmm_real)cap.s[N - 1].delta;
+    c.thrust = (vmm_real)cap.s[N - 1].thrust;
+    c.rev = 0;
+    assert_close(c.delta, rudder((N - 1) * DT), TOL_C, TOL_C);
+    for (i = 0; i < 121; i++) {
+        assert_close(cap.last_pred.x0[i], x[0], 0, TOL_POS);
+        assert_close(cap.last_pred.y0[i], x[1], 0, TOL_POS);
+        assert_close(cap.last_pred.psi[i], x[2], 0, TOL_PSI);
+        for (j = 0; j < 100; j++) vmm_rk4_step(x, vmm_system_f, &sys, x, &c, 0.005);
+    }
+    /* the prediction moved the ship: 60 s at about 0.96 m/s */
+    assert_true(hypot(cap.last_pred.x0[120] - cap.last_pred.x0[0],
+                      cap.last_pred.y0[120] - cap.last_pred.y0[0]) > 30.0);
+    vmm_bridge_free(b);
+    free(cap.s);
+}
+
+/* Malformed messages over memq (random bytes, truncated, wrong fingerprint, a 1 MB message, a
+ * prediction on the measurement channel, empty) and duplicate/backwards utimes are counted;
+ * the bridge goes on filtering the good messages. */
+static void test_malformed_and_backwards(void **state)
+{
+    enum { N = 60 };
+    static double truth[N * 6];
+    static unsigned char big[1 << 20];
+    lcm_t *lcm = lcm_create("memq://");
+    vmm_bridge_options opt;
+    vmm_bridge *b;
+    vmm_err err;
+    capture cap;
+    const vmm_bridge_counts *n;
+    size_t k, nbad = 0, ndrop = 0, j;
+    (void)state;
+    memset(&cap, 0, sizeof cap);
+    simulate(truth, N);
+    vmm_bridge_options_default(&opt);
+    opt.pred_every = 7;
+    b = vmm_bridge_new(&sys, &opt, vmm_bridge_emit_lcm, lcm, &err);
+    assert_non_null(b);
+    assert_int_equal(vmm_bridge_subscribe(b, lcm, &err), 0);
+    lcm_subscribe(lcm, VMM_BRIDGE_CH_STATE, on_state, &cap);
+    for (j = 0; j < sizeof big; j++) big[j] = (unsigned char)(urand() * 256);
+    for (k = 0; k < N; k++) {
+        vmm_lcm_measurement m;
+        unsigned char buf[VMM_LCM_MAX_SIZE];
+        size_t len;
+        measurement(&m, truth, k, 0.01);
+        vmm_lcm_measurement_encode(buf, sizeof buf, &len, &m);
+        lcm_publish(lcm, VMM_BRIDGE_CH_MEAS, buf, (unsigned)len);
+        switch (k % 6) {
+        case 0: /* random bytes of a random length, some of them the right length */
+            for (j = 0; j < sizeof buf; j++) buf[j] = (unsigned char)(urand() * 256);
+            lcm_publish(lcm, VMM_BRIDGE_CH_MEAS, buf, (unsigned)(k % 12 ? 1 + urand() * 600 : 65));
+            nbad++;
+            break;
+        case 1: /* truncated */
+            lcm_publish(lcm, VMM_BRIDGE_CH_MEAS, buf, (unsigned)(len - 1 - k % 40));
+            nbad++;
+            break;
+        case 2: /* wrong fingerprint */
+            buf[3] ^= 0x10;
+            lcm_publish(lcm, VMM_BRIDGE_CH_MEAS, buf, (unsigned)len);
+            nbad++;
+            break;
+        case 3: /* huge */
+            lcm_publish(lcm, VMM_BRIDGE_CH_MEAS, big, sizeof big);
+            lcm_publish(lcm, VMM_BRIDGE_CH_MEAS, buf, 0);
+            nbad += 2;
+            break;
+        case 4: { /* a duplicate, then a backwards utime */
+            vmm_lcm_measurement d = m;
+            vmm_lcm_measurement_encode(buf, sizeof buf, &len, &d);
+            lcm_publish(lcm, VMM_BRIDGE_CH_MEAS, buf, (unsigned)len);
+            d.utime -= 50000;
+            vmm_lcm_measurement_encode(buf, sizeof buf, &len, &d);
+            lcm_publish(lcm, VMM_BRIDGE_CH_MEAS, buf, (unsigned)len);
+            ndrop += 2;
+            break;
+        }
+        default: { /* another type on the measurement channel */
+            static vmm_lcm_prediction p;
+            p.n = 3;
+            vmm_lcm_prediction_encode(buf, sizeof buf, &len, &p);
+            lcm_publish(lcm, VMM_BRIDGE_CH_MEAS, buf, (unsigned)len);
+            nbad++;
+        }
+        }
+        while (lcm_handle_timeout(lcm, 0) > 0) {}
+    }
+    n = vmm_bridge_counts_get(b);
+    assert_int_equal(n->undecodable, nbad);
+    assert_int_equal(n->dropped, ndrop);
+    assert_int_equal(n->accepted, N);
+    assert_int_equal(n->states, N);
+    assert_int_equal(n->predictions, N / 7);
+    assert_int_equal(cap.ns, N);
+    assert_int_equal(cap.s[N - 1].n_dropped, (int32_t)ndrop);
+    for (k = 1; k < N; k++) assert_true(cap.s[k].utime > cap.s[k - 1].utime);
+    assert_true(fabs(cap.s[N - 1].x[0] - truth[(N - 1) * 6]) < 0.03);
+    vmm_bridge_free(b);
+    lcm_destroy(lcm);
+    free(cap.s);
+}
+
+/* NaN or invalid fields are masked: a NaN x0 gives a partial update (y0, psi), all positions
+ * invalid gives a predict-only step; a NaN rudder holds the last valid one. */
+static void test_nan_masked(void **state)
+{
+    enum { N = 80 };
+    static double truth[N * 6];
+    vmm_bridge_options opt;
+    vmm_bridge *b;
+    vmm_err err;
+    capture cap;
+    size_t k;
+    (void)state;
+    memset(&cap, 0, sizeof cap);
+    simulate(truth, N);
+    vmm_bridge_options_default(&opt);
+    opt.pred_every = 0;
+    b = vmm_bridge_new(&sys, &opt, cap_emit, &cap, &err);
+    for (k = 0; k < N; k++) {
+        vmm_lcm_measurement m;
+        measurement(&m, truth, k, 0.005);
+        if (k == 30) m.x0 = NAN;
+        if (k == 31) m.valid &= (int8_t)~VMM_LCM_VALID_Y0;
+        if (k >= 40 && k < 50) m.x0 = m.y0 = m.psi = NAN;
+        if (k == 60) m.delta = INFINITY;
+        vmm_bridge_feed_msg(b, &m);
+    }
+    assert_int_equal(cap.ns, N);
+    assert_true((cap.s[30].status & (VMM_LCM_STATUS_MASKED | VMM_LCM_STATUS_UPDATED))
+                == (VMM_LCM_STATUS_MASKED | VMM_LCM_STATUS_UPDATED));
+    assert_close(cap.s[30].innovation[0], 0.0, 0, 0); /* x0 not measured */
+    assert_true(cap.s[30].innovation[1] != 0.0);
+    assert_true(cap.s[31].status & VMM_LCM_STATUS_UPDATED);
+    for (k = 40; k < 50; k++) {
+        assert_true(cap.s[k].status & VMM_LCM_STATUS_PREDICT_ONLY);
+        assert_false(cap.s[k].status & VMM_LCM_STATUS_UPDATED);
+        assert_true(isfinite(cap.s[k].x[0]));
+    }
+    /* the covariance grows while only predicting and shrinks again on the update */
+    assert_true(cap.s[49].P[0] > cap.s[39].P[0]);
+    assert_true(cap.s[50].P[0] < cap.s[49].P[0]);
+    assert_close(cap.s[60].delta, cap.s[59].delta, 0, 0);
+    assert_true(cap.s[60].status & VMM_LCM_STATUS_MASKED);
+    assert_int_equal(vmm_bridge_counts_get(b)->predict_only, 10);
+    assert_int_equal(vmm_bridge_counts_get(b)->masked, 13);
+    assert_true(fabs(cap.s[49].x[0] - truth[49 * 6]) < 0.05); /* 1 s of prediction only */
+    vmm_bridge_free(b);
+    free(cap.s);
+}
+
+/* A gap below max-gap is predicted through in sub-steps; one above re-initialises (counted)
+ * and the states resume after n_init new samples, flagged INIT. */
+static void test_gaps(void **state)
+{
+    enum { N = 400 };
+    static double truth[N * 6];
+    vmm_bridge_options opt;
+    vmm_bridge *b;
+    vmm_err err;
+    capture cap;
+    size_t k, i_gap = 0, i_re = 0;
+    (void)state;
+    memset(&cap, 0, sizeof cap);
+    simulate(truth, N);
+    vmm_bridge_options_default(&opt);
+    opt.pred_every = 0;
+    opt.verbose = 0;
+    b = vmm_bridge_new(&sys, &opt, cap_emit, &cap, &err);
+    for (k = 0; k < N; k++) {
+        vmm_lcm_measurement m;
+        if (k > 100 && k < 120) continue; /* 2.0 s gap */
+        if (k > 200 && k < 280) continue; /* 8.0 s gap */
+        measurement(&m, truth, k, 0.005);
+        vmm_bridge_feed_msg(b, &m);
+    }
+    for (k = 0; k < cap.ns; k++) {
+        if (cap.s[k].utime == 1000000000LL + 120 * 100000) i_gap = k;
+        if (cap.s[k].utime == 1000000000LL + 280 * 100000) i_re = k;
+    }
+    assert_true(i_gap > 0 && i_re > 0);
+    assert_true(cap.s[i_gap].status & VMM_LCM_STATUS_GAP);
+    assert_true(fabs(cap.s[i_gap].x[0] - truth[120 * 6]) < 0.05);
+    assert_true(cap.s[i_re].status & VMM_LCM_STATUS_INIT);
+    assert_int_equal(cap.s[i_re].n_reinit, 1);
+    assert_int_equal(vmm_bridge_counts_get(b)->reinit, 1);
+    assert_int_equal(vmm_bridge_counts_get(b)->gaps, 1);
+    /* every message after the gap got its state, in order, tracking the truth again */
+    assert_int_equal(cap.ns, N - 19 - 79);
+    assert_true(fabs(cap.s[cap.ns - 1].x[3] - truth[(N - 1) * 6 + 3]) < 0.02);
+    vmm_bridge_free(b);
+    free(cap.s);
+}
+
+static long rss_kb(void)
+{
+    long pages = 0, resident = 0;
+    FILE *f = fopen("/proc/self/statm", "r");
+    if (!f) return -1;
+    if (fscanf(f, "%ld %ld", &pages, &resident) != 2) resident = -1;
+    fclose(f);
+    return resident * (sysconf(_SC_PAGESIZE) / 1024);
+}
+
+/* 10^5 messages over memq (with predictions): the heap in use and the resident size do not
+ * grow between 10^4 and 10^5 messages (ASan builds check leaks at exit instead). */
+static void test_many_messages_no_growth(void **state)
+{
+    enum { N = 100000 };
+    lcm_t *lcm = lcm_create("memq://");
+    vmm_bridge_options opt;
+    vmm_bridge *b;
+    vmm_err err;
+    size_t k, heap0 = 0;
+    long rss0 = 0;
+    int nrecv = 0;
+    double x = 0, y = 0, psi = 0.3;
+    (void)state;
+    vmm_bridge_options_default(&opt);
+    opt.pred_every = 1000;
+    b = vmm_bridge_new(&sys, &opt, vmm_bridge_emit_lcm, lcm, &err);
+    assert_int_equal(vmm_bridge_subscribe(b, lcm, &err), 0);
+    for (k = 0; k < N; k++) {
+        vmm_lcm_measurement m;
+        unsigned char buf[VMM_LCM_MEASUREMENT_SIZE];
+        memset(&m, 0, sizeof m);
+        m.utime = 1000 + (int64_t)k * 100000;
+        x += 0.096 * cos(psi);
+        y += 0.096 * sin(psi);
+        m.x0 = x;
+        m.y0 = y;
+        m.psi = psi;
+        m.thrust = 10.85;
+        m.valid = VMM_LCM_VALID_ALL;
+        vmm_lcm_measurement_encode(buf, sizeof buf, NULL, &m);
+        lcm_publish(lcm, VMM_BRIDGE_CH_MEAS, buf, sizeof buf);
+        while (lcm_handle_timeout(lcm, 0) > 0) nrecv++;
+        if (k == N / 10) {
+            rss0 = rss_kb();
+            heap0 = mallinfo2().uordblks;
+        }
+    }
+    assert_int_equal(vmm_bridge_counts_get(b)->states, N);
+    assert_int_equal(vmm_bridge_counts_get(b)->accepted, N);
+    assert_int_equal(vmm_bridge_counts_get(b)->predictions, N / 1000);
+    if (!UNDER_ASAN) {
+        long rss1 = rss_kb();
+        size_t heap1 = mallinfo2().uordblks;
+        fprintf(stderr, "bridge 1e5 messages: heap in use %zu -> %zu bytes, RSS %ld -> %ld kB\n",
+                heap0, heap1, rss0, rss1);
+        assert_true(heap1 <= heap0 + 4096);
+        assert_true(rss1 <= rss0 + 512);
+    }
+    vmm_bridge_free(b);
+    lcm_destroy(lcm);
+}
+
+/* Options: bad values are refused with the option named. */
+static void test_options(void **state)
+{
+    vmm_bridge_options opt;
+    vmm_err err;
+    char *a1[] = {"x", "--pred-every", "abc"}, *a2[] = {"x", "--horizon", "100", "--pred-step", "0.5"};
+    char *a3[] = {"x", "--bogus"};
+    char url[256];
+    int i = 1;
+    (void)state;
+    vmm_bridge_options_default(&opt);
+    assert_int_equal(vmm_bridge_option(&opt, 3, a1, &i, &err), -1);
+    assert_non_null(strstr(err.msg, "--pred-every"));
+    i = 1;
+    assert_int_equal(vmm_bridge_option(&opt, 5, a2, &i, &err), 1);
+    assert_int_equal(i, 2);
+    i = 3;
+    assert_int_equal(vmm_bridge_option(&opt, 5, a2, &i, &err), 1);
+    assert_null(vmm_bridge_new(&sys, &opt, cap_emit, NULL, &err)); /* 201 points > 128 */
+    assert_non_null(strstr(err.msg, "--horizon"));
+    i = 1;
+    assert_int_equal(vmm_bridge_option(&opt, 2, a3, &i, &err), 0);
+    assert_int_equal(vmm_bridge_input_url(url, sizeof url, "file:///a.log?mode=r"), 0);
+    assert_string_equal(url, "file:///a.log?mode=r&speed=0");
+    assert_int_equal(vmm_bridge_input_url(url, sizeof url, "file:///a.log"), 0);
+    assert_string_equal(url, "file:///a.log?speed=0");
+    assert_int_equal(vmm_bridge_input_url(url, sizeof url, "file:///a.log?speed=2"), 0);
+    assert_string_equal(url, "file:///a.log?speed=2");
+    assert_int_equal(vmm_bridge_input_url(url, sizeof url, "memq://"), 0);
+    assert_string_equal(url, "memq://");
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_memq_tracks_truth),
+        cmocka_unit_test(test_prediction_vs_fine_integration),
+        cmocka_unit_test(test_malformed_and_backwards),
+        cmocka_unit_test(test_nan_masked),
+        cmocka_unit_test(test_gaps),
+        cmocka_unit_test(test_many_messages_no_growth),
+        cmocka_unit_test(test_options),
+    };
+    return cmocka_run_group_tests_name("bridge", tests, setup, NULL);
+}
