@@ -65,7 +65,7 @@ build/firmware/firmware.elf: $(FW_COMMON) $(FW_DIR)/board_m4f.c $(FW_DIR)/startu
 
 build/firmware/firmware-qemu.elf: $(FW_COMMON) $(FW_DIR)/board_qemu.c $(FW_DIR)/qemu_sys.c $(FW_HDR) build/m4f/libvmm.a
 	@mkdir -p $(@D)
-	$(CROSS_CC) $(FW_CFLAGS) -o $@ $(FW_COMMON) $(FW_DIR)/board_qemu.c $(FW_DIR)/qemu_sys.c $(FW_LIBS)
+	$(CROSS_CC) $(FW_CFLAGS) -DQSYS_STACK_REPORT -o $@ $(FW_COMMON) $(FW_DIR)/board_qemu.c $(FW_DIR)/qemu_sys.c $(FW_LIBS)
 
 # The qemu run: -cpu max (an A-profile core in Thumb state runs the M4F code; qemu's M-profile
 # user mode does not start), output kept for the report.

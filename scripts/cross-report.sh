@@ -104,6 +104,7 @@ fi
     echo "core_text_bytes_m4f $m4t bytes"
     echo "core_text_bytes_m7 $m7t bytes"
     echo "max_stack_bytes $smax bytes"
+    [ -f build/firmware/qemu-run.txt ] && awk '/^stack high-water mark/ { print "firmware_stack_bytes_m4f", $4, "bytes" }' build/firmware/qemu-run.txt
 } > build/cross-bench.txt
 mv "$tmp" "$report"
 cat "$report"

@@ -58,9 +58,46 @@ void qsys_putfix(double v, int decimals)
     }
 }
 
+/* Stack high-water mark: the QSYS_PAINT bytes below the entry frame are filled with a
+ * pattern before qemu_main and scanned afterwards; the deepest word changed is the most stack
+ * the program used (its whole call tree, indirect calls included), printed when
+ * QSYS_STACK_REPORT is set. */
+#define QSYS_PAINT 32768u
+#define QSYS_MAGIC 0x5afec0deul
+
+static unsigned long qsys_stack_used;
+
+static void __attribute__((noinline)) qsys_paint(unsigned long top_addr)
+{
+    volatile unsigned long *top = (volatile unsigned long *)top_addr;
+    unsigned long i;
+    for (i = 1; i <= QSYS_PAINT / sizeof *top; i++) top[-(long)i] = QSYS_MAGIC;
+}
+
+static unsigned long __attribute__((noinline)) qsys_scan(unsigned long top_addr)
+{
+    volatile unsigned long *top = (volatile unsigned long *)top_addr;
+    unsigned long i, n = QSYS_PAINT / sizeof *top;
+    for (i = n; i >= 1; i--)
+        if (top[-(long)i] != QSYS_MAGIC) return i * sizeof *top;
+    return 0;
+}
+
 void qemu_entry(long *sp)
 {
-    qsys_exit(qemu_main((int)sp[0], (char **)(sp + 1)));
+    volatile unsigned long mark = 0;
+    /* 256 bytes below this frame: room for qsys_paint's own frame */
+    const unsigned long top = (unsigned long)&mark - 256u;
+    int r;
+    qsys_paint(top);
+    r = qemu_main((int)sp[0], (char **)(sp + 1));
+    qsys_stack_used = qsys_scan(top) + 256u + (unsigned long)mark;
+#ifdef QSYS_STACK_REPORT
+    qsys_puts("stack high-water mark ");
+    qsys_putlong((long)qsys_stack_used);
+    qsys_puts(" bytes (qemu_main and everything it called)\n");
+#endif
+    qsys_exit(r);
 }
 
 /* The kernel (qemu) leaves argc at [sp]; hand sp to C. */
