@@ -1,10 +1,62 @@
-/* STUB: replaced by the issue that delivers `vmm predict`. */
+/* tools/cmd_predict.c -- `vmm predict`: simulate a manoeuvre and print its metrics. */
 #include <stdio.h>
+
 #include "cmds.h"
-const char vmm_help_predict[] = "vmm predict ...\n    (not built yet)";
+#include "sim_cli.h"
+
+const char vmm_help_predict[] =
+    "vmm predict --ship S --params P --manoeuvre M [--speed U0] [--thrust N | --rev N]\n"
+    "            [--rudder-rate D] [--dt H] [--duration T] [--integrator cvode|rk4] [--rtol R]\n"
+    "            [--step H]\n"
+    "    simulates like 'vmm simulate' (same options, no --out or noise) and prints one metric\n"
+    "    per line, 'name value', SI units:\n"
+    "      turning:A   advance transfer tactical_diameter [m], advance_limit\n"
+    "                  tactical_diameter_limit [m] (IMO: 4.5 L and 5 L)\n"
+    "      zigzag:A/B  first_overshoot second_overshoot [deg], and the IMO limits that apply:\n"
+    "                  10/10 first_overshoot_limit second_overshoot_limit (by full-scale L/V),\n"
+    "                  20/20 first_overshoot_limit (25 deg)\n"
+    "      then 'imo pass', 'imo fail' or 'imo none' (no IMO criterion for this manoeuvre)\n"
+    "      replay:RUN  rmse [m]: the position RMSE of the simulation against RUN's x0 y0\n"
+    "    The metrics come from event location: the exact 90/180 deg heading crossings and the\n"
+    "    yaw-rate zeros after each rudder reversal. Exit status 1 if the manoeuvre did not\n"
+    "    complete in --duration.";
+
 int vmm_cmd_predict(int argc, char **argv)
 {
-    (void)argc; (void)argv;
-    fprintf(stderr, "vmm predict: not implemented yet\n");
-    return 2;
+    sim_cli c;
+    vmm_metrics met;
+    vmm_err err;
+    int rc;
+    c.cmd = "predict";
+    rc = sim_cli_parse(&c, argc, argv, 0, vmm_help_predict);
+    if (rc == 1) return 0;
+    if (rc) return rc;
+    if (sim_cli_setup(&c) != 0) {
+        sim_cli_free(&c);
+        return 1;
+    }
+    if (c.man.kind == VMM_MAN_REPLAY) {
+        vmm_run sim;
+        double rmse;
+        vmm_run_init(&sim);
+        rc = 0;
+        if (vmm_manoeuvre_run(NULL, &sim, &c.sys, &c.man, &c.opts, NULL, &err) != 0 ||
+            vmm_run_rmse(&rmse, &c.replay, &sim, &err) != 0) {
+            fprintf(stderr, "vmm predict: %s\n", err.msg);
+            rc = 1;
+        } else {
+            printf("rmse %.6g\n", rmse);
+        }
+        vmm_run_free(&sim);
+        sim_cli_free(&c);
+        return rc;
+    }
+    if (vmm_predict_manoeuvre(&met, &c.sys, &c.man, &c.opts, NULL, &err) != 0) {
+        fprintf(stderr, "vmm predict: %s\n", err.msg);
+        sim_cli_free(&c);
+        return 1;
+    }
+    vmm_metrics_fprint(stdout, &met);
+    sim_cli_free(&c);
+    return 0;
 }
