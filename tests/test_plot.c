@@ -326,6 +326,62 @@ static void test_filter(void **state)
     vmm_run_free(&f);
 }
 
+/* The layout `vmm filter` writes (no innovation columns, nis): the innovation panel shows the
+ * residuals measured - smoothed (heading wrapped), and a NIS panel is added. */
+static void test_filter_ekf_layout(void **state)
+{
+    static const char *const cols[] = {"time", "x0", "y0", "psi", "u", "v", "r", "u_dot", "v_dot",
+                                       "r_dot", "P_x0", "P_y0", "P_psi", "P_u", "P_v", "P_r",
+                                       "nis", "delta"};
+    vmm_run m, f;
+    vmm_plot_input in[2] = {{&m, "meas.csv", NULL}, {&f, "out.csv", "EKF + RTS"}};
+    char svg[256], gp[256], *s;
+    double *v;
+    size_t i, j, rows, nc;
+    (void)state;
+    make_run(&m, 150, 10, 0, 1);
+    /* measured heading near +pi, smoothed near -pi: the residual must wrap */
+    for (i = 0; i < m.n; i++) VMM_RUN_AT(&m, i, 3) += 3.1;
+    vmm_run_init(&f);
+    for (j = 0; j < 18; j++) assert_true(vmm_run_add_col(&f, cols[j]) >= 0);
+    for (i = 0; i < m.n; i++) {
+        double row[18];
+        for (j = 0; j < 18; j++) row[j] = 0.5;
+        row[0] = VMM_RUN_AT(&m, i, 0);
+        row[1] = VMM_RUN_AT(&m, i, 1) - 0.01 * cos((double)i);
+        row[2] = VMM_RUN_AT(&m, i, 2) + 0.02 * sin((double)i);
+        row[3] = VMM_RUN_AT(&m, i, 3) - 2 * 3.14159265358979323846 + 0.003;
+        row[10] = row[11] = 1e-4;
+        row[12] = 1e-6;
+        row[16] = 3 + sin((double)i);
+        assert_int_equal(vmm_run_append(&f, row), 0);
+    }
+    draw_both(VMM_PLOT_FILTER, in, 2, NULL, "filterekf");
+    snprintf(svg, sizeof svg, "%s/filterekf.svg", dir);
+    {
+        /* track 2; 3 x 3; residuals 3; NIS + chi2 line 2 */
+        const char *want[] = {"meas.csv", "EKF + RTS", "normalised innovation squared", "psi [deg]"};
+        expect_titles(svg, want, 4, 2 + 9 + 3 + 2);
+    }
+    snprintf(gp, sizeof gp, "%s/filterekf.gp", dir);
+    s = slurp(gp, NULL);
+    assert_non_null(s);
+    assert_non_null(strstr(s, "measured - smoothed"));
+    v = read_block(s, "resid", &rows, &nc);
+    assert_non_null(v);
+    assert_int_equal(rows, m.n);
+    assert_int_equal(nc, 4);
+    for (i = 0; i < rows; i++) {
+        assert_close(v[i * 4 + 1], 0.01 * cos((double)i), 0, 1e-12);
+        assert_close(v[i * 4 + 2], -0.02 * sin((double)i), 0, 1e-12);
+        assert_close(v[i * 4 + 3], -0.003, 0, 1e-9);
+    }
+    free(v);
+    free(s);
+    vmm_run_free(&m);
+    vmm_run_free(&f);
+}
+
 /* Monte Carlo, wide layout: nominal + K realisations; the band must be their min and max. */
 static void make_mc(vmm_run *w, size_t n, size_t K)
 {
@@ -676,6 +732,7 @@ int main(void)
         cmocka_unit_test(test_track),
         cmocka_unit_test(test_timeseries_compare),
         cmocka_unit_test(test_filter),
+        cmocka_unit_test(test_filter_ekf_layout),
         cmocka_unit_test(test_montecarlo),
         cmocka_unit_test(test_montecarlo_files),
         cmocka_unit_test(test_data_blocks_equal_run),

@@ -782,7 +782,7 @@ static int plot_filter(FILE *f, const vmm_plot_input *in, size_t nin, const vmm_
     const vmm_run *fr = fin->run;
     static const char *const st[3] = {"x0", "y0", "psi"};
     int cs[3], cv[3], vk[3], ci[3], cm[3], cmt = -1, ct = vmm_run_col(fr, "time");
-    int cols[16], nc = 0, s, ninnov = 0;
+    int cols[16], nc = 0, s, ninnov = 0, nresid = 0, cnis = vmm_run_col(fr, "nis");
     const char *names[16];
     char tmp[64];
     const char *fpath = fin->path ? fin->path : "filtered run";
@@ -834,13 +834,47 @@ static int plot_filter(FILE *f, const vmm_plot_input *in, size_t nin, const vmm_
         for (s = 0; s < 3; s++) mc[s + 1] = cm[s];
         put_block(f, "meas", min->run, mc, mn, 4);
     }
+    if (cnis >= 0) {
+        int nc2[2];
+        const char *nn[2] = {"time", "nis"};
+        nc2[0] = ct;
+        nc2[1] = cnis;
+        put_block(f, "nis", fr, nc2, nn, 2);
+    }
+    /* without innovation columns: the residuals measured - smoothed on a shared time grid */
+    if (!ninnov && (min || cm[0] >= 0)) {
+        const vmm_run *mr = min ? min->run : fr;
+        int mt = min ? cmt : ct;
+        size_t i;
+        int grid = mr->n == fr->n;
+        for (i = 0; grid && i < fr->n; i++)
+            grid = fabs(VMM_RUN_AT(mr, i, mt) - VMM_RUN_AT(fr, i, ct)) <=
+                   1e-9 * fmax(1, fabs(VMM_RUN_AT(fr, i, ct)));
+        if (grid) {
+            nresid = 3;
+            fputs("$resid << EOD\n# time x0 y0 psi: measured - smoothed (psi wrapped to (-pi, pi])\n", f);
+            for (i = 0; i < fr->n; i++) {
+                put_num(f, VMM_RUN_AT(fr, i, ct));
+                for (s = 0; s < 3; s++) {
+                    double d = VMM_RUN_AT(mr, i, cm[s]) - VMM_RUN_AT(fr, i, cs[s]);
+                    if (s == 2) d = atan2(sin(d), cos(d));
+                    fputc(' ', f);
+                    put_num(f, d);
+                }
+                fputc('\n', f);
+            }
+            fputs("EOD\n\n", f);
+        } else {
+            fputs("# no residual panel: the measured run and the filter output have different time grids\n", f);
+        }
+    }
     {
         /* gnuplot columns: 1 time, 2-4 states, 5-7 var/sigma, 8-10 innov, 11-13 meas (no min) */
         char sd[3][64], mref[3][32];
         const char *mblk = min ? "$meas" : "$filt";
         int havem = min || cm[0] >= 0;
-        int innov_rows = ninnov ? 1 : 0;
-        int rows = 3 + innov_rows, row;
+        int innov_rows = (ninnov || nresid) ? 1 : 0;
+        int rows = 3 + innov_rows + (cnis >= 0), row;
         double h;
         for (s = 0; s < 3; s++) {
             if (vk[s] < NVAR) snprintf(sd[s], sizeof sd[s], "sqrt($%d)", 5 + s);
@@ -884,20 +918,34 @@ static int plot_filter(FILE *f, const vmm_plot_input *in, size_t nin, const vmm_
             fprintf(f, "$filt using 1:($%d%s) with lines lw 1.5 lc rgb '#d62728' title 'smoothed'\n",
                     2 + row, deg);
         }
+        row = 3;
         if (innov_rows) {
             int first = 1;
-            fprintf(f, "set size noratio 0.55,%.6f\nset origin 0.45,0\n", h);
-            fputs("set ylabel 'innovation [m], [deg]'\nset xlabel 'time [s]'\nset key\nplot ", f);
+            fprintf(f, "set size noratio 0.55,%.6f\nset origin 0.45,%.6f\n", h, 1 - (row + 1) * h);
+            fprintf(f, "set ylabel '%s [m], [deg]'\n", ninnov ? "innovation" : "measured - smoothed");
+            fputs(row == rows - 1 ? "set xlabel 'time [s]'\n" : "unset xlabel\n", f);
+            fputs("set key\nplot ", f);
             for (s = 0; s < 3; s++) {
-                if (ci[s] < 0) continue;
+                if (ninnov && ci[s] < 0) continue;
                 if (!first) fputs(", \\\n     ", f);
                 first = 0;
-                fprintf(f, "$filt using 1:($%d%s) with lines lw 1 lc rgb '%s' title ", 8 + s,
-                        s == 2 ? "*180/pi" : "", palette[(size_t)s + 1]);
+                if (ninnov)
+                    fprintf(f, "$filt using 1:($%d%s) with lines lw 1 lc rgb '%s' title ", 8 + s,
+                            s == 2 ? "*180/pi" : "", palette[(size_t)s + 1]);
+                else
+                    fprintf(f, "$resid using 1:($%d%s) with lines lw 1 lc rgb '%s' title ", 2 + s,
+                            s == 2 ? "*180/pi" : "", palette[(size_t)s + 1]);
                 put_str(f, s == 2 ? "psi [deg]" : st[s]);
                 fputs(" noenhanced", f);
             }
             fputs("\n", f);
+            row++;
+        }
+        if (cnis >= 0) {
+            fprintf(f, "set size noratio 0.55,%.6f\nset origin 0.45,%.6f\n", h, 1 - (row + 1) * h);
+            fputs("set ylabel 'NIS'\nset xlabel 'time [s]'\nset key\nplot "
+                  "$nis using 1:2 with lines lw 1 lc rgb '#9467bd' title 'normalised innovation squared', "
+                  "\\\n     7.81 with lines dt 2 lc rgb '#444444' title 'chi2(3) 95 %'\n", f);
         }
         fputs("unset multiplot\n", f);
     }
