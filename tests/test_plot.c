@@ -486,6 +486,47 @@ static void test_montecarlo_files(void **state)
     for (int k = 0; k < 3; k++) vmm_run_free(&r[k]);
 }
 
+/* The wide layout built with vmm_plot_mc_append equals the realisations; vmm_plot_prediction
+ * picks montecarlo for it and the one-run compare otherwise. */
+static void test_mc_append_prediction(void **state)
+{
+    vmm_run nom, r1, r2, shortr;
+    vmm_err err;
+    char out[256];
+    size_t i;
+    (void)state;
+    make_run(&nom, 100, 10, 0, 1);
+    make_run(&r1, 100, 10.5, 0.2, 1);
+    make_run(&r2, 100, 9.5, -0.2, 0);   /* no u v r */
+    make_run(&shortr, 60, 9.8, 0, 1);  /* stopped early */
+    assert_int_equal(vmm_plot_mc_append(&nom, &r1, 1, "r1", &err), 0);
+    assert_int_equal(vmm_plot_mc_append(&nom, &r2, 2, "r2", &err), 0);
+    assert_int_equal(vmm_plot_mc_append(&nom, &shortr, 3, "r3", &err), 0);
+    assert_true(vmm_run_col(&nom, "u_mc2") < 0);
+    for (i = 0; i < nom.n; i++) {
+        assert_true(VMM_RUN_AT(&nom, i, vmm_run_col(&nom, "y0_mc1")) == VMM_RUN_AT(&r1, i, 2));
+        assert_true(VMM_RUN_AT(&nom, i, vmm_run_col(&nom, "psi_mc2")) == VMM_RUN_AT(&r2, i, 3));
+        if (i < 60) assert_true(VMM_RUN_AT(&nom, i, vmm_run_col(&nom, "r_mc3")) == VMM_RUN_AT(&shortr, i, 6));
+        else assert_true(isnan(VMM_RUN_AT(&nom, i, vmm_run_col(&nom, "r_mc3"))));
+    }
+    snprintf(out, sizeof out, "%s/pred_mc.svg", dir);
+    assert_int_equal(vmm_plot_prediction(&nom, "turning:35", out, NULL, &err), 0);
+    {
+        const char *want[] = {"3 realisations", "turning:35", "Monte Carlo range"};
+        expect_titles(out, want, 3, 3 + 8);
+    }
+    snprintf(out, sizeof out, "%s/pred.png", dir);
+    assert_int_equal(vmm_plot_prediction(&r1, NULL, out, NULL, &err), 0);
+    check_png(out);
+    /* a realisation longer than the nominal is refused */
+    assert_int_equal(vmm_plot_mc_append(&shortr, &r1, 1, "long.csv", &err), -1);
+    assert_non_null(strstr(err.msg, "long.csv"));
+    vmm_run_free(&nom);
+    vmm_run_free(&r1);
+    vmm_run_free(&r2);
+    vmm_run_free(&shortr);
+}
+
 /* ------------------------------------------------------------------ data and geometry */
 
 static void test_data_blocks_equal_run(void **state)
@@ -735,6 +776,7 @@ int main(void)
         cmocka_unit_test(test_filter_ekf_layout),
         cmocka_unit_test(test_montecarlo),
         cmocka_unit_test(test_montecarlo_files),
+        cmocka_unit_test(test_mc_append_prediction),
         cmocka_unit_test(test_data_blocks_equal_run),
         cmocka_unit_test(test_outline_geometry),
         cmocka_unit_test(test_errors_api),

@@ -1000,8 +1000,6 @@ int vmm_plot_runs(vmm_plot_kind kind, const vmm_plot_input *in, size_t nin, cons
         if (check_cols(o.measured->run, o.measured->path ? o.measured->path : "measured run",
                        kname, need_meas, err)) return -1;
     }
-    if (kind == VMM_PLOT_COMPARE && nin < 2)
-        return vmm_err_set(err, "plot compare: give the measured run and at least one simulated run (%zu file given)", nin);
     if (!o.script_only && vmm_plot_find_gnuplot(gp, sizeof gp, o.gnuplot, err)) return -1;
 
     w = o.width > 0 ? o.width : (kind == VMM_PLOT_TRACK ? 800 : kind == VMM_PLOT_TIMESERIES ? 800 : 1200);
@@ -1154,4 +1152,62 @@ int vmm_plot_files(vmm_plot_kind kind, const char *const *paths, const char *con
     free(runs);
     free(in);
     return rc;
+}
+
+int vmm_plot_mc_append(vmm_run *wide, const vmm_run *real, size_t k, const char *name, vmm_err *err)
+{
+    size_t q, i;
+    int tw = vmm_run_col(wide, "time"), tr = vmm_run_col(real, "time");
+    const char *nm = name ? name : "realisation";
+    if (real->n > wide->n)
+        return vmm_err_set(err, "%s: %zu rows, more than the nominal's %zu", nm, real->n, wide->n);
+    for (q = 0; q < 6; q++) {
+        int src = vmm_run_col(real, mcq[q]), dst;
+        char col[64];
+        if (src < 0) {
+            if (q < 3) return vmm_err_set(err, "%s: column '%s' missing", nm, mcq[q]);
+            continue;
+        }
+        snprintf(col, sizeof col, "%s_mc%zu", mcq[q], k);
+        dst = vmm_run_add_col(wide, col);
+        if (dst < 0) return vmm_err_set(err, "%s: out of memory adding column %s", nm, col);
+        for (i = 0; i < real->n; i++) {
+            if (tw >= 0 && tr >= 0 &&
+                fabs(VMM_RUN_AT(real, i, tr) - VMM_RUN_AT(wide, i, tw)) >
+                    1e-9 * fmax(1, fabs(VMM_RUN_AT(wide, i, tw))))
+                return vmm_err_set(err, "%s:%zu: column 'time': %.17g differs from the nominal's "
+                                        "%.17g", nm, vmm_run_line(real, i), VMM_RUN_AT(real, i, tr),
+                                   VMM_RUN_AT(wide, i, tw));
+            VMM_RUN_AT(wide, i, dst) = VMM_RUN_AT(real, i, src);
+        }
+    }
+    return 0;
+}
+
+int vmm_plot_prediction(const vmm_run *sim, const char *label, const char *out,
+                        const vmm_plot_opts *opts, vmm_err *err)
+{
+    vmm_plot_input in;
+    in.run = sim;
+    in.path = label ? label : "prediction";
+    in.label = label ? label : "prediction";
+    return vmm_plot_runs(vmm_run_col(sim, "x0_mc1") >= 0 ? VMM_PLOT_MONTECARLO : VMM_PLOT_COMPARE,
+                         &in, 1, out, opts, err);
+}
+
+int vmm_plot_filter_result(const vmm_run *measured, const char *measured_path,
+                           const vmm_run *filtered, const char *filtered_path, const char *out,
+                           const vmm_plot_opts *opts, vmm_err *err)
+{
+    vmm_plot_input in[2];
+    size_t n = 0;
+    if (measured) {
+        in[n].run = measured;
+        in[n].path = measured_path ? measured_path : "measured";
+        in[n++].label = NULL;
+    }
+    in[n].run = filtered;
+    in[n].path = filtered_path ? filtered_path : "filtered";
+    in[n++].label = NULL;
+    return vmm_plot_runs(VMM_PLOT_FILTER, in, n, out, opts, err);
 }

@@ -14,7 +14,7 @@
  *               Several runs are overlaid.
  *   timeseries  time psi delta, and r u v when present: one panel each against time.
  *   compare     time x0 y0 psi delta in every run: the first run is the measured one (black),
- *               the others simulated; the track and the time series overlaid, each run named in
+ *               the others simulated (one run alone: its track and time series); the track and the time series overlaid, each run named in
  *               the legend by its label (default: the file name).
  *   filter      the output of `vmm filter` (smoothed x0 y0 psi u v r with variance columns, see
  *               vmm_plot_filter_cols) and, optionally, the measured run: measured and smoothed
@@ -85,6 +85,25 @@ int vmm_plot_runs(vmm_plot_kind kind, const vmm_plot_input *in, size_t nin, cons
  * (NULL entries: the file name). opts->measured, if set, is used as given. */
 int vmm_plot_files(vmm_plot_kind kind, const char *const *paths, const char *const *labels,
                    size_t n, const char *out, const vmm_plot_opts *opts, vmm_err *err);
+
+/* Builds the wide Monte Carlo layout: copies x0 y0 psi (and u v r when present) of realisation
+ * real into new columns x0_mcK y0_mcK psi_mcK ... of wide (K = k, 1-based), row by row; rows of
+ * wide beyond real->n stay NaN (a realisation that stopped early). wide holds the nominal run
+ * (time x0 y0 psi ...). -1 with err when real has more rows than wide, its time differs from
+ * wide's at a shared row, or it lacks x0 y0 psi. */
+int vmm_plot_mc_append(vmm_run *wide, const vmm_run *real, size_t k, const char *name, vmm_err *err);
+
+/* The picture of `vmm predict --plot FILE`: the montecarlo kind when sim holds realisations
+ * (x0_mc1 ...), else the track and time series of the predicted run (kind compare with one
+ * run). label: legend name (NULL: "prediction"). */
+int vmm_plot_prediction(const vmm_run *sim, const char *label, const char *out,
+                        const vmm_plot_opts *opts, vmm_err *err);
+
+/* The picture of `vmm filter --plot FILE`: kind filter of the measured run (may be NULL) and the
+ * filter output. */
+int vmm_plot_filter_result(const vmm_run *measured, const char *measured_path,
+                           const vmm_run *filtered, const char *filtered_path, const char *out,
+                           const vmm_plot_opts *opts, vmm_err *err);
 
 /* Finds the gnuplot program (as vmm_plot_runs does): writes its path into dst. -1 with a message
  * naming the Debian package gnuplot-nox when it is not found. */
