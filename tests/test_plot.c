@@ -752,6 +752,52 @@ static void test_errors_cli(void **state)
     vmm_run_free(&a);
 }
 
+/* vmm predict --plot: the predicted turning circle drawn with the ship's outline; replay draws
+ * the run against the simulation. */
+static void test_predict_plot(void **state)
+{
+    char out[4096], pic[256], csv[256], *s;
+    vmm_ship ship;
+    vmm_err err;
+    double *v;
+    size_t rows, cols;
+    (void)state;
+    snprintf(pic, sizeof pic, "%s/tc.svg", dir);
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s predict --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+                                  "--manoeuvre turning:35 --plot %s", vmm_test_prog(), pic), 0);
+    assert_non_null(strstr(out, "tactical_diameter"));
+    check_svg(pic);
+    {
+        const char *want[] = {"turning:35"};
+        expect_titles(pic, want, 1, 2 + 5); /* track + outline, 5 panels */
+    }
+    /* the outline is the ship's: bow L/2 ahead of the start position (heading 0 at the origin) */
+    assert_int_equal(vmm_ship_read(&ship, "data/wpcc.ship", &err), 0);
+    snprintf(pic, sizeof pic, "%s/tc.gp", dir);
+    s = slurp(pic, NULL);
+    assert_non_null(s);
+    v = read_block(s, "outline1", &rows, &cols);
+    assert_non_null(v);
+    assert_close(v[4 * 2], 0.5 * (double)ship.L, 0, 1e-9);
+    assert_close(v[4 * 2 + 1], 0, 0, 1e-9);
+    free(v);
+    free(s);
+    /* replay: the measured run and the simulation */
+    snprintf(csv, sizeof csv, "%s/zz.csv", dir);
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s simulate --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+                                  "--manoeuvre zigzag:20/20 --noise-pos 0.05 --noise-psi 0.5 --dt 0.1 --out %s",
+                                  vmm_test_prog(), csv), 0);
+    snprintf(pic, sizeof pic, "%s/rep.png", dir);
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s predict --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+                                  "--manoeuvre replay:%s --plot %s", vmm_test_prog(), csv, pic), 0);
+    assert_non_null(strstr(out, "rmse"));
+    check_png(pic);
+    /* a bad picture name is an error, after the metrics */
+    assert_int_not_equal(vmm_test_run(out, sizeof out, "%s predict --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+                                      "--manoeuvre turning:35 --plot %s/tc.pdf", vmm_test_prog(), dir), 0);
+    assert_non_null(strstr(out, ".svg or .png"));
+}
+
 static int setup(void **state)
 {
     (void)state;
@@ -781,6 +827,7 @@ int main(void)
         cmocka_unit_test(test_outline_geometry),
         cmocka_unit_test(test_errors_api),
         cmocka_unit_test(test_errors_cli),
+        cmocka_unit_test(test_predict_plot),
     };
     return cmocka_run_group_tests_name("plot", tests, setup, teardown);
 }

@@ -1,13 +1,15 @@
 /* tools/cmd_predict.c -- `vmm predict`: simulate a manoeuvre and print its metrics. */
 #include <stdio.h>
+#include <string.h>
 
 #include "cmds.h"
 #include "sim_cli.h"
+#include "vmm/host/plot.h"
 
 const char vmm_help_predict[] =
     "vmm predict --ship S --params P --manoeuvre M [--speed U0] [--thrust N | --rev N]\n"
     "            [--rudder-rate D] [--dt H] [--duration T] [--integrator cvode|rk4] [--rtol R]\n"
-    "            [--step H]\n"
+    "            [--step H] [--plot FILE.svg|FILE.png]\n"
     "    simulates like 'vmm simulate' (same options, no --out or noise) and prints one metric\n"
     "    per line, 'name value', SI units:\n"
     "      turning:A   advance transfer tactical_diameter [m], advance_limit\n"
@@ -19,7 +21,39 @@ const char vmm_help_predict[] =
     "      replay:RUN  rmse [m]: the position RMSE of the simulation against RUN's x0 y0\n"
     "    The metrics come from event location: the exact 90/180 deg heading crossings and the\n"
     "    yaw-rate zeros after each rudder reversal. Exit status 1 if the manoeuvre did not\n"
-    "    complete in --duration.";
+    "    complete in --duration.\n"
+    "    --plot FILE   also draw the predicted track and time series (replay: against the run)\n"
+    "                  with gnuplot, as 'vmm plot' does (script kept beside it as FILE.gp)";
+
+/* --plot FILE is taken out of argv before the shared parser sees it (vmm plot, mk/report.mk). */
+static const char *take_plot_opt(int *argc, char **argv)
+{
+    const char *plot = NULL;
+    int i, j;
+    for (i = j = 0; i < *argc; i++) {
+        if (!strcmp(argv[i], "--plot") && i + 1 < *argc) plot = argv[++i];
+        else argv[j++] = argv[i];
+    }
+    *argc = j;
+    return plot;
+}
+
+static int draw_prediction(const char *plot, const sim_cli *c, const vmm_run *sim)
+{
+    vmm_err err;
+    vmm_plot_opts o;
+    vmm_plot_opts_init(&o);
+    o.L = (double)c->shipd.L; /* the hull outline of the ship */
+    o.B = (double)c->shipd.B;
+    if (c->man.kind == VMM_MAN_REPLAY) {
+        vmm_plot_input in[2] = {{&c->replay, c->manoeuvre + 7, NULL}, {sim, "simulated", "simulated"}};
+        if (vmm_plot_runs(VMM_PLOT_COMPARE, in, 2, plot, &o, &err) == 0) return 0;
+    } else if (vmm_plot_prediction(sim, c->manoeuvre, plot, &o, &err) == 0) {
+        return 0;
+    }
+    fprintf(stderr, "vmm predict: --plot: %s\n", err.msg);
+    return 1;
+}
 
 int vmm_cmd_predict(int argc, char **argv)
 {
@@ -27,6 +61,8 @@ int vmm_cmd_predict(int argc, char **argv)
     vmm_metrics met;
     vmm_err err;
     int rc;
+    const char *plot = take_plot_opt(&argc, argv);
+    vmm_run track;
     c.cmd = "predict";
     rc = sim_cli_parse(&c, argc, argv, 0, vmm_help_predict);
     if (rc == 1) return 0;
@@ -46,17 +82,22 @@ int vmm_cmd_predict(int argc, char **argv)
             rc = 1;
         } else {
             printf("rmse %.6g\n", rmse);
+            if (plot) rc = draw_prediction(plot, &c, &sim);
         }
         vmm_run_free(&sim);
         sim_cli_free(&c);
         return rc;
     }
-    if (vmm_predict_manoeuvre(&met, &c.sys, &c.man, &c.opts, NULL, &err) != 0) {
+    vmm_run_init(&track);
+    if (vmm_predict_manoeuvre(&met, &c.sys, &c.man, &c.opts, plot ? &track : NULL, &err) != 0) {
         fprintf(stderr, "vmm predict: %s\n", err.msg);
+        vmm_run_free(&track);
         sim_cli_free(&c);
         return 1;
     }
     vmm_metrics_fprint(stdout, &met);
+    rc = plot ? draw_prediction(plot, &c, &track) : 0;
+    vmm_run_free(&track);
     sim_cli_free(&c);
-    return 0;
+    return rc;
 }
