@@ -18,9 +18,9 @@
 #include <string.h>
 #include "vmm/dynamics.h"
 
-static const double LIN_U = 1.0;
+static const vmm_real LIN_U = 1.0;
 
-static inline void lin_F(double *F)
+static inline void lin_F(vmm_real *F)
 {
     memset(F, 0, 36 * sizeof *F);
     F[0 * 6 + 3] = 1.0;
@@ -34,7 +34,7 @@ static inline void lin_F(double *F)
     F[5 * 6 + 5] = -0.8;
 }
 
-static inline void lin_b(double *b, const vmm_controls *c)
+static inline void lin_b(vmm_real *b, const vmm_controls *c)
 {
     b[0] = b[1] = b[2] = 0.0;
     b[3] = 0.1 * LIN_U + 0.01 * c->thrust;
@@ -45,13 +45,13 @@ static inline void lin_b(double *b, const vmm_controls *c)
 static inline vmm_status lin_f(const void *ctx, vmm_real *xdot, vmm_real *dfdx, const vmm_real *x,
                         const vmm_controls *c)
 {
-    double F[36], b[6];
+    vmm_real F[36], b[6];
     int i, j;
     (void)ctx;
     lin_F(F);
     lin_b(b, c);
     for (i = 0; i < 6; i++) {
-        double s = b[i];
+        vmm_real s = b[i];
         for (j = 0; j < 6; j++) s += F[i * 6 + j] * x[j];
         xdot[i] = s;
     }
@@ -62,7 +62,7 @@ static inline vmm_status lin_f(const void *ctx, vmm_real *xdot, vmm_real *dfdx, 
 static inline vmm_status kin_f(const void *ctx, vmm_real *xdot, vmm_real *dfdx, const vmm_real *x,
                         const vmm_controls *c)
 {
-    double cp = cos(x[2]), sp = sin(x[2]);
+    vmm_real cp = (vmm_real)cos(x[2]), sp = (vmm_real)sin(x[2]);
     (void)ctx;
     (void)c;
     xdot[0] = x[3] * cp - x[4] * sp;
@@ -86,7 +86,7 @@ static inline vmm_status kin_f(const void *ctx, vmm_real *xdot, vmm_real *dfdx, 
 static inline vmm_status nl_f(const void *ctx, vmm_real *xdot, vmm_real *dfdx, const vmm_real *x,
                        const vmm_controls *c)
 {
-    double J[36];
+    vmm_real J[36];
     kin_f(ctx, xdot, J, x, c);
     xdot[3] = -0.2 * x[3] * x[3] + 0.1 * x[5] * x[4];
     xdot[4] = -0.7 * x[4] - 0.3 * x[3] * x[5] + 0.2 * c->delta;

@@ -7,35 +7,35 @@
 #include "ekf_testmodels.h"
 
 /* ---- a textbook KF with explicit matrices (independent reference) ---- */
-static void mm(double *C, const double *A, const double *B, int n, int m, int p)
+static void mm(vmm_real *C, const vmm_real *A, const vmm_real *B, int n, int m, int p)
 {
     int i, j, k;
     for (i = 0; i < n; i++)
         for (j = 0; j < p; j++) {
-            double s = 0;
+            vmm_real s = 0;
             for (k = 0; k < m; k++) s += A[i * m + k] * B[k * p + j];
             C[i * p + j] = s;
         }
 }
-static void tr(double *At, const double *A, int n, int m)
+static void tr(vmm_real *At, const vmm_real *A, int n, int m)
 {
     int i, j;
     for (i = 0; i < n; i++)
         for (j = 0; j < m; j++) At[j * n + i] = A[i * m + j];
 }
 /* Gauss-Jordan inverse of a small matrix (n <= 3). */
-static void inv_small(double *Ai, const double *A, int n)
+static void inv_small(vmm_real *Ai, const vmm_real *A, int n)
 {
-    double M[3 * 6];
+    vmm_real M[3 * 6];
     int i, j, k;
     for (i = 0; i < n; i++)
         for (j = 0; j < 2 * n; j++) M[i * 2 * n + j] = j < n ? A[i * n + j] : (j - n == i);
     for (k = 0; k < n; k++) {
-        double p = M[k * 2 * n + k];
+        vmm_real p = M[k * 2 * n + k];
         for (j = 0; j < 2 * n; j++) M[k * 2 * n + j] /= p;
         for (i = 0; i < n; i++)
             if (i != k) {
-                double f = M[i * 2 * n + k];
+                vmm_real f = M[i * 2 * n + k];
                 for (j = 0; j < 2 * n; j++) M[i * 2 * n + j] -= f * M[k * 2 * n + j];
             }
     }
@@ -44,9 +44,9 @@ static void inv_small(double *Ai, const double *A, int n)
 }
 
 /* Reference predict: x = A x + dt b, P = A P A^T + G Qd G^T with G = dt E. */
-static void ref_predict(double *x, double *P, const double *Q, double dt, const vmm_controls *c)
+static void ref_predict(vmm_real *x, vmm_real *P, const vmm_real *Q, vmm_real dt, const vmm_controls *c)
 {
-    double F[36], A[36], At[36], T[36], b[6], xn[6], G[18], Gt[18], GQ[18], GQG[36];
+    vmm_real F[36], A[36], At[36], T[36], b[6], xn[6], G[18], Gt[18], GQ[18], GQG[36];
     int i;
     lin_F(F);
     lin_b(b, c);
@@ -66,10 +66,10 @@ static void ref_predict(double *x, double *P, const double *Q, double dt, const 
 
 /* Reference update with the rows of mask: explicit C, K = P C^T (C P C^T + R)^-1,
  * P = (I - K C) P (I - K C)^T + K R K^T. Returns the NIS. */
-static double ref_update(double *x, double *P, const double *Rfull, const double *z, unsigned mask)
+static vmm_real ref_update(vmm_real *x, vmm_real *P, const vmm_real *Rfull, const vmm_real *z, unsigned mask)
 {
-    double C[18], Ct[18], PCt[18], S[9], Si[9], K[18], R[9], nu[3], Kn[6], IKC[36], IKCt[36];
-    double T[36], T2[36], KR[18], Kt[18], KRK[36], Sinu[3], nis = 0;
+    vmm_real C[18], Ct[18], PCt[18], S[9], Si[9], K[18], R[9], nu[3], Kn[6], IKC[36], IKCt[36];
+    vmm_real T[36], T2[36], KR[18], Kt[18], KRK[36], Sinu[3], nis = 0;
     int idx[3], m = 0, i, j;
     for (i = 0; i < 3; i++)
         if (mask & (1u << i)) idx[m++] = i;
@@ -100,7 +100,7 @@ static double ref_update(double *x, double *P, const double *Rfull, const double
     return nis;
 }
 
-static void setup_cov(double *x0, double *P0, double *Q, double *R)
+static void setup_cov(vmm_real *x0, vmm_real *P0, vmm_real *Q, vmm_real *R)
 {
     int i;
     memset(P0, 0, 36 * sizeof *P0);
@@ -116,7 +116,7 @@ static void setup_cov(double *x0, double *P0, double *Q, double *R)
 static void test_against_textbook_kf(void **state)
 {
     vmm_ekf ekf;
-    double x[6], P[36], Q[9], R[9], A[36], Aref[36], F[36];
+    vmm_real x[6], P[36], Q[9], R[9], A[36], Aref[36], F[36];
     trng g = {88172645463325252ULL, 0, 0};
     int k, i;
     (void)state;
@@ -125,10 +125,10 @@ static void test_against_textbook_kf(void **state)
     lin_F(F);
     for (k = 0; k < 300; k++) {
         vmm_controls c = {0.1 * sin(0.05 * k), 5.0 + cos(0.1 * k), 0};
-        double dt = 0.01 + 0.02 * trng_uniform(&g);
-        double z[3];
+        vmm_real dt = 0.01 + 0.02 * trng_uniform(&g);
+        vmm_real z[3];
         unsigned mask = (unsigned)(k * 7 % 8);
-        double nis;
+        vmm_real nis;
         vmm_status st;
         z[0] = x[0] + 0.03 * trng_normal(&g);
         z[1] = x[1] + 0.03 * trng_normal(&g);
@@ -137,14 +137,14 @@ static void test_against_textbook_kf(void **state)
         st = vmm_ekf_step(&ekf, lin_f, NULL, &c, dt, z, mask, A);
         assert_int_equal(st, VMM_OK);
         for (i = 0; i < 36; i++) Aref[i] = (i % 7 == 0) + dt * F[i];
-        for (i = 0; i < 36; i++) assert_close(A[i], Aref[i], 0, 1e-15);
+        for (i = 0; i < 36; i++) assert_close(A[i], Aref[i], 0, VMM_TOL(1e-15, 1e-6));
         if (mask) {
             nis = ref_update(x, P, R, z, mask);
-            assert_close(ekf.nis, nis, 1e-9, 1e-12);
+            assert_close(ekf.nis, nis, VMM_TOL(1e-9, 2e-2), VMM_TOL(1e-12, 1e-3));
             assert_int_equal(ekf.mask, mask);
         }
-        for (i = 0; i < 6; i++) assert_close(ekf.x[i], x[i], 1e-10, 1e-12);
-        for (i = 0; i < 36; i++) assert_close(ekf.P[i], P[i], 1e-9, 1e-14);
+        for (i = 0; i < 6; i++) assert_close(ekf.x[i], x[i], VMM_TOL(1e-10, 1e-4), VMM_TOL(1e-12, 1e-4));
+        for (i = 0; i < 36; i++) assert_close(ekf.P[i], P[i], VMM_TOL(1e-9, 1e-2), VMM_TOL(1e-14, 1e-7));
         for (i = 0; i < 36; i++) assert_true(ekf.P[i] == ekf.P[(i % 6) * 6 + i / 6]);
     }
     assert_int_equal(ekf.n_accepted + ekf.n_predict_only, 300);
@@ -154,9 +154,9 @@ static void test_against_textbook_kf(void **state)
 
 /* The RK4 transition matrix equals the finite-difference Jacobian of the RK4 mean map, and the
  * RK4 mean equals an independent RK4 step written here. */
-static void rk4_ref(double *xn, const double *x, const vmm_controls *c, double h)
+static void rk4_ref(vmm_real *xn, const vmm_real *x, const vmm_controls *c, vmm_real h)
 {
-    double k1[6], k2[6], k3[6], k4[6], t[6];
+    vmm_real k1[6], k2[6], k3[6], k4[6], t[6];
     int i;
     nl_f(NULL, k1, NULL, x, c);
     for (i = 0; i < 6; i++) t[i] = x[i] + 0.5 * h * k1[i];
@@ -171,9 +171,9 @@ static void rk4_ref(double *xn, const double *x, const vmm_controls *c, double h
 static void test_rk4_transition(void **state)
 {
     vmm_ekf ekf;
-    double x0[6] = {1, 2, 0.7, 1.1, 0.2, 0.15}, P[36], Q[9], R[9], xd[6], A[36], xn[6];
+    vmm_real x0[6] = {1, 2, 0.7, 1.1, 0.2, 0.15}, P[36], Q[9], R[9], xd[6], A[36], xn[6];
     vmm_controls c = {0.2, 0, 0};
-    const double h = 0.5, eps = 1e-6;
+    const vmm_real h = 0.5, eps = (vmm_real)VMM_TOL(1e-6, 1e-2);
     int i, j;
     (void)state;
     setup_cov(xd, P, Q, R);
@@ -181,16 +181,16 @@ static void test_rk4_transition(void **state)
     ekf.prop = VMM_EKF_RK4;
     assert_int_equal(vmm_ekf_predict(&ekf, nl_f, NULL, &c, h, A), VMM_OK);
     rk4_ref(xn, x0, &c, h);
-    for (i = 0; i < 6; i++) assert_close(ekf.x[i], xn[i], 1e-14, 1e-14);
+    for (i = 0; i < 6; i++) assert_close(ekf.x[i], xn[i], VMM_TOL(1e-14, 1e-6), VMM_TOL(1e-14, 1e-6));
     for (j = 0; j < 6; j++) {
-        double xp[6], xm[6], fp[6], fm[6];
+        vmm_real xp[6], xm[6], fp[6], fm[6];
         memcpy(xp, x0, sizeof xp);
         memcpy(xm, x0, sizeof xm);
         xp[j] += eps;
         xm[j] -= eps;
         rk4_ref(fp, xp, &c, h);
         rk4_ref(fm, xm, &c, h);
-        for (i = 0; i < 6; i++) assert_close(A[i * 6 + j], (fp[i] - fm[i]) / (2 * eps), 0, 1e-8);
+        for (i = 0; i < 6; i++) assert_close(A[i * 6 + j], (fp[i] - fm[i]) / (2 * eps), 0, VMM_TOL(1e-8, 2e-3));
     }
 }
 
@@ -198,8 +198,8 @@ static void test_rk4_transition(void **state)
 static void test_transactional(void **state)
 {
     vmm_ekf ekf, copy;
-    double x[6], P[36], Q[9], R[9], A[36];
-    double z[3] = {0.1, -0.2, 0.05}, zn[3] = {0.1, NAN, 0.05};
+    vmm_real x[6], P[36], Q[9], R[9], A[36];
+    vmm_real z[3] = {0.1, -0.2, 0.05}, zn[3] = {0.1, NAN, 0.05};
     vmm_controls c = {0.1, 5, 0}, cn = {NAN, 5, 0};
     int i;
     (void)state;
@@ -238,7 +238,7 @@ static void test_transactional(void **state)
 static void test_gate(void **state)
 {
     vmm_ekf ekf;
-    double x[6], P[36], Q[9], R[9], xp[6], Pp[36];
+    vmm_real x[6], P[36], Q[9], R[9], xp[6], Pp[36];
     vmm_controls c = {0.0, 5, 0};
     int k;
     (void)state;
@@ -246,16 +246,16 @@ static void test_gate(void **state)
     assert_int_equal(vmm_ekf_init(&ekf, x, P, Q, R), VMM_OK);
     ekf.gate = 11.345;
     for (k = 0; k < 50; k++) {
-        double z[3] = {ekf.x[0], ekf.x[1], ekf.x[2]};
+        vmm_real z[3] = {ekf.x[0], ekf.x[1], ekf.x[2]};
         assert_int_equal(vmm_ekf_step(&ekf, lin_f, NULL, &c, 0.01, z, 7, NULL), VMM_OK);
     }
     assert_int_equal(vmm_ekf_predict(&ekf, lin_f, NULL, &c, 0.01, NULL), VMM_OK);
     memcpy(xp, ekf.x, sizeof xp);
     memcpy(Pp, ekf.P, sizeof Pp);
     {
-        double z[3] = {ekf.x[0] + 1.0, ekf.x[1], ekf.x[2]};
+        vmm_real z[3] = {ekf.x[0] + 1.0, ekf.x[1], ekf.x[2]};
         assert_int_equal(vmm_ekf_update(&ekf, z, 7), VMM_EREJECTED);
-        assert_close(ekf.innov[0], 1.0, 1e-12, 0);
+        assert_close(ekf.innov[0], 1.0, VMM_TOL(1e-12, 1e-6), 0);
         assert_true(ekf.nis > 100.0);
     }
     assert_memory_equal(ekf.x, xp, sizeof xp);
@@ -264,7 +264,7 @@ static void test_gate(void **state)
     assert_int_equal(ekf.n_accepted, 50);
     /* through step as well */
     {
-        double z[3] = {ekf.x[0] + 1.0, ekf.x[1], ekf.x[2]};
+        vmm_real z[3] = {ekf.x[0] + 1.0, ekf.x[1], ekf.x[2]};
         assert_int_equal(vmm_ekf_step(&ekf, lin_f, NULL, &c, 0.01, z, 7, NULL), VMM_EREJECTED);
         assert_int_equal(ekf.n_rejected, 2);
     }
@@ -272,22 +272,22 @@ static void test_gate(void **state)
 
 static void test_wrap(void **state)
 {
-    double w;
-    const double a[] = {0, 1, M_PI, -M_PI, 3 * M_PI, -3 * M_PI, 1.5 * M_PI, -1.5 * M_PI, 20.3, -20.3, 1e4};
+    vmm_real w;
+    const vmm_real a[] = {0, 1, M_PI, -M_PI, 3 * M_PI, -3 * M_PI, 1.5 * M_PI, -1.5 * M_PI, 20.3, -20.3, 1e4};
     size_t i;
     (void)state;
     for (i = 0; i < sizeof a / sizeof a[0]; i++) {
-        double k;
+        vmm_real k;
         assert_int_equal(vmm_ekf_wrap_angle(&w, a[i]), VMM_OK);
-        assert_true(w > -M_PI && w <= M_PI);
+        assert_true(w > -VMM_PI && w <= VMM_PI);
         k = (a[i] - w) / (2 * M_PI);
-        assert_close(k, floor(k + 0.5), 0, 1e-9);
+        assert_close(k, floor(k + 0.5), 0, VMM_TOL(1e-9, 1e-3));
     }
     assert_int_equal(vmm_ekf_wrap_angle(&w, NAN), VMM_ENONFINITE);
     /* a heading innovation across +-pi is the short way round */
     {
         vmm_ekf ekf;
-        double x[6], P[36], Q[9], R[9], z[3];
+        vmm_real x[6], P[36], Q[9], R[9], z[3];
         setup_cov(x, P, Q, R);
         x[2] = M_PI - 0.01;
         assert_int_equal(vmm_ekf_init(&ekf, x, P, Q, R), VMM_OK);
@@ -295,7 +295,7 @@ static void test_wrap(void **state)
         z[1] = x[1];
         z[2] = -M_PI + 0.01;
         assert_int_equal(vmm_ekf_update(&ekf, z, 7), VMM_OK);
-        assert_close(ekf.innov[2], 0.02, 1e-9, 0);
+        assert_close(ekf.innov[2], 0.02, VMM_TOL(1e-9, 1e-4), 0);
         assert_true(ekf.x[2] > M_PI - 0.01);
     }
 }

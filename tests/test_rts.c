@@ -45,16 +45,16 @@ static void dsolve(const double *L, double *b, int n)
 }
 
 typedef struct problem {
-    double t[NS], dt[NS];
+    vmm_real t[NS], dt[NS];
     vmm_controls c[NS];
-    double z[NS * 3];
+    vmm_real z[NS * 3];
     unsigned mask[NS];
-    double m0[6], P0[36], Q[9], R[9];
+    vmm_real m0[6], P0[36], Q[9], R[9];
 } problem;
 
 static void make_problem(problem *pb, trng *g)
 {
-    double x[6] = {0, 0, 0, 1.0, 0, 0}, xd[6];
+    vmm_real x[6] = {0, 0, 0, 1.0, 0, 0}, xd[6];
     int k, i;
     memset(pb, 0, sizeof *pb);
     for (k = 0; k < NS; k++) {
@@ -88,7 +88,8 @@ static void make_problem(problem *pb, trng *g)
 static void batch_ls(const problem *pb, double *xs, double *Ps)
 {
     static double J[NS][6 * NT], H[NT * NT], Hinv[NT * NT];
-    double d[NS][6], F[36], A[36], b[6], g[NT], Li[9], Ri[9];
+    double d[NS][6], A[36], g[NT], Li[9], Ri[9];
+    vmm_real F[36], b[6];
     double theta[NT];
     int k, i, j, l, q;
 
@@ -115,7 +116,7 @@ static void batch_ls(const problem *pb, double *xs, double *Ps)
     /* prior on x_0 */
     {
         double P0c[36], rhs[6];
-        memcpy(P0c, pb->P0, sizeof P0c);
+        for (i = 0; i < 36; i++) P0c[i] = pb->P0[i];
         dchol(P0c, 6);
         for (j = 0; j < 6; j++) { /* columns of P0^-1 */
             double e[6] = {0};
@@ -123,7 +124,7 @@ static void batch_ls(const problem *pb, double *xs, double *Ps)
             dsolve(P0c, e, 6);
             for (i = 0; i < 6; i++) H[i * NT + j] += e[i];
         }
-        memcpy(rhs, pb->m0, sizeof rhs);
+        for (i = 0; i < 6; i++) rhs[i] = pb->m0[i];
         dsolve(P0c, rhs, 6);
         for (i = 0; i < 6; i++) g[i] += rhs[i];
     }
@@ -197,8 +198,8 @@ static void batch_ls(const problem *pb, double *xs, double *Ps)
 
 /* Runs the EKF over the problem (update at sample 0 from the prior, then predict/update),
  * storing the per-step arrays for the smoother. */
-static void run_filter(const problem *pb, double *xf, double *Pf, double *xp, double *Pp,
-                       double *A)
+static void run_filter(const problem *pb, vmm_real *xf, vmm_real *Pf, vmm_real *xp, vmm_real *Pp,
+                       vmm_real *A)
 {
     vmm_ekf ekf;
     int k;
@@ -206,19 +207,20 @@ static void run_filter(const problem *pb, double *xf, double *Pf, double *xp, do
     for (k = 0; k < NS; k++) {
         if (k) assert_int_equal(vmm_ekf_predict(&ekf, lin_f, NULL, &pb->c[k - 1], pb->dt[k],
                                                 A + 36 * k), VMM_OK);
-        memcpy(xp + 6 * k, ekf.x, 6 * sizeof(double));
-        memcpy(Pp + 36 * k, ekf.P, 36 * sizeof(double));
+        memcpy(xp + 6 * k, ekf.x, 6 * sizeof(vmm_real));
+        memcpy(Pp + 36 * k, ekf.P, 36 * sizeof(vmm_real));
         assert_int_equal(vmm_ekf_update(&ekf, pb->z + 3 * k, pb->mask[k]), VMM_OK);
-        memcpy(xf + 6 * k, ekf.x, 6 * sizeof(double));
-        memcpy(Pf + 36 * k, ekf.P, 36 * sizeof(double));
+        memcpy(xf + 6 * k, ekf.x, 6 * sizeof(vmm_real));
+        memcpy(Pf + 36 * k, ekf.P, 36 * sizeof(vmm_real));
     }
 }
 
 static void test_linear_gaussian_exact(void **state)
 {
     static problem pb;
-    static double xf[NS * 6], Pf[NS * 36], xp[NS * 6], Pp[NS * 36], A[NS * 36];
-    static double xs[NS * 6], Ps[NS * 36], xb[NS * 6], Pb[NS * 36];
+    static vmm_real xf[NS * 6], Pf[NS * 36], xp[NS * 6], Pp[NS * 36], A[NS * 36];
+    static vmm_real xs[NS * 6], Ps[NS * 36];
+    static double xb[NS * 6], Pb[NS * 36];
     trng g = {0x9E3779B97F4A7C15ULL, 0, 0};
     double maxdx = 0, maxdp = 0;
     size_t kf = 999;
@@ -229,16 +231,16 @@ static void test_linear_gaussian_exact(void **state)
     assert_int_equal(vmm_rts_smooth(xs, Ps, &kf, xf, Pf, xp, Pp, A, NS), VMM_OK);
     batch_ls(&pb, xb, Pb);
     for (i = 0; i < NS * 6; i++) {
-        assert_close(xs[i], xb[i], 0, 1e-9);
+        assert_close(xs[i], xb[i], 0, VMM_TOL(1e-9, 1e-3));
         if (fabs(xs[i] - xb[i]) > maxdx) maxdx = fabs(xs[i] - xb[i]);
     }
     for (i = 0; i < NS * 36; i++) {
-        assert_close(Ps[i], Pb[i], 0, 1e-9);
+        assert_close(Ps[i], Pb[i], 0, VMM_TOL(1e-9, 1e-5));
         if (fabs(Ps[i] - Pb[i]) > maxdp) maxdp = fabs(Ps[i] - Pb[i]);
     }
     print_message("RTS vs batch LS: max |dx| %.3g, max |dP| %.3g\n", maxdx, maxdp);
     /* the filtered last sample is the batch solution too (no later data) */
-    for (i = 0; i < 6; i++) assert_close(xf[(NS - 1) * 6 + i], xb[(NS - 1) * 6 + i], 0, 1e-9);
+    for (i = 0; i < 6; i++) assert_close(xf[(NS - 1) * 6 + i], xb[(NS - 1) * 6 + i], 0, VMM_TOL(1e-9, 1e-3));
     /* and smoothing changed something earlier (the test can fail) */
     assert_true(fabs(xs[4] - xf[4]) > 1e-6);
 
@@ -250,7 +252,7 @@ static void test_linear_gaussian_exact(void **state)
 
 static void test_rts_errors(void **state)
 {
-    double xf[12] = {0}, Pf[72] = {0}, xp[12] = {0}, Pp[72] = {0}, A[72] = {0}, xs[12], Ps[72];
+    vmm_real xf[12] = {0}, Pf[72] = {0}, xp[12] = {0}, Pp[72] = {0}, A[72] = {0}, xs[12], Ps[72];
     size_t kf = 99;
     int i;
     (void)state;
@@ -264,11 +266,11 @@ static void test_rts_errors(void **state)
     xp[6 + 2] = -3.1; /* psi difference across +-pi: smoothed with the wrapped difference */
     assert_int_equal(vmm_rts_smooth(xs, Ps, &kf, xf, Pf, xp, Pp, A, 2), VMM_OK);
     /* G = Pf A^T Pp^-1 = 1/2 I; dx_psi = wrap(3.1 - -3.1) = 6.2 - 2 pi */
-    assert_close(xs[2], 0.5 * (6.2 - 2 * M_PI), 1e-12, 0);
-    assert_close(Ps[0], 1 + 0.25 * (1 - 2), 1e-12, 0);
+    assert_close(xs[2], 0.5 * (6.2 - 2 * M_PI), VMM_TOL(1e-12, 1e-4), 0);
+    assert_close(Ps[0], 1 + 0.25 * (1 - 2), VMM_TOL(1e-12, 1e-6), 0);
     /* n == 1: copies */
     assert_int_equal(vmm_rts_smooth(xs, Ps, &kf, xf + 6, Pf + 36, NULL, NULL, NULL, 1), VMM_OK);
-    assert_close(xs[2], 3.1, 0, 0);
+    assert_close(xs[2], xf[8], 0, 0);
 }
 
 int main(void)
