@@ -1,0 +1,120 @@
+/*
+ * vmm/host/filter.h -- the whole-run filter pipeline (method.md sec. 7, 8, 12): EKF forward pass,
+ * RTS backward pass, accelerations by central differences, and the low-pass baseline.
+ *
+ * Input: samples k = 0..n-1 at times t[k] (finite, strictly increasing), measurements
+ * z[k] = [x0, y0, psi] (m, m, rad; NaN = missing element) and controls c[k] (held from t[k] to
+ * t[k+1]: the prediction of sample k uses c[k-1]).
+ * Sample 0: the prior is the initial state (mean of the first n_init samples, velocities from
+ * finite differences, see vmm_filter_initial_state) with P0; sample 0 is then updated with
+ * z[0] like every other sample; each later sample is predicted over dt_k = t[k] - t[k-1] and
+ * updated.
+ */
+#ifndef VMM_HOST_FILTER_H
+#define VMM_HOST_FILTER_H
+
+#include <stddef.h>
+#include "vmm/config.h"
+#include "vmm/dynamics.h"
+#include "vmm/ekf.h"
+#include "vmm/host/err.h"
+#include "vmm/host/run.h"
+
+/* How the velocity block of P0 is set. */
+typedef enum vmm_p0_mode {
+    VMM_P0_METHOD = 0,  /* method sec. 7: P0 = diag(s_pos^2, s_pos^2, s_psi^2, Q11, Q22, Q33) */
+    VMM_P0_DATA = 1     /* the velocity variances are Q_ii plus the variance of the initial
+                           finite-difference velocity estimate (consistent with its error) */
+} vmm_p0_mode;
+
+/* Filter settings (method sec. 7 names). */
+typedef struct vmm_filter_settings {
+    double q_u, q_v;    /* process variances of surge and sway [m^2/s^4 per s, as the method] */
+    double q_r;         /* process variance of yaw in the method's degree-based unit: Q33 = q_r pi/180 h */
+    double e_pos;       /* maximum position error [m]; sigma_pos = e_pos / 3 */
+    double e_psi;       /* maximum heading error [deg]; sigma_psi = e_psi / 3 (in rad inside) */
+    double h;           /* time step [s] used in Q = diag(q_u, q_v, q_r pi/180) h;
+                           <= 0: the median sample interval of the run */
+    double gate;        /* chi-square gate on the NIS, <= 0 off */
+    int rk4;            /* 1: RK4 propagation (VMM_EKF_RK4), 0: forward Euler (the method) */
+    int forward_only;   /* 1: output the EKF estimates, no smoothing */
+    int n_init;         /* samples averaged for the initial state (method: 5) */
+    vmm_p0_mode p0;     /* P0 velocity block */
+} vmm_filter_settings;
+
+/* Defaults: wPCC later passes (q_u 0.003, q_v 0.003, q_r 0.0019, e_pos 0.05, e_psi 0.5),
+ * h = median dt, gate off, Euler, smoothing, n_init 5, P0 as the method. */
+void vmm_filter_settings_default(vmm_filter_settings *s);
+/* Reads "name value" lines ('#' comments) with names q_u q_v q_r e_pos e_psi h gate rk4
+ * forward_only n_init p0 (p0: "method" or "data"); names not given keep their value. Unknown
+ * names, bad numbers, negative variances: -1 with err "file:line: field 'name': ...". */
+int vmm_filter_settings_read(vmm_filter_settings *s, const char *path, vmm_err *err);
+/* Checks ranges (variances >= 0, e_pos, e_psi > 0, n_init >= 1): -1 with err naming the field. */
+int vmm_filter_settings_check(const vmm_filter_settings *s, vmm_err *err);
+
+/* The method's covariances for a step h [s]: Q[9], R[9], P0[36] (P0 with the METHOD velocity
+ * block; vmm_filter_run widens it for VMM_P0_DATA). */
+void vmm_filter_covariances(vmm_real *Q, vmm_real *R, vmm_real *P0, const vmm_filter_settings *s,
+                            double h);
+
+/* The initial state from the first min(n_init, n) samples (n >= 2): x0, y0 the mean of the
+ * present positions, psi the mean heading (unwrapped against sample 0), u, v the least-squares
+ * slope of the positions over those samples (the finite difference for two samples) rotated to
+ * body axes with the mean heading, r the slope of the heading. var_vel[3] (may be NULL) receives
+ * the variances of the u, v, r estimates for measurement variances R (diagonal).
+ * -1 with err when fewer than two samples carry all of x0, y0, psi. */
+int vmm_filter_initial_state(vmm_real *x, double *var_vel, const double *t, const double *z,
+                             size_t n, int n_init, const vmm_real *R, vmm_err *err);
+
+/* The result of a whole-run filter. All arrays are n long per sample (malloc'd). */
+typedef struct vmm_filter_result {
+    size_t n;
+    double *t;          /* [n] times [s] */
+    vmm_real *x;        /* [n*6] the output estimate: smoothed, or filtered with forward_only */
+    vmm_real *P;        /* [n*36] its covariance */
+    vmm_real *xf;       /* [n*6] filtered (EKF) estimates */
+    vmm_real *Pf;       /* [n*36] */
+    double *acc;        /* [n*3] u_dot, v_dot, r_dot [m/s^2, m/s^2, rad/s^2] of x */
+    double *nis;        /* [n] NIS of the update of each sample, NaN when none was applied */
+    unsigned char *status; /* [n] 0 accepted, 1 rejected by the gate, 2 no measurement */
+    unsigned long n_accepted, n_rejected, n_predict_only;
+    double nis_mean;    /* mean NIS over accepted updates (NaN if none) */
+    double rows_mean;   /* mean number of rows of those updates (the NIS's expected value) */
+    double h;           /* the h used in Q */
+} vmm_filter_result;
+
+void vmm_filter_result_init(vmm_filter_result *res);
+void vmm_filter_result_free(vmm_filter_result *res);
+
+/* Runs the EKF (+ RTS unless s->forward_only) over n samples, then the accelerations.
+ * t[n], z[n*3], c[n] as above; f, ctx the dynamics. Errors (-1, err set) name the sample
+ * ("sample k (t = ...)": the caller maps k to a file line): non-finite or non-increasing time,
+ * non-finite controls, a filter step that fails (speed too low, non-PD), n < 2. */
+int vmm_filter_run(vmm_filter_result *res, const double *t, const double *z,
+                   const vmm_controls *c, size_t n, vmm_dynamics_fn f, const void *ctx,
+                   const vmm_filter_settings *s, vmm_err *err);
+
+/* The low-pass baseline (method sec. 12): a first-order Butterworth filter with cut-off fc [Hz]
+ * run forward and backward (odd-extended at both ends) on x0, y0 and the unwrapped psi at the
+ * median sample rate; velocities by central differences, rotated to body axes; the same filter
+ * on u, v, r; accelerations by central differences. res->P, Pf, xf are NULL, nis NaN.
+ * Missing measurements are linearly interpolated first. -1 with err for fc <= 0 or
+ * fc >= the Nyquist frequency, or fewer than 3 samples. */
+int vmm_lowpass_run(vmm_filter_result *res, const double *t, const double *z, size_t n,
+                    double fc, vmm_err *err);
+
+/* First-order Butterworth forward-backward filter of y[n] in place, sample rate fs [Hz],
+ * cut-off fc [Hz] (0 < fc < fs/2). */
+int vmm_lowpass_filtfilt(double *y, size_t n, double fs, double fc);
+
+/* Derivatives dy of y sampled at t[n] (n >= 2, strictly increasing): second-order
+ * central differences for uneven spacing inside, second-order one-sided at the ends
+ * (first-order when n == 2). Element i of dy is dy[i*ds], of y y[i*ys]. */
+void vmm_diff(double *dy, size_t ds, const double *y, size_t ys, const double *t, size_t n);
+
+/* Builds the output run: time, x0 y0 psi u v r, u_dot v_dot r_dot, P_x0 P_y0 P_psi P_u P_v P_r
+ * (the covariance diagonal of the output estimate; NaN for the low-pass), nis, and the input's
+ * delta, thrust, rev columns when present in `in` (may be NULL). */
+int vmm_filter_output(vmm_run *out, const vmm_filter_result *res, const vmm_run *in, vmm_err *err);
+
+#endif

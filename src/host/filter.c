@@ -1,0 +1,458 @@
+/*
+ * filter.c -- the whole-run EKF + RTS pipeline of vmm/host/filter.h (method.md sec. 7, 8).
+ */
+#include "vmm/host/filter.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "vmm/rts.h"
+
+void vmm_filter_settings_default(vmm_filter_settings *s)
+{
+    s->q_u = 0.003;
+    s->q_v = 0.003;
+    s->q_r = 0.0019;
+    s->e_pos = 0.05;
+    s->e_psi = 0.5;
+    s->h = 0.0;
+    s->gate = 0.0;
+    s->rk4 = 0;
+    s->forward_only = 0;
+    s->n_init = 5;
+    s->p0 = VMM_P0_METHOD;
+}
+
+int vmm_filter_settings_check(const vmm_filter_settings *s, vmm_err *err)
+{
+    if (!(s->q_u >= 0) || !isfinite(s->q_u)) return vmm_err_set(err, "field 'q_u': must be a finite value >= 0");
+    if (!(s->q_v >= 0) || !isfinite(s->q_v)) return vmm_err_set(err, "field 'q_v': must be a finite value >= 0");
+    if (!(s->q_r >= 0) || !isfinite(s->q_r)) return vmm_err_set(err, "field 'q_r': must be a finite value >= 0");
+    if (!(s->e_pos > 0) || !isfinite(s->e_pos)) return vmm_err_set(err, "field 'e_pos': must be a finite value > 0");
+    if (!(s->e_psi > 0) || !isfinite(s->e_psi)) return vmm_err_set(err, "field 'e_psi': must be a finite value > 0");
+    if (!isfinite(s->h)) return vmm_err_set(err, "field 'h': must be finite (<= 0: median dt)");
+    if (!isfinite(s->gate)) return vmm_err_set(err, "field 'gate': must be finite (<= 0: off)");
+    if (s->n_init < 1) return vmm_err_set(err, "field 'n_init': must be >= 1");
+    return 0;
+}
+
+static int parse_double(double *v, const char *s)
+{
+    char *end;
+    double d;
+    if (!*s) return -1;
+    d = strtod(s, &end);
+    while (*end == ' ' || *end == '\t' || *end == '\r') end++;
+    if (*end || !isfinite(d)) return -1;
+    *v = d;
+    return 0;
+}
+
+int vmm_filter_settings_read(vmm_filter_settings *s, const char *path, vmm_err *err)
+{
+    FILE *f = fopen(path, "r");
+    char line[512];
+    int lineno = 0;
+    if (!f) return vmm_err_set(err, "%s: cannot open settings file", path);
+    while (fgets(line, sizeof line, f)) {
+        char name[64], value[256], *p = strchr(line, '#');
+        double v;
+        int nf;
+        lineno++;
+        if (p) *p = '\0';
+        nf = sscanf(line, "%63s %255s", name, value);
+        if (nf <= 0) continue;
+        if (nf != 2) {
+            fclose(f);
+            return vmm_err_set(err, "%s:%d: field '%s': expected 'name value'", path, lineno, name);
+        }
+        if (!strcmp(name, "p0")) {
+            if (!strcmp(value, "method")) s->p0 = VMM_P0_METHOD;
+            else if (!strcmp(value, "data")) s->p0 = VMM_P0_DATA;
+            else {
+                fclose(f);
+                return vmm_err_set(err, "%s:%d: field 'p0': '%s' is not 'method' or 'data'", path, lineno, value);
+            }
+            continue;
+        }
+        if (parse_double(&v, value)) {
+            fclose(f);
+            return vmm_err_set(err, "%s:%d: field '%s': '%s' is not a finite number", path, lineno, name, value);
+        }
+        if (!strcmp(name, "q_u")) s->q_u = v;
+        else if (!strcmp(name, "q_v")) s->q_v = v;
+        else if (!strcmp(name, "q_r")) s->q_r = v;
+        else if (!strcmp(name, "e_pos")) s->e_pos = v;
+        else if (!strcmp(name, "e_psi")) s->e_psi = v;
+        else if (!strcmp(name, "h")) s->h = v;
+        else if (!strcmp(name, "gate")) s->gate = v;
+        else if (!strcmp(name, "rk4")) s->rk4 = v != 0;
+        else if (!strcmp(name, "forward_only")) s->forward_only = v != 0;
+        else if (!strcmp(name, "n_init")) {
+            if (v != floor(v) || v < 1 || v > 1e6) {
+                fclose(f);
+                return vmm_err_set(err, "%s:%d: field 'n_init': must be a whole number >= 1", path, lineno);
+            }
+            s->n_init = (int)v;
+        } else {
+            fclose(f);
+            return vmm_err_set(err, "%s:%d: field '%s': unknown setting (known: q_u q_v q_r e_pos e_psi h gate rk4 forward_only n_init p0)",
+                               path, lineno, name);
+        }
+    }
+    fclose(f);
+    if (vmm_filter_settings_check(s, err)) return vmm_err_prefix(err, "%s", path);
+    return 0;
+}
+
+void vmm_filter_covariances(vmm_real *Q, vmm_real *R, vmm_real *P0, const vmm_filter_settings *s,
+                            double h)
+{
+    const double sp = s->e_pos / 3.0, sy = (s->e_psi / 3.0) * M_PI / 180.0;
+    int i;
+    for (i = 0; i < 9; i++) Q[i] = R[i] = 0;
+    for (i = 0; i < 36; i++) P0[i] = 0;
+    Q[0] = (vmm_real)(s->q_u * h);
+    Q[4] = (vmm_real)(s->q_v * h);
+    Q[8] = (vmm_real)(s->q_r * M_PI / 180.0 * h);
+    R[0] = R[4] = (vmm_real)(sp * sp);
+    R[8] = (vmm_real)(sy * sy);
+    P0[0] = P0[7] = R[0];
+    P0[14] = R[8];
+    P0[21] = Q[0];
+    P0[28] = Q[4];
+    P0[35] = Q[8];
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+static double median_dt(const double *t, size_t n)
+{
+    double *d, m;
+    size_t i;
+    if (n < 2) return NAN;
+    d = malloc((n - 1) * sizeof *d);
+    if (!d) return NAN;
+    for (i = 0; i + 1 < n; i++) d[i] = t[i + 1] - t[i];
+    qsort(d, n - 1, sizeof *d, cmp_double);
+    m = (n - 1) % 2 ? d[(n - 1) / 2] : 0.5 * (d[(n - 1) / 2 - 1] + d[(n - 1) / 2]);
+    free(d);
+    return m;
+}
+
+static double wrap_pi(double a)
+{
+    return a - 2.0 * M_PI * floor((a + M_PI) / (2.0 * M_PI));
+}
+
+int vmm_filter_initial_state(vmm_real *x, double *var_vel, const double *t, const double *z,
+                             size_t n, int n_init, const vmm_real *R, vmm_err *err)
+{
+    size_t i, m = 0, lim = n < (size_t)n_init ? n : (size_t)n_init;
+    double tm = 0, xm = 0, ym = 0, pm = 0, stt = 0, sx = 0, sy = 0, sp = 0, psi0 = 0;
+    double pu[64], ts[64];
+    double dx, dy, cp, sn;
+    if (lim < 2) lim = n < 2 ? n : 2;
+    if (lim > 64) lim = 64;
+    /* use the first lim samples with all three measurements; extend to find at least two */
+    for (i = 0; i < n && m < lim; i++) {
+        const double *zi = z + 3 * i;
+        if (!isfinite(zi[0]) || !isfinite(zi[1]) || !isfinite(zi[2])) continue;
+        if (m == 0) psi0 = zi[2];
+        pu[m] = psi0 + wrap_pi(zi[2] - psi0);
+        ts[m] = t[i];
+        tm += t[i];
+        xm += zi[0];
+        ym += zi[1];
+        pm += pu[m];
+        m++;
+    }
+    if (m < 2) return vmm_err_set(err, "fewer than two samples with x0, y0 and psi: no initial state");
+    tm /= (double)m;
+    xm /= (double)m;
+    ym /= (double)m;
+    pm /= (double)m;
+    /* least-squares slopes over the samples used (the finite difference when m == 2) */
+    {
+        size_t j = 0;
+        for (i = 0; i < n && j < m; i++) {
+            const double *zi = z + 3 * i;
+            double dt;
+            if (!isfinite(zi[0]) || !isfinite(zi[1]) || !isfinite(zi[2])) continue;
+            dt = ts[j] - tm;
+            stt += dt * dt;
+            sx += dt * (zi[0] - xm);
+            sy += dt * (zi[1] - ym);
+            sp += dt * (pu[j] - pm);
+            j++;
+        }
+    }
+    if (!(stt > 0)) return vmm_err_set(err, "initial samples have no time spread");
+    dx = sx / stt;
+    dy = sy / stt;
+    cp = cos(pm);
+    sn = sin(pm);
+    x[0] = (vmm_real)xm;
+    x[1] = (vmm_real)ym;
+    x[2] = (vmm_real)pm;
+    x[3] = (vmm_real)(dx * cp + dy * sn);
+    x[4] = (vmm_real)(-dx * sn + dy * cp);
+    x[5] = (vmm_real)(sp / stt);
+    if (var_vel) {
+        /* slope variance sigma^2 / sum (t - tm)^2; rotation keeps the (isotropic) position part */
+        var_vel[0] = (double)R[0] / stt * cp * cp + (double)R[4] / stt * sn * sn;
+        var_vel[1] = (double)R[0] / stt * sn * sn + (double)R[4] / stt * cp * cp;
+        var_vel[2] = (double)R[8] / stt;
+    }
+    return 0;
+}
+
+void vmm_filter_result_init(vmm_filter_result *res)
+{
+    memset(res, 0, sizeof *res);
+    res->nis_mean = NAN;
+    res->rows_mean = NAN;
+}
+
+void vmm_filter_result_free(vmm_filter_result *res)
+{
+    if (!res) return;
+    free(res->t);
+    free(res->x);
+    free(res->P);
+    free(res->xf);
+    free(res->Pf);
+    free(res->acc);
+    free(res->nis);
+    free(res->status);
+    vmm_filter_result_init(res);
+}
+
+void vmm_diff(double *dy, size_t ds, const double *y, size_t ys, const double *t, size_t n)
+{
+    size_t i;
+    if (n < 2) {
+        if (n == 1) dy[0] = 0;
+        return;
+    }
+    if (n == 2) {
+        double d = (y[ys] - y[0]) / (t[1] - t[0]);
+        dy[0] = dy[ds] = d;
+        return;
+    }
+    for (i = 1; i + 1 < n; i++) {
+        double h1 = t[i] - t[i - 1], h2 = t[i + 1] - t[i];
+        double ym = y[(i - 1) * ys], y0 = y[i * ys], yp = y[(i + 1) * ys];
+        dy[i * ds] = (h1 * h1 * yp - h2 * h2 * ym + (h2 * h2 - h1 * h1) * y0) /
+                     (h1 * h2 * (h1 + h2));
+    }
+    {
+        /* one-sided second order: the derivative of the parabola through the end 3 points */
+        double h1 = t[1] - t[0], h2 = t[2] - t[1];
+        double y0 = y[0], y1 = y[ys], y2 = y[2 * ys];
+        dy[0] = -(2 * h1 + h2) / (h1 * (h1 + h2)) * y0 + (h1 + h2) / (h1 * h2) * y1 -
+                h1 / (h2 * (h1 + h2)) * y2;
+        h1 = t[n - 2] - t[n - 3];
+        h2 = t[n - 1] - t[n - 2];
+        y0 = y[(n - 3) * ys];
+        y1 = y[(n - 2) * ys];
+        y2 = y[(n - 1) * ys];
+        dy[(n - 1) * ds] = h2 / (h1 * (h1 + h2)) * y0 - (h1 + h2) / (h1 * h2) * y1 +
+                           (2 * h2 + h1) / (h2 * (h1 + h2)) * y2;
+    }
+}
+
+static int alloc_result(vmm_filter_result *res, size_t n, int with_cov)
+{
+    res->n = n;
+    res->t = malloc(n * sizeof *res->t);
+    res->x = malloc(n * 6 * sizeof *res->x);
+    res->acc = malloc(n * 3 * sizeof *res->acc);
+    res->nis = malloc(n * sizeof *res->nis);
+    res->status = calloc(n, 1);
+    if (!res->t || !res->x || !res->acc || !res->nis || !res->status) return -1;
+    if (with_cov) {
+        res->P = malloc(n * 36 * sizeof *res->P);
+        res->xf = malloc(n * 6 * sizeof *res->xf);
+        res->Pf = malloc(n * 36 * sizeof *res->Pf);
+        if (!res->P || !res->xf || !res->Pf) return -1;
+    }
+    return 0;
+}
+
+/* Accelerations of the output velocities, by central differences. */
+static int accelerations(vmm_filter_result *res)
+{
+    size_t n = res->n, i, j;
+    double *v = malloc(n * 3 * sizeof *v);
+    if (!v) return -1;
+    for (i = 0; i < n; i++)
+        for (j = 0; j < 3; j++) v[i * 3 + j] = (double)res->x[i * 6 + 3 + j];
+    for (j = 0; j < 3; j++) vmm_diff(res->acc + j, 3, v + j, 3, res->t, n);
+    free(v);
+    return 0;
+}
+
+static int check_time(const double *t, size_t n, vmm_err *err)
+{
+    size_t i;
+    for (i = 0; i < n; i++) {
+        if (!isfinite(t[i])) return vmm_err_set(err, "sample %zu: time is not finite", i);
+        if (i && !(t[i] > t[i - 1]))
+            return vmm_err_set(err, "sample %zu: time %.17g is not after the previous %.17g (%s)", i,
+                               t[i], t[i - 1], t[i] == t[i - 1] ? "duplicate" : "non-monotonic");
+    }
+    return 0;
+}
+
+int vmm_filter_run(vmm_filter_result *res, const double *t, const double *z,
+                   const vmm_controls *c, size_t n, vmm_dynamics_fn f, const void *ctx,
+                   const vmm_filter_settings *s, vmm_err *err)
+{
+    vmm_real Q[9], R[9], P0[36], x0[6], *xp = NULL, *Pp = NULL, *A = NULL;
+    double var_vel[3], h, nis_sum = 0, rows_sum = 0;
+    vmm_ekf ekf;
+    vmm_status st;
+    size_t k, i;
+
+    vmm_filter_result_init(res);
+    if (vmm_filter_settings_check(s, err)) return -1;
+    if (n < 2) return vmm_err_set(err, "need at least 2 samples, have %zu", n);
+    if (check_time(t, n, err)) return -1;
+    for (k = 0; k < n; k++)
+        if (!isfinite(c[k].delta) || !isfinite(c[k].thrust) || !isfinite(c[k].rev))
+            return vmm_err_set(err, "sample %zu (t = %g): control %s is not finite", k, t[k],
+                               !isfinite(c[k].delta) ? "delta" : !isfinite(c[k].thrust) ? "thrust" : "rev");
+    h = s->h > 0 ? s->h : median_dt(t, n);
+    vmm_filter_covariances(Q, R, P0, s, h);
+    if (vmm_filter_initial_state(x0, var_vel, t, z, n, s->n_init, R, err)) return -1;
+    if (s->p0 == VMM_P0_DATA)
+        for (i = 0; i < 3; i++) P0[(3 + i) * 7] += (vmm_real)var_vel[i];
+    st = vmm_ekf_init(&ekf, x0, P0, Q, R);
+    if (st != VMM_OK)
+        return vmm_err_set(err, "filter initialisation: %s (check the settings)", vmm_status_str(st));
+    ekf.gate = (vmm_real)s->gate;
+    ekf.prop = s->rk4 ? VMM_EKF_RK4 : VMM_EKF_EULER;
+
+    if (alloc_result(res, n, 1)) goto nomem;
+    if (!s->forward_only) {
+        xp = malloc(n * 6 * sizeof *xp);
+        Pp = malloc(n * 36 * sizeof *Pp);
+        A = malloc(n * 36 * sizeof *A);
+        if (!xp || !Pp || !A) goto nomem;
+    }
+    res->h = h;
+    memcpy(res->t, t, n * sizeof *t);
+    for (k = 0; k < n; k++) {
+        vmm_real zk[3];
+        unsigned mask = 0;
+        for (i = 0; i < 3; i++) {
+            double v = z[3 * k + i];
+            zk[i] = (vmm_real)(isfinite(v) ? v : 0.0);
+            if (isfinite(v)) mask |= 1u << i;
+        }
+        if (k) {
+            st = vmm_ekf_predict(&ekf, f, ctx, &c[k - 1], (vmm_real)(t[k] - t[k - 1]),
+                                 A ? A + 36 * k : NULL);
+            if (st != VMM_OK) {
+                vmm_err_set(err, "sample %zu (t = %g): prediction failed: %s", k, t[k], vmm_status_str(st));
+                goto fail;
+            }
+        }
+        if (xp) {
+            memcpy(xp + 6 * k, ekf.x, sizeof ekf.x);
+            memcpy(Pp + 36 * k, ekf.P, sizeof ekf.P);
+        }
+        st = vmm_ekf_update(&ekf, zk, mask);
+        res->nis[k] = NAN;
+        if (st == VMM_OK && mask) {
+            res->status[k] = 0;
+            res->nis[k] = (double)ekf.nis;
+            nis_sum += (double)ekf.nis;
+            rows_sum += ekf.rows;
+        } else if (st == VMM_OK) {
+            res->status[k] = 2;
+        } else if (st == VMM_EREJECTED) {
+            res->status[k] = 1;
+        } else {
+            vmm_err_set(err, "sample %zu (t = %g): measurement update failed: %s", k, t[k], vmm_status_str(st));
+            goto fail;
+        }
+        memcpy(res->xf + 6 * k, ekf.x, sizeof ekf.x);
+        memcpy(res->Pf + 36 * k, ekf.P, sizeof ekf.P);
+    }
+    res->n_accepted = ekf.n_accepted;
+    res->n_rejected = ekf.n_rejected;
+    res->n_predict_only = ekf.n_predict_only;
+    if (ekf.n_accepted) {
+        res->nis_mean = nis_sum / (double)ekf.n_accepted;
+        res->rows_mean = rows_sum / (double)ekf.n_accepted;
+    }
+    if (s->forward_only) {
+        memcpy(res->x, res->xf, n * 6 * sizeof *res->x);
+        memcpy(res->P, res->Pf, n * 36 * sizeof *res->P);
+    } else {
+        size_t kf = 0;
+        st = vmm_rts_smooth(res->x, res->P, &kf, res->xf, res->Pf, xp, Pp, A, n);
+        if (st != VMM_OK) {
+            vmm_err_set(err, "sample %zu (t = %g): smoother step failed: %s", kf, t[kf], vmm_status_str(st));
+            goto fail;
+        }
+    }
+    if (accelerations(res)) goto nomem;
+    free(xp);
+    free(Pp);
+    free(A);
+    return 0;
+nomem:
+    vmm_err_set(err, "out of memory for %zu samples", n);
+fail:
+    free(xp);
+    free(Pp);
+    free(A);
+    vmm_filter_result_free(res);
+    return -1;
+}
+
+int vmm_filter_output(vmm_run *out, const vmm_filter_result *res, const vmm_run *in, vmm_err *err)
+{
+    static const char *const names[] = {"time", "x0", "y0", "psi", "u", "v", "r",
+                                        "u_dot", "v_dot", "r_dot", "P_x0", "P_y0", "P_psi",
+                                        "P_u", "P_v", "P_r", "nis"};
+    static const char *const pass[] = {"delta", "thrust", "rev"};
+    int pc[3] = {-1, -1, -1}, oc[3] = {-1, -1, -1};
+    size_t i, j, nb = sizeof names / sizeof names[0];
+    double *row;
+    vmm_run_init(out);
+    for (i = 0; i < nb; i++)
+        if (vmm_run_add_col(out, names[i]) < 0) goto nomem;
+    for (j = 0; j < 3; j++)
+        if (in && (pc[j] = vmm_run_col(in, pass[j])) >= 0)
+            if ((oc[j] = vmm_run_add_col(out, pass[j])) < 0) goto nomem;
+    row = malloc(out->ncol * sizeof *row);
+    if (!row) goto nomem;
+    for (i = 0; i < res->n; i++) {
+        row[0] = res->t[i];
+        for (j = 0; j < 6; j++) row[1 + j] = (double)res->x[i * 6 + j];
+        for (j = 0; j < 3; j++) row[7 + j] = res->acc[i * 3 + j];
+        for (j = 0; j < 6; j++) row[10 + j] = res->P ? (double)res->P[i * 36 + j * 7] : NAN;
+        row[16] = res->nis ? res->nis[i] : NAN;
+        for (j = 0; j < 3; j++)
+            if (oc[j] >= 0) row[oc[j]] = i < in->n ? VMM_RUN_AT(in, i, pc[j]) : NAN;
+        if (vmm_run_append(out, row)) {
+            free(row);
+            goto nomem;
+        }
+    }
+    free(row);
+    return 0;
+nomem:
+    vmm_run_free(out);
+    return vmm_err_set(err, "out of memory building the output run");
+}
