@@ -8,6 +8,8 @@
 #include <string.h>
 #include "vmm/host/filter.h"
 #include "vmm/brix.h"
+#include "vmm/host/io.h"
+#include "vmm/host/run.h"
 #include "core_fixtures.h"
 #include "zigzag_sim.h"
 
@@ -237,8 +239,12 @@ static void test_zigzag_accuracy(void **state)
     assert_true(e_rts.s[4] < best_v);
     assert_true(e_rts.acc[2] < best_rdot);
 
-    /* the semi-empirical model of sec. 6, wPCC first-pass settings */
-    s.q_r = 0.019;
+    /* the semi-empirical model of sec. 6: its model error needs a larger process noise than the
+       wPCC first-pass values; 100 x (0.003, 0.003, 0.019) = (0.3, 0.3, 1.9) brings the mean
+       NIS to about 3.8 (chi2(3) expects 3; with 1 x it is 67, the filter trusts a wrong model) */
+    s.q_u = 0.3;
+    s.q_v = 0.3;
+    s.q_r = 1.9;
     filter_both(&r, &brix, &s, &e_ekf, &e_rts, NULL);
     print_rmse("sec. 6 model EKF", &e_ekf);
     print_rmse("sec. 6 model EKF+RTS", &e_rts);
@@ -249,6 +255,379 @@ static void test_zigzag_accuracy(void **state)
     zz_free(&r);
 }
 
+
+/* ---- NEES consistency ---- */
+
+/* Regularised lower incomplete gamma P(a, x) (series / continued fraction, Numerical Recipes). */
+static double gammp(double a, double x)
+{
+    double gln = lgamma(a);
+    if (x <= 0) return 0;
+    if (x < a + 1) {
+        double ap = a, sum = 1 / a, del = sum;
+        int i;
+        for (i = 0; i < 100000; i++) {
+            ap += 1;
+            del *= x / ap;
+            sum += del;
+            if (fabs(del) < fabs(sum) * 1e-15) break;
+        }
+        return sum * exp(-x + a * log(x) - gln);
+    } else {
+        double b = x + 1 - a, c = 1 / 1e-300, d = 1 / b, h = d;
+        int i;
+        for (i = 1; i < 100000; i++) {
+            double an = -i * (i - a), del;
+            b += 2;
+            d = an * d + b;
+            if (fabs(d) < 1e-300) d = 1e-300;
+            c = b + an / c;
+            if (fabs(c) < 1e-300) c = 1e-300;
+            d = 1 / d;
+            del = d * c;
+            h *= del;
+            if (fabs(del - 1) < 1e-15) break;
+        }
+        return 1 - exp(-x + a * log(x) - gln) * h;
+    }
+}
+
+/* The p quantile of chi-square with k degrees of freedom, by bisection on P(k/2, x/2). */
+static double chi2_quantile(double p, double k)
+{
+    double lo = 0, hi = k + 20 * sqrt(2 * k) + 100;
+    int i;
+    for (i = 0; i < 200; i++) {
+        double mid = 0.5 * (lo + hi);
+        if (gammp(0.5 * k, 0.5 * mid) < p) lo = mid; else hi = mid;
+    }
+    return 0.5 * (lo + hi);
+}
+
+static double nees(const vmm_real *x, const vmm_real *P, const double *xt)
+{
+    double L[36], d[6], s = 0;
+    int i, j, k;
+    for (i = 0; i < 6; i++) d[i] = (double)x[i] - xt[i];
+    for (j = 0; j < 6; j++) {
+        double v = (double)P[j * 7];
+        for (k = 0; k < j; k++) v -= L[j * 6 + k] * L[j * 6 + k];
+        assert_true(v > 0);
+        v = sqrt(v);
+        L[j * 6 + j] = v;
+        for (i = j + 1; i < 6; i++) {
+            double w = (double)P[i * 6 + j];
+            for (k = 0; k < j; k++) w -= L[i * 6 + k] * L[j * 6 + k];
+            L[i * 6 + j] = w / v;
+        }
+    }
+    for (i = 0; i < 6; i++) {
+        double w = d[i];
+        for (k = 0; k < i; k++) w -= L[i * 6 + k] * d[k];
+        d[i] = w / L[i * 6 + i];
+        s += d[i] * d[i];
+    }
+    return s;
+}
+
+/* The truth model in the filter with RK4 propagation (the data are RK4 at h/4 substeps, so the
+ * filter's model is exact to O(h^4)) and a process noise 1e-4 times the wPCC later-pass
+ * values (q_u = q_v = 3e-7, q_r = 1.9e-7): the model is exact, Q only keeps P well
+ * conditioned. P0 from the data (the initial estimate's own covariance), n_init 50.
+ * The smoothed estimation errors of one run are strongly correlated in time (Q ~ 0: the run
+ * is essentially 6 initial-state unknowns), so the time-average of one run is not a
+ * chi2(6N)/N variable; the test therefore averages over M independent Monte Carlo runs at a
+ * fixed sample (the middle of the run): M * mean NEES ~ chi2(6M) when the filter is
+ * consistent. The time-averaged NEES is printed for information. */
+static void test_nees_consistency(void **state)
+{
+    vmm_system truth;
+    zz_opts o;
+    zz_run r;
+    vmm_filter_settings s;
+    vmm_filter_result res;
+    vmm_err err;
+    const int M = 40;
+    double sum_mid = 0, sum_time = 0, lo, hi;
+    int run;
+    (void)state;
+    make_truth(&truth);
+    vmm_filter_settings_default(&s);
+    s.q_u *= 1e-4;
+    s.q_v *= 1e-4;
+    s.q_r *= 1e-4;
+    s.rk4 = 1;
+    s.n_init = 50;
+    s.p0 = VMM_P0_DATA;
+    for (run = 0; run < M; run++) {
+        size_t k, mid;
+        double a = 0;
+        zz_default(&o);
+        o.duration = 20;
+        o.seed = 1000 + (unsigned long long)run;
+        assert_int_equal(zz_sim(&r, &truth, &o), 0);
+        if (vmm_filter_run(&res, r.t, r.z, r.c, r.n, vmm_system_f, &truth, &s, &err))
+            fail_msg("filter: %s", err.msg);
+        mid = r.n / 2;
+        sum_mid += nees(res.x + 6 * mid, res.P + 36 * mid, r.xt + 6 * mid);
+        for (k = 0; k < r.n; k++) a += nees(res.x + 6 * k, res.P + 36 * k, r.xt + 6 * k);
+        sum_time += a / (double)r.n;
+        vmm_filter_result_free(&res);
+        zz_free(&r);
+    }
+    lo = chi2_quantile(0.025, 6.0 * M) / M;
+    hi = chi2_quantile(0.975, 6.0 * M) / M;
+    /* the quantile routine against a table value: chi2(240) 2.5 % = 198.98, 97.5 % = 284.80 */
+    assert_close(chi2_quantile(0.025, 240), 198.984, 0, 0.01);
+    assert_close(chi2_quantile(0.975, 240), 284.802, 0, 0.01);
+    print_message("NEES (truth model, RK4, q x1e-4): mean over %d runs at mid-run %.3f, 95%% interval "
+                  "[%.3f, %.3f] (chi2(%d)/%d); time-averaged (information) %.3f\n",
+                  M, sum_mid / M, lo, hi, 6 * M, M, sum_time / M);
+    assert_true(sum_mid / M > lo && sum_mid / M < hi);
+}
+
+/* ---- robustness ---- */
+
+/* A 1 m outlier in x0 is rejected by the gate, counted, and leaves the estimate as good as
+ * without it; without the gate it pulls the estimate. */
+static void test_outlier_gate(void **state)
+{
+    vmm_system truth;
+    zz_opts o;
+    zz_run r;
+    vmm_filter_settings s;
+    vmm_filter_result clean, gated, open;
+    vmm_err err;
+    const size_t ko = 2000;
+    double e_clean, e_gated, e_open;
+    (void)state;
+    make_truth(&truth);
+    zz_default(&o);
+    o.duration = 30;
+    assert_int_equal(zz_sim(&r, &truth, &o), 0);
+    vmm_filter_settings_default(&s);
+    s.n_init = 50;
+    s.p0 = VMM_P0_DATA;
+    s.gate = chi2_quantile(0.9999, 3); /* 21.1: about one false rejection in 10^4 */
+    assert_int_equal(vmm_filter_run(&clean, r.t, r.z, r.c, r.n, vmm_system_f, &truth, &s, &err), 0);
+    r.z[3 * ko] += 1.0;
+    assert_int_equal(vmm_filter_run(&gated, r.t, r.z, r.c, r.n, vmm_system_f, &truth, &s, &err), 0);
+    s.gate = 0;
+    assert_int_equal(vmm_filter_run(&open, r.t, r.z, r.c, r.n, vmm_system_f, &truth, &s, &err), 0);
+    assert_int_equal(gated.status[ko], 1);
+    assert_true(gated.n_rejected >= 1 && gated.n_rejected <= clean.n_rejected + 1);
+    assert_int_equal(gated.n_rejected, clean.n_rejected + 1);
+    assert_int_equal(open.n_rejected, 0);
+    e_clean = fabs((double)clean.x[6 * ko] - r.xt[6 * ko]);
+    e_gated = fabs((double)gated.x[6 * ko] - r.xt[6 * ko]);
+    e_open = fabs((double)open.x[6 * ko] - r.xt[6 * ko]);
+    print_message("x0 error at the outlier: clean %.2e, gated %.2e, no gate %.2e m (%lu rejected)\n",
+                  e_clean, e_gated, e_open, gated.n_rejected);
+    assert_true(e_gated < 2 * e_clean + 1e-3);
+    assert_true(e_open > 3 * e_gated);
+    vmm_filter_result_free(&clean);
+    vmm_filter_result_free(&gated);
+    vmm_filter_result_free(&open);
+    zz_free(&r);
+}
+
+/* 10 % dropped samples, +-30 % dt jitter and 3 % NaN elements: the filter runs through,
+ * counts the predict-only steps, and stays close to the clean accuracy. */
+static void test_dropouts_jitter(void **state)
+{
+    vmm_system truth;
+    zz_opts o;
+    zz_run r;
+    vmm_filter_settings s;
+    vmm_filter_result res;
+    vmm_err err;
+    rmse6 e_clean, e_bad;
+    size_t k, ndrop = 0, i;
+    (void)state;
+    make_truth(&truth);
+    vmm_filter_settings_default(&s);
+    s.n_init = 50;
+    s.p0 = VMM_P0_DATA;
+    zz_default(&o);
+    o.duration = 30;
+    assert_int_equal(zz_sim(&r, &truth, &o), 0);
+    assert_int_equal(vmm_filter_run(&res, r.t, r.z, r.c, r.n, vmm_system_f, &truth, &s, &err), 0);
+    e_clean = rmse(&res, &r, 50);
+    vmm_filter_result_free(&res);
+    zz_free(&r);
+    o.drop = 0.10;
+    o.drop_elem = 0.03;
+    o.jitter = 0.3;
+    assert_int_equal(zz_sim(&r, &truth, &o), 0);
+    for (k = 0; k < r.n; k++) ndrop += !isfinite(r.z[3 * k]) && !isfinite(r.z[3 * k + 1]) && !isfinite(r.z[3 * k + 2]);
+    if (vmm_filter_run(&res, r.t, r.z, r.c, r.n, vmm_system_f, &truth, &s, &err)) fail_msg("%s", err.msg);
+    for (k = 0; k < r.n * 6; k++) assert_true(isfinite((double)res.x[k]));
+    for (k = 0; k < r.n * 3; k++) assert_true(isfinite(res.acc[k]));
+    assert_int_equal(res.n_predict_only, ndrop);
+    assert_int_equal(res.n_accepted + res.n_predict_only, r.n);
+    assert_true(ndrop > r.n / 20 && ndrop < r.n / 5);
+    e_bad = rmse(&res, &r, 50);
+    print_rmse("clean", &e_clean);
+    print_rmse("drops+jitter+NaN", &e_bad);
+    for (i = 3; i < 6; i++) assert_true(e_bad.s[i] < 2.0 * e_clean.s[i]);
+    assert_true(e_bad.acc[2] < 2.0 * e_clean.acc[2]);
+    vmm_filter_result_free(&res);
+    zz_free(&r);
+}
+
+/* ---- the command line ---- */
+
+/* Writes a run file from a simulated run (time, x0, y0, psi, delta, thrust). */
+static void write_run(const char *path, const zz_run *r)
+{
+    vmm_run run;
+    vmm_err err;
+    size_t k;
+    vmm_run_init(&run);
+    assert_int_equal(vmm_run_add_col(&run, "time"), 0);
+    assert_int_equal(vmm_run_add_col(&run, "x0"), 1);
+    assert_int_equal(vmm_run_add_col(&run, "y0"), 2);
+    assert_int_equal(vmm_run_add_col(&run, "psi"), 3);
+    assert_int_equal(vmm_run_add_col(&run, "delta"), 4);
+    assert_int_equal(vmm_run_add_col(&run, "thrust"), 5);
+    for (k = 0; k < r->n; k++) {
+        double row[6] = {r->t[k], r->z[3 * k], r->z[3 * k + 1], r->z[3 * k + 2], (double)r->c[k].delta,
+                         (double)r->c[k].thrust};
+        assert_int_equal(vmm_run_append(&run, row), 0);
+    }
+    if (vmm_run_write(&run, path, &err)) fail_msg("%s", err.msg);
+    vmm_run_free(&run);
+}
+
+/* `vmm filter` on a good run equals the library pipeline; its output has the documented
+ * columns; --lowpass and --settings work. */
+static void test_cli_good(void **state)
+{
+    const char *dir = vmm_test_tmpdir();
+    char run_path[256], out_path[256], set_path[256], out[8192];
+    vmm_system truth;
+    vmm_ship ship;
+    vmm_model model;
+    zz_opts o;
+    zz_run r;
+    vmm_run res_run;
+    vmm_filter_settings s;
+    vmm_filter_result res;
+    vmm_err err;
+    int rc, col;
+    size_t k;
+    static const char *const cols[] = {"time", "x0", "y0", "psi", "u", "v", "r", "u_dot", "v_dot",
+                                       "r_dot", "P_x0", "P_y0", "P_psi", "P_u", "P_v", "P_r", "nis",
+                                       "delta", "thrust"};
+    (void)state;
+    /* the truth system as read from the data files (so the files and the fixture agree) */
+    assert_int_equal(vmm_ship_read(&ship, "data/wpcc.ship", &err), 0);
+    assert_int_equal(vmm_params_read(&model, &ship, "data/wpcc_mavmm.params", &err), 0);
+    assert_int_equal(vmm_system_init(&truth, &ship, &model, VMM_THRUST_GIVEN), VMM_OK);
+    zz_default(&o);
+    o.duration = 10;
+    assert_int_equal(zz_sim(&r, &truth, &o), 0);
+    snprintf(run_path, sizeof run_path, "%s/run.csv", dir);
+    snprintf(out_path, sizeof out_path, "%s/out.csv", dir);
+    snprintf(set_path, sizeof set_path, "%s/settings.txt", dir);
+    write_run(run_path, &r);
+    rc = vmm_test_run(out, sizeof out, "%s filter --ship data/wpcc.ship --params data/wpcc_mavmm.params %s "
+                      "--out %s --gate 30 --n-init 20", vmm_test_prog(), run_path, out_path);
+    print_message("%s", out);
+    assert_int_equal(rc, 0);
+    assert_non_null(strstr(out, "accepted"));
+    assert_non_null(strstr(out, "mean NIS"));
+    vmm_run_init(&res_run);
+    assert_int_equal(vmm_run_read(&res_run, out_path, &err), 0);
+    assert_int_equal(res_run.n, r.n);
+    for (k = 0; k < sizeof cols / sizeof cols[0]; k++) assert_true(vmm_run_col(&res_run, cols[k]) >= 0);
+    vmm_filter_settings_default(&s);
+    s.gate = 30;
+    s.n_init = 20;
+    assert_int_equal(vmm_filter_run(&res, r.t, r.z, r.c, r.n, vmm_system_f, &truth, &s, &err), 0);
+    col = vmm_run_col(&res_run, "v");
+    for (k = 0; k < r.n; k++) assert_close(VMM_RUN_AT(&res_run, k, col), (double)res.x[6 * k + 4], 1e-12, 1e-15);
+    col = vmm_run_col(&res_run, "r_dot");
+    for (k = 0; k < r.n; k++) assert_close(VMM_RUN_AT(&res_run, k, col), res.acc[3 * k + 2], 1e-12, 1e-15);
+    col = vmm_run_col(&res_run, "P_r");
+    for (k = 0; k < r.n; k++) assert_close(VMM_RUN_AT(&res_run, k, col), (double)res.P[36 * k + 35], 1e-12, 0);
+    vmm_filter_result_free(&res);
+    vmm_run_free(&res_run);
+
+    /* a settings file, overridden by an option; --forward-only */
+    assert_int_equal(vmm_test_write(set_path, "q_u 0.03\nq_v 0.03\nq_r 0.19\ne_pos 0.05\ne_psi 0.5\nrk4 1\n"), 0);
+    rc = vmm_test_run(out, sizeof out, "%s filter --ship data/wpcc.ship --params data/wpcc_mavmm.params %s "
+                      "--out %s --settings %s --q-r 0.019 --forward-only", vmm_test_prog(), run_path,
+                      out_path, set_path);
+    assert_int_equal(rc, 0);
+    assert_non_null(strstr(out, "(RK4)"));
+    vmm_filter_settings_default(&s);
+    s.q_u = s.q_v = 0.03;
+    s.q_r = 0.019;
+    s.rk4 = 1;
+    s.forward_only = 1;
+    assert_int_equal(vmm_filter_run(&res, r.t, r.z, r.c, r.n, vmm_system_f, &truth, &s, &err), 0);
+    vmm_run_init(&res_run);
+    assert_int_equal(vmm_run_read(&res_run, out_path, &err), 0);
+    col = vmm_run_col(&res_run, "u");
+    for (k = 0; k < r.n; k++) assert_close(VMM_RUN_AT(&res_run, k, col), (double)res.x[6 * k + 3], 1e-12, 1e-15);
+    vmm_filter_result_free(&res);
+    vmm_run_free(&res_run);
+
+    /* the low-pass baseline needs no model */
+    rc = vmm_test_run(out, sizeof out, "%s filter %s --out %s --lowpass 2", vmm_test_prog(), run_path, out_path);
+    assert_int_equal(rc, 0);
+    assert_int_equal(vmm_lowpass_run(&res, r.t, r.z, r.n, 2.0, &err), 0);
+    vmm_run_init(&res_run);
+    assert_int_equal(vmm_run_read(&res_run, out_path, &err), 0);
+    col = vmm_run_col(&res_run, "v_dot");
+    for (k = 0; k < r.n; k++) assert_close(VMM_RUN_AT(&res_run, k, col), res.acc[3 * k + 1], 1e-12, 1e-15);
+    vmm_filter_result_free(&res);
+    vmm_run_free(&res_run);
+    zz_free(&r);
+}
+
+/* Bad input: each gives a clear error naming the row (file line) or column, exit 1..127. */
+static void test_cli_bad_input(void **state)
+{
+    const char *dir = vmm_test_tmpdir();
+    char path[256], outp[256], out[4096];
+    static const struct {
+        const char *text, *expect1, *expect2;
+    } cases[] = {
+        {"time,x0,y0,psi,delta,thrust\n0,0,0,0,0,10\n0.01,0.01,0,0,0,10\n0.005,0.02,0,0,0,10\n", ":4", "time"},
+        {"time,x0,y0,psi,delta,thrust\n0,0,0,0,0,10\n0.01,0.01,0,0,0,10\n0.01,0.02,0,0,0,10\n", ":4", "time"},
+        {"time,x0,y0,psi,delta,thrust\n0,0,0,0,0,10\nnan,0.01,0,0,0,10\n0.02,0.02,0,0,0,10\n", ":3", "time"},
+        {"time,x0,psi,delta,thrust\n0,0,0,0,10\n0.01,0.01,0,0,10\n", "y0", NULL},
+        {"time,x0,y0,psi,thrust\n0,0,0,0,10\n0.01,0.01,0,0,10\n", "delta", NULL},
+        {"time,x0,y0,psi,delta\n0,0,0,0,0\n0.01,0.01,0,0,0\n", "thrust", NULL},
+        {"time,x0,y0,psi,delta,thrust\n0,0,0,0,0,10\n0.01,0.01,0,0,nan,10\n", ":3", "delta"},
+    };
+    size_t i;
+    int rc;
+    (void)state;
+    snprintf(path, sizeof path, "%s/bad.csv", dir);
+    snprintf(outp, sizeof outp, "%s/out.csv", dir);
+    for (i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        assert_int_equal(vmm_test_write(path, cases[i].text), 0);
+        rc = vmm_test_run(out, sizeof out, "%s filter --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+                          "%s --out %s", vmm_test_prog(), path, outp);
+        print_message("case %zu: exit %d: %s", i, rc, out);
+        assert_true(rc > 0 && rc < 128);
+        assert_non_null(strstr(out, "bad.csv"));
+        assert_non_null(strstr(out, cases[i].expect1));
+        if (cases[i].expect2) assert_non_null(strstr(out, cases[i].expect2));
+    }
+    /* usage errors */
+    rc = vmm_test_run(out, sizeof out, "%s filter %s --out %s --q-u abc --ship data/wpcc.ship "
+                      "--params data/wpcc_mavmm.params", vmm_test_prog(), path, outp);
+    assert_true(rc > 0 && rc < 128);
+    assert_non_null(strstr(out, "--q-u"));
+    rc = vmm_test_run(out, sizeof out, "%s filter %s --out %s --bogus", vmm_test_prog(), path, outp);
+    assert_true(rc > 0 && rc < 128);
+    assert_non_null(strstr(out, "--bogus"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -257,6 +636,11 @@ int main(void)
         cmocka_unit_test(test_initial_state),
         cmocka_unit_test(test_settings_file),
         cmocka_unit_test(test_zigzag_accuracy),
+        cmocka_unit_test(test_nees_consistency),
+        cmocka_unit_test(test_outlier_gate),
+        cmocka_unit_test(test_dropouts_jitter),
+        cmocka_unit_test(test_cli_good),
+        cmocka_unit_test(test_cli_bad_input),
     };
     return cmocka_run_group_tests_name("filter", tests, NULL, NULL);
 }
