@@ -753,7 +753,7 @@ static void test_errors_cli(void **state)
 }
 
 /* vmm predict --plot: the predicted turning circle drawn with the ship's outline; replay draws
- * the run against the simulation. */
+ * the run against the simulation; vmm filter --plot draws the filter picture. */
 static void test_predict_plot(void **state)
 {
     char out[4096], pic[256], csv[256], *s;
@@ -792,6 +792,19 @@ static void test_predict_plot(void **state)
                                   "--manoeuvre replay:%s --plot %s", vmm_test_prog(), csv, pic), 0);
     assert_non_null(strstr(out, "rmse"));
     check_png(pic);
+    /* vmm filter --plot: the filter picture of the run and the filter output */
+    {
+        char fout[256];
+        snprintf(fout, sizeof fout, "%s/zzf.csv", dir);
+        snprintf(pic, sizeof pic, "%s/zzf.svg", dir);
+        assert_int_equal(vmm_test_run(out, sizeof out, "%s filter --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+                                      "%s --out %s --plot %s", vmm_test_prog(), csv, fout, pic), 0);
+        check_svg(pic);
+        {
+            const char *want[] = {"zz.csv", "zzf.csv", "±2σ", "normalised innovation squared"};
+            expect_titles(pic, want, 4, 2 + 9 + 3 + 2);
+        }
+    }
     /* a bad picture name is an error, after the metrics */
     assert_int_not_equal(vmm_test_run(out, sizeof out, "%s predict --ship data/wpcc.ship --params data/wpcc_mavmm.params "
                                       "--manoeuvre turning:35 --plot %s/tc.pdf", vmm_test_prog(), dir), 0);

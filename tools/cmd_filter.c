@@ -8,6 +8,7 @@
 #include "vmm/host/filter.h"
 #include "vmm/host/io.h"
 #include "vmm/host/run.h"
+#include "vmm/host/plot.h"
 #include "vmm/model.h"
 
 const char vmm_help_filter[] =
@@ -31,7 +32,9 @@ const char vmm_help_filter[] =
     "    --p0 method|data    P0 velocity block: Q (the method) or the initial estimate's own\n"
     "                        covariance (data)\n"
     "    --thrust-from-rev   thrust from the run's rev column through the ship's propeller model\n"
-    "                        (default: the run's thrust column)";
+    "                        (default: the run's thrust column)\n"
+    "    --plot FILE         also draw measured and smoothed x0 y0 psi with the +-2 sigma band,\n"
+    "                        the residuals and NIS (vmm plot filter; FILE .svg or .png)";
 
 static int usage_err(const char *msg, const char *arg)
 {
@@ -69,7 +72,7 @@ static int model_uses_thrust(const vmm_model *m)
 int vmm_cmd_filter(int argc, char **argv)
 {
     const char *ship_path = NULL, *params_path = NULL, *run_path = NULL, *out_path = NULL;
-    const char *settings_path = NULL;
+    const char *settings_path = NULL, *plot_path = NULL;
     double lowpass = 0, v;
     int thrust_from_rev = 0, i, rc = 1;
     vmm_filter_settings s;
@@ -103,6 +106,7 @@ int vmm_cmd_filter(int argc, char **argv)
         else if (!strcmp(a, "--ship")) { if (!nx) return usage_err("missing value for", a); ship_path = nx; i++; }
         else if (!strcmp(a, "--params")) { if (!nx) return usage_err("missing value for", a); params_path = nx; i++; }
         else if (!strcmp(a, "--out")) { if (!nx) return usage_err("missing value for", a); out_path = nx; i++; }
+        else if (!strcmp(a, "--plot")) { if (!nx) return usage_err("missing value for", a); plot_path = nx; i++; }
         else if (!strcmp(a, "--forward-only")) s.forward_only = 1;
         else if (!strcmp(a, "--rk4")) s.rk4 = 1;
         else if (!strcmp(a, "--thrust-from-rev")) thrust_from_rev = 1;
@@ -202,6 +206,7 @@ int vmm_cmd_filter(int argc, char **argv)
     }
     if (vmm_filter_output(&out, &res, &run, &err)) goto fail;
     if (vmm_run_write(&out, out_path, &err)) goto fail;
+    if (plot_path && vmm_plot_filter_result(&run, run_path, &out, out_path, plot_path, NULL, &err)) goto fail;
     if (lowpass > 0)
         fprintf(stderr, "vmm filter: %zu samples, low-pass %g Hz forward-backward\n", n, lowpass);
     else
