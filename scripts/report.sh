@@ -7,9 +7,9 @@
 #      wPCC set, the truth model that generated the data;
 #   2. the multicollinearity report (vmm identify --report);
 #   3. each run's fit: the measured run against the identified model driven by the run's
-#      controls (vmm simulate --manoeuvre replay:RUN), a compare plot and the position RMSE;
+#      controls (vmm predict --manoeuvre replay:RUN --plot), a compare plot and the position RMSE;
 #   4. the turning circle (35 deg) and zigzags predicted by the identified model against the
-#      IMO limits (vmm predict), with the track plot;
+#      IMO limits (vmm predict --plot), with the track and time series;
 #   5. the Monte Carlo band of the turning circle (vmm predict --monte-carlo), when available.
 # Data sets: data/wpcc_sim (the demo: runs simulated by vmm from the published wPCC MAVMM) and
 # ../shared/data/kvlcc2_hsva (HSVA KVLCC2 model tests) when present. Everything derived from the
@@ -21,6 +21,7 @@ VMM=${1:-build/vmm}
 OUT=${2:-build/report}
 SHARED=${VMM_SHARED:-../shared}
 MC_N=${VMM_REPORT_MC:-50}
+DEMO=${VMM_REPORT_DEMO:-data/wpcc_sim}
 mkdir -p "$OUT" || exit 1
 case $VMM in /*) ;; *) VMM=$(pwd)/$VMM ;; esac
 
@@ -76,31 +77,28 @@ params_table() { # page params [truth]
     END { print "</table>"; if (model != "") printf "<p>model: %s</p>\n", model }' "$2" >> "$1"
 }
 
-# position RMSE between a measured and a simulated run on the same time grid (empty if not)
-rmse() {
-    awk -F, '
-    function cols(line, m,   a, n, i) { n = split(line, a, /[ \t]*,[ \t]*/); for (i = 1; i <= n; i++) { gsub(/[ \t]/, "", a[i]); m[a[i]] = i } }
-    FNR == 1 { file++ }
-    /^[ \t]*#/ || /^[ \t]*$/ { next }
-    file == 1 && !h1 { cols($0, A); h1 = 1; next }
-    file == 2 && !h2 { cols($0, S); h2 = 1; next }
-    file == 1 { n1++; t1[n1] = $A["time"]; x1[n1] = $A["x0"]; y1[n1] = $A["y0"]; next }
-    file == 2 { n2++; t2[n2] = $S["time"]; x2[n2] = $S["x0"]; y2[n2] = $S["y0"] }
-    END { if (!("time" in A) || !("time" in S)) exit; n = 0; s = 0
-          for (i = 1; i <= n1 && i <= n2; i++) {
-              dt = t1[i] - t2[i]; if (dt < 0) dt = -dt; if (dt > 1e-6) exit
-              if (x1[i] == "" || x2[i] == "" || tolower(x1[i]) == "nan" || tolower(x2[i]) == "nan") continue
-              d2 = (x1[i] - x2[i])^2 + (y1[i] - y2[i])^2; if (d2 != d2) continue; s += d2; n++ }
-          if (n > 0) printf "%.4g\n", sqrt(s / n) }' "$1" "$2"
-}
-
-# the metrics of `vmm predict` as a table; the IMO lines shown pass/fail
-metrics_table() { # page file
-    awk 'BEGIN { print "<table><tr><th class=\"l\">metric</th><th>value</th></tr>" }
+# the metrics of `vmm predict` as a table: each metric beside its IMO limit, then the verdict
+metrics_table() { # page file [truth-metrics-file]
+    awk -v truth="${3:-}" '
+         BEGIN { if (truth != "") while ((getline l < truth) > 0) { split(l, a, /[ \t]+/); tv[a[1]] = a[2] } }
          /^[ \t]*#/ || NF < 2 { next }
-         $1 == "imo" { cls = ($2 == "pass") ? "pass" : "fail"; printf "<tr><td class=\"l\">IMO</td><td class=\"%s\">%s</td></tr>\n", cls, $2; next }
-         { printf "<tr><td class=\"l\">%s</td><td>%s</td></tr>\n", $1, $2 }
-         END { print "</table>" }' "$2" >> "$1"
+         $1 == "imo" { imo = $2; next }
+         { n++; name[n] = $1; val[$1] = $2 }
+         END {
+             printf "<table><tr><th class=\"l\">metric</th><th>value</th><th>IMO limit</th><th class=\"l\"></th>%s</tr>\n", truth != "" ? "<th>truth model</th>" : ""
+             for (i = 1; i <= n; i++) {
+                 m = name[i]; if (m ~ /_limit$/) continue
+                 unit = (m ~ /overshoot/) ? " [deg]" : (m ~ /rmse|advance|transfer|diameter/ ? " [m]" : "")
+                 lim = (m "_limit") in val ? val[m "_limit"] : ""
+                 v = val[m] + 0; if (v < 0) v = -v
+                 ok = lim == "" ? "" : (v <= lim + 0 ? "<span class=\"pass\">within</span>" : "<span class=\"fail\">exceeds</span>")
+                 printf "<tr><td class=\"l\">%s%s</td><td>%s</td><td>%s</td><td class=\"l\">%s</td>", m, unit, val[m], lim, ok
+                 if (truth != "") printf "<td>%s</td>", (m in tv) ? tv[m] : ""
+                 printf "</tr>\n"
+             }
+             if (imo != "") printf "<tr><td class=\"l\">IMO (MSC.137(76))</td><td colspan=\"3\" class=\"l %s\">%s</td>%s</tr>\n", imo == "pass" ? "pass" : (imo == "fail" ? "fail" : ""), imo, truth != "" ? "<td>" tv["imo"] "</td>" : ""
+             print "</table>"
+         }' "$2" >> "$1"
 }
 
 # ---------------------------------------------------------------- one data set
@@ -147,24 +145,21 @@ do_set() {
         missing_html "$page" fit "needs the identified model"
         note "$name" "fits" missing "needs the identified model"
     else
-        echo '<p>The measured run (black) against the identified MAVMM driven by the run'"'"'s controls from its first state (<code>vmm simulate --manoeuvre replay:RUN.csv</code>). RMSE: root mean square of the distance between measured and simulated positions.</p>' >> "$page"
+        echo '<p>The measured run (black) against the identified MAVMM driven by the run'"'"'s controls from its first state (<code>vmm predict --manoeuvre replay:RUN.csv --plot</code>). RMSE: root mean square of the distance between measured and simulated positions.</p>' >> "$page"
         echo '<table><tr><th class="l">run</th><th>samples</th><th>RMSE [m]</th></tr>' > "$d/fits.tmp"
         nok=0; nbad=0; fails=""; rm -f "$d/fits.img"
         for run in "$@"; do
             b=$(basename "$run" .csv)
-            sim="$d/sim_$b.csv"
-            if "$VMM" simulate --ship "$ship" --params "$params" --manoeuvre "replay:$run" --out "$sim" \
-                   > "$d/sim_$b.log" 2>&1 &&
-               "$VMM" plot compare "$run" "$sim" --label "$b (measured)" --label "identified MAVMM" \
-                   --ship "$ship" --title "$b" --out "$d/fit_$b.svg" >> "$d/sim_$b.log" 2>&1; then
+            if "$VMM" predict --ship "$ship" --params "$params" --manoeuvre "replay:$run" \
+                   --plot "$d/fit_$b.svg" > "$d/fit_$b.txt" 2> "$d/fit_$b.log"; then
                 nok=$((nok + 1))
-                e=$(rmse "$run" "$sim")
+                e=$(awk '$1 == "rmse" { print $2 }' "$d/fit_$b.txt")
                 rows=$(grep -cvE '^[[:space:]]*(#|$)' "$run"); rows=$((rows - 1))
                 printf '<tr><td class="l"><a href="#fit_%s">%s</a></td><td>%s</td><td>%s</td></tr>\n' "$b" "$b" "$rows" "${e:-n/a}" >> "$d/fits.tmp"
                 printf '<h3 id="fit_%s">%s</h3><img src="%s/fit_%s.svg" alt="fit of %s">\n' "$b" "$b" "$name" "$b" "$b" >> "$d/fits.img"
             else
-                nbad=$((nbad + 1)); fails="$fails $b: $(reason "$d/sim_$b.log")"
-                printf '<tr><td class="l">%s</td><td colspan="2" class="missing">%s</td></tr>\n' "$b" "$(reason "$d/sim_$b.log")" >> "$d/fits.tmp"
+                nbad=$((nbad + 1)); fails="$fails $b: $(reason "$d/fit_$b.log")"
+                printf '<tr><td class="l">%s</td><td colspan="2" class="missing">%s</td></tr>\n' "$b" "$(reason "$d/fit_$b.log")" >> "$d/fits.tmp"
             fi
         done
         echo '</table>' >> "$d/fits.tmp"
@@ -184,15 +179,14 @@ do_set() {
         for m in turning:35 zigzag:10/10 zigzag:20/20; do
             tag=$(echo "$m" | tr ':/' '__')
             printf '<h3>%s</h3>\n' "$m" >> "$page"
-            if "$VMM" predict --ship "$ship" --params "$params" --manoeuvre "$m" > "$d/$tag.txt" 2> "$d/$tag.log"; then
+            if "$VMM" predict --ship "$ship" --params "$params" --manoeuvre "$m" --plot "$d/$tag.svg" \
+                   > "$d/$tag.txt" 2> "$d/$tag.log"; then
                 okm=$((okm + 1))
-                metrics_table "$page" "$d/$tag.txt"
-                if "$VMM" simulate --ship "$ship" --params "$params" --manoeuvre "$m" --out "$d/$tag.csv" >> "$d/$tag.log" 2>&1; then
-                    kind=track; [ "${m%%:*}" = zigzag ] && kind=timeseries
-                    if "$VMM" plot $kind "$d/$tag.csv" --ship "$ship" --label "identified MAVMM" --title "$m" --out "$d/$tag.svg" >> "$d/$tag.log" 2>&1; then
-                        printf '<img src="%s/%s.svg" alt="%s">\n' "$name" "$tag" "$m" >> "$page"
-                    else missing_html "$page" plot "plot failed: $(reason "$d/$tag.log")"; fi
-                else missing_html "$page" plot "vmm simulate failed: $(reason "$d/$tag.log")"; fi
+                tm=""
+                if [ -n "$truth" ] && "$VMM" predict --ship "$ship" --params "$truth" --manoeuvre "$m" \
+                       > "$d/${tag}_truth.txt" 2>> "$d/$tag.log"; then tm="$d/${tag}_truth.txt"; fi
+                metrics_table "$page" "$d/$tag.txt" "$tm"
+                printf '<img src="%s/%s.svg" alt="%s">\n' "$name" "$tag" "$m" >> "$page"
             else
                 badm="$badm $m: $(reason "$d/$tag.log")"
                 missing_html "$page" "$m" "vmm predict failed: $(reason "$d/$tag.log")"
@@ -226,12 +220,12 @@ do_set() {
 
 # ---------------------------------------------------------------- data sets
 SETS=""
-if ls data/wpcc_sim/*.csv > /dev/null 2>&1; then
+if ls "$DEMO"/*.csv > /dev/null 2>&1; then
     SETS="$SETS wpcc_sim"
     truth=""; [ -f data/wpcc_mavmm.params ] && truth=data/wpcc_mavmm.params
-    do_set wpcc_sim "wPCC (synthetic demo data, data/wpcc_sim)" data/wpcc.ship "$truth" wpcc "" data/wpcc_sim/*.csv
+    do_set wpcc_sim "wPCC (synthetic demo data, $DEMO)" data/wpcc.ship "$truth" wpcc "" "$DEMO"/*.csv
 else
-    note wpcc_sim "data" missing "data/wpcc_sim/*.csv not found (the demo runs simulated by vmm)"
+    note wpcc_sim "data" missing "$DEMO/*.csv not found (the demo runs simulated by vmm)"
 fi
 KD="$SHARED/data/kvlcc2_hsva"
 if ls "$KD"/*.dat > /dev/null 2>&1; then

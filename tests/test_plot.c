@@ -811,6 +811,54 @@ static void test_predict_plot(void **state)
     assert_non_null(strstr(out, ".svg or .png"));
 }
 
+/* scripts/report.sh (make report) on two small demo runs without the shared data: the index
+ * lists every part with its status; a missing part says why; present parts have their content. */
+static void test_report(void **state)
+{
+    char out[8192], demo[256], rep[256], path[300], *idx, *pg;
+    (void)state;
+    snprintf(demo, sizeof demo, "%s/demo", dir);
+    snprintf(rep, sizeof rep, "%s/report", dir);
+    assert_int_equal(vmm_test_run(out, sizeof out, "mkdir -p %s && %s simulate --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+                                  "--manoeuvre zigzag:20/20 --noise-pos 0.01 --noise-psi 0.1 --dt 0.1 --out %s/zz20.csv && "
+                                  "%s simulate --ship data/wpcc.ship --params data/wpcc_mavmm.params --manoeuvre turning:-30 "
+                                  "--noise-pos 0.01 --noise-psi 0.1 --dt 0.1 --duration 40 --out %s/tc30.csv",
+                                  demo, vmm_test_prog(), demo, vmm_test_prog(), demo), 0);
+    assert_int_equal(vmm_test_run(out, sizeof out, "VMM_REPORT_DEMO=%s VMM_SHARED=/nonexistent VMM_REPORT_MC=5 sh scripts/report.sh %s %s",
+                                  demo, vmm_test_prog(), rep), 0);
+    assert_non_null(strstr(out, "index.html"));
+    snprintf(path, sizeof path, "%s/index.html", rep);
+    idx = slurp(path, NULL);
+    assert_non_null(idx);
+    assert_non_null(strstr(idx, "</html>"));
+    assert_non_null(strstr(idx, "href=\"wpcc_sim.html\""));
+    assert_non_null(strstr(idx, "/nonexistent/data/kvlcc2_hsva not present"));
+    snprintf(path, sizeof path, "%s/wpcc_sim.html", rep);
+    pg = slurp(path, NULL);
+    assert_non_null(pg);
+    assert_non_null(strstr(pg, "</html>"));
+    if (strstr(idx, "identification</td><td class=\"l ok\">ok")) {
+        /* identified: coefficients beside the truth, a fit per run with its picture, IMO tables */
+        assert_non_null(strstr(pg, "truth &times; 1000"));
+        assert_non_null(strstr(pg, ">Nr<"));
+        snprintf(path, sizeof path, "%s/wpcc_sim/fit_zz20.svg", rep);
+        if (strstr(idx, "fits</td><td class=\"l ok\">ok")) {
+            check_svg(path);
+            assert_non_null(strstr(pg, "wpcc_sim/fit_tc30.svg"));
+        }
+        if (strstr(idx, "IMO manoeuvres</td><td class=\"l ok\">ok")) {
+            assert_non_null(strstr(pg, "tactical_diameter [m]"));
+            assert_non_null(strstr(pg, "IMO (MSC.137(76))"));
+        }
+    } else {
+        /* not identified: the page says so with the command's message, later parts depend on it */
+        assert_non_null(strstr(pg, "Missing: vmm identify failed: "));
+        assert_non_null(strstr(pg, "needs the identified model"));
+    }
+    free(idx);
+    free(pg);
+}
+
 static int setup(void **state)
 {
     (void)state;
@@ -841,6 +889,7 @@ int main(void)
         cmocka_unit_test(test_errors_api),
         cmocka_unit_test(test_errors_cli),
         cmocka_unit_test(test_predict_plot),
+        cmocka_unit_test(test_report),
     };
     return cmocka_run_group_tests_name("plot", tests, setup, teardown);
 }
