@@ -102,9 +102,9 @@ metrics_table() { # page file [truth-metrics-file]
 }
 
 # ---------------------------------------------------------------- one data set
-# do_set NAME TITLE SHIP TRUTH(params or "") COVPRESET IDENT_EXTRA RUN.csv...
+# do_set NAME TITLE SHIP TRUTH(params or "") COVPRESET IDENT_EXTRA HOLDOUT(case pattern) RUN.csv...
 do_set() {
-    name=$1; title=$2; ship=$3; truth=$4; cov=$5; extra=$6; shift 6
+    name=$1; title=$2; ship=$3; truth=$4; cov=$5; extra=$6; holdout=$7; shift 7
     d="$OUT/$name"; mkdir -p "$d"
     page="$OUT/$name.html"
     page_head "$page" "$title"
@@ -115,10 +115,17 @@ do_set() {
     params="$d/identified.params"
     echo '<h2>1. Identified coefficients</h2>' >> "$page"
     T=$(now)
-    if "$VMM" identify --ship "$ship" --model mavmm --covariances "$cov" $extra --report "$@" \
+    # held-out runs (basename matching $holdout) are predicted, not used in the identification
+    train=""; held=""
+    for run in "$@"; do
+        case $(basename "$run" .csv) in $holdout) held="$held $(basename "$run" .csv)" ;; *) train="$train $run" ;; esac
+    done
+    [ -z "$train" ] && { train="$*"; held=""; }
+    if "$VMM" identify --ship "$ship" --model mavmm --covariances "$cov" $extra --report $train \
            --out "$params" > "$d/identify.txt" 2> "$d/identify.log"; then
         note "$name" "identification" ok "$(elapsed "$T") s"
-        printf '<p>vmm identify --model mavmm --covariances %s %s --report, %d runs: %s s.' "$cov" "$extra" "$#" "$(elapsed "$T")" >> "$page"
+        printf '<p>vmm identify --model mavmm --covariances %s %s --report from %d runs: %s s.' "$cov" "$extra" "$(echo $train | wc -w)" "$(elapsed "$T")" >> "$page"
+        [ -n "$held" ] && printf ' Held out (predicted, not identified from):%s.' "$held" >> "$page"
         [ -n "$truth" ] && printf ' The truth column is the model that generated the runs (%s).' "$truth" >> "$page"
         echo '</p>' >> "$page"
         params_table "$page" "$params" "$truth"
@@ -155,7 +162,8 @@ do_set() {
                 nok=$((nok + 1))
                 e=$(awk '$1 == "rmse" { print $2 }' "$d/fit_$b.txt")
                 rows=$(grep -cvE '^[[:space:]]*(#|$)' "$run"); rows=$((rows - 1))
-                printf '<tr><td class="l"><a href="#fit_%s">%s</a></td><td>%s</td><td>%s</td></tr>\n' "$b" "$b" "$rows" "${e:-n/a}" >> "$d/fits.tmp"
+                hn=""; case " $held " in *" $b "*) hn=" (held out)" ;; esac
+                printf '<tr><td class="l"><a href="#fit_%s">%s</a>%s</td><td>%s</td><td>%s</td></tr>\n' "$b" "$b" "$hn" "$rows" "${e:-n/a}" >> "$d/fits.tmp"
                 printf '<h3 id="fit_%s">%s</h3><img src="%s/fit_%s.svg" alt="fit of %s">\n' "$b" "$b" "$name" "$b" "$b" >> "$d/fits.img"
             else
                 nbad=$((nbad + 1)); fails="$fails $b: $(reason "$d/fit_$b.log")"
@@ -223,7 +231,7 @@ SETS=""
 if ls "$DEMO"/*.csv > /dev/null 2>&1; then
     SETS="$SETS wpcc_sim"
     truth=""; [ -f data/wpcc_mavmm.params ] && truth=data/wpcc_mavmm.params
-    do_set wpcc_sim "wPCC (synthetic demo data, $DEMO)" data/wpcc.ship "$truth" wpcc "" "$DEMO"/*.csv
+    do_set wpcc_sim "wPCC (synthetic demo data, $DEMO)" data/wpcc.ship "$truth" wpcc "" 'turning*' "$DEMO"/*.csv
 else
     note wpcc_sim "data" missing "$DEMO/*.csv not found (the demo runs simulated by vmm)"
 fi
@@ -241,7 +249,7 @@ if ls "$KD"/*.dat > /dev/null 2>&1; then
         SETS="$SETS kvlcc2"
         extra=""
         head -n 40 "$OUT"/kvlcc2/runs/*.csv 2>/dev/null | grep -q 'rev' && extra="--thrust-from-rev"
-        do_set kvlcc2 "KVLCC2 (HSVA model tests, $KD)" data/kvlcc2.ship "" kvlcc2 "$extra" "$OUT"/kvlcc2/runs/*.csv
+        do_set kvlcc2 "KVLCC2 (HSVA model tests, $KD)" data/kvlcc2.ship "" kvlcc2 "$extra" '' "$OUT"/kvlcc2/runs/*.csv
     else
         note kvlcc2 "data" missing "vmm convert --from hsva failed for every file:$conv_bad"
     fi
