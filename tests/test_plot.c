@@ -521,6 +521,14 @@ static void test_mc_append_prediction(void **state)
     /* a realisation longer than the nominal is refused */
     assert_int_equal(vmm_plot_mc_append(&shortr, &r1, 1, "long.csv", &err), -1);
     assert_non_null(strstr(err.msg, "long.csv"));
+    /* ... and one on another time grid, leaving the wide run unchanged */
+    {
+        size_t ncol = nom.ncol;
+        VMM_RUN_AT(&shortr, 30, 0) += 0.01;
+        assert_int_equal(vmm_plot_mc_append(&nom, &shortr, 4, "grid.csv", &err), -1);
+        assert_non_null(strstr(err.msg, "grid.csv:32"));
+        assert_int_equal(nom.ncol, ncol);
+    }
     vmm_run_free(&nom);
     vmm_run_free(&r1);
     vmm_run_free(&r2);

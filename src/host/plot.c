@@ -1159,27 +1159,27 @@ int vmm_plot_mc_append(vmm_run *wide, const vmm_run *real, size_t k, const char 
     size_t q, i;
     int tw = vmm_run_col(wide, "time"), tr = vmm_run_col(real, "time");
     const char *nm = name ? name : "realisation";
+    /* everything is checked before the first column is added, so a refused realisation leaves
+     * wide unchanged */
     if (real->n > wide->n)
         return vmm_err_set(err, "%s: %zu rows, more than the nominal's %zu", nm, real->n, wide->n);
-    for (q = 0; q < 6; q++) {
-        int src = vmm_run_col(real, mcq[q]), dst;
-        char col[64];
-        if (src < 0) {
-            if (q < 3) return vmm_err_set(err, "%s: column '%s' missing", nm, mcq[q]);
-            continue;
-        }
-        snprintf(col, sizeof col, "%s_mc%zu", mcq[q], k);
-        dst = vmm_run_add_col(wide, col);
-        if (dst < 0) return vmm_err_set(err, "%s: out of memory adding column %s", nm, col);
-        for (i = 0; i < real->n; i++) {
-            if (tw >= 0 && tr >= 0 &&
-                fabs(VMM_RUN_AT(real, i, tr) - VMM_RUN_AT(wide, i, tw)) >
-                    1e-9 * fmax(1, fabs(VMM_RUN_AT(wide, i, tw))))
+    for (q = 0; q < 3; q++)
+        if (vmm_run_col(real, mcq[q]) < 0) return vmm_err_set(err, "%s: column '%s' missing", nm, mcq[q]);
+    if (tw >= 0 && tr >= 0)
+        for (i = 0; i < real->n; i++)
+            if (fabs(VMM_RUN_AT(real, i, tr) - VMM_RUN_AT(wide, i, tw)) >
+                1e-9 * fmax(1, fabs(VMM_RUN_AT(wide, i, tw))))
                 return vmm_err_set(err, "%s:%zu: column 'time': %.17g differs from the nominal's "
                                         "%.17g", nm, vmm_run_line(real, i), VMM_RUN_AT(real, i, tr),
                                    VMM_RUN_AT(wide, i, tw));
-            VMM_RUN_AT(wide, i, dst) = VMM_RUN_AT(real, i, src);
-        }
+    for (q = 0; q < 6; q++) {
+        int src = vmm_run_col(real, mcq[q]), dst;
+        char col[64];
+        if (src < 0) continue;
+        snprintf(col, sizeof col, "%s_mc%zu", mcq[q], k);
+        dst = vmm_run_add_col(wide, col);
+        if (dst < 0) return vmm_err_set(err, "%s: out of memory adding column %s", nm, col);
+        for (i = 0; i < real->n; i++) VMM_RUN_AT(wide, i, dst) = VMM_RUN_AT(real, i, src);
     }
     return 0;
 }
