@@ -300,6 +300,96 @@ static void test_wrap(void **state)
     }
 }
 
+/* 10^6 steps of a nonlinear (kinematic, heading-coupled) model on a circle, with dt jitter,
+ * 10 % random dropouts, 1 s gaps every ~1000 steps, per-element NaN and the measured heading
+ * wrapped to (-pi, pi] while the state's heading winds up: P stays exactly symmetric and
+ * positive definite (Cholesky at every step), the state finite and close to the truth. */
+static void test_million_steps(void **state)
+{
+    vmm_ekf ekf;
+    vmm_real x[6] = {0, 0, 0, 1.0, 0.1, 0.05}, P[36], Q[9], R[9], L[36];
+    double xt[6] = {0, 0, 0, 1.0, 0.1, 0.05};
+    trng g = {0x2545F4914F6CDD1DULL, 0, 0};
+    const long N = 1000000;
+    long k, gap = 0, nmeas = 0;
+    double maxerr = 0;
+    int i, j;
+    (void)state;
+    memset(P, 0, sizeof P);
+    memset(Q, 0, sizeof Q);
+    memset(R, 0, sizeof R);
+    for (i = 0; i < 6; i++) P[i * 7] = 1e-2;
+    Q[0] = Q[4] = 1e-4;
+    Q[8] = 1e-5;
+    R[0] = R[4] = 1e-4;
+    R[8] = 1e-5;
+    assert_int_equal(vmm_ekf_init(&ekf, x, P, Q, R), VMM_OK);
+    ekf.gate = 30;
+    for (k = 0; k < N; k++) {
+        vmm_controls c = {0, 0, 0};
+        vmm_real dt = (vmm_real)(0.005 + 0.01 * trng_uniform(&g)), z[3];
+        unsigned mask = 7;
+        vmm_status st;
+        /* truth: exact circle for constant body velocities */
+        {
+            double p0 = xt[2], p1 = xt[2] + xt[5] * dt;
+            xt[0] += (xt[3] * (sin(p1) - sin(p0)) + xt[4] * (cos(p1) - cos(p0))) / xt[5];
+            xt[1] += (-xt[3] * (cos(p1) - cos(p0)) + xt[4] * (sin(p1) - sin(p0))) / xt[5];
+            xt[2] = p1;
+        }
+        z[0] = (vmm_real)(xt[0] + 0.01 * trng_normal(&g));
+        z[1] = (vmm_real)(xt[1] + 0.01 * trng_normal(&g));
+        {
+            double zp = xt[2] + 0.003 * trng_normal(&g);
+            z[2] = (vmm_real)(zp - 2 * M_PI * floor((zp + M_PI) / (2 * M_PI)));
+        }
+        if (gap > 0) {
+            gap--;
+            mask = 0;
+        } else if (trng_uniform(&g) < 0.001) {
+            gap = 100;
+            mask = 0;
+        } else if (trng_uniform(&g) < 0.1) {
+            mask = 0;
+        } else if (trng_uniform(&g) < 0.05) {
+            unsigned drop = 1u << (unsigned)(3 * trng_uniform(&g));
+            mask &= ~drop;
+            z[drop == 1 ? 0 : drop == 2 ? 1 : 2] = NAN;
+        }
+        st = vmm_ekf_step(&ekf, kin_f, NULL, &c, dt, z, mask, NULL);
+        assert_true(st == VMM_OK || st == VMM_EREJECTED);
+        if (mask) nmeas++;
+        for (i = 0; i < 6; i++)
+            for (j = 0; j < i; j++) assert_true(ekf.P[i * 6 + j] == ekf.P[j * 6 + i]);
+        /* Cholesky of P (positive definite) */
+        for (j = 0; j < 6; j++) {
+            vmm_real d = ekf.P[j * 7];
+            int m;
+            for (m = 0; m < j; m++) d -= L[j * 6 + m] * L[j * 6 + m];
+            assert_true(d > 0);
+            L[j * 6 + j] = (vmm_real)sqrt((double)d);
+            for (i = j + 1; i < 6; i++) {
+                vmm_real sij = ekf.P[i * 6 + j];
+                for (m = 0; m < j; m++) sij -= L[i * 6 + m] * L[j * 6 + m];
+                L[i * 6 + j] = sij / L[j * 6 + j];
+            }
+        }
+        if (k > 1000) {
+            double e = fabs((double)ekf.x[0] - xt[0]) + fabs((double)ekf.x[1] - xt[1]);
+            if (e > maxerr) maxerr = e;
+        }
+    }
+    for (i = 0; i < 6; i++) assert_true(isfinite((double)ekf.x[i]));
+    print_message("10^6 steps: %lu accepted, %lu rejected, %lu predict-only; max position error %.3g m; "
+                  "heading wound to %.0f rad\n", ekf.n_accepted, ekf.n_rejected, ekf.n_predict_only,
+                  maxerr, (double)ekf.x[2]);
+    assert_int_equal(ekf.n_accepted + ekf.n_rejected, (unsigned long)nmeas);
+    assert_int_equal(ekf.n_predict_only, (unsigned long)(N - nmeas));
+    assert_true(ekf.n_predict_only > (unsigned long)(N / 10));
+    assert_true(maxerr < VMM_TOL(0.2, 0.5));
+    assert_close(ekf.x[2], xt[2], 0, VMM_TOL(0.05, 5.0));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -308,6 +398,7 @@ int main(void)
         cmocka_unit_test(test_transactional),
         cmocka_unit_test(test_gate),
         cmocka_unit_test(test_wrap),
+        cmocka_unit_test(test_million_steps),
     };
     return cmocka_run_group_tests_name("ekf", tests, NULL, NULL);
 }

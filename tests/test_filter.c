@@ -68,21 +68,21 @@ static void test_initial_state(void **state)
     }
     z[3 * 1 + 1] = NAN; /* sample 1 incomplete: skipped, the fit uses 0, 2, 3, 4, 5 */
     assert_int_equal(vmm_filter_initial_state(x, cov, t, z, 8, 5, R, &err), 0);
-    assert_close(x[0], 2.0, 0, 1e-12);
-    assert_close(x[1], -1.0, 0, 1e-12);
-    assert_close(x[2], psi, 0, 1e-12);
-    assert_close(x[5], r, 0, 1e-12);
+    assert_close(x[0], 2.0, 0, VMM_TOL(1e-12, 1e-6));
+    assert_close(x[1], -1.0, 0, VMM_TOL(1e-12, 1e-6));
+    assert_close(x[2], psi, 0, VMM_TOL(1e-12, 1e-6));
+    assert_close(x[5], r, 0, VMM_TOL(1e-12, 1e-6));
     /* rotated with the heading at t0 (psi), not psi + 0.2 r: v and u differ by that angle */
-    assert_close(x[3], u * cos(r * 0.2) - v * sin(r * 0.2), 1e-12, 1e-12);
-    assert_close(x[4], u * sin(r * 0.2) + v * cos(r * 0.2), 1e-12, 1e-12);
+    assert_close(x[3], u * cos(r * 0.2) - v * sin(r * 0.2), VMM_TOL(1e-12, 1e-6), VMM_TOL(1e-12, 1e-6));
+    assert_close(x[4], u * sin(r * 0.2) + v * cos(r * 0.2), VMM_TOL(1e-12, 1e-6), VMM_TOL(1e-12, 1e-6));
     /* the covariance of the intercept at t0 and the slope, samples at 0, .2, .3, .4, .5 */
     {
         double ts[5] = {0, 0.2, 0.3, 0.4, 0.5}, tm = 0.28, stt = 0;
         for (i = 0; i < 5; i++) stt += (ts[i] - tm) * (ts[i] - tm);
-        assert_close(cov[0], 4e-4 * (0.2 + tm * tm / stt), 1e-12, 0);
-        assert_close(cov[14], 1e-6 * (0.2 + tm * tm / stt), 1e-12, 0);
-        assert_close(cov[35], 1e-6 / stt, 1e-12, 0);
-        assert_close(cov[2 * 6 + 5], -1e-6 * tm / stt, 1e-12, 0);
+        assert_close(cov[0], 4e-4 * (0.2 + tm * tm / stt), VMM_TOL(1e-12, 1e-6), 0);
+        assert_close(cov[14], 1e-6 * (0.2 + tm * tm / stt), VMM_TOL(1e-12, 1e-6), 0);
+        assert_close(cov[35], 1e-6 / stt, VMM_TOL(1e-12, 1e-6), 0);
+        assert_close(cov[2 * 6 + 5], -1e-6 * tm / stt, VMM_TOL(1e-12, 1e-6), 0);
     }
     for (i = 0; i < 24; i++) z[i] = NAN;
     z[0] = z[1] = z[2] = 0;
@@ -104,12 +104,12 @@ static void test_settings_file(void **state)
     assert_int_equal(vmm_filter_settings_read(&s, path, &err), 0);
     vmm_filter_covariances(Q, R, P0, &s, s.h);
     /* method sec. 7: R = diag((e/3)^2), Q = diag(q_u, q_v, q_r pi/180) h */
-    assert_close(R[0], pow(0.1 / 3, 2), 1e-12, 0);
-    assert_close(R[8], pow(1.0 / 3 * M_PI / 180, 2), 1e-12, 0);
-    assert_close(Q[0], 0.03 * 0.05, 1e-12, 0);
-    assert_close(Q[8], 0.19 * M_PI / 180 * 0.05, 1e-12, 0);
-    assert_close(P0[14], R[8], 1e-12, 0);
-    assert_close(P0[35], Q[8], 1e-12, 0);
+    assert_close(R[0], pow(0.1 / 3, 2), VMM_TOL(1e-12, 1e-6), 0);
+    assert_close(R[8], pow(1.0 / 3 * M_PI / 180, 2), VMM_TOL(1e-12, 1e-6), 0);
+    assert_close(Q[0], 0.03 * 0.05, VMM_TOL(1e-12, 1e-6), 0);
+    assert_close(Q[8], 0.19 * M_PI / 180 * 0.05, VMM_TOL(1e-12, 1e-6), 0);
+    assert_close(P0[14], R[8], VMM_TOL(1e-12, 1e-6), 0);
+    assert_close(P0[35], Q[8], VMM_TOL(1e-12, 1e-6), 0);
     assert_int_equal(s.p0, VMM_P0_DATA);
     assert_int_equal(vmm_test_write(path, "q_u 0.03\nq_w 0.1\n"), 0);
     assert_int_equal(vmm_filter_settings_read(&s, path, &err), -1);
