@@ -22,7 +22,7 @@ void vmm_filter_settings_default(vmm_filter_settings *s)
     s->rk4 = 0;
     s->forward_only = 0;
     s->n_init = 5;
-    s->p0 = VMM_P0_METHOD;
+    s->p0 = VMM_P0_DATA;
 }
 
 int vmm_filter_settings_check(const vmm_filter_settings *s, vmm_err *err)
@@ -151,26 +151,22 @@ static double wrap_pi(double a)
     return a - 2.0 * M_PI * floor((a + M_PI) / (2.0 * M_PI));
 }
 
-int vmm_filter_initial_state(vmm_real *x, double *var_vel, const double *t, const double *z,
+int vmm_filter_initial_state(vmm_real *x, double *cov, const double *t, const double *z,
                              size_t n, int n_init, const vmm_real *R, vmm_err *err)
 {
     size_t i, m = 0, lim = n < (size_t)n_init ? n : (size_t)n_init;
     double tm = 0, xm = 0, ym = 0, pm = 0, stt = 0, sx = 0, sy = 0, sp = 0, psi0 = 0;
-    double pu[64], ts[64];
-    double dx, dy, cp, sn;
-    if (lim < 2) lim = n < 2 ? n : 2;
-    if (lim > 64) lim = 64;
-    /* use the first lim samples with all three measurements; extend to find at least two */
+    double bx, by, br, d, cp, sn;
+    if (lim < 2) lim = 2;
+    /* pass 1: means over the first lim complete samples */
     for (i = 0; i < n && m < lim; i++) {
         const double *zi = z + 3 * i;
         if (!isfinite(zi[0]) || !isfinite(zi[1]) || !isfinite(zi[2])) continue;
         if (m == 0) psi0 = zi[2];
-        pu[m] = psi0 + wrap_pi(zi[2] - psi0);
-        ts[m] = t[i];
         tm += t[i];
         xm += zi[0];
         ym += zi[1];
-        pm += pu[m];
+        pm += psi0 + wrap_pi(zi[2] - psi0);
         m++;
     }
     if (m < 2) return vmm_err_set(err, "fewer than two samples with x0, y0 and psi: no initial state");
@@ -178,37 +174,54 @@ int vmm_filter_initial_state(vmm_real *x, double *var_vel, const double *t, cons
     xm /= (double)m;
     ym /= (double)m;
     pm /= (double)m;
-    /* least-squares slopes over the samples used (the finite difference when m == 2) */
+    /* pass 2: least-squares slopes over the same samples */
     {
         size_t j = 0;
         for (i = 0; i < n && j < m; i++) {
             const double *zi = z + 3 * i;
             double dt;
             if (!isfinite(zi[0]) || !isfinite(zi[1]) || !isfinite(zi[2])) continue;
-            dt = ts[j] - tm;
+            dt = t[i] - tm;
             stt += dt * dt;
             sx += dt * (zi[0] - xm);
             sy += dt * (zi[1] - ym);
-            sp += dt * (pu[j] - pm);
+            sp += dt * (psi0 + wrap_pi(zi[2] - psi0) - pm);
             j++;
         }
     }
     if (!(stt > 0)) return vmm_err_set(err, "initial samples have no time spread");
-    dx = sx / stt;
-    dy = sy / stt;
-    cp = cos(pm);
-    sn = sin(pm);
-    x[0] = (vmm_real)xm;
-    x[1] = (vmm_real)ym;
-    x[2] = (vmm_real)pm;
-    x[3] = (vmm_real)(dx * cp + dy * sn);
-    x[4] = (vmm_real)(-dx * sn + dy * cp);
-    x[5] = (vmm_real)(sp / stt);
-    if (var_vel) {
-        /* slope variance sigma^2 / sum (t - tm)^2; rotation keeps the (isotropic) position part */
-        var_vel[0] = (double)R[0] / stt * cp * cp + (double)R[4] / stt * sn * sn;
-        var_vel[1] = (double)R[0] / stt * sn * sn + (double)R[4] / stt * cp * cp;
-        var_vel[2] = (double)R[8] / stt;
+    bx = sx / stt;
+    by = sy / stt;
+    br = sp / stt;
+    d = t[0] - tm;
+    x[0] = (vmm_real)(xm + bx * d);
+    x[1] = (vmm_real)(ym + by * d);
+    x[2] = (vmm_real)(pm + br * d);
+    cp = cos((double)x[2]);
+    sn = sin((double)x[2]);
+    x[3] = (vmm_real)(bx * cp + by * sn);
+    x[4] = (vmm_real)(-bx * sn + by * cp);
+    x[5] = (vmm_real)br;
+    if (cov) {
+        /* per axis with variance s2: var(intercept at t0) = s2 (1/m + d^2/stt),
+           var(slope) = s2/stt, cov(intercept, slope) = s2 d/stt; the earth velocity is
+           rotated to body axes (the heading error's effect on the rotation neglected) */
+        const double sx2 = (double)R[0], sy2 = (double)R[4], sp2 = (double)R[8];
+        const double ai = 1.0 / (double)m + d * d / stt, as = 1.0 / stt, ac = d / stt;
+        for (i = 0; i < 36; i++) cov[i] = 0;
+        cov[0] = sx2 * ai;
+        cov[7] = sy2 * ai;
+        cov[14] = sp2 * ai;
+        cov[21] = as * (sx2 * cp * cp + sy2 * sn * sn);
+        cov[28] = as * (sx2 * sn * sn + sy2 * cp * cp);
+        cov[35] = sp2 * as;
+        cov[3 * 6 + 4] = cov[4 * 6 + 3] = as * (sy2 - sx2) * cp * sn;
+        /* x0 with u, v; y0 with u, v; psi with r */
+        cov[0 * 6 + 3] = cov[3 * 6 + 0] = sx2 * ac * cp;
+        cov[0 * 6 + 4] = cov[4 * 6 + 0] = -sx2 * ac * sn;
+        cov[1 * 6 + 3] = cov[3 * 6 + 1] = sy2 * ac * sn;
+        cov[1 * 6 + 4] = cov[4 * 6 + 1] = sy2 * ac * cp;
+        cov[2 * 6 + 5] = cov[5 * 6 + 2] = sp2 * ac;
     }
     return 0;
 }
@@ -316,7 +329,7 @@ int vmm_filter_run(vmm_filter_result *res, const double *t, const double *z,
                    const vmm_filter_settings *s, vmm_err *err)
 {
     vmm_real Q[9], R[9], P0[36], x0[6], *xp = NULL, *Pp = NULL, *A = NULL;
-    double var_vel[3], h, nis_sum = 0, rows_sum = 0;
+    double cov0[36], h, nis_sum = 0, rows_sum = 0;
     vmm_ekf ekf;
     vmm_status st;
     size_t k, i;
@@ -331,9 +344,9 @@ int vmm_filter_run(vmm_filter_result *res, const double *t, const double *z,
                                !isfinite(c[k].delta) ? "delta" : !isfinite(c[k].thrust) ? "thrust" : "rev");
     h = s->h > 0 ? s->h : median_dt(t, n);
     vmm_filter_covariances(Q, R, P0, s, h);
-    if (vmm_filter_initial_state(x0, var_vel, t, z, n, s->n_init, R, err)) return -1;
+    if (vmm_filter_initial_state(x0, cov0, t, z, n, s->n_init, R, err)) return -1;
     if (s->p0 == VMM_P0_DATA)
-        for (i = 0; i < 3; i++) P0[(3 + i) * 7] += (vmm_real)var_vel[i];
+        for (i = 0; i < 36; i++) P0[i] = (vmm_real)cov0[i] + (i % 7 == 0 && i >= 21 ? P0[i] : 0);
     st = vmm_ekf_init(&ekf, x0, P0, Q, R);
     if (st != VMM_OK)
         return vmm_err_set(err, "filter initialisation: %s (check the settings)", vmm_status_str(st));

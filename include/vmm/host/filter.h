@@ -23,8 +23,8 @@
 /* How the velocity block of P0 is set. */
 typedef enum vmm_p0_mode {
     VMM_P0_METHOD = 0,  /* method sec. 7: P0 = diag(s_pos^2, s_pos^2, s_psi^2, Q11, Q22, Q33) */
-    VMM_P0_DATA = 1     /* the velocity variances are Q_ii plus the variance of the initial
-                           finite-difference velocity estimate (consistent with its error) */
+    VMM_P0_DATA = 1     /* P0 = the covariance of the initial estimate (vmm_filter_initial_state,
+                           positions, velocities and their cross terms) + diag(0, 0, 0, Q) */
 } vmm_p0_mode;
 
 /* Filter settings (method sec. 7 names). */
@@ -43,7 +43,12 @@ typedef struct vmm_filter_settings {
 } vmm_filter_settings;
 
 /* Defaults: wPCC later passes (q_u 0.003, q_v 0.003, q_r 0.0019, e_pos 0.05, e_psi 0.5),
- * h = median dt, gate off, Euler, smoothing, n_init 5, P0 as the method. */
+ * h = median dt, gate off, Euler, smoothing, n_init 5, P0 from the data (VMM_P0_DATA).
+ * Why not the method's P0 by default: with 5 samples of 100 Hz data the finite-difference
+ * velocities have errors of ~0.5 m/s (sigma_pos 0.0167 m) while the method's P0 claims
+ * sigma_u = sqrt(Q11) ~ 0.005 m/s; the filter then believes a wrong start and needs most of the
+ * run to recover (seen: 0.5 m off at t = 0 after smoothing, mean NIS 34 instead of 3).
+ * VMM_P0_METHOD reproduces the reference exactly. */
 void vmm_filter_settings_default(vmm_filter_settings *s);
 /* Reads "name value" lines ('#' comments) with names q_u q_v q_r e_pos e_psi h gate rk4
  * forward_only n_init p0 (p0: "method" or "data"); names not given keep their value. Unknown
@@ -57,13 +62,15 @@ int vmm_filter_settings_check(const vmm_filter_settings *s, vmm_err *err);
 void vmm_filter_covariances(vmm_real *Q, vmm_real *R, vmm_real *P0, const vmm_filter_settings *s,
                             double h);
 
-/* The initial state from the first min(n_init, n) samples (n >= 2): x0, y0 the mean of the
- * present positions, psi the mean heading (unwrapped against sample 0), u, v the least-squares
- * slope of the positions over those samples (the finite difference for two samples) rotated to
- * body axes with the mean heading, r the slope of the heading. var_vel[3] (may be NULL) receives
- * the variances of the u, v, r estimates for measurement variances R (diagonal).
+/* The initial state from the first min(n_init, n) samples that carry x0, y0 and psi (at least
+ * two): a least-squares straight line through those positions and headings (psi unwrapped
+ * against the first), evaluated at t[0] -- i.e. the mean of the samples moved from their mean
+ * time to t[0] with the finite-difference velocity; u, v are that velocity rotated to body
+ * axes with the heading, r the heading slope. (With two samples the slope is their finite
+ * difference.) cov[36] (may be NULL) receives the covariance of this estimate for the
+ * measurement variances R (diagonal used), cross terms included.
  * -1 with err when fewer than two samples carry all of x0, y0, psi. */
-int vmm_filter_initial_state(vmm_real *x, double *var_vel, const double *t, const double *z,
+int vmm_filter_initial_state(vmm_real *x, double *cov, const double *t, const double *z,
                              size_t n, int n_init, const vmm_real *R, vmm_err *err);
 
 /* The result of a whole-run filter. All arrays are n long per sample (malloc'd). */

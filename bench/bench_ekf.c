@@ -1,0 +1,197 @@
+/* bench/bench_ekf.c -- EKF and RTS costs with the wPCC MAVMM (data/wpcc.ship,
+ * data/wpcc_mavmm.params) on a simulated 20/20 zigzag at 100 Hz, 50 s (5001 samples).
+ * Prints `name value unit` lines:
+ *   ekf_step_ns        one vmm_ekf_step (Euler predict + 3-row update) incl. the model f + Jacobian
+ *   ekf_step_rk4_ns    the same with RK4 propagation (4 f + Jacobian evaluations)
+ *   ekf_predict_ns     vmm_ekf_predict alone (Euler)
+ *   ekf_update_ns      vmm_ekf_update alone (3 rows)
+ *   model_f_jac_ns     vmm_system_f with the Jacobian (the part of a step that is the model's)
+ *   rts_step_ns        one vmm_rts_step
+ *   filter_run_us_per_sample   vmm_filter_run (EKF + RTS + accelerations, allocation included)
+ *   lowpass_run_us_per_sample  vmm_lowpass_run at 2 Hz
+ * Usage: bench_ekf [--write-run FILE]  (also writes the run used, for bench/peers) */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "vmm/ekf.h"
+#include "vmm/rts.h"
+#include "vmm/host/filter.h"
+#include "vmm/host/io.h"
+#include "vmm/host/run.h"
+#include "../tests/zigzag_sim.h"
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static volatile double sink;
+
+int main(int argc, char **argv)
+{
+    vmm_ship ship;
+    vmm_model model;
+    vmm_system sys;
+    vmm_err err;
+    zz_opts o;
+    zz_run r;
+    vmm_filter_settings s;
+    vmm_filter_result res;
+    vmm_real Q[9], R[9], P0[36], x0[6];
+    vmm_ekf ekf, ekf0;
+    size_t k, n;
+    int rep;
+    double t0, best;
+    const char *write_path = argc > 2 && !strcmp(argv[1], "--write-run") ? argv[2] : NULL;
+
+    if (vmm_ship_read(&ship, "data/wpcc.ship", &err) || vmm_params_read(&model, &ship, "data/wpcc_mavmm.params", &err)) {
+        fprintf(stderr, "bench_ekf: %s\n", err.msg);
+        return 1;
+    }
+    if (vmm_system_init(&sys, &ship, &model, VMM_THRUST_GIVEN) != VMM_OK) return 1;
+    zz_default(&o);
+    if (zz_sim(&r, &sys, &o)) return 1;
+    n = r.n;
+    if (write_path) {
+        vmm_run run;
+        vmm_run_init(&run);
+        vmm_run_add_col(&run, "time");
+        vmm_run_add_col(&run, "x0");
+        vmm_run_add_col(&run, "y0");
+        vmm_run_add_col(&run, "psi");
+        vmm_run_add_col(&run, "delta");
+        vmm_run_add_col(&run, "thrust");
+        for (k = 0; k < n; k++) {
+            double row[6] = {r.t[k], r.z[3 * k], r.z[3 * k + 1], r.z[3 * k + 2], (double)r.c[k].delta, (double)r.c[k].thrust};
+            vmm_run_append(&run, row);
+        }
+        if (vmm_run_write(&run, write_path, &err)) {
+            fprintf(stderr, "bench_ekf: %s\n", err.msg);
+            return 1;
+        }
+        vmm_run_free(&run);
+    }
+    vmm_filter_settings_default(&s);
+    vmm_filter_covariances(Q, R, P0, &s, 0.01);
+    for (k = 0; k < 6; k++) x0[k] = (vmm_real)r.xt[k];
+    vmm_ekf_init(&ekf0, x0, P0, Q, R);
+
+    /* EKF step, Euler and RK4: the best of 20 passes over the run */
+    {
+        int mode;
+        for (mode = 0; mode < 2; mode++) {
+            best = 1e30;
+            for (rep = 0; rep < 20; rep++) {
+                ekf = ekf0;
+                ekf.prop = mode ? VMM_EKF_RK4 : VMM_EKF_EULER;
+                t0 = now();
+                for (k = 1; k < n; k++) {
+                    vmm_real z[3] = {(vmm_real)r.z[3 * k], (vmm_real)r.z[3 * k + 1], (vmm_real)r.z[3 * k + 2]};
+                    vmm_ekf_step(&ekf, vmm_system_f, &sys, &r.c[k - 1], (vmm_real)0.01, z, 7, NULL);
+                }
+                t0 = (now() - t0) / (double)(n - 1);
+                if (t0 < best) best = t0;
+                sink = (double)ekf.x[0];
+            }
+            printf("%s %.1f ns\n", mode ? "ekf_step_rk4_ns" : "ekf_step_ns", best * 1e9);
+        }
+    }
+    /* predict / update / model separately */
+    {
+        double bp = 1e30, bu = 1e30, bf = 1e30;
+        vmm_real xd[6], J[36];
+        for (rep = 0; rep < 20; rep++) {
+            double tp = 0, tu = 0, tf;
+            ekf = ekf0;
+            for (k = 1; k < n; k++) {
+                vmm_real z[3] = {(vmm_real)r.z[3 * k], (vmm_real)r.z[3 * k + 1], (vmm_real)r.z[3 * k + 2]};
+                double a = now(), b, c;
+                vmm_ekf_predict(&ekf, vmm_system_f, &sys, &r.c[k - 1], (vmm_real)0.01, NULL);
+                b = now();
+                vmm_ekf_update(&ekf, z, 7);
+                c = now();
+                tp += b - a;
+                tu += c - b;
+            }
+            tf = now();
+            for (k = 0; k < n; k++) {
+                vmm_real xx[6];
+                size_t i;
+                for (i = 0; i < 6; i++) xx[i] = (vmm_real)r.xt[6 * k + i];
+                vmm_system_f(&sys, xd, J, xx, &r.c[k]);
+                sink = (double)J[22];
+            }
+            tf = now() - tf;
+            if (tp < bp) bp = tp;
+            if (tu < bu) bu = tu;
+            if (tf < bf) bf = tf;
+        }
+        /* the timer calls (~20 ns each) are inside tp, tu: reported as measured */
+        printf("ekf_predict_ns %.1f ns\n", bp / (double)(n - 1) * 1e9);
+        printf("ekf_update_ns %.1f ns\n", bu / (double)(n - 1) * 1e9);
+        printf("model_f_jac_ns %.1f ns\n", bf / (double)n * 1e9);
+    }
+    /* RTS step over the filter's own arrays */
+    s.n_init = 20;
+    if (vmm_filter_run(&res, r.t, r.z, r.c, n, vmm_system_f, &sys, &s, &err)) {
+        fprintf(stderr, "bench_ekf: %s\n", err.msg);
+        return 1;
+    }
+    {
+        vmm_real *xp = malloc(n * 6 * sizeof *xp), *Pp = malloc(n * 36 * sizeof *Pp), *A = malloc(n * 36 * sizeof *A);
+        vmm_real *xs = malloc(n * 6 * sizeof *xs), *Ps = malloc(n * 36 * sizeof *Ps);
+        if (!xp || !Pp || !A || !xs || !Ps) return 1;
+        ekf = ekf0;
+        memcpy(xp, res.xf, 6 * sizeof *xp);
+        memcpy(Pp, res.Pf, 36 * sizeof *Pp);
+        for (k = 1; k < n; k++) {
+            vmm_real z[3] = {(vmm_real)r.z[3 * k], (vmm_real)r.z[3 * k + 1], (vmm_real)r.z[3 * k + 2]};
+            vmm_ekf_predict(&ekf, vmm_system_f, &sys, &r.c[k - 1], (vmm_real)0.01, A + 36 * k);
+            memcpy(xp + 6 * k, ekf.x, sizeof ekf.x);
+            memcpy(Pp + 36 * k, ekf.P, sizeof ekf.P);
+            vmm_ekf_update(&ekf, z, 7);
+            memcpy(res.xf + 6 * k, ekf.x, sizeof ekf.x);
+            memcpy(res.Pf + 36 * k, ekf.P, sizeof ekf.P);
+        }
+        best = 1e30;
+        for (rep = 0; rep < 20; rep++) {
+            t0 = now();
+            vmm_rts_smooth(xs, Ps, NULL, res.xf, res.Pf, xp, Pp, A, n);
+            t0 = (now() - t0) / (double)(n - 1);
+            if (t0 < best) best = t0;
+            sink = (double)xs[0];
+        }
+        printf("rts_step_ns %.1f ns\n", best * 1e9);
+        free(xp);
+        free(Pp);
+        free(A);
+        free(xs);
+        free(Ps);
+    }
+    vmm_filter_result_free(&res);
+    /* whole runs */
+    best = 1e30;
+    for (rep = 0; rep < 20; rep++) {
+        t0 = now();
+        if (vmm_filter_run(&res, r.t, r.z, r.c, n, vmm_system_f, &sys, &s, &err)) return 1;
+        t0 = (now() - t0) / (double)n;
+        vmm_filter_result_free(&res);
+        if (t0 < best) best = t0;
+    }
+    printf("filter_run_us_per_sample %.3f us\n", best * 1e6);
+    best = 1e30;
+    for (rep = 0; rep < 20; rep++) {
+        t0 = now();
+        if (vmm_lowpass_run(&res, r.t, r.z, n, 2.0, &err)) return 1;
+        t0 = (now() - t0) / (double)n;
+        vmm_filter_result_free(&res);
+        if (t0 < best) best = t0;
+    }
+    printf("lowpass_run_us_per_sample %.3f us\n", best * 1e6);
+    zz_free(&r);
+    return 0;
+}
