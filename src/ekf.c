@@ -20,6 +20,31 @@ static int all_finite(const vmm_real *a, size_t n)
     return 1;
 }
 
+/* Compressed rows of a 6 x 6 matrix: the nonzeros of row i are val[k], column col[k], for
+ * k in [ptr[i], ptr[i+1]). The transition and Jacobians of the ship models are about half
+ * zeros (f does not depend on x0, y0; the kinematic rows are sparse), so the products
+ * A P, T A^T and J D skip them. */
+typedef struct csr6 {
+    vmm_real val[NX * NX];
+    unsigned char col[NX * NX];
+    unsigned char ptr[NX + 1];
+} csr6;
+
+static void csr6_from(csr6 *S, const vmm_real *A)
+{
+    unsigned i, j, k = 0;
+    for (i = 0; i < NX; i++) {
+        S->ptr[i] = (unsigned char)k;
+        for (j = 0; j < NX; j++)
+            if (A[i * NX + j] != VMM_R(0.0)) {
+                S->val[k] = A[i * NX + j];
+                S->col[k] = (unsigned char)j;
+                k++;
+            }
+    }
+    S->ptr[NX] = (unsigned char)k;
+}
+
 /* In-place-safe Cholesky of a small SPD matrix A[n x n] (lower triangle read) into L. */
 static vmm_status chol_small(vmm_real *L, const vmm_real *A, size_t n)
 {
@@ -111,16 +136,21 @@ vmm_status vmm_ekf_init(vmm_ekf *ekf, const vmm_real *x0, const vmm_real *P0,
 
 /* ---- prediction ---- */
 
-/* D = J + s * J * Dprev  (6 x 6), D must not alias J or Dprev. */
-static void rk4_stage_jac(vmm_real *D, const vmm_real *J, const vmm_real *Dprev, vmm_real s)
+/* D = J + s * J * Dprev  (6 x 6, J given as compressed rows Js), D must not alias Dprev. */
+static void rk4_stage_jac(vmm_real *D, const csr6 *Js, const vmm_real *Dprev, vmm_real s)
 {
-    size_t i, j, k;
-    for (i = 0; i < NX; i++)
-        for (j = 0; j < NX; j++) {
-            vmm_real acc = VMM_R(0.0);
-            for (k = 0; k < NX; k++) acc += J[i * NX + k] * Dprev[k * NX + j];
-            D[i * NX + j] = J[i * NX + j] + s * acc;
+    size_t i, j;
+    unsigned k;
+    for (i = 0; i < NX; i++) {
+        vmm_real acc[NX] = {0};
+        for (k = Js->ptr[i]; k < Js->ptr[i + 1]; k++) {
+            const vmm_real a = Js->val[k];
+            const vmm_real *Dr = Dprev + Js->col[k] * NX;
+            for (j = 0; j < NX; j++) acc[j] += a * Dr[j];
         }
+        for (j = 0; j < NX; j++) D[i * NX + j] = s * acc[j];
+        for (k = Js->ptr[i]; k < Js->ptr[i + 1]; k++) D[i * NX + Js->col[k]] += Js->val[k];
+    }
 }
 
 /* RK4 step of the mean, xn = RK4(x), and its exact Jacobian A = d xn / d x. */
@@ -128,6 +158,7 @@ static vmm_status rk4_transition(vmm_real *xn, vmm_real *A, vmm_dynamics_fn f, c
                                  const vmm_real *x, const vmm_controls *c, vmm_real dt)
 {
     vmm_real J[NX * NX], Da[NX * NX], Db[NX * NX];
+    csr6 Js;
     vmm_real k[NX], xs[NX], acc[NX];
     vmm_real *D = Da, *Dn = Db, *tmp;
     const vmm_real half = VMM_R(0.5) * dt;
@@ -144,7 +175,8 @@ static vmm_status rk4_transition(vmm_real *xn, vmm_real *A, vmm_dynamics_fn f, c
         for (i = 0; i < NX; i++) xs[i] = x[i] + s * k[i];
         st = f(ctx, k, J, xs, c);
         if (st != VMM_OK) return st;
-        rk4_stage_jac(Dn, J, D, s);
+        csr6_from(&Js, J);
+        rk4_stage_jac(Dn, &Js, D, s);
         for (i = 0; i < NX; i++) acc[i] += w * k[i];
         for (i = 0; i < NX * NX; i++) A[i] += w * Dn[i];
         tmp = D;
@@ -163,8 +195,9 @@ static vmm_status predict_core(const vmm_ekf *ekf, vmm_dynamics_fn f, const void
                                vmm_real *xn, vmm_real *Pn, vmm_real *A)
 {
     vmm_real T[NX * NX];
+    csr6 As;
     const vmm_real dt2 = dt * dt;
-    size_t i, j, k;
+    size_t i, j;
     vmm_status st;
 
     if (!f || !c) return VMM_EINVAL;
@@ -186,17 +219,23 @@ static vmm_status predict_core(const vmm_ekf *ekf, vmm_dynamics_fn f, const void
     }
     if (!all_finite(xn, NX) || !all_finite(A, NX * NX)) return VMM_ENONFINITE;
 
-    /* T = A P; Pn = T A^T (upper triangle, mirrored) + dt^2 E Q E^T */
-    for (i = 0; i < NX; i++)
-        for (j = 0; j < NX; j++) {
-            vmm_real s = VMM_R(0.0);
-            for (k = 0; k < NX; k++) s += A[i * NX + k] * ekf->P[k * NX + j];
-            T[i * NX + j] = s;
+    /* T = A P; Pn = T A^T (upper triangle, mirrored) + dt^2 E Q E^T; A as compressed rows */
+    csr6_from(&As, A);
+    for (i = 0; i < NX; i++) {
+        vmm_real acc[NX] = {0};
+        unsigned q;
+        for (q = As.ptr[i]; q < As.ptr[i + 1]; q++) {
+            const vmm_real a = As.val[q];
+            const vmm_real *Pr = ekf->P + As.col[q] * NX;
+            for (j = 0; j < NX; j++) acc[j] += a * Pr[j];
         }
+        for (j = 0; j < NX; j++) T[i * NX + j] = acc[j];
+    }
     for (i = 0; i < NX; i++)
         for (j = i; j < NX; j++) {
             vmm_real s = VMM_R(0.0);
-            for (k = 0; k < NX; k++) s += T[i * NX + k] * A[j * NX + k];
+            unsigned q;
+            for (q = As.ptr[j]; q < As.ptr[j + 1]; q++) s += T[i * NX + As.col[q]] * As.val[q];
             if (i >= NY && j >= NY) s += dt2 * ekf->Q[(i - NY) * NV + (j - NY)];
             Pn[i * NX + j] = s;
             Pn[j * NX + i] = s;
@@ -230,97 +269,116 @@ typedef struct upd_diag {
     unsigned rows, mask;
 } upd_diag;
 
+/* Positive-definiteness test of a symmetric 6 x 6 matrix: LDL^T pivots all > 0 (no square
+ * roots; W[36] scratch). */
+static int pd6(vmm_real *W, const vmm_real *A)
+{
+    size_t i, j, k;
+    for (i = 0; i < NX * NX; i++) W[i] = A[i];
+    for (j = 0; j < NX; j++) {
+        const vmm_real d = W[j * NX + j];
+        vmm_real id;
+        if (!(d > VMM_R(0.0)) || !VMM_ISFINITE(d)) return 0;
+        id = VMM_R(1.0) / d;
+        for (i = j + 1; i < NX; i++) {
+            const vmm_real l = W[i * NX + j] * id;
+            for (k = j + 1; k <= i; k++) W[i * NX + k] -= l * W[k * NX + j];
+        }
+    }
+    return 1;
+}
+
 /* Update of (x, P) by z with the filter's R and gate. Writes d always when it returns VMM_OK
  * or VMM_EREJECTED; writes x_out, P_out only on VMM_OK, at the very end (so they may alias
- * x, P). */
+ * x, P).
+ * Missing rows are handled by zero padding, so every loop has a fixed size: for a row i not in
+ * the mask, column i of P C^T is zero, S gets a unit diagonal entry and zero off-diagonals,
+ * nu_i = 0; then column i of K is zero and the row drops out of every product exactly. */
 static vmm_status update_core(const vmm_ekf *ekf, const vmm_real *x, const vmm_real *P,
                               const vmm_real *z, unsigned mask, vmm_real *x_out,
                               vmm_real *P_out, upd_diag *d)
 {
-    size_t idx[NY], m = 0, i, j, l, q;
-    vmm_real nu[NY] = {0}, S[NY * NY] = {0}, L[NY * NY] = {0}, w[NY] = {0};
+    vmm_real Pc[NX * NY], S[NY * NY], L[NY * NY], nu[NY], w[NY];
     vmm_real K[NX * NY], KR[NX * NY], T[NX * NX], Pn[NX * NX], xn[NX];
     vmm_real nis = VMM_R(0.0);
+    int on[NY];
+    size_t i, j, l, q;
+    unsigned m = 0;
     vmm_status st;
 
-    for (i = 0; i < NY; i++)
-        if (mask & (1u << i)) idx[m++] = i;
-    for (j = 0; j < m; j++) {
-        if (!VMM_ISFINITE(z[idx[j]])) return VMM_ENONFINITE;
-        nu[j] = z[idx[j]] - x[idx[j]];
-        if (idx[j] == VMM_PSI) {
-            st = vmm_ekf_wrap_angle(&nu[j], nu[j]);
-            if (st != VMM_OK) return st;
+    for (j = 0; j < NY; j++) {
+        on[j] = (mask >> j) & 1u;
+        m += (unsigned)on[j];
+        nu[j] = VMM_R(0.0);
+        if (on[j]) {
+            if (!VMM_ISFINITE(z[j])) return VMM_ENONFINITE;
+            nu[j] = z[j] - x[j];
         }
     }
-    for (j = 0; j < m; j++)
-        for (l = 0; l < m; l++)
-            S[j * m + l] = P[idx[j] * NX + idx[l]] + ekf->R[idx[j] * NY + idx[l]];
-    st = chol_small(L, S, m);
+    if (on[VMM_PSI]) {
+        st = vmm_ekf_wrap_angle(&nu[VMM_PSI], nu[VMM_PSI]);
+        if (st != VMM_OK) return st;
+    }
+    /* Pc = P C^T (zero columns for missing rows); S = C P C^T + R, padded */
+    for (i = 0; i < NX; i++)
+        for (j = 0; j < NY; j++) Pc[i * NY + j] = on[j] ? P[i * NX + j] : VMM_R(0.0);
+    for (j = 0; j < NY; j++)
+        for (l = 0; l < NY; l++)
+            S[j * NY + l] = (on[j] && on[l]) ? P[j * NX + l] + ekf->R[j * NY + l]
+                                             : (j == l ? VMM_R(1.0) : VMM_R(0.0));
+    st = chol_small(L, S, NY);
     if (st != VMM_OK) return st;
-    for (j = 0; j < m; j++) {
-        vmm_real s = nu[j];
-        for (l = 0; l < j; l++) s -= L[j * m + l] * w[l];
-        w[j] = s / L[j * m + j];
+    for (j = 0; j < NY; j++) {
+        vmm_real sum = nu[j];
+        for (l = 0; l < j; l++) sum -= L[j * NY + l] * w[l];
+        w[j] = sum / L[j * NY + j];
         nis += w[j] * w[j];
     }
     if (!VMM_ISFINITE(nis)) return VMM_ENONFINITE;
 
-    for (i = 0; i < NY; i++) d->innov[i] = VMM_R(0.0);
-    for (i = 0; i < NY * NY; i++) d->S[i] = VMM_R(0.0);
-    for (j = 0; j < m; j++) {
-        d->innov[idx[j]] = nu[j];
-        for (l = 0; l < m; l++) d->S[idx[j] * NY + idx[l]] = S[j * m + l];
+    for (j = 0; j < NY; j++) {
+        d->innov[j] = nu[j];
+        for (l = 0; l < NY; l++) d->S[j * NY + l] = (on[j] && on[l]) ? S[j * NY + l] : VMM_R(0.0);
     }
     d->nis = nis;
-    d->rows = (unsigned)m;
+    d->rows = m;
     d->mask = mask;
     if (ekf->gate > VMM_R(0.0) && nis > ekf->gate) return VMM_EREJECTED;
 
-    /* K[i, :] = S^-1 P[rows, i]  (K = P C^T S^-1, S symmetric) */
+    /* K[i, :] = S^-1 Pc[i, :]  (K = P C^T S^-1, S symmetric) */
     for (i = 0; i < NX; i++) {
-        vmm_real b[NY];
-        for (j = 0; j < m; j++) b[j] = P[idx[j] * NX + i];
-        chol_solve_small(L, b, m);
-        for (j = 0; j < m; j++) K[i * NY + j] = b[j];
+        for (j = 0; j < NY; j++) K[i * NY + j] = Pc[i * NY + j];
+        chol_solve_small(L, K + i * NY, NY);
     }
-    /* KR = K R[rows, rows] */
+    /* KR = K R (K's padded columns are zero, so R's padded entries do not matter) */
     for (i = 0; i < NX; i++)
-        for (j = 0; j < m; j++) {
-            vmm_real s = VMM_R(0.0);
-            for (l = 0; l < m; l++) s += K[i * NY + l] * ekf->R[idx[l] * NY + idx[j]];
-            KR[i * NY + j] = s;
+        for (j = 0; j < NY; j++) {
+            vmm_real sum = VMM_R(0.0);
+            for (l = 0; l < NY; l++) sum += K[i * NY + l] * ekf->R[l * NY + j];
+            KR[i * NY + j] = sum;
         }
     for (i = 0; i < NX; i++) {
-        vmm_real s = x[i];
-        for (j = 0; j < m; j++) s += K[i * NY + j] * nu[j];
-        xn[i] = s;
+        vmm_real sum = x[i];
+        for (j = 0; j < NY; j++) sum += K[i * NY + j] * nu[j];
+        xn[i] = sum;
     }
-    /* T = (I - K C) P = P - K P[rows, :] */
+    /* T = (I - K C) P = P - K (P C^T)^T */
     for (i = 0; i < NX; i++)
         for (q = 0; q < NX; q++) {
-            vmm_real s = P[i * NX + q];
-            for (j = 0; j < m; j++) s -= K[i * NY + j] * P[idx[j] * NX + q];
-            T[i * NX + q] = s;
+            vmm_real sum = P[i * NX + q];
+            for (j = 0; j < NY; j++) sum -= K[i * NY + j] * Pc[q * NY + j];
+            T[i * NX + q] = sum;
         }
-    /* Pn = T (I - K C)^T + K R K^T = T - T[:, rows] K^T + KR K^T */
+    /* Pn = T (I - K C)^T + K R K^T = T + (K R - T C^T) K^T, upper triangle, mirrored */
     for (i = 0; i < NX; i++)
         for (q = i; q < NX; q++) {
-            vmm_real s = T[i * NX + q];
-            vmm_real s2 = T[q * NX + i];
-            for (j = 0; j < m; j++) {
-                s -= T[i * NX + idx[j]] * K[q * NY + j];
-                s2 -= T[q * NX + idx[j]] * K[i * NY + j];
-                s += KR[i * NY + j] * K[q * NY + j];
-                s2 += KR[q * NY + j] * K[i * NY + j];
-            }
-            s = VMM_R(0.5) * (s + s2);
-            Pn[i * NX + q] = s;
-            Pn[q * NX + i] = s;
+            vmm_real sum = T[i * NX + q];
+            for (j = 0; j < NY; j++) sum += (KR[i * NY + j] - T[i * NX + j]) * K[q * NY + j];
+            Pn[i * NX + q] = sum;
+            Pn[q * NX + i] = sum;
         }
     if (!all_finite(xn, NX) || !all_finite(Pn, NX * NX)) return VMM_ENONFINITE;
-    st = chol_small(T, Pn, NX);
-    if (st != VMM_OK) return st;
+    if (!pd6(T, Pn)) return VMM_ENOTPD;
     for (i = 0; i < NX; i++) x_out[i] = xn[i];
     for (i = 0; i < NX * NX; i++) P_out[i] = Pn[i];
     return VMM_OK;

@@ -51,13 +51,16 @@ vmm_status vmm_rts_step(vmm_real *xs_k, vmm_real *Ps_k, vmm_real *G_out,
         return VMM_EINVAL;
     st = chol6(L, Pp_k1);
     if (st != VMM_OK) return st;
-    /* Gt = A Pf (6 x 6), then column-wise solve Pp Gt = A Pf */
-    for (i = 0; i < NX; i++)
-        for (j = 0; j < NX; j++) {
-            vmm_real s = VMM_R(0.0);
-            for (k = 0; k < NX; k++) s += A_k1[i * NX + k] * Pf_k[k * NX + j];
-            Gt[i * NX + j] = s;
+    /* Gt = A Pf (6 x 6; A's zeros skipped: the ship models' transitions are about half zeros),
+       then column-wise solve Pp Gt = A Pf */
+    for (i = 0; i < NX; i++) {
+        for (j = 0; j < NX; j++) Gt[i * NX + j] = VMM_R(0.0);
+        for (k = 0; k < NX; k++) {
+            const vmm_real a = A_k1[i * NX + k];
+            if (a == VMM_R(0.0)) continue;
+            for (j = 0; j < NX; j++) Gt[i * NX + j] += a * Pf_k[k * NX + j];
         }
+    }
     for (j = 0; j < NX; j++) {
         for (i = 0; i < NX; i++) { /* forward: L y = b (column j) */
             vmm_real s = Gt[i * NX + j];
