@@ -7,7 +7,7 @@ by complex-step differentiation (exact to rounding, so the filter is the same as
 with its analytic Jacobian). Filter: method sec. 7 with vmm's defaults -- forward Euler
 predict, Joseph-form update with the heading innovation wrapped, R, Q, P0 from
 (q_u, q_v, q_r, e_pos, e_psi), initial state from a least-squares line through the first
-n_init samples evaluated at t[0] -- and the RTS backward pass with a linear solve for the
+n_init samples evaluated at t[0], P0 its covariance plus Q (or --p0 method) -- and the RTS backward pass with a linear solve for the
 gain. Accelerations by np.gradient(edge_order=2) (the same second-order formulas as vmm_diff).
 
 Usage: ekf_peer.py SHIP PARAMS RUN.csv [--n-init N] [--compare C_OUT.csv] [--repeat K]
@@ -149,17 +149,41 @@ def initial_state(t, z, n_init):
     x[3] = slope[0] * c + slope[1] * s
     x[4] = -slope[0] * s + slope[1] * c
     x[5] = slope[2]
-    return x
+    return x, (len(idx), d, stt, c, s)
 
 
-def run_filter(model, t, z, delta, thrust, n_init=5, q=(0.003, 0.003, 0.0019), e_pos=0.05, e_psi=0.5):
+def initial_cov(R, info):
+    """The covariance of the initial estimate (vmm's default P0 mode 'data')."""
+    m, d, stt, c, s = info
+    sx2, sy2, sp2 = R[0, 0], R[1, 1], R[2, 2]
+    ai, a_s, ac = 1.0 / m + d * d / stt, 1.0 / stt, d / stt
+    P = np.zeros((6, 6))
+    P[0, 0], P[1, 1], P[2, 2] = sx2 * ai, sy2 * ai, sp2 * ai
+    P[3, 3] = a_s * (sx2 * c * c + sy2 * s * s)
+    P[4, 4] = a_s * (sx2 * s * s + sy2 * c * c)
+    P[5, 5] = sp2 * a_s
+    P[3, 4] = P[4, 3] = a_s * (sy2 - sx2) * c * s
+    P[0, 3] = P[3, 0] = sx2 * ac * c
+    P[0, 4] = P[4, 0] = -sx2 * ac * s
+    P[1, 3] = P[3, 1] = sy2 * ac * s
+    P[1, 4] = P[4, 1] = sy2 * ac * c
+    P[2, 5] = P[5, 2] = sp2 * ac
+    return P
+
+
+def run_filter(model, t, z, delta, thrust, n_init=5, q=(0.003, 0.003, 0.0019), e_pos=0.05, e_psi=0.5,
+               p0='data'):
     n = len(t)
     h = float(np.median(np.diff(t)))
     sp, sy = e_pos / 3, e_psi / 3 * math.pi / 180
     R = np.diag([sp * sp, sp * sp, sy * sy])
     Q = np.diag([q[0] * h, q[1] * h, q[2] * math.pi / 180 * h])
-    P = np.diag([sp * sp, sp * sp, sy * sy, Q[0, 0], Q[1, 1], Q[2, 2]])
-    x = initial_state(t, z, n_init)
+    x, info = initial_state(t, z, n_init)
+    if p0 == 'method':
+        P = np.diag([sp * sp, sp * sp, sy * sy, Q[0, 0], Q[1, 1], Q[2, 2]])
+    else:
+        P = initial_cov(R, info)
+        P[3:, 3:] += Q
     xf = np.empty((n, 6)); Pf = np.empty((n, 6, 6))
     xp = np.empty((n, 6)); Pp = np.empty((n, 6, 6)); A = np.empty((n, 6, 6))
     I6 = np.eye(6)
@@ -203,6 +227,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument('ship'); ap.add_argument('params'); ap.add_argument('run')
     ap.add_argument('--n-init', type=int, default=5)
+    ap.add_argument('--p0', choices=('data', 'method'), default='data')
     ap.add_argument('--compare')
     ap.add_argument('--repeat', type=int, default=3)
     a = ap.parse_args()
@@ -213,7 +238,7 @@ def main():
     best = float('inf')
     for _ in range(a.repeat):
         t0 = time.perf_counter()
-        xs, Ps, acc = run_filter(model, t, z, delta, thrust, n_init=a.n_init)
+        xs, Ps, acc = run_filter(model, t, z, delta, thrust, n_init=a.n_init, p0=a.p0)
         best = min(best, time.perf_counter() - t0)
     print('peer_numpy_filter_run_us_per_sample %.3f us' % (best / len(t) * 1e6))
     if a.compare:
