@@ -628,6 +628,104 @@ static void test_cli_bad_input(void **state)
     assert_non_null(strstr(out, "--bogus"));
 }
 
+/* The heading measurement may be wrapped to (-pi, pi]: a turning circle of several full turns
+ * filtered from wrapped headings gives the same estimates as from continuous ones (the
+ * innovation and the smoother difference are wrapped; the state's heading stays continuous). */
+static void test_wrapped_heading(void **state)
+{
+    vmm_system truth;
+    zz_opts o;
+    zz_run r;
+    vmm_filter_settings s;
+    vmm_filter_result a, b;
+    vmm_err err;
+    size_t k, i, nwrap = 0;
+    (void)state;
+    make_truth(&truth);
+    zz_default(&o);
+    o.trigger = 1e6; /* never reversed: a turning circle to port */
+    o.rudder = 30;
+    o.duration = 130; /* r ~ -0.057 rad/s: a full turn after ~115 s */
+    assert_int_equal(zz_sim(&r, &truth, &o), 0);
+    assert_true(r.xt[6 * (r.n - 1) + 2] < -2 * M_PI); /* more than a full turn */
+    vmm_filter_settings_default(&s);
+    assert_int_equal(vmm_filter_run(&a, r.t, r.z, r.c, r.n, vmm_system_f, &truth, &s, &err), 0);
+    for (k = 0; k < r.n; k++) {
+        double p = r.z[3 * k + 2], w = p - 2 * M_PI * ceil((p - M_PI) / (2 * M_PI));
+        nwrap += w != p;
+        r.z[3 * k + 2] = w;
+    }
+    assert_true(nwrap > r.n / 2);
+    assert_int_equal(vmm_filter_run(&b, r.t, r.z, r.c, r.n, vmm_system_f, &truth, &s, &err), 0);
+    for (k = 0; k < r.n; k++) {
+        for (i = 0; i < 6; i++) assert_close(b.x[6 * k + i], a.x[6 * k + i], 0, VMM_TOL(1e-9, 1e-3));
+        assert_close(b.x[6 * k + 2], r.xt[6 * k + 2], 0, VMM_TOL(0.01, 0.02));
+    }
+    assert_int_equal(b.n_accepted, a.n_accepted);
+    vmm_filter_result_free(&a);
+    vmm_filter_result_free(&b);
+    zz_free(&r);
+}
+
+/* End to end through the command line: `vmm simulate` (the sim helper's CVODE zigzag with
+ * measurement noise and the true positions in extra columns), then `vmm filter`, forward only
+ * and smoothed, and the low-pass: against the run's true columns the smoother beats the EKF
+ * on u, v, r and the low-pass on v. */
+static void test_cli_simulate_then_filter(void **state)
+{
+    const char *dir = vmm_test_tmpdir();
+    char out[4096];
+    const char *names[3] = {"f.csv", "e.csv", "lp.csv"};
+    double e[3][6];
+    int rc, j;
+    size_t m, k;
+    vmm_run truth, est;
+    vmm_err err;
+    static const char *const cols[6] = {"x0", "y0", "psi", "u", "v", "r"};
+    static const char *const tcols[6] = {"x0_true", "y0_true", "psi_true", "u", "v", "r"};
+    (void)state;
+    rc = vmm_test_run(out, sizeof out, "%s simulate --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+                      "--manoeuvre zigzag:20/20 --duration 40 --noise-pos 0.0167 --noise-psi 0.167 --seed 7 "
+                      "--out %s/zz.csv", vmm_test_prog(), dir);
+    if (rc != 0) fail_msg("vmm simulate: %s", out);
+    rc = vmm_test_run(out, sizeof out, "%s filter --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+                      "%s/zz.csv --out %s/f.csv && %s filter --ship data/wpcc.ship --params "
+                      "data/wpcc_mavmm.params %s/zz.csv --out %s/e.csv --forward-only && %s filter "
+                      "%s/zz.csv --out %s/lp.csv --lowpass 1", vmm_test_prog(), dir, dir, vmm_test_prog(),
+                      dir, dir, vmm_test_prog(), dir, dir);
+    print_message("%s", out);
+    assert_int_equal(rc, 0);
+    {
+        char p[300];
+        snprintf(p, sizeof p, "%s/zz.csv", dir);
+        vmm_run_init(&truth);
+        assert_int_equal(vmm_run_read(&truth, p, &err), 0);
+    }
+    for (m = 0; m < 3; m++) {
+        char p[300];
+        snprintf(p, sizeof p, "%s/%s", dir, names[m]);
+        vmm_run_init(&est);
+        assert_int_equal(vmm_run_read(&est, p, &err), 0);
+        assert_int_equal(est.n, truth.n);
+        for (j = 0; j < 6; j++) {
+            int ce = vmm_run_col(&est, cols[j]), ct = vmm_run_col(&truth, tcols[j]);
+            double sum = 0;
+            size_t cnt = 0;
+            assert_true(ce >= 0 && ct >= 0);
+            for (k = 50; k + 50 < truth.n; k++, cnt++)
+                sum += pow(VMM_RUN_AT(&est, k, ce) - VMM_RUN_AT(&truth, k, ct), 2);
+            e[m][j] = sqrt(sum / (double)cnt);
+        }
+        vmm_run_free(&est);
+    }
+    vmm_run_free(&truth);
+    print_message("CLI RMSE u v r: RTS %.2e %.2e %.2e, EKF %.2e %.2e %.2e, low-pass 1 Hz %.2e %.2e %.2e\n",
+                  e[0][3], e[0][4], e[0][5], e[1][3], e[1][4], e[1][5], e[2][3], e[2][4], e[2][5]);
+    for (j = 3; j < 6; j++) assert_true(e[0][j] < e[1][j]);
+    assert_true(e[0][4] < e[2][4]);
+    for (j = 0; j < 2; j++) assert_true(e[0][j] < 0.0167); /* better than one measurement */
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -639,7 +737,9 @@ int main(void)
         cmocka_unit_test(test_nees_consistency),
         cmocka_unit_test(test_outlier_gate),
         cmocka_unit_test(test_dropouts_jitter),
+        cmocka_unit_test(test_wrapped_heading),
         cmocka_unit_test(test_cli_good),
+        cmocka_unit_test(test_cli_simulate_then_filter),
         cmocka_unit_test(test_cli_bad_input),
     };
     return cmocka_run_group_tests_name("filter", tests, NULL, NULL);

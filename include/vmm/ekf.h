@@ -18,7 +18,8 @@
  * are flat row-major: P[6 x 6], Q[3 x 3], R[3 x 3], A[6 x 6], S[3 x 3].
  * All functions are transactional: on any error other than VMM_EREJECTED the filter (state,
  * covariance, diagnostics, counters) is left exactly as it was.
- * Stack: each function keeps a handful of 6x6 locals (< 1.5 KiB per frame, no recursion).
+ * Stack: a handful of 6x6 locals per function, no recursion; the largest frame is the
+ * prediction with the RK4 transition inlined, 1512 B on Cortex-M7 (double), 824 B on M4F (float).
  */
 #ifndef VMM_EKF_H
 #define VMM_EKF_H
