@@ -146,8 +146,8 @@ static void run_analytic(vmm_sim_integrator integ, vmm_sim_lmm lmm, double tol_x
     vmm_sim_opts_default(&o);
     o.integrator = integ;
     o.lmm = lmm;
-    o.rtol = 1e-11;
-    o.atol = 1e-12;
+    o.rtol = VMM_TOL(1e-11, 1e-6);
+    o.atol = VMM_TOL(1e-12, 1e-8);
     o.h = 0.01;
     o.dt_out = 0.1;
     exact(x, 0);
@@ -172,11 +172,12 @@ static void run_analytic(vmm_sim_integrator integ, vmm_sim_lmm lmm, double tol_x
     assert_true(st.restarts >= 1);   /* the breakpoint at T1 */
 }
 
-static void test_analytic_cvode_adams(void **s) { (void)s; run_analytic(VMM_SIM_CVODE, VMM_SIM_ADAMS, 1e-8, 1e-8, 0); }
-static void test_analytic_cvode_bdf(void **s) { (void)s; run_analytic(VMM_SIM_CVODE, VMM_SIM_BDF, 1e-7, 1e-7, 0); }
-static void test_analytic_rk4(void **s) { (void)s; run_analytic(VMM_SIM_RK4, VMM_SIM_ADAMS, 1e-7, 1e-7, 0); }
-static void test_analytic_stop_cvode(void **s) { (void)s; run_analytic(VMM_SIM_CVODE, VMM_SIM_ADAMS, 1e-8, 1e-8, 1); }
-static void test_analytic_stop_rk4(void **s) { (void)s; run_analytic(VMM_SIM_RK4, VMM_SIM_ADAMS, 1e-7, 1e-7, 1); }
+/* (the float core evaluates f in single precision: looser bounds there) */
+static void test_analytic_cvode_adams(void **s) { (void)s; run_analytic(VMM_SIM_CVODE, VMM_SIM_ADAMS, VMM_TOL(1e-8, 1e-4), VMM_TOL(1e-8, 1e-4), 0); }
+static void test_analytic_cvode_bdf(void **s) { (void)s; run_analytic(VMM_SIM_CVODE, VMM_SIM_BDF, VMM_TOL(1e-7, 1e-4), VMM_TOL(1e-7, 1e-4), 0); }
+static void test_analytic_rk4(void **s) { (void)s; run_analytic(VMM_SIM_RK4, VMM_SIM_ADAMS, VMM_TOL(1e-7, 1e-4), VMM_TOL(1e-7, 1e-4), 0); }
+static void test_analytic_stop_cvode(void **s) { (void)s; run_analytic(VMM_SIM_CVODE, VMM_SIM_ADAMS, VMM_TOL(1e-8, 1e-4), VMM_TOL(1e-8, 1e-4), 1); }
+static void test_analytic_stop_rk4(void **s) { (void)s; run_analytic(VMM_SIM_RK4, VMM_SIM_ADAMS, VMM_TOL(1e-7, 1e-4), VMM_TOL(1e-7, 1e-4), 1); }
 
 /* ---------- wPCC ---------- */
 
@@ -190,7 +191,14 @@ static void wpcc_system(vmm_system *sys)
 }
 
 static void opts_rk4(vmm_sim_opts *o) { vmm_sim_opts_default(o); o->integrator = VMM_SIM_RK4; o->h = 0.01; }
-static void opts_cvode(vmm_sim_opts *o) { vmm_sim_opts_default(o); o->rtol = 1e-10; o->atol = 1e-12; }
+static void opts_cvode(vmm_sim_opts *o)
+{
+    vmm_sim_opts_default(o);
+    o->rtol = VMM_TOL(1e-10, 1e-6);
+    o->atol = VMM_TOL(1e-12, 1e-8);
+}
+/* agreement demanded beyond the issue's 0.05 % */
+#define TIGHT VMM_TOL(1e-6, 2e-4)
 
 static void test_approach_wpcc(void **s)
 {
@@ -205,7 +213,7 @@ static void test_approach_wpcc(void **s)
     assert_close(T, 10.85, 0, 0.01);              /* method.md sec. 14: about 10.85 N */
     c.thrust = (vmm_real)T;
     assert_int_equal(vmm_system_f(&sys, f, NULL, x, &c), VMM_OK);
-    assert_close(f[VMM_U], 0, 0, 1e-12);
+    assert_close(f[VMM_U], 0, 0, VMM_TOL(1e-12, 1e-6));
     /* zero speed is refused with a message naming it */
     assert_int_equal(vmm_approach_solve(&T, &sys, 0.0, &err), -1);
     assert_non_null(strstr(err.msg, "speed"));
@@ -243,16 +251,16 @@ static void test_turning_rk4_vs_cvode(void **s)
     /* issue #2: within 0.05 %; they agree far better, so also check 1e-6 */
     assert_close(a.advance, b.advance, 5e-4, 0);
     assert_close(a.tactical_diameter, b.tactical_diameter, 5e-4, 0);
-    assert_close(a.advance, b.advance, 1e-6, 0);
-    assert_close(a.transfer, b.transfer, 1e-6, 0);
-    assert_close(a.tactical_diameter, b.tactical_diameter, 1e-6, 0);
-    assert_close(a.t90, b.t90, 1e-6, 0);
-    assert_close(a.t180, b.t180, 1e-6, 0);
+    assert_close(a.advance, b.advance, TIGHT, 0);
+    assert_close(a.transfer, b.transfer, TIGHT, 0);
+    assert_close(a.tactical_diameter, b.tactical_diameter, TIGHT, 0);
+    assert_close(a.t90, b.t90, TIGHT, 0);
+    assert_close(a.t180, b.t180, TIGHT, 0);
     /* plausible magnitudes for a wPCC (L = 5.01 m): 2 to 4 L */
     assert_true(b.advance > 2 * 5.0145 && b.advance < 4 * 5.0145);
     assert_true(b.tactical_diameter > 2 * 5.0145 && b.tactical_diameter < 4 * 5.0145);
     assert_int_equal(b.imo, VMM_IMO_PASS);
-    assert_close(b.advance_limit, 4.5 * 5.014563106796117, 1e-12, 0);
+    assert_close(b.advance_limit, 4.5 * 5.014563106796117, VMM_TOL(1e-12, 1e-6), 0);
     /* CVODE takes far fewer steps */
     assert_true(sb.steps * 10 < sa.steps);
 }
@@ -275,10 +283,10 @@ static void test_turning_track_metrics(void **s)
     /* samples at k * 0.01 s, the rudder ramps at 14.9 deg/s to 35 deg */
     ct = vmm_run_col(&track, "time");
     for (i = 0; i < track.n - 1; i++) assert_close(VMM_RUN_AT(&track, i, ct), 0.01 * (double)i, 0, 1e-9);
-    assert_close(VMM_RUN_AT(&track, 100, 7), 14.9 * DEG, 1e-9, 0);
-    assert_close(VMM_RUN_AT(&track, 300, 7), 35 * DEG, 1e-12, 0);
+    assert_close(VMM_RUN_AT(&track, 100, 7), 14.9 * DEG, VMM_TOL(1e-9, 1e-6), 0);
+    assert_close(VMM_RUN_AT(&track, 300, 7), 35 * DEG, VMM_TOL(1e-12, 1e-6), 0);
     /* the default run ends at a 360 deg heading change */
-    assert_close(fabs(VMM_RUN_AT(&track, track.n - 1, 3)), 2 * M_PI, 1e-9, 0);
+    assert_close(fabs(VMM_RUN_AT(&track, track.n - 1, 3)), 2 * M_PI, VMM_TOL(1e-9, 1e-6), 0);
     vmm_metrics_clear(&tr);
     assert_int_equal(vmm_turning_metrics_track(&tr, &track, 0.0, &err), 0);
     assert_close(tr.advance, ev.advance, 0, 1e-4);
@@ -320,8 +328,8 @@ static void test_zigzag(void **s)
                   a.first_overshoot, a.second_overshoot, b.first_overshoot, b.second_overshoot);
     assert_true(b.first_overshoot > 0 && b.first_overshoot < 25);
     assert_true(b.second_overshoot > 0 && b.second_overshoot < 25);
-    assert_close(a.first_overshoot, b.first_overshoot, 1e-6, 1e-8);
-    assert_close(a.second_overshoot, b.second_overshoot, 1e-6, 1e-8);
+    assert_close(a.first_overshoot, b.first_overshoot, TIGHT, VMM_TOL(1e-8, 1e-3));
+    assert_close(a.second_overshoot, b.second_overshoot, TIGHT, VMM_TOL(1e-8, 1e-3));
     assert_close(b.first_overshoot_limit, 25, 0, 0);
     assert_int_equal(b.imo, VMM_IMO_PASS);
     /* the overshoots from the sampled heading agree with the yaw-rate roots */
@@ -338,7 +346,7 @@ static void test_zigzag(void **s)
     assert_int_equal(nswitch, 2);
     for (i = 1; i < track.n; i++)   /* the rudder never moves faster than the rudder rate */
         assert_true(fabs(VMM_RUN_AT(&track, i, cd) - VMM_RUN_AT(&track, i - 1, cd)) <=
-                    14.9 * DEG * (VMM_RUN_AT(&track, i, 0) - VMM_RUN_AT(&track, i - 1, 0)) * (1 + 1e-9));
+                    14.9 * DEG * (VMM_RUN_AT(&track, i, 0) - VMM_RUN_AT(&track, i - 1, 0)) * (1 + VMM_TOL(1e-9, 1e-5)));
     vmm_run_free(&track);
 }
 
@@ -366,11 +374,11 @@ static void test_replay(void **s)
     assert_int_equal(vmm_run_rmse(&rmse, &track, &back, &err), 0);
     print_message("replay of the simulated turning circle's controls: position RMSE %.3g m\n", rmse);
     /* only the rudder kink at 2.349 s falls between samples (interpolated controls) */
-    assert_true(rmse < 1e-3);
+    assert_true(rmse < VMM_TOL(1e-3, 1e-2));
     opts_rk4(&o);
     if (vmm_manoeuvre_run(NULL, &back, &sys, &m, &o, NULL, &err) != 0) fail_msg("%s", err.msg);
     assert_int_equal(vmm_run_rmse(&rmse, &track, &back, &err), 0);
-    assert_true(rmse < 1e-3);
+    assert_true(rmse < VMM_TOL(1e-3, 1e-2));
     vmm_run_free(&track);
     vmm_run_free(&back);
 }
@@ -420,8 +428,8 @@ static void test_kvlcc2_rev(void **s)
                       b.advance, b.tactical_diameter, sb.events, sb.restarts);
         assert_close(a.advance, b.advance, 5e-4, 0);
         assert_close(a.tactical_diameter, b.tactical_diameter, 5e-4, 0);
-        assert_close(a.advance, b.advance, 1e-6, 0);
-        assert_close(a.tactical_diameter, b.tactical_diameter, 1e-6, 0);
+        assert_close(a.advance, b.advance, TIGHT, 0);
+        assert_close(a.tactical_diameter, b.tactical_diameter, TIGHT, 0);
         assert_true(b.advance > 2 * 7.0 && b.advance < 5 * 7.0);
         /* the thrust column is the propeller model's thrust at the sampled state */
         ct = vmm_run_col(&track, "time");
@@ -433,8 +441,8 @@ static void test_kvlcc2_rev(void **s)
             const double *row = &VMM_RUN_AT(&track, i, 0);
             assert_int_equal(vmm_propeller_thrust(&T, NULL, &ship, (vmm_real)row[4], (vmm_real)row[5],
                                                   (vmm_real)row[6], (vmm_real)row[7], (vmm_real)10.3), VMM_OK);
-            assert_close(row[cT], T, 1e-12, 1e-12);
-            assert_close(row[cn], 10.3, 0, 0);
+            assert_close(row[cT], T, VMM_TOL(1e-12, 1e-6), 1e-12);
+            assert_close(row[cn], 10.3, VMM_TOL(0, 1e-6), 0);
         }
     }
     /* the port turn crosses beta_p = 0 after the start: an event with a restart besides the
