@@ -339,7 +339,7 @@ static int run_cvode(const vmm_sim_problem *p, const vmm_sim_opts *o, double t0,
                      double *x, double *t_final, vmm_sim_stats *s, vmm_err *err)
 {
     SUNContext ctx = NULL;
-    N_Vector y = NULL;
+    N_Vector y = NULL, yo = NULL;
     SUNMatrix A = NULL;
     SUNLinearSolver LS = NULL;
     void *mem = NULL;
@@ -354,8 +354,9 @@ static int run_cvode(const vmm_sim_problem *p, const vmm_sim_opts *o, double t0,
     ud.err = err;
     if (SUNContext_Create(NULL, &ctx) != 0) return vmm_err_set(err, "simulation: SUNContext_Create failed");
     y = N_VNew_Serial(NX, ctx);
+    yo = N_VNew_Serial(NX, ctx);
     A = SUNDenseMatrix(NX, NX, ctx);
-    if (!y || !A) { vmm_err_set(err, "simulation: out of memory"); goto done; }
+    if (!y || !yo || !A) { vmm_err_set(err, "simulation: out of memory"); goto done; }
     LS = SUNLinSol_Dense(y, A, ctx);
     mem = CVodeCreate(o->lmm == VMM_SIM_BDF ? CV_BDF : CV_ADAMS, ctx);
     if (!LS || !mem) { vmm_err_set(err, "simulation: CVODE setup failed"); goto done; }
@@ -380,25 +381,36 @@ static int run_cvode(const vmm_sim_problem *p, const vmm_sim_opts *o, double t0,
     }
     if (emit(p, t, x, err) != 0) goto done;
 
+    /* One internal step per call (CV_ONE_STEP): the grid samples inside each step come from
+       CVODE's interpolant (CVodeGetDky), so dense output costs no extra CVode calls. */
     while (t < t_end) {
-        double tb = next_break(p, t), tout, tret = t;
-        double to = grid ? t0 + (double)kout * o->dt_out : tb;
+        double tb = next_break(p, t), tret = t;
         if (tb > t_end) tb = t_end;
-        tout = to < tb ? to : tb;
         if (tb > t && CVodeSetStopTime(mem, tb) != CV_SUCCESS) { cv_fail(&ud, -1, t); goto done; }
-        flag = CVode(mem, tout, y, &tret, CV_NORMAL);
+        flag = CVode(mem, tb, y, &tret, CV_ONE_STEP);
         if (flag < 0) { cv_fail(&ud, flag, tret); goto done; }
+        if (grid) {
+            for (;;) {
+                double to = t0 + (double)kout * o->dt_out, xo[NX];
+                if (to > tret + 1e-12 * (1 + fabs(tret))) break;
+                if (fabs(to - tret) <= 1e-12 * (1 + fabs(tret))) {
+                    memcpy(xo, N_VGetArrayPointer(y), sizeof xo);
+                } else {
+                    int dk = CVodeGetDky(mem, to, 0, yo);
+                    if (dk != CV_SUCCESS) { cv_fail(&ud, dk, to); goto done; }
+                    memcpy(xo, N_VGetArrayPointer(yo), sizeof xo);
+                }
+                if (emit(p, to, xo, err) != 0) goto done;
+                last_out = to;
+                kout++;
+            }
+        }
         t = tret;
         memcpy(x, N_VGetArrayPointer(y), NX * sizeof(double));
         if (flag == CV_ROOT_RETURN) {
             int r;
             CVodeGetRootInfo(mem, found);
             s->events++;
-            if (grid && fabs(t - to) <= 1e-12 * (1 + fabs(t))) {
-                if (emit(p, t, x, err) != 0) goto done;
-                last_out = t;
-                kout++;
-            }
             r = p->on_event(p->uctx, found, t, x, err);
             if (r < 0) goto done;
             if (r == VMM_SIM_STOP) break;
@@ -408,12 +420,11 @@ static int run_cvode(const vmm_sim_problem *p, const vmm_sim_opts *o, double t0,
             }
             continue;
         }
-        if (fabs(t - to) <= 1e-12 * (1 + fabs(t)) && (grid || flag == CV_TSTOP_RETURN || t >= tb)) {
-            if (emit(p, t, x, err) != 0) goto done;
-            last_out = t;
-            kout++;
-        }
-        if (t >= tb) {
+        if (flag == CV_TSTOP_RETURN || t >= tb) {
+            if (!grid) {
+                if (emit(p, t, x, err) != 0) goto done;
+                last_out = t;
+            }
             if (t >= t_end) break;
             s->restarts++;
             if (CVodeReInit(mem, t, y) != CV_SUCCESS) { cv_fail(&ud, -1, t); goto done; }
@@ -437,6 +448,7 @@ done:
     if (LS) SUNLinSolFree(LS);
     if (A) SUNMatDestroy(A);
     if (y) N_VDestroy(y);
+    if (yo) N_VDestroy(yo);
     SUNContext_Free(&ctx);
     return rc;
 }
