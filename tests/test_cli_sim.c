@@ -253,6 +253,30 @@ static void test_noise(void **s)
     vmm_run_free(&r);
 }
 
+/* KVLCC2 with the propeller model: simulate with --rev, replay the run (the propeller model
+ * again predicts the thrust from its rev column): the tracks agree */
+static void test_kvlcc2_replay(void **s)
+{
+    char path[512];
+    int rc;
+    double rmse;
+    (void)s;
+    snprintf(path, sizeof path, "%s/kz.csv", tmp);
+    rc = vmm_test_run(out, sizeof out, "%s simulate --ship data/kvlcc2.ship --params data/kvlcc2_mavmm.params "
+                      "--manoeuvre zigzag:10/10 --rev 10.3 --speed 1.18 --rudder-rate 16 --out %s", vmm_test_prog(), path);
+    if (rc != 0) fail_msg("simulate: %s", out);
+    rc = vmm_test_run(out, sizeof out, "%s predict --ship data/kvlcc2.ship --params data/kvlcc2_mavmm.params "
+                      "--manoeuvre replay:%s", vmm_test_prog(), path);
+    if (rc != 0) fail_msg("predict replay: %s", out);
+    rmse = metric(out, "rmse");
+    assert_true(rmse >= 0 && rmse < 1e-3);
+    rc = vmm_test_run(out, sizeof out, "%s predict --ship data/kvlcc2.ship --params data/kvlcc2_mavmm.params "
+                      "--manoeuvre zigzag:10/10 --rev 10.3 --speed 1.18 --rudder-rate 16", vmm_test_prog());
+    if (rc != 0) fail_msg("predict: %s", out);
+    assert_true(metric(out, "first_overshoot") > 0);
+    assert_true(metric(out, "second_overshoot_limit") >= 25 && metric(out, "second_overshoot_limit") <= 40);
+}
+
 static void test_help(void **s)
 {
     (void)s;
@@ -272,6 +296,7 @@ int main(void)
         cmocka_unit_test(test_brix_table),
         cmocka_unit_test(test_predict_vs_simulate),
         cmocka_unit_test(test_noise),
+        cmocka_unit_test(test_kvlcc2_replay),
         cmocka_unit_test(test_help),
     };
     tmp = vmm_test_tmpdir();

@@ -119,20 +119,32 @@ int sim_cli_setup(sim_cli *c)
                 "(kt0 kt1 kt2, wake_c1_pos .. wake_c4_neg)\n", c->cmd, c->ship);
         return 1;
     }
-    st = vmm_system_init(&c->sys, &c->shipd, &c->model, c->have_rev ? VMM_THRUST_FROM_REV : VMM_THRUST_GIVEN);
+    vmm_manoeuvre_default(&c->man, &c->shipd);
+    if (vmm_manoeuvre_parse(&c->man, &c->replay, c->manoeuvre, &err) != 0) return fail(c, &err);
+    /* replay: the run's own controls; the propeller model predicts the thrust from the run's rev
+       when the ship has one and the run has a rev column (method.md sec. 5), unless --thrust */
+    if (c->man.kind == VMM_MAN_REPLAY) {
+        c->from_rev = c->have_rev || (!c->have_thrust && c->shipd.has_propeller && vmm_run_col(&c->replay, "rev") >= 0);
+        if (c->from_rev && vmm_run_col(&c->replay, "rev") < 0) {
+            fprintf(stderr, "vmm %s: %s has no column 'rev' (needed with --rev)\n", c->cmd, c->man.replay_name);
+            return 1;
+        }
+    } else {
+        c->from_rev = c->have_rev;
+    }
+    st = vmm_system_init(&c->sys, &c->shipd, &c->model, c->from_rev ? VMM_THRUST_FROM_REV : VMM_THRUST_GIVEN);
     if (st != VMM_OK) {
         fprintf(stderr, "vmm %s: %s with %s: the model cannot be used (%s: mass matrix singular?)\n",
                 c->cmd, c->params, c->ship, vmm_status_str(st));
         return 1;
     }
-    vmm_manoeuvre_default(&c->man, &c->shipd);
-    if (vmm_manoeuvre_parse(&c->man, &c->replay, c->manoeuvre, &err) != 0) return fail(c, &err);
     if (c->have_speed) c->man.speed = c->speed;
     if (c->have_rudder_rate) c->man.rudder_rate = c->rudder_rate * DEG;
     if (c->have_dt) c->man.dt_out = c->dt;
     if (c->have_duration) c->man.duration = c->duration;
     if (c->have_thrust) { c->man.approach = VMM_APPROACH_THRUST; c->man.thrust = c->thrust; }
     if (c->have_rev) { c->man.approach = VMM_APPROACH_REV; c->man.rev = c->rev; }
+    if (c->man.kind == VMM_MAN_REPLAY) c->man.approach = VMM_APPROACH_SOLVE; /* unused: the run's controls */
     vmm_sim_opts_default(&c->opts);
     c->opts.integrator = c->integrator;
     if (c->have_rtol) { c->opts.rtol = c->rtol; c->opts.atol = c->rtol * 1e-2; }

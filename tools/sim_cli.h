@@ -12,6 +12,7 @@ typedef struct sim_cli {
     int have_speed, have_thrust, have_rev, have_rudder_rate, have_dt, have_duration;
     int have_noise, have_seed, have_rtol, have_step;
     uint64_t seed;
+    int from_rev;             /* the system takes its thrust from the propeller model */
     vmm_sim_integrator integrator;
     /* set up by sim_cli_setup */
     vmm_ship shipd;
