@@ -202,7 +202,9 @@ static vmm_status predict_core(const vmm_ekf *ekf, vmm_dynamics_fn f, const void
 
     if (!f || !c) return VMM_EINVAL;
     if (!VMM_ISFINITE(dt) || !(dt > VMM_R(0.0))) return VMM_EINVAL;
-    if (!VMM_ISFINITE(c->delta) || !VMM_ISFINITE(c->thrust)) return VMM_ENONFINITE;
+    /* the rudder angle is always an input; thrust and rev are f's to check (a model may use
+       either or neither), and any non-finite result is refused below */
+    if (!VMM_ISFINITE(c->delta)) return VMM_ENONFINITE;
 
     if (ekf->prop == VMM_EKF_RK4) {
         st = rk4_transition(xn, A, f, ctx, ekf->x, c, dt);

@@ -200,7 +200,7 @@ static void test_transactional(void **state)
     vmm_ekf ekf, copy;
     vmm_real x[6], P[36], Q[9], R[9], A[36];
     vmm_real z[3] = {0.1, -0.2, 0.05}, zn[3] = {0.1, NAN, 0.05};
-    vmm_controls c = {0.1, 5, 0}, cn = {NAN, 5, 0};
+    vmm_controls c = {0.1, 5, 0}, cn = {NAN, 5, 0}, ct = {0.1, NAN, 0};
     int i;
     (void)state;
     setup_cov(x, P, Q, R);
@@ -214,6 +214,8 @@ static void test_transactional(void **state)
     assert_int_equal(vmm_ekf_step(&ekf, lin_f, NULL, &c, INFINITY, z, 7, A), VMM_EINVAL);
     assert_int_equal(vmm_ekf_predict(&ekf, lin_f, NULL, &c, 0.0, A), VMM_EINVAL);
     assert_int_equal(vmm_ekf_step(&ekf, lin_f, NULL, &cn, 0.01, z, 7, A), VMM_ENONFINITE);
+    /* a NaN thrust that the model uses: caught in f's non-finite result */
+    assert_int_equal(vmm_ekf_step(&ekf, lin_f, NULL, &ct, 0.01, z, 7, A), VMM_ENONFINITE);
     assert_int_equal(vmm_ekf_step(&ekf, lin_f, NULL, &c, 0.01, zn, 7, A), VMM_ENONFINITE);
     assert_int_equal(vmm_ekf_update(&ekf, zn, 7), VMM_ENONFINITE);
     assert_int_equal(vmm_ekf_update(&ekf, z, 8), VMM_EINVAL);

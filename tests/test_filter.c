@@ -726,6 +726,63 @@ static void test_cli_simulate_then_filter(void **state)
     for (j = 0; j < 2; j++) assert_true(e[0][j] < 0.0167); /* better than one measurement */
 }
 
+/* --thrust-from-rev: a KVLCC2 zigzag simulated at a constant rev (the propeller model of sec. 5
+ * gives the thrust), the thrust column removed: the filter predicts the thrust from rev; without
+ * the option the missing thrust column is an error naming it. */
+static void test_cli_thrust_from_rev(void **state)
+{
+    const char *dir = vmm_test_tmpdir();
+    char out[4096], p[300];
+    vmm_run full, cut, est;
+    vmm_err err;
+    size_t k, j;
+    int rc, keep[32], nk = 0, cu, ct;
+    double sum = 0;
+    (void)state;
+    rc = vmm_test_run(out, sizeof out, "%s simulate --ship data/kvlcc2.ship --params data/kvlcc2_mavmm.params "
+                      "--manoeuvre zigzag:20/20 --rev 10 --duration 25 --noise-pos 0.0167 --noise-psi 0.167 "
+                      "--out %s/kv.csv", vmm_test_prog(), dir);
+    if (rc != 0) fail_msg("vmm simulate: %s", out);
+    snprintf(p, sizeof p, "%s/kv.csv", dir);
+    vmm_run_init(&full);
+    assert_int_equal(vmm_run_read(&full, p, &err), 0);
+    assert_true(vmm_run_col(&full, "rev") >= 0 && vmm_run_col(&full, "thrust") >= 0);
+    vmm_run_init(&cut);
+    for (j = 0; j < full.ncol; j++)
+        if (strcmp(full.names[j], "thrust")) {
+            keep[nk++] = (int)j;
+            assert_true(vmm_run_add_col(&cut, full.names[j]) >= 0);
+        }
+    for (k = 0; k < full.n; k++) {
+        double row[32];
+        int i;
+        for (i = 0; i < nk; i++) row[i] = VMM_RUN_AT(&full, k, keep[i]);
+        assert_int_equal(vmm_run_append(&cut, row), 0);
+    }
+    snprintf(p, sizeof p, "%s/kv_rev.csv", dir);
+    assert_int_equal(vmm_run_write(&cut, p, &err), 0);
+    rc = vmm_test_run(out, sizeof out, "%s filter --ship data/kvlcc2.ship --params data/kvlcc2_mavmm.params "
+                      "%s --out %s/kv_f.csv", vmm_test_prog(), p, dir);
+    assert_true(rc > 0 && rc < 128);
+    assert_non_null(strstr(out, "'thrust'"));
+    rc = vmm_test_run(out, sizeof out, "%s filter --ship data/kvlcc2.ship --params data/kvlcc2_mavmm.params "
+                      "%s --out %s/kv_f.csv --thrust-from-rev", vmm_test_prog(), p, dir);
+    print_message("%s", out);
+    assert_int_equal(rc, 0);
+    snprintf(p, sizeof p, "%s/kv_f.csv", dir);
+    vmm_run_init(&est);
+    assert_int_equal(vmm_run_read(&est, p, &err), 0);
+    cu = vmm_run_col(&est, "u");
+    ct = vmm_run_col(&full, "u");
+    for (k = 50; k + 50 < est.n; k++) sum += pow(VMM_RUN_AT(&est, k, cu) - VMM_RUN_AT(&full, k, ct), 2);
+    sum = sqrt(sum / (double)(est.n - 100));
+    print_message("KVLCC2, thrust from rev: RMSE u %.2e m/s\n", sum);
+    assert_true(sum < 2e-3);
+    vmm_run_free(&full);
+    vmm_run_free(&cut);
+    vmm_run_free(&est);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -740,6 +797,7 @@ int main(void)
         cmocka_unit_test(test_wrapped_heading),
         cmocka_unit_test(test_cli_good),
         cmocka_unit_test(test_cli_simulate_then_filter),
+        cmocka_unit_test(test_cli_thrust_from_rev),
         cmocka_unit_test(test_cli_bad_input),
     };
     return cmocka_run_group_tests_name("filter", tests, NULL, NULL);

@@ -75,8 +75,10 @@ vmm_status vmm_ekf_init(vmm_ekf *ekf, const vmm_real *x0, const vmm_real *P0,
 
 /* Prediction over dt [s] (> 0, finite, else VMM_EINVAL) with controls c held: replaces x, P by
  * x-, P-. A_out[36] (may be NULL) receives the transition matrix used (for the RTS smoother).
- * Errors from f (VMM_ESPEED ...) are returned as they are; a non-finite x- or P-
- * gives VMM_ENONFINITE. On error nothing (not even A_out) is written. */
+ * A non-finite c->delta gives VMM_ENONFINITE (thrust and rev are checked by f, which may not
+ * use them). Errors from f (VMM_ESPEED ...) are returned as they are; a non-finite x-, A or P-
+ * gives VMM_ENONFINITE, a P- with a non-positive diagonal VMM_ENOTPD. On error nothing (not
+ * even A_out) is written. */
 vmm_status vmm_ekf_predict(vmm_ekf *ekf, vmm_dynamics_fn f, const void *ctx,
                            const vmm_controls *c, vmm_real dt, vmm_real *A_out);
 
