@@ -602,6 +602,8 @@ static void test_cli_bad_input(void **state)
         {"time,x0,y0,psi,thrust\n0,0,0,0,10\n0.01,0.01,0,0,10\n", "delta", NULL},
         {"time,x0,y0,psi,delta\n0,0,0,0,0\n0.01,0.01,0,0,0\n", "thrust", NULL},
         {"time,x0,y0,psi,delta,thrust\n0,0,0,0,0,10\n0.01,0.01,0,0,nan,10\n", ":3", "delta"},
+        /* a ship at rest: the prime system is undefined, the first prediction fails */
+        {"time,x0,y0,psi,delta,thrust\n0,0,0,0,0,10\n0.01,0,0,0,0,10\n0.02,0,0,0,0,10\n", ":3", "speed"},
     };
     size_t i;
     int rc;
