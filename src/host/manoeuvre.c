@@ -505,6 +505,7 @@ int vmm_manoeuvre_run(vmm_metrics *out, vmm_run *track, const vmm_system *sys, v
     p.on_event = man_on_event;
     p.output = man_output;
     p.octx = &mc;
+    p.keep_history_at_breaks = m->kind == VMM_MAN_REPLAY;
     if (vmm_sim_run(&p, &o, t0, t_end, x, &tf, stats, err) != 0) return -1;
 
     if (out) {

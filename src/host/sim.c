@@ -327,7 +327,7 @@ static void cv_errh(int code, const char *module, const char *function, char *ms
 static int cv_fail(cv_ud *ud, int flag, double t)
 {
     if (ud->cbfail) {
-        memcpy(ud->err ? ud->err->msg : ud->cberr.msg, ud->cberr.msg, sizeof ud->cberr.msg);
+        if (ud->err) memcpy(ud->err->msg, ud->cberr.msg, sizeof ud->cberr.msg);
         return -1;
     }
     if (ud->st != VMM_OK) return f_error(ud->err, ud->st, ud->tfail, ud->xfail);
@@ -426,8 +426,10 @@ static int run_cvode(const vmm_sim_problem *p, const vmm_sim_opts *o, double t0,
                 last_out = t;
             }
             if (t >= t_end) break;
-            s->restarts++;
-            if (CVodeReInit(mem, t, y) != CV_SUCCESS) { cv_fail(&ud, -1, t); goto done; }
+            if (!p->keep_history_at_breaks) {
+                s->restarts++;
+                if (CVodeReInit(mem, t, y) != CV_SUCCESS) { cv_fail(&ud, -1, t); goto done; }
+            }
         }
     }
     if (t > last_out + 1e-12 * (1 + fabs(t)))

@@ -63,6 +63,10 @@ typedef struct vmm_sim_problem {
     /* Output of a sample (t, x, the controls at t). Returns 0, or -1 with err set. */
     int (*output)(void *octx, double t, const double *x, const vmm_controls *c, vmm_err *err);
     void *octx;
+    /* 0 (default): CVODE restarts (CVodeReInit) at every breakpoint. 1: it only stops there
+     * (no step straddles a breakpoint) and keeps its history -- for dense breakpoints such as
+     * a replayed run's samples, where a restart per sample would cost more than it gains. */
+    int keep_history_at_breaks;
 } vmm_sim_problem;
 
 typedef struct vmm_sim_opts {
