@@ -14,6 +14,8 @@ OBJCOPY ?= objcopy
 FCMP := $(BUILD)/fcmp
 FCMP_CFLAGS = $(WARN_CORE) $(OPT) $(SANFLAGS) -Iinclude -Iexamples/firmware -Itests $(EXTRA_CFLAGS)
 FCMP_NAMES := $(patsubst src/%.c,%,$(CORE_SRC)) fw_wpcc float_driver
+# reached only through the drv_%.o pattern: keep them, or make deletes and rebuilds them each time
+.SECONDARY: $(foreach p,float double,$(foreach n,$(FCMP_NAMES),$(FCMP)/$(p)/$(n).o))
 
 $(FCMP)/float/%.o: src/%.c $(wildcard include/vmm/*.h)
 	@mkdir -p $(@D)
