@@ -1,10 +1,147 @@
-/* STUB: replaced by the issue that delivers `vmm identify`. */
+/* tools/cmd_identify.c -- `vmm identify`: the whole identification procedure (method.md sec. 9). */
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
 #include "cmds.h"
-const char vmm_help_identify[] = "vmm identify ...\n    (not built yet)";
+#include "vmm/host/identify.h"
+#include "vmm/host/io.h"
+#include "vmm/host/run.h"
+
+const char vmm_help_identify[] =
+    "vmm identify --ship S --model lvmm|avmm|mavmm [--initial P] [--passes N] RUN.csv... --out P\n"
+    "    the identification procedure (method sec. 9): pass 1 filters and smooths every run\n"
+    "    (EKF + RTS) with the semi-empirical LVMM (or --initial P) and the first-pass covariances;\n"
+    "    inverse dynamics of all samples of all runs join one regression per dof; later passes\n"
+    "    filter with the identified --filter-model (default avmm) and the later-pass covariances.\n"
+    "    Prints the coefficient table (name, value, se, value*1000) and writes the parameter file\n"
+    "    P with standard errors and the coefficient covariance beside it as P.cov.\n"
+    "      --filter-model K        model identified to filter passes >= 2 (default avmm)\n"
+    "      --covariances wpcc|kvlcc2   the method's sec. 7 covariance table (default wpcc)\n"
+    "      --first FILE, --later FILE  filter settings files (vmm filter syntax) per pass\n"
+    "      --thrust-from-rev       thrust predicted by the ship's propeller model from `rev`\n"
+    "      --xudot physical|published  sign of the semi-empirical X_udot (default published)\n"
+    "      --report                multicollinearity report (correlations, VIF, condition\n"
+    "                              number, CHOLMOD cross-check) on stdout\n"
+    "      progress goes to standard error when it is a terminal";
+
+static int usage_err(const char *msg, const char *arg)
+{
+    fprintf(stderr, "vmm identify: %s%s%s\n(see vmm help identify)\n", msg, arg ? " " : "", arg ? arg : "");
+    return 2;
+}
+
 int vmm_cmd_identify(int argc, char **argv)
 {
-    (void)argc; (void)argv;
-    fprintf(stderr, "vmm identify: not implemented yet\n");
-    return 2;
+    const char *ship_path = NULL, *out = NULL, *initial = NULL, *first = NULL, *later = NULL;
+    const char *preset = "wpcc";
+    int report = 0, i, rc = 1;
+    size_t nruns = 0, r;
+    vmm_identify_opts o;
+    vmm_ship ship;
+    vmm_model init;
+    vmm_err err = {{0}};
+    vmm_run *runs = NULL;
+    const vmm_run **rp = NULL;
+    const char **names = NULL;
+    vmm_identify_result *res = NULL;
+
+    vmm_identify_opts_default(&o);
+    names = calloc((size_t)argc, sizeof *names);
+    if (!names) return 1;
+    for (i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        int has = i + 1 < argc;
+        if (!strcmp(a, "--ship") && has) ship_path = argv[++i];
+        else if (!strcmp(a, "--out") && has) out = argv[++i];
+        else if (!strcmp(a, "--initial") && has) initial = argv[++i];
+        else if (!strcmp(a, "--first") && has) first = argv[++i];
+        else if (!strcmp(a, "--later") && has) later = argv[++i];
+        else if (!strcmp(a, "--covariances") && has) preset = argv[++i];
+        else if (!strcmp(a, "--model") && has) {
+            if (vmm_model_kind_parse(&o.kind, argv[++i]) != VMM_OK) {
+                free(names);
+                return usage_err("--model: expected lvmm, avmm or mavmm, got", argv[i]);
+            }
+        } else if (!strcmp(a, "--filter-model") && has) {
+            if (vmm_model_kind_parse(&o.filter_kind, argv[++i]) != VMM_OK) {
+                free(names);
+                return usage_err("--filter-model: expected lvmm, avmm or mavmm, got", argv[i]);
+            }
+        } else if (!strcmp(a, "--passes") && has) {
+            char *end;
+            long p = strtol(argv[++i], &end, 10);
+            if (*end || p < 1 || p > 20) {
+                free(names);
+                return usage_err("--passes: expected a whole number 1..20, got", argv[i]);
+            }
+            o.passes = (int)p;
+        } else if (!strcmp(a, "--xudot") && has) {
+            const char *v = argv[++i];
+            if (!strcmp(v, "physical")) o.xudot_sign = VMM_XUDOT_PHYSICAL;
+            else if (!strcmp(v, "published")) o.xudot_sign = VMM_XUDOT_PUBLISHED;
+            else {
+                free(names);
+                return usage_err("--xudot: expected physical or published, got", v);
+            }
+        } else if (!strcmp(a, "--thrust-from-rev")) o.thrust_source = VMM_THRUST_FROM_REV;
+        else if (!strcmp(a, "--report")) report = 1;
+        else if (a[0] == '-' && a[1] == '-') {
+            free(names);
+            return usage_err("unknown option or missing value:", a);
+        } else names[nruns++] = a;
+    }
+    if (!ship_path) { free(names); return usage_err("--ship is required", NULL); }
+    if (!out) { free(names); return usage_err("--out is required", NULL); }
+    if (nruns == 0) { free(names); return usage_err("no run files given", NULL); }
+    o.progress = isatty(2);
+
+    if (vmm_ship_read(&ship, ship_path, &err)) goto fail;
+    if (vmm_identify_opts_ship_preset(&o, preset, &err)) goto fail;
+    if (first && vmm_filter_settings_read(&o.first, first, &err)) goto fail;
+    if (later && vmm_filter_settings_read(&o.later, later, &err)) goto fail;
+    if (vmm_filter_settings_check(&o.first, &err) || vmm_filter_settings_check(&o.later, &err)) goto fail;
+    if (initial) {
+        if (vmm_params_read(&init, &ship, initial, &err)) goto fail;
+        o.initial = &init;
+    }
+    runs = calloc(nruns, sizeof *runs);
+    rp = calloc(nruns, sizeof *rp);
+    res = malloc(sizeof *res);
+    if (!runs || !rp || !res) { vmm_err_set(&err, "out of memory"); goto fail; }
+    vmm_identify_result_init(res);
+    for (r = 0; r < nruns; r++) vmm_run_init(&runs[r]);
+    for (r = 0; r < nruns; r++) {
+        if (vmm_run_read(&runs[r], names[r], &err)) goto fail;
+        rp[r] = &runs[r];
+    }
+    if (vmm_identify(res, &ship, rp, names, nruns, &o, &err)) goto fail;
+    if (res->warning[0]) fprintf(stderr, "vmm identify: warning: %s\n", res->warning);
+    vmm_identify_fprint_table(stdout, &res->model);
+    printf("# %zu samples from %zu runs (%zu below the minimum speed), %d passes, R^2 X %.6f Y %.6f N %.6f\n",
+           res->nsamples, nruns, res->nslow, o.passes, res->r2[0], res->r2[1], res->r2[2]);
+    if (report && vmm_collinearity_report(stdout, res, &ship, o.thrust_source, o.rank_tol, &err)) goto fail;
+    if (vmm_params_write(&res->model, out, &err)) goto fail;
+    {
+        char cpath[4096];
+        vmm_model_cov mc;
+        snprintf(cpath, sizeof cpath, "%s.cov", out);
+        vmm_model_cov_from_result(&mc, res);
+        if (vmm_model_cov_write(&mc, &res->model, cpath, &err)) goto fail;
+    }
+    rc = 0;
+    goto cleanup;
+fail:
+    fprintf(stderr, "vmm identify: %s\n", err.msg);
+    rc = 1;
+cleanup:
+    if (runs)
+        for (r = 0; r < nruns; r++) vmm_run_free(&runs[r]);
+    if (res) vmm_identify_result_free(res);
+    free(res);
+    free(runs);
+    free(rp);
+    free(names);
+    return rc;
 }

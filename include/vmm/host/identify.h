@@ -1,0 +1,171 @@
+/*
+ * vmm/host/identify.h -- the identification procedure of method.md sec. 9 over a set of runs,
+ * the multicollinearity report (sec. 10), model selection by holdout (sec. 10) and Monte Carlo
+ * draws of the coefficients (sec. 10).
+ *
+ * Procedure (passes = N, default 2):
+ *   pass 1: every run is filtered and smoothed (EKF + RTS, vmm/host/filter.h) with the initial
+ *           model (default: the semi-empirical LVMM of sec. 6, vmm_brix) and the first-pass
+ *           covariances; accelerations by central differences of the smoothed velocities;
+ *   then:   inverse dynamics of every sample of every run joined into ONE regression per dof
+ *           (vmm/invdyn.h) for the target model and, when it differs, the filter model;
+ *   pass k: every run is filtered again with the filter model identified in pass k-1 (AVMM by
+ *           default) and the later-pass covariances; regress again.
+ * The added masses of the initial model (sec. 6) are kept in every identified model.
+ * The thrust entering the model is either the run's `thrust` column or, with thrust_source
+ * VMM_THRUST_FROM_REV, the ship's propeller model evaluated from the run's `rev`
+ * (vmm_system_thrust), in filtering and in regression alike.
+ * After the solve a second pass over the samples computes the exact residuals, so SSR, sigma2,
+ * the standard errors and the force R^2 do not suffer the normal equations' cancellation.
+ */
+#ifndef VMM_HOST_IDENTIFY_H
+#define VMM_HOST_IDENTIFY_H
+
+#include <stdio.h>
+#include "vmm/model.h"
+#include "vmm/brix.h"
+#include "vmm/lsq.h"
+#include "vmm/invdyn.h"
+#include "vmm/host/err.h"
+#include "vmm/host/run.h"
+#include "vmm/host/filter.h"
+
+typedef struct vmm_identify_opts {
+    vmm_model_kind kind;          /* the model to identify (default MAVMM) */
+    vmm_model_kind filter_kind;   /* the model identified for filtering passes >= 2 (AVMM) */
+    int passes;                   /* >= 1 (default 2) */
+    const vmm_model *initial;     /* first-pass filter model; NULL: vmm_brix LVMM */
+    vmm_xudot_sign xudot_sign;    /* for vmm_brix (default published) */
+    vmm_thrust_source thrust_source;
+    vmm_filter_settings first;    /* first-pass covariances (default wPCC first pass) */
+    vmm_filter_settings later;    /* later-pass covariances (default wPCC later passes) */
+    double rank_tol;              /* <= 0: VMM_LSQ_RANK_TOL */
+    int progress;                 /* 1: progress lines on stderr */
+} vmm_identify_opts;
+
+/* Defaults above; the covariances of method sec. 7 for wPCC. */
+void vmm_identify_opts_default(vmm_identify_opts *o);
+/* The sec. 7 covariance tables: "wpcc" or "kvlcc2" into first/later (h: median dt). */
+int vmm_identify_opts_ship_preset(vmm_identify_opts *o, const char *name, vmm_err *err);
+
+/* The smoothed samples of one run as used in the regression. */
+typedef struct vmm_ident_data {
+    size_t n;
+    double *t;           /* [n] */
+    vmm_real *x;         /* [n*6] smoothed states */
+    vmm_real *acc;       /* [n*3] accelerations */
+    vmm_controls *c;     /* [n] controls of the run */
+    const char *name;    /* run name (not owned) */
+} vmm_ident_data;
+
+typedef struct vmm_identify_result {
+    vmm_model model;              /* the identified target model, se set */
+    vmm_model filter_model;       /* the filter model of the last pass's input */
+    vmm_lsq_result reg[3];        /* final regressions X, Y, N (feature j = term free_idx[d][j]) */
+    size_t free_idx[3][VMM_MAX_TERMS];
+    size_t nfree[3];
+    double r2[3];                 /* force-prediction R^2 of the labels per dof */
+    size_t nsamples;              /* samples in the regression */
+    size_t nslow;                 /* samples below the minimum speed, not used */
+    size_t nruns;
+    vmm_ident_data *data;         /* [nruns] the last pass's smoothed runs (freed by _free) */
+    double t_filter, t_regress;   /* wall-clock seconds spent filtering+smoothing, regressing */
+    char warning[256];            /* non-fatal notes (e.g. filter model fell back) */
+} vmm_identify_result;
+
+void vmm_identify_result_init(vmm_identify_result *r);
+void vmm_identify_result_free(vmm_identify_result *r);
+
+/* Controls of every row of a run (delta; thrust and rev when the columns exist, else NaN).
+ * c[run->n]. -1 with err (missing delta, non-finite value naming file and line). need_thrust:
+ * 1 requires `thrust` (GIVEN) ... the thrust source decides which column is required. */
+int vmm_run_controls(vmm_controls *c, const vmm_run *run, const char *name, int need_thrust,
+                     vmm_thrust_source src, vmm_err *err);
+
+/* Filters and smooths one run with a system and settings into data (allocated; names the run
+ * in errors). */
+int vmm_ident_data_filter(vmm_ident_data *data, const vmm_run *run, const char *name,
+                          const vmm_system *sys, const vmm_filter_settings *s, vmm_err *err);
+void vmm_ident_data_free(vmm_ident_data *d);
+
+/*
+ * One regression of `kind` over already smoothed data: result model (with se) and regressions;
+ * added masses from am_model. On a rank-deficient system -1 with err naming the dof and the
+ * collinear features ("N: feature 'Nuu' is collinear with 'N0', 'Nu'"). r2 may be NULL.
+ */
+int vmm_identify_regress(vmm_model *model, vmm_lsq_result *reg, double *r2, size_t *nsamples,
+                         size_t *nslow, const vmm_ship *ship, vmm_model_kind kind,
+                         const vmm_model *am_model, vmm_thrust_source src,
+                         const vmm_ident_data *data, size_t nruns, double rank_tol, vmm_err *err);
+
+/* The whole procedure over nruns runs (names for messages). -1 with err. */
+int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *const *runs,
+                 const char *const *names, size_t nruns, const vmm_identify_opts *o, vmm_err *err);
+
+/* The text of a rank deficiency of dof d of a model template: "Y: feature 'Yuu' is collinear
+ * with 'Y0', 'Yu'" or "... is identically zero". */
+void vmm_singular_message(char *buf, size_t size, const vmm_model *model, vmm_dof d,
+                          const vmm_lsq_result *reg, const size_t *free_idx);
+
+/* Prints the coefficient table: name, value, se, value x 1000 (and tied / fixed marks). */
+void vmm_identify_fprint_table(FILE *f, const vmm_model *model);
+
+/* ---- multicollinearity (src/host/collinearity.c) ---- */
+/* Prints, per dof, the uncentred feature correlations above |0.9|, the variance inflation
+ * factor of each coefficient (the diagonal of the inverse equilibrated normal matrix: the
+ * regression has no intercept, so the uncentred VIF), the condition number of the equilibrated
+ * normal matrix and of the design matrix, and the CHOLMOD cross-check: its factorisation of the
+ * same equilibrated matrix (status and L->minor checked; CHOLMOD accepts indefinite matrices
+ * without an error), the largest relative difference of its solution from the dense one, and
+ * the numerical rank (eigenvalues above rank_tol * lambda_max). Needs the accumulators: pass
+ * the same data. Returns 0, or -1 with err. */
+int vmm_collinearity_report(FILE *f, const vmm_identify_result *res, const vmm_ship *ship,
+                            vmm_thrust_source src, double rank_tol, vmm_err *err);
+/* CHOLMOD solve of the equilibrated system of one solved regression: b_chol[p], the CHOLMOD
+ * status and minor (minor == p: positive definite). Returns 0, -1 on a CHOLMOD failure. */
+int vmm_cholmod_check(double *b_chol, int *status, size_t *minor, const vmm_lsq *acc,
+                      const vmm_real *w, vmm_err *err);
+
+/* ---- Monte Carlo (src/host/montecarlo.c) ---- */
+/* The covariance of a model's regressions, per dof over its free terms, kept beside a
+ * parameter file as "P.cov" (lines "cov NAME1 NAME2 value", prime units). */
+typedef struct vmm_model_cov {
+    size_t nfree[3];
+    size_t free_idx[3][VMM_MAX_TERMS];
+    double cov[3][VMM_MAX_TERMS * VMM_MAX_TERMS];
+} vmm_model_cov;
+
+/* From an identification result. */
+void vmm_model_cov_from_result(vmm_model_cov *mc, const vmm_identify_result *res);
+int vmm_model_cov_write(const vmm_model_cov *mc, const vmm_model *model, const char *path, vmm_err *err);
+/* Reads "cov A B v" lines; a missing file gives 1 (not an error: the caller falls back to the
+ * standard errors, diagonal), 0 on success, -1 on a malformed file. */
+int vmm_model_cov_read(vmm_model_cov *mc, const vmm_model *model, const char *path, vmm_err *err);
+/* Diagonal covariance from the model's standard errors (free terms: se != 0 or not fixed/tied). */
+void vmm_model_cov_from_se(vmm_model_cov *mc, const vmm_model *model);
+
+#include "vmm/host/rng.h"
+/* Prepared Cholesky factors of the per-dof covariances (semidefinite parts handled by a
+ * tiny diagonal jitter relative to the diagonal, reported in jitter). */
+typedef struct vmm_mc {
+    vmm_model mean;
+    size_t nfree[3];
+    size_t free_idx[3][VMM_MAX_TERMS];
+    double Lc[3][VMM_MAX_TERMS * VMM_MAX_TERMS];
+    double jitter;
+} vmm_mc;
+int vmm_mc_init(vmm_mc *mc, const vmm_model *mean, const vmm_model_cov *cov, vmm_err *err);
+/* One draw: every free coefficient from N(mean, cov) per dof (vmm_rng_mvn), then the tied Y
+ * terms follow their N counterparts (vmm_model_apply_ties). */
+int vmm_mc_draw(vmm_model *out, const vmm_mc *mc, vmm_rng *rng);
+
+/* ---- model selection (src/host/select.c) ---- */
+typedef struct vmm_select_opts {
+    vmm_identify_opts ident;      /* kind is overridden per candidate */
+    int ntrain, nval;             /* split sizes; <= 0: thirds (train gets the remainder) */
+    FILE *out;                    /* table output (stdout) */
+} vmm_select_opts;
+int vmm_select(const vmm_ship *ship, const vmm_run *const *runs, const char *const *names,
+               size_t nruns, const vmm_select_opts *o, vmm_err *err);
+
+#endif

@@ -1,0 +1,194 @@
+/* src/host/collinearity.c -- multicollinearity report (method.md sec. 10) and the SuiteSparse
+ * CHOLMOD cross-check of the dense Cholesky solution (vmm/host/identify.h). */
+#include "vmm/host/identify.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cholmod.h>
+
+int vmm_cholmod_check(double *b_chol, int *status, size_t *minor, const vmm_lsq *acc,
+                      const vmm_real *w, vmm_err *err)
+{
+    cholmod_common cc;
+    cholmod_sparse *A = NULL;
+    cholmod_dense *B = NULL, *X = NULL;
+    cholmod_factor *L = NULL;
+    size_t p = acc->p, nl = acc->nl, nc = p + nl, i, j, nz = 0;
+    double scale[VMM_MAX_TERMS];
+    int rc = -1;
+    for (i = 0; i < p; i++) {
+        double d = (double)acc->G[i * nc + i];
+        if (!(d > 0)) return vmm_err_set(err, "CHOLMOD check: feature %zu is identically zero", i);
+        scale[i] = sqrt(d);
+    }
+    cholmod_start(&cc);
+    cc.print = 0;
+    A = cholmod_allocate_sparse(p, p, p * (p + 1) / 2, 1, 1, -1, CHOLMOD_REAL, &cc);
+    B = cholmod_allocate_dense(p, 1, p, CHOLMOD_REAL, &cc);
+    if (!A || !B) {
+        vmm_err_set(err, "CHOLMOD: allocation failed (status %d)", cc.status);
+        goto done;
+    }
+    {
+        int *Ap = A->p, *Ai = A->i;
+        double *Ax = A->x, *Bx = B->x;
+        for (j = 0; j < p; j++) {
+            Ap[j] = (int)nz;
+            for (i = j; i < p; i++) {
+                Ai[nz] = (int)i;
+                Ax[nz] = (double)acc->G[j * nc + i] / (scale[i] * scale[j]);
+                nz++;
+            }
+        }
+        Ap[p] = (int)nz;
+        for (i = 0; i < p; i++) {
+            double s = 0;
+            if (w)
+                for (j = 0; j < nl; j++) s += (double)w[j] * (double)acc->G[i * nc + p + j];
+            else
+                s = (double)acc->G[i * nc + p];
+            Bx[i] = s / scale[i];
+        }
+    }
+    L = cholmod_analyze(A, &cc);
+    if (!L) {
+        vmm_err_set(err, "CHOLMOD analyze failed (status %d)", cc.status);
+        goto done;
+    }
+    cholmod_factorize(A, L, &cc);
+    /* CHOLMOD returns TRUE for an indefinite matrix: the status (CHOLMOD_NOT_POSDEF) and
+       L->minor < n are the only signs */
+    *status = cc.status;
+    *minor = L->minor;
+    if (cc.status < CHOLMOD_OK) {
+        vmm_err_set(err, "CHOLMOD factorize failed (status %d)", cc.status);
+        goto done;
+    }
+    if (cc.status == CHOLMOD_OK && L->minor == p) {
+        double *Xx;
+        X = cholmod_solve(CHOLMOD_A, L, B, &cc);
+        if (!X) {
+            vmm_err_set(err, "CHOLMOD solve failed (status %d)", cc.status);
+            goto done;
+        }
+        Xx = X->x;
+        for (i = 0; i < p; i++) b_chol[i] = Xx[i] / scale[i];
+    } else {
+        for (i = 0; i < p; i++) b_chol[i] = 0;
+    }
+    rc = 0;
+done:
+    if (X) cholmod_free_dense(&X, &cc);
+    if (B) cholmod_free_dense(&B, &cc);
+    if (L) cholmod_free_factor(&L, &cc);
+    if (A) cholmod_free_sparse(&A, &cc);
+    cholmod_finish(&cc);
+    return rc;
+}
+
+static const char *name_of(char *buf, size_t size, const vmm_model *m, int d, size_t k)
+{
+    if (vmm_model_term_name(buf, size, m, (vmm_dof)d, k) != VMM_OK) snprintf(buf, size, "?");
+    return buf;
+}
+
+int vmm_collinearity_report(FILE *f, const vmm_identify_result *res, const vmm_ship *ship,
+                            vmm_thrust_source src, double rank_tol, vmm_err *err)
+{
+    vmm_model tmpl;
+    vmm_system *sys = malloc(sizeof *sys);
+    vmm_ident *id = malloc(sizeof *id);
+    vmm_lsq_result *lr = malloc(sizeof *lr);
+    vmm_real *work = malloc(VMM_MAX_TERMS * VMM_MAX_TERMS * sizeof *work);
+    vmm_real *As = malloc(VMM_MAX_TERMS * VMM_MAX_TERMS * sizeof *As);
+    vmm_real w[VMM_LSQ_MAX_LABELS];
+    size_t r, i, j;
+    int d, rc = -1;
+    if (rank_tol <= 0) rank_tol = (double)VMM_LSQ_RANK_TOL;
+    if (!sys || !id || !lr || !work || !As) {
+        vmm_err_set(err, "out of memory");
+        goto done;
+    }
+    if (vmm_model_init(&tmpl, res->model.kind, ship) != VMM_OK) {
+        vmm_err_set(err, "collinearity: model init failed");
+        goto done;
+    }
+    tmpl.Xudot = res->model.Xudot;
+    tmpl.Yvdot = res->model.Yvdot;
+    tmpl.Yrdot = res->model.Yrdot;
+    tmpl.Nvdot = res->model.Nvdot;
+    tmpl.Nrdot = res->model.Nrdot;
+    if (vmm_system_init(sys, ship, &tmpl, src) != VMM_OK || vmm_ident_init(id, sys) != VMM_OK) {
+        vmm_err_set(err, "collinearity: system init failed");
+        goto done;
+    }
+    for (r = 0; r < res->nruns; r++)
+        for (i = 0; i < res->data[r].n; i++)
+            (void)vmm_ident_add(id, res->data[r].x + i * 6, res->data[r].acc + i * 3, &res->data[r].c[i]);
+    fprintf(f, "# multicollinearity (uncentred: the regressions have no intercept)\n");
+    for (d = 0; d < 3; d++) {
+        const vmm_lsq *acc = &id->acc[d];
+        size_t p = acc->p, nc = acc->p + acc->nl, rank = 0;
+        vmm_real ev[VMM_MAX_TERMS];
+        double bch[VMM_MAX_TERMS], maxdiff = 0;
+        int status = 0;
+        size_t minor = 0;
+        const vmm_real *wp = NULL;
+        char a[VMM_NAME_MAX], b[VMM_NAME_MAX];
+        int any = 0;
+        if (d == VMM_DOF_Y) {
+            w[0] = 1;
+            for (j = 0; j < id->ntied; j++) w[1 + j] = -res->model.N[id->tied_idx[j]] / res->model.x_r_prime;
+            wp = w;
+        }
+        if (vmm_lsq_solve(lr, acc, wp, (vmm_real)rank_tol) != VMM_OK) {
+            fprintf(f, "%c: regression singular\n", "XYN"[d]);
+            continue;
+        }
+        for (i = 0; i < p; i++)
+            for (j = 0; j < p; j++) {
+                size_t lo = i < j ? i : j, hi = i < j ? j : i;
+                As[i * p + j] = acc->G[lo * nc + hi] / (lr->scale[i] * lr->scale[j]);
+            }
+        vmm_sym_eigenvalues(ev, As, p, work);
+        for (i = 0; i < p; i++)
+            if ((double)ev[i] > rank_tol * (double)ev[p - 1]) rank++;
+        fprintf(f, "%c: %zu samples, %zu features, condition number %.4g (equilibrated X^T X; %.4g of the "
+                   "equilibrated design matrix), numerical rank %zu/%zu\n",
+                "XYN"[d], acc->n, p, (double)lr->cond, sqrt((double)lr->cond), rank, p);
+        fprintf(f, "%c:   VIF", "XYN"[d]);
+        for (i = 0; i < p; i++) {
+            /* VIF_j = (A_s^-1)_jj = cov_jj D_j^2 / sigma2 */
+            double vif = lr->sigma2 > 0 ? (double)(lr->cov[i * p + i] * lr->scale[i] * lr->scale[i] / lr->sigma2) : NAN;
+            fprintf(f, " %s %.4g", name_of(a, sizeof a, &res->model, d, id->free_idx[d][i]), vif);
+        }
+        fprintf(f, "\n%c:   correlations |r| > 0.9:", "XYN"[d]);
+        for (i = 0; i < p; i++)
+            for (j = i + 1; j < p; j++)
+                if (fabs((double)As[i * p + j]) > 0.9) {
+                    fprintf(f, " %s~%s %.6f", name_of(a, sizeof a, &res->model, d, id->free_idx[d][i]),
+                            name_of(b, sizeof b, &res->model, d, id->free_idx[d][j]), (double)As[i * p + j]);
+                    any = 1;
+                }
+        if (!any) fprintf(f, " none");
+        fprintf(f, "\n");
+        if (vmm_cholmod_check(bch, &status, &minor, acc, wp, err)) goto done;
+        for (i = 0; i < p; i++) {
+            double den = fabs((double)lr->b[i]) > 0 ? fabs((double)lr->b[i]) : 1;
+            double dd = fabs(bch[i] - (double)lr->b[i]) / den;
+            if (dd > maxdiff) maxdiff = dd;
+        }
+        fprintf(f, "%c:   CHOLMOD: status %d, minor %zu of %zu (%s), max relative difference from the dense solve %.3g\n",
+                "XYN"[d], status, minor, p, minor == p ? "positive definite" : "NOT positive definite", maxdiff);
+    }
+    rc = 0;
+done:
+    free(sys);
+    free(id);
+    free(lr);
+    free(work);
+    free(As);
+    return rc;
+}

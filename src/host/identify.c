@@ -1,0 +1,412 @@
+/* src/host/identify.c -- the identification procedure of method.md sec. 9 (vmm/host/identify.h). */
+#include "vmm/host/identify.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static void set_pass(vmm_filter_settings *s, double qu, double qv, double qr, double ep, double eps)
+{
+    s->q_u = qu;
+    s->q_v = qv;
+    s->q_r = qr;
+    s->e_pos = ep;
+    s->e_psi = eps;
+}
+
+void vmm_identify_opts_default(vmm_identify_opts *o)
+{
+    memset(o, 0, sizeof *o);
+    o->kind = VMM_MAVMM;
+    o->filter_kind = VMM_AVMM;
+    o->passes = 2;
+    o->initial = NULL;
+    o->xudot_sign = VMM_XUDOT_PUBLISHED;
+    o->thrust_source = VMM_THRUST_GIVEN;
+    vmm_filter_settings_default(&o->first);
+    vmm_filter_settings_default(&o->later);
+    set_pass(&o->first, 0.003, 0.003, 0.019, 0.05, 0.5);
+    set_pass(&o->later, 0.003, 0.003, 0.0019, 0.05, 0.5);
+    o->rank_tol = 0;
+    o->progress = 0;
+}
+
+int vmm_identify_opts_ship_preset(vmm_identify_opts *o, const char *name, vmm_err *err)
+{
+    if (!strcmp(name, "wpcc")) {
+        set_pass(&o->first, 0.003, 0.003, 0.019, 0.05, 0.5);
+        set_pass(&o->later, 0.003, 0.003, 0.0019, 0.05, 0.5);
+    } else if (!strcmp(name, "kvlcc2")) {
+        set_pass(&o->first, 0.03, 0.03, 0.19, 0.1, 1.0);
+        set_pass(&o->later, 0.003, 0.003, 0.0019, 0.1, 1.0);
+    } else {
+        return vmm_err_set(err, "covariance preset '%s': expected wpcc or kvlcc2", name);
+    }
+    return 0;
+}
+
+void vmm_identify_result_init(vmm_identify_result *r)
+{
+    memset(r, 0, sizeof *r);
+}
+
+void vmm_ident_data_free(vmm_ident_data *d)
+{
+    if (!d) return;
+    free(d->t);
+    free(d->x);
+    free(d->acc);
+    free(d->c);
+    memset(d, 0, sizeof *d);
+}
+
+void vmm_identify_result_free(vmm_identify_result *r)
+{
+    size_t i;
+    if (!r) return;
+    if (r->data)
+        for (i = 0; i < r->nruns; i++) vmm_ident_data_free(&r->data[i]);
+    free(r->data);
+    r->data = NULL;
+    r->nruns = 0;
+}
+
+int vmm_run_controls(vmm_controls *c, const vmm_run *run, const char *name, int need_thrust,
+                     vmm_thrust_source src, vmm_err *err)
+{
+    int jd = vmm_run_col(run, "delta"), jt = vmm_run_col(run, "thrust"), jr = vmm_run_col(run, "rev");
+    size_t i;
+    if (jd < 0) return vmm_err_set(err, "%s: missing column 'delta'", name);
+    if (need_thrust && src == VMM_THRUST_GIVEN && jt < 0)
+        return vmm_err_set(err, "%s: missing column 'thrust' (the model has thrust terms; "
+                                "or use --thrust-from-rev with a 'rev' column)", name);
+    if (need_thrust && src == VMM_THRUST_FROM_REV && jr < 0)
+        return vmm_err_set(err, "%s: missing column 'rev' (thrust predicted from rev)", name);
+    for (i = 0; i < run->n; i++) {
+        double d = VMM_RUN_AT(run, i, jd);
+        if (!isfinite(d))
+            return vmm_err_set(err, "%s:%zu: column 'delta': not a finite number", name, vmm_run_line(run, i));
+        c[i].delta = (vmm_real)d;
+        c[i].thrust = jt >= 0 ? (vmm_real)VMM_RUN_AT(run, i, jt) : (vmm_real)NAN;
+        c[i].rev = jr >= 0 ? (vmm_real)VMM_RUN_AT(run, i, jr) : (vmm_real)NAN;
+        if (need_thrust && src == VMM_THRUST_GIVEN && !isfinite((double)c[i].thrust))
+            return vmm_err_set(err, "%s:%zu: column 'thrust': not a finite number", name, vmm_run_line(run, i));
+        if (need_thrust && src == VMM_THRUST_FROM_REV && !isfinite((double)c[i].rev))
+            return vmm_err_set(err, "%s:%zu: column 'rev': not a finite number", name, vmm_run_line(run, i));
+        if (!need_thrust) {
+            if (!isfinite((double)c[i].thrust)) c[i].thrust = 0;
+            if (!isfinite((double)c[i].rev)) c[i].rev = 0;
+        }
+    }
+    return 0;
+}
+
+int vmm_ident_data_filter(vmm_ident_data *data, const vmm_run *run, const char *name,
+                          const vmm_system *sys, const vmm_filter_settings *s, vmm_err *err)
+{
+    static const char *const req[] = {"time", "x0", "y0", "psi", "delta", NULL};
+    int jt, jx, jy, jp;
+    size_t n, i;
+    double *z = NULL;
+    vmm_filter_result fr;
+    int need = vmm_model_uses_thrust(&sys->model);
+    memset(data, 0, sizeof *data);
+    data->name = name;
+    if (vmm_run_require(run, name, req, err)) return -1;
+    n = run->n;
+    if (n < 3) return vmm_err_set(err, "%s: %zu samples; at least 3 needed", name, n);
+    jt = vmm_run_col(run, "time");
+    jx = vmm_run_col(run, "x0");
+    jy = vmm_run_col(run, "y0");
+    jp = vmm_run_col(run, "psi");
+    data->n = n;
+    data->t = malloc(n * sizeof *data->t);
+    data->x = malloc(n * 6 * sizeof *data->x);
+    data->acc = malloc(n * 3 * sizeof *data->acc);
+    data->c = malloc(n * sizeof *data->c);
+    z = malloc(n * 3 * sizeof *z);
+    if (!data->t || !data->x || !data->acc || !data->c || !z) {
+        free(z);
+        vmm_ident_data_free(data);
+        return vmm_err_set(err, "%s: out of memory", name);
+    }
+    for (i = 0; i < n; i++) {
+        data->t[i] = VMM_RUN_AT(run, i, jt);
+        z[i * 3 + 0] = VMM_RUN_AT(run, i, jx);
+        z[i * 3 + 1] = VMM_RUN_AT(run, i, jy);
+        z[i * 3 + 2] = VMM_RUN_AT(run, i, jp);
+    }
+    if (vmm_run_controls(data->c, run, name, need, sys->thrust_source, err)) {
+        free(z);
+        vmm_ident_data_free(data);
+        return -1;
+    }
+    vmm_filter_result_init(&fr);
+    if (vmm_filter_run(&fr, data->t, z, data->c, n, vmm_system_f, sys, s, err)) {
+        free(z);
+        vmm_filter_result_free(&fr);
+        vmm_ident_data_free(data);
+        return vmm_err_prefix(err, "%s", name);
+    }
+    free(z);
+    data->name = name;
+    for (i = 0; i < n * 6; i++) data->x[i] = fr.x[i];
+    for (i = 0; i < n * 3; i++) data->acc[i] = (vmm_real)fr.acc[i];
+    vmm_filter_result_free(&fr);
+    return 0;
+}
+
+void vmm_singular_message(char *buf, size_t size, const vmm_model *model, vmm_dof d,
+                          const vmm_lsq_result *reg, const size_t *free_idx)
+{
+    char name[VMM_NAME_MAX];
+    size_t len, i;
+    static const char letters[3] = {'X', 'Y', 'N'};
+    if (vmm_model_term_name(name, sizeof name, model, d, free_idx[reg->bad]) != VMM_OK) strcpy(name, "?");
+    if (reg->ndep == 0) {
+        snprintf(buf, size, "%c: feature '%s' is identically zero in the data (rank deficient)",
+                 letters[d], name);
+        return;
+    }
+    snprintf(buf, size, "%c: feature '%s' is collinear with", letters[d], name);
+    for (i = 0; i < reg->ndep; i++) {
+        char other[VMM_NAME_MAX];
+        if (vmm_model_term_name(other, sizeof other, model, d, free_idx[reg->dep[i]]) != VMM_OK)
+            strcpy(other, "?");
+        len = strlen(buf);
+        snprintf(buf + len, size > len ? size - len : 0, "%s '%s'", i ? "," : "", other);
+    }
+    len = strlen(buf);
+    snprintf(buf + len, size > len ? size - len : 0,
+             " (1 - R^2 = %.3g; remove one of them or add runs that separate them)", (double)reg->pivot);
+}
+
+int vmm_identify_regress(vmm_model *model, vmm_lsq_result *reg, double *r2, size_t *nsamples,
+                         size_t *nslow, const vmm_ship *ship, vmm_model_kind kind,
+                         const vmm_model *am_model, vmm_thrust_source src,
+                         const vmm_ident_data *data, size_t nruns, double rank_tol, vmm_err *err)
+{
+    vmm_model tmpl;
+    vmm_system *sys = NULL;
+    vmm_ident *id = NULL;
+    vmm_dof bad = VMM_DOF_X;
+    vmm_status st;
+    size_t r, i, nused = 0;
+    int d, rc = -1;
+    double ssr[3] = {0, 0, 0}, sl[3] = {0, 0, 0}, sll[3] = {0, 0, 0};
+    st = vmm_model_init(&tmpl, kind, ship);
+    if (st != VMM_OK) return vmm_err_set(err, "model init: %s", vmm_status_str(st));
+    tmpl.Xudot = am_model->Xudot;
+    tmpl.Yvdot = am_model->Yvdot;
+    tmpl.Yrdot = am_model->Yrdot;
+    tmpl.Nvdot = am_model->Nvdot;
+    tmpl.Nrdot = am_model->Nrdot;
+    sys = malloc(sizeof *sys);
+    id = malloc(sizeof *id);
+    if (!sys || !id) {
+        vmm_err_set(err, "out of memory");
+        goto done;
+    }
+    st = vmm_system_init(sys, ship, &tmpl, src);
+    if (st != VMM_OK) {
+        vmm_err_set(err, "system init: %s", vmm_status_str(st));
+        goto done;
+    }
+    st = vmm_ident_init(id, sys);
+    if (st != VMM_OK) {
+        vmm_err_set(err, "identification init: %s", vmm_status_str(st));
+        goto done;
+    }
+    for (r = 0; r < nruns; r++)
+        for (i = 0; i < data[r].n; i++) {
+            st = vmm_ident_add(id, data[r].x + i * 6, data[r].acc + i * 3, &data[r].c[i]);
+            if (st == VMM_ESPEED) continue;
+            if (st != VMM_OK) {
+                vmm_err_set(err, "%s: sample %zu (t = %g s): inverse dynamics: %s", data[r].name, i,
+                            data[r].t[i], vmm_status_str(st));
+                goto done;
+            }
+            nused++;
+        }
+    if (nused == 0) {
+        vmm_err_set(err, "no sample above the minimum speed");
+        goto done;
+    }
+    st = vmm_ident_solve(model, reg, &bad, id, rank_tol);
+    if (st == VMM_ESINGULAR) {
+        char msg[900];
+        vmm_singular_message(msg, sizeof msg, &tmpl, bad, &reg[bad], id->free_idx[bad]);
+        vmm_err_set(err, "%s regression: %s", vmm_model_kind_name(kind), msg);
+        goto done;
+    }
+    if (st != VMM_OK) {
+        vmm_err_set(err, "%s regression: %s", vmm_model_kind_name(kind), vmm_status_str(st));
+        goto done;
+    }
+    /* exact residuals: SSR, standard errors and R^2 without the normal equations' cancellation */
+    for (r = 0; r < nruns; r++)
+        for (i = 0; i < data[r].n; i++) {
+            vmm_real res3[3], lab[3];
+            st = vmm_ident_residual(res3, lab, sys, model, data[r].x + i * 6, data[r].acc + i * 3, &data[r].c[i]);
+            if (st == VMM_ESPEED) continue;
+            if (st != VMM_OK) {
+                vmm_err_set(err, "%s: sample %zu: residual: %s", data[r].name, i, vmm_status_str(st));
+                goto done;
+            }
+            for (d = 0; d < 3; d++) {
+                ssr[d] += (double)res3[d] * (double)res3[d];
+                sl[d] += (double)lab[d];
+                sll[d] += (double)lab[d] * (double)lab[d];
+            }
+        }
+    for (d = 0; d < 3; d++) {
+        double sst = sll[d] - sl[d] * sl[d] / (double)nused;
+        vmm_real *se = vmm_model_se(model, (vmm_dof)d);
+        if (vmm_lsq_set_ssr(&reg[d], (vmm_real)ssr[d]) != VMM_OK) {
+            vmm_err_set(err, "regression %c: covariance not finite", "XYN"[d]);
+            goto done;
+        }
+        for (i = 0; i < id->nfree[d]; i++) se[id->free_idx[d][i]] = reg[d].se[i];
+        if (r2) r2[d] = sst > 0 ? 1.0 - ssr[d] / sst : 1.0;
+    }
+    vmm_model_apply_ties(model);
+    if (nsamples) *nsamples = nused;
+    if (nslow) *nslow = id->nslow;
+    rc = 0;
+done:
+    free(sys);
+    free(id);
+    return rc;
+}
+
+static void free_data(vmm_ident_data *data, size_t n)
+{
+    size_t i;
+    if (!data) return;
+    for (i = 0; i < n; i++) vmm_ident_data_free(&data[i]);
+}
+
+int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *const *runs,
+                 const char *const *names, size_t nruns, const vmm_identify_opts *o, vmm_err *err)
+{
+    vmm_model init, fmodel, tmp;
+    vmm_lsq_result *treg = NULL;
+    vmm_system *sys = NULL;
+    vmm_status st;
+    size_t r;
+    int pass, rc = -1;
+    double t0;
+    if (nruns == 0) return vmm_err_set(err, "no runs given");
+    if (o->passes < 1) return vmm_err_set(err, "passes %d: at least 1", o->passes);
+    vmm_identify_result_free(res);
+    vmm_identify_result_init(res);
+    if (o->initial) {
+        init = *o->initial;
+    } else {
+        st = vmm_brix(&init, ship, o->xudot_sign);
+        if (st != VMM_OK) return vmm_err_set(err, "semi-empirical model: %s", vmm_status_str(st));
+    }
+    fmodel = init;
+    res->data = calloc(nruns, sizeof *res->data);
+    treg = malloc(3 * sizeof *treg);
+    sys = malloc(sizeof *sys);
+    if (!res->data || !treg || !sys) {
+        vmm_err_set(err, "out of memory");
+        goto done;
+    }
+    res->nruns = nruns;
+    for (pass = 1; pass <= o->passes; pass++) {
+        const vmm_filter_settings *s = pass == 1 ? &o->first : &o->later;
+        st = vmm_system_init(sys, ship, &fmodel, o->thrust_source);
+        if (st != VMM_OK) {
+            vmm_err_set(err, "pass %d: filter model (%s): %s", pass, vmm_model_kind_name(fmodel.kind),
+                        vmm_status_str(st));
+            goto done;
+        }
+        t0 = now_s();
+        free_data(res->data, nruns);
+        for (r = 0; r < nruns; r++) {
+            if (o->progress)
+                fprintf(stderr, "pass %d/%d: filtering %s (%zu/%zu) with the %s\n", pass, o->passes,
+                        names[r], r + 1, nruns, vmm_model_kind_name(fmodel.kind));
+            if (vmm_ident_data_filter(&res->data[r], runs[r], names[r], sys, s, err)) {
+                vmm_err_prefix(err, "pass %d", pass);
+                goto done;
+            }
+        }
+        res->t_filter += now_s() - t0;
+        res->filter_model = fmodel;
+        t0 = now_s();
+        if (o->progress) fprintf(stderr, "pass %d/%d: regression (%s)\n", pass, o->passes, vmm_model_kind_name(o->kind));
+        if (vmm_identify_regress(&res->model, res->reg, res->r2, &res->nsamples, &res->nslow, ship,
+                                 o->kind, &init, o->thrust_source, res->data, nruns, o->rank_tol, err)) {
+            vmm_err_prefix(err, "pass %d", pass);
+            goto done;
+        }
+        if (pass < o->passes) {
+            if (o->filter_kind == o->kind) {
+                fmodel = res->model;
+            } else if (vmm_identify_regress(&tmp, treg, NULL, NULL, NULL, ship, o->filter_kind, &init,
+                                            o->thrust_source, res->data, nruns, o->rank_tol, err)) {
+                snprintf(res->warning, sizeof res->warning,
+                         "pass %d: the %s could not be identified for filtering (%.120s); filtering with the %s instead",
+                         pass, vmm_model_kind_name(o->filter_kind), err ? err->msg : "", vmm_model_kind_name(o->kind));
+                if (o->progress) fprintf(stderr, "warning: %s\n", res->warning);
+                fmodel = res->model;
+            } else {
+                fmodel = tmp;
+            }
+        }
+        res->t_regress += now_s() - t0;
+    }
+    {
+        vmm_ident *id = malloc(sizeof *id);
+        if (!id) {
+            vmm_err_set(err, "out of memory");
+            goto done;
+        }
+        if (vmm_system_init(sys, ship, &res->model, o->thrust_source) == VMM_OK &&
+            vmm_ident_init(id, sys) == VMM_OK) {
+            int d;
+            for (d = 0; d < 3; d++) {
+                res->nfree[d] = id->nfree[d];
+                memcpy(res->free_idx[d], id->free_idx[d], sizeof res->free_idx[d]);
+            }
+        }
+        free(id);
+    }
+    rc = 0;
+done:
+    free(treg);
+    free(sys);
+    if (rc) vmm_identify_result_free(res);
+    return rc;
+}
+
+void vmm_identify_fprint_table(FILE *f, const vmm_model *model)
+{
+    int d;
+    size_t k;
+    fprintf(f, "# %s coefficients (prime units)\n", vmm_model_kind_name(model->kind));
+    fprintf(f, "%-18s %14s %12s %12s\n", "name", "value", "se", "value*1000");
+    for (d = 0; d < 3; d++) {
+        const vmm_real *c = vmm_model_coef_c(model, (vmm_dof)d);
+        const vmm_real *se = d == 0 ? model->seX : d == 1 ? model->seY : model->seN;
+        const unsigned char *fl = d == 0 ? model->flagX : d == 1 ? model->flagY : model->flagN;
+        size_t n = vmm_model_nterms(model, (vmm_dof)d);
+        for (k = 0; k < n; k++) {
+            char name[VMM_NAME_MAX];
+            if (vmm_model_term_name(name, sizeof name, model, (vmm_dof)d, k) != VMM_OK) continue;
+            fprintf(f, "%-18s %14.6e %12.4e %12.4f%s\n", name, (double)c[k], (double)se[k], 1000.0 * (double)c[k],
+                    fl[k] == VMM_TERM_FIXED ? "  fixed" : fl[k] == VMM_TERM_TIED ? "  tied" : "");
+        }
+    }
+}

@@ -1,0 +1,196 @@
+/* src/host/montecarlo.c -- coefficient covariances beside parameter files, and Monte Carlo
+ * draws from N(mean, covariance) per dof with tied terms following N (method.md sec. 10). */
+#include "vmm/host/identify.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+static const unsigned char *flags_of(const vmm_model *m, int d)
+{
+    return d == 0 ? m->flagX : d == 1 ? m->flagY : m->flagN;
+}
+
+static void free_terms(vmm_model_cov *mc, const vmm_model *model)
+{
+    int d;
+    size_t k;
+    for (d = 0; d < 3; d++) {
+        const unsigned char *fl = flags_of(model, d);
+        size_t n = vmm_model_nterms(model, (vmm_dof)d);
+        mc->nfree[d] = 0;
+        for (k = 0; k < n; k++)
+            if (fl[k] == VMM_TERM_FREE) mc->free_idx[d][mc->nfree[d]++] = k;
+    }
+}
+
+void vmm_model_cov_from_result(vmm_model_cov *mc, const vmm_identify_result *res)
+{
+    int d;
+    size_t i, j;
+    memset(mc, 0, sizeof *mc);
+    free_terms(mc, &res->model);
+    for (d = 0; d < 3; d++) {
+        size_t p = res->reg[d].p;
+        if (p != mc->nfree[d]) continue; /* cannot happen for a solved result */
+        for (i = 0; i < p; i++)
+            for (j = 0; j < p; j++) mc->cov[d][i * p + j] = (double)res->reg[d].cov[i * p + j];
+    }
+}
+
+void vmm_model_cov_from_se(vmm_model_cov *mc, const vmm_model *model)
+{
+    int d;
+    size_t i;
+    memset(mc, 0, sizeof *mc);
+    free_terms(mc, model);
+    for (d = 0; d < 3; d++) {
+        const vmm_real *se = d == 0 ? model->seX : d == 1 ? model->seY : model->seN;
+        size_t p = mc->nfree[d];
+        for (i = 0; i < p; i++) {
+            double s = (double)se[mc->free_idx[d][i]];
+            mc->cov[d][i * p + i] = s * s;
+        }
+    }
+}
+
+int vmm_model_cov_write(const vmm_model_cov *mc, const vmm_model *model, const char *path, vmm_err *err)
+{
+    FILE *f = fopen(path, "w");
+    int d;
+    size_t i, j;
+    if (!f) return vmm_err_set(err, "%s: cannot write: %s", path, strerror(errno));
+    fprintf(f, "# coefficient covariance of the %s regressions (prime units), per dof over its free terms\n"
+               "# cov NAME1 NAME2 value\n", vmm_model_kind_name(model->kind));
+    for (d = 0; d < 3; d++) {
+        size_t p = mc->nfree[d];
+        for (i = 0; i < p; i++)
+            for (j = i; j < p; j++) {
+                char a[VMM_NAME_MAX], b[VMM_NAME_MAX];
+                vmm_model_term_name(a, sizeof a, model, (vmm_dof)d, mc->free_idx[d][i]);
+                vmm_model_term_name(b, sizeof b, model, (vmm_dof)d, mc->free_idx[d][j]);
+                fprintf(f, "cov %s %s %.17g\n", a, b, mc->cov[d][i * p + j]);
+            }
+    }
+    if (fclose(f)) return vmm_err_set(err, "%s: write failed: %s", path, strerror(errno));
+    return 0;
+}
+
+int vmm_model_cov_read(vmm_model_cov *mc, const vmm_model *model, const char *path, vmm_err *err)
+{
+    FILE *f = fopen(path, "r");
+    char line[512];
+    size_t lineno = 0;
+    if (!f) return 1;
+    memset(mc, 0, sizeof *mc);
+    free_terms(mc, model);
+    while (fgets(line, sizeof line, f)) {
+        char kw[16], a[64], b[64], extra[8];
+        double v;
+        vmm_dof da, db;
+        size_t ka, kb, i, ia = (size_t)-1, ib = (size_t)-1;
+        char *h = strchr(line, '#');
+        int n;
+        lineno++;
+        if (h) *h = '\0';
+        n = sscanf(line, "%15s %63s %63s %lf %7s", kw, a, b, &v, extra);
+        if (n <= 0) continue;
+        if (n != 4 || strcmp(kw, "cov")) {
+            fclose(f);
+            return vmm_err_set(err, "%s:%zu: expected 'cov NAME1 NAME2 value'", path, lineno);
+        }
+        if (!isfinite(v)) {
+            fclose(f);
+            return vmm_err_set(err, "%s:%zu: field 'value': not a finite number", path, lineno);
+        }
+        if (vmm_model_find_term(model, a, &da, &ka) != VMM_OK || vmm_model_find_term(model, b, &db, &kb) != VMM_OK ||
+            da != db) {
+            fclose(f);
+            return vmm_err_set(err, "%s:%zu: '%s' '%s' are not two terms of one dof of the %s", path, lineno, a,
+                               b, vmm_model_kind_name(model->kind));
+        }
+        for (i = 0; i < mc->nfree[da]; i++) {
+            if (mc->free_idx[da][i] == ka) ia = i;
+            if (mc->free_idx[da][i] == kb) ib = i;
+        }
+        if (ia == (size_t)-1 || ib == (size_t)-1) {
+            fclose(f);
+            return vmm_err_set(err, "%s:%zu: '%s' or '%s' is fixed or tied (no covariance)", path, lineno, a, b);
+        }
+        mc->cov[da][ia * mc->nfree[da] + ib] = v;
+        mc->cov[da][ib * mc->nfree[da] + ia] = v;
+    }
+    fclose(f);
+    return 0;
+}
+
+/* Cholesky of a symmetric PSD matrix with a relative diagonal jitter when needed. */
+static int chol_psd(double *L, const double *C, size_t p, double *jitter)
+{
+    double eps = 0;
+    int attempt;
+    size_t i, j, k;
+    for (attempt = 0; attempt < 12; attempt++) {
+        int ok = 1;
+        for (i = 0; i < p && ok; i++)
+            for (j = 0; j <= i; j++) {
+                double s = C[i * p + j];
+                if (i == j) s += eps * C[i * p + i];
+                for (k = 0; k < j; k++) s -= L[i * p + k] * L[j * p + k];
+                if (i == j) {
+                    if (C[i * p + i] == 0) {
+                        L[i * p + i] = 0; /* zero variance: the coefficient is held */
+                        continue;
+                    }
+                    if (!(s > 0)) {
+                        ok = 0;
+                        break;
+                    }
+                    L[i * p + i] = sqrt(s);
+                } else {
+                    L[i * p + j] = L[j * p + j] > 0 ? s / L[j * p + j] : 0;
+                }
+            }
+        if (ok) {
+            for (i = 0; i < p; i++)
+                for (j = i + 1; j < p; j++) L[i * p + j] = 0;
+            if (eps > *jitter) *jitter = eps;
+            return 0;
+        }
+        eps = eps == 0 ? 1e-14 : eps * 10;
+    }
+    return -1;
+}
+
+int vmm_mc_init(vmm_mc *mc, const vmm_model *mean, const vmm_model_cov *cov, vmm_err *err)
+{
+    int d;
+    memset(mc, 0, sizeof *mc);
+    mc->mean = *mean;
+    for (d = 0; d < 3; d++) {
+        size_t p = cov->nfree[d];
+        mc->nfree[d] = p;
+        memcpy(mc->free_idx[d], cov->free_idx[d], sizeof mc->free_idx[d]);
+        if (p && chol_psd(mc->Lc[d], cov->cov[d], p, &mc->jitter))
+            return vmm_err_set(err, "covariance of %c is not positive semidefinite", "XYN"[d]);
+    }
+    return 0;
+}
+
+int vmm_mc_draw(vmm_model *out, const vmm_mc *mc, vmm_rng *rng)
+{
+    int d;
+    size_t i;
+    *out = mc->mean;
+    for (d = 0; d < 3; d++) {
+        double mean[VMM_MAX_TERMS], draw[VMM_MAX_TERMS];
+        vmm_real *coef = vmm_model_coef(out, (vmm_dof)d);
+        size_t p = mc->nfree[d];
+        if (!p) continue;
+        for (i = 0; i < p; i++) mean[i] = (double)coef[mc->free_idx[d][i]];
+        vmm_rng_mvn(draw, mean, mc->Lc[d], p, rng);
+        for (i = 0; i < p; i++) coef[mc->free_idx[d][i]] = (vmm_real)draw[i];
+    }
+    return vmm_model_apply_ties(out) == VMM_OK ? 0 : -1;
+}
