@@ -1,10 +1,92 @@
-/* STUB: replaced by the issue that delivers `vmm select`. */
+/* tools/cmd_select.c -- `vmm select`: model development by holdout (method.md sec. 10). */
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
 #include "cmds.h"
-const char vmm_help_select[] = "vmm select ...\n    (not built yet)";
+#include "vmm/host/identify.h"
+#include "vmm/host/io.h"
+
+const char vmm_help_select[] =
+    "vmm select --ship S [--passes N] [--train N --validation N] RUN.csv...\n"
+    "    model development (method sec. 10): sorts the runs by the size of their rudder angles,\n"
+    "    yaw rates and drift angles (each normalised by its largest value, summed): the smallest\n"
+    "    train, the medium validate, the largest test (default thirds). Trains LVMM, AVMM and\n"
+    "    MAVMM on the training runs (vmm identify's procedure), scores each on the validation\n"
+    "    runs by simulation RMSE (controls replayed from the first smoothed state) and\n"
+    "    force-prediction R^2, prints the table, retrains the best (lowest RMSE) on training +\n"
+    "    validation and prints its test-set RMSE, R^2 and coefficients.\n"
+    "      --covariances wpcc|kvlcc2, --thrust-from-rev, --xudot physical|published as vmm identify";
+
 int vmm_cmd_select(int argc, char **argv)
 {
-    (void)argc; (void)argv;
-    fprintf(stderr, "vmm select: not implemented yet\n");
-    return 2;
+    const char *ship_path = NULL, *preset = "wpcc";
+    const char **names = calloc((size_t)argc + 1, sizeof *names);
+    vmm_run *runs = NULL;
+    const vmm_run **rp = NULL;
+    size_t nruns = 0, r;
+    vmm_select_opts o;
+    vmm_ship ship;
+    vmm_err err = {{0}};
+    int i, rc = 1;
+    if (!names) return 1;
+    memset(&o, 0, sizeof o);
+    vmm_identify_opts_default(&o.ident);
+    for (i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        int has = i + 1 < argc;
+        if (!strcmp(a, "--ship") && has) ship_path = argv[++i];
+        else if (!strcmp(a, "--covariances") && has) preset = argv[++i];
+        else if (!strcmp(a, "--passes") && has) o.ident.passes = atoi(argv[++i]);
+        else if (!strcmp(a, "--train") && has) o.ntrain = atoi(argv[++i]);
+        else if (!strcmp(a, "--validation") && has) o.nval = atoi(argv[++i]);
+        else if (!strcmp(a, "--thrust-from-rev")) o.ident.thrust_source = VMM_THRUST_FROM_REV;
+        else if (!strcmp(a, "--xudot") && has) {
+            const char *v = argv[++i];
+            if (!strcmp(v, "physical")) o.ident.xudot_sign = VMM_XUDOT_PHYSICAL;
+            else if (strcmp(v, "published")) {
+                fprintf(stderr, "vmm select: --xudot: expected physical or published, got %s\n", v);
+                free(names);
+                return 2;
+            }
+        } else if (a[0] == '-' && a[1] == '-') {
+            fprintf(stderr, "vmm select: unknown option or missing value: %s (see vmm help select)\n", a);
+            free(names);
+            return 2;
+        } else names[nruns++] = a;
+    }
+    if (!ship_path || nruns == 0) {
+        fprintf(stderr, "vmm select: --ship and run files are required (see vmm help select)\n");
+        free(names);
+        return 2;
+    }
+    if (o.ident.passes < 1 || o.ident.passes > 20) {
+        fprintf(stderr, "vmm select: --passes: expected 1..20\n");
+        free(names);
+        return 2;
+    }
+    o.ident.progress = isatty(2);
+    o.out = stdout;
+    if (vmm_ship_read(&ship, ship_path, &err) || vmm_identify_opts_ship_preset(&o.ident, preset, &err)) goto fail;
+    runs = calloc(nruns, sizeof *runs);
+    rp = calloc(nruns, sizeof *rp);
+    if (!runs || !rp) { vmm_err_set(&err, "out of memory"); goto fail; }
+    for (r = 0; r < nruns; r++) vmm_run_init(&runs[r]);
+    for (r = 0; r < nruns; r++) {
+        if (vmm_run_read(&runs[r], names[r], &err)) goto fail;
+        rp[r] = &runs[r];
+    }
+    if (vmm_select(&ship, rp, names, nruns, &o, &err)) goto fail;
+    rc = 0;
+    goto cleanup;
+fail:
+    fprintf(stderr, "vmm select: %s\n", err.msg);
+cleanup:
+    if (runs)
+        for (r = 0; r < nruns; r++) vmm_run_free(&runs[r]);
+    free(runs);
+    free(rp);
+    free(names);
+    return rc;
 }
