@@ -1,0 +1,360 @@
+/* The identification procedure (vmm/host/identify.h) against the truth model that generated
+ * the data: noise-free simulated positions through EKF + RTS, the noisy data/wpcc_sim
+ * campaign, the collinearity report, Monte Carlo draws and the command line. */
+#include "testutil.h"
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "vmm/host/identify.h"
+#include "vmm/host/io.h"
+#include "vmm/host/manoeuvre.h"
+#include "vmm/host/rng.h"
+
+#define DEG (M_PI / 180.0)
+
+static vmm_ship ship;
+static vmm_model truth;
+
+static void load_truth(void)
+{
+    vmm_err err = {{0}};
+    if (vmm_ship_read(&ship, "data/wpcc.ship", &err)) fail_msg("%s", err.msg);
+    if (vmm_params_read(&truth, &ship, "data/wpcc_mavmm.params", &err)) fail_msg("%s", err.msg);
+}
+
+/* A manoeuvre of the truth model, sampled at 100 Hz, positions only kept exact (noise-free). */
+static void simulate(vmm_run *track, vmm_manoeuvre_kind kind, double rudder, double trigger, double duration)
+{
+    vmm_system sys;
+    vmm_manoeuvre m;
+    vmm_err err = {{0}};
+    assert_int_equal(vmm_system_init(&sys, &ship, &truth, VMM_THRUST_GIVEN), VMM_OK);
+    vmm_manoeuvre_default(&m, &ship);
+    m.kind = kind;
+    m.rudder = rudder * DEG;
+    m.trigger = trigger * DEG;
+    m.duration = duration;
+    m.dt_out = 0.01;
+    vmm_run_init(track);
+    if (vmm_manoeuvre_run(NULL, track, &sys, &m, NULL, NULL, &err)) fail_msg("%s", err.msg);
+}
+
+/* A pull-out: rudder 20 deg at the rudder rate, held 25 s, back to 0, 35 s more (replayed
+ * controls of the truth model). */
+static void simulate_pullout(vmm_run *track)
+{
+    vmm_system sys;
+    vmm_manoeuvre m;
+    vmm_run ctl;
+    vmm_err err = {{0}};
+    double rate = ship.rudder_rate * DEG, t, thrust;
+    static const char *cols[] = {"time", "x0", "y0", "psi", "u", "v", "r", "delta", "thrust"};
+    size_t j;
+    assert_int_equal(vmm_system_init(&sys, &ship, &truth, VMM_THRUST_GIVEN), VMM_OK);
+    if (vmm_approach_solve(&thrust, &sys, ship.speed, &err)) fail_msg("%s", err.msg);
+    vmm_run_init(&ctl);
+    for (j = 0; j < 9; j++) assert_true(vmm_run_add_col(&ctl, cols[j]) == (int)j);
+    for (t = 0; t <= 60.0 + 1e-9; t += 0.01) {
+        double d = t < 25 ? fmin(rate * t, 20 * DEG) : fmax(20 * DEG - rate * (t - 25), 0.0);
+        double row[9] = {t, 0, 0, 0, ship.speed, 0, 0, d, thrust};
+        assert_true(vmm_run_append(&ctl, row) == 0);
+    }
+    vmm_manoeuvre_default(&m, &ship);
+    m.kind = VMM_MAN_REPLAY;
+    m.replay = &ctl;
+    m.replay_name = "pull-out controls";
+    vmm_run_init(track);
+    if (vmm_manoeuvre_run(NULL, track, &sys, &m, NULL, NULL, &err)) fail_msg("%s", err.msg);
+    vmm_run_free(&ctl);
+}
+
+static void truth_turning(vmm_metrics *met, const vmm_model *model)
+{
+    vmm_system sys;
+    vmm_manoeuvre m;
+    vmm_err err = {{0}};
+    assert_int_equal(vmm_system_init(&sys, &ship, model, VMM_THRUST_GIVEN), VMM_OK);
+    vmm_manoeuvre_default(&m, &ship);
+    m.kind = VMM_MAN_TURNING;
+    m.rudder = 35 * DEG;
+    if (vmm_predict_manoeuvre(met, &sys, &m, NULL, NULL, &err)) fail_msg("%s", err.msg);
+}
+
+static double coef(const vmm_model *m, const char *name)
+{
+    vmm_dof d;
+    size_t k;
+    assert_int_equal(vmm_model_find_term(m, name, &d, &k), VMM_OK);
+    return (double)vmm_model_coef_c(m, d)[k];
+}
+
+static void print_comparison(const vmm_model *est)
+{
+    int d;
+    size_t k;
+    for (d = 0; d < 3; d++)
+        for (k = 0; k < vmm_model_nterms(&truth, (vmm_dof)d); k++) {
+            char name[VMM_NAME_MAX];
+            vmm_model_term_name(name, sizeof name, &truth, (vmm_dof)d, k);
+            print_message("  %-14s truth %10.4f  identified %10.4f (x1000)\n", name,
+                          1000 * (double)vmm_model_coef_c(&truth, (vmm_dof)d)[k],
+                          1000 * (double)vmm_model_coef_c(est, (vmm_dof)d)[k]);
+        }
+}
+
+/* Noise-free positions of zigzags and a pull-out through EKF + RTS and two passes: the
+ * identified MAVMM predicts the 35 deg turning circle's tactical diameter within 0.5 %. */
+static void test_pipeline_noise_free(void **state)
+{
+    vmm_run tr[5];
+    const vmm_run *rp[5];
+    const char *names[5] = {"zigzag 10/10", "zigzag -10/10", "zigzag 20/20", "zigzag -20/20", "pull-out"};
+    vmm_identify_opts o;
+    vmm_identify_result *res = malloc(sizeof *res);
+    vmm_metrics mt, me;
+    vmm_err err = {{0}};
+    int i;
+    (void)state;
+    load_truth();
+    simulate(&tr[0], VMM_MAN_ZIGZAG, 10, 10, 0);
+    simulate(&tr[1], VMM_MAN_ZIGZAG, -10, 10, 0);
+    simulate(&tr[2], VMM_MAN_ZIGZAG, 20, 20, 0);
+    simulate(&tr[3], VMM_MAN_ZIGZAG, -20, 20, 0);
+    simulate_pullout(&tr[4]);
+    for (i = 0; i < 5; i++) rp[i] = &tr[i];
+    vmm_identify_opts_default(&o);
+    vmm_identify_result_init(res);
+    if (vmm_identify(res, &ship, rp, names, 5, &o, &err)) fail_msg("%s", err.msg);
+    print_comparison(&res->model);
+    truth_turning(&mt, &truth);
+    truth_turning(&me, &res->model);
+    print_message("noise-free pipeline: tactical diameter %.4f m (truth %.4f m, %+.3f %%), advance %.4f m "
+                  "(truth %.4f m, %+.3f %%)\n", me.tactical_diameter, mt.tactical_diameter,
+                  100 * (me.tactical_diameter / mt.tactical_diameter - 1), me.advance, mt.advance,
+                  100 * (me.advance / mt.advance - 1));
+    assert_close(me.tactical_diameter, mt.tactical_diameter, 0.005, 0);
+    assert_true(res->nsamples > 10000);
+    assert_true(res->r2[1] > 0.99 && res->r2[2] > 0.99);
+    /* the collinearity report runs and CHOLMOD agrees with the dense Cholesky */
+    {
+        char *buf = NULL;
+        size_t len = 0;
+        FILE *f = open_memstream(&buf, &len);
+        double diff;
+        const char *p;
+        assert_non_null(f);
+        if (vmm_collinearity_report(f, res, &ship, VMM_THRUST_GIVEN, 0, &err)) fail_msg("%s", err.msg);
+        fclose(f);
+        print_message("%s", buf);
+        p = buf;
+        for (i = 0; i < 3; i++) {
+            p = strstr(p, "max relative difference from the dense solve");
+            assert_non_null(p);
+            p += strlen("max relative difference from the dense solve");
+            diff = strtod(p, NULL);
+            assert_true(diff < 1e-8);
+        }
+        assert_non_null(strstr(buf, "numerical rank 5/5"));
+        assert_non_null(strstr(buf, "positive definite"));
+        free(buf);
+    }
+    vmm_identify_result_free(res);
+    free(res);
+    for (i = 0; i < 5; i++) vmm_run_free(&tr[i]);
+}
+
+/* The noisy synthetic campaign data/wpcc_sim (made by `make data` with vmm simulate). */
+static void test_wpcc_sim(void **state)
+{
+    static const char *files[] = {"data/wpcc_sim/zigzag_10_10.csv", "data/wpcc_sim/zigzag_-10_10.csv",
+                                  "data/wpcc_sim/zigzag_20_20.csv", "data/wpcc_sim/zigzag_-20_20.csv",
+                                  "data/wpcc_sim/pullout_20.csv"};
+    vmm_run tr[5];
+    const vmm_run *rp[5];
+    vmm_identify_opts o;
+    vmm_identify_result *res = malloc(sizeof *res);
+    vmm_metrics mt, me;
+    vmm_err err = {{0}};
+    int i;
+    struct { const char *a, *b; } sums[] = {{"Xu", "Xuu"}, {"Yr", "Yur"}, {"Nr", "Nur"}, {"Xvr", NULL},
+                                            {"Yv", NULL},  {"Nv", NULL},  {"Ndelta", NULL}};
+    (void)state;
+    load_truth();
+    for (i = 0; i < 5; i++) {
+        vmm_run_init(&tr[i]);
+        if (vmm_run_read(&tr[i], files[i], &err)) fail_msg("%s (run make data)", err.msg);
+        rp[i] = &tr[i];
+    }
+    vmm_identify_opts_default(&o);
+    vmm_identify_result_init(res);
+    if (vmm_identify(res, &ship, rp, files, 5, &o, &err)) fail_msg("%s", err.msg);
+    print_comparison(&res->model);
+    for (i = 0; i < 7; i++) {
+        double t = coef(&truth, sums[i].a) + (sums[i].b ? coef(&truth, sums[i].b) : 0);
+        double e = coef(&res->model, sums[i].a) + (sums[i].b ? coef(&res->model, sums[i].b) : 0);
+        print_message("  %s%s%s: truth %.5f identified %.5f (x1000), %+.2f %%\n", sums[i].a, sums[i].b ? "+" : "",
+                      sums[i].b ? sums[i].b : "", 1000 * t, 1000 * e, 100 * (e / t - 1));
+        if (strcmp(sums[i].a, "Nv")) assert_close(e, t, 0.05, 0);
+    }
+    truth_turning(&mt, &truth);
+    truth_turning(&me, &res->model);
+    print_message("wpcc_sim: advance %.4f m (truth %.4f, %+.3f %%), tactical diameter %.4f m (truth %.4f, %+.3f %%)\n",
+                  me.advance, mt.advance, 100 * (me.advance / mt.advance - 1), me.tactical_diameter,
+                  mt.tactical_diameter, 100 * (me.tactical_diameter / mt.tactical_diameter - 1));
+    assert_close(me.advance, mt.advance, 0.02, 0);
+    assert_close(me.tactical_diameter, mt.tactical_diameter, 0.02, 0);
+    vmm_identify_result_free(res);
+    free(res);
+    for (i = 0; i < 5; i++) vmm_run_free(&tr[i]);
+}
+
+/* A rudder that follows the yaw rate exactly (a proportional autopilot, delta = -2 r') makes
+ * the delta feature a duplicate of the r feature: the error names both. */
+static void test_duplicate_feature(void **state)
+{
+    vmm_ident_data data;
+    vmm_model brix, est;
+    vmm_lsq_result reg[3];
+    vmm_err err = {{0}};
+    size_t i, n = 500;
+    (void)state;
+    load_truth();
+    assert_int_equal(vmm_brix(&brix, &ship, VMM_XUDOT_PUBLISHED), VMM_OK);
+    memset(&data, 0, sizeof data);
+    data.n = n;
+    data.name = "autopilot run";
+    data.t = calloc(n, sizeof *data.t);
+    data.x = calloc(n * 6, sizeof *data.x);
+    data.acc = calloc(n * 3, sizeof *data.acc);
+    data.c = calloc(n, sizeof *data.c);
+    for (i = 0; i < n; i++) {
+        double t = 0.1 * (double)i, u = 0.9 + 0.05 * sin(0.1 * t), v = 0.03 * sin(0.3 * t), r = 0.05 * cos(0.2 * t);
+        data.t[i] = t;
+        data.x[i * 6 + 3] = u;
+        data.x[i * 6 + 4] = v;
+        data.x[i * 6 + 5] = r;
+        data.acc[i * 3 + 0] = 0.001 * cos(t);
+        data.acc[i * 3 + 1] = 0.002 * sin(0.7 * t);
+        data.acc[i * 3 + 2] = 0.001 * sin(1.3 * t);
+        data.c[i].delta = -2.0 * r * ship.L / sqrt(u * u + v * v);
+        data.c[i].thrust = 10;
+    }
+    assert_int_equal(vmm_identify_regress(&est, reg, NULL, NULL, NULL, &ship, VMM_LVMM, &brix, VMM_THRUST_GIVEN,
+                                          &data, 1, 0, &err), -1);
+    print_message("%s\n", err.msg);
+    assert_non_null(strstr(err.msg, "'Ndelta'"));
+    assert_non_null(strstr(err.msg, "'Nr'"));
+    assert_non_null(strstr(err.msg, "collinear"));
+    vmm_ident_data_free(&data);
+}
+
+/* Monte Carlo: the tied terms follow N in every draw, the sample covariance of the draws
+ * approaches the regression covariance, and the covariance file round-trips. */
+static void test_monte_carlo(void **state)
+{
+    vmm_model_cov mc, mc2;
+    vmm_mc *m = malloc(sizeof *m);
+    vmm_rng rng;
+    vmm_model draw;
+    vmm_err err = {{0}};
+    const char *dir = vmm_test_tmpdir();
+    char path[512];
+    double sx = 0, sxx = 0, sy = 0, syy = 0, sxy = 0;
+    int i, n = 20000;
+    size_t iu = 0, iuu = 1;
+    (void)state;
+    load_truth();
+    vmm_model_cov_from_se(&mc, &truth); /* zero: se unknown in the truth file */
+    /* a hand-made covariance on X: Xu, Xuu strongly negatively correlated (as u' ~ 1 makes them) */
+    mc.cov[0][iu * mc.nfree[0] + iu] = 4e-6;
+    mc.cov[0][iuu * mc.nfree[0] + iuu] = 4e-6;
+    mc.cov[0][iu * mc.nfree[0] + iuu] = mc.cov[0][iuu * mc.nfree[0] + iu] = -3.9e-6;
+    mc.cov[2][4 * mc.nfree[2] + 4] = 1e-8; /* Ndelta */
+    assert_int_equal(mc.nfree[0], 5);
+    assert_int_equal(mc.free_idx[2][4], 4);
+    if (vmm_mc_init(m, &truth, &mc, &err)) fail_msg("%s", err.msg);
+    vmm_rng_seed(&rng, 42);
+    for (i = 0; i < n; i++) {
+        double a, b;
+        assert_int_equal(vmm_mc_draw(&draw, m, &rng), 0);
+        a = (double)draw.X[0] - (double)truth.X[0];
+        b = (double)draw.X[1] - (double)truth.X[1];
+        sx += a; sxx += a * a; sy += b; syy += b * b; sxy += a * b;
+        assert_close(draw.Y[4], draw.N[4] / draw.x_r_prime, 1e-12, 0);
+        assert_close(draw.X[2], truth.X[2], 0, 0); /* zero variance: held */
+    }
+    assert_close(sxx / n, 4e-6, 0.05, 0);
+    assert_close(syy / n, 4e-6, 0.05, 0);
+    assert_close(sxy / n, -3.9e-6, 0.05, 0);
+    assert_close(sx / n, 0, 0, 3e-5);
+    snprintf(path, sizeof path, "%s/m.cov", dir);
+    if (vmm_model_cov_write(&mc, &truth, path, &err)) fail_msg("%s", err.msg);
+    assert_int_equal(vmm_model_cov_read(&mc2, &truth, path, &err), 0);
+    for (i = 0; i < 25; i++) assert_close(mc2.cov[0][i], mc.cov[0][i], 1e-15, 0);
+    snprintf(path, sizeof path, "%s/none.cov", dir);
+    assert_int_equal(vmm_model_cov_read(&mc2, &truth, path, &err), 1);
+    snprintf(path, sizeof path, "%s/bad.cov", dir);
+    vmm_test_write(path, "cov Xu Yv 1e-6\n");
+    assert_int_equal(vmm_model_cov_read(&mc2, &truth, path, &err), -1);
+    assert_non_null(strstr(err.msg, "bad.cov:1"));
+    free(m);
+}
+
+/* The command line: table, parameter file with se, covariance file; bad input errors. */
+static void test_cli(void **state)
+{
+    static char out[65536];
+    const char *dir = vmm_test_tmpdir();
+    int st;
+    (void)state;
+    st = vmm_test_run(out, sizeof out, "%s identify --ship data/wpcc.ship --model mavmm --passes 1 "
+                      "data/wpcc_sim/zigzag_20_20.csv data/wpcc_sim/zigzag_-20_20.csv data/wpcc_sim/pullout_20.csv "
+                      "--out %s/id.params", vmm_test_prog(), dir);
+    if (st) fail_msg("%s", out);
+    assert_non_null(strstr(out, "value*1000"));
+    assert_non_null(strstr(out, "Nvvdelta"));
+    assert_non_null(strstr(out, "tied"));
+    {
+        vmm_model m;
+        vmm_err err = {{0}};
+        char p[512];
+        snprintf(p, sizeof p, "%s/id.params", dir);
+        load_truth();
+        if (vmm_params_read(&m, &ship, p, &err)) fail_msg("%s", err.msg);
+        assert_true(m.seN[1] > 0);
+        assert_close(m.N[1], truth.N[1], 0.2, 0);
+        snprintf(p, sizeof p, "%s/id.params.cov", dir);
+        {
+            vmm_model_cov mc;
+            assert_int_equal(vmm_model_cov_read(&mc, &m, p, &err), 0);
+            assert_close(sqrt(mc.cov[2][1 * mc.nfree[2] + 1]), m.seN[1], 1e-9, 0);
+        }
+    }
+    /* a run without delta */
+    {
+        char p[512];
+        snprintf(p, sizeof p, "%s/nodelta.csv", dir);
+        vmm_test_write(p, "time,x0,y0,psi,thrust\n0,0,0,0,10\n0.01,0.01,0,0,10\n0.02,0.02,0,0,10\n");
+        st = vmm_test_run(out, sizeof out, "%s identify --ship data/wpcc.ship --model mavmm %s --out %s/x.params",
+                          vmm_test_prog(), p, dir);
+        assert_int_not_equal(st, 0);
+        assert_non_null(strstr(out, "nodelta.csv"));
+        assert_non_null(strstr(out, "delta"));
+    }
+    st = vmm_test_run(out, sizeof out, "%s identify --ship data/wpcc.ship --model xvmm x.csv --out y", vmm_test_prog());
+    assert_int_not_equal(st, 0);
+    assert_non_null(strstr(out, "--model"));
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_duplicate_feature),
+        cmocka_unit_test(test_monte_carlo),
+        cmocka_unit_test(test_pipeline_noise_free),
+        cmocka_unit_test(test_wpcc_sim),
+        cmocka_unit_test(test_cli),
+    };
+    return cmocka_run_group_tests_name("identify", tests, NULL, NULL);
+}
