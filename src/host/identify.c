@@ -101,10 +101,9 @@ int vmm_run_controls(vmm_controls *c, const vmm_run *run, const char *name, int 
             return vmm_err_set(err, "%s:%zu: column 'thrust': not a finite number", name, vmm_run_line(run, i));
         if (need_thrust && src == VMM_THRUST_FROM_REV && !isfinite((double)c[i].rev))
             return vmm_err_set(err, "%s:%zu: column 'rev': not a finite number", name, vmm_run_line(run, i));
-        if (!need_thrust) {
-            if (!isfinite((double)c[i].thrust)) c[i].thrust = 0;
-            if (!isfinite((double)c[i].rev)) c[i].rev = 0;
-        }
+        /* a control the model does not use is 0 (the filter requires finite controls) */
+        if (!(need_thrust && src == VMM_THRUST_GIVEN) && !isfinite((double)c[i].thrust)) c[i].thrust = 0;
+        if (!(need_thrust && src == VMM_THRUST_FROM_REV) && !isfinite((double)c[i].rev)) c[i].rev = 0;
     }
     return 0;
 }
