@@ -118,6 +118,8 @@ int vmm_cmd_identify(int argc, char **argv)
     }
     if (vmm_identify(res, &ship, rp, names, nruns, &o, &err)) goto fail;
     if (res->warning[0]) fprintf(stderr, "vmm identify: warning: %s\n", res->warning);
+    if (res->dropped[0])
+        printf("# fixed at 0, structurally collinear in the prime system (u'^2 + v'^2 = 1): %s\n", res->dropped);
     vmm_identify_fprint_table(stdout, &res->model);
     printf("# %zu samples from %zu runs (%zu below the minimum speed), %d passes, R^2 X %.6f Y %.6f N %.6f\n",
            res->nsamples, nruns, res->nslow, o.passes, res->r2[0], res->r2[1], res->r2[2]);

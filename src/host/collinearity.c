@@ -111,15 +111,7 @@ int vmm_collinearity_report(FILE *f, const vmm_identify_result *res, const vmm_s
         vmm_err_set(err, "out of memory");
         goto done;
     }
-    if (vmm_model_init(&tmpl, res->model.kind, ship) != VMM_OK) {
-        vmm_err_set(err, "collinearity: model init failed");
-        goto done;
-    }
-    tmpl.Xudot = res->model.Xudot;
-    tmpl.Yvdot = res->model.Yvdot;
-    tmpl.Yrdot = res->model.Yrdot;
-    tmpl.Nvdot = res->model.Nvdot;
-    tmpl.Nrdot = res->model.Nrdot;
+    tmpl = res->model; /* terms, flags (structurally dropped terms fixed), added masses */
     if (vmm_system_init(sys, ship, &tmpl, src) != VMM_OK || vmm_ident_init(id, sys) != VMM_OK) {
         vmm_err_set(err, "collinearity: system init failed");
         goto done;

@@ -188,10 +188,69 @@ void vmm_singular_message(char *buf, size_t size, const vmm_model *model, vmm_do
              " (1 - R^2 = %.3g; remove one of them or add runs that separate them)", (double)reg->pivot);
 }
 
+
+/* Terms whose monomials are linear combinations of other free terms' monomials for EVERY
+ * sample, because u'^2 + v'^2 = 1 in the prime system (e.g. AVMM: u'^2 v' = v' - v'^3), can
+ * never be separated by any data. They are found on synthetic primed samples and fixed at 0
+ * (flag VMM_TERM_FIXED) before the regression; names go to note. Data-dependent collinearity
+ * is left to the regression, which reports it as an error. */
+static int structural_reduce(vmm_model *tmpl, char *note, size_t nsize)
+{
+    vmm_lsq *acc = malloc(sizeof *acc);
+    vmm_lsq_result *lr = malloc(sizeof *lr);
+    unsigned long long s = 0x9E3779B97F4A7C15ULL;
+    int d, guard;
+    if (!acc || !lr) {
+        free(acc);
+        free(lr);
+        return -1;
+    }
+    if (note && nsize) note[0] = '\0';
+    for (d = 0; d < 3; d++)
+        for (guard = 0; guard < VMM_MAX_TERMS; guard++) {
+            vmm_real feat[VMM_MAX_TERMS], prime[VMM_NPRIME], lab = 0;
+            size_t idx[VMM_MAX_TERMS], nf = 0, i, k;
+            int j;
+            unsigned char *fl = d == 0 ? tmpl->flagX : d == 1 ? tmpl->flagY : tmpl->flagN;
+            (void)vmm_model_features(feat, &nf, idx, tmpl, (vmm_dof)d, (vmm_real[VMM_NPRIME]){1, 0, 0, 0, 0, 1});
+            if (nf == 0 || vmm_lsq_init(acc, nf, 1) != VMM_OK) break;
+            for (i = 0; i < 400; i++) {
+                double rnd[4], beta;
+                for (j = 0; j < 4; j++) {
+                    s = s * 6364136223846793005ULL + 1442695040888963407ULL;
+                    rnd[j] = (double)(s >> 11) / 9007199254740992.0 * 2 - 1;
+                }
+                beta = 0.6 * rnd[0];
+                prime[VMM_PU] = (vmm_real)cos(beta);
+                prime[VMM_PV] = (vmm_real)sin(beta);
+                prime[VMM_PR] = (vmm_real)(0.8 * rnd[1]);
+                prime[VMM_PDELTA] = (vmm_real)(0.6 * rnd[2]);
+                prime[VMM_PT] = (vmm_real)(0.002 * (1.5 + rnd[3]));
+                prime[VMM_PVSPEED] = 1;
+                if (vmm_model_features(feat, &nf, idx, tmpl, (vmm_dof)d, prime) != VMM_OK) break;
+                (void)vmm_lsq_add(acc, feat, &lab);
+            }
+            if (vmm_lsq_solve(lr, acc, NULL, (vmm_real)1e-9) != VMM_ESINGULAR) break;
+            k = idx[lr->bad];
+            fl[k] = VMM_TERM_FIXED;
+            vmm_model_coef(tmpl, (vmm_dof)d)[k] = 0;
+            if (note && nsize) {
+                char name[VMM_NAME_MAX];
+                size_t len = strlen(note);
+                vmm_model_term_name(name, sizeof name, tmpl, (vmm_dof)d, k);
+                snprintf(note + len, nsize - len, "%s%s", len ? " " : "", name);
+            }
+        }
+    free(acc);
+    free(lr);
+    return 0;
+}
+
 int vmm_identify_regress(vmm_model *model, vmm_lsq_result *reg, double *r2, size_t *nsamples,
                          size_t *nslow, const vmm_ship *ship, vmm_model_kind kind,
                          const vmm_model *am_model, vmm_thrust_source src,
-                         const vmm_ident_data *data, size_t nruns, double rank_tol, vmm_err *err)
+                         const vmm_ident_data *data, size_t nruns, double rank_tol, char *note,
+                         size_t note_size, vmm_err *err)
 {
     vmm_model tmpl;
     vmm_system *sys = NULL;
@@ -201,6 +260,7 @@ int vmm_identify_regress(vmm_model *model, vmm_lsq_result *reg, double *r2, size
     size_t r, i, nused = 0;
     int d, rc = -1;
     double ssr[3] = {0, 0, 0}, sl[3] = {0, 0, 0}, sll[3] = {0, 0, 0};
+    char dropped[256];
     st = vmm_model_init(&tmpl, kind, ship);
     if (st != VMM_OK) return vmm_err_set(err, "model init: %s", vmm_status_str(st));
     tmpl.Xudot = am_model->Xudot;
@@ -208,6 +268,8 @@ int vmm_identify_regress(vmm_model *model, vmm_lsq_result *reg, double *r2, size
     tmpl.Yrdot = am_model->Yrdot;
     tmpl.Nvdot = am_model->Nvdot;
     tmpl.Nrdot = am_model->Nrdot;
+    if (structural_reduce(&tmpl, dropped, sizeof dropped)) return vmm_err_set(err, "out of memory");
+    if (note && note_size) snprintf(note, note_size, "%s", dropped);
     sys = malloc(sizeof *sys);
     id = malloc(sizeof *id);
     if (!sys || !id) {
@@ -346,7 +408,8 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
         t0 = now_s();
         if (o->progress) fprintf(stderr, "pass %d/%d: regression (%s)\n", pass, o->passes, vmm_model_kind_name(o->kind));
         if (vmm_identify_regress(&res->model, res->reg, res->r2, &res->nsamples, &res->nslow, ship,
-                                 o->kind, &init, o->thrust_source, res->data, nruns, o->rank_tol, err)) {
+                                 o->kind, &init, o->thrust_source, res->data, nruns, o->rank_tol,
+                                 res->dropped, sizeof res->dropped, err)) {
             vmm_err_prefix(err, "pass %d", pass);
             goto done;
         }
@@ -354,7 +417,7 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
             if (o->filter_kind == o->kind) {
                 fmodel = res->model;
             } else if (vmm_identify_regress(&tmp, treg, NULL, NULL, NULL, ship, o->filter_kind, &init,
-                                            o->thrust_source, res->data, nruns, o->rank_tol, err)) {
+                                            o->thrust_source, res->data, nruns, o->rank_tol, NULL, 0, err)) {
                 snprintf(res->warning, sizeof res->warning,
                          "pass %d: the %s could not be identified for filtering (%.120s); filtering with the %s instead",
                          pass, vmm_model_kind_name(o->filter_kind), err ? err->msg : "", vmm_model_kind_name(o->kind));

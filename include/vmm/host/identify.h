@@ -71,6 +71,7 @@ typedef struct vmm_identify_result {
     vmm_ident_data *data;         /* [nruns] the last pass's smoothed runs (freed by _free) */
     double t_filter, t_regress;   /* wall-clock seconds spent filtering+smoothing, regressing */
     char warning[256];            /* non-fatal notes (e.g. filter model fell back) */
+    char dropped[256];            /* terms fixed at 0 as structurally collinear (see _regress) */
 } vmm_identify_result;
 
 void vmm_identify_result_init(vmm_identify_result *r);
@@ -92,11 +93,16 @@ void vmm_ident_data_free(vmm_ident_data *d);
  * One regression of `kind` over already smoothed data: result model (with se) and regressions;
  * added masses from am_model. On a rank-deficient system -1 with err naming the dof and the
  * collinear features ("N: feature 'Nuu' is collinear with 'N0', 'Nu'"). r2 may be NULL.
+ * Terms that no data can separate, because u'^2 + v'^2 = 1 makes their monomials linear
+ * combinations of other terms' (AVMM: u'^2 v' = v' - v'^3, u'^2 r' = r' - v'^2 r',
+ * u' v'^2 = u' - u'^3, u'^2 delta = delta - v'^2 delta), are found on synthetic samples
+ * first, fixed at 0 and their names written to note[note_size] (may be NULL), space separated.
  */
 int vmm_identify_regress(vmm_model *model, vmm_lsq_result *reg, double *r2, size_t *nsamples,
                          size_t *nslow, const vmm_ship *ship, vmm_model_kind kind,
                          const vmm_model *am_model, vmm_thrust_source src,
-                         const vmm_ident_data *data, size_t nruns, double rank_tol, vmm_err *err);
+                         const vmm_ident_data *data, size_t nruns, double rank_tol, char *note,
+                         size_t note_size, vmm_err *err);
 
 /* The whole procedure over nruns runs (names for messages). -1 with err. */
 int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *const *runs,
