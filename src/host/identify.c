@@ -35,6 +35,11 @@ void vmm_identify_opts_default(vmm_identify_opts *o)
     vmm_filter_settings_default(&o->later);
     set_pass(&o->first, 0.003, 0.003, 0.019, 0.05, 0.5);
     set_pass(&o->later, 0.003, 0.003, 0.0019, 0.05, 0.5);
+    /* The method's P0 takes the velocity variances from Q (~1e-5), far below the error of the
+       five-sample finite-difference initial velocity on noisy positions (~0.1 m/s): the filter
+       then trusts a wrong start for many seconds. P0 consistent with that error instead. */
+    o->first.p0 = VMM_P0_DATA;
+    o->later.p0 = VMM_P0_DATA;
     o->rank_tol = 0;
     o->progress = 0;
 }
