@@ -41,6 +41,7 @@ void vmm_identify_opts_default(vmm_identify_opts *o)
     o->first.p0 = VMM_P0_DATA;
     o->later.p0 = VMM_P0_DATA;
     o->rank_tol = 0;
+    o->trim = 1.0;
     o->progress = 0;
 }
 
@@ -114,8 +115,9 @@ int vmm_run_controls(vmm_controls *c, const vmm_run *run, const char *name, int 
 }
 
 int vmm_ident_data_filter(vmm_ident_data *data, const vmm_run *run, const char *name,
-                          const vmm_system *sys, const vmm_filter_settings *s, vmm_err *err)
+                          const vmm_system *sys, const vmm_filter_settings *s, double trim, vmm_err *err)
 {
+    size_t i0, i1;
     static const char *const req[] = {"time", "x0", "y0", "psi", "delta", NULL};
     int jt, jx, jy, jp;
     size_t n, i;
@@ -162,8 +164,22 @@ int vmm_ident_data_filter(vmm_ident_data *data, const vmm_run *run, const char *
     }
     free(z);
     data->name = name;
-    for (i = 0; i < n * 6; i++) data->x[i] = fr.x[i];
-    for (i = 0; i < n * 3; i++) data->acc[i] = (vmm_real)fr.acc[i];
+    /* the samples more than trim seconds from both ends */
+    for (i0 = 0; i0 < n && data->t[i0] < data->t[0] + trim; i0++) {}
+    for (i1 = n; i1 > i0 && data->t[i1 - 1] > data->t[n - 1] - trim; i1--) {}
+    if (i1 < i0 + 3) {
+        vmm_filter_result_free(&fr);
+        vmm_ident_data_free(data);
+        return vmm_err_set(err, "%s: fewer than 3 samples left after trimming %g s at both ends", name, trim);
+    }
+    for (i = i0; i < i1; i++) {
+        size_t j, k = i - i0;
+        data->t[k] = data->t[i];
+        data->c[k] = data->c[i];
+        for (j = 0; j < 6; j++) data->x[k * 6 + j] = fr.x[i * 6 + j];
+        for (j = 0; j < 3; j++) data->acc[k * 3 + j] = (vmm_real)fr.acc[i * 3 + j];
+    }
+    data->n = i1 - i0;
     vmm_filter_result_free(&fr);
     return 0;
 }
@@ -403,7 +419,7 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
             if (o->progress)
                 fprintf(stderr, "pass %d/%d: filtering %s (%zu/%zu) with the %s\n", pass, o->passes,
                         names[r], r + 1, nruns, vmm_model_kind_name(fmodel.kind));
-            if (vmm_ident_data_filter(&res->data[r], runs[r], names[r], sys, s, err)) {
+            if (vmm_ident_data_filter(&res->data[r], runs[r], names[r], sys, s, o->trim, err)) {
                 vmm_err_prefix(err, "pass %d", pass);
                 goto done;
             }

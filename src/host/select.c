@@ -73,9 +73,19 @@ static int replay_rmse(double *rmse, const vmm_system *sys, const vmm_run *run, 
     jv = vmm_run_add_col(&copy, "v");
     jr = vmm_run_add_col(&copy, "r");
     if (ju < 0 || jv < 0 || jr < 0) goto done;
-    for (i = 0; i < run->n; i++) {
-        if (vmm_run_append(&copy, NULL) < 0) goto done;
-        for (j = 0; j < (int)run->ncol; j++) VMM_RUN_AT(&copy, i, j) = VMM_RUN_AT(run, i, j);
+    {
+        int jt = vmm_run_col(run, "time");
+        size_t k = 0;
+        for (i = 0; i < run->n; i++) {
+            if (jt >= 0 && VMM_RUN_AT(run, i, jt) < data->t[0] - 1e-9) continue; /* trimmed start */
+            if (vmm_run_append(&copy, NULL) < 0) goto done;
+            for (j = 0; j < (int)run->ncol; j++) VMM_RUN_AT(&copy, k, j) = VMM_RUN_AT(run, i, j);
+            k++;
+        }
+        if (k < 2) {
+            vmm_err_set(err, "%s: too few samples to replay", name);
+            goto done;
+        }
     }
     for (j = 0; j < 6; j++) VMM_RUN_AT(&copy, 0, vmm_run_col(&copy, st[j])) = (double)data->x[j];
     vmm_manoeuvre_default(&m, &sys->ship);
@@ -126,7 +136,7 @@ static int score_model(score *sc, const vmm_ship *ship, const vmm_model *model, 
         double rm;
         vmm_err e2 = {{0}};
         const vmm_run *run = runs[set[i]];
-        if (vmm_ident_data_filter(&data, run, names[set[i]], fsys, &io->later, err)) goto done;
+        if (vmm_ident_data_filter(&data, run, names[set[i]], fsys, &io->later, io->trim, err)) goto done;
         for (k = 0; k < data.n; k++) {
             vmm_real res3[3], lab[3];
             if (vmm_ident_residual(res3, lab, sys, model, data.x + k * 6, data.acc + k * 3, &data.c[k]) != VMM_OK)

@@ -40,6 +40,10 @@ typedef struct vmm_identify_opts {
     vmm_filter_settings first;    /* first-pass covariances (default wPCC first pass) */
     vmm_filter_settings later;    /* later-pass covariances (default wPCC later passes) */
     double rank_tol;              /* <= 0: VMM_LSQ_RANK_TOL */
+    double trim;                  /* [s] samples this close to either end of a run are left out
+                                     of the regression: the smoother's start-up transient (the
+                                     initial velocity from five noisy samples) gives accelerations
+                                     of m/s^2 there (default 1 s) */
     int progress;                 /* 1: progress lines on stderr */
 } vmm_identify_opts;
 
@@ -84,9 +88,9 @@ int vmm_run_controls(vmm_controls *c, const vmm_run *run, const char *name, int 
                      vmm_thrust_source src, vmm_err *err);
 
 /* Filters and smooths one run with a system and settings into data (allocated; names the run
- * in errors). */
+ * in errors), keeping the samples more than trim [s] from both ends. */
 int vmm_ident_data_filter(vmm_ident_data *data, const vmm_run *run, const char *name,
-                          const vmm_system *sys, const vmm_filter_settings *s, vmm_err *err);
+                          const vmm_system *sys, const vmm_filter_settings *s, double trim, vmm_err *err);
 void vmm_ident_data_free(vmm_ident_data *d);
 
 /*
