@@ -242,7 +242,7 @@ static void test_duplicate_feature(void **state)
         data.c[i].thrust = 10;
     }
     assert_int_equal(vmm_identify_regress(&est, reg, NULL, NULL, NULL, &ship, VMM_LVMM, &brix, VMM_THRUST_GIVEN,
-                                          &data, 1, 0, NULL, 0, &err), -1);
+                                          &data, 1, 0, 0, NULL, 0, &err), -1);
     print_message("%s\n", err.msg);
     assert_non_null(strstr(err.msg, "'Ndelta'"));
     assert_non_null(strstr(err.msg, "'Nr'"));

@@ -120,6 +120,9 @@ int vmm_cmd_identify(int argc, char **argv)
     if (res->warning[0]) fprintf(stderr, "vmm identify: warning: %s\n", res->warning);
     if (res->dropped[0])
         printf("# fixed at 0, structurally collinear in the prime system (u'^2 + v'^2 = 1): %s\n", res->dropped);
+    if (res->filter_dropped[0] && o.passes > 1)
+        printf("# the %s used for filtering has these terms fixed at 0 (collinear): %s\n",
+               vmm_model_kind_name(res->filter_model.kind), res->filter_dropped);
     vmm_identify_fprint_table(stdout, &res->model);
     printf("# %zu samples from %zu runs (%zu below the minimum speed), %d passes, R^2 X %.6f Y %.6f N %.6f\n",
            res->nsamples, nruns, res->nslow, o.passes, res->r2[0], res->r2[1], res->r2[2]);

@@ -40,6 +40,9 @@ void vmm_identify_opts_default(vmm_identify_opts *o)
        then trusts a wrong start for many seconds. P0 consistent with that error instead. */
     o->first.p0 = VMM_P0_DATA;
     o->later.p0 = VMM_P0_DATA;
+    /* and the initial velocity from 0.5 s of samples (method: 5 samples) at 100 Hz */
+    o->first.n_init = 50;
+    o->later.n_init = 50;
     o->rank_tol = 0;
     o->trim = 1.0;
     o->progress = 0;
@@ -270,8 +273,8 @@ static int structural_reduce(vmm_model *tmpl, char *note, size_t nsize)
 int vmm_identify_regress(vmm_model *model, vmm_lsq_result *reg, double *r2, size_t *nsamples,
                          size_t *nslow, const vmm_ship *ship, vmm_model_kind kind,
                          const vmm_model *am_model, vmm_thrust_source src,
-                         const vmm_ident_data *data, size_t nruns, double rank_tol, char *note,
-                         size_t note_size, vmm_err *err)
+                         const vmm_ident_data *data, size_t nruns, double rank_tol,
+                         int drop_collinear, char *note, size_t note_size, vmm_err *err)
 {
     vmm_model tmpl;
     vmm_system *sys = NULL;
@@ -279,7 +282,7 @@ int vmm_identify_regress(vmm_model *model, vmm_lsq_result *reg, double *r2, size
     vmm_dof bad = VMM_DOF_X;
     vmm_status st;
     size_t r, i, nused = 0;
-    int d, rc = -1;
+    int d, rc = -1, attempt;
     double ssr[3] = {0, 0, 0}, sl[3] = {0, 0, 0}, sll[3] = {0, 0, 0};
     char dropped[256];
     st = vmm_model_init(&tmpl, kind, ship);
@@ -297,32 +300,45 @@ int vmm_identify_regress(vmm_model *model, vmm_lsq_result *reg, double *r2, size
         vmm_err_set(err, "out of memory");
         goto done;
     }
-    st = vmm_system_init(sys, ship, &tmpl, src);
-    if (st != VMM_OK) {
-        vmm_err_set(err, "system init: %s", vmm_status_str(st));
-        goto done;
-    }
-    st = vmm_ident_init(id, sys);
-    if (st != VMM_OK) {
-        vmm_err_set(err, "identification init: %s", vmm_status_str(st));
-        goto done;
-    }
-    for (r = 0; r < nruns; r++)
-        for (i = 0; i < data[r].n; i++) {
-            st = vmm_ident_add(id, data[r].x + i * 6, data[r].acc + i * 3, &data[r].c[i]);
-            if (st == VMM_ESPEED) continue;
-            if (st != VMM_OK) {
-                vmm_err_set(err, "%s: sample %zu (t = %g s): inverse dynamics: %s", data[r].name, i,
-                            data[r].t[i], vmm_status_str(st));
-                goto done;
-            }
-            nused++;
+    for (attempt = 0;; attempt++) {
+        st = vmm_system_init(sys, ship, &tmpl, src);
+        if (st == VMM_OK) st = vmm_ident_init(id, sys);
+        if (st != VMM_OK) {
+            vmm_err_set(err, "identification init: %s", vmm_status_str(st));
+            goto done;
         }
-    if (nused == 0) {
-        vmm_err_set(err, "no sample above the minimum speed");
-        goto done;
+        nused = 0;
+        for (r = 0; r < nruns; r++)
+            for (i = 0; i < data[r].n; i++) {
+                st = vmm_ident_add(id, data[r].x + i * 6, data[r].acc + i * 3, &data[r].c[i]);
+                if (st == VMM_ESPEED) continue;
+                if (st != VMM_OK) {
+                    vmm_err_set(err, "%s: sample %zu (t = %g s): inverse dynamics: %s", data[r].name, i,
+                                data[r].t[i], vmm_status_str(st));
+                    goto done;
+                }
+                nused++;
+            }
+        if (nused == 0) {
+            vmm_err_set(err, "no sample above the minimum speed");
+            goto done;
+        }
+        st = vmm_ident_solve(model, reg, &bad, id, rank_tol);
+        if (st == VMM_ESINGULAR && drop_collinear && attempt < 3 * VMM_MAX_TERMS &&
+            id->nfree[bad] > 1) {
+            /* fix the failing feature at 0 and solve again (rank-revealing by elimination) */
+            size_t k = id->free_idx[bad][reg[bad].bad];
+            char name[VMM_NAME_MAX];
+            size_t len = strlen(dropped);
+            vmm_model_flags(&tmpl, bad)[k] = VMM_TERM_FIXED;
+            vmm_model_coef(&tmpl, bad)[k] = 0;
+            vmm_model_term_name(name, sizeof name, &tmpl, bad, k);
+            snprintf(dropped + len, sizeof dropped - len, "%s%s", len ? " " : "", name);
+            if (note && note_size) snprintf(note, note_size, "%s", dropped);
+            continue;
+        }
+        break;
     }
-    st = vmm_ident_solve(model, reg, &bad, id, rank_tol);
     if (st == VMM_ESINGULAR) {
         char msg[900];
         vmm_singular_message(msg, sizeof msg, &tmpl, bad, &reg[bad], id->free_idx[bad]);
@@ -380,6 +396,7 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
                  const char *const *names, size_t nruns, const vmm_identify_opts *o, vmm_err *err)
 {
     vmm_model init, fmodel, tmp;
+    char fdropped[256] = "";
     vmm_lsq_result *treg = NULL;
     vmm_system *sys = NULL;
     vmm_status st;
@@ -430,7 +447,7 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
         if (o->progress) fprintf(stderr, "pass %d/%d: regression (%s)\n", pass, o->passes, vmm_model_kind_name(o->kind));
         if (vmm_identify_regress(&res->model, res->reg, res->r2, &res->nsamples, &res->nslow, ship,
                                  o->kind, &init, o->thrust_source, res->data, nruns, o->rank_tol,
-                                 res->dropped, sizeof res->dropped, err)) {
+                                 0, res->dropped, sizeof res->dropped, err)) {
             vmm_err_prefix(err, "pass %d", pass);
             goto done;
         }
@@ -438,7 +455,8 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
             if (o->filter_kind == o->kind) {
                 fmodel = res->model;
             } else if (vmm_identify_regress(&tmp, treg, NULL, NULL, NULL, ship, o->filter_kind, &init,
-                                            o->thrust_source, res->data, nruns, o->rank_tol, NULL, 0, err)) {
+                                            o->thrust_source, res->data, nruns, o->rank_tol, 1, fdropped,
+                                            sizeof fdropped, err)) {
                 snprintf(res->warning, sizeof res->warning,
                          "pass %d: the %s could not be identified for filtering (%.120s); filtering with the %s instead",
                          pass, vmm_model_kind_name(o->filter_kind), err ? err->msg : "", vmm_model_kind_name(o->kind));
@@ -446,6 +464,7 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
                 fmodel = res->model;
             } else {
                 fmodel = tmp;
+                snprintf(res->filter_dropped, sizeof res->filter_dropped, "%s", fdropped);
             }
         }
         res->t_regress += now_s() - t0;

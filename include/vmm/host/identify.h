@@ -76,6 +76,7 @@ typedef struct vmm_identify_result {
     double t_filter, t_regress;   /* wall-clock seconds spent filtering+smoothing, regressing */
     char warning[256];            /* non-fatal notes (e.g. filter model fell back) */
     char dropped[256];            /* terms fixed at 0 as structurally collinear (see _regress) */
+    char filter_dropped[256];     /* terms of the filter model fixed at 0 (structural or data) */
 } vmm_identify_result;
 
 void vmm_identify_result_init(vmm_identify_result *r);
@@ -101,12 +102,15 @@ void vmm_ident_data_free(vmm_ident_data *d);
  * combinations of other terms' (AVMM: u'^2 v' = v' - v'^3, u'^2 r' = r' - v'^2 r',
  * u' v'^2 = u' - u'^3, u'^2 delta = delta - v'^2 delta), are found on synthetic samples
  * first, fixed at 0 and their names written to note[note_size] (may be NULL), space separated.
+ * drop_collinear = 1 (used for the filter model of later passes) also fixes at 0, one by one,
+ * the features the data cannot separate (each failing pivot) instead of failing; they are
+ * appended to note.
  */
 int vmm_identify_regress(vmm_model *model, vmm_lsq_result *reg, double *r2, size_t *nsamples,
                          size_t *nslow, const vmm_ship *ship, vmm_model_kind kind,
                          const vmm_model *am_model, vmm_thrust_source src,
-                         const vmm_ident_data *data, size_t nruns, double rank_tol, char *note,
-                         size_t note_size, vmm_err *err);
+                         const vmm_ident_data *data, size_t nruns, double rank_tol,
+                         int drop_collinear, char *note, size_t note_size, vmm_err *err);
 
 /* The whole procedure over nruns runs (names for messages). -1 with err. */
 int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *const *runs,
