@@ -45,6 +45,7 @@ void vmm_identify_opts_default(vmm_identify_opts *o)
     o->later.n_init = 50;
     o->rank_tol = 0;
     o->trim = 1.0;
+    o->acc_span = 0.1;
     o->progress = 0;
 }
 
@@ -118,7 +119,8 @@ int vmm_run_controls(vmm_controls *c, const vmm_run *run, const char *name, int 
 }
 
 int vmm_ident_data_filter(vmm_ident_data *data, const vmm_run *run, const char *name,
-                          const vmm_system *sys, const vmm_filter_settings *s, double trim, vmm_err *err)
+                          const vmm_system *sys, const vmm_filter_settings *s, double trim,
+                          double acc_span, vmm_err *err)
 {
     size_t i0, i1;
     static const char *const req[] = {"time", "x0", "y0", "psi", "delta", NULL};
@@ -174,6 +176,22 @@ int vmm_ident_data_filter(vmm_ident_data *data, const vmm_run *run, const char *
         vmm_filter_result_free(&fr);
         vmm_ident_data_free(data);
         return vmm_err_set(err, "%s: fewer than 3 samples left after trimming %g s at both ends", name, trim);
+    }
+    if (acc_span > 0) {
+        /* central differences of the smoothed u, v, r over +-acc_span/2 (at least one sample) */
+        size_t a = 0, b = 0;
+        for (i = 0; i < n; i++) {
+            size_t j;
+            while (a < i && data->t[i] - data->t[a] > 0.5 * acc_span) a++;
+            if (b < i) b = i;
+            while (b + 1 < n && data->t[b + 1] - data->t[i] <= 0.5 * acc_span + 1e-12) b++;
+            {
+                size_t lo = a < i ? a : (i > 0 ? i - 1 : 0), hi = b > i ? b : (i + 1 < n ? i + 1 : n - 1);
+                double dt = data->t[hi] - data->t[lo];
+                for (j = 0; j < 3; j++)
+                    fr.acc[i * 3 + j] = ((double)fr.x[hi * 6 + 3 + j] - (double)fr.x[lo * 6 + 3 + j]) / dt;
+            }
+        }
     }
     for (i = i0; i < i1; i++) {
         size_t j, k = i - i0;
@@ -436,7 +454,7 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
             if (o->progress)
                 fprintf(stderr, "pass %d/%d: filtering %s (%zu/%zu) with the %s\n", pass, o->passes,
                         names[r], r + 1, nruns, vmm_model_kind_name(fmodel.kind));
-            if (vmm_ident_data_filter(&res->data[r], runs[r], names[r], sys, s, o->trim, err)) {
+            if (vmm_ident_data_filter(&res->data[r], runs[r], names[r], sys, s, o->trim, o->acc_span, err)) {
                 vmm_err_prefix(err, "pass %d", pass);
                 goto done;
             }

@@ -44,6 +44,10 @@ typedef struct vmm_identify_opts {
                                      of the regression: the smoother's start-up transient (the
                                      initial velocity from five noisy samples) gives accelerations
                                      of m/s^2 there (default 1 s) */
+    double acc_span;              /* [s] the accelerations are central differences of the smoothed
+                                     u, v, r over +-acc_span/2 (default 0.1 s: 10 samples at
+                                     100 Hz, which averages the smoother's sample-to-sample
+                                     jitter; <= 0: adjacent samples, the filter's own) */
     int progress;                 /* 1: progress lines on stderr */
 } vmm_identify_opts;
 
@@ -91,7 +95,8 @@ int vmm_run_controls(vmm_controls *c, const vmm_run *run, const char *name, int 
 /* Filters and smooths one run with a system and settings into data (allocated; names the run
  * in errors), keeping the samples more than trim [s] from both ends. */
 int vmm_ident_data_filter(vmm_ident_data *data, const vmm_run *run, const char *name,
-                          const vmm_system *sys, const vmm_filter_settings *s, double trim, vmm_err *err);
+                          const vmm_system *sys, const vmm_filter_settings *s, double trim,
+                          double acc_span, vmm_err *err);
 void vmm_ident_data_free(vmm_ident_data *d);
 
 /*
