@@ -18,7 +18,10 @@ const char vmm_help_identify[] =
     "    Prints the coefficient table (name, value, se, value*1000) and writes the parameter file\n"
     "    P with standard errors and the coefficient covariance beside it as P.cov.\n"
     "      --filter-model K        model identified to filter passes >= 2 (default avmm)\n"
-    "      --covariances wpcc|kvlcc2   the method's sec. 7 covariance table (default wpcc)\n"
+    "      --covariances wide|wpcc|kvlcc2  filter covariances: wpcc, kvlcc2 the method's sec. 7\n"
+    "                              tables; wide (default) q_u 3, q_v 0.3, q_r 1.9, e_pos 0.05,\n"
+    "                              e_psi 0.5 in both passes (the tables' small process noise makes\n"
+    "                              the smoother follow the poor pass-1 model)\n"
     "      --first FILE, --later FILE  filter settings files (vmm filter syntax) per pass\n"
     "      --thrust-from-rev       thrust predicted by the ship's propeller model from `rev`\n"
     "      --xudot physical|published  sign of the semi-empirical X_udot (default published)\n"
@@ -35,7 +38,7 @@ static int usage_err(const char *msg, const char *arg)
 int vmm_cmd_identify(int argc, char **argv)
 {
     const char *ship_path = NULL, *out = NULL, *initial = NULL, *first = NULL, *later = NULL;
-    const char *preset = "wpcc";
+    const char *preset = "wide";
     int report = 0, i, rc = 1;
     size_t nruns = 0, r;
     vmm_identify_opts o;

@@ -17,11 +17,11 @@ const char vmm_help_select[] =
     "    runs by simulation RMSE (controls replayed from the first smoothed state) and\n"
     "    force-prediction R^2, prints the table, retrains the best (lowest RMSE) on training +\n"
     "    validation and prints its test-set RMSE, R^2 and coefficients.\n"
-    "      --covariances wpcc|kvlcc2, --thrust-from-rev, --xudot physical|published as vmm identify";
+    "      --covariances wide|wpcc|kvlcc2, --thrust-from-rev, --xudot physical|published as vmm identify";
 
 int vmm_cmd_select(int argc, char **argv)
 {
-    const char *ship_path = NULL, *preset = "wpcc";
+    const char *ship_path = NULL, *preset = "wide";
     const char **names = calloc((size_t)argc + 1, sizeof *names);
     vmm_run *runs = NULL;
     const vmm_run **rp = NULL;

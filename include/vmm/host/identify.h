@@ -37,8 +37,8 @@ typedef struct vmm_identify_opts {
     const vmm_model *initial;     /* first-pass filter model; NULL: vmm_brix LVMM */
     vmm_xudot_sign xudot_sign;    /* for vmm_brix (default published) */
     vmm_thrust_source thrust_source;
-    vmm_filter_settings first;    /* first-pass covariances (default wPCC first pass) */
-    vmm_filter_settings later;    /* later-pass covariances (default wPCC later passes) */
+    vmm_filter_settings first;    /* first-pass covariances (default: preset "wide") */
+    vmm_filter_settings later;    /* later-pass covariances (default: preset "wide") */
     double rank_tol;              /* <= 0: VMM_LSQ_RANK_TOL */
     double trim;                  /* [s] samples this close to either end of a run are left out
                                      of the regression: the smoother's start-up transient (the
@@ -51,9 +51,12 @@ typedef struct vmm_identify_opts {
     int progress;                 /* 1: progress lines on stderr */
 } vmm_identify_opts;
 
-/* Defaults above; the covariances of method sec. 7 for wPCC. */
+/* Defaults above, covariances "wide", P0 from the initial-velocity error (VMM_P0_DATA),
+ * n_init 50, trim 1 s, acc_span 0.1 s. */
 void vmm_identify_opts_default(vmm_identify_opts *o);
-/* The sec. 7 covariance tables: "wpcc" or "kvlcc2" into first/later (h: median dt). */
+/* Covariance presets into first/later (h: median dt): "wpcc" and "kvlcc2" are the method's
+ * sec. 7 tables; "wide" (default) has q_u 3, q_v 0.3, q_r 1.9, e_pos 0.05 m, e_psi 0.5 deg in
+ * both passes (the reasons are in identify.c). */
 int vmm_identify_opts_ship_preset(vmm_identify_opts *o, const char *name, vmm_err *err);
 
 /* The smoothed samples of one run as used in the regression. */
