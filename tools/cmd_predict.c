@@ -1,13 +1,17 @@
 /* tools/cmd_predict.c -- `vmm predict`: simulate a manoeuvre and print its metrics. */
 #include <stdio.h>
 
+#include <stdlib.h>
+#include <string.h>
+
 #include "cmds.h"
 #include "sim_cli.h"
+#include "vmm/host/identify.h"
 
 const char vmm_help_predict[] =
     "vmm predict --ship S --params P --manoeuvre M [--speed U0] [--thrust N | --rev N]\n"
     "            [--rudder-rate D] [--dt H] [--duration T] [--integrator cvode|rk4] [--rtol R]\n"
-    "            [--step H]\n"
+    "            [--step H] [--monte-carlo N [--seed K]]\n"
     "    simulates like 'vmm simulate' (same options, no --out or noise) and prints one metric\n"
     "    per line, 'name value', SI units:\n"
     "      turning:A   advance transfer tactical_diameter [m], advance_limit\n"
@@ -19,7 +23,11 @@ const char vmm_help_predict[] =
     "      replay:RUN  rmse [m]: the position RMSE of the simulation against RUN's x0 y0\n"
     "    The metrics come from event location: the exact 90/180 deg heading crossings and the\n"
     "    yaw-rate zeros after each rudder reversal. Exit status 1 if the manoeuvre did not\n"
-    "    complete in --duration.";
+    "    complete in --duration.\n"
+    "    --monte-carlo N  N coefficient draws from the regression covariance (P.cov beside the\n"
+    "                     parameter file, written by vmm identify; else P's standard errors),\n"
+    "                     tied terms following N; prints NAME_mean, NAME_p2.5, NAME_p97.5 per\n"
+    "                     metric and draws_failed. --seed K: the draws' seed (default 1)";
 
 int vmm_cmd_predict(int argc, char **argv)
 {
@@ -27,8 +35,31 @@ int vmm_cmd_predict(int argc, char **argv)
     vmm_metrics met;
     vmm_err err;
     int rc;
+    int i, nargs = 0, mc = 0;
+    unsigned long long seed = 1;
+    char **args = malloc(((size_t)argc + 1) * sizeof *args);
+    if (!args) return 1;
+    /* --monte-carlo N and --seed K are this command's own (issue #4); the rest is sim_cli's */
+    for (i = 0; i < argc; i++) {
+        char *end;
+        if (i + 1 < argc && (!strcmp(argv[i], "--monte-carlo") || !strcmp(argv[i], "--seed"))) {
+            long long v = strtoll(argv[i + 1], &end, 10);
+            if (*end || v < (argv[i][2] == 'm' ? 1 : 0)) {
+                fprintf(stderr, "vmm predict: %s: expected a whole number, got '%s'\n", argv[i], argv[i + 1]);
+                free(args);
+                return 2;
+            }
+            if (argv[i][2] == 'm') mc = (int)v;
+            else seed = (unsigned long long)v;
+            i++;
+            continue;
+        }
+        args[nargs++] = argv[i];
+    }
+    args[nargs] = NULL;
     c.cmd = "predict";
-    rc = sim_cli_parse(&c, argc, argv, 0, vmm_help_predict);
+    rc = sim_cli_parse(&c, nargs, args, 0, vmm_help_predict);
+    free(args);
     if (rc == 1) return 0;
     if (rc) return rc;
     if (sim_cli_setup(&c) != 0) {
@@ -48,6 +79,12 @@ int vmm_cmd_predict(int argc, char **argv)
             printf("rmse %.6g\n", rmse);
         }
         vmm_run_free(&sim);
+        sim_cli_free(&c);
+        return rc;
+    }
+    if (mc > 0) {
+        rc = vmm_predict_monte_carlo(stdout, &c.sys, &c.man, &c.opts, c.params, mc, seed, &err) ? 1 : 0;
+        if (rc) fprintf(stderr, "vmm predict: %s\n", err.msg);
         sim_cli_free(&c);
         return rc;
     }

@@ -194,3 +194,101 @@ int vmm_mc_draw(vmm_model *out, const vmm_mc *mc, vmm_rng *rng)
     }
     return vmm_model_apply_ties(out) == VMM_OK ? 0 : -1;
 }
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y ? 1 : 0;
+}
+
+static double percentile(const double *sorted, size_t n, double p)
+{
+    double pos = p / 100.0 * (double)(n - 1);
+    size_t i = (size_t)pos;
+    double fr = pos - (double)i;
+    if (i + 1 >= n) return sorted[n - 1];
+    return sorted[i] * (1 - fr) + sorted[i + 1] * fr;
+}
+
+int vmm_predict_monte_carlo(FILE *f, const vmm_system *sys, const vmm_manoeuvre *man,
+                            const vmm_sim_opts *opts, const char *params_path, int n,
+                            uint64_t seed, vmm_err *err)
+{
+    static const char *const tnames[3] = {"advance", "transfer", "tactical_diameter"};
+    static const char *const znames[2] = {"first_overshoot", "second_overshoot"};
+    vmm_model_cov *mc = malloc(sizeof *mc);
+    vmm_mc *m = malloc(sizeof *m);
+    vmm_system *s = malloc(sizeof *s);
+    double *vals[3] = {NULL, NULL, NULL};
+    char cpath[4096];
+    vmm_rng rng;
+    int i, k, nm = man->kind == VMM_MAN_ZIGZAG ? 2 : 3, rc = -1, st;
+    size_t nok = 0, nfail = 0;
+    if (!mc || !m || !s) {
+        vmm_err_set(err, "out of memory");
+        goto done;
+    }
+    if (n < 1) {
+        vmm_err_set(err, "--monte-carlo %d: at least 1 draw", n);
+        goto done;
+    }
+    for (k = 0; k < nm; k++)
+        if (!(vals[k] = malloc((size_t)n * sizeof *vals[k]))) {
+            vmm_err_set(err, "out of memory");
+            goto done;
+        }
+    snprintf(cpath, sizeof cpath, "%s.cov", params_path);
+    st = vmm_model_cov_read(mc, &sys->model, cpath, err);
+    if (st < 0) goto done;
+    if (st == 1) {
+        vmm_model_cov_from_se(mc, &sys->model);
+        fprintf(f, "# covariance: the standard errors of %s (no %s; correlations ignored)\n", params_path, cpath);
+    } else {
+        fprintf(f, "# covariance: %s\n", cpath);
+    }
+    if (vmm_mc_init(m, &sys->model, mc, err)) goto done;
+    vmm_rng_seed(&rng, seed);
+    for (i = 0; i < n; i++) {
+        vmm_model draw;
+        vmm_manoeuvre mi = *man;
+        vmm_metrics met;
+        vmm_err e2 = {{0}};
+        if (vmm_mc_draw(&draw, m, &rng) || vmm_system_init(s, &sys->ship, &draw, sys->thrust_source) != VMM_OK ||
+            vmm_predict_manoeuvre(&met, s, &mi, opts, NULL, &e2)) {
+            nfail++;
+            continue;
+        }
+        if (nm == 3) {
+            vals[0][nok] = met.advance;
+            vals[1][nok] = met.transfer;
+            vals[2][nok] = met.tactical_diameter;
+        } else {
+            vals[0][nok] = met.first_overshoot;
+            vals[1][nok] = met.second_overshoot;
+        }
+        nok++;
+    }
+    if (nok == 0) {
+        vmm_err_set(err, "Monte Carlo: none of the %d draws completed the manoeuvre", n);
+        goto done;
+    }
+    fprintf(f, "draws %zu\n", nok);
+    for (k = 0; k < nm; k++) {
+        double mean = 0;
+        size_t j;
+        const char *name = nm == 3 ? tnames[k] : znames[k];
+        for (j = 0; j < nok; j++) mean += vals[k][j];
+        mean /= (double)nok;
+        qsort(vals[k], nok, sizeof *vals[k], cmp_double);
+        fprintf(f, "%s_mean %.6g\n%s_p2.5 %.6g\n%s_p97.5 %.6g\n", name, mean, name, percentile(vals[k], nok, 2.5),
+                name, percentile(vals[k], nok, 97.5));
+    }
+    fprintf(f, "draws_failed %zu\n", nfail);
+    rc = 0;
+done:
+    for (k = 0; k < 3; k++) free(vals[k]);
+    free(mc);
+    free(m);
+    free(s);
+    return rc;
+}

@@ -181,6 +181,17 @@ int vmm_mc_init(vmm_mc *mc, const vmm_model *mean, const vmm_model_cov *cov, vmm
  * terms follow their N counterparts (vmm_model_apply_ties). */
 int vmm_mc_draw(vmm_model *out, const vmm_mc *mc, vmm_rng *rng);
 
+#include "vmm/host/manoeuvre.h"
+/* Monte Carlo prediction (`vmm predict --monte-carlo N --seed K`): n coefficient draws of the
+ * model in sys (covariance from params_path + ".cov" when it exists, else the standard errors
+ * of the parameter file, diagonal; said on f), each simulated with the manoeuvre; prints per
+ * metric "NAME_mean v", "NAME_p2.5 v", "NAME_p97.5 v" (percentiles by linear interpolation of
+ * the sorted draws), and "draws_failed k" for draws whose manoeuvre did not complete.
+ * Returns 0, or -1 with err (no draw completed, bad covariance file). */
+int vmm_predict_monte_carlo(FILE *f, const vmm_system *sys, const vmm_manoeuvre *man,
+                            const vmm_sim_opts *opts, const char *params_path, int n,
+                            uint64_t seed, vmm_err *err);
+
 /* ---- model selection (src/host/select.c) ---- */
 typedef struct vmm_select_opts {
     vmm_identify_opts ident;      /* kind is overridden per candidate */
