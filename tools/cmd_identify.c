@@ -19,7 +19,7 @@ const char vmm_help_identify[] =
     "    P with standard errors and the coefficient covariance beside it as P.cov.\n"
     "      --filter-model K        model identified to filter passes >= 2 (default avmm)\n"
     "      --covariances wide|wpcc|kvlcc2  filter covariances: wpcc, kvlcc2 the method's sec. 7\n"
-    "                              tables; wide (default) q_u 3, q_v 0.3, q_r 1.9, e_pos 0.05,\n"
+    "                              tables; wide (default) q_u 0.3, q_v 0.3, q_r 1.9, e_pos 0.05,\n"
     "                              e_psi 0.5 in both passes (the tables' small process noise makes\n"
     "                              the smoother follow the poor pass-1 model)\n"
     "      --first FILE, --later FILE  filter settings files (vmm filter syntax) per pass\n"

@@ -34,8 +34,8 @@ void vmm_identify_opts_default(vmm_identify_opts *o)
     vmm_filter_settings_default(&o->first);
     vmm_filter_settings_default(&o->later);
     /* "wide" (see vmm_identify_opts_ship_preset) */
-    set_pass(&o->first, 3.0, 0.3, 1.9, 0.05, 0.5);
-    set_pass(&o->later, 3.0, 0.3, 1.9, 0.05, 0.5);
+    set_pass(&o->first, 0.3, 0.3, 1.9, 0.05, 0.5);
+    set_pass(&o->later, 0.3, 0.3, 1.9, 0.05, 0.5);
     /* The method's P0 takes the velocity variances from Q (~1e-5), far below the error of the
        five-sample finite-difference initial velocity on noisy positions (~0.1 m/s): the filter
        then trusts a wrong start for many seconds. P0 consistent with that error instead. */
@@ -58,9 +58,9 @@ int vmm_identify_opts_ship_preset(vmm_identify_opts *o, const char *name, vmm_er
            acceleration errors are ~0.02 m/s^2, the smoother then follows the model instead of
            the positions and the later passes converge only slowly to a biased fixed point
            (measured on the synthetic wPCC: Y_r+Y_ur +42 %, N_r+N_ur -28 % after two passes).
-           These variances (1000x q_u, 100x q_v and q_r) let the positions decide. */
-        set_pass(&o->first, 3.0, 0.3, 1.9, 0.05, 0.5);
-        set_pass(&o->later, 3.0, 0.3, 1.9, 0.05, 0.5);
+           These variances (100x the wPCC first-pass q_u, q_v, q_r) let the positions decide. */
+        set_pass(&o->first, 0.3, 0.3, 1.9, 0.05, 0.5);
+        set_pass(&o->later, 0.3, 0.3, 1.9, 0.05, 0.5);
     } else if (!strcmp(name, "wpcc")) {
         set_pass(&o->first, 0.003, 0.003, 0.019, 0.05, 0.5);
         set_pass(&o->later, 0.003, 0.003, 0.0019, 0.05, 0.5);

@@ -55,7 +55,7 @@ typedef struct vmm_identify_opts {
  * n_init 50, trim 1 s, acc_span 0.1 s. */
 void vmm_identify_opts_default(vmm_identify_opts *o);
 /* Covariance presets into first/later (h: median dt): "wpcc" and "kvlcc2" are the method's
- * sec. 7 tables; "wide" (default) has q_u 3, q_v 0.3, q_r 1.9, e_pos 0.05 m, e_psi 0.5 deg in
+ * sec. 7 tables; "wide" (default) has q_u 0.3, q_v 0.3, q_r 1.9, e_pos 0.05 m, e_psi 0.5 deg in
  * both passes (the reasons are in identify.c). */
 int vmm_identify_opts_ship_preset(vmm_identify_opts *o, const char *name, vmm_err *err);
 
