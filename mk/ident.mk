@@ -45,3 +45,4 @@ $(WPCC_SIM)/pullout_20.csv: | $(BUILD)/vmm
 # the identification tests read data/wpcc_sim
 $(BUILD)/tests/test_identify: | $(WPCC_SIM_RUNS)
 check check-run: | $(WPCC_SIM_RUNS)
+$(BUILD)/bench/bench_identify: | $(WPCC_SIM_RUNS)
