@@ -46,3 +46,16 @@ $(WPCC_SIM)/pullout_20.csv: | $(BUILD)/vmm
 $(BUILD)/tests/test_identify: | $(WPCC_SIM_RUNS)
 check check-run: | $(WPCC_SIM_RUNS)
 $(BUILD)/bench/bench_identify: | $(WPCC_SIM_RUNS)
+
+# ---- peer comparison: statsmodels OLS on vmm's own design matrices (make bench-peers) ----
+# The venv (numpy, statsmodels) is made on first use by pip; never needed by make check.
+OLS_PEER_VENV ?= $(BUILD)/peers-ols-venv
+.PHONY: bench-peers bench-peers-ols
+bench-peers: bench-peers-ols
+bench-peers-ols: $(BUILD)/vmm | $(WPCC_SIM_RUNS)
+	@mkdir -p $(BUILD)/peers
+	@test -x $(OLS_PEER_VENV)/bin/python || { python3 -m venv $(OLS_PEER_VENV) && \
+	    $(OLS_PEER_VENV)/bin/pip install -q numpy statsmodels; }
+	@$(BUILD)/vmm identify --ship data/wpcc.ship --model mavmm $(filter-out %turning_35.csv,$(WPCC_SIM_RUNS)) \
+	    --design-out $(BUILD)/peers/design --out $(BUILD)/peers/wpcc_sim.params > /dev/null
+	@$(OLS_PEER_VENV)/bin/python bench/peers/ols_peer.py $(BUILD)/peers/design

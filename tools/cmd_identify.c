@@ -25,6 +25,7 @@ const char vmm_help_identify[] =
     "      --first FILE, --later FILE  filter settings files (vmm filter syntax) per pass\n"
     "      --thrust-from-rev       thrust predicted by the ship's propeller model from `rev`\n"
     "      --xudot physical|published  sign of the semi-empirical X_udot (default published)\n"
+    "      --design-out PREFIX     write the final design matrices to PREFIX_{X,Y,N}.csv\n"
     "      --report                multicollinearity report (correlations, VIF, condition\n"
     "                              number, CHOLMOD cross-check) on stdout\n"
     "      progress goes to standard error when it is a terminal";
@@ -38,7 +39,7 @@ static int usage_err(const char *msg, const char *arg)
 int vmm_cmd_identify(int argc, char **argv)
 {
     const char *ship_path = NULL, *out = NULL, *initial = NULL, *first = NULL, *later = NULL;
-    const char *preset = "wide";
+    const char *preset = "wide", *design = NULL;
     int report = 0, i, rc = 1;
     size_t nruns = 0, r;
     vmm_identify_opts o;
@@ -62,6 +63,7 @@ int vmm_cmd_identify(int argc, char **argv)
         else if (!strcmp(a, "--first") && has) first = argv[++i];
         else if (!strcmp(a, "--later") && has) later = argv[++i];
         else if (!strcmp(a, "--covariances") && has) preset = argv[++i];
+        else if (!strcmp(a, "--design-out") && has) design = argv[++i];
         else if (!strcmp(a, "--model") && has) {
             if (vmm_model_kind_parse(&o.kind, argv[++i]) != VMM_OK) {
                 free(names);
@@ -130,6 +132,7 @@ int vmm_cmd_identify(int argc, char **argv)
     printf("# %zu samples from %zu runs (%zu below the minimum speed), %d passes, R^2 X %.6f Y %.6f N %.6f\n",
            res->nsamples, nruns, res->nslow, o.passes, res->r2[0], res->r2[1], res->r2[2]);
     if (report && vmm_collinearity_report(stdout, res, &ship, o.thrust_source, o.rank_tol, &err)) goto fail;
+    if (design && vmm_identify_dump_design(design, res, &ship, o.thrust_source, &err)) goto fail;
     if (vmm_params_write(&res->model, out, &err)) goto fail;
     {
         char cpath[4096];

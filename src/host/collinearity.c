@@ -184,3 +184,99 @@ done:
     free(As);
     return rc;
 }
+
+#include <time.h>
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+int vmm_identify_dump_design(const char *prefix, const vmm_identify_result *res, const vmm_ship *ship,
+                             vmm_thrust_source src, vmm_err *err)
+{
+    vmm_system *sys = malloc(sizeof *sys);
+    vmm_lsq *acc = malloc(sizeof *acc);
+    vmm_lsq_result *lr = malloc(sizeof *lr);
+    vmm_model tmpl = res->model;
+    int d, rc = -1;
+    size_t r, i, j, k;
+    (void)ship;
+    if (!sys || !acc || !lr) {
+        vmm_err_set(err, "out of memory");
+        goto done;
+    }
+    if (vmm_system_init(sys, ship, &tmpl, src) != VMM_OK) {
+        vmm_err_set(err, "design dump: system init failed");
+        goto done;
+    }
+    for (d = 0; d < 3; d++) {
+        char path[4096];
+        FILE *f;
+        size_t p = res->nfree[d], nrow = 0;
+        double t0, t_c;
+        vmm_real *rows;
+        size_t cap = 0;
+        for (r = 0; r < res->nruns; r++) cap += res->data[r].n;
+        rows = malloc(cap * (p + 1) * sizeof *rows);
+        if (!rows) {
+            vmm_err_set(err, "out of memory");
+            goto done;
+        }
+        /* rows: the free features and the label (fixed and tied terms moved to it, tied with the
+           identified N) */
+        for (r = 0; r < res->nruns; r++)
+            for (i = 0; i < res->data[r].n; i++) {
+                vmm_real resid[3], lab[3], F[3], prime[VMM_NPRIME], vals[VMM_MAX_TERMS];
+                if (vmm_ident_residual(resid, lab, sys, &res->model, res->data[r].x + i * 6, res->data[r].acc + i * 3,
+                                       &res->data[r].c[i]) != VMM_OK)
+                    continue;
+                (void)vmm_invdyn(F, prime, sys, res->data[r].x + i * 6, res->data[r].acc + i * 3, &res->data[r].c[i]);
+                (void)vmm_model_monomials(vals, &res->model, (vmm_dof)d, prime);
+                for (j = 0; j < p; j++) rows[nrow * (p + 1) + j] = vals[res->free_idx[d][j]];
+                rows[nrow * (p + 1) + p] = lab[d];
+                nrow++;
+            }
+        /* our accumulate + solve over exactly these rows, timed */
+        t0 = now_s();
+        for (k = 0; k < 5; k++) {
+            vmm_lsq_init(acc, p, 1);
+            for (i = 0; i < nrow; i++) vmm_lsq_add(acc, rows + i * (p + 1), rows + i * (p + 1) + p);
+            vmm_lsq_solve(lr, acc, NULL, 0);
+        }
+        t_c = (now_s() - t0) / 5;
+        snprintf(path, sizeof path, "%s_%c.csv", prefix, "XYN"[d]);
+        f = fopen(path, "w");
+        if (!f) {
+            free(rows);
+            vmm_err_set(err, "%s: cannot write", path);
+            goto done;
+        }
+        fprintf(f, "# vmm_time_s %.9g\n# vmm_b", t_c);
+        for (j = 0; j < p; j++) fprintf(f, " %.17g", (double)lr->b[j]);
+        fprintf(f, "\n# vmm_se");
+        for (j = 0; j < p; j++) fprintf(f, " %.17g", (double)lr->se[j]);
+        fprintf(f, "\n");
+        for (j = 0; j < p; j++) {
+            char name[VMM_NAME_MAX];
+            vmm_model_term_name(name, sizeof name, &res->model, (vmm_dof)d, res->free_idx[d][j]);
+            fprintf(f, "%s,", name);
+        }
+        fprintf(f, "label\n");
+        for (i = 0; i < nrow; i++) {
+            for (j = 0; j <= p; j++) fprintf(f, "%.17g%c", (double)rows[i * (p + 1) + j], j == p ? '\n' : ',');
+        }
+        free(rows);
+        if (fclose(f)) {
+            vmm_err_set(err, "%s: write failed", path);
+            goto done;
+        }
+    }
+    rc = 0;
+done:
+    free(sys);
+    free(acc);
+    free(lr);
+    return rc;
+}

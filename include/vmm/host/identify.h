@@ -148,6 +148,12 @@ int vmm_collinearity_report(FILE *f, const vmm_identify_result *res, const vmm_s
 int vmm_cholmod_check(double *b_chol, int *status, size_t *minor, const vmm_lsq *acc,
                       const vmm_real *w, vmm_err *err);
 
+/* Writes the final regressions' design matrices (free features and label per sample) to
+ * PREFIX_X.csv, PREFIX_Y.csv, PREFIX_N.csv with, in '#' lines, the coefficients and standard
+ * errors of vmm_lsq on exactly those rows and the time it took (for the statsmodels peer). */
+int vmm_identify_dump_design(const char *prefix, const vmm_identify_result *res, const vmm_ship *ship,
+                             vmm_thrust_source src, vmm_err *err);
+
 /* ---- Monte Carlo (src/host/montecarlo.c) ---- */
 /* The covariance of a model's regressions, per dof over its free terms, kept beside a
  * parameter file as "P.cov" (lines "cov NAME1 NAME2 value", prime units). */
