@@ -1,17 +1,17 @@
 /* tools/cmd_predict.c -- `vmm predict`: simulate a manoeuvre and print its metrics. */
 #include <stdio.h>
-
-#include <stdlib.h>
 #include <string.h>
 
 #include "cmds.h"
 #include "sim_cli.h"
+#include "vmm/host/plot.h"
 #include "vmm/host/identify.h"
+#include <stdlib.h>
 
 const char vmm_help_predict[] =
     "vmm predict --ship S --params P --manoeuvre M [--speed U0] [--thrust N | --rev N]\n"
     "            [--rudder-rate D] [--dt H] [--duration T] [--integrator cvode|rk4] [--rtol R]\n"
-    "            [--step H] [--monte-carlo N [--seed K]]\n"
+    "            [--step H] [--plot FILE.svg|FILE.png] [--monte-carlo N [--seed K]]\n"
     "    simulates like 'vmm simulate' (same options, no --out or noise) and prints one metric\n"
     "    per line, 'name value', SI units:\n"
     "      turning:A   advance transfer tactical_diameter [m], advance_limit\n"
@@ -24,10 +24,66 @@ const char vmm_help_predict[] =
     "    The metrics come from event location: the exact 90/180 deg heading crossings and the\n"
     "    yaw-rate zeros after each rudder reversal. Exit status 1 if the manoeuvre did not\n"
     "    complete in --duration.\n"
+    "    --plot FILE   also draw the predicted track and time series (replay: against the run)\n"
+    "                  with gnuplot, as 'vmm plot' does (script kept beside it as FILE.gp)\n"
     "    --monte-carlo N  N coefficient draws from the regression covariance (P.cov beside the\n"
-    "                     parameter file, written by vmm identify; else P's standard errors),\n"
-    "                     tied terms following N; prints NAME_mean, NAME_p2.5, NAME_p97.5 per\n"
-    "                     metric and draws_failed. --seed K: the draws' seed (default 1)";
+    "                  parameter file, written by vmm identify; else P's standard errors),\n"
+    "                  tied terms following N; prints NAME_mean, NAME_p2.5, NAME_p97.5 per\n"
+    "                  metric and draws_failed. --seed K: the draws' seed (default 1)";
+
+/* --monte-carlo N and --seed K (issue #4) are taken out of argv like --plot. Returns -1 on a
+ * bad number (printed). */
+static int take_mc_opts(int *argc, char **argv, int *mc, unsigned long long *seed)
+{
+    int i, j;
+    for (i = j = 0; i < *argc; i++) {
+        if (i + 1 < *argc && (!strcmp(argv[i], "--monte-carlo") || !strcmp(argv[i], "--seed"))) {
+            char *end;
+            long long v = strtoll(argv[i + 1], &end, 10);
+            if (*end || v < (argv[i][2] == 'm' ? 1 : 0)) {
+                fprintf(stderr, "vmm predict: %s: expected a whole number, got '%s'\n", argv[i], argv[i + 1]);
+                return -1;
+            }
+            if (argv[i][2] == 'm') *mc = (int)v;
+            else *seed = (unsigned long long)v;
+            i++;
+        } else {
+            argv[j++] = argv[i];
+        }
+    }
+    *argc = j;
+    return 0;
+}
+
+/* --plot FILE is taken out of argv before the shared parser sees it (vmm plot, mk/report.mk). */
+static const char *take_plot_opt(int *argc, char **argv)
+{
+    const char *plot = NULL;
+    int i, j;
+    for (i = j = 0; i < *argc; i++) {
+        if (!strcmp(argv[i], "--plot") && i + 1 < *argc) plot = argv[++i];
+        else argv[j++] = argv[i];
+    }
+    *argc = j;
+    return plot;
+}
+
+static int draw_prediction(const char *plot, const sim_cli *c, const vmm_run *sim)
+{
+    vmm_err err;
+    vmm_plot_opts o;
+    vmm_plot_opts_init(&o);
+    o.L = (double)c->shipd.L; /* the hull outline of the ship */
+    o.B = (double)c->shipd.B;
+    if (c->man.kind == VMM_MAN_REPLAY) {
+        vmm_plot_input in[2] = {{&c->replay, c->manoeuvre + 7, NULL}, {sim, "simulated", "simulated"}};
+        if (vmm_plot_runs(VMM_PLOT_COMPARE, in, 2, plot, &o, &err) == 0) return 0;
+    } else if (vmm_plot_prediction(sim, c->manoeuvre, plot, &o, &err) == 0) {
+        return 0;
+    }
+    fprintf(stderr, "vmm predict: --plot: %s\n", err.msg);
+    return 1;
+}
 
 int vmm_cmd_predict(int argc, char **argv)
 {
@@ -35,31 +91,13 @@ int vmm_cmd_predict(int argc, char **argv)
     vmm_metrics met;
     vmm_err err;
     int rc;
-    int i, nargs = 0, mc = 0;
+    const char *plot = take_plot_opt(&argc, argv);
+    vmm_run track;
+    int mc = 0;
     unsigned long long seed = 1;
-    char **args = malloc(((size_t)argc + 1) * sizeof *args);
-    if (!args) return 1;
-    /* --monte-carlo N and --seed K are this command's own (issue #4); the rest is sim_cli's */
-    for (i = 0; i < argc; i++) {
-        char *end;
-        if (i + 1 < argc && (!strcmp(argv[i], "--monte-carlo") || !strcmp(argv[i], "--seed"))) {
-            long long v = strtoll(argv[i + 1], &end, 10);
-            if (*end || v < (argv[i][2] == 'm' ? 1 : 0)) {
-                fprintf(stderr, "vmm predict: %s: expected a whole number, got '%s'\n", argv[i], argv[i + 1]);
-                free(args);
-                return 2;
-            }
-            if (argv[i][2] == 'm') mc = (int)v;
-            else seed = (unsigned long long)v;
-            i++;
-            continue;
-        }
-        args[nargs++] = argv[i];
-    }
-    args[nargs] = NULL;
+    if (take_mc_opts(&argc, argv, &mc, &seed)) return 2;
     c.cmd = "predict";
-    rc = sim_cli_parse(&c, nargs, args, 0, vmm_help_predict);
-    free(args);
+    rc = sim_cli_parse(&c, argc, argv, 0, vmm_help_predict);
     if (rc == 1) return 0;
     if (rc) return rc;
     if (sim_cli_setup(&c) != 0) {
@@ -77,6 +115,7 @@ int vmm_cmd_predict(int argc, char **argv)
             rc = 1;
         } else {
             printf("rmse %.6g\n", rmse);
+            if (plot) rc = draw_prediction(plot, &c, &sim);
         }
         vmm_run_free(&sim);
         sim_cli_free(&c);
@@ -88,12 +127,16 @@ int vmm_cmd_predict(int argc, char **argv)
         sim_cli_free(&c);
         return rc;
     }
-    if (vmm_predict_manoeuvre(&met, &c.sys, &c.man, &c.opts, NULL, &err) != 0) {
+    vmm_run_init(&track);
+    if (vmm_predict_manoeuvre(&met, &c.sys, &c.man, &c.opts, plot ? &track : NULL, &err) != 0) {
         fprintf(stderr, "vmm predict: %s\n", err.msg);
+        vmm_run_free(&track);
         sim_cli_free(&c);
         return 1;
     }
     vmm_metrics_fprint(stdout, &met);
+    rc = plot ? draw_prediction(plot, &c, &track) : 0;
+    vmm_run_free(&track);
     sim_cli_free(&c);
-    return 0;
+    return rc;
 }
