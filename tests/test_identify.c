@@ -341,6 +341,24 @@ static void test_cli(void **state)
             assert_close(sqrt(mc.cov[2][1 * mc.nfree[2] + 1]), m.seN[1], 1e-9, 0);
         }
     }
+    /* Monte Carlo from the identified parameters and their covariance file */
+    st = vmm_test_run(out, sizeof out, "%s predict --ship data/wpcc.ship --params %s/id.params --manoeuvre turning:35 "
+                      "--monte-carlo 20 --seed 7", vmm_test_prog(), dir);
+    if (st) fail_msg("%s", out);
+    {
+        const char *p = strstr(out, "tactical_diameter_mean "), *lo = strstr(out, "tactical_diameter_p2.5 "),
+                   *hi = strstr(out, "tactical_diameter_p97.5 ");
+        double m, a, b;
+        assert_non_null(p);
+        assert_non_null(lo);
+        assert_non_null(hi);
+        assert_non_null(strstr(out, "id.params.cov"));
+        m = strtod(p + 23, NULL);
+        a = strtod(lo + 23, NULL);
+        b = strtod(hi + 24, NULL);
+        assert_true(a <= m && m <= b && a < b);
+        assert_close(m, 14.7125, 0.05, 0);
+    }
     /* a run without delta */
     {
         char p[512];
