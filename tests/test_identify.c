@@ -359,6 +359,27 @@ static void test_cli(void **state)
         assert_true(a <= m && m <= b && a < b);
         assert_close(m, 14.7125, 0.05, 0);
     }
+    /* vmm select: the split by size (the 10/10 zigzags smallest, the turning circle largest),
+       three candidates scored, the best retrained and tested */
+    st = vmm_test_run(out, sizeof out, "%s select --ship data/wpcc.ship data/wpcc_sim/turning_35.csv "
+                      "data/wpcc_sim/zigzag_10_10.csv data/wpcc_sim/zigzag_-10_10.csv data/wpcc_sim/zigzag_20_20.csv "
+                      "data/wpcc_sim/zigzag_-20_20.csv data/wpcc_sim/pullout_20.csv", vmm_test_prog());
+    if (st) fail_msg("%s", out);
+    assert_non_null(strstr(out, "train      data/wpcc_sim/zigzag_-10_10.csv"));
+    assert_non_null(strstr(out, "test       data/wpcc_sim/turning_35.csv"));
+    assert_non_null(strstr(out, "\nlvmm "));
+    assert_non_null(strstr(out, "\navmm "));
+    assert_non_null(strstr(out, "\nmavmm "));
+    {
+        const char *p = strstr(out, "rmse_m");
+        if (p) p = strstr(p, "\ntest ");
+        double rmse;
+        assert_non_null(strstr(out, "# best on validation: "));
+        assert_non_null(p);
+        rmse = strtod(p + 6, NULL);
+        print_message("select: test-set replay RMSE %.4f m\n", rmse);
+        assert_true(rmse > 0 && rmse < 1.0); /* the turning circle is ~15 m across */
+    }
     /* a run without delta */
     {
         char p[512];

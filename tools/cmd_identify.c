@@ -25,6 +25,9 @@ const char vmm_help_identify[] =
     "      --first FILE, --later FILE  filter settings files (vmm filter syntax) per pass\n"
     "      --thrust-from-rev       thrust predicted by the ship's propeller model from `rev`\n"
     "      --xudot physical|published  sign of the semi-empirical X_udot (default published)\n"
+    "      --drop-collinear        fix features the runs cannot separate at 0 (named) instead\n"
+    "                              of failing; terms that u'^2 + v'^2 = 1 makes collinear (AVMM:\n"
+    "                              Xuvv Yuuv Yuur Nuuv Nuur ...) are always fixed at 0\n"
     "      --design-out PREFIX     write the final design matrices to PREFIX_{X,Y,N}.csv\n"
     "      --report                multicollinearity report (correlations, VIF, condition\n"
     "                              number, CHOLMOD cross-check) on stdout\n"
@@ -92,6 +95,7 @@ int vmm_cmd_identify(int argc, char **argv)
             }
         } else if (!strcmp(a, "--thrust-from-rev")) o.thrust_source = VMM_THRUST_FROM_REV;
         else if (!strcmp(a, "--report")) report = 1;
+        else if (!strcmp(a, "--drop-collinear")) o.drop_collinear = 1;
         else if (a[0] == '-' && a[1] == '-') {
             free(names);
             return usage_err("unknown option or missing value:", a);
@@ -124,7 +128,8 @@ int vmm_cmd_identify(int argc, char **argv)
     if (vmm_identify(res, &ship, rp, names, nruns, &o, &err)) goto fail;
     if (res->warning[0]) fprintf(stderr, "vmm identify: warning: %s\n", res->warning);
     if (res->dropped[0])
-        printf("# fixed at 0, structurally collinear in the prime system (u'^2 + v'^2 = 1): %s\n", res->dropped);
+        printf("# fixed at 0 as collinear (u'^2 + v'^2 = 1%s): %s\n",
+               o.drop_collinear ? ", or inseparable in these runs" : "", res->dropped);
     if (res->filter_dropped[0] && o.passes > 1)
         printf("# the %s used for filtering has these terms fixed at 0 (collinear): %s\n",
                vmm_model_kind_name(res->filter_model.kind), res->filter_dropped);

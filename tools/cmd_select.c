@@ -16,7 +16,8 @@ const char vmm_help_select[] =
     "    MAVMM on the training runs (vmm identify's procedure), scores each on the validation\n"
     "    runs by simulation RMSE (controls replayed from the first smoothed state) and\n"
     "    force-prediction R^2, prints the table, retrains the best (lowest RMSE) on training +\n"
-    "    validation and prints its test-set RMSE, R^2 and coefficients.\n"
+    "    validation and prints its test-set RMSE, R^2 and coefficients. Features the training\n"
+    "    runs cannot separate are fixed at 0 (vmm identify --drop-collinear).\n"
     "      --covariances wide|wpcc|kvlcc2, --thrust-from-rev, --xudot physical|published as vmm identify";
 
 int vmm_cmd_select(int argc, char **argv)
@@ -33,6 +34,7 @@ int vmm_cmd_select(int argc, char **argv)
     if (!names) return 1;
     memset(&o, 0, sizeof o);
     vmm_identify_opts_default(&o.ident);
+    o.ident.drop_collinear = 1; /* the AVMM cannot be trained otherwise (u' ~ 1 in every run) */
     for (i = 1; i < argc; i++) {
         const char *a = argv[i];
         int has = i + 1 < argc;

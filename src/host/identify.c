@@ -475,7 +475,7 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
         if (o->progress) fprintf(stderr, "pass %d/%d: regression (%s)\n", pass, o->passes, vmm_model_kind_name(o->kind));
         if (vmm_identify_regress(&res->model, res->reg, res->r2, &res->nsamples, &res->nslow, ship,
                                  o->kind, &init, o->thrust_source, res->data, nruns, o->rank_tol,
-                                 0, res->dropped, sizeof res->dropped, err)) {
+                                 o->drop_collinear, res->dropped, sizeof res->dropped, err)) {
             vmm_err_prefix(err, "pass %d", pass);
             goto done;
         }

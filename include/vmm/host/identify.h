@@ -49,6 +49,9 @@ typedef struct vmm_identify_opts {
                                      100 Hz, which averages the smoother's sample-to-sample
                                      jitter; <= 0: adjacent samples, the filter's own) */
     int progress;                 /* 1: progress lines on stderr */
+    int drop_collinear;           /* 1: the target model's features that the data cannot separate
+                                     are fixed at 0 one by one (named in result.dropped) instead
+                                     of an error (default 0; the filter model always drops) */
 } vmm_identify_opts;
 
 /* Defaults above, covariances "wide", P0 from the initial-velocity error (VMM_P0_DATA),
@@ -82,7 +85,8 @@ typedef struct vmm_identify_result {
     vmm_ident_data *data;         /* [nruns] the last pass's smoothed runs (freed by _free) */
     double t_filter, t_regress;   /* wall-clock seconds spent filtering+smoothing, regressing */
     char warning[256];            /* non-fatal notes (e.g. filter model fell back) */
-    char dropped[256];            /* terms fixed at 0 as structurally collinear (see _regress) */
+    char dropped[256];            /* terms fixed at 0 as collinear (structural, or with
+                                     drop_collinear the data's; see _regress) */
     char filter_dropped[256];     /* terms of the filter model fixed at 0 (structural or data) */
 } vmm_identify_result;
 
