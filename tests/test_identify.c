@@ -13,6 +13,15 @@
 
 #define DEG (M_PI / 180.0)
 
+/* The identification's normal equations have condition numbers of 1e5..1e6 (u' ~ 1 makes
+ * X_u/X_uu, Y_r/Y_ur, N_r/N_ur nearly collinear): the float core (firmware: filter and
+ * predict) cannot resolve them, so the pipeline tests need the double core. */
+#ifdef VMM_REAL_FLOAT
+#define NEED_DOUBLE() do { print_message("skipped in the float build: identification needs the double core\n"); skip(); } while (0)
+#else
+#define NEED_DOUBLE() do { } while (0)
+#endif
+
 static vmm_ship ship;
 static vmm_model truth;
 
@@ -116,6 +125,7 @@ static void test_pipeline_noise_free(void **state)
     vmm_err err = {{0}};
     int i;
     (void)state;
+    NEED_DOUBLE();
     load_truth();
     simulate(&tr[0], VMM_MAN_ZIGZAG, 10, 10, 0);
     simulate(&tr[1], VMM_MAN_ZIGZAG, -10, 10, 0);
@@ -181,6 +191,7 @@ static void test_wpcc_sim(void **state)
     struct { const char *a, *b; } sums[] = {{"Xu", "Xuu"}, {"Yr", "Yur"}, {"Nr", "Nur"}, {"Xvr", NULL},
                                             {"Yv", NULL},  {"Nv", NULL},  {"Ndelta", NULL}};
     (void)state;
+    NEED_DOUBLE();
     load_truth();
     for (i = 0; i < 5; i++) {
         vmm_run_init(&tr[i]);
@@ -318,6 +329,7 @@ static void test_cli(void **state)
     const char *dir = vmm_test_tmpdir();
     int st;
     (void)state;
+    NEED_DOUBLE();
     st = vmm_test_run(out, sizeof out, "%s identify --ship data/wpcc.ship --model mavmm --passes 1 "
                       "data/wpcc_sim/zigzag_20_20.csv data/wpcc_sim/zigzag_-20_20.csv data/wpcc_sim/pullout_20.csv "
                       "--out %s/id.params", vmm_test_prog(), dir);
