@@ -59,3 +59,4 @@ bench-peers-ols: $(BUILD)/vmm | $(WPCC_SIM_RUNS)
 	@$(BUILD)/vmm identify --ship data/wpcc.ship --model mavmm $(filter-out %turning_35.csv,$(WPCC_SIM_RUNS)) \
 	    --design-out $(BUILD)/peers/design --out $(BUILD)/peers/wpcc_sim.params > /dev/null
 	@$(OLS_PEER_VENV)/bin/python bench/peers/ols_peer.py $(BUILD)/peers/design
+report: | $(WPCC_SIM_RUNS)
