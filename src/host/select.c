@@ -92,7 +92,20 @@ static int replay_rmse(double *rmse, const vmm_system *sys, const vmm_run *run, 
     m.kind = VMM_MAN_REPLAY;
     m.replay = &copy;
     m.replay_name = name;
-    if (vmm_manoeuvre_run(NULL, &track, sys, &m, NULL, NULL, err)) {
+    {
+        /* a candidate may be unstable outside its training data, and CVODE then crawls through
+           every one of the replay's breakpoints: fixed-step RK4 at h = 0.01 s bounds the cost
+           (a diverging replay fails at the speed limit or a non-finite state) */
+        vmm_sim_opts so;
+        vmm_sim_opts_default(&so);
+        so.integrator = VMM_SIM_RK4;
+        so.h = 0.01;
+        if (vmm_manoeuvre_run(NULL, &track, sys, &m, &so, NULL, err)) {
+            vmm_err_prefix(err, "replay of %s", name);
+            goto done;
+        }
+    }
+    if (0) {
         vmm_err_prefix(err, "replay of %s", name);
         goto done;
     }
