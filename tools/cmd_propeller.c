@@ -1,10 +1,121 @@
-/* STUB: replaced by the issue that delivers `vmm propeller`. */
+/* tools/cmd_propeller.c -- `vmm propeller`: identifies the propeller model of method.md sec. 5
+ * (K_T polynomial from an open-water curve, wake polynomial from the measured thrust of runs)
+ * and writes a ship file with it (vmm/host/propeller_id.h). */
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
 #include "cmds.h"
-const char vmm_help_propeller[] = "vmm propeller ...\n    (not built yet)";
+#include "vmm/host/io.h"
+#include "vmm/host/propeller_id.h"
+#include "vmm/host/run.h"
+
+const char vmm_help_propeller[] =
+    "vmm propeller --ship S --open-water CSV [--as-is] [--published] RUN.csv... --out SHIP\n"
+    "    identifies the propeller model (method sec. 5) and writes the ship file S with it\n"
+    "    (kt0 kt1 kt2, wake_c1_pos..wake_c4_pos, wake_c1_neg..wake_c4_neg); prints the table\n"
+    "    --open-water CSV  the open-water curve, columns J and Kt: K_T = kt0 + kt1 J + kt2 J^2\n"
+    "                      by least squares over all its points\n"
+    "    RUN.csv...        runs with delta, rev and the measured thrust. A run with a u_dot\n"
+    "                      column is a smoothed run (vmm filter) and its u v r are used as they\n"
+    "                      are; any other run (e.g. from vmm convert) is filtered and smoothed\n"
+    "                      here first: EKF + RTS with the semi-empirical LVMM of S (vmm brix,\n"
+    "                      no thrust term, so the wake being identified is not used) and the\n"
+    "                      KVLCC2 first-pass covariances of method sec. 7\n"
+    "    --as-is           use every run's u v r columns as they are (no filtering), e.g. the\n"
+    "                      tank's own estimates in converted HSVA runs\n"
+    "    --published       print the published KVLCC2 values (method sec. 5) beside the table\n"
+    "    The wake w_p = 1 - J n D / u, J from K_T,meas = T/(n_prop rho n^2 D^4) (the falling\n"
+    "    branch's positive root), is regressed without intercept: w_p - w_p0 on\n"
+    "    [delta, delta^2, beta_p^2, u], separately for beta_p > 0 and beta_p <= 0.\n"
+    "    Runs without rev or thrust, rows with rev <= 0, u < 0.1 m/s or no root are skipped.";
+
+static int usage(const char *msg, const char *arg)
+{
+    fprintf(stderr, "vmm propeller: %s%s%s\nusage: %s\n", msg, arg ? " " : "", arg ? arg : "",
+            vmm_help_propeller);
+    return 2;
+}
+
 int vmm_cmd_propeller(int argc, char **argv)
 {
-    (void)argc; (void)argv;
-    fprintf(stderr, "vmm propeller: not implemented yet\n");
-    return 2;
+    const char *ship_path = NULL, *ow_path = NULL, *out = NULL;
+    const char **runs;
+    int nruns = 0, as_is = 0, published = 0, i, rc = 1;
+    vmm_ship ship;
+    vmm_open_water ow;
+    vmm_wake_fit wf;
+    vmm_wake_result wr;
+    double kt[3], kt_se[3], kt_rms;
+    vmm_err err;
+
+    runs = calloc((size_t)argc + 1, sizeof *runs);
+    if (!runs) {
+        fprintf(stderr, "vmm propeller: out of memory\n");
+        return 1;
+    }
+    for (i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        int has = i + 1 < argc;
+        if (!strcmp(a, "--ship") || !strcmp(a, "--open-water") || !strcmp(a, "--out")) {
+            if (!has) {
+                free(runs);
+                return usage("missing value for", a);
+            }
+            if (a[2] == 's') ship_path = argv[++i];
+            else if (a[2] == 'o' && a[3] == 'p') ow_path = argv[++i];
+            else out = argv[++i];
+        } else if (!strcmp(a, "--as-is")) {
+            as_is = 1;
+        } else if (!strcmp(a, "--published")) {
+            published = 1;
+        } else if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+            printf("%s\n", vmm_help_propeller);
+            free(runs);
+            return 0;
+        } else if (a[0] == '-' && a[1] != '\0') {
+            free(runs);
+            return usage("unknown option", a);
+        } else {
+            runs[nruns++] = a;
+        }
+    }
+    if (!ship_path || !ow_path || !out) {
+        free(runs);
+        return usage(!ship_path ? "--ship is required" : !ow_path ? "--open-water is required"
+                                                                  : "--out is required", NULL);
+    }
+    if (nruns == 0) {
+        free(runs);
+        return usage("no run files given (the wake fit needs runs with measured thrust)", NULL);
+    }
+    vmm_open_water_init(&ow);
+    if (vmm_ship_read(&ship, ship_path, &err) || vmm_open_water_read(&ow, ow_path, &err) ||
+        vmm_kt_fit(kt, kt_se, &kt_rms, ow.J, ow.KT, ow.n, &err))
+        goto fail;
+    /* the wake inversion needs the new K_T; the other propeller fields stay as they are */
+    ship.kt[0] = kt[0];
+    ship.kt[1] = kt[1];
+    ship.kt[2] = kt[2];
+    if (vmm_wake_fit_init(&wf)) {
+        vmm_err_set(&err, "wake fit: init failed");
+        goto fail;
+    }
+    for (i = 0; i < nruns; i++) {
+        size_t used = 0;
+        if (vmm_wake_fit_add_file(&wf, &ship, runs[i], as_is, &used, &err)) goto fail;
+        fprintf(stderr, "vmm propeller: %s: %zu samples used\n", runs[i], used);
+    }
+    if (vmm_wake_fit_solve(&wr, &wf, &err)) goto fail;
+    vmm_ship_set_propeller(&ship, kt, &wr);
+    if (vmm_ship_write(&ship, out, &err)) goto fail;
+    printf("open-water curve %s: %zu points, rms residual %.2g\n", ow_path, ow.n, kt_rms);
+    vmm_propeller_fprint(stdout, kt, kt_se, &wr, published);
+    printf("wrote %s\n", out);
+    rc = 0;
+fail:
+    if (rc) fprintf(stderr, "vmm propeller: %s\n", err.msg);
+    vmm_open_water_free(&ow);
+    free(runs);
+    return rc;
 }
