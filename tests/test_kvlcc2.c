@@ -96,11 +96,55 @@ static void test_wake_tank_estimates(void **state)
     }
 }
 
+/* The wake fit of the brief: from the measured thrust of the runs smoothed here (EKF + RTS with the
+ * semi-empirical LVMM and the KVLCC2 first-pass covariances). Required: the published signs and
+ * magnitudes of the same order (ratio 0.5..2); observed within 6 %, so 10 % + 0.005 is asserted
+ * too, to catch a regression of the filter or the fit. */
+static void test_wake_smoothed(void **state)
+{
+    const char *dir = vmm_test_kvlcc2_dir();
+    vmm_ship s = kvlcc2_ship();
+    vmm_wake_fit wf;
+    vmm_wake_result wr;
+    vmm_err err;
+    int f, k;
+    (void)state;
+    NEED_DATA(dir);
+    assert_int_equal(vmm_wake_fit_init(&wf), 0);
+    for (f = 0; f < 13; f++) {
+        char p[512];
+        vmm_run run, sm;
+        size_t used;
+        snprintf(p, sizeof p, "%s/HSVA_CPMC_KVLCC2_%s.dat", dir, runs13[f]);
+        if (vmm_hsva_read(&run, p, &err) || vmm_propeller_smooth_run(&sm, &s, &run, p, &err) ||
+            vmm_wake_fit_add_run(&wf, &s, &sm, p, &used, &err)) {
+            print_error("%s\n", err.msg);
+            fail();
+        }
+        assert_int_equal(sm.n, run.n);
+        assert_true(vmm_run_col(&sm, "u_dot") >= 0);
+        assert_int_equal(used, run.n);
+        vmm_run_free(&run);
+        vmm_run_free(&sm);
+    }
+    assert_int_equal(vmm_wake_fit_solve(&wr, &wf, &err), 0);
+    for (k = 0; k < 4; k++) {
+        double pp = vmm_kvlcc2_wake_pos_published[k], pn = vmm_kvlcc2_wake_neg_published[k];
+        print_message("smoothed: C%d pos %.4f (%.4f)  neg %.4f (%.4f)\n", k + 1, wr.c_pos[k], pp,
+                      wr.c_neg[k], pn);
+        assert_true(wr.c_pos[k] / pp > 0.5 && wr.c_pos[k] / pp < 2.0);
+        assert_true(wr.c_neg[k] / pn > 0.5 && wr.c_neg[k] / pn < 2.0);
+        assert_close(wr.c_pos[k], pp, 0.10, 0.005);
+        assert_close(wr.c_neg[k], pn, 0.10, 0.005);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_kt_published),
         cmocka_unit_test(test_wake_tank_estimates),
+        cmocka_unit_test(test_wake_smoothed),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -9,6 +9,8 @@
 #include <string.h>
 
 #include "vmm/propeller.h"
+#include "vmm/brix.h"
+#include "vmm/model.h"
 
 const double vmm_kvlcc2_kt_published[3] = {0.32419, -0.22091, -0.14905};
 const double vmm_kvlcc2_wake_pos_published[4] = {-0.1735, 0.4589, -1.8865, 0.0515};
@@ -317,12 +319,75 @@ int vmm_wake_fit_add_file(vmm_wake_fit *wf, const vmm_ship *ship, const char *pa
     return rc;
 }
 
+void vmm_kvlcc2_filter_settings(vmm_filter_settings *s, int later)
+{
+    vmm_filter_settings_default(s);
+    s->q_u = later ? 0.003 : 0.03;
+    s->q_v = later ? 0.003 : 0.03;
+    s->q_r = later ? 0.0019 : 0.19;
+    s->e_pos = 0.1;
+    s->e_psi = 1.0;
+    s->h = 0.05;
+}
+
 int vmm_propeller_smooth_run(vmm_run *out, const vmm_ship *ship, const vmm_run *raw,
                              const char *name, vmm_err *err)
 {
-    (void)ship;
-    (void)raw;
+    static const char *const req[] = {"time", "x0", "y0", "psi", "delta", NULL};
+    vmm_model lvmm;
+    vmm_system sys;
+    vmm_filter_settings fs;
+    vmm_filter_result res;
+    vmm_status st;
+    double *t = NULL, *z = NULL;
+    vmm_controls *c = NULL;
+    size_t k, n = raw->n;
+    int ct, cx, cy, cp, cd, rc = -1;
     vmm_run_init(out);
-    return vmm_err_set(err, "%s: not a smoothed run (no u_dot column): smooth it with vmm filter "
-                       "first, or use --as-is", name);
+    vmm_filter_result_init(&res);
+    if (!name) name = "<run>";
+    if (vmm_run_require(raw, name, req, err) || vmm_run_require_finite(raw, name, "time", err) ||
+        vmm_run_require_finite(raw, name, "delta", err))
+        return -1;
+    st = vmm_brix(&lvmm, ship, VMM_XUDOT_PUBLISHED);
+    if (st == VMM_OK) st = vmm_system_init(&sys, ship, &lvmm, VMM_THRUST_GIVEN);
+    if (st != VMM_OK) return vmm_err_set(err, "%s: semi-empirical filter model: %s", name, vmm_status_str(st));
+    vmm_kvlcc2_filter_settings(&fs, 0);
+    t = malloc(n * sizeof *t);
+    z = malloc(3 * n * sizeof *z);
+    c = malloc(n * sizeof *c);
+    if (!t || !z || !c) {
+        vmm_err_set(err, "%s: out of memory", name);
+        goto done;
+    }
+    ct = vmm_run_col(raw, "time");
+    cx = vmm_run_col(raw, "x0");
+    cy = vmm_run_col(raw, "y0");
+    cp = vmm_run_col(raw, "psi");
+    cd = vmm_run_col(raw, "delta");
+    for (k = 0; k < n; k++) {
+        t[k] = VMM_RUN_AT(raw, k, ct);
+        z[3 * k] = VMM_RUN_AT(raw, k, cx);
+        z[3 * k + 1] = VMM_RUN_AT(raw, k, cy);
+        z[3 * k + 2] = VMM_RUN_AT(raw, k, cp);
+        c[k].delta = (vmm_real)VMM_RUN_AT(raw, k, cd);
+        c[k].thrust = 0; /* the LVMM has no thrust term */
+        c[k].rev = 0;
+    }
+    if (vmm_filter_run(&res, t, z, c, n, vmm_system_f, &sys, &fs, err)) {
+        size_t ks;
+        if (sscanf(err->msg, "sample %zu", &ks) == 1 && ks < n)
+            vmm_err_prefix(err, "%s:%zu", name, vmm_run_line(raw, ks));
+        else
+            vmm_err_prefix(err, "%s", name);
+        goto done;
+    }
+    if (vmm_filter_output(out, &res, raw, err)) goto done;
+    rc = 0;
+done:
+    free(t);
+    free(z);
+    free(c);
+    vmm_filter_result_free(&res);
+    return rc;
 }

@@ -28,6 +28,7 @@
 #include "vmm/lsq.h"
 #include "vmm/host/err.h"
 #include "vmm/host/run.h"
+#include "vmm/host/filter.h"
 
 /* Samples slower than this surge speed [m/s] are not used in the wake fit (w_p = 1 - J n D / u
  * divides by u). */
@@ -113,6 +114,9 @@ int vmm_wake_fit_add_file(vmm_wake_fit *wf, const vmm_ship *ship, const char *pa
  * r_dot, covariances, delta thrust rev). -1 with err naming the run. */
 int vmm_propeller_smooth_run(vmm_run *out, const vmm_ship *ship, const vmm_run *raw,
                              const char *name, vmm_err *err);
+/* The KVLCC2 covariances of method.md sec. 7 (later = 0: first pass q 0.03 0.03 0.19; 1: later
+ * passes 0.003 0.003 0.0019; e_pos 0.1 m, e_psi 1 deg, h 0.05 s) on the filter defaults. */
+void vmm_kvlcc2_filter_settings(vmm_filter_settings *s, int later);
 /* Solves both sets. -1 with err when a set has too few samples or is singular. */
 int vmm_wake_fit_solve(vmm_wake_result *res, const vmm_wake_fit *wf, vmm_err *err);
 
