@@ -3,8 +3,10 @@
  *
  * Structure exploited: C = [I3 0] selects rows, so S = P[rows,rows] + R[rows,rows] and
  * K = P[:,rows] S^-1 need no multiplication by C; the Joseph form is evaluated as
- * T = P - K P[rows,:], P+ = T - T[:,rows] K^T + (K R) K^T, upper triangle only, mirrored.
- * Every public function computes into locals and commits only on success.
+ * T = P - K P[rows,:], P+ = T + (K R - T[:,rows]) K^T, upper triangle only, mirrored; missing
+ * rows by zero padding (fixed-size loops). The transition A is used in compressed-row form
+ * (A P A^T skips its zeros). Every public function computes into locals and commits only on
+ * success.
  */
 #include "vmm/ekf.h"
 
