@@ -198,6 +198,7 @@ static void test_ship_errors(void **state)
       expect_ship_error("x_r 0\n", f); }
     { const char *f[] = {"s.ship:1", "field 'tdf'", "[0, 1)", NULL};
       expect_ship_error("tdf 1.2\n", f); }
+    { const char *f[] = {"s.ship:1", "field 'CB'", "(0, 1]", NULL}; expect_ship_error("CB 1.2\n", f); }
     { const char *f[] = {"s.ship:1", "field 'n_prop'", "whole number", NULL};
       expect_ship_error("n_prop 1.5\n", f); }
     { const char *f[] = {"s.ship", "empty ship file", NULL}; expect_ship_error("", f); }

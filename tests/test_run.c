@@ -75,7 +75,7 @@ static void test_crlf_any_order_no_time(void **state)
     vmm_err err;
     (void)state;
     /* Windows line ends, no final newline, columns in any order, no time column (no time rule) */
-    assert_int_equal(parse(&run, "psi,x0\r\n3,2\r\n1,5", &err), 0);
+    assert_int_equal(parse(&run, "\xEF\xBB\xBFpsi,x0\r\n3,2\r\n1,5", &err), 0); /* with a UTF-8 BOM */
     assert_int_equal(run.n, 2);
     assert_string_equal(run.names[0], "psi");
     assert_close(VMM_RUN_AT(&run, 1, 1), 5.0, 0, 0);

@@ -113,7 +113,8 @@ static int tok_number(double *v, const tok *t, const lines *it, const char *fiel
 
 enum { SF_REAL = 0, SF_INT = 1 };
 /* Checks: what a valid value must be. */
-enum { CK_ANY = 0, CK_POS = 1, CK_NONNEG = 2, CK_UNIT = 3 /* 0 <= v < 1 */, CK_NONZERO = 4 };
+enum { CK_ANY = 0, CK_POS = 1, CK_NONNEG = 2, CK_UNIT = 3 /* 0 <= v < 1 */, CK_NONZERO = 4,
+       CK_CB = 5 /* 0 < v <= 1 */ };
 
 typedef struct {
     const char *name;
@@ -129,7 +130,7 @@ static const ship_field ship_fields[] = {
     {"L", SO(L), SF_REAL, CK_POS, 0, "length between perpendiculars [m]"},
     {"B", SO(B), SF_REAL, CK_POS, 0, "beam [m]"},
     {"T", SO(T), SF_REAL, CK_POS, 0, "draught [m]"},
-    {"CB", SO(CB), SF_REAL, CK_POS, 0, "block coefficient [-]"},
+    {"CB", SO(CB), SF_REAL, CK_CB, 0, "block coefficient [-]"},
     {"volume", SO(volume), SF_REAL, CK_POS, 0, "displacement volume [m^3]"},
     {"m", SO(m), SF_REAL, CK_POS, 0, "mass [kg]"},
     {"I_z", SO(I_z), SF_REAL, CK_POS, 0, "yaw moment of inertia [kg m^2]"},
@@ -165,6 +166,7 @@ static const char *check_problem(int check, double v)
     case CK_NONNEG: return v >= 0 ? NULL : "must not be negative";
     case CK_UNIT: return (v >= 0 && v < 1) ? NULL : "must be in [0, 1)";
     case CK_NONZERO: return v != 0 ? NULL : "must not be zero";
+    case CK_CB: return (v > 0 && v <= 1) ? NULL : "must be in (0, 1]";
     default: return NULL;
     }
 }
@@ -206,6 +208,9 @@ int vmm_ship_parse(vmm_ship *ship, const char *text, size_t len, const char *nam
         if (n < 2)
             return vmm_err_set(err, "%s:%zu: field '%s': value missing", name, it.line, f->name);
         if (tok_number(&v, &t[1], &it, f->name, err)) return -1;
+        if (!isfinite((double)(vmm_real)v))
+            return vmm_err_set(err, "%s:%zu:%zu: field '%s': out of range for the %s build: '%s'", name, it.line,
+                               t[1].col, f->name, VMM_REAL_NAME, tq(qb, &t[1]));
         if ((why = check_problem(f->check, v)) != NULL)
             return vmm_err_set(err, "%s:%zu:%zu: field '%s': %s (%s): %s", name, it.line, t[1].col, f->name,
                                why, f->what, tq(qb, &t[1]));
@@ -244,6 +249,11 @@ int vmm_ship_parse(vmm_ship *ship, const char *text, size_t len, const char *nam
                                    name, it.line, ship_fields[k].name, ship_fields[first].name, seen[first]);
             }
         ship->has_propeller = 1;
+    }
+    {
+        vmm_status st = vmm_ship_check(ship);
+        if (st != VMM_OK)
+            return vmm_err_set(err, "%s: the ship is not usable: %s", name, vmm_status_str(st));
     }
     return 0;
 }
@@ -386,6 +396,9 @@ int vmm_params_parse(vmm_model *model, const vmm_ship *ship, const char *text, s
                                t[0].col, nm, ai >= 0 ? seen_added[ai] : seen[dof][k]);
         if (n < 2) return vmm_err_set(err, "%s:%zu: field '%s': value missing", name, it.line, nm);
         if (tok_number(&v, &t[1], &it, nm, err)) return -1;
+        if (!isfinite((double)(vmm_real)v))
+            return vmm_err_set(err, "%s:%zu:%zu: field '%s': out of range for the %s build: '%s'", name, it.line,
+                               t[1].col, nm, VMM_REAL_NAME, tq(qb, &t[1]));
         if (n == 3) {
             const char *why = "not a number";
             if (vmm_parse_number(&se, t[2].s, t[2].n, 0, &why))

@@ -186,6 +186,8 @@ int vmm_run_parse(vmm_run *run, const char *text, size_t len, const char *name, 
     if (!run) return vmm_err_set(err, "%s: no run given", name);
     vmm_run_init(run);
     if (!text && len) return vmm_err_set(err, "%s: no text given", name);
+    /* a UTF-8 byte order mark (spreadsheet exports) is not part of the first column's name */
+    if (len >= 3 && !memcmp(p, "\xEF\xBB\xBF", 3)) p += 3;
 
     while (p < end) {
         const char *ls = p, *le, *ce;

@@ -2,11 +2,14 @@
  * vmm/host/run.h -- run files (interfaces.md): a header row of column names, then one row per
  * sample, comma separated. Held as a table of doubles, n rows x ncol columns, row-major.
  *
- * Reading: '#' starts a comment, blank lines are ignored. A field that is empty or spelled
- * nan/NaN is read as NaN (a missing measurement); any other text that is not a number is an
- * error naming file, line and column. Duplicate column names, a row with the wrong number of
- * fields, and a file with no header or no rows are errors. Time, when present, must be finite
- * and strictly increasing (error names the line).
+ * Reading: '#' starts a comment, blank lines are ignored, CR LF line ends and a leading UTF-8
+ * byte order mark are accepted, blanks around fields are ignored. A field that is empty or
+ * spelled nan/NaN is read as NaN (a missing measurement); numbers are C strtod decimals (".05");
+ * inf, hex, overflow and any other text are errors naming "file:line:col: column 'name': ...".
+ * Duplicate or empty column names, non-ASCII bytes in the header, a header that is a row of
+ * numbers, a row with the wrong number of fields, NUL bytes, and a file with no header or no
+ * rows are errors. Time, when present, must be finite and strictly increasing (error names the
+ * line and the previous row's line). On error the run is left empty (freed).
  */
 #ifndef VMM_HOST_RUN_H
 #define VMM_HOST_RUN_H
