@@ -752,6 +752,113 @@ static void test_errors_cli(void **state)
     vmm_run_free(&a);
 }
 
+/* vmm predict --plot: the predicted turning circle drawn with the ship's outline; replay draws
+ * the run against the simulation; vmm filter --plot draws the filter picture. */
+static void test_predict_plot(void **state)
+{
+    char out[4096], pic[256], csv[256], *s;
+    vmm_ship ship;
+    vmm_err err;
+    double *v;
+    size_t rows, cols;
+    (void)state;
+    snprintf(pic, sizeof pic, "%s/tc.svg", dir);
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s predict --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+                                  "--manoeuvre turning:35 --plot %s", vmm_test_prog(), pic), 0);
+    assert_non_null(strstr(out, "tactical_diameter"));
+    check_svg(pic);
+    {
+        const char *want[] = {"turning:35"};
+        expect_titles(pic, want, 1, 2 + 5); /* track + outline, 5 panels */
+    }
+    /* the outline is the ship's: bow L/2 ahead of the start position (heading 0 at the origin) */
+    assert_int_equal(vmm_ship_read(&ship, "data/wpcc.ship", &err), 0);
+    snprintf(pic, sizeof pic, "%s/tc.gp", dir);
+    s = slurp(pic, NULL);
+    assert_non_null(s);
+    v = read_block(s, "outline1", &rows, &cols);
+    assert_non_null(v);
+    assert_close(v[4 * 2], 0.5 * (double)ship.L, 0, 1e-9);
+    assert_close(v[4 * 2 + 1], 0, 0, 1e-9);
+    free(v);
+    free(s);
+    /* replay: the measured run and the simulation */
+    snprintf(csv, sizeof csv, "%s/zz.csv", dir);
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s simulate --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+                                  "--manoeuvre zigzag:20/20 --noise-pos 0.05 --noise-psi 0.5 --dt 0.1 --out %s",
+                                  vmm_test_prog(), csv), 0);
+    snprintf(pic, sizeof pic, "%s/rep.png", dir);
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s predict --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+                                  "--manoeuvre replay:%s --plot %s", vmm_test_prog(), csv, pic), 0);
+    assert_non_null(strstr(out, "rmse"));
+    check_png(pic);
+    /* vmm filter --plot: the filter picture of the run and the filter output */
+    {
+        char fout[256];
+        snprintf(fout, sizeof fout, "%s/zzf.csv", dir);
+        snprintf(pic, sizeof pic, "%s/zzf.svg", dir);
+        assert_int_equal(vmm_test_run(out, sizeof out, "%s filter --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+                                      "%s --out %s --plot %s", vmm_test_prog(), csv, fout, pic), 0);
+        check_svg(pic);
+        {
+            const char *want[] = {"zz.csv", "zzf.csv", "±2σ", "normalised innovation squared"};
+            expect_titles(pic, want, 4, 2 + 9 + 3 + 2);
+        }
+    }
+    /* a bad picture name is an error, after the metrics */
+    assert_int_not_equal(vmm_test_run(out, sizeof out, "%s predict --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+                                      "--manoeuvre turning:35 --plot %s/tc.pdf", vmm_test_prog(), dir), 0);
+    assert_non_null(strstr(out, ".svg or .png"));
+}
+
+/* scripts/report.sh (make report) on two small demo runs without the shared data: the index
+ * lists every part with its status; a missing part says why; present parts have their content. */
+static void test_report(void **state)
+{
+    char out[8192], demo[256], rep[256], path[300], *idx, *pg;
+    (void)state;
+    snprintf(demo, sizeof demo, "%s/demo", dir);
+    snprintf(rep, sizeof rep, "%s/report", dir);
+    assert_int_equal(vmm_test_run(out, sizeof out, "mkdir -p %s && %s simulate --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+                                  "--manoeuvre zigzag:20/20 --noise-pos 0.01 --noise-psi 0.1 --dt 0.1 --out %s/zz20.csv && "
+                                  "%s simulate --ship data/wpcc.ship --params data/wpcc_mavmm.params --manoeuvre turning:-30 "
+                                  "--noise-pos 0.01 --noise-psi 0.1 --dt 0.1 --duration 40 --out %s/tc30.csv",
+                                  demo, vmm_test_prog(), demo, vmm_test_prog(), demo), 0);
+    assert_int_equal(vmm_test_run(out, sizeof out, "VMM_REPORT_DEMO=%s VMM_SHARED=/nonexistent VMM_REPORT_MC=5 sh scripts/report.sh %s %s",
+                                  demo, vmm_test_prog(), rep), 0);
+    assert_non_null(strstr(out, "index.html"));
+    snprintf(path, sizeof path, "%s/index.html", rep);
+    idx = slurp(path, NULL);
+    assert_non_null(idx);
+    assert_non_null(strstr(idx, "</html>"));
+    assert_non_null(strstr(idx, "href=\"wpcc_sim.html\""));
+    assert_non_null(strstr(idx, "/nonexistent/data/kvlcc2_hsva not present"));
+    snprintf(path, sizeof path, "%s/wpcc_sim.html", rep);
+    pg = slurp(path, NULL);
+    assert_non_null(pg);
+    assert_non_null(strstr(pg, "</html>"));
+    if (strstr(idx, "identification</td><td class=\"l ok\">ok")) {
+        /* identified: coefficients beside the truth, a fit per run with its picture, IMO tables */
+        assert_non_null(strstr(pg, "truth &times; 1000"));
+        assert_non_null(strstr(pg, ">Nr<"));
+        snprintf(path, sizeof path, "%s/wpcc_sim/fit_zz20.svg", rep);
+        if (strstr(idx, "fits</td><td class=\"l ok\">ok")) {
+            check_svg(path);
+            assert_non_null(strstr(pg, "wpcc_sim/fit_tc30.svg"));
+        }
+        if (strstr(idx, "IMO manoeuvres</td><td class=\"l ok\">ok")) {
+            assert_non_null(strstr(pg, "tactical_diameter [m]"));
+            assert_non_null(strstr(pg, "IMO (MSC.137(76))"));
+        }
+    } else {
+        /* not identified: the page says so with the command's message, later parts depend on it */
+        assert_non_null(strstr(pg, "Missing: vmm identify failed: "));
+        assert_non_null(strstr(pg, "needs the identified model"));
+    }
+    free(idx);
+    free(pg);
+}
+
 static int setup(void **state)
 {
     (void)state;
@@ -781,6 +888,8 @@ int main(void)
         cmocka_unit_test(test_outline_geometry),
         cmocka_unit_test(test_errors_api),
         cmocka_unit_test(test_errors_cli),
+        cmocka_unit_test(test_predict_plot),
+        cmocka_unit_test(test_report),
     };
     return cmocka_run_group_tests_name("plot", tests, setup, teardown);
 }
