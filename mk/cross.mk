@@ -71,8 +71,8 @@ build/firmware/firmware-qemu.elf: $(FW_COMMON) $(FW_DIR)/board_qemu.c $(FW_DIR)/
 # user mode does not start), output kept for the report.
 build/firmware/qemu-run.txt: build/firmware/firmware-qemu.elf
 	@if command -v $(QEMU_ARM) >/dev/null 2>&1; then \
-	    $(QEMU_ARM) -cpu max $< > $@.tmp 2>&1; rc=$$?; cat $@.tmp; \
-	    if [ $$rc -ne 0 ]; then echo "cross: FAIL firmware-qemu.elf exited $$rc" >&2; rm -f $@.tmp; exit 1; fi; \
+	    $(QEMU_ARM) -cpu max $< > $@.tmp 2>&1; rc=$$?; \
+	    if [ $$rc -ne 0 ]; then cat $@.tmp >&2; echo "cross: FAIL firmware-qemu.elf exited $$rc" >&2; rm -f $@.tmp; exit 1; fi; \
 	    mv $@.tmp $@; \
 	else echo "qemu-arm not installed: firmware-qemu.elf not run" > $@; fi
 
@@ -88,11 +88,13 @@ build/firmware/cross_steps-m4f.elf: bench/cross_steps.c $(FW_DIR)/wpcc.c $(FW_DI
 
 BENCH_EXTRA += bench-cross
 .PHONY: bench-cross
-bench-cross: cross build/bench/cross_steps build/firmware/cross_steps-m4f.elf
+bench-cross: cross-build build/bench/cross_steps build/firmware/cross_steps-m4f.elf
+	@sh scripts/cross-report.sh build/cross-report.txt > /dev/null
 	@sh scripts/bench-cross.sh build/bench/cross_steps build/firmware/cross_steps-m4f.elf
 
-.PHONY: cross cross-libs cross-report
+.PHONY: cross cross-libs cross-build
 cross-libs: build/m4f/libvmm.a build/m7/libvmm.a
+cross-build: build/m4f/libvmm.a build/m7/libvmm.a build/firmware/firmware.elf build/firmware/qemu-run.txt
 
-cross: build/m4f/libvmm.a build/m7/libvmm.a build/firmware/firmware.elf build/firmware/qemu-run.txt
+cross: cross-build
 	@sh scripts/cross-report.sh build/cross-report.txt
