@@ -1,7 +1,8 @@
 /* Bad input: every file in tests/bad/ is malformed in one way. Each must give an error naming the
  * file, the line (where there is one) and the field, through the library readers; the ones a
  * command can read must make the `vmm` program exit non-zero without crashing (status < 128)
- * and print the same file name. Every fixture in tests/bad/ must be listed here (checked). */
+ * and print the same file name (`vmm convert` for run and HSVA files, `vmm brix` for ship files,
+ * `vmm predict` for parameter files; the last two are skipped, saying so, until they run). Every fixture in tests/bad/ must be listed here (checked). */
 #include "testutil.h"
 
 #include <dirent.h>
@@ -165,6 +166,30 @@ static void test_cli_ship(void **state)
     }
 }
 
+/* `vmm predict --ship S --params P` reads parameter files: exercised when that command runs. */
+static void test_cli_params(void **state)
+{
+    char out[4096];
+    size_t i;
+    int st;
+    const char *fmt = "%s predict --ship data/wpcc.ship --params %s --manoeuvre turning:35 --thrust 10.85";
+    (void)state;
+    st = vmm_test_run(out, sizeof out, fmt, vmm_test_prog(), "data/wpcc_mavmm.params");
+    if (st != 0) {
+        print_message("test_cli_params: SKIPPED: 'vmm predict' does not run yet (status %d)\n", st);
+        skip();
+    }
+    for (i = 0; i < NCASES; i++) {
+        char path[256];
+        if (cases[i].kind != PARAMS) continue;
+        snprintf(path, sizeof path, "tests/bad/%s", cases[i].file);
+        st = vmm_test_run(out, sizeof out, fmt, vmm_test_prog(), path);
+        if (st <= 0 || st >= 128) fail_msg("vmm predict --params %s: exit status %d: %s", path, st, out);
+        if (!strstr(out, path) || !strstr(out, cases[i].frag[0]))
+            fail_msg("vmm predict --params %s: output does not name file and line: %s", path, out);
+    }
+}
+
 /* Every fixture file is in the table (a new bad file must come with its expected message). */
 static void test_all_listed(void **state)
 {
@@ -191,6 +216,7 @@ int main(void)
         cmocka_unit_test(test_library),
         cmocka_unit_test(test_cli_convert),
         cmocka_unit_test(test_cli_ship),
+        cmocka_unit_test(test_cli_params),
         cmocka_unit_test(test_all_listed),
     };
     return cmocka_run_group_tests_name("bad_input", tests, NULL, NULL);
