@@ -39,16 +39,14 @@ vmm_status vmm_brix(vmm_model *model, const vmm_ship *ship, vmm_xudot_sign sign)
 {
     vmm_real am[5], L, k, BT, BL, TL, Ydelta;
     vmm_status st;
-    size_t i;
     if (!model || !ship) return VMM_EINVAL;
     st = vmm_brix_added_mass(am, ship, sign);
     if (st != VMM_OK) return st;
     st = vmm_model_init(model, VMM_LVMM, ship);
     if (st != VMM_OK) return st;
     /* Y_delta and N_delta are given independently here: no rudder ties in this model. */
-    model->tie_rudder = 0;
-    for (i = 0; i < model->nYN; i++)
-        if (model->flagY[i] == VMM_TERM_TIED) model->flagY[i] = VMM_TERM_FREE;
+    st = vmm_model_set_ties(model, 0);
+    if (st != VMM_OK) return st;
     model->Xudot = am[0];
     model->Yvdot = am[1];
     model->Yrdot = am[2];

@@ -164,6 +164,18 @@ vmm_status vmm_model_apply_ties(vmm_model *model)
     return VMM_OK;
 }
 
+vmm_status vmm_model_set_ties(vmm_model *model, int on)
+{
+    size_t k;
+    if (!model || !model->tYN) return VMM_EINVAL;
+    model->tie_rudder = on ? 1 : 0;
+    for (k = 0; k < model->nYN; k++) {
+        if (model->tYN[k].e.delta == 0 || model->flagY[k] == VMM_TERM_FIXED) continue;
+        model->flagY[k] = on ? (unsigned char)VMM_TERM_TIED : (unsigned char)VMM_TERM_FREE;
+    }
+    return VMM_OK;
+}
+
 const char *vmm_added_mass_name(size_t i)
 {
     return i < VMM_N_ADDED_MASS ? added_mass_names[i] : NULL;

@@ -96,9 +96,9 @@ static int param_value(double *v, const char *text, const char *name)
     return -1;
 }
 
-/* The printed parameter file is checked line by line against the table. (Reading it back
- * with vmm_params_read is not possible yet: the reader always applies the rudder ties, and
- * the sec. 6 model has an untied Y_delta = 0.003 -- reported to the io area.) */
+/* The printed parameter file is checked line by line against the table, then read back with
+ * vmm_params_read (it says "ties none": the sec. 6 Y_delta is not tied to N_delta) and used
+ * as --params by vmm predict. */
 static void check_brix(const char *ship_path, const brix_ref *ref, size_t n, int physical)
 {
     size_t i;
@@ -126,6 +126,26 @@ static void check_brix(const char *ship_path, const brix_ref *ref, size_t n, int
             if (param_value(&v, out, *z) != 0) fail_msg("no line '%s'", *z);
             assert_true(v == 0);
         }
+    }
+    {
+        char path[300];
+        vmm_ship ship;
+        vmm_model model;
+        vmm_err err;
+        vmm_dof d;
+        size_t k;
+        snprintf(path, sizeof path, "%s/brix.params", vmm_test_tmpdir());
+        assert_int_equal(vmm_test_write(path, out), 0);
+        if (vmm_ship_read(&ship, ship_path, &err) || vmm_params_read(&model, &ship, path, &err))
+            fail_msg("%s", err.msg);
+        assert_int_equal(model.tie_rudder, 0);
+        assert_int_equal(vmm_model_find_term(&model, "Ydelta", &d, &k), VMM_OK);
+        assert_close(vmm_model_coef(&model, d)[k], 0.003, 0, 0);
+        rc = vmm_test_run(out, sizeof out, "%s predict --ship %s --params %s --manoeuvre turning:35 --thrust 0",
+                          vmm_test_prog(), ship_path, path);
+        if (rc != 0) fail_msg("predict with the brix model: %s", out);
+        assert_non_null(strstr(out, "tactical_diameter "));
+        remove(path);
     }
 }
 

@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "vmm/host/io.h"
+#include "vmm/brix.h"
 
 static void read_ship(vmm_ship *s, const char *path)
 {
@@ -433,13 +434,52 @@ static void test_params_errors(void **state)
     assert_non_null(strstr(err.msg, "cannot open"));
 }
 
+/* The sec. 6 model has independent Ydelta and Ndelta (no ties): it is written with "ties none"
+ * and reads back bit-exactly; "ties" errors name the line. */
+static void test_params_ties_none(void **state)
+{
+    vmm_ship s;
+    vmm_model a, b;
+    vmm_err err;
+    char path[256];
+    (void)state;
+    snprintf(path, sizeof path, "%s/brix.params", vmm_test_tmpdir());
+    read_ship(&s, "data/wpcc.ship");
+    assert_int_equal(vmm_brix(&a, &s, VMM_XUDOT_PUBLISHED), VMM_OK);
+    assert_int_equal(a.tie_rudder, 0);
+    assert_int_equal(vmm_params_write(&a, path, &err), 0);
+    read_params(&b, &s, path);
+    assert_int_equal(b.tie_rudder, 0);
+    assert_int_equal(flag_of(&b, "Ydelta"), VMM_TERM_FREE);
+    assert_close(coef(&b, "Ydelta"), 0.003, 0, 0);            /* sec. 6: Ydelta = 0.003 ... */
+    assert_close(coef(&b, "Ndelta"), -0.0015, 1e-15, 0);      /* ... Ndelta = -Ydelta/2, not tied */
+    assert_memory_equal(&a, &b, sizeof a);
+    remove(path);
+    {
+        const char *t = "model mavmm\nties none\nNdelta -0.002\nYdelta 0.003\n";
+        assert_int_equal(vmm_params_parse(&b, &s, t, strlen(t), "p.params", &err), 0);
+        assert_close(coef(&b, "Ydelta"), 0.003, 0, 0);
+    }
+    {
+        const char *t = "model mavmm\nties rudder\nNdelta -0.002\n";
+        assert_int_equal(vmm_params_parse(&b, &s, t, strlen(t), "p.params", &err), 0);
+        assert_int_equal(flag_of(&b, "Ydelta"), VMM_TERM_TIED);
+    }
+    { const char *f[] = {"p.params:2", "field 'ties'", "'ties rudder' or 'ties none'", NULL};
+      expect_params_error(&s, "model mavmm\nties maybe\n", f); }
+    { const char *f[] = {"p.params:3", "field 'ties'", "duplicate", NULL};
+      expect_params_error(&s, "model mavmm\nties none\nties none\n", f); }
+    { const char *f[] = {"p.params:3", "field 'ties'", "before the coefficients", NULL};
+      expect_params_error(&s, "model mavmm\nYdelta 0.003\nties none\n", f); }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_ship_files),    cmocka_unit_test(test_ship_roundtrip),
         cmocka_unit_test(test_ship_errors),   cmocka_unit_test(test_params_wpcc),
         cmocka_unit_test(test_params_kvlcc2), cmocka_unit_test(test_params_roundtrip),
-        cmocka_unit_test(test_params_errors),
+        cmocka_unit_test(test_params_errors), cmocka_unit_test(test_params_ties_none),
     };
     return cmocka_run_group_tests_name("io", tests, NULL, NULL);
 }

@@ -96,6 +96,10 @@ const vmm_term *vmm_model_terms(const vmm_model *model, vmm_dof dof);
 /* Set Y[k] = N[k] / x_r' (and se = se_N / |x_r'|) for every Y term flagged VMM_TERM_TIED,
  * when tie_rudder is set (no-op otherwise). VMM_EINVAL when x_r' is 0. */
 vmm_status vmm_model_apply_ties(vmm_model *model);
+/* Switches the rudder ties on (on != 0: every Y term containing delta flagged VMM_TERM_TIED,
+ * values enforced by vmm_model_apply_ties) or off (those terms become free). Fixed terms are
+ * left alone. */
+vmm_status vmm_model_set_ties(vmm_model *model, int on);
 
 /* The five prime added masses, in this order, by name: "Xudot" "Yvdot" "Yrdot" "Nvdot" "Nrdot". */
 #define VMM_N_ADDED_MASS 5

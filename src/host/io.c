@@ -331,7 +331,7 @@ int vmm_params_parse(vmm_model *model, const vmm_ship *ship, const char *text, s
     size_t seen_added[5];
     double given[3][VMM_MAX_TERMS];
     vmm_real fixed0[3][VMM_MAX_TERMS];
-    size_t model_line = 0;
+    size_t model_line = 0, ties_line = 0;
     vmm_status st;
     int n, d;
     size_t k;
@@ -379,6 +379,22 @@ int vmm_params_parse(vmm_model *model, const vmm_ship *ship, const char *text, s
         if (tok_eq(&t[0], "model"))
             return vmm_err_set(err, "%s:%zu: field 'model': duplicate (first given on line %zu)", name, it.line,
                                model_line);
+        if (tok_eq(&t[0], "ties")) {
+            /* "ties rudder" (the default, method sec. 4) or "ties none" (e.g. the sec. 6 model) */
+            if (ties_line)
+                return vmm_err_set(err, "%s:%zu: field 'ties': duplicate (first given on line %zu)", name,
+                                   it.line, ties_line);
+            if (n != 2 || !(tok_eq(&t[1], "rudder") || tok_eq(&t[1], "none")))
+                return vmm_err_set(err, "%s:%zu: field 'ties': expected 'ties rudder' or 'ties none'", name,
+                                   it.line);
+            for (k = 0; k < vmm_model_nterms(model, VMM_DOF_Y); k++)
+                if (seen[VMM_DOF_Y][k])
+                    return vmm_err_set(err, "%s:%zu: field 'ties': must come before the coefficients", name,
+                                       it.line);
+            vmm_model_set_ties(model, tok_eq(&t[1], "rudder"));
+            ties_line = it.line;
+            continue;
+        }
         if (t[0].n > VMM_NAME_MAX)
             return vmm_err_set(err, "%s:%zu:%zu: field '%s': unknown coefficient name", name, it.line, t[0].col,
                                tq(qb, &t[0]));
@@ -476,6 +492,7 @@ int vmm_params_fprint(FILE *f, const vmm_model *model)
     size_t k;
     char nm[VMM_NAME_MAX + 1], b1[32];
     fprintf(f, "model %s\n", vmm_model_kind_name(model->kind));
+    if (!model->tie_rudder) fprintf(f, "ties none\n");
     fprintf(f, "# added masses (prime)\n");
     for (i = 0; i < 5; i++) fprintf(f, "%-14s %s\n", added_names[i], g17(b1, (double)*added_ptr((vmm_model *)model, i)));
     for (d = 0; d < 3; d++) {
