@@ -61,12 +61,12 @@ int main(void)
             vmm_filter_settings s = o.first;
             s.forward_only = 1;
             t0 = now();
-            if (vmm_ident_data_filter(&d, &runs[r], files[r], sys, &s, o.trim, o.acc_span, &err)) goto fail;
+            if (vmm_ident_data_filter(&d, &runs[r], files[r], sys, &s, o.trim, o.acc_span, 1, &err)) goto fail;
             t_ekf += now() - t0;
             vmm_ident_data_free(&d);
             s.forward_only = 0;
             t0 = now();
-            if (vmm_ident_data_filter(&d, &runs[r], files[r], sys, &s, o.trim, o.acc_span, &err)) goto fail;
+            if (vmm_ident_data_filter(&d, &runs[r], files[r], sys, &s, o.trim, o.acc_span, 1, &err)) goto fail;
             t_full += now() - t0;
             vmm_ident_data_free(&d);
         }

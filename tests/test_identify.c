@@ -408,6 +408,52 @@ static void test_cli(void **state)
     assert_non_null(strstr(out, "--model"));
 }
 
+/* Thrust predicted from rev by the ship's propeller model (KVLCC2, single screw: Y_T, N_T
+ * free), in filtering and regression: noisy zigzags simulated at constant rev with the KVLCC2
+ * MAVMM of data/ identify it back (sums and N_delta within 5 %). */
+static void test_thrust_from_rev(void **state)
+{
+    static char out[65536];
+    const char *dir = vmm_test_tmpdir();
+    static const char *zz[3] = {"20/20", "-20/20", "10/10"};
+    vmm_ship ks;
+    vmm_model kt, ke;
+    vmm_err err = {{0}};
+    char p[512];
+    int i, st;
+    (void)state;
+    NEED_DOUBLE();
+    for (i = 0; i < 3; i++) {
+        st = vmm_test_run(out, sizeof out, "%s simulate --ship data/kvlcc2.ship --params data/kvlcc2_mavmm.params "
+                          "--manoeuvre zigzag:%s --rev 10 --duration 80 --noise-pos 0.01 --noise-psi 0.1 --seed %d "
+                          "--out %s/kv%d.csv", vmm_test_prog(), zz[i], 3 + i, dir, i);
+        if (st) fail_msg("%s", out);
+    }
+    st = vmm_test_run(out, sizeof out, "%s identify --ship data/kvlcc2.ship --model mavmm --thrust-from-rev "
+                      "%s/kv0.csv %s/kv1.csv %s/kv2.csv --out %s/kv.params", vmm_test_prog(), dir, dir, dir, dir);
+    if (st) fail_msg("%s", out);
+    if (vmm_ship_read(&ks, "data/kvlcc2.ship", &err)) fail_msg("%s", err.msg);
+    if (vmm_params_read(&kt, &ks, "data/kvlcc2_mavmm.params", &err)) fail_msg("%s", err.msg);
+    snprintf(p, sizeof p, "%s/kv.params", dir);
+    if (vmm_params_read(&ke, &ks, p, &err)) fail_msg("%s", err.msg);
+    print_message("kvlcc2 from rev: Nr+Nur %.4f (truth %.4f), Ndelta %.4f (%.4f), Nthrust %.3f (%.3f), "
+                  "Yv %.3f (%.3f) x1000\n", 1e3 * (coef(&ke, "Nr") + coef(&ke, "Nur")),
+                  1e3 * (coef(&kt, "Nr") + coef(&kt, "Nur")), 1e3 * coef(&ke, "Ndelta"), 1e3 * coef(&kt, "Ndelta"),
+                  1e3 * coef(&ke, "Nthrust"), 1e3 * coef(&kt, "Nthrust"), 1e3 * coef(&ke, "Yv"), 1e3 * coef(&kt, "Yv"));
+    assert_close(coef(&ke, "Nr") + coef(&ke, "Nur"), coef(&kt, "Nr") + coef(&kt, "Nur"), 0.05, 0);
+    assert_close(coef(&ke, "Yr") + coef(&ke, "Yur"), coef(&kt, "Yr") + coef(&kt, "Yur"), 0.05, 0);
+    assert_close(coef(&ke, "Ndelta"), coef(&kt, "Ndelta"), 0.05, 0);
+    assert_close(coef(&ke, "Yv"), coef(&kt, "Yv"), 0.05, 0);
+    assert_true(coef(&ke, "Nthrust") < 0 && coef(&ke, "Ythrust") > 0);
+    /* without rev the propeller model has nothing to predict from */
+    snprintf(p, sizeof p, "%s/norev.csv", dir);
+    vmm_test_write(p, "time,x0,y0,psi,delta,thrust\n0,0,0,0,0,40\n0.05,0.06,0,0,0,40\n0.1,0.12,0,0,0,40\n");
+    st = vmm_test_run(out, sizeof out, "%s identify --ship data/kvlcc2.ship --model mavmm --thrust-from-rev %s "
+                      "--out %s/x.params", vmm_test_prog(), p, dir);
+    assert_int_not_equal(st, 0);
+    assert_non_null(strstr(out, "'rev'"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -416,6 +462,7 @@ int main(void)
         cmocka_unit_test(test_pipeline_noise_free),
         cmocka_unit_test(test_wpcc_sim),
         cmocka_unit_test(test_cli),
+        cmocka_unit_test(test_thrust_from_rev),
     };
     return cmocka_run_group_tests_name("identify", tests, NULL, NULL);
 }

@@ -130,7 +130,7 @@ int vmm_run_controls(vmm_controls *c, const vmm_run *run, const char *name, int 
 
 int vmm_ident_data_filter(vmm_ident_data *data, const vmm_run *run, const char *name,
                           const vmm_system *sys, const vmm_filter_settings *s, double trim,
-                          double acc_span, vmm_err *err)
+                          double acc_span, int need_thrust, vmm_err *err)
 {
     size_t i0, i1;
     static const char *const req[] = {"time", "x0", "y0", "psi", "delta", NULL};
@@ -138,7 +138,7 @@ int vmm_ident_data_filter(vmm_ident_data *data, const vmm_run *run, const char *
     size_t n, i;
     double *z = NULL;
     vmm_filter_result fr;
-    int need = vmm_model_uses_thrust(&sys->model);
+    int need = need_thrust || vmm_model_uses_thrust(&sys->model);
     memset(data, 0, sizeof *data);
     data->name = name;
     if (vmm_run_require(run, name, req, err)) return -1;
@@ -425,6 +425,7 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
 {
     vmm_model init, fmodel, tmp;
     char fdropped[256] = "";
+    int need_thrust;
     vmm_lsq_result *treg = NULL;
     vmm_system *sys = NULL;
     vmm_status st;
@@ -442,6 +443,12 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
         if (st != VMM_OK) return vmm_err_set(err, "semi-empirical model: %s", vmm_status_str(st));
     }
     fmodel = init;
+    /* the controls the regressions will need (the pass-1 filter model may need less) */
+    {
+        vmm_model tk, fk;
+        need_thrust = (vmm_model_init(&tk, o->kind, ship) == VMM_OK && vmm_model_uses_thrust(&tk)) ||
+                      (vmm_model_init(&fk, o->filter_kind, ship) == VMM_OK && vmm_model_uses_thrust(&fk));
+    }
     res->data = calloc(nruns, sizeof *res->data);
     treg = malloc(3 * sizeof *treg);
     sys = malloc(sizeof *sys);
@@ -464,7 +471,8 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
             if (o->progress)
                 fprintf(stderr, "pass %d/%d: filtering %s (%zu/%zu) with the %s\n", pass, o->passes,
                         names[r], r + 1, nruns, vmm_model_kind_name(fmodel.kind));
-            if (vmm_ident_data_filter(&res->data[r], runs[r], names[r], sys, s, o->trim, o->acc_span, err)) {
+            if (vmm_ident_data_filter(&res->data[r], runs[r], names[r], sys, s, o->trim, o->acc_span,
+                                      need_thrust, err)) {
                 vmm_err_prefix(err, "pass %d", pass);
                 goto done;
             }

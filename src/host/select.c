@@ -149,7 +149,9 @@ static int score_model(score *sc, const vmm_ship *ship, const vmm_model *model, 
         double rm;
         vmm_err e2 = {{0}};
         const vmm_run *run = runs[set[i]];
-        if (vmm_ident_data_filter(&data, run, names[set[i]], fsys, &io->later, io->trim, io->acc_span, err)) goto done;
+        if (vmm_ident_data_filter(&data, run, names[set[i]], fsys, &io->later, io->trim, io->acc_span,
+                                  vmm_model_uses_thrust(model), err))
+            goto done;
         for (k = 0; k < data.n; k++) {
             vmm_real res3[3], lab[3];
             if (vmm_ident_residual(res3, lab, sys, model, data.x + k * 6, data.acc + k * 3, &data.c[k]) != VMM_OK)

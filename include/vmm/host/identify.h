@@ -100,10 +100,12 @@ int vmm_run_controls(vmm_controls *c, const vmm_run *run, const char *name, int 
                      vmm_thrust_source src, vmm_err *err);
 
 /* Filters and smooths one run with a system and settings into data (allocated; names the run
- * in errors), keeping the samples more than trim [s] from both ends. */
+ * in errors), keeping the samples more than trim [s] from both ends. The thrust control (the
+ * `thrust` column, or `rev` with VMM_THRUST_FROM_REV) is required when the system's model has
+ * thrust terms or need_thrust is set (the model to be regressed has). */
 int vmm_ident_data_filter(vmm_ident_data *data, const vmm_run *run, const char *name,
                           const vmm_system *sys, const vmm_filter_settings *s, double trim,
-                          double acc_span, vmm_err *err);
+                          double acc_span, int need_thrust, vmm_err *err);
 void vmm_ident_data_free(vmm_ident_data *d);
 
 /*
