@@ -2,8 +2,14 @@
  * it is absent). References: the published values of method.md sec. 5 and 14.
  *  - K_T: a quadratic least-squares fit over all 19 open-water points equals the published
  *    k0 k1 k2 to 4 decimals.
- *  - Wake, from the tank's own velocity estimates (--as-is): within 2 % / 0.02 of the published
- *    sets (this is how the published values evidently were obtained).
+ *  - Wake, from the tank's own velocity estimates (--as-is): within 2-3 % of the published
+ *    sets (this is how the published values evidently were obtained); from the runs smoothed
+ *    here: the published signs, magnitudes within 10 %.
+ *  - `vmm simulate/predict --rev N`: rev constant, thrust = the propeller model's thrust at the
+ *    simulated u, v, r, delta at every sample (reference: vmm_propeller_thrust), no data needed.
+ *  - The model development (vmm_kvlcc2_run, the job of `make kvlcc2`): validation RMSE on Z_35_05
+ *    against the bound stated at test_job; coefficients against the published MAVMM (sec. 14);
+ *    predictions against the published model's predictions; two runs give byte-identical files.
  */
 #include "testutil.h"
 
@@ -14,6 +20,9 @@
 #include "vmm/host/hsva.h"
 #include "vmm/host/io.h"
 #include "vmm/host/propeller_id.h"
+#include "vmm/host/kvlcc2.h"
+#include "vmm/propeller.h"
+#include <stdlib.h>
 
 static const char *const runs13[13] = {
     "Z_05_01", "Z_10_01", "Z_10_05", "Z_10_10_P", "Z_10_10_S", "Z_15_01", "Z_15_05",
@@ -139,12 +148,236 @@ static void test_wake_smoothed(void **state)
     }
 }
 
+/* vmm simulate --rev: the rev stays constant and the thrust follows the speed through the
+ * propeller model (sec. 5); vmm predict with the same options gives the same turning metrics as
+ * the track. Uses data/kvlcc2.ship and data/kvlcc2_mavmm.params only (runs without the data). */
+static void test_rev_thrust_follows_speed(void **state)
+{
+    const char *dir = vmm_test_tmpdir();
+    char path[512], buf[4096];
+    vmm_ship s = kvlcc2_ship();
+    vmm_run tr;
+    vmm_err err;
+    size_t i;
+    int ct, cu, cv, cr, cd, cT, cn, rc;
+    double tmin = 1e9, tmax = -1e9, umin = 1e9, worst = 0;
+    (void)state;
+    snprintf(path, sizeof path, "%s/tc.csv", dir);
+    rc = vmm_test_run(buf, sizeof buf, "%s simulate --ship data/kvlcc2.ship --params data/kvlcc2_mavmm.params "
+                      "--manoeuvre turning:-35 --rev 10.3 --speed 1.18 --rudder-rate 16 --dt 0.1 --out %s",
+                      vmm_test_prog(), path);
+    if (rc) print_error("%s\n", buf);
+    assert_int_equal(rc, 0);
+    assert_int_equal(vmm_run_read(&tr, path, &err), 0);
+    ct = vmm_run_col(&tr, "time"); cu = vmm_run_col(&tr, "u"); cv = vmm_run_col(&tr, "v");
+    cr = vmm_run_col(&tr, "r"); cd = vmm_run_col(&tr, "delta"); cT = vmm_run_col(&tr, "thrust");
+    cn = vmm_run_col(&tr, "rev");
+    assert_true(ct >= 0 && cu >= 0 && cv >= 0 && cr >= 0 && cd >= 0 && cT >= 0 && cn >= 0);
+    assert_true(tr.n > 100);
+    for (i = 0; i < tr.n; i++) {
+        vmm_real T;
+        double u = VMM_RUN_AT(&tr, i, cu);
+        assert_close(VMM_RUN_AT(&tr, i, cn), 10.3, 1e-12, 0);
+        assert_int_equal(vmm_propeller_thrust(&T, NULL, &s, u, VMM_RUN_AT(&tr, i, cv), VMM_RUN_AT(&tr, i, cr),
+                                              VMM_RUN_AT(&tr, i, cd), 10.3), VMM_OK);
+        if (fabs(VMM_RUN_AT(&tr, i, cT) - (double)T) > worst) worst = fabs(VMM_RUN_AT(&tr, i, cT) - (double)T);
+        if (VMM_RUN_AT(&tr, i, cT) < tmin) tmin = VMM_RUN_AT(&tr, i, cT);
+        if (VMM_RUN_AT(&tr, i, cT) > tmax) tmax = VMM_RUN_AT(&tr, i, cT);
+        if (u < umin) umin = u;
+    }
+    print_message("rev 10.3: u from 1.18 down to %.3f m/s, thrust %.2f..%.2f N, worst |T - T_model| %.2g N\n",
+                  umin, tmin, tmax, worst);
+    assert_true(worst < VMM_TOL(1e-9, 1e-3));
+    assert_true(umin < 0.6);          /* the ship slows in the turn ... */
+    assert_true(tmax - tmin > 3.0);   /* ... and the thrust changes with it (rev constant) */
+    vmm_run_free(&tr);
+    rc = vmm_test_run(buf, sizeof buf, "%s predict --ship data/kvlcc2.ship --params data/kvlcc2_mavmm.params "
+                      "--manoeuvre turning:-35 --rev 10.3 --speed 1.18 --rudder-rate 16", vmm_test_prog());
+    if (rc) print_error("%s\n", buf);
+    assert_int_equal(rc, 0);
+    assert_non_null(strstr(buf, "tactical_diameter"));
+}
+
+/* One job result shared by the tests below (the job takes ~2 s, ~5 s under ASan). */
+static vmm_kvlcc2_result *job1;
+static char job1_dir[512];
+
+static int run_job(vmm_kvlcc2_result *res, const char *out_dir)
+{
+    vmm_kvlcc2_opts o;
+    vmm_err err;
+    vmm_kvlcc2_opts_default(&o);
+    o.data_dir = vmm_test_kvlcc2_dir();
+    o.out_dir = out_dir;
+    if (vmm_kvlcc2_run(res, &o, NULL, &err)) {
+        print_error("%s\n", err.msg);
+        return -1;
+    }
+    return 0;
+}
+
+/*
+ * The bound: the validation RMSE of the model trained on the 12 other runs must be below
+ * 1.5 times the RMSE of the published MAVMM (method sec. 14, data/kvlcc2_mavmm.params with the
+ * published propeller model) replaying the same run Z_35_05 with the same controls from the same
+ * state, and below 2 L. Why: the published model was identified from all 13 runs, Z_35_05
+ * included, so it is an optimistic reference for a holdout; Z_35_05 is the largest-rudder run,
+ * so the training model extrapolates (the sec. 10 split puts the largest runs in test). Measured:
+ * 10.7 m (1.53 L) against the published 8.03 m (1.15 L), ratio 1.33. The final model (all 13
+ * runs, like the published one) must do as well as the published one within 10 % (measured 8.02 m).
+ */
+static void test_job(void **state)
+{
+    const char *dir = vmm_test_kvlcc2_dir();
+    vmm_kvlcc2_result *r;
+    const vmm_model *m, *pub;
+    double L;
+    int d;
+    size_t k;
+    (void)state;
+    NEED_DATA(dir);
+    job1 = malloc(sizeof *job1);
+    assert_non_null(job1);
+    snprintf(job1_dir, sizeof job1_dir, "%s/job1", vmm_test_tmpdir());
+    assert_int_equal(run_job(job1, job1_dir), 0);
+    r = job1;
+    L = (double)r->ship_final.L;
+    print_message("validation RMSE: training model %.3f m, published %.3f m, final %.3f m (L %.1f m)\n",
+                  r->rmse_val, r->rmse_val_ref, r->rmse_val_final, L);
+    assert_true(r->have_published);
+    assert_true(r->rmse_val < 1.5 * r->rmse_val_ref);
+    assert_true(r->rmse_val < 2.0 * L);
+    assert_true(r->rmse_val_final < 1.1 * r->rmse_val_ref);
+    /* the propeller model used */
+    for (k = 0; k < 3; k++) assert_true(fabs(r->kt[k] - vmm_kvlcc2_kt_published[k]) < 0.5e-4);
+    /* coefficients: the published signs; sway and yaw within 25 %, surge within a factor 3
+       (X_u, X_uu are nearly collinear, sec. 2: their sum within 5 %) */
+    m = &r->final;
+    pub = &r->published;
+    for (d = 0; d < 3; d++) {
+        const vmm_real *c = vmm_model_coef_c(m, (vmm_dof)d), *pc = vmm_model_coef_c(pub, (vmm_dof)d);
+        for (k = 0; k < vmm_model_nterms(m, (vmm_dof)d); k++) {
+            char name[VMM_NAME_MAX];
+            double ratio = (double)c[k] / (double)pc[k];
+            vmm_model_term_name(name, sizeof name, m, (vmm_dof)d, k);
+            print_message("  %-14s %10.3f  published %10.3f  ratio %5.2f\n", name, 1000 * (double)c[k],
+                          1000 * (double)pc[k], ratio);
+            assert_true(ratio > 0);
+            if (d == 0) assert_true(ratio > 1.0 / 3 && ratio < 3);
+            else assert_true(ratio > 0.75 && ratio < 1.25);
+        }
+    }
+    assert_close(m->X[0] + m->X[1], pub->X[0] + pub->X[1], 0.05, 0);
+    /* predictions: the published model's within 3 %, IMO pass */
+    {
+        const vmm_metrics *a[6] = {&r->turn_port[0], &r->turn_stbd[0], &r->zz10_port[0], &r->zz10_stbd[0],
+                                   &r->zz20_port[0], &r->zz20_stbd[0]};
+        const vmm_metrics *b[6] = {&r->turn_port[1], &r->turn_stbd[1], &r->zz10_port[1], &r->zz10_stbd[1],
+                                   &r->zz20_port[1], &r->zz20_stbd[1]};
+        int i;
+        for (i = 0; i < 6; i++) {
+            assert_int_equal(a[i]->imo, VMM_IMO_PASS);
+            if (i < 2) {
+                assert_close(a[i]->advance, b[i]->advance, 0.03, 0);
+                assert_close(a[i]->tactical_diameter, b[i]->tactical_diameter, 0.03, 0);
+                assert_true(a[i]->advance > 2.5 * L && a[i]->advance < 3.5 * L);
+            } else {
+                assert_close(a[i]->first_overshoot, b[i]->first_overshoot, 0.05, 0.2);
+                assert_close(a[i]->second_overshoot, b[i]->second_overshoot, 0.05, 0.2);
+            }
+        }
+    }
+    /* the files read back */
+    {
+        char p[600], q[600];
+        vmm_ship s;
+        vmm_model back;
+        vmm_err err;
+        snprintf(p, sizeof p, "%s/kvlcc2.ship", job1_dir);
+        snprintf(q, sizeof q, "%s/mavmm.params", job1_dir);
+        assert_int_equal(vmm_ship_read(&s, p, &err), 0);
+        assert_int_equal(s.has_propeller, 1);
+        assert_close(s.wake_pos[2], r->wake_final.c_pos[2], 1e-12, 0);
+        assert_int_equal(vmm_params_read(&back, &s, q, &err), 0);
+        assert_close(back.N[0], m->N[0], 1e-12, 0);
+        assert_close(back.X[5], 0.755, 1e-12, 0);   /* Xthrust fixed */
+    }
+}
+
+static int file_equal(const char *a, const char *b)
+{
+    FILE *fa = fopen(a, "rb"), *fb = fopen(b, "rb");
+    int ca, cb, same = fa && fb;
+    while (same) {
+        ca = getc(fa);
+        cb = getc(fb);
+        if (ca != cb) same = 0;
+        if (ca == EOF || cb == EOF) break;
+    }
+    if (fa) fclose(fa);
+    if (fb) fclose(fb);
+    return same;
+}
+
+/* Identification is deterministic: a second job writes byte-identical files. */
+static void test_deterministic(void **state)
+{
+    const char *dir = vmm_test_kvlcc2_dir();
+    static const char *const files[] = {"mavmm.params", "kvlcc2.ship", "train_mavmm.params", "train.ship"};
+    vmm_kvlcc2_result *r2;
+    char d2[512];
+    int i;
+    (void)state;
+    NEED_DATA(dir);
+    assert_non_null(job1);
+    r2 = malloc(sizeof *r2);
+    assert_non_null(r2);
+    snprintf(d2, sizeof d2, "%s/job2", vmm_test_tmpdir());
+    assert_int_equal(run_job(r2, d2), 0);
+    for (i = 0; i < 4; i++) {
+        char a[600], b[600];
+        snprintf(a, sizeof a, "%s/%s", job1_dir, files[i]);
+        snprintf(b, sizeof b, "%s/%s", d2, files[i]);
+        if (!file_equal(a, b)) print_error("%s and %s differ\n", a, b);
+        assert_true(file_equal(a, b));
+    }
+    assert_true(r2->rmse_val == job1->rmse_val);
+    free(r2);
+}
+
+static void test_job_absent_data(void **state)
+{
+    vmm_kvlcc2_opts o;
+    vmm_kvlcc2_result *r = malloc(sizeof *r);
+    vmm_err err;
+    (void)state;
+    assert_non_null(r);
+    vmm_kvlcc2_opts_default(&o);
+    o.data_dir = "/nonexistent/kvlcc2_hsva";
+    assert_int_equal(vmm_kvlcc2_run(r, &o, NULL, &err), -1);
+    assert_non_null(strstr(err.msg, "KVLCC2 data not found"));
+    assert_non_null(strstr(err.msg, "/nonexistent/kvlcc2_hsva"));
+    free(r);
+}
+
+static int teardown(void **state)
+{
+    (void)state;
+    free(job1);
+    job1 = NULL;
+    return 0;
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_kt_published),
         cmocka_unit_test(test_wake_tank_estimates),
         cmocka_unit_test(test_wake_smoothed),
+        cmocka_unit_test(test_rev_thrust_follows_speed),
+        cmocka_unit_test(test_job_absent_data),
+        cmocka_unit_test(test_job),
+        cmocka_unit_test(test_deterministic),
     };
-    return cmocka_run_group_tests(tests, NULL, NULL);
+    return cmocka_run_group_tests(tests, NULL, teardown);
 }

@@ -1,0 +1,36 @@
+# mk/kvlcc2.mk -- the KVLCC2 HSVA model tests (issue #5).
+#
+#   make kvlcc2   converts the 13 HSVA runs of $(KVLCC2_DATA) into $(BUILD)/kvlcc2/*.csv
+#                 (vmm convert --from hsva), then $(BUILD)/kvlcc2_job: the propeller model
+#                 (K_T from the open-water curve, wake from the smoothed runs), the MAVMM with
+#                 predicted thrust (training = 12 runs, validation = Z_35_05, final = all 13),
+#                 the validation RMSE, turning circles and zigzags; writes
+#                 $(BUILD)/kvlcc2/mavmm.params and $(BUILD)/kvlcc2/kvlcc2.ship (and train_*).
+#                 Stops with a message and status 1 when the data directory is absent.
+# The data are read in place and never copied into the project; $(BUILD)/kvlcc2 is build output.
+
+KVLCC2_DATA ?= ../shared/data/kvlcc2_hsva
+KVLCC2_OUT := $(BUILD)/kvlcc2
+KVLCC2_RUNS := Z_05_01 Z_10_01 Z_10_05 Z_10_10_P Z_10_10_S Z_15_01 Z_15_05 Z_20_05 \
+               Z_20_10_P Z_20_10_S Z_25_05 Z_30_05 Z_35_05
+
+$(BUILD)/kvlcc2_job: tools/kvlcc2/kvlcc2_job.c $(BUILD)/libvmm_host.a $(BUILD)/libvmm.a \
+                     $(wildcard include/vmm/*.h include/vmm/host/*.h)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS_HOST) -o $@ $< $(BUILD)/libvmm_host.a $(BUILD)/libvmm.a $(LDLIBS_HOST)
+
+.PHONY: kvlcc2
+kvlcc2: $(BUILD)/vmm $(BUILD)/kvlcc2_job
+	@if [ ! -f "$(KVLCC2_DATA)/HSVA_CPMC_KVLCC2_Z_35_05.dat" ] || \
+	    [ ! -f "$(KVLCC2_DATA)/open_water_characteristics.csv" ]; then \
+	    echo "make kvlcc2: the KVLCC2 HSVA data are not in $(KVLCC2_DATA) (HSVA_CPMC_KVLCC2_*.dat," \
+	         "open_water_characteristics.csv); set KVLCC2_DATA=DIR. Nothing done." >&2; exit 1; fi
+	@mkdir -p $(KVLCC2_OUT)
+	@start=$$(date +%s.%N); \
+	for r in $(KVLCC2_RUNS); do \
+	    $(BUILD)/vmm convert --from hsva "$(KVLCC2_DATA)/HSVA_CPMC_KVLCC2_$$r.dat" --out $(KVLCC2_OUT)/$$r.csv \
+	        || exit 1; \
+	done; \
+	$(BUILD)/kvlcc2_job --data "$(KVLCC2_DATA)" --runs $(KVLCC2_OUT) --out $(KVLCC2_OUT) || exit 1; \
+	end=$$(date +%s.%N); \
+	awk -v a=$$start -v b=$$end 'BEGIN { printf "make kvlcc2: %.2f s wall clock (conversion included)\n", b - a }'

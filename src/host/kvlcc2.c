@@ -1,0 +1,418 @@
+/*
+ * src/host/kvlcc2.c -- the KVLCC2 model development (method.md sec. 10) on the HSVA runs, see
+ * include/vmm/host/kvlcc2.h.
+ */
+#include "vmm/host/kvlcc2.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+
+#include "vmm/host/hsva.h"
+#include "vmm/host/identify.h"
+#include "vmm/host/io.h"
+#include "vmm/host/manoeuvre.h"
+
+const char *const vmm_kvlcc2_runs[VMM_KVLCC2_NRUNS] = {
+    "Z_05_01", "Z_10_01", "Z_10_05", "Z_10_10_P", "Z_10_10_S", "Z_15_01", "Z_15_05",
+    "Z_20_05", "Z_20_10_P", "Z_20_10_S", "Z_25_05", "Z_30_05", VMM_KVLCC2_VALIDATION,
+};
+
+#define DEG (3.14159265358979323846 / 180.0)
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+void vmm_kvlcc2_opts_default(vmm_kvlcc2_opts *o)
+{
+    memset(o, 0, sizeof *o);
+    o->data_dir = "../shared/data/kvlcc2_hsva";
+    o->ship_path = "data/kvlcc2.ship";
+    o->ref_params = "data/kvlcc2_mavmm.params";
+    o->ref_ship = "data/kvlcc2.ship";
+    o->passes = 2;
+    o->ntrain = VMM_KVLCC2_NRUNS - 1;
+    o->final_model = 1;
+    o->approach_speed = 1.18;
+    o->rev = 10.3;
+    o->rudder_rate_deg = 16.0;
+}
+
+int vmm_kvlcc2_replay_rmse(double *rmse, vmm_run *track, const vmm_ship *ship, const vmm_model *model,
+                           const vmm_run *smoothed, const vmm_run *meas, const char *name, vmm_err *err)
+{
+    vmm_system *sys = malloc(sizeof *sys);
+    vmm_manoeuvre m;
+    vmm_run tr;
+    vmm_status st;
+    int rc = -1;
+    if (!sys) return vmm_err_set(err, "out of memory");
+    vmm_run_init(&tr);
+    st = vmm_system_init(sys, ship, model, VMM_THRUST_FROM_REV);
+    if (st != VMM_OK) {
+        vmm_err_set(err, "%s: replay system: %s", name, vmm_status_str(st));
+        goto done;
+    }
+    vmm_manoeuvre_default(&m, ship);
+    m.kind = VMM_MAN_REPLAY;
+    m.replay = smoothed;
+    m.replay_name = name;
+    if (vmm_manoeuvre_run(NULL, &tr, sys, &m, NULL, NULL, err)) goto done;
+    if (vmm_run_rmse(rmse, meas, &tr, err)) goto done;
+    rc = 0;
+done:
+    if (track && rc == 0) {
+        vmm_run_free(track);
+        *track = tr;
+    } else {
+        vmm_run_free(&tr);
+    }
+    free(sys);
+    return rc;
+}
+
+/* The six predictions with one model. */
+static int predict_all(vmm_kvlcc2_result *res, int slot, const vmm_ship *ship, const vmm_model *model,
+                       const vmm_kvlcc2_opts *o, vmm_err *err)
+{
+    vmm_system *sys = malloc(sizeof *sys);
+    vmm_status st;
+    int i, rc = -1;
+    struct {
+        vmm_manoeuvre_kind kind;
+        double rudder, trigger;
+        vmm_metrics *out;
+    } cases[6];
+    if (!sys) return vmm_err_set(err, "out of memory");
+    cases[0].kind = VMM_MAN_TURNING; cases[0].rudder = 35; cases[0].trigger = 0; cases[0].out = &res->turn_port[slot];
+    cases[1].kind = VMM_MAN_TURNING; cases[1].rudder = -35; cases[1].trigger = 0; cases[1].out = &res->turn_stbd[slot];
+    cases[2].kind = VMM_MAN_ZIGZAG; cases[2].rudder = 10; cases[2].trigger = 10; cases[2].out = &res->zz10_port[slot];
+    cases[3].kind = VMM_MAN_ZIGZAG; cases[3].rudder = -10; cases[3].trigger = 10; cases[3].out = &res->zz10_stbd[slot];
+    cases[4].kind = VMM_MAN_ZIGZAG; cases[4].rudder = 20; cases[4].trigger = 20; cases[4].out = &res->zz20_port[slot];
+    cases[5].kind = VMM_MAN_ZIGZAG; cases[5].rudder = -20; cases[5].trigger = 20; cases[5].out = &res->zz20_stbd[slot];
+    st = vmm_system_init(sys, ship, model, VMM_THRUST_FROM_REV);
+    if (st != VMM_OK) {
+        vmm_err_set(err, "prediction system: %s", vmm_status_str(st));
+        goto done;
+    }
+    for (i = 0; i < 6; i++) {
+        vmm_manoeuvre m;
+        vmm_manoeuvre_default(&m, ship);
+        m.kind = cases[i].kind;
+        m.rudder = cases[i].rudder * DEG;
+        m.trigger = cases[i].trigger * DEG;
+        m.rudder_rate = o->rudder_rate_deg * DEG;
+        m.speed = o->approach_speed;
+        m.approach = VMM_APPROACH_REV;
+        m.rev = o->rev;
+        if (vmm_predict_manoeuvre(cases[i].out, sys, &m, NULL, NULL, err)) {
+            vmm_err_prefix(err, "%s %g%s%g", m.kind == VMM_MAN_TURNING ? "turning" : "zigzag",
+                           cases[i].rudder, m.kind == VMM_MAN_TURNING ? "" : "/", cases[i].trigger);
+            goto done;
+        }
+    }
+    rc = 0;
+done:
+    free(sys);
+    return rc;
+}
+
+static int identify_set(vmm_model *model, double *r2, size_t *nsamples, const vmm_ship *ship,
+                        const vmm_run *const *runs, const char *const *names, size_t n,
+                        const vmm_kvlcc2_opts *o, vmm_err *err)
+{
+    vmm_identify_opts io;
+    vmm_identify_result *ir = malloc(sizeof *ir);
+    int d;
+    if (!ir) return vmm_err_set(err, "out of memory");
+    vmm_identify_opts_default(&io);
+    if (vmm_identify_opts_ship_preset(&io, "kvlcc2", err)) {
+        free(ir);
+        return -1;
+    }
+    io.kind = VMM_MAVMM;
+    io.passes = o->passes > 0 ? o->passes : 2;
+    io.thrust_source = VMM_THRUST_FROM_REV;
+    vmm_identify_result_init(ir);
+    if (vmm_identify(ir, ship, runs, names, n, &io, err)) {
+        free(ir);
+        return -1;
+    }
+    *model = ir->model;
+    for (d = 0; d < 3; d++) r2[d] = ir->r2[d];
+    *nsamples = ir->nsamples;
+    vmm_identify_result_free(ir);
+    free(ir);
+    return 0;
+}
+
+static int write_outputs(const vmm_kvlcc2_result *res, const vmm_kvlcc2_opts *o, const vmm_run *val_track,
+                         vmm_err *err)
+{
+    char p[1024];
+    mkdir(o->out_dir, 0777); /* may exist */
+    snprintf(p, sizeof p, "%s/train.ship", o->out_dir);
+    if (vmm_ship_write(&res->ship_train, p, err)) return -1;
+    snprintf(p, sizeof p, "%s/train_mavmm.params", o->out_dir);
+    if (vmm_params_write(&res->train, p, err)) return -1;
+    if (val_track && val_track->n) {
+        snprintf(p, sizeof p, "%s/validation_sim.csv", o->out_dir);
+        if (vmm_run_write(val_track, p, err)) return -1;
+    }
+    if (o->final_model) {
+        snprintf(p, sizeof p, "%s/kvlcc2.ship", o->out_dir);
+        if (vmm_ship_write(&res->ship_final, p, err)) return -1;
+        snprintf(p, sizeof p, "%s/mavmm.params", o->out_dir);
+        if (vmm_params_write(&res->final, p, err)) return -1;
+    }
+    return 0;
+}
+
+/* ---------------- report ---------------- */
+
+static void print_table(FILE *f, const vmm_kvlcc2_result *res, const vmm_kvlcc2_opts *o)
+{
+    const vmm_model *m = o->final_model ? &res->final : &res->train;
+    int d;
+    size_t k;
+    fprintf(f, "\nMAVMM (%s), thrust predicted by the propeller model, x1000 (se x1000):\n",
+            o->final_model ? "final model, all 13 runs" : "training runs");
+    fprintf(f, "  %-14s %12s %9s   %12s %9s   %7s\n", "coefficient", "identified", "(se)", "published",
+            "(se)", "ratio");
+    for (d = 0; d < 3; d++) {
+        const vmm_real *c = vmm_model_coef_c(m, (vmm_dof)d);
+        const vmm_real *se = d == 0 ? m->seX : d == 1 ? m->seY : m->seN;
+        const unsigned char *fl = d == 0 ? m->flagX : d == 1 ? m->flagY : m->flagN;
+        size_t n = vmm_model_nterms(m, (vmm_dof)d);
+        for (k = 0; k < n; k++) {
+            char name[VMM_NAME_MAX];
+            double v = 1000.0 * (double)c[k], s = 1000.0 * (double)se[k];
+            if (vmm_model_term_name(name, sizeof name, m, (vmm_dof)d, k) != VMM_OK) continue;
+            fprintf(f, "  %-14s %12.3f ", name, v);
+            if (fl[k] == VMM_TERM_FIXED) fprintf(f, "%9s", "(fixed)");
+            else fprintf(f, "(%7.3f)", s);
+            if (res->have_published) {
+                const vmm_real *pc = vmm_model_coef_c(&res->published, (vmm_dof)d);
+                const vmm_real *ps = d == 0 ? res->published.seX : d == 1 ? res->published.seY : res->published.seN;
+                double pv = 1000.0 * (double)pc[k];
+                fprintf(f, "   %12.3f ", pv);
+                if (fl[k] == VMM_TERM_FIXED) fprintf(f, "%9s", "(fixed)");
+                else fprintf(f, "(%7.3f)", 1000.0 * (double)ps[k]);
+                if (pv != 0) fprintf(f, "   %7.2f", v / pv);
+            }
+            fprintf(f, "%s\n", fl[k] == VMM_TERM_TIED ? "  tied" : "");
+        }
+    }
+}
+
+static void print_turn(FILE *f, const char *label, const vmm_metrics *m, double L)
+{
+    fprintf(f, "  %-22s advance %6.2f m (%4.2f L)  transfer %6.2f m  tactical diameter %6.2f m (%4.2f L)  "
+               "imo %s (limits %.1f m, %.1f m)\n",
+            label, m->advance, m->advance / L, m->transfer, m->tactical_diameter, m->tactical_diameter / L,
+            m->imo == VMM_IMO_PASS ? "pass" : m->imo == VMM_IMO_FAIL ? "fail" : "none", m->advance_limit,
+            m->tactical_diameter_limit);
+}
+
+static void print_zz(FILE *f, const char *label, const vmm_metrics *m)
+{
+    fprintf(f, "  %-22s first overshoot %5.2f deg  second overshoot %5.2f deg  imo %s", label,
+            m->first_overshoot, m->second_overshoot,
+            m->imo == VMM_IMO_PASS ? "pass" : m->imo == VMM_IMO_FAIL ? "fail" : "none");
+    if (isfinite(m->first_overshoot_limit)) fprintf(f, " (limits %.1f", m->first_overshoot_limit);
+    if (isfinite(m->second_overshoot_limit)) fprintf(f, ", %.1f", m->second_overshoot_limit);
+    if (isfinite(m->first_overshoot_limit)) fprintf(f, " deg)");
+    fprintf(f, "\n");
+}
+
+static void print_report(FILE *f, const vmm_kvlcc2_result *res, const vmm_kvlcc2_opts *o)
+{
+    double L = (double)res->ship_final.L;
+    int s;
+    fprintf(f, "\nPropeller model (method sec. 5), wake from the runs smoothed with the sec. 6 LVMM:\n");
+    vmm_propeller_fprint(f, res->kt, res->kt_se, o->final_model ? &res->wake_final : &res->wake_train, 1);
+    print_table(f, res, o);
+    fprintf(f, "\nforce R^2 (X Y N): training %.4f %.4f %.4f (%zu samples)", res->r2_train[0],
+            res->r2_train[1], res->r2_train[2], res->nsamples_train);
+    if (o->final_model)
+        fprintf(f, "; final %.4f %.4f %.4f (%zu samples)", res->r2_final[0], res->r2_final[1],
+                res->r2_final[2], res->nsamples_final);
+    fprintf(f, "\n\nValidation run %s (replayed delta and rev, from the first smoothed state):\n",
+            VMM_KVLCC2_VALIDATION);
+    fprintf(f, "  position RMSE, model trained on %d runs:      %7.3f m (%.3f L)\n", o->ntrain,
+            res->rmse_val, res->rmse_val / L);
+    if (isfinite(res->rmse_val_ref))
+        fprintf(f, "  position RMSE, published MAVMM (reference): %7.3f m (%.3f L)\n", res->rmse_val_ref,
+                res->rmse_val_ref / L);
+    if (o->final_model && isfinite(res->rmse_val_final))
+        fprintf(f, "  position RMSE, final model (run in its data): %5.3f m (%.3f L)\n", res->rmse_val_final,
+                res->rmse_val_final / L);
+    if (!o->final_model) return;
+    fprintf(f, "\nPredictions, approach %.2f m/s at constant rev %.1f 1/s (thrust follows the speed), "
+               "rudder rate %g deg/s:\n", o->approach_speed, o->rev, o->rudder_rate_deg);
+    for (s = 0; s < (res->have_published ? 2 : 1); s++) {
+        fprintf(f, " %s:\n", s == 0 ? "identified MAVMM" : "published MAVMM (reference)");
+        print_turn(f, "turning 35 deg port", &res->turn_port[s], L);
+        print_turn(f, "turning 35 deg stbd", &res->turn_stbd[s], L);
+        print_zz(f, "zigzag 10/10 port", &res->zz10_port[s]);
+        print_zz(f, "zigzag 10/10 stbd", &res->zz10_stbd[s]);
+        print_zz(f, "zigzag 20/20 port", &res->zz20_port[s]);
+        print_zz(f, "zigzag 20/20 stbd", &res->zz20_stbd[s]);
+    }
+}
+
+/* ---------------- the job ---------------- */
+
+int vmm_kvlcc2_run(vmm_kvlcc2_result *res, const vmm_kvlcc2_opts *o, FILE *f, vmm_err *err)
+{
+    vmm_run raw[VMM_KVLCC2_NRUNS], sm[VMM_KVLCC2_NRUNS], val_track;
+    const vmm_run *rp[VMM_KVLCC2_NRUNS];
+    const char *names[VMM_KVLCC2_NRUNS];
+    vmm_ship base;
+    vmm_open_water ow;
+    vmm_wake_fit *wf = NULL;
+    double t0 = now_s(), t;
+    int i, rc = -1, ntrain = o->ntrain > 0 && o->ntrain < VMM_KVLCC2_NRUNS ? o->ntrain : VMM_KVLCC2_NRUNS - 1;
+    const int val = VMM_KVLCC2_NRUNS - 1;
+    char p[1024];
+    struct stat st;
+
+    memset(res, 0, sizeof *res);
+    res->rmse_val = res->rmse_val_ref = res->rmse_val_final = NAN;
+    for (i = 0; i < VMM_KVLCC2_NRUNS; i++) {
+        vmm_run_init(&raw[i]);
+        vmm_run_init(&sm[i]);
+    }
+    vmm_run_init(&val_track);
+    vmm_open_water_init(&ow);
+    snprintf(p, sizeof p, "%s/open_water_characteristics.csv", o->data_dir ? o->data_dir : "");
+    if (!o->data_dir || stat(p, &st) != 0)
+        return vmm_err_set(err, "%s: KVLCC2 data not found (the HSVA runs and "
+                           "open_water_characteristics.csv of ../shared/data/kvlcc2_hsva)",
+                           o->data_dir ? o->data_dir : "(no data directory)");
+    if (vmm_ship_read(&base, o->ship_path, err)) return -1;
+
+    /* load */
+    for (i = 0; i < VMM_KVLCC2_NRUNS; i++) {
+        names[i] = vmm_kvlcc2_runs[i];
+        if (o->run_dir) {
+            snprintf(p, sizeof p, "%s/%s.csv", o->run_dir, vmm_kvlcc2_runs[i]);
+            if (vmm_run_read(&raw[i], p, err)) goto done;
+        } else {
+            snprintf(p, sizeof p, "%s/HSVA_CPMC_KVLCC2_%s.dat", o->data_dir, vmm_kvlcc2_runs[i]);
+            if (vmm_hsva_read(&raw[i], p, err)) goto done;
+        }
+    }
+    res->t_load = now_s() - t0;
+
+    /* propeller model */
+    t = now_s();
+    snprintf(p, sizeof p, "%s/open_water_characteristics.csv", o->data_dir);
+    if (vmm_open_water_read(&ow, p, err) || vmm_kt_fit(res->kt, res->kt_se, NULL, ow.J, ow.KT, ow.n, err))
+        goto done;
+    base.kt[0] = res->kt[0];
+    base.kt[1] = res->kt[1];
+    base.kt[2] = res->kt[2];
+    wf = malloc(2 * sizeof *wf);
+    if (!wf || vmm_wake_fit_init(&wf[0]) || vmm_wake_fit_init(&wf[1])) {
+        vmm_err_set(err, "wake fit: out of memory");
+        goto done;
+    }
+    for (i = 0; i < VMM_KVLCC2_NRUNS; i++) {
+        if (vmm_propeller_smooth_run(&sm[i], &base, &raw[i], names[i], err)) goto done;
+        if (i < ntrain && vmm_wake_fit_add_run(&wf[0], &base, &sm[i], names[i], NULL, err)) goto done;
+        if (vmm_wake_fit_add_run(&wf[1], &base, &sm[i], names[i], NULL, err)) goto done;
+    }
+    if (vmm_wake_fit_solve(&res->wake_train, &wf[0], err)) goto done;
+    if (vmm_wake_fit_solve(&res->wake_final, &wf[1], err)) goto done;
+    res->ship_train = base;
+    res->ship_final = base;
+    vmm_ship_set_propeller(&res->ship_train, res->kt, &res->wake_train);
+    vmm_ship_set_propeller(&res->ship_final, res->kt, &res->wake_final);
+    res->t_propeller = now_s() - t;
+
+    /* identification */
+    t = now_s();
+    for (i = 0; i < VMM_KVLCC2_NRUNS; i++) rp[i] = &raw[i];
+    if (identify_set(&res->train, res->r2_train, &res->nsamples_train, &res->ship_train, rp, names,
+                     (size_t)ntrain, o, err)) {
+        vmm_err_prefix(err, "training set");
+        goto done;
+    }
+    if (o->final_model &&
+        identify_set(&res->final, res->r2_final, &res->nsamples_final, &res->ship_final, rp, names,
+                     VMM_KVLCC2_NRUNS, o, err)) {
+        vmm_err_prefix(err, "final model");
+        goto done;
+    }
+    res->t_identify = now_s() - t;
+
+    /* validation */
+    t = now_s();
+    if (vmm_kvlcc2_replay_rmse(&res->rmse_val, &val_track, &res->ship_train, &res->train, &sm[val],
+                               &raw[val], names[val], err)) {
+        vmm_err_prefix(err, "validation (training model)");
+        goto done;
+    }
+    if (o->ref_params && o->ref_ship) {
+        vmm_ship rs;
+        if (vmm_ship_read(&rs, o->ref_ship, err) || vmm_params_read(&res->published, &rs, o->ref_params, err))
+            goto done;
+        res->have_published = 1;
+        if (vmm_kvlcc2_replay_rmse(&res->rmse_val_ref, NULL, &rs, &res->published, &sm[val], &raw[val],
+                                   names[val], err)) {
+            vmm_err_prefix(err, "validation (published model)");
+            goto done;
+        }
+    }
+    if (o->final_model &&
+        vmm_kvlcc2_replay_rmse(&res->rmse_val_final, NULL, &res->ship_final, &res->final, &sm[val],
+                               &raw[val], names[val], err)) {
+        vmm_err_prefix(err, "validation (final model)");
+        goto done;
+    }
+    res->t_validate = now_s() - t;
+
+    /* predictions */
+    t = now_s();
+    if (o->final_model) {
+        if (predict_all(res, 0, &res->ship_final, &res->final, o, err)) {
+            vmm_err_prefix(err, "prediction (identified model)");
+            goto done;
+        }
+        if (res->have_published) {
+            vmm_ship rs;
+            if (vmm_ship_read(&rs, o->ref_ship, err)) goto done;
+            if (predict_all(res, 1, &rs, &res->published, o, err)) {
+                vmm_err_prefix(err, "prediction (published model)");
+                goto done;
+            }
+        }
+    }
+    res->t_predict = now_s() - t;
+
+    if (o->out_dir && write_outputs(res, o, &val_track, err)) goto done;
+    res->t_total = now_s() - t0;
+    if (f) {
+        print_report(f, res, o);
+        fprintf(f, "\ntimes: load %.2f s, propeller %.2f s, identification %.2f s, validation %.2f s, "
+                   "predictions %.2f s, total %.2f s\n",
+                res->t_load, res->t_propeller, res->t_identify, res->t_validate, res->t_predict, res->t_total);
+    }
+    rc = 0;
+done:
+    for (i = 0; i < VMM_KVLCC2_NRUNS; i++) {
+        vmm_run_free(&raw[i]);
+        vmm_run_free(&sm[i]);
+    }
+    vmm_run_free(&val_track);
+    vmm_open_water_free(&ow);
+    free(wf);
+    return rc;
+}
