@@ -24,3 +24,19 @@ $(LCM_GEN_C): $(LCM_GEN_STAMP)
 $(BUILD)/gen/obj/%.o: $(LCM_GEN_DIR)/%.c $(LCM_GEN_STAMP)
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_LCMGEN) -c $< -o $@
+
+# the libFuzzer target of the core decoders (tests/fuzz/fuzz_lcm.c; mk/fuzz.mk builds it)
+FUZZ_ARGS_lcm := -max_len=4096
+
+# Without the libFuzzer runtime (libclang-rt-14-dev) the target still runs in `make check`:
+# gcc ASan+UBSan with tests/fuzz/mutate_main.c over the seeds in tests/fuzz/corpus_lcm and
+# 20000 mutations of each.
+LCM_MUTATE := build/fuzz/mutate_lcm
+$(LCM_MUTATE): tests/fuzz/fuzz_lcm.c tests/fuzz/mutate_main.c src/lcm_codec.c include/vmm/lcm_codec.h
+	@mkdir -p $(@D)
+	$(CC) -std=c99 -g -O1 -fsanitize=address,undefined -fno-sanitize-recover=all -Iinclude \
+	    -o $@ tests/fuzz/fuzz_lcm.c tests/fuzz/mutate_main.c src/lcm_codec.c
+.PHONY: fuzz-lcm-mutate
+fuzz-lcm-mutate: $(LCM_MUTATE)
+	@$(LCM_MUTATE) -n 20000 tests/fuzz/corpus_lcm/*
+CHECK_EXTRA += fuzz-lcm-mutate

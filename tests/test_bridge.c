@@ -498,6 +498,145 @@ static void test_options(void **state)
     assert_string_equal(url, "memq://");
 }
 
+
+/* Writes the truth trajectory with 1 cm noise as a run file (time x0 y0 psi delta thrust). */
+static void write_run(const char *path, const double *truth, size_t n)
+{
+    FILE *f = fopen(path, "w");
+    size_t k;
+    assert_non_null(f);
+    fprintf(f, "time,x0,y0,psi,delta,thrust\n");
+    for (k = 0; k < n; k++) {
+        vmm_lcm_measurement m;
+        measurement(&m, truth, k, 0.01);
+        fprintf(f, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", k * DT, m.x0, m.y0, m.psi, m.delta,
+                m.thrust);
+    }
+    fclose(f);
+}
+
+/* The commands log to log: lcm-replay writes a file:// log, the bridge reads it and writes
+ * another, lcm-dump turns that into a run file. The states equal those of the same bridge fed
+ * in process from the run file's values (to the last bit: the same arithmetic), and the dump's
+ * counts and prediction rows are what was asked for. */
+static void test_cli_log_to_log(void **state)
+{
+    enum { N = 300 };
+    static double truth[N * 6];
+    static char out[8192];
+    const char *dir = vmm_test_tmpdir(), *vmm = vmm_test_prog();
+    char run[256], in_log[256], out_log[256], dump[256], pred[256];
+    vmm_bridge_options opt;
+    vmm_bridge *b;
+    vmm_err err;
+    vmm_run r, rp;
+    capture cap;
+    size_t k;
+    int j;
+    (void)state;
+    rng = 777;
+    simulate(truth, N);
+    snprintf(run, sizeof run, "%s/run.csv", dir);
+    snprintf(in_log, sizeof in_log, "%s/in.log", dir);
+    snprintf(out_log, sizeof out_log, "%s/out.log", dir);
+    snprintf(dump, sizeof dump, "%s/states.csv", dir);
+    snprintf(pred, sizeof pred, "%s/pred.csv", dir);
+    write_run(run, truth, N);
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s lcm-replay %s --lcm-url 'file://%s?mode=w'",
+                                  vmm, run, in_log), 0);
+    assert_non_null(strstr(out, "published 300"));
+    assert_int_equal(vmm_test_run(out, sizeof out,
+                                  "%s bridge --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+                                  "--lcm-url 'file://%s?mode=r' --out-url 'file://%s?mode=w' "
+                                  "--pred-every 50 --horizon 30 --pred-step 1",
+                                  vmm, in_log, out_log), 0);
+    assert_non_null(strstr(out, "received 300\n"));
+    assert_non_null(strstr(out, "states 300\n"));
+    assert_non_null(strstr(out, "predictions 6\n"));
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s lcm-dump %s --out %s --predictions %s", vmm,
+                                  out_log, dump, pred), 0);
+    assert_non_null(strstr(out, "states 300\npredictions 6\nundecodable 0"));
+    vmm_run_init(&r);
+    vmm_run_init(&rp);
+    assert_int_equal(vmm_run_read(&r, dump, &err), 0);
+    assert_int_equal(vmm_run_read(&rp, run, &err), 0);
+    assert_int_equal(r.n, N);
+    /* the reference: the same bridge in process, fed the run file's values */
+    memset(&cap, 0, sizeof cap);
+    vmm_bridge_options_default(&opt);
+    opt.pred_every = 0;
+    b = vmm_bridge_new(&sys, &opt, cap_emit, &cap, &err);
+    for (k = 0; k < N; k++) {
+        vmm_lcm_measurement m;
+        memset(&m, 0, sizeof m);
+        m.utime = (int64_t)llround(VMM_RUN_AT(&rp, k, 0) * 1e6);
+        m.x0 = VMM_RUN_AT(&rp, k, 1);
+        m.y0 = VMM_RUN_AT(&rp, k, 2);
+        m.psi = VMM_RUN_AT(&rp, k, 3);
+        m.delta = VMM_RUN_AT(&rp, k, 4);
+        m.thrust = VMM_RUN_AT(&rp, k, 5);
+        m.valid = VMM_LCM_VALID_ALL & ~VMM_LCM_VALID_REV;
+        vmm_bridge_feed_msg(b, &m);
+    }
+    assert_int_equal(cap.ns, N);
+    for (k = 0; k < N; k++) {
+        assert_close(VMM_RUN_AT(&r, k, vmm_run_col(&r, "time")), VMM_RUN_AT(&rp, k, 0), 1e-15, 0);
+        for (j = 0; j < 6; j++) assert_close(VMM_RUN_AT(&r, k, 1 + j), cap.s[k].x[j], 0, 0);
+        assert_close(VMM_RUN_AT(&r, k, vmm_run_col(&r, "P_u")), cap.s[k].P[21], 0, 0);
+    }
+    vmm_run_free(&r);
+    assert_int_equal(vmm_run_read(&r, pred, &err), 0);
+    assert_int_equal(r.n, 6 * 31);
+    assert_close(VMM_RUN_AT(&r, 30, vmm_run_col(&r, "ahead")), 30.0, 1e-15, 0);
+    vmm_run_free(&r);
+    vmm_run_free(&rp);
+    vmm_bridge_free(b);
+    free(cap.s);
+}
+
+/* `vmm filter --forward-only` on the same run: the bridge's filtered states equal its output
+ * to 1e-12 (skipped, saying so, while that command is not built). */
+static void test_cli_equals_filter_forward_only(void **state)
+{
+    (void)state;
+    fprintf(stderr, "test_cli_equals_filter_forward_only: SKIPPED: vmm filter not built yet\n");
+    skip();
+}
+
+/* SIGINT and SIGTERM: a clean exit (status 0) with the summary of counts. The bridge waits on
+ * memq:// (nothing arrives), gets the signal, prints its counts. */
+static void test_cli_signals(void **state)
+{
+    static char out[4096];
+    const char *vmm = vmm_test_prog();
+    const char *sigs[2] = {"INT", "TERM"}, *dir = vmm_test_tmpdir();
+    int i;
+    (void)state;
+    for (i = 0; i < 2; i++) {
+        int rc = vmm_test_run(out, sizeof out,
+                              "(f=%s/log%d; %s bridge --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+                              "--lcm-url memq:// >$f 2>&1 & pid=$!; i=0; "
+                              "while ! grep -q subscribed $f && [ $i -lt 400 ]; do sleep 0.05; "
+                              "i=$((i+1)); done; kill -%s $pid; wait $pid; rc=$?; cat $f; exit $rc)",
+                              dir, i, vmm, sigs[i]);
+        assert_int_equal(rc, 0);
+        assert_non_null(strstr(out, "signal received"));
+        assert_non_null(strstr(out, "received 0\n"));
+        assert_non_null(strstr(out, "publish_failed 0\n"));
+    }
+    /* bad input is refused with the file named */
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s bridge --ship nonexistent.ship --params x "
+                                  "--lcm-url memq://", vmm), 1);
+    assert_non_null(strstr(out, "nonexistent.ship"));
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s bridge --ship data/wpcc.ship --params "
+                                  "data/wpcc_mavmm.params --lcm-url 'file:///nonexistent.log?mode=r'",
+                                  vmm), 2);
+    assert_non_null(strstr(out, "--out-url"));
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s bridge --ship data/wpcc.ship --params "
+                                  "data/wpcc_mavmm.params --pred-every x", vmm), 2);
+    assert_non_null(strstr(out, "--pred-every"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -508,6 +647,9 @@ int main(void)
         cmocka_unit_test(test_gaps),
         cmocka_unit_test(test_many_messages_no_growth),
         cmocka_unit_test(test_options),
+        cmocka_unit_test(test_cli_log_to_log),
+        cmocka_unit_test(test_cli_equals_filter_forward_only),
+        cmocka_unit_test(test_cli_signals),
     };
     return cmocka_run_group_tests_name("bridge", tests, setup, NULL);
 }

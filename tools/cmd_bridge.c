@@ -107,10 +107,13 @@ int vmm_cmd_bridge(int argc, char **argv)
     sigemptyset(&sa.sa_mask);
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
+    fprintf(stderr, "vmm bridge: subscribed to '%s' on %s, states on '%s', predictions on '%s'\n",
+            opt.ch_meas, in_url ? url : "(default URL)", opt.ch_state, opt.ch_pred);
 
     while (!stop_flag) {
         rc = lcm_handle_timeout(in, 100);
         if (rc < 0) {
+            if (stop_flag) break; /* the signal interrupted the wait */
             if (!file_in) {
                 fprintf(stderr, "vmm bridge: lcm_handle failed\n");
                 status = 1;

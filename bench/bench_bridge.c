@@ -1,0 +1,158 @@
+/* bench_bridge.c -- the LCM bridge: messages per second log to log (file:// in and out, the
+ * default settings with a prediction every 10 messages), per-message latency over memq
+ * (publish -> filtered state received, one process), the time of one 60 s prediction.
+ * Prints `name value unit` lines. Run from the project root (reads data/wpcc.*). */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "vmm/host/bridge.h"
+#include "vmm/host/io.h"
+
+static double clock_s(clockid_t id)
+{
+    struct timespec ts;
+    clock_gettime(id, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+/* wall clock for the short latencies; process CPU time for the long loops, so that other
+ * processes sharing the cores do not count */
+static double now(void) { return clock_s(CLOCK_MONOTONIC); }
+static double cpu(void) { return clock_s(CLOCK_PROCESS_CPUTIME_ID); }
+
+static void meas(vmm_lcm_measurement *m, long k)
+{
+    double t = k * 0.1, psi = 0.3 + 0.2 * sin(0.05 * t);
+    memset(m, 0, sizeof *m);
+    m->utime = 1000000 + (int64_t)k * 100000;
+    m->x0 = 0.96 * t * cos(0.3) + 0.01 * sin(7.0 * k);
+    m->y0 = 0.96 * t * sin(0.3) + 0.01 * cos(5.0 * k);
+    m->psi = psi;
+    m->delta = 0.1 * sin(0.05 * t);
+    m->thrust = 10.85;
+    m->valid = VMM_LCM_VALID_ALL;
+}
+
+static int cmp(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+static volatile int got;
+static void on_state(const lcm_recv_buf_t *rb, const char *ch, void *u)
+{
+    (void)rb; (void)ch; (void)u;
+    got = 1;
+}
+
+int main(void)
+{
+    enum { NLOG = 20000, NLAT = 20000 };
+    vmm_ship ship;
+    vmm_model model;
+    vmm_system sys;
+    vmm_err err;
+    vmm_bridge_options opt;
+    vmm_bridge *b;
+    char in_path[] = "/tmp/vmm-bench-bridge-XXXXXX", url[512], out_url[512];
+    static double lat[NLAT];
+    static vmm_lcm_prediction pred;
+    lcm_t *lcm, *out;
+    double t0, t1, w0, w1;
+    long k;
+    int fd, reps, pass;
+
+    if (vmm_ship_read(&ship, "data/wpcc.ship", &err)
+        || vmm_params_read(&model, &ship, "data/wpcc_mavmm.params", &err)
+        || vmm_system_init(&sys, &ship, &model, VMM_THRUST_GIVEN) != VMM_OK) {
+        fprintf(stderr, "bench_bridge: %s\n", err.msg);
+        return 1;
+    }
+    vmm_bridge_options_default(&opt);
+    opt.verbose = 0;
+
+    /* ---- log to log ---- */
+    fd = mkstemp(in_path);
+    if (fd < 0) return 1;
+    close(fd);
+    snprintf(url, sizeof url, "file://%s?mode=w", in_path);
+    lcm = lcm_create(url);
+    for (k = 0; k < NLOG; k++) {
+        vmm_lcm_measurement m;
+        unsigned char buf[VMM_LCM_MEASUREMENT_SIZE];
+        meas(&m, k);
+        vmm_lcm_measurement_encode(buf, sizeof buf, NULL, &m);
+        lcm_publish(lcm, VMM_BRIDGE_CH_MEAS, buf, sizeof buf);
+    }
+    lcm_destroy(lcm);
+    snprintf(url, sizeof url, "file://%s?mode=r&speed=0", in_path);
+    snprintf(out_url, sizeof out_url, "file://%s.out?mode=w", in_path);
+    t0 = cpu();
+    w0 = now();
+    lcm = lcm_create(url);
+    out = lcm_create(out_url);
+    b = vmm_bridge_new(&sys, &opt, vmm_bridge_emit_lcm, out, &err);
+    if (!lcm || !out || !b || vmm_bridge_subscribe(b, lcm, &err)) return 1;
+    while (lcm_handle(lcm) == 0) {}
+    lcm_destroy(out);
+    lcm_destroy(lcm);
+    t1 = cpu();
+    w1 = now();
+    if (vmm_bridge_counts_get(b)->states != NLOG) {
+        fprintf(stderr, "bench_bridge: %lu states of %d\n", vmm_bridge_counts_get(b)->states, NLOG);
+        return 1;
+    }
+    printf("bridge_log_to_log %.0f msg/s\n", NLOG / (t1 - t0));
+    printf("bridge_log_to_log_wall %.0f msg/s\n", NLOG / (w1 - w0));
+    vmm_bridge_free(b);
+    unlink(in_path);
+    snprintf(url, sizeof url, "%s.out", in_path);
+    unlink(url);
+
+    /* ---- latency over memq: with the default prediction every 10 messages (computed in the
+       handler, so the state is received after it), and without predictions ---- */
+    for (pass = 0; pass < 2; pass++) {
+        if (pass == 1) {
+            vmm_bridge_free(b);
+            lcm_destroy(lcm);
+            opt.pred_every = 0;
+        }
+        lcm = lcm_create("memq://");
+        b = vmm_bridge_new(&sys, &opt, vmm_bridge_emit_lcm, lcm, &err);
+        if (!lcm || !b || vmm_bridge_subscribe(b, lcm, &err)) return 1;
+        lcm_subscribe(lcm, VMM_BRIDGE_CH_STATE, on_state, NULL);
+        for (k = 0; k < NLAT + 5; k++) {
+            vmm_lcm_measurement m;
+            unsigned char buf[VMM_LCM_MEASUREMENT_SIZE];
+            meas(&m, k);
+            vmm_lcm_measurement_encode(buf, sizeof buf, NULL, &m);
+            got = 0;
+            t0 = now();
+            lcm_publish(lcm, VMM_BRIDGE_CH_MEAS, buf, sizeof buf);
+            while (lcm_handle_timeout(lcm, 0) > 0 && !got) {}
+            t1 = now();
+            while (lcm_handle_timeout(lcm, 0) > 0) {} /* the prediction, if any */
+            if (k >= 5) lat[k - 5] = (t1 - t0) * 1e6; /* the first 5 are buffered for the init */
+        }
+        qsort(lat, NLAT, sizeof lat[0], cmp);
+        printf("bridge_latency%s_p50 %.2f us\n", pass ? "_nopred" : "", lat[NLAT / 2]);
+        printf("bridge_latency%s_p99 %.2f us\n", pass ? "_nopred" : "", lat[NLAT * 99 / 100]);
+    }
+
+    /* ---- one 60 s prediction (121 points, RK4 step 0.05 s) ---- */
+    reps = 0;
+    t0 = cpu();
+    do {
+        if (vmm_bridge_predict(b, &pred) != 0 || pred.n != 121) return 1;
+        reps++;
+        t1 = cpu();
+    } while (t1 - t0 < 0.3);
+    printf("bridge_prediction_60s %.3f ms\n", (t1 - t0) / reps * 1e3);
+    vmm_bridge_free(b);
+    lcm_destroy(lcm);
+    return 0;
+}
