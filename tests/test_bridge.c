@@ -594,13 +594,60 @@ static void test_cli_log_to_log(void **state)
     free(cap.s);
 }
 
-/* `vmm filter --forward-only` on the same run: the bridge's filtered states equal its output
- * to 1e-12 (skipped, saying so, while that command is not built). */
+/* `vmm filter --forward-only` on the same run: a noisy zigzag from `vmm simulate`, replayed into
+ * a file:// log, through the bridge log to log, dumped: the filtered states and covariance
+ * diagonals equal the batch filter's to 1e-12, with the default settings and with other
+ * filter options given to both commands (RK4 propagation, P0 from the data, a gate, n_init). */
 static void test_cli_equals_filter_forward_only(void **state)
 {
+    static char out[8192];
+    static const char *cols[] = {"x0", "y0", "psi", "u", "v", "r", "P_x0", "P_y0", "P_psi",
+                                 "P_u", "P_v", "P_r"};
+    static const char *opts[] = {"", "--rk4 --p0 data --gate 20 --n-init 7 --q-r 0.019"};
+    const char *dir = vmm_test_tmpdir(), *vmm = vmm_test_prog();
+    const char *sp = "--ship data/wpcc.ship --params data/wpcc_mavmm.params";
+    vmm_run rf, rb;
+    vmm_err err;
+    size_t k, c;
+    int o;
+    double dmax = 0;
     (void)state;
-    fprintf(stderr, "test_cli_equals_filter_forward_only: SKIPPED: vmm filter not built yet\n");
-    skip();
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s simulate %s --manoeuvre zigzag:10/10 --dt 0.05 "
+                                  "--duration 30 --noise-pos 0.01 --noise-psi 0.2 --seed 3 "
+                                  "--out %s/run.csv", vmm, sp, dir), 0);
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s lcm-replay %s/run.csv --lcm-url "
+                                  "'file://%s/in.log?mode=w'", vmm, dir, dir), 0);
+    for (o = 0; o < 2; o++) {
+        assert_int_equal(vmm_test_run(out, sizeof out, "%s filter %s %s/run.csv --out %s/f.csv "
+                                      "--forward-only %s", vmm, sp, dir, dir, opts[o]), 0);
+        assert_int_equal(vmm_test_run(out, sizeof out, "%s bridge %s --lcm-url 'file://%s/in.log?mode=r' "
+                                      "--out-url 'file://%s/out%d.log?mode=w' %s", vmm, sp, dir,
+                                      dir, o, opts[o]), 0);
+        assert_non_null(strstr(out, "states 601\n"));
+        assert_int_equal(vmm_test_run(out, sizeof out, "%s lcm-dump %s/out%d.log --out %s/b.csv",
+                                      vmm, dir, o, dir), 0);
+        vmm_run_init(&rf);
+        vmm_run_init(&rb);
+        snprintf(out, sizeof out, "%s/f.csv", dir);
+        assert_int_equal(vmm_run_read(&rf, out, &err), 0);
+        snprintf(out, sizeof out, "%s/b.csv", dir);
+        assert_int_equal(vmm_run_read(&rb, out, &err), 0);
+        assert_int_equal(rf.n, 601);
+        assert_int_equal(rb.n, rf.n);
+        for (c = 0; c < sizeof cols / sizeof cols[0]; c++) {
+            int jf = vmm_run_col(&rf, cols[c]), jb = vmm_run_col(&rb, cols[c]);
+            assert_true(jf >= 0 && jb >= 0);
+            for (k = 0; k < rf.n; k++) {
+                double d = fabs(VMM_RUN_AT(&rf, k, jf) - VMM_RUN_AT(&rb, k, jb));
+                if (d > dmax) dmax = d;
+                assert_close(VMM_RUN_AT(&rb, k, jb), VMM_RUN_AT(&rf, k, jf), 0, 1e-12);
+            }
+        }
+        assert_close(VMM_RUN_AT(&rb, 600, 0), VMM_RUN_AT(&rf, 600, 0), 1e-14, 0);
+        vmm_run_free(&rf);
+        vmm_run_free(&rb);
+    }
+    fprintf(stderr, "bridge vs vmm filter --forward-only: max |difference| %.3g\n", dmax);
 }
 
 /* SIGINT and SIGTERM: a clean exit (status 0) with the summary of counts. The bridge waits on

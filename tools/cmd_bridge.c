@@ -9,7 +9,7 @@
 #include "vmm/host/io.h"
 
 const char vmm_help_bridge[] =
-    "vmm bridge --ship S --params P [--lcm-url URL] [--out-url URL] [--rev] [options]\n"
+    "vmm bridge --ship S --params P [--lcm-url URL] [--out-url URL] [--thrust-from-rev] [options]\n"
     "    subscribes to measurements (vmm.measurement_t), runs one EKF step per message (dt from\n"
     "    the utime difference), publishes a vmm.filtered_state_t per message and every K\n"
     "    messages a vmm.prediction_t (the state simulated T s ahead, controls held).\n"
@@ -17,7 +17,7 @@ const char vmm_help_bridge[] =
     "                       gets speed=0 unless it sets a speed; the bridge ends at its end\n"
     "    --out-url URL      output provider (default: the input's; required for file:// input),\n"
     "                       e.g. 'file:///out.log?mode=w'\n"
-    "    --rev              thrust from the propeller model and the measured rev (else: thrust)\n"
+    "    --thrust-from-rev  thrust from the propeller model and the measured rev (else: thrust)\n"
     "    On SIGINT/SIGTERM or the end of an input log it prints a summary of counts.\n"
     VMM_BRIDGE_OPTIONS_HELP;
 
@@ -58,7 +58,7 @@ int vmm_cmd_bridge(int argc, char **argv)
         else if (!strcmp(a, "--params") && i + 1 < argc) params_path = argv[++i];
         else if (!strcmp(a, "--lcm-url") && i + 1 < argc) in_url = argv[++i];
         else if (!strcmp(a, "--out-url") && i + 1 < argc) out_url = argv[++i];
-        else if (!strcmp(a, "--rev")) use_rev = 1;
+        else if (!strcmp(a, "--thrust-from-rev")) use_rev = 1;
         else {
             snprintf(err.msg, sizeof err.msg, "unknown or incomplete option '%s'", a);
             return usage(err.msg);

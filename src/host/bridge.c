@@ -51,15 +51,7 @@ void vmm_bridge_options_default(vmm_bridge_options *o)
     o->max_gap = 5.0;
     o->gap_factor = 1.5;
     o->verbose = 1;
-    o->q_u = 0.003;
-    o->q_v = 0.003;
-    o->q_r = 0.0019;
-    o->e_pos = 0.05;
-    o->e_psi = 0.5;
-    o->h = 0.0;
-    o->gate = 0.0;
-    o->rk4 = 0;
-    o->n_init = 5;
+    vmm_filter_settings_default(&o->filter);
 }
 
 const char *vmm_bridge_options_help(void) { return VMM_BRIDGE_OPTIONS_HELP; }
@@ -91,9 +83,9 @@ int vmm_bridge_option(vmm_bridge_options *o, int argc, char **argv, int *i, vmm_
     const char *a = argv[*i], *v = *i + 1 < argc ? argv[*i + 1] : NULL;
     struct { const char *name; double *d; } dd[] = {
         {"--horizon", &o->horizon}, {"--pred-step", &o->pred_step}, {"--pred-h", &o->pred_h},
-        {"--max-gap", &o->max_gap}, {"--gap-factor", &o->gap_factor}, {"--q-u", &o->q_u},
-        {"--q-v", &o->q_v}, {"--q-r", &o->q_r}, {"--e-pos", &o->e_pos}, {"--e-psi", &o->e_psi},
-        {"--h", &o->h}, {"--gate", &o->gate}};
+        {"--max-gap", &o->max_gap}, {"--gap-factor", &o->gap_factor}, {"--q-u", &o->filter.q_u},
+        {"--q-v", &o->filter.q_v}, {"--q-r", &o->filter.q_r}, {"--e-pos", &o->filter.e_pos},
+        {"--e-psi", &o->filter.e_psi}, {"--h", &o->filter.h}, {"--gate", &o->filter.gate}};
     size_t k;
     for (k = 0; k < sizeof dd / sizeof dd[0]; k++)
         if (!strcmp(a, dd[k].name)) {
@@ -102,7 +94,7 @@ int vmm_bridge_option(vmm_bridge_options *o, int argc, char **argv, int *i, vmm_
             return 1;
         }
     if (!strcmp(a, "--pred-every") || !strcmp(a, "--n-init")) {
-        if (parse_int(a[2] == 'p' ? &o->pred_every : &o->n_init, a, v, err)) return -1;
+        if (parse_int(a[2] == 'p' ? &o->pred_every : &o->filter.n_init, a, v, err)) return -1;
         (*i)++;
         return 1;
     }
@@ -115,7 +107,20 @@ int vmm_bridge_option(vmm_bridge_options *o, int argc, char **argv, int *i, vmm_
         return 1;
     }
     if (!strcmp(a, "--quiet")) { o->verbose = 0; return 1; }
-    if (!strcmp(a, "--rk4")) { o->rk4 = 1; return 1; }
+    if (!strcmp(a, "--rk4")) { o->filter.rk4 = 1; return 1; }
+    if (!strcmp(a, "--p0")) {
+        if (v && !strcmp(v, "method")) o->filter.p0 = VMM_P0_METHOD;
+        else if (v && !strcmp(v, "data")) o->filter.p0 = VMM_P0_DATA;
+        else return vmm_err_set(err, "option --p0: must be 'method' or 'data', got '%s'", v ? v : "");
+        (*i)++;
+        return 1;
+    }
+    if (!strcmp(a, "--settings")) {
+        if (!v) return vmm_err_set(err, "option --settings: missing file name");
+        if (vmm_filter_settings_read(&o->filter, v, err)) return -1;
+        (*i)++;
+        return 1;
+    }
     return 0;
 }
 
@@ -124,14 +129,12 @@ static int check_options(const vmm_bridge_options *o, vmm_err *err)
     double np;
     if (!o->ch_meas || !o->ch_state || !o->ch_pred || !*o->ch_meas || !*o->ch_state || !*o->ch_pred)
         return vmm_err_set(err, "bridge: empty channel name");
-    if (o->n_init < 2 || o->n_init > VMM_BRIDGE_INIT_MAX / 2)
-        return vmm_err_set(err, "option --n-init: %d outside 2..%d", o->n_init, VMM_BRIDGE_INIT_MAX / 2);
+    if (vmm_filter_settings_check(&o->filter, err)) return -1;
+    if (o->filter.n_init < 2 || o->filter.n_init > VMM_BRIDGE_INIT_MAX / 2)
+        return vmm_err_set(err, "option --n-init: %d outside 2..%d", o->filter.n_init,
+                           VMM_BRIDGE_INIT_MAX / 2);
     if (!(o->max_gap > 0)) return vmm_err_set(err, "option --max-gap: must be > 0");
     if (!(o->gap_factor >= 1)) return vmm_err_set(err, "option --gap-factor: must be >= 1");
-    if (!(o->q_u >= 0 && o->q_v >= 0 && o->q_r >= 0))
-        return vmm_err_set(err, "options --q-u/--q-v/--q-r: must be >= 0");
-    if (!(o->e_pos > 0 && o->e_psi > 0)) return vmm_err_set(err, "options --e-pos/--e-psi: must be > 0");
-    if (o->h < 0) return vmm_err_set(err, "option --h: must be > 0 (or 0: automatic)");
     if (o->pred_every) {
         if (!(o->horizon > 0)) return vmm_err_set(err, "option --horizon: must be > 0");
         if (!(o->pred_step > 0)) return vmm_err_set(err, "option --pred-step: must be > 0");
@@ -270,71 +273,20 @@ int vmm_bridge_predict(vmm_bridge *b, vmm_lcm_prediction *p)
 }
 
 /* ---- filter ---- */
-static void sigmas(const vmm_bridge_options *o, double h, vmm_real *Q, vmm_real *R, vmm_real *P0d)
+static int cmp_double(const void *a, const void *b)
 {
-    double sp = o->e_pos / 3.0, sa = (o->e_psi / 3.0) * M_PI / 180.0;
-    memset(Q, 0, 9 * sizeof *Q);
-    memset(R, 0, 9 * sizeof *R);
-    Q[0] = (vmm_real)(o->q_u * h);
-    Q[4] = (vmm_real)(o->q_v * h);
-    Q[8] = (vmm_real)(o->q_r * M_PI / 180.0 * h);
-    R[0] = R[4] = (vmm_real)(sp * sp);
-    R[8] = (vmm_real)(sa * sa);
-    P0d[0] = R[0];
-    P0d[1] = R[4];
-    P0d[2] = R[8];
-    P0d[3] = Q[0];
-    P0d[4] = Q[4];
-    P0d[5] = Q[8];
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
 }
 
-/* Initial state from the buffered samples with all positions: mean position and heading
- * (heading unwrapped), velocities from the finite differences (first to last), rotated into
- * body axes. Returns 0, or -1 when the state cannot be formed. */
-static int initial_state(vmm_bridge *b, vmm_real *x0, double *h_mean)
+/* The median step of the buffered samples [s] (as vmm_filter_run's median over a run). */
+static double median_step(const vmm_bridge *b)
 {
-    double sx = 0, sy = 0, spsi = 0, psi0 = 0, prev = 0, t0 = 0, t1 = 0, xa = 0, ya = 0, pa = 0;
-    double xb = 0, yb = 0, pb = 0, vx, vy, dt, psi;
-    int k, m = 0;
-    for (k = 0; k < b->nbuf; k++) {
-        const sample *s = &b->buf[k];
-        double p;
-        if (s->mask != VMM_EKF_MEAS_ALL) continue;
-        p = s->z[2];
-        if (m == 0) {
-            psi0 = prev = p;
-            t0 = (double)s->utime / 1e6;
-            xa = s->z[0];
-            ya = s->z[1];
-            pa = p;
-        } else {
-            while (p - prev > M_PI) p -= 2 * M_PI;
-            while (p - prev < -M_PI) p += 2 * M_PI;
-            prev = p;
-        }
-        sx += s->z[0];
-        sy += s->z[1];
-        spsi += p;
-        t1 = (double)s->utime / 1e6;
-        xb = s->z[0];
-        yb = s->z[1];
-        pb = p;
-        m++;
-    }
-    (void)psi0;
-    if (m < 2 || !(t1 > t0)) return -1;
-    dt = t1 - t0;
-    vx = (xb - xa) / dt;
-    vy = (yb - ya) / dt;
-    psi = spsi / m;
-    x0[VMM_X0] = (vmm_real)(sx / m);
-    x0[VMM_Y0] = (vmm_real)(sy / m);
-    x0[VMM_PSI] = (vmm_real)psi;
-    x0[VMM_U] = (vmm_real)(vx * cos(psi) + vy * sin(psi));
-    x0[VMM_V] = (vmm_real)(-vx * sin(psi) + vy * cos(psi));
-    x0[VMM_R] = (vmm_real)((pb - pa) / dt);
-    *h_mean = (double)(b->buf[b->nbuf - 1].utime - b->buf[0].utime) / 1e6 / (b->nbuf - 1);
-    return 0;
+    double d[VMM_BRIDGE_INIT_MAX];
+    int i, m = b->nbuf - 1;
+    for (i = 0; i < m; i++) d[i] = (double)(b->buf[i + 1].utime - b->buf[i].utime) / 1e6;
+    qsort(d, (size_t)m, sizeof d[0], cmp_double);
+    return m % 2 ? d[m / 2] : 0.5 * (d[m / 2 - 1] + d[m / 2]);
 }
 
 /* One filter step to sample s from the previous one (dt > 0 [s]); returns the status bits. */
@@ -379,24 +331,36 @@ static int32_t step(vmm_bridge *b, const sample *s, double dt, int *updated)
     return status | VMM_LCM_STATUS_ERROR;
 }
 
-/* Initialises from the buffer and filters and publishes the buffered samples. */
+/* Initialises from the buffer exactly as vmm_filter_run does at sample 0 (the same functions,
+ * the same settings), then filters and publishes the buffered samples. */
 static int start(vmm_bridge *b)
 {
-    vmm_real x0[VMM_NX], P0[36], Q[9], R[9], P0d[6];
-    double hm;
-    int k, published = 0, updated;
-    if (initial_state(b, x0, &hm)) return 0;
-    b->h = b->opt.h > 0 ? b->opt.h : hm;
-    sigmas(&b->opt, b->h, Q, R, P0d);
-    memset(P0, 0, sizeof P0);
-    for (k = 0; k < 6; k++) P0[k * 7] = P0d[k];
+    const vmm_filter_settings *fs = &b->opt.filter;
+    vmm_real x0[VMM_NX], P0[36], Q[9], R[9];
+    double t[VMM_BRIDGE_INIT_MAX], z[3 * VMM_BRIDGE_INIT_MAX], var_vel[3];
+    vmm_err err;
+    int k, i, published = 0, updated;
+    for (k = 0; k < b->nbuf; k++) {
+        t[k] = (double)b->buf[k].utime / 1e6;
+        for (i = 0; i < 3; i++)
+            z[3 * k + i] = (b->buf[k].mask >> i) & 1u ? (double)b->buf[k].z[i] : NAN;
+    }
+    b->h = fs->h > 0 ? fs->h : median_step(b);
+    vmm_filter_covariances(Q, R, P0, fs, b->h);
+    if (vmm_filter_initial_state(x0, var_vel, t, z, (size_t)b->nbuf, fs->n_init, R, &err)) {
+        b->n.errors++;
+        b->nbuf = b->nfull = 0;
+        return 0;
+    }
+    if (fs->p0 == VMM_P0_DATA)
+        for (i = 0; i < 3; i++) P0[(3 + i) * 7] += (vmm_real)var_vel[i];
     if (vmm_ekf_init(&b->ekf, x0, P0, Q, R) != VMM_OK) {
         b->n.errors++;
         b->nbuf = b->nfull = 0;
         return 0;
     }
-    b->ekf.gate = (vmm_real)b->opt.gate;
-    b->ekf.prop = b->opt.rk4 ? VMM_EKF_RK4 : VMM_EKF_EULER;
+    b->ekf.gate = (vmm_real)fs->gate;
+    b->ekf.prop = fs->rk4 ? VMM_EKF_RK4 : VMM_EKF_EULER;
     b->running = 1;
     b->reinit_pending = 1;
     for (k = 0; k < b->nbuf; k++) {
@@ -472,7 +436,7 @@ static int process(vmm_bridge *b, const sample *s)
         if (s->mask == VMM_EKF_MEAS_ALL) b->nfull++;
         b->last_utime = s->utime;
         b->c_last = s->c;
-        if (b->nfull >= b->opt.n_init) return start(b);
+        if (b->nfull >= b->opt.filter.n_init) return start(b);
         return 0;
     }
     status = step(b, s, dt, &updated);

@@ -34,6 +34,7 @@
 #include "vmm/ekf.h"
 #include "vmm/lcm_codec.h"
 #include "vmm/host/err.h"
+#include "vmm/host/filter.h"
 
 #define VMM_BRIDGE_CH_MEAS "VMM_MEASUREMENT"
 #define VMM_BRIDGE_CH_STATE "VMM_STATE"
@@ -50,13 +51,11 @@ typedef struct vmm_bridge_options {
     double max_gap;        /* [s], default 5 */
     double gap_factor;     /* dt > gap_factor * h is a gap [default 1.5] */
     int verbose;           /* 1: a line per re-initialisation on stderr (default 1) */
-    /* filter settings (the same meaning and defaults as `vmm filter`) */
-    double q_u, q_v, q_r;  /* process variances (q_r in deg units, method sec. 7) */
-    double e_pos, e_psi;   /* maximum measurement errors [m], [deg] */
-    double h;              /* nominal step for Q [s]; <= 0: the mean step of the first samples */
-    double gate;           /* chi-square gate on the NIS (<= 0: off) */
-    int rk4;               /* 1: RK4 propagation in the EKF (else forward Euler, the method) */
-    int n_init;            /* samples for the initial state, default 5 (<= VMM_BRIDGE_INIT_MAX) */
+    /* the filter settings of `vmm filter` (vmm/host/filter.h), used the same way: Q, R, P0 by
+       vmm_filter_covariances, the initial state by vmm_filter_initial_state over the buffered
+       samples; h <= 0 means the median step of the buffered samples (the whole run's median
+       for `vmm filter`: equal for evenly sampled data). forward_only is ignored. */
+    vmm_filter_settings filter;
 } vmm_bridge_options;
 
 typedef struct vmm_bridge_counts {
@@ -86,8 +85,9 @@ void vmm_bridge_options_default(vmm_bridge_options *opt);
 /* Parses one bridge option at argv[*i] (advancing *i past its value): 1 if consumed, 0 if not
  * a bridge option, -1 on a bad value (err says which). Options: --channel C (measurements),
  * --state-channel C, --pred-channel C, --pred-every K, --horizon T, --pred-step S, --pred-h H,
- * --max-gap S, --gap-factor F, --quiet, and the filter options --q-u --q-v --q-r --e-pos
- * --e-psi --h --gate --rk4 --n-init. */
+ * --max-gap S, --gap-factor F, --quiet, and the filter options of `vmm filter`: --settings FILE
+ * (read when met: later options override it) --q-u --q-v --q-r --e-pos --e-psi --h --gate --rk4
+ * --n-init --p0 method|data. */
 int vmm_bridge_option(vmm_bridge_options *opt, int argc, char **argv, int *i, vmm_err *err);
 #define VMM_BRIDGE_OPTIONS_HELP \
     "    --channel C        measurement channel (VMM_MEASUREMENT)\n" \
@@ -100,12 +100,15 @@ int vmm_bridge_option(vmm_bridge_options *opt, int argc, char **argv, int *i, vm
     "    --max-gap S        re-initialise after a gap longer than S [s] (5)\n" \
     "    --gap-factor F     a step longer than F*h is sub-stepped as a gap (1.5)\n" \
     "    --quiet            no line per re-initialisation\n" \
+    "    filter settings, as `vmm filter` (same defaults):\n" \
+    "    --settings FILE    filter settings file (name value lines); later options override\n" \
     "    --q-u Q --q-v Q --q-r Q   process variances (0.003 0.003 0.0019; q_r in deg)\n" \
     "    --e-pos M --e-psi DEG     maximum measurement errors (0.05 m, 0.5 deg)\n" \
-    "    --h H              nominal step for Q [s] (default: mean step of the first samples)\n" \
+    "    --h H              step for Q [s] (default: median step of the first samples)\n" \
     "    --gate G           chi-square gate on the NIS, 0: off (0)\n" \
     "    --rk4              RK4 propagation in the EKF (default: forward Euler)\n" \
-    "    --n-init N         samples for the initial state (5)\n"
+    "    --n-init N         samples for the initial state (5)\n" \
+    "    --p0 method|data   velocity block of P0 (method)\n"
 /* Help text of these options (static). */
 const char *vmm_bridge_options_help(void);
 
