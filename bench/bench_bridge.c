@@ -89,25 +89,30 @@ int main(void)
         lcm_publish(lcm, VMM_BRIDGE_CH_MEAS, buf, sizeof buf);
     }
     lcm_destroy(lcm);
-    snprintf(url, sizeof url, "file://%s?mode=r&speed=0", in_path);
-    snprintf(out_url, sizeof out_url, "file://%s.out?mode=w", in_path);
-    t0 = cpu();
-    w0 = now();
-    lcm = lcm_create(url);
-    out = lcm_create(out_url);
-    b = vmm_bridge_new(&sys, &opt, vmm_bridge_emit_lcm, out, &err);
-    if (!lcm || !out || !b || vmm_bridge_subscribe(b, lcm, &err)) return 1;
-    while (lcm_handle(lcm) == 0) {}
-    lcm_destroy(out);
-    lcm_destroy(lcm);
-    t1 = cpu();
-    w1 = now();
-    if (vmm_bridge_counts_get(b)->states != NLOG) {
-        fprintf(stderr, "bench_bridge: %lu states of %d\n", vmm_bridge_counts_get(b)->states, NLOG);
-        return 1;
+    for (pass = 0; pass < 2; pass++) {
+        opt.pred_every = pass ? 0 : 10;
+        snprintf(url, sizeof url, "file://%s?mode=r&speed=0", in_path);
+        snprintf(out_url, sizeof out_url, "file://%s.out?mode=w", in_path);
+        t0 = cpu();
+        w0 = now();
+        lcm = lcm_create(url);
+        out = lcm_create(out_url);
+        b = vmm_bridge_new(&sys, &opt, vmm_bridge_emit_lcm, out, &err);
+        if (!lcm || !out || !b || vmm_bridge_subscribe(b, lcm, &err)) return 1;
+        while (lcm_handle(lcm) == 0) {}
+        lcm_destroy(out);
+        lcm_destroy(lcm);
+        t1 = cpu();
+        w1 = now();
+        if (vmm_bridge_counts_get(b)->states != NLOG) {
+            fprintf(stderr, "bench_bridge: %lu states of %d\n", vmm_bridge_counts_get(b)->states, NLOG);
+            return 1;
+        }
+        printf("bridge_log_to_log%s %.0f msg/s\n", pass ? "_nopred" : "", NLOG / (t1 - t0));
+        printf("bridge_log_to_log%s_wall %.0f msg/s\n", pass ? "_nopred" : "", NLOG / (w1 - w0));
+        if (!pass) vmm_bridge_free(b);
     }
-    printf("bridge_log_to_log %.0f msg/s\n", NLOG / (t1 - t0));
-    printf("bridge_log_to_log_wall %.0f msg/s\n", NLOG / (w1 - w0));
+    opt.pred_every = 10;
     vmm_bridge_free(b);
     unlink(in_path);
     snprintf(url, sizeof url, "%s.out", in_path);
