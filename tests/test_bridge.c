@@ -640,7 +640,9 @@ static void test_cli_equals_filter_forward_only(void **state)
             for (k = 0; k < rf.n; k++) {
                 double d = fabs(VMM_RUN_AT(&rf, k, jf) - VMM_RUN_AT(&rb, k, jb));
                 if (d > dmax) dmax = d;
-                assert_close(VMM_RUN_AT(&rb, k, jb), VMM_RUN_AT(&rf, k, jf), 0, 1e-12);
+                /* the float build: dt rounds to float differently from the two time bases */
+                assert_close(VMM_RUN_AT(&rb, k, jb), VMM_RUN_AT(&rf, k, jf), FLT ? 1e-4 : 0,
+                             FLT ? 1e-4 : 1e-12);
             }
         }
         assert_close(VMM_RUN_AT(&rb, 600, 0), VMM_RUN_AT(&rf, 600, 0), 1e-14, 0);
