@@ -414,7 +414,7 @@ static long rss_kb(void)
 }
 
 /* 10^5 messages over memq (with predictions): the heap in use and the resident size do not
- * grow between 10^4 and 10^5 messages (ASan builds check leaks at exit instead). */
+ * grow between 10^4 and 10^5 messages (ASan and valgrind check leaks at exit instead). */
 static void test_many_messages_no_growth(void **state)
 {
     enum { N = 100000 };
@@ -454,7 +454,8 @@ static void test_many_messages_no_growth(void **state)
     assert_int_equal(vmm_bridge_counts_get(b)->states, N);
     assert_int_equal(vmm_bridge_counts_get(b)->accepted, N);
     assert_int_equal(vmm_bridge_counts_get(b)->predictions, N / 1000);
-    if (!UNDER_ASAN) {
+    /* mallinfo2 reads 0 under valgrind (its own allocator; it reports leaks itself) */
+    if (!UNDER_ASAN && heap0 > 0) {
         long rss1 = rss_kb();
         size_t heap1 = mallinfo2().uordblks;
         fprintf(stderr, "bridge 1e5 messages: heap in use %zu -> %zu bytes, RSS %ld -> %ld kB\n",
