@@ -598,13 +598,13 @@ static void test_cli_log_to_log(void **state)
 /* `vmm filter --forward-only` on the same run: a noisy zigzag from `vmm simulate`, replayed into
  * a file:// log, through the bridge log to log, dumped: the filtered states and covariance
  * diagonals equal the batch filter's to 1e-12, with the default settings and with other
- * filter options given to both commands (RK4 propagation, P0 from the data, a gate, n_init). */
+ * filter options given to both commands (RK4 propagation, the method's P0, a gate, n_init). */
 static void test_cli_equals_filter_forward_only(void **state)
 {
     static char out[8192];
     static const char *cols[] = {"x0", "y0", "psi", "u", "v", "r", "P_x0", "P_y0", "P_psi",
                                  "P_u", "P_v", "P_r"};
-    static const char *opts[] = {"", "--rk4 --p0 data --gate 20 --n-init 7 --q-r 0.019"};
+    static const char *opts[] = {"", "--rk4 --p0 method --gate 20 --n-init 7 --q-r 0.019"};
     const char *dir = vmm_test_tmpdir(), *vmm = vmm_test_prog();
     const char *sp = "--ship data/wpcc.ship --params data/wpcc_mavmm.params";
     vmm_run rf, rb;

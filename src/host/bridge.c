@@ -337,7 +337,7 @@ static int start(vmm_bridge *b)
 {
     const vmm_filter_settings *fs = &b->opt.filter;
     vmm_real x0[VMM_NX], P0[36], Q[9], R[9];
-    double t[VMM_BRIDGE_INIT_MAX], z[3 * VMM_BRIDGE_INIT_MAX], var_vel[3];
+    double t[VMM_BRIDGE_INIT_MAX], z[3 * VMM_BRIDGE_INIT_MAX], cov0[36];
     vmm_err err;
     int k, i, published = 0, updated;
     for (k = 0; k < b->nbuf; k++) {
@@ -347,13 +347,14 @@ static int start(vmm_bridge *b)
     }
     b->h = fs->h > 0 ? fs->h : median_step(b);
     vmm_filter_covariances(Q, R, P0, fs, b->h);
-    if (vmm_filter_initial_state(x0, var_vel, t, z, (size_t)b->nbuf, fs->n_init, R, &err)) {
+    if (vmm_filter_initial_state(x0, cov0, t, z, (size_t)b->nbuf, fs->n_init, R, &err)) {
         b->n.errors++;
         b->nbuf = b->nfull = 0;
         return 0;
     }
+    /* as vmm_filter_run: the estimate's covariance plus Q on the velocity diagonal */
     if (fs->p0 == VMM_P0_DATA)
-        for (i = 0; i < 3; i++) P0[(3 + i) * 7] += (vmm_real)var_vel[i];
+        for (i = 0; i < 36; i++) P0[i] = (vmm_real)cov0[i] + (i % 7 == 0 && i >= 21 ? P0[i] : 0);
     if (vmm_ekf_init(&b->ekf, x0, P0, Q, R) != VMM_OK) {
         b->n.errors++;
         b->nbuf = b->nfull = 0;
