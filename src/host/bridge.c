@@ -336,8 +336,7 @@ static int32_t step(vmm_bridge *b, const sample *s, double dt, int *updated)
 static int start(vmm_bridge *b)
 {
     const vmm_filter_settings *fs = &b->opt.filter;
-    vmm_real x0[VMM_NX], P0[36], Q[9], R[9];
-    double t[VMM_BRIDGE_INIT_MAX], z[3 * VMM_BRIDGE_INIT_MAX], cov0[36];
+    double t[VMM_BRIDGE_INIT_MAX], z[3 * VMM_BRIDGE_INIT_MAX];
     vmm_err err;
     int k, i, published = 0, updated;
     for (k = 0; k < b->nbuf; k++) {
@@ -346,22 +345,11 @@ static int start(vmm_bridge *b)
             z[3 * k + i] = (b->buf[k].mask >> i) & 1u ? (double)b->buf[k].z[i] : NAN;
     }
     b->h = fs->h > 0 ? fs->h : median_step(b);
-    vmm_filter_covariances(Q, R, P0, fs, b->h);
-    if (vmm_filter_initial_state(x0, cov0, t, z, (size_t)b->nbuf, fs->n_init, R, &err)) {
+    if (vmm_filter_start(&b->ekf, t, z, (size_t)b->nbuf, fs, b->h, &err)) {
         b->n.errors++;
         b->nbuf = b->nfull = 0;
         return 0;
     }
-    /* as vmm_filter_run: the estimate's covariance plus Q on the velocity diagonal */
-    if (fs->p0 == VMM_P0_DATA)
-        for (i = 0; i < 36; i++) P0[i] = (vmm_real)cov0[i] + (i % 7 == 0 && i >= 21 ? P0[i] : 0);
-    if (vmm_ekf_init(&b->ekf, x0, P0, Q, R) != VMM_OK) {
-        b->n.errors++;
-        b->nbuf = b->nfull = 0;
-        return 0;
-    }
-    b->ekf.gate = (vmm_real)fs->gate;
-    b->ekf.prop = fs->rk4 ? VMM_EKF_RK4 : VMM_EKF_EULER;
     b->running = 1;
     b->reinit_pending = 1;
     for (k = 0; k < b->nbuf; k++) {

@@ -226,6 +226,26 @@ int vmm_filter_initial_state(vmm_real *x, double *cov, const double *t, const do
     return 0;
 }
 
+int vmm_filter_start(vmm_ekf *ekf, const double *t, const double *z, size_t n,
+                     const vmm_filter_settings *s, double h, vmm_err *err)
+{
+    vmm_real Q[9], R[9], P0[36], x0[6];
+    double cov0[36];
+    vmm_status st;
+    size_t i;
+    vmm_filter_covariances(Q, R, P0, s, h);
+    if (vmm_filter_initial_state(x0, cov0, t, z, n, s->n_init, R, err)) return -1;
+    /* VMM_P0_DATA: the estimate's covariance plus Q on the velocity diagonal */
+    if (s->p0 == VMM_P0_DATA)
+        for (i = 0; i < 36; i++) P0[i] = (vmm_real)cov0[i] + (i % 7 == 0 && i >= 21 ? P0[i] : 0);
+    st = vmm_ekf_init(ekf, x0, P0, Q, R);
+    if (st != VMM_OK)
+        return vmm_err_set(err, "filter initialisation: %s (check the settings)", vmm_status_str(st));
+    ekf->gate = (vmm_real)s->gate;
+    ekf->prop = s->rk4 ? VMM_EKF_RK4 : VMM_EKF_EULER;
+    return 0;
+}
+
 void vmm_filter_result_init(vmm_filter_result *res)
 {
     memset(res, 0, sizeof *res);
@@ -328,8 +348,8 @@ int vmm_filter_run(vmm_filter_result *res, const double *t, const double *z,
                    const vmm_controls *c, size_t n, vmm_dynamics_fn f, const void *ctx,
                    const vmm_filter_settings *s, vmm_err *err)
 {
-    vmm_real Q[9], R[9], P0[36], x0[6], *xp = NULL, *Pp = NULL, *A = NULL;
-    double cov0[36], h, nis_sum = 0, rows_sum = 0;
+    vmm_real *xp = NULL, *Pp = NULL, *A = NULL;
+    double h, nis_sum = 0, rows_sum = 0;
     vmm_ekf ekf;
     vmm_status st;
     size_t k, i;
@@ -343,15 +363,7 @@ int vmm_filter_run(vmm_filter_result *res, const double *t, const double *z,
             return vmm_err_set(err, "sample %zu (t = %g): control %s is not finite", k, t[k],
                                !isfinite(c[k].delta) ? "delta" : !isfinite(c[k].thrust) ? "thrust" : "rev");
     h = s->h > 0 ? s->h : median_dt(t, n);
-    vmm_filter_covariances(Q, R, P0, s, h);
-    if (vmm_filter_initial_state(x0, cov0, t, z, n, s->n_init, R, err)) return -1;
-    if (s->p0 == VMM_P0_DATA)
-        for (i = 0; i < 36; i++) P0[i] = (vmm_real)cov0[i] + (i % 7 == 0 && i >= 21 ? P0[i] : 0);
-    st = vmm_ekf_init(&ekf, x0, P0, Q, R);
-    if (st != VMM_OK)
-        return vmm_err_set(err, "filter initialisation: %s (check the settings)", vmm_status_str(st));
-    ekf.gate = (vmm_real)s->gate;
-    ekf.prop = s->rk4 ? VMM_EKF_RK4 : VMM_EKF_EULER;
+    if (vmm_filter_start(&ekf, t, z, n, s, h, err)) return -1;
 
     if (alloc_result(res, n, 1)) goto nomem;
     if (!s->forward_only) {

@@ -73,6 +73,15 @@ void vmm_filter_covariances(vmm_real *Q, vmm_real *R, vmm_real *P0, const vmm_fi
 int vmm_filter_initial_state(vmm_real *x, double *cov, const double *t, const double *z,
                              size_t n, int n_init, const vmm_real *R, vmm_err *err);
 
+/* Initialises ekf for sample 0 exactly as vmm_filter_run does (shared with the LCM bridge):
+ * the method's Q, R, P0 for step h [s] (vmm_filter_covariances), the initial state from the
+ * first samples t[n], z[n*3] (vmm_filter_initial_state), P0 widened to the estimate's
+ * covariance (+ Q on the velocity diagonal) for VMM_P0_DATA, then s->gate and s->rk4.
+ * Sample 0 is not yet updated. -1 with err when there is no initial state or the EKF refuses
+ * the covariances. */
+int vmm_filter_start(vmm_ekf *ekf, const double *t, const double *z, size_t n,
+                     const vmm_filter_settings *s, double h, vmm_err *err);
+
 /* The result of a whole-run filter. All arrays are n long per sample (malloc'd). */
 typedef struct vmm_filter_result {
     size_t n;
