@@ -1,6 +1,7 @@
 #include "vmm/host/err.h"
 
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 int vmm_err_set(vmm_err *err, const char *fmt, ...)
@@ -25,4 +26,15 @@ int vmm_err_prefix(vmm_err *err, const char *fmt, ...)
     old[sizeof old - 1] = '\0';
     snprintf(err->msg, sizeof err->msg, "%s: %s", pre, old);
     return -1;
+}
+
+const char *vmm_shortest_g(char *buf, double v)
+{
+    int prec;
+    for (prec = 15; prec < 17; prec++) {
+        snprintf(buf, 32, "%.*g", prec, v);
+        if (strtod(buf, NULL) == v) return buf;
+    }
+    snprintf(buf, 32, "%.17g", v);
+    return buf;
 }

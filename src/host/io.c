@@ -22,17 +22,6 @@
 #define AGREE_TOL 1e-9
 #endif
 
-/* The shortest %.Ng (N = 15..17) that reads back as the same double. */
-static const char *g17(char *buf, double v)
-{
-    int prec;
-    for (prec = 15; prec < 17; prec++) {
-        snprintf(buf, 32, "%.*g", prec, v);
-        if (strtod(buf, NULL) == v) return buf;
-    }
-    snprintf(buf, 32, "%.17g", v);
-    return buf;
-}
 
 typedef struct {
     const char *s;
@@ -281,7 +270,7 @@ int vmm_ship_fprint(FILE *f, const vmm_ship *ship)
         {
             char b[32];
             fprintf(f, "%-12s %s  # %s\n", sf->name,
-                    g17(b, (double)*(const vmm_real *)(const void *)((const char *)ship + sf->off)), sf->what);
+                    vmm_shortest_g(b, (double)*(const vmm_real *)(const void *)((const char *)ship + sf->off)), sf->what);
         }
     }
     return ferror(f) ? -1 : 0;
@@ -438,7 +427,7 @@ int vmm_params_parse(vmm_model *model, const vmm_ship *ship, const char *text, s
             if (fl == VMM_TERM_FIXED && !agrees(v, given[dof][k]))
                 return vmm_err_set(err, "%s:%zu:%zu: field '%s': fixed term: the file gives %s but the ship "
                                    "fixes it at %s (%s); remove the line or make it agree", name, it.line,
-                                   t[1].col, nm, g17(b1, v), g17(b2, given[dof][k]),
+                                   t[1].col, nm, vmm_shortest_g(b1, v), vmm_shortest_g(b2, given[dof][k]),
                                    dof == VMM_DOF_X ? "1 - tdf" : "0 on a twin-screw ship");
             vmm_model_coef(model, dof)[k] = (vmm_real)v;
             vmm_model_se(model, dof)[k] = (vmm_real)se;
@@ -468,8 +457,8 @@ int vmm_params_parse(vmm_model *model, const vmm_ship *ship, const char *text, s
             vmm_model_term_name(nn, sizeof nn, model, VMM_DOF_N, k);
             return vmm_err_set(err, "%s:%zu: field '%s': tied term: the file gives %s but %s / x_r' = %s; "
                                "remove the line or make it agree", name, seen[VMM_DOF_Y][k], nm,
-                               g17(b1, given[VMM_DOF_Y][k]), nn,
-                               g17(b2, (double)vmm_model_coef_c(model, VMM_DOF_Y)[k]));
+                               vmm_shortest_g(b1, given[VMM_DOF_Y][k]), nn,
+                               vmm_shortest_g(b2, (double)vmm_model_coef_c(model, VMM_DOF_Y)[k]));
         }
     }
     return 0;
@@ -494,7 +483,7 @@ int vmm_params_fprint(FILE *f, const vmm_model *model)
     fprintf(f, "model %s\n", vmm_model_kind_name(model->kind));
     if (!model->tie_rudder) fprintf(f, "ties none\n");
     fprintf(f, "# added masses (prime)\n");
-    for (i = 0; i < 5; i++) fprintf(f, "%-14s %s\n", added_names[i], g17(b1, (double)*added_ptr((vmm_model *)model, i)));
+    for (i = 0; i < 5; i++) fprintf(f, "%-14s %s\n", added_names[i], vmm_shortest_g(b1, (double)*added_ptr((vmm_model *)model, i)));
     for (d = 0; d < 3; d++) {
         const vmm_real *c = vmm_model_coef_c(model, (vmm_dof)d);
         const vmm_real *se = vmm_model_se((vmm_model *)model, (vmm_dof)d);
@@ -506,8 +495,8 @@ int vmm_params_fprint(FILE *f, const vmm_model *model)
                 char line[160], b2[32];
                 size_t len;
                 int tagged = fl[k] == VMM_TERM_FIXED || fl[k] == VMM_TERM_TIED;
-                snprintf(line, sizeof line, "%-14s %-23s %-23s", nm, g17(b1, (double)c[k]),
-                         se[k] != 0 ? g17(b2, (double)se[k]) : "");
+                snprintf(line, sizeof line, "%-14s %-23s %-23s", nm, vmm_shortest_g(b1, (double)c[k]),
+                         se[k] != 0 ? vmm_shortest_g(b2, (double)se[k]) : "");
                 len = strlen(line);
                 while (len > 0 && line[len - 1] == ' ') line[--len] = '\0';
                 if (!tagged) fprintf(f, "%s\n", line);

@@ -57,17 +57,6 @@ void vmm_quote(char *buf, size_t size, const char *s, size_t n)
     buf[o < size ? o : size - 1] = '\0';
 }
 
-/* The shortest %.Ng (N = 15..17) that reads back as the same double, for messages. */
-static const char *shortest(char *buf, double v)
-{
-    int prec;
-    for (prec = 15; prec < 17; prec++) {
-        snprintf(buf, 32, "%.*g", prec, v);
-        if (strtod(buf, NULL) == v) return buf;
-    }
-    snprintf(buf, 32, "%.17g", v);
-    return buf;
-}
 
 static int is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
 
@@ -299,8 +288,8 @@ int vmm_run_parse(vmm_run *run, const char *text, size_t len, const char *name, 
                 if (run->n > 0 && !(t > tprev)) {
                     char b1[32], b2[32];
                     vmm_err_set(err, "%s:%zu: column 'time': time %s %s the previous row's %s "
-                                "(line %zu); time must increase strictly", name, line, shortest(b1, t),
-                                t == tprev ? "repeats" : "is before", shortest(b2, tprev), run->lines[run->n - 1]);
+                                "(line %zu); time must increase strictly", name, line, vmm_shortest_g(b1, t),
+                                t == tprev ? "repeats" : "is before", vmm_shortest_g(b2, tprev), run->lines[run->n - 1]);
                     goto fail;
                 }
                 tprev = t;

@@ -23,4 +23,8 @@ int vmm_err_prefix(vmm_err *err, const char *fmt, ...)
 #endif
     ;
 
+/* The shortest %.Ng (N = 15..17) of v that reads back as the same double, written to buf (at
+ * least 32 chars); returns buf. For messages and for files that must round-trip. */
+const char *vmm_shortest_g(char *buf, double v);
+
 #endif
