@@ -132,7 +132,7 @@ static int cmp_double(const void *a, const void *b)
     return x < y ? -1 : x > y;
 }
 
-static double median_dt(const double *t, size_t n)
+double vmm_median_dt(const double *t, size_t n)
 {
     double *d, m;
     size_t i;
@@ -332,7 +332,7 @@ static int accelerations(vmm_filter_result *res)
     return 0;
 }
 
-static int check_time(const double *t, size_t n, vmm_err *err)
+int vmm_check_times(const double *t, size_t n, vmm_err *err)
 {
     size_t i;
     for (i = 0; i < n; i++) {
@@ -357,12 +357,12 @@ int vmm_filter_run(vmm_filter_result *res, const double *t, const double *z,
     vmm_filter_result_init(res);
     if (vmm_filter_settings_check(s, err)) return -1;
     if (n < 2) return vmm_err_set(err, "need at least 2 samples, have %zu", n);
-    if (check_time(t, n, err)) return -1;
+    if (vmm_check_times(t, n, err)) return -1;
     for (k = 0; k < n; k++)
         if (!isfinite(c[k].delta) || !isfinite(c[k].thrust) || !isfinite(c[k].rev))
             return vmm_err_set(err, "sample %zu (t = %g): control %s is not finite", k, t[k],
                                !isfinite(c[k].delta) ? "delta" : !isfinite(c[k].thrust) ? "thrust" : "rev");
-    h = s->h > 0 ? s->h : median_dt(t, n);
+    h = s->h > 0 ? s->h : vmm_median_dt(t, n);
     if (vmm_filter_start(&ekf, t, z, n, s, h, err)) return -1;
 
     if (alloc_result(res, n, 1)) goto nomem;

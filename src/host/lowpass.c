@@ -60,12 +60,6 @@ int vmm_lowpass_filtfilt(double *y, size_t n, double fs, double fc)
     return 0;
 }
 
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
 /* Linear interpolation of NaN entries of y[n] (stride 1) over t; ends take the nearest value. */
 static int fill_missing(double *y, const double *t, size_t n)
 {
@@ -94,19 +88,9 @@ int vmm_lowpass_run(vmm_filter_result *res, const double *t, const double *z, si
     size_t i, j;
     vmm_filter_result_init(res);
     if (n < 3) return vmm_err_set(err, "low-pass: need at least 3 samples, have %zu", n);
-    for (i = 0; i < n; i++) {
-        if (!isfinite(t[i])) return vmm_err_set(err, "sample %zu: time is not finite", i);
-        if (i && !(t[i] > t[i - 1]))
-            return vmm_err_set(err, "sample %zu: time %.17g is not after the previous %.17g (%s)", i,
-                               t[i], t[i - 1], t[i] == t[i - 1] ? "duplicate" : "non-monotonic");
-    }
-    d = malloc((n - 1) * sizeof *d);
-    if (!d) goto nomem;
-    for (i = 0; i + 1 < n; i++) d[i] = t[i + 1] - t[i];
-    qsort(d, n - 1, sizeof *d, cmp_double);
-    fs = 1.0 / ((n - 1) % 2 ? d[(n - 1) / 2] : 0.5 * (d[(n - 1) / 2 - 1] + d[(n - 1) / 2]));
-    free(d);
-    d = NULL;
+    if (vmm_check_times(t, n, err)) return -1;
+    fs = 1.0 / vmm_median_dt(t, n);
+    if (!isfinite(fs)) goto nomem;
     if (!(fc > 0) || !(fc < 0.5 * fs))
         return vmm_err_set(err, "low-pass: cut-off %g Hz must be > 0 and below the Nyquist frequency %g Hz",
                            fc, 0.5 * fs);

@@ -128,6 +128,11 @@ int vmm_lowpass_filtfilt(double *y, size_t n, double fs, double fc);
  * (first-order when n == 2). Element i of dy is dy[i*ds], of y y[i*ys]. */
 void vmm_diff(double *dy, size_t ds, const double *y, size_t ys, const double *t, size_t n);
 
+/* The median of t[i+1] - t[i] over t[n] [s]; NaN when n < 2 or out of memory. */
+double vmm_median_dt(const double *t, size_t n);
+/* Checks t[n] is finite and strictly increasing: -1 with err "sample k: time ..." otherwise. */
+int vmm_check_times(const double *t, size_t n, vmm_err *err);
+
 /* Builds the output run: time, x0 y0 psi u v r, u_dot v_dot r_dot, P_x0 P_y0 P_psi P_u P_v P_r
  * (the covariance diagonal of the output estimate; NaN for the low-pass), nis, and the input's
  * delta, thrust, rev columns when present in `in` (may be NULL). */
