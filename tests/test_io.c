@@ -28,33 +28,6 @@ static void read_params(vmm_model *m, const vmm_ship *s, const char *path)
     }
 }
 
-static double coef(vmm_model *m, const char *name)
-{
-    vmm_dof d;
-    size_t k;
-    if (vmm_model_find_term(m, name, &d, &k) != VMM_OK) {
-        print_error("no term %s\n", name);
-        fail();
-    }
-    return (double)vmm_model_coef(m, d)[k];
-}
-
-static double se_of(vmm_model *m, const char *name)
-{
-    vmm_dof d;
-    size_t k;
-    assert_int_equal(vmm_model_find_term(m, name, &d, &k), VMM_OK);
-    return (double)vmm_model_se(m, d)[k];
-}
-
-static int flag_of(vmm_model *m, const char *name)
-{
-    vmm_dof d;
-    size_t k;
-    assert_int_equal(vmm_model_find_term(m, name, &d, &k), VMM_OK);
-    return vmm_model_flags(m, d)[k];
-}
-
 /* |a - b| below half a unit of the last printed digit of b x1000 (dec decimals). */
 static void assert_printed(double a, double b1000, int dec)
 {
@@ -235,41 +208,41 @@ static void test_params_wpcc(void **state)
     read_params(&m, &s, "data/wpcc_mavmm.params");
     assert_int_equal(m.kind, VMM_MAVMM);
     /* sec. 14 (x1000) */
-    assert_printed(coef(&m, "Xu"), -20.948, 3);
-    assert_printed(coef(&m, "Xuu"), 20.124, 3);
-    assert_printed(coef(&m, "Xrr"), -1.413, 3);
-    assert_printed(coef(&m, "Xvr"), -7.737, 3);
-    assert_printed(coef(&m, "Xdeltadelta"), -2.927, 3);
-    assert_printed(coef(&m, "Yv"), -20.347, 3);
-    assert_printed(coef(&m, "Yr"), 64.14, 2);
-    assert_printed(coef(&m, "Yu"), -0.027, 3);
-    assert_printed(coef(&m, "Yur"), -65.507, 3);
-    assert_printed(coef(&m, "Nv"), -0.05, 2);
-    assert_printed(coef(&m, "Nr"), -37.341, 3);
-    assert_printed(coef(&m, "Nu"), -0.003, 3);
-    assert_printed(coef(&m, "Nur"), 35.525, 3);
-    assert_printed(coef(&m, "Ndelta"), -1.993, 3);
-    assert_printed(coef(&m, "Nthrustdelta"), -5.392, 3);
-    assert_printed(coef(&m, "Nvvdelta"), -19.051, 3);
+    assert_printed(vmm_test_coef(&m, "Xu"), -20.948, 3);
+    assert_printed(vmm_test_coef(&m, "Xuu"), 20.124, 3);
+    assert_printed(vmm_test_coef(&m, "Xrr"), -1.413, 3);
+    assert_printed(vmm_test_coef(&m, "Xvr"), -7.737, 3);
+    assert_printed(vmm_test_coef(&m, "Xdeltadelta"), -2.927, 3);
+    assert_printed(vmm_test_coef(&m, "Yv"), -20.347, 3);
+    assert_printed(vmm_test_coef(&m, "Yr"), 64.14, 2);
+    assert_printed(vmm_test_coef(&m, "Yu"), -0.027, 3);
+    assert_printed(vmm_test_coef(&m, "Yur"), -65.507, 3);
+    assert_printed(vmm_test_coef(&m, "Nv"), -0.05, 2);
+    assert_printed(vmm_test_coef(&m, "Nr"), -37.341, 3);
+    assert_printed(vmm_test_coef(&m, "Nu"), -0.003, 3);
+    assert_printed(vmm_test_coef(&m, "Nur"), 35.525, 3);
+    assert_printed(vmm_test_coef(&m, "Ndelta"), -1.993, 3);
+    assert_printed(vmm_test_coef(&m, "Nthrustdelta"), -5.392, 3);
+    assert_printed(vmm_test_coef(&m, "Nvvdelta"), -19.051, 3);
     /* fixed and tied (sec. 4) */
-    assert_close(coef(&m, "Xthrust"), 0.883, VMM_TOL(1e-15, 1.2e-7), 0);
-    assert_int_equal(flag_of(&m, "Xthrust"), VMM_TERM_FIXED);
-    assert_close(coef(&m, "Ythrust"), 0, 0, 0);
-    assert_close(coef(&m, "Nthrust"), 0, 0, 0);
-    assert_int_equal(flag_of(&m, "Ythrust"), VMM_TERM_FIXED);
-    assert_int_equal(flag_of(&m, "Nthrust"), VMM_TERM_FIXED);
+    assert_close(vmm_test_coef(&m, "Xthrust"), 0.883, VMM_TOL(1e-15, 1.2e-7), 0);
+    assert_int_equal(vmm_test_flag(&m, "Xthrust"), VMM_TERM_FIXED);
+    assert_close(vmm_test_coef(&m, "Ythrust"), 0, 0, 0);
+    assert_close(vmm_test_coef(&m, "Nthrust"), 0, 0, 0);
+    assert_int_equal(vmm_test_flag(&m, "Ythrust"), VMM_TERM_FIXED);
+    assert_int_equal(vmm_test_flag(&m, "Nthrust"), VMM_TERM_FIXED);
     xr = -2.42 / 5.014563106796117;
-    assert_close(coef(&m, "Ydelta"), -1.993e-3 / xr, VMM_TOL(1e-12, 1e-6), 0);
-    assert_close(coef(&m, "Ythrustdelta"), -5.392e-3 / xr, VMM_TOL(1e-12, 1e-6), 0);
-    assert_close(coef(&m, "Yvvdelta"), -19.051e-3 / xr, VMM_TOL(1e-12, 1e-6), 0);
-    assert_int_equal(flag_of(&m, "Ydelta"), VMM_TERM_TIED);
+    assert_close(vmm_test_coef(&m, "Ydelta"), -1.993e-3 / xr, VMM_TOL(1e-12, 1e-6), 0);
+    assert_close(vmm_test_coef(&m, "Ythrustdelta"), -5.392e-3 / xr, VMM_TOL(1e-12, 1e-6), 0);
+    assert_close(vmm_test_coef(&m, "Yvvdelta"), -19.051e-3 / xr, VMM_TOL(1e-12, 1e-6), 0);
+    assert_int_equal(vmm_test_flag(&m, "Ydelta"), VMM_TERM_TIED);
     /* added masses: the sec. 6 table x1000 to its printed digits */
     assert_printed(m.Xudot, 0.179, 3);
     assert_printed(m.Yvdot, -6.109, 3);
     assert_printed(m.Yrdot, -0.303, 3);
     assert_printed(m.Nvdot, -0.128, 3);
     assert_printed(m.Nrdot, -0.299, 3);
-    assert_close(se_of(&m, "Xu"), 0, 0, 0);
+    assert_close(vmm_test_se(&m, "Xu"), 0, 0, 0);
 }
 
 static void test_params_kvlcc2(void **state)
@@ -279,36 +252,36 @@ static void test_params_kvlcc2(void **state)
     (void)state;
     read_ship(&s, "data/kvlcc2.ship");
     read_params(&m, &s, "data/kvlcc2_mavmm.params");
-    assert_printed(coef(&m, "Xu"), -81.415, 3);
-    assert_printed(se_of(&m, "Xu"), 0.618, 3);
-    assert_printed(coef(&m, "Xuu"), 80.508, 3);
-    assert_printed(coef(&m, "Xrr"), -1.406, 3);
-    assert_printed(se_of(&m, "Xrr"), 0.068, 3);
-    assert_printed(coef(&m, "Xvr"), -11.454, 3);
-    assert_printed(coef(&m, "Xdeltadelta"), -2.719, 3);
-    assert_printed(se_of(&m, "Xdeltadelta"), 0.013, 3);
-    assert_printed(coef(&m, "Yv"), -24.467, 3);
-    assert_printed(se_of(&m, "Yv"), 0.02, 2);
-    assert_printed(coef(&m, "Yr"), 256.065, 3);
-    assert_printed(coef(&m, "Yu"), -0.119, 3);
-    assert_printed(coef(&m, "Yur"), -252.991, 3);
-    assert_printed(coef(&m, "Ythrust"), 77.34, 2);
-    assert_printed(se_of(&m, "Ythrust"), 1.23, 2);
-    assert_int_equal(flag_of(&m, "Ythrust"), VMM_TERM_FREE); /* single screw */
-    assert_printed(coef(&m, "Nv"), -7.156, 3);
-    assert_printed(coef(&m, "Nr"), -105.618, 3);
-    assert_printed(coef(&m, "Nu"), 0.063, 3);
-    assert_printed(se_of(&m, "Nu"), 0.001, 3);
-    assert_printed(coef(&m, "Nur"), 102.252, 3);
-    assert_printed(coef(&m, "Ndelta"), -1.274, 3);
-    assert_printed(coef(&m, "Nthrustdelta"), -391.596, 3);
-    assert_printed(se_of(&m, "Nthrustdelta"), 0.941, 3);
-    assert_printed(coef(&m, "Nthrust"), -32.523, 3);
-    assert_printed(coef(&m, "Nvvdelta"), -19.257, 3);
-    assert_close(coef(&m, "Xthrust"), 0.755, VMM_TOL(1e-15, 1.2e-7), 0);
-    assert_close(coef(&m, "Ydelta"), -1.274e-3 / -0.5, VMM_TOL(1e-12, 1e-6), 0);
-    assert_close(se_of(&m, "Ydelta"), 0.003e-3 / 0.5, VMM_TOL(1e-12, 1e-6), 0);
-    assert_close(coef(&m, "Ythrustdelta"), -391.596e-3 / -0.5, VMM_TOL(1e-12, 1e-6), 0);
+    assert_printed(vmm_test_coef(&m, "Xu"), -81.415, 3);
+    assert_printed(vmm_test_se(&m, "Xu"), 0.618, 3);
+    assert_printed(vmm_test_coef(&m, "Xuu"), 80.508, 3);
+    assert_printed(vmm_test_coef(&m, "Xrr"), -1.406, 3);
+    assert_printed(vmm_test_se(&m, "Xrr"), 0.068, 3);
+    assert_printed(vmm_test_coef(&m, "Xvr"), -11.454, 3);
+    assert_printed(vmm_test_coef(&m, "Xdeltadelta"), -2.719, 3);
+    assert_printed(vmm_test_se(&m, "Xdeltadelta"), 0.013, 3);
+    assert_printed(vmm_test_coef(&m, "Yv"), -24.467, 3);
+    assert_printed(vmm_test_se(&m, "Yv"), 0.02, 2);
+    assert_printed(vmm_test_coef(&m, "Yr"), 256.065, 3);
+    assert_printed(vmm_test_coef(&m, "Yu"), -0.119, 3);
+    assert_printed(vmm_test_coef(&m, "Yur"), -252.991, 3);
+    assert_printed(vmm_test_coef(&m, "Ythrust"), 77.34, 2);
+    assert_printed(vmm_test_se(&m, "Ythrust"), 1.23, 2);
+    assert_int_equal(vmm_test_flag(&m, "Ythrust"), VMM_TERM_FREE); /* single screw */
+    assert_printed(vmm_test_coef(&m, "Nv"), -7.156, 3);
+    assert_printed(vmm_test_coef(&m, "Nr"), -105.618, 3);
+    assert_printed(vmm_test_coef(&m, "Nu"), 0.063, 3);
+    assert_printed(vmm_test_se(&m, "Nu"), 0.001, 3);
+    assert_printed(vmm_test_coef(&m, "Nur"), 102.252, 3);
+    assert_printed(vmm_test_coef(&m, "Ndelta"), -1.274, 3);
+    assert_printed(vmm_test_coef(&m, "Nthrustdelta"), -391.596, 3);
+    assert_printed(vmm_test_se(&m, "Nthrustdelta"), 0.941, 3);
+    assert_printed(vmm_test_coef(&m, "Nthrust"), -32.523, 3);
+    assert_printed(vmm_test_coef(&m, "Nvvdelta"), -19.257, 3);
+    assert_close(vmm_test_coef(&m, "Xthrust"), 0.755, VMM_TOL(1e-15, 1.2e-7), 0);
+    assert_close(vmm_test_coef(&m, "Ydelta"), -1.274e-3 / -0.5, VMM_TOL(1e-12, 1e-6), 0);
+    assert_close(vmm_test_se(&m, "Ydelta"), 0.003e-3 / 0.5, VMM_TOL(1e-12, 1e-6), 0);
+    assert_close(vmm_test_coef(&m, "Ythrustdelta"), -391.596e-3 / -0.5, VMM_TOL(1e-12, 1e-6), 0);
     assert_printed(m.Xudot, 1.05, 2);
     assert_printed(m.Yvdot, -15.846, 3);
     assert_printed(m.Yrdot, -1.271, 3);
@@ -393,10 +366,10 @@ static void test_params_errors(void **state)
     {
         const char *t = "# comment\nmodel mavmm\nXu -.02 .001\nNdelta -0.002\nXthrust 0.883 # fixed, agrees\n";
         assert_int_equal(vmm_params_parse(&m, &s, t, strlen(t), "p.params", &err), 0);
-        assert_close(coef(&m, "Xu"), -0.02, VMM_TOL(1e-15, 1.2e-7), 0);
-        assert_close(se_of(&m, "Xu"), 0.001, VMM_TOL(1e-15, 1.2e-7), 0);
-        assert_close(coef(&m, "Ydelta"), -0.002 / (-2.42 / 5.014563106796117), VMM_TOL(1e-12, 1e-6), 0); /* tie applied */
-        assert_close(coef(&m, "Xuu"), 0, 0, 0); /* missing terms are zero */
+        assert_close(vmm_test_coef(&m, "Xu"), -0.02, VMM_TOL(1e-15, 1.2e-7), 0);
+        assert_close(vmm_test_se(&m, "Xu"), 0.001, VMM_TOL(1e-15, 1.2e-7), 0);
+        assert_close(vmm_test_coef(&m, "Ydelta"), -0.002 / (-2.42 / 5.014563106796117), VMM_TOL(1e-12, 1e-6), 0); /* tie applied */
+        assert_close(vmm_test_coef(&m, "Xuu"), 0, 0, 0); /* missing terms are zero */
     }
     { const char *f[] = {"p.params:2:1", "field 'Xuuu'", "unknown coefficient", "mavmm", NULL};
       expect_params_error(&s, "model mavmm\nXuuu 1\n", f); }
@@ -450,20 +423,20 @@ static void test_params_ties_none(void **state)
     assert_int_equal(vmm_params_write(&a, path, &err), 0);
     read_params(&b, &s, path);
     assert_int_equal(b.tie_rudder, 0);
-    assert_int_equal(flag_of(&b, "Ydelta"), VMM_TERM_FREE);
-    assert_close(coef(&b, "Ydelta"), 0.003, 0, 0);            /* sec. 6: Ydelta = 0.003 ... */
-    assert_close(coef(&b, "Ndelta"), -0.0015, 1e-15, 0);      /* ... Ndelta = -Ydelta/2, not tied */
+    assert_int_equal(vmm_test_flag(&b, "Ydelta"), VMM_TERM_FREE);
+    assert_close(vmm_test_coef(&b, "Ydelta"), 0.003, 0, 0);            /* sec. 6: Ydelta = 0.003 ... */
+    assert_close(vmm_test_coef(&b, "Ndelta"), -0.0015, 1e-15, 0);      /* ... Ndelta = -Ydelta/2, not tied */
     assert_memory_equal(&a, &b, sizeof a);
     remove(path);
     {
         const char *t = "model mavmm\nties none\nNdelta -0.002\nYdelta 0.003\n";
         assert_int_equal(vmm_params_parse(&b, &s, t, strlen(t), "p.params", &err), 0);
-        assert_close(coef(&b, "Ydelta"), 0.003, 0, 0);
+        assert_close(vmm_test_coef(&b, "Ydelta"), 0.003, 0, 0);
     }
     {
         const char *t = "model mavmm\nties rudder\nNdelta -0.002\n";
         assert_int_equal(vmm_params_parse(&b, &s, t, strlen(t), "p.params", &err), 0);
-        assert_int_equal(flag_of(&b, "Ydelta"), VMM_TERM_TIED);
+        assert_int_equal(vmm_test_flag(&b, "Ydelta"), VMM_TERM_TIED);
     }
     { const char *f[] = {"p.params:2", "field 'ties'", "'ties rudder' or 'ties none'", NULL};
       expect_params_error(&s, "model mavmm\nties maybe\n", f); }

@@ -130,21 +130,6 @@ static void test_kinds_and_added_masses(void **state)
     assert_int_equal(vmm_model_init(&m, (vmm_model_kind)7, &s), VMM_EINVAL);
 }
 
-static unsigned char flag_of(vmm_model *m, const char *name)
-{
-    vmm_dof d;
-    size_t k;
-    assert_int_equal(vmm_model_find_term(m, name, &d, &k), VMM_OK);
-    return vmm_model_flags(m, d)[k];
-}
-static double coef_of(vmm_model *m, const char *name)
-{
-    vmm_dof d;
-    size_t k;
-    assert_int_equal(vmm_model_find_term(m, name, &d, &k), VMM_OK);
-    return vmm_model_coef(m, d)[k];
-}
-
 static void test_fixed_and_tied(void **state)
 {
     vmm_ship s;
@@ -153,34 +138,34 @@ static void test_fixed_and_tied(void **state)
     /* wPCC: twin screw */
     fx_ship_wpcc(&s);
     assert_int_equal(fx_mavmm_wpcc(&m, &s), 0);
-    assert_int_equal(flag_of(&m, "Xthrust"), VMM_TERM_FIXED);
-    assert_close(coef_of(&m, "Xthrust"), 0.883, VMM_TOL(1e-12, 3e-5), 0);
-    assert_int_equal(flag_of(&m, "Ythrust"), VMM_TERM_FIXED);
-    assert_int_equal(flag_of(&m, "Nthrust"), VMM_TERM_FIXED);
-    assert_int_equal(flag_of(&m, "Ydelta"), VMM_TERM_TIED);
-    assert_int_equal(flag_of(&m, "Ythrustdelta"), VMM_TERM_TIED);
-    assert_int_equal(flag_of(&m, "Yvvdelta"), VMM_TERM_TIED);
-    assert_int_equal(flag_of(&m, "Yv"), VMM_TERM_FREE);
-    assert_int_equal(flag_of(&m, "Ndelta"), VMM_TERM_FREE);
+    assert_int_equal(vmm_test_flag(&m, "Xthrust"), VMM_TERM_FIXED);
+    assert_close(vmm_test_coef(&m, "Xthrust"), 0.883, VMM_TOL(1e-12, 3e-5), 0);
+    assert_int_equal(vmm_test_flag(&m, "Ythrust"), VMM_TERM_FIXED);
+    assert_int_equal(vmm_test_flag(&m, "Nthrust"), VMM_TERM_FIXED);
+    assert_int_equal(vmm_test_flag(&m, "Ydelta"), VMM_TERM_TIED);
+    assert_int_equal(vmm_test_flag(&m, "Ythrustdelta"), VMM_TERM_TIED);
+    assert_int_equal(vmm_test_flag(&m, "Yvvdelta"), VMM_TERM_TIED);
+    assert_int_equal(vmm_test_flag(&m, "Yv"), VMM_TERM_FREE);
+    assert_int_equal(vmm_test_flag(&m, "Ndelta"), VMM_TERM_FREE);
     /* Y = N / x_r', x_r' = -2.42 / 5.0146 */
-    assert_close(coef_of(&m, "Ydelta"), -1.993e-3 / (-2.42 / 5.014563106796117), VMM_TOL(1e-12, 3e-5), 0);
-    assert_close(coef_of(&m, "Yvvdelta"), -19.051e-3 / (-2.42 / 5.014563106796117), VMM_TOL(1e-12, 3e-5), 0);
+    assert_close(vmm_test_coef(&m, "Ydelta"), -1.993e-3 / (-2.42 / 5.014563106796117), VMM_TOL(1e-12, 3e-5), 0);
+    assert_close(vmm_test_coef(&m, "Yvvdelta"), -19.051e-3 / (-2.42 / 5.014563106796117), VMM_TOL(1e-12, 3e-5), 0);
     /* KVLCC2: single screw, Ythrust free */
     fx_ship_kvlcc2(&s);
     assert_int_equal(fx_mavmm_kvlcc2(&m, &s), 0);
-    assert_int_equal(flag_of(&m, "Ythrust"), VMM_TERM_FREE);
-    assert_int_equal(flag_of(&m, "Nthrust"), VMM_TERM_FREE);
-    assert_close(coef_of(&m, "Xthrust"), 0.755, VMM_TOL(1e-12, 3e-5), 0);
-    assert_close(coef_of(&m, "Ythrustdelta"), -391.596e-3 / (-3.5 / 7.0), VMM_TOL(1e-12, 3e-5), 0);
+    assert_int_equal(vmm_test_flag(&m, "Ythrust"), VMM_TERM_FREE);
+    assert_int_equal(vmm_test_flag(&m, "Nthrust"), VMM_TERM_FREE);
+    assert_close(vmm_test_coef(&m, "Xthrust"), 0.755, VMM_TOL(1e-12, 3e-5), 0);
+    assert_close(vmm_test_coef(&m, "Ythrustdelta"), -391.596e-3 / (-3.5 / 7.0), VMM_TOL(1e-12, 3e-5), 0);
     /* AVMM: every Y term with delta is tied */
     assert_int_equal(vmm_model_init(&m, VMM_AVMM, &s), VMM_OK);
     {
         size_t k, ntied = 0;
         for (k = 0; k < m.nYN; k++) if (m.flagY[k] == VMM_TERM_TIED) ntied++;
         assert_int_equal(ntied, 10);
-        assert_int_equal(flag_of(&m, "Ydeltadeltadelta"), VMM_TERM_TIED);
-        assert_int_equal(flag_of(&m, "Yvdeltadelta"), VMM_TERM_TIED);
-        assert_int_equal(flag_of(&m, "Yvvr"), VMM_TERM_FREE);
+        assert_int_equal(vmm_test_flag(&m, "Ydeltadeltadelta"), VMM_TERM_TIED);
+        assert_int_equal(vmm_test_flag(&m, "Yvdeltadelta"), VMM_TERM_TIED);
+        assert_int_equal(vmm_test_flag(&m, "Yvvr"), VMM_TERM_FREE);
     }
     /* no ties when tie_rudder is off */
     m.tie_rudder = 0;

@@ -1,5 +1,7 @@
 #include "testutil.h"
 
+#include "vmm/model.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -72,4 +74,36 @@ const char *vmm_test_kvlcc2_dir(void)
     char p[256];
     snprintf(p, sizeof p, "%s/HSVA_CPMC_KVLCC2_Z_35_05.dat", dir);
     return stat(p, &st) == 0 ? dir : NULL;
+}
+
+static void test_find_term(const vmm_model *m, const char *name, vmm_dof *d, size_t *k)
+{
+    if (vmm_model_find_term(m, name, d, k) != VMM_OK) {
+        print_error("model has no term %s\n", name);
+        fail();
+    }
+}
+
+double vmm_test_coef(const vmm_model *m, const char *name)
+{
+    vmm_dof d;
+    size_t k;
+    test_find_term(m, name, &d, &k);
+    return (double)vmm_model_coef_c(m, d)[k];
+}
+
+double vmm_test_se(vmm_model *m, const char *name)
+{
+    vmm_dof d;
+    size_t k;
+    test_find_term(m, name, &d, &k);
+    return (double)vmm_model_se(m, d)[k];
+}
+
+unsigned char vmm_test_flag(vmm_model *m, const char *name)
+{
+    vmm_dof d;
+    size_t k;
+    test_find_term(m, name, &d, &k);
+    return vmm_model_flags(m, d)[k];
 }

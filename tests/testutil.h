@@ -38,4 +38,11 @@ const char *vmm_test_tmpdir(void);
 /* Directory of the shared KVLCC2 data, or NULL (the caller skips, saying so). */
 const char *vmm_test_kvlcc2_dir(void);
 
+/* A model's coefficient, standard error and flags by term name (fails the test when the model
+ * has no such term). Declared on vmm_model from vmm/model.h. */
+struct vmm_model;
+double vmm_test_coef(const struct vmm_model *m, const char *name);
+double vmm_test_se(struct vmm_model *m, const char *name);
+unsigned char vmm_test_flag(struct vmm_model *m, const char *name);
+
 #endif
