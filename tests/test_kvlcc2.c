@@ -29,6 +29,17 @@ static const char *const runs13[13] = {
     "Z_20_05", "Z_20_10_P", "Z_20_10_S", "Z_25_05", "Z_30_05", "Z_35_05",
 };
 
+/* The identification job runs in the double build (vmm/lsq.h: long runs need double; in float the
+ * KVLCC2 EKF loses positive definiteness late in long runs). */
+#define NEED_DOUBLE()                                                                         \
+    do {                                                                                      \
+        if (VMM_TEST_FLOAT) {                                                                 \
+            print_message("test_kvlcc2: SKIPPED in the float build: the identification job "  \
+                          "needs the double build\n");                                        \
+            skip();                                                                           \
+        }                                                                                     \
+    } while (0)
+
 #define NEED_DATA(dir)                                                                        \
     do {                                                                                      \
         if (!(dir)) {                                                                         \
@@ -177,7 +188,7 @@ static void test_rev_thrust_follows_speed(void **state)
     for (i = 0; i < tr.n; i++) {
         vmm_real T;
         double u = VMM_RUN_AT(&tr, i, cu);
-        assert_close(VMM_RUN_AT(&tr, i, cn), 10.3, 1e-12, 0);
+        assert_close(VMM_RUN_AT(&tr, i, cn), 10.3, VMM_TOL(1e-12, 1e-6), 0);
         assert_int_equal(vmm_propeller_thrust(&T, NULL, &s, u, VMM_RUN_AT(&tr, i, cv), VMM_RUN_AT(&tr, i, cr),
                                               VMM_RUN_AT(&tr, i, cd), 10.3), VMM_OK);
         if (fabs(VMM_RUN_AT(&tr, i, cT) - (double)T) > worst) worst = fabs(VMM_RUN_AT(&tr, i, cT) - (double)T);
@@ -236,6 +247,7 @@ static void test_job(void **state)
     size_t k;
     (void)state;
     NEED_DATA(dir);
+    NEED_DOUBLE();
     job1 = malloc(sizeof *job1);
     assert_non_null(job1);
     snprintf(job1_dir, sizeof job1_dir, "%s/job1", vmm_test_tmpdir());
@@ -329,6 +341,7 @@ static void test_deterministic(void **state)
     int i;
     (void)state;
     NEED_DATA(dir);
+    NEED_DOUBLE();
     assert_non_null(job1);
     r2 = malloc(sizeof *r2);
     assert_non_null(r2);
