@@ -331,11 +331,14 @@ static int is_coord(const char *name, const char *c)
 /* Equal-scale axes for a track panel: ranges over every run's x0/y0 columns (plus the outline
  * half-length), each at least 0.4 times the other so a long straight run stays readable, and the
  * same tic step on both axes. Resets with put_track_axes_reset. */
-static void put_track_axes(FILE *f, const vmm_run *const *runs, size_t nr, double pad)
+static int track_ranges(double *lo, double *hi, double *step, const vmm_run *const *runs, size_t nr,
+                        double pad)
 {
-    double lo[2] = {HUGE_VAL, HUGE_VAL}, hi[2] = {-HUGE_VAL, -HUGE_VAL}, span[2], c[2], step, big;
+    double span[2], c[2], big;
     size_t k, i, j;
     int a;
+    lo[0] = lo[1] = HUGE_VAL;
+    hi[0] = hi[1] = -HUGE_VAL;
     for (k = 0; k < nr; k++) {
         const vmm_run *r = runs[k];
         if (!r) continue;
@@ -350,7 +353,7 @@ static void put_track_axes(FILE *f, const vmm_run *const *runs, size_t nr, doubl
             }
         }
     }
-    if (!(lo[0] <= hi[0]) || !(lo[1] <= hi[1])) return;
+    if (!(lo[0] <= hi[0]) || !(lo[1] <= hi[1])) return -1;
     for (a = 0; a < 2; a++) {
         lo[a] -= pad;
         hi[a] += pad;
@@ -364,7 +367,14 @@ static void put_track_axes(FILE *f, const vmm_run *const *runs, size_t nr, doubl
         lo[a] = c[a] - 0.5 * s;
         hi[a] = c[a] + 0.5 * s;
     }
-    step = nice_step(big * 1.06 / 8);
+    *step = nice_step(big * 1.06 / 8);
+    return 0;
+}
+
+static void put_track_axes(FILE *f, const vmm_run *const *runs, size_t nr, double pad)
+{
+    double lo[2], hi[2], step;
+    if (track_ranges(lo, hi, &step, runs, nr, pad)) return;
     fprintf(f, "set xrange [%.10g:%.10g]\nset yrange [%.10g:%.10g]\nset xtics %.10g\nset ytics %.10g\n",
             lo[1], hi[1], lo[0], hi[0], step, step);
 }
@@ -1004,6 +1014,16 @@ int vmm_plot_runs(vmm_plot_kind kind, const vmm_plot_input *in, size_t nin, cons
 
     w = o.width > 0 ? o.width : (kind == VMM_PLOT_TRACK ? 800 : kind == VMM_PLOT_TIMESERIES ? 800 : 1200);
     h = o.height > 0 ? o.height : (kind == VMM_PLOT_TRACK ? 800 : kind == VMM_PLOT_TIMESERIES ? 1000 : 800);
+    if (kind == VMM_PLOT_TRACK && o.width <= 0 && o.height <= 0) {
+        /* a canvas of about the track's aspect: the plot area about 680 px high */
+        const vmm_run *tr[VMM_PLOT_MAXIN];
+        double lo[2], hi[2], step;
+        for (k = 0; k < nin && k < VMM_PLOT_MAXIN; k++) tr[k] = in[k].run;
+        if (track_ranges(lo, hi, &step, tr, k, 0) == 0 && hi[0] > lo[0]) {
+            double aw = 680 * (hi[1] - lo[1]) / (hi[0] - lo[0]) + 170;
+            w = aw < 480 ? 480 : aw > 1400 ? 1400 : (int)aw;
+        }
+    }
 
     /* directory and base names */
     outbase = base_name(out);
