@@ -77,6 +77,40 @@ params_table() { # page params [truth]
     END { print "</table>"; if (model != "") printf "<p>model: %s</p>\n", model }' "$2" >> "$1"
 }
 
+# the multicollinearity report of `vmm identify --report` as tables (raw text if not recognised)
+collinearity_tables() { # page identify-output
+    if ! grep -qE '^[XYN]:   VIF' "$2"; then
+        echo '<pre>' >> "$1"; grep -iE 'collinear|VIF|condition|correlation|CHOLMOD' "$2" | esc >> "$1"; echo '</pre>' >> "$1"
+        return
+    fi
+    esc < "$2" | awk '
+    /^[XYN]: [0-9]+ samples/ {
+        d = substr($1, 1, 1); nd++; dof[nd] = d
+        line = $0; sub(/^[XYN]: /, "", line)
+        n = split(line, w, /[ ,;()]+/)
+        for (i = 1; i <= n; i++) {
+            if (w[i] == "samples") samp[d] = w[i - 1]
+            if (w[i] == "features") feat[d] = w[i - 1]
+            if (w[i] == "number" && w[i - 1] == "condition") cond[d] = w[i + 1]
+            if (w[i] == "of" && w[i + 1] == "the" && w[i + 2] == "equilibrated" && w[i + 3] == "design") dcond[d] = w[i - 1]
+            if (w[i] == "rank") rank[d] = w[i + 1]
+        }
+        next }
+    /^[XYN]:   VIF/ { d = substr($1, 1, 1); for (i = 3; i < NF; i += 2) { nv++; vd[nv] = d; vn[nv] = $i; vv[nv] = $(i + 1) } next }
+    /^[XYN]:   correlations/ { d = substr($1, 1, 1); c = $0; sub(/^.*0\.9: */, "", c); corr[d] = c; next }
+    /^[XYN]:   CHOLMOD/ { d = substr($1, 1, 1); c = $0; sub(/^[XYN]:   CHOLMOD: */, "", c); chol[d] = c; next }
+    /^[XYN]: regression singular/ { d = substr($1, 1, 1); nd++; dof[nd] = d; sing[d] = 1 }
+    END {
+        print "<table><tr><th class=\"l\">dof</th><th>samples</th><th>features</th><th>condition number</th><th>design matrix</th><th>rank</th><th class=\"l\">correlations |r| &gt; 0.9</th><th class=\"l\">CHOLMOD</th></tr>"
+        for (k = 1; k <= nd; k++) { d = dof[k]
+            if (sing[d]) { printf "<tr><td class=\"l\">%s</td><td colspan=\"7\" class=\"l missing\">regression singular</td></tr>\n", d; continue }
+            printf "<tr><td class=\"l\">%s</td><td>%s</td><td>%s</td><td>%s</td><td>%s</td><td>%s</td><td class=\"l\">%s</td><td class=\"l\">%s</td></tr>\n", d, samp[d], feat[d], cond[d], dcond[d], rank[d], corr[d], chol[d] }
+        print "</table><table><tr><th class=\"l\">dof</th><th class=\"l\">coefficient</th><th>VIF</th></tr>"
+        for (k = 1; k <= nv; k++) printf "<tr><td class=\"l\">%s</td><td class=\"l\">%s</td><td%s>%s</td></tr>\n", vd[k], vn[k], (vv[k] + 0 > 10) ? " class=\"fail\"" : "", vv[k]
+        print "</table><p>VIF above 10 in red: the coefficient is poorly determined by these runs (collinear with others).</p>"
+    }' >> "$1"
+}
+
 # the metrics of `vmm predict` as a table: each metric beside its IMO limit, then the verdict
 metrics_table() { # page file [truth-metrics-file]
     awk -v truth="${3:-}" '
@@ -130,9 +164,8 @@ do_set() {
         echo '</p>' >> "$page"
         params_table "$page" "$params" "$truth"
         head -n 1 "$d/identify.txt" | grep '^#' | esc | sed 's/^/<p>/; s/$/<\/p>/' >> "$page"
-        echo '<h2>2. Multicollinearity</h2><p>Correlations, variance inflation factors and condition numbers of the regressions (vmm identify --report):</p><pre>' >> "$page"
-        sed -n '/^[^#]/,$p' "$d/identify.txt" | awk 'BEGIN{s=0} /[Cc]ollinear|VIF|[Cc]ondition|correlation|CHOLMOD/ {s=1} s' | esc >> "$page"
-        echo '</pre>' >> "$page"
+        echo '<h2>2. Multicollinearity</h2><p>Per regression (X, Y, N; uncentred, no intercept): the condition number of the equilibrated normal matrix, the variance inflation factor of each coefficient, the feature pairs correlated above |r| = 0.9 and the CHOLMOD cross-check (vmm identify --report).</p>' >> "$page"
+        collinearity_tables "$page" "$d/identify.txt"
         if ! grep -qiE 'VIF|condition' "$d/identify.txt"; then
             note "$name" "multicollinearity" missing "vmm identify --report printed no VIF / condition number"
         else note "$name" "multicollinearity" ok ""; fi
