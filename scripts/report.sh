@@ -10,7 +10,8 @@
 #      controls (vmm predict --manoeuvre replay:RUN --plot), a compare plot and the position RMSE;
 #   4. the turning circle (35 deg) and zigzags predicted by the identified model against the
 #      IMO limits (vmm predict --plot), with the track and time series;
-#   5. the Monte Carlo band of the turning circle (vmm predict --monte-carlo), when available.
+#   5. the Monte Carlo band of the turning circle (vmm predict --monte-carlo N --plot), when
+#      available.
 # Data sets: data/wpcc_sim (the demo: runs simulated by vmm from the published wPCC MAVMM) and
 # ../shared/data/kvlcc2_hsva (HSVA KVLCC2 model tests) when present. Everything derived from the
 # shared data stays under OUTDIR (build/), never in the repository.
@@ -243,9 +244,7 @@ do_set() {
         missing_html "$page" mc "needs the identified model"
         note "$name" "Monte Carlo" missing "needs the identified model"
     elif "$VMM" predict --ship "$ship" --params "$params" --manoeuvre turning:35 --monte-carlo "$MC_N" \
-             --out "$d/mc.csv" > "$d/mc.txt" 2> "$d/mc.log" &&
-         "$VMM" plot montecarlo "$d/mc.csv" --ship "$ship" --label "nominal" --title "turning:35, $MC_N realisations" \
-             --out "$d/mc.svg" >> "$d/mc.log" 2>&1; then
+             --plot "$d/mc.svg" > "$d/mc.txt" 2> "$d/mc.log" && [ -s "$d/mc.svg" ]; then
         printf '<p>%s coefficient vectors drawn from the regression covariance (vmm predict --monte-carlo %s).</p><pre>' "$MC_N" "$MC_N" >> "$page"
         esc < "$d/mc.txt" >> "$page"
         printf '</pre><img src="%s/mc.svg" alt="Monte Carlo">\n' "$name" >> "$page"
