@@ -5,11 +5,13 @@
 #include "cmds.h"
 #include "sim_cli.h"
 #include "vmm/host/plot.h"
+#include "vmm/host/identify.h"
+#include <stdlib.h>
 
 const char vmm_help_predict[] =
     "vmm predict --ship S --params P --manoeuvre M [--speed U0] [--thrust N | --rev N]\n"
     "            [--rudder-rate D] [--dt H] [--duration T] [--integrator cvode|rk4] [--rtol R]\n"
-    "            [--step H] [--plot FILE.svg|FILE.png]\n"
+    "            [--step H] [--plot FILE.svg|FILE.png] [--monte-carlo N [--seed K]]\n"
     "    simulates like 'vmm simulate' (same options, no --out or noise) and prints one metric\n"
     "    per line, 'name value', SI units:\n"
     "      turning:A   advance transfer tactical_diameter [m], advance_limit\n"
@@ -23,7 +25,35 @@ const char vmm_help_predict[] =
     "    yaw-rate zeros after each rudder reversal. Exit status 1 if the manoeuvre did not\n"
     "    complete in --duration.\n"
     "    --plot FILE   also draw the predicted track and time series (replay: against the run)\n"
-    "                  with gnuplot, as 'vmm plot' does (script kept beside it as FILE.gp)";
+    "                  with gnuplot, as 'vmm plot' does (script kept beside it as FILE.gp)\n"
+    "    --monte-carlo N  N coefficient draws from the regression covariance (P.cov beside the\n"
+    "                  parameter file, written by vmm identify; else P's standard errors),\n"
+    "                  tied terms following N; prints NAME_mean, NAME_p2.5, NAME_p97.5 per\n"
+    "                  metric and draws_failed. --seed K: the draws' seed (default 1)";
+
+/* --monte-carlo N and --seed K (issue #4) are taken out of argv like --plot. Returns -1 on a
+ * bad number (printed). */
+static int take_mc_opts(int *argc, char **argv, int *mc, unsigned long long *seed)
+{
+    int i, j;
+    for (i = j = 0; i < *argc; i++) {
+        if (i + 1 < *argc && (!strcmp(argv[i], "--monte-carlo") || !strcmp(argv[i], "--seed"))) {
+            char *end;
+            long long v = strtoll(argv[i + 1], &end, 10);
+            if (*end || v < (argv[i][2] == 'm' ? 1 : 0)) {
+                fprintf(stderr, "vmm predict: %s: expected a whole number, got '%s'\n", argv[i], argv[i + 1]);
+                return -1;
+            }
+            if (argv[i][2] == 'm') *mc = (int)v;
+            else *seed = (unsigned long long)v;
+            i++;
+        } else {
+            argv[j++] = argv[i];
+        }
+    }
+    *argc = j;
+    return 0;
+}
 
 /* --plot FILE is taken out of argv before the shared parser sees it (vmm plot, mk/report.mk). */
 static const char *take_plot_opt(int *argc, char **argv)
@@ -63,6 +93,9 @@ int vmm_cmd_predict(int argc, char **argv)
     int rc;
     const char *plot = take_plot_opt(&argc, argv);
     vmm_run track;
+    int mc = 0;
+    unsigned long long seed = 1;
+    if (take_mc_opts(&argc, argv, &mc, &seed)) return 2;
     c.cmd = "predict";
     rc = sim_cli_parse(&c, argc, argv, 0, vmm_help_predict);
     if (rc == 1) return 0;
@@ -85,6 +118,12 @@ int vmm_cmd_predict(int argc, char **argv)
             if (plot) rc = draw_prediction(plot, &c, &sim);
         }
         vmm_run_free(&sim);
+        sim_cli_free(&c);
+        return rc;
+    }
+    if (mc > 0) {
+        rc = vmm_predict_monte_carlo(stdout, &c.sys, &c.man, &c.opts, c.params, mc, seed, &err) ? 1 : 0;
+        if (rc) fprintf(stderr, "vmm predict: %s\n", err.msg);
         sim_cli_free(&c);
         return rc;
     }
