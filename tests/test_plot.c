@@ -210,10 +210,13 @@ static void expect_titles(const char *svgpath, const char *const *want, size_t n
         print_error("%s: %zu series groups, expected %zu\n", svgpath, n, ngroups);
         fail();
     }
-    /* one path per plotted line series; filled bands may be split into several polygons;
+    /* one path per plotted line series; filled bands may be split into several polygons, the
+     * Monte Carlo realisations (one series) into one path per realisation;
      * measured samples drawn as points: one marker each (and one in the key) */
     for (k = 0; k < n; k++) {
-        int fill = !strcmp(titles[k], "Monte Carlo range") || !strcmp(titles[k], "±2σ");
+        size_t tl = strlen(titles[k]);
+        int fill = !strcmp(titles[k], "Monte Carlo range") || !strcmp(titles[k], "±2σ") ||
+                   (tl > 13 && !strcmp(titles[k] + tl - 13, " realisations")); /* one line per realisation */
         if (fill ? paths[k] < 1 : paths[k] != 1 && paths[k] > -2) {
             print_error("%s: series '%s' drawn with %d elements\n", svgpath, titles[k], paths[k]);
             fail();
@@ -811,6 +814,51 @@ static void test_predict_plot(void **state)
         {
             const char *want[] = {"zz.csv", "zzf.csv", "±2σ", "normalised innovation squared"};
             expect_titles(pic, want, 4, 2 + 9 + 3 + 2);
+        }
+    }
+    /* --monte-carlo N --plot: N realisations around the nominal, whose data equal the plain
+     * prediction's; needs an identified model with its covariance (vmm identify) */
+    {
+        char params[256], *s1, *s2;
+        double *a, *b;
+        size_t ra, ca, rb, cb, i;
+        snprintf(params, sizeof params, "%s/id.params", dir);
+        struct stat st;
+        if (stat("data/wpcc_sim/zigzag_20_20.csv", &st) != 0) {
+            print_message("data/wpcc_sim not made (make data): --monte-carlo --plot not tested\n");
+        } else {
+            assert_int_equal(vmm_test_run(out, sizeof out, "%s identify --ship data/wpcc.ship --model mavmm "
+                                          "data/wpcc_sim/zigzag_20_20.csv data/wpcc_sim/zigzag_-10_10.csv --out %s",
+                                          vmm_test_prog(), params), 0);
+            snprintf(pic, sizeof pic, "%s/mcp.svg", dir);
+            assert_int_equal(vmm_test_run(out, sizeof out, "%s predict --ship data/wpcc.ship --params %s --manoeuvre turning:35 "
+                                          "--monte-carlo 6 --seed 3 --plot %s", vmm_test_prog(), params, pic), 0);
+            assert_non_null(strstr(out, "advance_mean"));
+            check_svg(pic);
+            {
+                const char *want[] = {"6 realisations", "turning:35", "Monte Carlo range"};
+                expect_titles(pic, want, 3, 3 + 8);
+            }
+            snprintf(pic, sizeof pic, "%s/nom.svg", dir);
+            assert_int_equal(vmm_test_run(out, sizeof out, "%s predict --ship data/wpcc.ship --params %s --manoeuvre turning:35 "
+                                          "--plot %s", vmm_test_prog(), params, pic), 0);
+            snprintf(pic, sizeof pic, "%s/mcp.gp", dir);
+            s1 = slurp(pic, NULL);
+            snprintf(pic, sizeof pic, "%s/nom.gp", dir);
+            s2 = slurp(pic, NULL);
+            assert_non_null(s1);
+            assert_non_null(s2);
+            a = read_block(s1, "run1", &ra, &ca);
+            b = read_block(s2, "run1", &rb, &cb);
+            assert_non_null(a);
+            assert_non_null(b);
+            assert_int_equal(ra, rb);
+            assert_int_equal(ca, cb);
+            for (i = 0; i < ra * ca; i++) assert_true(same(a[i], b[i]));
+            free(a);
+            free(b);
+            free(s1);
+            free(s2);
         }
     }
     /* a bad picture name is an error, after the metrics */

@@ -5,6 +5,7 @@
 #include "cmds.h"
 #include "sim_cli.h"
 #include "vmm/host/plot.h"
+#include "vmm/host/plot_mc.h"
 #include "vmm/host/identify.h"
 #include <stdlib.h>
 
@@ -24,8 +25,9 @@ const char vmm_help_predict[] =
     "    The metrics come from event location: the exact 90/180 deg heading crossings and the\n"
     "    yaw-rate zeros after each rudder reversal. Exit status 1 if the manoeuvre did not\n"
     "    complete in --duration.\n"
-    "    --plot FILE   also draw the predicted track and time series (replay: against the run)\n"
-    "                  with gnuplot, as 'vmm plot' does (script kept beside it as FILE.gp)\n"
+    "    --plot FILE   also draw the predicted track and time series (replay: against the run;\n"
+    "                  --monte-carlo: every draw's track and the band around the nominal) with\n"
+    "                  gnuplot, as 'vmm plot' does (script kept beside it as FILE.gp)\n"
     "    --monte-carlo N  N coefficient draws from the regression covariance (P.cov beside the\n"
     "                  parameter file, written by vmm identify; else P's standard errors),\n"
     "                  tied terms following N; prints NAME_mean, NAME_p2.5, NAME_p97.5 per\n"
@@ -124,6 +126,16 @@ int vmm_cmd_predict(int argc, char **argv)
     if (mc > 0) {
         rc = vmm_predict_monte_carlo(stdout, &c.sys, &c.man, &c.opts, c.params, mc, seed, &err) ? 1 : 0;
         if (rc) fprintf(stderr, "vmm predict: %s\n", err.msg);
+        if (!rc && plot) { /* the same draws, tracks collected and drawn as kind montecarlo */
+            vmm_plot_opts o;
+            vmm_plot_opts_init(&o);
+            o.L = (double)c.shipd.L;
+            o.B = (double)c.shipd.B;
+            if (vmm_plot_monte_carlo(plot, &c.sys, &c.man, &c.opts, c.params, mc, seed, c.manoeuvre, &o, 0, NULL, &err)) {
+                fprintf(stderr, "vmm predict: --plot: %s\n", err.msg);
+                rc = 1;
+            }
+        }
         sim_cli_free(&c);
         return rc;
     }
