@@ -414,7 +414,7 @@ static long rss_kb(void)
 }
 
 /* 10^5 messages over memq (with predictions): the heap in use and the resident size do not
- * grow between 10^4 and 10^5 messages (ASan builds check leaks at exit instead). */
+ * grow between 10^4 and 10^5 messages (ASan and valgrind check leaks at exit instead). */
 static void test_many_messages_no_growth(void **state)
 {
     enum { N = 100000 };
@@ -454,7 +454,8 @@ static void test_many_messages_no_growth(void **state)
     assert_int_equal(vmm_bridge_counts_get(b)->states, N);
     assert_int_equal(vmm_bridge_counts_get(b)->accepted, N);
     assert_int_equal(vmm_bridge_counts_get(b)->predictions, N / 1000);
-    if (!UNDER_ASAN) {
+    /* mallinfo2 reads 0 under valgrind (its own allocator; it reports leaks itself) */
+    if (!UNDER_ASAN && heap0 > 0) {
         long rss1 = rss_kb();
         size_t heap1 = mallinfo2().uordblks;
         fprintf(stderr, "bridge 1e5 messages: heap in use %zu -> %zu bytes, RSS %ld -> %ld kB\n",
@@ -498,6 +499,194 @@ static void test_options(void **state)
     assert_string_equal(url, "memq://");
 }
 
+
+/* Writes the truth trajectory with 1 cm noise as a run file (time x0 y0 psi delta thrust). */
+static void write_run(const char *path, const double *truth, size_t n)
+{
+    FILE *f = fopen(path, "w");
+    size_t k;
+    assert_non_null(f);
+    fprintf(f, "time,x0,y0,psi,delta,thrust\n");
+    for (k = 0; k < n; k++) {
+        vmm_lcm_measurement m;
+        measurement(&m, truth, k, 0.01);
+        fprintf(f, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", k * DT, m.x0, m.y0, m.psi, m.delta,
+                m.thrust);
+    }
+    fclose(f);
+}
+
+/* The commands log to log: lcm-replay writes a file:// log, the bridge reads it and writes
+ * another, lcm-dump turns that into a run file. The states equal those of the same bridge fed
+ * in process from the run file's values (to the last bit: the same arithmetic), and the dump's
+ * counts and prediction rows are what was asked for. */
+static void test_cli_log_to_log(void **state)
+{
+    enum { N = 300 };
+    static double truth[N * 6];
+    static char out[8192];
+    const char *dir = vmm_test_tmpdir(), *vmm = vmm_test_prog();
+    char run[256], in_log[256], out_log[256], dump[256], pred[256];
+    vmm_bridge_options opt;
+    vmm_bridge *b;
+    vmm_err err;
+    vmm_run r, rp;
+    capture cap;
+    size_t k;
+    int j;
+    (void)state;
+    rng = 777;
+    simulate(truth, N);
+    snprintf(run, sizeof run, "%s/run.csv", dir);
+    snprintf(in_log, sizeof in_log, "%s/in.log", dir);
+    snprintf(out_log, sizeof out_log, "%s/out.log", dir);
+    snprintf(dump, sizeof dump, "%s/states.csv", dir);
+    snprintf(pred, sizeof pred, "%s/pred.csv", dir);
+    write_run(run, truth, N);
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s lcm-replay %s --lcm-url 'file://%s?mode=w'",
+                                  vmm, run, in_log), 0);
+    assert_non_null(strstr(out, "published 300"));
+    assert_int_equal(vmm_test_run(out, sizeof out,
+                                  "%s bridge --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+                                  "--lcm-url 'file://%s?mode=r' --out-url 'file://%s?mode=w' "
+                                  "--pred-every 50 --horizon 30 --pred-step 1",
+                                  vmm, in_log, out_log), 0);
+    assert_non_null(strstr(out, "received 300\n"));
+    assert_non_null(strstr(out, "states 300\n"));
+    assert_non_null(strstr(out, "predictions 6\n"));
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s lcm-dump %s --out %s --predictions %s", vmm,
+                                  out_log, dump, pred), 0);
+    assert_non_null(strstr(out, "states 300\npredictions 6\nundecodable 0"));
+    vmm_run_init(&r);
+    vmm_run_init(&rp);
+    assert_int_equal(vmm_run_read(&r, dump, &err), 0);
+    assert_int_equal(vmm_run_read(&rp, run, &err), 0);
+    assert_int_equal(r.n, N);
+    /* the reference: the same bridge in process, fed the run file's values */
+    memset(&cap, 0, sizeof cap);
+    vmm_bridge_options_default(&opt);
+    opt.pred_every = 0;
+    b = vmm_bridge_new(&sys, &opt, cap_emit, &cap, &err);
+    for (k = 0; k < N; k++) {
+        vmm_lcm_measurement m;
+        memset(&m, 0, sizeof m);
+        m.utime = (int64_t)llround(VMM_RUN_AT(&rp, k, 0) * 1e6);
+        m.x0 = VMM_RUN_AT(&rp, k, 1);
+        m.y0 = VMM_RUN_AT(&rp, k, 2);
+        m.psi = VMM_RUN_AT(&rp, k, 3);
+        m.delta = VMM_RUN_AT(&rp, k, 4);
+        m.thrust = VMM_RUN_AT(&rp, k, 5);
+        m.valid = VMM_LCM_VALID_ALL & ~VMM_LCM_VALID_REV;
+        vmm_bridge_feed_msg(b, &m);
+    }
+    assert_int_equal(cap.ns, N);
+    for (k = 0; k < N; k++) {
+        assert_close(VMM_RUN_AT(&r, k, vmm_run_col(&r, "time")), VMM_RUN_AT(&rp, k, 0), 1e-15, 0);
+        for (j = 0; j < 6; j++) assert_close(VMM_RUN_AT(&r, k, 1 + j), cap.s[k].x[j], 0, 0);
+        assert_close(VMM_RUN_AT(&r, k, vmm_run_col(&r, "P_u")), cap.s[k].P[21], 0, 0);
+    }
+    vmm_run_free(&r);
+    assert_int_equal(vmm_run_read(&r, pred, &err), 0);
+    assert_int_equal(r.n, 6 * 31);
+    assert_close(VMM_RUN_AT(&r, 30, vmm_run_col(&r, "ahead")), 30.0, 1e-15, 0);
+    vmm_run_free(&r);
+    vmm_run_free(&rp);
+    vmm_bridge_free(b);
+    free(cap.s);
+}
+
+/* `vmm filter --forward-only` on the same run: a noisy zigzag from `vmm simulate`, replayed into
+ * a file:// log, through the bridge log to log, dumped: the filtered states and covariance
+ * diagonals equal the batch filter's to 1e-12, with the default settings and with other
+ * filter options given to both commands (RK4 propagation, the method's P0, a gate, n_init). */
+static void test_cli_equals_filter_forward_only(void **state)
+{
+    static char out[8192];
+    static const char *cols[] = {"x0", "y0", "psi", "u", "v", "r", "P_x0", "P_y0", "P_psi",
+                                 "P_u", "P_v", "P_r"};
+    static const char *opts[] = {"", "--rk4 --p0 method --gate 20 --n-init 7 --q-r 0.019"};
+    const char *dir = vmm_test_tmpdir(), *vmm = vmm_test_prog();
+    const char *sp = "--ship data/wpcc.ship --params data/wpcc_mavmm.params";
+    vmm_run rf, rb;
+    vmm_err err;
+    size_t k, c;
+    int o;
+    double dmax = 0;
+    (void)state;
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s simulate %s --manoeuvre zigzag:10/10 --dt 0.05 "
+                                  "--duration 30 --noise-pos 0.01 --noise-psi 0.2 --seed 3 "
+                                  "--out %s/run.csv", vmm, sp, dir), 0);
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s lcm-replay %s/run.csv --lcm-url "
+                                  "'file://%s/in.log?mode=w'", vmm, dir, dir), 0);
+    for (o = 0; o < 2; o++) {
+        assert_int_equal(vmm_test_run(out, sizeof out, "%s filter %s %s/run.csv --out %s/f.csv "
+                                      "--forward-only %s", vmm, sp, dir, dir, opts[o]), 0);
+        assert_int_equal(vmm_test_run(out, sizeof out, "%s bridge %s --lcm-url 'file://%s/in.log?mode=r' "
+                                      "--out-url 'file://%s/out%d.log?mode=w' %s", vmm, sp, dir,
+                                      dir, o, opts[o]), 0);
+        assert_non_null(strstr(out, "states 601\n"));
+        assert_int_equal(vmm_test_run(out, sizeof out, "%s lcm-dump %s/out%d.log --out %s/b.csv",
+                                      vmm, dir, o, dir), 0);
+        vmm_run_init(&rf);
+        vmm_run_init(&rb);
+        snprintf(out, sizeof out, "%s/f.csv", dir);
+        assert_int_equal(vmm_run_read(&rf, out, &err), 0);
+        snprintf(out, sizeof out, "%s/b.csv", dir);
+        assert_int_equal(vmm_run_read(&rb, out, &err), 0);
+        assert_int_equal(rf.n, 601);
+        assert_int_equal(rb.n, rf.n);
+        for (c = 0; c < sizeof cols / sizeof cols[0]; c++) {
+            int jf = vmm_run_col(&rf, cols[c]), jb = vmm_run_col(&rb, cols[c]);
+            assert_true(jf >= 0 && jb >= 0);
+            for (k = 0; k < rf.n; k++) {
+                double d = fabs(VMM_RUN_AT(&rf, k, jf) - VMM_RUN_AT(&rb, k, jb));
+                if (d > dmax) dmax = d;
+                /* the float build: dt rounds to float differently from the two time bases */
+                assert_close(VMM_RUN_AT(&rb, k, jb), VMM_RUN_AT(&rf, k, jf), FLT ? 1e-4 : 0,
+                             FLT ? 1e-4 : 1e-12);
+            }
+        }
+        assert_close(VMM_RUN_AT(&rb, 600, 0), VMM_RUN_AT(&rf, 600, 0), 1e-14, 0);
+        vmm_run_free(&rf);
+        vmm_run_free(&rb);
+    }
+    fprintf(stderr, "bridge vs vmm filter --forward-only: max |difference| %.3g\n", dmax);
+}
+
+/* SIGINT and SIGTERM: a clean exit (status 0) with the summary of counts. The bridge waits on
+ * memq:// (nothing arrives), gets the signal, prints its counts. */
+static void test_cli_signals(void **state)
+{
+    static char out[4096];
+    const char *vmm = vmm_test_prog();
+    const char *sigs[2] = {"INT", "TERM"}, *dir = vmm_test_tmpdir();
+    int i;
+    (void)state;
+    for (i = 0; i < 2; i++) {
+        int rc = vmm_test_run(out, sizeof out,
+                              "(f=%s/log%d; %s bridge --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+                              "--lcm-url memq:// >$f 2>&1 & pid=$!; i=0; "
+                              "while ! grep -q subscribed $f && [ $i -lt 400 ]; do sleep 0.05; "
+                              "i=$((i+1)); done; kill -%s $pid; wait $pid; rc=$?; cat $f; exit $rc)",
+                              dir, i, vmm, sigs[i]);
+        assert_int_equal(rc, 0);
+        assert_non_null(strstr(out, "signal received"));
+        assert_non_null(strstr(out, "received 0\n"));
+        assert_non_null(strstr(out, "publish_failed 0\n"));
+    }
+    /* bad input is refused with the file named */
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s bridge --ship nonexistent.ship --params x "
+                                  "--lcm-url memq://", vmm), 1);
+    assert_non_null(strstr(out, "nonexistent.ship"));
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s bridge --ship data/wpcc.ship --params "
+                                  "data/wpcc_mavmm.params --lcm-url 'file:///nonexistent.log?mode=r'",
+                                  vmm), 2);
+    assert_non_null(strstr(out, "--out-url"));
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s bridge --ship data/wpcc.ship --params "
+                                  "data/wpcc_mavmm.params --pred-every x", vmm), 2);
+    assert_non_null(strstr(out, "--pred-every"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -508,6 +697,9 @@ int main(void)
         cmocka_unit_test(test_gaps),
         cmocka_unit_test(test_many_messages_no_growth),
         cmocka_unit_test(test_options),
+        cmocka_unit_test(test_cli_log_to_log),
+        cmocka_unit_test(test_cli_equals_filter_forward_only),
+        cmocka_unit_test(test_cli_signals),
     };
     return cmocka_run_group_tests_name("bridge", tests, setup, NULL);
 }
