@@ -221,7 +221,7 @@ do_set() {
         for m in turning:35 zigzag:10/10 zigzag:20/20; do
             tag=$(echo "$m" | tr ':/' '__')
             printf '<h3>%s</h3>\n' "$m" >> "$page"
-            if "$VMM" predict --ship "$ship" --params "$params" --manoeuvre "$m" --plot "$d/$tag.svg" \
+            if "$VMM" predict --ship "$ship" --params "$params" --manoeuvre "$m" --dt 0.05 --plot "$d/$tag.svg" \
                    > "$d/$tag.txt" 2> "$d/$tag.log"; then
                 okm=$((okm + 1))
                 tm=""
@@ -243,7 +243,7 @@ do_set() {
     if [ -z "$params" ]; then
         missing_html "$page" mc "needs the identified model"
         note "$name" "Monte Carlo" missing "needs the identified model"
-    elif "$VMM" predict --ship "$ship" --params "$params" --manoeuvre turning:35 --monte-carlo "$MC_N" \
+    elif "$VMM" predict --ship "$ship" --params "$params" --manoeuvre turning:35 --dt 0.1 --monte-carlo "$MC_N" \
              --plot "$d/mc.svg" > "$d/mc.txt" 2> "$d/mc.log" && [ -s "$d/mc.svg" ]; then
         printf '<p>%s coefficient vectors drawn from the regression covariance (vmm predict --monte-carlo %s).</p><pre>' "$MC_N" "$MC_N" >> "$page"
         esc < "$d/mc.txt" >> "$page"
