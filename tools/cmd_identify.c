@@ -10,13 +10,16 @@
 #include "vmm/host/run.h"
 
 const char vmm_help_identify[] =
-    "vmm identify --ship S --model lvmm|avmm|mavmm [--initial P] [--passes N] RUN.csv... --out P\n"
+    "vmm identify --ship S [--model lvmm|avmm|mavmm] [--initial P] [--passes N] RUN.csv... --out P\n"
     "    the identification procedure (method sec. 9): pass 1 filters and smooths every run\n"
     "    (EKF + RTS) with the semi-empirical LVMM (or --initial P) and the first-pass covariances;\n"
     "    inverse dynamics of all samples of all runs join one regression per dof; later passes\n"
     "    filter with the identified --filter-model (default avmm) and the later-pass covariances.\n"
     "    Prints the coefficient table (name, value, se, value*1000) and writes the parameter file\n"
     "    P with standard errors and the coefficient covariance beside it as P.cov.\n"
+    "      --model K               the model to identify: lvmm, avmm or mavmm (default mavmm)\n"
+    "      --initial P             parameter file of the pass-1 filter model (default: vmm brix)\n"
+    "      --passes N              identification passes (default 2, 1..20)\n"
     "      --filter-model K        model identified to filter passes >= 2 (default avmm)\n"
     "      --covariances wide|wpcc|kvlcc2  filter covariances: wpcc, kvlcc2 the method's sec. 7\n"
     "                              tables; wide (default) q_u 0.3, q_v 0.3, q_r 1.9, e_pos 0.05,\n"

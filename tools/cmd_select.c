@@ -18,6 +18,9 @@ const char vmm_help_select[] =
     "    force-prediction R^2, prints the table, retrains the best (lowest RMSE) on training +\n"
     "    validation and prints its test-set RMSE, R^2 and coefficients. Features the training\n"
     "    runs cannot separate are fixed at 0 (vmm identify --drop-collinear).\n"
+    "      --passes N              identification passes per candidate (default 2, 1..20)\n"
+    "      --train N --validation N  runs in the training and validation sets (default: thirds,\n"
+    "                              the training set gets the remainder; the rest is the test set)\n"
     "      --covariances wide|wpcc|kvlcc2, --thrust-from-rev, --xudot physical|published as vmm identify";
 
 int vmm_cmd_select(int argc, char **argv)
@@ -40,9 +43,19 @@ int vmm_cmd_select(int argc, char **argv)
         int has = i + 1 < argc;
         if (!strcmp(a, "--ship") && has) ship_path = argv[++i];
         else if (!strcmp(a, "--covariances") && has) preset = argv[++i];
-        else if (!strcmp(a, "--passes") && has) o.ident.passes = atoi(argv[++i]);
-        else if (!strcmp(a, "--train") && has) o.ntrain = atoi(argv[++i]);
-        else if (!strcmp(a, "--validation") && has) o.nval = atoi(argv[++i]);
+        else if ((!strcmp(a, "--passes") || !strcmp(a, "--train") || !strcmp(a, "--validation")) && has) {
+            char *end;
+            long v = strtol(argv[++i], &end, 10);
+            int maxv = !strcmp(a, "--passes") ? 20 : 100000;
+            if (end == argv[i] || *end || v < 1 || v > maxv) {
+                fprintf(stderr, "vmm select: %s: expected a whole number 1..%d, got '%s'\n", a, maxv, argv[i]);
+                free(names);
+                return 2;
+            }
+            if (!strcmp(a, "--passes")) o.ident.passes = (int)v;
+            else if (!strcmp(a, "--train")) o.ntrain = (int)v;
+            else o.nval = (int)v;
+        }
         else if (!strcmp(a, "--thrust-from-rev")) o.ident.thrust_source = VMM_THRUST_FROM_REV;
         else if (!strcmp(a, "--xudot") && has) {
             const char *v = argv[++i];

@@ -108,7 +108,7 @@ int vmm_bridge_option(vmm_bridge_options *opt, int argc, char **argv, int *i, vm
     "    --gate G           chi-square gate on the NIS, 0: off (0)\n" \
     "    --rk4              RK4 propagation in the EKF (default: forward Euler)\n" \
     "    --n-init N         samples for the initial state (5)\n" \
-    "    --p0 method|data   velocity block of P0 (method)\n"
+    "    --p0 method|data   velocity block of P0 (data)\n"
 /* Help text of these options (static). */
 const char *vmm_bridge_options_help(void);
 
