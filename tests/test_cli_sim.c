@@ -140,7 +140,7 @@ static void check_brix(const char *ship_path, const brix_ref *ref, size_t n, int
             fail_msg("%s", err.msg);
         assert_int_equal(model.tie_rudder, 0);
         assert_int_equal(vmm_model_find_term(&model, "Ydelta", &d, &k), VMM_OK);
-        assert_close(vmm_model_coef(&model, d)[k], 0.003, 0, 0);
+        assert_close(vmm_model_coef(&model, d)[k], (vmm_real)0.003, 0, 0); /* exact at the real type */
         rc = vmm_test_run(out, sizeof out, "%s predict --ship %s --params %s --manoeuvre turning:35 --thrust 0",
                           vmm_test_prog(), ship_path, path);
         if (rc != 0) fail_msg("predict with the brix model: %s", out);

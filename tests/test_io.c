@@ -424,14 +424,14 @@ static void test_params_ties_none(void **state)
     read_params(&b, &s, path);
     assert_int_equal(b.tie_rudder, 0);
     assert_int_equal(vmm_test_flag(&b, "Ydelta"), VMM_TERM_FREE);
-    assert_close(vmm_test_coef(&b, "Ydelta"), 0.003, 0, 0);            /* sec. 6: Ydelta = 0.003 ... */
-    assert_close(vmm_test_coef(&b, "Ndelta"), -0.0015, 1e-15, 0);      /* ... Ndelta = -Ydelta/2, not tied */
+    assert_close(vmm_test_coef(&b, "Ydelta"), (vmm_real)0.003, 0, 0);  /* sec. 6: Ydelta = 0.003 ... */
+    assert_close(vmm_test_coef(&b, "Ndelta"), (vmm_real)-0.0015, 1e-15, 0);/* ... Ndelta = -Ydelta/2, not tied */
     assert_memory_equal(&a, &b, sizeof a);
     remove(path);
     {
         const char *t = "model mavmm\nties none\nNdelta -0.002\nYdelta 0.003\n";
         assert_int_equal(vmm_params_parse(&b, &s, t, strlen(t), "p.params", &err), 0);
-        assert_close(vmm_test_coef(&b, "Ydelta"), 0.003, 0, 0);
+        assert_close(vmm_test_coef(&b, "Ydelta"), (vmm_real)0.003, 0, 0);
     }
     {
         const char *t = "model mavmm\nties rudder\nNdelta -0.002\n";
