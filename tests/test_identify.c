@@ -175,32 +175,31 @@ static void test_pipeline_noise_free(void **state)
     for (i = 0; i < 5; i++) vmm_run_free(&tr[i]);
 }
 
-/* The noisy synthetic campaign data/wpcc_sim (made by `make data` with vmm simulate). */
-static void test_wpcc_sim(void **state)
+/* The noisy synthetic campaign data/wpcc_sim (made by `make data` with vmm simulate):
+ * identify the MAVMM from the zigzags and the pull-out with opts o; the sums, Y_v and N_delta
+ * within 5 % of the truth, X_vr and N_v within tol_weak (see the callers), the 35 deg turning
+ * circle's advance and tactical diameter within 2 %. */
+static void check_wpcc_sim(const vmm_identify_opts *o, double tol_weak)
 {
     static const char *files[] = {"data/wpcc_sim/zigzag_10_10.csv", "data/wpcc_sim/zigzag_-10_10.csv",
                                   "data/wpcc_sim/zigzag_20_20.csv", "data/wpcc_sim/zigzag_-20_20.csv",
                                   "data/wpcc_sim/pullout_20.csv"};
     vmm_run tr[5];
     const vmm_run *rp[5];
-    vmm_identify_opts o;
     vmm_identify_result *res = malloc(sizeof *res);
     vmm_metrics mt, me;
     vmm_err err = {{0}};
     int i;
     struct { const char *a, *b; } sums[] = {{"Xu", "Xuu"}, {"Yr", "Yur"}, {"Nr", "Nur"}, {"Xvr", NULL},
                                             {"Yv", NULL},  {"Nv", NULL},  {"Ndelta", NULL}};
-    (void)state;
-    NEED_DOUBLE();
     load_truth();
     for (i = 0; i < 5; i++) {
         vmm_run_init(&tr[i]);
         if (vmm_run_read(&tr[i], files[i], &err)) fail_msg("%s (run make data)", err.msg);
         rp[i] = &tr[i];
     }
-    vmm_identify_opts_default(&o);
     vmm_identify_result_init(res);
-    if (vmm_identify(res, &ship, rp, files, 5, &o, &err)) fail_msg("%s", err.msg);
+    if (vmm_identify(res, &ship, rp, files, 5, o, &err)) fail_msg("%s", err.msg);
     print_comparison(&res->model);
     for (i = 0; i < 7; i++) {
         double t = coef(&truth, sums[i].a) + (sums[i].b ? coef(&truth, sums[i].b) : 0);
@@ -210,12 +209,12 @@ static void test_wpcc_sim(void **state)
         if (strcmp(sums[i].a, "Nv") && strcmp(sums[i].a, "Xvr")) {
             assert_close(e, t, 0.05, 0);
         } else {
-            /* Not identifiable to 5 % from this campaign (see the README): X_vr is correlated
-               -0.96 with X_rr (in zigzags and turns the drift follows the yaw rate) and its
-               estimate moves by tens of per cent with the noise realisation; N_v = -0.05e-3
-               is below what the noise resolves. Only the sign and the order are checked. */
+            /* X_vr and N_v are not resolved to 5 % by this campaign (README, Identification:
+               on six noise realisations they scatter by +-33 % / +-40 % with the default
+               procedure, +-8 % / +-10 % with the converged one; N_v is +7 % off even on
+               noise-free positions). */
             assert_true(e * t > 0);
-            assert_close(e, t, 0.75, 0);
+            assert_close(e, t, tol_weak, 0);
         }
     }
     truth_turning(&mt, &truth);
@@ -228,6 +227,35 @@ static void test_wpcc_sim(void **state)
     vmm_identify_result_free(res);
     free(res);
     for (i = 0; i < 5; i++) vmm_run_free(&tr[i]);
+}
+
+/* The default procedure (2 passes, AVMM filter model, covariances "wide"). X_vr and N_v: sign
+ * and order only. */
+static void test_wpcc_sim(void **state)
+{
+    vmm_identify_opts o;
+    (void)state;
+    NEED_DOUBLE();
+    vmm_identify_opts_default(&o);
+    check_wpcc_sim(&o, 0.75);
+}
+
+/* The converged procedure: later passes filter with the MAVMM being identified, covariances
+ * "refine", 8 passes. Over six noise realisations of the campaign X_vr and N_v stayed within
+ * 11.7 % and 14.6 % of the truth (README); the default procedure misses these bounds on the
+ * committed seeds (X_vr -29 %). */
+static void test_wpcc_sim_refine(void **state)
+{
+    vmm_identify_opts o;
+    vmm_err err = {{0}};
+    (void)state;
+    NEED_DOUBLE();
+    vmm_identify_opts_default(&o);
+    if (vmm_identify_opts_ship_preset(&o, "refine", &err)) fail_msg("%s", err.msg);
+    assert_int_equal(o.later.n_init, 50);
+    o.filter_kind = VMM_MAVMM;
+    o.passes = 8;
+    check_wpcc_sim(&o, 0.20);
 }
 
 /* A rudder that follows the yaw rate exactly (a proportional autopilot, delta = -2 r') makes
@@ -461,6 +489,7 @@ int main(void)
         cmocka_unit_test(test_monte_carlo),
         cmocka_unit_test(test_pipeline_noise_free),
         cmocka_unit_test(test_wpcc_sim),
+        cmocka_unit_test(test_wpcc_sim_refine),
         cmocka_unit_test(test_cli),
         cmocka_unit_test(test_thrust_from_rev),
     };

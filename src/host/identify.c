@@ -61,6 +61,17 @@ int vmm_identify_opts_ship_preset(vmm_identify_opts *o, const char *name, vmm_er
            These variances (100x the wPCC first-pass q_u, q_v, q_r) let the positions decide. */
         set_pass(&o->first, 0.3, 0.3, 1.9, 0.05, 0.5);
         set_pass(&o->later, 0.3, 0.3, 1.9, 0.05, 0.5);
+    } else if (!strcmp(name, "refine")) {
+        /* Pass 1 as "wide" (the semi-empirical LVMM is poor, the positions must decide); later
+           passes the wPCC table's q_u = q_v = 0.003 and its first-pass q_r = 0.019, so that the
+           identified model, not the noise, shapes the smoothed accelerations. Meant for many
+           passes with the target model as the filter model (--filter-model mavmm --passes 8):
+           on six noise realisations of data/wpcc_sim X_vr and N_v then scatter by +-8 % and
+           +-10 % (1 sd) about the truth instead of +-33 % and -60 % +-40 % with "wide"
+           (README, Identification). With the table's later q_r = 0.0019 the fixed point is
+           biased (N_v -30 % on every realisation). */
+        set_pass(&o->first, 0.3, 0.3, 1.9, 0.05, 0.5);
+        set_pass(&o->later, 0.003, 0.003, 0.019, 0.05, 0.5);
     } else if (!strcmp(name, "wpcc")) {
         set_pass(&o->first, 0.003, 0.003, 0.019, 0.05, 0.5);
         set_pass(&o->later, 0.003, 0.003, 0.0019, 0.05, 0.5);
@@ -68,7 +79,7 @@ int vmm_identify_opts_ship_preset(vmm_identify_opts *o, const char *name, vmm_er
         set_pass(&o->first, 0.03, 0.03, 0.19, 0.1, 1.0);
         set_pass(&o->later, 0.003, 0.003, 0.0019, 0.1, 1.0);
     } else {
-        return vmm_err_set(err, "covariance preset '%s': expected wide, wpcc or kvlcc2", name);
+        return vmm_err_set(err, "covariance preset '%s': expected wide, refine, wpcc or kvlcc2", name);
     }
     return 0;
 }
