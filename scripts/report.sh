@@ -10,7 +10,8 @@
 #      controls (vmm predict --manoeuvre replay:RUN --plot), a compare plot and the position RMSE;
 #   4. the turning circle (35 deg) and zigzags predicted by the identified model against the
 #      IMO limits (vmm predict --plot), with the track and time series;
-#   5. the Monte Carlo band of the turning circle (vmm predict --monte-carlo), when available.
+#   5. the Monte Carlo band of the turning circle (vmm predict --monte-carlo N --plot), when
+#      available.
 # Data sets: data/wpcc_sim (the demo: runs simulated by vmm from the published wPCC MAVMM) and
 # ../shared/data/kvlcc2_hsva (HSVA KVLCC2 model tests) when present. Everything derived from the
 # shared data stays under OUTDIR (build/), never in the repository.
@@ -77,6 +78,40 @@ params_table() { # page params [truth]
     END { print "</table>"; if (model != "") printf "<p>model: %s</p>\n", model }' "$2" >> "$1"
 }
 
+# the multicollinearity report of `vmm identify --report` as tables (raw text if not recognised)
+collinearity_tables() { # page identify-output
+    if ! grep -qE '^[XYN]:   VIF' "$2"; then
+        echo '<pre>' >> "$1"; grep -iE 'collinear|VIF|condition|correlation|CHOLMOD' "$2" | esc >> "$1"; echo '</pre>' >> "$1"
+        return
+    fi
+    esc < "$2" | awk '
+    /^[XYN]: [0-9]+ samples/ {
+        d = substr($1, 1, 1); nd++; dof[nd] = d
+        line = $0; sub(/^[XYN]: /, "", line)
+        n = split(line, w, /[ ,;()]+/)
+        for (i = 1; i <= n; i++) {
+            if (w[i] == "samples") samp[d] = w[i - 1]
+            if (w[i] == "features") feat[d] = w[i - 1]
+            if (w[i] == "number" && w[i - 1] == "condition") cond[d] = w[i + 1]
+            if (w[i] == "of" && w[i + 1] == "the" && w[i + 2] == "equilibrated" && w[i + 3] == "design") dcond[d] = w[i - 1]
+            if (w[i] == "rank") rank[d] = w[i + 1]
+        }
+        next }
+    /^[XYN]:   VIF/ { d = substr($1, 1, 1); for (i = 3; i < NF; i += 2) { nv++; vd[nv] = d; vn[nv] = $i; vv[nv] = $(i + 1) } next }
+    /^[XYN]:   correlations/ { d = substr($1, 1, 1); c = $0; sub(/^.*0\.9: */, "", c); corr[d] = c; next }
+    /^[XYN]:   CHOLMOD/ { d = substr($1, 1, 1); c = $0; sub(/^[XYN]:   CHOLMOD: */, "", c); chol[d] = c; next }
+    /^[XYN]: regression singular/ { d = substr($1, 1, 1); nd++; dof[nd] = d; sing[d] = 1 }
+    END {
+        print "<table><tr><th class=\"l\">dof</th><th>samples</th><th>features</th><th>condition number</th><th>design matrix</th><th>rank</th><th class=\"l\">correlations |r| &gt; 0.9</th><th class=\"l\">CHOLMOD</th></tr>"
+        for (k = 1; k <= nd; k++) { d = dof[k]
+            if (sing[d]) { printf "<tr><td class=\"l\">%s</td><td colspan=\"7\" class=\"l missing\">regression singular</td></tr>\n", d; continue }
+            printf "<tr><td class=\"l\">%s</td><td>%s</td><td>%s</td><td>%s</td><td>%s</td><td>%s</td><td class=\"l\">%s</td><td class=\"l\">%s</td></tr>\n", d, samp[d], feat[d], cond[d], dcond[d], rank[d], corr[d], chol[d] }
+        print "</table><table><tr><th class=\"l\">dof</th><th class=\"l\">coefficient</th><th>VIF</th></tr>"
+        for (k = 1; k <= nv; k++) printf "<tr><td class=\"l\">%s</td><td class=\"l\">%s</td><td%s>%s</td></tr>\n", vd[k], vn[k], (vv[k] + 0 > 10) ? " class=\"fail\"" : "", vv[k]
+        print "</table><p>VIF above 10 in red: the coefficient is poorly determined by these runs (collinear with others).</p>"
+    }' >> "$1"
+}
+
 # the metrics of `vmm predict` as a table: each metric beside its IMO limit, then the verdict
 metrics_table() { # page file [truth-metrics-file]
     awk -v truth="${3:-}" '
@@ -130,9 +165,8 @@ do_set() {
         echo '</p>' >> "$page"
         params_table "$page" "$params" "$truth"
         head -n 1 "$d/identify.txt" | grep '^#' | esc | sed 's/^/<p>/; s/$/<\/p>/' >> "$page"
-        echo '<h2>2. Multicollinearity</h2><p>Correlations, variance inflation factors and condition numbers of the regressions (vmm identify --report):</p><pre>' >> "$page"
-        sed -n '/^[^#]/,$p' "$d/identify.txt" | awk 'BEGIN{s=0} /[Cc]ollinear|VIF|[Cc]ondition|correlation|CHOLMOD/ {s=1} s' | esc >> "$page"
-        echo '</pre>' >> "$page"
+        echo '<h2>2. Multicollinearity</h2><p>Per regression (X, Y, N; uncentred, no intercept): the condition number of the equilibrated normal matrix, the variance inflation factor of each coefficient, the feature pairs correlated above |r| = 0.9 and the CHOLMOD cross-check (vmm identify --report).</p>' >> "$page"
+        collinearity_tables "$page" "$d/identify.txt"
         if ! grep -qiE 'VIF|condition' "$d/identify.txt"; then
             note "$name" "multicollinearity" missing "vmm identify --report printed no VIF / condition number"
         else note "$name" "multicollinearity" ok ""; fi
@@ -187,7 +221,7 @@ do_set() {
         for m in turning:35 zigzag:10/10 zigzag:20/20; do
             tag=$(echo "$m" | tr ':/' '__')
             printf '<h3>%s</h3>\n' "$m" >> "$page"
-            if "$VMM" predict --ship "$ship" --params "$params" --manoeuvre "$m" --plot "$d/$tag.svg" \
+            if "$VMM" predict --ship "$ship" --params "$params" --manoeuvre "$m" --dt 0.05 --plot "$d/$tag.svg" \
                    > "$d/$tag.txt" 2> "$d/$tag.log"; then
                 okm=$((okm + 1))
                 tm=""
@@ -209,10 +243,8 @@ do_set() {
     if [ -z "$params" ]; then
         missing_html "$page" mc "needs the identified model"
         note "$name" "Monte Carlo" missing "needs the identified model"
-    elif "$VMM" predict --ship "$ship" --params "$params" --manoeuvre turning:35 --monte-carlo "$MC_N" \
-             --out "$d/mc.csv" > "$d/mc.txt" 2> "$d/mc.log" &&
-         "$VMM" plot montecarlo "$d/mc.csv" --ship "$ship" --label "nominal" --title "turning:35, $MC_N realisations" \
-             --out "$d/mc.svg" >> "$d/mc.log" 2>&1; then
+    elif "$VMM" predict --ship "$ship" --params "$params" --manoeuvre turning:35 --dt 0.1 --monte-carlo "$MC_N" \
+             --plot "$d/mc.svg" > "$d/mc.txt" 2> "$d/mc.log" && [ -s "$d/mc.svg" ]; then
         printf '<p>%s coefficient vectors drawn from the regression covariance (vmm predict --monte-carlo %s).</p><pre>' "$MC_N" "$MC_N" >> "$page"
         esc < "$d/mc.txt" >> "$page"
         printf '</pre><img src="%s/mc.svg" alt="Monte Carlo">\n' "$name" >> "$page"
