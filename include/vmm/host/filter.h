@@ -73,6 +73,15 @@ void vmm_filter_covariances(vmm_real *Q, vmm_real *R, vmm_real *P0, const vmm_fi
 int vmm_filter_initial_state(vmm_real *x, double *cov, const double *t, const double *z,
                              size_t n, int n_init, const vmm_real *R, vmm_err *err);
 
+/* Initialises ekf for sample 0 exactly as vmm_filter_run does (shared with the LCM bridge):
+ * the method's Q, R, P0 for step h [s] (vmm_filter_covariances), the initial state from the
+ * first samples t[n], z[n*3] (vmm_filter_initial_state), P0 widened to the estimate's
+ * covariance (+ Q on the velocity diagonal) for VMM_P0_DATA, then s->gate and s->rk4.
+ * Sample 0 is not yet updated. -1 with err when there is no initial state or the EKF refuses
+ * the covariances. */
+int vmm_filter_start(vmm_ekf *ekf, const double *t, const double *z, size_t n,
+                     const vmm_filter_settings *s, double h, vmm_err *err);
+
 /* The result of a whole-run filter. All arrays are n long per sample (malloc'd). */
 typedef struct vmm_filter_result {
     size_t n;
@@ -118,6 +127,11 @@ int vmm_lowpass_filtfilt(double *y, size_t n, double fs, double fc);
  * central differences for uneven spacing inside, second-order one-sided at the ends
  * (first-order when n == 2). Element i of dy is dy[i*ds], of y y[i*ys]. */
 void vmm_diff(double *dy, size_t ds, const double *y, size_t ys, const double *t, size_t n);
+
+/* The median of t[i+1] - t[i] over t[n] [s]; NaN when n < 2 or out of memory. */
+double vmm_median_dt(const double *t, size_t n);
+/* Checks t[n] is finite and strictly increasing: -1 with err "sample k: time ..." otherwise. */
+int vmm_check_times(const double *t, size_t n, vmm_err *err);
 
 /* Builds the output run: time, x0 y0 psi u v r, u_dot v_dot r_dot, P_x0 P_y0 P_psi P_u P_v P_r
  * (the covariance diagonal of the output estimate; NaN for the low-pass), nis, and the input's
