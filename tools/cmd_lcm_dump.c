@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <errno.h>
 #include <lcm/eventlog.h>
 
 #include "cmds.h"
@@ -129,6 +130,16 @@ int vmm_cmd_lcm_dump(int argc, char **argv)
             fprintf(stderr, "vmm lcm-dump: out of memory\n");
             goto done;
         }
+    }
+    if (ferror(log->f)) {
+        fprintf(stderr, "vmm lcm-dump: %s: read error: %s\n", log_path, strerror(errno));
+        rc = 1;
+        goto done;
+    }
+    if (nstate + npred + nbad + nother == 0) {
+        fprintf(stderr, "vmm lcm-dump: %s: no LCM events found (empty, or not an LCM log file)\n", log_path);
+        rc = 1;
+        goto done;
     }
     if (vmm_run_write(&rs, out, &err) || (pred_out && vmm_run_write(&rp, pred_out, &err))) {
         fprintf(stderr, "vmm lcm-dump: %s\n", err.msg);
