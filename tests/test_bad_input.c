@@ -210,6 +210,25 @@ static void test_all_listed(void **state)
     assert_int_equal(n, NCASES);
 }
 
+/* Not-a-file and not-an-LCM-log inputs: `vmm lcm-dump` of a directory, a run file and /dev/null,
+ * `vmm filter --settings` of a directory: exit 1, the message names the file. */
+static void test_cli_not_files(void **state)
+{
+    static const char *const logs[] = {"tests/bad", "tests/fuzz/corpus_run/basic.csv", "/dev/null"};
+    const char *dir = vmm_test_tmpdir();
+    char out[4096];
+    size_t i;
+    int st;
+    (void)state;
+    for (i = 0; i < sizeof logs / sizeof logs[0]; i++) {
+        st = vmm_test_run(out, sizeof out, "%s lcm-dump %s --out %s/dump.csv", vmm_test_prog(), logs[i], dir);
+        if (st != 1 || !strstr(out, logs[i])) fail_msg("vmm lcm-dump %s: status %d: %s", logs[i], st, out);
+    }
+    st = vmm_test_run(out, sizeof out, "%s filter --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+                      "tests/fuzz/corpus_run/basic.csv --out %s/f.csv --settings tests/bad", vmm_test_prog(), dir);
+    if (st != 1 || !strstr(out, "tests/bad: read error")) fail_msg("vmm filter --settings DIR: status %d: %s", st, out);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -218,6 +237,7 @@ int main(void)
         cmocka_unit_test(test_cli_ship),
         cmocka_unit_test(test_cli_params),
         cmocka_unit_test(test_all_listed),
+        cmocka_unit_test(test_cli_not_files),
     };
     return cmocka_run_group_tests_name("bad_input", tests, NULL, NULL);
 }

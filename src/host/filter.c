@@ -3,6 +3,7 @@
  */
 #include "vmm/host/filter.h"
 
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -101,6 +102,11 @@ int vmm_filter_settings_read(vmm_filter_settings *s, const char *path, vmm_err *
             return vmm_err_set(err, "%s:%d: field '%s': unknown setting (known: q_u q_v q_r e_pos e_psi h gate rk4 forward_only n_init p0)",
                                path, lineno, name);
         }
+    }
+    if (ferror(f)) {
+        int e = errno;
+        fclose(f);
+        return vmm_err_set(err, "%s: read error: %s", path, strerror(e));
     }
     fclose(f);
     if (vmm_filter_settings_check(s, err)) return vmm_err_prefix(err, "%s", path);
