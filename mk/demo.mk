@@ -38,3 +38,20 @@ demo: $(BUILD)/vmm data
 	@$(BUILD)/vmm predict --ship $(DEMO_SHIP) --params $(BUILD)/demo/wpcc_sim.params --manoeuvre turning:35 \
 	    --monte-carlo 200 --seed 1 | grep -E '^(advance|tactical)'
 	@echo "== parameter file: $(BUILD)/demo/wpcc_sim.params (coefficient table: $(BUILD)/demo/identify.txt)"
+	@echo "== converged procedure (--covariances refine --filter-model mavmm --passes 8), same runs: issue 4's quantities"
+	@$(BUILD)/vmm identify --ship $(DEMO_SHIP) --model mavmm $(DEMO_RUNS) --covariances refine --filter-model mavmm \
+	    --passes 8 --out $(BUILD)/demo/wpcc_sim_refine.params > $(BUILD)/demo/identify_refine.txt
+	@awk 'FNR == 1 { f++ } /^#/ || /^model/ || NF < 2 { next } f == 1 { t[$$1] = $$2 } f == 2 { e[$$1] = $$2 } \
+	    END { printf "%-14s %11s %11s %9s\n", "quantity", "truth", "identified", "diff %"; \
+	      n = split("Xu+Xuu Yr+Yur Nr+Nur Xvr Yv Nv Ndelta", q, " "); \
+	      for (i = 1; i <= n; i++) { m = split(q[i], k, "+"); a = t[k[1]]; b = e[k[1]]; \
+	        if (m == 2) { a += t[k[2]]; b += e[k[2]] } \
+	        printf "%-14s %11.4f %11.4f %+9.2f\n", q[i], 1000 * a, 1000 * b, 100 * (b - a) / a } }' \
+	    $(DEMO_PARAMS) $(BUILD)/demo/wpcc_sim_refine.params
+	@$(BUILD)/vmm predict --ship $(DEMO_SHIP) --params $(BUILD)/demo/wpcc_sim_refine.params --manoeuvre turning:35 \
+	    > $(BUILD)/demo/predicted_refine.txt
+	@awk 'FNR == 1 { f++ } f == 1 { t[$$1] = $$2 } f == 2 { p[$$1] = $$2 } \
+	    END { split("advance tactical_diameter", m, " "); \
+	      for (i = 1; i <= 2; i++) printf "%-18s %10.4f %10.4f %+8.3f\n", m[i], t[m[i]], p[m[i]], \
+	        100 * (p[m[i]] - t[m[i]]) / t[m[i]] }' \
+	    $(BUILD)/demo/truth.txt $(BUILD)/demo/predicted_refine.txt
