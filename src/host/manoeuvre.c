@@ -506,7 +506,11 @@ int vmm_manoeuvre_run(vmm_metrics *out, vmm_run *track, const vmm_system *sys, v
     p.output = man_output;
     p.octx = &mc;
     p.keep_history_at_breaks = m->kind == VMM_MAN_REPLAY;
-    if (vmm_sim_run(&p, &o, t0, t_end, x, &tf, stats, err) != 0) return -1;
+    if (vmm_sim_run(&p, &o, t0, t_end, x, &tf, stats, err) != 0) {
+        if (m->kind == VMM_MAN_REPLAY && m->replay_name)
+            return vmm_err_prefix(err, "%s (replayed from its first row)", m->replay_name);
+        return -1;
+    }
 
     if (out) {
         met.speed = m->kind == VMM_MAN_REPLAY ? NAN : m->speed;
