@@ -21,7 +21,7 @@ const char vmm_help_select[] =
     "      --passes N              identification passes per candidate (default 2, 1..20)\n"
     "      --train N --validation N  runs in the training and validation sets (default: thirds,\n"
     "                              the training set gets the remainder; the rest is the test set)\n"
-    "      --covariances wide|wpcc|kvlcc2, --thrust-from-rev, --xudot physical|published as vmm identify";
+    "      --covariances wide|refine|wpcc|kvlcc2, --thrust-from-rev, --xudot physical|published as vmm identify";
 
 int vmm_cmd_select(int argc, char **argv)
 {
