@@ -257,8 +257,12 @@ int vmm_select(const vmm_ship *ship, const vmm_run *const *runs, const char *con
             if (score_model(&sc[c], ship, &res->model, &res->filter_model, &io, runs, names, val, nva, err)) goto done;
             if (best < 0 || sc[c].rmse < sc[best].rmse) best = c;
         }
-        fprintf(f, "%-6s %14.5g %10.6f %10.6f %10.6f  %s\n", vmm_model_kind_name(kinds[c]), sc[c].rmse, sc[c].r2[0],
-                sc[c].r2[1], sc[c].r2[2], sc[c].note);
+        if (sc[c].failed) /* no numbers to show: say so instead of printing inf/nan */
+            fprintf(f, "%-6s %14s %10s %10s %10s  %s\n", vmm_model_kind_name(kinds[c]), "-", "-", "-", "-",
+                    sc[c].note);
+        else
+            fprintf(f, "%-6s %14.5g %10.6f %10.6f %10.6f  %s\n", vmm_model_kind_name(kinds[c]), sc[c].rmse,
+                    sc[c].r2[0], sc[c].r2[1], sc[c].r2[2], sc[c].note);
         vmm_identify_result_free(res);
     }
     if (best < 0 || !isfinite(sc[best].rmse)) {
