@@ -219,13 +219,7 @@ int vmm_cmd_filter(int argc, char **argv)
     goto done;
 fail_run:
     /* map "sample k" of the pipeline to the file line */
-    {
-        size_t ks;
-        if (sscanf(err.msg, "sample %zu", &ks) == 1 && ks < n)
-            vmm_err_prefix(&err, "%s:%zu", run_path, vmm_run_line(&run, ks));
-        else
-            vmm_err_prefix(&err, "%s", run_path);
-    }
+    vmm_err_prefix_run(&err, run_path, &run);
 fail:
     fprintf(stderr, "vmm filter: %s\n", err.msg);
     rc = 1;

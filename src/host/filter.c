@@ -138,6 +138,14 @@ static int cmp_double(const void *a, const void *b)
     return x < y ? -1 : x > y;
 }
 
+int vmm_err_prefix_run(vmm_err *err, const char *path, const vmm_run *run)
+{
+    size_t ks;
+    if (err && run && sscanf(err->msg, "sample %zu", &ks) == 1 && ks < run->n)
+        return vmm_err_prefix(err, "%s:%zu", path, vmm_run_line(run, ks));
+    return vmm_err_prefix(err, "%s", path);
+}
+
 double vmm_median_dt(const double *t, size_t n)
 {
     double *d, m;

@@ -186,7 +186,7 @@ int vmm_ident_data_filter(vmm_ident_data *data, const vmm_run *run, const char *
         free(z);
         vmm_filter_result_free(&fr);
         vmm_ident_data_free(data);
-        return vmm_err_prefix(err, "%s", name);
+        return vmm_err_prefix_run(err, name, run);
     }
     free(z);
     data->name = name;

@@ -375,11 +375,7 @@ int vmm_propeller_smooth_run(vmm_run *out, const vmm_ship *ship, const vmm_run *
         c[k].rev = 0;
     }
     if (vmm_filter_run(&res, t, z, c, n, vmm_system_f, &sys, &fs, err)) {
-        size_t ks;
-        if (sscanf(err->msg, "sample %zu", &ks) == 1 && ks < n)
-            vmm_err_prefix(err, "%s:%zu", name, vmm_run_line(raw, ks));
-        else
-            vmm_err_prefix(err, "%s", name);
+        vmm_err_prefix_run(err, name, raw);
         goto done;
     }
     if (vmm_filter_output(out, &res, raw, err)) goto done;

@@ -130,6 +130,9 @@ void vmm_diff(double *dy, size_t ds, const double *y, size_t ys, const double *t
 
 /* The median of t[i+1] - t[i] over t[n] [s]; NaN when n < 2 or out of memory. */
 double vmm_median_dt(const double *t, size_t n);
+/* Prefixes a pipeline error "sample K ..." with "path:LINE" (the file line of row K of run),
+ * any other error with "path". Returns -1. */
+int vmm_err_prefix_run(vmm_err *err, const char *path, const vmm_run *run);
 /* Checks t[n] is finite and strictly increasing: -1 with err "sample k: time ..." otherwise. */
 int vmm_check_times(const double *t, size_t n, vmm_err *err);
 
