@@ -39,8 +39,6 @@ static int steps_parse(const char *s)
 static int steps_run(int mode, int n)
 {
     const vmm_real h = VMM_R(0.01);
-    const vmm_real s_pos = VMM_R(0.05) / VMM_R(3.0), s_psi = VMM_DEG2RAD(VMM_R(0.5)) / VMM_R(3.0);
-    const vmm_real q[3] = {VMM_R(0.003) * h, VMM_R(0.003) * h, VMM_R(0.0019) * VMM_PI / VMM_R(180.0) * h};
     vmm_real x0[6], P0[36], Q[9], R[9];
     vmm_status st;
     int i, k;
@@ -48,14 +46,8 @@ static int steps_run(int mode, int n)
     st = fw_stub_init(&stub);
     for (k = 0; k < n && st == VMM_OK; k++) st = fw_stub_measure(&stub, Z + 3 * k, C + k);
     if (st == VMM_OK) st = fw_wpcc_system(&sys);
-    for (i = 0; i < 36; i++) P0[i] = VMM_R(0.0);
-    for (i = 0; i < 9; i++) Q[i] = R[i] = VMM_R(0.0);
-    for (i = 0; i < 3; i++) Q[4 * i] = q[i];
-    R[0] = R[4] = s_pos * s_pos;
-    R[8] = s_psi * s_psi;
-    P0[0] = P0[7] = s_pos * s_pos;
-    P0[14] = s_psi * s_psi;
-    P0[21] = q[0]; P0[28] = q[1]; P0[35] = q[2];
+    if (st == VMM_OK) st = vmm_ekf_method_covariances(Q, R, P0, VMM_R(0.003), VMM_R(0.003), VMM_R(0.0019),
+                                                    VMM_R(0.05), VMM_R(0.5), h);
     for (i = 0; i < 3; i++) x0[i] = Z[i];
     x0[3] = VMM_R(0.96177); x0[4] = VMM_R(0.0); x0[5] = VMM_R(0.0);
     if (st == VMM_OK) st = vmm_ekf_init(&ekf, x0, P0, Q, R);

@@ -101,6 +101,36 @@ vmm_status vmm_ekf_wrap_angle(vmm_real *out, vmm_real a)
     return VMM_OK;
 }
 
+vmm_status vmm_ekf_method_covariances(vmm_real *Q, vmm_real *R, vmm_real *P0, vmm_real q_u, vmm_real q_v,
+                                      vmm_real q_r, vmm_real e_pos, vmm_real e_psi, vmm_real h)
+{
+    const vmm_real s_pos = e_pos / VMM_R(3.0);
+    const vmm_real s_psi = (e_psi / VMM_R(3.0)) * VMM_PI / VMM_R(180.0);
+    int i;
+    if (!Q || !R) return VMM_EINVAL;
+    if (!VMM_ISFINITE(q_u) || !VMM_ISFINITE(q_v) || !VMM_ISFINITE(q_r) || !VMM_ISFINITE(e_pos) ||
+        !VMM_ISFINITE(e_psi) || !VMM_ISFINITE(h))
+        return VMM_EINVAL;
+    if (q_u < VMM_R(0.0) || q_v < VMM_R(0.0) || q_r < VMM_R(0.0) || e_pos < VMM_R(0.0) || e_psi < VMM_R(0.0) ||
+        h <= VMM_R(0.0))
+        return VMM_EINVAL;
+    for (i = 0; i < 9; i++) Q[i] = R[i] = VMM_R(0.0);
+    Q[0] = q_u * h;
+    Q[4] = q_v * h;
+    Q[8] = q_r * VMM_PI / VMM_R(180.0) * h;
+    R[0] = R[4] = s_pos * s_pos;
+    R[8] = s_psi * s_psi;
+    if (P0) {
+        for (i = 0; i < 36; i++) P0[i] = VMM_R(0.0);
+        P0[0] = P0[7] = R[0];
+        P0[14] = R[8];
+        P0[21] = Q[0];
+        P0[28] = Q[4];
+        P0[35] = Q[8];
+    }
+    return VMM_OK;
+}
+
 vmm_status vmm_ekf_init(vmm_ekf *ekf, const vmm_real *x0, const vmm_real *P0,
                         const vmm_real *Q, const vmm_real *R)
 {

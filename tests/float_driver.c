@@ -43,8 +43,6 @@ int FDRV(_filter)(double *xf, double *xs, const double *z, const double *delta,
                   const double *thrust, size_t n)
 {
     const vmm_real h = VMM_R(0.01);
-    const vmm_real s_pos = VMM_R(0.05) / VMM_R(3.0), s_psi = VMM_DEG2RAD(VMM_R(0.5)) / VMM_R(3.0);
-    const vmm_real q[3] = {VMM_R(0.003) * h, VMM_R(0.003) * h, VMM_R(0.0019) * VMM_PI / VMM_R(180.0) * h};
     vmm_real x0[6], P0[36], Q[9], R[9];
     vmm_status st;
     size_t k;
@@ -53,17 +51,11 @@ int FDRV(_filter)(double *xf, double *xs, const double *z, const double *delta,
     if (n < 1 || n > FDRV_NMAX) return VMM_ERANGE;
     st = fw_wpcc_system(&sys);
     if (st != VMM_OK) return (int)st;
-    for (i = 0; i < 36; i++) P0[i] = VMM_R(0.0);
-    for (i = 0; i < 9; i++) Q[i] = R[i] = VMM_R(0.0);
-    for (i = 0; i < 3; i++) Q[4 * i] = q[i];
-    R[0] = R[4] = s_pos * s_pos;
-    R[8] = s_psi * s_psi;
-    P0[0] = P0[7] = s_pos * s_pos;
-    P0[14] = s_psi * s_psi;
-    P0[21] = q[0]; P0[28] = q[1]; P0[35] = q[2];
+    if (st == VMM_OK) st = vmm_ekf_method_covariances(Q, R, P0, VMM_R(0.003), VMM_R(0.003), VMM_R(0.0019),
+                                                    VMM_R(0.05), VMM_R(0.5), h);
     for (i = 0; i < 3; i++) x0[i] = (vmm_real)z[i];
     x0[3] = VMM_R(0.96177); x0[4] = VMM_R(0.0); x0[5] = VMM_R(0.0);
-    st = vmm_ekf_init(&ekf, x0, P0, Q, R);
+    if (st == VMM_OK) st = vmm_ekf_init(&ekf, x0, P0, Q, R);
     if (st != VMM_OK) return (int)st;
     for (i = 0; i < 6; i++) Xf[i] = ekf.x[i];
     for (i = 0; i < 36; i++) Pf[i] = ekf.P[i];

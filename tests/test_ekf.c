@@ -392,9 +392,36 @@ static void test_million_steps(void **state)
     assert_close(ekf.x[2], xt[2], 0, VMM_TOL(0.05, 5.0));
 }
 
+/* method.md sec. 7, KVLCC2 first pass (q 0.03 0.03 0.19, e_pos 0.1 m, e_psi 1 deg, h 0.05 s),
+ * the numbers written out by hand. */
+static void test_method_covariances(void **state)
+{
+    vmm_real Q[9], R[9], P0[36];
+    const double sp2 = (0.1 / 3) * (0.1 / 3), sy2 = pow(1.0 / 3 * 3.14159265358979323846 / 180, 2);
+    int i;
+    (void)state;
+    assert_int_equal(vmm_ekf_method_covariances(Q, R, P0, VMM_R(0.03), VMM_R(0.03), VMM_R(0.19), VMM_R(0.1),
+                                                VMM_R(1.0), VMM_R(0.05)), VMM_OK);
+    assert_close(R[0], sp2, VMM_TOL(1e-14, 1e-6), 0);
+    assert_close(R[4], sp2, VMM_TOL(1e-14, 1e-6), 0);
+    assert_close(R[8], sy2, VMM_TOL(1e-14, 1e-6), 0);
+    assert_close(Q[0], 0.03 * 0.05, VMM_TOL(1e-14, 1e-6), 0);
+    assert_close(Q[8], 0.19 * 3.14159265358979323846 / 180 * 0.05, VMM_TOL(1e-14, 1e-6), 0);
+    assert_close(P0[0], sp2, VMM_TOL(1e-14, 1e-6), 0);
+    assert_close(P0[14], sy2, VMM_TOL(1e-14, 1e-6), 0);
+    assert_close(P0[35], Q[8], 0, 0);
+    for (i = 0; i < 36; i++)
+        if (i % 7) assert_true(P0[i] == 0);
+    assert_int_equal(vmm_ekf_method_covariances(Q, R, P0, VMM_R(0.03), VMM_R(0.03), VMM_R(0.19), VMM_R(0.1),
+                                                VMM_R(1.0), VMM_R(0.0)), VMM_EINVAL);
+    assert_int_equal(vmm_ekf_method_covariances(Q, R, NULL, VMM_R(-0.03), VMM_R(0.03), VMM_R(0.19), VMM_R(0.1),
+                                                VMM_R(1.0), VMM_R(0.05)), VMM_EINVAL);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_method_covariances),
         cmocka_unit_test(test_against_textbook_kf),
         cmocka_unit_test(test_rk4_transition),
         cmocka_unit_test(test_transactional),

@@ -17,20 +17,13 @@ static vmm_real x_pred[VMM_NX];  /* end state of the latest 30 s prediction */
 static vmm_status fw_filter_init(const vmm_real *z)
 {
     const vmm_real h = VMM_R(1.0) / (vmm_real)FW_RATE_HZ;
-    const vmm_real s_pos = VMM_R(0.05) / VMM_R(3.0), s_psi = VMM_DEG2RAD(VMM_R(0.5)) / VMM_R(3.0);
-    const vmm_real q[3] = {VMM_R(0.003) * h, VMM_R(0.003) * h, VMM_R(0.0019) * VMM_PI / VMM_R(180.0) * h};
     vmm_real x0[VMM_NX], P0[VMM_NX * VMM_NX], Q[9], R[9];
     vmm_status st;
-    int i;
 
-    for (i = 0; i < VMM_NX * VMM_NX; i++) P0[i] = VMM_R(0.0);
-    for (i = 0; i < 9; i++) Q[i] = R[i] = VMM_R(0.0);
-    for (i = 0; i < 3; i++) Q[4 * i] = q[i];
-    R[0] = R[4] = s_pos * s_pos;
-    R[8] = s_psi * s_psi;
-    P0[0] = P0[7] = s_pos * s_pos;
-    P0[14] = s_psi * s_psi;
-    P0[21] = q[0]; P0[28] = q[1]; P0[35] = q[2];
+    /* method.md sec. 7, wPCC later passes: q 0.003 0.003 0.0019, e_pos 0.05 m, e_psi 0.5 deg */
+    st = vmm_ekf_method_covariances(Q, R, P0, VMM_R(0.003), VMM_R(0.003), VMM_R(0.0019),
+                                    VMM_R(0.05), VMM_R(0.5), h);
+    if (st != VMM_OK) return st;
     x0[VMM_X0] = z[0]; x0[VMM_Y0] = z[1]; x0[VMM_PSI] = z[2];
     x0[VMM_U] = VMM_R(0.96177); x0[VMM_V] = VMM_R(0.0); x0[VMM_R] = VMM_R(0.0);
     st = vmm_ekf_init(&ekf, x0, P0, Q, R);

@@ -64,6 +64,16 @@ typedef struct vmm_ekf {
     unsigned long n_predict_only;  /* updates with no measured row (mask 0) */
 } vmm_ekf;
 
+/* The covariances of method.md sec. 7 from a process variance (q_u, q_v as the method gives them,
+ * q_r in degree units: multiplied by pi/180) and maximum measurement errors e_pos [m],
+ * e_psi [deg] (sigma = e/3), for step h [s]:
+ *   R = diag(s_pos^2, s_pos^2, s_psi^2), Q = diag(q_u, q_v, q_r pi/180) h,
+ *   P0 = diag(s_pos^2, s_pos^2, s_psi^2, Q11, Q22, Q33).
+ * Q[3x3], R[3x3], P0[6x6] are written in full (zeros off the diagonal); P0 may be NULL.
+ * VMM_EINVAL for a negative or non-finite input or h <= 0. Outputs must not alias. */
+vmm_status vmm_ekf_method_covariances(vmm_real *Q, vmm_real *R, vmm_real *P0, vmm_real q_u, vmm_real q_v,
+                                      vmm_real q_r, vmm_real e_pos, vmm_real e_psi, vmm_real h);
+
 /* Initialises the filter: x = x0[6], P = P0[36] (must be symmetric positive definite, else
  * VMM_ENOTPD; P is stored symmetrized), Q[9] and R[9] (R positive definite, Q positive
  * semi-definite; both stored symmetrized, (M + M^T)/2; only finiteness is checked here, R's

@@ -116,20 +116,14 @@ int vmm_filter_settings_read(vmm_filter_settings *s, const char *path, vmm_err *
 void vmm_filter_covariances(vmm_real *Q, vmm_real *R, vmm_real *P0, const vmm_filter_settings *s,
                             double h)
 {
-    const double sp = s->e_pos / 3.0, sy = (s->e_psi / 3.0) * M_PI / 180.0;
-    int i;
-    for (i = 0; i < 9; i++) Q[i] = R[i] = 0;
-    for (i = 0; i < 36; i++) P0[i] = 0;
-    Q[0] = (vmm_real)(s->q_u * h);
-    Q[4] = (vmm_real)(s->q_v * h);
-    Q[8] = (vmm_real)(s->q_r * M_PI / 180.0 * h);
-    R[0] = R[4] = (vmm_real)(sp * sp);
-    R[8] = (vmm_real)(sy * sy);
-    P0[0] = P0[7] = R[0];
-    P0[14] = R[8];
-    P0[21] = Q[0];
-    P0[28] = Q[4];
-    P0[35] = Q[8];
+    /* the core computes them (firmware uses the same function); invalid settings give zeros,
+       which vmm_ekf_init then refuses as not positive definite */
+    if (vmm_ekf_method_covariances(Q, R, P0, (vmm_real)s->q_u, (vmm_real)s->q_v, (vmm_real)s->q_r,
+                                   (vmm_real)s->e_pos, (vmm_real)s->e_psi, (vmm_real)h) != VMM_OK) {
+        int i;
+        for (i = 0; i < 9; i++) Q[i] = R[i] = 0;
+        for (i = 0; i < 36; i++) P0[i] = 0;
+    }
 }
 
 static int cmp_double(const void *a, const void *b)
