@@ -201,6 +201,25 @@ static void check_wpcc_sim(const vmm_identify_opts *o, double tol_weak)
     vmm_identify_result_init(res);
     if (vmm_identify(res, &ship, rp, files, 5, o, &err)) fail_msg("%s", err.msg);
     print_comparison(&res->model);
+    assert_int_equal(res->refined, o->output_error);
+    if (res->refined) {
+        vmm_model_cov mc;
+        vmm_dof d;
+        size_t k, j;
+        print_message("output-error refinement: %d iterations, J/n %.4f -> %.4f, %.2f s\n", res->oem.iterations,
+                      res->oem.cost_start / (double)res->oem.nobs, res->oem.cost / (double)res->oem.nobs,
+                      res->oem.seconds);
+        assert_true(res->oem.converged);
+        /* the weights are the campaign's true noise: J/n ~ 1 */
+        assert_close(res->oem.cost / (double)res->oem.nobs, 1.0, 0.02, 0);
+        for (k = 0; k < 5; k++) assert_true(res->oem.rmse[k] < res->oem.rmse_start[k]);
+        vmm_model_cov_from_result(&mc, res);
+        assert_int_equal(vmm_model_find_term(&res->model, "Nv", &d, &k), VMM_OK);
+        for (j = 0; j < mc.nfree[d] && mc.free_idx[d][j] != k; j++) {}
+        assert_true(j < mc.nfree[d]);
+        assert_close(sqrt(mc.cov[d][j * mc.nfree[d] + j]), res->model.seN[k], 1e-12, 0);
+        assert_true(fabs((double)res->regressed.N[k] - (double)res->model.N[k]) > 0);
+    }
     for (i = 0; i < 7; i++) {
         double t = coef(&truth, sums[i].a) + (sums[i].b ? coef(&truth, sums[i].b) : 0);
         double e = coef(&res->model, sums[i].a) + (sums[i].b ? coef(&res->model, sums[i].b) : 0);
@@ -209,10 +228,9 @@ static void check_wpcc_sim(const vmm_identify_opts *o, double tol_weak)
         if (strcmp(sums[i].a, "Nv") && strcmp(sums[i].a, "Xvr")) {
             assert_close(e, t, 0.05, 0);
         } else {
-            /* X_vr and N_v are not resolved to 5 % by this campaign (README, Identification:
-               on six noise realisations they scatter by +-33 % / +-40 % with the default
-               procedure, +-8 % / +-10 % with the converged one; N_v is +7 % off even on
-               noise-free positions). */
+            /* The regression alone does not resolve X_vr and N_v to 5 % on this campaign
+               (README, Identification: over 24 noise realisations they scatter by 21 % / 56 %
+               with the default procedure); the output-error refinement does (callers). */
             assert_true(e * t > 0);
             assert_close(e, t, tol_weak, 0);
         }
@@ -256,6 +274,21 @@ static void test_wpcc_sim_refine(void **state)
     o.filter_kind = VMM_MAVMM;
     o.passes = 8;
     check_wpcc_sim(&o, 0.20);
+}
+
+/* The main job's procedure: the default passes followed by the output-error refinement
+ * (vmm/host/oem.h). All seven of issue 4's quantities within 5 % of the truth, the turning
+ * circle within 2 %; the covariance kept beside the parameter file is the refinement's. Over
+ * 24 noise realisations of the campaign (README, Identification) the refinement's scatter was
+ * X_vr 1.3 %, N_v 2.9 % (its standard errors 1.35 %, 3.4 %), the largest N_v error 6.1 %. */
+static void test_wpcc_sim_output_error(void **state)
+{
+    vmm_identify_opts o;
+    (void)state;
+    NEED_DOUBLE();
+    vmm_identify_opts_default(&o);
+    o.output_error = 1;
+    check_wpcc_sim(&o, 0.05);
 }
 
 /* A rudder that follows the yaw rate exactly (a proportional autopilot, delta = -2 r') makes
@@ -490,6 +523,7 @@ int main(void)
         cmocka_unit_test(test_pipeline_noise_free),
         cmocka_unit_test(test_wpcc_sim),
         cmocka_unit_test(test_wpcc_sim_refine),
+        cmocka_unit_test(test_wpcc_sim_output_error),
         cmocka_unit_test(test_cli),
         cmocka_unit_test(test_thrust_from_rev),
     };

@@ -26,8 +26,13 @@ const char vmm_help_identify[] =
     "                              0.05, e_psi 0.5 in both passes (the tables' small process noise\n"
     "                              makes the smoother follow the poor pass-1 model); refine: pass 1\n"
     "                              wide, later passes q_u 0.003, q_v 0.003, q_r 0.019\n"
-    "    Weakly determined terms (X_vr, N_v on zigzags) need the converged procedure:\n"
-    "      --covariances refine --filter-model mavmm --passes 8   (README, Identification)\n"
+    "      --output-error          then refine the model by the output-error method: the free\n"
+    "                              coefficients and each run's initial state that best fit the\n"
+    "                              measured x0, y0, psi when simulated with the measured controls\n"
+    "                              (maximum likelihood; se from its Gauss-Newton covariance).\n"
+    "                              Resolves the weakly determined terms (X_vr, N_v on zigzags)\n"
+    "                              that the regression alone biases (README, Identification)\n"
+    "      --oem-iterations N      its iteration limit (default 40)\n"
     "      --first FILE, --later FILE  filter settings files (vmm filter syntax) per pass\n"
     "      --thrust-from-rev       thrust predicted by the ship's propeller model from `rev`\n"
     "      --xudot physical|published  sign of the semi-empirical X_udot (default published)\n"
@@ -102,6 +107,16 @@ int vmm_cmd_identify(int argc, char **argv)
         } else if (!strcmp(a, "--thrust-from-rev")) o.thrust_source = VMM_THRUST_FROM_REV;
         else if (!strcmp(a, "--report")) report = 1;
         else if (!strcmp(a, "--drop-collinear")) o.drop_collinear = 1;
+        else if (!strcmp(a, "--output-error")) o.output_error = 1;
+        else if (!strcmp(a, "--oem-iterations") && has) {
+            char *end;
+            long p = strtol(argv[++i], &end, 10);
+            if (*end || p < 1 || p > 1000) {
+                free(names);
+                return usage_err("--oem-iterations: expected a whole number 1..1000, got", argv[i]);
+            }
+            o.oem_max_iter = (int)p;
+        }
         else if (a[0] == '-' && a[1] == '-') {
             free(names);
             return usage_err("unknown option or missing value:", a);
@@ -142,6 +157,18 @@ int vmm_cmd_identify(int argc, char **argv)
     vmm_identify_fprint_table(stdout, &res->model);
     printf("# %zu samples from %zu runs (%zu below the minimum speed), %d passes, R^2 X %.6f Y %.6f N %.6f\n",
            res->nsamples, nruns, res->nslow, o.passes, res->r2[0], res->r2[1], res->r2[2]);
+    if (res->refined) {
+        const vmm_oem_result *q = &res->oem;
+        printf("# output-error refinement: %d iterations%s, %zu observations, %zu parameters, J/n %.6f -> %.6f "
+               "(sigma2 %.6f), %.2f s\n", q->iterations, q->converged ? "" : " (iteration limit, not converged)",
+               q->nobs, q->nparam, q->cost_start / (double)q->nobs, q->cost / (double)q->nobs, q->sigma2, q->seconds);
+        for (r = 0; r < nruns; r++)
+            printf("#   %s: simulated position RMSE %.4f m with the regression's model, %.4f m refined\n", names[r],
+                   q->rmse_start[r], q->rmse[r]);
+        if (!q->converged)
+            fprintf(stderr, "vmm identify: warning: the output-error refinement stopped at its iteration limit (%d)\n",
+                    q->iterations);
+    }
     if (report && vmm_collinearity_report(stdout, res, &ship, o.thrust_source, o.rank_tol, &err)) goto fail;
     if (design && vmm_identify_dump_design(design, res, &ship, o.thrust_source, &err)) goto fail;
     if (vmm_params_write(&res->model, out, &err)) goto fail;

@@ -48,6 +48,8 @@ void vmm_identify_opts_default(vmm_identify_opts *o)
     o->trim = 1.0;
     o->acc_span = 0.1;
     o->progress = 0;
+    o->output_error = 0;
+    o->oem_max_iter = 40;
 }
 
 int vmm_identify_opts_ship_preset(vmm_identify_opts *o, const char *name, vmm_err *err)
@@ -103,6 +105,7 @@ void vmm_identify_result_free(vmm_identify_result *r)
 {
     size_t i;
     if (!r) return;
+    vmm_oem_result_free(&r->oem);
     if (r->data)
         for (i = 0; i < r->nruns; i++) vmm_ident_data_free(&r->data[i]);
     free(r->data);
@@ -531,6 +534,38 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
             }
         }
         free(id);
+    }
+    res->regressed = res->model;
+    if (o->output_error) {
+        vmm_oem_span *spans = calloc(nruns, sizeof *spans);
+        vmm_oem_opts oo;
+        int orc;
+        if (!spans) {
+            vmm_err_set(err, "out of memory");
+            goto done;
+        }
+        vmm_oem_opts_default(&oo);
+        oo.max_iter = o->oem_max_iter;
+        oo.sigma_pos = o->later.e_pos / 3;
+        oo.sigma_psi = o->later.e_psi / 3 * 3.14159265358979323846 / 180;
+        oo.progress = o->progress;
+        for (r = 0; r < nruns; r++) {
+            const vmm_ident_data *dd = &res->data[r];
+            int j;
+            spans[r].run = runs[r];
+            spans[r].name = names[r];
+            spans[r].t0 = dd->t[0];
+            spans[r].t1 = dd->t[dd->n - 1];
+            for (j = 0; j < 6; j++) spans[r].x_init[j] = (double)dd->x[j];
+        }
+        if (o->progress) fprintf(stderr, "output-error refinement of the %s on %zu runs\n", vmm_model_kind_name(o->kind), nruns);
+        t0 = now_s();
+        orc = vmm_oem_refine(&res->oem, ship, &res->model, o->thrust_source, spans, nruns, &oo, err);
+        free(spans);
+        if (orc) goto done;
+        res->t_oem = now_s() - t0;
+        res->model = res->oem.model;
+        res->refined = 1;
     }
     rc = 0;
 done:

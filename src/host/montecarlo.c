@@ -31,6 +31,15 @@ void vmm_model_cov_from_result(vmm_model_cov *mc, const vmm_identify_result *res
     size_t i, j;
     memset(mc, 0, sizeof *mc);
     free_terms(mc, &res->model);
+    if (res->refined) {
+        for (d = 0; d < 3; d++) {
+            size_t p = res->oem.nfree[d];
+            if (p != mc->nfree[d]) continue; /* cannot happen: the same free terms */
+            for (i = 0; i < p * p; i++) mc->cov[d][i] = res->oem.cov[d][i];
+        }
+        (void)j;
+        return;
+    }
     for (d = 0; d < 3; d++) {
         size_t p = res->reg[d].p;
         if (p != mc->nfree[d]) continue; /* cannot happen for a solved result */

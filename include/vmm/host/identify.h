@@ -29,6 +29,7 @@
 #include "vmm/host/err.h"
 #include "vmm/host/run.h"
 #include "vmm/host/filter.h"
+#include "vmm/host/oem.h"
 
 typedef struct vmm_identify_opts {
     vmm_model_kind kind;          /* the model to identify (default MAVMM) */
@@ -52,6 +53,12 @@ typedef struct vmm_identify_opts {
     int drop_collinear;           /* 1: the target model's features that the data cannot separate
                                      are fixed at 0 one by one (named in result.dropped) instead
                                      of an error (default 0; the filter model always drops) */
+    int output_error;             /* 1: after the last pass, refine the target model by the
+                                     output-error method (vmm/host/oem.h) on every run, from the
+                                     last pass's smoothed initial states over the same trimmed
+                                     spans, residuals weighted by the later-pass e_pos/3, e_psi/3
+                                     (default 0: the method's procedure alone) */
+    int oem_max_iter;             /* its Levenberg-Marquardt iterations (default 40) */
 } vmm_identify_opts;
 
 /* Defaults above, covariances "wide", P0 from the initial-velocity error (VMM_P0_DATA),
@@ -86,10 +93,14 @@ typedef struct vmm_identify_result {
     size_t nruns;
     vmm_ident_data *data;         /* [nruns] the last pass's smoothed runs (freed by _free) */
     double t_filter, t_regress;   /* wall-clock seconds spent filtering+smoothing, regressing */
+    double t_oem;                 /* and in the output-error refinement (0 without) */
     char warning[256];            /* non-fatal notes (e.g. filter model fell back) */
     char dropped[256];            /* terms fixed at 0 as collinear (structural, or with
                                      drop_collinear the data's; see _regress) */
     char filter_dropped[256];     /* terms of the filter model fixed at 0 (structural or data) */
+    int refined;                  /* 1: model is the output-error refinement of regressed */
+    vmm_model regressed;          /* the last pass's regression (= model when not refined) */
+    vmm_oem_result oem;           /* the refinement (cost, iterations, per-run RMSE, covariance) */
 } vmm_identify_result;
 
 void vmm_identify_result_init(vmm_identify_result *r);
@@ -171,7 +182,8 @@ typedef struct vmm_model_cov {
     double cov[3][VMM_MAX_TERMS * VMM_MAX_TERMS];
 } vmm_model_cov;
 
-/* From an identification result. */
+/* From an identification result: the regressions' covariance, or with output_error the
+ * per-dof blocks of the refinement's. */
 void vmm_model_cov_from_result(vmm_model_cov *mc, const vmm_identify_result *res);
 int vmm_model_cov_write(const vmm_model_cov *mc, const vmm_model *model, const char *path, vmm_err *err);
 /* Reads "cov A B v" lines; a missing file gives 1 (not an error: the caller falls back to the

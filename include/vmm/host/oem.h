@@ -1,0 +1,90 @@
+/*
+ * vmm/host/oem.h -- output-error refinement of an identified model (host layer; allocates).
+ *
+ * The regression of method.md sec. 8 is an equation-error method: its regressors (the smoothed
+ * u, v, r and their numerical derivatives) carry the smoother's errors, which bias weakly
+ * determined terms (on the wPCC zigzags X_vr by -29 %, N_v by -20 %). The output-error method
+ * (maximum likelihood when the measurements carry white noise and the model is deterministic;
+ * Jategaonkar, Flight Vehicle System Identification, ch. 4) takes the regression's model as its
+ * start and minimises, over the model's free coefficients and every run's initial state,
+ *
+ *     J = sum over runs, samples k of  ((x0_k - x0_sim,k)/sigma_pos)^2 + ((y0_k - y0_sim,k)/sigma_pos)^2
+ *                                    + (wrap(psi_k - psi_sim,k)/sigma_psi)^2
+ *
+ * where the simulation starts from the run's (estimated) initial state and is driven by the
+ * run's measured controls: classical RK4 at the run's own sample times, the controls linear
+ * between samples (the midpoint stages see their mean). Levenberg-Marquardt (Marquardt's
+ * diagonal scaling) on the Gauss-Newton normal matrix, sensitivities by forward differences.
+ * Tied terms follow their N counterparts; fixed terms stay fixed.
+ *
+ * Covariance of the result: sigma2 (J^T J)^-1 with sigma2 = J_min / (n_obs - n_param) (1 when
+ * sigma_pos and sigma_psi are the true noise), i.e. the Cramer-Rao bound of the estimate. The
+ * parameter file's coefficient covariance (P.cov, Monte Carlo) keeps its per-dof blocks.
+ *
+ * Use it when the runs are short enough that the model, started right, follows them (model
+ * tests in a basin, the synthetic campaign); on long runs with disturbances (waves, current,
+ * carriage effects) the simulation drifts and the filter-based regression alone is the safer
+ * estimate.
+ */
+#ifndef VMM_HOST_OEM_H
+#define VMM_HOST_OEM_H
+
+#include <stddef.h>
+#include "vmm/model.h"
+#include "vmm/host/err.h"
+#include "vmm/host/run.h"
+
+typedef struct vmm_oem_opts {
+    int max_iter;        /* Levenberg-Marquardt iterations (default 40) */
+    double rtol;         /* converged when an accepted step lowers J by less than rtol * J
+                            (default 1e-9) */
+    double sigma_pos;    /* [m] weight of the x0, y0 residuals (default 0.05/3: the filter's e_pos/3) */
+    double sigma_psi;    /* [rad] weight of the psi residuals (default 0.5/3 deg) */
+    int progress;        /* 1: one line per iteration on stderr */
+} vmm_oem_opts;
+
+void vmm_oem_opts_default(vmm_oem_opts *o);
+
+/* The part of one run the refinement fits: rows with t0 <= time <= t1, the initial state
+ * estimate x_init at the first of them (e.g. the smoothed state there). */
+typedef struct vmm_oem_span {
+    const vmm_run *run;
+    const char *name;     /* for messages */
+    double t0, t1;        /* [s] */
+    double x_init[6];     /* SI state at the first row of the span */
+} vmm_oem_span;
+
+typedef struct vmm_oem_result {
+    vmm_model model;                      /* refined; se = sqrt(diag of the covariance) */
+    size_t nfree[3];                      /* free terms per dof and their indices: the */
+    size_t free_idx[3][VMM_MAX_TERMS];    /* parameter order of cov */
+    double cov[3][VMM_MAX_TERMS * VMM_MAX_TERMS]; /* per-dof blocks of the joint covariance */
+    double cost_start, cost;              /* J at the start and at the minimum */
+    double sigma2;                        /* J / (n_obs - n_param) */
+    size_t nobs, nparam;                  /* 3 per sample; free coefficients + 6 per run */
+    int iterations;                       /* Levenberg-Marquardt iterations done */
+    int converged;                        /* 1: rtol met; 0: max_iter reached (a warning) */
+    size_t nruns;
+    double *rmse_start, *rmse;            /* [nruns] position RMSE [m] of the simulation with the
+                                             start and the refined model (allocated) */
+    double *x_init;                       /* [nruns*6] refined initial states (allocated) */
+    double seconds;                       /* wall-clock time */
+} vmm_oem_result;
+
+void vmm_oem_result_init(vmm_oem_result *r);
+void vmm_oem_result_free(vmm_oem_result *r);
+
+/*
+ * Refines start (free terms; ties and fixed terms as flagged) on nruns spans. The spans need the
+ * columns time, x0, y0, psi, delta and, when the model uses thrust, thrust (VMM_THRUST_GIVEN) or
+ * rev (VMM_THRUST_FROM_REV), finite; time increasing; at least 3 rows each. Returns 0, or -1 with
+ * err (res initialised by vmm_oem_result_init; its previous arrays are freed on success): a
+ * bad column or row (file and line), a simulation of the start model that fails on a run
+ * ("... the start model's simulation fails at t = 12.3 s: speed below minimum"), a coefficient
+ * the positions do not determine (named). res is untouched on error.
+ */
+int vmm_oem_refine(vmm_oem_result *res, const vmm_ship *ship, const vmm_model *start,
+                   vmm_thrust_source src, const vmm_oem_span *spans, size_t nruns,
+                   const vmm_oem_opts *o, vmm_err *err);
+
+#endif

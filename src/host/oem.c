@@ -1,0 +1,610 @@
+/*
+ * oem.c -- output-error refinement (vmm/host/oem.h): Levenberg-Marquardt over the free
+ * coefficients and the runs' initial states, the positions and heading simulated by RK4 with
+ * the measured controls.
+ */
+#include "vmm/host/oem.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "vmm/invdyn.h"
+#include "vmm/host/identify.h" /* vmm_run_controls */
+
+#define OEM_PI 3.14159265358979323846
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+void vmm_oem_opts_default(vmm_oem_opts *o)
+{
+    memset(o, 0, sizeof *o);
+    o->max_iter = 40;
+    o->rtol = 1e-9;
+    o->sigma_pos = 0.05 / 3;
+    o->sigma_psi = 0.5 / 3 * OEM_PI / 180;
+    o->progress = 0;
+}
+
+void vmm_oem_result_init(vmm_oem_result *r)
+{
+    memset(r, 0, sizeof *r);
+}
+
+void vmm_oem_result_free(vmm_oem_result *r)
+{
+    if (!r) return;
+    free(r->rmse_start);
+    free(r->rmse);
+    free(r->x_init);
+    r->rmse_start = r->rmse = r->x_init = NULL;
+    r->nruns = 0;
+}
+
+/* one span: its rows copied out */
+typedef struct orun {
+    size_t n;
+    double *t;          /* [n] */
+    double *z;          /* [n*3] measured x0, y0, psi */
+    vmm_controls *c;    /* [n] */
+    const char *name;
+    const vmm_run *run;
+    size_t row0;        /* first row in run */
+} orun;
+
+/* the free coefficients: parameter j < nc is coefficient k[j] of dof d[j] */
+typedef struct pmap {
+    vmm_model m;
+    size_t nc;
+    int d[3 * VMM_MAX_TERMS];
+    size_t k[3 * VMM_MAX_TERMS];
+} pmap;
+
+static void pmap_put(vmm_model *m, const pmap *pm, const double *p)
+{
+    size_t j;
+    *m = pm->m;
+    for (j = 0; j < pm->nc; j++) vmm_model_coef(m, (vmm_dof)pm->d[j])[pm->k[j]] = (vmm_real)p[j];
+    (void)vmm_model_apply_ties(m);
+}
+
+static double wrap_pi(double a)
+{
+    a = fmod(a + OEM_PI, 2 * OEM_PI);
+    if (a < 0) a += 2 * OEM_PI;
+    return a - OEM_PI;
+}
+
+/* Weighted residuals res[n*3] of run o simulated from x_init with sys. On failure -1 with
+ * *t_fail and *st (the step that failed). */
+static int residuals(double *res, const vmm_system *sys, const orun *o, const double *x_init,
+                     const double *w, double *t_fail, vmm_status *st)
+{
+    vmm_real x[6], k1[6], k2[6], k3[6], k4[6], xt[6];
+    size_t i;
+    int j;
+    for (j = 0; j < 6; j++) x[j] = (vmm_real)x_init[j];
+    for (i = 0; i < o->n; i++) {
+        double e0 = o->z[i * 3 + 0] - (double)x[0], e1 = o->z[i * 3 + 1] - (double)x[1],
+               e2 = wrap_pi(o->z[i * 3 + 2] - (double)x[2]);
+        res[i * 3 + 0] = e0 / w[0];
+        res[i * 3 + 1] = e1 / w[1];
+        res[i * 3 + 2] = e2 / w[2];
+        if (i + 1 < o->n) {
+            vmm_real h = (vmm_real)(o->t[i + 1] - o->t[i]), hh = VMM_R(0.5) * h;
+            vmm_controls cm;
+            cm.delta = VMM_R(0.5) * (o->c[i].delta + o->c[i + 1].delta);
+            cm.thrust = VMM_R(0.5) * (o->c[i].thrust + o->c[i + 1].thrust);
+            cm.rev = VMM_R(0.5) * (o->c[i].rev + o->c[i + 1].rev);
+            *t_fail = o->t[i];
+            if ((*st = vmm_system_f(sys, k1, NULL, x, &o->c[i])) != VMM_OK) return -1;
+            for (j = 0; j < 6; j++) xt[j] = x[j] + hh * k1[j];
+            if ((*st = vmm_system_f(sys, k2, NULL, xt, &cm)) != VMM_OK) return -1;
+            for (j = 0; j < 6; j++) xt[j] = x[j] + hh * k2[j];
+            if ((*st = vmm_system_f(sys, k3, NULL, xt, &cm)) != VMM_OK) return -1;
+            for (j = 0; j < 6; j++) xt[j] = x[j] + h * k3[j];
+            if ((*st = vmm_system_f(sys, k4, NULL, xt, &o->c[i + 1])) != VMM_OK) return -1;
+            for (j = 0; j < 6; j++) x[j] += h / VMM_R(6.0) * (k1[j] + VMM_R(2.0) * k2[j] + VMM_R(2.0) * k3[j] + k4[j]);
+        }
+    }
+    return 0;
+}
+
+static double sumsq(const double *r, size_t n)
+{
+    double s = 0;
+    size_t i;
+    for (i = 0; i < n; i++) s += r[i] * r[i];
+    return s;
+}
+
+/* In-place Cholesky A = L L^T (lower triangle, n x n row-major). Returns the failing pivot + 1,
+ * 0 on success. */
+static size_t chol(double *A, size_t n)
+{
+    size_t i, j, k;
+    for (j = 0; j < n; j++) {
+        double s = A[j * n + j];
+        for (k = 0; k < j; k++) s -= A[j * n + k] * A[j * n + k];
+        if (!(s > 0) || !isfinite(s)) return j + 1;
+        A[j * n + j] = sqrt(s);
+        for (i = j + 1; i < n; i++) {
+            double t = A[i * n + j];
+            for (k = 0; k < j; k++) t -= A[i * n + k] * A[j * n + k];
+            A[i * n + j] = t / A[j * n + j];
+        }
+    }
+    return 0;
+}
+
+static void chol_solve(const double *L, double *b, size_t n)
+{
+    size_t i, k;
+    for (i = 0; i < n; i++) {
+        double s = b[i];
+        for (k = 0; k < i; k++) s -= L[i * n + k] * b[k];
+        b[i] = s / L[i * n + i];
+    }
+    for (i = n; i-- > 0;) {
+        double s = b[i];
+        for (k = i + 1; k < n; k++) s -= L[k * n + i] * b[k];
+        b[i] = s / L[i * n + i];
+    }
+}
+
+/* name of parameter j for messages */
+static void param_name(char *buf, size_t size, const pmap *pm, const orun *runs, size_t j)
+{
+    static const char *const st[6] = {"x0", "y0", "psi", "u", "v", "r"};
+    if (j < pm->nc) {
+        if (vmm_model_term_name(buf, size, &pm->m, (vmm_dof)pm->d[j], pm->k[j]) != VMM_OK) snprintf(buf, size, "?");
+    } else {
+        size_t q = j - pm->nc;
+        snprintf(buf, size, "initial %s of %s", st[q % 6], runs[q / 6].name);
+    }
+}
+
+typedef struct work {
+    const vmm_ship *ship;
+    vmm_thrust_source src;
+    const orun *runs;
+    size_t nruns;
+    const pmap *pm;
+    double w[3];
+    vmm_system *sys;
+} work;
+
+/* J = sum of squares over all runs at p; base residuals into R[r] (may be NULL). -1 when a
+ * simulation fails (run index, time and status out). */
+static int cost_at(double *J, double **R, double *scratch, const work *wk, const double *p, size_t *bad_run,
+                   double *t_fail, vmm_status *st)
+{
+    vmm_model m;
+    size_t r;
+    pmap_put(&m, wk->pm, p);
+    *t_fail = NAN;
+    if ((*st = vmm_system_init(wk->sys, wk->ship, &m, wk->src)) != VMM_OK) {
+        *bad_run = 0;
+        return -1;
+    }
+    *J = 0;
+    for (r = 0; r < wk->nruns; r++) {
+        double *res = R ? R[r] : scratch;
+        if (residuals(res, wk->sys, &wk->runs[r], p + wk->pm->nc + 6 * r, wk->w, t_fail, st)) {
+            *bad_run = r;
+            return -1;
+        }
+        *J += sumsq(res, 3 * wk->runs[r].n);
+    }
+    return 0;
+}
+
+/* finite-difference step of parameter j (value v) */
+static double fd_step(const pmap *pm, size_t j, double v)
+{
+    /* relative 1e-6 for double (forward differences: ~sqrt(eps)); positions in metres */
+    double rel = sizeof(vmm_real) == sizeof(double) ? 1e-6 : 3e-3;
+    if (j >= pm->nc) {
+        size_t q = (j - pm->nc) % 6;
+        if (q < 2) return rel;                                  /* x0, y0 [m] */
+        if (q == 2) return rel * 1e-2;                          /* psi [rad] */
+    }
+    return rel * (fabs(v) > 1e-3 ? fabs(v) : 1e-3);
+}
+
+/* Normal matrix A[np*np] = J^T J and g = -J^T res (J = d res / d p) at p, residuals Rb. */
+static int normal_eq(double *A, double *g, double *cols, const work *wk, double *p, double *const *Rb,
+                     size_t np, size_t *bad_run, double *t_fail, vmm_status *st)
+{
+    const pmap *pm = wk->pm;
+    size_t r, j, a, b, i;
+    memset(A, 0, np * np * sizeof *A);
+    memset(g, 0, np * sizeof *g);
+    for (r = 0; r < wk->nruns; r++) {
+        const orun *o = &wk->runs[r];
+        size_t nn = 3 * o->n, nl = pm->nc + 6, idx[3 * VMM_MAX_TERMS + 6];
+        for (j = 0; j < nl; j++) {
+            size_t q = j < pm->nc ? j : pm->nc + 6 * r + (j - pm->nc);
+            double save = p[q], h = fd_step(pm, q, save);
+            double *col = cols + j * nn;
+            vmm_model m;
+            idx[j] = q;
+            p[q] = save + h;
+            h = p[q] - save; /* the step actually taken */
+            pmap_put(&m, pm, p);
+            *t_fail = NAN;
+            if ((*st = vmm_system_init(wk->sys, wk->ship, &m, wk->src)) != VMM_OK ||
+                residuals(col, wk->sys, o, p + pm->nc + 6 * r, wk->w, t_fail, st)) {
+                p[q] = save;
+                *bad_run = r;
+                return -1;
+            }
+            p[q] = save;
+            for (i = 0; i < nn; i++) col[i] = (col[i] - Rb[r][i]) / h;
+        }
+        for (a = 0; a < nl; a++) {
+            const double *ca = cols + a * nn;
+            double s = 0;
+            for (i = 0; i < nn; i++) s += ca[i] * Rb[r][i];
+            g[idx[a]] -= s;
+            for (b = 0; b <= a; b++) {
+                const double *cb = cols + b * nn;
+                double t = 0;
+                for (i = 0; i < nn; i++) t += ca[i] * cb[i];
+                A[idx[a] * np + idx[b]] += t;
+                if (a != b) A[idx[b] * np + idx[a]] += t;
+            }
+        }
+    }
+    return 0;
+}
+
+static void sim_fail(vmm_err *err, const char *what, const char *run, double t_fail, vmm_status st)
+{
+    if (isnan(t_fail))
+        vmm_err_set(err, "output-error refinement: %s: the model: %s", what, vmm_status_str(st));
+    else
+        vmm_err_set(err, "output-error refinement: %s: %s fails at t = %.3f s: %s", run, what, t_fail,
+                    vmm_status_str(st));
+}
+
+static void free_runs(orun *runs, size_t n)
+{
+    size_t r;
+    if (!runs) return;
+    for (r = 0; r < n; r++) {
+        free(runs[r].t);
+        free(runs[r].z);
+        free(runs[r].c);
+    }
+    free(runs);
+}
+
+/* copies the span's rows out of the run, checking them */
+static int load_span(orun *o, const vmm_oem_span *s, int need_thrust, vmm_thrust_source src, vmm_err *err)
+{
+    static const char *const req[] = {"time", "x0", "y0", "psi", "delta", NULL};
+    const vmm_run *run = s->run;
+    const char *name = s->name ? s->name : "run";
+    int jt, jx, jy, jp;
+    size_t i, i0, i1;
+    vmm_controls *call;
+    memset(o, 0, sizeof *o);
+    o->name = name;
+    o->run = run;
+    if (vmm_run_require(run, name, req, err)) return -1;
+    jt = vmm_run_col(run, "time");
+    jx = vmm_run_col(run, "x0");
+    jy = vmm_run_col(run, "y0");
+    jp = vmm_run_col(run, "psi");
+    for (i0 = 0; i0 < run->n && VMM_RUN_AT(run, i0, jt) < s->t0 - 1e-9; i0++) {}
+    for (i1 = i0; i1 < run->n && VMM_RUN_AT(run, i1, jt) <= s->t1 + 1e-9; i1++) {}
+    if (i1 < i0 + 3)
+        return vmm_err_set(err, "%s: %zu samples between t = %g s and %g s; at least 3 needed", name, i1 - i0,
+                           s->t0, s->t1);
+    call = malloc(run->n * sizeof *call);
+    o->n = i1 - i0;
+    o->row0 = i0;
+    o->t = malloc(o->n * sizeof *o->t);
+    o->z = malloc(o->n * 3 * sizeof *o->z);
+    o->c = malloc(o->n * sizeof *o->c);
+    if (!call || !o->t || !o->z || !o->c) {
+        free(call);
+        return vmm_err_set(err, "%s: out of memory", name);
+    }
+    if (vmm_run_controls(call, run, name, need_thrust, src, err)) {
+        free(call);
+        return -1;
+    }
+    for (i = 0; i < o->n; i++) {
+        size_t row = i0 + i;
+        double t = VMM_RUN_AT(run, row, jt);
+        int j;
+        const int cols[3] = {jx, jy, jp};
+        static const char *const cn[3] = {"x0", "y0", "psi"};
+        if (!isfinite(t)) {
+            free(call);
+            return vmm_err_set(err, "%s:%zu: column 'time': not a finite number", name, vmm_run_line(run, row));
+        }
+        if (i > 0 && !(t > o->t[i - 1])) {
+            free(call);
+            return vmm_err_set(err, "%s:%zu: column 'time': %.17g does not increase (previous %.17g)", name,
+                               vmm_run_line(run, row), t, o->t[i - 1]);
+        }
+        o->t[i] = t;
+        for (j = 0; j < 3; j++) {
+            double v = VMM_RUN_AT(run, row, cols[j]);
+            if (!isfinite(v)) {
+                free(call);
+                return vmm_err_set(err, "%s:%zu: column '%s': not a finite number", name, vmm_run_line(run, row), cn[j]);
+            }
+            o->z[i * 3 + j] = v;
+        }
+        o->c[i] = call[row];
+    }
+    free(call);
+    return 0;
+}
+
+int vmm_oem_refine(vmm_oem_result *res, const vmm_ship *ship, const vmm_model *start,
+                   vmm_thrust_source src, const vmm_oem_span *spans, size_t nruns,
+                   const vmm_oem_opts *o, vmm_err *err)
+{
+    orun *runs = NULL;
+    pmap *pm = NULL;
+    work wk;
+    double *p = NULL, *pt = NULL, *A = NULL, *M = NULL, *g = NULL, *dl = NULL, *cols = NULL, *scratch = NULL;
+    double **Rb = NULL, **Rt = NULL;
+    double J, Jt, lambda = 1e-3, t0 = now_s(), t_fail = 0, w2;
+    size_t r, j, d, np = 0, nmax = 0, nobs = 0, bad_run = 0, piv;
+    vmm_status st = VMM_OK;
+    vmm_oem_result *out = NULL;
+    int it, rc = -1, need_thrust;
+    char name[96];
+    memset(&wk, 0, sizeof wk);
+    if (nruns == 0) return vmm_err_set(err, "output-error refinement: no runs");
+    if (!(o->sigma_pos > 0) || !(o->sigma_psi > 0))
+        return vmm_err_set(err, "output-error refinement: sigma_pos %g m, sigma_psi %g rad: must be > 0", o->sigma_pos,
+                           o->sigma_psi);
+    need_thrust = vmm_model_uses_thrust(start);
+    runs = calloc(nruns, sizeof *runs);
+    pm = malloc(sizeof *pm);
+    out = malloc(sizeof *out);
+    wk.sys = malloc(sizeof *wk.sys);
+    Rb = calloc(nruns, sizeof *Rb);
+    Rt = calloc(nruns, sizeof *Rt);
+    if (!runs || !pm || !out || !wk.sys || !Rb || !Rt) {
+        vmm_err_set(err, "out of memory");
+        goto done;
+    }
+    vmm_oem_result_init(out);
+    for (r = 0; r < nruns; r++) {
+        if (load_span(&runs[r], &spans[r], need_thrust, src, err)) {
+            vmm_err_prefix(err, "output-error refinement");
+            goto done;
+        }
+        if (runs[r].n > nmax) nmax = runs[r].n;
+        nobs += 3 * runs[r].n;
+    }
+    /* the free coefficients */
+    pm->m = *start;
+    pm->nc = 0;
+    for (d = 0; d < 3; d++) {
+        const unsigned char *fl = d == 0 ? pm->m.flagX : d == 1 ? pm->m.flagY : pm->m.flagN;
+        size_t nt = vmm_model_nterms(&pm->m, (vmm_dof)d);
+        out->nfree[d] = 0;
+        for (j = 0; j < nt; j++)
+            if (fl[j] == VMM_TERM_FREE) {
+                pm->d[pm->nc] = (int)d;
+                pm->k[pm->nc] = j;
+                pm->nc++;
+                out->free_idx[d][out->nfree[d]++] = j;
+            }
+    }
+    np = pm->nc + 6 * nruns;
+    if (nobs <= np) {
+        vmm_err_set(err, "output-error refinement: %zu observations for %zu parameters", nobs, np);
+        goto done;
+    }
+    p = malloc(np * sizeof *p);
+    pt = malloc(np * sizeof *pt);
+    A = malloc(np * np * sizeof *A);
+    M = malloc(np * np * sizeof *M);
+    g = malloc(np * sizeof *g);
+    dl = malloc(np * sizeof *dl);
+    cols = malloc((pm->nc + 6) * 3 * nmax * sizeof *cols);
+    scratch = malloc(3 * nmax * sizeof *scratch);
+    out->rmse_start = malloc(nruns * sizeof(double));
+    out->rmse = malloc(nruns * sizeof(double));
+    out->x_init = malloc(nruns * 6 * sizeof(double));
+    if (!p || !pt || !A || !M || !g || !dl || !cols || !scratch || !out->rmse_start || !out->rmse || !out->x_init) {
+        vmm_err_set(err, "out of memory");
+        goto done;
+    }
+    for (r = 0; r < nruns; r++) {
+        Rb[r] = malloc(3 * runs[r].n * sizeof **Rb);
+        Rt[r] = malloc(3 * runs[r].n * sizeof **Rt);
+        if (!Rb[r] || !Rt[r]) {
+            vmm_err_set(err, "out of memory");
+            goto done;
+        }
+    }
+    for (j = 0; j < pm->nc; j++) p[j] = (double)vmm_model_coef(&pm->m, (vmm_dof)pm->d[j])[pm->k[j]];
+    for (r = 0; r < nruns; r++)
+        for (j = 0; j < 6; j++) {
+            p[pm->nc + 6 * r + j] = spans[r].x_init[j];
+            if (!isfinite(spans[r].x_init[j])) {
+                vmm_err_set(err, "output-error refinement: %s: initial state %zu is not finite", runs[r].name, j);
+                goto done;
+            }
+        }
+    wk.ship = ship;
+    wk.src = src;
+    wk.runs = runs;
+    wk.nruns = nruns;
+    wk.pm = pm;
+    wk.w[0] = wk.w[1] = o->sigma_pos;
+    wk.w[2] = o->sigma_psi;
+    if (cost_at(&J, Rb, scratch, &wk, p, &bad_run, &t_fail, &st)) {
+        sim_fail(err, "the start model's simulation", runs[bad_run].name, t_fail, st);
+        goto done;
+    }
+    for (r = 0; r < nruns; r++) {
+        double s = 0;
+        size_t i;
+        for (i = 0; i < runs[r].n; i++)
+            s += Rb[r][i * 3] * Rb[r][i * 3] + Rb[r][i * 3 + 1] * Rb[r][i * 3 + 1];
+        out->rmse_start[r] = o->sigma_pos * sqrt(s / (double)runs[r].n);
+    }
+    out->cost_start = J;
+    out->converged = 0;
+    for (it = 0; it < o->max_iter; it++) {
+        int accepted = 0;
+        if (normal_eq(A, g, cols, &wk, p, Rb, np, &bad_run, &t_fail, &st)) {
+            sim_fail(err, "a sensitivity simulation", runs[bad_run].name, t_fail, st);
+            goto done;
+        }
+        for (j = 0; j < np; j++)
+            if (!(A[j * np + j] > 0)) {
+                param_name(name, sizeof name, pm, runs, j);
+                vmm_err_set(err, "output-error refinement: '%s' does not affect the simulated positions and heading "
+                                 "of any run (not identifiable)", name);
+                goto done;
+            }
+        while (lambda <= 1e12) {
+            size_t i;
+            memcpy(M, A, np * np * sizeof *M);
+            for (i = 0; i < np; i++) M[i * np + i] *= 1 + lambda;
+            if (chol(M, np)) {
+                lambda *= 10;
+                continue;
+            }
+            memcpy(dl, g, np * sizeof *dl);
+            chol_solve(M, dl, np);
+            for (i = 0; i < np; i++) pt[i] = p[i] + dl[i];
+            if (cost_at(&Jt, Rt, scratch, &wk, pt, &bad_run, &t_fail, &st) || !(Jt < J)) {
+                lambda *= 10;
+                continue;
+            }
+            accepted = 1;
+            break;
+        }
+        out->iterations = it + 1;
+        if (!accepted) {
+            /* no step lowers J: a minimum to working precision */
+            out->converged = 1;
+            break;
+        }
+        {
+            double dJ = J - Jt;
+            double **sw = Rb;
+            memcpy(p, pt, np * sizeof *p);
+            Rb = Rt;
+            Rt = sw;
+            if (o->progress)
+                fprintf(stderr, "output-error iteration %d: J %.6g -> %.6g (%.4f per observation), lambda %.1e\n", it + 1,
+                        J, Jt, Jt / (double)nobs, lambda);
+            J = Jt;
+            lambda = lambda / 10 > 1e-9 ? lambda / 10 : 1e-9;
+            if (dJ < o->rtol * J) {
+                out->converged = 1;
+                break;
+            }
+        }
+    }
+    /* covariance at the minimum: sigma2 (J^T J)^-1, equilibrated */
+    if (normal_eq(A, g, cols, &wk, p, Rb, np, &bad_run, &t_fail, &st)) {
+        sim_fail(err, "a sensitivity simulation", runs[bad_run].name, t_fail, st);
+        goto done;
+    }
+    for (j = 0; j < np; j++) {
+        size_t k;
+        double sj = A[j * np + j];
+        if (!(sj > 0)) {
+            param_name(name, sizeof name, pm, runs, j);
+            vmm_err_set(err, "output-error refinement: '%s' does not affect the simulated positions and heading of "
+                             "any run (not identifiable)", name);
+            goto done;
+        }
+        dl[j] = 1 / sqrt(sj);
+        for (k = 0; k < np; k++) M[j * np + k] = A[j * np + k];
+    }
+    for (j = 0; j < np; j++) {
+        size_t k;
+        for (k = 0; k < np; k++) M[j * np + k] *= dl[j] * dl[k];
+    }
+    if ((piv = chol(M, np)) != 0) {
+        param_name(name, sizeof name, pm, runs, piv - 1);
+        vmm_err_set(err, "output-error refinement: the Gauss-Newton matrix is not positive definite at '%s' "
+                         "(the positions do not separate it from the parameters before it)", name);
+        goto done;
+    }
+    out->nobs = nobs;
+    out->nparam = np;
+    out->cost = J;
+    out->sigma2 = J / (double)(nobs - np);
+    pmap_put(&out->model, pm, p);
+    {
+        /* the coefficient block of the inverse, column by column; pos[j]: index within its dof
+           (the parameters of a dof are contiguous, X then Y then N) */
+        size_t a, pos[3 * VMM_MAX_TERMS], cnt[3] = {0, 0, 0};
+        for (j = 0; j < pm->nc; j++) pos[j] = cnt[pm->d[j]]++;
+        for (j = 0; j < pm->nc; j++) {
+            int dj = pm->d[j];
+            for (a = 0; a < np; a++) pt[a] = a == j ? 1 : 0;
+            chol_solve(M, pt, np);
+            for (a = 0; a < pm->nc; a++) {
+                double c = out->sigma2 * pt[a] * dl[a] * dl[j];
+                if (pm->d[a] == dj) out->cov[dj][pos[j] * out->nfree[dj] + pos[a]] = c;
+            }
+            {
+                vmm_real *se = dj == 0 ? out->model.seX : dj == 1 ? out->model.seY : out->model.seN;
+                se[pm->k[j]] = (vmm_real)sqrt(out->sigma2 * pt[j] * dl[j] * dl[j]);
+            }
+        }
+    }
+    (void)vmm_model_apply_ties(&out->model);
+    for (r = 0; r < nruns; r++) {
+        double s = 0;
+        size_t i;
+        for (i = 0; i < runs[r].n; i++)
+            s += Rb[r][i * 3] * Rb[r][i * 3] + Rb[r][i * 3 + 1] * Rb[r][i * 3 + 1];
+        out->rmse[r] = o->sigma_pos * sqrt(s / (double)runs[r].n);
+        for (j = 0; j < 6; j++) out->x_init[r * 6 + j] = p[pm->nc + 6 * r + j];
+    }
+    out->nruns = nruns;
+    w2 = now_s() - t0;
+    out->seconds = w2;
+    vmm_oem_result_free(res);
+    *res = *out;
+    out->rmse_start = out->rmse = out->x_init = NULL;
+    rc = 0;
+done:
+    if (out) vmm_oem_result_free(out);
+    free(out);
+    if (Rb)
+        for (r = 0; r < nruns; r++) free(Rb[r]);
+    if (Rt)
+        for (r = 0; r < nruns; r++) free(Rt[r]);
+    free(Rb);
+    free(Rt);
+    free_runs(runs, nruns);
+    free(pm);
+    free(wk.sys);
+    free(p);
+    free(pt);
+    free(A);
+    free(M);
+    free(g);
+    free(dl);
+    free(cols);
+    free(scratch);
+    return rc;
+}

@@ -1,0 +1,331 @@
+/* The output-error refinement (vmm/host/oem.h) against the truth model that generated the data:
+ * exact recovery from a perturbed start on noise-free tracks (integrated by CVODE, not by the
+ * refinement's RK4), unbiasedness and standard errors against the scatter over independent noise
+ * realisations, and its errors on bad input. */
+#include "testutil.h"
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "vmm/host/identify.h"
+#include "vmm/host/io.h"
+#include "vmm/host/manoeuvre.h"
+#include "vmm/host/oem.h"
+#include "vmm/host/rng.h"
+
+#define DEG (M_PI / 180.0)
+
+#ifdef VMM_REAL_FLOAT
+#define NEED_DOUBLE() do { print_message("skipped in the float build: identification needs the double core\n"); skip(); } while (0)
+#else
+#define NEED_DOUBLE() do { } while (0)
+#endif
+
+static vmm_ship ship;
+static vmm_model truth;
+
+static void load_truth(void)
+{
+    vmm_err err = {{0}};
+    if (vmm_ship_read(&ship, "data/wpcc.ship", &err)) fail_msg("%s", err.msg);
+    if (vmm_params_read(&truth, &ship, "data/wpcc_mavmm.params", &err)) fail_msg("%s", err.msg);
+}
+
+/* A zigzag of the truth model, CVODE (rtol 1e-10), sampled at 100 Hz, exact positions. */
+static void simulate(vmm_run *track, double rudder, double trigger)
+{
+    vmm_system sys;
+    vmm_manoeuvre m;
+    vmm_sim_opts so;
+    vmm_err err = {{0}};
+    assert_int_equal(vmm_system_init(&sys, &ship, &truth, VMM_THRUST_GIVEN), VMM_OK);
+    vmm_manoeuvre_default(&m, &ship);
+    m.kind = VMM_MAN_ZIGZAG;
+    m.rudder = rudder * DEG;
+    m.trigger = trigger * DEG;
+    m.dt_out = 0.01;
+    vmm_sim_opts_default(&so);
+    so.rtol = 1e-10;
+    so.atol = 1e-12;
+    vmm_run_init(track);
+    if (vmm_manoeuvre_run(NULL, track, &sys, &m, &so, NULL, &err)) fail_msg("%s", err.msg);
+}
+
+static void span_of(vmm_oem_span *s, const vmm_run *run, const char *name)
+{
+    int jt = vmm_run_col(run, "time"), j;
+    static const char *const st[6] = {"x0", "y0", "psi", "u", "v", "r"};
+    s->run = run;
+    s->name = name;
+    s->t0 = VMM_RUN_AT(run, 0, jt);
+    s->t1 = VMM_RUN_AT(run, run->n - 1, jt);
+    for (j = 0; j < 6; j++) s->x_init[j] = VMM_RUN_AT(run, 0, vmm_run_col(run, st[j]));
+}
+
+/* Every free coefficient of the start model off by +-5 % (alternating), initial states off. */
+static void perturbed(vmm_model *m, vmm_oem_span *sp, size_t n)
+{
+    int d;
+    size_t k, i = 0;
+    *m = truth;
+    for (d = 0; d < 3; d++) {
+        vmm_real *c = vmm_model_coef(m, (vmm_dof)d);
+        const unsigned char *fl = d == 0 ? m->flagX : d == 1 ? m->flagY : m->flagN;
+        for (k = 0; k < vmm_model_nterms(m, (vmm_dof)d); k++)
+            if (fl[k] == VMM_TERM_FREE) c[k] *= (vmm_real)(i++ % 2 ? 0.95 : 1.05);
+    }
+    vmm_model_apply_ties(m);
+    for (k = 0; k < n; k++) {
+        sp[k].x_init[0] += 0.02;
+        sp[k].x_init[1] -= 0.01;
+        sp[k].x_init[2] += 0.002;
+        sp[k].x_init[3] *= 1.01;
+        sp[k].x_init[4] += 0.002;
+        sp[k].x_init[5] -= 0.001;
+    }
+}
+
+static double worst_rel(const vmm_model *est, char *worst, size_t size)
+{
+    int d;
+    size_t k;
+    double w = 0;
+    for (d = 0; d < 3; d++) {
+        const vmm_real *c = vmm_model_coef_c(est, (vmm_dof)d), *t = vmm_model_coef_c(&truth, (vmm_dof)d);
+        for (k = 0; k < vmm_model_nterms(&truth, (vmm_dof)d); k++) {
+            double e = t[k] != 0 ? fabs((double)c[k] / (double)t[k] - 1) : fabs((double)c[k]);
+            if (e > w) {
+                w = e;
+                vmm_model_term_name(worst, size, &truth, (vmm_dof)d, k);
+            }
+        }
+    }
+    return w;
+}
+
+/* Noise-free zigzags 20/20 and -10/10 (CVODE, rtol 1e-10): from a start 5 % off in every
+ * coefficient and initial state, the refinement returns every MAVMM coefficient within 1e-3
+ * relative, and within 1 % of its standard error at the campaign's noise (sigma_pos 0.0167 m),
+ * of the truth; the initial states within 1e-6. What is left is the difference between CVODE's
+ * continuous rudder and the refinement's RK4 with the rudder linear between samples (kinks at
+ * the rudder reversals fall between samples): a position misfit of ~4e-7 m. */
+static void test_exact_recovery(void **state)
+{
+    vmm_run tr[2];
+    vmm_oem_span sp[2];
+    vmm_oem_opts o;
+    vmm_oem_result res;
+    vmm_model start;
+    vmm_err err = {{0}};
+    char worst[VMM_NAME_MAX] = "";
+    double w;
+    size_t r, j;
+    (void)state;
+    NEED_DOUBLE();
+    load_truth();
+    simulate(&tr[0], 20, 20);
+    simulate(&tr[1], -10, 10);
+    span_of(&sp[0], &tr[0], "zigzag 20/20");
+    span_of(&sp[1], &tr[1], "zigzag -10/10");
+    perturbed(&start, sp, 2);
+    vmm_oem_opts_default(&o);
+    vmm_oem_result_init(&res);
+    if (vmm_oem_refine(&res, &ship, &start, VMM_THRUST_GIVEN, sp, 2, &o, &err)) fail_msg("%s", err.msg);
+    w = worst_rel(&res.model, worst, sizeof worst);
+    print_message("exact recovery: %d iterations, J %.3e -> %.3e, worst coefficient %s rel. error %.2e\n",
+                  res.iterations, res.cost_start, res.cost, worst, w);
+    assert_true(res.converged);
+    assert_true(w < 1e-3);
+    {
+        int d;
+        size_t k;
+        double worst_se = 0;
+        for (d = 0; d < 3; d++) {
+            const vmm_real *c = vmm_model_coef_c(&res.model, (vmm_dof)d), *t = vmm_model_coef_c(&truth, (vmm_dof)d);
+            const vmm_real *se = d == 0 ? res.model.seX : d == 1 ? res.model.seY : res.model.seN;
+            for (k = 0; k < vmm_model_nterms(&truth, (vmm_dof)d); k++) {
+                double s1 = (double)se[k] / sqrt(res.sigma2); /* the se if the misfit were the noise */
+                if (se[k] > 0 && fabs((double)(c[k] - t[k])) / s1 > worst_se) worst_se = fabs((double)(c[k] - t[k])) / s1;
+            }
+        }
+        print_message("exact recovery: worst error %.2e of the standard error at sigma_pos %.4f m; position RMSE %.2e m\n",
+                      worst_se, o.sigma_pos, res.rmse[0]);
+        assert_true(worst_se < 0.01);
+    }
+    assert_true(res.cost < 1e-6 * res.cost_start);
+    assert_int_equal(res.nparam, 16 + 12);
+    assert_int_equal(res.nobs, 3 * (tr[0].n + tr[1].n));
+    for (r = 0; r < 2; r++) {
+        span_of(&sp[r], &tr[r], "");
+        for (j = 0; j < 6; j++) assert_close(res.x_init[r * 6 + j], sp[r].x_init[j], 0, 1e-6);
+        assert_true(res.rmse[r] < 1e-5);
+        assert_true(res.rmse_start[r] > 0.05);
+    }
+    /* the tied Y terms follow N */
+    {
+        vmm_dof d;
+        size_t kY, kN;
+        assert_int_equal(vmm_model_find_term(&res.model, "Yvvdelta", &d, &kY), VMM_OK);
+        assert_int_equal(vmm_model_find_term(&res.model, "Nvvdelta", &d, &kN), VMM_OK);
+        assert_close(res.model.Y[kY], res.model.N[kN] / res.model.x_r_prime, 1e-14, 0);
+    }
+    vmm_oem_result_free(&res);
+    for (r = 0; r < 2; r++) vmm_run_free(&tr[r]);
+}
+
+/* Independent noise realisations (sigma_pos 0.0167 m, sigma_psi 0.167 deg, the campaign's) on
+ * the two zigzags: per coefficient the mean error stays within 4 se/sqrt(n) of 0 (unbiased) and
+ * the scatter over the realisations matches the reported standard error (ratio within the
+ * chi-square 99.9 % band of n - 1 = 11 degrees of freedom: 0.49..1.69); J/n_obs within
+ * 1 +- 5 sqrt(2/n_obs) (the weights are the true noise). */
+static void test_se_against_scatter(void **state)
+{
+    enum { NREAL = 12 };
+    static const char *const names[] = {"Xu", "Xvr", "Yv", "Yr", "Nv", "Nr", "Ndelta", "Nvvdelta"};
+    enum { NC = sizeof names / sizeof names[0] };
+    vmm_run tr[2], noisy[2];
+    vmm_oem_span sp[2];
+    vmm_oem_opts o;
+    vmm_oem_result res;
+    vmm_rng rng;
+    vmm_err err = {{0}};
+    double est[NREAL][NC], se[NC] = {0};
+    size_t r, i, k;
+    int q;
+    (void)state;
+    NEED_DOUBLE();
+    load_truth();
+    simulate(&tr[0], 20, 20);
+    simulate(&tr[1], -10, 10);
+    vmm_rng_seed(&rng, 20261212);
+    vmm_oem_opts_default(&o);
+    vmm_oem_result_init(&res);
+    for (q = 0; q < NREAL; q++) {
+        for (r = 0; r < 2; r++) {
+            int jx = vmm_run_col(&tr[r], "x0"), jy = vmm_run_col(&tr[r], "y0"), jp = vmm_run_col(&tr[r], "psi");
+            vmm_run_init(&noisy[r]);
+            for (i = 0; i < tr[r].ncol; i++) assert_true(vmm_run_add_col(&noisy[r], tr[r].names[i]) == (int)i);
+            for (i = 0; i < tr[r].n; i++) {
+                assert_true(vmm_run_append(&noisy[r], &tr[r].data[i * tr[r].ncol]) == 0);
+                VMM_RUN_AT(&noisy[r], i, jx) += o.sigma_pos * vmm_rng_gauss(&rng);
+                VMM_RUN_AT(&noisy[r], i, jy) += o.sigma_pos * vmm_rng_gauss(&rng);
+                VMM_RUN_AT(&noisy[r], i, jp) += o.sigma_psi * vmm_rng_gauss(&rng);
+            }
+            span_of(&sp[r], &tr[r], r ? "zigzag -10/10" : "zigzag 20/20");
+            sp[r].run = &noisy[r];
+        }
+        if (vmm_oem_refine(&res, &ship, &truth, VMM_THRUST_GIVEN, sp, 2, &o, &err)) fail_msg("%s", err.msg);
+        assert_true(fabs(res.cost / (double)res.nobs - 1) < 5 * sqrt(2.0 / (double)res.nobs));
+        for (k = 0; k < NC; k++) {
+            vmm_dof d;
+            size_t j;
+            assert_int_equal(vmm_model_find_term(&res.model, names[k], &d, &j), VMM_OK);
+            est[q][k] = (double)vmm_model_coef_c(&res.model, d)[j];
+            se[k] += (double)(d == 0 ? res.model.seX : d == 1 ? res.model.seY : res.model.seN)[j] / NREAL;
+        }
+        for (r = 0; r < 2; r++) vmm_run_free(&noisy[r]);
+    }
+    for (k = 0; k < NC; k++) {
+        vmm_dof d;
+        size_t j;
+        double t, mean = 0, var = 0, ratio;
+        assert_int_equal(vmm_model_find_term(&truth, names[k], &d, &j), VMM_OK);
+        t = (double)vmm_model_coef_c(&truth, d)[j];
+        for (q = 0; q < NREAL; q++) mean += est[q][k] / NREAL;
+        for (q = 0; q < NREAL; q++) var += (est[q][k] - mean) * (est[q][k] - mean) / (NREAL - 1);
+        ratio = sqrt(var) / se[k];
+        print_message("  %-9s truth %10.5f  mean %10.5f (%+.2f se/sqrt(n))  scatter %.3e  se %.3e  ratio %.2f\n",
+                      names[k], 1000 * t, 1000 * mean, (mean - t) / (se[k] / sqrt(NREAL)), sqrt(var), se[k], ratio);
+        assert_true(fabs(mean - t) < 4 * se[k] / sqrt(NREAL));
+        assert_true(ratio > 0.49 && ratio < 1.69);
+    }
+    vmm_oem_result_free(&res);
+    for (r = 0; r < 2; r++) vmm_run_free(&tr[r]);
+}
+
+/* Bad input: each error names the run, line, column, time or coefficient; res is untouched. */
+static void test_bad_input(void **state)
+{
+    vmm_run tr, bad;
+    vmm_oem_span sp;
+    vmm_oem_opts o;
+    vmm_oem_result res;
+    vmm_model start;
+    vmm_err err = {{0}};
+    size_t i;
+    (void)state;
+    NEED_DOUBLE();
+    load_truth();
+    simulate(&tr, 20, 20);
+    vmm_oem_opts_default(&o);
+    vmm_oem_result_init(&res);
+    /* a NaN heading inside the span */
+    vmm_run_init(&bad);
+    for (i = 0; i < tr.ncol; i++) assert_true(vmm_run_add_col(&bad, tr.names[i]) == (int)i);
+    for (i = 0; i < tr.n; i++) assert_true(vmm_run_append(&bad, &tr.data[i * tr.ncol]) == 0);
+    VMM_RUN_AT(&bad, 100, vmm_run_col(&bad, "psi")) = NAN;
+    span_of(&sp, &bad, "bad.csv");
+    assert_int_equal(vmm_oem_refine(&res, &ship, &truth, VMM_THRUST_GIVEN, &sp, 1, &o, &err), -1);
+    print_message("%s\n", err.msg);
+    assert_non_null(strstr(err.msg, "bad.csv:102: column 'psi'"));
+    assert_null(res.rmse);
+    /* time not increasing */
+    VMM_RUN_AT(&bad, 100, vmm_run_col(&bad, "psi")) = 0;
+    VMM_RUN_AT(&bad, 200, vmm_run_col(&bad, "time")) = VMM_RUN_AT(&bad, 199, vmm_run_col(&bad, "time"));
+    assert_int_equal(vmm_oem_refine(&res, &ship, &truth, VMM_THRUST_GIVEN, &sp, 1, &o, &err), -1);
+    print_message("%s\n", err.msg);
+    assert_non_null(strstr(err.msg, "bad.csv:202: column 'time'"));
+    assert_non_null(strstr(err.msg, "does not increase"));
+    vmm_run_free(&bad);
+    /* a span of fewer than 3 samples */
+    span_of(&sp, &tr, "short.csv");
+    sp.t1 = sp.t0 + 0.015;
+    assert_int_equal(vmm_oem_refine(&res, &ship, &truth, VMM_THRUST_GIVEN, &sp, 1, &o, &err), -1);
+    print_message("%s\n", err.msg);
+    assert_non_null(strstr(err.msg, "short.csv: 2 samples"));
+    /* a start model whose simulation loses all speed: the run and the time are named */
+    span_of(&sp, &tr, "zigzag.csv");
+    start = truth;
+    start.X[0] = 0.5; /* Xu > 0: a surge force growing with V^2, the speed runs away */
+    start.X[1] = 0;
+    assert_int_equal(vmm_oem_refine(&res, &ship, &start, VMM_THRUST_GIVEN, &sp, 1, &o, &err), -1);
+    print_message("%s\n", err.msg);
+    assert_non_null(strstr(err.msg, "zigzag.csv: the start model's simulation fails at t = "));
+    /* a straight run with the rudder at 0: the rudder terms are not identifiable (X_deltadelta first) */
+    {
+        vmm_run st;
+        int jd = vmm_run_col(&tr, "delta"), jr = vmm_run_col(&tr, "r"), jv = vmm_run_col(&tr, "v"),
+            jp = vmm_run_col(&tr, "psi"), jy = vmm_run_col(&tr, "y0"), jx = vmm_run_col(&tr, "x0"),
+            ju = vmm_run_col(&tr, "u"), jt = vmm_run_col(&tr, "time");
+        vmm_run_init(&st);
+        for (i = 0; i < tr.ncol; i++) assert_true(vmm_run_add_col(&st, tr.names[i]) == (int)i);
+        for (i = 0; i < 500; i++) {
+            assert_true(vmm_run_append(&st, &tr.data[i * tr.ncol]) == 0);
+            VMM_RUN_AT(&st, i, jd) = VMM_RUN_AT(&st, i, jr) = VMM_RUN_AT(&st, i, jv) = 0;
+            VMM_RUN_AT(&st, i, jp) = VMM_RUN_AT(&st, i, jy) = 0;
+            VMM_RUN_AT(&st, i, ju) = ship.speed;
+            VMM_RUN_AT(&st, i, jx) = ship.speed * VMM_RUN_AT(&st, i, jt);
+        }
+        span_of(&sp, &st, "straight.csv");
+        assert_int_equal(vmm_oem_refine(&res, &ship, &truth, VMM_THRUST_GIVEN, &sp, 1, &o, &err), -1);
+        print_message("%s\n", err.msg);
+        assert_non_null(strstr(err.msg, "'Xdeltadelta' does not affect the simulated positions"));
+        vmm_run_free(&st);
+    }
+    /* non-positive weights */
+    span_of(&sp, &tr, "zigzag.csv");
+    o.sigma_psi = 0;
+    assert_int_equal(vmm_oem_refine(&res, &ship, &truth, VMM_THRUST_GIVEN, &sp, 1, &o, &err), -1);
+    assert_non_null(strstr(err.msg, "sigma_psi"));
+    vmm_run_free(&tr);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_exact_recovery),
+        cmocka_unit_test(test_se_against_scatter),
+        cmocka_unit_test(test_bad_input),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
