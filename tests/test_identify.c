@@ -217,7 +217,15 @@ static void check_wpcc_sim(const vmm_identify_opts *o, double tol_weak)
         assert_int_equal(vmm_model_find_term(&res->model, "Nv", &d, &k), VMM_OK);
         for (j = 0; j < mc.nfree[d] && mc.free_idx[d][j] != k; j++) {}
         assert_true(j < mc.nfree[d]);
-        assert_close(sqrt(mc.cov[d][j * mc.nfree[d] + j]), res->model.seN[k], 1e-12, 0);
+        j = vmm_model_cov_pos(&mc, d, j);
+        assert_close(sqrt(mc.cov[j * mc.n + j]), res->model.seN[k], 1e-12, 0);
+        /* the refinement's covariance couples the dofs: Y_r with N_r */
+        {
+            size_t qy = vmm_model_cov_pos(&mc, VMM_DOF_Y, 1), qn = vmm_model_cov_pos(&mc, VMM_DOF_N, 1);
+            double rho = mc.cov[qy * mc.n + qn] / sqrt(mc.cov[qy * mc.n + qy] * mc.cov[qn * mc.n + qn]);
+            print_message("output-error correlation of Yr with Nr: %+.3f\n", rho);
+            assert_true(fabs(rho) > 0.1 && fabs(rho) < 1);
+        }
         assert_true(fabs((double)res->regressed.N[k] - (double)res->model.N[k]) > 0);
     }
     for (i = 0; i < 7; i++) {
@@ -342,42 +350,62 @@ static void test_monte_carlo(void **state)
     vmm_err err = {{0}};
     const char *dir = vmm_test_tmpdir();
     char path[512];
-    double sx = 0, sxx = 0, sy = 0, syy = 0, sxy = 0;
+    double sx = 0, sxx = 0, sy = 0, syy = 0, sxy = 0, syn = 0;
     int i, n = 20000;
     size_t iu = 0, iuu = 1;
     (void)state;
     load_truth();
     vmm_model_cov_from_se(&mc, &truth); /* zero: se unknown in the truth file */
-    /* a hand-made covariance on X: Xu, Xuu strongly negatively correlated (as u' ~ 1 makes them) */
-    mc.cov[0][iu * mc.nfree[0] + iu] = 4e-6;
-    mc.cov[0][iuu * mc.nfree[0] + iuu] = 4e-6;
-    mc.cov[0][iu * mc.nfree[0] + iuu] = mc.cov[0][iuu * mc.nfree[0] + iu] = -3.9e-6;
-    mc.cov[2][4 * mc.nfree[2] + 4] = 1e-8; /* Ndelta */
     assert_int_equal(mc.nfree[0], 5);
     assert_int_equal(mc.free_idx[2][4], 4);
+    assert_int_equal(mc.n, 5 + 4 + 7);
+    /* a hand-made covariance: Xu, Xuu strongly negatively correlated (as u' ~ 1 makes them);
+       Ndelta; and across dofs Yr with Nr (correlation 0.8) */
+    {
+        size_t nn = mc.n, qu = vmm_model_cov_pos(&mc, VMM_DOF_X, iu), quu = vmm_model_cov_pos(&mc, VMM_DOF_X, iuu),
+               qnd = vmm_model_cov_pos(&mc, VMM_DOF_N, 4), qyr = vmm_model_cov_pos(&mc, VMM_DOF_Y, 1),
+               qnr = vmm_model_cov_pos(&mc, VMM_DOF_N, 1);
+        assert_int_equal(mc.free_idx[1][1], 1); /* Yr */
+        assert_int_equal(mc.free_idx[2][1], 1); /* Nr */
+        mc.cov[qu * nn + qu] = 4e-6;
+        mc.cov[quu * nn + quu] = 4e-6;
+        mc.cov[qu * nn + quu] = mc.cov[quu * nn + qu] = -3.9e-6;
+        mc.cov[qnd * nn + qnd] = 1e-8;
+        mc.cov[qyr * nn + qyr] = 1e-6;
+        mc.cov[qnr * nn + qnr] = 4e-6;
+        mc.cov[qyr * nn + qnr] = mc.cov[qnr * nn + qyr] = 0.8 * 1e-3 * 2e-3;
+    }
     if (vmm_mc_init(m, &truth, &mc, &err)) fail_msg("%s", err.msg);
     vmm_rng_seed(&rng, 42);
     for (i = 0; i < n; i++) {
-        double a, b;
+        double a, b, c, d;
         assert_int_equal(vmm_mc_draw(&draw, m, &rng), 0);
         a = (double)draw.X[0] - (double)truth.X[0];
         b = (double)draw.X[1] - (double)truth.X[1];
-        sx += a; sxx += a * a; sy += b; syy += b * b; sxy += a * b;
+        c = (double)draw.Y[1] - (double)truth.Y[1];
+        d = (double)draw.N[1] - (double)truth.N[1];
+        sx += a; sxx += a * a; sy += b; syy += b * b; sxy += a * b; syn += c * d;
         assert_close(draw.Y[4], draw.N[4] / draw.x_r_prime, 1e-12, 0);
         assert_close(draw.X[2], truth.X[2], 0, 0); /* zero variance: held */
     }
     assert_close(sxx / n, 4e-6, 0.05, 0);
     assert_close(syy / n, 4e-6, 0.05, 0);
     assert_close(sxy / n, -3.9e-6, 0.05, 0);
+    assert_close(syn / n, 1.6e-6, 0.05, 0);
     assert_close(sx / n, 0, 0, 3e-5);
     snprintf(path, sizeof path, "%s/m.cov", dir);
     if (vmm_model_cov_write(&mc, &truth, path, &err)) fail_msg("%s", err.msg);
     assert_int_equal(vmm_model_cov_read(&mc2, &truth, path, &err), 0);
-    for (i = 0; i < 25; i++) assert_close(mc2.cov[0][i], mc.cov[0][i], 1e-15, 0);
+    assert_int_equal(mc2.n, mc.n);
+    for (i = 0; i < (int)(mc.n * mc.n); i++) assert_close(mc2.cov[i], mc.cov[i], 1e-15, 0);
     snprintf(path, sizeof path, "%s/none.cov", dir);
     assert_int_equal(vmm_model_cov_read(&mc2, &truth, path, &err), 1);
     snprintf(path, sizeof path, "%s/bad.cov", dir);
-    vmm_test_write(path, "cov Xu Yv 1e-6\n");
+    vmm_test_write(path, "cov Xu Yv 1e-6\ncov Xu Xthrust 1e-6\n");
+    assert_int_equal(vmm_model_cov_read(&mc2, &truth, path, &err), -1);
+    assert_non_null(strstr(err.msg, "bad.cov:2"));
+    assert_non_null(strstr(err.msg, "fixed or tied"));
+    vmm_test_write(path, "cov Xu Nfoo 1e-6\n");
     assert_int_equal(vmm_model_cov_read(&mc2, &truth, path, &err), -1);
     assert_non_null(strstr(err.msg, "bad.cov:1"));
     free(m);
@@ -411,7 +439,8 @@ static void test_cli(void **state)
         {
             vmm_model_cov mc;
             assert_int_equal(vmm_model_cov_read(&mc, &m, p, &err), 0);
-            assert_close(sqrt(mc.cov[2][1 * mc.nfree[2] + 1]), m.seN[1], 1e-9, 0);
+            size_t q = vmm_model_cov_pos(&mc, VMM_DOF_N, 1);
+            assert_close(sqrt(mc.cov[q * mc.n + q]), m.seN[1], 1e-9, 0);
         }
     }
     /* Monte Carlo from the identified parameters and their covariance file */

@@ -28,7 +28,7 @@ const char vmm_help_predict[] =
     "    --plot FILE   also draw the predicted track and time series (replay: against the run;\n"
     "                  --monte-carlo: every draw's track and the band around the nominal) with\n"
     "                  gnuplot, as 'vmm plot' does (script kept beside it as FILE.gp)\n"
-    "    --monte-carlo N  N coefficient draws from the regression covariance (P.cov beside the\n"
+    "    --monte-carlo N  N coefficient draws from the coefficient covariance (P.cov beside the\n"
     "                  parameter file, written by vmm identify; else P's standard errors),\n"
     "                  tied terms following N; prints NAME_mean, NAME_p2.5, NAME_p97.5 per\n"
     "                  metric and draws_failed. --seed K: the draws' seed (default 1)";

@@ -1,5 +1,5 @@
 /* src/host/montecarlo.c -- coefficient covariances beside parameter files, and Monte Carlo
- * draws from N(mean, covariance) per dof with tied terms following N (method.md sec. 10). */
+ * draws from N(mean, covariance) with tied terms following N (method.md sec. 10). */
 #include "vmm/host/identify.h"
 
 #include <errno.h>
@@ -16,35 +16,42 @@ static void free_terms(vmm_model_cov *mc, const vmm_model *model)
 {
     int d;
     size_t k;
+    mc->n = 0;
     for (d = 0; d < 3; d++) {
         const unsigned char *fl = flags_of(model, d);
         size_t n = vmm_model_nterms(model, (vmm_dof)d);
         mc->nfree[d] = 0;
         for (k = 0; k < n; k++)
             if (fl[k] == VMM_TERM_FREE) mc->free_idx[d][mc->nfree[d]++] = k;
+        mc->n += mc->nfree[d];
     }
+}
+
+size_t vmm_model_cov_pos(const vmm_model_cov *mc, vmm_dof d, size_t i)
+{
+    size_t off = 0;
+    int e;
+    for (e = 0; e < (int)d; e++) off += mc->nfree[e];
+    return off + i;
 }
 
 void vmm_model_cov_from_result(vmm_model_cov *mc, const vmm_identify_result *res)
 {
     int d;
-    size_t i, j;
+    size_t i, j, n;
     memset(mc, 0, sizeof *mc);
     free_terms(mc, &res->model);
+    n = mc->n;
     if (res->refined) {
-        for (d = 0; d < 3; d++) {
-            size_t p = res->oem.nfree[d];
-            if (p != mc->nfree[d]) continue; /* cannot happen: the same free terms */
-            for (i = 0; i < p * p; i++) mc->cov[d][i] = res->oem.cov[d][i];
-        }
-        (void)j;
+        if (res->oem.ncoef != n) return; /* cannot happen: the same free terms */
+        memcpy(mc->cov, res->oem.cov, n * n * sizeof *mc->cov);
         return;
     }
     for (d = 0; d < 3; d++) {
-        size_t p = res->reg[d].p;
+        size_t p = res->reg[d].p, off = vmm_model_cov_pos(mc, (vmm_dof)d, 0);
         if (p != mc->nfree[d]) continue; /* cannot happen for a solved result */
         for (i = 0; i < p; i++)
-            for (j = 0; j < p; j++) mc->cov[d][i * p + j] = (double)res->reg[d].cov[i * p + j];
+            for (j = 0; j < p; j++) mc->cov[(off + i) * n + off + j] = (double)res->reg[d].cov[i * p + j];
     }
 }
 
@@ -56,32 +63,43 @@ void vmm_model_cov_from_se(vmm_model_cov *mc, const vmm_model *model)
     free_terms(mc, model);
     for (d = 0; d < 3; d++) {
         const vmm_real *se = d == 0 ? model->seX : d == 1 ? model->seY : model->seN;
-        size_t p = mc->nfree[d];
-        for (i = 0; i < p; i++) {
+        for (i = 0; i < mc->nfree[d]; i++) {
             double s = (double)se[mc->free_idx[d][i]];
-            mc->cov[d][i * p + i] = s * s;
+            size_t q = vmm_model_cov_pos(mc, (vmm_dof)d, i);
+            mc->cov[q * mc->n + q] = s * s;
         }
     }
+}
+
+/* name of joint position q */
+static void pos_name(char *buf, size_t size, const vmm_model_cov *mc, const vmm_model *model, size_t q)
+{
+    int d;
+    for (d = 0; d < 3; d++) {
+        if (q < mc->nfree[d]) {
+            vmm_model_term_name(buf, size, model, (vmm_dof)d, mc->free_idx[d][q]);
+            return;
+        }
+        q -= mc->nfree[d];
+    }
+    snprintf(buf, size, "?");
 }
 
 int vmm_model_cov_write(const vmm_model_cov *mc, const vmm_model *model, const char *path, vmm_err *err)
 {
     FILE *f = fopen(path, "w");
-    int d;
-    size_t i, j;
+    size_t i, j, n = mc->n;
     if (!f) return vmm_err_set(err, "%s: cannot write: %s", path, strerror(errno));
-    fprintf(f, "# coefficient covariance of the %s regressions (prime units), per dof over its free terms\n"
+    fprintf(f, "# coefficient covariance of the %s (prime units) over its free terms; pairs not listed are 0\n"
                "# cov NAME1 NAME2 value\n", vmm_model_kind_name(model->kind));
-    for (d = 0; d < 3; d++) {
-        size_t p = mc->nfree[d];
-        for (i = 0; i < p; i++)
-            for (j = i; j < p; j++) {
-                char a[VMM_NAME_MAX], b[VMM_NAME_MAX];
-                vmm_model_term_name(a, sizeof a, model, (vmm_dof)d, mc->free_idx[d][i]);
-                vmm_model_term_name(b, sizeof b, model, (vmm_dof)d, mc->free_idx[d][j]);
-                fprintf(f, "cov %s %s %.17g\n", a, b, mc->cov[d][i * p + j]);
-            }
-    }
+    for (i = 0; i < n; i++)
+        for (j = i; j < n; j++) {
+            char a[VMM_NAME_MAX], b[VMM_NAME_MAX];
+            if (j != i && mc->cov[i * n + j] == 0) continue;
+            pos_name(a, sizeof a, mc, model, i);
+            pos_name(b, sizeof b, mc, model, j);
+            fprintf(f, "cov %s %s %.17g\n", a, b, mc->cov[i * n + j]);
+        }
     if (fclose(f)) return vmm_err_set(err, "%s: write failed: %s", path, strerror(errno));
     return 0;
 }
@@ -113,22 +131,21 @@ int vmm_model_cov_read(vmm_model_cov *mc, const vmm_model *model, const char *pa
             fclose(f);
             return vmm_err_set(err, "%s:%zu: field 'value': not a finite number", path, lineno);
         }
-        if (vmm_model_find_term(model, a, &da, &ka) != VMM_OK || vmm_model_find_term(model, b, &db, &kb) != VMM_OK ||
-            da != db) {
+        if (vmm_model_find_term(model, a, &da, &ka) != VMM_OK || vmm_model_find_term(model, b, &db, &kb) != VMM_OK) {
             fclose(f);
-            return vmm_err_set(err, "%s:%zu: '%s' '%s' are not two terms of one dof of the %s", path, lineno, a,
-                               b, vmm_model_kind_name(model->kind));
+            return vmm_err_set(err, "%s:%zu: '%s' '%s' are not two terms of the %s", path, lineno, a, b,
+                               vmm_model_kind_name(model->kind));
         }
-        for (i = 0; i < mc->nfree[da]; i++) {
-            if (mc->free_idx[da][i] == ka) ia = i;
-            if (mc->free_idx[da][i] == kb) ib = i;
-        }
+        for (i = 0; i < mc->nfree[da]; i++)
+            if (mc->free_idx[da][i] == ka) ia = vmm_model_cov_pos(mc, da, i);
+        for (i = 0; i < mc->nfree[db]; i++)
+            if (mc->free_idx[db][i] == kb) ib = vmm_model_cov_pos(mc, db, i);
         if (ia == (size_t)-1 || ib == (size_t)-1) {
             fclose(f);
             return vmm_err_set(err, "%s:%zu: '%s' or '%s' is fixed or tied (no covariance)", path, lineno, a, b);
         }
-        mc->cov[da][ia * mc->nfree[da] + ib] = v;
-        mc->cov[da][ib * mc->nfree[da] + ia] = v;
+        mc->cov[ia * mc->n + ib] = v;
+        mc->cov[ib * mc->n + ia] = v;
     }
     fclose(f);
     return 0;
@@ -174,32 +191,30 @@ static int chol_psd(double *L, const double *C, size_t p, double *jitter)
 
 int vmm_mc_init(vmm_mc *mc, const vmm_model *mean, const vmm_model_cov *cov, vmm_err *err)
 {
-    int d;
     memset(mc, 0, sizeof *mc);
     mc->mean = *mean;
-    for (d = 0; d < 3; d++) {
-        size_t p = cov->nfree[d];
-        mc->nfree[d] = p;
-        memcpy(mc->free_idx[d], cov->free_idx[d], sizeof mc->free_idx[d]);
-        if (p && chol_psd(mc->Lc[d], cov->cov[d], p, &mc->jitter))
-            return vmm_err_set(err, "covariance of %c is not positive semidefinite", "XYN"[d]);
-    }
+    mc->cov = *cov;
+    if (cov->n && chol_psd(mc->L, cov->cov, cov->n, &mc->jitter))
+        return vmm_err_set(err, "the coefficient covariance is not positive semidefinite");
     return 0;
 }
 
 int vmm_mc_draw(vmm_model *out, const vmm_mc *mc, vmm_rng *rng)
 {
     int d;
-    size_t i;
+    size_t i, q = 0, n = mc->cov.n;
+    double mean[VMM_COV_MAX], draw[VMM_COV_MAX];
     *out = mc->mean;
+    if (!n) return vmm_model_apply_ties(out) == VMM_OK ? 0 : -1;
     for (d = 0; d < 3; d++) {
-        double mean[VMM_MAX_TERMS], draw[VMM_MAX_TERMS];
+        const vmm_real *coef = vmm_model_coef_c(out, (vmm_dof)d);
+        for (i = 0; i < mc->cov.nfree[d]; i++) mean[q++] = (double)coef[mc->cov.free_idx[d][i]];
+    }
+    vmm_rng_mvn(draw, mean, mc->L, n, rng);
+    q = 0;
+    for (d = 0; d < 3; d++) {
         vmm_real *coef = vmm_model_coef(out, (vmm_dof)d);
-        size_t p = mc->nfree[d];
-        if (!p) continue;
-        for (i = 0; i < p; i++) mean[i] = (double)coef[mc->free_idx[d][i]];
-        vmm_rng_mvn(draw, mean, mc->Lc[d], p, rng);
-        for (i = 0; i < p; i++) coef[mc->free_idx[d][i]] = (vmm_real)draw[i];
+        for (i = 0; i < mc->cov.nfree[d]; i++) coef[mc->cov.free_idx[d][i]] = (vmm_real)draw[q++];
     }
     return vmm_model_apply_ties(out) == VMM_OK ? 0 : -1;
 }

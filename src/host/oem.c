@@ -552,22 +552,17 @@ int vmm_oem_refine(vmm_oem_result *res, const vmm_ship *ship, const vmm_model *s
     out->sigma2 = J / (double)(nobs - np);
     pmap_put(&out->model, pm, p);
     {
-        /* the coefficient block of the inverse, column by column; pos[j]: index within its dof
-           (the parameters of a dof are contiguous, X then Y then N) */
-        size_t a, pos[3 * VMM_MAX_TERMS], cnt[3] = {0, 0, 0};
-        for (j = 0; j < pm->nc; j++) pos[j] = cnt[pm->d[j]]++;
+        /* the coefficient block of the inverse, column by column (the coefficients come first,
+           X then Y then N) */
+        size_t a;
+        out->ncoef = pm->nc;
         for (j = 0; j < pm->nc; j++) {
             int dj = pm->d[j];
+            vmm_real *se = dj == 0 ? out->model.seX : dj == 1 ? out->model.seY : out->model.seN;
             for (a = 0; a < np; a++) pt[a] = a == j ? 1 : 0;
             chol_solve(M, pt, np);
-            for (a = 0; a < pm->nc; a++) {
-                double c = out->sigma2 * pt[a] * dl[a] * dl[j];
-                if (pm->d[a] == dj) out->cov[dj][pos[j] * out->nfree[dj] + pos[a]] = c;
-            }
-            {
-                vmm_real *se = dj == 0 ? out->model.seX : dj == 1 ? out->model.seY : out->model.seN;
-                se[pm->k[j]] = (vmm_real)sqrt(out->sigma2 * pt[j] * dl[j] * dl[j]);
-            }
+            for (a = 0; a < pm->nc; a++) out->cov[a * pm->nc + j] = out->sigma2 * pt[a] * dl[a] * dl[j];
+            se[pm->k[j]] = (vmm_real)sqrt(out->cov[j * pm->nc + j]);
         }
     }
     (void)vmm_model_apply_ties(&out->model);

@@ -174,37 +174,43 @@ int vmm_identify_dump_design(const char *prefix, const vmm_identify_result *res,
                              vmm_thrust_source src, vmm_err *err);
 
 /* ---- Monte Carlo (src/host/montecarlo.c) ---- */
-/* The covariance of a model's regressions, per dof over its free terms, kept beside a
- * parameter file as "P.cov" (lines "cov NAME1 NAME2 value", prime units). */
+/* The covariance of a model's coefficients, one joint matrix over its free terms in the order
+ * X, Y, N (term order within a dof), kept beside a parameter file as "P.cov" (lines
+ * "cov NAME1 NAME2 value", prime units). The regressions give a block-diagonal matrix (one
+ * block per dof); the output-error refinement a full one (its cross-dof correlations matter:
+ * Y_r/Y_ur move with N_r/N_ur). */
+#define VMM_COV_MAX (3 * VMM_MAX_TERMS)
 typedef struct vmm_model_cov {
     size_t nfree[3];
     size_t free_idx[3][VMM_MAX_TERMS];
-    double cov[3][VMM_MAX_TERMS * VMM_MAX_TERMS];
+    size_t n;                             /* nfree[0] + nfree[1] + nfree[2] */
+    double cov[VMM_COV_MAX * VMM_COV_MAX]; /* n x n row-major */
 } vmm_model_cov;
 
+/* Position of free term i of dof d in the joint order (i < nfree[d]). */
+size_t vmm_model_cov_pos(const vmm_model_cov *mc, vmm_dof d, size_t i);
 /* From an identification result: the regressions' covariance, or with output_error the
- * per-dof blocks of the refinement's. */
+ * refinement's. */
 void vmm_model_cov_from_result(vmm_model_cov *mc, const vmm_identify_result *res);
 int vmm_model_cov_write(const vmm_model_cov *mc, const vmm_model *model, const char *path, vmm_err *err);
-/* Reads "cov A B v" lines; a missing file gives 1 (not an error: the caller falls back to the
- * standard errors, diagonal), 0 on success, -1 on a malformed file. */
+/* Reads "cov A B v" lines (A, B free terms of any dofs); a missing file gives 1 (not an error:
+ * the caller falls back to the standard errors, diagonal), 0 on success, -1 on a malformed file. */
 int vmm_model_cov_read(vmm_model_cov *mc, const vmm_model *model, const char *path, vmm_err *err);
 /* Diagonal covariance from the model's standard errors (free terms: se != 0 or not fixed/tied). */
 void vmm_model_cov_from_se(vmm_model_cov *mc, const vmm_model *model);
 
 #include "vmm/host/rng.h"
-/* Prepared Cholesky factors of the per-dof covariances (semidefinite parts handled by a
- * tiny diagonal jitter relative to the diagonal, reported in jitter). */
+/* Prepared Cholesky factor of the joint covariance (semidefinite parts handled by a tiny
+ * diagonal jitter relative to the diagonal, reported in jitter). */
 typedef struct vmm_mc {
     vmm_model mean;
-    size_t nfree[3];
-    size_t free_idx[3][VMM_MAX_TERMS];
-    double Lc[3][VMM_MAX_TERMS * VMM_MAX_TERMS];
+    vmm_model_cov cov;                    /* the terms and their order */
+    double L[VMM_COV_MAX * VMM_COV_MAX];  /* n x n lower triangular */
     double jitter;
 } vmm_mc;
 int vmm_mc_init(vmm_mc *mc, const vmm_model *mean, const vmm_model_cov *cov, vmm_err *err);
-/* One draw: every free coefficient from N(mean, cov) per dof (vmm_rng_mvn), then the tied Y
- * terms follow their N counterparts (vmm_model_apply_ties). */
+/* One draw: every free coefficient from N(mean, cov) (vmm_rng_mvn), then the tied Y terms
+ * follow their N counterparts (vmm_model_apply_ties). */
 int vmm_mc_draw(vmm_model *out, const vmm_mc *mc, vmm_rng *rng);
 
 #include "vmm/host/manoeuvre.h"

@@ -18,8 +18,8 @@
  * Tied terms follow their N counterparts; fixed terms stay fixed.
  *
  * Covariance of the result: sigma2 (J^T J)^-1 with sigma2 = J_min / (n_obs - n_param) (1 when
- * sigma_pos and sigma_psi are the true noise), i.e. the Cramer-Rao bound of the estimate. The
- * parameter file's coefficient covariance (P.cov, Monte Carlo) keeps its per-dof blocks.
+ * sigma_pos and sigma_psi are the true noise), i.e. the Cramer-Rao bound of the estimate; its
+ * coefficient block goes beside the parameter file (P.cov) for the Monte Carlo.
  *
  * Use it when the runs are short enough that the model, started right, follows them (model
  * tests in a basin, the synthetic campaign); on long runs with disturbances (waves, current,
@@ -57,8 +57,11 @@ typedef struct vmm_oem_span {
 typedef struct vmm_oem_result {
     vmm_model model;                      /* refined; se = sqrt(diag of the covariance) */
     size_t nfree[3];                      /* free terms per dof and their indices: the */
-    size_t free_idx[3][VMM_MAX_TERMS];    /* parameter order of cov */
-    double cov[3][VMM_MAX_TERMS * VMM_MAX_TERMS]; /* per-dof blocks of the joint covariance */
+    size_t free_idx[3][VMM_MAX_TERMS];    /* order of cov (X, then Y, then N) */
+    size_t ncoef;                         /* nfree[0] + nfree[1] + nfree[2] */
+    double cov[3 * VMM_MAX_TERMS * 3 * VMM_MAX_TERMS]; /* ncoef x ncoef: the coefficient block
+                                             of the joint covariance (initial states
+                                             marginalised) */
     double cost_start, cost;              /* J at the start and at the minimum */
     double sigma2;                        /* J / (n_obs - n_param) */
     size_t nobs, nparam;                  /* 3 per sample; free coefficients + 6 per run */

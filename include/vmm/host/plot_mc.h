@@ -1,7 +1,7 @@
 /*
  * vmm/host/plot_mc.h -- the Monte Carlo picture of a prediction (`vmm predict --monte-carlo N
  * --plot FILE`): the nominal manoeuvre and N realisations with coefficient vectors drawn from
- * the regression covariance exactly as vmm_predict_monte_carlo draws them (same seed, same
+ * the coefficient covariance exactly as vmm_predict_monte_carlo draws them (same seed, same
  * draws), collected in the wide layout of vmm/host/plot.h and drawn as kind montecarlo.
  */
 #ifndef VMM_HOST_PLOT_MC_H
