@@ -461,6 +461,26 @@ static void test_cli(void **state)
         assert_true(a <= m && m <= b && a < b);
         assert_close(m, 14.7125, 0.05, 0);
     }
+    /* --output-error: the refinement's summary and per-run RMSE lines; its covariance file holds
+       cross-dof pairs; a bad iteration limit is a usage error */
+    st = vmm_test_run(out, sizeof out, "%s identify --ship data/wpcc.ship --output-error data/wpcc_sim/zigzag_20_20.csv "
+                      "data/wpcc_sim/pullout_20.csv --out %s/oe.params", vmm_test_prog(), dir);
+    if (st) fail_msg("%s", out);
+    assert_non_null(strstr(out, "# output-error refinement: "));
+    assert_non_null(strstr(out, "#   data/wpcc_sim/pullout_20.csv: simulated position RMSE "));
+    {
+        char p[512], *text = NULL;
+        size_t len;
+        vmm_err err = {{0}};
+        snprintf(p, sizeof p, "%s/oe.params.cov", dir);
+        if (vmm_read_file(&text, &len, p, &err)) fail_msg("%s", err.msg);
+        assert_non_null(strstr(text, "cov Yr Nr "));
+        free(text);
+    }
+    st = vmm_test_run(out, sizeof out, "%s identify --ship data/wpcc.ship --output-error --oem-iterations 0 "
+                      "data/wpcc_sim/pullout_20.csv --out %s/oe.params", vmm_test_prog(), dir);
+    assert_int_equal(st, 2);
+    assert_non_null(strstr(out, "--oem-iterations: expected a whole number 1..1000, got 0"));
     /* vmm select: the split by size (the 10/10 zigzags smallest, the turning circle largest),
        three candidates scored, the best retrained and tested */
     st = vmm_test_run(out, sizeof out, "%s select --ship data/wpcc.ship data/wpcc_sim/turning_35.csv "

@@ -21,6 +21,8 @@ const char vmm_help_select[] =
     "      --passes N              identification passes per candidate (default 2, 1..20)\n"
     "      --train N --validation N  runs in the training and validation sets (default: thirds,\n"
     "                              the training set gets the remainder; the rest is the test set)\n"
+    "      --output-error          refine every candidate by the output-error method (vmm identify\n"
+    "                              --output-error; the AVMM takes a while: ~60 parameters)\n"
     "      --covariances wide|refine|wpcc|kvlcc2, --thrust-from-rev, --xudot physical|published as vmm identify";
 
 int vmm_cmd_select(int argc, char **argv)
@@ -57,6 +59,7 @@ int vmm_cmd_select(int argc, char **argv)
             else o.nval = (int)v;
         }
         else if (!strcmp(a, "--thrust-from-rev")) o.ident.thrust_source = VMM_THRUST_FROM_REV;
+        else if (!strcmp(a, "--output-error")) o.ident.output_error = 1;
         else if (!strcmp(a, "--xudot") && has) {
             const char *v = argv[++i];
             if (!strcmp(v, "physical")) o.ident.xudot_sign = VMM_XUDOT_PHYSICAL;

@@ -235,18 +235,27 @@ static int normal_eq(double *A, double *g, double *cols, const work *wk, double 
             double save = p[q], h = fd_step(pm, q, save);
             double *col = cols + j * nn;
             vmm_model m;
+            int side, ok = 0;
             idx[j] = q;
-            p[q] = save + h;
-            h = p[q] - save; /* the step actually taken */
-            pmap_put(&m, pm, p);
-            *t_fail = NAN;
-            if ((*st = vmm_system_init(wk->sys, wk->ship, &m, wk->src)) != VMM_OK ||
-                residuals(col, wk->sys, o, p + pm->nc + 6 * r, wk->w, t_fail, st)) {
-                p[q] = save;
+            /* forward difference; backward when the forward point's simulation fails (a model at
+               the edge of its stability, e.g. an AVMM extrapolated beyond its training runs) */
+            for (side = 0; side < 2 && !ok; side++) {
+                double hs = side ? -h : h;
+                p[q] = save + hs;
+                hs = p[q] - save; /* the step actually taken */
+                pmap_put(&m, pm, p);
+                *t_fail = NAN;
+                if ((*st = vmm_system_init(wk->sys, wk->ship, &m, wk->src)) == VMM_OK &&
+                    residuals(col, wk->sys, o, p + pm->nc + 6 * r, wk->w, t_fail, st) == 0) {
+                    ok = 1;
+                    h = hs;
+                }
+            }
+            p[q] = save;
+            if (!ok) {
                 *bad_run = r;
                 return -1;
             }
-            p[q] = save;
             for (i = 0; i < nn; i++) col[i] = (col[i] - Rb[r][i]) / h;
         }
         for (a = 0; a < nl; a++) {
