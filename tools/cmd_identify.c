@@ -155,7 +155,7 @@ int vmm_cmd_identify(int argc, char **argv)
         printf("# the %s used for filtering has these terms fixed at 0 (collinear): %s\n",
                vmm_model_kind_name(res->filter_model.kind), res->filter_dropped);
     vmm_identify_fprint_table(stdout, &res->model);
-    printf("# %zu samples from %zu runs (%zu below the minimum speed), %d passes, R^2 X %.6f Y %.6f N %.6f\n",
+    printf("# %zu samples from %zu runs (%zu below the minimum speed), %d passes, regression force R^2 X %.6f Y %.6f N %.6f\n",
            res->nsamples, nruns, res->nslow, o.passes, res->r2[0], res->r2[1], res->r2[2]);
     if (res->refined) {
         const vmm_oem_result *q = &res->oem;
