@@ -79,7 +79,7 @@ $(BUILD)/tests/testutil.o: tests/testutil.c tests/testutil.h
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_HOST) -Itests -c $< -o $@
 
-$(BUILD)/tests/test_%: tests/test_%.c $(BUILD)/tests/testutil.o $(BUILD)/libvmm_host.a $(BUILD)/libvmm.a tests/testutil.h
+$(BUILD)/tests/test_%: tests/test_%.c $(BUILD)/tests/testutil.o $(BUILD)/libvmm_host.a $(BUILD)/libvmm.a $(wildcard tests/*.h)
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_HOST) -Itests -o $@ $< $(BUILD)/tests/testutil.o $(BUILD)/libvmm_host.a \
 	    $(BUILD)/libvmm.a -lcmocka $(LDLIBS_HOST)

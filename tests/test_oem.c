@@ -15,21 +15,7 @@
 
 #define DEG (M_PI / 180.0)
 
-#ifdef VMM_REAL_FLOAT
-#define NEED_DOUBLE() do { print_message("skipped in the float build: identification needs the double core\n"); skip(); } while (0)
-#else
-#define NEED_DOUBLE() do { } while (0)
-#endif
-
-static vmm_ship ship;
-static vmm_model truth;
-
-static void load_truth(void)
-{
-    vmm_err err = {{0}};
-    if (vmm_ship_read(&ship, "data/wpcc.ship", &err)) fail_msg("%s", err.msg);
-    if (vmm_params_read(&truth, &ship, "data/wpcc_mavmm.params", &err)) fail_msg("%s", err.msg);
-}
+#include "wpcc_truth.h"
 
 /* A zigzag of the truth model, CVODE (rtol 1e-10), sampled at 100 Hz, exact positions. */
 static void simulate(vmm_run *track, double rudder, double trigger)

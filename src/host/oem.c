@@ -125,6 +125,16 @@ static double sumsq(const double *r, size_t n)
     return s;
 }
 
+/* Position RMSE [m] of n samples from their weighted residuals res[n*3] (x0, y0 weighted by
+ * sigma_pos). */
+static double position_rmse(const double *res, size_t n, double sigma_pos)
+{
+    double s = 0;
+    size_t i;
+    for (i = 0; i < n; i++) s += res[i * 3] * res[i * 3] + res[i * 3 + 1] * res[i * 3 + 1];
+    return sigma_pos * sqrt(s / (double)n);
+}
+
 /* In-place Cholesky A = L L^T (lower triangle, n x n row-major). Returns the failing pivot + 1,
  * 0 on success. */
 static size_t chol(double *A, size_t n)
@@ -465,13 +475,7 @@ int vmm_oem_refine(vmm_oem_result *res, const vmm_ship *ship, const vmm_model *s
         sim_fail(err, "the start model's simulation", runs[bad_run].name, t_fail, st);
         goto done;
     }
-    for (r = 0; r < nruns; r++) {
-        double s = 0;
-        size_t i;
-        for (i = 0; i < runs[r].n; i++)
-            s += Rb[r][i * 3] * Rb[r][i * 3] + Rb[r][i * 3 + 1] * Rb[r][i * 3 + 1];
-        out->rmse_start[r] = o->sigma_pos * sqrt(s / (double)runs[r].n);
-    }
+    for (r = 0; r < nruns; r++) out->rmse_start[r] = position_rmse(Rb[r], runs[r].n, o->sigma_pos);
     out->cost_start = J;
     out->converged = 0;
     for (it = 0; it < o->max_iter; it++) {
@@ -576,11 +580,7 @@ int vmm_oem_refine(vmm_oem_result *res, const vmm_ship *ship, const vmm_model *s
     }
     (void)vmm_model_apply_ties(&out->model);
     for (r = 0; r < nruns; r++) {
-        double s = 0;
-        size_t i;
-        for (i = 0; i < runs[r].n; i++)
-            s += Rb[r][i * 3] * Rb[r][i * 3] + Rb[r][i * 3 + 1] * Rb[r][i * 3 + 1];
-        out->rmse[r] = o->sigma_pos * sqrt(s / (double)runs[r].n);
+        out->rmse[r] = position_rmse(Rb[r], runs[r].n, o->sigma_pos);
         for (j = 0; j < 6; j++) out->x_init[r * 6 + j] = p[pm->nc + 6 * r + j];
     }
     out->nruns = nruns;
