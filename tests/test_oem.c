@@ -229,6 +229,61 @@ static void test_se_against_scatter(void **state)
     for (r = 0; r < 2; r++) vmm_run_free(&tr[r]);
 }
 
+/* Missing measurements (NaN x0, y0 or psi: 20 % of the values, a 2 s gap in the positions) are
+ * left out of J and the simulation runs through them: the noise-free 20/20 zigzag still gives
+ * every coefficient within 1e-3 of the truth from the perturbed start, and n_obs counts only
+ * the measured values. */
+static void test_missing_measurements(void **state)
+{
+    vmm_run tr;
+    vmm_oem_span sp;
+    vmm_oem_opts o;
+    vmm_oem_result res;
+    vmm_model start;
+    vmm_rng rng;
+    vmm_err err = {{0}};
+    char worst[VMM_NAME_MAX] = "";
+    size_t i, k, nmeas = 0;
+    int jc[3];
+    double w;
+    (void)state;
+    NEED_DOUBLE();
+    load_truth();
+    simulate(&tr, 20, 20);
+    jc[0] = vmm_run_col(&tr, "x0");
+    jc[1] = vmm_run_col(&tr, "y0");
+    jc[2] = vmm_run_col(&tr, "psi");
+    vmm_rng_seed(&rng, 7);
+    for (i = 0; i < tr.n; i++)
+        for (k = 0; k < 3; k++) {
+            int gap = i >= 1000 && i < 1200 && k < 2;
+            if (gap || vmm_rng_uniform(&rng) < 0.2) VMM_RUN_AT(&tr, i, jc[k]) = NAN;
+            else nmeas++;
+        }
+    span_of(&sp, &tr, "gappy zigzag");
+    /* the initial state estimate as if from a filter: the truth at row 0 */
+    {
+        vmm_run tmp;
+        simulate(&tmp, 20, 20);
+        span_of(&sp, &tmp, "gappy zigzag");
+        vmm_run_free(&tmp);
+        sp.run = &tr;
+    }
+    perturbed(&start, &sp, 1);
+    vmm_oem_opts_default(&o);
+    vmm_oem_result_init(&res);
+    if (vmm_oem_refine(&res, &ship, &start, VMM_THRUST_GIVEN, &sp, 1, &o, &err)) fail_msg("%s", err.msg);
+    w = worst_rel(&res.model, worst, sizeof worst);
+    print_message("missing measurements: %zu of %zu values measured, %d iterations, worst %s %.2e, RMSE %.2e m\n",
+                  nmeas, 3 * tr.n, res.iterations, worst, w, res.rmse[0]);
+    assert_int_equal(res.nobs, nmeas);
+    assert_true(res.converged);
+    assert_true(w < 1e-3);
+    assert_true(isfinite(res.rmse[0]) && res.rmse[0] < 1e-5);
+    vmm_oem_result_free(&res);
+    vmm_run_free(&tr);
+}
+
 /* Bad input: each error names the run, line, column, time or coefficient; res is untouched. */
 static void test_bad_input(void **state)
 {
@@ -245,18 +300,42 @@ static void test_bad_input(void **state)
     simulate(&tr, 20, 20);
     vmm_oem_opts_default(&o);
     vmm_oem_result_init(&res);
-    /* a NaN heading inside the span */
+    /* an infinite heading inside the span (NaN would be a missing measurement) */
     vmm_run_init(&bad);
     for (i = 0; i < tr.ncol; i++) assert_true(vmm_run_add_col(&bad, tr.names[i]) == (int)i);
     for (i = 0; i < tr.n; i++) assert_true(vmm_run_append(&bad, &tr.data[i * tr.ncol]) == 0);
-    VMM_RUN_AT(&bad, 100, vmm_run_col(&bad, "psi")) = NAN;
+    VMM_RUN_AT(&bad, 100, vmm_run_col(&bad, "psi")) = INFINITY;
     span_of(&sp, &bad, "bad.csv");
     assert_int_equal(vmm_oem_refine(&res, &ship, &truth, VMM_THRUST_GIVEN, &sp, 1, &o, &err), -1);
     print_message("%s\n", err.msg);
-    assert_non_null(strstr(err.msg, "bad.csv:102: column 'psi'"));
+    assert_non_null(strstr(err.msg, "bad.csv:102: column 'psi': infinite"));
     assert_null(res.rmse);
-    /* time not increasing */
+    /* a rudder angle that is not a number */
     VMM_RUN_AT(&bad, 100, vmm_run_col(&bad, "psi")) = 0;
+    VMM_RUN_AT(&bad, 150, vmm_run_col(&bad, "delta")) = NAN;
+    assert_int_equal(vmm_oem_refine(&res, &ship, &truth, VMM_THRUST_GIVEN, &sp, 1, &o, &err), -1);
+    print_message("%s\n", err.msg);
+    assert_non_null(strstr(err.msg, "bad.csv:152: column 'delta'"));
+    VMM_RUN_AT(&bad, 150, vmm_run_col(&bad, "delta")) = VMM_RUN_AT(&tr, 150, vmm_run_col(&tr, "delta"));
+    /* nothing measured */
+    {
+        size_t k;
+        vmm_run none;
+        vmm_run_init(&none);
+        for (i = 0; i < tr.ncol; i++) assert_true(vmm_run_add_col(&none, tr.names[i]) == (int)i);
+        for (i = 0; i < 50; i++) {
+            assert_true(vmm_run_append(&none, &tr.data[i * tr.ncol]) == 0);
+            for (k = 0; k < 3; k++) VMM_RUN_AT(&none, i, vmm_run_col(&none, k == 0 ? "x0" : k == 1 ? "y0" : "psi")) = NAN;
+        }
+        span_of(&sp, &none, "empty.csv");
+        sp.x_init[0] = sp.x_init[1] = sp.x_init[2] = 0;
+        assert_int_equal(vmm_oem_refine(&res, &ship, &truth, VMM_THRUST_GIVEN, &sp, 1, &o, &err), -1);
+        print_message("%s\n", err.msg);
+        assert_non_null(strstr(err.msg, "empty.csv: 0 measured values"));
+        vmm_run_free(&none);
+        span_of(&sp, &bad, "bad.csv");
+    }
+    /* time not increasing */
     VMM_RUN_AT(&bad, 200, vmm_run_col(&bad, "time")) = VMM_RUN_AT(&bad, 199, vmm_run_col(&bad, "time"));
     assert_int_equal(vmm_oem_refine(&res, &ship, &truth, VMM_THRUST_GIVEN, &sp, 1, &o, &err), -1);
     print_message("%s\n", err.msg);
@@ -311,6 +390,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_exact_recovery),
         cmocka_unit_test(test_se_against_scatter),
+        cmocka_unit_test(test_missing_measurements),
         cmocka_unit_test(test_bad_input),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -57,6 +57,7 @@ typedef struct orun {
     const char *name;
     const vmm_run *run;
     size_t row0;        /* first row in run */
+    size_t nmeas;       /* measured (non-NaN) elements of z */
 } orun;
 
 /* the free coefficients: parameter j < nc is coefficient k[j] of dof d[j] */
@@ -92,11 +93,16 @@ static int residuals(double *res, const vmm_system *sys, const orun *o, const do
     int j;
     for (j = 0; j < 6; j++) x[j] = (vmm_real)x_init[j];
     for (i = 0; i < o->n; i++) {
-        double e0 = o->z[i * 3 + 0] - (double)x[0], e1 = o->z[i * 3 + 1] - (double)x[1],
-               e2 = wrap_pi(o->z[i * 3 + 2] - (double)x[2]);
-        res[i * 3 + 0] = e0 / w[0];
-        res[i * 3 + 1] = e1 / w[1];
-        res[i * 3 + 2] = e2 / w[2];
+        const double *z = o->z + i * 3;
+        /* a missing measurement (NaN) has no residual */
+        res[i * 3 + 0] = isnan(z[0]) ? 0 : (z[0] - (double)x[0]) / w[0];
+        res[i * 3 + 1] = isnan(z[1]) ? 0 : (z[1] - (double)x[1]) / w[1];
+        res[i * 3 + 2] = isnan(z[2]) ? 0 : wrap_pi(z[2] - (double)x[2]) / w[2];
+        if (!isfinite(res[i * 3 + 0]) || !isfinite(res[i * 3 + 1]) || !isfinite(res[i * 3 + 2])) {
+            *t_fail = o->t[i];
+            *st = VMM_ENONFINITE;
+            return -1;
+        }
         if (i + 1 < o->n) {
             vmm_real h = (vmm_real)(o->t[i + 1] - o->t[i]), hh = VMM_R(0.5) * h;
             vmm_controls cm;
@@ -125,14 +131,18 @@ static double sumsq(const double *r, size_t n)
     return s;
 }
 
-/* Position RMSE [m] of n samples from their weighted residuals res[n*3] (x0, y0 weighted by
- * sigma_pos). */
-static double position_rmse(const double *res, size_t n, double sigma_pos)
+/* Position RMSE [m] of a run from its weighted residuals res[n*3] (x0, y0 weighted by
+ * sigma_pos) over its samples with both positions measured. */
+static double position_rmse(const double *res, const orun *o, double sigma_pos)
 {
     double s = 0;
-    size_t i;
-    for (i = 0; i < n; i++) s += res[i * 3] * res[i * 3] + res[i * 3 + 1] * res[i * 3 + 1];
-    return sigma_pos * sqrt(s / (double)n);
+    size_t i, k = 0;
+    for (i = 0; i < o->n; i++)
+        if (!isnan(o->z[i * 3]) && !isnan(o->z[i * 3 + 1])) {
+            s += res[i * 3] * res[i * 3] + res[i * 3 + 1] * res[i * 3 + 1];
+            k++;
+        }
+    return k ? sigma_pos * sqrt(s / (double)k) : NAN;
 }
 
 /* In-place Cholesky A = L L^T (lower triangle, n x n row-major). Returns the failing pivot + 1,
@@ -360,11 +370,13 @@ static int load_span(orun *o, const vmm_oem_span *s, int need_thrust, vmm_thrust
         o->t[i] = t;
         for (j = 0; j < 3; j++) {
             double v = VMM_RUN_AT(run, row, cols[j]);
-            if (!isfinite(v)) {
+            if (isinf(v)) {
                 free(call);
-                return vmm_err_set(err, "%s:%zu: column '%s': not a finite number", name, vmm_run_line(run, row), cn[j]);
+                return vmm_err_set(err, "%s:%zu: column '%s': infinite (a missing measurement is empty or nan)",
+                                   name, vmm_run_line(run, row), cn[j]);
             }
-            o->z[i * 3 + j] = v;
+            o->z[i * 3 + j] = v; /* NaN: missing, no residual */
+            if (!isnan(v)) o->nmeas++;
         }
         o->c[i] = call[row];
     }
@@ -410,7 +422,12 @@ int vmm_oem_refine(vmm_oem_result *res, const vmm_ship *ship, const vmm_model *s
             goto done;
         }
         if (runs[r].n > nmax) nmax = runs[r].n;
-        nobs += 3 * runs[r].n;
+        if (runs[r].nmeas < 6) {
+            vmm_err_set(err, "output-error refinement: %s: %zu measured values of x0, y0, psi in the span; at least 6 "
+                             "needed", runs[r].name, runs[r].nmeas);
+            goto done;
+        }
+        nobs += runs[r].nmeas;
     }
     /* the free coefficients */
     pm->m = *start;
@@ -475,7 +492,7 @@ int vmm_oem_refine(vmm_oem_result *res, const vmm_ship *ship, const vmm_model *s
         sim_fail(err, "the start model's simulation", runs[bad_run].name, t_fail, st);
         goto done;
     }
-    for (r = 0; r < nruns; r++) out->rmse_start[r] = position_rmse(Rb[r], runs[r].n, o->sigma_pos);
+    for (r = 0; r < nruns; r++) out->rmse_start[r] = position_rmse(Rb[r], &runs[r], o->sigma_pos);
     out->cost_start = J;
     out->converged = 0;
     for (it = 0; it < o->max_iter; it++) {
@@ -580,7 +597,7 @@ int vmm_oem_refine(vmm_oem_result *res, const vmm_ship *ship, const vmm_model *s
     }
     (void)vmm_model_apply_ties(&out->model);
     for (r = 0; r < nruns; r++) {
-        out->rmse[r] = position_rmse(Rb[r], runs[r].n, o->sigma_pos);
+        out->rmse[r] = position_rmse(Rb[r], &runs[r], o->sigma_pos);
         for (j = 0; j < 6; j++) out->x_init[r * 6 + j] = p[pm->nc + 6 * r + j];
     }
     out->nruns = nruns;

@@ -64,7 +64,8 @@ typedef struct vmm_oem_result {
                                              marginalised) */
     double cost_start, cost;              /* J at the start and at the minimum */
     double sigma2;                        /* J / (n_obs - n_param) */
-    size_t nobs, nparam;                  /* 3 per sample; free coefficients + 6 per run */
+    size_t nobs, nparam;                  /* measured values (3 per fully measured sample);
+                                             free coefficients + 6 per run */
     int iterations;                       /* Levenberg-Marquardt iterations done */
     int converged;                        /* 1: rtol met; 0: max_iter reached (a warning) */
     size_t nruns;
@@ -80,7 +81,9 @@ void vmm_oem_result_free(vmm_oem_result *r);
 /*
  * Refines start (free terms; ties and fixed terms as flagged) on nruns spans. The spans need the
  * columns time, x0, y0, psi, delta and, when the model uses thrust, thrust (VMM_THRUST_GIVEN) or
- * rev (VMM_THRUST_FROM_REV), finite; time increasing; at least 3 rows each. Returns 0, or -1 with
+ * rev (VMM_THRUST_FROM_REV); time and controls finite, time increasing; at least 3 rows and 6
+ * measured values each. A NaN x0, y0 or psi is a missing measurement: it has no residual (the
+ * simulation runs through it); an infinite one is an error. Returns 0, or -1 with
  * err (res initialised by vmm_oem_result_init; its previous arrays are freed on success): a
  * bad column or row (file and line), a simulation of the start model that fails on a run
  * ("... the start model's simulation fails at t = 12.3 s: speed below minimum"), a coefficient
