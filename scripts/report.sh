@@ -263,7 +263,7 @@ SETS=""
 if ls "$DEMO"/*.csv > /dev/null 2>&1; then
     SETS="$SETS wpcc_sim"
     truth=""; [ -f data/wpcc_mavmm.params ] && truth=data/wpcc_mavmm.params
-    do_set wpcc_sim "wPCC (synthetic demo data, $DEMO)" data/wpcc.ship "$truth" wpcc "" 'turning*' "$DEMO"/*.csv
+    do_set wpcc_sim "wPCC (synthetic demo data, $DEMO)" data/wpcc.ship "$truth" wpcc "--output-error" 'turning*' "$DEMO"/*.csv
 else
     note wpcc_sim "data" missing "$DEMO/*.csv not found (the demo runs simulated by vmm)"
 fi
