@@ -52,7 +52,7 @@ BENCH_EXTRA :=
 .PHONY: all check check-run check-nm check-asan bench fuzz clean
 all: $(BUILD)/libvmm.a $(BUILD)/libvmm_host.a $(BUILD)/vmm
 
-$(BUILD)/core/%.o: src/%.c $(wildcard include/vmm/*.h)
+$(BUILD)/core/%.o: src/%.c $(wildcard include/vmm/*.h src/*.h)
 	@mkdir -p $(@D)
 	$(CC) $(CFLAGS_CORE) -c $< -o $@
 

@@ -21,7 +21,7 @@ CROSS_M7 := -mcpu=cortex-m7 -mthumb -mfpu=fpv5-d16 -mfloat-abi=hard
 
 M4F_OBJ := $(patsubst src/%.c,build/m4f/core/%.o,$(CORE_SRC))
 M7_OBJ := $(patsubst src/%.c,build/m7/core/%.o,$(CORE_SRC))
-CORE_HDR := $(wildcard include/vmm/*.h)
+CORE_HDR := $(wildcard include/vmm/*.h src/*.h)
 
 build/m4f/core/%.o: src/%.c $(CORE_HDR)
 	@mkdir -p $(@D)

@@ -17,10 +17,10 @@ FCMP_NAMES := $(patsubst src/%.c,%,$(CORE_SRC)) fw_wpcc float_driver
 # reached only through the drv_%.o pattern: keep them, or make deletes and rebuilds them each time
 .SECONDARY: $(foreach p,float double,$(foreach n,$(FCMP_NAMES),$(FCMP)/$(p)/$(n).o))
 
-$(FCMP)/float/%.o: src/%.c $(wildcard include/vmm/*.h)
+$(FCMP)/float/%.o: src/%.c $(wildcard include/vmm/*.h src/*.h)
 	@mkdir -p $(@D)
 	$(CC) $(FCMP_CFLAGS) -DVMM_REAL_FLOAT -c $< -o $@
-$(FCMP)/double/%.o: src/%.c $(wildcard include/vmm/*.h)
+$(FCMP)/double/%.o: src/%.c $(wildcard include/vmm/*.h src/*.h)
 	@mkdir -p $(@D)
 	$(CC) $(FCMP_CFLAGS) -c $< -o $@
 $(FCMP)/float/fw_wpcc.o: examples/firmware/wpcc.c examples/firmware/firmware.h $(wildcard include/vmm/*.h)

@@ -9,18 +9,12 @@
  * success.
  */
 #include "vmm/ekf.h"
+#include "linalg_inline.h"
 
 #define NX VMM_NX
 #define NY VMM_NY
 #define NV VMM_NV
 
-static int all_finite(const vmm_real *a, size_t n)
-{
-    size_t i;
-    for (i = 0; i < n; i++)
-        if (!VMM_ISFINITE(a[i])) return 0;
-    return 1;
-}
 
 /* Compressed rows of a 6 x 6 matrix: the nonzeros of row i are val[k], column col[k], for
  * k in [ptr[i], ptr[i+1]). The transition and Jacobians of the ship models are about half
@@ -45,42 +39,6 @@ static void csr6_from(csr6 *S, const vmm_real *A)
             }
     }
     S->ptr[NX] = (unsigned char)k;
-}
-
-/* In-place-safe Cholesky of a small SPD matrix A[n x n] (lower triangle read) into L. */
-static vmm_status chol_small(vmm_real *L, const vmm_real *A, size_t n)
-{
-    size_t i, j, k;
-    for (j = 0; j < n; j++) {
-        vmm_real d = A[j * n + j];
-        for (k = 0; k < j; k++) d -= L[j * n + k] * L[j * n + k];
-        if (!(d > VMM_R(0.0)) || !VMM_ISFINITE(d)) return VMM_ENOTPD;
-        d = VMM_SQRT(d);
-        L[j * n + j] = d;
-        for (i = j + 1; i < n; i++) {
-            vmm_real s = A[i * n + j];
-            for (k = 0; k < j; k++) s -= L[i * n + k] * L[j * n + k];
-            L[i * n + j] = s / d;
-        }
-        for (i = 0; i < j; i++) L[i * n + j] = VMM_R(0.0);
-    }
-    return VMM_OK;
-}
-
-/* Solves (L L^T) x = b in place, L[n x n] lower. */
-static void chol_solve_small(const vmm_real *L, vmm_real *b, size_t n)
-{
-    size_t i, k;
-    for (i = 0; i < n; i++) {
-        vmm_real s = b[i];
-        for (k = 0; k < i; k++) s -= L[i * n + k] * b[k];
-        b[i] = s / L[i * n + i];
-    }
-    for (i = n; i-- > 0;) {
-        vmm_real s = b[i];
-        for (k = i + 1; k < n; k++) s -= L[k * n + i] * b[k];
-        b[i] = s / L[i * n + i];
-    }
 }
 
 vmm_status vmm_ekf_wrap_angle(vmm_real *out, vmm_real a)
@@ -138,13 +96,13 @@ vmm_status vmm_ekf_init(vmm_ekf *ekf, const vmm_real *x0, const vmm_real *P0,
     size_t i, j;
     vmm_status st;
     if (!ekf || !x0 || !P0 || !Q || !R) return VMM_EINVAL;
-    if (!all_finite(x0, NX) || !all_finite(P0, NX * NX) || !all_finite(Q, NV * NV) ||
-        !all_finite(R, NY * NY))
+    if (!vmm_all_finite_(x0, NX) || !vmm_all_finite_(P0, NX * NX) || !vmm_all_finite_(Q, NV * NV) ||
+        !vmm_all_finite_(R, NY * NY))
         return VMM_ENONFINITE;
     for (i = 0; i < NX; i++)
         for (j = 0; j < NX; j++)
             Ps[i * NX + j] = VMM_R(0.5) * (P0[i * NX + j] + P0[j * NX + i]);
-    st = chol_small(L, Ps, NX);
+    st = vmm_chol_(L, Ps, NX);
     if (st != VMM_OK) return st;
     for (i = 0; i < NX; i++) ekf->x[i] = x0[i];
     for (i = 0; i < NX * NX; i++) ekf->P[i] = Ps[i];
@@ -251,7 +209,7 @@ static vmm_status predict_core(const vmm_ekf *ekf, vmm_dynamics_fn f, const void
     } else {
         return VMM_EINVAL;
     }
-    if (!all_finite(xn, NX) || !all_finite(A, NX * NX)) return VMM_ENONFINITE;
+    if (!vmm_all_finite_(xn, NX) || !vmm_all_finite_(A, NX * NX)) return VMM_ENONFINITE;
 
     /* T = A P; Pn = T A^T (upper triangle, mirrored) + dt^2 E Q E^T; A as compressed rows */
     csr6_from(&As, A);
@@ -274,7 +232,7 @@ static vmm_status predict_core(const vmm_ekf *ekf, vmm_dynamics_fn f, const void
             Pn[i * NX + j] = s;
             Pn[j * NX + i] = s;
         }
-    if (!all_finite(Pn, NX * NX)) return VMM_ENONFINITE;
+    if (!vmm_all_finite_(Pn, NX * NX)) return VMM_ENONFINITE;
     for (i = 0; i < NX; i++)
         if (!(Pn[i * NX + i] > VMM_R(0.0))) return VMM_ENOTPD;
     return VMM_OK;
@@ -360,14 +318,10 @@ static vmm_status update_core(const vmm_ekf *ekf, const vmm_real *x, const vmm_r
         for (l = 0; l < NY; l++)
             S[j * NY + l] = (on[j] && on[l]) ? P[j * NX + l] + ekf->R[j * NY + l]
                                              : (j == l ? VMM_R(1.0) : VMM_R(0.0));
-    st = chol_small(L, S, NY);
+    st = vmm_chol_(L, S, NY);
     if (st != VMM_OK) return st;
-    for (j = 0; j < NY; j++) {
-        vmm_real sum = nu[j];
-        for (l = 0; l < j; l++) sum -= L[j * NY + l] * w[l];
-        w[j] = sum / L[j * NY + j];
-        nis += w[j] * w[j];
-    }
+    vmm_trsv_lower_(w, L, nu, NY); /* the whitened innovation */
+    for (j = 0; j < NY; j++) nis += w[j] * w[j];
     if (!VMM_ISFINITE(nis)) return VMM_ENONFINITE;
 
     for (j = 0; j < NY; j++) {
@@ -382,7 +336,8 @@ static vmm_status update_core(const vmm_ekf *ekf, const vmm_real *x, const vmm_r
     /* K[i, :] = S^-1 Pc[i, :]  (K = P C^T S^-1, S symmetric) */
     for (i = 0; i < NX; i++) {
         for (j = 0; j < NY; j++) K[i * NY + j] = Pc[i * NY + j];
-        chol_solve_small(L, K + i * NY, NY);
+        vmm_trsv_lower_(K + i * NY, L, K + i * NY, NY);
+        vmm_trsv_lower_t_(K + i * NY, L, K + i * NY, NY);
     }
     /* KR = K R (K's padded columns are zero, so R's padded entries do not matter) */
     for (i = 0; i < NX; i++)
@@ -411,7 +366,7 @@ static vmm_status update_core(const vmm_ekf *ekf, const vmm_real *x, const vmm_r
             Pn[i * NX + q] = sum;
             Pn[q * NX + i] = sum;
         }
-    if (!all_finite(xn, NX) || !all_finite(Pn, NX * NX)) return VMM_ENONFINITE;
+    if (!vmm_all_finite_(xn, NX) || !vmm_all_finite_(Pn, NX * NX)) return VMM_ENONFINITE;
     if (!pd6(T, Pn)) return VMM_ENOTPD;
     for (i = 0; i < NX; i++) x_out[i] = xn[i];
     for (i = 0; i < NX * NX; i++) P_out[i] = Pn[i];

@@ -1,5 +1,6 @@
 /* linalg.c -- small dense linear algebra on flat row-major buffers (see vmm/linalg.h). */
 #include "vmm/linalg.h"
+#include "linalg_inline.h"
 
 vmm_status vmm_mat_mul(vmm_real *C, const vmm_real *A, const vmm_real *B, size_t n, size_t m, size_t p)
 {
@@ -73,55 +74,29 @@ vmm_status vmm_mat_symmetrize(vmm_real *A, size_t n)
     return VMM_OK;
 }
 
-/* Cholesky-Banachiewicz, row by row. Element (i, j), j <= i, of A is read exactly once, just
- * before L(i, j) is written at the same place, so L may alias A. */
 vmm_status vmm_chol(vmm_real *L, const vmm_real *A, size_t n)
 {
-    size_t i, j, k;
     if (!L || !A || n == 0) return VMM_EINVAL;
-    for (i = 0; i < n; i++) {
-        vmm_real *li = L + i * n;
-        for (j = 0; j <= i; j++) {
-            const vmm_real *lj = L + j * n;
-            vmm_real s = A[i * n + j];
-            for (k = 0; k < j; k++) s -= li[k] * lj[k];
-            if (i == j) {
-                if (!(s > VMM_R(0.0)) || !VMM_ISFINITE(s)) return VMM_ENOTPD;
-                li[i] = VMM_SQRT(s);
-            } else {
-                if (!VMM_ISFINITE(s)) return VMM_ENOTPD;
-                li[j] = s / lj[j];
-            }
-        }
-        for (j = i + 1; j < n; j++) li[j] = VMM_R(0.0);
-    }
-    return VMM_OK;
+    return vmm_chol_(L, A, n);
 }
 
 vmm_status vmm_trsv_lower(vmm_real *y, const vmm_real *L, const vmm_real *b, size_t n)
 {
-    size_t i, k;
+    size_t i;
     if (!y || !L || !b || n == 0) return VMM_EINVAL;
-    for (i = 0; i < n; i++) {
-        const vmm_real *li = L + i * n;
-        vmm_real s = b[i];
-        if (li[i] == VMM_R(0.0)) return VMM_ESINGULAR;
-        for (k = 0; k < i; k++) s -= li[k] * y[k];
-        y[i] = s / li[i];
-    }
+    for (i = 0; i < n; i++)
+        if (L[i * n + i] == VMM_R(0.0)) return VMM_ESINGULAR;
+    vmm_trsv_lower_(y, L, b, n);
     return VMM_OK;
 }
 
 vmm_status vmm_trsv_lower_t(vmm_real *x, const vmm_real *L, const vmm_real *y, size_t n)
 {
-    size_t i, k;
+    size_t i;
     if (!x || !L || !y || n == 0) return VMM_EINVAL;
-    for (i = n; i-- > 0;) {
-        vmm_real s = y[i];
+    for (i = 0; i < n; i++)
         if (L[i * n + i] == VMM_R(0.0)) return VMM_ESINGULAR;
-        for (k = i + 1; k < n; k++) s -= L[k * n + i] * x[k];
-        x[i] = s / L[i * n + i];
-    }
+    vmm_trsv_lower_t_(x, L, y, n);
     return VMM_OK;
 }
 

@@ -6,36 +6,9 @@
  */
 #include "vmm/rts.h"
 #include "vmm/ekf.h"
+#include "linalg_inline.h"
 
 #define NX VMM_NX
-
-static int all_finite(const vmm_real *a, size_t n)
-{
-    size_t i;
-    for (i = 0; i < n; i++)
-        if (!VMM_ISFINITE(a[i])) return 0;
-    return 1;
-}
-
-/* Cholesky of the symmetric A[6 x 6] (lower triangle read) into L (lower, upper zeroed). */
-static vmm_status chol6(vmm_real *L, const vmm_real *A)
-{
-    size_t i, j, k;
-    for (j = 0; j < NX; j++) {
-        vmm_real d = A[j * NX + j];
-        for (k = 0; k < j; k++) d -= L[j * NX + k] * L[j * NX + k];
-        if (!(d > VMM_R(0.0)) || !VMM_ISFINITE(d)) return VMM_ENOTPD;
-        d = VMM_SQRT(d);
-        L[j * NX + j] = d;
-        for (i = j + 1; i < NX; i++) {
-            vmm_real s = A[i * NX + j];
-            for (k = 0; k < j; k++) s -= L[i * NX + k] * L[j * NX + k];
-            L[i * NX + j] = s / d;
-        }
-        for (i = 0; i < j; i++) L[i * NX + j] = VMM_R(0.0);
-    }
-    return VMM_OK;
-}
 
 vmm_status vmm_rts_step(vmm_real *xs_k, vmm_real *Ps_k, vmm_real *G_out,
                         const vmm_real *xf_k, const vmm_real *Pf_k,
@@ -49,7 +22,7 @@ vmm_status vmm_rts_step(vmm_real *xs_k, vmm_real *Ps_k, vmm_real *G_out,
 
     if (!xs_k || !Ps_k || !xf_k || !Pf_k || !xp_k1 || !Pp_k1 || !A_k1 || !xs_k1 || !Ps_k1)
         return VMM_EINVAL;
-    st = chol6(L, Pp_k1);
+    st = vmm_chol_(L, Pp_k1, NX);
     if (st != VMM_OK) return st;
     /* Gt = A Pf (6 x 6; A's zeros skipped: the ship models' transitions are about half zeros),
        then column-wise solve Pp Gt = A Pf */
@@ -105,7 +78,7 @@ vmm_status vmm_rts_step(vmm_real *xs_k, vmm_real *Ps_k, vmm_real *G_out,
             D[i * NX + j] = s;
             D[j * NX + i] = s;
         }
-    if (!all_finite(xn, NX) || !all_finite(D, NX * NX)) return VMM_ENONFINITE;
+    if (!vmm_all_finite_(xn, NX) || !vmm_all_finite_(D, NX * NX)) return VMM_ENONFINITE;
     for (i = 0; i < NX; i++) xs_k[i] = xn[i];
     for (i = 0; i < NX * NX; i++) Ps_k[i] = D[i];
     if (G_out)
