@@ -97,7 +97,7 @@ vmm_status vmm_model_features(vmm_real *feat, size_t *nfeat, size_t *idx, const 
     st = vmm_model_monomials(vals, model, dof, prime);
     if (st != VMM_OK) return st;
     n = vmm_model_nterms(model, dof);
-    fl = dof == VMM_DOF_X ? model->flagX : dof == VMM_DOF_Y ? model->flagY : model->flagN;
+    fl = vmm_model_flags_c(model, dof);
     for (k = 0; k < n; k++)
         if (fl[k] == VMM_TERM_FREE) {
             if (idx) idx[j] = k;
@@ -105,11 +105,6 @@ vmm_status vmm_model_features(vmm_real *feat, size_t *nfeat, size_t *idx, const 
         }
     *nfeat = j;
     return VMM_OK;
-}
-
-static const unsigned char *flags_c(const vmm_model *m, int d)
-{
-    return d == VMM_DOF_X ? m->flagX : d == VMM_DOF_Y ? m->flagY : m->flagN;
 }
 
 vmm_status vmm_ident_init(vmm_ident *id, const vmm_system *sys)
@@ -125,7 +120,7 @@ vmm_status vmm_ident_init(vmm_ident *id, const vmm_system *sys)
     id->ntied = 0;
     id->nslow = 0;
     for (d = 0; d < 3; d++) {
-        const unsigned char *fl = flags_c(m, d);
+        const unsigned char *fl = vmm_model_flags_c(m, (vmm_dof)d);
         size_t n = vmm_model_nterms(m, (vmm_dof)d);
         id->nfree[d] = 0;
         for (k = 0; k < n; k++) {
@@ -152,7 +147,7 @@ static vmm_status sample_rows(vmm_real feat[3][VMM_MAX_TERMS], vmm_real lab[3][V
     vmm_status st = vmm_invdyn(F, prime, &id->sys, x, a, c);
     if (st != VMM_OK) return st;
     for (d = 0; d < 3; d++) {
-        const unsigned char *fl = flags_c(m, d);
+        const unsigned char *fl = vmm_model_flags_c(m, (vmm_dof)d);
         const vmm_real *coef = vmm_model_coef_c(m, (vmm_dof)d);
         size_t n = vmm_model_nterms(m, (vmm_dof)d);
         vmm_real y = F[d];
@@ -268,7 +263,7 @@ vmm_status vmm_ident_residual(vmm_real *resid, vmm_real *label, const vmm_system
     for (d = 0; d < 3; d++) resid[d] = F[d] - P[d];
     if (label) {
         for (d = 0; d < 3; d++) {
-            const unsigned char *fl = flags_c(model, d);
+            const unsigned char *fl = vmm_model_flags_c(model, (vmm_dof)d);
             const vmm_real *coef = vmm_model_coef_c(model, (vmm_dof)d);
             size_t n = vmm_model_nterms(model, (vmm_dof)d);
             st = vmm_model_monomials(vals, model, (vmm_dof)d, prime);

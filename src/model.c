@@ -138,6 +138,18 @@ unsigned char *vmm_model_flags(vmm_model *model, vmm_dof dof)
     return dof == VMM_DOF_X ? model->flagX : dof == VMM_DOF_Y ? model->flagY : model->flagN;
 }
 
+const vmm_real *vmm_model_se_c(const vmm_model *model, vmm_dof dof)
+{
+    if (!model) return NULL;
+    return dof == VMM_DOF_X ? model->seX : dof == VMM_DOF_Y ? model->seY : model->seN;
+}
+
+const unsigned char *vmm_model_flags_c(const vmm_model *model, vmm_dof dof)
+{
+    if (!model) return NULL;
+    return dof == VMM_DOF_X ? model->flagX : dof == VMM_DOF_Y ? model->flagY : model->flagN;
+}
+
 size_t vmm_model_nterms(const vmm_model *model, vmm_dof dof)
 {
     if (!model) return 0;

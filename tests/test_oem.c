@@ -56,7 +56,7 @@ static void perturbed(vmm_model *m, vmm_oem_span *sp, size_t n)
     *m = truth;
     for (d = 0; d < 3; d++) {
         vmm_real *c = vmm_model_coef(m, (vmm_dof)d);
-        const unsigned char *fl = d == 0 ? m->flagX : d == 1 ? m->flagY : m->flagN;
+        const unsigned char *fl = vmm_model_flags_c(m, (vmm_dof)d);
         for (k = 0; k < vmm_model_nterms(m, (vmm_dof)d); k++)
             if (fl[k] == VMM_TERM_FREE) c[k] *= (vmm_real)(i++ % 2 ? 0.95 : 1.05);
     }
@@ -128,7 +128,7 @@ static void test_exact_recovery(void **state)
         double worst_se = 0;
         for (d = 0; d < 3; d++) {
             const vmm_real *c = vmm_model_coef_c(&res.model, (vmm_dof)d), *t = vmm_model_coef_c(&truth, (vmm_dof)d);
-            const vmm_real *se = d == 0 ? res.model.seX : d == 1 ? res.model.seY : res.model.seN;
+            const vmm_real *se = vmm_model_se_c(&res.model, (vmm_dof)d);
             for (k = 0; k < vmm_model_nterms(&truth, (vmm_dof)d); k++) {
                 double s1 = (double)se[k] / sqrt(res.sigma2); /* the se if the misfit were the noise */
                 if (se[k] > 0 && fabs((double)(c[k] - t[k])) / s1 > worst_se) worst_se = fabs((double)(c[k] - t[k])) / s1;
@@ -207,7 +207,7 @@ static void test_se_against_scatter(void **state)
             size_t j;
             assert_int_equal(vmm_model_find_term(&res.model, names[k], &d, &j), VMM_OK);
             est[q][k] = (double)vmm_model_coef_c(&res.model, d)[j];
-            se[k] += (double)(d == 0 ? res.model.seX : d == 1 ? res.model.seY : res.model.seN)[j] / NREAL;
+            se[k] += (double)vmm_model_se_c(&res.model, d)[j] / NREAL;
         }
         for (r = 0; r < 2; r++) vmm_run_free(&noisy[r]);
     }

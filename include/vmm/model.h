@@ -91,6 +91,8 @@ vmm_real *vmm_model_coef(vmm_model *model, vmm_dof dof);
 const vmm_real *vmm_model_coef_c(const vmm_model *model, vmm_dof dof);
 vmm_real *vmm_model_se(vmm_model *model, vmm_dof dof);
 unsigned char *vmm_model_flags(vmm_model *model, vmm_dof dof);
+const vmm_real *vmm_model_se_c(const vmm_model *model, vmm_dof dof);
+const unsigned char *vmm_model_flags_c(const vmm_model *model, vmm_dof dof);
 size_t vmm_model_nterms(const vmm_model *model, vmm_dof dof);
 const vmm_term *vmm_model_terms(const vmm_model *model, vmm_dof dof);
 /* Set Y[k] = N[k] / x_r' (and se = se_N / |x_r'|) for every Y term flagged VMM_TERM_TIED,

@@ -277,7 +277,7 @@ static int structural_reduce(vmm_model *tmpl, char *note, size_t nsize)
             vmm_real feat[VMM_MAX_TERMS], prime[VMM_NPRIME], lab = 0;
             size_t idx[VMM_MAX_TERMS], nf = 0, i, k;
             int j;
-            unsigned char *fl = d == 0 ? tmpl->flagX : d == 1 ? tmpl->flagY : tmpl->flagN;
+            unsigned char *fl = vmm_model_flags(tmpl, (vmm_dof)d);
             (void)vmm_model_features(feat, &nf, idx, tmpl, (vmm_dof)d, (vmm_real[VMM_NPRIME]){1, 0, 0, 0, 0, 1});
             if (nf == 0 || vmm_lsq_init(acc, nf, 1) != VMM_OK) break;
             for (i = 0; i < 400; i++) {
@@ -583,8 +583,8 @@ void vmm_identify_fprint_table(FILE *f, const vmm_model *model)
     fprintf(f, "%-18s %14s %12s %12s\n", "name", "value", "se", "value*1000");
     for (d = 0; d < 3; d++) {
         const vmm_real *c = vmm_model_coef_c(model, (vmm_dof)d);
-        const vmm_real *se = d == 0 ? model->seX : d == 1 ? model->seY : model->seN;
-        const unsigned char *fl = d == 0 ? model->flagX : d == 1 ? model->flagY : model->flagN;
+        const vmm_real *se = vmm_model_se_c(model, (vmm_dof)d);
+        const unsigned char *fl = vmm_model_flags_c(model, (vmm_dof)d);
         size_t n = vmm_model_nterms(model, (vmm_dof)d);
         for (k = 0; k < n; k++) {
             char name[VMM_NAME_MAX];

@@ -187,8 +187,8 @@ static void print_table(FILE *f, const vmm_kvlcc2_result *res, const vmm_kvlcc2_
             "(se)", "ratio");
     for (d = 0; d < 3; d++) {
         const vmm_real *c = vmm_model_coef_c(m, (vmm_dof)d);
-        const vmm_real *se = d == 0 ? m->seX : d == 1 ? m->seY : m->seN;
-        const unsigned char *fl = d == 0 ? m->flagX : d == 1 ? m->flagY : m->flagN;
+        const vmm_real *se = vmm_model_se_c(m, (vmm_dof)d);
+        const unsigned char *fl = vmm_model_flags_c(m, (vmm_dof)d);
         size_t n = vmm_model_nterms(m, (vmm_dof)d);
         for (k = 0; k < n; k++) {
             char name[VMM_NAME_MAX];
@@ -199,7 +199,7 @@ static void print_table(FILE *f, const vmm_kvlcc2_result *res, const vmm_kvlcc2_
             else fprintf(f, "(%7.3f)", s);
             if (res->have_published) {
                 const vmm_real *pc = vmm_model_coef_c(&res->published, (vmm_dof)d);
-                const vmm_real *ps = d == 0 ? res->published.seX : d == 1 ? res->published.seY : res->published.seN;
+                const vmm_real *ps = vmm_model_se_c(&res->published, (vmm_dof)d);
                 double pv = 1000.0 * (double)pc[k];
                 fprintf(f, "   %12.3f ", pv);
                 if (fl[k] == VMM_TERM_FIXED) fprintf(f, "%9s", "(fixed)");

@@ -7,18 +7,13 @@
 #include <stdlib.h>
 #include <string.h>
 
-static const unsigned char *flags_of(const vmm_model *m, int d)
-{
-    return d == 0 ? m->flagX : d == 1 ? m->flagY : m->flagN;
-}
-
 static void free_terms(vmm_model_cov *mc, const vmm_model *model)
 {
     int d;
     size_t k;
     mc->n = 0;
     for (d = 0; d < 3; d++) {
-        const unsigned char *fl = flags_of(model, d);
+        const unsigned char *fl = vmm_model_flags_c(model, (vmm_dof)d);
         size_t n = vmm_model_nterms(model, (vmm_dof)d);
         mc->nfree[d] = 0;
         for (k = 0; k < n; k++)
@@ -62,7 +57,7 @@ void vmm_model_cov_from_se(vmm_model_cov *mc, const vmm_model *model)
     memset(mc, 0, sizeof *mc);
     free_terms(mc, model);
     for (d = 0; d < 3; d++) {
-        const vmm_real *se = d == 0 ? model->seX : d == 1 ? model->seY : model->seN;
+        const vmm_real *se = vmm_model_se_c(model, (vmm_dof)d);
         for (i = 0; i < mc->nfree[d]; i++) {
             double s = (double)se[mc->free_idx[d][i]];
             size_t q = vmm_model_cov_pos(mc, (vmm_dof)d, i);

@@ -433,7 +433,7 @@ int vmm_oem_refine(vmm_oem_result *res, const vmm_ship *ship, const vmm_model *s
     pm->m = *start;
     pm->nc = 0;
     for (d = 0; d < 3; d++) {
-        const unsigned char *fl = d == 0 ? pm->m.flagX : d == 1 ? pm->m.flagY : pm->m.flagN;
+        const unsigned char *fl = vmm_model_flags_c(&pm->m, (vmm_dof)d);
         size_t nt = vmm_model_nterms(&pm->m, (vmm_dof)d);
         out->nfree[d] = 0;
         for (j = 0; j < nt; j++)
@@ -588,7 +588,7 @@ int vmm_oem_refine(vmm_oem_result *res, const vmm_ship *ship, const vmm_model *s
         out->ncoef = pm->nc;
         for (j = 0; j < pm->nc; j++) {
             int dj = pm->d[j];
-            vmm_real *se = dj == 0 ? out->model.seX : dj == 1 ? out->model.seY : out->model.seN;
+            vmm_real *se = vmm_model_se(&out->model, (vmm_dof)dj);
             for (a = 0; a < np; a++) pt[a] = a == j ? 1 : 0;
             chol_solve(M, pt, np);
             for (a = 0; a < pm->nc; a++) out->cov[a * pm->nc + j] = out->sigma2 * pt[a] * dl[a] * dl[j];
