@@ -1,6 +1,7 @@
 /* src/host/collinearity.c -- multicollinearity report (method.md sec. 10) and the SuiteSparse
  * CHOLMOD cross-check of the dense Cholesky solution (vmm/host/identify.h). */
 #include "vmm/host/identify.h"
+#include "vmm/host/clock.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -185,14 +186,6 @@ done:
     return rc;
 }
 
-#include <time.h>
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 int vmm_identify_dump_design(const char *prefix, const vmm_identify_result *res, const vmm_ship *ship,
                              vmm_thrust_source src, vmm_err *err)
 {
@@ -239,13 +232,13 @@ int vmm_identify_dump_design(const char *prefix, const vmm_identify_result *res,
                 nrow++;
             }
         /* our accumulate + solve over exactly these rows, timed */
-        t0 = now_s();
+        t0 = vmm_wall_seconds();
         for (k = 0; k < 5; k++) {
             vmm_lsq_init(acc, p, 1);
             for (i = 0; i < nrow; i++) vmm_lsq_add(acc, rows + i * (p + 1), rows + i * (p + 1) + p);
             vmm_lsq_solve(lr, acc, NULL, 0);
         }
-        t_c = (now_s() - t0) / 5;
+        t_c = (vmm_wall_seconds() - t0) / 5;
         snprintf(path, sizeof path, "%s_%c.csv", prefix, "XYN"[d]);
         f = fopen(path, "w");
         if (!f) {

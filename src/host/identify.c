@@ -4,14 +4,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
-
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
+#include "vmm/host/clock.h"
 
 static void set_pass(vmm_filter_settings *s, double qu, double qv, double qr, double ep, double eps)
 {
@@ -479,7 +472,7 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
                         vmm_status_str(st));
             goto done;
         }
-        t0 = now_s();
+        t0 = vmm_wall_seconds();
         free_data(res->data, nruns);
         for (r = 0; r < nruns; r++) {
             if (o->progress)
@@ -491,9 +484,9 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
                 goto done;
             }
         }
-        res->t_filter += now_s() - t0;
+        res->t_filter += vmm_wall_seconds() - t0;
         res->filter_model = fmodel;
-        t0 = now_s();
+        t0 = vmm_wall_seconds();
         if (o->progress) fprintf(stderr, "pass %d/%d: regression (%s)\n", pass, o->passes, vmm_model_kind_name(o->kind));
         if (vmm_identify_regress(&res->model, res->reg, res->r2, &res->nsamples, &res->nslow, ship,
                                  o->kind, &init, o->thrust_source, res->data, nruns, o->rank_tol,
@@ -517,7 +510,7 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
                 snprintf(res->filter_dropped, sizeof res->filter_dropped, "%s", fdropped);
             }
         }
-        res->t_regress += now_s() - t0;
+        res->t_regress += vmm_wall_seconds() - t0;
     }
     {
         vmm_ident *id = malloc(sizeof *id);
@@ -559,11 +552,11 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
             for (j = 0; j < 6; j++) spans[r].x_init[j] = (double)dd->x[j];
         }
         if (o->progress) fprintf(stderr, "output-error refinement of the %s on %zu runs\n", vmm_model_kind_name(o->kind), nruns);
-        t0 = now_s();
+        t0 = vmm_wall_seconds();
         orc = vmm_oem_refine(&res->oem, ship, &res->model, o->thrust_source, spans, nruns, &oo, err);
         free(spans);
         if (orc) goto done;
-        res->t_oem = now_s() - t0;
+        res->t_oem = vmm_wall_seconds() - t0;
         res->model = res->oem.model;
         res->refined = 1;
     }

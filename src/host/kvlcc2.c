@@ -8,7 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-#include <time.h>
+#include "vmm/host/clock.h"
 
 #include "vmm/host/hsva.h"
 #include "vmm/host/identify.h"
@@ -21,13 +21,6 @@ const char *const vmm_kvlcc2_runs[VMM_KVLCC2_NRUNS] = {
 };
 
 #define DEG (3.14159265358979323846 / 180.0)
-
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 void vmm_kvlcc2_opts_default(vmm_kvlcc2_opts *o)
 {
@@ -277,7 +270,7 @@ int vmm_kvlcc2_run(vmm_kvlcc2_result *res, const vmm_kvlcc2_opts *o, FILE *f, vm
     vmm_ship base;
     vmm_open_water ow;
     vmm_wake_fit *wf = NULL;
-    double t0 = now_s(), t;
+    double t0 = vmm_wall_seconds(), t;
     int i, rc = -1, ntrain = o->ntrain > 0 && o->ntrain < VMM_KVLCC2_NRUNS ? o->ntrain : VMM_KVLCC2_NRUNS - 1;
     const int val = VMM_KVLCC2_NRUNS - 1;
     char p[1024];
@@ -309,10 +302,10 @@ int vmm_kvlcc2_run(vmm_kvlcc2_result *res, const vmm_kvlcc2_opts *o, FILE *f, vm
             if (vmm_hsva_read(&raw[i], p, err)) goto done;
         }
     }
-    res->t_load = now_s() - t0;
+    res->t_load = vmm_wall_seconds() - t0;
 
     /* propeller model */
-    t = now_s();
+    t = vmm_wall_seconds();
     snprintf(p, sizeof p, "%s/open_water_characteristics.csv", o->data_dir);
     if (vmm_open_water_read(&ow, p, err) || vmm_kt_fit(res->kt, res->kt_se, NULL, ow.J, ow.KT, ow.n, err))
         goto done;
@@ -335,10 +328,10 @@ int vmm_kvlcc2_run(vmm_kvlcc2_result *res, const vmm_kvlcc2_opts *o, FILE *f, vm
     res->ship_final = base;
     vmm_ship_set_propeller(&res->ship_train, res->kt, &res->wake_train);
     vmm_ship_set_propeller(&res->ship_final, res->kt, &res->wake_final);
-    res->t_propeller = now_s() - t;
+    res->t_propeller = vmm_wall_seconds() - t;
 
     /* identification */
-    t = now_s();
+    t = vmm_wall_seconds();
     for (i = 0; i < VMM_KVLCC2_NRUNS; i++) rp[i] = &raw[i];
     if (identify_set(&res->train, res->r2_train, &res->nsamples_train, &res->ship_train, rp, names,
                      (size_t)ntrain, o, err)) {
@@ -351,10 +344,10 @@ int vmm_kvlcc2_run(vmm_kvlcc2_result *res, const vmm_kvlcc2_opts *o, FILE *f, vm
         vmm_err_prefix(err, "final model");
         goto done;
     }
-    res->t_identify = now_s() - t;
+    res->t_identify = vmm_wall_seconds() - t;
 
     /* validation */
-    t = now_s();
+    t = vmm_wall_seconds();
     if (vmm_kvlcc2_replay_rmse(&res->rmse_val, &val_track, &res->ship_train, &res->train, &sm[val],
                                &raw[val], names[val], err)) {
         vmm_err_prefix(err, "validation (training model)");
@@ -377,10 +370,10 @@ int vmm_kvlcc2_run(vmm_kvlcc2_result *res, const vmm_kvlcc2_opts *o, FILE *f, vm
         vmm_err_prefix(err, "validation (final model)");
         goto done;
     }
-    res->t_validate = now_s() - t;
+    res->t_validate = vmm_wall_seconds() - t;
 
     /* predictions */
-    t = now_s();
+    t = vmm_wall_seconds();
     if (o->final_model) {
         if (predict_all(res, 0, &res->ship_final, &res->final, o, err)) {
             vmm_err_prefix(err, "prediction (identified model)");
@@ -395,10 +388,10 @@ int vmm_kvlcc2_run(vmm_kvlcc2_result *res, const vmm_kvlcc2_opts *o, FILE *f, vm
             }
         }
     }
-    res->t_predict = now_s() - t;
+    res->t_predict = vmm_wall_seconds() - t;
 
     if (o->out_dir && write_outputs(res, o, &val_track, err)) goto done;
-    res->t_total = now_s() - t0;
+    res->t_total = vmm_wall_seconds() - t0;
     if (f) {
         print_report(f, res, o);
         fprintf(f, "\ntimes: load %.2f s, propeller %.2f s, identification %.2f s, validation %.2f s, "

@@ -184,14 +184,35 @@ static int chol_psd(double *L, const double *C, size_t p, double *jitter)
     return -1;
 }
 
-int vmm_mc_init(vmm_mc *mc, const vmm_model *mean, const vmm_model_cov *cov, vmm_err *err)
+/* factors mc->cov (already in place) */
+static int mc_factor(vmm_mc *mc, const vmm_model *mean, vmm_err *err)
 {
-    memset(mc, 0, sizeof *mc);
     mc->mean = *mean;
-    mc->cov = *cov;
-    if (cov->n && chol_psd(mc->L, cov->cov, cov->n, &mc->jitter))
+    mc->jitter = 0;
+    memset(mc->L, 0, sizeof mc->L);
+    if (mc->cov.n && chol_psd(mc->L, mc->cov.cov, mc->cov.n, &mc->jitter))
         return vmm_err_set(err, "the coefficient covariance is not positive semidefinite");
     return 0;
+}
+
+int vmm_mc_init(vmm_mc *mc, const vmm_model *mean, const vmm_model_cov *cov, vmm_err *err)
+{
+    if (cov != &mc->cov) mc->cov = *cov;
+    return mc_factor(mc, mean, err);
+}
+
+int vmm_mc_init_params(vmm_mc *mc, const vmm_model *mean, const char *params_path, int *from_se,
+                       char *cov_path, size_t size, vmm_err *err)
+{
+    char cpath[4096];
+    int st;
+    snprintf(cpath, sizeof cpath, "%s.cov", params_path);
+    if (cov_path && size) snprintf(cov_path, size, "%s", cpath);
+    st = vmm_model_cov_read(&mc->cov, mean, cpath, err);
+    if (st < 0) return -1;
+    if (st == 1) vmm_model_cov_from_se(&mc->cov, mean);
+    if (from_se) *from_se = st == 1;
+    return mc_factor(mc, mean, err);
 }
 
 int vmm_mc_draw(vmm_model *out, const vmm_mc *mc, vmm_rng *rng)
@@ -235,15 +256,14 @@ int vmm_predict_monte_carlo(FILE *f, const vmm_system *sys, const vmm_manoeuvre 
 {
     static const char *const tnames[3] = {"advance", "transfer", "tactical_diameter"};
     static const char *const znames[2] = {"first_overshoot", "second_overshoot"};
-    vmm_model_cov *mc = malloc(sizeof *mc);
     vmm_mc *m = malloc(sizeof *m);
     vmm_system *s = malloc(sizeof *s);
     double *vals[3] = {NULL, NULL, NULL};
     char cpath[4096];
     vmm_rng rng;
-    int i, k, nm = man->kind == VMM_MAN_ZIGZAG ? 2 : 3, rc = -1, st;
+    int i, k, nm = man->kind == VMM_MAN_ZIGZAG ? 2 : 3, rc = -1, from_se = 0;
     size_t nok = 0, nfail = 0;
-    if (!mc || !m || !s) {
+    if (!m || !s) {
         vmm_err_set(err, "out of memory");
         goto done;
     }
@@ -256,16 +276,11 @@ int vmm_predict_monte_carlo(FILE *f, const vmm_system *sys, const vmm_manoeuvre 
             vmm_err_set(err, "out of memory");
             goto done;
         }
-    snprintf(cpath, sizeof cpath, "%s.cov", params_path);
-    st = vmm_model_cov_read(mc, &sys->model, cpath, err);
-    if (st < 0) goto done;
-    if (st == 1) {
-        vmm_model_cov_from_se(mc, &sys->model);
+    if (vmm_mc_init_params(m, &sys->model, params_path, &from_se, cpath, sizeof cpath, err)) goto done;
+    if (from_se)
         fprintf(f, "# covariance: the standard errors of %s (no %s; correlations ignored)\n", params_path, cpath);
-    } else {
+    else
         fprintf(f, "# covariance: %s\n", cpath);
-    }
-    if (vmm_mc_init(m, &sys->model, mc, err)) goto done;
     vmm_rng_seed(&rng, seed);
     for (i = 0; i < n; i++) {
         vmm_model draw;
@@ -306,7 +321,6 @@ int vmm_predict_monte_carlo(FILE *f, const vmm_system *sys, const vmm_manoeuvre 
     rc = 0;
 done:
     for (k = 0; k < 3; k++) free(vals[k]);
-    free(mc);
     free(m);
     free(s);
     return rc;

@@ -9,19 +9,12 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
+#include "vmm/host/clock.h"
 
 #include "vmm/invdyn.h"
 #include "vmm/host/identify.h" /* vmm_run_controls */
 
 #define OEM_PI 3.14159265358979323846
-
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 void vmm_oem_opts_default(vmm_oem_opts *o)
 {
@@ -393,7 +386,7 @@ int vmm_oem_refine(vmm_oem_result *res, const vmm_ship *ship, const vmm_model *s
     work wk;
     double *p = NULL, *pt = NULL, *A = NULL, *M = NULL, *g = NULL, *dl = NULL, *cols = NULL, *scratch = NULL;
     double **Rb = NULL, **Rt = NULL;
-    double J, Jt, lambda = 1e-3, t0 = now_s(), t_fail = 0, w2;
+    double J, Jt, lambda = 1e-3, t0 = vmm_wall_seconds(), t_fail = 0, w2;
     size_t r, j, d, np = 0, nmax = 0, nobs = 0, bad_run = 0, piv;
     vmm_status st = VMM_OK;
     vmm_oem_result *out = NULL;
@@ -601,7 +594,7 @@ int vmm_oem_refine(vmm_oem_result *res, const vmm_ship *ship, const vmm_model *s
         for (j = 0; j < 6; j++) out->x_init[r * 6 + j] = p[pm->nc + 6 * r + j];
     }
     out->nruns = nruns;
-    w2 = now_s() - t0;
+    w2 = vmm_wall_seconds() - t0;
     out->seconds = w2;
     vmm_oem_result_free(res);
     *res = *out;

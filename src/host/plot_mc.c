@@ -13,18 +13,16 @@ int vmm_plot_monte_carlo(const char *out, const vmm_system *sys, const vmm_manoe
                          const char *label, const vmm_plot_opts *popts, int keep_csv,
                          size_t *nfailed, vmm_err *err)
 {
-    vmm_model_cov *mc = malloc(sizeof *mc);
     vmm_mc *m = malloc(sizeof *m);
     vmm_system *s = malloc(sizeof *s);
     vmm_run wide;
     vmm_manoeuvre mi = *man;
     vmm_rng rng;
-    char cpath[4096];
     size_t nok = 0, nfail = 0;
-    int i, st, rc = -1, ct;
+    int i, rc = -1, ct;
     double T;
     vmm_run_init(&wide);
-    if (!mc || !m || !s) {
+    if (!m || !s) {
         vmm_err_set(err, "out of memory");
         goto done;
     }
@@ -42,11 +40,7 @@ int vmm_plot_monte_carlo(const char *out, const vmm_system *sys, const vmm_manoe
         goto done;
     }
     T = VMM_RUN_AT(&wide, wide.n - 1, ct);
-    snprintf(cpath, sizeof cpath, "%s.cov", params_path);
-    st = vmm_model_cov_read(mc, &sys->model, cpath, err);
-    if (st < 0) goto done;
-    if (st == 1) vmm_model_cov_from_se(mc, &sys->model);
-    if (vmm_mc_init(m, &sys->model, mc, err)) goto done;
+    if (vmm_mc_init_params(m, &sys->model, params_path, NULL, NULL, 0, err)) goto done;
     vmm_rng_seed(&rng, seed);
     for (i = 0; i < n; i++) {
         vmm_model draw;
@@ -82,7 +76,6 @@ int vmm_plot_monte_carlo(const char *out, const vmm_system *sys, const vmm_manoe
     rc = 0;
 done:
     vmm_run_free(&wide);
-    free(mc);
     free(m);
     free(s);
     return rc;

@@ -209,6 +209,12 @@ typedef struct vmm_mc {
     double jitter;
 } vmm_mc;
 int vmm_mc_init(vmm_mc *mc, const vmm_model *mean, const vmm_model_cov *cov, vmm_err *err);
+/* vmm_mc_init with the covariance kept beside a parameter file: params_path + ".cov" when it
+ * exists, else the model's standard errors, diagonal (*from_se = 1; from_se may be NULL). The
+ * covariance file's path goes to cov_path[size] (may be NULL). -1 with err on a malformed file
+ * or a covariance that is not positive semidefinite. */
+int vmm_mc_init_params(vmm_mc *mc, const vmm_model *mean, const char *params_path, int *from_se,
+                       char *cov_path, size_t size, vmm_err *err);
 /* One draw: every free coefficient from N(mean, cov) (vmm_rng_mvn), then the tied Y terms
  * follow their N counterparts (vmm_model_apply_ties). */
 int vmm_mc_draw(vmm_model *out, const vmm_mc *mc, vmm_rng *rng);

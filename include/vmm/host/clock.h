@@ -1,0 +1,11 @@
+/*
+ * vmm/host/clock.h -- wall-clock time for the host layer's timing figures (identification
+ * phases, the KVLCC2 job, the collinearity report's CHOLMOD time).
+ */
+#ifndef VMM_HOST_CLOCK_H
+#define VMM_HOST_CLOCK_H
+
+/* Seconds of CLOCK_MONOTONIC (an arbitrary origin: use differences). */
+double vmm_wall_seconds(void);
+
+#endif
