@@ -106,14 +106,14 @@ int main(void)
         vmm_identify_opts oo = o;
         oo.output_error = 1;
         if (vmm_identify(res, &ship, rp, files, NR, &oo, &err)) goto fail;
-        printf("identify_output_error_per_sample %.3f us\n", 1e6 * res->t_oem / (double)nsamp);
+        printf("identify_output_error_per_sample %.3f us\n", 1e6 * res->oem.seconds / (double)nsamp);
         printf("identify_output_error_iterations %d iterations\n", res->oem.iterations);
         /* each iteration simulates every run once per free coefficient and per own initial state,
            plus the trial steps: per simulated sample */
         printf("identify_output_error_per_simulated_sample %.1f ns\n",
-               1e9 * res->t_oem /
+               1e9 * res->oem.seconds /
                    ((double)res->oem.iterations + 1) / ((double)(res->oem.nparam - 6 * NR) + 7) / (double)nsamp);
-        printf("identify_output_error_seconds %.2f s\n", res->t_oem);
+        printf("identify_output_error_seconds %.2f s\n", res->oem.seconds);
     }
     vmm_identify_result_free(res);
     for (r = 0; r < NR; r++) vmm_run_free(&runs[r]);

@@ -552,11 +552,9 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
             for (j = 0; j < 6; j++) spans[r].x_init[j] = (double)dd->x[j];
         }
         if (o->progress) fprintf(stderr, "output-error refinement of the %s on %zu runs\n", vmm_model_kind_name(o->kind), nruns);
-        t0 = vmm_wall_seconds();
         orc = vmm_oem_refine(&res->oem, ship, &res->model, o->thrust_source, spans, nruns, &oo, err);
         free(spans);
         if (orc) goto done;
-        res->t_oem = vmm_wall_seconds() - t0;
         res->model = res->oem.model;
         res->refined = 1;
     }

@@ -194,9 +194,9 @@ typedef struct work {
     vmm_system *sys;
 } work;
 
-/* J = sum of squares over all runs at p; base residuals into R[r] (may be NULL). -1 when a
- * simulation fails (run index, time and status out). */
-static int cost_at(double *J, double **R, double *scratch, const work *wk, const double *p, size_t *bad_run,
+/* J = sum of squares over all runs at p, the residuals into R[r]. -1 when a simulation fails
+ * (run index, time and status out). */
+static int cost_at(double *J, double *const *R, const work *wk, const double *p, size_t *bad_run,
                    double *t_fail, vmm_status *st)
 {
     vmm_model m;
@@ -209,7 +209,7 @@ static int cost_at(double *J, double **R, double *scratch, const work *wk, const
     }
     *J = 0;
     for (r = 0; r < wk->nruns; r++) {
-        double *res = R ? R[r] : scratch;
+        double *res = R[r];
         if (residuals(res, wk->sys, &wk->runs[r], p + wk->pm->nc + 6 * r, wk->w, t_fail, st)) {
             *bad_run = r;
             return -1;
@@ -384,9 +384,9 @@ int vmm_oem_refine(vmm_oem_result *res, const vmm_ship *ship, const vmm_model *s
     orun *runs = NULL;
     pmap *pm = NULL;
     work wk;
-    double *p = NULL, *pt = NULL, *A = NULL, *M = NULL, *g = NULL, *dl = NULL, *cols = NULL, *scratch = NULL;
+    double *p = NULL, *pt = NULL, *A = NULL, *M = NULL, *g = NULL, *dl = NULL, *cols = NULL;
     double **Rb = NULL, **Rt = NULL;
-    double J, Jt, lambda = 1e-3, t0 = vmm_wall_seconds(), t_fail = 0, w2;
+    double J, Jt, lambda = 1e-3, t0 = vmm_wall_seconds(), t_fail = 0;
     size_t r, j, d, np = 0, nmax = 0, nobs = 0, bad_run = 0, piv;
     vmm_status st = VMM_OK;
     vmm_oem_result *out = NULL;
@@ -401,6 +401,7 @@ int vmm_oem_refine(vmm_oem_result *res, const vmm_ship *ship, const vmm_model *s
     runs = calloc(nruns, sizeof *runs);
     pm = malloc(sizeof *pm);
     out = malloc(sizeof *out);
+    if (out) vmm_oem_result_init(out);
     wk.sys = malloc(sizeof *wk.sys);
     Rb = calloc(nruns, sizeof *Rb);
     Rt = calloc(nruns, sizeof *Rt);
@@ -408,7 +409,6 @@ int vmm_oem_refine(vmm_oem_result *res, const vmm_ship *ship, const vmm_model *s
         vmm_err_set(err, "out of memory");
         goto done;
     }
-    vmm_oem_result_init(out);
     for (r = 0; r < nruns; r++) {
         if (load_span(&runs[r], &spans[r], need_thrust, src, err)) {
             vmm_err_prefix(err, "output-error refinement");
@@ -449,11 +449,10 @@ int vmm_oem_refine(vmm_oem_result *res, const vmm_ship *ship, const vmm_model *s
     g = malloc(np * sizeof *g);
     dl = malloc(np * sizeof *dl);
     cols = malloc((pm->nc + 6) * 3 * nmax * sizeof *cols);
-    scratch = malloc(3 * nmax * sizeof *scratch);
     out->rmse_start = malloc(nruns * sizeof(double));
     out->rmse = malloc(nruns * sizeof(double));
     out->x_init = malloc(nruns * 6 * sizeof(double));
-    if (!p || !pt || !A || !M || !g || !dl || !cols || !scratch || !out->rmse_start || !out->rmse || !out->x_init) {
+    if (!p || !pt || !A || !M || !g || !dl || !cols || !out->rmse_start || !out->rmse || !out->x_init) {
         vmm_err_set(err, "out of memory");
         goto done;
     }
@@ -481,7 +480,7 @@ int vmm_oem_refine(vmm_oem_result *res, const vmm_ship *ship, const vmm_model *s
     wk.pm = pm;
     wk.w[0] = wk.w[1] = o->sigma_pos;
     wk.w[2] = o->sigma_psi;
-    if (cost_at(&J, Rb, scratch, &wk, p, &bad_run, &t_fail, &st)) {
+    if (cost_at(&J, Rb, &wk, p, &bad_run, &t_fail, &st)) {
         sim_fail(err, "the start model's simulation", runs[bad_run].name, t_fail, st);
         goto done;
     }
@@ -512,7 +511,7 @@ int vmm_oem_refine(vmm_oem_result *res, const vmm_ship *ship, const vmm_model *s
             memcpy(dl, g, np * sizeof *dl);
             chol_solve(M, dl, np);
             for (i = 0; i < np; i++) pt[i] = p[i] + dl[i];
-            if (cost_at(&Jt, Rt, scratch, &wk, pt, &bad_run, &t_fail, &st) || !(Jt < J)) {
+            if (cost_at(&Jt, Rt, &wk, pt, &bad_run, &t_fail, &st) || !(Jt < J)) {
                 lambda *= 10;
                 continue;
             }
@@ -594,8 +593,7 @@ int vmm_oem_refine(vmm_oem_result *res, const vmm_ship *ship, const vmm_model *s
         for (j = 0; j < 6; j++) out->x_init[r * 6 + j] = p[pm->nc + 6 * r + j];
     }
     out->nruns = nruns;
-    w2 = vmm_wall_seconds() - t0;
-    out->seconds = w2;
+    out->seconds = vmm_wall_seconds() - t0;
     vmm_oem_result_free(res);
     *res = *out;
     out->rmse_start = out->rmse = out->x_init = NULL;
@@ -619,6 +617,5 @@ done:
     free(g);
     free(dl);
     free(cols);
-    free(scratch);
     return rc;
 }

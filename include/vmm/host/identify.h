@@ -93,7 +93,6 @@ typedef struct vmm_identify_result {
     size_t nruns;
     vmm_ident_data *data;         /* [nruns] the last pass's smoothed runs (freed by _free) */
     double t_filter, t_regress;   /* wall-clock seconds spent filtering+smoothing, regressing */
-    double t_oem;                 /* and in the output-error refinement (0 without) */
     char warning[256];            /* non-fatal notes (e.g. filter model fell back) */
     char dropped[256];            /* terms fixed at 0 as collinear (structural, or with
                                      drop_collinear the data's; see _regress) */
