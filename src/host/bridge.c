@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "vmm/host/bridge.h"
+#include "vmm/host/num.h"
 #include "vmm/rk4.h"
 
 typedef struct sample {
@@ -273,19 +274,13 @@ int vmm_bridge_predict(vmm_bridge *b, vmm_lcm_prediction *p)
 }
 
 /* ---- filter ---- */
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
 /* The median step of the buffered samples [s] (as vmm_filter_run's median over a run). */
 static double median_step(const vmm_bridge *b)
 {
     double d[VMM_BRIDGE_INIT_MAX];
     int i, m = b->nbuf - 1;
     for (i = 0; i < m; i++) d[i] = (double)(b->buf[i + 1].utime - b->buf[i].utime) / 1e6;
-    qsort(d, (size_t)m, sizeof d[0], cmp_double);
+    qsort(d, (size_t)m, sizeof d[0], vmm_cmp_double);
     return m % 2 ? d[m / 2] : 0.5 * (d[m / 2 - 1] + d[m / 2]);
 }
 

@@ -2,6 +2,7 @@
  * filter.c -- the whole-run EKF + RTS pipeline of vmm/host/filter.h (method.md sec. 7, 8).
  */
 #include "vmm/host/filter.h"
+#include "vmm/host/num.h"
 
 #include <errno.h>
 #include <math.h>
@@ -126,12 +127,6 @@ void vmm_filter_covariances(vmm_real *Q, vmm_real *R, vmm_real *P0, const vmm_fi
     }
 }
 
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
-}
-
 int vmm_err_prefix_run(vmm_err *err, const char *path, const vmm_run *run)
 {
     size_t ks;
@@ -148,15 +143,10 @@ double vmm_median_dt(const double *t, size_t n)
     d = malloc((n - 1) * sizeof *d);
     if (!d) return NAN;
     for (i = 0; i + 1 < n; i++) d[i] = t[i + 1] - t[i];
-    qsort(d, n - 1, sizeof *d, cmp_double);
+    qsort(d, n - 1, sizeof *d, vmm_cmp_double);
     m = (n - 1) % 2 ? d[(n - 1) / 2] : 0.5 * (d[(n - 1) / 2 - 1] + d[(n - 1) / 2]);
     free(d);
     return m;
-}
-
-static double wrap_pi(double a)
-{
-    return a - 2.0 * M_PI * floor((a + M_PI) / (2.0 * M_PI));
 }
 
 int vmm_filter_initial_state(vmm_real *x, double *cov, const double *t, const double *z,
@@ -174,7 +164,7 @@ int vmm_filter_initial_state(vmm_real *x, double *cov, const double *t, const do
         tm += t[i];
         xm += zi[0];
         ym += zi[1];
-        pm += psi0 + wrap_pi(zi[2] - psi0);
+        pm += psi0 + vmm_wrap_pi(zi[2] - psi0);
         m++;
     }
     if (m < 2) return vmm_err_set(err, "fewer than two samples with x0, y0 and psi: no initial state");
@@ -193,7 +183,7 @@ int vmm_filter_initial_state(vmm_real *x, double *cov, const double *t, const do
             stt += dt * dt;
             sx += dt * (zi[0] - xm);
             sy += dt * (zi[1] - ym);
-            sp += dt * (psi0 + wrap_pi(zi[2] - psi0) - pm);
+            sp += dt * (psi0 + vmm_wrap_pi(zi[2] - psi0) - pm);
             j++;
         }
     }

@@ -1,6 +1,7 @@
 /* src/host/montecarlo.c -- coefficient covariances beside parameter files, and Monte Carlo
  * draws from N(mean, covariance) with tied terms following N (method.md sec. 10). */
 #include "vmm/host/identify.h"
+#include "vmm/host/num.h"
 
 #include <errno.h>
 #include <math.h>
@@ -235,12 +236,6 @@ int vmm_mc_draw(vmm_model *out, const vmm_mc *mc, vmm_rng *rng)
     return vmm_model_apply_ties(out) == VMM_OK ? 0 : -1;
 }
 
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y ? 1 : 0;
-}
-
 static double percentile(const double *sorted, size_t n, double p)
 {
     double pos = p / 100.0 * (double)(n - 1);
@@ -313,7 +308,7 @@ int vmm_predict_monte_carlo(FILE *f, const vmm_system *sys, const vmm_manoeuvre 
         const char *name = nm == 3 ? tnames[k] : znames[k];
         for (j = 0; j < nok; j++) mean += vals[k][j];
         mean /= (double)nok;
-        qsort(vals[k], nok, sizeof *vals[k], cmp_double);
+        qsort(vals[k], nok, sizeof *vals[k], vmm_cmp_double);
         fprintf(f, "%s_mean %.6g\n%s_p2.5 %.6g\n%s_p97.5 %.6g\n", name, mean, name, percentile(vals[k], nok, 2.5),
                 name, percentile(vals[k], nok, 97.5));
     }

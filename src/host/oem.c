@@ -4,6 +4,7 @@
  * the measured controls.
  */
 #include "vmm/host/oem.h"
+#include "vmm/host/num.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -69,13 +70,6 @@ static void pmap_put(vmm_model *m, const pmap *pm, const double *p)
     (void)vmm_model_apply_ties(m);
 }
 
-static double wrap_pi(double a)
-{
-    a = fmod(a + OEM_PI, 2 * OEM_PI);
-    if (a < 0) a += 2 * OEM_PI;
-    return a - OEM_PI;
-}
-
 /* Weighted residuals res[n*3] of run o simulated from x_init with sys. On failure -1 with
  * *t_fail and *st (the step that failed). */
 static int residuals(double *res, const vmm_system *sys, const orun *o, const double *x_init,
@@ -90,7 +84,7 @@ static int residuals(double *res, const vmm_system *sys, const orun *o, const do
         /* a missing measurement (NaN) has no residual */
         res[i * 3 + 0] = isnan(z[0]) ? 0 : (z[0] - (double)x[0]) / w[0];
         res[i * 3 + 1] = isnan(z[1]) ? 0 : (z[1] - (double)x[1]) / w[1];
-        res[i * 3 + 2] = isnan(z[2]) ? 0 : wrap_pi(z[2] - (double)x[2]) / w[2];
+        res[i * 3 + 2] = isnan(z[2]) ? 0 : vmm_wrap_pi(z[2] - (double)x[2]) / w[2];
         if (!isfinite(res[i * 3 + 0]) || !isfinite(res[i * 3 + 1]) || !isfinite(res[i * 3 + 2])) {
             *t_fail = o->t[i];
             *st = VMM_ENONFINITE;
