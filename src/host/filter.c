@@ -40,18 +40,6 @@ int vmm_filter_settings_check(const vmm_filter_settings *s, vmm_err *err)
     return 0;
 }
 
-static int parse_double(double *v, const char *s)
-{
-    char *end;
-    double d;
-    if (!*s) return -1;
-    d = strtod(s, &end);
-    while (*end == ' ' || *end == '\t' || *end == '\r') end++;
-    if (*end || !isfinite(d)) return -1;
-    *v = d;
-    return 0;
-}
-
 int vmm_filter_settings_read(vmm_filter_settings *s, const char *path, vmm_err *err)
 {
     FILE *f = fopen(path, "r");
@@ -79,7 +67,7 @@ int vmm_filter_settings_read(vmm_filter_settings *s, const char *path, vmm_err *
             }
             continue;
         }
-        if (parse_double(&v, value)) {
+        if (vmm_parse_number(&v, value, strlen(value), 0, NULL)) {
             fclose(f);
             return vmm_err_set(err, "%s:%d: field '%s': '%s' is not a finite number", path, lineno, name, value);
         }
