@@ -1,0 +1,61 @@
+/*
+ * vmm/host/ofile.h -- output files that are never half-written.
+ *
+ * Every file vmm writes goes through a vmm_ofile: the data are written to a temporary file in
+ * the destination's directory (".NAME.XXXXXX", so the rename cannot cross file systems), every
+ * write is checked, and vmm_ofile_commit flushes, fsyncs, renames it over the destination and
+ * fsyncs the directory. Until the commit the old file (if any) is untouched: a full disk, an
+ * unwritable directory, a failed write or a process killed mid-write leaves it as it was (a
+ * killed process may leave its ".NAME.XXXXXX" temporary behind, never a truncated NAME).
+ * The path "-" is standard output: written directly, flushed and checked at the commit.
+ *
+ * Usage:
+ *     vmm_ofile o;
+ *     if (vmm_ofile_open(&o, path, err)) return -1;
+ *     fprintf(o.f, ...);                   (any stdio writes to o.f)
+ *     if (failed) { vmm_ofile_discard(&o); return -1; }
+ *     return vmm_ofile_commit(&o, err);    (-1 with err naming the path on any write error)
+ */
+#ifndef VMM_HOST_OFILE_H
+#define VMM_HOST_OFILE_H
+
+#include <stddef.h>
+#include <stdio.h>
+#include "vmm/host/err.h"
+
+#define VMM_OFILE_PATH_MAX 4096
+
+typedef struct vmm_ofile {
+    FILE *f;                          /* write here (NULL when not open) */
+    int is_stdout;                    /* path was "-" */
+    char path[VMM_OFILE_PATH_MAX];    /* the destination */
+    char tmp[VMM_OFILE_PATH_MAX];     /* the temporary beside it ("" for standard output) */
+} vmm_ofile;
+
+/* Opens a temporary beside path (or standard output for "-"). The temporary gets the mode of an
+ * existing destination, else 0666 less the umask. -1 with err "PATH: cannot create: REASON"
+ * (directory missing or unwritable, path too long, path is a directory). */
+int vmm_ofile_open(vmm_ofile *o, const char *path, vmm_err *err);
+/* Checks the stream, flushes, fsyncs, closes and renames the temporary over the destination,
+ * then fsyncs the directory. On any failure the temporary is removed, the destination is left
+ * as it was and -1 is returned with err "PATH: write error: REASON". o is closed either way. */
+int vmm_ofile_commit(vmm_ofile *o, vmm_err *err);
+/* Closes and removes the temporary; the destination is untouched. Safe on a closed o. */
+void vmm_ofile_discard(vmm_ofile *o);
+
+/* Two files that belong together (a parameter file and its covariance): both are written to
+ * temporaries first; only when both are complete and synced are they renamed, b first, then a.
+ * -1 with err when either fails, and then neither destination is touched. Both are closed. */
+int vmm_ofile_commit_pair(vmm_ofile *a, vmm_ofile *b, vmm_err *err);
+
+/* 1 when both paths name the same existing file (same device and inode), else 0. */
+int vmm_path_same_file(const char *a, const char *b);
+/* -1 with err "OUT: output is also an input (IN); choose another output path" when out names
+ * the same file as any of in[n] (NULL entries skipped; "-" never matches). */
+int vmm_check_output_not_input(const char *out, const char *const *in, size_t n, vmm_err *err);
+
+/* Flushes standard output and checks its error flag: -1 with err "standard output: write error:
+ * REASON" (a full disk, a closed pipe, /dev/full), so that no command exits 0 with lost output. */
+int vmm_stdout_check(vmm_err *err);
+
+#endif

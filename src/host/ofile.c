@@ -1,0 +1,179 @@
+/* Output files that are never half-written: temporary beside the destination, fsync, rename. */
+#include "vmm/host/ofile.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+/* The directory part of path into dir[size] ("." when there is none). */
+static int dir_of(char *dir, size_t size, const char *path)
+{
+    const char *slash = strrchr(path, '/');
+    size_t len;
+    if (!slash) {
+        if (size < 2) return -1;
+        strcpy(dir, ".");
+        return 0;
+    }
+    len = slash == path ? 1 : (size_t)(slash - path);
+    if (len + 1 > size) return -1;
+    memcpy(dir, path, len);
+    dir[len] = '\0';
+    return 0;
+}
+
+int vmm_ofile_open(vmm_ofile *o, const char *path, vmm_err *err)
+{
+    const char *base;
+    size_t dlen;
+    struct stat st;
+    mode_t mode;
+    int fd, n;
+    memset(o, 0, sizeof *o);
+    if (!path || !*path) return vmm_err_set(err, "output: empty path");
+    if (!strcmp(path, "-")) {
+        o->is_stdout = 1;
+        o->f = stdout;
+        strcpy(o->path, "-");
+        return 0;
+    }
+    if (strlen(path) >= sizeof o->path) return vmm_err_set(err, "%.200s...: cannot create: path too long", path);
+    strcpy(o->path, path);
+    if (stat(path, &st) == 0) {
+        if (S_ISDIR(st.st_mode)) return vmm_err_set(err, "%s: cannot create: is a directory", path);
+        mode = st.st_mode & 07777;
+    } else {
+        mode_t um = umask(022);
+        umask(um);
+        mode = (mode_t)(0666 & ~um);
+    }
+    base = strrchr(path, '/');
+    base = base ? base + 1 : path;
+    if (!*base) return vmm_err_set(err, "%s: cannot create: no file name", path);
+    dlen = (size_t)(base - path);
+    n = snprintf(o->tmp, sizeof o->tmp, "%.*s.%s.XXXXXX", (int)dlen, path, base);
+    if (n < 0 || (size_t)n >= sizeof o->tmp) return vmm_err_set(err, "%s: cannot create: path too long", path);
+    fd = mkstemp(o->tmp);
+    if (fd < 0) {
+        int e = errno;
+        o->tmp[0] = '\0';
+        return vmm_err_set(err, "%s: cannot create: %s", path, strerror(e));
+    }
+    if (fchmod(fd, mode) != 0) { /* best effort: a file system without modes keeps mkstemp's 0600 */
+    }
+    o->f = fdopen(fd, "w");
+    if (!o->f) {
+        int e = errno;
+        close(fd);
+        unlink(o->tmp);
+        o->tmp[0] = '\0';
+        return vmm_err_set(err, "%s: cannot create: %s", path, strerror(e));
+    }
+    return 0;
+}
+
+void vmm_ofile_discard(vmm_ofile *o)
+{
+    if (!o) return;
+    if (o->f && !o->is_stdout) fclose(o->f);
+    if (o->tmp[0]) unlink(o->tmp);
+    o->f = NULL;
+    o->tmp[0] = '\0';
+}
+
+/* Flush, check, fsync and close the temporary (not yet renamed). -1 with err, o discarded. */
+static int finish(vmm_ofile *o, vmm_err *err)
+{
+    int e = 0;
+    if (!o->f) return vmm_err_set(err, "%s: write error: not open", o->path);
+    if (o->is_stdout) {
+        o->f = NULL;
+        return vmm_stdout_check(err);
+    }
+    if (fflush(o->f) != 0) e = errno ? errno : EIO;
+    else if (ferror(o->f)) e = EIO;
+    else if (fsync(fileno(o->f)) != 0) e = errno;
+    if (fclose(o->f) != 0 && !e) e = errno ? errno : EIO;
+    o->f = NULL;
+    if (e) {
+        unlink(o->tmp);
+        o->tmp[0] = '\0';
+        return vmm_err_set(err, "%s: write error: %s (the previous file, if any, is unchanged)", o->path,
+                           strerror(e));
+    }
+    return 0;
+}
+
+/* Rename the finished temporary over the destination and fsync the directory. */
+static int install(vmm_ofile *o, vmm_err *err)
+{
+    char dir[VMM_OFILE_PATH_MAX];
+    int fd;
+    if (o->is_stdout) return 0;
+    if (rename(o->tmp, o->path) != 0) {
+        int e = errno;
+        unlink(o->tmp);
+        o->tmp[0] = '\0';
+        return vmm_err_set(err, "%s: cannot replace: %s (the previous file, if any, is unchanged)", o->path,
+                           strerror(e));
+    }
+    o->tmp[0] = '\0';
+    if (dir_of(dir, sizeof dir, o->path) == 0 && (fd = open(dir, O_RDONLY)) >= 0) {
+        (void)fsync(fd); /* some file systems refuse fsync on a directory: the rename stands */
+        close(fd);
+    }
+    return 0;
+}
+
+int vmm_ofile_commit(vmm_ofile *o, vmm_err *err)
+{
+    if (finish(o, err)) return -1;
+    return install(o, err);
+}
+
+int vmm_ofile_commit_pair(vmm_ofile *a, vmm_ofile *b, vmm_err *err)
+{
+    if (finish(a, err)) {
+        vmm_ofile_discard(b);
+        return -1;
+    }
+    if (finish(b, err)) {
+        vmm_ofile_discard(a);
+        return -1;
+    }
+    if (install(b, err)) {
+        vmm_ofile_discard(a);
+        return -1;
+    }
+    return install(a, err);
+}
+
+int vmm_path_same_file(const char *a, const char *b)
+{
+    struct stat sa, sb;
+    if (!a || !b || !strcmp(a, "-") || !strcmp(b, "-")) return 0;
+    if (stat(a, &sa) != 0 || stat(b, &sb) != 0) return 0;
+    return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+}
+
+int vmm_check_output_not_input(const char *out, const char *const *in, size_t n, vmm_err *err)
+{
+    size_t i;
+    for (i = 0; i < n; i++)
+        if (in[i] && vmm_path_same_file(out, in[i]))
+            return vmm_err_set(err, "%s: output is also an input (%s); choose another output path", out, in[i]);
+    return 0;
+}
+
+int vmm_stdout_check(vmm_err *err)
+{
+    errno = 0;
+    if (fflush(stdout) != 0 || ferror(stdout)) {
+        int e = errno ? errno : EIO;
+        return vmm_err_set(err, "standard output: write error: %s", strerror(e));
+    }
+    return 0;
+}

@@ -1,0 +1,295 @@
+/* tests/test_ofile.c -- atomic output files: the old file survives every failure before the
+ * commit (full file system, file-size limit, a process killed mid-write), the temporary never
+ * lingers after a commit or a discard, output-is-input detection, standard-output errors. */
+#include "testutil.h"
+
+#include <dirent.h>
+#include <fcntl.h>
+#include <errno.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/mount.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "vmm/host/ofile.h"
+
+/* One fresh directory per test (vmm_test_tmpdir makes a new one at each call). */
+static const char *fresh_dir(void)
+{
+    static char d[64];
+    snprintf(d, sizeof d, "%s", vmm_test_tmpdir());
+    return d;
+}
+
+static char *slurp(const char *path)
+{
+    static char buf[1 << 16];
+    FILE *f = fopen(path, "rb");
+    size_t n;
+    if (!f) return NULL;
+    n = fread(buf, 1, sizeof buf - 1, f);
+    buf[n] = '\0';
+    fclose(f);
+    return buf;
+}
+
+/* Number of entries of dir other than . and .. */
+static int count_entries(const char *dir)
+{
+    DIR *d = opendir(dir);
+    struct dirent *e;
+    int n = 0;
+    assert_non_null(d);
+    while ((e = readdir(d)))
+        if (strcmp(e->d_name, ".") && strcmp(e->d_name, "..")) n++;
+    closedir(d);
+    return n;
+}
+
+static void write_big(FILE *f, size_t bytes)
+{
+    static const char line[] = "0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef\n";
+    size_t i;
+    for (i = 0; i < bytes / (sizeof line - 1); i++) fputs(line, f);
+}
+
+static void test_commit_replaces_and_leaves_no_temporary(void **state)
+{
+    char path[512];
+    vmm_ofile o;
+    vmm_err err;
+    const char *dir = fresh_dir();
+    (void)state;
+    snprintf(path, sizeof path, "%s/out.txt", dir);
+    assert_int_equal(vmm_test_write(path, "old\n"), 0);
+    assert_int_equal(vmm_ofile_open(&o, path, &err), 0);
+    fputs("new contents\n", o.f);
+    /* before the commit the destination still holds the old file */
+    assert_string_equal(slurp(path), "old\n");
+    assert_int_equal(vmm_ofile_commit(&o, &err), 0);
+    assert_string_equal(slurp(path), "new contents\n");
+    assert_int_equal(count_entries(dir), 1);
+}
+
+static void test_discard_keeps_old_file(void **state)
+{
+    char path[512];
+    vmm_ofile o;
+    vmm_err err;
+    const char *dir = fresh_dir();
+    (void)state;
+    snprintf(path, sizeof path, "%s/keep.txt", dir);
+    assert_int_equal(vmm_test_write(path, "precious\n"), 0);
+    assert_int_equal(vmm_ofile_open(&o, path, &err), 0);
+    fputs("half", o.f);
+    vmm_ofile_discard(&o);
+    assert_string_equal(slurp(path), "precious\n");
+    assert_int_equal(count_entries(dir), 1);
+}
+
+static void test_missing_directory_and_directory_target(void **state)
+{
+    char path[512];
+    vmm_ofile o;
+    vmm_err err;
+    const char *dir = fresh_dir();
+    (void)state;
+    snprintf(path, sizeof path, "%s/no/such/dir/x.csv", dir);
+    assert_int_equal(vmm_ofile_open(&o, path, &err), -1);
+    assert_non_null(strstr(err.msg, "cannot create"));
+    assert_non_null(strstr(err.msg, "x.csv"));
+    assert_int_equal(vmm_ofile_open(&o, dir, &err), -1);
+    assert_non_null(strstr(err.msg, "directory"));
+}
+
+/* A write beyond RLIMIT_FSIZE fails with EFBIG in a child: the commit reports it and the old
+ * file is intact (the same path a full disk takes: fwrite/fflush fail). */
+static void test_write_error_file_size_limit_keeps_old_file(void **state)
+{
+    char path[512];
+    pid_t pid;
+    int status;
+    const char *dir = fresh_dir();
+    (void)state;
+    snprintf(path, sizeof path, "%s/limited.csv", dir);
+    assert_int_equal(vmm_test_write(path, "valid old run\n"), 0);
+    pid = fork();
+    assert_true(pid >= 0);
+    if (pid == 0) {
+        struct rlimit rl = {4096, 4096};
+        vmm_ofile o;
+        vmm_err err;
+        signal(SIGXFSZ, SIG_IGN);
+        setrlimit(RLIMIT_FSIZE, &rl);
+        if (vmm_ofile_open(&o, path, &err)) _exit(3);
+        write_big(o.f, 1 << 16);
+        if (vmm_ofile_commit(&o, &err) == 0) _exit(4);
+        if (!strstr(err.msg, "write error") || !strstr(err.msg, "limited.csv")) _exit(5);
+        _exit(0);
+    }
+    assert_int_equal(waitpid(pid, &status, 0), pid);
+    assert_true(WIFEXITED(status));
+    assert_int_equal(WEXITSTATUS(status), 0);
+    assert_string_equal(slurp(path), "valid old run\n");
+    assert_int_equal(count_entries(dir), 1);
+}
+
+/* ENOSPC on a real full file system: a 64 KiB tmpfs (needs root and mount; said when skipped). */
+static void test_enospc_tmpfs_keeps_old_file(void **state)
+{
+    char mnt[512], path[600];
+    vmm_ofile o;
+    vmm_err err;
+    const char *dir = fresh_dir();
+    (void)state;
+    snprintf(mnt, sizeof mnt, "%s/small", dir);
+    assert_int_equal(mkdir(mnt, 0700), 0);
+    if (mount("tmpfs", mnt, "tmpfs", 0, "size=64k") != 0) {
+        fprintf(stderr, "test_ofile: ENOSPC on tmpfs skipped: mount: %s (not root?)\n", strerror(errno));
+        rmdir(mnt);
+        skip();
+    }
+    snprintf(path, sizeof path, "%s/run.csv", mnt);
+    assert_int_equal(vmm_test_write(path, "valid old run\n"), 0);
+    assert_int_equal(vmm_ofile_open(&o, path, &err), 0);
+    write_big(o.f, 1 << 18);
+    assert_int_equal(vmm_ofile_commit(&o, &err), -1);
+    assert_non_null(strstr(err.msg, "No space left"));
+    assert_string_equal(slurp(path), "valid old run\n");
+    assert_int_equal(count_entries(mnt), 1);
+    assert_int_equal(umount(mnt), 0);
+    rmdir(mnt);
+}
+
+/* kill -9 in the middle of writing: the destination keeps the old contents. */
+static void test_killed_mid_write_keeps_old_file(void **state)
+{
+    char path[512];
+    pid_t pid;
+    int status, fds[2];
+    char c;
+    const char *dir = fresh_dir();
+    (void)state;
+    snprintf(path, sizeof path, "%s/killed.csv", dir);
+    assert_int_equal(vmm_test_write(path, "old\n"), 0);
+    assert_int_equal(pipe(fds), 0);
+    pid = fork();
+    assert_true(pid >= 0);
+    if (pid == 0) {
+        vmm_ofile o;
+        vmm_err err;
+        close(fds[0]);
+        if (vmm_ofile_open(&o, path, &err)) _exit(3);
+        write_big(o.f, 1 << 20);
+        fflush(o.f);
+        if (write(fds[1], "w", 1) != 1) _exit(4);
+        for (;;) pause();
+    }
+    close(fds[1]);
+    assert_int_equal(read(fds[0], &c, 1), 1);
+    kill(pid, SIGKILL);
+    assert_int_equal(waitpid(pid, &status, 0), pid);
+    assert_true(WIFSIGNALED(status));
+    close(fds[0]);
+    assert_string_equal(slurp(path), "old\n");
+}
+
+static void test_pair_commits_both_or_neither(void **state)
+{
+    char p[512], c[512];
+    vmm_ofile a, b;
+    vmm_err err;
+    const char *dir = fresh_dir();
+    (void)state;
+    snprintf(p, sizeof p, "%s/m.params", dir);
+    snprintf(c, sizeof c, "%s/m.params.cov", dir);
+    assert_int_equal(vmm_test_write(p, "old params\n"), 0);
+    assert_int_equal(vmm_test_write(c, "old cov\n"), 0);
+    assert_int_equal(vmm_ofile_open(&a, p, &err), 0);
+    assert_int_equal(vmm_ofile_open(&b, c, &err), 0);
+    fputs("new params\n", a.f);
+    fputs("new cov\n", b.f);
+    clearerr(b.f);
+    /* a failing second file: make b's stream report an error */
+    fclose(b.f);
+    b.f = fopen("/dev/null", "r");
+    fputs("x", b.f);
+    assert_int_equal(vmm_ofile_commit_pair(&a, &b, &err), -1);
+    assert_string_equal(slurp(p), "old params\n");
+    assert_string_equal(slurp(c), "old cov\n");
+    assert_int_equal(vmm_ofile_open(&a, p, &err), 0);
+    assert_int_equal(vmm_ofile_open(&b, c, &err), 0);
+    fputs("new params\n", a.f);
+    fputs("new cov\n", b.f);
+    assert_int_equal(vmm_ofile_commit_pair(&a, &b, &err), 0);
+    assert_string_equal(slurp(p), "new params\n");
+    assert_string_equal(slurp(c), "new cov\n");
+    assert_int_equal(count_entries(dir), 2);
+}
+
+static void test_output_equal_to_input_is_refused(void **state)
+{
+    char a[512], l[512], other[512];
+    const char *in[2];
+    vmm_err err;
+    const char *dir = fresh_dir();
+    (void)state;
+    snprintf(a, sizeof a, "%s/in.csv", dir);
+    snprintf(l, sizeof l, "%s/link.csv", dir);
+    snprintf(other, sizeof other, "%s/./in.csv", dir);
+    assert_int_equal(vmm_test_write(a, "x\n"), 0);
+    assert_int_equal(link(a, l), 0);
+    in[0] = NULL;
+    in[1] = a;
+    assert_int_equal(vmm_check_output_not_input(other, in, 2, &err), -1);
+    assert_non_null(strstr(err.msg, "output is also an input"));
+    assert_int_equal(vmm_check_output_not_input(l, in, 2, &err), -1);
+    assert_int_equal(vmm_path_same_file("-", "-"), 0);
+    snprintf(other, sizeof other, "%s/new.csv", dir);
+    assert_int_equal(vmm_check_output_not_input(other, in, 2, &err), 0);
+}
+
+/* Standard output on /dev/full: the check reports the lost output. */
+static void test_stdout_dev_full_is_an_error(void **state)
+{
+    pid_t pid;
+    int status;
+    (void)state;
+    pid = fork();
+    assert_true(pid >= 0);
+    if (pid == 0) {
+        vmm_err err;
+        vmm_ofile o;
+        int fd = open("/dev/full", O_WRONLY);
+        if (fd < 0 || dup2(fd, 1) < 0) _exit(3);
+        if (vmm_ofile_open(&o, "-", &err)) _exit(4);
+        fputs("lost\n", o.f);
+        if (vmm_ofile_commit(&o, &err) == 0) _exit(5);
+        if (!strstr(err.msg, "standard output")) _exit(6);
+        _exit(0);
+    }
+    assert_int_equal(waitpid(pid, &status, 0), pid);
+    assert_true(WIFEXITED(status));
+    assert_int_equal(WEXITSTATUS(status), 0);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_commit_replaces_and_leaves_no_temporary),
+        cmocka_unit_test(test_discard_keeps_old_file),
+        cmocka_unit_test(test_missing_directory_and_directory_target),
+        cmocka_unit_test(test_write_error_file_size_limit_keeps_old_file),
+        cmocka_unit_test(test_enospc_tmpfs_keeps_old_file),
+        cmocka_unit_test(test_killed_mid_write_keeps_old_file),
+        cmocka_unit_test(test_pair_commits_both_or_neither),
+        cmocka_unit_test(test_output_equal_to_input_is_refused),
+        cmocka_unit_test(test_stdout_dev_full_is_an_error),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
