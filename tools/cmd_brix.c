@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "cmds.h"
+#include "opts.h"
 #include "vmm/brix.h"
 #include "vmm/host/io.h"
 
@@ -12,7 +13,8 @@ const char vmm_help_brix[] =
     "    prints the semi-empirical initial model of method.md sec. 6 for ship S as a parameter\n"
     "    file (an LVMM: Yv Yr Nv Nr Ydelta Ndelta and the added masses, all else 0)\n"
     "    --physical-xudot  negate X_udot (an added mass makes it negative); default: the\n"
-    "                      published formula's positive value, which the reference results use";
+    "                      published formula's positive value, which the reference results use\n"
+    "    Options take their value as '--name VALUE' or '--name=VALUE'; -h, --help: this text";
 
 int vmm_cmd_brix(int argc, char **argv)
 {
@@ -22,28 +24,16 @@ int vmm_cmd_brix(int argc, char **argv)
     vmm_model model;
     vmm_err err;
     vmm_status st;
-    int i;
-    for (i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
-            printf("%s\n", vmm_help_brix);
-            return 0;
-        } else if (!strcmp(argv[i], "--physical-xudot")) {
-            sign = VMM_XUDOT_PHYSICAL;
-        } else if (!strcmp(argv[i], "--ship")) {
-            if (i + 1 >= argc) {
-                fprintf(stderr, "vmm brix: option --ship needs a value (see 'vmm help brix')\n");
-                return 2;
-            }
-            ship_path = argv[++i];
-        } else {
-            fprintf(stderr, "vmm brix: unknown argument '%s' (see 'vmm help brix')\n", argv[i]);
-            return 2;
-        }
-    }
-    if (!ship_path) {
-        fprintf(stderr, "vmm brix: --ship is required (see 'vmm help brix')\n");
-        return 2;
-    }
+    int physical = 0, rc;
+    const opt_spec spec[] = {
+        {"--ship", OPT_STR, &ship_path, NULL, 0, 0, NULL},
+        {"--physical-xudot", OPT_FLAG, &physical, NULL, 0, 0, NULL},
+        OPT_END};
+    const opt_spec *const tables[] = {spec, NULL};
+    rc = opts_parse("brix", vmm_help_brix, tables, argc, argv, 1, NULL, 0);
+    if (rc) return rc == OPTS_HELP ? 0 : 2;
+    if (physical) sign = VMM_XUDOT_PHYSICAL;
+    if (!ship_path) return opts_usage("brix", "--ship is required");
     if (vmm_ship_read(&ship, ship_path, &err) != 0) {
         fprintf(stderr, "vmm brix: %s\n", err.msg);
         return 1;

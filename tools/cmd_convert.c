@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "cmds.h"
+#include "opts.h"
 #include "vmm/host/err.h"
 #include "vmm/host/hsva.h"
 #include "vmm/host/run.h"
@@ -16,56 +17,44 @@ const char vmm_help_convert[] =
     "                  rad/s (the file's column labelled p), phi the roll angle (the file's column\n"
     "                  labelled r), u v ship-fixed (the file's u v are earth-fixed: x0_dot y0_dot)\n"
     "    --from run    a run file: checks it and writes it again in the canonical form\n"
-    "    --out FILE    the run file to write (required)";
-
-static int usage(const char *msg)
-{
-    fprintf(stderr, "vmm convert: %s\nusage: %s\n", msg, vmm_help_convert);
-    return 2;
-}
+    "    --out FILE    the run file to write (required; '-': standard output)\n"
+    "    FILE '-': standard input. The row count goes to standard error\n"
+    "    Options take their value as '--name VALUE' or '--name=VALUE'; -h, --help: this text";
 
 int vmm_cmd_convert(int argc, char **argv)
 {
     const char *from = NULL, *in = NULL, *out = NULL;
     vmm_run run;
     vmm_err err;
-    int i, rc;
-    for (i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--from") || !strcmp(argv[i], "--out")) {
-            if (i + 1 >= argc) return usage("option needs a value");
-            if (argv[i][2] == 'f') from = argv[++i];
-            else out = argv[++i];
-        } else if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
-            printf("%s\n", vmm_help_convert);
-            return 0;
-        } else if (argv[i][0] == '-' && argv[i][1] != '\0') {
-            fprintf(stderr, "vmm convert: unknown option '%s'\n", argv[i]);
-            return 2;
-        } else if (in) {
-            return usage("only one input file");
-        } else {
-            in = argv[i];
-        }
-    }
-    if (!from) return usage("--from is required");
-    if (!in) return usage("no input file");
-    if (!out) return usage("--out is required");
+    int rc, fmt = -1;
+    opt_list pos = {NULL, 0};
+    const opt_spec spec[] = {
+        {"--from", OPT_CHOICE, &fmt, NULL, 0, 0, "hsva|run"},
+        {"--out", OPT_STR, &out, NULL, 0, 0, NULL},
+        OPT_END};
+    const opt_spec *const tables[] = {spec, NULL};
+    const char *files[1];
+    pos.v = files;
+    rc = opts_parse("convert", vmm_help_convert, tables, argc, argv, 1, &pos, 1);
+    if (rc) return rc == OPTS_HELP ? 0 : 2;
+    in = pos.n ? pos.v[0] : NULL;
+    if (fmt < 0) return opts_usage("convert", "--from is required (hsva or run)");
+    from = fmt == 0 ? "hsva" : "run";
+    if (!in) return opts_usage("convert", "no input file ('-': standard input)");
+    if (!out) return opts_usage("convert", "--out is required ('-': standard output)");
+    in = opts_in_path(in);
     if (!strcmp(from, "hsva")) rc = vmm_hsva_read(&run, in, &err);
-    else if (!strcmp(from, "run")) rc = vmm_run_read(&run, in, &err);
-    else {
-        fprintf(stderr, "vmm convert: --from: unknown format '%s' (hsva or run)\n", from);
-        return 2;
-    }
+    else rc = vmm_run_read(&run, in, &err);
     if (rc) {
         fprintf(stderr, "vmm convert: %s\n", err.msg);
         return 1;
     }
-    if (vmm_run_write(&run, out, &err)) {
+    if (vmm_run_write(&run, opts_out_path(out), &err)) {
         fprintf(stderr, "vmm convert: %s\n", err.msg);
         vmm_run_free(&run);
         return 1;
     }
-    printf("%s: %zu rows, %zu columns\n", out, run.n, run.ncol);
+    fprintf(stderr, "vmm convert: %s: %zu rows, %zu columns\n", opts_is_stdio(out) ? "(standard output)" : out, run.n, run.ncol);
     vmm_run_free(&run);
     return 0;
 }

@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "cmds.h"
+#include "opts.h"
 #include "vmm/host/filter.h"
 #include "vmm/host/io.h"
 #include "vmm/host/run.h"
@@ -13,6 +14,7 @@
 
 const char vmm_help_filter[] =
     "vmm filter --ship S --params P RUN.csv --out OUT.csv [options]\n"
+    "    RUN.csv '-': standard input; --out '-': standard output\n"
     "    EKF + RTS smoother (method sec. 7) over a run with the model P; writes time, the\n"
     "    smoothed x0 y0 psi u v r, u_dot v_dot r_dot (central differences of the smoothed\n"
     "    velocities), the covariance diagonal P_x0 P_y0 P_psi P_u P_v P_r, nis, and the run's\n"
@@ -34,27 +36,8 @@ const char vmm_help_filter[] =
     "    --thrust-from-rev   thrust from the run's rev column through the ship's propeller model\n"
     "                        (default: the run's thrust column)\n"
     "    --plot FILE         also draw measured and smoothed x0 y0 psi with the +-2 sigma band,\n"
-    "                        the residuals and NIS (vmm plot filter; FILE .svg or .png)";
-
-static int usage_err(const char *msg, const char *arg)
-{
-    fprintf(stderr, "vmm filter: %s%s%s\n(see vmm help filter)\n", msg, arg ? " " : "", arg ? arg : "");
-    return 2;
-}
-
-static int num_arg(double *v, const char *opt, const char *s)
-{
-    char *end;
-    double d;
-    if (!s) return usage_err("missing value for", opt);
-    d = strtod(s, &end);
-    if (end == s || *end || !isfinite(d)) {
-        fprintf(stderr, "vmm filter: %s: '%s' is not a finite number\n", opt, s);
-        return 2;
-    }
-    *v = d;
-    return 0;
-}
+    "                        the residuals and NIS (vmm plot filter; FILE .svg or .png)\n"
+    "    Options take their value as '--name VALUE' or '--name=VALUE'; -h, --help: this text";
 
 static int model_uses_thrust(const vmm_model *m)
 {
@@ -73,8 +56,9 @@ int vmm_cmd_filter(int argc, char **argv)
 {
     const char *ship_path = NULL, *params_path = NULL, *run_path = NULL, *out_path = NULL;
     const char *settings_path = NULL, *plot_path = NULL;
-    double lowpass = 0, v;
-    int thrust_from_rev = 0, i, rc = 1;
+    double lowpass = 0;
+    int thrust_from_rev = 0, forward_only = 0, rk4 = 0, p0 = -1, have_lowpass = 0, pass, rc = 1;
+    opt_list pos = {NULL, 0};
     vmm_filter_settings s;
     vmm_run run, out;
     vmm_err err;
@@ -90,59 +74,69 @@ int vmm_cmd_filter(int argc, char **argv)
     vmm_run_init(&run);
     vmm_run_init(&out);
     vmm_filter_result_init(&res);
-    /* the settings file first, so the other options override it */
-    for (i = 1; i < argc; i++)
-        if (!strcmp(argv[i], "--settings")) {
-            if (i + 1 >= argc) return usage_err("missing value for", "--settings");
-            settings_path = argv[++i];
+    /* Two passes over the same table: the first finds --settings; the settings file is read
+       and the second pass lets the other options override it. */
+    for (pass = 0; pass < 2; pass++) {
+        const opt_spec spec[] = {
+            {"--settings", OPT_STR, &settings_path, NULL, 0, 0, NULL},
+            {"--ship", OPT_STR, &ship_path, NULL, 0, 0, NULL},
+            {"--params", OPT_STR, &params_path, NULL, 0, 0, NULL},
+            {"--out", OPT_STR, &out_path, NULL, 0, 0, NULL},
+            {"--plot", OPT_STR, &plot_path, NULL, 0, 0, NULL},
+            {"--forward-only", OPT_FLAG, &forward_only, NULL, 0, 0, NULL},
+            {"--rk4", OPT_FLAG, &rk4, NULL, 0, 0, NULL},
+            {"--thrust-from-rev", OPT_FLAG, &thrust_from_rev, NULL, 0, 0, NULL},
+            {"--lowpass", OPT_REAL, &lowpass, &have_lowpass, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--q-u", OPT_REAL, &s.q_u, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--q-v", OPT_REAL, &s.q_v, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--q-r", OPT_REAL, &s.q_r, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--e-pos", OPT_REAL, &s.e_pos, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--e-psi", OPT_REAL, &s.e_psi, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--h", OPT_REAL, &s.h, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--gate", OPT_REAL, &s.gate, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--n-init", OPT_INT, &s.n_init, NULL, 1, 1000000, NULL},
+            {"--p0", OPT_CHOICE, &p0, NULL, 0, 0, "data|method"},
+            OPT_END};
+        const opt_spec *const tables[] = {spec, NULL};
+        if (pass == 1) {
+            if (!settings_path) break;
+            vmm_filter_settings_default(&s);
+            if (vmm_filter_settings_read(&s, settings_path, &err)) {
+                fprintf(stderr, "vmm filter: %s\n", err.msg);
+                opts_list_free(&pos);
+                return 1;
+            }
         }
-    if (settings_path && vmm_filter_settings_read(&s, settings_path, &err)) {
-        fprintf(stderr, "vmm filter: %s\n", err.msg);
-        return 1;
+        opts_list_free(&pos);
+        if (opts_list_alloc(&pos, "filter", argc)) return 1;
+        rc = opts_parse("filter", vmm_help_filter, tables, argc, argv, 1, &pos, 0);
+        if (rc) {
+            opts_list_free(&pos);
+            return rc == OPTS_HELP ? 0 : 2;
+        }
     }
-    for (i = 1; i < argc; i++) {
-        const char *a = argv[i], *nx = i + 1 < argc ? argv[i + 1] : NULL;
-        if (!strcmp(a, "--settings")) i++;
-        else if (!strcmp(a, "--ship")) { if (!nx) return usage_err("missing value for", a); ship_path = nx; i++; }
-        else if (!strcmp(a, "--params")) { if (!nx) return usage_err("missing value for", a); params_path = nx; i++; }
-        else if (!strcmp(a, "--out")) { if (!nx) return usage_err("missing value for", a); out_path = nx; i++; }
-        else if (!strcmp(a, "--plot")) { if (!nx) return usage_err("missing value for", a); plot_path = nx; i++; }
-        else if (!strcmp(a, "--forward-only")) s.forward_only = 1;
-        else if (!strcmp(a, "--rk4")) s.rk4 = 1;
-        else if (!strcmp(a, "--thrust-from-rev")) thrust_from_rev = 1;
-        else if (!strcmp(a, "--lowpass")) { if (num_arg(&lowpass, a, nx)) return 2; i++; }
-        else if (!strcmp(a, "--q-u")) { if (num_arg(&s.q_u, a, nx)) return 2; i++; }
-        else if (!strcmp(a, "--q-v")) { if (num_arg(&s.q_v, a, nx)) return 2; i++; }
-        else if (!strcmp(a, "--q-r")) { if (num_arg(&s.q_r, a, nx)) return 2; i++; }
-        else if (!strcmp(a, "--e-pos")) { if (num_arg(&s.e_pos, a, nx)) return 2; i++; }
-        else if (!strcmp(a, "--e-psi")) { if (num_arg(&s.e_psi, a, nx)) return 2; i++; }
-        else if (!strcmp(a, "--h")) { if (num_arg(&s.h, a, nx)) return 2; i++; }
-        else if (!strcmp(a, "--gate")) { if (num_arg(&s.gate, a, nx)) return 2; i++; }
-        else if (!strcmp(a, "--n-init")) {
-            if (num_arg(&v, a, nx)) return 2;
-            if (v != floor(v) || v < 1 || v > 1e6) return usage_err("--n-init must be a whole number >= 1, got", nx);
-            s.n_init = (int)v;
-            i++;
-        } else if (!strcmp(a, "--p0")) {
-            if (!nx) return usage_err("missing value for", a);
-            if (!strcmp(nx, "method")) s.p0 = VMM_P0_METHOD;
-            else if (!strcmp(nx, "data")) s.p0 = VMM_P0_DATA;
-            else return usage_err("--p0 must be 'method' or 'data', got", nx);
-            i++;
-        } else if (a[0] == '-' && a[1]) return usage_err("unknown option", a);
-        else if (!run_path) run_path = a;
-        else return usage_err("more than one run file:", a);
+    rc = 1;
+    if (forward_only) s.forward_only = 1;
+    if (rk4) s.rk4 = 1;
+    if (p0 >= 0) s.p0 = p0 == 1 ? VMM_P0_METHOD : VMM_P0_DATA;
+    run_path = pos.n > 0 ? pos.v[0] : NULL;
+    if (pos.n > 1) {
+        opts_usage("filter", "more than one run file: %s", pos.v[1]);
+        opts_list_free(&pos);
+        return 2;
     }
-    if (!run_path) return usage_err("no run file given", NULL);
-    if (!out_path) return usage_err("--out is required", NULL);
-    if (lowpass == 0 && (!ship_path || !params_path)) return usage_err("--ship and --params are required (or --lowpass HZ)", NULL);
-    if (lowpass < 0) return usage_err("--lowpass must be > 0", NULL);
+    opts_list_free(&pos);
+    if (!run_path) return opts_usage("filter", "no run file given ('-': standard input)");
+    if (!out_path) return opts_usage("filter", "--out is required");
+    if (!have_lowpass && (!ship_path || !params_path))
+        return opts_usage("filter", "--ship and --params are required (or --lowpass HZ)");
+    if (have_lowpass && !(lowpass > 0)) return opts_usage("filter", "--lowpass must be > 0");
     if (vmm_filter_settings_check(&s, &err)) {
         fprintf(stderr, "vmm filter: %s\n", err.msg);
         return 2;
     }
 
-    if (vmm_run_read(&run, run_path, &err)) goto fail;
+    if (vmm_run_read(&run, opts_in_path(run_path), &err)) goto fail;
     {
         static const char *const req[] = {"time", "x0", "y0", "psi", "delta", NULL};
         if (vmm_run_require(&run, run_path, req, &err)) goto fail;
@@ -205,7 +199,7 @@ int vmm_cmd_filter(int argc, char **argv)
         goto fail_run;
     }
     if (vmm_filter_output(&out, &res, &run, &err)) goto fail;
-    if (vmm_run_write(&out, out_path, &err)) goto fail;
+    if (vmm_run_write(&out, opts_out_path(out_path), &err)) goto fail;
     if (plot_path && vmm_plot_filter_result(&run, run_path, &out, out_path, plot_path, NULL, &err)) goto fail;
     if (lowpass > 0)
         fprintf(stderr, "vmm filter: %zu samples, low-pass %g Hz forward-backward\n", n, lowpass);

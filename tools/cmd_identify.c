@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include "cmds.h"
+#include "opts.h"
 #include "vmm/host/identify.h"
 #include "vmm/host/io.h"
 #include "vmm/host/run.h"
@@ -42,19 +43,14 @@ const char vmm_help_identify[] =
     "      --design-out PREFIX     write the final design matrices to PREFIX_{X,Y,N}.csv\n"
     "      --report                multicollinearity report (correlations, VIF, condition\n"
     "                              number, CHOLMOD cross-check) on stdout\n"
-    "      progress goes to standard error when it is a terminal";
-
-static int usage_err(const char *msg, const char *arg)
-{
-    fprintf(stderr, "vmm identify: %s%s%s\n(see vmm help identify)\n", msg, arg ? " " : "", arg ? arg : "");
-    return 2;
-}
+    "      progress goes to standard error when it is a terminal\n"
+    "    Options take their value as '--name VALUE' or '--name=VALUE'; -h, --help: this text";
 
 int vmm_cmd_identify(int argc, char **argv)
 {
     const char *ship_path = NULL, *out = NULL, *initial = NULL, *first = NULL, *later = NULL;
     const char *preset = "wide", *design = NULL;
-    int report = 0, i, rc = 1;
+    int report = 0, rc = 1;
     size_t nruns = 0, r;
     vmm_identify_opts o;
     vmm_ship ship;
@@ -66,65 +62,59 @@ int vmm_cmd_identify(int argc, char **argv)
     vmm_identify_result *res = NULL;
 
     vmm_identify_opts_default(&o);
-    names = calloc((size_t)argc, sizeof *names);
-    if (!names) return 1;
-    for (i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        int has = i + 1 < argc;
-        if (!strcmp(a, "--ship") && has) ship_path = argv[++i];
-        else if (!strcmp(a, "--out") && has) out = argv[++i];
-        else if (!strcmp(a, "--initial") && has) initial = argv[++i];
-        else if (!strcmp(a, "--first") && has) first = argv[++i];
-        else if (!strcmp(a, "--later") && has) later = argv[++i];
-        else if (!strcmp(a, "--covariances") && has) preset = argv[++i];
-        else if (!strcmp(a, "--design-out") && has) design = argv[++i];
-        else if (!strcmp(a, "--model") && has) {
-            if (vmm_model_kind_parse(&o.kind, argv[++i]) != VMM_OK) {
-                free(names);
-                return usage_err("--model: expected lvmm, avmm or mavmm, got", argv[i]);
-            }
-        } else if (!strcmp(a, "--filter-model") && has) {
-            if (vmm_model_kind_parse(&o.filter_kind, argv[++i]) != VMM_OK) {
-                free(names);
-                return usage_err("--filter-model: expected lvmm, avmm or mavmm, got", argv[i]);
-            }
-        } else if (!strcmp(a, "--passes") && has) {
-            char *end;
-            long p = strtol(argv[++i], &end, 10);
-            if (*end || p < 1 || p > 20) {
-                free(names);
-                return usage_err("--passes: expected a whole number 1..20, got", argv[i]);
-            }
-            o.passes = (int)p;
-        } else if (!strcmp(a, "--xudot") && has) {
-            const char *v = argv[++i];
-            if (!strcmp(v, "physical")) o.xudot_sign = VMM_XUDOT_PHYSICAL;
-            else if (!strcmp(v, "published")) o.xudot_sign = VMM_XUDOT_PUBLISHED;
-            else {
-                free(names);
-                return usage_err("--xudot: expected physical or published, got", v);
-            }
-        } else if (!strcmp(a, "--thrust-from-rev")) o.thrust_source = VMM_THRUST_FROM_REV;
-        else if (!strcmp(a, "--report")) report = 1;
-        else if (!strcmp(a, "--drop-collinear")) o.drop_collinear = 1;
-        else if (!strcmp(a, "--output-error")) o.output_error = 1;
-        else if (!strcmp(a, "--oem-iterations") && has) {
-            char *end;
-            long p = strtol(argv[++i], &end, 10);
-            if (*end || p < 1 || p > 1000) {
-                free(names);
-                return usage_err("--oem-iterations: expected a whole number 1..1000, got", argv[i]);
-            }
-            o.oem_max_iter = (int)p;
-        }
-        else if (a[0] == '-' && a[1] == '-') {
+    {
+        const char *model = NULL, *filter_model = NULL;
+        int xudot = -1, thrust_from_rev = 0, drop = 0, oe = 0;
+        opt_list pos;
+        const opt_spec spec[] = {
+            {"--ship", OPT_STR, &ship_path, NULL, 0, 0, NULL},
+            {"--out", OPT_STR, &out, NULL, 0, 0, NULL},
+            {"--initial", OPT_STR, &initial, NULL, 0, 0, NULL},
+            {"--first", OPT_STR, &first, NULL, 0, 0, NULL},
+            {"--later", OPT_STR, &later, NULL, 0, 0, NULL},
+            {"--covariances", OPT_STR, &preset, NULL, 0, 0, NULL},
+            {"--design-out", OPT_STR, &design, NULL, 0, 0, NULL},
+            {"--model", OPT_STR, &model, NULL, 0, 0, NULL},
+            {"--filter-model", OPT_STR, &filter_model, NULL, 0, 0, NULL},
+            {"--passes", OPT_INT, &o.passes, NULL, 1, 20, NULL},
+            {"--xudot", OPT_CHOICE, &xudot, NULL, 0, 0, "physical|published"},
+            {"--thrust-from-rev", OPT_FLAG, &thrust_from_rev, NULL, 0, 0, NULL},
+            {"--report", OPT_FLAG, &report, NULL, 0, 0, NULL},
+            {"--drop-collinear", OPT_FLAG, &drop, NULL, 0, 0, NULL},
+            {"--output-error", OPT_FLAG, &oe, NULL, 0, 0, NULL},
+            {"--oem-iterations", OPT_INT, &o.oem_max_iter, NULL, 1, 1000, NULL},
+            OPT_END};
+        const opt_spec *const tables[] = {spec, NULL};
+        if (opts_list_alloc(&pos, "identify", argc)) return 1;
+        names = pos.v;
+        rc = opts_parse("identify", vmm_help_identify, tables, argc, argv, 1, &pos, 0);
+        nruns = (size_t)pos.n;
+        if (rc) {
             free(names);
-            return usage_err("unknown option or missing value:", a);
-        } else names[nruns++] = a;
+            return rc == OPTS_HELP ? 0 : 2;
+        }
+        rc = 1;
+        if (model && vmm_model_kind_parse(&o.kind, model) != VMM_OK) {
+            free(names);
+            return opts_usage("identify", "option --model '%s': expected lvmm, avmm or mavmm", model);
+        }
+        if (filter_model && vmm_model_kind_parse(&o.filter_kind, filter_model) != VMM_OK) {
+            free(names);
+            return opts_usage("identify", "option --filter-model '%s': expected lvmm, avmm or mavmm", filter_model);
+        }
+        if (xudot >= 0) o.xudot_sign = xudot == 0 ? VMM_XUDOT_PHYSICAL : VMM_XUDOT_PUBLISHED;
+        if (thrust_from_rev) o.thrust_source = VMM_THRUST_FROM_REV;
+        if (drop) o.drop_collinear = 1;
+        if (oe) o.output_error = 1;
     }
-    if (!ship_path) { free(names); return usage_err("--ship is required", NULL); }
-    if (!out) { free(names); return usage_err("--out is required", NULL); }
-    if (nruns == 0) { free(names); return usage_err("no run files given", NULL); }
+    if (!ship_path) { free(names); return opts_usage("identify", "--ship is required"); }
+    if (!out) { free(names); return opts_usage("identify", "--out is required"); }
+    if (opts_is_stdio(out)) {
+        free(names);
+        return opts_usage("identify", "--out -: the parameter file has its coefficient covariance beside it "
+                                      "(P.cov) and the table goes to standard output; give a file name");
+    }
+    if (nruns == 0) { free(names); return opts_usage("identify", "no run files given"); }
     o.progress = isatty(2);
 
     if (vmm_ship_read(&ship, ship_path, &err)) goto fail;

@@ -7,7 +7,6 @@
 #include "vmm/host/plot.h"
 #include "vmm/host/plot_mc.h"
 #include "vmm/host/identify.h"
-#include <stdlib.h>
 
 const char vmm_help_predict[] =
     "vmm predict --ship S --params P --manoeuvre M [--speed U0] [--thrust N | --rev N]\n"
@@ -31,44 +30,9 @@ const char vmm_help_predict[] =
     "    --monte-carlo N  N coefficient draws from the coefficient covariance (P.cov beside the\n"
     "                  parameter file, written by vmm identify; else P's standard errors),\n"
     "                  tied terms following N; prints NAME_mean, NAME_p2.5, NAME_p97.5 per\n"
-    "                  metric and draws_failed. --seed K: the draws' seed (default 1)";
-
-/* --monte-carlo N and --seed K (issue #4) are taken out of argv like --plot. Returns -1 on a
- * bad number (printed). */
-static int take_mc_opts(int *argc, char **argv, int *mc, unsigned long long *seed)
-{
-    int i, j;
-    for (i = j = 0; i < *argc; i++) {
-        if (i + 1 < *argc && (!strcmp(argv[i], "--monte-carlo") || !strcmp(argv[i], "--seed"))) {
-            char *end;
-            long long v = strtoll(argv[i + 1], &end, 10);
-            if (*end || v < (argv[i][2] == 'm' ? 1 : 0)) {
-                fprintf(stderr, "vmm predict: %s: expected a whole number, got '%s'\n", argv[i], argv[i + 1]);
-                return -1;
-            }
-            if (argv[i][2] == 'm') *mc = (int)v;
-            else *seed = (unsigned long long)v;
-            i++;
-        } else {
-            argv[j++] = argv[i];
-        }
-    }
-    *argc = j;
-    return 0;
-}
-
-/* --plot FILE is taken out of argv before the shared parser sees it (vmm plot, mk/report.mk). */
-static const char *take_plot_opt(int *argc, char **argv)
-{
-    const char *plot = NULL;
-    int i, j;
-    for (i = j = 0; i < *argc; i++) {
-        if (!strcmp(argv[i], "--plot") && i + 1 < *argc) plot = argv[++i];
-        else argv[j++] = argv[i];
-    }
-    *argc = j;
-    return plot;
-}
+    "                  metric and draws_failed (1 <= N <= 1000000). --seed K: the draws' seed\n"
+    "                  (default 1, 0 <= K <= 9.2e18)\n"
+    "    Options take their value as '--name VALUE' or '--name=VALUE'; -h, --help: this text";
 
 static int draw_prediction(const char *plot, const sim_cli *c, const vmm_run *sim)
 {
@@ -93,15 +57,17 @@ int vmm_cmd_predict(int argc, char **argv)
     vmm_metrics met;
     vmm_err err;
     int rc;
-    const char *plot = take_plot_opt(&argc, argv);
+    const char *plot;
     vmm_run track;
-    int mc = 0;
-    unsigned long long seed = 1;
-    if (take_mc_opts(&argc, argv, &mc, &seed)) return 2;
+    int mc;
+    unsigned long long seed;
     c.cmd = "predict";
     rc = sim_cli_parse(&c, argc, argv, 0, vmm_help_predict);
     if (rc == 1) return 0;
     if (rc) return rc;
+    plot = c.plot;
+    mc = c.monte_carlo;
+    seed = (unsigned long long)c.seed;
     if (sim_cli_setup(&c) != 0) {
         sim_cli_free(&c);
         return 1;

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include "cmds.h"
+#include "opts.h"
 #include "vmm/host/identify.h"
 #include "vmm/host/io.h"
 
@@ -23,66 +24,54 @@ const char vmm_help_select[] =
     "                              the training set gets the remainder; the rest is the test set)\n"
     "      --output-error          refine every candidate by the output-error method (vmm identify\n"
     "                              --output-error; the AVMM takes a while: ~60 parameters)\n"
-    "      --covariances wide|refine|wpcc|kvlcc2, --thrust-from-rev, --xudot physical|published as vmm identify";
+    "      --covariances wide|refine|wpcc|kvlcc2, --thrust-from-rev, --xudot physical|published as vmm identify\n"
+    "    Options take their value as '--name VALUE' or '--name=VALUE'; -h, --help: this text";
 
 int vmm_cmd_select(int argc, char **argv)
 {
     const char *ship_path = NULL, *preset = "wide";
-    const char **names = calloc((size_t)argc + 1, sizeof *names);
+    const char **names = NULL;
+    opt_list pos;
     vmm_run *runs = NULL;
     const vmm_run **rp = NULL;
     size_t nruns = 0, r;
     vmm_select_opts o;
     vmm_ship ship;
     vmm_err err = {{0}};
-    int i, rc = 1;
-    if (!names) return 1;
+    int rc = 1, xudot = -1, thrust_from_rev = 0, oe = 0;
+    const opt_spec spec[] = {
+        {"--ship", OPT_STR, &ship_path, NULL, 0, 0, NULL},
+        {"--covariances", OPT_STR, &preset, NULL, 0, 0, NULL},
+        {"--passes", OPT_INT, &o.ident.passes, NULL, 1, 20, NULL},
+        {"--train", OPT_INT, &o.ntrain, NULL, 1, 100000, NULL},
+        {"--validation", OPT_INT, &o.nval, NULL, 1, 100000, NULL},
+        {"--thrust-from-rev", OPT_FLAG, &thrust_from_rev, NULL, 0, 0, NULL},
+        {"--output-error", OPT_FLAG, &oe, NULL, 0, 0, NULL},
+        {"--xudot", OPT_CHOICE, &xudot, NULL, 0, 0, "physical|published"},
+        OPT_END};
+    const opt_spec *const tables[] = {spec, NULL};
     memset(&o, 0, sizeof o);
     vmm_identify_opts_default(&o.ident);
     o.ident.drop_collinear = 1; /* the AVMM cannot be trained otherwise (u' ~ 1 in every run) */
-    for (i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        int has = i + 1 < argc;
-        if (!strcmp(a, "--ship") && has) ship_path = argv[++i];
-        else if (!strcmp(a, "--covariances") && has) preset = argv[++i];
-        else if ((!strcmp(a, "--passes") || !strcmp(a, "--train") || !strcmp(a, "--validation")) && has) {
-            char *end;
-            long v = strtol(argv[++i], &end, 10);
-            int maxv = !strcmp(a, "--passes") ? 20 : 100000;
-            if (end == argv[i] || *end || v < 1 || v > maxv) {
-                fprintf(stderr, "vmm select: %s: expected a whole number 1..%d, got '%s'\n", a, maxv, argv[i]);
-                free(names);
-                return 2;
-            }
-            if (!strcmp(a, "--passes")) o.ident.passes = (int)v;
-            else if (!strcmp(a, "--train")) o.ntrain = (int)v;
-            else o.nval = (int)v;
-        }
-        else if (!strcmp(a, "--thrust-from-rev")) o.ident.thrust_source = VMM_THRUST_FROM_REV;
-        else if (!strcmp(a, "--output-error")) o.ident.output_error = 1;
-        else if (!strcmp(a, "--xudot") && has) {
-            const char *v = argv[++i];
-            if (!strcmp(v, "physical")) o.ident.xudot_sign = VMM_XUDOT_PHYSICAL;
-            else if (strcmp(v, "published")) {
-                fprintf(stderr, "vmm select: --xudot: expected physical or published, got %s\n", v);
-                free(names);
-                return 2;
-            }
-        } else if (a[0] == '-' && a[1] == '-') {
-            fprintf(stderr, "vmm select: unknown option or missing value: %s (see vmm help select)\n", a);
-            free(names);
-            return 2;
-        } else names[nruns++] = a;
-    }
-    if (!ship_path || nruns == 0) {
-        fprintf(stderr, "vmm select: --ship and run files are required (see vmm help select)\n");
+    if (opts_list_alloc(&pos, "select", argc)) return 1;
+    names = pos.v;
+    rc = opts_parse("select", vmm_help_select, tables, argc, argv, 1, &pos, 0);
+    nruns = (size_t)pos.n;
+    if (rc) {
         free(names);
-        return 2;
+        return rc == OPTS_HELP ? 0 : 2;
+    }
+    rc = 1;
+    if (thrust_from_rev) o.ident.thrust_source = VMM_THRUST_FROM_REV;
+    if (oe) o.ident.output_error = 1;
+    if (xudot == 0) o.ident.xudot_sign = VMM_XUDOT_PHYSICAL;
+    if (!ship_path || nruns == 0) {
+        free(names);
+        return opts_usage("select", "--ship and run files are required");
     }
     if (o.ident.passes < 1 || o.ident.passes > 20) {
-        fprintf(stderr, "vmm select: --passes: expected 1..20\n");
         free(names);
-        return 2;
+        return opts_usage("select", "--passes: expected 1..20");
     }
     o.ident.progress = isatty(2);
     o.out = stdout;

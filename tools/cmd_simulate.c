@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "cmds.h"
+#include "opts.h"
 #include "sim_cli.h"
 #include "vmm/host/rng.h"
 
@@ -32,12 +33,13 @@ const char vmm_help_simulate[] =
     "                    zigzag until the third rudder reversal (at most 200 L/U0)\n"
     "    --noise-pos M   Gaussian noise, standard deviation M [m], added to x0 and y0\n"
     "    --noise-psi DEG Gaussian noise, standard deviation DEG [deg], added to psi\n"
-    "    --seed K        seed of the noise (default 1); with noise, the true x0 y0 psi are kept\n"
+    "    --seed K        seed of the noise (default 1, 0 <= K <= 9.2e18); with noise, the true x0 y0 psi are kept\n"
     "                    in extra columns x0_true y0_true psi_true (u v r stay noise-free)\n"
     "    --integrator    cvode (default; Adams, analytic Jacobian, events) or rk4 (fixed step)\n"
     "    --rtol R        CVODE relative tolerance (default 1e-8; atol = R/100)\n"
     "    --step H        RK4 step [s] (default 0.01)\n"
-    "    --out RUN.csv   the run file to write (required)";
+    "    --out RUN.csv   the run file to write (required; '-': standard output)\n"
+    "    Options take their value as '--name VALUE' or '--name=VALUE'; -h, --help: this text";
 
 int vmm_cmd_simulate(int argc, char **argv)
 {
@@ -66,7 +68,7 @@ int vmm_cmd_simulate(int argc, char **argv)
         size_t i;
         double sd[3];
         vmm_rng rng;
-        vmm_rng_seed(&rng, c.seed);
+        vmm_rng_seed(&rng, (uint64_t)c.seed);
         sd[0] = sd[1] = c.noise_pos;
         sd[2] = c.noise_psi * 3.14159265358979323846 / 180.0;
         for (k = 0; k < 3; k++) {
@@ -80,7 +82,7 @@ int vmm_cmd_simulate(int argc, char **argv)
                 VMM_RUN_AT(&track, i, col[k]) += sd[k] * vmm_rng_gauss(&rng);
             }
     }
-    if (vmm_run_write(&track, c.out, &err) != 0) {
+    if (vmm_run_write(&track, opts_out_path(c.out), &err) != 0) {
         fprintf(stderr, "vmm simulate: %s\n", err.msg);
         rc = 1;
         goto done;

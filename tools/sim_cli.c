@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "vmm/host/io.h"
+#include "opts.h"
 
 #define DEG (3.14159265358979323846 / 180.0)
 
@@ -19,71 +20,65 @@ static int bad(const sim_cli *c, const char *fmt, const char *a, const char *b)
     return 2;
 }
 
-static int num(const sim_cli *c, double *v, const char *opt, const char *s)
+/* The manoeuvre's syntax is a usage matter: an unknown kind or a malformed angle exits 2
+ * naming the accepted forms (a replay file that cannot be read is bad input, 1, later). */
+static int check_manoeuvre(const sim_cli *c)
 {
-    char *e;
-    errno = 0;
-    *v = strtod(s, &e);
-    if (e == s || *e || errno || !isfinite(*v)) return bad(c, "option %s '%s': expected a finite number", opt, s);
+    vmm_manoeuvre m;
+    vmm_err err;
+    const char *s = c->manoeuvre;
+    if (!strncmp(s, "replay:", 7)) {
+        if (!s[7]) return bad(c, "--manoeuvre '%s': expected replay:RUN.csv%s", s, "");
+        return 0;
+    }
+    memset(&m, 0, sizeof m);
+    err.msg[0] = '\0';
+    if (vmm_manoeuvre_parse(&m, NULL, s, &err) != 0)
+        return bad(c, "--manoeuvre: %s%s", err.msg, "");
     return 0;
 }
 
 int sim_cli_parse(sim_cli *c, int argc, char **argv, int allow_out, const char *help)
 {
-    int i;
     const char *cmd = c->cmd;
+    int integrator = 0, rc;
+    const opt_spec common[] = {
+        {"--ship", OPT_STR, &c->ship, NULL, 0, 0, NULL},
+        {"--params", OPT_STR, &c->params, NULL, 0, 0, NULL},
+        {"--manoeuvre", OPT_STR, &c->manoeuvre, NULL, 0, 0, NULL},
+        {"--maneuver", OPT_STR, &c->manoeuvre, NULL, 0, 0, NULL},
+        {"--integrator", OPT_CHOICE, &integrator, NULL, 0, 0, "cvode|rk4"},
+        {"--speed", OPT_REAL, &c->speed, &c->have_speed, -HUGE_VAL, HUGE_VAL, NULL},
+        {"--thrust", OPT_REAL, &c->thrust, &c->have_thrust, -HUGE_VAL, HUGE_VAL, NULL},
+        {"--rev", OPT_REAL, &c->rev, &c->have_rev, -HUGE_VAL, HUGE_VAL, NULL},
+        {"--rudder-rate", OPT_REAL, &c->rudder_rate, &c->have_rudder_rate, -HUGE_VAL, HUGE_VAL, NULL},
+        {"--dt", OPT_REAL, &c->dt, &c->have_dt, -HUGE_VAL, HUGE_VAL, NULL},
+        {"--duration", OPT_REAL, &c->duration, &c->have_duration, -HUGE_VAL, HUGE_VAL, NULL},
+        {"--rtol", OPT_REAL, &c->rtol, &c->have_rtol, -HUGE_VAL, HUGE_VAL, NULL},
+        {"--step", OPT_REAL, &c->step, &c->have_step, -HUGE_VAL, HUGE_VAL, NULL},
+        {"--seed", OPT_I64, &c->seed, &c->have_seed, 0, 9.2e18, NULL},
+        OPT_END};
+    const opt_spec sim_only[] = {
+        {"--out", OPT_STR, &c->out, NULL, 0, 0, NULL},
+        {"--noise-pos", OPT_REAL, &c->noise_pos, &c->have_noise, 0, HUGE_VAL, NULL},
+        {"--noise-psi", OPT_REAL, &c->noise_psi, &c->have_noise, 0, HUGE_VAL, NULL},
+        OPT_END};
+    const opt_spec predict_only[] = {
+        {"--plot", OPT_STR, &c->plot, NULL, 0, 0, NULL},
+        {"--monte-carlo", OPT_INT, &c->monte_carlo, NULL, 1, 1000000, NULL},
+        OPT_END};
+    const opt_spec *const tables[] = {common, allow_out ? sim_only : predict_only, NULL};
     memset(c, 0, sizeof *c);
     c->cmd = cmd;
     c->seed = 1;
-    c->integrator = VMM_SIM_CVODE;
     vmm_run_init(&c->replay);
-    for (i = 1; i < argc; i++) {
-        const char *o = argv[i], *v;
-        double *dst = NULL;
-        int *flag = NULL;
-        if (!strcmp(o, "--help") || !strcmp(o, "-h")) {
-            printf("%s\n", help);
-            return 1;
-        }
-        if (strncmp(o, "--", 2) != 0) return bad(c, "unexpected argument '%s'%s", o, "");
-        if (i + 1 >= argc) return bad(c, "option %s needs a value%s", o, "");
-        v = argv[++i];
-        if (!strcmp(o, "--ship")) { c->ship = v; continue; }
-        if (!strcmp(o, "--params")) { c->params = v; continue; }
-        if (!strcmp(o, "--manoeuvre") || !strcmp(o, "--maneuver")) { c->manoeuvre = v; continue; }
-        if (!strcmp(o, "--integrator")) {
-            if (!strcmp(v, "cvode")) c->integrator = VMM_SIM_CVODE;
-            else if (!strcmp(v, "rk4")) c->integrator = VMM_SIM_RK4;
-            else return bad(c, "option --integrator '%s': expected cvode or rk4%s", v, "");
-            continue;
-        }
-        if (allow_out && !strcmp(o, "--out")) { c->out = v; continue; }
-        if (allow_out && !strcmp(o, "--seed")) {
-            char *e;
-            errno = 0;
-            if (*v == '-' || !*v) return bad(c, "option --seed '%s': expected a whole number >= 0%s", v, "");
-            c->seed = (uint64_t)strtoull(v, &e, 10);
-            if (*e || errno) return bad(c, "option --seed '%s': expected a whole number >= 0%s", v, "");
-            c->have_seed = 1;
-            continue;
-        }
-        if (!strcmp(o, "--speed")) { dst = &c->speed; flag = &c->have_speed; }
-        else if (!strcmp(o, "--thrust")) { dst = &c->thrust; flag = &c->have_thrust; }
-        else if (!strcmp(o, "--rev")) { dst = &c->rev; flag = &c->have_rev; }
-        else if (!strcmp(o, "--rudder-rate")) { dst = &c->rudder_rate; flag = &c->have_rudder_rate; }
-        else if (!strcmp(o, "--dt")) { dst = &c->dt; flag = &c->have_dt; }
-        else if (!strcmp(o, "--duration")) { dst = &c->duration; flag = &c->have_duration; }
-        else if (!strcmp(o, "--rtol")) { dst = &c->rtol; flag = &c->have_rtol; }
-        else if (!strcmp(o, "--step")) { dst = &c->step; flag = &c->have_step; }
-        else if (allow_out && !strcmp(o, "--noise-pos")) { dst = &c->noise_pos; flag = &c->have_noise; }
-        else if (allow_out && !strcmp(o, "--noise-psi")) { dst = &c->noise_psi; flag = &c->have_noise; }
-        else return bad(c, "unknown option '%s'%s", o, "");
-        if (num(c, dst, o, v) != 0) return 2;
-        *flag = 1;
-    }
+    rc = opts_parse(cmd, help, tables, argc, argv, 1, NULL, 0);
+    if (rc != OPTS_OK) return rc;
+    c->integrator = integrator == 1 ? VMM_SIM_RK4 : VMM_SIM_CVODE;
     if (!c->ship) return bad(c, "--ship is required%s%s", "", "");
     if (!c->params) return bad(c, "--params is required%s%s", "", "");
     if (!c->manoeuvre) return bad(c, "--manoeuvre is required (turning:35, zigzag:20/20 or replay:RUN.csv)%s%s", "", "");
+    if (check_manoeuvre(c)) return 2;
     if (allow_out && !c->out) return bad(c, "--out is required%s%s", "", "");
     if (c->have_thrust && c->have_rev) return bad(c, "--thrust and --rev exclude each other%s%s", "", "");
     if (c->have_speed && !(c->speed > (double)VMM_MIN_SPEED)) {
@@ -97,7 +92,6 @@ int sim_cli_parse(sim_cli *c, int argc, char **argv, int allow_out, const char *
     if (c->have_duration && !(c->duration > 0)) return bad(c, "option --duration: must be > 0 s%s%s", "", "");
     if (c->have_rtol && !(c->rtol > 0 && c->rtol < 1)) return bad(c, "option --rtol: must be in (0, 1)%s%s", "", "");
     if (c->have_step && !(c->step > 0)) return bad(c, "option --step: must be > 0 s%s%s", "", "");
-    if (c->noise_pos < 0 || c->noise_psi < 0) return bad(c, "options --noise-pos/--noise-psi: must be >= 0%s%s", "", "");
     return 0;
 }
 

@@ -7,11 +7,12 @@
 
 typedef struct sim_cli {
     const char *cmd;          /* "simulate" / "predict" for messages */
-    const char *ship, *params, *manoeuvre, *out;
+    const char *ship, *params, *manoeuvre, *out, *plot; /* plot: predict's --plot */
     double speed, thrust, rev, rudder_rate, dt, duration, noise_pos, noise_psi, rtol, step;
     int have_speed, have_thrust, have_rev, have_rudder_rate, have_dt, have_duration;
     int have_noise, have_seed, have_rtol, have_step;
-    uint64_t seed;
+    long long seed;           /* --seed, 0..9.2e18 */
+    int monte_carlo;          /* predict's --monte-carlo N (0: none) */
     int from_rev;             /* the system takes its thrust from the propeller model */
     vmm_sim_integrator integrator;
     /* set up by sim_cli_setup */
@@ -23,8 +24,9 @@ typedef struct sim_cli {
     vmm_sim_opts opts;
 } sim_cli;
 
-/* Parses argv (argv[0] = command name). Returns 0, 1 for --help (printed), or 2 after printing
- * a usage error. allow_out: simulate's --out and noise options. */
+/* Parses argv (argv[0] = command name) with the shared parser (opts.h). Returns 0, 1 for --help
+ * (printed), or 2 after printing a usage error. allow_out: simulate's --out and noise options;
+ * else predict's --plot and --monte-carlo. */
 int sim_cli_parse(sim_cli *c, int argc, char **argv, int allow_out, const char *help);
 /* Reads ship, params, manoeuvre; builds the system, manoeuvre and options. 0, or 1 after
  * printing the error. Call sim_cli_free afterwards in any case. */
