@@ -1,10 +1,12 @@
 /* tools/cmd_bridge.c -- `vmm bridge`: the live EKF over LCM (vmm/host/bridge.h). */
+#include <math.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "cmds.h"
+#include "opts.h"
 #include "vmm/host/bridge.h"
 #include "vmm/host/io.h"
 
@@ -19,19 +21,14 @@ const char vmm_help_bridge[] =
     "                       e.g. 'file:///out.log?mode=w'\n"
     "    --thrust-from-rev  thrust from the propeller model and the measured rev (else: thrust)\n"
     "    On SIGINT/SIGTERM or the end of an input log it prints a summary of counts.\n"
-    VMM_BRIDGE_OPTIONS_HELP;
+    VMM_BRIDGE_OPTIONS_HELP
+    "    Options take their value as '--name VALUE' or '--name=VALUE'; -h, --help: this text";
 
 static volatile sig_atomic_t stop_flag;
 static void on_signal(int sig)
 {
     (void)sig;
     stop_flag = 1;
-}
-
-static int usage(const char *msg)
-{
-    fprintf(stderr, "vmm bridge: %s\nusage: %s", msg, vmm_help_bridge);
-    return 2;
 }
 
 int vmm_cmd_bridge(int argc, char **argv)
@@ -45,26 +42,58 @@ int vmm_cmd_bridge(int argc, char **argv)
     vmm_err err;
     vmm_bridge *b;
     lcm_t *in, *out;
-    int i, rc, use_rev = 0, file_in, status = 0;
+    int rc, use_rev = 0, file_in, status = 0, pass, quiet = 0, rk4 = 0, p0 = -1;
+    const char *settings = NULL;
     struct sigaction sa;
 
     vmm_bridge_options_default(&opt);
-    for (i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        int r = vmm_bridge_option(&opt, argc, argv, &i, &err);
-        if (r < 0) return usage(err.msg);
-        if (r > 0) continue;
-        if (!strcmp(a, "--ship") && i + 1 < argc) ship_path = argv[++i];
-        else if (!strcmp(a, "--params") && i + 1 < argc) params_path = argv[++i];
-        else if (!strcmp(a, "--lcm-url") && i + 1 < argc) in_url = argv[++i];
-        else if (!strcmp(a, "--out-url") && i + 1 < argc) out_url = argv[++i];
-        else if (!strcmp(a, "--thrust-from-rev")) use_rev = 1;
-        else {
-            snprintf(err.msg, sizeof err.msg, "unknown or incomplete option '%s'", a);
-            return usage(err.msg);
+    /* Two passes over one table: the first finds --settings; the settings file is read and the
+       second pass lets the other options override it (as vmm filter). */
+    for (pass = 0; pass < 2; pass++) {
+        const opt_spec spec[] = {
+            {"--ship", OPT_STR, &ship_path, NULL, 0, 0, NULL},
+            {"--params", OPT_STR, &params_path, NULL, 0, 0, NULL},
+            {"--lcm-url", OPT_STR, &in_url, NULL, 0, 0, NULL},
+            {"--out-url", OPT_STR, &out_url, NULL, 0, 0, NULL},
+            {"--thrust-from-rev", OPT_FLAG, &use_rev, NULL, 0, 0, NULL},
+            {"--channel", OPT_STR, &opt.ch_meas, NULL, 0, 0, NULL},
+            {"--state-channel", OPT_STR, &opt.ch_state, NULL, 0, 0, NULL},
+            {"--pred-channel", OPT_STR, &opt.ch_pred, NULL, 0, 0, NULL},
+            {"--pred-every", OPT_INT, &opt.pred_every, NULL, 0, 1000000000, NULL},
+            {"--horizon", OPT_REAL, &opt.horizon, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--pred-step", OPT_REAL, &opt.pred_step, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--pred-h", OPT_REAL, &opt.pred_h, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--max-gap", OPT_REAL, &opt.max_gap, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--gap-factor", OPT_REAL, &opt.gap_factor, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--quiet", OPT_FLAG, &quiet, NULL, 0, 0, NULL},
+            {"--settings", OPT_STR, &settings, NULL, 0, 0, NULL},
+            {"--q-u", OPT_REAL, &opt.filter.q_u, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--q-v", OPT_REAL, &opt.filter.q_v, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--q-r", OPT_REAL, &opt.filter.q_r, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--e-pos", OPT_REAL, &opt.filter.e_pos, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--e-psi", OPT_REAL, &opt.filter.e_psi, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--h", OPT_REAL, &opt.filter.h, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--gate", OPT_REAL, &opt.filter.gate, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--rk4", OPT_FLAG, &rk4, NULL, 0, 0, NULL},
+            {"--n-init", OPT_INT, &opt.filter.n_init, NULL, 0, 1000000000, NULL},
+            {"--p0", OPT_CHOICE, &p0, NULL, 0, 0, "data|method"},
+            OPT_END};
+        const opt_spec *const tables[] = {spec, NULL};
+        if (pass == 1) {
+            if (!settings) break;
+            vmm_bridge_options_default(&opt);
+            if (vmm_filter_settings_read(&opt.filter, settings, &err)) {
+                fprintf(stderr, "vmm bridge: %s\n", err.msg);
+                return 1;
+            }
         }
+        rc = opts_parse("bridge", vmm_help_bridge, tables, argc, argv, 1, NULL, 0);
+        if (rc) return rc == OPTS_HELP ? 0 : 2;
     }
-    if (!ship_path || !params_path) return usage("--ship and --params are required");
+    if (quiet) opt.verbose = 0;
+    if (rk4) opt.filter.rk4 = 1;
+    if (p0 >= 0) opt.filter.p0 = p0 == 1 ? VMM_P0_METHOD : VMM_P0_DATA;
+    if (!ship_path || !params_path) return opts_usage("bridge", "--ship and --params are required");
     if (vmm_ship_read(&ship, ship_path, &err) || vmm_params_read(&model, &ship, params_path, &err)) {
         fprintf(stderr, "vmm bridge: %s\n", err.msg);
         return 1;
@@ -78,8 +107,8 @@ int vmm_cmd_bridge(int argc, char **argv)
     file_in = in_url && !strncmp(in_url, "file://", 7) && (!strstr(in_url, "mode=")
                                                            || strstr(in_url, "mode=r"));
     if (file_in && !out_url)
-        return usage("a file:// input needs --out-url (a log being read cannot be published to)");
-    if (in_url && vmm_bridge_input_url(url, sizeof url, in_url)) return usage("--lcm-url too long");
+        return opts_usage("bridge", "a file:// input needs --out-url (a log being read cannot be published to)");
+    if (in_url && vmm_bridge_input_url(url, sizeof url, in_url)) return opts_usage("bridge", "--lcm-url too long");
     in = lcm_create(in_url ? url : NULL);
     if (!in) {
         fprintf(stderr, "vmm bridge: cannot open the input provider '%s'\n", in_url ? url : "(default)");

@@ -8,6 +8,7 @@
 #include <lcm/eventlog.h>
 
 #include "cmds.h"
+#include "opts.h"
 #include "vmm/lcm_codec.h"
 #include "vmm/host/bridge.h"
 #include "vmm/host/run.h"
@@ -20,7 +21,9 @@ const char vmm_help_lcm_dump[] =
     "    P_x0 .. P_r, the innovations nu_x0 nu_y0 nu_psi, nis, status and the counters; with\n"
     "    --predictions the vmm.prediction_t messages, one row per point: start [s], ahead [s],\n"
     "    t = start + ahead [s], x0 y0 psi, status. Channels default VMM_STATE, VMM_PREDICTION;\n"
-    "    messages on them that do not decode are counted and skipped.\n";
+    "    messages on them that do not decode are counted and skipped. The counts go to\n"
+    "    standard error; OUT.csv or PRED.csv '-': standard output.\n"
+    "    Options take their value as '--name VALUE' or '--name=VALUE'; -h, --help: this text";
 
 static const char *state_cols[] = {
     "time", "x0", "y0", "psi", "u", "v", "r", "delta", "thrust", "rev",
@@ -49,22 +52,25 @@ int vmm_cmd_lcm_dump(int argc, char **argv)
     unsigned long nstate = 0, npred = 0, nbad = 0, nother = 0;
     int i, rc = 0;
 
-    for (i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--out") && i + 1 < argc) out = argv[++i];
-        else if (!strcmp(argv[i], "--predictions") && i + 1 < argc) pred_out = argv[++i];
-        else if (!strcmp(argv[i], "--state-channel") && i + 1 < argc) ch_state = argv[++i];
-        else if (!strcmp(argv[i], "--pred-channel") && i + 1 < argc) ch_pred = argv[++i];
-        else if (argv[i][0] != '-' && !log_path) log_path = argv[i];
-        else {
-            fprintf(stderr, "vmm lcm-dump: unknown or incomplete option '%s'\nusage: %s", argv[i],
-                    vmm_help_lcm_dump);
-            return 2;
-        }
+    {
+        const opt_spec spec[] = {
+            {"--out", OPT_STR, &out, NULL, 0, 0, NULL},
+            {"--predictions", OPT_STR, &pred_out, NULL, 0, 0, NULL},
+            {"--state-channel", OPT_STR, &ch_state, NULL, 0, 0, NULL},
+            {"--pred-channel", OPT_STR, &ch_pred, NULL, 0, 0, NULL},
+            OPT_END};
+        const opt_spec *const tables[] = {spec, NULL};
+        const char *files[1];
+        opt_list pos;
+        pos.v = files;
+        pos.n = 0;
+        i = opts_parse("lcm-dump", vmm_help_lcm_dump, tables, argc, argv, 1, &pos, 1);
+        if (i) return i == OPTS_HELP ? 0 : 2;
+        log_path = pos.n ? pos.v[0] : NULL;
     }
-    if (!log_path || !out) {
-        fprintf(stderr, "vmm lcm-dump: LOG and --out are required\nusage: %s", vmm_help_lcm_dump);
-        return 2;
-    }
+    if (!log_path || !out) return opts_usage("lcm-dump", "LOG and --out are required");
+    if (opts_is_stdio(out) && opts_is_stdio(pred_out))
+        return opts_usage("lcm-dump", "--out - and --predictions -: only one of them can be standard output");
     log = lcm_eventlog_create(log_path, "r");
     if (!log) {
         fprintf(stderr, "vmm lcm-dump: %s: cannot open the log\n", log_path);
@@ -141,12 +147,13 @@ int vmm_cmd_lcm_dump(int argc, char **argv)
         rc = 1;
         goto done;
     }
-    if (vmm_run_write(&rs, out, &err) || (pred_out && vmm_run_write(&rp, pred_out, &err))) {
+    if (vmm_run_write(&rs, opts_out_path(out), &err) ||
+        (pred_out && vmm_run_write(&rp, opts_out_path(pred_out), &err))) {
         fprintf(stderr, "vmm lcm-dump: %s\n", err.msg);
         rc = 1;
         goto done;
     }
-    printf("states %lu\npredictions %lu\nundecodable %lu\nother %lu\n", nstate, npred, nbad, nother);
+    fprintf(stderr, "states %lu\npredictions %lu\nundecodable %lu\nother %lu\n", nstate, npred, nbad, nother);
 done:
     lcm_eventlog_destroy(log);
     vmm_run_free(&rs);

@@ -7,6 +7,7 @@
 #include <lcm/lcm.h>
 
 #include "cmds.h"
+#include "opts.h"
 #include "vmm/lcm_codec.h"
 #include "vmm/host/bridge.h"
 #include "vmm/host/run.h"
@@ -16,7 +17,13 @@ const char vmm_help_lcm_replay[] =
     "    publishes every row of a run file as a vmm.measurement_t (utime = round(time * 1e6)\n"
     "    + US), as fast as the provider takes them, e.g. into 'file:///PATH?mode=w'. Columns\n"
     "    x0 y0 psi delta thrust rev: a missing column or an empty/NaN value clears the field's\n"
-    "    valid bit. Channel default VMM_MEASUREMENT; URL default LCM_DEFAULT_URL.\n";
+    "    valid bit. Channel default VMM_MEASUREMENT; URL default LCM_DEFAULT_URL.\n"
+    "    --utime0 US  a whole number of microseconds, |US| <= 1e17 (about 3170 years)\n"
+    "    RUN.csv '-': standard input. The counts (published, failed) go to standard error.\n"
+    "    Options take their value as '--name VALUE' or '--name=VALUE'; -h, --help: this text";
+
+/* the range of --utime0: with |time * 1e6| < 9e18 the sum cannot overflow int64 */
+#define VMM_UTIME0_MAX 1e17
 
 int vmm_cmd_lcm_replay(int argc, char **argv)
 {
@@ -30,29 +37,25 @@ int vmm_cmd_lcm_replay(int argc, char **argv)
     int i, ci[6], ct;
     size_t k, nfail = 0;
 
-    for (i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--lcm-url") && i + 1 < argc) url = argv[++i];
-        else if (!strcmp(argv[i], "--channel") && i + 1 < argc) channel = argv[++i];
-        else if (!strcmp(argv[i], "--utime0") && i + 1 < argc) {
-            char *end;
-            utime0 = strtoll(argv[++i], &end, 10);
-            if (*end || end == argv[i]) {
-                fprintf(stderr, "vmm lcm-replay: option --utime0: '%s' is not an integer\n", argv[i]);
-                return 2;
-            }
-        } else if (argv[i][0] != '-' && !path) path = argv[i];
-        else {
-            fprintf(stderr, "vmm lcm-replay: unknown or incomplete option '%s'\nusage: %s", argv[i],
-                    vmm_help_lcm_replay);
-            return 2;
-        }
-    }
-    if (!path) {
-        fprintf(stderr, "vmm lcm-replay: a run file is required\nusage: %s", vmm_help_lcm_replay);
-        return 2;
+    {
+        const opt_spec spec[] = {
+            {"--lcm-url", OPT_STR, &url, NULL, 0, 0, NULL},
+            {"--channel", OPT_STR, &channel, NULL, 0, 0, NULL},
+            {"--utime0", OPT_I64, &utime0, NULL, -VMM_UTIME0_MAX, VMM_UTIME0_MAX, NULL},
+            OPT_END};
+        const opt_spec *const tables[] = {spec, NULL};
+        const char *files[1];
+        opt_list pos;
+        int rc;
+        pos.v = files;
+        pos.n = 0;
+        rc = opts_parse("lcm-replay", vmm_help_lcm_replay, tables, argc, argv, 1, &pos, 1);
+        if (rc) return rc == OPTS_HELP ? 0 : 2;
+        if (!pos.n) return opts_usage("lcm-replay", "a run file is required ('-': standard input)");
+        path = pos.v[0];
     }
     vmm_run_init(&run);
-    if (vmm_run_read(&run, path, &err) || vmm_run_require(&run, path, req, &err)
+    if (vmm_run_read(&run, opts_in_path(path), &err) || vmm_run_require(&run, path, req, &err)
         || vmm_run_require_finite(&run, path, "time", &err)) {
         fprintf(stderr, "vmm lcm-replay: %s\n", err.msg);
         vmm_run_free(&run);
@@ -73,6 +76,7 @@ int vmm_cmd_lcm_replay(int argc, char **argv)
         size_t len;
         double t = VMM_RUN_AT(&run, k, ct) * 1e6;
         memset(&m, 0, sizeof m);
+        /* |time| < 9e18 us and |US| <= 1e17: the sum stays within int64 */
         if (!(fabs(t) < 9e18)) {
             fprintf(stderr, "vmm lcm-replay: %s:%zu: column 'time': out of range\n", path,
                     vmm_run_line(&run, k));
@@ -95,7 +99,7 @@ int vmm_cmd_lcm_replay(int argc, char **argv)
         if (lcm_publish(lcm, channel, buf, (unsigned)len) < 0) nfail++;
     }
     lcm_destroy(lcm);
-    printf("published %zu\nfailed %zu\n", run.n - nfail, nfail);
+    fprintf(stderr, "published %zu\nfailed %zu\n", run.n - nfail, nfail);
     vmm_run_free(&run);
     return nfail ? 1 : 0;
 }

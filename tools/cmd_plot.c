@@ -1,9 +1,11 @@
 /* tools/cmd_plot.c -- `vmm plot KIND RUN.csv... --out FILE.svg|.png [options]`. */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "cmds.h"
+#include "opts.h"
 #include "vmm/host/plot.h"
 #include "vmm/host/run.h"
 #include "vmm/host/io.h"
@@ -28,18 +30,9 @@ const char vmm_help_plot[] =
     "    --outline-every S   seconds between ship outlines (default: about ten; 0 none)\n"
     "    --title TEXT        picture title\n"
     "    --size WxH          picture size in pixels\n"
-    "    --script-only       write FILE.gp without running gnuplot";
-
-static int num_arg(double *v, const char *opt, const char *s)
-{
-    char *end;
-    *v = strtod(s, &end);
-    if (end == s || *end) {
-        fprintf(stderr, "vmm plot: %s: '%s' is not a number\n", opt, s);
-        return -1;
-    }
-    return 0;
-}
+    "    --script-only       write FILE.gp without running gnuplot\n"
+    "    The picture and script names go to standard error.\n"
+    "    Options take their value as '--name VALUE' or '--name=VALUE'; -h, --help: this text";
 
 int vmm_cmd_plot(int argc, char **argv)
 {
@@ -49,71 +42,86 @@ int vmm_cmd_plot(int argc, char **argv)
     const char *out = NULL, *measured = NULL, *ship = NULL;
     const char **paths, **labels;
     size_t np = 0, nl = 0;
-    int i, rc = 1;
+    int rc = 1, script_only = 0, have_length = 0, have_beam = 0, have_every = 0;
     vmm_run mrun;
     vmm_plot_input min;
-    double v;
+    double length = 0, beam = 0, every = 0;
+    const char *size = NULL, *title = NULL;
+    opt_list pos = {NULL, 0}, lab = {NULL, 0};
+    const opt_spec spec[] = {
+        {"--out", OPT_STR, &out, NULL, 0, 0, NULL},
+        {"--label", OPT_LIST, &lab, NULL, 0, 0, NULL},
+        {"--measured", OPT_STR, &measured, NULL, 0, 0, NULL},
+        {"--title", OPT_STR, &title, NULL, 0, 0, NULL},
+        {"--ship", OPT_STR, &ship, NULL, 0, 0, NULL},
+        {"--length", OPT_REAL, &length, &have_length, 0, HUGE_VAL, NULL},
+        {"--beam", OPT_REAL, &beam, &have_beam, 0, HUGE_VAL, NULL},
+        {"--outline-every", OPT_REAL, &every, &have_every, 0, HUGE_VAL, NULL},
+        {"--size", OPT_STR, &size, NULL, 0, 0, NULL},
+        {"--script-only", OPT_FLAG, &script_only, NULL, 0, 0, NULL},
+        OPT_END};
+    const opt_spec *const tables[] = {spec, NULL};
 
-    if (argc < 2 || !strcmp(argv[1], "--help") || !strcmp(argv[1], "-h")) {
-        fprintf(argc < 2 ? stderr : stdout, "usage: %s\n", vmm_help_plot);
-        return argc < 2 ? 2 : 0;
+    if (argc < 2) return opts_usage("plot", "KIND is required (track, timeseries, compare, filter, montecarlo)");
+    if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h")) {
+        printf("%s\n", vmm_help_plot);
+        return 0;
     }
     if (vmm_plot_kind_parse(&kind, argv[1])) {
-        fprintf(stderr, "vmm plot: unknown kind '%s' (track, timeseries, compare, filter, montecarlo)\n", argv[1]);
-        return 2;
+        if (argv[1][0] == '-' && argv[1][1]) {
+            int i;
+            for (i = 1; i < argc && strcmp(argv[i], "--"); i++)
+                if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+                    printf("%s\n", vmm_help_plot);
+                    return 0;
+                }
+            return opts_usage("plot", "KIND comes first: vmm plot KIND RUN.csv... (track, timeseries, compare, "
+                                      "filter, montecarlo)");
+        }
+        return opts_usage("plot", "unknown kind '%s' (track, timeseries, compare, filter, montecarlo)", argv[1]);
     }
     vmm_plot_opts_init(&o);
     vmm_run_init(&mrun);
-    paths = calloc((size_t)argc, sizeof *paths);
-    labels = calloc((size_t)argc, sizeof *labels);
-    if (!paths || !labels) {
-        free(paths);
-        free(labels);
-        fprintf(stderr, "vmm plot: out of memory\n");
+    if (opts_list_alloc(&pos, "plot", argc) || opts_list_alloc(&lab, "plot", argc)) {
+        opts_list_free(&pos);
         return 1;
     }
-    for (i = 2; i < argc; i++) {
-        const char *a = argv[i];
-        int has = i + 1 < argc;
-        if (a[0] != '-' || a[1] == '\0') {
-            paths[np++] = a;
-            continue;
-        }
-        if (!strcmp(a, "--script-only")) {
-            o.script_only = 1;
-            continue;
-        }
-        if (!has) {
-            fprintf(stderr, "vmm plot: %s needs a value\n", a);
+    paths = pos.v;
+    labels = lab.v;
+    rc = opts_parse("plot", vmm_help_plot, tables, argc, argv, 2, &pos, 0);
+    np = (size_t)pos.n;
+    nl = (size_t)lab.n;
+    if (rc) {
+        rc = rc == OPTS_HELP ? 0 : 2;
+        goto done;
+    }
+    rc = 1;
+    if (script_only) o.script_only = 1;
+    if (title) o.title = title;
+    if (have_length) {
+        if (!(length > 0)) {
+            opts_usage("plot", "option --length '%g': must be positive", length);
             goto done_usage;
         }
-        if (!strcmp(a, "--out")) out = argv[++i];
-        else if (!strcmp(a, "--label")) labels[nl++] = argv[++i];
-        else if (!strcmp(a, "--measured")) measured = argv[++i];
-        else if (!strcmp(a, "--title")) o.title = argv[++i];
-        else if (!strcmp(a, "--ship")) ship = argv[++i];
-        else if (!strcmp(a, "--length")) {
-            if (num_arg(&v, a, argv[++i]) || !(v > 0)) goto bad_value;
-            o.L = v;
-        } else if (!strcmp(a, "--beam")) {
-            if (num_arg(&v, a, argv[++i]) || !(v > 0)) goto bad_value;
-            o.B = v;
-        } else if (!strcmp(a, "--outline-every")) {
-            if (num_arg(&v, a, argv[++i]) || v < 0) goto bad_value;
-            o.outline_every = v == 0 ? -1 : v;
-        } else if (!strcmp(a, "--size")) {
-            int w, h;
-            char c;
-            if (sscanf(argv[++i], "%dx%d%c", &w, &h, &c) != 2 || w < 50 || h < 50 || w > 20000 || h > 20000) {
-                fprintf(stderr, "vmm plot: --size: '%s' is not WIDTHxHEIGHT in pixels\n", argv[i]);
-                goto done_usage;
-            }
-            o.width = w;
-            o.height = h;
-        } else {
-            fprintf(stderr, "vmm plot: unknown option '%s' (try 'vmm help plot')\n", a);
+        o.L = length;
+    }
+    if (have_beam) {
+        if (!(beam > 0)) {
+            opts_usage("plot", "option --beam '%g': must be positive", beam);
             goto done_usage;
         }
+        o.B = beam;
+    }
+    if (have_every) o.outline_every = every == 0 ? -1 : every;
+    if (size) {
+        int w, h;
+        char c;
+        if (sscanf(size, "%dx%d%c", &w, &h, &c) != 2 || w < 50 || h < 50 || w > 20000 || h > 20000) {
+            opts_usage("plot", "option --size '%s': expected WIDTHxHEIGHT in pixels (50..20000)", size);
+            goto done_usage;
+        }
+        o.width = w;
+        o.height = h;
     }
     if (!out) {
         fprintf(stderr, "vmm plot: --out FILE.svg|FILE.png is required\n");
@@ -155,17 +163,15 @@ int vmm_cmd_plot(int argc, char **argv)
     } else {
         char script[4096];
         if (vmm_plot_script_path(script, sizeof script, out, &err) == 0)
-            printf("%s %s\nscript %s\n", o.script_only ? "(not drawn)" : "picture", out, script);
+            fprintf(stderr, "%s %s\nscript %s\n", o.script_only ? "(not drawn)" : "picture", out, script);
         rc = 0;
     }
     goto done;
-bad_value:
-    fprintf(stderr, "vmm plot: %s: bad value '%s' (must be positive)\n", argv[i - 1], argv[i]);
 done_usage:
     rc = 2;
 done:
     vmm_run_free(&mrun);
-    free(paths);
-    free(labels);
+    opts_list_free(&pos);
+    opts_list_free(&lab);
     return rc;
 }

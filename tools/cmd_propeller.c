@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "cmds.h"
+#include "opts.h"
 #include "vmm/host/io.h"
 #include "vmm/host/propeller_id.h"
 #include "vmm/host/run.h"
@@ -28,20 +29,25 @@ const char vmm_help_propeller[] =
     "    The wake w_p = 1 - J n D / u, J from K_T,meas = T/(n_prop rho n^2 D^4) (the falling\n"
     "    branch's positive root), is regressed without intercept: w_p - w_p0 on\n"
     "    [delta, delta^2, beta_p^2, u], separately for beta_p > 0 and beta_p <= 0.\n"
-    "    Runs without rev or thrust, rows with rev <= 0, u < 0.1 m/s or no root are skipped.";
-
-static int usage(const char *msg, const char *arg)
-{
-    fprintf(stderr, "vmm propeller: %s%s%s\nusage: %s\n", msg, arg ? " " : "", arg ? arg : "",
-            vmm_help_propeller);
-    return 2;
-}
+    "    Runs without rev or thrust, rows with rev <= 0, u < 0.1 m/s or no root are skipped.\n"
+    "    --out '-': the ship file on standard output (the table then on standard error)\n"
+    "    Options take their value as '--name VALUE' or '--name=VALUE'; -h, --help: this text";
 
 int vmm_cmd_propeller(int argc, char **argv)
 {
     const char *ship_path = NULL, *ow_path = NULL, *out = NULL;
     const char **runs;
-    int nruns = 0, as_is = 0, published = 0, i, rc = 1;
+    int nruns, as_is = 0, published = 0, i, rc = 1;
+    FILE *table;
+    opt_list pos;
+    const opt_spec spec[] = {
+        {"--ship", OPT_STR, &ship_path, NULL, 0, 0, NULL},
+        {"--open-water", OPT_STR, &ow_path, NULL, 0, 0, NULL},
+        {"--out", OPT_STR, &out, NULL, 0, 0, NULL},
+        {"--as-is", OPT_FLAG, &as_is, NULL, 0, 0, NULL},
+        {"--published", OPT_FLAG, &published, NULL, 0, 0, NULL},
+        OPT_END};
+    const opt_spec *const tables[] = {spec, NULL};
     vmm_ship ship;
     vmm_open_water ow;
     vmm_wake_fit wf;
@@ -49,46 +55,25 @@ int vmm_cmd_propeller(int argc, char **argv)
     double kt[3], kt_se[3], kt_rms;
     vmm_err err;
 
-    runs = calloc((size_t)argc + 1, sizeof *runs);
-    if (!runs) {
-        fprintf(stderr, "vmm propeller: out of memory\n");
-        return 1;
-    }
-    for (i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        int has = i + 1 < argc;
-        if (!strcmp(a, "--ship") || !strcmp(a, "--open-water") || !strcmp(a, "--out")) {
-            if (!has) {
-                free(runs);
-                return usage("missing value for", a);
-            }
-            if (a[2] == 's') ship_path = argv[++i];
-            else if (a[2] == 'o' && a[3] == 'p') ow_path = argv[++i];
-            else out = argv[++i];
-        } else if (!strcmp(a, "--as-is")) {
-            as_is = 1;
-        } else if (!strcmp(a, "--published")) {
-            published = 1;
-        } else if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
-            printf("%s\n", vmm_help_propeller);
-            free(runs);
-            return 0;
-        } else if (a[0] == '-' && a[1] != '\0') {
-            free(runs);
-            return usage("unknown option", a);
-        } else {
-            runs[nruns++] = a;
-        }
+    if (opts_list_alloc(&pos, "propeller", argc)) return 1;
+    runs = pos.v;
+    i = opts_parse("propeller", vmm_help_propeller, tables, argc, argv, 1, &pos, 0);
+    nruns = pos.n;
+    if (i) {
+        free(runs);
+        return i == OPTS_HELP ? 0 : 2;
     }
     if (!ship_path || !ow_path || !out) {
         free(runs);
-        return usage(!ship_path ? "--ship is required" : !ow_path ? "--open-water is required"
-                                                                  : "--out is required", NULL);
+        return opts_usage("propeller", "%s", !ship_path ? "--ship is required" : !ow_path ? "--open-water is required"
+                                                                                     : "--out is required");
     }
     if (nruns == 0) {
         free(runs);
-        return usage("no run files given (the wake fit needs runs with measured thrust)", NULL);
+        return opts_usage("propeller", "no run files given (the wake fit needs runs with measured thrust)");
     }
+    /* --out -: the ship file is the result on stdout, the table goes to stderr */
+    table = opts_is_stdio(out) ? stderr : stdout;
     vmm_open_water_init(&ow);
     if (vmm_ship_read(&ship, ship_path, &err) || vmm_open_water_read(&ow, ow_path, &err) ||
         vmm_kt_fit(kt, kt_se, &kt_rms, ow.J, ow.KT, ow.n, &err))
@@ -108,10 +93,10 @@ int vmm_cmd_propeller(int argc, char **argv)
     }
     if (vmm_wake_fit_solve(&wr, &wf, &err)) goto fail;
     vmm_ship_set_propeller(&ship, kt, &wr);
-    if (vmm_ship_write(&ship, out, &err)) goto fail;
-    printf("open-water curve %s: %zu points, rms residual %.2g\n", ow_path, ow.n, kt_rms);
-    vmm_propeller_fprint(stdout, kt, kt_se, &wr, published);
-    printf("wrote %s\n", out);
+    if (vmm_ship_write(&ship, opts_out_path(out), &err)) goto fail;
+    fprintf(table, "open-water curve %s: %zu points, rms residual %.2g\n", ow_path, ow.n, kt_rms);
+    vmm_propeller_fprint(table, kt, kt_se, &wr, published);
+    if (!opts_is_stdio(out)) fprintf(stderr, "vmm propeller: wrote %s\n", out);
     rc = 0;
 fail:
     if (rc) fprintf(stderr, "vmm propeller: %s\n", err.msg);

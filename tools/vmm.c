@@ -3,6 +3,7 @@
 #include <string.h>
 
 #include "cmds.h"
+#include "vmm/version.h"
 
 typedef struct {
     const char *name;
@@ -33,7 +34,11 @@ static void usage(FILE *f)
                "Identifies ship manoeuvring models (LVMM, AVMM, MAVMM) from trajectories and\n"
                "predicts manoeuvres. Commands:\n\n");
     for (i = 0; i < NCMDS; i++) fprintf(f, "%s\n", cmds[i].help);
-    fprintf(f, "vmm help [COMMAND]\n    this text, or one command's\n");
+    fprintf(f, "vmm help [COMMAND]\n    this text, or one command's (also: vmm COMMAND --help)\n"
+               "vmm version, vmm --version\n    prints \"vmm %s\"\n\n"
+               "Options take their value as '--name VALUE' or '--name=VALUE'; '--' ends the options;\n"
+               "'-' as a run or parameter file name is standard input or output. Exit status: 0 done,\n"
+               "1 bad input or failure, 2 usage error.\n", VMM_VERSION_STRING);
 }
 
 int main(int argc, char **argv)
@@ -42,6 +47,10 @@ int main(int argc, char **argv)
     if (argc < 2) {
         usage(stderr);
         return 2;
+    }
+    if (!strcmp(argv[1], "version") || !strcmp(argv[1], "--version")) {
+        printf("vmm %s\n", VMM_VERSION_STRING);
+        return 0;
     }
     if (!strcmp(argv[1], "help") || !strcmp(argv[1], "--help") || !strcmp(argv[1], "-h")) {
         if (argc > 2) {

@@ -101,7 +101,7 @@ int vmm_bridge_option(vmm_bridge_options *opt, int argc, char **argv, int *i, vm
     "    --gap-factor F     a step longer than F*h is sub-stepped as a gap (1.5)\n" \
     "    --quiet            no line per re-initialisation\n" \
     "    filter settings, as `vmm filter` (same defaults):\n" \
-    "    --settings FILE    filter settings file (name value lines); later options override\n" \
+    "    --settings FILE    filter settings file (name value lines); other options override it\n" \
     "    --q-u Q --q-v Q --q-r Q   process variances (0.003 0.003 0.0019; q_r in deg)\n" \
     "    --e-pos M --e-psi DEG     maximum measurement errors (0.05 m, 0.5 deg)\n" \
     "    --h H              step for Q [s] (default: median step of the first samples)\n" \
