@@ -64,7 +64,8 @@ int vmm_cmd_identify(int argc, char **argv)
     vmm_identify_opts_default(&o);
     {
         const char *model = NULL, *filter_model = NULL;
-        int xudot = -1, thrust_from_rev = 0, drop = 0, oe = 0;
+        static const char *const presets[] = {"wide", "refine", "wpcc", "kvlcc2"};
+        int xudot = -1, thrust_from_rev = 0, drop = 0, oe = 0, preset_k = 0;
         opt_list pos;
         const opt_spec spec[] = {
             {"--ship", OPT_STR, &ship_path, NULL, 0, 0, NULL},
@@ -72,7 +73,7 @@ int vmm_cmd_identify(int argc, char **argv)
             {"--initial", OPT_STR, &initial, NULL, 0, 0, NULL},
             {"--first", OPT_STR, &first, NULL, 0, 0, NULL},
             {"--later", OPT_STR, &later, NULL, 0, 0, NULL},
-            {"--covariances", OPT_STR, &preset, NULL, 0, 0, NULL},
+            {"--covariances", OPT_CHOICE, &preset_k, NULL, 0, 0, "wide|refine|wpcc|kvlcc2"},
             {"--design-out", OPT_STR, &design, NULL, 0, 0, NULL},
             {"--model", OPT_STR, &model, NULL, 0, 0, NULL},
             {"--filter-model", OPT_STR, &filter_model, NULL, 0, 0, NULL},
@@ -102,6 +103,7 @@ int vmm_cmd_identify(int argc, char **argv)
             free(names);
             return opts_usage("identify", "option --filter-model '%s': expected lvmm, avmm or mavmm", filter_model);
         }
+        preset = presets[preset_k];
         if (xudot >= 0) o.xudot_sign = xudot == 0 ? VMM_XUDOT_PHYSICAL : VMM_XUDOT_PUBLISHED;
         if (thrust_from_rev) o.thrust_source = VMM_THRUST_FROM_REV;
         if (drop) o.drop_collinear = 1;

@@ -38,10 +38,11 @@ int vmm_cmd_select(int argc, char **argv)
     vmm_select_opts o;
     vmm_ship ship;
     vmm_err err = {{0}};
-    int rc = 1, xudot = -1, thrust_from_rev = 0, oe = 0;
+    static const char *const presets[] = {"wide", "refine", "wpcc", "kvlcc2"};
+    int rc = 1, xudot = -1, thrust_from_rev = 0, oe = 0, preset_k = 0;
     const opt_spec spec[] = {
         {"--ship", OPT_STR, &ship_path, NULL, 0, 0, NULL},
-        {"--covariances", OPT_STR, &preset, NULL, 0, 0, NULL},
+        {"--covariances", OPT_CHOICE, &preset_k, NULL, 0, 0, "wide|refine|wpcc|kvlcc2"},
         {"--passes", OPT_INT, &o.ident.passes, NULL, 1, 20, NULL},
         {"--train", OPT_INT, &o.ntrain, NULL, 1, 100000, NULL},
         {"--validation", OPT_INT, &o.nval, NULL, 1, 100000, NULL},
@@ -62,6 +63,7 @@ int vmm_cmd_select(int argc, char **argv)
         return rc == OPTS_HELP ? 0 : 2;
     }
     rc = 1;
+    preset = presets[preset_k];
     if (thrust_from_rev) o.ident.thrust_source = VMM_THRUST_FROM_REV;
     if (oe) o.ident.output_error = 1;
     if (xudot == 0) o.ident.xudot_sign = VMM_XUDOT_PHYSICAL;

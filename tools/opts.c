@@ -95,9 +95,9 @@ static void range_text(char *buf, size_t size, const opt_spec *o)
         if (lo_inf && hi_inf) snprintf(buf, size, "a finite number");
         else if (hi_inf) snprintf(buf, size, "a number >= %g", o->lo);
         else if (lo_inf) snprintf(buf, size, "a number <= %g", o->hi);
-        else snprintf(buf, size, "a number in %g..%g", o->lo, o->hi);
+        else snprintf(buf, size, "a number %g..%g", o->lo, o->hi);
     } else {
-        snprintf(buf, size, "a whole number in %.0f..%.0f", o->lo, o->hi);
+        snprintf(buf, size, "a whole number %.0f..%.0f", o->lo, o->hi);
     }
 }
 
@@ -131,7 +131,7 @@ static int set_value(const char *cmd, const opt_spec *o, const char *v)
         double x;
         if (parse_real(&x, v) || x < o->lo || x > o->hi) {
             range_text(why, sizeof why, o);
-            return opts_usage(cmd, "option %s '%s': expected %s", o->name, v, why);
+            return opts_usage(cmd, "%s: expected %s, got %s", o->name, why, *v ? v : "''");
         }
         *(double *)o->dst = x;
         return 0;
@@ -141,7 +141,7 @@ static int set_value(const char *cmd, const opt_spec *o, const char *v)
         long long x;
         if (parse_whole(&x, v, o->lo, o->hi)) {
             range_text(why, sizeof why, o);
-            return opts_usage(cmd, "option %s '%s': expected %s", o->name, v, why);
+            return opts_usage(cmd, "%s: expected %s, got %s", o->name, why, *v ? v : "''");
         }
         if (o->kind == OPT_INT) *(int *)o->dst = (int)x;
         else *(long long *)o->dst = x;
@@ -161,7 +161,7 @@ static int set_value(const char *cmd, const opt_spec *o, const char *v)
             k++;
             c = bar ? bar + 1 : c + len;
         }
-        return opts_usage(cmd, "option %s '%s': expected %s", o->name, v, o->choices);
+        return opts_usage(cmd, "%s: expected %s, got %s", o->name, o->choices, *v ? v : "''");
     }
     }
     return opts_usage(cmd, "option %s: internal error", o->name);

@@ -1,10 +1,10 @@
 /* tools/opts.h -- the one option parser of the vmm commands: a table of options per command.
  *
  * Syntax: long options `--name VALUE` and `--name=VALUE`; flags take no value (`--flag=x` is an
- * error); `--` ends the options; any other argument (including a lone `-`, standard input or
- * output) is positional. `-h` and `--help` print the command's help text on stdout and stop
+ * error); an option given twice keeps its last value (OPT_LIST: every value); `--` ends the
+ * options; any other argument (including a lone `-`, standard input or output) is positional. `-h` and `--help` print the command's help text on stdout and stop
  * the parse (before any check of required options). Errors -- unknown option, missing value,
- * bad number, value out of range, too many positionals, repeated single option -- print
+ * bad number, value out of range, unknown choice, too many positionals -- print
  * "vmm CMD: ... (see 'vmm help CMD')" on stderr; all of them are usage errors (exit 2).
  * Numbers are strict: the whole string, finite; integers reject fractions and overflow and must
  * lie within the option's documented range. */
@@ -45,7 +45,9 @@ typedef struct opt_spec {
 #define OPTS_HELP 1   /* help printed: the command exits 0 */
 #define OPTS_USAGE 2  /* usage error printed: the command exits 2 */
 
-/* Parses argv[first..argc) against specs (up to 4 tables, NULL-terminated list `tables`).
+/* Parses argv[first..argc) against the option tables (a NULL-terminated list `tables`, each table
+ * ended by OPT_END; the first table naming an option wins). pos->v must have room for argc
+ * entries (opts_list_alloc) or for max_pos.
  * Positional arguments go to pos (may be NULL: then none is accepted); at most max_pos of them
  * (0: any number). Strings point into argv. */
 int opts_parse(const char *cmd, const char *help, const opt_spec *const *tables, int argc, char **argv,
