@@ -115,6 +115,7 @@ static void test_usage_errors(void **s)
     /* a params file with its .cov beside it cannot go to standard output */
     expect_usage_error("--out -", "identify --ship " SHIP " --out - r.csv");
     expect_usage_error("standard output", "lcm-dump x.log --out - --predictions -");
+    expect_usage_error("--out -", "plot track r.csv --out -");
     /* lcm-replay --utime0: no wrap, no clamp; the documented range |US| <= 1e17 */
     snprintf(a, sizeof a, "%s/u.csv", tmp);
     assert_int_equal(vmm_test_write(a, "time,x0,y0,psi\n0,0,0,0\n1,1,0,0\n"), 0);

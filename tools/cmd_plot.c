@@ -127,6 +127,10 @@ int vmm_cmd_plot(int argc, char **argv)
         fprintf(stderr, "vmm plot: --out FILE.svg|FILE.png is required\n");
         goto done_usage;
     }
+    if (opts_is_stdio(out)) {
+        opts_usage("plot", "--out -: the picture needs a file name (FILE.svg or FILE.png, the script beside it)");
+        goto done_usage;
+    }
     if (np == 0) {
         fprintf(stderr, "vmm plot: no run files given\n");
         goto done_usage;
