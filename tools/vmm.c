@@ -4,6 +4,7 @@
 
 #include "cmds.h"
 #include "vmm/version.h"
+#include "vmm/host/ofile.h"
 
 typedef struct {
     const char *name;
@@ -41,7 +42,19 @@ static void usage(FILE *f)
                "1 bad input or failure, 2 usage error.\n", VMM_VERSION_STRING);
 }
 
-int main(int argc, char **argv)
+/* Every command's result on standard output must have reached it: a write error there (a full
+ * disk, /dev/full, a closed pipe) turns a success into exit 1 with a message, never exit 0. */
+static int finish(const char *cmd, int rc)
+{
+    vmm_err err;
+    if (vmm_stdout_check(&err) != 0 && rc == 0) { /* a failed command has said why already */
+        fprintf(stderr, "vmm %s: %s\n", cmd, err.msg);
+        return 1;
+    }
+    return rc;
+}
+
+static int dispatch(int argc, char **argv)
 {
     size_t i;
     if (argc < 2) {
@@ -69,4 +82,9 @@ int main(int argc, char **argv)
         if (!strcmp(argv[1], cmds[i].name)) return cmds[i].fn(argc - 1, argv + 1);
     fprintf(stderr, "vmm: unknown command '%s' (try 'vmm help')\n", argv[1]);
     return 2;
+}
+
+int main(int argc, char **argv)
+{
+    return finish(argc > 1 ? argv[1] : "", dispatch(argc, argv));
 }
