@@ -1,6 +1,6 @@
 /* system.c -- the equations of motion (method.md sec. 3) in prime units, the state derivative
- * f(x, c) and its analytic Jacobian df/dx (vmm/model.h). */
-#include "vmm/model.h"
+ * f(x, c) and its analytic Jacobian df/dx (vmm/system.h). */
+#include "vmm/system.h"
 #include "vmm/propeller.h"
 
 #include <string.h>

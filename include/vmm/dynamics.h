@@ -12,7 +12,7 @@ enum { VMM_X0 = 0, VMM_Y0 = 1, VMM_PSI = 2, VMM_U = 3, VMM_V = 4, VMM_R = 5 };
 
 /* Controls. delta [rad] (> 0 turns to port), thrust: total propeller thrust [N],
  * rev: propeller revolutions [1/s]. Which of thrust/rev is used is a property of the system
- * (see vmm_system.thrust_source in vmm/model.h). */
+ * (see vmm_system.thrust_source in vmm/system.h). */
 typedef struct vmm_controls {
     vmm_real delta;
     vmm_real thrust;

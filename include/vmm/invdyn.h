@@ -26,6 +26,7 @@
 #include "vmm/config.h"
 #include "vmm/status.h"
 #include "vmm/model.h"
+#include "vmm/system.h"
 #include "vmm/lsq.h"
 
 /* Primed sample quantities: u', v', r', delta [rad], T' and V [m/s]. */

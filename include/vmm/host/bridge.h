@@ -31,6 +31,7 @@
 #include <lcm/lcm.h>
 
 #include "vmm/model.h"
+#include "vmm/system.h"
 #include "vmm/ekf.h"
 #include "vmm/lcm_codec.h"
 #include "vmm/host/err.h"

@@ -35,6 +35,7 @@
 #define VMM_HOST_MANOEUVRE_H
 
 #include "vmm/model.h"
+#include "vmm/system.h"
 #include "vmm/host/err.h"
 #include "vmm/host/run.h"
 #include "vmm/host/sim.h"

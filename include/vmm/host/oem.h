@@ -31,6 +31,7 @@
 
 #include <stddef.h>
 #include "vmm/model.h"
+#include "vmm/system.h"
 #include "vmm/host/err.h"
 #include "vmm/host/run.h"
 
