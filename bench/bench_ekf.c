@@ -18,6 +18,7 @@
 #include "vmm/ekf.h"
 #include "vmm/rts.h"
 #include "vmm/host/filter.h"
+#include "vmm/host/lowpass.h"
 #include "vmm/host/io.h"
 #include "vmm/host/run.h"
 #include "../tests/zigzag_sim.h"

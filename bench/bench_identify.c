@@ -33,7 +33,7 @@ int main(void)
     vmm_system *sys = malloc(sizeof *sys);
     vmm_identify_opts o;
     vmm_identify_result *res = malloc(sizeof *res);
-    vmm_err err = {{0}};
+    vmm_err err = VMM_ERR_INIT;
     size_t i, nsamp = 0;
     double t_ekf = 0, t_full = 0, t_id, t0, t_reg = 0, t_acc;
     int r, reps = 3, k;

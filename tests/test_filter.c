@@ -7,6 +7,8 @@
 #include <stdlib.h>
 #include <string.h>
 #include "vmm/host/filter.h"
+#include "vmm/host/lowpass.h"
+#include "vmm/host/series.h"
 #include "vmm/brix.h"
 #include "vmm/host/io.h"
 #include "vmm/host/run.h"
@@ -21,9 +23,9 @@ static void test_diff_quadratic(void **state)
     int i;
     (void)state;
     for (i = 0; i < 7; i++) y[i] = 1.5 - 2.0 * t[i] + 40.0 * t[i] * t[i];
-    vmm_diff(dy, 1, y, 1, t, 7);
+    vmm_diff_span(dy, 1, y, 1, t, 7, 0);
     for (i = 0; i < 7; i++) assert_close(dy[i], -2.0 + 80.0 * t[i], 1e-9, 1e-9);
-    vmm_diff(dy, 1, y, 1, t, 2);
+    vmm_diff_span(dy, 1, y, 1, t, 2, 0);
     assert_close(dy[0], (y[1] - y[0]) / 0.01, 1e-12, 0);
 }
 

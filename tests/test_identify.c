@@ -6,7 +6,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include "vmm/host/collinearity.h"
 #include "vmm/host/identify.h"
+#include "vmm/host/montecarlo.h"
 #include "vmm/host/io.h"
 #include "vmm/host/manoeuvre.h"
 #include "vmm/host/rng.h"
@@ -20,7 +22,7 @@ static void simulate(vmm_run *track, vmm_manoeuvre_kind kind, double rudder, dou
 {
     vmm_system sys;
     vmm_manoeuvre m;
-    vmm_err err = {{0}};
+    vmm_err err = VMM_ERR_INIT;
     assert_int_equal(vmm_system_init(&sys, &ship, &truth, VMM_THRUST_GIVEN), VMM_OK);
     vmm_manoeuvre_default(&m, &ship);
     m.kind = kind;
@@ -39,7 +41,7 @@ static void simulate_pullout(vmm_run *track)
     vmm_system sys;
     vmm_manoeuvre m;
     vmm_run ctl;
-    vmm_err err = {{0}};
+    vmm_err err = VMM_ERR_INIT;
     double rate = ship.rudder_rate * DEG, t, thrust;
     static const char *cols[] = {"time", "x0", "y0", "psi", "u", "v", "r", "delta", "thrust"};
     size_t j;
@@ -65,7 +67,7 @@ static void truth_turning(vmm_metrics *met, const vmm_model *model)
 {
     vmm_system sys;
     vmm_manoeuvre m;
-    vmm_err err = {{0}};
+    vmm_err err = VMM_ERR_INIT;
     assert_int_equal(vmm_system_init(&sys, &ship, model, VMM_THRUST_GIVEN), VMM_OK);
     vmm_manoeuvre_default(&m, &ship);
     m.kind = VMM_MAN_TURNING;
@@ -105,7 +107,7 @@ static void test_pipeline_noise_free(void **state)
     vmm_identify_opts o;
     vmm_identify_result *res = malloc(sizeof *res);
     vmm_metrics mt, me;
-    vmm_err err = {{0}};
+    vmm_err err = VMM_ERR_INIT;
     int i;
     (void)state;
     NEED_DOUBLE();
@@ -171,7 +173,7 @@ static void check_wpcc_sim(const vmm_identify_opts *o, double tol_weak)
     const vmm_run *rp[5];
     vmm_identify_result *res = malloc(sizeof *res);
     vmm_metrics mt, me;
-    vmm_err err = {{0}};
+    vmm_err err = VMM_ERR_INIT;
     int i;
     struct { const char *a, *b; } sums[] = {{"Xu", "Xuu"}, {"Yr", "Yur"}, {"Nr", "Nur"}, {"Xvr", NULL},
                                             {"Yv", NULL},  {"Nv", NULL},  {"Ndelta", NULL}};
@@ -256,7 +258,7 @@ static void test_wpcc_sim(void **state)
 static void test_wpcc_sim_refine(void **state)
 {
     vmm_identify_opts o;
-    vmm_err err = {{0}};
+    vmm_err err = VMM_ERR_INIT;
     (void)state;
     NEED_DOUBLE();
     vmm_identify_opts_default(&o);
@@ -289,7 +291,7 @@ static void test_duplicate_feature(void **state)
     vmm_ident_data data;
     vmm_model brix, est;
     vmm_lsq_result reg[3];
-    vmm_err err = {{0}};
+    vmm_err err = VMM_ERR_INIT;
     size_t i, n = 500;
     (void)state;
     load_truth();
@@ -330,7 +332,7 @@ static void test_monte_carlo(void **state)
     vmm_mc *m = malloc(sizeof *m);
     vmm_rng rng;
     vmm_model draw;
-    vmm_err err = {{0}};
+    vmm_err err = VMM_ERR_INIT;
     const char *dir = vmm_test_tmpdir();
     char path[512];
     double sx = 0, sxx = 0, sy = 0, syy = 0, sxy = 0, syn = 0;
@@ -411,7 +413,7 @@ static void test_cli(void **state)
     assert_non_null(strstr(out, "tied"));
     {
         vmm_model m;
-        vmm_err err = {{0}};
+        vmm_err err = VMM_ERR_INIT;
         char p[512];
         snprintf(p, sizeof p, "%s/id.params", dir);
         load_truth();
@@ -454,7 +456,7 @@ static void test_cli(void **state)
     {
         char p[512], *text = NULL;
         size_t len;
-        vmm_err err = {{0}};
+        vmm_err err = VMM_ERR_INIT;
         snprintf(p, sizeof p, "%s/oe.params.cov", dir);
         if (vmm_read_file(&text, &len, p, &err)) fail_msg("%s", err.msg);
         assert_non_null(strstr(text, "cov Yr Nr "));
@@ -511,7 +513,7 @@ static void test_thrust_from_rev(void **state)
     static const char *zz[3] = {"20/20", "-20/20", "10/10"};
     vmm_ship ks;
     vmm_model kt, ke;
-    vmm_err err = {{0}};
+    vmm_err err = VMM_ERR_INIT;
     char p[512];
     int i, st;
     (void)state;

@@ -23,7 +23,7 @@ static void simulate(vmm_run *track, double rudder, double trigger)
     vmm_system sys;
     vmm_manoeuvre m;
     vmm_sim_opts so;
-    vmm_err err = {{0}};
+    vmm_err err = VMM_ERR_INIT;
     assert_int_equal(vmm_system_init(&sys, &ship, &truth, VMM_THRUST_GIVEN), VMM_OK);
     vmm_manoeuvre_default(&m, &ship);
     m.kind = VMM_MAN_ZIGZAG;
@@ -102,7 +102,7 @@ static void test_exact_recovery(void **state)
     vmm_oem_opts o;
     vmm_oem_result res;
     vmm_model start;
-    vmm_err err = {{0}};
+    vmm_err err = VMM_ERR_INIT;
     char worst[VMM_NAME_MAX] = "";
     double w;
     size_t r, j;
@@ -174,7 +174,7 @@ static void test_se_against_scatter(void **state)
     vmm_oem_opts o;
     vmm_oem_result res;
     vmm_rng rng;
-    vmm_err err = {{0}};
+    vmm_err err = VMM_ERR_INIT;
     double est[NREAL][NC], se[NC] = {0};
     size_t r, i, k;
     int q;
@@ -241,7 +241,7 @@ static void test_missing_measurements(void **state)
     vmm_oem_result res;
     vmm_model start;
     vmm_rng rng;
-    vmm_err err = {{0}};
+    vmm_err err = VMM_ERR_INIT;
     char worst[VMM_NAME_MAX] = "";
     size_t i, k, nmeas = 0;
     int jc[3];
@@ -292,7 +292,7 @@ static void test_bad_input(void **state)
     vmm_oem_opts o;
     vmm_oem_result res;
     vmm_model start;
-    vmm_err err = {{0}};
+    vmm_err err = VMM_ERR_INIT;
     size_t i;
     (void)state;
     NEED_DOUBLE();

@@ -20,7 +20,7 @@ static vmm_model truth;
 
 static void load_truth(void)
 {
-    vmm_err err = {{0}};
+    vmm_err err = VMM_ERR_INIT;
     if (vmm_ship_read(&ship, "data/wpcc.ship", &err)) fail_msg("%s", err.msg);
     if (vmm_params_read(&truth, &ship, "data/wpcc_mavmm.params", &err)) fail_msg("%s", err.msg);
 }

@@ -6,6 +6,7 @@
 
 #include "cmds.h"
 #include "vmm/host/filter.h"
+#include "vmm/host/lowpass.h"
 #include "vmm/host/io.h"
 #include "vmm/host/run.h"
 #include "vmm/host/plot.h"

@@ -5,7 +5,9 @@
 #include <unistd.h>
 
 #include "cmds.h"
+#include "vmm/host/collinearity.h"
 #include "vmm/host/identify.h"
+#include "vmm/host/montecarlo.h"
 #include "vmm/host/io.h"
 #include "vmm/host/run.h"
 
@@ -59,7 +61,7 @@ int vmm_cmd_identify(int argc, char **argv)
     vmm_identify_opts o;
     vmm_ship ship;
     vmm_model init;
-    vmm_err err = {{0}};
+    vmm_err err = VMM_ERR_INIT;
     vmm_run *runs = NULL;
     const vmm_run **rp = NULL;
     const char **names = NULL;

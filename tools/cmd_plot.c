@@ -45,7 +45,7 @@ int vmm_cmd_plot(int argc, char **argv)
 {
     vmm_plot_kind kind;
     vmm_plot_opts o;
-    vmm_err err = {{0}};
+    vmm_err err = VMM_ERR_INIT;
     const char *out = NULL, *measured = NULL, *ship = NULL;
     const char **paths, **labels;
     size_t np = 0, nl = 0;

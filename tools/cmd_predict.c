@@ -6,7 +6,7 @@
 #include "sim_cli.h"
 #include "vmm/host/plot.h"
 #include "vmm/host/plot_mc.h"
-#include "vmm/host/identify.h"
+#include "vmm/host/montecarlo.h"
 #include <stdlib.h>
 
 const char vmm_help_predict[] =

@@ -5,7 +5,7 @@
 #include <unistd.h>
 
 #include "cmds.h"
-#include "vmm/host/identify.h"
+#include "vmm/host/select.h"
 #include "vmm/host/io.h"
 
 const char vmm_help_select[] =
@@ -34,7 +34,7 @@ int vmm_cmd_select(int argc, char **argv)
     size_t nruns = 0, r;
     vmm_select_opts o;
     vmm_ship ship;
-    vmm_err err = {{0}};
+    vmm_err err = VMM_ERR_INIT;
     int i, rc = 1;
     if (!names) return 1;
     memset(&o, 0, sizeof o);

@@ -1,6 +1,6 @@
 /* src/host/collinearity.c -- multicollinearity report (method.md sec. 10) and the SuiteSparse
  * CHOLMOD cross-check of the dense Cholesky solution (vmm/host/identify.h). */
-#include "vmm/host/identify.h"
+#include "vmm/host/collinearity.h"
 #include "vmm/host/clock.h"
 
 #include <math.h>
@@ -119,7 +119,7 @@ int vmm_collinearity_report(FILE *f, const vmm_identify_result *res, const vmm_s
     }
     for (r = 0; r < res->nruns; r++)
         for (i = 0; i < res->data[r].n; i++)
-            (void)vmm_ident_add(id, res->data[r].x + i * 6, res->data[r].acc + i * 3, &res->data[r].c[i]);
+            (void)vmm_ident_add(id, VMM_STATE_AT(res->data[r].x, i), VMM_ACC_AT(res->data[r].acc, i), &res->data[r].c[i]);
     fprintf(f, "# multicollinearity (uncentred: the regressions have no intercept)\n");
     for (d = 0; d < 3; d++) {
         const vmm_lsq *acc = &id->acc[d];
@@ -222,10 +222,10 @@ int vmm_identify_dump_design(const char *prefix, const vmm_identify_result *res,
         for (r = 0; r < res->nruns; r++)
             for (i = 0; i < res->data[r].n; i++) {
                 vmm_real resid[3], lab[3], F[3], prime[VMM_NPRIME], vals[VMM_MAX_TERMS];
-                if (vmm_ident_residual(resid, lab, sys, &res->model, res->data[r].x + i * 6, res->data[r].acc + i * 3,
+                if (vmm_ident_residual(resid, lab, sys, &res->model, VMM_STATE_AT(res->data[r].x, i), VMM_ACC_AT(res->data[r].acc, i),
                                        &res->data[r].c[i]) != VMM_OK)
                     continue;
-                (void)vmm_invdyn(F, prime, sys, res->data[r].x + i * 6, res->data[r].acc + i * 3, &res->data[r].c[i]);
+                (void)vmm_invdyn(F, prime, sys, VMM_STATE_AT(res->data[r].x, i), VMM_ACC_AT(res->data[r].acc, i), &res->data[r].c[i]);
                 (void)vmm_model_monomials(vals, &res->model, (vmm_dof)d, prime);
                 for (j = 0; j < p; j++) rows[nrow * (p + 1) + j] = vals[res->free_idx[d][j]];
                 rows[nrow * (p + 1) + p] = lab[d];

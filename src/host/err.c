@@ -1,3 +1,4 @@
+/* src/host/err.c -- error reports of the host layer (vmm/host/err.h). */
 #include "vmm/host/err.h"
 
 #include <stdio.h>
@@ -11,6 +12,18 @@ int vmm_err_set(vmm_err *err, const char *fmt, ...)
     va_start(ap, fmt);
     vsnprintf(err->msg, sizeof err->msg, fmt, ap);
     va_end(ap);
+    err->sample = -1;
+    return -1;
+}
+
+int vmm_err_set_sample(vmm_err *err, size_t k, const char *fmt, ...)
+{
+    va_list ap;
+    if (!err) return -1;
+    va_start(ap, fmt);
+    vsnprintf(err->msg, sizeof err->msg, fmt, ap);
+    va_end(ap);
+    err->sample = (long)k;
     return -1;
 }
 

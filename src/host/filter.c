@@ -3,6 +3,7 @@
  */
 #include "vmm/host/filter.h"
 #include "vmm/host/num.h"
+#include "vmm/host/series.h"
 
 #include <errno.h>
 #include <math.h>
@@ -111,30 +112,8 @@ void vmm_filter_covariances(vmm_real *Q, vmm_real *R, vmm_real *P0, const vmm_fi
                                    (vmm_real)s->e_pos, (vmm_real)s->e_psi, (vmm_real)h) != VMM_OK) {
         int i;
         for (i = 0; i < 9; i++) Q[i] = R[i] = 0;
-        for (i = 0; i < 36; i++) P0[i] = 0;
+        for (i = 0; i < VMM_NX * VMM_NX; i++) P0[i] = 0;
     }
-}
-
-int vmm_err_prefix_run(vmm_err *err, const char *path, const vmm_run *run)
-{
-    size_t ks;
-    if (err && run && sscanf(err->msg, "sample %zu", &ks) == 1 && ks < run->n)
-        return vmm_err_prefix(err, "%s:%zu", path, vmm_run_line(run, ks));
-    return vmm_err_prefix(err, "%s", path);
-}
-
-double vmm_median_dt(const double *t, size_t n)
-{
-    double *d, m;
-    size_t i;
-    if (n < 2) return NAN;
-    d = malloc((n - 1) * sizeof *d);
-    if (!d) return NAN;
-    for (i = 0; i + 1 < n; i++) d[i] = t[i + 1] - t[i];
-    qsort(d, n - 1, sizeof *d, vmm_cmp_double);
-    m = (n - 1) % 2 ? d[(n - 1) / 2] : 0.5 * (d[(n - 1) / 2 - 1] + d[(n - 1) / 2]);
-    free(d);
-    return m;
 }
 
 int vmm_filter_initial_state(vmm_real *x, double *cov, const double *t, const double *z,
@@ -180,34 +159,34 @@ int vmm_filter_initial_state(vmm_real *x, double *cov, const double *t, const do
     by = sy / stt;
     br = sp / stt;
     d = t[0] - tm;
-    x[0] = (vmm_real)(xm + bx * d);
-    x[1] = (vmm_real)(ym + by * d);
-    x[2] = (vmm_real)(pm + br * d);
-    cp = cos((double)x[2]);
-    sn = sin((double)x[2]);
-    x[3] = (vmm_real)(bx * cp + by * sn);
-    x[4] = (vmm_real)(-bx * sn + by * cp);
-    x[5] = (vmm_real)br;
+    x[VMM_X0] = (vmm_real)(xm + bx * d);
+    x[VMM_Y0] = (vmm_real)(ym + by * d);
+    x[VMM_PSI] = (vmm_real)(pm + br * d);
+    cp = cos((double)x[VMM_PSI]);
+    sn = sin((double)x[VMM_PSI]);
+    x[VMM_U] = (vmm_real)(bx * cp + by * sn);
+    x[VMM_V] = (vmm_real)(-bx * sn + by * cp);
+    x[VMM_R] = (vmm_real)br;
     if (cov) {
         /* per axis with variance s2: var(intercept at t0) = s2 (1/m + d^2/stt),
            var(slope) = s2/stt, cov(intercept, slope) = s2 d/stt; the earth velocity is
            rotated to body axes (the heading error's effect on the rotation neglected) */
         const double sx2 = (double)R[0], sy2 = (double)R[4], sp2 = (double)R[8];
         const double ai = 1.0 / (double)m + d * d / stt, as = 1.0 / stt, ac = d / stt;
-        for (i = 0; i < 36; i++) cov[i] = 0;
-        cov[0] = sx2 * ai;
-        cov[7] = sy2 * ai;
-        cov[14] = sp2 * ai;
-        cov[21] = as * (sx2 * cp * cp + sy2 * sn * sn);
-        cov[28] = as * (sx2 * sn * sn + sy2 * cp * cp);
-        cov[35] = sp2 * as;
-        cov[3 * 6 + 4] = cov[4 * 6 + 3] = as * (sy2 - sx2) * cp * sn;
+        for (i = 0; i < VMM_NX * VMM_NX; i++) cov[i] = 0;
+        cov[VMM_IJ(VMM_X0, VMM_X0)] = sx2 * ai;
+        cov[VMM_IJ(VMM_Y0, VMM_Y0)] = sy2 * ai;
+        cov[VMM_IJ(VMM_PSI, VMM_PSI)] = sp2 * ai;
+        cov[VMM_IJ(VMM_U, VMM_U)] = as * (sx2 * cp * cp + sy2 * sn * sn);
+        cov[VMM_IJ(VMM_V, VMM_V)] = as * (sx2 * sn * sn + sy2 * cp * cp);
+        cov[VMM_IJ(VMM_R, VMM_R)] = sp2 * as;
+        cov[VMM_IJ(VMM_U, VMM_V)] = cov[VMM_IJ(VMM_V, VMM_U)] = as * (sy2 - sx2) * cp * sn;
         /* x0 with u, v; y0 with u, v; psi with r */
-        cov[0 * 6 + 3] = cov[3 * 6 + 0] = sx2 * ac * cp;
-        cov[0 * 6 + 4] = cov[4 * 6 + 0] = -sx2 * ac * sn;
-        cov[1 * 6 + 3] = cov[3 * 6 + 1] = sy2 * ac * sn;
-        cov[1 * 6 + 4] = cov[4 * 6 + 1] = sy2 * ac * cp;
-        cov[2 * 6 + 5] = cov[5 * 6 + 2] = sp2 * ac;
+        cov[VMM_IJ(VMM_X0, VMM_U)] = cov[VMM_IJ(VMM_U, VMM_X0)] = sx2 * ac * cp;
+        cov[VMM_IJ(VMM_X0, VMM_V)] = cov[VMM_IJ(VMM_V, VMM_X0)] = -sx2 * ac * sn;
+        cov[VMM_IJ(VMM_Y0, VMM_U)] = cov[VMM_IJ(VMM_U, VMM_Y0)] = sy2 * ac * sn;
+        cov[VMM_IJ(VMM_Y0, VMM_V)] = cov[VMM_IJ(VMM_V, VMM_Y0)] = sy2 * ac * cp;
+        cov[VMM_IJ(VMM_PSI, VMM_R)] = cov[VMM_IJ(VMM_R, VMM_PSI)] = sp2 * ac;
     }
     return 0;
 }
@@ -215,15 +194,17 @@ int vmm_filter_initial_state(vmm_real *x, double *cov, const double *t, const do
 int vmm_filter_start(vmm_ekf *ekf, const double *t, const double *z, size_t n,
                      const vmm_filter_settings *s, double h, vmm_err *err)
 {
-    vmm_real Q[9], R[9], P0[36], x0[6];
-    double cov0[36];
+    vmm_real Q[VMM_NV * VMM_NV], R[VMM_NY * VMM_NY], P0[VMM_NX * VMM_NX], x0[VMM_NX];
+    double cov0[VMM_NX * VMM_NX];
     vmm_status st;
-    size_t i;
+    size_t i, j;
     vmm_filter_covariances(Q, R, P0, s, h);
     if (vmm_filter_initial_state(x0, cov0, t, z, n, s->n_init, R, err)) return -1;
     /* VMM_P0_DATA: the estimate's covariance plus Q on the velocity diagonal */
     if (s->p0 == VMM_P0_DATA)
-        for (i = 0; i < 36; i++) P0[i] = (vmm_real)cov0[i] + (i % 7 == 0 && i >= 21 ? P0[i] : 0);
+        for (i = 0; i < VMM_NX; i++)
+            for (j = 0; j < VMM_NX; j++)
+                P0[VMM_IJ(i, j)] = (vmm_real)cov0[VMM_IJ(i, j)] + (i == j && i >= VMM_U ? P0[VMM_IJ(i, j)] : 0);
     st = vmm_ekf_init(ekf, x0, P0, Q, R);
     if (st != VMM_OK)
         return vmm_err_set(err, "filter initialisation: %s (check the settings)", vmm_status_str(st));
@@ -253,80 +234,33 @@ void vmm_filter_result_free(vmm_filter_result *res)
     vmm_filter_result_init(res);
 }
 
-void vmm_diff(double *dy, size_t ds, const double *y, size_t ys, const double *t, size_t n)
-{
-    size_t i;
-    if (n < 2) {
-        if (n == 1) dy[0] = 0;
-        return;
-    }
-    if (n == 2) {
-        double d = (y[ys] - y[0]) / (t[1] - t[0]);
-        dy[0] = dy[ds] = d;
-        return;
-    }
-    for (i = 1; i + 1 < n; i++) {
-        double h1 = t[i] - t[i - 1], h2 = t[i + 1] - t[i];
-        double ym = y[(i - 1) * ys], y0 = y[i * ys], yp = y[(i + 1) * ys];
-        dy[i * ds] = (h1 * h1 * yp - h2 * h2 * ym + (h2 * h2 - h1 * h1) * y0) /
-                     (h1 * h2 * (h1 + h2));
-    }
-    {
-        /* one-sided second order: the derivative of the parabola through the end 3 points */
-        double h1 = t[1] - t[0], h2 = t[2] - t[1];
-        double y0 = y[0], y1 = y[ys], y2 = y[2 * ys];
-        dy[0] = -(2 * h1 + h2) / (h1 * (h1 + h2)) * y0 + (h1 + h2) / (h1 * h2) * y1 -
-                h1 / (h2 * (h1 + h2)) * y2;
-        h1 = t[n - 2] - t[n - 3];
-        h2 = t[n - 1] - t[n - 2];
-        y0 = y[(n - 3) * ys];
-        y1 = y[(n - 2) * ys];
-        y2 = y[(n - 1) * ys];
-        dy[(n - 1) * ds] = h2 / (h1 * (h1 + h2)) * y0 - (h1 + h2) / (h1 * h2) * y1 +
-                           (2 * h2 + h1) / (h2 * (h1 + h2)) * y2;
-    }
-}
-
 static int alloc_result(vmm_filter_result *res, size_t n, int with_cov)
 {
     res->n = n;
     res->t = malloc(n * sizeof *res->t);
-    res->x = malloc(n * 6 * sizeof *res->x);
-    res->acc = malloc(n * 3 * sizeof *res->acc);
+    res->x = malloc(n * VMM_NX * sizeof *res->x);
+    res->acc = malloc(n * VMM_NV * sizeof *res->acc);
     res->nis = malloc(n * sizeof *res->nis);
     res->status = calloc(n, 1);
     if (!res->t || !res->x || !res->acc || !res->nis || !res->status) return -1;
     if (with_cov) {
-        res->P = malloc(n * 36 * sizeof *res->P);
-        res->xf = malloc(n * 6 * sizeof *res->xf);
-        res->Pf = malloc(n * 36 * sizeof *res->Pf);
+        res->P = malloc(n * VMM_NX * VMM_NX * sizeof *res->P);
+        res->xf = malloc(n * VMM_NX * sizeof *res->xf);
+        res->Pf = malloc(n * VMM_NX * VMM_NX * sizeof *res->Pf);
         if (!res->P || !res->xf || !res->Pf) return -1;
     }
     return 0;
 }
 
-/* Accelerations of the output velocities, by central differences. */
-static int accelerations(vmm_filter_result *res)
+int vmm_filter_accelerations(vmm_filter_result *res, double span)
 {
     size_t n = res->n, i, j;
-    double *v = malloc(n * 3 * sizeof *v);
+    double *v = malloc(n * VMM_NV * sizeof *v);
     if (!v) return -1;
     for (i = 0; i < n; i++)
-        for (j = 0; j < 3; j++) v[i * 3 + j] = (double)res->x[i * 6 + 3 + j];
-    for (j = 0; j < 3; j++) vmm_diff(res->acc + j, 3, v + j, 3, res->t, n);
+        for (j = 0; j < VMM_NV; j++) VMM_ACC_AT(v, i)[j] = (double)VMM_STATE_AT(res->x, i)[VMM_U + j];
+    for (j = 0; j < VMM_NV; j++) vmm_diff_span(res->acc + j, VMM_NV, v + j, VMM_NV, res->t, n, span);
     free(v);
-    return 0;
-}
-
-int vmm_check_times(const double *t, size_t n, vmm_err *err)
-{
-    size_t i;
-    for (i = 0; i < n; i++) {
-        if (!isfinite(t[i])) return vmm_err_set(err, "sample %zu: time is not finite", i);
-        if (i && !(t[i] > t[i - 1]))
-            return vmm_err_set(err, "sample %zu: time %.17g is not after the previous %.17g (%s)", i,
-                               t[i], t[i - 1], t[i] == t[i - 1] ? "duplicate" : "non-monotonic");
-    }
     return 0;
 }
 
@@ -346,16 +280,16 @@ int vmm_filter_run(vmm_filter_result *res, const double *t, const double *z,
     if (vmm_check_times(t, n, err)) return -1;
     for (k = 0; k < n; k++)
         if (!isfinite(c[k].delta) || !isfinite(c[k].thrust) || !isfinite(c[k].rev))
-            return vmm_err_set(err, "sample %zu (t = %g): control %s is not finite", k, t[k],
+            return vmm_err_set_sample(err, k, "sample %zu (t = %g): control %s is not finite", k, t[k],
                                !isfinite(c[k].delta) ? "delta" : !isfinite(c[k].thrust) ? "thrust" : "rev");
     h = s->h > 0 ? s->h : vmm_median_dt(t, n);
     if (vmm_filter_start(&ekf, t, z, n, s, h, err)) return -1;
 
     if (alloc_result(res, n, 1)) goto nomem;
     if (!s->forward_only) {
-        xp = malloc(n * 6 * sizeof *xp);
-        Pp = malloc(n * 36 * sizeof *Pp);
-        A = malloc(n * 36 * sizeof *A);
+        xp = malloc(n * VMM_NX * sizeof *xp);
+        Pp = malloc(n * VMM_NX * VMM_NX * sizeof *Pp);
+        A = malloc(n * VMM_NX * VMM_NX * sizeof *A);
         if (!xp || !Pp || !A) goto nomem;
     }
     res->h = h;
@@ -370,15 +304,15 @@ int vmm_filter_run(vmm_filter_result *res, const double *t, const double *z,
         }
         if (k) {
             st = vmm_ekf_predict(&ekf, f, ctx, &c[k - 1], (vmm_real)(t[k] - t[k - 1]),
-                                 A ? A + 36 * k : NULL);
+                                 A ? VMM_COV_AT(A, k) : NULL);
             if (st != VMM_OK) {
-                vmm_err_set(err, "sample %zu (t = %g): prediction failed: %s", k, t[k], vmm_status_str(st));
+                vmm_err_set_sample(err, k, "sample %zu (t = %g): prediction failed: %s", k, t[k], vmm_status_str(st));
                 goto fail;
             }
         }
         if (xp) {
-            memcpy(xp + 6 * k, ekf.x, sizeof ekf.x);
-            memcpy(Pp + 36 * k, ekf.P, sizeof ekf.P);
+            memcpy(VMM_STATE_AT(xp, k), ekf.x, sizeof ekf.x);
+            memcpy(VMM_COV_AT(Pp, k), ekf.P, sizeof ekf.P);
         }
         st = vmm_ekf_update(&ekf, zk, mask);
         res->nis[k] = NAN;
@@ -392,11 +326,11 @@ int vmm_filter_run(vmm_filter_result *res, const double *t, const double *z,
         } else if (st == VMM_EREJECTED) {
             res->status[k] = 1;
         } else {
-            vmm_err_set(err, "sample %zu (t = %g): measurement update failed: %s", k, t[k], vmm_status_str(st));
+            vmm_err_set_sample(err, k, "sample %zu (t = %g): measurement update failed: %s", k, t[k], vmm_status_str(st));
             goto fail;
         }
-        memcpy(res->xf + 6 * k, ekf.x, sizeof ekf.x);
-        memcpy(res->Pf + 36 * k, ekf.P, sizeof ekf.P);
+        memcpy(VMM_STATE_AT(res->xf, k), ekf.x, sizeof ekf.x);
+        memcpy(VMM_COV_AT(res->Pf, k), ekf.P, sizeof ekf.P);
     }
     res->n_accepted = ekf.n_accepted;
     res->n_rejected = ekf.n_rejected;
@@ -406,17 +340,17 @@ int vmm_filter_run(vmm_filter_result *res, const double *t, const double *z,
         res->rows_mean = rows_sum / (double)ekf.n_accepted;
     }
     if (s->forward_only) {
-        memcpy(res->x, res->xf, n * 6 * sizeof *res->x);
-        memcpy(res->P, res->Pf, n * 36 * sizeof *res->P);
+        memcpy(res->x, res->xf, n * VMM_NX * sizeof *res->x);
+        memcpy(res->P, res->Pf, n * VMM_NX * VMM_NX * sizeof *res->P);
     } else {
         size_t kf = 0;
         st = vmm_rts_smooth(res->x, res->P, &kf, res->xf, res->Pf, xp, Pp, A, n);
         if (st != VMM_OK) {
-            vmm_err_set(err, "sample %zu (t = %g): smoother step failed: %s", kf, t[kf], vmm_status_str(st));
+            vmm_err_set_sample(err, kf, "sample %zu (t = %g): smoother step failed: %s", kf, t[kf], vmm_status_str(st));
             goto fail;
         }
     }
-    if (accelerations(res)) goto nomem;
+    if (vmm_filter_accelerations(res, 0)) goto nomem;
     free(xp);
     free(Pp);
     free(A);
@@ -450,10 +384,10 @@ int vmm_filter_output(vmm_run *out, const vmm_filter_result *res, const vmm_run 
     if (!row) goto nomem;
     for (i = 0; i < res->n; i++) {
         row[0] = res->t[i];
-        for (j = 0; j < 6; j++) row[1 + j] = (double)res->x[i * 6 + j];
-        for (j = 0; j < 3; j++) row[7 + j] = res->acc[i * 3 + j];
-        for (j = 0; j < 6; j++) row[10 + j] = res->P ? (double)res->P[i * 36 + j * 7] : NAN;
-        row[16] = res->nis ? res->nis[i] : NAN;
+        for (j = 0; j < VMM_NX; j++) row[1 + j] = (double)VMM_STATE_AT(res->x, i)[j];
+        for (j = 0; j < VMM_NV; j++) row[1 + VMM_NX + j] = VMM_ACC_AT(res->acc, i)[j];
+        for (j = 0; j < VMM_NX; j++) row[1 + VMM_NX + VMM_NV + j] = res->P ? (double)VMM_COV_AT(res->P, i)[VMM_IJ(j, j)] : NAN;
+        row[1 + 2 * VMM_NX + VMM_NV] = res->nis ? res->nis[i] : NAN;
         for (j = 0; j < 3; j++)
             if (oc[j] >= 0) row[oc[j]] = i < in->n ? VMM_RUN_AT(in, i, pc[j]) : NAN;
         if (vmm_run_append(out, row)) {

@@ -106,35 +106,6 @@ void vmm_identify_result_free(vmm_identify_result *r)
     r->nruns = 0;
 }
 
-int vmm_run_controls(vmm_controls *c, const vmm_run *run, const char *name, int need_thrust,
-                     vmm_thrust_source src, vmm_err *err)
-{
-    int jd = vmm_run_col(run, "delta"), jt = vmm_run_col(run, "thrust"), jr = vmm_run_col(run, "rev");
-    size_t i;
-    if (jd < 0) return vmm_err_set(err, "%s: missing column 'delta'", name);
-    if (need_thrust && src == VMM_THRUST_GIVEN && jt < 0)
-        return vmm_err_set(err, "%s: missing column 'thrust' (the model has thrust terms; "
-                                "or use --thrust-from-rev with a 'rev' column)", name);
-    if (need_thrust && src == VMM_THRUST_FROM_REV && jr < 0)
-        return vmm_err_set(err, "%s: missing column 'rev' (thrust predicted from rev)", name);
-    for (i = 0; i < run->n; i++) {
-        double d = VMM_RUN_AT(run, i, jd);
-        if (!isfinite(d))
-            return vmm_err_set(err, "%s:%zu: column 'delta': not a finite number", name, vmm_run_line(run, i));
-        c[i].delta = (vmm_real)d;
-        c[i].thrust = jt >= 0 ? (vmm_real)VMM_RUN_AT(run, i, jt) : (vmm_real)NAN;
-        c[i].rev = jr >= 0 ? (vmm_real)VMM_RUN_AT(run, i, jr) : (vmm_real)NAN;
-        if (need_thrust && src == VMM_THRUST_GIVEN && !isfinite((double)c[i].thrust))
-            return vmm_err_set(err, "%s:%zu: column 'thrust': not a finite number", name, vmm_run_line(run, i));
-        if (need_thrust && src == VMM_THRUST_FROM_REV && !isfinite((double)c[i].rev))
-            return vmm_err_set(err, "%s:%zu: column 'rev': not a finite number", name, vmm_run_line(run, i));
-        /* a control the model does not use is 0 (the filter requires finite controls) */
-        if (!(need_thrust && src == VMM_THRUST_GIVEN) && !isfinite((double)c[i].thrust)) c[i].thrust = 0;
-        if (!(need_thrust && src == VMM_THRUST_FROM_REV) && !isfinite((double)c[i].rev)) c[i].rev = 0;
-    }
-    return 0;
-}
-
 int vmm_ident_data_filter(vmm_ident_data *data, const vmm_run *run, const char *name,
                           const vmm_system *sys, const vmm_filter_settings *s, double trim,
                           double acc_span, int need_thrust, vmm_err *err)
@@ -157,8 +128,8 @@ int vmm_ident_data_filter(vmm_ident_data *data, const vmm_run *run, const char *
     jp = vmm_run_col(run, "psi");
     data->n = n;
     data->t = malloc(n * sizeof *data->t);
-    data->x = malloc(n * 6 * sizeof *data->x);
-    data->acc = malloc(n * 3 * sizeof *data->acc);
+    data->x = malloc(n * VMM_NX * sizeof *data->x);
+    data->acc = malloc(n * VMM_NV * sizeof *data->acc);
     data->c = malloc(n * sizeof *data->c);
     z = malloc(n * 3 * sizeof *z);
     if (!data->t || !data->x || !data->acc || !data->c || !z) {
@@ -194,28 +165,19 @@ int vmm_ident_data_filter(vmm_ident_data *data, const vmm_run *run, const char *
         vmm_ident_data_free(data);
         return vmm_err_set(err, "%s: fewer than 3 samples left after trimming %g s at both ends", name, trim);
     }
-    if (acc_span > 0) {
-        /* central differences of the smoothed u, v, r over +-acc_span/2 (at least one sample) */
-        size_t a = 0, b = 0;
-        for (i = 0; i < n; i++) {
-            size_t j;
-            while (a < i && data->t[i] - data->t[a] > 0.5 * acc_span) a++;
-            if (b < i) b = i;
-            while (b + 1 < n && data->t[b + 1] - data->t[i] <= 0.5 * acc_span + 1e-12) b++;
-            {
-                size_t lo = a < i ? a : (i > 0 ? i - 1 : 0), hi = b > i ? b : (i + 1 < n ? i + 1 : n - 1);
-                double dt = data->t[hi] - data->t[lo];
-                for (j = 0; j < 3; j++)
-                    fr.acc[i * 3 + j] = ((double)fr.x[hi * 6 + 3 + j] - (double)fr.x[lo * 6 + 3 + j]) / dt;
-            }
-        }
+    /* the filter's accelerations are over adjacent samples; over +-acc_span/2 they average the
+       smoother's sample-to-sample jitter */
+    if (acc_span > 0 && vmm_filter_accelerations(&fr, acc_span)) {
+        vmm_filter_result_free(&fr);
+        vmm_ident_data_free(data);
+        return vmm_err_set(err, "%s: out of memory", name);
     }
     for (i = i0; i < i1; i++) {
         size_t j, k = i - i0;
         data->t[k] = data->t[i];
         data->c[k] = data->c[i];
-        for (j = 0; j < 6; j++) data->x[k * 6 + j] = fr.x[i * 6 + j];
-        for (j = 0; j < 3; j++) data->acc[k * 3 + j] = (vmm_real)fr.acc[i * 3 + j];
+        for (j = 0; j < VMM_NX; j++) VMM_STATE_AT(data->x, k)[j] = VMM_STATE_AT(fr.x, i)[j];
+        for (j = 0; j < VMM_NV; j++) VMM_ACC_AT(data->acc, k)[j] = (vmm_real)VMM_ACC_AT(fr.acc, i)[j];
     }
     data->n = i1 - i0;
     vmm_filter_result_free(&fr);
@@ -345,7 +307,7 @@ int vmm_identify_regress(vmm_model *model, vmm_lsq_result *reg, double *r2, size
         nused = 0;
         for (r = 0; r < nruns; r++)
             for (i = 0; i < data[r].n; i++) {
-                st = vmm_ident_add(id, data[r].x + i * 6, data[r].acc + i * 3, &data[r].c[i]);
+                st = vmm_ident_add(id, VMM_STATE_AT(data[r].x, i), VMM_ACC_AT(data[r].acc, i), &data[r].c[i]);
                 if (st == VMM_ESPEED) continue;
                 if (st != VMM_OK) {
                     vmm_err_set(err, "%s: sample %zu (t = %g s): inverse dynamics: %s", data[r].name, i,
@@ -388,7 +350,7 @@ int vmm_identify_regress(vmm_model *model, vmm_lsq_result *reg, double *r2, size
     for (r = 0; r < nruns; r++)
         for (i = 0; i < data[r].n; i++) {
             vmm_real res3[3], lab[3];
-            st = vmm_ident_residual(res3, lab, sys, model, data[r].x + i * 6, data[r].acc + i * 3, &data[r].c[i]);
+            st = vmm_ident_residual(res3, lab, sys, model, VMM_STATE_AT(data[r].x, i), VMM_ACC_AT(data[r].acc, i), &data[r].c[i]);
             if (st == VMM_ESPEED) continue;
             if (st != VMM_OK) {
                 vmm_err_set(err, "%s: sample %zu: residual: %s", data[r].name, i, vmm_status_str(st));
@@ -540,7 +502,7 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
         vmm_oem_opts_default(&oo);
         oo.max_iter = o->oem_max_iter;
         oo.sigma_pos = o->later.e_pos / 3;
-        oo.sigma_psi = o->later.e_psi / 3 * 3.14159265358979323846 / 180;
+        oo.sigma_psi = o->later.e_psi / 3 * VMM_PI_D / 180;
         oo.progress = o->progress;
         for (r = 0; r < nruns; r++) {
             const vmm_ident_data *dd = &res->data[r];
@@ -549,7 +511,7 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
             spans[r].name = names[r];
             spans[r].t0 = dd->t[0];
             spans[r].t1 = dd->t[dd->n - 1];
-            for (j = 0; j < 6; j++) spans[r].x_init[j] = (double)dd->x[j];
+            for (j = 0; j < VMM_NX; j++) spans[r].x_init[j] = (double)dd->x[j];
         }
         if (o->progress) fprintf(stderr, "output-error refinement of the %s on %zu runs\n", vmm_model_kind_name(o->kind), nruns);
         orc = vmm_oem_refine(&res->oem, ship, &res->model, o->thrust_source, spans, nruns, &oo, err);

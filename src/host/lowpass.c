@@ -11,11 +11,13 @@
  * max(6, 3 fs / fc)) (scipy's default is 6; a longer pad removes most of the start-up
  * transient for low cut-offs).
  */
-#include "vmm/host/filter.h"
+#include "vmm/host/lowpass.h"
 
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+
+#include "vmm/host/series.h"
 
 static void pass(double *y, size_t n, double b, double a)
 {
@@ -96,15 +98,15 @@ int vmm_lowpass_run(vmm_filter_result *res, const double *t, const double *z, si
                            fc, 0.5 * fs);
     res->n = n;
     res->t = malloc(n * sizeof *res->t);
-    res->x = malloc(n * 6 * sizeof *res->x);
-    res->acc = malloc(n * 3 * sizeof *res->acc);
+    res->x = malloc(n * VMM_NX * sizeof *res->x);
+    res->acc = malloc(n * VMM_NV * sizeof *res->acc);
     res->nis = malloc(n * sizeof *res->nis);
     res->status = calloc(n, 1);
-    w = malloc(n * 6 * sizeof *w);
-    d = malloc(n * 6 * sizeof *d);
+    w = malloc(n * VMM_NX * sizeof *w);
+    d = malloc(n * VMM_NX * sizeof *d);
     if (!res->t || !res->x || !res->acc || !res->nis || !res->status || !w || !d) goto nomem;
     memcpy(res->t, t, n * sizeof *t);
-    /* columns of w: 0..2 positions (filtered), 3..5 velocities */
+    /* w, d: n states each, positions (filtered) then velocities */
     for (j = 0; j < 3; j++) {
         double *col = d; /* scratch n */
         for (i = 0; i < n; i++) col[i] = z[3 * i + j];
@@ -118,23 +120,23 @@ int vmm_lowpass_run(vmm_filter_result *res, const double *t, const double *z, si
                 col[i] = col[i - 1] + (dd - 2 * M_PI * floor((dd + M_PI) / (2 * M_PI)));
             }
         if (vmm_lowpass_filtfilt(col, n, fs, fc)) goto nomem;
-        for (i = 0; i < n; i++) w[6 * i + j] = col[i];
+        for (i = 0; i < n; i++) VMM_STATE_AT(w, i)[j] = col[i];
     }
-    for (j = 0; j < 3; j++) vmm_diff(d + j, 6, w + j, 6, t, n);
+    for (j = 0; j < 3; j++) vmm_diff_span(d + j, VMM_NX, w + j, VMM_NX, t, n, 0);
     for (i = 0; i < n; i++) {
-        double cp = cos(w[6 * i + 2]), sp = sin(w[6 * i + 2]);
-        double xd = d[6 * i], yd = d[6 * i + 1];
-        w[6 * i + 3] = xd * cp + yd * sp;
-        w[6 * i + 4] = -xd * sp + yd * cp;
-        w[6 * i + 5] = d[6 * i + 2];
+        double cp = cos(VMM_STATE_AT(w, i)[VMM_PSI]), sp = sin(VMM_STATE_AT(w, i)[VMM_PSI]);
+        double xd = VMM_STATE_AT(d, i)[VMM_X0], yd = VMM_STATE_AT(d, i)[VMM_Y0];
+        VMM_STATE_AT(w, i)[VMM_U] = xd * cp + yd * sp;
+        VMM_STATE_AT(w, i)[VMM_V] = -xd * sp + yd * cp;
+        VMM_STATE_AT(w, i)[VMM_R] = VMM_STATE_AT(d, i)[VMM_PSI];
     }
-    for (j = 3; j < 6; j++) {
-        for (i = 0; i < n; i++) d[i] = w[6 * i + j];
+    for (j = VMM_U; j < VMM_NX; j++) {
+        for (i = 0; i < n; i++) d[i] = VMM_STATE_AT(w, i)[j];
         if (vmm_lowpass_filtfilt(d, n, fs, fc)) goto nomem;
-        for (i = 0; i < n; i++) w[6 * i + j] = d[i];
+        for (i = 0; i < n; i++) VMM_STATE_AT(w, i)[j] = d[i];
     }
-    for (j = 0; j < 3; j++) vmm_diff(res->acc + j, 3, w + 3 + j, 6, t, n);
-    for (i = 0; i < n * 6; i++) res->x[i] = (vmm_real)w[i];
+    for (j = 0; j < 3; j++) vmm_diff_span(res->acc + j, VMM_NV, w + VMM_U + j, VMM_NX, t, n, 0);
+    for (i = 0; i < n * VMM_NX; i++) res->x[i] = (vmm_real)w[i];
     for (i = 0; i < n; i++) res->nis[i] = NAN;
     free(w);
     free(d);

@@ -1,6 +1,6 @@
 /* src/host/montecarlo.c -- coefficient covariances beside parameter files, and Monte Carlo
  * draws from N(mean, covariance) with tied terms following N (method.md sec. 10). */
-#include "vmm/host/identify.h"
+#include "vmm/host/montecarlo.h"
 #include "vmm/host/num.h"
 
 #include <errno.h>
@@ -281,7 +281,7 @@ int vmm_predict_monte_carlo(FILE *f, const vmm_system *sys, const vmm_manoeuvre 
         vmm_model draw;
         vmm_manoeuvre mi = *man;
         vmm_metrics met;
-        vmm_err e2 = {{0}};
+        vmm_err e2 = VMM_ERR_INIT;
         if (vmm_mc_draw(&draw, m, &rng) || vmm_system_init(s, &sys->ship, &draw, sys->thrust_source) != VMM_OK ||
             vmm_predict_manoeuvre(&met, s, &mi, opts, NULL, &e2)) {
             nfail++;

@@ -13,7 +13,6 @@
 #include "vmm/host/clock.h"
 
 #include "vmm/invdyn.h"
-#include "vmm/host/identify.h" /* vmm_run_controls */
 
 #define OEM_PI 3.14159265358979323846
 

@@ -5,7 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "vmm/host/identify.h"
+#include "vmm/host/montecarlo.h"
 #include "vmm/host/rng.h"
 
 int vmm_plot_monte_carlo(const char *out, const vmm_system *sys, const vmm_manoeuvre *man,
@@ -45,7 +45,7 @@ int vmm_plot_monte_carlo(const char *out, const vmm_system *sys, const vmm_manoe
     for (i = 0; i < n; i++) {
         vmm_model draw;
         vmm_run r;
-        vmm_err e2 = {{0}};
+        vmm_err e2 = VMM_ERR_INIT;
         char name[64];
         vmm_run_init(&r);
         mi = *man;

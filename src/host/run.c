@@ -495,3 +495,42 @@ size_t vmm_run_line(const vmm_run *run, size_t i)
     if (run && run->lines && i < run->n) return run->lines[i];
     return i + 2;
 }
+
+int vmm_run_controls(vmm_controls *c, const vmm_run *run, const char *name, int need_thrust,
+                     vmm_thrust_source src, vmm_err *err)
+{
+    int jd = vmm_run_col(run, "delta"), jt = vmm_run_col(run, "thrust"), jr = vmm_run_col(run, "rev");
+    size_t i;
+    if (jd < 0) return vmm_err_set(err, "%s: missing column 'delta'", name);
+    if (need_thrust && src == VMM_THRUST_GIVEN && jt < 0)
+        return vmm_err_set(err, "%s: missing column 'thrust' (the model has thrust terms; "
+                                "or use --thrust-from-rev with a 'rev' column)", name);
+    if (need_thrust && src == VMM_THRUST_FROM_REV && jr < 0)
+        return vmm_err_set(err, "%s: missing column 'rev' (thrust predicted from rev)", name);
+    for (i = 0; i < run->n; i++) {
+        double d = VMM_RUN_AT(run, i, jd);
+        if (!isfinite(d))
+            return vmm_err_set(err, "%s:%zu: column 'delta': not a finite number", name, vmm_run_line(run, i));
+        c[i].delta = (vmm_real)d;
+        c[i].thrust = jt >= 0 ? (vmm_real)VMM_RUN_AT(run, i, jt) : (vmm_real)NAN;
+        c[i].rev = jr >= 0 ? (vmm_real)VMM_RUN_AT(run, i, jr) : (vmm_real)NAN;
+        if (need_thrust && src == VMM_THRUST_GIVEN && !isfinite((double)c[i].thrust))
+            return vmm_err_set(err, "%s:%zu: column 'thrust': not a finite number", name, vmm_run_line(run, i));
+        if (need_thrust && src == VMM_THRUST_FROM_REV && !isfinite((double)c[i].rev))
+            return vmm_err_set(err, "%s:%zu: column 'rev': not a finite number", name, vmm_run_line(run, i));
+        /* a control the model does not use is 0 (the filter requires finite controls) */
+        if (!(need_thrust && src == VMM_THRUST_GIVEN) && !isfinite((double)c[i].thrust)) c[i].thrust = 0;
+        if (!(need_thrust && src == VMM_THRUST_FROM_REV) && !isfinite((double)c[i].rev)) c[i].rev = 0;
+    }
+    return 0;
+}
+
+int vmm_err_prefix_run(vmm_err *err, const char *path, const vmm_run *run)
+{
+    if (err && run && err->sample >= 0 && (size_t)err->sample < run->n) {
+        size_t line = vmm_run_line(run, (size_t)err->sample);
+        err->sample = -1;
+        return vmm_err_prefix(err, "%s:%zu", path, line);
+    }
+    return vmm_err_prefix(err, "%s", path);
+}

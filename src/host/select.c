@@ -2,7 +2,7 @@
  * of their rudder angles, yaw rates and drift angles; train LVMM, AVMM, MAVMM; score on the
  * validation runs by simulation RMSE and force-prediction R^2; retrain the best on training +
  * validation; report the test-set metrics. */
-#include "vmm/host/identify.h"
+#include "vmm/host/select.h"
 #include "vmm/host/manoeuvre.h"
 #include "vmm/host/metrics.h"
 
@@ -147,14 +147,14 @@ static int score_model(score *sc, const vmm_ship *ship, const vmm_model *model, 
     for (i = 0; i < nset; i++) {
         vmm_ident_data data;
         double rm;
-        vmm_err e2 = {{0}};
+        vmm_err e2 = VMM_ERR_INIT;
         const vmm_run *run = runs[set[i]];
         if (vmm_ident_data_filter(&data, run, names[set[i]], fsys, &io->later, io->trim, io->acc_span,
                                   vmm_model_uses_thrust(model), err))
             goto done;
         for (k = 0; k < data.n; k++) {
             vmm_real res3[3], lab[3];
-            if (vmm_ident_residual(res3, lab, sys, model, data.x + k * 6, data.acc + k * 3, &data.c[k]) != VMM_OK)
+            if (vmm_ident_residual(res3, lab, sys, model, VMM_STATE_AT(data.x, k), VMM_ACC_AT(data.acc, k), &data.c[k]) != VMM_OK)
                 continue;
             for (d = 0; d < 3; d++) {
                 ssr[d] += (double)res3[d] * (double)res3[d];
@@ -246,7 +246,7 @@ int vmm_select(const vmm_ship *ship, const vmm_run *const *runs, const char *con
     fprintf(f, "%-6s %14s %10s %10s %10s  %s\n", "model", "val_rmse_m", "R2_X", "R2_Y", "R2_N", "note");
     for (c = 0; c < 3; c++) {
         vmm_identify_opts io = o->ident;
-        vmm_err e2 = {{0}};
+        vmm_err e2 = VMM_ERR_INIT;
         io.kind = kinds[c];
         if (vmm_identify(res, ship, sub, subn, ntr, &io, &e2)) {
             sc[c].failed = 1;

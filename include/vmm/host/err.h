@@ -5,18 +5,33 @@
 #define VMM_HOST_ERR_H
 
 #include <stdarg.h>
+#include <stddef.h>
 
 typedef struct vmm_err {
     char msg[1024];
+    long sample;     /* the row or sample index the error is about (set by vmm_err_set_sample,
+                        read by vmm_err_prefix_run in vmm/host/run.h to name the file line);
+                        -1: none */
 } vmm_err;
 
-/* printf-style: sets err->msg (err may be NULL). Returns -1 so callers can `return vmm_err_set(...)`. */
+/* An empty error: `vmm_err err = VMM_ERR_INIT;` */
+#define VMM_ERR_INIT {{0}, -1}
+
+/* printf-style: sets err->msg and err->sample = -1 (err may be NULL). Returns -1 so callers can
+ * `return vmm_err_set(...)`. */
 int vmm_err_set(vmm_err *err, const char *fmt, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 2, 3)))
 #endif
     ;
-/* Prefixes the existing message: "prefix: old message". Returns -1. */
+/* vmm_err_set for an error about sample (row) k of a series: also sets err->sample = k, so that
+ * the caller holding the file can name its line (vmm_err_prefix_run). Returns -1. */
+int vmm_err_set_sample(vmm_err *err, size_t k, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+/* Prefixes the existing message: "prefix: old message" (err->sample is kept). Returns -1. */
 int vmm_err_prefix(vmm_err *err, const char *fmt, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 2, 3)))

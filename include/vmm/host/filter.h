@@ -1,6 +1,7 @@
 /*
  * vmm/host/filter.h -- the whole-run filter pipeline (method.md sec. 7, 8, 12): EKF forward pass,
- * RTS backward pass, accelerations by central differences, and the low-pass baseline.
+ * RTS backward pass, accelerations by central differences (the low-pass baseline is
+ * vmm/host/lowpass.h).
  *
  * Input: samples k = 0..n-1 at times t[k] (finite, strictly increasing), measurements
  * z[k] = [x0, y0, psi] (m, m, rad; NaN = missing element) and controls c[k] (held from t[k] to
@@ -102,39 +103,18 @@ typedef struct vmm_filter_result {
 void vmm_filter_result_init(vmm_filter_result *res);
 void vmm_filter_result_free(vmm_filter_result *res);
 
+/* res->acc from the velocities of res->x at res->t: vmm_diff_span with span [s] (<= 0: adjacent
+ * samples, what vmm_filter_run computes). -1 when out of memory. */
+int vmm_filter_accelerations(vmm_filter_result *res, double span);
+
 /* Runs the EKF (+ RTS unless s->forward_only) over n samples, then the accelerations.
  * t[n], z[n*3], c[n] as above; f, ctx the dynamics. Errors (-1, err set) name the sample
  * ("sample k (t = ...)": the caller maps k to a file line): non-finite or non-increasing time,
- * non-finite controls, a filter step that fails (speed too low, non-PD), n < 2. */
+ * non-finite controls, a filter step that fails (speed too low, non-PD), n < 2; err->sample is
+ * set to k for vmm_err_prefix_run. */
 int vmm_filter_run(vmm_filter_result *res, const double *t, const double *z,
                    const vmm_controls *c, size_t n, vmm_dynamics_fn f, const void *ctx,
                    const vmm_filter_settings *s, vmm_err *err);
-
-/* The low-pass baseline (method sec. 12): a first-order Butterworth filter with cut-off fc [Hz]
- * run forward and backward (odd-extended at both ends) on x0, y0 and the unwrapped psi at the
- * median sample rate; velocities by central differences, rotated to body axes; the same filter
- * on u, v, r; accelerations by central differences. res->P, Pf, xf are NULL, nis NaN.
- * Missing measurements are linearly interpolated first. -1 with err for fc <= 0 or
- * fc >= the Nyquist frequency, or fewer than 3 samples. */
-int vmm_lowpass_run(vmm_filter_result *res, const double *t, const double *z, size_t n,
-                    double fc, vmm_err *err);
-
-/* First-order Butterworth forward-backward filter of y[n] in place, sample rate fs [Hz],
- * cut-off fc [Hz] (0 < fc < fs/2). */
-int vmm_lowpass_filtfilt(double *y, size_t n, double fs, double fc);
-
-/* Derivatives dy of y sampled at t[n] (n >= 2, strictly increasing): second-order
- * central differences for uneven spacing inside, second-order one-sided at the ends
- * (first-order when n == 2). Element i of dy is dy[i*ds], of y y[i*ys]. */
-void vmm_diff(double *dy, size_t ds, const double *y, size_t ys, const double *t, size_t n);
-
-/* The median of t[i+1] - t[i] over t[n] [s]; NaN when n < 2 or out of memory. */
-double vmm_median_dt(const double *t, size_t n);
-/* Prefixes a pipeline error "sample K ..." with "path:LINE" (the file line of row K of run),
- * any other error with "path". Returns -1. */
-int vmm_err_prefix_run(vmm_err *err, const char *path, const vmm_run *run);
-/* Checks t[n] is finite and strictly increasing: -1 with err "sample k: time ..." otherwise. */
-int vmm_check_times(const double *t, size_t n, vmm_err *err);
 
 /* Builds the output run: time, x0 y0 psi u v r, u_dot v_dot r_dot, P_x0 P_y0 P_psi P_u P_v P_r
  * (the covariance diagonal of the output estimate; NaN for the low-pass), nis, and the input's

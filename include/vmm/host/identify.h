@@ -1,7 +1,7 @@
 /*
- * vmm/host/identify.h -- the identification procedure of method.md sec. 9 over a set of runs,
- * the multicollinearity report (sec. 10), model selection by holdout (sec. 10) and Monte Carlo
- * draws of the coefficients (sec. 10).
+ * vmm/host/identify.h -- the identification procedure of method.md sec. 9 over a set of runs
+ * (src/host/identify.c). The multicollinearity report is vmm/host/collinearity.h, the Monte
+ * Carlo draws vmm/host/montecarlo.h, model selection vmm/host/select.h.
  *
  * Procedure (passes = N, default 2):
  *   pass 1: every run is filtered and smoothed (EKF + RTS, vmm/host/filter.h) with the initial
@@ -21,8 +21,10 @@
 #ifndef VMM_HOST_IDENTIFY_H
 #define VMM_HOST_IDENTIFY_H
 
+#include <stddef.h>
 #include <stdio.h>
 #include "vmm/model.h"
+#include "vmm/system.h"
 #include "vmm/brix.h"
 #include "vmm/lsq.h"
 #include "vmm/invdyn.h"
@@ -105,12 +107,6 @@ typedef struct vmm_identify_result {
 void vmm_identify_result_init(vmm_identify_result *r);
 void vmm_identify_result_free(vmm_identify_result *r);
 
-/* Controls of every row of a run (delta; thrust and rev when the columns exist, else NaN).
- * c[run->n]. -1 with err (missing delta, non-finite value naming file and line). need_thrust:
- * 1 requires `thrust` (GIVEN) ... the thrust source decides which column is required. */
-int vmm_run_controls(vmm_controls *c, const vmm_run *run, const char *name, int need_thrust,
-                     vmm_thrust_source src, vmm_err *err);
-
 /* Filters and smooths one run with a system and settings into data (allocated; names the run
  * in errors), keeping the samples more than trim [s] from both ends. The thrust control (the
  * `thrust` column, or `rev` with VMM_THRUST_FROM_REV) is required when the system's model has
@@ -149,93 +145,5 @@ void vmm_singular_message(char *buf, size_t size, const vmm_model *model, vmm_do
 
 /* Prints the coefficient table: name, value, se, value x 1000 (and tied / fixed marks). */
 void vmm_identify_fprint_table(FILE *f, const vmm_model *model);
-
-/* ---- multicollinearity (src/host/collinearity.c) ---- */
-/* Prints, per dof, the uncentred feature correlations above |0.9|, the variance inflation
- * factor of each coefficient (the diagonal of the inverse equilibrated normal matrix: the
- * regression has no intercept, so the uncentred VIF), the condition number of the equilibrated
- * normal matrix and of the design matrix, and the CHOLMOD cross-check: its factorisation of the
- * same equilibrated matrix (status and L->minor checked; CHOLMOD accepts indefinite matrices
- * without an error), the largest relative difference of its solution from the dense one, and
- * the numerical rank (eigenvalues above rank_tol * lambda_max). Needs the accumulators: pass
- * the same data. Returns 0, or -1 with err. */
-int vmm_collinearity_report(FILE *f, const vmm_identify_result *res, const vmm_ship *ship,
-                            vmm_thrust_source src, double rank_tol, vmm_err *err);
-/* CHOLMOD solve of the equilibrated system of one solved regression: b_chol[p], the CHOLMOD
- * status and minor (minor == p: positive definite). Returns 0, -1 on a CHOLMOD failure. */
-int vmm_cholmod_check(double *b_chol, int *status, size_t *minor, const vmm_lsq *acc,
-                      const vmm_real *w, vmm_err *err);
-
-/* Writes the final regressions' design matrices (free features and label per sample) to
- * PREFIX_X.csv, PREFIX_Y.csv, PREFIX_N.csv with, in '#' lines, the coefficients and standard
- * errors of vmm_lsq on exactly those rows and the time it took (for the statsmodels peer). */
-int vmm_identify_dump_design(const char *prefix, const vmm_identify_result *res, const vmm_ship *ship,
-                             vmm_thrust_source src, vmm_err *err);
-
-/* ---- Monte Carlo (src/host/montecarlo.c) ---- */
-/* The covariance of a model's coefficients, one joint matrix over its free terms in the order
- * X, Y, N (term order within a dof), kept beside a parameter file as "P.cov" (lines
- * "cov NAME1 NAME2 value", prime units). The regressions give a block-diagonal matrix (one
- * block per dof); the output-error refinement a full one (its cross-dof correlations matter:
- * Y_r/Y_ur move with N_r/N_ur). */
-#define VMM_COV_MAX (3 * VMM_MAX_TERMS)
-typedef struct vmm_model_cov {
-    size_t nfree[3];
-    size_t free_idx[3][VMM_MAX_TERMS];
-    size_t n;                             /* nfree[0] + nfree[1] + nfree[2] */
-    double cov[VMM_COV_MAX * VMM_COV_MAX]; /* n x n row-major */
-} vmm_model_cov;
-
-/* Position of free term i of dof d in the joint order (i < nfree[d]). */
-size_t vmm_model_cov_pos(const vmm_model_cov *mc, vmm_dof d, size_t i);
-/* From an identification result: the regressions' covariance, or with output_error the
- * refinement's. */
-void vmm_model_cov_from_result(vmm_model_cov *mc, const vmm_identify_result *res);
-int vmm_model_cov_write(const vmm_model_cov *mc, const vmm_model *model, const char *path, vmm_err *err);
-/* Reads "cov A B v" lines (A, B free terms of any dofs); a missing file gives 1 (not an error:
- * the caller falls back to the standard errors, diagonal), 0 on success, -1 on a malformed file. */
-int vmm_model_cov_read(vmm_model_cov *mc, const vmm_model *model, const char *path, vmm_err *err);
-/* Diagonal covariance from the model's standard errors (free terms: se != 0 or not fixed/tied). */
-void vmm_model_cov_from_se(vmm_model_cov *mc, const vmm_model *model);
-
-#include "vmm/host/rng.h"
-/* Prepared Cholesky factor of the joint covariance (semidefinite parts handled by a tiny
- * diagonal jitter relative to the diagonal, reported in jitter). */
-typedef struct vmm_mc {
-    vmm_model mean;
-    vmm_model_cov cov;                    /* the terms and their order */
-    double L[VMM_COV_MAX * VMM_COV_MAX];  /* n x n lower triangular */
-    double jitter;
-} vmm_mc;
-int vmm_mc_init(vmm_mc *mc, const vmm_model *mean, const vmm_model_cov *cov, vmm_err *err);
-/* vmm_mc_init with the covariance kept beside a parameter file: params_path + ".cov" when it
- * exists, else the model's standard errors, diagonal (*from_se = 1; from_se may be NULL). The
- * covariance file's path goes to cov_path[size] (may be NULL). -1 with err on a malformed file
- * or a covariance that is not positive semidefinite. */
-int vmm_mc_init_params(vmm_mc *mc, const vmm_model *mean, const char *params_path, int *from_se,
-                       char *cov_path, size_t size, vmm_err *err);
-/* One draw: every free coefficient from N(mean, cov) (vmm_rng_mvn), then the tied Y terms
- * follow their N counterparts (vmm_model_apply_ties). */
-int vmm_mc_draw(vmm_model *out, const vmm_mc *mc, vmm_rng *rng);
-
-#include "vmm/host/manoeuvre.h"
-/* Monte Carlo prediction (`vmm predict --monte-carlo N --seed K`): n coefficient draws of the
- * model in sys (covariance from params_path + ".cov" when it exists, else the standard errors
- * of the parameter file, diagonal; said on f), each simulated with the manoeuvre; prints per
- * metric "NAME_mean v", "NAME_p2.5 v", "NAME_p97.5 v" (percentiles by linear interpolation of
- * the sorted draws), and "draws_failed k" for draws whose manoeuvre did not complete.
- * Returns 0, or -1 with err (no draw completed, bad covariance file). */
-int vmm_predict_monte_carlo(FILE *f, const vmm_system *sys, const vmm_manoeuvre *man,
-                            const vmm_sim_opts *opts, const char *params_path, int n,
-                            uint64_t seed, vmm_err *err);
-
-/* ---- model selection (src/host/select.c) ---- */
-typedef struct vmm_select_opts {
-    vmm_identify_opts ident;      /* kind is overridden per candidate */
-    int ntrain, nval;             /* split sizes; <= 0: thirds (train gets the remainder) */
-    FILE *out;                    /* table output (stdout) */
-} vmm_select_opts;
-int vmm_select(const vmm_ship *ship, const vmm_run *const *runs, const char *const *names,
-               size_t nruns, const vmm_select_opts *o, vmm_err *err);
 
 #endif

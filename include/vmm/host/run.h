@@ -15,6 +15,8 @@
 #define VMM_HOST_RUN_H
 
 #include <stddef.h>
+#include "vmm/dynamics.h"
+#include "vmm/system.h"
 #include "vmm/host/err.h"
 
 typedef struct vmm_run {
@@ -59,6 +61,17 @@ int vmm_parse_number(double *v, const char *s, size_t n, int allow_nan, const ch
 /* Copies s[0..n) into buf[size] for a message: printable ASCII kept, other bytes as \xHH, cut
  * after 40 characters with "...". */
 void vmm_quote(char *buf, size_t size, const char *s, size_t n);
+
+/* Controls of every row of a run (delta; thrust and rev when the columns exist, else NaN).
+ * c[run->n]. -1 with err (missing delta, non-finite value naming file and line). need_thrust:
+ * 1 requires `thrust` (GIVEN) or `rev` (VMM_THRUST_FROM_REV): the thrust source decides which
+ * column is required; a control the model does not use is 0. name: the run's file in messages. */
+int vmm_run_controls(vmm_controls *c, const vmm_run *run, const char *name, int need_thrust,
+                     vmm_thrust_source src, vmm_err *err);
+/* Prefixes an error about a sample (err->sample = K >= 0, vmm_err_set_sample) with
+ * "path:LINE", the file line of row K of run, and clears err->sample; any other error with
+ * "path". Returns -1. */
+int vmm_err_prefix_run(vmm_err *err, const char *path, const vmm_run *run);
 
 #define VMM_RUN_AT(run, i, j) ((run)->data[(size_t)(i) * (run)->ncol + (size_t)(j)])
 

@@ -1,0 +1,74 @@
+/*
+ * vmm/host/montecarlo.h -- the covariance of a model's coefficients (kept beside a parameter
+ * file), draws of the coefficients from it, and the Monte Carlo prediction of a manoeuvre
+ * (method.md sec. 10; src/host/montecarlo.c).
+ */
+#ifndef VMM_HOST_MONTECARLO_H
+#define VMM_HOST_MONTECARLO_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include "vmm/model.h"
+#include "vmm/system.h"
+#include "vmm/host/err.h"
+#include "vmm/host/identify.h"
+#include "vmm/host/manoeuvre.h"
+#include "vmm/host/rng.h"
+#include "vmm/host/sim.h"
+
+/* The covariance of a model's coefficients, one joint matrix over its free terms in the order
+ * X, Y, N (term order within a dof), kept beside a parameter file as "P.cov" (lines
+ * "cov NAME1 NAME2 value", prime units). The regressions give a block-diagonal matrix (one
+ * block per dof); the output-error refinement a full one (its cross-dof correlations matter:
+ * Y_r/Y_ur move with N_r/N_ur). */
+#define VMM_COV_MAX (3 * VMM_MAX_TERMS)
+typedef struct vmm_model_cov {
+    size_t nfree[3];
+    size_t free_idx[3][VMM_MAX_TERMS];
+    size_t n;                             /* nfree[0] + nfree[1] + nfree[2] */
+    double cov[VMM_COV_MAX * VMM_COV_MAX]; /* n x n row-major */
+} vmm_model_cov;
+
+/* Position of free term i of dof d in the joint order (i < nfree[d]). */
+size_t vmm_model_cov_pos(const vmm_model_cov *mc, vmm_dof d, size_t i);
+/* From an identification result: the regressions' covariance, or with output_error the
+ * refinement's. */
+void vmm_model_cov_from_result(vmm_model_cov *mc, const vmm_identify_result *res);
+int vmm_model_cov_write(const vmm_model_cov *mc, const vmm_model *model, const char *path, vmm_err *err);
+/* Reads "cov A B v" lines (A, B free terms of any dofs); a missing file gives 1 (not an error:
+ * the caller falls back to the standard errors, diagonal), 0 on success, -1 on a malformed file. */
+int vmm_model_cov_read(vmm_model_cov *mc, const vmm_model *model, const char *path, vmm_err *err);
+/* Diagonal covariance from the model's standard errors (free terms: se != 0 or not fixed/tied). */
+void vmm_model_cov_from_se(vmm_model_cov *mc, const vmm_model *model);
+
+/* Prepared Cholesky factor of the joint covariance (semidefinite parts handled by a tiny
+ * diagonal jitter relative to the diagonal, reported in jitter). */
+typedef struct vmm_mc {
+    vmm_model mean;
+    vmm_model_cov cov;                    /* the terms and their order */
+    double L[VMM_COV_MAX * VMM_COV_MAX];  /* n x n lower triangular */
+    double jitter;
+} vmm_mc;
+int vmm_mc_init(vmm_mc *mc, const vmm_model *mean, const vmm_model_cov *cov, vmm_err *err);
+/* vmm_mc_init with the covariance kept beside a parameter file: params_path + ".cov" when it
+ * exists, else the model's standard errors, diagonal (*from_se = 1; from_se may be NULL). The
+ * covariance file's path goes to cov_path[size] (may be NULL). -1 with err on a malformed file
+ * or a covariance that is not positive semidefinite. */
+int vmm_mc_init_params(vmm_mc *mc, const vmm_model *mean, const char *params_path, int *from_se,
+                       char *cov_path, size_t size, vmm_err *err);
+/* One draw: every free coefficient from N(mean, cov) (vmm_rng_mvn), then the tied Y terms
+ * follow their N counterparts (vmm_model_apply_ties). */
+int vmm_mc_draw(vmm_model *out, const vmm_mc *mc, vmm_rng *rng);
+
+/* Monte Carlo prediction (`vmm predict --monte-carlo N --seed K`): n coefficient draws of the
+ * model in sys (covariance from params_path + ".cov" when it exists, else the standard errors
+ * of the parameter file, diagonal; said on f), each simulated with the manoeuvre; prints per
+ * metric "NAME_mean v", "NAME_p2.5 v", "NAME_p97.5 v" (percentiles by linear interpolation of
+ * the sorted draws), and "draws_failed k" for draws whose manoeuvre did not complete.
+ * Returns 0, or -1 with err (no draw completed, bad covariance file). */
+int vmm_predict_monte_carlo(FILE *f, const vmm_system *sys, const vmm_manoeuvre *man,
+                            const vmm_sim_opts *opts, const char *params_path, int n,
+                            uint64_t seed, vmm_err *err);
+
+#endif

@@ -1,0 +1,23 @@
+/*
+ * vmm/host/select.h -- model selection by holdout (method.md sec. 10; src/host/select.c): each
+ * candidate model identified on the training runs and scored on the validation runs.
+ */
+#ifndef VMM_HOST_SELECT_H
+#define VMM_HOST_SELECT_H
+
+#include <stddef.h>
+#include <stdio.h>
+#include "vmm/ship.h"
+#include "vmm/host/err.h"
+#include "vmm/host/identify.h"
+#include "vmm/host/run.h"
+
+typedef struct vmm_select_opts {
+    vmm_identify_opts ident;      /* kind is overridden per candidate */
+    int ntrain, nval;             /* split sizes; <= 0: thirds (train gets the remainder) */
+    FILE *out;                    /* table output (stdout) */
+} vmm_select_opts;
+int vmm_select(const vmm_ship *ship, const vmm_run *const *runs, const char *const *names,
+               size_t nruns, const vmm_select_opts *o, vmm_err *err);
+
+#endif
