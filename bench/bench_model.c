@@ -3,6 +3,7 @@
 #include <stdio.h>
 #include <time.h>
 #include "vmm/model.h"
+#include "vmm/system.h"
 #include "../tests/core_fixtures.h"
 
 static double now(void)

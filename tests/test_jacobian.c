@@ -6,6 +6,7 @@
 #include <math.h>
 #include <stdio.h>
 #include "vmm/model.h"
+#include "vmm/system.h"
 #include "vmm/propeller.h"
 #include "core_fixtures.h"
 

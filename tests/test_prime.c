@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include "vmm/prime.h"
 #include "vmm/model.h"
+#include "vmm/system.h"
 #include "core_fixtures.h"
 
 static void test_denominators(void **state)

@@ -5,6 +5,7 @@
 #include <stdio.h>
 #include "vmm/rk4.h"
 #include "vmm/model.h"
+#include "vmm/system.h"
 #include "core_fixtures.h"
 
 /* x0' = x1, x1' = -w^2 x0 (oscillator); psi' = -a psi; u' = c.delta; v' = t-free 0; r' = -r. */

@@ -9,6 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "vmm/model.h"
+#include "vmm/system.h"
 #include "vmm/rk4.h"
 #include "ekf_testmodels.h"
 

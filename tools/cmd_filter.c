@@ -11,6 +11,7 @@
 #include "vmm/host/run.h"
 #include "vmm/host/plot.h"
 #include "vmm/model.h"
+#include "vmm/system.h"
 
 const char vmm_help_filter[] =
     "vmm filter --ship S --params P RUN.csv --out OUT.csv [options]\n"

@@ -7,6 +7,7 @@
 #include "vmm/config.h"
 #include "vmm/status.h"
 #include "vmm/model.h"
+#include "vmm/system.h"
 
 #define FW_RATE_HZ 100          /* EKF rate [Hz] */
 #define FW_PREDICT_S 30         /* prediction horizon [s], run once per second */

@@ -11,6 +11,7 @@
 #include "vmm/propeller.h"
 #include "vmm/brix.h"
 #include "vmm/model.h"
+#include "vmm/system.h"
 
 const double vmm_kvlcc2_kt_published[3] = {0.32419, -0.22091, -0.14905};
 const double vmm_kvlcc2_wake_pos_published[4] = {-0.1735, 0.4589, -1.8865, 0.0515};
