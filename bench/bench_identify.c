@@ -57,18 +57,18 @@ int main(void)
     /* filter alone and filter + smoother, the first pass's settings */
     for (k = 0; k < reps; k++)
         for (r = 0; r < NR; r++) {
-            vmm_ident_data d;
+            vmm_smoothed_run d;
             vmm_filter_settings s = o.first;
             s.forward_only = 1;
             t0 = now();
-            if (vmm_ident_data_filter(&d, &runs[r], files[r], sys, &s, o.trim, o.acc_span, 1, &err)) goto fail;
+            if (vmm_smoothed_run_filter(&d, &runs[r], files[r], sys, &s, o.trim, o.acc_span, 1, &err)) goto fail;
             t_ekf += now() - t0;
-            vmm_ident_data_free(&d);
+            vmm_smoothed_run_free(&d);
             s.forward_only = 0;
             t0 = now();
-            if (vmm_ident_data_filter(&d, &runs[r], files[r], sys, &s, o.trim, o.acc_span, 1, &err)) goto fail;
+            if (vmm_smoothed_run_filter(&d, &runs[r], files[r], sys, &s, o.trim, o.acc_span, 1, &err)) goto fail;
             t_full += now() - t0;
-            vmm_ident_data_free(&d);
+            vmm_smoothed_run_free(&d);
         }
     t_ekf /= reps;
     t_full /= reps;
@@ -79,18 +79,18 @@ int main(void)
         if (vmm_identify(res, &ship, rp, files, NR, &o, &err)) goto fail;
     t_id = (now() - t0) / reps;
     t_reg = res->t_regress;
-    /* the core accumulation alone: vmm_ident_add over the smoothed samples */
+    /* the core accumulation alone: vmm_invdyn_reg_add over the smoothed samples */
     {
-        vmm_ident *id = malloc(sizeof *id);
+        vmm_invdyn_reg *id = malloc(sizeof *id);
         size_t n = 0;
         if (!id || vmm_system_init(sys, &ship, &res->model, VMM_THRUST_GIVEN) != VMM_OK ||
-            vmm_ident_init(id, sys) != VMM_OK)
+            vmm_invdyn_reg_init(id, sys) != VMM_OK)
             return 1;
         t0 = now();
         for (k = 0; k < 10; k++)
             for (r = 0; r < NR; r++)
                 for (i = 0; i < res->data[r].n; i++, n++)
-                    (void)vmm_ident_add(id, res->data[r].x + i * 6, res->data[r].acc + i * 3, &res->data[r].c[i]);
+                    (void)vmm_invdyn_reg_add(id, res->data[r].x + i * 6, res->data[r].acc + i * 3, &res->data[r].c[i]);
         t_acc = (now() - t0) / (double)n;
         free(id);
     }

@@ -107,7 +107,7 @@ vmm_status vmm_model_features(vmm_real *feat, size_t *nfeat, size_t *idx, const 
     return VMM_OK;
 }
 
-vmm_status vmm_ident_init(vmm_ident *id, const vmm_system *sys)
+vmm_status vmm_invdyn_reg_init(vmm_invdyn_reg *id, const vmm_system *sys)
 {
     const vmm_model *m;
     size_t k;
@@ -137,7 +137,7 @@ vmm_status vmm_ident_init(vmm_ident *id, const vmm_system *sys)
 
 /* Label columns and features of the three dofs at one sample. */
 static vmm_status sample_rows(vmm_real feat[3][VMM_MAX_TERMS], vmm_real lab[3][VMM_LSQ_MAX_LABELS],
-                              const vmm_ident *id, const vmm_real *x, const vmm_real *a,
+                              const vmm_invdyn_reg *id, const vmm_real *x, const vmm_real *a,
                               const vmm_controls *c)
 {
     const vmm_model *m = &id->sys.model;
@@ -163,7 +163,7 @@ static vmm_status sample_rows(vmm_real feat[3][VMM_MAX_TERMS], vmm_real lab[3][V
     return VMM_OK;
 }
 
-vmm_status vmm_ident_add(vmm_ident *id, const vmm_real *x, const vmm_real *a, const vmm_controls *c)
+vmm_status vmm_invdyn_reg_add(vmm_invdyn_reg *id, const vmm_real *x, const vmm_real *a, const vmm_controls *c)
 {
     vmm_real feat[3][VMM_MAX_TERMS], lab[3][VMM_LSQ_MAX_LABELS];
     size_t i, j;
@@ -189,7 +189,7 @@ vmm_status vmm_ident_add(vmm_ident *id, const vmm_real *x, const vmm_real *a, co
     return VMM_OK;
 }
 
-vmm_status vmm_ident_merge(vmm_ident *id, const vmm_ident *other)
+vmm_status vmm_invdyn_reg_merge(vmm_invdyn_reg *id, const vmm_invdyn_reg *other)
 {
     int d;
     vmm_status st;
@@ -205,8 +205,8 @@ vmm_status vmm_ident_merge(vmm_ident *id, const vmm_ident *other)
     return VMM_OK;
 }
 
-vmm_status vmm_ident_solve(vmm_model *model, vmm_lsq_result *res, vmm_dof *bad_dof,
-                           const vmm_ident *id, vmm_real rank_tol)
+vmm_status vmm_invdyn_reg_solve(vmm_model *model, vmm_lsq_result *res, vmm_dof *bad_dof,
+                                const vmm_invdyn_reg *id, vmm_real rank_tol)
 {
     static const int order[3] = {VMM_DOF_N, VMM_DOF_Y, VMM_DOF_X};
     vmm_real w[VMM_LSQ_MAX_LABELS], xr;
@@ -246,9 +246,9 @@ vmm_status vmm_ident_solve(vmm_model *model, vmm_lsq_result *res, vmm_dof *bad_d
     return vmm_model_apply_ties(model);
 }
 
-vmm_status vmm_ident_residual(vmm_real *resid, vmm_real *label, const vmm_system *sys,
-                              const vmm_model *model, const vmm_real *x, const vmm_real *a,
-                              const vmm_controls *c)
+vmm_status vmm_invdyn_residual(vmm_real *resid, vmm_real *label, const vmm_system *sys,
+                               const vmm_model *model, const vmm_real *x, const vmm_real *a,
+                               const vmm_controls *c)
 {
     vmm_real F[3], P[3], prime[VMM_NPRIME], vals[VMM_MAX_TERMS];
     int d;

@@ -288,7 +288,7 @@ static void test_wpcc_sim_output_error(void **state)
  * the delta feature a duplicate of the r feature: the error names both. */
 static void test_duplicate_feature(void **state)
 {
-    vmm_ident_data data;
+    vmm_smoothed_run data;
     vmm_model brix, est;
     vmm_lsq_result reg[3];
     vmm_err err = VMM_ERR_INIT;
@@ -321,7 +321,7 @@ static void test_duplicate_feature(void **state)
     assert_non_null(strstr(err.msg, "'Ndelta'"));
     assert_non_null(strstr(err.msg, "'Nr'"));
     assert_non_null(strstr(err.msg, "collinear"));
-    vmm_ident_data_free(&data);
+    vmm_smoothed_run_free(&data);
 }
 
 /* Monte Carlo: the tied terms follow N in every draw, the sample covariance of the draws

@@ -17,7 +17,7 @@
 static vmm_ship ship;
 static vmm_model truth, model, est;
 static vmm_system sys, sys2;
-static vmm_ident id, id2, id3;
+static vmm_invdyn_reg id, id2, id3;
 static vmm_lsq_result res[3];
 
 /* The inverse of f: forces from vmm_invdyn at x and the accelerations f(x) are the model's own
@@ -112,7 +112,7 @@ static void test_labels_by_hand(void **state)
 
 /* Simulated manoeuvre with the core RK4 (zigzag or turning, rate-limited rudder), feeding the
  * exact state and f(x) accelerations of the truth model into ident accumulators. */
-static void feed_manoeuvre(vmm_ident *acc, const vmm_system *s, double rudder_deg, double trigger_deg,
+static void feed_manoeuvre(vmm_invdyn_reg *acc, const vmm_system *s, double rudder_deg, double trigger_deg,
                            int turning, double T, double duration, double thrust)
 {
     vmm_real x[6] = {0, 0, 0, 0.96177, 0, 0}, xd[6];
@@ -131,7 +131,7 @@ static void feed_manoeuvre(vmm_ident *acc, const vmm_system *s, double rudder_de
         if (dd < -rate * h) dd = -rate * h;
         c.delta += dd;
         assert_int_equal(vmm_system_f(s, xd, NULL, x, &c), VMM_OK);
-        assert_int_equal(vmm_ident_add(acc, x, xd + 3, &c), VMM_OK);
+        assert_int_equal(vmm_invdyn_reg_add(acc, x, xd + 3, &c), VMM_OK);
         assert_int_equal(vmm_rk4_step(x, vmm_system_f, s, x, &c, h), VMM_OK);
     }
 }
@@ -152,7 +152,7 @@ static void test_exact_mavmm(void **state)
     fx_ship_wpcc(&ship);
     assert_int_equal(fx_mavmm_wpcc(&truth, &ship), 0);
     assert_int_equal(vmm_system_init(&sys, &ship, &truth, VMM_THRUST_GIVEN), VMM_OK);
-    assert_int_equal(vmm_ident_init(&id, &sys), VMM_OK);
+    assert_int_equal(vmm_invdyn_reg_init(&id, &sys), VMM_OK);
     assert_int_equal(id.nfree[VMM_DOF_X], 5);
     assert_int_equal(id.nfree[VMM_DOF_Y], 4);
     assert_int_equal(id.nfree[VMM_DOF_N], 7);
@@ -165,8 +165,8 @@ static void test_exact_mavmm(void **state)
     feed_manoeuvre(&id3, &sys, -25, 0, 1, 0, 40, 9.0);
     feed_manoeuvre(&id3, &sys, 15, 15, 0, 0, 40, 12.0);
     id = id2;
-    assert_int_equal(vmm_ident_merge(&id, &id3), VMM_OK);
-    assert_int_equal(vmm_ident_solve(&est, res, &bad, &id, 0), VMM_OK);
+    assert_int_equal(vmm_invdyn_reg_merge(&id, &id3), VMM_OK);
+    assert_int_equal(vmm_invdyn_reg_solve(&est, res, &bad, &id, 0), VMM_OK);
     for (d = 0; d < 3; d++) {
         const vmm_real *ct = vmm_model_coef_c(&truth, (vmm_dof)d), *ce = vmm_model_coef_c(&est, (vmm_dof)d);
         size_t n = vmm_model_nterms(&truth, (vmm_dof)d);
@@ -200,7 +200,7 @@ static void test_exact_mavmm(void **state)
         vmm_real x[6] = {0, 0, 0.1, 0.9, 0.03, -0.02}, xd[6], rr[3], lab[3];
         vmm_controls c = {0.1, 10.0, 0};
         assert_int_equal(vmm_system_f(&sys, xd, NULL, x, &c), VMM_OK);
-        assert_int_equal(vmm_ident_residual(rr, lab, &sys, &est, x, xd + 3, &c), VMM_OK);
+        assert_int_equal(vmm_invdyn_residual(rr, lab, &sys, &est, x, xd + 3, &c), VMM_OK);
         assert_close(rr[0], 0, 0, 1e-6);
         assert_close(rr[1], 0, 0, 1e-6);
         assert_close(rr[2], 0, 0, 1e-6);
@@ -218,13 +218,13 @@ static void test_straight_singular(void **state)
     assert_int_equal(vmm_model_init(&model, VMM_AVMM, &ship), VMM_OK);
     assert_int_equal(fx_added_masses(&model, &ship), 0);
     assert_int_equal(vmm_system_init(&sys, &ship, &model, VMM_THRUST_GIVEN), VMM_OK);
-    assert_int_equal(vmm_ident_init(&id, &sys), VMM_OK);
+    assert_int_equal(vmm_invdyn_reg_init(&id, &sys), VMM_OK);
     for (i = 0; i < 100; i++) {
         vmm_real x[6] = {i * 0.1, 0, 0, 0.9, 0, 0}, a[3] = {0.001 * i, 0, 0};
         vmm_controls c = {0.0, 10.0, 0};
-        assert_int_equal(vmm_ident_add(&id, x, a, &c), VMM_OK);
+        assert_int_equal(vmm_invdyn_reg_add(&id, x, a, &c), VMM_OK);
     }
-    assert_int_equal(vmm_ident_solve(&est, res, &bad, &id, 0), VMM_ESINGULAR);
+    assert_int_equal(vmm_invdyn_reg_solve(&est, res, &bad, &id, 0), VMM_ESINGULAR);
     assert_int_equal(bad, VMM_DOF_N);
     /* the first N feature, Nv, is identically zero here */
     assert_int_equal(res[VMM_DOF_N].bad, 0);
@@ -234,7 +234,7 @@ static void test_straight_singular(void **state)
         vmm_real x[6] = {0, 0, 0, 0.001, 0, 0}, a[3] = {0, 0, 0};
         vmm_controls c = {0.0, 10.0, 0};
         size_t n = id.acc[0].n;
-        assert_int_equal(vmm_ident_add(&id, x, a, &c), VMM_ESPEED);
+        assert_int_equal(vmm_invdyn_reg_add(&id, x, a, &c), VMM_ESPEED);
         assert_int_equal(id.nslow, 1);
         assert_int_equal(id.acc[0].n, n);
     }

@@ -53,8 +53,8 @@ vmm_status vmm_model_monomials(vmm_real *vals, const vmm_model *model, vmm_dof d
 vmm_status vmm_model_features(vmm_real *feat, size_t *nfeat, size_t *idx, const vmm_model *model,
                               vmm_dof dof, const vmm_real *prime);
 
-/* The three accumulators of one identification. */
-typedef struct vmm_ident {
+/* The regression of the inverse dynamics: the three accumulators (X, Y, N) of one identification. */
+typedef struct vmm_invdyn_reg {
     vmm_system sys;                    /* ship, template model (terms, flags, fixed values), mass matrix */
     size_t nfree[3];                   /* free terms per dof (X, Y, N) */
     size_t free_idx[3][VMM_MAX_TERMS]; /* their term indices */
@@ -62,16 +62,17 @@ typedef struct vmm_ident {
     size_t tied_idx[VMM_MAX_TERMS];    /* their term indices (the N partner has the same index) */
     vmm_lsq acc[3];                    /* X, Y, N normal equations */
     size_t nslow;                      /* samples refused below VMM_MIN_SPEED */
-} vmm_ident;
+} vmm_invdyn_reg;
 
 /* Prepares an identification for the model in sys (its kind, terms, flags, fixed values, added
  * masses, linear_eom). A dof without free terms is an error (VMM_EINVAL). */
-vmm_status vmm_ident_init(vmm_ident *id, const vmm_system *sys);
+vmm_status vmm_invdyn_reg_init(vmm_invdyn_reg *id, const vmm_system *sys);
 /* Adds one sample (x[6], a[3] SI, controls). A sample below VMM_MIN_SPEED returns VMM_ESPEED,
  * is counted in nslow and not used; other errors leave the accumulators unchanged. */
-vmm_status vmm_ident_add(vmm_ident *id, const vmm_real *x, const vmm_real *a, const vmm_controls *c);
+vmm_status vmm_invdyn_reg_add(vmm_invdyn_reg *id, const vmm_real *x, const vmm_real *a,
+                              const vmm_controls *c);
 /* id += other (same model template, else VMM_EINVAL). */
-vmm_status vmm_ident_merge(vmm_ident *id, const vmm_ident *other);
+vmm_status vmm_invdyn_reg_merge(vmm_invdyn_reg *id, const vmm_invdyn_reg *other);
 /*
  * Solves N, then Y (with the ties on the just-solved N), then X. model receives a copy of the
  * template with every free coefficient and its standard error set, the tied ones set from N
@@ -80,14 +81,14 @@ vmm_status vmm_ident_merge(vmm_ident *id, const vmm_ident *other);
  * *bad_dof names the failing dof (res[*bad_dof].bad/dep name the features); bad_dof may be NULL.
  * rank_tol as vmm_lsq_solve. model is untouched on error.
  */
-vmm_status vmm_ident_solve(vmm_model *model, vmm_lsq_result *res, vmm_dof *bad_dof,
-                           const vmm_ident *id, vmm_real rank_tol);
+vmm_status vmm_invdyn_reg_solve(vmm_model *model, vmm_lsq_result *res, vmm_dof *bad_dof,
+                                const vmm_invdyn_reg *id, vmm_real rank_tol);
 
 /* Residuals of one sample against a model: resid[3] = (forces from vmm_invdyn with sys) minus
  * vmm_model_forces(model) at the primed sample; label[3] (may be NULL) receives the labels the
  * regression used (force minus the fixed and tied terms, tied as in model). */
-vmm_status vmm_ident_residual(vmm_real *resid, vmm_real *label, const vmm_system *sys,
-                              const vmm_model *model, const vmm_real *x, const vmm_real *a,
-                              const vmm_controls *c);
+vmm_status vmm_invdyn_residual(vmm_real *resid, vmm_real *label, const vmm_system *sys,
+                               const vmm_model *model, const vmm_real *x, const vmm_real *a,
+                               const vmm_controls *c);
 
 #endif

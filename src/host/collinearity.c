@@ -100,7 +100,7 @@ int vmm_collinearity_report(FILE *f, const vmm_identify_result *res, const vmm_s
 {
     vmm_model tmpl;
     vmm_system *sys = malloc(sizeof *sys);
-    vmm_ident *id = malloc(sizeof *id);
+    vmm_invdyn_reg *id = malloc(sizeof *id);
     vmm_lsq_result *lr = malloc(sizeof *lr);
     vmm_real *work = malloc(VMM_MAX_TERMS * VMM_MAX_TERMS * sizeof *work);
     vmm_real *As = malloc(VMM_MAX_TERMS * VMM_MAX_TERMS * sizeof *As);
@@ -113,13 +113,14 @@ int vmm_collinearity_report(FILE *f, const vmm_identify_result *res, const vmm_s
         goto done;
     }
     tmpl = res->model; /* terms, flags (structurally dropped terms fixed), added masses */
-    if (vmm_system_init(sys, ship, &tmpl, src) != VMM_OK || vmm_ident_init(id, sys) != VMM_OK) {
+    if (vmm_system_init(sys, ship, &tmpl, src) != VMM_OK || vmm_invdyn_reg_init(id, sys) != VMM_OK) {
         vmm_err_set(err, "collinearity: system init failed");
         goto done;
     }
     for (r = 0; r < res->nruns; r++)
         for (i = 0; i < res->data[r].n; i++)
-            (void)vmm_ident_add(id, VMM_STATE_AT(res->data[r].x, i), VMM_ACC_AT(res->data[r].acc, i), &res->data[r].c[i]);
+            (void)vmm_invdyn_reg_add(id, VMM_STATE_AT(res->data[r].x, i), VMM_ACC_AT(res->data[r].acc, i),
+                                     &res->data[r].c[i]);
     fprintf(f, "# multicollinearity (uncentred: the regressions have no intercept)\n");
     for (d = 0; d < 3; d++) {
         const vmm_lsq *acc = &id->acc[d];
@@ -222,10 +223,10 @@ int vmm_identify_dump_design(const char *prefix, const vmm_identify_result *res,
         for (r = 0; r < res->nruns; r++)
             for (i = 0; i < res->data[r].n; i++) {
                 vmm_real resid[3], lab[3], F[3], prime[VMM_NPRIME], vals[VMM_MAX_TERMS];
-                if (vmm_ident_residual(resid, lab, sys, &res->model, VMM_STATE_AT(res->data[r].x, i), VMM_ACC_AT(res->data[r].acc, i),
-                                       &res->data[r].c[i]) != VMM_OK)
+                const vmm_real *xi = VMM_STATE_AT(res->data[r].x, i), *ai = VMM_ACC_AT(res->data[r].acc, i);
+                if (vmm_invdyn_residual(resid, lab, sys, &res->model, xi, ai, &res->data[r].c[i]) != VMM_OK)
                     continue;
-                (void)vmm_invdyn(F, prime, sys, VMM_STATE_AT(res->data[r].x, i), VMM_ACC_AT(res->data[r].acc, i), &res->data[r].c[i]);
+                (void)vmm_invdyn(F, prime, sys, xi, ai, &res->data[r].c[i]);
                 (void)vmm_model_monomials(vals, &res->model, (vmm_dof)d, prime);
                 for (j = 0; j < p; j++) rows[nrow * (p + 1) + j] = vals[res->free_idx[d][j]];
                 rows[nrow * (p + 1) + p] = lab[d];

@@ -84,7 +84,7 @@ void vmm_identify_result_init(vmm_identify_result *r)
     memset(r, 0, sizeof *r);
 }
 
-void vmm_ident_data_free(vmm_ident_data *d)
+void vmm_smoothed_run_free(vmm_smoothed_run *d)
 {
     if (!d) return;
     free(d->t);
@@ -100,15 +100,15 @@ void vmm_identify_result_free(vmm_identify_result *r)
     if (!r) return;
     vmm_oem_result_free(&r->oem);
     if (r->data)
-        for (i = 0; i < r->nruns; i++) vmm_ident_data_free(&r->data[i]);
+        for (i = 0; i < r->nruns; i++) vmm_smoothed_run_free(&r->data[i]);
     free(r->data);
     r->data = NULL;
     r->nruns = 0;
 }
 
-int vmm_ident_data_filter(vmm_ident_data *data, const vmm_run *run, const char *name,
-                          const vmm_system *sys, const vmm_filter_settings *s, double trim,
-                          double acc_span, int need_thrust, vmm_err *err)
+int vmm_smoothed_run_filter(vmm_smoothed_run *data, const vmm_run *run, const char *name,
+                            const vmm_system *sys, const vmm_filter_settings *s, double trim,
+                            double acc_span, int need_thrust, vmm_err *err)
 {
     size_t i0, i1;
     static const char *const req[] = {"time", "x0", "y0", "psi", "delta", NULL};
@@ -134,7 +134,7 @@ int vmm_ident_data_filter(vmm_ident_data *data, const vmm_run *run, const char *
     z = malloc(n * 3 * sizeof *z);
     if (!data->t || !data->x || !data->acc || !data->c || !z) {
         free(z);
-        vmm_ident_data_free(data);
+        vmm_smoothed_run_free(data);
         return vmm_err_set(err, "%s: out of memory", name);
     }
     for (i = 0; i < n; i++) {
@@ -145,14 +145,14 @@ int vmm_ident_data_filter(vmm_ident_data *data, const vmm_run *run, const char *
     }
     if (vmm_run_controls(data->c, run, name, need, sys->thrust_source, err)) {
         free(z);
-        vmm_ident_data_free(data);
+        vmm_smoothed_run_free(data);
         return -1;
     }
     vmm_filter_result_init(&fr);
     if (vmm_filter_run(&fr, data->t, z, data->c, n, vmm_system_f, sys, s, err)) {
         free(z);
         vmm_filter_result_free(&fr);
-        vmm_ident_data_free(data);
+        vmm_smoothed_run_free(data);
         return vmm_err_prefix_run(err, name, run);
     }
     free(z);
@@ -162,14 +162,14 @@ int vmm_ident_data_filter(vmm_ident_data *data, const vmm_run *run, const char *
     for (i1 = n; i1 > i0 && data->t[i1 - 1] > data->t[n - 1] - trim; i1--) {}
     if (i1 < i0 + 3) {
         vmm_filter_result_free(&fr);
-        vmm_ident_data_free(data);
+        vmm_smoothed_run_free(data);
         return vmm_err_set(err, "%s: fewer than 3 samples left after trimming %g s at both ends", name, trim);
     }
     /* the filter's accelerations are over adjacent samples; over +-acc_span/2 they average the
        smoother's sample-to-sample jitter */
     if (acc_span > 0 && vmm_filter_accelerations(&fr, acc_span)) {
         vmm_filter_result_free(&fr);
-        vmm_ident_data_free(data);
+        vmm_smoothed_run_free(data);
         return vmm_err_set(err, "%s: out of memory", name);
     }
     for (i = i0; i < i1; i++) {
@@ -270,12 +270,12 @@ static int structural_reduce(vmm_model *tmpl, char *note, size_t nsize)
 int vmm_identify_regress(vmm_model *model, vmm_lsq_result *reg, double *r2, size_t *nsamples,
                          size_t *nslow, const vmm_ship *ship, vmm_model_kind kind,
                          const vmm_model *am_model, vmm_thrust_source src,
-                         const vmm_ident_data *data, size_t nruns, double rank_tol,
+                         const vmm_smoothed_run *data, size_t nruns, double rank_tol,
                          int drop_collinear, char *note, size_t note_size, vmm_err *err)
 {
     vmm_model tmpl;
     vmm_system *sys = NULL;
-    vmm_ident *id = NULL;
+    vmm_invdyn_reg *id = NULL;
     vmm_dof bad = VMM_DOF_X;
     vmm_status st;
     size_t r, i, nused = 0;
@@ -299,7 +299,7 @@ int vmm_identify_regress(vmm_model *model, vmm_lsq_result *reg, double *r2, size
     }
     for (attempt = 0;; attempt++) {
         st = vmm_system_init(sys, ship, &tmpl, src);
-        if (st == VMM_OK) st = vmm_ident_init(id, sys);
+        if (st == VMM_OK) st = vmm_invdyn_reg_init(id, sys);
         if (st != VMM_OK) {
             vmm_err_set(err, "identification init: %s", vmm_status_str(st));
             goto done;
@@ -307,7 +307,8 @@ int vmm_identify_regress(vmm_model *model, vmm_lsq_result *reg, double *r2, size
         nused = 0;
         for (r = 0; r < nruns; r++)
             for (i = 0; i < data[r].n; i++) {
-                st = vmm_ident_add(id, VMM_STATE_AT(data[r].x, i), VMM_ACC_AT(data[r].acc, i), &data[r].c[i]);
+                st = vmm_invdyn_reg_add(id, VMM_STATE_AT(data[r].x, i), VMM_ACC_AT(data[r].acc, i),
+                                        &data[r].c[i]);
                 if (st == VMM_ESPEED) continue;
                 if (st != VMM_OK) {
                     vmm_err_set(err, "%s: sample %zu (t = %g s): inverse dynamics: %s", data[r].name, i,
@@ -320,7 +321,7 @@ int vmm_identify_regress(vmm_model *model, vmm_lsq_result *reg, double *r2, size
             vmm_err_set(err, "no sample above the minimum speed");
             goto done;
         }
-        st = vmm_ident_solve(model, reg, &bad, id, rank_tol);
+        st = vmm_invdyn_reg_solve(model, reg, &bad, id, rank_tol);
         if (st == VMM_ESINGULAR && drop_collinear && attempt < 3 * VMM_MAX_TERMS &&
             id->nfree[bad] > 1) {
             /* fix the failing feature at 0 and solve again (rank-revealing by elimination) */
@@ -350,7 +351,8 @@ int vmm_identify_regress(vmm_model *model, vmm_lsq_result *reg, double *r2, size
     for (r = 0; r < nruns; r++)
         for (i = 0; i < data[r].n; i++) {
             vmm_real res3[3], lab[3];
-            st = vmm_ident_residual(res3, lab, sys, model, VMM_STATE_AT(data[r].x, i), VMM_ACC_AT(data[r].acc, i), &data[r].c[i]);
+            st = vmm_invdyn_residual(res3, lab, sys, model, VMM_STATE_AT(data[r].x, i),
+                                     VMM_ACC_AT(data[r].acc, i), &data[r].c[i]);
             if (st == VMM_ESPEED) continue;
             if (st != VMM_OK) {
                 vmm_err_set(err, "%s: sample %zu: residual: %s", data[r].name, i, vmm_status_str(st));
@@ -382,11 +384,11 @@ done:
     return rc;
 }
 
-static void free_data(vmm_ident_data *data, size_t n)
+static void free_data(vmm_smoothed_run *data, size_t n)
 {
     size_t i;
     if (!data) return;
-    for (i = 0; i < n; i++) vmm_ident_data_free(&data[i]);
+    for (i = 0; i < n; i++) vmm_smoothed_run_free(&data[i]);
 }
 
 int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *const *runs,
@@ -440,8 +442,8 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
             if (o->progress)
                 fprintf(stderr, "pass %d/%d: filtering %s (%zu/%zu) with the %s\n", pass, o->passes,
                         names[r], r + 1, nruns, vmm_model_kind_name(fmodel.kind));
-            if (vmm_ident_data_filter(&res->data[r], runs[r], names[r], sys, s, o->trim, o->acc_span,
-                                      need_thrust, err)) {
+            if (vmm_smoothed_run_filter(&res->data[r], runs[r], names[r], sys, s, o->trim, o->acc_span,
+                                        need_thrust, err)) {
                 vmm_err_prefix(err, "pass %d", pass);
                 goto done;
             }
@@ -475,13 +477,13 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
         res->t_regress += vmm_wall_seconds() - t0;
     }
     {
-        vmm_ident *id = malloc(sizeof *id);
+        vmm_invdyn_reg *id = malloc(sizeof *id);
         if (!id) {
             vmm_err_set(err, "out of memory");
             goto done;
         }
         if (vmm_system_init(sys, ship, &res->model, o->thrust_source) == VMM_OK &&
-            vmm_ident_init(id, sys) == VMM_OK) {
+            vmm_invdyn_reg_init(id, sys) == VMM_OK) {
             int d;
             for (d = 0; d < 3; d++) {
                 res->nfree[d] = id->nfree[d];
@@ -505,7 +507,7 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
         oo.sigma_psi = o->later.e_psi / 3 * VMM_PI_D / 180;
         oo.progress = o->progress;
         for (r = 0; r < nruns; r++) {
-            const vmm_ident_data *dd = &res->data[r];
+            const vmm_smoothed_run *dd = &res->data[r];
             int j;
             spans[r].run = runs[r];
             spans[r].name = names[r];

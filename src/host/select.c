@@ -57,7 +57,7 @@ static int cmp_score(const void *a, const void *b)
 
 /* Simulation RMSE of one run replayed with a model from its first smoothed state. */
 static int replay_rmse(double *rmse, const vmm_system *sys, const vmm_run *run, const char *name,
-                       const vmm_ident_data *data, vmm_err *err)
+                       const vmm_smoothed_run *data, vmm_err *err)
 {
     vmm_run copy, track;
     vmm_manoeuvre m;
@@ -145,16 +145,17 @@ static int score_model(score *sc, const vmm_ship *ship, const vmm_model *model, 
         goto done;
     }
     for (i = 0; i < nset; i++) {
-        vmm_ident_data data;
+        vmm_smoothed_run data;
         double rm;
         vmm_err e2 = VMM_ERR_INIT;
         const vmm_run *run = runs[set[i]];
-        if (vmm_ident_data_filter(&data, run, names[set[i]], fsys, &io->later, io->trim, io->acc_span,
-                                  vmm_model_uses_thrust(model), err))
+        if (vmm_smoothed_run_filter(&data, run, names[set[i]], fsys, &io->later, io->trim, io->acc_span,
+                                    vmm_model_uses_thrust(model), err))
             goto done;
         for (k = 0; k < data.n; k++) {
             vmm_real res3[3], lab[3];
-            if (vmm_ident_residual(res3, lab, sys, model, VMM_STATE_AT(data.x, k), VMM_ACC_AT(data.acc, k), &data.c[k]) != VMM_OK)
+            if (vmm_invdyn_residual(res3, lab, sys, model, VMM_STATE_AT(data.x, k), VMM_ACC_AT(data.acc, k),
+                                    &data.c[k]) != VMM_OK)
                 continue;
             for (d = 0; d < 3; d++) {
                 ssr[d] += (double)res3[d] * (double)res3[d];
@@ -170,7 +171,7 @@ static int score_model(score *sc, const vmm_ship *ship, const vmm_model *model, 
         } else {
             sum_rmse += rm;
         }
-        vmm_ident_data_free(&data);
+        vmm_smoothed_run_free(&data);
     }
     sc->rmse = sum_rmse / (double)nset;
     for (d = 0; d < 3; d++) {

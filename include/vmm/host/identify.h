@@ -74,14 +74,14 @@ void vmm_identify_opts_default(vmm_identify_opts *o);
 int vmm_identify_opts_ship_preset(vmm_identify_opts *o, const char *name, vmm_err *err);
 
 /* The smoothed samples of one run as used in the regression. */
-typedef struct vmm_ident_data {
+typedef struct vmm_smoothed_run {
     size_t n;
     double *t;           /* [n] */
     vmm_real *x;         /* [n*6] smoothed states */
     vmm_real *acc;       /* [n*3] accelerations */
     vmm_controls *c;     /* [n] controls of the run */
     const char *name;    /* run name (not owned) */
-} vmm_ident_data;
+} vmm_smoothed_run;
 
 typedef struct vmm_identify_result {
     vmm_model model;              /* the identified target model, se set */
@@ -93,7 +93,7 @@ typedef struct vmm_identify_result {
     size_t nsamples;              /* samples in the regression */
     size_t nslow;                 /* samples below the minimum speed, not used */
     size_t nruns;
-    vmm_ident_data *data;         /* [nruns] the last pass's smoothed runs (freed by _free) */
+    vmm_smoothed_run *data;       /* [nruns] the last pass's smoothed runs (freed by _free) */
     double t_filter, t_regress;   /* wall-clock seconds spent filtering+smoothing, regressing */
     char warning[256];            /* non-fatal notes (e.g. filter model fell back) */
     char dropped[256];            /* terms fixed at 0 as collinear (structural, or with
@@ -111,10 +111,10 @@ void vmm_identify_result_free(vmm_identify_result *r);
  * in errors), keeping the samples more than trim [s] from both ends. The thrust control (the
  * `thrust` column, or `rev` with VMM_THRUST_FROM_REV) is required when the system's model has
  * thrust terms or need_thrust is set (the model to be regressed has). */
-int vmm_ident_data_filter(vmm_ident_data *data, const vmm_run *run, const char *name,
-                          const vmm_system *sys, const vmm_filter_settings *s, double trim,
-                          double acc_span, int need_thrust, vmm_err *err);
-void vmm_ident_data_free(vmm_ident_data *d);
+int vmm_smoothed_run_filter(vmm_smoothed_run *data, const vmm_run *run, const char *name,
+                            const vmm_system *sys, const vmm_filter_settings *s, double trim,
+                            double acc_span, int need_thrust, vmm_err *err);
+void vmm_smoothed_run_free(vmm_smoothed_run *d);
 
 /*
  * One regression of `kind` over already smoothed data: result model (with se) and regressions;
@@ -131,7 +131,7 @@ void vmm_ident_data_free(vmm_ident_data *d);
 int vmm_identify_regress(vmm_model *model, vmm_lsq_result *reg, double *r2, size_t *nsamples,
                          size_t *nslow, const vmm_ship *ship, vmm_model_kind kind,
                          const vmm_model *am_model, vmm_thrust_source src,
-                         const vmm_ident_data *data, size_t nruns, double rank_tol,
+                         const vmm_smoothed_run *data, size_t nruns, double rank_tol,
                          int drop_collinear, char *note, size_t note_size, vmm_err *err);
 
 /* The whole procedure over nruns runs (names for messages). -1 with err. */
