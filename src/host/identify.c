@@ -48,23 +48,17 @@ void vmm_identify_opts_default(vmm_identify_opts *o)
 int vmm_identify_opts_ship_preset(vmm_identify_opts *o, const char *name, vmm_err *err)
 {
     if (!strcmp(name, "wide")) {
-        /* The method's tables give process variances of 1e-3..1e-2 (Q = q h, entering as
-           (hE) Q (hE)^T = q h^3 per step); with the semi-empirical LVMM of pass 1, whose
-           acceleration errors are ~0.02 m/s^2, the smoother then follows the model instead of
-           the positions and the later passes converge only slowly to a biased fixed point
-           (measured on the synthetic wPCC: Y_r+Y_ur +42 %, N_r+N_ur -28 % after two passes).
-           These variances (100x the wPCC first-pass q_u, q_v, q_r) let the positions decide. */
+        /* The tables' small process noise makes the smoother follow the poor pass-1 model and
+           biases the later passes; 100x the wPCC first-pass q_u, q_v, q_r let the positions
+           decide (measurements: docs/research-notes.md, "wide"). */
         set_pass(&o->first, 0.3, 0.3, 1.9, 0.05, 0.5);
         set_pass(&o->later, 0.3, 0.3, 1.9, 0.05, 0.5);
     } else if (!strcmp(name, "refine")) {
         /* Pass 1 as "wide" (the semi-empirical LVMM is poor, the positions must decide); later
            passes the wPCC table's q_u = q_v = 0.003 and its first-pass q_r = 0.019, so that the
-           identified model, not the noise, shapes the smoothed accelerations. Meant for many
-           passes with the target model as the filter model (--filter-model mavmm --passes 8):
-           on six noise realisations of data/wpcc_sim X_vr and N_v then scatter by +-8 % and
-           +-10 % (1 sd) about the truth instead of +-33 % and -60 % +-40 % with "wide"
-           (README, Identification). With the table's later q_r = 0.0019 the fixed point is
-           biased (N_v -30 % on every realisation). */
+           identified model, not the noise, shapes the smoothed accelerations. For many passes
+           with the target model as the filter model (--filter-model mavmm --passes 8).
+           Measurements: docs/research-notes.md, "refine". */
         set_pass(&o->first, 0.3, 0.3, 1.9, 0.05, 0.5);
         set_pass(&o->later, 0.003, 0.003, 0.019, 0.05, 0.5);
     } else if (!strcmp(name, "wpcc")) {

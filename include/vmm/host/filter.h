@@ -45,10 +45,9 @@ typedef struct vmm_filter_settings {
 
 /* Defaults: wPCC later passes (q_u 0.003, q_v 0.003, q_r 0.0019, e_pos 0.05, e_psi 0.5),
  * h = median dt, gate off, Euler, smoothing, n_init 5, P0 from the data (VMM_P0_DATA).
- * Why not the method's P0 by default: with 5 samples of 100 Hz data the finite-difference
- * velocities have errors of ~0.5 m/s (sigma_pos 0.0167 m) while the method's P0 claims
- * sigma_u = sqrt(Q11) ~ 0.005 m/s; the filter then believes a wrong start and needs most of the
- * run to recover (seen: 0.5 m off at t = 0 after smoothing, mean NIS 34 instead of 3).
+ * Not the method's P0 by default: it claims velocities far more precise than five noisy
+ * samples give, and the filter then trusts a wrong start for most of the run
+ * (docs/research-notes.md, "Initial covariance P0").
  * VMM_P0_METHOD reproduces the reference exactly. */
 void vmm_filter_settings_default(vmm_filter_settings *s);
 /* Reads "name value" lines ('#' comments) with names q_u q_v q_r e_pos e_psi h gate rk4

@@ -68,7 +68,7 @@ typedef struct vmm_identify_opts {
 void vmm_identify_opts_default(vmm_identify_opts *o);
 /* Covariance presets into first/later (h: median dt): "wpcc" and "kvlcc2" are the method's
  * sec. 7 tables; "wide" (default) has q_u 0.3, q_v 0.3, q_r 1.9, e_pos 0.05 m, e_psi 0.5 deg in
- * both passes (the reasons are in identify.c); "refine" is "wide" in pass 1 and q_u 0.003,
+ * both passes (the reasons: docs/research-notes.md); "refine" is "wide" in pass 1 and q_u 0.003,
  * q_v 0.003, q_r 0.019 in later passes, for many passes with the target model as the filter
  * model (filter_kind = kind, passes 8). */
 int vmm_identify_opts_ship_preset(vmm_identify_opts *o, const char *name, vmm_err *err);
