@@ -29,6 +29,36 @@ static void test_diff_quadratic(void **state)
     assert_close(dy[0], (y[1] - y[0]) / 0.01, 1e-12, 0);
 }
 
+/* The windowed difference: on an exactly representable grid (dt = 1/8 s) a symmetric window
+ * of +-span/2 differentiates a parabola exactly inside (2 t); at the ends it is the secant from
+ * the end sample to the window's edge (t_a + t_b); a straight line on an uneven grid is exact
+ * everywhere. The time check names its sample in err.sample. */
+static void test_diff_span_window(void **state)
+{
+    double t[21], y[21], dy[21], tu[7] = {0, 0.01, 0.025, 0.03, 0.05, 0.052, 0.07};
+    vmm_err err = VMM_ERR_INIT;
+    int i;
+    (void)state;
+    for (i = 0; i < 21; i++) {
+        t[i] = 0.125 * i;
+        y[i] = t[i] * t[i];
+    }
+    vmm_diff_span(dy, 1, y, 1, t, 21, 0.5); /* +-0.25 s: two samples each side */
+    for (i = 2; i < 19; i++) assert_close(dy[i], 2 * t[i], 1e-12, 1e-12);
+    assert_close(dy[0], t[2] + t[0], 1e-12, 1e-12);
+    assert_close(dy[1], t[3] + t[0], 1e-12, 1e-12);
+    assert_close(dy[20], t[20] + t[18], 1e-12, 1e-12);
+    vmm_diff_span(dy, 1, y, 1, t, 21, 0.01); /* narrower than dt: the neighbours */
+    for (i = 1; i < 20; i++) assert_close(dy[i], 2 * t[i], 1e-12, 1e-12);
+    for (i = 0; i < 7; i++) y[i] = 1.0 + 3.0 * tu[i];
+    vmm_diff_span(dy, 1, y, 1, tu, 7, 0.03);
+    for (i = 0; i < 7; i++) assert_close(dy[i], 3.0, 1e-9, 1e-9);
+    t[4] = t[3];
+    assert_int_equal(vmm_check_times(t, 21, &err), -1);
+    assert_int_equal(err.sample, 4);
+    assert_non_null(strstr(err.msg, "sample 4"));
+}
+
 static void test_filtfilt_response(void **state)
 {
     const size_t n = 4000;
@@ -791,6 +821,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_diff_quadratic),
+        cmocka_unit_test(test_diff_span_window),
         cmocka_unit_test(test_filtfilt_response),
         cmocka_unit_test(test_initial_state),
         cmocka_unit_test(test_settings_file),

@@ -298,6 +298,38 @@ static void test_parse_number(void **state)
     assert_non_null(strstr(why, "infinite"));
 }
 
+/* The sample index travels in err.sample: vmm_err_prefix_run names the file line of that row
+ * (comments and blank lines counted), any other error only the file; vmm_run_controls names the
+ * line of a bad control. Lines by construction of the text. */
+static void test_err_prefix_run(void **state)
+{
+    vmm_run run;
+    vmm_err err = VMM_ERR_INIT;
+    vmm_controls c[3];
+    (void)state;
+    assert_int_equal(parse(&run, "# c\n\ntime,delta\n0,1\n# x\n1,nan\n2,3\n", &err), 0);
+    assert_int_equal(vmm_err_set_sample(&err, 2, "sample 2: bad"), -1);
+    assert_int_equal(err.sample, 2);
+    assert_int_equal(vmm_err_prefix(&err, "inner"), -1);
+    assert_int_equal(err.sample, 2);
+    assert_int_equal(vmm_err_prefix_run(&err, "r.csv", &run), -1);
+    assert_string_equal(err.msg, "r.csv:7: inner: sample 2: bad");
+    assert_int_equal(err.sample, -1);
+    vmm_err_set_sample(&err, 0, "first");
+    vmm_err_prefix_run(&err, "r.csv", &run);
+    assert_string_equal(err.msg, "r.csv:4: first");
+    vmm_err_set_sample(&err, 3, "beyond");
+    vmm_err_prefix_run(&err, "r.csv", &run);
+    assert_string_equal(err.msg, "r.csv: beyond");
+    vmm_err_set(&err, "other");
+    assert_int_equal(err.sample, -1);
+    vmm_err_prefix_run(&err, "r.csv", &run);
+    assert_string_equal(err.msg, "r.csv: other");
+    assert_int_equal(vmm_run_controls(c, &run, "r.csv", 0, VMM_THRUST_GIVEN, &err), -1);
+    assert_non_null(strstr(err.msg, "r.csv:6: column 'delta'"));
+    vmm_run_free(&run);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -305,6 +337,7 @@ int main(void)
         cmocka_unit_test(test_errors),         cmocka_unit_test(test_roundtrip),
         cmocka_unit_test(test_write_refuses),  cmocka_unit_test(test_require),
         cmocka_unit_test(test_read_missing_file), cmocka_unit_test(test_parse_number),
+        cmocka_unit_test(test_err_prefix_run),
     };
     return cmocka_run_group_tests_name("run", tests, NULL, NULL);
 }
