@@ -8,7 +8,7 @@ with its analytic Jacobian). Filter: method sec. 7 with vmm's defaults -- forwar
 predict, Joseph-form update with the heading innovation wrapped, R, Q, P0 from
 (q_u, q_v, q_r, e_pos, e_psi), initial state from a least-squares line through the first
 n_init samples evaluated at t[0], P0 its covariance plus Q (or --p0 method) -- and the RTS backward pass with a linear solve for the
-gain. Accelerations by np.gradient(edge_order=2) (the same second-order formulas as vmm_diff).
+gain. Accelerations by np.gradient(edge_order=2) (the same second-order formulas as vmm_diff_span with span 0).
 
 Usage: ekf_peer.py SHIP PARAMS RUN.csv [--n-init N] [--compare C_OUT.csv] [--repeat K]
 Prints `name value unit` lines: peer_numpy_filter_run_us_per_sample, and with --compare the

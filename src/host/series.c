@@ -13,8 +13,8 @@ int vmm_check_times(const double *t, size_t n, vmm_err *err)
     for (i = 0; i < n; i++) {
         if (!isfinite(t[i])) return vmm_err_set_sample(err, i, "sample %zu: time is not finite", i);
         if (i && !(t[i] > t[i - 1]))
-            return vmm_err_set_sample(err, i, "sample %zu: time %.17g is not after the previous %.17g (%s)", i,
-                                      t[i], t[i - 1], t[i] == t[i - 1] ? "duplicate" : "non-monotonic");
+            return vmm_err_set_sample(err, i, "sample %zu: time %.17g is not after the previous %.17g (%s)",
+                                      i, t[i], t[i - 1], t[i] == t[i - 1] ? "duplicate" : "non-monotonic");
     }
     return 0;
 }

@@ -86,11 +86,11 @@ int vmm_filter_start(vmm_ekf *ekf, const double *t, const double *z, size_t n,
 typedef struct vmm_filter_result {
     size_t n;
     double *t;          /* [n] times [s] */
-    vmm_real *x;        /* [n*6] the output estimate: smoothed, or filtered with forward_only */
-    vmm_real *P;        /* [n*36] its covariance */
-    vmm_real *xf;       /* [n*6] filtered (EKF) estimates */
-    vmm_real *Pf;       /* [n*36] */
-    double *acc;        /* [n*3] u_dot, v_dot, r_dot [m/s^2, m/s^2, rad/s^2] of x */
+    vmm_real *x;        /* [n*VMM_NX] the output estimate: smoothed, or filtered with forward_only */
+    vmm_real *P;        /* [n*VMM_NX*VMM_NX] its covariance */
+    vmm_real *xf;       /* [n*VMM_NX] filtered (EKF) estimates */
+    vmm_real *Pf;       /* [n*VMM_NX*VMM_NX] */
+    double *acc;        /* [n*VMM_NV] u_dot, v_dot, r_dot [m/s^2, m/s^2, rad/s^2] of x */
     double *nis;        /* [n] NIS of the update of each sample, NaN when none was applied */
     unsigned char *status; /* [n] 0 accepted, 1 rejected by the gate, 2 no measurement */
     unsigned long n_accepted, n_rejected, n_predict_only;

@@ -77,8 +77,8 @@ int vmm_identify_opts_ship_preset(vmm_identify_opts *o, const char *name, vmm_er
 typedef struct vmm_smoothed_run {
     size_t n;
     double *t;           /* [n] */
-    vmm_real *x;         /* [n*6] smoothed states */
-    vmm_real *acc;       /* [n*3] accelerations */
+    vmm_real *x;         /* [n*VMM_NX] smoothed states */
+    vmm_real *acc;       /* [n*VMM_NV] accelerations */
     vmm_controls *c;     /* [n] controls of the run */
     const char *name;    /* run name (not owned) */
 } vmm_smoothed_run;
