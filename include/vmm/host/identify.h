@@ -6,7 +6,8 @@
  * Procedure (passes = N, default 2):
  *   pass 1: every run is filtered and smoothed (EKF + RTS, vmm/host/filter.h) with the initial
  *           model (default: the semi-empirical LVMM of sec. 6, vmm_brix) and the first-pass
- *           covariances; accelerations by central differences of the smoothed velocities;
+ *           covariances; accelerations by central differences of the smoothed velocities
+ *           over +-acc_span/2 (vmm_diff_span, vmm/host/series.h);
  *   then:   inverse dynamics of every sample of every run joined into ONE regression per dof
  *           (vmm/invdyn.h) for the target model and, when it differs, the filter model;
  *   pass k: every run is filtered again with the filter model identified in pass k-1 (AVMM by
