@@ -7,10 +7,12 @@
 #include "cmds.h"
 #include "opts.h"
 #include "vmm/host/filter.h"
+#include "vmm/host/lowpass.h"
 #include "vmm/host/io.h"
 #include "vmm/host/run.h"
 #include "vmm/host/plot.h"
 #include "vmm/model.h"
+#include "vmm/system.h"
 
 const char vmm_help_filter[] =
     "vmm filter --ship S --params P RUN.csv --out OUT.csv [options]\n"

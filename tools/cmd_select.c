@@ -6,7 +6,7 @@
 
 #include "cmds.h"
 #include "opts.h"
-#include "vmm/host/identify.h"
+#include "vmm/host/select.h"
 #include "vmm/host/io.h"
 
 const char vmm_help_select[] =
@@ -37,7 +37,7 @@ int vmm_cmd_select(int argc, char **argv)
     size_t nruns = 0, r;
     vmm_select_opts o;
     vmm_ship ship;
-    vmm_err err = {{0}};
+    vmm_err err = VMM_ERR_INIT;
     static const char *const presets[] = {"wide", "refine", "wpcc", "kvlcc2"};
     int rc = 1, xudot = -1, thrust_from_rev = 0, oe = 0, preset_k = 0;
     const opt_spec spec[] = {

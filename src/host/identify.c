@@ -48,23 +48,17 @@ void vmm_identify_opts_default(vmm_identify_opts *o)
 int vmm_identify_opts_ship_preset(vmm_identify_opts *o, const char *name, vmm_err *err)
 {
     if (!strcmp(name, "wide")) {
-        /* The method's tables give process variances of 1e-3..1e-2 (Q = q h, entering as
-           (hE) Q (hE)^T = q h^3 per step); with the semi-empirical LVMM of pass 1, whose
-           acceleration errors are ~0.02 m/s^2, the smoother then follows the model instead of
-           the positions and the later passes converge only slowly to a biased fixed point
-           (measured on the synthetic wPCC: Y_r+Y_ur +42 %, N_r+N_ur -28 % after two passes).
-           These variances (100x the wPCC first-pass q_u, q_v, q_r) let the positions decide. */
+        /* The tables' small process noise makes the smoother follow the poor pass-1 model and
+           biases the later passes; 100x the wPCC first-pass q_u, q_v, q_r let the positions
+           decide (measurements: docs/research-notes.md, "wide"). */
         set_pass(&o->first, 0.3, 0.3, 1.9, 0.05, 0.5);
         set_pass(&o->later, 0.3, 0.3, 1.9, 0.05, 0.5);
     } else if (!strcmp(name, "refine")) {
         /* Pass 1 as "wide" (the semi-empirical LVMM is poor, the positions must decide); later
            passes the wPCC table's q_u = q_v = 0.003 and its first-pass q_r = 0.019, so that the
-           identified model, not the noise, shapes the smoothed accelerations. Meant for many
-           passes with the target model as the filter model (--filter-model mavmm --passes 8):
-           on six noise realisations of data/wpcc_sim X_vr and N_v then scatter by +-8 % and
-           +-10 % (1 sd) about the truth instead of +-33 % and -60 % +-40 % with "wide"
-           (README, Identification). With the table's later q_r = 0.0019 the fixed point is
-           biased (N_v -30 % on every realisation). */
+           identified model, not the noise, shapes the smoothed accelerations. For many passes
+           with the target model as the filter model (--filter-model mavmm --passes 8).
+           Measurements: docs/research-notes.md, "refine". */
         set_pass(&o->first, 0.3, 0.3, 1.9, 0.05, 0.5);
         set_pass(&o->later, 0.003, 0.003, 0.019, 0.05, 0.5);
     } else if (!strcmp(name, "wpcc")) {
@@ -84,7 +78,7 @@ void vmm_identify_result_init(vmm_identify_result *r)
     memset(r, 0, sizeof *r);
 }
 
-void vmm_ident_data_free(vmm_ident_data *d)
+void vmm_smoothed_run_free(vmm_smoothed_run *d)
 {
     if (!d) return;
     free(d->t);
@@ -100,44 +94,15 @@ void vmm_identify_result_free(vmm_identify_result *r)
     if (!r) return;
     vmm_oem_result_free(&r->oem);
     if (r->data)
-        for (i = 0; i < r->nruns; i++) vmm_ident_data_free(&r->data[i]);
+        for (i = 0; i < r->nruns; i++) vmm_smoothed_run_free(&r->data[i]);
     free(r->data);
     r->data = NULL;
     r->nruns = 0;
 }
 
-int vmm_run_controls(vmm_controls *c, const vmm_run *run, const char *name, int need_thrust,
-                     vmm_thrust_source src, vmm_err *err)
-{
-    int jd = vmm_run_col(run, "delta"), jt = vmm_run_col(run, "thrust"), jr = vmm_run_col(run, "rev");
-    size_t i;
-    if (jd < 0) return vmm_err_set(err, "%s: missing column 'delta'", name);
-    if (need_thrust && src == VMM_THRUST_GIVEN && jt < 0)
-        return vmm_err_set(err, "%s: missing column 'thrust' (the model has thrust terms; "
-                                "or use --thrust-from-rev with a 'rev' column)", name);
-    if (need_thrust && src == VMM_THRUST_FROM_REV && jr < 0)
-        return vmm_err_set(err, "%s: missing column 'rev' (thrust predicted from rev)", name);
-    for (i = 0; i < run->n; i++) {
-        double d = VMM_RUN_AT(run, i, jd);
-        if (!isfinite(d))
-            return vmm_err_set(err, "%s:%zu: column 'delta': not a finite number", name, vmm_run_line(run, i));
-        c[i].delta = (vmm_real)d;
-        c[i].thrust = jt >= 0 ? (vmm_real)VMM_RUN_AT(run, i, jt) : (vmm_real)NAN;
-        c[i].rev = jr >= 0 ? (vmm_real)VMM_RUN_AT(run, i, jr) : (vmm_real)NAN;
-        if (need_thrust && src == VMM_THRUST_GIVEN && !isfinite((double)c[i].thrust))
-            return vmm_err_set(err, "%s:%zu: column 'thrust': not a finite number", name, vmm_run_line(run, i));
-        if (need_thrust && src == VMM_THRUST_FROM_REV && !isfinite((double)c[i].rev))
-            return vmm_err_set(err, "%s:%zu: column 'rev': not a finite number", name, vmm_run_line(run, i));
-        /* a control the model does not use is 0 (the filter requires finite controls) */
-        if (!(need_thrust && src == VMM_THRUST_GIVEN) && !isfinite((double)c[i].thrust)) c[i].thrust = 0;
-        if (!(need_thrust && src == VMM_THRUST_FROM_REV) && !isfinite((double)c[i].rev)) c[i].rev = 0;
-    }
-    return 0;
-}
-
-int vmm_ident_data_filter(vmm_ident_data *data, const vmm_run *run, const char *name,
-                          const vmm_system *sys, const vmm_filter_settings *s, double trim,
-                          double acc_span, int need_thrust, vmm_err *err)
+int vmm_smoothed_run_filter(vmm_smoothed_run *data, const vmm_run *run, const char *name,
+                            const vmm_system *sys, const vmm_filter_settings *s, double trim,
+                            double acc_span, int need_thrust, vmm_err *err)
 {
     size_t i0, i1;
     static const char *const req[] = {"time", "x0", "y0", "psi", "delta", NULL};
@@ -157,13 +122,13 @@ int vmm_ident_data_filter(vmm_ident_data *data, const vmm_run *run, const char *
     jp = vmm_run_col(run, "psi");
     data->n = n;
     data->t = malloc(n * sizeof *data->t);
-    data->x = malloc(n * 6 * sizeof *data->x);
-    data->acc = malloc(n * 3 * sizeof *data->acc);
+    data->x = malloc(n * VMM_NX * sizeof *data->x);
+    data->acc = malloc(n * VMM_NV * sizeof *data->acc);
     data->c = malloc(n * sizeof *data->c);
     z = malloc(n * 3 * sizeof *z);
     if (!data->t || !data->x || !data->acc || !data->c || !z) {
         free(z);
-        vmm_ident_data_free(data);
+        vmm_smoothed_run_free(data);
         return vmm_err_set(err, "%s: out of memory", name);
     }
     for (i = 0; i < n; i++) {
@@ -174,14 +139,14 @@ int vmm_ident_data_filter(vmm_ident_data *data, const vmm_run *run, const char *
     }
     if (vmm_run_controls(data->c, run, name, need, sys->thrust_source, err)) {
         free(z);
-        vmm_ident_data_free(data);
+        vmm_smoothed_run_free(data);
         return -1;
     }
     vmm_filter_result_init(&fr);
     if (vmm_filter_run(&fr, data->t, z, data->c, n, vmm_system_f, sys, s, err)) {
         free(z);
         vmm_filter_result_free(&fr);
-        vmm_ident_data_free(data);
+        vmm_smoothed_run_free(data);
         return vmm_err_prefix_run(err, name, run);
     }
     free(z);
@@ -191,31 +156,22 @@ int vmm_ident_data_filter(vmm_ident_data *data, const vmm_run *run, const char *
     for (i1 = n; i1 > i0 && data->t[i1 - 1] > data->t[n - 1] - trim; i1--) {}
     if (i1 < i0 + 3) {
         vmm_filter_result_free(&fr);
-        vmm_ident_data_free(data);
+        vmm_smoothed_run_free(data);
         return vmm_err_set(err, "%s: fewer than 3 samples left after trimming %g s at both ends", name, trim);
     }
-    if (acc_span > 0) {
-        /* central differences of the smoothed u, v, r over +-acc_span/2 (at least one sample) */
-        size_t a = 0, b = 0;
-        for (i = 0; i < n; i++) {
-            size_t j;
-            while (a < i && data->t[i] - data->t[a] > 0.5 * acc_span) a++;
-            if (b < i) b = i;
-            while (b + 1 < n && data->t[b + 1] - data->t[i] <= 0.5 * acc_span + 1e-12) b++;
-            {
-                size_t lo = a < i ? a : (i > 0 ? i - 1 : 0), hi = b > i ? b : (i + 1 < n ? i + 1 : n - 1);
-                double dt = data->t[hi] - data->t[lo];
-                for (j = 0; j < 3; j++)
-                    fr.acc[i * 3 + j] = ((double)fr.x[hi * 6 + 3 + j] - (double)fr.x[lo * 6 + 3 + j]) / dt;
-            }
-        }
+    /* the filter's accelerations are over adjacent samples; over +-acc_span/2 they average the
+       smoother's sample-to-sample jitter */
+    if (acc_span > 0 && vmm_filter_accelerations(&fr, acc_span)) {
+        vmm_filter_result_free(&fr);
+        vmm_smoothed_run_free(data);
+        return vmm_err_set(err, "%s: out of memory", name);
     }
     for (i = i0; i < i1; i++) {
         size_t j, k = i - i0;
         data->t[k] = data->t[i];
         data->c[k] = data->c[i];
-        for (j = 0; j < 6; j++) data->x[k * 6 + j] = fr.x[i * 6 + j];
-        for (j = 0; j < 3; j++) data->acc[k * 3 + j] = (vmm_real)fr.acc[i * 3 + j];
+        for (j = 0; j < VMM_NX; j++) VMM_STATE_AT(data->x, k)[j] = VMM_STATE_AT(fr.x, i)[j];
+        for (j = 0; j < VMM_NV; j++) VMM_ACC_AT(data->acc, k)[j] = (vmm_real)VMM_ACC_AT(fr.acc, i)[j];
     }
     data->n = i1 - i0;
     vmm_filter_result_free(&fr);
@@ -308,12 +264,12 @@ static int structural_reduce(vmm_model *tmpl, char *note, size_t nsize)
 int vmm_identify_regress(vmm_model *model, vmm_lsq_result *reg, double *r2, size_t *nsamples,
                          size_t *nslow, const vmm_ship *ship, vmm_model_kind kind,
                          const vmm_model *am_model, vmm_thrust_source src,
-                         const vmm_ident_data *data, size_t nruns, double rank_tol,
+                         const vmm_smoothed_run *data, size_t nruns, double rank_tol,
                          int drop_collinear, char *note, size_t note_size, vmm_err *err)
 {
     vmm_model tmpl;
     vmm_system *sys = NULL;
-    vmm_ident *id = NULL;
+    vmm_invdyn_reg *id = NULL;
     vmm_dof bad = VMM_DOF_X;
     vmm_status st;
     size_t r, i, nused = 0;
@@ -337,7 +293,7 @@ int vmm_identify_regress(vmm_model *model, vmm_lsq_result *reg, double *r2, size
     }
     for (attempt = 0;; attempt++) {
         st = vmm_system_init(sys, ship, &tmpl, src);
-        if (st == VMM_OK) st = vmm_ident_init(id, sys);
+        if (st == VMM_OK) st = vmm_invdyn_reg_init(id, sys);
         if (st != VMM_OK) {
             vmm_err_set(err, "identification init: %s", vmm_status_str(st));
             goto done;
@@ -345,7 +301,8 @@ int vmm_identify_regress(vmm_model *model, vmm_lsq_result *reg, double *r2, size
         nused = 0;
         for (r = 0; r < nruns; r++)
             for (i = 0; i < data[r].n; i++) {
-                st = vmm_ident_add(id, data[r].x + i * 6, data[r].acc + i * 3, &data[r].c[i]);
+                st = vmm_invdyn_reg_add(id, VMM_STATE_AT(data[r].x, i), VMM_ACC_AT(data[r].acc, i),
+                                        &data[r].c[i]);
                 if (st == VMM_ESPEED) continue;
                 if (st != VMM_OK) {
                     vmm_err_set(err, "%s: sample %zu (t = %g s): inverse dynamics: %s", data[r].name, i,
@@ -358,7 +315,7 @@ int vmm_identify_regress(vmm_model *model, vmm_lsq_result *reg, double *r2, size
             vmm_err_set(err, "no sample above the minimum speed");
             goto done;
         }
-        st = vmm_ident_solve(model, reg, &bad, id, rank_tol);
+        st = vmm_invdyn_reg_solve(model, reg, &bad, id, rank_tol);
         if (st == VMM_ESINGULAR && drop_collinear && attempt < 3 * VMM_MAX_TERMS &&
             id->nfree[bad] > 1) {
             /* fix the failing feature at 0 and solve again (rank-revealing by elimination) */
@@ -388,7 +345,8 @@ int vmm_identify_regress(vmm_model *model, vmm_lsq_result *reg, double *r2, size
     for (r = 0; r < nruns; r++)
         for (i = 0; i < data[r].n; i++) {
             vmm_real res3[3], lab[3];
-            st = vmm_ident_residual(res3, lab, sys, model, data[r].x + i * 6, data[r].acc + i * 3, &data[r].c[i]);
+            st = vmm_invdyn_residual(res3, lab, sys, model, VMM_STATE_AT(data[r].x, i),
+                                     VMM_ACC_AT(data[r].acc, i), &data[r].c[i]);
             if (st == VMM_ESPEED) continue;
             if (st != VMM_OK) {
                 vmm_err_set(err, "%s: sample %zu: residual: %s", data[r].name, i, vmm_status_str(st));
@@ -420,11 +378,11 @@ done:
     return rc;
 }
 
-static void free_data(vmm_ident_data *data, size_t n)
+static void free_data(vmm_smoothed_run *data, size_t n)
 {
     size_t i;
     if (!data) return;
-    for (i = 0; i < n; i++) vmm_ident_data_free(&data[i]);
+    for (i = 0; i < n; i++) vmm_smoothed_run_free(&data[i]);
 }
 
 int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *const *runs,
@@ -478,8 +436,8 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
             if (o->progress)
                 fprintf(stderr, "pass %d/%d: filtering %s (%zu/%zu) with the %s\n", pass, o->passes,
                         names[r], r + 1, nruns, vmm_model_kind_name(fmodel.kind));
-            if (vmm_ident_data_filter(&res->data[r], runs[r], names[r], sys, s, o->trim, o->acc_span,
-                                      need_thrust, err)) {
+            if (vmm_smoothed_run_filter(&res->data[r], runs[r], names[r], sys, s, o->trim, o->acc_span,
+                                        need_thrust, err)) {
                 vmm_err_prefix(err, "pass %d", pass);
                 goto done;
             }
@@ -513,13 +471,13 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
         res->t_regress += vmm_wall_seconds() - t0;
     }
     {
-        vmm_ident *id = malloc(sizeof *id);
+        vmm_invdyn_reg *id = malloc(sizeof *id);
         if (!id) {
             vmm_err_set(err, "out of memory");
             goto done;
         }
         if (vmm_system_init(sys, ship, &res->model, o->thrust_source) == VMM_OK &&
-            vmm_ident_init(id, sys) == VMM_OK) {
+            vmm_invdyn_reg_init(id, sys) == VMM_OK) {
             int d;
             for (d = 0; d < 3; d++) {
                 res->nfree[d] = id->nfree[d];
@@ -540,16 +498,16 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
         vmm_oem_opts_default(&oo);
         oo.max_iter = o->oem_max_iter;
         oo.sigma_pos = o->later.e_pos / 3;
-        oo.sigma_psi = o->later.e_psi / 3 * 3.14159265358979323846 / 180;
+        oo.sigma_psi = o->later.e_psi / 3 * VMM_PI_D / 180;
         oo.progress = o->progress;
         for (r = 0; r < nruns; r++) {
-            const vmm_ident_data *dd = &res->data[r];
+            const vmm_smoothed_run *dd = &res->data[r];
             int j;
             spans[r].run = runs[r];
             spans[r].name = names[r];
             spans[r].t0 = dd->t[0];
             spans[r].t1 = dd->t[dd->n - 1];
-            for (j = 0; j < 6; j++) spans[r].x_init[j] = (double)dd->x[j];
+            for (j = 0; j < VMM_NX; j++) spans[r].x_init[j] = (double)dd->x[j];
         }
         if (o->progress) fprintf(stderr, "output-error refinement of the %s on %zu runs\n", vmm_model_kind_name(o->kind), nruns);
         orc = vmm_oem_refine(&res->oem, ship, &res->model, o->thrust_source, spans, nruns, &oo, err);
