@@ -1,5 +1,6 @@
 /* model.c -- the generic named-term machinery of the manoeuvring models (vmm/model.h):
- * kinds, names, lookup, fixed and tied terms, monomial evaluation and prime forces. */
+ * kinds, names, lookup, fixed and tied terms, monomial evaluation, prime forces, and the
+ * monomial values and feature rows of a primed sample. */
 #include "vmm/model.h"
 #include "model_internal.h"
 
@@ -266,5 +267,56 @@ vmm_status vmm_model_forces(vmm_real *out, const vmm_model *model, vmm_real u, v
     out[1] = Y;
     out[2] = N;
     if (!VMM_ISFINITE(X) || !VMM_ISFINITE(Y) || !VMM_ISFINITE(N)) return VMM_ENONFINITE;
+    return VMM_OK;
+}
+
+static int term_uses_thrust(const vmm_term *t, size_t n)
+{
+    size_t k;
+    for (k = 0; k < n; k++)
+        if (t[k].e.thrust) return 1;
+    return 0;
+}
+
+int vmm_model_uses_thrust(const vmm_model *model)
+{
+    if (!model || !model->tX || !model->tYN) return 0;
+    return term_uses_thrust(model->tX, model->nX) || term_uses_thrust(model->tYN, model->nYN);
+}
+
+vmm_status vmm_model_monomials(vmm_real *vals, const vmm_model *model, vmm_dof dof, const vmm_real *prime)
+{
+    const vmm_term *t;
+    size_t n, k;
+    if (!vals || !model || !prime) return VMM_EINVAL;
+    t = vmm_model_terms(model, dof);
+    n = vmm_model_nterms(model, dof);
+    if (!t || n > VMM_MAX_TERMS) return VMM_EINVAL;
+    for (k = 0; k < n; k++) {
+        vals[k] = vmm_monomial_eval(&t[k].e, prime[VMM_PU], prime[VMM_PV], prime[VMM_PR],
+                                    prime[VMM_PDELTA], prime[VMM_PT], NULL);
+        if (!VMM_ISFINITE(vals[k])) return VMM_ENONFINITE;
+    }
+    return VMM_OK;
+}
+
+vmm_status vmm_model_features(vmm_real *feat, size_t *nfeat, size_t *idx, const vmm_model *model,
+                              vmm_dof dof, const vmm_real *prime)
+{
+    vmm_real vals[VMM_MAX_TERMS];
+    const unsigned char *fl;
+    size_t n, k, j = 0;
+    vmm_status st;
+    if (!feat || !nfeat || !model) return VMM_EINVAL;
+    st = vmm_model_monomials(vals, model, dof, prime);
+    if (st != VMM_OK) return st;
+    n = vmm_model_nterms(model, dof);
+    fl = vmm_model_flags_c(model, dof);
+    for (k = 0; k < n; k++)
+        if (fl[k] == VMM_TERM_FREE) {
+            if (idx) idx[j] = k;
+            feat[j++] = vals[k];
+        }
+    *nfeat = j;
     return VMM_OK;
 }

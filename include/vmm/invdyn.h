@@ -28,29 +28,15 @@
 #include "vmm/model.h"
 #include "vmm/lsq.h"
 
-/* Primed sample quantities: u', v', r', delta [rad], T' and V [m/s]. */
-enum { VMM_PU = 0, VMM_PV = 1, VMM_PR = 2, VMM_PDELTA = 3, VMM_PT = 4, VMM_PVSPEED = 5, VMM_NPRIME = 6 };
-
-/* Whether a model has any term with a thrust factor (then the thrust is needed). */
-int vmm_model_uses_thrust(const vmm_model *model);
-
 /*
  * Inverse dynamics of one sample: forces[3] = X_D', Y_D', N_D' (prime) and, when prime is not
- * NULL, prime[VMM_NPRIME] (see above). sys supplies the ship, the added masses, linear_eom and
+ * NULL, prime[VMM_NPRIME] (vmm/model.h). sys supplies the ship, the added masses, linear_eom and
  * the thrust source (the thrust is vmm_system_thrust(); only evaluated when the model has thrust
  * terms, else T' = 0). x[6], a[3] SI. VMM_ESPEED below VMM_MIN_SPEED, VMM_ENONFINITE on a
  * non-finite input. Outputs must not alias inputs.
  */
 vmm_status vmm_invdyn(vmm_real *forces, vmm_real *prime, const vmm_system *sys,
                       const vmm_real *x, const vmm_real *a, const vmm_controls *c);
-
-/* Values of all the monomials of a dof at a primed sample (prime[VMM_NPRIME]):
- * vals[vmm_model_nterms(model, dof)]. */
-vmm_status vmm_model_monomials(vmm_real *vals, const vmm_model *model, vmm_dof dof, const vmm_real *prime);
-/* The feature row of a dof: the monomials of its FREE terms, in term order, into feat[*nfeat]
- * (room for VMM_MAX_TERMS); idx (may be NULL) receives their term indices. */
-vmm_status vmm_model_features(vmm_real *feat, size_t *nfeat, size_t *idx, const vmm_model *model,
-                              vmm_dof dof, const vmm_real *prime);
 
 /* The three accumulators of one identification. */
 typedef struct vmm_ident {

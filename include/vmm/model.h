@@ -115,6 +115,20 @@ vmm_status vmm_model_added_mass(vmm_real **p, vmm_model *model, const char *name
 vmm_real vmm_monomial_eval(const vmm_monomial *e, vmm_real u, vmm_real v, vmm_real r,
                            vmm_real delta, vmm_real T, vmm_real *d);
 
+/* Primed sample quantities: u', v', r', delta [rad], T' and V [m/s]. */
+enum { VMM_PU = 0, VMM_PV = 1, VMM_PR = 2, VMM_PDELTA = 3, VMM_PT = 4, VMM_PVSPEED = 5, VMM_NPRIME = 6 };
+
+/* Whether a model has any term with a thrust factor (then the thrust is needed). */
+int vmm_model_uses_thrust(const vmm_model *model);
+
+/* Values of all the monomials of a dof at a primed sample (prime[VMM_NPRIME]):
+ * vals[vmm_model_nterms(model, dof)]. */
+vmm_status vmm_model_monomials(vmm_real *vals, const vmm_model *model, vmm_dof dof, const vmm_real *prime);
+/* The feature row of a dof: the monomials of its FREE terms, in term order, into feat[*nfeat]
+ * (room for VMM_MAX_TERMS); idx (may be NULL) receives their term indices. */
+vmm_status vmm_model_features(vmm_real *feat, size_t *nfeat, size_t *idx, const vmm_model *model,
+                              vmm_dof dof, const vmm_real *prime);
+
 /* How the thrust that enters the model is obtained from the controls. */
 typedef enum vmm_thrust_source {
     VMM_THRUST_GIVEN = 0,     /* controls.thrust [N] as given */
