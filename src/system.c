@@ -97,115 +97,119 @@ static void powers(vmm_real *p, vmm_real *dp, vmm_real x)
     dp[4] = VMM_R(4.0) * p[3];
 }
 
-vmm_status vmm_system_f(const void *ctx, vmm_real *xdot, vmm_real *dfdx,
-                        const vmm_real *x, const vmm_controls *c)
-{
-    const vmm_system *sys = (const vmm_system *)ctx;
-    const vmm_model *mo;
-    vmm_real psi, u, v, r, V2, V, iV, up, vp, rp, Tp, T, dT[3], q, iq;
-    vmm_real pu[MAX_EXP + 1], pv[MAX_EXP + 1], pr[MAX_EXP + 1], pd[MAX_EXP + 1], pT[MAX_EXP + 1];
-    vmm_real dpu[MAX_EXP + 1], dpv[MAX_EXP + 1], dpr[MAX_EXP + 1], dpd[MAX_EXP + 1], dpT[MAX_EXP + 1];
-    vmm_real F[3], G[3][4], ap[3], cps, sps, kv, kr;
-    const vmm_real m = sys ? sys->m_p : VMM_R(0.0);
-    size_t k;
-    int i;
-    vmm_status st;
+/* The primed sample of a state: u', v', r', T' with V, 1/V, V^2, the dynamic pressure
+ * q = 1/2 rho L^2 V^2 and the thrust T [N] with its gradient dT/d(u, v, r). */
+typedef struct prime_sample {
+    vmm_real V2, V, iV, up, vp, rp, q, iq, T, Tp, dT[3];
+} prime_sample;
 
-    if (!sys || !xdot || !x || !c) return VMM_EINVAL;
-    mo = &sys->model;
-    psi = x[VMM_PSI];
-    u = x[VMM_U];
-    v = x[VMM_V];
-    r = x[VMM_R];
-    if (!VMM_ISFINITE(psi) || !VMM_ISFINITE(u) || !VMM_ISFINITE(v) || !VMM_ISFINITE(r) ||
-        !VMM_ISFINITE(c->delta))
-        return VMM_ENONFINITE;
-    V2 = u * u + v * v;
-    V = VMM_SQRT(V2);
-    if (!(V >= VMM_MIN_SPEED)) return VMM_ESPEED;
-    iV = VMM_R(1.0) / V;
-    up = u * iV;
-    vp = v * iV;
-    rp = r * sys->ship.L * iV;
-    q = sys->half_rho_L2 * V2;
-    iq = VMM_R(1.0) / q;
-    T = VMM_R(0.0);
-    dT[0] = dT[1] = dT[2] = VMM_R(0.0);
+/* Primes the velocities of x; dT is computed only when jac != 0 and the thrust is predicted. */
+static vmm_status prime_velocities(prime_sample *p, const vmm_system *sys, const vmm_real *x,
+                                   const vmm_controls *c, int jac)
+{
+    const vmm_real u = x[VMM_U], v = x[VMM_V], r = x[VMM_R];
+    vmm_status st;
+    p->V2 = u * u + v * v;
+    p->V = VMM_SQRT(p->V2);
+    if (!(p->V >= VMM_MIN_SPEED)) return VMM_ESPEED;
+    p->iV = VMM_R(1.0) / p->V;
+    p->up = u * p->iV;
+    p->vp = v * p->iV;
+    p->rp = r * sys->ship.L * p->iV;
+    p->q = sys->half_rho_L2 * p->V2;
+    p->iq = VMM_R(1.0) / p->q;
+    p->T = VMM_R(0.0);
+    p->dT[0] = p->dT[1] = p->dT[2] = VMM_R(0.0);
     if (sys->uses_thrust) {
         if (sys->thrust_source == VMM_THRUST_GIVEN) {
             if (!VMM_ISFINITE(c->thrust)) return VMM_ENONFINITE;
-            T = c->thrust;
+            p->T = c->thrust;
         } else {
-            st = vmm_propeller_thrust(&T, dfdx ? dT : NULL, &sys->ship, u, v, r, c->delta, c->rev);
+            st = vmm_propeller_thrust(&p->T, jac ? p->dT : NULL, &sys->ship, u, v, r, c->delta, c->rev);
             if (st != VMM_OK) return st;
         }
     }
-    Tp = T * iq;
+    p->Tp = p->T * p->iq;
+    return VMM_OK;
+}
 
-    powers(pu, dpu, up);
-    powers(pv, dpv, vp);
-    powers(pr, dpr, rp);
-    powers(pd, dpd, c->delta);
-    powers(pT, dpT, Tp);
+/* Powers of the primed quantities and their derivatives, one table per factor. */
+typedef struct prime_powers {
+    vmm_real pu[MAX_EXP + 1], pv[MAX_EXP + 1], pr[MAX_EXP + 1], pd[MAX_EXP + 1], pT[MAX_EXP + 1];
+    vmm_real dpu[MAX_EXP + 1], dpv[MAX_EXP + 1], dpr[MAX_EXP + 1], dpd[MAX_EXP + 1], dpT[MAX_EXP + 1];
+} prime_powers;
 
-    /* hydrodynamic prime forces and, for the Jacobian, their gradients G[dof][u', v', r', T'] */
+/* Hydrodynamic prime forces F[X, Y, N] of every term. */
+static void hydro_forces(vmm_real *F, const vmm_model *mo, const prime_powers *w)
+{
+    size_t k;
     F[0] = F[1] = F[2] = VMM_R(0.0);
-    if (dfdx) {
-        for (i = 0; i < 3; i++) G[i][0] = G[i][1] = G[i][2] = G[i][3] = VMM_R(0.0);
-        for (k = 0; k < mo->nX; k++) {
-            const vmm_monomial *e = &mo->tX[k].e;
-            const vmm_real cf = mo->X[k];
-            const vmm_real dT_ = pd[e->delta] * pT[e->thrust];
-            const vmm_real rdT = pr[e->r] * dT_;
-            const vmm_real vrdT = pv[e->v] * rdT;
-            const vmm_real uv = pu[e->u] * pv[e->v];
-            F[0] += cf * pu[e->u] * vrdT;
-            G[0][0] += cf * dpu[e->u] * vrdT;
-            G[0][1] += cf * pu[e->u] * dpv[e->v] * rdT;
-            G[0][2] += cf * uv * dpr[e->r] * dT_;
-            G[0][3] += cf * uv * pr[e->r] * pd[e->delta] * dpT[e->thrust];
-        }
-        for (k = 0; k < mo->nYN; k++) {
-            const vmm_monomial *e = &mo->tYN[k].e;
-            const vmm_real cy = mo->Y[k], cn = mo->N[k];
-            const vmm_real dT_ = pd[e->delta] * pT[e->thrust];
-            const vmm_real rdT = pr[e->r] * dT_;
-            const vmm_real vrdT = pv[e->v] * rdT;
-            const vmm_real uv = pu[e->u] * pv[e->v];
-            const vmm_real val = pu[e->u] * vrdT;
-            const vmm_real gu = dpu[e->u] * vrdT;
-            const vmm_real gv = pu[e->u] * dpv[e->v] * rdT;
-            const vmm_real gr = uv * dpr[e->r] * dT_;
-            const vmm_real gT = uv * pr[e->r] * pd[e->delta] * dpT[e->thrust];
-            F[1] += cy * val;
-            F[2] += cn * val;
-            G[1][0] += cy * gu;
-            G[1][1] += cy * gv;
-            G[1][2] += cy * gr;
-            G[1][3] += cy * gT;
-            G[2][0] += cn * gu;
-            G[2][1] += cn * gv;
-            G[2][2] += cn * gr;
-            G[2][3] += cn * gT;
-        }
-    } else {
-        for (k = 0; k < mo->nX; k++) {
-            const vmm_monomial *e = &mo->tX[k].e;
-            F[0] += mo->X[k] * pu[e->u] * pv[e->v] * pr[e->r] * pd[e->delta] * pT[e->thrust];
-        }
-        for (k = 0; k < mo->nYN; k++) {
-            const vmm_monomial *e = &mo->tYN[k].e;
-            const vmm_real val = pu[e->u] * pv[e->v] * pr[e->r] * pd[e->delta] * pT[e->thrust];
-            F[1] += mo->Y[k] * val;
-            F[2] += mo->N[k] * val;
-        }
+    for (k = 0; k < mo->nX; k++) {
+        const vmm_monomial *e = &mo->tX[k].e;
+        F[0] += mo->X[k] * w->pu[e->u] * w->pv[e->v] * w->pr[e->r] * w->pd[e->delta] * w->pT[e->thrust];
     }
+    for (k = 0; k < mo->nYN; k++) {
+        const vmm_monomial *e = &mo->tYN[k].e;
+        const vmm_real val = w->pu[e->u] * w->pv[e->v] * w->pr[e->r] * w->pd[e->delta] * w->pT[e->thrust];
+        F[1] += mo->Y[k] * val;
+        F[2] += mo->N[k] * val;
+    }
+}
 
-    /* rigid-body terms (sec. 3 divided by 1/2 rho V^2 L^2 and 1/2 rho V^2 L^3) */
-    if (mo->linear_eom) {
+/* The same forces and their gradients G[dof][u', v', r', T']. */
+static void hydro_forces_grad(vmm_real *F, vmm_real G[3][4], const vmm_model *mo, const prime_powers *w)
+{
+    size_t k;
+    int i;
+    F[0] = F[1] = F[2] = VMM_R(0.0);
+    for (i = 0; i < 3; i++) G[i][0] = G[i][1] = G[i][2] = G[i][3] = VMM_R(0.0);
+    for (k = 0; k < mo->nX; k++) {
+        const vmm_monomial *e = &mo->tX[k].e;
+        const vmm_real cf = mo->X[k];
+        const vmm_real dT_ = w->pd[e->delta] * w->pT[e->thrust];
+        const vmm_real rdT = w->pr[e->r] * dT_;
+        const vmm_real vrdT = w->pv[e->v] * rdT;
+        const vmm_real uv = w->pu[e->u] * w->pv[e->v];
+        F[0] += cf * w->pu[e->u] * vrdT;
+        G[0][0] += cf * w->dpu[e->u] * vrdT;
+        G[0][1] += cf * w->pu[e->u] * w->dpv[e->v] * rdT;
+        G[0][2] += cf * uv * w->dpr[e->r] * dT_;
+        G[0][3] += cf * uv * w->pr[e->r] * w->pd[e->delta] * w->dpT[e->thrust];
+    }
+    for (k = 0; k < mo->nYN; k++) {
+        const vmm_monomial *e = &mo->tYN[k].e;
+        const vmm_real cy = mo->Y[k], cn = mo->N[k];
+        const vmm_real dT_ = w->pd[e->delta] * w->pT[e->thrust];
+        const vmm_real rdT = w->pr[e->r] * dT_;
+        const vmm_real vrdT = w->pv[e->v] * rdT;
+        const vmm_real uv = w->pu[e->u] * w->pv[e->v];
+        const vmm_real val = w->pu[e->u] * vrdT;
+        const vmm_real gu = w->dpu[e->u] * vrdT;
+        const vmm_real gv = w->pu[e->u] * w->dpv[e->v] * rdT;
+        const vmm_real gr = uv * w->dpr[e->r] * dT_;
+        const vmm_real gT = uv * w->pr[e->r] * w->pd[e->delta] * w->dpT[e->thrust];
+        F[1] += cy * val;
+        F[2] += cn * val;
+        G[1][0] += cy * gu;
+        G[1][1] += cy * gv;
+        G[1][2] += cy * gr;
+        G[1][3] += cy * gT;
+        G[2][0] += cn * gu;
+        G[2][1] += cn * gv;
+        G[2][2] += cn * gr;
+        G[2][3] += cn * gT;
+    }
+}
+
+/* Adds the rigid-body terms (sec. 3 divided by 1/2 rho V^2 L^2 and 1/2 rho V^2 L^3) to F and,
+ * when G != NULL, to its gradients. */
+static void rigid_body_forces(vmm_real *F, vmm_real G[3][4], const vmm_system *sys, const prime_sample *p)
+{
+    const vmm_real m = sys->m_p, up = p->up, vp = p->vp, rp = p->rp;
+    if (sys->model.linear_eom) {
         F[1] -= m * rp;
         F[2] -= m * sys->xG_p * rp;
-        if (dfdx) {
+        if (G) {
             G[1][2] -= m;
             G[2][2] -= m * sys->xG_p;
         }
@@ -213,7 +217,7 @@ vmm_status vmm_system_f(const void *ctx, vmm_real *xdot, vmm_real *dfdx,
         F[0] += m * rp * vp + m * sys->xG_p * rp * rp;
         F[1] -= m * up * rp;
         F[2] -= m * sys->xG_p * up * rp;
-        if (dfdx) {
+        if (G) {
             G[0][1] += m * rp;
             G[0][2] += m * vp + VMM_R(2.0) * m * sys->xG_p * rp;
             G[1][0] -= m * rp;
@@ -222,76 +226,112 @@ vmm_status vmm_system_f(const void *ctx, vmm_real *xdot, vmm_real *dfdx,
             G[2][2] -= m * sys->xG_p * up;
         }
     }
+}
+
+/* a = M^-1 F for the prime mass matrix (u decoupled, v-r block by its precomputed inverse);
+ * a[3], F[3]; stride lets a and F be columns of row-major 3 x 3 matrices. */
+static void mass_solve(vmm_real *a, const vmm_system *sys, const vmm_real *F, size_t stride)
+{
+    a[0] = sys->iMu * F[0];
+    a[stride] = sys->Minv[0] * F[stride] + sys->Minv[1] * F[2 * stride];
+    a[2 * stride] = sys->Minv[2] * F[stride] + sys->Minv[3] * F[2 * stride];
+}
+
+/* df/dx[VMM_NX * VMM_NX] by the chain rule: kinematics, then the prime accelerations ap through
+ * u', v', r', T' (their gradients G) and the SI scale factors V^2/L, V^2/L^2. */
+static vmm_status jacobian_chain(vmm_real *dfdx, const vmm_system *sys, const prime_sample *p,
+                                 const vmm_real G[3][4], const vmm_real *ap, const vmm_real *x,
+                                 vmm_real cps, vmm_real sps)
+{
+    const vmm_real u = x[VMM_U], v = x[VMM_V], r = x[VMM_R];
+    const vmm_real iV = p->iV, iV3 = iV * iV * iV, L = sys->ship.L;
+    const vmm_real kv = p->V2 * sys->iL, kr = p->V2 * sys->iL2;
+    const vmm_real twoL = VMM_R(2.0) * sys->iL, twoL2 = VMM_R(2.0) * sys->iL2;
+    vmm_real P[4][3], H[3][3], D[3][3];
+    int i, j;
+    /* P[p][j]: d(u', v', r', T')/d(u, v, r) */
+    P[0][0] = v * v * iV3;
+    P[0][1] = -u * v * iV3;
+    P[0][2] = VMM_R(0.0);
+    P[1][0] = -u * v * iV3;
+    P[1][1] = u * u * iV3;
+    P[1][2] = VMM_R(0.0);
+    P[2][0] = -r * L * u * iV3;
+    P[2][1] = -r * L * v * iV3;
+    P[2][2] = L * iV;
+    P[3][0] = -VMM_R(2.0) * p->Tp * u * iV * iV + p->dT[0] * p->iq;
+    P[3][1] = -VMM_R(2.0) * p->Tp * v * iV * iV + p->dT[1] * p->iq;
+    P[3][2] = p->dT[2] * p->iq;
+    for (i = 0; i < 3; i++)
+        for (j = 0; j < 3; j++)
+            H[i][j] = G[i][0] * P[0][j] + G[i][1] * P[1][j] + G[i][2] * P[2][j] + G[i][3] * P[3][j];
+    /* D = d a'/d(u, v, r) = M^-1 H, column by column */
+    for (j = 0; j < 3; j++) mass_solve(&D[0][j], sys, &H[0][j], 3);
+    for (i = 0; i < VMM_NX * VMM_NX; i++) dfdx[i] = VMM_R(0.0);
+    dfdx[VMM_IJ(VMM_X0, VMM_PSI)] = -u * sps - v * cps;
+    dfdx[VMM_IJ(VMM_X0, VMM_U)] = cps;
+    dfdx[VMM_IJ(VMM_X0, VMM_V)] = -sps;
+    dfdx[VMM_IJ(VMM_Y0, VMM_PSI)] = u * cps - v * sps;
+    dfdx[VMM_IJ(VMM_Y0, VMM_U)] = sps;
+    dfdx[VMM_IJ(VMM_Y0, VMM_V)] = cps;
+    dfdx[VMM_IJ(VMM_PSI, VMM_R)] = VMM_R(1.0);
+    for (j = 0; j < 3; j++) {
+        dfdx[VMM_IJ(VMM_U, VMM_U + j)] = kv * D[0][j];
+        dfdx[VMM_IJ(VMM_V, VMM_U + j)] = kv * D[1][j];
+        dfdx[VMM_IJ(VMM_R, VMM_U + j)] = kr * D[2][j];
+    }
+    /* d(V^2)/du = 2u, d(V^2)/dv = 2v in the SI scale factors */
+    dfdx[VMM_IJ(VMM_U, VMM_U)] += twoL * u * ap[0];
+    dfdx[VMM_IJ(VMM_U, VMM_V)] += twoL * v * ap[0];
+    dfdx[VMM_IJ(VMM_V, VMM_U)] += twoL * u * ap[1];
+    dfdx[VMM_IJ(VMM_V, VMM_V)] += twoL * v * ap[1];
+    dfdx[VMM_IJ(VMM_R, VMM_U)] += twoL2 * u * ap[2];
+    dfdx[VMM_IJ(VMM_R, VMM_V)] += twoL2 * v * ap[2];
+    for (i = (int)VMM_IJ(VMM_U, 0); i < VMM_NX * VMM_NX; i++)
+        if (!VMM_ISFINITE(dfdx[i])) return VMM_ENONFINITE;
+    return VMM_OK;
+}
+
+vmm_status vmm_system_f(const void *ctx, vmm_real *xdot, vmm_real *dfdx,
+                        const vmm_real *x, const vmm_controls *c)
+{
+    const vmm_system *sys = (const vmm_system *)ctx;
+    prime_sample p;
+    prime_powers w;
+    vmm_real F[3], G[3][4], ap[3], cps, sps, kv, kr;
+    int i;
+    vmm_status st;
+
+    if (!sys || !xdot || !x || !c) return VMM_EINVAL;
+    for (i = VMM_PSI; i < VMM_NX; i++)
+        if (!VMM_ISFINITE(x[i])) return VMM_ENONFINITE;
+    if (!VMM_ISFINITE(c->delta)) return VMM_ENONFINITE;
+    st = prime_velocities(&p, sys, x, c, dfdx != NULL);
+    if (st != VMM_OK) return st;
+    powers(w.pu, w.dpu, p.up);
+    powers(w.pv, w.dpv, p.vp);
+    powers(w.pr, w.dpr, p.rp);
+    powers(w.pd, w.dpd, c->delta);
+    powers(w.pT, w.dpT, p.Tp);
+    if (dfdx)
+        hydro_forces_grad(F, G, &sys->model, &w);
+    else
+        hydro_forces(F, &sys->model, &w);
+    rigid_body_forces(F, dfdx ? G : NULL, sys, &p);
 
     /* prime accelerations, then SI */
-    ap[0] = sys->iMu * F[0];
-    ap[1] = sys->Minv[0] * F[1] + sys->Minv[1] * F[2];
-    ap[2] = sys->Minv[2] * F[1] + sys->Minv[3] * F[2];
-    kv = V2 * sys->iL;
-    kr = V2 * sys->iL2;
-    cps = VMM_COS(psi);
-    sps = VMM_SIN(psi);
-    xdot[VMM_X0] = u * cps - v * sps;
-    xdot[VMM_Y0] = u * sps + v * cps;
-    xdot[VMM_PSI] = r;
+    mass_solve(ap, sys, F, 1);
+    kv = p.V2 * sys->iL;
+    kr = p.V2 * sys->iL2;
+    cps = VMM_COS(x[VMM_PSI]);
+    sps = VMM_SIN(x[VMM_PSI]);
+    xdot[VMM_X0] = x[VMM_U] * cps - x[VMM_V] * sps;
+    xdot[VMM_Y0] = x[VMM_U] * sps + x[VMM_V] * cps;
+    xdot[VMM_PSI] = x[VMM_R];
     xdot[VMM_U] = ap[0] * kv;
     xdot[VMM_V] = ap[1] * kv;
     xdot[VMM_R] = ap[2] * kr;
-    for (i = 3; i < 6; i++)
+    for (i = VMM_U; i < VMM_NX; i++)
         if (!VMM_ISFINITE(xdot[i])) return VMM_ENONFINITE;
-
-    if (dfdx) {
-        /* P[p][j]: d(u', v', r', T')/d(u, v, r) */
-        const vmm_real iV3 = iV * iV * iV;
-        const vmm_real L = sys->ship.L;
-        vmm_real P[4][3], H[3][3], D[3][3];
-        int j;
-        P[0][0] = v * v * iV3;
-        P[0][1] = -u * v * iV3;
-        P[0][2] = VMM_R(0.0);
-        P[1][0] = -u * v * iV3;
-        P[1][1] = u * u * iV3;
-        P[1][2] = VMM_R(0.0);
-        P[2][0] = -r * L * u * iV3;
-        P[2][1] = -r * L * v * iV3;
-        P[2][2] = L * iV;
-        P[3][0] = -VMM_R(2.0) * Tp * u * iV * iV + dT[0] * iq;
-        P[3][1] = -VMM_R(2.0) * Tp * v * iV * iV + dT[1] * iq;
-        P[3][2] = dT[2] * iq;
-        for (i = 0; i < 3; i++)
-            for (j = 0; j < 3; j++)
-                H[i][j] = G[i][0] * P[0][j] + G[i][1] * P[1][j] + G[i][2] * P[2][j] + G[i][3] * P[3][j];
-        /* D = d a'/d(u, v, r) = M^-1 H */
-        for (j = 0; j < 3; j++) {
-            D[0][j] = sys->iMu * H[0][j];
-            D[1][j] = sys->Minv[0] * H[1][j] + sys->Minv[1] * H[2][j];
-            D[2][j] = sys->Minv[2] * H[1][j] + sys->Minv[3] * H[2][j];
-        }
-        for (i = 0; i < 36; i++) dfdx[i] = VMM_R(0.0);
-        dfdx[VMM_X0 * 6 + VMM_PSI] = -u * sps - v * cps;
-        dfdx[VMM_X0 * 6 + VMM_U] = cps;
-        dfdx[VMM_X0 * 6 + VMM_V] = -sps;
-        dfdx[VMM_Y0 * 6 + VMM_PSI] = u * cps - v * sps;
-        dfdx[VMM_Y0 * 6 + VMM_U] = sps;
-        dfdx[VMM_Y0 * 6 + VMM_V] = cps;
-        dfdx[VMM_PSI * 6 + VMM_R] = VMM_R(1.0);
-        for (j = 0; j < 3; j++) {
-            dfdx[VMM_U * 6 + 3 + j] = kv * D[0][j];
-            dfdx[VMM_V * 6 + 3 + j] = kv * D[1][j];
-            dfdx[VMM_R * 6 + 3 + j] = kr * D[2][j];
-        }
-        /* d(V^2)/du = 2u, d(V^2)/dv = 2v in the SI scale factors */
-        {
-            const vmm_real twoL = VMM_R(2.0) * sys->iL, twoL2 = VMM_R(2.0) * sys->iL2;
-            dfdx[VMM_U * 6 + VMM_U] += twoL * u * ap[0];
-            dfdx[VMM_U * 6 + VMM_V] += twoL * v * ap[0];
-            dfdx[VMM_V * 6 + VMM_U] += twoL * u * ap[1];
-            dfdx[VMM_V * 6 + VMM_V] += twoL * v * ap[1];
-            dfdx[VMM_R * 6 + VMM_U] += twoL2 * u * ap[2];
-            dfdx[VMM_R * 6 + VMM_V] += twoL2 * v * ap[2];
-        }
-        for (i = 18; i < 36; i++)
-            if (!VMM_ISFINITE(dfdx[i])) return VMM_ENONFINITE;
-    }
-    return VMM_OK;
+    return dfdx ? jacobian_chain(dfdx, sys, &p, (const vmm_real(*)[4])G, ap, x, cps, sps) : VMM_OK;
 }
