@@ -43,7 +43,7 @@ static void csr6_from(csr6 *S, const vmm_real *A)
 
 vmm_status vmm_ekf_wrap_angle(vmm_real *out, vmm_real a)
 {
-    const vmm_real two_pi = VMM_R(2.0) * VMM_PI;
+    const vmm_real two_pi = VMM_R(2.0) * VMM_PI; /* exactly twice VMM_PI */
     vmm_real w;
     if (!out) return VMM_EINVAL;
     if (!VMM_ISFINITE(a)) return VMM_ENONFINITE;
@@ -51,10 +51,14 @@ vmm_status vmm_ekf_wrap_angle(vmm_real *out, vmm_real a)
         *out = a;
         return VMM_OK;
     }
-    /* ceil((a - pi) / 2pi) = -floor((pi - a) / 2pi) */
-    w = a + two_pi * VMM_FLOOR((VMM_PI - a) / two_pi);
-    if (w <= -VMM_PI) w += two_pi;
-    if (w > VMM_PI) w -= two_pi;
+    /* fmod is exact for every finite a: w = a - k 2pi with |w| < 2pi and the sign of a. The
+     * shift into (-pi, pi] is exact too (Sterbenz: pi <= |w| < 2pi), so the result is the exact
+     * remainder of a modulo two_pi for any magnitude, up to the largest finite value. */
+    w = VMM_FMOD(a, two_pi);
+    if (w > VMM_PI)
+        w -= two_pi;
+    else if (w <= -VMM_PI)
+        w += two_pi;
     *out = w;
     return VMM_OK;
 }

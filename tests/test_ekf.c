@@ -272,6 +272,81 @@ static void test_gate(void **state)
     }
 }
 
+/* Exact remainder of a modulo two_pi, shifted into (-pi, pi], by binary long division in long
+ * double: r -= two_pi 2^e whenever r >= two_pi 2^e, from the top exponent down. Every
+ * subtraction is exact (Sterbenz: m <= r < 2m), and no fmod is used, so this is independent of
+ * the code under test. pi and two_pi are the core's VMM_PI and 2 VMM_PI. */
+static long double wrap_by_long_division(long double a)
+{
+    const long double pi = (long double)VMM_PI, two_pi = 2.0L * (long double)VMM_PI;
+    long double r = fabsl(a);
+    int e;
+    for (e = 1100; e >= 0; e--) {
+        const long double m = ldexpl(two_pi, e);
+        if (r >= m) r -= m;
+    }
+    if (a < 0) r = -r;
+    if (r > pi)
+        r -= two_pi;
+    else if (r <= -pi)
+        r += two_pi;
+    return r;
+}
+
+/* The defect: vmm_ekf_wrap_angle(1e18) returned 121.7 (outside (-pi, pi]) and +-1e308 gave 0,
+ * because a + 2pi floor((pi - a) / 2pi) loses everything once 2pi floor(...) is rounded. Now
+ * for a sweep of magnitudes up to the largest finite value, both signs, the result lies in
+ * (-pi, pi] and equals the exact remainder computed by long division; up to 1e3 it also
+ * agrees with atan2(sin a, cos a) (the mathematical wrap, true pi). */
+static void test_wrap_huge_heading_not_reduced(void **state)
+{
+    static const double mant[] = {1.0, 1.2345678901234567, 3.0, 5.5, 7.77, 9.87654321};
+    vmm_real w;
+    size_t im;
+    int sgn, n = 0;
+    (void)state;
+    for (im = 0; im < sizeof mant / sizeof mant[0]; im++)
+        for (sgn = -1; sgn <= 1; sgn += 2) {
+            vmm_real a = (vmm_real)(sgn * mant[im] * 1e-3);
+            for (;;) {
+                const long double ref = wrap_by_long_division((long double)a);
+                assert_int_equal(vmm_ekf_wrap_angle(&w, a), VMM_OK);
+                assert_true(w > -VMM_PI && w <= VMM_PI);
+                if ((long double)w != ref)
+                    fail_msg("wrap(%.17g) = %.17g, exact remainder %.17Lg", (double)a, (double)w, ref);
+                if (fabs((double)a) <= 1e3) {
+                    const long double t = atan2l(sinl((long double)a), cosl((long double)a));
+                    assert_close((double)w, (double)t, 0, VMM_TOL(1e-12, 4e-7) * (1 + fabs((double)a)));
+                }
+                n++;
+                if (fabs((double)a) > (double)VMM_REAL_MAX / 10) break;
+                a *= 10;
+            }
+        }
+    assert_true(n > 12 * VMM_TOL(300, 38));
+    /* the largest finite values and the two values of the old report */
+    {
+        const vmm_real big[] = {VMM_REAL_MAX, -VMM_REAL_MAX, (vmm_real)1e18, (vmm_real)-1e18,
+                                VMM_TOL((vmm_real)1e308, VMM_REAL_MAX), VMM_TOL((vmm_real)-1e308, -VMM_REAL_MAX)};
+        size_t i;
+        for (i = 0; i < sizeof big / sizeof big[0]; i++) {
+            assert_int_equal(vmm_ekf_wrap_angle(&w, big[i]), VMM_OK);
+            assert_true(w > -VMM_PI && w <= VMM_PI);
+            assert_true((long double)w == wrap_by_long_division((long double)big[i]));
+        }
+    }
+    /* odd multiples of pi land on +pi, never on -pi */
+    {
+        int k;
+        for (k = -41; k <= 41; k += 2) {
+            const vmm_real a = (vmm_real)k * VMM_PI;
+            assert_int_equal(vmm_ekf_wrap_angle(&w, a), VMM_OK);
+            assert_true((long double)w == wrap_by_long_division((long double)a));
+            assert_true(w > -VMM_PI && w <= VMM_PI);
+        }
+    }
+}
+
 static void test_wrap(void **state)
 {
     vmm_real w;
@@ -427,6 +502,7 @@ int main(void)
         cmocka_unit_test(test_transactional),
         cmocka_unit_test(test_gate),
         cmocka_unit_test(test_wrap),
+        cmocka_unit_test(test_wrap_huge_heading_not_reduced),
         cmocka_unit_test(test_million_steps),
     };
     return cmocka_run_group_tests_name("ekf", tests, NULL, NULL);

@@ -111,7 +111,9 @@ vmm_status vmm_ekf_step(vmm_ekf *ekf, vmm_dynamics_fn f, const void *ctx,
                         const vmm_controls *c, vmm_real dt, const vmm_real *z, unsigned mask,
                         vmm_real *A_out);
 
-/* *out = a wrapped to (-pi, pi] [rad]. VMM_ENONFINITE for a non-finite a (*out unchanged). */
+/* *out = a wrapped to (-pi, pi] [rad]: the exact remainder of a modulo 2 VMM_PI (the real
+ * type's 2 pi) for every finite a, however large. VMM_ENONFINITE for a non-finite a (*out
+ * unchanged). */
 vmm_status vmm_ekf_wrap_angle(vmm_real *out, vmm_real a);
 
 #endif
