@@ -121,7 +121,7 @@ int main(int argc, char **argv)
             for (k = 0; k < n; k++) {
                 vmm_real xx[6];
                 size_t i;
-                for (i = 0; i < 6; i++) xx[i] = (vmm_real)r.xt[6 * k + i];
+                for (i = 0; i < VMM_NX; i++) xx[i] = (vmm_real)VMM_STATE_AT(r.xt, k)[i];
                 vmm_system_f(&sys, xd, J, xx, &r.c[k]);
                 sink = (double)J[22];
             }
@@ -142,20 +142,21 @@ int main(int argc, char **argv)
         return 1;
     }
     {
-        vmm_real *xp = malloc(n * 6 * sizeof *xp), *Pp = malloc(n * 36 * sizeof *Pp), *A = malloc(n * 36 * sizeof *A);
-        vmm_real *xs = malloc(n * 6 * sizeof *xs), *Ps = malloc(n * 36 * sizeof *Ps);
+        vmm_real *xp = malloc(n * VMM_NX * sizeof *xp), *Pp = malloc(n * VMM_NX * VMM_NX * sizeof *Pp),
+                 *A = malloc(n * VMM_NX * VMM_NX * sizeof *A);
+        vmm_real *xs = malloc(n * VMM_NX * sizeof *xs), *Ps = malloc(n * VMM_NX * VMM_NX * sizeof *Ps);
         if (!xp || !Pp || !A || !xs || !Ps) return 1;
         ekf = ekf0;
-        memcpy(xp, res.xf, 6 * sizeof *xp);
-        memcpy(Pp, res.Pf, 36 * sizeof *Pp);
+        memcpy(xp, res.xf, VMM_NX * sizeof *xp);
+        memcpy(Pp, res.Pf, VMM_NX * VMM_NX * sizeof *Pp);
         for (k = 1; k < n; k++) {
             vmm_real z[3] = {(vmm_real)r.z[3 * k], (vmm_real)r.z[3 * k + 1], (vmm_real)r.z[3 * k + 2]};
-            vmm_ekf_predict(&ekf, vmm_system_f, &sys, &r.c[k - 1], (vmm_real)0.01, A + 36 * k);
-            memcpy(xp + 6 * k, ekf.x, sizeof ekf.x);
-            memcpy(Pp + 36 * k, ekf.P, sizeof ekf.P);
+            vmm_ekf_predict(&ekf, vmm_system_f, &sys, &r.c[k - 1], (vmm_real)0.01, VMM_COV_AT(A, k));
+            memcpy(VMM_STATE_AT(xp, k), ekf.x, sizeof ekf.x);
+            memcpy(VMM_COV_AT(Pp, k), ekf.P, sizeof ekf.P);
             vmm_ekf_update(&ekf, z, 7);
-            memcpy(res.xf + 6 * k, ekf.x, sizeof ekf.x);
-            memcpy(res.Pf + 36 * k, ekf.P, sizeof ekf.P);
+            memcpy(VMM_STATE_AT(res.xf, k), ekf.x, sizeof ekf.x);
+            memcpy(VMM_COV_AT(res.Pf, k), ekf.P, sizeof ekf.P);
         }
         best = 1e30;
         for (rep = 0; rep < 20; rep++) {

@@ -22,8 +22,8 @@ static vmm_system sys;
 static vmm_ekf ekf;
 static vmm_real Z[STEPS_NMAX * 3];
 static vmm_controls C[STEPS_NMAX];
-static vmm_real Xf[STEPS_NMAX * 6], Pf[STEPS_NMAX * 36], Xp[STEPS_NMAX * 6],
-    Pp[STEPS_NMAX * 36], A[STEPS_NMAX * 36];
+static vmm_real Xf[STEPS_NMAX * VMM_NX], Pf[STEPS_NMAX * VMM_NX * VMM_NX], Xp[STEPS_NMAX * VMM_NX],
+    Pp[STEPS_NMAX * VMM_NX * VMM_NX], A[STEPS_NMAX * VMM_NX * VMM_NX];
 
 static int steps_parse(const char *s)
 {
@@ -66,12 +66,12 @@ static int steps_run(int mode, int n)
             st = vmm_ekf_step(&ekf, vmm_system_f, &sys, C + k, h, Z + 3 * k, VMM_EKF_MEAS_ALL, NULL);
             continue;
         }
-        st = vmm_ekf_predict(&ekf, vmm_system_f, &sys, C + k, h, A + 36 * k);
-        for (i = 0; i < 6; i++) Xp[6 * k + i] = ekf.x[i];
-        for (i = 0; i < 36; i++) Pp[36 * k + i] = ekf.P[i];
+        st = vmm_ekf_predict(&ekf, vmm_system_f, &sys, C + k, h, VMM_COV_AT(A, k));
+        for (i = 0; i < VMM_NX; i++) VMM_STATE_AT(Xp, k)[i] = ekf.x[i];
+        for (i = 0; i < VMM_NX * VMM_NX; i++) VMM_COV_AT(Pp, k)[i] = ekf.P[i];
         if (st == VMM_OK) st = vmm_ekf_update(&ekf, Z + 3 * k, VMM_EKF_MEAS_ALL);
-        for (i = 0; i < 6; i++) Xf[6 * k + i] = ekf.x[i];
-        for (i = 0; i < 36; i++) Pf[36 * k + i] = ekf.P[i];
+        for (i = 0; i < VMM_NX; i++) VMM_STATE_AT(Xf, k)[i] = ekf.x[i];
+        for (i = 0; i < VMM_NX * VMM_NX; i++) VMM_COV_AT(Pf, k)[i] = ekf.P[i];
     }
     if (st == VMM_OK && mode == 3)
         st = vmm_rts_smooth(Xf, Pf, NULL, Xf, Pf, Xp, Pp, A, (size_t)n);

@@ -83,12 +83,12 @@ vmm_status vmm_ekf_method_covariances(vmm_real *Q, vmm_real *R, vmm_real *P0, vm
     R[0] = R[4] = s_pos * s_pos;
     R[8] = s_psi * s_psi;
     if (P0) {
-        for (i = 0; i < 36; i++) P0[i] = VMM_R(0.0);
-        P0[0] = P0[7] = R[0];
-        P0[14] = R[8];
-        P0[21] = Q[0];
-        P0[28] = Q[4];
-        P0[35] = Q[8];
+        for (i = 0; i < NX * NX; i++) P0[i] = VMM_R(0.0);
+        P0[VMM_IJ(VMM_X0, VMM_X0)] = P0[VMM_IJ(VMM_Y0, VMM_Y0)] = R[0];
+        P0[VMM_IJ(VMM_PSI, VMM_PSI)] = R[8];
+        P0[VMM_IJ(VMM_U, VMM_U)] = Q[0];
+        P0[VMM_IJ(VMM_V, VMM_V)] = Q[4];
+        P0[VMM_IJ(VMM_R, VMM_R)] = Q[8];
     }
     return VMM_OK;
 }
@@ -266,7 +266,7 @@ typedef struct upd_diag {
 } upd_diag;
 
 /* Positive-definiteness test of a symmetric 6 x 6 matrix: LDL^T pivots all > 0 (no square
- * roots; W[36] scratch). */
+ * roots; W[NX * NX] scratch). */
 static int pd6(vmm_real *W, const vmm_real *A)
 {
     size_t i, j, k;

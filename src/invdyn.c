@@ -8,7 +8,7 @@ vmm_status vmm_invdyn(vmm_real *forces, vmm_real *prime, const vmm_system *sys,
     size_t i;
     vmm_status st;
     if (!forces || !sys || !x || !a || !c) return VMM_EINVAL;
-    for (i = 3; i < 6; i++)
+    for (i = VMM_U; i < VMM_NX; i++)
         if (!VMM_ISFINITE(x[i])) return VMM_ENONFINITE;
     for (i = 0; i < 3; i++)
         if (!VMM_ISFINITE(a[i])) return VMM_ENONFINITE;

@@ -94,15 +94,15 @@ vmm_status vmm_rts_smooth(vmm_real *xs, vmm_real *Ps, size_t *k_fail,
     size_t k, i;
     if (!xs || !Ps || !xf || !Pf || n == 0 || (n > 1 && (!xp || !Pp || !A))) return VMM_EINVAL;
     if (xs != xf)
-        for (i = 0; i < NX; i++) xs[(n - 1) * NX + i] = xf[(n - 1) * NX + i];
+        for (i = 0; i < NX; i++) VMM_STATE_AT(xs, n - 1)[i] = VMM_STATE_AT(xf, n - 1)[i];
     if (Ps != Pf)
-        for (i = 0; i < NX * NX; i++) Ps[(n - 1) * NX * NX + i] = Pf[(n - 1) * NX * NX + i];
+        for (i = 0; i < NX * NX; i++) VMM_COV_AT(Ps, n - 1)[i] = VMM_COV_AT(Pf, n - 1)[i];
     for (k = n - 1; k-- > 0;) {
-        vmm_status st = vmm_rts_step(xs + k * NX, Ps + k * NX * NX, NULL,
-                                     xf + k * NX, Pf + k * NX * NX,
-                                     xp + (k + 1) * NX, Pp + (k + 1) * NX * NX,
-                                     A + (k + 1) * NX * NX,
-                                     xs + (k + 1) * NX, Ps + (k + 1) * NX * NX);
+        vmm_status st = vmm_rts_step(VMM_STATE_AT(xs, k), VMM_COV_AT(Ps, k), NULL,
+                                     VMM_STATE_AT(xf, k), VMM_COV_AT(Pf, k),
+                                     VMM_STATE_AT(xp, k + 1), VMM_COV_AT(Pp, k + 1),
+                                     VMM_COV_AT(A, k + 1),
+                                     VMM_STATE_AT(xs, k + 1), VMM_COV_AT(Ps, k + 1));
         if (st != VMM_OK) {
             if (k_fail) *k_fail = k;
             return st;

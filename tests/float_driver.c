@@ -17,8 +17,8 @@ int FDRV(_filter)(double *xf, double *xs, const double *z, const double *delta,
 static fw_stub stub;
 static vmm_system sys;
 static vmm_ekf ekf;
-static vmm_real Xf[FDRV_NMAX * 6], Pf[FDRV_NMAX * 36], Xp[FDRV_NMAX * 6], Pp[FDRV_NMAX * 36],
-    A[FDRV_NMAX * 36];
+static vmm_real Xf[FDRV_NMAX * VMM_NX], Pf[FDRV_NMAX * VMM_NX * VMM_NX], Xp[FDRV_NMAX * VMM_NX], Pp[FDRV_NMAX * VMM_NX * VMM_NX],
+    A[FDRV_NMAX * VMM_NX * VMM_NX];
 
 int FDRV(_simulate)(double *z, double *delta, double *thrust, double *truth, size_t n)
 {
@@ -32,7 +32,7 @@ int FDRV(_simulate)(double *z, double *delta, double *thrust, double *truth, siz
         vmm_controls c;
         st = fw_stub_measure(&stub, y, &c);
         for (i = 0; i < 3; i++) z[3 * k + (size_t)i] = (double)y[i];
-        for (i = 0; i < 6; i++) truth[6 * k + (size_t)i] = (double)stub.x[i];
+        for (i = 0; i < VMM_NX; i++) VMM_STATE_AT(truth, k)[(size_t)i] = (double)stub.x[i];
         delta[k] = (double)c.delta;
         thrust[k] = (double)c.thrust;
     }
@@ -66,18 +66,18 @@ int FDRV(_filter)(double *xf, double *xs, const double *z, const double *delta,
         c.thrust = (vmm_real)thrust[k];
         c.rev = VMM_R(0.0);
         for (i = 0; i < 3; i++) y[i] = (vmm_real)z[3 * k + (size_t)i];
-        st = vmm_ekf_predict(&ekf, vmm_system_f, &sys, &c, h, A + 36 * k);
+        st = vmm_ekf_predict(&ekf, vmm_system_f, &sys, &c, h, VMM_COV_AT(A, k));
         if (st != VMM_OK) return (int)st;
-        for (i = 0; i < 6; i++) Xp[6 * k + (size_t)i] = ekf.x[i];
-        for (i = 0; i < 36; i++) Pp[36 * k + (size_t)i] = ekf.P[i];
+        for (i = 0; i < VMM_NX; i++) VMM_STATE_AT(Xp, k)[(size_t)i] = ekf.x[i];
+        for (i = 0; i < 36; i++) VMM_COV_AT(Pp, k)[(size_t)i] = ekf.P[i];
         st = vmm_ekf_update(&ekf, y, VMM_EKF_MEAS_ALL);
         if (st != VMM_OK) return (int)st;
-        for (i = 0; i < 6; i++) Xf[6 * k + (size_t)i] = ekf.x[i];
-        for (i = 0; i < 36; i++) Pf[36 * k + (size_t)i] = ekf.P[i];
+        for (i = 0; i < VMM_NX; i++) VMM_STATE_AT(Xf, k)[(size_t)i] = ekf.x[i];
+        for (i = 0; i < 36; i++) VMM_COV_AT(Pf, k)[(size_t)i] = ekf.P[i];
     }
-    for (k = 0; k < 6 * n; k++) xf[k] = (double)Xf[k];
+    for (k = 0; k < VMM_NX * n; k++) xf[k] = (double)Xf[k];
     st = vmm_rts_smooth(Xf, Pf, NULL, Xf, Pf, Xp, Pp, A, n);   /* in place */
     if (st != VMM_OK) return (int)st;
-    for (k = 0; k < 6 * n; k++) xs[k] = (double)Xf[k];
+    for (k = 0; k < VMM_NX * n; k++) xs[k] = (double)Xf[k];
     return 0;
 }

@@ -44,7 +44,7 @@ static double urand(void)
 }
 static double gauss(void) { return sqrt(-2 * log(urand())) * cos(2 * M_PI * urand()); }
 
-/* truth[k*6..], k = 0..n-1 at t = k*DT; integrated with RK4 steps of DT/10 */
+/* VMM_STATE_AT(truth, k), k = 0..n-1 at t = k*DT; integrated with RK4 steps of DT/10 */
 static void simulate(double *truth, size_t n)
 {
     vmm_real x[6] = {0, 0, 0.3, 0.96177, 0, 0};
@@ -52,7 +52,7 @@ static void simulate(double *truth, size_t n)
     int j;
     for (k = 0; k < n; k++) {
         vmm_controls c = {(vmm_real)rudder(k * DT), 10.85, 0};
-        for (j = 0; j < 6; j++) truth[k * 6 + j] = x[j];
+        for (j = 0; j < VMM_NX; j++) VMM_STATE_AT(truth, k)[j] = x[j];
         for (j = 0; j < 10; j++) vmm_rk4_step(x, vmm_system_f, &sys, x, &c, DT / 10);
     }
 }
@@ -61,9 +61,9 @@ static void measurement(vmm_lcm_measurement *m, const double *truth, size_t k, d
 {
     memset(m, 0, sizeof *m);
     m->utime = 1000000000LL + (int64_t)k * 100000;
-    m->x0 = truth[k * 6 + 0] + noise * gauss();
-    m->y0 = truth[k * 6 + 1] + noise * gauss();
-    m->psi = truth[k * 6 + 2] + noise * 0.01 * gauss();
+    m->x0 = VMM_STATE_AT(truth, k)[VMM_X0] + noise * gauss();
+    m->y0 = VMM_STATE_AT(truth, k)[VMM_Y0] + noise * gauss();
+    m->psi = VMM_STATE_AT(truth, k)[VMM_PSI] + noise * 0.01 * gauss();
     m->delta = rudder(k * DT);
     m->thrust = 10.85;
     m->rev = NAN;
@@ -123,7 +123,7 @@ static int setup(void **state)
 static void test_memq_tracks_truth(void **state)
 {
     enum { N = 600 };
-    static double truth[N * 6];
+    static double truth[N * VMM_NX];
     lcm_t *lcm = lcm_create("memq://");
     vmm_bridge_options opt;
     vmm_bridge *b;
@@ -157,9 +157,9 @@ static void test_memq_tracks_truth(void **state)
         assert_true(cap.s[k].utime == 1000000000LL + (int64_t)k * 100000);
         assert_true(cap.s[k].status & VMM_LCM_STATUS_UPDATED);
         if (k >= 200) {
-            eu = fmax(eu, fabs(cap.s[k].x[3] - truth[k * 6 + 3]));
-            er = fmax(er, fabs(cap.s[k].x[5] - truth[k * 6 + 5]));
-            ep = fmax(ep, hypot(cap.s[k].x[0] - truth[k * 6], cap.s[k].x[1] - truth[k * 6 + 1]));
+            eu = fmax(eu, fabs(cap.s[k].x[VMM_U] - VMM_STATE_AT(truth, k)[VMM_U]));
+            er = fmax(er, fabs(cap.s[k].x[VMM_R] - VMM_STATE_AT(truth, k)[VMM_R]));
+            ep = fmax(ep, hypot(cap.s[k].x[VMM_X0] - VMM_STATE_AT(truth, k)[VMM_X0], cap.s[k].x[VMM_Y0] - VMM_STATE_AT(truth, k)[VMM_Y0]));
         }
     }
     /* noise 1 cm on position; the filtered state is better than the raw measurement and the
@@ -179,7 +179,7 @@ static void test_memq_tracks_truth(void **state)
 static void test_prediction_vs_fine_integration(void **state)
 {
     enum { N = 100 };
-    static double truth[N * 6];
+    static double truth[N * VMM_NX];
     vmm_bridge_options opt;
     vmm_bridge *b;
     vmm_err err;
@@ -230,7 +230,7 @@ static void test_prediction_vs_fine_integration(void **state)
 static void test_malformed_and_backwards(void **state)
 {
     enum { N = 60 };
-    static double truth[N * 6];
+    static double truth[N * VMM_NX];
     static unsigned char big[1 << 20];
     lcm_t *lcm = lcm_create("memq://");
     vmm_bridge_options opt;
@@ -305,7 +305,7 @@ static void test_malformed_and_backwards(void **state)
     assert_int_equal(cap.ns, N);
     assert_int_equal(cap.s[N - 1].n_dropped, (int32_t)ndrop);
     for (k = 1; k < N; k++) assert_true(cap.s[k].utime > cap.s[k - 1].utime);
-    assert_true(fabs(cap.s[N - 1].x[0] - truth[(N - 1) * 6]) < 0.03);
+    assert_true(fabs(cap.s[N - 1].x[VMM_X0] - VMM_STATE_AT(truth, N - 1)[VMM_X0]) < 0.03);
     vmm_bridge_free(b);
     lcm_destroy(lcm);
     free(cap.s);
@@ -316,7 +316,7 @@ static void test_malformed_and_backwards(void **state)
 static void test_nan_masked(void **state)
 {
     enum { N = 80 };
-    static double truth[N * 6];
+    static double truth[N * VMM_NX];
     vmm_bridge_options opt;
     vmm_bridge *b;
     vmm_err err;
@@ -355,7 +355,7 @@ static void test_nan_masked(void **state)
     assert_true(cap.s[60].status & VMM_LCM_STATUS_MASKED);
     assert_int_equal(vmm_bridge_counts_get(b)->predict_only, 10);
     assert_int_equal(vmm_bridge_counts_get(b)->masked, 13);
-    assert_true(fabs(cap.s[49].x[0] - truth[49 * 6]) < 0.05); /* 1 s of prediction only */
+    assert_true(fabs(cap.s[49].x[VMM_X0] - VMM_STATE_AT(truth, 49)[VMM_X0]) < 0.05); /* 1 s of prediction only */
     vmm_bridge_free(b);
     free(cap.s);
 }
@@ -365,7 +365,7 @@ static void test_nan_masked(void **state)
 static void test_gaps(void **state)
 {
     enum { N = 400 };
-    static double truth[N * 6];
+    static double truth[N * VMM_NX];
     vmm_bridge_options opt;
     vmm_bridge *b;
     vmm_err err;
@@ -391,14 +391,14 @@ static void test_gaps(void **state)
     }
     assert_true(i_gap > 0 && i_re > 0);
     assert_true(cap.s[i_gap].status & VMM_LCM_STATUS_GAP);
-    assert_true(fabs(cap.s[i_gap].x[0] - truth[120 * 6]) < 0.05);
+    assert_true(fabs(cap.s[i_gap].x[VMM_X0] - VMM_STATE_AT(truth, 120)[VMM_X0]) < 0.05);
     assert_true(cap.s[i_re].status & VMM_LCM_STATUS_INIT);
     assert_int_equal(cap.s[i_re].n_reinit, 1);
     assert_int_equal(vmm_bridge_counts_get(b)->reinit, 1);
     assert_int_equal(vmm_bridge_counts_get(b)->gaps, 1);
     /* every message after the gap got its state, in order, tracking the truth again */
     assert_int_equal(cap.ns, N - 19 - 79);
-    assert_true(fabs(cap.s[cap.ns - 1].x[3] - truth[(N - 1) * 6 + 3]) < 0.02);
+    assert_true(fabs(cap.s[cap.ns - 1].x[VMM_U] - VMM_STATE_AT(truth, N - 1)[VMM_U]) < 0.02);
     vmm_bridge_free(b);
     free(cap.s);
 }
@@ -523,7 +523,7 @@ static void write_run(const char *path, const double *truth, size_t n)
 static void test_cli_log_to_log(void **state)
 {
     enum { N = 300 };
-    static double truth[N * 6];
+    static double truth[N * VMM_NX];
     static char out[8192];
     const char *dir = vmm_test_tmpdir(), *vmm = vmm_test_prog();
     char run[256], in_log[256], out_log[256], dump[256], pred[256];

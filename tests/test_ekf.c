@@ -26,7 +26,7 @@ static void tr(vmm_real *At, const vmm_real *A, int n, int m)
 /* Gauss-Jordan inverse of a small matrix (n <= 3). */
 static void inv_small(vmm_real *Ai, const vmm_real *A, int n)
 {
-    vmm_real M[3 * 6];
+    vmm_real M[3 * 2 * 3]; /* [A | I], at most 3 x 2n */
     int i, j, k;
     for (i = 0; i < n; i++)
         for (j = 0; j < 2 * n; j++) M[i * 2 * n + j] = j < n ? A[i * n + j] : (j - n == i);
@@ -50,7 +50,7 @@ static void ref_predict(vmm_real *x, vmm_real *P, const vmm_real *Q, vmm_real dt
     int i;
     lin_F(F);
     lin_b(b, c);
-    for (i = 0; i < 36; i++) A[i] = dt * F[i] + (i % 7 == 0);
+    for (i = 0; i < VMM_NX * VMM_NX; i++) A[i] = dt * F[i] + (i % (VMM_NX + 1) == 0);
     mm(xn, A, x, 6, 6, 1);
     for (i = 0; i < 6; i++) x[i] = xn[i] + dt * b[i];
     tr(At, A, 6, 6);
@@ -74,7 +74,7 @@ static vmm_real ref_update(vmm_real *x, vmm_real *P, const vmm_real *Rfull, cons
     for (i = 0; i < 3; i++)
         if (mask & (1u << i)) idx[m++] = i;
     memset(C, 0, sizeof C);
-    for (j = 0; j < m; j++) C[j * 6 + idx[j]] = 1.0;
+    for (j = 0; j < m; j++) C[VMM_IJ(j, idx[j])] = 1.0;
     for (j = 0; j < m; j++)
         for (i = 0; i < m; i++) R[j * m + i] = Rfull[idx[j] * 3 + idx[i]];
     tr(Ct, C, m, 6);
@@ -87,7 +87,7 @@ static vmm_real ref_update(vmm_real *x, vmm_real *P, const vmm_real *Rfull, cons
     mm(Kn, K, nu, 6, m, 1);
     for (i = 0; i < 6; i++) x[i] += Kn[i];
     mm(IKC, K, C, 6, m, 6);
-    for (i = 0; i < 36; i++) IKC[i] = (i % 7 == 0) - IKC[i];
+    for (i = 0; i < VMM_NX * VMM_NX; i++) IKC[i] = (i % (VMM_NX + 1) == 0) - IKC[i];
     tr(IKCt, IKC, 6, 6);
     mm(T, IKC, P, 6, 6, 6);
     mm(T2, T, IKCt, 6, 6, 6);
@@ -103,12 +103,12 @@ static vmm_real ref_update(vmm_real *x, vmm_real *P, const vmm_real *Rfull, cons
 static void setup_cov(vmm_real *x0, vmm_real *P0, vmm_real *Q, vmm_real *R)
 {
     int i;
-    memset(P0, 0, 36 * sizeof *P0);
+    memset(P0, 0, VMM_NX * VMM_NX * sizeof *P0);
     memset(Q, 0, 9 * sizeof *Q);
     memset(R, 0, 9 * sizeof *R);
     x0[0] = 0.1; x0[1] = -0.2; x0[2] = 0.05; x0[3] = 0.9; x0[4] = 0.02; x0[5] = -0.01;
-    for (i = 0; i < 6; i++) P0[i * 7] = i < 3 ? 0.01 : 0.02;
-    P0[3 * 6 + 4] = P0[4 * 6 + 3] = 0.005;
+    for (i = 0; i < VMM_NX; i++) P0[VMM_IJ(i, i)] = i < VMM_U ? 0.01 : 0.02;
+    P0[VMM_IJ(VMM_U, VMM_V)] = P0[VMM_IJ(VMM_V, VMM_U)] = 0.005;
     Q[0] = 0.03; Q[4] = 0.02; Q[8] = 0.01; Q[1] = Q[3] = 0.004;
     R[0] = 1e-3; R[4] = 2e-3; R[8] = 1e-4; R[2] = R[6] = 1e-5;
 }
@@ -136,7 +136,7 @@ static void test_against_textbook_kf(void **state)
         ref_predict(x, P, Q, dt, &c);
         st = vmm_ekf_step(&ekf, lin_f, NULL, &c, dt, z, mask, A);
         assert_int_equal(st, VMM_OK);
-        for (i = 0; i < 36; i++) Aref[i] = (i % 7 == 0) + dt * F[i];
+        for (i = 0; i < VMM_NX * VMM_NX; i++) Aref[i] = (i % (VMM_NX + 1) == 0) + dt * F[i];
         for (i = 0; i < 36; i++) assert_close(A[i], Aref[i], 0, VMM_TOL(1e-15, 1e-6));
         if (mask) {
             nis = ref_update(x, P, R, z, mask);
@@ -145,7 +145,7 @@ static void test_against_textbook_kf(void **state)
         }
         for (i = 0; i < 6; i++) assert_close(ekf.x[i], x[i], VMM_TOL(1e-10, 1e-4), VMM_TOL(1e-12, 1e-4));
         for (i = 0; i < 36; i++) assert_close(ekf.P[i], P[i], VMM_TOL(1e-9, 1e-2), VMM_TOL(1e-14, 1e-7));
-        for (i = 0; i < 36; i++) assert_true(ekf.P[i] == ekf.P[(i % 6) * 6 + i / 6]);
+        for (i = 0; i < VMM_NX * VMM_NX; i++) assert_true(ekf.P[i] == ekf.P[VMM_IJ(i % VMM_NX, i / VMM_NX)]);
     }
     assert_int_equal(ekf.n_accepted + ekf.n_predict_only, 300);
     assert_true(ekf.n_predict_only > 30);
@@ -190,7 +190,7 @@ static void test_rk4_transition(void **state)
         xm[j] -= eps;
         rk4_ref(fp, xp, &c, h);
         rk4_ref(fm, xm, &c, h);
-        for (i = 0; i < 6; i++) assert_close(A[i * 6 + j], (fp[i] - fm[i]) / (2 * eps), 0, VMM_TOL(1e-8, 2e-3));
+        for (i = 0; i < VMM_NX; i++) assert_close(A[VMM_IJ(i, j)], (fp[i] - fm[i]) / (2 * eps), 0, VMM_TOL(1e-8, 2e-3));
     }
 }
 
@@ -395,7 +395,7 @@ static void test_million_steps(void **state)
     memset(P, 0, sizeof P);
     memset(Q, 0, sizeof Q);
     memset(R, 0, sizeof R);
-    for (i = 0; i < 6; i++) P[i * 7] = 1e-2;
+    for (i = 0; i < VMM_NX; i++) P[VMM_IJ(i, i)] = 1e-2;
     Q[0] = Q[4] = 1e-4;
     Q[8] = 1e-5;
     R[0] = R[4] = 1e-4;
@@ -437,18 +437,18 @@ static void test_million_steps(void **state)
         assert_true(st == VMM_OK || st == VMM_EREJECTED);
         if (mask) nmeas++;
         for (i = 0; i < 6; i++)
-            for (j = 0; j < i; j++) assert_true(ekf.P[i * 6 + j] == ekf.P[j * 6 + i]);
+            for (j = 0; j < i; j++) assert_true(ekf.P[VMM_IJ(i, j)] == ekf.P[VMM_IJ(j, i)]);
         /* Cholesky of P (positive definite) */
         for (j = 0; j < 6; j++) {
-            vmm_real d = ekf.P[j * 7];
+            vmm_real d = ekf.P[VMM_IJ(j, j)];
             int m;
-            for (m = 0; m < j; m++) d -= L[j * 6 + m] * L[j * 6 + m];
+            for (m = 0; m < j; m++) d -= L[VMM_IJ(j, m)] * L[VMM_IJ(j, m)];
             assert_true(d > 0);
-            L[j * 6 + j] = (vmm_real)sqrt((double)d);
+            L[VMM_IJ(j, j)] = (vmm_real)sqrt((double)d);
             for (i = j + 1; i < 6; i++) {
-                vmm_real sij = ekf.P[i * 6 + j];
-                for (m = 0; m < j; m++) sij -= L[i * 6 + m] * L[j * 6 + m];
-                L[i * 6 + j] = sij / L[j * 6 + j];
+                vmm_real sij = ekf.P[VMM_IJ(i, j)];
+                for (m = 0; m < j; m++) sij -= L[VMM_IJ(i, m)] * L[VMM_IJ(j, m)];
+                L[VMM_IJ(i, j)] = sij / L[VMM_IJ(j, j)];
             }
         }
         if (k > 1000) {
@@ -483,10 +483,10 @@ static void test_method_covariances(void **state)
     assert_close(Q[0], 0.03 * 0.05, VMM_TOL(1e-14, 1e-6), 0);
     assert_close(Q[8], 0.19 * 3.14159265358979323846 / 180 * 0.05, VMM_TOL(1e-14, 1e-6), 0);
     assert_close(P0[0], sp2, VMM_TOL(1e-14, 1e-6), 0);
-    assert_close(P0[14], sy2, VMM_TOL(1e-14, 1e-6), 0);
-    assert_close(P0[35], Q[8], 0, 0);
-    for (i = 0; i < 36; i++)
-        if (i % 7) assert_true(P0[i] == 0);
+    assert_close(P0[VMM_IJ(VMM_PSI, VMM_PSI)], sy2, VMM_TOL(1e-14, 1e-6), 0);
+    assert_close(P0[VMM_IJ(VMM_R, VMM_R)], Q[8], 0, 0);
+    for (i = 0; i < VMM_NX * VMM_NX; i++)
+        if (i % (VMM_NX + 1)) assert_true(P0[i] == 0);
     assert_int_equal(vmm_ekf_method_covariances(Q, R, P0, VMM_R(0.03), VMM_R(0.03), VMM_R(0.19), VMM_R(0.1),
                                                 VMM_R(1.0), VMM_R(0.0)), VMM_EINVAL);
     assert_int_equal(vmm_ekf_method_covariances(Q, R, NULL, VMM_R(-0.03), VMM_R(0.03), VMM_R(0.19), VMM_R(0.1),

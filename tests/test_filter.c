@@ -82,7 +82,7 @@ static void test_initial_state(void **state)
         assert_close(cov[0], 4e-4 * (0.2 + tm * tm / stt), VMM_TOL(1e-12, 1e-6), 0);
         assert_close(cov[14], 1e-6 * (0.2 + tm * tm / stt), VMM_TOL(1e-12, 1e-6), 0);
         assert_close(cov[35], 1e-6 / stt, VMM_TOL(1e-12, 1e-6), 0);
-        assert_close(cov[2 * 6 + 5], -1e-6 * tm / stt, VMM_TOL(1e-12, 1e-6), 0);
+        assert_close(cov[VMM_IJ(VMM_PSI, VMM_R)], -1e-6 * tm / stt, VMM_TOL(1e-12, 1e-6), 0);
     }
     for (i = 0; i < 24; i++) z[i] = NAN;
     z[0] = z[1] = z[2] = 0;
@@ -133,7 +133,7 @@ static rmse6 rmse(const vmm_filter_result *res, const zz_run *r, size_t k0)
     size_t k, i, cnt = 0;
     memset(&e, 0, sizeof e);
     for (k = k0; k + k0 < r->n; k++, cnt++) {
-        for (i = 0; i < 6; i++) e.s[i] += pow((double)res->x[6 * k + i] - r->xt[6 * k + i], 2);
+        for (i = 0; i < VMM_NX; i++) e.s[i] += pow((double)VMM_STATE_AT(res->x, k)[i] - VMM_STATE_AT(r->xt, k)[i], 2);
         for (i = 0; i < 3; i++) e.acc[i] += pow(res->acc[3 * k + i] - r->acct[3 * k + i], 2);
     }
     for (i = 0; i < 6; i++) e.s[i] = sqrt(e.s[i] / (double)cnt);
@@ -210,7 +210,7 @@ static void test_zigzag_accuracy(void **state)
     {
         double pmin = 0, pmax = 0;
         size_t k;
-        for (k = 0; k < r.n; k++) pmin = fmin(pmin, r.xt[6 * k + 2]), pmax = fmax(pmax, r.xt[6 * k + 2]);
+        for (k = 0; k < r.n; k++) pmin = fmin(pmin, VMM_STATE_AT(r.xt, k)[VMM_PSI]), pmax = fmax(pmax, VMM_STATE_AT(r.xt, k)[VMM_PSI]);
         assert_true(pmin < -20 * M_PI / 180 && pmax > 20 * M_PI / 180);
     }
 
@@ -310,21 +310,21 @@ static double nees(const vmm_real *x, const vmm_real *P, const double *xt)
     int i, j, k;
     for (i = 0; i < 6; i++) d[i] = (double)x[i] - xt[i];
     for (j = 0; j < 6; j++) {
-        double v = (double)P[j * 7];
-        for (k = 0; k < j; k++) v -= L[j * 6 + k] * L[j * 6 + k];
+        double v = (double)P[VMM_IJ(j, j)];
+        for (k = 0; k < j; k++) v -= L[VMM_IJ(j, k)] * L[VMM_IJ(j, k)];
         assert_true(v > 0);
         v = sqrt(v);
-        L[j * 6 + j] = v;
+        L[VMM_IJ(j, j)] = v;
         for (i = j + 1; i < 6; i++) {
-            double w = (double)P[i * 6 + j];
-            for (k = 0; k < j; k++) w -= L[i * 6 + k] * L[j * 6 + k];
-            L[i * 6 + j] = w / v;
+            double w = (double)P[VMM_IJ(i, j)];
+            for (k = 0; k < j; k++) w -= L[VMM_IJ(i, k)] * L[VMM_IJ(j, k)];
+            L[VMM_IJ(i, j)] = w / v;
         }
     }
     for (i = 0; i < 6; i++) {
         double w = d[i];
-        for (k = 0; k < i; k++) w -= L[i * 6 + k] * d[k];
-        d[i] = w / L[i * 6 + i];
+        for (k = 0; k < i; k++) w -= L[VMM_IJ(i, k)] * d[k];
+        d[i] = w / L[VMM_IJ(i, i)];
         s += d[i] * d[i];
     }
     return s;
@@ -369,8 +369,8 @@ static void test_nees_consistency(void **state)
         if (vmm_filter_run(&res, r.t, r.z, r.c, r.n, vmm_system_f, &truth, &s, &err))
             fail_msg("filter: %s", err.msg);
         mid = r.n / 2;
-        sum_mid += nees(res.x + 6 * mid, res.P + 36 * mid, r.xt + 6 * mid);
-        for (k = 0; k < r.n; k++) a += nees(res.x + 6 * k, res.P + 36 * k, r.xt + 6 * k);
+        sum_mid += nees(VMM_STATE_AT(res.x, mid), VMM_COV_AT(res.P, mid), VMM_STATE_AT(r.xt, mid));
+        for (k = 0; k < r.n; k++) a += nees(VMM_STATE_AT(res.x, k), VMM_COV_AT(res.P, k), VMM_STATE_AT(r.xt, k));
         sum_time += a / (double)r.n;
         vmm_filter_result_free(&res);
         zz_free(&r);
@@ -382,7 +382,7 @@ static void test_nees_consistency(void **state)
     assert_close(chi2_quantile(0.975, 240), 284.802, 0, 0.01);
     print_message("NEES (truth model, RK4, q x1e-4): mean over %d runs at mid-run %.3f, 95%% interval "
                   "[%.3f, %.3f] (chi2(%d)/%d); time-averaged (information) %.3f\n",
-                  M, sum_mid / M, lo, hi, 6 * M, M, sum_time / M);
+                  M, sum_mid / M, lo, hi, VMM_NX * M, M, sum_time / M);
     assert_true(sum_mid / M > lo && sum_mid / M < hi);
 }
 
@@ -418,9 +418,9 @@ static void test_outlier_gate(void **state)
     assert_true(gated.n_rejected >= 1 && gated.n_rejected <= clean.n_rejected + 1);
     assert_int_equal(gated.n_rejected, clean.n_rejected + 1);
     assert_int_equal(open.n_rejected, 0);
-    e_clean = fabs((double)clean.x[6 * ko] - r.xt[6 * ko]);
-    e_gated = fabs((double)gated.x[6 * ko] - r.xt[6 * ko]);
-    e_open = fabs((double)open.x[6 * ko] - r.xt[6 * ko]);
+    e_clean = fabs((double)VMM_STATE_AT(clean.x, ko)[VMM_X0] - VMM_STATE_AT(r.xt, ko)[VMM_X0]);
+    e_gated = fabs((double)VMM_STATE_AT(gated.x, ko)[VMM_X0] - VMM_STATE_AT(r.xt, ko)[VMM_X0]);
+    e_open = fabs((double)VMM_STATE_AT(open.x, ko)[VMM_X0] - VMM_STATE_AT(r.xt, ko)[VMM_X0]);
     print_message("x0 error at the outlier: clean %.2e, gated %.2e, no gate %.2e m (%lu rejected)\n",
                   e_clean, e_gated, e_open, gated.n_rejected);
     assert_true(e_gated < 2 * e_clean + 1e-3);
@@ -461,7 +461,7 @@ static void test_dropouts_jitter(void **state)
     assert_int_equal(zz_sim(&r, &truth, &o), 0);
     for (k = 0; k < r.n; k++) ndrop += !isfinite(r.z[3 * k]) && !isfinite(r.z[3 * k + 1]) && !isfinite(r.z[3 * k + 2]);
     if (vmm_filter_run(&res, r.t, r.z, r.c, r.n, vmm_system_f, &truth, &s, &err)) fail_msg("%s", err.msg);
-    for (k = 0; k < r.n * 6; k++) assert_true(isfinite((double)res.x[k]));
+    for (k = 0; k < r.n * VMM_NX; k++) assert_true(isfinite((double)res.x[k]));
     for (k = 0; k < r.n * 3; k++) assert_true(isfinite(res.acc[k]));
     assert_int_equal(res.n_predict_only, ndrop);
     assert_int_equal(res.n_accepted + res.n_predict_only, r.n);
@@ -546,11 +546,11 @@ static void test_cli_good(void **state)
     s.n_init = 20;
     assert_int_equal(vmm_filter_run(&res, r.t, r.z, r.c, r.n, vmm_system_f, &truth, &s, &err), 0);
     col = vmm_run_col(&res_run, "v");
-    for (k = 0; k < r.n; k++) assert_close(VMM_RUN_AT(&res_run, k, col), (double)res.x[6 * k + 4], 1e-12, 1e-15);
+    for (k = 0; k < r.n; k++) assert_close(VMM_RUN_AT(&res_run, k, col), (double)VMM_STATE_AT(res.x, k)[VMM_V], 1e-12, 1e-15);
     col = vmm_run_col(&res_run, "r_dot");
     for (k = 0; k < r.n; k++) assert_close(VMM_RUN_AT(&res_run, k, col), res.acc[3 * k + 2], 1e-12, 1e-15);
     col = vmm_run_col(&res_run, "P_r");
-    for (k = 0; k < r.n; k++) assert_close(VMM_RUN_AT(&res_run, k, col), (double)res.P[36 * k + 35], 1e-12, 0);
+    for (k = 0; k < r.n; k++) assert_close(VMM_RUN_AT(&res_run, k, col), (double)VMM_COV_AT(res.P, k)[VMM_IJ(VMM_R, VMM_R)], 1e-12, 0);
     vmm_filter_result_free(&res);
     vmm_run_free(&res_run);
 
@@ -570,7 +570,7 @@ static void test_cli_good(void **state)
     vmm_run_init(&res_run);
     assert_int_equal(vmm_run_read(&res_run, out_path, &err), 0);
     col = vmm_run_col(&res_run, "u");
-    for (k = 0; k < r.n; k++) assert_close(VMM_RUN_AT(&res_run, k, col), (double)res.x[6 * k + 3], 1e-12, 1e-15);
+    for (k = 0; k < r.n; k++) assert_close(VMM_RUN_AT(&res_run, k, col), (double)VMM_STATE_AT(res.x, k)[VMM_U], 1e-12, 1e-15);
     vmm_filter_result_free(&res);
     vmm_run_free(&res_run);
 
@@ -649,7 +649,7 @@ static void test_wrapped_heading(void **state)
     o.rudder = 30;
     o.duration = 130; /* r ~ -0.057 rad/s: a full turn after ~115 s */
     assert_int_equal(zz_sim(&r, &truth, &o), 0);
-    assert_true(r.xt[6 * (r.n - 1) + 2] < -2 * M_PI); /* more than a full turn */
+    assert_true(VMM_STATE_AT(r.xt, r.n - 1)[VMM_PSI] < -2 * M_PI); /* more than a full turn */
     vmm_filter_settings_default(&s);
     assert_int_equal(vmm_filter_run(&a, r.t, r.z, r.c, r.n, vmm_system_f, &truth, &s, &err), 0);
     for (k = 0; k < r.n; k++) {
@@ -660,8 +660,8 @@ static void test_wrapped_heading(void **state)
     assert_true(nwrap > r.n / 2);
     assert_int_equal(vmm_filter_run(&b, r.t, r.z, r.c, r.n, vmm_system_f, &truth, &s, &err), 0);
     for (k = 0; k < r.n; k++) {
-        for (i = 0; i < 6; i++) assert_close(b.x[6 * k + i], a.x[6 * k + i], 0, VMM_TOL(1e-9, 1e-3));
-        assert_close(b.x[6 * k + 2], r.xt[6 * k + 2], 0, VMM_TOL(0.01, 0.02));
+        for (i = 0; i < VMM_NX; i++) assert_close(VMM_STATE_AT(b.x, k)[i], VMM_STATE_AT(a.x, k)[i], 0, VMM_TOL(1e-9, 1e-3));
+        assert_close(VMM_STATE_AT(b.x, k)[VMM_PSI], VMM_STATE_AT(r.xt, k)[VMM_PSI], 0, VMM_TOL(0.01, 0.02));
     }
     assert_int_equal(b.n_accepted, a.n_accepted);
     vmm_filter_result_free(&a);

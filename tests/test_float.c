@@ -18,11 +18,12 @@
 #include <stdio.h>
 #include <string.h>
 #include "float_driver.h"
+#include "vmm/config.h" /* VMM_NX and the sample slices only: the interface is double */
 
 #define N FDRV_NMAX
 
-static double z[N * 3], delta[N], thrust[N], truth[N * 6];
-static double xf_d[N * 6], xs_d[N * 6], xf_f[N * 6], xs_f[N * 6];
+static double z[N * 3], delta[N], thrust[N], truth[N * VMM_NX];
+static double xf_d[N * VMM_NX], xs_d[N * VMM_NX], xf_f[N * VMM_NX], xs_f[N * VMM_NX];
 
 static const char *const state_name[6] = {"x0", "y0", "psi", "u", "v", "r"};
 
@@ -32,9 +33,9 @@ static double rel_diff(const double *a, const double *b, int j)
     double dmax = 0, bmax = 0;
     int k;
     for (k = 0; k < N; k++) {
-        double d = fabs(a[6 * k + j] - b[6 * k + j]);
+        double d = fabs(VMM_STATE_AT(a, k)[j] - VMM_STATE_AT(b, k)[j]);
         if (d > dmax) dmax = d;
-        if (fabs(b[6 * k + j]) > bmax) bmax = fabs(b[6 * k + j]);
+        if (fabs(VMM_STATE_AT(b, k)[j]) > bmax) bmax = fabs(VMM_STATE_AT(b, k)[j]);
     }
     return bmax > 0 ? dmax / bmax : dmax;
 }
@@ -44,7 +45,7 @@ static double rmse(const double *x, int j)
     double s = 0;
     int k;
     for (k = 100; k < N - 100; k++) {   /* away from the start-up and the end */
-        double d = x[6 * k + j] - truth[6 * k + j];
+        double d = VMM_STATE_AT(x, k)[j] - VMM_STATE_AT(truth, k)[j];
         s += d * d;
     }
     return sqrt(s / (N - 200));
@@ -94,12 +95,12 @@ static void test_both_track_truth(void **state)
  * bit-identical numbers). */
 static void test_float_copy_is_float(void **state)
 {
-    static double z2[N * 3], d2[N], t2[N], tr2[N * 6];
+    static double z2[N * 3], d2[N], t2[N], tr2[N * VMM_NX];
     double dmax = 0;
     int k;
     (void)state;
     assert_int_equal(vmm_fdrv_float_simulate(z2, d2, t2, tr2, 500), 0);
-    for (k = 0; k < 500 * 6; k++) {
+    for (k = 0; k < 500 * VMM_NX; k++) {
         double d = fabs(tr2[k] - truth[k]);
         if (d > dmax) dmax = d;
     }

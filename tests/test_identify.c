@@ -298,15 +298,15 @@ static void test_duplicate_feature(void **state)
     data.n = n;
     data.name = "autopilot run";
     data.t = calloc(n, sizeof *data.t);
-    data.x = calloc(n * 6, sizeof *data.x);
+    data.x = calloc(n * VMM_NX, sizeof *data.x);
     data.acc = calloc(n * 3, sizeof *data.acc);
     data.c = calloc(n, sizeof *data.c);
     for (i = 0; i < n; i++) {
         double t = 0.1 * (double)i, u = 0.9 + 0.05 * sin(0.1 * t), v = 0.03 * sin(0.3 * t), r = 0.05 * cos(0.2 * t);
         data.t[i] = t;
-        data.x[i * 6 + 3] = u;
-        data.x[i * 6 + 4] = v;
-        data.x[i * 6 + 5] = r;
+        VMM_STATE_AT(data.x, i)[VMM_U] = u;
+        VMM_STATE_AT(data.x, i)[VMM_V] = v;
+        VMM_STATE_AT(data.x, i)[VMM_R] = r;
         data.acc[i * 3 + 0] = 0.001 * cos(t);
         data.acc[i * 3 + 1] = 0.002 * sin(0.7 * t);
         data.acc[i * 3 + 2] = 0.001 * sin(1.3 * t);

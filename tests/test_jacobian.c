@@ -57,18 +57,18 @@ static void check_state(jac_stats *st, const vmm_system *sys, const vmm_real *x,
     }
     for (j = 0; j < 6; j++) {
         fd_column(col, sys, x, c, j, FD_STEP * scale[j]);
-        for (i = 0; i < 6; i++) Jfd[i * 6 + j] = col[i];
+        for (i = 0; i < VMM_NX; i++) Jfd[VMM_IJ(i, j)] = col[i];
     }
     for (i = 0; i < 6; i++) {
         rowmax[i] = 0;
         for (j = 0; j < 6; j++) {
-            double a = fabs(Jfd[i * 6 + j]) * scale[j];
+            double a = fabs(Jfd[VMM_IJ(i, j)]) * scale[j];
             if (a > rowmax[i]) rowmax[i] = a;
         }
     }
     for (i = 0; i < 6; i++)
         for (j = 0; j < 6; j++) {
-            double a = J[i * 6 + j], b = Jfd[i * 6 + j];
+            double a = J[VMM_IJ(i, j)], b = Jfd[VMM_IJ(i, j)];
             double den = fmax(fabs(b), FLOOR * rowmax[i] / scale[j]);
             double err = den > 0 ? fabs(a - b) / den : fabs(a - b);
             if (err > st->worst) st->worst = err;

@@ -75,8 +75,8 @@ static void make_problem(problem *pb, trng *g)
         pb->mask[k] = (k % 11 == 5) ? 0u : (k % 7 == 3) ? 5u : 7u; /* some missing rows */
     }
     pb->m0[3] = 0.95;
-    for (i = 0; i < 6; i++) pb->P0[i * 7] = i < 3 ? 4e-4 : 1e-2;
-    pb->P0[4 * 6 + 5] = pb->P0[5 * 6 + 4] = 2e-3;
+    for (i = 0; i < VMM_NX; i++) pb->P0[VMM_IJ(i, i)] = i < VMM_U ? 4e-4 : 1e-2;
+    pb->P0[VMM_IJ(VMM_V, VMM_R)] = pb->P0[VMM_IJ(VMM_R, VMM_V)] = 2e-3;
     pb->Q[0] = 0.01; pb->Q[4] = 0.02; pb->Q[8] = 0.005; pb->Q[5] = pb->Q[7] = 0.002;
     pb->R[0] = 4e-4; pb->R[4] = 4e-4; pb->R[8] = 2.5e-5; pb->R[1] = pb->R[3] = 1e-4;
 }
@@ -87,7 +87,7 @@ static void make_problem(problem *pb, trng *g)
  * over the present rows. J[k] (6 x NT) and d[k] describe x_k; returns theta and H^-1. */
 static void batch_ls(const problem *pb, double *xs, double *Ps)
 {
-    static double J[NS][6 * NT], H[NT * NT], Hinv[NT * NT];
+    static double J[NS][VMM_NX * NT], H[NT * NT], Hinv[NT * NT];
     double d[NS][6], A[36], g[NT], Li[9], Ri[9];
     vmm_real F[36], b[6];
     double theta[NT];
@@ -100,14 +100,14 @@ static void batch_ls(const problem *pb, double *xs, double *Ps)
     for (i = 0; i < 6; i++) J[0][i * NT + i] = 1.0, d[0][i] = 0.0;
     for (k = 1; k < NS; k++) {
         lin_b(b, &pb->c[k - 1]);
-        for (i = 0; i < 36; i++) A[i] = (i % 7 == 0) + pb->dt[k] * F[i];
+        for (i = 0; i < VMM_NX * VMM_NX; i++) A[i] = (i % (VMM_NX + 1) == 0) + pb->dt[k] * F[i];
         for (i = 0; i < 6; i++) {
             double s = pb->dt[k] * b[i];
-            for (l = 0; l < 6; l++) s += A[i * 6 + l] * d[k - 1][l];
+            for (l = 0; l < VMM_NX; l++) s += A[VMM_IJ(i, l)] * d[k - 1][l];
             d[k][i] = s;
             for (q = 0; q < NT; q++) {
                 double s2 = 0;
-                for (l = 0; l < 6; l++) s2 += A[i * 6 + l] * J[k - 1][l * NT + q];
+                for (l = 0; l < VMM_NX; l++) s2 += A[VMM_IJ(i, l)] * J[k - 1][l * NT + q];
                 J[k][i * NT + q] = s2;
             }
         }
@@ -181,7 +181,7 @@ static void batch_ls(const problem *pb, double *xs, double *Ps)
         for (i = 0; i < 6; i++) {
             double s = d[k][i];
             for (l = 0; l < NT; l++) s += J[k][i * NT + l] * theta[l];
-            xs[k * 6 + i] = s;
+            VMM_STATE_AT(xs, k)[i] = s;
         }
         for (i = 0; i < 6; i++)
             for (j = 0; j < 6; j++) {
@@ -191,7 +191,7 @@ static void batch_ls(const problem *pb, double *xs, double *Ps)
                     if (a == 0) continue;
                     for (q = 0; q < NT; q++) s += a * Hinv[l * NT + q] * J[k][j * NT + q];
                 }
-                Ps[k * 36 + i * 6 + j] = s;
+                VMM_COV_AT(Ps, k)[VMM_IJ(i, j)] = s;
             }
     }
 }
@@ -206,21 +206,21 @@ static void run_filter(const problem *pb, vmm_real *xf, vmm_real *Pf, vmm_real *
     assert_int_equal(vmm_ekf_init(&ekf, pb->m0, pb->P0, pb->Q, pb->R), VMM_OK);
     for (k = 0; k < NS; k++) {
         if (k) assert_int_equal(vmm_ekf_predict(&ekf, lin_f, NULL, &pb->c[k - 1], pb->dt[k],
-                                                A + 36 * k), VMM_OK);
-        memcpy(xp + 6 * k, ekf.x, 6 * sizeof(vmm_real));
-        memcpy(Pp + 36 * k, ekf.P, 36 * sizeof(vmm_real));
+                                                VMM_COV_AT(A, k)), VMM_OK);
+        memcpy(VMM_STATE_AT(xp, k), ekf.x, VMM_NX * sizeof(vmm_real));
+        memcpy(VMM_COV_AT(Pp, k), ekf.P, VMM_NX * VMM_NX * sizeof(vmm_real));
         assert_int_equal(vmm_ekf_update(&ekf, pb->z + 3 * k, pb->mask[k]), VMM_OK);
-        memcpy(xf + 6 * k, ekf.x, 6 * sizeof(vmm_real));
-        memcpy(Pf + 36 * k, ekf.P, 36 * sizeof(vmm_real));
+        memcpy(VMM_STATE_AT(xf, k), ekf.x, VMM_NX * sizeof(vmm_real));
+        memcpy(VMM_COV_AT(Pf, k), ekf.P, VMM_NX * VMM_NX * sizeof(vmm_real));
     }
 }
 
 static void test_linear_gaussian_exact(void **state)
 {
     static problem pb;
-    static vmm_real xf[NS * 6], Pf[NS * 36], xp[NS * 6], Pp[NS * 36], A[NS * 36];
-    static vmm_real xs[NS * 6], Ps[NS * 36];
-    static double xb[NS * 6], Pb[NS * 36];
+    static vmm_real xf[NS * VMM_NX], Pf[NS * VMM_NX * VMM_NX], xp[NS * VMM_NX], Pp[NS * VMM_NX * VMM_NX], A[NS * VMM_NX * VMM_NX];
+    static vmm_real xs[NS * VMM_NX], Ps[NS * VMM_NX * VMM_NX];
+    static double xb[NS * VMM_NX], Pb[NS * VMM_NX * VMM_NX];
     trng g = {0x9E3779B97F4A7C15ULL, 0, 0};
     double maxdx = 0, maxdp = 0;
     size_t kf = 999;
@@ -230,17 +230,17 @@ static void test_linear_gaussian_exact(void **state)
     run_filter(&pb, xf, Pf, xp, Pp, A);
     assert_int_equal(vmm_rts_smooth(xs, Ps, &kf, xf, Pf, xp, Pp, A, NS), VMM_OK);
     batch_ls(&pb, xb, Pb);
-    for (i = 0; i < NS * 6; i++) {
+    for (i = 0; i < NS * VMM_NX; i++) {
         assert_close(xs[i], xb[i], 0, VMM_TOL(1e-9, 1e-3));
         if (fabs(xs[i] - xb[i]) > maxdx) maxdx = fabs(xs[i] - xb[i]);
     }
-    for (i = 0; i < NS * 36; i++) {
+    for (i = 0; i < NS * VMM_NX * VMM_NX; i++) {
         assert_close(Ps[i], Pb[i], 0, VMM_TOL(1e-9, 1e-5));
         if (fabs(Ps[i] - Pb[i]) > maxdp) maxdp = fabs(Ps[i] - Pb[i]);
     }
     print_message("RTS vs batch LS: max |dx| %.3g, max |dP| %.3g\n", maxdx, maxdp);
     /* the filtered last sample is the batch solution too (no later data) */
-    for (i = 0; i < 6; i++) assert_close(xf[(NS - 1) * 6 + i], xb[(NS - 1) * 6 + i], 0, VMM_TOL(1e-9, 1e-3));
+    for (i = 0; i < VMM_NX; i++) assert_close(VMM_STATE_AT(xf, NS - 1)[i], VMM_STATE_AT(xb, NS - 1)[i], 0, VMM_TOL(1e-9, 1e-3));
     /* and smoothing changed something earlier (the test can fail) */
     assert_true(fabs(xs[4] - xf[4]) > 1e-6);
 
@@ -256,20 +256,20 @@ static void test_rts_errors(void **state)
     size_t kf = 99;
     int i;
     (void)state;
-    for (i = 0; i < 6; i++) Pf[i * 7] = Pf[36 + i * 7] = 1, A[36 + i * 7] = 1;
+    for (i = 0; i < VMM_NX; i++) Pf[VMM_IJ(i, i)] = VMM_COV_AT(Pf, 1)[VMM_IJ(i, i)] = 1, VMM_COV_AT(A, 1)[VMM_IJ(i, i)] = 1;
     /* Pp of sample 1 not PD */
     assert_int_equal(vmm_rts_smooth(xs, Ps, &kf, xf, Pf, xp, Pp, A, 2), VMM_ENOTPD);
     assert_int_equal(kf, 0);
     assert_int_equal(vmm_rts_smooth(xs, Ps, &kf, xf, Pf, xp, Pp, A, 0), VMM_EINVAL);
-    for (i = 0; i < 6; i++) Pp[36 + i * 7] = 2;
-    xf[6 + 2] = 3.1;
-    xp[6 + 2] = -3.1; /* psi difference across +-pi: smoothed with the wrapped difference */
+    for (i = 0; i < VMM_NX; i++) VMM_COV_AT(Pp, 1)[VMM_IJ(i, i)] = 2;
+    VMM_STATE_AT(xf, 1)[VMM_PSI] = 3.1;
+    VMM_STATE_AT(xp, 1)[VMM_PSI] = -3.1; /* psi difference across +-pi: smoothed with the wrapped difference */
     assert_int_equal(vmm_rts_smooth(xs, Ps, &kf, xf, Pf, xp, Pp, A, 2), VMM_OK);
     /* G = Pf A^T Pp^-1 = 1/2 I; dx_psi = wrap(3.1 - -3.1) = 6.2 - 2 pi */
     assert_close(xs[2], 0.5 * (6.2 - 2 * M_PI), VMM_TOL(1e-12, 1e-4), 0);
     assert_close(Ps[0], 1 + 0.25 * (1 - 2), VMM_TOL(1e-12, 1e-6), 0);
     /* n == 1: copies */
-    assert_int_equal(vmm_rts_smooth(xs, Ps, &kf, xf + 6, Pf + 36, NULL, NULL, NULL, 1), VMM_OK);
+    assert_int_equal(vmm_rts_smooth(xs, Ps, &kf, VMM_STATE_AT(xf, 1), VMM_COV_AT(Pf, 1), NULL, NULL, NULL, 1), VMM_OK);
     assert_close(xs[2], xf[8], 0, 0);
 }
 

@@ -33,11 +33,11 @@ static vmm_status f_ana(const void *ctx, vmm_real *xd, vmm_real *J, const vmm_re
     xd[4] = c->thrust;
     xd[5] = c->delta;
     if (J) {
-        memset(J, 0, 36 * sizeof *J);
-        J[0 * 6 + 3] = 1;
-        J[1 * 6 + 1] = (vmm_real)(-K);
-        J[2 * 6 + 5] = 1;
-        J[3 * 6 + 0] = (vmm_real)(-W * W);
+        memset(J, 0, VMM_NX * VMM_NX * sizeof *J);
+        J[VMM_IJ(0, 3)] = 1;
+        J[VMM_IJ(1, 1)] = (vmm_real)(-K);
+        J[VMM_IJ(2, 5)] = 1;
+        J[VMM_IJ(3, 0)] = (vmm_real)(-W * W);
     }
     return VMM_OK;
 }

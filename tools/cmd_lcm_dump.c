@@ -92,7 +92,7 @@ int vmm_cmd_lcm_dump(int argc, char **argv)
                 row[7] = s.delta;
                 row[8] = s.thrust;
                 row[9] = s.rev;
-                for (k = 0; k < 6; k++) row[10 + k] = s.P[k * 7];
+                for (k = 0; k < VMM_NX; k++) row[10 + k] = s.P[VMM_IJ(k, k)];
                 for (k = 0; k < 3; k++) row[16 + k] = s.innovation[k];
                 row[19] = s.nis;
                 row[20] = s.status;

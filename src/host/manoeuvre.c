@@ -312,7 +312,7 @@ static int man_output(void *u, double t, const double *x, const vmm_controls *c,
     if (d > mc->dpsi_max) mc->dpsi_max = d;
     if (!mc->track) return 0;
     mc->row[0] = t;
-    memcpy(mc->row + 1, x, 6 * sizeof(double));
+    memcpy(mc->row + 1, x, VMM_NX * sizeof(double));
     mc->row[7] = (double)c->delta;
     if (mc->from_rev) {
         vmm_real T, xr[VMM_NX];
