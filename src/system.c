@@ -27,19 +27,17 @@ vmm_status vmm_system_init(vmm_system *sys, const vmm_ship *ship, const vmm_mode
     st = vmm_model_apply_ties(&sys->model);
     if (st != VMM_OK) return st;
 
-    sys->uses_thrust = 0;
+    sys->uses_thrust = vmm_model_uses_thrust(model);
     for (k = 0; k < model->nX; k++) {
         const vmm_monomial *e = &model->tX[k].e;
         if (e->u > MAX_EXP || e->v > MAX_EXP || e->r > MAX_EXP || e->delta > MAX_EXP || e->thrust > MAX_EXP)
             return VMM_ERANGE;
-        if (e->thrust) sys->uses_thrust = 1;
         if (!VMM_ISFINITE(model->X[k])) return VMM_ENONFINITE;
     }
     for (k = 0; k < model->nYN; k++) {
         const vmm_monomial *e = &model->tYN[k].e;
         if (e->u > MAX_EXP || e->v > MAX_EXP || e->r > MAX_EXP || e->delta > MAX_EXP || e->thrust > MAX_EXP)
             return VMM_ERANGE;
-        if (e->thrust) sys->uses_thrust = 1;
         if (!VMM_ISFINITE(sys->model.Y[k]) || !VMM_ISFINITE(model->N[k])) return VMM_ENONFINITE;
     }
 
