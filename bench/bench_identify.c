@@ -90,7 +90,8 @@ int main(void)
         for (k = 0; k < 10; k++)
             for (r = 0; r < NR; r++)
                 for (i = 0; i < res->data[r].n; i++, n++)
-                    (void)vmm_ident_add(id, VMM_STATE_AT(res->data[r].x, i), VMM_ACC_AT(res->data[r].acc, i), &res->data[r].c[i]);
+                    (void)vmm_ident_add(id, VMM_STATE_AT(res->data[r].x, i), VMM_ACC_AT(res->data[r].acc, i),
+                                        &res->data[r].c[i]);
         t_acc = (now() - t0) / (double)n;
         free(id);
     }
@@ -112,7 +113,8 @@ int main(void)
            plus the trial steps: per simulated sample */
         printf("identify_output_error_per_simulated_sample %.1f ns\n",
                1e9 * res->oem.seconds /
-                   ((double)res->oem.iterations + 1) / ((double)(res->oem.nparam - VMM_NX * NR) + 7) / (double)nsamp);
+                   ((double)res->oem.iterations + 1) / ((double)(res->oem.nparam - VMM_NX * NR) + 7) /
+                   (double)nsamp);
         printf("identify_output_error_seconds %.2f s\n", res->oem.seconds);
     }
     vmm_identify_result_free(res);

@@ -17,8 +17,8 @@ int FDRV(_filter)(double *xf, double *xs, const double *z, const double *delta,
 static fw_stub stub;
 static vmm_system sys;
 static vmm_ekf ekf;
-static vmm_real Xf[FDRV_NMAX * VMM_NX], Pf[FDRV_NMAX * VMM_NX * VMM_NX], Xp[FDRV_NMAX * VMM_NX], Pp[FDRV_NMAX * VMM_NX * VMM_NX],
-    A[FDRV_NMAX * VMM_NX * VMM_NX];
+static vmm_real Xf[FDRV_NMAX * VMM_NX], Pf[FDRV_NMAX * VMM_NX * VMM_NX], Xp[FDRV_NMAX * VMM_NX],
+    Pp[FDRV_NMAX * VMM_NX * VMM_NX], A[FDRV_NMAX * VMM_NX * VMM_NX];
 
 int FDRV(_simulate)(double *z, double *delta, double *thrust, double *truth, size_t n)
 {

@@ -159,7 +159,8 @@ static void test_memq_tracks_truth(void **state)
         if (k >= 200) {
             eu = fmax(eu, fabs(cap.s[k].x[VMM_U] - VMM_STATE_AT(truth, k)[VMM_U]));
             er = fmax(er, fabs(cap.s[k].x[VMM_R] - VMM_STATE_AT(truth, k)[VMM_R]));
-            ep = fmax(ep, hypot(cap.s[k].x[VMM_X0] - VMM_STATE_AT(truth, k)[VMM_X0], cap.s[k].x[VMM_Y0] - VMM_STATE_AT(truth, k)[VMM_Y0]));
+            ep = fmax(ep, hypot(cap.s[k].x[VMM_X0] - VMM_STATE_AT(truth, k)[VMM_X0],
+                                cap.s[k].x[VMM_Y0] - VMM_STATE_AT(truth, k)[VMM_Y0]));
         }
     }
     /* noise 1 cm on position; the filtered state is better than the raw measurement and the
@@ -355,7 +356,8 @@ static void test_nan_masked(void **state)
     assert_true(cap.s[60].status & VMM_LCM_STATUS_MASKED);
     assert_int_equal(vmm_bridge_counts_get(b)->predict_only, 10);
     assert_int_equal(vmm_bridge_counts_get(b)->masked, 13);
-    assert_true(fabs(cap.s[49].x[VMM_X0] - VMM_STATE_AT(truth, 49)[VMM_X0]) < 0.05); /* 1 s of prediction only */
+    /* 1 s of prediction only */
+    assert_true(fabs(cap.s[49].x[VMM_X0] - VMM_STATE_AT(truth, 49)[VMM_X0]) < 0.05);
     vmm_bridge_free(b);
     free(cap.s);
 }

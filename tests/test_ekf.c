@@ -190,7 +190,8 @@ static void test_rk4_transition(void **state)
         xm[j] -= eps;
         rk4_ref(fp, xp, &c, h);
         rk4_ref(fm, xm, &c, h);
-        for (i = 0; i < VMM_NX; i++) assert_close(A[VMM_IJ(i, j)], (fp[i] - fm[i]) / (2 * eps), 0, VMM_TOL(1e-8, 2e-3));
+        for (i = 0; i < VMM_NX; i++)
+            assert_close(A[VMM_IJ(i, j)], (fp[i] - fm[i]) / (2 * eps), 0, VMM_TOL(1e-8, 2e-3));
     }
 }
 
@@ -327,7 +328,8 @@ static void test_wrap_huge_heading_not_reduced(void **state)
     /* the largest finite values and the two values of the old report */
     {
         const vmm_real big[] = {VMM_REAL_MAX, -VMM_REAL_MAX, (vmm_real)1e18, (vmm_real)-1e18,
-                                VMM_TOL((vmm_real)1e308, VMM_REAL_MAX), VMM_TOL((vmm_real)-1e308, -VMM_REAL_MAX)};
+                                VMM_TOL((vmm_real)1e308, VMM_REAL_MAX),
+                                VMM_TOL((vmm_real)-1e308, -VMM_REAL_MAX)};
         size_t i;
         for (i = 0; i < sizeof big / sizeof big[0]; i++) {
             assert_int_equal(vmm_ekf_wrap_angle(&w, big[i]), VMM_OK);

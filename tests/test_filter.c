@@ -133,7 +133,8 @@ static rmse6 rmse(const vmm_filter_result *res, const zz_run *r, size_t k0)
     size_t k, i, cnt = 0;
     memset(&e, 0, sizeof e);
     for (k = k0; k + k0 < r->n; k++, cnt++) {
-        for (i = 0; i < VMM_NX; i++) e.s[i] += pow((double)VMM_STATE_AT(res->x, k)[i] - VMM_STATE_AT(r->xt, k)[i], 2);
+        for (i = 0; i < VMM_NX; i++)
+            e.s[i] += pow((double)VMM_STATE_AT(res->x, k)[i] - VMM_STATE_AT(r->xt, k)[i], 2);
         for (i = 0; i < 3; i++) e.acc[i] += pow(res->acc[3 * k + i] - r->acct[3 * k + i], 2);
     }
     for (i = 0; i < 6; i++) e.s[i] = sqrt(e.s[i] / (double)cnt);
@@ -210,7 +211,10 @@ static void test_zigzag_accuracy(void **state)
     {
         double pmin = 0, pmax = 0;
         size_t k;
-        for (k = 0; k < r.n; k++) pmin = fmin(pmin, VMM_STATE_AT(r.xt, k)[VMM_PSI]), pmax = fmax(pmax, VMM_STATE_AT(r.xt, k)[VMM_PSI]);
+        for (k = 0; k < r.n; k++) {
+            pmin = fmin(pmin, VMM_STATE_AT(r.xt, k)[VMM_PSI]);
+            pmax = fmax(pmax, VMM_STATE_AT(r.xt, k)[VMM_PSI]);
+        }
         assert_true(pmin < -20 * M_PI / 180 && pmax > 20 * M_PI / 180);
     }
 
@@ -370,7 +374,8 @@ static void test_nees_consistency(void **state)
             fail_msg("filter: %s", err.msg);
         mid = r.n / 2;
         sum_mid += nees(VMM_STATE_AT(res.x, mid), VMM_COV_AT(res.P, mid), VMM_STATE_AT(r.xt, mid));
-        for (k = 0; k < r.n; k++) a += nees(VMM_STATE_AT(res.x, k), VMM_COV_AT(res.P, k), VMM_STATE_AT(r.xt, k));
+        for (k = 0; k < r.n; k++)
+            a += nees(VMM_STATE_AT(res.x, k), VMM_COV_AT(res.P, k), VMM_STATE_AT(r.xt, k));
         sum_time += a / (double)r.n;
         vmm_filter_result_free(&res);
         zz_free(&r);
@@ -546,11 +551,15 @@ static void test_cli_good(void **state)
     s.n_init = 20;
     assert_int_equal(vmm_filter_run(&res, r.t, r.z, r.c, r.n, vmm_system_f, &truth, &s, &err), 0);
     col = vmm_run_col(&res_run, "v");
-    for (k = 0; k < r.n; k++) assert_close(VMM_RUN_AT(&res_run, k, col), (double)VMM_STATE_AT(res.x, k)[VMM_V], 1e-12, 1e-15);
+    for (k = 0; k < r.n; k++)
+        assert_close(VMM_RUN_AT(&res_run, k, col), (double)VMM_STATE_AT(res.x, k)[VMM_V], 1e-12, 1e-15);
     col = vmm_run_col(&res_run, "r_dot");
     for (k = 0; k < r.n; k++) assert_close(VMM_RUN_AT(&res_run, k, col), res.acc[3 * k + 2], 1e-12, 1e-15);
     col = vmm_run_col(&res_run, "P_r");
-    for (k = 0; k < r.n; k++) assert_close(VMM_RUN_AT(&res_run, k, col), (double)VMM_COV_AT(res.P, k)[VMM_IJ(VMM_R, VMM_R)], 1e-12, 0);
+    for (k = 0; k < r.n; k++) {
+        const double P_rr = (double)VMM_COV_AT(res.P, k)[VMM_IJ(VMM_R, VMM_R)];
+        assert_close(VMM_RUN_AT(&res_run, k, col), P_rr, 1e-12, 0);
+    }
     vmm_filter_result_free(&res);
     vmm_run_free(&res_run);
 
@@ -570,7 +579,8 @@ static void test_cli_good(void **state)
     vmm_run_init(&res_run);
     assert_int_equal(vmm_run_read(&res_run, out_path, &err), 0);
     col = vmm_run_col(&res_run, "u");
-    for (k = 0; k < r.n; k++) assert_close(VMM_RUN_AT(&res_run, k, col), (double)VMM_STATE_AT(res.x, k)[VMM_U], 1e-12, 1e-15);
+    for (k = 0; k < r.n; k++)
+        assert_close(VMM_RUN_AT(&res_run, k, col), (double)VMM_STATE_AT(res.x, k)[VMM_U], 1e-12, 1e-15);
     vmm_filter_result_free(&res);
     vmm_run_free(&res_run);
 
@@ -660,7 +670,8 @@ static void test_wrapped_heading(void **state)
     assert_true(nwrap > r.n / 2);
     assert_int_equal(vmm_filter_run(&b, r.t, r.z, r.c, r.n, vmm_system_f, &truth, &s, &err), 0);
     for (k = 0; k < r.n; k++) {
-        for (i = 0; i < VMM_NX; i++) assert_close(VMM_STATE_AT(b.x, k)[i], VMM_STATE_AT(a.x, k)[i], 0, VMM_TOL(1e-9, 1e-3));
+        for (i = 0; i < VMM_NX; i++)
+            assert_close(VMM_STATE_AT(b.x, k)[i], VMM_STATE_AT(a.x, k)[i], 0, VMM_TOL(1e-9, 1e-3));
         assert_close(VMM_STATE_AT(b.x, k)[VMM_PSI], VMM_STATE_AT(r.xt, k)[VMM_PSI], 0, VMM_TOL(0.01, 0.02));
     }
     assert_int_equal(b.n_accepted, a.n_accepted);

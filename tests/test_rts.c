@@ -218,7 +218,8 @@ static void run_filter(const problem *pb, vmm_real *xf, vmm_real *Pf, vmm_real *
 static void test_linear_gaussian_exact(void **state)
 {
     static problem pb;
-    static vmm_real xf[NS * VMM_NX], Pf[NS * VMM_NX * VMM_NX], xp[NS * VMM_NX], Pp[NS * VMM_NX * VMM_NX], A[NS * VMM_NX * VMM_NX];
+    static vmm_real xf[NS * VMM_NX], Pf[NS * VMM_NX * VMM_NX], xp[NS * VMM_NX], Pp[NS * VMM_NX * VMM_NX],
+        A[NS * VMM_NX * VMM_NX];
     static vmm_real xs[NS * VMM_NX], Ps[NS * VMM_NX * VMM_NX];
     static double xb[NS * VMM_NX], Pb[NS * VMM_NX * VMM_NX];
     trng g = {0x9E3779B97F4A7C15ULL, 0, 0};
@@ -240,7 +241,8 @@ static void test_linear_gaussian_exact(void **state)
     }
     print_message("RTS vs batch LS: max |dx| %.3g, max |dP| %.3g\n", maxdx, maxdp);
     /* the filtered last sample is the batch solution too (no later data) */
-    for (i = 0; i < VMM_NX; i++) assert_close(VMM_STATE_AT(xf, NS - 1)[i], VMM_STATE_AT(xb, NS - 1)[i], 0, VMM_TOL(1e-9, 1e-3));
+    for (i = 0; i < VMM_NX; i++)
+        assert_close(VMM_STATE_AT(xf, NS - 1)[i], VMM_STATE_AT(xb, NS - 1)[i], 0, VMM_TOL(1e-9, 1e-3));
     /* and smoothing changed something earlier (the test can fail) */
     assert_true(fabs(xs[4] - xf[4]) > 1e-6);
 
@@ -256,20 +258,23 @@ static void test_rts_errors(void **state)
     size_t kf = 99;
     int i;
     (void)state;
-    for (i = 0; i < VMM_NX; i++) Pf[VMM_IJ(i, i)] = VMM_COV_AT(Pf, 1)[VMM_IJ(i, i)] = 1, VMM_COV_AT(A, 1)[VMM_IJ(i, i)] = 1;
+    for (i = 0; i < VMM_NX; i++)
+        Pf[VMM_IJ(i, i)] = VMM_COV_AT(Pf, 1)[VMM_IJ(i, i)] = 1, VMM_COV_AT(A, 1)[VMM_IJ(i, i)] = 1;
     /* Pp of sample 1 not PD */
     assert_int_equal(vmm_rts_smooth(xs, Ps, &kf, xf, Pf, xp, Pp, A, 2), VMM_ENOTPD);
     assert_int_equal(kf, 0);
     assert_int_equal(vmm_rts_smooth(xs, Ps, &kf, xf, Pf, xp, Pp, A, 0), VMM_EINVAL);
     for (i = 0; i < VMM_NX; i++) VMM_COV_AT(Pp, 1)[VMM_IJ(i, i)] = 2;
+    /* psi difference across +-pi: smoothed with the wrapped difference */
     VMM_STATE_AT(xf, 1)[VMM_PSI] = 3.1;
-    VMM_STATE_AT(xp, 1)[VMM_PSI] = -3.1; /* psi difference across +-pi: smoothed with the wrapped difference */
+    VMM_STATE_AT(xp, 1)[VMM_PSI] = -3.1;
     assert_int_equal(vmm_rts_smooth(xs, Ps, &kf, xf, Pf, xp, Pp, A, 2), VMM_OK);
     /* G = Pf A^T Pp^-1 = 1/2 I; dx_psi = wrap(3.1 - -3.1) = 6.2 - 2 pi */
     assert_close(xs[2], 0.5 * (6.2 - 2 * M_PI), VMM_TOL(1e-12, 1e-4), 0);
     assert_close(Ps[0], 1 + 0.25 * (1 - 2), VMM_TOL(1e-12, 1e-6), 0);
     /* n == 1: copies */
-    assert_int_equal(vmm_rts_smooth(xs, Ps, &kf, VMM_STATE_AT(xf, 1), VMM_COV_AT(Pf, 1), NULL, NULL, NULL, 1), VMM_OK);
+    assert_int_equal(vmm_rts_smooth(xs, Ps, &kf, VMM_STATE_AT(xf, 1), VMM_COV_AT(Pf, 1), NULL, NULL, NULL, 1),
+                     VMM_OK);
     assert_close(xs[2], xf[8], 0, 0);
 }
 
