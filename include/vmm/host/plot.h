@@ -7,6 +7,17 @@
  * edit it and run `cd DIR && gnuplot FILE.gp` to restyle the picture. The terminal follows the
  * extension of the output: .svg -> svg, .png -> pngcairo (png when gnuplot lacks cairo).
  *
+ * No user string becomes gnuplot code: data reach the script only as numbers; file names are
+ * quoted gnuplot strings that evaluate to exactly the name (single quotes, or double quotes
+ * with octal escapes when the name holds a control character); titles and legend names are
+ * single-quoted with control characters dropped. gnuplot is run as `gnuplot -c ./FILE.gp TMP`
+ * without a shell, and the script sets its output to ARG1 when given (else FILE.svg).
+ *
+ * Writes are atomic: the script and the picture are written to temporary files of the output's
+ * directory (.vmm-plot-PID-N...) and renamed over FILE.gp and FILE.svg only when complete (the
+ * picture: gnuplot exited with status 0 and wrote a non-empty file). On failure the old files
+ * are left as they were.
+ *
  * Kinds and the columns they need (run-file names, interfaces.md; SI units in the files, angles
  * drawn in degrees):
  *   track       time x0 y0 psi. y0 (east) horizontal, x0 (north) vertical, equal scale; the

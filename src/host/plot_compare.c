@@ -1,0 +1,38 @@
+/*
+ * src/host/plot_compare.c -- the plot kind compare: the measured run (black, first) and the
+ * simulated ones, the tracks on the left and the time series on the right (see vmm/host/plot.h).
+ */
+#include "plot_internal.h"
+
+#include <stdlib.h>
+
+/* The time-series panels, in this order when present. */
+static const int cmp_want[5] = {VMM_PQ_PSI, VMM_PQ_R, VMM_PQ_DELTA, VMM_PQ_U, VMM_PQ_V};
+
+int vmm_plot_kind_compare(FILE *f, const vmm_plot_runblk *rb, size_t nrb, const vmm_plot_opts *o,
+                          vmm_err *err)
+{
+    const vmm_run *tr[VMM_PLOT_MAXIN];
+    int qs[5], nq = vmm_plot_ts_quantities(qs, rb, nrb, cmp_want, 5), i;
+    int *noutl = calloc(nrb, sizeof *noutl);
+    vmm_plot_outline oc = vmm_plot_outline_setup(rb, nrb, o);
+    size_t k;
+    if (!noutl) return vmm_err_set(err, "plot: out of memory");
+    for (k = 0; k < nrb; k++) noutl[k] = vmm_gp_outline(f, (int)k + 1, rb[k].run, oc);
+    fputs("set multiplot\n", f);
+    vmm_gp_title(f, o, NULL);
+    fputs("set size ratio -1 0.5,1\nset origin 0,0\n", f);
+    for (k = 0; k < nrb && k < VMM_PLOT_MAXIN; k++) tr[k] = rb[k].run;
+    vmm_gp_track_axes(f, tr, k, 0.5 * oc.L);
+    vmm_gp_track_panel(f, rb, nrb, noutl, oc.every, 1);
+    vmm_gp_track_axes_reset(f);
+    fputs("unset title\nset lmargin 12\n", f);
+    for (i = 0; i < nq; i++) {
+        double hh = 1.0 / nq;
+        fprintf(f, "set size noratio 0.5,%.6f\nset origin 0.5,%.6f\n", hh, 1 - (i + 1) * hh);
+        vmm_gp_ts_panel(f, rb, nrb, qs[i], i == 0, i == nq - 1, 1);
+    }
+    fputs("unset multiplot\n", f);
+    free(noutl);
+    return 0;
+}

@@ -1,0 +1,141 @@
+/*
+ * src/host/plot_internal.h -- the parts shared by the plot sources (private to src/host).
+ *
+ *   plot.c             the public entry points of vmm/host/plot.h: checks, layout, dispatch
+ *   plot_script.c      script writing: numbers, quoted strings, data blocks, terminal, styles
+ *   plot_gnuplot.c     the gnuplot process and the atomic replacement of the picture
+ *   plot_track.c       track panels (equal-scale axes, hull outlines) and kind track
+ *   plot_timeseries.c  time-series panels and kind timeseries
+ *   plot_compare.c     kind compare (track beside the time series)
+ *   plot_filter.c      kind filter
+ *   plot_montecarlo.c  kind montecarlo
+ *
+ * Strings from the user (file names, labels, titles) reach a script only through
+ * vmm_gp_string (exact, escaped) or vmm_gp_text (control characters dropped); data only as
+ * numbers in data blocks.
+ */
+#ifndef VMM_HOST_PLOT_INTERNAL_H
+#define VMM_HOST_PLOT_INTERNAL_H
+
+#include <stddef.h>
+#include <stdio.h>
+
+#include "vmm/config.h"
+#include "vmm/host/plot.h"
+
+#define VMM_PLOT_MAXIN 64 /* runs considered for the track axes */
+
+/* ------------------------------------------------------------------ styles (plot_script.c) */
+
+#define VMM_PLOT_NPAL 8
+extern const char *const vmm_plot_palette[VMM_PLOT_NPAL];
+
+/* The quantities a run may carry, in data-block column order after time. */
+enum { VMM_PQ_X0, VMM_PQ_Y0, VMM_PQ_PSI, VMM_PQ_R, VMM_PQ_DELTA, VMM_PQ_U, VMM_PQ_V, VMM_NPQ };
+extern const char *const vmm_plot_qname[VMM_NPQ];  /* run-file column names */
+extern const char *const vmm_plot_qlabel[VMM_NPQ]; /* axis labels (already quoted-safe) */
+extern const int vmm_plot_qdeg[VMM_NPQ];           /* nonzero: drawn in degrees */
+
+/* A run written as $runK: time then the quantities present; bcol[q] its 1-based column in the
+ * block, 0 if absent. label is the legend name, color a '#rrggbb' literal. */
+typedef struct vmm_plot_runblk {
+    const vmm_run *run;
+    const char *path, *label;
+    int bcol[VMM_NPQ];
+    const char *color;
+} vmm_plot_runblk;
+
+/* Hull outline size [m] and spacing [s] (every < 0: none). */
+typedef struct vmm_plot_outline {
+    double L, B, every;
+} vmm_plot_outline;
+
+/* ------------------------------------------------------------------ script writing (plot_script.c) */
+
+/* The base name of path (after the last '/'); a pointer into path. */
+const char *vmm_plot_base_name(const char *path);
+/* in[k].path, or "run K" written into tmp (size bytes). */
+const char *vmm_plot_in_path(const vmm_plot_input *in, size_t k, char *tmp, size_t size);
+/* 1, 2, 5 times a power of ten near raw (> 0; else 1). */
+double vmm_plot_nice_step(double raw);
+
+/* A number as %.17g, NaN for a missing value. */
+void vmm_gp_num(FILE *f, double v);
+/* s as a gnuplot string literal that evaluates to exactly s: single-quoted ('' for a quote)
+ * when s has no control character, else double-quoted with every byte other than letters,
+ * digits and a few safe marks written as a three-digit octal escape (so no backquote, macro
+ * or raw line end can reach gnuplot's command line). */
+void vmm_gp_string(FILE *f, const char *s);
+/* s as display text (titles, legend names): single-quoted, control characters dropped. */
+void vmm_gp_text(FILE *f, const char *s);
+/* Data block $name holding columns cols[0..nc) of run (-1: a NaN column); colnames are the
+ * header comment (fixed or matched column names). */
+void vmm_gp_block(FILE *f, const char *name, const vmm_run *run, const int *cols,
+                  const char *const *colnames, size_t nc);
+/* $runK of rb->run; fills rb->bcol. */
+void vmm_gp_runblock(FILE *f, int k, vmm_plot_runblk *rb);
+/* y expression of block column c into dst (n bytes): "($c*180/pi)" when deg, else "c". */
+void vmm_gp_ycol(char *dst, size_t n, int c, int deg);
+/* Terminal for ext (1 svg, 2 png) of w x h pixels, and the output: ARG1 when gnuplot is called
+ * with -c (vmm's temporary picture), else outbase (a plain `gnuplot SCRIPT` redraw). */
+void vmm_gp_terminal(FILE *f, int ext, const char *outbase, int w, int h);
+/* set title (o->title, else dflt; nothing when both are NULL). */
+void vmm_gp_title(FILE *f, const vmm_plot_opts *o, const char *dflt);
+
+/* ------------------------------------------------------------------ track panels (plot_track.c) */
+
+/* Equal-scale ranges over every run's x0/y0 columns (x0_meas, x0_mcK too) plus pad [m]:
+ * lo/hi[0] north, [1] east; *step the tic step. -1 when no finite coordinate. */
+int vmm_plot_track_ranges(double *lo, double *hi, double *step, const vmm_run *const *runs,
+                          size_t nr, double pad);
+void vmm_gp_track_axes(FILE *f, const vmm_run *const *runs, size_t nr, double pad);
+void vmm_gp_track_axes_reset(FILE *f);
+/* Outline size from opts (or the track extent) and spacing (or about ten over the duration). */
+vmm_plot_outline vmm_plot_outline_setup(const vmm_plot_runblk *rb, size_t nr, const vmm_plot_opts *o);
+/* $outlineK of run r; returns the number of outlines written (0: no block). */
+int vmm_gp_outline(FILE *f, int k, const vmm_run *r, vmm_plot_outline c);
+/* The track panel of nr runs with their outlines (noutl[k] > 0). measured_first: the first run
+ * drawn thick, the others dashed. */
+void vmm_gp_track_panel(FILE *f, const vmm_plot_runblk *rb, size_t nr, const int *noutl,
+                        double every, int measured_first);
+
+/* ------------------------------------------------------------------ time series (plot_timeseries.c) */
+
+/* The quantities of want[0..nwant) present in at least one run, into qs; returns their count. */
+int vmm_plot_ts_quantities(int *qs, const vmm_plot_runblk *rb, size_t nr, const int *want, int nwant);
+/* One panel of quantity q; key and x label only when asked. */
+void vmm_gp_ts_panel(FILE *f, const vmm_plot_runblk *rb, size_t nr, int q, int key, int xlabel,
+                     int measured_first);
+
+/* ------------------------------------------------------------------ the kinds */
+
+/* Each writes the kind's blocks and plot commands after the terminal and the $runK blocks. */
+int vmm_plot_kind_track(FILE *f, const vmm_plot_runblk *rb, size_t nrb, const vmm_plot_opts *o,
+                        vmm_err *err);
+int vmm_plot_kind_timeseries(FILE *f, const vmm_plot_runblk *rb, size_t nrb,
+                             const vmm_plot_opts *o, vmm_err *err);
+int vmm_plot_kind_compare(FILE *f, const vmm_plot_runblk *rb, size_t nrb, const vmm_plot_opts *o,
+                          vmm_err *err);
+int vmm_plot_kind_filter(FILE *f, const vmm_plot_input *in, size_t nin, const vmm_plot_opts *o,
+                         vmm_err *err);
+int vmm_plot_kind_montecarlo(FILE *f, const vmm_plot_input *in, size_t nin,
+                             const vmm_plot_runblk *rb, size_t nrb, const vmm_plot_opts *o,
+                             vmm_err *err);
+
+/* The state columns of a Monte Carlo realisation, in state order (VMM_X0 .. VMM_R). */
+extern const char *const vmm_plot_mcq[VMM_NX];
+
+/* ------------------------------------------------------------------ gnuplot (plot_gnuplot.c) */
+
+/* Creates an empty file of a fresh name dir/.vmm-plot-PID-N SUFFIX (exclusive, mode 0666 less
+ * the umask) and writes its path into dst (size bytes). */
+int vmm_plot_temp_file(char *dst, size_t size, const char *dir, const char *suffix, vmm_err *err);
+/* Syncs tmp and renames it to dst; on failure tmp is removed and dst left as it was. */
+int vmm_plot_commit(const char *tmp, const char *dst, vmm_err *err);
+/* Writes the picture out (in dir, script its base name there) atomically: gnuplot draws a
+ * temporary file of dir, which replaces out only when gnuplot succeeded and wrote something;
+ * else out is left as it was and err says why. */
+int vmm_plot_gnuplot_draw(const char *gp, const char *dir, const char *script, const char *out,
+                          vmm_err *err);
+
+#endif

@@ -1,0 +1,66 @@
+/*
+ * src/host/plot_timeseries.c -- time-series panels (one quantity against time, every run that
+ * has it) and the plot kind timeseries (see vmm/host/plot.h).
+ */
+#include "plot_internal.h"
+
+/* Time-series quantities to draw: those in the list present in at least one run. */
+int vmm_plot_ts_quantities(int *qs, const vmm_plot_runblk *rb, size_t nr, const int *want, int nwant)
+{
+    int n = 0, i;
+    size_t k;
+    for (i = 0; i < nwant; i++)
+        for (k = 0; k < nr; k++)
+            if (rb[k].bcol[want[i]]) {
+                qs[n++] = want[i];
+                break;
+            }
+    return n;
+}
+
+/* One time-series panel of quantity q for the runs that have it; key only when key != 0. */
+void vmm_gp_ts_panel(FILE *f, const vmm_plot_runblk *rb, size_t nr, int q, int key, int xlabel,
+                         int measured_first)
+{
+    size_t k;
+    int first = 1;
+    char y[64];
+    fprintf(f, "set ylabel '%s'\n", vmm_plot_qlabel[q]);
+    if (xlabel) fputs("set xlabel 'time [s]'\nset format x '%g'\n", f);
+    else fputs("unset xlabel\nset format x ''\n", f);
+    if (key) fputs("set key\n", f);
+    else fputs("unset key\n", f);
+    fputs("plot ", f);
+    for (k = 0; k < nr; k++) {
+        if (!rb[k].bcol[q]) continue;
+        if (!first) fputs(", \\\n     ", f);
+        first = 0;
+        vmm_gp_ycol(y, sizeof y, rb[k].bcol[q], vmm_plot_qdeg[q]);
+        fprintf(f, "$run%zu using 1:%s with lines lw %s lc rgb '%s'%s title ", k + 1, y,
+                (measured_first && k == 0) ? "2.5" : "1.5", rb[k].color,
+                (!measured_first || k == 0) ? "" : " dt 2");
+        vmm_gp_text(f, rb[k].label);
+        fputs(" noenhanced", f);
+    }
+    fputs("\n", f);
+}
+
+/* The panels of the kind timeseries, in this order when present. */
+static const int ts_want[5] = {VMM_PQ_PSI, VMM_PQ_R, VMM_PQ_DELTA, VMM_PQ_U, VMM_PQ_V};
+
+int vmm_plot_kind_timeseries(FILE *f, const vmm_plot_runblk *rb, size_t nrb,
+                             const vmm_plot_opts *o, vmm_err *err)
+{
+    int qs[5], nq = vmm_plot_ts_quantities(qs, rb, nrb, ts_want, 5), i;
+    (void)err;
+    fprintf(f, "set multiplot layout %d,1", nq);
+    if (o->title) {
+        fputs(" title ", f);
+        vmm_gp_text(f, o->title);
+        fputs(" noenhanced", f);
+    }
+    fputs("\nset lmargin 12\nset tmargin 0.5\nset bmargin 1.5\n", f);
+    for (i = 0; i < nq; i++) vmm_gp_ts_panel(f, rb, nrb, qs[i], i == 0, i == nq - 1, 0);
+    fputs("unset multiplot\n", f);
+    return 0;
+}
