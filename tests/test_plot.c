@@ -9,6 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include "vmm/host/plot.h"
 #include "vmm/host/run.h"
@@ -915,6 +916,262 @@ static void test_report(void **state)
     free(pg);
 }
 
+/* ------------------------------------------------------------------ hostile names */
+
+/* File names, labels and titles that would be gnuplot code if written raw into the script: a
+ * newline ending the line (then system()), either quote closing the string, a backslash
+ * continuing a comment line, a backquote (command substitution), $(...), a macro. */
+static const char *const hostile[] = {
+    "a\nsystem(\"touch PWNED\")\n#",
+    "b'\nsystem('touch PWNED')\n#'",
+    "c\"\nsystem(\"touch PWNED\")\n#\"",
+    "d`touch PWNED`",
+    "e'`touch PWNED`'",
+    "f\"`touch PWNED`\"",
+    "g$(touch PWNED)",
+    "h\\\nsystem(\"touch PWNED\")\n",
+    "i\r@x\tsystem(\"touch PWNED\")",
+    "j'; system('touch PWNED'); '",
+    "k\\",
+};
+#define NHOSTILE (sizeof hostile / sizeof hostile[0])
+
+/* No file whose name starts with PWNED in d. */
+static void assert_no_pwned(const char *d)
+{
+    char out[4096];
+    assert_int_equal(vmm_test_run(out, sizeof out, "cd '%s' && ls -a", d), 0);
+    {
+        /* ls also lists the hostile names (which contain PWNED): look for a line PWNED */
+        const char *p = out;
+        for (; (p = strstr(p, "PWNED")) != NULL; p += 5)
+            if ((p == out || p[-1] == '\n') && (p[5] == '\n' || p[5] == '\0')) {
+                print_error("%s: a hostile name was executed: file PWNED created\n", d);
+                fail();
+            }
+    }
+}
+
+/* After every newline of name, the rest of that line must not start a line of the script
+ * (fragments of fewer than 4 bytes, such as "#", start ordinary lines too and are skipped). */
+static void assert_no_raw_line(const char *script, const char *name)
+{
+    const char *nl;
+    for (nl = strchr(name, '\n'); nl; nl = strchr(nl + 1, '\n')) {
+        char frag[128];
+        size_t n = strcspn(nl + 1, "\n");
+        if (n < 4) continue;
+        snprintf(frag, sizeof frag, "\n%.*s", (int)n, nl + 1);
+        if (strstr(script, frag)) {
+            print_error("script holds a raw line from the name: '%s'\n", frag + 1);
+            fail();
+        }
+    }
+}
+
+/* Hostile input names, labels, titles and output names: the picture is drawn, nothing is
+ * executed, the script holds no raw line of a name, and the kept script redraws the picture
+ * under its exact (hostile) name. */
+static void test_plot_code_injection_hostile_names(void **state)
+{
+    char hd[256], out[4096];
+    vmm_run a;
+    size_t k;
+    (void)state;
+    snprintf(hd, sizeof hd, "%s/hostile", dir);
+    assert_int_equal(vmm_test_run(out, sizeof out, "mkdir -p '%s'", hd), 0);
+    make_run(&a, 60, 10, 0, 1);
+    for (k = 0; k < NHOSTILE; k++) {
+        char csv[512], pic[512], gp[512], redraw[512], *s;
+        const char *paths[1], *labels[1];
+        vmm_plot_opts o;
+        vmm_err err;
+        vmm_plot_kind kind = k % 2 ? VMM_PLOT_COMPARE : VMM_PLOT_TRACK;
+        struct stat st;
+        snprintf(csv, sizeof csv, "%s/%s.csv", hd, hostile[k]);
+        snprintf(pic, sizeof pic, "%s/%s.svg", hd, hostile[k]);
+        snprintf(gp, sizeof gp, "%s/%s.gp", hd, hostile[k]);
+        if (vmm_run_write(&a, csv, &err)) { print_error("%s\n", err.msg); fail(); }
+        paths[0] = csv;
+        labels[0] = k % 3 ? hostile[k] : NULL; /* else the legend is the (hostile) file name */
+        vmm_plot_opts_init(&o);
+        o.title = hostile[(k + 1) % NHOSTILE];
+        if (vmm_plot_files(kind, paths, labels, 1, pic, &o, &err)) {
+            print_error("hostile name %zu: %s\n", k, err.msg);
+            fail();
+        }
+        check_svg(pic);
+        assert_no_pwned(hd);
+        assert_no_pwned(".");
+        s = slurp(gp, NULL);
+        assert_non_null(s);
+        assert_no_raw_line(s, hostile[k]);
+        assert_no_raw_line(s, o.title);
+        assert_null(strstr(s, "\nsystem("));
+        /* the kept script, run by plain gnuplot, writes the picture under its exact name */
+        snprintf(redraw, sizeof redraw, "%s/redraw.gp", hd);
+        assert_int_equal(vmm_test_write(redraw, s), 0);
+        assert_int_equal(remove(pic), 0);
+        assert_int_equal(vmm_test_run(out, sizeof out, "cd '%s' && gnuplot redraw.gp", hd), 0);
+        assert_int_equal(stat(pic, &st), 0);
+        assert_true(st.st_size > 1000);
+        assert_no_pwned(hd);
+        free(s);
+    }
+    /* a hostile directory: named in the script's header comment only */
+    {
+        char sub[512], pic[512], gp[512], *s;
+        const char *paths[1];
+        vmm_plot_opts o;
+        vmm_err err;
+        snprintf(sub, sizeof sub, "%s/%s", hd, hostile[0]);
+        assert_int_equal(mkdir(sub, 0777), 0);
+        snprintf(pic, sizeof pic, "%s/x.svg", sub);
+        snprintf(gp, sizeof gp, "%s/x.gp", sub);
+        snprintf(out, sizeof out, "%s/%s.csv", hd, hostile[1]);
+        paths[0] = out;
+        vmm_plot_opts_init(&o);
+        assert_int_equal(vmm_plot_files(VMM_PLOT_TIMESERIES, paths, NULL, 1, pic, &o, &err), 0);
+        check_svg(pic);
+        assert_no_pwned(sub);
+        s = slurp(gp, NULL);
+        assert_non_null(s);
+        assert_no_raw_line(s, sub);
+        free(s);
+    }
+    vmm_run_free(&a);
+}
+
+/* The reproducer through the command line: a newline in the input name, the --out name and
+ * the --title. */
+static void test_plot_code_injection_cli(void **state)
+{
+    char out[4096], csv[256], cd[256], prog[4096], cwd[2048];
+    vmm_run a;
+    (void)state;
+    /* the command runs in another directory: the program by its absolute path */
+    assert_non_null(getcwd(cwd, sizeof cwd));
+    if (vmm_test_prog()[0] == '/') snprintf(prog, sizeof prog, "%s", vmm_test_prog());
+    else snprintf(prog, sizeof prog, "%s/%s", cwd, vmm_test_prog());
+    snprintf(cd, sizeof cd, "%s/cli_hostile", dir);
+    make_run(&a, 60, 10, 0, 1);
+    assert_int_equal(vmm_test_run(out, sizeof out, "mkdir -p '%s'", cd), 0);
+    write_run(&a, "cli_hostile/zz.csv", csv, sizeof csv);
+    assert_int_equal(vmm_test_run(out, sizeof out,
+                                  "cd '%s' && f=\"$(printf 'a\\nsystem(\"touch PWNED\")\\n#.csv')\" && "
+                                  "cp zz.csv \"$f\" && %s plot track \"$f\" --out out.svg && "
+                                  "%s plot compare \"$f\" zz.csv --title \"$f\" --label \"$f\" --out \"$f.svg\" && "
+                                  "test -s out.svg && test -s \"$f.svg\" && test ! -e PWNED",
+                                  cd, prog, prog), 0);
+    assert_no_pwned(cd);
+    vmm_run_free(&a);
+}
+
+/* The exact literal: a name with every troublesome byte comes back from gnuplot unchanged. */
+static void test_plot_string_literal_exact(void **state)
+{
+    char hd[256], out[4096], pic[512], *s;
+    const char *name = "q'\"\\`$(x)@y\t\001\n%z";
+    vmm_run a;
+    vmm_plot_input in;
+    vmm_plot_opts o;
+    vmm_err err;
+    struct stat st;
+    (void)state;
+    snprintf(hd, sizeof hd, "%s/exact", dir);
+    assert_int_equal(vmm_test_run(out, sizeof out, "mkdir -p '%s'", hd), 0);
+    make_run(&a, 40, 10, 0, 1);
+    in.run = &a;
+    in.path = "a.csv";
+    in.label = NULL;
+    snprintf(pic, sizeof pic, "%s/%s.svg", hd, name);
+    vmm_plot_opts_init(&o);
+    o.script_only = 1;
+    assert_int_equal(vmm_plot_runs(VMM_PLOT_TRACK, &in, 1, pic, &o, &err), 0);
+    snprintf(pic, sizeof pic, "%s/%s.gp", hd, name);
+    s = slurp(pic, NULL);
+    assert_non_null(s);
+    /* written double-quoted with octal escapes: no raw quote, backquote or control byte */
+    assert_non_null(strstr(s, "set output (ARGC > 0 ? ARG1 : \"q\\047\\042\\134\\140\\044\\050x\\051\\100y"
+                              "\\011\\001\\012\\045z.svg\")"));
+    free(s);
+    assert_int_equal(vmm_test_run(out, sizeof out, "cd '%s' && ls | grep -c . >/dev/null && gnuplot *.gp", hd), 0);
+    snprintf(pic, sizeof pic, "%s/%s.svg", hd, name);
+    assert_int_equal(stat(pic, &st), 0);
+    check_svg(pic);
+    vmm_run_free(&a);
+}
+
+/* ------------------------------------------------------------------ atomic picture */
+
+/* The number of leftover temporary files (.vmm-plot-*) in d. */
+static int count_temps(const char *d)
+{
+    char out[4096];
+    vmm_test_run(out, sizeof out, "ls -a '%s' | grep -c '^\\.vmm-plot-' || true", d);
+    return atoi(out);
+}
+
+/* gnuplot failing, or exiting 0 without a picture, leaves the previous picture as it was and no
+ * temporary file; success replaces it. */
+static void test_plot_picture_atomic(void **state)
+{
+    char ad[256], pic[512], out[4096], fake[512], *before, *after;
+    size_t nb, na;
+    vmm_run a, b;
+    vmm_plot_input in;
+    vmm_plot_opts o;
+    vmm_err err;
+    (void)state;
+    snprintf(ad, sizeof ad, "%s/atomic", dir);
+    assert_int_equal(vmm_test_run(out, sizeof out, "mkdir -p '%s'", ad), 0);
+    make_run(&a, 60, 10, 0, 1);
+    make_run(&b, 60, 20, 0, 1);
+    in.run = &a;
+    in.path = "a.csv";
+    in.label = NULL;
+    snprintf(pic, sizeof pic, "%s/p.svg", ad);
+    assert_int_equal(vmm_plot_runs(VMM_PLOT_TRACK, &in, 1, pic, NULL, &err), 0);
+    before = slurp(pic, &nb);
+    assert_non_null(before);
+    in.run = &b;
+    vmm_plot_opts_init(&o);
+    /* a gnuplot that writes half a picture and fails */
+    snprintf(fake, sizeof fake, "%s/fail.sh", ad);
+    assert_int_equal(vmm_test_write(fake, "#!/bin/sh\necho '<svg half' > \"$3\"; echo 'boom' >&2; exit 3\n"), 0);
+    assert_int_equal(vmm_test_run(out, sizeof out, "chmod +x '%s'", fake), 0);
+    o.gnuplot = fake;
+    assert_int_equal(vmm_plot_runs(VMM_PLOT_TRACK, &in, 1, pic, &o, &err), -1);
+    { const char *f[] = {"gnuplot failed", "exit status 3", "boom", NULL}; expect_msg(err.msg, f); }
+    after = slurp(pic, &na);
+    assert_non_null(after);
+    assert_int_equal(na, nb);
+    assert_memory_equal(after, before, nb);
+    free(after);
+    assert_int_equal(count_temps(ad), 0);
+    /* one that exits 0 without drawing */
+    o.gnuplot = "/bin/true";
+    assert_int_equal(vmm_plot_runs(VMM_PLOT_TRACK, &in, 1, pic, &o, &err), -1);
+    { const char *f[] = {"wrote no picture", "p.svg", NULL}; expect_msg(err.msg, f); }
+    after = slurp(pic, &na);
+    assert_non_null(after);
+    assert_int_equal(na, nb);
+    assert_memory_equal(after, before, nb);
+    free(after);
+    assert_int_equal(count_temps(ad), 0);
+    /* the real gnuplot replaces it (another track: another picture) */
+    assert_int_equal(vmm_plot_runs(VMM_PLOT_TRACK, &in, 1, pic, NULL, &err), 0);
+    after = slurp(pic, &na);
+    assert_non_null(after);
+    assert_true(na != nb || memcmp(after, before, nb) != 0);
+    check_svg(pic);
+    assert_int_equal(count_temps(ad), 0);
+    free(after);
+    free(before);
+    vmm_run_free(&a);
+    vmm_run_free(&b);
+}
+
 static int setup(void **state)
 {
     (void)state;
@@ -946,6 +1203,10 @@ int main(void)
         cmocka_unit_test(test_errors_cli),
         cmocka_unit_test(test_predict_plot),
         cmocka_unit_test(test_report),
+        cmocka_unit_test(test_plot_code_injection_hostile_names),
+        cmocka_unit_test(test_plot_code_injection_cli),
+        cmocka_unit_test(test_plot_string_literal_exact),
+        cmocka_unit_test(test_plot_picture_atomic),
     };
     return cmocka_run_group_tests_name("plot", tests, setup, teardown);
 }
