@@ -158,7 +158,8 @@ static int check_inputs(vmm_plot_kind kind, const vmm_plot_input *in, size_t nin
     size_t k;
     if (nin == 0 || !in) return vmm_err_set(err, "plot %s: no run files given", kname);
     if (kind == VMM_PLOT_FILTER && nin > 2)
-        return vmm_err_set(err, "plot filter: give FILTERED.csv or MEASURED.csv FILTERED.csv (%zu files given)", nin);
+        return vmm_err_set(err, "plot filter: give FILTERED.csv or MEASURED.csv FILTERED.csv "
+                                "(%zu files given)", nin);
     for (k = 0; k < nin; k++)
         if (check_rows_time(in[k].run, vmm_plot_in_path(in, k, tmp, sizeof tmp), err)) return -1;
     if (o->measured && check_rows_time(o->measured->run, mpath, err)) return -1;
@@ -186,8 +187,9 @@ static int check_inputs(vmm_plot_kind kind, const vmm_plot_input *in, size_t nin
 static void canvas_size(int *w, int *h, vmm_plot_kind kind, const vmm_plot_input *in, size_t nin,
                         const vmm_plot_opts *o)
 {
-    *w = o->width > 0 ? o->width : (kind == VMM_PLOT_TRACK ? 800 : kind == VMM_PLOT_TIMESERIES ? 800 : 1200);
-    *h = o->height > 0 ? o->height : (kind == VMM_PLOT_TRACK ? 800 : kind == VMM_PLOT_TIMESERIES ? 1000 : 800);
+    int track = kind == VMM_PLOT_TRACK, ts = kind == VMM_PLOT_TIMESERIES;
+    *w = o->width > 0 ? o->width : (track ? 800 : ts ? 800 : 1200);
+    *h = o->height > 0 ? o->height : (track ? 800 : ts ? 1000 : 800);
     if (kind == VMM_PLOT_TRACK && o->width <= 0 && o->height <= 0) {
         const vmm_run *tr[VMM_PLOT_MAXIN];
         double lo[2], hi[2], step;
@@ -257,7 +259,8 @@ static void put_header(FILE *f, vmm_plot_kind kind, const vmm_plot_input *in, si
         fputc(' ', f);
         vmm_gp_string(f, vmm_plot_in_path(in, k, tmp, sizeof tmp));
     }
-    fputs("\n# data blocks hold the run files' values (%.17g, NaN = missing); angles are drawn in degrees\n", f);
+    fputs("\n# data blocks hold the run files' values (%.17g, NaN = missing); angles are drawn in "
+          "degrees\n", f);
 }
 
 /* Header, terminal, $runK blocks and the kind's part. */
@@ -363,7 +366,8 @@ int vmm_plot_mc_append(vmm_run *wide, const vmm_run *real, size_t k, const char 
     if (real->n > wide->n)
         return vmm_err_set(err, "%s: %zu rows, more than the nominal's %zu", nm, real->n, wide->n);
     for (q = 0; q <= VMM_PSI; q++)
-        if (vmm_run_col(real, vmm_plot_mcq[q]) < 0) return vmm_err_set(err, "%s: column '%s' missing", nm, vmm_plot_mcq[q]);
+        if (vmm_run_col(real, vmm_plot_mcq[q]) < 0)
+            return vmm_err_set(err, "%s: column '%s' missing", nm, vmm_plot_mcq[q]);
     if (tw >= 0 && tr >= 0)
         for (i = 0; i < real->n; i++)
             if (fabs(VMM_RUN_AT(real, i, tr) - VMM_RUN_AT(wide, i, tw)) >

@@ -97,9 +97,15 @@ static void put_blocks(FILE *f, const filt_cols *c)
     names[nc++] = "time";
     for (s = 0; s < NS; s++) { cols[nc] = c->cs[s]; names[nc++] = st[s]; }
     for (s = 0; s < NS; s++) { cols[nc] = c->cv[s]; names[nc++] = fr->names[c->cv[s]]; }
-    for (s = 0; s < NS; s++) { cols[nc] = c->ci[s]; names[nc++] = c->ci[s] >= 0 ? fr->names[c->ci[s]] : "none"; }
+    for (s = 0; s < NS; s++) {
+        cols[nc] = c->ci[s];
+        names[nc++] = c->ci[s] >= 0 ? fr->names[c->ci[s]] : "none";
+    }
     if (!c->min)
-        for (s = 0; s < NS; s++) { cols[nc] = c->cm[s]; names[nc++] = c->cm[s] >= 0 ? fr->names[c->cm[s]] : "none"; }
+        for (s = 0; s < NS; s++) {
+            cols[nc] = c->cm[s];
+            names[nc++] = c->cm[s] >= 0 ? fr->names[c->cm[s]] : "none";
+        }
     vmm_gp_block(f, "filt", fr, cols, names, (size_t)nc);
     if (c->min) {
         int mc[NS + 1];

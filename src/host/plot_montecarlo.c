@@ -133,7 +133,8 @@ static void put_band(FILE *f, const mcset *mc, const vmm_run *nom)
 {
     int ct = vmm_run_col(nom, "time"), p;
     size_t i, k;
-    fputs("$band << EOD\n# time psi_lo psi_hi r_lo r_hi u_lo u_hi v_lo v_hi (min and max over the realisations)\n", f);
+    fputs("$band << EOD\n# time psi_lo psi_hi r_lo r_hi u_lo u_hi v_lo v_hi (min and max over the "
+          "realisations)\n", f);
     for (i = 0; i < mc->n; i++) {
         vmm_gp_num(f, VMM_RUN_AT(nom, i, ct));
         for (p = 0; p < NMCP; p++) {

@@ -138,7 +138,8 @@ void vmm_gp_ycol(char *dst, size_t n, int c, int deg)
 void vmm_gp_terminal(FILE *f, int ext, const char *outbase, int w, int h)
 {
     if (ext == 1) {
-        fprintf(f, "set terminal svg size %d,%d dynamic enhanced font 'Arial,12' background '#ffffff'\n", w, h);
+        fprintf(f, "set terminal svg size %d,%d dynamic enhanced font 'Arial,12' "
+                   "background '#ffffff'\n", w, h);
     } else {
         fprintf(f, "if (strstrt(GPVAL_TERMINALS, 'pngcairo') > 0) {\n"
                    "    set terminal pngcairo size %d,%d enhanced font 'Sans,10' background '#ffffff'\n"
