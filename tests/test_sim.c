@@ -5,15 +5,17 @@
  * simulated run's controls reproducing it; the PRNG's determinism and moments. */
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "testutil.h"
 #include "core_fixtures.h"
 #include "vmm/host/manoeuvre.h"
 #include "vmm/host/rng.h"
+#include "vmm/host/clock.h"
 #include "vmm/propeller.h"
 
-#define DEG (M_PI / 180.0)
+#define DEG VMM_DEG_D
 
 /* ---------- analytic ODE ----------
  * x0' = u, u' = -w^2 x0        (x0 = cos wt, u = -w sin wt)
@@ -497,6 +499,95 @@ static void test_bad_input(void **s)
     vmm_run_free(&r);
 }
 
+/* ---------- the integration budget ----------
+ * The hang of an unstable model (an AVMM identified from two 10/10 zigzags, replayed on the
+ * 20/20 zigzag, ran for more than 600 s under CVODE): a model whose surge speed grows as
+ * u = exp(t) (u' = u) crosses the divergence bound 100 x the initial 1 m/s at t = ln 100 =
+ * 4.605 s, and the run ends there with an error naming that time, under CVODE and RK4, within
+ * a second. A stable model with a step budget of 50 ends at the 50th step. */
+static vmm_status f_unstable(const void *ctx, vmm_real *xd, vmm_real *J, const vmm_real *x, const vmm_controls *c)
+{
+    int i;
+    (void)ctx; (void)c;
+    for (i = 0; i < 6; i++) xd[i] = 0;
+    xd[VMM_X0] = x[VMM_U];
+    xd[VMM_U] = x[VMM_U];
+    if (J) {
+        for (i = 0; i < 36; i++) J[i] = 0;
+        J[VMM_IJ(VMM_X0, VMM_U)] = 1;
+        J[VMM_IJ(VMM_U, VMM_U)] = 1;
+    }
+    return VMM_OK;
+}
+
+static vmm_status f_still(const void *ctx, vmm_real *xd, vmm_real *J, const vmm_real *x, const vmm_controls *c)
+{
+    int i;
+    (void)ctx; (void)c; (void)x;
+    for (i = 0; i < 6; i++) xd[i] = 0;
+    xd[VMM_X0] = 1;
+    if (J)
+        for (i = 0; i < 36; i++) J[i] = 0;
+    return VMM_OK;
+}
+
+static int zero_controls(void *u, vmm_controls *c, double t, const double *x, vmm_err *e)
+{
+    (void)u; (void)t; (void)x; (void)e;
+    memset(c, 0, sizeof *c);
+    return 0;
+}
+
+static void budget_run(vmm_sim_integrator integ, vmm_dynamics_fn f, long max_total_steps, double t_expect,
+                       const char *what)
+{
+    vmm_sim_problem p;
+    vmm_sim_opts o;
+    vmm_err err;
+    double x[6] = {0, 0, 0, 1, 0, 0}, tf = 0, w0, t_reached;
+    const char *at;
+    memset(&p, 0, sizeof p);
+    memset(&err, 0, sizeof err);
+    p.f = f;
+    p.controls = zero_controls;
+    vmm_sim_opts_default(&o);
+    o.integrator = integ;
+    o.h = 0.01;
+    o.dt_out = 0.1;
+    if (max_total_steps) o.max_total_steps = max_total_steps;
+    w0 = vmm_wall_seconds();
+    assert_int_equal(vmm_sim_run(&p, &o, 0.0, 1000.0, x, &tf, NULL, &err), -1);
+    assert_true(vmm_wall_seconds() - w0 < 1.0);
+    assert_non_null(strstr(err.msg, what));
+    at = strstr(err.msg, "at t = ");
+    assert_non_null(at);
+    t_reached = strtod(at + 7, NULL);
+    /* RK4 reaches the bound within a step of 0.01 s; CVODE within one of its steps */
+    assert_close(t_reached, t_expect, 0, integ == VMM_SIM_RK4 ? 0.011 : 0.5);
+}
+
+static void test_unstable_model_replay_hang(void **s)
+{
+    (void)s;
+    budget_run(VMM_SIM_CVODE, f_unstable, 0, log(100.0), "diverged");
+    budget_run(VMM_SIM_RK4, f_unstable, 0, log(100.0), "diverged");
+    budget_run(VMM_SIM_RK4, f_still, 50, 0.51, "step budget of 50 steps");
+    /* CVODE's 51st step on x0' = 1: its steps grow, so only the message is checked exactly */
+    {
+        vmm_sim_problem p;
+        vmm_sim_opts o;
+        vmm_err err;
+        double x[6] = {0, 0, 0, 1, 0, 0}, tf = 0;
+        memset(&p, 0, sizeof p);
+        p.f = f_still;
+        p.controls = zero_controls;
+        vmm_sim_opts_default(&o);
+        o.max_total_steps = 3;
+        assert_int_equal(vmm_sim_run(&p, &o, 0.0, 1e6, x, &tf, NULL, &err), -1);
+        assert_non_null(strstr(err.msg, "step budget of 3 steps spent at t = "));
+    }
+}
+
 /* ---------- PRNG ---------- */
 
 static void test_rng(void **s)
@@ -555,6 +646,7 @@ int main(void)
         cmocka_unit_test(test_replay),
         cmocka_unit_test(test_kvlcc2_rev),
         cmocka_unit_test(test_bad_input),
+        cmocka_unit_test(test_unstable_model_replay_hang),
         cmocka_unit_test(test_rng),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -1,5 +1,6 @@
 /* Integration of x' = f(x, c(t, x)) with breakpoints and events: CVODE and fixed-step RK4. */
 #include "vmm/host/sim.h"
+#include "vmm/host/clock.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -22,6 +23,53 @@ void vmm_sim_opts_default(vmm_sim_opts *o)
     o->h = 0.01;
     o->dt_out = 0.01;
     o->max_steps = 100000;
+    o->max_total_steps = 1000000;
+    o->max_seconds = 60;
+    o->max_speed_factor = 100;
+    o->max_r = 10;
+}
+
+/* The budget of one run: steps, wall clock and the divergence bounds on the state. */
+typedef struct budget {
+    long max_steps;
+    double t_wall_end, max_seconds, speed_ref, max_speed, max_r, t_end;
+} budget;
+
+static void budget_init(budget *b, const vmm_sim_opts *o, double t_end, const double *x)
+{
+    double v0 = sqrt(x[VMM_U] * x[VMM_U] + x[VMM_V] * x[VMM_V]);
+    b->max_steps = o->max_total_steps > 0 ? o->max_total_steps : 1000000;
+    b->max_seconds = o->max_seconds > 0 ? o->max_seconds : 60;
+    b->t_wall_end = vmm_wall_seconds() + b->max_seconds;
+    b->speed_ref = v0 > 1 ? v0 : 1;
+    b->max_speed = (o->max_speed_factor > 0 ? o->max_speed_factor : 100) * b->speed_ref;
+    b->max_r = o->max_r > 0 ? o->max_r : 10;
+    b->t_end = t_end;
+}
+
+/* After a step to (t, x), steps taken so far: 0 while within the budget, else -1 with err
+ * naming the bound and the time reached. */
+static int budget_check(const budget *b, long steps, double t, const double *x, vmm_err *err)
+{
+    int i;
+    for (i = 0; i < NX; i++)
+        if (!isfinite(x[i]))
+            return vmm_err_set(err, "simulation: the state diverged at t = %.6g s of %.6g s: component %d is "
+                               "not finite", t, b->t_end, i);
+    if (fabs(x[VMM_U]) > b->max_speed || fabs(x[VMM_V]) > b->max_speed)
+        return vmm_err_set(err, "simulation: the state diverged at t = %.6g s of %.6g s: u = %.6g m/s, "
+                           "v = %.6g m/s beyond %g m/s (max_speed_factor x the initial speed %.6g m/s, at "
+                           "least 1 m/s)", t, b->t_end, x[VMM_U], x[VMM_V], b->max_speed, b->speed_ref);
+    if (fabs(x[VMM_R]) > b->max_r)
+        return vmm_err_set(err, "simulation: the state diverged at t = %.6g s of %.6g s: r = %.6g rad/s "
+                           "beyond %g rad/s", t, b->t_end, x[VMM_R], b->max_r);
+    if (steps > b->max_steps)
+        return vmm_err_set(err, "simulation: step budget of %ld steps spent at t = %.6g s of %.6g s "
+                           "(the model is probably unstable or stiff there)", b->max_steps, t, b->t_end);
+    if ((steps & 63) == 0 && vmm_wall_seconds() > b->t_wall_end)
+        return vmm_err_set(err, "simulation: wall-clock budget of %g s spent at t = %.6g s of %.6g s "
+                           "after %ld steps", b->max_seconds, t, b->t_end, steps);
+    return 0;
 }
 
 /* Evaluates controls and f at (t, x): xdot[6], optionally J[36]. */
@@ -135,7 +183,9 @@ static int run_rk4(const vmm_sim_problem *p, const vmm_sim_opts *o, double t0, d
     long kout = 1;
     int have_k1 = 0, ne = p->nevents, i, done = 0, grid = o->dt_out > 0;
     vmm_status st = VMM_OK;
+    budget bud;
 
+    budget_init(&bud, o, t_end, x);
     if (emit(p, t, x, err) != 0) return -1;
     last_out = t;
     if (ne > 0 && p->events(p->uctx, g0, t, x, err) != 0) return -1;
@@ -152,6 +202,7 @@ static int run_rk4(const vmm_sim_problem *p, const vmm_sim_opts *o, double t0, d
         if (rk4_step(p, xn, k1, have_k1, t, x, hs, &st, err, s) != 0)
             return st != VMM_OK ? f_error(err, st, t, x) : -1;
         t1 = (hs == tb - t) ? tb : t + hs;
+        if (budget_check(&bud, s->steps, t1, xn, err) != 0) return -1;
         tstar = t1;
         memset(found, 0, sizeof found);
         if (ne > 0) {
@@ -345,10 +396,12 @@ static int run_cvode(const vmm_sim_problem *p, const vmm_sim_opts *o, double t0,
     void *mem = NULL;
     cv_ud ud;
     double t = t0, last_out = t0;
-    long kout = 1, nst = 0, nfe = 0;
+    long kout = 1, nst = 0, nfe = 0, ncalls = 0;
     int grid = o->dt_out > 0;
+    budget bud;
     int rc = -1, flag, ne = p->nevents, dirs[VMM_SIM_MAX_EVENTS], found[VMM_SIM_MAX_EVENTS], i;
 
+    budget_init(&bud, o, t_end, x);
     memset(&ud, 0, sizeof ud);
     ud.p = p;
     ud.err = err;
@@ -389,6 +442,7 @@ static int run_cvode(const vmm_sim_problem *p, const vmm_sim_opts *o, double t0,
         if (tb > t && CVodeSetStopTime(mem, tb) != CV_SUCCESS) { cv_fail(&ud, -1, t); goto done; }
         flag = CVode(mem, tb, y, &tret, CV_ONE_STEP);
         if (flag < 0) { cv_fail(&ud, flag, tret); goto done; }
+        if (budget_check(&bud, ++ncalls, tret, N_VGetArrayPointer(y), err) != 0) goto done;
         if (grid) {
             for (;;) {
                 double to = t0 + (double)kout * o->dt_out, xo[NX];

@@ -77,6 +77,13 @@ typedef struct vmm_sim_opts {
     double h;              /* RK4 step [s] (default 0.01) */
     double dt_out;         /* output interval [s]; <= 0: output at the breakpoints */
     long max_steps;        /* CVODE steps between outputs (default 100000) */
+    /* The budget of one run, against a hang on an unstable model (each ends the run with an
+     * error naming the time reached; a value <= 0 takes the default): */
+    long max_total_steps;  /* integrator steps in all (CVODE: CV_ONE_STEP calls; default 1e6) */
+    double max_seconds;    /* wall clock [s] (default 60) */
+    double max_speed_factor; /* divergence: |u| or |v| beyond this times the initial speed
+                              * sqrt(u^2 + v^2), at least 1 m/s (default 100) */
+    double max_r;          /* divergence: |r| beyond this [rad/s] (default 10) */
 } vmm_sim_opts;
 
 /* Counters of one run. */
@@ -88,14 +95,16 @@ typedef struct vmm_sim_stats {
     long events;           /* located events */
 } vmm_sim_stats;
 
-/* Defaults above (CVODE, Adams, rtol 1e-8, atol 1e-10, h 0.01, dt_out 0.01). */
+/* Defaults above (CVODE, Adams, rtol 1e-8, atol 1e-10, h 0.01, dt_out 0.01; budget 1e6 steps,
+ * 60 s, 100 x the initial speed, 10 rad/s). */
 void vmm_sim_opts_default(vmm_sim_opts *o);
 
 /*
  * Integrates from (t0, x[6]) to t_end (> t0) or an event that returns VMM_SIM_STOP.
  * On return x[6] and *t_final hold the final state and time. stats may be NULL.
  * Returns 0, or -1 with err naming the cause (f failed at t = ..., e.g. speed below minimum;
- * CVODE error text; a callback's message).
+ * CVODE error text; a callback's message; the step or wall-clock budget spent at t = ...; the
+ * state diverged at t = ...: non-finite, |u| or |v| or |r| beyond the bounds of the options).
  */
 int vmm_sim_run(const vmm_sim_problem *p, const vmm_sim_opts *o, double t0, double t_end,
                 double *x, double *t_final, vmm_sim_stats *stats, vmm_err *err);
