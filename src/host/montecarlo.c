@@ -147,51 +147,13 @@ int vmm_model_cov_read(vmm_model_cov *mc, const vmm_model *model, const char *pa
     return 0;
 }
 
-/* Cholesky of a symmetric PSD matrix with a relative diagonal jitter when needed. */
-static int chol_psd(double *L, const double *C, size_t p, double *jitter)
-{
-    double eps = 0;
-    int attempt;
-    size_t i, j, k;
-    for (attempt = 0; attempt < 12; attempt++) {
-        int ok = 1;
-        for (i = 0; i < p && ok; i++)
-            for (j = 0; j <= i; j++) {
-                double s = C[i * p + j];
-                if (i == j) s += eps * C[i * p + i];
-                for (k = 0; k < j; k++) s -= L[i * p + k] * L[j * p + k];
-                if (i == j) {
-                    if (C[i * p + i] == 0) {
-                        L[i * p + i] = 0; /* zero variance: the coefficient is held */
-                        continue;
-                    }
-                    if (!(s > 0)) {
-                        ok = 0;
-                        break;
-                    }
-                    L[i * p + i] = sqrt(s);
-                } else {
-                    L[i * p + j] = L[j * p + j] > 0 ? s / L[j * p + j] : 0;
-                }
-            }
-        if (ok) {
-            for (i = 0; i < p; i++)
-                for (j = i + 1; j < p; j++) L[i * p + j] = 0;
-            if (eps > *jitter) *jitter = eps;
-            return 0;
-        }
-        eps = eps == 0 ? 1e-14 : eps * 10;
-    }
-    return -1;
-}
-
 /* factors mc->cov (already in place) */
 static int mc_factor(vmm_mc *mc, const vmm_model *mean, vmm_err *err)
 {
     mc->mean = *mean;
     mc->jitter = 0;
     memset(mc->L, 0, sizeof mc->L);
-    if (mc->cov.n && chol_psd(mc->L, mc->cov.cov, mc->cov.n, &mc->jitter))
+    if (mc->cov.n && vmm_chol_psd_d(mc->L, mc->cov.cov, mc->cov.n, &mc->jitter))
         return vmm_err_set(err, "the coefficient covariance is not positive semidefinite");
     return 0;
 }

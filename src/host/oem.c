@@ -15,15 +15,13 @@
 #include "vmm/invdyn.h"
 #include "vmm/host/identify.h" /* vmm_run_controls */
 
-#define OEM_PI 3.14159265358979323846
-
 void vmm_oem_opts_default(vmm_oem_opts *o)
 {
     memset(o, 0, sizeof *o);
     o->max_iter = 40;
     o->rtol = 1e-9;
     o->sigma_pos = 0.05 / 3;
-    o->sigma_psi = 0.5 / 3 * OEM_PI / 180;
+    o->sigma_psi = 0.5 / 3 * VMM_PI_D / 180;
     o->progress = 0;
 }
 
@@ -130,40 +128,6 @@ static double position_rmse(const double *res, const orun *o, double sigma_pos)
             k++;
         }
     return k ? sigma_pos * sqrt(s / (double)k) : NAN;
-}
-
-/* In-place Cholesky A = L L^T (lower triangle, n x n row-major). Returns the failing pivot + 1,
- * 0 on success. */
-static size_t chol(double *A, size_t n)
-{
-    size_t i, j, k;
-    for (j = 0; j < n; j++) {
-        double s = A[j * n + j];
-        for (k = 0; k < j; k++) s -= A[j * n + k] * A[j * n + k];
-        if (!(s > 0) || !isfinite(s)) return j + 1;
-        A[j * n + j] = sqrt(s);
-        for (i = j + 1; i < n; i++) {
-            double t = A[i * n + j];
-            for (k = 0; k < j; k++) t -= A[i * n + k] * A[j * n + k];
-            A[i * n + j] = t / A[j * n + j];
-        }
-    }
-    return 0;
-}
-
-static void chol_solve(const double *L, double *b, size_t n)
-{
-    size_t i, k;
-    for (i = 0; i < n; i++) {
-        double s = b[i];
-        for (k = 0; k < i; k++) s -= L[i * n + k] * b[k];
-        b[i] = s / L[i * n + i];
-    }
-    for (i = n; i-- > 0;) {
-        double s = b[i];
-        for (k = i + 1; k < n; k++) s -= L[k * n + i] * b[k];
-        b[i] = s / L[i * n + i];
-    }
 }
 
 /* name of parameter j for messages */
@@ -498,12 +462,12 @@ int vmm_oem_refine(vmm_oem_result *res, const vmm_ship *ship, const vmm_model *s
             size_t i;
             memcpy(M, A, np * np * sizeof *M);
             for (i = 0; i < np; i++) M[i * np + i] *= 1 + lambda;
-            if (chol(M, np)) {
+            if (vmm_chol_d(M, np)) {
                 lambda *= 10;
                 continue;
             }
             memcpy(dl, g, np * sizeof *dl);
-            chol_solve(M, dl, np);
+            vmm_chol_solve_d(M, dl, np);
             for (i = 0; i < np; i++) pt[i] = p[i] + dl[i];
             if (cost_at(&Jt, Rt, &wk, pt, &bad_run, &t_fail, &st) || !(Jt < J)) {
                 lambda *= 10;
@@ -556,7 +520,7 @@ int vmm_oem_refine(vmm_oem_result *res, const vmm_ship *ship, const vmm_model *s
         size_t k;
         for (k = 0; k < np; k++) M[j * np + k] *= dl[j] * dl[k];
     }
-    if ((piv = chol(M, np)) != 0) {
+    if ((piv = vmm_chol_d(M, np)) != 0) {
         param_name(name, sizeof name, pm, runs, piv - 1);
         vmm_err_set(err, "output-error refinement: the Gauss-Newton matrix is not positive definite at '%s' "
                          "(the positions do not separate it from the parameters before it)", name);
@@ -576,7 +540,7 @@ int vmm_oem_refine(vmm_oem_result *res, const vmm_ship *ship, const vmm_model *s
             int dj = pm->d[j];
             vmm_real *se = vmm_model_se(&out->model, (vmm_dof)dj);
             for (a = 0; a < np; a++) pt[a] = a == j ? 1 : 0;
-            chol_solve(M, pt, np);
+            vmm_chol_solve_d(M, pt, np);
             for (a = 0; a < pm->nc; a++) out->cov[a * pm->nc + j] = out->sigma2 * pt[a] * dl[a] * dl[j];
             se[pm->k[j]] = (vmm_real)sqrt(out->cov[j * pm->nc + j]);
         }
