@@ -397,7 +397,7 @@ static void test_million_steps(void **state)
 static void test_method_covariances(void **state)
 {
     vmm_real Q[9], R[9], P0[36];
-    const double sp2 = (0.1 / 3) * (0.1 / 3), sy2 = pow(1.0 / 3 * 3.14159265358979323846 / 180, 2);
+    const double sp2 = (0.1 / 3) * (0.1 / 3), sy2 = pow(1.0 / 3 * VMM_PI_D / 180, 2);
     int i;
     (void)state;
     assert_int_equal(vmm_ekf_method_covariances(Q, R, P0, VMM_R(0.03), VMM_R(0.03), VMM_R(0.19), VMM_R(0.1),
@@ -406,7 +406,7 @@ static void test_method_covariances(void **state)
     assert_close(R[4], sp2, VMM_TOL(1e-14, 1e-6), 0);
     assert_close(R[8], sy2, VMM_TOL(1e-14, 1e-6), 0);
     assert_close(Q[0], 0.03 * 0.05, VMM_TOL(1e-14, 1e-6), 0);
-    assert_close(Q[8], 0.19 * 3.14159265358979323846 / 180 * 0.05, VMM_TOL(1e-14, 1e-6), 0);
+    assert_close(Q[8], 0.19 * VMM_PI_D / 180 * 0.05, VMM_TOL(1e-14, 1e-6), 0);
     assert_close(P0[0], sp2, VMM_TOL(1e-14, 1e-6), 0);
     assert_close(P0[14], sy2, VMM_TOL(1e-14, 1e-6), 0);
     assert_close(P0[35], Q[8], 0, 0);

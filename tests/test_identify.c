@@ -11,7 +11,7 @@
 #include "vmm/host/manoeuvre.h"
 #include "vmm/host/rng.h"
 
-#define DEG (M_PI / 180.0)
+#define DEG VMM_DEG_D
 
 #include "wpcc_truth.h"
 

@@ -13,7 +13,7 @@
 #include "vmm/host/oem.h"
 #include "vmm/host/rng.h"
 
-#define DEG (M_PI / 180.0)
+#define DEG VMM_DEG_D
 
 #include "wpcc_truth.h"
 

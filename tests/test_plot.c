@@ -53,7 +53,7 @@ static void make_run(vmm_run *run, size_t n, double R, double y_off, int with_uv
         else {
             double a = (t - t0) * U / R;
             x = U * t0 + R * sin(a); y = R * (1 - cos(a)); psi = a; r = U / R;
-            delta = -35 * 3.14159265358979 / 180; v = -0.0123456789;
+            delta = -35 * VMM_PI_D / 180; v = -0.0123456789;
         }
         row[0] = t; row[1] = x; row[2] = y + y_off; row[3] = psi;
         if (with_uvr) { row[4] = U; row[5] = v; row[6] = r; row[7] = delta; }
@@ -353,7 +353,7 @@ static void test_filter_ekf_layout(void **state)
         row[0] = VMM_RUN_AT(&m, i, 0);
         row[1] = VMM_RUN_AT(&m, i, 1) - 0.01 * cos((double)i);
         row[2] = VMM_RUN_AT(&m, i, 2) + 0.02 * sin((double)i);
-        row[3] = VMM_RUN_AT(&m, i, 3) - 2 * 3.14159265358979323846 + 0.003;
+        row[3] = VMM_RUN_AT(&m, i, 3) - 2 * VMM_PI_D + 0.003;
         row[10] = row[11] = 1e-4;
         row[12] = 1e-6;
         row[16] = 3 + sin((double)i);

@@ -68,7 +68,7 @@ int vmm_cmd_simulate(int argc, char **argv)
         vmm_rng rng;
         vmm_rng_seed(&rng, c.seed);
         sd[0] = sd[1] = c.noise_pos;
-        sd[2] = c.noise_psi * 3.14159265358979323846 / 180.0;
+        sd[2] = c.noise_psi * VMM_PI_D / 180.0;
         for (k = 0; k < 3; k++) {
             col[k] = vmm_run_col(&track, names[k]);
             tcol[k] = vmm_run_add_col(&track, tnames[k]);

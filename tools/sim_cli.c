@@ -9,7 +9,7 @@
 
 #include "vmm/host/io.h"
 
-#define DEG (3.14159265358979323846 / 180.0)
+#define DEG VMM_DEG_D
 
 static int bad(const sim_cli *c, const char *fmt, const char *a, const char *b)
 {

@@ -8,7 +8,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define DEG2RAD (3.14159265358979323846 / 180.0)
+#include "vmm/config.h"
+#define DEG2RAD VMM_DEG_D
 
 /* Output columns, in order. */
 enum { O_TIME, O_X0, O_Y0, O_PSI, O_U, O_V, O_R, O_DELTA, O_THRUST, O_REV, O_PHI, O_TORQUE,

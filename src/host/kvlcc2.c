@@ -20,7 +20,7 @@ const char *const vmm_kvlcc2_runs[VMM_KVLCC2_NRUNS] = {
     "Z_20_05", "Z_20_10_P", "Z_20_10_S", "Z_25_05", "Z_30_05", VMM_KVLCC2_VALIDATION,
 };
 
-#define DEG (3.14159265358979323846 / 180.0)
+#define DEG VMM_DEG_D
 
 void vmm_kvlcc2_opts_default(vmm_kvlcc2_opts *o)
 {

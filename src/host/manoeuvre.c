@@ -8,7 +8,7 @@
 
 #include "vmm/propeller.h"
 
-#define DEG (3.14159265358979323846 / 180.0)
+#define DEG VMM_DEG_D
 
 void vmm_manoeuvre_default(vmm_manoeuvre *m, const vmm_ship *ship)
 {

@@ -4,7 +4,8 @@
 #include <math.h>
 #include <string.h>
 
-#define DEG (3.14159265358979323846 / 180.0)
+#include "vmm/config.h"
+#define DEG VMM_DEG_D
 
 void vmm_metrics_clear(vmm_metrics *m)
 {
