@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "vmm/host/clock.h"
+#include "vmm/host/sim.h" /* vmm_sim_rk4_step */
 
 #include "vmm/invdyn.h"
 #include "vmm/host/identify.h" /* vmm_run_controls */
@@ -68,41 +69,53 @@ static void pmap_put(vmm_model *m, const pmap *pm, const double *p)
     (void)vmm_model_apply_ties(m);
 }
 
+/* the measured controls of step i of a run, linearly interpolated: the samples at the ends, their
+ * mean at the midpoint */
+typedef struct step_controls {
+    const orun *o;
+    size_t i;
+    vmm_controls cm;
+} step_controls;
+
+static int step_controls_at(void *u, vmm_controls *c, int stage, double t, const double *x, vmm_err *err)
+{
+    const step_controls *sc = u;
+    (void)t; (void)x; (void)err;
+    *c = stage == 0 ? sc->o->c[sc->i] : stage == 3 ? sc->o->c[sc->i + 1] : sc->cm;
+    return 0;
+}
+
 /* Weighted residuals res[n*3] of run o simulated from x_init with sys. On failure -1 with
  * *t_fail and *st (the step that failed). */
 static int residuals(double *res, const vmm_system *sys, const orun *o, const double *x_init,
                      const double *w, double *t_fail, vmm_status *st)
 {
-    vmm_real x[6], k1[6], k2[6], k3[6], k4[6], xt[6];
+    double x[VMM_NX], k1[VMM_NX];
+    step_controls sc;
     size_t i;
     int j;
-    for (j = 0; j < 6; j++) x[j] = (vmm_real)x_init[j];
+    sc.o = o;
+    for (j = 0; j < VMM_NX; j++) x[j] = x_init[j];
     for (i = 0; i < o->n; i++) {
         const double *z = o->z + i * 3;
         /* a missing measurement (NaN) has no residual */
-        res[i * 3 + 0] = isnan(z[0]) ? 0 : (z[0] - (double)x[0]) / w[0];
-        res[i * 3 + 1] = isnan(z[1]) ? 0 : (z[1] - (double)x[1]) / w[1];
-        res[i * 3 + 2] = isnan(z[2]) ? 0 : vmm_wrap_pi(z[2] - (double)x[2]) / w[2];
+        res[i * 3 + 0] = isnan(z[0]) ? 0 : (z[0] - x[VMM_X0]) / w[0];
+        res[i * 3 + 1] = isnan(z[1]) ? 0 : (z[1] - x[VMM_Y0]) / w[1];
+        res[i * 3 + 2] = isnan(z[2]) ? 0 : vmm_wrap_pi(z[2] - x[VMM_PSI]) / w[2];
         if (!isfinite(res[i * 3 + 0]) || !isfinite(res[i * 3 + 1]) || !isfinite(res[i * 3 + 2])) {
             *t_fail = o->t[i];
             *st = VMM_ENONFINITE;
             return -1;
         }
         if (i + 1 < o->n) {
-            vmm_real h = (vmm_real)(o->t[i + 1] - o->t[i]), hh = VMM_R(0.5) * h;
-            vmm_controls cm;
-            cm.delta = VMM_R(0.5) * (o->c[i].delta + o->c[i + 1].delta);
-            cm.thrust = VMM_R(0.5) * (o->c[i].thrust + o->c[i + 1].thrust);
-            cm.rev = VMM_R(0.5) * (o->c[i].rev + o->c[i + 1].rev);
+            sc.i = i;
+            sc.cm.delta = VMM_R(0.5) * (o->c[i].delta + o->c[i + 1].delta);
+            sc.cm.thrust = VMM_R(0.5) * (o->c[i].thrust + o->c[i + 1].thrust);
+            sc.cm.rev = VMM_R(0.5) * (o->c[i].rev + o->c[i + 1].rev);
             *t_fail = o->t[i];
-            if ((*st = vmm_system_f(sys, k1, NULL, x, &o->c[i])) != VMM_OK) return -1;
-            for (j = 0; j < 6; j++) xt[j] = x[j] + hh * k1[j];
-            if ((*st = vmm_system_f(sys, k2, NULL, xt, &cm)) != VMM_OK) return -1;
-            for (j = 0; j < 6; j++) xt[j] = x[j] + hh * k2[j];
-            if ((*st = vmm_system_f(sys, k3, NULL, xt, &cm)) != VMM_OK) return -1;
-            for (j = 0; j < 6; j++) xt[j] = x[j] + h * k3[j];
-            if ((*st = vmm_system_f(sys, k4, NULL, xt, &o->c[i + 1])) != VMM_OK) return -1;
-            for (j = 0; j < 6; j++) x[j] += h / VMM_R(6.0) * (k1[j] + VMM_R(2.0) * k2[j] + VMM_R(2.0) * k3[j] + k4[j]);
+            if (vmm_sim_rk4_step(x, k1, 0, vmm_system_f, sys, step_controls_at, &sc, o->t[i], x,
+                                 (double)(vmm_real)(o->t[i + 1] - o->t[i]), st, NULL) != 0)
+                return -1;
         }
     }
     return 0;

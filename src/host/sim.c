@@ -72,16 +72,15 @@ static int budget_check(const budget *b, long steps, double t, const double *x, 
     return 0;
 }
 
-/* Evaluates controls and f at (t, x): xdot[6], optionally J[36]. */
-static int eval_f(const vmm_sim_problem *p, double *xdot, double *J, double t, const double *x,
-                  vmm_controls *c_out, vmm_status *st, vmm_err *err)
+/* Evaluates f at (x, c): xdot[6], optionally J[36]; -1 with *st on an error of f or a
+ * non-finite derivative. */
+static int eval_fc(vmm_dynamics_fn f, const void *fctx, double *xdot, double *J, const double *x,
+                   const vmm_controls *c, vmm_status *st)
 {
-    vmm_controls c;
     vmm_real xr[NX], fr[NX], Jr[NX * NX];
     int i;
-    if (p->controls(p->uctx, &c, t, x, err) != 0) return -1;
     for (i = 0; i < NX; i++) xr[i] = (vmm_real)x[i];
-    *st = p->f(p->fctx, fr, J ? Jr : NULL, xr, &c);
+    *st = f(fctx, fr, J ? Jr : NULL, xr, c);
     if (*st != VMM_OK) return -1;
     for (i = 0; i < NX; i++) {
         if (!isfinite((double)fr[i])) { *st = VMM_ENONFINITE; return -1; }
@@ -89,7 +88,37 @@ static int eval_f(const vmm_sim_problem *p, double *xdot, double *J, double t, c
     }
     if (J)
         for (i = 0; i < NX * NX; i++) J[i] = (double)Jr[i];
+    return 0;
+}
+
+/* Evaluates controls and f at (t, x): xdot[6], optionally J[36]. */
+static int eval_f(const vmm_sim_problem *p, double *xdot, double *J, double t, const double *x,
+                  vmm_controls *c_out, vmm_status *st, vmm_err *err)
+{
+    vmm_controls c;
+    if (p->controls(p->uctx, &c, t, x, err) != 0) return -1;
+    if (eval_fc(p->f, p->fctx, xdot, J, x, &c, st) != 0) return -1;
     if (c_out) *c_out = c;
+    return 0;
+}
+
+int vmm_sim_rk4_step(double *x_next, double *k1, int have_k1, vmm_dynamics_fn f, const void *fctx,
+                     vmm_sim_stage_controls_fn controls, void *uctx, double t, const double *x, double h,
+                     vmm_status *st, vmm_err *err)
+{
+    double k2[NX], k3[NX], k4[NX], xs[NX];
+    vmm_controls c;
+    int i;
+    *st = VMM_OK;
+    if (!have_k1)
+        if (controls(uctx, &c, 0, t, x, err) != 0 || eval_fc(f, fctx, k1, NULL, x, &c, st) != 0) return -1;
+    for (i = 0; i < NX; i++) xs[i] = x[i] + 0.5 * h * k1[i];
+    if (controls(uctx, &c, 1, t + 0.5 * h, xs, err) != 0 || eval_fc(f, fctx, k2, NULL, xs, &c, st) != 0) return -1;
+    for (i = 0; i < NX; i++) xs[i] = x[i] + 0.5 * h * k2[i];
+    if (controls(uctx, &c, 2, t + 0.5 * h, xs, err) != 0 || eval_fc(f, fctx, k3, NULL, xs, &c, st) != 0) return -1;
+    for (i = 0; i < NX; i++) xs[i] = x[i] + h * k3[i];
+    if (controls(uctx, &c, 3, t + h, xs, err) != 0 || eval_fc(f, fctx, k4, NULL, xs, &c, st) != 0) return -1;
+    for (i = 0; i < NX; i++) x_next[i] = x[i] + h / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
     return 0;
 }
 
@@ -146,23 +175,20 @@ static void hermite(double *xs, double s, double h, const double *x0, const doub
     for (i = 0; i < NX; i++) xs[i] = h00 * x0[i] + h10 * h * f0[i] + h01 * x1[i] + h11 * h * f1[i];
 }
 
+/* the problem's controls c(t, x) at every stage */
+static int problem_controls(void *u, vmm_controls *c, int stage, double t, const double *x, vmm_err *err)
+{
+    const vmm_sim_problem *p = u;
+    (void)stage;
+    return p->controls(p->uctx, c, t, x, err);
+}
+
 static int rk4_step(const vmm_sim_problem *p, double *xn, double *k1_io, int have_k1, double t,
                     const double *x, double h, vmm_status *st, vmm_err *err, vmm_sim_stats *s)
 {
-    double k2[NX], k3[NX], k4[NX], xs[NX];
-    int i;
-    if (!have_k1) {
-        if (eval_f(p, k1_io, NULL, t, x, NULL, st, err) != 0) return -1;
-        s->fevals++;
-    }
-    for (i = 0; i < NX; i++) xs[i] = x[i] + 0.5 * h * k1_io[i];
-    if (eval_f(p, k2, NULL, t + 0.5 * h, xs, NULL, st, err) != 0) return -1;
-    for (i = 0; i < NX; i++) xs[i] = x[i] + 0.5 * h * k2[i];
-    if (eval_f(p, k3, NULL, t + 0.5 * h, xs, NULL, st, err) != 0) return -1;
-    for (i = 0; i < NX; i++) xs[i] = x[i] + h * k3[i];
-    if (eval_f(p, k4, NULL, t + h, xs, NULL, st, err) != 0) return -1;
-    s->fevals += 3;
-    for (i = 0; i < NX; i++) xn[i] = x[i] + h / 6.0 * (k1_io[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+    if (vmm_sim_rk4_step(xn, k1_io, have_k1, p->f, p->fctx, problem_controls, (void *)p, t, x, h, st, err) != 0)
+        return -1;
+    s->fevals += have_k1 ? 3 : 4;
     s->steps++;
     return 0;
 }

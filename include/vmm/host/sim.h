@@ -20,8 +20,9 @@
  *     tolerances (bench/bench_sim.c measures both); BDF (VMM_SIM_BDF) is available.
  *     The analytic Jacobian matters for the propeller model: a finite-difference Jacobian that
  *     straddles the beta_p = 0 wake jump is wrong (method.md sec. 5).
- *   VMM_SIM_RK4: classical RK4 at a fixed step h (vmm_rk4_step of the core), the last step
- *     before a breakpoint/event/end shortened to land on it.
+ *   VMM_SIM_RK4: classical RK4 at a fixed step h (vmm_sim_rk4_step below: the core's
+ *     vmm_rk4_step holds the controls over the step, this one takes them per stage), the last
+ *     step before a breakpoint/event/end shortened to land on it.
  * Output samples at t0 + k*dt_out (k = 0, 1, ...; CVODE's interpolant, for RK4 the cubic
  * Hermite interpolant of the step, exact at step points), plus the final time. With
  * dt_out <= 0 (and next_break set) the samples are t0, every breakpoint and the final time
@@ -108,5 +109,22 @@ void vmm_sim_opts_default(vmm_sim_opts *o);
  */
 int vmm_sim_run(const vmm_sim_problem *p, const vmm_sim_opts *o, double t0, double t_end,
                 double *x, double *t_final, vmm_sim_stats *stats, vmm_err *err);
+
+/* Controls of RK4 stage `stage` (0: k1 at t, 1 and 2: k2 and k3 at t + h/2, 3: k4 at t + h) at
+ * (t, x[6]). Returns 0, or -1 with err set. */
+typedef int (*vmm_sim_stage_controls_fn)(void *uctx, vmm_controls *c, int stage, double t, const double *x,
+                                         vmm_err *err);
+
+/*
+ * The host's one RK4 step (the simulation's and the output-error refinement's): from (t, x[6])
+ * over h [s] with the controls of each stage from `controls`, f evaluated in vmm_real, the
+ * state and the stages in double: x_next[6] = x + h/6 (k1 + 2 k2 + 2 k3 + k4). k1[6] is the
+ * derivative at (t, x): given when have_k1, else computed into it. x_next may alias x.
+ * Returns 0, or -1: *st is the error of f (VMM_ENONFINITE for a non-finite derivative) or
+ * VMM_OK with err set by `controls`.
+ */
+int vmm_sim_rk4_step(double *x_next, double *k1, int have_k1, vmm_dynamics_fn f, const void *fctx,
+                     vmm_sim_stage_controls_fn controls, void *uctx, double t, const double *x, double h,
+                     vmm_status *st, vmm_err *err);
 
 #endif
