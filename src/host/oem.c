@@ -41,16 +41,17 @@ void vmm_oem_result_free(vmm_oem_result *r)
     r->nruns = 0;
 }
 
-/* one span: its rows copied out */
+/* one span: its rows copied out (into the problem's workspace) */
 typedef struct orun {
     size_t n;
     double *t;          /* [n] */
-    double *z;          /* [n*3] measured x0, y0, psi */
+    double *z;          /* [n*VMM_NY] measured x0, y0, psi */
     vmm_controls *c;    /* [n] */
     const char *name;
     const vmm_run *run;
     size_t row0;        /* first row in run */
     size_t nmeas;       /* measured (non-NaN) elements of z */
+    size_t roff;        /* offset of its residuals [n*VMM_NY] in the problem's residual arrays */
 } orun;
 
 /* the free coefficients: parameter j < nc is coefficient k[j] of dof d[j] */
@@ -85,7 +86,7 @@ static int step_controls_at(void *u, vmm_controls *c, int stage, double t, const
     return 0;
 }
 
-/* Weighted residuals res[n*3] of run o simulated from x_init with sys. On failure -1 with
+/* Weighted residuals res[n*VMM_NY] of run o simulated from x_init with sys. On failure -1 with
  * *t_fail and *st (the step that failed). */
 static int residuals(double *res, const vmm_system *sys, const orun *o, const double *x_init,
                      const double *w, double *t_fail, vmm_status *st)
@@ -97,12 +98,12 @@ static int residuals(double *res, const vmm_system *sys, const orun *o, const do
     sc.o = o;
     for (j = 0; j < VMM_NX; j++) x[j] = x_init[j];
     for (i = 0; i < o->n; i++) {
-        const double *z = o->z + i * 3;
+        const double *z = o->z + i * VMM_NY;
         /* a missing measurement (NaN) has no residual */
-        res[i * 3 + 0] = isnan(z[0]) ? 0 : (z[0] - x[VMM_X0]) / w[0];
-        res[i * 3 + 1] = isnan(z[1]) ? 0 : (z[1] - x[VMM_Y0]) / w[1];
-        res[i * 3 + 2] = isnan(z[2]) ? 0 : vmm_wrap_pi(z[2] - x[VMM_PSI]) / w[2];
-        if (!isfinite(res[i * 3 + 0]) || !isfinite(res[i * 3 + 1]) || !isfinite(res[i * 3 + 2])) {
+        res[i * VMM_NY + 0] = isnan(z[0]) ? 0 : (z[0] - x[VMM_X0]) / w[0];
+        res[i * VMM_NY + 1] = isnan(z[1]) ? 0 : (z[1] - x[VMM_Y0]) / w[1];
+        res[i * VMM_NY + 2] = isnan(z[2]) ? 0 : vmm_wrap_pi(z[2] - x[VMM_PSI]) / w[2];
+        if (!isfinite(res[i * VMM_NY + 0]) || !isfinite(res[i * VMM_NY + 1]) || !isfinite(res[i * VMM_NY + 2])) {
             *t_fail = o->t[i];
             *st = VMM_ENONFINITE;
             return -1;
@@ -129,15 +130,16 @@ static double sumsq(const double *r, size_t n)
     return s;
 }
 
-/* Position RMSE [m] of a run from its weighted residuals res[n*3] (x0, y0 weighted by
+/* Position RMSE [m] of a run from its weighted residuals res[n*VMM_NY] (x0, y0 weighted by
  * sigma_pos) over its samples with both positions measured. */
 static double position_rmse(const double *res, const orun *o, double sigma_pos)
 {
     double s = 0;
     size_t i, k = 0;
     for (i = 0; i < o->n; i++)
-        if (!isnan(o->z[i * 3]) && !isnan(o->z[i * 3 + 1])) {
-            s += res[i * 3] * res[i * 3] + res[i * 3 + 1] * res[i * 3 + 1];
+        if (!isnan(o->z[i * VMM_NY + VMM_X0]) && !isnan(o->z[i * VMM_NY + VMM_Y0])) {
+            const double *e = res + i * VMM_NY;
+            s += e[VMM_X0] * e[VMM_X0] + e[VMM_Y0] * e[VMM_Y0];
             k++;
         }
     return k ? sigma_pos * sqrt(s / (double)k) : NAN;
@@ -146,46 +148,67 @@ static double position_rmse(const double *res, const orun *o, double sigma_pos)
 /* name of parameter j for messages */
 static void param_name(char *buf, size_t size, const pmap *pm, const orun *runs, size_t j)
 {
-    static const char *const st[6] = {"x0", "y0", "psi", "u", "v", "r"};
+    static const char *const st[VMM_NX] = {"x0", "y0", "psi", "u", "v", "r"};
     if (j < pm->nc) {
         if (vmm_model_term_name(buf, size, &pm->m, (vmm_dof)pm->d[j], pm->k[j]) != VMM_OK) snprintf(buf, size, "?");
     } else {
         size_t q = j - pm->nc;
-        snprintf(buf, size, "initial %s of %s", st[q % 6], runs[q / 6].name);
+        snprintf(buf, size, "initial %s of %s", st[q % VMM_NX], runs[q / VMM_NX].name);
     }
 }
 
-typedef struct work {
+/* The problem: the runs, the free coefficients, the weights and one workspace (a single
+ * allocation holding the runs' rows, the parameter vectors, the normal matrices, the
+ * sensitivity columns and the residuals). */
+typedef struct oem_problem {
     const vmm_ship *ship;
     vmm_thrust_source src;
-    const orun *runs;
+    orun *runs;         /* [nruns] */
     size_t nruns;
-    const pmap *pm;
-    double w[3];
+    pmap *pm;
     vmm_system *sys;
-} work;
+    double w[VMM_NY];   /* sigma_pos, sigma_pos, sigma_psi */
+    size_t np;          /* pm->nc + VMM_NX * nruns parameters */
+    size_t nobs;        /* measured values */
+    size_t nmax;        /* samples of the longest run */
+    double *p, *pt;     /* [np] the parameters, the trial point */
+    double *A, *M;      /* [np*np] J^T J, its damped or equilibrated copy (factored) */
+    double *g, *dl;     /* [np] -J^T res, the step (or the equilibration scales) */
+    double *cols;       /* [(nc + VMM_NX) * VMM_NY * nmax] sensitivity columns of one run */
+    double *Rb, *Rt;    /* [VMM_NY * sum n] residuals at p and at pt; run r at runs[r].roff */
+    vmm_controls *call; /* [the longest run's rows] scratch of the loading */
+    double *t_all, *z_all; /* [sum n], [VMM_NY * sum n] the runs' times and measurements */
+    vmm_controls *c_all;   /* [sum n] the runs' controls */
+    void *block;        /* the workspace */
+} oem_problem;
 
-/* J = sum of squares over all runs at p, the residuals into R[r]. -1 when a simulation fails
- * (run index, time and status out). */
-static int cost_at(double *J, double *const *R, const work *wk, const double *p, size_t *bad_run,
-                   double *t_fail, vmm_status *st)
+/* the initial state of run r in a parameter vector */
+static double *x_init_of(const oem_problem *P, double *p, size_t r)
+{
+    return VMM_STATE_AT(p + P->pm->nc, r);
+}
+
+/* J = sum of squares over all runs at p, the residuals into R (run r at runs[r].roff). -1 when
+ * a simulation fails (run index, time and status out). */
+static int cost_at(double *J, double *R, const oem_problem *P, double *p, size_t *bad_run, double *t_fail,
+                   vmm_status *st)
 {
     vmm_model m;
     size_t r;
-    pmap_put(&m, wk->pm, p);
+    pmap_put(&m, P->pm, p);
     *t_fail = NAN;
-    if ((*st = vmm_system_init(wk->sys, wk->ship, &m, wk->src)) != VMM_OK) {
+    if ((*st = vmm_system_init(P->sys, P->ship, &m, P->src)) != VMM_OK) {
         *bad_run = 0;
         return -1;
     }
     *J = 0;
-    for (r = 0; r < wk->nruns; r++) {
-        double *res = R[r];
-        if (residuals(res, wk->sys, &wk->runs[r], p + wk->pm->nc + 6 * r, wk->w, t_fail, st)) {
+    for (r = 0; r < P->nruns; r++) {
+        double *res = R + P->runs[r].roff;
+        if (residuals(res, P->sys, &P->runs[r], x_init_of(P, p, r), P->w, t_fail, st)) {
             *bad_run = r;
             return -1;
         }
-        *J += sumsq(res, 3 * wk->runs[r].n);
+        *J += sumsq(res, VMM_NY * P->runs[r].n);
     }
     return 0;
 }
@@ -196,28 +219,29 @@ static double fd_step(const pmap *pm, size_t j, double v)
     /* relative 1e-6 for double (forward differences: ~sqrt(eps)); positions in metres */
     double rel = sizeof(vmm_real) == sizeof(double) ? 1e-6 : 3e-3;
     if (j >= pm->nc) {
-        size_t q = (j - pm->nc) % 6;
-        if (q < 2) return rel;                                  /* x0, y0 [m] */
-        if (q == 2) return rel * 1e-2;                          /* psi [rad] */
+        size_t q = (j - pm->nc) % VMM_NX;
+        if (q < VMM_PSI) return rel;                            /* x0, y0 [m] */
+        if (q == VMM_PSI) return rel * 1e-2;                    /* psi [rad] */
     }
     return rel * (fabs(v) > 1e-3 ? fabs(v) : 1e-3);
 }
 
 /* Normal matrix A[np*np] = J^T J and g = -J^T res (J = d res / d p) at p, residuals Rb. */
-static int normal_eq(double *A, double *g, double *cols, const work *wk, double *p, double *const *Rb,
-                     size_t np, size_t *bad_run, double *t_fail, vmm_status *st)
+static int normal_eq(double *A, double *g, oem_problem *P, double *p, const double *Rb, size_t *bad_run,
+                     double *t_fail, vmm_status *st)
 {
-    const pmap *pm = wk->pm;
-    size_t r, j, a, b, i;
+    const pmap *pm = P->pm;
+    size_t r, j, a, b, i, np = P->np;
     memset(A, 0, np * np * sizeof *A);
     memset(g, 0, np * sizeof *g);
-    for (r = 0; r < wk->nruns; r++) {
-        const orun *o = &wk->runs[r];
-        size_t nn = 3 * o->n, nl = pm->nc + 6, idx[3 * VMM_MAX_TERMS + 6];
+    for (r = 0; r < P->nruns; r++) {
+        const orun *o = &P->runs[r];
+        const double *rb = Rb + o->roff;
+        size_t nn = VMM_NY * o->n, nl = pm->nc + VMM_NX, idx[3 * VMM_MAX_TERMS + VMM_NX];
         for (j = 0; j < nl; j++) {
-            size_t q = j < pm->nc ? j : pm->nc + 6 * r + (j - pm->nc);
+            size_t q = j < pm->nc ? j : pm->nc + VMM_NX * r + (j - pm->nc);
             double save = p[q], h = fd_step(pm, q, save);
-            double *col = cols + j * nn;
+            double *col = P->cols + j * nn;
             vmm_model m;
             int side, ok = 0;
             idx[j] = q;
@@ -229,8 +253,8 @@ static int normal_eq(double *A, double *g, double *cols, const work *wk, double 
                 hs = p[q] - save; /* the step actually taken */
                 pmap_put(&m, pm, p);
                 *t_fail = NAN;
-                if ((*st = vmm_system_init(wk->sys, wk->ship, &m, wk->src)) == VMM_OK &&
-                    residuals(col, wk->sys, o, p + pm->nc + 6 * r, wk->w, t_fail, st) == 0) {
+                if ((*st = vmm_system_init(P->sys, P->ship, &m, P->src)) == VMM_OK &&
+                    residuals(col, P->sys, o, x_init_of(P, p, r), P->w, t_fail, st) == 0) {
                     ok = 1;
                     h = hs;
                 }
@@ -240,15 +264,15 @@ static int normal_eq(double *A, double *g, double *cols, const work *wk, double 
                 *bad_run = r;
                 return -1;
             }
-            for (i = 0; i < nn; i++) col[i] = (col[i] - Rb[r][i]) / h;
+            for (i = 0; i < nn; i++) col[i] = (col[i] - rb[i]) / h;
         }
         for (a = 0; a < nl; a++) {
-            const double *ca = cols + a * nn;
+            const double *ca = P->cols + a * nn;
             double s = 0;
-            for (i = 0; i < nn; i++) s += ca[i] * Rb[r][i];
+            for (i = 0; i < nn; i++) s += ca[i] * rb[i];
             g[idx[a]] -= s;
             for (b = 0; b <= a; b++) {
-                const double *cb = cols + b * nn;
+                const double *cb = P->cols + b * nn;
                 double t = 0;
                 for (i = 0; i < nn; i++) t += ca[i] * cb[i];
                 A[idx[a] * np + idx[b]] += t;
@@ -268,83 +292,285 @@ static void sim_fail(vmm_err *err, const char *what, const char *run, double t_f
                     vmm_status_str(st));
 }
 
-static void free_runs(orun *runs, size_t n)
-{
-    size_t r;
-    if (!runs) return;
-    for (r = 0; r < n; r++) {
-        free(runs[r].t);
-        free(runs[r].z);
-        free(runs[r].c);
-    }
-    free(runs);
-}
-
-/* copies the span's rows out of the run, checking them */
-static int load_span(orun *o, const vmm_oem_span *s, int need_thrust, vmm_thrust_source src, vmm_err *err)
+/* The rows [*i0, *i0 + *n) of span s (its t0 .. t1), checking the columns and that there are
+ * at least 3. */
+static int span_rows(size_t *i0, size_t *n, const vmm_oem_span *s, vmm_err *err)
 {
     static const char *const req[] = {"time", "x0", "y0", "psi", "delta", NULL};
     const vmm_run *run = s->run;
     const char *name = s->name ? s->name : "run";
-    int jt, jx, jy, jp;
-    size_t i, i0, i1;
-    vmm_controls *call;
-    memset(o, 0, sizeof *o);
-    o->name = name;
-    o->run = run;
+    size_t a, b;
+    int jt;
     if (vmm_run_require(run, name, req, err)) return -1;
     jt = vmm_run_col(run, "time");
-    jx = vmm_run_col(run, "x0");
-    jy = vmm_run_col(run, "y0");
-    jp = vmm_run_col(run, "psi");
-    for (i0 = 0; i0 < run->n && VMM_RUN_AT(run, i0, jt) < s->t0 - 1e-9; i0++) {}
-    for (i1 = i0; i1 < run->n && VMM_RUN_AT(run, i1, jt) <= s->t1 + 1e-9; i1++) {}
-    if (i1 < i0 + 3)
-        return vmm_err_set(err, "%s: %zu samples between t = %g s and %g s; at least 3 needed", name, i1 - i0,
-                           s->t0, s->t1);
-    call = malloc(run->n * sizeof *call);
-    o->n = i1 - i0;
-    o->row0 = i0;
-    o->t = malloc(o->n * sizeof *o->t);
-    o->z = malloc(o->n * 3 * sizeof *o->z);
-    o->c = malloc(o->n * sizeof *o->c);
-    if (!call || !o->t || !o->z || !o->c) {
-        free(call);
-        return vmm_err_set(err, "%s: out of memory", name);
-    }
-    if (vmm_run_controls(call, run, name, need_thrust, src, err)) {
-        free(call);
-        return -1;
-    }
+    for (a = 0; a < run->n && VMM_RUN_AT(run, a, jt) < s->t0 - 1e-9; a++) {}
+    for (b = a; b < run->n && VMM_RUN_AT(run, b, jt) <= s->t1 + 1e-9; b++) {}
+    if (b < a + 3)
+        return vmm_err_set(err, "%s: %zu samples between t = %g s and %g s; at least 3 needed", name, b - a, s->t0,
+                           s->t1);
+    *i0 = a;
+    *n = b - a;
+    return 0;
+}
+
+/* copies the span's rows out of the run into o (t, z, c already pointing into the workspace,
+ * o->n and o->row0 set), checking them; call[run->n] is scratch */
+static int load_span(orun *o, vmm_controls *call, const vmm_oem_span *s, int need_thrust, vmm_thrust_source src,
+                     vmm_err *err)
+{
+    const vmm_run *run = s->run;
+    const char *name = o->name;
+    const int jt = vmm_run_col(run, "time");
+    const int cols[VMM_NY] = {vmm_run_col(run, "x0"), vmm_run_col(run, "y0"), vmm_run_col(run, "psi")};
+    static const char *const cn[VMM_NY] = {"x0", "y0", "psi"};
+    size_t i;
+    if (vmm_run_controls(call, run, name, need_thrust, src, err)) return -1;
     for (i = 0; i < o->n; i++) {
-        size_t row = i0 + i;
+        size_t row = o->row0 + i;
         double t = VMM_RUN_AT(run, row, jt);
         int j;
-        const int cols[3] = {jx, jy, jp};
-        static const char *const cn[3] = {"x0", "y0", "psi"};
-        if (!isfinite(t)) {
-            free(call);
+        if (!isfinite(t))
             return vmm_err_set(err, "%s:%zu: column 'time': not a finite number", name, vmm_run_line(run, row));
-        }
-        if (i > 0 && !(t > o->t[i - 1])) {
-            free(call);
+        if (i > 0 && !(t > o->t[i - 1]))
             return vmm_err_set(err, "%s:%zu: column 'time': %.17g does not increase (previous %.17g)", name,
                                vmm_run_line(run, row), t, o->t[i - 1]);
-        }
         o->t[i] = t;
-        for (j = 0; j < 3; j++) {
+        for (j = 0; j < VMM_NY; j++) {
             double v = VMM_RUN_AT(run, row, cols[j]);
-            if (isinf(v)) {
-                free(call);
+            if (isinf(v))
                 return vmm_err_set(err, "%s:%zu: column '%s': infinite (a missing measurement is empty or nan)",
                                    name, vmm_run_line(run, row), cn[j]);
-            }
-            o->z[i * 3 + j] = v; /* NaN: missing, no residual */
+            o->z[i * VMM_NY + j] = v; /* NaN: missing, no residual */
             if (!isnan(v)) o->nmeas++;
         }
         o->c[i] = call[row];
     }
-    free(call);
+    return 0;
+}
+
+/* carves n bytes (rounded up to a multiple of 16) off the workspace at *off; base NULL: sizing */
+static void *carve(char *base, size_t *off, size_t n)
+{
+    void *q = base ? base + *off : NULL;
+    *off += (n + 15) / 16 * 16;
+    return q;
+}
+
+/* lays the workspace out at base (NULL: only its size into *size); P->np, P->nruns, P->nmax set;
+ * ntot rows in all, the longest run nrun_max rows */
+static void oem_layout(oem_problem *P, char *base, size_t *size, size_t nrun_max, size_t ntot)
+{
+    size_t off = 0, np = P->np, nc = P->np - VMM_NX * P->nruns;
+    P->runs = carve(base, &off, P->nruns * sizeof *P->runs);
+    P->pm = carve(base, &off, sizeof *P->pm);
+    P->sys = carve(base, &off, sizeof(vmm_system));
+    P->p = carve(base, &off, np * sizeof(double));
+    P->pt = carve(base, &off, np * sizeof(double));
+    P->g = carve(base, &off, np * sizeof(double));
+    P->dl = carve(base, &off, np * sizeof(double));
+    P->A = carve(base, &off, np * np * sizeof(double));
+    P->M = carve(base, &off, np * np * sizeof(double));
+    P->cols = carve(base, &off, (nc + VMM_NX) * VMM_NY * P->nmax * sizeof(double));
+    P->Rb = carve(base, &off, VMM_NY * ntot * sizeof(double));
+    P->Rt = carve(base, &off, VMM_NY * ntot * sizeof(double));
+    P->call = carve(base, &off, nrun_max * sizeof(vmm_controls));
+    P->t_all = carve(base, &off, ntot * sizeof(double));
+    P->z_all = carve(base, &off, VMM_NY * ntot * sizeof(double));
+    P->c_all = carve(base, &off, ntot * sizeof(vmm_controls));
+    P->block = base;
+    *size = off;
+}
+
+static void oem_free(oem_problem *P)
+{
+    free(P->block);
+    memset(P, 0, sizeof *P);
+}
+
+/* The problem of vmm_oem_refine: checks the spans, finds the free coefficients (into
+ * out->nfree, out->free_idx), makes the one workspace allocation and copies the runs and the
+ * start parameters in. */
+static int oem_load(oem_problem *P, const vmm_ship *ship, const vmm_model *start,
+                    vmm_thrust_source src, const vmm_oem_span *spans, size_t nruns, const vmm_oem_opts *o,
+                    vmm_oem_result *out, vmm_err *err)
+{
+    size_t r, j, d, nc = 0, ntot = 0, nrun_max = 0, size = 0, i0, n;
+    pmap pm0;
+    char *base;
+    int need_thrust = vmm_model_uses_thrust(start);
+    memset(P, 0, sizeof *P);
+    P->ship = ship;
+    P->src = src;
+    P->nruns = nruns;
+    P->w[VMM_X0] = P->w[VMM_Y0] = o->sigma_pos;
+    P->w[VMM_PSI] = o->sigma_psi;
+    /* the free coefficients */
+    memset(&pm0, 0, sizeof pm0);
+    pm0.m = *start;
+    for (d = 0; d < 3; d++) {
+        const unsigned char *fl = vmm_model_flags_c(&pm0.m, (vmm_dof)d);
+        size_t nt = vmm_model_nterms(&pm0.m, (vmm_dof)d);
+        out->nfree[d] = 0;
+        for (j = 0; j < nt; j++)
+            if (fl[j] == VMM_TERM_FREE) {
+                pm0.d[nc] = (int)d;
+                pm0.k[nc] = j;
+                nc++;
+                out->free_idx[d][out->nfree[d]++] = j;
+            }
+    }
+    pm0.nc = nc;
+    P->np = nc + VMM_NX * nruns;
+    /* the spans' rows: their sizes, the one allocation, then the rows */
+    for (r = 0; r < nruns; r++) {
+        if (span_rows(&i0, &n, &spans[r], err)) {
+            vmm_err_prefix(err, "output-error refinement");
+            return -1;
+        }
+        ntot += n;
+        if (n > P->nmax) P->nmax = n;
+        if (spans[r].run->n > nrun_max) nrun_max = spans[r].run->n;
+    }
+    oem_layout(P, NULL, &size, nrun_max, ntot);
+    if (!(base = malloc(size))) return vmm_err_set(err, "out of memory");
+    oem_layout(P, base, &size, nrun_max, ntot);
+    *P->pm = pm0;
+    ntot = 0;
+    for (r = 0; r < nruns; r++) {
+        orun *ru = &P->runs[r];
+        memset(ru, 0, sizeof *ru);
+        ru->name = spans[r].name ? spans[r].name : "run";
+        ru->run = spans[r].run;
+        (void)span_rows(&ru->row0, &ru->n, &spans[r], err);
+        ru->t = P->t_all + ntot;
+        ru->z = P->z_all + VMM_NY * ntot;
+        ru->c = P->c_all + ntot;
+        ru->roff = VMM_NY * ntot;
+        ntot += ru->n;
+    }
+    for (r = 0; r < nruns; r++) {
+        orun *ru = &P->runs[r];
+        if (load_span(ru, P->call, &spans[r], need_thrust, src, err)) {
+            vmm_err_prefix(err, "output-error refinement");
+            return -1;
+        }
+        if (ru->nmeas < 6)
+            return vmm_err_set(err, "output-error refinement: %s: %zu measured values of x0, y0, psi in the span; "
+                                    "at least 6 needed", ru->name, ru->nmeas);
+        P->nobs += ru->nmeas;
+    }
+    if (P->nobs <= P->np)
+        return vmm_err_set(err, "output-error refinement: %zu observations for %zu parameters", P->nobs, P->np);
+    for (j = 0; j < nc; j++) P->p[j] = (double)vmm_model_coef(&P->pm->m, (vmm_dof)P->pm->d[j])[P->pm->k[j]];
+    for (r = 0; r < nruns; r++)
+        for (j = 0; j < VMM_NX; j++) {
+            x_init_of(P, P->p, r)[j] = spans[r].x_init[j];
+            if (!isfinite(spans[r].x_init[j]))
+                return vmm_err_set(err, "output-error refinement: %s: initial state %zu is not finite",
+                                   P->runs[r].name, j);
+        }
+    return 0;
+}
+
+/* 0 when every parameter moves the simulated positions or heading (A's diagonal > 0), else -1
+ * with err naming the first that does not */
+static int check_identifiable(const oem_problem *P, vmm_err *err)
+{
+    size_t j;
+    char name[96];
+    for (j = 0; j < P->np; j++)
+        if (!(P->A[j * P->np + j] > 0)) {
+            param_name(name, sizeof name, P->pm, P->runs, j);
+            return vmm_err_set(err, "output-error refinement: '%s' does not affect the simulated positions and "
+                                    "heading of any run (not identifiable)", name);
+        }
+    return 0;
+}
+
+/* One Levenberg-Marquardt iteration from P->p (cost *J, residuals P->Rb): the normal
+ * equations, then lambda raised tenfold until a step lowers J. On an accepted step p, Rb and J
+ * are the new point's, *lambda is lowered tenfold (not below 1e-9) and *dJ is the decrease;
+ * *accepted 0 when no lambda up to 1e12 lowers J. Returns 0, or -1 with err set. */
+static int oem_lm_step(oem_problem *P, double *J, double *lambda, int *accepted, double *dJ, vmm_err *err)
+{
+    size_t bad_run = 0, i, np = P->np;
+    double Jt = 0, t_fail = 0;
+    vmm_status st = VMM_OK;
+    *accepted = 0;
+    if (normal_eq(P->A, P->g, P, P->p, P->Rb, &bad_run, &t_fail, &st)) {
+        sim_fail(err, "a sensitivity simulation", P->runs[bad_run].name, t_fail, st);
+        return -1;
+    }
+    if (check_identifiable(P, err)) return -1;
+    while (*lambda <= 1e12) {
+        memcpy(P->M, P->A, np * np * sizeof *P->M);
+        for (i = 0; i < np; i++) P->M[i * np + i] *= 1 + *lambda;
+        if (vmm_chol_d(P->M, np)) {
+            *lambda *= 10;
+            continue;
+        }
+        memcpy(P->dl, P->g, np * sizeof *P->dl);
+        vmm_chol_solve_d(P->M, P->dl, np);
+        for (i = 0; i < np; i++) P->pt[i] = P->p[i] + P->dl[i];
+        if (cost_at(&Jt, P->Rt, P, P->pt, &bad_run, &t_fail, &st) || !(Jt < *J)) {
+            *lambda *= 10;
+            continue;
+        }
+        *accepted = 1;
+        break;
+    }
+    if (*accepted) {
+        double *sw = P->Rb;
+        memcpy(P->p, P->pt, np * sizeof *P->p);
+        P->Rb = P->Rt;
+        P->Rt = sw;
+        *dJ = *J - Jt;
+        *J = Jt;
+    }
+    return 0;
+}
+
+/* The covariance at the minimum P->p: sigma2 (J^T J)^-1 of the coefficients, equilibrated,
+ * into out (cov, the standard errors of out->model, sigma2). Returns 0, or -1 with err set. */
+static int oem_covariance(oem_problem *P, vmm_oem_result *out, double J, vmm_err *err)
+{
+    size_t bad_run = 0, piv, j, k, a, np = P->np;
+    double t_fail = 0, *M = P->M, *sc = P->dl, *e = P->pt;
+    const pmap *pm = P->pm;
+    vmm_status st = VMM_OK;
+    char name[96];
+    if (normal_eq(P->A, P->g, P, P->p, P->Rb, &bad_run, &t_fail, &st)) {
+        sim_fail(err, "a sensitivity simulation", P->runs[bad_run].name, t_fail, st);
+        return -1;
+    }
+    if (check_identifiable(P, err)) return -1;
+    for (j = 0; j < np; j++) {
+        sc[j] = 1 / sqrt(P->A[j * np + j]);
+        for (k = 0; k < np; k++) M[j * np + k] = P->A[j * np + k];
+    }
+    for (j = 0; j < np; j++)
+        for (k = 0; k < np; k++) M[j * np + k] *= sc[j] * sc[k];
+    if ((piv = vmm_chol_d(M, np)) != 0) {
+        param_name(name, sizeof name, pm, P->runs, piv - 1);
+        return vmm_err_set(err, "output-error refinement: the Gauss-Newton matrix is not positive definite at '%s' "
+                                "(the positions do not separate it from the parameters before it)", name);
+    }
+    out->nobs = P->nobs;
+    out->nparam = np;
+    out->cost = J;
+    out->sigma2 = J / (double)(P->nobs - np);
+    pmap_put(&out->model, pm, P->p);
+    /* the coefficient block of the inverse, column by column (the coefficients come first,
+       X then Y then N) */
+    out->ncoef = pm->nc;
+    for (j = 0; j < pm->nc; j++) {
+        vmm_real *se = vmm_model_se(&out->model, (vmm_dof)pm->d[j]);
+        for (a = 0; a < np; a++) e[a] = a == j ? 1 : 0;
+        vmm_chol_solve_d(M, e, np);
+        for (a = 0; a < pm->nc; a++) out->cov[a * pm->nc + j] = out->sigma2 * e[a] * sc[a] * sc[j];
+        se[pm->k[j]] = (vmm_real)sqrt(out->cov[j * pm->nc + j]);
+    }
+    (void)vmm_model_apply_ties(&out->model);
     return 0;
 }
 
@@ -352,216 +578,58 @@ int vmm_oem_refine(vmm_oem_result *res, const vmm_ship *ship, const vmm_model *s
                    vmm_thrust_source src, const vmm_oem_span *spans, size_t nruns,
                    const vmm_oem_opts *o, vmm_err *err)
 {
-    orun *runs = NULL;
-    pmap *pm = NULL;
-    work wk;
-    double *p = NULL, *pt = NULL, *A = NULL, *M = NULL, *g = NULL, *dl = NULL, *cols = NULL;
-    double **Rb = NULL, **Rt = NULL;
-    double J, Jt, lambda = 1e-3, t0 = vmm_wall_seconds(), t_fail = 0;
-    size_t r, j, d, np = 0, nmax = 0, nobs = 0, bad_run = 0, piv;
-    vmm_status st = VMM_OK;
+    oem_problem P;
     vmm_oem_result *out = NULL;
-    int it, rc = -1, need_thrust;
-    char name[96];
-    memset(&wk, 0, sizeof wk);
+    double J = 0, lambda = 1e-3, t0 = vmm_wall_seconds(), t_fail = 0;
+    size_t r, j, bad_run = 0;
+    vmm_status st = VMM_OK;
+    int it, rc = -1;
+    memset(&P, 0, sizeof P);
     if (nruns == 0) return vmm_err_set(err, "output-error refinement: no runs");
     if (!(o->sigma_pos > 0) || !(o->sigma_psi > 0))
         return vmm_err_set(err, "output-error refinement: sigma_pos %g m, sigma_psi %g rad: must be > 0", o->sigma_pos,
                            o->sigma_psi);
-    need_thrust = vmm_model_uses_thrust(start);
-    runs = calloc(nruns, sizeof *runs);
-    pm = malloc(sizeof *pm);
     out = malloc(sizeof *out);
-    if (out) vmm_oem_result_init(out);
-    wk.sys = malloc(sizeof *wk.sys);
-    Rb = calloc(nruns, sizeof *Rb);
-    Rt = calloc(nruns, sizeof *Rt);
-    if (!runs || !pm || !out || !wk.sys || !Rb || !Rt) {
-        vmm_err_set(err, "out of memory");
-        goto done;
-    }
-    for (r = 0; r < nruns; r++) {
-        if (load_span(&runs[r], &spans[r], need_thrust, src, err)) {
-            vmm_err_prefix(err, "output-error refinement");
-            goto done;
-        }
-        if (runs[r].n > nmax) nmax = runs[r].n;
-        if (runs[r].nmeas < 6) {
-            vmm_err_set(err, "output-error refinement: %s: %zu measured values of x0, y0, psi in the span; at least 6 "
-                             "needed", runs[r].name, runs[r].nmeas);
-            goto done;
-        }
-        nobs += runs[r].nmeas;
-    }
-    /* the free coefficients */
-    pm->m = *start;
-    pm->nc = 0;
-    for (d = 0; d < 3; d++) {
-        const unsigned char *fl = vmm_model_flags_c(&pm->m, (vmm_dof)d);
-        size_t nt = vmm_model_nterms(&pm->m, (vmm_dof)d);
-        out->nfree[d] = 0;
-        for (j = 0; j < nt; j++)
-            if (fl[j] == VMM_TERM_FREE) {
-                pm->d[pm->nc] = (int)d;
-                pm->k[pm->nc] = j;
-                pm->nc++;
-                out->free_idx[d][out->nfree[d]++] = j;
-            }
-    }
-    np = pm->nc + 6 * nruns;
-    if (nobs <= np) {
-        vmm_err_set(err, "output-error refinement: %zu observations for %zu parameters", nobs, np);
-        goto done;
-    }
-    p = malloc(np * sizeof *p);
-    pt = malloc(np * sizeof *pt);
-    A = malloc(np * np * sizeof *A);
-    M = malloc(np * np * sizeof *M);
-    g = malloc(np * sizeof *g);
-    dl = malloc(np * sizeof *dl);
-    cols = malloc((pm->nc + 6) * 3 * nmax * sizeof *cols);
+    if (!out) return vmm_err_set(err, "out of memory");
+    vmm_oem_result_init(out);
+    if (oem_load(&P, ship, start, src, spans, nruns, o, out, err)) goto done;
     out->rmse_start = malloc(nruns * sizeof(double));
     out->rmse = malloc(nruns * sizeof(double));
-    out->x_init = malloc(nruns * 6 * sizeof(double));
-    if (!p || !pt || !A || !M || !g || !dl || !cols || !out->rmse_start || !out->rmse || !out->x_init) {
+    out->x_init = malloc(nruns * VMM_NX * sizeof(double));
+    if (!out->rmse_start || !out->rmse || !out->x_init) {
         vmm_err_set(err, "out of memory");
         goto done;
     }
-    for (r = 0; r < nruns; r++) {
-        Rb[r] = malloc(3 * runs[r].n * sizeof **Rb);
-        Rt[r] = malloc(3 * runs[r].n * sizeof **Rt);
-        if (!Rb[r] || !Rt[r]) {
-            vmm_err_set(err, "out of memory");
-            goto done;
-        }
-    }
-    for (j = 0; j < pm->nc; j++) p[j] = (double)vmm_model_coef(&pm->m, (vmm_dof)pm->d[j])[pm->k[j]];
-    for (r = 0; r < nruns; r++)
-        for (j = 0; j < 6; j++) {
-            p[pm->nc + 6 * r + j] = spans[r].x_init[j];
-            if (!isfinite(spans[r].x_init[j])) {
-                vmm_err_set(err, "output-error refinement: %s: initial state %zu is not finite", runs[r].name, j);
-                goto done;
-            }
-        }
-    wk.ship = ship;
-    wk.src = src;
-    wk.runs = runs;
-    wk.nruns = nruns;
-    wk.pm = pm;
-    wk.w[0] = wk.w[1] = o->sigma_pos;
-    wk.w[2] = o->sigma_psi;
-    if (cost_at(&J, Rb, &wk, p, &bad_run, &t_fail, &st)) {
-        sim_fail(err, "the start model's simulation", runs[bad_run].name, t_fail, st);
+    if (cost_at(&J, P.Rb, &P, P.p, &bad_run, &t_fail, &st)) {
+        sim_fail(err, "the start model's simulation", P.runs[bad_run].name, t_fail, st);
         goto done;
     }
-    for (r = 0; r < nruns; r++) out->rmse_start[r] = position_rmse(Rb[r], &runs[r], o->sigma_pos);
+    for (r = 0; r < nruns; r++) out->rmse_start[r] = position_rmse(P.Rb + P.runs[r].roff, &P.runs[r], o->sigma_pos);
     out->cost_start = J;
     out->converged = 0;
     for (it = 0; it < o->max_iter; it++) {
-        int accepted = 0;
-        if (normal_eq(A, g, cols, &wk, p, Rb, np, &bad_run, &t_fail, &st)) {
-            sim_fail(err, "a sensitivity simulation", runs[bad_run].name, t_fail, st);
-            goto done;
-        }
-        for (j = 0; j < np; j++)
-            if (!(A[j * np + j] > 0)) {
-                param_name(name, sizeof name, pm, runs, j);
-                vmm_err_set(err, "output-error refinement: '%s' does not affect the simulated positions and heading "
-                                 "of any run (not identifiable)", name);
-                goto done;
-            }
-        while (lambda <= 1e12) {
-            size_t i;
-            memcpy(M, A, np * np * sizeof *M);
-            for (i = 0; i < np; i++) M[i * np + i] *= 1 + lambda;
-            if (vmm_chol_d(M, np)) {
-                lambda *= 10;
-                continue;
-            }
-            memcpy(dl, g, np * sizeof *dl);
-            vmm_chol_solve_d(M, dl, np);
-            for (i = 0; i < np; i++) pt[i] = p[i] + dl[i];
-            if (cost_at(&Jt, Rt, &wk, pt, &bad_run, &t_fail, &st) || !(Jt < J)) {
-                lambda *= 10;
-                continue;
-            }
-            accepted = 1;
-            break;
-        }
+        int accepted;
+        double J0 = J, dJ = 0;
+        if (oem_lm_step(&P, &J, &lambda, &accepted, &dJ, err)) goto done;
         out->iterations = it + 1;
         if (!accepted) {
             /* no step lowers J: a minimum to working precision */
             out->converged = 1;
             break;
         }
-        {
-            double dJ = J - Jt;
-            double **sw = Rb;
-            memcpy(p, pt, np * sizeof *p);
-            Rb = Rt;
-            Rt = sw;
-            if (o->progress)
-                fprintf(stderr, "output-error iteration %d: J %.6g -> %.6g (%.4f per observation), lambda %.1e\n", it + 1,
-                        J, Jt, Jt / (double)nobs, lambda);
-            J = Jt;
-            lambda = lambda / 10 > 1e-9 ? lambda / 10 : 1e-9;
-            if (dJ < o->rtol * J) {
-                out->converged = 1;
-                break;
-            }
+        if (o->progress)
+            fprintf(stderr, "output-error iteration %d: J %.6g -> %.6g (%.4f per observation), lambda %.1e\n", it + 1,
+                    J0, J, J / (double)P.nobs, lambda);
+        lambda = lambda / 10 > 1e-9 ? lambda / 10 : 1e-9;
+        if (dJ < o->rtol * J) {
+            out->converged = 1;
+            break;
         }
     }
-    /* covariance at the minimum: sigma2 (J^T J)^-1, equilibrated */
-    if (normal_eq(A, g, cols, &wk, p, Rb, np, &bad_run, &t_fail, &st)) {
-        sim_fail(err, "a sensitivity simulation", runs[bad_run].name, t_fail, st);
-        goto done;
-    }
-    for (j = 0; j < np; j++) {
-        size_t k;
-        double sj = A[j * np + j];
-        if (!(sj > 0)) {
-            param_name(name, sizeof name, pm, runs, j);
-            vmm_err_set(err, "output-error refinement: '%s' does not affect the simulated positions and heading of "
-                             "any run (not identifiable)", name);
-            goto done;
-        }
-        dl[j] = 1 / sqrt(sj);
-        for (k = 0; k < np; k++) M[j * np + k] = A[j * np + k];
-    }
-    for (j = 0; j < np; j++) {
-        size_t k;
-        for (k = 0; k < np; k++) M[j * np + k] *= dl[j] * dl[k];
-    }
-    if ((piv = vmm_chol_d(M, np)) != 0) {
-        param_name(name, sizeof name, pm, runs, piv - 1);
-        vmm_err_set(err, "output-error refinement: the Gauss-Newton matrix is not positive definite at '%s' "
-                         "(the positions do not separate it from the parameters before it)", name);
-        goto done;
-    }
-    out->nobs = nobs;
-    out->nparam = np;
-    out->cost = J;
-    out->sigma2 = J / (double)(nobs - np);
-    pmap_put(&out->model, pm, p);
-    {
-        /* the coefficient block of the inverse, column by column (the coefficients come first,
-           X then Y then N) */
-        size_t a;
-        out->ncoef = pm->nc;
-        for (j = 0; j < pm->nc; j++) {
-            int dj = pm->d[j];
-            vmm_real *se = vmm_model_se(&out->model, (vmm_dof)dj);
-            for (a = 0; a < np; a++) pt[a] = a == j ? 1 : 0;
-            vmm_chol_solve_d(M, pt, np);
-            for (a = 0; a < pm->nc; a++) out->cov[a * pm->nc + j] = out->sigma2 * pt[a] * dl[a] * dl[j];
-            se[pm->k[j]] = (vmm_real)sqrt(out->cov[j * pm->nc + j]);
-        }
-    }
-    (void)vmm_model_apply_ties(&out->model);
+    if (oem_covariance(&P, out, J, err)) goto done;
     for (r = 0; r < nruns; r++) {
-        out->rmse[r] = position_rmse(Rb[r], &runs[r], o->sigma_pos);
-        for (j = 0; j < 6; j++) out->x_init[r * 6 + j] = p[pm->nc + 6 * r + j];
+        out->rmse[r] = position_rmse(P.Rb + P.runs[r].roff, &P.runs[r], o->sigma_pos);
+        for (j = 0; j < VMM_NX; j++) VMM_STATE_AT(out->x_init, r)[j] = x_init_of(&P, P.p, r)[j];
     }
     out->nruns = nruns;
     out->seconds = vmm_wall_seconds() - t0;
@@ -570,23 +638,8 @@ int vmm_oem_refine(vmm_oem_result *res, const vmm_ship *ship, const vmm_model *s
     out->rmse_start = out->rmse = out->x_init = NULL;
     rc = 0;
 done:
-    if (out) vmm_oem_result_free(out);
+    vmm_oem_result_free(out);
     free(out);
-    if (Rb)
-        for (r = 0; r < nruns; r++) free(Rb[r]);
-    if (Rt)
-        for (r = 0; r < nruns; r++) free(Rt[r]);
-    free(Rb);
-    free(Rt);
-    free_runs(runs, nruns);
-    free(pm);
-    free(wk.sys);
-    free(p);
-    free(pt);
-    free(A);
-    free(M);
-    free(g);
-    free(dl);
-    free(cols);
+    oem_free(&P);
     return rc;
 }
