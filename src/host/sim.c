@@ -58,8 +58,9 @@ static int budget_check(const budget *b, long steps, double t, const double *x, 
                                "not finite", t, b->t_end, i);
     if (fabs(x[VMM_U]) > b->max_speed || fabs(x[VMM_V]) > b->max_speed)
         return vmm_err_set(err, "simulation: the state diverged at t = %.6g s of %.6g s: u = %.6g m/s, "
-                           "v = %.6g m/s beyond %g m/s (max_speed_factor x the initial speed %.6g m/s, at "
-                           "least 1 m/s)", t, b->t_end, x[VMM_U], x[VMM_V], b->max_speed, b->speed_ref);
+                           "v = %.6g m/s beyond %g m/s (%g x the initial speed %.6g m/s, taken as at least "
+                           "1 m/s)", t, b->t_end, x[VMM_U], x[VMM_V], b->max_speed, b->max_speed / b->speed_ref,
+                           b->speed_ref);
     if (fabs(x[VMM_R]) > b->max_r)
         return vmm_err_set(err, "simulation: the state diverged at t = %.6g s of %.6g s: r = %.6g rad/s "
                            "beyond %g rad/s", t, b->t_end, x[VMM_R], b->max_r);
