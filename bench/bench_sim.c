@@ -31,11 +31,11 @@ static int bench(const char *name, const vmm_system *sys, const vmm_sim_opts *o,
     t0 = now();
     do {
         vmm_manoeuvre_default(&m, &sys->ship);
-        m.rudder = 35 * M_PI / 180;
+        m.rudder = 35 * VMM_PI_D / 180;
         m.speed = 0.96177;
         m.approach = VMM_APPROACH_THRUST;
         m.thrust = 10.85;
-        m.rudder_rate = 14.9 * M_PI / 180;
+        m.rudder_rate = 14.9 * VMM_PI_D / 180;
         if (!with_track) m.dt_out = 1e6;   /* samples at the start and the end only */
         if (vmm_manoeuvre_run(&met, &track, sys, &m, o, &st, &err) != 0) {
             fprintf(stderr, "bench_sim: %s\n", err.msg);

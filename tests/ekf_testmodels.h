@@ -130,9 +130,9 @@ static inline double trng_normal(trng *g)
     u1 = trng_uniform(g);
     u2 = trng_uniform(g);
     rr = sqrt(-2.0 * log(u1));
-    g->spare = rr * sin(2.0 * M_PI * u2);
+    g->spare = rr * sin(2.0 * VMM_PI_D * u2);
     g->have = 1;
-    return rr * cos(2.0 * M_PI * u2);
+    return rr * cos(2.0 * VMM_PI_D * u2);
 }
 
 #endif

@@ -35,14 +35,14 @@ static vmm_system sys;
 
 /* ---- synthetic data: the wPCC truth model, rudder sin(0.05 t)*15 deg, thrust 10.85 N ---- */
 #define DT 0.1
-static double rudder(double t) { return 15.0 * M_PI / 180.0 * sin(0.05 * t); }
+static double rudder(double t) { return 15.0 * VMM_PI_D / 180.0 * sin(0.05 * t); }
 static uint64_t rng = 12345;
 static double urand(void)
 {
     rng = rng * 6364136223846793005ULL + 1442695040888963407ULL;
     return ((rng >> 11) + 0.5) / 9007199254740992.0;
 }
-static double gauss(void) { return sqrt(-2 * log(urand())) * cos(2 * M_PI * urand()); }
+static double gauss(void) { return sqrt(-2 * log(urand())) * cos(2 * VMM_PI_D * urand()); }
 
 /* VMM_STATE_AT(truth, k), k = 0..n-1 at t = k*DT; integrated with RK4 steps of DT/10 */
 static void simulate(double *truth, size_t n)

@@ -268,7 +268,7 @@ static void test_noise(void **s)
     }
     /* standard deviations within 5 % (n > 1000: the standard error of a std is ~2 %) */
     assert_close(sqrt(sx / (double)r.n), 0.05, 0.05, 0);
-    assert_close(sqrt(sp / (double)r.n), 0.5 * M_PI / 180, 0.05, 0);
+    assert_close(sqrt(sp / (double)r.n), 0.5 * VMM_PI_D / 180, 0.05, 0);
     assert_close(mx / (double)r.n, 0, 0, 5 * 0.05 / sqrt((double)r.n));
     vmm_run_free(&r);
 }

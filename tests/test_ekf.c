@@ -352,14 +352,14 @@ static void test_wrap_huge_heading_not_reduced(void **state)
 static void test_wrap(void **state)
 {
     vmm_real w;
-    const vmm_real a[] = {0, 1, M_PI, -M_PI, 3 * M_PI, -3 * M_PI, 1.5 * M_PI, -1.5 * M_PI, 20.3, -20.3, 1e4};
+    const vmm_real a[] = {0, 1, VMM_PI_D, -VMM_PI_D, 3 * VMM_PI_D, -3 * VMM_PI_D, 1.5 * VMM_PI_D, -1.5 * VMM_PI_D, 20.3, -20.3, 1e4};
     size_t i;
     (void)state;
     for (i = 0; i < sizeof a / sizeof a[0]; i++) {
         vmm_real k;
         assert_int_equal(vmm_ekf_wrap_angle(&w, a[i]), VMM_OK);
         assert_true(w > -VMM_PI && w <= VMM_PI);
-        k = (a[i] - w) / (2 * M_PI);
+        k = (a[i] - w) / (2 * VMM_PI_D);
         assert_close(k, floor(k + 0.5), 0, VMM_TOL(1e-9, 1e-3));
     }
     assert_int_equal(vmm_ekf_wrap_angle(&w, NAN), VMM_ENONFINITE);
@@ -368,14 +368,14 @@ static void test_wrap(void **state)
         vmm_ekf ekf;
         vmm_real x[6], P[36], Q[9], R[9], z[3];
         setup_cov(x, P, Q, R);
-        x[2] = M_PI - 0.01;
+        x[2] = VMM_PI_D - 0.01;
         assert_int_equal(vmm_ekf_init(&ekf, x, P, Q, R), VMM_OK);
         z[0] = x[0];
         z[1] = x[1];
-        z[2] = -M_PI + 0.01;
+        z[2] = -VMM_PI_D + 0.01;
         assert_int_equal(vmm_ekf_update(&ekf, z, 7), VMM_OK);
         assert_close(ekf.innov[2], 0.02, VMM_TOL(1e-9, 1e-4), 0);
-        assert_true(ekf.x[2] > M_PI - 0.01);
+        assert_true(ekf.x[2] > VMM_PI_D - 0.01);
     }
 }
 
@@ -420,7 +420,7 @@ static void test_million_steps(void **state)
         z[1] = (vmm_real)(xt[1] + 0.01 * trng_normal(&g));
         {
             double zp = xt[2] + 0.003 * trng_normal(&g);
-            z[2] = (vmm_real)(zp - 2 * M_PI * floor((zp + M_PI) / (2 * M_PI)));
+            z[2] = (vmm_real)(zp - 2 * VMM_PI_D * floor((zp + VMM_PI_D) / (2 * VMM_PI_D)));
         }
         if (gap > 0) {
             gap--;

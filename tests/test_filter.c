@@ -67,7 +67,7 @@ static void test_filtfilt_response(void **state)
     size_t i;
     (void)state;
     /* a sine at the cut-off: forward-backward first-order Butterworth gain |H|^2 = 1/2 */
-    for (i = 0; i < n; i++) y[i] = sin(2 * M_PI * fc * (double)i / fs);
+    for (i = 0; i < n; i++) y[i] = sin(2 * VMM_PI_D * fc * (double)i / fs);
     assert_int_equal(vmm_lowpass_filtfilt(y, n, fs, fc), 0);
     for (i = 1000; i < 3000; i++) amp = fmax(amp, fabs(y[i]));
     assert_close(amp, 0.5, 2e-3, 0);
@@ -137,9 +137,9 @@ static void test_settings_file(void **state)
     vmm_filter_covariances(Q, R, P0, &s, s.h);
     /* method sec. 7: R = diag((e/3)^2), Q = diag(q_u, q_v, q_r pi/180) h */
     assert_close(R[0], pow(0.1 / 3, 2), VMM_TOL(1e-12, 1e-6), 0);
-    assert_close(R[8], pow(1.0 / 3 * M_PI / 180, 2), VMM_TOL(1e-12, 1e-6), 0);
+    assert_close(R[8], pow(1.0 / 3 * VMM_PI_D / 180, 2), VMM_TOL(1e-12, 1e-6), 0);
     assert_close(Q[0], 0.03 * 0.05, VMM_TOL(1e-12, 1e-6), 0);
-    assert_close(Q[8], 0.19 * M_PI / 180 * 0.05, VMM_TOL(1e-12, 1e-6), 0);
+    assert_close(Q[8], 0.19 * VMM_PI_D / 180 * 0.05, VMM_TOL(1e-12, 1e-6), 0);
     assert_close(P0[14], R[8], VMM_TOL(1e-12, 1e-6), 0);
     assert_close(P0[35], Q[8], VMM_TOL(1e-12, 1e-6), 0);
     assert_int_equal(s.p0, VMM_P0_DATA);
@@ -247,7 +247,7 @@ static void test_zigzag_accuracy(void **state)
             pmin = fmin(pmin, VMM_STATE_AT(r.xt, k)[VMM_PSI]);
             pmax = fmax(pmax, VMM_STATE_AT(r.xt, k)[VMM_PSI]);
         }
-        assert_true(pmin < -20 * M_PI / 180 && pmax > 20 * M_PI / 180);
+        assert_true(pmin < -20 * VMM_PI_D / 180 && pmax > 20 * VMM_PI_D / 180);
     }
 
     /* low-pass scan 1..10 Hz (step 0.5 Hz): the best cut-off per quantity */
@@ -691,11 +691,11 @@ static void test_wrapped_heading(void **state)
     o.rudder = 30;
     o.duration = 130; /* r ~ -0.057 rad/s: a full turn after ~115 s */
     assert_int_equal(zz_sim(&r, &truth, &o), 0);
-    assert_true(VMM_STATE_AT(r.xt, r.n - 1)[VMM_PSI] < -2 * M_PI); /* more than a full turn */
+    assert_true(VMM_STATE_AT(r.xt, r.n - 1)[VMM_PSI] < -2 * VMM_PI_D); /* more than a full turn */
     vmm_filter_settings_default(&s);
     assert_int_equal(vmm_filter_run(&a, r.t, r.z, r.c, r.n, vmm_system_f, &truth, &s, &err), 0);
     for (k = 0; k < r.n; k++) {
-        double p = r.z[3 * k + 2], w = p - 2 * M_PI * ceil((p - M_PI) / (2 * M_PI));
+        double p = r.z[3 * k + 2], w = p - 2 * VMM_PI_D * ceil((p - VMM_PI_D) / (2 * VMM_PI_D));
         nwrap += w != p;
         r.z[3 * k + 2] = w;
     }

@@ -94,7 +94,7 @@ static void test_all_files(void **state)
             if (fabs(VMM_RUN_AT(&run, i, cphi)) > max_phi) max_phi = fabs(VMM_RUN_AT(&run, i, cphi));
             assert_true(VMM_RUN_AT(&run, i, cth) > 20 && VMM_RUN_AT(&run, i, cth) < 80);  /* N */
             assert_close(VMM_RUN_AT(&run, i, crev), 10.23, 0, 0.05);                         /* 1/s */
-            assert_true(fabs(VMM_RUN_AT(&run, i, cd)) <= 36 * M_PI / 180);                  /* rad */
+            assert_true(fabs(VMM_RUN_AT(&run, i, cd)) <= 36 * VMM_PI_D / 180);                  /* rad */
         }
         s_rr = sqrt(s_rr / (double)(n - 2));
         s_dd = sqrt(s_dd / (double)(n - 2));
@@ -107,8 +107,8 @@ static void test_all_files(void **state)
         assert_true(s_xd < 0.002);
         /* psi is in radians: a zigzag of at most 35 deg rudder stays within +-0.6 rad but turns
            more than 1 deg; phi (roll) is well below 2 deg */
-        assert_true(max_psi < 0.6 && max_psi > 1.0 * M_PI / 180);
-        assert_true(max_phi < 2.0 * M_PI / 180);
+        assert_true(max_psi < 0.6 && max_psi > 1.0 * VMM_PI_D / 180);
+        assert_true(max_phi < 2.0 * VMM_PI_D / 180);
         /* delta > 0 turns to port (method sec. 1): delta and yaw acceleration anti-correlated */
         assert_true(sdd < 0);
         /* the ship heels outward in a turn: phi against u*r negative */
@@ -163,16 +163,16 @@ static void test_parse_small(void **state)
     assert_int_equal(run.n, 2);
     assert_int_equal(vmm_run_line(&run, 1), 6);
     /* independent: the numbers typed above, converted by hand */
-    assert_close(VMM_RUN_AT(&run, 0, vmm_run_col(&run, "psi")), 0.043137920 * M_PI / 180, 1e-15, 0);
-    assert_close(VMM_RUN_AT(&run, 1, vmm_run_col(&run, "r")), 0.0375 * M_PI / 180, 1e-15, 0);
-    assert_close(VMM_RUN_AT(&run, 1, vmm_run_col(&run, "phi")), -0.0059 * M_PI / 180, 1e-15, 0);
-    assert_close(VMM_RUN_AT(&run, 1, vmm_run_col(&run, "delta")), -0.0122 * M_PI / 180, 1e-15, 0);
+    assert_close(VMM_RUN_AT(&run, 0, vmm_run_col(&run, "psi")), 0.043137920 * VMM_PI_D / 180, 1e-15, 0);
+    assert_close(VMM_RUN_AT(&run, 1, vmm_run_col(&run, "r")), 0.0375 * VMM_PI_D / 180, 1e-15, 0);
+    assert_close(VMM_RUN_AT(&run, 1, vmm_run_col(&run, "phi")), -0.0059 * VMM_PI_D / 180, 1e-15, 0);
+    assert_close(VMM_RUN_AT(&run, 1, vmm_run_col(&run, "delta")), -0.0122 * VMM_PI_D / 180, 1e-15, 0);
     assert_close(VMM_RUN_AT(&run, 1, vmm_run_col(&run, "thrust")), 40.81, 1e-15, 0);
     assert_close(VMM_RUN_AT(&run, 1, vmm_run_col(&run, "rev")), 10.2295, 1e-15, 0);
     assert_close(VMM_RUN_AT(&run, 1, vmm_run_col(&run, "torque")), 1.01, 1e-15, 0);
     assert_close(VMM_RUN_AT(&run, 1, vmm_run_col(&run, "x0_dot")), 1.1781, 1e-15, 0);
     {
-        double psi = 0.043510710 * M_PI / 180;
+        double psi = 0.043510710 * VMM_PI_D / 180;
         assert_close(VMM_RUN_AT(&run, 1, vmm_run_col(&run, "u")), 1.1781 * cos(psi) + 0.00078 * sin(psi), 1e-14, 0);
         assert_close(VMM_RUN_AT(&run, 1, vmm_run_col(&run, "v")), -1.1781 * sin(psi) + 0.00078 * cos(psi), 1e-12, 1e-16);
     }

@@ -117,8 +117,8 @@ static void feed_manoeuvre(vmm_invdyn_reg *acc, const vmm_system *s, double rudd
 {
     vmm_real x[6] = {0, 0, 0, 0.96177, 0, 0}, xd[6];
     vmm_controls c = {0, thrust, 0};
-    double h = 0.05, t, cmd = rudder_deg * M_PI / 180, rate = 2.32 * sqrt(41.2) * M_PI / 180;
-    double trig = trigger_deg * M_PI / 180;
+    double h = 0.05, t, cmd = rudder_deg * VMM_PI_D / 180, rate = 2.32 * sqrt(41.2) * VMM_PI_D / 180;
+    double trig = trigger_deg * VMM_PI_D / 180;
     (void)T;
     for (t = 0; t < duration; t += h) {
         double dd = cmd - c.delta;

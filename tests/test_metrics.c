@@ -7,7 +7,7 @@
 #include "testutil.h"
 #include "vmm/host/metrics.h"
 
-#define DEG (M_PI / 180.0)
+#define DEG (VMM_PI_D / 180.0)
 
 static void add_cols(vmm_run *r, const char *const *names)
 {
@@ -62,8 +62,8 @@ static void test_turning_circle_track(void **st)
             assert_close(m.advance, R, 0, 1e-5);
             assert_close(m.transfer, R, 0, 1e-5);
             assert_close(m.tactical_diameter, 2 * R, 0, 1e-5);
-            assert_close(m.t90, R * M_PI / 2 / U, 0, 1e-6);
-            assert_close(m.t180, R * M_PI / U, 0, 1e-6);
+            assert_close(m.t90, R * VMM_PI_D / 2 / U, 0, 1e-6);
+            assert_close(m.t180, R * VMM_PI_D / U, 0, 1e-6);
             vmm_run_free(&r);
         }
     /* execute time inside the straight part: advance grows by the extra straight run */
@@ -111,7 +111,7 @@ static void sine_track(vmm_run *r, double psi0, int s, double A1, double A2, dou
     add_cols(r, cols);
     for (k = 0; k <= n; k++) {
         double t = (double)k * dt, row[2];
-        double Am = w * t < M_PI ? A1 : A2;
+        double Am = w * t < VMM_PI_D ? A1 : A2;
         row[0] = t;
         row[1] = psi0 - s * Am * sin(w * t);
         assert_int_equal(vmm_run_append(r, row), 0);

@@ -270,7 +270,7 @@ static void test_rts_errors(void **state)
     VMM_STATE_AT(xp, 1)[VMM_PSI] = -3.1;
     assert_int_equal(vmm_rts_smooth(xs, Ps, &kf, xf, Pf, xp, Pp, A, 2), VMM_OK);
     /* G = Pf A^T Pp^-1 = 1/2 I; dx_psi = wrap(3.1 - -3.1) = 6.2 - 2 pi */
-    assert_close(xs[2], 0.5 * (6.2 - 2 * M_PI), VMM_TOL(1e-12, 1e-4), 0);
+    assert_close(xs[2], 0.5 * (6.2 - 2 * VMM_PI_D), VMM_TOL(1e-12, 1e-4), 0);
     assert_close(Ps[0], 1 + 0.25 * (1 - 2), VMM_TOL(1e-12, 1e-6), 0);
     /* n == 1: copies */
     assert_int_equal(vmm_rts_smooth(xs, Ps, &kf, VMM_STATE_AT(xf, 1), VMM_COV_AT(Pf, 1), NULL, NULL, NULL, 1),

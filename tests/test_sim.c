@@ -169,7 +169,7 @@ static void run_analytic(vmm_sim_integrator integ, vmm_sim_lmm lmm, double tol_x
         assert_int_equal(a.nout, 51);
         /* u = 0 at t = n pi / W, n = 1 .. 3 (t < 5) */
         assert_int_equal(a.n_u0, 3);
-        for (k = 0; k < 3; k++) assert_close(a.t_u0[k], (k + 1) * M_PI / W, 0, tol_t);
+        for (k = 0; k < 3; k++) assert_close(a.t_u0[k], (k + 1) * VMM_PI_D / W, 0, tol_t);
     }
     assert_true(st.restarts >= 1);   /* the breakpoint at T1 */
 }
@@ -288,7 +288,7 @@ static void test_turning_track_metrics(void **s)
     assert_close(VMM_RUN_AT(&track, 100, 7), 14.9 * DEG, VMM_TOL(1e-9, 1e-6), 0);
     assert_close(VMM_RUN_AT(&track, 300, 7), 35 * DEG, VMM_TOL(1e-12, 1e-6), 0);
     /* the default run ends at a 360 deg heading change */
-    assert_close(fabs(VMM_RUN_AT(&track, track.n - 1, 3)), 2 * M_PI, VMM_TOL(1e-9, 1e-6), 0);
+    assert_close(fabs(VMM_RUN_AT(&track, track.n - 1, 3)), 2 * VMM_PI_D, VMM_TOL(1e-9, 1e-6), 0);
     vmm_metrics_clear(&tr);
     assert_int_equal(vmm_turning_metrics_track(&tr, &track, 0.0, &err), 0);
     assert_close(tr.advance, ev.advance, 0, 1e-4);

@@ -67,8 +67,8 @@ static inline int zz_sim(zz_run *r, const vmm_system *sys, const zz_opts *o)
     trng g = {o->seed * 2654435761ULL + 88172645463325252ULL, 0, 0};
     vmm_real x[6] = {0, 0, 0, 0, 0, 0};
     double delta = 0, target = 0, t = 0;
-    const double rate = (double)sys->ship.rudder_rate * M_PI / 180.0;
-    const double dmax = o->rudder * M_PI / 180.0, trig = o->trigger * M_PI / 180.0;
+    const double rate = (double)sys->ship.rudder_rate * VMM_PI_D / 180.0;
+    const double dmax = o->rudder * VMM_PI_D / 180.0, trig = o->trigger * VMM_PI_D / 180.0;
     x[3] = sys->ship.speed;
     memset(r, 0, sizeof *r);
     r->t = malloc(cap * sizeof *r->t);
@@ -96,7 +96,7 @@ static inline int zz_sim(zz_run *r, const vmm_system *sys, const zz_opts *o)
         for (i = 0; i < 3; i++) r->acct[3 * k + i] = xd[3 + i];
         r->z[3 * k + 0] = x[0] + o->sig_pos * trng_normal(&g);
         r->z[3 * k + 1] = x[1] + o->sig_pos * trng_normal(&g);
-        r->z[3 * k + 2] = x[2] + o->sig_psi_deg * M_PI / 180.0 * trng_normal(&g);
+        r->z[3 * k + 2] = x[2] + o->sig_psi_deg * VMM_PI_D / 180.0 * trng_normal(&g);
         if (o->drop > 0 && trng_uniform(&g) < o->drop) r->z[3 * k] = r->z[3 * k + 1] = r->z[3 * k + 2] = NAN;
         if (o->drop_elem > 0)
             for (i = 0; i < 3; i++)

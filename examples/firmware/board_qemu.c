@@ -58,9 +58,9 @@ int board_report(unsigned long seconds, const vmm_real *x_filt, const vmm_real *
     if (seconds >= FW_QEMU_SECONDS) {
         /* measurement noise sigma_pos 0.0167 m, sigma_psi 0.167 deg: the filter must do better
            than 3 sigma of a single measurement at every second after settling. */
-        failed = worst_pos > 0.05 || worst_psi > 3.0 * 0.167 * 3.14159265358979 / 180.0;
+        failed = worst_pos > 0.05 || worst_psi > 3.0 * 0.167 * VMM_PI_D / 180.0;
         qsys_puts("firmware: worst |err_pos| "); qsys_putfix(worst_pos, 4);
-        qsys_puts(" m, worst |err_psi| "); qsys_putfix(worst_psi * 180.0 / 3.14159265358979, 3);
+        qsys_puts(" m, worst |err_psi| "); qsys_putfix(worst_psi * 180.0 / VMM_PI_D, 3);
         qsys_puts(failed ? " deg: FAIL\n" : " deg: ok\n");
         return 1;
     }

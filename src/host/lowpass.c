@@ -38,7 +38,7 @@ int vmm_lowpass_filtfilt(double *y, size_t n, double fs, double fc)
     size_t pad, m, i;
     if (n == 0) return 0;
     if (!(fc > 0) || !(fs > 0) || !(fc < 0.5 * fs)) return -1;
-    K = tan(M_PI * fc / fs);
+    K = tan(VMM_PI_D * fc / fs);
     b = K / (1 + K);
     a = (K - 1) / (K + 1);
     pad = (size_t)(3.0 * fs / fc);
@@ -117,7 +117,7 @@ int vmm_lowpass_run(vmm_filter_result *res, const double *t, const double *z, si
         if (j == 2) /* unwrap */
             for (i = 1; i < n; i++) {
                 double dd = col[i] - col[i - 1];
-                col[i] = col[i - 1] + (dd - 2 * M_PI * floor((dd + M_PI) / (2 * M_PI)));
+                col[i] = col[i - 1] + (dd - 2 * VMM_PI_D * floor((dd + VMM_PI_D) / (2 * VMM_PI_D)));
             }
         if (vmm_lowpass_filtfilt(col, n, fs, fc)) goto nomem;
         for (i = 0; i < n; i++) VMM_STATE_AT(w, i)[j] = col[i];

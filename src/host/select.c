@@ -38,13 +38,13 @@ static void measure(run_size *s, const vmm_run *run)
             double dp = VMM_RUN_AT(run, i + k, jp) - VMM_RUN_AT(run, i - k, jp);
             double psi = VMM_RUN_AT(run, i, jp), r, beta;
             if (!(t1 > t0) || !isfinite(dx + dy + dp)) continue;
-            while (dp > M_PI) dp -= 2 * M_PI;
-            while (dp < -M_PI) dp += 2 * M_PI;
+            while (dp > VMM_PI_D) dp -= 2 * VMM_PI_D;
+            while (dp < -VMM_PI_D) dp += 2 * VMM_PI_D;
             r = fabs(dp / (t1 - t0));
             beta = atan2(dy, dx) - psi;
             beta = fabs(atan2(sin(beta), cos(beta)));
             if (r > s->r) s->r = r;
-            if (beta > s->beta && beta < M_PI / 2) s->beta = beta;
+            if (beta > s->beta && beta < VMM_PI_D / 2) s->beta = beta;
         }
     }
 }
@@ -238,7 +238,7 @@ int vmm_select(const vmm_ship *ship, const vmm_run *const *runs, const char *con
     fprintf(f, "# runs by size (max |delta| deg, max |r| deg/s, max |beta| deg, score)\n");
     for (i = 0; i < nruns; i++)
         fprintf(f, "%-10s %-40s %7.2f %7.3f %7.2f %6.3f\n", i < ntr ? "train" : i < ntr + nva ? "validation" : "test",
-                names[sz[i].idx], sz[i].delta * 180 / M_PI, sz[i].r * 180 / M_PI, sz[i].beta * 180 / M_PI, sz[i].score);
+                names[sz[i].idx], sz[i].delta * 180 / VMM_PI_D, sz[i].r * 180 / VMM_PI_D, sz[i].beta * 180 / VMM_PI_D, sz[i].score);
     for (i = 0; i < ntr; i++) {
         sub[i] = runs[train[i]];
         subn[i] = names[train[i]];
