@@ -4,23 +4,24 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include <errno.h>
-#include <lcm/eventlog.h>
-
 #include "cmds.h"
 #include "vmm/lcm_codec.h"
 #include "vmm/host/bridge.h"
+#include "vmm/host/lcmlog.h"
 #include "vmm/host/run.h"
 
 const char vmm_help_lcm_dump[] =
     "vmm lcm-dump LOG --out OUT.csv [--predictions PRED.csv] [--state-channel C]\n"
-    "             [--pred-channel C]\n"
+    "             [--pred-channel C] [--skip-corrupt]\n"
     "    writes the vmm.filtered_state_t messages of an LCM log as a run file: time [s] (utime\n"
     "    / 1e6), x0 y0 psi u v r, the controls delta thrust rev, the covariance diagonal\n"
     "    P_x0 .. P_r, the innovations nu_x0 nu_y0 nu_psi, nis, status and the counters; with\n"
     "    --predictions the vmm.prediction_t messages, one row per point: start [s], ahead [s],\n"
     "    t = start + ahead [s], x0 y0 psi, status. Channels default VMM_STATE, VMM_PREDICTION;\n"
-    "    messages on them that do not decode are counted and skipped.\n";
+    "    messages on them that do not decode are counted and skipped. Corrupt log events (a\n"
+    "    header that does not fit the file, a bad sync word) are skipped up to the next valid\n"
+    "    event and counted; they make the command fail (exit 1, after writing the outputs)\n"
+    "    unless --skip-corrupt is given.\n";
 
 static const char *state_cols[] = {
     "time", "x0", "y0", "psi", "u", "v", "r", "delta", "thrust", "rev",
@@ -44,16 +45,17 @@ int vmm_cmd_lcm_dump(int argc, char **argv)
     const char *ch_state = VMM_BRIDGE_CH_STATE, *ch_pred = VMM_BRIDGE_CH_PRED;
     vmm_run rs, rp;
     vmm_err err;
-    lcm_eventlog_t *log;
-    lcm_eventlog_event_t *ev;
+    vmm_lcmlog log;
+    vmm_lcmlog_event ev;
     unsigned long nstate = 0, npred = 0, nbad = 0, nother = 0;
-    int i, rc = 0;
+    int i, rc = 0, r, skip_corrupt = 0;
 
     for (i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--out") && i + 1 < argc) out = argv[++i];
         else if (!strcmp(argv[i], "--predictions") && i + 1 < argc) pred_out = argv[++i];
         else if (!strcmp(argv[i], "--state-channel") && i + 1 < argc) ch_state = argv[++i];
         else if (!strcmp(argv[i], "--pred-channel") && i + 1 < argc) ch_pred = argv[++i];
+        else if (!strcmp(argv[i], "--skip-corrupt")) skip_corrupt = 1;
         else if (argv[i][0] != '-' && !log_path) log_path = argv[i];
         else {
             fprintf(stderr, "vmm lcm-dump: unknown or incomplete option '%s'\nusage: %s", argv[i],
@@ -65,9 +67,8 @@ int vmm_cmd_lcm_dump(int argc, char **argv)
         fprintf(stderr, "vmm lcm-dump: LOG and --out are required\nusage: %s", vmm_help_lcm_dump);
         return 2;
     }
-    log = lcm_eventlog_create(log_path, "r");
-    if (!log) {
-        fprintf(stderr, "vmm lcm-dump: %s: cannot open the log\n", log_path);
+    if (vmm_lcmlog_open(&log, log_path, &err)) {
+        fprintf(stderr, "vmm lcm-dump: %s\n", err.msg);
         return 1;
     }
     vmm_run_init(&rs);
@@ -77,10 +78,10 @@ int vmm_cmd_lcm_dump(int argc, char **argv)
         rc = 1;
         goto done;
     }
-    while ((ev = lcm_eventlog_read_next_event(log)) != NULL) {
-        const unsigned char *d = (const unsigned char *)ev->data;
-        size_t len = (size_t)ev->datalen;
-        if (!strcmp(ev->channel, ch_state)) {
+    while ((r = vmm_lcmlog_next(&log, &ev, &err)) > 0) {
+        const unsigned char *d = ev.data;
+        size_t len = ev.datalen;
+        if (!strcmp(ev.channel, ch_state)) {
             vmm_lcm_filtered_state s;
             if (vmm_lcm_filtered_state_decode(&s, d, len) != VMM_OK) {
                 nbad++;
@@ -103,7 +104,7 @@ int vmm_cmd_lcm_dump(int argc, char **argv)
                 if (vmm_run_append(&rs, row)) rc = 1;
                 nstate++;
             }
-        } else if (pred_out && !strcmp(ev->channel, ch_pred)) {
+        } else if (pred_out && !strcmp(ev.channel, ch_pred)) {
             static vmm_lcm_prediction p;
             if (vmm_lcm_prediction_decode(&p, d, len) != VMM_OK) {
                 nbad++;
@@ -125,14 +126,19 @@ int vmm_cmd_lcm_dump(int argc, char **argv)
         } else {
             nother++;
         }
-        lcm_eventlog_free_event(ev);
         if (rc) {
             fprintf(stderr, "vmm lcm-dump: out of memory\n");
             goto done;
         }
     }
-    if (ferror(log->f)) {
-        fprintf(stderr, "vmm lcm-dump: %s: read error: %s\n", log_path, strerror(errno));
+    if (r < 0) {
+        fprintf(stderr, "vmm lcm-dump: %s\n", err.msg);
+        rc = 1;
+        goto done;
+    }
+    if (nstate + npred + nbad + nother == 0 && log.skipped_events) {
+        fprintf(stderr, "vmm lcm-dump: %s: no valid LCM event; corrupt from byte %lld (%s), "
+                "%lld bytes skipped\n", log_path, log.first_skip, log.first_why, log.skipped_bytes);
         rc = 1;
         goto done;
     }
@@ -147,8 +153,20 @@ int vmm_cmd_lcm_dump(int argc, char **argv)
         goto done;
     }
     printf("states %lu\npredictions %lu\nundecodable %lu\nother %lu\n", nstate, npred, nbad, nother);
+    if (log.skipped_events) {
+        printf("corrupt %lu\nskipped_bytes %lld\n", log.skipped_events, log.skipped_bytes);
+        fprintf(stderr, "vmm lcm-dump: %s: %lu corrupt stretch(es) of %lld bytes in all skipped, "
+                "the first at byte %lld (%s); %lu valid events read%s\n", log_path,
+                log.skipped_events, log.skipped_bytes, log.first_skip, log.first_why, log.events,
+                skip_corrupt ? "" : "; --skip-corrupt accepts this");
+        if (!skip_corrupt) rc = 1;
+    }
+    if (fflush(stdout) || ferror(stdout)) {
+        fprintf(stderr, "vmm lcm-dump: cannot write the counts to stdout\n");
+        rc = 1;
+    }
 done:
-    lcm_eventlog_destroy(log);
+    vmm_lcmlog_close(&log, NULL);
     vmm_run_free(&rs);
     vmm_run_free(&rp);
     return rc;

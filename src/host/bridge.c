@@ -30,6 +30,9 @@ struct vmm_bridge {
     int have_last;
     int64_t last_utime;          /* last processed (not dropped) message */
     int64_t last_update_utime;   /* last accepted update */
+    int64_t max_jump_us;         /* opt.max_jump [us] */
+    int64_t jump_utime;          /* utime of the last rejected jump */
+    int njump;                   /* consecutive rejected jumps agreeing on a new time base */
     vmm_controls c_last;         /* controls of the last processed message */
     vmm_controls c_hold;         /* last valid value of each control */
     double h;                    /* nominal filter step [s] */
@@ -51,6 +54,8 @@ void vmm_bridge_options_default(vmm_bridge_options *o)
     o->pred_h = 0.05;
     o->max_gap = 5.0;
     o->gap_factor = 1.5;
+    o->max_jump = 60.0;
+    o->jump_confirm = 3;
     o->verbose = 1;
     vmm_filter_settings_default(&o->filter);
 }
@@ -84,7 +89,8 @@ int vmm_bridge_option(vmm_bridge_options *o, int argc, char **argv, int *i, vmm_
     const char *a = argv[*i], *v = *i + 1 < argc ? argv[*i + 1] : NULL;
     struct { const char *name; double *d; } dd[] = {
         {"--horizon", &o->horizon}, {"--pred-step", &o->pred_step}, {"--pred-h", &o->pred_h},
-        {"--max-gap", &o->max_gap}, {"--gap-factor", &o->gap_factor}, {"--q-u", &o->filter.q_u},
+        {"--max-gap", &o->max_gap}, {"--gap-factor", &o->gap_factor},
+        {"--max-jump", &o->max_jump}, {"--q-u", &o->filter.q_u},
         {"--q-v", &o->filter.q_v}, {"--q-r", &o->filter.q_r}, {"--e-pos", &o->filter.e_pos},
         {"--e-psi", &o->filter.e_psi}, {"--h", &o->filter.h}, {"--gate", &o->filter.gate}};
     size_t k;
@@ -94,8 +100,10 @@ int vmm_bridge_option(vmm_bridge_options *o, int argc, char **argv, int *i, vmm_
             (*i)++;
             return 1;
         }
-    if (!strcmp(a, "--pred-every") || !strcmp(a, "--n-init")) {
-        if (parse_int(a[2] == 'p' ? &o->pred_every : &o->filter.n_init, a, v, err)) return -1;
+    if (!strcmp(a, "--pred-every") || !strcmp(a, "--n-init") || !strcmp(a, "--jump-confirm")) {
+        if (parse_int(a[2] == 'p' ? &o->pred_every : a[2] == 'n' ? &o->filter.n_init
+                                                                   : &o->jump_confirm, a, v, err))
+            return -1;
         (*i)++;
         return 1;
     }
@@ -108,6 +116,7 @@ int vmm_bridge_option(vmm_bridge_options *o, int argc, char **argv, int *i, vmm_
         return 1;
     }
     if (!strcmp(a, "--quiet")) { o->verbose = 0; return 1; }
+    if (!strcmp(a, "--skip-corrupt")) { o->skip_corrupt = 1; return 1; }
     if (!strcmp(a, "--rk4")) { o->filter.rk4 = 1; return 1; }
     if (!strcmp(a, "--p0")) {
         if (v && !strcmp(v, "method")) o->filter.p0 = VMM_P0_METHOD;
@@ -136,6 +145,11 @@ static int check_options(const vmm_bridge_options *o, vmm_err *err)
                            VMM_BRIDGE_INIT_MAX / 2);
     if (!(o->max_gap > 0)) return vmm_err_set(err, "option --max-gap: must be > 0");
     if (!(o->gap_factor >= 1)) return vmm_err_set(err, "option --gap-factor: must be >= 1");
+    if (!(o->max_jump > 0 && o->max_jump <= 1e9))
+        return vmm_err_set(err, "option --max-jump: must be in (0, 1e9] s");
+    if (o->jump_confirm < 2 || o->jump_confirm > 1000000)
+        return vmm_err_set(err, "option --jump-confirm: %d outside 2..1000000 (one message "
+                           "never sets a new time base)", o->jump_confirm);
     if (o->pred_every) {
         if (!(o->horizon > 0)) return vmm_err_set(err, "option --horizon: must be > 0");
         if (!(o->pred_step > 0)) return vmm_err_set(err, "option --pred-step: must be > 0");
@@ -167,6 +181,7 @@ vmm_bridge *vmm_bridge_new(const vmm_system *sys, const vmm_bridge_options *opt,
     b->opt = *opt;
     b->emit = emit;
     b->user = user;
+    b->max_jump_us = (int64_t)(opt->max_jump * 1e6);
     return b;
 }
 
@@ -179,10 +194,10 @@ void vmm_bridge_print_summary(FILE *f, const vmm_bridge *b)
     const vmm_bridge_counts *n = &b->n;
     fprintf(f, "received %lu\nundecodable %lu\ndropped %lu\nmasked %lu\naccepted %lu\n"
                "rejected %lu\npredict_only %lu\ngaps %lu\nreinit %lu\nerrors %lu\n"
-               "states %lu\npredictions %lu\npublish_failed %lu\n",
+               "states %lu\npredictions %lu\npublish_failed %lu\ntime_rejected %lu\nrebased %lu\n",
             n->received, n->undecodable, n->dropped, n->masked, n->accepted, n->rejected,
             n->predict_only, n->gaps, n->reinit, n->errors, n->states, n->predictions,
-            n->publish_failed);
+            n->publish_failed, n->time_rejected, n->rebased);
 }
 
 /* ---- output ---- */
@@ -396,21 +411,75 @@ static void restart(vmm_bridge *b, const sample *s, const char *why, double gap)
     b->nbuf = b->nfull = 0;
 }
 
+int vmm_utime_diff(int64_t *d, int64_t a, int64_t b)
+{
+    if (b > 0 && a < INT64_MIN + b) {
+        *d = INT64_MIN;
+        return -1;
+    }
+    if (b < 0 && a > INT64_MAX + b) {
+        *d = INT64_MAX;
+        return -1;
+    }
+    *d = a - b;
+    return 0;
+}
+
+/* s is an implausible jump from the last utime: rejected, unless it is the jump_confirm-th
+ * consecutive one on the same new time base. 1: re-initialised on s's time base (s is then
+ * processed as a first message), 0: rejected. */
+static int time_jump(vmm_bridge *b, const sample *s, int64_t d)
+{
+    int64_t e;
+    if (b->njump > 0 && !vmm_utime_diff(&e, s->utime, b->jump_utime) && e > 0
+        && e <= b->max_jump_us)
+        b->njump++;
+    else
+        b->njump = 1;
+    b->jump_utime = s->utime;
+    if (b->njump < b->opt.jump_confirm) {
+        b->n.time_rejected++;
+        return 0;
+    }
+    b->n.rebased++;
+    if (b->opt.verbose)
+        fprintf(stderr, "bridge: utime %lld: %d consecutive messages %s %.6g s from the last "
+                "utime %lld (max jump %g s): re-initialising on the new time base\n",
+                (long long)s->utime, b->njump, d > 0 ? "jumped" : "went back",
+                fabs((double)d / 1e6), (long long)b->last_utime, b->opt.max_jump);
+    b->running = 0;
+    b->nbuf = b->nfull = 0;
+    b->have_last = 0;
+    b->njump = 0;
+    return 1;
+}
+
 static int process(vmm_bridge *b, const sample *s)
 {
-    double dt;
+    double dt = 0.0;
+    int64_t d = 0, since_us;
     int updated;
     int32_t status;
-    if (b->have_last && s->utime <= b->last_utime) {
+    if (b->have_last) {
+        if (vmm_utime_diff(&d, s->utime, b->last_utime) || d > b->max_jump_us
+            || d < -b->max_jump_us) {
+            if (!time_jump(b, s, d)) return 0;
+            d = 0;
+        } else {
+            b->njump = 0;
+        }
+    }
+    if (b->have_last && d <= 0) {
         b->n.dropped++;
         return 0;
     }
-    dt = b->have_last ? (double)(s->utime - b->last_utime) / 1e6 : 0.0;
+    if (b->have_last) dt = (double)d / 1e6;
     b->have_last = 1;
     if (b->running) {
-        double since = (double)(s->utime - b->last_update_utime) / 1e6;
+        int ovf = vmm_utime_diff(&since_us, s->utime, b->last_update_utime);
+        double since = (double)since_us / 1e6;
         if (dt > b->opt.max_gap) restart(b, s, "gap", dt);
-        else if (since > b->opt.max_gap) restart(b, s, "no update for a time", since);
+        else if (ovf || since > b->opt.max_gap) restart(b, s, "no update for a time", since);
     }
     if (!b->running) {
         /* buffering: a gap inside the buffer restarts it */

@@ -90,12 +90,15 @@ static long long find_sync(vmm_lcmlog *l, long long from)
     return l->size;
 }
 
-/* Marks [from, to) as skipped (to = the next candidate event). */
-static void skip(vmm_lcmlog *l, long long from, long long to, int *in_skip)
+/* Marks [from, to) as skipped (to = the next candidate event); why: what was wrong at from. */
+static void skip(vmm_lcmlog *l, long long from, long long to, int *in_skip, const char *why)
 {
     if (!*in_skip) {
         l->skipped_events++;
-        if (l->first_skip < 0) l->first_skip = from;
+        if (l->first_skip < 0) {
+            l->first_skip = from;
+            snprintf(l->first_why, sizeof l->first_why, "%s", why);
+        }
         *in_skip = 1;
     }
     l->skipped_bytes += to - from;
@@ -110,10 +113,11 @@ int vmm_lcmlog_next(vmm_lcmlog *l, vmm_lcmlog_event *ev, vmm_err *err)
         unsigned char h[VMM_LCMLOG_HEADER], s4[4];
         long long left = l->size - l->pos, next, end;
         int32_t chlen, datalen;
+        char why[160];
         int ok;
         if (left <= 0) return 0;
         if (left < VMM_LCMLOG_HEADER) { /* a truncated last event */
-            skip(l, l->pos, l->size, &in_skip);
+            skip(l, l->pos, l->size, &in_skip, "truncated event header");
             return 0;
         }
         if (read_at(l, l->pos, h, sizeof h))
@@ -124,6 +128,17 @@ int vmm_lcmlog_next(vmm_lcmlog *l, vmm_lcmlog_event *ev, vmm_err *err)
         ok = get32(h) == VMM_LCMLOG_SYNC && chlen >= 1 && chlen <= VMM_LCMLOG_CHANNEL_MAX
              && datalen >= 0 && datalen <= VMM_LCMLOG_DATA_MAX
              && (long long)VMM_LCMLOG_HEADER + chlen + datalen <= left;
+        if (get32(h) != VMM_LCMLOG_SYNC)
+            snprintf(why, sizeof why, "no sync word");
+        else if (chlen < 1 || chlen > VMM_LCMLOG_CHANNEL_MAX)
+            snprintf(why, sizeof why, "channel length %ld outside 1..%d", (long)chlen,
+                     VMM_LCMLOG_CHANNEL_MAX);
+        else if (datalen < 0 || datalen > VMM_LCMLOG_DATA_MAX)
+            snprintf(why, sizeof why, "data length %ld outside 0..%ld", (long)datalen,
+                     (long)VMM_LCMLOG_DATA_MAX);
+        else if (!ok)
+            snprintf(why, sizeof why, "event of %lld bytes but %lld left in the file",
+                     (long long)VMM_LCMLOG_HEADER + chlen + datalen, left);
         end = l->pos + VMM_LCMLOG_HEADER + (ok ? (long long)chlen + datalen : 0);
         if (ok) {
             if ((size_t)datalen > l->cap) {
@@ -139,11 +154,15 @@ int vmm_lcmlog_next(vmm_lcmlog *l, vmm_lcmlog_event *ev, vmm_err *err)
                                    ferror(l->f) ? strerror(errno) : "the file shrank");
             l->channel[chlen] = 0;
             ok = memchr(l->channel, 0, (size_t)chlen) == NULL;
+            if (!ok) snprintf(why, sizeof why, "NUL byte in the channel name");
             /* the next event must start right after this one */
             if (ok && l->size - end >= 4) {
                 if (fread(s4, 1, 4, l->f) != 4)
                     return vmm_err_set(err, "%s: read error at byte %lld", l->name, end);
                 ok = get32(s4) == VMM_LCMLOG_SYNC;
+                if (!ok)
+                    snprintf(why, sizeof why, "event of %lld bytes not followed by a sync word",
+                             end - l->pos);
             }
         }
         if (ok) {
@@ -159,7 +178,7 @@ int vmm_lcmlog_next(vmm_lcmlog *l, vmm_lcmlog_event *ev, vmm_err *err)
         }
         next = find_sync(l, l->pos + 1);
         if (next < 0) return vmm_err_set(err, "%s: read error after byte %lld", l->name, l->pos);
-        skip(l, l->pos, next, &in_skip);
+        skip(l, l->pos, next, &in_skip, why);
     }
 }
 

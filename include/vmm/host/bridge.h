@@ -4,7 +4,13 @@
  *
  * Per measurement message, in arrival order, single-threaded:
  *   - undecodable bytes (wrong size or fingerprint): counted, ignored;
- *   - utime <= the last processed utime (duplicate or backwards): dropped, counted;
+ *   - time: all utime arithmetic is overflow-checked (vmm_utime_diff). A utime more than
+ *     max_jump [s] (default 60) after or before the last processed one is an implausible jump:
+ *     rejected and counted (time_rejected), never adopted as the new time base; only when
+ *     jump_confirm (default 3) consecutive messages agree on a new time base (each within
+ *     max_jump after the previous rejected one) does the bridge re-initialise on it (rebased,
+ *     one line on stderr) with the last of them;
+ *   - otherwise utime <= the last processed utime (duplicate or backwards): dropped, counted;
  *   - a field is masked when its valid bit is clear or its value is not finite; a masked
  *     control holds its last valid value (0 before any), masked positions are left out of the
  *     update (vmm_ekf_update's mask);
@@ -50,6 +56,10 @@ typedef struct vmm_bridge_options {
     double pred_h;         /* RK4 step of the prediction [s], default 0.05 (divides pred_step) */
     double max_gap;        /* [s], default 5 */
     double gap_factor;     /* dt > gap_factor * h is a gap [default 1.5] */
+    double max_jump;       /* [s], default 60: a larger jump of utime (either way) is rejected */
+    int jump_confirm;      /* consecutive messages on a new time base that re-initialise [3] */
+    int skip_corrupt;      /* `vmm bridge`: corrupt log events and rejected utimes are not an
+                              error (exit 0); the library only stores it (default 0) */
     int verbose;           /* 1: a line per re-initialisation on stderr (default 1) */
     /* the filter settings of `vmm filter` (vmm/host/filter.h), used the same way: Q, R, P0 by
        vmm_filter_covariances, the initial state by vmm_filter_initial_state over the buffered
@@ -72,6 +82,8 @@ typedef struct vmm_bridge_counts {
     unsigned long states;        /* filtered states published */
     unsigned long predictions;   /* predictions published */
     unsigned long publish_failed;/* lcm_publish (or emit) failures */
+    unsigned long time_rejected; /* implausible utime jumps rejected */
+    unsigned long rebased;       /* re-initialisations on a new time base */
 } vmm_bridge_counts;
 
 /* Where encoded output goes: (channel, bytes). Returns 0 on success. */
@@ -85,7 +97,8 @@ void vmm_bridge_options_default(vmm_bridge_options *opt);
 /* Parses one bridge option at argv[*i] (advancing *i past its value): 1 if consumed, 0 if not
  * a bridge option, -1 on a bad value (err says which). Options: --channel C (measurements),
  * --state-channel C, --pred-channel C, --pred-every K, --horizon T, --pred-step S, --pred-h H,
- * --max-gap S, --gap-factor F, --quiet, and the filter options of `vmm filter`: --settings FILE
+ * --max-gap S, --gap-factor F, --max-jump S, --jump-confirm K, --skip-corrupt, --quiet, and the
+ * filter options of `vmm filter`: --settings FILE
  * (read when met: later options override it) --q-u --q-v --q-r --e-pos --e-psi --h --gate --rk4
  * --n-init --p0 method|data. */
 int vmm_bridge_option(vmm_bridge_options *opt, int argc, char **argv, int *i, vmm_err *err);
@@ -99,6 +112,9 @@ int vmm_bridge_option(vmm_bridge_options *opt, int argc, char **argv, int *i, vm
     "    --pred-h H         RK4 step of the prediction [s] (0.05)\n" \
     "    --max-gap S        re-initialise after a gap longer than S [s] (5)\n" \
     "    --gap-factor F     a step longer than F*h is sub-stepped as a gap (1.5)\n" \
+    "    --max-jump S       a utime more than S [s] after or before the last is rejected (60)\n" \
+    "    --jump-confirm K   K consecutive messages on a new time base re-initialise on it (3)\n" \
+    "    --skip-corrupt     corrupt log events and rejected utimes are counted, not an error\n" \
     "    --quiet            no line per re-initialisation\n" \
     "    filter settings, as `vmm filter` (same defaults):\n" \
     "    --settings FILE    filter settings file (name value lines); later options override\n" \
@@ -138,6 +154,10 @@ int vmm_bridge_emit_lcm(void *user, const char *channel, const unsigned char *bu
  * codec) and raises the subscription's queue capacity so a log replays without drops.
  * Returns 0, or -1 with err set. */
 int vmm_bridge_subscribe(vmm_bridge *b, lcm_t *lcm, vmm_err *err);
+
+/* *d = a - b [us] for utimes a, b: 0, or -1 when the difference does not fit an int64 (*d
+ * then INT64_MAX or INT64_MIN, the side of the true value). */
+int vmm_utime_diff(int64_t *d, int64_t a, int64_t b);
 
 /* URL helper: a file:// URL for reading (no mode= or mode=r) without a speed= gets speed=0
  * (as fast as possible). Writes into out[size]; returns 0, -1 if too long. */

@@ -46,6 +46,7 @@ typedef struct vmm_lcmlog {
     unsigned long skipped_events; /* reader: corrupt stretches skipped */
     long long skipped_bytes;    /* reader: bytes in them */
     long long first_skip;       /* reader: offset of the first corrupt byte (-1: none) */
+    char first_why[160];        /* reader: what was wrong there ("" when nothing was) */
     unsigned long write_failed; /* writer: events not written (or not flushed) */
     int64_t next_eventnum;      /* writer */
     char channel[VMM_LCMLOG_CHANNEL_MAX + 1];
