@@ -1,5 +1,6 @@
 /* tools/cmd_lcm_replay.c -- `vmm lcm-replay RUN.csv --lcm-url URL`: a run file as measurements. */
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -9,6 +10,7 @@
 #include "cmds.h"
 #include "vmm/lcm_codec.h"
 #include "vmm/host/bridge.h"
+#include "vmm/host/lcmlog.h"
 #include "vmm/host/run.h"
 
 const char vmm_help_lcm_replay[] =
@@ -16,7 +18,9 @@ const char vmm_help_lcm_replay[] =
     "    publishes every row of a run file as a vmm.measurement_t (utime = round(time * 1e6)\n"
     "    + US), as fast as the provider takes them, e.g. into 'file:///PATH?mode=w'. Columns\n"
     "    x0 y0 psi delta thrust rev: a missing column or an empty/NaN value clears the field's\n"
-    "    valid bit. Channel default VMM_MEASUREMENT; URL default LCM_DEFAULT_URL.\n";
+    "    valid bit. Channel default VMM_MEASUREMENT; URL default LCM_DEFAULT_URL. A file://\n"
+    "    log (mode=w or mode=a) is written by vmm, each event checked; exit 1 when any\n"
+    "    message could not be published or written.\n";
 
 int vmm_cmd_lcm_replay(int argc, char **argv)
 {
@@ -26,8 +30,11 @@ int vmm_cmd_lcm_replay(int argc, char **argv)
     long long utime0 = 0;
     vmm_run run;
     vmm_err err;
-    lcm_t *lcm;
-    int i, ci[6], ct;
+    lcm_t *lcm = NULL;
+    vmm_lcmlog log;
+    char log_path[4096];
+    int i, ci[6], ct, file_out, w = 0, app = 0;
+    double speed;
     size_t k, nfail = 0;
 
     for (i = 1; i < argc; i++) {
@@ -60,8 +67,20 @@ int vmm_cmd_lcm_replay(int argc, char **argv)
     }
     ct = vmm_run_col(&run, "time");
     for (i = 0; i < 6; i++) ci[i] = vmm_run_col(&run, cols[i]);
-    lcm = lcm_create(url);
-    if (!lcm) {
+    file_out = vmm_lcmlog_url(log_path, sizeof log_path, &w, &app, &speed, url);
+    if (file_out < 0 || (file_out && !w)) {
+        fprintf(stderr, "vmm lcm-replay: option --lcm-url: '%s': a file:// URL needs mode=w or "
+                "mode=a and a path\n", url);
+        vmm_run_free(&run);
+        return 2;
+    }
+    if (file_out) {
+        if (vmm_lcmlog_create(&log, log_path, app ? "a" : "w", &err)) {
+            fprintf(stderr, "vmm lcm-replay: %s\n", err.msg);
+            vmm_run_free(&run);
+            return 1;
+        }
+    } else if (!(lcm = lcm_create(url))) {
         fprintf(stderr, "vmm lcm-replay: cannot open the provider '%s'\n", url ? url : "(default)");
         vmm_run_free(&run);
         return 1;
@@ -72,15 +91,19 @@ int vmm_cmd_lcm_replay(int argc, char **argv)
         double v[6];
         size_t len;
         double t = VMM_RUN_AT(&run, k, ct) * 1e6;
+        long long ut;
         memset(&m, 0, sizeof m);
-        if (!(fabs(t) < 9e18)) {
-            fprintf(stderr, "vmm lcm-replay: %s:%zu: column 'time': out of range\n", path,
-                    vmm_run_line(&run, k));
-            lcm_destroy(lcm);
+        ut = fabs(t) < 9e18 ? llround(t) : 0;
+        if (!(fabs(t) < 9e18) || (utime0 > 0 && ut > INT64_MAX - utime0)
+            || (utime0 < 0 && ut < INT64_MIN - utime0)) {
+            fprintf(stderr, "vmm lcm-replay: %s:%zu: column 'time': utime out of range%s\n", path,
+                    vmm_run_line(&run, k), fabs(t) < 9e18 ? " with --utime0" : "");
+            if (file_out) vmm_lcmlog_close(&log, NULL);
+            else lcm_destroy(lcm);
             vmm_run_free(&run);
             return 1;
         }
-        m.utime = (int64_t)llround(t) + utime0;
+        m.utime = (int64_t)(ut + utime0);
         for (i = 0; i < 6; i++) {
             v[i] = ci[i] >= 0 ? VMM_RUN_AT(&run, k, ci[i]) : NAN;
             if (isfinite(v[i])) m.valid = (int8_t)(m.valid | (1 << i));
@@ -91,11 +114,26 @@ int vmm_cmd_lcm_replay(int argc, char **argv)
         m.delta = v[3];
         m.thrust = v[4];
         m.rev = v[5];
-        vmm_lcm_measurement_encode(buf, sizeof buf, &len, &m);
-        if (lcm_publish(lcm, channel, buf, (unsigned)len) < 0) nfail++;
+        if (vmm_lcm_measurement_encode(buf, sizeof buf, &len, &m) != VMM_OK) nfail++;
+        else if (file_out ? vmm_lcmlog_emit(&log, channel, buf, len) != 0
+                          : lcm_publish(lcm, channel, buf, (unsigned)len) < 0)
+            nfail++;
     }
-    lcm_destroy(lcm);
+    if (file_out) {
+        if (vmm_lcmlog_close(&log, &err)) {
+            fprintf(stderr, "vmm lcm-replay: %s\n", err.msg);
+            if (!nfail) nfail = run.n; /* the final flush lost what was buffered */
+        }
+    } else {
+        lcm_destroy(lcm);
+    }
     printf("published %zu\nfailed %zu\n", run.n - nfail, nfail);
+    if (fflush(stdout) || ferror(stdout)) {
+        fprintf(stderr, "vmm lcm-replay: cannot write the counts to stdout\n");
+        nfail += !nfail;
+    }
+    if (nfail) fprintf(stderr, "vmm lcm-replay: %zu of %zu messages could not be published\n",
+                       nfail, run.n);
     vmm_run_free(&run);
     return nfail ? 1 : 0;
 }

@@ -159,10 +159,16 @@ int vmm_lcmlog_next(vmm_lcmlog *l, vmm_lcmlog_event *ev, vmm_err *err)
             if (ok && l->size - end >= 4) {
                 if (fread(s4, 1, 4, l->f) != 4)
                     return vmm_err_set(err, "%s: read error at byte %lld", l->name, end);
-                ok = get32(s4) == VMM_LCMLOG_SYNC;
-                if (!ok)
-                    snprintf(why, sizeof why, "event of %lld bytes not followed by a sync word",
-                             end - l->pos);
+                /* not followed by a sync word: a wrong length if a sync word lies inside the
+                   event (it swallowed the next ones); else the damage is after it */
+                if (get32(s4) != VMM_LCMLOG_SYNC) {
+                    long long in = find_sync(l, l->pos + 1);
+                    if (in < 0) return vmm_err_set(err, "%s: read error after byte %lld", l->name, l->pos);
+                    ok = in >= end;
+                    if (!ok)
+                        snprintf(why, sizeof why, "event of %lld bytes not followed by a sync "
+                                 "word, with one inside it", end - l->pos);
+                }
             }
         }
         if (ok) {
