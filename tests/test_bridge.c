@@ -12,6 +12,7 @@
 
 #include "vmm/host/bridge.h"
 #include "vmm/host/io.h"
+#include "vmm/host/lcmlog.h"
 #include "vmm/host/run.h"
 #include "vmm/rk4.h"
 
@@ -687,6 +688,394 @@ static void test_cli_signals(void **state)
     assert_non_null(strstr(out, "--pred-every"));
 }
 
+/* ---- hostile input: logs, timestamps, full outputs ---- */
+
+/* An LCM log event written byte by byte here (big-endian, the format of lcm/eventlog.h),
+ * independent of vmm's reader and writer. */
+static size_t put_event(unsigned char *p, uint32_t sync, int64_t num, int64_t utime,
+                        const char *ch, int32_t datalen, const unsigned char *data, size_t n)
+{
+    size_t i, cl = strlen(ch);
+    uint64_t v[2];
+    v[0] = (uint64_t)num;
+    v[1] = (uint64_t)utime;
+    for (i = 0; i < 4; i++) p[i] = (unsigned char)(sync >> (24 - 8 * i));
+    for (i = 0; i < 8; i++) p[4 + i] = (unsigned char)(v[0] >> (56 - 8 * i));
+    for (i = 0; i < 8; i++) p[12 + i] = (unsigned char)(v[1] >> (56 - 8 * i));
+    for (i = 0; i < 4; i++) p[20 + i] = (unsigned char)((uint32_t)cl >> (24 - 8 * i));
+    for (i = 0; i < 4; i++) p[24 + i] = (unsigned char)((uint32_t)datalen >> (24 - 8 * i));
+    memcpy(p + 28, ch, cl);
+    memcpy(p + 28 + cl, data, n);
+    return 28 + cl + n;
+}
+
+static void write_bytes(const char *path, const unsigned char *p, size_t n)
+{
+    FILE *f = fopen(path, "wb");
+    assert_non_null(f);
+    assert_int_equal(fwrite(p, 1, n, f), n);
+    assert_int_equal(fclose(f), 0);
+}
+
+#define BRIDGE_CMD "%s bridge --ship data/wpcc.ship --params data/wpcc_mavmm.params --quiet "
+
+/* The issue's reproducer: one event header with datalen 0x7FFFFFFF and 100 bytes after it.
+ * liblcm's reader freads into NULL (exit 139); vmm's reader skips the 137 bytes as one corrupt
+ * event, and lcm-dump and the bridge end with exit 1 and the reason. A valid event after the
+ * bad header is still read. */
+static void test_lcmlog_huge_datalen(void **state)
+{
+    static unsigned char buf[4096], out[8192];
+    const char *dir = vmm_test_tmpdir(), *vmm = vmm_test_prog();
+    char path[256], path2[256], csv[256], olog[256];
+    unsigned char payload[VMM_LCM_MEASUREMENT_SIZE];
+    vmm_lcm_measurement m;
+    vmm_lcmlog l;
+    vmm_lcmlog_event ev;
+    vmm_err err;
+    size_t n = 0, len;
+    (void)state;
+    snprintf(path, sizeof path, "%s/c.log", dir);
+    snprintf(path2, sizeof path2, "%s/c2.log", dir);
+    snprintf(csv, sizeof csv, "%s/o.csv", dir);
+    snprintf(olog, sizeof olog, "%s/o.log", dir);
+    n = put_event(buf, 0xEDA1DA01u, 0, 0, "VMM_STATE", 0x7FFFFFFF, NULL, 0);
+    memset(buf + n, 0, 100);
+    n += 100;
+    assert_int_equal(n, 137);
+    write_bytes(path, buf, n);
+    assert_int_equal(vmm_lcmlog_open(&l, path, &err), 0);
+    assert_int_equal(vmm_lcmlog_next(&l, &ev, &err), 0);
+    assert_int_equal(l.events, 0);
+    assert_int_equal(l.skipped_events, 1);
+    assert_int_equal(l.skipped_bytes, 137);
+    assert_int_equal(l.first_skip, 0);
+    vmm_lcmlog_close(&l, NULL);
+    assert_int_equal(vmm_test_run((char *)out, sizeof out, "%s lcm-dump %s --out %s", vmm, path, csv), 1);
+    assert_non_null(strstr((char *)out, "data length 2147483647"));
+    assert_int_equal(vmm_test_run((char *)out, sizeof out, BRIDGE_CMD "--lcm-url 'file://%s' "
+                                  "--out-url 'file://%s?mode=w'", vmm, path, olog), 1);
+    assert_non_null(strstr((char *)out, "corrupt 1\nskipped_bytes 137\n"));
+    /* the same bad header, then a valid measurement: that one is read and filtered */
+    memset(&m, 0, sizeof m);
+    m.utime = 1000000;
+    m.valid = VMM_LCM_VALID_ALL;
+    assert_int_equal(vmm_lcm_measurement_encode(payload, sizeof payload, &len, &m), VMM_OK);
+    n += put_event(buf + n, 0xEDA1DA01u, 1, 5, VMM_BRIDGE_CH_MEAS, (int32_t)len, payload, len);
+    write_bytes(path2, buf, n);
+    assert_int_equal(vmm_lcmlog_open(&l, path2, &err), 0);
+    assert_int_equal(vmm_lcmlog_next(&l, &ev, &err), 1);
+    assert_int_equal(ev.eventnum, 1);
+    assert_int_equal(ev.utime, 5);
+    assert_int_equal(ev.offset, 137);
+    assert_string_equal(ev.channel, VMM_BRIDGE_CH_MEAS);
+    assert_int_equal(ev.datalen, len);
+    assert_memory_equal(ev.data, payload, len);
+    assert_int_equal(vmm_lcmlog_next(&l, &ev, &err), 0);
+    assert_int_equal(l.skipped_bytes, 137);
+    vmm_lcmlog_close(&l, NULL);
+    assert_int_equal(vmm_test_run((char *)out, sizeof out, BRIDGE_CMD "--lcm-url 'file://%s' "
+                                  "--out-url 'file://%s?mode=w' --skip-corrupt", vmm, path2, olog), 0);
+    assert_non_null(strstr((char *)out, "received 1\n"));
+}
+
+/* A log of 300 measurements with two corrupt events in the middle (a huge datalen at event
+ * 100, a broken sync word at event 200): liblcm and the old bridge stopped at event 100 with
+ * exit 0. Now the 298 valid events are read (their event numbers as written), the skipped
+ * bytes are exactly the two events, the bridge's states equal those of the same bridge fed
+ * the 298 messages in process, and the exit is 1 unless --skip-corrupt. lcm-dump of a state
+ * log with one corrupt event in the middle likewise. */
+static void test_lcmlog_corrupt_event_in_middle(void **state)
+{
+    enum { N = 300 };
+    static double truth[N * 6];
+    static unsigned char buf[N * 128];
+    static char out[8192];
+    const char *dir = vmm_test_tmpdir(), *vmm = vmm_test_prog();
+    char path[256], olog[256], csv[256];
+    size_t n = 0, k, ev_size = 0, got = 0;
+    vmm_lcmlog l;
+    vmm_lcmlog_event ev;
+    vmm_bridge_options opt;
+    vmm_bridge *b;
+    vmm_err err;
+    vmm_run r;
+    capture cap;
+    int j;
+    (void)state;
+    rng = 4242;
+    simulate(truth, N);
+    snprintf(path, sizeof path, "%s/mid.log", dir);
+    snprintf(olog, sizeof olog, "%s/out.log", dir);
+    snprintf(csv, sizeof csv, "%s/states.csv", dir);
+    memset(&cap, 0, sizeof cap);
+    vmm_bridge_options_default(&opt);
+    opt.pred_every = 0;
+    opt.verbose = 0;
+    b = vmm_bridge_new(&sys, &opt, cap_emit, &cap, &err);
+    for (k = 0; k < N; k++) {
+        vmm_lcm_measurement m;
+        unsigned char payload[VMM_LCM_MEASUREMENT_SIZE];
+        size_t len, e;
+        measurement(&m, truth, k, 0.01);
+        vmm_lcm_measurement_encode(payload, sizeof payload, &len, &m);
+        e = put_event(buf + n, k == 200 ? 0xEDA1DB01u : 0xEDA1DA01u, (int64_t)k, (int64_t)k,
+                      VMM_BRIDGE_CH_MEAS, k == 100 ? 0x7FFFFFFF : (int32_t)len, payload, len);
+        ev_size = e;
+        n += e;
+        if (k != 100 && k != 200) vmm_bridge_feed(b, payload, len);
+    }
+    write_bytes(path, buf, n);
+    assert_int_equal(vmm_lcmlog_open(&l, path, &err), 0);
+    for (k = 0; vmm_lcmlog_next(&l, &ev, &err) == 1; k++) {
+        size_t want = k + (k >= 100) + (k >= 199);
+        assert_int_equal(ev.eventnum, (int64_t)want);
+        assert_int_equal(ev.offset, (long long)(want * ev_size));
+        got++;
+    }
+    assert_int_equal(got, N - 2);
+    assert_int_equal(l.skipped_events, 2);
+    assert_int_equal(l.skipped_bytes, (long long)(2 * ev_size));
+    assert_int_equal(l.first_skip, (long long)(100 * ev_size));
+    vmm_lcmlog_close(&l, NULL);
+    assert_int_equal(cap.ns, N - 2);
+    assert_int_equal(vmm_test_run(out, sizeof out, BRIDGE_CMD "--lcm-url 'file://%s' "
+                                  "--out-url 'file://%s?mode=w' --pred-every 0", vmm, path, olog), 1);
+    assert_non_null(strstr(out, "received 298\n"));
+    assert_non_null(strstr(out, "states 298\n"));
+    assert_non_null(strstr(out, "corrupt 2\n"));
+    assert_non_null(strstr(out, "--skip-corrupt"));
+    assert_int_equal(vmm_test_run(out, sizeof out, BRIDGE_CMD "--lcm-url 'file://%s' "
+                                  "--out-url 'file://%s?mode=w' --pred-every 0 --skip-corrupt",
+                                  vmm, path, olog), 0);
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s lcm-dump %s --out %s", vmm, olog, csv), 0);
+    assert_non_null(strstr(out, "states 298\n"));
+    vmm_run_init(&r);
+    assert_int_equal(vmm_run_read(&r, csv, &err), 0);
+    assert_int_equal(r.n, N - 2);
+    for (k = 0; k < r.n; k++)
+        for (j = 0; j < 6; j++) assert_close(VMM_RUN_AT(&r, k, 1 + j), cap.s[k].x[j], 0, 0);
+    vmm_run_free(&r);
+    /* lcm-dump: the state log with event 50 cut short by 7 bytes (its datalen kept) */
+    {
+        FILE *f = fopen(olog, "rb");
+        static unsigned char sl[N * 1024];
+        size_t sn, se;
+        assert_non_null(f);
+        sn = fread(sl, 1, sizeof sl, f);
+        fclose(f);
+        se = sn / (N - 2); /* the events are all the same size */
+        assert_int_equal(se * (N - 2), sn);
+        memmove(sl + 50 * se + se - 7, sl + 51 * se, sn - 51 * se);
+        write_bytes(olog, sl, sn - 7);
+    }
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s lcm-dump %s --out %s", vmm, olog, csv), 1);
+    assert_non_null(strstr(out, "states 297\n"));
+    assert_non_null(strstr(out, "corrupt 1\n"));
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s lcm-dump %s --out %s --skip-corrupt", vmm,
+                                  olog, csv), 0);
+    vmm_run_init(&r);
+    assert_int_equal(vmm_run_read(&r, csv, &err), 0);
+    assert_int_equal(r.n, N - 3);
+    assert_close(VMM_RUN_AT(&r, 50, 1), cap.s[51].x[0], 0, 0);
+    vmm_run_free(&r);
+    vmm_bridge_free(b);
+    free(cap.s);
+}
+
+/* Feeds N measurements with utime(k) from the caller, returns the bridge (counts) and fills
+ * cap; the reference is the truth model that generated them. */
+static vmm_bridge *feed_times(capture *cap, const double *truth, size_t n, const int64_t *ut)
+{
+    vmm_bridge_options opt;
+    vmm_bridge *b;
+    vmm_err err;
+    size_t k;
+    memset(cap, 0, sizeof *cap);
+    vmm_bridge_options_default(&opt);
+    opt.pred_every = 0;
+    opt.verbose = 0;
+    b = vmm_bridge_new(&sys, &opt, cap_emit, cap, &err);
+    assert_non_null(b);
+    for (k = 0; k < n; k++) {
+        vmm_lcm_measurement m;
+        measurement(&m, truth, k, 0.005);
+        m.utime = ut[k];
+        vmm_bridge_feed_msg(b, &m);
+    }
+    return b;
+}
+
+/* One message with utime +1e6 s became the last utime and every later message was dropped
+ * (501 of 501 lost, exit 0). Now it alone is rejected and counted: 500 states, tracking the
+ * truth to the end, no drop, no re-initialisation. */
+static void test_utime_jump_1e6s(void **state)
+{
+    enum { N = 501 };
+    static double truth[N * 6];
+    static int64_t ut[N];
+    const vmm_bridge_counts *c;
+    capture cap;
+    vmm_bridge *b;
+    size_t k;
+    (void)state;
+    rng = 99;
+    simulate(truth, N);
+    for (k = 0; k < N; k++) ut[k] = 1000000000LL + (int64_t)k * 100000;
+    ut[200] += 1000000LL * 1000000;
+    b = feed_times(&cap, truth, N, ut);
+    c = vmm_bridge_counts_get(b);
+    assert_int_equal(c->time_rejected, 1);
+    assert_int_equal(c->rebased, 0);
+    assert_int_equal(c->dropped, 0);
+    assert_int_equal(c->reinit, 0);
+    assert_int_equal(cap.ns, N - 1);
+    assert_int_equal(cap.s[cap.ns - 1].utime, ut[N - 1]);
+    assert_true(fabs(cap.s[cap.ns - 1].x[0] - truth[(N - 1) * 6]) < 0.05);
+    assert_true(fabs(cap.s[cap.ns - 1].x[3] - truth[(N - 1) * 6 + 3]) < 0.02);
+    vmm_bridge_free(b);
+    free(cap.s);
+}
+
+/* INT64_MAX: in the middle it is rejected like any jump; as the very first message it is the
+ * first time base, and the bridge re-initialises on the real one after jump_confirm (3)
+ * agreeing messages (2 rejected, 1 rebase, the rest filtered). */
+static void test_utime_jump_int64_max(void **state)
+{
+    enum { N = 501 };
+    static double truth[N * 6];
+    static int64_t ut[N];
+    const vmm_bridge_counts *c;
+    capture cap;
+    vmm_bridge *b;
+    size_t k;
+    (void)state;
+    rng = 98;
+    simulate(truth, N);
+    for (k = 0; k < N; k++) ut[k] = 1000000000LL + (int64_t)k * 100000;
+    ut[300] = INT64_MAX;
+    b = feed_times(&cap, truth, N, ut);
+    c = vmm_bridge_counts_get(b);
+    assert_int_equal(c->time_rejected, 1);
+    assert_int_equal(c->dropped, 0);
+    assert_int_equal(cap.ns, N - 1);
+    vmm_bridge_free(b);
+    free(cap.s);
+    ut[300] = 1000000000LL + 300 * 100000;
+    ut[0] = INT64_MAX;
+    b = feed_times(&cap, truth, N, ut);
+    c = vmm_bridge_counts_get(b);
+    assert_int_equal(c->time_rejected, 2);
+    assert_int_equal(c->rebased, 1);
+    assert_int_equal(cap.ns, N - 3);
+    assert_int_equal(cap.s[0].utime, ut[3]);
+    assert_true(cap.s[0].status & VMM_LCM_STATUS_INIT);
+    assert_true(fabs(cap.s[cap.ns - 1].x[0] - truth[(N - 1) * 6]) < 0.05);
+    vmm_bridge_free(b);
+    free(cap.s);
+}
+
+/* A 1e13 s jump (utimes -5e18 and +5e18 us: the difference overflows int64; UBSan caught the
+ * old subtraction). Rejected without overflow; a later lasting change of the time base by
+ * +1000 s re-initialises on it after 3 messages, with STATUS_INIT. */
+static void test_utime_jump_1e13s_ubsan(void **state)
+{
+    enum { N = 501 };
+    static double truth[N * 6];
+    static int64_t ut[N];
+    const vmm_bridge_counts *c;
+    capture cap;
+    vmm_bridge *b;
+    size_t k, i0 = 0;
+    int64_t d;
+    (void)state;
+    rng = 97;
+    simulate(truth, N);
+    for (k = 0; k < N; k++) ut[k] = -5000000000000000000LL + (int64_t)k * 100000;
+    ut[100] = 5000000000000000000LL;
+    for (k = 400; k < N; k++) ut[k] += 1000000000LL;
+    b = feed_times(&cap, truth, N, ut);
+    c = vmm_bridge_counts_get(b);
+    assert_int_equal(c->time_rejected, 1 + 2);
+    assert_int_equal(c->rebased, 1);
+    assert_int_equal(c->dropped, 0);
+    assert_int_equal(cap.ns, N - 1 - 2);
+    for (k = 0; k < cap.ns; k++)
+        if (cap.s[k].utime == ut[402]) i0 = k;
+    assert_true(i0 > 0);
+    assert_true(cap.s[i0].status & VMM_LCM_STATUS_INIT);
+    assert_true(fabs(cap.s[cap.ns - 1].x[0] - truth[(N - 1) * 6]) < 0.05);
+    vmm_bridge_free(b);
+    free(cap.s);
+    /* the helper itself, against exact values */
+    assert_int_equal(vmm_utime_diff(&d, 5000000000000000000LL, -5000000000000000000LL), -1);
+    assert_true(d == INT64_MAX);
+    assert_int_equal(vmm_utime_diff(&d, -5000000000000000000LL, 5000000000000000000LL), -1);
+    assert_true(d == INT64_MIN);
+    assert_int_equal(vmm_utime_diff(&d, INT64_MAX, 1), 0);
+    assert_true(d == INT64_MAX - 1);
+    assert_int_equal(vmm_utime_diff(&d, -1, INT64_MAX), 0);
+    assert_true(d == INT64_MIN);
+    assert_int_equal(vmm_utime_diff(&d, 0, INT64_MIN), -1);
+}
+
+static int fail_emit(void *user, const char *ch, const unsigned char *buf, size_t len)
+{
+    (void)user;
+    (void)ch;
+    (void)buf;
+    (void)len;
+    return -1;
+}
+
+/* `bridge --out-url 'file:///dev/full?mode=w'` reported publish_failed 0 and lcm-replay to it
+ * "failed 0" (liblcm's file provider hides stdio write errors). Now every lost message is
+ * counted (all of them: /dev/full takes none) and both exit 1; in process, an emit that fails
+ * is counted once per message. */
+static void test_publish_dev_full(void **state)
+{
+    enum { N = 120 };
+    static double truth[N * 6];
+    static char out[8192];
+    const char *dir = vmm_test_tmpdir(), *vmm = vmm_test_prog();
+    char run[256], in_log[256];
+    vmm_bridge_options opt;
+    vmm_bridge *b;
+    vmm_err err;
+    size_t k;
+    (void)state;
+    if (access("/dev/full", W_OK)) {
+        fprintf(stderr, "test_publish_dev_full: SKIPPED: no writable /dev/full\n");
+        return;
+    }
+    rng = 55;
+    simulate(truth, N);
+    snprintf(run, sizeof run, "%s/run.csv", dir);
+    snprintf(in_log, sizeof in_log, "%s/in.log", dir);
+    write_run(run, truth, N);
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s lcm-replay %s --lcm-url 'file:///dev/full?mode=w'",
+                                  vmm, run), 1);
+    assert_non_null(strstr(out, "published 0\nfailed 120\n"));
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s lcm-replay %s --lcm-url 'file://%s?mode=w'",
+                                  vmm, run, in_log), 0);
+    assert_non_null(strstr(out, "failed 0\n"));
+    assert_int_equal(vmm_test_run(out, sizeof out, BRIDGE_CMD "--lcm-url 'file://%s' --out-url "
+                                  "'file:///dev/full?mode=w' --pred-every 10", vmm, in_log), 1);
+    assert_non_null(strstr(out, "states 120\npredictions 12\npublish_failed 132\n"));
+    assert_non_null(strstr(out, "could not be published"));
+    memset(&opt, 0, sizeof opt);
+    vmm_bridge_options_default(&opt);
+    opt.pred_every = 0;
+    b = vmm_bridge_new(&sys, &opt, fail_emit, NULL, &err);
+    for (k = 0; k < N; k++) {
+        vmm_lcm_measurement m;
+        measurement(&m, truth, k, 0.01);
+        vmm_bridge_feed_msg(b, &m);
+    }
+    assert_int_equal(vmm_bridge_counts_get(b)->publish_failed, N);
+    vmm_bridge_free(b);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -700,6 +1089,12 @@ int main(void)
         cmocka_unit_test(test_cli_log_to_log),
         cmocka_unit_test(test_cli_equals_filter_forward_only),
         cmocka_unit_test(test_cli_signals),
+        cmocka_unit_test(test_lcmlog_huge_datalen),
+        cmocka_unit_test(test_lcmlog_corrupt_event_in_middle),
+        cmocka_unit_test(test_utime_jump_1e6s),
+        cmocka_unit_test(test_utime_jump_int64_max),
+        cmocka_unit_test(test_utime_jump_1e13s_ubsan),
+        cmocka_unit_test(test_publish_dev_full),
     };
     return cmocka_run_group_tests_name("bridge", tests, setup, NULL);
 }
