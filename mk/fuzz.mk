@@ -29,6 +29,14 @@ FUZZ_TARGETS ?= $(FUZZ_ALL)
 FUZZ_SRCS_run := src/host/err.c src/host/run.c src/host/io.c src/host/hsva.c
 FUZZ_ARGS_run := -max_len=8192
 
+# the LCM log reader (fuzz_lcmlog.c) and the bridge's message path (fuzz_bridge.c; it reads
+# data/wpcc.ship and data/wpcc_mavmm.params, so it runs from the project root)
+FUZZ_SRCS_lcmlog := src/host/lcmlog.c src/host/err.c
+FUZZ_ARGS_lcmlog := -max_len=8192
+FUZZ_SRCS_bridge = $(HOST_SRC)
+FUZZ_LIBS_bridge = $(LDLIBS_HOST)
+FUZZ_ARGS_bridge := -max_len=4096
+
 $(FUZZ_DIR)/fuzz_%: tests/fuzz/fuzz_%.c $(CORE_SRC) $(HOST_SRC) $(wildcard include/vmm/*.h include/vmm/host/*.h src/*.h)
 	@mkdir -p $(@D)
 	$(FUZZ_CC) $(FUZZ_CFLAGS) -o $@ $< $(CORE_SRC) $(FUZZ_SRCS_$*) -lm $(FUZZ_LIBS_$*)

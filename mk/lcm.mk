@@ -40,3 +40,21 @@ $(LCM_MUTATE): tests/fuzz/fuzz_lcm.c tests/fuzz/mutate_main.c src/lcm_codec.c in
 fuzz-lcm-mutate: $(LCM_MUTATE)
 	@$(LCM_MUTATE) -n 20000 tests/fuzz/corpus_lcm/*
 CHECK_EXTRA += fuzz-lcm-mutate
+
+# the same gcc stand-in for the LCM log reader and the bridge's message path
+LCM_MUTATE_HOST := build/fuzz/mutate_lcmlog build/fuzz/mutate_bridge
+build/fuzz/mutate_lcmlog: tests/fuzz/fuzz_lcmlog.c tests/fuzz/mutate_main.c src/host/lcmlog.c src/host/err.c
+	@mkdir -p $(@D)
+	$(CC) -std=c99 -g -O1 -fsanitize=address,undefined -fno-sanitize-recover=all \
+	    -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -Iinclude -o $@ $(filter %.c,$^)
+build/fuzz/mutate_bridge: tests/fuzz/fuzz_bridge.c tests/fuzz/mutate_main.c $(CORE_SRC) $(HOST_SRC)
+	@mkdir -p $(@D)
+	$(CC) -std=c99 -g -O1 -fsanitize=address,undefined -fno-sanitize-recover=all \
+	    -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -Iinclude -I/usr/include/suitesparse \
+	    -o $@ tests/fuzz/fuzz_bridge.c tests/fuzz/mutate_main.c $(CORE_SRC) $(HOST_SRC) -lm $(LDLIBS_HOST)
+.PHONY: fuzz-lcmlog-mutate fuzz-bridge-mutate
+fuzz-lcmlog-mutate: build/fuzz/mutate_lcmlog
+	@build/fuzz/mutate_lcmlog -n 20000 tests/fuzz/corpus_lcmlog/*
+fuzz-bridge-mutate: build/fuzz/mutate_bridge
+	@build/fuzz/mutate_bridge -n 2000 tests/fuzz/corpus_bridge/*
+CHECK_EXTRA += fuzz-lcmlog-mutate fuzz-bridge-mutate

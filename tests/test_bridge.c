@@ -705,7 +705,7 @@ static size_t put_event(unsigned char *p, uint32_t sync, int64_t num, int64_t ut
     for (i = 0; i < 4; i++) p[20 + i] = (unsigned char)((uint32_t)cl >> (24 - 8 * i));
     for (i = 0; i < 4; i++) p[24 + i] = (unsigned char)((uint32_t)datalen >> (24 - 8 * i));
     memcpy(p + 28, ch, cl);
-    memcpy(p + 28 + cl, data, n);
+    if (n) memcpy(p + 28 + cl, data, n);
     return 28 + cl + n;
 }
 
