@@ -1,5 +1,7 @@
 /* bench_bridge.c -- the LCM bridge: messages per second log to log (file:// in and out, the
- * default settings with a prediction every 10 messages), per-message latency over memq
+ * default settings with a prediction every 10 messages; through liblcm's file provider, and
+ * through vmm's validating reader and checked writer as `vmm bridge` does), per-message
+ * latency over memq
  * (publish -> filtered state received, one process), the time of one 60 s prediction.
  * Prints `name value unit` lines. Run from the project root (reads data/wpcc.*). */
 #include <math.h>
@@ -11,6 +13,7 @@
 
 #include "vmm/host/bridge.h"
 #include "vmm/host/io.h"
+#include "vmm/host/lcmlog.h"
 
 static double clock_s(clockid_t id)
 {
@@ -114,6 +117,34 @@ int main(void)
     }
     opt.pred_every = 10;
     vmm_bridge_free(b);
+    /* the same through vmm/host/lcmlog.h (what `vmm bridge` does with file:// URLs) */
+    for (pass = 0; pass < 2; pass++) {
+        vmm_lcmlog li, lo;
+        vmm_lcmlog_event ev;
+        opt.pred_every = pass ? 0 : 10;
+        snprintf(out_url, sizeof out_url, "%s.out", in_path);
+        t0 = cpu();
+        w0 = now();
+        if (vmm_lcmlog_open(&li, in_path, &err) || vmm_lcmlog_create(&lo, out_url, "w", &err))
+            return 1;
+        b = vmm_bridge_new(&sys, &opt, vmm_lcmlog_emit, &lo, &err);
+        if (!b) return 1;
+        while (vmm_lcmlog_next(&li, &ev, &err) > 0)
+            if (!strcmp(ev.channel, VMM_BRIDGE_CH_MEAS)) vmm_bridge_feed(b, ev.data, ev.datalen);
+        if (vmm_lcmlog_close(&lo, &err)) return 1;
+        vmm_lcmlog_close(&li, NULL);
+        t1 = cpu();
+        w1 = now();
+        if (vmm_bridge_counts_get(b)->states != NLOG || vmm_bridge_counts_get(b)->publish_failed) {
+            fprintf(stderr, "bench_bridge: lcmlog: %lu states of %d\n",
+                    vmm_bridge_counts_get(b)->states, NLOG);
+            return 1;
+        }
+        printf("bridge_lcmlog_to_log%s %.0f msg/s\n", pass ? "_nopred" : "", NLOG / (t1 - t0));
+        printf("bridge_lcmlog_to_log%s_wall %.0f msg/s\n", pass ? "_nopred" : "", NLOG / (w1 - w0));
+        vmm_bridge_free(b);
+    }
+    opt.pred_every = 10;
     unlink(in_path);
     snprintf(url, sizeof url, "%s.out", in_path);
     unlink(url);
