@@ -1063,6 +1063,11 @@ static void test_publish_dev_full(void **state)
                                   "'file:///dev/full?mode=w' --pred-every 10", vmm, in_log), 1);
     assert_non_null(strstr(out, "states 120\npredictions 12\npublish_failed 132\n"));
     assert_non_null(strstr(out, "could not be published"));
+    /* lcm-dump's counts on a full stdout */
+    assert_int_equal(vmm_test_run(out, sizeof out, BRIDGE_CMD "--lcm-url 'file://%s' --out-url "
+                                  "'file://%s.out?mode=w'", vmm, in_log, in_log), 0);
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s lcm-dump %s.out --out %s.csv > /dev/full",
+                                  vmm, in_log, in_log), 1);
     memset(&opt, 0, sizeof opt);
     vmm_bridge_options_default(&opt);
     opt.pred_every = 0;
