@@ -18,7 +18,8 @@ const char vmm_help_bridge[] =
     "    messages a vmm.prediction_t (the state simulated T s ahead, controls held).\n"
     "    --lcm-url URL      input provider (default: LCM_DEFAULT_URL); a file:// URL for reading\n"
     "                       is read by vmm's validating log reader, as fast as possible unless\n"
-    "                       it sets speed=S (S times real time); the bridge ends at its end.\n"
+    "                       it sets speed=S (S times the speed at which the log was recorded,\n"
+    "                       from its event times, as liblcm); the bridge ends at its end.\n"
     "                       Corrupt events are skipped up to the next valid one and counted\n"
     "    --out-url URL      output provider (default: the input's; required for file:// input),\n"
     "                       e.g. 'file:///out.log?mode=w' (written by vmm: each event checked)\n"
@@ -152,7 +153,8 @@ int vmm_cmd_bridge(int argc, char **argv)
         while (!stop_flag && (rc = vmm_lcmlog_next(&inlog, &ev, &err)) > 0) {
             int64_t d;
             if (strcmp(ev.channel, opt.ch_meas)) continue;
-            /* speed=S: the utime difference / S of real time (plausible differences only) */
+            /* speed=S: the difference of the events' log times / S of real time (plausible
+               differences only) */
             if (in_speed > 0 && have_prev && !vmm_utime_diff(&d, ev.utime, prev) && d > 0
                 && d <= (int64_t)(opt.max_jump * 1e6)) {
                 double sec = (double)d / 1e6 / in_speed;
