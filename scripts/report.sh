@@ -13,14 +13,15 @@
 #   5. the Monte Carlo band of the turning circle (vmm predict --monte-carlo N --plot), when
 #      available.
 # Data sets: data/wpcc_sim (the demo: runs simulated by vmm from the published wPCC MAVMM) and
-# ../shared/data/kvlcc2_hsva (HSVA KVLCC2 model tests) when present. Everything derived from the
-# shared data stays under OUTDIR (build/), never in the repository.
+# data/kvlcc2/hsva (HSVA KVLCC2 model tests, vendored; VMM_KVLCC2_DATA=DIR reads another copy,
+# VMM_SHARED=DIR reads DIR/data/kvlcc2_hsva). Everything derived from them stays under OUTDIR.
 # Every step that fails or lacks its input is reported on the page with the reason; the script
 # itself fails only when it cannot write the report.
 set -u
 VMM=${1:-build/vmm}
 OUT=${2:-build/report}
-SHARED=${VMM_SHARED:-../shared}
+KD=${VMM_KVLCC2_DATA:-data/kvlcc2/hsva}
+[ -n "${VMM_SHARED:-}" ] && KD="$VMM_SHARED/data/kvlcc2_hsva"
 MC_N=${VMM_REPORT_MC:-50}
 DEMO=${VMM_REPORT_DEMO:-data/wpcc_sim}
 mkdir -p "$OUT" || exit 1
@@ -267,7 +268,6 @@ if ls "$DEMO"/*.csv > /dev/null 2>&1; then
 else
     note wpcc_sim "data" missing "$DEMO/*.csv not found (the demo runs simulated by vmm)"
 fi
-KD="$SHARED/data/kvlcc2_hsva"
 if ls "$KD"/*.dat > /dev/null 2>&1; then
     mkdir -p "$OUT/kvlcc2/runs"
     conv_bad=""

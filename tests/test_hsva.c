@@ -1,4 +1,4 @@
-/* HSVA KVLCC2 loader: the 13 files of ../shared/data/kvlcc2_hsva (skipped, saying so, when absent)
+/* HSVA KVLCC2 loader: the 13 files of data/kvlcc2/hsva (vendored; fails, saying so, when missing)
  * load with the README's row counts and durations; units (psi in rad, approach speed ~1.18 m/s);
  * the yaw-rate column agrees with dpsi/dt; the earth-fixed velocity columns agree with dx0/dt;
  * the rudder sign follows the method (delta > 0 turns to port). Malformed texts give errors
@@ -44,8 +44,7 @@ static void test_all_files(void **state)
     double worst_r = 0, worst_rel = 0, worst_xd = 0;
     (void)state;
     if (!dir) {
-        print_message("test_hsva: SKIPPED: ../shared/data/kvlcc2_hsva is absent\n");
-        skip();
+        fail_msg("test_hsva: data/kvlcc2/hsva is missing (vendored in the repository)");
     }
     for (f = 0; f < 13; f++) {
         char path[512];

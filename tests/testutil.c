@@ -69,7 +69,7 @@ const char *vmm_test_tmpdir(void)
 
 const char *vmm_test_kvlcc2_dir(void)
 {
-    static const char *dir = "../shared/data/kvlcc2_hsva";
+    static const char *dir = "data/kvlcc2/hsva";
     struct stat st;
     char p[256];
     snprintf(p, sizeof p, "%s/HSVA_CPMC_KVLCC2_Z_35_05.dat", dir);

@@ -35,7 +35,8 @@ int vmm_test_run(char *out, size_t size, const char *fmt, ...);
 int vmm_test_write(const char *path, const char *text);
 /* A fresh temporary directory path (created), e.g. /tmp/vmm-test-XXXXXX. */
 const char *vmm_test_tmpdir(void);
-/* Directory of the shared KVLCC2 data, or NULL (the caller skips, saying so). */
+/* Directory of the vendored KVLCC2 HSVA data (data/kvlcc2/hsva), or NULL when it is missing (the
+ * caller fails, saying so). */
 const char *vmm_test_kvlcc2_dir(void);
 
 /* A model's coefficient, standard error and flags by term name (fails the test when the model
