@@ -1,7 +1,10 @@
 # vmm -- plain make. Targets: all (default), check, bench, fuzz, cross, clean.
 #   make                 build/libvmm.a (core), build/libvmm_host.a (host), build/vmm
-#   make check           every CMocka test, then the suite again under ASan+UBSan, nm check
-#   make check REAL=float   the same with the float core (in build/float)
+#   make check           builds the plain and the ASan+UBSan trees (make -j$(JOBS)), runs both test
+#                        suites in one parallel runner (tests/run.sh), the nm check, the fuzz smoke
+#   make check-run       the plain suite only;  make check REAL=float: the float core (build/float)
+#   make format          clang-format on the sources (.clang-format)
+# JOBS (default: nproc) is the parallelism of the check build and of the test runner.
 # Extension fragments live in mk/*.mk (LCM bridge, cross build, plots, ...).
 
 REAL ?= double
@@ -36,6 +39,12 @@ TOOL_SRC := $(wildcard tools/*.c)
 TEST_SRC := $(wildcard tests/test_*.c)
 BENCH_SRC := $(wildcard bench/bench_*.c)
 
+# Header dependencies: every compiler call writes a .d file (-MMD -MP) next to its output;
+# multi-source compile-and-link rules write one with $(call mkdep,COMPILER FLAGS,SOURCES).
+DEPFLAGS := -MMD -MP
+mkdep = $(1) -MM -MP -MT $@ $(2) > $@.d
+JOBS ?= $(shell nproc 2>/dev/null || echo 2)
+
 CORE_OBJ := $(patsubst src/%.c,$(BUILD)/core/%.o,$(CORE_SRC))
 HOST_OBJ = $(patsubst src/host/%.c,$(BUILD)/host/%.o,$(HOST_SRC)) $(HOST_EXTRA_OBJ)
 TOOL_OBJ := $(patsubst tools/%.c,$(BUILD)/tools/%.o,$(TOOL_SRC))
@@ -52,17 +61,17 @@ BENCH_EXTRA :=
 .PHONY: all check check-run check-nm check-asan bench fuzz clean
 all: $(BUILD)/libvmm.a $(BUILD)/libvmm_host.a $(BUILD)/vmm
 
-$(BUILD)/core/%.o: src/%.c $(wildcard include/vmm/*.h src/*.h)
+$(BUILD)/core/%.o: src/%.c
 	@mkdir -p $(@D)
-	$(CC) $(CFLAGS_CORE) -c $< -o $@
+	$(CC) $(CFLAGS_CORE) $(DEPFLAGS) -c $< -o $@
 
-$(BUILD)/host/%.o: src/host/%.c $(wildcard include/vmm/*.h include/vmm/host/*.h) | $(HOST_GEN_DEPS)
+$(BUILD)/host/%.o: src/host/%.c | $(HOST_GEN_DEPS)
 	@mkdir -p $(@D)
-	$(CC) $(CFLAGS_HOST) -c $< -o $@
+	$(CC) $(CFLAGS_HOST) $(DEPFLAGS) -c $< -o $@
 
-$(BUILD)/tools/%.o: tools/%.c $(wildcard include/vmm/*.h include/vmm/host/*.h tools/*.h) | $(HOST_GEN_DEPS)
+$(BUILD)/tools/%.o: tools/%.c | $(HOST_GEN_DEPS)
 	@mkdir -p $(@D)
-	$(CC) $(CFLAGS_HOST) -Itools -c $< -o $@
+	$(CC) $(CFLAGS_HOST) $(DEPFLAGS) -Itools -c $< -o $@
 
 $(BUILD)/libvmm.a: $(CORE_OBJ)
 	@mkdir -p $(@D)
@@ -75,30 +84,47 @@ $(BUILD)/libvmm_host.a: $(HOST_OBJ)
 $(BUILD)/vmm: $(TOOL_OBJ) $(BUILD)/libvmm_host.a $(BUILD)/libvmm.a
 	$(CC) $(SANFLAGS) -o $@ $(TOOL_OBJ) $(BUILD)/libvmm_host.a $(BUILD)/libvmm.a $(LDLIBS_HOST)
 
-$(BUILD)/tests/testutil.o: tests/testutil.c tests/testutil.h
+$(BUILD)/tests/testutil.o: tests/testutil.c | $(HOST_GEN_DEPS)
 	@mkdir -p $(@D)
-	$(CC) $(CFLAGS_HOST) -Itests -c $< -o $@
+	$(CC) $(CFLAGS_HOST) $(DEPFLAGS) -Itests -c $< -o $@
 
-$(BUILD)/tests/test_%: tests/test_%.c $(BUILD)/tests/testutil.o $(BUILD)/libvmm_host.a $(BUILD)/libvmm.a $(wildcard tests/*.h)
+# A test may add flags and objects: TEST_CFLAGS_test_NAME, TEST_OBJ_test_NAME (and list the
+# objects as prerequisites of $(BUILD)/tests/test_NAME).
+$(BUILD)/tests/test_%: tests/test_%.c $(BUILD)/tests/testutil.o $(BUILD)/libvmm_host.a $(BUILD)/libvmm.a
 	@mkdir -p $(@D)
-	$(CC) $(CFLAGS_HOST) -Itests -o $@ $< $(BUILD)/tests/testutil.o $(BUILD)/libvmm_host.a \
-	    $(BUILD)/libvmm.a -lcmocka $(LDLIBS_HOST)
+	$(CC) $(CFLAGS_HOST) $(DEPFLAGS) -Itests $(TEST_CFLAGS_test_$*) -o $@ $< $(TEST_OBJ_test_$*) \
+	    $(BUILD)/tests/testutil.o $(BUILD)/libvmm_host.a $(BUILD)/libvmm.a -lcmocka $(LDLIBS_HOST)
 
-$(BUILD)/bench/bench_%: bench/bench_%.c $(BUILD)/libvmm_host.a $(BUILD)/libvmm.a
+$(BUILD)/bench/bench_%: bench/bench_%.c $(BUILD)/libvmm_host.a $(BUILD)/libvmm.a | $(HOST_GEN_DEPS)
 	@mkdir -p $(@D)
-	$(CC) $(CFLAGS_HOST) -O2 -o $@ $< $(BUILD)/libvmm_host.a $(BUILD)/libvmm.a $(LDLIBS_HOST)
+	$(CC) $(CFLAGS_HOST) $(DEPFLAGS) -Itests -O2 -o $@ $< $(BUILD)/libvmm_host.a $(BUILD)/libvmm.a $(LDLIBS_HOST)
 
 # ---- tests ----
-# check: the suite, the core's no-malloc/no-stdio check, then the suite under ASan+UBSan.
-check: all $(TEST_BIN)
-	@VMM=$(BUILD)/vmm sh tests/run.sh $(TEST_BIN)
+# check: builds the plain tree and the ASan+UBSan tree (build/asan) in one make -j$(JOBS), runs
+# both suites in one parallel runner (one closing line "tests: N passed, N failed"), then the
+# core's no-malloc/no-stdio check and the extras (fuzz smoke, LCM mutation run).
+# With SAN=1 or REAL=float only the one tree is built and run.
+ifeq ($(SAN)$(REAL),double)
+CHECK_TREES := $(BUILD) build/asan
+else
+CHECK_TREES := $(BUILD)
+endif
+CHECK_BINS = $(foreach t,$(CHECK_TREES),$(patsubst $(BUILD)/%,$(t)/%,$(TEST_BIN)))
+
+check:
+	@$(MAKE) --no-print-directory -j$(JOBS) check-build
+	@sh tests/run.sh -j $(JOBS) $(CHECK_BINS)
 	@$(MAKE) --no-print-directory check-nm
-	@if [ "$(SAN)" != 1 ] && [ "$(REAL)" != float ]; then \
-	    $(MAKE) --no-print-directory BUILD=build/asan SAN=1 check-run; fi
-	@$(MAKE) --no-print-directory $(CHECK_EXTRA)
+	@$(MAKE) --no-print-directory -j$(JOBS) $(CHECK_EXTRA)
+
+# the trees of `make check`: this one, and build/asan through a sub-make (its own BUILD and flags)
+.PHONY: check-build check-build-asan
+check-build: all $(TEST_BIN) $(if $(filter build/asan,$(CHECK_TREES)),check-build-asan)
+check-build-asan:
+	@$(MAKE) --no-print-directory BUILD=build/asan SAN=1 all $(patsubst $(BUILD)/%,build/asan/%,$(TEST_BIN))
 
 check-run: all $(TEST_BIN)
-	@VMM=$(BUILD)/vmm sh tests/run.sh $(TEST_BIN)
+	@sh tests/run.sh -j $(JOBS) $(TEST_BIN)
 
 check-nm: $(BUILD)/libvmm.a
 	@bad=$$(nm -u $(BUILD)/libvmm.a | awk '{print $$NF}' | \
@@ -109,5 +135,20 @@ check-nm: $(BUILD)/libvmm.a
 bench: $(BUILD)/vmm $(BENCH_BIN) $(BENCH_EXTRA)
 	@for b in $(BENCH_BIN); do $$b || exit 1; done
 
+# clang-format over the C sources (style: .clang-format); FORMAT_FILES=... narrows it.
+CLANG_FORMAT ?= clang-format
+FORMAT_FILES ?= $(sort $(wildcard include/vmm/*.h include/vmm/host/*.h src/*.c src/*.h src/host/*.c \
+                  tools/*.c tools/*.h tools/*/*.c tools/*/*.h tests/*.c tests/*.h tests/fuzz/*.c \
+                  bench/*.c examples/firmware/*.c examples/firmware/*.h))
+.PHONY: format
+format:
+	@command -v $(CLANG_FORMAT) >/dev/null 2>&1 || { echo "make format: $(CLANG_FORMAT) not found;" \
+	    "install it with apt-get install --no-install-recommends clang-format (Debian 12)," \
+	    "or set CLANG_FORMAT=PATH" >&2; exit 2; }
+	$(CLANG_FORMAT) -i --style=file $(FORMAT_FILES)
+
 clean:
 	rm -rf build
+
+# the header dependencies written by -MMD -MP (every tree under build/)
+-include $(shell find build -name '*.d' 2>/dev/null)

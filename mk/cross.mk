@@ -1,4 +1,4 @@
-# mk/cross.mk -- the Cortex-M cross build of the core (issue #7).
+# mk/cross.mk -- the Cortex-M cross build of the core.
 #
 #   make cross      build/m4f/libvmm.a (Cortex-M4F, float) and build/m7/libvmm.a (Cortex-M7,
 #                   double) with arm-none-eabi-gcc; fails when a core object references the
@@ -21,15 +21,13 @@ CROSS_M7 := -mcpu=cortex-m7 -mthumb -mfpu=fpv5-d16 -mfloat-abi=hard
 
 M4F_OBJ := $(patsubst src/%.c,build/m4f/core/%.o,$(CORE_SRC))
 M7_OBJ := $(patsubst src/%.c,build/m7/core/%.o,$(CORE_SRC))
-CORE_HDR := $(wildcard include/vmm/*.h src/*.h)
-
-build/m4f/core/%.o: src/%.c $(CORE_HDR)
+build/m4f/core/%.o: src/%.c
 	@mkdir -p $(@D)
-	$(CROSS_CC) $(CROSS_CFLAGS) $(CROSS_M4F) -c $< -o $@
+	$(CROSS_CC) $(CROSS_CFLAGS) $(CROSS_M4F) $(DEPFLAGS) -c $< -o $@
 
-build/m7/core/%.o: src/%.c $(CORE_HDR)
+build/m7/core/%.o: src/%.c
 	@mkdir -p $(@D)
-	$(CROSS_CC) $(CROSS_CFLAGS) $(CROSS_M7) -c $< -o $@
+	$(CROSS_CC) $(CROSS_CFLAGS) $(CROSS_M7) $(DEPFLAGS) -c $< -o $@
 
 # The archive is rebuilt when the list of core files changes (a removed src/*.c must not
 # linger in it): build/*/objs.list holds the list and is rewritten only when it differs.
@@ -53,18 +51,19 @@ cross-force:
 # checks the estimate against the stub's truth); make cross runs it when qemu-arm exists.
 FW_DIR := examples/firmware
 FW_COMMON := $(FW_DIR)/main.c $(FW_DIR)/wpcc.c
-FW_HDR := $(wildcard $(FW_DIR)/*.h) $(CORE_HDR)
 FW_CFLAGS := $(CROSS_CFLAGS) $(CROSS_M4F) -I$(FW_DIR)
 FW_LIBS := -specs=nano.specs -specs=nosys.specs -nostartfiles -Wl,--gc-sections build/m4f/libvmm.a -lm
 QEMU_ARM ?= qemu-arm
 
-build/firmware/firmware.elf: $(FW_COMMON) $(FW_DIR)/board_m4f.c $(FW_DIR)/startup_m4f.c $(FW_DIR)/m4f.ld $(FW_HDR) build/m4f/libvmm.a
+build/firmware/firmware.elf: $(FW_COMMON) $(FW_DIR)/board_m4f.c $(FW_DIR)/startup_m4f.c $(FW_DIR)/m4f.ld build/m4f/libvmm.a
 	@mkdir -p $(@D)
+	@$(call mkdep,$(CROSS_CC) $(FW_CFLAGS),$(FW_COMMON) $(FW_DIR)/board_m4f.c $(FW_DIR)/startup_m4f.c)
 	$(CROSS_CC) $(FW_CFLAGS) -T $(FW_DIR)/m4f.ld -Wl,-Map=$(@:.elf=.map) -o $@ \
 	    $(FW_COMMON) $(FW_DIR)/board_m4f.c $(FW_DIR)/startup_m4f.c $(FW_LIBS)
 
-build/firmware/firmware-qemu.elf: $(FW_COMMON) $(FW_DIR)/board_qemu.c $(FW_DIR)/qemu_sys.c $(FW_HDR) build/m4f/libvmm.a
+build/firmware/firmware-qemu.elf: $(FW_COMMON) $(FW_DIR)/board_qemu.c $(FW_DIR)/qemu_sys.c build/m4f/libvmm.a
 	@mkdir -p $(@D)
+	@$(call mkdep,$(CROSS_CC) $(FW_CFLAGS) -DQSYS_STACK_REPORT,$(FW_COMMON) $(FW_DIR)/board_qemu.c $(FW_DIR)/qemu_sys.c)
 	$(CROSS_CC) $(FW_CFLAGS) -DQSYS_STACK_REPORT -o $@ $(FW_COMMON) $(FW_DIR)/board_qemu.c $(FW_DIR)/qemu_sys.c $(FW_LIBS)
 
 # The qemu run: -cpu max (an A-profile core in Thumb state runs the M4F code; qemu's M-profile
@@ -77,13 +76,15 @@ build/firmware/qemu-run.txt: build/firmware/firmware-qemu.elf
 	else echo "qemu-arm not installed: firmware-qemu.elf not run" > $@; fi
 
 # ---- instruction counts (make bench) ----
-build/bench/cross_steps: bench/cross_steps.c $(FW_DIR)/wpcc.c $(FW_HDR) $(BUILD)/libvmm.a
+build/bench/cross_steps: bench/cross_steps.c $(FW_DIR)/wpcc.c $(BUILD)/libvmm.a
 	@mkdir -p $(@D)
+	@$(call mkdep,$(CC) $(WARN_CORE) $(CPPFLAGS_ALL) -I$(FW_DIR),bench/cross_steps.c $(FW_DIR)/wpcc.c)
 	$(CC) $(WARN_CORE) -O2 -g $(CPPFLAGS_ALL) -I$(FW_DIR) -o $@ bench/cross_steps.c $(FW_DIR)/wpcc.c \
 	    $(BUILD)/libvmm.a -lm
 
-build/firmware/cross_steps-m4f.elf: bench/cross_steps.c $(FW_DIR)/wpcc.c $(FW_DIR)/qemu_sys.c $(FW_HDR) build/m4f/libvmm.a
+build/firmware/cross_steps-m4f.elf: bench/cross_steps.c $(FW_DIR)/wpcc.c $(FW_DIR)/qemu_sys.c build/m4f/libvmm.a
 	@mkdir -p $(@D)
+	@$(call mkdep,$(CROSS_CC) $(FW_CFLAGS) -DSTEPS_QEMU,bench/cross_steps.c $(FW_DIR)/wpcc.c $(FW_DIR)/qemu_sys.c)
 	$(CROSS_CC) $(FW_CFLAGS) -DSTEPS_QEMU -o $@ bench/cross_steps.c $(FW_DIR)/wpcc.c $(FW_DIR)/qemu_sys.c $(FW_LIBS)
 
 BENCH_EXTRA += bench-cross

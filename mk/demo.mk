@@ -1,4 +1,4 @@
-# mk/demo.mk -- `make demo`: the main job (issue #4). Identify the MAVMM from the zigzag and
+# mk/demo.mk -- `make demo`: the main job. Identify the MAVMM from the zigzag and
 # pull-out runs of the synthetic wPCC campaign data/wpcc_sim (made by `make data` from the
 # sec. 14 truth model): the method's two passes (EKF + RTS, inverse dynamics, least squares)
 # refined by the output-error method (--output-error). Print the identified coefficients next
@@ -40,7 +40,7 @@ demo: $(BUILD)/vmm data
 	@$(BUILD)/vmm predict --ship $(DEMO_SHIP) --params $(BUILD)/demo/wpcc_sim.params --manoeuvre turning:35 \
 	    --monte-carlo 200 --seed 1 | grep -E '^(advance|tactical)'
 	@echo "== parameter file: $(BUILD)/demo/wpcc_sim.params (coefficient table: $(BUILD)/demo/identify.txt)"
-	@echo "== issue 4's quantities: with the output-error refinement, and the method's regression alone (no --output-error)"
+	@echo "== the headline quantities: with the output-error refinement, and the method's regression alone (no --output-error)"
 	@$(BUILD)/vmm identify --ship $(DEMO_SHIP) --model mavmm $(DEMO_RUNS) \
 	    --out $(BUILD)/demo/wpcc_sim_regression.params > $(BUILD)/demo/identify_regression.txt
 	@awk 'FNR == 1 { f++ } /^#/ || /^model/ || NF < 2 { next } f == 1 { t[$$1] = $$2 } f == 2 { e[$$1] = $$2 } \

@@ -1,4 +1,4 @@
-# mk/float.mk -- float build support (issue #7).
+# mk/float.mk -- float build support.
 #
 # `make check REAL=float` (the Makefile) builds everything in build/float with
 # -DVMM_REAL_FLOAT; tests pick float tolerances with VMM_TOL() (tests/testutil.h).
@@ -17,34 +17,34 @@ FCMP_NAMES := $(patsubst src/%.c,%,$(CORE_SRC)) fw_wpcc float_driver
 # reached only through the drv_%.o pattern: keep them, or make deletes and rebuilds them each time
 .SECONDARY: $(foreach p,float double,$(foreach n,$(FCMP_NAMES),$(FCMP)/$(p)/$(n).o))
 
-$(FCMP)/float/%.o: src/%.c $(wildcard include/vmm/*.h src/*.h)
+$(FCMP)/float/%.o: src/%.c
 	@mkdir -p $(@D)
-	$(CC) $(FCMP_CFLAGS) -DVMM_REAL_FLOAT -c $< -o $@
-$(FCMP)/double/%.o: src/%.c $(wildcard include/vmm/*.h src/*.h)
+	$(CC) $(FCMP_CFLAGS) $(DEPFLAGS) -DVMM_REAL_FLOAT -c $< -o $@
+$(FCMP)/double/%.o: src/%.c
 	@mkdir -p $(@D)
-	$(CC) $(FCMP_CFLAGS) -c $< -o $@
-$(FCMP)/float/fw_wpcc.o: examples/firmware/wpcc.c examples/firmware/firmware.h $(wildcard include/vmm/*.h)
+	$(CC) $(FCMP_CFLAGS) $(DEPFLAGS) -c $< -o $@
+$(FCMP)/float/fw_wpcc.o: examples/firmware/wpcc.c
 	@mkdir -p $(@D)
-	$(CC) $(FCMP_CFLAGS) -DVMM_REAL_FLOAT -c $< -o $@
-$(FCMP)/double/fw_wpcc.o: examples/firmware/wpcc.c examples/firmware/firmware.h $(wildcard include/vmm/*.h)
+	$(CC) $(FCMP_CFLAGS) $(DEPFLAGS) -DVMM_REAL_FLOAT -c $< -o $@
+$(FCMP)/double/fw_wpcc.o: examples/firmware/wpcc.c
 	@mkdir -p $(@D)
-	$(CC) $(FCMP_CFLAGS) -c $< -o $@
-$(FCMP)/float/float_driver.o: tests/float_driver.c tests/float_driver.h examples/firmware/firmware.h $(wildcard include/vmm/*.h)
+	$(CC) $(FCMP_CFLAGS) $(DEPFLAGS) -c $< -o $@
+$(FCMP)/float/float_driver.o: tests/float_driver.c
 	@mkdir -p $(@D)
-	$(CC) $(FCMP_CFLAGS) -DVMM_REAL_FLOAT -DFDRV_PREFIX=vmm_fdrv_float -c $< -o $@
-$(FCMP)/double/float_driver.o: tests/float_driver.c tests/float_driver.h examples/firmware/firmware.h $(wildcard include/vmm/*.h)
+	$(CC) $(FCMP_CFLAGS) $(DEPFLAGS) -DVMM_REAL_FLOAT -DFDRV_PREFIX=vmm_fdrv_float -c $< -o $@
+$(FCMP)/double/float_driver.o: tests/float_driver.c
 	@mkdir -p $(@D)
-	$(CC) $(FCMP_CFLAGS) -DFDRV_PREFIX=vmm_fdrv_double -c $< -o $@
+	$(CC) $(FCMP_CFLAGS) $(DEPFLAGS) -DFDRV_PREFIX=vmm_fdrv_double -c $< -o $@
 
 $(FCMP)/drv_%.o: $(foreach n,$(FCMP_NAMES),$(FCMP)/%/$(n).o)
 	$(LD) -r -o $@.tmp $^
 	$(OBJCOPY) --keep-global-symbol=vmm_fdrv_$*_simulate --keep-global-symbol=vmm_fdrv_$*_filter $@.tmp $@
 	@rm -f $@.tmp
 
-$(BUILD)/tests/test_float: tests/test_float.c tests/float_driver.h $(FCMP)/drv_float.o $(FCMP)/drv_double.o \
-                           $(BUILD)/tests/testutil.o $(BUILD)/libvmm_host.a $(BUILD)/libvmm.a tests/testutil.h
+$(BUILD)/tests/test_float: tests/test_float.c $(FCMP)/drv_float.o $(FCMP)/drv_double.o \
+                           $(BUILD)/tests/testutil.o $(BUILD)/libvmm_host.a $(BUILD)/libvmm.a
 	@mkdir -p $(@D)
-	$(CC) $(CFLAGS_HOST) -Itests -o $@ $< $(FCMP)/drv_float.o $(FCMP)/drv_double.o \
+	$(CC) $(CFLAGS_HOST) $(DEPFLAGS) -Itests -o $@ $< $(FCMP)/drv_float.o $(FCMP)/drv_double.o \
 	    $(BUILD)/tests/testutil.o $(BUILD)/libvmm_host.a $(BUILD)/libvmm.a -lcmocka $(LDLIBS_HOST)
 
 .PHONY: check-float

@@ -1,12 +1,13 @@
-# mk/fuzz.mk -- libFuzzer targets (issue #2).
+# mk/fuzz.mk -- libFuzzer targets.
 #
 #   make fuzz                 builds every tests/fuzz/fuzz_NAME.c with clang
 #                             -fsanitize=fuzzer,address,undefined into build/fuzz/fuzz_NAME and runs
 #                             each for FUZZ_SECONDS (default 60) on a copy of its seed corpus
 #                             tests/fuzz/corpus_NAME/ (when present; new inputs go to
 #                             build/fuzz/corpus_NAME, the seeds in the repository stay as they are)
-#   make fuzz-smoke           the same for FUZZ_SMOKE_SECONDS (default 10) per target; part of
-#                             `make check` (CHECK_EXTRA); skipped with a message without clang
+#   make fuzz-smoke           the same for FUZZ_SMOKE_SECONDS (default 10) per target, the targets
+#                             side by side under make -j; part of `make check` (CHECK_EXTRA);
+#                             skipped with a message without clang
 #   make fuzz-build           only builds the targets
 #   make fuzz FUZZ_TARGETS=run   one target only
 #
@@ -29,25 +30,26 @@ FUZZ_TARGETS ?= $(FUZZ_ALL)
 FUZZ_SRCS_run := src/host/err.c src/host/run.c src/host/io.c src/host/hsva.c
 FUZZ_ARGS_run := -max_len=8192
 
-$(FUZZ_DIR)/fuzz_%: tests/fuzz/fuzz_%.c $(CORE_SRC) $(HOST_SRC) $(wildcard include/vmm/*.h include/vmm/host/*.h src/*.h)
+$(FUZZ_DIR)/fuzz_%: tests/fuzz/fuzz_%.c $(CORE_SRC) $(HOST_SRC)
 	@mkdir -p $(@D)
+	@$(call mkdep,$(FUZZ_CC) $(FUZZ_CFLAGS),$< $(CORE_SRC) $(FUZZ_SRCS_$*))
 	$(FUZZ_CC) $(FUZZ_CFLAGS) -o $@ $< $(CORE_SRC) $(FUZZ_SRCS_$*) -lm $(FUZZ_LIBS_$*)
 
 .PHONY: fuzz fuzz-build fuzz-smoke fuzz-run
 fuzz-build: $(patsubst %,$(FUZZ_DIR)/fuzz_%,$(FUZZ_TARGETS))
 
-# fuzz-run: runs each built target for FUZZ_SECONDS; a crash stops with its reproducer path.
-fuzz-run: fuzz-build
-	@for t in $(FUZZ_TARGETS); do \
-	  mkdir -p $(FUZZ_DIR)/corpus_$$t $(FUZZ_DIR)/artifacts_$$t; \
-	  seeds=""; [ -d tests/fuzz/corpus_$$t ] && seeds=tests/fuzz/corpus_$$t; \
-	  echo "fuzz: $$t for $(FUZZ_SECONDS) s"; \
-	  $(FUZZ_DIR)/fuzz_$$t -max_total_time=$(FUZZ_SECONDS) -rss_limit_mb=2048 -print_final_stats=1 \
-	    -artifact_prefix=$(FUZZ_DIR)/artifacts_$$t/ $(FUZZ_ARGS_$$t) \
-	    $(FUZZ_DIR)/corpus_$$t $$seeds > $(FUZZ_DIR)/fuzz_$$t.log 2>&1 \
-	    || { tail -40 $(FUZZ_DIR)/fuzz_$$t.log; echo "fuzz: $$t FAILED (log $(FUZZ_DIR)/fuzz_$$t.log)"; exit 1; }; \
-	  grep -E '^stat::number_of_executed_units' $(FUZZ_DIR)/fuzz_$$t.log | sed "s/^/fuzz: $$t /"; \
-	done
+# fuzz-run: runs each built target for FUZZ_SECONDS, one make target each (fuzz-run-NAME), so
+# that make -j runs them side by side; a crash stops with its reproducer path.
+fuzz-run: $(patsubst %,fuzz-run-%,$(FUZZ_TARGETS))
+fuzz-run-%: $(FUZZ_DIR)/fuzz_%
+	@t=$*; mkdir -p $(FUZZ_DIR)/corpus_$$t $(FUZZ_DIR)/artifacts_$$t; \
+	seeds=""; [ -d tests/fuzz/corpus_$$t ] && seeds=tests/fuzz/corpus_$$t; \
+	echo "fuzz: $$t for $(FUZZ_SECONDS) s"; \
+	$(FUZZ_DIR)/fuzz_$$t -max_total_time=$(FUZZ_SECONDS) -rss_limit_mb=2048 -print_final_stats=1 \
+	  -artifact_prefix=$(FUZZ_DIR)/artifacts_$$t/ $(FUZZ_ARGS_$*) \
+	  $(FUZZ_DIR)/corpus_$$t $$seeds > $(FUZZ_DIR)/fuzz_$$t.log 2>&1 \
+	  || { tail -40 $(FUZZ_DIR)/fuzz_$$t.log; echo "fuzz: $$t FAILED (log $(FUZZ_DIR)/fuzz_$$t.log)"; exit 1; }; \
+	grep -E '^stat::number_of_executed_units' $(FUZZ_DIR)/fuzz_$$t.log | sed "s/^/fuzz: $$t /"
 
 fuzz:
 	@if ! command -v $(FUZZ_CC) >/dev/null 2>&1; then echo "fuzz: $(FUZZ_CC) not found, cannot build libFuzzer targets" >&2; exit 1; fi
@@ -60,6 +62,6 @@ fuzz-smoke:
 	    $(FUZZ_CC) -x c -fsanitize=fuzzer,address,undefined -o $(FUZZ_DIR)-probe - >/dev/null 2>&1; then \
 	  echo "fuzz-smoke: SKIPPED: $(FUZZ_CC) cannot link -fsanitize=fuzzer (install libclang-rt-14-dev)"; \
 	else rm -f $(FUZZ_DIR)-probe; \
-	  $(MAKE) --no-print-directory fuzz-run FUZZ_SECONDS=$(FUZZ_SMOKE_SECONDS); fi
+	  $(MAKE) --no-print-directory -Otarget fuzz-run FUZZ_SECONDS=$(FUZZ_SMOKE_SECONDS); fi
 
 CHECK_EXTRA += fuzz-smoke

@@ -1,4 +1,4 @@
-# mk/ident.mk -- identification (issue #4): the synthetic wPCC campaign data/wpcc_sim made by
+# mk/ident.mk -- identification: the synthetic wPCC campaign data/wpcc_sim made by
 # `vmm simulate` from the sec. 14 truth model (`make data`), and the tests that need it.
 #
 # Runs: zigzags 10/10 and 20/20 to both sides, a pull-out (20 deg held 25 s, then 0; replayed

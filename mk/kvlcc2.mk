@@ -1,4 +1,4 @@
-# mk/kvlcc2.mk -- the KVLCC2 HSVA model tests (issue #5).
+# mk/kvlcc2.mk -- the KVLCC2 HSVA model tests.
 #
 #   make kvlcc2   converts the 13 HSVA runs of $(KVLCC2_DATA) into $(BUILD)/kvlcc2/*.csv
 #                 (vmm convert --from hsva), then $(BUILD)/kvlcc2_job: the propeller model
@@ -7,17 +7,27 @@
 #                 the validation RMSE, turning circles and zigzags; writes
 #                 $(BUILD)/kvlcc2/mavmm.params and $(BUILD)/kvlcc2/kvlcc2.ship (and train_*).
 #                 Stops with a message and status 1 when the data directory is absent.
-# The data are read in place and never copied into the project; $(BUILD)/kvlcc2 is build output.
+# The data are vendored in data/kvlcc2/hsva (data/kvlcc2/README.md: source and terms);
+# KVLCC2_DATA=DIR reads another copy. $(BUILD)/kvlcc2 is build output.
+# The one-ship job (tools/kvlcc2/kvlcc2.c, kvlcc2.h) is not part of libvmm_host.a: the job's
+# driver and test_kvlcc2 link its object directly.
 
-KVLCC2_DATA ?= ../shared/data/kvlcc2_hsva
+KVLCC2_DATA ?= data/kvlcc2/hsva
 KVLCC2_OUT := $(BUILD)/kvlcc2
 KVLCC2_RUNS := Z_05_01 Z_10_01 Z_10_05 Z_10_10_P Z_10_10_S Z_15_01 Z_15_05 Z_20_05 \
                Z_20_10_P Z_20_10_S Z_25_05 Z_30_05 Z_35_05
 
-$(BUILD)/kvlcc2_job: tools/kvlcc2/kvlcc2_job.c $(BUILD)/libvmm_host.a $(BUILD)/libvmm.a \
-                     $(wildcard include/vmm/*.h include/vmm/host/*.h)
+KVLCC2_OBJ := $(BUILD)/tools/kvlcc2/kvlcc2.o
+
+$(BUILD)/kvlcc2_job: $(BUILD)/tools/kvlcc2/kvlcc2_job.o $(KVLCC2_OBJ) $(BUILD)/libvmm_host.a $(BUILD)/libvmm.a
 	@mkdir -p $(@D)
-	$(CC) $(CFLAGS_HOST) -o $@ $< $(BUILD)/libvmm_host.a $(BUILD)/libvmm.a $(LDLIBS_HOST)
+	$(CC) $(SANFLAGS) -o $@ $(BUILD)/tools/kvlcc2/kvlcc2_job.o $(KVLCC2_OBJ) $(BUILD)/libvmm_host.a \
+	    $(BUILD)/libvmm.a $(LDLIBS_HOST)
+
+# test_kvlcc2 calls the job (vmm_kvlcc2_run) in-process
+TEST_CFLAGS_test_kvlcc2 := -Itools/kvlcc2
+TEST_OBJ_test_kvlcc2 := $(KVLCC2_OBJ)
+$(BUILD)/tests/test_kvlcc2: $(KVLCC2_OBJ)
 
 .PHONY: kvlcc2
 kvlcc2: $(BUILD)/vmm $(BUILD)/kvlcc2_job

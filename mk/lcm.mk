@@ -32,8 +32,9 @@ FUZZ_ARGS_lcm := -max_len=4096
 # gcc ASan+UBSan with tests/fuzz/mutate_main.c over the seeds in tests/fuzz/corpus_lcm and
 # 20000 mutations of each.
 LCM_MUTATE := build/fuzz/mutate_lcm
-$(LCM_MUTATE): tests/fuzz/fuzz_lcm.c tests/fuzz/mutate_main.c src/lcm_codec.c include/vmm/lcm_codec.h
+$(LCM_MUTATE): tests/fuzz/fuzz_lcm.c tests/fuzz/mutate_main.c src/lcm_codec.c
 	@mkdir -p $(@D)
+	@$(call mkdep,$(CC) -std=c99 -Iinclude,tests/fuzz/fuzz_lcm.c tests/fuzz/mutate_main.c src/lcm_codec.c)
 	$(CC) -std=c99 -g -O1 -fsanitize=address,undefined -fno-sanitize-recover=all -Iinclude \
 	    -o $@ tests/fuzz/fuzz_lcm.c tests/fuzz/mutate_main.c src/lcm_codec.c
 .PHONY: fuzz-lcm-mutate

@@ -1,11 +1,25 @@
 #!/bin/sh
-# Runs CMocka test binaries from the project root, stderr merged (CMocka's summary is there),
-# and prints one closing line "N passed, N failed".
+# tests/run.sh [-j N] TEST...   Runs CMocka test binaries from the project root, N at a time
+# (default: nproc). Each test's stdout and stderr (CMocka's summary is on stderr) go to TEST.log
+# beside the binary; the logs are printed whole, in the order given, and one closing line
+# "tests: N passed, N failed" follows. A test runs with VMM set to the vmm program of its own
+# tree (build/tests/test_x -> build/vmm, build/asan/tests/test_x -> build/asan/vmm) unless VMM is
+# set already. Exit status 0 when every test passed.
+jobs=$(nproc 2>/dev/null || echo 2)
+if [ "${1:-}" = -j ]; then jobs=$2; shift 2; fi
+[ $# -gt 0 ] || { echo "usage: sh tests/run.sh [-j N] TEST..." >&2; exit 2; }
+for t in "$@"; do rm -f "$t.log" "$t.rc"; done
+# each test: its log, then its status in TEST.rc (a missing .rc means the runner itself failed)
+printf '%s\n' "$@" | xargs -P "$jobs" -I{} sh -c '
+  t=$1
+  if [ -n "${VMM:-}" ]; then v=$VMM; else v=${t%/tests/*}/vmm; fi
+  VMM=$v "$t" > "$t.log" 2>&1
+  echo $? > "$t.rc"' sh {}
 pass=0; fail=0; failed=""
 for t in "$@"; do
-  out=$("$t" 2>&1); rc=$?
-  printf '%s\n' "$out"
-  if [ $rc -eq 0 ]; then pass=$((pass+1)); else fail=$((fail+1)); failed="$failed $t"; fi
+  [ -f "$t.log" ] && cat "$t.log"
+  rc=$(cat "$t.rc" 2>/dev/null || echo 127)
+  if [ "$rc" -eq 0 ]; then pass=$((pass+1)); else fail=$((fail+1)); failed="$failed $t(exit $rc)"; fi
 done
 [ -n "$failed" ] && echo "failed:$failed"
 echo "tests: $pass passed, $fail failed"

@@ -1,5 +1,5 @@
-/* KVLCC2 on the real HSVA data (../shared/data/kvlcc2_hsva; every test skips, saying so, when
- * it is absent). References: the published values of method.md sec. 5 and 14.
+/* KVLCC2 on the real HSVA data (data/kvlcc2/hsva, vendored; every test fails, saying so, when
+ * it is missing). References: the published values of method.md sec. 5 and 14.
  *  - K_T: a quadratic least-squares fit over all 19 open-water points equals the published
  *    k0 k1 k2 to 4 decimals.
  *  - Wake, from the tank's own velocity estimates (--as-is): within 2-3 % of the published
@@ -20,7 +20,7 @@
 #include "vmm/host/hsva.h"
 #include "vmm/host/io.h"
 #include "vmm/host/propeller_id.h"
-#include "vmm/host/kvlcc2.h"
+#include "kvlcc2.h"
 #include "vmm/propeller.h"
 #include <stdlib.h>
 
@@ -43,8 +43,7 @@ static const char *const runs13[13] = {
 #define NEED_DATA(dir)                                                                        \
     do {                                                                                      \
         if (!(dir)) {                                                                         \
-            print_message("test_kvlcc2: SKIPPED: ../shared/data/kvlcc2_hsva is absent\n");   \
-            skip();                                                                           \
+            fail_msg("test_kvlcc2: data/kvlcc2/hsva is missing (vendored in the repository)"); \
         }                                                                                     \
     } while (0)
 

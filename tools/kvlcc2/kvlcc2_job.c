@@ -1,10 +1,10 @@
 /* tools/kvlcc2/kvlcc2_job.c -- the driver of `make kvlcc2` (mk/kvlcc2.mk): the KVLCC2 model
- * development of method.md sec. 10 on the HSVA runs (vmm/host/kvlcc2.h). */
+ * development of method.md sec. 10 on the HSVA runs (tools/kvlcc2/kvlcc2.h). */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "vmm/host/kvlcc2.h"
+#include "kvlcc2.h"
 
 static const char help[] =
     "kvlcc2_job [--data DIR] [--runs DIR] [--ship S] [--ref-params P] [--ref-ship S] [--out DIR]\n"
@@ -12,7 +12,7 @@ static const char help[] =
     "    the KVLCC2 model development (method sec. 10) on the 13 HSVA runs: propeller model,\n"
     "    MAVMM with predicted thrust (training = 12 runs, validation = Z_35_05, final = all 13),\n"
     "    validation RMSE, turning circles and zigzags; prints the report\n"
-    "    --data DIR        the HSVA data (default ../shared/data/kvlcc2_hsva)\n"
+    "    --data DIR        the HSVA data (default data/kvlcc2/hsva)\n"
     "    --runs DIR        the runs converted by vmm convert, DIR/Z_05_01.csv ... (default: read\n"
     "                      the .dat files of --data directly)\n"
     "    --ship S          main particulars (default data/kvlcc2.ship)\n"

@@ -1,5 +1,5 @@
 /*
- * vmm/host/kvlcc2.h -- the KVLCC2 model development of method.md sec. 10 on the 13 HSVA runs
+ * tools/kvlcc2/kvlcc2.h -- the KVLCC2 model development of method.md sec. 10 on the 13 HSVA runs
  * (the job behind `make kvlcc2`), with the propeller model of sec. 5.
  *
  * The MAVMM is identified with the thrust PREDICTED by the propeller model from u, v, r, delta
@@ -20,8 +20,8 @@
  * the 10/10 and 20/20 zigzags (both first-rudder sides), approach speed 1.18 m/s at constant
  * rev 10.3 1/s (the thrust follows the speed), rudder rate 16 deg/s (model scale).
  */
-#ifndef VMM_HOST_KVLCC2_H
-#define VMM_HOST_KVLCC2_H
+#ifndef VMM_TOOLS_KVLCC2_H
+#define VMM_TOOLS_KVLCC2_H
 
 #include <stdio.h>
 #include "vmm/model.h"

@@ -1,8 +1,8 @@
 /*
- * src/host/kvlcc2.c -- the KVLCC2 model development (method.md sec. 10) on the HSVA runs, see
- * include/vmm/host/kvlcc2.h.
+ * tools/kvlcc2/kvlcc2.c -- the KVLCC2 model development (method.md sec. 10) on the HSVA runs, see
+ * tools/kvlcc2/kvlcc2.h.
  */
-#include "vmm/host/kvlcc2.h"
+#include "kvlcc2.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -25,7 +25,7 @@ const char *const vmm_kvlcc2_runs[VMM_KVLCC2_NRUNS] = {
 void vmm_kvlcc2_opts_default(vmm_kvlcc2_opts *o)
 {
     memset(o, 0, sizeof *o);
-    o->data_dir = "../shared/data/kvlcc2_hsva";
+    o->data_dir = "data/kvlcc2/hsva";
     o->ship_path = "data/kvlcc2.ship";
     o->ref_params = "data/kvlcc2_mavmm.params";
     o->ref_ship = "data/kvlcc2.ship";
@@ -287,7 +287,7 @@ int vmm_kvlcc2_run(vmm_kvlcc2_result *res, const vmm_kvlcc2_opts *o, FILE *f, vm
     snprintf(p, sizeof p, "%s/open_water_characteristics.csv", o->data_dir ? o->data_dir : "");
     if (!o->data_dir || stat(p, &st) != 0)
         return vmm_err_set(err, "%s: KVLCC2 data not found (the HSVA runs and "
-                           "open_water_characteristics.csv of ../shared/data/kvlcc2_hsva)",
+                           "open_water_characteristics.csv of data/kvlcc2/hsva)",
                            o->data_dir ? o->data_dir : "(no data directory)");
     if (vmm_ship_read(&base, o->ship_path, err)) return -1;
 
