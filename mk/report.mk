@@ -1,6 +1,6 @@
 # mk/report.mk -- `make report`: build/report/index.html (scripts/report.sh) for the demo data
-# (data/wpcc_sim, made by `make data` of mk/ident.mk when that fragment is present) and, when
-# ../shared/data/kvlcc2_hsva is present, the KVLCC2 model tests. Parts that cannot be built are
+# (data/wpcc_sim, made by `make data` of mk/ident.mk when that fragment is present) and the
+# vendored KVLCC2 model tests (data/kvlcc2/hsva). Parts that cannot be built are
 # listed in the report with the reason; see README "Plots and report".
 .PHONY: report
 report: $(BUILD)/vmm $(if $(WPCC_SIM_RUNS),data)
