@@ -111,11 +111,13 @@ CHECK_TREES := $(BUILD)
 endif
 CHECK_BINS = $(foreach t,$(CHECK_TREES),$(patsubst $(BUILD)/%,$(t)/%,$(TEST_BIN)))
 
+# -j$(JOBS) unless make was given -j already (then the sub-makes share its job slots)
+CHECK_J = $(if $(filter -j%,$(MAKEFLAGS)),,-j$(JOBS))
 check:
-	@$(MAKE) --no-print-directory -j$(JOBS) check-build
+	@$(MAKE) --no-print-directory $(CHECK_J) check-build
 	@sh tests/run.sh -j $(JOBS) $(CHECK_BINS)
 	@$(MAKE) --no-print-directory check-nm
-	@$(MAKE) --no-print-directory -j$(JOBS) $(CHECK_EXTRA)
+	@$(MAKE) --no-print-directory $(CHECK_J) $(CHECK_EXTRA)
 
 # the trees of `make check`: this one, and build/asan through a sub-make (its own BUILD and flags)
 .PHONY: check-build check-build-asan
