@@ -19,9 +19,10 @@ endif
 CC ?= cc
 OPT ?= -O2 -g
 SAN ?=
+SAN_OPT ?= -O1 -g  # the optimisation of the sanitizer build (SAN=1)
 ifeq ($(SAN),1)
 SANFLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
-OPT := -O1 -g
+OPT := $(SAN_OPT)
 endif
 
 WARN_CORE := -std=c99 -pedantic -Wall -Wextra -Wshadow -Wconversion -Wdouble-promotion -Werror

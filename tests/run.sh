@@ -11,9 +11,16 @@ jobs=$(nproc 2>/dev/null || echo 2)
 if [ "${1:-}" = -j ]; then jobs=$2; shift 2; fi
 [ $# -gt 0 ] || { echo "usage: sh tests/run.sh [-j N] TEST..." >&2; exit 2; }
 start=$(now)
+# Start order: the longest first (by the run time in a previous TEST.rc; without one, sanitizer
+# builds first), so that a slow test does not start last; the printed order stays as given.
+order=$(for t in "$@"; do
+  d=$(awk '{ printf "%.3f", $3 - $2 }' "$t.rc" 2>/dev/null)
+  [ -n "$d" ] || case $t in */asan/*) d=1000 ;; *) d=0 ;; esac
+  printf '%s %s\n' "$d" "$t"
+done | sort -k1,1 -g -r -s | cut -d' ' -f2-)
 for t in "$@"; do rm -f "$t.log" "$t.rc"; done
 # each test: its log, then "status start end" in TEST.rc (no .rc: the runner itself failed)
-printf '%s\n' "$@" | xargs -P "$jobs" -I{} sh -c '
+printf '%s\n' $order | xargs -P "$jobs" -I{} sh -c '
   t=$1
   if [ -n "${VMM:-}" ]; then v=$VMM; else v=${t%/tests/*}/vmm; fi
   a=$(date +%s.%N 2>/dev/null || date +%s)
