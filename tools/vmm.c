@@ -3,6 +3,8 @@
 #include <string.h>
 
 #include "cmds.h"
+#include "vmm/version.h"
+#include "vmm/host/ofile.h"
 
 typedef struct {
     const char *name;
@@ -33,15 +35,35 @@ static void usage(FILE *f)
                "Identifies ship manoeuvring models (LVMM, AVMM, MAVMM) from trajectories and\n"
                "predicts manoeuvres. Commands:\n\n");
     for (i = 0; i < NCMDS; i++) fprintf(f, "%s\n", cmds[i].help);
-    fprintf(f, "vmm help [COMMAND]\n    this text, or one command's\n");
+    fprintf(f, "vmm help [COMMAND]\n    this text, or one command's (also: vmm COMMAND --help)\n"
+               "vmm version, vmm --version\n    prints \"vmm %s\"\n\n"
+               "Options take their value as '--name VALUE' or '--name=VALUE'; '--' ends the options;\n"
+               "'-' as a run or parameter file name is standard input or output. Exit status: 0 done,\n"
+               "1 bad input or failure, 2 usage error.\n", VMM_VERSION_STRING);
 }
 
-int main(int argc, char **argv)
+/* Every command's result on standard output must have reached it: a write error there (a full
+ * disk, /dev/full, a closed pipe) turns a success into exit 1 with a message, never exit 0. */
+static int finish(const char *cmd, int rc)
+{
+    vmm_err err;
+    if (vmm_stdout_check(&err) != 0 && rc == 0) { /* a failed command has said why already */
+        fprintf(stderr, "vmm %s: %s\n", cmd, err.msg);
+        return 1;
+    }
+    return rc;
+}
+
+static int dispatch(int argc, char **argv)
 {
     size_t i;
     if (argc < 2) {
         usage(stderr);
         return 2;
+    }
+    if (!strcmp(argv[1], "version") || !strcmp(argv[1], "--version")) {
+        printf("vmm %s\n", VMM_VERSION_STRING);
+        return 0;
     }
     if (!strcmp(argv[1], "help") || !strcmp(argv[1], "--help") || !strcmp(argv[1], "-h")) {
         if (argc > 2) {
@@ -60,4 +82,9 @@ int main(int argc, char **argv)
         if (!strcmp(argv[1], cmds[i].name)) return cmds[i].fn(argc - 1, argv + 1);
     fprintf(stderr, "vmm: unknown command '%s' (try 'vmm help')\n", argv[1]);
     return 2;
+}
+
+int main(int argc, char **argv)
+{
+    return finish(argc > 1 ? argv[1] : "", dispatch(argc, argv));
 }
