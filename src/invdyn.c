@@ -62,7 +62,7 @@ vmm_status vmm_invdyn_reg_init(vmm_invdyn_reg *id, const vmm_system *sys)
     size_t k;
     int d;
     vmm_status st;
-    if (!id || !sys || !sys->model.tX || !sys->model.tYN) return VMM_EINVAL;
+    if (!id || !sys) return VMM_EINVAL;
     id->sys = *sys;
     m = &id->sys.model;
     if (m->nX > VMM_MAX_TERMS || m->nYN > VMM_MAX_TERMS) return VMM_ERANGE;

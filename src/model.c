@@ -6,7 +6,7 @@
 
 #include <string.h>
 
-static const char *const kind_names[3] = {"lvmm", "avmm", "mavmm"};
+static const char *const kind_names[4] = {"lvmm", "avmm", "mavmm", "custom"};
 static const char *const added_mass_names[VMM_N_ADDED_MASS] = {"Xudot", "Yvdot", "Yrdot", "Nvdot", "Nrdot"};
 
 static int is_thrust_only(const vmm_monomial *e)
@@ -28,6 +28,7 @@ vmm_status vmm_model_init(vmm_model *model, vmm_model_kind kind, const vmm_ship 
     case VMM_LVMM: st = vmm_model_tables_lvmm(model); break;
     case VMM_AVMM: st = vmm_model_tables_avmm(model); break;
     case VMM_MAVMM: st = vmm_model_tables_mavmm(model); break;
+    case VMM_CUSTOM: st = vmm_model_set_lists(model, NULL, 0, NULL, 0, 0); break;
     default: return VMM_EINVAL;
     }
     if (st != VMM_OK) return st;
@@ -53,7 +54,7 @@ vmm_status vmm_model_init(vmm_model *model, vmm_model_kind kind, const vmm_ship 
 
 const char *vmm_model_kind_name(vmm_model_kind kind)
 {
-    if ((unsigned)kind > 2u) return "unknown"; /* enums may be unsigned char (arm-none-eabi short enums) */
+    if ((unsigned)kind > 3u) return "unknown"; /* enums may be unsigned char (arm-none-eabi short enums) */
     return kind_names[kind];
 }
 
@@ -61,7 +62,7 @@ vmm_status vmm_model_kind_parse(vmm_model_kind *kind, const char *name)
 {
     int i;
     if (!kind || !name) return VMM_EINVAL;
-    for (i = 0; i < 3; i++)
+    for (i = 0; i < 4; i++)
         if (strcmp(name, kind_names[i]) == 0) {
             *kind = (vmm_model_kind)i;
             return VMM_OK;
@@ -76,38 +77,59 @@ static char dof_letter(vmm_dof dof)
 
 vmm_status vmm_model_term_name(char *buf, size_t size, const vmm_model *model, vmm_dof dof, size_t k)
 {
-    const vmm_term *t;
-    size_t len;
+    /* the factors in the spelling order thrust u v r delta, each as often as its power */
+    static const char *const factor[5] = {"thrust", "u", "v", "r", "delta"};
+    const vmm_monomial *e;
+    unsigned char pw[5];
+    size_t len = 1, i;
+    unsigned j;
     if (!buf || !model || size == 0) return VMM_EINVAL;
     if ((unsigned)dof > 2u) return VMM_EINVAL;
-    if (k >= vmm_model_nterms(model, dof)) return VMM_ERANGE;
-    t = vmm_model_terms(model, dof) + k;
-    len = strlen(t->suffix);
-    if (len + 2 > size) {
-        buf[0] = '\0';
-        return VMM_EBUFFER;
-    }
+    if (k >= vmm_model_nterms(model, dof) || k >= VMM_MAX_TERMS) return VMM_ERANGE;
+    e = &vmm_model_terms(model, dof)[k].e;
+    pw[0] = e->thrust;
+    pw[1] = e->u;
+    pw[2] = e->v;
+    pw[3] = e->r;
+    pw[4] = e->delta;
+    buf[0] = '\0';
+    if (size < 3) return VMM_EBUFFER;
     buf[0] = dof_letter(dof);
-    memcpy(buf + 1, t->suffix, len + 1);
+    if (!(pw[0] | pw[1] | pw[2] | pw[3] | pw[4])) {
+        buf[1] = '0';
+        buf[2] = '\0';
+        return VMM_OK;
+    }
+    for (i = 0; i < 5; i++)
+        for (j = 0; j < pw[i]; j++) {
+            const size_t n = strlen(factor[i]);
+            if (len + n + 1 > size) {
+                buf[0] = '\0';
+                return VMM_EBUFFER;
+            }
+            memcpy(buf + len, factor[i], n);
+            len += n;
+        }
+    buf[len] = '\0';
     return VMM_OK;
 }
 
 vmm_status vmm_model_find_term(const vmm_model *model, const char *name, vmm_dof *dof, size_t *k)
 {
     vmm_dof d;
+    vmm_monomial e;
     const vmm_term *t;
+    const unsigned char *fl;
     size_t i, n;
     if (!model || !name || !dof || !k) return VMM_EINVAL;
-    switch (name[0]) {
-    case 'X': d = VMM_DOF_X; break;
-    case 'Y': d = VMM_DOF_Y; break;
-    case 'N': d = VMM_DOF_N; break;
-    default: return VMM_ENOTFOUND;
-    }
+    if (vmm_term_parse(&d, &e, name) != VMM_OK) return VMM_ENOTFOUND;
     t = vmm_model_terms(model, d);
     n = vmm_model_nterms(model, d);
-    for (i = 0; i < n; i++)
-        if (strcmp(name + 1, t[i].suffix) == 0) {
+    fl = vmm_model_flags_c(model, d);
+    for (i = 0; i < n && i < VMM_MAX_TERMS; i++)
+        if (t[i].e.u == e.u && t[i].e.v == e.v && t[i].e.r == e.r && t[i].e.delta == e.delta &&
+            t[i].e.thrust == e.thrust) {
+            if (fl[i] == VMM_TERM_ABSENT) return VMM_ENOTFOUND;
             *dof = d;
             *k = i;
             return VMM_OK;
@@ -180,11 +202,14 @@ vmm_status vmm_model_apply_ties(vmm_model *model)
 vmm_status vmm_model_set_ties(vmm_model *model, int on)
 {
     size_t k;
-    if (!model || !model->tYN) return VMM_EINVAL;
+    if (!model) return VMM_EINVAL;
     model->tie_rudder = on ? 1 : 0;
-    for (k = 0; k < model->nYN; k++) {
-        if (model->tYN[k].e.delta == 0 || model->flagY[k] == VMM_TERM_FIXED) continue;
-        model->flagY[k] = on ? (unsigned char)VMM_TERM_TIED : (unsigned char)VMM_TERM_FREE;
+    for (k = 0; k < model->nYN && k < VMM_MAX_TERMS; k++) {
+        if (model->tYN[k].e.delta == 0 || model->flagY[k] == VMM_TERM_FIXED ||
+            model->flagY[k] == VMM_TERM_ABSENT)
+            continue;
+        model->flagY[k] = on && model->flagN[k] != VMM_TERM_ABSENT ? (unsigned char)VMM_TERM_TIED
+                                                                    : (unsigned char)VMM_TERM_FREE;
     }
     return VMM_OK;
 }
@@ -254,7 +279,7 @@ vmm_status vmm_model_forces(vmm_real *out, const vmm_model *model, vmm_real u, v
 {
     size_t k;
     vmm_real X = VMM_R(0.0), Y = VMM_R(0.0), N = VMM_R(0.0);
-    if (!out || !model || !model->tX || !model->tYN) return VMM_EINVAL;
+    if (!out || !model) return VMM_EINVAL;
     if (model->nX > VMM_MAX_TERMS || model->nYN > VMM_MAX_TERMS) return VMM_ERANGE;
     for (k = 0; k < model->nX; k++)
         X += model->X[k] * vmm_monomial_eval(&model->tX[k].e, u, v, r, delta, T, NULL);
@@ -280,7 +305,7 @@ static int term_uses_thrust(const vmm_term *t, size_t n)
 
 int vmm_model_uses_thrust(const vmm_model *model)
 {
-    if (!model || !model->tX || !model->tYN) return 0;
+    if (!model || model->nX > VMM_MAX_TERMS || model->nYN > VMM_MAX_TERMS) return 0;
     return term_uses_thrust(model->tX, model->nX) || term_uses_thrust(model->tYN, model->nYN);
 }
 
@@ -291,7 +316,7 @@ vmm_status vmm_model_monomials(vmm_real *vals, const vmm_model *model, vmm_dof d
     if (!vals || !model || !prime) return VMM_EINVAL;
     t = vmm_model_terms(model, dof);
     n = vmm_model_nterms(model, dof);
-    if (!t || n > VMM_MAX_TERMS) return VMM_EINVAL;
+    if (n > VMM_MAX_TERMS) return VMM_EINVAL;
     for (k = 0; k < n; k++) {
         vals[k] = vmm_monomial_eval(&t[k].e, prime[VMM_PU], prime[VMM_PV], prime[VMM_PR],
                                     prime[VMM_PDELTA], prime[VMM_PT], NULL);

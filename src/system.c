@@ -14,7 +14,6 @@ vmm_status vmm_system_init(vmm_system *sys, const vmm_ship *ship, const vmm_mode
     size_t k;
     vmm_status st;
     if (!sys || !ship || !model) return VMM_EINVAL;
-    if (!model->tX || !model->tYN) return VMM_EINVAL;
     if (model->nX > VMM_MAX_TERMS || model->nYN > VMM_MAX_TERMS) return VMM_ERANGE;
     if (thrust_source != VMM_THRUST_GIVEN && thrust_source != VMM_THRUST_FROM_REV) return VMM_EINVAL;
     st = vmm_ship_check(ship);

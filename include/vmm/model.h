@@ -30,6 +30,21 @@
  *   added masses (all kinds): Xudot Yvdot Yrdot Nvdot Nrdot
  * LVMM has no thrust term (sec. 4). Fixed: Xthrust (AVMM, MAVMM); Ythrust, Nthrust when
  * n_prop == 2. Tied (tie_rudder): every Y name containing "delta".
+ *
+ * The catalogue and custom models (kind VMM_CUSTOM, name "custom"). The catalogue holds every
+ * monomial a model may use: X the AVMM's X terms, the LVMM's Xv Xr Xdelta and the cross-flow
+ * term Xvvvv (MMG: X_vv v^2 + X_vr v r + X_rr r^2 + X_vvvv v^4); Y and N the AVMM's 24 (the
+ * cross-flow terms vvv vvr vrr rrr, the rudder-drift couplings vvdelta vdeltadelta rrdelta
+ * rdeltadelta vrdelta, ...). Every kind is a subset of it. A custom model starts empty
+ * (vmm_model_init) and takes catalogue terms one by one (vmm_model_add_term), in the order
+ * given: that order is the evaluation order, so a custom model with exactly the terms of a kind,
+ * in its order, gives bit-identical forces, f and Jacobian. X terms and Y/N monomials are each
+ * listed once; a Y/N monomial chosen for only one of Y and N is VMM_TERM_ABSENT in the other:
+ * coefficient and se exactly 0, no feature, not written, not found by name. The same fixed and
+ * tied rules apply as to the kinds (Xthrust fixed at 1 - tdf, twin-screw Ythrust Nthrust at 0,
+ * with tie_rudder a delta term is a Y/N pair with Y tied to N / x_r'). Custom models use the
+ * nonlinear equations of motion. All sizes are compile-time: at most VMM_MAX_TERMS X terms and
+ * VMM_MAX_TERMS Y/N monomials (the catalogue fits), no pointers: models copy by value.
  * A ship + model pair ready for evaluation (vmm_system, the state derivative): vmm/system.h.
  */
 #ifndef VMM_MODEL_H
@@ -40,7 +55,7 @@
 #include "vmm/ship.h"
 #include "vmm/dynamics.h"
 
-typedef enum vmm_model_kind { VMM_LVMM = 0, VMM_AVMM = 1, VMM_MAVMM = 2 } vmm_model_kind;
+typedef enum vmm_model_kind { VMM_LVMM = 0, VMM_AVMM = 1, VMM_MAVMM = 2, VMM_CUSTOM = 3 } vmm_model_kind;
 typedef enum vmm_dof { VMM_DOF_X = 0, VMM_DOF_Y = 1, VMM_DOF_N = 2 } vmm_dof;
 
 /* Exponents of one monomial. */
@@ -48,14 +63,14 @@ typedef struct vmm_monomial {
     unsigned char u, v, r, delta, thrust;
 } vmm_monomial;
 
-/* One entry of a static term table: the name suffix ("uu", "thrustdelta", "0"), exponents. */
+/* One term of a model: its monomial (held by value; the name is spelled from it, see
+ * vmm_model_term_name). */
 typedef struct vmm_term {
-    const char *suffix;
     vmm_monomial e;
 } vmm_term;
 
-/* Term status flags. */
-enum { VMM_TERM_FREE = 0, VMM_TERM_FIXED = 1, VMM_TERM_TIED = 2 };
+/* Term status flags. VMM_TERM_ABSENT: a custom model's Y/N monomial not chosen for this dof. */
+enum { VMM_TERM_FREE = 0, VMM_TERM_FIXED = 1, VMM_TERM_TIED = 2, VMM_TERM_ABSENT = 3 };
 
 typedef struct vmm_model {
     vmm_model_kind kind;
@@ -66,8 +81,8 @@ typedef struct vmm_model {
        1/2 rho L^4, Nrdot over 1/2 rho L^5 */
     vmm_real Xudot, Yvdot, Yrdot, Nvdot, Nrdot;
     size_t nX, nYN;            /* number of X terms; of Y (= N) terms */
-    const vmm_term *tX;        /* static table, nX entries */
-    const vmm_term *tYN;       /* static table, nYN entries */
+    vmm_term tX[VMM_MAX_TERMS];   /* the X monomials, nX used, in evaluation order */
+    vmm_term tYN[VMM_MAX_TERMS];  /* the Y/N monomials, nYN used */
     vmm_real X[VMM_MAX_TERMS], Y[VMM_MAX_TERMS], N[VMM_MAX_TERMS];         /* coefficients */
     vmm_real seX[VMM_MAX_TERMS], seY[VMM_MAX_TERMS], seN[VMM_MAX_TERMS];   /* std errors, 0 if unknown */
     unsigned char flagX[VMM_MAX_TERMS], flagY[VMM_MAX_TERMS], flagN[VMM_MAX_TERMS]; /* VMM_TERM_* */
@@ -75,9 +90,25 @@ typedef struct vmm_model {
 
 /* Initialises an empty model of a kind for a ship: term tables set, all coefficients 0, the
  * fixed terms (X_thrust = 1 - tdf, twin-screw Y/N_thrust = 0) and ties flagged,
- * x_r_prime = ship->x_r / ship->L, tie_rudder = 1, linear_eom = (kind == VMM_LVMM). */
+ * x_r_prime = ship->x_r / ship->L, tie_rudder = 1, linear_eom = (kind == VMM_LVMM).
+ * VMM_CUSTOM: no terms yet (vmm_model_add_term). */
 vmm_status vmm_model_init(vmm_model *model, vmm_model_kind kind, const vmm_ship *ship);
-/* "lvmm" / "avmm" / "mavmm". */
+/* Adds the catalogue term `name` ("Yvvv", "Xvvvv", "Nvvdelta") to a model of any nonlinear kind
+ * (the model becomes VMM_CUSTOM; its terms, values and flags stay). New monomials go to the end
+ * of the X or Y/N list; a Y/N monomial already listed for the other dof becomes present for this
+ * one. The ship's fixed rules apply (an added Xthrust is fixed at 1 - tdf, and so on); with
+ * tie_rudder a delta term brings its Y/N partner, Y tied. Naming a term already present is
+ * VMM_OK and changes nothing. VMM_EFORMAT: name does not spell a monomial (X/Y/N, then factors
+ * thrust u v r delta in this order, or "0"); VMM_ENOTFOUND: a monomial not in the catalogue;
+ * VMM_EINVAL: NULL argument, or the model uses the linearised equations (LVMM). */
+vmm_status vmm_model_add_term(vmm_model *model, const vmm_ship *ship, const char *name);
+/* Parses a coefficient name into its dof and exponents (VMM_EFORMAT when it spells none). */
+vmm_status vmm_term_parse(vmm_dof *dof, vmm_monomial *e, const char *name);
+/* The catalogue: number of entries of a dof (Y and N share one list), and the name of entry k
+ * into buf[size] (VMM_ERANGE beyond, VMM_EBUFFER if too small). */
+size_t vmm_catalogue_nterms(vmm_dof dof);
+vmm_status vmm_catalogue_term_name(char *buf, size_t size, vmm_dof dof, size_t k);
+/* "lvmm" / "avmm" / "mavmm" / "custom". */
 const char *vmm_model_kind_name(vmm_model_kind kind);
 /* Parses a kind name (case-sensitive as above). VMM_ENOTFOUND otherwise. */
 vmm_status vmm_model_kind_parse(vmm_model_kind *kind, const char *name);
@@ -85,7 +116,7 @@ vmm_status vmm_model_kind_parse(vmm_model_kind *kind, const char *name);
 /* Writes the full coefficient name, e.g. "Yvvdelta", into buf[size]; VMM_EBUFFER if too small. */
 vmm_status vmm_model_term_name(char *buf, size_t size, const vmm_model *model, vmm_dof dof, size_t k);
 /* Finds a coefficient by full name (case-sensitive). VMM_ENOTFOUND when the model has no such
- * term. Added masses are not terms (see vmm_model_added_mass). */
+ * term (or it is VMM_TERM_ABSENT). Added masses are not terms (see vmm_model_added_mass). */
 vmm_status vmm_model_find_term(const vmm_model *model, const char *name, vmm_dof *dof, size_t *k);
 /* Pointer to the coefficient (or standard error, or flag) array of a dof. */
 vmm_real *vmm_model_coef(vmm_model *model, vmm_dof dof);
@@ -95,13 +126,14 @@ unsigned char *vmm_model_flags(vmm_model *model, vmm_dof dof);
 const vmm_real *vmm_model_se_c(const vmm_model *model, vmm_dof dof);
 const unsigned char *vmm_model_flags_c(const vmm_model *model, vmm_dof dof);
 size_t vmm_model_nterms(const vmm_model *model, vmm_dof dof);
+/* The model's own term list of a dof (points into *model: valid while it lives). */
 const vmm_term *vmm_model_terms(const vmm_model *model, vmm_dof dof);
 /* Set Y[k] = N[k] / x_r' (and se = se_N / |x_r'|) for every Y term flagged VMM_TERM_TIED,
  * when tie_rudder is set (no-op otherwise). VMM_EINVAL when x_r' is 0. */
 vmm_status vmm_model_apply_ties(vmm_model *model);
 /* Switches the rudder ties on (on != 0: every Y term containing delta flagged VMM_TERM_TIED,
- * values enforced by vmm_model_apply_ties) or off (those terms become free). Fixed terms are
- * left alone. */
+ * values enforced by vmm_model_apply_ties) or off (those terms become free). Fixed and absent
+ * terms are left alone; a present Y delta term whose N partner is absent stays free. */
 vmm_status vmm_model_set_ties(vmm_model *model, int on);
 
 /* The five prime added masses, in this order, by name: "Xudot" "Yvdot" "Yrdot" "Nvdot" "Nrdot". */
