@@ -311,16 +311,146 @@ static int agrees(double a, double b)
     return fabs(a - b) <= AGREE_TOL * (fabs(a) > fabs(b) ? fabs(a) : fabs(b)) + 1e-300;
 }
 
+/* ---- term lists of custom models ('terms' lines, --terms / --add-terms) ---- */
+
+/* Tokens on a parameter-file line: 'terms' lines name many terms. */
+#define PARAMS_TOK 96
+
+/* The catalogue's names, space separated, for messages. */
+static const char *catalogue_names(char *buf, size_t size)
+{
+    size_t len = 0, k;
+    int d;
+    buf[0] = '\0';
+    for (d = 0; d < 2; d++) {
+        len += (size_t)snprintf(buf + len, len < size ? size - len : 0, "%s", d ? "; Y and N:" : "X:");
+        for (k = 0; k < vmm_catalogue_nterms((vmm_dof)d); k++) {
+            char nm[VMM_NAME_MAX];
+            if (vmm_catalogue_term_name(nm, sizeof nm, (vmm_dof)d, k) != VMM_OK) continue;
+            len += (size_t)snprintf(buf + len, len < size ? size - len : 0, " %s", nm);
+        }
+    }
+    snprintf(buf + len, len < size ? size - len : 0, " and the same with N");
+    return buf;
+}
+
+/* Why vmm_model_add_term refused a name (st != VMM_OK), for messages. */
+static const char *term_problem(char *buf, size_t size, vmm_status st, const vmm_model *model)
+{
+    char cat[1024];
+    if (st == VMM_EFORMAT)
+        snprintf(buf, size, "unknown term (a term is X, Y or N followed by the monomial's factors in the order "
+                 "thrust u v r delta, e.g. Yvvv Nvvdelta Xvvvv, or X0 Y0 N0 for a constant)");
+    else if (st == VMM_ENOTFOUND)
+        snprintf(buf, size, "not in the catalogue of terms (%s)", catalogue_names(cat, sizeof cat));
+    else if (st == VMM_EINVAL && model && model->linear_eom)
+        snprintf(buf, size, "the linear model (lvmm) takes no added terms");
+    else
+        snprintf(buf, size, "cannot add it: %s", vmm_status_str(st));
+    return buf;
+}
+
+/* Adds one named term: -1 with "PREFIX: field 'NAME': ..." when refused or a duplicate of an
+ * earlier name of the same list (named[][]: 0, or the 1-based position, item or line `unit`, it
+ * was named at). */
+static int add_named_term(vmm_model *model, const vmm_ship *ship, const char *nm, size_t named[3][VMM_MAX_TERMS],
+                          size_t pos, const char *unit, const char *prefix, vmm_err *err)
+{
+    char why[1400];
+    vmm_dof dof;
+    size_t k;
+    vmm_status st = vmm_model_add_term(model, ship, nm);
+    if (st != VMM_OK)
+        return vmm_err_set(err, "%s: field '%s': %s", prefix, nm, term_problem(why, sizeof why, st, model));
+    if (vmm_model_find_term(model, nm, &dof, &k) != VMM_OK)
+        return vmm_err_set(err, "%s: field '%s': cannot add it", prefix, nm);
+    if (named[dof][k])
+        return vmm_err_set(err, "%s: field '%s': duplicate term (first named %s %zu)", prefix, nm, unit,
+                           named[dof][k]);
+    named[dof][k] = pos;
+    return 0;
+}
+
+int vmm_model_add_term_list(vmm_model *model, const vmm_ship *ship, const char *list, const char *what,
+                            vmm_err *err)
+{
+    size_t named[3][VMM_MAX_TERMS];
+    size_t pos = 0;
+    const char *p = list;
+    char prefix[96];
+    if (!model || !ship || !list) return vmm_err_set(err, "%s: no term list", what ? what : "terms");
+    memset(named, 0, sizeof named);
+    while (*p) {
+        const char *b;
+        size_t n;
+        char nm[VMM_NAME_MAX + 1];
+        while (*p == ',' || *p == ' ') p++;
+        if (!*p) break;
+        b = p;
+        while (*p && *p != ',' && *p != ' ') p++;
+        n = (size_t)(p - b);
+        pos++;
+        snprintf(prefix, sizeof prefix, "%s: item %zu", what ? what : "terms", pos);
+        if (n > VMM_NAME_MAX) {
+            char qb[QBUF], why[1400];
+            vmm_quote(qb, sizeof qb, b, n);
+            return vmm_err_set(err, "%s: field '%s': %s", prefix, qb, term_problem(why, sizeof why, VMM_EFORMAT, model));
+        }
+        memcpy(nm, b, n);
+        nm[n] = '\0';
+        if (add_named_term(model, ship, nm, named, pos, "as item", prefix, err)) return -1;
+    }
+    if (pos == 0) return vmm_err_set(err, "%s: no term named", what ? what : "terms");
+    return 0;
+}
+
+/* The values a kind's initialisation gives (fixed terms), for the agreement checks. */
+static void params_snapshot(const vmm_model *model, double given[3][VMM_MAX_TERMS], vmm_real fixed0[3][VMM_MAX_TERMS])
+{
+    int d;
+    size_t k;
+    for (d = 0; d < 3; d++) {
+        const vmm_real *c = vmm_model_coef_c(model, (vmm_dof)d);
+        for (k = 0; k < vmm_model_nterms(model, (vmm_dof)d); k++) {
+            given[d][k] = (double)c[k];
+            fixed0[d][k] = c[k];
+        }
+    }
+}
+
+/* A 'terms NAME NAME ...' line of a custom model: every name added (errors at its column). */
+static int params_terms_line(vmm_model *model, const vmm_ship *ship, const tok *t, int n, const lines *it,
+                             size_t named[3][VMM_MAX_TERMS], vmm_err *err)
+{
+    int i;
+    for (i = 1; i < n; i++) {
+        char nm[VMM_NAME_MAX + 1], qb[QBUF], prefix[QBUF + 64];
+        snprintf(prefix, sizeof prefix, "%s:%zu:%zu", it->name, it->line, t[i].col);
+        if (t[i].n > VMM_NAME_MAX) {
+            char why[1400];
+            return vmm_err_set(err, "%s: field '%s': %s", prefix, tq(qb, &t[i]),
+                               term_problem(why, sizeof why, VMM_EFORMAT, model));
+        }
+        memcpy(nm, t[i].s, t[i].n);
+        nm[t[i].n] = '\0';
+        if (add_named_term(model, ship, nm, named, it->line, "on line", prefix, err)) return -1;
+    }
+    if (n < 2) return vmm_err_set(err, "%s:%zu: field 'terms': no term named (expected 'terms NAME NAME ...')",
+                                  it->name, it->line);
+    return 0;
+}
+
 int vmm_params_parse(vmm_model *model, const vmm_ship *ship, const char *text, size_t len, const char *name,
                      vmm_err *err)
 {
     lines it;
-    tok t[TOK_MAX];
+    tok t[PARAMS_TOK];
     size_t seen[3][VMM_MAX_TERMS];
     size_t seen_added[5];
+    size_t named[3][VMM_MAX_TERMS];
     double given[3][VMM_MAX_TERMS];
     vmm_real fixed0[3][VMM_MAX_TERMS];
-    size_t model_line = 0, ties_line = 0;
+    size_t model_line = 0, ties_line = 0, terms_line = 0, value_line = 0;
     vmm_status st;
     int n, d;
     size_t k;
@@ -329,11 +459,12 @@ int vmm_params_parse(vmm_model *model, const vmm_ship *ship, const char *text, s
     if (!model || !ship) return vmm_err_set(err, "%s: no model or ship given", name);
     memset(seen, 0, sizeof seen);
     memset(seen_added, 0, sizeof seen_added);
+    memset(named, 0, sizeof named);
     it.p = text;
     it.end = text ? text + len : text;
     it.name = name;
     it.line = 0;
-    while ((n = next_line(&it, t, 3, err)) != 0) {
+    while ((n = next_line(&it, t, PARAMS_TOK, err)) != 0) {
         vmm_dof dof;
         double v, se = 0.0;
         int ai = -1;
@@ -343,27 +474,42 @@ int vmm_params_parse(vmm_model *model, const vmm_ship *ship, const char *text, s
             vmm_model_kind kind;
             char kn[16];
             if (!tok_eq(&t[0], "model"))
-                return vmm_err_set(err, "%s:%zu:%zu: field 'model': the first line must be 'model lvmm|avmm|mavmm', "
-                                   "found '%s'", name, it.line, t[0].col, tq(qb, &t[0]));
+                return vmm_err_set(err, "%s:%zu:%zu: field 'model': the first line must be 'model "
+                                   "lvmm|avmm|mavmm|custom', found '%s'", name, it.line, t[0].col, tq(qb, &t[0]));
             if (n != 2)
-                return vmm_err_set(err, "%s:%zu: field 'model': expected 'model lvmm|avmm|mavmm'", name, it.line);
+                return vmm_err_set(err, "%s:%zu: field 'model': expected 'model lvmm|avmm|mavmm|custom'", name,
+                                   it.line);
             if (t[1].n >= sizeof kn || (memcpy(kn, t[1].s, t[1].n), kn[t[1].n] = '\0',
                                         vmm_model_kind_parse(&kind, kn) != VMM_OK))
-                return vmm_err_set(err, "%s:%zu:%zu: field 'model': unknown model '%s' (lvmm, avmm or mavmm)", name,
-                                   it.line, t[1].col, tq(qb, &t[1]));
+                return vmm_err_set(err, "%s:%zu:%zu: field 'model': unknown model '%s' (lvmm, avmm, mavmm or "
+                                   "custom)", name, it.line, t[1].col, tq(qb, &t[1]));
             st = vmm_model_init(model, kind, ship);
             if (st != VMM_OK)
                 return vmm_err_set(err, "%s:%zu: field 'model': cannot set up the model for this ship: %s", name,
                                    it.line, vmm_status_str(st));
             model_line = it.line;
-            for (d = 0; d < 3; d++) {
-                const vmm_real *c = vmm_model_coef_c(model, (vmm_dof)d);
-                for (k = 0; k < vmm_model_nterms(model, (vmm_dof)d); k++) {
-                    given[d][k] = (double)c[k];
-                    fixed0[d][k] = c[k];
-                }
-            }
+            params_snapshot(model, given, fixed0);
             continue;
+        }
+        if (tok_eq(&t[0], "terms")) {
+            /* a custom model's terms, before any value (README, parameter files) */
+            if (model->kind != VMM_CUSTOM)
+                return vmm_err_set(err, "%s:%zu:%zu: field 'terms': only a 'model custom' file lists its terms "
+                                   "(the %s model's terms are fixed)", name, it.line, t[0].col,
+                                   vmm_model_kind_name(model->kind));
+            if (value_line)
+                return vmm_err_set(err, "%s:%zu:%zu: field 'terms': must come before the values (line %zu "
+                                   "gives one)", name, it.line, t[0].col, value_line);
+            if (params_terms_line(model, ship, t, n, &it, named, err)) return -1;
+            params_snapshot(model, given, fixed0);
+            terms_line = it.line;
+            continue;
+        }
+        if (n > 3) {
+            char qb2[QBUF];
+            vmm_quote(qb2, sizeof qb2, t[3].s, (size_t)(t[n - 1].s + t[n - 1].n - t[3].s));
+            return vmm_err_set(err, "%s:%zu:%zu: field '%s': unexpected text '%s' (expected at most 3 items on a "
+                               "line)", name, it.line, t[3].col, tq(qb, &t[0]), qb2);
         }
         if (tok_eq(&t[0], "model"))
             return vmm_err_set(err, "%s:%zu: field 'model': duplicate (first given on line %zu)", name, it.line,
@@ -380,6 +526,9 @@ int vmm_params_parse(vmm_model *model, const vmm_ship *ship, const char *text, s
                 if (seen[VMM_DOF_Y][k])
                     return vmm_err_set(err, "%s:%zu: field 'ties': must come before the coefficients", name,
                                        it.line);
+            if (terms_line)
+                return vmm_err_set(err, "%s:%zu: field 'ties': must come before the 'terms' lines (line %zu)",
+                                   name, it.line, terms_line);
             vmm_model_set_ties(model, tok_eq(&t[1], "rudder"));
             ties_line = it.line;
             continue;
@@ -391,6 +540,12 @@ int vmm_params_parse(vmm_model *model, const vmm_ship *ship, const char *text, s
         nm[t[0].n] = '\0';
         for (d = 0; d < 5; d++)
             if (!strcmp(nm, added_names[d])) ai = d;
+        if (ai < 0 && model->kind == VMM_CUSTOM && vmm_model_find_term(model, nm, &dof, &k) != VMM_OK) {
+            vmm_monomial e;
+            if (vmm_term_parse(&dof, &e, nm) == VMM_OK)
+                return vmm_err_set(err, "%s:%zu:%zu: field '%s': not among this custom model's terms (name it on "
+                                   "a 'terms' line before the values)", name, it.line, t[0].col, nm);
+        }
         if (ai < 0 && vmm_model_find_term(model, nm, &dof, &k) != VMM_OK)
             return vmm_err_set(err, "%s:%zu:%zu: field '%s': unknown coefficient name for the %s model "
                                "(names spell the monomial, e.g. Xuu Yvvdelta Nthrustdelta; added masses Xudot "
@@ -400,6 +555,7 @@ int vmm_params_parse(vmm_model *model, const vmm_ship *ship, const char *text, s
             return vmm_err_set(err, "%s:%zu:%zu: field '%s': duplicate (first given on line %zu)", name, it.line,
                                t[0].col, nm, ai >= 0 ? seen_added[ai] : seen[dof][k]);
         if (n < 2) return vmm_err_set(err, "%s:%zu: field '%s': value missing", name, it.line, nm);
+        value_line = it.line;
         if (tok_number(&v, &t[1], &it, nm, err)) return -1;
         if (!isfinite((double)(vmm_real)v))
             return vmm_err_set(err, "%s:%zu:%zu: field '%s': out of range for the %s build: '%s'", name, it.line,
@@ -436,8 +592,11 @@ int vmm_params_parse(vmm_model *model, const vmm_ship *ship, const char *text, s
         }
     }
     if (!model_line)
-        return vmm_err_set(err, "%s:%zu: field 'model': missing; the first line must be 'model lvmm|avmm|mavmm'",
-                           name, it.line ? it.line : 1);
+        return vmm_err_set(err, "%s:%zu: field 'model': missing; the first line must be 'model "
+                           "lvmm|avmm|mavmm|custom'", name, it.line ? it.line : 1);
+    if (model->kind == VMM_CUSTOM && !terms_line)
+        return vmm_err_set(err, "%s:%zu: field 'terms': missing; a custom model names its terms on 'terms NAME "
+                           "NAME ...' lines after the model line", name, model_line);
     /* fixed terms keep the ship's values exactly */
     for (d = 0; d < 3; d++) {
         vmm_real *c = vmm_model_coef(model, (vmm_dof)d);
@@ -482,6 +641,28 @@ int vmm_params_fprint(FILE *f, const vmm_model *model)
     char nm[VMM_NAME_MAX + 1], b1[32];
     fprintf(f, "model %s\n", vmm_model_kind_name(model->kind));
     if (!model->tie_rudder) fprintf(f, "ties none\n");
+    if (model->kind == VMM_CUSTOM) {
+        /* the terms in evaluation order: X, then each Y/N monomial's present names */
+        size_t col = 0;
+        fprintf(f, "# terms, in evaluation order (the values below; absent ones are not terms)\n");
+        for (d = 0; d < 2; d++) {
+            size_t nt = vmm_model_nterms(model, d ? VMM_DOF_Y : VMM_DOF_X);
+            for (k = 0; k < nt; k++) {
+                int e;
+                for (e = d ? 1 : 0; e <= (d ? 2 : 0); e++) {
+                    if (vmm_model_flags_c(model, (vmm_dof)e)[k] == VMM_TERM_ABSENT) continue;
+                    if (vmm_model_term_name(nm, sizeof nm, model, (vmm_dof)e, k) != VMM_OK) return -1;
+                    if (col && col + strlen(nm) + 1 > 100) {
+                        fprintf(f, "\n");
+                        col = 0;
+                    }
+                    col += (size_t)fprintf(f, "%s %s", col ? "" : "terms", nm);
+                }
+            }
+            if (col) fprintf(f, "\n");
+            col = 0;
+        }
+    }
     fprintf(f, "# added masses (prime)\n");
     for (i = 0; i < 5; i++) fprintf(f, "%-14s %s\n", added_names[i], vmm_shortest_g(b1, (double)*added_ptr((vmm_model *)model, i)));
     for (d = 0; d < 3; d++) {
@@ -490,6 +671,7 @@ int vmm_params_fprint(FILE *f, const vmm_model *model)
         const unsigned char *fl = vmm_model_flags((vmm_model *)model, (vmm_dof)d);
         fprintf(f, "# %c terms: name value [se]\n", "XYN"[d]);
         for (k = 0; k < vmm_model_nterms(model, (vmm_dof)d); k++) {
+            if (fl[k] == VMM_TERM_ABSENT) continue;
             if (vmm_model_term_name(nm, sizeof nm, model, (vmm_dof)d, k) != VMM_OK) return -1;
             {
                 char line[160], b2[32];

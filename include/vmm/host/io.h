@@ -23,17 +23,27 @@ int vmm_ship_parse(vmm_ship *ship, const char *text, size_t len, const char *nam
 /* Writes the ship in ship-file syntax (%.17g, a comment per value). */
 int vmm_ship_fprint(FILE *f, const vmm_ship *ship);
 
-/* Reads "model lvmm|avmm|mavmm" then "name value [se]" lines into a model initialised for the
- * ship (fixed terms from the ship; a file value for a fixed term must agree with it). Missing
- * terms are zero. Ties are applied after reading. */
+/* Reads "model lvmm|avmm|mavmm|custom" then "name value [se]" lines into a model initialised for
+ * the ship (fixed terms from the ship; a file value for a fixed term must agree with it). Missing
+ * terms are zero. Ties are applied after reading. A custom model names its terms, in evaluation
+ * order, on one or more "terms NAME NAME ..." lines after the model line (and an optional
+ * "ties" line) and before any value: catalogue terms only (vmm/model.h), each once; a value
+ * line for a term not named is an error. Errors "file:line:column: field 'NAME': ...". */
 int vmm_params_read(vmm_model *model, const vmm_ship *ship, const char *path, vmm_err *err);
 /* Parses parameter-file text held in memory; name is used in messages. A tied Y term given in
  * the text must agree with N / x_r' (relative 1e-9; 1e-5 in the float build), a fixed term with
  * the ship's value, or it is an error. */
 int vmm_params_parse(vmm_model *model, const vmm_ship *ship, const char *text, size_t len,
                      const char *name, vmm_err *err);
-/* Writes every term (with se when nonzero) and the added masses; tied/fixed terms marked. */
+/* Writes every term (with se when nonzero) and the added masses; tied/fixed terms marked; a
+ * custom model's "terms" lines first (absent Y/N terms are not written). */
 int vmm_params_write(const vmm_model *model, const char *path, vmm_err *err);
 int vmm_params_fprint(FILE *f, const vmm_model *model);
+/* Adds the catalogue terms of a list ("Yvvv,Nvvv" or blank separated) to model with
+ * vmm_model_add_term (the model becomes custom). Errors "WHAT: item I: field 'NAME': ..." for
+ * an unknown term, one not in the catalogue, or one named twice; what names the source
+ * ("option --terms"). */
+int vmm_model_add_term_list(vmm_model *model, const vmm_ship *ship, const char *list, const char *what,
+                            vmm_err *err);
 
 #endif
