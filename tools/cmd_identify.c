@@ -13,14 +13,19 @@
 #include "vmm/host/run.h"
 
 const char vmm_help_identify[] =
-    "vmm identify --ship S [--model lvmm|avmm|mavmm] [--initial P] [--passes N] RUN.csv... --out P\n"
+    "vmm identify --ship S [--model lvmm|avmm|mavmm|custom] [--initial P] [--passes N] RUN.csv... --out P\n"
     "    the identification procedure (method sec. 9): pass 1 filters and smooths every run\n"
     "    (EKF + RTS) with the semi-empirical LVMM (or --initial P) and the first-pass covariances;\n"
     "    inverse dynamics of all samples of all runs join one regression per dof; later passes\n"
     "    filter with the identified --filter-model (default avmm) and the later-pass covariances.\n"
     "    Prints the coefficient table (name, value, se, value*1000) and writes the parameter file\n"
     "    P with standard errors and the coefficient covariance beside it as P.cov.\n"
-    "      --model K               the model to identify: lvmm, avmm or mavmm (default mavmm)\n"
+    "      --model K               the model to identify: lvmm, avmm, mavmm (default) or custom\n"
+    "      --terms A,B,...         the custom model's catalogue terms, in evaluation order\n"
+    "                              (e.g. Xu,Xuu,Xvvvv,Xthrust,Yv,Nv,Yvvv,Nvvv,...; README, parameter\n"
+    "                              files); with the rudder ties a delta term brings its Y/N pair\n"
+    "      --add-terms A,B,...     catalogue terms added to the --model's (e.g. Yvvv,Nvvv); its\n"
+    "                              fixed and tied rules stay; the result is a custom model\n"
     "      --initial P             parameter file of the pass-1 filter model (default: vmm brix)\n"
     "      --passes N              identification passes (default 2, 1..20)\n"
     "      --filter-model K        model identified to filter passes >= 2 (default avmm)\n"
@@ -78,6 +83,8 @@ int vmm_cmd_identify(int argc, char **argv)
             {"--covariances", OPT_CHOICE, &preset_k, NULL, 0, 0, "wide|refine|wpcc|kvlcc2"},
             {"--design-out", OPT_STR, &design, NULL, 0, 0, NULL},
             {"--model", OPT_STR, &model, NULL, 0, 0, NULL},
+            {"--terms", OPT_STR, &o.terms, NULL, 0, 0, NULL},
+            {"--add-terms", OPT_STR, &o.add_terms, NULL, 0, 0, NULL},
             {"--filter-model", OPT_STR, &filter_model, NULL, 0, 0, NULL},
             {"--passes", OPT_INT, &o.passes, NULL, 1, 20, NULL},
             {"--xudot", OPT_CHOICE, &xudot, NULL, 0, 0, "physical|published"},
@@ -99,11 +106,20 @@ int vmm_cmd_identify(int argc, char **argv)
         rc = 1;
         if (model && vmm_model_kind_parse(&o.kind, model) != VMM_OK) {
             free(names);
-            return opts_usage("identify", "option --model '%s': expected lvmm, avmm or mavmm", model);
+            return opts_usage("identify", "option --model '%s': expected lvmm, avmm, mavmm or custom", model);
         }
         if (filter_model && vmm_model_kind_parse(&o.filter_kind, filter_model) != VMM_OK) {
             free(names);
             return opts_usage("identify", "option --filter-model '%s': expected lvmm, avmm or mavmm", filter_model);
+        }
+        if (o.kind == VMM_CUSTOM && !o.terms) {
+            free(names);
+            return opts_usage("identify", "--model custom needs --terms NAME,NAME,...");
+        }
+        if (o.terms && o.kind != VMM_CUSTOM) {
+            free(names);
+            return opts_usage("identify", "--terms lists a custom model's terms (--model custom); --add-terms "
+                                          "adds terms to the %s", vmm_model_kind_name(o.kind));
         }
         preset = presets[preset_k];
         if (xudot >= 0) o.xudot_sign = xudot == 0 ? VMM_XUDOT_PHYSICAL : VMM_XUDOT_PUBLISHED;

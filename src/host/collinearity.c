@@ -95,6 +95,56 @@ static const char *name_of(char *buf, size_t size, const vmm_model *m, int d, si
     return buf;
 }
 
+/* 1 when name is a blank-separated word of list. */
+static int listed(const char *list, const char *name)
+{
+    size_t n = strlen(name);
+    const char *p = list;
+    while ((p = strstr(p, name)) != NULL) {
+        if ((p == list || p[-1] == ' ') && (p[n] == '\0' || p[n] == ' ')) return 1;
+        p += n;
+    }
+    return 0;
+}
+
+/* The per-term verdict (thresholds in vmm/host/collinearity.h). */
+static const char *verdict(double vif, double t)
+{
+    if (!(fabs(t) >= VMM_IDENT_T_MIN)) return "not identified by these data (|value/se| < 3)";
+    if (!(vif <= VMM_IDENT_VIF_WEAK)) return "weakly identified: severe collinearity (VIF > 1000)";
+    if (!(vif <= VMM_IDENT_VIF_OK)) return "identified, collinear (10 < VIF <= 1000: judge it with its correlates)";
+    return "identified";
+}
+
+/* Per term of dof d: VIF, |value/se| and the verdict; fixed, tied and dropped terms named. */
+static void term_verdicts(FILE *f, const vmm_identify_result *res, const vmm_invdyn_reg *id, int d,
+                          const vmm_lsq_result *lr, const double *vif)
+{
+    const vmm_model *m = &res->model;
+    const unsigned char *fl = vmm_model_flags_c(m, (vmm_dof)d);
+    const vmm_lsq_result *rr = res->reg[d].p == id->nfree[d] ? &res->reg[d] : lr;
+    size_t k, j;
+    char a[VMM_NAME_MAX];
+    for (k = 0; k < vmm_model_nterms(m, (vmm_dof)d); k++) {
+        if (fl[k] == VMM_TERM_ABSENT) continue;
+        name_of(a, sizeof a, m, d, k);
+        if (fl[k] == VMM_TERM_FREE) {
+            double t;
+            for (j = 0; j < id->nfree[d] && id->free_idx[d][j] != k; j++) {}
+            if (j == id->nfree[d]) continue;
+            t = (double)rr->se[j] > 0 ? (double)rr->b[j] / (double)rr->se[j] : INFINITY;
+            fprintf(f, "%c:   %-18s VIF %-10.4g |value/se| %-10.4g %s\n", "XYN"[d], a, vif[j], fabs(t),
+                    verdict(vif[j], t));
+        } else if (fl[k] == VMM_TERM_TIED) {
+            fprintf(f, "%c:   %-18s tied to N / x_r' (identified with its N term)\n", "XYN"[d], a);
+        } else if (listed(res->dropped, a)) {
+            fprintf(f, "%c:   %-18s not identifiable: fixed at 0, inseparable from the other terms\n", "XYN"[d], a);
+        } else {
+            fprintf(f, "%c:   %-18s fixed by the ship (not identified)\n", "XYN"[d], a);
+        }
+    }
+}
+
 int vmm_collinearity_report(FILE *f, const vmm_identify_result *res, const vmm_ship *ship,
                             vmm_thrust_source src, double rank_tol, vmm_err *err)
 {
@@ -126,7 +176,7 @@ int vmm_collinearity_report(FILE *f, const vmm_identify_result *res, const vmm_s
         const vmm_lsq *acc = &id->acc[d];
         size_t p = acc->p, nc = acc->p + acc->nl, rank = 0;
         vmm_real ev[VMM_MAX_TERMS];
-        double bch[VMM_MAX_TERMS], maxdiff = 0;
+        double bch[VMM_MAX_TERMS], vifs[VMM_MAX_TERMS], maxdiff = 0;
         int status = 0;
         size_t minor = 0;
         const vmm_real *wp = NULL;
@@ -156,6 +206,7 @@ int vmm_collinearity_report(FILE *f, const vmm_identify_result *res, const vmm_s
         for (i = 0; i < p; i++) {
             /* VIF_j = (A_s^-1)_jj = cov_jj D_j^2 / sigma2 */
             double vif = lr->sigma2 > 0 ? (double)(lr->cov[i * p + i] * lr->scale[i] * lr->scale[i] / lr->sigma2) : NAN;
+            vifs[i] = vif;
             fprintf(f, " %s %.4g", name_of(a, sizeof a, &res->model, d, id->free_idx[d][i]), vif);
         }
         fprintf(f, "\n%c:   correlations |r| > 0.9:", "XYN"[d]);
@@ -176,6 +227,11 @@ int vmm_collinearity_report(FILE *f, const vmm_identify_result *res, const vmm_s
         }
         fprintf(f, "%c:   CHOLMOD: status %d, minor %zu of %zu (%s), max relative difference from the dense solve %.3g\n",
                 "XYN"[d], status, minor, p, minor == p ? "positive definite" : "NOT positive definite", maxdiff);
+        fprintf(f, "%c:   per term (identified: VIF <= %g and |value/se| >= %g; collinear: VIF > %g; weakly: VIF > "
+                   "%g)%s\n", "XYN"[d], VMM_IDENT_VIF_OK, VMM_IDENT_T_MIN, VMM_IDENT_VIF_OK, VMM_IDENT_VIF_WEAK,
+                (double)lr->cond > VMM_IDENT_COND_MAX ? "; the equation is ill-conditioned (condition number of the "
+                                                        "equilibrated X^T X above 1e8): its weak terms trade off" : "");
+        term_verdicts(f, res, id, d, lr, vifs);
     }
     rc = 0;
 done:

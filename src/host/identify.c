@@ -5,6 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "vmm/host/clock.h"
+#include "vmm/host/io.h"
 
 static void set_pass(vmm_filter_settings *s, double qu, double qv, double qr, double ep, double eps)
 {
@@ -261,11 +262,49 @@ static int structural_reduce(vmm_model *tmpl, char *note, size_t nsize)
     return 0;
 }
 
+int vmm_identify_target(vmm_model *target, const vmm_ship *ship, const vmm_identify_opts *o, vmm_err *err)
+{
+    vmm_status st = vmm_model_init(target, o->kind, ship);
+    if (st != VMM_OK) return vmm_err_set(err, "model init: %s", vmm_status_str(st));
+    if (o->kind == VMM_CUSTOM && !o->terms)
+        return vmm_err_set(err, "model custom: its terms are needed (--terms NAME,NAME,...)");
+    if (o->terms && o->kind != VMM_CUSTOM)
+        return vmm_err_set(err, "--terms lists a custom model's terms (with --model custom; --add-terms adds "
+                           "terms to the %s)", vmm_model_kind_name(o->kind));
+    if (o->terms && vmm_model_add_term_list(target, ship, o->terms, "option --terms", err)) return -1;
+    if (o->add_terms && vmm_model_add_term_list(target, ship, o->add_terms, "option --add-terms", err)) return -1;
+    {
+        int d;
+        for (d = 0; d < 3; d++) {
+            const unsigned char *fl = vmm_model_flags_c(target, (vmm_dof)d);
+            size_t k, nfree = 0;
+            for (k = 0; k < vmm_model_nterms(target, (vmm_dof)d); k++) nfree += fl[k] == VMM_TERM_FREE;
+            if (nfree == 0)
+                return vmm_err_set(err, "%s model: the %c equation has no free term to identify", 
+                                   vmm_model_kind_name(target->kind), "XYN"[d]);
+        }
+    }
+    return 0;
+}
+
 int vmm_identify_regress(vmm_model *model, vmm_lsq_result *reg, double *r2, size_t *nsamples,
                          size_t *nslow, const vmm_ship *ship, vmm_model_kind kind,
                          const vmm_model *am_model, vmm_thrust_source src,
                          const vmm_smoothed_run *data, size_t nruns, double rank_tol,
                          int drop_collinear, char *note, size_t note_size, vmm_err *err)
+{
+    vmm_model target;
+    vmm_status st = vmm_model_init(&target, kind, ship);
+    if (st != VMM_OK) return vmm_err_set(err, "model init: %s", vmm_status_str(st));
+    return vmm_identify_regress_model(model, reg, r2, nsamples, nslow, ship, &target, am_model, src, data, nruns,
+                                      rank_tol, drop_collinear, note, note_size, err);
+}
+
+int vmm_identify_regress_model(vmm_model *model, vmm_lsq_result *reg, double *r2, size_t *nsamples,
+                               size_t *nslow, const vmm_ship *ship, const vmm_model *target,
+                               const vmm_model *am_model, vmm_thrust_source src,
+                               const vmm_smoothed_run *data, size_t nruns, double rank_tol,
+                               int drop_collinear, char *note, size_t note_size, vmm_err *err)
 {
     vmm_model tmpl;
     vmm_system *sys = NULL;
@@ -276,8 +315,8 @@ int vmm_identify_regress(vmm_model *model, vmm_lsq_result *reg, double *r2, size
     int d, rc = -1, attempt;
     double ssr[3] = {0, 0, 0}, sl[3] = {0, 0, 0}, sll[3] = {0, 0, 0};
     char dropped[256];
-    st = vmm_model_init(&tmpl, kind, ship);
-    if (st != VMM_OK) return vmm_err_set(err, "model init: %s", vmm_status_str(st));
+    const vmm_model_kind kind = target->kind;
+    tmpl = *target;
     tmpl.Xudot = am_model->Xudot;
     tmpl.Yvdot = am_model->Yvdot;
     tmpl.Yrdot = am_model->Yrdot;
@@ -388,7 +427,7 @@ static void free_data(vmm_smoothed_run *data, size_t n)
 int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *const *runs,
                  const char *const *names, size_t nruns, const vmm_identify_opts *o, vmm_err *err)
 {
-    vmm_model init, fmodel, tmp;
+    vmm_model init, fmodel, tmp, target;
     char fdropped[256] = "";
     int need_thrust;
     vmm_lsq_result *treg = NULL;
@@ -408,10 +447,11 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
         if (st != VMM_OK) return vmm_err_set(err, "semi-empirical model: %s", vmm_status_str(st));
     }
     fmodel = init;
+    if (vmm_identify_target(&target, ship, o, err)) return -1;
     /* the controls the regressions will need (the pass-1 filter model may need less) */
     {
-        vmm_model tk, fk;
-        need_thrust = (vmm_model_init(&tk, o->kind, ship) == VMM_OK && vmm_model_uses_thrust(&tk)) ||
+        vmm_model fk;
+        need_thrust = vmm_model_uses_thrust(&target) ||
                       (vmm_model_init(&fk, o->filter_kind, ship) == VMM_OK && vmm_model_uses_thrust(&fk));
     }
     res->data = calloc(nruns, sizeof *res->data);
@@ -445,9 +485,9 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
         res->t_filter += vmm_wall_seconds() - t0;
         res->filter_model = fmodel;
         t0 = vmm_wall_seconds();
-        if (o->progress) fprintf(stderr, "pass %d/%d: regression (%s)\n", pass, o->passes, vmm_model_kind_name(o->kind));
-        if (vmm_identify_regress(&res->model, res->reg, res->r2, &res->nsamples, &res->nslow, ship,
-                                 o->kind, &init, o->thrust_source, res->data, nruns, o->rank_tol,
+        if (o->progress) fprintf(stderr, "pass %d/%d: regression (%s)\n", pass, o->passes, vmm_model_kind_name(target.kind));
+        if (vmm_identify_regress_model(&res->model, res->reg, res->r2, &res->nsamples, &res->nslow, ship,
+                                 &target, &init, o->thrust_source, res->data, nruns, o->rank_tol,
                                  o->drop_collinear, res->dropped, sizeof res->dropped, err)) {
             vmm_err_prefix(err, "pass %d", pass);
             goto done;

@@ -14,14 +14,27 @@
 #include "vmm/host/err.h"
 #include "vmm/host/identify.h"
 
+/* Thresholds of the per-term verdict of the report: a free term is identified by the data when
+ * its VIF <= VMM_IDENT_VIF_OK (1 - R^2 of it on the other features >= 0.1, the usual rule) and
+ * |value/se| >= VMM_IDENT_T_MIN; "identified, collinear" when 10 < VIF <= 1000; "weakly
+ * identified" when VIF > VMM_IDENT_VIF_WEAK; "not identified by these data" when
+ * |value/se| < 3 whatever its VIF. An equation whose equilibrated X^T X has a condition number
+ * above VMM_IDENT_COND_MAX is called ill-conditioned. Fixed, tied and dropped (inseparable)
+ * terms are named as such. */
+#define VMM_IDENT_VIF_OK 10.0
+#define VMM_IDENT_VIF_WEAK 1000.0
+#define VMM_IDENT_T_MIN 3.0
+#define VMM_IDENT_COND_MAX 1e8
+
 /* Prints, per dof, the uncentred feature correlations above |0.9|, the variance inflation
  * factor of each coefficient (the diagonal of the inverse equilibrated normal matrix: the
  * regression has no intercept, so the uncentred VIF), the condition number of the equilibrated
  * normal matrix and of the design matrix, and the CHOLMOD cross-check: its factorisation of the
  * same equilibrated matrix (status and L->minor checked; CHOLMOD accepts indefinite matrices
  * without an error), the largest relative difference of its solution from the dense one, and
- * the numerical rank (eigenvalues above rank_tol * lambda_max). Needs the accumulators: pass
- * the same data. Returns 0, or -1 with err. */
+ * the numerical rank (eigenvalues above rank_tol * lambda_max), and per term whether these data
+ * identify it (the thresholds above). Needs the accumulators: pass the same data. Returns 0, or
+ * -1 with err. */
 int vmm_collinearity_report(FILE *f, const vmm_identify_result *res, const vmm_ship *ship,
                             vmm_thrust_source src, double rank_tol, vmm_err *err);
 /* CHOLMOD solve of the equilibrated system of one solved regression: b_chol[p], the CHOLMOD

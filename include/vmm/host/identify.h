@@ -36,6 +36,10 @@
 
 typedef struct vmm_identify_opts {
     vmm_model_kind kind;          /* the model to identify (default MAVMM) */
+    const char *terms;            /* kind VMM_CUSTOM: its catalogue terms, "Xu,Xuu,Yv,Nv,..." in
+                                     evaluation order (vmm_model_add_term_list; NULL otherwise) */
+    const char *add_terms;        /* catalogue terms added to the kind's ("Yvvv,Nvvv"; NULL: none):
+                                     the kind's fixed and tied rules apply to them too */
     vmm_model_kind filter_kind;   /* the model identified for filtering passes >= 2 (AVMM) */
     int passes;                   /* >= 1 (default 2) */
     const vmm_model *initial;     /* first-pass filter model; NULL: vmm_brix LVMM */
@@ -134,6 +138,17 @@ int vmm_identify_regress(vmm_model *model, vmm_lsq_result *reg, double *r2, size
                          const vmm_model *am_model, vmm_thrust_source src,
                          const vmm_smoothed_run *data, size_t nruns, double rank_tol,
                          int drop_collinear, char *note, size_t note_size, vmm_err *err);
+
+/* The same over a given term structure: target is the template (terms, flags, fixed values;
+ * e.g. a custom model); its coefficients and added masses are not used. */
+int vmm_identify_regress_model(vmm_model *model, vmm_lsq_result *reg, double *r2, size_t *nsamples,
+                               size_t *nslow, const vmm_ship *ship, const vmm_model *target,
+                               const vmm_model *am_model, vmm_thrust_source src,
+                               const vmm_smoothed_run *data, size_t nruns, double rank_tol,
+                               int drop_collinear, char *note, size_t note_size, vmm_err *err);
+/* The target model's template of the options: kind, then terms / add_terms. -1 with err
+ * ("option --terms: item 2: field 'Yfoo': unknown term ..."). */
+int vmm_identify_target(vmm_model *target, const vmm_ship *ship, const vmm_identify_opts *o, vmm_err *err);
 
 /* The whole procedure over nruns runs (names for messages). -1 with err. */
 int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *const *runs,
