@@ -190,6 +190,29 @@ static void test_mavmm(void **state)
     run_model("mavmm kvlcc2 rev", &s, &m, VMM_THRUST_FROM_REV, 8);
 }
 
+/* A custom model with the cross-flow terms the AVMM lacks (Xvvvv) and those it has (Yvvv Nvvv
+ * Yvvr ...), a Y-only and an N-only monomial (the other absent), against central differences. */
+static void test_custom(void **state)
+{
+    static const char *const terms[] = {"Xu", "Xuu", "Xvv", "Xrr", "Xvr", "Xvvvv", "Xdeltadelta", "Xthrust",
+                                        "Yv", "Nv", "Yr", "Nr", "Yvvv", "Nvvv", "Yvvr", "Nvvr", "Yvrr", "Nvrr",
+                                        "Yrrr", "Nrrr", "Ndelta", "Nvvdelta", "Nvdeltadelta", "Nthrustdelta",
+                                        "Yur", "Nuu", NULL};
+    vmm_ship s;
+    vmm_model m;
+    size_t i;
+    (void)state;
+    fx_ship_kvlcc2(&s);
+    assert_int_equal(vmm_model_init(&m, VMM_CUSTOM, &s), VMM_OK);
+    for (i = 0; terms[i]; i++) assert_int_equal(vmm_model_add_term(&m, &s, terms[i]), VMM_OK);
+    assert_int_equal(fx_added_masses(&m, &s), 0);
+    random_coefs(&m, 31);
+    assert_true(m.X[5] != 0);   /* Xvvvv */
+    assert_int_equal(vmm_model_apply_ties(&m), VMM_OK);
+    run_model("custom kvlcc2 thrust", &s, &m, VMM_THRUST_GIVEN, 9);
+    run_model("custom kvlcc2 rev", &s, &m, VMM_THRUST_FROM_REV, 10);
+}
+
 /* Guards: zero speed, NaN state, from-rev without a propeller model. */
 static void test_guards(void **state)
 {
@@ -224,7 +247,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_lvmm),
         cmocka_unit_test(test_avmm),
-        cmocka_unit_test(test_mavmm),
+        cmocka_unit_test(test_mavmm), cmocka_unit_test(test_custom),
         cmocka_unit_test(test_guards),
     };
     return cmocka_run_group_tests_name("jacobian", tests, NULL, NULL);

@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <string.h>
 #include "vmm/model.h"
+#include "vmm/system.h"
 #include "core_fixtures.h"
 
 static void spell(char *buf, char dof, const vmm_monomial *e)
@@ -258,6 +259,250 @@ static void test_ship_check(void **state)
     assert_int_equal(vmm_ship_check(NULL), VMM_EINVAL);
 }
 
+/* ---- the catalogue and custom models ---- */
+
+/* A custom model with the terms of `kind`, named in the kind's order (Y then N per monomial),
+ * the kind's coefficients and added masses copied by name. */
+static void custom_like(vmm_model *c, const vmm_model *kind_model, const vmm_ship *s)
+{
+    int d;
+    size_t k;
+    char nm[VMM_NAME_MAX];
+    assert_int_equal(vmm_model_init(c, VMM_CUSTOM, s), VMM_OK);
+    assert_int_equal(vmm_model_set_ties(c, kind_model->tie_rudder), VMM_OK);
+    for (k = 0; k < kind_model->nX; k++) {
+        assert_int_equal(vmm_model_term_name(nm, sizeof nm, kind_model, VMM_DOF_X, k), VMM_OK);
+        assert_int_equal(vmm_model_add_term(c, s, nm), VMM_OK);
+    }
+    for (k = 0; k < kind_model->nYN; k++)
+        for (d = VMM_DOF_Y; d <= VMM_DOF_N; d++) {
+            assert_int_equal(vmm_model_term_name(nm, sizeof nm, kind_model, (vmm_dof)d, k), VMM_OK);
+            assert_int_equal(vmm_model_add_term(c, s, nm), VMM_OK);
+        }
+    assert_int_equal(c->kind, VMM_CUSTOM);
+    assert_int_equal(c->nX, kind_model->nX);
+    assert_int_equal(c->nYN, kind_model->nYN);
+    for (d = 0; d < 3; d++)
+        for (k = 0; k < vmm_model_nterms(c, (vmm_dof)d); k++) {
+            assert_int_equal(vmm_model_flags_c(c, (vmm_dof)d)[k], vmm_model_flags_c(kind_model, (vmm_dof)d)[k]);
+            if (vmm_model_flags_c(c, (vmm_dof)d)[k] == VMM_TERM_FIXED) /* the ship's value, not copied */
+                assert_true(vmm_model_coef_c(c, (vmm_dof)d)[k] == vmm_model_coef_c(kind_model, (vmm_dof)d)[k]);
+            vmm_model_coef(c, (vmm_dof)d)[k] = vmm_model_coef_c(kind_model, (vmm_dof)d)[k];
+        }
+    c->Xudot = kind_model->Xudot;
+    c->Yvdot = kind_model->Yvdot;
+    c->Yrdot = kind_model->Yrdot;
+    c->Nvdot = kind_model->Nvdot;
+    c->Nrdot = kind_model->Nrdot;
+}
+
+/* f and df/dx of a custom model with exactly a kind's terms are bit-identical to the kind's
+ * (the kind is the reference) at random states, thrust given and from rev. */
+static void expect_same_system(const vmm_ship *s, const vmm_model *ref, const vmm_model *cus, vmm_thrust_source ts)
+{
+    vmm_system a, b;
+    fx_rng g = {77};
+    int i, nok = 0;
+    assert_int_equal(vmm_system_init(&a, s, ref, ts), VMM_OK);
+    assert_int_equal(vmm_system_init(&b, s, cus, ts), VMM_OK);
+    for (i = 0; i < 500; i++) {
+        vmm_real x[VMM_NX], fa[VMM_NX], fb[VMM_NX], Ja[36], Jb[36], Fa[3], Fb[3];
+        vmm_controls c;
+        double V = fx_range(&g, 0.3, 1.6), beta = fx_range(&g, -0.5, 0.5);
+        vmm_status sa, sb;
+        x[VMM_X0] = (vmm_real)fx_range(&g, -9, 9);
+        x[VMM_Y0] = (vmm_real)fx_range(&g, -9, 9);
+        x[VMM_PSI] = (vmm_real)fx_range(&g, -3, 3);
+        x[VMM_U] = (vmm_real)(V * cos(beta));
+        x[VMM_V] = (vmm_real)(V * sin(beta));
+        x[VMM_R] = (vmm_real)(fx_range(&g, -0.8, 0.8) * V / (double)s->L);
+        c.delta = (vmm_real)fx_range(&g, -0.6, 0.6);
+        c.thrust = (vmm_real)fx_range(&g, 0, 40);
+        c.rev = (vmm_real)fx_range(&g, 4, 16);
+        sa = vmm_system_f(&a, fa, Ja, x, &c);
+        sb = vmm_system_f(&b, fb, Jb, x, &c);
+        assert_int_equal(sa, sb);
+        if (sa != VMM_OK) continue;
+        nok++;
+        assert_memory_equal(fa, fb, sizeof fa);
+        assert_memory_equal(Ja, Jb, sizeof Ja);
+        /* and f alone (its own product order, not the Jacobian path's) */
+        assert_int_equal(vmm_system_f(&a, fa, NULL, x, &c), VMM_OK);
+        assert_int_equal(vmm_system_f(&b, fb, NULL, x, &c), VMM_OK);
+        assert_memory_equal(fa, fb, sizeof fa);
+        assert_int_equal(vmm_model_forces(Fa, &a.model, x[VMM_U] / (vmm_real)V, x[VMM_V] / (vmm_real)V,
+                                          x[VMM_R], c.delta, VMM_R(0.001)), VMM_OK);
+        assert_int_equal(vmm_model_forces(Fb, &b.model, x[VMM_U] / (vmm_real)V, x[VMM_V] / (vmm_real)V,
+                                          x[VMM_R], c.delta, VMM_R(0.001)), VMM_OK);
+        assert_memory_equal(Fa, Fb, sizeof Fa);
+    }
+    assert_true(nok > 400);
+}
+
+static void test_custom_equals_kinds(void **state)
+{
+    vmm_ship s;
+    vmm_model ref, cus;
+    size_t k;
+    fx_rng g = {5};
+    (void)state;
+    fx_ship_wpcc(&s);
+    assert_int_equal(fx_mavmm_wpcc(&ref, &s), 0);
+    custom_like(&cus, &ref, &s);
+    expect_same_system(&s, &ref, &cus, VMM_THRUST_GIVEN);
+    fx_ship_kvlcc2(&s);
+    assert_int_equal(fx_mavmm_kvlcc2(&ref, &s), 0);
+    custom_like(&cus, &ref, &s);
+    expect_same_system(&s, &ref, &cus, VMM_THRUST_GIVEN);
+    expect_same_system(&s, &ref, &cus, VMM_THRUST_FROM_REV);
+    /* AVMM, every term a random coefficient, ties on and off */
+    assert_int_equal(vmm_model_init(&ref, VMM_AVMM, &s), VMM_OK);
+    assert_int_equal(fx_added_masses(&ref, &s), 0);
+    for (k = 0; k < ref.nX; k++)
+        if (ref.flagX[k] == VMM_TERM_FREE) ref.X[k] = (vmm_real)fx_range(&g, -0.03, 0.03);
+    for (k = 0; k < ref.nYN; k++) {
+        ref.Y[k] = (vmm_real)fx_range(&g, -0.05, 0.05);
+        ref.N[k] = (vmm_real)fx_range(&g, -0.03, 0.03);
+    }
+    assert_int_equal(vmm_model_apply_ties(&ref), VMM_OK);
+    custom_like(&cus, &ref, &s);
+    expect_same_system(&s, &ref, &cus, VMM_THRUST_GIVEN);
+    expect_same_system(&s, &ref, &cus, VMM_THRUST_FROM_REV);
+    assert_int_equal(vmm_model_set_ties(&ref, 0), VMM_OK);
+    custom_like(&cus, &ref, &s);
+    assert_int_equal(cus.tie_rudder, 0);
+    expect_same_system(&s, &ref, &cus, VMM_THRUST_GIVEN);
+}
+
+/* The catalogue: the issue's families are in it, every entry adds, spells and is found; the
+ * kinds are subsets; names that spell no monomial and monomials outside it are refused. */
+static void test_catalogue(void **state)
+{
+    static const char *const families[] = {
+        "Yvvv", "Yvvr", "Yvrr", "Yrrr", "Nvvv", "Nvvr", "Nvrr", "Nrrr", "Xvv", "Xrr", "Xvvvv",
+        "Yvvdelta", "Yvdeltadelta", "Yrrdelta", "Yrdeltadelta", "Yvrdelta", "Nvvdelta", "Nvdeltadelta",
+        "Nrrdelta", "Nrdeltadelta", "Nvrdelta", NULL};
+    vmm_ship s;
+    vmm_model m, kind_m;
+    vmm_dof d, d2;
+    vmm_monomial e;
+    size_t k, k2, i;
+    char nm[VMM_NAME_MAX], buf[2048];
+    vmm_model_kind kd;
+    (void)state;
+    fx_ship_wpcc(&s);
+    assert_int_equal(vmm_model_kind_parse(&kd, "custom"), VMM_OK);
+    assert_int_equal(kd, VMM_CUSTOM);
+    assert_string_equal(vmm_model_kind_name(VMM_CUSTOM), "custom");
+    assert_int_equal(vmm_catalogue_nterms(VMM_DOF_X), 20);
+    assert_int_equal(vmm_catalogue_nterms(VMM_DOF_Y), 24);
+    assert_int_equal(vmm_catalogue_nterms(VMM_DOF_N), 24);
+    assert_int_equal(vmm_model_init(&m, VMM_CUSTOM, &s), VMM_OK);
+    assert_int_equal(m.nX + m.nYN, 0);
+    for (d = VMM_DOF_X; d <= VMM_DOF_N; d++)
+        for (k = 0; k < vmm_catalogue_nterms(d); k++) {
+            assert_int_equal(vmm_catalogue_term_name(nm, sizeof nm, d, k), VMM_OK);
+            assert_int_equal(vmm_model_add_term(&m, &s, nm), VMM_OK);
+            assert_int_equal(vmm_model_find_term(&m, nm, &d2, &k2), VMM_OK);
+            assert_int_equal(d2, d);
+            assert_int_equal(vmm_model_term_name(buf, sizeof buf, &m, d2, k2), VMM_OK);
+            assert_string_equal(buf, nm);
+        }
+    assert_int_equal(vmm_catalogue_term_name(nm, sizeof nm, VMM_DOF_X, 20), VMM_ERANGE);
+    assert_int_equal(m.nX, 20);
+    assert_int_equal(m.nYN, 24);
+    check_spelling(&m);
+    for (i = 0; families[i]; i++)
+        if (vmm_model_find_term(&m, families[i], &d, &k) != VMM_OK) fail_msg("%s not in the catalogue", families[i]);
+    /* the fixed and tied rules of the kinds */
+    assert_int_equal(vmm_test_flag(&m, "Xthrust"), VMM_TERM_FIXED);
+    assert_close(vmm_test_coef(&m, "Xthrust"), 1 - (double)s.tdf, 0, 0);
+    assert_int_equal(vmm_test_flag(&m, "Ythrust"), VMM_TERM_FIXED); /* twin screw */
+    assert_int_equal(vmm_test_flag(&m, "Yvvdelta"), VMM_TERM_TIED);
+    assert_int_equal(vmm_test_flag(&m, "Nvvdelta"), VMM_TERM_FREE);
+    /* every kind is in the catalogue */
+    for (kd = VMM_LVMM; kd <= VMM_MAVMM; kd = (vmm_model_kind)(kd + 1)) {
+        assert_int_equal(vmm_model_init(&kind_m, kd, &s), VMM_OK);
+        for (d = VMM_DOF_X; d <= VMM_DOF_N; d++)
+            for (k = 0; k < vmm_model_nterms(&kind_m, d); k++) {
+                assert_int_equal(vmm_model_term_name(nm, sizeof nm, &kind_m, d, k), VMM_OK);
+                assert_int_equal(vmm_model_find_term(&m, nm, &d2, &k2), VMM_OK);
+            }
+    }
+    /* refused names */
+    assert_int_equal(vmm_model_add_term(&m, &s, "Yfoo"), VMM_EFORMAT);
+    assert_int_equal(vmm_model_add_term(&m, &s, "Yvu"), VMM_EFORMAT);      /* factors out of order */
+    assert_int_equal(vmm_model_add_term(&m, &s, "Y"), VMM_EFORMAT);
+    assert_int_equal(vmm_model_add_term(&m, &s, ""), VMM_EFORMAT);
+    assert_int_equal(vmm_model_add_term(&m, &s, "Zv"), VMM_EFORMAT);
+    assert_int_equal(vmm_model_add_term(&m, &s, "Yvvvvv"), VMM_ENOTFOUND); /* spelled, not catalogued */
+    assert_int_equal(vmm_model_add_term(&m, &s, "Xvvv"), VMM_ENOTFOUND);
+    assert_int_equal(vmm_term_parse(&d, &e, "Nthrustdelta"), VMM_OK);
+    assert_int_equal(d, VMM_DOF_N);
+    assert_true(e.thrust == 1 && e.delta == 1 && e.u == 0 && e.v == 0 && e.r == 0);
+    assert_int_equal(vmm_model_init(&kind_m, VMM_LVMM, &s), VMM_OK);
+    assert_int_equal(vmm_model_add_term(&kind_m, &s, "Yvvv"), VMM_EINVAL); /* linearised equations */
+    /* a kind plus terms: custom, the kind's terms first, flags kept */
+    assert_int_equal(vmm_model_init(&kind_m, VMM_MAVMM, &s), VMM_OK);
+    assert_int_equal(vmm_model_add_term(&kind_m, &s, "Yv"), VMM_OK);        /* already there: no change */
+    assert_int_equal(kind_m.kind, VMM_MAVMM);
+    assert_int_equal(vmm_model_add_term(&kind_m, &s, "Nvvv"), VMM_OK);
+    assert_int_equal(kind_m.kind, VMM_CUSTOM);
+    names(buf, &kind_m, VMM_DOF_N);
+    assert_string_equal(buf, "Nv Nr Nu Nur Ndelta Nthrustdelta Nthrust Nvvdelta Nvvv");
+    assert_int_equal(vmm_test_flag(&kind_m, "Yvvdelta"), VMM_TERM_TIED);
+}
+
+/* Y/N monomials chosen for one dof only: the other is absent (zero, no feature, not found). */
+static void test_custom_absent(void **state)
+{
+    vmm_ship s;
+    vmm_model m;
+    vmm_dof d;
+    size_t k, nf, idx[VMM_MAX_TERMS];
+    vmm_real feat[VMM_MAX_TERMS], prime[VMM_NPRIME] = {0.99, 0.14, 0.2, 0.1, 0.001, 1}, F[3];
+    (void)state;
+    fx_ship_wpcc(&s);
+    assert_int_equal(vmm_model_init(&m, VMM_CUSTOM, &s), VMM_OK);
+    assert_int_equal(vmm_model_add_term(&m, &s, "Yv"), VMM_OK);
+    assert_int_equal(vmm_model_add_term(&m, &s, "Nr"), VMM_OK);
+    assert_int_equal(vmm_model_add_term(&m, &s, "Nvvdelta"), VMM_OK);  /* the tie brings Yvvdelta */
+    assert_int_equal(m.nYN, 3);
+    assert_int_equal(m.flagN[0], VMM_TERM_ABSENT);
+    assert_int_equal(m.flagY[1], VMM_TERM_ABSENT);
+    assert_int_equal(m.flagY[2], VMM_TERM_TIED);
+    assert_int_equal(vmm_model_find_term(&m, "Nv", &d, &k), VMM_ENOTFOUND);
+    assert_int_equal(vmm_model_find_term(&m, "Yr", &d, &k), VMM_ENOTFOUND);
+    assert_int_equal(vmm_model_find_term(&m, "Yvvdelta", &d, &k), VMM_OK);
+    assert_int_equal(vmm_model_features(feat, &nf, idx, &m, VMM_DOF_N, prime), VMM_OK);
+    assert_int_equal(nf, 2);
+    assert_int_equal(idx[0], 1);
+    assert_int_equal(idx[1], 2);
+    assert_int_equal(vmm_model_features(feat, &nf, idx, &m, VMM_DOF_Y, prime), VMM_OK);
+    assert_int_equal(nf, 1);
+    assert_int_equal(idx[0], 0);
+    /* ties off and on again: absent stays absent; a Y delta term without its N stays free */
+    assert_int_equal(vmm_model_set_ties(&m, 0), VMM_OK);
+    assert_int_equal(m.flagY[2], VMM_TERM_FREE);
+    assert_int_equal(vmm_model_add_term(&m, &s, "Ydelta"), VMM_OK);    /* no tie: N stays absent */
+    assert_int_equal(m.flagN[3], VMM_TERM_ABSENT);
+    assert_int_equal(vmm_model_set_ties(&m, 1), VMM_OK);
+    assert_int_equal(m.flagY[2], VMM_TERM_TIED);
+    assert_int_equal(m.flagY[3], VMM_TERM_FREE);
+    assert_int_equal(m.flagN[0], VMM_TERM_ABSENT);
+    /* forces: Y' = Yv v' + Yvvdelta v'^2 delta + Ydelta delta, N' = Nr r' + Nvvdelta v'^2 delta */
+    m.Y[0] = VMM_R(-0.02);
+    m.N[1] = VMM_R(-0.03);
+    m.N[2] = VMM_R(-0.01);
+    m.Y[3] = VMM_R(0.004);
+    assert_int_equal(vmm_model_apply_ties(&m), VMM_OK);
+    assert_int_equal(vmm_model_forces(F, &m, prime[0], prime[1], prime[2], prime[3], prime[4]), VMM_OK);
+    assert_close(F[0], 0, 0, 0);
+    assert_close(F[1], -0.02 * 0.14 + (-0.01 / (double)m.x_r_prime) * 0.14 * 0.14 * 0.1 + 0.004 * 0.1,
+                 VMM_TOL(1e-14, 1e-6), 0);
+    assert_close(F[2], -0.03 * 0.2 - 0.01 * 0.14 * 0.14 * 0.1, VMM_TOL(1e-14, 1e-6), 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -267,6 +512,9 @@ int main(void)
         cmocka_unit_test(test_forces_mavmm),
         cmocka_unit_test(test_monomial),
         cmocka_unit_test(test_ship_check),
+        cmocka_unit_test(test_custom_equals_kinds),
+        cmocka_unit_test(test_catalogue),
+        cmocka_unit_test(test_custom_absent),
     };
     return cmocka_run_group_tests_name("model", tests, NULL, NULL);
 }
