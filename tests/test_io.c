@@ -446,6 +446,109 @@ static void test_params_ties_none(void **state)
       expect_params_error(&s, "model mavmm\nYdelta 0.003\nties none\n", f); }
 }
 
+/* A custom model: 'terms' lines, written back in evaluation order and read bit-exactly (also
+ * with ties off and with a Y-only and an N-only monomial); term-list errors name file, line,
+ * column and field (tests/bad). */
+static void test_params_custom(void **state)
+{
+    static const struct { const char *file, *frag[4]; } bad[] = {
+        {"params_unknown_term.params", {":4:19:", "field 'Yvvq'", "unknown term", NULL}},
+        {"params_duplicate_term.params", {":4:13:", "field 'Yvvv'", "duplicate term", "line 3"}},
+        {"params_term_not_in_catalogue.params", {":2:22:", "field 'Xvvv'", "not in the catalogue", "Xvvvv"}},
+        {"params_term_not_listed.params", {":4:1:", "field 'Yvvv'", "not among", "'terms' line"}},
+    };
+    vmm_ship s;
+    vmm_model a, b;
+    vmm_err err;
+    char path[256], buf[8192];
+    size_t i, k, n;
+    int ties, d;
+    FILE *fp;
+    (void)state;
+    snprintf(path, sizeof path, "%s/custom.params", vmm_test_tmpdir());
+    read_ship(&s, "data/kvlcc2.ship");
+    for (ties = 0; ties < 2; ties++) {
+        static const char *const terms[] = {"Xu", "Xuu", "Xvvvv", "Xthrust", "Yv", "Nv", "Yvvv", "Nr",
+                                            "Nvvdelta", "Yrrr", "Ndelta", NULL};
+        assert_int_equal(vmm_model_init(&a, VMM_CUSTOM, &s), VMM_OK);
+        assert_int_equal(vmm_model_set_ties(&a, ties), VMM_OK);
+        for (i = 0; terms[i]; i++) assert_int_equal(vmm_model_add_term(&a, &s, terms[i]), VMM_OK);
+        for (d = 0; d < 3; d++)
+            for (k = 0; k < vmm_model_nterms(&a, (vmm_dof)d); k++)
+                if (vmm_model_flags(&a, (vmm_dof)d)[k] == VMM_TERM_FREE) {
+                    vmm_model_coef(&a, (vmm_dof)d)[k] = (vmm_real)(1.0 / (3.0 + (double)k + 10.0 * d));
+                    vmm_model_se(&a, (vmm_dof)d)[k] = (vmm_real)(k % 2 ? 0.0 : 1e-3 / 7.0);
+                }
+        a.Yvdot = (vmm_real)(-1.0 / 7.0);
+        assert_int_equal(vmm_model_apply_ties(&a), VMM_OK);
+        assert_int_equal(vmm_params_write(&a, path, &err), 0);
+        read_params(&b, &s, path);
+        assert_memory_equal(&a, &b, sizeof a);
+        fp = fopen(path, "r");
+        assert_non_null(fp);
+        n = fread(buf, 1, sizeof buf - 1, fp);
+        buf[n] = '\0';
+        fclose(fp);
+        assert_non_null(strstr(buf, "model custom\n"));
+        assert_non_null(strstr(buf, "terms Xu Xuu Xvvvv Xthrust\n"));
+        if (ties) {
+            assert_non_null(strstr(buf, "terms Yv Nv Yvvv Nr Yvvdelta Nvvdelta Yrrr Ydelta Ndelta\n"));
+        } else {
+            assert_non_null(strstr(buf, "ties none\n"));
+            assert_non_null(strstr(buf, "terms Yv Nv Yvvv Nr Nvvdelta Yrrr Ndelta\n"));
+        }
+        assert_null(strstr(buf, "\nNvvv"));   /* absent terms are not written */
+        assert_null(strstr(buf, "\nYr "));
+    }
+    remove(path);
+    /* missing terms are zero, fixed ones the ship's; errors of the custom syntax */
+    {
+        const char *t = "model custom\nterms Xu Xthrust\nterms Yv,Nv\nXu -0.02\n";
+        vmm_dof dof;
+        assert_int_equal(vmm_params_parse(&b, &s, t, strlen(t), "p.params", &err), -1); /* "Yv,Nv" is one word */
+        t = "model custom\nterms Xu Xthrust\nterms Yv Nv\nXu -0.02\n";
+        assert_int_equal(vmm_params_parse(&b, &s, t, strlen(t), "p.params", &err), 0);
+        assert_int_equal(b.kind, VMM_CUSTOM);
+        assert_close(vmm_test_coef(&b, "Xthrust"), 1 - (double)s.tdf, 0, 0);
+        assert_close(vmm_test_coef(&b, "Nv"), 0, 0, 0);
+        assert_int_equal(vmm_model_find_term(&b, "Nr", &dof, &k), VMM_ENOTFOUND);
+    }
+    { const char *f[] = {"p.params:2:1", "field 'terms'", "only a 'model custom'", NULL};
+      expect_params_error(&s, "model mavmm\nterms Yvvv\n", f); }
+    { const char *f[] = {"p.params:2:1", "field 'terms'", "missing", NULL};
+      expect_params_error(&s, "model custom\nXu 1\n", f); }
+    { const char *f[] = {"p.params:4:1", "field 'terms'", "before the values", NULL};
+      expect_params_error(&s, "model custom\nterms Xu Yv Nv\nXu 1\nterms Xuu\n", f); }
+    { const char *f[] = {"p.params:3", "field 'ties'", "before the 'terms'", NULL};
+      expect_params_error(&s, "model custom\nterms Xu Yv Nv\nties none\n", f); }
+    { const char *f[] = {"p.params:2", "field 'terms'", "no term named", NULL};
+      expect_params_error(&s, "model custom\nterms\n", f); }
+    { const char *f[] = {"p.params:2:10", "field 'Xu'", "duplicate term", NULL};
+      expect_params_error(&s, "model custom\nterms Xu Xu\n", f); }
+    for (i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        char p[256];
+        vmm_model m;
+        snprintf(p, sizeof p, "tests/bad/%s", bad[i].file);
+        err.msg[0] = '\0';
+        assert_int_equal(vmm_params_read(&m, &s, p, &err), -1);
+        print_message("  %s\n", err.msg);
+        assert_true(strncmp(err.msg, p, strlen(p)) == 0);
+        for (k = 0; k < 4 && bad[i].frag[k]; k++)
+            if (!strstr(err.msg, bad[i].frag[k])) fail_msg("%s: message '%s' lacks '%s'", p, err.msg, bad[i].frag[k]);
+    }
+    /* the option lists of vmm identify */
+    assert_int_equal(vmm_model_init(&a, VMM_MAVMM, &s), VMM_OK);
+    assert_int_equal(vmm_model_add_term_list(&a, &s, "Yvvv,Nvvv Xvvvv", "option --add-terms", &err), 0);
+    assert_int_equal(a.kind, VMM_CUSTOM);
+    assert_int_equal(a.nX, 7);
+    assert_int_equal(vmm_model_add_term_list(&a, &s, "Yvvr,Yfoo", "option --add-terms", &err), -1);
+    assert_non_null(strstr(err.msg, "option --add-terms: item 2: field 'Yfoo': unknown term"));
+    assert_int_equal(vmm_model_add_term_list(&a, &s, "Yvrr,Yvrr", "option --terms", &err), -1);
+    assert_non_null(strstr(err.msg, "item 2: field 'Yvrr': duplicate term (first named as item 1)"));
+    assert_int_equal(vmm_model_add_term_list(&a, &s, ",", "option --terms", &err), -1);
+    assert_non_null(strstr(err.msg, "no term named"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -453,6 +556,7 @@ int main(void)
         cmocka_unit_test(test_ship_errors),   cmocka_unit_test(test_params_wpcc),
         cmocka_unit_test(test_params_kvlcc2), cmocka_unit_test(test_params_roundtrip),
         cmocka_unit_test(test_params_errors), cmocka_unit_test(test_params_ties_none),
+        cmocka_unit_test(test_params_custom),
     };
     return cmocka_run_group_tests_name("io", tests, NULL, NULL);
 }

@@ -540,6 +540,9 @@ int vmm_params_parse(vmm_model *model, const vmm_ship *ship, const char *text, s
         nm[t[0].n] = '\0';
         for (d = 0; d < 5; d++)
             if (!strcmp(nm, added_names[d])) ai = d;
+        if (ai < 0 && model->kind == VMM_CUSTOM && !terms_line)
+            return vmm_err_set(err, "%s:%zu:%zu: field 'terms': missing; a custom model names its terms on 'terms "
+                               "NAME NAME ...' lines before the values", name, it.line, t[0].col);
         if (ai < 0 && model->kind == VMM_CUSTOM && vmm_model_find_term(model, nm, &dof, &k) != VMM_OK) {
             vmm_monomial e;
             if (vmm_term_parse(&dof, &e, nm) == VMM_OK)
