@@ -549,12 +549,106 @@ static void test_thrust_from_rev(void **state)
     assert_non_null(strstr(out, "'rev'"));
 }
 
+/* The report line starting with `start` contains `want` and not `not` (may be NULL). */
+static void expect_report_line(const char *buf, const char *start, const char *want, const char *not)
+{
+    char line[512];
+    const char *p = strstr(buf, start), *e;
+    if (!p) fail_msg("report: no line '%s'", start);
+    e = strchr(p, '\n');
+    snprintf(line, sizeof line, "%.*s", (int)(e ? e - p : (long)strlen(p)), p);
+    print_message("  %s\n", line);
+    if (!strstr(line, want)) fail_msg("report line '%s' lacks '%s'", line, want);
+    if (not && strstr(line, not)) fail_msg("report line '%s' says '%s'", line, not);
+}
+
+/* A custom truth model -- the wPCC MAVMM plus the cross-flow terms Yvvv and Nvvv -- simulates
+ * noise-free zigzags, a pull-out and a 35 deg turn; `--model custom --terms` with those terms
+ * recovers Yvvv and Nvvv and the turning circle; the report judges both identified. */
+static void test_custom_recovery(void **state)
+{
+    static const char *const terms = "Xu,Xuu,Xrr,Xvr,Xdeltadelta,Xthrust,Yv,Nv,Yr,Nr,Yu,Nu,Yur,Nur,Ndelta,"
+                                     "Nthrustdelta,Ythrust,Nthrust,Nvvdelta,Yvvv,Nvvv";
+    const double Yvvv = -0.15, Nvvv = -0.03;
+    vmm_run tr[6];
+    const vmm_run *rp[6];
+    const char *names[6] = {"zigzag 10/10", "zigzag -10/10", "zigzag 20/20", "zigzag -20/20", "pull-out", "turn 35"};
+    vmm_identify_opts o;
+    vmm_identify_result *res = malloc(sizeof *res);
+    vmm_model mavmm;
+    vmm_metrics mt, me;
+    vmm_err err = VMM_ERR_INIT;
+    vmm_dof d;
+    size_t k;
+    int i;
+    (void)state;
+    NEED_DOUBLE();
+    load_truth();
+    mavmm = truth;
+    assert_int_equal(vmm_model_add_term(&truth, &ship, "Yvvv"), VMM_OK);
+    assert_int_equal(vmm_model_add_term(&truth, &ship, "Nvvv"), VMM_OK);
+    assert_int_equal(truth.kind, VMM_CUSTOM);
+    assert_int_equal(vmm_model_find_term(&truth, "Yvvv", &d, &k), VMM_OK);
+    vmm_model_coef(&truth, d)[k] = (vmm_real)Yvvv;
+    assert_int_equal(vmm_model_find_term(&truth, "Nvvv", &d, &k), VMM_OK);
+    vmm_model_coef(&truth, d)[k] = (vmm_real)Nvvv;
+    simulate(&tr[0], VMM_MAN_ZIGZAG, 10, 10, 0);
+    simulate(&tr[1], VMM_MAN_ZIGZAG, -10, 10, 0);
+    simulate(&tr[2], VMM_MAN_ZIGZAG, 20, 20, 0);
+    simulate(&tr[3], VMM_MAN_ZIGZAG, -20, 20, 0);
+    simulate_pullout(&tr[4]);
+    simulate(&tr[5], VMM_MAN_TURNING, 35, 0, 60);
+    for (i = 0; i < 6; i++) rp[i] = &tr[i];
+    vmm_identify_opts_default(&o);
+    o.kind = VMM_CUSTOM;
+    o.terms = terms;
+    vmm_identify_result_init(res);
+    if (vmm_identify(res, &ship, rp, names, 6, &o, &err)) fail_msg("%s", err.msg);
+    print_comparison(&res->model);
+    assert_int_equal(res->model.kind, VMM_CUSTOM);
+    print_message("custom recovery: Yvvv %.5f (truth %.5f), Nvvv %.5f (truth %.5f)\n", coef(&res->model, "Yvvv"),
+                  Yvvv, coef(&res->model, "Nvvv"), Nvvv);
+    assert_close(coef(&res->model, "Yvvv"), Yvvv, 0.1, 0);
+    assert_close(coef(&res->model, "Nvvv"), Nvvv, 0.1, 0);
+    truth_turning(&mt, &truth);
+    truth_turning(&me, &res->model);
+    print_message("custom recovery: tactical diameter %.4f m (truth %.4f m)\n", me.tactical_diameter,
+                  mt.tactical_diameter);
+    assert_close(me.tactical_diameter, mt.tactical_diameter, 0.01, 0);
+    {   /* the cross-flow terms matter: the MAVMM alone misses the turn by more */
+        vmm_metrics mm;
+        truth_turning(&mm, &mavmm);
+        print_message("  the truth without Yvvv, Nvvv: tactical diameter %.4f m\n", mm.tactical_diameter);
+        assert_true(fabs(mm.tactical_diameter - mt.tactical_diameter) > 3 * fabs(me.tactical_diameter - mt.tactical_diameter));
+    }
+    {   /* the report names each term and judges the two identified */
+        char *buf = NULL;
+        size_t len = 0;
+        FILE *f = open_memstream(&buf, &len);
+        assert_non_null(f);
+        if (vmm_collinearity_report(f, res, &ship, VMM_THRUST_GIVEN, 0, &err)) fail_msg("%s", err.msg);
+        fclose(f);
+        expect_report_line(buf, "Y:   Yvvv ", "identified", "not identified");
+        expect_report_line(buf, "N:   Nvvv ", "identified", "not identified");
+        expect_report_line(buf, "Y:   Ythrust ", "fixed by the ship", NULL);
+        expect_report_line(buf, "Y:   Yvvdelta ", "tied to N", NULL);
+        assert_null(strstr(buf, "Y:   Nvvv"));
+        assert_null(strstr(buf, "Y:   Yvvr"));
+        free(buf);
+    }
+    vmm_identify_result_free(res);
+    free(res);
+    for (i = 0; i < 6; i++) vmm_run_free(&tr[i]);
+    load_truth();
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_duplicate_feature),
         cmocka_unit_test(test_monte_carlo),
         cmocka_unit_test(test_pipeline_noise_free),
+        cmocka_unit_test(test_custom_recovery),
         cmocka_unit_test(test_wpcc_sim),
         cmocka_unit_test(test_wpcc_sim_refine),
         cmocka_unit_test(test_wpcc_sim_output_error),
