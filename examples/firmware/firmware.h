@@ -14,8 +14,9 @@
 #define FW_PREDICT_H VMM_R(0.1) /* RK4 step of the prediction [s] */
 #define FW_PREDICT_N 300        /* FW_PREDICT_S / FW_PREDICT_H */
 
-/* The synthetic wPCC (method sec. 13) with the published MAVMM (sec. 14), the sec. 6 added
- * masses and the sec. 4 ties; thrust given (twin screw, no propeller model). */
+/* The synthetic wPCC (method sec. 13) with the published MAVMM (sec. 14) as a custom model (its
+ * terms plus Yvvv Nvvv at 0), the sec. 6 added masses and the sec. 4 ties; thrust given (twin
+ * screw, no propeller model). */
 vmm_status fw_wpcc_system(vmm_system *sys);
 
 /* Measurement stub: a truth ship (the same model) at 0.96177 m/s and 10.85 N doing a 20/20

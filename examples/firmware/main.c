@@ -1,6 +1,6 @@
 /* examples/firmware/main.c -- an autopilot-style main loop on the vmm core, static storage only.
  *
- * Every 10 ms (100 Hz): one measurement from the stub (firmware.h), one MAVMM EKF step
+ * Every 10 ms (100 Hz): one measurement from the stub (firmware.h), one EKF step with the MAVMM (a custom model, wpcc.c)
  * (vmm_ekf_step: forward-Euler prediction, Joseph update, chi-square gate).
  * Every second: a 30 s prediction from the current estimate with the controls held, by the
  * core's RK4 (FW_PREDICT_N steps of FW_PREDICT_H), handed to board_report().

@@ -5,6 +5,15 @@
 
 typedef struct fw_coef { const char *name; vmm_real value; } fw_coef;
 
+/* The model's structure: a custom term set from the core's catalogue, built at start-up in
+ * fixed-size storage (no table of the core's kinds is needed). Here the MAVMM's terms in its
+ * order, plus the cross-flow terms Yvvv Nvvv (zero for the wPCC truth of sec. 14: put a ship's
+ * values in wpcc_mavmm[] to use them). Delta terms bring their tied Y partner. */
+static const char *const fw_terms[] = {
+    "Xu", "Xuu", "Xrr", "Xvr", "Xdeltadelta", "Xthrust",
+    "Yv", "Nv", "Yr", "Nr", "Yu", "Nu", "Yur", "Nur", "Ndelta", "Nthrustdelta", "Ythrust", "Nthrust",
+    "Nvvdelta", "Yvvv", "Nvvv"};
+
 /* method.md sec. 14, wPCC, prime (the table is x 1000). Tied Y terms follow from N. */
 static const fw_coef wpcc_mavmm[] = {
     {"Xu", VMM_R(-0.020948)}, {"Xuu", VMM_R(0.020124)}, {"Xrr", VMM_R(-0.001413)},
@@ -45,7 +54,9 @@ vmm_status fw_wpcc_system(vmm_system *sys)
     ship.rudder_rate = VMM_R(14.9);
     ship.has_propeller = 0;
 
-    st = vmm_model_init(&model, VMM_MAVMM, &ship);
+    st = vmm_model_init(&model, VMM_CUSTOM, &ship);
+    for (i = 0; st == VMM_OK && i < sizeof fw_terms / sizeof fw_terms[0]; i++)
+        st = vmm_model_add_term(&model, &ship, fw_terms[i]);
     if (st != VMM_OK) return st;
     st = vmm_brix_added_mass(am, &ship, VMM_XUDOT_PUBLISHED);
     if (st != VMM_OK) return st;
