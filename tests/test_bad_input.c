@@ -51,6 +51,11 @@ static const bad_case cases[] = {
     {"params_inf.params", PARAMS, {":3:", "field 'Xuu'", "infinite"}},
     {"params_duplicate.params", PARAMS, {":3:", "field 'Xu'", "duplicate", "line 2"}},
     {"params_empty.params", PARAMS, {":1:", "field 'model'", "missing"}},
+    /* custom models' term lists */
+    {"params_unknown_term.params", PARAMS, {":4:19:", "field 'Yvvq'", "unknown term"}},
+    {"params_duplicate_term.params", PARAMS, {":4:13:", "field 'Yvvv'", "duplicate term", "line 3"}},
+    {"params_term_not_in_catalogue.params", PARAMS, {":2:22:", "field 'Xvvv'", "not in the catalogue", "Xvvvv"}},
+    {"params_term_not_listed.params", PARAMS, {":4:1:", "field 'Yvvv'", "not among", "'terms' line"}},
     /* run files */
     {"run_header_only.csv", RUN, {":1:", "header only"}},
     {"run_nonmonotonic.csv", RUN, {":4:", "column 'time'", "increase strictly", "line 3"}},

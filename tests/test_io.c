@@ -448,15 +448,9 @@ static void test_params_ties_none(void **state)
 
 /* A custom model: 'terms' lines, written back in evaluation order and read bit-exactly (also
  * with ties off and with a Y-only and an N-only monomial); term-list errors name file, line,
- * column and field (tests/bad). */
+ * column and field (the files of tests/bad: test_bad_input.c). */
 static void test_params_custom(void **state)
 {
-    static const struct { const char *file, *frag[4]; } bad[] = {
-        {"params_unknown_term.params", {":4:19:", "field 'Yvvq'", "unknown term", NULL}},
-        {"params_duplicate_term.params", {":4:13:", "field 'Yvvv'", "duplicate term", "line 3"}},
-        {"params_term_not_in_catalogue.params", {":2:22:", "field 'Xvvv'", "not in the catalogue", "Xvvvv"}},
-        {"params_term_not_listed.params", {":4:1:", "field 'Yvvv'", "not among", "'terms' line"}},
-    };
     vmm_ship s;
     vmm_model a, b;
     vmm_err err;
@@ -509,7 +503,7 @@ static void test_params_custom(void **state)
         t = "model custom\nterms Xu Xthrust\nterms Yv Nv\nXu -0.02\n";
         assert_int_equal(vmm_params_parse(&b, &s, t, strlen(t), "p.params", &err), 0);
         assert_int_equal(b.kind, VMM_CUSTOM);
-        assert_close(vmm_test_coef(&b, "Xthrust"), 1 - (double)s.tdf, 0, 0);
+        assert_close(vmm_test_coef(&b, "Xthrust"), (double)(VMM_R(1.0) - s.tdf), 0, 0);
         assert_close(vmm_test_coef(&b, "Nv"), 0, 0, 0);
         assert_int_equal(vmm_model_find_term(&b, "Nr", &dof, &k), VMM_ENOTFOUND);
     }
@@ -525,17 +519,6 @@ static void test_params_custom(void **state)
       expect_params_error(&s, "model custom\nterms\n", f); }
     { const char *f[] = {"p.params:2:10", "field 'Xu'", "duplicate term", NULL};
       expect_params_error(&s, "model custom\nterms Xu Xu\n", f); }
-    for (i = 0; i < sizeof bad / sizeof bad[0]; i++) {
-        char p[256];
-        vmm_model m;
-        snprintf(p, sizeof p, "tests/bad/%s", bad[i].file);
-        err.msg[0] = '\0';
-        assert_int_equal(vmm_params_read(&m, &s, p, &err), -1);
-        print_message("  %s\n", err.msg);
-        assert_true(strncmp(err.msg, p, strlen(p)) == 0);
-        for (k = 0; k < 4 && bad[i].frag[k]; k++)
-            if (!strstr(err.msg, bad[i].frag[k])) fail_msg("%s: message '%s' lacks '%s'", p, err.msg, bad[i].frag[k]);
-    }
     /* the option lists of vmm identify */
     assert_int_equal(vmm_model_init(&a, VMM_MAVMM, &s), VMM_OK);
     assert_int_equal(vmm_model_add_term_list(&a, &s, "Yvvv,Nvvv Xvvvv", "option --add-terms", &err), 0);

@@ -416,7 +416,7 @@ static void test_catalogue(void **state)
         if (vmm_model_find_term(&m, families[i], &d, &k) != VMM_OK) fail_msg("%s not in the catalogue", families[i]);
     /* the fixed and tied rules of the kinds */
     assert_int_equal(vmm_test_flag(&m, "Xthrust"), VMM_TERM_FIXED);
-    assert_close(vmm_test_coef(&m, "Xthrust"), 1 - (double)s.tdf, 0, 0);
+    assert_close(vmm_test_coef(&m, "Xthrust"), (double)(VMM_R(1.0) - s.tdf), 0, 0);
     assert_int_equal(vmm_test_flag(&m, "Ythrust"), VMM_TERM_FIXED); /* twin screw */
     assert_int_equal(vmm_test_flag(&m, "Yvvdelta"), VMM_TERM_TIED);
     assert_int_equal(vmm_test_flag(&m, "Nvvdelta"), VMM_TERM_FREE);
