@@ -49,7 +49,9 @@ const char vmm_help_identify[] =
     "                              Xuvv Yuuv Yuur Nuuv Nuur ...) are always fixed at 0\n"
     "      --design-out PREFIX     write the final design matrices to PREFIX_{X,Y,N}.csv\n"
     "      --report                multicollinearity report (correlations, VIF, condition\n"
-    "                              number, CHOLMOD cross-check) on stdout\n"
+    "                              number, CHOLMOD cross-check) on stdout, and per term whether\n"
+    "                              the runs identify it (VIF <= 10 and |value/se| >= 3; collinear\n"
+    "                              above VIF 10, weakly above 1000)\n"
     "      progress goes to standard error when it is a terminal\n"
     "    Options take their value as '--name VALUE' or '--name=VALUE'; -h, --help: this text";
 
