@@ -19,5 +19,6 @@ VMM_CMD(bridge)
 VMM_CMD(lcm_replay)
 VMM_CMD(lcm_dump)
 VMM_CMD(plot)
+VMM_CMD(captive)
 
 #endif

@@ -23,6 +23,7 @@ static const cmd_entry cmds[] = {
     {"lcm-replay", vmm_cmd_lcm_replay, vmm_help_lcm_replay},
     {"lcm-dump", vmm_cmd_lcm_dump, vmm_help_lcm_dump},
     {"plot", vmm_cmd_plot, vmm_help_plot},
+    {"captive", vmm_cmd_captive, vmm_help_captive},
 };
 #define NCMDS (sizeof cmds / sizeof cmds[0])
 

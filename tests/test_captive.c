@@ -1,0 +1,322 @@
+/* Captive force tests (vmm/host/captive.h) against independent references: the reader on an
+ * in-memory table written like the SIMMAN file (quoted and padded fields, a text column) and its
+ * file:line:column errors; the force prediction against the MAVMM sum written out by hand for
+ * the wPCC truth model (data/wpcc_mavmm.params) on synthetic captive rows (it must equal it to
+ * rounding); the captive rows of a hybrid identification recover that truth model exactly and
+ * are invariant to a common weight; the real SIMMAN table (when present) reads as its README
+ * describes; `vmm captive` prints the three rms lines and exits 1 / 2 on bad input / usage. */
+#include "testutil.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "vmm/config.h"
+#include "vmm/host/captive.h"
+#include "vmm/host/io.h"
+
+/* the one place that says where the SIMMAN captive data are */
+#define CAPTIVE_DIR "../shared/data/kvlcc2_captive"
+
+static const char table[] =
+    "Run No.,beta(deg),delta(deg),r,Speed(m/s),rps,X',Y',N',RX',RY',TX',test type\n"
+    "319, 0 ,25,0,1.1702,9.9,-3.8656E-04,1.4718E-03,-8.2670E-04,-4.7754E-05,1.1082E-03,1.2349E-03,rudder angle\n"
+    "  356 ,  30 ,0 ,0,1.1702,9.9, 7.8068E-04 ,1.6637E-02,3.3354E-03,0,0,1.1E-03,drift angle\n"
+    "\n"
+    "375,-30,25,0,1.1702,9.9,6.7504E-04,-1.4786E-02,-4.2442E-03,0,0,1.2E-03,drift + rudder angle\n";
+
+static void test_parse_table(void **state)
+{
+    vmm_captive *c = malloc(sizeof *c);
+    vmm_err err;
+    (void)state;
+    assert_non_null(c);
+    assert_int_equal(vmm_captive_parse(c, table, strlen(table), "t.csv", &err), 0);
+    assert_int_equal(c->n, 3);
+    assert_int_equal(c->row[0].run_no, 319);
+    assert_close(c->row[0].delta, 25 * VMM_PI_D / 180, 1e-15, 0);
+    assert_close(c->row[1].beta, 30 * VMM_PI_D / 180, 1e-15, 0);
+    assert_close(c->row[1].X, 7.8068e-4, 1e-15, 0);
+    assert_close(c->row[2].N, -4.2442e-3, 1e-15, 0);
+    assert_close(c->row[2].TX, 1.2e-3, 1e-15, 0);
+    assert_close(c->row[2].rev, 9.9, 1e-15, 0);
+    assert_int_equal(c->row[2].line, 5);
+    /* quoted header names as a spreadsheet writes them */
+    {
+        static const char q[] = "\"beta(deg)\", \"delta(deg)\" ,\"Speed(m/s)\",\"X'\",\"Y'\",\"N'\"\n10,0,1,0.1,0.2,0.3\n";
+        assert_int_equal(vmm_captive_parse(c, q, strlen(q), "q.csv", &err), 0);
+        assert_int_equal(c->n, 1);
+        assert_close(c->row[0].Y, 0.2, 0, 0);
+        assert_true(isnan(c->row[0].rev));
+        assert_int_equal(c->row[0].run_no, 1);
+    }
+    free(c);
+}
+
+static void expect_error(const char *text, const char *msg)
+{
+    vmm_captive *c = malloc(sizeof *c);
+    vmm_err err = {{0}};
+    assert_non_null(c);
+    assert_int_equal(vmm_captive_parse(c, text, strlen(text), "bad.csv", &err), -1);
+    if (strcmp(err.msg, msg)) {
+        print_error("got      '%s'\nexpected '%s'\n", err.msg, msg);
+        fail();
+    }
+    free(c);
+}
+
+static void test_bad_input(void **state)
+{
+    (void)state;
+    expect_error("beta(deg),delta(deg),Speed(m/s),X',N'\n0,0,1,0,0\n",
+                 "bad.csv:1:1: field 'Y'': missing column (a captive table needs beta(deg), delta(deg), "
+                 "Speed(m/s), X', Y', N')");
+    expect_error("beta(deg),delta(deg),Speed(m/s),X',Y',N'\n0,0,1,0,0.1x,0\n",
+                 "bad.csv:2:9: field 'Y'': not a number: '0.1x'");
+    expect_error("beta(deg),delta(deg),Speed(m/s),X',Y',N'\n0,0,1,0,0.1,0\n 95 ,0,1,0,0,0\n",
+                 "bad.csv:3:1: field 'beta(deg)': drift angle 95 deg outside -90..90");
+    expect_error("beta(deg),delta(deg),Speed(m/s),X',Y',N'\n0,0,0,0,0,0\n",
+                 "bad.csv:2:5: field 'Speed(m/s)': speed 0 m/s; must be > 0");
+    expect_error("beta(deg),delta(deg),Speed(m/s),X',Y',N'\n0,0,-1.2,0,0,0\n",
+                 "bad.csv:2:5: field 'Speed(m/s)': speed -1.2 m/s; must be > 0");
+    expect_error("beta(deg),delta(deg),Speed(m/s),X',Y',N'\n0,0,1,0,,0\n",
+                 "bad.csv:2:9: field 'Y'': empty value: ''");
+    expect_error("beta(deg),delta(deg),Speed(m/s),X',Y',N',r\n0,0,1,0,0,0,0.2\n",
+                 "bad.csv:2:13: field 'r': yaw rate 0.2; only static tests (r = 0) are supported");
+    expect_error("beta(deg),delta(deg),Speed(m/s),X',Y',N'\n0,0,1,0,0\n",
+                 "bad.csv:2:10: 5 fields, the header has 6");
+    expect_error("beta(deg),delta(deg),Speed(m/s),X',Y',N'\n", "bad.csv: no tests after the header");
+}
+
+static vmm_ship wpcc_ship(void)
+{
+    vmm_ship s;
+    vmm_err err;
+    if (vmm_ship_read(&s, "data/wpcc.ship", &err)) {
+        print_error("%s\n", err.msg);
+        fail();
+    }
+    return s;
+}
+
+static vmm_model wpcc_truth(const vmm_ship *s)
+{
+    vmm_model m;
+    vmm_err err;
+    if (vmm_params_read(&m, s, "data/wpcc_mavmm.params", &err)) {
+        print_error("%s\n", err.msg);
+        fail();
+    }
+    return m;
+}
+
+/* synthetic captive rows: a grid of drift, rudder, speed and measured thrust, forces from the
+ * MAVMM written out term by term (r = 0: every r term vanishes) */
+static void hand_forces(double *F, const vmm_model *m, double beta, double delta, double T)
+{
+#define C(name) vmm_test_coef(m, name)
+    double u = cos(beta), v = -sin(beta);
+    F[0] = C("Xu") * u + C("Xuu") * u * u + C("Xdeltadelta") * delta * delta + C("Xthrust") * T;
+    F[1] = C("Yv") * v + C("Yu") * u + C("Ydelta") * delta + C("Ythrustdelta") * T * delta + C("Ythrust") * T +
+           C("Yvvdelta") * v * v * delta;
+    F[2] = C("Nv") * v + C("Nu") * u + C("Ndelta") * delta + C("Nthrustdelta") * T * delta + C("Nthrust") * T +
+           C("Nvvdelta") * v * v * delta;
+#undef C
+}
+
+static void make_rows(vmm_captive *c, const vmm_model *m)
+{
+    int ib, id, iu;
+    memset(c, 0, sizeof *c);
+    for (ib = -3; ib <= 3; ib++)
+        for (id = -2; id <= 2; id++)
+            for (iu = 0; iu < 3; iu++) {
+                vmm_captive_row *r = &c->row[c->n];
+                double F[3];
+                r->run_no = (long)c->n + 1;
+                r->beta = ib * 10.0 * VMM_PI_D / 180;
+                r->delta = id * 12.0 * VMM_PI_D / 180;
+                r->U = 0.5 + 0.4 * iu;
+                r->rev = NAN;
+                r->TX = 0.004 / (r->U * r->U) + 0.0003 * id * id; /* thrust rises as the speed falls */
+                hand_forces(F, m, r->beta, r->delta, r->TX);
+                r->X = F[0];
+                r->Y = F[1];
+                r->N = F[2];
+                r->line = c->n + 2;
+                c->n++;
+            }
+    snprintf(c->name, sizeof c->name, "synthetic");
+}
+
+static void test_predict_truth_model(void **state)
+{
+    vmm_ship s = wpcc_ship();
+    vmm_model m = wpcc_truth(&s);
+    vmm_captive *c = malloc(sizeof *c);
+    double *pred, rel[3];
+    vmm_err err;
+    size_t i;
+    int d;
+    (void)state;
+    assert_non_null(c);
+    make_rows(c, &m);
+    pred = malloc(3 * c->n * sizeof *pred);
+    assert_non_null(pred);
+    /* wPCC has no propeller model: auto takes the measured TX' */
+    assert_int_equal(vmm_captive_predict(pred, rel, c, &s, &m, VMM_CAPTIVE_THRUST_AUTO, &err), 0);
+    for (i = 0; i < c->n; i++) {
+        double meas[3] = {c->row[i].X, c->row[i].Y, c->row[i].N};
+        for (d = 0; d < 3; d++) assert_close(pred[3 * i + d], meas[d], VMM_TOL(1e-12, 1e-5), VMM_TOL(1e-16, 1e-8));
+    }
+    for (d = 0; d < 3; d++) assert_true(rel[d] < VMM_TOL(1e-12, 1e-5));
+    /* the rms errors are RMS error over RMS measured: a model with Yv doubled gives exactly that */
+    {
+        vmm_model m2 = m;
+        double num = 0, den = 0;
+        vmm_dof dof;
+        size_t k;
+        assert_int_equal(vmm_model_find_term(&m2, "Yv", &dof, &k), VMM_OK);
+        m2.Y[k] *= 2;
+        assert_int_equal(vmm_captive_predict(pred, rel, c, &s, &m2, VMM_CAPTIVE_THRUST_MEASURED, &err), 0);
+        for (i = 0; i < c->n; i++) {
+            double e = vmm_test_coef(&m, "Yv") * -sin(c->row[i].beta);
+            num += e * e;
+            den += c->row[i].Y * c->row[i].Y;
+        }
+        assert_close(rel[1], sqrt(num / den), VMM_TOL(1e-10, 1e-4), 0);
+        assert_true(rel[0] < VMM_TOL(1e-12, 1e-5));
+    }
+    /* thrust from a propeller model is refused without one */
+    assert_int_equal(vmm_captive_predict(pred, rel, c, &s, &m, VMM_CAPTIVE_THRUST_MODEL, &err), -1);
+    assert_non_null(strstr(err.msg, "propeller model"));
+    free(pred);
+    free(c);
+}
+
+/* the captive rows alone identify every term without r: the truth comes back */
+static void test_hybrid_rows_recover_truth(void **state)
+{
+    vmm_ship s = wpcc_ship();
+    vmm_model m = wpcc_truth(&s), tmpl, est[2];
+    vmm_captive *c = malloc(sizeof *c);
+    vmm_system *sys = malloc(sizeof *sys);
+    vmm_ident *id = malloc(sizeof *id);
+    vmm_lsq_result res[3];
+    vmm_err err;
+    static const char *const rterms[] = {"Xrr", "Xvr", "Yr", "Yur", "Nr", "Nur", NULL};
+    int pass, d;
+    size_t i, k;
+    (void)state;
+    assert_non_null(c);
+    assert_non_null(sys);
+    assert_non_null(id);
+    make_rows(c, &m);
+    /* the r terms cannot be seen in static tests: fixed at the truth */
+    tmpl = m;
+    for (i = 0; rterms[i]; i++) {
+        vmm_dof dof;
+        assert_int_equal(vmm_model_find_term(&tmpl, rterms[i], &dof, &k), VMM_OK);
+        vmm_model_flags(&tmpl, dof)[k] = VMM_TERM_FIXED;
+    }
+    for (pass = 0; pass < 2; pass++) {
+        double w[3] = {1, 1, 1};
+        if (pass) w[0] = w[1] = w[2] = 7.5;
+        assert_int_equal(vmm_system_init(sys, &s, &tmpl, VMM_THRUST_GIVEN), VMM_OK);
+        assert_int_equal(vmm_ident_init(id, sys), VMM_OK);
+        for (i = 0; i < c->n; i++)
+            assert_int_equal(vmm_captive_ident_add(id, c, i, w, VMM_CAPTIVE_THRUST_MEASURED, &err), 0);
+        assert_int_equal(vmm_ident_solve(&est[pass], res, NULL, id, 0), VMM_OK);
+    }
+    for (d = 0; d < 3; d++) {
+        const vmm_real *a = vmm_model_coef_c(&est[0], (vmm_dof)d), *b = vmm_model_coef_c(&m, (vmm_dof)d),
+                       *e = vmm_model_coef_c(&est[1], (vmm_dof)d);
+        for (k = 0; k < vmm_model_nterms(&m, (vmm_dof)d); k++) {
+            assert_close(a[k], b[k], VMM_TOL(1e-8, 2e-2), VMM_TOL(1e-12, 1e-5));
+            assert_close(e[k], a[k], VMM_TOL(1e-10, 1e-3), VMM_TOL(1e-14, 1e-6));
+        }
+    }
+    /* residuals of the truth are zero and the labels are the force minus the fixed/tied terms */
+    assert_int_equal(vmm_system_init(sys, &s, &m, VMM_THRUST_GIVEN), VMM_OK);
+    for (i = 0; i < c->n; i++) {
+        double r3[3], lab[3];
+        assert_int_equal(vmm_captive_residual(r3, lab, c, i, sys, VMM_CAPTIVE_THRUST_MEASURED, &err), 0);
+        for (d = 0; d < 3; d++) assert_true(fabs(r3[d]) < VMM_TOL(1e-15, 1e-8));
+    }
+    {
+        double bad[3] = {1, 0, 1};
+        assert_int_equal(vmm_captive_ident_add(id, c, 0, bad, VMM_CAPTIVE_THRUST_MEASURED, &err), -1);
+    }
+    free(id);
+    free(sys);
+    free(c);
+}
+
+/* the SIMMAN table as its README describes it, and the command on it */
+static void test_simman_table(void **state)
+{
+    vmm_captive *c = malloc(sizeof *c);
+    vmm_err err;
+    char out[8192];
+    size_t i, n30 = 0;
+    (void)state;
+    assert_non_null(c);
+    if (vmm_captive_read(c, CAPTIVE_DIR "/captive.csv", &err)) {
+        printf("skipped: %s (%s)\n", CAPTIVE_DIR, err.msg);
+        free(c);
+        skip();
+    }
+    assert_int_equal(c->n, 81);
+    for (i = 0; i < c->n; i++) {
+        assert_close(c->row[i].rev, 9.9, 0, 0);
+        assert_true(c->row[i].U >= 0.33 && c->row[i].U <= 1.18);
+        if (c->row[i].run_no == 356) {
+            /* README: at beta = +30 deg, Y' = +0.0166 and N' = +0.0033 */
+            assert_close(c->row[i].Y, 0.0166, 0.01, 0);
+            assert_close(c->row[i].N, 0.0033, 0.02, 0);
+            n30++;
+        }
+    }
+    assert_int_equal(n30, 2); /* 356 is listed in both groups */
+    assert_int_equal(vmm_test_run(out, sizeof out,
+                                  "%s captive --ship data/kvlcc2.ship --params data/kvlcc2_mavmm.params --no-table "
+                                  "%s/captive.csv",
+                                  vmm_test_prog(), CAPTIVE_DIR),
+                     0);
+    assert_non_null(strstr(out, "rms_error_X_rel "));
+    assert_non_null(strstr(out, "rms_error_Y_rel "));
+    assert_non_null(strstr(out, "rms_error_N_rel "));
+    free(c);
+}
+
+static void test_cli_errors(void **state)
+{
+    char out[4096];
+    const char *dir = vmm_test_tmpdir();
+    char p[512];
+    (void)state;
+    snprintf(p, sizeof p, "%s/c.csv", dir);
+    assert_int_equal(vmm_test_write(p, "beta(deg),delta(deg),Speed(m/s),X',Y',N'\n100,0,1,0,0,0\n"), 0);
+    assert_int_equal(vmm_test_run(out, sizeof out,
+                                  "%s captive --ship data/wpcc.ship --params data/wpcc_mavmm.params %s",
+                                  vmm_test_prog(), p), 1);
+    assert_non_null(strstr(out, "c.csv:2:1: field 'beta(deg)': drift angle 100 deg outside -90..90"));
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s captive --ship data/wpcc.ship %s", vmm_test_prog(), p), 2);
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s captive --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+                                  "--thrust what %s", vmm_test_prog(), p), 2);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_parse_table),
+        cmocka_unit_test(test_bad_input),
+        cmocka_unit_test(test_predict_truth_model),
+        cmocka_unit_test(test_hybrid_rows_recover_truth),
+        cmocka_unit_test(test_simman_table),
+        cmocka_unit_test(test_cli_errors),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
