@@ -7,7 +7,6 @@
 #include "cmds.h"
 #include "vmm/host/captive.h"
 #include "vmm/host/io.h"
-#include "vmm/host/propeller_id.h"
 
 const char vmm_help_captive[] =
     "vmm captive --ship S --params P CAPTIVE.csv [--open-water CSV] [--thrust auto|model|measured]\n"
@@ -65,8 +64,8 @@ int vmm_cmd_captive(int argc, char **argv)
         return 1;
     }
     if (vmm_ship_read(&ship, ship_path, &err) || vmm_params_read(&model, &ship, params, &err)) goto done;
-    if (ow_path && vmm_captive_ship_open_water(&ship, ow_path, &err)) goto done;
     if (vmm_captive_read(c, table, &err)) goto done;
+    if (ow_path && vmm_captive_open_water(c, ow_path, &err)) goto done;
     pred = malloc(3 * c->n * sizeof *pred);
     if (!pred) {
         vmm_err_set(&err, "out of memory");

@@ -8,6 +8,7 @@
 #include "vmm/host/identify.h"
 #include "vmm/host/io.h"
 #include "vmm/host/run.h"
+#include "vmm/host/captive.h"
 
 const char vmm_help_identify[] =
     "vmm identify --ship S [--model lvmm|avmm|mavmm] [--initial P] [--passes N] RUN.csv... --out P\n"
@@ -42,6 +43,15 @@ const char vmm_help_identify[] =
     "      --design-out PREFIX     write the final design matrices to PREFIX_{X,Y,N}.csv\n"
     "      --report                multicollinearity report (correlations, VIF, condition\n"
     "                              number, CHOLMOD cross-check) on stdout\n"
+    "      --captive CSV           hybrid identification: every static captive test of CSV\n"
+    "                              (vmm captive) is one more row of the target model's normal\n"
+    "                              equations, label = measured force minus the fixed terms\n"
+    "      --captive-weight W      weight of a captive row relative to one free-running sample\n"
+    "                              (default: per dof sigma2_free / sigma2_captive, the residual\n"
+    "                              variances of the two sources in the previous pass)\n"
+    "      --captive-open-water CSV  the captive tests' own open-water curve (J, Kt)\n"
+    "      --terms \"T1 T2 ...\"     only these terms of --model are free, the others fixed at 0\n"
+    "                              (e.g. --model avmm --terms \"<the MAVMM's> Yvvv Nvvv\")\n"
     "      progress goes to standard error when it is a terminal";
 
 static int usage_err(const char *msg, const char *arg)
@@ -53,7 +63,8 @@ static int usage_err(const char *msg, const char *arg)
 int vmm_cmd_identify(int argc, char **argv)
 {
     const char *ship_path = NULL, *out = NULL, *initial = NULL, *first = NULL, *later = NULL;
-    const char *preset = "wide", *design = NULL;
+    const char *preset = "wide", *design = NULL, *captive = NULL, *cap_ow = NULL;
+    vmm_captive *cap = NULL;
     int report = 0, i, rc = 1;
     size_t nruns = 0, r;
     vmm_identify_opts o;
@@ -78,6 +89,18 @@ int vmm_cmd_identify(int argc, char **argv)
         else if (!strcmp(a, "--later") && has) later = argv[++i];
         else if (!strcmp(a, "--covariances") && has) preset = argv[++i];
         else if (!strcmp(a, "--design-out") && has) design = argv[++i];
+        else if (!strcmp(a, "--captive") && has) captive = argv[++i];
+        else if (!strcmp(a, "--captive-open-water") && has) cap_ow = argv[++i];
+        else if (!strcmp(a, "--terms") && has) o.free_terms = argv[++i];
+        else if (!strcmp(a, "--captive-weight") && has) {
+            char *end;
+            double w = strtod(argv[++i], &end);
+            if (*end || !(w > 0) || w > 1e12) {
+                free(names);
+                return usage_err("--captive-weight: expected a positive number, got", argv[i]);
+            }
+            o.captive_weight = w;
+        }
         else if (!strcmp(a, "--model") && has) {
             if (vmm_model_kind_parse(&o.kind, argv[++i]) != VMM_OK) {
                 free(names);
@@ -136,6 +159,13 @@ int vmm_cmd_identify(int argc, char **argv)
         if (vmm_params_read(&init, &ship, initial, &err)) goto fail;
         o.initial = &init;
     }
+    if (captive) {
+        cap = malloc(sizeof *cap);
+        if (!cap) { vmm_err_set(&err, "out of memory"); goto fail; }
+        if (vmm_captive_read(cap, captive, &err)) goto fail;
+        if (cap_ow && vmm_captive_open_water(cap, cap_ow, &err)) goto fail;
+        o.captive = cap;
+    }
     runs = calloc(nruns, sizeof *runs);
     rp = calloc(nruns, sizeof *rp);
     res = malloc(sizeof *res);
@@ -155,6 +185,9 @@ int vmm_cmd_identify(int argc, char **argv)
         printf("# the %s used for filtering has these terms fixed at 0 (collinear): %s\n",
                vmm_model_kind_name(res->filter_model.kind), res->filter_dropped);
     vmm_identify_fprint_table(stdout, &res->model);
+    if (res->ncaptive)
+        printf("# hybrid: %zu captive rows, weights X %.6g Y %.6g N %.6g (relative to one free-running sample)\n",
+               res->ncaptive, res->captive_w[0], res->captive_w[1], res->captive_w[2]);
     printf("# %zu samples from %zu runs (%zu below the minimum speed), %d passes, regression force R^2 X %.6f Y %.6f N %.6f\n",
            res->nsamples, nruns, res->nslow, o.passes, res->r2[0], res->r2[1], res->r2[2]);
     if (res->refined) {
@@ -192,5 +225,6 @@ cleanup:
     free(runs);
     free(rp);
     free(names);
+    free(cap);
     return rc;
 }

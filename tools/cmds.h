@@ -20,5 +20,6 @@ VMM_CMD(lcm_replay)
 VMM_CMD(lcm_dump)
 VMM_CMD(plot)
 VMM_CMD(captive)
+VMM_CMD(cv)
 
 #endif

@@ -24,6 +24,7 @@ static const cmd_entry cmds[] = {
     {"lcm-dump", vmm_cmd_lcm_dump, vmm_help_lcm_dump},
     {"plot", vmm_cmd_plot, vmm_help_plot},
     {"captive", vmm_cmd_captive, vmm_help_captive},
+    {"cv", vmm_cmd_cv, vmm_help_cv},
 };
 #define NCMDS (sizeof cmds / sizeof cmds[0])
 

@@ -189,7 +189,15 @@ int vmm_captive_prime(double *prime, const vmm_captive *c, size_t i, const vmm_s
             x[VMM_V] = (vmm_real)(-row->U * sin(row->beta));
             ctl.delta = (vmm_real)row->delta;
             ctl.rev = (vmm_real)row->rev;
-            st = vmm_propeller_thrust(&Tn, NULL, &sys->ship, x[VMM_U], x[VMM_V], 0, ctl.delta, ctl.rev);
+            {
+                vmm_ship ps = sys->ship;
+                if (c->has_kt) {
+                    ps.kt[0] = (vmm_real)c->kt[0];
+                    ps.kt[1] = (vmm_real)c->kt[1];
+                    ps.kt[2] = (vmm_real)c->kt[2];
+                }
+                st = vmm_propeller_thrust(&Tn, NULL, &ps, x[VMM_U], x[VMM_V], 0, ctl.delta, ctl.rev);
+            }
             if (st != VMM_OK)
                 return vmm_err_set(err, "%s:%zu: propeller thrust: %s", c->name, row->line, vmm_status_str(st));
             T = (double)Tn / (0.5 * (double)sys->ship.rho * (double)sys->ship.L * (double)sys->ship.L * row->U * row->U);
@@ -353,20 +361,16 @@ int vmm_captive_residual(double *res, double *lab, const vmm_captive *c, size_t 
     return 0;
 }
 
-int vmm_captive_ship_open_water(vmm_ship *ship, const char *path, vmm_err *err)
+int vmm_captive_open_water(vmm_captive *c, const char *path, vmm_err *err)
 {
     vmm_open_water ow;
-    double kt[3];
-    int k;
-    if (!ship->has_propeller)
-        return vmm_err_set(err, "%s: the ship has no propeller model to take the open-water curve", path);
     vmm_open_water_init(&ow);
     if (vmm_open_water_read(&ow, path, err)) return -1;
-    if (vmm_kt_fit(kt, NULL, NULL, ow.J, ow.KT, ow.n, err)) {
+    if (vmm_kt_fit(c->kt, NULL, NULL, ow.J, ow.KT, ow.n, err)) {
         vmm_open_water_free(&ow);
         return vmm_err_prefix(err, "%s", path);
     }
     vmm_open_water_free(&ow);
-    for (k = 0; k < 3; k++) ship->kt[k] = (vmm_real)kt[k];
+    c->has_kt = 1;
     return 0;
 }

@@ -5,6 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "vmm/host/clock.h"
+#include "vmm/host/captive.h"
 
 static void set_pass(vmm_filter_settings *s, double qu, double qv, double qr, double ep, double eps)
 {
@@ -311,6 +312,56 @@ int vmm_identify_regress(vmm_model *model, vmm_lsq_result *reg, double *r2, size
                          const vmm_ident_data *data, size_t nruns, double rank_tol,
                          int drop_collinear, char *note, size_t note_size, vmm_err *err)
 {
+    return vmm_identify_regress_x(model, reg, r2, nsamples, nslow, ship, kind, am_model, src, data, nruns,
+                                  rank_tol, drop_collinear, note, note_size, NULL, err);
+}
+
+/* Fixes at 0 every free term of tmpl not named in the list (blanks or commas between names);
+ * unknown and duplicate names are errors. */
+static int select_terms(vmm_model *tmpl, const char *list, vmm_err *err)
+{
+    unsigned char keep[3][VMM_MAX_TERMS];
+    const char *p = list;
+    size_t k;
+    int d;
+    memset(keep, 0, sizeof keep);
+    while (*p) {
+        char name[VMM_NAME_MAX];
+        size_t n = 0;
+        vmm_dof dof;
+        while (*p == ' ' || *p == ',' || *p == '\t') p++;
+        if (!*p) break;
+        while (p[n] && p[n] != ' ' && p[n] != ',' && p[n] != '\t') n++;
+        if (n >= sizeof name) return vmm_err_set(err, "term list: name too long: '%.40s'", p);
+        memcpy(name, p, n);
+        name[n] = '\0';
+        p += n;
+        if (vmm_model_find_term(tmpl, name, &dof, &k) != VMM_OK)
+            return vmm_err_set(err, "term list: unknown term '%s' (the %s has no such term)", name,
+                               vmm_model_kind_name(tmpl->kind));
+        if (keep[dof][k]) return vmm_err_set(err, "term list: duplicate term '%s'", name);
+        keep[dof][k] = 1;
+    }
+    for (d = 0; d < 3; d++) {
+        unsigned char *fl = vmm_model_flags(tmpl, (vmm_dof)d);
+        for (k = 0; k < vmm_model_nterms(tmpl, (vmm_dof)d); k++)
+            if (fl[k] == VMM_TERM_FREE && !keep[d][k]) {
+                fl[k] = VMM_TERM_FIXED;
+                vmm_model_coef(tmpl, (vmm_dof)d)[k] = 0;
+            }
+    }
+    return 0;
+}
+
+int vmm_identify_regress_x(vmm_model *model, vmm_lsq_result *reg, double *r2, size_t *nsamples,
+                           size_t *nslow, const vmm_ship *ship, vmm_model_kind kind,
+                           const vmm_model *am_model, vmm_thrust_source src,
+                           const vmm_ident_data *data, size_t nruns, double rank_tol,
+                           int drop_collinear, char *note, size_t note_size,
+                           vmm_regress_extra *ex, vmm_err *err)
+{
+    const vmm_captive *cap = ex ? ex->captive : NULL;
+    double cw[3] = {1, 1, 1}, cssr[3] = {0, 0, 0};
     vmm_model tmpl;
     vmm_system *sys = NULL;
     vmm_ident *id = NULL;
@@ -329,6 +380,23 @@ int vmm_identify_regress(vmm_model *model, vmm_lsq_result *reg, double *r2, size
     tmpl.Nrdot = am_model->Nrdot;
     if (structural_reduce(&tmpl, dropped, sizeof dropped)) return vmm_err_set(err, "out of memory");
     if (note && note_size) snprintf(note, note_size, "%s", dropped);
+    if (ex && ex->free_terms && select_terms(&tmpl, ex->free_terms, err)) return -1;
+    if (cap) {
+        /* the captive rows' weights: given, the previous pass's, or a preliminary solve's */
+        if (ex->weight > 0) {
+            cw[0] = cw[1] = cw[2] = ex->weight;
+        } else if (ex->w_prev[0] > 0 && ex->w_prev[1] > 0 && ex->w_prev[2] > 0) {
+            memcpy(cw, ex->w_prev, sizeof cw);
+        } else {
+            vmm_regress_extra pre = *ex;
+            pre.weight = 1;
+            if (vmm_identify_regress_x(model, reg, NULL, NULL, NULL, ship, kind, am_model, src, data, nruns,
+                                       rank_tol, drop_collinear, NULL, 0, &pre, err))
+                return vmm_err_prefix(err, "preliminary solve for the captive weights");
+            memcpy(cw, pre.w_next, sizeof cw);
+        }
+        memcpy(ex->w_used, cw, sizeof cw);
+    }
     sys = malloc(sizeof *sys);
     id = malloc(sizeof *id);
     if (!sys || !id) {
@@ -358,6 +426,9 @@ int vmm_identify_regress(vmm_model *model, vmm_lsq_result *reg, double *r2, size
             vmm_err_set(err, "no sample above the minimum speed");
             goto done;
         }
+        if (cap)
+            for (i = 0; i < cap->n; i++)
+                if (vmm_captive_ident_add(id, cap, i, cw, (vmm_captive_thrust)ex->captive_thrust, err)) goto done;
         st = vmm_ident_solve(model, reg, &bad, id, rank_tol);
         if (st == VMM_ESINGULAR && drop_collinear && attempt < 3 * VMM_MAX_TERMS &&
             id->nfree[bad] > 1) {
@@ -400,10 +471,31 @@ int vmm_identify_regress(vmm_model *model, vmm_lsq_result *reg, double *r2, size
                 sll[d] += (double)lab[d] * (double)lab[d];
             }
         }
+    if (cap) {
+        vmm_system *csys = malloc(sizeof *csys);
+        if (!csys || vmm_system_init(csys, ship, model, src) != VMM_OK) {
+            free(csys);
+            vmm_err_set(err, "captive residuals: system init failed");
+            goto done;
+        }
+        for (i = 0; i < cap->n; i++) {
+            double cres[3];
+            if (vmm_captive_residual(cres, NULL, cap, i, csys, (vmm_captive_thrust)ex->captive_thrust, err)) {
+                free(csys);
+                goto done;
+            }
+            for (d = 0; d < 3; d++) cssr[d] += cres[d] * cres[d];
+        }
+        free(csys);
+        for (d = 0; d < 3; d++) {
+            double s2f = ssr[d] / (double)nused, s2c = cssr[d] / (double)cap->n;
+            ex->w_next[d] = s2c > 0 ? s2f / s2c : 1.0;
+        }
+    }
     for (d = 0; d < 3; d++) {
         double sst = sll[d] - sl[d] * sl[d] / (double)nused;
         vmm_real *se = vmm_model_se(model, (vmm_dof)d);
-        if (vmm_lsq_set_ssr(&reg[d], (vmm_real)ssr[d]) != VMM_OK) {
+        if (vmm_lsq_set_ssr(&reg[d], (vmm_real)(ssr[d] + cw[d] * cssr[d])) != VMM_OK) {
             vmm_err_set(err, "regression %c: covariance not finite", "XYN"[d]);
             goto done;
         }
@@ -431,6 +523,7 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
                  const char *const *names, size_t nruns, const vmm_identify_opts *o, vmm_err *err)
 {
     vmm_model init, fmodel, tmp;
+    vmm_regress_extra ex;
     char fdropped[256] = "";
     int need_thrust;
     vmm_lsq_result *treg = NULL;
@@ -464,6 +557,11 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
         goto done;
     }
     res->nruns = nruns;
+    memset(&ex, 0, sizeof ex);
+    ex.captive = o->captive;
+    ex.captive_thrust = o->captive_thrust;
+    ex.weight = o->captive_weight;
+    ex.free_terms = o->free_terms;
     for (pass = 1; pass <= o->passes; pass++) {
         const vmm_filter_settings *s = pass == 1 ? &o->first : &o->later;
         st = vmm_system_init(sys, ship, &fmodel, o->thrust_source);
@@ -488,11 +586,16 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
         res->filter_model = fmodel;
         t0 = vmm_wall_seconds();
         if (o->progress) fprintf(stderr, "pass %d/%d: regression (%s)\n", pass, o->passes, vmm_model_kind_name(o->kind));
-        if (vmm_identify_regress(&res->model, res->reg, res->r2, &res->nsamples, &res->nslow, ship,
-                                 o->kind, &init, o->thrust_source, res->data, nruns, o->rank_tol,
-                                 o->drop_collinear, res->dropped, sizeof res->dropped, err)) {
+        if (vmm_identify_regress_x(&res->model, res->reg, res->r2, &res->nsamples, &res->nslow, ship,
+                                   o->kind, &init, o->thrust_source, res->data, nruns, o->rank_tol,
+                                   o->drop_collinear, res->dropped, sizeof res->dropped, &ex, err)) {
             vmm_err_prefix(err, "pass %d", pass);
             goto done;
+        }
+        if (o->captive) {
+            res->ncaptive = o->captive->n;
+            memcpy(res->captive_w, ex.w_used, sizeof res->captive_w);
+            memcpy(ex.w_prev, ex.w_next, sizeof ex.w_prev); /* the next pass's weights */
         }
         if (pass < o->passes) {
             if (o->filter_kind == o->kind) {

@@ -139,7 +139,8 @@ int vmm_zigzag_metrics_track(vmm_metrics *m, const vmm_run *tr, double t_exec,
             double ya = s * (VMM_RUN_AT(tr, jmax - 1, cp) - psi0);
             double yb = s * (VMM_RUN_AT(tr, jmax + 1, cp) - psi0);
             double den = ya - 2 * ymax + yb, peak = ymax;
-            if (yb < ymax || i < tr->n) { /* the heading turned back inside the track */
+            /* the heading turned back inside the track (a flat top of equal samples counts) */
+            if (yb < ymax || s * (VMM_RUN_AT(tr, tr->n - 1, cp) - psi0) < ymax || i < tr->n) {
                 if (den < 0) {
                     double dl = 0.5 * (ya - yb) / den;
                     peak = ymax - 0.25 * (ya - yb) * dl;

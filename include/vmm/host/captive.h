@@ -45,6 +45,8 @@ typedef struct vmm_captive {
     size_t n;
     vmm_captive_row row[VMM_CAPTIVE_MAX];
     char name[256];       /* file name for messages */
+    int has_kt;           /* 1: kt below replaces the ship's K_T (vmm_captive_open_water) */
+    double kt[3];
 } vmm_captive;
 
 /* Reads / parses (text[len], name for messages) a captive table into c. -1 with err. */
@@ -66,10 +68,11 @@ typedef enum vmm_captive_thrust {
 int vmm_captive_prime(double *prime, const vmm_captive *c, size_t i, const vmm_system *sys,
                       vmm_captive_thrust src, vmm_err *err);
 
-/* Replaces the ship's K_T polynomial (kt0 kt1 kt2) by the quadratic fit of the open-water curve
- * at path (J and Kt columns, vmm_open_water_read); the wake model is kept. The ship must have a
- * propeller model. -1 with err. */
-int vmm_captive_ship_open_water(vmm_ship *ship, const char *path, vmm_err *err);
+/* The open-water curve of the propeller used in the captive tests (J and Kt columns,
+ * vmm_open_water_read): its quadratic K_T fit is kept in c and replaces the ship's kt0 kt1 kt2
+ * whenever the thrust of a test comes from the propeller model (the ship's wake model is kept).
+ * -1 with err. */
+int vmm_captive_open_water(vmm_captive *c, const char *path, vmm_err *err);
 
 /* Model forces pred[n][3] (X' Y' N') at every test of c (pred[3 * c->n]), and the RMS errors
  * over RMS measured, rel[3] (may be NULL). The model's ties are applied (copy). -1 with err. */

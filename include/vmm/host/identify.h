@@ -31,6 +31,8 @@
 #include "vmm/host/filter.h"
 #include "vmm/host/oem.h"
 
+struct vmm_captive;
+
 typedef struct vmm_identify_opts {
     vmm_model_kind kind;          /* the model to identify (default MAVMM) */
     vmm_model_kind filter_kind;   /* the model identified for filtering passes >= 2 (AVMM) */
@@ -59,6 +61,20 @@ typedef struct vmm_identify_opts {
                                      spans, residuals weighted by the later-pass e_pos/3, e_psi/3
                                      (default 0: the method's procedure alone) */
     int oem_max_iter;             /* its Levenberg-Marquardt iterations (default 40) */
+    /* hybrid identification and term selection (src/host/captive.c, vmm_identify_regress_x) */
+    const struct vmm_captive *captive; /* static captive tests whose rows join the target model's
+                                     normal equations (NULL: none, the default) */
+    double captive_weight;        /* > 0: the weight of each captive row relative to one
+                                     free-running sample, every dof; <= 0 (default): per dof
+                                     sigma2_free / sigma2_captive, the residual variances of the
+                                     two sources in the previous pass (pass 1: of a preliminary
+                                     solve with weight 1) */
+    int captive_thrust;           /* vmm_captive_thrust of the captive rows (default 0: auto) */
+    const char *free_terms;       /* NULL (default): every term of `kind`; else the names of the
+                                     terms left free, separated by blanks or commas, every other
+                                     term of `kind` fixed at 0 (e.g. kind avmm with the MAVMM's
+                                     terms and Yvvv Nvvv: a cross-flow MAVMM). Unknown and
+                                     duplicate names are errors */
 } vmm_identify_opts;
 
 /* Defaults above, covariances "wide", P0 from the initial-velocity error (VMM_P0_DATA),
@@ -100,6 +116,8 @@ typedef struct vmm_identify_result {
     int refined;                  /* 1: model is the output-error refinement of regressed */
     vmm_model regressed;          /* the last pass's regression (= model when not refined) */
     vmm_oem_result oem;           /* the refinement (cost, iterations, per-run RMSE, covariance) */
+    size_t ncaptive;              /* captive rows in the last regression */
+    double captive_w[3];          /* their weights per dof (X, Y, N) */
 } vmm_identify_result;
 
 void vmm_identify_result_init(vmm_identify_result *r);
@@ -137,6 +155,26 @@ int vmm_identify_regress(vmm_model *model, vmm_lsq_result *reg, double *r2, size
                          const vmm_model *am_model, vmm_thrust_source src,
                          const vmm_ident_data *data, size_t nruns, double rank_tol,
                          int drop_collinear, char *note, size_t note_size, vmm_err *err);
+
+/* vmm_identify_regress with captive rows and a term selection (extra may be NULL: the same).
+ * extra->captive rows enter every dof's normal equations (vmm_captive_ident_add) with weight
+ * extra->weight (> 0), else extra->w_prev[3] (> 0), else the weights of a preliminary solve
+ * with weight 1; the weights used go to w_used, and w_next receives sigma2_free / sigma2_captive
+ * of this solve's residuals per dof (the next pass's weights). SSR and the standard errors
+ * include the weighted captive residuals; r2 is over the free-running samples only. */
+typedef struct vmm_regress_extra {
+    const struct vmm_captive *captive;
+    int captive_thrust;            /* vmm_captive_thrust */
+    double weight;
+    double w_prev[3], w_used[3], w_next[3];
+    const char *free_terms;        /* as vmm_identify_opts.free_terms */
+} vmm_regress_extra;
+int vmm_identify_regress_x(vmm_model *model, vmm_lsq_result *reg, double *r2, size_t *nsamples,
+                           size_t *nslow, const vmm_ship *ship, vmm_model_kind kind,
+                           const vmm_model *am_model, vmm_thrust_source src,
+                           const vmm_ident_data *data, size_t nruns, double rank_tol,
+                           int drop_collinear, char *note, size_t note_size,
+                           vmm_regress_extra *extra, vmm_err *err);
 
 /* The whole procedure over nruns runs (names for messages). -1 with err. */
 int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *const *runs,

@@ -1,0 +1,102 @@
+/* `vmm cv` (leave-one-run-out cross-validation) against the truth model: zigzags simulated by
+ * `vmm simulate` from the wPCC truth (data/wpcc_mavmm.params) with small noise; every held-out
+ * run predicted by the model trained on the others must reproduce its measured overshoots and
+ * track within the noise. Also the
+ * zigzag metric of a measured track whose heading peak is a flat top of equal samples (tank data
+ * are quantised): the second overshoot must be found, equal to the analytic peak. */
+#include "testutil.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "vmm/config.h"
+#include "vmm/host/metrics.h"
+#include "vmm/host/run.h"
+
+static double line_value(const char *out, const char *name)
+{
+    const char *p = strstr(out, name);
+    double v = NAN;
+    if (!p || sscanf(p + strlen(name), " %lf", &v) != 1) {
+        print_error("no line '%s' in:\n%s\n", name, out);
+        fail();
+    }
+    return v;
+}
+
+static void test_cv_truth_zigzags(void **state)
+{
+    static const char *const man[] = {"10/10", "-10/10", "20/20", "-20/20", "15/5"};
+    const char *dir = vmm_test_tmpdir();
+    char files[2048] = "", *out = malloc(65536);
+    size_t i;
+    (void)state;
+    assert_non_null(out);
+    for (i = 0; i < 5; i++) {
+        char p[512];
+        snprintf(p, sizeof p, "%s/Z_%zu.csv", dir, i);
+        assert_int_equal(vmm_test_run(out, 65536,
+                                      "%s simulate --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+                                      "--manoeuvre zigzag:%s --duration 60 --dt 0.05 --noise-pos 0.005 "
+                                      "--noise-psi 0.05 --seed %zu --out %s",
+                                      vmm_test_prog(), man[i], 7 + i, p),
+                         0);
+        strcat(files, " ");
+        strcat(files, p);
+    }
+    assert_int_equal(vmm_test_run(out, 65536, "%s cv --ship data/wpcc.ship%s", vmm_test_prog(), files), 0);
+    /* measured: 2.6 .. 6.9 deg overshoots; the truth trained without the run reproduces them */
+    assert_true(line_value(out, "cv_overshoot_max_error_deg") < 0.5);
+    assert_true(line_value(out, "cv_overshoot_replay_max_error_deg") < 0.5);
+    assert_true(line_value(out, "cv_position_rmse_median_m") < 0.05);
+    assert_true(line_value(out, "cv_position_rmse_max_m") < 0.1);
+    assert_non_null(strstr(out, "Z_4.csv"));
+    /* usage: one run cannot be cross-validated */
+    assert_int_equal(vmm_test_run(out, 65536, "%s cv --ship data/wpcc.ship %s/Z_0.csv", vmm_test_prog(), dir), 2);
+    assert_int_equal(vmm_test_run(out, 65536, "%s cv --ship data/wpcc.ship --captive %s/none.csv%s", vmm_test_prog(),
+                                  dir, files),
+                     1);
+    assert_non_null(strstr(out, "none.csv"));
+    free(out);
+}
+
+/* psi(t) = A sin(w t) after execute, with the samples at the peak repeated (a flat top) */
+static void test_zigzag_metric_flat_top(void **state)
+{
+    vmm_run tr;
+    vmm_metrics m;
+    vmm_err err;
+    int ct, cp, i;
+    const double A = 30 * VMM_DEG_D, w = 2 * VMM_PI_D / 40;
+    (void)state;
+    vmm_run_init(&tr);
+    ct = vmm_run_add_col(&tr, "time");
+    cp = vmm_run_add_col(&tr, "psi");
+    assert_true(ct >= 0 && cp >= 0);
+    /* rudder +10 to port: the heading falls first (-A at t = 10), rises to +A at t = 30, ends at 34 */
+    for (i = 0; i <= 680; i++) {
+        double t = 0.05 * i, row[2], psi = -A * sin(w * t);
+        if (fabs(t - 30.0) < 0.051) psi = A; /* three equal samples at the second peak */
+        row[0] = t;
+        row[1] = psi;
+        assert_int_equal(vmm_run_append(&tr, NULL), 0);
+        VMM_RUN_AT(&tr, tr.n - 1, ct) = row[0];
+        VMM_RUN_AT(&tr, tr.n - 1, cp) = row[1];
+    }
+    assert_int_equal(vmm_zigzag_metrics_track(&m, &tr, 0.0, 10, 10, &err), 0);
+    assert_close(m.first_overshoot, 20.0, 1e-3, 0);
+    assert_true(isfinite(m.second_overshoot));
+    assert_close(m.second_overshoot, 20.0, 1e-3, 0);
+    vmm_run_free(&tr);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_zigzag_metric_flat_top),
+        cmocka_unit_test(test_cv_truth_zigzags),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

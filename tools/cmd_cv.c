@@ -1,0 +1,356 @@
+/* tools/cmd_cv.c -- `vmm cv`: leave-one-run-out cross-validation of an identification procedure
+ * (method.md sec. 9-11): train on every run but one, predict the held-out one. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cmds.h"
+#include "vmm/config.h"
+#include "vmm/host/captive.h"
+#include "vmm/host/identify.h"
+#include "vmm/host/io.h"
+#include "vmm/host/manoeuvre.h"
+#include "vmm/host/metrics.h"
+#include "vmm/host/run.h"
+
+const char vmm_help_cv[] =
+    "vmm cv --ship S RUN.csv... [identify options] [--out P]\n"
+    "    leave-one-run-out cross-validation: for every run, identifies the model on the other\n"
+    "    runs (as vmm identify with the same options) and predicts the held-out run:\n"
+    "      rmse        position RMSE [m] of its replay (measured delta and rev/thrust, from its\n"
+    "                  first row, as vmm predict --manoeuvre replay:RUN)\n"
+    "      zigzag run  first and second overshoot [deg], measured (from the run's track) and\n"
+    "                  predicted by the closed-loop zigzag at the run's approach speed and rev\n"
+    "                  (rudder rate of the ship file); also those of the replayed track\n"
+    "      turn run    advance and tactical diameter [m], measured and predicted likewise\n"
+    "    The manoeuvre of a run: a zigzag when the rudder changes side after execute, else a\n"
+    "    turn; execute = the first sample with |delta| > 0.5 deg; rudder = the first plateau's\n"
+    "    rounded angle; the zigzag trigger from a name Z_<rudder>_<trigger>... (HSVA), else the\n"
+    "    rounded heading change when the rudder starts back.\n"
+    "    Prints one line per run, then cv_overshoot_max_error_deg (closed-loop zigzags),\n"
+    "    cv_overshoot_replay_max_error_deg, cv_position_rmse_median_m, cv_position_rmse_max_m,\n"
+    "    cv_turn_max_error_m (turn runs only).\n"
+    "      identify options: --model --terms --passes --filter-model --covariances --first\n"
+    "      --later --thrust-from-rev --xudot --drop-collinear --output-error --oem-iterations\n"
+    "      --captive --captive-weight --captive-open-water --trim T --acc-span T (vmm help identify)\n"
+    "      --out P    also identify on all runs and write the parameter file P";
+
+static int usage_err(const char *msg, const char *arg)
+{
+    fprintf(stderr, "vmm cv: %s%s%s\n(see vmm help cv)\n", msg, arg ? " " : "", arg ? arg : "");
+    return 2;
+}
+
+/* the manoeuvre of a measured run */
+typedef struct cv_man {
+    int zigzag;             /* 1 zigzag, 0 turn */
+    double t_exec, rudder_deg, trigger_deg, speed, rev, thrust;
+} cv_man;
+
+static double round_to(double v, double step) { return step * floor(v / step + 0.5); }
+
+static int detect(cv_man *m, const vmm_run *r, const char *path, vmm_err *err)
+{
+    int ct = vmm_run_col(r, "time"), cd = vmm_run_col(r, "delta"), cp = vmm_run_col(r, "psi");
+    int cu = vmm_run_col(r, "u"), cv = vmm_run_col(r, "v"), cr = vmm_run_col(r, "rev"), cT = vmm_run_col(r, "thrust");
+    size_t i, i0 = 0, n = r->n, k, nav = 0;
+    double s, peak = 0, psi0, su = 0, srev = 0, sT = 0;
+    const char *base, *z;
+    memset(m, 0, sizeof *m);
+    if (ct < 0 || cd < 0 || cp < 0) return vmm_err_set(err, "%s: cv needs the columns time, psi and delta", path);
+    for (i = 0; i < n && fabs(VMM_RUN_AT(r, i, cd)) <= 0.5 * VMM_DEG_D; i++) {}
+    if (i == n) return vmm_err_set(err, "%s: the rudder never leaves 0 (no manoeuvre to compare)", path);
+    i0 = i;
+    m->t_exec = VMM_RUN_AT(r, i0 > 0 ? i0 - 1 : 0, ct);
+    s = VMM_RUN_AT(r, i0, cd) > 0 ? 1 : -1;
+    psi0 = VMM_RUN_AT(r, i0 > 0 ? i0 - 1 : 0, cp);
+    /* the first plateau: until the rudder starts back by 0.5 deg from its peak */
+    for (i = i0; i < n; i++) {
+        double d = s * VMM_RUN_AT(r, i, cd);
+        if (d > peak) peak = d;
+        if (d < peak - 0.5 * VMM_DEG_D) break;
+    }
+    m->rudder_deg = s * round_to(peak / VMM_DEG_D, 1);
+    m->zigzag = 0;
+    for (k = i; k < n; k++)
+        if (s * VMM_RUN_AT(r, k, cd) < -0.5 * VMM_DEG_D) {
+            m->zigzag = 1;
+            break;
+        }
+    if (m->zigzag) {
+        int a, b;
+        base = strrchr(path, '/');
+        base = base ? base + 1 : path;
+        z = strstr(base, "Z_");
+        if (z && sscanf(z, "Z_%d_%d", &a, &b) == 2 && b > 0) m->trigger_deg = b;
+        else m->trigger_deg = round_to(fabs(VMM_RUN_AT(r, i < n ? i : n - 1, cp) - psi0) / VMM_DEG_D, 1);
+        if (!(m->trigger_deg > 0)) m->trigger_deg = 1;
+    }
+    /* the approach: the samples before execute (at least the first second) */
+    for (k = 0; k < n && (k < i0 || VMM_RUN_AT(r, k, ct) - VMM_RUN_AT(r, 0, ct) < 1.0); k++) {
+        double u = cu >= 0 ? VMM_RUN_AT(r, k, cu) : NAN, v = cv >= 0 ? VMM_RUN_AT(r, k, cv) : 0;
+        if (!isfinite(u)) break;
+        su += sqrt(u * u + v * v);
+        srev += cr >= 0 ? VMM_RUN_AT(r, k, cr) : NAN;
+        sT += cT >= 0 ? VMM_RUN_AT(r, k, cT) : NAN;
+        nav++;
+    }
+    if (nav == 0) return vmm_err_set(err, "%s: cv needs the columns u, v (approach speed)", path);
+    m->speed = su / (double)nav;
+    m->rev = srev / (double)nav;
+    m->thrust = sT / (double)nav;
+    return 0;
+}
+
+static int cmp_d(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+static double median(double *v, size_t n)
+{
+    qsort(v, n, sizeof *v, cmp_d);
+    return n == 0 ? NAN : n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+/* The held-out run's predictions with a model: replay RMSE, closed-loop and replay metrics. */
+static int predict_run(double *rmse, vmm_metrics *closed, vmm_metrics *replayed, const vmm_ship *ship,
+                       const vmm_model *model, vmm_thrust_source src, const vmm_run *run, const char *path,
+                       const cv_man *cm, vmm_err *err)
+{
+    vmm_system *sys = malloc(sizeof *sys);
+    vmm_manoeuvre m;
+    vmm_run tr;
+    vmm_status st;
+    int rc = -1;
+    if (!sys) return vmm_err_set(err, "out of memory");
+    vmm_run_init(&tr);
+    vmm_metrics_clear(closed);
+    vmm_metrics_clear(replayed);
+    st = vmm_system_init(sys, ship, model, src);
+    if (st != VMM_OK) {
+        vmm_err_set(err, "%s: system: %s", path, vmm_status_str(st));
+        goto done;
+    }
+    vmm_manoeuvre_default(&m, ship);
+    m.kind = VMM_MAN_REPLAY;
+    m.replay = run;
+    m.replay_name = path;
+    *rmse = NAN;
+    if (vmm_manoeuvre_run(NULL, &tr, sys, &m, NULL, NULL, err) == 0) {
+        if (vmm_run_rmse(rmse, run, &tr, err)) goto done;
+        if (cm->zigzag) (void)vmm_zigzag_metrics_track(replayed, &tr, cm->t_exec, cm->rudder_deg, cm->trigger_deg, err);
+        else (void)vmm_turning_metrics_track(replayed, &tr, cm->t_exec, err);
+    }
+    vmm_manoeuvre_default(&m, ship);
+    m.kind = cm->zigzag ? VMM_MAN_ZIGZAG : VMM_MAN_TURNING;
+    m.rudder = cm->rudder_deg * VMM_DEG_D;
+    m.trigger = cm->trigger_deg * VMM_DEG_D;
+    m.speed = cm->speed;
+    if (src == VMM_THRUST_FROM_REV && isfinite(cm->rev)) {
+        m.approach = VMM_APPROACH_REV;
+        m.rev = cm->rev;
+    } else if (isfinite(cm->thrust) && vmm_model_uses_thrust(model)) {
+        m.approach = VMM_APPROACH_THRUST;
+        m.thrust = cm->thrust;
+    }
+    if (vmm_predict_manoeuvre(closed, sys, &m, NULL, NULL, err)) vmm_metrics_clear(closed);
+    rc = 0;
+done:
+    vmm_run_free(&tr);
+    free(sys);
+    return rc;
+}
+
+int vmm_cmd_cv(int argc, char **argv)
+{
+    const char *ship_path = NULL, *out = NULL, *initial = NULL, *first = NULL, *later = NULL;
+    const char *preset = "wide", *captive = NULL, *cap_ow = NULL;
+    int i, rc = 1;
+    size_t nruns = 0, r, k;
+    vmm_identify_opts o;
+    vmm_ship ship;
+    vmm_model init;
+    vmm_err err = {{0}};
+    vmm_run *runs = NULL;
+    const vmm_run **rp = NULL;
+    const char **names = NULL, **tn = NULL;
+    vmm_identify_result *res = NULL;
+    vmm_captive *cap = NULL;
+    cv_man *cm = NULL;
+    double *rm = NULL, os_max = 0, osr_max = 0, turn_max = 0;
+    size_t nos = 0, nosr = 0, nturn = 0, nrm = 0;
+
+    vmm_identify_opts_default(&o);
+    names = calloc((size_t)argc, sizeof *names);
+    if (!names) return 1;
+#define USAGE(msg, arg)                  \
+    do {                                 \
+        free(names);                     \
+        return usage_err((msg), (arg));  \
+    } while (0)
+    for (i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        int has = i + 1 < argc;
+        if (!strcmp(a, "--ship") && has) ship_path = argv[++i];
+        else if (!strcmp(a, "--out") && has) out = argv[++i];
+        else if (!strcmp(a, "--initial") && has) initial = argv[++i];
+        else if (!strcmp(a, "--first") && has) first = argv[++i];
+        else if (!strcmp(a, "--later") && has) later = argv[++i];
+        else if (!strcmp(a, "--covariances") && has) preset = argv[++i];
+        else if (!strcmp(a, "--captive") && has) captive = argv[++i];
+        else if (!strcmp(a, "--captive-open-water") && has) cap_ow = argv[++i];
+        else if (!strcmp(a, "--terms") && has) o.free_terms = argv[++i];
+        else if (!strcmp(a, "--model") && has) {
+            if (vmm_model_kind_parse(&o.kind, argv[++i]) != VMM_OK) USAGE("--model: expected lvmm, avmm or mavmm, got", argv[i]);
+        } else if (!strcmp(a, "--filter-model") && has) {
+            if (vmm_model_kind_parse(&o.filter_kind, argv[++i]) != VMM_OK)
+                USAGE("--filter-model: expected lvmm, avmm or mavmm, got", argv[i]);
+        } else if ((!strcmp(a, "--passes") || !strcmp(a, "--oem-iterations")) && has) {
+            char *end;
+            long p = strtol(argv[++i], &end, 10);
+            if (*end || p < 1 || p > (a[2] == 'p' ? 20 : 1000)) USAGE("expected a whole number in range, got", argv[i]);
+            if (a[2] == 'p') o.passes = (int)p;
+            else o.oem_max_iter = (int)p;
+        } else if ((!strcmp(a, "--captive-weight") || !strcmp(a, "--trim") || !strcmp(a, "--acc-span")) && has) {
+            char *end;
+            double w = strtod(argv[++i], &end);
+            if (*end || !(w >= 0) || w > 1e12) USAGE("expected a number >= 0, got", argv[i]);
+            if (a[2] == 'c') o.captive_weight = w;
+            else if (a[2] == 't') o.trim = w;
+            else o.acc_span = w;
+        } else if (!strcmp(a, "--xudot") && has) {
+            const char *v = argv[++i];
+            if (!strcmp(v, "physical")) o.xudot_sign = VMM_XUDOT_PHYSICAL;
+            else if (!strcmp(v, "published")) o.xudot_sign = VMM_XUDOT_PUBLISHED;
+            else USAGE("--xudot: expected physical or published, got", v);
+        } else if (!strcmp(a, "--thrust-from-rev")) o.thrust_source = VMM_THRUST_FROM_REV;
+        else if (!strcmp(a, "--drop-collinear")) o.drop_collinear = 1;
+        else if (!strcmp(a, "--output-error")) o.output_error = 1;
+        else if (a[0] == '-' && a[1] == '-') USAGE("unknown option or missing value:", a);
+        else names[nruns++] = a;
+    }
+    if (!ship_path) USAGE("--ship is required", NULL);
+    if (nruns < 2) USAGE("at least two run files are needed", NULL);
+#undef USAGE
+
+    if (vmm_ship_read(&ship, ship_path, &err)) goto fail;
+    if (vmm_identify_opts_ship_preset(&o, preset, &err)) goto fail;
+    if (first && vmm_filter_settings_read(&o.first, first, &err)) goto fail;
+    if (later && vmm_filter_settings_read(&o.later, later, &err)) goto fail;
+    if (vmm_filter_settings_check(&o.first, &err) || vmm_filter_settings_check(&o.later, &err)) goto fail;
+    if (initial) {
+        if (vmm_params_read(&init, &ship, initial, &err)) goto fail;
+        o.initial = &init;
+    }
+    if (captive) {
+        cap = malloc(sizeof *cap);
+        if (!cap) { vmm_err_set(&err, "out of memory"); goto fail; }
+        if (vmm_captive_read(cap, captive, &err)) goto fail;
+        if (cap_ow && vmm_captive_open_water(cap, cap_ow, &err)) goto fail;
+        o.captive = cap;
+    }
+    runs = calloc(nruns, sizeof *runs);
+    rp = calloc(nruns, sizeof *rp);
+    tn = calloc(nruns, sizeof *tn);
+    cm = calloc(nruns, sizeof *cm);
+    rm = calloc(nruns, sizeof *rm);
+    res = malloc(sizeof *res);
+    if (!runs || !rp || !tn || !cm || !rm || !res) { vmm_err_set(&err, "out of memory"); goto fail; }
+    vmm_identify_result_init(res);
+    for (r = 0; r < nruns; r++) vmm_run_init(&runs[r]);
+    for (r = 0; r < nruns; r++) {
+        if (vmm_run_read(&runs[r], names[r], &err) || detect(&cm[r], &runs[r], names[r], &err)) goto fail;
+    }
+    printf("# %-24s %8s %6s %6s %9s %9s %9s %9s %9s %9s\n", "held-out run", "rmse_m", "kind", "", "meas_1",
+           "pred_1", "meas_2", "pred_2", "replay_1", "replay_2");
+    for (r = 0; r < nruns; r++) {
+        vmm_metrics meas, closed, rep;
+        double rmse;
+        size_t nt = 0;
+        for (k = 0; k < nruns; k++)
+            if (k != r) {
+                rp[nt] = &runs[k];
+                tn[nt++] = names[k];
+            }
+        if (vmm_identify(res, &ship, rp, tn, nt, &o, &err)) {
+            vmm_err_prefix(&err, "without %s", names[r]);
+            goto fail;
+        }
+        vmm_metrics_clear(&meas);
+        if (cm[r].zigzag) {
+            if (vmm_zigzag_metrics_track(&meas, &runs[r], cm[r].t_exec, cm[r].rudder_deg, cm[r].trigger_deg, &err))
+                goto fail;
+        } else if (vmm_turning_metrics_track(&meas, &runs[r], cm[r].t_exec, &err)) {
+            goto fail;
+        }
+        if (predict_run(&rmse, &closed, &rep, &ship, &res->model, o.thrust_source, &runs[r], names[r], &cm[r], &err))
+            goto fail;
+        if (isfinite(rmse)) rm[nrm++] = rmse;
+        if (cm[r].zigzag) {
+            double e1 = fabs(closed.first_overshoot - meas.first_overshoot);
+            double e2 = fabs(closed.second_overshoot - meas.second_overshoot);
+            double f1 = fabs(rep.first_overshoot - meas.first_overshoot);
+            double f2 = fabs(rep.second_overshoot - meas.second_overshoot);
+            double e = isfinite(e1) && isfinite(e2) ? fmax(e1, e2) : INFINITY;
+            double f = isfinite(f1) && isfinite(f2) ? fmax(f1, f2) : INFINITY;
+            if (isfinite(meas.first_overshoot) && isfinite(meas.second_overshoot)) {
+                if (e > os_max) os_max = e;
+                if (f > osr_max) osr_max = f;
+                nos++;
+                nosr++;
+            }
+            printf("  %-24s %8.3f %6s %3.0f/%-2.0f %9.2f %9.2f %9.2f %9.2f %9.2f %9.2f\n", names[r], rmse, "zigzag",
+                   fabs(cm[r].rudder_deg), cm[r].trigger_deg, meas.first_overshoot, closed.first_overshoot,
+                   meas.second_overshoot, closed.second_overshoot, rep.first_overshoot, rep.second_overshoot);
+        } else {
+            double e1 = fabs(closed.advance - meas.advance), e2 = fabs(closed.tactical_diameter - meas.tactical_diameter);
+            double e = isfinite(e1) && isfinite(e2) ? fmax(e1, e2) : INFINITY;
+            if (e > turn_max) turn_max = e;
+            nturn++;
+            printf("  %-24s %8.3f %6s %6.0f %9.2f %9.2f %9.2f %9.2f %9.2f %9.2f\n", names[r], rmse, "turn",
+                   cm[r].rudder_deg, meas.advance, closed.advance, meas.tactical_diameter, closed.tactical_diameter,
+                   rep.advance, rep.tactical_diameter);
+        }
+        fflush(stdout);
+    }
+    if (nrm) {
+        double mx = 0;
+        for (k = 0; k < nrm; k++) mx = fmax(mx, rm[k]);
+        printf("cv_position_rmse_median_m %.4f\n", median(rm, nrm));
+        printf("cv_position_rmse_max_m %.4f\n", mx);
+    } else {
+        printf("cv_position_rmse_median_m nan\n");
+    }
+    if (nos) printf("cv_overshoot_max_error_deg %.4f\n", os_max);
+    if (nosr) printf("cv_overshoot_replay_max_error_deg %.4f\n", osr_max);
+    if (nturn) printf("cv_turn_max_error_m %.4f\n", turn_max);
+    if (out) {
+        for (k = 0; k < nruns; k++) {
+            rp[k] = &runs[k];
+            tn[k] = names[k];
+        }
+        if (vmm_identify(res, &ship, rp, tn, nruns, &o, &err)) goto fail;
+        if (vmm_params_write(&res->model, out, &err)) goto fail;
+    }
+    rc = 0;
+    goto cleanup;
+fail:
+    fprintf(stderr, "vmm cv: %s\n", err.msg);
+    rc = 1;
+cleanup:
+    if (runs)
+        for (r = 0; r < nruns; r++) vmm_run_free(&runs[r]);
+    if (res) vmm_identify_result_free(res);
+    free(res);
+    free(runs);
+    free(rp);
+    free(tn);
+    free(cm);
+    free(rm);
+    free(cap);
+    free(names);
+    return rc;
+}
