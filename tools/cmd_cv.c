@@ -21,8 +21,9 @@ const char vmm_help_cv[] =
     "      rmse        position RMSE [m] of its replay (measured delta and rev/thrust, from its\n"
     "                  first row, as vmm predict --manoeuvre replay:RUN)\n"
     "      zigzag run  first and second overshoot [deg], measured (from the run's track) and\n"
-    "                  predicted by the closed-loop zigzag at the run's approach speed and rev\n"
-    "                  (rudder rate of the ship file); also those of the replayed track\n"
+    "                  predicted by the closed-loop zigzag at the run's approach speed, rev and\n"
+    "                  rudder rate (measured over the first reversal, plateau to plateau; a\n"
+    "                  turn: the ship file's); also those of the replayed track\n"
     "      turn run    advance and tactical diameter [m], measured and predicted likewise\n"
     "    The manoeuvre of a run: a zigzag when the rudder changes side after execute, else a\n"
     "    turn; execute = the first sample with |delta| > 0.5 deg; rudder = the first plateau's\n"
@@ -46,6 +47,7 @@ static int usage_err(const char *msg, const char *arg)
 typedef struct cv_man {
     int zigzag;             /* 1 zigzag, 0 turn */
     double t_exec, rudder_deg, trigger_deg, speed, rev, thrust;
+    double rudder_rate;     /* [rad/s] measured at the first reversal (zigzag), NaN: the ship's */
 } cv_man;
 
 static double round_to(double v, double step) { return step * floor(v / step + 0.5); }
@@ -78,8 +80,16 @@ static int detect(cv_man *m, const vmm_run *r, const char *path, vmm_err *err)
             m->zigzag = 1;
             break;
         }
+    m->rudder_rate = NAN;
     if (m->zigzag) {
         int a, b;
+        /* the rudder rate of the first reversal: from its plateau to the other side's */
+        for (k = i; k < n && s * VMM_RUN_AT(r, k, cd) > -(peak - 0.5 * VMM_DEG_D); k++) {}
+        if (k < n && i > 0) {
+            double dd = s * (VMM_RUN_AT(r, i - 1, cd) - VMM_RUN_AT(r, k, cd));
+            double dt = VMM_RUN_AT(r, k, ct) - VMM_RUN_AT(r, i - 1, ct);
+            if (dt > 0 && dd > 0) m->rudder_rate = dd / dt;
+        }
         base = strrchr(path, '/');
         base = base ? base + 1 : path;
         z = strstr(base, "Z_");
@@ -149,6 +159,7 @@ static int predict_run(double *rmse, vmm_metrics *closed, vmm_metrics *replayed,
     m.rudder = cm->rudder_deg * VMM_DEG_D;
     m.trigger = cm->trigger_deg * VMM_DEG_D;
     m.speed = cm->speed;
+    if (isfinite(cm->rudder_rate)) m.rudder_rate = cm->rudder_rate;
     if (src == VMM_THRUST_FROM_REV && isfinite(cm->rev)) {
         m.approach = VMM_APPROACH_REV;
         m.rev = cm->rev;
@@ -302,8 +313,8 @@ int vmm_cmd_cv(int argc, char **argv)
                 nos++;
                 nosr++;
             }
-            printf("  %-24s %8.3f %6s %3.0f/%-2.0f %9.2f %9.2f %9.2f %9.2f %9.2f %9.2f\n", names[r], rmse, "zigzag",
-                   fabs(cm[r].rudder_deg), cm[r].trigger_deg, meas.first_overshoot, closed.first_overshoot,
+            printf("  %-24s %8.3f %6s %3.0f/%-2.0f@%4.1f %9.2f %9.2f %9.2f %9.2f %9.2f %9.2f\n", names[r], rmse, "zigzag",
+                   fabs(cm[r].rudder_deg), cm[r].trigger_deg, cm[r].rudder_rate / VMM_DEG_D, meas.first_overshoot, closed.first_overshoot,
                    meas.second_overshoot, closed.second_overshoot, rep.first_overshoot, rep.second_overshoot);
         } else {
             double e1 = fabs(closed.advance - meas.advance), e2 = fabs(closed.tactical_diameter - meas.tactical_diameter);
