@@ -6,10 +6,14 @@
 #                 predicted thrust (training = 12 runs, validation = Z_35_05, final = all 13),
 #                 the validation RMSE, turning circles and zigzags; writes
 #                 $(BUILD)/kvlcc2/mavmm.params and $(BUILD)/kvlcc2/kvlcc2.ship (and train_*).
+#                 Then scripts/kvlcc2_best.sh: captive-force errors of every model (captive
+#                 tests of $(KVLCC2_CAPTIVE)), $(BUILD)/kvlcc2/best.params (docs/kvlcc2-study.md)
+#                 and the 35 deg circles' spread across candidate procedures.
 #                 Stops with a message and status 1 when the data directory is absent.
 # The data are read in place and never copied into the project; $(BUILD)/kvlcc2 is build output.
 
 KVLCC2_DATA ?= ../shared/data/kvlcc2_hsva
+KVLCC2_CAPTIVE ?= ../shared/data/kvlcc2_captive
 KVLCC2_OUT := $(BUILD)/kvlcc2
 KVLCC2_RUNS := Z_05_01 Z_10_01 Z_10_05 Z_10_10_P Z_10_10_S Z_15_01 Z_15_05 Z_20_05 \
                Z_20_10_P Z_20_10_S Z_25_05 Z_30_05 Z_35_05
@@ -32,5 +36,6 @@ kvlcc2: $(BUILD)/vmm $(BUILD)/kvlcc2_job
 	        || exit 1; \
 	done; \
 	$(BUILD)/kvlcc2_job --data "$(KVLCC2_DATA)" --runs $(KVLCC2_OUT) --out $(KVLCC2_OUT) || exit 1; \
+	VMM=$(BUILD)/vmm scripts/kvlcc2_best.sh $(KVLCC2_OUT) "$(KVLCC2_CAPTIVE)" || exit 1; \
 	end=$$(date +%s.%N); \
 	awk -v a=$$start -v b=$$end 'BEGIN { printf "make kvlcc2: %.2f s wall clock (conversion included)\n", b - a }'

@@ -1,0 +1,77 @@
+#!/bin/sh
+# scripts/kvlcc2_best.sh -- the end of `make kvlcc2`: the captive-force errors (vmm captive) of
+# every model the job made and of the published one, the recommended procedure's model
+# (docs/kvlcc2-study.md: chosen by leave-one-run-out cross-validation, scripts/kvlcc2_cv.sh)
+# written to build/kvlcc2/best.params, and the +-35 deg turning circles of best.params with
+# their spread across the candidate procedures (an indicator of extrapolation risk: every
+# 35 deg circle is outside the zigzags' envelope, |beta| <= 13 deg).
+#   scripts/kvlcc2_best.sh OUT_DIR CAPTIVE_DIR
+set -eu
+VMM=${VMM:-build/vmm}
+K=${1:-build/kvlcc2}
+CAPTIVE_DIR=${2:-../shared/data/kvlcc2_captive}
+CAP=$CAPTIVE_DIR/captive.csv
+OW=$CAPTIVE_DIR/open_water_characteristics_captive.csv
+SHIP=$K/kvlcc2.ship
+RUNS=$(ls $K/Z_*.csv | tr '\n' ' ')
+if [ ! -f "$CAP" ]; then
+    echo "make kvlcc2: no captive data in $CAPTIVE_DIR (captive.csv): captive errors and best.params skipped" >&2
+    exit 0
+fi
+MAVMM="Xu Xuu Xrr Xvr Xdeltadelta Yv Yr Yu Yur Ythrust Nv Nr Nu Nur Ndelta Nthrustdelta Nthrust Nvvdelta"
+XF="$MAVMM Yvvv Nvvv Xvv"
+XF2="$XF Yvvr Yvrr Nvvr Nvrr"
+HYB="--captive $CAP --captive-open-water $OW"
+BASE="--covariances kvlcc2 --thrust-from-rev"
+XFRD="$XF Nvdeltadelta Nrdeltadelta Nrrdelta Nvrdelta Ndeltadeltadelta"
+# the recommended procedure (docs/kvlcc2-study.md): cross-flow MAVMM, hybrid with the captive
+# tests at weight 30
+BEST_NAME=xflow_hyb_w30
+BEST="$BASE --model avmm --terms \"$XF\" $HYB --captive-weight 30"
+
+cap() { # NAME SHIP PARAMS
+    $VMM captive --ship "$2" --params "$3" "$CAP" --open-water "$OW" --no-table |
+        awk -v n="$1" '{ v[$1] = $2 } END { printf "  %-38s X %.4f  Y %.4f  N %.4f\n", n, v["rms_error_X_rel"], v["rms_error_Y_rel"], v["rms_error_N_rel"] }'
+}
+mkdir -p "$K/candidates"
+eval "$VMM identify --ship $SHIP $BEST $RUNS --out $K/best.params" > "$K/best.log"
+# other candidate procedures of the study, for the spread of the extrapolated circles
+while IFS='|' read -r name opts; do
+    eval "$VMM identify --ship $SHIP $opts $RUNS --out $K/candidates/$name.params" > "$K/candidates/$name.log" 2>&1 ||
+        echo "  ($name: identification failed, see $K/candidates/$name.log)"
+done <<LIST
+hybrid_w100|$BASE $HYB --captive-weight 100
+xflow|$BASE --model avmm --terms "$XF"
+xflow_hyb_w100|$BASE --model avmm --terms "$XF" $HYB --captive-weight 100
+xflow2_hyb_w100|$BASE --model avmm --terms "$XF2" $HYB --captive-weight 100
+xflow_rd_hyb_w100|$BASE --model avmm --terms "$XFRD" $HYB --captive-weight 100
+LIST
+echo
+echo "Captive forces (81 static tests of $CAP), RMS error over RMS measured:"
+cap "published MAVMM (data/)" data/kvlcc2.ship data/kvlcc2_mavmm.params
+cap "training MAVMM (12 runs)" "$K/train.ship" "$K/train_mavmm.params"
+cap "final MAVMM (13 runs, mavmm.params)" "$SHIP" "$K/mavmm.params"
+cap "best: $BEST_NAME (best.params)" "$SHIP" "$K/best.params"
+for p in "$K"/candidates/*.params; do cap "candidate $(basename "$p" .params)" "$SHIP" "$p"; done
+
+turn() { # PARAMS SIDE -> "advance tactical_diameter"
+    timeout 30 $VMM predict --ship "$SHIP" --params "$1" --manoeuvre "turning:$2" --speed 1.18 --rev 10.3 --rudder-rate 16 2>/dev/null |
+        awk '{ v[$1] = $2 } END { printf "%s %s\n", v["advance"] == "" ? "nan" : v["advance"], v["tactical_diameter"] == "" ? "nan" : v["tactical_diameter"] }'
+}
+echo
+echo "35 deg turning circles at 1.18 m/s, rev 10.3 1/s, rudder rate 16 deg/s [m]:"
+rm -f "$K/candidates/turns"
+for p in "$K/best.params" "$K/mavmm.params" "$K"/candidates/*.params; do
+    name=$(basename "$p" .params)
+    set -- $(turn "$p" 35) $(turn "$p" -35)
+    printf "  %-20s port: advance %6.2f  tactical diameter %6.2f   stbd: advance %6.2f  tactical diameter %6.2f\n" \
+        "$name" "$1" "$2" "$3" "$4"
+    echo "$1 $2 $3 $4" >> "$K/candidates/turns"
+done
+awk '$1 != "nan" && $2 != "nan" && $3 != "nan" && $4 != "nan" {
+         if (!n++) for (i = 1; i <= 4; i++) lo[i] = hi[i] = $i
+         for (i = 1; i <= 4; i++) { if ($i < lo[i]) lo[i] = $i; if ($i > hi[i]) hi[i] = $i } }
+     END { printf "  spread across %d models: port advance %.2f..%.2f, tactical diameter %.2f..%.2f; stbd advance %.2f..%.2f, tactical diameter %.2f..%.2f m\n",
+                  n, lo[1], hi[1], lo[2], hi[2], lo[3], hi[3], lo[4], hi[4] }' "$K/candidates/turns"
+rm -f "$K/candidates/turns"
+echo "wrote $K/best.params ($BEST_NAME; mavmm.params stays the plain MAVMM)"

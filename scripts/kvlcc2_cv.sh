@@ -1,0 +1,75 @@
+#!/bin/sh
+# scripts/kvlcc2_cv.sh -- the KVLCC2 study of docs/kvlcc2-study.md: for every candidate
+# procedure, leave-one-run-out cross-validation over the 13 HSVA zigzags (vmm cv), the model
+# identified on all 13 against the 81 captive tests (vmm captive), and its +-35 deg turning
+# circles at the HSVA approach (1.18 m/s, rev 10.3 1/s, rudder rate 16 deg/s).
+# Needs `make kvlcc2` first (the converted runs and the identified ship in build/kvlcc2).
+#   scripts/kvlcc2_cv.sh [NAME...]    only the named candidates (default: all)
+# Prints one table row per candidate; the cv details go to build/kvlcc2/study/NAME.cv.
+set -eu
+VMM=${VMM:-build/vmm}
+K=${KVLCC2_OUT:-build/kvlcc2}
+CAPTIVE_DIR=${KVLCC2_CAPTIVE:-../shared/data/kvlcc2_captive}   # the one place naming the captive data
+CAP=$CAPTIVE_DIR/captive.csv
+OW=$CAPTIVE_DIR/open_water_characteristics_captive.csv
+SHIP=$K/kvlcc2.ship
+OUT=$K/study
+mkdir -p "$OUT"
+[ -f "$SHIP" ] || { echo "kvlcc2_cv.sh: $SHIP missing: run make kvlcc2 first" >&2; exit 1; }
+RUNS=$(ls $K/Z_*.csv | tr '\n' ' ')
+MAVMM="Xu Xuu Xrr Xvr Xdeltadelta Yv Yr Yu Yur Ythrust Nv Nr Nu Nur Ndelta Nthrustdelta Nthrust Nvvdelta"
+XF="$MAVMM Yvvv Nvvv Xvv"
+XF2="$XF Yvvr Yvrr Nvvr Nvrr"
+XF3="$XF2 Yrrr Nrrr"
+XFRD="$XF Nvdeltadelta Nrdeltadelta Nrrdelta Nvrdelta Ndeltadeltadelta"
+NOUR="Xu Xuu Xrr Xvr Xdeltadelta Yv Yr Yu Ythrust Nv Nr Nu Ndelta Nthrustdelta Nthrust Nvvdelta"
+HYB="--captive $CAP --captive-open-water $OW"
+BASE="--covariances kvlcc2 --thrust-from-rev"
+
+candidates() {
+cat <<LIST
+baseline|$BASE
+wide|--covariances wide --thrust-from-rev
+refine4|--covariances refine --thrust-from-rev --filter-model mavmm --passes 4
+filter_mavmm|$BASE --filter-model mavmm
+passes3|$BASE --passes 3
+trim3|$BASE --trim 3
+acc05|$BASE --acc-span 0.5
+no_ur|$BASE --model avmm --terms "$NOUR"
+oem10|$BASE --output-error --oem-iterations 10
+hybrid_auto|$BASE $HYB
+hybrid_w100|$BASE $HYB --captive-weight 100
+xflow|$BASE --model avmm --terms "$XF"
+xflow_hyb_w10|$BASE --model avmm --terms "$XF" $HYB --captive-weight 10
+xflow_hyb_w30|$BASE --model avmm --terms "$XF" $HYB --captive-weight 30
+xflow_hyb_w100|$BASE --model avmm --terms "$XF" $HYB --captive-weight 100
+xflow_hyb_w1000|$BASE --model avmm --terms "$XF" $HYB --captive-weight 1000
+xflow2_hyb_w100|$BASE --model avmm --terms "$XF2" $HYB --captive-weight 100
+xflow_rd_hyb_w100|$BASE --model avmm --terms "$XFRD" $HYB --captive-weight 100
+no_ur_xflow_hyb_w100|$BASE --model avmm --terms "$NOUR Yvvv Nvvv Xvv" $HYB --captive-weight 100
+LIST
+}
+
+val() { awk -v n="$1" '$1 == n { print $2 }' "$2"; }
+printf "%-26s %9s %9s %9s %8s %8s %8s %8s %8s %8s %8s\n" candidate os_max os_rep_max rmse_med Z35_rmse \
+    capX capY capN TD35p TD35s AD35p
+candidates | while IFS='|' read -r name opts; do
+    if [ $# -gt 0 ]; then
+        keep=0; for w in "$@"; do [ "$w" = "$name" ] && keep=1; done
+        [ $keep = 1 ] || continue
+    fi
+    eval "timeout 600 $VMM cv --ship $SHIP $opts $RUNS --out $OUT/$name.params" > "$OUT/$name.cv" 2>&1 || { echo "$name: cv failed (see $OUT/$name.cv)"; continue; }
+    $VMM captive --ship $SHIP --params $OUT/$name.params $CAP --open-water $OW --no-table > "$OUT/$name.captive" 2>&1 || true
+    for side in 35 -35; do
+        timeout 30 $VMM predict --ship $SHIP --params $OUT/$name.params --manoeuvre turning:$side --speed 1.18 --rev 10.3 \
+            --rudder-rate 16 > "$OUT/$name.turn$side" 2>&1 || true
+    done
+    z35=$(awk '/Z_35_05/ { print $2 }' "$OUT/$name.cv")
+    printf "%-26s %9s %9s %9s %8s %8.4s %8.4s %8.4s %8s %8s %8s\n" "$name" \
+        "$(val cv_overshoot_max_error_deg $OUT/$name.cv)" "$(val cv_overshoot_replay_max_error_deg $OUT/$name.cv)" \
+        "$(val cv_position_rmse_median_m $OUT/$name.cv)" "$z35" \
+        "$(val rms_error_X_rel $OUT/$name.captive)" "$(val rms_error_Y_rel $OUT/$name.captive)" \
+        "$(val rms_error_N_rel $OUT/$name.captive)" \
+        "$(val tactical_diameter $OUT/$name.turn35)" "$(val tactical_diameter $OUT/$name.turn-35)" \
+        "$(val advance $OUT/$name.turn35)"
+done
