@@ -308,6 +308,36 @@ static void test_cli_errors(void **state)
                                   "--thrust what %s", vmm_test_prog(), p), 2);
 }
 
+/* term lists: unknown and duplicate names are errors naming the term; a chosen subset is honoured */
+static void test_term_list(void **state)
+{
+    char out[8192], p[512], q[512];
+    const char *dir = vmm_test_tmpdir();
+    vmm_ship s = wpcc_ship();
+    vmm_model m;
+    vmm_err err;
+    (void)state;
+    snprintf(p, sizeof p, "%s/z.csv", dir);
+    snprintf(q, sizeof q, "%s/z.params", dir);
+    assert_int_equal(vmm_test_run(out, sizeof out,
+                                  "%s simulate --ship data/wpcc.ship --params data/wpcc_mavmm.params --manoeuvre "
+                                  "zigzag:20/20 --duration 40 --dt 0.05 --out %s", vmm_test_prog(), p), 0);
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s identify --ship data/wpcc.ship --model avmm --terms 'Xu Yv Nq' "
+                                  "%s --out %s", vmm_test_prog(), p, q), 1);
+    assert_non_null(strstr(out, "unknown term 'Nq'"));
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s identify --ship data/wpcc.ship --model avmm --terms 'Xu Yv,Nv Yv' "
+                                  "%s --out %s", vmm_test_prog(), p, q), 1);
+    assert_non_null(strstr(out, "duplicate term 'Yv'"));
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s identify --ship data/wpcc.ship --model avmm --terms "
+                                  "'Xu Xuu Xdeltadelta Yv Yr Nv Nr Ndelta Nvvv' %s --out %s", vmm_test_prog(), p, q), 0);
+    assert_int_equal(vmm_params_read(&m, &s, q, &err), 0);
+    /* a term left out is 0, the chosen ones are identified */
+    assert_close(vmm_test_coef(&m, "Yvvv"), 0, 0, 0);
+    assert_close(vmm_test_coef(&m, "Nuv"), 0, 0, 0);
+    assert_true(vmm_test_coef(&m, "Nvvv") != 0);
+    assert_true(vmm_test_coef(&m, "Nr") < 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -317,6 +347,7 @@ int main(void)
         cmocka_unit_test(test_hybrid_rows_recover_truth),
         cmocka_unit_test(test_simman_table),
         cmocka_unit_test(test_cli_errors),
+        cmocka_unit_test(test_term_list),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
