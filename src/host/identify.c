@@ -378,9 +378,10 @@ int vmm_identify_regress_x(vmm_model *model, vmm_lsq_result *reg, double *r2, si
     tmpl.Yrdot = am_model->Yrdot;
     tmpl.Nvdot = am_model->Nvdot;
     tmpl.Nrdot = am_model->Nrdot;
+    if (ex && ex->free_terms && select_terms(&tmpl, ex->free_terms, err))
+        return -1; /* the selection first: the structural reduction sees only the chosen terms */
     if (structural_reduce(&tmpl, dropped, sizeof dropped)) return vmm_err_set(err, "out of memory");
     if (note && note_size) snprintf(note, note_size, "%s", dropped);
-    if (ex && ex->free_terms && select_terms(&tmpl, ex->free_terms, err)) return -1;
     if (cap) {
         /* the captive rows' weights: given, the previous pass's, or a preliminary solve's */
         if (ex->weight > 0) {
