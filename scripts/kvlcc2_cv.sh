@@ -37,6 +37,7 @@ trim3|$BASE --trim 3
 acc05|$BASE --acc-span 0.5
 no_ur|$BASE --model avmm --terms "$NOUR"
 oem10|$BASE --output-error --oem-iterations 10
+oem40|$BASE --output-error
 hybrid_auto|$BASE $HYB
 hybrid_w100|$BASE $HYB --captive-weight 100
 xflow|$BASE --model avmm --terms "$XF"
