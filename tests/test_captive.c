@@ -15,6 +15,8 @@
 #include "vmm/config.h"
 #include "vmm/host/captive.h"
 #include "vmm/host/io.h"
+#include "vmm/host/hsva.h"
+#include "vmm/host/identify.h"
 
 /* the one place that says where the SIMMAN captive data are */
 #define CAPTIVE_DIR "../shared/data/kvlcc2_captive"
@@ -338,6 +340,75 @@ static void test_term_list(void **state)
     assert_true(vmm_test_coef(&m, "Nr") < 0);
 }
 
+/* Hybrid identification on the real data (skipped without them): three HSVA zigzags, the
+ * cross-flow MAVMM; without the captive rows its captive errors are far above 0.10 (measured
+ * Y' 0.50, N' 1.83: the zigzags' |beta| <= 13 deg cannot fix Yvvv, Nvvv), with them at weight 30
+ * both are within 0.10 (measured 0.046, 0.063). */
+static void test_hybrid_real_data(void **state)
+{
+    static const char *const names[] = {"Z_10_10_P", "Z_20_10_S", "Z_35_05"};
+    const char *dir = vmm_test_kvlcc2_dir();
+    vmm_run runs[3];
+    const vmm_run *rp[3];
+    const char *np[3];
+    vmm_captive *c = malloc(sizeof *c);
+    vmm_identify_result *res = malloc(sizeof *res);
+    vmm_identify_opts o;
+    vmm_ship s;
+    vmm_err err;
+    double *pred, rel[2][3];
+    char p[512];
+    int k, pass;
+    (void)state;
+    assert_non_null(c);
+    assert_non_null(res);
+    if (!dir || vmm_captive_read(c, CAPTIVE_DIR "/captive.csv", &err)) {
+        printf("skipped: the HSVA runs or %s are absent\n", CAPTIVE_DIR);
+        free(c);
+        free(res);
+        skip();
+    }
+    assert_int_equal(vmm_captive_open_water(c, CAPTIVE_DIR "/open_water_characteristics_captive.csv", &err), 0);
+    assert_int_equal(vmm_ship_read(&s, "data/kvlcc2.ship", &err), 0);
+    for (k = 0; k < 3; k++) {
+        vmm_run_init(&runs[k]);
+        snprintf(p, sizeof p, "%s/HSVA_CPMC_KVLCC2_%s.dat", dir, names[k]);
+        assert_int_equal(vmm_hsva_read(&runs[k], p, &err), 0);
+        rp[k] = &runs[k];
+        np[k] = names[k];
+    }
+    pred = malloc(3 * c->n * sizeof *pred);
+    assert_non_null(pred);
+    for (pass = 0; pass < 2; pass++) {
+        vmm_identify_opts_default(&o);
+        assert_int_equal(vmm_identify_opts_ship_preset(&o, "kvlcc2", &err), 0);
+        o.kind = VMM_AVMM;
+        o.thrust_source = VMM_THRUST_FROM_REV;
+        o.free_terms = "Xu Xuu Xrr Xvr Xdeltadelta Yv Yr Yu Yur Ythrust Nv Nr Nu Nur Ndelta Nthrustdelta Nthrust "
+                       "Nvvdelta Yvvv Nvvv Xvv";
+        if (pass) {
+            o.captive = c;
+            o.captive_weight = 30;
+        }
+        vmm_identify_result_init(res);
+        if (vmm_identify(res, &s, rp, np, 3, &o, &err)) {
+            print_error("%s\n", err.msg);
+            fail();
+        }
+        assert_int_equal(res->ncaptive, pass ? c->n : 0);
+        assert_int_equal(vmm_captive_predict(pred, rel[pass], c, &s, &res->model, VMM_CAPTIVE_THRUST_AUTO, &err), 0);
+        vmm_identify_result_free(res);
+    }
+    assert_true(rel[0][2] > 0.10);
+    assert_true(rel[1][1] <= 0.10);
+    assert_true(rel[1][2] <= 0.10);
+    assert_true(rel[1][1] < rel[0][1] && rel[1][2] < rel[0][2]);
+    for (k = 0; k < 3; k++) vmm_run_free(&runs[k]);
+    free(pred);
+    free(res);
+    free(c);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -348,6 +419,7 @@ int main(void)
         cmocka_unit_test(test_simman_table),
         cmocka_unit_test(test_cli_errors),
         cmocka_unit_test(test_term_list),
+        cmocka_unit_test(test_hybrid_real_data),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
