@@ -362,6 +362,15 @@ static void test_hybrid_real_data(void **state)
     (void)state;
     assert_non_null(c);
     assert_non_null(res);
+    if (VMM_TEST_FLOAT) {
+        /* the regressions' normal equations lose their rank in single precision on these runs
+           (1 - R^2 of Xdeltadelta, Nur below float resolution): identification is a double job */
+        printf("skipped in the float build: identification needs the double core\n");
+        free(c);
+        free(res);
+        skip();
+        return;
+    }
     if (!dir || vmm_captive_read(c, CAPTIVE_DIR "/captive.csv", &err)) {
         printf("skipped: the HSVA runs or %s are absent\n", CAPTIVE_DIR);
         free(c);

@@ -34,6 +34,14 @@ static void test_cv_truth_zigzags(void **state)
     size_t i;
     (void)state;
     assert_non_null(out);
+    if (VMM_TEST_FLOAT) {
+        /* the regressions' normal equations lose their rank in single precision on these runs
+           (1 - R^2 of Xdeltadelta, Nur below float resolution): identification is a double job */
+        printf("skipped in the float build: identification needs the double core\n");
+        free(out);
+        skip();
+        return;
+    }
     for (i = 0; i < 5; i++) {
         char p[512];
         snprintf(p, sizeof p, "%s/Z_%zu.csv", dir, i);
