@@ -50,6 +50,8 @@ const char vmm_help_identify[] =
     "                              (default: per dof sigma2_free / sigma2_captive, the residual\n"
     "                              variances of the two sources in the previous pass)\n"
     "      --captive-open-water CSV  the captive tests' own open-water curve (J, Kt)\n"
+    "      --trim T                leave out the samples within T s of a run's ends (default 1)\n"
+    "      --acc-span T            accelerations: central differences over +-T/2 s (default 0.1)\n"
     "      --terms \"T1 T2 ...\"     only these terms of --model are free, the others fixed at 0\n"
     "                              (e.g. --model avmm --terms \"<the MAVMM's> Yvvv Nvvv\")\n"
     "      progress goes to standard error when it is a terminal";
@@ -92,7 +94,16 @@ int vmm_cmd_identify(int argc, char **argv)
         else if (!strcmp(a, "--captive") && has) captive = argv[++i];
         else if (!strcmp(a, "--captive-open-water") && has) cap_ow = argv[++i];
         else if (!strcmp(a, "--terms") && has) o.free_terms = argv[++i];
-        else if (!strcmp(a, "--captive-weight") && has) {
+        else if ((!strcmp(a, "--trim") || !strcmp(a, "--acc-span")) && has) {
+            char *end;
+            double v = strtod(argv[++i], &end);
+            if (*end || !(v >= 0) || v > 1e6) {
+                free(names);
+                return usage_err("expected a number of seconds >= 0, got", argv[i]);
+            }
+            if (a[2] == 't') o.trim = v;
+            else o.acc_span = v;
+        } else if (!strcmp(a, "--captive-weight") && has) {
             char *end;
             double w = strtod(argv[++i], &end);
             if (*end || !(w > 0) || w > 1e12) {
