@@ -1,7 +1,7 @@
 /* `vmm cv` (leave-one-run-out cross-validation) against the truth model: zigzags simulated by
  * `vmm simulate` from the wPCC truth (data/wpcc_mavmm.params) with small noise; every held-out
  * run predicted by the model trained on the others must reproduce its measured overshoots and
- * track within the noise. Also the
+ * track within the noise, and a held-out turning circle its advance and tactical diameter. Also the
  * zigzag metric of a measured track whose heading peak is a flat top of equal samples (tank data
  * are quantised): the second overshoot must be found, equal to the analytic peak. */
 #include "testutil.h"
@@ -54,7 +54,22 @@ static void test_cv_truth_zigzags(void **state)
         strcat(files, " ");
         strcat(files, p);
     }
+    {
+        /* and a turning circle: a held-out turn is compared by advance and tactical diameter */
+        char p[512];
+        snprintf(p, sizeof p, "%s/T_25.csv", dir);
+        assert_int_equal(vmm_test_run(out, 65536,
+                                      "%s simulate --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+                                      "--manoeuvre turning:25 --duration 80 --dt 0.05 --noise-pos 0.005 "
+                                      "--noise-psi 0.05 --seed 3 --out %s", vmm_test_prog(), p),
+                         0);
+        strcat(files, " ");
+        strcat(files, p);
+    }
     assert_int_equal(vmm_test_run(out, 65536, "%s cv --ship data/wpcc.ship%s", vmm_test_prog(), files), 0);
+    /* measured advance 15.3 m, tactical diameter 20.5 m */
+    assert_true(line_value(out, "cv_turn_max_error_m") < 0.3);
+    assert_non_null(strstr(out, "T_25.csv"));
     /* measured: 2.6 .. 6.9 deg overshoots; the truth trained without the run reproduces them */
     assert_true(line_value(out, "cv_overshoot_max_error_deg") < 0.5);
     assert_true(line_value(out, "cv_overshoot_replay_max_error_deg") < 0.5);
