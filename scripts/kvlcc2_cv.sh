@@ -38,6 +38,7 @@ acc05|$BASE --acc-span 0.5
 no_ur|$BASE --model avmm --terms "$NOUR"
 oem10|$BASE --output-error --oem-iterations 10
 oem40|$BASE --output-error
+thrust_given|--covariances kvlcc2
 hybrid_auto|$BASE $HYB
 hybrid_w100|$BASE $HYB --captive-weight 100
 xflow|$BASE --model avmm --terms "$XF"
@@ -47,6 +48,7 @@ xflow_hyb_w100|$BASE --model avmm --terms "$XF" $HYB --captive-weight 100
 xflow_hyb_w1000|$BASE --model avmm --terms "$XF" $HYB --captive-weight 1000
 xflow2_hyb_w100|$BASE --model avmm --terms "$XF2" $HYB --captive-weight 100
 xflow_rd_hyb_w100|$BASE --model avmm --terms "$XFRD" $HYB --captive-weight 100
+xflow_hyb_w100_oem10|$BASE --model avmm --terms "$XF" $HYB --captive-weight 100 --output-error --oem-iterations 10
 no_ur_xflow_hyb_w100|$BASE --model avmm --terms "$NOUR Yvvv Nvvv Xvv" $HYB --captive-weight 100
 LIST
 }
