@@ -23,15 +23,15 @@ static const vmm_real LIN_U = 1.0;
 static inline void lin_F(vmm_real *F)
 {
     memset(F, 0, 36 * sizeof *F);
-    F[0 * 6 + 3] = 1.0;
-    F[1 * 6 + 4] = 1.0;
-    F[1 * 6 + 2] = LIN_U;
-    F[2 * 6 + 5] = 1.0;
-    F[3 * 6 + 3] = -0.1;
-    F[4 * 6 + 4] = -0.5;
-    F[4 * 6 + 5] = -0.2;
-    F[5 * 6 + 4] = -0.1;
-    F[5 * 6 + 5] = -0.8;
+    F[VMM_IJ(0, 3)] = 1.0;
+    F[VMM_IJ(1, 4)] = 1.0;
+    F[VMM_IJ(1, 2)] = LIN_U;
+    F[VMM_IJ(2, 5)] = 1.0;
+    F[VMM_IJ(3, 3)] = -0.1;
+    F[VMM_IJ(4, 4)] = -0.5;
+    F[VMM_IJ(4, 5)] = -0.2;
+    F[VMM_IJ(5, 4)] = -0.1;
+    F[VMM_IJ(5, 5)] = -0.8;
 }
 
 static inline void lin_b(vmm_real *b, const vmm_controls *c)
@@ -52,7 +52,7 @@ static inline vmm_status lin_f(const void *ctx, vmm_real *xdot, vmm_real *dfdx, 
     lin_b(b, c);
     for (i = 0; i < 6; i++) {
         vmm_real s = b[i];
-        for (j = 0; j < 6; j++) s += F[i * 6 + j] * x[j];
+        for (j = 0; j < 6; j++) s += F[VMM_IJ(i, j)] * x[j];
         xdot[i] = s;
     }
     if (dfdx) memcpy(dfdx, F, sizeof F);
@@ -71,13 +71,13 @@ static inline vmm_status kin_f(const void *ctx, vmm_real *xdot, vmm_real *dfdx, 
     xdot[3] = xdot[4] = xdot[5] = 0.0;
     if (dfdx) {
         memset(dfdx, 0, 36 * sizeof *dfdx);
-        dfdx[0 * 6 + 2] = -x[3] * sp - x[4] * cp;
-        dfdx[0 * 6 + 3] = cp;
-        dfdx[0 * 6 + 4] = -sp;
-        dfdx[1 * 6 + 2] = x[3] * cp - x[4] * sp;
-        dfdx[1 * 6 + 3] = sp;
-        dfdx[1 * 6 + 4] = cp;
-        dfdx[2 * 6 + 5] = 1.0;
+        dfdx[VMM_IJ(0, 2)] = -x[3] * sp - x[4] * cp;
+        dfdx[VMM_IJ(0, 3)] = cp;
+        dfdx[VMM_IJ(0, 4)] = -sp;
+        dfdx[VMM_IJ(1, 2)] = x[3] * cp - x[4] * sp;
+        dfdx[VMM_IJ(1, 3)] = sp;
+        dfdx[VMM_IJ(1, 4)] = cp;
+        dfdx[VMM_IJ(2, 5)] = 1.0;
     }
     return VMM_OK;
 }
@@ -93,14 +93,14 @@ static inline vmm_status nl_f(const void *ctx, vmm_real *xdot, vmm_real *dfdx, c
     xdot[5] = -0.5 * x[5] * fabs(x[5]) - 0.2 * x[4] - 0.3 * c->delta;
     if (dfdx) {
         memcpy(dfdx, J, sizeof J);
-        dfdx[3 * 6 + 3] = -0.4 * x[3];
-        dfdx[3 * 6 + 4] = 0.1 * x[5];
-        dfdx[3 * 6 + 5] = 0.1 * x[4];
-        dfdx[4 * 6 + 3] = -0.3 * x[5];
-        dfdx[4 * 6 + 4] = -0.7;
-        dfdx[4 * 6 + 5] = -0.3 * x[3];
-        dfdx[5 * 6 + 4] = -0.2;
-        dfdx[5 * 6 + 5] = -1.0 * fabs(x[5]);
+        dfdx[VMM_IJ(3, 3)] = -0.4 * x[3];
+        dfdx[VMM_IJ(3, 4)] = 0.1 * x[5];
+        dfdx[VMM_IJ(3, 5)] = 0.1 * x[4];
+        dfdx[VMM_IJ(4, 3)] = -0.3 * x[5];
+        dfdx[VMM_IJ(4, 4)] = -0.7;
+        dfdx[VMM_IJ(4, 5)] = -0.3 * x[3];
+        dfdx[VMM_IJ(5, 4)] = -0.2;
+        dfdx[VMM_IJ(5, 5)] = -1.0 * fabs(x[5]);
     }
     return VMM_OK;
 }

@@ -788,7 +788,7 @@ static void test_lcmlog_huge_datalen(void **state)
 static void test_lcmlog_corrupt_event_in_middle(void **state)
 {
     enum { N = 300 };
-    static double truth[N * 6];
+    static double truth[N * VMM_NX];
     static unsigned char buf[N * 128];
     static char out[8192];
     const char *dir = vmm_test_tmpdir(), *vmm = vmm_test_prog();
@@ -912,7 +912,7 @@ static vmm_bridge *feed_times(capture *cap, const double *truth, size_t n, const
 static void test_utime_jump_1e6s(void **state)
 {
     enum { N = 501 };
-    static double truth[N * 6];
+    static double truth[N * VMM_NX];
     static int64_t ut[N];
     const vmm_bridge_counts *c;
     capture cap;
@@ -931,8 +931,8 @@ static void test_utime_jump_1e6s(void **state)
     assert_int_equal(c->reinit, 0);
     assert_int_equal(cap.ns, N - 1);
     assert_int_equal(cap.s[cap.ns - 1].utime, ut[N - 1]);
-    assert_true(fabs(cap.s[cap.ns - 1].x[0] - truth[(N - 1) * 6]) < 0.05);
-    assert_true(fabs(cap.s[cap.ns - 1].x[3] - truth[(N - 1) * 6 + 3]) < 0.02);
+    assert_true(fabs(cap.s[cap.ns - 1].x[VMM_X0] - VMM_STATE_AT(truth, N - 1)[VMM_X0]) < 0.05);
+    assert_true(fabs(cap.s[cap.ns - 1].x[VMM_U] - VMM_STATE_AT(truth, N - 1)[VMM_U]) < 0.02);
     vmm_bridge_free(b);
     free(cap.s);
 }
@@ -943,7 +943,7 @@ static void test_utime_jump_1e6s(void **state)
 static void test_utime_jump_int64_max(void **state)
 {
     enum { N = 501 };
-    static double truth[N * 6];
+    static double truth[N * VMM_NX];
     static int64_t ut[N];
     const vmm_bridge_counts *c;
     capture cap;
@@ -970,7 +970,7 @@ static void test_utime_jump_int64_max(void **state)
     assert_int_equal(cap.ns, N - 3);
     assert_int_equal(cap.s[0].utime, ut[3]);
     assert_true(cap.s[0].status & VMM_LCM_STATUS_INIT);
-    assert_true(fabs(cap.s[cap.ns - 1].x[0] - truth[(N - 1) * 6]) < 0.05);
+    assert_true(fabs(cap.s[cap.ns - 1].x[VMM_X0] - VMM_STATE_AT(truth, N - 1)[VMM_X0]) < 0.05);
     vmm_bridge_free(b);
     free(cap.s);
 }
@@ -981,7 +981,7 @@ static void test_utime_jump_int64_max(void **state)
 static void test_utime_jump_1e13s_ubsan(void **state)
 {
     enum { N = 501 };
-    static double truth[N * 6];
+    static double truth[N * VMM_NX];
     static int64_t ut[N];
     const vmm_bridge_counts *c;
     capture cap;
@@ -1004,7 +1004,7 @@ static void test_utime_jump_1e13s_ubsan(void **state)
         if (cap.s[k].utime == ut[402]) i0 = k;
     assert_true(i0 > 0);
     assert_true(cap.s[i0].status & VMM_LCM_STATUS_INIT);
-    assert_true(fabs(cap.s[cap.ns - 1].x[0] - truth[(N - 1) * 6]) < 0.05);
+    assert_true(fabs(cap.s[cap.ns - 1].x[VMM_X0] - VMM_STATE_AT(truth, N - 1)[VMM_X0]) < 0.05);
     vmm_bridge_free(b);
     free(cap.s);
     /* the helper itself, against exact values */
@@ -1035,7 +1035,7 @@ static int fail_emit(void *user, const char *ch, const unsigned char *buf, size_
 static void test_publish_dev_full(void **state)
 {
     enum { N = 120 };
-    static double truth[N * 6];
+    static double truth[N * VMM_NX];
     static char out[8192];
     const char *dir = vmm_test_tmpdir(), *vmm = vmm_test_prog();
     char run[256], in_log[256];

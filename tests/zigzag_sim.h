@@ -73,7 +73,7 @@ static inline int zz_sim(zz_run *r, const vmm_system *sys, const zz_opts *o)
     memset(r, 0, sizeof *r);
     r->t = malloc(cap * sizeof *r->t);
     r->z = malloc(cap * 3 * sizeof *r->z);
-    r->xt = malloc(cap * 6 * sizeof *r->xt);
+    r->xt = malloc(cap * VMM_NX * sizeof *r->xt);
     r->acct = malloc(cap * 3 * sizeof *r->acct);
     r->c = malloc(cap * sizeof *r->c);
     if (!r->t || !r->z || !r->xt || !r->acct || !r->c) return -1;
@@ -91,7 +91,7 @@ static inline int zz_sim(zz_run *r, const vmm_system *sys, const zz_opts *o)
         r->c[k].delta = (vmm_real)delta;
         r->c[k].thrust = (vmm_real)o->thrust;
         r->c[k].rev = 0;
-        for (i = 0; i < 6; i++) r->xt[6 * k + i] = x[i];
+        for (i = 0; i < 6; i++) VMM_STATE_AT(r->xt, k)[i] = x[i];
         if (vmm_system_f(sys, xd, NULL, x, &r->c[k]) != VMM_OK) return -1;
         for (i = 0; i < 3; i++) r->acct[3 * k + i] = xd[3 + i];
         r->z[3 * k + 0] = x[0] + o->sig_pos * trng_normal(&g);
