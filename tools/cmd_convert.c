@@ -7,6 +7,7 @@
 #include "opts.h"
 #include "vmm/host/err.h"
 #include "vmm/host/hsva.h"
+#include "vmm/host/ofile.h"
 #include "vmm/host/run.h"
 
 const char vmm_help_convert[] =
@@ -42,6 +43,14 @@ int vmm_cmd_convert(int argc, char **argv)
     from = fmt == 0 ? "hsva" : "run";
     if (!in) return opts_usage("convert", "no input file ('-': standard input)");
     if (!out) return opts_usage("convert", "--out is required ('-': standard output)");
+    {
+        const char *ins[1];
+        ins[0] = in;
+        if (vmm_check_output_not_input(out, ins, 1, &err)) {
+            fprintf(stderr, "vmm convert: %s\n", err.msg);
+            return 2;
+        }
+    }
     in = opts_in_path(in);
     if (!strcmp(from, "hsva")) rc = vmm_hsva_read(&run, in, &err);
     else rc = vmm_run_read(&run, in, &err);
@@ -49,7 +58,7 @@ int vmm_cmd_convert(int argc, char **argv)
         fprintf(stderr, "vmm convert: %s\n", err.msg);
         return 1;
     }
-    if (vmm_run_write(&run, opts_out_path(out), &err)) {
+    if (vmm_run_write(&run, out, &err)) {
         fprintf(stderr, "vmm convert: %s\n", err.msg);
         vmm_run_free(&run);
         return 1;

@@ -8,6 +8,7 @@
 #include "opts.h"
 #include "vmm/host/filter.h"
 #include "vmm/host/lowpass.h"
+#include "vmm/host/ofile.h"
 #include "vmm/host/io.h"
 #include "vmm/host/run.h"
 #include "vmm/host/plot.h"
@@ -138,6 +139,14 @@ int vmm_cmd_filter(int argc, char **argv)
         return 2;
     }
 
+    {
+        const char *ins[4];
+        ins[0] = run_path; ins[1] = ship_path; ins[2] = params_path; ins[3] = settings_path;
+        if (vmm_check_output_not_input(out_path, ins, 4, &err)) {
+            fprintf(stderr, "vmm filter: %s\n", err.msg);
+            return 2;
+        }
+    }
     if (vmm_run_read(&run, opts_in_path(run_path), &err)) goto fail;
     {
         static const char *const req[] = {"time", "x0", "y0", "psi", "delta", NULL};
@@ -201,7 +210,7 @@ int vmm_cmd_filter(int argc, char **argv)
         goto fail_run;
     }
     if (vmm_filter_output(&out, &res, &run, &err)) goto fail;
-    if (vmm_run_write(&out, opts_out_path(out_path), &err)) goto fail;
+    if (vmm_run_write(&out, out_path, &err)) goto fail;
     if (plot_path && vmm_plot_filter_result(&run, run_path, &out, out_path, plot_path, NULL, &err)) goto fail;
     if (lowpass > 0)
         fprintf(stderr, "vmm filter: %zu samples, low-pass %g Hz forward-backward\n", n, lowpass);

@@ -10,6 +10,7 @@
 #include "vmm/host/identify.h"
 #include "vmm/host/montecarlo.h"
 #include "vmm/host/io.h"
+#include "vmm/host/ofile.h"
 #include "vmm/host/run.h"
 
 const char vmm_help_identify[] =
@@ -119,6 +120,25 @@ int vmm_cmd_identify(int argc, char **argv)
                                       "(P.cov) and the table goes to standard output; give a file name");
     }
     if (nruns == 0) { free(names); return opts_usage("identify", "no run files given"); }
+    { /* no output may overwrite an input: P, P.cov and the design dumps against every input */
+        const char **in = calloc(nruns + 4, sizeof *in);
+        char outs[5][4096];
+        int k, bad = 0;
+        if (!in) { free(names); fprintf(stderr, "vmm identify: out of memory\n"); return 1; }
+        in[0] = ship_path; in[1] = initial; in[2] = first; in[3] = later;
+        for (r = 0; r < nruns; r++) in[4 + r] = names[r];
+        snprintf(outs[0], sizeof outs[0], "%s", out);
+        snprintf(outs[1], sizeof outs[1], "%s.cov", out);
+        for (k = 0; k < 3; k++) snprintf(outs[2 + k], sizeof outs[2 + k], "%s_%c.csv", design ? design : "", "XYN"[k]);
+        for (k = 0; k < (design ? 5 : 2) && !bad; k++)
+            bad = vmm_check_output_not_input(outs[k], in, nruns + 4, &err) != 0;
+        free(in);
+        if (bad) {
+            fprintf(stderr, "vmm identify: %s\n", err.msg);
+            free(names);
+            return 2;
+        }
+    }
     o.progress = isatty(2);
 
     if (vmm_ship_read(&ship, ship_path, &err)) goto fail;
@@ -165,13 +185,11 @@ int vmm_cmd_identify(int argc, char **argv)
     }
     if (report && vmm_collinearity_report(stdout, res, &ship, o.thrust_source, o.rank_tol, &err)) goto fail;
     if (design && vmm_identify_dump_design(design, res, &ship, o.thrust_source, &err)) goto fail;
-    if (vmm_params_write(&res->model, out, &err)) goto fail;
     {
-        char cpath[4096];
         vmm_model_cov mc;
-        snprintf(cpath, sizeof cpath, "%s.cov", out);
         vmm_model_cov_from_result(&mc, res);
-        if (vmm_model_cov_write(&mc, &res->model, cpath, &err)) goto fail;
+        /* P and P.cov together, or neither (the .cov names P by its digest) */
+        if (vmm_params_cov_write(&res->model, &mc, out, &err)) goto fail;
     }
     rc = 0;
     goto cleanup;

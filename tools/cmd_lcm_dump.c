@@ -11,6 +11,7 @@
 #include "opts.h"
 #include "vmm/lcm_codec.h"
 #include "vmm/host/bridge.h"
+#include "vmm/host/ofile.h"
 #include "vmm/host/run.h"
 
 const char vmm_help_lcm_dump[] =
@@ -71,6 +72,18 @@ int vmm_cmd_lcm_dump(int argc, char **argv)
     if (!log_path || !out) return opts_usage("lcm-dump", "LOG and --out are required");
     if (opts_is_stdio(out) && opts_is_stdio(pred_out))
         return opts_usage("lcm-dump", "--out - and --predictions -: only one of them can be standard output");
+    {
+        const char *ins[2];
+        ins[0] = log_path;
+        ins[1] = out;
+        if (vmm_check_output_not_input(out, ins, 1, &err) ||
+            (pred_out && vmm_check_output_not_input(pred_out, ins, 2, &err))) {
+            fprintf(stderr, "vmm lcm-dump: %s\n", err.msg);
+            return 2;
+        }
+        if (pred_out && !opts_is_stdio(out) && !strcmp(out, pred_out))
+            return opts_usage("lcm-dump", "--out and --predictions are the same file %s", out);
+    }
     log = lcm_eventlog_create(log_path, "r");
     if (!log) {
         fprintf(stderr, "vmm lcm-dump: %s: cannot open the log\n", log_path);
@@ -147,8 +160,7 @@ int vmm_cmd_lcm_dump(int argc, char **argv)
         rc = 1;
         goto done;
     }
-    if (vmm_run_write(&rs, opts_out_path(out), &err) ||
-        (pred_out && vmm_run_write(&rp, opts_out_path(pred_out), &err))) {
+    if (vmm_run_write(&rs, out, &err) || (pred_out && vmm_run_write(&rp, pred_out, &err))) {
         fprintf(stderr, "vmm lcm-dump: %s\n", err.msg);
         rc = 1;
         goto done;

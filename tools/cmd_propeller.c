@@ -8,6 +8,7 @@
 #include "cmds.h"
 #include "opts.h"
 #include "vmm/host/io.h"
+#include "vmm/host/ofile.h"
 #include "vmm/host/propeller_id.h"
 #include "vmm/host/run.h"
 
@@ -72,6 +73,25 @@ int vmm_cmd_propeller(int argc, char **argv)
         free(runs);
         return opts_usage("propeller", "no run files given (the wake fit needs runs with measured thrust)");
     }
+    {
+        const char **ins = calloc((size_t)nruns + 2, sizeof *ins);
+        int bad;
+        if (!ins) {
+            free(runs);
+            fprintf(stderr, "vmm propeller: out of memory\n");
+            return 1;
+        }
+        ins[0] = ship_path;
+        ins[1] = ow_path;
+        for (i = 0; i < nruns; i++) ins[2 + i] = runs[i];
+        bad = vmm_check_output_not_input(out, ins, (size_t)nruns + 2, &err);
+        free(ins);
+        if (bad) {
+            fprintf(stderr, "vmm propeller: %s\n", err.msg);
+            free(runs);
+            return 2;
+        }
+    }
     /* --out -: the ship file is the result on stdout, the table goes to stderr */
     table = opts_is_stdio(out) ? stderr : stdout;
     vmm_open_water_init(&ow);
@@ -93,7 +113,7 @@ int vmm_cmd_propeller(int argc, char **argv)
     }
     if (vmm_wake_fit_solve(&wr, &wf, &err)) goto fail;
     vmm_ship_set_propeller(&ship, kt, &wr);
-    if (vmm_ship_write(&ship, opts_out_path(out), &err)) goto fail;
+    if (vmm_ship_write(&ship, out, &err)) goto fail;
     fprintf(table, "open-water curve %s: %zu points, rms residual %.2g\n", ow_path, ow.n, kt_rms);
     vmm_propeller_fprint(table, kt, kt_se, &wr, published);
     if (!opts_is_stdio(out)) fprintf(stderr, "vmm propeller: wrote %s\n", out);

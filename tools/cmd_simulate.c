@@ -6,6 +6,7 @@
 #include "cmds.h"
 #include "opts.h"
 #include "sim_cli.h"
+#include "vmm/host/ofile.h"
 #include "vmm/host/rng.h"
 
 const char vmm_help_simulate[] =
@@ -52,6 +53,16 @@ int vmm_cmd_simulate(int argc, char **argv)
     if (rc == 1) return 0;
     if (rc) return rc;
     vmm_run_init(&track);
+    {
+        const char *ins[3];
+        ins[0] = c.ship; ins[1] = c.params;
+        ins[2] = c.manoeuvre && !strncmp(c.manoeuvre, "replay:", 7) ? c.manoeuvre + 7 : NULL;
+        if (vmm_check_output_not_input(c.out, ins, 3, &err)) {
+            fprintf(stderr, "vmm simulate: %s\n", err.msg);
+            sim_cli_free(&c);
+            return 2;
+        }
+    }
     if (sim_cli_setup(&c) != 0) {
         sim_cli_free(&c);
         return 1;
@@ -82,7 +93,7 @@ int vmm_cmd_simulate(int argc, char **argv)
                 VMM_RUN_AT(&track, i, col[k]) += sd[k] * vmm_rng_gauss(&rng);
             }
     }
-    if (vmm_run_write(&track, opts_out_path(c.out), &err) != 0) {
+    if (vmm_run_write(&track, c.out, &err) != 0) {
         fprintf(stderr, "vmm simulate: %s\n", err.msg);
         rc = 1;
         goto done;

@@ -2,6 +2,7 @@
  * CHOLMOD cross-check of the dense Cholesky solution (vmm/host/identify.h). */
 #include "vmm/host/collinearity.h"
 #include "vmm/host/clock.h"
+#include "vmm/host/ofile.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -208,6 +209,7 @@ int vmm_identify_dump_design(const char *prefix, const vmm_identify_result *res,
     for (d = 0; d < 3; d++) {
         char path[4096];
         FILE *f;
+        vmm_ofile o;
         size_t p = res->nfree[d], nrow = 0;
         double t0, t_c;
         vmm_real *rows;
@@ -241,12 +243,11 @@ int vmm_identify_dump_design(const char *prefix, const vmm_identify_result *res,
         }
         t_c = (vmm_wall_seconds() - t0) / 5;
         snprintf(path, sizeof path, "%s_%c.csv", prefix, "XYN"[d]);
-        f = fopen(path, "w");
-        if (!f) {
+        if (vmm_ofile_open(&o, path, err)) {
             free(rows);
-            vmm_err_set(err, "%s: cannot write", path);
             goto done;
         }
+        f = o.f;
         fprintf(f, "# vmm_time_s %.9g\n# vmm_b", t_c);
         for (j = 0; j < p; j++) fprintf(f, " %.17g", (double)lr->b[j]);
         fprintf(f, "\n# vmm_se");
@@ -262,10 +263,7 @@ int vmm_identify_dump_design(const char *prefix, const vmm_identify_result *res,
             for (j = 0; j <= p; j++) fprintf(f, "%.17g%c", (double)rows[i * (p + 1) + j], j == p ? '\n' : ',');
         }
         free(rows);
-        if (fclose(f)) {
-            vmm_err_set(err, "%s: write failed", path);
-            goto done;
-        }
+        if (vmm_ofile_commit(&o, err)) goto done;
     }
     rc = 0;
 done:

@@ -10,6 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "vmm/host/ofile.h"
 #include "vmm/host/run.h"
 
 #define TOK_MAX 4
@@ -278,17 +279,15 @@ int vmm_ship_fprint(FILE *f, const vmm_ship *ship)
 
 int vmm_ship_write(const vmm_ship *ship, const char *path, vmm_err *err)
 {
-    FILE *f;
+    vmm_ofile o;
     if (!ship || !path) return vmm_err_set(err, "%s: nothing to write", path ? path : "<null>");
-    f = fopen(path, "w");
-    if (!f) return vmm_err_set(err, "%s: cannot create: %s", path, strerror(errno));
-    fprintf(f, "# vmm ship file: name value, SI at model scale, x positions from midship (forward +)\n");
-    if (vmm_ship_fprint(f, ship)) {
-        fclose(f);
-        return vmm_err_set(err, "%s: write error", path);
+    if (vmm_ofile_open(&o, path, err)) return -1;
+    fprintf(o.f, "# vmm ship file: name value, SI at model scale, x positions from midship (forward +)\n");
+    if (vmm_ship_fprint(o.f, ship)) {
+        vmm_ofile_discard(&o);
+        return vmm_err_set(err, "%s: write error (the previous file, if any, is unchanged)", path);
     }
-    if (fclose(f)) return vmm_err_set(err, "%s: write error: %s", path, strerror(errno));
-    return 0;
+    return vmm_ofile_commit(&o, err);
 }
 
 /* ------------------------------------------------------------------ parameter files */
@@ -514,14 +513,12 @@ int vmm_params_fprint(FILE *f, const vmm_model *model)
 
 int vmm_params_write(const vmm_model *model, const char *path, vmm_err *err)
 {
-    FILE *f;
+    vmm_ofile o;
     if (!model || !path) return vmm_err_set(err, "%s: nothing to write", path ? path : "<null>");
-    f = fopen(path, "w");
-    if (!f) return vmm_err_set(err, "%s: cannot create: %s", path, strerror(errno));
-    if (vmm_params_fprint(f, model)) {
-        fclose(f);
-        return vmm_err_set(err, "%s: write error", path);
+    if (vmm_ofile_open(&o, path, err)) return -1;
+    if (vmm_params_fprint(o.f, model)) {
+        vmm_ofile_discard(&o);
+        return vmm_err_set(err, "%s: write error (the previous file, if any, is unchanged)", path);
     }
-    if (fclose(f)) return vmm_err_set(err, "%s: write error: %s", path, strerror(errno));
-    return 0;
+    return vmm_ofile_commit(&o, err);
 }

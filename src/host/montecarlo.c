@@ -1,12 +1,17 @@
 /* src/host/montecarlo.c -- coefficient covariances beside parameter files, and Monte Carlo
  * draws from N(mean, covariance) with tied terms following N (method.md sec. 10). */
 #include "vmm/host/montecarlo.h"
+#include "vmm/host/io.h"
 #include "vmm/host/num.h"
+#include "vmm/host/ofile.h"
+#include "vmm/host/run.h"
 
 #include <errno.h>
+#include <inttypes.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 static void free_terms(vmm_model_cov *mc, const vmm_model *model)
 {
@@ -81,13 +86,16 @@ static void pos_name(char *buf, size_t size, const vmm_model_cov *mc, const vmm_
     snprintf(buf, size, "?");
 }
 
-int vmm_model_cov_write(const vmm_model_cov *mc, const vmm_model *model, const char *path, vmm_err *err)
+/* The covariance lines on f; with digest, the "params_digest" line naming its parameter file. */
+static int cov_fprint(FILE *f, const vmm_model_cov *mc, const vmm_model *model, const uint64_t *digest)
 {
-    FILE *f = fopen(path, "w");
     size_t i, j, n = mc->n;
-    if (!f) return vmm_err_set(err, "%s: cannot write: %s", path, strerror(errno));
-    fprintf(f, "# coefficient covariance of the %s (prime units) over its free terms; pairs not listed are 0\n"
-               "# cov NAME1 NAME2 value\n", vmm_model_kind_name(model->kind));
+    fprintf(f, "# coefficient covariance of the %s (prime units) over its free terms; pairs not listed are 0\n",
+            vmm_model_kind_name(model->kind));
+    if (digest)
+        fprintf(f, "# params_digest: FNV-1a 64 of the parameter file this covariance belongs to\n"
+                   "params_digest %016" PRIx64 "\n", *digest);
+    fprintf(f, "# cov NAME1 NAME2 value\n");
     for (i = 0; i < n; i++)
         for (j = i; j < n; j++) {
             char a[VMM_NAME_MAX], b[VMM_NAME_MAX];
@@ -96,55 +104,222 @@ int vmm_model_cov_write(const vmm_model_cov *mc, const vmm_model *model, const c
             pos_name(b, sizeof b, mc, model, j);
             fprintf(f, "cov %s %s %.17g\n", a, b, mc->cov[i * n + j]);
         }
-    if (fclose(f)) return vmm_err_set(err, "%s: write failed: %s", path, strerror(errno));
+    return ferror(f) ? -1 : 0;
+}
+
+int vmm_model_cov_write(const vmm_model_cov *mc, const vmm_model *model, const char *path, vmm_err *err)
+{
+    vmm_ofile o;
+    if (vmm_ofile_open(&o, path, err)) return -1;
+    if (cov_fprint(o.f, mc, model, NULL)) {
+        vmm_ofile_discard(&o);
+        return vmm_err_set(err, "%s: write error (the previous file, if any, is unchanged)", path);
+    }
+    return vmm_ofile_commit(&o, err);
+}
+
+int vmm_params_cov_write(const vmm_model *model, const vmm_model_cov *mc, const char *params_path, vmm_err *err)
+{
+    char cpath[VMM_OFILE_PATH_MAX];
+    vmm_ofile a, b;
+    uint64_t h;
+    int n;
+    if (!model || !mc || !params_path) return vmm_err_set(err, "%s: nothing to write", params_path ? params_path : "<null>");
+    if (!strcmp(params_path, "-"))
+        return vmm_err_set(err, "-: a parameter file with its covariance beside it cannot go to standard output");
+    n = snprintf(cpath, sizeof cpath, "%s.cov", params_path);
+    if (n < 0 || (size_t)n >= sizeof cpath) return vmm_err_set(err, "%.200s...: cannot create: path too long", params_path);
+    if (vmm_ofile_open(&a, params_path, err)) return -1;
+    if (vmm_params_fprint(a.f, model) || fflush(a.f) != 0) {
+        vmm_ofile_discard(&a);
+        return vmm_err_set(err, "%s: write error (the previous file, if any, is unchanged)", params_path);
+    }
+    if (vmm_file_fnv1a64(&h, a.tmp, err)) { /* the bytes the parameter file will have */
+        vmm_ofile_discard(&a);
+        return -1;
+    }
+    if (vmm_ofile_open(&b, cpath, err)) {
+        vmm_ofile_discard(&a);
+        vmm_err_prefix(err, "%s not replaced either", params_path);
+        return -1;
+    }
+    if (cov_fprint(b.f, mc, model, &h)) {
+        vmm_ofile_discard(&a);
+        vmm_ofile_discard(&b);
+        return vmm_err_set(err, "%s: write error (neither it nor %s is replaced)", cpath, params_path);
+    }
+    return vmm_ofile_commit_pair(&a, &b, err);
+}
+
+/* The parameter file a covariance file belongs to: path less its ".cov" (0), else -1. */
+static int params_of_cov(char *buf, size_t size, const char *path)
+{
+    size_t n = strlen(path);
+    if (n < 5 || strcmp(path + n - 4, ".cov") || n - 4 >= size) return -1;
+    memcpy(buf, path, n - 4);
+    buf[n - 4] = '\0';
     return 0;
+}
+
+static int chol_psd(double *L, const double *C, size_t p, double *jitter);
+
+/* -1 with err naming the first term where the covariance stops being positive semidefinite
+ * (the smallest leading block that chol_psd cannot factor). */
+static int check_psd(const vmm_model_cov *mc, const vmm_model *model, const char *path, vmm_err *err)
+{
+    size_t n = mc->n, lo = 1, hi = n, i, j;
+    double *C, *L, jit = 0;
+    char a[VMM_NAME_MAX];
+    if (n == 0) return 0;
+    C = malloc(n * n * sizeof *C);
+    L = malloc(n * n * sizeof *L);
+    if (!C || !L) {
+        free(C);
+        free(L);
+        return vmm_err_set(err, "%s: out of memory", path);
+    }
+    if (chol_psd(L, mc->cov, n, &jit) == 0) {
+        free(C);
+        free(L);
+        return 0;
+    }
+    while (lo < hi) { /* smallest k whose leading k x k block fails */
+        size_t k = lo + (hi - lo) / 2;
+        for (i = 0; i < k; i++)
+            for (j = 0; j < k; j++) C[i * k + j] = mc->cov[i * n + j];
+        jit = 0;
+        if (chol_psd(L, C, k, &jit) == 0) lo = k + 1;
+        else hi = k;
+    }
+    free(C);
+    free(L);
+    pos_name(a, sizeof a, mc, model, lo - 1);
+    return vmm_err_set(err, "%s: term '%s': the covariance is not positive semidefinite (its variance is "
+                            "smaller than its covariances with the terms before it allow)", path, a);
 }
 
 int vmm_model_cov_read(vmm_model_cov *mc, const vmm_model *model, const char *path, vmm_err *err)
 {
-    FILE *f = fopen(path, "r");
-    char line[512];
-    size_t lineno = 0;
-    if (!f) return 1;
+    char *text = NULL, *p, *end, ppath[VMM_OFILE_PATH_MAX];
+    size_t len, lineno = 0, nentries = 0, digest_line = 0, *seen = NULL, n;
+    uint64_t digest = 0;
+    struct stat st;
+    int rc = -1;
+    if (stat(path, &st) != 0) {
+        if (errno == ENOENT) return 1;
+        return vmm_err_set(err, "%s: cannot open: %s", path, strerror(errno));
+    }
+    if (S_ISDIR(st.st_mode)) return vmm_err_set(err, "%s: is a directory, not a covariance file", path);
     memset(mc, 0, sizeof *mc);
     free_terms(mc, model);
-    while (fgets(line, sizeof line, f)) {
-        char kw[16], a[64], b[64], extra[8];
-        double v;
+    n = mc->n;
+    if (vmm_read_file(&text, &len, path, err)) return -1;
+    seen = calloc(n * n + 1, sizeof *seen);
+    if (!seen) {
+        vmm_err_set(err, "%s: out of memory", path);
+        goto done;
+    }
+    for (p = text, end = text + len; p < end; ) {
+        char *eol = p, *tok[6], *h, *s, *num_end;
+        size_t ntok = 0, ia = (size_t)-1, ib = (size_t)-1, i, ka, kb;
         vmm_dof da, db;
-        size_t ka, kb, i, ia = (size_t)-1, ib = (size_t)-1;
-        char *h = strchr(line, '#');
-        int n;
+        double v;
+        while (eol < end && *eol != '\n' && *eol != '\r') eol++;
         lineno++;
-        if (h) *h = '\0';
-        n = sscanf(line, "%15s %63s %63s %lf %7s", kw, a, b, &v, extra);
-        if (n <= 0) continue;
-        if (n != 4 || strcmp(kw, "cov")) {
-            fclose(f);
-            return vmm_err_set(err, "%s:%zu: expected 'cov NAME1 NAME2 value'", path, lineno);
+        if (eol < end && *eol == '\r' && eol + 1 < end && eol[1] == '\n') *eol++ = '\0';
+        if (eol < end) *eol = '\0';
+        if ((h = strchr(p, '#')) != NULL) *h = '\0';
+        for (s = p; ntok < 6;) {
+            while (*s == ' ' || *s == '\t') s++;
+            if (!*s) break;
+            tok[ntok++] = s;
+            while (*s && *s != ' ' && *s != '\t') s++;
+            if (*s) *s++ = '\0';
         }
-        if (!isfinite(v)) {
-            fclose(f);
-            return vmm_err_set(err, "%s:%zu: field 'value': not a finite number", path, lineno);
+        p = eol < end ? eol + 1 : end;
+        if (ntok == 0) continue;
+        if (!strcmp(tok[0], "params_digest")) {
+            unsigned long long d;
+            if (ntok != 2 || strlen(tok[1]) != 16 || strspn(tok[1], "0123456789abcdefABCDEF") != 16) {
+                vmm_err_set(err, "%s:%zu: field 'params_digest': expected 16 hexadecimal digits", path, lineno);
+                goto done;
+            }
+            if (digest_line) {
+                vmm_err_set(err, "%s:%zu: field 'params_digest': given twice (first on line %zu)", path, lineno,
+                            digest_line);
+                goto done;
+            }
+            d = strtoull(tok[1], NULL, 16);
+            digest = (uint64_t)d;
+            digest_line = lineno;
+            continue;
         }
-        if (vmm_model_find_term(model, a, &da, &ka) != VMM_OK || vmm_model_find_term(model, b, &db, &kb) != VMM_OK) {
-            fclose(f);
-            return vmm_err_set(err, "%s:%zu: '%s' '%s' are not two terms of the %s", path, lineno, a, b,
-                               vmm_model_kind_name(model->kind));
+        if (ntok != 4 || strcmp(tok[0], "cov")) {
+            vmm_err_set(err, "%s:%zu: expected 'cov NAME1 NAME2 value'", path, lineno);
+            goto done;
+        }
+        v = strtod(tok[3], &num_end);
+        if (num_end == tok[3] || *num_end || !isfinite(v)) {
+            vmm_err_set(err, "%s:%zu: field 'value': not a finite number", path, lineno);
+            goto done;
+        }
+        if (strlen(tok[1]) >= VMM_NAME_MAX || strlen(tok[2]) >= VMM_NAME_MAX ||
+            vmm_model_find_term(model, tok[1], &da, &ka) != VMM_OK ||
+            vmm_model_find_term(model, tok[2], &db, &kb) != VMM_OK) {
+            vmm_err_set(err, "%s:%zu: '%.60s' '%.60s' are not two terms of the %s", path, lineno, tok[1], tok[2],
+                        vmm_model_kind_name(model->kind));
+            goto done;
         }
         for (i = 0; i < mc->nfree[da]; i++)
             if (mc->free_idx[da][i] == ka) ia = vmm_model_cov_pos(mc, da, i);
         for (i = 0; i < mc->nfree[db]; i++)
             if (mc->free_idx[db][i] == kb) ib = vmm_model_cov_pos(mc, db, i);
         if (ia == (size_t)-1 || ib == (size_t)-1) {
-            fclose(f);
-            return vmm_err_set(err, "%s:%zu: '%s' or '%s' is fixed or tied (no covariance)", path, lineno, a, b);
+            vmm_err_set(err, "%s:%zu: '%s' or '%s' is fixed or tied (no covariance)", path, lineno, tok[1], tok[2]);
+            goto done;
         }
-        mc->cov[ia * mc->n + ib] = v;
-        mc->cov[ib * mc->n + ia] = v;
+        if (seen[ia * n + ib]) {
+            vmm_err_set(err, "%s:%zu: duplicate entry 'cov %s %s' (already given on line %zu)", path, lineno,
+                        tok[1], tok[2], seen[ia * n + ib]);
+            goto done;
+        }
+        if (ia == ib && v < 0) {
+            vmm_err_set(err, "%s:%zu: term '%s': field 'value': negative variance %.6g", path, lineno, tok[1], v);
+            goto done;
+        }
+        seen[ia * n + ib] = seen[ib * n + ia] = lineno;
+        mc->cov[ia * n + ib] = v;
+        mc->cov[ib * n + ia] = v;
+        nentries++;
     }
-    fclose(f);
-    return 0;
+    if (nentries == 0 && n > 0) {
+        vmm_err_set(err, "%s:%zu: no 'cov NAME1 NAME2 value' lines (an empty covariance file; delete it to use "
+                         "the standard errors of the parameter file)", path, lineno ? lineno : 1);
+        goto done;
+    }
+    if (check_psd(mc, model, path, err)) goto done;
+    if (params_of_cov(ppath, sizeof ppath, path) == 0) {
+        if (digest_line) {
+            uint64_t h;
+            if (vmm_file_fnv1a64(&h, ppath, err)) {
+                vmm_err_prefix(err, "%s:%zu: field 'params_digest': cannot check it", path, digest_line);
+                goto done;
+            }
+            if (h != digest) {
+                vmm_err_set(err, "%s does not belong to %s (written by another identification); re-run vmm "
+                                 "identify or delete it", path, ppath);
+                goto done;
+            }
+        } else {
+            fprintf(stderr, "vmm: warning: %s has no params_digest line (an older file): cannot check that it "
+                            "belongs to %s\n", path, ppath);
+        }
+    }
+    rc = 0;
+done:
+    free(seen);
+    free(text);
+    return rc;
 }
 
 /* Cholesky of a symmetric PSD matrix with a relative diagonal jitter when needed. */

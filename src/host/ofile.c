@@ -177,3 +177,31 @@ int vmm_stdout_check(vmm_err *err)
     }
     return 0;
 }
+
+uint64_t vmm_fnv1a64(uint64_t h, const void *p, size_t n)
+{
+    const unsigned char *b = (const unsigned char *)p;
+    size_t i;
+    for (i = 0; i < n; i++) {
+        h ^= b[i];
+        h *= UINT64_C(0x100000001b3);
+    }
+    return h;
+}
+
+int vmm_file_fnv1a64(uint64_t *h, const char *path, vmm_err *err)
+{
+    unsigned char buf[65536];
+    size_t k;
+    FILE *f = fopen(path, "rb");
+    *h = VMM_FNV1A64_INIT;
+    if (!f) return vmm_err_set(err, "%s: cannot open: %s", path, strerror(errno));
+    while ((k = fread(buf, 1, sizeof buf, f)) > 0) *h = vmm_fnv1a64(*h, buf, k);
+    if (ferror(f)) {
+        int e = errno;
+        fclose(f);
+        return vmm_err_set(err, "%s: read error: %s", path, e ? strerror(e) : "I/O error");
+    }
+    fclose(f);
+    return 0;
+}

@@ -3,6 +3,7 @@
  * comma separated. See include/vmm/host/run.h for the rules.
  */
 #include "vmm/host/run.h"
+#include "vmm/host/ofile.h"
 
 #include <errno.h>
 #include <math.h>
@@ -377,6 +378,7 @@ int vmm_run_read(vmm_run *run, const char *path, vmm_err *err)
 
 int vmm_run_write(const vmm_run *run, const char *path, vmm_err *err)
 {
+    vmm_ofile o;
     FILE *f;
     size_t i, j;
     if (!run || !path) return vmm_err_set(err, "%s: nothing to write", path ? path : "<null>");
@@ -391,11 +393,11 @@ int vmm_run_write(const vmm_run *run, const char *path, vmm_err *err)
             if (isinf(VMM_RUN_AT(run, i, j)))
                 return vmm_err_set(err, "%s: row %zu: column '%s': infinite value cannot be written",
                                    path, i + 1, run->names[j]);
-    f = fopen(path, "w");
-    if (!f) return vmm_err_set(err, "%s: cannot create: %s", path, strerror(errno));
+    if (vmm_ofile_open(&o, path, err)) return -1;
+    f = o.f;
     for (j = 0; j < run->ncol; j++) fprintf(f, "%s%s", j ? "," : "", run->names[j]);
     fputc('\n', f);
-    for (i = 0; i < run->n; i++) {
+    for (i = 0; i < run->n && !ferror(f); i++) {
         for (j = 0; j < run->ncol; j++) {
             double v = VMM_RUN_AT(run, i, j);
             if (j) fputc(',', f);
@@ -404,12 +406,7 @@ int vmm_run_write(const vmm_run *run, const char *path, vmm_err *err)
         }
         fputc('\n', f);
     }
-    if (ferror(f)) {
-        fclose(f);
-        return vmm_err_set(err, "%s: write error", path);
-    }
-    if (fclose(f)) return vmm_err_set(err, "%s: write error: %s", path, strerror(errno));
-    return 0;
+    return vmm_ofile_commit(&o, err); /* checks the stream: a failed write leaves the old file */
 }
 
 int vmm_run_col(const vmm_run *run, const char *name)

@@ -35,9 +35,20 @@ size_t vmm_model_cov_pos(const vmm_model_cov *mc, vmm_dof d, size_t i);
 /* From an identification result: the regressions' covariance, or with output_error the
  * refinement's. */
 void vmm_model_cov_from_result(vmm_model_cov *mc, const vmm_identify_result *res);
+/* Writes mc alone to path (atomically, vmm/host/ofile.h), without a params_digest line. */
 int vmm_model_cov_write(const vmm_model_cov *mc, const vmm_model *model, const char *path, vmm_err *err);
-/* Reads "cov A B v" lines (A, B free terms of any dofs); a missing file gives 1 (not an error:
- * the caller falls back to the standard errors, diagonal), 0 on success, -1 on a malformed file. */
+/* Writes the parameter file params_path and its covariance params_path + ".cov" as a pair
+ * (vmm_ofile_commit_pair): the .cov carries "params_digest HEX", the FNV-1a 64 digest of the
+ * parameter file's bytes. When either cannot be written, neither file is replaced (-1, err).
+ * params_path "-" is refused. */
+int vmm_params_cov_write(const vmm_model *model, const vmm_model_cov *mc, const char *params_path, vmm_err *err);
+/* Reads "cov A B v" lines (A, B free terms of any dofs; lines of any length, '#' comments) and
+ * an optional "params_digest HEX" line. A missing file gives 1 (not an error: the caller falls
+ * back to the standard errors, diagonal), 0 on success, -1 with err "PATH:LINE: ..." on: a
+ * directory, a file without cov lines, an entry given twice (A B then A B or B A; both lines
+ * named), a negative variance, a matrix that is not positive semidefinite (the term named), or a
+ * digest that does not match the parameter file (path less ".cov"). A file without a digest
+ * line (written before digests) is read with a warning on stderr. */
 int vmm_model_cov_read(vmm_model_cov *mc, const vmm_model *model, const char *path, vmm_err *err);
 /* Diagonal covariance from the model's standard errors (free terms: se != 0 or not fixed/tied). */
 void vmm_model_cov_from_se(vmm_model_cov *mc, const vmm_model *model);

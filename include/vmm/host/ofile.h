@@ -20,6 +20,7 @@
 #define VMM_HOST_OFILE_H
 
 #include <stddef.h>
+#include <stdint.h>
 #include <stdio.h>
 #include "vmm/host/err.h"
 
@@ -53,6 +54,13 @@ int vmm_path_same_file(const char *a, const char *b);
 /* -1 with err "OUT: output is also an input (IN); choose another output path" when out names
  * the same file as any of in[n] (NULL entries skipped; "-" never matches). */
 int vmm_check_output_not_input(const char *out, const char *const *in, size_t n, vmm_err *err);
+
+/* FNV-1a 64-bit digest of n bytes at p, continuing from h (start with VMM_FNV1A64_INIT). Not
+ * cryptographic: it tells which file a companion file was written with (params/.cov). */
+#define VMM_FNV1A64_INIT UINT64_C(0xcbf29ce484222325)
+uint64_t vmm_fnv1a64(uint64_t h, const void *p, size_t n);
+/* The FNV-1a 64 digest of the whole file at path into *h. -1 with err "PATH: cannot open/read". */
+int vmm_file_fnv1a64(uint64_t *h, const char *path, vmm_err *err);
 
 /* Flushes standard output and checks its error flag: -1 with err "standard output: write error:
  * REASON" (a full disk, a closed pipe, /dev/full), so that no command exits 0 with lost output. */
