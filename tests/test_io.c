@@ -5,9 +5,13 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "vmm/host/io.h"
+#include "vmm/host/montecarlo.h"
+#include "vmm/host/ofile.h"
 #include "vmm/brix.h"
 
 static void read_ship(vmm_ship *s, const char *path)
@@ -446,6 +450,200 @@ static void test_params_ties_none(void **state)
       expect_params_error(&s, "model mavmm\nYdelta 0.003\nties none\n", f); }
 }
 
+/* ------------------------------------------------------------------ coefficient covariance files */
+
+static vmm_ship cov_ship;
+static vmm_model cov_model;
+
+static void load_cov_model(void)
+{
+    read_ship(&cov_ship, "data/wpcc.ship");
+    read_params(&cov_model, &cov_ship, "data/wpcc_mavmm.params");
+}
+
+/* vmm_model_cov_read of text written to dir/NAME; returns its status, err in *err. */
+static int read_cov_text(vmm_model_cov *mc, const char *dir, const char *name, const char *text, vmm_err *err)
+{
+    char path[512];
+    snprintf(path, sizeof path, "%s/%s", dir, name);
+    if (text && vmm_test_write(path, text)) fail_msg("cannot write %s", path);
+    return vmm_model_cov_read(mc, &cov_model, path, err);
+}
+
+static void expect_cov_error(const char *dir, const char *text, const char *w1, const char *w2)
+{
+    vmm_model_cov *mc = malloc(sizeof *mc);
+    vmm_err err = VMM_ERR_INIT;
+    int rc;
+    assert_non_null(mc);
+    rc = read_cov_text(mc, dir, "c.cov", text, &err);
+    free(mc);
+    if (rc != -1 || !strstr(err.msg, w1) || (w2 && !strstr(err.msg, w2)))
+        fail_msg("cov file:\n%s\nrc %d, expected -1 with '%s'%s%s; got '%s'", text, rc, w1, w2 ? " and " : "",
+                 w2 ? w2 : "", err.msg);
+}
+
+static void test_cov_empty_or_directory_is_an_error_not_zero_covariance(void **state)
+{
+    const char *dir = vmm_test_tmpdir();
+    char path[512];
+    vmm_model_cov *mc = malloc(sizeof *mc);
+    vmm_err err = VMM_ERR_INIT;
+    (void)state;
+    assert_non_null(mc);
+    load_cov_model();
+    expect_cov_error(dir, "", "c.cov:1", "no 'cov");
+    expect_cov_error(dir, "# only a comment\n\n", "c.cov:2", "no 'cov");
+    snprintf(path, sizeof path, "%s/d.cov", dir);
+    assert_int_equal(mkdir(path, 0755), 0);
+    assert_int_equal(vmm_model_cov_read(mc, &cov_model, path, &err), -1);
+    assert_non_null(strstr(err.msg, "d.cov"));
+    assert_non_null(strstr(err.msg, "directory"));
+    /* a missing file is still "none" (1): the standard errors are used */
+    snprintf(path, sizeof path, "%s/none.cov", dir);
+    assert_int_equal(vmm_model_cov_read(mc, &cov_model, path, &err), 1);
+    free(mc);
+}
+
+static void test_cov_duplicate_entry_is_an_error_naming_both_lines(void **state)
+{
+    const char *dir = vmm_test_tmpdir();
+    (void)state;
+    load_cov_model();
+    expect_cov_error(dir, "cov Xu Xu 1e-6\ncov Yv Nr 1e-9\n# c\ncov Yv Nr 2e-9\n", "c.cov:4", "line 2");
+    expect_cov_error(dir, "cov Yv Nr 1e-9\ncov Nr Yv 1e-9\n", "c.cov:2", "line 1");
+    expect_cov_error(dir, "cov Xu Xu 1e-6\ncov Xu Xu 1e-6\n", "c.cov:2", "line 1");
+}
+
+static void test_cov_long_lines_read_with_the_right_line_number(void **state)
+{
+    const char *dir = vmm_test_tmpdir();
+    char *text = malloc(8192);
+    vmm_model_cov *mc = malloc(sizeof *mc);
+    vmm_err err = VMM_ERR_INIT;
+    size_t q, i;
+    (void)state;
+    assert_non_null(text);
+    assert_non_null(mc);
+    load_cov_model();
+    /* a 3000-character comment, then two entries; the values must be those given */
+    strcpy(text, "# ");
+    for (i = 0; i < 3000; i++) strcat(text, "x");
+    strcat(text, "\ncov Xu Xu 4e-6    # a trailing comment\ncov Nr Nr 9e-6\n");
+    if (read_cov_text(mc, dir, "long.cov", text, &err) != 0) fail_msg("%s", err.msg);
+    q = vmm_model_cov_pos(mc, VMM_DOF_X, 0);
+    assert_close(mc->cov[q * mc->n + q], 4e-6, 0, 0);
+    /* an error after the long line names line 3, not a line counted in 511-byte pieces */
+    strcpy(text, "# ");
+    for (i = 0; i < 3000; i++) strcat(text, "y");
+    strcat(text, "\ncov Xu Xu 4e-6\ncov Xu Nfoo 1e-6\n");
+    expect_cov_error(dir, text, "c.cov:3", "Nfoo");
+    /* a long entry line (padded with blanks) is read too */
+    strcpy(text, "cov Xu Xu");
+    for (i = 0; i < 1000; i++) strcat(text, " ");
+    strcat(text, "4e-6\n");
+    if (read_cov_text(mc, dir, "pad.cov", text, &err) != 0) fail_msg("%s", err.msg);
+    free(text);
+    free(mc);
+}
+
+static void test_cov_negative_variance_or_not_psd_is_an_error_naming_the_term(void **state)
+{
+    const char *dir = vmm_test_tmpdir();
+    (void)state;
+    load_cov_model();
+    expect_cov_error(dir, "cov Xu Xu 1e-6\ncov Nr Nr -1e-6\n", "c.cov:2", "'Nr'");
+    /* |correlation| = 2 between Yv and Nr: the leading block fails at Nr (Yv comes first) */
+    expect_cov_error(dir, "cov Yv Yv 1e-6\ncov Nr Nr 1e-6\ncov Yv Nr 2e-6\n", "'Nr'", "positive semidefinite");
+    /* a correlation of 0.9 is fine */
+    {
+        vmm_model_cov *mc = malloc(sizeof *mc);
+        vmm_err err = VMM_ERR_INIT;
+        assert_non_null(mc);
+        if (read_cov_text(mc, dir, "ok.cov", "cov Yv Yv 1e-6\ncov Nr Nr 1e-6\ncov Yv Nr 0.9e-6\n", &err))
+            fail_msg("%s", err.msg);
+        free(mc);
+    }
+}
+
+static void test_cov_of_another_params_file_is_refused(void **state)
+{
+    const char *dir = vmm_test_tmpdir();
+    char p[512], pc[512];
+    vmm_model_cov *mc = malloc(sizeof *mc), *back = malloc(sizeof *back);
+    vmm_err err = VMM_ERR_INIT;
+    size_t i;
+    uint64_t h;
+    (void)state;
+    assert_non_null(mc);
+    assert_non_null(back);
+    load_cov_model();
+    vmm_model_cov_from_se(mc, &cov_model);
+    for (i = 0; i < mc->n; i++) mc->cov[i * mc->n + i] = 1e-8 * (double)(i + 1);
+    mc->cov[0 * mc->n + 1] = mc->cov[1 * mc->n + 0] = 3e-9;
+    snprintf(p, sizeof p, "%s/P", dir);
+    snprintf(pc, sizeof pc, "%s/P.cov", dir);
+    if (vmm_params_cov_write(&cov_model, mc, p, &err)) fail_msg("%s", err.msg);
+    /* the digest line is the FNV-1a 64 of P (checked against a digest computed here, byte by byte) */
+    {
+        FILE *f = fopen(p, "rb");
+        char line[64];
+        int c;
+        h = UINT64_C(0xcbf29ce484222325);
+        assert_non_null(f);
+        while ((c = fgetc(f)) != EOF) h = (h ^ (uint64_t)(unsigned char)c) * UINT64_C(0x100000001b3);
+        fclose(f);
+        snprintf(line, sizeof line, "params_digest %016llx\n", (unsigned long long)h);
+        assert_int_equal(vmm_test_run(NULL, 0, "grep -qx '%.30s' '%s'", line, pc), 0);
+    }
+    if (vmm_model_cov_read(back, &cov_model, pc, &err)) fail_msg("%s", err.msg);
+    assert_int_equal(back->n, mc->n);
+    for (i = 0; i < mc->n * mc->n; i++) assert_true(back->cov[i] == mc->cov[i]); /* %.17g: exact */
+    /* P changed by another identification (here: one coefficient rewritten): P.cov is refused */
+    {
+        vmm_model other = cov_model;
+        other.N[1] = (vmm_real)-0.04;
+        if (vmm_params_write(&other, p, &err)) fail_msg("%s", err.msg);
+    }
+    assert_int_equal(vmm_model_cov_read(back, &cov_model, pc, &err), -1);
+    assert_non_null(strstr(err.msg, "P.cov does not belong to"));
+    assert_non_null(strstr(err.msg, "re-run vmm identify or delete it"));
+    /* an older .cov without a digest line is read (with a warning on stderr) */
+    assert_int_equal(vmm_test_run(NULL, 0, "grep -v params_digest '%s' > '%s.new' && mv '%s.new' '%s'", pc, pc, pc, pc), 0);
+    assert_int_equal(vmm_model_cov_read(back, &cov_model, pc, &err), 0);
+    /* a bad digest field */
+    expect_cov_error(dir, "params_digest 12zz\ncov Xu Xu 1e-6\n", "c.cov:1", "params_digest");
+    expect_cov_error(dir, "params_digest 0123456789abcdef\nparams_digest 0123456789abcdef\ncov Xu Xu 1e-6\n",
+                     "c.cov:2", "line 1");
+    free(mc);
+    free(back);
+}
+
+static void test_params_and_cov_pair_with_cov_unwritable_replaces_neither(void **state)
+{
+    const char *dir = vmm_test_tmpdir();
+    char p[512], pc[512];
+    vmm_model_cov *mc = malloc(sizeof *mc);
+    vmm_err err = VMM_ERR_INIT;
+    struct stat st;
+    (void)state;
+    assert_non_null(mc);
+    load_cov_model();
+    vmm_model_cov_from_se(mc, &cov_model);
+    snprintf(p, sizeof p, "%s/P", dir);
+    snprintf(pc, sizeof pc, "%s/P.cov", dir);
+    assert_int_equal(vmm_test_write(p, "old\n"), 0);
+    assert_int_equal(mkdir(pc, 0755), 0);
+    assert_int_equal(vmm_params_cov_write(&cov_model, mc, p, &err), -1);
+    assert_non_null(strstr(err.msg, "P.cov"));
+    assert_int_equal(vmm_test_run(NULL, 0, "printf 'old\\n' | cmp -s - '%s'", p), 0);
+    assert_int_equal(stat(pc, &st), 0);
+    assert_true(S_ISDIR(st.st_mode));
+    assert_int_equal(vmm_test_run(NULL, 0, "ls -A '%s' | grep -q '^\\.'", dir), 1); /* no temporaries left */
+    assert_int_equal(vmm_params_cov_write(&cov_model, mc, "-", &err), -1);
+    free(mc);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -453,6 +651,12 @@ int main(void)
         cmocka_unit_test(test_ship_errors),   cmocka_unit_test(test_params_wpcc),
         cmocka_unit_test(test_params_kvlcc2), cmocka_unit_test(test_params_roundtrip),
         cmocka_unit_test(test_params_errors), cmocka_unit_test(test_params_ties_none),
+        cmocka_unit_test(test_cov_empty_or_directory_is_an_error_not_zero_covariance),
+        cmocka_unit_test(test_cov_duplicate_entry_is_an_error_naming_both_lines),
+        cmocka_unit_test(test_cov_long_lines_read_with_the_right_line_number),
+        cmocka_unit_test(test_cov_negative_variance_or_not_psd_is_an_error_naming_the_term),
+        cmocka_unit_test(test_cov_of_another_params_file_is_refused),
+        cmocka_unit_test(test_params_and_cov_pair_with_cov_unwritable_replaces_neither),
     };
     return cmocka_run_group_tests_name("io", tests, NULL, NULL);
 }

@@ -2,12 +2,20 @@
  * Every one must end with a clear message and an exit status in 1..127, and leave no output file
  * replaced or half-written.
  *  - output lost on standard output: `> /dev/full` is exit 1 naming standard output (predict,
- *    brix, help, simulate --out -, filter --out -), never exit 0. */
+ *    brix, help, simulate --out -, filter --out -, identify, lcm-dump --out -), never exit 0.
+ *  - writes not atomic: convert onto a valid run on a full disk (a 64 KiB tmpfs; skipped when it
+ *    cannot be mounted) keeps the old run; identify with P.cov unwritable (a directory, or a full
+ *    disk) leaves P and P.cov as they were; kill -9 during a long simulate / convert leaves the
+ *    old file readable; an output that is also an input is refused (exit 2) by every command. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "testutil.h"
+#include "vmm/host/err.h"
+#include "vmm/host/run.h"
 
 #define SHIP "data/wpcc.ship"
 #define PARAMS "data/wpcc_mavmm.params"
@@ -33,10 +41,241 @@ static void test_stdout_dev_full_is_exit_1(void **s)
     expect_stdout_error("filter --ship " SHIP " --params " PARAMS " data/wpcc_sim/zigzag_10_10.csv --out -");
 }
 
+static void test_identify_and_lcm_dump_stdout_dev_full_is_exit_1(void **s)
+{
+    char args[1024], d[64];
+    (void)s;
+    snprintf(d, sizeof d, "%s", vmm_test_tmpdir());
+    snprintf(args, sizeof args, "identify --ship " SHIP " --model mavmm --passes 1 data/wpcc_sim/zigzag_20_20.csv "
+             "data/wpcc_sim/pullout_20.csv --out %s/P", d);
+    expect_stdout_error(args);
+    { /* the table was lost: P and P.cov are not written either */
+        char p[256];
+        struct stat st;
+        snprintf(p, sizeof p, "%s/P", d);
+        assert_int_not_equal(stat(p, &st), 0);
+        snprintf(p, sizeof p, "%s/P.cov", d);
+        assert_int_not_equal(stat(p, &st), 0);
+    }
+    if (vmm_test_run(out, sizeof out, "%s lcm-replay data/wpcc_sim/zigzag_10_10.csv --lcm-url 'file://%s/m.log?mode=w'",
+                     vmm_test_prog(), d) != 0)
+        fail_msg("lcm-replay: %s", out);
+    snprintf(args, sizeof args, "lcm-dump %s/m.log --out -", d);
+    expect_stdout_error(args);
+}
+
+/* 1 when the two files have the same bytes. */
+static int same_bytes(const char *a, const char *b)
+{
+    return vmm_test_run(NULL, 0, "cmp -s '%s' '%s'", a, b) == 0;
+}
+
+/* Temporaries vmm left in dir (".NAME.XXXXXX"): 0 expected after a failed command. */
+static int leftover_temporaries(const char *dir)
+{
+    return vmm_test_run(NULL, 0, "ls -A '%s' | grep -q '^\\.'", dir) == 0;
+}
+
+/* A 64 KiB tmpfs at dir/m (the suite runs as root in CI); 0, or -1 (the caller skips). */
+static int mount_small_tmpfs(char *mnt, size_t size, const char *dir)
+{
+    snprintf(mnt, size, "%s/m", dir);
+    if (mkdir(mnt, 0755) != 0) return -1;
+    if (vmm_test_run(out, sizeof out, "mount -t tmpfs -o size=64k tmpfs '%s' 2>&1", mnt) != 0) {
+        print_message("skipped: cannot mount a 64 KiB tmpfs (needs root): %s\n", out);
+        rmdir(mnt);
+        return -1;
+    }
+    return 0;
+}
+
+static void umount_small_tmpfs(const char *mnt)
+{
+    (void)vmm_test_run(NULL, 0, "umount '%s'", mnt);
+    rmdir(mnt);
+}
+
+static void test_convert_on_full_disk_keeps_old_run(void **s)
+{
+    char dir[64], mnt[128], run[256], keep[256];
+    int rc;
+    (void)s;
+    snprintf(dir, sizeof dir, "%s", vmm_test_tmpdir());
+    if (mount_small_tmpfs(mnt, sizeof mnt, dir)) skip();
+    snprintf(run, sizeof run, "%s/run.csv", mnt);
+    snprintf(keep, sizeof keep, "%s/keep.csv", dir);
+    /* a valid 8 KB run on the small disk, then fill the disk up */
+    rc = vmm_test_run(out, sizeof out, "head -c 8000 data/wpcc_sim/zigzag_10_10.csv | sed '$d' > '%s' && cp '%s' '%s' && "
+                      "{ dd if=/dev/zero of='%s/fill' bs=1k 2>/dev/null; true; }", run, run, keep, mnt);
+    if (rc != 0) {
+        umount_small_tmpfs(mnt);
+        fail_msg("setup: %s", out);
+    }
+    rc = vmm_test_run(out, sizeof out, "%s convert --from run data/wpcc_sim/zigzag_10_10.csv --out '%s' 2>&1",
+                      vmm_test_prog(), run);
+    {
+        vmm_run r;
+        vmm_err err = VMM_ERR_INIT;
+        int ok_same = same_bytes(run, keep), left = leftover_temporaries(mnt),
+            parsed = vmm_run_read(&r, run, &err) == 0;
+        if (parsed) vmm_run_free(&r);
+        umount_small_tmpfs(mnt);
+        if (rc != 1 || !strstr(out, run) || !strstr(out, "unchanged"))
+            fail_msg("convert onto a full disk: rc %d, expected 1 and a message naming %s; got:\n%s", rc, run, out);
+        assert_true(ok_same);
+        assert_true(parsed);
+        assert_false(left);
+    }
+}
+
+/* identify a short campaign into P (with P.cov beside it); rc and output in out. */
+static int identify_into(const char *p)
+{
+    return vmm_test_run(out, sizeof out, "{ %s identify --ship " SHIP " --model mavmm --passes 1 "
+                        "data/wpcc_sim/zigzag_20_20.csv data/wpcc_sim/pullout_20.csv --out '%s' 2>&1 >/dev/null; }",
+                        vmm_test_prog(), p);
+}
+
+static void test_identify_with_unwritable_cov_keeps_params_and_cov(void **s)
+{
+    char dir[64], mnt[128], p[256], pc[256], keep[256], keepc[256];
+    int rc;
+    struct stat st;
+    (void)s;
+    snprintf(dir, sizeof dir, "%s", vmm_test_tmpdir());
+    /* P.cov is a directory: P stays the old file */
+    snprintf(p, sizeof p, "%s/P", dir);
+    snprintf(pc, sizeof pc, "%s/P.cov", dir);
+    assert_int_equal(vmm_test_run(NULL, 0, "cp " PARAMS " '%s' && mkdir '%s'", p, pc), 0);
+    rc = identify_into(p);
+    if (rc != 1 || !strstr(out, "P.cov") || !strstr(out, "directory"))
+        fail_msg("identify with P.cov a directory: rc %d, expected 1 naming P.cov; got:\n%s", rc, out);
+    assert_true(same_bytes(p, PARAMS));
+    assert_int_equal(stat(pc, &st), 0);
+    assert_true(S_ISDIR(st.st_mode));
+    assert_false(leftover_temporaries(dir));
+    /* a full disk: P and P.cov from an earlier identification both stay */
+    if (mount_small_tmpfs(mnt, sizeof mnt, dir)) skip();
+    snprintf(p, sizeof p, "%s/P", mnt);
+    snprintf(pc, sizeof pc, "%s/P.cov", mnt);
+    snprintf(keep, sizeof keep, "%s/keep", dir);
+    snprintf(keepc, sizeof keepc, "%s/keep.cov", dir);
+    rc = identify_into(p);
+    if (rc == 0)
+        rc = vmm_test_run(out, sizeof out, "cp '%s' '%s' && cp '%s' '%s' && "
+                          "{ dd if=/dev/zero of='%s/fill' bs=1k 2>/dev/null; true; }", p, keep, pc, keepc, mnt);
+    if (rc != 0) {
+        umount_small_tmpfs(mnt);
+        fail_msg("setup: %s", out);
+    }
+    rc = identify_into(p);
+    {
+        int same_p = same_bytes(p, keep), same_c = same_bytes(pc, keepc), left = leftover_temporaries(mnt);
+        umount_small_tmpfs(mnt);
+        if (rc != 1 || !strstr(out, "write error"))
+            fail_msg("identify onto a full disk: rc %d, expected 1 and 'write error'; got:\n%s", rc, out);
+        assert_true(same_p);
+        assert_true(same_c);
+        assert_false(left);
+    }
+}
+
+/* Starts `vmm ARGS --out DIR/out.csv` in the background, waits until it is writing (its temporary
+ * appears in DIR, or out.csv itself changes), kills it with SIGKILL; the old DIR/out.csv must
+ * still parse as before. */
+static void kill_during_write_keeps_old_file(const char *dir, const char *args)
+{
+    char path[256];
+    vmm_run r;
+    vmm_err err = VMM_ERR_INIT;
+    int rc;
+    snprintf(path, sizeof path, "%s/out.csv", dir);
+    assert_int_equal(vmm_test_run(NULL, 0, "cp data/wpcc_sim/zigzag_10_10.csv '%s'", path), 0);
+    rc = vmm_test_run(out, sizeof out,
+                      "%s %s --out '%s' 2>&1 & p=$!; i=0; "
+                      "while [ $i -lt 3000 ] && ! ls -A '%s' | grep -q '^\\.out\\.csv\\.' && "
+                      "cmp -s '%s' data/wpcc_sim/zigzag_10_10.csv; do sleep 0.01; i=$((i+1)); done; "
+                      "if kill -9 $p 2>/dev/null; then wait $p; echo killed $?; else echo finished; fi",
+                      vmm_test_prog(), args, path, dir, path);
+    if (rc != 0 || !strstr(out, "killed 137"))
+        fail_msg("vmm %s: not killed while writing (rc %d):\n%s", args, rc, out);
+    assert_true(same_bytes(path, "data/wpcc_sim/zigzag_10_10.csv"));
+    if (vmm_run_read(&r, path, &err)) fail_msg("the old file after kill -9: %s", err.msg);
+    assert_int_equal(r.n, 6001);
+    vmm_run_free(&r);
+    (void)vmm_test_run(NULL, 0, "rm -f '%s'/.out.csv.*", dir); /* the killed process's temporary */
+}
+
+static void test_kill_9_during_simulate_and_convert_keeps_old_file(void **s)
+{
+    char dir[64], args[512];
+    (void)s;
+    snprintf(dir, sizeof dir, "%s", vmm_test_tmpdir());
+    kill_during_write_keeps_old_file(dir, "simulate --ship " SHIP " --params " PARAMS
+                                     " --manoeuvre zigzag:10/10 --duration 2000");
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s simulate --ship " SHIP " --params " PARAMS
+                                  " --manoeuvre zigzag:10/10 --duration 2000 --out '%s/big.csv'",
+                                  vmm_test_prog(), dir), 0);
+    snprintf(args, sizeof args, "convert --from run '%s/big.csv'", dir);
+    kill_during_write_keeps_old_file(dir, args);
+    (void)vmm_test_run(NULL, 0, "rm -f '%s/big.csv'", dir);
+}
+
+/* `vmm ARGS` where an output is also an input: exit 2, a message, and file unchanged. */
+static void expect_output_is_input(const char *args, const char *file, const char *ref)
+{
+    int rc = vmm_test_run(out, sizeof out, "%s %s 2>&1", vmm_test_prog(), args);
+    if (rc != 2 || !strstr(out, "output is also an input"))
+        fail_msg("'vmm %s': rc %d, expected 2 and 'output is also an input'; got:\n%s", args, rc, out);
+    if (!same_bytes(file, ref)) fail_msg("'vmm %s' changed %s", args, file);
+}
+
+static void test_output_equal_to_input_is_refused(void **s)
+{
+    char d[64], run[128], ship[128], par[128], a[1024];
+    (void)s;
+    snprintf(d, sizeof d, "%s", vmm_test_tmpdir());
+    snprintf(run, sizeof run, "%s/run.csv", d);
+    snprintf(ship, sizeof ship, "%s/s.ship", d);
+    snprintf(par, sizeof par, "%s/p.params", d);
+    assert_int_equal(vmm_test_run(NULL, 0, "cp data/wpcc_sim/zigzag_10_10.csv %s && cp " SHIP " %s && cp " PARAMS
+                                  " %s && %s lcm-replay %s --lcm-url 'file://%s/m.log?mode=w' >/dev/null 2>&1",
+                                  run, ship, par, vmm_test_prog(), run, d), 0);
+    snprintf(a, sizeof a, "convert --from run %s --out %s/./run.csv", run, d);
+    expect_output_is_input(a, run, "data/wpcc_sim/zigzag_10_10.csv");
+    snprintf(a, sizeof a, "filter --ship %s --params %s %s --out %s", ship, par, run, run);
+    expect_output_is_input(a, run, "data/wpcc_sim/zigzag_10_10.csv");
+    snprintf(a, sizeof a, "filter --ship %s --params %s %s --out %s", ship, par, run, par);
+    expect_output_is_input(a, par, PARAMS);
+    snprintf(a, sizeof a, "simulate --ship %s --params %s --manoeuvre replay:%s --out %s", ship, par, run, run);
+    expect_output_is_input(a, run, "data/wpcc_sim/zigzag_10_10.csv");
+    snprintf(a, sizeof a, "simulate --ship %s --params %s --manoeuvre turning:35 --out %s", ship, par, ship);
+    expect_output_is_input(a, ship, SHIP);
+    snprintf(a, sizeof a, "identify --ship %s --model mavmm --passes 1 %s --out %s", ship, run, run);
+    expect_output_is_input(a, run, "data/wpcc_sim/zigzag_10_10.csv");
+    snprintf(a, sizeof a, "identify --ship %s --model mavmm --passes 1 --initial %s %s --out %s", ship, par, run, par);
+    expect_output_is_input(a, par, PARAMS);
+    snprintf(a, sizeof a, "propeller --ship %s --open-water %s %s --out %s", ship, run, run, ship);
+    expect_output_is_input(a, ship, SHIP);
+    snprintf(a, sizeof a, "lcm-dump %s/m.log --out %s/m.log", d, d);
+    {
+        char log[128], keep[128];
+        snprintf(log, sizeof log, "%s/m.log", d);
+        snprintf(keep, sizeof keep, "%s/keep.log", d);
+        assert_int_equal(vmm_test_run(NULL, 0, "cp %s %s", log, keep), 0);
+        expect_output_is_input(a, log, keep);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_stdout_dev_full_is_exit_1),
+        cmocka_unit_test(test_identify_and_lcm_dump_stdout_dev_full_is_exit_1),
+        cmocka_unit_test(test_convert_on_full_disk_keeps_old_run),
+        cmocka_unit_test(test_identify_with_unwritable_cov_keeps_params_and_cov),
+        cmocka_unit_test(test_kill_9_during_simulate_and_convert_keeps_old_file),
+        cmocka_unit_test(test_output_equal_to_input_is_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

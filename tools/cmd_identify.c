@@ -188,6 +188,8 @@ int vmm_cmd_identify(int argc, char **argv)
     {
         vmm_model_cov mc;
         vmm_model_cov_from_result(&mc, res);
+        /* the table is lost (a full disk, a closed pipe): fail before replacing anything */
+        if (vmm_stdout_check(&err)) goto fail;
         /* P and P.cov together, or neither (the .cov names P by its digest) */
         if (vmm_params_cov_write(&res->model, &mc, out, &err)) goto fail;
     }
