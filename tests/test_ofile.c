@@ -278,6 +278,29 @@ static void test_stdout_dev_full_is_an_error(void **state)
     assert_int_equal(WEXITSTATUS(status), 0);
 }
 
+/* The digest of the params/.cov pair: the published FNV-1a 64 test vectors (Fowler, Noll, Vo:
+ * "" cbf29ce484222325, "a" af63dc4c8601ec8c, "foobar" 85944171f73967e8), in one piece, in two
+ * pieces, and of a file. */
+static void test_fnv1a64_published_vectors(void **state)
+{
+    const char *dir = vmm_test_tmpdir();
+    char path[512];
+    uint64_t h;
+    vmm_err err = VMM_ERR_INIT;
+    (void)state;
+    assert_true(vmm_fnv1a64(VMM_FNV1A64_INIT, "", 0) == UINT64_C(0xcbf29ce484222325));
+    assert_true(vmm_fnv1a64(VMM_FNV1A64_INIT, "a", 1) == UINT64_C(0xaf63dc4c8601ec8c));
+    assert_true(vmm_fnv1a64(VMM_FNV1A64_INIT, "foobar", 6) == UINT64_C(0x85944171f73967e8));
+    assert_true(vmm_fnv1a64(vmm_fnv1a64(VMM_FNV1A64_INIT, "foo", 3), "bar", 3) == UINT64_C(0x85944171f73967e8));
+    snprintf(path, sizeof path, "%s/f", dir);
+    assert_int_equal(vmm_test_write(path, "foobar"), 0);
+    assert_int_equal(vmm_file_fnv1a64(&h, path, &err), 0);
+    assert_true(h == UINT64_C(0x85944171f73967e8));
+    snprintf(path, sizeof path, "%s/missing", dir);
+    assert_int_equal(vmm_file_fnv1a64(&h, path, &err), -1);
+    assert_non_null(strstr(err.msg, "missing"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -290,6 +313,7 @@ int main(void)
         cmocka_unit_test(test_pair_commits_both_or_neither),
         cmocka_unit_test(test_output_equal_to_input_is_refused),
         cmocka_unit_test(test_stdout_dev_full_is_an_error),
+        cmocka_unit_test(test_fnv1a64_published_vectors),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
