@@ -130,18 +130,22 @@ int vmm_params_cov_write(const vmm_model *model, const vmm_model_cov *mc, const 
     n = snprintf(cpath, sizeof cpath, "%s.cov", params_path);
     if (n < 0 || (size_t)n >= sizeof cpath) return vmm_err_set(err, "%.200s...: cannot create: path too long", params_path);
     if (vmm_ofile_open(&a, params_path, err)) return -1;
+    errno = 0;
     if (vmm_params_fprint(a.f, model) || fflush(a.f) != 0) {
+        int e = errno ? errno : EIO;
         vmm_ofile_discard(&a);
-        return vmm_err_set(err, "%s: write error (the previous file, if any, is unchanged)", params_path);
+        return vmm_err_set(err, "%s: write error: %s (neither it nor %s is replaced)", params_path, strerror(e),
+                           cpath);
     }
     if (vmm_file_fnv1a64(&h, a.tmp, err)) { /* the bytes the parameter file will have */
         vmm_ofile_discard(&a);
         return -1;
     }
     if (vmm_ofile_open(&b, cpath, err)) {
+        char why[sizeof err->msg];
         vmm_ofile_discard(&a);
-        vmm_err_prefix(err, "%s not replaced either", params_path);
-        return -1;
+        snprintf(why, sizeof why, "%s", err ? err->msg : "");
+        return vmm_err_set(err, "%s (%s is not replaced either)", why, params_path);
     }
     if (cov_fprint(b.f, mc, model, &h)) {
         vmm_ofile_discard(&a);
