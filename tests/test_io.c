@@ -547,6 +547,30 @@ static void test_cov_long_lines_read_with_the_right_line_number(void **state)
     free(mc);
 }
 
+static void test_cov_parse_in_memory_cr_only_lines(void **state)
+{
+    static const char cr[] = "cov Xu Xu 4e-6\rcov Xu Xu 4e-6\r";
+    static const char ok[] = "params_digest 00000000000000ff\r\ncov Xu Xu 4e-6\r\ncov Nr Nr 9e-6";
+    vmm_model_cov *mc = malloc(sizeof *mc);
+    vmm_err err = VMM_ERR_INIT;
+    uint64_t h = 1;
+    size_t line = 7, q;
+    (void)state;
+    assert_non_null(mc);
+    load_cov_model();
+    /* CR-only line ends: two lines, the second a duplicate of the first */
+    assert_int_equal(vmm_model_cov_parse(mc, &cov_model, cr, sizeof cr - 1, "mem", &h, &line, &err), -1);
+    assert_non_null(strstr(err.msg, "mem:2"));
+    assert_non_null(strstr(err.msg, "line 1"));
+    /* CRLF, no final newline; the digest is handed back for the caller to check */
+    if (vmm_model_cov_parse(mc, &cov_model, ok, sizeof ok - 1, "mem", &h, &line, &err)) fail_msg("%s", err.msg);
+    assert_true(h == UINT64_C(0xff));
+    assert_int_equal(line, 1);
+    q = vmm_model_cov_pos(mc, VMM_DOF_N, 1);
+    assert_close(mc->cov[q * mc->n + q], 9e-6, 0, 0);
+    free(mc);
+}
+
 static void test_cov_negative_variance_or_not_psd_is_an_error_naming_the_term(void **state)
 {
     const char *dir = vmm_test_tmpdir();
@@ -654,6 +678,7 @@ int main(void)
         cmocka_unit_test(test_cov_empty_or_directory_is_an_error_not_zero_covariance),
         cmocka_unit_test(test_cov_duplicate_entry_is_an_error_naming_both_lines),
         cmocka_unit_test(test_cov_long_lines_read_with_the_right_line_number),
+        cmocka_unit_test(test_cov_parse_in_memory_cr_only_lines),
         cmocka_unit_test(test_cov_negative_variance_or_not_psd_is_an_error_naming_the_term),
         cmocka_unit_test(test_cov_of_another_params_file_is_refused),
         cmocka_unit_test(test_params_and_cov_pair_with_cov_unwritable_replaces_neither),

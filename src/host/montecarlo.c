@@ -202,27 +202,26 @@ static int check_psd(const vmm_model_cov *mc, const vmm_model *model, const char
                             "smaller than its covariances with the terms before it allow)", path, a);
 }
 
-int vmm_model_cov_read(vmm_model_cov *mc, const vmm_model *model, const char *path, vmm_err *err)
+int vmm_model_cov_parse(vmm_model_cov *mc, const vmm_model *model, const char *in, size_t len, const char *path,
+                        uint64_t *digest_out, size_t *digest_line_out, vmm_err *err)
 {
-    char *text = NULL, *p, *end, ppath[VMM_OFILE_PATH_MAX];
-    size_t len, lineno = 0, nentries = 0, digest_line = 0, *seen = NULL, n;
+    char *text = NULL, *p, *end;
+    size_t lineno = 0, nentries = 0, digest_line = 0, *seen = NULL, n;
     uint64_t digest = 0;
-    struct stat st;
     int rc = -1;
-    if (stat(path, &st) != 0) {
-        if (errno == ENOENT) return 1;
-        return vmm_err_set(err, "%s: cannot open: %s", path, strerror(errno));
-    }
-    if (S_ISDIR(st.st_mode)) return vmm_err_set(err, "%s: is a directory, not a covariance file", path);
     memset(mc, 0, sizeof *mc);
     free_terms(mc, model);
     n = mc->n;
-    if (vmm_read_file(&text, &len, path, err)) return -1;
+    if (digest_out) *digest_out = 0;
+    if (digest_line_out) *digest_line_out = 0;
+    text = malloc(len + 1);
     seen = calloc(n * n + 1, sizeof *seen);
-    if (!seen) {
+    if (!text || !seen) {
         vmm_err_set(err, "%s: out of memory", path);
         goto done;
     }
+    if (len) memcpy(text, in, len);
+    text[len] = '\0';
     for (p = text, end = text + len; p < end; ) {
         char *eol = p, *tok[6], *h, *s, *num_end;
         size_t ntok = 0, ia = (size_t)-1, ib = (size_t)-1, i, ka, kb;
@@ -302,28 +301,46 @@ int vmm_model_cov_read(vmm_model_cov *mc, const vmm_model *model, const char *pa
         goto done;
     }
     if (check_psd(mc, model, path, err)) goto done;
-    if (params_of_cov(ppath, sizeof ppath, path) == 0) {
-        if (digest_line) {
-            uint64_t h;
-            if (vmm_file_fnv1a64(&h, ppath, err)) {
-                vmm_err_prefix(err, "%s:%zu: field 'params_digest': cannot check it", path, digest_line);
-                goto done;
-            }
-            if (h != digest) {
-                vmm_err_set(err, "%s does not belong to %s (written by another identification); re-run vmm "
-                                 "identify or delete it", path, ppath);
-                goto done;
-            }
-        } else {
-            fprintf(stderr, "vmm: warning: %s has no params_digest line (an older file): cannot check that it "
-                            "belongs to %s\n", path, ppath);
-        }
-    }
+    if (digest_out) *digest_out = digest;
+    if (digest_line_out) *digest_line_out = digest_line;
     rc = 0;
 done:
     free(seen);
     free(text);
     return rc;
+}
+
+int vmm_model_cov_read(vmm_model_cov *mc, const vmm_model *model, const char *path, vmm_err *err)
+{
+    char *text = NULL, ppath[VMM_OFILE_PATH_MAX];
+    size_t len, digest_line = 0;
+    uint64_t digest = 0;
+    struct stat st;
+    int rc;
+    if (stat(path, &st) != 0) {
+        if (errno == ENOENT) return 1;
+        return vmm_err_set(err, "%s: cannot open: %s", path, strerror(errno));
+    }
+    if (S_ISDIR(st.st_mode)) return vmm_err_set(err, "%s: is a directory, not a covariance file", path);
+    if (vmm_read_file(&text, &len, path, err)) return -1;
+    rc = vmm_model_cov_parse(mc, model, text, len, path, &digest, &digest_line, err);
+    free(text);
+    if (rc) return -1;
+    if (params_of_cov(ppath, sizeof ppath, path) != 0) return 0; /* not named P.cov: nothing to check against */
+    if (digest_line) {
+        uint64_t h;
+        if (vmm_file_fnv1a64(&h, ppath, err)) {
+            vmm_err_prefix(err, "%s:%zu: field 'params_digest': cannot check it", path, digest_line);
+            return -1;
+        }
+        if (h != digest)
+            return vmm_err_set(err, "%s does not belong to %s (written by another identification); re-run vmm "
+                                    "identify or delete it", path, ppath);
+    } else {
+        fprintf(stderr, "vmm: warning: %s has no params_digest line (an older file): cannot check that it "
+                        "belongs to %s\n", path, ppath);
+    }
+    return 0;
 }
 
 /* Cholesky of a symmetric PSD matrix with a relative diagonal jitter when needed. */

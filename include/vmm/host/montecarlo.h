@@ -50,6 +50,12 @@ int vmm_params_cov_write(const vmm_model *model, const vmm_model_cov *mc, const 
  * digest that does not match the parameter file (path less ".cov"). A file without a digest
  * line (written before digests) is read with a warning on stderr. */
 int vmm_model_cov_read(vmm_model_cov *mc, const vmm_model *model, const char *path, vmm_err *err);
+/* The same from text[len] in memory (any bytes; path names it in errors; text is not changed):
+ * 0, or -1 with err as above, except the digest check against the parameter file, which is the
+ * caller's: the digest goes to *digest and its line to *digest_line (0: no digest line); both
+ * may be NULL. */
+int vmm_model_cov_parse(vmm_model_cov *mc, const vmm_model *model, const char *text, size_t len, const char *path,
+                        uint64_t *digest, size_t *digest_line, vmm_err *err);
 /* Diagonal covariance from the model's standard errors (free terms: se != 0 or not fixed/tied). */
 void vmm_model_cov_from_se(vmm_model_cov *mc, const vmm_model *model);
 
