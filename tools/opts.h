@@ -61,9 +61,6 @@ int opts_usage(const char *cmd, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)))
 #endif
     ;
-/* "-" as an output file name: standard output. Returns the path to open for writing ("-" gives
- * "/dev/stdout", after flushing stdout); other paths unchanged. */
-const char *opts_out_path(const char *path);
 /* "-" as an input file name: standard input ("/dev/stdin"); other paths unchanged. */
 const char *opts_in_path(const char *path);
 /* 1 when path is "-". */
