@@ -9,7 +9,7 @@
 set -eu
 VMM=${VMM:-build/vmm}
 K=${1:-build/kvlcc2}
-CAPTIVE_DIR=${2:-../shared/data/kvlcc2_captive}
+CAPTIVE_DIR=${2:-data/kvlcc2/captive}
 CAP=$CAPTIVE_DIR/captive.csv
 OW=$CAPTIVE_DIR/open_water_characteristics_captive.csv
 SHIP=$K/kvlcc2.ship

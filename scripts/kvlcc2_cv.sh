@@ -9,7 +9,7 @@
 set -eu
 VMM=${VMM:-build/vmm}
 K=${KVLCC2_OUT:-build/kvlcc2}
-CAPTIVE_DIR=${KVLCC2_CAPTIVE:-../shared/data/kvlcc2_captive}   # the one place naming the captive data
+CAPTIVE_DIR=${KVLCC2_CAPTIVE:-data/kvlcc2/captive}   # the one place naming the captive data
 CAP=$CAPTIVE_DIR/captive.csv
 OW=$CAPTIVE_DIR/open_water_characteristics_captive.csv
 SHIP=$K/kvlcc2.ship

@@ -43,7 +43,7 @@ static void csr6_from(csr6 *S, const vmm_real *A)
 
 vmm_status vmm_ekf_wrap_angle(vmm_real *out, vmm_real a)
 {
-    const vmm_real two_pi = VMM_R(2.0) * VMM_PI;
+    const vmm_real two_pi = VMM_R(2.0) * VMM_PI; /* exactly twice VMM_PI */
     vmm_real w;
     if (!out) return VMM_EINVAL;
     if (!VMM_ISFINITE(a)) return VMM_ENONFINITE;
@@ -51,10 +51,14 @@ vmm_status vmm_ekf_wrap_angle(vmm_real *out, vmm_real a)
         *out = a;
         return VMM_OK;
     }
-    /* ceil((a - pi) / 2pi) = -floor((pi - a) / 2pi) */
-    w = a + two_pi * VMM_FLOOR((VMM_PI - a) / two_pi);
-    if (w <= -VMM_PI) w += two_pi;
-    if (w > VMM_PI) w -= two_pi;
+    /* fmod is exact for every finite a: w = a - k 2pi with |w| < 2pi and the sign of a. The
+     * shift into (-pi, pi] is exact too (Sterbenz: pi <= |w| < 2pi), so the result is the exact
+     * remainder of a modulo two_pi for any magnitude, up to the largest finite value. */
+    w = VMM_FMOD(a, two_pi);
+    if (w > VMM_PI)
+        w -= two_pi;
+    else if (w <= -VMM_PI)
+        w += two_pi;
     *out = w;
     return VMM_OK;
 }
@@ -79,12 +83,12 @@ vmm_status vmm_ekf_method_covariances(vmm_real *Q, vmm_real *R, vmm_real *P0, vm
     R[0] = R[4] = s_pos * s_pos;
     R[8] = s_psi * s_psi;
     if (P0) {
-        for (i = 0; i < 36; i++) P0[i] = VMM_R(0.0);
-        P0[0] = P0[7] = R[0];
-        P0[14] = R[8];
-        P0[21] = Q[0];
-        P0[28] = Q[4];
-        P0[35] = Q[8];
+        for (i = 0; i < NX * NX; i++) P0[i] = VMM_R(0.0);
+        P0[VMM_IJ(VMM_X0, VMM_X0)] = P0[VMM_IJ(VMM_Y0, VMM_Y0)] = R[0];
+        P0[VMM_IJ(VMM_PSI, VMM_PSI)] = R[8];
+        P0[VMM_IJ(VMM_U, VMM_U)] = Q[0];
+        P0[VMM_IJ(VMM_V, VMM_V)] = Q[4];
+        P0[VMM_IJ(VMM_R, VMM_R)] = Q[8];
     }
     return VMM_OK;
 }
@@ -262,7 +266,7 @@ typedef struct upd_diag {
 } upd_diag;
 
 /* Positive-definiteness test of a symmetric 6 x 6 matrix: LDL^T pivots all > 0 (no square
- * roots; W[36] scratch). */
+ * roots; W[NX * NX] scratch). */
 static int pd6(vmm_real *W, const vmm_real *A)
 {
     size_t i, j, k;

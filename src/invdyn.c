@@ -1,20 +1,6 @@
 /* src/invdyn.c -- inverse dynamics and the per-dof regressions (vmm/invdyn.h). */
 #include "vmm/invdyn.h"
 
-static int term_uses_thrust(const vmm_term *t, size_t n)
-{
-    size_t k;
-    for (k = 0; k < n; k++)
-        if (t[k].e.thrust) return 1;
-    return 0;
-}
-
-int vmm_model_uses_thrust(const vmm_model *model)
-{
-    if (!model || !model->tX || !model->tYN) return 0;
-    return term_uses_thrust(model->tX, model->nX) || term_uses_thrust(model->tYN, model->nYN);
-}
-
 vmm_status vmm_invdyn(vmm_real *forces, vmm_real *prime, const vmm_system *sys,
                       const vmm_real *x, const vmm_real *a, const vmm_controls *c)
 {
@@ -22,7 +8,7 @@ vmm_status vmm_invdyn(vmm_real *forces, vmm_real *prime, const vmm_system *sys,
     size_t i;
     vmm_status st;
     if (!forces || !sys || !x || !a || !c) return VMM_EINVAL;
-    for (i = 3; i < 6; i++)
+    for (i = VMM_U; i < VMM_NX; i++)
         if (!VMM_ISFINITE(x[i])) return VMM_ENONFINITE;
     for (i = 0; i < 3; i++)
         if (!VMM_ISFINITE(a[i])) return VMM_ENONFINITE;
@@ -70,44 +56,7 @@ vmm_status vmm_invdyn(vmm_real *forces, vmm_real *prime, const vmm_system *sys,
     return VMM_OK;
 }
 
-vmm_status vmm_model_monomials(vmm_real *vals, const vmm_model *model, vmm_dof dof, const vmm_real *prime)
-{
-    const vmm_term *t;
-    size_t n, k;
-    if (!vals || !model || !prime) return VMM_EINVAL;
-    t = vmm_model_terms(model, dof);
-    n = vmm_model_nterms(model, dof);
-    if (!t || n > VMM_MAX_TERMS) return VMM_EINVAL;
-    for (k = 0; k < n; k++) {
-        vals[k] = vmm_monomial_eval(&t[k].e, prime[VMM_PU], prime[VMM_PV], prime[VMM_PR],
-                                    prime[VMM_PDELTA], prime[VMM_PT], NULL);
-        if (!VMM_ISFINITE(vals[k])) return VMM_ENONFINITE;
-    }
-    return VMM_OK;
-}
-
-vmm_status vmm_model_features(vmm_real *feat, size_t *nfeat, size_t *idx, const vmm_model *model,
-                              vmm_dof dof, const vmm_real *prime)
-{
-    vmm_real vals[VMM_MAX_TERMS];
-    const unsigned char *fl;
-    size_t n, k, j = 0;
-    vmm_status st;
-    if (!feat || !nfeat || !model) return VMM_EINVAL;
-    st = vmm_model_monomials(vals, model, dof, prime);
-    if (st != VMM_OK) return st;
-    n = vmm_model_nterms(model, dof);
-    fl = vmm_model_flags_c(model, dof);
-    for (k = 0; k < n; k++)
-        if (fl[k] == VMM_TERM_FREE) {
-            if (idx) idx[j] = k;
-            feat[j++] = vals[k];
-        }
-    *nfeat = j;
-    return VMM_OK;
-}
-
-vmm_status vmm_ident_init(vmm_ident *id, const vmm_system *sys)
+vmm_status vmm_invdyn_reg_init(vmm_invdyn_reg *id, const vmm_system *sys)
 {
     const vmm_model *m;
     size_t k;
@@ -137,7 +86,7 @@ vmm_status vmm_ident_init(vmm_ident *id, const vmm_system *sys)
 
 /* Label columns and features of the three dofs at one sample. */
 static vmm_status sample_rows(vmm_real feat[3][VMM_MAX_TERMS], vmm_real lab[3][VMM_LSQ_MAX_LABELS],
-                              const vmm_ident *id, const vmm_real *x, const vmm_real *a,
+                              const vmm_invdyn_reg *id, const vmm_real *x, const vmm_real *a,
                               const vmm_controls *c)
 {
     const vmm_model *m = &id->sys.model;
@@ -163,7 +112,7 @@ static vmm_status sample_rows(vmm_real feat[3][VMM_MAX_TERMS], vmm_real lab[3][V
     return VMM_OK;
 }
 
-vmm_status vmm_ident_add(vmm_ident *id, const vmm_real *x, const vmm_real *a, const vmm_controls *c)
+vmm_status vmm_invdyn_reg_add(vmm_invdyn_reg *id, const vmm_real *x, const vmm_real *a, const vmm_controls *c)
 {
     vmm_real feat[3][VMM_MAX_TERMS], lab[3][VMM_LSQ_MAX_LABELS];
     size_t i, j;
@@ -189,7 +138,7 @@ vmm_status vmm_ident_add(vmm_ident *id, const vmm_real *x, const vmm_real *a, co
     return VMM_OK;
 }
 
-vmm_status vmm_ident_merge(vmm_ident *id, const vmm_ident *other)
+vmm_status vmm_invdyn_reg_merge(vmm_invdyn_reg *id, const vmm_invdyn_reg *other)
 {
     int d;
     vmm_status st;
@@ -205,8 +154,8 @@ vmm_status vmm_ident_merge(vmm_ident *id, const vmm_ident *other)
     return VMM_OK;
 }
 
-vmm_status vmm_ident_solve(vmm_model *model, vmm_lsq_result *res, vmm_dof *bad_dof,
-                           const vmm_ident *id, vmm_real rank_tol)
+vmm_status vmm_invdyn_reg_solve(vmm_model *model, vmm_lsq_result *res, vmm_dof *bad_dof,
+                                const vmm_invdyn_reg *id, vmm_real rank_tol)
 {
     static const int order[3] = {VMM_DOF_N, VMM_DOF_Y, VMM_DOF_X};
     vmm_real w[VMM_LSQ_MAX_LABELS], xr;
@@ -246,9 +195,9 @@ vmm_status vmm_ident_solve(vmm_model *model, vmm_lsq_result *res, vmm_dof *bad_d
     return vmm_model_apply_ties(model);
 }
 
-vmm_status vmm_ident_residual(vmm_real *resid, vmm_real *label, const vmm_system *sys,
-                              const vmm_model *model, const vmm_real *x, const vmm_real *a,
-                              const vmm_controls *c)
+vmm_status vmm_invdyn_residual(vmm_real *resid, vmm_real *label, const vmm_system *sys,
+                               const vmm_model *model, const vmm_real *x, const vmm_real *a,
+                               const vmm_controls *c)
 {
     vmm_real F[3], P[3], prime[VMM_NPRIME], vals[VMM_MAX_TERMS];
     int d;

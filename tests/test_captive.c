@@ -19,7 +19,7 @@
 #include "vmm/host/identify.h"
 
 /* the one place that says where the SIMMAN captive data are */
-#define CAPTIVE_DIR "../shared/data/kvlcc2_captive"
+#define CAPTIVE_DIR "data/kvlcc2/captive"
 
 static const char table[] =
     "Run No.,beta(deg),delta(deg),r,Speed(m/s),rps,X',Y',N',RX',RY',TX',test type\n"
@@ -59,7 +59,7 @@ static void test_parse_table(void **state)
 static void expect_error(const char *text, const char *msg)
 {
     vmm_captive *c = malloc(sizeof *c);
-    vmm_err err = {{0}};
+    vmm_err err = VMM_ERR_INIT;
     assert_non_null(c);
     assert_int_equal(vmm_captive_parse(c, text, strlen(text), "bad.csv", &err), -1);
     if (strcmp(err.msg, msg)) {
@@ -205,7 +205,7 @@ static void test_hybrid_rows_recover_truth(void **state)
     vmm_model m = wpcc_truth(&s), tmpl, est[2];
     vmm_captive *c = malloc(sizeof *c);
     vmm_system *sys = malloc(sizeof *sys);
-    vmm_ident *id = malloc(sizeof *id);
+    vmm_invdyn_reg *id = malloc(sizeof *id);
     vmm_lsq_result res[3];
     vmm_err err;
     static const char *const rterms[] = {"Xrr", "Xvr", "Yr", "Yur", "Nr", "Nur", NULL};
@@ -227,10 +227,10 @@ static void test_hybrid_rows_recover_truth(void **state)
         double w[3] = {1, 1, 1};
         if (pass) w[0] = w[1] = w[2] = 7.5;
         assert_int_equal(vmm_system_init(sys, &s, &tmpl, VMM_THRUST_GIVEN), VMM_OK);
-        assert_int_equal(vmm_ident_init(id, sys), VMM_OK);
+        assert_int_equal(vmm_invdyn_reg_init(id, sys), VMM_OK);
         for (i = 0; i < c->n; i++)
             assert_int_equal(vmm_captive_ident_add(id, c, i, w, VMM_CAPTIVE_THRUST_MEASURED, &err), 0);
-        assert_int_equal(vmm_ident_solve(&est[pass], res, NULL, id, 0), VMM_OK);
+        assert_int_equal(vmm_invdyn_reg_solve(&est[pass], res, NULL, id, 0), VMM_OK);
     }
     for (d = 0; d < 3; d++) {
         const vmm_real *a = vmm_model_coef_c(&est[0], (vmm_dof)d), *b = vmm_model_coef_c(&m, (vmm_dof)d),

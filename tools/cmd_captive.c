@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "cmds.h"
+#include "opts.h"
 #include "vmm/host/captive.h"
 #include "vmm/host/io.h"
 
@@ -20,44 +21,41 @@ const char vmm_help_captive[] =
     "                         kt2 (the wake model of the ship is kept)\n"
     "      --thrust SRC       auto (default): the ship's propeller model at the test's rps when\n"
     "                         the ship has one, else the measured TX'; model; measured (TX')\n"
-    "      --no-table         only the three rms_error lines";
-
-static int usage_err(const char *msg, const char *arg)
-{
-    fprintf(stderr, "vmm captive: %s%s%s\n(see vmm help captive)\n", msg, arg ? " " : "", arg ? arg : "");
-    return 2;
-}
+    "      --no-table         only the three rms_error lines\n"
+    "    Options take their value as '--name VALUE' or '--name=VALUE'; -h, --help: this text";
 
 int vmm_cmd_captive(int argc, char **argv)
 {
     const char *ship_path = NULL, *params = NULL, *table = NULL, *ow_path = NULL;
-    int i, show = 1, rc = 1;
-    vmm_captive_thrust src = VMM_CAPTIVE_THRUST_AUTO;
+    int no_table = 0, thrust = 0, rc = 1;
+    vmm_captive_thrust src;
     vmm_ship ship;
     vmm_model model;
     vmm_captive *c = NULL;
     double *pred = NULL, rel[3];
-    vmm_err err = {{0}};
-    for (i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        int has = i + 1 < argc;
-        if (!strcmp(a, "--ship") && has) ship_path = argv[++i];
-        else if (!strcmp(a, "--params") && has) params = argv[++i];
-        else if (!strcmp(a, "--open-water") && has) ow_path = argv[++i];
-        else if (!strcmp(a, "--no-table")) show = 0;
-        else if (!strcmp(a, "--thrust") && has) {
-            const char *v = argv[++i];
-            if (!strcmp(v, "auto")) src = VMM_CAPTIVE_THRUST_AUTO;
-            else if (!strcmp(v, "model")) src = VMM_CAPTIVE_THRUST_MODEL;
-            else if (!strcmp(v, "measured")) src = VMM_CAPTIVE_THRUST_MEASURED;
-            else return usage_err("--thrust: expected auto, model or measured, got", v);
-        } else if (a[0] == '-' && a[1] == '-') return usage_err("unknown option or missing value:", a);
-        else if (!table) table = a;
-        else return usage_err("one captive table only; extra argument", a);
+    vmm_err err = VMM_ERR_INIT;
+    {
+        const char *posv[1];
+        opt_list pos;
+        const opt_spec spec[] = {
+            {"--ship", OPT_STR, &ship_path, NULL, 0, 0, NULL},
+            {"--params", OPT_STR, &params, NULL, 0, 0, NULL},
+            {"--open-water", OPT_STR, &ow_path, NULL, 0, 0, NULL},
+            {"--thrust", OPT_CHOICE, &thrust, NULL, 0, 0, "auto|model|measured"},
+            {"--no-table", OPT_FLAG, &no_table, NULL, 0, 0, NULL},
+            OPT_END};
+        const opt_spec *const tables[] = {spec, NULL};
+        pos.v = posv;
+        pos.n = 0;
+        rc = opts_parse("captive", vmm_help_captive, tables, argc, argv, 1, &pos, 1);
+        if (rc) return rc == OPTS_HELP ? 0 : 2;
+        rc = 1;
+        if (pos.n) table = posv[0];
     }
-    if (!ship_path) return usage_err("--ship is required", NULL);
-    if (!params) return usage_err("--params is required", NULL);
-    if (!table) return usage_err("no captive table given", NULL);
+    src = thrust == 1 ? VMM_CAPTIVE_THRUST_MODEL : thrust == 2 ? VMM_CAPTIVE_THRUST_MEASURED : VMM_CAPTIVE_THRUST_AUTO;
+    if (!ship_path) return opts_usage("captive", "--ship is required");
+    if (!params) return opts_usage("captive", "--params is required");
+    if (!table) return opts_usage("captive", "no captive table given");
     c = malloc(sizeof *c);
     if (!c) {
         fprintf(stderr, "vmm captive: out of memory\n");
@@ -72,7 +70,7 @@ int vmm_cmd_captive(int argc, char **argv)
         goto done;
     }
     if (vmm_captive_predict(pred, rel, c, &ship, &model, src, &err)) goto done;
-    vmm_captive_fprint(stdout, c, pred, rel, show);
+    vmm_captive_fprint(stdout, c, pred, rel, !no_table);
     rc = 0;
 done:
     if (rc) fprintf(stderr, "vmm captive: %s\n", err.msg);

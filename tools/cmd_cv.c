@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "cmds.h"
+#include "opts.h"
 #include "vmm/config.h"
 #include "vmm/host/captive.h"
 #include "vmm/host/identify.h"
@@ -35,13 +36,8 @@ const char vmm_help_cv[] =
     "      identify options: --model --terms --passes --filter-model --covariances --first\n"
     "      --later --thrust-from-rev --xudot --drop-collinear --output-error --oem-iterations\n"
     "      --captive --captive-weight --captive-open-water --trim T --acc-span T (vmm help identify)\n"
-    "      --out P    also identify on all runs and write the parameter file P";
-
-static int usage_err(const char *msg, const char *arg)
-{
-    fprintf(stderr, "vmm cv: %s%s%s\n(see vmm help cv)\n", msg, arg ? " " : "", arg ? arg : "");
-    return 2;
-}
+    "      --out P    also identify on all runs and write the parameter file P\n"
+    "    Options take their value as '--name VALUE' or '--name=VALUE'; -h, --help: this text";
 
 /* the manoeuvre of a measured run */
 typedef struct cv_man {
@@ -179,12 +175,12 @@ int vmm_cmd_cv(int argc, char **argv)
 {
     const char *ship_path = NULL, *out = NULL, *initial = NULL, *first = NULL, *later = NULL;
     const char *preset = "wide", *captive = NULL, *cap_ow = NULL;
-    int i, rc = 1;
+    int rc = 1;
     size_t nruns = 0, r, k;
     vmm_identify_opts o;
     vmm_ship ship;
     vmm_model init;
-    vmm_err err = {{0}};
+    vmm_err err = VMM_ERR_INIT;
     vmm_run *runs = NULL;
     const vmm_run **rp = NULL;
     const char **names = NULL, **tn = NULL;
@@ -195,57 +191,59 @@ int vmm_cmd_cv(int argc, char **argv)
     size_t nos = 0, nosr = 0, nturn = 0, nrm = 0;
 
     vmm_identify_opts_default(&o);
-    names = calloc((size_t)argc, sizeof *names);
-    if (!names) return 1;
-#define USAGE(msg, arg)                  \
-    do {                                 \
-        free(names);                     \
-        return usage_err((msg), (arg));  \
-    } while (0)
-    for (i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        int has = i + 1 < argc;
-        if (!strcmp(a, "--ship") && has) ship_path = argv[++i];
-        else if (!strcmp(a, "--out") && has) out = argv[++i];
-        else if (!strcmp(a, "--initial") && has) initial = argv[++i];
-        else if (!strcmp(a, "--first") && has) first = argv[++i];
-        else if (!strcmp(a, "--later") && has) later = argv[++i];
-        else if (!strcmp(a, "--covariances") && has) preset = argv[++i];
-        else if (!strcmp(a, "--captive") && has) captive = argv[++i];
-        else if (!strcmp(a, "--captive-open-water") && has) cap_ow = argv[++i];
-        else if (!strcmp(a, "--terms") && has) o.free_terms = argv[++i];
-        else if (!strcmp(a, "--model") && has) {
-            if (vmm_model_kind_parse(&o.kind, argv[++i]) != VMM_OK) USAGE("--model: expected lvmm, avmm or mavmm, got", argv[i]);
-        } else if (!strcmp(a, "--filter-model") && has) {
-            if (vmm_model_kind_parse(&o.filter_kind, argv[++i]) != VMM_OK)
-                USAGE("--filter-model: expected lvmm, avmm or mavmm, got", argv[i]);
-        } else if ((!strcmp(a, "--passes") || !strcmp(a, "--oem-iterations")) && has) {
-            char *end;
-            long p = strtol(argv[++i], &end, 10);
-            if (*end || p < 1 || p > (a[2] == 'p' ? 20 : 1000)) USAGE("expected a whole number in range, got", argv[i]);
-            if (a[2] == 'p') o.passes = (int)p;
-            else o.oem_max_iter = (int)p;
-        } else if ((!strcmp(a, "--captive-weight") || !strcmp(a, "--trim") || !strcmp(a, "--acc-span")) && has) {
-            char *end;
-            double w = strtod(argv[++i], &end);
-            if (*end || !(w >= 0) || w > 1e12) USAGE("expected a number >= 0, got", argv[i]);
-            if (a[2] == 'c') o.captive_weight = w;
-            else if (a[2] == 't') o.trim = w;
-            else o.acc_span = w;
-        } else if (!strcmp(a, "--xudot") && has) {
-            const char *v = argv[++i];
-            if (!strcmp(v, "physical")) o.xudot_sign = VMM_XUDOT_PHYSICAL;
-            else if (!strcmp(v, "published")) o.xudot_sign = VMM_XUDOT_PUBLISHED;
-            else USAGE("--xudot: expected physical or published, got", v);
-        } else if (!strcmp(a, "--thrust-from-rev")) o.thrust_source = VMM_THRUST_FROM_REV;
-        else if (!strcmp(a, "--drop-collinear")) o.drop_collinear = 1;
-        else if (!strcmp(a, "--output-error")) o.output_error = 1;
-        else if (a[0] == '-' && a[1] == '-') USAGE("unknown option or missing value:", a);
-        else names[nruns++] = a;
+    {
+        const char *model = NULL, *filter_model = NULL;
+        static const char *const presets[] = {"wide", "refine", "wpcc", "kvlcc2"};
+        int xudot = -1, thrust_from_rev = 0, drop = 0, oe = 0, preset_k = 0;
+        opt_list pos;
+        const opt_spec spec[] = {
+            {"--ship", OPT_STR, &ship_path, NULL, 0, 0, NULL},
+            {"--out", OPT_STR, &out, NULL, 0, 0, NULL},
+            {"--initial", OPT_STR, &initial, NULL, 0, 0, NULL},
+            {"--first", OPT_STR, &first, NULL, 0, 0, NULL},
+            {"--later", OPT_STR, &later, NULL, 0, 0, NULL},
+            {"--covariances", OPT_CHOICE, &preset_k, NULL, 0, 0, "wide|refine|wpcc|kvlcc2"},
+            {"--model", OPT_STR, &model, NULL, 0, 0, NULL},
+            {"--filter-model", OPT_STR, &filter_model, NULL, 0, 0, NULL},
+            {"--passes", OPT_INT, &o.passes, NULL, 1, 20, NULL},
+            {"--xudot", OPT_CHOICE, &xudot, NULL, 0, 0, "physical|published"},
+            {"--thrust-from-rev", OPT_FLAG, &thrust_from_rev, NULL, 0, 0, NULL},
+            {"--drop-collinear", OPT_FLAG, &drop, NULL, 0, 0, NULL},
+            {"--output-error", OPT_FLAG, &oe, NULL, 0, 0, NULL},
+            {"--oem-iterations", OPT_INT, &o.oem_max_iter, NULL, 1, 1000, NULL},
+            {"--trim", OPT_REAL, &o.trim, NULL, 0, 1e6, NULL},
+            {"--acc-span", OPT_REAL, &o.acc_span, NULL, 0, 1e6, NULL},
+            {"--captive", OPT_STR, &captive, NULL, 0, 0, NULL},
+            {"--captive-open-water", OPT_STR, &cap_ow, NULL, 0, 0, NULL},
+            {"--captive-weight", OPT_REAL, &o.captive_weight, NULL, 1e-12, 1e12, NULL},
+            {"--terms", OPT_STR, &o.free_terms, NULL, 0, 0, NULL},
+            OPT_END};
+        const opt_spec *const tables[] = {spec, NULL};
+        if (opts_list_alloc(&pos, "cv", argc)) return 1;
+        names = pos.v;
+        rc = opts_parse("cv", vmm_help_cv, tables, argc, argv, 1, &pos, 0);
+        nruns = (size_t)pos.n;
+        if (rc) {
+            free(names);
+            return rc == OPTS_HELP ? 0 : 2;
+        }
+        rc = 1;
+        if (model && vmm_model_kind_parse(&o.kind, model) != VMM_OK) {
+            free(names);
+            return opts_usage("cv", "option --model '%s': expected lvmm, avmm or mavmm", model);
+        }
+        if (filter_model && vmm_model_kind_parse(&o.filter_kind, filter_model) != VMM_OK) {
+            free(names);
+            return opts_usage("cv", "option --filter-model '%s': expected lvmm, avmm or mavmm", filter_model);
+        }
+        preset = presets[preset_k];
+        if (xudot >= 0) o.xudot_sign = xudot == 0 ? VMM_XUDOT_PHYSICAL : VMM_XUDOT_PUBLISHED;
+        if (thrust_from_rev) o.thrust_source = VMM_THRUST_FROM_REV;
+        if (drop) o.drop_collinear = 1;
+        if (oe) o.output_error = 1;
     }
-    if (!ship_path) USAGE("--ship is required", NULL);
-    if (nruns < 2) USAGE("at least two run files are needed", NULL);
-#undef USAGE
+    if (!ship_path) { free(names); return opts_usage("cv", "--ship is required"); }
+    if (nruns < 2) { free(names); return opts_usage("cv", "at least two run files are needed"); }
 
     if (vmm_ship_read(&ship, ship_path, &err)) goto fail;
     if (vmm_identify_opts_ship_preset(&o, preset, &err)) goto fail;

@@ -5,8 +5,12 @@
 #include <unistd.h>
 
 #include "cmds.h"
+#include "opts.h"
+#include "vmm/host/collinearity.h"
 #include "vmm/host/identify.h"
+#include "vmm/host/montecarlo.h"
 #include "vmm/host/io.h"
+#include "vmm/host/ofile.h"
 #include "vmm/host/run.h"
 #include "vmm/host/captive.h"
 
@@ -43,6 +47,8 @@ const char vmm_help_identify[] =
     "      --design-out PREFIX     write the final design matrices to PREFIX_{X,Y,N}.csv\n"
     "      --report                multicollinearity report (correlations, VIF, condition\n"
     "                              number, CHOLMOD cross-check) on stdout\n"
+    "      --trim T                leave out the samples within T s of a run's ends (default 1)\n"
+    "      --acc-span T            accelerations: central differences over +-T/2 s (default 0.1)\n"
     "      --captive CSV           hybrid identification: every static captive test of CSV\n"
     "                              (vmm captive) is one more row of the target model's normal\n"
     "                              equations, label = measured force minus the fixed terms\n"
@@ -50,115 +56,108 @@ const char vmm_help_identify[] =
     "                              (default: per dof sigma2_free / sigma2_captive, the residual\n"
     "                              variances of the two sources in the previous pass)\n"
     "      --captive-open-water CSV  the captive tests' own open-water curve (J, Kt)\n"
-    "      --trim T                leave out the samples within T s of a run's ends (default 1)\n"
-    "      --acc-span T            accelerations: central differences over +-T/2 s (default 0.1)\n"
     "      --terms \"T1 T2 ...\"     only these terms of --model are free, the others fixed at 0\n"
     "                              (e.g. --model avmm --terms \"<the MAVMM's> Yvvv Nvvv\")\n"
-    "      progress goes to standard error when it is a terminal";
-
-static int usage_err(const char *msg, const char *arg)
-{
-    fprintf(stderr, "vmm identify: %s%s%s\n(see vmm help identify)\n", msg, arg ? " " : "", arg ? arg : "");
-    return 2;
-}
+    "      progress goes to standard error when it is a terminal\n"
+    "    Options take their value as '--name VALUE' or '--name=VALUE'; -h, --help: this text";
 
 int vmm_cmd_identify(int argc, char **argv)
 {
     const char *ship_path = NULL, *out = NULL, *initial = NULL, *first = NULL, *later = NULL;
     const char *preset = "wide", *design = NULL, *captive = NULL, *cap_ow = NULL;
     vmm_captive *cap = NULL;
-    int report = 0, i, rc = 1;
+    int report = 0, rc = 1;
     size_t nruns = 0, r;
     vmm_identify_opts o;
     vmm_ship ship;
     vmm_model init;
-    vmm_err err = {{0}};
+    vmm_err err = VMM_ERR_INIT;
     vmm_run *runs = NULL;
     const vmm_run **rp = NULL;
     const char **names = NULL;
     vmm_identify_result *res = NULL;
 
     vmm_identify_opts_default(&o);
-    names = calloc((size_t)argc, sizeof *names);
-    if (!names) return 1;
-    for (i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        int has = i + 1 < argc;
-        if (!strcmp(a, "--ship") && has) ship_path = argv[++i];
-        else if (!strcmp(a, "--out") && has) out = argv[++i];
-        else if (!strcmp(a, "--initial") && has) initial = argv[++i];
-        else if (!strcmp(a, "--first") && has) first = argv[++i];
-        else if (!strcmp(a, "--later") && has) later = argv[++i];
-        else if (!strcmp(a, "--covariances") && has) preset = argv[++i];
-        else if (!strcmp(a, "--design-out") && has) design = argv[++i];
-        else if (!strcmp(a, "--captive") && has) captive = argv[++i];
-        else if (!strcmp(a, "--captive-open-water") && has) cap_ow = argv[++i];
-        else if (!strcmp(a, "--terms") && has) o.free_terms = argv[++i];
-        else if ((!strcmp(a, "--trim") || !strcmp(a, "--acc-span")) && has) {
-            char *end;
-            double v = strtod(argv[++i], &end);
-            if (*end || !(v >= 0) || v > 1e6) {
-                free(names);
-                return usage_err("expected a number of seconds >= 0, got", argv[i]);
-            }
-            if (a[2] == 't') o.trim = v;
-            else o.acc_span = v;
-        } else if (!strcmp(a, "--captive-weight") && has) {
-            char *end;
-            double w = strtod(argv[++i], &end);
-            if (*end || !(w > 0) || w > 1e12) {
-                free(names);
-                return usage_err("--captive-weight: expected a positive number, got", argv[i]);
-            }
-            o.captive_weight = w;
-        }
-        else if (!strcmp(a, "--model") && has) {
-            if (vmm_model_kind_parse(&o.kind, argv[++i]) != VMM_OK) {
-                free(names);
-                return usage_err("--model: expected lvmm, avmm or mavmm, got", argv[i]);
-            }
-        } else if (!strcmp(a, "--filter-model") && has) {
-            if (vmm_model_kind_parse(&o.filter_kind, argv[++i]) != VMM_OK) {
-                free(names);
-                return usage_err("--filter-model: expected lvmm, avmm or mavmm, got", argv[i]);
-            }
-        } else if (!strcmp(a, "--passes") && has) {
-            char *end;
-            long p = strtol(argv[++i], &end, 10);
-            if (*end || p < 1 || p > 20) {
-                free(names);
-                return usage_err("--passes: expected a whole number 1..20, got", argv[i]);
-            }
-            o.passes = (int)p;
-        } else if (!strcmp(a, "--xudot") && has) {
-            const char *v = argv[++i];
-            if (!strcmp(v, "physical")) o.xudot_sign = VMM_XUDOT_PHYSICAL;
-            else if (!strcmp(v, "published")) o.xudot_sign = VMM_XUDOT_PUBLISHED;
-            else {
-                free(names);
-                return usage_err("--xudot: expected physical or published, got", v);
-            }
-        } else if (!strcmp(a, "--thrust-from-rev")) o.thrust_source = VMM_THRUST_FROM_REV;
-        else if (!strcmp(a, "--report")) report = 1;
-        else if (!strcmp(a, "--drop-collinear")) o.drop_collinear = 1;
-        else if (!strcmp(a, "--output-error")) o.output_error = 1;
-        else if (!strcmp(a, "--oem-iterations") && has) {
-            char *end;
-            long p = strtol(argv[++i], &end, 10);
-            if (*end || p < 1 || p > 1000) {
-                free(names);
-                return usage_err("--oem-iterations: expected a whole number 1..1000, got", argv[i]);
-            }
-            o.oem_max_iter = (int)p;
-        }
-        else if (a[0] == '-' && a[1] == '-') {
+    {
+        const char *model = NULL, *filter_model = NULL;
+        static const char *const presets[] = {"wide", "refine", "wpcc", "kvlcc2"};
+        int xudot = -1, thrust_from_rev = 0, drop = 0, oe = 0, preset_k = 0;
+        opt_list pos;
+        const opt_spec spec[] = {
+            {"--ship", OPT_STR, &ship_path, NULL, 0, 0, NULL},
+            {"--out", OPT_STR, &out, NULL, 0, 0, NULL},
+            {"--initial", OPT_STR, &initial, NULL, 0, 0, NULL},
+            {"--first", OPT_STR, &first, NULL, 0, 0, NULL},
+            {"--later", OPT_STR, &later, NULL, 0, 0, NULL},
+            {"--covariances", OPT_CHOICE, &preset_k, NULL, 0, 0, "wide|refine|wpcc|kvlcc2"},
+            {"--design-out", OPT_STR, &design, NULL, 0, 0, NULL},
+            {"--model", OPT_STR, &model, NULL, 0, 0, NULL},
+            {"--filter-model", OPT_STR, &filter_model, NULL, 0, 0, NULL},
+            {"--passes", OPT_INT, &o.passes, NULL, 1, 20, NULL},
+            {"--xudot", OPT_CHOICE, &xudot, NULL, 0, 0, "physical|published"},
+            {"--thrust-from-rev", OPT_FLAG, &thrust_from_rev, NULL, 0, 0, NULL},
+            {"--report", OPT_FLAG, &report, NULL, 0, 0, NULL},
+            {"--drop-collinear", OPT_FLAG, &drop, NULL, 0, 0, NULL},
+            {"--output-error", OPT_FLAG, &oe, NULL, 0, 0, NULL},
+            {"--oem-iterations", OPT_INT, &o.oem_max_iter, NULL, 1, 1000, NULL},
+            {"--trim", OPT_REAL, &o.trim, NULL, 0, 1e6, NULL},
+            {"--acc-span", OPT_REAL, &o.acc_span, NULL, 0, 1e6, NULL},
+            {"--captive", OPT_STR, &captive, NULL, 0, 0, NULL},
+            {"--captive-open-water", OPT_STR, &cap_ow, NULL, 0, 0, NULL},
+            {"--captive-weight", OPT_REAL, &o.captive_weight, NULL, 1e-12, 1e12, NULL},
+            {"--terms", OPT_STR, &o.free_terms, NULL, 0, 0, NULL},
+            OPT_END};
+        const opt_spec *const tables[] = {spec, NULL};
+        if (opts_list_alloc(&pos, "identify", argc)) return 1;
+        names = pos.v;
+        rc = opts_parse("identify", vmm_help_identify, tables, argc, argv, 1, &pos, 0);
+        nruns = (size_t)pos.n;
+        if (rc) {
             free(names);
-            return usage_err("unknown option or missing value:", a);
-        } else names[nruns++] = a;
+            return rc == OPTS_HELP ? 0 : 2;
+        }
+        rc = 1;
+        if (model && vmm_model_kind_parse(&o.kind, model) != VMM_OK) {
+            free(names);
+            return opts_usage("identify", "option --model '%s': expected lvmm, avmm or mavmm", model);
+        }
+        if (filter_model && vmm_model_kind_parse(&o.filter_kind, filter_model) != VMM_OK) {
+            free(names);
+            return opts_usage("identify", "option --filter-model '%s': expected lvmm, avmm or mavmm", filter_model);
+        }
+        preset = presets[preset_k];
+        if (xudot >= 0) o.xudot_sign = xudot == 0 ? VMM_XUDOT_PHYSICAL : VMM_XUDOT_PUBLISHED;
+        if (thrust_from_rev) o.thrust_source = VMM_THRUST_FROM_REV;
+        if (drop) o.drop_collinear = 1;
+        if (oe) o.output_error = 1;
     }
-    if (!ship_path) { free(names); return usage_err("--ship is required", NULL); }
-    if (!out) { free(names); return usage_err("--out is required", NULL); }
-    if (nruns == 0) { free(names); return usage_err("no run files given", NULL); }
+    if (!ship_path) { free(names); return opts_usage("identify", "--ship is required"); }
+    if (!out) { free(names); return opts_usage("identify", "--out is required"); }
+    if (opts_is_stdio(out)) {
+        free(names);
+        return opts_usage("identify", "--out -: the parameter file has its coefficient covariance beside it "
+                                      "(P.cov) and the table goes to standard output; give a file name");
+    }
+    if (nruns == 0) { free(names); return opts_usage("identify", "no run files given"); }
+    { /* no output may overwrite an input: P, P.cov and the design dumps against every input */
+        const char **in = calloc(nruns + 4, sizeof *in);
+        char outs[5][4096];
+        int k, bad = 0;
+        if (!in) { free(names); fprintf(stderr, "vmm identify: out of memory\n"); return 1; }
+        in[0] = ship_path; in[1] = initial; in[2] = first; in[3] = later;
+        for (r = 0; r < nruns; r++) in[4 + r] = names[r];
+        snprintf(outs[0], sizeof outs[0], "%s", out);
+        snprintf(outs[1], sizeof outs[1], "%s.cov", out);
+        for (k = 0; k < 3; k++) snprintf(outs[2 + k], sizeof outs[2 + k], "%s_%c.csv", design ? design : "", "XYN"[k]);
+        for (k = 0; k < (design ? 5 : 2) && !bad; k++)
+            bad = vmm_check_output_not_input(outs[k], in, nruns + 4, &err) != 0;
+        free(in);
+        if (bad) {
+            fprintf(stderr, "vmm identify: %s\n", err.msg);
+            free(names);
+            return 2;
+        }
+    }
     o.progress = isatty(2);
 
     if (vmm_ship_read(&ship, ship_path, &err)) goto fail;
@@ -215,13 +214,13 @@ int vmm_cmd_identify(int argc, char **argv)
     }
     if (report && vmm_collinearity_report(stdout, res, &ship, o.thrust_source, o.rank_tol, &err)) goto fail;
     if (design && vmm_identify_dump_design(design, res, &ship, o.thrust_source, &err)) goto fail;
-    if (vmm_params_write(&res->model, out, &err)) goto fail;
     {
-        char cpath[4096];
         vmm_model_cov mc;
-        snprintf(cpath, sizeof cpath, "%s.cov", out);
         vmm_model_cov_from_result(&mc, res);
-        if (vmm_model_cov_write(&mc, &res->model, cpath, &err)) goto fail;
+        /* the table is lost (a full disk, a closed pipe): fail before replacing anything */
+        if (vmm_stdout_check(&err)) goto fail;
+        /* P and P.cov together, or neither (the .cov names P by its digest) */
+        if (vmm_params_cov_write(&res->model, &mc, out, &err)) goto fail;
     }
     rc = 0;
     goto cleanup;

@@ -4,23 +4,28 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include <errno.h>
-#include <lcm/eventlog.h>
-
 #include "cmds.h"
+#include "opts.h"
 #include "vmm/lcm_codec.h"
 #include "vmm/host/bridge.h"
+#include "vmm/host/lcmlog.h"
+#include "vmm/host/ofile.h"
 #include "vmm/host/run.h"
 
 const char vmm_help_lcm_dump[] =
     "vmm lcm-dump LOG --out OUT.csv [--predictions PRED.csv] [--state-channel C]\n"
-    "             [--pred-channel C]\n"
+    "             [--pred-channel C] [--skip-corrupt]\n"
     "    writes the vmm.filtered_state_t messages of an LCM log as a run file: time [s] (utime\n"
     "    / 1e6), x0 y0 psi u v r, the controls delta thrust rev, the covariance diagonal\n"
     "    P_x0 .. P_r, the innovations nu_x0 nu_y0 nu_psi, nis, status and the counters; with\n"
     "    --predictions the vmm.prediction_t messages, one row per point: start [s], ahead [s],\n"
     "    t = start + ahead [s], x0 y0 psi, status. Channels default VMM_STATE, VMM_PREDICTION;\n"
-    "    messages on them that do not decode are counted and skipped.\n";
+    "    messages on them that do not decode are counted and skipped. Corrupt log events (a\n"
+    "    header that does not fit the file, a bad sync word) are skipped up to the next valid\n"
+    "    event and counted; they make the command fail (exit 1, after writing the outputs)\n"
+    "    unless --skip-corrupt is given. The counts go to standard error; OUT.csv or PRED.csv\n"
+    "    '-': standard output.\n"
+    "    Options take their value as '--name VALUE' or '--name=VALUE'; -h, --help: this text";
 
 static const char *state_cols[] = {
     "time", "x0", "y0", "psi", "u", "v", "r", "delta", "thrust", "rev",
@@ -44,30 +49,45 @@ int vmm_cmd_lcm_dump(int argc, char **argv)
     const char *ch_state = VMM_BRIDGE_CH_STATE, *ch_pred = VMM_BRIDGE_CH_PRED;
     vmm_run rs, rp;
     vmm_err err;
-    lcm_eventlog_t *log;
-    lcm_eventlog_event_t *ev;
+    vmm_lcmlog log;
+    vmm_lcmlog_event ev;
     unsigned long nstate = 0, npred = 0, nbad = 0, nother = 0;
-    int i, rc = 0;
+    int i, rc = 0, r, skip_corrupt = 0;
 
-    for (i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--out") && i + 1 < argc) out = argv[++i];
-        else if (!strcmp(argv[i], "--predictions") && i + 1 < argc) pred_out = argv[++i];
-        else if (!strcmp(argv[i], "--state-channel") && i + 1 < argc) ch_state = argv[++i];
-        else if (!strcmp(argv[i], "--pred-channel") && i + 1 < argc) ch_pred = argv[++i];
-        else if (argv[i][0] != '-' && !log_path) log_path = argv[i];
-        else {
-            fprintf(stderr, "vmm lcm-dump: unknown or incomplete option '%s'\nusage: %s", argv[i],
-                    vmm_help_lcm_dump);
+    {
+        const opt_spec spec[] = {
+            {"--out", OPT_STR, &out, NULL, 0, 0, NULL},
+            {"--predictions", OPT_STR, &pred_out, NULL, 0, 0, NULL},
+            {"--state-channel", OPT_STR, &ch_state, NULL, 0, 0, NULL},
+            {"--pred-channel", OPT_STR, &ch_pred, NULL, 0, 0, NULL},
+            {"--skip-corrupt", OPT_FLAG, &skip_corrupt, NULL, 0, 0, NULL},
+            OPT_END};
+        const opt_spec *const tables[] = {spec, NULL};
+        const char *files[1];
+        opt_list pos;
+        pos.v = files;
+        pos.n = 0;
+        i = opts_parse("lcm-dump", vmm_help_lcm_dump, tables, argc, argv, 1, &pos, 1);
+        if (i) return i == OPTS_HELP ? 0 : 2;
+        log_path = pos.n ? pos.v[0] : NULL;
+    }
+    if (!log_path || !out) return opts_usage("lcm-dump", "LOG and --out are required");
+    if (opts_is_stdio(out) && opts_is_stdio(pred_out))
+        return opts_usage("lcm-dump", "--out - and --predictions -: only one of them can be standard output");
+    {
+        const char *ins[2];
+        ins[0] = log_path;
+        ins[1] = out;
+        if (vmm_check_output_not_input(out, ins, 1, &err) ||
+            (pred_out && vmm_check_output_not_input(pred_out, ins, 2, &err))) {
+            fprintf(stderr, "vmm lcm-dump: %s\n", err.msg);
             return 2;
         }
+        if (pred_out && !opts_is_stdio(out) && !strcmp(out, pred_out))
+            return opts_usage("lcm-dump", "--out and --predictions are the same file %s", out);
     }
-    if (!log_path || !out) {
-        fprintf(stderr, "vmm lcm-dump: LOG and --out are required\nusage: %s", vmm_help_lcm_dump);
-        return 2;
-    }
-    log = lcm_eventlog_create(log_path, "r");
-    if (!log) {
-        fprintf(stderr, "vmm lcm-dump: %s: cannot open the log\n", log_path);
+    if (vmm_lcmlog_open(&log, log_path, &err)) {
+        fprintf(stderr, "vmm lcm-dump: %s\n", err.msg);
         return 1;
     }
     vmm_run_init(&rs);
@@ -77,10 +97,10 @@ int vmm_cmd_lcm_dump(int argc, char **argv)
         rc = 1;
         goto done;
     }
-    while ((ev = lcm_eventlog_read_next_event(log)) != NULL) {
-        const unsigned char *d = (const unsigned char *)ev->data;
-        size_t len = (size_t)ev->datalen;
-        if (!strcmp(ev->channel, ch_state)) {
+    while ((r = vmm_lcmlog_next(&log, &ev, &err)) > 0) {
+        const unsigned char *d = ev.data;
+        size_t len = ev.datalen;
+        if (!strcmp(ev.channel, ch_state)) {
             vmm_lcm_filtered_state s;
             if (vmm_lcm_filtered_state_decode(&s, d, len) != VMM_OK) {
                 nbad++;
@@ -92,7 +112,7 @@ int vmm_cmd_lcm_dump(int argc, char **argv)
                 row[7] = s.delta;
                 row[8] = s.thrust;
                 row[9] = s.rev;
-                for (k = 0; k < 6; k++) row[10 + k] = s.P[k * 7];
+                for (k = 0; k < VMM_NX; k++) row[10 + k] = s.P[VMM_IJ(k, k)];
                 for (k = 0; k < 3; k++) row[16 + k] = s.innovation[k];
                 row[19] = s.nis;
                 row[20] = s.status;
@@ -103,7 +123,7 @@ int vmm_cmd_lcm_dump(int argc, char **argv)
                 if (vmm_run_append(&rs, row)) rc = 1;
                 nstate++;
             }
-        } else if (pred_out && !strcmp(ev->channel, ch_pred)) {
+        } else if (pred_out && !strcmp(ev.channel, ch_pred)) {
             static vmm_lcm_prediction p;
             if (vmm_lcm_prediction_decode(&p, d, len) != VMM_OK) {
                 nbad++;
@@ -125,14 +145,19 @@ int vmm_cmd_lcm_dump(int argc, char **argv)
         } else {
             nother++;
         }
-        lcm_eventlog_free_event(ev);
         if (rc) {
             fprintf(stderr, "vmm lcm-dump: out of memory\n");
             goto done;
         }
     }
-    if (ferror(log->f)) {
-        fprintf(stderr, "vmm lcm-dump: %s: read error: %s\n", log_path, strerror(errno));
+    if (r < 0) {
+        fprintf(stderr, "vmm lcm-dump: %s\n", err.msg);
+        rc = 1;
+        goto done;
+    }
+    if (nstate + npred + nbad + nother == 0 && log.skipped_events) {
+        fprintf(stderr, "vmm lcm-dump: %s: no valid LCM event; corrupt from byte %lld (%s), "
+                "%lld bytes skipped\n", log_path, log.first_skip, log.first_why, log.skipped_bytes);
         rc = 1;
         goto done;
     }
@@ -146,9 +171,17 @@ int vmm_cmd_lcm_dump(int argc, char **argv)
         rc = 1;
         goto done;
     }
-    printf("states %lu\npredictions %lu\nundecodable %lu\nother %lu\n", nstate, npred, nbad, nother);
+    fprintf(stderr, "states %lu\npredictions %lu\nundecodable %lu\nother %lu\n", nstate, npred, nbad, nother);
+    if (log.skipped_events) {
+        fprintf(stderr, "corrupt %lu\nskipped_bytes %lld\n", log.skipped_events, log.skipped_bytes);
+        fprintf(stderr, "vmm lcm-dump: %s: %lu corrupt stretch(es) of %lld bytes in all skipped, "
+                "the first at byte %lld (%s); %lu valid events read%s\n", log_path,
+                log.skipped_events, log.skipped_bytes, log.first_skip, log.first_why, log.events,
+                skip_corrupt ? "" : "; --skip-corrupt accepts this");
+        if (!skip_corrupt) rc = 1;
+    }
 done:
-    lcm_eventlog_destroy(log);
+    vmm_lcmlog_close(&log, NULL);
     vmm_run_free(&rs);
     vmm_run_free(&rp);
     return rc;

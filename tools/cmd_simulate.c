@@ -4,7 +4,9 @@
 #include <string.h>
 
 #include "cmds.h"
+#include "opts.h"
 #include "sim_cli.h"
+#include "vmm/host/ofile.h"
 #include "vmm/host/rng.h"
 
 const char vmm_help_simulate[] =
@@ -32,12 +34,13 @@ const char vmm_help_simulate[] =
     "                    zigzag until the third rudder reversal (at most 200 L/U0)\n"
     "    --noise-pos M   Gaussian noise, standard deviation M [m], added to x0 and y0\n"
     "    --noise-psi DEG Gaussian noise, standard deviation DEG [deg], added to psi\n"
-    "    --seed K        seed of the noise (default 1); with noise, the true x0 y0 psi are kept\n"
+    "    --seed K        seed of the noise (default 1, 0 <= K <= 9.2e18); with noise, the true x0 y0 psi are kept\n"
     "                    in extra columns x0_true y0_true psi_true (u v r stay noise-free)\n"
     "    --integrator    cvode (default; Adams, analytic Jacobian, events) or rk4 (fixed step)\n"
     "    --rtol R        CVODE relative tolerance (default 1e-8; atol = R/100)\n"
     "    --step H        RK4 step [s] (default 0.01)\n"
-    "    --out RUN.csv   the run file to write (required)";
+    "    --out RUN.csv   the run file to write (required; '-': standard output)\n"
+    "    Options take their value as '--name VALUE' or '--name=VALUE'; -h, --help: this text";
 
 int vmm_cmd_simulate(int argc, char **argv)
 {
@@ -50,6 +53,16 @@ int vmm_cmd_simulate(int argc, char **argv)
     if (rc == 1) return 0;
     if (rc) return rc;
     vmm_run_init(&track);
+    {
+        const char *ins[3];
+        ins[0] = c.ship; ins[1] = c.params;
+        ins[2] = c.manoeuvre && !strncmp(c.manoeuvre, "replay:", 7) ? c.manoeuvre + 7 : NULL;
+        if (vmm_check_output_not_input(c.out, ins, 3, &err)) {
+            fprintf(stderr, "vmm simulate: %s\n", err.msg);
+            sim_cli_free(&c);
+            return 2;
+        }
+    }
     if (sim_cli_setup(&c) != 0) {
         sim_cli_free(&c);
         return 1;
@@ -66,9 +79,9 @@ int vmm_cmd_simulate(int argc, char **argv)
         size_t i;
         double sd[3];
         vmm_rng rng;
-        vmm_rng_seed(&rng, c.seed);
+        vmm_rng_seed(&rng, (uint64_t)c.seed);
         sd[0] = sd[1] = c.noise_pos;
-        sd[2] = c.noise_psi * 3.14159265358979323846 / 180.0;
+        sd[2] = c.noise_psi * VMM_PI_D / 180.0;
         for (k = 0; k < 3; k++) {
             col[k] = vmm_run_col(&track, names[k]);
             tcol[k] = vmm_run_add_col(&track, tnames[k]);

@@ -279,7 +279,7 @@ void vmm_captive_fprint(FILE *f, const vmm_captive *c, const double *pred, const
 
 /* labels of test i for the regression of id's template: lab[d][0] = force - fixed terms,
  * Y: lab[1][1 + j] = the tied monomials; feat[d][] the free monomials */
-static int captive_rows(vmm_real feat[3][VMM_MAX_TERMS], vmm_real lab[3][VMM_LSQ_MAX_LABELS], const vmm_ident *id,
+static int captive_rows(vmm_real feat[3][VMM_MAX_TERMS], vmm_real lab[3][VMM_LSQ_MAX_LABELS], const vmm_invdyn_reg *id,
                         const vmm_captive *c, size_t i, vmm_captive_thrust src, vmm_err *err)
 {
     const vmm_model *m = &id->sys.model;
@@ -309,7 +309,7 @@ static int captive_rows(vmm_real feat[3][VMM_MAX_TERMS], vmm_real lab[3][VMM_LSQ
     return 0;
 }
 
-int vmm_captive_ident_add(vmm_ident *id, const vmm_captive *c, size_t i, const double *w,
+int vmm_captive_ident_add(vmm_invdyn_reg *id, const vmm_captive *c, size_t i, const double *w,
                           vmm_captive_thrust src, vmm_err *err)
 {
     vmm_real feat[3][VMM_MAX_TERMS], lab[3][VMM_LSQ_MAX_LABELS];

@@ -2,7 +2,7 @@
  * of their rudder angles, yaw rates and drift angles; train LVMM, AVMM, MAVMM; score on the
  * validation runs by simulation RMSE and force-prediction R^2; retrain the best on training +
  * validation; report the test-set metrics. */
-#include "vmm/host/identify.h"
+#include "vmm/host/select.h"
 #include "vmm/host/manoeuvre.h"
 #include "vmm/host/metrics.h"
 
@@ -38,13 +38,13 @@ static void measure(run_size *s, const vmm_run *run)
             double dp = VMM_RUN_AT(run, i + k, jp) - VMM_RUN_AT(run, i - k, jp);
             double psi = VMM_RUN_AT(run, i, jp), r, beta;
             if (!(t1 > t0) || !isfinite(dx + dy + dp)) continue;
-            while (dp > M_PI) dp -= 2 * M_PI;
-            while (dp < -M_PI) dp += 2 * M_PI;
+            while (dp > VMM_PI_D) dp -= 2 * VMM_PI_D;
+            while (dp < -VMM_PI_D) dp += 2 * VMM_PI_D;
             r = fabs(dp / (t1 - t0));
             beta = atan2(dy, dx) - psi;
             beta = fabs(atan2(sin(beta), cos(beta)));
             if (r > s->r) s->r = r;
-            if (beta > s->beta && beta < M_PI / 2) s->beta = beta;
+            if (beta > s->beta && beta < VMM_PI_D / 2) s->beta = beta;
         }
     }
 }
@@ -57,7 +57,7 @@ static int cmp_score(const void *a, const void *b)
 
 /* Simulation RMSE of one run replayed with a model from its first smoothed state. */
 static int replay_rmse(double *rmse, const vmm_system *sys, const vmm_run *run, const char *name,
-                       const vmm_ident_data *data, vmm_err *err)
+                       const vmm_smoothed_run *data, vmm_err *err)
 {
     vmm_run copy, track;
     vmm_manoeuvre m;
@@ -145,16 +145,17 @@ static int score_model(score *sc, const vmm_ship *ship, const vmm_model *model, 
         goto done;
     }
     for (i = 0; i < nset; i++) {
-        vmm_ident_data data;
+        vmm_smoothed_run data;
         double rm;
-        vmm_err e2 = {{0}};
+        vmm_err e2 = VMM_ERR_INIT;
         const vmm_run *run = runs[set[i]];
-        if (vmm_ident_data_filter(&data, run, names[set[i]], fsys, &io->later, io->trim, io->acc_span,
-                                  vmm_model_uses_thrust(model), err))
+        if (vmm_smoothed_run_filter(&data, run, names[set[i]], fsys, &io->later, io->trim, io->acc_span,
+                                    vmm_model_uses_thrust(model), err))
             goto done;
         for (k = 0; k < data.n; k++) {
             vmm_real res3[3], lab[3];
-            if (vmm_ident_residual(res3, lab, sys, model, data.x + k * 6, data.acc + k * 3, &data.c[k]) != VMM_OK)
+            if (vmm_invdyn_residual(res3, lab, sys, model, VMM_STATE_AT(data.x, k), VMM_ACC_AT(data.acc, k),
+                                    &data.c[k]) != VMM_OK)
                 continue;
             for (d = 0; d < 3; d++) {
                 ssr[d] += (double)res3[d] * (double)res3[d];
@@ -170,7 +171,7 @@ static int score_model(score *sc, const vmm_ship *ship, const vmm_model *model, 
         } else {
             sum_rmse += rm;
         }
-        vmm_ident_data_free(&data);
+        vmm_smoothed_run_free(&data);
     }
     sc->rmse = sum_rmse / (double)nset;
     for (d = 0; d < 3; d++) {
@@ -237,7 +238,7 @@ int vmm_select(const vmm_ship *ship, const vmm_run *const *runs, const char *con
     fprintf(f, "# runs by size (max |delta| deg, max |r| deg/s, max |beta| deg, score)\n");
     for (i = 0; i < nruns; i++)
         fprintf(f, "%-10s %-40s %7.2f %7.3f %7.2f %6.3f\n", i < ntr ? "train" : i < ntr + nva ? "validation" : "test",
-                names[sz[i].idx], sz[i].delta * 180 / M_PI, sz[i].r * 180 / M_PI, sz[i].beta * 180 / M_PI, sz[i].score);
+                names[sz[i].idx], sz[i].delta * 180 / VMM_PI_D, sz[i].r * 180 / VMM_PI_D, sz[i].beta * 180 / VMM_PI_D, sz[i].score);
     for (i = 0; i < ntr; i++) {
         sub[i] = runs[train[i]];
         subn[i] = names[train[i]];
@@ -246,7 +247,7 @@ int vmm_select(const vmm_ship *ship, const vmm_run *const *runs, const char *con
     fprintf(f, "%-6s %14s %10s %10s %10s  %s\n", "model", "val_rmse_m", "R2_X", "R2_Y", "R2_N", "note");
     for (c = 0; c < 3; c++) {
         vmm_identify_opts io = o->ident;
-        vmm_err e2 = {{0}};
+        vmm_err e2 = VMM_ERR_INIT;
         io.kind = kinds[c];
         if (vmm_identify(res, ship, sub, subn, ntr, &io, &e2)) {
             sc[c].failed = 1;

@@ -88,9 +88,9 @@ void vmm_captive_fprint(FILE *f, const vmm_captive *c, const double *pred, const
 /* Adds test i as one row of each dof's normal equations of id (the model template, flags and
  * fixed terms of id->sys.model): the label is the measured force minus the fixed terms (a static
  * test: the added-mass and rigid-body terms of the inverse dynamics vanish), the Y accumulator
- * carries the tied monomials as extra label columns as vmm_ident_add does; the row of dof d is
+ * carries the tied monomials as extra label columns as vmm_invdyn_reg_add does; the row of dof d is
  * scaled by sqrt(w[d]) (w[3] > 0: the weight relative to one free-running sample). -1 with err. */
-int vmm_captive_ident_add(vmm_ident *id, const vmm_captive *c, size_t i, const double *w,
+int vmm_captive_ident_add(vmm_invdyn_reg *id, const vmm_captive *c, size_t i, const double *w,
                           vmm_captive_thrust src, vmm_err *err);
 /* Residuals of test i under a model (measured minus model force, unweighted) into res[3], and
  * the regression labels (force minus fixed and tied terms) into lab[3] (may be NULL). */
