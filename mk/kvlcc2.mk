@@ -6,6 +6,9 @@
 #                 predicted thrust (training = 12 runs, validation = Z_35_05, final = all 13),
 #                 the validation RMSE, turning circles and zigzags; writes
 #                 $(BUILD)/kvlcc2/mavmm.params and $(BUILD)/kvlcc2/kvlcc2.ship (and train_*).
+#                 Then scripts/kvlcc2_best.sh: captive-force errors of every model (captive
+#                 tests of $(KVLCC2_CAPTIVE)), $(BUILD)/kvlcc2/best.params (docs/kvlcc2-study.md)
+#                 and the 35 deg circles' spread across candidate procedures.
 #                 Stops with a message and status 1 when the data directory is absent.
 # The data are vendored in data/kvlcc2/hsva (data/kvlcc2/README.md: source and terms);
 # KVLCC2_DATA=DIR reads another copy. $(BUILD)/kvlcc2 is build output.
@@ -13,6 +16,7 @@
 # driver and test_kvlcc2 link its object directly.
 
 KVLCC2_DATA ?= data/kvlcc2/hsva
+KVLCC2_CAPTIVE ?= data/kvlcc2/captive
 KVLCC2_OUT := $(BUILD)/kvlcc2
 KVLCC2_RUNS := Z_05_01 Z_10_01 Z_10_05 Z_10_10_P Z_10_10_S Z_15_01 Z_15_05 Z_20_05 \
                Z_20_10_P Z_20_10_S Z_25_05 Z_30_05 Z_35_05
@@ -42,5 +46,6 @@ kvlcc2: $(BUILD)/vmm $(BUILD)/kvlcc2_job
 	        || exit 1; \
 	done; \
 	$(BUILD)/kvlcc2_job --data "$(KVLCC2_DATA)" --runs $(KVLCC2_OUT) --out $(KVLCC2_OUT) || exit 1; \
+	VMM=$(BUILD)/vmm scripts/kvlcc2_best.sh $(KVLCC2_OUT) "$(KVLCC2_CAPTIVE)" || exit 1; \
 	end=$$(date +%s.%N); \
 	awk -v a=$$start -v b=$$end 'BEGIN { printf "make kvlcc2: %.2f s wall clock (conversion included)\n", b - a }'

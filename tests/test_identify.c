@@ -601,7 +601,7 @@ static void test_custom_recovery(void **state)
     for (i = 0; i < 6; i++) rp[i] = &tr[i];
     vmm_identify_opts_default(&o);
     o.kind = VMM_CUSTOM;
-    o.terms = terms;
+    o.free_terms = terms;
     vmm_identify_result_init(res);
     if (vmm_identify(res, &ship, rp, names, 6, &o, &err)) fail_msg("%s", err.msg);
     print_comparison(&res->model);

@@ -10,7 +10,9 @@
 #include "vmm/host/identify.h"
 #include "vmm/host/montecarlo.h"
 #include "vmm/host/io.h"
+#include "vmm/host/ofile.h"
 #include "vmm/host/run.h"
+#include "vmm/host/captive.h"
 
 const char vmm_help_identify[] =
     "vmm identify --ship S [--model lvmm|avmm|mavmm|custom] [--initial P] [--passes N] RUN.csv... --out P\n"
@@ -21,9 +23,12 @@ const char vmm_help_identify[] =
     "    Prints the coefficient table (name, value, se, value*1000) and writes the parameter file\n"
     "    P with standard errors and the coefficient covariance beside it as P.cov.\n"
     "      --model K               the model to identify: lvmm, avmm, mavmm (default) or custom\n"
-    "      --terms A,B,...         the custom model's catalogue terms, in evaluation order\n"
-    "                              (e.g. Xu,Xuu,Xvvvv,Xthrust,Yv,Nv,Yvvv,Nvvv,...; README, parameter\n"
-    "                              files); with the rudder ties a delta term brings its Y/N pair\n"
+    "      --terms \"T1 T2 ...\"     blanks or commas between names. With --model custom: the\n"
+    "                              custom model's catalogue terms, in evaluation order (e.g.\n"
+    "                              Xu,Xuu,Xvvvv,Xthrust,Yv,Nv,Yvvv,Nvvv,...; README, parameter\n"
+    "                              files); with the rudder ties a delta term brings its Y/N pair.\n"
+    "                              Otherwise only these terms of --model are free, the others\n"
+    "                              fixed at 0 (e.g. --model avmm --terms \"<the MAVMM's> Yvvv Nvvv\")\n"
     "      --add-terms A,B,...     catalogue terms added to the --model's (e.g. Yvvv,Nvvv); its\n"
     "                              fixed and tied rules stay; the result is a custom model\n"
     "      --initial P             parameter file of the pass-1 filter model (default: vmm brix)\n"
@@ -52,13 +57,23 @@ const char vmm_help_identify[] =
     "                              number, CHOLMOD cross-check) on stdout, and per term whether\n"
     "                              the runs identify it (VIF <= 10 and |value/se| >= 3; collinear\n"
     "                              above VIF 10, weakly above 1000)\n"
+    "      --trim T                leave out the samples within T s of a run's ends (default 1)\n"
+    "      --acc-span T            accelerations: central differences over +-T/2 s (default 0.1)\n"
+    "      --captive CSV           hybrid identification: every static captive test of CSV\n"
+    "                              (vmm captive) is one more row of the target model's normal\n"
+    "                              equations, label = measured force minus the fixed terms\n"
+    "      --captive-weight W      weight of a captive row relative to one free-running sample\n"
+    "                              (default: per dof sigma2_free / sigma2_captive, the residual\n"
+    "                              variances of the two sources in the previous pass)\n"
+    "      --captive-open-water CSV  the captive tests' own open-water curve (J, Kt)\n"
     "      progress goes to standard error when it is a terminal\n"
     "    Options take their value as '--name VALUE' or '--name=VALUE'; -h, --help: this text";
 
 int vmm_cmd_identify(int argc, char **argv)
 {
     const char *ship_path = NULL, *out = NULL, *initial = NULL, *first = NULL, *later = NULL;
-    const char *preset = "wide", *design = NULL;
+    const char *preset = "wide", *design = NULL, *captive = NULL, *cap_ow = NULL;
+    vmm_captive *cap = NULL;
     int report = 0, rc = 1;
     size_t nruns = 0, r;
     vmm_identify_opts o;
@@ -85,7 +100,6 @@ int vmm_cmd_identify(int argc, char **argv)
             {"--covariances", OPT_CHOICE, &preset_k, NULL, 0, 0, "wide|refine|wpcc|kvlcc2"},
             {"--design-out", OPT_STR, &design, NULL, 0, 0, NULL},
             {"--model", OPT_STR, &model, NULL, 0, 0, NULL},
-            {"--terms", OPT_STR, &o.terms, NULL, 0, 0, NULL},
             {"--add-terms", OPT_STR, &o.add_terms, NULL, 0, 0, NULL},
             {"--filter-model", OPT_STR, &filter_model, NULL, 0, 0, NULL},
             {"--passes", OPT_INT, &o.passes, NULL, 1, 20, NULL},
@@ -95,6 +109,12 @@ int vmm_cmd_identify(int argc, char **argv)
             {"--drop-collinear", OPT_FLAG, &drop, NULL, 0, 0, NULL},
             {"--output-error", OPT_FLAG, &oe, NULL, 0, 0, NULL},
             {"--oem-iterations", OPT_INT, &o.oem_max_iter, NULL, 1, 1000, NULL},
+            {"--trim", OPT_REAL, &o.trim, NULL, 0, 1e6, NULL},
+            {"--acc-span", OPT_REAL, &o.acc_span, NULL, 0, 1e6, NULL},
+            {"--captive", OPT_STR, &captive, NULL, 0, 0, NULL},
+            {"--captive-open-water", OPT_STR, &cap_ow, NULL, 0, 0, NULL},
+            {"--captive-weight", OPT_REAL, &o.captive_weight, NULL, 1e-12, 1e12, NULL},
+            {"--terms", OPT_STR, &o.free_terms, NULL, 0, 0, NULL},
             OPT_END};
         const opt_spec *const tables[] = {spec, NULL};
         if (opts_list_alloc(&pos, "identify", argc)) return 1;
@@ -114,14 +134,9 @@ int vmm_cmd_identify(int argc, char **argv)
             free(names);
             return opts_usage("identify", "option --filter-model '%s': expected lvmm, avmm or mavmm", filter_model);
         }
-        if (o.kind == VMM_CUSTOM && !o.terms) {
+        if (o.kind == VMM_CUSTOM && !o.free_terms) {
             free(names);
             return opts_usage("identify", "--model custom needs --terms NAME,NAME,...");
-        }
-        if (o.terms && o.kind != VMM_CUSTOM) {
-            free(names);
-            return opts_usage("identify", "--terms lists a custom model's terms (--model custom); --add-terms "
-                                          "adds terms to the %s", vmm_model_kind_name(o.kind));
         }
         preset = presets[preset_k];
         if (xudot >= 0) o.xudot_sign = xudot == 0 ? VMM_XUDOT_PHYSICAL : VMM_XUDOT_PUBLISHED;
@@ -137,6 +152,25 @@ int vmm_cmd_identify(int argc, char **argv)
                                       "(P.cov) and the table goes to standard output; give a file name");
     }
     if (nruns == 0) { free(names); return opts_usage("identify", "no run files given"); }
+    { /* no output may overwrite an input: P, P.cov and the design dumps against every input */
+        const char **in = calloc(nruns + 4, sizeof *in);
+        char outs[5][4096];
+        int k, bad = 0;
+        if (!in) { free(names); fprintf(stderr, "vmm identify: out of memory\n"); return 1; }
+        in[0] = ship_path; in[1] = initial; in[2] = first; in[3] = later;
+        for (r = 0; r < nruns; r++) in[4 + r] = names[r];
+        snprintf(outs[0], sizeof outs[0], "%s", out);
+        snprintf(outs[1], sizeof outs[1], "%s.cov", out);
+        for (k = 0; k < 3; k++) snprintf(outs[2 + k], sizeof outs[2 + k], "%s_%c.csv", design ? design : "", "XYN"[k]);
+        for (k = 0; k < (design ? 5 : 2) && !bad; k++)
+            bad = vmm_check_output_not_input(outs[k], in, nruns + 4, &err) != 0;
+        free(in);
+        if (bad) {
+            fprintf(stderr, "vmm identify: %s\n", err.msg);
+            free(names);
+            return 2;
+        }
+    }
     o.progress = isatty(2);
 
     if (vmm_ship_read(&ship, ship_path, &err)) goto fail;
@@ -147,6 +181,13 @@ int vmm_cmd_identify(int argc, char **argv)
     if (initial) {
         if (vmm_params_read(&init, &ship, initial, &err)) goto fail;
         o.initial = &init;
+    }
+    if (captive) {
+        cap = malloc(sizeof *cap);
+        if (!cap) { vmm_err_set(&err, "out of memory"); goto fail; }
+        if (vmm_captive_read(cap, captive, &err)) goto fail;
+        if (cap_ow && vmm_captive_open_water(cap, cap_ow, &err)) goto fail;
+        o.captive = cap;
     }
     runs = calloc(nruns, sizeof *runs);
     rp = calloc(nruns, sizeof *rp);
@@ -167,6 +208,9 @@ int vmm_cmd_identify(int argc, char **argv)
         printf("# the %s used for filtering has these terms fixed at 0 (collinear): %s\n",
                vmm_model_kind_name(res->filter_model.kind), res->filter_dropped);
     vmm_identify_fprint_table(stdout, &res->model);
+    if (res->ncaptive)
+        printf("# hybrid: %zu captive rows, weights X %.6g Y %.6g N %.6g (relative to one free-running sample)\n",
+               res->ncaptive, res->captive_w[0], res->captive_w[1], res->captive_w[2]);
     printf("# %zu samples from %zu runs (%zu below the minimum speed), %d passes, regression force R^2 X %.6f Y %.6f N %.6f\n",
            res->nsamples, nruns, res->nslow, o.passes, res->r2[0], res->r2[1], res->r2[2]);
     if (res->refined) {
@@ -183,13 +227,13 @@ int vmm_cmd_identify(int argc, char **argv)
     }
     if (report && vmm_collinearity_report(stdout, res, &ship, o.thrust_source, o.rank_tol, &err)) goto fail;
     if (design && vmm_identify_dump_design(design, res, &ship, o.thrust_source, &err)) goto fail;
-    if (vmm_params_write(&res->model, out, &err)) goto fail;
     {
-        char cpath[4096];
         vmm_model_cov mc;
-        snprintf(cpath, sizeof cpath, "%s.cov", out);
         vmm_model_cov_from_result(&mc, res);
-        if (vmm_model_cov_write(&mc, &res->model, cpath, &err)) goto fail;
+        /* the table is lost (a full disk, a closed pipe): fail before replacing anything */
+        if (vmm_stdout_check(&err)) goto fail;
+        /* P and P.cov together, or neither (the .cov names P by its digest) */
+        if (vmm_params_cov_write(&res->model, &mc, out, &err)) goto fail;
     }
     rc = 0;
     goto cleanup;
@@ -204,5 +248,6 @@ cleanup:
     free(runs);
     free(rp);
     free(names);
+    free(cap);
     return rc;
 }
