@@ -642,6 +642,54 @@ static void test_custom_recovery(void **state)
     load_truth();
 }
 
+/* `vmm identify --model custom --terms` and `--add-terms` on the command line: the custom model
+ * with the MAVMM's terms reproduces `--model mavmm` digit for digit (the kind is the reference),
+ * --add-terms writes a custom parameter file that predict reads with its .cov; term errors
+ * exit 1 naming the option, item and field, a custom model without terms is a usage error. */
+static void test_cli_custom(void **state)
+{
+    static char out[65536], ref[65536];
+    static const char *const runs = "data/wpcc_sim/zigzag_20_20.csv data/wpcc_sim/pullout_20.csv";
+    const char *dir = vmm_test_tmpdir();
+    const char *t1, *t2;
+    int st;
+    (void)state;
+    NEED_DOUBLE();
+    st = vmm_test_run(ref, sizeof ref, "%s identify --ship data/wpcc.ship --passes 1 %s --out %s/m.params",
+                      vmm_test_prog(), runs, dir);
+    if (st) fail_msg("%s", ref);
+    st = vmm_test_run(out, sizeof out, "%s identify --ship data/wpcc.ship --passes 1 --model custom --terms "
+                      "Xu,Xuu,Xrr,Xvr,Xdeltadelta,Xthrust,Yv,Nv,Yr,Nr,Yu,Nu,Yur,Nur,Ndelta,Nthrustdelta,Ythrust,"
+                      "Nthrust,Nvvdelta %s --out %s/c.params", vmm_test_prog(), runs, dir);
+    if (st) fail_msg("%s", out);
+    t1 = strstr(ref, "Xu ");
+    t2 = strstr(out, "Xu ");
+    assert_non_null(t1);
+    assert_non_null(t2);
+    assert_string_equal(t1, t2);   /* the table from Xu on: every value and se */
+    assert_non_null(strstr(out, "# custom coefficients"));
+    st = vmm_test_run(out, sizeof out, "%s identify --ship data/wpcc.ship --passes 1 --add-terms Yvvv,Nvvv %s "
+                      "--out %s/a.params && grep -c '^terms' %s/a.params && %s predict --ship data/wpcc.ship "
+                      "--params %s/a.params --manoeuvre turning:35 --monte-carlo 4 --seed 3", vmm_test_prog(), runs,
+                      dir, dir, vmm_test_prog(), dir);
+    if (st) fail_msg("%s", out);
+    assert_non_null(strstr(out, "Yvvv "));
+    assert_non_null(strstr(out, "\n3\n"));   /* the terms lines of the written file */
+    assert_non_null(strstr(out, "tactical_diameter_mean "));
+    st = vmm_test_run(out, sizeof out, "%s identify --ship data/wpcc.ship --add-terms Yvvv,Nfoo %s --out %s/b.params",
+                      vmm_test_prog(), runs, dir);
+    assert_int_equal(st, 1);
+    assert_non_null(strstr(out, "option --add-terms: item 2: field 'Nfoo': unknown term"));
+    st = vmm_test_run(out, sizeof out, "%s identify --ship data/wpcc.ship --model custom --terms Xu,Xvvv %s --out "
+                      "%s/b.params", vmm_test_prog(), runs, dir);
+    assert_int_equal(st, 1);
+    assert_non_null(strstr(out, "field 'Xvvv': not in the catalogue"));
+    st = vmm_test_run(out, sizeof out, "%s identify --ship data/wpcc.ship --model custom %s --out %s/b.params",
+                      vmm_test_prog(), runs, dir);
+    assert_int_equal(st, 2);
+    assert_non_null(strstr(out, "--model custom needs --terms"));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -649,6 +697,7 @@ int main(void)
         cmocka_unit_test(test_monte_carlo),
         cmocka_unit_test(test_pipeline_noise_free),
         cmocka_unit_test(test_custom_recovery),
+        cmocka_unit_test(test_cli_custom),
         cmocka_unit_test(test_wpcc_sim),
         cmocka_unit_test(test_wpcc_sim_refine),
         cmocka_unit_test(test_wpcc_sim_output_error),
