@@ -53,7 +53,9 @@ TOOL_OBJ := $(patsubst tools/%.c,$(BUILD)/tools/%.o,$(TOOL_SRC))
 TEST_BIN := $(patsubst tests/%.c,$(BUILD)/tests/%,$(TEST_SRC))
 BENCH_BIN := $(patsubst bench/%.c,$(BUILD)/bench/%,$(BENCH_SRC))
 
-# Fragments may append to HOST_EXTRA_OBJ, HOST_GEN_DEPS, CHECK_EXTRA, BENCH_EXTRA.
+# Fragments may append to HOST_EXTRA_OBJ, HOST_GEN_DEPS, CHECK_EXTRA, BENCH_EXTRA, and TEST_EXTRA
+# (tests of this tree only, e.g. script tests, run by tests/run.sh beside TEST_BIN).
+TEST_EXTRA :=
 HOST_EXTRA_OBJ :=
 HOST_GEN_DEPS :=
 CHECK_EXTRA :=
@@ -117,18 +119,18 @@ CHECK_BINS = $(foreach t,$(CHECK_TREES),$(patsubst $(BUILD)/%,$(t)/%,$(TEST_BIN)
 CHECK_J = $(if $(filter -j%,$(MAKEFLAGS)),,-j$(JOBS))
 check:
 	@$(MAKE) --no-print-directory $(CHECK_J) check-build
-	@sh tests/run.sh -j $(JOBS) $(CHECK_BINS)
+	@sh tests/run.sh -j $(JOBS) $(CHECK_BINS) $(TEST_EXTRA)
 	@$(MAKE) --no-print-directory check-nm
 	@$(MAKE) --no-print-directory $(CHECK_J) $(CHECK_EXTRA)
 
 # the trees of `make check`: this one, and build/asan through a sub-make (its own BUILD and flags)
 .PHONY: check-build check-build-asan
-check-build: all $(TEST_BIN) $(if $(filter build/asan,$(CHECK_TREES)),check-build-asan)
+check-build: all $(TEST_BIN) $(TEST_EXTRA) $(if $(filter build/asan,$(CHECK_TREES)),check-build-asan)
 check-build-asan:
 	@$(MAKE) --no-print-directory BUILD=build/asan SAN=1 all $(patsubst $(BUILD)/%,build/asan/%,$(TEST_BIN))
 
-check-run: all $(TEST_BIN)
-	@sh tests/run.sh -j $(JOBS) $(TEST_BIN)
+check-run: all $(TEST_BIN) $(TEST_EXTRA)
+	@sh tests/run.sh -j $(JOBS) $(TEST_BIN) $(TEST_EXTRA)
 
 check-nm: $(BUILD)/libvmm.a
 	@bad=$$(nm -u $(BUILD)/libvmm.a | awk '{print $$NF}' | \

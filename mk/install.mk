@@ -83,7 +83,7 @@ HDR_HOST := $(sort $(wildcard include/vmm/host/*.h))
 LCM_C_HDR = $(patsubst lcm_types/%.lcm,$(BUILD)/gen/vmm_%.h,$(LCM_TYPES))
 INSTALL_SUBST = sed -e 's|@PREFIX@|$(PREFIX)|g' -e 's|@LIBDIR@|$(LIBDIR)|g' \
     -e 's|@INCLUDEDIR@|$(INCLUDEDIR)|g' -e 's|@BINDIR@|$(BINDIR)|g' -e 's|@VERSION@|$(VMM_V)|g' \
-    -e 's|@MAJOR@|$(VMM_V_MAJOR)|g' -e 's|@MINOR@|$(VMM_V_MINOR)|g'
+    -e 's|@MAJOR@|$(VMM_V_MAJOR)|g' -e 's|@REALDEF@|$(if $(REALDEF), $(REALDEF))|g' -e 's|@MINOR@|$(VMM_V_MINOR)|g' -e 's|@REALDEF_NAME@|$(patsubst -D%,%,$(REALDEF))|g'
 D := $(DESTDIR)
 INSTALLED_FILES = $(D)$(BINDIR)/vmm \
     $(foreach l,libvmm libvmm_host,$(D)$(LIBDIR)/$(l).a $(D)$(LIBDIR)/$(l).so.$(VMM_V) \
@@ -119,3 +119,12 @@ install: all shared man $(INSTALL_DEPS)
 uninstall:
 	rm -f $(INSTALLED_FILES)
 	-rmdir $(INSTALLED_DIRS) 2>/dev/null; true
+
+# the install test (tests/test_install.sh): make install into a temporary prefix, C and C++
+# consumers through pkg-config and CMake; in this tree's suite (not the sanitizer tree's)
+ifneq ($(SAN),1)
+TEST_EXTRA += $(BUILD)/tests/test_install
+endif
+$(BUILD)/tests/test_install: tests/test_install.sh all shared man $(INSTALL_DEPS)
+	@mkdir -p $(@D)
+	cp tests/test_install.sh $@ && chmod +x $@

@@ -2,7 +2,8 @@
 # Installs the Debian 12 packages vmm needs (run as root). Idempotent.
 set -eu
 PKGS="make gcc libc6-dev libcmocka-dev libsundials-dev libsuitesparse-dev liblcm-dev liblcm-bin \
-gcc-arm-none-eabi libnewlib-arm-none-eabi binutils-arm-none-eabi clang clang-format libclang-rt-14-dev llvm valgrind gnuplot-nox qemu-user"
+gcc-arm-none-eabi libnewlib-arm-none-eabi binutils-arm-none-eabi clang clang-format libclang-rt-14-dev llvm valgrind gnuplot-nox qemu-user \
+g++ cmake pkg-config man-db"
 missing=""
 for p in $PKGS; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"

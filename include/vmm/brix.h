@@ -4,6 +4,10 @@
 #ifndef VMM_BRIX_H
 #define VMM_BRIX_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #include "vmm/model.h"
 
 /* Sign convention of X_udot. */
@@ -20,5 +24,9 @@ vmm_status vmm_brix(vmm_model *model, const vmm_ship *ship, vmm_xudot_sign sign)
 /* Only the five prime added masses out5 = [Xudot, Yvdot, Yrdot, Nvdot, Nrdot] of sec. 6
  * (Xudot over 1/2 rho L^3, Yvdot likewise, Yrdot and Nvdot over 1/2 rho L^4, Nrdot 1/2 rho L^5). */
 vmm_status vmm_brix_added_mass(vmm_real *out5, const vmm_ship *ship, vmm_xudot_sign sign);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

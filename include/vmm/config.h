@@ -11,6 +11,10 @@
 #ifndef VMM_CONFIG_H
 #define VMM_CONFIG_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #include <math.h>
 #include <stddef.h>
 
@@ -76,6 +80,10 @@ typedef double vmm_real;
 /* Minimum total speed V [m/s] below which the prime system is refused (method sec. 2). */
 #ifndef VMM_MIN_SPEED
 #define VMM_MIN_SPEED VMM_R(0.01)
+#endif
+
+#ifdef __cplusplus
+}
 #endif
 
 #endif /* VMM_CONFIG_H */

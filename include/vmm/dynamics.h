@@ -5,6 +5,10 @@
 #ifndef VMM_DYNAMICS_H
 #define VMM_DYNAMICS_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #include "vmm/config.h"
 #include "vmm/status.h"
 
@@ -28,5 +32,9 @@ typedef struct vmm_controls {
  */
 typedef vmm_status (*vmm_dynamics_fn)(const void *ctx, vmm_real *xdot, vmm_real *dfdx,
                                       const vmm_real *x, const vmm_controls *c);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

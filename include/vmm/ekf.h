@@ -24,6 +24,10 @@
 #ifndef VMM_EKF_H
 #define VMM_EKF_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #include "vmm/config.h"
 #include "vmm/status.h"
 #include "vmm/dynamics.h"
@@ -115,5 +119,9 @@ vmm_status vmm_ekf_step(vmm_ekf *ekf, vmm_dynamics_fn f, const void *ctx,
  * type's 2 pi) for every finite a, however large. VMM_ENONFINITE for a non-finite a (*out
  * unchanged). */
 vmm_status vmm_ekf_wrap_angle(vmm_real *out, vmm_real a);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -23,6 +23,10 @@
 #ifndef VMM_INVDYN_H
 #define VMM_INVDYN_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #include "vmm/config.h"
 #include "vmm/status.h"
 #include "vmm/model.h"
@@ -76,5 +80,9 @@ vmm_status vmm_invdyn_reg_solve(vmm_model *model, vmm_lsq_result *res, vmm_dof *
 vmm_status vmm_invdyn_residual(vmm_real *resid, vmm_real *label, const vmm_system *sys,
                                const vmm_model *model, const vmm_real *x, const vmm_real *a,
                                const vmm_controls *c);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -21,6 +21,10 @@
 #ifndef VMM_LCM_CODEC_H
 #define VMM_LCM_CODEC_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #include <stddef.h>
 #include <stdint.h>
 #include "vmm/status.h"
@@ -122,5 +126,9 @@ vmm_status vmm_lcm_prediction_decode(vmm_lcm_prediction *msg, const unsigned cha
 /* Which of the three types an encoded message is, from its fingerprint (first 8 bytes).
  * VMM_EBUFFER if len < 8, VMM_ENOTFOUND for any other fingerprint. */
 vmm_status vmm_lcm_identify(vmm_lcm_type *type, const unsigned char *buf, size_t len);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

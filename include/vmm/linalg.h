@@ -8,6 +8,10 @@
 #ifndef VMM_LINALG_H
 #define VMM_LINALG_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #include "vmm/config.h"
 #include "vmm/status.h"
 
@@ -34,5 +38,9 @@ vmm_status vmm_chol_solve(vmm_real *x, const vmm_real *L, const vmm_real *b, siz
 /* Ainv[n x n] = A^-1 for SPD A through its Cholesky factor; work[n*n] scratch.
  * Ainv may alias A; work must not alias either. VMM_ENOTPD when A is not SPD. */
 vmm_status vmm_spd_inv(vmm_real *Ainv, const vmm_real *A, size_t n, vmm_real *work);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -38,6 +38,10 @@
 #ifndef VMM_LSQ_H
 #define VMM_LSQ_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #include "vmm/config.h"
 #include "vmm/status.h"
 
@@ -103,5 +107,9 @@ vmm_status vmm_lsq_draw(vmm_real *bdraw, const vmm_lsq_result *res, const vmm_re
 /* Eigenvalues of a symmetric matrix A[n x n] (row-major; n <= VMM_MAX_TERMS) by cyclic Jacobi,
  * ascending into ev[n]; work[n*n] scratch (may not alias A or ev). */
 vmm_status vmm_sym_eigenvalues(vmm_real *ev, const vmm_real *A, size_t n, vmm_real *work);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -35,6 +35,10 @@
 #ifndef VMM_MODEL_H
 #define VMM_MODEL_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #include "vmm/config.h"
 #include "vmm/status.h"
 #include "vmm/ship.h"
@@ -135,5 +139,9 @@ vmm_status vmm_model_features(vmm_real *feat, size_t *nfeat, size_t *idx, const 
  * vmm_model_apply_ties first). VMM_ENONFINITE when a force is not finite. */
 vmm_status vmm_model_forces(vmm_real *out, const vmm_model *model, vmm_real u, vmm_real v,
                             vmm_real r, vmm_real delta, vmm_real T);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -5,6 +5,10 @@
 #ifndef VMM_PRIME_H
 #define VMM_PRIME_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #include "vmm/config.h"
 #include "vmm/status.h"
 
@@ -26,5 +30,9 @@ vmm_status vmm_prime(vmm_real *dst, vmm_real src, vmm_prime_kind kind, vmm_real 
 vmm_status vmm_unprime(vmm_real *dst, vmm_real src, vmm_prime_kind kind, vmm_real L, vmm_real rho, vmm_real V);
 /* Total speed V = sqrt(u^2 + v^2); VMM_ESPEED below VMM_MIN_SPEED (V is still written). */
 vmm_status vmm_total_speed(vmm_real *V, vmm_real u, vmm_real v);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -8,6 +8,10 @@
 #ifndef VMM_PROPELLER_H
 #define VMM_PROPELLER_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #include "vmm/config.h"
 #include "vmm/status.h"
 #include "vmm/ship.h"
@@ -25,5 +29,9 @@ vmm_status vmm_propeller_wake(vmm_real *w_p, const vmm_ship *ship, vmm_real u, v
  * V < VMM_MIN_SPEED; VMM_ENONFINITE for a non-finite input or result. */
 vmm_status vmm_propeller_thrust(vmm_real *thrust, vmm_real *dT, const vmm_ship *ship,
                                 vmm_real u, vmm_real v, vmm_real r, vmm_real delta, vmm_real rev);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

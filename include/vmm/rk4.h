@@ -4,6 +4,10 @@
 #ifndef VMM_RK4_H
 #define VMM_RK4_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #include "vmm/dynamics.h"
 
 /* One RK4 step of size h [s] with controls held: x_next[6] = x + h/6 (k1 + 2k2 + 2k3 + k4).
@@ -16,5 +20,9 @@ vmm_status vmm_rk4_step(vmm_real *x_next, vmm_dynamics_fn f, const void *ctx,
  * unchanged-on-error as vmm_rk4_step. */
 vmm_status vmm_euler_step(vmm_real *x_next, vmm_dynamics_fn f, const void *ctx,
                           const vmm_real *x, const vmm_controls *c, vmm_real h);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

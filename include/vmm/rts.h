@@ -12,6 +12,10 @@
 #ifndef VMM_RTS_H
 #define VMM_RTS_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #include "vmm/config.h"
 #include "vmm/status.h"
 
@@ -40,5 +44,9 @@ vmm_status vmm_rts_step(vmm_real *xs_k, vmm_real *Ps_k, vmm_real *G_out,
 vmm_status vmm_rts_smooth(vmm_real *xs, vmm_real *Ps, size_t *k_fail,
                           const vmm_real *xf, const vmm_real *Pf,
                           const vmm_real *xp, const vmm_real *Pp, const vmm_real *A, size_t n);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

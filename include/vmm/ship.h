@@ -5,6 +5,10 @@
 #ifndef VMM_SHIP_H
 #define VMM_SHIP_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #include "vmm/config.h"
 #include "vmm/status.h"
 
@@ -38,5 +42,9 @@ typedef struct vmm_ship {
  * rudder_rate >= 0; x_r != 0 (the rudder ties divide by it); with has_propeller: n_prop >= 1,
  * D > 0, 0 <= w_p0 < 1 and finite kt and wake coefficients (VMM_EINVAL otherwise). */
 vmm_status vmm_ship_check(const vmm_ship *ship);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

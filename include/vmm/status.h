@@ -2,6 +2,10 @@
 #ifndef VMM_STATUS_H
 #define VMM_STATUS_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 typedef enum vmm_status {
     VMM_OK = 0,
     VMM_EINVAL,      /* an argument is out of its domain (NULL, size 0, dt <= 0, ...) */
@@ -20,5 +24,9 @@ typedef enum vmm_status {
 
 /* A static, human-readable text for a status code; never NULL. */
 const char *vmm_status_str(vmm_status s);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -6,6 +6,10 @@
 #ifndef VMM_SYSTEM_H
 #define VMM_SYSTEM_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #include "vmm/config.h"
 #include "vmm/status.h"
 #include "vmm/ship.h"
@@ -57,5 +61,9 @@ vmm_status vmm_system_f(const void *ctx, vmm_real *xdot, vmm_real *dfdx,
 /* The thrust [N] the system uses for a state x[6] and controls (given, or predicted). */
 vmm_status vmm_system_thrust(vmm_real *thrust, const vmm_system *sys, const vmm_real *x,
                              const vmm_controls *c);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -3,6 +3,10 @@
 #ifndef VMM_VERSION_H
 #define VMM_VERSION_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #define VMM_VERSION_MAJOR 0
 #define VMM_VERSION_MINOR 9
 #define VMM_VERSION_PATCH 0
@@ -14,5 +18,9 @@
     VMM_VERSION_STR(VMM_VERSION_MAJOR) "." VMM_VERSION_STR(VMM_VERSION_MINOR) "." VMM_VERSION_STR(VMM_VERSION_PATCH)
 /* one number for comparisons: MAJOR * 10000 + MINOR * 100 + PATCH */
 #define VMM_VERSION_NUMBER (VMM_VERSION_MAJOR * 10000 + VMM_VERSION_MINOR * 100 + VMM_VERSION_PATCH)
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -31,6 +31,10 @@
 #ifndef VMM_HOST_BRIDGE_H
 #define VMM_HOST_BRIDGE_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #include <stdio.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -155,5 +159,9 @@ int vmm_utime_diff(int64_t *d, int64_t a, int64_t b);
 /* URL helper: a file:// URL for reading (no mode= or mode=r) without a speed= gets speed=0
  * (as fast as possible). Writes into out[size]; returns 0, -1 if too long. */
 int vmm_bridge_input_url(char *out, size_t size, const char *url);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -5,7 +5,15 @@
 #ifndef VMM_HOST_CLOCK_H
 #define VMM_HOST_CLOCK_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /* Seconds of CLOCK_MONOTONIC (an arbitrary origin: use differences). */
 double vmm_wall_seconds(void);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -6,6 +6,10 @@
 #ifndef VMM_HOST_COLLINEARITY_H
 #define VMM_HOST_COLLINEARITY_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #include <stddef.h>
 #include <stdio.h>
 #include "vmm/lsq.h"
@@ -34,5 +38,9 @@ int vmm_cholmod_check(double *b_chol, int *status, size_t *minor, const vmm_lsq 
  * errors of vmm_lsq on exactly those rows and the time it took (for the statsmodels peer). */
 int vmm_identify_dump_design(const char *prefix, const vmm_identify_result *res, const vmm_ship *ship,
                              vmm_thrust_source src, vmm_err *err);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -4,6 +4,10 @@
 #ifndef VMM_HOST_ERR_H
 #define VMM_HOST_ERR_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #include <stdarg.h>
 #include <stddef.h>
 
@@ -41,5 +45,9 @@ int vmm_err_prefix(vmm_err *err, const char *fmt, ...)
 /* The shortest %.Ng (N = 15..17) of v that reads back as the same double, written to buf (at
  * least 32 chars); returns buf. For messages and for files that must round-trip. */
 const char *vmm_shortest_g(char *buf, double v);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

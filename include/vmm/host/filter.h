@@ -14,6 +14,10 @@
 #ifndef VMM_HOST_FILTER_H
 #define VMM_HOST_FILTER_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #include <stddef.h>
 #include "vmm/config.h"
 #include "vmm/dynamics.h"
@@ -119,5 +123,9 @@ int vmm_filter_run(vmm_filter_result *res, const double *t, const double *z,
  * (the covariance diagonal of the output estimate; NaN for the low-pass), nis, and the input's
  * delta, thrust, rev columns when present in `in` (may be NULL). */
 int vmm_filter_output(vmm_run *out, const vmm_filter_result *res, const vmm_run *in, vmm_err *err);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -38,6 +38,10 @@
 #ifndef VMM_HOST_HSVA_H
 #define VMM_HOST_HSVA_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #include <stddef.h>
 #include "vmm/host/err.h"
 #include "vmm/host/run.h"
@@ -50,5 +54,9 @@
 int vmm_hsva_read(vmm_run *run, const char *path, vmm_err *err);
 /* The same from text held in memory; name is used in messages. */
 int vmm_hsva_parse(vmm_run *run, const char *text, size_t len, const char *name, vmm_err *err);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

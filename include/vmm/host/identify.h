@@ -22,6 +22,10 @@
 #ifndef VMM_HOST_IDENTIFY_H
 #define VMM_HOST_IDENTIFY_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #include <stddef.h>
 #include <stdio.h>
 #include "vmm/model.h"
@@ -146,5 +150,9 @@ void vmm_singular_message(char *buf, size_t size, const vmm_model *model, vmm_do
 
 /* Prints the coefficient table: name, value, se, value x 1000 (and tied / fixed marks). */
 void vmm_identify_fprint_table(FILE *f, const vmm_model *model);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

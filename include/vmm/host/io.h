@@ -7,6 +7,10 @@
 #ifndef VMM_HOST_IO_H
 #define VMM_HOST_IO_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #include <stdio.h>
 #include "vmm/ship.h"
 #include "vmm/model.h"
@@ -35,5 +39,9 @@ int vmm_params_parse(vmm_model *model, const vmm_ship *ship, const char *text, s
 /* Writes every term (with se when nonzero) and the added masses; tied/fixed terms marked. */
 int vmm_params_write(const vmm_model *model, const char *path, vmm_err *err);
 int vmm_params_fprint(FILE *f, const vmm_model *model);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

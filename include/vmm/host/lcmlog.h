@@ -16,6 +16,10 @@
 #ifndef VMM_HOST_LCMLOG_H
 #define VMM_HOST_LCMLOG_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #include <stdint.h>
 #include <stdio.h>
 #include <stddef.h>
@@ -82,5 +86,9 @@ int vmm_lcmlog_close(vmm_lcmlog *l, vmm_err *err);
  * Returns 1 for a file:// URL, 0 for another provider, -1 on a bad or too long URL. */
 int vmm_lcmlog_url(char *path, size_t size, int *writing, int *append, double *speed,
                    const char *url);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

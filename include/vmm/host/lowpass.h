@@ -5,6 +5,10 @@
 #ifndef VMM_HOST_LOWPASS_H
 #define VMM_HOST_LOWPASS_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #include <stddef.h>
 #include "vmm/host/err.h"
 #include "vmm/host/filter.h"
@@ -21,5 +25,9 @@ int vmm_lowpass_run(vmm_filter_result *res, const double *t, const double *z, si
 /* First-order Butterworth forward-backward filter of y[n] in place, sample rate fs [Hz],
  * cut-off fc [Hz] (0 < fc < fs/2). */
 int vmm_lowpass_filtfilt(double *y, size_t n, double fs, double fc);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

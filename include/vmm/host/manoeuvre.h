@@ -34,6 +34,10 @@
 #ifndef VMM_HOST_MANOEUVRE_H
 #define VMM_HOST_MANOEUVRE_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #include "vmm/model.h"
 #include "vmm/system.h"
 #include "vmm/host/err.h"
@@ -104,5 +108,9 @@ int vmm_manoeuvre_run(vmm_metrics *out, vmm_run *track, const vmm_system *sys, v
  */
 int vmm_predict_manoeuvre(vmm_metrics *out, const vmm_system *sys, vmm_manoeuvre *m,
                           const vmm_sim_opts *opts, vmm_run *track, vmm_err *err);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

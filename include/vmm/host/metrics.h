@@ -21,6 +21,10 @@
 #ifndef VMM_HOST_METRICS_H
 #define VMM_HOST_METRICS_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #include <stddef.h>
 #include "vmm/host/err.h"
 #include "vmm/host/run.h"
@@ -89,5 +93,9 @@ int vmm_run_rmse(double *rmse, const vmm_run *meas, const vmm_run *sim, vmm_err 
 /* Prints the metrics as `name value` lines (interfaces.md), ending with `imo pass|fail|none`. */
 #include <stdio.h>
 void vmm_metrics_fprint(FILE *f, const vmm_metrics *m);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -6,6 +6,10 @@
 #ifndef VMM_HOST_MONTECARLO_H
 #define VMM_HOST_MONTECARLO_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -70,5 +74,9 @@ int vmm_mc_draw(vmm_model *out, const vmm_mc *mc, vmm_rng *rng);
 int vmm_predict_monte_carlo(FILE *f, const vmm_system *sys, const vmm_manoeuvre *man,
                             const vmm_sim_opts *opts, const char *params_path, int n,
                             uint64_t seed, vmm_err *err);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

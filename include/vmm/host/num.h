@@ -6,6 +6,10 @@
 #ifndef VMM_HOST_NUM_H
 #define VMM_HOST_NUM_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #include <stddef.h>
 
 /* a wrapped into [-pi, pi) [rad]. */
@@ -27,5 +31,9 @@ void vmm_chol_solve_d(const double *L, double *b, size_t n);
  * 1e-13, ... (12 tries). *jitter is raised to the eps used. L must not alias C. Returns 0, or
  * -1 when no eps up to 1e-3 works. */
 int vmm_chol_psd_d(double *L, const double *C, size_t p, double *jitter);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

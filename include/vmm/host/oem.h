@@ -29,6 +29,10 @@
 #ifndef VMM_HOST_OEM_H
 #define VMM_HOST_OEM_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #include <stddef.h>
 #include "vmm/model.h"
 #include "vmm/system.h"
@@ -93,5 +97,9 @@ void vmm_oem_result_free(vmm_oem_result *r);
 int vmm_oem_refine(vmm_oem_result *res, const vmm_ship *ship, const vmm_model *start,
                    vmm_thrust_source src, const vmm_oem_span *spans, size_t nruns,
                    const vmm_oem_opts *o, vmm_err *err);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

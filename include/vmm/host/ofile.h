@@ -19,6 +19,10 @@
 #ifndef VMM_HOST_OFILE_H
 #define VMM_HOST_OFILE_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #include <stddef.h>
 #include <stdio.h>
 #include "vmm/host/err.h"
@@ -57,5 +61,9 @@ int vmm_check_output_not_input(const char *out, const char *const *in, size_t n,
 /* Flushes standard output and checks its error flag: -1 with err "standard output: write error:
  * REASON" (a full disk, a closed pipe, /dev/full), so that no command exits 0 with lost output. */
 int vmm_stdout_check(vmm_err *err);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -48,6 +48,10 @@
 #ifndef VMM_HOST_PLOT_H
 #define VMM_HOST_PLOT_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #include <stddef.h>
 #include "vmm/host/err.h"
 #include "vmm/host/run.h"
@@ -119,5 +123,9 @@ int vmm_plot_filter_result(const vmm_run *measured, const char *measured_path,
 /* Finds the gnuplot program (as vmm_plot_runs does): writes its path into dst. -1 with a message
  * naming the Debian package gnuplot-nox when it is not found. */
 int vmm_plot_find_gnuplot(char *dst, size_t size, const char *prog, vmm_err *err);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -7,6 +7,10 @@
 #ifndef VMM_HOST_PLOT_MC_H
 #define VMM_HOST_PLOT_MC_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #include <stdint.h>
 #include "vmm/host/plot.h"
 #include "vmm/host/manoeuvre.h"
@@ -19,5 +23,9 @@ int vmm_plot_monte_carlo(const char *out, const vmm_system *sys, const vmm_manoe
                          const vmm_sim_opts *opts, const char *params_path, int n, uint64_t seed,
                          const char *label, const vmm_plot_opts *popts, int keep_csv,
                          size_t *nfailed, vmm_err *err);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

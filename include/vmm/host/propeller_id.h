@@ -22,6 +22,10 @@
 #ifndef VMM_HOST_PROPELLER_ID_H
 #define VMM_HOST_PROPELLER_ID_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #include <stddef.h>
 #include <stdio.h>
 #include "vmm/ship.h"
@@ -132,5 +136,9 @@ extern const double vmm_kvlcc2_wake_neg_published[4];
  * when published != 0. kt_se may be NULL. */
 void vmm_propeller_fprint(FILE *f, const double *kt, const double *kt_se,
                           const vmm_wake_result *wake, int published);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

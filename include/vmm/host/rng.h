@@ -8,6 +8,10 @@
 #ifndef VMM_HOST_RNG_H
 #define VMM_HOST_RNG_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #include <stddef.h>
 #include <stdint.h>
 
@@ -28,5 +32,9 @@ double vmm_rng_gauss(vmm_rng *rng);
 /* A multivariate normal draw out[n] = mean[n] + L[n x n] z, z ~ N(0, I_n), with L the lower
  * Cholesky factor (row-major) of the covariance. out must not alias mean or L. */
 void vmm_rng_mvn(double *out, const double *mean, const double *L, size_t n, vmm_rng *rng);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -14,6 +14,10 @@
 #ifndef VMM_HOST_RUN_H
 #define VMM_HOST_RUN_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #include <stddef.h>
 #include "vmm/dynamics.h"
 #include "vmm/system.h"
@@ -74,5 +78,9 @@ int vmm_run_controls(vmm_controls *c, const vmm_run *run, const char *name, int 
 int vmm_err_prefix_run(vmm_err *err, const char *path, const vmm_run *run);
 
 #define VMM_RUN_AT(run, i, j) ((run)->data[(size_t)(i) * (run)->ncol + (size_t)(j)])
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -4,6 +4,10 @@
 #ifndef VMM_HOST_SELECT_H
 #define VMM_HOST_SELECT_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #include <stddef.h>
 #include <stdio.h>
 #include "vmm/ship.h"
@@ -24,5 +28,9 @@ typedef struct vmm_select_opts {
  * (fewer than 3 runs, a split without test runs, no candidate trained and simulated). */
 int vmm_select(const vmm_ship *ship, const vmm_run *const *runs, const char *const *names,
                size_t nruns, const vmm_select_opts *o, vmm_err *err);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

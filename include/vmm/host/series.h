@@ -6,6 +6,10 @@
 #ifndef VMM_HOST_SERIES_H
 #define VMM_HOST_SERIES_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #include <stddef.h>
 #include "vmm/host/err.h"
 
@@ -25,5 +29,9 @@ double vmm_median_dt(const double *t, size_t n);
  *   difference that averages a smoother's sample-to-sample jitter. */
 void vmm_diff_span(double *dy, size_t ds, const double *y, size_t ys, const double *t, size_t n,
                    double span);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

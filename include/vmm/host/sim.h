@@ -31,6 +31,10 @@
 #ifndef VMM_HOST_SIM_H
 #define VMM_HOST_SIM_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #include "vmm/dynamics.h"
 #include "vmm/host/err.h"
 
@@ -126,5 +130,9 @@ typedef int (*vmm_sim_stage_controls_fn)(void *uctx, vmm_controls *c, int stage,
 int vmm_sim_rk4_step(double *x_next, double *k1, int have_k1, vmm_dynamics_fn f, const void *fctx,
                      vmm_sim_stage_controls_fn controls, void *uctx, double t, const double *x, double h,
                      vmm_status *st, vmm_err *err);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif
