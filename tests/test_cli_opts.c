@@ -14,6 +14,7 @@
 
 #include "testutil.h"
 #include "vmm/version.h"
+#include "vmm/host/version.h"
 
 #define SHIP "data/wpcc.ship"
 #define PARAMS "data/wpcc_mavmm.params"
@@ -205,11 +206,17 @@ static void test_version(void **s)
     char want[64];
     int ma = -1, mi = -1, pa = -1;
     (void)s;
-    snprintf(want, sizeof want, "vmm %d.%d.%d\n", VMM_VERSION_MAJOR, VMM_VERSION_MINOR, VMM_VERSION_PATCH);
+    /* "vmm MAJOR.MINOR.PATCH", then " (git DESCRIBE)" when built from git */
+    if (*vmm_version_git())
+        snprintf(want, sizeof want, "vmm %d.%d.%d (git %s)\n", VMM_VERSION_MAJOR, VMM_VERSION_MINOR,
+                 VMM_VERSION_PATCH, vmm_version_git());
+    else
+        snprintf(want, sizeof want, "vmm %d.%d.%d\n", VMM_VERSION_MAJOR, VMM_VERSION_MINOR, VMM_VERSION_PATCH);
     assert_int_equal(run_stdout(out, sizeof out, "--version"), 0);
     assert_string_equal(out, want);
     assert_int_equal(run_stdout(out, sizeof out, "version"), 0);
     assert_string_equal(out, want);
+    assert_int_equal(strncmp(vmm_version(), VMM_VERSION_STRING, strlen(VMM_VERSION_STRING)), 0);
     assert_int_equal(sscanf(VMM_VERSION_STRING, "%d.%d.%d", &ma, &mi, &pa), 3);
     assert_int_equal(ma, 0);
     assert_int_equal(mi, 9);

@@ -5,6 +5,7 @@
 #include "cmds.h"
 #include "vmm/version.h"
 #include "vmm/host/ofile.h"
+#include "vmm/host/version.h"
 
 typedef struct {
     const char *name;
@@ -39,7 +40,7 @@ static void usage(FILE *f)
                "vmm version, vmm --version\n    prints \"vmm %s\"\n\n"
                "Options take their value as '--name VALUE' or '--name=VALUE'; '--' ends the options;\n"
                "'-' as a run or parameter file name is standard input or output. Exit status: 0 done,\n"
-               "1 bad input or failure, 2 usage error.\n", VMM_VERSION_STRING);
+               "1 bad input or failure, 2 usage error.\n", vmm_version());
 }
 
 /* Every command's result on standard output must have reached it: a write error there (a full
@@ -62,7 +63,7 @@ static int dispatch(int argc, char **argv)
         return 2;
     }
     if (!strcmp(argv[1], "version") || !strcmp(argv[1], "--version")) {
-        printf("vmm %s\n", VMM_VERSION_STRING);
+        printf("vmm %s\n", vmm_version());
         return 0;
     }
     if (!strcmp(argv[1], "help") || !strcmp(argv[1], "--help") || !strcmp(argv[1], "-h")) {
