@@ -48,6 +48,14 @@ const char vmm_help_identify[] =
     "      progress goes to standard error when it is a terminal\n"
     "    Options take their value as '--name VALUE' or '--name=VALUE'; -h, --help: this text";
 
+/* "vmm CMD ARG ARG ..." of this invocation, for the parameter file's provenance (cut at size). */
+static void command_line(char *buf, size_t size, const char *cmd, int argc, char **argv)
+{
+    size_t o = (size_t)snprintf(buf, size, "vmm %s", cmd);
+    int i;
+    for (i = 1; i < argc && o + 1 < size; i++) o += (size_t)snprintf(buf + o, size - o, " %s", argv[i]);
+}
+
 int vmm_cmd_identify(int argc, char **argv)
 {
     const char *ship_path = NULL, *out = NULL, *initial = NULL, *first = NULL, *later = NULL;
@@ -165,7 +173,17 @@ int vmm_cmd_identify(int argc, char **argv)
     }
     if (report && vmm_collinearity_report(stdout, res, &ship, o.thrust_source, o.rank_tol, &err)) goto fail;
     if (design && vmm_identify_dump_design(design, res, &ship, o.thrust_source, &err)) goto fail;
-    if (vmm_params_write(&res->model, out, &err)) goto fail;
+    {
+        char proc[2048];
+        vmm_provenance prov;
+        command_line(proc, sizeof proc, "identify", argc, argv);
+        prov.ship = ship_path;
+        prov.runs = names;
+        prov.nruns = nruns;
+        prov.procedure = proc;
+        prov.thrust = o.thrust_source;
+        if (vmm_params_write_prov(&res->model, &prov, out, &err)) goto fail;
+    }
     {
         char cpath[4096];
         vmm_model_cov mc;

@@ -9,6 +9,9 @@
 #include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
+
+#include "vmm/host/version.h"
 
 #include "vmm/host/run.h"
 
@@ -512,13 +515,53 @@ int vmm_params_fprint(FILE *f, const vmm_model *model)
     return ferror(f) ? -1 : 0;
 }
 
+int vmm_provenance_fprint(FILE *f, const vmm_provenance *prov)
+{
+    char date[32] = "unknown";
+    const char *sde = getenv("SOURCE_DATE_EPOCH");
+    time_t now = sde && *sde ? (time_t)strtoll(sde, NULL, 10) : time(NULL);
+    struct tm tm;
+    size_t i;
+    if (gmtime_r(&now, &tm)) strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", &tm);
+    fprintf(f, "# vmm %s\n# date: %s\n", vmm_version(), date);
+    if (prov->ship) fprintf(f, "# ship: %s\n", prov->ship);
+    if (prov->nruns) {
+        fprintf(f, "# runs:");
+        for (i = 0; i < prov->nruns; i++) fprintf(f, " %s", prov->runs[i]);
+        fprintf(f, "\n");
+    }
+    if (prov->procedure) fprintf(f, "# procedure: %s\n", prov->procedure);
+    fprintf(f, "# thrust: %s\n", prov->thrust == VMM_THRUST_FROM_REV ? "from-rev" : "given");
+    return ferror(f) ? -1 : 0;
+}
+
+int vmm_params_thrust_provenance(const char *path)
+{
+    char *text = NULL, *p;
+    size_t len;
+    int mode = -1;
+    vmm_err err;
+    if (vmm_read_file(&text, &len, path, &err)) return -1;
+    for (p = text; p && *p; p = strchr(p, '\n') ? strchr(p, '\n') + 1 : NULL) {
+        if (!strncmp(p, "# thrust: from-rev", 18)) mode = 1;
+        else if (!strncmp(p, "# thrust: given", 15)) mode = 0;
+    }
+    free(text);
+    return mode;
+}
+
 int vmm_params_write(const vmm_model *model, const char *path, vmm_err *err)
+{
+    return vmm_params_write_prov(model, NULL, path, err);
+}
+
+int vmm_params_write_prov(const vmm_model *model, const vmm_provenance *prov, const char *path, vmm_err *err)
 {
     FILE *f;
     if (!model || !path) return vmm_err_set(err, "%s: nothing to write", path ? path : "<null>");
     f = fopen(path, "w");
     if (!f) return vmm_err_set(err, "%s: cannot create: %s", path, strerror(errno));
-    if (vmm_params_fprint(f, model)) {
+    if ((prov && vmm_provenance_fprint(f, prov)) || vmm_params_fprint(f, model)) {
         fclose(f);
         return vmm_err_set(err, "%s: write error", path);
     }

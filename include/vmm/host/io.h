@@ -14,6 +14,7 @@ extern "C" {
 #include <stdio.h>
 #include "vmm/ship.h"
 #include "vmm/model.h"
+#include "vmm/system.h"
 #include "vmm/host/err.h"
 
 int vmm_ship_read(vmm_ship *ship, const char *path, vmm_err *err);
@@ -38,6 +39,28 @@ int vmm_params_parse(vmm_model *model, const vmm_ship *ship, const char *text, s
                      const char *name, vmm_err *err);
 /* Writes every term (with se when nonzero) and the added masses; tied/fixed terms marked. */
 int vmm_params_write(const vmm_model *model, const char *path, vmm_err *err);
+
+/* Where a model came from: comment lines at the top of its parameter file. */
+typedef struct vmm_provenance {
+    const char *ship;               /* the ship file */
+    const char *const *runs;        /* nruns run files (may be 0) */
+    size_t nruns;
+    const char *procedure;          /* the command and its options, e.g. "vmm identify --model mavmm" */
+    vmm_thrust_source thrust;       /* how the thrust was obtained: given or from rev */
+} vmm_provenance;
+/* vmm_params_write with prov (NULL: none) first, as comments:
+ *   # vmm VERSION            (vmm_version())
+ *   # date: 2026-01-31T12:00:00Z   (UTC, ISO 8601; SOURCE_DATE_EPOCH when set)
+ *   # ship: FILE
+ *   # runs: FILE FILE ...
+ *   # procedure: ...
+ *   # thrust: given | from-rev
+ * vmm_params_thrust_provenance reads the last line back. */
+int vmm_params_write_prov(const vmm_model *model, const vmm_provenance *prov, const char *path, vmm_err *err);
+int vmm_provenance_fprint(FILE *f, const vmm_provenance *prov);
+/* The thrust mode recorded in a parameter file: 0 given, 1 from rev, -1 not recorded (or the
+ * file cannot be read: no error, the caller reads the file itself). */
+int vmm_params_thrust_provenance(const char *path);
 int vmm_params_fprint(FILE *f, const vmm_model *model);
 
 #ifdef __cplusplus
