@@ -40,7 +40,7 @@ demo: $(BUILD)/vmm data
 	@$(BUILD)/vmm predict --ship $(DEMO_SHIP) --params $(BUILD)/demo/wpcc_sim.params --manoeuvre turning:35 \
 	    --monte-carlo 200 --seed 1 | grep -E '^(advance|tactical)'
 	@echo "== parameter file: $(BUILD)/demo/wpcc_sim.params (coefficient table: $(BUILD)/demo/identify.txt)"
-	@echo "== the headline quantities: with the output-error refinement, and the method's regression alone (no --output-error)"
+	@echo "== coefficient sums the runs pin down (as the model uses them): refined by the output-error method, and by the regression alone (no --output-error)"
 	@$(BUILD)/vmm identify --ship $(DEMO_SHIP) --model mavmm $(DEMO_RUNS) \
 	    --out $(BUILD)/demo/wpcc_sim_regression.params > $(BUILD)/demo/identify_regression.txt
 	@awk 'FNR == 1 { f++ } /^#/ || /^model/ || NF < 2 { next } f == 1 { t[$$1] = $$2 } f == 2 { e[$$1] = $$2 } \

@@ -10,7 +10,7 @@
 #include "vmm/host/io.h"
 
 const char vmm_help_select[] =
-    "vmm select --ship S [--passes N] [--train N --validation N] RUN.csv...\n"
+    "vmm select --ship S [--passes N] [--train N --validation N] [--out P] RUN.csv...\n"
     "    model development (method sec. 10): sorts the runs by the size of their rudder angles,\n"
     "    yaw rates and drift angles (each normalised by its largest value, summed): the smallest\n"
     "    train, the medium validate, the largest test (default thirds). Trains LVMM, AVMM and\n"
@@ -22,6 +22,8 @@ const char vmm_help_select[] =
     "      --passes N              identification passes per candidate (default 2, 1..20)\n"
     "      --train N --validation N  runs in the training and validation sets (default: thirds,\n"
     "                              the training set gets the remainder; the rest is the test set)\n"
+    "      --out P                 write the selected model (retrained on training + validation)\n"
+    "                              as a parameter file ('-': standard output)\n"
     "      --output-error          refine every candidate by the output-error method (vmm identify\n"
     "                              --output-error; the AVMM takes a while: ~60 parameters)\n"
     "      --covariances wide|refine|wpcc|kvlcc2, --thrust-from-rev, --xudot physical|published as vmm identify\n"
@@ -29,7 +31,8 @@ const char vmm_help_select[] =
 
 int vmm_cmd_select(int argc, char **argv)
 {
-    const char *ship_path = NULL, *preset = "wide";
+    const char *ship_path = NULL, *preset = "wide", *out_path = NULL;
+    vmm_model best;
     const char **names = NULL;
     opt_list pos;
     vmm_run *runs = NULL;
@@ -42,6 +45,7 @@ int vmm_cmd_select(int argc, char **argv)
     int rc = 1, xudot = -1, thrust_from_rev = 0, oe = 0, preset_k = 0;
     const opt_spec spec[] = {
         {"--ship", OPT_STR, &ship_path, NULL, 0, 0, NULL},
+        {"--out", OPT_STR, &out_path, NULL, 0, 0, NULL},
         {"--covariances", OPT_CHOICE, &preset_k, NULL, 0, 0, "wide|refine|wpcc|kvlcc2"},
         {"--passes", OPT_INT, &o.ident.passes, NULL, 1, 20, NULL},
         {"--train", OPT_INT, &o.ntrain, NULL, 1, 100000, NULL},
@@ -77,6 +81,7 @@ int vmm_cmd_select(int argc, char **argv)
     }
     o.ident.progress = isatty(2);
     o.out = stdout;
+    o.best = out_path ? &best : NULL;
     if (vmm_ship_read(&ship, ship_path, &err) || vmm_identify_opts_ship_preset(&o.ident, preset, &err)) goto fail;
     runs = calloc(nruns, sizeof *runs);
     rp = calloc(nruns, sizeof *rp);
@@ -87,6 +92,19 @@ int vmm_cmd_select(int argc, char **argv)
         rp[r] = &runs[r];
     }
     if (vmm_select(&ship, rp, names, nruns, &o, &err)) goto fail;
+    if (out_path) {
+        char proc[2048];
+        size_t w = (size_t)snprintf(proc, sizeof proc, "vmm select");
+        int i;
+        vmm_provenance prov;
+        for (i = 1; i < argc && w + 1 < sizeof proc; i++) w += (size_t)snprintf(proc + w, sizeof proc - w, " %s", argv[i]);
+        prov.ship = ship_path;
+        prov.runs = names;
+        prov.nruns = nruns;
+        prov.procedure = proc;
+        prov.thrust = o.ident.thrust_source;
+        if (vmm_params_write_prov(&best, &prov, opts_out_path(out_path), &err)) goto fail;
+    }
     rc = 0;
     goto cleanup;
 fail:

@@ -282,6 +282,7 @@ int vmm_select(const vmm_ship *ship, const vmm_run *const *runs, const char *con
         if (vmm_identify(res, ship, sub, subn, ntr + nva, &io, err)) goto done;
         best_model = res->model;
         best_fmodel = res->filter_model;
+        if (o->best) *o->best = best_model;
         fprintf(f, "# best on validation: %s; retrained on training + validation (%zu runs)\n",
                 vmm_model_kind_name(kinds[best]), ntr + nva);
         if (score_model(&ts, ship, &best_model, &best_fmodel, &io, runs, names, test, nte, err)) goto done;

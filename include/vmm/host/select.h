@@ -19,6 +19,7 @@ typedef struct vmm_select_opts {
     vmm_identify_opts ident;      /* kind is overridden per candidate */
     int ntrain, nval;             /* split sizes; <= 0: thirds (train gets the remainder) */
     FILE *out;                    /* table output (stdout) */
+    vmm_model *best;              /* may be NULL: receives the retrained best model */
 } vmm_select_opts;
 /* Model development by holdout: the runs are ordered by the size of their rudder angles, yaw
  * rates and drift angles and split into ntrain training, nval validation and the remaining test
