@@ -7,6 +7,7 @@
 #include "cmds.h"
 #include "opts.h"
 #include "vmm/host/filter.h"
+#include "vmm/host/identify.h"
 #include "vmm/host/lowpass.h"
 #include "vmm/host/io.h"
 #include "vmm/host/run.h"
@@ -20,12 +21,16 @@ const char vmm_help_filter[] =
     "    EKF + RTS smoother (method sec. 7) over a run with the model P; writes time, the\n"
     "    smoothed x0 y0 psi u v r, u_dot v_dot r_dot (central differences of the smoothed\n"
     "    velocities), the covariance diagonal P_x0 P_y0 P_psi P_u P_v P_r, nis, and the run's\n"
-    "    delta thrust rev. Summary (accepted/rejected updates, mean NIS) on stderr.\n"
+    "    delta thrust rev. Summary (accepted/rejected updates, mean NIS) on stderr, with a hint\n"
+    "    when the mean NIS is far from its expected value (the covariances do not fit the data).\n"
     "    --forward-only      write the EKF estimates (no smoothing)\n"
     "    --lowpass HZ        the low-pass baseline (sec. 12) with cut-off HZ instead of the EKF\n"
     "                        (--ship/--params not needed; P_* columns are NaN)\n"
+    "    --covariances wide|refine|wpcc|kvlcc2|FILE  the covariances of a vmm identify preset\n"
+    "                        (its later passes: q_u q_v q_r e_pos e_psi), or a --settings FILE\n"
     "    --settings FILE     'name value' lines: q_u q_v q_r e_pos e_psi h gate rk4\n"
-    "                        forward_only n_init p0; command-line options override them\n"
+    "                        forward_only n_init p0; they override --covariances, and\n"
+    "                        command-line options override them\n"
     "    --q-u Q --q-v Q --q-r Q   process variances (default 0.003 0.003 0.0019, wPCC later\n"
     "                        passes); Q = diag(q_u, q_v, q_r pi/180) h\n"
     "    --e-pos M --e-psi DEG     maximum measurement errors (default 0.05 m, 0.5 deg); sigma = e/3\n"
@@ -54,10 +59,30 @@ static int model_uses_thrust(const vmm_model *m)
     return 0;
 }
 
+/* --covariances: a vmm identify preset (its later-pass covariances) or a settings file. */
+static int apply_covariances(vmm_filter_settings *s, const char *cov, vmm_err *err)
+{
+    static const char *const presets[] = {"wide", "refine", "wpcc", "kvlcc2"};
+    size_t i;
+    for (i = 0; i < sizeof presets / sizeof presets[0]; i++)
+        if (!strcmp(cov, presets[i])) {
+            vmm_identify_opts o;
+            vmm_identify_opts_default(&o);
+            if (vmm_identify_opts_ship_preset(&o, cov, err)) return -1;
+            s->q_u = o.later.q_u;
+            s->q_v = o.later.q_v;
+            s->q_r = o.later.q_r;
+            s->e_pos = o.later.e_pos;
+            s->e_psi = o.later.e_psi;
+            return 0;
+        }
+    return vmm_filter_settings_read(s, cov, err);
+}
+
 int vmm_cmd_filter(int argc, char **argv)
 {
     const char *ship_path = NULL, *params_path = NULL, *run_path = NULL, *out_path = NULL;
-    const char *settings_path = NULL, *plot_path = NULL;
+    const char *settings_path = NULL, *plot_path = NULL, *cov = NULL;
     double lowpass = 0;
     int thrust_from_rev = 0, forward_only = 0, rk4 = 0, p0 = -1, have_lowpass = 0, pass, rc = 1;
     opt_list pos = {NULL, 0};
@@ -81,6 +106,7 @@ int vmm_cmd_filter(int argc, char **argv)
     for (pass = 0; pass < 2; pass++) {
         const opt_spec spec[] = {
             {"--settings", OPT_STR, &settings_path, NULL, 0, 0, NULL},
+            {"--covariances", OPT_STR, &cov, NULL, 0, 0, NULL},
             {"--ship", OPT_STR, &ship_path, NULL, 0, 0, NULL},
             {"--params", OPT_STR, &params_path, NULL, 0, 0, NULL},
             {"--out", OPT_STR, &out_path, NULL, 0, 0, NULL},
@@ -101,9 +127,14 @@ int vmm_cmd_filter(int argc, char **argv)
             OPT_END};
         const opt_spec *const tables[] = {spec, NULL};
         if (pass == 1) {
-            if (!settings_path) break;
+            if (!settings_path && !cov) break;
             vmm_filter_settings_default(&s);
-            if (vmm_filter_settings_read(&s, settings_path, &err)) {
+            if (cov && apply_covariances(&s, cov, &err)) {
+                fprintf(stderr, "vmm filter: --covariances: %s\n", err.msg);
+                opts_list_free(&pos);
+                return 1;
+            }
+            if (settings_path && vmm_filter_settings_read(&s, settings_path, &err)) {
                 fprintf(stderr, "vmm filter: %s\n", err.msg);
                 opts_list_free(&pos);
                 return 1;
@@ -211,6 +242,13 @@ int vmm_cmd_filter(int argc, char **argv)
                 "mean NIS %.3f (expected %.2f)\n",
                 n, s.forward_only ? "EKF" : "EKF + RTS", s.rk4 ? " (RK4)" : "", res.h, res.n_accepted,
                 res.n_rejected, res.n_predict_only, res.nis_mean, res.rows_mean);
+    /* the NIS of a filter whose covariances fit the data averages the measurement count */
+    if (lowpass == 0 && res.rows_mean > 0 && (res.nis_mean > 2 * res.rows_mean || res.nis_mean < 0.5 * res.rows_mean))
+        fprintf(stderr, "vmm filter: hint: the mean NIS %.3g is far from its expected %.2f: the covariances do "
+                "not fit this run (%s); try --covariances wide, kvlcc2 or a settings file, or --e-pos, --e-psi, --q-u, "
+                "--q-v, --q-r\n", res.nis_mean, res.rows_mean,
+                res.nis_mean > res.rows_mean ? "the errors are larger than assumed: raise e_pos, e_psi or q"
+                                             : "the errors are smaller than assumed: lower e_pos, e_psi or q");
     rc = 0;
     goto done;
 fail_run:
