@@ -4,13 +4,20 @@
  *    e_psi 1 deg); --covariances FILE the output of --settings FILE; an unknown name exits 1;
  *  - a filter told of far too large measurement errors (e_pos 20 m, e_psi 20 deg) states a mean
  *    NIS below half its expected value and prints the hint (errors smaller than assumed);
- *  - select --out writes a parameter file that reads back as the model the table names. */
+ *  - select --out writes a parameter file that reads back as the model the table names;
+ *  - identify warns on stderr (without --report) about a free term whose VIF exceeds 1000, with
+ *    the VIF that --report prints for it (one KVLCC2 zigzag); vmm_identify_warnings on a made-up
+ *    result: VIF = cov D^2 / sigma2 by hand, and Yv > 0, Ndelta > 0 flagged, Nr < 0 not. */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "testutil.h"
+#include "vmm/host/collinearity.h"
+#include "vmm/host/identify.h"
 #include "vmm/host/io.h"
+#include "vmm/model.h"
 
 #define SIM "--ship data/wpcc.ship --params data/wpcc_mavmm.params"
 static char out[1 << 16], out2[1 << 16];
@@ -90,12 +97,87 @@ static void test_select_out(void **s)
     assert_int_equal(vmm_test_run(out, sizeof out, "grep -c '^# procedure: vmm select --ship data/wpcc.ship' %s", path), 0);
 }
 
+static void test_identify_vif_warning(void **s)
+{
+    const char *tmp = vmm_test_tmpdir();
+    const char *p, *q;
+    double vif_warn = -1, vif_report = -2;
+    (void)s;
+    assert_non_null(vmm_test_kvlcc2_dir()); /* the vendored KVLCC2 data must be there */
+    if (vmm_test_run(out, sizeof out, "{ %s convert --from hsva %s/HSVA_CPMC_KVLCC2_Z_10_05.dat --out %s/k.csv "
+                     "2>/dev/null && %s identify --ship data/kvlcc2.ship --model mavmm --thrust-from-rev %s/k.csv "
+                     "--out %s/k.params 2>&1 >/dev/null; }", vmm_test_prog(), vmm_test_kvlcc2_dir(), tmp, vmm_test_prog(),
+                     tmp, tmp))
+        fail_msg("identify: %s", out);
+    p = strstr(out, "vmm identify: warning: Nr has VIF ");
+    if (!p) fail_msg("no VIF warning for Nr in:\n%s", out);
+    assert_int_equal(sscanf(p, "vmm identify: warning: Nr has VIF %lf", &vif_warn), 1);
+    assert_int_equal(vmm_test_run(out2, sizeof out2, "%s identify --ship data/kvlcc2.ship --model mavmm --thrust-from-rev "
+                                  "%s/k.csv --report --out %s/k2.params 2>/dev/null", vmm_test_prog(), tmp, tmp), 0);
+    q = strstr(out2, "N:   VIF ");
+    assert_non_null(q);
+    q = strstr(q, " Nr ");
+    assert_non_null(q);
+    assert_int_equal(sscanf(q, " Nr %lf", &vif_report), 1);
+    assert_true(vif_warn > 1000);
+    assert_true(fabs(vif_warn - vif_report) <= 1e-3 * vif_report);
+}
+
+static void test_identify_warnings_made_up(void **s)
+{
+    static vmm_identify_result res;
+    vmm_ship ship;
+    vmm_err err = VMM_ERR_INIT;
+    vmm_dof dy, dn, dd;
+    size_t ky, kn, kd;
+    FILE *f;
+    char *buf = NULL;
+    size_t len = 0;
+    (void)s;
+    memset(&res, 0, sizeof res);
+    assert_int_equal(vmm_ship_read(&ship, "data/wpcc.ship", &err), 0);
+    assert_int_equal(vmm_model_init(&res.model, VMM_LVMM, &ship), VMM_OK);
+    assert_int_equal(vmm_model_find_term(&res.model, "Yv", &dy, &ky), VMM_OK);
+    assert_int_equal(vmm_model_find_term(&res.model, "Nr", &dn, &kn), VMM_OK);
+    assert_int_equal(vmm_model_find_term(&res.model, "Ndelta", &dd, &kd), VMM_OK);
+    assert_int_equal(dn, dd);
+    vmm_model_coef(&res.model, dy)[ky] = VMM_R(0.01);   /* wrong sign */
+    vmm_model_coef(&res.model, dn)[kn] = VMM_R(-0.002); /* right sign */
+    vmm_model_coef(&res.model, dd)[kd] = VMM_R(0.001);  /* wrong sign */
+    res.nfree[dy] = 1;
+    res.free_idx[dy][0] = ky;
+    res.reg[dy].p = 1;
+    res.reg[dy].sigma2 = VMM_R(2.0);
+    res.reg[dy].scale[0] = VMM_R(10.0);
+    res.reg[dy].cov[0] = VMM_R(50.0); /* VIF = 50 * 100 / 2 = 2500 */
+    res.nfree[dn] = 2;
+    res.free_idx[dn][0] = kn;
+    res.free_idx[dn][1] = kd;
+    res.reg[dn].p = 2;
+    res.reg[dn].sigma2 = VMM_R(1.0);
+    res.reg[dn].scale[0] = res.reg[dn].scale[1] = VMM_R(1.0);
+    res.reg[dn].cov[0] = VMM_R(3.0);
+    res.reg[dn].cov[3] = VMM_R(4.0);
+    assert_true(fabs(vmm_collinearity_vif(&res.reg[dy], 0) - 2500.0) < 1e-9);
+    f = open_memstream(&buf, &len);
+    assert_non_null(f);
+    assert_int_equal(vmm_identify_warnings(f, "x: ", &res, 1000.0), 3);
+    fclose(f);
+    assert_non_null(strstr(buf, "x: warning: Yv has VIF 2500 (above 1000)"));
+    assert_non_null(strstr(buf, "x: warning: Yv = 0.01: the method expects a negative value"));
+    assert_non_null(strstr(buf, "x: warning: Ndelta = 0.001: the method expects a negative value"));
+    assert_null(strstr(buf, "Nr"));
+    free(buf);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_filter_covariances),
         cmocka_unit_test(test_filter_nis_hint),
         cmocka_unit_test(test_select_out),
+        cmocka_unit_test(test_identify_vif_warning),
+        cmocka_unit_test(test_identify_warnings_made_up),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

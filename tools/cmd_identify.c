@@ -45,6 +45,10 @@ const char vmm_help_identify[] =
     "      --design-out PREFIX     write the final design matrices to PREFIX_{X,Y,N}.csv\n"
     "      --report                multicollinearity report (correlations, VIF, condition\n"
     "                              number, CHOLMOD cross-check) on stdout\n"
+    "      warnings on stderr (always): a free term with VIF above 1000, and Yv, Nr, Ydelta,\n"
+    "      Ndelta with the sign opposite to the method's (Yv, Nr, Ndelta < 0; Ydelta > 0)\n"
+    "      the parameter file starts with comments: vmm version, date, ship, runs, this command\n"
+    "      line and the thrust mode (vmm predict warns when used with the other thrust source)\n"
     "      progress goes to standard error when it is a terminal\n"
     "    Options take their value as '--name VALUE' or '--name=VALUE'; -h, --help: this text";
 
@@ -171,6 +175,7 @@ int vmm_cmd_identify(int argc, char **argv)
             fprintf(stderr, "vmm identify: warning: the output-error refinement stopped at its iteration limit (%d)\n",
                     q->iterations);
     }
+    vmm_identify_warnings(stderr, "vmm identify: ", res, 1000.0);
     if (report && vmm_collinearity_report(stdout, res, &ship, o.thrust_source, o.rank_tol, &err)) goto fail;
     if (design && vmm_identify_dump_design(design, res, &ship, o.thrust_source, &err)) goto fail;
     {

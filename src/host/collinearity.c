@@ -155,7 +155,7 @@ int vmm_collinearity_report(FILE *f, const vmm_identify_result *res, const vmm_s
         fprintf(f, "%c:   VIF", "XYN"[d]);
         for (i = 0; i < p; i++) {
             /* VIF_j = (A_s^-1)_jj = cov_jj D_j^2 / sigma2 */
-            double vif = lr->sigma2 > 0 ? (double)(lr->cov[i * p + i] * lr->scale[i] * lr->scale[i] / lr->sigma2) : NAN;
+            double vif = vmm_collinearity_vif(lr, i);
             fprintf(f, " %s %.4g", name_of(a, sizeof a, &res->model, d, id->free_idx[d][i]), vif);
         }
         fprintf(f, "\n%c:   correlations |r| > 0.9:", "XYN"[d]);
@@ -273,4 +273,46 @@ done:
     free(acc);
     free(lr);
     return rc;
+}
+
+double vmm_collinearity_vif(const vmm_lsq_result *lr, size_t i)
+{
+    size_t p = lr->p;
+    if (i >= p || !(lr->sigma2 > 0)) return NAN;
+    return (double)(lr->cov[i * p + i] * lr->scale[i] * lr->scale[i] / lr->sigma2);
+}
+
+int vmm_identify_warnings(FILE *f, const char *prefix, const vmm_identify_result *res, double vif_max)
+{
+    static const struct {
+        const char *name;
+        int sign; /* the expected sign */
+        const char *why;
+    } expect[] = {{"Yv", -1, "sway damping"}, {"Nr", -1, "yaw damping"},
+                  {"Ydelta", 1, "rudder force"}, {"Ndelta", -1, "rudder aft of midship"}};
+    int d, nw = 0;
+    size_t i, k;
+    char nm[VMM_NAME_MAX + 1];
+    for (d = 0; d < 3; d++) {
+        const vmm_lsq_result *lr = &res->reg[d];
+        const vmm_real *c = vmm_model_coef_c(&res->model, (vmm_dof)d);
+        for (i = 0; i < res->nfree[d] && i < lr->p; i++) {
+            double vif = vmm_collinearity_vif(lr, i);
+            size_t t = res->free_idx[d][i];
+            if (vmm_model_term_name(nm, sizeof nm, &res->model, (vmm_dof)d, t) != VMM_OK) continue;
+            if (isfinite(vif) && vif > vif_max) {
+                fprintf(f, "%swarning: %s has VIF %.4g (above %g): these runs hardly separate it from the other "
+                        "terms, its value and sign are unreliable (--report lists the correlations)\n", prefix, nm, vif,
+                        vif_max);
+                nw++;
+            }
+            for (k = 0; k < sizeof expect / sizeof expect[0]; k++)
+                if (!strcmp(nm, expect[k].name) && (double)c[t] * expect[k].sign < 0) {
+                    fprintf(f, "%swarning: %s = %.6g: the method expects %s (%s)\n", prefix, nm, (double)c[t],
+                            expect[k].sign < 0 ? "a negative value" : "a positive value", expect[k].why);
+                    nw++;
+                }
+        }
+    }
+    return nw;
 }

@@ -28,6 +28,15 @@ extern "C" {
  * the same data. Returns 0, or -1 with err. */
 int vmm_collinearity_report(FILE *f, const vmm_identify_result *res, const vmm_ship *ship,
                             vmm_thrust_source src, double rank_tol, vmm_err *err);
+/* The variance inflation factor of coefficient i of a solved regression: the diagonal of the
+ * inverse equilibrated normal matrix, (A_s^-1)_ii = cov_ii D_i^2 / sigma2 (uncentred: the
+ * regression has no intercept). NaN when sigma2 is 0 or i >= lr->p. */
+double vmm_collinearity_vif(const vmm_lsq_result *lr, size_t i);
+/* Warnings on an identified model (identify prints them on stderr, not only with --report),
+ * one line each into f with the prefix: a free term with VIF above vif_max, and a free Yv, Nr,
+ * Ydelta or Ndelta whose sign contradicts the method's expectation (sec. 6: the damping terms
+ * Yv, Nr < 0; the rudder aft: Ydelta > 0, Ndelta < 0). Returns the number of warnings. */
+int vmm_identify_warnings(FILE *f, const char *prefix, const vmm_identify_result *res, double vif_max);
 /* CHOLMOD solve of the equilibrated system of one solved regression: b_chol[p], the CHOLMOD
  * status and minor (minor == p: positive definite). Returns 0, -1 on a CHOLMOD failure. */
 int vmm_cholmod_check(double *b_chol, int *status, size_t *minor, const vmm_lsq *acc,
