@@ -84,10 +84,10 @@ $(BUILD)/man/vmm-%.1: $(BUILD)/vmm
 	$(call man_page,vmm-$*,the vmm $* command,$(BUILD)/vmm $* --help) > $@.tmp && mv $@.tmp $@
 
 # ---- install / uninstall ----
-# Fragments may add files: INSTALL_DEPS (prerequisites), INSTALL_EXTRA_CMDS (recipe lines, one
-# per $(newline)-free shell command list), INSTALL_EXTRA_FILES (installed paths below DESTDIR, for
-# uninstall), INSTALL_EXTRA_DIRS (directories uninstall removes when empty).
-INSTALL_DEPS ?=
+# Fragments may add: prerequisites (`install: TARGET`, also of $(BUILD)/tests/test_install),
+# INSTALL_EXTRA_CMDS (one shell command list, run last), INSTALL_EXTRA_FILES (the installed
+# paths, DESTDIR included, for uninstall), INSTALL_EXTRA_DIRS (removed by uninstall when empty).
+INSTALL_EXTRA_CMDS ?= true
 INSTALL_EXTRA_FILES ?=
 INSTALL_EXTRA_DIRS ?=
 HDR_CORE := $(sort $(wildcard include/vmm/*.h))
@@ -109,7 +109,7 @@ INSTALLED_FILES = $(D)$(BINDIR)/vmm \
 INSTALLED_DIRS = $(INSTALL_EXTRA_DIRS) $(D)$(INCLUDEDIR)/vmm/lcm $(D)$(INCLUDEDIR)/vmm/host \
     $(D)$(INCLUDEDIR)/vmm $(D)$(CMAKEDIR) $(D)$(LIBDIR)/cmake $(D)$(PKGCONFIGDIR)
 
-install: all shared man $(INSTALL_DEPS)
+install: all shared man
 	install -d $(D)$(BINDIR) $(D)$(LIBDIR) $(D)$(INCLUDEDIR)/vmm/host $(D)$(INCLUDEDIR)/vmm/lcm \
 	    $(D)$(MANDIR)/man1 $(D)$(PKGCONFIGDIR) $(D)$(CMAKEDIR)
 	install -m 755 $(BUILD)/vmm $(D)$(BINDIR)/vmm
@@ -137,6 +137,6 @@ uninstall:
 ifneq ($(SAN),1)
 TEST_EXTRA += $(BUILD)/tests/test_install
 endif
-$(BUILD)/tests/test_install: tests/test_install.sh all shared man $(INSTALL_DEPS)
+$(BUILD)/tests/test_install: tests/test_install.sh all shared man
 	@mkdir -p $(@D)
 	cp tests/test_install.sh $@ && chmod +x $@

@@ -69,3 +69,56 @@ fuzz-lcmlog-mutate: build/fuzz/mutate_lcmlog
 fuzz-bridge-mutate: build/fuzz/mutate_bridge
 	@build/fuzz/mutate_bridge -n 2000 tests/fuzz/corpus_bridge/*
 CHECK_EXTRA += fuzz-lcmlog-mutate fuzz-bridge-mutate
+
+# ---- the LCM types for other languages (make lcm-types), installed by make install ----
+#   $(BUILD)/lcm/python/vmm/*.py   lcm-gen -p (import vmm; needs the `lcm` Python package)
+#   $(BUILD)/lcm/cpp/vmm/*.hpp     lcm-gen -x (header-only; needs <lcm/lcm_coretypes.h>)
+#   $(BUILD)/lcm/vmm-lcm.jar       lcm-gen -j, compiled with javac against Debian's lcm.jar
+#                                  (liblcm-java; usable in lcm-spy: CLASSPATH=vmm-lcm.jar)
+LCM_JAR ?= /usr/share/java/lcm.jar
+JAVAC ?= javac
+JAR ?= jar
+LCM_LANG_DIR := $(BUILD)/lcm
+LCM_PY_STAMP := $(LCM_LANG_DIR)/python/.stamp
+LCM_CPP_STAMP := $(LCM_LANG_DIR)/cpp/.stamp
+LCM_VMM_JAR := $(LCM_LANG_DIR)/vmm-lcm.jar
+.PHONY: lcm-types
+lcm-types: $(LCM_PY_STAMP) $(LCM_CPP_STAMP) $(LCM_VMM_JAR)
+$(LCM_PY_STAMP): $(LCM_TYPES)
+	@rm -rf $(@D) && mkdir -p $(@D)
+	lcm-gen -p --ppath $(@D) $(LCM_TYPES)
+	@touch $@
+$(LCM_CPP_STAMP): $(LCM_TYPES)
+	@rm -rf $(@D) && mkdir -p $(@D)
+	lcm-gen -x --cpp-hpath $(@D) $(LCM_TYPES)
+	@touch $@
+$(LCM_VMM_JAR): $(LCM_TYPES)
+	@command -v $(JAVAC) >/dev/null 2>&1 && test -f $(LCM_JAR) || { echo "make lcm-types: $(JAVAC) or" \
+	    "$(LCM_JAR) missing; install them with apt-get install --no-install-recommends liblcm-java" \
+	    "default-jdk-headless (Debian 12)" >&2; exit 2; }
+	@rm -rf $(LCM_LANG_DIR)/java && mkdir -p $(LCM_LANG_DIR)/java/src $(LCM_LANG_DIR)/java/classes
+	lcm-gen -j --jpath $(LCM_LANG_DIR)/java/src $(LCM_TYPES)
+	$(JAVAC) --release 8 -cp $(LCM_JAR) -d $(LCM_LANG_DIR)/java/classes $(LCM_LANG_DIR)/java/src/vmm/*.java
+	$(JAR) cf $@.tmp -C $(LCM_LANG_DIR)/java/classes vmm && mv $@.tmp $@
+
+LCM_NAMES := $(patsubst lcm_types/%.lcm,%,$(LCM_TYPES))
+PYTHONDIR ?= $(LIBDIR)/python3/dist-packages
+JAVADIR ?= $(DATADIR)/java
+install: lcm-types
+$(BUILD)/tests/test_install: lcm-types
+INSTALL_EXTRA_CMDS = install -d $(D)$(PYTHONDIR)/vmm $(D)$(JAVADIR) && \
+    install -m 644 $(LCM_LANG_DIR)/python/vmm/*.py $(D)$(PYTHONDIR)/vmm/ && \
+    install -m 644 $(LCM_LANG_DIR)/cpp/vmm/*.hpp $(D)$(INCLUDEDIR)/vmm/ && \
+    install -m 644 $(LCM_VMM_JAR) $(D)$(JAVADIR)/vmm-lcm.jar
+INSTALL_EXTRA_FILES += $(D)$(PYTHONDIR)/vmm/__init__.py $(foreach t,$(LCM_NAMES),$(D)$(PYTHONDIR)/vmm/$(t).py \
+    $(D)$(INCLUDEDIR)/vmm/$(t).hpp) $(D)$(JAVADIR)/vmm-lcm.jar
+INSTALL_EXTRA_DIRS += $(D)$(PYTHONDIR)/vmm $(D)$(PYTHONDIR) $(D)$(LIBDIR)/python3 $(D)$(JAVADIR)
+
+# the decode test (tests/test_lcm_langs.sh): Python (PyPI lcm in a venv, $(BUILD)/lcm-venv), Java
+# and C++ read a log the bridge wrote and print the filtered states that vmm lcm-dump prints
+ifneq ($(SAN),1)
+TEST_EXTRA += $(BUILD)/tests/test_lcm_langs
+endif
+$(BUILD)/tests/test_lcm_langs: tests/test_lcm_langs.sh $(BUILD)/vmm lcm-types
+	@mkdir -p $(@D)
+	cp tests/test_lcm_langs.sh $@ && chmod +x $@

@@ -1,0 +1,17 @@
+"""tests/lcm/decode_log.py LOG TYPES_DIR -- prints every vmm.filtered_state_t of an LCM log
+(channel VMM_STATE): time [s] = utime / 1e6, x[0..5], nis, status; decoded by the lcm-gen Python
+types in TYPES_DIR through the PyPI `lcm` package's EventLog."""
+import sys
+
+import lcm
+
+sys.path.insert(0, sys.argv[2])
+from vmm import filtered_state_t  # noqa: E402
+
+log = lcm.EventLog(sys.argv[1], "r")
+for ev in log:
+    if ev.channel != "VMM_STATE":
+        continue
+    m = filtered_state_t.decode(ev.data)
+    vals = [m.utime / 1e6] + list(m.x) + [m.nis]
+    print(" ".join("%.17g" % v for v in vals), m.status)
