@@ -137,6 +137,13 @@ uninstall:
 ifneq ($(SAN),1)
 TEST_EXTRA += $(BUILD)/tests/test_install
 endif
-$(BUILD)/tests/test_install: tests/test_install.sh all shared man
+$(BUILD)/tests/test_install: tests/test_install.sh all shared man data
 	@mkdir -p $(@D)
 	cp tests/test_install.sh $@ && chmod +x $@
+
+# the host API example (examples/host/): make examples-host -> $(BUILD)/examples/identify_predict
+.PHONY: examples-host
+examples-host: $(BUILD)/examples/identify_predict
+$(BUILD)/examples/identify_predict: examples/host/identify_predict.c $(BUILD)/libvmm_host.a $(BUILD)/libvmm.a | $(HOST_GEN_DEPS)
+	@mkdir -p $(@D)
+	$(CC) $(CFLAGS_HOST) $(DEPFLAGS) -pedantic -o $@ $< $(BUILD)/libvmm_host.a $(BUILD)/libvmm.a $(LDLIBS_HOST)

@@ -43,6 +43,18 @@ check "shared C++ program needs libvmm_host.so.MAJOR" needs "$b/cxx_shared" 'lib
 check "static C++ program needs no libvmm" sh -c "! readelf -d '$b/cxx_static' | grep -q 'NEEDED.*libvmm'"
 for x in c_shared c_static; do check "run $x" env LD_LIBRARY_PATH="$p/lib" "$b/$x"; done
 for x in cxx_shared cxx_static; do check "run $x" env LD_LIBRARY_PATH="$p/lib" "$b/$x" data/wpcc.ship; done
+# the host API example against the installed tree; its turning circle is vmm predict's on the
+# parameter file it wrote
+runs="data/wpcc_sim/zigzag_10_10.csv data/wpcc_sim/zigzag_-10_10.csv data/wpcc_sim/zigzag_20_20.csv data/wpcc_sim/zigzag_-20_20.csv data/wpcc_sim/pullout_20.csv"
+check "cc examples/host/identify_predict.c, pkg-config vmm-host" cc -std=c99 -Wall -Werror $host_c \
+    -o "$b/example" examples/host/identify_predict.c $host_l
+# shellcheck disable=SC2086
+check "run the host example (identify from data/wpcc_sim, predict)" sh -c \
+    "LD_LIBRARY_PATH='$p/lib' '$b/example' data/wpcc.ship '$tmp/ex.params' $runs > '$tmp/ex.txt'"
+check "the example's tactical diameter = vmm predict's on its parameter file" sh -c "
+  a=\$(sed -n 's/.*tactical diameter \\([0-9.]*\\) m.*/\\1/p' '$tmp/ex.txt')
+  b=\$('$p/bin/vmm' predict --ship data/wpcc.ship --params '$tmp/ex.params' --manoeuvre turning:35 | awk '\$1 == \"tactical_diameter\" { printf \"%.3f\", \$2 }')
+  echo \"example \$a, vmm predict \$b\"; test -n \"\$a\" && test \"\$a\" = \"\$b\""
 if command -v cmake > /dev/null 2>&1; then
   for st in OFF ON; do
     d=$tmp/cmake_$st
