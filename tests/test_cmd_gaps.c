@@ -6,7 +6,7 @@
  *    NIS below half its expected value and prints the hint (errors smaller than assumed);
  *  - select --out writes a parameter file that reads back as the model the table names;
  *  - identify warns on stderr (without --report) about a free term whose VIF exceeds 1000, with
- *    the VIF that --report prints for it (one KVLCC2 zigzag); vmm_identify_warnings on a made-up
+ *    the VIF that --report prints for it (an AVMM from one KVLCC2 zigzag); vmm_identify_warnings on a made-up
  *    result: VIF = cov D^2 / sigma2 by hand, and Yv > 0, Ndelta > 0 flagged, Nr < 0 not. */
 #include <math.h>
 #include <stdio.h>
@@ -101,26 +101,37 @@ static void test_identify_vif_warning(void **s)
 {
     const char *tmp = vmm_test_tmpdir();
     const char *p, *q;
+    char name[32], pat[48];
     double vif_warn = -1, vif_report = -2;
+    int nwarn = 0;
     (void)s;
     assert_non_null(vmm_test_kvlcc2_dir()); /* the vendored KVLCC2 data must be there */
+    /* one zigzag cannot separate the AVMM's surge terms (double and float builds alike) */
     if (vmm_test_run(out, sizeof out, "{ %s convert --from hsva %s/HSVA_CPMC_KVLCC2_Z_10_05.dat --out %s/k.csv "
-                     "2>/dev/null && %s identify --ship data/kvlcc2.ship --model mavmm --thrust-from-rev %s/k.csv "
-                     "--out %s/k.params 2>&1 >/dev/null; }", vmm_test_prog(), vmm_test_kvlcc2_dir(), tmp, vmm_test_prog(),
-                     tmp, tmp))
+                     "2>/dev/null && %s identify --ship data/kvlcc2.ship --model avmm --thrust-from-rev --drop-collinear "
+                     "%s/k.csv --out %s/k.params 2>&1 >/dev/null; }", vmm_test_prog(), vmm_test_kvlcc2_dir(), tmp,
+                     vmm_test_prog(), tmp, tmp))
         fail_msg("identify: %s", out);
-    p = strstr(out, "vmm identify: warning: Nr has VIF ");
-    if (!p) fail_msg("no VIF warning for Nr in:\n%s", out);
-    assert_int_equal(sscanf(p, "vmm identify: warning: Nr has VIF %lf", &vif_warn), 1);
-    assert_int_equal(vmm_test_run(out2, sizeof out2, "%s identify --ship data/kvlcc2.ship --model mavmm --thrust-from-rev "
-                                  "%s/k.csv --report --out %s/k2.params 2>/dev/null", vmm_test_prog(), tmp, tmp), 0);
-    q = strstr(out2, "N:   VIF ");
-    assert_non_null(q);
-    q = strstr(q, " Nr ");
-    assert_non_null(q);
-    assert_int_equal(sscanf(q, " Nr %lf", &vif_report), 1);
+    for (p = out; (p = strstr(p, "vmm identify: warning: ")) != NULL; p++)
+        if (strstr(p, " has VIF ") && strstr(p, " has VIF ") < strchr(p, '\n')) nwarn++;
+    p = strstr(out, " has VIF ");
+    if (!p) fail_msg("no VIF warning in:\n%s", out);
+    while (p > out && p[-1] != ' ') p--;
+    assert_int_equal(sscanf(p, "%31s has VIF %lf", name, &vif_warn), 2);
     assert_true(vif_warn > 1000);
-    assert_true(fabs(vif_warn - vif_report) <= 1e-3 * vif_report);
+    assert_true(nwarn >= 1);
+    /* the same VIF in the --report's table */
+    assert_int_equal(vmm_test_run(out2, sizeof out2, "%s identify --ship data/kvlcc2.ship --model avmm --thrust-from-rev "
+                                  "--drop-collinear %s/k.csv --report --out %s/k2.params 2>/dev/null", vmm_test_prog(),
+                                  tmp, tmp), 0);
+    q = strstr(out2, "X:   VIF ");
+    assert_non_null(q);
+    snprintf(pat, sizeof pat, " %s ", name);
+    q = strstr(q, pat);
+    if (!q) fail_msg("'%s' not in the report's VIF lines", name);
+    assert_int_equal(sscanf(q + strlen(pat), "%lf", &vif_report), 1);
+    if (!(fabs(vif_warn - vif_report) <= 1e-3 * vif_report))
+        fail_msg("%s: VIF %g in the warning, %g in the report", name, vif_warn, vif_report);
 }
 
 static void test_identify_warnings_made_up(void **s)
