@@ -211,7 +211,8 @@ static void test_version(void **s)
         snprintf(want, sizeof want, "vmm %d.%d.%d (git %s)\n", VMM_VERSION_MAJOR, VMM_VERSION_MINOR,
                  VMM_VERSION_PATCH, vmm_version_git());
     else
-        snprintf(want, sizeof want, "vmm %d.%d.%d\n", VMM_VERSION_MAJOR, VMM_VERSION_MINOR, VMM_VERSION_PATCH);
+        snprintf(want, sizeof want, "vmm %d.%d.%d\n", VMM_VERSION_MAJOR, VMM_VERSION_MINOR,
+                 VMM_VERSION_PATCH);
     assert_int_equal(run_stdout(out, sizeof out, "--version"), 0);
     assert_string_equal(out, want);
     assert_int_equal(run_stdout(out, sizeof out, "version"), 0);

@@ -34,23 +34,35 @@ static void test_filter_covariances(void **s)
     const char *tmp = vmm_test_tmpdir();
     (void)s;
     simulate(tmp, "zigzag:10/10", "z.csv");
-    assert_int_equal(vmm_test_run(out, sizeof out, "%s filter " SIM " %s/z.csv --covariances kvlcc2 --out - 2>/dev/null",
-                                  vmm_test_prog(), tmp), 0);
-    assert_int_equal(vmm_test_run(out2, sizeof out2, "%s filter " SIM " %s/z.csv --q-u 0.003 --q-v 0.003 --q-r 0.0019 "
-                                  "--e-pos 0.1 --e-psi 1 --out - 2>/dev/null", vmm_test_prog(), tmp), 0);
+    assert_int_equal(vmm_test_run(out, sizeof out,
+                                  "%s filter " SIM " %s/z.csv --covariances kvlcc2 --out - 2>/dev/null",
+                                  vmm_test_prog(), tmp),
+                     0);
+    assert_int_equal(vmm_test_run(out2, sizeof out2,
+                                  "%s filter " SIM " %s/z.csv --q-u 0.003 --q-v 0.003 --q-r 0.0019 "
+                                  "--e-pos 0.1 --e-psi 1 --out - 2>/dev/null",
+                                  vmm_test_prog(), tmp),
+                     0);
     assert_true(strlen(out) > 1000);
     assert_string_equal(out, out2);
     /* the defaults differ from the preset (else the comparison above proves nothing) */
-    assert_int_equal(vmm_test_run(out2, sizeof out2, "%s filter " SIM " %s/z.csv --out - 2>/dev/null", vmm_test_prog(), tmp), 0);
+    assert_int_equal(vmm_test_run(out2, sizeof out2, "%s filter " SIM " %s/z.csv --out - 2>/dev/null",
+                                  vmm_test_prog(), tmp),
+                     0);
     assert_true(strcmp(out, out2) != 0);
     assert_int_equal(vmm_test_run(out, sizeof out, "printf 'q_u 0.01\\ne_pos 0.2\\n' > %s/s.txt", tmp), 0);
-    assert_int_equal(vmm_test_run(out, sizeof out, "%s filter " SIM " %s/z.csv --covariances %s/s.txt --out - 2>/dev/null",
-                                  vmm_test_prog(), tmp, tmp), 0);
-    assert_int_equal(vmm_test_run(out2, sizeof out2, "%s filter " SIM " %s/z.csv --settings %s/s.txt --out - 2>/dev/null",
-                                  vmm_test_prog(), tmp, tmp), 0);
+    assert_int_equal(vmm_test_run(out, sizeof out,
+                                  "%s filter " SIM " %s/z.csv --covariances %s/s.txt --out - 2>/dev/null",
+                                  vmm_test_prog(), tmp, tmp),
+                     0);
+    assert_int_equal(vmm_test_run(out2, sizeof out2,
+                                  "%s filter " SIM " %s/z.csv --settings %s/s.txt --out - 2>/dev/null",
+                                  vmm_test_prog(), tmp, tmp),
+                     0);
     assert_string_equal(out, out2);
     assert_int_equal(vmm_test_run(out, sizeof out, "%s filter " SIM " %s/z.csv --covariances nosuch --out -",
-                                  vmm_test_prog(), tmp), 1);
+                                  vmm_test_prog(), tmp),
+                     1);
     assert_non_null(strstr(out, "--covariances: nosuch"));
 }
 
@@ -61,8 +73,10 @@ static void test_filter_nis_hint(void **s)
     double nis = -1, expect = -1;
     (void)s;
     simulate(tmp, "zigzag:20/20", "z2.csv");
-    assert_int_equal(vmm_test_run(out, sizeof out, "%s filter " SIM " %s/z2.csv --e-pos 20 --e-psi 20 --out %s/f.csv",
-                                  vmm_test_prog(), tmp, tmp), 0);
+    assert_int_equal(vmm_test_run(out, sizeof out,
+                                  "%s filter " SIM " %s/z2.csv --e-pos 20 --e-psi 20 --out %s/f.csv",
+                                  vmm_test_prog(), tmp, tmp),
+                     0);
     p = strstr(out, "mean NIS ");
     assert_non_null(p);
     assert_int_equal(sscanf(p, "mean NIS %lf (expected %lf)", &nis, &expect), 2);
@@ -84,8 +98,10 @@ static void test_select_out(void **s)
     simulate(tmp, "zigzag:15/15", "b.csv");
     simulate(tmp, "zigzag:20/20", "c.csv");
     simulate(tmp, "zigzag:25/25", "d.csv");
-    if (vmm_test_run(out, sizeof out, "%s select --ship data/wpcc.ship --passes 1 --out %s/best.params %s/a.csv %s/b.csv "
-                     "%s/c.csv %s/d.csv 2>/dev/null", vmm_test_prog(), tmp, tmp, tmp, tmp, tmp))
+    if (vmm_test_run(out, sizeof out,
+                     "%s select --ship data/wpcc.ship --passes 1 --out %s/best.params %s/a.csv %s/b.csv "
+                     "%s/c.csv %s/d.csv 2>/dev/null",
+                     vmm_test_prog(), tmp, tmp, tmp, tmp, tmp))
         fail_msg("select: %s", out);
     best = strstr(out, "# best on validation: ");
     assert_non_null(best);
@@ -94,7 +110,9 @@ static void test_select_out(void **s)
     assert_int_equal(vmm_ship_read(&ship, "data/wpcc.ship", &err), 0);
     if (vmm_params_read(&m, &ship, path, &err)) fail_msg("%s", err.msg);
     assert_int_equal(strncmp(best, vmm_model_kind_name(m.kind), strlen(vmm_model_kind_name(m.kind))), 0);
-    assert_int_equal(vmm_test_run(out, sizeof out, "grep -c '^# procedure: vmm select --ship data/wpcc.ship' %s", path), 0);
+    assert_int_equal(
+        vmm_test_run(out, sizeof out, "grep -c '^# procedure: vmm select --ship data/wpcc.ship' %s", path),
+        0);
 }
 
 static void test_identify_vif_warning(void **s)
@@ -107,10 +125,12 @@ static void test_identify_vif_warning(void **s)
     (void)s;
     assert_non_null(vmm_test_kvlcc2_dir()); /* the vendored KVLCC2 data must be there */
     /* one zigzag cannot separate the AVMM's surge terms (double and float builds alike) */
-    if (vmm_test_run(out, sizeof out, "{ %s convert --from hsva %s/HSVA_CPMC_KVLCC2_Z_10_05.dat --out %s/k.csv "
-                     "2>/dev/null && %s identify --ship data/kvlcc2.ship --model avmm --thrust-from-rev --drop-collinear "
-                     "%s/k.csv --out %s/k.params 2>&1 >/dev/null; }", vmm_test_prog(), vmm_test_kvlcc2_dir(), tmp,
-                     vmm_test_prog(), tmp, tmp))
+    if (vmm_test_run(out, sizeof out,
+                     "{ %s convert --from hsva %s/HSVA_CPMC_KVLCC2_Z_10_05.dat --out %s/k.csv "
+                     "2>/dev/null && %s identify --ship data/kvlcc2.ship --model avmm --thrust-from-rev "
+                     "--drop-collinear "
+                     "%s/k.csv --out %s/k.params 2>&1 >/dev/null; }",
+                     vmm_test_prog(), vmm_test_kvlcc2_dir(), tmp, vmm_test_prog(), tmp, tmp))
         fail_msg("identify: %s", out);
     for (p = out; (p = strstr(p, "vmm identify: warning: ")) != NULL; p++)
         if (strstr(p, " has VIF ") && strstr(p, " has VIF ") < strchr(p, '\n')) nwarn++;
@@ -121,9 +141,11 @@ static void test_identify_vif_warning(void **s)
     assert_true(vif_warn > 1000);
     assert_true(nwarn >= 1);
     /* the same VIF in the --report's table */
-    assert_int_equal(vmm_test_run(out2, sizeof out2, "%s identify --ship data/kvlcc2.ship --model avmm --thrust-from-rev "
-                                  "--drop-collinear %s/k.csv --report --out %s/k2.params 2>/dev/null", vmm_test_prog(),
-                                  tmp, tmp), 0);
+    assert_int_equal(vmm_test_run(out2, sizeof out2,
+                                  "%s identify --ship data/kvlcc2.ship --model avmm --thrust-from-rev "
+                                  "--drop-collinear %s/k.csv --report --out %s/k2.params 2>/dev/null",
+                                  vmm_test_prog(), tmp, tmp),
+                     0);
     q = strstr(out2, "X:   VIF ");
     assert_non_null(q);
     snprintf(pat, sizeof pat, " %s ", name);

@@ -44,8 +44,11 @@ static void test_quoting(void **s)
     vmm_run run;
     vmm_err err = VMM_ERR_INIT;
     (void)s;
-    assert_int_equal(parse(&run, "\xEF\xBB\xBF\"time\" ; \"x\"\"q\" ;note\r\n 0 ; 1.5 ; \"a;b\"\r\n\r\n"
-                                 "1;;\"\"\"c\"\"\"\r\n", "time=time,x=x\"q", ';', &err), 0);
+    assert_int_equal(parse(&run,
+                           "\xEF\xBB\xBF\"time\" ; \"x\"\"q\" ;note\r\n 0 ; 1.5 ; \"a;b\"\r\n\r\n"
+                           "1;;\"\"\"c\"\"\"\r\n",
+                           "time=time,x=x\"q", ';', &err),
+                     0);
     assert_int_equal(run.n, 2);
     assert_int_equal(run.ncol, 2);
     assert_string_equal(run.names[0], "time");
@@ -55,7 +58,8 @@ static void test_quoting(void **s)
     assert_true(VMM_RUN_AT(&run, 1, 0) == 1.0);
     vmm_run_free(&run);
     /* units: 90 deg, 3600 ms, 1 knot */
-    assert_int_equal(parse(&run, "t,h,v\n3600,90,1\n7200,-45,2\n", "time=t:ms,psi=h:deg,u=v:knots", 0, &err), 0);
+    assert_int_equal(parse(&run, "t,h,v\n3600,90,1\n7200,-45,2\n", "time=t:ms,psi=h:deg,u=v:knots", 0, &err),
+                     0);
     assert_true(fabs(VMM_RUN_AT(&run, 0, 0) - 3.6) < 1e-15);
     assert_true(fabs(VMM_RUN_AT(&run, 0, 1) - VMM_PI_D / 2) < 1e-15);
     assert_true(fabs(VMM_RUN_AT(&run, 1, 2) - 2 * 1852.0 / 3600.0) < 1e-15);
@@ -108,7 +112,8 @@ static double max_rel_diff(const vmm_run *a, const vmm_run *b, const char *col)
     assert_true(ca >= 0 && cb >= 0);
     assert_int_equal(a->n, b->n);
     for (i = 0; i < a->n; i++) scale = fmax(scale, fabs(VMM_RUN_AT(a, i, ca)));
-    for (i = 0; i < a->n; i++) m = fmax(m, fabs(VMM_RUN_AT(a, i, ca) - VMM_RUN_AT(b, i, cb)) / fmax(scale, 1e-300));
+    for (i = 0; i < a->n; i++)
+        m = fmax(m, fabs(VMM_RUN_AT(a, i, ca) - VMM_RUN_AT(b, i, cb)) / fmax(scale, 1e-300));
     return m;
 }
 
@@ -127,13 +132,18 @@ static void test_logger_to_filter(void **s)
     snprintf(p_conv, sizeof p_conv, "%s/converted.csv", tmp);
     snprintf(p_f1, sizeof p_f1, "%s/f_direct.csv", tmp);
     snprintf(p_f2, sizeof p_f2, "%s/f_converted.csv", tmp);
-    assert_int_equal(vmm_test_run(out, sizeof out, "%s simulate " SIM " --manoeuvre zigzag:10/10 --dt 0.5 "
-                                  "--duration 60 --out %s", vmm_test_prog(), p_run), 0);
+    assert_int_equal(vmm_test_run(out, sizeof out,
+                                  "%s simulate " SIM " --manoeuvre zigzag:10/10 --dt 0.5 "
+                                  "--duration 60 --out %s",
+                                  vmm_test_prog(), p_run),
+                     0);
     assert_int_equal(vmm_run_read(&run, p_run, &err), 0);
     write_logger(p_log, &run);
-    if (vmm_test_run(out, sizeof out, "%s convert --from csv %s --delimiter ';' --out %s --map "
+    if (vmm_test_run(out, sizeof out,
+                     "%s convert --from csv %s --delimiter ';' --out %s --map "
                      "time=t_ms:ms,x0=north_m,y0=east_m,psi=heading_deg:deg,delta=rudder_deg:deg,"
-                     "'thrust=prop thrust',u=sog_kn:knots", vmm_test_prog(), p_log, p_conv) != 0)
+                     "'thrust=prop thrust',u=sog_kn:knots",
+                     vmm_test_prog(), p_log, p_conv) != 0)
         fail_msg("convert failed: %s", out);
     assert_int_equal(vmm_run_read(&conv, p_conv, &err), 0);
     assert_int_equal(conv.ncol, 7);
@@ -141,7 +151,8 @@ static void test_logger_to_filter(void **s)
         double d = max_rel_diff(&run, &conv, cols[k]);
         if (d > 1e-14) fail_msg("column %s: relative difference %g", cols[k], d);
     }
-    assert_int_equal(vmm_test_run(out, sizeof out, "%s filter " SIM " %s --out %s", vmm_test_prog(), p_run, p_f1), 0);
+    assert_int_equal(
+        vmm_test_run(out, sizeof out, "%s filter " SIM " %s --out %s", vmm_test_prog(), p_run, p_f1), 0);
     if (vmm_test_run(out, sizeof out, "%s filter " SIM " %s --out %s", vmm_test_prog(), p_conv, p_f2) != 0)
         fail_msg("filter rejected the converted run: %s", out);
     assert_int_equal(vmm_run_read(&f1, p_f1, &err), 0);
@@ -163,17 +174,21 @@ static void test_convert_run_checks(void **s)
     (void)s;
     snprintf(p, sizeof p, "%s/quoted.csv", tmp);
     assert_int_equal(vmm_test_write(p, "\"time\",\"x0\"\n0,1\n1,2\n"), 0);
-    assert_int_equal(vmm_test_run(out, sizeof out, "%s convert --from run %s --out -", vmm_test_prog(), p), 1);
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s convert --from run %s --out -", vmm_test_prog(), p),
+                     1);
     assert_non_null(strstr(out, "is quoted"));
     /* the same file through --from csv is fine */
-    assert_int_equal(vmm_test_run(out, sizeof out, "%s convert --from csv %s --out - 2>/dev/null", vmm_test_prog(), p), 0);
+    assert_int_equal(
+        vmm_test_run(out, sizeof out, "%s convert --from csv %s --out - 2>/dev/null", vmm_test_prog(), p), 0);
     assert_non_null(strstr(out, "time,x0\n"));
     snprintf(p, sizeof p, "%s/notime.csv", tmp);
     assert_int_equal(vmm_test_write(p, "x0,y0\n0,1\n1,2\n"), 0);
-    assert_int_equal(vmm_test_run(out, sizeof out, "%s convert --from run %s --out -", vmm_test_prog(), p), 1);
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s convert --from run %s --out -", vmm_test_prog(), p),
+                     1);
     assert_non_null(strstr(out, "column 'time': missing"));
-    assert_int_equal(vmm_test_run(out, sizeof out, "%s convert --from run %s --map time=x0 --out -",
-                                  vmm_test_prog(), p), 2);
+    assert_int_equal(
+        vmm_test_run(out, sizeof out, "%s convert --from run %s --map time=x0 --out -", vmm_test_prog(), p),
+        2);
 }
 
 int main(void)

@@ -39,8 +39,10 @@ static int check_run(vmm_run *run, const char *path, vmm_err *err)
     size_t j;
     for (j = 0; j < run->ncol; j++)
         if (strpbrk(run->names[j], "\"'")) {
-            vmm_err_set(err, "%s:1: column %zu: name %s is quoted (a run file's names are plain; "
-                        "vmm convert --from csv reads quoted headers)", path, j + 1, run->names[j]);
+            vmm_err_set(err,
+                        "%s:1: column %zu: name %s is quoted (a run file's names are plain; "
+                        "vmm convert --from csv reads quoted headers)",
+                        path, j + 1, run->names[j]);
             vmm_run_free(run);
             return -1;
         }
@@ -59,12 +61,11 @@ int vmm_cmd_convert(int argc, char **argv)
     vmm_err err;
     int rc, fmt = -1;
     opt_list pos = {NULL, 0};
-    const opt_spec spec[] = {
-        {"--from", OPT_CHOICE, &fmt, NULL, 0, 0, "hsva|run|csv"},
-        {"--map", OPT_STR, &map, NULL, 0, 0, NULL},
-        {"--delimiter", OPT_STR, &delim, NULL, 0, 0, NULL},
-        {"--out", OPT_STR, &out, NULL, 0, 0, NULL},
-        OPT_END};
+    const opt_spec spec[] = {{"--from", OPT_CHOICE, &fmt, NULL, 0, 0, "hsva|run|csv"},
+                             {"--map", OPT_STR, &map, NULL, 0, 0, NULL},
+                             {"--delimiter", OPT_STR, &delim, NULL, 0, 0, NULL},
+                             {"--out", OPT_STR, &out, NULL, 0, 0, NULL},
+                             OPT_END};
     const opt_spec *const tables[] = {spec, NULL};
     const char *files[1];
     pos.v = files;

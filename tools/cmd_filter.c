@@ -104,27 +104,26 @@ int vmm_cmd_filter(int argc, char **argv)
     /* Two passes over the same table: the first finds --settings; the settings file is read
        and the second pass lets the other options override it. */
     for (pass = 0; pass < 2; pass++) {
-        const opt_spec spec[] = {
-            {"--settings", OPT_STR, &settings_path, NULL, 0, 0, NULL},
-            {"--covariances", OPT_STR, &cov, NULL, 0, 0, NULL},
-            {"--ship", OPT_STR, &ship_path, NULL, 0, 0, NULL},
-            {"--params", OPT_STR, &params_path, NULL, 0, 0, NULL},
-            {"--out", OPT_STR, &out_path, NULL, 0, 0, NULL},
-            {"--plot", OPT_STR, &plot_path, NULL, 0, 0, NULL},
-            {"--forward-only", OPT_FLAG, &forward_only, NULL, 0, 0, NULL},
-            {"--rk4", OPT_FLAG, &rk4, NULL, 0, 0, NULL},
-            {"--thrust-from-rev", OPT_FLAG, &thrust_from_rev, NULL, 0, 0, NULL},
-            {"--lowpass", OPT_REAL, &lowpass, &have_lowpass, -HUGE_VAL, HUGE_VAL, NULL},
-            {"--q-u", OPT_REAL, &s.q_u, NULL, -HUGE_VAL, HUGE_VAL, NULL},
-            {"--q-v", OPT_REAL, &s.q_v, NULL, -HUGE_VAL, HUGE_VAL, NULL},
-            {"--q-r", OPT_REAL, &s.q_r, NULL, -HUGE_VAL, HUGE_VAL, NULL},
-            {"--e-pos", OPT_REAL, &s.e_pos, NULL, -HUGE_VAL, HUGE_VAL, NULL},
-            {"--e-psi", OPT_REAL, &s.e_psi, NULL, -HUGE_VAL, HUGE_VAL, NULL},
-            {"--h", OPT_REAL, &s.h, NULL, -HUGE_VAL, HUGE_VAL, NULL},
-            {"--gate", OPT_REAL, &s.gate, NULL, -HUGE_VAL, HUGE_VAL, NULL},
-            {"--n-init", OPT_INT, &s.n_init, NULL, 1, 1000000, NULL},
-            {"--p0", OPT_CHOICE, &p0, NULL, 0, 0, "data|method"},
-            OPT_END};
+        const opt_spec spec[] = {{"--settings", OPT_STR, &settings_path, NULL, 0, 0, NULL},
+                                 {"--covariances", OPT_STR, &cov, NULL, 0, 0, NULL},
+                                 {"--ship", OPT_STR, &ship_path, NULL, 0, 0, NULL},
+                                 {"--params", OPT_STR, &params_path, NULL, 0, 0, NULL},
+                                 {"--out", OPT_STR, &out_path, NULL, 0, 0, NULL},
+                                 {"--plot", OPT_STR, &plot_path, NULL, 0, 0, NULL},
+                                 {"--forward-only", OPT_FLAG, &forward_only, NULL, 0, 0, NULL},
+                                 {"--rk4", OPT_FLAG, &rk4, NULL, 0, 0, NULL},
+                                 {"--thrust-from-rev", OPT_FLAG, &thrust_from_rev, NULL, 0, 0, NULL},
+                                 {"--lowpass", OPT_REAL, &lowpass, &have_lowpass, -HUGE_VAL, HUGE_VAL, NULL},
+                                 {"--q-u", OPT_REAL, &s.q_u, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+                                 {"--q-v", OPT_REAL, &s.q_v, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+                                 {"--q-r", OPT_REAL, &s.q_r, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+                                 {"--e-pos", OPT_REAL, &s.e_pos, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+                                 {"--e-psi", OPT_REAL, &s.e_psi, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+                                 {"--h", OPT_REAL, &s.h, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+                                 {"--gate", OPT_REAL, &s.gate, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+                                 {"--n-init", OPT_INT, &s.n_init, NULL, 1, 1000000, NULL},
+                                 {"--p0", OPT_CHOICE, &p0, NULL, 0, 0, "data|method"},
+                                 OPT_END};
         const opt_spec *const tables[] = {spec, NULL};
         if (pass == 1) {
             if (!settings_path && !cov) break;
@@ -243,12 +242,17 @@ int vmm_cmd_filter(int argc, char **argv)
                 n, s.forward_only ? "EKF" : "EKF + RTS", s.rk4 ? " (RK4)" : "", res.h, res.n_accepted,
                 res.n_rejected, res.n_predict_only, res.nis_mean, res.rows_mean);
     /* the NIS of a filter whose covariances fit the data averages the measurement count */
-    if (lowpass == 0 && res.rows_mean > 0 && (res.nis_mean > 2 * res.rows_mean || res.nis_mean < 0.5 * res.rows_mean))
-        fprintf(stderr, "vmm filter: hint: the mean NIS %.3g is far from its expected %.2f: the covariances do "
-                "not fit this run (%s); try --covariances wide, kvlcc2 or a settings file, or --e-pos, --e-psi, --q-u, "
-                "--q-v, --q-r\n", res.nis_mean, res.rows_mean,
-                res.nis_mean > res.rows_mean ? "the errors are larger than assumed: raise e_pos, e_psi or q"
-                                             : "the errors are smaller than assumed: lower e_pos, e_psi or q");
+    if (lowpass == 0 && res.rows_mean > 0 &&
+        (res.nis_mean > 2 * res.rows_mean || res.nis_mean < 0.5 * res.rows_mean))
+        fprintf(stderr,
+                "vmm filter: hint: the mean NIS %.3g is far from its expected %.2f: the covariances do "
+                "not fit this run (%s); try --covariances wide, kvlcc2 or a settings file, or --e-pos, "
+                "--e-psi, --q-u, "
+                "--q-v, --q-r\n",
+                res.nis_mean, res.rows_mean,
+                res.nis_mean > res.rows_mean
+                    ? "the errors are larger than assumed: raise e_pos, e_psi or q"
+                    : "the errors are smaller than assumed: lower e_pos, e_psi or q");
     rc = 0;
     goto done;
 fail_run:

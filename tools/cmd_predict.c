@@ -77,11 +77,15 @@ int vmm_cmd_predict(int argc, char **argv)
     { /* the model's provenance (vmm identify's "# thrust:" comment) against this use */
         int made = vmm_params_thrust_provenance(c.params);
         if (made == 1 && !c.from_rev && vmm_model_uses_thrust(&c.model))
-            fprintf(stderr, "vmm predict: warning: %s was identified with the thrust from rev "
-                    "(--thrust-from-rev); without --rev the thrust is given, and the prediction differs\n", c.params);
+            fprintf(stderr,
+                    "vmm predict: warning: %s was identified with the thrust from rev "
+                    "(--thrust-from-rev); without --rev the thrust is given, and the prediction differs\n",
+                    c.params);
         else if (made == 0 && c.from_rev && vmm_model_uses_thrust(&c.model))
-            fprintf(stderr, "vmm predict: warning: %s was identified with the given thrust; with --rev the "
-                    "thrust comes from the propeller model, and the prediction differs\n", c.params);
+            fprintf(stderr,
+                    "vmm predict: warning: %s was identified with the given thrust; with --rev the "
+                    "thrust comes from the propeller model, and the prediction differs\n",
+                    c.params);
     }
     if (c.man.kind == VMM_MAN_REPLAY) {
         vmm_run sim;

@@ -26,7 +26,8 @@ const char vmm_help_select[] =
     "                              as a parameter file ('-': standard output)\n"
     "      --output-error          refine every candidate by the output-error method (vmm identify\n"
     "                              --output-error; the AVMM takes a while: ~60 parameters)\n"
-    "      --covariances wide|refine|wpcc|kvlcc2, --thrust-from-rev, --xudot physical|published as vmm identify\n"
+    "      --covariances wide|refine|wpcc|kvlcc2, --thrust-from-rev, --xudot physical|published as vmm "
+    "identify\n"
     "    Options take their value as '--name VALUE' or '--name=VALUE'; -h, --help: this text";
 
 int vmm_cmd_select(int argc, char **argv)
@@ -43,17 +44,16 @@ int vmm_cmd_select(int argc, char **argv)
     vmm_err err = VMM_ERR_INIT;
     static const char *const presets[] = {"wide", "refine", "wpcc", "kvlcc2"};
     int rc = 1, xudot = -1, thrust_from_rev = 0, oe = 0, preset_k = 0;
-    const opt_spec spec[] = {
-        {"--ship", OPT_STR, &ship_path, NULL, 0, 0, NULL},
-        {"--out", OPT_STR, &out_path, NULL, 0, 0, NULL},
-        {"--covariances", OPT_CHOICE, &preset_k, NULL, 0, 0, "wide|refine|wpcc|kvlcc2"},
-        {"--passes", OPT_INT, &o.ident.passes, NULL, 1, 20, NULL},
-        {"--train", OPT_INT, &o.ntrain, NULL, 1, 100000, NULL},
-        {"--validation", OPT_INT, &o.nval, NULL, 1, 100000, NULL},
-        {"--thrust-from-rev", OPT_FLAG, &thrust_from_rev, NULL, 0, 0, NULL},
-        {"--output-error", OPT_FLAG, &oe, NULL, 0, 0, NULL},
-        {"--xudot", OPT_CHOICE, &xudot, NULL, 0, 0, "physical|published"},
-        OPT_END};
+    const opt_spec spec[] = {{"--ship", OPT_STR, &ship_path, NULL, 0, 0, NULL},
+                             {"--out", OPT_STR, &out_path, NULL, 0, 0, NULL},
+                             {"--covariances", OPT_CHOICE, &preset_k, NULL, 0, 0, "wide|refine|wpcc|kvlcc2"},
+                             {"--passes", OPT_INT, &o.ident.passes, NULL, 1, 20, NULL},
+                             {"--train", OPT_INT, &o.ntrain, NULL, 1, 100000, NULL},
+                             {"--validation", OPT_INT, &o.nval, NULL, 1, 100000, NULL},
+                             {"--thrust-from-rev", OPT_FLAG, &thrust_from_rev, NULL, 0, 0, NULL},
+                             {"--output-error", OPT_FLAG, &oe, NULL, 0, 0, NULL},
+                             {"--xudot", OPT_CHOICE, &xudot, NULL, 0, 0, "physical|published"},
+                             OPT_END};
     const opt_spec *const tables[] = {spec, NULL};
     memset(&o, 0, sizeof o);
     vmm_identify_opts_default(&o.ident);
@@ -97,7 +97,8 @@ int vmm_cmd_select(int argc, char **argv)
         size_t w = (size_t)snprintf(proc, sizeof proc, "vmm select");
         int i;
         vmm_provenance prov;
-        for (i = 1; i < argc && w + 1 < sizeof proc; i++) w += (size_t)snprintf(proc + w, sizeof proc - w, " %s", argv[i]);
+        for (i = 1; i < argc && w + 1 < sizeof proc; i++)
+            w += (size_t)snprintf(proc + w, sizeof proc - w, " %s", argv[i]);
         prov.ship = ship_path;
         prov.runs = names;
         prov.nruns = nruns;

@@ -71,7 +71,8 @@ int main(int argc, char **argv)
     }
     vmm_filter_settings_default(&fs);
     if (vmm_smoothed_run_filter(&sm, &runs[0], names[0], &sys, &fs, 0.0, 0.1, 0, &err)) goto done;
-    printf("%s: %zu smoothed samples, last u %.4f m/s\n", names[0], sm.n, (double)VMM_STATE_AT(sm.x, sm.n - 1)[VMM_U]);
+    printf("%s: %zu smoothed samples, last u %.4f m/s\n", names[0], sm.n,
+           (double)VMM_STATE_AT(sm.x, sm.n - 1)[VMM_U]);
     vmm_smoothed_run_free(&sm);
 
     /* 2. identify a MAVMM from all runs (vmm identify's procedure and defaults) */
@@ -91,7 +92,8 @@ int main(int argc, char **argv)
     vmm_manoeuvre_default(&man, &ship);
     if (vmm_manoeuvre_parse(&man, NULL, "turning:35", &err)) goto done;
     if (vmm_predict_manoeuvre(&met, &sys, &man, NULL, NULL, &err)) goto done;
-    printf("turning circle 35 deg: advance %.3f m, tactical diameter %.3f m\n", met.advance, met.tactical_diameter);
+    printf("turning circle 35 deg: advance %.3f m, tactical diameter %.3f m\n", met.advance,
+           met.tactical_diameter);
     rc = 0;
 done:
     if (rc && err.msg[0]) fail(&err);

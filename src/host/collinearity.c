@@ -288,8 +288,10 @@ int vmm_identify_warnings(FILE *f, const char *prefix, const vmm_identify_result
         const char *name;
         int sign; /* the expected sign */
         const char *why;
-    } expect[] = {{"Yv", -1, "sway damping"}, {"Nr", -1, "yaw damping"},
-                  {"Ydelta", 1, "rudder force"}, {"Ndelta", -1, "rudder aft of midship"}};
+    } expect[] = {{"Yv", -1, "sway damping"},
+                  {"Nr", -1, "yaw damping"},
+                  {"Ydelta", 1, "rudder force"},
+                  {"Ndelta", -1, "rudder aft of midship"}};
     int d, nw = 0;
     size_t i, k;
     char nm[VMM_NAME_MAX + 1];
@@ -301,9 +303,10 @@ int vmm_identify_warnings(FILE *f, const char *prefix, const vmm_identify_result
             size_t t = res->free_idx[d][i];
             if (vmm_model_term_name(nm, sizeof nm, &res->model, (vmm_dof)d, t) != VMM_OK) continue;
             if (isfinite(vif) && vif > vif_max) {
-                fprintf(f, "%swarning: %s has VIF %.4g (above %g): these runs hardly separate it from the other "
-                        "terms, its value and sign are unreliable (--report lists the correlations)\n", prefix, nm, vif,
-                        vif_max);
+                fprintf(f,
+                        "%swarning: %s has VIF %.4g (above %g): these runs hardly separate it from the other "
+                        "terms, its value and sign are unreliable (--report lists the correlations)\n",
+                        prefix, nm, vif, vif_max);
                 nw++;
             }
             for (k = 0; k < sizeof expect / sizeof expect[0]; k++)

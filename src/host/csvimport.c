@@ -6,7 +6,7 @@
 #include "vmm/config.h"
 #include "vmm/host/csvimport.h"
 
-#define CSV_MAXCOL 256
+#define CSV_MAXCOL  256
 #define CSV_MAXNAME 64
 
 typedef struct {
@@ -33,8 +33,14 @@ int vmm_csv_unit_factor(double *factor, const char *unit, vmm_err *err)
     static const struct {
         const char *name;
         double f;
-    } units[] = {{"deg", VMM_DEG_D}, {"rad", 1.0}, {"knots", 1852.0 / 3600.0}, {"kn", 1852.0 / 3600.0},
-                 {"ms", 1e-3},       {"s", 1.0},   {"m", 1.0},                 {"m/s", 1.0}};
+    } units[] = {{"deg", VMM_DEG_D},
+                 {"rad", 1.0},
+                 {"knots", 1852.0 / 3600.0},
+                 {"kn", 1852.0 / 3600.0},
+                 {"ms", 1e-3},
+                 {"s", 1.0},
+                 {"m", 1.0},
+                 {"m/s", 1.0}};
     size_t i;
     for (i = 0; i < sizeof units / sizeof units[0]; i++)
         if (!strcmp(unit, units[i].name)) {
@@ -72,7 +78,8 @@ static int parse_map(csv_map_entry *m, size_t *nm, const char *map, vmm_err *err
         colon = memchr(eq + 1, ':', n - dn - 1);
         sn = colon ? (size_t)(colon - eq - 1) : n - dn - 1;
         if (!name_ok(p, dn)) return vmm_err_set(err, "--map: entry %zu: bad run column name", *nm + 1);
-        if (sn == 0 || sn >= CSV_MAXNAME) return vmm_err_set(err, "--map: entry %zu: bad source column", *nm + 1);
+        if (sn == 0 || sn >= CSV_MAXNAME)
+            return vmm_err_set(err, "--map: entry %zu: bad source column", *nm + 1);
         memcpy(x->dst, p, dn);
         x->dst[dn] = '\0';
         memcpy(x->src, eq + 1, sn);
@@ -120,8 +127,9 @@ static int split_line(csv_field *f, size_t *nf, char *buf, const char *text, siz
             i++;
             for (;;) {
                 if (i >= e)
-                    return vmm_err_set(err, "%s:%zu:%zu: unterminated quoted field (a quoted field may not span lines)",
-                                       name, line, x->col);
+                    return vmm_err_set(
+                        err, "%s:%zu:%zu: unterminated quoted field (a quoted field may not span lines)",
+                        name, line, x->col);
                 if (text[i] == '"') {
                     if (i + 1 < e && text[i + 1] == '"') {
                         buf[o++] = '"';
@@ -139,7 +147,8 @@ static int split_line(csv_field *f, size_t *nf, char *buf, const char *text, siz
         } else {
             while (i < e && text[i] != delim) {
                 if (text[i] == '"')
-                    return vmm_err_set(err, "%s:%zu:%zu: quote inside an unquoted field", name, line, i - b + 1);
+                    return vmm_err_set(err, "%s:%zu:%zu: quote inside an unquoted field", name, line,
+                                       i - b + 1);
                 buf[o++] = text[i++];
             }
             while (o > start && (buf[o - 1] == ' ' || buf[o - 1] == '\t')) o--;
@@ -152,8 +161,8 @@ static int split_line(csv_field *f, size_t *nf, char *buf, const char *text, siz
     return 0;
 }
 
-int vmm_csv_import_parse(vmm_run *run, const char *text, size_t len, const char *name, const vmm_csv_opts *opts,
-                         vmm_err *err)
+int vmm_csv_import_parse(vmm_run *run, const char *text, size_t len, const char *name,
+                         const vmm_csv_opts *opts, vmm_err *err)
 {
     vmm_csv_opts def;
     csv_field *f = NULL;
@@ -219,13 +228,14 @@ int vmm_csv_import_parse(vmm_run *run, const char *text, size_t len, const char 
                 for (m = 0; m < nmap; m++) {
                     map[m].src_col = -1;
                     for (j = 0; j < nf; j++)
-                        if (f[j].len == strlen(map[m].src) && !memcmp(hdr + f[j].start, map[m].src, f[j].len)) {
+                        if (f[j].len == strlen(map[m].src) &&
+                            !memcmp(hdr + f[j].start, map[m].src, f[j].len)) {
                             map[m].src_col = (int)j;
                             break;
                         }
                     if (map[m].src_col < 0) {
-                        vmm_err_set(err, "%s:%zu: --map %s=%s: no column '%s' in the header", name, line, map[m].dst,
-                                    map[m].src, map[m].src);
+                        vmm_err_set(err, "%s:%zu: --map %s=%s: no column '%s' in the header", name, line,
+                                    map[m].dst, map[m].src, map[m].src);
                         goto done;
                     }
                     if (vmm_run_add_col(run, map[m].dst) < 0) {
@@ -239,8 +249,10 @@ int vmm_csv_import_parse(vmm_run *run, const char *text, size_t len, const char 
                     if (!name_ok(hdr + f[k].start, f[k].len)) {
                         char q[64];
                         vmm_quote(q, sizeof q, hdr + f[k].start, f[k].len);
-                        vmm_err_set(err, "%s:%zu:%zu: column name '%s': not a run column name (printable ASCII "
-                                    "without blanks, quotes or commas; rename it with --map)", name, line, f[k].col, q);
+                        vmm_err_set(err,
+                                    "%s:%zu:%zu: column name '%s': not a run column name (printable ASCII "
+                                    "without blanks, quotes or commas; rename it with --map)",
+                                    name, line, f[k].col, q);
                         goto done;
                     }
                     memcpy(nm, hdr + f[k].start, f[k].len);
@@ -269,7 +281,8 @@ int vmm_csv_import_parse(vmm_run *run, const char *text, size_t len, const char 
             continue;
         }
         if (nf != ncol_in) {
-            vmm_err_set(err, "%s:%zu: %zu fields, the header (line %zu) has %zu", name, line, nf, hdr_line, ncol_in);
+            vmm_err_set(err, "%s:%zu: %zu fields, the header (line %zu) has %zu", name, line, nf, hdr_line,
+                        ncol_in);
             goto done;
         }
         for (k = 0; k < run->ncol; k++) {
@@ -291,8 +304,8 @@ int vmm_csv_import_parse(vmm_run *run, const char *text, size_t len, const char 
             goto done;
         }
         if (run->n && !(row[tcol] > VMM_RUN_AT(run, run->n - 1, tcol))) {
-            vmm_err_set(err, "%s:%zu:%zu: column 'time': %.17g does not increase (previous row: %.17g)", name, line,
-                        f[nmap ? (size_t)map[tcol].src_col : (size_t)tcol].col, row[tcol],
+            vmm_err_set(err, "%s:%zu:%zu: column 'time': %.17g does not increase (previous row: %.17g)", name,
+                        line, f[nmap ? (size_t)map[tcol].src_col : (size_t)tcol].col, row[tcol],
                         VMM_RUN_AT(run, run->n - 1, tcol));
             goto done;
         }

@@ -6,7 +6,8 @@
 
 const char *vmm_version(void)
 {
-    return sizeof VMM_GIT_DESCRIBE > 1 ? VMM_VERSION_STRING " (git " VMM_GIT_DESCRIBE ")" : VMM_VERSION_STRING;
+    return sizeof VMM_GIT_DESCRIBE > 1 ? VMM_VERSION_STRING " (git " VMM_GIT_DESCRIBE ")"
+                                       : VMM_VERSION_STRING;
 }
 
 const char *vmm_version_git(void)

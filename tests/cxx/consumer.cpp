@@ -50,6 +50,7 @@ int main(int argc, char **argv)
     vmm_real *xudot = nullptr;
     ok &= vmm_model_added_mass(&xudot, &m, "Xudot") == VMM_OK && xudot;
     if (xudot) ok &= near("Xudot x1000 (paper)", 1000 * (double)*xudot, 0.179, 5e-4);
-    std::printf("vmm %s (%d): %s\n", VMM_VERSION_STRING, VMM_VERSION_NUMBER, ok ? "C++ consumer ok" : "FAILED");
+    std::printf("vmm %s (%d): %s\n", VMM_VERSION_STRING, VMM_VERSION_NUMBER,
+                ok ? "C++ consumer ok" : "FAILED");
     return ok ? 0 : 1;
 }

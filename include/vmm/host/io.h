@@ -42,11 +42,11 @@ int vmm_params_write(const vmm_model *model, const char *path, vmm_err *err);
 
 /* Where a model came from: comment lines at the top of its parameter file. */
 typedef struct vmm_provenance {
-    const char *ship;               /* the ship file */
-    const char *const *runs;        /* nruns run files (may be 0) */
+    const char *ship;        /* the ship file */
+    const char *const *runs; /* nruns run files (may be 0) */
     size_t nruns;
-    const char *procedure;          /* the command and its options, e.g. "vmm identify --model mavmm" */
-    vmm_thrust_source thrust;       /* how the thrust was obtained: given or from rev */
+    const char *procedure;    /* the command and its options, e.g. "vmm identify --model mavmm" */
+    vmm_thrust_source thrust; /* how the thrust was obtained: given or from rev */
 } vmm_provenance;
 /* vmm_params_write with prov (NULL: none) first, as comments:
  *   # vmm VERSION            (vmm_version())
