@@ -170,7 +170,6 @@ int vmm_csv_import_parse(vmm_run *run, const char *text, size_t len, const char 
     char *buf = NULL, *hdr = NULL;
     double *row = NULL;
     size_t nmap = 0, ncol_in = 0, nf, i = 0, line = 0, k, hdr_line = 0;
-    size_t *hcol = NULL; /* header field columns, for messages */
     int rc = -1, have_header = 0, tcol = -1;
     char delim;
     if (!name) name = "<csv>";
@@ -185,8 +184,7 @@ int vmm_csv_import_parse(vmm_run *run, const char *text, size_t len, const char 
     f = malloc(CSV_MAXCOL * sizeof *f);
     map = malloc(CSV_MAXCOL * sizeof *map);
     buf = malloc(len + 1);
-    hcol = malloc(CSV_MAXCOL * sizeof *hcol);
-    if (!f || !map || !buf || !hcol) {
+    if (!f || !map || !buf) {
         vmm_err_set(err, "%s: out of memory", name);
         goto done;
     }
@@ -222,7 +220,6 @@ int vmm_csv_import_parse(vmm_run *run, const char *text, size_t len, const char 
             }
             memcpy(hdr, buf, len + 1);
             /* header names: kept in hdr, fields f[0..nf) */
-            for (k = 0; k < nf; k++) hcol[k] = f[k].col;
             if (nmap) {
                 size_t m, j;
                 for (m = 0; m < nmap; m++) {
@@ -324,12 +321,10 @@ int vmm_csv_import_parse(vmm_run *run, const char *text, size_t len, const char 
     }
     rc = 0;
 done:
-    (void)hcol;
     free(f);
     free(map);
     free(buf);
     free(hdr);
-    free(hcol);
     free(row);
     if (rc) vmm_run_free(run);
     return rc;
