@@ -61,7 +61,7 @@ build/fuzz/mutate_bridge: tests/fuzz/fuzz_bridge.c tests/fuzz/mutate_main.c $(CO
 	@mkdir -p $(@D)
 	@$(call mkdep,$(CC) -std=c99 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -Iinclude -I/usr/include/suitesparse -I$(BUILD)/gen,$(filter %.c,$^))
 	$(CC) -std=c99 -g -O1 -fsanitize=address,undefined -fno-sanitize-recover=all \
-	    -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -Iinclude -I/usr/include/suitesparse \
+	    -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -Iinclude -I/usr/include/suitesparse -I$(BUILD)/gen \
 	    -o $@ tests/fuzz/fuzz_bridge.c tests/fuzz/mutate_main.c $(CORE_SRC) $(HOST_SRC) -lm $(LDLIBS_HOST)
 .PHONY: fuzz-lcmlog-mutate fuzz-bridge-mutate
 fuzz-lcmlog-mutate: build/fuzz/mutate_lcmlog
