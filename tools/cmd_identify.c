@@ -10,6 +10,7 @@
 #include "vmm/host/identify.h"
 #include "vmm/host/montecarlo.h"
 #include "vmm/host/io.h"
+#include "vmm/host/version.h"
 #include "vmm/host/run.h"
 
 const char vmm_help_identify[] =
@@ -187,6 +188,7 @@ int vmm_cmd_identify(int argc, char **argv)
         prov.nruns = nruns;
         prov.procedure = proc;
         prov.thrust = o.thrust_source;
+        prov.version = vmm_version();
         if (vmm_params_write_prov(&res->model, &prov, out, &err)) goto fail;
     }
     {

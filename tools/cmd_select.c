@@ -8,6 +8,7 @@
 #include "opts.h"
 #include "vmm/host/select.h"
 #include "vmm/host/io.h"
+#include "vmm/host/version.h"
 
 const char vmm_help_select[] =
     "vmm select --ship S [--passes N] [--train N --validation N] [--out P] RUN.csv...\n"
@@ -104,6 +105,7 @@ int vmm_cmd_select(int argc, char **argv)
         prov.nruns = nruns;
         prov.procedure = proc;
         prov.thrust = o.ident.thrust_source;
+        prov.version = vmm_version();
         if (vmm_params_write_prov(&best, &prov, opts_out_path(out_path), &err)) goto fail;
     }
     rc = 0;

@@ -83,7 +83,7 @@ int main(int argc, char **argv)
            res->r2[2]);
     {
         vmm_provenance prov = {argv[1], names, nruns, "examples/host/identify_predict (MAVMM, defaults)",
-                               VMM_THRUST_GIVEN};
+                               VMM_THRUST_GIVEN, vmm_version()};
         if (vmm_params_write_prov(&res->model, &prov, argv[2], &err)) goto done;
     }
 

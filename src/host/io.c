@@ -11,7 +11,7 @@
 #include <string.h>
 #include <time.h>
 
-#include "vmm/host/version.h"
+#include "vmm/version.h"
 
 #include "vmm/host/run.h"
 
@@ -523,7 +523,7 @@ int vmm_provenance_fprint(FILE *f, const vmm_provenance *prov)
     struct tm tm;
     size_t i;
     if (gmtime_r(&now, &tm)) strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", &tm);
-    fprintf(f, "# vmm %s\n# date: %s\n", vmm_version(), date);
+    fprintf(f, "# vmm %s\n# date: %s\n", prov->version ? prov->version : VMM_VERSION_STRING, date);
     if (prov->ship) fprintf(f, "# ship: %s\n", prov->ship);
     if (prov->nruns) {
         fprintf(f, "# runs:");

@@ -47,9 +47,10 @@ typedef struct vmm_provenance {
     size_t nruns;
     const char *procedure;    /* the command and its options, e.g. "vmm identify --model mavmm" */
     vmm_thrust_source thrust; /* how the thrust was obtained: given or from rev */
+    const char *version;      /* the writer's version, e.g. vmm_version(); NULL: VMM_VERSION_STRING */
 } vmm_provenance;
 /* vmm_params_write with prov (NULL: none) first, as comments:
- *   # vmm VERSION            (vmm_version())
+ *   # vmm VERSION            (prov->version, or VMM_VERSION_STRING of vmm/version.h)
  *   # date: 2026-01-31T12:00:00Z   (UTC, ISO 8601; SOURCE_DATE_EPOCH when set)
  *   # ship: FILE
  *   # runs: FILE FILE ...
