@@ -655,12 +655,13 @@ static void test_cli_custom(void **state)
     int st;
     (void)state;
     NEED_DOUBLE();
-    st = vmm_test_run(ref, sizeof ref, "%s identify --ship data/wpcc.ship --passes 1 %s --out %s/m.params",
-                      vmm_test_prog(), runs, dir);
+    /* standard output only: the warnings on stderr name terms too */
+    st = vmm_test_run(ref, sizeof ref, "{ %s identify --ship data/wpcc.ship --passes 1 %s --out %s/m.params "
+                      "2>/dev/null; }", vmm_test_prog(), runs, dir);
     if (st) fail_msg("%s", ref);
-    st = vmm_test_run(out, sizeof out, "%s identify --ship data/wpcc.ship --passes 1 --model custom --terms "
+    st = vmm_test_run(out, sizeof out, "{ %s identify --ship data/wpcc.ship --passes 1 --model custom --terms "
                       "Xu,Xuu,Xrr,Xvr,Xdeltadelta,Xthrust,Yv,Nv,Yr,Nr,Yu,Nu,Yur,Nur,Ndelta,Nthrustdelta,Ythrust,"
-                      "Nthrust,Nvvdelta %s --out %s/c.params", vmm_test_prog(), runs, dir);
+                      "Nthrust,Nvvdelta %s --out %s/c.params 2>/dev/null; }", vmm_test_prog(), runs, dir);
     if (st) fail_msg("%s", out);
     t1 = strstr(ref, "Xu ");
     t2 = strstr(out, "Xu ");

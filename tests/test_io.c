@@ -607,7 +607,7 @@ static void test_cov_of_another_params_file_is_refused(void **state)
     mc->cov[0 * mc->n + 1] = mc->cov[1 * mc->n + 0] = 3e-9;
     snprintf(p, sizeof p, "%s/P", dir);
     snprintf(pc, sizeof pc, "%s/P.cov", dir);
-    if (vmm_params_cov_write(&cov_model, mc, p, &err)) fail_msg("%s", err.msg);
+    if (vmm_params_cov_write(&cov_model, NULL, mc, p, &err)) fail_msg("%s", err.msg);
     /* the digest line is the FNV-1a 64 of P (checked against a digest computed here, byte by byte) */
     {
         FILE *f = fopen(p, "rb");
@@ -658,13 +658,13 @@ static void test_params_and_cov_pair_with_cov_unwritable_replaces_neither(void *
     snprintf(pc, sizeof pc, "%s/P.cov", dir);
     assert_int_equal(vmm_test_write(p, "old\n"), 0);
     assert_int_equal(mkdir(pc, 0755), 0);
-    assert_int_equal(vmm_params_cov_write(&cov_model, mc, p, &err), -1);
+    assert_int_equal(vmm_params_cov_write(&cov_model, NULL, mc, p, &err), -1);
     assert_non_null(strstr(err.msg, "P.cov"));
     assert_int_equal(vmm_test_run(NULL, 0, "printf 'old\\n' | cmp -s - '%s'", p), 0);
     assert_int_equal(stat(pc, &st), 0);
     assert_true(S_ISDIR(st.st_mode));
     assert_int_equal(vmm_test_run(NULL, 0, "ls -A '%s' | grep -q '^\\.'", dir), 1); /* no temporaries left */
-    assert_int_equal(vmm_params_cov_write(&cov_model, mc, "-", &err), -1);
+    assert_int_equal(vmm_params_cov_write(&cov_model, NULL, mc, "-", &err), -1);
     free(mc);
 }
 

@@ -11,6 +11,7 @@
 #include "vmm/host/montecarlo.h"
 #include "vmm/host/io.h"
 #include "vmm/host/ofile.h"
+#include "vmm/host/version.h"
 #include "vmm/host/run.h"
 #include "vmm/host/captive.h"
 
@@ -66,8 +67,20 @@ const char vmm_help_identify[] =
     "                              (default: per dof sigma2_free / sigma2_captive, the residual\n"
     "                              variances of the two sources in the previous pass)\n"
     "      --captive-open-water CSV  the captive tests' own open-water curve (J, Kt)\n"
+    "      warnings on stderr (always): a free term with VIF above 1000, and Yv, Nr, Ydelta,\n"
+    "      Ndelta with the sign opposite to the method's (Yv, Nr, Ndelta < 0; Ydelta > 0)\n"
+    "      the parameter file starts with comments: vmm version, date, ship, runs, this command\n"
+    "      line and the thrust mode (vmm predict warns when used with the other thrust source)\n"
     "      progress goes to standard error when it is a terminal\n"
     "    Options take their value as '--name VALUE' or '--name=VALUE'; -h, --help: this text";
+
+/* "vmm CMD ARG ARG ..." of this invocation, for the parameter file's provenance (cut at size). */
+static void command_line(char *buf, size_t size, const char *cmd, int argc, char **argv)
+{
+    size_t o = (size_t)snprintf(buf, size, "vmm %s", cmd);
+    int i;
+    for (i = 1; i < argc && o + 1 < size; i++) o += (size_t)snprintf(buf + o, size - o, " %s", argv[i]);
+}
 
 int vmm_cmd_identify(int argc, char **argv)
 {
@@ -225,15 +238,25 @@ int vmm_cmd_identify(int argc, char **argv)
             fprintf(stderr, "vmm identify: warning: the output-error refinement stopped at its iteration limit (%d)\n",
                     q->iterations);
     }
+    vmm_identify_warnings(stderr, "vmm identify: ", res, 1000.0);
     if (report && vmm_collinearity_report(stdout, res, &ship, o.thrust_source, o.rank_tol, &err)) goto fail;
     if (design && vmm_identify_dump_design(design, res, &ship, o.thrust_source, &err)) goto fail;
     {
+        char proc[2048];
+        vmm_provenance prov;
         vmm_model_cov mc;
+        command_line(proc, sizeof proc, "identify", argc, argv);
+        prov.ship = ship_path;
+        prov.runs = names;
+        prov.nruns = nruns;
+        prov.procedure = proc;
+        prov.thrust = o.thrust_source;
+        prov.version = vmm_version();
         vmm_model_cov_from_result(&mc, res);
         /* the table is lost (a full disk, a closed pipe): fail before replacing anything */
         if (vmm_stdout_check(&err)) goto fail;
         /* P and P.cov together, or neither (the .cov names P by its digest) */
-        if (vmm_params_cov_write(&res->model, &mc, out, &err)) goto fail;
+        if (vmm_params_cov_write(&res->model, &prov, &mc, out, &err)) goto fail;
     }
     rc = 0;
     goto cleanup;

@@ -118,7 +118,8 @@ int vmm_model_cov_write(const vmm_model_cov *mc, const vmm_model *model, const c
     return vmm_ofile_commit(&o, err);
 }
 
-int vmm_params_cov_write(const vmm_model *model, const vmm_model_cov *mc, const char *params_path, vmm_err *err)
+int vmm_params_cov_write(const vmm_model *model, const vmm_provenance *prov, const vmm_model_cov *mc,
+                         const char *params_path, vmm_err *err)
 {
     char cpath[VMM_OFILE_PATH_MAX];
     vmm_ofile a, b;
@@ -131,7 +132,7 @@ int vmm_params_cov_write(const vmm_model *model, const vmm_model_cov *mc, const 
     if (n < 0 || (size_t)n >= sizeof cpath) return vmm_err_set(err, "%.200s...: cannot create: path too long", params_path);
     if (vmm_ofile_open(&a, params_path, err)) return -1;
     errno = 0;
-    if (vmm_params_fprint(a.f, model) || fflush(a.f) != 0) {
+    if ((prov && vmm_provenance_fprint(a.f, prov)) || vmm_params_fprint(a.f, model) || fflush(a.f) != 0) {
         int e = errno ? errno : EIO;
         vmm_ofile_discard(&a);
         return vmm_err_set(err, "%s: write error: %s (neither it nor %s is replaced)", params_path, strerror(e),

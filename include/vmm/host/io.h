@@ -7,9 +7,14 @@
 #ifndef VMM_HOST_IO_H
 #define VMM_HOST_IO_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #include <stdio.h>
 #include "vmm/ship.h"
 #include "vmm/model.h"
+#include "vmm/system.h"
 #include "vmm/host/err.h"
 
 int vmm_ship_read(vmm_ship *ship, const char *path, vmm_err *err);
@@ -38,6 +43,29 @@ int vmm_params_parse(vmm_model *model, const vmm_ship *ship, const char *text, s
 /* Writes every term (with se when nonzero) and the added masses; tied/fixed terms marked; a
  * custom model's "terms" lines first (absent Y/N terms are not written). */
 int vmm_params_write(const vmm_model *model, const char *path, vmm_err *err);
+
+/* Where a model came from: comment lines at the top of its parameter file. */
+typedef struct vmm_provenance {
+    const char *ship;        /* the ship file */
+    const char *const *runs; /* nruns run files (may be 0) */
+    size_t nruns;
+    const char *procedure;    /* the command and its options, e.g. "vmm identify --model mavmm" */
+    vmm_thrust_source thrust; /* how the thrust was obtained: given or from rev */
+    const char *version;      /* the writer's version, e.g. vmm_version(); NULL: VMM_VERSION_STRING */
+} vmm_provenance;
+/* vmm_params_write with prov (NULL: none) first, as comments:
+ *   # vmm VERSION            (prov->version, or VMM_VERSION_STRING of vmm/version.h)
+ *   # date: 2026-01-31T12:00:00Z   (UTC, ISO 8601; SOURCE_DATE_EPOCH when set)
+ *   # ship: FILE
+ *   # runs: FILE FILE ...
+ *   # procedure: ...
+ *   # thrust: given | from-rev
+ * vmm_params_thrust_provenance reads the last line back. */
+int vmm_params_write_prov(const vmm_model *model, const vmm_provenance *prov, const char *path, vmm_err *err);
+int vmm_provenance_fprint(FILE *f, const vmm_provenance *prov);
+/* The thrust mode recorded in a parameter file: 0 given, 1 from rev, -1 not recorded (or the
+ * file cannot be read: no error, the caller reads the file itself). */
+int vmm_params_thrust_provenance(const char *path);
 int vmm_params_fprint(FILE *f, const vmm_model *model);
 /* Adds the catalogue terms of a list ("Yvvv,Nvvv" or blank separated) to model with
  * vmm_model_add_term (the model becomes custom). Errors "WHAT: item I: field 'NAME': ..." for
@@ -45,5 +73,9 @@ int vmm_params_fprint(FILE *f, const vmm_model *model);
  * ("option --terms"). */
 int vmm_model_add_term_list(vmm_model *model, const vmm_ship *ship, const char *list, const char *what,
                             vmm_err *err);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -6,6 +6,10 @@
 #ifndef VMM_HOST_MONTECARLO_H
 #define VMM_HOST_MONTECARLO_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -13,6 +17,7 @@
 #include "vmm/system.h"
 #include "vmm/host/err.h"
 #include "vmm/host/identify.h"
+#include "vmm/host/io.h"
 #include "vmm/host/manoeuvre.h"
 #include "vmm/host/rng.h"
 #include "vmm/host/sim.h"
@@ -40,8 +45,9 @@ int vmm_model_cov_write(const vmm_model_cov *mc, const vmm_model *model, const c
 /* Writes the parameter file params_path and its covariance params_path + ".cov" as a pair
  * (vmm_ofile_commit_pair): the .cov carries "params_digest HEX", the FNV-1a 64 digest of the
  * parameter file's bytes. When either cannot be written, neither file is replaced (-1, err).
- * params_path "-" is refused. */
-int vmm_params_cov_write(const vmm_model *model, const vmm_model_cov *mc, const char *params_path, vmm_err *err);
+ * params_path "-" is refused. prov (may be NULL): provenance comments first (vmm_params_write_prov). */
+int vmm_params_cov_write(const vmm_model *model, const vmm_provenance *prov, const vmm_model_cov *mc,
+                         const char *params_path, vmm_err *err);
 /* Reads "cov A B v" lines (A, B free terms of any dofs; lines of any length, '#' comments) and
  * an optional "params_digest HEX" line. A missing file gives 1 (not an error: the caller falls
  * back to the standard errors, diagonal), 0 on success, -1 with err "PATH:LINE: ..." on: a
@@ -87,5 +93,9 @@ int vmm_mc_draw(vmm_model *out, const vmm_mc *mc, vmm_rng *rng);
 int vmm_predict_monte_carlo(FILE *f, const vmm_system *sys, const vmm_manoeuvre *man,
                             const vmm_sim_opts *opts, const char *params_path, int n,
                             uint64_t seed, vmm_err *err);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

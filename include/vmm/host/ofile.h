@@ -19,6 +19,10 @@
 #ifndef VMM_HOST_OFILE_H
 #define VMM_HOST_OFILE_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -65,5 +69,9 @@ int vmm_file_fnv1a64(uint64_t *h, const char *path, vmm_err *err);
 /* Flushes standard output and checks its error flag: -1 with err "standard output: write error:
  * REASON" (a full disk, a closed pipe, /dev/full), so that no command exits 0 with lost output. */
 int vmm_stdout_check(vmm_err *err);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif
