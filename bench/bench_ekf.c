@@ -7,6 +7,12 @@
  *   ekf_update_ns      vmm_ekf_update alone (3 rows)
  *   model_f_jac_ns     vmm_system_f with the Jacobian (the part of a step that is the model's)
  *   rts_step_ns        one vmm_rts_step
+ *   naive_ekf_step_ns, naive_rts_step_ns   the dense reference of bench/naive_kf.h (Joseph EKF
+ *                      + RTS over 6x6 loops, -O2) on the same run, timed interleaved with the two
+ *                      above (30 passes, each timed in chunks of 100 steps, the best of each chunk)
+ *   ekf_step_kept_ns   predict + update keeping x-, P-, A, x+, P+ for the smoother (as the naive)
+ *   ekf_rts_over_naive (ekf_step_kept_ns + rts_step_ns) / (naive_ekf_step_ns + naive_rts_step_ns)
+ *   naive_max_abs_diff_x, naive_max_abs_diff_xs  agreement of the filtered / smoothed states
  *   filter_run_us_per_sample   vmm_filter_run (EKF + RTS + accelerations, allocation included)
  *   lowpass_run_us_per_sample  vmm_lowpass_run at 2 Hz
  * Usage: bench_ekf [--write-run FILE]  (also writes the run used, for bench/peers) */
@@ -14,6 +20,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <math.h>
 
 #include "vmm/ekf.h"
 #include "vmm/rts.h"
@@ -22,6 +29,7 @@
 #include "vmm/host/io.h"
 #include "vmm/host/run.h"
 #include "../tests/zigzag_sim.h"
+#include "naive_kf.h"
 
 static double now(void)
 {
@@ -31,6 +39,9 @@ static double now(void)
 }
 
 static volatile double sink;
+
+#define CH 100          /* steps per timed chunk */
+#define NCH 64          /* chunks: runs up to NCH * CH + 1 samples */
 
 int main(int argc, char **argv)
 {
@@ -136,43 +147,131 @@ int main(int argc, char **argv)
         printf("ekf_update_ns %.1f ns\n", bu / (double)(n - 1) * 1e9);
         printf("model_f_jac_ns %.1f ns\n", bf / (double)n * 1e9);
     }
-    /* RTS step over the filter's own arrays */
+    /* RTS step over the filter's own arrays, and the naive reference, interleaved */
     s.n_init = 20;
     if (vmm_filter_run(&res, r.t, r.z, r.c, n, vmm_system_f, &sys, &s, &err)) {
         fprintf(stderr, "bench_ekf: %s\n", err.msg);
         return 1;
     }
     {
-        vmm_real *xp = malloc(n * VMM_NX * sizeof *xp), *Pp = malloc(n * VMM_NX * VMM_NX * sizeof *Pp),
-                 *A = malloc(n * VMM_NX * VMM_NX * sizeof *A);
-        vmm_real *xs = malloc(n * VMM_NX * sizeof *xs), *Ps = malloc(n * VMM_NX * VMM_NX * sizeof *Ps);
-        if (!xp || !Pp || !A || !xs || !Ps) return 1;
-        ekf = ekf0;
-        memcpy(xp, res.xf, VMM_NX * sizeof *xp);
-        memcpy(Pp, res.Pf, VMM_NX * VMM_NX * sizeof *Pp);
-        for (k = 1; k < n; k++) {
-            vmm_real z[3] = {(vmm_real)r.z[3 * k], (vmm_real)r.z[3 * k + 1], (vmm_real)r.z[3 * k + 2]};
-            vmm_ekf_predict(&ekf, vmm_system_f, &sys, &r.c[k - 1], (vmm_real)0.01, VMM_COV_AT(A, k));
-            memcpy(VMM_STATE_AT(xp, k), ekf.x, sizeof ekf.x);
-            memcpy(VMM_COV_AT(Pp, k), ekf.P, sizeof ekf.P);
-            vmm_ekf_update(&ekf, z, 7);
-            memcpy(VMM_STATE_AT(res.xf, k), ekf.x, sizeof ekf.x);
-            memcpy(VMM_COV_AT(res.Pf, k), ekf.P, sizeof ekf.P);
+        const size_t n6 = n * VMM_NX, n36 = n * VMM_NX * VMM_NX;
+        vmm_real *xf = malloc(n6 * sizeof *xf), *Pf = malloc(n36 * sizeof *Pf);
+        vmm_real *xp = malloc(n6 * sizeof *xp), *Pp = malloc(n36 * sizeof *Pp), *A = malloc(n36 * sizeof *A);
+        vmm_real *xs = malloc(n6 * sizeof *xs), *Ps = malloc(n36 * sizeof *Ps);
+        double *nxf = malloc(n6 * sizeof *nxf), *nPf = malloc(n36 * sizeof *nPf);
+        double *nxp = malloc(n6 * sizeof *nxp), *nPp = malloc(n36 * sizeof *nPp), *nA = malloc(n36 * sizeof *nA);
+        double *nxs = malloc(n6 * sizeof *nxs), *nPs = malloc(n36 * sizeof *nPs);
+        double nQ[9], nR[9], be = 0, br = 0, bne = 0, bnr = 0, dx = 0, dxs = 0;
+        static double cmin[4 * NCH];
+        if (n > NCH * CH + 1) return 1;
+        if (!xf || !Pf || !xp || !Pp || !A || !xs || !Ps || !nxf || !nPf || !nxp || !nPp || !nA || !nxs || !nPs) return 1;
+        for (k = 0; k < 9; k++) {
+            nQ[k] = (double)Q[k];
+            nR[k] = (double)R[k];
         }
-        best = 1e30;
-        for (rep = 0; rep < 20; rep++) {
-            t0 = now();
-            vmm_rts_smooth(xs, Ps, NULL, res.xf, res.Pf, xp, Pp, A, n);
-            t0 = (now() - t0) / (double)(n - 1);
-            if (t0 < best) best = t0;
-            sink = (double)xs[0];
+        /* each pass is timed in chunks of CH steps and every chunk keeps its best time over
+           the passes: a time slice lost to another process spoils one chunk of one pass,
+           not the figure */
+        for (k = 0; k < 4 * NCH; k++) cmin[k] = 1e30;
+        for (rep = 0; rep < 30; rep++) {
+            size_t c0;
+            /* vmm: EKF steps keeping what the smoother needs */
+            ekf = ekf0;
+            memcpy(xf, ekf.x, sizeof ekf.x);
+            memcpy(Pf, ekf.P, sizeof ekf.P);
+            for (c0 = 1; c0 < n; c0 += CH) {
+                const size_t c1 = c0 + CH < n ? c0 + CH : n;
+                t0 = now();
+                for (k = c0; k < c1; k++) {
+                    vmm_real z[3] = {(vmm_real)r.z[3 * k], (vmm_real)r.z[3 * k + 1], (vmm_real)r.z[3 * k + 2]};
+                    vmm_ekf_predict(&ekf, vmm_system_f, &sys, &r.c[k - 1], (vmm_real)0.01, VMM_COV_AT(A, k));
+                    memcpy(VMM_STATE_AT(xp, k), ekf.x, sizeof ekf.x);
+                    memcpy(VMM_COV_AT(Pp, k), ekf.P, sizeof ekf.P);
+                    vmm_ekf_update(&ekf, z, 7);
+                    memcpy(VMM_STATE_AT(xf, k), ekf.x, sizeof ekf.x);
+                    memcpy(VMM_COV_AT(Pf, k), ekf.P, sizeof ekf.P);
+                }
+                t0 = now() - t0;
+                if (t0 < cmin[c0 / CH]) cmin[c0 / CH] = t0;
+            }
+            memcpy(VMM_STATE_AT(xs, n - 1), VMM_STATE_AT(xf, n - 1), VMM_NX * sizeof *xs);
+            memcpy(VMM_COV_AT(Ps, n - 1), VMM_COV_AT(Pf, n - 1), VMM_NX * VMM_NX * sizeof *Ps);
+            for (c0 = 1; c0 < n; c0 += CH) {
+                const size_t c1 = c0 + CH < n ? c0 + CH : n;
+                t0 = now();
+                for (k = n - c0; k-- > n - c1;)
+                    vmm_rts_step(VMM_STATE_AT(xs, k), VMM_COV_AT(Ps, k), NULL, VMM_STATE_AT(xf, k), VMM_COV_AT(Pf, k),
+                                 VMM_STATE_AT(xp, k + 1), VMM_COV_AT(Pp, k + 1), VMM_COV_AT(A, k + 1),
+                                 VMM_STATE_AT(xs, k + 1), VMM_COV_AT(Ps, k + 1));
+                t0 = now() - t0;
+                if (t0 < cmin[NCH + c0 / CH]) cmin[NCH + c0 / CH] = t0;
+            }
+            /* naive: the same run from the same start */
+            for (k = 0; k < VMM_NX; k++) nxf[k] = (double)ekf0.x[k];
+            for (k = 0; k < VMM_NX * VMM_NX; k++) nPf[k] = (double)ekf0.P[k];
+            for (c0 = 1; c0 < n; c0 += CH) {
+                const size_t c1 = c0 + CH < n ? c0 + CH : n;
+                t0 = now();
+                for (k = c0; k < c1; k++) {
+                    double *xk = VMM_STATE_AT(nxf, k), *Pk = VMM_COV_AT(nPf, k);
+                    memcpy(xk, VMM_STATE_AT(nxf, k - 1), VMM_NX * sizeof *xk);
+                    memcpy(Pk, VMM_COV_AT(nPf, k - 1), VMM_NX * VMM_NX * sizeof *Pk);
+                    nv_ekf_step(xk, Pk, VMM_COV_AT(nA, k), VMM_STATE_AT(nxp, k), VMM_COV_AT(nPp, k), vmm_system_f,
+                                &sys, &r.c[k - 1], 0.01, nQ, nR, r.z + 3 * k);
+                }
+                t0 = now() - t0;
+                if (t0 < cmin[2 * NCH + c0 / CH]) cmin[2 * NCH + c0 / CH] = t0;
+            }
+            memcpy(VMM_STATE_AT(nxs, n - 1), VMM_STATE_AT(nxf, n - 1), VMM_NX * sizeof *nxs);
+            memcpy(VMM_COV_AT(nPs, n - 1), VMM_COV_AT(nPf, n - 1), VMM_NX * VMM_NX * sizeof *nPs);
+            for (c0 = 1; c0 < n; c0 += CH) {
+                const size_t c1 = c0 + CH < n ? c0 + CH : n;
+                t0 = now();
+                for (k = n - c0; k-- > n - c1;)
+                    nv_rts_step(VMM_STATE_AT(nxs, k), VMM_COV_AT(nPs, k), VMM_STATE_AT(nxf, k), VMM_COV_AT(nPf, k),
+                                VMM_STATE_AT(nxp, k + 1), VMM_COV_AT(nPp, k + 1), VMM_COV_AT(nA, k + 1),
+                                VMM_STATE_AT(nxs, k + 1), VMM_COV_AT(nPs, k + 1));
+                t0 = now() - t0;
+                if (t0 < cmin[3 * NCH + c0 / CH]) cmin[3 * NCH + c0 / CH] = t0;
+            }
+            sink = (double)xs[0] + nxs[0];
         }
-        printf("rts_step_ns %.1f ns\n", best * 1e9);
+        for (k = 0; k < NCH && 1 + k * CH < n; k++) {
+            be += cmin[k];
+            br += cmin[NCH + k];
+            bne += cmin[2 * NCH + k];
+            bnr += cmin[3 * NCH + k];
+        }
+        be /= (double)(n - 1);
+        br /= (double)(n - 1);
+        bne /= (double)(n - 1);
+        bnr /= (double)(n - 1);
+        for (k = 0; k < n6; k++) {
+            double a = fabs((double)xf[k] - nxf[k]), b = fabs((double)xs[k] - nxs[k]);
+            if (a > dx) dx = a;
+            if (b > dxs) dxs = b;
+        }
+        printf("rts_step_ns %.1f ns\n", br * 1e9);
+        printf("ekf_step_kept_ns %.1f ns\n", be * 1e9);
+        printf("naive_ekf_step_ns %.1f ns\n", bne * 1e9);
+        printf("naive_rts_step_ns %.1f ns\n", bnr * 1e9);
+        printf("ekf_rts_over_naive %.3f x\n", (be + br) / (bne + bnr));
+        printf("naive_max_abs_diff_x %.3g -\n", dx);
+        printf("naive_max_abs_diff_xs %.3g -\n", dxs);
+        free(xf);
+        free(Pf);
         free(xp);
         free(Pp);
         free(A);
         free(xs);
         free(Ps);
+        free(nxf);
+        free(nPf);
+        free(nxp);
+        free(nPp);
+        free(nA);
+        free(nxs);
+        free(nPs);
     }
     vmm_filter_result_free(&res);
     /* whole runs */

@@ -2,11 +2,13 @@
  * ekf.c -- the fixed-size extended Kalman filter of vmm/ekf.h (method.md sec. 7).
  *
  * Structure exploited: C = [I3 0] selects rows, so S = P[rows,rows] + R[rows,rows] and
- * K = P[:,rows] S^-1 need no multiplication by C; the Joseph form is evaluated as
- * T = P - K P[rows,:], P+ = T + (K R - T[:,rows]) K^T, upper triangle only, mirrored; missing
- * rows by zero padding (fixed-size loops). The transition A is used in compressed-row form
- * (A P A^T skips its zeros). Every public function computes into locals and commits only on
- * success.
+ * K^T = S^-1 P[rows,:] need no multiplication by C (one Cholesky factor with reciprocal pivots:
+ * no division in the solves); the Joseph form is evaluated as T = P - K P[rows,:],
+ * P+ = T + (K R - T[:,rows]) K^T, its upper triangle mirrored; missing rows by zero padding
+ * (fixed-size loops). Every product is a sequence of six-element row axpys (vmm_axpy6_, kept in
+ * registers and vectorised at -O2), skipping the zeros of the transition A (A P A^T = A (A P)^T:
+ * the ship models' transitions are about half zeros); finiteness is tested without branches.
+ * Every public function computes into locals and commits only on success.
  */
 #include "vmm/ekf.h"
 #include "linalg_inline.h"
@@ -188,10 +190,9 @@ static vmm_status predict_core(const vmm_ekf *ekf, vmm_dynamics_fn f, const void
                                const vmm_controls *c, vmm_real dt,
                                vmm_real *xn, vmm_real *Pn, vmm_real *A)
 {
-    vmm_real T[NX * NX];
-    csr6 As;
+    vmm_real T[NX * NX], U[NX * NX];
     const vmm_real dt2 = dt * dt;
-    size_t i, j;
+    size_t i, j, k;
     vmm_status st;
 
     if (!f || !c) return VMM_EINVAL;
@@ -215,27 +216,31 @@ static vmm_status predict_core(const vmm_ekf *ekf, vmm_dynamics_fn f, const void
     }
     if (!vmm_all_finite_(xn, NX) || !vmm_all_finite_(A, NX * NX)) return VMM_ENONFINITE;
 
-    /* T = A P; Pn = T A^T (upper triangle, mirrored) + dt^2 E Q E^T; A as compressed rows */
-    csr6_from(&As, A);
+    /* T = A P, row i = sum_k A[i][k] P[k, :]; U = T^T = P A^T; Pn = A U, row i =
+       sum_k A[i][k] U[k, :] (= A P A^T), A's zeros skipped in both (the ship models'
+       transitions are about half zeros); then its upper triangle mirrored, + dt^2 E Q E^T */
     for (i = 0; i < NX; i++) {
-        vmm_real acc[NX] = {0};
-        unsigned q;
-        for (q = As.ptr[i]; q < As.ptr[i + 1]; q++) {
-            const vmm_real a = As.val[q];
-            const vmm_real *Pr = ekf->P + As.col[q] * NX;
-            for (j = 0; j < NX; j++) acc[j] += a * Pr[j];
+        vmm_real *ti = T + i * NX;
+        for (j = 0; j < NX; j++) ti[j] = VMM_R(0.0);
+        for (k = 0; k < NX; k++) {
+            const vmm_real a = A[i * NX + k];
+            if (a != VMM_R(0.0)) vmm_axpy6_(ti, a, ekf->P + k * NX);
         }
-        for (j = 0; j < NX; j++) T[i * NX + j] = acc[j];
     }
     for (i = 0; i < NX; i++)
-        for (j = i; j < NX; j++) {
-            vmm_real s = VMM_R(0.0);
-            unsigned q;
-            for (q = As.ptr[j]; q < As.ptr[j + 1]; q++) s += T[i * NX + As.col[q]] * As.val[q];
-            if (i >= NY && j >= NY) s += dt2 * ekf->Q[(i - NY) * NV + (j - NY)];
-            Pn[i * NX + j] = s;
-            Pn[j * NX + i] = s;
+        for (j = 0; j < NX; j++) U[i * NX + j] = T[j * NX + i];
+    for (i = 0; i < NX; i++) {
+        vmm_real *pi = Pn + i * NX;
+        for (j = 0; j < NX; j++) pi[j] = VMM_R(0.0);
+        for (k = 0; k < NX; k++) {
+            const vmm_real a = A[i * NX + k];
+            if (a != VMM_R(0.0)) vmm_axpy6_(pi, a, U + k * NX);
         }
+    }
+    for (i = 0; i < NX; i++)
+        for (j = i + 1; j < NX; j++) Pn[j * NX + i] = Pn[i * NX + j];
+    for (i = 0; i < NV; i++)
+        for (j = 0; j < NV; j++) Pn[(NY + i) * NX + NY + j] += dt2 * ekf->Q[i * NV + j];
     if (!vmm_all_finite_(Pn, NX * NX)) return VMM_ENONFINITE;
     for (i = 0; i < NX; i++)
         if (!(Pn[i * NX + i] > VMM_R(0.0))) return VMM_ENOTPD;
@@ -294,11 +299,11 @@ static vmm_status update_core(const vmm_ekf *ekf, const vmm_real *x, const vmm_r
                               const vmm_real *z, unsigned mask, vmm_real *x_out,
                               vmm_real *P_out, upd_diag *d)
 {
-    vmm_real Pc[NX * NY], S[NY * NY], L[NY * NY], nu[NY], w[NY];
-    vmm_real K[NX * NY], KR[NX * NY], T[NX * NX], Pn[NX * NX], xn[NX];
+    vmm_real S[NY * NY], L[NY * NY], rd[NY], nu[NY], w[NY];
+    vmm_real Kt[NY * NX], KRt[NY * NX], T[NX * NX], Pn[NX * NX], xn[NX];
     vmm_real nis = VMM_R(0.0);
     int on[NY];
-    size_t i, j, l, q;
+    size_t i, j, l;
     unsigned m = 0;
     vmm_status st;
 
@@ -315,17 +320,19 @@ static vmm_status update_core(const vmm_ekf *ekf, const vmm_real *x, const vmm_r
         st = vmm_ekf_wrap_angle(&nu[VMM_PSI], nu[VMM_PSI]);
         if (st != VMM_OK) return st;
     }
-    /* Pc = P C^T (zero columns for missing rows); S = C P C^T + R, padded */
-    for (i = 0; i < NX; i++)
-        for (j = 0; j < NY; j++) Pc[i * NY + j] = on[j] ? P[i * NX + j] : VMM_R(0.0);
+    /* S = C P C^T + R, padded */
     for (j = 0; j < NY; j++)
         for (l = 0; l < NY; l++)
             S[j * NY + l] = (on[j] && on[l]) ? P[j * NX + l] + ekf->R[j * NY + l]
                                              : (j == l ? VMM_R(1.0) : VMM_R(0.0));
-    st = vmm_chol_(L, S, NY);
+    st = vmm_chol_rd_(L, rd, S, NY);
     if (st != VMM_OK) return st;
-    vmm_trsv_lower_(w, L, nu, NY); /* the whitened innovation */
-    for (j = 0; j < NY; j++) nis += w[j] * w[j];
+    for (j = 0; j < NY; j++) { /* the whitened innovation w = L^-1 nu */
+        vmm_real sum = nu[j];
+        for (l = 0; l < j; l++) sum -= L[j * NY + l] * w[l];
+        w[j] = sum * rd[j];
+        nis += w[j] * w[j];
+    }
     if (!VMM_ISFINITE(nis)) return VMM_ENONFINITE;
 
     for (j = 0; j < NY; j++) {
@@ -337,39 +344,37 @@ static vmm_status update_core(const vmm_ekf *ekf, const vmm_real *x, const vmm_r
     d->mask = mask;
     if (ekf->gate > VMM_R(0.0) && nis > ekf->gate) return VMM_EREJECTED;
 
-    /* K[i, :] = S^-1 Pc[i, :]  (K = P C^T S^-1, S symmetric) */
-    for (i = 0; i < NX; i++) {
-        for (j = 0; j < NY; j++) K[i * NY + j] = Pc[i * NY + j];
-        vmm_trsv_lower_(K + i * NY, L, K + i * NY, NY);
-        vmm_trsv_lower_t_(K + i * NY, L, K + i * NY, NY);
+    /* K^T = S^-1 (P C^T)^T: row j of (P C^T)^T is row j of P (P symmetric), zero for a
+       missing row; solved for the six columns at once */
+    for (j = 0; j < NY; j++)
+        for (i = 0; i < NX; i++) Kt[j * NX + i] = on[j] ? P[j * NX + i] : VMM_R(0.0);
+    vmm_trsm6_lower_rd_(Kt, L, rd, NY);
+    vmm_trsm6_lower_t_rd_(Kt, L, rd, NY);
+    /* (K R)^T = R K^T, row j = sum_l R[j][l] Kt[l, :] (K's padded rows are zero, so R's
+       padded entries do not matter); xn = x + K nu = x + sum_j nu[j] Kt[j, :] */
+    for (j = 0; j < NY; j++) {
+        vmm_real *kr = KRt + j * NX;
+        for (i = 0; i < NX; i++) kr[i] = VMM_R(0.0);
+        for (l = 0; l < NY; l++) vmm_axpy6_(kr, ekf->R[j * NY + l], Kt + l * NX);
     }
-    /* KR = K R (K's padded columns are zero, so R's padded entries do not matter) */
-    for (i = 0; i < NX; i++)
-        for (j = 0; j < NY; j++) {
-            vmm_real sum = VMM_R(0.0);
-            for (l = 0; l < NY; l++) sum += K[i * NY + l] * ekf->R[l * NY + j];
-            KR[i * NY + j] = sum;
-        }
+    for (i = 0; i < NX; i++) xn[i] = x[i];
+    for (j = 0; j < NY; j++) vmm_axpy6_(xn, nu[j], Kt + j * NX);
+    /* Joseph form, P+ = (I - K C) P (I - K C)^T + K R K^T, as
+       T = (I - K C) P = P - K (C P): row i = P[i, :] - sum_j K[i][j] P[j, :];
+       P+ = T (I - K C)^T + K R K^T = T + (K R - T C^T) K^T: row i = T[i, :] +
+       sum_j (KR[i][j] - T[i][j]) Kt[j, :]; upper triangle mirrored */
     for (i = 0; i < NX; i++) {
-        vmm_real sum = x[i];
-        for (j = 0; j < NY; j++) sum += K[i * NY + j] * nu[j];
-        xn[i] = sum;
+        vmm_real *ti = T + i * NX;
+        for (l = 0; l < NX; l++) ti[l] = P[i * NX + l];
+        for (j = 0; j < NY; j++) vmm_axpy6_(ti, -Kt[j * NX + i], P + j * NX);
     }
-    /* T = (I - K C) P = P - K (P C^T)^T */
+    for (i = 0; i < NX; i++) {
+        vmm_real *pi = Pn + i * NX;
+        for (l = 0; l < NX; l++) pi[l] = T[i * NX + l];
+        for (j = 0; j < NY; j++) vmm_axpy6_(pi, KRt[j * NX + i] - T[i * NX + j], Kt + j * NX);
+    }
     for (i = 0; i < NX; i++)
-        for (q = 0; q < NX; q++) {
-            vmm_real sum = P[i * NX + q];
-            for (j = 0; j < NY; j++) sum -= K[i * NY + j] * Pc[q * NY + j];
-            T[i * NX + q] = sum;
-        }
-    /* Pn = T (I - K C)^T + K R K^T = T + (K R - T C^T) K^T, upper triangle, mirrored */
-    for (i = 0; i < NX; i++)
-        for (q = i; q < NX; q++) {
-            vmm_real sum = T[i * NX + q];
-            for (j = 0; j < NY; j++) sum += (KR[i * NY + j] - T[i * NX + j]) * K[q * NY + j];
-            Pn[i * NX + q] = sum;
-            Pn[q * NX + i] = sum;
-        }
+        for (l = i + 1; l < NX; l++) Pn[l * NX + i] = Pn[i * NX + l];
     if (!vmm_all_finite_(xn, NX) || !vmm_all_finite_(Pn, NX * NX)) return VMM_ENONFINITE;
     if (!pd6(T, Pn)) return VMM_ENOTPD;
     for (i = 0; i < NX; i++) x_out[i] = xn[i];

@@ -8,20 +8,35 @@
 #include "vmm/config.h"
 #include "vmm/status.h"
 
-/* 1 when every one of a[0..n) is finite. */
+/* 1 when every one of a[0..n) is finite. Branch-free: a * 0 is a signed zero for every finite
+ * a and NaN for an infinity or a NaN, so the sums are zero exactly when all are finite (six
+ * independent sums: no long chain of dependent additions). */
 static inline int vmm_all_finite_(const vmm_real *a, size_t n)
 {
+    vmm_real s0 = VMM_R(0.0), s1 = VMM_R(0.0), s2 = VMM_R(0.0), s3 = VMM_R(0.0), s4 = VMM_R(0.0),
+             s5 = VMM_R(0.0);
+    const size_t m = n - n % 6;
     size_t i;
-    for (i = 0; i < n; i++)
-        if (!VMM_ISFINITE(a[i])) return 0;
-    return 1;
+    for (i = 0; i < m; i += 6) {
+        s0 += a[i] * VMM_R(0.0);
+        s1 += a[i + 1] * VMM_R(0.0);
+        s2 += a[i + 2] * VMM_R(0.0);
+        s3 += a[i + 3] * VMM_R(0.0);
+        s4 += a[i + 4] * VMM_R(0.0);
+        s5 += a[i + 5] * VMM_R(0.0);
+    }
+    for (i = m; i < n; i++) s0 += a[i] * VMM_R(0.0);
+    return ((s0 + s1) + (s2 + s3)) + (s4 + s5) == VMM_R(0.0);
 }
 
 /* Cholesky-Banachiewicz, row by row: A[n x n] = L L^T from A's lower triangle, L lower with
  * the upper triangle zeroed. Element (i, j), j <= i, of A is read exactly once, just before
  * L(i, j) is written at the same place, so L may alias A. VMM_ENOTPD when a pivot is <= 0 or
- * not finite (a non-finite element of A reaches its row's pivot). */
-static inline vmm_status vmm_chol_(vmm_real *L, const vmm_real *A, size_t n)
+ * not finite (a non-finite element of A reaches its row's pivot).
+ * rd[n] NULL: the off-diagonal elements are divided by the pivots (vmm_chol); otherwise rd
+ * receives the reciprocals 1 / L(i, i) and the off-diagonal elements are multiplied by them
+ * (no division in the inner loops: the fixed-size EKF and RTS kernels). */
+static inline vmm_status vmm_chol_rd_(vmm_real *L, vmm_real *rd, const vmm_real *A, size_t n)
 {
     size_t i, j, k;
     for (i = 0; i < n; i++) {
@@ -33,13 +48,19 @@ static inline vmm_status vmm_chol_(vmm_real *L, const vmm_real *A, size_t n)
             if (i == j) {
                 if (!(s > VMM_R(0.0)) || !VMM_ISFINITE(s)) return VMM_ENOTPD;
                 li[i] = VMM_SQRT(s);
+                if (rd) rd[i] = VMM_R(1.0) / li[i];
             } else {
-                li[j] = s / lj[j];
+                li[j] = rd ? s * rd[j] : s / lj[j];
             }
         }
         for (j = i + 1; j < n; j++) li[j] = VMM_R(0.0);
     }
     return VMM_OK;
+}
+
+static inline vmm_status vmm_chol_(vmm_real *L, const vmm_real *A, size_t n)
+{
+    return vmm_chol_rd_(L, NULL, A, n);
 }
 
 /* L y = b, L lower with a nonzero diagonal (a Cholesky factor). y may alias b. */
@@ -61,6 +82,49 @@ static inline void vmm_trsv_lower_t_(vmm_real *x, const vmm_real *L, const vmm_r
         vmm_real s = y[i];
         for (k = i + 1; k < n; k++) s -= L[k * n + i] * x[k];
         x[i] = s / L[i * n + i];
+    }
+}
+
+/* Six-element row kernels, written out so that the compiler keeps them in registers and
+ * vectorises them at -O2 (the state has six elements): y += a x, y *= a. */
+static inline void vmm_axpy6_(vmm_real *y, vmm_real a, const vmm_real *x)
+{
+    y[0] += a * x[0];
+    y[1] += a * x[1];
+    y[2] += a * x[2];
+    y[3] += a * x[3];
+    y[4] += a * x[4];
+    y[5] += a * x[5];
+}
+
+static inline void vmm_scal6_(vmm_real *y, vmm_real a)
+{
+    y[0] *= a;
+    y[1] *= a;
+    y[2] *= a;
+    y[3] *= a;
+    y[4] *= a;
+    y[5] *= a;
+}
+
+/* Six right-hand sides, row-major B[n x 6] in place, with rd[n] the reciprocal diagonal of L
+ * from vmm_chol_rd_: L Y = B (forward), resp. L^T X = Y (backward); each row update is one
+ * six-element axpy. */
+static inline void vmm_trsm6_lower_rd_(vmm_real *B, const vmm_real *L, const vmm_real *rd, size_t n)
+{
+    size_t i, k;
+    for (i = 0; i < n; i++) {
+        for (k = 0; k < i; k++) vmm_axpy6_(B + i * 6, -L[i * n + k], B + k * 6);
+        vmm_scal6_(B + i * 6, rd[i]);
+    }
+}
+
+static inline void vmm_trsm6_lower_t_rd_(vmm_real *B, const vmm_real *L, const vmm_real *rd, size_t n)
+{
+    size_t i, k;
+    for (i = n; i-- > 0;) {
+        for (k = i + 1; k < n; k++) vmm_axpy6_(B + i * 6, -L[k * n + i], B + k * 6);
+        vmm_scal6_(B + i * 6, rd[i]);
     }
 }
 

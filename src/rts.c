@@ -2,7 +2,10 @@
  * rts.c -- the Rauch-Tung-Striebel smoother of vmm/rts.h (method.md sec. 7).
  *
  * G^T = (Pp_{k+1})^-1 (A_{k+1} Pf_k) is found by a Cholesky solve with the six columns of
- * B = A Pf (Pp and Pf are symmetric), never by an explicit inverse.
+ * B = A Pf (Pp and Pf are symmetric), never by an explicit inverse; the factor's reciprocal
+ * pivots turn every division of the solves into a multiplication. Every product is written as
+ * row axpys over six contiguous columns (vectorised on the host); the inputs are symmetric as
+ * the EKF writes them, so nothing is averaged, and the new Ps gets its upper triangle mirrored.
  */
 #include "vmm/rts.h"
 #include "vmm/ekf.h"
@@ -15,72 +18,53 @@ vmm_status vmm_rts_step(vmm_real *xs_k, vmm_real *Ps_k, vmm_real *G_out,
                         const vmm_real *xp_k1, const vmm_real *Pp_k1, const vmm_real *A_k1,
                         const vmm_real *xs_k1, const vmm_real *Ps_k1)
 {
-    vmm_real L[NX * NX], Gt[NX * NX], D[NX * NX], W[NX * NX];
+    vmm_real L[NX * NX], rd[NX], Gt[NX * NX], D[NX * NX], W[NX * NX], Pn[NX * NX];
     vmm_real dx[NX], xn[NX];
     size_t i, j, k;
     vmm_status st;
 
     if (!xs_k || !Ps_k || !xf_k || !Pf_k || !xp_k1 || !Pp_k1 || !A_k1 || !xs_k1 || !Ps_k1)
         return VMM_EINVAL;
-    st = vmm_chol_(L, Pp_k1, NX);
+    st = vmm_chol_rd_(L, rd, Pp_k1, NX);
     if (st != VMM_OK) return st;
-    /* Gt = A Pf (6 x 6; A's zeros skipped: the ship models' transitions are about half zeros),
-       then column-wise solve Pp Gt = A Pf */
+    /* Gt = A Pf, row i = sum_k A[i][k] Pf[k, :] (A's zeros skipped: the ship models'
+       transitions are about half zeros); then Pp Gt = A Pf solved for all six columns at once
+       (Gt = G^T, Pp and Pf symmetric) */
     for (i = 0; i < NX; i++) {
-        for (j = 0; j < NX; j++) Gt[i * NX + j] = VMM_R(0.0);
+        vmm_real *gi = Gt + i * NX;
+        for (j = 0; j < NX; j++) gi[j] = VMM_R(0.0);
         for (k = 0; k < NX; k++) {
             const vmm_real a = A_k1[i * NX + k];
-            if (a == VMM_R(0.0)) continue;
-            for (j = 0; j < NX; j++) Gt[i * NX + j] += a * Pf_k[k * NX + j];
+            if (a != VMM_R(0.0)) vmm_axpy6_(gi, a, Pf_k + k * NX);
         }
     }
-    for (j = 0; j < NX; j++) {
-        for (i = 0; i < NX; i++) { /* forward: L y = b (column j) */
-            vmm_real s = Gt[i * NX + j];
-            for (k = 0; k < i; k++) s -= L[i * NX + k] * Gt[k * NX + j];
-            Gt[i * NX + j] = s / L[i * NX + i];
-        }
-        for (i = NX; i-- > 0;) { /* backward: L^T x = y */
-            vmm_real s = Gt[i * NX + j];
-            for (k = i + 1; k < NX; k++) s -= L[k * NX + i] * Gt[k * NX + j];
-            Gt[i * NX + j] = s / L[i * NX + i];
-        }
-    }
-    /* dx = xs_{k+1} - xp_{k+1} (psi wrapped); xn = xf + G dx, G[i][k] = Gt[k][i] */
+    vmm_trsm6_lower_rd_(Gt, L, rd, NX);
+    vmm_trsm6_lower_t_rd_(Gt, L, rd, NX);
+    /* dx = xs_{k+1} - xp_{k+1} (psi wrapped); xn = xf + G dx = xf + sum_k dx[k] Gt[k, :] */
     for (i = 0; i < NX; i++) dx[i] = xs_k1[i] - xp_k1[i];
     st = vmm_ekf_wrap_angle(&dx[VMM_PSI], dx[VMM_PSI]);
     if (st != VMM_OK) return st;
+    for (i = 0; i < NX; i++) xn[i] = xf_k[i];
+    for (k = 0; k < NX; k++) vmm_axpy6_(xn, dx[k], Gt + k * NX);
+    /* D = Ps_{k+1} - Pp_{k+1} (both symmetric as stored: no averaging); W = G D, row i =
+       sum_k G[i][k] D[k, :]; Ps = Pf + W G^T, row i = Pf[i, :] + sum_k W[i][k] Gt[k, :],
+       then its upper triangle mirrored (exact symmetry) */
+    for (i = 0; i < NX * NX; i++) D[i] = Ps_k1[i] - Pp_k1[i];
     for (i = 0; i < NX; i++) {
-        vmm_real s = xf_k[i];
-        for (k = 0; k < NX; k++) s += Gt[k * NX + i] * dx[k];
-        xn[i] = s;
+        vmm_real *wi = W + i * NX;
+        for (j = 0; j < NX; j++) wi[j] = VMM_R(0.0);
+        for (k = 0; k < NX; k++) vmm_axpy6_(wi, Gt[k * NX + i], D + k * NX);
     }
-    /* D = Ps_{k+1} - Pp_{k+1}; W = G D; Ps = Pf + W G^T (upper, mirrored) */
+    for (i = 0; i < NX; i++) {
+        vmm_real *pi = Pn + i * NX;
+        for (j = 0; j < NX; j++) pi[j] = Pf_k[i * NX + j];
+        for (k = 0; k < NX; k++) vmm_axpy6_(pi, W[i * NX + k], Gt + k * NX);
+    }
     for (i = 0; i < NX; i++)
-        for (j = i; j < NX; j++) {
-            vmm_real s = VMM_R(0.5) * ((Ps_k1[i * NX + j] + Ps_k1[j * NX + i]) -
-                                       (Pp_k1[i * NX + j] + Pp_k1[j * NX + i]));
-            D[i * NX + j] = s;
-            D[j * NX + i] = s;
-        }
-    for (i = 0; i < NX; i++)
-        for (j = 0; j < NX; j++) {
-            vmm_real s = VMM_R(0.0);
-            for (k = 0; k < NX; k++) s += Gt[k * NX + i] * D[k * NX + j];
-            W[i * NX + j] = s;
-        }
-    /* D is free now: it receives the new Ps */
-    for (i = 0; i < NX; i++)
-        for (j = i; j < NX; j++) {
-            vmm_real s = VMM_R(0.0);
-            for (k = 0; k < NX; k++) s += W[i * NX + k] * Gt[k * NX + j];
-            s += VMM_R(0.5) * (Pf_k[i * NX + j] + Pf_k[j * NX + i]);
-            D[i * NX + j] = s;
-            D[j * NX + i] = s;
-        }
-    if (!vmm_all_finite_(xn, NX) || !vmm_all_finite_(D, NX * NX)) return VMM_ENONFINITE;
+        for (j = i + 1; j < NX; j++) Pn[j * NX + i] = Pn[i * NX + j];
+    if (!vmm_all_finite_(xn, NX) || !vmm_all_finite_(Pn, NX * NX)) return VMM_ENONFINITE;
     for (i = 0; i < NX; i++) xs_k[i] = xn[i];
-    for (i = 0; i < NX * NX; i++) Ps_k[i] = D[i];
+    for (i = 0; i < NX * NX; i++) Ps_k[i] = Pn[i];
     if (G_out)
         for (i = 0; i < NX; i++)
             for (j = 0; j < NX; j++) G_out[i * NX + j] = Gt[j * NX + i];

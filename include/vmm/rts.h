@@ -4,10 +4,11 @@
  * Backward step k (k = n-2 ... 0), with A_{k+1} the transition from sample k to k+1:
  *   G    = Pf_k A_{k+1}^T (Pp_{k+1})^-1        (Cholesky solve, no explicit inverse)
  *   xs_k = xf_k + G (xs_{k+1} - xp_{k+1})      (the psi difference wrapped to (-pi, pi])
- *   Ps_k = Pf_k + G (Ps_{k+1} - Pp_{k+1}) G^T  (forced symmetric)
+ *   Ps_k = Pf_k + G (Ps_{k+1} - Pp_{k+1}) G^T  (its upper triangle mirrored: exactly symmetric)
  * xs_{n-1} = xf_{n-1}, Ps_{n-1} = Pf_{n-1}.
  *
- * Vectors are [6], matrices flat row-major [6 x 6]. No allocation; stack < 1.5 KiB per frame.
+ * Vectors are [6], matrices flat row-major [6 x 6]; the covariances given must be symmetric
+ * (as vmm_ekf writes them: not averaged here). No allocation; stack < 1.5 KiB per frame.
  */
 #ifndef VMM_RTS_H
 #define VMM_RTS_H
