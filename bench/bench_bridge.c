@@ -1,8 +1,11 @@
 /* bench_bridge.c -- the LCM bridge: messages per second log to log (file:// in and out, the
- * default settings with a prediction every 10 messages; through liblcm's file provider, and
- * through vmm's validating reader and checked writer as `vmm bridge` does), per-message
- * latency over memq
- * (publish -> filtered state received, one process), the time of one 60 s prediction.
+ * default settings with a prediction every 10 messages on the worker thread, as `vmm bridge`
+ * runs them; through liblcm's file provider, and through vmm's validating reader and checked
+ * writer as `vmm bridge` does), per-message latency over memq (publish -> filtered state
+ * received, one process), the time of one 60 s prediction, and the ratios
+ *   bridge_throughput_ratio       log to log with / without predictions (feeding thread's CPU)
+ *   bridge_throughput_ratio_wall  the same by wall clock
+ * with the predictions published and dropped (superseded by newer requests) of the run.
  * Prints `name value unit` lines. Run from the project root (reads data/wpcc.*). */
 #include <math.h>
 #include <stdio.h>
@@ -21,10 +24,12 @@ static double clock_s(clockid_t id)
     clock_gettime(id, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
-/* wall clock for the short latencies; process CPU time for the long loops, so that other
- * processes sharing the cores do not count */
+/* wall clock for the short latencies; for the long loops the CPU time of the feeding thread
+ * (the measurement path; the prediction worker's time is not in it), so that other processes
+ * sharing the cores do not count, and the wall clock beside it */
 static double now(void) { return clock_s(CLOCK_MONOTONIC); }
-static double cpu(void) { return clock_s(CLOCK_PROCESS_CPUTIME_ID); }
+static double cpu(void) { return clock_s(CLOCK_THREAD_CPUTIME_ID); }
+static double proc_cpu(void) { return clock_s(CLOCK_PROCESS_CPUTIME_ID); }
 
 static void meas(vmm_lcm_measurement *m, long k)
 {
@@ -54,7 +59,7 @@ static void on_state(const lcm_recv_buf_t *rb, const char *ch, void *u)
 
 int main(void)
 {
-    enum { NLOG = 20000, NLAT = 20000 };
+    enum { NLOG = 20000, NLAT = 20000, NPACED = 2000 };
     vmm_ship ship;
     vmm_model model;
     vmm_system sys;
@@ -75,8 +80,10 @@ int main(void)
         fprintf(stderr, "bench_bridge: %s\n", err.msg);
         return 1;
     }
+    double tp[2], wp[2], pc0 = 0, pc1 = 0;
     vmm_bridge_options_default(&opt);
     opt.verbose = 0;
+    opt.pred_async = 1;
 
     /* ---- log to log ---- */
     fd = mkstemp(in_path);
@@ -98,11 +105,14 @@ int main(void)
         snprintf(out_url, sizeof out_url, "file://%s.out?mode=w", in_path);
         t0 = cpu();
         w0 = now();
+        pc0 = proc_cpu();
         lcm = lcm_create(url);
         out = lcm_create(out_url);
         b = vmm_bridge_new(&sys, &opt, vmm_bridge_emit_lcm, out, &err);
         if (!lcm || !out || !b || vmm_bridge_subscribe(b, lcm, &err)) return 1;
         while (lcm_handle(lcm) == 0) {}
+        vmm_bridge_flush(b);
+        pc1 = proc_cpu();
         lcm_destroy(out);
         lcm_destroy(lcm);
         t1 = cpu();
@@ -113,8 +123,17 @@ int main(void)
         }
         printf("bridge_log_to_log%s %.0f msg/s\n", pass ? "_nopred" : "", NLOG / (t1 - t0));
         printf("bridge_log_to_log%s_wall %.0f msg/s\n", pass ? "_nopred" : "", NLOG / (w1 - w0));
-        if (!pass) vmm_bridge_free(b);
+        tp[pass] = NLOG / (t1 - t0);
+        wp[pass] = NLOG / (w1 - w0);
+        if (!pass) {
+            printf("bridge_log_to_log_process_cpu %.0f msg/s\n", NLOG / (pc1 - pc0));
+            printf("bridge_predictions_published %lu predictions\n", vmm_bridge_counts_get(b)->predictions);
+            printf("bridge_predictions_dropped %lu predictions\n", vmm_bridge_counts_get(b)->pred_dropped);
+            vmm_bridge_free(b);
+        }
     }
+    printf("bridge_throughput_ratio %.3f x\n", tp[0] / tp[1]);
+    printf("bridge_throughput_ratio_wall %.3f x\n", wp[0] / wp[1]);
     opt.pred_every = 10;
     vmm_bridge_free(b);
     /* the same through vmm/host/lcmlog.h (what `vmm bridge` does with file:// URLs) */
@@ -131,6 +150,7 @@ int main(void)
         if (!b) return 1;
         while (vmm_lcmlog_next(&li, &ev, &err) > 0)
             if (!strcmp(ev.channel, VMM_BRIDGE_CH_MEAS)) vmm_bridge_feed(b, ev.data, ev.datalen);
+        vmm_bridge_flush(b);
         if (vmm_lcmlog_close(&lo, &err)) return 1;
         vmm_lcmlog_close(&li, NULL);
         t1 = cpu();
@@ -149,8 +169,9 @@ int main(void)
     snprintf(url, sizeof url, "%s.out", in_path);
     unlink(url);
 
-    /* ---- latency over memq: with the default prediction every 10 messages (computed in the
-       handler, so the state is received after it), and without predictions ---- */
+    /* ---- latency over memq: with the default prediction every 10 messages (on the worker:
+       the handler only hands the state over, and publishes a finished prediction after the
+       state), and without predictions ---- */
     for (pass = 0; pass < 2; pass++) {
         if (pass == 1) {
             vmm_bridge_free(b);
@@ -174,9 +195,49 @@ int main(void)
             while (lcm_handle_timeout(lcm, 0) > 0) {} /* the prediction, if any */
             if (k >= 5) lat[k - 5] = (t1 - t0) * 1e6; /* the first 5 are buffered for the init */
         }
+        vmm_bridge_flush(b);
+        if (!pass)
+            printf("bridge_latency_predictions_published %lu predictions\n", vmm_bridge_counts_get(b)->predictions);
         qsort(lat, NLAT, sizeof lat[0], cmp);
         printf("bridge_latency%s_p50 %.2f us\n", pass ? "_nopred" : "", lat[NLAT / 2]);
         printf("bridge_latency%s_p99 %.2f us\n", pass ? "_nopred" : "", lat[NLAT * 99 / 100]);
+    }
+
+    /* ---- the same at 1 kHz (ten times the bridge's 100 Hz design rate: a live stream, in
+       which the worker has the time for every prediction) ---- */
+    for (pass = 0; pass < 2; pass++) {
+        const char *sfx = pass ? "_nopred" : "";
+        vmm_bridge_free(b);
+        lcm_destroy(lcm);
+        opt.pred_every = pass ? 0 : 10;
+        lcm = lcm_create("memq://");
+        b = vmm_bridge_new(&sys, &opt, vmm_bridge_emit_lcm, lcm, &err);
+        if (!lcm || !b || vmm_bridge_subscribe(b, lcm, &err)) return 1;
+        lcm_subscribe(lcm, VMM_BRIDGE_CH_STATE, on_state, NULL);
+        for (k = 0; k < NPACED + 5; k++) {
+            vmm_lcm_measurement m;
+            unsigned char buf[VMM_LCM_MEASUREMENT_SIZE];
+            struct timespec ts = {0, 1000000};
+            meas(&m, k);
+            vmm_lcm_measurement_encode(buf, sizeof buf, NULL, &m);
+            got = 0;
+            t0 = now();
+            lcm_publish(lcm, VMM_BRIDGE_CH_MEAS, buf, sizeof buf);
+            while (lcm_handle_timeout(lcm, 0) > 0 && !got) {}
+            t1 = now();
+            while (lcm_handle_timeout(lcm, 0) > 0) {}
+            if (k >= 5) lat[k - 5] = (t1 - t0) * 1e6;
+            nanosleep(&ts, NULL);
+            vmm_bridge_poll(b);
+        }
+        vmm_bridge_flush(b);
+        qsort(lat, NPACED, sizeof lat[0], cmp);
+        printf("bridge_latency_1khz%s_p50 %.2f us\n", sfx, lat[NPACED / 2]);
+        printf("bridge_latency_1khz%s_p99 %.2f us\n", sfx, lat[NPACED * 99 / 100]);
+        if (!pass) {
+            printf("bridge_latency_1khz_predictions_published %lu predictions\n", vmm_bridge_counts_get(b)->predictions);
+            printf("bridge_latency_1khz_predictions_dropped %lu predictions\n", vmm_bridge_counts_get(b)->pred_dropped);
+        }
     }
 
     /* ---- one 60 s prediction (121 points, RK4 step 0.05 s) ---- */

@@ -79,6 +79,8 @@ typedef struct capture {
     vmm_lcm_prediction last_pred;
     size_t np;
     size_t bad;
+    vmm_lcm_prediction *keep; /* NULL, or room for the first nkeep predictions */
+    size_t nkeep;
 } capture;
 
 static int cap_emit(void *user, const char *ch, const unsigned char *buf, size_t len)
@@ -92,8 +94,12 @@ static int cap_emit(void *user, const char *ch, const unsigned char *buf, size_t
         if (vmm_lcm_filtered_state_decode(&c->s[c->ns], buf, len) == VMM_OK) c->ns++;
         else c->bad++;
     } else if (!strcmp(ch, VMM_BRIDGE_CH_PRED)) {
-        if (vmm_lcm_prediction_decode(&c->last_pred, buf, len) == VMM_OK) c->np++;
-        else c->bad++;
+        if (vmm_lcm_prediction_decode(&c->last_pred, buf, len) == VMM_OK) {
+            if (c->keep && c->np < c->nkeep) c->keep[c->np] = c->last_pred;
+            c->np++;
+        } else {
+            c->bad++;
+        }
     } else {
         c->bad++;
     }
@@ -519,21 +525,27 @@ static void write_run(const char *path, const double *truth, size_t n)
 
 /* The commands log to log: lcm-replay writes a file:// log, the bridge reads it and writes
  * another, lcm-dump turns that into a run file. The states equal those of the same bridge fed
- * in process from the run file's values (to the last bit: the same arithmetic), and the dump's
- * counts and prediction rows are what was asked for. */
+ * in process from the run file's values (to the last bit: the same arithmetic). The predictions
+ * run on the bridge's worker thread: of the 6 requested (one per 50 states), those published
+ * plus those dropped (superseded by a newer request) are 6, the last one requested (state 300)
+ * is always published, and each published prediction equals, to the last bit, the inline
+ * prediction of the state it starts from (the same state, controls and arithmetic). */
 static void test_cli_log_to_log(void **state)
 {
     enum { N = 300 };
     static double truth[N * VMM_NX];
     static char out[8192];
     const char *dir = vmm_test_tmpdir(), *vmm = vmm_test_prog();
-    char run[256], in_log[256], out_log[256], dump[256], pred[256];
+    char run[256], in_log[256], out_log[256], dump[256], pred[256], line[128];
+    static vmm_lcm_prediction refp[6];
     vmm_bridge_options opt;
     vmm_bridge *b;
     vmm_err err;
     vmm_run r, rp;
     capture cap;
-    size_t k;
+    size_t k, i;
+    unsigned long np;
+    const char *p;
     int j;
     (void)state;
     rng = 777;
@@ -554,10 +566,15 @@ static void test_cli_log_to_log(void **state)
                                   vmm, in_log, out_log), 0);
     assert_non_null(strstr(out, "received 300\n"));
     assert_non_null(strstr(out, "states 300\n"));
-    assert_non_null(strstr(out, "predictions 6\n"));
+    assert_non_null(p = strstr(out, "\npredictions "));
+    np = strtoul(p + 13, NULL, 10);
+    assert_non_null(p = strstr(out, "\npred_dropped "));
+    assert_int_equal(np + strtoul(p + 14, NULL, 10), 6);
+    assert_true(np >= 1);
     assert_int_equal(vmm_test_run(out, sizeof out, "%s lcm-dump %s --out %s --predictions %s", vmm,
                                   out_log, dump, pred), 0);
-    assert_non_null(strstr(out, "states 300\npredictions 6\nundecodable 0"));
+    snprintf(line, sizeof line, "states 300\npredictions %lu\nundecodable 0", np);
+    assert_non_null(strstr(out, line));
     vmm_run_init(&r);
     vmm_run_init(&rp);
     assert_int_equal(vmm_run_read(&r, dump, &err), 0);
@@ -565,8 +582,12 @@ static void test_cli_log_to_log(void **state)
     assert_int_equal(r.n, N);
     /* the reference: the same bridge in process, fed the run file's values */
     memset(&cap, 0, sizeof cap);
+    cap.keep = refp;
+    cap.nkeep = 6;
     vmm_bridge_options_default(&opt);
-    opt.pred_every = 0;
+    opt.pred_every = 50;
+    opt.horizon = 30;
+    opt.pred_step = 1;
     b = vmm_bridge_new(&sys, &opt, cap_emit, &cap, &err);
     for (k = 0; k < N; k++) {
         vmm_lcm_measurement m;
@@ -587,9 +608,23 @@ static void test_cli_log_to_log(void **state)
         assert_close(VMM_RUN_AT(&r, k, vmm_run_col(&r, "P_u")), cap.s[k].P[21], 0, 0);
     }
     vmm_run_free(&r);
+    assert_int_equal(cap.np, 6);
     assert_int_equal(vmm_run_read(&r, pred, &err), 0);
-    assert_int_equal(r.n, 6 * 31);
+    assert_int_equal(r.n, np * 31);
     assert_close(VMM_RUN_AT(&r, 30, vmm_run_col(&r, "ahead")), 30.0, 1e-15, 0);
+    for (i = 0; i < np; i++) {
+        const double start = VMM_RUN_AT(&r, i * 31, vmm_run_col(&r, "start"));
+        size_t q;
+        for (j = 0; j < 6; j++)
+            if ((double)refp[j].utime / 1e6 == start) break;
+        assert_true(j < 6); /* it starts from one of the states a prediction was due at */
+        if (i + 1 == np) assert_int_equal(j, 5); /* the last one requested */
+        for (q = 0; q < 31; q++) {
+            assert_close(VMM_RUN_AT(&r, i * 31 + q, vmm_run_col(&r, "x0")), refp[j].x0[q], 0, 0);
+            assert_close(VMM_RUN_AT(&r, i * 31 + q, vmm_run_col(&r, "y0")), refp[j].y0[q], 0, 0);
+            assert_close(VMM_RUN_AT(&r, i * 31 + q, vmm_run_col(&r, "psi")), refp[j].psi[q], 0, 0);
+        }
+    }
     vmm_run_free(&r);
     vmm_run_free(&rp);
     vmm_bridge_free(b);
@@ -1060,7 +1095,7 @@ static void test_publish_dev_full(void **state)
                                   vmm, run, in_log), 0);
     assert_non_null(strstr(out, "failed 0\n"));
     assert_int_equal(vmm_test_run(out, sizeof out, BRIDGE_CMD "--lcm-url 'file://%s' --out-url "
-                                  "'file:///dev/full?mode=w' --pred-every 10", vmm, in_log), 1);
+                                  "'file:///dev/full?mode=w' --pred-every 10 --pred-inline", vmm, in_log), 1);
     assert_non_null(strstr(out, "states 120\npredictions 12\npublish_failed 132\n"));
     assert_non_null(strstr(out, "could not be published"));
     /* lcm-dump's states on a full stdout (the counts go to stderr) */

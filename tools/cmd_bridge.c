@@ -54,7 +54,7 @@ int vmm_cmd_bridge(int argc, char **argv)
     vmm_err err;
     vmm_bridge *b = NULL;
     lcm_t *in = NULL, *out = NULL;
-    int rc, use_rev = 0, file_in, status = 0, pass, quiet = 0, rk4 = 0, p0 = -1;
+    int rc, use_rev = 0, file_in, status = 0, pass, quiet = 0, rk4 = 0, p0 = -1, pred_inline = 0;
     const char *settings = NULL;
     struct sigaction sa;
 
@@ -78,6 +78,7 @@ int vmm_cmd_bridge(int argc, char **argv)
             {"--max-gap", OPT_REAL, &opt.max_gap, NULL, -HUGE_VAL, HUGE_VAL, NULL},
             {"--gap-factor", OPT_REAL, &opt.gap_factor, NULL, -HUGE_VAL, HUGE_VAL, NULL},
             {"--quiet", OPT_FLAG, &quiet, NULL, 0, 0, NULL},
+            {"--pred-inline", OPT_FLAG, &pred_inline, NULL, 0, 0, NULL},
             {"--settings", OPT_STR, &settings, NULL, 0, 0, NULL},
             {"--q-u", OPT_REAL, &opt.filter.q_u, NULL, -HUGE_VAL, HUGE_VAL, NULL},
             {"--q-v", OPT_REAL, &opt.filter.q_v, NULL, -HUGE_VAL, HUGE_VAL, NULL},
@@ -106,6 +107,7 @@ int vmm_cmd_bridge(int argc, char **argv)
         if (rc) return rc == OPTS_HELP ? 0 : 2;
     }
     if (quiet) opt.verbose = 0;
+    opt.pred_async = !pred_inline;
     if (rk4) opt.filter.rk4 = 1;
     if (p0 >= 0) opt.filter.p0 = p0 == 1 ? VMM_P0_METHOD : VMM_P0_DATA;
     if (!ship_path || !params_path) return opts_usage("bridge", "--ship and --params are required");
@@ -206,6 +208,7 @@ int vmm_cmd_bridge(int argc, char **argv)
     } else {
         while (!stop_flag) {
             rc = lcm_handle_timeout(in, 100);
+            vmm_bridge_poll(b); /* a prediction finished after the last message */
             if (rc < 0) {
                 if (stop_flag) break; /* the signal interrupted the wait */
                 fprintf(stderr, "vmm bridge: lcm_handle failed\n");
@@ -215,6 +218,7 @@ int vmm_cmd_bridge(int argc, char **argv)
         }
     }
     if (stop_flag) fprintf(stderr, "vmm bridge: signal received, stopping\n");
+    vmm_bridge_flush(b); /* the last prediction requested is published before the end */
     if (file_out && vmm_lcmlog_close(&outlog, &err)) {
         fprintf(stderr, "vmm bridge: %s\n", err.msg);
         status = 1;

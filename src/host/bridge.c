@@ -1,8 +1,14 @@
 /* bridge.c -- the LCM bridge: measurements in, filtered states and predictions out
  * (vmm/host/bridge.h). */
 #include <math.h>
+#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
+#ifdef __linux__
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+#endif
 
 #include "vmm/host/bridge.h"
 #include "vmm/host/num.h"
@@ -15,6 +21,13 @@ typedef struct sample {
     vmm_controls c;    /* controls after masking (held values filled in) */
     int masked;        /* some field was masked */
 } sample;
+
+/* What a prediction needs: the state, its utime, the controls held. */
+typedef struct pred_req {
+    int64_t utime;
+    vmm_real x[VMM_NX];
+    vmm_controls c;
+} pred_req;
 
 struct vmm_bridge {
     vmm_system sys;
@@ -39,7 +52,22 @@ struct vmm_bridge {
     unsigned long since_pred;    /* states published since the last prediction */
     vmm_lcm_prediction pred;     /* prediction scratch (3 KB) */
     unsigned char pbuf[VMM_LCM_PREDICTION_SIZE];
+    /* the prediction worker (opt.pred_async): a one-slot hand-off each way, under mu */
+    int worker_on;
+    pthread_t worker;
+    pthread_mutex_t mu;
+    pthread_cond_t cv_req, cv_idle;
+    int req_pending, busy, quit;  /* a request waits; the worker computes; it is to stop */
+    pred_req req;                 /* the newest request not yet taken by the worker */
+    int res_ready, res_ok;        /* a finished prediction waits to be published */
+    size_t res_len;
+    unsigned char rbuf[VMM_LCM_PREDICTION_SIZE];
+    unsigned long res_superseded; /* finished predictions replaced before publication */
+    vmm_lcm_prediction wpred;     /* the worker's scratch */
+    unsigned char wbuf[VMM_LCM_PREDICTION_SIZE];
 };
+
+static void *worker_main(void *arg);
 
 /* ---- options ---- */
 void vmm_bridge_options_default(vmm_bridge_options *o)
@@ -110,10 +138,40 @@ vmm_bridge *vmm_bridge_new(const vmm_system *sys, const vmm_bridge_options *opt,
     b->emit = emit;
     b->user = user;
     b->max_jump_us = (int64_t)(opt->max_jump * 1e6);
+    if (opt->pred_async && opt->pred_every > 0) {
+        if (pthread_mutex_init(&b->mu, NULL)) {
+            free(b);
+            vmm_err_set(err, "bridge: cannot create the prediction worker's mutex");
+            return NULL;
+        }
+        if (pthread_cond_init(&b->cv_req, NULL) || pthread_cond_init(&b->cv_idle, NULL)
+            || pthread_create(&b->worker, NULL, worker_main, b)) {
+            /* the conditions are plain memory until used: nothing else to undo */
+            pthread_mutex_destroy(&b->mu);
+            free(b);
+            vmm_err_set(err, "bridge: cannot start the prediction worker thread");
+            return NULL;
+        }
+        b->worker_on = 1;
+    }
     return b;
 }
 
-void vmm_bridge_free(vmm_bridge *b) { free(b); }
+void vmm_bridge_free(vmm_bridge *b)
+{
+    if (!b) return;
+    if (b->worker_on) {
+        pthread_mutex_lock(&b->mu);
+        b->quit = 1;
+        pthread_cond_signal(&b->cv_req);
+        pthread_mutex_unlock(&b->mu);
+        pthread_join(b->worker, NULL);
+        pthread_cond_destroy(&b->cv_req);
+        pthread_cond_destroy(&b->cv_idle);
+        pthread_mutex_destroy(&b->mu);
+    }
+    free(b);
+}
 
 const vmm_bridge_counts *vmm_bridge_counts_get(const vmm_bridge *b) { return &b->n; }
 
@@ -122,10 +180,11 @@ void vmm_bridge_print_summary(FILE *f, const vmm_bridge *b)
     const vmm_bridge_counts *n = &b->n;
     fprintf(f, "received %lu\nundecodable %lu\ndropped %lu\nmasked %lu\naccepted %lu\n"
                "rejected %lu\npredict_only %lu\ngaps %lu\nreinit %lu\nerrors %lu\n"
-               "states %lu\npredictions %lu\npublish_failed %lu\ntime_rejected %lu\nrebased %lu\n",
+               "states %lu\npredictions %lu\npublish_failed %lu\ntime_rejected %lu\nrebased %lu\n"
+               "pred_dropped %lu\n",
             n->received, n->undecodable, n->dropped, n->masked, n->accepted, n->rejected,
             n->predict_only, n->gaps, n->reinit, n->errors, n->states, n->predictions,
-            n->publish_failed, n->time_rejected, n->rebased);
+            n->publish_failed, n->time_rejected, n->rebased, n->pred_dropped);
 }
 
 /* ---- output ---- */
@@ -133,6 +192,8 @@ static void emit(vmm_bridge *b, const char *ch, const unsigned char *buf, size_t
 {
     if (b->emit(b->user, ch, buf, len)) b->n.publish_failed++;
 }
+
+static void request_prediction(vmm_bridge *b);
 
 static int32_t clamp32(unsigned long v) { return v > 2147483647UL ? 2147483647 : (int32_t)v; }
 
@@ -171,38 +232,33 @@ static void publish_state(vmm_bridge *b, const sample *s, int32_t status, int up
     b->n.states++;
     if (b->opt.pred_every > 0 && ++b->since_pred >= (unsigned long)b->opt.pred_every) {
         b->since_pred = 0;
-        if (vmm_bridge_predict(b, &b->pred) == 0
-            && vmm_lcm_prediction_encode(b->pbuf, sizeof b->pbuf, &len, &b->pred) == VMM_OK) {
-            emit(b, b->opt.ch_pred, b->pbuf, len);
-            b->n.predictions++;
-        } else {
-            b->n.publish_failed++;
-        }
+        request_prediction(b);
     }
+    if (b->worker_on) vmm_bridge_poll(b);
 }
 
 /* ---- prediction ---- */
-int vmm_bridge_predict(vmm_bridge *b, vmm_lcm_prediction *p)
+/* The prediction of r (o's horizon, points and RK4 step) into *p. */
+static void predict_from(const vmm_system *sys, const vmm_bridge_options *o, const pred_req *r,
+                         vmm_lcm_prediction *p)
 {
-    const vmm_bridge_options *o = &b->opt;
     vmm_real x[VMM_NX];
     int npts, nsub, i, j;
     vmm_real hh;
-    if (!b->running) return -1;
     memset(p, 0, sizeof *p);
     npts = (int)floor(o->horizon / o->pred_step + 0.5) + 1;
     if (npts > VMM_LCM_PRED_MAX) npts = VMM_LCM_PRED_MAX;
     nsub = (int)floor(o->pred_step / o->pred_h + 0.5);
     if (nsub < 1) nsub = 1;
     hh = (vmm_real)(o->pred_step / nsub);
-    p->utime = b->last_utime;
+    p->utime = r->utime;
     p->horizon = o->horizon;
     p->step = o->pred_step;
-    for (i = 0; i < VMM_NX; i++) x[i] = b->ekf.x[i];
+    for (i = 0; i < VMM_NX; i++) x[i] = r->x[i];
     for (i = 0; i < npts; i++) {
         if (i > 0) {
             for (j = 0; j < nsub; j++)
-                if (vmm_rk4_step(x, vmm_system_f, &b->sys, x, &b->c_last, hh) != VMM_OK) break;
+                if (vmm_rk4_step(x, vmm_system_f, sys, x, &r->c, hh) != VMM_OK) break;
             if (j < nsub) {
                 p->status = 1;
                 break;
@@ -213,7 +269,117 @@ int vmm_bridge_predict(vmm_bridge *b, vmm_lcm_prediction *p)
         p->psi[i] = x[VMM_PSI];
         p->n = i + 1;
     }
+}
+
+static void current_req(const vmm_bridge *b, pred_req *r)
+{
+    int i;
+    r->utime = b->last_utime;
+    for (i = 0; i < VMM_NX; i++) r->x[i] = b->ekf.x[i];
+    r->c = b->c_last;
+}
+
+int vmm_bridge_predict(vmm_bridge *b, vmm_lcm_prediction *p)
+{
+    pred_req r;
+    if (!b->running) return -1;
+    current_req(b, &r);
+    predict_from(&b->sys, &b->opt, &r, p);
     return 0;
+}
+
+/* The worker: takes the newest request, computes and encodes its prediction outside the lock,
+ * leaves it in the result slot (replacing one not yet published: counted). */
+static void *worker_main(void *arg)
+{
+    vmm_bridge *b = arg;
+#ifdef __linux__
+    /* a lower priority for this thread only (Linux: nice is per thread, +10 here): the
+       measurement path comes first when the two want the same core; a starved worker only
+       drops more requests */
+    (void)setpriority(PRIO_PROCESS, (id_t)syscall(SYS_gettid), 10);
+#endif
+    pthread_mutex_lock(&b->mu);
+    for (;;) {
+        pred_req r;
+        size_t len = 0;
+        int ok;
+        while (!b->req_pending && !b->quit) pthread_cond_wait(&b->cv_req, &b->mu);
+        if (b->quit) break;
+        r = b->req;
+        b->req_pending = 0;
+        b->busy = 1;
+        pthread_mutex_unlock(&b->mu);
+        predict_from(&b->sys, &b->opt, &r, &b->wpred);
+        ok = vmm_lcm_prediction_encode(b->wbuf, sizeof b->wbuf, &len, &b->wpred) == VMM_OK;
+        pthread_mutex_lock(&b->mu);
+        if (b->res_ready) b->res_superseded++;
+        memcpy(b->rbuf, b->wbuf, len);
+        b->res_len = len;
+        b->res_ok = ok;
+        b->res_ready = 1;
+        b->busy = 0;
+        pthread_cond_broadcast(&b->cv_idle);
+    }
+    pthread_mutex_unlock(&b->mu);
+    return NULL;
+}
+
+/* A prediction of the current state is due: computed here (inline), or handed to the worker,
+ * replacing a request it has not taken yet (counted in pred_dropped). */
+static void request_prediction(vmm_bridge *b)
+{
+    size_t len;
+    if (!b->worker_on) {
+        if (vmm_bridge_predict(b, &b->pred) == 0
+            && vmm_lcm_prediction_encode(b->pbuf, sizeof b->pbuf, &len, &b->pred) == VMM_OK) {
+            emit(b, b->opt.ch_pred, b->pbuf, len);
+            b->n.predictions++;
+        } else {
+            b->n.publish_failed++;
+        }
+        return;
+    }
+    pthread_mutex_lock(&b->mu);
+    if (b->req_pending) b->n.pred_dropped++;
+    current_req(b, &b->req);
+    b->req_pending = 1;
+    pthread_cond_signal(&b->cv_req);
+    pthread_mutex_unlock(&b->mu);
+}
+
+void vmm_bridge_poll(vmm_bridge *b)
+{
+    int got = 0, ok = 0;
+    size_t len = 0;
+    if (!b->worker_on) return;
+    pthread_mutex_lock(&b->mu);
+    if (b->res_ready) {
+        memcpy(b->pbuf, b->rbuf, b->res_len);
+        len = b->res_len;
+        ok = b->res_ok;
+        b->res_ready = 0;
+        got = 1;
+    }
+    b->n.pred_dropped += b->res_superseded;
+    b->res_superseded = 0;
+    pthread_mutex_unlock(&b->mu);
+    if (!got) return;
+    if (ok) {
+        emit(b, b->opt.ch_pred, b->pbuf, len);
+        b->n.predictions++;
+    } else {
+        b->n.publish_failed++;
+    }
+}
+
+void vmm_bridge_flush(vmm_bridge *b)
+{
+    if (!b->worker_on) return;
+    pthread_mutex_lock(&b->mu);
+    while (b->req_pending || b->busy) pthread_cond_wait(&b->cv_idle, &b->mu);
+    pthread_mutex_unlock(&b->mu);
+    vmm_bridge_poll(b);
 }
 
 /* ---- filter ---- */

@@ -25,6 +25,15 @@
  *     one line on stderr);
  *   - every pred_every published states, a prediction: the current state simulated horizon
  *     seconds ahead with the current controls held (RK4, step pred_h), sampled every pred_step.
+ *     pred_async 0: computed and published in the call, after the state (reproducible);
+ *     pred_async 1: handed to a worker thread (one-slot hand-off: the measurement path only
+ *     copies the state). When predictions cannot keep up, a request the worker has not yet
+ *     taken is replaced by the newer one, and a finished prediction not yet published by a
+ *     newer finished one: only the newest state's prediction is ever waiting; every such loss
+ *     is counted (pred_dropped), so predictions + pred_dropped = the requests. A finished
+ *     prediction is published by the thread that feeds the bridge (emit is never called from
+ *     the worker): after the state of a later message, or by vmm_bridge_poll /
+ *     vmm_bridge_flush. Its utime says which state it starts from.
  * A failed filter step (VMM_ESPEED, non-finite ...) leaves the state as it was
  * (STATUS_ERROR, counted); nothing here aborts on bad input.
  */
@@ -62,6 +71,7 @@ typedef struct vmm_bridge_options {
     int skip_corrupt;      /* `vmm bridge`: corrupt log events and rejected utimes are not an
                               error (exit 0); the library only stores it (default 0) */
     int verbose;           /* 1: a line per re-initialisation on stderr (default 1) */
+    int pred_async;        /* 1: predictions on a worker thread (see above); default 0 */
     /* the filter settings of `vmm filter` (vmm/host/filter.h), used the same way: Q, R, P0 by
        vmm_filter_covariances, the initial state by vmm_filter_initial_state over the buffered
        samples; h <= 0 means the median step of the buffered samples (the whole run's median
@@ -85,6 +95,7 @@ typedef struct vmm_bridge_counts {
     unsigned long publish_failed;/* lcm_publish (or emit) failures */
     unsigned long time_rejected; /* implausible utime jumps rejected */
     unsigned long rebased;       /* re-initialisations on a new time base */
+    unsigned long pred_dropped;  /* prediction requests or results replaced by newer ones */
 } vmm_bridge_counts;
 
 /* Where encoded output goes: (channel, bytes). Returns 0 on success. */
@@ -109,6 +120,9 @@ void vmm_bridge_options_default(vmm_bridge_options *opt);
     "    --jump-confirm K   K consecutive messages on a new time base re-initialise on it (3)\n" \
     "    --skip-corrupt     corrupt log events and rejected utimes are counted, not an error\n" \
     "    --quiet            no line per re-initialisation\n" \
+    "    --pred-inline      predictions computed on the measurement path, in order, every one\n" \
+    "                       published (reproducible; default: on a worker thread, the newest\n" \
+    "                       state's prediction, older requests dropped and counted)\n" \
     "    filter settings, as `vmm filter` (same defaults):\n" \
     "    --settings FILE    filter settings file (name value lines); other options override it\n" \
     "    --q-u Q --q-v Q --q-r Q   process variances (0.003 0.003 0.0019; q_r in deg)\n" \
@@ -121,8 +135,10 @@ void vmm_bridge_options_default(vmm_bridge_options *opt);
 /* Help text of these options (static). */
 const char *vmm_bridge_options_help(void);
 
-/* A bridge for a system (ship + model, copied). emit receives every encoded output message.
- * NULL with err set on bad options. */
+/* A bridge for a system (ship + model, copied). emit receives every encoded output message
+ * (always on the feeding thread). NULL with err set on bad options or when the prediction
+ * worker cannot be started. vmm_bridge_free stops and joins the worker (a pending prediction
+ * is not published: vmm_bridge_flush first). */
 vmm_bridge *vmm_bridge_new(const vmm_system *sys, const vmm_bridge_options *opt,
                            vmm_bridge_emit_fn emit, void *user, vmm_err *err);
 void vmm_bridge_free(vmm_bridge *b);
@@ -133,6 +149,13 @@ int vmm_bridge_feed(vmm_bridge *b, const unsigned char *data, size_t len);
 /* Processes one decoded measurement (as vmm_bridge_feed after decoding). */
 int vmm_bridge_feed_msg(vmm_bridge *b, const vmm_lcm_measurement *m);
 
+/* pred_async: publishes a finished prediction, if one waits (no wait); vmm_bridge_flush waits
+ * until the worker has nothing pending and publishes the result (the end of an input). Both do
+ * nothing with pred_async 0. Called by the feeding thread only. */
+void vmm_bridge_poll(vmm_bridge *b);
+void vmm_bridge_flush(vmm_bridge *b);
+
+/* Counts; with pred_async, predictions and pred_dropped are final after vmm_bridge_flush. */
 const vmm_bridge_counts *vmm_bridge_counts_get(const vmm_bridge *b);
 /* The summary lines "name value" of the counts. */
 void vmm_bridge_print_summary(FILE *f, const vmm_bridge *b);
