@@ -395,9 +395,11 @@ static void test_nees_consistency(void **state)
     s.rk4 = 1;
     s.n_init = 50;
     s.p0 = VMM_P0_DATA;
+    s.keep_cov = 1;
     for (run = 0; run < M; run++) {
         size_t k, mid;
         double a = 0;
+        vmm_real Pk[VMM_NX * VMM_NX];
         zz_default(&o);
         o.duration = 20;
         o.seed = 1000 + (unsigned long long)run;
@@ -405,9 +407,12 @@ static void test_nees_consistency(void **state)
         if (vmm_filter_run(&res, r.t, r.z, r.c, r.n, vmm_system_f, &truth, &s, &err))
             fail_msg("filter: %s", err.msg);
         mid = r.n / 2;
-        sum_mid += nees(VMM_STATE_AT(res.x, mid), VMM_COV_AT(res.P, mid), VMM_STATE_AT(r.xt, mid));
-        for (k = 0; k < r.n; k++)
-            a += nees(VMM_STATE_AT(res.x, k), VMM_COV_AT(res.P, k), VMM_STATE_AT(r.xt, k));
+        assert_int_equal(vmm_filter_cov(Pk, &res, mid), 0);
+        sum_mid += nees(VMM_STATE_AT(res.x, mid), Pk, VMM_STATE_AT(r.xt, mid));
+        for (k = 0; k < r.n; k++) {
+            assert_int_equal(vmm_filter_cov(Pk, &res, k), 0);
+            a += nees(VMM_STATE_AT(res.x, k), Pk, VMM_STATE_AT(r.xt, k));
+        }
         sum_time += a / (double)r.n;
         vmm_filter_result_free(&res);
         zz_free(&r);
@@ -589,7 +594,7 @@ static void test_cli_good(void **state)
     for (k = 0; k < r.n; k++) assert_close(VMM_RUN_AT(&res_run, k, col), res.acc[3 * k + 2], 1e-12, 1e-15);
     col = vmm_run_col(&res_run, "P_r");
     for (k = 0; k < r.n; k++) {
-        const double P_rr = (double)VMM_COV_AT(res.P, k)[VMM_IJ(VMM_R, VMM_R)];
+        const double P_rr = (double)VMM_STATE_AT(res.Pdiag, k)[VMM_R];
         assert_close(VMM_RUN_AT(&res_run, k, col), P_rr, 1e-12, 0);
     }
     vmm_filter_result_free(&res);

@@ -7,6 +7,9 @@
 #include "vmm/ekf.h"
 #include "vmm/rts.h"
 #include "ekf_testmodels.h"
+#include "vmm/host/filter.h"
+#include "vmm/host/io.h"
+#include "zigzag_sim.h"
 
 #define NS 60               /* samples */
 #define NT (6 + 3 * (NS - 1)) /* unknowns: x_0 and the velocity noises w_1 .. w_{N-1} */
@@ -278,11 +281,102 @@ static void test_rts_errors(void **state)
     assert_close(xs[2], xf[8], 0, 0);
 }
 
+/* vmm_filter_run keeps only x and the packed P of each filtered sample and recomputes every
+ * prediction and transition in the backward pass. Reference: the same EKF (the same start,
+ * vmm_filter_start) keeping every prior x-, P- and transition A, then vmm_rts_smooth over the
+ * full arrays. Equal to the last bit, Euler and RK4, with missing measurements and a gap. */
+static void test_filter_run_recomputes_priors_exactly(void **state)
+{
+    vmm_ship ship;
+    vmm_model model;
+    vmm_system sys;
+    vmm_err err;
+    zz_opts o;
+    zz_run r;
+    int mode;
+    (void)state;
+    assert_int_equal(vmm_ship_read(&ship, "data/wpcc.ship", &err), 0);
+    assert_int_equal(vmm_params_read(&model, &ship, "data/wpcc_mavmm.params", &err), 0);
+    assert_int_equal(vmm_system_init(&sys, &ship, &model, VMM_THRUST_GIVEN), VMM_OK);
+    zz_default(&o);
+    o.duration = 20;
+    assert_int_equal(zz_sim(&r, &sys, &o), 0);
+    /* missing elements and a sample with none, and a 0.05 s gap (one sample dropped) */
+    r.z[3 * 100] = NAN;
+    r.z[3 * 200 + 1] = r.z[3 * 200 + 2] = NAN;
+    r.z[3 * 300] = r.z[3 * 300 + 1] = r.z[3 * 300 + 2] = NAN;
+    memmove(&r.t[400], &r.t[401], (r.n - 401) * sizeof r.t[0]);
+    memmove(&r.z[3 * 400], &r.z[3 * 401], (r.n - 401) * 3 * sizeof r.z[0]);
+    memmove(&r.c[400], &r.c[401], (r.n - 401) * sizeof r.c[0]);
+    r.n--;
+    for (mode = 0; mode < 2; mode++) {
+        const size_t n = r.n;
+        vmm_filter_settings s;
+        vmm_filter_result res;
+        vmm_real *xf = malloc(n * VMM_NX * sizeof *xf), *Pf = malloc(n * VMM_NX * VMM_NX * sizeof *Pf);
+        vmm_real *xp = malloc(n * VMM_NX * sizeof *xp), *Pp = malloc(n * VMM_NX * VMM_NX * sizeof *Pp);
+        vmm_real *A = malloc(n * VMM_NX * VMM_NX * sizeof *A), P[VMM_NX * VMM_NX];
+        vmm_ekf ekf;
+        size_t k, i;
+        assert_non_null(xf);
+        assert_non_null(Pf);
+        assert_non_null(xp);
+        assert_non_null(Pp);
+        assert_non_null(A);
+        vmm_filter_settings_default(&s);
+        s.rk4 = mode;
+        s.keep_cov = 1;
+        assert_int_equal(vmm_filter_run(&res, r.t, r.z, r.c, n, vmm_system_f, &sys, &s, &err), 0);
+        assert_int_equal(vmm_filter_start(&ekf, r.t, r.z, n, &s, res.h, &err), 0);
+        for (k = 0; k < n; k++) {
+            vmm_real zk[3];
+            unsigned mask = 0;
+            vmm_status st;
+            for (i = 0; i < 3; i++) {
+                zk[i] = isfinite(r.z[3 * k + i]) ? (vmm_real)r.z[3 * k + i] : 0;
+                if (isfinite(r.z[3 * k + i])) mask |= 1u << i;
+            }
+            if (k)
+                assert_int_equal(vmm_ekf_predict(&ekf, vmm_system_f, &sys, &r.c[k - 1],
+                                                 (vmm_real)(r.t[k] - r.t[k - 1]), VMM_COV_AT(A, k)), VMM_OK);
+            memcpy(VMM_STATE_AT(xp, k), ekf.x, sizeof ekf.x);
+            memcpy(VMM_COV_AT(Pp, k), ekf.P, sizeof ekf.P);
+            st = vmm_ekf_update(&ekf, zk, mask);
+            assert_true(st == VMM_OK || st == VMM_EREJECTED);
+            memcpy(VMM_STATE_AT(xf, k), ekf.x, sizeof ekf.x);
+            memcpy(VMM_COV_AT(Pf, k), ekf.P, sizeof ekf.P);
+        }
+        assert_int_equal(vmm_rts_smooth(xf, Pf, NULL, xf, Pf, xp, Pp, A, n), VMM_OK);
+        assert_memory_equal(res.x, xf, n * VMM_NX * sizeof *xf);
+        for (k = 0; k < n; k++) {
+            assert_int_equal(vmm_filter_cov(P, &res, k), 0);
+            assert_memory_equal(P, VMM_COV_AT(Pf, k), sizeof P);
+            for (i = 0; i < VMM_NX; i++)
+                assert_true(VMM_STATE_AT(res.Pdiag, k)[i] == VMM_COV_AT(Pf, k)[VMM_IJ(i, i)]);
+        }
+        assert_int_equal(vmm_filter_cov(P, &res, n), -1);
+        vmm_filter_result_free(&res);
+        s.keep_cov = 0;
+        assert_int_equal(vmm_filter_run(&res, r.t, r.z, r.c, n, vmm_system_f, &sys, &s, &err), 0);
+        assert_null(res.Pup);
+        assert_int_equal(vmm_filter_cov(P, &res, 0), -1);
+        assert_memory_equal(res.x, xf, n * VMM_NX * sizeof *xf);
+        vmm_filter_result_free(&res);
+        free(xf);
+        free(Pf);
+        free(xp);
+        free(Pp);
+        free(A);
+    }
+    zz_free(&r);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_linear_gaussian_exact),
         cmocka_unit_test(test_rts_errors),
+        cmocka_unit_test(test_filter_run_recomputes_priors_exactly),
     };
     return cmocka_run_group_tests_name("rts", tests, NULL, NULL);
 }

@@ -26,6 +26,7 @@ void vmm_filter_settings_default(vmm_filter_settings *s)
     s->forward_only = 0;
     s->n_init = 5;
     s->p0 = VMM_P0_DATA;
+    s->keep_cov = 0;
 }
 
 int vmm_filter_settings_check(const vmm_filter_settings *s, vmm_err *err)
@@ -225,9 +226,8 @@ void vmm_filter_result_free(vmm_filter_result *res)
     if (!res) return;
     free(res->t);
     free(res->x);
-    free(res->P);
-    free(res->xf);
-    free(res->Pf);
+    free(res->Pdiag);
+    free(res->Pup);
     free(res->acc);
     free(res->nis);
     free(res->status);
@@ -244,12 +244,38 @@ static int alloc_result(vmm_filter_result *res, size_t n, int with_cov)
     res->status = calloc(n, 1);
     if (!res->t || !res->x || !res->acc || !res->nis || !res->status) return -1;
     if (with_cov) {
-        res->P = malloc(n * VMM_NX * VMM_NX * sizeof *res->P);
-        res->xf = malloc(n * VMM_NX * sizeof *res->xf);
-        res->Pf = malloc(n * VMM_NX * VMM_NX * sizeof *res->Pf);
-        if (!res->P || !res->xf || !res->Pf) return -1;
+        res->Pdiag = malloc(n * VMM_NX * sizeof *res->Pdiag);
+        res->Pup = malloc(n * VMM_NP * sizeof *res->Pup);
+        if (!res->Pdiag || !res->Pup) return -1;
     }
     return 0;
+}
+
+static void pack6(vmm_real *u, const vmm_real *P)
+{
+    size_t i, j, q = 0;
+    for (i = 0; i < VMM_NX; i++)
+        for (j = i; j < VMM_NX; j++) u[q++] = P[VMM_IJ(i, j)];
+}
+
+static void unpack6(vmm_real *P, const vmm_real *u)
+{
+    size_t i, j, q = 0;
+    for (i = 0; i < VMM_NX; i++)
+        for (j = i; j < VMM_NX; j++) P[VMM_IJ(i, j)] = P[VMM_IJ(j, i)] = u[q++];
+}
+
+int vmm_filter_cov(vmm_real *P, const vmm_filter_result *res, size_t k)
+{
+    if (!res->Pup || k >= res->n) return -1;
+    unpack6(P, VMM_PACKED_AT(res->Pup, k));
+    return 0;
+}
+
+static void diag6(vmm_real *d, const vmm_real *P)
+{
+    size_t i;
+    for (i = 0; i < VMM_NX; i++) d[i] = P[VMM_IJ(i, i)];
 }
 
 int vmm_filter_accelerations(vmm_filter_result *res, double span)
@@ -268,7 +294,6 @@ int vmm_filter_run(vmm_filter_result *res, const double *t, const double *z,
                    const vmm_controls *c, size_t n, vmm_dynamics_fn f, const void *ctx,
                    const vmm_filter_settings *s, vmm_err *err)
 {
-    vmm_real *xp = NULL, *Pp = NULL, *A = NULL;
     double h, nis_sum = 0, rows_sum = 0;
     vmm_ekf ekf;
     vmm_status st;
@@ -286,14 +311,9 @@ int vmm_filter_run(vmm_filter_result *res, const double *t, const double *z,
     if (vmm_filter_start(&ekf, t, z, n, s, h, err)) return -1;
 
     if (alloc_result(res, n, 1)) goto nomem;
-    if (!s->forward_only) {
-        xp = malloc(n * VMM_NX * sizeof *xp);
-        Pp = malloc(n * VMM_NX * VMM_NX * sizeof *Pp);
-        A = malloc(n * VMM_NX * VMM_NX * sizeof *A);
-        if (!xp || !Pp || !A) goto nomem;
-    }
     res->h = h;
     memcpy(res->t, t, n * sizeof *t);
+    /* forward: x and the packed P of each filtered sample, all the smoother needs */
     for (k = 0; k < n; k++) {
         vmm_real zk[3];
         unsigned mask = 0;
@@ -303,16 +323,11 @@ int vmm_filter_run(vmm_filter_result *res, const double *t, const double *z,
             if (isfinite(v)) mask |= 1u << i;
         }
         if (k) {
-            st = vmm_ekf_predict(&ekf, f, ctx, &c[k - 1], (vmm_real)(t[k] - t[k - 1]),
-                                 A ? VMM_COV_AT(A, k) : NULL);
+            st = vmm_ekf_predict(&ekf, f, ctx, &c[k - 1], (vmm_real)(t[k] - t[k - 1]), NULL);
             if (st != VMM_OK) {
                 vmm_err_set_sample(err, k, "sample %zu (t = %g): prediction failed: %s", k, t[k], vmm_status_str(st));
                 goto fail;
             }
-        }
-        if (xp) {
-            memcpy(VMM_STATE_AT(xp, k), ekf.x, sizeof ekf.x);
-            memcpy(VMM_COV_AT(Pp, k), ekf.P, sizeof ekf.P);
         }
         st = vmm_ekf_update(&ekf, zk, mask);
         res->nis[k] = NAN;
@@ -329,8 +344,9 @@ int vmm_filter_run(vmm_filter_result *res, const double *t, const double *z,
             vmm_err_set_sample(err, k, "sample %zu (t = %g): measurement update failed: %s", k, t[k], vmm_status_str(st));
             goto fail;
         }
-        memcpy(VMM_STATE_AT(res->xf, k), ekf.x, sizeof ekf.x);
-        memcpy(VMM_COV_AT(res->Pf, k), ekf.P, sizeof ekf.P);
+        memcpy(VMM_STATE_AT(res->x, k), ekf.x, sizeof ekf.x);
+        pack6(VMM_PACKED_AT(res->Pup, k), ekf.P);
+        diag6(VMM_STATE_AT(res->Pdiag, k), ekf.P);
     }
     res->n_accepted = ekf.n_accepted;
     res->n_rejected = ekf.n_rejected;
@@ -339,28 +355,41 @@ int vmm_filter_run(vmm_filter_result *res, const double *t, const double *z,
         res->nis_mean = nis_sum / (double)ekf.n_accepted;
         res->rows_mean = rows_sum / (double)ekf.n_accepted;
     }
-    if (s->forward_only) {
-        memcpy(res->x, res->xf, n * VMM_NX * sizeof *res->x);
-        memcpy(res->P, res->Pf, n * VMM_NX * VMM_NX * sizeof *res->P);
-    } else {
-        size_t kf = 0;
-        st = vmm_rts_smooth(res->x, res->P, &kf, res->xf, res->Pf, xp, Pp, A, n);
-        if (st != VMM_OK) {
-            vmm_err_set_sample(err, kf, "sample %zu (t = %g): smoother step failed: %s", kf, t[kf], vmm_status_str(st));
-            goto fail;
+    if (!s->forward_only) {
+        /* backward, in place: the prediction of k + 1 and its transition recomputed from the
+           filtered x, P of k with the same function and inputs as the forward pass (so the
+           same bits), then one RTS step; the smoothed covariance of k + 1 is carried */
+        vmm_real Ps1[VMM_NX * VMM_NX], Ps[VMM_NX * VMM_NX], Pf[VMM_NX * VMM_NX], A[VMM_NX * VMM_NX];
+        vmm_real xs[VMM_NX];
+        vmm_ekf e = ekf;
+        unpack6(Ps1, VMM_PACKED_AT(res->Pup, n - 1));
+        for (k = n - 1; k-- > 0;) {
+            for (i = 0; i < VMM_NX; i++) e.x[i] = VMM_STATE_AT(res->x, k)[i];
+            unpack6(Pf, VMM_PACKED_AT(res->Pup, k));
+            for (i = 0; i < VMM_NX * VMM_NX; i++) e.P[i] = Pf[i];
+            st = vmm_ekf_predict(&e, f, ctx, &c[k], (vmm_real)(t[k + 1] - t[k]), A);
+            if (st == VMM_OK)
+                st = vmm_rts_step(xs, Ps, NULL, VMM_STATE_AT(res->x, k), Pf, e.x, e.P, A,
+                                  VMM_STATE_AT(res->x, k + 1), Ps1);
+            if (st != VMM_OK) {
+                vmm_err_set_sample(err, k, "sample %zu (t = %g): smoother step failed: %s", k, t[k], vmm_status_str(st));
+                goto fail;
+            }
+            memcpy(VMM_STATE_AT(res->x, k), xs, sizeof xs);
+            pack6(VMM_PACKED_AT(res->Pup, k), Ps);
+            diag6(VMM_STATE_AT(res->Pdiag, k), Ps);
+            memcpy(Ps1, Ps, sizeof Ps);
         }
     }
+    if (!s->keep_cov) {
+        free(res->Pup);
+        res->Pup = NULL;
+    }
     if (vmm_filter_accelerations(res, 0)) goto nomem;
-    free(xp);
-    free(Pp);
-    free(A);
     return 0;
 nomem:
     vmm_err_set(err, "out of memory for %zu samples", n);
 fail:
-    free(xp);
-    free(Pp);
-    free(A);
     vmm_filter_result_free(res);
     return -1;
 }
@@ -386,7 +415,7 @@ int vmm_filter_output(vmm_run *out, const vmm_filter_result *res, const vmm_run 
         row[0] = res->t[i];
         for (j = 0; j < VMM_NX; j++) row[1 + j] = (double)VMM_STATE_AT(res->x, i)[j];
         for (j = 0; j < VMM_NV; j++) row[1 + VMM_NX + j] = VMM_ACC_AT(res->acc, i)[j];
-        for (j = 0; j < VMM_NX; j++) row[1 + VMM_NX + VMM_NV + j] = res->P ? (double)VMM_COV_AT(res->P, i)[VMM_IJ(j, j)] : NAN;
+        for (j = 0; j < VMM_NX; j++) row[1 + VMM_NX + VMM_NV + j] = res->Pdiag ? (double)VMM_STATE_AT(res->Pdiag, i)[j] : NAN;
         row[1 + 2 * VMM_NX + VMM_NV] = res->nis ? res->nis[i] : NAN;
         for (j = 0; j < 3; j++)
             if (oc[j] >= 0) row[oc[j]] = i < in->n ? VMM_RUN_AT(in, i, pc[j]) : NAN;

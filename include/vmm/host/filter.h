@@ -41,6 +41,8 @@ typedef struct vmm_filter_settings {
     int forward_only;   /* 1: output the EKF estimates, no smoothing */
     int n_init;         /* samples averaged for the initial state (method: 5) */
     vmm_p0_mode p0;     /* P0 velocity block */
+    int keep_cov;       /* 1: vmm_filter_run also returns the whole covariance history
+                           (res->Pup, 168 B per sample); 0 (default): its diagonal only */
 } vmm_filter_settings;
 
 /* Defaults: wPCC later passes (q_u 0.003, q_v 0.003, q_r 0.0019, e_pos 0.05, e_psi 0.5),
@@ -82,14 +84,25 @@ int vmm_filter_initial_state(vmm_real *x, double *cov, const double *t, const do
 int vmm_filter_start(vmm_ekf *ekf, const double *t, const double *z, size_t n,
                      const vmm_filter_settings *s, double h, vmm_err *err);
 
-/* The result of a whole-run filter. All arrays are n long per sample (malloc'd). */
+/* Packed symmetric 6 x 6 storage: the upper triangle row by row, VMM_NP elements per sample;
+ * VMM_PACKED_AT(a, k) is sample k's. */
+#define VMM_NP (VMM_NX * (VMM_NX + 1) / 2)
+#define VMM_PACKED_AT(a, k) ((a) + (size_t)(k) * VMM_NP)
+
+/* The result of a whole-run filter. All arrays are n long per sample (malloc'd).
+ * Storage: the filter keeps only what the smoother needs (x and the packed covariance of each
+ * filtered sample, smoothed in place; the smoother recomputes each prediction and transition
+ * from them, bit for bit as the forward pass had them), so a run costs about 300 B per sample
+ * (x 48, packed covariance 168 while smoothing, variances 48, accelerations 24, t, nis, status),
+ * the covariance history 168 B more only with keep_cov. */
 typedef struct vmm_filter_result {
     size_t n;
     double *t;          /* [n] times [s] */
     vmm_real *x;        /* [n*VMM_NX] the output estimate: smoothed, or filtered with forward_only */
-    vmm_real *P;        /* [n*VMM_NX*VMM_NX] its covariance */
-    vmm_real *xf;       /* [n*VMM_NX] filtered (EKF) estimates */
-    vmm_real *Pf;       /* [n*VMM_NX*VMM_NX] */
+    vmm_real *Pdiag;    /* [n*VMM_NX] the variances of x (its covariance's diagonal; NULL for the
+                           low-pass) */
+    vmm_real *Pup;      /* [n*VMM_NP] the whole covariance of x, packed (VMM_PACKED_AT,
+                           vmm_filter_cov); NULL unless settings keep_cov */
     double *acc;        /* [n*VMM_NV] u_dot, v_dot, r_dot [m/s^2, m/s^2, rad/s^2] of x */
     double *nis;        /* [n] NIS of the update of each sample, NaN when none was applied */
     unsigned char *status; /* [n] 0 accepted, 1 rejected by the gate, 2 no measurement */
@@ -98,6 +111,10 @@ typedef struct vmm_filter_result {
     double rows_mean;   /* mean number of rows of those updates (the NIS's expected value) */
     double h;           /* the h used in Q */
 } vmm_filter_result;
+
+/* P[36] = the covariance of sample k < res->n, unpacked from res->Pup: 0, or -1 when the run
+ * kept no covariance history (settings keep_cov 0) or k is out of range. */
+int vmm_filter_cov(vmm_real *P, const vmm_filter_result *res, size_t k);
 
 void vmm_filter_result_init(vmm_filter_result *res);
 void vmm_filter_result_free(vmm_filter_result *res);
