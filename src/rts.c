@@ -18,7 +18,8 @@ vmm_status vmm_rts_step(vmm_real *xs_k, vmm_real *Ps_k, vmm_real *G_out,
                         const vmm_real *xp_k1, const vmm_real *Pp_k1, const vmm_real *A_k1,
                         const vmm_real *xs_k1, const vmm_real *Ps_k1)
 {
-    vmm_real L[NX * NX], rd[NX], Gt[NX * NX], D[NX * NX], W[NX * NX], Pn[NX * NX];
+    vmm_real L[NX * NX], rd[NX], Gt[NX * NX], D[NX * NX], W[NX * NX];
+    vmm_real *const Pn = D; /* D is free once W = G D is formed: it receives the new Ps */
     vmm_real dx[NX], xn[NX];
     size_t i, j, k;
     vmm_status st;

@@ -1,0 +1,84 @@
+/* bench_memory.c -- peak resident size of `vmm filter` (EKF + RTS, wPCC MAVMM) on a run of
+ * 10^6 samples (10^5 s at 10 Hz, a slow weave at 0.96 m/s with 1 cm noise), written to a
+ * temporary directory and filtered by the vmm binary beside this one's directory (or $VMM);
+ * the peak from wait4's rusage (ru_maxrss) of the child. Prints `name value unit` lines:
+ *   filter_rss_samples           samples of the run (VMM_BENCH_MEM_N overrides 10^6)
+ *   filter_peak_rss              peak resident size of the vmm filter process [MiB]
+ *   filter_peak_rss_per_sample   the same per sample [B] (the whole process: the input run
+ *                                and the output table included)
+ *   filter_rss_run_seconds       wall time of the command (reading, filter, writing)
+ * Run from the project root (reads data/wpcc.*). */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+#include <sys/time.h>
+#include <sys/types.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+int main(int argc, char **argv)
+{
+    char dir[] = "/tmp/vmm-bench-mem-XXXXXX", run[256], out[256], vmm[4096];
+    const char *env = getenv("VMM"), *nenv = getenv("VMM_BENCH_MEM_N");
+    long n = nenv ? atol(nenv) : 1000000L, k;
+    struct rusage ru;
+    double t0, t1;
+    int status;
+    pid_t pid;
+    FILE *f;
+    (void)argc;
+    if (n < 100) n = 100;
+    if (env) {
+        snprintf(vmm, sizeof vmm, "%s", env);
+    } else { /* build/bench/bench_memory -> build/vmm */
+        const char *slash = strrchr(argv[0], '/');
+        snprintf(vmm, sizeof vmm, "%.*s/../vmm", slash ? (int)(slash - argv[0]) : 1, slash ? argv[0] : ".");
+    }
+    if (!mkdtemp(dir)) return 1;
+    snprintf(run, sizeof run, "%s/run.csv", dir);
+    snprintf(out, sizeof out, "%s/out.csv", dir);
+    f = fopen(run, "w");
+    if (!f) return 1;
+    fprintf(f, "time,x0,y0,psi,delta,thrust\n");
+    for (k = 0; k < n; k++) {
+        const double t = (double)k * 0.1, psi = 0.3 + 0.2 * sin(0.05 * t);
+        fprintf(f, "%.3f,%.6f,%.6f,%.6f,%.6f,10.85\n", t, 0.96 * t * cos(0.3) + 0.01 * sin(7.0 * (double)k),
+                0.96 * t * sin(0.3) + 0.01 * cos(5.0 * (double)k), psi, 0.1 * sin(0.05 * t));
+    }
+    if (fclose(f)) return 1;
+    t0 = now();
+    pid = fork();
+    if (pid < 0) return 1;
+    if (pid == 0) {
+        freopen("/dev/null", "w", stderr);
+        execl(vmm, vmm, "filter", "--ship", "data/wpcc.ship", "--params", "data/wpcc_mavmm.params",
+              "--out", out, run, (char *)NULL);
+        _exit(127);
+    }
+    if (wait4(pid, &status, 0, &ru) != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+        fprintf(stderr, "bench_memory: %s filter failed\n", vmm);
+        unlink(run);
+        unlink(out);
+        rmdir(dir);
+        return 1;
+    }
+    t1 = now();
+    unlink(run);
+    unlink(out);
+    rmdir(dir);
+    printf("filter_rss_samples %ld samples\n", n);
+    printf("filter_peak_rss %.1f MiB\n", (double)ru.ru_maxrss / 1024.0);
+    printf("filter_peak_rss_per_sample %.0f B\n", (double)ru.ru_maxrss * 1024.0 / (double)n);
+    printf("filter_rss_run_seconds %.1f s\n", t1 - t0);
+    return 0;
+}
