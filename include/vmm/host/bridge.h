@@ -2,7 +2,7 @@
  * vmm/host/bridge.h -- the LCM bridge (`vmm bridge`): measurements in, filtered states and
  * predictions out (types in lcm_types/, wire format in vmm/lcm_codec.h).
  *
- * Per measurement message, in arrival order, single-threaded:
+ * Per measurement message, in arrival order, on the thread that feeds the bridge:
  *   - undecodable bytes (wrong size or fingerprint): counted, ignored;
  *   - time: all utime arithmetic is overflow-checked (vmm_utime_diff). A utime more than
  *     max_jump [s] (default 60) after or before the last processed one is an implausible jump:
