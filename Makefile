@@ -33,7 +33,7 @@ CFLAGS_CORE = $(WARN_CORE) $(OPT) $(SANFLAGS) $(CPPFLAGS_ALL) $(EXTRA_CFLAGS)
 CFLAGS_HOST = $(WARN_HOST) -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE $(OPT) $(SANFLAGS) \
               $(CPPFLAGS_ALL) -I/usr/include/suitesparse -I$(BUILD)/gen $(EXTRA_CFLAGS)
 LDLIBS_HOST = -lsundials_cvode -lsundials_nvecserial -lsundials_sunmatrixdense \
-              -lsundials_sunlinsoldense -lcholmod -lsuitesparseconfig -llcm -lm $(EXTRA_LDLIBS)
+              -lsundials_sunlinsoldense -lcholmod -lsuitesparseconfig -llcm -lm -pthread $(EXTRA_LDLIBS)
 
 CORE_SRC := $(wildcard src/*.c)
 HOST_SRC := $(wildcard src/host/*.c)
