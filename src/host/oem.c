@@ -20,6 +20,10 @@ void vmm_oem_opts_default(vmm_oem_opts *o)
     memset(o, 0, sizeof *o);
     o->max_iter = 40;
     o->rtol = 1e-9;
+    o->gtol = 1e-3;
+    o->xtol = 1e-4;
+    o->prior_cov = NULL;
+    o->prior_weight = 1;
     o->sigma_pos = 0.05 / 3;
     o->sigma_psi = 0.5 / 3 * VMM_PI_D / 180;
     o->progress = 0;
@@ -36,7 +40,9 @@ void vmm_oem_result_free(vmm_oem_result *r)
     free(r->rmse_start);
     free(r->rmse);
     free(r->x_init);
+    free(r->npos);
     r->rmse_start = r->rmse = r->x_init = NULL;
+    r->npos = NULL;
     r->nruns = 0;
 }
 
@@ -51,6 +57,8 @@ typedef struct orun {
     size_t row0;        /* first row in run */
     size_t nmeas;       /* measured (non-NaN) elements of z */
     size_t roff;        /* offset of its residuals [n*VMM_NY] in the problem's residual arrays */
+    int dropped;        /* 1: its simulation with the start model fails: no residuals, its
+                           initial state held */
 } orun;
 
 /* the free coefficients: parameter j < nc is coefficient k[j] of dof d[j] */
@@ -178,6 +186,11 @@ typedef struct oem_problem {
     vmm_controls *call; /* [the longest run's rows] scratch of the loading */
     double *t_all, *z_all; /* [sum n], [VMM_NY * sum n] the runs' times and measurements */
     vmm_controls *c_all;   /* [sum n] the runs' controls */
+    int has_prior;      /* Pinfo set or some xinfo > 0 */
+    double *Pinfo;      /* [nc*nc] prior_weight C^-1 of the coefficient prior, or NULL */
+    double *xinfo;      /* [VMM_NX * nruns] 1/x_sigma^2 of the initial-state priors (0: none) */
+    double *p0;         /* [np] the priors' means: the start coefficients and x_init */
+    size_t nsens_fail;  /* sensitivity columns whose simulation failed both ways (left 0) */
     void *block;        /* the workspace */
 } oem_problem;
 
@@ -187,8 +200,23 @@ static double *x_init_of(const oem_problem *P, double *p, size_t r)
     return VMM_STATE_AT(p + P->pm->nc, r);
 }
 
-/* J = sum of squares over all runs at p, the residuals into R (run r at runs[r].roff). -1 when
- * a simulation fails (run index, time and status out). */
+/* The priors' part of J at p: W (p - p0)^T C^-1 (p - p0) over the coefficients plus
+ * sum ((x - x_init)/x_sigma)^2 over the initial states that have a prior. */
+static double prior_cost(const oem_problem *P, const double *p)
+{
+    size_t a, b, nc = P->pm->nc, q;
+    double s = 0;
+    if (P->Pinfo)
+        for (a = 0; a < nc; a++)
+            for (b = 0; b < nc; b++) s += (p[a] - P->p0[a]) * P->Pinfo[a * nc + b] * (p[b] - P->p0[b]);
+    for (q = 0; q < VMM_NX * P->nruns; q++)
+        if (P->xinfo[q] > 0) s += P->xinfo[q] * (p[nc + q] - P->p0[nc + q]) * (p[nc + q] - P->p0[nc + q]);
+    return s;
+}
+
+/* J = sum of squares over all runs at p (plus the priors'), the residuals into R (run r at
+ * runs[r].roff; a dropped run's are 0). -1 when a simulation fails (run index, time and
+ * status out). */
 static int cost_at(double *J, double *R, const oem_problem *P, double *p, size_t *bad_run, double *t_fail,
                    vmm_status *st)
 {
@@ -203,12 +231,17 @@ static int cost_at(double *J, double *R, const oem_problem *P, double *p, size_t
     *J = 0;
     for (r = 0; r < P->nruns; r++) {
         double *res = R + P->runs[r].roff;
+        if (P->runs[r].dropped) {
+            memset(res, 0, VMM_NY * P->runs[r].n * sizeof *res);
+            continue;
+        }
         if (residuals(res, P->sys, &P->runs[r], x_init_of(P, p, r), P->w, t_fail, st)) {
             *bad_run = r;
             return -1;
         }
         *J += sumsq(res, VMM_NY * P->runs[r].n);
     }
+    if (P->has_prior) *J += prior_cost(P, p);
     return 0;
 }
 
@@ -225,7 +258,10 @@ static double fd_step(const pmap *pm, size_t j, double v)
     return rel * (fabs(v) > 1e-3 ? fabs(v) : 1e-3);
 }
 
-/* Normal matrix A[np*np] = J^T J and g = -J^T res (J = d res / d p) at p, residuals Rb. */
+/* Normal matrix A[np*np] = J^T J and g = -J^T res (J = d res / d p) at p, residuals Rb, the
+ * priors' information and gradient added. A dropped run's initial state gets A_jj = 1 (held).
+ * A sensitivity column whose simulation fails both ways is left 0 (counted in nsens_fail) when
+ * several runs share the fit, else -1. */
 static int normal_eq(double *A, double *g, oem_problem *P, double *p, const double *Rb, size_t *bad_run,
                      double *t_fail, vmm_status *st)
 {
@@ -237,6 +273,10 @@ static int normal_eq(double *A, double *g, oem_problem *P, double *p, const doub
         const orun *o = &P->runs[r];
         const double *rb = Rb + o->roff;
         size_t nn = VMM_NY * o->n, nl = pm->nc + VMM_NX, idx[3 * VMM_MAX_TERMS + VMM_NX];
+        if (o->dropped) {
+            for (j = 0; j < VMM_NX; j++) A[(pm->nc + VMM_NX * r + j) * (np + 1)] = 1;
+            continue;
+        }
         for (j = 0; j < nl; j++) {
             size_t q = j < pm->nc ? j : pm->nc + VMM_NX * r + (j - pm->nc);
             double save = p[q], h = fd_step(pm, q, save);
@@ -259,9 +299,15 @@ static int normal_eq(double *A, double *g, oem_problem *P, double *p, const doub
                 }
             }
             p[q] = save;
-            if (!ok) {
+            if (!ok && P->nruns == 1) {
                 *bad_run = r;
                 return -1;
+            }
+            if (!ok) {
+                /* this span's simulation fails at both neighbours: no information from it */
+                memset(col, 0, nn * sizeof *col);
+                P->nsens_fail++;
+                continue;
             }
             for (i = 0; i < nn; i++) col[i] = (col[i] - rb[i]) / h;
         }
@@ -279,6 +325,18 @@ static int normal_eq(double *A, double *g, oem_problem *P, double *p, const doub
             }
         }
     }
+    if (P->Pinfo)
+        for (a = 0; a < pm->nc; a++)
+            for (b = 0; b < pm->nc; b++) {
+                A[a * np + b] += P->Pinfo[a * pm->nc + b];
+                g[a] -= P->Pinfo[a * pm->nc + b] * (p[b] - P->p0[b]);
+            }
+    for (j = 0; j < VMM_NX * P->nruns; j++)
+        if (P->xinfo[j] > 0) {
+            a = pm->nc + j;
+            A[a * np + a] += P->xinfo[j];
+            g[a] -= P->xinfo[j] * (p[a] - P->p0[a]);
+        }
     return 0;
 }
 
@@ -376,6 +434,9 @@ static void oem_layout(oem_problem *P, char *base, size_t *size, size_t nrun_max
     P->t_all = carve(base, &off, ntot * sizeof(double));
     P->z_all = carve(base, &off, VMM_NY * ntot * sizeof(double));
     P->c_all = carve(base, &off, ntot * sizeof(vmm_controls));
+    P->Pinfo = carve(base, &off, nc * nc * sizeof(double));
+    P->xinfo = carve(base, &off, VMM_NX * P->nruns * sizeof(double));
+    P->p0 = carve(base, &off, np * sizeof(double));
     P->block = base;
     *size = off;
 }
@@ -384,6 +445,36 @@ static void oem_free(oem_problem *P)
 {
     free(P->block);
     memset(P, 0, sizeof *P);
+}
+
+/* Pinfo[nc*nc] = W C^-1 of the coefficient prior C[nc*nc] (equilibrated Cholesky; scratch
+ * P->M, P->dl). -1 with err naming the first term where C is not positive definite. */
+static int prior_information(double *Pinfo, oem_problem *P, const double *C, double W, vmm_err *err)
+{
+    size_t nc = P->pm->nc, a, b, piv;
+    double *M = P->M, *sc = P->dl, *e = P->pt;
+    char name[96];
+    for (a = 0; a < nc; a++) {
+        if (!(C[a * nc + a] > 0) || !isfinite(C[a * nc + a])) {
+            param_name(name, sizeof name, P->pm, P->runs, a);
+            return vmm_err_set(err, "output-error refinement: prior covariance of '%s': variance %g, must be > 0", name,
+                               C[a * nc + a]);
+        }
+        sc[a] = 1 / sqrt(C[a * nc + a]);
+    }
+    for (a = 0; a < nc; a++)
+        for (b = 0; b < nc; b++) M[a * nc + b] = C[a * nc + b] * sc[a] * sc[b];
+    if ((piv = vmm_chol_d(M, nc)) != 0) {
+        param_name(name, sizeof name, P->pm, P->runs, piv - 1);
+        return vmm_err_set(err, "output-error refinement: the prior covariance is not positive definite at '%s'",
+                           name);
+    }
+    for (b = 0; b < nc; b++) {
+        for (a = 0; a < nc; a++) e[a] = a == b ? 1 : 0;
+        vmm_chol_solve_d(M, e, nc);
+        for (a = 0; a < nc; a++) Pinfo[a * nc + b] = W * e[a] * sc[a] * sc[b];
+    }
+    return 0;
 }
 
 /* The problem of vmm_oem_refine: checks the spans, finds the free coefficients (into
@@ -463,11 +554,26 @@ static int oem_load(oem_problem *P, const vmm_ship *ship, const vmm_model *start
     for (j = 0; j < nc; j++) P->p[j] = (double)vmm_model_coef(&P->pm->m, (vmm_dof)P->pm->d[j])[P->pm->k[j]];
     for (r = 0; r < nruns; r++)
         for (j = 0; j < VMM_NX; j++) {
+            double sg = spans[r].x_sigma[j];
             x_init_of(P, P->p, r)[j] = spans[r].x_init[j];
             if (!isfinite(spans[r].x_init[j]))
                 return vmm_err_set(err, "output-error refinement: %s: initial state %zu is not finite",
                                    P->runs[r].name, j);
+            if (!(sg >= 0) || isinf(sg))
+                return vmm_err_set(err, "output-error refinement: %s: x_sigma[%zu] %g: must be finite and >= 0 "
+                                        "(0: no prior)", P->runs[r].name, j, sg);
+            P->xinfo[VMM_NX * r + j] = sg > 0 ? 1 / (sg * sg) : 0;
+            if (sg > 0) P->has_prior = 1;
         }
+    memcpy(P->p0, P->p, P->np * sizeof *P->p0);
+    if (!(o->prior_weight >= 0) || isinf(o->prior_weight))
+        return vmm_err_set(err, "output-error refinement: prior weight %g: must be finite and >= 0", o->prior_weight);
+    if (o->prior_cov && o->prior_weight > 0 && nc > 0) {
+        if (prior_information(P->Pinfo, P, o->prior_cov, o->prior_weight, err)) return -1;
+        P->has_prior = 1;
+    } else {
+        P->Pinfo = NULL;
+    }
     return 0;
 }
 
@@ -489,18 +595,26 @@ static int check_identifiable(const oem_problem *P, vmm_err *err)
 /* One Levenberg-Marquardt iteration from P->p (cost *J, residuals P->Rb): the normal
  * equations, then lambda raised tenfold until a step lowers J. On an accepted step p, Rb and J
  * are the new point's, *lambda is lowered tenfold (not below 1e-9) and *dJ is the decrease;
- * *accepted 0 when no lambda up to 1e12 lowers J. Returns 0, or -1 with err set. */
-static int oem_lm_step(oem_problem *P, double *J, double *lambda, int *accepted, double *dJ, vmm_err *err)
+ * *accepted 0 when no lambda up to 1e12 lowers J. *grad_rel: max_j |g_j| / sqrt(A_jj J) at the
+ * start point; *step_rel: max over the coefficients of |dp_j| / max(|p_j|, 1e-3) of the
+ * accepted step (0 when none). Returns 0, or -1 with err set. */
+static int oem_lm_step(oem_problem *P, double *J, double *lambda, int *accepted, double *dJ, double *grad_rel,
+                       double *step_rel, vmm_err *err)
 {
     size_t bad_run = 0, i, np = P->np;
     double Jt = 0, t_fail = 0;
     vmm_status st = VMM_OK;
     *accepted = 0;
+    *grad_rel = *step_rel = 0;
     if (normal_eq(P->A, P->g, P, P->p, P->Rb, &bad_run, &t_fail, &st)) {
         sim_fail(err, "a sensitivity simulation", P->runs[bad_run].name, t_fail, st);
         return -1;
     }
     if (check_identifiable(P, err)) return -1;
+    for (i = 0; i < np; i++) {
+        double c = *J > 0 ? fabs(P->g[i]) / sqrt(P->A[i * np + i] * *J) : 0;
+        if (c > *grad_rel) *grad_rel = c;
+    }
     while (*lambda <= 1e12) {
         memcpy(P->M, P->A, np * np * sizeof *P->M);
         for (i = 0; i < np; i++) P->M[i * np + i] *= 1 + *lambda;
@@ -520,6 +634,10 @@ static int oem_lm_step(oem_problem *P, double *J, double *lambda, int *accepted,
     }
     if (*accepted) {
         double *sw = P->Rb;
+        for (i = 0; i < P->pm->nc; i++) {
+            double q = fabs(P->dl[i]) / (fabs(P->p[i]) > 1e-3 ? fabs(P->p[i]) : 1e-3);
+            if (q > *step_rel) *step_rel = q;
+        }
         memcpy(P->p, P->pt, np * sizeof *P->p);
         P->Rb = P->Rt;
         P->Rt = sw;
@@ -530,7 +648,8 @@ static int oem_lm_step(oem_problem *P, double *J, double *lambda, int *accepted,
 }
 
 /* The covariance at the minimum P->p: sigma2 (J^T J)^-1 of the coefficients, equilibrated,
- * into out (cov, the standard errors of out->model, sigma2). Returns 0, or -1 with err set. */
+ * into out (cov, the standard errors of out->model, sigma2 from the data's part of J; with
+ * priors, J^T J includes their information). Returns 0, or -1 with err set. */
 static int oem_covariance(oem_problem *P, vmm_oem_result *out, double J, vmm_err *err)
 {
     size_t bad_run = 0, piv, j, k, a, np = P->np;
@@ -555,9 +674,10 @@ static int oem_covariance(oem_problem *P, vmm_oem_result *out, double J, vmm_err
                                 "(the positions do not separate it from the parameters before it)", name);
     }
     out->nobs = P->nobs;
-    out->nparam = np;
+    out->nparam = np - VMM_NX * out->ndropped; /* a dropped span's initial state is held */
     out->cost = J;
-    out->sigma2 = J / (double)(P->nobs - np);
+    out->cost_prior = P->has_prior ? prior_cost(P, P->p) : 0;
+    out->sigma2 = (J - out->cost_prior) / (double)(P->nobs - out->nparam);
     pmap_put(&out->model, pm, P->p);
     /* the coefficient block of the inverse, column by column (the coefficients come first,
        X then Y then N) */
@@ -573,6 +693,50 @@ static int oem_covariance(oem_problem *P, vmm_oem_result *out, double J, vmm_err
     return 0;
 }
 
+/* The physically signed quantities: sums of terms (a term the model lacks counts 0) */
+static const char *const signed_sums[][2] = {
+    {"Xu", "Xuu"}, {"Xdeltadelta", NULL}, {"Yv", NULL}, {"Yr", "Yur"}, {"Ydelta", NULL}, {"Yvvdelta", NULL},
+    {"Nv", NULL},  {"Nr", NULL},          {"Nr", "Nur"}, {"Ndelta", NULL}, {"Nvvdelta", NULL},
+};
+
+/* the value of signed_sums[q] in m; *has 0 when the model has none of its terms, *anyfree 1
+ * when one of them is free */
+static double signed_value(const vmm_model *m, size_t q, int *has, int *anyfree)
+{
+    double v = 0;
+    int k;
+    *has = *anyfree = 0;
+    for (k = 0; k < 2; k++) {
+        vmm_dof d;
+        size_t j;
+        if (!signed_sums[q][k] || vmm_model_find_term(m, signed_sums[q][k], &d, &j) != VMM_OK) continue;
+        *has = 1;
+        if (vmm_model_flags_c(m, d)[j] != VMM_TERM_FIXED) *anyfree = 1;
+        v += (double)vmm_model_coef_c(m, d)[j];
+    }
+    return v;
+}
+
+/* counts and names the signed quantities of out->model whose sign differs from start's */
+static void sign_check(vmm_oem_result *out, const vmm_model *start)
+{
+    size_t q, len = 0;
+    out->nsign = 0;
+    out->sign_changes[0] = '\0';
+    for (q = 0; q < sizeof signed_sums / sizeof signed_sums[0]; q++) {
+        int h0, f0, h1, f1;
+        double a = signed_value(start, q, &h0, &f0), b = signed_value(&out->model, q, &h1, &f1);
+        if (!h0 || !f0 || a == 0 || !((a > 0 && b <= 0) || (a < 0 && b >= 0))) continue;
+        out->nsign++;
+        if (len < sizeof out->sign_changes) {
+            int w = snprintf(out->sign_changes + len, sizeof out->sign_changes - len, "%s%s%s%s %.4g -> %.4g (x1000)",
+                             len ? ", " : "", signed_sums[q][0], signed_sums[q][1] ? "+" : "",
+                             signed_sums[q][1] ? signed_sums[q][1] : "", 1000 * a, 1000 * b);
+            if (w > 0) len += (size_t)w;
+        }
+    }
+}
+
 int vmm_oem_refine(vmm_oem_result *res, const vmm_ship *ship, const vmm_model *start,
                    vmm_thrust_source src, const vmm_oem_span *spans, size_t nruns,
                    const vmm_oem_opts *o, vmm_err *err)
@@ -580,7 +744,7 @@ int vmm_oem_refine(vmm_oem_result *res, const vmm_ship *ship, const vmm_model *s
     oem_problem P;
     vmm_oem_result *out = NULL;
     double J = 0, lambda = 1e-3, t0 = vmm_wall_seconds(), t_fail = 0;
-    size_t r, j, bad_run = 0;
+    size_t r, j, bad_run = 0, active;
     vmm_status st = VMM_OK;
     int it, rc = -1;
     memset(&P, 0, sizeof P);
@@ -595,21 +759,40 @@ int vmm_oem_refine(vmm_oem_result *res, const vmm_ship *ship, const vmm_model *s
     out->rmse_start = malloc(nruns * sizeof(double));
     out->rmse = malloc(nruns * sizeof(double));
     out->x_init = malloc(nruns * VMM_NX * sizeof(double));
-    if (!out->rmse_start || !out->rmse || !out->x_init) {
+    out->npos = malloc(nruns * sizeof(size_t));
+    if (!out->rmse_start || !out->rmse || !out->x_init || !out->npos) {
         vmm_err_set(err, "out of memory");
         goto done;
     }
-    if (cost_at(&J, P.Rb, &P, P.p, &bad_run, &t_fail, &st)) {
-        sim_fail(err, "the start model's simulation", P.runs[bad_run].name, t_fail, st);
+    /* a span whose simulation with the start model fails is dropped, unless it is the last */
+    active = nruns;
+    while (cost_at(&J, P.Rb, &P, P.p, &bad_run, &t_fail, &st)) {
+        size_t len = strlen(out->dropped);
+        if (active == 1) {
+            sim_fail(err, "the start model's simulation", P.runs[bad_run].name, t_fail, st);
+            goto done;
+        }
+        P.runs[bad_run].dropped = 1;
+        P.nobs -= P.runs[bad_run].nmeas;
+        active--;
+        out->ndropped++;
+        if (len + 1 < sizeof out->dropped)
+            snprintf(out->dropped + len, sizeof out->dropped - len, "%s%s (t = %.2f s: %s)", len ? ", " : "",
+                     P.runs[bad_run].name, t_fail, vmm_status_str(st));
+    }
+    if (P.nobs <= P.np - VMM_NX * out->ndropped) {
+        vmm_err_set(err, "output-error refinement: %zu observations for %zu parameters", P.nobs,
+                    P.np - VMM_NX * out->ndropped);
         goto done;
     }
-    for (r = 0; r < nruns; r++) out->rmse_start[r] = position_rmse(P.Rb + P.runs[r].roff, &P.runs[r], o->sigma_pos);
+    for (r = 0; r < nruns; r++)
+        out->rmse_start[r] = P.runs[r].dropped ? NAN : position_rmse(P.Rb + P.runs[r].roff, &P.runs[r], o->sigma_pos);
     out->cost_start = J;
     out->converged = 0;
     for (it = 0; it < o->max_iter; it++) {
         int accepted;
         double J0 = J, dJ = 0;
-        if (oem_lm_step(&P, &J, &lambda, &accepted, &dJ, err)) goto done;
+        if (oem_lm_step(&P, &J, &lambda, &accepted, &dJ, &out->grad_rel, &out->step_rel, err)) goto done;
         out->iterations = it + 1;
         if (!accepted) {
             /* no step lowers J: a minimum to working precision */
@@ -617,24 +800,32 @@ int vmm_oem_refine(vmm_oem_result *res, const vmm_ship *ship, const vmm_model *s
             break;
         }
         if (o->progress)
-            fprintf(stderr, "output-error iteration %d: J %.6g -> %.6g (%.4f per observation), lambda %.1e\n", it + 1,
-                    J0, J, J / (double)P.nobs, lambda);
+            fprintf(stderr,
+                    "output-error iteration %d: J %.6g -> %.6g (%.4f per observation), lambda %.1e, relative "
+                    "gradient %.2e, relative step %.2e\n",
+                    it + 1, J0, J, J / (double)P.nobs, lambda, out->grad_rel, out->step_rel);
         lambda = lambda / 10 > 1e-9 ? lambda / 10 : 1e-9;
-        if (dJ < o->rtol * J) {
+        if (dJ < o->rtol * J || (out->grad_rel < o->gtol && out->step_rel < o->xtol)) {
             out->converged = 1;
             break;
         }
     }
     if (oem_covariance(&P, out, J, err)) goto done;
     for (r = 0; r < nruns; r++) {
-        out->rmse[r] = position_rmse(P.Rb + P.runs[r].roff, &P.runs[r], o->sigma_pos);
+        const orun *ru = &P.runs[r];
+        out->rmse[r] = ru->dropped ? NAN : position_rmse(P.Rb + ru->roff, ru, o->sigma_pos);
+        out->npos[r] = 0;
+        for (j = 0; j < ru->n; j++)
+            if (!ru->dropped && !isnan(ru->z[j * VMM_NY + VMM_X0]) && !isnan(ru->z[j * VMM_NY + VMM_Y0])) out->npos[r]++;
         for (j = 0; j < VMM_NX; j++) VMM_STATE_AT(out->x_init, r)[j] = x_init_of(&P, P.p, r)[j];
     }
+    sign_check(out, start);
     out->nruns = nruns;
     out->seconds = vmm_wall_seconds() - t0;
     vmm_oem_result_free(res);
     *res = *out;
     out->rmse_start = out->rmse = out->x_init = NULL;
+    out->npos = NULL;
     rc = 0;
 done:
     vmm_oem_result_free(out);

@@ -39,20 +39,36 @@ typedef struct vmm_oem_opts {
     int max_iter;        /* Levenberg-Marquardt iterations (default 40) */
     double rtol;         /* converged when an accepted step lowers J by less than rtol * J
                             (default 1e-9) */
+    double gtol;         /* converged when, after an accepted step, the relative gradient
+                            max_j |g_j| / sqrt(H_jj J) (the largest cosine between the weighted
+                            residual vector and a sensitivity column; 0 at a minimum) is below
+                            gtol (default 1e-3) ... */
+    double xtol;         /* ... and the relative step of the coefficients max_j |dp_j| /
+                            max(|p_j|, 1e-3) is below xtol (default 1e-4) */
     double sigma_pos;    /* [m] weight of the x0, y0 residuals (default 0.05/3: the filter's e_pos/3) */
     double sigma_psi;    /* [rad] weight of the psi residuals (default 0.5/3 deg) */
+    /* MAP prior on the free coefficients: J += prior_weight (p - p_start)^T C^-1 (p - p_start),
+       C = prior_cov[ncoef*ncoef] (row-major, the free terms in the order of the result's
+       free_idx: X, then Y, then N; e.g. the regression's covariance), prior_weight >= 0
+       (1: C as given; 0: no prior). prior_cov NULL: no prior (default). */
+    const double *prior_cov;
+    double prior_weight; /* default 1 */
     int progress;        /* 1: one line per iteration on stderr */
 } vmm_oem_opts;
 
 void vmm_oem_opts_default(vmm_oem_opts *o);
 
 /* The part of one run the refinement fits: rows with t0 <= time <= t1, the initial state
- * estimate x_init at the first of them (e.g. the smoothed state there). */
+ * estimate x_init at the first of them (e.g. the smoothed state there). Several spans may
+ * cover one run (segments: multiple shooting), each with its own initial state. */
 typedef struct vmm_oem_span {
     const vmm_run *run;
     const char *name;     /* for messages */
     double t0, t1;        /* [s] */
     double x_init[6];     /* SI state at the first row of the span */
+    double x_sigma[6];    /* [m, m, rad, m/s, m/s, rad/s] prior standard deviations of the
+                             initial state around x_init: J += sum ((x - x_init)/x_sigma)^2;
+                             0: no prior on that state (free, as without) */
 } vmm_oem_span;
 
 typedef struct vmm_oem_result {
@@ -68,11 +84,22 @@ typedef struct vmm_oem_result {
     size_t nobs, nparam;                  /* measured values (3 per fully measured sample);
                                              free coefficients + 6 per run */
     int iterations;                       /* Levenberg-Marquardt iterations done */
-    int converged;                        /* 1: rtol met; 0: max_iter reached (a warning) */
+    int converged;                        /* 1: gtol and xtol met, or rtol met, or no step
+                                             lowers J; 0: max_iter reached (a warning) */
+    double grad_rel, step_rel;            /* the criterion's values at the last iteration */
+    double cost_prior;                    /* the priors' part of cost */
+    size_t ndropped;                      /* spans whose simulation with the start model fails:
+                                             left out (rmse NaN), named in dropped */
+    char dropped[256];
+    size_t nsign;                         /* physically signed quantities whose sign differs
+                                             from the start model's (the regression's), named
+                                             with both values in sign_changes */
+    char sign_changes[512];
     size_t nruns;
     double *rmse_start, *rmse;            /* [nruns] position RMSE [m] of the simulation with the
                                              start and the refined model (allocated) */
     double *x_init;                       /* [nruns*6] refined initial states (allocated) */
+    size_t *npos;                         /* [nruns] samples with both positions measured */
     double seconds;                       /* wall-clock time */
 } vmm_oem_result;
 
@@ -80,15 +107,22 @@ void vmm_oem_result_init(vmm_oem_result *r);
 void vmm_oem_result_free(vmm_oem_result *r);
 
 /*
- * Refines start (free terms; ties and fixed terms as flagged) on nruns spans. The spans need the
+ * Refines start (free terms; ties and fixed terms as flagged) on nruns spans (the result's
+ * arrays are per span). The spans need the
  * columns time, x0, y0, psi, delta and, when the model uses thrust, thrust (VMM_THRUST_GIVEN) or
  * rev (VMM_THRUST_FROM_REV); time and controls finite, time increasing; at least 3 rows and 6
  * measured values each. A NaN x0, y0 or psi is a missing measurement: it has no residual (the
  * simulation runs through it); an infinite one is an error. Returns 0, or -1 with
  * err (res initialised by vmm_oem_result_init; its previous arrays are freed on success): a
- * bad column or row (file and line), a simulation of the start model that fails on a run
- * ("... the start model's simulation fails at t = 12.3 s: speed below minimum"), a coefficient
- * the positions do not determine (named). res is untouched on error.
+ * bad column or row (file and line), a simulation of the start model that fails on every span
+ * ("... the start model's simulation fails at t = 12.3 s: speed below minimum"; a span that
+ * fails while others do not is dropped and named in res->dropped), a coefficient the
+ * positions do not determine (named), a prior covariance that is not positive definite. res
+ * is untouched on error.
+ *
+ * Physically signed quantities checked against start: Xu+Xuu, Xdeltadelta, Yv, Yr+Yur, Ydelta,
+ * Yvvdelta, Nv, Nr, Nr+Nur, Ndelta, Nvvdelta (those the model has with a free member; a term
+ * the model lacks counts 0, so Yr+Yur is Yr in the LVMM). A sign change is never silent: it is counted and named in the result.
  */
 int vmm_oem_refine(vmm_oem_result *res, const vmm_ship *ship, const vmm_model *start,
                    vmm_thrust_source src, const vmm_oem_span *spans, size_t nruns,
