@@ -36,6 +36,11 @@ const char vmm_help_identify[] =
     "                              Resolves the weakly determined terms (X_vr, N_v on zigzags)\n"
     "                              that the regression alone biases (README, Identification)\n"
     "      --oem-iterations N      its iteration limit (default 40)\n"
+    "      --oem-prior-weight W    the regression's estimate and covariance as its MAP prior\n"
+    "                              (information W C^-1) and the initial states held to the\n"
+    "                              smoother's; default 1, 0: no priors (docs/oem.md)\n"
+    "      --oem-segment T         split every run into segments of T s, each from its own\n"
+    "                              smoothed initial state (multiple shooting); default 0: whole runs\n"
     "      --first FILE, --later FILE  filter settings files (vmm filter syntax) per pass\n"
     "      --thrust-from-rev       thrust predicted by the ship's propeller model from `rev`\n"
     "      --xudot physical|published  sign of the semi-empirical X_udot (default published)\n"
@@ -86,6 +91,8 @@ int vmm_cmd_identify(int argc, char **argv)
             {"--drop-collinear", OPT_FLAG, &drop, NULL, 0, 0, NULL},
             {"--output-error", OPT_FLAG, &oe, NULL, 0, 0, NULL},
             {"--oem-iterations", OPT_INT, &o.oem_max_iter, NULL, 1, 1000, NULL},
+            {"--oem-prior-weight", OPT_REAL, &o.oem_prior_weight, NULL, 0, 1e12, NULL},
+            {"--oem-segment", OPT_REAL, &o.oem_segment, NULL, 0, 1e6, NULL},
             OPT_END};
         const opt_spec *const tables[] = {spec, NULL};
         if (opts_list_alloc(&pos, "identify", argc)) return 1;
@@ -156,12 +163,13 @@ int vmm_cmd_identify(int argc, char **argv)
         printf("# output-error refinement: %d iterations%s, %zu observations, %zu parameters, J/n %.6f -> %.6f "
                "(sigma2 %.6f), %.2f s\n", q->iterations, q->converged ? "" : " (iteration limit, not converged)",
                q->nobs, q->nparam, q->cost_start / (double)q->nobs, q->cost / (double)q->nobs, q->sigma2, q->seconds);
+        printf("# output-error converged %d: relative gradient %.2e (tolerance %.0e), relative step %.2e (%.0e); "
+               "prior weight %g, %zu spans, %zu dropped; sign changes %zu%s%s\n", q->converged, q->grad_rel, 1e-3,
+               q->step_rel, 1e-4, o.oem_prior_weight, q->nruns, q->ndropped, q->nsign, q->nsign ? ": " : "",
+               q->sign_changes);
         for (r = 0; r < nruns; r++)
             printf("#   %s: simulated position RMSE %.4f m with the regression's model, %.4f m refined\n", names[r],
-                   q->rmse_start[r], q->rmse[r]);
-        if (!q->converged)
-            fprintf(stderr, "vmm identify: warning: the output-error refinement stopped at its iteration limit (%d)\n",
-                    q->iterations);
+                   res->oem_rmse_start[r], res->oem_rmse[r]);
     }
     if (report && vmm_collinearity_report(stdout, res, &ship, o.thrust_source, o.rank_tol, &err)) goto fail;
     if (design && vmm_identify_dump_design(design, res, &ship, o.thrust_source, &err)) goto fail;

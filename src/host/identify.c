@@ -5,6 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "vmm/host/clock.h"
+#include "vmm/host/montecarlo.h"
 
 static void set_pass(vmm_filter_settings *s, double qu, double qv, double qr, double ep, double eps)
 {
@@ -43,6 +44,8 @@ void vmm_identify_opts_default(vmm_identify_opts *o)
     o->progress = 0;
     o->output_error = 0;
     o->oem_max_iter = 40;
+    o->oem_prior_weight = 1;
+    o->oem_segment = 0;
 }
 
 int vmm_identify_opts_ship_preset(vmm_identify_opts *o, const char *name, vmm_err *err)
@@ -93,6 +96,9 @@ void vmm_identify_result_free(vmm_identify_result *r)
     size_t i;
     if (!r) return;
     vmm_oem_result_free(&r->oem);
+    free(r->oem_rmse_start);
+    free(r->oem_rmse);
+    r->oem_rmse_start = r->oem_rmse = NULL;
     if (r->data)
         for (i = 0; i < r->nruns; i++) vmm_smoothed_run_free(&r->data[i]);
     free(r->data);
@@ -385,6 +391,137 @@ static void free_data(vmm_smoothed_run *data, size_t n)
     for (i = 0; i < n; i++) vmm_smoothed_run_free(&data[i]);
 }
 
+/* The output-error refinement of res->model (the regression) on the runs' smoothed spans,
+ * split into segments of o->oem_segment seconds, with the priors of o->oem_prior_weight. */
+static int refine(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *const *runs,
+                  const char *const *names, size_t nruns, const vmm_identify_opts *o, vmm_err *err)
+{
+    enum { NAME = 160 };
+    vmm_oem_span *spans = NULL;
+    size_t *run_of = NULL, nspans = 0, cap = 0, r, q;
+    char *snames = NULL;
+    vmm_model_cov *mc = NULL;
+    vmm_oem_opts oo;
+    double U = (double)ship->speed, L = (double)ship->L, *acc = NULL;
+    int rc = -1, pass;
+    vmm_oem_opts_default(&oo);
+    oo.max_iter = o->oem_max_iter;
+    oo.sigma_pos = o->later.e_pos / 3;
+    oo.sigma_psi = o->later.e_psi / 3 * VMM_PI_D / 180;
+    oo.progress = o->progress;
+    if (!(o->oem_prior_weight >= 0) || !(o->oem_segment >= 0))
+        return vmm_err_set(err, "output-error refinement: prior weight %g, segment %g s: must be >= 0",
+                           o->oem_prior_weight, o->oem_segment);
+    /* the spans: pass 0 counts, pass 1 fills */
+    for (pass = 0; pass < 2; pass++) {
+        nspans = 0;
+        for (r = 0; r < nruns; r++) {
+            const vmm_smoothed_run *dd = &res->data[r];
+            size_t i0 = 0;
+            while (i0 < dd->n) {
+                size_t i1 = dd->n;
+                if (o->oem_segment > 0) {
+                    for (i1 = i0; i1 < dd->n && dd->t[i1] < dd->t[i0] + o->oem_segment; i1++) {}
+                    /* a rest shorter than half a segment joins this one */
+                    if (i1 < dd->n && dd->t[dd->n - 1] - dd->t[i1] < 0.5 * o->oem_segment) i1 = dd->n;
+                }
+                if (pass) {
+                    vmm_oem_span *sp = &spans[nspans];
+                    int j;
+                    memset(sp, 0, sizeof *sp);
+                    sp->run = runs[r];
+                    if (o->oem_segment > 0) {
+                        snprintf(snames + NAME * nspans, NAME, "%.100s [%.1f s]", names[r], dd->t[i0]);
+                        sp->name = snames + NAME * nspans;
+                    } else {
+                        sp->name = names[r];
+                    }
+                    sp->t0 = dd->t[i0];
+                    sp->t1 = dd->t[i1 - 1];
+                    for (j = 0; j < VMM_NX; j++) sp->x_init[j] = (double)VMM_STATE_AT(dd->x, i0)[j];
+                    if (o->oem_prior_weight > 0) {
+                        sp->x_sigma[VMM_X0] = sp->x_sigma[VMM_Y0] = o->later.e_pos;
+                        sp->x_sigma[VMM_PSI] = o->later.e_psi * VMM_PI_D / 180;
+                        sp->x_sigma[VMM_U] = sp->x_sigma[VMM_V] = 0.02 * U;
+                        sp->x_sigma[VMM_R] = 0.02 * U / L;
+                    }
+                    run_of[nspans] = r;
+                }
+                nspans++;
+                i0 = i1;
+            }
+        }
+        if (!pass) {
+            cap = nspans;
+            spans = calloc(cap, sizeof *spans);
+            run_of = calloc(cap, sizeof *run_of);
+            snames = calloc(cap, NAME);
+            if (!spans || !run_of || !snames) {
+                vmm_err_set(err, "out of memory");
+                goto done;
+            }
+        }
+    }
+    if (o->oem_prior_weight > 0) {
+        if (!(mc = malloc(sizeof *mc))) {
+            vmm_err_set(err, "out of memory");
+            goto done;
+        }
+        vmm_model_cov_from_result(mc, res); /* not yet refined: the regressions' covariance */
+        oo.prior_cov = mc->cov;
+        oo.prior_weight = o->oem_prior_weight;
+        /* vmm_model_cov keeps the n x n matrix with stride n: as the refinement reads it */
+    }
+    if (o->progress)
+        fprintf(stderr, "output-error refinement of the %s on %zu runs (%zu spans), prior weight %g\n",
+                vmm_model_kind_name(o->kind), nruns, nspans, o->oem_prior_weight);
+    if (vmm_oem_refine(&res->oem, ship, &res->model, o->thrust_source, spans, nspans, &oo, err)) goto done;
+    res->model = res->oem.model;
+    res->refined = 1;
+    /* per run: the RMSE over its spans */
+    res->oem_rmse_start = calloc(nruns, sizeof(double));
+    res->oem_rmse = calloc(nruns, sizeof(double));
+    acc = calloc(3 * nruns, sizeof(double));
+    if (!res->oem_rmse_start || !res->oem_rmse || !acc) {
+        vmm_err_set(err, "out of memory");
+        goto done;
+    }
+    for (q = 0; q < nspans; q++) {
+        double n = (double)res->oem.npos[q];
+        if (isnan(res->oem.rmse[q])) continue; /* dropped */
+        acc[3 * run_of[q]] += n * res->oem.rmse_start[q] * res->oem.rmse_start[q];
+        acc[3 * run_of[q] + 1] += n * res->oem.rmse[q] * res->oem.rmse[q];
+        acc[3 * run_of[q] + 2] += n;
+    }
+    for (r = 0; r < nruns; r++) {
+        res->oem_rmse_start[r] = acc[3 * r + 2] > 0 ? sqrt(acc[3 * r] / acc[3 * r + 2]) : NAN;
+        res->oem_rmse[r] = acc[3 * r + 2] > 0 ? sqrt(acc[3 * r + 1] / acc[3 * r + 2]) : NAN;
+    }
+    {
+        size_t len = strlen(res->warning);
+        if (!res->oem.converged && len + 1 < sizeof res->warning)
+            len += (size_t)snprintf(res->warning + len, sizeof res->warning - len,
+                                    "%sthe output-error refinement stopped at its iteration limit (%d), not converged",
+                                    len ? "; " : "", res->oem.iterations);
+        if (res->oem.nsign && len + 1 < sizeof res->warning)
+            len += (size_t)snprintf(res->warning + len, sizeof res->warning - len,
+                                    "%sthe output-error refinement changed the sign of %.160s", len ? "; " : "",
+                                    res->oem.sign_changes);
+        if (res->oem.ndropped && len + 1 < sizeof res->warning)
+            snprintf(res->warning + len, sizeof res->warning - len,
+                     "%soutput-error refinement: %zu segments dropped (their simulation fails): %.120s",
+                     len ? "; " : "", res->oem.ndropped, res->oem.dropped);
+    }
+    rc = 0;
+done:
+    free(acc);
+    free(mc);
+    free(spans);
+    free(run_of);
+    free(snames);
+    return rc;
+}
+
 int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *const *runs,
                  const char *const *names, size_t nruns, const vmm_identify_opts *o, vmm_err *err)
 {
@@ -487,35 +624,7 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
         free(id);
     }
     res->regressed = res->model;
-    if (o->output_error) {
-        vmm_oem_span *spans = calloc(nruns, sizeof *spans);
-        vmm_oem_opts oo;
-        int orc;
-        if (!spans) {
-            vmm_err_set(err, "out of memory");
-            goto done;
-        }
-        vmm_oem_opts_default(&oo);
-        oo.max_iter = o->oem_max_iter;
-        oo.sigma_pos = o->later.e_pos / 3;
-        oo.sigma_psi = o->later.e_psi / 3 * VMM_PI_D / 180;
-        oo.progress = o->progress;
-        for (r = 0; r < nruns; r++) {
-            const vmm_smoothed_run *dd = &res->data[r];
-            int j;
-            spans[r].run = runs[r];
-            spans[r].name = names[r];
-            spans[r].t0 = dd->t[0];
-            spans[r].t1 = dd->t[dd->n - 1];
-            for (j = 0; j < VMM_NX; j++) spans[r].x_init[j] = (double)dd->x[j];
-        }
-        if (o->progress) fprintf(stderr, "output-error refinement of the %s on %zu runs\n", vmm_model_kind_name(o->kind), nruns);
-        orc = vmm_oem_refine(&res->oem, ship, &res->model, o->thrust_source, spans, nruns, &oo, err);
-        free(spans);
-        if (orc) goto done;
-        res->model = res->oem.model;
-        res->refined = 1;
-    }
+    if (o->output_error && refine(res, ship, runs, names, nruns, o, err)) goto done;
     rc = 0;
 done:
     free(treg);

@@ -62,6 +62,15 @@ typedef struct vmm_identify_opts {
                                      spans, residuals weighted by the later-pass e_pos/3, e_psi/3
                                      (default 0: the method's procedure alone) */
     int oem_max_iter;             /* its Levenberg-Marquardt iterations (default 40) */
+    double oem_prior_weight;      /* W >= 0: the regression's estimate and covariance C as a MAP
+                                     prior, information W C^-1, and each span's initial state
+                                     held to the smoothed state by a prior (sigma: the later-pass
+                                     e_pos, e_psi; 0.02 U for u, v; 0.02 U/L for r; U the ship's
+                                     speed) (default 1; 0: no priors, the plain refinement) */
+    double oem_segment;           /* [s] > 0: every run split into segments of this length (the
+                                     last one up to 1.5 times as long), each simulated from its
+                                     own initial state (multiple shooting); 0: whole runs
+                                     (default 0) */
 } vmm_identify_opts;
 
 /* Defaults above, covariances "wide", P0 from the initial-velocity error (VMM_P0_DATA),
@@ -102,7 +111,9 @@ typedef struct vmm_identify_result {
     char filter_dropped[256];     /* terms of the filter model fixed at 0 (structural or data) */
     int refined;                  /* 1: model is the output-error refinement of regressed */
     vmm_model regressed;          /* the last pass's regression (= model when not refined) */
-    vmm_oem_result oem;           /* the refinement (cost, iterations, per-run RMSE, covariance) */
+    vmm_oem_result oem;           /* the refinement (cost, iterations, per-span RMSE, covariance) */
+    double *oem_rmse_start, *oem_rmse; /* [nruns] simulated position RMSE [m] per run, over its
+                                     spans (segments), with the regression's model and refined */
 } vmm_identify_result;
 
 void vmm_identify_result_init(vmm_identify_result *r);
