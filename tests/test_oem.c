@@ -8,7 +8,9 @@
 #include <stdlib.h>
 #include <string.h>
 #include "vmm/host/identify.h"
+#include "vmm/host/hsva.h"
 #include "vmm/host/io.h"
+#include "vmm/host/montecarlo.h"
 #include "vmm/host/manoeuvre.h"
 #include "vmm/host/oem.h"
 #include "vmm/host/rng.h"
@@ -41,6 +43,7 @@ static void span_of(vmm_oem_span *s, const vmm_run *run, const char *name)
 {
     int jt = vmm_run_col(run, "time"), j;
     static const char *const st[6] = {"x0", "y0", "psi", "u", "v", "r"};
+    memset(s, 0, sizeof *s);
     s->run = run;
     s->name = name;
     s->t0 = VMM_RUN_AT(run, 0, jt);
@@ -385,6 +388,240 @@ static void test_bad_input(void **state)
     vmm_run_free(&tr);
 }
 
+/* The regression of data/wpcc_sim/zigzag_20_20.csv (two passes, "wide") refined with prior weight
+ * W and segments of seg seconds; res filled. */
+static void identify_wpcc(vmm_identify_result *res, const vmm_run *run, double W, double seg)
+{
+    static const char *const name = "data/wpcc_sim/zigzag_20_20.csv";
+    const vmm_run *rp = run;
+    vmm_identify_opts o;
+    vmm_err err = VMM_ERR_INIT;
+    vmm_identify_opts_default(&o);
+    o.output_error = 1;
+    o.oem_prior_weight = W;
+    o.oem_segment = seg;
+    vmm_identify_result_init(res);
+    if (vmm_identify(res, &ship, &rp, &name, 1, &o, &err)) fail_msg("%s", err.msg);
+}
+
+/* W (p - p_reg)^T C^-1 (p - p_reg) / W: the distance of model m from the regression in the
+ * regression's own covariance */
+static double prior_distance(const vmm_identify_result *res, const vmm_model *m)
+{
+    vmm_identify_result tmp = *res;
+    vmm_model_cov *mc = malloc(sizeof *mc);
+    double *Ci, *e, s = 0, dv[3 * VMM_MAX_TERMS];
+    size_t n, a, b;
+    int d;
+    assert_non_null(mc);
+    tmp.refined = 0; /* the regressions' covariance */
+    vmm_model_cov_from_result(mc, &tmp);
+    n = mc->n;
+    for (d = 0; d < 3; d++)
+        for (a = 0; a < mc->nfree[d]; a++) {
+            size_t k = mc->free_idx[d][a];
+            dv[vmm_model_cov_pos(mc, (vmm_dof)d, a)] =
+                (double)vmm_model_coef_c(m, (vmm_dof)d)[k] - (double)vmm_model_coef_c(&res->regressed, (vmm_dof)d)[k];
+        }
+    /* s = dv^T C^-1 dv by Gaussian elimination (independent of the refinement's Cholesky) */
+    Ci = malloc(n * n * sizeof *Ci);
+    e = malloc(n * sizeof *e);
+    assert_non_null(Ci);
+    assert_non_null(e);
+    memcpy(Ci, mc->cov, n * n * sizeof *Ci);
+    memcpy(e, dv, n * sizeof *e);
+    for (a = 0; a < n; a++) {
+        for (b = a + 1; b < n; b++) {
+            double f = Ci[b * n + a] / Ci[a * n + a];
+            size_t c;
+            for (c = a; c < n; c++) Ci[b * n + c] -= f * Ci[a * n + c];
+            e[b] -= f * e[a];
+        }
+    }
+    for (a = n; a-- > 0;) {
+        for (b = a + 1; b < n; b++) e[a] -= Ci[a * n + b] * e[b];
+        e[a] /= Ci[a * n + a];
+    }
+    for (a = 0; a < n; a++) s += dv[a] * e[a];
+    free(Ci);
+    free(e);
+    free(mc);
+    return s;
+}
+
+/* The prior on the noisy wPCC zigzag 20/20 (data/wpcc_sim). At weight 0 the refinement is the
+ * one before the priors existed: bit-identical to the coefficients that code wrote (`vmm
+ * identify --ship data/wpcc.ship --output-error data/wpcc_sim/zigzag_20_20.csv`, 17
+ * iterations, J/n 2.490893 -> 1.004866). At weight 1 the MAP estimate lies between the
+ * regression and the unregularised refinement: closer to the regression in its covariance's
+ * metric than the unregularised one, and its data misfit between the two (both follow from it
+ * minimising misfit + prior); it converges. */
+static void test_prior_wpcc(void **state)
+{
+    static const struct { const char *name; double v; } ref[] = {
+        {"Xu", -0.021550326377283168},   {"Xuu", 0.02072340552463302},    {"Xrr", -0.001622574545508056},
+        {"Xvr", -0.008151997347636624},  {"Xdeltadelta", -0.0027967547502988858}, {"Yv", -0.02027467605124961},
+        {"Yr", 0.06624092838376355},     {"Yu", -2.7165616209084882e-05}, {"Yur", -0.06758864028412231},
+        {"Yvvdelta", 0.040048494886762424}, {"Nv", -7.919410654733123e-05}, {"Nr", -0.038383795505834234},
+        {"Nu", -2.990294202070607e-06},  {"Nur", 0.036561693990382386},   {"Ndelta", -0.001993740784134038},
+        {"Nthrustdelta", -0.006975341484373232}, {"Nvvdelta", -0.019327178771489643},
+    };
+    vmm_identify_result r0, r1;
+    vmm_run run;
+    vmm_err err = VMM_ERR_INIT;
+    double d0, d1, J0, J1, Jreg;
+    size_t k;
+    (void)state;
+    NEED_DOUBLE();
+    load_truth();
+    if (vmm_run_read(&run, "data/wpcc_sim/zigzag_20_20.csv", &err)) fail_msg("%s (make data)", err.msg);
+    identify_wpcc(&r0, &run, 0, 0);
+    assert_int_equal(r0.oem.iterations, 17);
+    assert_true(r0.oem.converged);
+    assert_close(r0.oem.cost / (double)r0.oem.nobs, 1.004866, 0, 1e-6);
+    for (k = 0; k < sizeof ref / sizeof ref[0]; k++) {
+        vmm_dof d;
+        size_t j;
+        assert_int_equal(vmm_model_find_term(&r0.model, ref[k].name, &d, &j), VMM_OK);
+        assert_true((double)vmm_model_coef_c(&r0.model, d)[j] == ref[k].v);
+    }
+    identify_wpcc(&r1, &run, 1, 0);
+    assert_true(r1.oem.converged);
+    assert_true(r1.oem.grad_rel < 1e-3);
+    d0 = prior_distance(&r0, &r0.model);
+    d1 = prior_distance(&r1, &r1.model);
+    J0 = r0.oem.cost;
+    J1 = r1.oem.cost - r1.oem.cost_prior;
+    Jreg = r1.oem.cost_start; /* the priors are 0 at the start */
+    print_message("prior: distance from the regression (chi2 in its covariance) %.4g unregularised, %.4g MAP; data "
+                  "J/n regression %.6f, MAP %.6f, unregularised %.6f; %d iterations; prior cost %.4g\n",
+                  d0, d1, Jreg / (double)r1.oem.nobs, J1 / (double)r1.oem.nobs, J0 / (double)r0.oem.nobs,
+                  r1.oem.iterations, r1.oem.cost_prior);
+    assert_true(d1 < d0);
+    assert_true(d1 > 0);
+    assert_true(J0 < J1 && J1 < Jreg);
+    assert_close(r1.oem.cost_start, r0.oem.cost_start, 1e-12, 0);
+    /* the prior's part of J is W times this distance plus the initial-state priors' */
+    assert_true(r1.oem.cost_prior >= d1 * (1 - 1e-6));
+    vmm_identify_result_free(&r0);
+    vmm_identify_result_free(&r1);
+    vmm_run_free(&run);
+}
+
+/* Segments (multiple shooting) on a noise-free zigzag 20/20 of the truth model split into three
+ * spans, the first started from a state whose simulation fails (u = 1e-3 m/s, below the
+ * minimum speed): that segment is dropped and named, not fatal, and the other two, from the
+ * perturbed start, give every coefficient within 5 % of its standard error at the campaign's
+ * noise of the truth (within 2e-2 relative); converged. */
+static void test_segments_diverging_start(void **state)
+{
+    vmm_run tr;
+    vmm_oem_span sp[3];
+    vmm_oem_opts o;
+    vmm_oem_result res;
+    vmm_model start;
+    vmm_err err = VMM_ERR_INIT;
+    char worst[VMM_NAME_MAX] = "";
+    double w, T;
+    int jt, k;
+    (void)state;
+    NEED_DOUBLE();
+    load_truth();
+    simulate(&tr, 20, 20);
+    jt = vmm_run_col(&tr, "time");
+    T = VMM_RUN_AT(&tr, tr.n - 1, jt) / 3;
+    for (k = 0; k < 3; k++) {
+        static const char *const st[6] = {"x0", "y0", "psi", "u", "v", "r"};
+        size_t i = 0;
+        int j;
+        static const char *const names[3] = {"seg 0", "seg 1", "seg 2"};
+        span_of(&sp[k], &tr, names[k]);
+        sp[k].t0 = k * T;
+        sp[k].t1 = k < 2 ? (k + 1) * T - 0.005 : VMM_RUN_AT(&tr, tr.n - 1, jt);
+        while (VMM_RUN_AT(&tr, i, jt) < sp[k].t0 - 1e-9) i++;
+        for (j = 0; j < 6; j++) sp[k].x_init[j] = VMM_RUN_AT(&tr, i, vmm_run_col(&tr, st[j]));
+    }
+    perturbed(&start, sp, 3);
+    sp[0].x_init[3] = 1e-3;
+    vmm_oem_opts_default(&o);
+    vmm_oem_result_init(&res);
+    if (vmm_oem_refine(&res, &ship, &start, VMM_THRUST_GIVEN, sp, 3, &o, &err)) fail_msg("%s", err.msg);
+    w = worst_rel(&res.model, worst, sizeof worst);
+    print_message("segments: dropped %zu (%s), %d iterations, worst %s %.2e, relative gradient %.2e\n", res.ndropped,
+                  res.dropped, res.iterations, worst, w, res.grad_rel);
+    assert_true(res.converged);
+    assert_int_equal(res.ndropped, 1);
+    assert_non_null(strstr(res.dropped, "seg 0"));
+    assert_true(isnan(res.rmse[0]));
+    assert_true(res.rmse[1] < 1e-5 && res.rmse[2] < 1e-5);
+    assert_true(w < 2e-2); /* Ythrustdelta, the weakest term, on 40 s of the zigzag */
+    {
+        int d;
+        size_t j;
+        double worst_se = 0;
+        for (d = 0; d < 3; d++) {
+            const vmm_real *c = vmm_model_coef_c(&res.model, (vmm_dof)d), *t = vmm_model_coef_c(&truth, (vmm_dof)d);
+            const vmm_real *se = vmm_model_se_c(&res.model, (vmm_dof)d);
+            for (j = 0; j < vmm_model_nterms(&truth, (vmm_dof)d); j++) {
+                double s1 = (double)se[j] / sqrt(res.sigma2); /* the se at the campaign's noise */
+                if (se[j] > 0 && fabs((double)(c[j] - t[j])) / s1 > worst_se) worst_se = fabs((double)(c[j] - t[j])) / s1;
+            }
+        }
+        print_message("segments: worst error %.2e of the standard error at sigma_pos %.4f m\n", worst_se, o.sigma_pos);
+        assert_true(worst_se < 0.05);
+    }
+    assert_int_equal(res.nsign, 0);
+    vmm_oem_result_free(&res);
+    vmm_run_free(&tr);
+}
+
+/* The vendored KVLCC2 runs (four of the HSVA zigzags, measured thrust): the regression refined
+ * with the prior (weight 1) and 20 s segments converges within the iteration limit by the
+ * stated criterion, every physically signed quantity keeps the regression's sign, and the
+ * refined model fits every run better than the regression. */
+static void test_kvlcc2_converges(void **state)
+{
+    static const char *const files[] = {
+        "data/kvlcc2/hsva/HSVA_CPMC_KVLCC2_Z_10_10_P.dat", "data/kvlcc2/hsva/HSVA_CPMC_KVLCC2_Z_10_10_S.dat",
+        "data/kvlcc2/hsva/HSVA_CPMC_KVLCC2_Z_20_10_P.dat", "data/kvlcc2/hsva/HSVA_CPMC_KVLCC2_Z_35_05.dat"};
+    enum { NR = sizeof files / sizeof files[0] };
+    vmm_run runs[NR];
+    const vmm_run *rp[NR];
+    vmm_ship ks;
+    vmm_identify_opts o;
+    vmm_identify_result res;
+    vmm_err err = VMM_ERR_INIT;
+    size_t r;
+    (void)state;
+    NEED_DOUBLE();
+    if (vmm_ship_read(&ks, "data/kvlcc2.ship", &err)) fail_msg("%s", err.msg);
+    for (r = 0; r < NR; r++) {
+        if (vmm_hsva_read(&runs[r], files[r], &err)) fail_msg("%s", err.msg);
+        rp[r] = &runs[r];
+    }
+    vmm_identify_opts_default(&o);
+    if (vmm_identify_opts_ship_preset(&o, "kvlcc2", &err)) fail_msg("%s", err.msg);
+    o.output_error = 1;
+    o.oem_segment = 20;
+    vmm_identify_result_init(&res);
+    if (vmm_identify(&res, &ks, rp, files, NR, &o, &err)) fail_msg("%s", err.msg);
+    print_message("kvlcc2: %zu spans, %d iterations, converged %d, relative gradient %.2e, step %.2e, J/n %.4f -> "
+                  "%.4f, sign changes %zu %s, %.2f s\n", res.oem.nruns, res.oem.iterations, res.oem.converged,
+                  res.oem.grad_rel, res.oem.step_rel, res.oem.cost_start / (double)res.oem.nobs,
+                  res.oem.cost / (double)res.oem.nobs, res.oem.nsign, res.oem.sign_changes, res.oem.seconds);
+    assert_true(res.oem.converged);
+    assert_true(res.oem.iterations < o.oem_max_iter);
+    assert_true(res.oem.grad_rel < 1e-3);
+    assert_int_equal(res.oem.nsign, 0);
+    assert_int_equal(res.oem.ndropped, 0);
+    for (r = 0; r < NR; r++) {
+        print_message("  %s: position RMSE %.4f -> %.4f m\n", files[r], res.oem_rmse_start[r], res.oem_rmse[r]);
+        assert_true(res.oem_rmse[r] < res.oem_rmse_start[r]);
+    }
+    vmm_identify_result_free(&res);
+    for (r = 0; r < NR; r++) vmm_run_free(&runs[r]);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -392,6 +629,9 @@ int main(void)
         cmocka_unit_test(test_se_against_scatter),
         cmocka_unit_test(test_missing_measurements),
         cmocka_unit_test(test_bad_input),
+        cmocka_unit_test(test_prior_wpcc),
+        cmocka_unit_test(test_segments_diverging_start),
+        cmocka_unit_test(test_kvlcc2_converges),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
