@@ -603,6 +603,7 @@ static void test_kvlcc2_converges(void **state)
     if (vmm_identify_opts_ship_preset(&o, "kvlcc2", &err)) fail_msg("%s", err.msg);
     o.output_error = 1;
     o.oem_segment = 20;
+    o.oem_prior_weight = 1;
     vmm_identify_result_init(&res);
     if (vmm_identify(&res, &ks, rp, files, NR, &o, &err)) fail_msg("%s", err.msg);
     print_message("kvlcc2: %zu spans, %d iterations, converged %d, relative gradient %.2e, step %.2e, J/n %.4f -> "

@@ -38,7 +38,7 @@ const char vmm_help_identify[] =
     "      --oem-iterations N      its iteration limit (default 40)\n"
     "      --oem-prior-weight W    the regression's estimate and covariance as its MAP prior\n"
     "                              (information W C^-1) and the initial states held to the\n"
-    "                              smoother's; default 1, 0: no priors (docs/oem.md)\n"
+    "                              smoother's; default 0: no priors; 1 for real data (docs/oem.md)\n"
     "      --oem-segment T         split every run into segments of T s, each from its own\n"
     "                              smoothed initial state (multiple shooting); default 0: whole runs\n"
     "      --first FILE, --later FILE  filter settings files (vmm filter syntax) per pass\n"

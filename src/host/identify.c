@@ -44,7 +44,7 @@ void vmm_identify_opts_default(vmm_identify_opts *o)
     o->progress = 0;
     o->output_error = 0;
     o->oem_max_iter = 40;
-    o->oem_prior_weight = 1;
+    o->oem_prior_weight = 0; /* 1 biases the synthetic wPCC refinement towards the regression (docs/oem.md) */
     o->oem_segment = 0;
 }
 

@@ -66,7 +66,8 @@ typedef struct vmm_identify_opts {
                                      prior, information W C^-1, and each span's initial state
                                      held to the smoothed state by a prior (sigma: the later-pass
                                      e_pos, e_psi; 0.02 U for u, v; 0.02 U/L for r; U the ship's
-                                     speed) (default 1; 0: no priors, the plain refinement) */
+                                     speed) (default 0: no priors, the plain refinement; 1 for real
+                                     data, docs/oem.md) */
     double oem_segment;           /* [s] > 0: every run split into segments of this length (the
                                      last one up to 1.5 times as long), each simulated from its
                                      own initial state (multiple shooting); 0: whole runs
