@@ -163,9 +163,11 @@ int vmm_cmd_identify(int argc, char **argv)
         printf("# output-error refinement: %d iterations%s, %zu observations, %zu parameters, J/n %.6f -> %.6f "
                "(sigma2 %.6f), %.2f s\n", q->iterations, q->converged ? "" : " (iteration limit, not converged)",
                q->nobs, q->nparam, q->cost_start / (double)q->nobs, q->cost / (double)q->nobs, q->sigma2, q->seconds);
+        vmm_oem_opts od;
+        vmm_oem_opts_default(&od);
         printf("# output-error converged %d: relative gradient %.2e (tolerance %.0e), relative step %.2e (%.0e); "
-               "prior weight %g, %zu spans, %zu dropped; sign changes %zu%s%s\n", q->converged, q->grad_rel, 1e-3,
-               q->step_rel, 1e-4, o.oem_prior_weight, q->nruns, q->ndropped, q->nsign, q->nsign ? ": " : "",
+               "prior weight %g, %zu spans, %zu dropped; sign changes %zu%s%s\n", q->converged, q->grad_rel, od.gtol,
+               q->step_rel, od.xtol, o.oem_prior_weight, q->nruns, q->ndropped, q->nsign, q->nsign ? ": " : "",
                q->sign_changes);
         for (r = 0; r < nruns; r++)
             printf("#   %s: simulated position RMSE %.4f m with the regression's model, %.4f m refined\n", names[r],

@@ -11,13 +11,17 @@
  *     J = sum over runs, samples k of  ((x0_k - x0_sim,k)/sigma_pos)^2 + ((y0_k - y0_sim,k)/sigma_pos)^2
  *                                    + (wrap(psi_k - psi_sim,k)/sigma_psi)^2
  *
+ *       + prior_weight (p - p_start)^T C^-1 (p - p_start)        (optional MAP prior, C given)
+ *       + sum over spans, states s of ((x_s - x_init,s)/x_sigma_s)^2  (optional, per span)
+ *
  * where the simulation starts from the run's (estimated) initial state and is driven by the
  * run's measured controls: classical RK4 at the run's own sample times, the controls linear
  * between samples (the midpoint stages see their mean). Levenberg-Marquardt (Marquardt's
  * diagonal scaling) on the Gauss-Newton normal matrix, sensitivities by forward differences.
  * Tied terms follow their N counterparts; fixed terms stay fixed.
  *
- * Covariance of the result: sigma2 (J^T J)^-1 with sigma2 = J_min / (n_obs - n_param) (1 when
+ * Covariance of the result: sigma2 H^-1 (H = J^T J plus the priors' information) with sigma2 =
+ * the data's part of J_min / (n_obs - n_param) (1 when
  * sigma_pos and sigma_psi are the true noise), i.e. the Cramer-Rao bound of the estimate; its
  * coefficient block goes beside the parameter file (P.cov) for the Monte Carlo.
  *
@@ -80,7 +84,7 @@ typedef struct vmm_oem_result {
                                              of the joint covariance (initial states
                                              marginalised) */
     double cost_start, cost;              /* J at the start and at the minimum */
-    double sigma2;                        /* J / (n_obs - n_param) */
+    double sigma2;                        /* (cost - cost_prior) / (n_obs - n_param) */
     size_t nobs, nparam;                  /* measured values (3 per fully measured sample);
                                              free coefficients + 6 per run */
     int iterations;                       /* Levenberg-Marquardt iterations done */
