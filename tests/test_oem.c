@@ -505,6 +505,21 @@ static void test_prior_wpcc(void **state)
     assert_true(r1.oem.cost_prior >= d1 * (1 - 1e-6));
     vmm_identify_result_free(&r0);
     vmm_identify_result_free(&r1);
+    /* a segment too short to simulate anything is an error, not a crash */
+    {
+        const vmm_run *rp = &run;
+        static const char *const name = "zigzag_20_20.csv";
+        vmm_identify_opts o;
+        vmm_identify_opts_default(&o);
+        o.output_error = 1;
+        o.oem_segment = 0.5;
+        o.passes = 1;
+        vmm_identify_result_init(&r0);
+        assert_int_equal(vmm_identify(&r0, &ship, &rp, &name, 1, &o, &err), -1);
+        print_message("%s\n", err.msg);
+        assert_non_null(strstr(err.msg, "segment 0.5 s: 0 (whole runs) or at least 1 s"));
+        vmm_identify_result_free(&r0);
+    }
     vmm_run_free(&run);
 }
 

@@ -412,6 +412,8 @@ static int refine(vmm_identify_result *res, const vmm_ship *ship, const vmm_run 
     if (!(o->oem_prior_weight >= 0) || !(o->oem_segment >= 0))
         return vmm_err_set(err, "output-error refinement: prior weight %g, segment %g s: must be >= 0",
                            o->oem_prior_weight, o->oem_segment);
+    if (o->oem_segment > 0 && o->oem_segment < 1)
+        return vmm_err_set(err, "output-error refinement: segment %g s: 0 (whole runs) or at least 1 s", o->oem_segment);
     /* the spans: pass 0 counts, pass 1 fills */
     for (pass = 0; pass < 2; pass++) {
         nspans = 0;

@@ -71,7 +71,7 @@ typedef struct vmm_identify_opts {
     double oem_segment;           /* [s] > 0: every run split into segments of this length (the
                                      last one up to 1.5 times as long), each simulated from its
                                      own initial state (multiple shooting); 0: whole runs
-                                     (default 0) */
+                                     (default 0); 0 < T < 1 s is an error */
 } vmm_identify_opts;
 
 /* Defaults above, covariances "wide", P0 from the initial-velocity error (VMM_P0_DATA),
