@@ -47,6 +47,11 @@ const char vmm_help_identify[] =
     "                              Resolves the weakly determined terms (X_vr, N_v on zigzags)\n"
     "                              that the regression alone biases (README, Identification)\n"
     "      --oem-iterations N      its iteration limit (default 40)\n"
+    "      --oem-prior-weight W    the regression's estimate and covariance as its MAP prior\n"
+    "                              (information W C^-1) and the initial states held to the\n"
+    "                              smoother's; default 0: no priors; 1 for real data (docs/oem.md)\n"
+    "      --oem-segment T         split every run into segments of T s, each from its own\n"
+    "                              smoothed initial state (multiple shooting); default 0: whole runs\n"
     "      --first FILE, --later FILE  filter settings files (vmm filter syntax) per pass\n"
     "      --thrust-from-rev       thrust predicted by the ship's propeller model from `rev`\n"
     "      --xudot physical|published  sign of the semi-empirical X_udot (default published)\n"
@@ -128,6 +133,8 @@ int vmm_cmd_identify(int argc, char **argv)
             {"--captive-open-water", OPT_STR, &cap_ow, NULL, 0, 0, NULL},
             {"--captive-weight", OPT_REAL, &o.captive_weight, NULL, 1e-12, 1e12, NULL},
             {"--terms", OPT_STR, &o.free_terms, NULL, 0, 0, NULL},
+            {"--oem-prior-weight", OPT_REAL, &o.oem_prior_weight, NULL, 0, 1e12, NULL},
+            {"--oem-segment", OPT_REAL, &o.oem_segment, NULL, 0, 1e6, NULL},
             OPT_END};
         const opt_spec *const tables[] = {spec, NULL};
         if (opts_list_alloc(&pos, "identify", argc)) return 1;
@@ -231,12 +238,15 @@ int vmm_cmd_identify(int argc, char **argv)
         printf("# output-error refinement: %d iterations%s, %zu observations, %zu parameters, J/n %.6f -> %.6f "
                "(sigma2 %.6f), %.2f s\n", q->iterations, q->converged ? "" : " (iteration limit, not converged)",
                q->nobs, q->nparam, q->cost_start / (double)q->nobs, q->cost / (double)q->nobs, q->sigma2, q->seconds);
+        vmm_oem_opts od;
+        vmm_oem_opts_default(&od);
+        printf("# output-error converged %d: relative gradient %.2e (tolerance %.0e), relative step %.2e (%.0e); "
+               "prior weight %g, %zu spans, %zu dropped; sign changes %zu%s%s\n", q->converged, q->grad_rel, od.gtol,
+               q->step_rel, od.xtol, o.oem_prior_weight, q->nruns, q->ndropped, q->nsign, q->nsign ? ": " : "",
+               q->sign_changes);
         for (r = 0; r < nruns; r++)
             printf("#   %s: simulated position RMSE %.4f m with the regression's model, %.4f m refined\n", names[r],
-                   q->rmse_start[r], q->rmse[r]);
-        if (!q->converged)
-            fprintf(stderr, "vmm identify: warning: the output-error refinement stopped at its iteration limit (%d)\n",
-                    q->iterations);
+                   res->oem_rmse_start[r], res->oem_rmse[r]);
     }
     vmm_identify_warnings(stderr, "vmm identify: ", res, 1000.0);
     if (report && vmm_collinearity_report(stdout, res, &ship, o.thrust_source, o.rank_tol, &err)) goto fail;
