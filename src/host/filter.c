@@ -41,66 +41,130 @@ int vmm_filter_settings_check(const vmm_filter_settings *s, vmm_err *err)
     return 0;
 }
 
+/* The settings a file may name, in the order of the "known:" list of messages. */
+static const char *const setting_names[] = {"q_u", "q_v", "q_r", "e_pos", "e_psi", "h", "gate",
+                                            "rk4", "forward_only", "n_init", "p0"};
+#define NSETTING (sizeof setting_names / sizeof setting_names[0])
+#define SQ 120 /* quoted token buffer */
+
+static int set_blank(char c) { return c == ' ' || c == '\t' || c == '\v' || c == '\f'; }
+
+/* Sets setting k of s from the token v[0..vn); -1 with err naming name:line:col. */
+static int setting_apply(vmm_filter_settings *s, size_t k, const char *v, size_t vn, const char *name,
+                         size_t line, size_t col, vmm_err *err)
+{
+    const char *field = setting_names[k], *why = "not a number";
+    char q[SQ];
+    double x;
+    if (!strcmp(field, "p0")) {
+        if (vn == 6 && !memcmp(v, "method", 6)) s->p0 = VMM_P0_METHOD;
+        else if (vn == 4 && !memcmp(v, "data", 4)) s->p0 = VMM_P0_DATA;
+        else {
+            vmm_quote(q, sizeof q, v, vn);
+            return vmm_err_set(err, "%s:%zu:%zu: field 'p0': '%s' is not 'method' or 'data'", name, line, col, q);
+        }
+        return 0;
+    }
+    if (vmm_parse_number(&x, v, vn, 0, &why)) {
+        vmm_quote(q, sizeof q, v, vn);
+        return vmm_err_set(err, "%s:%zu:%zu: field '%s': %s: '%s' (a finite number is required)", name, line, col,
+                           field, why, q);
+    }
+    switch (k) {
+    case 0: s->q_u = x; break;
+    case 1: s->q_v = x; break;
+    case 2: s->q_r = x; break;
+    case 3: s->e_pos = x; break;
+    case 4: s->e_psi = x; break;
+    case 5: s->h = x; break;
+    case 6: s->gate = x; break;
+    case 7: s->rk4 = x != 0; break;
+    case 8: s->forward_only = x != 0; break;
+    default:
+        if (x != floor(x) || x < 1 || x > 1e6)
+            return vmm_err_set(err, "%s:%zu:%zu: field 'n_init': must be a whole number from 1 to 1000000", name,
+                               line, col);
+        s->n_init = (int)x;
+        break;
+    }
+    return 0;
+}
+
+int vmm_filter_settings_parse(vmm_filter_settings *s, const char *text, size_t len, const char *name,
+                              vmm_err *err)
+{
+    vmm_filter_settings t;
+    size_t seen[NSETTING], line = 0, k;
+    const char *p = text, *end = text ? text + len : text;
+    char q[SQ];
+    if (!name) name = "<memory>";
+    if (!s) return vmm_err_set(err, "%s: no settings given", name);
+    t = *s;
+    memset(seen, 0, sizeof seen);
+    while (p < end) {
+        /* a line ends at LF, CR LF or a lone CR */
+        const char *ls = p, *le = p, *ce, *c;
+        while (le < end && *le != '\n' && *le != '\r') le++;
+        p = le;
+        if (p < end && *p == '\r') p++;
+        if (p < end && *p == '\n' && (p == le || p[-1] == '\r')) p++;
+        line++;
+        ce = memchr(ls, '#', (size_t)(le - ls));
+        if (!ce) ce = le;
+        if ((c = memchr(ls, '\0', (size_t)(ce - ls))) != NULL)
+            return vmm_err_set(err, "%s:%zu:%zu: NUL byte in the text (binary file?)", name, line,
+                               (size_t)(c - ls) + 1);
+        c = ls;
+        for (;;) {
+            const char *nb, *vb;
+            size_t nn, vn;
+            while (c < ce && set_blank(*c)) c++;
+            if (c >= ce) break;
+            nb = c;
+            while (c < ce && !set_blank(*c)) c++;
+            nn = (size_t)(c - nb);
+            for (k = 0; k < NSETTING; k++)
+                if (strlen(setting_names[k]) == nn && !memcmp(setting_names[k], nb, nn)) break;
+            if (k == NSETTING) {
+                vmm_quote(q, sizeof q, nb, nn);
+                return vmm_err_set(err, "%s:%zu:%zu: field '%s': unknown setting (known: q_u q_v q_r e_pos e_psi h "
+                                   "gate rk4 forward_only n_init p0)", name, line, (size_t)(nb - ls) + 1, q);
+            }
+            if (seen[k])
+                return vmm_err_set(err, "%s:%zu:%zu: field '%s': duplicate (first given on line %zu)", name, line,
+                                   (size_t)(nb - ls) + 1, setting_names[k], seen[k]);
+            while (c < ce && set_blank(*c)) c++;
+            if (c >= ce)
+                return vmm_err_set(err, "%s:%zu:%zu: field '%s': value missing (expected 'name value' pairs)", name,
+                                   line, (size_t)(nb - ls) + 1, setting_names[k]);
+            vb = c;
+            while (c < ce && !set_blank(*c)) c++;
+            vn = (size_t)(c - vb);
+            if (setting_apply(&t, k, vb, vn, name, line, (size_t)(vb - ls) + 1, err)) return -1;
+            seen[k] = line;
+        }
+    }
+    if (vmm_filter_settings_check(&t, err)) {
+        for (k = 0; k < NSETTING; k++)
+            if (seen[k] && !strncmp(err->msg, "field '", 7) &&
+                !strncmp(err->msg + 7, setting_names[k], strlen(setting_names[k])) &&
+                err->msg[7 + strlen(setting_names[k])] == '\'')
+                return vmm_err_prefix(err, "%s:%zu", name, seen[k]);
+        return vmm_err_prefix(err, "%s", name);
+    }
+    *s = t;
+    return 0;
+}
+
 int vmm_filter_settings_read(vmm_filter_settings *s, const char *path, vmm_err *err)
 {
-    FILE *f = fopen(path, "r");
-    char line[512];
-    int lineno = 0;
-    if (!f) return vmm_err_set(err, "%s: cannot open settings file", path);
-    while (fgets(line, sizeof line, f)) {
-        char name[64], value[256], *p = strchr(line, '#');
-        double v;
-        int nf;
-        lineno++;
-        if (p) *p = '\0';
-        nf = sscanf(line, "%63s %255s", name, value);
-        if (nf <= 0) continue;
-        if (nf != 2) {
-            fclose(f);
-            return vmm_err_set(err, "%s:%d: field '%s': expected 'name value'", path, lineno, name);
-        }
-        if (!strcmp(name, "p0")) {
-            if (!strcmp(value, "method")) s->p0 = VMM_P0_METHOD;
-            else if (!strcmp(value, "data")) s->p0 = VMM_P0_DATA;
-            else {
-                fclose(f);
-                return vmm_err_set(err, "%s:%d: field 'p0': '%s' is not 'method' or 'data'", path, lineno, value);
-            }
-            continue;
-        }
-        if (vmm_parse_number(&v, value, strlen(value), 0, NULL)) {
-            fclose(f);
-            return vmm_err_set(err, "%s:%d: field '%s': '%s' is not a finite number", path, lineno, name, value);
-        }
-        if (!strcmp(name, "q_u")) s->q_u = v;
-        else if (!strcmp(name, "q_v")) s->q_v = v;
-        else if (!strcmp(name, "q_r")) s->q_r = v;
-        else if (!strcmp(name, "e_pos")) s->e_pos = v;
-        else if (!strcmp(name, "e_psi")) s->e_psi = v;
-        else if (!strcmp(name, "h")) s->h = v;
-        else if (!strcmp(name, "gate")) s->gate = v;
-        else if (!strcmp(name, "rk4")) s->rk4 = v != 0;
-        else if (!strcmp(name, "forward_only")) s->forward_only = v != 0;
-        else if (!strcmp(name, "n_init")) {
-            if (v != floor(v) || v < 1 || v > 1e6) {
-                fclose(f);
-                return vmm_err_set(err, "%s:%d: field 'n_init': must be a whole number >= 1", path, lineno);
-            }
-            s->n_init = (int)v;
-        } else {
-            fclose(f);
-            return vmm_err_set(err, "%s:%d: field '%s': unknown setting (known: q_u q_v q_r e_pos e_psi h gate rk4 forward_only n_init p0)",
-                               path, lineno, name);
-        }
-    }
-    if (ferror(f)) {
-        int e = errno;
-        fclose(f);
-        return vmm_err_set(err, "%s: read error: %s", path, strerror(e));
-    }
-    fclose(f);
-    if (vmm_filter_settings_check(s, err)) return vmm_err_prefix(err, "%s", path);
-    return 0;
+    char *text;
+    size_t len;
+    int rc;
+    if (vmm_read_file(&text, &len, path, err)) return -1;
+    rc = vmm_filter_settings_parse(s, text, len, path, err);
+    free(text);
+    return rc;
 }
 
 void vmm_filter_covariances(vmm_real *Q, vmm_real *R, vmm_real *P0, const vmm_filter_settings *s,

@@ -52,7 +52,7 @@ void vmm_quote(char *buf, size_t size, const char *s, size_t n)
             break;
         }
         if (c >= 32 && c < 127) buf[o++] = (char)c;
-        else o += (size_t)snprintf(buf + o, size - o, "\\x%02X", c);
+        else o += (size_t)snprintf(buf + o, size - o, "\\x%02x", c);
     }
     buf[o < size ? o : size - 1] = '\0';
 }

@@ -14,6 +14,10 @@ typedef struct vmm_err {
                         -1: none */
 } vmm_err;
 
+/* Every message (vmm_err_set, vmm_err_set_sample, vmm_err_prefix) goes through vmm_escape once
+ * when formatted, so text quoted from a file or a path never reaches a terminal as a control
+ * sequence. */
+
 /* An empty error: `vmm_err err = VMM_ERR_INIT;` */
 #define VMM_ERR_INIT {{0}, -1}
 
@@ -37,6 +41,16 @@ int vmm_err_prefix(vmm_err *err, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)))
 #endif
     ;
+
+/* Copies the NUL-terminated src to dst[size] with every byte that could act on a terminal
+ * escaped: printable ASCII (0x20..0x7E) is kept; newline, CR and tab become \n \r \t; other
+ * bytes below 0x20, DEL (0x7F) and every byte >= 0x80 that is not part of a well-formed UTF-8
+ * character become \xhh (two lower-case hex digits); well-formed UTF-8 characters are kept,
+ * except the C1 controls U+0080..U+009F (e.g. the 8-bit CSI), which are escaped byte by byte.
+ * A backslash is kept as is. Truncates at a whole escape or character; dst is always
+ * terminated (size > 0). Escaping escaped text changes nothing. src and dst must not overlap.
+ * Returns the length written. */
+size_t vmm_escape(char *dst, size_t size, const char *src);
 
 /* The shortest %.Ng (N = 15..17) of v that reads back as the same double, written to buf (at
  * least 32 chars); returns buf. For messages and for files that must round-trip. */

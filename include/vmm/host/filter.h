@@ -50,9 +50,16 @@ typedef struct vmm_filter_settings {
  * (docs/research-notes.md, "Initial covariance P0").
  * VMM_P0_METHOD reproduces the reference exactly. */
 void vmm_filter_settings_default(vmm_filter_settings *s);
-/* Reads "name value" lines ('#' comments) with names q_u q_v q_r e_pos e_psi h gate rk4
- * forward_only n_init p0 (p0: "method" or "data"); names not given keep their value. Unknown
- * names, bad numbers, negative variances: -1 with err "file:line: field 'name': ...". */
+/* Reads a settings file: "name value" pairs, any number of pairs on a line ("q_u 0.3 q_v 0.3"
+ * sets both), '#' starts a comment to the end of the line; lines end at LF, CR LF or a lone CR
+ * and may be of any length. Names: q_u q_v q_r e_pos e_psi h gate rk4 forward_only n_init p0
+ * (p0: "method" or "data"); names not given keep their value in *s. Errors (-1, *s unchanged,
+ * err "file:line:col: field 'name': ..."): an unknown name, a name without a value, a value
+ * that is not a finite number, a name given twice (naming both lines), a NUL byte, and a range
+ * that vmm_filter_settings_check refuses (naming the line that set it). */
+int vmm_filter_settings_parse(vmm_filter_settings *s, const char *text, size_t len, const char *name,
+                              vmm_err *err);
+/* vmm_filter_settings_parse of the file at path ("path: cannot open: ..." when unreadable). */
 int vmm_filter_settings_read(vmm_filter_settings *s, const char *path, vmm_err *err);
 /* Checks ranges (variances >= 0, e_pos, e_psi > 0, n_init >= 1): -1 with err naming the field. */
 int vmm_filter_settings_check(const vmm_filter_settings *s, vmm_err *err);
