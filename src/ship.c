@@ -3,6 +3,38 @@
 
 #define POS(x) ((x) > VMM_R(0.0))
 
+static vmm_status issue_set(vmm_ship_issue *issue, const char *field, const char *ratio, vmm_real value,
+                            vmm_real lo, vmm_real hi)
+{
+    if (issue) {
+        issue->field = field;
+        issue->ratio = ratio;
+        issue->value = value;
+        issue->lo = lo;
+        issue->hi = hi;
+    }
+    return VMM_ERANGE;
+}
+
+vmm_status vmm_ship_plausible(const vmm_ship *ship, vmm_ship_issue *issue)
+{
+    vmm_real q;
+    if (!ship) return VMM_EINVAL;
+    /* each ratio is formed by divisions so that no product overflows; an overflow to inf or an
+       underflow to 0 lands outside the range, and a NaN fails the comparison */
+    q = ship->m / ship->rho / ship->volume;
+    if (!(q >= VMM_SHIP_MASS_RATIO_MIN && q <= VMM_SHIP_MASS_RATIO_MAX))
+        return issue_set(issue, "m", "m / (rho volume)", q, VMM_SHIP_MASS_RATIO_MIN, VMM_SHIP_MASS_RATIO_MAX);
+    q = ship->I_z / ship->m / ship->L / ship->L;
+    if (!(q >= VMM_SHIP_IZ_RATIO_MIN && q <= VMM_SHIP_IZ_RATIO_MAX))
+        return issue_set(issue, "I_z", "I_z / (m L^2)", q, VMM_SHIP_IZ_RATIO_MIN, VMM_SHIP_IZ_RATIO_MAX);
+    q = ship->B / ship->L;
+    if (!(q > VMM_R(0.0) && q < VMM_R(1.0))) return issue_set(issue, "B", "B / L", q, VMM_R(0.0), VMM_R(1.0));
+    q = ship->T / ship->L;
+    if (!(q > VMM_R(0.0) && q < VMM_R(1.0))) return issue_set(issue, "T", "T / L", q, VMM_R(0.0), VMM_R(1.0));
+    return VMM_OK;
+}
+
 vmm_status vmm_ship_check(const vmm_ship *ship)
 {
     int i;
@@ -29,5 +61,5 @@ vmm_status vmm_ship_check(const vmm_ship *ship)
         for (i = 0; i < 4; i++)
             if (!VMM_ISFINITE(ship->wake_pos[i]) || !VMM_ISFINITE(ship->wake_neg[i])) return VMM_ENONFINITE;
     }
-    return VMM_OK;
+    return vmm_ship_plausible(ship, NULL);
 }

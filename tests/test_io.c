@@ -323,7 +323,7 @@ static void test_params_roundtrip(void **state)
                     vmm_model_coef(&a, (vmm_dof)d)[k] = (vmm_real)(1.0 / (3.0 + (double)k + 10.0 * d));
                     vmm_model_se(&a, (vmm_dof)d)[k] = (vmm_real)(k % 2 ? 0.0 : 1e-3 / 7.0);
                 }
-        a.Xudot = (vmm_real)(1.0 / 7.0);
+        a.Xudot = (vmm_real)(1.0 / 700.0); /* below m' = 0.019: a positive effective mass */
         a.Nrdot = (vmm_real)(-2.0 / 7.0);
         assert_int_equal(vmm_model_apply_ties(&a), VMM_OK);
         assert_int_equal(vmm_params_write(&a, path, &err), 0);

@@ -174,9 +174,10 @@ static void test_roundtrip(void **state)
     (void)state;
     vmm_run_init(&a);
     assert_int_equal(vmm_run_add_col(&a, "time"), 0);
-    assert_int_equal(vmm_run_add_col(&a, "x0"), 1);
+    /* "x": a column without plausibility bounds (x0 and y0 have them), for any magnitude */
+    assert_int_equal(vmm_run_add_col(&a, "x"), 1);
     assert_int_equal(vmm_run_add_col(&a, "psi"), 2);
-    assert_int_equal(vmm_run_add_col(&a, "x0"), 1); /* existing */
+    assert_int_equal(vmm_run_add_col(&a, "x"), 1); /* existing */
     for (i = 0; i < 1000; i++) {
         double row[3];
         row[0] = 0.05 * (double)i + 1e-3;
@@ -250,7 +251,7 @@ static void test_require(void **state)
     static const char *const need[] = {"time", "x0", "y0", "psi", "delta", NULL};
     static const char *const need2[] = {"time", "x0", NULL};
     (void)state;
-    assert_int_equal(parse(&run, "time,x0,psi,delta\n0,1,2,3\n1,nan,2,3\n", &err), 0);
+    assert_int_equal(parse(&run, "time,x0,psi,delta\n0,1,2,0.3\n1,nan,2,0.3\n", &err), 0);
     assert_int_equal(vmm_run_require(&run, "t.csv", need2, &err), 0);
     assert_int_equal(vmm_run_require(&run, "t.csv", need, &err), -1);
     assert_non_null(strstr(err.msg, "t.csv"));
@@ -307,7 +308,7 @@ static void test_err_prefix_run(void **state)
     vmm_err err = VMM_ERR_INIT;
     vmm_controls c[3];
     (void)state;
-    assert_int_equal(parse(&run, "# c\n\ntime,delta\n0,1\n# x\n1,nan\n2,3\n", &err), 0);
+    assert_int_equal(parse(&run, "# c\n\ntime,delta\n0,1\n# x\n1,nan\n2,0.3\n", &err), 0);
     assert_int_equal(vmm_err_set_sample(&err, 2, "sample 2: bad"), -1);
     assert_int_equal(err.sample, 2);
     assert_int_equal(vmm_err_prefix(&err, "inner"), -1);

@@ -33,10 +33,32 @@ typedef struct vmm_ship {
     vmm_real wake_neg[4]; /* C1..C4 for beta_p <= 0 */
 } vmm_ship;
 
+/* Plausibility bounds of a ship (vmm_ship_plausible): the mass against the displaced water,
+ * m / (rho volume) in [0.5, 2]; the yaw inertia against the length, I_z / (m L^2) in
+ * [0.001, 1] (a slender hull has about 0.06); B < L and T < L. */
+#define VMM_SHIP_MASS_RATIO_MIN VMM_R(0.5)
+#define VMM_SHIP_MASS_RATIO_MAX VMM_R(2.0)
+#define VMM_SHIP_IZ_RATIO_MIN VMM_R(0.001)
+#define VMM_SHIP_IZ_RATIO_MAX VMM_R(1.0)
+
+/* The first plausibility bound a ship breaks (for a message naming it). */
+typedef struct vmm_ship_issue {
+    const char *field;  /* the field blamed: "m", "I_z", "B" or "T" (static string) */
+    const char *ratio;  /* what is bounded, e.g. "m / (rho volume)" (static string) */
+    vmm_real value;     /* its value */
+    vmm_real lo, hi;    /* the allowed range [lo, hi] */
+} vmm_ship_issue;
+
+/* Checks the plausibility bounds above on a ship whose L, B, T, volume, m, I_z, rho are finite
+ * and positive (call vmm_ship_check for the full check). VMM_OK, or VMM_ERANGE with *issue
+ * (may be NULL) naming the first bound broken, in the order m, I_z, B, T. */
+vmm_status vmm_ship_plausible(const vmm_ship *ship, vmm_ship_issue *issue);
+
 /* Checks that a ship description is physically usable: every real finite (VMM_ENONFINITE);
  * L, B, T, CB (<= 1), volume, m, I_z, rho, lambda > 0; n_prop >= 0; tdf < 1; speed and
  * rudder_rate >= 0; x_r != 0 (the rudder ties divide by it); with has_propeller: n_prop >= 1,
- * D > 0, 0 <= w_p0 < 1 and finite kt and wake coefficients (VMM_EINVAL otherwise). */
+ * D > 0, 0 <= w_p0 < 1 and finite kt and wake coefficients (VMM_EINVAL otherwise); then the
+ * plausibility bounds of vmm_ship_plausible (VMM_ERANGE). */
 vmm_status vmm_ship_check(const vmm_ship *ship);
 
 #endif

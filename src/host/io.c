@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "vmm/host/run.h"
+#include "vmm/system.h"
 
 #define TOK_MAX 4
 #define QBUF 200
@@ -240,7 +241,17 @@ int vmm_ship_parse(vmm_ship *ship, const char *text, size_t len, const char *nam
         ship->has_propeller = 1;
     }
     {
-        vmm_status st = vmm_ship_check(ship);
+        vmm_ship_issue is;
+        vmm_status st;
+        if (vmm_ship_plausible(ship, &is) != VMM_OK) {
+            char b1[32], b2[32], b3[32];
+            for (k = 0; k < NSHIP && strcmp(ship_fields[k].name, is.field); k++) {}
+            return vmm_err_set(err, "%s:%zu: field '%s': implausible: %s = %s, the plausible range is [%s, %s] "
+                               "(README, \"Bad input\")", name, k < NSHIP ? seen[k] : it.line, is.field, is.ratio,
+                               vmm_shortest_g(b1, (double)is.value), vmm_shortest_g(b2, (double)is.lo),
+                               vmm_shortest_g(b3, (double)is.hi));
+        }
+        st = vmm_ship_check(ship);
         if (st != VMM_OK)
             return vmm_err_set(err, "%s: the ship is not usable: %s", name, vmm_status_str(st));
     }
@@ -404,6 +415,10 @@ int vmm_params_parse(vmm_model *model, const vmm_ship *ship, const char *text, s
         if (!isfinite((double)(vmm_real)v))
             return vmm_err_set(err, "%s:%zu:%zu: field '%s': out of range for the %s build: '%s'", name, it.line,
                                t[1].col, nm, VMM_REAL_NAME, tq(qb, &t[1]));
+        if (!(fabs(v) < VMM_PARAMS_COEF_MAX))
+            return vmm_err_set(err, "%s:%zu:%zu: field '%s': implausible: |%s| must be below %g in prime units "
+                               "(README, \"Bad input\")", name, it.line, t[1].col, nm, tq(qb, &t[1]),
+                               VMM_PARAMS_COEF_MAX);
         if (n == 3) {
             const char *why = "not a number";
             if (vmm_parse_number(&se, t[2].s, t[2].n, 0, &why))
@@ -448,6 +463,45 @@ int vmm_params_parse(vmm_model *model, const vmm_ship *ship, const char *text, s
     st = vmm_model_apply_ties(model);
     if (st != VMM_OK)
         return vmm_err_set(err, "%s: applying the rudder ties failed: %s", name, vmm_status_str(st));
+    /* positive effective masses: m' - Xudot' > 0 and the sway-yaw mass matrix
+       [[m' - Yvdot', m' x_G' - Yrdot'], [m' x_G' - Nvdot', I_z' - Nrdot']] positive definite
+       (diagonal > 0 and determinant > 0); vmm_system_init computes them */
+    {
+        vmm_system *sy = malloc(sizeof *sy);
+        const char *why = NULL, *field = "Yvdot";
+        char b1[32], b2[32], b3[32];
+        if (!sy) return vmm_err_set(err, "%s: out of memory", name);
+        st = vmm_system_init(sy, ship, model, VMM_THRUST_GIVEN);
+        if (st != VMM_OK && st != VMM_ESINGULAR) {
+            free(sy);
+            return vmm_err_set(err, "%s: the model is not usable with this ship: %s", name, vmm_status_str(st));
+        }
+        if (!((double)sy->Mu > 0)) {
+            field = "Xudot";
+            why = "the effective surge mass m' - Xudot' must be positive";
+        } else if (!((double)sy->Mvv > 0)) {
+            why = "the effective sway mass m' - Yvdot' must be positive";
+        } else if (!((double)sy->Mrr > 0)) {
+            field = "Nrdot";
+            why = "the effective yaw inertia I_z' - Nrdot' must be positive";
+        } else if (st == VMM_ESINGULAR || !((double)sy->S > 0)) {
+            field = seen_added[2] ? "Yrdot" : seen_added[3] ? "Nvdot" : "Yvdot";
+            why = "the sway-yaw mass matrix [[m' - Yvdot', m' x_G' - Yrdot'], [m' x_G' - Nvdot', I_z' - Nrdot']] "
+                  "must be positive definite (its determinant is not positive)";
+        }
+        if (why) {
+            size_t line = model_line;
+            for (d = 0; d < 5; d++)
+                if (!strcmp(added_names[d], field) && seen_added[d]) line = seen_added[d];
+            vmm_err_set(err, "%s:%zu: field '%s': implausible: %s (m' - Xudot' = %s, m' - Yvdot' = %s, I_z' - "
+                        "Nrdot' = %s; README, \"Bad input\")", name, line, field, why,
+                        vmm_shortest_g(b1, (double)sy->Mu), vmm_shortest_g(b2, (double)sy->Mvv),
+                        vmm_shortest_g(b3, (double)sy->Mrr));
+            free(sy);
+            return -1;
+        }
+        free(sy);
+    }
     /* a tied term given in the file must agree with its N counterpart / x_r' */
     for (k = 0; k < vmm_model_nterms(model, VMM_DOF_Y); k++) {
         if (vmm_model_flags(model, VMM_DOF_Y)[k] != VMM_TERM_TIED || !seen[VMM_DOF_Y][k]) continue;

@@ -163,6 +163,27 @@ static int add_name(vmm_run *run, const char *s, size_t n)
     return 0;
 }
 
+/* The plausibility bounds of the columns with a meaning (README, "Bad input"): a NaN (missing)
+ * value passes, an implausible one is an error naming line and column. */
+static int bounds_check(const vmm_run *run, const double *row, const char *name, size_t line, vmm_err *err)
+{
+    size_t j;
+    for (j = 0; j < run->ncol; j++) {
+        const char *c = run->names[j];
+        double v = row[j];
+        char b[32];
+        if (isnan(v)) continue;
+        if (!strcmp(c, "delta") && !(fabs(v) <= VMM_RUN_DELTA_MAX))
+            return vmm_err_set(err, "%s:%zu: column 'delta': implausible rudder angle %s rad (%.4g deg); "
+                               "|delta| <= pi/2 rad (90 deg) is required (delta is in radians)", name, line,
+                               vmm_shortest_g(b, v), v * 180.0 / VMM_PI_D);
+        if ((!strcmp(c, "x0") || !strcmp(c, "y0")) && !(fabs(v) <= VMM_RUN_POS_MAX))
+            return vmm_err_set(err, "%s:%zu: column '%s': implausible position %s m; |%s| <= %g m is required",
+                               name, line, c, vmm_shortest_g(b, v), c, VMM_RUN_POS_MAX);
+    }
+    return 0;
+}
+
 int vmm_run_parse(vmm_run *run, const char *text, size_t len, const char *name, vmm_err *err)
 {
     const char *p = text, *end = text + len;
@@ -294,6 +315,7 @@ int vmm_run_parse(vmm_run *run, const char *text, size_t len, const char *name, 
                 }
                 tprev = t;
             }
+            if (bounds_check(run, row, name, line, err)) goto fail;
             if (grow_rows(run, run->n + 1, 1)) goto nomem;
             memcpy(run->data + run->n * run->ncol, row, run->ncol * sizeof(double));
             run->lines[run->n] = line;

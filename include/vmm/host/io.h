@@ -27,6 +27,11 @@ int vmm_ship_fprint(FILE *f, const vmm_ship *ship);
  * ship (fixed terms from the ship; a file value for a fixed term must agree with it). Missing
  * terms are zero. Ties are applied after reading. */
 int vmm_params_read(vmm_model *model, const vmm_ship *ship, const char *path, vmm_err *err);
+/* Plausibility of a parameter file (README, "Bad input"): every coefficient and added mass
+ * |c| < VMM_PARAMS_COEF_MAX in prime units; the effective masses positive: m' - Xudot' > 0 and
+ * the sway-yaw mass matrix [[m' - Yvdot', m' x_G' - Yrdot'], [m' x_G' - Nvdot', I_z' - Nrdot']]
+ * with a positive diagonal and a positive determinant. Errors name the line and field. */
+#define VMM_PARAMS_COEF_MAX 1e3
 /* Parses parameter-file text held in memory; name is used in messages. A tied Y term given in
  * the text must agree with N / x_r' (relative 1e-9; 1e-5 in the float build), a fixed term with
  * the ship's value, or it is an error. */

@@ -28,9 +28,16 @@ typedef struct vmm_run {
     size_t *lines;   /* cap entries: line number in the file of each row; NULL for generated runs */
 } vmm_run;
 
+/* Plausibility bounds the run reader applies to the columns with a meaning (README, "Bad
+ * input"): |delta| <= VMM_RUN_DELTA_MAX [rad] (90 deg), |x0|, |y0| <= VMM_RUN_POS_MAX [m]. A
+ * missing (NaN) value passes; time must be finite and increase strictly; no value is infinite. */
+#define VMM_RUN_DELTA_MAX (VMM_PI_D / 2.0)
+#define VMM_RUN_POS_MAX 1e7
+
 void vmm_run_init(vmm_run *run);
 void vmm_run_free(vmm_run *run);
-/* Reads a run file. On error returns -1 with err naming "file:line: column 'name': ..." */
+/* Reads a run file. On error returns -1 with err naming "file:line: column 'name': ..." (the
+ * bounds above included) */
 int vmm_run_read(vmm_run *run, const char *path, vmm_err *err);
 /* Parses run-file text held in memory (used by the reader and the fuzz target); name is used in messages. */
 int vmm_run_parse(vmm_run *run, const char *text, size_t len, const char *name, vmm_err *err);
