@@ -328,6 +328,27 @@ int vmm_filter_accelerations(vmm_filter_result *res, double span)
     return 0;
 }
 
+/* The error of a failed filter step at sample k: what failed, the state it failed on, and why
+ * that usually happens. A filter step fails on good data when the model's prediction runs
+ * away from the measurements (a diverging or wrongly identified model): the state grows
+ * implausible and the covariance loses positive definiteness. */
+static void step_failed(vmm_err *err, size_t k, double tk, const char *step, vmm_status st, const vmm_real *x)
+{
+    const char *cause = st == VMM_ENOTPD || st == VMM_ENONFINITE || st == VMM_ESINGULAR || st == VMM_EDIVERGED
+        ? "the filter model diverged: its prediction left the measured track and became implausible, so the "
+          "covariance is no longer positive definite. Check the model (parameters identified from other "
+          "runs, a model that is unstable here; identify again, e.g. with --drop-collinear) or give the "
+          "filter more process noise (settings q_u q_v q_r)"
+        : st == VMM_ESPEED
+        ? "the estimated speed fell below the prime-system minimum: the filter model diverged (it predicts "
+          "the ship stopping), or the run does not start at speed"
+        : "the filter could not continue with this model";
+    vmm_err_set_sample(err, k, "sample %zu (t = %g): filter %s failed: %s; state x0 %.6g m, y0 %.6g m, psi %.6g "
+                       "rad, u %.6g m/s, v %.6g m/s, r %.6g rad/s; %s", k, tk, step, vmm_status_str(st),
+                       (double)x[VMM_X0], (double)x[VMM_Y0], (double)x[VMM_PSI], (double)x[VMM_U],
+                       (double)x[VMM_V], (double)x[VMM_R], cause);
+}
+
 int vmm_filter_run(vmm_filter_result *res, const double *t, const double *z,
                    const vmm_controls *c, size_t n, vmm_dynamics_fn f, const void *ctx,
                    const vmm_filter_settings *s, vmm_err *err)
@@ -370,7 +391,7 @@ int vmm_filter_run(vmm_filter_result *res, const double *t, const double *z,
             st = vmm_ekf_predict(&ekf, f, ctx, &c[k - 1], (vmm_real)(t[k] - t[k - 1]),
                                  A ? VMM_COV_AT(A, k) : NULL);
             if (st != VMM_OK) {
-                vmm_err_set_sample(err, k, "sample %zu (t = %g): prediction failed: %s", k, t[k], vmm_status_str(st));
+                step_failed(err, k, t[k], "prediction", st, ekf.x);
                 goto fail;
             }
         }
@@ -390,7 +411,7 @@ int vmm_filter_run(vmm_filter_result *res, const double *t, const double *z,
         } else if (st == VMM_EREJECTED) {
             res->status[k] = 1;
         } else {
-            vmm_err_set_sample(err, k, "sample %zu (t = %g): measurement update failed: %s", k, t[k], vmm_status_str(st));
+            step_failed(err, k, t[k], "measurement update", st, ekf.x);
             goto fail;
         }
         memcpy(VMM_STATE_AT(res->xf, k), ekf.x, sizeof ekf.x);
