@@ -109,6 +109,18 @@ int vmm_hsva_parse(vmm_run *run, const char *text, size_t len, const char *name,
                         "increase strictly", name, line, in[0], in[0] == tprev ? "repeats" : "is before", tprev);
             goto fail;
         }
+        /* the run reader's plausibility bounds (vmm/host/run.h), in the file's units */
+        if (!(fabs(in[8]) <= VMM_RUN_DELTA_MAX / DEG2RAD)) {
+            vmm_err_set(err, "%s:%zu:%zu: column 'delta' (field 9): implausible rudder angle %g deg; |delta| <= 90 "
+                        "deg is required", name, line, fc[8], in[8]);
+            goto fail;
+        }
+        for (j = 1; j <= 2; j++)
+            if (!(fabs(in[j]) <= VMM_RUN_POS_MAX)) {
+                vmm_err_set(err, "%s:%zu:%zu: column '%s' (field %zu): implausible position %g m; |%s| <= %g m is "
+                            "required", name, line, fc[j], in_names[j], j + 1, in[j], in_names[j], VMM_RUN_POS_MAX);
+                goto fail;
+            }
         tprev = in[0];
         row[O_TIME] = in[0];
         row[O_X0] = in[1];

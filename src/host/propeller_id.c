@@ -30,15 +30,16 @@ void vmm_open_water_free(vmm_open_water *ow)
     vmm_open_water_init(ow);
 }
 
-int vmm_open_water_read(vmm_open_water *ow, const char *path, vmm_err *err)
+int vmm_open_water_parse(vmm_open_water *ow, const char *text, size_t len, const char *path, vmm_err *err)
 {
     static const char *const kt_names[] = {"Kt", "KT", "K_T", "kt", "k_t", NULL};
     vmm_run run;
     int cj, ck = -1;
     size_t i, k;
-    if (!ow || !path) return vmm_err_set(err, "open-water curve: no file given");
+    if (!path) path = "<memory>";
+    if (!ow) return vmm_err_set(err, "%s: no open-water curve given", path);
     vmm_open_water_init(ow);
-    if (vmm_run_read(&run, path, err)) return -1;
+    if (vmm_run_parse(&run, text, len, path, err)) return -1;
     cj = vmm_run_col(&run, "J");
     for (k = 0; kt_names[k] && ck < 0; k++) ck = vmm_run_col(&run, kt_names[k]);
     if (cj < 0 || ck < 0) {
@@ -74,6 +75,19 @@ int vmm_open_water_read(vmm_open_water *ow, const char *path, vmm_err *err)
     ow->n = run.n;
     vmm_run_free(&run);
     return 0;
+}
+
+int vmm_open_water_read(vmm_open_water *ow, const char *path, vmm_err *err)
+{
+    char *text;
+    size_t len;
+    int rc;
+    if (ow) vmm_open_water_init(ow);
+    if (!ow || !path) return vmm_err_set(err, "open-water curve: no file given");
+    if (vmm_read_file(&text, &len, path, err)) return -1;
+    rc = vmm_open_water_parse(ow, text, len, path, err);
+    free(text);
+    return rc;
 }
 
 int vmm_kt_fit(double *kt, double *se, double *rms, const double *J, const double *KT, size_t n,

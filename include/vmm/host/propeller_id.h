@@ -48,6 +48,9 @@ void vmm_open_water_free(vmm_open_water *ow);
  * Errors name the file, line and column (missing column, non-number, non-finite value, fewer
  * than 3 points). */
 int vmm_open_water_read(vmm_open_water *ow, const char *path, vmm_err *err);
+/* vmm_open_water_read of text[0..len) held in memory (the fuzz target); path names it in
+ * messages. On error *ow is empty (nothing to free). */
+int vmm_open_water_parse(vmm_open_water *ow, const char *text, size_t len, const char *path, vmm_err *err);
 
 /* The K_T fit: kt[3] = {kt0, kt1, kt2}, se[3] their standard errors (may be NULL), rms (may be
  * NULL) the root-mean-square residual of K_T. -1 with err for fewer than 3 points, non-finite
