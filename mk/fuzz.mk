@@ -63,3 +63,41 @@ fuzz-smoke:
 	  $(MAKE) --no-print-directory fuzz-run FUZZ_SECONDS=$(FUZZ_SMOKE_SECONDS); fi
 
 CHECK_EXTRA += fuzz-smoke
+
+# ---- the readers' targets: ship, params, settings, open-water curve, HSVA, .cov ----
+# (one reader each; fuzz_run.c above still runs the run, ship, params and HSVA parsers together)
+FUZZ_SRCS_ship := src/host/err.c src/host/run.c src/host/io.c
+FUZZ_ARGS_ship := -max_len=8192
+FUZZ_SRCS_params := src/host/err.c src/host/run.c src/host/io.c
+FUZZ_ARGS_params := -max_len=8192
+FUZZ_SRCS_hsva := src/host/err.c src/host/run.c src/host/hsva.c
+FUZZ_ARGS_hsva := -max_len=8192
+# the settings, open-water and .cov readers sit in files that need the whole host layer
+FUZZ_SRCS_settings = $(HOST_SRC)
+FUZZ_LIBS_settings = $(LDLIBS_HOST)
+FUZZ_ARGS_settings := -max_len=4096
+FUZZ_SRCS_openwater = $(HOST_SRC)
+FUZZ_LIBS_openwater = $(LDLIBS_HOST)
+FUZZ_ARGS_openwater := -max_len=8192
+FUZZ_SRCS_cov = $(HOST_SRC)
+FUZZ_LIBS_cov = $(LDLIBS_HOST)
+FUZZ_ARGS_cov := -max_len=8192
+
+# Without the libFuzzer runtime the readers' targets still run in `make check`: gcc ASan+UBSan
+# with tests/fuzz/mutate_main.c over each seed corpus tests/fuzz/corpus_NAME/ and
+# READER_MUTATIONS mutations of each seed.
+READER_FUZZ := ship params hsva settings openwater cov
+READER_MUTATIONS ?= 3000
+READER_MUTATE_CFLAGS := -std=c99 -g -O1 -fsanitize=address,undefined -fno-sanitize-recover=all \
+    -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -Iinclude -I/usr/include/suitesparse -I$(BUILD)/gen
+$(patsubst %,$(FUZZ_DIR)/mutate_%,$(READER_FUZZ)): $(FUZZ_DIR)/mutate_%: tests/fuzz/fuzz_%.c \
+    tests/fuzz/mutate_main.c $(CORE_SRC) $(HOST_SRC) $(wildcard include/vmm/*.h include/vmm/host/*.h) \
+    $(BUILD)/libvmm_host.a
+	@mkdir -p $(@D)
+	$(CC) $(READER_MUTATE_CFLAGS) -o $@ $< tests/fuzz/mutate_main.c $(CORE_SRC) $(FUZZ_SRCS_$*) -lm \
+	    $(FUZZ_LIBS_$*)
+.PHONY: fuzz-readers-mutate
+fuzz-readers-mutate: $(patsubst %,$(FUZZ_DIR)/mutate_%,$(READER_FUZZ))
+	@for t in $(READER_FUZZ); do printf 'fuzz-readers-mutate: %s: ' $$t; \
+	  $(FUZZ_DIR)/mutate_$$t -n $(READER_MUTATIONS) tests/fuzz/corpus_$$t/* || exit 1; done
+CHECK_EXTRA += fuzz-readers-mutate
