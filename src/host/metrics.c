@@ -224,6 +224,9 @@ int vmm_run_rmse(double *rmse, const vmm_run *meas, const vmm_run *sim, vmm_err 
     }
     if (n == 0) return vmm_err_set(err, "rmse: no sample of the measured run lies inside the simulated run's time span");
     *rmse = sqrt(sum / (double)n);
+    if (!isfinite(*rmse))
+        return vmm_err_set(err, "rmse: not finite (the deviations overflow: the simulation diverged or the "
+                           "measured run is implausible)");
     return 0;
 }
 
