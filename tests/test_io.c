@@ -446,6 +446,90 @@ static void test_params_ties_none(void **state)
       expect_params_error(&s, "model mavmm\nYdelta 0.003\nties none\n", f); }
 }
 
+/* ---- reader plausibility bounds (README, "Bad input"): at the edges, references by hand ---- */
+
+/* The ship bounds: data/wpcc.ship has m = rho volume (ratio 1); m moved to just inside and just
+ * outside [0.5, 2] rho volume, I_z to [0.001, 1] m L^2, B and T to L. */
+static void test_ship_plausibility_edges(void **state)
+{
+    vmm_ship s, t;
+    vmm_ship_issue is;
+    double rv, mL2;
+    (void)state;
+    read_ship(&s, "data/wpcc.ship");
+    assert_int_equal(vmm_ship_plausible(&s, &is), VMM_OK);
+    rv = (double)s.rho * (double)s.volume;
+    t = s;
+    t.m = (vmm_real)(0.5 * rv * (1 + 1e-5));
+    t.I_z = (vmm_real)(0.05 * (double)t.m * (double)t.L * (double)t.L);
+    assert_int_equal(vmm_ship_plausible(&t, &is), VMM_OK);
+    t.m = (vmm_real)(0.5 * rv * (1 - 1e-5));
+    assert_int_equal(vmm_ship_plausible(&t, &is), VMM_ERANGE);
+    assert_string_equal(is.field, "m");
+    assert_close((double)is.value, 0.5 * (1 - 1e-5), VMM_TOL(1e-12, 1e-6), 0);
+    t.m = (vmm_real)(2 * rv * (1 + 1e-5));
+    assert_int_equal(vmm_ship_plausible(&t, &is), VMM_ERANGE);
+    assert_true(is.lo == VMM_R(0.5) && is.hi == VMM_R(2.0));
+    t = s;
+    mL2 = (double)s.m * (double)s.L * (double)s.L;
+    t.I_z = (vmm_real)(1.0 * mL2 * (1 - 1e-5));
+    assert_int_equal(vmm_ship_plausible(&t, &is), VMM_OK);
+    t.I_z = (vmm_real)(1.0 * mL2 * (1 + 1e-5));
+    assert_int_equal(vmm_ship_plausible(&t, &is), VMM_ERANGE);
+    assert_string_equal(is.field, "I_z");
+    t.I_z = (vmm_real)(0.001 * mL2 * (1 - 1e-5));
+    assert_int_equal(vmm_ship_plausible(&t, &is), VMM_ERANGE);
+    t = s;
+    t.B = t.L;
+    assert_int_equal(vmm_ship_plausible(&t, &is), VMM_ERANGE);
+    assert_string_equal(is.field, "B");
+    t = s;
+    t.T = t.L;
+    assert_int_equal(vmm_ship_plausible(&t, &is), VMM_ERANGE);
+    assert_string_equal(is.field, "T");
+    assert_int_equal(vmm_ship_check(&t), VMM_ERANGE);
+    /* a huge mass must not overflow into a pass */
+    t = s;
+    t.m = VMM_R(1e30);
+    assert_int_equal(vmm_ship_check(&t), VMM_ERANGE);
+}
+
+/* The params bounds: |c| < 1000 (999 passes, 1000 fails); the effective sway mass m' - Yvdot'
+ * with m' = m / (rho/2 L^3) computed here: Yvdot just below m' passes, just above fails. */
+static void test_params_plausibility_edges(void **state)
+{
+    vmm_ship s;
+    vmm_model m;
+    vmm_err err;
+    char text[256];
+    double mp;
+    (void)state;
+    read_ship(&s, "data/wpcc.ship");
+    assert_int_equal(vmm_params_parse(&m, &s, "model mavmm\nXu -999\n", 20, "p", &err), 0);
+    assert_int_equal(vmm_params_parse(&m, &s, "model mavmm\nXu 1000\n", 20, "p", &err), -1);
+    assert_non_null(strstr(err.msg, "p:2:4: field 'Xu': implausible"));
+    mp = (double)s.m / (0.5 * (double)s.rho * pow((double)s.L, 3));
+    snprintf(text, sizeof text, "model mavmm\nYvdot %.17g\n", mp * (1 - 1e-4));
+    assert_int_equal(vmm_params_parse(&m, &s, text, strlen(text), "p", &err), 0);
+    snprintf(text, sizeof text, "model mavmm\nYvdot %.17g\n", mp * (1 + 1e-4));
+    assert_int_equal(vmm_params_parse(&m, &s, text, strlen(text), "p", &err), -1);
+    assert_non_null(strstr(err.msg, "p:2: field 'Yvdot': implausible: the effective sway mass"));
+    snprintf(text, sizeof text, "model mavmm\nXudot %.17g\n", mp * (1 + 1e-4));
+    assert_int_equal(vmm_params_parse(&m, &s, text, strlen(text), "p", &err), -1);
+    assert_non_null(strstr(err.msg, "p:2: field 'Xudot': implausible: the effective surge mass"));
+    /* a determinant <= 0 with a positive diagonal: Yrdot Nvdot = (m' - Yvdot')(I_z' - Nrdot') */
+    {
+        double iz = (double)s.I_z / (0.5 * (double)s.rho * pow((double)s.L, 5)), xg = (double)s.x_G / (double)s.L;
+        double c = sqrt(mp * iz) * 1.01;
+        snprintf(text, sizeof text, "model mavmm\nYrdot %.17g\nNvdot %.17g\n", mp * xg - c, mp * xg - c);
+        assert_int_equal(vmm_params_parse(&m, &s, text, strlen(text), "p", &err), -1);
+        assert_non_null(strstr(err.msg, "p:2: field 'Yrdot': implausible: the sway-yaw mass matrix"));
+        c = sqrt(mp * iz) * 0.99;
+        snprintf(text, sizeof text, "model mavmm\nYrdot %.17g\nNvdot %.17g\n", mp * xg - c, mp * xg - c);
+        assert_int_equal(vmm_params_parse(&m, &s, text, strlen(text), "p", &err), 0);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -453,6 +537,8 @@ int main(void)
         cmocka_unit_test(test_ship_errors),   cmocka_unit_test(test_params_wpcc),
         cmocka_unit_test(test_params_kvlcc2), cmocka_unit_test(test_params_roundtrip),
         cmocka_unit_test(test_params_errors), cmocka_unit_test(test_params_ties_none),
+        cmocka_unit_test(test_ship_plausibility_edges),
+        cmocka_unit_test(test_params_plausibility_edges),
     };
     return cmocka_run_group_tests_name("io", tests, NULL, NULL);
 }
