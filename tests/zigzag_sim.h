@@ -67,13 +67,13 @@ static inline int zz_sim(zz_run *r, const vmm_system *sys, const zz_opts *o)
     trng g = {o->seed * 2654435761ULL + 88172645463325252ULL, 0, 0};
     vmm_real x[6] = {0, 0, 0, 0, 0, 0};
     double delta = 0, target = 0, t = 0;
-    const double rate = (double)sys->ship.rudder_rate * M_PI / 180.0;
-    const double dmax = o->rudder * M_PI / 180.0, trig = o->trigger * M_PI / 180.0;
+    const double rate = (double)sys->ship.rudder_rate * VMM_PI_D / 180.0;
+    const double dmax = o->rudder * VMM_PI_D / 180.0, trig = o->trigger * VMM_PI_D / 180.0;
     x[3] = sys->ship.speed;
     memset(r, 0, sizeof *r);
     r->t = malloc(cap * sizeof *r->t);
     r->z = malloc(cap * 3 * sizeof *r->z);
-    r->xt = malloc(cap * 6 * sizeof *r->xt);
+    r->xt = malloc(cap * VMM_NX * sizeof *r->xt);
     r->acct = malloc(cap * 3 * sizeof *r->acct);
     r->c = malloc(cap * sizeof *r->c);
     if (!r->t || !r->z || !r->xt || !r->acct || !r->c) return -1;
@@ -91,12 +91,12 @@ static inline int zz_sim(zz_run *r, const vmm_system *sys, const zz_opts *o)
         r->c[k].delta = (vmm_real)delta;
         r->c[k].thrust = (vmm_real)o->thrust;
         r->c[k].rev = 0;
-        for (i = 0; i < 6; i++) r->xt[6 * k + i] = x[i];
+        for (i = 0; i < 6; i++) VMM_STATE_AT(r->xt, k)[i] = x[i];
         if (vmm_system_f(sys, xd, NULL, x, &r->c[k]) != VMM_OK) return -1;
         for (i = 0; i < 3; i++) r->acct[3 * k + i] = xd[3 + i];
         r->z[3 * k + 0] = x[0] + o->sig_pos * trng_normal(&g);
         r->z[3 * k + 1] = x[1] + o->sig_pos * trng_normal(&g);
-        r->z[3 * k + 2] = x[2] + o->sig_psi_deg * M_PI / 180.0 * trng_normal(&g);
+        r->z[3 * k + 2] = x[2] + o->sig_psi_deg * VMM_PI_D / 180.0 * trng_normal(&g);
         if (o->drop > 0 && trng_uniform(&g) < o->drop) r->z[3 * k] = r->z[3 * k + 1] = r->z[3 * k + 2] = NAN;
         if (o->drop_elem > 0)
             for (i = 0; i < 3; i++)

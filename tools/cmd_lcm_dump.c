@@ -4,25 +4,26 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include <errno.h>
-#include <lcm/eventlog.h>
-
 #include "cmds.h"
 #include "opts.h"
 #include "vmm/lcm_codec.h"
 #include "vmm/host/bridge.h"
+#include "vmm/host/lcmlog.h"
 #include "vmm/host/run.h"
 
 const char vmm_help_lcm_dump[] =
     "vmm lcm-dump LOG --out OUT.csv [--predictions PRED.csv] [--state-channel C]\n"
-    "             [--pred-channel C]\n"
+    "             [--pred-channel C] [--skip-corrupt]\n"
     "    writes the vmm.filtered_state_t messages of an LCM log as a run file: time [s] (utime\n"
     "    / 1e6), x0 y0 psi u v r, the controls delta thrust rev, the covariance diagonal\n"
     "    P_x0 .. P_r, the innovations nu_x0 nu_y0 nu_psi, nis, status and the counters; with\n"
     "    --predictions the vmm.prediction_t messages, one row per point: start [s], ahead [s],\n"
     "    t = start + ahead [s], x0 y0 psi, status. Channels default VMM_STATE, VMM_PREDICTION;\n"
-    "    messages on them that do not decode are counted and skipped. The counts go to\n"
-    "    standard error; OUT.csv or PRED.csv '-': standard output.\n"
+    "    messages on them that do not decode are counted and skipped. Corrupt log events (a\n"
+    "    header that does not fit the file, a bad sync word) are skipped up to the next valid\n"
+    "    event and counted; they make the command fail (exit 1, after writing the outputs)\n"
+    "    unless --skip-corrupt is given. The counts go to standard error; OUT.csv or PRED.csv\n"
+    "    '-': standard output.\n"
     "    Options take their value as '--name VALUE' or '--name=VALUE'; -h, --help: this text";
 
 static const char *state_cols[] = {
@@ -47,10 +48,10 @@ int vmm_cmd_lcm_dump(int argc, char **argv)
     const char *ch_state = VMM_BRIDGE_CH_STATE, *ch_pred = VMM_BRIDGE_CH_PRED;
     vmm_run rs, rp;
     vmm_err err;
-    lcm_eventlog_t *log;
-    lcm_eventlog_event_t *ev;
+    vmm_lcmlog log;
+    vmm_lcmlog_event ev;
     unsigned long nstate = 0, npred = 0, nbad = 0, nother = 0;
-    int i, rc = 0;
+    int i, rc = 0, r, skip_corrupt = 0;
 
     {
         const opt_spec spec[] = {
@@ -58,6 +59,7 @@ int vmm_cmd_lcm_dump(int argc, char **argv)
             {"--predictions", OPT_STR, &pred_out, NULL, 0, 0, NULL},
             {"--state-channel", OPT_STR, &ch_state, NULL, 0, 0, NULL},
             {"--pred-channel", OPT_STR, &ch_pred, NULL, 0, 0, NULL},
+            {"--skip-corrupt", OPT_FLAG, &skip_corrupt, NULL, 0, 0, NULL},
             OPT_END};
         const opt_spec *const tables[] = {spec, NULL};
         const char *files[1];
@@ -71,9 +73,8 @@ int vmm_cmd_lcm_dump(int argc, char **argv)
     if (!log_path || !out) return opts_usage("lcm-dump", "LOG and --out are required");
     if (opts_is_stdio(out) && opts_is_stdio(pred_out))
         return opts_usage("lcm-dump", "--out - and --predictions -: only one of them can be standard output");
-    log = lcm_eventlog_create(log_path, "r");
-    if (!log) {
-        fprintf(stderr, "vmm lcm-dump: %s: cannot open the log\n", log_path);
+    if (vmm_lcmlog_open(&log, log_path, &err)) {
+        fprintf(stderr, "vmm lcm-dump: %s\n", err.msg);
         return 1;
     }
     vmm_run_init(&rs);
@@ -83,10 +84,10 @@ int vmm_cmd_lcm_dump(int argc, char **argv)
         rc = 1;
         goto done;
     }
-    while ((ev = lcm_eventlog_read_next_event(log)) != NULL) {
-        const unsigned char *d = (const unsigned char *)ev->data;
-        size_t len = (size_t)ev->datalen;
-        if (!strcmp(ev->channel, ch_state)) {
+    while ((r = vmm_lcmlog_next(&log, &ev, &err)) > 0) {
+        const unsigned char *d = ev.data;
+        size_t len = ev.datalen;
+        if (!strcmp(ev.channel, ch_state)) {
             vmm_lcm_filtered_state s;
             if (vmm_lcm_filtered_state_decode(&s, d, len) != VMM_OK) {
                 nbad++;
@@ -109,7 +110,7 @@ int vmm_cmd_lcm_dump(int argc, char **argv)
                 if (vmm_run_append(&rs, row)) rc = 1;
                 nstate++;
             }
-        } else if (pred_out && !strcmp(ev->channel, ch_pred)) {
+        } else if (pred_out && !strcmp(ev.channel, ch_pred)) {
             static vmm_lcm_prediction p;
             if (vmm_lcm_prediction_decode(&p, d, len) != VMM_OK) {
                 nbad++;
@@ -131,14 +132,19 @@ int vmm_cmd_lcm_dump(int argc, char **argv)
         } else {
             nother++;
         }
-        lcm_eventlog_free_event(ev);
         if (rc) {
             fprintf(stderr, "vmm lcm-dump: out of memory\n");
             goto done;
         }
     }
-    if (ferror(log->f)) {
-        fprintf(stderr, "vmm lcm-dump: %s: read error: %s\n", log_path, strerror(errno));
+    if (r < 0) {
+        fprintf(stderr, "vmm lcm-dump: %s\n", err.msg);
+        rc = 1;
+        goto done;
+    }
+    if (nstate + npred + nbad + nother == 0 && log.skipped_events) {
+        fprintf(stderr, "vmm lcm-dump: %s: no valid LCM event; corrupt from byte %lld (%s), "
+                "%lld bytes skipped\n", log_path, log.first_skip, log.first_why, log.skipped_bytes);
         rc = 1;
         goto done;
     }
@@ -154,8 +160,16 @@ int vmm_cmd_lcm_dump(int argc, char **argv)
         goto done;
     }
     fprintf(stderr, "states %lu\npredictions %lu\nundecodable %lu\nother %lu\n", nstate, npred, nbad, nother);
+    if (log.skipped_events) {
+        fprintf(stderr, "corrupt %lu\nskipped_bytes %lld\n", log.skipped_events, log.skipped_bytes);
+        fprintf(stderr, "vmm lcm-dump: %s: %lu corrupt stretch(es) of %lld bytes in all skipped, "
+                "the first at byte %lld (%s); %lu valid events read%s\n", log_path,
+                log.skipped_events, log.skipped_bytes, log.first_skip, log.first_why, log.events,
+                skip_corrupt ? "" : "; --skip-corrupt accepts this");
+        if (!skip_corrupt) rc = 1;
+    }
 done:
-    lcm_eventlog_destroy(log);
+    vmm_lcmlog_close(&log, NULL);
     vmm_run_free(&rs);
     vmm_run_free(&rp);
     return rc;
