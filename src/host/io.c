@@ -161,6 +161,18 @@ static const char *check_problem(int check, double v)
     }
 }
 
+/* The shortest %g of a vmm_real that reads back as the same vmm_real (float: 0.001, not
+ * 0.0010000000474974513), for messages. buf: at least 32 chars. */
+static const char *real_g(char *buf, vmm_real v)
+{
+    int prec;
+    for (prec = 6; prec < 17; prec++) {
+        snprintf(buf, 32, "%.*g", prec, (double)v);
+        if ((vmm_real)strtod(buf, NULL) == v) return buf;
+    }
+    return vmm_shortest_g(buf, (double)v);
+}
+
 int vmm_ship_parse(vmm_ship *ship, const char *text, size_t len, const char *name, vmm_err *err)
 {
     lines it;
@@ -248,8 +260,7 @@ int vmm_ship_parse(vmm_ship *ship, const char *text, size_t len, const char *nam
             for (k = 0; k < NSHIP && strcmp(ship_fields[k].name, is.field); k++) {}
             return vmm_err_set(err, "%s:%zu: field '%s': implausible: %s = %s, the plausible range is [%s, %s] "
                                "(README, \"Bad input\")", name, k < NSHIP ? seen[k] : it.line, is.field, is.ratio,
-                               vmm_shortest_g(b1, (double)is.value), vmm_shortest_g(b2, (double)is.lo),
-                               vmm_shortest_g(b3, (double)is.hi));
+                               real_g(b1, is.value), real_g(b2, is.lo), real_g(b3, is.hi));
         }
         st = vmm_ship_check(ship);
         if (st != VMM_OK)
@@ -495,8 +506,7 @@ int vmm_params_parse(vmm_model *model, const vmm_ship *ship, const char *text, s
                 if (!strcmp(added_names[d], field) && seen_added[d]) line = seen_added[d];
             vmm_err_set(err, "%s:%zu: field '%s': implausible: %s (m' - Xudot' = %s, m' - Yvdot' = %s, I_z' - "
                         "Nrdot' = %s; README, \"Bad input\")", name, line, field, why,
-                        vmm_shortest_g(b1, (double)sy->Mu), vmm_shortest_g(b2, (double)sy->Mvv),
-                        vmm_shortest_g(b3, (double)sy->Mrr));
+                        real_g(b1, sy->Mu), real_g(b2, sy->Mvv), real_g(b3, sy->Mrr));
             free(sy);
             return -1;
         }
