@@ -10,7 +10,9 @@
 #include "vmm/host/identify.h"
 #include "vmm/host/montecarlo.h"
 #include "vmm/host/io.h"
+#include "vmm/host/ofile.h"
 #include "vmm/host/run.h"
+#include "vmm/host/captive.h"
 
 const char vmm_help_identify[] =
     "vmm identify --ship S [--model lvmm|avmm|mavmm] [--initial P] [--passes N] RUN.csv... --out P\n"
@@ -45,13 +47,25 @@ const char vmm_help_identify[] =
     "      --design-out PREFIX     write the final design matrices to PREFIX_{X,Y,N}.csv\n"
     "      --report                multicollinearity report (correlations, VIF, condition\n"
     "                              number, CHOLMOD cross-check) on stdout\n"
+    "      --trim T                leave out the samples within T s of a run's ends (default 1)\n"
+    "      --acc-span T            accelerations: central differences over +-T/2 s (default 0.1)\n"
+    "      --captive CSV           hybrid identification: every static captive test of CSV\n"
+    "                              (vmm captive) is one more row of the target model's normal\n"
+    "                              equations, label = measured force minus the fixed terms\n"
+    "      --captive-weight W      weight of a captive row relative to one free-running sample\n"
+    "                              (default: per dof sigma2_free / sigma2_captive, the residual\n"
+    "                              variances of the two sources in the previous pass)\n"
+    "      --captive-open-water CSV  the captive tests' own open-water curve (J, Kt)\n"
+    "      --terms \"T1 T2 ...\"     only these terms of --model are free, the others fixed at 0\n"
+    "                              (e.g. --model avmm --terms \"<the MAVMM's> Yvvv Nvvv\")\n"
     "      progress goes to standard error when it is a terminal\n"
     "    Options take their value as '--name VALUE' or '--name=VALUE'; -h, --help: this text";
 
 int vmm_cmd_identify(int argc, char **argv)
 {
     const char *ship_path = NULL, *out = NULL, *initial = NULL, *first = NULL, *later = NULL;
-    const char *preset = "wide", *design = NULL;
+    const char *preset = "wide", *design = NULL, *captive = NULL, *cap_ow = NULL;
+    vmm_captive *cap = NULL;
     int report = 0, rc = 1;
     size_t nruns = 0, r;
     vmm_identify_opts o;
@@ -86,6 +100,12 @@ int vmm_cmd_identify(int argc, char **argv)
             {"--drop-collinear", OPT_FLAG, &drop, NULL, 0, 0, NULL},
             {"--output-error", OPT_FLAG, &oe, NULL, 0, 0, NULL},
             {"--oem-iterations", OPT_INT, &o.oem_max_iter, NULL, 1, 1000, NULL},
+            {"--trim", OPT_REAL, &o.trim, NULL, 0, 1e6, NULL},
+            {"--acc-span", OPT_REAL, &o.acc_span, NULL, 0, 1e6, NULL},
+            {"--captive", OPT_STR, &captive, NULL, 0, 0, NULL},
+            {"--captive-open-water", OPT_STR, &cap_ow, NULL, 0, 0, NULL},
+            {"--captive-weight", OPT_REAL, &o.captive_weight, NULL, 1e-12, 1e12, NULL},
+            {"--terms", OPT_STR, &o.free_terms, NULL, 0, 0, NULL},
             OPT_END};
         const opt_spec *const tables[] = {spec, NULL};
         if (opts_list_alloc(&pos, "identify", argc)) return 1;
@@ -119,6 +139,25 @@ int vmm_cmd_identify(int argc, char **argv)
                                       "(P.cov) and the table goes to standard output; give a file name");
     }
     if (nruns == 0) { free(names); return opts_usage("identify", "no run files given"); }
+    { /* no output may overwrite an input: P, P.cov and the design dumps against every input */
+        const char **in = calloc(nruns + 4, sizeof *in);
+        char outs[5][4096];
+        int k, bad = 0;
+        if (!in) { free(names); fprintf(stderr, "vmm identify: out of memory\n"); return 1; }
+        in[0] = ship_path; in[1] = initial; in[2] = first; in[3] = later;
+        for (r = 0; r < nruns; r++) in[4 + r] = names[r];
+        snprintf(outs[0], sizeof outs[0], "%s", out);
+        snprintf(outs[1], sizeof outs[1], "%s.cov", out);
+        for (k = 0; k < 3; k++) snprintf(outs[2 + k], sizeof outs[2 + k], "%s_%c.csv", design ? design : "", "XYN"[k]);
+        for (k = 0; k < (design ? 5 : 2) && !bad; k++)
+            bad = vmm_check_output_not_input(outs[k], in, nruns + 4, &err) != 0;
+        free(in);
+        if (bad) {
+            fprintf(stderr, "vmm identify: %s\n", err.msg);
+            free(names);
+            return 2;
+        }
+    }
     o.progress = isatty(2);
 
     if (vmm_ship_read(&ship, ship_path, &err)) goto fail;
@@ -129,6 +168,13 @@ int vmm_cmd_identify(int argc, char **argv)
     if (initial) {
         if (vmm_params_read(&init, &ship, initial, &err)) goto fail;
         o.initial = &init;
+    }
+    if (captive) {
+        cap = malloc(sizeof *cap);
+        if (!cap) { vmm_err_set(&err, "out of memory"); goto fail; }
+        if (vmm_captive_read(cap, captive, &err)) goto fail;
+        if (cap_ow && vmm_captive_open_water(cap, cap_ow, &err)) goto fail;
+        o.captive = cap;
     }
     runs = calloc(nruns, sizeof *runs);
     rp = calloc(nruns, sizeof *rp);
@@ -149,6 +195,9 @@ int vmm_cmd_identify(int argc, char **argv)
         printf("# the %s used for filtering has these terms fixed at 0 (collinear): %s\n",
                vmm_model_kind_name(res->filter_model.kind), res->filter_dropped);
     vmm_identify_fprint_table(stdout, &res->model);
+    if (res->ncaptive)
+        printf("# hybrid: %zu captive rows, weights X %.6g Y %.6g N %.6g (relative to one free-running sample)\n",
+               res->ncaptive, res->captive_w[0], res->captive_w[1], res->captive_w[2]);
     printf("# %zu samples from %zu runs (%zu below the minimum speed), %d passes, regression force R^2 X %.6f Y %.6f N %.6f\n",
            res->nsamples, nruns, res->nslow, o.passes, res->r2[0], res->r2[1], res->r2[2]);
     if (res->refined) {
@@ -165,13 +214,13 @@ int vmm_cmd_identify(int argc, char **argv)
     }
     if (report && vmm_collinearity_report(stdout, res, &ship, o.thrust_source, o.rank_tol, &err)) goto fail;
     if (design && vmm_identify_dump_design(design, res, &ship, o.thrust_source, &err)) goto fail;
-    if (vmm_params_write(&res->model, out, &err)) goto fail;
     {
-        char cpath[4096];
         vmm_model_cov mc;
-        snprintf(cpath, sizeof cpath, "%s.cov", out);
         vmm_model_cov_from_result(&mc, res);
-        if (vmm_model_cov_write(&mc, &res->model, cpath, &err)) goto fail;
+        /* the table is lost (a full disk, a closed pipe): fail before replacing anything */
+        if (vmm_stdout_check(&err)) goto fail;
+        /* P and P.cov together, or neither (the .cov names P by its digest) */
+        if (vmm_params_cov_write(&res->model, &mc, out, &err)) goto fail;
     }
     rc = 0;
     goto cleanup;
@@ -186,5 +235,6 @@ cleanup:
     free(runs);
     free(rp);
     free(names);
+    free(cap);
     return rc;
 }

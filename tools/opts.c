@@ -41,13 +41,6 @@ int opts_is_stdio(const char *path)
     return path && !strcmp(path, "-");
 }
 
-const char *opts_out_path(const char *path)
-{
-    if (!opts_is_stdio(path)) return path;
-    fflush(stdout);
-    return "/dev/stdout";
-}
-
 const char *opts_in_path(const char *path)
 {
     return opts_is_stdio(path) ? "/dev/stdin" : path;
