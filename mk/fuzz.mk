@@ -74,7 +74,7 @@ fuzz-smoke:
 
 CHECK_EXTRA += fuzz-smoke
 
-# ---- the readers' targets: ship, params, settings, open-water curve, HSVA, .cov ----
+# ---- the readers' targets: ship, params, settings, open-water curve, HSVA, .cov, captive ----
 # (one reader each; fuzz_run.c above still runs the run, ship, params and HSVA parsers together)
 FUZZ_SRCS_ship := src/host/err.c src/host/run.c src/host/io.c
 FUZZ_ARGS_ship := -max_len=8192
@@ -82,7 +82,7 @@ FUZZ_SRCS_params := src/host/err.c src/host/run.c src/host/io.c
 FUZZ_ARGS_params := -max_len=8192
 FUZZ_SRCS_hsva := src/host/err.c src/host/run.c src/host/hsva.c
 FUZZ_ARGS_hsva := -max_len=8192
-# the settings, open-water and .cov readers sit in files that need the whole host layer
+# the settings, open-water, .cov and captive readers sit in files that need the whole host layer
 FUZZ_SRCS_settings = $(HOST_SRC)
 FUZZ_LIBS_settings = $(LDLIBS_HOST)
 FUZZ_ARGS_settings := -max_len=4096
@@ -92,11 +92,14 @@ FUZZ_ARGS_openwater := -max_len=8192
 FUZZ_SRCS_cov = $(HOST_SRC)
 FUZZ_LIBS_cov = $(LDLIBS_HOST)
 FUZZ_ARGS_cov := -max_len=8192
+FUZZ_SRCS_captive = $(HOST_SRC)
+FUZZ_LIBS_captive = $(LDLIBS_HOST)
+FUZZ_ARGS_captive := -max_len=8192
 
 # Without the libFuzzer runtime the readers' targets still run in `make check`: gcc ASan+UBSan
 # with tests/fuzz/mutate_main.c over each seed corpus tests/fuzz/corpus_NAME/ and
 # READER_MUTATIONS mutations of each seed.
-READER_FUZZ := ship params hsva settings openwater cov
+READER_FUZZ := ship params hsva settings openwater cov captive
 READER_MUTATIONS ?= 3000
 READER_MUTATE_CFLAGS := -std=c99 -g -O1 -fsanitize=address,undefined -fno-sanitize-recover=all \
     -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -Iinclude -I/usr/include/suitesparse -I$(BUILD)/gen

@@ -1,14 +1,11 @@
-/* libFuzzer target: the coefficient-covariance reader (vmm_model_cov_read, the "P.cov" beside
- * a parameter file) on arbitrary bytes, through a temporary file (the reader takes a path),
- * with the wPCC MAVMM model. It must return 0 with finite entries, or -1 with a
- * NUL-terminated, escaped message naming the file; never 1 (the file exists). Seeds:
- * tests/fuzz/corpus_cov/. */
+/* libFuzzer target: the coefficient-covariance reader (vmm_model_cov_parse, the "P.cov" beside
+ * a parameter file, from memory) on arbitrary bytes, with a MAVMM model of the KVLCC2 ship. It
+ * must return 0 with finite entries and a non-negative diagonal, or -1 with a NUL-terminated,
+ * escaped message naming the input; the text is not changed. Seeds: tests/fuzz/corpus_cov/. */
 #include <math.h>
 #include <stdint.h>
-#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
 
 #include "vmm/host/io.h"
 #include "vmm/host/montecarlo.h"
@@ -26,27 +23,25 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     static vmm_ship ship;
     static vmm_model model;
     static vmm_model_cov mc;
-    static char path[64];
+    static int ready = 0;
     vmm_err err;
-    FILE *f;
-    size_t i;
+    uint64_t digest;
+    size_t i, dline;
     int rc;
-    if (!path[0]) {
+    if (!ready) {
         if (vmm_ship_parse(&ship, ship_text, sizeof ship_text - 1, "ship", &err)) abort();
         if (vmm_params_parse(&model, &ship, params_text, sizeof params_text - 1, "params", &err)) abort();
-        snprintf(path, sizeof path, "/tmp/fuzz_cov_%ld.cov", (long)getpid());
+        ready = 1;
     }
-    f = fopen(path, "wb");
-    if (!f) abort();
-    if (size && fwrite(data, 1, size, f) != size) abort();
-    if (fclose(f)) abort();
-    rc = vmm_model_cov_read(&mc, &model, path, &err);
+    rc = vmm_model_cov_parse(&mc, &model, (const char *)data, size, "in.cov", &digest, &dline, &err);
     if (rc == 0) {
         if (mc.n > VMM_COV_MAX) abort();
         for (i = 0; i < mc.n * mc.n; i++)
             if (!isfinite(mc.cov[i])) abort();
+        for (i = 0; i < mc.n; i++)
+            if (mc.cov[i * mc.n + i] < 0) abort();
     } else if (rc == -1) {
-        if (!memchr(err.msg, '\0', sizeof err.msg) || strncmp(err.msg, path, strlen(path)) != 0) abort();
+        if (!memchr(err.msg, '\0', sizeof err.msg) || strncmp(err.msg, "in.cov", 6) != 0) abort();
         for (i = 0; err.msg[i]; i++)
             if ((unsigned char)err.msg[i] < 0x20 || err.msg[i] == 0x7f) abort();
     } else {
