@@ -9,12 +9,13 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "vmm/host/captive.h"
 #include "vmm/host/filter.h"
 #include "vmm/host/hsva.h"
 #include "vmm/host/io.h"
 #include "vmm/host/run.h"
 
-enum kind { SHIP, PARAMS, RUN, RUN_REQ, HSVA, SETTINGS };
+enum kind { SHIP, PARAMS, RUN, RUN_REQ, HSVA, SETTINGS, CAPTIVE };
 
 typedef struct {
     const char *file; /* in tests/bad/ */
@@ -91,6 +92,8 @@ static const bad_case cases[] = {
     {"settings_missing_value.txt", SETTINGS, {":1:9:", "field 'q_v'", "value missing"}},
     {"settings_control_bytes.txt", SETTINGS, {":1:1:", "field 'q_u\\x1b]0;pwned\\x07'", "unknown setting"}},
     {"settings_negative.txt", SETTINGS, {":2:", "field 'e_pos'", "> 0"}},
+    /* captive tables (found by fuzz_captive: a test number beyond long was converted) */
+    {"captive_huge_run_number.csv", CAPTIVE, {":3:1:", "field 'Run No.'", "whole number"}},
 };
 #define NCASES (sizeof cases / sizeof cases[0])
 
@@ -114,6 +117,10 @@ static int library_error(const bad_case *c, const char *path, vmm_err *err)
         vmm_run_free(&run);
         return rc;
     case HSVA: return vmm_hsva_read(&run, path, err);
+    case CAPTIVE: {
+        static vmm_captive cap;
+        return vmm_captive_read(&cap, path, err);
+    }
     case SETTINGS: {
         vmm_filter_settings s, s0;
         vmm_filter_settings_default(&s);

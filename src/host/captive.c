@@ -131,6 +131,9 @@ int vmm_captive_parse(vmm_captive *c, const char *text, size_t len, const char *
             if (col[C_RPS] >= 0 && !(v[C_RPS] >= 0))
                 return vmm_err_set(err, "%s:%zu:%zu: field '%s': propeller rate %g 1/s; must be >= 0", name,
                                    line, fc[col[C_RPS]], col_names[C_RPS], v[C_RPS]);
+            if (col[C_RUN] >= 0 && !(v[C_RUN] == floor(v[C_RUN]) && fabs(v[C_RUN]) <= 1e9))
+                return vmm_err_set(err, "%s:%zu:%zu: field '%s': test number %g; must be a whole number, |n| <= 1e9",
+                                   name, line, fc[col[C_RUN]], col_names[C_RUN], v[C_RUN]);
             row->run_no = col[C_RUN] >= 0 ? (long)v[C_RUN] : (long)(c->n + 1);
             row->beta = v[C_BETA] * VMM_DEG_D;
             row->delta = v[C_DELTA] * VMM_DEG_D;
