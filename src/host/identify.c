@@ -209,7 +209,7 @@ void vmm_singular_message(char *buf, size_t size, const vmm_model *model, vmm_do
  * never be separated by any data. They are found on synthetic primed samples and fixed at 0
  * (flag VMM_TERM_FIXED) before the regression; names go to note. Data-dependent collinearity
  * is left to the regression, which reports it as an error. */
-static int structural_reduce(vmm_model *tmpl, char *note, size_t nsize)
+int vmm_identify_structural_reduce(vmm_model *tmpl, char *note, size_t nsize)
 {
     vmm_lsq *acc = malloc(sizeof *acc);
     vmm_lsq_result *lr = malloc(sizeof *lr);
@@ -283,7 +283,7 @@ int vmm_identify_regress(vmm_model *model, vmm_lsq_result *reg, double *r2, size
     tmpl.Yrdot = am_model->Yrdot;
     tmpl.Nvdot = am_model->Nvdot;
     tmpl.Nrdot = am_model->Nrdot;
-    if (structural_reduce(&tmpl, dropped, sizeof dropped)) return vmm_err_set(err, "out of memory");
+    if (vmm_identify_structural_reduce(&tmpl, dropped, sizeof dropped)) return vmm_err_set(err, "out of memory");
     if (note && note_size) snprintf(note, note_size, "%s", dropped);
     sys = malloc(sizeof *sys);
     id = malloc(sizeof *id);

@@ -135,6 +135,11 @@ int vmm_identify_regress(vmm_model *model, vmm_lsq_result *reg, double *r2, size
                          const vmm_smoothed_run *data, size_t nruns, double rank_tol,
                          int drop_collinear, char *note, size_t note_size, vmm_err *err);
 
+/* Fixes at 0 (flag VMM_TERM_FIXED) the terms of tmpl that no data can separate (see
+ * vmm_identify_regress), their names space separated into note[nsize] (may be NULL). -1 when out
+ * of memory. Deterministic: the same template always gives the same result. */
+int vmm_identify_structural_reduce(vmm_model *tmpl, char *note, size_t nsize);
+
 /* The whole procedure over nruns runs (names for messages). -1 with err. */
 int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *const *runs,
                  const char *const *names, size_t nruns, const vmm_identify_opts *o, vmm_err *err);
