@@ -1,0 +1,23 @@
+"""vmm: ship manoeuvring models identified from recorded trajectories (Python binding of the
+vmm C library: the same core and host sources, compiled into vmm._vmm by cffi).
+
+    import vmm
+    ship = vmm.Ship.read("data/wpcc.ship")
+    model = vmm.Model.read("data/wpcc_mavmm.params", ship)
+    m = vmm.predict(ship, model, "turning:35", speed=0.96177, thrust=10.8529, rudder_rate=14.9)
+    res = vmm.identify(ship, ["data/wpcc_sim/zigzag_10_10.csv", ...], kind="mavmm")
+
+Every call into C releases the GIL (cffi does so for each call). Errors raise vmm.Error
+(FileError, ParseError with file, line, column, field; UsageError, also a ValueError, for bad
+arguments and array shapes)."""
+from .errors import Error, FileError, ParseError, UsageError, ComputeError
+from .core import (Ship, Model, Run, Metrics, brix, simulate, predict, monte_carlo, filter,
+                   filter_settings, KINDS)
+from .identify import (identify, identify_options, IdentifyResult, Regression, Smoothed, Partial,
+                       Residuals, smooth, accumulate, merge, residuals, merge_residuals, solve, finish)
+
+__all__ = ["Error", "FileError", "ParseError", "UsageError", "ComputeError", "Ship", "Model", "Run",
+           "Metrics", "brix", "simulate", "predict", "monte_carlo", "filter", "filter_settings",
+           "identify", "identify_options", "IdentifyResult", "Regression", "Smoothed", "Partial",
+           "Residuals", "smooth", "accumulate", "merge", "residuals", "merge_residuals", "solve",
+           "finish", "KINDS"]

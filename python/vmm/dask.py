@@ -1,0 +1,136 @@
+"""Fleet-scale identification on a Dask cluster (distributed): one map-reduce per pass.
+
+Each run is read, filtered and smoothed on the worker that processes it; the smoothed samples
+stay there (a Dask future) for the pass's two maps, the normal equations and the exact
+residuals. Only fixed-size partials (vmm.identify.Partial, Residuals) leave a worker and are
+merged in a tree on the workers; the client solves. A lost worker's tasks are recomputed by
+Dask from their inputs, which gives the same partials. The output-error refinement is not
+distributed (use vmm.identify(..., output_error=True) on one machine)."""
+from __future__ import annotations
+
+import os
+import sys
+from typing import Callable, Dict, List, Optional, Sequence, Union
+
+from ._vmm import ffi, lib
+from .core import Model, Ship, brix, _kind
+from .errors import Error
+from . import identify as _id
+
+
+def _w_smooth(ship, fmodel, path, settings_bytes, trim, acc_span, need_thrust, src):
+    s = ffi.new("vmm_filter_settings *")
+    ffi.memmove(s, settings_bytes, len(settings_bytes))
+    return _id.smooth(ship, fmodel, os.fspath(path), s, trim=trim, acc_span=acc_span, need_thrust=need_thrust,
+                      thrust_source=src, name=os.fspath(path))
+
+
+def _w_accumulate(ship, sm, kind, am_model, src):
+    return _id.accumulate(ship, sm, kind, am_model, src)
+
+
+def _w_merge(*parts):
+    return _id.merge(parts)
+
+
+def _w_resid(ship, sm, model, skey):
+    return _id.residuals(ship, sm, model, skey)
+
+
+def _w_merge_resid(*parts):
+    return _id.merge_residuals(parts)
+
+
+def _tree(client, futs, fn, fan=8):
+    while len(futs) > 1:
+        futs = [client.submit(fn, *futs[i:i + fan], pure=False) for i in range(0, len(futs), fan)]
+    return futs[0].result()
+
+
+def identify(client, run_paths: Sequence[Union[str, os.PathLike]], ship: Union[Ship, str], *,
+             kind="mavmm", filter_kind="avmm", passes: int = 2, initial: Model = None,
+             xudot_sign: str = "published", thrust_source: str = "given", preset: str = None,
+             first: dict = None, later: dict = None, rank_tol: float = None, trim: float = None,
+             acc_span: float = None, drop_collinear: bool = False, on_error: str = "raise",
+             progress: Union[bool, Callable[[str], None]] = False, fan_in: int = 8) -> _id.IdentifyResult:
+    """vmm.identify over a Dask cluster: the same procedure (passes, filter model, covariance
+    presets, trim, acc_span) and the same result up to the rounding of the partial sums.
+    run_paths are read by the workers (a path every worker can open). on_error="raise" (default)
+    stops at the first run that fails, with that run's file:line error; "skip" leaves failing
+    runs out (result.skipped names them and their errors). progress: True (stderr) or a
+    callable receiving one line per finished run."""
+    if on_error not in ("raise", "skip"):
+        raise ValueError("on_error %r: 'raise' or 'skip'" % on_error)
+    from distributed import as_completed, wait
+    if not isinstance(ship, Ship):
+        ship = Ship.read(ship)
+    say = (lambda m: print(m, file=sys.stderr)) if progress is True else (progress or (lambda m: None))
+    o, _keep = _id.identify_options(ship, kind=kind, filter_kind=filter_kind, passes=passes, initial=initial,
+                                    xudot_sign=xudot_sign, thrust_source=thrust_source, preset=preset,
+                                    first=first, later=later, rank_tol=rank_tol, trim=trim, acc_span=acc_span)
+    first_b, later_b = bytes(ffi.buffer(ffi.addressof(o.first))), bytes(ffi.buffer(ffi.addressof(o.later)))
+    init = initial if initial is not None else brix(ship, xudot_sign)
+    need_thrust = Model(kind, ship)._uses_thrust() or Model(filter_kind, ship)._uses_thrust()
+    paths = [os.fspath(p) for p in run_paths]
+    skipped: Dict[str, str] = {}
+    fmodel = init
+    warning = ""
+    filter_dropped = ""
+    for p in range(1, passes + 1):
+        sb = first_b if p == 1 else later_b
+        sm = {path: client.submit(_w_smooth, ship, fmodel, path, sb, o.trim, o.acc_span, need_thrust,
+                                  thrust_source, pure=False) for path in paths}
+        tp = {path: client.submit(_w_accumulate, ship, f, kind, init, thrust_source, pure=False)
+              for path, f in sm.items()}
+        back = {f: path for path, f in tp.items()}
+        done = 0
+        for f in as_completed(list(tp.values())):
+            done += 1
+            if f.status == "error":
+                e = f.exception()
+                path = back[f]
+                if on_error == "raise":
+                    for g in tp.values():
+                        g.cancel()
+                    if isinstance(e, Error):
+                        e.failed = {path: str(e)}
+                        raise e
+                    raise Error("%s: %s" % (path, e))
+                skipped[path] = str(e)
+                say("pass %d/%d: %s skipped: %s" % (p, passes, path, e))
+            else:
+                say("pass %d/%d: %d/%d runs" % (p, passes, done, len(tp)))
+        paths = [x for x in paths if x not in skipped]
+        if not paths:
+            raise Error("no run left (%d skipped)" % len(skipped))
+        merged = _tree(client, [tp[x] for x in paths], _w_merge, fan_in)
+        model, regs, setup, mp, skey = _id.solve(ship, merged, rank_tol=o.rank_tol, drop_collinear=drop_collinear)
+        if p == passes:
+            rf = [client.submit(_w_resid, ship, sm[x], model, skey, pure=False) for x in paths]
+            resid = _tree(client, rf, _w_merge_resid, fan_in)
+            r2 = _id.finish(model, regs, setup, mp, resid)
+            nused = mp.nused if hasattr(mp, "nused") else mp._c.nused
+            res = _id.IdentifyResult(model, model, fmodel,
+                                     _id._regressions(model, regs, None, _id._free_names(model)), r2,
+                                     int(mp._c.nused), int(mp._c.nslow), len(paths),
+                                     ffi.string(setup.dropped).decode(), filter_dropped, warning, False, None,
+                                     skipped)
+            for f in list(sm.values()) + list(tp.values()) + rf:
+                f.release()
+            return res
+        if _kind(filter_kind) == _kind(kind):
+            fmodel = model
+        else:
+            fp = [client.submit(_w_accumulate, ship, sm[x], filter_kind, init, thrust_source, pure=False)
+                  for x in paths]
+            fmerged = _tree(client, fp, _w_merge, fan_in)
+            try:
+                fmodel, _r, fsetup, _p, _k = _id.solve(ship, fmerged, rank_tol=o.rank_tol, drop_collinear=True)
+                lib.vmm_model_apply_ties(fmodel._c)
+                filter_dropped = ffi.string(fsetup.dropped).decode()
+            except Error as e:
+                warning = ("pass %d: the %s could not be identified for filtering (%.120s); filtering with the %s "
+                           "instead" % (p, Model(filter_kind, ship).kind, e, Model(kind, ship).kind))
+                fmodel = model
+        for f in list(sm.values()) + list(tp.values()):
+            f.release()
