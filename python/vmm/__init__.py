@@ -13,7 +13,7 @@ arguments and array shapes)."""
 from .errors import Error, FileError, ParseError, UsageError, ComputeError
 from .core import (Ship, Model, Run, Metrics, brix, simulate, predict, monte_carlo, filter,
                    filter_settings, KINDS)
-from .identify import (identify, identify_options, IdentifyResult, Regression, Smoothed, Partial,
+from ._identify import (identify, identify_options, IdentifyResult, Regression, Smoothed, Partial,
                        Residuals, smooth, accumulate, merge, residuals, merge_residuals, solve, finish)
 
 __all__ = ["Error", "FileError", "ParseError", "UsageError", "ComputeError", "Ship", "Model", "Run",

@@ -15,7 +15,7 @@ from typing import Callable, Dict, List, Optional, Sequence, Union
 from ._vmm import ffi, lib
 from .core import Model, Ship, brix, _kind
 from .errors import Error
-from . import identify as _id
+from . import _identify as _id
 
 
 def _w_smooth(ship, fmodel, path, settings_bytes, trim, acc_span, need_thrust, src):
@@ -27,6 +27,13 @@ def _w_smooth(ship, fmodel, path, settings_bytes, trim, acc_span, need_thrust, s
 
 def _w_accumulate(ship, sm, kind, am_model, src):
     return _id.accumulate(ship, sm, kind, am_model, src)
+
+
+def _w_fold(ship, prev, sm, kind, am_model, src):
+    """prev + one run, the samples added onto prev in order: the same additions as vmm_identify."""
+    if prev is None:
+        return _id.accumulate(ship, sm, kind, am_model, src)
+    return _id.accumulate_onto(prev, sm)
 
 
 def _w_merge(*parts):
@@ -41,6 +48,13 @@ def _w_merge_resid(*parts):
     return _id.merge_residuals(parts)
 
 
+def _chain(client, ship, sms, kind, am_model, src):
+    acc = None
+    for f in sms:
+        acc = client.submit(_w_fold, ship, acc, f, kind, am_model, src, pure=False)
+    return acc.result()
+
+
 def _tree(client, futs, fn, fan=8):
     while len(futs) > 1:
         futs = [client.submit(fn, *futs[i:i + fan], pure=False) for i in range(0, len(futs), fan)]
@@ -52,13 +66,21 @@ def identify(client, run_paths: Sequence[Union[str, os.PathLike]], ship: Union[S
              xudot_sign: str = "published", thrust_source: str = "given", preset: str = None,
              first: dict = None, later: dict = None, rank_tol: float = None, trim: float = None,
              acc_span: float = None, drop_collinear: bool = False, on_error: str = "raise",
-             progress: Union[bool, Callable[[str], None]] = False, fan_in: int = 8) -> _id.IdentifyResult:
+             progress: Union[bool, Callable[[str], None]] = False, reduce: str = "ordered",
+             fan_in: int = 8) -> _id.IdentifyResult:
     """vmm.identify over a Dask cluster: the same procedure (passes, filter model, covariance
     presets, trim, acc_span) and the same result up to the rounding of the partial sums.
     run_paths are read by the workers (a path every worker can open). on_error="raise" (default)
     stops at the first run that fails, with that run's file:line error; "skip" leaves failing
     runs out (result.skipped names them and their errors). progress: True (stderr) or a
-    callable receiving one line per finished run."""
+    callable receiving one line per finished run.
+    reduce: "ordered" (default) adds the runs' samples onto one accumulation in run order, a
+    chain of small tasks after the parallel filtering, so the normal equations are bit for bit
+    those of vmm.identify; "tree" accumulates each run alone and merges in a tree of fan_in
+    (fully parallel; the sums differ in rounding, which the ill-conditioned regressions amplify:
+    about 1e-8 relative on the wPCC MAVMM, more on its AVMM filter model)."""
+    if reduce not in ("ordered", "tree"):
+        raise ValueError("reduce %r: 'ordered' or 'tree'" % reduce)
     if on_error not in ("raise", "skip"):
         raise ValueError("on_error %r: 'raise' or 'skip'" % on_error)
     from distributed import as_completed, wait
@@ -80,50 +102,51 @@ def identify(client, run_paths: Sequence[Union[str, os.PathLike]], ship: Union[S
         sb = first_b if p == 1 else later_b
         sm = {path: client.submit(_w_smooth, ship, fmodel, path, sb, o.trim, o.acc_span, need_thrust,
                                   thrust_source, pure=False) for path in paths}
-        tp = {path: client.submit(_w_accumulate, ship, f, kind, init, thrust_source, pure=False)
-              for path, f in sm.items()}
-        back = {f: path for path, f in tp.items()}
+        back = {f: path for path, f in sm.items()}
         done = 0
-        for f in as_completed(list(tp.values())):
+        for f in as_completed(list(sm.values())):
             done += 1
             if f.status == "error":
                 e = f.exception()
                 path = back[f]
                 if on_error == "raise":
-                    for g in tp.values():
+                    for g in sm.values():
                         g.cancel()
-                    if isinstance(e, Error):
-                        e.failed = {path: str(e)}
-                        raise e
-                    raise Error("%s: %s" % (path, e))
+                    if not isinstance(e, Error):
+                        e = Error("%s: %s" % (path, e))
+                    e.failed = {path: str(e)}
+                    raise e
                 skipped[path] = str(e)
                 say("pass %d/%d: %s skipped: %s" % (p, passes, path, e))
             else:
-                say("pass %d/%d: %d/%d runs" % (p, passes, done, len(tp)))
+                say("pass %d/%d: %d/%d runs filtered" % (p, passes, done, len(sm)))
         paths = [x for x in paths if x not in skipped]
         if not paths:
             raise Error("no run left (%d skipped)" % len(skipped))
-        merged = _tree(client, [tp[x] for x in paths], _w_merge, fan_in)
+
+        def reduce_(k):
+            if reduce == "ordered":
+                return _chain(client, ship, [sm[x] for x in paths], k, init, thrust_source)
+            parts = [client.submit(_w_accumulate, ship, sm[x], k, init, thrust_source, pure=False) for x in paths]
+            return _tree(client, parts, _w_merge, fan_in)
+        merged = reduce_(kind)
         model, regs, setup, mp, skey = _id.solve(ship, merged, rank_tol=o.rank_tol, drop_collinear=drop_collinear)
         if p == passes:
             rf = [client.submit(_w_resid, ship, sm[x], model, skey, pure=False) for x in paths]
             resid = _tree(client, rf, _w_merge_resid, fan_in)
             r2 = _id.finish(model, regs, setup, mp, resid)
-            nused = mp.nused if hasattr(mp, "nused") else mp._c.nused
             res = _id.IdentifyResult(model, model, fmodel,
                                      _id._regressions(model, regs, None, _id._free_names(model)), r2,
                                      int(mp._c.nused), int(mp._c.nslow), len(paths),
                                      ffi.string(setup.dropped).decode(), filter_dropped, warning, False, None,
                                      skipped)
-            for f in list(sm.values()) + list(tp.values()) + rf:
+            for f in list(sm.values()) + rf:
                 f.release()
             return res
         if _kind(filter_kind) == _kind(kind):
             fmodel = model
         else:
-            fp = [client.submit(_w_accumulate, ship, sm[x], filter_kind, init, thrust_source, pure=False)
-                  for x in paths]
-            fmerged = _tree(client, fp, _w_merge, fan_in)
+            fmerged = reduce_(filter_kind)
             try:
                 fmodel, _r, fsetup, _p, _k = _id.solve(ship, fmerged, rank_tol=o.rank_tol, drop_collinear=True)
                 lib.vmm_model_apply_ties(fmodel._c)
@@ -132,5 +155,5 @@ def identify(client, run_paths: Sequence[Union[str, os.PathLike]], ship: Union[S
                 warning = ("pass %d: the %s could not be identified for filtering (%.120s); filtering with the %s "
                            "instead" % (p, Model(filter_kind, ship).kind, e, Model(kind, ship).kind))
                 fmodel = model
-        for f in list(sm.values()) + list(tp.values()):
+        for f in sm.values():
             f.release()

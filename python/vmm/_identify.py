@@ -253,6 +253,14 @@ def accumulate(ship: Ship, smoothed: Smoothed, kind="mavmm", am_model: Model = N
     return p
 
 
+def accumulate_onto(prev: Partial, smoothed: Smoothed) -> Partial:
+    """prev with one more run's samples added onto it in order (a new Partial)."""
+    p = Partial(prev.key, prev._c)
+    err = _new_err()
+    _check(lib.vmm_partial_add_run(p._c, _setup_cached(prev.key), smoothed._c(), err), err, smoothed.name)
+    return p
+
+
 def merge(partials: Iterable[Partial]) -> Partial:
     """The sum of partials of one template."""
     it = iter(partials)
