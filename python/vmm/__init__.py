@@ -12,7 +12,7 @@ Every call into C releases the GIL (cffi does so for each call). Errors raise vm
 arguments and array shapes)."""
 from .errors import Error, FileError, ParseError, UsageError, ComputeError
 from .core import (Ship, Model, Run, Metrics, brix, simulate, predict, monte_carlo, filter,
-                   filter_settings, KINDS)
+                   filter_settings, dynamics, KINDS)
 from ._identify import (identify, identify_options, IdentifyResult, Regression, Smoothed, Partial,
                        Residuals, smooth, accumulate, merge, residuals, merge_residuals, solve, finish)
 

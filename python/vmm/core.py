@@ -509,8 +509,12 @@ def filter(ship: Ship, model: Model, t, z, delta, thrust=None, rev=None, *, thru
         raise UsageError("z: %d rows, t has %d" % (z.shape[0], n))
     c = ffi.new("vmm_controls[]", max(n, 1))
     cols = {}
+    if thrust is None and model._uses_thrust() and thrust_source == "given":
+        raise UsageError("thrust: required, the %s model has thrust terms" % model.kind)
+    if rev is None and thrust_source == "rev":
+        raise UsageError("rev: required with thrust_source='rev'")
     for name, a in (("delta", delta), ("thrust", thrust), ("rev", rev)):
-        a = np.full(n, np.nan) if a is None else _f64(a, name, 1)
+        a = np.zeros(n) if a is None else _f64(a, name, 1)
         if a.shape[0] != n:
             raise UsageError("%s: %d values, t has %d" % (name, a.shape[0], n))
         cols[name] = a
@@ -541,3 +545,21 @@ def _uses_thrust(self) -> bool:
 
 
 Model._uses_thrust = _uses_thrust
+
+
+def dynamics(ship: Ship, model: Model, thrust_source: str = "given"):
+    """The model's equations of motion as f(x[6], delta [rad], thrust [N], rev [1/s]) -> xdot[6]
+    (vmm_system_f; SI, earth-fixed x0, y0, psi and body u, v, r)."""
+    sys = _system(ship, model, thrust_source)
+    xdot = ffi.new("vmm_real[6]")
+    xs = ffi.new("vmm_real[6]")
+    c = ffi.new("vmm_controls *")
+
+    def f(x, delta, thrust=float("nan"), rev=float("nan")):
+        for i in range(6):
+            xs[i] = x[i]
+        c.delta, c.thrust, c.rev = delta, thrust, rev
+        _status(lib.vmm_system_f(sys, xdot, ffi.NULL, xs, c), "dynamics")
+        return np.array([xdot[i] for i in range(6)])
+    f.system = sys
+    return f
