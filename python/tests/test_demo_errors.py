@@ -1,0 +1,86 @@
+"""The wPCC demo example against the CLI; errors; partials."""
+import os
+import pickle
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import vmm
+
+
+def test_wpcc_demo_equals_cli(cli, root, runs, ship, tmp_path):
+    cli_out = tmp_path / "cli.params"
+    p = cli("identify", "--ship", os.path.join(root, "data", "wpcc.ship"), "--model", "mavmm", "--output-error",
+            *[os.path.relpath(r, root) for r in runs], "--out", cli_out)
+    py_out = tmp_path / "py.params"
+    e = subprocess.run([sys.executable, os.path.join(root, "python", "examples", "wpcc_demo.py"), "--out",
+                        str(py_out)], capture_output=True, text=True)
+    assert e.returncode == 0, e.stderr
+    table = [l for l in p.stdout.splitlines() if not l.startswith("#") or "coefficients" in l or "fixed at 0" in l]
+    mine = [l for l in e.stdout.splitlines() if not l.startswith("# turning")]
+    assert mine == table
+    ref, got = vmm.Model.read(cli_out, ship), vmm.Model.read(py_out, ship)
+    for k, v in ref.coefficients().items():
+        assert got[k] == pytest.approx(v, rel=1e-9, abs=1e-300), k
+    for k, v in ref.standard_errors().items():
+        assert got.standard_errors()[k] == pytest.approx(v, rel=1e-9, abs=1e-300), k
+
+
+@pytest.mark.parametrize("name,cls,line,field", [
+    ("run_text_number.csv", vmm.ParseError, 3, "y0"),
+    ("run_nonmonotonic.csv", vmm.ParseError, 4, "time"),
+])
+def test_run_errors(root, name, cls, line, field):
+    path = os.path.join(root, "tests", "bad", name)
+    with pytest.raises(cls) as ei:
+        vmm.Run.read(path)
+    assert ei.value.file == path and ei.value.line == line and ei.value.field == field
+    assert isinstance(ei.value, vmm.Error)
+
+
+def test_params_error_names_field(root, ship):
+    path = os.path.join(root, "tests", "bad", "params_unknown_name.params")
+    with pytest.raises(vmm.ParseError) as ei:
+        vmm.Model.read(path, ship)
+    assert (ei.value.line, ei.value.column, ei.value.field) == (3, 1, "Xuuu")
+
+
+def test_missing_file(tmp_path, ship):
+    with pytest.raises(vmm.Error) as ei:
+        vmm.Run.read(tmp_path / "none.csv")
+    assert "none.csv" in str(ei.value)
+
+
+def test_shapes_raise_value_error(ship, truth):
+    t = np.arange(10) * 0.1
+    with pytest.raises(ValueError, match="z: shape"):
+        vmm.filter(ship, truth, t, np.zeros((10, 2)), np.zeros(10), np.zeros(10))
+    with pytest.raises(ValueError, match="delta: 9 values"):
+        vmm.filter(ship, truth, t, np.zeros((10, 3)), np.zeros(9), np.zeros(10))
+    with pytest.raises(ValueError, match="t: dtype"):
+        vmm.filter(ship, truth, np.array(["a"] * 10), np.zeros((10, 3)), np.zeros(10), np.zeros(10))
+    with pytest.raises(ValueError, match="thrust: required"):
+        vmm.filter(ship, truth, t, np.zeros((10, 3)), np.zeros(10))
+
+
+def test_partials_merge_and_pickle(ship, runs):
+    """Per-run partials, pickled and merged, solve to the joined accumulation's coefficients."""
+    init = vmm.brix(ship)
+    o, _ = vmm.identify_options(ship)
+    from vmm._vmm import ffi
+    sms = [vmm.smooth(ship, init, r, ffi.addressof(o.first), trim=o.trim, acc_span=o.acc_span) for r in runs]
+    parts = [pickle.loads(pickle.dumps(vmm.accumulate(ship, s, "mavmm", init))) for s in sms]
+    assert len(pickle.dumps(parts[0])) < 100_000          # fixed size, no samples
+    chained = parts[0]
+    for s in sms[1:]:
+        chained = vmm._identify.accumulate_onto(chained, s)
+    tree = vmm.merge([vmm.merge(parts[:2]), vmm.merge(parts[2:])])
+    assert tree.nused == chained.nused == sum(p.nused for p in parts)
+    m1 = vmm.solve(ship, chained)[0].coefficients()
+    m2 = vmm.solve(ship, tree)[0].coefficients()
+    ref = vmm.identify(ship, runs, passes=1).regressed.coefficients()
+    for k in ref:
+        assert m1[k] == ref[k], k                        # same additions in the same order
+        assert m2[k] == pytest.approx(ref[k], rel=1e-6, abs=1e-12), k
