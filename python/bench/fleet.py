@@ -40,7 +40,9 @@ def make_fleet(folder, nruns, seconds):
     delta = np.minimum(rate * t, a)
     back = t > 25
     delta[back] = np.maximum(a - rate * (t[back] - 25), 0)
-    ctl = vmm.Run.from_columns(time=t, delta=delta, thrust=np.full_like(t, 10.8529))
+    z = np.zeros_like(t)
+    ctl = vmm.Run.from_columns(time=t, x0=z, y0=z, psi=z, u=np.full_like(t, 0.96177), v=z, r=z, delta=delta,
+                               thrust=np.full_like(t, 10.8529))
     _, tr = vmm.simulate(ship, truth, "replay", replay=ctl, speed=0.96177, thrust=10.8529)
     base.append(tr)
     paths, nsamples = [], 0

@@ -161,6 +161,9 @@ typedef struct {
     first_overshoot_limit, second_overshoot_limit; vmm_imo_verdict imo; double speed, thrust, rev;
     ...;
 } vmm_metrics;
+typedef struct { long steps, fevals, jevals, restarts, events; ...; } vmm_sim_stats;
+int vmm_manoeuvre_run(vmm_metrics *out, vmm_run *track, const vmm_system *sys, vmm_manoeuvre *m,
+                      const vmm_sim_opts *opts, vmm_sim_stats *stats, vmm_err *err);
 int vmm_predict_manoeuvre(vmm_metrics *out, const vmm_system *sys, vmm_manoeuvre *m,
                           const vmm_sim_opts *opts, vmm_run *track, vmm_err *err);
 int vmm_run_rmse(double *rmse, const vmm_run *meas, const vmm_run *sim, vmm_err *err);

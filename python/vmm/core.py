@@ -423,10 +423,11 @@ def simulate(ship: Ship, model: Model, manoeuvre: str = "turning:35", *, speed: 
              thrust: float = None, rev: float = None, rudder_rate: float = None, duration: float = None,
              dt: float = None, replay: Union[Run, PathLike] = None, integrator: str = "cvode",
              rtol: float = None, atol: float = None, thrust_source: str = "given",
-             dataframe: bool = False):
+             dataframe: bool = False, _predict: bool = False):
     """Simulates a manoeuvre ("turning:A", "zigzag:A/B" in degrees, "replay:FILE" or replay=Run).
     speed [m/s], thrust [N], rev [1/s], rudder_rate [deg/s], duration [s], dt [s] as the CLI.
-    Returns (Metrics, track): the track a dict of numpy columns, or a pandas DataFrame."""
+    Returns (Metrics, track): the track a dict of numpy columns, or a pandas DataFrame; metrics
+    not reached in the simulated time are NaN (predict() raises instead)."""
     sys = _system(ship, model, thrust_source)
     m, keep = _manoeuvre(ship, manoeuvre, speed, thrust, rev, rudder_rate, duration, dt, replay)
     o = ffi.new("vmm_sim_opts *")
@@ -443,7 +444,10 @@ def simulate(ship: Ship, model: Model, manoeuvre: str = "turning:35", *, speed: 
     track = ffi.new("vmm_run *")
     lib.vmm_run_init(track)
     err = _new_err()
-    rc = lib.vmm_predict_manoeuvre(out, sys, m, o, track, err)
+    if _predict:
+        rc = lib.vmm_predict_manoeuvre(out, sys, m, o, track, err)
+    else:
+        rc = lib.vmm_manoeuvre_run(out, track, sys, m, o, ffi.new("vmm_sim_stats *"), err)
     run = Run._adopt(track)
     _check(rc, err)
     del keep
@@ -451,8 +455,9 @@ def simulate(ship: Ship, model: Model, manoeuvre: str = "turning:35", *, speed: 
 
 
 def predict(ship: Ship, model: Model, manoeuvre: str = "turning:35", **kw) -> Metrics:
-    """The metrics of simulate() (advance, transfer, tactical diameter, overshoots, IMO)."""
-    return simulate(ship, model, manoeuvre, **kw)[0]
+    """The metrics of `vmm predict` (advance, transfer, tactical diameter, overshoots, IMO): the
+    simulation runs until they are reached (an error if they are not)."""
+    return simulate(ship, model, manoeuvre, _predict=True, **kw)[0]
 
 
 def monte_carlo(ship: Ship, params_path: PathLike, manoeuvre: str = "turning:35", n: int = 100,
