@@ -103,3 +103,23 @@ def test_brix_equals_cli(cli, ship, root, tmp_path):
     assert got.kind == "lvmm"
     for k, v in ref.coefficients().items():
         assert got[k] == pytest.approx(v, rel=1e-15, abs=1e-300), k
+
+
+def test_monte_carlo_equals_cli(cli, runs, ship, tmp_path, root):
+    out = tmp_path / "mc.params"
+    cli("identify", "--ship", os.path.join(root, "data", "wpcc.ship"), "--model", "mavmm", *runs, "--out", out)
+    assert os.path.isfile(str(out) + ".cov")
+    p = cli("predict", "--ship", os.path.join(root, "data", "wpcc.ship"), "--params", out, "--manoeuvre",
+            "turning:35", "--speed", "0.96177", "--thrust", "10.8529", "--monte-carlo", "20", "--seed", "3")
+    ref = {}
+    for line in p.stdout.splitlines():
+        k, _, v = line.partition(" ")
+        try:
+            ref[k] = float(v)
+        except ValueError:
+            pass
+    got = vmm.monte_carlo(ship, out, "turning:35", n=20, seed=3, speed=0.96177, thrust=10.8529)
+    keys = [k for k in ref if k.startswith("tactical_diameter_") or k.startswith("advance_")]
+    assert keys
+    for k in keys:
+        assert got[k] == pytest.approx(ref[k], rel=5e-6), k
