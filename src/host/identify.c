@@ -217,7 +217,7 @@ void vmm_singular_message(char *buf, size_t size, const vmm_model *model, vmm_do
  * never be separated by any data. They are found on synthetic primed samples and fixed at 0
  * (flag VMM_TERM_FIXED) before the regression; names go to note. Data-dependent collinearity
  * is left to the regression, which reports it as an error. */
-static int structural_reduce(vmm_model *tmpl, char *note, size_t nsize)
+int vmm_identify_structural_reduce(vmm_model *tmpl, char *note, size_t nsize)
 {
     vmm_lsq *acc = malloc(sizeof *acc);
     vmm_lsq_result *lr = malloc(sizeof *lr);
@@ -370,7 +370,7 @@ int vmm_identify_regress_x(vmm_model *model, vmm_lsq_result *reg, double *r2, si
     tmpl.Nrdot = am_model->Nrdot;
     if (ex && ex->free_terms && select_terms(&tmpl, ex->free_terms, err))
         return -1; /* the selection first: the structural reduction sees only the chosen terms */
-    if (structural_reduce(&tmpl, dropped, sizeof dropped)) return vmm_err_set(err, "out of memory");
+    if (vmm_identify_structural_reduce(&tmpl, dropped, sizeof dropped)) return vmm_err_set(err, "out of memory");
     if (note && note_size) snprintf(note, note_size, "%s", dropped);
     if (cap) {
         /* the captive rows' weights: given, the previous pass's, or a preliminary solve's */

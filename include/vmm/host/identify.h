@@ -199,6 +199,10 @@ int vmm_identify_regress_x(vmm_model *model, vmm_lsq_result *reg, double *r2, si
  * of free_terms; then add_terms. -1 with err ("option --terms: item 2: field 'Yfoo': unknown
  * term ..."). */
 int vmm_identify_target(vmm_model *target, const vmm_ship *ship, const vmm_identify_opts *o, vmm_err *err);
+/* Fixes at 0 (flag VMM_TERM_FIXED) the terms of tmpl that no data can separate (see
+ * vmm_identify_regress), their names space separated into note[nsize] (may be NULL). -1 when out
+ * of memory. Deterministic: the same template always gives the same result. */
+int vmm_identify_structural_reduce(vmm_model *tmpl, char *note, size_t nsize);
 
 /* The whole procedure over nruns runs (names for messages). -1 with err. */
 int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *const *runs,
