@@ -385,6 +385,123 @@ static void test_replay(void **s)
     vmm_run_free(&back);
 }
 
+/* ---------- rudder delay ----------
+ * The wPCC 35 deg turn with rudder_delay T = 0.5 s, rudder rate 17.5 deg/s (the ramp ends at
+ * 2 s, the delayed one at 2.5 s: every kink on the 0.01 s grid), 40 s, against an RK4 loop here
+ * on vmm_system_f with the delayed rudder computed by hand: delta(t) = 0 for t < T, then
+ * min(rate (t - T), 35 deg). The same turn without the delay differs by metres; the track's
+ * delta column is the commanded (undelayed) rudder. */
+static double delayed_turn_delta(double t, double T, double rate)
+{
+    double d = rate * (t - T);
+    return t <= T ? 0 : (d < 35 * DEG ? d : 35 * DEG);
+}
+
+static void turn_delayed(vmm_run *track, double T)
+{
+    vmm_system sys;
+    vmm_manoeuvre m;
+    vmm_sim_opts o;
+    vmm_err err;
+    wpcc_system(&sys);
+    sys.model.rudder_delay = (vmm_real)T;
+    vmm_manoeuvre_default(&m, &sys.ship);
+    m.rudder = 35 * DEG;
+    m.speed = 0.96177;
+    m.approach = VMM_APPROACH_THRUST;
+    m.thrust = 10.85;
+    m.rudder_rate = 17.5 * DEG;
+    m.duration = 40;
+    m.dt_out = 0.01;
+    opts_rk4(&o);
+    vmm_run_init(track);
+    if (vmm_manoeuvre_run(NULL, track, &sys, &m, &o, NULL, &err) != 0) fail_msg("%s", err.msg);
+}
+
+static void test_rudder_delay_turn(void **s)
+{
+    const double T = 0.5, rate = 17.5 * DEG, h = 0.01;
+    vmm_system sys;
+    vmm_run tr, tr0;
+    double x[VMM_NX] = {0, 0, 0, 0.96177, 0, 0}, dmax = 0;
+    int k, j, n = 4000;
+    size_t last;
+    (void)s;
+    wpcc_system(&sys);
+    for (k = 0; k < n; k++) {
+        double t = k * h, kk[4][VMM_NX], xs[VMM_NX];
+        static const double cs[4] = {0, 0.5, 0.5, 1};
+        int st;
+        for (st = 0; st < 4; st++) {
+            vmm_real xr[VMM_NX], fr[VMM_NX];
+            vmm_controls c;
+            for (j = 0; j < VMM_NX; j++) xs[j] = x[j] + (st ? cs[st] * h * kk[st - 1][j] : 0);
+            for (j = 0; j < VMM_NX; j++) xr[j] = (vmm_real)xs[j];
+            c.delta = (vmm_real)delayed_turn_delta(t + cs[st] * h, T, rate);
+            c.thrust = (vmm_real)10.85;
+            c.rev = 0;
+            assert_int_equal(vmm_system_f(&sys, fr, NULL, xr, &c), VMM_OK);
+            for (j = 0; j < VMM_NX; j++) kk[st][j] = (double)fr[j];
+        }
+        for (j = 0; j < VMM_NX; j++) x[j] += h / 6 * (kk[0][j] + 2 * kk[1][j] + 2 * kk[2][j] + kk[3][j]);
+    }
+    turn_delayed(&tr, T);
+    turn_delayed(&tr0, 0);
+    last = tr.n - 1;
+    assert_close(VMM_RUN_AT(&tr, last, 0), 40.0, 0, 1e-9);
+    for (j = 0; j < VMM_NX; j++) {
+        double e = fabs(VMM_RUN_AT(&tr, last, j + 1) - x[j]);
+        if (e > dmax) dmax = e;
+    }
+    print_message("rudder delay 0.5 s, 40 s turn: vmm vs hand RK4 max state difference %.3g; "
+                  "x0 y0 %.4f %.4f m (no delay: %.4f %.4f m)\n", dmax, x[VMM_X0], x[VMM_Y0],
+                  VMM_RUN_AT(&tr0, tr0.n - 1, 1 + VMM_X0), VMM_RUN_AT(&tr0, tr0.n - 1, 1 + VMM_Y0));
+    assert_true(dmax < VMM_TOL(1e-8, 1e-3));
+    /* the delay matters: without it the ship is ahead in the turn by far more than the tolerance */
+    assert_true(hypot(VMM_RUN_AT(&tr0, tr0.n - 1, 1 + VMM_X0) - x[VMM_X0],
+                      VMM_RUN_AT(&tr0, tr0.n - 1, 1 + VMM_Y0) - x[VMM_Y0]) > 0.1);
+    /* the track records the commanded rudder: 35 deg at 2.0 s although the force is delayed */
+    assert_close(VMM_RUN_AT(&tr, 200, 7), 35 * DEG, 0, VMM_TOL(1e-12, 1e-5));
+    assert_close(VMM_RUN_AT(&tr, 100, 7), 17.5 * DEG, 0, VMM_TOL(1e-9, 1e-5));
+    vmm_run_free(&tr);
+    vmm_run_free(&tr0);
+}
+
+/* A replay with T = 0.5 s of the commanded turn's track equals the delayed turn; a negative
+ * delay is refused. */
+static void test_rudder_delay_replay(void **s)
+{
+    vmm_run tr, back;
+    vmm_system sys;
+    vmm_manoeuvre m;
+    vmm_sim_opts o;
+    vmm_err err;
+    double rmse;
+    (void)s;
+    turn_delayed(&tr, 0.5);
+    wpcc_system(&sys);
+    sys.model.rudder_delay = (vmm_real)0.5;
+    vmm_manoeuvre_default(&m, &sys.ship);
+    m.kind = VMM_MAN_REPLAY;
+    m.replay = &tr;
+    m.replay_name = "delayed turn";
+    opts_rk4(&o);
+    vmm_run_init(&back);
+    if (vmm_manoeuvre_run(NULL, &back, &sys, &m, &o, NULL, &err) != 0) fail_msg("%s", err.msg);
+    assert_int_equal(vmm_run_rmse(&rmse, &tr, &back, &err), 0);
+    print_message("replay with the rudder delay of the delayed turn: RMSE %.3g m\n", rmse);
+    assert_true(rmse < VMM_TOL(1e-6, 1e-2));
+    sys.model.rudder_delay = 0;
+    if (vmm_manoeuvre_run(NULL, &back, &sys, &m, &o, NULL, &err) != 0) fail_msg("%s", err.msg);
+    assert_int_equal(vmm_run_rmse(&rmse, &tr, &back, &err), 0);
+    assert_true(rmse > 0.05);
+    sys.model.rudder_delay = (vmm_real)-1;
+    assert_int_equal(vmm_manoeuvre_run(NULL, &back, &sys, &m, &o, NULL, &err), -1);
+    assert_non_null(strstr(err.msg, "rudder delay"));
+    vmm_run_free(&tr);
+    vmm_run_free(&back);
+}
+
 /* ---------- KVLCC2 with the propeller model (rev) ---------- */
 
 static void kvlcc2_turning(vmm_metrics *met, vmm_run *track, const vmm_sim_opts *o, vmm_sim_stats *st,
@@ -644,6 +761,8 @@ int main(void)
         cmocka_unit_test(test_turning_track_metrics),
         cmocka_unit_test(test_zigzag),
         cmocka_unit_test(test_replay),
+        cmocka_unit_test(test_rudder_delay_turn),
+        cmocka_unit_test(test_rudder_delay_replay),
         cmocka_unit_test(test_kvlcc2_rev),
         cmocka_unit_test(test_bad_input),
         cmocka_unit_test(test_unstable_model_replay_hang),

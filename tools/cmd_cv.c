@@ -35,7 +35,8 @@ const char vmm_help_cv[] =
     "    cv_turn_max_error_m (turn runs only).\n"
     "      identify options: --model --terms --passes --filter-model --covariances --first\n"
     "      --later --thrust-from-rev --xudot --drop-collinear --output-error --oem-iterations\n"
-    "      --captive --captive-weight --captive-open-water --trim T --acc-span T (vmm help identify)\n"
+    "      --captive --captive-weight --captive-open-water --trim T --acc-span T --rudder-delay T\n"
+    "      (vmm help identify; the rudder delay also acts in the held-out replay and zigzag)\n"
     "      --out P    also identify on all runs and write the parameter file P\n"
     "    Options take their value as '--name VALUE' or '--name=VALUE'; -h, --help: this text";
 
@@ -213,6 +214,7 @@ int vmm_cmd_cv(int argc, char **argv)
             {"--oem-iterations", OPT_INT, &o.oem_max_iter, NULL, 1, 1000, NULL},
             {"--trim", OPT_REAL, &o.trim, NULL, 0, 1e6, NULL},
             {"--acc-span", OPT_REAL, &o.acc_span, NULL, 0, 1e6, NULL},
+            {"--rudder-delay", OPT_REAL, &o.rudder_delay, NULL, 0, 5, NULL},
             {"--captive", OPT_STR, &captive, NULL, 0, 0, NULL},
             {"--captive-open-water", OPT_STR, &cap_ow, NULL, 0, 0, NULL},
             {"--captive-weight", OPT_REAL, &o.captive_weight, NULL, 1e-12, 1e12, NULL},

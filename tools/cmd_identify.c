@@ -49,6 +49,8 @@ const char vmm_help_identify[] =
     "                              number, CHOLMOD cross-check) on stdout\n"
     "      --trim T                leave out the samples within T s of a run's ends (default 1)\n"
     "      --acc-span T            accelerations: central differences over +-T/2 s (default 0.1)\n"
+    "      --rudder-delay T        rudder-force delay [s], 0..5: sample k's controls use delta(t_k - T),\n"
+    "                              interpolated in the run; written to the parameter file (default 0)\n"
     "      --captive CSV           hybrid identification: every static captive test of CSV\n"
     "                              (vmm captive) is one more row of the target model's normal\n"
     "                              equations, label = measured force minus the fixed terms\n"
@@ -102,6 +104,7 @@ int vmm_cmd_identify(int argc, char **argv)
             {"--oem-iterations", OPT_INT, &o.oem_max_iter, NULL, 1, 1000, NULL},
             {"--trim", OPT_REAL, &o.trim, NULL, 0, 1e6, NULL},
             {"--acc-span", OPT_REAL, &o.acc_span, NULL, 0, 1e6, NULL},
+            {"--rudder-delay", OPT_REAL, &o.rudder_delay, NULL, 0, 5, NULL},
             {"--captive", OPT_STR, &captive, NULL, 0, 0, NULL},
             {"--captive-open-water", OPT_STR, &cap_ow, NULL, 0, 0, NULL},
             {"--captive-weight", OPT_REAL, &o.captive_weight, NULL, 1e-12, 1e12, NULL},

@@ -71,6 +71,10 @@ typedef struct vmm_model {
     vmm_real X[VMM_MAX_TERMS], Y[VMM_MAX_TERMS], N[VMM_MAX_TERMS];         /* coefficients */
     vmm_real seX[VMM_MAX_TERMS], seY[VMM_MAX_TERMS], seN[VMM_MAX_TERMS];   /* std errors, 0 if unknown */
     unsigned char flagX[VMM_MAX_TERMS], flagY[VMM_MAX_TERMS], flagN[VMM_MAX_TERMS]; /* VMM_TERM_* */
+    vmm_real rudder_delay;     /* [s] the rudder force acts on delta(t - rudder_delay), 0 <= T <= 5
+                                  (default 0). Not used by the core (vmm_system_f takes the
+                                  controls as given): the host delays the rudder it hands over
+                                  (vmm_run_delay_rudder, the manoeuvres) */
 } vmm_model;
 
 /* Initialises an empty model of a kind for a ship: term tables set, all coefficients 0, the

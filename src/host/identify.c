@@ -41,6 +41,7 @@ void vmm_identify_opts_default(vmm_identify_opts *o)
     o->rank_tol = 0;
     o->trim = 1.0;
     o->acc_span = 0.1;
+    o->rudder_delay = 0;
     o->progress = 0;
     o->output_error = 0;
     o->oem_max_iter = 40;
@@ -138,7 +139,8 @@ int vmm_smoothed_run_filter(vmm_smoothed_run *data, const vmm_run *run, const ch
         z[i * 3 + 1] = VMM_RUN_AT(run, i, jy);
         z[i * 3 + 2] = VMM_RUN_AT(run, i, jp);
     }
-    if (vmm_run_controls(data->c, run, name, need, sys->thrust_source, err)) {
+    if (vmm_run_controls(data->c, run, name, need, sys->thrust_source, err) ||
+        vmm_run_delay_rudder(data->c, run, name, (double)sys->model.rudder_delay, err)) {
         free(z);
         vmm_smoothed_run_free(data);
         return -1;
@@ -523,6 +525,7 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
     ex.free_terms = o->free_terms;
     for (pass = 1; pass <= o->passes; pass++) {
         const vmm_filter_settings *s = pass == 1 ? &o->first : &o->later;
+        fmodel.rudder_delay = (vmm_real)o->rudder_delay; /* filter and regression see the same delayed rudder */
         st = vmm_system_init(sys, ship, &fmodel, o->thrust_source);
         if (st != VMM_OK) {
             vmm_err_set(err, "pass %d: filter model (%s): %s", pass, vmm_model_kind_name(fmodel.kind),
@@ -551,6 +554,7 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
             vmm_err_prefix(err, "pass %d", pass);
             goto done;
         }
+        res->model.rudder_delay = (vmm_real)o->rudder_delay;
         if (o->captive) {
             res->ncaptive = o->captive->n;
             memcpy(res->captive_w, ex.w_used, sizeof res->captive_w);

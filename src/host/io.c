@@ -310,6 +310,25 @@ static int agrees(double a, double b)
     return fabs(a - b) <= AGREE_TOL * (fabs(a) > fabs(b) ? fabs(a) : fabs(b)) + 1e-300;
 }
 
+/* "rudder_delay T": the rudder-force delay [s], 0 <= T <= 5 (vmm_model.rudder_delay) */
+static int parse_rudder_delay(vmm_model *model, const tok *t, int n, const lines *it, size_t *seen_line,
+                              vmm_err *err)
+{
+    double v;
+    if (*seen_line)
+        return vmm_err_set(err, "%s:%zu: field 'rudder_delay': duplicate (first given on line %zu)", it->name,
+                           it->line, *seen_line);
+    if (n != 2)
+        return vmm_err_set(err, "%s:%zu: field 'rudder_delay': expected 'rudder_delay SECONDS'", it->name, it->line);
+    if (tok_number(&v, &t[1], it, "rudder_delay", err)) return -1;
+    if (!(v >= 0 && v <= 5))
+        return vmm_err_set(err, "%s:%zu:%zu: field 'rudder_delay': %g s is not within 0..5 s", it->name, it->line,
+                           t[1].col, v);
+    model->rudder_delay = (vmm_real)v;
+    *seen_line = it->line;
+    return 0;
+}
+
 int vmm_params_parse(vmm_model *model, const vmm_ship *ship, const char *text, size_t len, const char *name,
                      vmm_err *err)
 {
@@ -319,7 +338,7 @@ int vmm_params_parse(vmm_model *model, const vmm_ship *ship, const char *text, s
     size_t seen_added[5];
     double given[3][VMM_MAX_TERMS];
     vmm_real fixed0[3][VMM_MAX_TERMS];
-    size_t model_line = 0, ties_line = 0;
+    size_t model_line = 0, ties_line = 0, delay_line = 0;
     vmm_status st;
     int n, d;
     size_t k;
@@ -381,6 +400,10 @@ int vmm_params_parse(vmm_model *model, const vmm_ship *ship, const char *text, s
                                        it.line);
             vmm_model_set_ties(model, tok_eq(&t[1], "rudder"));
             ties_line = it.line;
+            continue;
+        }
+        if (tok_eq(&t[0], "rudder_delay")) {
+            if (parse_rudder_delay(model, t, n, &it, &delay_line, err)) return -1;
             continue;
         }
         if (t[0].n > VMM_NAME_MAX)
@@ -481,6 +504,7 @@ int vmm_params_fprint(FILE *f, const vmm_model *model)
     char nm[VMM_NAME_MAX + 1], b1[32];
     fprintf(f, "model %s\n", vmm_model_kind_name(model->kind));
     if (!model->tie_rudder) fprintf(f, "ties none\n");
+    if (model->rudder_delay != 0) fprintf(f, "rudder_delay %s\n", vmm_shortest_g(b1, (double)model->rudder_delay));
     fprintf(f, "# added masses (prime)\n");
     for (i = 0; i < 5; i++) fprintf(f, "%-14s %s\n", added_names[i], vmm_shortest_g(b1, (double)*added_ptr((vmm_model *)model, i)));
     for (d = 0; d < 3; d++) {

@@ -149,12 +149,22 @@ int vmm_approach_solve(double *out, const vmm_system *sys, double U, vmm_err *er
 
 enum { EV_H90, EV_H180, EV_END, EV_TRIG, EV_PEAK, EV_BETA, EV_MAX };
 
+/* the commanded rudder's segments so far, for the delayed rudder delta_cmd(t - T): the oldest
+   are dropped when full (a zigzag of T <= 5 s needs only the last few) */
+#define MAN_MAX_SEG 64
+typedef struct man_seg {
+    double t0, d0, target;
+} man_seg;
+
 typedef struct man_ctx {
     const vmm_system *sys;
     const vmm_manoeuvre *m;
     int from_rev;
     double thrust, rev;
     double seg_t0, seg_d0, seg_target, rate;   /* rudder segment */
+    double delay;          /* [s] rudder delay T (sys->model.rudder_delay) */
+    man_seg hist[MAN_MAX_SEG];
+    int nseg;
     double psi0, p0[2];
     double sgn;            /* sign of the current rudder command (+1 port) */
     int nrev;              /* zigzag reversals so far */
@@ -184,6 +194,35 @@ static double seg_delta(const man_ctx *c, double t)
     return c->seg_d0 + (d > 0 ? 1 : -1) * c->rate * (t - c->seg_t0);
 }
 
+static double hist_seg_delta(const man_ctx *c, const man_seg *g, double t)
+{
+    double d = g->target - g->d0, tk = g->t0 + fabs(d) / c->rate;
+    if (t >= tk) return g->target;
+    if (t <= g->t0) return g->d0;
+    return g->d0 + (d > 0 ? 1 : -1) * c->rate * (t - g->t0);
+}
+
+/* the commanded rudder at any past time t (before the first segment: its start value) */
+static double cmd_delta(const man_ctx *c, double t)
+{
+    int j = c->nseg - 1;
+    while (j > 0 && c->hist[j].t0 > t) j--;
+    return hist_seg_delta(c, &c->hist[j], t);
+}
+
+/* the current segment (seg_*) becomes the newest of the history */
+static void push_seg(man_ctx *c)
+{
+    if (c->nseg == MAN_MAX_SEG) {
+        memmove(c->hist, c->hist + 1, (MAN_MAX_SEG - 1) * sizeof c->hist[0]);
+        c->nseg--;
+    }
+    c->hist[c->nseg].t0 = c->seg_t0;
+    c->hist[c->nseg].d0 = c->seg_d0;
+    c->hist[c->nseg].target = c->seg_target;
+    c->nseg++;
+}
+
 static double replay_interp(man_ctx *c, int col, double t)
 {
     const vmm_run *r = c->rp;
@@ -207,12 +246,12 @@ static int man_controls(void *u, vmm_controls *c, double t, const double *x, vmm
     man_ctx *mc = u;
     (void)x; (void)err;
     if (mc->rp) {
-        c->delta = (vmm_real)replay_interp(mc, mc->rdelta, t);
+        c->delta = (vmm_real)replay_interp(mc, mc->rdelta, t - mc->delay);
         c->thrust = (vmm_real)(mc->from_rev ? 0 : replay_interp(mc, mc->rthrust, t));
         c->rev = (vmm_real)(mc->from_rev ? replay_interp(mc, mc->rrev, t) : 0);
         return 0;
     }
-    c->delta = (vmm_real)seg_delta(mc, t);
+    c->delta = (vmm_real)(mc->delay > 0 ? cmd_delta(mc, t - mc->delay) : seg_delta(mc, t));
     c->thrust = (vmm_real)(mc->from_rev ? 0 : mc->thrust);
     c->rev = (vmm_real)(mc->from_rev ? mc->rev : 0);
     return 0;
@@ -229,7 +268,31 @@ static double man_next_break(void *u, double t)
             size_t mid = (lo + hi) / 2;
             if (VMM_RUN_AT(r, mid, mc->rt) > t + eps) hi = mid; else lo = mid + 1;
         }
-        return lo < r->n ? VMM_RUN_AT(r, lo, mc->rt) : INFINITY;
+        {
+            double tb = lo < r->n ? VMM_RUN_AT(r, lo, mc->rt) : INFINITY;
+            if (mc->delay > 0) { /* and the delayed rudder's kinks at the sample times + T */
+                double td = t - mc->delay;
+                lo = 0;
+                hi = r->n;
+                while (lo < hi) {
+                    size_t mid = (lo + hi) / 2;
+                    if (VMM_RUN_AT(r, mid, mc->rt) > td + eps) hi = mid; else lo = mid + 1;
+                }
+                if (lo < r->n && VMM_RUN_AT(r, lo, mc->rt) + mc->delay < tb) tb = VMM_RUN_AT(r, lo, mc->rt) + mc->delay;
+            }
+            return tb;
+        }
+    } else if (mc->delay > 0) {
+        /* the delayed rudder's kinks: every segment's start and end + T */
+        double tb = INFINITY;
+        int j;
+        for (j = 0; j < mc->nseg; j++) {
+            const man_seg *g = &mc->hist[j];
+            double ts = g->t0 + mc->delay, te = g->t0 + fabs(g->target - g->d0) / mc->rate + mc->delay;
+            if (ts > t + eps && ts < tb) tb = ts;
+            if (te > t + eps && te < tb) tb = te;
+        }
+        return tb;
     } else {
         double tk = mc->seg_t0 + fabs(mc->seg_target - mc->seg_d0) / mc->rate;
         return tk > t + eps ? tk : INFINITY;
@@ -289,6 +352,7 @@ static int man_on_event(void *u, const int *found, double t, const double *x, vm
             mc->seg_t0 = t;
             mc->sgn = -mc->sgn;
             mc->seg_target = mc->sgn * fabs(mc->m->rudder);
+            push_seg(mc);
             rc = VMM_SIM_RESTART;
             break;
         case EV_PEAK:
@@ -313,7 +377,8 @@ static int man_output(void *u, double t, const double *x, const vmm_controls *c,
     if (!mc->track) return 0;
     mc->row[0] = t;
     memcpy(mc->row + 1, x, VMM_NX * sizeof(double));
-    mc->row[7] = (double)c->delta;
+    /* the commanded (recorded) rudder; the force used delta_cmd(t - T) */
+    mc->row[7] = mc->delay > 0 ? (mc->rp ? replay_interp(mc, mc->rdelta, t) : seg_delta(mc, t)) : (double)c->delta;
     if (mc->from_rev) {
         vmm_real T, xr[VMM_NX];
         int i;
@@ -395,6 +460,9 @@ int vmm_manoeuvre_run(vmm_metrics *out, vmm_run *track, const vmm_system *sys, v
     mc.sys = sys;
     mc.m = m;
     mc.from_rev = sys->thrust_source == VMM_THRUST_FROM_REV;
+    mc.delay = (double)sys->model.rudder_delay;
+    if (!(mc.delay >= 0) || !isfinite(mc.delay))
+        return vmm_err_set(err, "manoeuvre: rudder delay %g s must be finite and >= 0", mc.delay);
     mc.over[0] = mc.over[1] = NAN;
     for (i = 0; i < EV_MAX; i++) mc.evmap[i] = -1;
     vmm_metrics_clear(&met);
@@ -465,6 +533,7 @@ int vmm_manoeuvre_run(vmm_metrics *out, vmm_run *track, const vmm_system *sys, v
         mc.seg_d0 = 0;
         mc.seg_target = m->rudder;
         mc.sgn = m->rudder > 0 ? 1 : -1;
+        push_seg(&mc);
         mc.stop_at_end = !(m->duration > 0);
         t_end = m->duration > 0 ? m->duration : (m->max_duration > 0 ? m->max_duration : 200 * L / m->speed);
         if (m->kind == VMM_MAN_TURNING) {

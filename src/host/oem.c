@@ -315,7 +315,7 @@ static int span_rows(size_t *i0, size_t *n, const vmm_oem_span *s, vmm_err *err)
 /* copies the span's rows out of the run into o (t, z, c already pointing into the workspace,
  * o->n and o->row0 set), checking them; call[run->n] is scratch */
 static int load_span(orun *o, vmm_controls *call, const vmm_oem_span *s, int need_thrust, vmm_thrust_source src,
-                     vmm_err *err)
+                     double rudder_delay, vmm_err *err)
 {
     const vmm_run *run = s->run;
     const char *name = o->name;
@@ -323,7 +323,9 @@ static int load_span(orun *o, vmm_controls *call, const vmm_oem_span *s, int nee
     const int cols[VMM_NY] = {vmm_run_col(run, "x0"), vmm_run_col(run, "y0"), vmm_run_col(run, "psi")};
     static const char *const cn[VMM_NY] = {"x0", "y0", "psi"};
     size_t i;
-    if (vmm_run_controls(call, run, name, need_thrust, src, err)) return -1;
+    if (vmm_run_controls(call, run, name, need_thrust, src, err) ||
+        vmm_run_delay_rudder(call, run, name, rudder_delay, err))
+        return -1;
     for (i = 0; i < o->n; i++) {
         size_t row = o->row0 + i;
         double t = VMM_RUN_AT(run, row, jt);
@@ -449,7 +451,7 @@ static int oem_load(oem_problem *P, const vmm_ship *ship, const vmm_model *start
     }
     for (r = 0; r < nruns; r++) {
         orun *ru = &P->runs[r];
-        if (load_span(ru, P->call, &spans[r], need_thrust, src, err)) {
+        if (load_span(ru, P->call, &spans[r], need_thrust, src, (double)start->rudder_delay, err)) {
             vmm_err_prefix(err, "output-error refinement");
             return -1;
         }

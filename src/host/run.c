@@ -522,6 +522,31 @@ int vmm_run_controls(vmm_controls *c, const vmm_run *run, const char *name, int 
     return 0;
 }
 
+int vmm_run_delay_rudder(vmm_controls *c, const vmm_run *run, const char *name, double delay, vmm_err *err)
+{
+    int jt = vmm_run_col(run, "time");
+    size_t i, k;
+    if (!(delay >= 0) || !isfinite(delay))
+        return vmm_err_set(err, "%s: rudder delay %g s must be finite and >= 0", name, delay);
+    if (delay == 0 || run->n == 0) return 0;
+    if (jt < 0) return vmm_err_set(err, "%s: missing column 'time' (needed by the rudder delay)", name);
+    /* from the last row down: row i reads rows <= i only, which still hold the recorded angle */
+    k = run->n - 1;
+    for (i = run->n; i-- > 0;) {
+        double ts = VMM_RUN_AT(run, i, jt) - delay, ta, tb;
+        if (!isfinite(ts))
+            return vmm_err_set(err, "%s:%zu: column 'time': not a finite number", name, vmm_run_line(run, i));
+        if (k > i) k = i;
+        while (k > 0 && VMM_RUN_AT(run, k, jt) > ts) k--;
+        ta = VMM_RUN_AT(run, k, jt);
+        if (k == 0 && ts <= ta) { c[i].delta = c[0].delta; continue; }
+        tb = VMM_RUN_AT(run, k + 1, jt);
+        c[i].delta = (vmm_real)((double)c[k].delta +
+                                ((double)c[k + 1].delta - (double)c[k].delta) * (ts - ta) / (tb - ta));
+    }
+    return 0;
+}
+
 int vmm_err_prefix_run(vmm_err *err, const char *path, const vmm_run *run)
 {
     if (err && run && err->sample >= 0 && (size_t)err->sample < run->n) {

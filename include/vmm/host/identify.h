@@ -54,6 +54,10 @@ typedef struct vmm_identify_opts {
                                      u, v, r over +-acc_span/2 (default 0.1 s: 10 samples at
                                      100 Hz, which averages the smoother's sample-to-sample
                                      jitter; <= 0: adjacent samples, the filter's own) */
+    double rudder_delay;          /* [s] the rudder delay T of the identified model: the controls
+                                     of sample k (filter and regression) use delta(t_k - T),
+                                     interpolated in the run (vmm_run_delay_rudder); written to
+                                     the model (default 0) */
     int progress;                 /* 1: progress lines on stderr */
     int drop_collinear;           /* 1: the target model's features that the data cannot separate
                                      are fixed at 0 one by one (named in result.dropped) instead

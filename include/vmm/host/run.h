@@ -68,6 +68,11 @@ void vmm_quote(char *buf, size_t size, const char *s, size_t n);
  * column is required; a control the model does not use is 0. name: the run's file in messages. */
 int vmm_run_controls(vmm_controls *c, const vmm_run *run, const char *name, int need_thrust,
                      vmm_thrust_source src, vmm_err *err);
+/* The rudder delay T [s] (vmm_model.rudder_delay) applied in place to c[run->n] (the run's
+ * controls, vmm_run_controls): c[i].delta becomes delta(t_i - T), linearly interpolated in the
+ * run's time column (increasing); rows with t_i - T before the first sample take the first
+ * value. T = 0 leaves c unchanged. -1 with err (T < 0 or not finite, no time column). */
+int vmm_run_delay_rudder(vmm_controls *c, const vmm_run *run, const char *name, double delay, vmm_err *err);
 /* Prefixes an error about a sample (err->sample = K >= 0, vmm_err_set_sample) with
  * "path:LINE", the file line of row K of run, and clears err->sample; any other error with
  * "path". Returns -1. */
