@@ -97,6 +97,129 @@ static void print_comparison(const vmm_model *est)
         }
 }
 
+/* ---------- rudder delay ----------
+ * Noise-free zigzags and a pull-out of the truth model with rudder_delay 0.3 s (the tracks
+ * record the commanded rudder): identified with --rudder-delay 0.3 the rudder and yaw terms
+ * come back within 5 %; identified with 0, Yr and Nr are off by 70-90 %. */
+static void simulate_delayed(vmm_run *track, const vmm_model *model, double rudder, double trigger)
+{
+    vmm_system sys;
+    vmm_manoeuvre m;
+    vmm_err err = VMM_ERR_INIT;
+    assert_int_equal(vmm_system_init(&sys, &ship, model, VMM_THRUST_GIVEN), VMM_OK);
+    vmm_manoeuvre_default(&m, &ship);
+    m.kind = VMM_MAN_ZIGZAG;
+    m.rudder = rudder * DEG;
+    m.trigger = trigger * DEG;
+    m.dt_out = 0.01;
+    vmm_run_init(track);
+    if (vmm_manoeuvre_run(NULL, track, &sys, &m, NULL, NULL, &err)) fail_msg("%s", err.msg);
+}
+
+/* largest relative error of the sway, yaw and rudder terms against the truth */
+static double delay_fit_error(const vmm_model *est)
+{
+    static const char *const names[] = {"Yv", "Yr", "Nr", "Ndelta"}; /* N_v ~ 0: no relative error */
+    double e = 0;
+    size_t i;
+    for (i = 0; i < sizeof names / sizeof names[0]; i++) {
+        double a = coef(&truth, names[i]), b = coef(est, names[i]);
+        double r = fabs(b - a) / fabs(a);
+        print_message("  %-7s truth %9.4f identified %9.4f (x1000) %+.2f %%\n", names[i], 1000 * a, 1000 * b,
+                      100 * (b / a - 1));
+        if (r > e) e = r;
+    }
+    return e;
+}
+
+static void test_rudder_delay_identify(void **state)
+{
+    vmm_model dtruth;
+    vmm_run tr[4];
+    const vmm_run *rp[4];
+    const char *names[4] = {"zigzag 10/10", "zigzag -10/10", "zigzag 20/20", "zigzag -20/20"};
+    vmm_identify_opts o;
+    vmm_identify_result *res = malloc(sizeof *res);
+    vmm_err err = VMM_ERR_INIT;
+    double e_right, e_wrong;
+    int i;
+    (void)state;
+    NEED_DOUBLE();
+    load_truth();
+    dtruth = truth;
+    dtruth.rudder_delay = 0.3;
+    simulate_delayed(&tr[0], &dtruth, 10, 10);
+    simulate_delayed(&tr[1], &dtruth, -10, 10);
+    simulate_delayed(&tr[2], &dtruth, 20, 20);
+    simulate_delayed(&tr[3], &dtruth, -20, 20);
+    for (i = 0; i < 4; i++) rp[i] = &tr[i];
+    vmm_identify_opts_default(&o);
+    vmm_identify_result_init(res);
+    o.rudder_delay = 0.3;
+    if (vmm_identify(res, &ship, rp, names, 4, &o, &err)) fail_msg("%s", err.msg);
+    print_message("identified with rudder_delay 0.3 s:\n");
+    e_right = delay_fit_error(&res->model);
+    assert_close((double)res->model.rudder_delay, 0.3, 0, 0);
+    o.rudder_delay = 0;
+    if (vmm_identify(res, &ship, rp, names, 4, &o, &err)) fail_msg("%s", err.msg);
+    print_message("identified with rudder_delay 0 s:\n");
+    e_wrong = delay_fit_error(&res->model);
+    print_message("max relative error of Yv Yr Nr Ndelta: %.4f with the true delay, %.4f without\n", e_right,
+                  e_wrong);
+    /* 4 % is the noise-free zigzag-only pipeline's own accuracy on Yr (no pull-out here) */
+    assert_true(e_right < 0.05);
+    assert_true(e_wrong > 0.5);
+    vmm_identify_result_free(res);
+    free(res);
+    for (i = 0; i < 4; i++) vmm_run_free(&tr[i]);
+}
+
+/* The parameter file's rudder_delay line: written when nonzero, read back, and bad values
+ * refused with file:line:column. */
+static void test_rudder_delay_params(void **state)
+{
+    vmm_model m, back;
+    vmm_err err = VMM_ERR_INIT;
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *f;
+    static const char *const bad[] = {"model mavmm\nrudder_delay -0.1\n", "model mavmm\nrudder_delay abc\n",
+                                      "model mavmm\nrudder_delay 5.5\n", "model mavmm\nrudder_delay\n",
+                                      "model mavmm\nrudder_delay 0.2\nrudder_delay 0.3\n"};
+    static const char *const why[] = {"p.params:2:14: field 'rudder_delay'", "p.params:2:14: field 'rudder_delay'",
+                                      "p.params:2:14: field 'rudder_delay'", "p.params:2: field 'rudder_delay'",
+                                      "p.params:3: field 'rudder_delay': duplicate"};
+    size_t i;
+    (void)state;
+    load_truth();
+    m = truth;
+    m.rudder_delay = (vmm_real)0.35;
+    f = open_memstream(&buf, &len);
+    assert_non_null(f);
+    assert_int_equal(vmm_params_fprint(f, &m), 0);
+    fclose(f);
+    assert_non_null(strstr(buf, "\nrudder_delay 0.35\n"));
+    if (vmm_params_parse(&back, &ship, buf, len, "w.params", &err)) fail_msg("%s", err.msg);
+    assert_true(back.rudder_delay == m.rudder_delay);
+    assert_true(back.Nrdot == m.Nrdot);
+    free(buf);
+    /* 0 (the default) writes no line and reads back as 0 */
+    buf = NULL;
+    f = open_memstream(&buf, &len);
+    assert_non_null(f);
+    assert_int_equal(vmm_params_fprint(f, &truth), 0);
+    fclose(f);
+    assert_null(strstr(buf, "rudder_delay"));
+    if (vmm_params_parse(&back, &ship, buf, len, "w.params", &err)) fail_msg("%s", err.msg);
+    assert_true(back.rudder_delay == 0);
+    free(buf);
+    for (i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        assert_int_equal(vmm_params_parse(&back, &ship, bad[i], strlen(bad[i]), "p.params", &err), -1);
+        print_message("%s\n", err.msg);
+        assert_non_null(strstr(err.msg, why[i]));
+    }
+}
+
 /* Noise-free positions of zigzags and a pull-out through EKF + RTS and two passes: the
  * identified MAVMM predicts the 35 deg turning circle's tactical diameter within 0.5 %. */
 static void test_pipeline_noise_free(void **state)
@@ -560,6 +683,8 @@ int main(void)
         cmocka_unit_test(test_wpcc_sim_output_error),
         cmocka_unit_test(test_cli),
         cmocka_unit_test(test_thrust_from_rev),
+        cmocka_unit_test(test_rudder_delay_identify),
+        cmocka_unit_test(test_rudder_delay_params),
     };
     return cmocka_run_group_tests_name("identify", tests, NULL, NULL);
 }
