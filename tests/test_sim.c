@@ -352,6 +352,53 @@ static void test_zigzag(void **s)
     vmm_run_free(&track);
 }
 
+/* The zigzag's reaction time: with m.reaction = 0.3 s the recorded rudder leaves its plateau
+ * 0.3 s after the heading (interpolated in the 0.01 s track) reached the 20 deg trigger, and
+ * the later reversal raises the first overshoot; a negative reaction is refused. */
+static void test_zigzag_reaction(void **s)
+{
+    vmm_system sys;
+    vmm_manoeuvre m;
+    vmm_metrics a, b;
+    vmm_run track;
+    vmm_sim_opts o;
+    vmm_err err;
+    int cd, cp;
+    size_t i;
+    double tc = NAN, tback = NAN;
+    (void)s;
+    wpcc_system(&sys);
+    opts_rk4(&o);
+    vmm_manoeuvre_default(&m, &sys.ship);
+    m.kind = VMM_MAN_ZIGZAG;
+    m.rudder = 20 * DEG;
+    m.trigger = 20 * DEG;
+    m.speed = 0.96177;
+    m.rudder_rate = 14.9 * DEG;
+    m.dt_out = 0.01;
+    if (vmm_manoeuvre_run(&a, NULL, &sys, &m, &o, NULL, &err) != 0) fail_msg("%s", err.msg);
+    m.reaction = 0.3;
+    vmm_run_init(&track);
+    if (vmm_manoeuvre_run(&b, &track, &sys, &m, &o, NULL, &err) != 0) fail_msg("%s", err.msg);
+    cd = vmm_run_col(&track, "delta");
+    cp = vmm_run_col(&track, "psi");
+    for (i = 1; i < track.n && !isfinite(tback); i++) {
+        double ha = -VMM_RUN_AT(&track, i - 1, cp), hb = -VMM_RUN_AT(&track, i, cp);
+        if (!isfinite(tc) && ha < 20 * DEG && hb >= 20 * DEG)
+            tc = VMM_RUN_AT(&track, i - 1, 0) + 0.01 * (20 * DEG - ha) / (hb - ha);
+        if (isfinite(tc) && VMM_RUN_AT(&track, i, cd) < 20 * DEG - 1e-9)
+            tback = VMM_RUN_AT(&track, i, 0) - (20 * DEG - VMM_RUN_AT(&track, i, cd)) / (14.9 * DEG);
+    }
+    print_message("zigzag 20/20 reaction 0.3 s: trigger at %.4f s, rudder back at %.4f s; first overshoot "
+                  "%.3f deg (no reaction %.3f)\n", tc, tback, b.first_overshoot, a.first_overshoot);
+    assert_close(tback - tc, 0.3, 0, 2e-3);
+    assert_true(b.first_overshoot > a.first_overshoot + 0.3);
+    m.reaction = -0.1;
+    assert_int_equal(vmm_manoeuvre_run(&b, NULL, &sys, &m, &o, NULL, &err), -1);
+    assert_non_null(strstr(err.msg, "reaction"));
+    vmm_run_free(&track);
+}
+
 static void test_replay(void **s)
 {
     vmm_metrics met;
@@ -763,6 +810,7 @@ int main(void)
         cmocka_unit_test(test_replay),
         cmocka_unit_test(test_rudder_delay_turn),
         cmocka_unit_test(test_rudder_delay_replay),
+        cmocka_unit_test(test_zigzag_reaction),
         cmocka_unit_test(test_kvlcc2_rev),
         cmocka_unit_test(test_bad_input),
         cmocka_unit_test(test_unstable_model_replay_hang),

@@ -37,6 +37,9 @@ const char vmm_help_cv[] =
     "      --later --thrust-from-rev --xudot --drop-collinear --output-error --oem-iterations\n"
     "      --captive --captive-weight --captive-open-water --trim T --acc-span T --rudder-delay T\n"
     "      (vmm help identify; the rudder delay also acts in the held-out replay and zigzag)\n"
+    "      --reaction measured|none   the closed-loop zigzag's rudder starts back after the\n"
+    "                 heading trigger with the held-out run's own reaction time (measured at\n"
+    "                 its first reversal: column react_s; default), or at the trigger (none)\n"
     "      --out P    also identify on all runs and write the parameter file P\n"
     "    Options take their value as '--name VALUE' or '--name=VALUE'; -h, --help: this text";
 
@@ -45,6 +48,8 @@ typedef struct cv_man {
     int zigzag;             /* 1 zigzag, 0 turn */
     double t_exec, rudder_deg, trigger_deg, speed, rev, thrust;
     double rudder_rate;     /* [rad/s] measured at the first reversal (zigzag), NaN: the ship's */
+    double reaction;        /* [s] zigzag: the rudder started back this long after the heading
+                               reached the trigger, at the first reversal (>= 0) */
 } cv_man;
 
 static double round_to(double v, double step) { return step * floor(v / step + 0.5); }
@@ -93,6 +98,24 @@ static int detect(cv_man *m, const vmm_run *r, const char *path, vmm_err *err)
         if (z && sscanf(z, "Z_%d_%d", &a, &b) == 2 && b > 0) m->trigger_deg = b;
         else m->trigger_deg = round_to(fabs(VMM_RUN_AT(r, i < n ? i : n - 1, cp) - psi0) / VMM_DEG_D, 1);
         if (!(m->trigger_deg > 0)) m->trigger_deg = 1;
+        /* the reaction: from the heading's trigger crossing (interpolated) to the rudder's start
+           back (where it left the plateau by 0.5 deg, less 0.5 deg at the measured rate) */
+        if (isfinite(m->rudder_rate) && i < n) {
+            double trig = m->trigger_deg * VMM_DEG_D, tc = NAN;
+            size_t j;
+            for (j = i0 + 1; j <= i; j++) {
+                double ha = -s * (VMM_RUN_AT(r, j - 1, cp) - psi0), hb = -s * (VMM_RUN_AT(r, j, cp) - psi0);
+                if (ha < trig && hb >= trig) {
+                    double ta = VMM_RUN_AT(r, j - 1, ct), tb = VMM_RUN_AT(r, j, ct);
+                    tc = ta + (tb - ta) * (trig - ha) / (hb - ha);
+                    break;
+                }
+            }
+            if (isfinite(tc)) {
+                double tback = VMM_RUN_AT(r, i, ct) - (peak - s * VMM_RUN_AT(r, i, cd)) / m->rudder_rate;
+                m->reaction = tback > tc ? tback - tc : 0;
+            }
+        }
     }
     /* the approach: the samples before execute (at least the first second) */
     for (k = 0; k < n && (k < i0 || VMM_RUN_AT(r, k, ct) - VMM_RUN_AT(r, 0, ct) < 1.0); k++) {
@@ -125,7 +148,7 @@ static double median(double *v, size_t n)
 /* The held-out run's predictions with a model: replay RMSE, closed-loop and replay metrics. */
 static int predict_run(double *rmse, vmm_metrics *closed, vmm_metrics *replayed, const vmm_ship *ship,
                        const vmm_model *model, vmm_thrust_source src, const vmm_run *run, const char *path,
-                       const cv_man *cm, vmm_err *err)
+                       const cv_man *cm, int reaction, vmm_err *err)
 {
     vmm_system *sys = malloc(sizeof *sys);
     vmm_manoeuvre m;
@@ -157,6 +180,7 @@ static int predict_run(double *rmse, vmm_metrics *closed, vmm_metrics *replayed,
     m.trigger = cm->trigger_deg * VMM_DEG_D;
     m.speed = cm->speed;
     if (isfinite(cm->rudder_rate)) m.rudder_rate = cm->rudder_rate;
+    if (cm->zigzag && reaction) m.reaction = cm->reaction;
     if (src == VMM_THRUST_FROM_REV && isfinite(cm->rev)) {
         m.approach = VMM_APPROACH_REV;
         m.rev = cm->rev;
@@ -176,7 +200,7 @@ int vmm_cmd_cv(int argc, char **argv)
 {
     const char *ship_path = NULL, *out = NULL, *initial = NULL, *first = NULL, *later = NULL;
     const char *preset = "wide", *captive = NULL, *cap_ow = NULL;
-    int rc = 1;
+    int rc = 1, reaction_k = 0;
     size_t nruns = 0, r, k;
     vmm_identify_opts o;
     vmm_ship ship;
@@ -215,6 +239,7 @@ int vmm_cmd_cv(int argc, char **argv)
             {"--trim", OPT_REAL, &o.trim, NULL, 0, 1e6, NULL},
             {"--acc-span", OPT_REAL, &o.acc_span, NULL, 0, 1e6, NULL},
             {"--rudder-delay", OPT_REAL, &o.rudder_delay, NULL, 0, 5, NULL},
+            {"--reaction", OPT_CHOICE, &reaction_k, NULL, 0, 0, "measured|none"},
             {"--captive", OPT_STR, &captive, NULL, 0, 0, NULL},
             {"--captive-open-water", OPT_STR, &cap_ow, NULL, 0, 0, NULL},
             {"--captive-weight", OPT_REAL, &o.captive_weight, NULL, 1e-12, 1e12, NULL},
@@ -275,8 +300,8 @@ int vmm_cmd_cv(int argc, char **argv)
     for (r = 0; r < nruns; r++) {
         if (vmm_run_read(&runs[r], names[r], &err) || detect(&cm[r], &runs[r], names[r], &err)) goto fail;
     }
-    printf("# %-24s %8s %6s %6s %9s %9s %9s %9s %9s %9s\n", "held-out run", "rmse_m", "kind", "", "meas_1",
-           "pred_1", "meas_2", "pred_2", "replay_1", "replay_2");
+    printf("# %-24s %8s %6s %6s %9s %9s %9s %9s %9s %9s %9s\n", "held-out run", "rmse_m", "kind", "", "meas_1",
+           "pred_1", "meas_2", "pred_2", "replay_1", "replay_2", "react_s");
     for (r = 0; r < nruns; r++) {
         vmm_metrics meas, closed, rep;
         double rmse;
@@ -297,7 +322,8 @@ int vmm_cmd_cv(int argc, char **argv)
         } else if (vmm_turning_metrics_track(&meas, &runs[r], cm[r].t_exec, &err)) {
             goto fail;
         }
-        if (predict_run(&rmse, &closed, &rep, &ship, &res->model, o.thrust_source, &runs[r], names[r], &cm[r], &err))
+        if (predict_run(&rmse, &closed, &rep, &ship, &res->model, o.thrust_source, &runs[r], names[r], &cm[r], reaction_k == 0,
+                        &err))
             goto fail;
         if (isfinite(rmse)) rm[nrm++] = rmse;
         if (cm[r].zigzag) {
@@ -313,9 +339,10 @@ int vmm_cmd_cv(int argc, char **argv)
                 nos++;
                 nosr++;
             }
-            printf("  %-24s %8.3f %6s %3.0f/%-2.0f@%4.1f %9.2f %9.2f %9.2f %9.2f %9.2f %9.2f\n", names[r], rmse, "zigzag",
+            printf("  %-24s %8.3f %6s %3.0f/%-2.0f@%4.1f %9.2f %9.2f %9.2f %9.2f %9.2f %9.2f %9.2f\n", names[r], rmse, "zigzag",
                    fabs(cm[r].rudder_deg), cm[r].trigger_deg, cm[r].rudder_rate / VMM_DEG_D, meas.first_overshoot, closed.first_overshoot,
-                   meas.second_overshoot, closed.second_overshoot, rep.first_overshoot, rep.second_overshoot);
+                   meas.second_overshoot, closed.second_overshoot, rep.first_overshoot, rep.second_overshoot,
+                   reaction_k == 0 ? cm[r].reaction : 0.0);
         } else {
             double e1 = fabs(closed.advance - meas.advance), e2 = fabs(closed.tactical_diameter - meas.tactical_diameter);
             double e = isfinite(e1) && isfinite(e2) ? fmax(e1, e2) : INFINITY;

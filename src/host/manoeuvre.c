@@ -163,6 +163,7 @@ typedef struct man_ctx {
     double thrust, rev;
     double seg_t0, seg_d0, seg_target, rate;   /* rudder segment */
     double delay;          /* [s] rudder delay T (sys->model.rudder_delay) */
+    int hist_path;         /* delay or reaction > 0: the rudder from the segment history */
     man_seg hist[MAN_MAX_SEG];
     int nseg;
     double psi0, p0[2];
@@ -251,7 +252,7 @@ static int man_controls(void *u, vmm_controls *c, double t, const double *x, vmm
         c->rev = (vmm_real)(mc->from_rev ? replay_interp(mc, mc->rrev, t) : 0);
         return 0;
     }
-    c->delta = (vmm_real)(mc->delay > 0 ? cmd_delta(mc, t - mc->delay) : seg_delta(mc, t));
+    c->delta = (vmm_real)(mc->hist_path ? cmd_delta(mc, t - mc->delay) : seg_delta(mc, t));
     c->thrust = (vmm_real)(mc->from_rev ? 0 : mc->thrust);
     c->rev = (vmm_real)(mc->from_rev ? mc->rev : 0);
     return 0;
@@ -282,8 +283,8 @@ static double man_next_break(void *u, double t)
             }
             return tb;
         }
-    } else if (mc->delay > 0) {
-        /* the delayed rudder's kinks: every segment's start and end + T */
+    } else if (mc->hist_path) {
+        /* the (delayed) rudder's kinks: every segment's start and end + T */
         double tb = INFINITY;
         int j;
         for (j = 0; j < mc->nseg; j++) {
@@ -348,8 +349,9 @@ static int man_on_event(void *u, const int *found, double t, const double *x, vm
         case EV_TRIG:
             mc->nrev++;
             if (mc->stop_at_end && mc->nrev >= 3) return VMM_SIM_STOP;
-            mc->seg_d0 = seg_delta(mc, t);
-            mc->seg_t0 = t;
+            /* the command starts back `reaction` after the trigger, from where it is then */
+            mc->seg_d0 = seg_delta(mc, t + mc->m->reaction);
+            mc->seg_t0 = t + mc->m->reaction;
             mc->sgn = -mc->sgn;
             mc->seg_target = mc->sgn * fabs(mc->m->rudder);
             push_seg(mc);
@@ -378,7 +380,7 @@ static int man_output(void *u, double t, const double *x, const vmm_controls *c,
     mc->row[0] = t;
     memcpy(mc->row + 1, x, VMM_NX * sizeof(double));
     /* the commanded (recorded) rudder; the force used delta_cmd(t - T) */
-    mc->row[7] = mc->delay > 0 ? (mc->rp ? replay_interp(mc, mc->rdelta, t) : seg_delta(mc, t)) : (double)c->delta;
+    mc->row[7] = mc->delay > 0 ? (mc->rp ? replay_interp(mc, mc->rdelta, t) : cmd_delta(mc, t)) : (double)c->delta;
     if (mc->from_rev) {
         vmm_real T, xr[VMM_NX];
         int i;
@@ -511,6 +513,9 @@ int vmm_manoeuvre_run(vmm_metrics *out, vmm_run *track, const vmm_system *sys, v
             return vmm_err_set(err, "manoeuvre: rudder angle %g deg must be nonzero, within (-90, 90)", m->rudder / DEG);
         if (m->kind == VMM_MAN_ZIGZAG && !(m->trigger > 0 && m->trigger < 180 * DEG))
             return vmm_err_set(err, "manoeuvre: zigzag heading trigger %g deg must be in (0, 180)", m->trigger / DEG);
+        if (m->kind == VMM_MAN_ZIGZAG && !(m->reaction >= 0 && m->reaction < 60))
+            return vmm_err_set(err, "manoeuvre: zigzag reaction time %g s must be within 0..60 s", m->reaction);
+        mc.hist_path = mc.delay > 0 || (m->kind == VMM_MAN_ZIGZAG && m->reaction > 0);
         if (!isfinite(m->duration) || m->duration < 0)
             return vmm_err_set(err, "manoeuvre: duration %g s must be finite and >= 0", m->duration);
         if (!(m->dt_out > 0) || !isfinite(m->dt_out)) o.dt_out = 0.01;

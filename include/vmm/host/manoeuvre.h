@@ -57,6 +57,8 @@ typedef struct vmm_manoeuvre {
     vmm_manoeuvre_kind kind;
     double rudder;        /* commanded rudder [rad], signed (> 0 to port); turning and zigzag */
     double trigger;       /* zigzag heading trigger b [rad], > 0 */
+    double reaction;      /* zigzag: the rudder starts back this long [s] after the heading
+                             reaches the trigger (the steering's reaction time; >= 0, default 0) */
     double rudder_rate;   /* [rad/s] > 0 */
     double speed;         /* approach speed U0 [m/s] > 0 (turning, zigzag) */
     vmm_approach_mode approach;
