@@ -85,6 +85,70 @@ static void test_cv_truth_zigzags(void **state)
     free(out);
 }
 
+/* The rudder delay in `vmm cv`: zigzags simulated by the truth with rudder_delay 0.4 s (a params
+ * file with the line; the runs record the commanded rudder): --rudder-delay 0.4 identifies and
+ * predicts every held-out overshoot within 0.5 deg, without the delay the error is several
+ * times larger; --out writes the delay. */
+static void test_cv_rudder_delay(void **state)
+{
+    static const char *const man[] = {"10/10", "-10/10", "20/20", "-20/20", "15/5"};
+    const char *dir = vmm_test_tmpdir();
+    char files[2048] = "", params[512], outp[512], *out = malloc(65536);
+    double e_right, e_wrong;
+    FILE *in, *pf;
+    char line[256];
+    size_t i;
+    (void)state;
+    assert_non_null(out);
+    if (VMM_TEST_FLOAT) {
+        printf("skipped in the float build: identification needs the double core\n");
+        free(out);
+        skip();
+        return;
+    }
+    snprintf(params, sizeof params, "%s/delayed.params", dir);
+    in = fopen("data/wpcc_mavmm.params", "r");
+    pf = fopen(params, "w");
+    assert_non_null(in);
+    assert_non_null(pf);
+    i = 0;
+    while (fgets(line, sizeof line, in)) {
+        fputs(line, pf);
+        if (i++ == 0) fputs("rudder_delay 0.4\n", pf); /* after the model line */
+    }
+    fclose(in);
+    fclose(pf);
+    for (i = 0; i < 5; i++) {
+        char p[512];
+        snprintf(p, sizeof p, "%s/D_%zu.csv", dir, i);
+        assert_int_equal(vmm_test_run(out, 65536,
+                                      "%s simulate --ship data/wpcc.ship --params %s --manoeuvre zigzag:%s "
+                                      "--duration 60 --dt 0.05 --noise-pos 0.005 --noise-psi 0.05 --seed %zu --out %s",
+                                      vmm_test_prog(), params, man[i], 7 + i, p),
+                         0);
+        strcat(files, " ");
+        strcat(files, p);
+    }
+    snprintf(outp, sizeof outp, "%s/cv_delay.params", dir);
+    assert_int_equal(vmm_test_run(out, 65536, "%s cv --ship data/wpcc.ship --rudder-delay 0.4 --out %s%s",
+                                  vmm_test_prog(), outp, files), 0);
+    e_right = line_value(out, "cv_overshoot_max_error_deg");
+    assert_int_equal(vmm_test_run(out, 65536, "%s cv --ship data/wpcc.ship%s", vmm_test_prog(), files), 0);
+    e_wrong = line_value(out, "cv_overshoot_max_error_deg");
+    print_message("cv overshoot max error: %.3f deg with the 0.4 s rudder delay, %.3f deg without\n", e_right,
+                  e_wrong);
+    assert_true(e_right < 0.5);
+    assert_true(e_wrong > 0.8 && e_wrong > 3 * e_right);
+    pf = fopen(outp, "r");
+    assert_non_null(pf);
+    i = 0;
+    while (fgets(line, sizeof line, pf))
+        if (!strcmp(line, "rudder_delay 0.4\n")) i = 1;
+    fclose(pf);
+    assert_int_equal(i, 1);
+    free(out);
+}
+
 /* psi(t) = A sin(w t) after execute, with the samples at the peak repeated (a flat top) */
 static void test_zigzag_metric_flat_top(void **state)
 {
@@ -120,6 +184,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_zigzag_metric_flat_top),
         cmocka_unit_test(test_cv_truth_zigzags),
+        cmocka_unit_test(test_cv_rudder_delay),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
