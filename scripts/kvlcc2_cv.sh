@@ -6,6 +6,9 @@
 # Needs `make kvlcc2` first (the converted runs and the identified ship in build/kvlcc2).
 #   scripts/kvlcc2_cv.sh [NAME...]    only the named candidates (default: all)
 # Prints one table row per candidate; the cv details go to build/kvlcc2/study/NAME.cv.
+# vmm cv's closed-loop zigzags start each rudder reversal with the held-out run's own measured
+# reaction time after the heading trigger (0.25-0.43 s on these runs; --reaction none: at the
+# trigger, as the first table of docs/kvlcc2-study.md was measured).
 set -eu
 VMM=${VMM:-build/vmm}
 K=${KVLCC2_OUT:-build/kvlcc2}
@@ -44,6 +47,10 @@ hybrid_w100|$BASE $HYB --captive-weight 100
 xflow|$BASE --model avmm --terms "$XF"
 xflow_hyb_w10|$BASE --model avmm --terms "$XF" $HYB --captive-weight 10
 xflow_hyb_w30|$BASE --model avmm --terms "$XF" $HYB --captive-weight 30
+xflow_hyb_w30_react_none|$BASE --model avmm --terms "$XF" $HYB --captive-weight 30 --reaction none
+xflow_hyb_w30_delay04|$BASE --model avmm --terms "$XF" $HYB --captive-weight 30 --rudder-delay 0.4
+baseline_react_none|$BASE --reaction none
+baseline_delay06|$BASE --rudder-delay 0.6
 xflow_hyb_w100|$BASE --model avmm --terms "$XF" $HYB --captive-weight 100
 xflow_hyb_w1000|$BASE --model avmm --terms "$XF" $HYB --captive-weight 1000
 xflow2_hyb_w100|$BASE --model avmm --terms "$XF2" $HYB --captive-weight 100
