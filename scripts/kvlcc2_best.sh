@@ -25,7 +25,8 @@ HYB="--captive $CAP --captive-open-water $OW"
 BASE="--covariances kvlcc2 --thrust-from-rev"
 XFRD="$XF Nvdeltadelta Nrdeltadelta Nrrdelta Nvrdelta Ndeltadeltadelta"
 # the recommended procedure (docs/kvlcc2-study.md): cross-flow MAVMM, hybrid with the captive
-# tests at weight 30
+# tests at weight 30, rudder_delay 0 (the cross-validated scan over 0..0.8 s and the regression's
+# R^2 both choose 0: scripts/kvlcc2_lag.sh, "Rudder lag and the tank's reversal")
 BEST_NAME=xflow_hyb_w30
 BEST="$BASE --model avmm --terms \"$XF\" $HYB --captive-weight 30"
 
