@@ -193,12 +193,12 @@ static void test_rudder_delay_params(void **state)
     (void)state;
     load_truth();
     m = truth;
-    m.rudder_delay = (vmm_real)0.35;
+    m.rudder_delay = (vmm_real)0.25; /* exact in float too */
     f = open_memstream(&buf, &len);
     assert_non_null(f);
     assert_int_equal(vmm_params_fprint(f, &m), 0);
     fclose(f);
-    assert_non_null(strstr(buf, "\nrudder_delay 0.35\n"));
+    assert_non_null(strstr(buf, "\nrudder_delay 0.25\n"));
     if (vmm_params_parse(&back, &ship, buf, len, "w.params", &err)) fail_msg("%s", err.msg);
     assert_true(back.rudder_delay == m.rudder_delay);
     assert_true(back.Nrdot == m.Nrdot);

@@ -386,7 +386,7 @@ static void test_zigzag_reaction(void **s)
         double ha = -VMM_RUN_AT(&track, i - 1, cp), hb = -VMM_RUN_AT(&track, i, cp);
         if (!isfinite(tc) && ha < 20 * DEG && hb >= 20 * DEG)
             tc = VMM_RUN_AT(&track, i - 1, 0) + 0.01 * (20 * DEG - ha) / (hb - ha);
-        if (isfinite(tc) && VMM_RUN_AT(&track, i, cd) < 20 * DEG - 1e-9)
+        if (isfinite(tc) && VMM_RUN_AT(&track, i, cd) < 20 * DEG - VMM_TOL(1e-9, 1e-5))
             tback = VMM_RUN_AT(&track, i, 0) - (20 * DEG - VMM_RUN_AT(&track, i, cd)) / (14.9 * DEG);
     }
     print_message("zigzag 20/20 reaction 0.3 s: trigger at %.4f s, rudder back at %.4f s; first overshoot "
