@@ -146,6 +146,24 @@ static void test_cv_rudder_delay(void **state)
         if (!strcmp(line, "rudder_delay 0.4\n")) i = 1;
     fclose(pf);
     assert_int_equal(i, 1);
+    /* vmm predict: --rudder-delay gives the parameter file's delay; bad values are usage errors */
+    {
+        double a, b;
+        assert_int_equal(vmm_test_run(out, 65536, "%s predict --ship data/wpcc.ship --params %s --manoeuvre zigzag:10/10",
+                                      vmm_test_prog(), params), 0);
+        a = line_value(out, "first_overshoot");
+        assert_int_equal(vmm_test_run(out, 65536, "%s predict --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+                                      "--rudder-delay 0.4 --manoeuvre zigzag:10/10", vmm_test_prog()), 0);
+        b = line_value(out, "first_overshoot");
+        assert_true(a == b);
+        assert_int_equal(vmm_test_run(out, 65536, "%s predict --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+                                      "--manoeuvre zigzag:10/10", vmm_test_prog()), 0);
+        assert_true(line_value(out, "first_overshoot") < a - 0.1);
+        assert_int_equal(vmm_test_run(out, 65536, "%s predict --ship data/wpcc.ship --params %s --rudder-delay -1 "
+                                      "--manoeuvre zigzag:10/10", vmm_test_prog(), params), 2);
+        assert_int_equal(vmm_test_run(out, 65536, "%s predict --ship data/wpcc.ship --params %s --reaction abc "
+                                      "--manoeuvre zigzag:10/10", vmm_test_prog(), params), 2);
+    }
     free(out);
 }
 

@@ -11,7 +11,7 @@
 
 const char vmm_help_predict[] =
     "vmm predict --ship S --params P --manoeuvre M [--speed U0] [--thrust N | --rev N]\n"
-    "            [--rudder-rate D] [--dt H] [--duration T] [--integrator cvode|rk4] [--rtol R]\n"
+    "            [--rudder-rate D] [--rudder-delay T] [--reaction T] [--dt H] [--duration T] [--integrator cvode|rk4] [--rtol R]\n"
     "            [--step H] [--plot FILE.svg|FILE.png] [--monte-carlo N [--seed K]]\n"
     "    simulates like 'vmm simulate' (same options, no --out or noise) and prints one metric\n"
     "    per line, 'name value', SI units:\n"

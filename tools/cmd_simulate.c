@@ -11,7 +11,7 @@
 
 const char vmm_help_simulate[] =
     "vmm simulate --ship S --params P --manoeuvre M [--speed U0] [--thrust N | --rev N]\n"
-    "             [--rudder-rate D] [--dt H] [--duration T]\n"
+    "             [--rudder-rate D] [--rudder-delay T] [--reaction T] [--dt H] [--duration T]\n"
     "             [--noise-pos M --noise-psi DEG --seed K] [--integrator cvode|rk4] [--rtol R]\n"
     "             [--step H] --out RUN.csv\n"
     "    simulates a manoeuvre of the model P (parameter file) on ship S and writes a run file\n"
@@ -29,6 +29,9 @@ const char vmm_help_simulate[] =
     "    --rev N         constant propeller rev [1/s]: the thrust follows from the ship's\n"
     "                    propeller model (needs kt and wake coefficients in S)\n"
     "    --rudder-rate D rudder rate [deg/s] (default: the ship file's rudder_rate)\n"
+    "    --rudder-delay T the rudder force acts on delta(t - T) [s], 0..5 (default: the\n"
+    "                    parameter file's rudder_delay, else 0); the track records the command\n"
+    "    --reaction T    zigzag: the rudder starts back T s after the heading trigger (0..60, default 0)\n"
     "    --dt H          output interval [s] (default 0.01)\n"
     "    --duration T    simulated time [s]; default: turning until a 360 deg heading change,\n"
     "                    zigzag until the third rudder reversal (at most 200 L/U0)\n"

@@ -52,6 +52,8 @@ int sim_cli_parse(sim_cli *c, int argc, char **argv, int allow_out, const char *
         {"--thrust", OPT_REAL, &c->thrust, &c->have_thrust, -HUGE_VAL, HUGE_VAL, NULL},
         {"--rev", OPT_REAL, &c->rev, &c->have_rev, -HUGE_VAL, HUGE_VAL, NULL},
         {"--rudder-rate", OPT_REAL, &c->rudder_rate, &c->have_rudder_rate, -HUGE_VAL, HUGE_VAL, NULL},
+        {"--rudder-delay", OPT_REAL, &c->rudder_delay, &c->have_rudder_delay, 0, 5, NULL},
+        {"--reaction", OPT_REAL, &c->reaction, &c->have_reaction, 0, 60, NULL},
         {"--dt", OPT_REAL, &c->dt, &c->have_dt, -HUGE_VAL, HUGE_VAL, NULL},
         {"--duration", OPT_REAL, &c->duration, &c->have_duration, -HUGE_VAL, HUGE_VAL, NULL},
         {"--rtol", OPT_REAL, &c->rtol, &c->have_rtol, -HUGE_VAL, HUGE_VAL, NULL},
@@ -126,6 +128,7 @@ int sim_cli_setup(sim_cli *c)
     } else {
         c->from_rev = c->have_rev;
     }
+    if (c->have_rudder_delay) c->model.rudder_delay = (vmm_real)c->rudder_delay;
     st = vmm_system_init(&c->sys, &c->shipd, &c->model, c->from_rev ? VMM_THRUST_FROM_REV : VMM_THRUST_GIVEN);
     if (st != VMM_OK) {
         fprintf(stderr, "vmm %s: %s with %s: the model cannot be used (%s: mass matrix singular?)\n",
@@ -135,6 +138,7 @@ int sim_cli_setup(sim_cli *c)
     if (c->have_speed) c->man.speed = c->speed;
     if (c->have_rudder_rate) c->man.rudder_rate = c->rudder_rate * DEG;
     if (c->have_dt) c->man.dt_out = c->dt;
+    if (c->have_reaction) c->man.reaction = c->reaction;
     if (c->have_duration) c->man.duration = c->duration;
     if (c->have_thrust) { c->man.approach = VMM_APPROACH_THRUST; c->man.thrust = c->thrust; }
     if (c->have_rev) { c->man.approach = VMM_APPROACH_REV; c->man.rev = c->rev; }
