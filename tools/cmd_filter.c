@@ -204,6 +204,8 @@ int vmm_cmd_filter(int argc, char **argv)
             }
         }
     }
+    /* the parameter file's rudder delay: the filter's controls use delta(t - T) */
+    if (lowpass == 0 && vmm_run_delay_rudder(c, &run, run_path, (double)sys.model.rudder_delay, &err)) goto fail;
     if (lowpass > 0) {
         if (vmm_lowpass_run(&res, t, z, n, lowpass, &err)) goto fail_run;
     } else if (vmm_filter_run(&res, t, z, c, n, vmm_system_f, &sys, &s, &err)) {
