@@ -174,6 +174,42 @@ static void test_rudder_delay_identify(void **state)
     for (i = 0; i < 4; i++) vmm_run_free(&tr[i]);
 }
 
+/* vmm_run_delay_rudder: delta(t_k - T) interpolated by hand on an uneven time grid, the first
+ * T seconds at the first value, T = 0 unchanged, T < 0 refused. */
+static void test_rudder_delay_controls(void **state)
+{
+    static const double tt[6] = {0, 0.1, 0.25, 0.3, 0.5, 0.9};
+    static const char *cols[] = {"time", "delta"};
+    vmm_run run;
+    vmm_controls c[6];
+    vmm_err err = VMM_ERR_INIT;
+    double want[6];
+    size_t k;
+    (void)state;
+    vmm_run_init(&run);
+    for (k = 0; k < 2; k++) assert_true(vmm_run_add_col(&run, cols[k]) == (int)k);
+    for (k = 0; k < 6; k++) {
+        double row[2] = {tt[k], tt[k] * tt[k]};
+        assert_true(vmm_run_append(&run, row) == 0);
+        c[k].delta = (vmm_real)row[1];
+        c[k].thrust = c[k].rev = 0;
+    }
+    /* T = 0.2: t - T = -0.2, -0.1, 0.05, 0.1, 0.3, 0.7 */
+    want[0] = 0;
+    want[1] = 0;
+    want[2] = 0.5 * 0.01;                         /* halfway 0 .. 0.1 */
+    want[3] = 0.01;                               /* at 0.1 */
+    want[4] = 0.09;                               /* at 0.3 */
+    want[5] = 0.25 + (0.81 - 0.25) * 0.2 / 0.4;   /* halfway 0.5 .. 0.9 */
+    assert_int_equal(vmm_run_delay_rudder(c, &run, "r.csv", 0.2, &err), 0);
+    for (k = 0; k < 6; k++) assert_close((double)c[k].delta, want[k], 0, VMM_TOL(1e-15, 1e-7));
+    assert_int_equal(vmm_run_delay_rudder(c, &run, "r.csv", 0, &err), 0);
+    for (k = 0; k < 6; k++) assert_close((double)c[k].delta, want[k], 0, 0);
+    assert_int_equal(vmm_run_delay_rudder(c, &run, "r.csv", -0.1, &err), -1);
+    assert_non_null(strstr(err.msg, "r.csv"));
+    vmm_run_free(&run);
+}
+
 /* The parameter file's rudder_delay line: written when nonzero, read back, and bad values
  * refused with file:line:column. */
 static void test_rudder_delay_params(void **state)
@@ -685,6 +721,7 @@ int main(void)
         cmocka_unit_test(test_thrust_from_rev),
         cmocka_unit_test(test_rudder_delay_identify),
         cmocka_unit_test(test_rudder_delay_params),
+        cmocka_unit_test(test_rudder_delay_controls),
     };
     return cmocka_run_group_tests_name("identify", tests, NULL, NULL);
 }
