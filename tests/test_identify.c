@@ -184,6 +184,7 @@ static void test_rudder_delay_controls(void **state)
     vmm_controls c[6];
     vmm_err err = VMM_ERR_INIT;
     double want[6];
+    vmm_real before[6];
     size_t k;
     (void)state;
     vmm_run_init(&run);
@@ -203,8 +204,9 @@ static void test_rudder_delay_controls(void **state)
     want[5] = 0.25 + (0.81 - 0.25) * 0.2 / 0.4;   /* halfway 0.5 .. 0.9 */
     assert_int_equal(vmm_run_delay_rudder(c, &run, "r.csv", 0.2, &err), 0);
     for (k = 0; k < 6; k++) assert_close((double)c[k].delta, want[k], 0, VMM_TOL(1e-15, 1e-7));
+    for (k = 0; k < 6; k++) before[k] = c[k].delta;
     assert_int_equal(vmm_run_delay_rudder(c, &run, "r.csv", 0, &err), 0);
-    for (k = 0; k < 6; k++) assert_close((double)c[k].delta, want[k], 0, 0);
+    for (k = 0; k < 6; k++) assert_true(c[k].delta == before[k]);
     assert_int_equal(vmm_run_delay_rudder(c, &run, "r.csv", -0.1, &err), -1);
     assert_non_null(strstr(err.msg, "r.csv"));
     vmm_run_free(&run);
