@@ -2,7 +2,15 @@
  * `git describe` (VMM_GIT_DESCRIBE of the generated vmm_git.h, mk/install.mk). */
 #include "vmm/host/version.h"
 #include "vmm/version.h"
+/* The Makefile generates vmm_git.h (build/gen); other builds (the Python package) have none. */
+#if defined(__has_include)
+#if __has_include("vmm_git.h")
 #include "vmm_git.h"
+#endif
+#endif
+#ifndef VMM_GIT_DESCRIBE
+#define VMM_GIT_DESCRIBE ""
+#endif
 
 const char *vmm_version(void)
 {
