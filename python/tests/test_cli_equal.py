@@ -65,7 +65,11 @@ def test_filter_equals_cli(cli, ship, truth, root, tmp_path, runs):
     f = vmm.filter(ship, truth, run["time"], z, run["delta"], run["thrust"])
     for j, name in enumerate(("x0", "y0", "psi", "u", "v", "r")):
         np.testing.assert_allclose(f["x"][:, j], ref[name], rtol=1e-12, atol=1e-14, err_msg=name)
-    np.testing.assert_allclose(f["P"][:, 3, 3], ref["P_u"], rtol=1e-12, atol=1e-18)
+    np.testing.assert_allclose(f["Pdiag"][:, 3], ref["P_u"], rtol=1e-12, atol=1e-18)
+    # keep_cov=1: the whole covariance history; its diagonal is the variances above
+    g = vmm.filter(ship, truth, run["time"], z, run["delta"], run["thrust"], keep_cov=1)
+    np.testing.assert_array_equal(np.diagonal(g["P"], axis1=1, axis2=2), f["Pdiag"])
+    np.testing.assert_array_equal(g["P"], np.transpose(g["P"], (0, 2, 1)))
 
 
 def test_run_roundtrip_and_zero_copy(tmp_path, runs):

@@ -64,12 +64,13 @@ typedef struct {
     double q_u, q_v, q_r, e_pos, e_psi, h, gate;
     int rk4, forward_only, n_init;
     vmm_p0_mode p0;
+    int keep_cov;
     ...;
 } vmm_filter_settings;
 void vmm_filter_settings_default(vmm_filter_settings *s);
 int vmm_filter_settings_check(const vmm_filter_settings *s, vmm_err *err);
 typedef struct {
-    size_t n; double *t; vmm_real *x; vmm_real *P; vmm_real *xf; vmm_real *Pf; double *acc;
+    size_t n; double *t; vmm_real *x; vmm_real *Pdiag; vmm_real *Pup; double *acc;
     double *nis; unsigned char *status;
     unsigned long n_accepted, n_rejected, n_predict_only;
     double nis_mean, rows_mean, h;
@@ -77,6 +78,7 @@ typedef struct {
 } vmm_filter_result;
 void vmm_filter_result_init(vmm_filter_result *res);
 void vmm_filter_result_free(vmm_filter_result *res);
+int vmm_filter_cov(vmm_real *P, const vmm_filter_result *res, size_t k);
 int vmm_filter_accelerations(vmm_filter_result *res, double span);
 vmm_status vmm_system_f(const void *ctx, vmm_real *xdot, vmm_real *dfdx, const vmm_real *x,
                         const vmm_controls *c);

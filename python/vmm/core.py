@@ -506,7 +506,8 @@ def filter(ship: Ship, model: Model, t, z, delta, thrust=None, rev=None, *, thru
            acc_span: float = 0.0, **settings) -> Dict[str, np.ndarray]:
     """EKF + RTS (or EKF alone with forward_only=1) of measurements z[n, 3] = x0, y0, psi
     ([m], [m], [rad]; NaN: missing) at t[n] [s] with the controls delta[n] [rad], thrust[n] [N],
-    rev[n] [1/s]. Returns t, x[n, 6] (x0 y0 psi u v r), P[n, 6, 6], xf, acc[n, 3], nis."""
+    rev[n] [1/s]. Returns t, x[n, 6] (x0 y0 psi u v r), Pdiag[n, 6] (the variances of x),
+    acc[n, 3], nis; with keep_cov=1 also P[n, 6, 6], the whole covariance of each sample."""
     t = _f64(t, "t", 1)
     n = t.shape[0]
     z = _f64(z, "z", 2, 3)
@@ -538,8 +539,14 @@ def filter(ship: Ship, model: Model, t, z, delta, thrust=None, rev=None, *, thru
 
         def arr(p, k):
             return np.frombuffer(ffi.buffer(p, n * k * 8), dtype=np.float64).copy()
-        out = dict(t=arr(res.t, 1), x=arr(res.x, 6).reshape(n, 6), P=arr(res.P, 36).reshape(n, 6, 6),
-                   xf=arr(res.xf, 6).reshape(n, 6), acc=arr(res.acc, 3).reshape(n, 3), nis=arr(res.nis, 1))
+        out = dict(t=arr(res.t, 1), x=arr(res.x, 6).reshape(n, 6), Pdiag=arr(res.Pdiag, 6).reshape(n, 6),
+                   acc=arr(res.acc, 3).reshape(n, 3), nis=arr(res.nis, 1))
+        if res.Pup != ffi.NULL:
+            P = np.empty((n, 6, 6))
+            for k in range(n):
+                if lib.vmm_filter_cov(ffi.cast("double *", P[k].ctypes.data), res, k):
+                    raise Error("filter: no covariance history")
+            out["P"] = P
     finally:
         lib.vmm_filter_result_free(res)
     return out
