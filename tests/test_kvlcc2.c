@@ -219,6 +219,7 @@ static int run_job(vmm_kvlcc2_result *res, const char *out_dir)
     vmm_kvlcc2_opts_default(&o);
     o.data_dir = vmm_test_kvlcc2_dir();
     o.out_dir = out_dir;
+    setenv("SOURCE_DATE_EPOCH", "1700000000", 1); /* the provenance's date: the files compare equal */
     if (vmm_kvlcc2_run(res, &o, NULL, &err)) {
         print_error("%s\n", err.msg);
         return -1;
@@ -312,6 +313,10 @@ static void test_job(void **state)
         assert_int_equal(vmm_params_read(&back, &s, q, &err), 0);
         assert_close(back.N[0], m->N[0], 1e-12, 0);
         assert_close(back.X[5], 0.755, 1e-12, 0);   /* Xthrust fixed */
+        /* the provenance comments, as vmm identify writes them */
+        assert_int_equal(vmm_params_thrust_provenance(q), 1);
+        snprintf(q, sizeof q, "%s/train_mavmm.params", job1_dir);
+        assert_int_equal(vmm_params_thrust_provenance(q), 1);
     }
 }
 

@@ -35,6 +35,17 @@ void vmm_kvlcc2_opts_default(vmm_kvlcc2_opts *o)
     o->approach_speed = 1.18;
     o->rev = 10.3;
     o->rudder_rate_deg = 16.0;
+    o->integrator = VMM_SIM_CVODE;
+}
+
+void vmm_kvlcc2_conditions_fprint(FILE *f, const vmm_kvlcc2_opts *o)
+{
+    vmm_sim_opts so;
+    vmm_sim_opts_default(&so);
+    fprintf(f, "approach speed %.2f m/s, constant rev %.1f 1/s (thrust from the propeller model), "
+               "rudder rate %g deg/s, integrator ", o->approach_speed, o->rev, o->rudder_rate_deg);
+    if (o->integrator == VMM_SIM_RK4) fprintf(f, "rk4 (step %g s)", so.h);
+    else fprintf(f, "cvode (rtol %g)", so.rtol);
 }
 
 int vmm_kvlcc2_replay_rmse(double *rmse, vmm_run *track, const vmm_ship *ship, const vmm_model *model,
@@ -75,6 +86,7 @@ static int predict_all(vmm_kvlcc2_result *res, int slot, const vmm_ship *ship, c
                        const vmm_kvlcc2_opts *o, vmm_err *err)
 {
     vmm_system *sys = malloc(sizeof *sys);
+    vmm_sim_opts so;
     vmm_status st;
     int i, rc = -1;
     struct {
@@ -83,6 +95,8 @@ static int predict_all(vmm_kvlcc2_result *res, int slot, const vmm_ship *ship, c
         vmm_metrics *out;
     } cases[6];
     if (!sys) return vmm_err_set(err, "out of memory");
+    vmm_sim_opts_default(&so);
+    so.integrator = o->integrator;
     cases[0].kind = VMM_MAN_TURNING; cases[0].rudder = 35; cases[0].trigger = 0; cases[0].out = &res->turn_port[slot];
     cases[1].kind = VMM_MAN_TURNING; cases[1].rudder = -35; cases[1].trigger = 0; cases[1].out = &res->turn_stbd[slot];
     cases[2].kind = VMM_MAN_ZIGZAG; cases[2].rudder = 10; cases[2].trigger = 10; cases[2].out = &res->zz10_port[slot];
@@ -104,7 +118,7 @@ static int predict_all(vmm_kvlcc2_result *res, int slot, const vmm_ship *ship, c
         m.speed = o->approach_speed;
         m.approach = VMM_APPROACH_REV;
         m.rev = o->rev;
-        if (vmm_predict_manoeuvre(cases[i].out, sys, &m, NULL, NULL, err)) {
+        if (vmm_predict_manoeuvre(cases[i].out, sys, &m, &so, NULL, err)) {
             vmm_err_prefix(err, "%s %g%s%g", m.kind == VMM_MAN_TURNING ? "turning" : "zigzag",
                            cases[i].rudder, m.kind == VMM_MAN_TURNING ? "" : "/", cases[i].trigger);
             goto done;
@@ -142,28 +156,6 @@ static int identify_set(vmm_model *model, double *r2, size_t *nsamples, const vm
     *nsamples = ir->nsamples;
     vmm_identify_result_free(ir);
     free(ir);
-    return 0;
-}
-
-static int write_outputs(const vmm_kvlcc2_result *res, const vmm_kvlcc2_opts *o, const vmm_run *val_track,
-                         vmm_err *err)
-{
-    char p[1024];
-    mkdir(o->out_dir, 0777); /* may exist */
-    snprintf(p, sizeof p, "%s/train.ship", o->out_dir);
-    if (vmm_ship_write(&res->ship_train, p, err)) return -1;
-    snprintf(p, sizeof p, "%s/train_mavmm.params", o->out_dir);
-    if (vmm_params_write(&res->train, p, err)) return -1;
-    if (val_track && val_track->n) {
-        snprintf(p, sizeof p, "%s/validation_sim.csv", o->out_dir);
-        if (vmm_run_write(val_track, p, err)) return -1;
-    }
-    if (o->final_model) {
-        snprintf(p, sizeof p, "%s/kvlcc2.ship", o->out_dir);
-        if (vmm_ship_write(&res->ship_final, p, err)) return -1;
-        snprintf(p, sizeof p, "%s/mavmm.params", o->out_dir);
-        if (vmm_params_write(&res->final, p, err)) return -1;
-    }
     return 0;
 }
 
@@ -247,8 +239,9 @@ static void print_report(FILE *f, const vmm_kvlcc2_result *res, const vmm_kvlcc2
         fprintf(f, "  position RMSE, final model (run in its data): %5.3f m (%.3f L)\n", res->rmse_val_final,
                 res->rmse_val_final / L);
     if (!o->final_model) return;
-    fprintf(f, "\nPredictions, approach %.2f m/s at constant rev %.1f 1/s (thrust follows the speed), "
-               "rudder rate %g deg/s:\n", o->approach_speed, o->rev, o->rudder_rate_deg);
+    fprintf(f, "\nPredictions, ");
+    vmm_kvlcc2_conditions_fprint(f, o);
+    fprintf(f, ":\n");
     for (s = 0; s < (res->have_published ? 2 : 1); s++) {
         fprintf(f, " %s:\n", s == 0 ? "identified MAVMM" : "published MAVMM (reference)");
         print_turn(f, "turning 35 deg port", &res->turn_port[s], L);
@@ -262,135 +255,238 @@ static void print_report(FILE *f, const vmm_kvlcc2_result *res, const vmm_kvlcc2
 
 /* ---------------- the job ---------------- */
 
-int vmm_kvlcc2_run(vmm_kvlcc2_result *res, const vmm_kvlcc2_opts *o, FILE *f, vmm_err *err)
-{
+/* The job's working set: the runs as read and smoothed, their file names, the base ship. */
+typedef struct kvlcc2_job {
     vmm_run raw[VMM_KVLCC2_NRUNS], sm[VMM_KVLCC2_NRUNS], val_track;
     const vmm_run *rp[VMM_KVLCC2_NRUNS];
     const char *names[VMM_KVLCC2_NRUNS];
+    char paths[VMM_KVLCC2_NRUNS][1024]; /* the files read, for the provenance */
     vmm_ship base;
     vmm_open_water ow;
-    vmm_wake_fit *wf = NULL;
-    double t0 = vmm_wall_seconds(), t;
-    int i, rc = -1, ntrain = o->ntrain > 0 && o->ntrain < VMM_KVLCC2_NRUNS ? o->ntrain : VMM_KVLCC2_NRUNS - 1;
-    const int val = VMM_KVLCC2_NRUNS - 1;
-    char p[1024];
-    struct stat st;
+    vmm_wake_fit *wf;
+    int ntrain;
+} kvlcc2_job;
 
+static void job_init(kvlcc2_job *j, vmm_kvlcc2_result *res, const vmm_kvlcc2_opts *o)
+{
+    int i;
     memset(res, 0, sizeof *res);
     res->rmse_val = res->rmse_val_ref = res->rmse_val_final = NAN;
     for (i = 0; i < VMM_KVLCC2_NRUNS; i++) {
-        vmm_run_init(&raw[i]);
-        vmm_run_init(&sm[i]);
+        vmm_run_init(&j->raw[i]);
+        vmm_run_init(&j->sm[i]);
+        j->rp[i] = &j->raw[i];
+        j->names[i] = vmm_kvlcc2_runs[i];
+        j->paths[i][0] = 0;
     }
-    vmm_run_init(&val_track);
-    vmm_open_water_init(&ow);
+    vmm_run_init(&j->val_track);
+    vmm_open_water_init(&j->ow);
+    j->wf = NULL;
+    j->ntrain = o->ntrain > 0 && o->ntrain < VMM_KVLCC2_NRUNS ? o->ntrain : VMM_KVLCC2_NRUNS - 1;
+}
+
+static void job_free(kvlcc2_job *j)
+{
+    int i;
+    for (i = 0; i < VMM_KVLCC2_NRUNS; i++) {
+        vmm_run_free(&j->raw[i]);
+        vmm_run_free(&j->sm[i]);
+    }
+    vmm_run_free(&j->val_track);
+    vmm_open_water_free(&j->ow);
+    free(j->wf);
+}
+
+/* The data directory's presence, the base ship and the 13 runs. */
+static int load_inputs(kvlcc2_job *j, const vmm_kvlcc2_opts *o, vmm_err *err)
+{
+    char p[1024];
+    struct stat st;
+    int i;
     snprintf(p, sizeof p, "%s/open_water_characteristics.csv", o->data_dir ? o->data_dir : "");
     if (!o->data_dir || stat(p, &st) != 0)
         return vmm_err_set(err, "%s: KVLCC2 data not found (the HSVA runs and "
                            "open_water_characteristics.csv of data/kvlcc2/hsva)",
                            o->data_dir ? o->data_dir : "(no data directory)");
-    if (vmm_ship_read(&base, o->ship_path, err)) return -1;
-
-    /* load */
+    if (vmm_ship_read(&j->base, o->ship_path, err)) return -1;
     for (i = 0; i < VMM_KVLCC2_NRUNS; i++) {
-        names[i] = vmm_kvlcc2_runs[i];
         if (o->run_dir) {
-            snprintf(p, sizeof p, "%s/%s.csv", o->run_dir, vmm_kvlcc2_runs[i]);
-            if (vmm_run_read(&raw[i], p, err)) goto done;
+            snprintf(j->paths[i], sizeof j->paths[i], "%s/%s.csv", o->run_dir, vmm_kvlcc2_runs[i]);
+            if (vmm_run_read(&j->raw[i], j->paths[i], err)) return -1;
         } else {
-            snprintf(p, sizeof p, "%s/HSVA_CPMC_KVLCC2_%s.dat", o->data_dir, vmm_kvlcc2_runs[i]);
-            if (vmm_hsva_read(&raw[i], p, err)) goto done;
+            snprintf(j->paths[i], sizeof j->paths[i], "%s/HSVA_CPMC_KVLCC2_%s.dat", o->data_dir,
+                     vmm_kvlcc2_runs[i]);
+            if (vmm_hsva_read(&j->raw[i], j->paths[i], err)) return -1;
         }
     }
-    res->t_load = vmm_wall_seconds() - t0;
+    return 0;
+}
 
-    /* propeller model */
-    t = vmm_wall_seconds();
+/* K_T from the open-water curve, the wake of the training and of all runs (smoothed). */
+static int fit_propeller(vmm_kvlcc2_result *res, kvlcc2_job *j, const vmm_kvlcc2_opts *o, vmm_err *err)
+{
+    char p[1024];
+    int i;
     snprintf(p, sizeof p, "%s/open_water_characteristics.csv", o->data_dir);
-    if (vmm_open_water_read(&ow, p, err) || vmm_kt_fit(res->kt, res->kt_se, NULL, ow.J, ow.KT, ow.n, err))
-        goto done;
-    base.kt[0] = res->kt[0];
-    base.kt[1] = res->kt[1];
-    base.kt[2] = res->kt[2];
-    wf = malloc(2 * sizeof *wf);
-    if (!wf || vmm_wake_fit_init(&wf[0]) || vmm_wake_fit_init(&wf[1])) {
-        vmm_err_set(err, "wake fit: out of memory");
-        goto done;
-    }
+    if (vmm_open_water_read(&j->ow, p, err) ||
+        vmm_kt_fit(res->kt, res->kt_se, NULL, j->ow.J, j->ow.KT, j->ow.n, err))
+        return -1;
+    j->base.kt[0] = res->kt[0];
+    j->base.kt[1] = res->kt[1];
+    j->base.kt[2] = res->kt[2];
+    j->wf = malloc(2 * sizeof *j->wf);
+    if (!j->wf || vmm_wake_fit_init(&j->wf[0]) || vmm_wake_fit_init(&j->wf[1]))
+        return vmm_err_set(err, "wake fit: out of memory");
     for (i = 0; i < VMM_KVLCC2_NRUNS; i++) {
-        if (vmm_propeller_smooth_run(&sm[i], &base, &raw[i], names[i], err)) goto done;
-        if (i < ntrain && vmm_wake_fit_add_run(&wf[0], &base, &sm[i], names[i], NULL, err)) goto done;
-        if (vmm_wake_fit_add_run(&wf[1], &base, &sm[i], names[i], NULL, err)) goto done;
+        if (vmm_propeller_smooth_run(&j->sm[i], &j->base, &j->raw[i], j->names[i], err)) return -1;
+        if (i < j->ntrain && vmm_wake_fit_add_run(&j->wf[0], &j->base, &j->sm[i], j->names[i], NULL, err))
+            return -1;
+        if (vmm_wake_fit_add_run(&j->wf[1], &j->base, &j->sm[i], j->names[i], NULL, err)) return -1;
     }
-    if (vmm_wake_fit_solve(&res->wake_train, &wf[0], err)) goto done;
-    if (vmm_wake_fit_solve(&res->wake_final, &wf[1], err)) goto done;
-    res->ship_train = base;
-    res->ship_final = base;
+    if (vmm_wake_fit_solve(&res->wake_train, &j->wf[0], err)) return -1;
+    if (vmm_wake_fit_solve(&res->wake_final, &j->wf[1], err)) return -1;
+    res->ship_train = j->base;
+    res->ship_final = j->base;
     vmm_ship_set_propeller(&res->ship_train, res->kt, &res->wake_train);
     vmm_ship_set_propeller(&res->ship_final, res->kt, &res->wake_final);
-    res->t_propeller = vmm_wall_seconds() - t;
+    return 0;
+}
 
-    /* identification */
-    t = vmm_wall_seconds();
-    for (i = 0; i < VMM_KVLCC2_NRUNS; i++) rp[i] = &raw[i];
-    if (identify_set(&res->train, res->r2_train, &res->nsamples_train, &res->ship_train, rp, names,
-                     (size_t)ntrain, o, err)) {
+/* The training model and (final_model) the final one. */
+static int identify_models(vmm_kvlcc2_result *res, const kvlcc2_job *j, const vmm_kvlcc2_opts *o,
+                           vmm_err *err)
+{
+    if (identify_set(&res->train, res->r2_train, &res->nsamples_train, &res->ship_train, j->rp, j->names,
+                     (size_t)j->ntrain, o, err)) {
         vmm_err_prefix(err, "training set");
-        goto done;
+        return -1;
     }
     if (o->final_model &&
-        identify_set(&res->final, res->r2_final, &res->nsamples_final, &res->ship_final, rp, names,
+        identify_set(&res->final, res->r2_final, &res->nsamples_final, &res->ship_final, j->rp, j->names,
                      VMM_KVLCC2_NRUNS, o, err)) {
         vmm_err_prefix(err, "final model");
-        goto done;
+        return -1;
     }
-    res->t_identify = vmm_wall_seconds() - t;
+    return 0;
+}
 
-    /* validation */
-    t = vmm_wall_seconds();
-    if (vmm_kvlcc2_replay_rmse(&res->rmse_val, &val_track, &res->ship_train, &res->train, &sm[val],
-                               &raw[val], names[val], err)) {
+/* The replays of the validation run by the training, published and final models. */
+static int validate(vmm_kvlcc2_result *res, kvlcc2_job *j, const vmm_kvlcc2_opts *o, vmm_err *err)
+{
+    const int val = VMM_KVLCC2_NRUNS - 1;
+    if (vmm_kvlcc2_replay_rmse(&res->rmse_val, &j->val_track, &res->ship_train, &res->train, &j->sm[val],
+                               &j->raw[val], j->names[val], err)) {
         vmm_err_prefix(err, "validation (training model)");
-        goto done;
+        return -1;
     }
     if (o->ref_params && o->ref_ship) {
         vmm_ship rs;
         if (vmm_ship_read(&rs, o->ref_ship, err) || vmm_params_read(&res->published, &rs, o->ref_params, err))
-            goto done;
+            return -1;
         res->have_published = 1;
-        if (vmm_kvlcc2_replay_rmse(&res->rmse_val_ref, NULL, &rs, &res->published, &sm[val], &raw[val],
-                                   names[val], err)) {
+        if (vmm_kvlcc2_replay_rmse(&res->rmse_val_ref, NULL, &rs, &res->published, &j->sm[val], &j->raw[val],
+                                   j->names[val], err)) {
             vmm_err_prefix(err, "validation (published model)");
-            goto done;
+            return -1;
         }
     }
     if (o->final_model &&
-        vmm_kvlcc2_replay_rmse(&res->rmse_val_final, NULL, &res->ship_final, &res->final, &sm[val],
-                               &raw[val], names[val], err)) {
+        vmm_kvlcc2_replay_rmse(&res->rmse_val_final, NULL, &res->ship_final, &res->final, &j->sm[val],
+                               &j->raw[val], j->names[val], err)) {
         vmm_err_prefix(err, "validation (final model)");
-        goto done;
+        return -1;
     }
-    res->t_validate = vmm_wall_seconds() - t;
+    return 0;
+}
 
-    /* predictions */
-    t = vmm_wall_seconds();
+/* The six predictions with the final model and (have_published) the published one. */
+static int predict_models(vmm_kvlcc2_result *res, const vmm_kvlcc2_opts *o, vmm_err *err)
+{
+    vmm_ship rs;
+    if (!o->final_model) return 0;
+    if (predict_all(res, 0, &res->ship_final, &res->final, o, err)) {
+        vmm_err_prefix(err, "prediction (identified model)");
+        return -1;
+    }
+    if (!res->have_published) return 0;
+    if (vmm_ship_read(&rs, o->ref_ship, err)) return -1;
+    if (predict_all(res, 1, &rs, &res->published, o, err)) {
+        vmm_err_prefix(err, "prediction (published model)");
+        return -1;
+    }
+    return 0;
+}
+
+/* The procedure and runs of one written model, as comment lines of its parameter file; ship_file
+ * is the ship's file name in the same directory. */
+static int write_params_prov(const vmm_model *model, const char *ship_file, const kvlcc2_job *j, size_t nruns,
+                             const char *what, const vmm_kvlcc2_opts *o, const char *path, vmm_err *err)
+{
+    const char *runs[VMM_KVLCC2_NRUNS];
+    char proc[1024];
+    vmm_provenance prov;
+    size_t i;
+    for (i = 0; i < nruns; i++) runs[i] = j->paths[i];
+    snprintf(proc, sizeof proc,
+             "kvlcc2_job (make kvlcc2), %s: MAVMM with the thrust from rev, covariances kvlcc2, %d "
+             "passes; propeller model (K_T of %s/open_water_characteristics.csv, wake of the smoothed "
+             "runs) on %s",
+             what, o->passes > 0 ? o->passes : 2, o->data_dir, o->ship_path);
+    memset(&prov, 0, sizeof prov);
+    prov.ship = ship_file; /* the name beside the parameter file: the directory can move */
+    prov.runs = runs;
+    prov.nruns = nruns;
+    prov.procedure = proc;
+    prov.thrust = VMM_THRUST_FROM_REV;
+    return vmm_params_write_prov(model, &prov, path, err);
+}
+
+static int write_outputs(const vmm_kvlcc2_result *res, const vmm_kvlcc2_opts *o, const kvlcc2_job *j,
+                         vmm_err *err)
+{
+    char p[1024], s[1024];
+    mkdir(o->out_dir, 0777); /* may exist */
+    snprintf(s, sizeof s, "%s/train.ship", o->out_dir);
+    if (vmm_ship_write(&res->ship_train, s, err)) return -1;
+    snprintf(p, sizeof p, "%s/train_mavmm.params", o->out_dir);
+    if (write_params_prov(&res->train, "train.ship", j, (size_t)j->ntrain, "training model", o, p, err))
+        return -1;
+    if (j->val_track.n) {
+        snprintf(p, sizeof p, "%s/validation_sim.csv", o->out_dir);
+        if (vmm_run_write(&j->val_track, p, err)) return -1;
+    }
     if (o->final_model) {
-        if (predict_all(res, 0, &res->ship_final, &res->final, o, err)) {
-            vmm_err_prefix(err, "prediction (identified model)");
-            goto done;
-        }
-        if (res->have_published) {
-            vmm_ship rs;
-            if (vmm_ship_read(&rs, o->ref_ship, err)) goto done;
-            if (predict_all(res, 1, &rs, &res->published, o, err)) {
-                vmm_err_prefix(err, "prediction (published model)");
-                goto done;
-            }
-        }
+        snprintf(s, sizeof s, "%s/kvlcc2.ship", o->out_dir);
+        if (vmm_ship_write(&res->ship_final, s, err)) return -1;
+        snprintf(p, sizeof p, "%s/mavmm.params", o->out_dir);
+        if (write_params_prov(&res->final, "kvlcc2.ship", j, VMM_KVLCC2_NRUNS, "final model", o, p, err))
+            return -1;
     }
-    res->t_predict = vmm_wall_seconds() - t;
+    return 0;
+}
 
-    if (o->out_dir && write_outputs(res, o, &val_track, err)) goto done;
+int vmm_kvlcc2_run(vmm_kvlcc2_result *res, const vmm_kvlcc2_opts *o, FILE *f, vmm_err *err)
+{
+    kvlcc2_job *j = malloc(sizeof *j);
+    double t0 = vmm_wall_seconds(), t;
+    int rc = -1;
+    if (!j) return vmm_err_set(err, "out of memory");
+    job_init(j, res, o);
+    if (load_inputs(j, o, err)) goto done;
+    res->t_load = vmm_wall_seconds() - t0;
+    t = vmm_wall_seconds();
+    if (fit_propeller(res, j, o, err)) goto done;
+    res->t_propeller = vmm_wall_seconds() - t;
+    t = vmm_wall_seconds();
+    if (identify_models(res, j, o, err)) goto done;
+    res->t_identify = vmm_wall_seconds() - t;
+    t = vmm_wall_seconds();
+    if (validate(res, j, o, err)) goto done;
+    res->t_validate = vmm_wall_seconds() - t;
+    t = vmm_wall_seconds();
+    if (predict_models(res, o, err)) goto done;
+    res->t_predict = vmm_wall_seconds() - t;
+    if (o->out_dir && write_outputs(res, o, j, err)) goto done;
     res->t_total = vmm_wall_seconds() - t0;
     if (f) {
         print_report(f, res, o);
@@ -400,12 +496,7 @@ int vmm_kvlcc2_run(vmm_kvlcc2_result *res, const vmm_kvlcc2_opts *o, FILE *f, vm
     }
     rc = 0;
 done:
-    for (i = 0; i < VMM_KVLCC2_NRUNS; i++) {
-        vmm_run_free(&raw[i]);
-        vmm_run_free(&sm[i]);
-    }
-    vmm_run_free(&val_track);
-    vmm_open_water_free(&ow);
-    free(wf);
+    job_free(j);
+    free(j);
     return rc;
 }

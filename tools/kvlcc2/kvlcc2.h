@@ -29,6 +29,7 @@
 #include "vmm/host/metrics.h"
 #include "vmm/host/propeller_id.h"
 #include "vmm/host/run.h"
+#include "vmm/host/sim.h"
 
 #define VMM_KVLCC2_NRUNS 13
 /* The run names (file HSVA_CPMC_KVLCC2_<name>.dat), validation run last. */
@@ -48,7 +49,9 @@ typedef struct vmm_kvlcc2_opts {
     int ntrain;               /* training runs to use (first ntrain of the 12; default 12):
                                  a reduced set for quick tests */
     int final_model;          /* 1: identify the final model on all 13 and predict (default 1) */
-    double approach_speed, rev, rudder_rate_deg; /* 1.18, 10.3, 16 */
+    /* the prediction conditions (make kvlcc2 and make report share them, mk/kvlcc2.mk) */
+    double approach_speed, rev, rudder_rate_deg; /* 1.18 m/s, 10.3 1/s, 16 deg/s */
+    vmm_sim_integrator integrator;               /* VMM_SIM_CVODE, its default tolerances */
 } vmm_kvlcc2_opts;
 
 typedef struct vmm_kvlcc2_result {
@@ -68,6 +71,10 @@ typedef struct vmm_kvlcc2_result {
 } vmm_kvlcc2_result;
 
 void vmm_kvlcc2_opts_default(vmm_kvlcc2_opts *o);
+/* The prediction conditions of o on one line without newline: "approach speed 1.18 m/s, constant
+ * rev 10.3 1/s (thrust from the propeller model), rudder rate 16 deg/s, integrator cvode (rtol
+ * 1e-08)" (scripts/report.sh prints the same words for its KVLCC2 page). */
+void vmm_kvlcc2_conditions_fprint(FILE *f, const vmm_kvlcc2_opts *o);
 
 /* Runs the job; prints the report on f (NULL: silent). -1 with err (a missing data directory is
  * "…: KVLCC2 data not found"). */

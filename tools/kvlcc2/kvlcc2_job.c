@@ -8,7 +8,8 @@
 
 static const char help[] =
     "kvlcc2_job [--data DIR] [--runs DIR] [--ship S] [--ref-params P] [--ref-ship S] [--out DIR]\n"
-    "           [--passes N] [--ntrain N]\n"
+    "           [--passes N] [--ntrain N] [--speed U0] [--rev N] [--rudder-rate D]\n"
+    "           [--integrator cvode|rk4]\n"
     "    the KVLCC2 model development (method sec. 10) on the 13 HSVA runs: propeller model,\n"
     "    MAVMM with predicted thrust (training = 12 runs, validation = Z_35_05, final = all 13),\n"
     "    validation RMSE, turning circles and zigzags; prints the report\n"
@@ -22,6 +23,12 @@ static const char help[] =
     "                      DIR/train.ship, DIR/validation_sim.csv\n"
     "    --passes N        identification passes (default 2)\n"
     "    --ntrain N        use only the first N training runs (default 12)\n"
+    "    the prediction conditions (printed with the predictions; make kvlcc2 and make report pass\n"
+    "    the same ones, mk/kvlcc2.mk):\n"
+    "    --speed U0        approach speed [m/s] (default 1.18)\n"
+    "    --rev N           constant propeller rev [1/s] (default 10.3)\n"
+    "    --rudder-rate D   rudder rate [deg/s] (default 16)\n"
+    "    --integrator I    cvode (default) or rk4, default tolerances\n"
     "    exit status 0, 1 on an error, 3 when the data directory is absent";
 
 int main(int argc, char **argv)
@@ -47,7 +54,24 @@ int main(int argc, char **argv)
         else if (!strcmp(a, "--ref-params")) o.ref_params = v;
         else if (!strcmp(a, "--ref-ship")) o.ref_ship = v;
         else if (!strcmp(a, "--out")) o.out_dir = v;
-        else if (!strcmp(a, "--passes") || !strcmp(a, "--ntrain")) {
+        else if (!strcmp(a, "--speed") || !strcmp(a, "--rev") || !strcmp(a, "--rudder-rate")) {
+            char *e;
+            double x = strtod(v, &e);
+            if (e == v || *e || !(x > 0 && x < 1e6)) {
+                fprintf(stderr, "kvlcc2_job: %s: expected a positive number, got '%s'\n", a, v);
+                return 2;
+            }
+            if (!strcmp(a, "--speed")) o.approach_speed = x;
+            else if (!strcmp(a, "--rev")) o.rev = x;
+            else o.rudder_rate_deg = x;
+        } else if (!strcmp(a, "--integrator")) {
+            if (!strcmp(v, "cvode")) o.integrator = VMM_SIM_CVODE;
+            else if (!strcmp(v, "rk4")) o.integrator = VMM_SIM_RK4;
+            else {
+                fprintf(stderr, "kvlcc2_job: --integrator: expected cvode or rk4, got '%s'\n", v);
+                return 2;
+            }
+        } else if (!strcmp(a, "--passes") || !strcmp(a, "--ntrain")) {
             char *e;
             long n = strtol(v, &e, 10);
             if (*e || n < 1 || n > 12) {
