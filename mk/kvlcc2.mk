@@ -4,7 +4,8 @@
 #                 (vmm convert --from hsva), then $(BUILD)/kvlcc2_job: the propeller model
 #                 (K_T from the open-water curve, wake from the smoothed runs), the MAVMM with
 #                 predicted thrust (training = 12 runs, validation = Z_35_05, final = all 13),
-#                 the validation RMSE, turning circles and zigzags; writes
+#                 the validation RMSE, turning circles and zigzags under the prediction
+#                 conditions KVLCC2_PREDICT below (printed with them); writes
 #                 $(BUILD)/kvlcc2/mavmm.params and $(BUILD)/kvlcc2/kvlcc2.ship (and train_*).
 #                 Then scripts/kvlcc2_best.sh: captive-force errors of every model (captive
 #                 tests of $(KVLCC2_CAPTIVE)), $(BUILD)/kvlcc2/best.params (docs/kvlcc2-study.md)
@@ -22,6 +23,16 @@ KVLCC2_RUNS := Z_05_01 Z_10_01 Z_10_05 Z_10_10_P Z_10_10_S Z_15_01 Z_15_05 Z_20_
                Z_20_10_P Z_20_10_S Z_25_05 Z_30_05 Z_35_05
 
 KVLCC2_OBJ := $(BUILD)/tools/kvlcc2/kvlcc2.o
+
+# The prediction conditions of the KVLCC2 turning circles and zigzags, the same for make kvlcc2
+# (the job, scripts/kvlcc2_best.sh) and make report (scripts/report.sh, mk/report.mk); each prints
+# them beside its predictions. KVLCC2_SPEED=... etc. on the command line change both.
+KVLCC2_SPEED ?= 1.18
+KVLCC2_REV ?= 10.3
+KVLCC2_RUDDER_RATE ?= 16
+KVLCC2_INTEGRATOR ?= cvode
+KVLCC2_PREDICT = --speed $(KVLCC2_SPEED) --rev $(KVLCC2_REV) --rudder-rate $(KVLCC2_RUDDER_RATE) \
+                 --integrator $(KVLCC2_INTEGRATOR)
 
 $(BUILD)/kvlcc2_job: $(BUILD)/tools/kvlcc2/kvlcc2_job.o $(KVLCC2_OBJ) $(BUILD)/libvmm_host.a $(BUILD)/libvmm.a
 	@mkdir -p $(@D)
@@ -45,7 +56,8 @@ kvlcc2: $(BUILD)/vmm $(BUILD)/kvlcc2_job
 	    $(BUILD)/vmm convert --from hsva "$(KVLCC2_DATA)/HSVA_CPMC_KVLCC2_$$r.dat" --out $(KVLCC2_OUT)/$$r.csv \
 	        || exit 1; \
 	done; \
-	$(BUILD)/kvlcc2_job --data "$(KVLCC2_DATA)" --runs $(KVLCC2_OUT) --out $(KVLCC2_OUT) || exit 1; \
-	VMM=$(BUILD)/vmm scripts/kvlcc2_best.sh $(KVLCC2_OUT) "$(KVLCC2_CAPTIVE)" || exit 1; \
+	$(BUILD)/kvlcc2_job --data "$(KVLCC2_DATA)" --runs $(KVLCC2_OUT) --out $(KVLCC2_OUT) $(KVLCC2_PREDICT) \
+	    || exit 1; \
+	VMM=$(BUILD)/vmm VMM_KVLCC2_PREDICT="$(KVLCC2_PREDICT)" scripts/kvlcc2_best.sh $(KVLCC2_OUT) "$(KVLCC2_CAPTIVE)" || exit 1; \
 	end=$$(date +%s.%N); \
 	awk -v a=$$start -v b=$$end 'BEGIN { printf "make kvlcc2: %.2f s wall clock (conversion included)\n", b - a }'

@@ -23,6 +23,8 @@ XF="$MAVMM Yvvv Nvvv Xvv"
 XF2="$XF Yvvr Yvrr Nvvr Nvrr"
 HYB="--captive $CAP --captive-open-water $OW"
 BASE="--covariances kvlcc2 --thrust-from-rev"
+# the prediction conditions of make kvlcc2 (KVLCC2_PREDICT of mk/kvlcc2.mk)
+PRED=${VMM_KVLCC2_PREDICT:---speed 1.18 --rev 10.3 --rudder-rate 16 --integrator cvode}
 XFRD="$XF Nvdeltadelta Nrdeltadelta Nrrdelta Nvrdelta Ndeltadeltadelta"
 # the recommended procedure (docs/kvlcc2-study.md): cross-flow MAVMM, hybrid with the captive
 # tests at weight 30
@@ -55,11 +57,11 @@ cap "best: $BEST_NAME (best.params)" "$SHIP" "$K/best.params"
 for p in "$K"/candidates/*.params; do cap "candidate $(basename "$p" .params)" "$SHIP" "$p"; done
 
 turn() { # PARAMS SIDE -> "advance tactical_diameter"
-    timeout 30 $VMM predict --ship "$SHIP" --params "$1" --manoeuvre "turning:$2" --speed 1.18 --rev 10.3 --rudder-rate 16 2>/dev/null |
+    timeout 30 $VMM predict --ship "$SHIP" --params "$1" --manoeuvre "turning:$2" $PRED 2>/dev/null |
         awk '{ v[$1] = $2 } END { printf "%s %s\n", v["advance"] == "" ? "nan" : v["advance"], v["tactical_diameter"] == "" ? "nan" : v["tactical_diameter"] }'
 }
 echo
-echo "35 deg turning circles at 1.18 m/s, rev 10.3 1/s, rudder rate 16 deg/s [m]:"
+echo "35 deg turning circles [m], vmm predict $PRED:"
 rm -f "$K/candidates/turns"
 for p in "$K/best.params" "$K/mavmm.params" "$K"/candidates/*.params; do
     name=$(basename "$p" .params)

@@ -23,6 +23,14 @@ OUT=${2:-build/report}
 KD=${VMM_KVLCC2_DATA:-data/kvlcc2/hsva}
 [ -n "${VMM_SHARED:-}" ] && KD="$VMM_SHARED/data/kvlcc2_hsva"
 MC_N=${VMM_REPORT_MC:-50}
+# the KVLCC2 prediction conditions, those of make kvlcc2 (KVLCC2_PREDICT of mk/kvlcc2.mk)
+KPRED=${VMM_KVLCC2_PREDICT:---speed 1.18 --rev 10.3 --rudder-rate 16 --integrator cvode}
+# the words of kvlcc2_job's "Predictions, ..." line for the options of vmm predict
+kvlcc2_conditions() {
+    awk 'BEGIN { for (i = 1; i < ARGC; i += 2) o[ARGV[i]] = ARGV[i + 1]
+        g = o["--integrator"] == "rk4" ? "rk4 (step 0.01 s)" : "cvode (rtol 1e-08)"
+        printf "approach speed %.2f m/s, constant rev %.1f 1/s (thrust from the propeller model), rudder rate %g deg/s, integrator %s\n", o["--speed"], o["--rev"], o["--rudder-rate"], g; exit }' "$@"
+}
 DEMO=${VMM_REPORT_DEMO:-data/wpcc_sim}
 mkdir -p "$OUT" || exit 1
 case $VMM in /*) ;; *) VMM=$(pwd)/$VMM ;; esac
@@ -219,14 +227,17 @@ do_set() {
         note "$name" "IMO manoeuvres" missing "needs the identified model"
     else
         okm=0; badm=""
+        printf '<p>Prediction conditions: %s.</p>\n' "$(printf '%s' "$PRED_TEXT" | esc)" >> "$page"
+        [ -n "$PRED_NOTE" ] && printf '<p>%s</p>\n' "$(printf '%s' "$PRED_NOTE" | esc)" >> "$page"
+        echo "report: $name predictions: $PRED_TEXT"
         for m in turning:35 zigzag:10/10 zigzag:20/20; do
             tag=$(echo "$m" | tr ':/' '__')
             printf '<h3>%s</h3>\n' "$m" >> "$page"
-            if "$VMM" predict --ship "$ship" --params "$params" --manoeuvre "$m" --dt 0.05 --plot "$d/$tag.svg" \
+            if "$VMM" predict --ship "$ship" --params "$params" --manoeuvre "$m" $PRED --dt 0.05 --plot "$d/$tag.svg" \
                    > "$d/$tag.txt" 2> "$d/$tag.log"; then
                 okm=$((okm + 1))
                 tm=""
-                if [ -n "$truth" ] && "$VMM" predict --ship "$ship" --params "$truth" --manoeuvre "$m" \
+                if [ -n "$truth" ] && "$VMM" predict --ship "$ship" --params "$truth" --manoeuvre "$m" $PRED \
                        > "$d/${tag}_truth.txt" 2>> "$d/$tag.log"; then tm="$d/${tag}_truth.txt"; fi
                 metrics_table "$page" "$d/$tag.txt" "$tm"
                 printf '<img src="%s/%s.svg" alt="%s">\n' "$name" "$tag" "$m" >> "$page"
@@ -244,9 +255,9 @@ do_set() {
     if [ -z "$params" ]; then
         missing_html "$page" mc "needs the identified model"
         note "$name" "Monte Carlo" missing "needs the identified model"
-    elif "$VMM" predict --ship "$ship" --params "$params" --manoeuvre turning:35 --dt 0.1 --monte-carlo "$MC_N" \
+    elif "$VMM" predict --ship "$ship" --params "$params" --manoeuvre turning:35 $PRED --dt 0.1 --monte-carlo "$MC_N" \
              --plot "$d/mc.svg" > "$d/mc.txt" 2> "$d/mc.log" && [ -s "$d/mc.svg" ]; then
-        printf '<p>%s coefficient vectors drawn from the regression covariance (vmm predict --monte-carlo %s).</p><pre>' "$MC_N" "$MC_N" >> "$page"
+        printf '<p>%s coefficient vectors drawn from the regression covariance (vmm predict --monte-carlo %s); prediction conditions: %s.</p><pre>' "$MC_N" "$MC_N" "$(printf '%s' "$PRED_TEXT" | esc)" >> "$page"
         esc < "$d/mc.txt" >> "$page"
         printf '</pre><img src="%s/mc.svg" alt="Monte Carlo">\n' "$name" >> "$page"
         note "$name" "Monte Carlo" ok "$MC_N realisations"
@@ -264,6 +275,7 @@ SETS=""
 if ls "$DEMO"/*.csv > /dev/null 2>&1; then
     SETS="$SETS wpcc_sim"
     truth=""; [ -f data/wpcc_mavmm.params ] && truth=data/wpcc_mavmm.params
+    PRED=""; PRED_TEXT="the ship file's approach speed and rudder rate, thrust solved for the approach speed, integrator cvode (rtol 1e-08)"; PRED_NOTE=""
     do_set wpcc_sim "wPCC (synthetic demo data, $DEMO)" data/wpcc.ship "$truth" wpcc "--output-error" 'turning*' "$DEMO"/*.csv
 else
     note wpcc_sim "data" missing "$DEMO/*.csv not found (the demo runs simulated by vmm)"
@@ -281,6 +293,8 @@ if ls "$KD"/*.dat > /dev/null 2>&1; then
         SETS="$SETS kvlcc2"
         extra=""
         head -n 40 "$OUT"/kvlcc2/runs/*.csv 2>/dev/null | grep -q 'rev' && extra="--thrust-from-rev"
+        PRED=$KPRED; PRED_TEXT=$(kvlcc2_conditions $KPRED)
+        PRED_NOTE="The same conditions as make kvlcc2. Its model differs: make kvlcc2 identifies the propeller model (K_T, wake) from the data and the MAVMM with the identification pipeline; this page's model is vmm identify's on the ship file's propeller model."
         do_set kvlcc2 "KVLCC2 (HSVA model tests, $KD)" data/kvlcc2.ship "" kvlcc2 "$extra" '' "$OUT"/kvlcc2/runs/*.csv
     else
         note kvlcc2 "data" missing "vmm convert --from hsva failed for every file:$conv_bad"
