@@ -39,195 +39,231 @@ static void on_signal(int sig)
     stop_flag = 1;
 }
 
-int vmm_cmd_bridge(int argc, char **argv)
-{
-    const char *ship_path = NULL, *params_path = NULL, *in_url = NULL, *out_url = NULL;
+/* The command's state from the options to the summary. */
+typedef struct bridge_cli {
+    const char *ship_path, *params_path, *in_url, *out_url, *settings;
     char url[4096], in_path[4096], out_path[4096];
-    const vmm_bridge_counts *n;
     vmm_lcmlog inlog, outlog;
-    double in_speed = 0;
-    int file_out = 0, out_append = 0;
+    double in_speed;
+    int file_in, file_out, out_append, use_rev, quiet, rk4, p0, pred_inline;
     vmm_bridge_options opt;
     vmm_ship ship;
     vmm_model model;
     vmm_system sys;
     vmm_err err;
-    vmm_bridge *b = NULL;
-    lcm_t *in = NULL, *out = NULL;
-    int rc, use_rev = 0, file_in, status = 0, pass, quiet = 0, rk4 = 0, p0 = -1, pred_inline = 0;
-    const char *settings = NULL;
-    struct sigaction sa;
+    vmm_bridge *b;
+    lcm_t *in, *out;
+} bridge_cli;
 
-    vmm_bridge_options_default(&opt);
-    /* Two passes over one table: the first finds --settings; the settings file is read and the
-       second pass lets the other options override it (as vmm filter). */
+/* The options (two passes over one table: the first finds --settings; the settings file is read
+ * and the second pass lets the other options override it, as vmm filter). -1: go on; else the
+ * exit status. */
+static int parse_options(bridge_cli *c, int argc, char **argv)
+{
+    vmm_bridge_options *opt = &c->opt;
+    int pass, rc;
+    vmm_bridge_options_default(opt);
     for (pass = 0; pass < 2; pass++) {
         const opt_spec spec[] = {
-            {"--ship", OPT_STR, &ship_path, NULL, 0, 0, NULL},
-            {"--params", OPT_STR, &params_path, NULL, 0, 0, NULL},
-            {"--lcm-url", OPT_STR, &in_url, NULL, 0, 0, NULL},
-            {"--out-url", OPT_STR, &out_url, NULL, 0, 0, NULL},
-            {"--thrust-from-rev", OPT_FLAG, &use_rev, NULL, 0, 0, NULL},
-            {"--channel", OPT_STR, &opt.ch_meas, NULL, 0, 0, NULL},
-            {"--state-channel", OPT_STR, &opt.ch_state, NULL, 0, 0, NULL},
-            {"--pred-channel", OPT_STR, &opt.ch_pred, NULL, 0, 0, NULL},
-            {"--pred-every", OPT_INT, &opt.pred_every, NULL, 0, 1000000000, NULL},
-            {"--horizon", OPT_REAL, &opt.horizon, NULL, -HUGE_VAL, HUGE_VAL, NULL},
-            {"--pred-step", OPT_REAL, &opt.pred_step, NULL, -HUGE_VAL, HUGE_VAL, NULL},
-            {"--pred-h", OPT_REAL, &opt.pred_h, NULL, -HUGE_VAL, HUGE_VAL, NULL},
-            {"--max-gap", OPT_REAL, &opt.max_gap, NULL, -HUGE_VAL, HUGE_VAL, NULL},
-            {"--gap-factor", OPT_REAL, &opt.gap_factor, NULL, -HUGE_VAL, HUGE_VAL, NULL},
-            {"--quiet", OPT_FLAG, &quiet, NULL, 0, 0, NULL},
-            {"--pred-inline", OPT_FLAG, &pred_inline, NULL, 0, 0, NULL},
-            {"--settings", OPT_STR, &settings, NULL, 0, 0, NULL},
-            {"--q-u", OPT_REAL, &opt.filter.q_u, NULL, -HUGE_VAL, HUGE_VAL, NULL},
-            {"--q-v", OPT_REAL, &opt.filter.q_v, NULL, -HUGE_VAL, HUGE_VAL, NULL},
-            {"--q-r", OPT_REAL, &opt.filter.q_r, NULL, -HUGE_VAL, HUGE_VAL, NULL},
-            {"--e-pos", OPT_REAL, &opt.filter.e_pos, NULL, -HUGE_VAL, HUGE_VAL, NULL},
-            {"--e-psi", OPT_REAL, &opt.filter.e_psi, NULL, -HUGE_VAL, HUGE_VAL, NULL},
-            {"--h", OPT_REAL, &opt.filter.h, NULL, -HUGE_VAL, HUGE_VAL, NULL},
-            {"--gate", OPT_REAL, &opt.filter.gate, NULL, -HUGE_VAL, HUGE_VAL, NULL},
-            {"--rk4", OPT_FLAG, &rk4, NULL, 0, 0, NULL},
-            {"--n-init", OPT_INT, &opt.filter.n_init, NULL, 0, 1000000000, NULL},
-            {"--p0", OPT_CHOICE, &p0, NULL, 0, 0, "data|method"},
-            {"--skip-corrupt", OPT_FLAG, &opt.skip_corrupt, NULL, 0, 0, NULL},
-            {"--max-jump", OPT_REAL, &opt.max_jump, NULL, -HUGE_VAL, HUGE_VAL, NULL},
-            {"--jump-confirm", OPT_INT, &opt.jump_confirm, NULL, 2, 1000000, NULL},
+            {"--ship", OPT_STR, &c->ship_path, NULL, 0, 0, NULL},
+            {"--params", OPT_STR, &c->params_path, NULL, 0, 0, NULL},
+            {"--lcm-url", OPT_STR, &c->in_url, NULL, 0, 0, NULL},
+            {"--out-url", OPT_STR, &c->out_url, NULL, 0, 0, NULL},
+            {"--thrust-from-rev", OPT_FLAG, &c->use_rev, NULL, 0, 0, NULL},
+            {"--channel", OPT_STR, &opt->ch_meas, NULL, 0, 0, NULL},
+            {"--state-channel", OPT_STR, &opt->ch_state, NULL, 0, 0, NULL},
+            {"--pred-channel", OPT_STR, &opt->ch_pred, NULL, 0, 0, NULL},
+            {"--pred-every", OPT_INT, &opt->pred_every, NULL, 0, 1000000000, NULL},
+            {"--horizon", OPT_REAL, &opt->horizon, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--pred-step", OPT_REAL, &opt->pred_step, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--pred-h", OPT_REAL, &opt->pred_h, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--max-gap", OPT_REAL, &opt->max_gap, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--gap-factor", OPT_REAL, &opt->gap_factor, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--quiet", OPT_FLAG, &c->quiet, NULL, 0, 0, NULL},
+            {"--pred-inline", OPT_FLAG, &c->pred_inline, NULL, 0, 0, NULL},
+            {"--settings", OPT_STR, &c->settings, NULL, 0, 0, NULL},
+            {"--q-u", OPT_REAL, &opt->filter.q_u, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--q-v", OPT_REAL, &opt->filter.q_v, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--q-r", OPT_REAL, &opt->filter.q_r, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--e-pos", OPT_REAL, &opt->filter.e_pos, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--e-psi", OPT_REAL, &opt->filter.e_psi, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--h", OPT_REAL, &opt->filter.h, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--gate", OPT_REAL, &opt->filter.gate, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--rk4", OPT_FLAG, &c->rk4, NULL, 0, 0, NULL},
+            {"--n-init", OPT_INT, &opt->filter.n_init, NULL, 0, 1000000000, NULL},
+            {"--p0", OPT_CHOICE, &c->p0, NULL, 0, 0, "data|method"},
+            {"--skip-corrupt", OPT_FLAG, &opt->skip_corrupt, NULL, 0, 0, NULL},
+            {"--max-jump", OPT_REAL, &opt->max_jump, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--jump-confirm", OPT_INT, &opt->jump_confirm, NULL, 2, 1000000, NULL},
             OPT_END};
         const opt_spec *const tables[] = {spec, NULL};
         if (pass == 1) {
-            if (!settings) break;
-            vmm_bridge_options_default(&opt);
-            if (vmm_filter_settings_read(&opt.filter, settings, &err)) {
-                fprintf(stderr, "vmm bridge: %s\n", err.msg);
+            if (!c->settings) break;
+            vmm_bridge_options_default(opt);
+            if (vmm_filter_settings_read(&opt->filter, c->settings, &c->err)) {
+                fprintf(stderr, "vmm bridge: %s\n", c->err.msg);
                 return 1;
             }
         }
         rc = opts_parse("bridge", vmm_help_bridge, tables, argc, argv, 1, NULL, 0);
         if (rc) return rc == OPTS_HELP ? 0 : 2;
     }
-    if (quiet) opt.verbose = 0;
-    opt.pred_async = !pred_inline;
-    if (rk4) opt.filter.rk4 = 1;
-    if (p0 >= 0) opt.filter.p0 = p0 == 1 ? VMM_P0_METHOD : VMM_P0_DATA;
-    if (!ship_path || !params_path) return opts_usage("bridge", "--ship and --params are required");
-    if (vmm_ship_read(&ship, ship_path, &err) || vmm_params_read(&model, &ship, params_path, &err)) {
-        fprintf(stderr, "vmm bridge: %s\n", err.msg);
+    if (c->quiet) opt->verbose = 0;
+    opt->pred_async = !c->pred_inline;
+    if (c->rk4) opt->filter.rk4 = 1;
+    if (c->p0 >= 0) opt->filter.p0 = c->p0 == 1 ? VMM_P0_METHOD : VMM_P0_DATA;
+    if (!c->ship_path || !c->params_path) return opts_usage("bridge", "--ship and --params are required");
+    return -1;
+}
+
+/* The ship, the model and their system. 0, or 1 with a message. */
+static int read_model(bridge_cli *c)
+{
+    if (vmm_ship_read(&c->ship, c->ship_path, &c->err) ||
+        vmm_params_read(&c->model, &c->ship, c->params_path, &c->err)) {
+        fprintf(stderr, "vmm bridge: %s\n", c->err.msg);
         return 1;
     }
-    if (vmm_system_init(&sys, &ship, &model, use_rev ? VMM_THRUST_FROM_REV : VMM_THRUST_GIVEN)
+    if (vmm_system_init(&c->sys, &c->ship, &c->model, c->use_rev ? VMM_THRUST_FROM_REV : VMM_THRUST_GIVEN)
         != VMM_OK) {
-        fprintf(stderr, "vmm bridge: %s: %s: the mass matrix is singular\n", ship_path, params_path);
+        fprintf(stderr, "vmm bridge: %s: %s: the mass matrix is singular\n", c->ship_path, c->params_path);
         return 1;
     }
-    if (!in_url) in_url = getenv("LCM_DEFAULT_URL");
-    {
-        int w, app;
-        double speed;
-        file_in = vmm_lcmlog_url(in_path, sizeof in_path, &w, &app, &speed, in_url);
-        if (file_in < 0) return opts_usage("bridge", "--lcm-url: bad or too long file:// URL");
-        if (file_in && w) file_in = 0; /* a log being written: left to liblcm, as before */
-        in_speed = speed;
-        file_out = vmm_lcmlog_url(out_path, sizeof out_path, &w, &app, &speed, out_url);
-        if (file_out < 0) return opts_usage("bridge", "--out-url: bad or too long file:// URL");
-        if (file_out && !w) file_out = 0; /* a file:// URL for reading: liblcm refuses it */
-        out_append = app;
-    }
-    if (file_in && !out_url)
+    return 0;
+}
+
+/* Which URLs are file:// logs read or written by vmm. -1: go on; else the exit status. */
+static int resolve_urls(bridge_cli *c)
+{
+    int w, app;
+    double speed;
+    if (!c->in_url) c->in_url = getenv("LCM_DEFAULT_URL");
+    c->file_in = vmm_lcmlog_url(c->in_path, sizeof c->in_path, &w, &app, &speed, c->in_url);
+    if (c->file_in < 0) return opts_usage("bridge", "--lcm-url: bad or too long file:// URL");
+    if (c->file_in && w) c->file_in = 0; /* a log being written: left to liblcm, as before */
+    c->in_speed = speed;
+    c->file_out = vmm_lcmlog_url(c->out_path, sizeof c->out_path, &w, &app, &speed, c->out_url);
+    if (c->file_out < 0) return opts_usage("bridge", "--out-url: bad or too long file:// URL");
+    if (c->file_out && !w) c->file_out = 0; /* a file:// URL for reading: liblcm refuses it */
+    c->out_append = app;
+    if (c->file_in && !c->out_url)
         return opts_usage("bridge", "a file:// input needs --out-url (a log being read cannot be published to)");
-    if (!file_in) {
-        if (in_url && vmm_bridge_input_url(url, sizeof url, in_url))
+    return -1;
+}
+
+/* The input provider or log. -1: go on; else the exit status (nothing to close). */
+static int open_input(bridge_cli *c)
+{
+    if (!c->file_in) {
+        if (c->in_url && vmm_bridge_input_url(c->url, sizeof c->url, c->in_url))
             return opts_usage("bridge", "--lcm-url too long");
-        in = lcm_create(in_url ? url : NULL);
-        if (!in) {
-            fprintf(stderr, "vmm bridge: cannot open the input provider '%s'\n",
-                    in_url ? url : "(default)");
+        c->in = lcm_create(c->in_url ? c->url : NULL);
+        if (!c->in) {
+            fprintf(stderr, "vmm bridge: cannot open the input provider '%s'\n", c->in_url ? c->url : "(default)");
             return 1;
         }
-    } else if (vmm_lcmlog_open(&inlog, in_path, &err)) {
-        fprintf(stderr, "vmm bridge: %s\n", err.msg);
+    } else if (vmm_lcmlog_open(&c->inlog, c->in_path, &c->err)) {
+        fprintf(stderr, "vmm bridge: %s\n", c->err.msg);
         return 1;
     }
-    out = in;
-    if (file_out) {
-        if (vmm_lcmlog_create(&outlog, out_path, out_append ? "a" : "w", &err)) {
-            fprintf(stderr, "vmm bridge: %s\n", err.msg);
-            status = 1;
-            goto close_in;
-        }
-    } else if (out_url) {
-        out = lcm_create(out_url);
-        if (!out) {
-            fprintf(stderr, "vmm bridge: cannot open the output provider '%s'\n", out_url);
-            status = 1;
-            goto close_in;
-        }
-    }
-    b = file_out ? vmm_bridge_new(&sys, &opt, vmm_lcmlog_emit, &outlog, &err)
-                 : vmm_bridge_new(&sys, &opt, vmm_bridge_emit_lcm, out, &err);
-    if (!b || (!file_in && vmm_bridge_subscribe(b, in, &err))) {
-        fprintf(stderr, "vmm bridge: %s\n", err.msg);
-        status = 1;
-        goto close_out;
-    }
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
-    fprintf(stderr, "vmm bridge: subscribed to '%s' on %s, states on '%s', predictions on '%s'\n",
-            opt.ch_meas, file_in ? in_url : in_url ? url : "(default URL)", opt.ch_state,
-            opt.ch_pred);
+    return -1;
+}
 
-    if (file_in) {
-        vmm_lcmlog_event ev;
-        int64_t prev = 0;
-        int have_prev = 0;
-        rc = 0;
-        while (!stop_flag && (rc = vmm_lcmlog_next(&inlog, &ev, &err)) > 0) {
-            int64_t d;
-            if (strcmp(ev.channel, opt.ch_meas)) continue;
-            /* speed=S: the difference of the events' log times / S of real time (plausible
-               differences only) */
-            if (in_speed > 0 && have_prev && !vmm_utime_diff(&d, ev.utime, prev) && d > 0
-                && d <= (int64_t)(opt.max_jump * 1e6)) {
-                double sec = (double)d / 1e6 / in_speed;
-                struct timespec ts;
-                ts.tv_sec = (time_t)sec;
-                ts.tv_nsec = (long)((sec - (double)ts.tv_sec) * 1e9);
-                nanosleep(&ts, NULL);
-            }
-            prev = ev.utime;
-            have_prev = 1;
-            vmm_bridge_feed(b, ev.data, ev.datalen);
+/* The output provider or log, and the bridge subscribed. 0, or 1 with a message (close_io
+ * closes what was opened). */
+static int open_output(bridge_cli *c)
+{
+    c->out = c->in;
+    if (c->file_out) {
+        if (vmm_lcmlog_create(&c->outlog, c->out_path, c->out_append ? "a" : "w", &c->err)) {
+            fprintf(stderr, "vmm bridge: %s\n", c->err.msg);
+            c->file_out = 0;
+            return 1;
         }
-        if (rc < 0) {
-            fprintf(stderr, "vmm bridge: %s\n", err.msg);
-            status = 1;
-        }
-    } else {
-        while (!stop_flag) {
-            rc = lcm_handle_timeout(in, 100);
-            vmm_bridge_poll(b); /* a prediction finished after the last message */
-            if (rc < 0) {
-                if (stop_flag) break; /* the signal interrupted the wait */
-                fprintf(stderr, "vmm bridge: lcm_handle failed\n");
-                status = 1;
-                break;
-            }
+    } else if (c->out_url) {
+        c->out = lcm_create(c->out_url);
+        if (!c->out) {
+            fprintf(stderr, "vmm bridge: cannot open the output provider '%s'\n", c->out_url);
+            return 1;
         }
     }
+    c->b = c->file_out ? vmm_bridge_new(&c->sys, &c->opt, vmm_lcmlog_emit, &c->outlog, &c->err)
+                       : vmm_bridge_new(&c->sys, &c->opt, vmm_bridge_emit_lcm, c->out, &c->err);
+    if (!c->b || (!c->file_in && vmm_bridge_subscribe(c->b, c->in, &c->err))) {
+        fprintf(stderr, "vmm bridge: %s\n", c->err.msg);
+        return 1;
+    }
+    return 0;
+}
+
+static void close_io(bridge_cli *c)
+{
+    if (c->file_out) vmm_lcmlog_close(&c->outlog, NULL);
+    else if (c->out && c->out != c->in) lcm_destroy(c->out);
+    if (c->file_in) vmm_lcmlog_close(&c->inlog, NULL);
+    else if (c->in) lcm_destroy(c->in);
+    vmm_bridge_free(c->b);
+}
+
+/* Feeds the measurements of an input log (paced by its speed=S). 0, or 1 on a read error. */
+static int run_log(bridge_cli *c)
+{
+    vmm_lcmlog_event ev;
+    int64_t prev = 0;
+    int have_prev = 0, rc = 0;
+    while (!stop_flag && (rc = vmm_lcmlog_next(&c->inlog, &ev, &c->err)) > 0) {
+        int64_t d;
+        if (strcmp(ev.channel, c->opt.ch_meas)) continue;
+        /* speed=S: the difference of the events' log times / S of real time (plausible
+           differences only) */
+        if (c->in_speed > 0 && have_prev && !vmm_utime_diff(&d, ev.utime, prev) && d > 0
+            && d <= (int64_t)(c->opt.max_jump * 1e6)) {
+            double sec = (double)d / 1e6 / c->in_speed;
+            struct timespec ts;
+            ts.tv_sec = (time_t)sec;
+            ts.tv_nsec = (long)((sec - (double)ts.tv_sec) * 1e9);
+            nanosleep(&ts, NULL);
+        }
+        prev = ev.utime;
+        have_prev = 1;
+        vmm_bridge_feed(c->b, ev.data, ev.datalen);
+    }
+    if (rc < 0) {
+        fprintf(stderr, "vmm bridge: %s\n", c->err.msg);
+        return 1;
+    }
+    return 0;
+}
+
+/* Handles LCM messages until a signal. 0, or 1 when lcm_handle failed. */
+static int run_lcm(bridge_cli *c)
+{
+    while (!stop_flag) {
+        int rc = lcm_handle_timeout(c->in, 100);
+        vmm_bridge_poll(c->b); /* a prediction finished after the last message */
+        if (rc < 0) {
+            if (stop_flag) break; /* the signal interrupted the wait */
+            fprintf(stderr, "vmm bridge: lcm_handle failed\n");
+            return 1;
+        }
+    }
+    return 0;
+}
+
+/* The last prediction, the output log closed, the summary and the exit status of the counts. */
+static int finish(bridge_cli *c, int status)
+{
+    const vmm_bridge_counts *n;
     if (stop_flag) fprintf(stderr, "vmm bridge: signal received, stopping\n");
-    vmm_bridge_flush(b); /* the last prediction requested is published before the end */
-    if (file_out && vmm_lcmlog_close(&outlog, &err)) {
-        fprintf(stderr, "vmm bridge: %s\n", err.msg);
+    vmm_bridge_flush(c->b); /* the last prediction requested is published before the end */
+    if (c->file_out && vmm_lcmlog_close(&c->outlog, &c->err)) {
+        fprintf(stderr, "vmm bridge: %s\n", c->err.msg);
         status = 1;
     }
-    file_out = 0;
-    n = vmm_bridge_counts_get(b);
-    vmm_bridge_print_summary(stdout, b);
-    if (file_in) printf("corrupt %lu\nskipped_bytes %lld\n", inlog.skipped_events,
-                        inlog.skipped_bytes);
+    c->file_out = 0;
+    n = vmm_bridge_counts_get(c->b);
+    vmm_bridge_print_summary(stdout, c->b);
+    if (c->file_in) printf("corrupt %lu\nskipped_bytes %lld\n", c->inlog.skipped_events, c->inlog.skipped_bytes);
     if (fflush(stdout) || ferror(stdout)) {
         fprintf(stderr, "vmm bridge: cannot write the summary to stdout\n");
         status = 1;
@@ -237,25 +273,51 @@ int vmm_cmd_bridge(int argc, char **argv)
                 "predictions %lu attempted)\n", n->publish_failed, n->states, n->predictions);
         status = 1;
     }
-    if (file_in && inlog.skipped_events) {
+    if (c->file_in && c->inlog.skipped_events) {
         fprintf(stderr, "vmm bridge: %s: %lu corrupt stretch(es) of %lld bytes in all skipped, the "
-                "first at byte %lld (%s)%s\n", in_path, inlog.skipped_events,
-                inlog.skipped_bytes, inlog.first_skip, inlog.first_why,
-                opt.skip_corrupt ? "" : "; --skip-corrupt accepts this");
-        if (!opt.skip_corrupt) status = 1;
+                "first at byte %lld (%s)%s\n", c->in_path, c->inlog.skipped_events,
+                c->inlog.skipped_bytes, c->inlog.first_skip, c->inlog.first_why,
+                c->opt.skip_corrupt ? "" : "; --skip-corrupt accepts this");
+        if (!c->opt.skip_corrupt) status = 1;
     }
     if (n->time_rejected) {
         fprintf(stderr, "vmm bridge: %lu message(s) with an implausible utime jump (over %g s) "
-                "rejected%s\n", n->time_rejected, opt.max_jump,
-                opt.skip_corrupt ? "" : "; --skip-corrupt accepts this");
-        if (!opt.skip_corrupt) status = 1;
+                "rejected%s\n", n->time_rejected, c->opt.max_jump,
+                c->opt.skip_corrupt ? "" : "; --skip-corrupt accepts this");
+        if (!c->opt.skip_corrupt) status = 1;
     }
-close_out:
-    if (file_out) vmm_lcmlog_close(&outlog, NULL);
-    else if (out && out != in) lcm_destroy(out);
-close_in:
-    if (file_in) vmm_lcmlog_close(&inlog, NULL);
-    else if (in) lcm_destroy(in);
-    vmm_bridge_free(b);
     return status;
+}
+
+int vmm_cmd_bridge(int argc, char **argv)
+{
+    bridge_cli *c = calloc(1, sizeof *c);
+    struct sigaction sa;
+    int rc;
+    if (!c) {
+        fprintf(stderr, "vmm bridge: out of memory\n");
+        return 1;
+    }
+    c->p0 = -1;
+    if ((rc = parse_options(c, argc, argv)) >= 0 || (rc = read_model(c)) > 0 || (rc = resolve_urls(c)) >= 0 ||
+        (rc = open_input(c)) >= 0) {
+        free(c);
+        return rc;
+    }
+    if (open_output(c) == 0) {
+        memset(&sa, 0, sizeof sa);
+        sa.sa_handler = on_signal;
+        sigemptyset(&sa.sa_mask);
+        sigaction(SIGINT, &sa, NULL);
+        sigaction(SIGTERM, &sa, NULL);
+        fprintf(stderr, "vmm bridge: subscribed to '%s' on %s, states on '%s', predictions on '%s'\n",
+                c->opt.ch_meas, c->file_in ? c->in_url : c->in_url ? c->url : "(default URL)", c->opt.ch_state,
+                c->opt.ch_pred);
+        rc = finish(c, c->file_in ? run_log(c) : run_lcm(c));
+    } else {
+        rc = 1;
+    }
+    close_io(c);
+    free(c);
+    return rc;
 }
