@@ -43,146 +43,175 @@ static int add_cols(vmm_run *r, const char **names, size_t n)
     return 0;
 }
 
-int vmm_cmd_lcm_dump(int argc, char **argv)
-{
-    const char *log_path = NULL, *out = NULL, *pred_out = NULL;
-    const char *ch_state = VMM_BRIDGE_CH_STATE, *ch_pred = VMM_BRIDGE_CH_PRED;
+typedef struct dump_cli {
+    const char *log_path, *out, *pred_out, *ch_state, *ch_pred;
+    int skip_corrupt;
     vmm_run rs, rp;
     vmm_err err;
     vmm_lcmlog log;
-    vmm_lcmlog_event ev;
-    unsigned long nstate = 0, npred = 0, nbad = 0, nother = 0;
-    int i, rc = 0, r, skip_corrupt = 0;
+    unsigned long nstate, npred, nbad, nother;
+} dump_cli;
 
-    {
-        const opt_spec spec[] = {
-            {"--out", OPT_STR, &out, NULL, 0, 0, NULL},
-            {"--predictions", OPT_STR, &pred_out, NULL, 0, 0, NULL},
-            {"--state-channel", OPT_STR, &ch_state, NULL, 0, 0, NULL},
-            {"--pred-channel", OPT_STR, &ch_pred, NULL, 0, 0, NULL},
-            {"--skip-corrupt", OPT_FLAG, &skip_corrupt, NULL, 0, 0, NULL},
-            OPT_END};
-        const opt_spec *const tables[] = {spec, NULL};
-        const char *files[1];
-        opt_list pos;
-        pos.v = files;
-        pos.n = 0;
-        i = opts_parse("lcm-dump", vmm_help_lcm_dump, tables, argc, argv, 1, &pos, 1);
-        if (i) return i == OPTS_HELP ? 0 : 2;
-        log_path = pos.n ? pos.v[0] : NULL;
-    }
-    if (!log_path || !out) return opts_usage("lcm-dump", "LOG and --out are required");
-    if (opts_is_stdio(out) && opts_is_stdio(pred_out))
+/* The options and the output paths checked. -1: go on; else the exit status. */
+static int parse_options(dump_cli *c, int argc, char **argv)
+{
+    const opt_spec spec[] = {
+        {"--out", OPT_STR, &c->out, NULL, 0, 0, NULL},
+        {"--predictions", OPT_STR, &c->pred_out, NULL, 0, 0, NULL},
+        {"--state-channel", OPT_STR, &c->ch_state, NULL, 0, 0, NULL},
+        {"--pred-channel", OPT_STR, &c->ch_pred, NULL, 0, 0, NULL},
+        {"--skip-corrupt", OPT_FLAG, &c->skip_corrupt, NULL, 0, 0, NULL},
+        OPT_END};
+    const opt_spec *const tables[] = {spec, NULL};
+    const char *files[1], *ins[2];
+    opt_list pos;
+    int i;
+    pos.v = files;
+    pos.n = 0;
+    i = opts_parse("lcm-dump", vmm_help_lcm_dump, tables, argc, argv, 1, &pos, 1);
+    if (i) return i == OPTS_HELP ? 0 : 2;
+    c->log_path = pos.n ? pos.v[0] : NULL;
+    if (!c->log_path || !c->out) return opts_usage("lcm-dump", "LOG and --out are required");
+    if (opts_is_stdio(c->out) && opts_is_stdio(c->pred_out))
         return opts_usage("lcm-dump", "--out - and --predictions -: only one of them can be standard output");
-    {
-        const char *ins[2];
-        ins[0] = log_path;
-        ins[1] = out;
-        if (vmm_check_output_not_input(out, ins, 1, &err) ||
-            (pred_out && vmm_check_output_not_input(pred_out, ins, 2, &err))) {
-            fprintf(stderr, "vmm lcm-dump: %s\n", err.msg);
-            return 2;
-        }
-        if (pred_out && !opts_is_stdio(out) && !strcmp(out, pred_out))
-            return opts_usage("lcm-dump", "--out and --predictions are the same file %s", out);
+    ins[0] = c->log_path;
+    ins[1] = c->out;
+    if (vmm_check_output_not_input(c->out, ins, 1, &c->err) ||
+        (c->pred_out && vmm_check_output_not_input(c->pred_out, ins, 2, &c->err))) {
+        fprintf(stderr, "vmm lcm-dump: %s\n", c->err.msg);
+        return 2;
     }
-    if (vmm_lcmlog_open(&log, log_path, &err)) {
-        fprintf(stderr, "vmm lcm-dump: %s\n", err.msg);
-        return 1;
+    if (c->pred_out && !opts_is_stdio(c->out) && !strcmp(c->out, c->pred_out))
+        return opts_usage("lcm-dump", "--out and --predictions are the same file %s", c->out);
+    return -1;
+}
+
+/* One filtered state as a row of rs; -1 out of memory. */
+static int add_state(vmm_run *rs, const vmm_lcm_filtered_state *s)
+{
+    double row[NSC];
+    int k;
+    row[0] = (double)s->utime / 1e6;
+    for (k = 0; k < 6; k++) row[1 + k] = s->x[k];
+    row[7] = s->delta;
+    row[8] = s->thrust;
+    row[9] = s->rev;
+    for (k = 0; k < VMM_NX; k++) row[10 + k] = s->P[VMM_IJ(k, k)];
+    for (k = 0; k < 3; k++) row[16 + k] = s->innovation[k];
+    row[19] = s->nis;
+    row[20] = s->status;
+    row[21] = s->n_accepted;
+    row[22] = s->n_rejected;
+    row[23] = s->n_dropped;
+    row[24] = s->n_reinit;
+    return vmm_run_append(rs, row) ? -1 : 0;
+}
+
+/* One prediction as rows of rp, one per point; -1 out of memory. */
+static int add_prediction(vmm_run *rp, const vmm_lcm_prediction *p)
+{
+    int k, rc = 0;
+    for (k = 0; k < p->n; k++) {
+        double row[NPC];
+        row[0] = (double)p->utime / 1e6;
+        row[1] = k * p->step;
+        row[2] = row[0] + row[1];
+        row[3] = p->x0[k];
+        row[4] = p->y0[k];
+        row[5] = p->psi[k];
+        row[6] = p->status;
+        if (vmm_run_append(rp, row)) rc = -1;
     }
-    vmm_run_init(&rs);
-    vmm_run_init(&rp);
-    if (add_cols(&rs, state_cols, NSC) || add_cols(&rp, pred_cols, NPC)) {
-        fprintf(stderr, "vmm lcm-dump: out of memory\n");
-        rc = 1;
-        goto done;
-    }
-    while ((r = vmm_lcmlog_next(&log, &ev, &err)) > 0) {
-        const unsigned char *d = ev.data;
-        size_t len = ev.datalen;
-        if (!strcmp(ev.channel, ch_state)) {
+    return rc;
+}
+
+/* Every event of the log into rs and rp, counted. 0, or 1 with a message. */
+static int read_log(dump_cli *c)
+{
+    vmm_lcmlog_event ev;
+    int r, rc = 0;
+    while ((r = vmm_lcmlog_next(&c->log, &ev, &c->err)) > 0) {
+        if (!strcmp(ev.channel, c->ch_state)) {
             vmm_lcm_filtered_state s;
-            if (vmm_lcm_filtered_state_decode(&s, d, len) != VMM_OK) {
-                nbad++;
+            if (vmm_lcm_filtered_state_decode(&s, ev.data, ev.datalen) != VMM_OK) {
+                c->nbad++;
             } else {
-                double row[NSC];
-                int k;
-                row[0] = (double)s.utime / 1e6;
-                for (k = 0; k < 6; k++) row[1 + k] = s.x[k];
-                row[7] = s.delta;
-                row[8] = s.thrust;
-                row[9] = s.rev;
-                for (k = 0; k < VMM_NX; k++) row[10 + k] = s.P[VMM_IJ(k, k)];
-                for (k = 0; k < 3; k++) row[16 + k] = s.innovation[k];
-                row[19] = s.nis;
-                row[20] = s.status;
-                row[21] = s.n_accepted;
-                row[22] = s.n_rejected;
-                row[23] = s.n_dropped;
-                row[24] = s.n_reinit;
-                if (vmm_run_append(&rs, row)) rc = 1;
-                nstate++;
+                if (add_state(&c->rs, &s)) rc = 1;
+                c->nstate++;
             }
-        } else if (pred_out && !strcmp(ev.channel, ch_pred)) {
+        } else if (c->pred_out && !strcmp(ev.channel, c->ch_pred)) {
             static vmm_lcm_prediction p;
-            if (vmm_lcm_prediction_decode(&p, d, len) != VMM_OK) {
-                nbad++;
+            if (vmm_lcm_prediction_decode(&p, ev.data, ev.datalen) != VMM_OK) {
+                c->nbad++;
             } else {
-                int k;
-                for (k = 0; k < p.n; k++) {
-                    double row[NPC];
-                    row[0] = (double)p.utime / 1e6;
-                    row[1] = k * p.step;
-                    row[2] = row[0] + row[1];
-                    row[3] = p.x0[k];
-                    row[4] = p.y0[k];
-                    row[5] = p.psi[k];
-                    row[6] = p.status;
-                    if (vmm_run_append(&rp, row)) rc = 1;
-                }
-                npred++;
+                if (add_prediction(&c->rp, &p)) rc = 1;
+                c->npred++;
             }
         } else {
-            nother++;
+            c->nother++;
         }
         if (rc) {
             fprintf(stderr, "vmm lcm-dump: out of memory\n");
-            goto done;
+            return 1;
         }
     }
     if (r < 0) {
-        fprintf(stderr, "vmm lcm-dump: %s\n", err.msg);
-        rc = 1;
-        goto done;
+        fprintf(stderr, "vmm lcm-dump: %s\n", c->err.msg);
+        return 1;
     }
-    if (nstate + npred + nbad + nother == 0 && log.skipped_events) {
+    return 0;
+}
+
+/* The run files and the counts. The exit status. */
+static int write_outputs(dump_cli *c)
+{
+    const vmm_lcmlog *log = &c->log;
+    if (c->nstate + c->npred + c->nbad + c->nother == 0 && log->skipped_events) {
         fprintf(stderr, "vmm lcm-dump: %s: no valid LCM event; corrupt from byte %lld (%s), "
-                "%lld bytes skipped\n", log_path, log.first_skip, log.first_why, log.skipped_bytes);
+                "%lld bytes skipped\n", c->log_path, log->first_skip, log->first_why, log->skipped_bytes);
+        return 1;
+    }
+    if (c->nstate + c->npred + c->nbad + c->nother == 0) {
+        fprintf(stderr, "vmm lcm-dump: %s: no LCM events found (empty, or not an LCM log file)\n", c->log_path);
+        return 1;
+    }
+    if (vmm_run_write(&c->rs, c->out, &c->err) || (c->pred_out && vmm_run_write(&c->rp, c->pred_out, &c->err))) {
+        fprintf(stderr, "vmm lcm-dump: %s\n", c->err.msg);
+        return 1;
+    }
+    fprintf(stderr, "states %lu\npredictions %lu\nundecodable %lu\nother %lu\n", c->nstate, c->npred, c->nbad,
+            c->nother);
+    if (!log->skipped_events) return 0;
+    fprintf(stderr, "corrupt %lu\nskipped_bytes %lld\n", log->skipped_events, log->skipped_bytes);
+    fprintf(stderr, "vmm lcm-dump: %s: %lu corrupt stretch(es) of %lld bytes in all skipped, "
+            "the first at byte %lld (%s); %lu valid events read%s\n", c->log_path,
+            log->skipped_events, log->skipped_bytes, log->first_skip, log->first_why, log->events,
+            c->skip_corrupt ? "" : "; --skip-corrupt accepts this");
+    return c->skip_corrupt ? 0 : 1;
+}
+
+int vmm_cmd_lcm_dump(int argc, char **argv)
+{
+    dump_cli c;
+    int rc;
+    memset(&c, 0, sizeof c);
+    c.ch_state = VMM_BRIDGE_CH_STATE;
+    c.ch_pred = VMM_BRIDGE_CH_PRED;
+    if ((rc = parse_options(&c, argc, argv)) >= 0) return rc;
+    if (vmm_lcmlog_open(&c.log, c.log_path, &c.err)) {
+        fprintf(stderr, "vmm lcm-dump: %s\n", c.err.msg);
+        return 1;
+    }
+    vmm_run_init(&c.rs);
+    vmm_run_init(&c.rp);
+    if (add_cols(&c.rs, state_cols, NSC) || add_cols(&c.rp, pred_cols, NPC)) {
+        fprintf(stderr, "vmm lcm-dump: out of memory\n");
         rc = 1;
-        goto done;
+    } else {
+        rc = read_log(&c) ? 1 : write_outputs(&c);
     }
-    if (nstate + npred + nbad + nother == 0) {
-        fprintf(stderr, "vmm lcm-dump: %s: no LCM events found (empty, or not an LCM log file)\n", log_path);
-        rc = 1;
-        goto done;
-    }
-    if (vmm_run_write(&rs, out, &err) || (pred_out && vmm_run_write(&rp, pred_out, &err))) {
-        fprintf(stderr, "vmm lcm-dump: %s\n", err.msg);
-        rc = 1;
-        goto done;
-    }
-    fprintf(stderr, "states %lu\npredictions %lu\nundecodable %lu\nother %lu\n", nstate, npred, nbad, nother);
-    if (log.skipped_events) {
-        fprintf(stderr, "corrupt %lu\nskipped_bytes %lld\n", log.skipped_events, log.skipped_bytes);
-        fprintf(stderr, "vmm lcm-dump: %s: %lu corrupt stretch(es) of %lld bytes in all skipped, "
-                "the first at byte %lld (%s); %lu valid events read%s\n", log_path,
-                log.skipped_events, log.skipped_bytes, log.first_skip, log.first_why, log.events,
-                skip_corrupt ? "" : "; --skip-corrupt accepts this");
-        if (!skip_corrupt) rc = 1;
-    }
-done:
-    vmm_lcmlog_close(&log, NULL);
-    vmm_run_free(&rs);
-    vmm_run_free(&rp);
+    vmm_lcmlog_close(&c.log, NULL);
+    vmm_run_free(&c.rs);
+    vmm_run_free(&c.rp);
     return rc;
 }

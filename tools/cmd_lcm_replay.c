@@ -29,110 +29,147 @@ const char vmm_help_lcm_replay[] =
 /* the range of --utime0: with |time * 1e6| < 9e18 the sum cannot overflow int64 */
 #define VMM_UTIME0_MAX 1e17
 
-int vmm_cmd_lcm_replay(int argc, char **argv)
-{
-    static const char *cols[6] = {"x0", "y0", "psi", "delta", "thrust", "rev"};
-    const char *path = NULL, *url = NULL, *channel = VMM_BRIDGE_CH_MEAS;
-    static const char *const req[] = {"time", NULL};
-    long long utime0 = 0;
+typedef struct replay_cli {
+    const char *path, *url, *channel;
+    long long utime0;
     vmm_run run;
     vmm_err err;
-    lcm_t *lcm = NULL;
+    lcm_t *lcm;
     vmm_lcmlog log;
     char log_path[4096];
-    int i, ci[6], ct, file_out, w = 0, app = 0;
-    double speed;
-    size_t k, nfail = 0;
+    int ci[6], ct, file_out, app;
+} replay_cli;
 
-    {
-        const opt_spec spec[] = {
-            {"--lcm-url", OPT_STR, &url, NULL, 0, 0, NULL},
-            {"--channel", OPT_STR, &channel, NULL, 0, 0, NULL},
-            {"--utime0", OPT_I64, &utime0, NULL, -VMM_UTIME0_MAX, VMM_UTIME0_MAX, NULL},
-            OPT_END};
-        const opt_spec *const tables[] = {spec, NULL};
-        const char *files[1];
-        opt_list pos;
-        int rc;
-        pos.v = files;
-        pos.n = 0;
-        rc = opts_parse("lcm-replay", vmm_help_lcm_replay, tables, argc, argv, 1, &pos, 1);
-        if (rc) return rc == OPTS_HELP ? 0 : 2;
-        if (!pos.n) return opts_usage("lcm-replay", "a run file is required ('-': standard input)");
-        path = pos.v[0];
-    }
-    vmm_run_init(&run);
-    if (vmm_run_read(&run, opts_in_path(path), &err) || vmm_run_require(&run, path, req, &err)
-        || vmm_run_require_finite(&run, path, "time", &err)) {
-        fprintf(stderr, "vmm lcm-replay: %s\n", err.msg);
-        vmm_run_free(&run);
+/* -1: go on; else the exit status. */
+static int parse_options(replay_cli *c, int argc, char **argv)
+{
+    const opt_spec spec[] = {
+        {"--lcm-url", OPT_STR, &c->url, NULL, 0, 0, NULL},
+        {"--channel", OPT_STR, &c->channel, NULL, 0, 0, NULL},
+        {"--utime0", OPT_I64, &c->utime0, NULL, -VMM_UTIME0_MAX, VMM_UTIME0_MAX, NULL},
+        OPT_END};
+    const opt_spec *const tables[] = {spec, NULL};
+    const char *files[1];
+    opt_list pos;
+    int rc;
+    pos.v = files;
+    pos.n = 0;
+    rc = opts_parse("lcm-replay", vmm_help_lcm_replay, tables, argc, argv, 1, &pos, 1);
+    if (rc) return rc == OPTS_HELP ? 0 : 2;
+    if (!pos.n) return opts_usage("lcm-replay", "a run file is required ('-': standard input)");
+    c->path = pos.v[0];
+    return -1;
+}
+
+/* The run and its columns, then the provider or log. -1: go on; else the exit status (the run
+ * freed). */
+static int open_io(replay_cli *c)
+{
+    static const char *cols[6] = {"x0", "y0", "psi", "delta", "thrust", "rev"};
+    static const char *const req[] = {"time", NULL};
+    double speed;
+    int i, w = 0;
+    if (vmm_run_read(&c->run, opts_in_path(c->path), &c->err) || vmm_run_require(&c->run, c->path, req, &c->err)
+        || vmm_run_require_finite(&c->run, c->path, "time", &c->err)) {
+        fprintf(stderr, "vmm lcm-replay: %s\n", c->err.msg);
+        vmm_run_free(&c->run);
         return 1;
     }
-    ct = vmm_run_col(&run, "time");
-    for (i = 0; i < 6; i++) ci[i] = vmm_run_col(&run, cols[i]);
-    file_out = vmm_lcmlog_url(log_path, sizeof log_path, &w, &app, &speed, url);
-    if (file_out < 0 || (file_out && !w)) {
+    c->ct = vmm_run_col(&c->run, "time");
+    for (i = 0; i < 6; i++) c->ci[i] = vmm_run_col(&c->run, cols[i]);
+    c->file_out = vmm_lcmlog_url(c->log_path, sizeof c->log_path, &w, &c->app, &speed, c->url);
+    if (c->file_out < 0 || (c->file_out && !w)) {
         fprintf(stderr, "vmm lcm-replay: option --lcm-url: '%s': a file:// URL needs mode=w or "
-                "mode=a and a path\n", url);
-        vmm_run_free(&run);
+                "mode=a and a path\n", c->url);
+        vmm_run_free(&c->run);
         return 2;
     }
-    if (file_out) {
-        if (vmm_lcmlog_create(&log, log_path, app ? "a" : "w", &err)) {
-            fprintf(stderr, "vmm lcm-replay: %s\n", err.msg);
-            vmm_run_free(&run);
+    if (c->file_out) {
+        if (vmm_lcmlog_create(&c->log, c->log_path, c->app ? "a" : "w", &c->err)) {
+            fprintf(stderr, "vmm lcm-replay: %s\n", c->err.msg);
+            vmm_run_free(&c->run);
             return 1;
         }
-    } else if (!(lcm = lcm_create(url))) {
-        fprintf(stderr, "vmm lcm-replay: cannot open the provider '%s'\n", url ? url : "(default)");
-        vmm_run_free(&run);
+    } else if (!(c->lcm = lcm_create(c->url))) {
+        fprintf(stderr, "vmm lcm-replay: cannot open the provider '%s'\n", c->url ? c->url : "(default)");
+        vmm_run_free(&c->run);
         return 1;
     }
-    for (k = 0; k < run.n; k++) {
+    return -1;
+}
+
+/* Row k as a measurement into *m; -1 with a message when its utime is out of range. */
+static int row_measurement(vmm_lcm_measurement *m, const replay_cli *c, size_t k)
+{
+    double v[6];
+    double t = VMM_RUN_AT(&c->run, k, c->ct) * 1e6;
+    long long ut;
+    int i;
+    memset(m, 0, sizeof *m);
+    ut = fabs(t) < 9e18 ? llround(t) : 0;
+    if (!(fabs(t) < 9e18) || (c->utime0 > 0 && ut > INT64_MAX - c->utime0)
+        || (c->utime0 < 0 && ut < INT64_MIN - c->utime0)) {
+        fprintf(stderr, "vmm lcm-replay: %s:%zu: column 'time': utime out of range%s\n", c->path,
+                vmm_run_line(&c->run, k), fabs(t) < 9e18 ? " with --utime0" : "");
+        return -1;
+    }
+    m->utime = (int64_t)(ut + c->utime0);
+    for (i = 0; i < 6; i++) {
+        v[i] = c->ci[i] >= 0 ? VMM_RUN_AT(&c->run, k, c->ci[i]) : NAN;
+        if (isfinite(v[i])) m->valid = (int8_t)(m->valid | (1 << i));
+    }
+    m->x0 = v[0];
+    m->y0 = v[1];
+    m->psi = v[2];
+    m->delta = v[3];
+    m->thrust = v[4];
+    m->rev = v[5];
+    return 0;
+}
+
+/* Publishes every row; the number that failed in *nfail. 0, or -1 (utime out of range). */
+static int publish_rows(replay_cli *c, size_t *nfail)
+{
+    size_t k;
+    for (k = 0; k < c->run.n; k++) {
         vmm_lcm_measurement m;
         unsigned char buf[VMM_LCM_MEASUREMENT_SIZE];
-        double v[6];
         size_t len;
-        double t = VMM_RUN_AT(&run, k, ct) * 1e6;
-        long long ut;
-        memset(&m, 0, sizeof m);
-        ut = fabs(t) < 9e18 ? llround(t) : 0;
-        if (!(fabs(t) < 9e18) || (utime0 > 0 && ut > INT64_MAX - utime0)
-            || (utime0 < 0 && ut < INT64_MIN - utime0)) {
-            fprintf(stderr, "vmm lcm-replay: %s:%zu: column 'time': utime out of range%s\n", path,
-                    vmm_run_line(&run, k), fabs(t) < 9e18 ? " with --utime0" : "");
-            if (file_out) vmm_lcmlog_close(&log, NULL);
-            else lcm_destroy(lcm);
-            vmm_run_free(&run);
-            return 1;
-        }
-        m.utime = (int64_t)(ut + utime0);
-        for (i = 0; i < 6; i++) {
-            v[i] = ci[i] >= 0 ? VMM_RUN_AT(&run, k, ci[i]) : NAN;
-            if (isfinite(v[i])) m.valid = (int8_t)(m.valid | (1 << i));
-        }
-        m.x0 = v[0];
-        m.y0 = v[1];
-        m.psi = v[2];
-        m.delta = v[3];
-        m.thrust = v[4];
-        m.rev = v[5];
-        if (vmm_lcm_measurement_encode(buf, sizeof buf, &len, &m) != VMM_OK) nfail++;
-        else if (file_out ? vmm_lcmlog_emit(&log, channel, buf, len) != 0
-                          : lcm_publish(lcm, channel, buf, (unsigned)len) < 0)
-            nfail++;
+        if (row_measurement(&m, c, k)) return -1;
+        if (vmm_lcm_measurement_encode(buf, sizeof buf, &len, &m) != VMM_OK) (*nfail)++;
+        else if (c->file_out ? vmm_lcmlog_emit(&c->log, c->channel, buf, len) != 0
+                             : lcm_publish(c->lcm, c->channel, buf, (unsigned)len) < 0)
+            (*nfail)++;
     }
-    if (file_out) {
-        if (vmm_lcmlog_close(&log, &err)) {
-            fprintf(stderr, "vmm lcm-replay: %s\n", err.msg);
-            if (!nfail) nfail = run.n; /* the final flush lost what was buffered */
+    return 0;
+}
+
+int vmm_cmd_lcm_replay(int argc, char **argv)
+{
+    replay_cli c;
+    size_t nfail = 0;
+    int rc;
+    memset(&c, 0, sizeof c);
+    c.channel = VMM_BRIDGE_CH_MEAS;
+    if ((rc = parse_options(&c, argc, argv)) >= 0) return rc;
+    vmm_run_init(&c.run);
+    if ((rc = open_io(&c)) >= 0) return rc;
+    if (publish_rows(&c, &nfail)) {
+        if (c.file_out) vmm_lcmlog_close(&c.log, NULL);
+        else lcm_destroy(c.lcm);
+        vmm_run_free(&c.run);
+        return 1;
+    }
+    if (c.file_out) {
+        if (vmm_lcmlog_close(&c.log, &c.err)) {
+            fprintf(stderr, "vmm lcm-replay: %s\n", c.err.msg);
+            if (!nfail) nfail = c.run.n; /* the final flush lost what was buffered */
         }
     } else {
-        lcm_destroy(lcm);
+        lcm_destroy(c.lcm);
     }
-    fprintf(stderr, "published %zu\nfailed %zu\n", run.n - nfail, nfail);
-    if (nfail) fprintf(stderr, "vmm lcm-replay: %zu of %zu messages could not be published\n",
-                       nfail, run.n);
-    vmm_run_free(&run);
+    fprintf(stderr, "published %zu\nfailed %zu\n", c.run.n - nfail, nfail);
+    if (nfail) fprintf(stderr, "vmm lcm-replay: %zu of %zu messages could not be published\n", nfail, c.run.n);
+    vmm_run_free(&c.run);
     return nfail ? 1 : 0;
 }
