@@ -80,13 +80,11 @@ static int apply_covariances(vmm_filter_settings *s, const char *cov, vmm_err *e
     return vmm_filter_settings_read(s, cov, err);
 }
 
-int vmm_cmd_filter(int argc, char **argv)
-{
-    const char *ship_path = NULL, *params_path = NULL, *run_path = NULL, *out_path = NULL;
-    const char *settings_path = NULL, *plot_path = NULL, *cov = NULL;
-    double lowpass = 0;
-    int thrust_from_rev = 0, forward_only = 0, rk4 = 0, p0 = -1, have_lowpass = 0, pass, rc = 1;
-    opt_list pos = {NULL, 0};
+/* The command's state from the options to the summary. */
+typedef struct filter_cli {
+    const char *ship_path, *params_path, *run_path, *out_path, *settings_path, *plot_path, *cov;
+    double lowpass;
+    int thrust_from_rev, forward_only, rk4, p0, have_lowpass;
     vmm_filter_settings s;
     vmm_run run, out;
     vmm_err err;
@@ -94,188 +92,228 @@ int vmm_cmd_filter(int argc, char **argv)
     vmm_model model;
     vmm_system sys;
     vmm_filter_result res;
-    double *t = NULL, *z = NULL;
-    vmm_controls *c = NULL;
-    size_t n, k;
+    double *t, *z;
+    vmm_controls *c;
+} filter_cli;
 
-    vmm_filter_settings_default(&s);
-    vmm_run_init(&run);
-    vmm_run_init(&out);
-    vmm_filter_result_init(&res);
-    /* Two passes over the same table: the first finds --settings; the settings file is read
-       and the second pass lets the other options override it. */
+/* Two passes over the same table: the first finds --settings and --covariances; they are read
+ * and the second pass lets the other options override them. The positional arguments in *pos.
+ * -1: go on; else the exit status. */
+static int parse_table(filter_cli *c, opt_list *pos, int argc, char **argv)
+{
+    vmm_filter_settings *s = &c->s;
+    int pass, rc;
     for (pass = 0; pass < 2; pass++) {
-        const opt_spec spec[] = {{"--settings", OPT_STR, &settings_path, NULL, 0, 0, NULL},
-                                 {"--covariances", OPT_STR, &cov, NULL, 0, 0, NULL},
-                                 {"--ship", OPT_STR, &ship_path, NULL, 0, 0, NULL},
-                                 {"--params", OPT_STR, &params_path, NULL, 0, 0, NULL},
-                                 {"--out", OPT_STR, &out_path, NULL, 0, 0, NULL},
-                                 {"--plot", OPT_STR, &plot_path, NULL, 0, 0, NULL},
-                                 {"--forward-only", OPT_FLAG, &forward_only, NULL, 0, 0, NULL},
-                                 {"--rk4", OPT_FLAG, &rk4, NULL, 0, 0, NULL},
-                                 {"--thrust-from-rev", OPT_FLAG, &thrust_from_rev, NULL, 0, 0, NULL},
-                                 {"--lowpass", OPT_REAL, &lowpass, &have_lowpass, -HUGE_VAL, HUGE_VAL, NULL},
-                                 {"--q-u", OPT_REAL, &s.q_u, NULL, -HUGE_VAL, HUGE_VAL, NULL},
-                                 {"--q-v", OPT_REAL, &s.q_v, NULL, -HUGE_VAL, HUGE_VAL, NULL},
-                                 {"--q-r", OPT_REAL, &s.q_r, NULL, -HUGE_VAL, HUGE_VAL, NULL},
-                                 {"--e-pos", OPT_REAL, &s.e_pos, NULL, -HUGE_VAL, HUGE_VAL, NULL},
-                                 {"--e-psi", OPT_REAL, &s.e_psi, NULL, -HUGE_VAL, HUGE_VAL, NULL},
-                                 {"--h", OPT_REAL, &s.h, NULL, -HUGE_VAL, HUGE_VAL, NULL},
-                                 {"--gate", OPT_REAL, &s.gate, NULL, -HUGE_VAL, HUGE_VAL, NULL},
-                                 {"--n-init", OPT_INT, &s.n_init, NULL, 1, 1000000, NULL},
-                                 {"--p0", OPT_CHOICE, &p0, NULL, 0, 0, "data|method"},
+        const opt_spec spec[] = {{"--settings", OPT_STR, &c->settings_path, NULL, 0, 0, NULL},
+                                 {"--covariances", OPT_STR, &c->cov, NULL, 0, 0, NULL},
+                                 {"--ship", OPT_STR, &c->ship_path, NULL, 0, 0, NULL},
+                                 {"--params", OPT_STR, &c->params_path, NULL, 0, 0, NULL},
+                                 {"--out", OPT_STR, &c->out_path, NULL, 0, 0, NULL},
+                                 {"--plot", OPT_STR, &c->plot_path, NULL, 0, 0, NULL},
+                                 {"--forward-only", OPT_FLAG, &c->forward_only, NULL, 0, 0, NULL},
+                                 {"--rk4", OPT_FLAG, &c->rk4, NULL, 0, 0, NULL},
+                                 {"--thrust-from-rev", OPT_FLAG, &c->thrust_from_rev, NULL, 0, 0, NULL},
+                                 {"--lowpass", OPT_REAL, &c->lowpass, &c->have_lowpass, -HUGE_VAL, HUGE_VAL, NULL},
+                                 {"--q-u", OPT_REAL, &s->q_u, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+                                 {"--q-v", OPT_REAL, &s->q_v, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+                                 {"--q-r", OPT_REAL, &s->q_r, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+                                 {"--e-pos", OPT_REAL, &s->e_pos, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+                                 {"--e-psi", OPT_REAL, &s->e_psi, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+                                 {"--h", OPT_REAL, &s->h, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+                                 {"--gate", OPT_REAL, &s->gate, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+                                 {"--n-init", OPT_INT, &s->n_init, NULL, 1, 1000000, NULL},
+                                 {"--p0", OPT_CHOICE, &c->p0, NULL, 0, 0, "data|method"},
                                  OPT_END};
         const opt_spec *const tables[] = {spec, NULL};
         if (pass == 1) {
-            if (!settings_path && !cov) break;
-            vmm_filter_settings_default(&s);
-            if (cov && apply_covariances(&s, cov, &err)) {
-                fprintf(stderr, "vmm filter: --covariances: %s\n", err.msg);
-                opts_list_free(&pos);
+            if (!c->settings_path && !c->cov) break;
+            vmm_filter_settings_default(s);
+            if (c->cov && apply_covariances(s, c->cov, &c->err)) {
+                fprintf(stderr, "vmm filter: --covariances: %s\n", c->err.msg);
                 return 1;
             }
-            if (settings_path && vmm_filter_settings_read(&s, settings_path, &err)) {
-                fprintf(stderr, "vmm filter: %s\n", err.msg);
-                opts_list_free(&pos);
+            if (c->settings_path && vmm_filter_settings_read(s, c->settings_path, &c->err)) {
+                fprintf(stderr, "vmm filter: %s\n", c->err.msg);
                 return 1;
             }
         }
-        opts_list_free(&pos);
-        if (opts_list_alloc(&pos, "filter", argc)) return 1;
-        rc = opts_parse("filter", vmm_help_filter, tables, argc, argv, 1, &pos, 0);
-        if (rc) {
-            opts_list_free(&pos);
-            return rc == OPTS_HELP ? 0 : 2;
-        }
+        opts_list_free(pos);
+        if (opts_list_alloc(pos, "filter", argc)) return 1;
+        rc = opts_parse("filter", vmm_help_filter, tables, argc, argv, 1, pos, 0);
+        if (rc) return rc == OPTS_HELP ? 0 : 2;
     }
-    rc = 1;
-    if (forward_only) s.forward_only = 1;
-    if (rk4) s.rk4 = 1;
-    if (p0 >= 0) s.p0 = p0 == 1 ? VMM_P0_METHOD : VMM_P0_DATA;
-    run_path = pos.n > 0 ? pos.v[0] : NULL;
+    return -1;
+}
+
+/* The options and their checks. -1: go on; else the exit status. */
+static int parse_options(filter_cli *c, int argc, char **argv)
+{
+    opt_list pos = {NULL, 0};
+    const char *ins[4];
+    int rc = parse_table(c, &pos, argc, argv);
+    if (rc >= 0) {
+        opts_list_free(&pos);
+        return rc;
+    }
+    if (c->forward_only) c->s.forward_only = 1;
+    if (c->rk4) c->s.rk4 = 1;
+    if (c->p0 >= 0) c->s.p0 = c->p0 == 1 ? VMM_P0_METHOD : VMM_P0_DATA;
+    c->run_path = pos.n > 0 ? pos.v[0] : NULL;
     if (pos.n > 1) {
         opts_usage("filter", "more than one run file: %s", pos.v[1]);
         opts_list_free(&pos);
         return 2;
     }
     opts_list_free(&pos);
-    if (!run_path) return opts_usage("filter", "no run file given ('-': standard input)");
-    if (!out_path) return opts_usage("filter", "--out is required");
-    if (!have_lowpass && (!ship_path || !params_path))
+    if (!c->run_path) return opts_usage("filter", "no run file given ('-': standard input)");
+    if (!c->out_path) return opts_usage("filter", "--out is required");
+    if (!c->have_lowpass && (!c->ship_path || !c->params_path))
         return opts_usage("filter", "--ship and --params are required (or --lowpass HZ)");
-    if (have_lowpass && !(lowpass > 0)) return opts_usage("filter", "--lowpass must be > 0");
-    if (vmm_filter_settings_check(&s, &err)) {
-        fprintf(stderr, "vmm filter: %s\n", err.msg);
+    if (c->have_lowpass && !(c->lowpass > 0)) return opts_usage("filter", "--lowpass must be > 0");
+    if (vmm_filter_settings_check(&c->s, &c->err)) {
+        fprintf(stderr, "vmm filter: %s\n", c->err.msg);
         return 2;
     }
+    ins[0] = c->run_path; ins[1] = c->ship_path; ins[2] = c->params_path; ins[3] = c->settings_path;
+    if (vmm_check_output_not_input(c->out_path, ins, 4, &c->err)) {
+        fprintf(stderr, "vmm filter: %s\n", c->err.msg);
+        return 2;
+    }
+    return -1;
+}
 
-    {
-        const char *ins[4];
-        ins[0] = run_path; ins[1] = ship_path; ins[2] = params_path; ins[3] = settings_path;
-        if (vmm_check_output_not_input(out_path, ins, 4, &err)) {
-            fprintf(stderr, "vmm filter: %s\n", err.msg);
-            return 2;
+/* The ship, the model and their system, with the run's thrust or rev column. -1 with err. */
+static int read_model(filter_cli *c)
+{
+    vmm_status st;
+    if (vmm_ship_read(&c->ship, c->ship_path, &c->err)) return -1;
+    if (vmm_params_read(&c->model, &c->ship, c->params_path, &c->err)) return -1;
+    if (c->thrust_from_rev && !c->ship.has_propeller)
+        return vmm_err_set(&c->err, "%s: --thrust-from-rev needs a ship with a propeller model (kt0 kt1 kt2, wake_*)",
+                           c->ship_path);
+    if (model_uses_thrust(&c->model)) {
+        static const char *const rq[] = {"thrust", NULL}, *const rr[] = {"rev", NULL};
+        if (vmm_run_require(&c->run, c->run_path, c->thrust_from_rev ? rr : rq, &c->err)) {
+            vmm_err_prefix(&c->err, "the model has thrust terms%s", c->thrust_from_rev ? " (--thrust-from-rev)" : "");
+            return -1;
         }
+        if (vmm_run_require_finite(&c->run, c->run_path, c->thrust_from_rev ? "rev" : "thrust", &c->err)) return -1;
     }
-    if (vmm_run_read(&run, opts_in_path(run_path), &err)) goto fail;
-    {
-        static const char *const req[] = {"time", "x0", "y0", "psi", "delta", NULL};
-        if (vmm_run_require(&run, run_path, req, &err)) goto fail;
-        if (vmm_run_require_finite(&run, run_path, "time", &err)) goto fail;
+    st = vmm_system_init(&c->sys, &c->ship, &c->model, c->thrust_from_rev ? VMM_THRUST_FROM_REV : VMM_THRUST_GIVEN);
+    if (st != VMM_OK) return vmm_err_set(&c->err, "%s with %s: %s", c->params_path, c->ship_path, vmm_status_str(st));
+    return 0;
+}
+
+/* The run, (EKF) the model, and the filter's arrays t, z, controls. -1 with err. */
+static int read_inputs(filter_cli *c)
+{
+    static const char *const req[] = {"time", "x0", "y0", "psi", "delta", NULL};
+    const vmm_run *run = &c->run;
+    size_t k, n;
+    int ct, cx, cy, cp, cd, cT, cr;
+    if (vmm_run_read(&c->run, opts_in_path(c->run_path), &c->err)) return -1;
+    if (vmm_run_require(&c->run, c->run_path, req, &c->err)) return -1;
+    if (vmm_run_require_finite(&c->run, c->run_path, "time", &c->err)) return -1;
+    if (c->lowpass == 0 && read_model(c)) return -1;
+    if (vmm_run_require_finite(&c->run, c->run_path, "delta", &c->err)) return -1;
+    n = run->n;
+    c->t = malloc(n * sizeof *c->t);
+    c->z = malloc(n * 3 * sizeof *c->z);
+    c->c = malloc(n * sizeof *c->c);
+    if (!c->t || !c->z || !c->c) return vmm_err_set(&c->err, "out of memory");
+    ct = vmm_run_col(run, "time"); cx = vmm_run_col(run, "x0"); cy = vmm_run_col(run, "y0");
+    cp = vmm_run_col(run, "psi"); cd = vmm_run_col(run, "delta");
+    cT = vmm_run_col(run, "thrust"); cr = vmm_run_col(run, "rev");
+    for (k = 0; k < n; k++) {
+        double *t = c->t;
+        t[k] = VMM_RUN_AT(run, k, ct);
+        c->z[3 * k] = VMM_RUN_AT(run, k, cx);
+        c->z[3 * k + 1] = VMM_RUN_AT(run, k, cy);
+        c->z[3 * k + 2] = VMM_RUN_AT(run, k, cp);
+        c->c[k].delta = (vmm_real)VMM_RUN_AT(run, k, cd);
+        c->c[k].thrust = cT >= 0 && isfinite(VMM_RUN_AT(run, k, cT)) && !c->thrust_from_rev ? (vmm_real)VMM_RUN_AT(run, k, cT) : 0;
+        c->c[k].rev = cr >= 0 && isfinite(VMM_RUN_AT(run, k, cr)) ? (vmm_real)VMM_RUN_AT(run, k, cr) : 0;
+        if (k && !(t[k] > t[k - 1]))
+            return vmm_err_set(&c->err, "%s:%zu: column 'time': %.17g is %s the previous row's %.17g", c->run_path,
+                               vmm_run_line(run, k), t[k], t[k] == t[k - 1] ? "a duplicate of" : "before", t[k - 1]);
     }
-    n = run.n;
-    if (lowpass == 0) {
-        if (vmm_ship_read(&ship, ship_path, &err)) goto fail;
-        if (vmm_params_read(&model, &ship, params_path, &err)) goto fail;
-        if (thrust_from_rev && !ship.has_propeller) {
-            vmm_err_set(&err, "%s: --thrust-from-rev needs a ship with a propeller model (kt0 kt1 kt2, wake_*)", ship_path);
-            goto fail;
-        }
-        if (model_uses_thrust(&model)) {
-            static const char *const rq[] = {"thrust", NULL}, *const rr[] = {"rev", NULL};
-            if (vmm_run_require(&run, run_path, thrust_from_rev ? rr : rq, &err)) {
-                vmm_err_prefix(&err, "the model has thrust terms%s", thrust_from_rev ? " (--thrust-from-rev)" : "");
-                goto fail;
-            }
-            if (vmm_run_require_finite(&run, run_path, thrust_from_rev ? "rev" : "thrust", &err)) goto fail;
-        }
-        {
-            vmm_status st = vmm_system_init(&sys, &ship, &model, thrust_from_rev ? VMM_THRUST_FROM_REV : VMM_THRUST_GIVEN);
-            if (st != VMM_OK) {
-                vmm_err_set(&err, "%s with %s: %s", params_path, ship_path, vmm_status_str(st));
-                goto fail;
-            }
-        }
+    return 0;
+}
+
+/* The EKF + RTS (or the low-pass), the output run written and plotted. -1 with err. */
+static int run_and_write(filter_cli *c)
+{
+    int fail;
+    if (c->lowpass > 0) fail = vmm_lowpass_run(&c->res, c->t, c->z, c->run.n, c->lowpass, &c->err);
+    else fail = vmm_filter_run(&c->res, c->t, c->z, c->c, c->run.n, vmm_system_f, &c->sys, &c->s, &c->err);
+    if (fail) {
+        /* map "sample k" of the pipeline to the file line */
+        vmm_err_prefix_run(&c->err, c->run_path, &c->run);
+        return -1;
     }
-    if (vmm_run_require_finite(&run, run_path, "delta", &err)) goto fail;
-    t = malloc(n * sizeof *t);
-    z = malloc(n * 3 * sizeof *z);
-    c = malloc(n * sizeof *c);
-    if (!t || !z || !c) {
-        vmm_err_set(&err, "out of memory");
-        goto fail;
-    }
-    {
-        int ct = vmm_run_col(&run, "time"), cx = vmm_run_col(&run, "x0"), cy = vmm_run_col(&run, "y0");
-        int cp = vmm_run_col(&run, "psi"), cd = vmm_run_col(&run, "delta");
-        int cT = vmm_run_col(&run, "thrust"), cr = vmm_run_col(&run, "rev");
-        for (k = 0; k < n; k++) {
-            t[k] = VMM_RUN_AT(&run, k, ct);
-            z[3 * k] = VMM_RUN_AT(&run, k, cx);
-            z[3 * k + 1] = VMM_RUN_AT(&run, k, cy);
-            z[3 * k + 2] = VMM_RUN_AT(&run, k, cp);
-            c[k].delta = (vmm_real)VMM_RUN_AT(&run, k, cd);
-            c[k].thrust = cT >= 0 && isfinite(VMM_RUN_AT(&run, k, cT)) && !thrust_from_rev ? (vmm_real)VMM_RUN_AT(&run, k, cT) : 0;
-            c[k].rev = cr >= 0 && isfinite(VMM_RUN_AT(&run, k, cr)) ? (vmm_real)VMM_RUN_AT(&run, k, cr) : 0;
-            if (k && !(t[k] > t[k - 1])) {
-                vmm_err_set(&err, "%s:%zu: column 'time': %.17g is %s the previous row's %.17g", run_path,
-                            vmm_run_line(&run, k), t[k], t[k] == t[k - 1] ? "a duplicate of" : "before", t[k - 1]);
-                goto fail;
-            }
-        }
-    }
-    if (lowpass > 0) {
-        if (vmm_lowpass_run(&res, t, z, n, lowpass, &err)) goto fail_run;
-    } else if (vmm_filter_run(&res, t, z, c, n, vmm_system_f, &sys, &s, &err)) {
-        goto fail_run;
-    }
-    if (vmm_filter_output(&out, &res, &run, &err)) goto fail;
-    if (vmm_run_write(&out, out_path, &err)) goto fail;
-    if (plot_path && vmm_plot_filter_result(&run, run_path, &out, out_path, plot_path, NULL, &err)) goto fail;
-    if (lowpass > 0)
-        fprintf(stderr, "vmm filter: %zu samples, low-pass %g Hz forward-backward\n", n, lowpass);
+    if (vmm_filter_output(&c->out, &c->res, &c->run, &c->err)) return -1;
+    if (vmm_run_write(&c->out, c->out_path, &c->err)) return -1;
+    if (c->plot_path &&
+        vmm_plot_filter_result(&c->run, c->run_path, &c->out, c->out_path, c->plot_path, NULL, &c->err))
+        return -1;
+    return 0;
+}
+
+/* The summary on stderr, with a hint when the mean NIS is far from its expected value. */
+static void print_summary(const filter_cli *c)
+{
+    const vmm_filter_result *res = &c->res;
+    if (c->lowpass > 0)
+        fprintf(stderr, "vmm filter: %zu samples, low-pass %g Hz forward-backward\n", c->run.n, c->lowpass);
     else
         fprintf(stderr,
                 "vmm filter: %zu samples, %s%s, h %g s: accepted %lu, rejected %lu, predict-only %lu, "
                 "mean NIS %.3f (expected %.2f)\n",
-                n, s.forward_only ? "EKF" : "EKF + RTS", s.rk4 ? " (RK4)" : "", res.h, res.n_accepted,
-                res.n_rejected, res.n_predict_only, res.nis_mean, res.rows_mean);
+                c->run.n, c->s.forward_only ? "EKF" : "EKF + RTS", c->s.rk4 ? " (RK4)" : "", res->h,
+                res->n_accepted, res->n_rejected, res->n_predict_only, res->nis_mean, res->rows_mean);
     /* the NIS of a filter whose covariances fit the data averages the measurement count */
-    if (lowpass == 0 && res.rows_mean > 0 &&
-        (res.nis_mean > 2 * res.rows_mean || res.nis_mean < 0.5 * res.rows_mean))
+    if (c->lowpass == 0 && res->rows_mean > 0 &&
+        (res->nis_mean > 2 * res->rows_mean || res->nis_mean < 0.5 * res->rows_mean))
         fprintf(stderr,
                 "vmm filter: hint: the mean NIS %.3g is far from its expected %.2f: the covariances do "
                 "not fit this run (%s); try --covariances wide, kvlcc2 or a settings file, or --e-pos, "
                 "--e-psi, --q-u, "
                 "--q-v, --q-r\n",
-                res.nis_mean, res.rows_mean,
-                res.nis_mean > res.rows_mean
+                res->nis_mean, res->rows_mean,
+                res->nis_mean > res->rows_mean
                     ? "the errors are larger than assumed: raise e_pos, e_psi or q"
                     : "the errors are smaller than assumed: lower e_pos, e_psi or q");
-    rc = 0;
-    goto done;
-fail_run:
-    /* map "sample k" of the pipeline to the file line */
-    vmm_err_prefix_run(&err, run_path, &run);
-fail:
-    fprintf(stderr, "vmm filter: %s\n", err.msg);
-    rc = 1;
-done:
-    free(t);
-    free(z);
+}
+
+int vmm_cmd_filter(int argc, char **argv)
+{
+    filter_cli *c = calloc(1, sizeof *c);
+    int rc;
+    if (!c) {
+        fprintf(stderr, "vmm filter: out of memory\n");
+        return 1;
+    }
+    c->p0 = -1;
+    vmm_filter_settings_default(&c->s);
+    vmm_run_init(&c->run);
+    vmm_run_init(&c->out);
+    vmm_filter_result_init(&c->res);
+    rc = parse_options(c, argc, argv);
+    if (rc < 0) {
+        if (read_inputs(c) || run_and_write(c)) {
+            fprintf(stderr, "vmm filter: %s\n", c->err.msg);
+            rc = 1;
+        } else {
+            print_summary(c);
+            rc = 0;
+        }
+    }
+    free(c->t);
+    free(c->z);
+    free(c->c);
+    vmm_filter_result_free(&c->res);
+    vmm_run_free(&c->run);
+    vmm_run_free(&c->out);
     free(c);
-    vmm_filter_result_free(&res);
-    vmm_run_free(&run);
-    vmm_run_free(&out);
     return rc;
 }
