@@ -82,142 +82,151 @@ static void command_line(char *buf, size_t size, const char *cmd, int argc, char
     for (i = 1; i < argc && o + 1 < size; i++) o += (size_t)snprintf(buf + o, size - o, " %s", argv[i]);
 }
 
-int vmm_cmd_identify(int argc, char **argv)
-{
-    const char *ship_path = NULL, *out = NULL, *initial = NULL, *first = NULL, *later = NULL;
-    const char *preset = "wide", *design = NULL, *captive = NULL, *cap_ow = NULL;
-    vmm_captive *cap = NULL;
-    int report = 0, rc = 1;
-    size_t nruns = 0, r;
+/* The command's state from the options to the parameter file. */
+typedef struct identify_cli {
+    const char *ship_path, *out, *initial, *first, *later, *preset, *design, *captive, *cap_ow;
+    vmm_captive *cap;
+    int report;
+    size_t nruns;
     vmm_identify_opts o;
     vmm_ship ship;
     vmm_model init;
-    vmm_err err = VMM_ERR_INIT;
-    vmm_run *runs = NULL;
-    const vmm_run **rp = NULL;
-    const char **names = NULL;
-    vmm_identify_result *res = NULL;
+    vmm_err err;
+    vmm_run *runs;
+    const vmm_run **rp;
+    const char **names; /* the run files (the option parser's list, freed at the end) */
+    vmm_identify_result *res;
+} identify_cli;
 
-    vmm_identify_opts_default(&o);
-    {
-        const char *model = NULL, *filter_model = NULL;
-        static const char *const presets[] = {"wide", "refine", "wpcc", "kvlcc2"};
-        int xudot = -1, thrust_from_rev = 0, drop = 0, oe = 0, preset_k = 0;
-        opt_list pos;
-        const opt_spec spec[] = {
-            {"--ship", OPT_STR, &ship_path, NULL, 0, 0, NULL},
-            {"--out", OPT_STR, &out, NULL, 0, 0, NULL},
-            {"--initial", OPT_STR, &initial, NULL, 0, 0, NULL},
-            {"--first", OPT_STR, &first, NULL, 0, 0, NULL},
-            {"--later", OPT_STR, &later, NULL, 0, 0, NULL},
-            {"--covariances", OPT_CHOICE, &preset_k, NULL, 0, 0, "wide|refine|wpcc|kvlcc2"},
-            {"--design-out", OPT_STR, &design, NULL, 0, 0, NULL},
-            {"--model", OPT_STR, &model, NULL, 0, 0, NULL},
-            {"--add-terms", OPT_STR, &o.add_terms, NULL, 0, 0, NULL},
-            {"--filter-model", OPT_STR, &filter_model, NULL, 0, 0, NULL},
-            {"--passes", OPT_INT, &o.passes, NULL, 1, 20, NULL},
-            {"--xudot", OPT_CHOICE, &xudot, NULL, 0, 0, "physical|published"},
-            {"--thrust-from-rev", OPT_FLAG, &thrust_from_rev, NULL, 0, 0, NULL},
-            {"--report", OPT_FLAG, &report, NULL, 0, 0, NULL},
-            {"--drop-collinear", OPT_FLAG, &drop, NULL, 0, 0, NULL},
-            {"--output-error", OPT_FLAG, &oe, NULL, 0, 0, NULL},
-            {"--oem-iterations", OPT_INT, &o.oem_max_iter, NULL, 1, 1000, NULL},
-            {"--trim", OPT_REAL, &o.trim, NULL, 0, 1e6, NULL},
-            {"--acc-span", OPT_REAL, &o.acc_span, NULL, 0, 1e6, NULL},
-            {"--captive", OPT_STR, &captive, NULL, 0, 0, NULL},
-            {"--captive-open-water", OPT_STR, &cap_ow, NULL, 0, 0, NULL},
-            {"--captive-weight", OPT_REAL, &o.captive_weight, NULL, 1e-12, 1e12, NULL},
-            {"--terms", OPT_STR, &o.free_terms, NULL, 0, 0, NULL},
-            OPT_END};
-        const opt_spec *const tables[] = {spec, NULL};
-        if (opts_list_alloc(&pos, "identify", argc)) return 1;
-        names = pos.v;
-        rc = opts_parse("identify", vmm_help_identify, tables, argc, argv, 1, &pos, 0);
-        nruns = (size_t)pos.n;
-        if (rc) {
-            free(names);
-            return rc == OPTS_HELP ? 0 : 2;
-        }
-        rc = 1;
-        if (model && vmm_model_kind_parse(&o.kind, model) != VMM_OK) {
-            free(names);
-            return opts_usage("identify", "option --model '%s': expected lvmm, avmm, mavmm or custom", model);
-        }
-        if (filter_model && vmm_model_kind_parse(&o.filter_kind, filter_model) != VMM_OK) {
-            free(names);
-            return opts_usage("identify", "option --filter-model '%s': expected lvmm, avmm or mavmm", filter_model);
-        }
-        if (o.kind == VMM_CUSTOM && !o.free_terms) {
-            free(names);
-            return opts_usage("identify", "--model custom needs --terms NAME,NAME,...");
-        }
-        preset = presets[preset_k];
-        if (xudot >= 0) o.xudot_sign = xudot == 0 ? VMM_XUDOT_PHYSICAL : VMM_XUDOT_PUBLISHED;
-        if (thrust_from_rev) o.thrust_source = VMM_THRUST_FROM_REV;
-        if (drop) o.drop_collinear = 1;
-        if (oe) o.output_error = 1;
-    }
-    if (!ship_path) { free(names); return opts_usage("identify", "--ship is required"); }
-    if (!out) { free(names); return opts_usage("identify", "--out is required"); }
-    if (opts_is_stdio(out)) {
-        free(names);
+/* The option table into c (names: the run files). -1: go on; else the exit status. */
+static int parse_table(identify_cli *c, int argc, char **argv)
+{
+    const char *model = NULL, *filter_model = NULL;
+    static const char *const presets[] = {"wide", "refine", "wpcc", "kvlcc2"};
+    int xudot = -1, thrust_from_rev = 0, drop = 0, oe = 0, preset_k = 0, rc;
+    vmm_identify_opts *o = &c->o;
+    opt_list pos;
+    const opt_spec spec[] = {
+        {"--ship", OPT_STR, &c->ship_path, NULL, 0, 0, NULL},
+        {"--out", OPT_STR, &c->out, NULL, 0, 0, NULL},
+        {"--initial", OPT_STR, &c->initial, NULL, 0, 0, NULL},
+        {"--first", OPT_STR, &c->first, NULL, 0, 0, NULL},
+        {"--later", OPT_STR, &c->later, NULL, 0, 0, NULL},
+        {"--covariances", OPT_CHOICE, &preset_k, NULL, 0, 0, "wide|refine|wpcc|kvlcc2"},
+        {"--design-out", OPT_STR, &c->design, NULL, 0, 0, NULL},
+        {"--model", OPT_STR, &model, NULL, 0, 0, NULL},
+        {"--add-terms", OPT_STR, &o->add_terms, NULL, 0, 0, NULL},
+        {"--filter-model", OPT_STR, &filter_model, NULL, 0, 0, NULL},
+        {"--passes", OPT_INT, &o->passes, NULL, 1, 20, NULL},
+        {"--xudot", OPT_CHOICE, &xudot, NULL, 0, 0, "physical|published"},
+        {"--thrust-from-rev", OPT_FLAG, &thrust_from_rev, NULL, 0, 0, NULL},
+        {"--report", OPT_FLAG, &c->report, NULL, 0, 0, NULL},
+        {"--drop-collinear", OPT_FLAG, &drop, NULL, 0, 0, NULL},
+        {"--output-error", OPT_FLAG, &oe, NULL, 0, 0, NULL},
+        {"--oem-iterations", OPT_INT, &o->oem_max_iter, NULL, 1, 1000, NULL},
+        {"--trim", OPT_REAL, &o->trim, NULL, 0, 1e6, NULL},
+        {"--acc-span", OPT_REAL, &o->acc_span, NULL, 0, 1e6, NULL},
+        {"--captive", OPT_STR, &c->captive, NULL, 0, 0, NULL},
+        {"--captive-open-water", OPT_STR, &c->cap_ow, NULL, 0, 0, NULL},
+        {"--captive-weight", OPT_REAL, &o->captive_weight, NULL, 1e-12, 1e12, NULL},
+        {"--terms", OPT_STR, &o->free_terms, NULL, 0, 0, NULL},
+        OPT_END};
+    const opt_spec *const tables[] = {spec, NULL};
+    if (opts_list_alloc(&pos, "identify", argc)) return 1;
+    c->names = pos.v;
+    rc = opts_parse("identify", vmm_help_identify, tables, argc, argv, 1, &pos, 0);
+    c->nruns = (size_t)pos.n;
+    if (rc) return rc == OPTS_HELP ? 0 : 2;
+    if (model && vmm_model_kind_parse(&o->kind, model) != VMM_OK)
+        return opts_usage("identify", "option --model '%s': expected lvmm, avmm, mavmm or custom", model);
+    if (filter_model && vmm_model_kind_parse(&o->filter_kind, filter_model) != VMM_OK)
+        return opts_usage("identify", "option --filter-model '%s': expected lvmm, avmm or mavmm", filter_model);
+    if (o->kind == VMM_CUSTOM && !o->free_terms)
+        return opts_usage("identify", "--model custom needs --terms NAME,NAME,...");
+    c->preset = presets[preset_k];
+    if (xudot >= 0) o->xudot_sign = xudot == 0 ? VMM_XUDOT_PHYSICAL : VMM_XUDOT_PUBLISHED;
+    if (thrust_from_rev) o->thrust_source = VMM_THRUST_FROM_REV;
+    if (drop) o->drop_collinear = 1;
+    if (oe) o->output_error = 1;
+    return -1;
+}
+
+/* The required options, and no output (P, P.cov, the design dumps) overwriting an input. -1: go
+ * on; else the exit status. */
+static int parse_options(identify_cli *c, int argc, char **argv)
+{
+    const char **in;
+    char outs[5][4096];
+    size_t r;
+    int k, bad = 0, rc = parse_table(c, argc, argv);
+    if (rc >= 0) return rc;
+    if (!c->ship_path) return opts_usage("identify", "--ship is required");
+    if (!c->out) return opts_usage("identify", "--out is required");
+    if (opts_is_stdio(c->out))
         return opts_usage("identify", "--out -: the parameter file has its coefficient covariance beside it "
                                       "(P.cov) and the table goes to standard output; give a file name");
+    if (c->nruns == 0) return opts_usage("identify", "no run files given");
+    in = calloc(c->nruns + 4, sizeof *in);
+    if (!in) { fprintf(stderr, "vmm identify: out of memory\n"); return 1; }
+    in[0] = c->ship_path; in[1] = c->initial; in[2] = c->first; in[3] = c->later;
+    for (r = 0; r < c->nruns; r++) in[4 + r] = c->names[r];
+    snprintf(outs[0], sizeof outs[0], "%s", c->out);
+    snprintf(outs[1], sizeof outs[1], "%s.cov", c->out);
+    for (k = 0; k < 3; k++) snprintf(outs[2 + k], sizeof outs[2 + k], "%s_%c.csv", c->design ? c->design : "", "XYN"[k]);
+    for (k = 0; k < (c->design ? 5 : 2) && !bad; k++)
+        bad = vmm_check_output_not_input(outs[k], in, c->nruns + 4, &c->err) != 0;
+    free(in);
+    if (bad) {
+        fprintf(stderr, "vmm identify: %s\n", c->err.msg);
+        return 2;
     }
-    if (nruns == 0) { free(names); return opts_usage("identify", "no run files given"); }
-    { /* no output may overwrite an input: P, P.cov and the design dumps against every input */
-        const char **in = calloc(nruns + 4, sizeof *in);
-        char outs[5][4096];
-        int k, bad = 0;
-        if (!in) { free(names); fprintf(stderr, "vmm identify: out of memory\n"); return 1; }
-        in[0] = ship_path; in[1] = initial; in[2] = first; in[3] = later;
-        for (r = 0; r < nruns; r++) in[4 + r] = names[r];
-        snprintf(outs[0], sizeof outs[0], "%s", out);
-        snprintf(outs[1], sizeof outs[1], "%s.cov", out);
-        for (k = 0; k < 3; k++) snprintf(outs[2 + k], sizeof outs[2 + k], "%s_%c.csv", design ? design : "", "XYN"[k]);
-        for (k = 0; k < (design ? 5 : 2) && !bad; k++)
-            bad = vmm_check_output_not_input(outs[k], in, nruns + 4, &err) != 0;
-        free(in);
-        if (bad) {
-            fprintf(stderr, "vmm identify: %s\n", err.msg);
-            free(names);
-            return 2;
-        }
-    }
-    o.progress = isatty(2);
+    return -1;
+}
 
-    if (vmm_ship_read(&ship, ship_path, &err)) goto fail;
-    if (vmm_identify_opts_ship_preset(&o, preset, &err)) goto fail;
-    if (first && vmm_filter_settings_read(&o.first, first, &err)) goto fail;
-    if (later && vmm_filter_settings_read(&o.later, later, &err)) goto fail;
-    if (vmm_filter_settings_check(&o.first, &err) || vmm_filter_settings_check(&o.later, &err)) goto fail;
-    if (initial) {
-        if (vmm_params_read(&init, &ship, initial, &err)) goto fail;
-        o.initial = &init;
+/* The ship, the covariances, the initial model, the captive tests and the runs. -1 with err. */
+static int read_inputs(identify_cli *c)
+{
+    vmm_identify_opts *o = &c->o;
+    size_t r;
+    if (vmm_ship_read(&c->ship, c->ship_path, &c->err)) return -1;
+    if (vmm_identify_opts_ship_preset(o, c->preset, &c->err)) return -1;
+    if (c->first && vmm_filter_settings_read(&o->first, c->first, &c->err)) return -1;
+    if (c->later && vmm_filter_settings_read(&o->later, c->later, &c->err)) return -1;
+    if (vmm_filter_settings_check(&o->first, &c->err) || vmm_filter_settings_check(&o->later, &c->err)) return -1;
+    if (c->initial) {
+        if (vmm_params_read(&c->init, &c->ship, c->initial, &c->err)) return -1;
+        o->initial = &c->init;
     }
-    if (captive) {
-        cap = malloc(sizeof *cap);
-        if (!cap) { vmm_err_set(&err, "out of memory"); goto fail; }
-        if (vmm_captive_read(cap, captive, &err)) goto fail;
-        if (cap_ow && vmm_captive_open_water(cap, cap_ow, &err)) goto fail;
-        o.captive = cap;
+    if (c->captive) {
+        c->cap = malloc(sizeof *c->cap);
+        if (!c->cap) return vmm_err_set(&c->err, "out of memory");
+        if (vmm_captive_read(c->cap, c->captive, &c->err)) return -1;
+        if (c->cap_ow && vmm_captive_open_water(c->cap, c->cap_ow, &c->err)) return -1;
+        o->captive = c->cap;
     }
-    runs = calloc(nruns, sizeof *runs);
-    rp = calloc(nruns, sizeof *rp);
-    res = malloc(sizeof *res);
-    if (!runs || !rp || !res) { vmm_err_set(&err, "out of memory"); goto fail; }
-    vmm_identify_result_init(res);
-    for (r = 0; r < nruns; r++) vmm_run_init(&runs[r]);
-    for (r = 0; r < nruns; r++) {
-        if (vmm_run_read(&runs[r], names[r], &err)) goto fail;
-        rp[r] = &runs[r];
+    c->runs = calloc(c->nruns, sizeof *c->runs);
+    c->rp = calloc(c->nruns, sizeof *c->rp);
+    c->res = malloc(sizeof *c->res);
+    if (!c->runs || !c->rp || !c->res) return vmm_err_set(&c->err, "out of memory");
+    vmm_identify_result_init(c->res);
+    for (r = 0; r < c->nruns; r++) vmm_run_init(&c->runs[r]);
+    for (r = 0; r < c->nruns; r++) {
+        if (vmm_run_read(&c->runs[r], c->names[r], &c->err)) return -1;
+        c->rp[r] = &c->runs[r];
     }
-    if (vmm_identify(res, &ship, rp, names, nruns, &o, &err)) goto fail;
+    return 0;
+}
+
+/* The coefficient table and its comments on stdout, the warnings on stderr. */
+static void print_results(const identify_cli *c)
+{
+    const vmm_identify_result *res = c->res;
+    size_t r;
     if (res->warning[0]) fprintf(stderr, "vmm identify: warning: %s\n", res->warning);
     if (res->dropped[0])
         printf("# fixed at 0 as collinear (u'^2 + v'^2 = 1%s): %s\n",
-               o.drop_collinear ? ", or inseparable in these runs" : "", res->dropped);
-    if (res->filter_dropped[0] && o.passes > 1)
+               c->o.drop_collinear ? ", or inseparable in these runs" : "", res->dropped);
+    if (res->filter_dropped[0] && c->o.passes > 1)
         printf("# the %s used for filtering has these terms fixed at 0 (collinear): %s\n",
                vmm_model_kind_name(res->filter_model.kind), res->filter_dropped);
     vmm_identify_fprint_table(stdout, &res->model);
@@ -225,52 +234,78 @@ int vmm_cmd_identify(int argc, char **argv)
         printf("# hybrid: %zu captive rows, weights X %.6g Y %.6g N %.6g (relative to one free-running sample)\n",
                res->ncaptive, res->captive_w[0], res->captive_w[1], res->captive_w[2]);
     printf("# %zu samples from %zu runs (%zu below the minimum speed), %d passes, regression force R^2 X %.6f Y %.6f N %.6f\n",
-           res->nsamples, nruns, res->nslow, o.passes, res->r2[0], res->r2[1], res->r2[2]);
+           res->nsamples, c->nruns, res->nslow, c->o.passes, res->r2[0], res->r2[1], res->r2[2]);
     if (res->refined) {
         const vmm_oem_result *q = &res->oem;
         printf("# output-error refinement: %d iterations%s, %zu observations, %zu parameters, J/n %.6f -> %.6f "
                "(sigma2 %.6f), %.2f s\n", q->iterations, q->converged ? "" : " (iteration limit, not converged)",
                q->nobs, q->nparam, q->cost_start / (double)q->nobs, q->cost / (double)q->nobs, q->sigma2, q->seconds);
-        for (r = 0; r < nruns; r++)
-            printf("#   %s: simulated position RMSE %.4f m with the regression's model, %.4f m refined\n", names[r],
+        for (r = 0; r < c->nruns; r++)
+            printf("#   %s: simulated position RMSE %.4f m with the regression's model, %.4f m refined\n", c->names[r],
                    q->rmse_start[r], q->rmse[r]);
         if (!q->converged)
             fprintf(stderr, "vmm identify: warning: the output-error refinement stopped at its iteration limit (%d)\n",
                     q->iterations);
     }
     vmm_identify_warnings(stderr, "vmm identify: ", res, 1000.0);
-    if (report && vmm_collinearity_report(stdout, res, &ship, o.thrust_source, o.rank_tol, &err)) goto fail;
-    if (design && vmm_identify_dump_design(design, res, &ship, o.thrust_source, &err)) goto fail;
-    {
-        char proc[2048];
-        vmm_provenance prov;
-        vmm_model_cov mc;
-        command_line(proc, sizeof proc, "identify", argc, argv);
-        prov.ship = ship_path;
-        prov.runs = names;
-        prov.nruns = nruns;
-        prov.procedure = proc;
-        prov.thrust = o.thrust_source;
-        prov.version = vmm_version();
-        vmm_model_cov_from_result(&mc, res);
-        /* the table is lost (a full disk, a closed pipe): fail before replacing anything */
-        if (vmm_stdout_check(&err)) goto fail;
-        /* P and P.cov together, or neither (the .cov names P by its digest) */
-        if (vmm_params_cov_write(&res->model, &prov, &mc, out, &err)) goto fail;
+}
+
+/* The collinearity report, the design dumps, then P and P.cov with the provenance. -1 with err. */
+static int write_outputs(identify_cli *c, int argc, char **argv)
+{
+    char proc[2048];
+    vmm_provenance prov;
+    vmm_model_cov mc;
+    if (c->report && vmm_collinearity_report(stdout, c->res, &c->ship, c->o.thrust_source, c->o.rank_tol, &c->err))
+        return -1;
+    if (c->design && vmm_identify_dump_design(c->design, c->res, &c->ship, c->o.thrust_source, &c->err)) return -1;
+    command_line(proc, sizeof proc, "identify", argc, argv);
+    prov.ship = c->ship_path;
+    prov.runs = c->names;
+    prov.nruns = c->nruns;
+    prov.procedure = proc;
+    prov.thrust = c->o.thrust_source;
+    prov.version = vmm_version();
+    vmm_model_cov_from_result(&mc, c->res);
+    /* the table is lost (a full disk, a closed pipe): fail before replacing anything */
+    if (vmm_stdout_check(&c->err)) return -1;
+    /* P and P.cov together, or neither (the .cov names P by its digest) */
+    return vmm_params_cov_write(&c->res->model, &prov, &mc, c->out, &c->err);
+}
+
+int vmm_cmd_identify(int argc, char **argv)
+{
+    identify_cli *c = calloc(1, sizeof *c);
+    vmm_err err0 = VMM_ERR_INIT;
+    size_t r;
+    int rc;
+    if (!c) {
+        fprintf(stderr, "vmm identify: out of memory\n");
+        return 1;
     }
-    rc = 0;
-    goto cleanup;
-fail:
-    fprintf(stderr, "vmm identify: %s\n", err.msg);
-    rc = 1;
-cleanup:
-    if (runs)
-        for (r = 0; r < nruns; r++) vmm_run_free(&runs[r]);
-    if (res) vmm_identify_result_free(res);
-    free(res);
-    free(runs);
-    free(rp);
-    free(names);
-    free(cap);
+    c->preset = "wide";
+    c->err = err0;
+    vmm_identify_opts_default(&c->o);
+    rc = parse_options(c, argc, argv);
+    if (rc < 0) {
+        c->o.progress = isatty(2);
+        rc = 0;
+        if (read_inputs(c) || vmm_identify(c->res, &c->ship, c->rp, c->names, c->nruns, &c->o, &c->err)) {
+            rc = 1;
+        } else {
+            print_results(c);
+            if (write_outputs(c, argc, argv)) rc = 1;
+        }
+        if (rc) fprintf(stderr, "vmm identify: %s\n", c->err.msg);
+    }
+    if (c->runs)
+        for (r = 0; r < c->nruns; r++) vmm_run_free(&c->runs[r]);
+    if (c->res) vmm_identify_result_free(c->res);
+    free(c->res);
+    free(c->runs);
+    free(c->rp);
+    free(c->names);
+    free(c->cap);
+    free(c);
     return rc;
 }
