@@ -34,148 +34,160 @@ const char vmm_help_plot[] =
     "    The picture and script names go to standard error.\n"
     "    Options take their value as '--name VALUE' or '--name=VALUE'; -h, --help: this text";
 
-int vmm_cmd_plot(int argc, char **argv)
-{
+/* The command's state from the options to the picture. */
+typedef struct plot_cli {
     vmm_plot_kind kind;
     vmm_plot_opts o;
-    vmm_err err = VMM_ERR_INIT;
-    const char *out = NULL, *measured = NULL, *ship = NULL;
-    const char **paths, **labels;
-    size_t np = 0, nl = 0;
-    int rc = 1, script_only = 0, have_length = 0, have_beam = 0, have_every = 0;
+    vmm_err err;
+    const char *out, *measured, *ship, *size, *title;
+    int script_only, have_length, have_beam, have_every;
+    double length, beam, every;
+    opt_list pos, lab; /* the run files, the labels */
     vmm_run mrun;
     vmm_plot_input min;
-    double length = 0, beam = 0, every = 0;
-    const char *size = NULL, *title = NULL;
-    opt_list pos = {NULL, 0}, lab = {NULL, 0};
-    const opt_spec spec[] = {
-        {"--out", OPT_STR, &out, NULL, 0, 0, NULL},
-        {"--label", OPT_LIST, &lab, NULL, 0, 0, NULL},
-        {"--measured", OPT_STR, &measured, NULL, 0, 0, NULL},
-        {"--title", OPT_STR, &title, NULL, 0, 0, NULL},
-        {"--ship", OPT_STR, &ship, NULL, 0, 0, NULL},
-        {"--length", OPT_REAL, &length, &have_length, 0, HUGE_VAL, NULL},
-        {"--beam", OPT_REAL, &beam, &have_beam, 0, HUGE_VAL, NULL},
-        {"--outline-every", OPT_REAL, &every, &have_every, 0, HUGE_VAL, NULL},
-        {"--size", OPT_STR, &size, NULL, 0, 0, NULL},
-        {"--script-only", OPT_FLAG, &script_only, NULL, 0, 0, NULL},
-        OPT_END};
-    const opt_spec *const tables[] = {spec, NULL};
+} plot_cli;
 
+/* KIND, first. -1: go on; else the exit status (--help: 0). */
+static int parse_kind(plot_cli *c, int argc, char **argv)
+{
+    int i;
     if (argc < 2) return opts_usage("plot", "KIND is required (track, timeseries, compare, filter, montecarlo)");
     if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h")) {
         printf("%s\n", vmm_help_plot);
         return 0;
     }
-    if (vmm_plot_kind_parse(&kind, argv[1])) {
-        if (argv[1][0] == '-' && argv[1][1]) {
-            int i;
-            for (i = 1; i < argc && strcmp(argv[i], "--"); i++)
-                if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
-                    printf("%s\n", vmm_help_plot);
-                    return 0;
-                }
-            return opts_usage("plot", "KIND comes first: vmm plot KIND RUN.csv... (track, timeseries, compare, "
-                                      "filter, montecarlo)");
-        }
-        return opts_usage("plot", "unknown kind '%s' (track, timeseries, compare, filter, montecarlo)", argv[1]);
+    if (!vmm_plot_kind_parse(&c->kind, argv[1])) return -1;
+    if (argv[1][0] == '-' && argv[1][1]) {
+        for (i = 1; i < argc && strcmp(argv[i], "--"); i++)
+            if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+                printf("%s\n", vmm_help_plot);
+                return 0;
+            }
+        return opts_usage("plot", "KIND comes first: vmm plot KIND RUN.csv... (track, timeseries, compare, "
+                                  "filter, montecarlo)");
     }
-    vmm_plot_opts_init(&o);
-    vmm_run_init(&mrun);
-    if (opts_list_alloc(&pos, "plot", argc) || opts_list_alloc(&lab, "plot", argc)) {
-        opts_list_free(&pos);
+    return opts_usage("plot", "unknown kind '%s' (track, timeseries, compare, filter, montecarlo)", argv[1]);
+}
+
+/* The options after KIND into c (the lists allocated). -1: go on; else the exit status. */
+static int parse_table(plot_cli *c, int argc, char **argv)
+{
+    const opt_spec spec[] = {
+        {"--out", OPT_STR, &c->out, NULL, 0, 0, NULL},
+        {"--label", OPT_LIST, &c->lab, NULL, 0, 0, NULL},
+        {"--measured", OPT_STR, &c->measured, NULL, 0, 0, NULL},
+        {"--title", OPT_STR, &c->title, NULL, 0, 0, NULL},
+        {"--ship", OPT_STR, &c->ship, NULL, 0, 0, NULL},
+        {"--length", OPT_REAL, &c->length, &c->have_length, 0, HUGE_VAL, NULL},
+        {"--beam", OPT_REAL, &c->beam, &c->have_beam, 0, HUGE_VAL, NULL},
+        {"--outline-every", OPT_REAL, &c->every, &c->have_every, 0, HUGE_VAL, NULL},
+        {"--size", OPT_STR, &c->size, NULL, 0, 0, NULL},
+        {"--script-only", OPT_FLAG, &c->script_only, NULL, 0, 0, NULL},
+        OPT_END};
+    const opt_spec *const tables[] = {spec, NULL};
+    int rc;
+    if (opts_list_alloc(&c->pos, "plot", argc) || opts_list_alloc(&c->lab, "plot", argc)) return 1;
+    rc = opts_parse("plot", vmm_help_plot, tables, argc, argv, 2, &c->pos, 0);
+    if (rc) return rc == OPTS_HELP ? 0 : 2;
+    return -1;
+}
+
+/* The options checked into the plot options c->o. -1: go on; else the exit status. */
+static int apply_options(plot_cli *c)
+{
+    vmm_plot_opts *o = &c->o;
+    if (c->script_only) o->script_only = 1;
+    if (c->title) o->title = c->title;
+    if (c->have_length) {
+        if (!(c->length > 0)) return opts_usage("plot", "option --length '%g': must be positive", c->length);
+        o->L = c->length;
+    }
+    if (c->have_beam) {
+        if (!(c->beam > 0)) return opts_usage("plot", "option --beam '%g': must be positive", c->beam);
+        o->B = c->beam;
+    }
+    if (c->have_every) o->outline_every = c->every == 0 ? -1 : c->every;
+    if (c->size) {
+        int w, h;
+        char ch;
+        if (sscanf(c->size, "%dx%d%c", &w, &h, &ch) != 2 || w < 50 || h < 50 || w > 20000 || h > 20000)
+            return opts_usage("plot", "option --size '%s': expected WIDTHxHEIGHT in pixels (50..20000)", c->size);
+        o->width = w;
+        o->height = h;
+    }
+    if (!c->out) {
+        fprintf(stderr, "vmm plot: --out FILE.svg|FILE.png is required\n");
+        return 2;
+    }
+    if (opts_is_stdio(c->out))
+        return opts_usage("plot", "--out -: the picture needs a file name (FILE.svg or FILE.png, the script beside it)");
+    if (c->pos.n == 0) {
+        fprintf(stderr, "vmm plot: no run files given\n");
+        return 2;
+    }
+    if (c->lab.n > c->pos.n) {
+        fprintf(stderr, "vmm plot: %zu labels for %zu run files\n", (size_t)c->lab.n, (size_t)c->pos.n);
+        return 2;
+    }
+    return -1;
+}
+
+/* The ship's outline and the measured run. -1: go on; else the exit status. */
+static int read_inputs(plot_cli *c)
+{
+    if (c->ship) {
+        vmm_ship sh;
+        if (vmm_ship_read(&sh, c->ship, &c->err)) {
+            fprintf(stderr, "vmm plot: %s\n", c->err.msg);
+            return 1;
+        }
+        if (!(c->o.L > 0)) c->o.L = (double)sh.L;
+        if (!(c->o.B > 0)) c->o.B = (double)sh.B;
+    }
+    if (c->measured) {
+        if (c->kind != VMM_PLOT_MONTECARLO) {
+            fprintf(stderr, "vmm plot: --measured is for kind montecarlo (compare and filter take the measured run first)\n");
+            return 2;
+        }
+        if (vmm_run_read(&c->mrun, c->measured, &c->err)) {
+            fprintf(stderr, "vmm plot: %s\n", c->err.msg);
+            return 1;
+        }
+        c->min.run = &c->mrun;
+        c->min.path = c->measured;
+        c->min.label = NULL;
+        c->o.measured = &c->min;
+    }
+    return -1;
+}
+
+/* The picture and its script; their names on stderr. The exit status. */
+static int draw(plot_cli *c)
+{
+    char script[4096];
+    if (vmm_plot_files(c->kind, c->pos.v, c->lab.v, (size_t)c->pos.n, c->out, &c->o, &c->err)) {
+        fprintf(stderr, "vmm plot: %s\n", c->err.msg);
         return 1;
     }
-    paths = pos.v;
-    labels = lab.v;
-    rc = opts_parse("plot", vmm_help_plot, tables, argc, argv, 2, &pos, 0);
-    np = (size_t)pos.n;
-    nl = (size_t)lab.n;
-    if (rc) {
-        rc = rc == OPTS_HELP ? 0 : 2;
-        goto done;
-    }
-    rc = 1;
-    if (script_only) o.script_only = 1;
-    if (title) o.title = title;
-    if (have_length) {
-        if (!(length > 0)) {
-            opts_usage("plot", "option --length '%g': must be positive", length);
-            goto done_usage;
-        }
-        o.L = length;
-    }
-    if (have_beam) {
-        if (!(beam > 0)) {
-            opts_usage("plot", "option --beam '%g': must be positive", beam);
-            goto done_usage;
-        }
-        o.B = beam;
-    }
-    if (have_every) o.outline_every = every == 0 ? -1 : every;
-    if (size) {
-        int w, h;
-        char c;
-        if (sscanf(size, "%dx%d%c", &w, &h, &c) != 2 || w < 50 || h < 50 || w > 20000 || h > 20000) {
-            opts_usage("plot", "option --size '%s': expected WIDTHxHEIGHT in pixels (50..20000)", size);
-            goto done_usage;
-        }
-        o.width = w;
-        o.height = h;
-    }
-    if (!out) {
-        fprintf(stderr, "vmm plot: --out FILE.svg|FILE.png is required\n");
-        goto done_usage;
-    }
-    if (opts_is_stdio(out)) {
-        opts_usage("plot", "--out -: the picture needs a file name (FILE.svg or FILE.png, the script beside it)");
-        goto done_usage;
-    }
-    if (np == 0) {
-        fprintf(stderr, "vmm plot: no run files given\n");
-        goto done_usage;
-    }
-    if (nl > np) {
-        fprintf(stderr, "vmm plot: %zu labels for %zu run files\n", nl, np);
-        goto done_usage;
-    }
-    if (ship) {
-        vmm_ship sh;
-        if (vmm_ship_read(&sh, ship, &err)) {
-            fprintf(stderr, "vmm plot: %s\n", err.msg);
-            goto done;
-        }
-        if (!(o.L > 0)) o.L = (double)sh.L;
-        if (!(o.B > 0)) o.B = (double)sh.B;
-    }
-    if (measured) {
-        if (kind != VMM_PLOT_MONTECARLO) {
-            fprintf(stderr, "vmm plot: --measured is for kind montecarlo (compare and filter take the measured run first)\n");
-            goto done_usage;
-        }
-        if (vmm_run_read(&mrun, measured, &err)) {
-            fprintf(stderr, "vmm plot: %s\n", err.msg);
-            goto done;
-        }
-        min.run = &mrun;
-        min.path = measured;
-        min.label = NULL;
-        o.measured = &min;
-    }
-    if (vmm_plot_files(kind, paths, labels, np, out, &o, &err)) {
-        fprintf(stderr, "vmm plot: %s\n", err.msg);
-    } else {
-        char script[4096];
-        if (vmm_plot_script_path(script, sizeof script, out, &err) == 0)
-            fprintf(stderr, "%s %s\nscript %s\n", o.script_only ? "(not drawn)" : "picture", out, script);
-        rc = 0;
-    }
-    goto done;
-done_usage:
-    rc = 2;
-done:
-    vmm_run_free(&mrun);
-    opts_list_free(&pos);
-    opts_list_free(&lab);
+    if (vmm_plot_script_path(script, sizeof script, c->out, &c->err) == 0)
+        fprintf(stderr, "%s %s\nscript %s\n", c->o.script_only ? "(not drawn)" : "picture", c->out, script);
+    return 0;
+}
+
+int vmm_cmd_plot(int argc, char **argv)
+{
+    plot_cli c;
+    vmm_err err0 = VMM_ERR_INIT;
+    int rc;
+    memset(&c, 0, sizeof c);
+    c.err = err0;
+    if ((rc = parse_kind(&c, argc, argv)) >= 0) return rc;
+    vmm_plot_opts_init(&c.o);
+    vmm_run_init(&c.mrun);
+    if ((rc = parse_table(&c, argc, argv)) < 0 && (rc = apply_options(&c)) < 0 && (rc = read_inputs(&c)) < 0)
+        rc = draw(&c);
+    vmm_run_free(&c.mrun);
+    opts_list_free(&c.pos);
+    opts_list_free(&c.lab);
     return rc;
 }
