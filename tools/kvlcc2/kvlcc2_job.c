@@ -31,13 +31,52 @@ static const char help[] =
     "    --integrator I    cvode (default) or rk4, default tolerances\n"
     "    exit status 0, 1 on an error, 3 when the data directory is absent";
 
-int main(int argc, char **argv)
+/* One option A with its value V into o. 0, or 2 with a message. */
+static int set_option(vmm_kvlcc2_opts *o, const char *a, const char *v)
 {
-    vmm_kvlcc2_opts o;
-    vmm_kvlcc2_result *res;
-    vmm_err err;
+    char *e;
+    if (!strcmp(a, "--data")) o->data_dir = v;
+    else if (!strcmp(a, "--runs")) o->run_dir = v;
+    else if (!strcmp(a, "--ship")) o->ship_path = v;
+    else if (!strcmp(a, "--ref-params")) o->ref_params = v;
+    else if (!strcmp(a, "--ref-ship")) o->ref_ship = v;
+    else if (!strcmp(a, "--out")) o->out_dir = v;
+    else if (!strcmp(a, "--speed") || !strcmp(a, "--rev") || !strcmp(a, "--rudder-rate")) {
+        double x = strtod(v, &e);
+        if (e == v || *e || !(x > 0 && x < 1e6)) {
+            fprintf(stderr, "kvlcc2_job: %s: expected a positive number, got '%s'\n", a, v);
+            return 2;
+        }
+        if (!strcmp(a, "--speed")) o->approach_speed = x;
+        else if (!strcmp(a, "--rev")) o->rev = x;
+        else o->rudder_rate_deg = x;
+    } else if (!strcmp(a, "--integrator")) {
+        if (!strcmp(v, "cvode")) o->integrator = VMM_SIM_CVODE;
+        else if (!strcmp(v, "rk4")) o->integrator = VMM_SIM_RK4;
+        else {
+            fprintf(stderr, "kvlcc2_job: --integrator: expected cvode or rk4, got '%s'\n", v);
+            return 2;
+        }
+    } else if (!strcmp(a, "--passes") || !strcmp(a, "--ntrain")) {
+        long n = strtol(v, &e, 10);
+        if (*e || n < 1 || n > 12) {
+            fprintf(stderr, "kvlcc2_job: %s: expected a whole number 1..12, got '%s'\n", a, v);
+            return 2;
+        }
+        if (a[2] == 'p') o->passes = (int)n;
+        else o->ntrain = (int)n;
+    } else {
+        fprintf(stderr, "kvlcc2_job: unknown option %s\n%s\n", a, help);
+        return 2;
+    }
+    return 0;
+}
+
+/* -1: go on; else the exit status (--help: 0). */
+static int parse_options(vmm_kvlcc2_opts *o, int argc, char **argv)
+{
     int i;
-    vmm_kvlcc2_opts_default(&o);
+    vmm_kvlcc2_opts_default(o);
     for (i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
         if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
@@ -48,44 +87,19 @@ int main(int argc, char **argv)
             fprintf(stderr, "kvlcc2_job: unknown option or missing value: %s\n%s\n", a, help);
             return 2;
         }
-        if (!strcmp(a, "--data")) o.data_dir = v;
-        else if (!strcmp(a, "--runs")) o.run_dir = v;
-        else if (!strcmp(a, "--ship")) o.ship_path = v;
-        else if (!strcmp(a, "--ref-params")) o.ref_params = v;
-        else if (!strcmp(a, "--ref-ship")) o.ref_ship = v;
-        else if (!strcmp(a, "--out")) o.out_dir = v;
-        else if (!strcmp(a, "--speed") || !strcmp(a, "--rev") || !strcmp(a, "--rudder-rate")) {
-            char *e;
-            double x = strtod(v, &e);
-            if (e == v || *e || !(x > 0 && x < 1e6)) {
-                fprintf(stderr, "kvlcc2_job: %s: expected a positive number, got '%s'\n", a, v);
-                return 2;
-            }
-            if (!strcmp(a, "--speed")) o.approach_speed = x;
-            else if (!strcmp(a, "--rev")) o.rev = x;
-            else o.rudder_rate_deg = x;
-        } else if (!strcmp(a, "--integrator")) {
-            if (!strcmp(v, "cvode")) o.integrator = VMM_SIM_CVODE;
-            else if (!strcmp(v, "rk4")) o.integrator = VMM_SIM_RK4;
-            else {
-                fprintf(stderr, "kvlcc2_job: --integrator: expected cvode or rk4, got '%s'\n", v);
-                return 2;
-            }
-        } else if (!strcmp(a, "--passes") || !strcmp(a, "--ntrain")) {
-            char *e;
-            long n = strtol(v, &e, 10);
-            if (*e || n < 1 || n > 12) {
-                fprintf(stderr, "kvlcc2_job: %s: expected a whole number 1..12, got '%s'\n", a, v);
-                return 2;
-            }
-            if (a[2] == 'p') o.passes = (int)n;
-            else o.ntrain = (int)n;
-        } else {
-            fprintf(stderr, "kvlcc2_job: unknown option %s\n%s\n", a, help);
-            return 2;
-        }
+        if (set_option(o, a, v)) return 2;
         i++;
     }
+    return -1;
+}
+
+int main(int argc, char **argv)
+{
+    vmm_kvlcc2_opts o;
+    vmm_kvlcc2_result *res;
+    vmm_err err;
+    int rc = parse_options(&o, argc, argv);
+    if (rc >= 0) return rc;
     res = malloc(sizeof *res);
     if (!res) {
         fprintf(stderr, "kvlcc2_job: out of memory\n");
