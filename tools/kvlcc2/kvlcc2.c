@@ -14,6 +14,7 @@
 #include "vmm/host/identify.h"
 #include "vmm/host/io.h"
 #include "vmm/host/manoeuvre.h"
+#include "vmm/host/version.h"
 
 const char *const vmm_kvlcc2_runs[VMM_KVLCC2_NRUNS] = {
     "Z_05_01", "Z_10_01", "Z_10_05", "Z_10_10_P", "Z_10_10_S", "Z_15_01", "Z_15_05",
@@ -438,6 +439,7 @@ static int write_params_prov(const vmm_model *model, const char *ship_file, cons
     prov.nruns = nruns;
     prov.procedure = proc;
     prov.thrust = VMM_THRUST_FROM_REV;
+    prov.version = vmm_version();
     return vmm_params_write_prov(model, &prov, path, err);
 }
 
