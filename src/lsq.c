@@ -178,26 +178,12 @@ static vmm_status fill_cov(vmm_lsq_result *res)
     return VMM_OK;
 }
 
-vmm_status vmm_lsq_solve(vmm_lsq_result *res, const vmm_lsq *acc, const vmm_real *w, vmm_real rank_tol)
+/* X^T y [p] and y^T y (clamped at 0) for the label y = sum_j w_j l_j (w NULL: the first label)
+ * from the accumulated Gram matrix. */
+static void weighted_moments(vmm_real *xty, vmm_real *yty_out, const vmm_lsq *acc, const vmm_real *w)
 {
-    size_t p, nl, nc, i, j, k;
-    vmm_real xty[VMM_MAX_TERMS], yty = VMM_R(0.0), zz = VMM_R(0.0), ev[VMM_MAX_TERMS];
-    vmm_status st;
-    if (!res || !acc || acc->p == 0 || acc->p > VMM_MAX_TERMS || acc->nl == 0 ||
-        acc->nl > VMM_LSQ_MAX_LABELS)
-        return VMM_EINVAL;
-    p = acc->p;
-    nl = acc->nl;
-    nc = p + nl;
-    zero_result(res, p, acc->n);
-    if (rank_tol <= VMM_R(0.0)) rank_tol = VMM_LSQ_RANK_TOL;
-    if (w)
-        for (j = 0; j < nl; j++)
-            if (!VMM_ISFINITE(w[j])) return VMM_ENONFINITE;
-    for (i = 0; i < nc; i++)
-        for (j = i; j < nc; j++)
-            if (!VMM_ISFINITE(acc->G[i * nc + j])) return VMM_ENONFINITE;
-    /* X^T y and y^T y for y = sum w_j l_j */
+    size_t p = acc->p, nl = acc->nl, nc = p + nl, i, j;
+    vmm_real yty = VMM_R(0.0);
     for (i = 0; i < p; i++) {
         vmm_real s = VMM_R(0.0);
         if (w) {
@@ -217,8 +203,15 @@ vmm_status vmm_lsq_solve(vmm_lsq_result *res, const vmm_lsq *acc, const vmm_real
         yty = acc->G[p * nc + p];
     }
     if (yty < VMM_R(0.0)) yty = VMM_R(0.0);
-    res->yty = yty;
-    /* equilibration */
+    *yty_out = yty;
+}
+
+/* The equilibration D = sqrt(diag(X^T X)) into res->scale and the Cholesky factor of
+ * A_s = D^-1 X^T X D^-1 into res->L, row by row. VMM_ESINGULAR with res->bad (and, for a pivot
+ * at or below rank_tol, res->pivot and the dependents; L, work, scale cleared). */
+static vmm_status equilibrated_cholesky(vmm_lsq_result *res, const vmm_lsq *acc, vmm_real rank_tol)
+{
+    size_t p = acc->p, nc = p + acc->nl, i, j, k;
     for (i = 0; i < p; i++) {
         vmm_real d = acc->G[i * nc + i];
         if (!(d > VMM_R(0.0))) {
@@ -228,7 +221,6 @@ vmm_status vmm_lsq_solve(vmm_lsq_result *res, const vmm_lsq *acc, const vmm_real
         }
         res->scale[i] = VMM_SQRT(d);
     }
-    /* A_s (lower triangle into L), then Cholesky in place, row by row */
     for (i = 0; i < p; i++)
         for (j = 0; j <= i; j++) res->L[i * p + j] = acc->G[j * nc + i] / (res->scale[i] * res->scale[j]);
     for (j = 0; j < p; j++) {
@@ -253,7 +245,16 @@ vmm_status vmm_lsq_solve(vmm_lsq_result *res, const vmm_lsq *acc, const vmm_real
         }
         res->L[j * p + j] = VMM_SQRT(d);
     }
-    /* condition number of A_s, from the equilibrated Gram matrix itself */
+    return VMM_OK;
+}
+
+/* res->cond: the condition number of A_s from the equilibrated Gram matrix itself (res->cov and
+ * res->work as scratch). */
+static vmm_status condition_number(vmm_lsq_result *res, const vmm_lsq *acc)
+{
+    size_t p = acc->p, nc = p + acc->nl, i, j;
+    vmm_real ev[VMM_MAX_TERMS];
+    vmm_status st;
     for (i = 0; i < p; i++)
         for (j = 0; j <= i; j++) {
             vmm_real s = acc->G[j * nc + i] / (res->scale[i] * res->scale[j]);
@@ -261,12 +262,16 @@ vmm_status vmm_lsq_solve(vmm_lsq_result *res, const vmm_lsq *acc, const vmm_real
             res->cov[j * p + i] = s;
         }
     st = vmm_sym_eigenvalues(ev, res->cov, p, res->work);
-    if (st != VMM_OK) {
-        zero_result(res, p, acc->n);
-        return st;
-    }
+    if (st != VMM_OK) return st;
     res->cond = ev[0] > VMM_R(0.0) ? ev[p - 1] / ev[0] : VMM_REAL_MAX;
-    /* z = L^-1 D^-1 X^T y; b = D^-1 L^-T z */
+    return VMM_OK;
+}
+
+/* z = L^-1 D^-1 X^T y; b = D^-1 L^-T z; ssr = y^T y - z^T z (clamped at 0). */
+static void back_substitute(vmm_lsq_result *res, const vmm_real *xty, vmm_real yty)
+{
+    size_t p = res->p, i, k;
+    vmm_real zz = VMM_R(0.0);
     for (i = 0; i < p; i++) {
         vmm_real s = xty[i] / res->scale[i];
         for (k = 0; k < i; k++) s -= res->L[i * p + k] * res->work[k];
@@ -281,6 +286,37 @@ vmm_status vmm_lsq_solve(vmm_lsq_result *res, const vmm_lsq *acc, const vmm_real
     for (i = 0; i < p; i++) res->b[i] /= res->scale[i];
     res->ssr = yty - zz;
     if (!(res->ssr > VMM_R(0.0))) res->ssr = VMM_R(0.0);
+}
+
+vmm_status vmm_lsq_solve(vmm_lsq_result *res, const vmm_lsq *acc, const vmm_real *w, vmm_real rank_tol)
+{
+    size_t p, nl, nc, i, j;
+    vmm_real xty[VMM_MAX_TERMS], yty;
+    vmm_status st;
+    if (!res || !acc || acc->p == 0 || acc->p > VMM_MAX_TERMS || acc->nl == 0 ||
+        acc->nl > VMM_LSQ_MAX_LABELS)
+        return VMM_EINVAL;
+    p = acc->p;
+    nl = acc->nl;
+    nc = p + nl;
+    zero_result(res, p, acc->n);
+    if (rank_tol <= VMM_R(0.0)) rank_tol = VMM_LSQ_RANK_TOL;
+    if (w)
+        for (j = 0; j < nl; j++)
+            if (!VMM_ISFINITE(w[j])) return VMM_ENONFINITE;
+    for (i = 0; i < nc; i++)
+        for (j = i; j < nc; j++)
+            if (!VMM_ISFINITE(acc->G[i * nc + j])) return VMM_ENONFINITE;
+    weighted_moments(xty, &yty, acc, w);
+    res->yty = yty;
+    st = equilibrated_cholesky(res, acc, rank_tol);
+    if (st != VMM_OK) return st;
+    st = condition_number(res, acc);
+    if (st != VMM_OK) {
+        zero_result(res, p, acc->n);
+        return st;
+    }
+    back_substitute(res, xty, yty);
     if (acc->n < p) {
         zero_result(res, p, acc->n);
         return VMM_ESINGULAR;
