@@ -208,6 +208,59 @@ static void test_rev_thrust_follows_speed(void **state)
     assert_non_null(strstr(buf, "tactical_diameter"));
 }
 
+/* make kvlcc2 and make report predict under the same conditions: the job's defaults (its printed
+ * line), mk/kvlcc2.mk's KVLCC2_PREDICT, the fallbacks of scripts/report.sh and
+ * scripts/kvlcc2_best.sh, and the words report.sh prints for them. Runs without the data. */
+static void test_prediction_conditions(void **state)
+{
+    vmm_kvlcc2_opts o;
+    char opts[256], line[512], buf[4096], *p;
+    const char *dir = vmm_test_tmpdir();
+    char path[600];
+    FILE *f;
+    int rc;
+    (void)state;
+    vmm_kvlcc2_opts_default(&o);
+    snprintf(opts, sizeof opts, "--speed %g --rev %g --rudder-rate %g --integrator %s", o.approach_speed, o.rev,
+             o.rudder_rate_deg, o.integrator == VMM_SIM_RK4 ? "rk4" : "cvode");
+    snprintf(path, sizeof path, "%s/cond.txt", dir);
+    f = fopen(path, "w");
+    assert_non_null(f);
+    vmm_kvlcc2_conditions_fprint(f, &o);
+    fclose(f);
+    f = fopen(path, "r");
+    assert_non_null(f);
+    assert_non_null(fgets(line, sizeof line, f));
+    fclose(f);
+    assert_non_null(strstr(line, "approach speed 1.18 m/s"));
+    assert_non_null(strstr(line, "rudder rate 16 deg/s, integrator cvode"));
+    /* the scripts' fallbacks */
+    rc = vmm_test_run(buf, sizeof buf, "sed -n 's/^KPRED=${VMM_KVLCC2_PREDICT:-\\(.*\\)}$/\\1/p' scripts/report.sh");
+    assert_int_equal(rc, 0);
+    if ((p = strchr(buf, '\n'))) *p = 0;
+    assert_string_equal(buf, opts);
+    rc = vmm_test_run(buf, sizeof buf, "sed -n 's/^PRED=${VMM_KVLCC2_PREDICT:-\\(.*\\)}$/\\1/p' scripts/kvlcc2_best.sh");
+    assert_int_equal(rc, 0);
+    if ((p = strchr(buf, '\n'))) *p = 0;
+    assert_string_equal(buf, opts);
+    /* mk/kvlcc2.mk's defaults */
+    rc = vmm_test_run(buf, sizeof buf, "sed -n 's/^KVLCC2_\\(SPEED\\|REV\\|RUDDER_RATE\\|INTEGRATOR\\) ?= //p' mk/kvlcc2.mk "
+                      "| tr '\\n' ' '");
+    assert_int_equal(rc, 0);
+    snprintf(line + 256, 256, "%g %g %g %s ", o.approach_speed, o.rev, o.rudder_rate_deg,
+             o.integrator == VMM_SIM_RK4 ? "rk4" : "cvode");
+    assert_string_equal(buf, line + 256);
+    /* report.sh's words for them: the job's line */
+    f = fopen(path, "r");
+    assert_non_null(fgets(line, sizeof line, f));
+    fclose(f);
+    rc = vmm_test_run(buf, sizeof buf, "sh -c \"$(sed -n '/^kvlcc2_conditions() {/,/^}/p' scripts/report.sh); "
+                      "kvlcc2_conditions %s\"", opts);
+    assert_int_equal(rc, 0);
+    if ((p = strchr(buf, '\n'))) *p = 0;
+    assert_string_equal(buf, line);
+}
+
 /* One job result shared by the tests below (the job takes ~2 s, ~5 s under ASan). */
 static vmm_kvlcc2_result *job1;
 static char job1_dir[512];
@@ -392,6 +445,7 @@ int main(void)
         cmocka_unit_test(test_wake_tank_estimates),
         cmocka_unit_test(test_wake_smoothed),
         cmocka_unit_test(test_rev_thrust_follows_speed),
+        cmocka_unit_test(test_prediction_conditions),
         cmocka_unit_test(test_job_absent_data),
         cmocka_unit_test(test_job),
         cmocka_unit_test(test_deterministic),
