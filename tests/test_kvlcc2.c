@@ -239,12 +239,14 @@ static void test_prediction_conditions(void **state)
     assert_int_equal(rc, 0);
     if ((p = strchr(buf, '\n'))) *p = 0;
     assert_string_equal(buf, opts);
-    rc = vmm_test_run(buf, sizeof buf, "sed -n 's/^PRED=${VMM_KVLCC2_PREDICT:-\\(.*\\)}$/\\1/p' scripts/kvlcc2_best.sh");
+    rc = vmm_test_run(buf, sizeof buf,
+                      "sed -n 's/^PRED=${VMM_KVLCC2_PREDICT:-\\(.*\\)}$/\\1/p' scripts/kvlcc2_best.sh");
     assert_int_equal(rc, 0);
     if ((p = strchr(buf, '\n'))) *p = 0;
     assert_string_equal(buf, opts);
     /* mk/kvlcc2.mk's defaults */
-    rc = vmm_test_run(buf, sizeof buf, "sed -n 's/^KVLCC2_\\(SPEED\\|REV\\|RUDDER_RATE\\|INTEGRATOR\\) ?= //p' mk/kvlcc2.mk "
+    rc = vmm_test_run(buf, sizeof buf,
+                      "sed -n 's/^KVLCC2_\\(SPEED\\|REV\\|RUDDER_RATE\\|INTEGRATOR\\) ?= //p' mk/kvlcc2.mk "
                       "| tr '\\n' ' '");
     assert_int_equal(rc, 0);
     snprintf(line + 256, 256, "%g %g %g %s ", o.approach_speed, o.rev, o.rudder_rate_deg,

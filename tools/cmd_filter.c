@@ -231,7 +231,9 @@ static int read_inputs(filter_cli *c)
         c->z[3 * k + 1] = VMM_RUN_AT(run, k, cy);
         c->z[3 * k + 2] = VMM_RUN_AT(run, k, cp);
         c->c[k].delta = (vmm_real)VMM_RUN_AT(run, k, cd);
-        c->c[k].thrust = cT >= 0 && isfinite(VMM_RUN_AT(run, k, cT)) && !c->thrust_from_rev ? (vmm_real)VMM_RUN_AT(run, k, cT) : 0;
+        c->c[k].thrust = cT >= 0 && isfinite(VMM_RUN_AT(run, k, cT)) && !c->thrust_from_rev
+                             ? (vmm_real)VMM_RUN_AT(run, k, cT)
+                             : 0;
         c->c[k].rev = cr >= 0 && isfinite(VMM_RUN_AT(run, k, cr)) ? (vmm_real)VMM_RUN_AT(run, k, cr) : 0;
         if (k && !(t[k] > t[k - 1]))
             return vmm_err_set(&c->err, "%s:%zu: column 'time': %.17g is %s the previous row's %.17g", c->run_path,
