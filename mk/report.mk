@@ -5,3 +5,6 @@
 .PHONY: report
 report: $(BUILD)/vmm $(if $(WPCC_SIM_RUNS),data)
 	@sh scripts/report.sh $(BUILD)/vmm $(BUILD)/report
+
+# test_plot decodes the PNGs it renders (zlib's inflate; zlib1g-dev comes with libsuitesparse-dev)
+$(BUILD)/tests/test_plot: EXTRA_LDLIBS += -lz

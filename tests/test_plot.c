@@ -10,6 +10,7 @@
 #include <string.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include "vmm/host/plot.h"
 #include "vmm/host/run.h"
@@ -182,6 +183,94 @@ static double *read_block(const char *script, const char *name, size_t *rows, si
 static int same(double a, double b)
 {
     return (isnan(a) && isnan(b)) || a == b;
+}
+
+/* ------------------------------------------------------------------ PNG pixels */
+
+static unsigned be32(const unsigned char *p)
+{
+    return (unsigned)p[0] << 24 | (unsigned)p[1] << 16 | (unsigned)p[2] << 8 | p[3];
+}
+
+static int paeth(int a, int b, int c)
+{
+    int p = a + b - c, pa = abs(p - a), pb = abs(p - b), pc = abs(p - c);
+    return pa <= pb && pa <= pc ? a : pb <= pc ? b : c;
+}
+
+/* Decodes an 8-bit RGB or RGBA, non-interlaced PNG (what pngcairo and libgd write) into rgb
+ * (malloc'd, w * h * 3 bytes). Independent of gnuplot: zlib's inflate and the PNG filters. */
+static unsigned char *png_rgb(const char *path, unsigned *w, unsigned *h)
+{
+    size_t len, pos = 8, nz = 0;
+    unsigned char *s = (unsigned char *)slurp(path, &len), *z, *raw, *rgb;
+    unsigned bpp = 0, x, y, c;
+    uLongf rawlen;
+    assert_non_null(s);
+    z = malloc(len);
+    assert_non_null(z);
+    *w = *h = 0;
+    while (pos + 12 <= len) {
+        unsigned n = be32(s + pos);
+        const unsigned char *type = s + pos + 4, *data = s + pos + 8;
+        if (!memcmp(type, "IHDR", 4)) {
+            *w = be32(data);
+            *h = be32(data + 4);
+            assert_int_equal(data[8], 8);  /* bit depth */
+            assert_int_equal(data[12], 0); /* not interlaced */
+            bpp = data[9] == 2 ? 3 : data[9] == 6 ? 4 : 0;
+            assert_true(bpp > 0);
+        } else if (!memcmp(type, "IDAT", 4)) {
+            memcpy(z + nz, data, n);
+            nz += n;
+        }
+        pos += 12 + n;
+    }
+    rawlen = (uLongf)(*h) * (1 + *w * bpp);
+    raw = malloc(rawlen);
+    rgb = malloc((size_t)*w * *h * 3);
+    assert_true(raw && rgb);
+    assert_int_equal(uncompress(raw, &rawlen, z, nz), Z_OK);
+    for (y = 0; y < *h; y++) {
+        unsigned char *row = raw + (size_t)y * (1 + *w * bpp), *cur = row + 1;
+        const unsigned char *prev = y ? raw + (size_t)(y - 1) * (1 + *w * bpp) + 1 : NULL;
+        for (x = 0; x < *w * bpp; x++) {
+            int a = x >= bpp ? cur[x - bpp] : 0, b = prev ? prev[x] : 0,
+                cc = prev && x >= bpp ? prev[x - bpp] : 0, v = cur[x];
+            switch (row[0]) {
+            case 1: v += a; break;
+            case 2: v += b; break;
+            case 3: v += (a + b) / 2; break;
+            case 4: v += paeth(a, b, cc); break;
+            default: break;
+            }
+            cur[x] = (unsigned char)v;
+        }
+        for (x = 0; x < *w; x++)
+            for (c = 0; c < 3; c++) rgb[((size_t)y * *w + x) * 3 + c] = cur[x * bpp + c];
+    }
+    free(raw);
+    free(z);
+    free(s);
+    return rgb;
+}
+
+/* Nothing clipped: every pixel of the picture's outer frame (3 px) is background (white), so
+ * no label, key or tic text runs off the picture. Returns the number of inked frame pixels. */
+static size_t png_inked_border(const char *path)
+{
+    unsigned w, h, x, y;
+    unsigned char *rgb = png_rgb(path, &w, &h);
+    size_t ink = 0;
+    assert_true(w > 100 && h > 100);
+    for (y = 0; y < h; y++)
+        for (x = 0; x < w; x++) {
+            const unsigned char *p = rgb + ((size_t)y * w + x) * 3;
+            if (x >= 3 && x + 3 < w && y >= 3 && y + 3 < h) continue;
+            if (p[0] < 200 || p[1] < 200 || p[2] < 200) ink++;
+        }
+    free(rgb);
+    return ink;
 }
 
 /* ------------------------------------------------------------------ kinds, both formats */
@@ -590,6 +679,158 @@ static void test_data_blocks_equal_run(void **state)
 
 /* The hull outline: its bow vertex is L/2 ahead of the position along the heading, its
  * shoulders B/2 to either side; the outline times are every 'outline_every' seconds. */
+/* The turning circle dimensioned on a track: a straight run at speed U, then from t0 = 15 s a
+ * circle of radius R to starboard; the rudder execute is the last sample before delta moves
+ * (t_exec < t0). Reference: the geometry, with x1 = U t0 where the circle starts: the 90 deg
+ * point at (x1 + R, R), the 180 deg point at (x1, 2 R), so advance = x1 + R - x_exec,
+ * transfer = R, tactical diameter = 2 R; IMO limits 4.5 L and 5 L. */
+static void test_turning_marks(void **state)
+{
+    vmm_run a;
+    vmm_plot_input in[1] = {{&a, "tc.csv", NULL}};
+    vmm_plot_opts o;
+    char gp[256], out[256], want[128], *s;
+    const double R = 12.5, U = 0.96177;
+    double t_exec, x_exec, x1 = U * 15.0, adv;
+    (void)state;
+    make_run(&a, 1200, R, 0, 1); /* 120 s: a full circle takes 2 pi R / U = 82 s */
+    t_exec = VMM_RUN_AT(&a, 146, 0); /* rows 0..146 have t <= t0 = 15 s */
+    x_exec = U * t_exec;
+    adv = x1 + R - x_exec;
+    vmm_plot_opts_init(&o);
+    o.L = 2.0; /* IMO: advance <= 9 m, tactical diameter <= 10 m: the circle fails */
+    draw_both(VMM_PLOT_TRACK, in, 1, &o, "tcmarks");
+    snprintf(gp, sizeof gp, "%s/tcmarks.gp", dir);
+    s = slurp(gp, NULL);
+    assert_non_null(s);
+    /* the metric labels with the values of the geometry (%.4g; the 90 and 180 deg points
+     * interpolated between 0.1 s samples: well inside the last digit) */
+    snprintf(want, sizeof want, "set label 'advance %.4g m (%.2f L)'", adv, adv / o.L);
+    assert_non_null(strstr(s, want));
+    snprintf(want, sizeof want, "set label 'transfer %.4g m (%.2f L)'", R, R / o.L);
+    assert_non_null(strstr(s, want));
+    snprintf(want, sizeof want, "set label 'tactical diameter %.4g m (%.2f L)'", 2 * R, 2 * R / o.L);
+    assert_non_null(strstr(s, want));
+    /* the execute, 90 and 180 deg points, marked with the times of the geometry */
+    snprintf(want, sizeof want, "set label 'execute (t = %.4g s)'", t_exec);
+    assert_non_null(strstr(s, want));
+    snprintf(want, sizeof want, "set label '90° (t = %.4g s)'", 15.0 + 0.5 * VMM_PI_D * R / U);
+    assert_non_null(strstr(s, want));
+    snprintf(want, sizeof want, "set label '180° (t = %.4g s)'", 15.0 + VMM_PI_D * R / U);
+    assert_non_null(strstr(s, want));
+    /* the dimension arrows: advance from the execute point north to (x_exec + R, 0), transfer
+     * from there east to the 90 deg point (gnuplot x = east, y = north) */
+    {
+        const char *p = strstr(s, "set arrow from ");
+        double ax, ay, bx, by;
+        int found = 0;
+        for (; p; p = strstr(p + 1, "set arrow from "))
+            if (sscanf(p, "set arrow from %lf,%lf to %lf,%lf", &ax, &ay, &bx, &by) == 4 &&
+                strstr(p, " heads ") && strstr(p, " heads ") < strchr(p, '\n')) {
+                if (found == 0) {
+                    assert_close(ax, 0, 0, 1e-9);
+                    assert_close(ay, x_exec, 0, 1e-6);
+                    assert_close(bx, 0, 0, 1e-9);
+                    assert_close(by, x1 + R, 0, 1e-3);
+                } else if (found == 1) {
+                    assert_close(bx, R, 0, 1e-3);
+                    assert_close(by, x1 + R, 0, 1e-3);
+                } else if (found == 2) {
+                    assert_close(ax, 0, 0, 1e-9);
+                    assert_close(ay, x1, 0, 1e-3);
+                    assert_close(bx, 2 * R, 0, 1e-3);
+                    assert_close(by, x1, 0, 1e-3);
+                }
+                found++;
+            }
+        assert_int_equal(found, 3);
+    }
+    /* the IMO limit lines and the verdict */
+    assert_non_null(strstr(s, "set label 'IMO advance limit 4.5 L = 9 m'"));
+    assert_non_null(strstr(s, "set label 'IMO tactical diameter limit 5 L = 10 m'"));
+    assert_non_null(strstr(s, "advance <= 9 m, tactical diameter <= 10 m: fail"));
+    assert_non_null(strstr(s, "set xlabel 'y0 [m]"));
+    free(s);
+    snprintf(out, sizeof out, "%s/tcmarks.png", dir);
+    assert_int_equal(png_inked_border(out), 0);
+    /* without the ship length: the marks, no limit lines, and the note why */
+    vmm_plot_opts_init(&o);
+    draw_both(VMM_PLOT_TRACK, in, 1, &o, "tcmarks0");
+    snprintf(gp, sizeof gp, "%s/tcmarks0.gp", dir);
+    s = slurp(gp, NULL);
+    assert_non_null(s);
+    snprintf(want, sizeof want, "set label 'advance %.4g m'", adv);
+    assert_non_null(strstr(s, want));
+    assert_null(strstr(s, "IMO advance limit"));
+    assert_non_null(strstr(s, "IMO limits need the ship length"));
+    free(s);
+    /* a large turn (a passing limit) and a run that never turns 90 deg: no marks */
+    vmm_plot_opts_init(&o);
+    o.L = 10.0;
+    draw_both(VMM_PLOT_TRACK, in, 1, &o, "tcmarks10");
+    snprintf(gp, sizeof gp, "%s/tcmarks10.gp", dir);
+    s = slurp(gp, NULL);
+    assert_non_null(strstr(s, "advance <= 45 m, tactical diameter <= 50 m: pass"));
+    free(s);
+    vmm_run_free(&a);
+    make_run(&a, 200, R, 0, 1); /* 20 s: 24 deg of turn */
+    draw_both(VMM_PLOT_TRACK, in, 1, &o, "tcmarks_none");
+    snprintf(gp, sizeof gp, "%s/tcmarks_none.gp", dir);
+    s = slurp(gp, NULL);
+    assert_null(strstr(s, "set label 'advance"));
+    assert_null(strstr(s, "set arrow"));
+    free(s);
+    vmm_run_free(&a);
+}
+
+/* Every kind rendered to PNG: no text runs off the picture (the outer frame of pixels is
+ * background), at the default size and at an extreme aspect. */
+static void test_png_not_clipped(void **state)
+{
+    static const struct { int w, h; } sizes[] = {{0, 0}, {1400, 500}, {600, 900}};
+    vmm_run a, b, fl, w;
+    vmm_plot_input in2[2] = {{&a, "measured_run_with_a_long_name.csv", NULL}, {&b, "simulated.csv", NULL}};
+    vmm_plot_input fin[2] = {{&a, "meas.csv", NULL}, {&fl, "filtered.csv", NULL}};
+    vmm_plot_input mcin[1] = {{&w, "mc.csv", "nominal"}};
+    vmm_plot_opts o;
+    char out[256];
+    size_t z;
+    (void)state;
+    make_run(&a, 900, 10, 0, 1);
+    make_run(&b, 900, 11, 0.3, 1);
+    make_filtered(&fl, &a);
+    make_mc(&w, 300, 3);
+    for (z = 0; z < sizeof sizes / sizeof sizes[0]; z++) {
+        struct { vmm_plot_kind kind; const vmm_plot_input *in; size_t n; const char *name; } k[] = {
+            {VMM_PLOT_TRACK, in2, 2, "track"},        {VMM_PLOT_TIMESERIES, in2, 2, "timeseries"},
+            {VMM_PLOT_COMPARE, in2, 2, "compare"},    {VMM_PLOT_FILTER, fin, 2, "filter"},
+            {VMM_PLOT_MONTECARLO, mcin, 1, "montecarlo"}};
+        size_t i;
+        for (i = 0; i < sizeof k / sizeof k[0]; i++) {
+            vmm_err err;
+            size_t ink;
+            vmm_plot_opts_init(&o);
+            o.L = 3.0;
+            o.width = sizes[z].w;
+            o.height = sizes[z].h;
+            snprintf(out, sizeof out, "%s/clip_%s_%zu.png", dir, k[i].name, z);
+            if (vmm_plot_runs(k[i].kind, k[i].in, k[i].n, out, &o, &err)) {
+                print_error("%s\n", err.msg);
+                fail();
+            }
+            ink = png_inked_border(out);
+            if (ink) {
+                print_error("%s: %zu inked pixels on the picture's border (clipped text)\n", out, ink);
+                fail();
+            }
+        }
+    }
+    vmm_run_free(&a);
+    vmm_run_free(&b);
+    vmm_run_free(&fl);
+    vmm_run_free(&w);
+}
+
 static void test_outline_geometry(void **state)
 {
     vmm_run a;
@@ -1199,6 +1440,8 @@ int main(void)
         cmocka_unit_test(test_mc_append_prediction),
         cmocka_unit_test(test_data_blocks_equal_run),
         cmocka_unit_test(test_outline_geometry),
+        cmocka_unit_test(test_turning_marks),
+        cmocka_unit_test(test_png_not_clipped),
         cmocka_unit_test(test_errors_api),
         cmocka_unit_test(test_errors_cli),
         cmocka_unit_test(test_predict_plot),

@@ -194,10 +194,15 @@ static void canvas_size(int *w, int *h, vmm_plot_kind kind, const vmm_plot_input
         const vmm_run *tr[VMM_PLOT_MAXIN];
         double lo[2], hi[2], step;
         size_t k;
+        vmm_plot_tc tc;
+        int marks;
         for (k = 0; k < nin && k < VMM_PLOT_MAXIN; k++) tr[k] = in[k].run;
-        if (vmm_plot_track_ranges(lo, hi, &step, tr, k, 0) == 0 && hi[0] > lo[0]) {
+        marks = vmm_plot_turning_find(&tc, nin ? in[0].run : NULL, o->L) == 0;
+        if (vmm_plot_track_ranges_tc(lo, hi, &step, tr, k, 0, &tc) == 0 && hi[0] > lo[0]) {
             double aw = 680 * (hi[1] - lo[1]) / (hi[0] - lo[0]) + 170;
-            *w = aw < 480 ? 480 : aw > 1400 ? 1400 : (int)aw;
+            double wmin = marks ? 800 : 480; /* room for the dimension labels and the summary */
+            *w = aw < wmin ? (int)wmin : aw > 1400 ? 1400 : (int)aw;
+            if (marks) *h = 880;
         }
     }
 }

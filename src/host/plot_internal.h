@@ -6,6 +6,7 @@
  *   plot_gnuplot.c     the gnuplot process and the atomic replacement of the picture
  *   plot_track.c       track panels (equal-scale axes, hull outlines) and kind track
  *   plot_timeseries.c  time-series panels and kind timeseries
+ *   plot_turning.c     turning-circle marks of a track panel (metrics, IMO limit lines)
  *   plot_compare.c     kind compare (track beside the time series)
  *   plot_filter.c      kind filter
  *   plot_montecarlo.c  kind montecarlo
@@ -21,6 +22,7 @@
 #include <stdio.h>
 
 #include "vmm/config.h"
+#include "vmm/host/metrics.h"
 #include "vmm/host/plot.h"
 
 #define VMM_PLOT_MAXIN 64 /* runs considered for the track axes */
@@ -88,6 +90,10 @@ void vmm_gp_title(FILE *f, const vmm_plot_opts *o, const char *dflt);
  * lo/hi[0] north, [1] east; *step the tic step. -1 when no finite coordinate. */
 int vmm_plot_track_ranges(double *lo, double *hi, double *step, const vmm_run *const *runs,
                           size_t nr, double pad);
+/* The same, the box also covering the turning-circle marks of tc (NULL: none; plot_turning.c). */
+struct vmm_plot_tc;
+int vmm_plot_track_ranges_tc(double *lo, double *hi, double *step, const vmm_run *const *runs,
+                             size_t nr, double pad, const struct vmm_plot_tc *tc);
 void vmm_gp_track_axes(FILE *f, const vmm_run *const *runs, size_t nr, double pad);
 void vmm_gp_track_axes_reset(FILE *f);
 /* Outline size from opts (or the track extent) and spacing (or about ten over the duration). */
@@ -98,6 +104,27 @@ int vmm_gp_outline(FILE *f, int k, const vmm_run *r, vmm_plot_outline c);
  * drawn thick, the others dashed. */
 void vmm_gp_track_panel(FILE *f, const vmm_plot_runblk *rb, size_t nr, const int *noutl,
                         double every, int measured_first);
+
+/* ------------------------------------------------------------------ turning circle (plot_turning.c) */
+
+/* A turning circle found in a run: execute time t0 [s], position p0 and heading psi0 [rad] there,
+ * the 90 / 180 deg heading points (north, east) [m], the course e and its normal n towards the
+ * turn (side: +1 the normal n = (-sin psi0, cos psi0), -1 the other), the metrics (and, with
+ * L > 0, the IMO limits and verdict). ok: a turning circle whose heading change reached 90 deg
+ * and whose rudder kept one side. */
+typedef struct vmm_plot_tc {
+    int ok, have180, side;
+    double t0, psi0, p0[2], p90[2], p180[2], e[2], n[2], L;
+    vmm_metrics m;
+} vmm_plot_tc;
+
+/* Finds the turning circle of run r (ship length L [m], <= 0: unknown); -1 (tc->ok 0) if none. */
+int vmm_plot_turning_find(vmm_plot_tc *tc, const vmm_run *r, double L);
+/* Grows lo/hi [0] north, [1] east [m] over the marks and the IMO limit lines. */
+void vmm_plot_turning_extent(double *lo, double *hi, const vmm_plot_tc *tc);
+/* The marks as gnuplot arrows and labels (before the plot command); lo/hi: the axis ranges, so
+ * that labels on the right half are right-justified (inside the picture). */
+void vmm_gp_turning_marks(FILE *f, const vmm_plot_tc *tc, const double *lo, const double *hi);
 
 /* ------------------------------------------------------------------ time series (plot_timeseries.c) */
 

@@ -33,6 +33,12 @@ static int is_coord(const char *name, const char *c)
 int vmm_plot_track_ranges(double *lo, double *hi, double *step, const vmm_run *const *runs, size_t nr,
                         double pad)
 {
+    return vmm_plot_track_ranges_tc(lo, hi, step, runs, nr, pad, NULL);
+}
+
+int vmm_plot_track_ranges_tc(double *lo, double *hi, double *step, const vmm_run *const *runs,
+                             size_t nr, double pad, const vmm_plot_tc *tc)
+{
     double span[2], c[2], big;
     size_t k, i, j;
     int a;
@@ -53,6 +59,7 @@ int vmm_plot_track_ranges(double *lo, double *hi, double *step, const vmm_run *c
         }
     }
     if (!(lo[0] <= hi[0]) || !(lo[1] <= hi[1])) return -1;
+    if (tc) vmm_plot_turning_extent(lo, hi, tc);
     for (a = 0; a < 2; a++) {
         lo[a] -= pad;
         hi[a] += pad;
@@ -168,7 +175,9 @@ void vmm_gp_track_panel(FILE *f, const vmm_plot_runblk *rb, size_t nr, const int
         vmm_gp_text(f, rb[k].label);
         fputs(" noenhanced", f);
         if (noutl[k] > 0) {
-            fprintf(f, ", \\\n     $outline%zu using 2:1 with lines lw 1 lc rgb '%s' ", k + 1, rb[k].color);
+            /* thin and translucent (alpha 0x80 of #aarrggbb), so that the track shows through */
+            fprintf(f, ", \\\n     $outline%zu using 2:1 with lines lw 0.8 lc rgb '#80%s' ", k + 1,
+                    rb[k].color + (rb[k].color[0] == '#'));
             if (!outline_titled) {
                 fprintf(f, "title 'ship every %g s'", every);
                 outline_titled = 1;
@@ -186,13 +195,21 @@ int vmm_plot_kind_track(FILE *f, const vmm_plot_runblk *rb, size_t nrb, const vm
     const vmm_run *tr[VMM_PLOT_MAXIN];
     vmm_plot_outline oc = vmm_plot_outline_setup(rb, nrb, o);
     int *noutl = calloc(nrb, sizeof *noutl);
+    vmm_plot_tc tc;
+    double lo[2], hi[2], step;
     size_t k;
     if (!noutl) return vmm_err_set(err, "plot: out of memory");
     for (k = 0; k < nrb; k++) noutl[k] = vmm_gp_outline(f, (int)k + 1, rb[k].run, oc);
     vmm_gp_title(f, o, NULL);
     fputs("set size ratio -1\n", f);
     for (k = 0; k < nrb && k < VMM_PLOT_MAXIN; k++) tr[k] = rb[k].run;
-    vmm_gp_track_axes(f, tr, k, 0.5 * oc.L);
+    /* the first run's turning circle dimensioned (a zigzag or a short turn: none) */
+    vmm_plot_turning_find(&tc, nrb ? rb[0].run : NULL, o->L);
+    if (vmm_plot_track_ranges_tc(lo, hi, &step, tr, k, 0.5 * oc.L, &tc) == 0) {
+        fprintf(f, "set xrange [%.10g:%.10g]\nset yrange [%.10g:%.10g]\nset xtics %.10g\nset ytics %.10g\n",
+                lo[1], hi[1], lo[0], hi[0], step, step);
+        vmm_gp_turning_marks(f, &tc, lo, hi);
+    }
     vmm_gp_track_panel(f, rb, nrb, noutl, oc.every, 0);
     free(noutl);
     return 0;
