@@ -24,13 +24,15 @@ int vmm_plot_kind_compare(FILE *f, const vmm_plot_runblk *rb, size_t nrb, const 
     fputs("set size ratio -1 0.5,1\nset origin 0,0\n", f);
     for (k = 0; k < nrb && k < VMM_PLOT_MAXIN; k++) tr[k] = rb[k].run;
     vmm_gp_track_axes(f, tr, k, 0.5 * oc.L);
+    /* the legend under the track, off every curve; it names the runs of the time series too */
+    fputs("set key below center horizontal box samplen 3\n", f);
     vmm_gp_track_panel(f, rb, nrb, noutl, oc.every, 1);
     vmm_gp_track_axes_reset(f);
-    fputs("unset title\nset lmargin 12\n", f);
+    fputs("unset title\nset lmargin 12\nset rmargin 4\n", f);
     for (i = 0; i < nq; i++) {
         double hh = 1.0 / nq;
         fprintf(f, "set size noratio 0.5,%.6f\nset origin 0.5,%.6f\n", hh, 1 - (i + 1) * hh);
-        vmm_gp_ts_panel(f, rb, nrb, qs[i], i == 0, i == nq - 1, 1);
+        vmm_gp_ts_panel(f, rb, nrb, qs[i], 0, i == nq - 1, 1);
     }
     fputs("unset multiplot\n", f);
     free(noutl);

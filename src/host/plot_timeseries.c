@@ -53,13 +53,16 @@ int vmm_plot_kind_timeseries(FILE *f, const vmm_plot_runblk *rb, size_t nrb,
 {
     int qs[5], nq = vmm_plot_ts_quantities(qs, rb, nrb, ts_want, 5), i;
     (void)err;
-    fprintf(f, "set multiplot layout %d,1", nq);
+    /* the grid's margins in characters: equal panels, aligned left edges, room for the time
+     * axis's tics and label under the last panel and for the top tic label above the first */
+    fprintf(f, "set multiplot layout %d,1 margins char 12, char 3, char 4, char %s spacing 0, char 1",
+            nq, o->title ? "3" : "1.5");
     if (o->title) {
         fputs(" title ", f);
         vmm_gp_text(f, o->title);
         fputs(" noenhanced", f);
     }
-    fputs("\nset lmargin 12\nset tmargin 0.5\nset bmargin 1.5\n", f);
+    fputs("\n", f);
     for (i = 0; i < nq; i++) vmm_gp_ts_panel(f, rb, nrb, qs[i], i == 0, i == nq - 1, 0);
     fputs("unset multiplot\n", f);
     return 0;
