@@ -783,6 +783,76 @@ static void test_turning_marks(void **state)
     vmm_run_free(&a);
 }
 
+/* A 10/10 zigzag: psi = -A sin(w t) [deg], the rudder +10 deg from the second sample until the
+ * heading passes -10 deg, then -10 deg until it passes +10 deg, and so on. Reference: both
+ * overshoots A - 10 deg on the sides of the sine's extremes (the first below, a port rudder
+ * turning the heading down); L/V = 2 s < 10 s, so the IMO limits are 10 and 25 deg. */
+static void test_zigzag_overlay(void **state)
+{
+    static const char *const cols[] = {"time", "x0", "y0", "psi", "u", "v", "r", "delta"};
+    const double A = 17.0, w = 0.2;
+    vmm_run z;
+    vmm_plot_input in[1] = {{&z, "zz.csv", NULL}};
+    vmm_plot_opts o;
+    char gp[256], out[256], *s;
+    double rud = 0;
+    size_t i, j;
+    (void)state;
+    vmm_run_init(&z);
+    for (j = 0; j < 8; j++) assert_true(vmm_run_add_col(&z, cols[j]) >= 0);
+    for (i = 0; i < 800; i++) {
+        double t = 0.1 * (double)i, psi = -A * sin(w * t), row[8];
+        if (i == 1) rud = 10;
+        else if (rud > 0 && psi <= -10) rud = -10;
+        else if (rud < 0 && psi >= 10) rud = 10;
+        row[0] = t; row[1] = t; row[2] = 0; row[3] = psi * VMM_PI_D / 180;
+        row[4] = 1; row[5] = 0; row[6] = -A * w * cos(w * t) * VMM_PI_D / 180;
+        row[7] = rud * VMM_PI_D / 180;
+        assert_int_equal(vmm_run_append(&z, row), 0);
+    }
+    vmm_plot_opts_init(&o);
+    o.L = 2.0;
+    draw_both(VMM_PLOT_COMPARE, in, 1, &o, "zz");
+    snprintf(gp, sizeof gp, "%s/zz.gp", dir);
+    s = slurp(gp, NULL);
+    assert_non_null(s);
+    /* one panel: psi - psi0 and delta overlaid (no separate delta panel), in degrees */
+    assert_non_null(strstr(s, "set ylabel 'ψ - ψ0, δ [deg]'"));
+    assert_null(strstr(s, "set ylabel 'delta [deg]'"));
+    assert_non_null(strstr(s, "title 'ψ - ψ0'"));
+    assert_non_null(strstr(s, "title 'δ'"));
+    /* the trigger lines, the overshoots at their levels, the limits */
+    assert_non_null(strstr(s, "set arrow from graph 0, first 10 to graph 1, first 10 nohead"));
+    assert_non_null(strstr(s, "set arrow from graph 0, first -10 to graph 1, first -10 nohead"));
+    assert_non_null(strstr(s, "set label '+trigger 10°'"));
+    assert_non_null(strstr(s, "set label '1st overshoot 7°'"));
+    assert_non_null(strstr(s, "set label '2nd overshoot 7°'"));
+    {
+        const char *p = strstr(s, "set label '1st overshoot");
+        double y;
+        assert_non_null(p);
+        assert_int_equal(sscanf(strstr(p, "first ") , "first %lf", &y), 1);
+        assert_close(y, -A, 0, 2e-3); /* below: the first turn goes to port */
+        p = strstr(s, "set label '2nd overshoot");
+        assert_int_equal(sscanf(strstr(p, "first "), "first %lf", &y), 1);
+        assert_close(y, A, 0, 2e-3);
+    }
+    assert_non_null(strstr(s, "set label 'IMO 1st overshoot limit 10°'"));
+    assert_non_null(strstr(s, "set label 'IMO 2nd overshoot limit 25°'"));
+    free(s);
+    snprintf(out, sizeof out, "%s/zz.png", dir);
+    assert_int_equal(png_inked_border(out), 0);
+    /* the same at a scale of 100: full-scale L/V 20 s, limits 15 and 32.5 deg */
+    o.lambda = 100;
+    draw_both(VMM_PLOT_COMPARE, in, 1, &o, "zz100");
+    snprintf(gp, sizeof gp, "%s/zz100.gp", dir);
+    s = slurp(gp, NULL);
+    assert_non_null(strstr(s, "set label 'IMO 1st overshoot limit 15°'"));
+    assert_non_null(strstr(s, "set label 'IMO 2nd overshoot limit 32.5°'"));
+    free(s);
+    vmm_run_free(&z);
+}
+
 /* Every kind rendered to PNG: no text runs off the picture (the outer frame of pixels is
  * background), at the default size and at an extreme aspect. */
 static void test_png_not_clipped(void **state)
@@ -1441,6 +1511,7 @@ int main(void)
         cmocka_unit_test(test_data_blocks_equal_run),
         cmocka_unit_test(test_outline_geometry),
         cmocka_unit_test(test_turning_marks),
+        cmocka_unit_test(test_zigzag_overlay),
         cmocka_unit_test(test_png_not_clipped),
         cmocka_unit_test(test_errors_api),
         cmocka_unit_test(test_errors_cli),

@@ -24,7 +24,8 @@ const char vmm_help_plot[] =
     "    --out FILE          picture, .svg or .png (required)\n"
     "    --label NAME        legend name of the next run, in order (repeatable; default file name)\n"
     "    --measured RUN.csv  montecarlo: a measured run to overlay\n"
-    "    --ship S.ship       hull outline length L and beam B from the ship file\n"
+    "    --ship S.ship       hull outline length L and beam B from the ship file (and L and\n"
+    "                        the scale for the IMO limits on turning circles and zigzags)\n"
     "    --length L --beam B hull outline size [m] (default: --ship, else a tenth of the track\n"
     "                        extent and B = 0.18 L)\n"
     "    --outline-every S   seconds between ship outlines (default: about ten; 0 none)\n"
@@ -147,6 +148,7 @@ int vmm_cmd_plot(int argc, char **argv)
         }
         if (!(o.L > 0)) o.L = (double)sh.L;
         if (!(o.B > 0)) o.B = (double)sh.B;
+        o.lambda = (double)sh.lambda; /* the IMO L/V of zigzags at full scale */
     }
     if (measured) {
         if (kind != VMM_PLOT_MONTECARLO) {

@@ -43,6 +43,7 @@ static int draw_prediction(const char *plot, const sim_cli *c, const vmm_run *si
     vmm_plot_opts_init(&o);
     o.L = (double)c->shipd.L; /* the hull outline of the ship */
     o.B = (double)c->shipd.B;
+    o.lambda = (double)c->shipd.lambda; /* the IMO L/V at full scale */
     if (c->man.kind == VMM_MAN_REPLAY) {
         vmm_plot_input in[2] = {{&c->replay, c->manoeuvre + 7, NULL}, {sim, "simulated", "simulated"}};
         if (vmm_plot_runs(VMM_PLOT_COMPARE, in, 2, plot, &o, &err) == 0) return 0;

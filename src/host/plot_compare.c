@@ -5,6 +5,7 @@
 #include "plot_internal.h"
 
 #include <stdlib.h>
+#include <string.h>
 
 /* The time-series panels, in this order when present. */
 static const int cmp_want[5] = {VMM_PQ_PSI, VMM_PQ_R, VMM_PQ_DELTA, VMM_PQ_U, VMM_PQ_V};
@@ -14,9 +15,12 @@ int vmm_plot_kind_compare(FILE *f, const vmm_plot_runblk *rb, size_t nrb, const 
 {
     const vmm_run *tr[VMM_PLOT_MAXIN];
     int qs[5], nq = vmm_plot_ts_quantities(qs, rb, nrb, cmp_want, 5), i;
+    double top;
     int *noutl = calloc(nrb, sizeof *noutl);
     vmm_plot_outline oc = vmm_plot_outline_setup(rb, nrb, o);
+    vmm_plot_zz zz;
     size_t k;
+    memset(&zz, 0, sizeof zz);
     if (!noutl) return vmm_err_set(err, "plot: out of memory");
     for (k = 0; k < nrb; k++) noutl[k] = vmm_gp_outline(f, (int)k + 1, rb[k].run, oc);
     fputs("set multiplot\n", f);
@@ -25,14 +29,27 @@ int vmm_plot_kind_compare(FILE *f, const vmm_plot_runblk *rb, size_t nrb, const 
     for (k = 0; k < nrb && k < VMM_PLOT_MAXIN; k++) tr[k] = rb[k].run;
     vmm_gp_track_axes(f, tr, k, 0.5 * oc.L);
     /* the legend under the track, off every curve; it names the runs of the time series too */
-    fputs("set key below center horizontal box samplen 3\n", f);
+    fputs("set key below center horizontal box samplen 3\nset bmargin 7\n", f);
     vmm_gp_track_panel(f, rb, nrb, noutl, oc.every, 1);
+    fputs("unset bmargin\n", f);
     vmm_gp_track_axes_reset(f);
     fputs("unset title\nset lmargin 12\nset rmargin 4\n", f);
-    for (i = 0; i < nq; i++) {
-        double hh = 1.0 / nq;
-        fprintf(f, "set size noratio 0.5,%.6f\nset origin 0.5,%.6f\n", hh, 1 - (i + 1) * hh);
-        vmm_gp_ts_panel(f, rb, nrb, qs[i], 0, i == nq - 1, 1);
+    /* a zigzag (the first run's rudder reversed): psi and delta overlaid in one panel */
+    if (nrb && vmm_plot_zigzag_find(&zz, rb[0].run, o->L, o->lambda) == 0) {
+        int j = 0;
+        for (i = 0; i < nq; i++)
+            if (qs[i] != VMM_PQ_DELTA) qs[j++] = qs[i];
+        nq = j;
+    }
+    for (i = 0, top = 1; i < nq; i++) {
+        /* the zigzag panel twice the height of the others */
+        double hh = (zz.ok && qs[i] == VMM_PQ_PSI ? 2.0 : 1.0) / (nq + zz.ok);
+        top -= hh;
+        fprintf(f, "set size noratio 0.5,%.6f\nset origin 0.5,%.6f\n", hh, top);
+        if (zz.ok && qs[i] == VMM_PQ_PSI)
+            vmm_gp_zigzag_panel(f, rb, nrb, &zz, i == nq - 1, 1);
+        else
+            vmm_gp_ts_panel(f, rb, nrb, qs[i], 0, i == nq - 1, 1);
     }
     fputs("unset multiplot\n", f);
     free(noutl);

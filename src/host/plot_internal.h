@@ -118,6 +118,10 @@ typedef struct vmm_plot_tc {
     vmm_metrics m;
 } vmm_plot_tc;
 
+/* The rudder-execute time [s] of run r (time column ct): the last sample before delta first moves
+ * by more than 0.1 deg (the first sample without delta); *reversed: the rudder changed side
+ * after it (a zigzag). */
+double vmm_plot_execute_time(const vmm_run *r, int ct, int *reversed);
 /* Finds the turning circle of run r (ship length L [m], <= 0: unknown); -1 (tc->ok 0) if none. */
 int vmm_plot_turning_find(vmm_plot_tc *tc, const vmm_run *r, double L);
 /* Grows lo/hi [0] north, [1] east [m] over the marks and the IMO limit lines. */
@@ -125,6 +129,24 @@ void vmm_plot_turning_extent(double *lo, double *hi, const vmm_plot_tc *tc);
 /* The marks as gnuplot arrows and labels (before the plot command); lo/hi: the axis ranges, so
  * that labels on the right half are right-justified (inside the picture). */
 void vmm_gp_turning_marks(FILE *f, const vmm_plot_tc *tc, const double *lo, const double *hi);
+
+/* ------------------------------------------------------------------ zigzag (plot_zigzag.c) */
+
+/* A zigzag found in a run: execute time t0 [s], heading psi0 [rad] there, the rudder and trigger
+ * angles [deg] read off the run (rounded to whole degrees: 10/10, 20/20 ...), the overshoots
+ * (vmm_zigzag_metrics_track) and, with L > 0, the IMO limits (vmm_imo_assess, L/V at the speed
+ * u at execute scaled by lambda). ok: the rudder reversed at least once. */
+typedef struct vmm_plot_zz {
+    int ok;
+    double t0, psi0, L, V, lambda;
+    vmm_metrics m;
+} vmm_plot_zz;
+
+int vmm_plot_zigzag_find(vmm_plot_zz *zz, const vmm_run *r, double L, double lambda);
+/* The panel of psi - psi0 and delta [deg] of every run on one time axis, the +-trigger lines,
+ * the overshoot levels with their values and the IMO limit lines (the first run's zigzag). */
+void vmm_gp_zigzag_panel(FILE *f, const vmm_plot_runblk *rb, size_t nr, const vmm_plot_zz *zz,
+                         int xlabel, int measured_first);
 
 /* ------------------------------------------------------------------ time series (plot_timeseries.c) */
 

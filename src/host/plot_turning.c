@@ -29,7 +29,7 @@ static double at_time(const vmm_run *r, int ct, int c, double t)
 /* The rudder-execute time: the last sample before delta first moves by more than 0.1 deg from
  * its first value (the first sample when the run has no delta or it never moves). *reversed:
  * the rudder changed side after execute (a zigzag, not a turning circle). */
-static double execute_time(const vmm_run *r, int ct, int *reversed)
+double vmm_plot_execute_time(const vmm_run *r, int ct, int *reversed)
 {
     int cd = vmm_run_col(r, "delta");
     size_t i, i0 = 0;
@@ -61,7 +61,7 @@ int vmm_plot_turning_find(vmm_plot_tc *tc, const vmm_run *r, double L)
     cy = vmm_run_col(r, "y0");
     cp = vmm_run_col(r, "psi");
     if (ct < 0 || cx < 0 || cy < 0 || cp < 0 || r->n < 2) return -1;
-    tc->t0 = execute_time(r, ct, &reversed);
+    tc->t0 = vmm_plot_execute_time(r, ct, &reversed);
     if (reversed) return -1;
     vmm_metrics_clear(&tc->m);
     tc->m.is_zigzag = 0;

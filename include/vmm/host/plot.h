@@ -22,11 +22,15 @@
  * drawn in degrees):
  *   track       time x0 y0 psi. y0 (east) horizontal, x0 (north) vertical, equal scale; the
  *               ship's outline (a hull polygon of length L and beam B) every outline_every s.
- *               Several runs are overlaid.
+ *               Several runs are overlaid. A turning circle in the first run (rudder on one
+ *               side, heading change past 90 deg) is dimensioned: execute point, 90 and 180
+ *               deg points, advance, transfer, tactical diameter and, with L, the IMO lines.
  *   timeseries  time psi delta, and r u v when present: one panel each against time.
  *   compare     time x0 y0 psi delta in every run: the first run is the measured one (black),
  *               the others simulated (one run alone: its track and time series); the track and the time series overlaid, each run named in
- *               the legend by its label (default: the file name).
+ *               the legend by its label (default: the file name), the legend under the track.
+ *               A zigzag in the first run (the rudder reversed): psi - psi0 and delta in one
+ *               panel with the +-trigger lines, the overshoots and, with L, the IMO limits.
  *   filter      the output of `vmm filter` (smoothed x0 y0 psi u v r with variance columns, see
  *               vmm_plot_filter_cols) and, optionally, the measured run: measured and smoothed
  *               track; x0, y0, psi against time with the +-2 sigma band; the innovations.
@@ -75,6 +79,8 @@ typedef struct vmm_plot_opts {
     double L, B;            /* hull outline length and beam [m]; <= 0: L from the track extent
                                (a tenth of it), B = 0.18 L */
     double outline_every;   /* seconds between outlines on tracks; < 0: none; 0: about ten */
+    double lambda;          /* model scale [-] of the runs, for the IMO zigzag limits (full-scale
+                               L/V); <= 0: 1 (full scale). The IMO limits need L > 0 */
     const char *title;      /* picture title; NULL: none */
     int width, height;      /* picture size in pixels; 0: the kind's default */
     const char *gnuplot;    /* the program; NULL: $VMM_GNUPLOT, else "gnuplot" searched on PATH */
