@@ -413,6 +413,17 @@ static void test_filter(void **state)
         const char *want[] = {"meas.csv", "filtered.csv", "±2σ", "smoothed", "measured", "x0", "y0", "psi [deg]"};
         expect_titles(svg, want, 8, 2 + 9 + 3);
     }
+    {
+        /* the innovations: x0, y0 on the left axis [m], psi on the right one [deg] */
+        char gp[256], *s;
+        snprintf(gp, sizeof gp, "%s/filter.gp", dir);
+        s = slurp(gp, NULL);
+        assert_non_null(s);
+        assert_non_null(strstr(s, "set ylabel 'innovation x0, y0 [m]'"));
+        assert_non_null(strstr(s, "set y2label 'innovation psi [deg]'"));
+        assert_non_null(strstr(s, "$filt using 1:($10*180/pi) axes x1y2 with lines"));
+        free(s);
+    }
     /* the filtered file alone (no measurement) also draws */
     draw_both(VMM_PLOT_FILTER, &in[1], 1, NULL, "filter1");
     vmm_run_free(&m);
@@ -452,14 +463,23 @@ static void test_filter_ekf_layout(void **state)
     draw_both(VMM_PLOT_FILTER, in, 2, NULL, "filterekf");
     snprintf(svg, sizeof svg, "%s/filterekf.svg", dir);
     {
-        /* track 2; 3 x 3; residuals 3; NIS + chi2 line 2 */
-        const char *want[] = {"meas.csv", "EKF + RTS", "normalised innovation squared", "psi [deg]"};
-        expect_titles(svg, want, 4, 2 + 9 + 3 + 2);
+        /* track 2; 3 x (band, measured - smoothed, the smoothed zero line); NIS + chi2 line 2 */
+        const char *want[] = {"meas.csv", "EKF + RTS", "normalised innovation squared", "±2σ"};
+        expect_titles(svg, want, 4, 2 + 9 + 2);
     }
     snprintf(gp, sizeof gp, "%s/filterekf.gp", dir);
     s = slurp(gp, NULL);
     assert_non_null(s);
     assert_non_null(strstr(s, "measured - smoothed"));
+    /* the states as deviations from the smoothed track, each in its unit, the +-2 sigma band
+     * around zero (not on the track's scale); the legends in the right margin, off the data */
+    assert_non_null(strstr(s, "set ylabel 'Δx0 [m]'"));
+    assert_non_null(strstr(s, "set ylabel 'Δpsi [deg]'"));
+    assert_non_null(strstr(s, "$filt using 1:(-2*sqrt($5)):(2*sqrt($5)) with filledcurves"));
+    assert_non_null(strstr(s, "$filt using 1:(-2*sqrt($7)*180/pi):(2*sqrt($7)*180/pi) with filledcurves"));
+    assert_non_null(strstr(s, "$resid using 1:($4*180/pi) with points"));
+    assert_non_null(strstr(s, "set key outside right"));
+    assert_null(strstr(s, "[m], [deg]"));
     v = read_block(s, "resid", &rows, &nc);
     assert_non_null(v);
     assert_int_equal(rows, m.n);
@@ -1124,8 +1144,9 @@ static void test_predict_plot(void **state)
                                       "%s --out %s --plot %s", vmm_test_prog(), csv, fout, pic), 0);
         check_svg(pic);
         {
+            /* track 2; 3 x (measured - smoothed, band, zero line); NIS 2 */
             const char *want[] = {"zz.csv", "zzf.csv", "±2σ", "normalised innovation squared"};
-            expect_titles(pic, want, 4, 2 + 9 + 3 + 2);
+            expect_titles(pic, want, 4, 2 + 9 + 2);
         }
     }
     /* --monte-carlo N --plot: N realisations around the nominal, whose data equal the plain

@@ -131,7 +131,7 @@ static void put_residuals(FILE *f, filt_cols *c)
     int mt = c->min ? c->cmt : c->ct, ct = c->ct, s;
     size_t i;
     int grid = mr->n == fr->n;
-    if (c->ninnov || !(c->min || c->cm[0] >= 0)) return;
+    if (!(c->min || c->cm[0] >= 0)) return;
     for (i = 0; grid && i < fr->n; i++)
         grid = fabs(VMM_RUN_AT(mr, i, mt) - VMM_RUN_AT(fr, i, ct)) <=
                1e-9 * fmax(1, fabs(VMM_RUN_AT(fr, i, ct)));
@@ -201,19 +201,35 @@ static void put_track(FILE *f, const filt_cols *c, const filt_refs *r, const vmm
     vmm_gp_track_axes_reset(f);
 }
 
+/* The time panels: the same margins in characters (aligned plot areas), the legend in the
+ * right margin, off the data. */
 static void put_origin(FILE *f, double h, int row)
 {
     fprintf(f, "set size noratio 0.55,%.6f\nset origin 0.45,%.6f\n", h, 1 - (row + 1) * h);
+    fputs("set lmargin 11\nset rmargin 33\nset key outside right top vertical Left reverse box samplen 2 "
+          "notitle\n", f);
 }
 
-/* The panel of state `row` (x0, y0, psi) against time: band, measurement, smoothed. */
-static void put_state_panel(FILE *f, const filt_refs *r, int row, int rows)
+/* The panel of state `row` (x0, y0, psi) against time: band, measurement, smoothed. With the
+ * residuals (the measurement on the filter's grid): the deviation from the smoothed state, so
+ * that the +-2 sigma band is visible at its own scale; else the states themselves. */
+static void put_state_panel(FILE *f, const filt_cols *c, const filt_refs *r, int row, int rows)
 {
     const char *deg = row == 2 ? "*180/pi" : "";
     put_origin(f, 1.0 / rows, row);
-    fprintf(f, "set ylabel '%s'\n", row == 0 ? "x0 [m]" : row == 1 ? "y0 [m]" : "psi [deg]");
     fputs(row == rows - 1 ? "set xlabel 'time [s]'\n" : "unset xlabel\n", f);
-    fputs(row == 0 ? "set key\n" : "unset key\n", f);
+    if (c->nresid) {
+        fprintf(f, "set ylabel '%s'\nset key title 'measured - smoothed'\n",
+                row == 0 ? "Δx0 [m]" : row == 1 ? "Δy0 [m]" : "Δpsi [deg]");
+        /* the points under the band (translucent), so that a narrow band stays visible */
+        fprintf(f, "plot $resid using 1:($%d%s) with points pt 7 ps 0.3 lc rgb '#909090' title 'measured', "
+                   "\\\n     $filt using 1:(-2*%s%s):(2*%s%s) with filledcurves "
+                   "fc rgb '#e6550d' fs transparent solid 0.45 noborder title '±2σ', \\\n     "
+                   "$filt using 1:(0) with lines lw 1.5 lc rgb '#d62728' title 'smoothed'\n",
+                2 + row, deg, r->sd[row], deg, r->sd[row], deg);
+        return;
+    }
+    fprintf(f, "set ylabel '%s'\n", row == 0 ? "x0 [m]" : row == 1 ? "y0 [m]" : "psi [deg]");
     fprintf(f, "plot $filt using 1:(($%d-2*%s)%s):(($%d+2*%s)%s) with filledcurves "
                "fc rgb '#fcbba1' fs solid 1.0 noborder title '±2σ', \\\n     ",
             2 + row, r->sd[row], deg, 2 + row, r->sd[row], deg);
@@ -224,28 +240,26 @@ static void put_state_panel(FILE *f, const filt_refs *r, int row, int rows)
             2 + row, deg);
 }
 
-/* The innovations (or residuals) of x0 y0 psi in one panel. */
+/* The innovations of x0 y0 psi in one panel, each in its own unit: x0, y0 on the left axis [m],
+ * psi on the right one [deg]. */
 static void put_innov_panel(FILE *f, const filt_cols *c, int row, int rows)
 {
     int first = 1, s;
     put_origin(f, 1.0 / rows, row);
-    fprintf(f, "set ylabel '%s [m], [deg]'\n", c->ninnov ? "innovation" : "measured - smoothed");
+    fputs("set ylabel 'innovation x0, y0 [m]'\nset y2label 'innovation psi [deg]'\n"
+          "set y2tics\nset ytics nomirror\nset rmargin 26\n", f);
     fputs(row == rows - 1 ? "set xlabel 'time [s]'\n" : "unset xlabel\n", f);
-    fputs("set key\nplot ", f);
+    fputs("plot ", f);
     for (s = 0; s < NS; s++) {
         if (c->ninnov && c->ci[s] < 0) continue;
         if (!first) fputs(", \\\n     ", f);
         first = 0;
-        if (c->ninnov)
-            fprintf(f, "$filt using 1:($%d%s) with lines lw 1 lc rgb '%s' title ", 8 + s,
-                    s == 2 ? "*180/pi" : "", vmm_plot_palette[(size_t)s + 1]);
-        else
-            fprintf(f, "$resid using 1:($%d%s) with lines lw 1 lc rgb '%s' title ", 2 + s,
-                    s == 2 ? "*180/pi" : "", vmm_plot_palette[(size_t)s + 1]);
+        fprintf(f, "$filt using 1:($%d%s) %swith lines lw 1 lc rgb '%s' title ", 8 + s,
+                s == 2 ? "*180/pi" : "", s == 2 ? "axes x1y2 " : "", vmm_plot_palette[(size_t)s + 1]);
         vmm_gp_text(f, s == 2 ? "psi [deg]" : st[s]);
         fputs(" noenhanced", f);
     }
-    fputs("\n", f);
+    fputs("\nunset y2label\nunset y2tics\nset ytics mirror\n", f);
 }
 
 static void put_nis_panel(FILE *f, int row, int rows)
@@ -266,10 +280,10 @@ int vmm_plot_kind_filter(FILE *f, const vmm_plot_input *in, size_t nin, const vm
     put_blocks(f, &c);
     put_residuals(f, &c);
     make_refs(&r, &c);
-    innov_rows = (c.ninnov || c.nresid) ? 1 : 0;
+    innov_rows = c.ninnov ? 1 : 0;
     rows = NS + innov_rows + (c.cnis >= 0);
     put_track(f, &c, &r, o);
-    for (row = 0; row < NS; row++) put_state_panel(f, &r, row, rows);
+    for (row = 0; row < NS; row++) put_state_panel(f, &c, &r, row, rows);
     if (innov_rows) put_innov_panel(f, &c, row++, rows);
     if (c.cnis >= 0) put_nis_panel(f, row, rows);
     fputs("unset multiplot\n", f);
