@@ -477,7 +477,7 @@ static void test_filter_ekf_layout(void **state)
     assert_non_null(strstr(s, "set ylabel 'Δpsi [deg]'"));
     assert_non_null(strstr(s, "$filt using 1:(-2*sqrt($5)):(2*sqrt($5)) with filledcurves"));
     assert_non_null(strstr(s, "$filt using 1:(-2*sqrt($7)*180/pi):(2*sqrt($7)*180/pi) with filledcurves"));
-    assert_non_null(strstr(s, "$resid using 1:($4*180/pi) with points"));
+    assert_non_null(strstr(s, "$resid every 2 using 1:($4*180/pi) with points")); /* 150 markers: decimated */
     assert_non_null(strstr(s, "set key outside right"));
     assert_null(strstr(s, "[m], [deg]"));
     v = read_block(s, "resid", &rows, &nc);

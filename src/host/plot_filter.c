@@ -159,6 +159,7 @@ static void put_residuals(FILE *f, filt_cols *c)
  * run, else 2-4 of $meas: mref, in block mblk). */
 typedef struct {
     char sd[NS][64], mref[NS][32];
+    char evf[32], evm[32], evfm[32]; /* strides: the filter's grid (lines, markers), the measurement's block (markers) */
     const char *mblk;
     int havem;
 } filt_refs;
@@ -168,6 +169,9 @@ static void make_refs(filt_refs *r, const filt_cols *c)
     int s;
     r->mblk = c->min ? "$meas" : "$filt";
     r->havem = c->min || c->cm[0] >= 0;
+    vmm_gp_every(r->evf, c->fr->n);
+    vmm_gp_every_marks(r->evm, c->min ? c->min->run->n : c->fr->n);
+    vmm_gp_every_marks(r->evfm, c->fr->n);
     for (s = 0; s < NS; s++) {
         if (c->vk[s] < NVAR) snprintf(r->sd[s], sizeof r->sd[s], "sqrt($%d)", 5 + s);
         else snprintf(r->sd[s], sizeof r->sd[s], "($%d)", 5 + s);
@@ -188,14 +192,14 @@ static void put_track(FILE *f, const filt_cols *c, const filt_refs *r, const vmm
     vmm_gp_track_axes(f, tr, 2, 0);
     fputs("set xlabel 'y0 [m]  (east)'\nset ylabel 'x0 [m]  (north)'\nplot ", f);
     if (r->havem) {
-        fprintf(f, "%s using %s:%s with points pt 7 ps 0.3 lc rgb '#808080' title ", r->mblk,
-                r->mref[1], r->mref[0]);
+        fprintf(f, "%s %susing %s:%s with points pt 7 ps 0.3 lc rgb '#808080' title ", r->mblk,
+                r->evm, r->mref[1], r->mref[0]);
         vmm_gp_text(f, min ? (min->label ? min->label
                                          : vmm_plot_base_name(min->path ? min->path : "measured"))
                            : "measured");
         fputs(" noenhanced, \\\n     ", f);
     }
-    fputs("$filt using 3:2 with lines lw 2 lc rgb '#d62728' title ", f);
+    fprintf(f, "$filt %susing 3:2 with lines lw 2 lc rgb '#d62728' title ", r->evf);
     vmm_gp_text(f, c->fin->label ? c->fin->label : vmm_plot_base_name(c->fpath));
     fputs(" noenhanced\n", f);
     vmm_gp_track_axes_reset(f);
@@ -222,27 +226,27 @@ static void put_state_panel(FILE *f, const filt_cols *c, const filt_refs *r, int
         fprintf(f, "set ylabel '%s'\nset key title 'measured - smoothed'\n",
                 row == 0 ? "Δx0 [m]" : row == 1 ? "Δy0 [m]" : "Δpsi [deg]");
         /* the points under the band (translucent), so that a narrow band stays visible */
-        fprintf(f, "plot $resid using 1:($%d%s) with points pt 7 ps 0.3 lc rgb '#909090' title 'measured', "
-                   "\\\n     $filt using 1:(-2*%s%s):(2*%s%s) with filledcurves "
+        fprintf(f, "plot $resid %susing 1:($%d%s) with points pt 7 ps 0.3 lc rgb '#909090' title 'measured', "
+                   "\\\n     $filt %susing 1:(-2*%s%s):(2*%s%s) with filledcurves "
                    "fc rgb '#e6550d' fs transparent solid 0.45 noborder title '±2σ', \\\n     "
-                   "$filt using 1:(0) with lines lw 1.5 lc rgb '#d62728' title 'smoothed'\n",
-                2 + row, deg, r->sd[row], deg, r->sd[row], deg);
+                   "$filt %susing 1:(0) with lines lw 1.5 lc rgb '#d62728' title 'smoothed'\n",
+                r->evfm, 2 + row, deg, r->evf, r->sd[row], deg, r->sd[row], deg, r->evf);
         return;
     }
     fprintf(f, "set ylabel '%s'\n", row == 0 ? "x0 [m]" : row == 1 ? "y0 [m]" : "psi [deg]");
-    fprintf(f, "plot $filt using 1:(($%d-2*%s)%s):(($%d+2*%s)%s) with filledcurves "
+    fprintf(f, "plot $filt %susing 1:(($%d-2*%s)%s):(($%d+2*%s)%s) with filledcurves "
                "fc rgb '#fcbba1' fs solid 1.0 noborder title '±2σ', \\\n     ",
-            2 + row, r->sd[row], deg, 2 + row, r->sd[row], deg);
+            r->evf, 2 + row, r->sd[row], deg, 2 + row, r->sd[row], deg);
     if (r->havem)
-        fprintf(f, "%s using 1:($%s%s) with points pt 7 ps 0.3 lc rgb '#808080' title 'measured', \\\n     ",
-                r->mblk, r->mref[row], deg);
-    fprintf(f, "$filt using 1:($%d%s) with lines lw 1.5 lc rgb '#d62728' title 'smoothed'\n",
-            2 + row, deg);
+        fprintf(f, "%s %susing 1:($%s%s) with points pt 7 ps 0.3 lc rgb '#808080' title 'measured', \\\n     ",
+                r->mblk, r->evm, r->mref[row], deg);
+    fprintf(f, "$filt %susing 1:($%d%s) with lines lw 1.5 lc rgb '#d62728' title 'smoothed'\n",
+            r->evf, 2 + row, deg);
 }
 
 /* The innovations of x0 y0 psi in one panel, each in its own unit: x0, y0 on the left axis [m],
  * psi on the right one [deg]. */
-static void put_innov_panel(FILE *f, const filt_cols *c, int row, int rows)
+static void put_innov_panel(FILE *f, const filt_cols *c, const filt_refs *r, int row, int rows)
 {
     int first = 1, s;
     put_origin(f, 1.0 / rows, row);
@@ -254,7 +258,7 @@ static void put_innov_panel(FILE *f, const filt_cols *c, int row, int rows)
         if (c->ninnov && c->ci[s] < 0) continue;
         if (!first) fputs(", \\\n     ", f);
         first = 0;
-        fprintf(f, "$filt using 1:($%d%s) %swith lines lw 1 lc rgb '%s' title ", 8 + s,
+        fprintf(f, "$filt %susing 1:($%d%s) %swith lines lw 1 lc rgb '%s' title ", r->evf, 8 + s,
                 s == 2 ? "*180/pi" : "", s == 2 ? "axes x1y2 " : "", vmm_plot_palette[(size_t)s + 1]);
         vmm_gp_text(f, s == 2 ? "psi [deg]" : st[s]);
         fputs(" noenhanced", f);
@@ -262,12 +266,12 @@ static void put_innov_panel(FILE *f, const filt_cols *c, int row, int rows)
     fputs("\nunset y2label\nunset y2tics\nset ytics mirror\n", f);
 }
 
-static void put_nis_panel(FILE *f, int row, int rows)
+static void put_nis_panel(FILE *f, const filt_refs *r, int row, int rows)
 {
     put_origin(f, 1.0 / rows, row);
-    fputs("set ylabel 'NIS'\nset xlabel 'time [s]'\nset key\nplot "
-          "$nis using 1:2 with lines lw 1 lc rgb '#9467bd' title 'normalised innovation squared', "
-          "\\\n     7.81 with lines dt 2 lc rgb '#444444' title 'chi2(3) 95 %'\n", f);
+    fprintf(f, "set ylabel 'NIS'\nset xlabel 'time [s]'\nset key\nplot "
+          "$nis %susing 1:2 with lines lw 1 lc rgb '#9467bd' title 'normalised innovation squared', "
+          "\\\n     7.81 with lines dt 2 lc rgb '#444444' title 'chi2(3) 95 %%'\n", r->evf);
 }
 
 int vmm_plot_kind_filter(FILE *f, const vmm_plot_input *in, size_t nin, const vmm_plot_opts *o,
@@ -284,8 +288,8 @@ int vmm_plot_kind_filter(FILE *f, const vmm_plot_input *in, size_t nin, const vm
     rows = NS + innov_rows + (c.cnis >= 0);
     put_track(f, &c, &r, o);
     for (row = 0; row < NS; row++) put_state_panel(f, &c, &r, row, rows);
-    if (innov_rows) put_innov_panel(f, &c, row++, rows);
-    if (c.cnis >= 0) put_nis_panel(f, row, rows);
+    if (innov_rows) put_innov_panel(f, &c, &r, row++, rows);
+    if (c.cnis >= 0) put_nis_panel(f, &r, row, rows);
     fputs("unset multiplot\n", f);
     return 0;
 }

@@ -58,6 +58,14 @@ typedef struct vmm_plot_outline {
 const char *vmm_plot_base_name(const char *path);
 /* in[k].path, or "run K" written into tmp (size bytes). */
 const char *vmm_plot_in_path(const vmm_plot_input *in, size_t k, char *tmp, size_t size);
+/* Paths decimated to the picture's resolution: a curve of n samples is drawn through every k-th
+ * sample (gnuplot's `every k`, the data blocks keep every sample), k the smallest stride giving
+ * at most VMM_PLOT_MAXPTS points. Writes "every k " (or "" for k = 1) into buf (>= 32 bytes). */
+#define VMM_PLOT_MAXPTS 300
+const char *vmm_gp_every(char *buf, size_t n);
+/* The same for a series of markers (measured samples), at most VMM_PLOT_MAXMARKS of them. */
+#define VMM_PLOT_MAXMARKS 80
+const char *vmm_gp_every_marks(char *buf, size_t n);
 /* 1, 2, 5 times a power of ten near raw (> 0; else 1). */
 double vmm_plot_nice_step(double raw);
 

@@ -171,6 +171,7 @@ static void put_mc_track(FILE *f, const mcset *mc, const vmm_plot_input *in, siz
 {
     const vmm_run *tr[VMM_PLOT_MAXIN + 1];
     size_t nt = 0, k;
+    char ev[32];
     fputs("set multiplot\n", f);
     vmm_gp_title(f, o, NULL);
     fputs("set size ratio -1 0.5,1\nset origin 0,0\n", f);
@@ -178,17 +179,18 @@ static void put_mc_track(FILE *f, const mcset *mc, const vmm_plot_input *in, siz
     if (nrb > 1) tr[nt++] = rb[1].run;
     vmm_gp_track_axes(f, tr, nt, 0.5 * oc.L);
     fputs("set xlabel 'y0 [m]  (east)'\nset ylabel 'x0 [m]  (north)'\nplot ", f);
-    fprintf(f, "$mcreal using 3:2 with lines lw 0.5 lc rgb '#a0a0a0' title '%zu realisations'", mc->K);
-    fprintf(f, ", \\\n     $run1 using %d:%d with lines lw 2 lc rgb '%s' title ",
-            rb[0].bcol[VMM_PQ_Y0], rb[0].bcol[VMM_PQ_X0], rb[0].color);
+    fprintf(f, "$mcreal %susing 3:2 with lines lw 0.5 lc rgb '#a0a0a0' title '%zu realisations'",
+            vmm_gp_every(ev, mc->n), mc->K);
+    fprintf(f, ", \\\n     $run1 %susing %d:%d with lines lw 2 lc rgb '%s' title ",
+            vmm_gp_every(ev, rb[0].run->n), rb[0].bcol[VMM_PQ_Y0], rb[0].bcol[VMM_PQ_X0], rb[0].color);
     vmm_gp_text(f, rb[0].label);
     fputs(" noenhanced", f);
     if (noutl > 0)
         fprintf(f, ", \\\n     $outline1 using 2:1 with lines lw 1 lc rgb '%s' title 'ship every %g s'",
                 rb[0].color, oc.every);
     if (nrb > 1) {
-        fprintf(f, ", \\\n     $run2 using %d:%d with lines lw 2 lc rgb '#000000' dt 2 title ",
-                rb[1].bcol[VMM_PQ_Y0], rb[1].bcol[VMM_PQ_X0]);
+        fprintf(f, ", \\\n     $run2 %susing %d:%d with lines lw 2 lc rgb '#000000' dt 2 title ",
+                vmm_gp_every(ev, rb[1].run->n), rb[1].bcol[VMM_PQ_Y0], rb[1].bcol[VMM_PQ_X0]);
         vmm_gp_text(f, rb[1].label);
         fputs(" noenhanced", f);
     }
@@ -202,7 +204,7 @@ static void put_mc_panel(FILE *f, const mcset *mc, const vmm_plot_runblk *rb, si
 {
     int qq = mc_q[p];
     double h = 1.0 / np;
-    char y[64];
+    char y[64], ev[32];
     const char *deg = vmm_plot_qdeg[qq] ? "*180/pi" : "";
     fprintf(f, "set size noratio 0.5,%.6f\nset origin 0.5,%.6f\n", h, 1 - (row + 1) * h);
     fprintf(f, "set ylabel '%s'\n", vmm_plot_qlabel[qq]);
@@ -211,16 +213,18 @@ static void put_mc_panel(FILE *f, const mcset *mc, const vmm_plot_runblk *rb, si
     fputs(row == 0 ? "set key\n" : "unset key\n", f);
     fputs("plot ", f);
     if (has_band(mc, mc_state[p]))
-        fprintf(f, "$band using 1:($%d%s):($%d%s) with filledcurves fc rgb '#c6dbef' "
+        fprintf(f, "$band %susing 1:($%d%s):($%d%s) with filledcurves fc rgb '#c6dbef' "
                    "fs solid 1.0 noborder title 'Monte Carlo range', \\\n     ",
-                2 + 2 * p, deg, 3 + 2 * p, deg);
+                vmm_gp_every(ev, mc->n), 2 + 2 * p, deg, 3 + 2 * p, deg);
     vmm_gp_ycol(y, sizeof y, rb[0].bcol[qq], vmm_plot_qdeg[qq]);
-    fprintf(f, "$run1 using 1:%s with lines lw 2 lc rgb '%s' title ", y, rb[0].color);
+    fprintf(f, "$run1 %susing 1:%s with lines lw 2 lc rgb '%s' title ", vmm_gp_every(ev, rb[0].run->n),
+            y, rb[0].color);
     vmm_gp_text(f, rb[0].label);
     fputs(" noenhanced", f);
     if (nrb > 1 && rb[1].bcol[qq]) {
         vmm_gp_ycol(y, sizeof y, rb[1].bcol[qq], vmm_plot_qdeg[qq]);
-        fprintf(f, ", \\\n     $run2 using 1:%s with lines lw 2 lc rgb '#000000' dt 2 title ", y);
+        fprintf(f, ", \\\n     $run2 %susing 1:%s with lines lw 2 lc rgb '#000000' dt 2 title ",
+                vmm_gp_every(ev, rb[1].run->n), y);
         vmm_gp_text(f, rb[1].label);
         fputs(" noenhanced", f);
     }

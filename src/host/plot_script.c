@@ -129,6 +129,24 @@ void vmm_gp_runblock(FILE *f, int k, vmm_plot_runblk *rb)
     vmm_gp_block(f, bname, rb->run, cols, names, (size_t)nc);
 }
 
+static const char *every_max(char *buf, size_t n, size_t max)
+{
+    size_t k = (n + max - 1) / max;
+    if (k <= 1) buf[0] = '\0';
+    else snprintf(buf, 32, "every %zu ", k);
+    return buf;
+}
+
+const char *vmm_gp_every(char *buf, size_t n)
+{
+    return every_max(buf, n, VMM_PLOT_MAXPTS);
+}
+
+const char *vmm_gp_every_marks(char *buf, size_t n)
+{
+    return every_max(buf, n, VMM_PLOT_MAXMARKS);
+}
+
 void vmm_gp_ycol(char *dst, size_t n, int c, int deg)
 {
     if (deg) snprintf(dst, n, "($%d*180/pi)", c);

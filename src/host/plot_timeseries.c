@@ -24,7 +24,7 @@ void vmm_gp_ts_panel(FILE *f, const vmm_plot_runblk *rb, size_t nr, int q, int k
 {
     size_t k;
     int first = 1;
-    char y[64];
+    char y[64], ev[32];
     fprintf(f, "set ylabel '%s'\n", vmm_plot_qlabel[q]);
     if (xlabel) fputs("set xlabel 'time [s]'\nset format x '%g'\n", f);
     else fputs("unset xlabel\nset format x ''\n", f);
@@ -36,7 +36,8 @@ void vmm_gp_ts_panel(FILE *f, const vmm_plot_runblk *rb, size_t nr, int q, int k
         if (!first) fputs(", \\\n     ", f);
         first = 0;
         vmm_gp_ycol(y, sizeof y, rb[k].bcol[q], vmm_plot_qdeg[q]);
-        fprintf(f, "$run%zu using 1:%s with lines lw %s lc rgb '%s'%s title ", k + 1, y,
+        fprintf(f, "$run%zu %susing 1:%s with lines lw %s lc rgb '%s'%s title ", k + 1,
+                vmm_gp_every(ev, rb[k].run->n), y,
                 (measured_first && k == 0) ? "2.5" : "1.5", rb[k].color,
                 (!measured_first || k == 0) ? "" : " dt 2");
         vmm_gp_text(f, rb[k].label);

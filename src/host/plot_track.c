@@ -164,13 +164,14 @@ void vmm_gp_track_panel(FILE *f, const vmm_plot_runblk *rb, size_t nr, const int
 {
     size_t k;
     int first = 1, outline_titled = 0;
+    char ev[32];
     fputs("set xlabel 'y0 [m]  (east)'\nset ylabel 'x0 [m]  (north)'\nplot ", f);
     for (k = 0; k < nr; k++) {
         if (!rb[k].bcol[VMM_PQ_X0] || !rb[k].bcol[VMM_PQ_Y0]) continue;
         if (!first) fputs(", \\\n     ", f);
         first = 0;
-        fprintf(f, "$run%zu using %d:%d with lines lw %s lc rgb '%s'%s title ", k + 1,
-                rb[k].bcol[VMM_PQ_Y0], rb[k].bcol[VMM_PQ_X0], (measured_first && k == 0) ? "2.5" : "1.5",
+        fprintf(f, "$run%zu %susing %d:%d with lines lw %s lc rgb '%s'%s title ", k + 1,
+                vmm_gp_every(ev, rb[k].run->n), rb[k].bcol[VMM_PQ_Y0], rb[k].bcol[VMM_PQ_X0], (measured_first && k == 0) ? "2.5" : "1.5",
                 rb[k].color, (!measured_first || k == 0) ? "" : " dt 2");
         vmm_gp_text(f, rb[k].label);
         fputs(" noenhanced", f);

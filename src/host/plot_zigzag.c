@@ -73,6 +73,7 @@ void vmm_gp_zigzag_panel(FILE *f, const vmm_plot_runblk *rb, size_t nr, const vm
     static const char *const nth[2] = {"1st", "2nd"};
     size_t k;
     int first = 1, j;
+    char ev[32];
     fprintf(f, "# zigzag %g/%g: heading change and rudder overlaid, +-trigger, overshoots, IMO limits\n"
                "set style textbox opaque noborder margins 1,1\n",
             fabs(zz->m.rudder_deg), b);
@@ -122,8 +123,8 @@ void vmm_gp_zigzag_panel(FILE *f, const vmm_plot_runblk *rb, size_t nr, const vm
         if (!rb[k].bcol[VMM_PQ_PSI]) continue;
         if (!first) fputs(", \\\n     ", f);
         first = 0;
-        fprintf(f, "$run%zu using 1:($%d*180/pi - %.10g) with lines lw %s lc rgb '%s'%s title ", k + 1,
-                rb[k].bcol[VMM_PQ_PSI], p0, lw, rb[k].color,
+        fprintf(f, "$run%zu %susing 1:($%d*180/pi - %.10g) with lines lw %s lc rgb '%s'%s title ",
+                k + 1, vmm_gp_every(ev, rb[k].run->n), rb[k].bcol[VMM_PQ_PSI], p0, lw, rb[k].color,
                 (!measured_first || k == 0) ? "" : " dt 2");
         if (nr > 1) { /* the run's legend name before the quantity */
             fputs("(", f);
@@ -133,9 +134,9 @@ void vmm_gp_zigzag_panel(FILE *f, const vmm_plot_runblk *rb, size_t nr, const vm
             fputs("'ψ - ψ0'", f);
         fputs(" noenhanced", f);
         if (rb[k].bcol[VMM_PQ_DELTA]) {
-            fprintf(f, ", \\\n     $run%zu using 1:($%d*180/pi) with lines lw 1.2 lc rgb '%s' "
+            fprintf(f, ", \\\n     $run%zu %susing 1:($%d*180/pi) with lines lw 1.2 lc rgb '%s' "
                        "dt 4 title ",
-                    k + 1, rb[k].bcol[VMM_PQ_DELTA], rb[k].color);
+                    k + 1, vmm_gp_every(ev, rb[k].run->n), rb[k].bcol[VMM_PQ_DELTA], rb[k].color);
             if (nr > 1) {
                 fputs("(", f);
                 vmm_gp_text(f, rb[k].label);
