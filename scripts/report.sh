@@ -12,6 +12,9 @@
 #      IMO limits (vmm predict --plot), with the track and time series;
 #   5. the Monte Carlo band of the turning circle (vmm predict --monte-carlo N --plot), when
 #      available.
+# Each page states the conditions of its predictions (the options given to vmm predict: for
+# KVLCC2 those of `make kvlcc2`, approach speed 1.18 m/s, constant rev 10.3 1/s, rudder rate
+# 16 deg/s); the index lists every predicted manoeuvre's metrics and IMO verdict.
 # Data sets: data/wpcc_sim (the demo: runs simulated by vmm from the published wPCC MAVMM) and
 # data/kvlcc2/hsva (HSVA KVLCC2 model tests, vendored; VMM_KVLCC2_DATA=DIR reads another copy,
 # VMM_SHARED=DIR reads DIR/data/kvlcc2_hsva). Everything derived from them stays under OUTDIR.
@@ -36,6 +39,8 @@ reason() { tail -n 4 "$1" 2>/dev/null | tr '\n' ' ' | cut -c1-600 | esc; }
 
 STATUS="$OUT/.status"      # lines: set|part|ok/missing|text
 : > "$STATUS"
+VERDICTS="$OUT/.verdicts"  # lines: set|manoeuvre|metrics|imo
+: > "$VERDICTS"
 note() { printf '%s|%s|%s|%s\n' "$1" "$2" "$3" "$4" >> "$STATUS"; }
 
 page_head() { # file title
@@ -138,14 +143,16 @@ metrics_table() { # page file [truth-metrics-file]
 }
 
 # ---------------------------------------------------------------- one data set
-# do_set NAME TITLE SHIP TRUTH(params or "") COVPRESET IDENT_EXTRA HOLDOUT(case pattern) RUN.csv...
+# do_set NAME TITLE SHIP TRUTH(params or "") COVPRESET IDENT_EXTRA HOLDOUT(case pattern)
+#        PREDICT_OPTS(conditions of the predictions) CONDITIONS(their description) RUN.csv...
 do_set() {
-    name=$1; title=$2; ship=$3; truth=$4; cov=$5; extra=$6; holdout=$7; shift 7
+    name=$1; title=$2; ship=$3; truth=$4; cov=$5; extra=$6; holdout=$7; pred=$8; cond=$9; shift 9
     d="$OUT/$name"; mkdir -p "$d"
     page="$OUT/$name.html"
     page_head "$page" "$title"
     T_SET=$(now)
     printf '<p><a href="index.html">&larr; report index</a> &middot; ship file %s &middot; %d runs</p>\n' "$ship" "$#" >> "$page"
+    printf '<p><b>Prediction conditions</b> (sections 4 and 5): %s; <code>vmm predict %s --dt 0.05</code> (Monte Carlo: --dt 0.1).</p>\n' "$cond" "${pred:-(defaults of the ship file)}" >> "$page"
 
     # 1 + 2: identification with the multicollinearity report
     params="$d/identified.params"
@@ -214,6 +221,7 @@ do_set() {
 
     # 4: manoeuvres against IMO
     echo '<h2>4. Turning circle and zigzags against the IMO limits</h2>' >> "$page"
+    printf '<p>Conditions: %s (<code>%s</code>).</p>\n' "$cond" "${pred:-defaults}" >> "$page"
     if [ -z "$params" ]; then
         missing_html "$page" imo "needs the identified model"
         note "$name" "IMO manoeuvres" missing "needs the identified model"
@@ -222,11 +230,13 @@ do_set() {
         for m in turning:35 zigzag:10/10 zigzag:20/20; do
             tag=$(echo "$m" | tr ':/' '__')
             printf '<h3>%s</h3>\n' "$m" >> "$page"
-            if "$VMM" predict --ship "$ship" --params "$params" --manoeuvre "$m" --dt 0.05 --plot "$d/$tag.svg" \
+            if "$VMM" predict --ship "$ship" --params "$params" --manoeuvre "$m" $pred --dt 0.05 --plot "$d/$tag.svg" \
                    > "$d/$tag.txt" 2> "$d/$tag.log"; then
                 okm=$((okm + 1))
+                printf '%s|%s|%s|%s\n' "$name" "$m" "$(awk '$1 != "imo" && $1 !~ /_limit$/ { printf "%s %.4g; ", $1, $2 }' "$d/$tag.txt")" \
+                    "$(awk '$1 == "imo" { print $2 }' "$d/$tag.txt")" >> "$VERDICTS"
                 tm=""
-                if [ -n "$truth" ] && "$VMM" predict --ship "$ship" --params "$truth" --manoeuvre "$m" \
+                if [ -n "$truth" ] && "$VMM" predict --ship "$ship" --params "$truth" --manoeuvre "$m" $pred \
                        > "$d/${tag}_truth.txt" 2>> "$d/$tag.log"; then tm="$d/${tag}_truth.txt"; fi
                 metrics_table "$page" "$d/$tag.txt" "$tm"
                 printf '<img src="%s/%s.svg" alt="%s">\n' "$name" "$tag" "$m" >> "$page"
@@ -244,9 +254,9 @@ do_set() {
     if [ -z "$params" ]; then
         missing_html "$page" mc "needs the identified model"
         note "$name" "Monte Carlo" missing "needs the identified model"
-    elif "$VMM" predict --ship "$ship" --params "$params" --manoeuvre turning:35 --dt 0.1 --monte-carlo "$MC_N" \
+    elif "$VMM" predict --ship "$ship" --params "$params" --manoeuvre turning:35 $pred --dt 0.1 --monte-carlo "$MC_N" \
              --plot "$d/mc.svg" > "$d/mc.txt" 2> "$d/mc.log" && [ -s "$d/mc.svg" ]; then
-        printf '<p>%s coefficient vectors drawn from the regression covariance (vmm predict --monte-carlo %s).</p><pre>' "$MC_N" "$MC_N" >> "$page"
+        printf '<p>%s coefficient vectors drawn from the regression covariance (vmm predict --monte-carlo %s), conditions: %s.</p><pre>' "$MC_N" "$MC_N" "$cond" >> "$page"
         esc < "$d/mc.txt" >> "$page"
         printf '</pre><img src="%s/mc.svg" alt="Monte Carlo">\n' "$name" >> "$page"
         note "$name" "Monte Carlo" ok "$MC_N realisations"
@@ -264,7 +274,8 @@ SETS=""
 if ls "$DEMO"/*.csv > /dev/null 2>&1; then
     SETS="$SETS wpcc_sim"
     truth=""; [ -f data/wpcc_mavmm.params ] && truth=data/wpcc_mavmm.params
-    do_set wpcc_sim "wPCC (synthetic demo data, $DEMO)" data/wpcc.ship "$truth" wpcc "--output-error" 'turning*' "$DEMO"/*.csv
+    do_set wpcc_sim "wPCC (synthetic demo data, $DEMO)" data/wpcc.ship "$truth" wpcc "--output-error" 'turning*' \
+        "" "the approach speed, thrust and rudder rate of data/wpcc.ship" "$DEMO"/*.csv
 else
     note wpcc_sim "data" missing "$DEMO/*.csv not found (the demo runs simulated by vmm)"
 fi
@@ -280,8 +291,13 @@ if ls "$KD"/*.dat > /dev/null 2>&1; then
         [ -n "$conv_bad" ] && note kvlcc2 "conversion" missing "vmm convert failed for$conv_bad"
         SETS="$SETS kvlcc2"
         extra=""
-        head -n 40 "$OUT"/kvlcc2/runs/*.csv 2>/dev/null | grep -q 'rev' && extra="--thrust-from-rev"
-        do_set kvlcc2 "KVLCC2 (HSVA model tests, $KD)" data/kvlcc2.ship "" kvlcc2 "$extra" '' "$OUT"/kvlcc2/runs/*.csv
+        # the conditions of make kvlcc2 (tools/kvlcc2/kvlcc2.h): 1.18 m/s, rev 10.3 1/s, 16 deg/s
+        kpred="--speed 1.18 --rudder-rate 16"; kcond="approach speed 1.18 m/s, rudder rate 16 deg/s (model scale)"
+        if head -n 40 "$OUT"/kvlcc2/runs/*.csv 2>/dev/null | grep -q 'rev'; then
+            extra="--thrust-from-rev"; kpred="$kpred --rev 10.3"
+            kcond="approach speed 1.18 m/s at constant rev 10.3 1/s (the thrust from the propeller model), rudder rate 16 deg/s (model scale), as make kvlcc2"
+        fi
+        do_set kvlcc2 "KVLCC2 (HSVA model tests, $KD)" data/kvlcc2.ship "" kvlcc2 "$extra" '' "$kpred" "$kcond" "$OUT"/kvlcc2/runs/*.csv
     else
         note kvlcc2 "data" missing "vmm convert --from hsva failed for every file:$conv_bad"
     fi
@@ -296,7 +312,17 @@ printf '<p>Built by <code>make report</code> on %s with %s.</p>\n' "$(date -u '+
 echo '<h2>Data sets</h2><ul>' >> "$idx"
 for s in $SETS; do printf '<li><a href="%s.html">%s</a></li>\n' "$s" "$s" >> "$idx"; done
 [ -z "$SETS" ] && echo '<li class="missing">none available</li>' >> "$idx"
-echo '</ul><h2>Parts of the report</h2><table><tr><th class="l">data set</th><th class="l">part</th><th class="l">status</th><th class="l">detail</th></tr>' >> "$idx"
+echo '</ul><h2>IMO verdicts (MSC.137(76)) of the predicted manoeuvres</h2>' >> "$idx"
+if [ -s "$VERDICTS" ]; then
+    echo '<table><tr><th class="l">data set</th><th class="l">manoeuvre</th><th class="l">metrics [m, deg]</th><th class="l">IMO</th></tr>' >> "$idx"
+    while IFS='|' read -r s m met v; do
+        printf '<tr><td class="l"><a href="%s.html">%s</a></td><td class="l">%s</td><td class="l">%s</td><td class="l %s">%s</td></tr>\n' "$s" "$s" "$m" "$met" "$v" "${v:-n/a}" >> "$idx"
+    done < "$VERDICTS"
+    echo '</table>' >> "$idx"
+else
+    echo '<p class="missing">no manoeuvre predicted (see the parts below)</p>' >> "$idx"
+fi
+echo '<h2>Parts of the report</h2><table><tr><th class="l">data set</th><th class="l">part</th><th class="l">status</th><th class="l">detail</th></tr>' >> "$idx"
 while IFS='|' read -r s p st txt; do
     [ "$p" = time ] && continue
     cls=ok; [ "$st" = ok ] || cls=missing
@@ -307,5 +333,8 @@ grep '|time|' "$STATUS" | while IFS='|' read -r s p st txt; do printf '<li>%s: %
 printf '<li>total: %s s</li></ul></body></html>\n' "$(elapsed "$T_ALL")" >> "$idx"
 nmiss=$(grep -c '|missing|' "$STATUS")
 echo "report: $idx ($(elapsed "$T_ALL") s; $nmiss part(s) missing, listed in the index)"
-rm -f "$STATUS"
+rm -f "$STATUS" "$VERDICTS"
+# the gnuplot scripts hold every sample (%.17g) and would be most of the report's size: not kept
+# (vmm predict --plot FILE.svg writes FILE.gp beside the picture)
+find "$OUT" -name '*.gp' -type f -exec rm -f {} +
 exit 0

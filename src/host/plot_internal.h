@@ -66,6 +66,8 @@ const char *vmm_gp_every(char *buf, size_t n);
 /* The same for a series of markers (measured samples), at most VMM_PLOT_MAXMARKS of them. */
 #define VMM_PLOT_MAXMARKS 80
 const char *vmm_gp_every_marks(char *buf, size_t n);
+/* The same with at most max points (>= 1). */
+const char *vmm_gp_every_max(char *buf, size_t n, size_t max);
 /* 1, 2, 5 times a power of ten near raw (> 0; else 1). */
 double vmm_plot_nice_step(double raw);
 

@@ -180,7 +180,8 @@ static void put_mc_track(FILE *f, const mcset *mc, const vmm_plot_input *in, siz
     vmm_gp_track_axes(f, tr, nt, 0.5 * oc.L);
     fputs("set xlabel 'y0 [m]  (east)'\nset ylabel 'x0 [m]  (north)'\nplot ", f);
     fprintf(f, "$mcreal %susing 3:2 with lines lw 0.5 lc rgb '#a0a0a0' title '%zu realisations'",
-            vmm_gp_every(ev, mc->n), mc->K);
+            /* the realisations share about 1200 points (at least 40 each) */
+            vmm_gp_every_max(ev, mc->n, mc->K ? (1200 / mc->K > 40 ? 1200 / mc->K : 40) : 1), mc->K);
     fprintf(f, ", \\\n     $run1 %susing %d:%d with lines lw 2 lc rgb '%s' title ",
             vmm_gp_every(ev, rb[0].run->n), rb[0].bcol[VMM_PQ_Y0], rb[0].bcol[VMM_PQ_X0], rb[0].color);
     vmm_gp_text(f, rb[0].label);

@@ -129,9 +129,11 @@ void vmm_gp_runblock(FILE *f, int k, vmm_plot_runblk *rb)
     vmm_gp_block(f, bname, rb->run, cols, names, (size_t)nc);
 }
 
-static const char *every_max(char *buf, size_t n, size_t max)
+const char *vmm_gp_every_max(char *buf, size_t n, size_t max)
 {
-    size_t k = (n + max - 1) / max;
+    size_t k;
+    if (max < 1) max = 1;
+    k = (n + max - 1) / max;
     if (k <= 1) buf[0] = '\0';
     else snprintf(buf, 32, "every %zu ", k);
     return buf;
@@ -139,12 +141,12 @@ static const char *every_max(char *buf, size_t n, size_t max)
 
 const char *vmm_gp_every(char *buf, size_t n)
 {
-    return every_max(buf, n, VMM_PLOT_MAXPTS);
+    return vmm_gp_every_max(buf, n, VMM_PLOT_MAXPTS);
 }
 
 const char *vmm_gp_every_marks(char *buf, size_t n)
 {
-    return every_max(buf, n, VMM_PLOT_MAXMARKS);
+    return vmm_gp_every_max(buf, n, VMM_PLOT_MAXMARKS);
 }
 
 void vmm_gp_ycol(char *dst, size_t n, int c, int deg)
