@@ -19,6 +19,8 @@ int vmm_plot_kind_compare(FILE *f, const vmm_plot_runblk *rb, size_t nrb, const 
     int *noutl = calloc(nrb, sizeof *noutl);
     vmm_plot_outline oc = vmm_plot_outline_setup(rb, nrb, o);
     vmm_plot_zz zz;
+    vmm_plot_tc tc;
+    double lo[2], hi[2], step;
     size_t k;
     memset(&zz, 0, sizeof zz);
     if (!noutl) return vmm_err_set(err, "plot: out of memory");
@@ -27,11 +29,17 @@ int vmm_plot_kind_compare(FILE *f, const vmm_plot_runblk *rb, size_t nrb, const 
     vmm_gp_title(f, o, NULL);
     fputs("set size ratio -1 0.5,1\nset origin 0,0\n", f);
     for (k = 0; k < nrb && k < VMM_PLOT_MAXIN; k++) tr[k] = rb[k].run;
-    vmm_gp_track_axes(f, tr, k, 0.5 * oc.L);
+    /* the first run's turning circle dimensioned, its summary above the track */
+    vmm_plot_turning_find(&tc, nrb ? rb[0].run : NULL, o->L);
+    if (vmm_plot_track_ranges_tc(lo, hi, &step, tr, k, 0.5 * oc.L, &tc) == 0) {
+        fprintf(f, "set xrange [%.10g:%.10g]\nset yrange [%.10g:%.10g]\nset xtics %.10g\nset ytics %.10g\n",
+                lo[1], hi[1], lo[0], hi[0], step, step);
+        vmm_gp_turning_marks(f, &tc, lo, hi, 0.25, 1);
+    }
     /* the legend under the track, off every curve; it names the runs of the time series too */
     fputs("set key below center horizontal box samplen 3\nset bmargin 7\n", f);
     vmm_gp_track_panel(f, rb, nrb, noutl, oc.every, 1);
-    fputs("unset bmargin\n", f);
+    fputs("unset bmargin\nunset tmargin\nunset arrow\nunset label\n", f);
     vmm_gp_track_axes_reset(f);
     fputs("unset title\nset lmargin 12\nset rmargin 4\n", f);
     /* a zigzag (the first run's rudder reversed): psi and delta overlaid in one panel */

@@ -137,8 +137,11 @@ int vmm_plot_turning_find(vmm_plot_tc *tc, const vmm_run *r, double L);
 /* Grows lo/hi [0] north, [1] east [m] over the marks and the IMO limit lines. */
 void vmm_plot_turning_extent(double *lo, double *hi, const vmm_plot_tc *tc);
 /* The marks as gnuplot arrows and labels (before the plot command); lo/hi: the axis ranges, so
- * that labels on the right half are right-justified (inside the picture). */
-void vmm_gp_turning_marks(FILE *f, const vmm_plot_tc *tc, const double *lo, const double *hi);
+ * that labels on the right half are right-justified (inside the picture). The two summary lines
+ * centred at screen x sx under the panel (top 0, a bottom margin of 7 characters), or from the
+ * picture's top left corner (top 1, a top margin of 5). */
+void vmm_gp_turning_marks(FILE *f, const vmm_plot_tc *tc, const double *lo, const double *hi,
+                          double sx, int top);
 
 /* ------------------------------------------------------------------ zigzag (plot_zigzag.c) */
 

@@ -209,7 +209,7 @@ int vmm_plot_kind_track(FILE *f, const vmm_plot_runblk *rb, size_t nrb, const vm
     if (vmm_plot_track_ranges_tc(lo, hi, &step, tr, k, 0.5 * oc.L, &tc) == 0) {
         fprintf(f, "set xrange [%.10g:%.10g]\nset yrange [%.10g:%.10g]\nset xtics %.10g\nset ytics %.10g\n",
                 lo[1], hi[1], lo[0], hi[0], step, step);
-        vmm_gp_turning_marks(f, &tc, lo, hi);
+        vmm_gp_turning_marks(f, &tc, lo, hi, 0.5, 0);
     }
     vmm_gp_track_panel(f, rb, nrb, noutl, oc.every, 0);
     free(noutl);

@@ -133,8 +133,9 @@ static void dim_arrow(FILE *f, const double *a, const double *b, const char *col
     int right = mx > 0.5 * (mid_lo[1] + mid_hi[1]);
     fprintf(f, "set arrow from %.10g,%.10g to %.10g,%.10g heads size screen 0.012,20 lw 1.5 "
                "lc rgb '%s' front\n", a[1], a[0], b[1], b[0], color);
-    fprintf(f, "set label '%s %.4g m", text, value);
-    if (L > 0) fprintf(f, " (%.2f L)", value / L);
+    fprintf(f, "set label '%s", text);
+    if (isfinite(value)) fprintf(f, " %.4g m", value); /* NaN: the name alone (compact) */
+    if (isfinite(value) && L > 0) fprintf(f, " (%.2f L)", value / L);
     fprintf(f, "' at %.10g,%.10g %s offset character %d,0.6 tc rgb '%s' boxed front noenhanced\n", mx, my,
             right ? "right" : "left", right ? -1 : 1, color);
 }
@@ -144,12 +145,15 @@ static void mark_point(FILE *f, const double *p, const char *text, double t, con
                        const double *hi)
 {
     int right = p[1] > 0.5 * (lo[1] + hi[1]);
-    fprintf(f, "set label '%s (t = %.4g s)' at %.10g,%.10g %s point pt 7 ps 1.2 lc rgb '#000000' "
-               "offset character %d,-0.8 boxed front noenhanced\n", text, t, p[1], p[0],
+    fprintf(f, "set label '%s", text);
+    if (isfinite(t)) fprintf(f, " (t = %.4g s)", t); /* NaN: the name alone (compact) */
+    fprintf(f, "' at %.10g,%.10g %s point pt 7 ps 1.2 lc rgb '#000000' "
+               "offset character %d,-0.8 boxed front noenhanced\n", p[1], p[0],
             right ? "right" : "left", right ? -1 : 1);
 }
 
-void vmm_gp_turning_marks(FILE *f, const vmm_plot_tc *tc, const double *lo, const double *hi)
+void vmm_gp_turning_marks(FILE *f, const vmm_plot_tc *tc, const double *lo, const double *hi,
+                          double sx, int top)
 {
     static const char dimc[] = "#7f3f00", limc[] = "#cc0000";
     double a[2], b[2], along, alongp;
@@ -168,17 +172,18 @@ void vmm_gp_turning_marks(FILE *f, const vmm_plot_tc *tc, const double *lo, cons
             a[1], a[0], b[1], b[0]);
     /* advance along the course to the foot of the 90 deg point, transfer across to it */
     course_point(b, tc, tc->m.advance, 0);
-    dim_arrow(f, a, b, dimc, "advance", tc->m.advance, tc->L, lo, hi);
-    dim_arrow(f, b, tc->p90, dimc, "transfer", tc->m.transfer, tc->L, lo, hi);
+    dim_arrow(f, a, b, dimc, "advance", top ? NAN : tc->m.advance, tc->L, lo, hi);
+    dim_arrow(f, b, tc->p90, dimc, "transfer", top ? NAN : tc->m.transfer, tc->L, lo, hi);
     if (tc->have180) {
         double s = (tc->p180[0] - tc->p0[0]) * tc->e[0] + (tc->p180[1] - tc->p0[1]) * tc->e[1];
         course_point(a, tc, s, 0);
-        dim_arrow(f, a, tc->p180, dimc, "tactical diameter", tc->m.tactical_diameter, tc->L, lo, hi);
+        dim_arrow(f, a, tc->p180, dimc, "tactical diameter", top ? NAN : tc->m.tactical_diameter,
+                  tc->L, lo, hi);
     }
     course_point(a, tc, 0, 0);
-    mark_point(f, a, "execute", tc->t0, lo, hi);
-    mark_point(f, tc->p90, "90°", tc->m.t90, lo, hi);
-    if (tc->have180) mark_point(f, tc->p180, "180°", tc->m.t180, lo, hi);
+    mark_point(f, a, "execute", top ? NAN : tc->t0, lo, hi);
+    mark_point(f, tc->p90, "90°", top ? NAN : tc->m.t90, lo, hi);
+    if (tc->have180) mark_point(f, tc->p180, "180°", top ? NAN : tc->m.t180, lo, hi);
     if (tc->L > 0) {
         double across = 5.0 * tc->L, adv = 4.5 * tc->L;
         int right;
@@ -187,29 +192,64 @@ void vmm_gp_turning_marks(FILE *f, const vmm_plot_tc *tc, const double *lo, cons
         fprintf(f, "set arrow from %.10g,%.10g to %.10g,%.10g nohead dt 2 lw 1.5 lc rgb '%s' front\n",
                 a[1], a[0], b[1], b[0], limc);
         right = b[1] > 0.5 * (lo[1] + hi[1]);
-        fprintf(f, "set label 'IMO advance limit 4.5 L = %.4g m' at %.10g,%.10g %s offset "
-                   "character %d,-1 tc rgb '%s' front noenhanced\n", adv, b[1], b[0],
+        if (top) fputs("set label 'IMO 4.5 L'", f);
+        else fprintf(f, "set label 'IMO advance limit 4.5 L = %.4g m'", adv);
+        fprintf(f, " at %.10g,%.10g %s offset "
+                   "character %d,-1 tc rgb '%s' front noenhanced\n", b[1], b[0],
                 right ? "right" : "left", right ? -1 : 1, limc);
         course_point(a, tc, 0, across);
         course_point(b, tc, 1.05 * alongp, across);
         fprintf(f, "set arrow from %.10g,%.10g to %.10g,%.10g nohead dt 2 lw 1.5 lc rgb '%s' front\n",
                 a[1], a[0], b[1], b[0], limc);
         right = a[1] > 0.5 * (lo[1] + hi[1]);
-        fprintf(f, "set label 'IMO tactical diameter limit 5 L = %.4g m' at %.10g,%.10g %s offset "
-                   "character %d,1 tc rgb '%s' front noenhanced\n", across, a[1], a[0],
+        if (top) fputs("set label 'IMO 5 L'", f);
+        else fprintf(f, "set label 'IMO tactical diameter limit 5 L = %.4g m'", across);
+        fprintf(f, " at %.10g,%.10g %s offset "
+                   "character %d,1 tc rgb '%s' front noenhanced\n", a[1], a[0],
                 right ? "right" : "left", right ? -1 : 1, limc);
     }
-    /* the summary under the picture, two lines */
-    fprintf(f, "set bmargin 7\nset label 'advance %.4g m, transfer %.4g m, tactical diameter ",
-            tc->m.advance, tc->m.transfer);
-    if (tc->have180) fprintf(f, "%.4g m", tc->m.tactical_diameter);
-    else fputs("not reached", f);
-    fputs("' at screen 0.5, character 2.6 center front noenhanced\nset label '", f);
-    if (tc->L > 0)
-        fprintf(f, "IMO (L = %.4g m): advance <= %.4g m, tactical diameter <= %.4g m: %s", tc->L,
-                tc->m.advance_limit, tc->m.tactical_diameter_limit,
-                !tc->have180 ? "not assessed" : tc->m.imo == VMM_IMO_PASS ? "pass" : "fail");
-    else
-        fputs("IMO limits need the ship length (--ship or --length)", f);
-    fputs("' at screen 0.5, character 1.2 center front noenhanced\n", f);
+    /* the summary: two lines under the picture, or four short ones from its top left corner */
+    {
+        char l[4][160];
+        int nl, i;
+        if (tc->have180) snprintf(l[2], sizeof l[2], "%.4g m", tc->m.tactical_diameter);
+        else snprintf(l[2], sizeof l[2], "not reached");
+        if (tc->L > 0)
+            snprintf(l[3], sizeof l[3], "IMO (L = %.4g m): advance <= %.4g m, tactical diameter <= %.4g m: %s",
+                     tc->L, tc->m.advance_limit, tc->m.tactical_diameter_limit,
+                     !tc->have180 ? "not assessed" : tc->m.imo == VMM_IMO_PASS ? "pass" : "fail");
+        else
+            snprintf(l[3], sizeof l[3], "IMO limits need the ship length (--ship or --length)");
+        if (!top) {
+            char t[160];
+            snprintf(t, sizeof t, "%s", l[2]);
+            snprintf(l[0], sizeof l[0], "advance %.4g m, transfer %.4g m, tactical diameter %s",
+                     tc->m.advance, tc->m.transfer, t);
+            snprintf(l[1], sizeof l[1], "%s", l[3]);
+            nl = 2;
+            fputs("set bmargin 7\n", f);
+            for (i = 0; i < nl; i++)
+                fprintf(f, "set label '%s' at screen %.3f, character %.1f center front noenhanced\n",
+                        l[i], sx, 2.6 - 1.4 * i);
+        } else {
+            char t[160], u[160];
+            snprintf(t, sizeof t, "%s", l[2]);
+            snprintf(u, sizeof u, "%s", l[3]);
+            snprintf(l[0], sizeof l[0], "advance %.4g m, transfer %.4g m", tc->m.advance, tc->m.transfer);
+            snprintf(l[1], sizeof l[1], "tactical diameter %s", t);
+            if (tc->L > 0) {
+                snprintf(l[2], sizeof l[2], "IMO (L = %.4g m): advance <= %.4g m,", tc->L, tc->m.advance_limit);
+                snprintf(l[3], sizeof l[3], "tactical diameter <= %.4g m: %s", tc->m.tactical_diameter_limit,
+                         !tc->have180 ? "not assessed" : tc->m.imo == VMM_IMO_PASS ? "pass" : "fail");
+            } else {
+                snprintf(l[2], sizeof l[2], "IMO limits need the ship length");
+                snprintf(l[3], sizeof l[3], "(--ship or --length)");
+            }
+            nl = 4;
+            fputs("set tmargin 7\n", f);
+            for (i = 0; i < nl; i++)
+                fprintf(f, "set label '%s' at screen 0, screen 1 offset 1,%.1f left front noenhanced\n",
+                        l[i], -1.2 - 1.3 * i);
+        }
+    }
 }
