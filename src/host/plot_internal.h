@@ -7,6 +7,7 @@
  *   plot_track.c       track panels (equal-scale axes, hull outlines) and kind track
  *   plot_timeseries.c  time-series panels and kind timeseries
  *   plot_turning.c     turning-circle marks of a track panel (metrics, IMO limit lines)
+ *   plot_zigzag.c      the zigzag panel of kind compare (psi and delta overlaid, overshoots)
  *   plot_compare.c     kind compare (track beside the time series)
  *   plot_filter.c      kind filter
  *   plot_montecarlo.c  kind montecarlo
