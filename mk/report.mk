@@ -6,3 +6,6 @@
 .PHONY: report
 report: $(BUILD)/vmm $(if $(WPCC_SIM_RUNS),data)
 	@VMM_KVLCC2_PREDICT="$(KVLCC2_PREDICT)" sh scripts/report.sh $(BUILD)/vmm $(BUILD)/report
+
+# test_plot decodes the PNGs it renders (zlib's inflate; zlib1g-dev comes with libsuitesparse-dev)
+$(BUILD)/tests/test_plot: EXTRA_LDLIBS += -lz

@@ -143,6 +143,7 @@ static int read_inputs(plot_cli *c)
         }
         if (!(c->o.L > 0)) c->o.L = (double)sh.L;
         if (!(c->o.B > 0)) c->o.B = (double)sh.B;
+        c->o.lambda = (double)sh.lambda; /* the IMO L/V of zigzags at full scale */
     }
     if (c->measured) {
         if (c->kind != VMM_PLOT_MONTECARLO) {

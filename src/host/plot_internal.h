@@ -6,6 +6,8 @@
  *   plot_gnuplot.c     the gnuplot process and the atomic replacement of the picture
  *   plot_track.c       track panels (equal-scale axes, hull outlines) and kind track
  *   plot_timeseries.c  time-series panels and kind timeseries
+ *   plot_turning.c     turning-circle marks of a track panel (metrics, IMO limit lines)
+ *   plot_zigzag.c      the zigzag panel of kind compare (psi and delta overlaid, overshoots)
  *   plot_compare.c     kind compare (track beside the time series)
  *   plot_filter.c      kind filter
  *   plot_montecarlo.c  kind montecarlo
@@ -21,6 +23,7 @@
 #include <stdio.h>
 
 #include "vmm/config.h"
+#include "vmm/host/metrics.h"
 #include "vmm/host/plot.h"
 
 #define VMM_PLOT_MAXIN 64 /* runs considered for the track axes */
@@ -56,6 +59,16 @@ typedef struct vmm_plot_outline {
 const char *vmm_plot_base_name(const char *path);
 /* in[k].path, or "run K" written into tmp (size bytes). */
 const char *vmm_plot_in_path(const vmm_plot_input *in, size_t k, char *tmp, size_t size);
+/* Paths decimated to the picture's resolution: a curve of n samples is drawn through every k-th
+ * sample (gnuplot's `every k`, the data blocks keep every sample), k the smallest stride giving
+ * at most VMM_PLOT_MAXPTS points. Writes "every k " (or "" for k = 1) into buf (>= 32 bytes). */
+#define VMM_PLOT_MAXPTS 300
+const char *vmm_gp_every(char *buf, size_t n);
+/* The same for a series of markers (measured samples), at most VMM_PLOT_MAXMARKS of them. */
+#define VMM_PLOT_MAXMARKS 80
+const char *vmm_gp_every_marks(char *buf, size_t n);
+/* The same with at most max points (>= 1). */
+const char *vmm_gp_every_max(char *buf, size_t n, size_t max);
 /* 1, 2, 5 times a power of ten near raw (> 0; else 1). */
 double vmm_plot_nice_step(double raw);
 
@@ -88,6 +101,10 @@ void vmm_gp_title(FILE *f, const vmm_plot_opts *o, const char *dflt);
  * lo/hi[0] north, [1] east; *step the tic step. -1 when no finite coordinate. */
 int vmm_plot_track_ranges(double *lo, double *hi, double *step, const vmm_run *const *runs,
                           size_t nr, double pad);
+/* The same, the box also covering the turning-circle marks of tc (NULL: none; plot_turning.c). */
+struct vmm_plot_tc;
+int vmm_plot_track_ranges_tc(double *lo, double *hi, double *step, const vmm_run *const *runs,
+                             size_t nr, double pad, const struct vmm_plot_tc *tc);
 void vmm_gp_track_axes(FILE *f, const vmm_run *const *runs, size_t nr, double pad);
 void vmm_gp_track_axes_reset(FILE *f);
 /* Outline size from opts (or the track extent) and spacing (or about ten over the duration). */
@@ -98,6 +115,52 @@ int vmm_gp_outline(FILE *f, int k, const vmm_run *r, vmm_plot_outline c);
  * drawn thick, the others dashed. */
 void vmm_gp_track_panel(FILE *f, const vmm_plot_runblk *rb, size_t nr, const int *noutl,
                         double every, int measured_first);
+
+/* ------------------------------------------------------------------ turning circle (plot_turning.c) */
+
+/* A turning circle found in a run: execute time t0 [s], position p0 and heading psi0 [rad] there,
+ * the 90 / 180 deg heading points (north, east) [m], the course e and its normal n towards the
+ * turn (side: +1 the normal n = (-sin psi0, cos psi0), -1 the other), the metrics (and, with
+ * L > 0, the IMO limits and verdict). ok: a turning circle whose heading change reached 90 deg
+ * and whose rudder kept one side. */
+typedef struct vmm_plot_tc {
+    int ok, have180, side;
+    double t0, psi0, p0[2], p90[2], p180[2], e[2], n[2], L;
+    vmm_metrics m;
+} vmm_plot_tc;
+
+/* The rudder-execute time [s] of run r (time column ct): the last sample before delta first moves
+ * by more than 0.1 deg (the first sample without delta); *reversed: the rudder changed side
+ * after it (a zigzag). */
+double vmm_plot_execute_time(const vmm_run *r, int ct, int *reversed);
+/* Finds the turning circle of run r (ship length L [m], <= 0: unknown); -1 (tc->ok 0) if none. */
+int vmm_plot_turning_find(vmm_plot_tc *tc, const vmm_run *r, double L);
+/* Grows lo/hi [0] north, [1] east [m] over the marks and the IMO limit lines. */
+void vmm_plot_turning_extent(double *lo, double *hi, const vmm_plot_tc *tc);
+/* The marks as gnuplot arrows and labels (before the plot command); lo/hi: the axis ranges, so
+ * that labels on the right half are right-justified (inside the picture). The two summary lines
+ * centred at screen x sx under the panel (top 0, a bottom margin of 7 characters), or from the
+ * picture's top left corner (top 1, a top margin of 5). */
+void vmm_gp_turning_marks(FILE *f, const vmm_plot_tc *tc, const double *lo, const double *hi,
+                          double sx, int top);
+
+/* ------------------------------------------------------------------ zigzag (plot_zigzag.c) */
+
+/* A zigzag found in a run: execute time t0 [s], heading psi0 [rad] there, the rudder and trigger
+ * angles [deg] read off the run (rounded to whole degrees: 10/10, 20/20 ...), the overshoots
+ * (vmm_zigzag_metrics_track) and, with L > 0, the IMO limits (vmm_imo_assess, L/V at the speed
+ * u at execute scaled by lambda). ok: the rudder reversed at least once. */
+typedef struct vmm_plot_zz {
+    int ok;
+    double t0, psi0, L, V, lambda;
+    vmm_metrics m;
+} vmm_plot_zz;
+
+int vmm_plot_zigzag_find(vmm_plot_zz *zz, const vmm_run *r, double L, double lambda);
+/* The panel of psi - psi0 and delta [deg] of every run on one time axis, the +-trigger lines,
+ * the overshoot levels with their values and the IMO limit lines (the first run's zigzag). */
+void vmm_gp_zigzag_panel(FILE *f, const vmm_plot_runblk *rb, size_t nr, const vmm_plot_zz *zz,
+                         int xlabel, int measured_first);
 
 /* ------------------------------------------------------------------ time series (plot_timeseries.c) */
 

@@ -24,7 +24,7 @@ void vmm_gp_ts_panel(FILE *f, const vmm_plot_runblk *rb, size_t nr, int q, int k
 {
     size_t k;
     int first = 1;
-    char y[64];
+    char y[64], ev[32];
     fprintf(f, "set ylabel '%s'\n", vmm_plot_qlabel[q]);
     if (xlabel) fputs("set xlabel 'time [s]'\nset format x '%g'\n", f);
     else fputs("unset xlabel\nset format x ''\n", f);
@@ -36,7 +36,8 @@ void vmm_gp_ts_panel(FILE *f, const vmm_plot_runblk *rb, size_t nr, int q, int k
         if (!first) fputs(", \\\n     ", f);
         first = 0;
         vmm_gp_ycol(y, sizeof y, rb[k].bcol[q], vmm_plot_qdeg[q]);
-        fprintf(f, "$run%zu using 1:%s with lines lw %s lc rgb '%s'%s title ", k + 1, y,
+        fprintf(f, "$run%zu %susing 1:%s with lines lw %s lc rgb '%s'%s title ", k + 1,
+                vmm_gp_every(ev, rb[k].run->n), y,
                 (measured_first && k == 0) ? "2.5" : "1.5", rb[k].color,
                 (!measured_first || k == 0) ? "" : " dt 2");
         vmm_gp_text(f, rb[k].label);
@@ -53,13 +54,16 @@ int vmm_plot_kind_timeseries(FILE *f, const vmm_plot_runblk *rb, size_t nrb,
 {
     int qs[5], nq = vmm_plot_ts_quantities(qs, rb, nrb, ts_want, 5), i;
     (void)err;
-    fprintf(f, "set multiplot layout %d,1", nq);
+    /* the grid's margins in characters: equal panels, aligned left edges, room for the time
+     * axis's tics and label under the last panel and for the top tic label above the first */
+    fprintf(f, "set multiplot layout %d,1 margins char 12, char 3, char 4, char %s spacing 0, char 1",
+            nq, o->title ? "3" : "1.5");
     if (o->title) {
         fputs(" title ", f);
         vmm_gp_text(f, o->title);
         fputs(" noenhanced", f);
     }
-    fputs("\nset lmargin 12\nset tmargin 0.5\nset bmargin 1.5\n", f);
+    fputs("\n", f);
     for (i = 0; i < nq; i++) vmm_gp_ts_panel(f, rb, nrb, qs[i], i == 0, i == nq - 1, 0);
     fputs("unset multiplot\n", f);
     return 0;
