@@ -27,9 +27,18 @@ static double clock_s(clockid_t id)
 /* wall clock for the short latencies; for the long loops the CPU time of the feeding thread
  * (the measurement path; the prediction worker's time is not in it), so that other processes
  * sharing the cores do not count, and the wall clock beside it */
-static double now(void) { return clock_s(CLOCK_MONOTONIC); }
-static double cpu(void) { return clock_s(CLOCK_THREAD_CPUTIME_ID); }
-static double proc_cpu(void) { return clock_s(CLOCK_PROCESS_CPUTIME_ID); }
+static double now(void)
+{
+    return clock_s(CLOCK_MONOTONIC);
+}
+static double cpu(void)
+{
+    return clock_s(CLOCK_THREAD_CPUTIME_ID);
+}
+static double proc_cpu(void)
+{
+    return clock_s(CLOCK_PROCESS_CPUTIME_ID);
+}
 
 static void meas(vmm_lcm_measurement *m, long k)
 {
@@ -53,7 +62,9 @@ static int cmp(const void *a, const void *b)
 static volatile int got;
 static void on_state(const lcm_recv_buf_t *rb, const char *ch, void *u)
 {
-    (void)rb; (void)ch; (void)u;
+    (void)rb;
+    (void)ch;
+    (void)u;
     got = 1;
 }
 
@@ -74,9 +85,9 @@ int main(void)
     long k;
     int fd, reps, pass;
 
-    if (vmm_ship_read(&ship, "data/wpcc.ship", &err)
-        || vmm_params_read(&model, &ship, "data/wpcc_mavmm.params", &err)
-        || vmm_system_init(&sys, &ship, &model, VMM_THRUST_GIVEN) != VMM_OK) {
+    if (vmm_ship_read(&ship, "data/wpcc.ship", &err) ||
+        vmm_params_read(&model, &ship, "data/wpcc_mavmm.params", &err) ||
+        vmm_system_init(&sys, &ship, &model, VMM_THRUST_GIVEN) != VMM_OK) {
         fprintf(stderr, "bench_bridge: %s\n", err.msg);
         return 1;
     }
@@ -144,8 +155,7 @@ int main(void)
         snprintf(out_url, sizeof out_url, "%s.out", in_path);
         t0 = cpu();
         w0 = now();
-        if (vmm_lcmlog_open(&li, in_path, &err) || vmm_lcmlog_create(&lo, out_url, "w", &err))
-            return 1;
+        if (vmm_lcmlog_open(&li, in_path, &err) || vmm_lcmlog_create(&lo, out_url, "w", &err)) return 1;
         b = vmm_bridge_new(&sys, &opt, vmm_lcmlog_emit, &lo, &err);
         if (!b) return 1;
         while (vmm_lcmlog_next(&li, &ev, &err) > 0)
@@ -156,8 +166,8 @@ int main(void)
         t1 = cpu();
         w1 = now();
         if (vmm_bridge_counts_get(b)->states != NLOG || vmm_bridge_counts_get(b)->publish_failed) {
-            fprintf(stderr, "bench_bridge: lcmlog: %lu states of %d\n",
-                    vmm_bridge_counts_get(b)->states, NLOG);
+            fprintf(stderr, "bench_bridge: lcmlog: %lu states of %d\n", vmm_bridge_counts_get(b)->states,
+                    NLOG);
             return 1;
         }
         printf("bridge_lcmlog_to_log%s %.0f msg/s\n", pass ? "_nopred" : "", NLOG / (t1 - t0));
@@ -197,7 +207,8 @@ int main(void)
         }
         vmm_bridge_flush(b);
         if (!pass)
-            printf("bridge_latency_predictions_published %lu predictions\n", vmm_bridge_counts_get(b)->predictions);
+            printf("bridge_latency_predictions_published %lu predictions\n",
+                   vmm_bridge_counts_get(b)->predictions);
         qsort(lat, NLAT, sizeof lat[0], cmp);
         printf("bridge_latency%s_p50 %.2f us\n", pass ? "_nopred" : "", lat[NLAT / 2]);
         printf("bridge_latency%s_p99 %.2f us\n", pass ? "_nopred" : "", lat[NLAT * 99 / 100]);
@@ -235,8 +246,10 @@ int main(void)
         printf("bridge_latency_1khz%s_p50 %.2f us\n", sfx, lat[NPACED / 2]);
         printf("bridge_latency_1khz%s_p99 %.2f us\n", sfx, lat[NPACED * 99 / 100]);
         if (!pass) {
-            printf("bridge_latency_1khz_predictions_published %lu predictions\n", vmm_bridge_counts_get(b)->predictions);
-            printf("bridge_latency_1khz_predictions_dropped %lu predictions\n", vmm_bridge_counts_get(b)->pred_dropped);
+            printf("bridge_latency_1khz_predictions_published %lu predictions\n",
+                   vmm_bridge_counts_get(b)->predictions);
+            printf("bridge_latency_1khz_predictions_dropped %lu predictions\n",
+                   vmm_bridge_counts_get(b)->pred_dropped);
         }
     }
 

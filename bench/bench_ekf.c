@@ -40,8 +40,8 @@ static double now(void)
 
 static volatile double sink;
 
-#define CH 100          /* steps per timed chunk */
-#define NCH 64          /* chunks: runs up to NCH * CH + 1 samples */
+#define CH  100 /* steps per timed chunk */
+#define NCH 64  /* chunks: runs up to NCH * CH + 1 samples */
 
 int main(int argc, char **argv)
 {
@@ -60,7 +60,8 @@ int main(int argc, char **argv)
     double t0, best;
     const char *write_path = argc > 2 && !strcmp(argv[1], "--write-run") ? argv[2] : NULL;
 
-    if (vmm_ship_read(&ship, "data/wpcc.ship", &err) || vmm_params_read(&model, &ship, "data/wpcc_mavmm.params", &err)) {
+    if (vmm_ship_read(&ship, "data/wpcc.ship", &err) ||
+        vmm_params_read(&model, &ship, "data/wpcc_mavmm.params", &err)) {
         fprintf(stderr, "bench_ekf: %s\n", err.msg);
         return 1;
     }
@@ -78,7 +79,8 @@ int main(int argc, char **argv)
         vmm_run_add_col(&run, "delta");
         vmm_run_add_col(&run, "thrust");
         for (k = 0; k < n; k++) {
-            double row[6] = {r.t[k], r.z[3 * k], r.z[3 * k + 1], r.z[3 * k + 2], (double)r.c[k].delta, (double)r.c[k].thrust};
+            double row[6] = {r.t[k],         r.z[3 * k],           r.z[3 * k + 1],
+                             r.z[3 * k + 2], (double)r.c[k].delta, (double)r.c[k].thrust};
             vmm_run_append(&run, row);
         }
         if (vmm_run_write(&run, write_path, &err)) {
@@ -102,7 +104,8 @@ int main(int argc, char **argv)
                 ekf.prop = mode ? VMM_EKF_RK4 : VMM_EKF_EULER;
                 t0 = now();
                 for (k = 1; k < n; k++) {
-                    vmm_real z[3] = {(vmm_real)r.z[3 * k], (vmm_real)r.z[3 * k + 1], (vmm_real)r.z[3 * k + 2]};
+                    vmm_real z[3] = {(vmm_real)r.z[3 * k], (vmm_real)r.z[3 * k + 1],
+                                     (vmm_real)r.z[3 * k + 2]};
                     vmm_ekf_step(&ekf, vmm_system_f, &sys, &r.c[k - 1], (vmm_real)0.01, z, 7, NULL);
                 }
                 t0 = (now() - t0) / (double)(n - 1);
@@ -159,12 +162,15 @@ int main(int argc, char **argv)
         vmm_real *xp = malloc(n6 * sizeof *xp), *Pp = malloc(n36 * sizeof *Pp), *A = malloc(n36 * sizeof *A);
         vmm_real *xs = malloc(n6 * sizeof *xs), *Ps = malloc(n36 * sizeof *Ps);
         double *nxf = malloc(n6 * sizeof *nxf), *nPf = malloc(n36 * sizeof *nPf);
-        double *nxp = malloc(n6 * sizeof *nxp), *nPp = malloc(n36 * sizeof *nPp), *nA = malloc(n36 * sizeof *nA);
+        double *nxp = malloc(n6 * sizeof *nxp), *nPp = malloc(n36 * sizeof *nPp),
+               *nA = malloc(n36 * sizeof *nA);
         double *nxs = malloc(n6 * sizeof *nxs), *nPs = malloc(n36 * sizeof *nPs);
         double nQ[9], nR[9], be = 0, br = 0, bne = 0, bnr = 0, dx = 0, dxs = 0;
         static double cmin[4 * NCH];
         if (n > NCH * CH + 1) return 1;
-        if (!xf || !Pf || !xp || !Pp || !A || !xs || !Ps || !nxf || !nPf || !nxp || !nPp || !nA || !nxs || !nPs) return 1;
+        if (!xf || !Pf || !xp || !Pp || !A || !xs || !Ps || !nxf || !nPf || !nxp || !nPp || !nA || !nxs ||
+            !nPs)
+            return 1;
         for (k = 0; k < 9; k++) {
             nQ[k] = (double)Q[k];
             nR[k] = (double)R[k];
@@ -183,7 +189,8 @@ int main(int argc, char **argv)
                 const size_t c1 = c0 + CH < n ? c0 + CH : n;
                 t0 = now();
                 for (k = c0; k < c1; k++) {
-                    vmm_real z[3] = {(vmm_real)r.z[3 * k], (vmm_real)r.z[3 * k + 1], (vmm_real)r.z[3 * k + 2]};
+                    vmm_real z[3] = {(vmm_real)r.z[3 * k], (vmm_real)r.z[3 * k + 1],
+                                     (vmm_real)r.z[3 * k + 2]};
                     vmm_ekf_predict(&ekf, vmm_system_f, &sys, &r.c[k - 1], (vmm_real)0.01, VMM_COV_AT(A, k));
                     memcpy(VMM_STATE_AT(xp, k), ekf.x, sizeof ekf.x);
                     memcpy(VMM_COV_AT(Pp, k), ekf.P, sizeof ekf.P);
@@ -200,9 +207,9 @@ int main(int argc, char **argv)
                 const size_t c1 = c0 + CH < n ? c0 + CH : n;
                 t0 = now();
                 for (k = n - c0; k-- > n - c1;)
-                    vmm_rts_step(VMM_STATE_AT(xs, k), VMM_COV_AT(Ps, k), NULL, VMM_STATE_AT(xf, k), VMM_COV_AT(Pf, k),
-                                 VMM_STATE_AT(xp, k + 1), VMM_COV_AT(Pp, k + 1), VMM_COV_AT(A, k + 1),
-                                 VMM_STATE_AT(xs, k + 1), VMM_COV_AT(Ps, k + 1));
+                    vmm_rts_step(VMM_STATE_AT(xs, k), VMM_COV_AT(Ps, k), NULL, VMM_STATE_AT(xf, k),
+                                 VMM_COV_AT(Pf, k), VMM_STATE_AT(xp, k + 1), VMM_COV_AT(Pp, k + 1),
+                                 VMM_COV_AT(A, k + 1), VMM_STATE_AT(xs, k + 1), VMM_COV_AT(Ps, k + 1));
                 t0 = now() - t0;
                 if (t0 < cmin[NCH + c0 / CH]) cmin[NCH + c0 / CH] = t0;
             }
@@ -216,8 +223,8 @@ int main(int argc, char **argv)
                     double *xk = VMM_STATE_AT(nxf, k), *Pk = VMM_COV_AT(nPf, k);
                     memcpy(xk, VMM_STATE_AT(nxf, k - 1), VMM_NX * sizeof *xk);
                     memcpy(Pk, VMM_COV_AT(nPf, k - 1), VMM_NX * VMM_NX * sizeof *Pk);
-                    nv_ekf_step(xk, Pk, VMM_COV_AT(nA, k), VMM_STATE_AT(nxp, k), VMM_COV_AT(nPp, k), vmm_system_f,
-                                &sys, &r.c[k - 1], 0.01, nQ, nR, r.z + 3 * k);
+                    nv_ekf_step(xk, Pk, VMM_COV_AT(nA, k), VMM_STATE_AT(nxp, k), VMM_COV_AT(nPp, k),
+                                vmm_system_f, &sys, &r.c[k - 1], 0.01, nQ, nR, r.z + 3 * k);
                 }
                 t0 = now() - t0;
                 if (t0 < cmin[2 * NCH + c0 / CH]) cmin[2 * NCH + c0 / CH] = t0;
@@ -228,9 +235,9 @@ int main(int argc, char **argv)
                 const size_t c1 = c0 + CH < n ? c0 + CH : n;
                 t0 = now();
                 for (k = n - c0; k-- > n - c1;)
-                    nv_rts_step(VMM_STATE_AT(nxs, k), VMM_COV_AT(nPs, k), VMM_STATE_AT(nxf, k), VMM_COV_AT(nPf, k),
-                                VMM_STATE_AT(nxp, k + 1), VMM_COV_AT(nPp, k + 1), VMM_COV_AT(nA, k + 1),
-                                VMM_STATE_AT(nxs, k + 1), VMM_COV_AT(nPs, k + 1));
+                    nv_rts_step(VMM_STATE_AT(nxs, k), VMM_COV_AT(nPs, k), VMM_STATE_AT(nxf, k),
+                                VMM_COV_AT(nPf, k), VMM_STATE_AT(nxp, k + 1), VMM_COV_AT(nPp, k + 1),
+                                VMM_COV_AT(nA, k + 1), VMM_STATE_AT(nxs, k + 1), VMM_COV_AT(nPs, k + 1));
                 t0 = now() - t0;
                 if (t0 < cmin[3 * NCH + c0 / CH]) cmin[3 * NCH + c0 / CH] = t0;
             }

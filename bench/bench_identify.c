@@ -61,12 +61,14 @@ int main(void)
             vmm_filter_settings s = o.first;
             s.forward_only = 1;
             t0 = now();
-            if (vmm_smoothed_run_filter(&d, &runs[r], files[r], sys, &s, o.trim, o.acc_span, 1, &err)) goto fail;
+            if (vmm_smoothed_run_filter(&d, &runs[r], files[r], sys, &s, o.trim, o.acc_span, 1, &err))
+                goto fail;
             t_ekf += now() - t0;
             vmm_smoothed_run_free(&d);
             s.forward_only = 0;
             t0 = now();
-            if (vmm_smoothed_run_filter(&d, &runs[r], files[r], sys, &s, o.trim, o.acc_span, 1, &err)) goto fail;
+            if (vmm_smoothed_run_filter(&d, &runs[r], files[r], sys, &s, o.trim, o.acc_span, 1, &err))
+                goto fail;
             t_full += now() - t0;
             vmm_smoothed_run_free(&d);
         }
@@ -90,8 +92,8 @@ int main(void)
         for (k = 0; k < 10; k++)
             for (r = 0; r < NR; r++)
                 for (i = 0; i < res->data[r].n; i++, n++)
-                    (void)vmm_invdyn_reg_add(id, VMM_STATE_AT(res->data[r].x, i), VMM_ACC_AT(res->data[r].acc, i),
-                                              &res->data[r].c[i]);
+                    (void)vmm_invdyn_reg_add(id, VMM_STATE_AT(res->data[r].x, i),
+                                             VMM_ACC_AT(res->data[r].acc, i), &res->data[r].c[i]);
         t_acc = (now() - t0) / (double)n;
         free(id);
     }
@@ -112,9 +114,8 @@ int main(void)
         /* each iteration simulates every run once per free coefficient and per own initial state,
            plus the trial steps: per simulated sample */
         printf("identify_output_error_per_simulated_sample %.1f ns\n",
-               1e9 * res->oem.seconds /
-                   ((double)res->oem.iterations + 1) / ((double)(res->oem.nparam - VMM_NX * NR) + 7) /
-                   (double)nsamp);
+               1e9 * res->oem.seconds / ((double)res->oem.iterations + 1) /
+                   ((double)(res->oem.nparam - VMM_NX * NR) + 7) / (double)nsamp);
         printf("identify_output_error_seconds %.2f s\n", res->oem.seconds);
     }
     vmm_identify_result_free(res);

@@ -61,8 +61,8 @@ int main(int argc, char **argv)
     if (pid < 0) return 1;
     if (pid == 0) {
         freopen("/dev/null", "w", stderr);
-        execl(vmm, vmm, "filter", "--ship", "data/wpcc.ship", "--params", "data/wpcc_mavmm.params",
-              "--out", out, run, (char *)NULL);
+        execl(vmm, vmm, "filter", "--ship", "data/wpcc.ship", "--params", "data/wpcc_mavmm.params", "--out",
+              out, run, (char *)NULL);
         _exit(127);
     }
     if (wait4(pid, &status, 0, &ru) != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {

@@ -26,8 +26,11 @@ static double bench(const vmm_system *sys, int jac)
     fx_rng g = {4242};
     for (i = 0; i < 64; i++) {
         double V = fx_range(&g, 0.6, 1.3), b = fx_range(&g, -0.2, 0.2);
-        xs[i][0] = 1; xs[i][1] = 2; xs[i][2] = (vmm_real)fx_range(&g, -3, 3);
-        xs[i][3] = (vmm_real)(V * cos(b)); xs[i][4] = (vmm_real)(V * sin(b));
+        xs[i][0] = 1;
+        xs[i][1] = 2;
+        xs[i][2] = (vmm_real)fx_range(&g, -3, 3);
+        xs[i][3] = (vmm_real)(V * cos(b));
+        xs[i][4] = (vmm_real)(V * sin(b));
         xs[i][5] = (vmm_real)(fx_range(&g, -0.5, 0.5) * V / sys->ship.L);
         c[i].delta = (vmm_real)fx_range(&g, -0.6, 0.6);
         c[i].thrust = (vmm_real)fx_range(&g, 5, 30);
@@ -68,8 +71,12 @@ int main(void)
     if (vmm_brix(&m, &w, VMM_XUDOT_PUBLISHED) != VMM_OK) return 1;
     run("lvmm", &w, &m, VMM_THRUST_GIVEN);
     if (vmm_model_init(&m, VMM_AVMM, &k) != VMM_OK || fx_added_masses(&m, &k)) return 1;
-    for (i = 0; i < m.nX; i++) if (!m.flagX[i]) m.X[i] = (vmm_real)(0.001 * (double)i - 0.01);
-    for (i = 0; i < m.nYN; i++) { m.N[i] = (vmm_real)(0.002 * (double)(i % 5) - 0.004); m.Y[i] = (vmm_real)(0.003 - 0.0005 * (double)i); }
+    for (i = 0; i < m.nX; i++)
+        if (!m.flagX[i]) m.X[i] = (vmm_real)(0.001 * (double)i - 0.01);
+    for (i = 0; i < m.nYN; i++) {
+        m.N[i] = (vmm_real)(0.002 * (double)(i % 5) - 0.004);
+        m.Y[i] = (vmm_real)(0.003 - 0.0005 * (double)i);
+    }
     run("avmm", &k, &m, VMM_THRUST_GIVEN);
     run("avmm_rev", &k, &m, VMM_THRUST_FROM_REV);
     if (fx_mavmm_wpcc(&m, &w)) return 1;

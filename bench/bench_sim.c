@@ -36,7 +36,7 @@ static int bench(const char *name, const vmm_system *sys, const vmm_sim_opts *o,
         m.approach = VMM_APPROACH_THRUST;
         m.thrust = 10.85;
         m.rudder_rate = 14.9 * VMM_PI_D / 180;
-        if (!with_track) m.dt_out = 1e6;   /* samples at the start and the end only */
+        if (!with_track) m.dt_out = 1e6; /* samples at the start and the end only */
         if (vmm_manoeuvre_run(&met, &track, sys, &m, o, &st, &err) != 0) {
             fprintf(stderr, "bench_sim: %s\n", err.msg);
             return -1;
@@ -81,6 +81,7 @@ int main(void)
     o.atol = 1e-12;
     if (bench("tc_cvode_rtol1e-10", &sys, &o, 1) || bench("tc_cvode_rtol1e-10", &sys, &o, 0)) return 1;
     o.lmm = VMM_SIM_BDF;
-    if (bench("tc_cvode_bdf_rtol1e-10", &sys, &o, 1) || bench("tc_cvode_bdf_rtol1e-10", &sys, &o, 0)) return 1;
+    if (bench("tc_cvode_bdf_rtol1e-10", &sys, &o, 1) || bench("tc_cvode_bdf_rtol1e-10", &sys, &o, 0))
+        return 1;
     return 0;
 }

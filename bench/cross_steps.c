@@ -46,10 +46,13 @@ static int steps_run(int mode, int n)
     st = fw_stub_init(&stub);
     for (k = 0; k < n && st == VMM_OK; k++) st = fw_stub_measure(&stub, Z + 3 * k, C + k);
     if (st == VMM_OK) st = fw_wpcc_system(&sys);
-    if (st == VMM_OK) st = vmm_ekf_method_covariances(Q, R, P0, VMM_R(0.003), VMM_R(0.003), VMM_R(0.0019),
-                                                    VMM_R(0.05), VMM_R(0.5), h);
+    if (st == VMM_OK)
+        st = vmm_ekf_method_covariances(Q, R, P0, VMM_R(0.003), VMM_R(0.003), VMM_R(0.0019), VMM_R(0.05),
+                                        VMM_R(0.5), h);
     for (i = 0; i < 3; i++) x0[i] = Z[i];
-    x0[3] = VMM_R(0.96177); x0[4] = VMM_R(0.0); x0[5] = VMM_R(0.0);
+    x0[3] = VMM_R(0.96177);
+    x0[4] = VMM_R(0.0);
+    x0[5] = VMM_R(0.0);
     if (st == VMM_OK) st = vmm_ekf_init(&ekf, x0, P0, Q, R);
     if (st != VMM_OK || mode == 0) return (int)st;
     if (mode == 4) {
@@ -73,8 +76,7 @@ static int steps_run(int mode, int n)
         for (i = 0; i < VMM_NX; i++) VMM_STATE_AT(Xf, k)[i] = ekf.x[i];
         for (i = 0; i < VMM_NX * VMM_NX; i++) VMM_COV_AT(Pf, k)[i] = ekf.P[i];
     }
-    if (st == VMM_OK && mode == 3)
-        st = vmm_rts_smooth(Xf, Pf, NULL, Xf, Pf, Xp, Pp, A, (size_t)n);
+    if (st == VMM_OK && mode == 3) st = vmm_rts_smooth(Xf, Pf, NULL, Xf, Pf, Xp, Pp, A, (size_t)n);
     return (int)st;
 }
 
@@ -87,8 +89,14 @@ static int steps_main(int argc, char **argv)
 
 #ifdef STEPS_QEMU
 int qemu_main(int argc, char **argv);
-int qemu_main(int argc, char **argv) { return steps_main(argc, argv); }
+int qemu_main(int argc, char **argv)
+{
+    return steps_main(argc, argv);
+}
 #else
 int main(int argc, char **argv);
-int main(int argc, char **argv) { return steps_main(argc, argv); }
+int main(int argc, char **argv)
+{
+    return steps_main(argc, argv);
+}
 #endif

@@ -61,7 +61,8 @@ vmm_status vmm_brix(vmm_model *model, const vmm_ship *ship, vmm_xudot_sign sign)
     if ((st = set(model, "Yv", -k * (VMM_R(1.0) + VMM_R(0.4) * ship->CB * BT))) != VMM_OK) return st;
     if ((st = set(model, "Yr", -k * (VMM_R(-0.5) + VMM_R(2.2) * BL - VMM_R(0.08) * BT))) != VMM_OK) return st;
     if ((st = set(model, "Nv", -k * (VMM_R(0.5) + VMM_R(2.4) * TL))) != VMM_OK) return st;
-    if ((st = set(model, "Nr", -k * (VMM_R(0.25) + VMM_R(0.039) * BT - VMM_R(0.56) * BL))) != VMM_OK) return st;
+    if ((st = set(model, "Nr", -k * (VMM_R(0.25) + VMM_R(0.039) * BT - VMM_R(0.56) * BL))) != VMM_OK)
+        return st;
     if ((st = set(model, "Ydelta", Ydelta)) != VMM_OK) return st;
     if ((st = set(model, "Ndelta", -Ydelta / VMM_R(2.0))) != VMM_OK) return st;
     return VMM_OK;

@@ -17,7 +17,6 @@
 #define NY VMM_NY
 #define NV VMM_NV
 
-
 /* Compressed rows of a 6 x 6 matrix: the nonzeros of row i are val[k], column col[k], for
  * k in [ptr[i], ptr[i+1]). The transition and Jacobians of the ship models are about half
  * zeros (f does not depend on x0, y0; the kinematic rows are sparse), so the products
@@ -57,10 +56,8 @@ vmm_status vmm_ekf_wrap_angle(vmm_real *out, vmm_real a)
      * shift into (-pi, pi] is exact too (Sterbenz: pi <= |w| < 2pi), so the result is the exact
      * remainder of a modulo two_pi for any magnitude, up to the largest finite value. */
     w = VMM_FMOD(a, two_pi);
-    if (w > VMM_PI)
-        w -= two_pi;
-    else if (w <= -VMM_PI)
-        w += two_pi;
+    if (w > VMM_PI) w -= two_pi;
+    else if (w <= -VMM_PI) w += two_pi;
     *out = w;
     return VMM_OK;
 }
@@ -75,8 +72,8 @@ vmm_status vmm_ekf_method_covariances(vmm_real *Q, vmm_real *R, vmm_real *P0, vm
     if (!VMM_ISFINITE(q_u) || !VMM_ISFINITE(q_v) || !VMM_ISFINITE(q_r) || !VMM_ISFINITE(e_pos) ||
         !VMM_ISFINITE(e_psi) || !VMM_ISFINITE(h))
         return VMM_EINVAL;
-    if (q_u < VMM_R(0.0) || q_v < VMM_R(0.0) || q_r < VMM_R(0.0) || e_pos < VMM_R(0.0) || e_psi < VMM_R(0.0) ||
-        h <= VMM_R(0.0))
+    if (q_u < VMM_R(0.0) || q_v < VMM_R(0.0) || q_r < VMM_R(0.0) || e_pos < VMM_R(0.0) ||
+        e_psi < VMM_R(0.0) || h <= VMM_R(0.0))
         return VMM_EINVAL;
     for (i = 0; i < 9; i++) Q[i] = R[i] = VMM_R(0.0);
     Q[0] = q_u * h;
@@ -95,8 +92,8 @@ vmm_status vmm_ekf_method_covariances(vmm_real *Q, vmm_real *R, vmm_real *P0, vm
     return VMM_OK;
 }
 
-vmm_status vmm_ekf_init(vmm_ekf *ekf, const vmm_real *x0, const vmm_real *P0,
-                        const vmm_real *Q, const vmm_real *R)
+vmm_status vmm_ekf_init(vmm_ekf *ekf, const vmm_real *x0, const vmm_real *P0, const vmm_real *Q,
+                        const vmm_real *R)
 {
     vmm_real Ps[NX * NX], L[NX * NX];
     size_t i, j;
@@ -106,8 +103,7 @@ vmm_status vmm_ekf_init(vmm_ekf *ekf, const vmm_real *x0, const vmm_real *P0,
         !vmm_all_finite_(R, NY * NY))
         return VMM_ENONFINITE;
     for (i = 0; i < NX; i++)
-        for (j = 0; j < NX; j++)
-            Ps[i * NX + j] = VMM_R(0.5) * (P0[i * NX + j] + P0[j * NX + i]);
+        for (j = 0; j < NX; j++) Ps[i * NX + j] = VMM_R(0.5) * (P0[i * NX + j] + P0[j * NX + i]);
     st = vmm_chol_(L, Ps, NX);
     if (st != VMM_OK) return st;
     for (i = 0; i < NX; i++) ekf->x[i] = x0[i];
@@ -186,9 +182,8 @@ static vmm_status rk4_transition(vmm_real *xn, vmm_real *A, vmm_dynamics_fn f, c
 }
 
 /* xn, Pn, A from the filter's x, P (nothing of *ekf written). */
-static vmm_status predict_core(const vmm_ekf *ekf, vmm_dynamics_fn f, const void *ctx,
-                               const vmm_controls *c, vmm_real dt,
-                               vmm_real *xn, vmm_real *Pn, vmm_real *A)
+static vmm_status predict_core(const vmm_ekf *ekf, vmm_dynamics_fn f, const void *ctx, const vmm_controls *c,
+                               vmm_real dt, vmm_real *xn, vmm_real *Pn, vmm_real *A)
 {
     vmm_real T[NX * NX], U[NX * NX];
     const vmm_real dt2 = dt * dt;
@@ -247,8 +242,8 @@ static vmm_status predict_core(const vmm_ekf *ekf, vmm_dynamics_fn f, const void
     return VMM_OK;
 }
 
-vmm_status vmm_ekf_predict(vmm_ekf *ekf, vmm_dynamics_fn f, const void *ctx,
-                           const vmm_controls *c, vmm_real dt, vmm_real *A_out)
+vmm_status vmm_ekf_predict(vmm_ekf *ekf, vmm_dynamics_fn f, const void *ctx, const vmm_controls *c,
+                           vmm_real dt, vmm_real *A_out)
 {
     vmm_real xn[NX], Pn[NX * NX], A[NX * NX];
     size_t i;
@@ -295,9 +290,8 @@ static int pd6(vmm_real *W, const vmm_real *A)
  * Missing rows are handled by zero padding, so every loop has a fixed size: for a row i not in
  * the mask, column i of P C^T is zero, S gets a unit diagonal entry and zero off-diagonals,
  * nu_i = 0; then column i of K is zero and the row drops out of every product exactly. */
-static vmm_status update_core(const vmm_ekf *ekf, const vmm_real *x, const vmm_real *P,
-                              const vmm_real *z, unsigned mask, vmm_real *x_out,
-                              vmm_real *P_out, upd_diag *d)
+static vmm_status update_core(const vmm_ekf *ekf, const vmm_real *x, const vmm_real *P, const vmm_real *z,
+                              unsigned mask, vmm_real *x_out, vmm_real *P_out, upd_diag *d)
 {
     vmm_real S[NY * NY], L[NY * NY], rd[NY], nu[NY], w[NY];
     vmm_real Kt[NY * NX], KRt[NY * NX], T[NX * NX], Pn[NX * NX], xn[NX];
@@ -323,8 +317,8 @@ static vmm_status update_core(const vmm_ekf *ekf, const vmm_real *x, const vmm_r
     /* S = C P C^T + R, padded */
     for (j = 0; j < NY; j++)
         for (l = 0; l < NY; l++)
-            S[j * NY + l] = (on[j] && on[l]) ? P[j * NX + l] + ekf->R[j * NY + l]
-                                             : (j == l ? VMM_R(1.0) : VMM_R(0.0));
+            S[j * NY + l] =
+                (on[j] && on[l]) ? P[j * NX + l] + ekf->R[j * NY + l] : (j == l ? VMM_R(1.0) : VMM_R(0.0));
     st = vmm_chol_rd_(L, rd, S, NY);
     if (st != VMM_OK) return st;
     for (j = 0; j < NY; j++) { /* the whitened innovation w = L^-1 nu */
@@ -413,9 +407,8 @@ vmm_status vmm_ekf_update(vmm_ekf *ekf, const vmm_real *z, unsigned mask)
     return st;
 }
 
-vmm_status vmm_ekf_step(vmm_ekf *ekf, vmm_dynamics_fn f, const void *ctx,
-                        const vmm_controls *c, vmm_real dt, const vmm_real *z, unsigned mask,
-                        vmm_real *A_out)
+vmm_status vmm_ekf_step(vmm_ekf *ekf, vmm_dynamics_fn f, const void *ctx, const vmm_controls *c, vmm_real dt,
+                        const vmm_real *z, unsigned mask, vmm_real *A_out)
 {
     vmm_real xn[NX], Pn[NX * NX], A[NX * NX];
     upd_diag d;
@@ -428,10 +421,8 @@ vmm_status vmm_ekf_step(vmm_ekf *ekf, vmm_dynamics_fn f, const void *ctx,
         su = update_core(ekf, xn, Pn, z, mask, xn, Pn, &d);
         if (su != VMM_OK && su != VMM_EREJECTED) return su;
         commit_diag(ekf, &d);
-        if (su == VMM_OK)
-            ekf->n_accepted++;
-        else
-            ekf->n_rejected++;
+        if (su == VMM_OK) ekf->n_accepted++;
+        else ekf->n_rejected++;
     } else {
         ekf->n_predict_only++;
     }

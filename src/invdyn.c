@@ -1,8 +1,8 @@
 /* src/invdyn.c -- inverse dynamics and the per-dof regressions (vmm/invdyn.h). */
 #include "vmm/invdyn.h"
 
-vmm_status vmm_invdyn(vmm_real *forces, vmm_real *prime, const vmm_system *sys,
-                      const vmm_real *x, const vmm_real *a, const vmm_controls *c)
+vmm_status vmm_invdyn(vmm_real *forces, vmm_real *prime, const vmm_system *sys, const vmm_real *x,
+                      const vmm_real *a, const vmm_controls *c)
 {
     vmm_real u, v, r, V2, V, L, up, vp, rp, udp, vdp, rdp, T = VMM_R(0.0), Tp, m, xg;
     size_t i;

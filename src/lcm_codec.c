@@ -6,23 +6,21 @@
 
 /* ---- member tables (declaration order of lcm_types/NAME.lcm) ---- */
 static const vmm_lcm_member members_measurement[] = {
-    {"utime", "int64_t", 0, ""}, {"x0", "double", 0, ""},     {"y0", "double", 0, ""},
-    {"psi", "double", 0, ""},    {"delta", "double", 0, ""},  {"thrust", "double", 0, ""},
+    {"utime", "int64_t", 0, ""}, {"x0", "double", 0, ""},    {"y0", "double", 0, ""},
+    {"psi", "double", 0, ""},    {"delta", "double", 0, ""}, {"thrust", "double", 0, ""},
     {"rev", "double", 0, ""},    {"valid", "int8_t", 0, ""},
 };
 static const vmm_lcm_member members_filtered_state[] = {
-    {"utime", "int64_t", 0, ""},      {"x", "double", 1, "6"},
-    {"P", "double", 1, "36"},         {"innovation", "double", 1, "3"},
-    {"nis", "double", 0, ""},         {"delta", "double", 0, ""},
-    {"thrust", "double", 0, ""},      {"rev", "double", 0, ""},
-    {"status", "int32_t", 0, ""},     {"n_accepted", "int32_t", 0, ""},
-    {"n_rejected", "int32_t", 0, ""}, {"n_dropped", "int32_t", 0, ""},
+    {"utime", "int64_t", 0, ""},      {"x", "double", 1, "6"},          {"P", "double", 1, "36"},
+    {"innovation", "double", 1, "3"}, {"nis", "double", 0, ""},         {"delta", "double", 0, ""},
+    {"thrust", "double", 0, ""},      {"rev", "double", 0, ""},         {"status", "int32_t", 0, ""},
+    {"n_accepted", "int32_t", 0, ""}, {"n_rejected", "int32_t", 0, ""}, {"n_dropped", "int32_t", 0, ""},
     {"n_reinit", "int32_t", 0, ""},
 };
 static const vmm_lcm_member members_prediction[] = {
-    {"utime", "int64_t", 0, ""},  {"horizon", "double", 0, ""},  {"step", "double", 0, ""},
-    {"n", "int32_t", 0, ""},      {"status", "int32_t", 0, ""},  {"x0", "double", 1, "128"},
-    {"y0", "double", 1, "128"},   {"psi", "double", 1, "128"},
+    {"utime", "int64_t", 0, ""}, {"horizon", "double", 0, ""}, {"step", "double", 0, ""},
+    {"n", "int32_t", 0, ""},     {"status", "int32_t", 0, ""}, {"x0", "double", 1, "128"},
+    {"y0", "double", 1, "128"},  {"psi", "double", 1, "128"},
 };
 
 /* ---- the lcm-gen hash ---- */
@@ -50,8 +48,7 @@ vmm_status vmm_lcm_hash(uint64_t *hash, const vmm_lcm_member *members, size_t n)
     if (!hash || (!members && n)) return VMM_EINVAL;
     for (i = 0; i < n; i++) {
         const vmm_lcm_member *m = &members[i];
-        if (!m->name || !m->type || m->ndim < 0 || m->ndim > 1 || (m->ndim && !m->dim))
-            return VMM_EINVAL;
+        if (!m->name || !m->type || m->ndim < 0 || m->ndim > 1 || (m->ndim && !m->dim)) return VMM_EINVAL;
         v = hash_string_update(v, m->name);
         v = hash_string_update(v, m->type); /* all members are primitive */
         v = hash_update(v, m->ndim);
@@ -80,7 +77,10 @@ vmm_status vmm_lcm_type_hash(uint64_t *hash, vmm_lcm_type type)
     return VMM_EINVAL;
 }
 
-static uint64_t rotl1(uint64_t hash) { return (hash << 1) + ((hash >> 63) & 1u); }
+static uint64_t rotl1(uint64_t hash)
+{
+    return (hash << 1) + ((hash >> 63) & 1u);
+}
 
 vmm_status vmm_lcm_fingerprint(uint64_t *fp, uint64_t hash)
 {
@@ -99,7 +99,10 @@ static unsigned char *put_u64(unsigned char *p, uint64_t v)
     }
     return p + 8;
 }
-static unsigned char *put_i64(unsigned char *p, int64_t v) { return put_u64(p, (uint64_t)v); }
+static unsigned char *put_i64(unsigned char *p, int64_t v)
+{
+    return put_u64(p, (uint64_t)v);
+}
 static unsigned char *put_f64(unsigned char *p, double d)
 {
     uint64_t v;
@@ -171,8 +174,7 @@ static const unsigned char *get_i8(int8_t *v, const unsigned char *p)
     return p + 1;
 }
 
-static vmm_status check_fingerprint(const unsigned char *buf, size_t len, size_t size,
-                                    uint64_t hash)
+static vmm_status check_fingerprint(const unsigned char *buf, size_t len, size_t size, uint64_t hash)
 {
     uint64_t fp;
     if (len < size) return VMM_EBUFFER;
@@ -202,8 +204,7 @@ vmm_status vmm_lcm_measurement_encode(unsigned char *buf, size_t size, size_t *l
     return VMM_OK;
 }
 
-vmm_status vmm_lcm_measurement_decode(vmm_lcm_measurement *msg, const unsigned char *buf,
-                                      size_t len)
+vmm_status vmm_lcm_measurement_decode(vmm_lcm_measurement *msg, const unsigned char *buf, size_t len)
 {
     const unsigned char *p = buf;
     vmm_status st;
@@ -247,8 +248,7 @@ vmm_status vmm_lcm_filtered_state_encode(unsigned char *buf, size_t size, size_t
     return VMM_OK;
 }
 
-vmm_status vmm_lcm_filtered_state_decode(vmm_lcm_filtered_state *msg, const unsigned char *buf,
-                                         size_t len)
+vmm_status vmm_lcm_filtered_state_decode(vmm_lcm_filtered_state *msg, const unsigned char *buf, size_t len)
 {
     const unsigned char *p = buf;
     vmm_status st;
@@ -293,8 +293,7 @@ vmm_status vmm_lcm_prediction_encode(unsigned char *buf, size_t size, size_t *le
     return VMM_OK;
 }
 
-vmm_status vmm_lcm_prediction_decode(vmm_lcm_prediction *msg, const unsigned char *buf,
-                                     size_t len)
+vmm_status vmm_lcm_prediction_decode(vmm_lcm_prediction *msg, const unsigned char *buf, size_t len)
 {
     const unsigned char *p = buf;
     vmm_status st;

@@ -293,8 +293,7 @@ vmm_status vmm_lsq_solve(vmm_lsq_result *res, const vmm_lsq *acc, const vmm_real
     size_t p, nl, nc, i, j;
     vmm_real xty[VMM_MAX_TERMS], yty;
     vmm_status st;
-    if (!res || !acc || acc->p == 0 || acc->p > VMM_MAX_TERMS || acc->nl == 0 ||
-        acc->nl > VMM_LSQ_MAX_LABELS)
+    if (!res || !acc || acc->p == 0 || acc->p > VMM_MAX_TERMS || acc->nl == 0 || acc->nl > VMM_LSQ_MAX_LABELS)
         return VMM_EINVAL;
     p = acc->p;
     nl = acc->nl;

@@ -209,7 +209,7 @@ vmm_status vmm_model_set_ties(vmm_model *model, int on)
             model->flagY[k] == VMM_TERM_ABSENT)
             continue;
         model->flagY[k] = on && model->flagN[k] != VMM_TERM_ABSENT ? (unsigned char)VMM_TERM_TIED
-                                                                    : (unsigned char)VMM_TERM_FREE;
+                                                                   : (unsigned char)VMM_TERM_FREE;
     }
     return VMM_OK;
 }
@@ -246,13 +246,13 @@ static vmm_real ipow_d(vmm_real x, unsigned n, vmm_real *dx)
         *dx = VMM_R(0.0);
         return VMM_R(1.0);
     }
-    for (i = 1; i < n; i++) p *= x;        /* p = x^(n-1) */
+    for (i = 1; i < n; i++) p *= x; /* p = x^(n-1) */
     *dx = (vmm_real)n * p;
     return p * x;
 }
 
-vmm_real vmm_monomial_eval(const vmm_monomial *e, vmm_real u, vmm_real v, vmm_real r,
-                           vmm_real delta, vmm_real T, vmm_real *d)
+vmm_real vmm_monomial_eval(const vmm_monomial *e, vmm_real u, vmm_real v, vmm_real r, vmm_real delta,
+                           vmm_real T, vmm_real *d)
 {
     vmm_real f[5], df[5], val;
     int i, j;
@@ -274,8 +274,8 @@ vmm_real vmm_monomial_eval(const vmm_monomial *e, vmm_real u, vmm_real v, vmm_re
     return val;
 }
 
-vmm_status vmm_model_forces(vmm_real *out, const vmm_model *model, vmm_real u, vmm_real v,
-                            vmm_real r, vmm_real delta, vmm_real T)
+vmm_status vmm_model_forces(vmm_real *out, const vmm_model *model, vmm_real u, vmm_real v, vmm_real r,
+                            vmm_real delta, vmm_real T)
 {
     size_t k;
     vmm_real X = VMM_R(0.0), Y = VMM_R(0.0), N = VMM_R(0.0);
@@ -318,15 +318,15 @@ vmm_status vmm_model_monomials(vmm_real *vals, const vmm_model *model, vmm_dof d
     n = vmm_model_nterms(model, dof);
     if (n > VMM_MAX_TERMS) return VMM_EINVAL;
     for (k = 0; k < n; k++) {
-        vals[k] = vmm_monomial_eval(&t[k].e, prime[VMM_PU], prime[VMM_PV], prime[VMM_PR],
-                                    prime[VMM_PDELTA], prime[VMM_PT], NULL);
+        vals[k] = vmm_monomial_eval(&t[k].e, prime[VMM_PU], prime[VMM_PV], prime[VMM_PR], prime[VMM_PDELTA],
+                                    prime[VMM_PT], NULL);
         if (!VMM_ISFINITE(vals[k])) return VMM_ENONFINITE;
     }
     return VMM_OK;
 }
 
-vmm_status vmm_model_features(vmm_real *feat, size_t *nfeat, size_t *idx, const vmm_model *model,
-                              vmm_dof dof, const vmm_real *prime)
+vmm_status vmm_model_features(vmm_real *feat, size_t *nfeat, size_t *idx, const vmm_model *model, vmm_dof dof,
+                              const vmm_real *prime)
 {
     vmm_real vals[VMM_MAX_TERMS];
     const unsigned char *fl;

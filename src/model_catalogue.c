@@ -7,53 +7,22 @@
 
 /*                                   suffix    u  v  r  d  T */
 static const vmm_term_def catalogue_X[] = {
-    {"u",            {1, 0, 0, 0, 0}},
-    {"uu",           {2, 0, 0, 0, 0}},
-    {"uuu",          {3, 0, 0, 0, 0}},
-    {"vv",           {0, 2, 0, 0, 0}},
-    {"rr",           {0, 0, 2, 0, 0}},
-    {"vr",           {0, 1, 1, 0, 0}},
-    {"deltadelta",   {0, 0, 0, 2, 0}},
-    {"udeltadelta",  {1, 0, 0, 2, 0}},
-    {"vdelta",       {0, 1, 0, 1, 0}},
-    {"uvdelta",      {1, 1, 0, 1, 0}},
-    {"uvv",          {1, 2, 0, 0, 0}},
-    {"urr",          {1, 0, 2, 0, 0}},
-    {"uvr",          {1, 1, 1, 0, 0}},
-    {"rdelta",       {0, 0, 1, 1, 0}},
-    {"urdelta",      {1, 0, 1, 1, 0}},
-    {"thrust",       {0, 0, 0, 0, 1}},
-    {"v",            {0, 1, 0, 0, 0}},
-    {"r",            {0, 0, 1, 0, 0}},
-    {"delta",        {0, 0, 0, 1, 0}},
-    {"vvvv",         {0, 4, 0, 0, 0}}
-};
+    {"u", {1, 0, 0, 0, 0}},          {"uu", {2, 0, 0, 0, 0}},          {"uuu", {3, 0, 0, 0, 0}},
+    {"vv", {0, 2, 0, 0, 0}},         {"rr", {0, 0, 2, 0, 0}},          {"vr", {0, 1, 1, 0, 0}},
+    {"deltadelta", {0, 0, 0, 2, 0}}, {"udeltadelta", {1, 0, 0, 2, 0}}, {"vdelta", {0, 1, 0, 1, 0}},
+    {"uvdelta", {1, 1, 0, 1, 0}},    {"uvv", {1, 2, 0, 0, 0}},         {"urr", {1, 0, 2, 0, 0}},
+    {"uvr", {1, 1, 1, 0, 0}},        {"rdelta", {0, 0, 1, 1, 0}},      {"urdelta", {1, 0, 1, 1, 0}},
+    {"thrust", {0, 0, 0, 0, 1}},     {"v", {0, 1, 0, 0, 0}},           {"r", {0, 0, 1, 0, 0}},
+    {"delta", {0, 0, 0, 1, 0}},      {"vvvv", {0, 4, 0, 0, 0}}};
 static const vmm_term_def catalogue_YN[] = {
-    {"v",                {0, 1, 0, 0, 0}},
-    {"r",                {0, 0, 1, 0, 0}},
-    {"vvv",              {0, 3, 0, 0, 0}},
-    {"vvr",              {0, 2, 1, 0, 0}},
-    {"rrr",              {0, 0, 3, 0, 0}},
-    {"vrr",              {0, 1, 2, 0, 0}},
-    {"uuv",              {2, 1, 0, 0, 0}},
-    {"uur",              {2, 0, 1, 0, 0}},
-    {"uv",               {1, 1, 0, 0, 0}},
-    {"ur",               {1, 0, 1, 0, 0}},
-    {"delta",            {0, 0, 0, 1, 0}},
-    {"deltadeltadelta",  {0, 0, 0, 3, 0}},
-    {"udelta",           {1, 0, 0, 1, 0}},
-    {"uudelta",          {2, 0, 0, 1, 0}},
-    {"vdeltadelta",      {0, 1, 0, 2, 0}},
-    {"vvdelta",          {0, 2, 0, 1, 0}},
-    {"rdeltadelta",      {0, 0, 1, 2, 0}},
-    {"rrdelta",          {0, 0, 2, 1, 0}},
-    {"vrdelta",          {0, 1, 1, 1, 0}},
-    {"thrustdelta",      {0, 0, 0, 1, 1}},
-    {"thrust",           {0, 0, 0, 0, 1}},
-    {"0",                {0, 0, 0, 0, 0}},
-    {"u",                {1, 0, 0, 0, 0}},
-    {"uu",               {2, 0, 0, 0, 0}}
-};
+    {"v", {0, 1, 0, 0, 0}},       {"r", {0, 0, 1, 0, 0}},           {"vvv", {0, 3, 0, 0, 0}},
+    {"vvr", {0, 2, 1, 0, 0}},     {"rrr", {0, 0, 3, 0, 0}},         {"vrr", {0, 1, 2, 0, 0}},
+    {"uuv", {2, 1, 0, 0, 0}},     {"uur", {2, 0, 1, 0, 0}},         {"uv", {1, 1, 0, 0, 0}},
+    {"ur", {1, 0, 1, 0, 0}},      {"delta", {0, 0, 0, 1, 0}},       {"deltadeltadelta", {0, 0, 0, 3, 0}},
+    {"udelta", {1, 0, 0, 1, 0}},  {"uudelta", {2, 0, 0, 1, 0}},     {"vdeltadelta", {0, 1, 0, 2, 0}},
+    {"vvdelta", {0, 2, 0, 1, 0}}, {"rdeltadelta", {0, 0, 1, 2, 0}}, {"rrdelta", {0, 0, 2, 1, 0}},
+    {"vrdelta", {0, 1, 1, 1, 0}}, {"thrustdelta", {0, 0, 0, 1, 1}}, {"thrust", {0, 0, 0, 0, 1}},
+    {"0", {0, 0, 0, 0, 0}},       {"u", {1, 0, 0, 0, 0}},           {"uu", {2, 0, 0, 0, 0}}};
 
 /* Every catalogue list fits a model (compile-time check: a negative array size otherwise). */
 typedef char vmm_catalogue_fits_X[(sizeof catalogue_X / sizeof catalogue_X[0] <= VMM_MAX_TERMS) ? 1 : -1];
@@ -99,8 +68,8 @@ static int same_monomial(const vmm_monomial *a, const vmm_monomial *b)
     return a->u == b->u && a->v == b->v && a->r == b->r && a->delta == b->delta && a->thrust == b->thrust;
 }
 
-vmm_status vmm_model_set_lists(vmm_model *model, const char *const *x, size_t nx,
-                               const char *const *yn, size_t nyn, int linear_eom)
+vmm_status vmm_model_set_lists(vmm_model *model, const char *const *x, size_t nx, const char *const *yn,
+                               size_t nyn, int linear_eom)
 {
     size_t i, k, n;
     int d;
@@ -153,8 +122,8 @@ vmm_status vmm_term_parse(vmm_dof *dof, vmm_monomial *e, const char *name)
     if (*p == '\0') return VMM_EFORMAT;
     while (*p) {
         while (f < 5 && !eat(&p, factor[f])) f++;
-        if (f == 5) return VMM_EFORMAT;      /* an unknown factor, or one out of order */
-        if (c[f] == 9) return VMM_EFORMAT;   /* absurd powers */
+        if (f == 5) return VMM_EFORMAT;    /* an unknown factor, or one out of order */
+        if (c[f] == 9) return VMM_EFORMAT; /* absurd powers */
         c[f]++;
     }
     e->thrust = c[0];
@@ -188,7 +157,7 @@ static void yn_present(vmm_model *model, const vmm_ship *ship, vmm_dof dof, size
     vmm_real *se = dof == VMM_DOF_Y ? model->seY : model->seN;
     if (fl[k] != VMM_TERM_ABSENT) return;
     fl[k] = (ship->n_prop == 2 && is_thrust_only(&model->tYN[k].e)) ? (unsigned char)VMM_TERM_FIXED
-                                                                   : (unsigned char)VMM_TERM_FREE;
+                                                                    : (unsigned char)VMM_TERM_FREE;
     c[k] = VMM_R(0.0);
     se[k] = VMM_R(0.0);
 }

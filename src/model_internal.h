@@ -14,8 +14,8 @@ typedef struct vmm_term_def {
 const vmm_term_def *vmm_catalogue_table(vmm_dof dof, size_t *n);
 /* Sets the model's term lists from catalogue suffixes (x[nx] for X, yn[nyn] for Y and N) and
  * linear_eom; VMM_ERANGE when a suffix is not in the catalogue or a list is too long. */
-vmm_status vmm_model_set_lists(vmm_model *model, const char *const *x, size_t nx,
-                               const char *const *yn, size_t nyn, int linear_eom);
+vmm_status vmm_model_set_lists(vmm_model *model, const char *const *x, size_t nx, const char *const *yn,
+                               size_t nyn, int linear_eom);
 
 /* Set the term lists and linear_eom for the kind. */
 vmm_status vmm_model_tables_lvmm(vmm_model *model);

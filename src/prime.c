@@ -18,13 +18,14 @@ vmm_status vmm_prime_denominator(vmm_real *den, vmm_prime_kind kind, vmm_real L,
     if (!den) return VMM_EINVAL;
     if (!(L > VMM_R(0.0)) || !(rho > VMM_R(0.0)) || !VMM_ISFINITE(L) || !VMM_ISFINITE(rho)) return VMM_EINVAL;
     switch (kind) {
-    case VMM_P_VELOCITY: case VMM_P_ANGULAR_VELOCITY: case VMM_P_ACCELERATION:
-    case VMM_P_ANGULAR_ACCELERATION: case VMM_P_FORCE: case VMM_P_MOMENT: case VMM_P_TIME:
-        needs_V = 1;
-        break;
-    default:
-        needs_V = 0;
-        break;
+    case VMM_P_VELOCITY:
+    case VMM_P_ANGULAR_VELOCITY:
+    case VMM_P_ACCELERATION:
+    case VMM_P_ANGULAR_ACCELERATION:
+    case VMM_P_FORCE:
+    case VMM_P_MOMENT:
+    case VMM_P_TIME: needs_V = 1; break;
+    default: needs_V = 0; break;
     }
     if (needs_V) {
         if (!VMM_ISFINITE(V)) return VMM_ENONFINITE;

@@ -13,8 +13,8 @@ vmm_status vmm_propeller_beta_p(vmm_real *beta_p, const vmm_ship *ship, vmm_real
 }
 
 /* w_p and its partial derivatives dw[3] with respect to u, v, r (dw may be NULL). */
-static vmm_status wake(vmm_real *w_p, vmm_real *dw, const vmm_ship *ship, vmm_real u, vmm_real v,
-                       vmm_real r, vmm_real delta)
+static vmm_status wake(vmm_real *w_p, vmm_real *dw, const vmm_ship *ship, vmm_real u, vmm_real v, vmm_real r,
+                       vmm_real delta)
 {
     vmm_real V, iV2, iV3, bp;
     const vmm_real *C;
@@ -38,13 +38,14 @@ static vmm_status wake(vmm_real *w_p, vmm_real *dw, const vmm_ship *ship, vmm_re
     return VMM_OK;
 }
 
-vmm_status vmm_propeller_wake(vmm_real *w_p, const vmm_ship *ship, vmm_real u, vmm_real v, vmm_real r, vmm_real delta)
+vmm_status vmm_propeller_wake(vmm_real *w_p, const vmm_ship *ship, vmm_real u, vmm_real v, vmm_real r,
+                              vmm_real delta)
 {
     return wake(w_p, NULL, ship, u, v, r, delta);
 }
 
-vmm_status vmm_propeller_thrust(vmm_real *thrust, vmm_real *dT, const vmm_ship *ship,
-                                vmm_real u, vmm_real v, vmm_real r, vmm_real delta, vmm_real rev)
+vmm_status vmm_propeller_thrust(vmm_real *thrust, vmm_real *dT, const vmm_ship *ship, vmm_real u, vmm_real v,
+                                vmm_real r, vmm_real delta, vmm_real rev)
 {
     vmm_real w, dw[3], nD, J, KT, dKT, c0, T;
     vmm_status st;

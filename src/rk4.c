@@ -1,8 +1,8 @@
 /* rk4.c -- fixed-step classical Runge-Kutta and forward Euler (vmm/rk4.h). */
 #include "vmm/rk4.h"
 
-vmm_status vmm_rk4_step(vmm_real *x_next, vmm_dynamics_fn f, const void *ctx,
-                        const vmm_real *x, const vmm_controls *c, vmm_real h)
+vmm_status vmm_rk4_step(vmm_real *x_next, vmm_dynamics_fn f, const void *ctx, const vmm_real *x,
+                        const vmm_controls *c, vmm_real h)
 {
     vmm_real k1[VMM_NX], k2[VMM_NX], k3[VMM_NX], k4[VMM_NX], xt[VMM_NX];
     const vmm_real h2 = VMM_R(0.5) * h, h6 = h / VMM_R(6.0);
@@ -25,8 +25,8 @@ vmm_status vmm_rk4_step(vmm_real *x_next, vmm_dynamics_fn f, const void *ctx,
     return VMM_OK;
 }
 
-vmm_status vmm_euler_step(vmm_real *x_next, vmm_dynamics_fn f, const void *ctx,
-                          const vmm_real *x, const vmm_controls *c, vmm_real h)
+vmm_status vmm_euler_step(vmm_real *x_next, vmm_dynamics_fn f, const void *ctx, const vmm_real *x,
+                          const vmm_controls *c, vmm_real h)
 {
     vmm_real k1[VMM_NX], xt[VMM_NX];
     vmm_status st;

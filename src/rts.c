@@ -13,10 +13,9 @@
 
 #define NX VMM_NX
 
-vmm_status vmm_rts_step(vmm_real *xs_k, vmm_real *Ps_k, vmm_real *G_out,
-                        const vmm_real *xf_k, const vmm_real *Pf_k,
-                        const vmm_real *xp_k1, const vmm_real *Pp_k1, const vmm_real *A_k1,
-                        const vmm_real *xs_k1, const vmm_real *Ps_k1)
+vmm_status vmm_rts_step(vmm_real *xs_k, vmm_real *Ps_k, vmm_real *G_out, const vmm_real *xf_k,
+                        const vmm_real *Pf_k, const vmm_real *xp_k1, const vmm_real *Pp_k1,
+                        const vmm_real *A_k1, const vmm_real *xs_k1, const vmm_real *Ps_k1)
 {
     vmm_real L[NX * NX], rd[NX], Gt[NX * NX], D[NX * NX], W[NX * NX];
     vmm_real *const Pn = D; /* D is free once W = G D is formed: it receives the new Ps */
@@ -24,8 +23,7 @@ vmm_status vmm_rts_step(vmm_real *xs_k, vmm_real *Ps_k, vmm_real *G_out,
     size_t i, j, k;
     vmm_status st;
 
-    if (!xs_k || !Ps_k || !xf_k || !Pf_k || !xp_k1 || !Pp_k1 || !A_k1 || !xs_k1 || !Ps_k1)
-        return VMM_EINVAL;
+    if (!xs_k || !Ps_k || !xf_k || !Pf_k || !xp_k1 || !Pp_k1 || !A_k1 || !xs_k1 || !Ps_k1) return VMM_EINVAL;
     st = vmm_chol_rd_(L, rd, Pp_k1, NX);
     if (st != VMM_OK) return st;
     /* Gt = A Pf, row i = sum_k A[i][k] Pf[k, :] (A's zeros skipped: the ship models'
@@ -72,8 +70,7 @@ vmm_status vmm_rts_step(vmm_real *xs_k, vmm_real *Ps_k, vmm_real *G_out,
     return VMM_OK;
 }
 
-vmm_status vmm_rts_smooth(vmm_real *xs, vmm_real *Ps, size_t *k_fail,
-                          const vmm_real *xf, const vmm_real *Pf,
+vmm_status vmm_rts_smooth(vmm_real *xs, vmm_real *Ps, size_t *k_fail, const vmm_real *xf, const vmm_real *Pf,
                           const vmm_real *xp, const vmm_real *Pp, const vmm_real *A, size_t n)
 {
     size_t k, i;
@@ -83,11 +80,9 @@ vmm_status vmm_rts_smooth(vmm_real *xs, vmm_real *Ps, size_t *k_fail,
     if (Ps != Pf)
         for (i = 0; i < NX * NX; i++) VMM_COV_AT(Ps, n - 1)[i] = VMM_COV_AT(Pf, n - 1)[i];
     for (k = n - 1; k-- > 0;) {
-        vmm_status st = vmm_rts_step(VMM_STATE_AT(xs, k), VMM_COV_AT(Ps, k), NULL,
-                                     VMM_STATE_AT(xf, k), VMM_COV_AT(Pf, k),
-                                     VMM_STATE_AT(xp, k + 1), VMM_COV_AT(Pp, k + 1),
-                                     VMM_COV_AT(A, k + 1),
-                                     VMM_STATE_AT(xs, k + 1), VMM_COV_AT(Ps, k + 1));
+        vmm_status st = vmm_rts_step(VMM_STATE_AT(xs, k), VMM_COV_AT(Ps, k), NULL, VMM_STATE_AT(xf, k),
+                                     VMM_COV_AT(Pf, k), VMM_STATE_AT(xp, k + 1), VMM_COV_AT(Pp, k + 1),
+                                     VMM_COV_AT(A, k + 1), VMM_STATE_AT(xs, k + 1), VMM_COV_AT(Ps, k + 1));
         if (st != VMM_OK) {
             if (k_fail) *k_fail = k;
             return st;

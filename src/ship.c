@@ -40,9 +40,9 @@ vmm_status vmm_ship_check(const vmm_ship *ship)
     int i;
     if (!ship) return VMM_EINVAL;
     {
-        const vmm_real f[] = {ship->L, ship->B, ship->T, ship->CB, ship->volume, ship->m, ship->I_z,
-                              ship->x_G, ship->rho, ship->D, ship->x_p, ship->x_r, ship->w_p0,
-                              ship->tdf, ship->lambda, ship->speed, ship->rudder_rate};
+        const vmm_real f[] = {ship->L,    ship->B,   ship->T,      ship->CB,    ship->volume,     ship->m,
+                              ship->I_z,  ship->x_G, ship->rho,    ship->D,     ship->x_p,        ship->x_r,
+                              ship->w_p0, ship->tdf, ship->lambda, ship->speed, ship->rudder_rate};
         for (i = 0; i < (int)(sizeof f / sizeof f[0]); i++)
             if (!VMM_ISFINITE(f[i])) return VMM_ENONFINITE;
     }

@@ -237,8 +237,8 @@ static void mass_solve(vmm_real *a, const vmm_system *sys, const vmm_real *F, si
 /* df/dx[VMM_NX * VMM_NX] by the chain rule: kinematics, then the prime accelerations ap through
  * u', v', r', T' (their gradients G) and the SI scale factors V^2/L, V^2/L^2. */
 static vmm_status jacobian_chain(vmm_real *dfdx, const vmm_system *sys, const prime_sample *p,
-                                 const vmm_real G[3][4], const vmm_real *ap, const vmm_real *x,
-                                 vmm_real cps, vmm_real sps)
+                                 const vmm_real G[3][4], const vmm_real *ap, const vmm_real *x, vmm_real cps,
+                                 vmm_real sps)
 {
     const vmm_real u = x[VMM_U], v = x[VMM_V], r = x[VMM_R];
     const vmm_real iV = p->iV, iV3 = iV * iV * iV, L = sys->ship.L;
@@ -289,8 +289,8 @@ static vmm_status jacobian_chain(vmm_real *dfdx, const vmm_system *sys, const pr
     return VMM_OK;
 }
 
-vmm_status vmm_system_f(const void *ctx, vmm_real *xdot, vmm_real *dfdx,
-                        const vmm_real *x, const vmm_controls *c)
+vmm_status vmm_system_f(const void *ctx, vmm_real *xdot, vmm_real *dfdx, const vmm_real *x,
+                        const vmm_controls *c)
 {
     const vmm_system *sys = (const vmm_system *)ctx;
     prime_sample p;
@@ -310,10 +310,8 @@ vmm_status vmm_system_f(const void *ctx, vmm_real *xdot, vmm_real *dfdx,
     powers(w.pr, w.dpr, p.rp);
     powers(w.pd, w.dpd, c->delta);
     powers(w.pT, w.dpT, p.Tp);
-    if (dfdx)
-        hydro_forces_grad(F, G, &sys->model, &w);
-    else
-        hydro_forces(F, &sys->model, &w);
+    if (dfdx) hydro_forces_grad(F, G, &sys->model, &w);
+    else hydro_forces(F, &sys->model, &w);
     rigid_body_forces(F, dfdx ? G : NULL, sys, &p);
 
     /* prime accelerations, then SI */

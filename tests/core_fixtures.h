@@ -58,8 +58,14 @@ static inline void fx_ship_kvlcc2(vmm_ship *s)
     s->kt[0] = 0.32419;
     s->kt[1] = -0.22091;
     s->kt[2] = -0.14905;
-    s->wake_pos[0] = -0.1735; s->wake_pos[1] = 0.4589; s->wake_pos[2] = -1.8865; s->wake_pos[3] = 0.0515;
-    s->wake_neg[0] = -0.1066; s->wake_neg[1] = 0.0771; s->wake_neg[2] = 1.2958; s->wake_neg[3] = 0.0514;
+    s->wake_pos[0] = -0.1735;
+    s->wake_pos[1] = 0.4589;
+    s->wake_pos[2] = -1.8865;
+    s->wake_pos[3] = 0.0515;
+    s->wake_neg[0] = -0.1066;
+    s->wake_neg[1] = 0.0771;
+    s->wake_neg[2] = 1.2958;
+    s->wake_neg[3] = 0.0514;
 }
 
 /* Sets a coefficient by name; returns 0 on success. */
@@ -77,7 +83,11 @@ static inline int fx_added_masses(vmm_model *m, const vmm_ship *s)
 {
     vmm_real am[5];
     if (vmm_brix_added_mass(am, s, VMM_XUDOT_PUBLISHED) != VMM_OK) return -1;
-    m->Xudot = am[0]; m->Yvdot = am[1]; m->Yrdot = am[2]; m->Nvdot = am[3]; m->Nrdot = am[4];
+    m->Xudot = am[0];
+    m->Yvdot = am[1];
+    m->Yrdot = am[2];
+    m->Nvdot = am[3];
+    m->Nrdot = am[4];
     return 0;
 }
 
@@ -86,13 +96,22 @@ static inline int fx_mavmm_wpcc(vmm_model *m, const vmm_ship *s)
 {
     int e = 0;
     if (vmm_model_init(m, VMM_MAVMM, s) != VMM_OK) return -1;
-    e |= fx_set(m, "Xu", -20.948e-3); e |= fx_set(m, "Xuu", 20.124e-3); e |= fx_set(m, "Xrr", -1.413e-3);
-    e |= fx_set(m, "Xvr", -7.737e-3); e |= fx_set(m, "Xdeltadelta", -2.927e-3);
-    e |= fx_set(m, "Yv", -20.347e-3); e |= fx_set(m, "Yr", 64.14e-3); e |= fx_set(m, "Yu", -0.027e-3);
+    e |= fx_set(m, "Xu", -20.948e-3);
+    e |= fx_set(m, "Xuu", 20.124e-3);
+    e |= fx_set(m, "Xrr", -1.413e-3);
+    e |= fx_set(m, "Xvr", -7.737e-3);
+    e |= fx_set(m, "Xdeltadelta", -2.927e-3);
+    e |= fx_set(m, "Yv", -20.347e-3);
+    e |= fx_set(m, "Yr", 64.14e-3);
+    e |= fx_set(m, "Yu", -0.027e-3);
     e |= fx_set(m, "Yur", -65.507e-3);
-    e |= fx_set(m, "Nv", -0.05e-3); e |= fx_set(m, "Nr", -37.341e-3); e |= fx_set(m, "Nu", -0.003e-3);
-    e |= fx_set(m, "Nur", 35.525e-3); e |= fx_set(m, "Ndelta", -1.993e-3);
-    e |= fx_set(m, "Nthrustdelta", -5.392e-3); e |= fx_set(m, "Nvvdelta", -19.051e-3);
+    e |= fx_set(m, "Nv", -0.05e-3);
+    e |= fx_set(m, "Nr", -37.341e-3);
+    e |= fx_set(m, "Nu", -0.003e-3);
+    e |= fx_set(m, "Nur", 35.525e-3);
+    e |= fx_set(m, "Ndelta", -1.993e-3);
+    e |= fx_set(m, "Nthrustdelta", -5.392e-3);
+    e |= fx_set(m, "Nvvdelta", -19.051e-3);
     e |= fx_added_masses(m, s);
     if (vmm_model_apply_ties(m) != VMM_OK) return -1;
     return e;
@@ -103,13 +122,23 @@ static inline int fx_mavmm_kvlcc2(vmm_model *m, const vmm_ship *s)
 {
     int e = 0;
     if (vmm_model_init(m, VMM_MAVMM, s) != VMM_OK) return -1;
-    e |= fx_set(m, "Xu", -81.415e-3); e |= fx_set(m, "Xuu", 80.508e-3); e |= fx_set(m, "Xrr", -1.406e-3);
-    e |= fx_set(m, "Xvr", -11.454e-3); e |= fx_set(m, "Xdeltadelta", -2.719e-3);
-    e |= fx_set(m, "Yv", -24.467e-3); e |= fx_set(m, "Yr", 256.065e-3); e |= fx_set(m, "Yu", -0.119e-3);
-    e |= fx_set(m, "Yur", -252.991e-3); e |= fx_set(m, "Ythrust", 77.34e-3);
-    e |= fx_set(m, "Nv", -7.156e-3); e |= fx_set(m, "Nr", -105.618e-3); e |= fx_set(m, "Nu", 0.063e-3);
-    e |= fx_set(m, "Nur", 102.252e-3); e |= fx_set(m, "Ndelta", -1.274e-3);
-    e |= fx_set(m, "Nthrustdelta", -391.596e-3); e |= fx_set(m, "Nthrust", -32.523e-3);
+    e |= fx_set(m, "Xu", -81.415e-3);
+    e |= fx_set(m, "Xuu", 80.508e-3);
+    e |= fx_set(m, "Xrr", -1.406e-3);
+    e |= fx_set(m, "Xvr", -11.454e-3);
+    e |= fx_set(m, "Xdeltadelta", -2.719e-3);
+    e |= fx_set(m, "Yv", -24.467e-3);
+    e |= fx_set(m, "Yr", 256.065e-3);
+    e |= fx_set(m, "Yu", -0.119e-3);
+    e |= fx_set(m, "Yur", -252.991e-3);
+    e |= fx_set(m, "Ythrust", 77.34e-3);
+    e |= fx_set(m, "Nv", -7.156e-3);
+    e |= fx_set(m, "Nr", -105.618e-3);
+    e |= fx_set(m, "Nu", 0.063e-3);
+    e |= fx_set(m, "Nur", 102.252e-3);
+    e |= fx_set(m, "Ndelta", -1.274e-3);
+    e |= fx_set(m, "Nthrustdelta", -391.596e-3);
+    e |= fx_set(m, "Nthrust", -32.523e-3);
     e |= fx_set(m, "Nvvdelta", -19.257e-3);
     e |= fx_added_masses(m, s);
     if (vmm_model_apply_ties(m) != VMM_OK) return -1;
@@ -117,14 +146,21 @@ static inline int fx_mavmm_kvlcc2(vmm_model *m, const vmm_ship *s)
 }
 
 /* xorshift64* -- a local fixed-seed PRNG; uniform in [0, 1). */
-typedef struct fx_rng { uint64_t s; } fx_rng;
+typedef struct fx_rng {
+    uint64_t s;
+} fx_rng;
 static inline double fx_uniform(fx_rng *g)
 {
     uint64_t x = g->s;
-    x ^= x >> 12; x ^= x << 25; x ^= x >> 27;
+    x ^= x >> 12;
+    x ^= x << 25;
+    x ^= x >> 27;
     g->s = x;
     return (double)((x * 2685821657736338717ULL) >> 11) * (1.0 / 9007199254740992.0);
 }
-static inline double fx_range(fx_rng *g, double a, double b) { return a + (b - a) * fx_uniform(g); }
+static inline double fx_range(fx_rng *g, double a, double b)
+{
+    return a + (b - a) * fx_uniform(g);
+}
 
 #endif

@@ -43,7 +43,7 @@ static inline void lin_b(vmm_real *b, const vmm_controls *c)
 }
 
 static inline vmm_status lin_f(const void *ctx, vmm_real *xdot, vmm_real *dfdx, const vmm_real *x,
-                        const vmm_controls *c)
+                               const vmm_controls *c)
 {
     vmm_real F[36], b[6];
     int i, j;
@@ -60,7 +60,7 @@ static inline vmm_status lin_f(const void *ctx, vmm_real *xdot, vmm_real *dfdx, 
 }
 
 static inline vmm_status kin_f(const void *ctx, vmm_real *xdot, vmm_real *dfdx, const vmm_real *x,
-                        const vmm_controls *c)
+                               const vmm_controls *c)
 {
     vmm_real cp = (vmm_real)cos(x[2]), sp = (vmm_real)sin(x[2]);
     (void)ctx;
@@ -84,7 +84,7 @@ static inline vmm_status kin_f(const void *ctx, vmm_real *xdot, vmm_real *dfdx, 
 
 /* A nonlinear f with coupled velocity dynamics (for the RK4-transition check). */
 static inline vmm_status nl_f(const void *ctx, vmm_real *xdot, vmm_real *dfdx, const vmm_real *x,
-                       const vmm_controls *c)
+                              const vmm_controls *c)
 {
     vmm_real J[36];
     kin_f(ctx, xdot, J, x, c);

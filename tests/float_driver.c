@@ -7,12 +7,12 @@
 #include "vmm/rts.h"
 
 #define FDRV_CAT2(a, b) a##b
-#define FDRV_CAT(a, b) FDRV_CAT2(a, b)
-#define FDRV(name) FDRV_CAT(FDRV_PREFIX, name)
+#define FDRV_CAT(a, b)  FDRV_CAT2(a, b)
+#define FDRV(name)      FDRV_CAT(FDRV_PREFIX, name)
 
 int FDRV(_simulate)(double *z, double *delta, double *thrust, double *truth, size_t n);
-int FDRV(_filter)(double *xf, double *xs, const double *z, const double *delta,
-                  const double *thrust, size_t n);
+int FDRV(_filter)(double *xf, double *xs, const double *z, const double *delta, const double *thrust,
+                  size_t n);
 
 static fw_stub stub;
 static vmm_system sys;
@@ -39,8 +39,8 @@ int FDRV(_simulate)(double *z, double *delta, double *thrust, double *truth, siz
     return (int)st;
 }
 
-int FDRV(_filter)(double *xf, double *xs, const double *z, const double *delta,
-                  const double *thrust, size_t n)
+int FDRV(_filter)(double *xf, double *xs, const double *z, const double *delta, const double *thrust,
+                  size_t n)
 {
     const vmm_real h = VMM_R(0.01);
     vmm_real x0[6], P0[36], Q[9], R[9];
@@ -51,10 +51,13 @@ int FDRV(_filter)(double *xf, double *xs, const double *z, const double *delta,
     if (n < 1 || n > FDRV_NMAX) return VMM_ERANGE;
     st = fw_wpcc_system(&sys);
     if (st != VMM_OK) return (int)st;
-    if (st == VMM_OK) st = vmm_ekf_method_covariances(Q, R, P0, VMM_R(0.003), VMM_R(0.003), VMM_R(0.0019),
-                                                    VMM_R(0.05), VMM_R(0.5), h);
+    if (st == VMM_OK)
+        st = vmm_ekf_method_covariances(Q, R, P0, VMM_R(0.003), VMM_R(0.003), VMM_R(0.0019), VMM_R(0.05),
+                                        VMM_R(0.5), h);
     for (i = 0; i < 3; i++) x0[i] = (vmm_real)z[i];
-    x0[3] = VMM_R(0.96177); x0[4] = VMM_R(0.0); x0[5] = VMM_R(0.0);
+    x0[3] = VMM_R(0.96177);
+    x0[4] = VMM_R(0.0);
+    x0[5] = VMM_R(0.0);
     if (st == VMM_OK) st = vmm_ekf_init(&ekf, x0, P0, Q, R);
     if (st != VMM_OK) return (int)st;
     for (i = 0; i < 6; i++) Xf[i] = ekf.x[i];
@@ -76,7 +79,7 @@ int FDRV(_filter)(double *xf, double *xs, const double *z, const double *delta,
         for (i = 0; i < 36; i++) VMM_COV_AT(Pf, k)[(size_t)i] = ekf.P[i];
     }
     for (k = 0; k < VMM_NX * n; k++) xf[k] = (double)Xf[k];
-    st = vmm_rts_smooth(Xf, Pf, NULL, Xf, Pf, Xp, Pp, A, n);   /* in place */
+    st = vmm_rts_smooth(Xf, Pf, NULL, Xf, Pf, Xp, Pp, A, n); /* in place */
     if (st != VMM_OK) return (int)st;
     for (k = 0; k < VMM_NX * n; k++) xs[k] = (double)Xf[k];
     return 0;

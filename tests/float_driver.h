@@ -7,7 +7,7 @@
 
 #include <stddef.h>
 
-#define FDRV_NMAX 3000      /* samples: 30 s at 100 Hz */
+#define FDRV_NMAX 3000 /* samples: 30 s at 100 Hz */
 
 /* Simulates the firmware stub (examples/firmware/wpcc.c: wPCC MAVMM truth, 20/20 zigzag,
  * 100 Hz, noise 0.0167 m / 0.167 deg) for n <= FDRV_NMAX samples: z[n*3] measurements,
@@ -18,9 +18,9 @@ int vmm_fdrv_double_simulate(double *z, double *delta, double *thrust, double *t
 
 /* EKF (Euler, method sec. 7 wPCC later-pass covariances, gate off) then RTS over the
  * samples: xf[n*6] filtered, xs[n*6] smoothed. Returns 0, or the failing vmm_status. */
-int vmm_fdrv_float_filter(double *xf, double *xs, const double *z, const double *delta,
-                          const double *thrust, size_t n);
-int vmm_fdrv_double_filter(double *xf, double *xs, const double *z, const double *delta,
-                           const double *thrust, size_t n);
+int vmm_fdrv_float_filter(double *xf, double *xs, const double *z, const double *delta, const double *thrust,
+                          size_t n);
+int vmm_fdrv_double_filter(double *xf, double *xs, const double *z, const double *delta, const double *thrust,
+                           size_t n);
 
 #endif

@@ -62,11 +62,14 @@ static const bad_case cases[] = {
     /* custom models' term lists */
     {"params_unknown_term.params", PARAMS, {":4:19:", "field 'Yvvq'", "unknown term"}},
     {"params_duplicate_term.params", PARAMS, {":4:13:", "field 'Yvvv'", "duplicate term", "line 3"}},
-    {"params_term_not_in_catalogue.params", PARAMS, {":2:22:", "field 'Xvvv'", "not in the catalogue", "Xvvvv"}},
+    {"params_term_not_in_catalogue.params",
+     PARAMS,
+     {":2:22:", "field 'Xvvv'", "not in the catalogue", "Xvvvv"}},
     {"params_term_not_listed.params", PARAMS, {":4:1:", "field 'Yvvv'", "not among", "'terms' line"}},
     {"params_huge_added_mass.params", PARAMS, {":2:7:", "field 'Yvdot'", "implausible", "below 1000"}},
-    {"params_negative_effective_mass.params", PARAMS, {":3:", "field 'Yvdot'", "m' - Yvdot' must be positive",
-                                                       "m' - Yvdot' = -0.49"}},
+    {"params_negative_effective_mass.params",
+     PARAMS,
+     {":3:", "field 'Yvdot'", "m' - Yvdot' must be positive", "m' - Yvdot' = -0.49"}},
     {"params_huge_coefficient.params", PARAMS, {":2:4:", "field 'Xu'", "|-5000| must be below 1000"}},
     /* run files */
     {"run_header_only.csv", RUN, {":1:", "header only"}},
@@ -151,12 +154,15 @@ static void test_library(void **state)
         print_message("  %s\n", err.msg);
         /* the message starts with the file name; then the fragments */
         snprintf(want, sizeof want, "%s", path);
-        if (strncmp(err.msg, want, strlen(want)) != 0) fail_msg("%s: message does not start with it: %s", path, err.msg);
+        if (strncmp(err.msg, want, strlen(want)) != 0)
+            fail_msg("%s: message does not start with it: %s", path, err.msg);
         for (k = 0; err.msg[k]; k++) /* no control byte reaches the terminal */
             if ((unsigned char)err.msg[k] < 0x20 || err.msg[k] == 0x7f)
-                fail_msg("%s: raw control byte 0x%02x in the message: %s", path, (unsigned char)err.msg[k], err.msg);
+                fail_msg("%s: raw control byte 0x%02x in the message: %s", path, (unsigned char)err.msg[k],
+                         err.msg);
         for (k = 0; k < 4 && cases[i].frag[k]; k++)
-            if (!strstr(err.msg, cases[i].frag[k])) fail_msg("%s: message '%s' lacks '%s'", path, err.msg, cases[i].frag[k]);
+            if (!strstr(err.msg, cases[i].frag[k]))
+                fail_msg("%s: message '%s' lacks '%s'", path, err.msg, cases[i].frag[k]);
     }
 }
 
@@ -180,7 +186,8 @@ static void test_cli_convert(void **state)
     /* and the well-formed files convert (exit 0) */
     {
         char out[4096];
-        int st = vmm_test_run(out, sizeof out, "%s convert --from run tests/fuzz/corpus_run/basic.csv --out %s/ok.csv",
+        int st = vmm_test_run(out, sizeof out,
+                              "%s convert --from run tests/fuzz/corpus_run/basic.csv --out %s/ok.csv",
                               vmm_test_prog(), dir);
         if (st != 0) fail_msg("vmm convert of a good run file: status %d: %s", st, out);
     }
@@ -196,7 +203,8 @@ static void test_cli_ship(void **state)
     (void)state;
     st = vmm_test_run(out, sizeof out, "%s brix --ship data/wpcc.ship", vmm_test_prog());
     if (st != 0) {
-        print_message("test_cli_ship: SKIPPED: 'vmm brix --ship data/wpcc.ship' does not run yet (status %d)\n", st);
+        print_message(
+            "test_cli_ship: SKIPPED: 'vmm brix --ship data/wpcc.ship' does not run yet (status %d)\n", st);
         skip();
     }
     for (i = 0; i < NCASES; i++) {
@@ -267,9 +275,12 @@ static void test_cli_not_files(void **state)
         st = vmm_test_run(out, sizeof out, "%s lcm-dump %s --out %s/dump.csv", vmm_test_prog(), logs[i], dir);
         if (st != 1 || !strstr(out, logs[i])) fail_msg("vmm lcm-dump %s: status %d: %s", logs[i], st, out);
     }
-    st = vmm_test_run(out, sizeof out, "%s filter --ship data/wpcc.ship --params data/wpcc_mavmm.params "
-                      "tests/fuzz/corpus_run/basic.csv --out %s/f.csv --settings tests/bad", vmm_test_prog(), dir);
-    if (st != 1 || !strstr(out, "tests/bad: read error")) fail_msg("vmm filter --settings DIR: status %d: %s", st, out);
+    st = vmm_test_run(out, sizeof out,
+                      "%s filter --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+                      "tests/fuzz/corpus_run/basic.csv --out %s/f.csv --settings tests/bad",
+                      vmm_test_prog(), dir);
+    if (st != 1 || !strstr(out, "tests/bad: read error"))
+        fail_msg("vmm filter --settings DIR: status %d: %s", st, out);
 }
 
 /* The output of a command holds no raw control byte but the newline. */
@@ -294,19 +305,23 @@ static void test_cli_settings_and_escapes(void **state)
         char path[256];
         if (cases[i].kind != SETTINGS) continue;
         snprintf(path, sizeof path, "tests/bad/%s", cases[i].file);
-        st = vmm_test_run(out, sizeof out, "%s filter --ship data/wpcc.ship --params data/wpcc_mavmm.params "
-                          "tests/fuzz/corpus_run/basic.csv --out %s/f.csv --settings %s", vmm_test_prog(), dir, path);
+        st = vmm_test_run(out, sizeof out,
+                          "%s filter --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+                          "tests/fuzz/corpus_run/basic.csv --out %s/f.csv --settings %s",
+                          vmm_test_prog(), dir, path);
         snprintf(what, sizeof what, "vmm filter --settings %s", path);
         if (st != 1 || !strstr(out, path) || !strstr(out, cases[i].frag[0]) || !strstr(out, cases[i].frag[1]))
             fail_msg("%s: status %d: %s", what, st, out);
         no_control_bytes(what, out);
     }
     st = vmm_test_run(out, sizeof out, "%s brix --ship tests/bad/ship_control_bytes.ship", vmm_test_prog());
-    if (st != 1 || !strstr(out, "\\x1b[2J\\x07")) fail_msg("vmm brix ship_control_bytes: status %d: %s", st, out);
+    if (st != 1 || !strstr(out, "\\x1b[2J\\x07"))
+        fail_msg("vmm brix ship_control_bytes: status %d: %s", st, out);
     no_control_bytes("vmm brix --ship tests/bad/ship_control_bytes.ship", out);
     st = vmm_test_run(out, sizeof out, "%s convert --from run tests/bad/run_control_bytes.csv --out %s/o.csv",
                       vmm_test_prog(), dir);
-    if (st != 1 || !strstr(out, "\\x1b[31mta\\x07")) fail_msg("vmm convert run_control_bytes: status %d: %s", st, out);
+    if (st != 1 || !strstr(out, "\\x1b[31mta\\x07"))
+        fail_msg("vmm convert run_control_bytes: status %d: %s", st, out);
     no_control_bytes("vmm convert tests/bad/run_control_bytes.csv", out);
 }
 
@@ -319,20 +334,28 @@ static void test_cli_plausibility(void **state)
     const char *dir = vmm_test_tmpdir();
     int st;
     (void)state;
-    st = vmm_test_run(out, sizeof out, "%s filter --ship data/wpcc.ship --params data/wpcc_mavmm.params "
-                      "tests/bad/run_big_rudder.csv --out %s/f.csv", vmm_test_prog(), dir);
+    st = vmm_test_run(out, sizeof out,
+                      "%s filter --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+                      "tests/bad/run_big_rudder.csv --out %s/f.csv",
+                      vmm_test_prog(), dir);
     if (st != 1 || !strstr(out, "tests/bad/run_big_rudder.csv:3: column 'delta': implausible"))
         fail_msg("vmm filter run_big_rudder: status %d: %s", st, out);
-    st = vmm_test_run(out, sizeof out, "%s predict --ship data/wpcc.ship --params data/wpcc_mavmm.params "
-                      "--manoeuvre replay:tests/bad/run_huge_position.csv", vmm_test_prog());
+    st = vmm_test_run(out, sizeof out,
+                      "%s predict --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+                      "--manoeuvre replay:tests/bad/run_huge_position.csv",
+                      vmm_test_prog());
     if (st != 1 || !strstr(out, "tests/bad/run_huge_position.csv:2: column 'x0': implausible"))
         fail_msg("vmm predict replay run_huge_position: status %d: %s", st, out);
-    st = vmm_test_run(out, sizeof out, "%s predict --ship tests/bad/ship_huge_mass.ship --params "
-                      "data/wpcc_mavmm.params --manoeuvre zigzag:10/10", vmm_test_prog());
+    st = vmm_test_run(out, sizeof out,
+                      "%s predict --ship tests/bad/ship_huge_mass.ship --params "
+                      "data/wpcc_mavmm.params --manoeuvre zigzag:10/10",
+                      vmm_test_prog());
     if (st != 1 || !strstr(out, "tests/bad/ship_huge_mass.ship:8: field 'm': implausible"))
         fail_msg("vmm predict ship_huge_mass: status %d: %s", st, out);
-    st = vmm_test_run(out, sizeof out, "%s predict --ship data/wpcc.ship --params "
-                      "tests/bad/params_huge_added_mass.params --manoeuvre zigzag:10/10", vmm_test_prog());
+    st = vmm_test_run(out, sizeof out,
+                      "%s predict --ship data/wpcc.ship --params "
+                      "tests/bad/params_huge_added_mass.params --manoeuvre zigzag:10/10",
+                      vmm_test_prog());
     if (st != 1 || !strstr(out, "tests/bad/params_huge_added_mass.params:2:7: field 'Yvdot': implausible"))
         fail_msg("vmm predict params_huge_added_mass: status %d: %s", st, out);
 }
@@ -372,8 +395,8 @@ static void test_cli_filter_diverges(void **state)
     st = vmm_test_run(out, sizeof out, "%s filter --ship data/wpcc.ship --params %s %s --out %s/f.csv",
                       vmm_test_prog(), params, run, dir);
     print_message("  %s", out);
-    if (st != 1 || !strstr(out, "sample ") || !strstr(out, "state x0") || !strstr(out, "filter model diverged") ||
-        !strstr(out, "q_u q_v q_r"))
+    if (st != 1 || !strstr(out, "sample ") || !strstr(out, "state x0") ||
+        !strstr(out, "filter model diverged") || !strstr(out, "q_u q_v q_r"))
         fail_msg("vmm filter with a diverging model: status %d: %s", st, out);
 }
 
@@ -413,7 +436,8 @@ static void test_settings_reader(void **state)
     memset(text, 'q', 600);
     n = 600 + (size_t)snprintf(text + 600, sizeof text - 600, " 1\n");
     assert_int_equal(vmm_filter_settings_parse(&s, text, n, "name", &err), -1);
-    assert_non_null(strstr(err.msg, "name:1:1: field 'qqqqqqqqqqqqqqqqqqqqqqqqqqqqqqqqqqqqqqqq...': unknown setting"));
+    assert_non_null(
+        strstr(err.msg, "name:1:1: field 'qqqqqqqqqqqqqqqqqqqqqqqqqqqqqqqqqqqqqqqq...': unknown setting"));
     /* a failed read changes nothing */
     vmm_filter_settings_default(&s);
     assert_int_equal(vmm_filter_settings_parse(&s, "q_u 0.9 q_v", 11, "half", &err), -1);
@@ -429,11 +453,18 @@ static void test_escape(void **state)
     char out[64], again[64];
     vmm_err err = VMM_ERR_INIT;
     (void)state;
-    vmm_escape(out, sizeof out, "a\x1b[2Jb\x07" "c\nd\te\x7f");
+    vmm_escape(out, sizeof out,
+               "a\x1b[2Jb\x07"
+               "c\nd\te\x7f");
     assert_string_equal(out, "a\\x1b[2Jb\\x07c\\nd\\te\\x7f");
-    vmm_escape(out, sizeof out, "Gr\xc3\xb6\xc3\x9f" "e \xe2\x82\xac"); /* "Groesse EUR" in UTF-8: kept */
-    assert_string_equal(out, "Gr\xc3\xb6\xc3\x9f" "e \xe2\x82\xac");
-    vmm_escape(out, sizeof out, "\xc2\x9b" "31m|\xb0|\xc3|\xe2\x82|\xc0\xaf"); /* C1 CSI, Latin-1, cut, overlong */
+    vmm_escape(out, sizeof out,
+               "Gr\xc3\xb6\xc3\x9f"
+               "e \xe2\x82\xac"); /* "Groesse EUR" in UTF-8: kept */
+    assert_string_equal(out, "Gr\xc3\xb6\xc3\x9f"
+                             "e \xe2\x82\xac");
+    vmm_escape(out, sizeof out,
+               "\xc2\x9b"
+               "31m|\xb0|\xc3|\xe2\x82|\xc0\xaf"); /* C1 CSI, Latin-1, cut, overlong */
     assert_string_equal(out, "\\xc2\\x9b31m|\\xb0|\\xc3|\\xe2\\x82|\\xc0\\xaf");
     vmm_escape(again, sizeof again, out);
     assert_string_equal(again, out);

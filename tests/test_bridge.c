@@ -29,21 +29,27 @@
 
 static vmm_system sys;
 /* float builds: the state is float inside the filter and the predictor */
-#define FLT (sizeof(vmm_real) == sizeof(float))
-#define TOL_C (FLT ? 1e-7 : 1e-15)
+#define FLT     (sizeof(vmm_real) == sizeof(float))
+#define TOL_C   (FLT ? 1e-7 : 1e-15)
 #define TOL_POS (FLT ? 2e-2 : 1e-6)
 #define TOL_PSI (FLT ? 1e-3 : 1e-8)
 
 /* ---- synthetic data: the wPCC truth model, rudder sin(0.05 t)*15 deg, thrust 10.85 N ---- */
 #define DT 0.1
-static double rudder(double t) { return 15.0 * VMM_PI_D / 180.0 * sin(0.05 * t); }
+static double rudder(double t)
+{
+    return 15.0 * VMM_PI_D / 180.0 * sin(0.05 * t);
+}
 static uint64_t rng = 12345;
 static double urand(void)
 {
     rng = rng * 6364136223846793005ULL + 1442695040888963407ULL;
     return ((rng >> 11) + 0.5) / 9007199254740992.0;
 }
-static double gauss(void) { return sqrt(-2 * log(urand())) * cos(2 * VMM_PI_D * urand()); }
+static double gauss(void)
+{
+    return sqrt(-2 * log(urand())) * cos(2 * VMM_PI_D * urand());
+}
 
 /* VMM_STATE_AT(truth, k), k = 0..n-1 at t = k*DT; integrated with RK4 steps of DT/10 */
 static void simulate(double *truth, size_t n)
@@ -68,8 +74,8 @@ static void measurement(vmm_lcm_measurement *m, const double *truth, size_t k, d
     m->delta = rudder(k * DT);
     m->thrust = 10.85;
     m->rev = NAN;
-    m->valid = VMM_LCM_VALID_X0 | VMM_LCM_VALID_Y0 | VMM_LCM_VALID_PSI | VMM_LCM_VALID_DELTA
-               | VMM_LCM_VALID_THRUST;
+    m->valid =
+        VMM_LCM_VALID_X0 | VMM_LCM_VALID_Y0 | VMM_LCM_VALID_PSI | VMM_LCM_VALID_DELTA | VMM_LCM_VALID_THRUST;
 }
 
 /* ---- capture of the bridge output ---- */
@@ -117,7 +123,8 @@ static int setup(void **state)
     vmm_model model;
     vmm_err err;
     (void)state;
-    if (vmm_ship_read(&ship, "data/wpcc.ship", &err) || vmm_params_read(&model, &ship, "data/wpcc_mavmm.params", &err)) {
+    if (vmm_ship_read(&ship, "data/wpcc.ship", &err) ||
+        vmm_params_read(&model, &ship, "data/wpcc_mavmm.params", &err)) {
         fprintf(stderr, "%s\n", err.msg);
         return -1;
     }
@@ -346,8 +353,8 @@ static void test_nan_masked(void **state)
         vmm_bridge_feed_msg(b, &m);
     }
     assert_int_equal(cap.ns, N);
-    assert_true((cap.s[30].status & (VMM_LCM_STATUS_MASKED | VMM_LCM_STATUS_UPDATED))
-                == (VMM_LCM_STATUS_MASKED | VMM_LCM_STATUS_UPDATED));
+    assert_true((cap.s[30].status & (VMM_LCM_STATUS_MASKED | VMM_LCM_STATUS_UPDATED)) ==
+                (VMM_LCM_STATUS_MASKED | VMM_LCM_STATUS_UPDATED));
     assert_close(cap.s[30].innovation[0], 0.0, 0, 0); /* x0 not measured */
     assert_true(cap.s[30].innovation[1] != 0.0);
     assert_true(cap.s[31].status & VMM_LCM_STATUS_UPDATED);
@@ -467,8 +474,8 @@ static void test_many_messages_no_growth(void **state)
     if (!UNDER_ASAN && heap0 > 0) {
         long rss1 = rss_kb();
         size_t heap1 = mallinfo2().uordblks;
-        fprintf(stderr, "bridge 1e5 messages: heap in use %zu -> %zu bytes, RSS %ld -> %ld kB\n",
-                heap0, heap1, rss0, rss1);
+        fprintf(stderr, "bridge 1e5 messages: heap in use %zu -> %zu bytes, RSS %ld -> %ld kB\n", heap0,
+                heap1, rss0, rss1);
         assert_true(heap1 <= heap0 + 4096);
         assert_true(rss1 <= rss0 + 512);
     }
@@ -490,11 +497,17 @@ static void test_options(void **state)
     opt.pred_step = 0.5;
     assert_null(vmm_bridge_new(&sys, &opt, cap_emit, NULL, &err)); /* 201 points > 128 */
     assert_non_null(strstr(err.msg, "--horizon"));
-    assert_int_equal(vmm_test_run(out, sizeof out, "%s bridge --ship data/wpcc.ship --params "
-                                  "data/wpcc_mavmm.params --pred-every abc", vmm_test_prog()), 2);
+    assert_int_equal(vmm_test_run(out, sizeof out,
+                                  "%s bridge --ship data/wpcc.ship --params "
+                                  "data/wpcc_mavmm.params --pred-every abc",
+                                  vmm_test_prog()),
+                     2);
     assert_non_null(strstr(out, "--pred-every"));
-    assert_int_equal(vmm_test_run(out, sizeof out, "%s bridge --ship data/wpcc.ship --params "
-                                  "data/wpcc_mavmm.params --bogus", vmm_test_prog()), 2);
+    assert_int_equal(vmm_test_run(out, sizeof out,
+                                  "%s bridge --ship data/wpcc.ship --params "
+                                  "data/wpcc_mavmm.params --bogus",
+                                  vmm_test_prog()),
+                     2);
     assert_non_null(strstr(out, "--bogus"));
     assert_int_equal(vmm_bridge_input_url(url, sizeof url, "file:///a.log?mode=r"), 0);
     assert_string_equal(url, "file:///a.log?mode=r&speed=0");
@@ -506,7 +519,6 @@ static void test_options(void **state)
     assert_string_equal(url, "memq://");
 }
 
-
 /* Writes the truth trajectory with 1 cm noise as a run file (time x0 y0 psi delta thrust). */
 static void write_run(const char *path, const double *truth, size_t n)
 {
@@ -517,8 +529,7 @@ static void write_run(const char *path, const double *truth, size_t n)
     for (k = 0; k < n; k++) {
         vmm_lcm_measurement m;
         measurement(&m, truth, k, 0.01);
-        fprintf(f, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", k * DT, m.x0, m.y0, m.psi, m.delta,
-                m.thrust);
+        fprintf(f, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", k * DT, m.x0, m.y0, m.psi, m.delta, m.thrust);
     }
     fclose(f);
 }
@@ -556,14 +567,15 @@ static void test_cli_log_to_log(void **state)
     snprintf(dump, sizeof dump, "%s/states.csv", dir);
     snprintf(pred, sizeof pred, "%s/pred.csv", dir);
     write_run(run, truth, N);
-    assert_int_equal(vmm_test_run(out, sizeof out, "%s lcm-replay %s --lcm-url 'file://%s?mode=w'",
-                                  vmm, run, in_log), 0);
+    assert_int_equal(
+        vmm_test_run(out, sizeof out, "%s lcm-replay %s --lcm-url 'file://%s?mode=w'", vmm, run, in_log), 0);
     assert_non_null(strstr(out, "published 300"));
     assert_int_equal(vmm_test_run(out, sizeof out,
                                   "%s bridge --ship data/wpcc.ship --params data/wpcc_mavmm.params "
                                   "--lcm-url 'file://%s?mode=r' --out-url 'file://%s?mode=w' "
                                   "--pred-every 50 --horizon 30 --pred-step 1",
-                                  vmm, in_log, out_log), 0);
+                                  vmm, in_log, out_log),
+                     0);
     assert_non_null(strstr(out, "received 300\n"));
     assert_non_null(strstr(out, "states 300\n"));
     assert_non_null(p = strstr(out, "\npredictions "));
@@ -571,8 +583,9 @@ static void test_cli_log_to_log(void **state)
     assert_non_null(p = strstr(out, "\npred_dropped "));
     assert_int_equal(np + strtoul(p + 14, NULL, 10), 6);
     assert_true(np >= 1);
-    assert_int_equal(vmm_test_run(out, sizeof out, "%s lcm-dump %s --out %s --predictions %s", vmm,
-                                  out_log, dump, pred), 0);
+    assert_int_equal(
+        vmm_test_run(out, sizeof out, "%s lcm-dump %s --out %s --predictions %s", vmm, out_log, dump, pred),
+        0);
     snprintf(line, sizeof line, "states 300\npredictions %lu\nundecodable 0", np);
     assert_non_null(strstr(out, line));
     vmm_run_init(&r);
@@ -638,8 +651,8 @@ static void test_cli_log_to_log(void **state)
 static void test_cli_equals_filter_forward_only(void **state)
 {
     static char out[8192];
-    static const char *cols[] = {"x0", "y0", "psi", "u", "v", "r", "P_x0", "P_y0", "P_psi",
-                                 "P_u", "P_v", "P_r"};
+    static const char *cols[] = {"x0",   "y0",   "psi",   "u",   "v",   "r",
+                                 "P_x0", "P_y0", "P_psi", "P_u", "P_v", "P_r"};
     static const char *opts[] = {"", "--rk4 --p0 method --gate 20 --n-init 7 --q-r 0.019"};
     const char *dir = vmm_test_tmpdir(), *vmm = vmm_test_prog();
     const char *sp = "--ship data/wpcc.ship --params data/wpcc_mavmm.params";
@@ -649,20 +662,31 @@ static void test_cli_equals_filter_forward_only(void **state)
     int o;
     double dmax = 0;
     (void)state;
-    assert_int_equal(vmm_test_run(out, sizeof out, "%s simulate %s --manoeuvre zigzag:10/10 --dt 0.05 "
+    assert_int_equal(vmm_test_run(out, sizeof out,
+                                  "%s simulate %s --manoeuvre zigzag:10/10 --dt 0.05 "
                                   "--duration 30 --noise-pos 0.01 --noise-psi 0.2 --seed 3 "
-                                  "--out %s/run.csv", vmm, sp, dir), 0);
-    assert_int_equal(vmm_test_run(out, sizeof out, "%s lcm-replay %s/run.csv --lcm-url "
-                                  "'file://%s/in.log?mode=w'", vmm, dir, dir), 0);
+                                  "--out %s/run.csv",
+                                  vmm, sp, dir),
+                     0);
+    assert_int_equal(vmm_test_run(out, sizeof out,
+                                  "%s lcm-replay %s/run.csv --lcm-url "
+                                  "'file://%s/in.log?mode=w'",
+                                  vmm, dir, dir),
+                     0);
     for (o = 0; o < 2; o++) {
-        assert_int_equal(vmm_test_run(out, sizeof out, "%s filter %s %s/run.csv --out %s/f.csv "
-                                      "--forward-only %s", vmm, sp, dir, dir, opts[o]), 0);
-        assert_int_equal(vmm_test_run(out, sizeof out, "%s bridge %s --lcm-url 'file://%s/in.log?mode=r' "
-                                      "--out-url 'file://%s/out%d.log?mode=w' %s", vmm, sp, dir,
-                                      dir, o, opts[o]), 0);
+        assert_int_equal(vmm_test_run(out, sizeof out,
+                                      "%s filter %s %s/run.csv --out %s/f.csv "
+                                      "--forward-only %s",
+                                      vmm, sp, dir, dir, opts[o]),
+                         0);
+        assert_int_equal(vmm_test_run(out, sizeof out,
+                                      "%s bridge %s --lcm-url 'file://%s/in.log?mode=r' "
+                                      "--out-url 'file://%s/out%d.log?mode=w' %s",
+                                      vmm, sp, dir, dir, o, opts[o]),
+                         0);
         assert_non_null(strstr(out, "states 601\n"));
-        assert_int_equal(vmm_test_run(out, sizeof out, "%s lcm-dump %s/out%d.log --out %s/b.csv",
-                                      vmm, dir, o, dir), 0);
+        assert_int_equal(
+            vmm_test_run(out, sizeof out, "%s lcm-dump %s/out%d.log --out %s/b.csv", vmm, dir, o, dir), 0);
         vmm_run_init(&rf);
         vmm_run_init(&rb);
         snprintf(out, sizeof out, "%s/f.csv", dir);
@@ -711,15 +735,23 @@ static void test_cli_signals(void **state)
         assert_non_null(strstr(out, "publish_failed 0\n"));
     }
     /* bad input is refused with the file named */
-    assert_int_equal(vmm_test_run(out, sizeof out, "%s bridge --ship nonexistent.ship --params x "
-                                  "--lcm-url memq://", vmm), 1);
+    assert_int_equal(vmm_test_run(out, sizeof out,
+                                  "%s bridge --ship nonexistent.ship --params x "
+                                  "--lcm-url memq://",
+                                  vmm),
+                     1);
     assert_non_null(strstr(out, "nonexistent.ship"));
-    assert_int_equal(vmm_test_run(out, sizeof out, "%s bridge --ship data/wpcc.ship --params "
+    assert_int_equal(vmm_test_run(out, sizeof out,
+                                  "%s bridge --ship data/wpcc.ship --params "
                                   "data/wpcc_mavmm.params --lcm-url 'file:///nonexistent.log?mode=r'",
-                                  vmm), 2);
+                                  vmm),
+                     2);
     assert_non_null(strstr(out, "--out-url"));
-    assert_int_equal(vmm_test_run(out, sizeof out, "%s bridge --ship data/wpcc.ship --params "
-                                  "data/wpcc_mavmm.params --pred-every x", vmm), 2);
+    assert_int_equal(vmm_test_run(out, sizeof out,
+                                  "%s bridge --ship data/wpcc.ship --params "
+                                  "data/wpcc_mavmm.params --pred-every x",
+                                  vmm),
+                     2);
     assert_non_null(strstr(out, "--pred-every"));
 }
 
@@ -727,8 +759,8 @@ static void test_cli_signals(void **state)
 
 /* An LCM log event written byte by byte here (big-endian, the format of lcm/eventlog.h),
  * independent of vmm's reader and writer. */
-static size_t put_event(unsigned char *p, uint32_t sync, int64_t num, int64_t utime,
-                        const char *ch, int32_t datalen, const unsigned char *data, size_t n)
+static size_t put_event(unsigned char *p, uint32_t sync, int64_t num, int64_t utime, const char *ch,
+                        int32_t datalen, const unsigned char *data, size_t n)
 {
     size_t i, cl = strlen(ch);
     uint64_t v[2];
@@ -788,8 +820,11 @@ static void test_lcmlog_huge_datalen(void **state)
     vmm_lcmlog_close(&l, NULL);
     assert_int_equal(vmm_test_run((char *)out, sizeof out, "%s lcm-dump %s --out %s", vmm, path, csv), 1);
     assert_non_null(strstr((char *)out, "data length 2147483647"));
-    assert_int_equal(vmm_test_run((char *)out, sizeof out, BRIDGE_CMD "--lcm-url 'file://%s' "
-                                  "--out-url 'file://%s?mode=w'", vmm, path, olog), 1);
+    assert_int_equal(vmm_test_run((char *)out, sizeof out,
+                                  BRIDGE_CMD "--lcm-url 'file://%s' "
+                                             "--out-url 'file://%s?mode=w'",
+                                  vmm, path, olog),
+                     1);
     assert_non_null(strstr((char *)out, "corrupt 1\nskipped_bytes 137\n"));
     /* the same bad header, then a valid measurement: that one is read and filtered */
     memset(&m, 0, sizeof m);
@@ -809,8 +844,11 @@ static void test_lcmlog_huge_datalen(void **state)
     assert_int_equal(vmm_lcmlog_next(&l, &ev, &err), 0);
     assert_int_equal(l.skipped_bytes, 137);
     vmm_lcmlog_close(&l, NULL);
-    assert_int_equal(vmm_test_run((char *)out, sizeof out, BRIDGE_CMD "--lcm-url 'file://%s' "
-                                  "--out-url 'file://%s?mode=w' --skip-corrupt", vmm, path2, olog), 0);
+    assert_int_equal(vmm_test_run((char *)out, sizeof out,
+                                  BRIDGE_CMD "--lcm-url 'file://%s' "
+                                             "--out-url 'file://%s?mode=w' --skip-corrupt",
+                                  vmm, path2, olog),
+                     0);
     assert_non_null(strstr((char *)out, "received 1\n"));
 }
 
@@ -874,15 +912,20 @@ static void test_lcmlog_corrupt_event_in_middle(void **state)
     assert_int_equal(l.first_skip, (long long)(100 * ev_size));
     vmm_lcmlog_close(&l, NULL);
     assert_int_equal(cap.ns, N - 2);
-    assert_int_equal(vmm_test_run(out, sizeof out, BRIDGE_CMD "--lcm-url 'file://%s' "
-                                  "--out-url 'file://%s?mode=w' --pred-every 0", vmm, path, olog), 1);
+    assert_int_equal(vmm_test_run(out, sizeof out,
+                                  BRIDGE_CMD "--lcm-url 'file://%s' "
+                                             "--out-url 'file://%s?mode=w' --pred-every 0",
+                                  vmm, path, olog),
+                     1);
     assert_non_null(strstr(out, "received 298\n"));
     assert_non_null(strstr(out, "states 298\n"));
     assert_non_null(strstr(out, "corrupt 2\n"));
     assert_non_null(strstr(out, "--skip-corrupt"));
-    assert_int_equal(vmm_test_run(out, sizeof out, BRIDGE_CMD "--lcm-url 'file://%s' "
-                                  "--out-url 'file://%s?mode=w' --pred-every 0 --skip-corrupt",
-                                  vmm, path, olog), 0);
+    assert_int_equal(vmm_test_run(out, sizeof out,
+                                  BRIDGE_CMD "--lcm-url 'file://%s' "
+                                             "--out-url 'file://%s?mode=w' --pred-every 0 --skip-corrupt",
+                                  vmm, path, olog),
+                     0);
     assert_int_equal(vmm_test_run(out, sizeof out, "%s lcm-dump %s --out %s", vmm, olog, csv), 0);
     assert_non_null(strstr(out, "states 298\n"));
     vmm_run_init(&r);
@@ -907,8 +950,8 @@ static void test_lcmlog_corrupt_event_in_middle(void **state)
     assert_int_equal(vmm_test_run(out, sizeof out, "%s lcm-dump %s --out %s", vmm, olog, csv), 1);
     assert_non_null(strstr(out, "states 297\n"));
     assert_non_null(strstr(out, "corrupt 1\n"));
-    assert_int_equal(vmm_test_run(out, sizeof out, "%s lcm-dump %s --out %s --skip-corrupt", vmm,
-                                  olog, csv), 0);
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s lcm-dump %s --out %s --skip-corrupt", vmm, olog, csv),
+                     0);
     vmm_run_init(&r);
     assert_int_equal(vmm_run_read(&r, csv, &err), 0);
     assert_int_equal(r.n, N - 3);
@@ -1088,21 +1131,26 @@ static void test_publish_dev_full(void **state)
     snprintf(run, sizeof run, "%s/run.csv", dir);
     snprintf(in_log, sizeof in_log, "%s/in.log", dir);
     write_run(run, truth, N);
-    assert_int_equal(vmm_test_run(out, sizeof out, "%s lcm-replay %s --lcm-url 'file:///dev/full?mode=w'",
-                                  vmm, run), 1);
+    assert_int_equal(
+        vmm_test_run(out, sizeof out, "%s lcm-replay %s --lcm-url 'file:///dev/full?mode=w'", vmm, run), 1);
     assert_non_null(strstr(out, "published 0\nfailed 120\n"));
-    assert_int_equal(vmm_test_run(out, sizeof out, "%s lcm-replay %s --lcm-url 'file://%s?mode=w'",
-                                  vmm, run, in_log), 0);
+    assert_int_equal(
+        vmm_test_run(out, sizeof out, "%s lcm-replay %s --lcm-url 'file://%s?mode=w'", vmm, run, in_log), 0);
     assert_non_null(strstr(out, "failed 0\n"));
-    assert_int_equal(vmm_test_run(out, sizeof out, BRIDGE_CMD "--lcm-url 'file://%s' --out-url "
-                                  "'file:///dev/full?mode=w' --pred-every 10 --pred-inline", vmm, in_log), 1);
+    assert_int_equal(vmm_test_run(out, sizeof out,
+                                  BRIDGE_CMD "--lcm-url 'file://%s' --out-url "
+                                             "'file:///dev/full?mode=w' --pred-every 10 --pred-inline",
+                                  vmm, in_log),
+                     1);
     assert_non_null(strstr(out, "states 120\npredictions 12\npublish_failed 132\n"));
     assert_non_null(strstr(out, "could not be published"));
     /* lcm-dump's states on a full stdout (the counts go to stderr) */
-    assert_int_equal(vmm_test_run(out, sizeof out, BRIDGE_CMD "--lcm-url 'file://%s' --out-url "
-                                  "'file://%s.out?mode=w'", vmm, in_log, in_log), 0);
-    assert_int_equal(vmm_test_run(out, sizeof out, "%s lcm-dump %s.out --out - > /dev/full",
-                                  vmm, in_log), 1);
+    assert_int_equal(vmm_test_run(out, sizeof out,
+                                  BRIDGE_CMD "--lcm-url 'file://%s' --out-url "
+                                             "'file://%s.out?mode=w'",
+                                  vmm, in_log, in_log),
+                     0);
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s lcm-dump %s.out --out - > /dev/full", vmm, in_log), 1);
     memset(&opt, 0, sizeof opt);
     vmm_bridge_options_default(&opt);
     opt.pred_every = 0;

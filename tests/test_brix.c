@@ -7,7 +7,11 @@
 #include "vmm/brix.h"
 #include "core_fixtures.h"
 
-typedef struct pub { const char *name; double value; int decimals; } pub;
+typedef struct pub {
+    const char *name;
+    double value;
+    int decimals;
+} pub;
 
 /* value x 1000 rounded to the printed number of decimals equals the printed value */
 static void check_printed(double v, const pub *p, const char *ship)
@@ -68,9 +72,9 @@ static void check_ship(const vmm_ship *s, const pub *tab, size_t n, const char *
 
 static void test_wpcc(void **state)
 {
-    const pub tab[] = {{"Ndelta", -1.5, 1}, {"Nr", -1.719, 3}, {"Nrdot", -0.299, 3}, {"Nv", -3.184, 3},
-                       {"Nvdot", -0.128, 3}, {"Xudot", 0.179, 3}, {"Ydelta", 3.0, 1}, {"Yr", 2.402, 3},
-                       {"Yrdot", -0.303, 3}, {"Yv", -9.713, 3}, {"Yvdot", -6.109, 3}};
+    const pub tab[] = {{"Ndelta", -1.5, 1},  {"Nr", -1.719, 3},   {"Nrdot", -0.299, 3}, {"Nv", -3.184, 3},
+                       {"Nvdot", -0.128, 3}, {"Xudot", 0.179, 3}, {"Ydelta", 3.0, 1},   {"Yr", 2.402, 3},
+                       {"Yrdot", -0.303, 3}, {"Yv", -9.713, 3},   {"Yvdot", -6.109, 3}};
     vmm_ship s;
     (void)state;
     fx_ship_wpcc(&s);
@@ -79,8 +83,8 @@ static void test_wpcc(void **state)
 
 static void test_kvlcc2(void **state)
 {
-    const pub tab[] = {{"Ndelta", -1.5, 1}, {"Nr", -3.415, 3}, {"Nrdot", -0.822, 3}, {"Nv", -8.707, 3},
-                       {"Nvdot", -1.166, 3}, {"Xudot", 1.05, 2}, {"Ydelta", 3.0, 1}, {"Yr", 4.305, 3},
+    const pub tab[] = {{"Ndelta", -1.5, 1},  {"Nr", -3.415, 3},  {"Nrdot", -0.822, 3}, {"Nv", -8.707, 3},
+                       {"Nvdot", -1.166, 3}, {"Xudot", 1.05, 2}, {"Ydelta", 3.0, 1},   {"Yr", 4.305, 3},
                        {"Yrdot", -1.271, 3}, {"Yv", -25.266, 3}, {"Yvdot", -15.846, 3}};
     vmm_ship s;
     (void)state;

@@ -23,7 +23,8 @@
 
 static const char table[] =
     "Run No.,beta(deg),delta(deg),r,Speed(m/s),rps,X',Y',N',RX',RY',TX',test type\n"
-    "319, 0 ,25,0,1.1702,9.9,-3.8656E-04,1.4718E-03,-8.2670E-04,-4.7754E-05,1.1082E-03,1.2349E-03,rudder angle\n"
+    "319, 0 ,25,0,1.1702,9.9,-3.8656E-04,1.4718E-03,-8.2670E-04,-4.7754E-05,1.1082E-03,1.2349E-03,rudder "
+    "angle\n"
     "  356 ,  30 ,0 ,0,1.1702,9.9, 7.8068E-04 ,1.6637E-02,3.3354E-03,0,0,1.1E-03,drift angle\n"
     "\n"
     "375,-30,25,0,1.1702,9.9,6.7504E-04,-1.4786E-02,-4.2442E-03,0,0,1.2E-03,drift + rudder angle\n";
@@ -46,7 +47,8 @@ static void test_parse_table(void **state)
     assert_int_equal(c->row[2].line, 5);
     /* quoted header names as a spreadsheet writes them */
     {
-        static const char q[] = "\"beta(deg)\", \"delta(deg)\" ,\"Speed(m/s)\",\"X'\",\"Y'\",\"N'\"\n10,0,1,0.1,0.2,0.3\n";
+        static const char q[] =
+            "\"beta(deg)\", \"delta(deg)\" ,\"Speed(m/s)\",\"X'\",\"Y'\",\"N'\"\n10,0,1,0.1,0.2,0.3\n";
         assert_int_equal(vmm_captive_parse(c, q, strlen(q), "q.csv", &err), 0);
         assert_int_equal(c->n, 1);
         assert_close(c->row[0].Y, 0.2, 0, 0);
@@ -121,10 +123,10 @@ static void hand_forces(double *F, const vmm_model *m, double beta, double delta
 #define C(name) vmm_test_coef(m, name)
     double u = cos(beta), v = -sin(beta);
     F[0] = C("Xu") * u + C("Xuu") * u * u + C("Xdeltadelta") * delta * delta + C("Xthrust") * T;
-    F[1] = C("Yv") * v + C("Yu") * u + C("Ydelta") * delta + C("Ythrustdelta") * T * delta + C("Ythrust") * T +
-           C("Yvvdelta") * v * v * delta;
-    F[2] = C("Nv") * v + C("Nu") * u + C("Ndelta") * delta + C("Nthrustdelta") * T * delta + C("Nthrust") * T +
-           C("Nvvdelta") * v * v * delta;
+    F[1] = C("Yv") * v + C("Yu") * u + C("Ydelta") * delta + C("Ythrustdelta") * T * delta +
+           C("Ythrust") * T + C("Yvvdelta") * v * v * delta;
+    F[2] = C("Nv") * v + C("Nu") * u + C("Ndelta") * delta + C("Nthrustdelta") * T * delta +
+           C("Nthrust") * T + C("Nvvdelta") * v * v * delta;
 #undef C
 }
 
@@ -171,7 +173,8 @@ static void test_predict_truth_model(void **state)
     assert_int_equal(vmm_captive_predict(pred, rel, c, &s, &m, VMM_CAPTIVE_THRUST_AUTO, &err), 0);
     for (i = 0; i < c->n; i++) {
         double meas[3] = {c->row[i].X, c->row[i].Y, c->row[i].N};
-        for (d = 0; d < 3; d++) assert_close(pred[3 * i + d], meas[d], VMM_TOL(1e-12, 1e-5), VMM_TOL(1e-16, 1e-8));
+        for (d = 0; d < 3; d++)
+            assert_close(pred[3 * i + d], meas[d], VMM_TOL(1e-12, 1e-5), VMM_TOL(1e-16, 1e-8));
     }
     for (d = 0; d < 3; d++) assert_true(rel[d] < VMM_TOL(1e-12, 1e-5));
     /* the rms errors are RMS error over RMS measured: a model with Yv doubled gives exactly that */
@@ -282,11 +285,12 @@ static void test_simman_table(void **state)
         }
     }
     assert_int_equal(n30, 2); /* 356 is listed in both groups */
-    assert_int_equal(vmm_test_run(out, sizeof out,
-                                  "%s captive --ship data/kvlcc2.ship --params data/kvlcc2_mavmm.params --no-table "
-                                  "%s/captive.csv",
-                                  vmm_test_prog(), CAPTIVE_DIR),
-                     0);
+    assert_int_equal(
+        vmm_test_run(out, sizeof out,
+                     "%s captive --ship data/kvlcc2.ship --params data/kvlcc2_mavmm.params --no-table "
+                     "%s/captive.csv",
+                     vmm_test_prog(), CAPTIVE_DIR),
+        0);
     assert_non_null(strstr(out, "rms_error_X_rel "));
     assert_non_null(strstr(out, "rms_error_Y_rel "));
     assert_non_null(strstr(out, "rms_error_N_rel "));
@@ -303,11 +307,16 @@ static void test_cli_errors(void **state)
     assert_int_equal(vmm_test_write(p, "beta(deg),delta(deg),Speed(m/s),X',Y',N'\n100,0,1,0,0,0\n"), 0);
     assert_int_equal(vmm_test_run(out, sizeof out,
                                   "%s captive --ship data/wpcc.ship --params data/wpcc_mavmm.params %s",
-                                  vmm_test_prog(), p), 1);
+                                  vmm_test_prog(), p),
+                     1);
     assert_non_null(strstr(out, "c.csv:2:1: field 'beta(deg)': drift angle 100 deg outside -90..90"));
-    assert_int_equal(vmm_test_run(out, sizeof out, "%s captive --ship data/wpcc.ship %s", vmm_test_prog(), p), 2);
-    assert_int_equal(vmm_test_run(out, sizeof out, "%s captive --ship data/wpcc.ship --params data/wpcc_mavmm.params "
-                                  "--thrust what %s", vmm_test_prog(), p), 2);
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s captive --ship data/wpcc.ship %s", vmm_test_prog(), p),
+                     2);
+    assert_int_equal(vmm_test_run(out, sizeof out,
+                                  "%s captive --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+                                  "--thrust what %s",
+                                  vmm_test_prog(), p),
+                     2);
 }
 
 /* term lists: unknown and duplicate names are errors naming the term; a chosen subset is honoured */
@@ -321,17 +330,29 @@ static void test_term_list(void **state)
     (void)state;
     snprintf(p, sizeof p, "%s/z.csv", dir);
     snprintf(q, sizeof q, "%s/z.params", dir);
+    assert_int_equal(
+        vmm_test_run(out, sizeof out,
+                     "%s simulate --ship data/wpcc.ship --params data/wpcc_mavmm.params --manoeuvre "
+                     "zigzag:20/20 --duration 40 --dt 0.05 --out %s",
+                     vmm_test_prog(), p),
+        0);
     assert_int_equal(vmm_test_run(out, sizeof out,
-                                  "%s simulate --ship data/wpcc.ship --params data/wpcc_mavmm.params --manoeuvre "
-                                  "zigzag:20/20 --duration 40 --dt 0.05 --out %s", vmm_test_prog(), p), 0);
-    assert_int_equal(vmm_test_run(out, sizeof out, "%s identify --ship data/wpcc.ship --model avmm --terms 'Xu Yv Nq' "
-                                  "%s --out %s", vmm_test_prog(), p, q), 1);
+                                  "%s identify --ship data/wpcc.ship --model avmm --terms 'Xu Yv Nq' "
+                                  "%s --out %s",
+                                  vmm_test_prog(), p, q),
+                     1);
     assert_non_null(strstr(out, "unknown term 'Nq'"));
-    assert_int_equal(vmm_test_run(out, sizeof out, "%s identify --ship data/wpcc.ship --model avmm --terms 'Xu Yv,Nv Yv' "
-                                  "%s --out %s", vmm_test_prog(), p, q), 1);
+    assert_int_equal(vmm_test_run(out, sizeof out,
+                                  "%s identify --ship data/wpcc.ship --model avmm --terms 'Xu Yv,Nv Yv' "
+                                  "%s --out %s",
+                                  vmm_test_prog(), p, q),
+                     1);
     assert_non_null(strstr(out, "duplicate term 'Yv'"));
-    assert_int_equal(vmm_test_run(out, sizeof out, "%s identify --ship data/wpcc.ship --model avmm --terms "
-                                  "'Xu Xuu Xdeltadelta Yv Yr Nv Nr Ndelta Nvvv' %s --out %s", vmm_test_prog(), p, q), 0);
+    assert_int_equal(vmm_test_run(out, sizeof out,
+                                  "%s identify --ship data/wpcc.ship --model avmm --terms "
+                                  "'Xu Xuu Xdeltadelta Yv Yr Nv Nr Ndelta Nvvv' %s --out %s",
+                                  vmm_test_prog(), p, q),
+                     0);
     assert_int_equal(vmm_params_read(&m, &s, q, &err), 0);
     /* a term left out is 0, the chosen ones are identified */
     assert_close(vmm_test_coef(&m, "Yvvv"), 0, 0, 0);
@@ -377,7 +398,8 @@ static void test_hybrid_real_data(void **state)
         free(res);
         skip();
     }
-    assert_int_equal(vmm_captive_open_water(c, CAPTIVE_DIR "/open_water_characteristics_captive.csv", &err), 0);
+    assert_int_equal(vmm_captive_open_water(c, CAPTIVE_DIR "/open_water_characteristics_captive.csv", &err),
+                     0);
     assert_int_equal(vmm_ship_read(&s, "data/kvlcc2.ship", &err), 0);
     for (k = 0; k < 3; k++) {
         vmm_run_init(&runs[k]);
@@ -393,8 +415,9 @@ static void test_hybrid_real_data(void **state)
         assert_int_equal(vmm_identify_opts_ship_preset(&o, "kvlcc2", &err), 0);
         o.kind = VMM_AVMM;
         o.thrust_source = VMM_THRUST_FROM_REV;
-        o.free_terms = "Xu Xuu Xrr Xvr Xdeltadelta Yv Yr Yu Yur Ythrust Nv Nr Nu Nur Ndelta Nthrustdelta Nthrust "
-                       "Nvvdelta Yvvv Nvvv Xvv";
+        o.free_terms =
+            "Xu Xuu Xrr Xvr Xdeltadelta Yv Yr Yu Yur Ythrust Nv Nr Nu Nur Ndelta Nthrustdelta Nthrust "
+            "Nvvdelta Yvvv Nvvv Xvv";
         if (pass) {
             o.captive = c;
             o.captive_weight = 30;
@@ -405,7 +428,8 @@ static void test_hybrid_real_data(void **state)
             fail();
         }
         assert_int_equal(res->ncaptive, pass ? c->n : 0);
-        assert_int_equal(vmm_captive_predict(pred, rel[pass], c, &s, &res->model, VMM_CAPTIVE_THRUST_AUTO, &err), 0);
+        assert_int_equal(
+            vmm_captive_predict(pred, rel[pass], c, &s, &res->model, VMM_CAPTIVE_THRUST_AUTO, &err), 0);
         vmm_identify_result_free(res);
     }
     assert_true(rel[0][2] > 0.10);
@@ -421,14 +445,10 @@ static void test_hybrid_real_data(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_parse_table),
-        cmocka_unit_test(test_bad_input),
-        cmocka_unit_test(test_predict_truth_model),
-        cmocka_unit_test(test_hybrid_rows_recover_truth),
-        cmocka_unit_test(test_simman_table),
-        cmocka_unit_test(test_cli_errors),
-        cmocka_unit_test(test_term_list),
-        cmocka_unit_test(test_hybrid_real_data),
+        cmocka_unit_test(test_parse_table),         cmocka_unit_test(test_bad_input),
+        cmocka_unit_test(test_predict_truth_model), cmocka_unit_test(test_hybrid_rows_recover_truth),
+        cmocka_unit_test(test_simman_table),        cmocka_unit_test(test_cli_errors),
+        cmocka_unit_test(test_term_list),           cmocka_unit_test(test_hybrid_real_data),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -16,25 +16,25 @@
 #include "vmm/version.h"
 #include "vmm/host/version.h"
 
-#define SHIP "data/wpcc.ship"
+#define SHIP   "data/wpcc.ship"
 #define PARAMS "data/wpcc_mavmm.params"
-#define SIM "--ship " SHIP " --params " PARAMS
+#define SIM    "--ship " SHIP " --params " PARAMS
 
 static char out[1 << 20], out2[1 << 20];
 static const char *tmp;
 
 typedef struct {
-    const char *cmd;     /* command and, for plot, its kind */
-    const char *usage;   /* the first words of its usage line */
+    const char *cmd;   /* command and, for plot, its kind */
+    const char *usage; /* the first words of its usage line */
 } cmd_case;
 
 static const cmd_case cmds[] = {
-    {"simulate", "vmm simulate --ship S"},   {"predict", "vmm predict --ship S"},
-    {"brix", "vmm brix --ship S"},           {"filter", "vmm filter --ship S"},
-    {"identify", "vmm identify --ship S"},   {"select", "vmm select --ship S"},
-    {"convert", "vmm convert --from"},       {"propeller", "vmm propeller --ship S"},
-    {"bridge", "vmm bridge --ship S"},       {"lcm-replay", "vmm lcm-replay RUN.csv"},
-    {"lcm-dump", "vmm lcm-dump LOG"},        {"plot", "vmm plot KIND"},
+    {"simulate", "vmm simulate --ship S"}, {"predict", "vmm predict --ship S"},
+    {"brix", "vmm brix --ship S"},         {"filter", "vmm filter --ship S"},
+    {"identify", "vmm identify --ship S"}, {"select", "vmm select --ship S"},
+    {"convert", "vmm convert --from"},     {"propeller", "vmm propeller --ship S"},
+    {"bridge", "vmm bridge --ship S"},     {"lcm-replay", "vmm lcm-replay RUN.csv"},
+    {"lcm-dump", "vmm lcm-dump LOG"},      {"plot", "vmm plot KIND"},
 };
 #define NCMDS (sizeof cmds / sizeof cmds[0])
 
@@ -61,10 +61,12 @@ static void test_help_every_command(void **s)
         snprintf(a, sizeof a, "%s --help", cmds[i].cmd);
         rc = run_stdout(out, sizeof out, a);
         if (rc != 0 || strncmp(out, cmds[i].usage, strlen(cmds[i].usage)) != 0)
-            fail_msg("'vmm %s': rc %d, expected 0 and stdout starting '%s'; got:\n%.300s", a, rc, cmds[i].usage, out);
+            fail_msg("'vmm %s': rc %d, expected 0 and stdout starting '%s'; got:\n%.300s", a, rc,
+                     cmds[i].usage, out);
         snprintf(a, sizeof a, "%s -h", cmds[i].cmd);
         rc = run_stdout(out2, sizeof out2, a);
-        if (rc != 0 || strcmp(out, out2) != 0) fail_msg("'vmm %s': rc %d, not the --help text:\n%.300s", a, rc, out2);
+        if (rc != 0 || strcmp(out, out2) != 0)
+            fail_msg("'vmm %s': rc %d, not the --help text:\n%.300s", a, rc, out2);
         /* the same text as `vmm help CMD` */
         snprintf(a, sizeof a, "help %s", cmds[i].cmd);
         assert_int_equal(run_stdout(out2, sizeof out2, a), 0);
@@ -85,10 +87,12 @@ static void test_unknown_option(void **s)
     char a[256], needle[64];
     (void)s;
     for (i = 0; i < NCMDS; i++) {
-        snprintf(a, sizeof a, "%s%s --no-such-option 1", cmds[i].cmd, strcmp(cmds[i].cmd, "plot") ? "" : " track");
+        snprintf(a, sizeof a, "%s%s --no-such-option 1", cmds[i].cmd,
+                 strcmp(cmds[i].cmd, "plot") ? "" : " track");
         snprintf(needle, sizeof needle, "vmm %s: unknown option '--no-such-option'", cmds[i].cmd);
         expect_usage_error(needle, a);
-        snprintf(a, sizeof a, "%s%s --no-such-option=1", cmds[i].cmd, strcmp(cmds[i].cmd, "plot") ? "" : " track");
+        snprintf(a, sizeof a, "%s%s --no-such-option=1", cmds[i].cmd,
+                 strcmp(cmds[i].cmd, "plot") ? "" : " track");
         expect_usage_error(needle, a);
     }
 }
@@ -121,8 +125,15 @@ static void test_usage_errors(void **s)
     snprintf(a, sizeof a, "%s/u.csv", tmp);
     assert_int_equal(vmm_test_write(a, "time,x0,y0,psi\n0,0,0,0\n1,1,0,0\n"), 0);
     {
-        static const char *const bad[] = {"9223372036854775000", "99999999999999999999", "-99999999999999999999",
-                                          "9223372036854775808", "100000000000000001", "1.5", "1e6", "", "0x10"};
+        static const char *const bad[] = {"9223372036854775000",
+                                          "99999999999999999999",
+                                          "-99999999999999999999",
+                                          "9223372036854775808",
+                                          "100000000000000001",
+                                          "1.5",
+                                          "1e6",
+                                          "",
+                                          "0x10"};
         size_t k;
         char c[1024];
         for (k = 0; k < sizeof bad / sizeof bad[0]; k++) {
@@ -143,9 +154,12 @@ static void test_usage_errors(void **s)
 static void test_equals_form(void **s)
 {
     (void)s;
-    assert_int_equal(run_stdout(out, sizeof out, "predict --ship " SHIP " --params " PARAMS " --manoeuvre turning:35"), 0);
+    assert_int_equal(
+        run_stdout(out, sizeof out, "predict --ship " SHIP " --params " PARAMS " --manoeuvre turning:35"), 0);
     assert_non_null(strstr(out, "tactical_diameter "));
-    assert_int_equal(run_stdout(out2, sizeof out2, "predict --ship=" SHIP " --params=" PARAMS " --manoeuvre=turning:35"), 0);
+    assert_int_equal(
+        run_stdout(out2, sizeof out2, "predict --ship=" SHIP " --params=" PARAMS " --manoeuvre=turning:35"),
+        0);
     assert_string_equal(out, out2);
     assert_int_equal(run_stdout(out, sizeof out, "brix --ship " SHIP), 0);
     assert_non_null(strstr(out, "Yv "));
@@ -173,7 +187,9 @@ static void test_out_dash(void **s)
     fclose(f);
     text[n] = '\0';
     assert_true(n > 100);
-    assert_int_equal(run_stdout(out, sizeof out, "simulate " SIM " --manoeuvre zigzag:10/10 --dt 0.5 --duration 40 --out -"), 0);
+    assert_int_equal(run_stdout(out, sizeof out,
+                                "simulate " SIM " --manoeuvre zigzag:10/10 --dt 0.5 --duration 40 --out -"),
+                     0);
     assert_string_equal(out, text);
     /* no file named '-' was made */
     assert_int_equal(vmm_test_run(out2, sizeof out2, "test ! -e -"), 0);
@@ -194,9 +210,11 @@ static void test_out_dash(void **s)
     assert_int_equal(run_stdout(out, sizeof out, a), 0);
     assert_string_equal(out, "");
     assert_int_equal(vmm_test_run(out2, sizeof out2, "cat %s/f.csv", tmp), 0);
-    assert_int_equal(vmm_test_run(out, sizeof out, "{ { %s simulate " SIM " --manoeuvre zigzag:10/10 --dt 0.5 "
+    assert_int_equal(vmm_test_run(out, sizeof out,
+                                  "{ { %s simulate " SIM " --manoeuvre zigzag:10/10 --dt 0.5 "
                                   "--duration 40 --out - | %s filter " SIM " - --out -; } 2>/dev/null; }",
-                                  vmm_test_prog(), vmm_test_prog()), 0);
+                                  vmm_test_prog(), vmm_test_prog()),
+                     0);
     assert_true(strlen(out) > 100);
     assert_string_equal(out, out2);
 }
@@ -228,12 +246,9 @@ static void test_version(void **s)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_help_every_command),
-        cmocka_unit_test(test_unknown_option),
-        cmocka_unit_test(test_usage_errors),
-        cmocka_unit_test(test_equals_form),
-        cmocka_unit_test(test_out_dash),
-        cmocka_unit_test(test_version),
+        cmocka_unit_test(test_help_every_command), cmocka_unit_test(test_unknown_option),
+        cmocka_unit_test(test_usage_errors),       cmocka_unit_test(test_equals_form),
+        cmocka_unit_test(test_out_dash),           cmocka_unit_test(test_version),
     };
     tmp = vmm_test_tmpdir();
     return cmocka_run_group_tests(tests, NULL, NULL);

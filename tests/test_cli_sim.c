@@ -13,7 +13,7 @@
 #include "vmm/host/metrics.h"
 #include "vmm/host/run.h"
 
-#define SHIP "data/wpcc.ship"
+#define SHIP   "data/wpcc.ship"
 #define PARAMS "data/wpcc_mavmm.params"
 static char out[65536];
 static const char *tmp;
@@ -22,7 +22,8 @@ static void expect_fail(const char *needle, const char *fmt_args)
 {
     int rc = vmm_test_run(out, sizeof out, "%s %s", vmm_test_prog(), fmt_args);
     if (!(rc > 0 && rc < 128) || !strstr(out, needle))
-        fail_msg("'vmm %s': rc %d, expected 1..127 and a message with '%s'; got:\n%s", fmt_args, rc, needle, out);
+        fail_msg("'vmm %s': rc %d, expected 1..127 and a message with '%s'; got:\n%s", fmt_args, rc, needle,
+                 out);
 }
 
 static void test_bad_input(void **s)
@@ -39,16 +40,23 @@ static void test_bad_input(void **s)
     expect_fail("zigzag:20", "predict --ship " SHIP " --params " PARAMS " --manoeuvre zigzag:20");
     expect_fail("turning:", "predict --ship " SHIP " --params " PARAMS " --manoeuvre turning:");
     expect_fail("--speed", "predict --ship " SHIP " --params " PARAMS " --manoeuvre turning:35 --speed 0");
-    expect_fail("--speed", "simulate --ship " SHIP " --params " PARAMS " --manoeuvre turning:35 --speed nan --out /dev/null");
-    expect_fail("--rudder-rate", "predict --ship " SHIP " --params " PARAMS " --manoeuvre turning:35 --rudder-rate NaN");
-    expect_fail("--rudder-rate", "predict --ship " SHIP " --params " PARAMS " --manoeuvre turning:35 --rudder-rate 0");
+    expect_fail("--speed", "simulate --ship " SHIP " --params " PARAMS
+                           " --manoeuvre turning:35 --speed nan --out /dev/null");
+    expect_fail("--rudder-rate",
+                "predict --ship " SHIP " --params " PARAMS " --manoeuvre turning:35 --rudder-rate NaN");
+    expect_fail("--rudder-rate",
+                "predict --ship " SHIP " --params " PARAMS " --manoeuvre turning:35 --rudder-rate 0");
     expect_fail("--dt", "predict --ship " SHIP " --params " PARAMS " --manoeuvre turning:35 --dt inf");
-    expect_fail("--thrust", "predict --ship " SHIP " --params " PARAMS " --manoeuvre turning:35 --thrust 10abc");
-    expect_fail("--thrust and --rev", "predict --ship " SHIP " --params " PARAMS " --manoeuvre turning:35 --thrust 10 --rev 9");
+    expect_fail("--thrust",
+                "predict --ship " SHIP " --params " PARAMS " --manoeuvre turning:35 --thrust 10abc");
+    expect_fail("--thrust and --rev",
+                "predict --ship " SHIP " --params " PARAMS " --manoeuvre turning:35 --thrust 10 --rev 9");
     expect_fail("propeller", "predict --ship " SHIP " --params " PARAMS " --manoeuvre turning:35 --rev 9");
     expect_fail("--bogus", "predict --ship " SHIP " --params " PARAMS " --manoeuvre turning:35 --bogus 1");
-    expect_fail("--noise-pos", "predict --ship " SHIP " --params " PARAMS " --manoeuvre turning:35 --noise-pos 1");
-    expect_fail("--seed", "simulate --ship " SHIP " --params " PARAMS " --manoeuvre turning:35 --seed -4 --out /dev/null");
+    expect_fail("--noise-pos",
+                "predict --ship " SHIP " --params " PARAMS " --manoeuvre turning:35 --noise-pos 1");
+    expect_fail("--seed", "simulate --ship " SHIP " --params " PARAMS
+                          " --manoeuvre turning:35 --seed -4 --out /dev/null");
     expect_fail("180", "predict --ship " SHIP " --params " PARAMS " --manoeuvre turning:35 --duration 5");
     /* a bad parameter file: unknown coefficient name, then NaN */
     snprintf(p, sizeof p, "%s/bad1.params", tmp);
@@ -76,7 +84,11 @@ static void test_bad_input(void **s)
 }
 
 /* sec. 6 table (x 1000) and the number of printed decimals */
-typedef struct { const char *name; double v1000; int dec; } brix_ref;
+typedef struct {
+    const char *name;
+    double v1000;
+    int dec;
+} brix_ref;
 
 /* the value of "name value" in a parameter-file text (comments after '#' ignored) */
 static int param_value(double *v, const char *text, const char *name)
@@ -141,7 +153,8 @@ static void check_brix(const char *ship_path, const brix_ref *ref, size_t n, int
         assert_int_equal(model.tie_rudder, 0);
         assert_int_equal(vmm_model_find_term(&model, "Ydelta", &d, &k), VMM_OK);
         assert_close(vmm_model_coef(&model, d)[k], (vmm_real)0.003, 0, 0); /* exact at the real type */
-        rc = vmm_test_run(out, sizeof out, "%s predict --ship %s --params %s --manoeuvre turning:35 --thrust 0",
+        rc = vmm_test_run(out, sizeof out,
+                          "%s predict --ship %s --params %s --manoeuvre turning:35 --thrust 0",
                           vmm_test_prog(), ship_path, path);
         if (rc != 0) fail_msg("predict with the brix model: %s", out);
         assert_non_null(strstr(out, "tactical_diameter "));
@@ -151,14 +164,14 @@ static void check_brix(const char *ship_path, const brix_ref *ref, size_t n, int
 
 static void test_brix_table(void **s)
 {
-    static const brix_ref wpcc[] = {
-        {"Ndelta", -1.5, 1}, {"Nr", -1.719, 3}, {"Nrdot", -0.299, 3}, {"Nv", -3.184, 3},
-        {"Nvdot", -0.128, 3}, {"Xudot", 0.179, 3}, {"Ydelta", 3.0, 1}, {"Yr", 2.402, 3},
-        {"Yrdot", -0.303, 3}, {"Yv", -9.713, 3}, {"Yvdot", -6.109, 3}};
-    static const brix_ref kvlcc2[] = {
-        {"Ndelta", -1.5, 1}, {"Nr", -3.415, 3}, {"Nrdot", -0.822, 3}, {"Nv", -8.707, 3},
-        {"Nvdot", -1.166, 3}, {"Xudot", 1.05, 2}, {"Ydelta", 3.0, 1}, {"Yr", 4.305, 3},
-        {"Yrdot", -1.271, 3}, {"Yv", -25.266, 3}, {"Yvdot", -15.846, 3}};
+    static const brix_ref wpcc[] = {{"Ndelta", -1.5, 1}, {"Nr", -1.719, 3},    {"Nrdot", -0.299, 3},
+                                    {"Nv", -3.184, 3},   {"Nvdot", -0.128, 3}, {"Xudot", 0.179, 3},
+                                    {"Ydelta", 3.0, 1},  {"Yr", 2.402, 3},     {"Yrdot", -0.303, 3},
+                                    {"Yv", -9.713, 3},   {"Yvdot", -6.109, 3}};
+    static const brix_ref kvlcc2[] = {{"Ndelta", -1.5, 1}, {"Nr", -3.415, 3},    {"Nrdot", -0.822, 3},
+                                      {"Nv", -8.707, 3},   {"Nvdot", -1.166, 3}, {"Xudot", 1.05, 2},
+                                      {"Ydelta", 3.0, 1},  {"Yr", 4.305, 3},     {"Yrdot", -1.271, 3},
+                                      {"Yv", -25.266, 3},  {"Yvdot", -15.846, 3}};
     (void)s;
     check_brix("data/wpcc.ship", wpcc, sizeof wpcc / sizeof wpcc[0], 0);
     check_brix("data/wpcc.ship", wpcc, sizeof wpcc / sizeof wpcc[0], 1);
@@ -192,11 +205,13 @@ static void test_predict_vs_simulate(void **s)
     assert_int_equal(rc, 0);
     /* interfaces.md: name value lines in this order */
     {
-        const char *names[] = {"advance ", "transfer ", "tactical_diameter ", "advance_limit ",
-                               "tactical_diameter_limit ", "imo pass"};
+        const char *names[] = {
+            "advance ", "transfer ", "tactical_diameter ", "advance_limit ", "tactical_diameter_limit ",
+            "imo pass"};
         const char *p = out;
         for (i = 0; i < 6; i++) {
-            if (strncmp(p, names[i], strlen(names[i]))) fail_msg("line %zu is not '%s...':\n%s", i + 1, names[i], out);
+            if (strncmp(p, names[i], strlen(names[i])))
+                fail_msg("line %zu is not '%s...':\n%s", i + 1, names[i], out);
             p = strchr(p, '\n');
             assert_non_null(p);
             p++;
@@ -214,7 +229,8 @@ static void test_predict_vs_simulate(void **s)
         assert_int_equal(vmm_run_require(&r, path, need, &err), 0);
         assert_int_equal(vmm_run_col(&r, "rev"), -1);
     }
-    for (i = 1; i + 1 < r.n; i++) assert_close(VMM_RUN_AT(&r, i, 0) - VMM_RUN_AT(&r, i - 1, 0), 0.01, 0, 1e-9);
+    for (i = 1; i + 1 < r.n; i++)
+        assert_close(VMM_RUN_AT(&r, i, 0) - VMM_RUN_AT(&r, i - 1, 0), 0.01, 0, 1e-9);
     vmm_metrics_clear(&m);
     assert_int_equal(vmm_turning_metrics_track(&m, &r, 0.0, &err), 0);
     /* predict prints 6 significant digits */
@@ -239,14 +255,20 @@ static void test_noise(void **s)
     snprintf(p1, sizeof p1, "%s/n1.csv", tmp);
     snprintf(p2, sizeof p2, "%s/n2.csv", tmp);
     snprintf(p3, sizeof p3, "%s/n3.csv", tmp);
-    rc = vmm_test_run(out, sizeof out, "%s simulate --ship %s --params %s --manoeuvre zigzag:20/20 "
-                      "--noise-pos 0.05 --noise-psi 0.5 --seed 11 --out %s", vmm_test_prog(), SHIP, PARAMS, p1);
+    rc = vmm_test_run(out, sizeof out,
+                      "%s simulate --ship %s --params %s --manoeuvre zigzag:20/20 "
+                      "--noise-pos 0.05 --noise-psi 0.5 --seed 11 --out %s",
+                      vmm_test_prog(), SHIP, PARAMS, p1);
     assert_int_equal(rc, 0);
-    rc = vmm_test_run(out, sizeof out, "%s simulate --ship %s --params %s --manoeuvre zigzag:20/20 "
-                      "--noise-pos 0.05 --noise-psi 0.5 --seed 11 --out %s", vmm_test_prog(), SHIP, PARAMS, p2);
+    rc = vmm_test_run(out, sizeof out,
+                      "%s simulate --ship %s --params %s --manoeuvre zigzag:20/20 "
+                      "--noise-pos 0.05 --noise-psi 0.5 --seed 11 --out %s",
+                      vmm_test_prog(), SHIP, PARAMS, p2);
     assert_int_equal(rc, 0);
-    rc = vmm_test_run(out, sizeof out, "%s simulate --ship %s --params %s --manoeuvre zigzag:20/20 "
-                      "--noise-pos 0.05 --noise-psi 0.5 --seed 12 --out %s", vmm_test_prog(), SHIP, PARAMS, p3);
+    rc = vmm_test_run(out, sizeof out,
+                      "%s simulate --ship %s --params %s --manoeuvre zigzag:20/20 "
+                      "--noise-pos 0.05 --noise-psi 0.5 --seed 12 --out %s",
+                      vmm_test_prog(), SHIP, PARAMS, p3);
     assert_int_equal(rc, 0);
     snprintf(cmp, sizeof cmp, "cmp -s %s %s", p1, p2);
     assert_int_equal(vmm_test_run(NULL, 0, "%s", cmp), 0);
@@ -261,7 +283,8 @@ static void test_noise(void **s)
     assert_true(cx >= 0 && cxt >= 0 && cp >= 0 && cpt >= 0 && vmm_run_col(&r, "y0_true") >= 0);
     assert_true(r.n > 1000);
     for (i = 0; i < r.n; i++) {
-        double dx = VMM_RUN_AT(&r, i, cx) - VMM_RUN_AT(&r, i, cxt), dp = VMM_RUN_AT(&r, i, cp) - VMM_RUN_AT(&r, i, cpt);
+        double dx = VMM_RUN_AT(&r, i, cx) - VMM_RUN_AT(&r, i, cxt),
+               dp = VMM_RUN_AT(&r, i, cp) - VMM_RUN_AT(&r, i, cpt);
         mx += dx;
         sx += dx * dx;
         sp += dp * dp;
@@ -282,16 +305,22 @@ static void test_kvlcc2_replay(void **s)
     double rmse;
     (void)s;
     snprintf(path, sizeof path, "%s/kz.csv", tmp);
-    rc = vmm_test_run(out, sizeof out, "%s simulate --ship data/kvlcc2.ship --params data/kvlcc2_mavmm.params "
-                      "--manoeuvre zigzag:10/10 --rev 10.3 --speed 1.18 --rudder-rate 16 --out %s", vmm_test_prog(), path);
+    rc = vmm_test_run(out, sizeof out,
+                      "%s simulate --ship data/kvlcc2.ship --params data/kvlcc2_mavmm.params "
+                      "--manoeuvre zigzag:10/10 --rev 10.3 --speed 1.18 --rudder-rate 16 --out %s",
+                      vmm_test_prog(), path);
     if (rc != 0) fail_msg("simulate: %s", out);
-    rc = vmm_test_run(out, sizeof out, "%s predict --ship data/kvlcc2.ship --params data/kvlcc2_mavmm.params "
-                      "--manoeuvre replay:%s", vmm_test_prog(), path);
+    rc = vmm_test_run(out, sizeof out,
+                      "%s predict --ship data/kvlcc2.ship --params data/kvlcc2_mavmm.params "
+                      "--manoeuvre replay:%s",
+                      vmm_test_prog(), path);
     if (rc != 0) fail_msg("predict replay: %s", out);
     rmse = metric(out, "rmse");
     assert_true(rmse >= 0 && rmse < 1e-3);
-    rc = vmm_test_run(out, sizeof out, "%s predict --ship data/kvlcc2.ship --params data/kvlcc2_mavmm.params "
-                      "--manoeuvre zigzag:10/10 --rev 10.3 --speed 1.18 --rudder-rate 16", vmm_test_prog());
+    rc = vmm_test_run(out, sizeof out,
+                      "%s predict --ship data/kvlcc2.ship --params data/kvlcc2_mavmm.params "
+                      "--manoeuvre zigzag:10/10 --rev 10.3 --speed 1.18 --rudder-rate 16",
+                      vmm_test_prog());
     if (rc != 0) fail_msg("predict: %s", out);
     assert_true(metric(out, "first_overshoot") > 0);
     assert_true(metric(out, "second_overshoot_limit") >= 25 && metric(out, "second_overshoot_limit") <= 40);
@@ -312,12 +341,9 @@ static void test_help(void **s)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_bad_input),
-        cmocka_unit_test(test_brix_table),
-        cmocka_unit_test(test_predict_vs_simulate),
-        cmocka_unit_test(test_noise),
-        cmocka_unit_test(test_kvlcc2_replay),
-        cmocka_unit_test(test_help),
+        cmocka_unit_test(test_bad_input),           cmocka_unit_test(test_brix_table),
+        cmocka_unit_test(test_predict_vs_simulate), cmocka_unit_test(test_noise),
+        cmocka_unit_test(test_kvlcc2_replay),       cmocka_unit_test(test_help),
     };
     tmp = vmm_test_tmpdir();
     return cmocka_run_group_tests(tests, NULL, NULL);

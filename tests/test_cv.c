@@ -61,7 +61,8 @@ static void test_cv_truth_zigzags(void **state)
         assert_int_equal(vmm_test_run(out, 65536,
                                       "%s simulate --ship data/wpcc.ship --params data/wpcc_mavmm.params "
                                       "--manoeuvre turning:25 --duration 80 --dt 0.05 --noise-pos 0.005 "
-                                      "--noise-psi 0.05 --seed 3 --out %s", vmm_test_prog(), p),
+                                      "--noise-psi 0.05 --seed 3 --out %s",
+                                      vmm_test_prog(), p),
                          0);
         strcat(files, " ");
         strcat(files, p);
@@ -77,9 +78,10 @@ static void test_cv_truth_zigzags(void **state)
     assert_true(line_value(out, "cv_position_rmse_max_m") < 0.1);
     assert_non_null(strstr(out, "Z_4.csv"));
     /* usage: one run cannot be cross-validated */
-    assert_int_equal(vmm_test_run(out, 65536, "%s cv --ship data/wpcc.ship %s/Z_0.csv", vmm_test_prog(), dir), 2);
-    assert_int_equal(vmm_test_run(out, 65536, "%s cv --ship data/wpcc.ship --captive %s/none.csv%s", vmm_test_prog(),
-                                  dir, files),
+    assert_int_equal(vmm_test_run(out, 65536, "%s cv --ship data/wpcc.ship %s/Z_0.csv", vmm_test_prog(), dir),
+                     2);
+    assert_int_equal(vmm_test_run(out, 65536, "%s cv --ship data/wpcc.ship --captive %s/none.csv%s",
+                                  vmm_test_prog(), dir, files),
                      1);
     assert_non_null(strstr(out, "none.csv"));
     free(out);
@@ -121,17 +123,19 @@ static void test_cv_rudder_delay(void **state)
     for (i = 0; i < 5; i++) {
         char p[512];
         snprintf(p, sizeof p, "%s/D_%zu.csv", dir, i);
-        assert_int_equal(vmm_test_run(out, 65536,
-                                      "%s simulate --ship data/wpcc.ship --params %s --manoeuvre zigzag:%s "
-                                      "--duration 60 --dt 0.05 --noise-pos 0.005 --noise-psi 0.05 --seed %zu --out %s",
-                                      vmm_test_prog(), params, man[i], 7 + i, p),
-                         0);
+        assert_int_equal(
+            vmm_test_run(out, 65536,
+                         "%s simulate --ship data/wpcc.ship --params %s --manoeuvre zigzag:%s "
+                         "--duration 60 --dt 0.05 --noise-pos 0.005 --noise-psi 0.05 --seed %zu --out %s",
+                         vmm_test_prog(), params, man[i], 7 + i, p),
+            0);
         strcat(files, " ");
         strcat(files, p);
     }
     snprintf(outp, sizeof outp, "%s/cv_delay.params", dir);
     assert_int_equal(vmm_test_run(out, 65536, "%s cv --ship data/wpcc.ship --rudder-delay 0.4 --out %s%s",
-                                  vmm_test_prog(), outp, files), 0);
+                                  vmm_test_prog(), outp, files),
+                     0);
     e_right = line_value(out, "cv_overshoot_max_error_deg");
     assert_int_equal(vmm_test_run(out, 65536, "%s cv --ship data/wpcc.ship%s", vmm_test_prog(), files), 0);
     e_wrong = line_value(out, "cv_overshoot_max_error_deg");
@@ -149,20 +153,34 @@ static void test_cv_rudder_delay(void **state)
     /* vmm predict: --rudder-delay gives the parameter file's delay; bad values are usage errors */
     {
         double a, b;
-        assert_int_equal(vmm_test_run(out, 65536, "%s predict --ship data/wpcc.ship --params %s --manoeuvre zigzag:10/10",
-                                      vmm_test_prog(), params), 0);
+        assert_int_equal(vmm_test_run(out, 65536,
+                                      "%s predict --ship data/wpcc.ship --params %s --manoeuvre zigzag:10/10",
+                                      vmm_test_prog(), params),
+                         0);
         a = line_value(out, "first_overshoot");
-        assert_int_equal(vmm_test_run(out, 65536, "%s predict --ship data/wpcc.ship --params data/wpcc_mavmm.params "
-                                      "--rudder-delay 0.4 --manoeuvre zigzag:10/10", vmm_test_prog()), 0);
+        assert_int_equal(vmm_test_run(out, 65536,
+                                      "%s predict --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+                                      "--rudder-delay 0.4 --manoeuvre zigzag:10/10",
+                                      vmm_test_prog()),
+                         0);
         b = line_value(out, "first_overshoot");
         assert_true(a == b);
-        assert_int_equal(vmm_test_run(out, 65536, "%s predict --ship data/wpcc.ship --params data/wpcc_mavmm.params "
-                                      "--manoeuvre zigzag:10/10", vmm_test_prog()), 0);
+        assert_int_equal(vmm_test_run(out, 65536,
+                                      "%s predict --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+                                      "--manoeuvre zigzag:10/10",
+                                      vmm_test_prog()),
+                         0);
         assert_true(line_value(out, "first_overshoot") < a - 0.1);
-        assert_int_equal(vmm_test_run(out, 65536, "%s predict --ship data/wpcc.ship --params %s --rudder-delay -1 "
-                                      "--manoeuvre zigzag:10/10", vmm_test_prog(), params), 2);
-        assert_int_equal(vmm_test_run(out, 65536, "%s predict --ship data/wpcc.ship --params %s --reaction abc "
-                                      "--manoeuvre zigzag:10/10", vmm_test_prog(), params), 2);
+        assert_int_equal(vmm_test_run(out, 65536,
+                                      "%s predict --ship data/wpcc.ship --params %s --rudder-delay -1 "
+                                      "--manoeuvre zigzag:10/10",
+                                      vmm_test_prog(), params),
+                         2);
+        assert_int_equal(vmm_test_run(out, 65536,
+                                      "%s predict --ship data/wpcc.ship --params %s --reaction abc "
+                                      "--manoeuvre zigzag:10/10",
+                                      vmm_test_prog(), params),
+                         2);
     }
     free(out);
 }

@@ -106,11 +106,22 @@ static void setup_cov(vmm_real *x0, vmm_real *P0, vmm_real *Q, vmm_real *R)
     memset(P0, 0, VMM_NX * VMM_NX * sizeof *P0);
     memset(Q, 0, 9 * sizeof *Q);
     memset(R, 0, 9 * sizeof *R);
-    x0[0] = 0.1; x0[1] = -0.2; x0[2] = 0.05; x0[3] = 0.9; x0[4] = 0.02; x0[5] = -0.01;
+    x0[0] = 0.1;
+    x0[1] = -0.2;
+    x0[2] = 0.05;
+    x0[3] = 0.9;
+    x0[4] = 0.02;
+    x0[5] = -0.01;
     for (i = 0; i < VMM_NX; i++) P0[VMM_IJ(i, i)] = i < VMM_U ? 0.01 : 0.02;
     P0[VMM_IJ(VMM_U, VMM_V)] = P0[VMM_IJ(VMM_V, VMM_U)] = 0.005;
-    Q[0] = 0.03; Q[4] = 0.02; Q[8] = 0.01; Q[1] = Q[3] = 0.004;
-    R[0] = 1e-3; R[4] = 2e-3; R[8] = 1e-4; R[2] = R[6] = 1e-5;
+    Q[0] = 0.03;
+    Q[4] = 0.02;
+    Q[8] = 0.01;
+    Q[1] = Q[3] = 0.004;
+    R[0] = 1e-3;
+    R[4] = 2e-3;
+    R[8] = 1e-4;
+    R[2] = R[6] = 1e-5;
 }
 
 static void test_against_textbook_kf(void **state)
@@ -287,10 +298,8 @@ static long double wrap_by_long_division(long double a)
         if (r >= m) r -= m;
     }
     if (a < 0) r = -r;
-    if (r > pi)
-        r -= two_pi;
-    else if (r <= -pi)
-        r += two_pi;
+    if (r > pi) r -= two_pi;
+    else if (r <= -pi) r += two_pi;
     return r;
 }
 
@@ -327,7 +336,10 @@ static void test_wrap_huge_heading_not_reduced(void **state)
     assert_true(n > 12 * VMM_TOL(300, 38));
     /* the largest finite values and the two values of the old report */
     {
-        const vmm_real big[] = {VMM_REAL_MAX, -VMM_REAL_MAX, (vmm_real)1e18, (vmm_real)-1e18,
+        const vmm_real big[] = {VMM_REAL_MAX,
+                                -VMM_REAL_MAX,
+                                (vmm_real)1e18,
+                                (vmm_real)-1e18,
                                 VMM_TOL((vmm_real)1e308, VMM_REAL_MAX),
                                 VMM_TOL((vmm_real)-1e308, -VMM_REAL_MAX)};
         size_t i;
@@ -352,7 +364,9 @@ static void test_wrap_huge_heading_not_reduced(void **state)
 static void test_wrap(void **state)
 {
     vmm_real w;
-    const vmm_real a[] = {0, 1, VMM_PI_D, -VMM_PI_D, 3 * VMM_PI_D, -3 * VMM_PI_D, 1.5 * VMM_PI_D, -1.5 * VMM_PI_D, 20.3, -20.3, 1e4};
+    const vmm_real a[] = {
+        0,    1,     VMM_PI_D, -VMM_PI_D, 3 * VMM_PI_D, -3 * VMM_PI_D, 1.5 * VMM_PI_D, -1.5 * VMM_PI_D,
+        20.3, -20.3, 1e4};
     size_t i;
     (void)state;
     for (i = 0; i < sizeof a / sizeof a[0]; i++) {
@@ -460,8 +474,8 @@ static void test_million_steps(void **state)
     }
     for (i = 0; i < 6; i++) assert_true(isfinite((double)ekf.x[i]));
     print_message("10^6 steps: %lu accepted, %lu rejected, %lu predict-only; max position error %.3g m; "
-                  "heading wound to %.0f rad\n", ekf.n_accepted, ekf.n_rejected, ekf.n_predict_only,
-                  maxerr, (double)ekf.x[2]);
+                  "heading wound to %.0f rad\n",
+                  ekf.n_accepted, ekf.n_rejected, ekf.n_predict_only, maxerr, (double)ekf.x[2]);
     assert_int_equal(ekf.n_accepted + ekf.n_rejected, (unsigned long)nmeas);
     assert_int_equal(ekf.n_predict_only, (unsigned long)(N - nmeas));
     assert_true(ekf.n_predict_only > (unsigned long)(N / 10));
@@ -478,7 +492,8 @@ static void test_method_covariances(void **state)
     int i;
     (void)state;
     assert_int_equal(vmm_ekf_method_covariances(Q, R, P0, VMM_R(0.03), VMM_R(0.03), VMM_R(0.19), VMM_R(0.1),
-                                                VMM_R(1.0), VMM_R(0.05)), VMM_OK);
+                                                VMM_R(1.0), VMM_R(0.05)),
+                     VMM_OK);
     assert_close(R[0], sp2, VMM_TOL(1e-14, 1e-6), 0);
     assert_close(R[4], sp2, VMM_TOL(1e-14, 1e-6), 0);
     assert_close(R[8], sy2, VMM_TOL(1e-14, 1e-6), 0);
@@ -490,9 +505,11 @@ static void test_method_covariances(void **state)
     for (i = 0; i < VMM_NX * VMM_NX; i++)
         if (i % (VMM_NX + 1)) assert_true(P0[i] == 0);
     assert_int_equal(vmm_ekf_method_covariances(Q, R, P0, VMM_R(0.03), VMM_R(0.03), VMM_R(0.19), VMM_R(0.1),
-                                                VMM_R(1.0), VMM_R(0.0)), VMM_EINVAL);
-    assert_int_equal(vmm_ekf_method_covariances(Q, R, NULL, VMM_R(-0.03), VMM_R(0.03), VMM_R(0.19), VMM_R(0.1),
-                                                VMM_R(1.0), VMM_R(0.05)), VMM_EINVAL);
+                                                VMM_R(1.0), VMM_R(0.0)),
+                     VMM_EINVAL);
+    assert_int_equal(vmm_ekf_method_covariances(Q, R, NULL, VMM_R(-0.03), VMM_R(0.03), VMM_R(0.19),
+                                                VMM_R(0.1), VMM_R(1.0), VMM_R(0.05)),
+                     VMM_EINVAL);
 }
 
 int main(void)

@@ -132,7 +132,8 @@ static void test_settings_file(void **state)
     snprintf(path, sizeof path, "%s/s.txt", dir);
     vmm_filter_settings_default(&s);
     assert_int_equal(vmm_test_write(path, "# KVLCC2 first pass\nq_u 0.03\nq_v 0.03\nq_r 0.19\n"
-                                          "e_pos 0.1\ne_psi 1.0\nh 0.05\np0 data\n"), 0);
+                                          "e_pos 0.1\ne_psi 1.0\nh 0.05\np0 data\n"),
+                     0);
     assert_int_equal(vmm_filter_settings_read(&s, path, &err), 0);
     vmm_filter_covariances(Q, R, P0, &s, s.h);
     /* method sec. 7: R = diag((e/3)^2), Q = diag(q_u, q_v, q_r pi/180) h */
@@ -176,9 +177,9 @@ static rmse6 rmse(const vmm_filter_result *res, const zz_run *r, size_t k0)
 
 static void print_rmse(const char *name, const rmse6 *e)
 {
-    print_message("  %-22s x0 %.2e y0 %.2e psi %.2e u %.2e v %.2e r %.2e | u_dot %.2e v_dot %.2e r_dot %.2e\n",
-                  name, e->s[0], e->s[1], e->s[2], e->s[3], e->s[4], e->s[5], e->acc[0], e->acc[1],
-                  e->acc[2]);
+    print_message(
+        "  %-22s x0 %.2e y0 %.2e psi %.2e u %.2e v %.2e r %.2e | u_dot %.2e v_dot %.2e r_dot %.2e\n", name,
+        e->s[0], e->s[1], e->s[2], e->s[3], e->s[4], e->s[5], e->acc[0], e->acc[1], e->acc[2]);
 }
 
 static void make_truth(vmm_system *sys)
@@ -200,8 +201,8 @@ static void make_brix(vmm_system *sys)
 }
 
 /* Filters one run forward only and smoothed; returns the RMSEs. */
-static void filter_both(const zz_run *r, const vmm_system *sys, const vmm_filter_settings *s0,
-                        rmse6 *ekf, rmse6 *rts, vmm_filter_result *keep)
+static void filter_both(const zz_run *r, const vmm_system *sys, const vmm_filter_settings *s0, rmse6 *ekf,
+                        rmse6 *rts, vmm_filter_result *keep)
 {
     vmm_filter_settings s = *s0;
     vmm_filter_result res;
@@ -216,10 +217,8 @@ static void filter_both(const zz_run *r, const vmm_system *sys, const vmm_filter
     if (vmm_filter_run(&res, r->t, r->z, r->c, r->n, vmm_system_f, sys, &s, &err))
         fail_msg("filter: %s", err.msg);
     *rts = rmse(&res, r, k0);
-    if (keep)
-        *keep = res;
-    else
-        vmm_filter_result_free(&res);
+    if (keep) *keep = res;
+    else vmm_filter_result_free(&res);
 }
 
 static void test_zigzag_accuracy(void **state)
@@ -291,7 +290,6 @@ static void test_zigzag_accuracy(void **state)
     zz_free(&r);
 }
 
-
 /* ---- NEES consistency ---- */
 
 /* Regularised lower incomplete gamma P(a, x) (series / continued fraction, Numerical Recipes). */
@@ -335,7 +333,8 @@ static double chi2_quantile(double p, double k)
     int i;
     for (i = 0; i < 200; i++) {
         double mid = 0.5 * (lo + hi);
-        if (gammp(0.5 * k, 0.5 * mid) < p) lo = mid; else hi = mid;
+        if (gammp(0.5 * k, 0.5 * mid) < p) lo = mid;
+        else hi = mid;
     }
     return 0.5 * (lo + hi);
 }
@@ -463,8 +462,8 @@ static void test_outlier_gate(void **state)
     e_clean = fabs((double)VMM_STATE_AT(clean.x, ko)[VMM_X0] - VMM_STATE_AT(r.xt, ko)[VMM_X0]);
     e_gated = fabs((double)VMM_STATE_AT(gated.x, ko)[VMM_X0] - VMM_STATE_AT(r.xt, ko)[VMM_X0]);
     e_open = fabs((double)VMM_STATE_AT(open.x, ko)[VMM_X0] - VMM_STATE_AT(r.xt, ko)[VMM_X0]);
-    print_message("x0 error at the outlier: clean %.2e, gated %.2e, no gate %.2e m (%lu rejected)\n",
-                  e_clean, e_gated, e_open, gated.n_rejected);
+    print_message("x0 error at the outlier: clean %.2e, gated %.2e, no gate %.2e m (%lu rejected)\n", e_clean,
+                  e_gated, e_open, gated.n_rejected);
     assert_true(e_gated < 2 * e_clean + 1e-3);
     assert_true(e_open > 3 * e_gated);
     vmm_filter_result_free(&clean);
@@ -501,7 +500,8 @@ static void test_dropouts_jitter(void **state)
     o.drop_elem = 0.03;
     o.jitter = 0.3;
     assert_int_equal(zz_sim(&r, &truth, &o), 0);
-    for (k = 0; k < r.n; k++) ndrop += !isfinite(r.z[3 * k]) && !isfinite(r.z[3 * k + 1]) && !isfinite(r.z[3 * k + 2]);
+    for (k = 0; k < r.n; k++)
+        ndrop += !isfinite(r.z[3 * k]) && !isfinite(r.z[3 * k + 1]) && !isfinite(r.z[3 * k + 2]);
     if (vmm_filter_run(&res, r.t, r.z, r.c, r.n, vmm_system_f, &truth, &s, &err)) fail_msg("%s", err.msg);
     for (k = 0; k < r.n * VMM_NX; k++) assert_true(isfinite((double)res.x[k]));
     for (k = 0; k < r.n * 3; k++) assert_true(isfinite(res.acc[k]));
@@ -533,8 +533,8 @@ static void write_run(const char *path, const zz_run *r)
     assert_int_equal(vmm_run_add_col(&run, "delta"), 4);
     assert_int_equal(vmm_run_add_col(&run, "thrust"), 5);
     for (k = 0; k < r->n; k++) {
-        double row[6] = {r->t[k], r->z[3 * k], r->z[3 * k + 1], r->z[3 * k + 2], (double)r->c[k].delta,
-                         (double)r->c[k].thrust};
+        double row[6] = {r->t[k],         r->z[3 * k],           r->z[3 * k + 1],
+                         r->z[3 * k + 2], (double)r->c[k].delta, (double)r->c[k].thrust};
         assert_int_equal(vmm_run_append(&run, row), 0);
     }
     if (vmm_run_write(&run, path, &err)) fail_msg("%s", err.msg);
@@ -558,9 +558,9 @@ static void test_cli_good(void **state)
     vmm_err err;
     int rc, col;
     size_t k;
-    static const char *const cols[] = {"time", "x0", "y0", "psi", "u", "v", "r", "u_dot", "v_dot",
-                                       "r_dot", "P_x0", "P_y0", "P_psi", "P_u", "P_v", "P_r", "nis",
-                                       "delta", "thrust"};
+    static const char *const cols[] = {"time",  "x0",    "y0",    "psi",   "u",     "v",     "r",
+                                       "u_dot", "v_dot", "r_dot", "P_x0",  "P_y0",  "P_psi", "P_u",
+                                       "P_v",   "P_r",   "nis",   "delta", "thrust"};
     (void)state;
     /* the truth system as read from the data files (so the files and the fixture agree) */
     assert_int_equal(vmm_ship_read(&ship, "data/wpcc.ship", &err), 0);
@@ -573,8 +573,10 @@ static void test_cli_good(void **state)
     snprintf(out_path, sizeof out_path, "%s/out.csv", dir);
     snprintf(set_path, sizeof set_path, "%s/settings.txt", dir);
     write_run(run_path, &r);
-    rc = vmm_test_run(out, sizeof out, "%s filter --ship data/wpcc.ship --params data/wpcc_mavmm.params %s "
-                      "--out %s --gate 30 --n-init 20", vmm_test_prog(), run_path, out_path);
+    rc = vmm_test_run(out, sizeof out,
+                      "%s filter --ship data/wpcc.ship --params data/wpcc_mavmm.params %s "
+                      "--out %s --gate 30 --n-init 20",
+                      vmm_test_prog(), run_path, out_path);
     print_message("%s", out);
     assert_int_equal(rc, 0);
     assert_non_null(strstr(out, "accepted"));
@@ -601,10 +603,12 @@ static void test_cli_good(void **state)
     vmm_run_free(&res_run);
 
     /* a settings file, overridden by an option; --forward-only */
-    assert_int_equal(vmm_test_write(set_path, "q_u 0.03\nq_v 0.03\nq_r 0.19\ne_pos 0.05\ne_psi 0.5\nrk4 1\n"), 0);
-    rc = vmm_test_run(out, sizeof out, "%s filter --ship data/wpcc.ship --params data/wpcc_mavmm.params %s "
-                      "--out %s --settings %s --q-r 0.019 --forward-only", vmm_test_prog(), run_path,
-                      out_path, set_path);
+    assert_int_equal(vmm_test_write(set_path, "q_u 0.03\nq_v 0.03\nq_r 0.19\ne_pos 0.05\ne_psi 0.5\nrk4 1\n"),
+                     0);
+    rc = vmm_test_run(out, sizeof out,
+                      "%s filter --ship data/wpcc.ship --params data/wpcc_mavmm.params %s "
+                      "--out %s --settings %s --q-r 0.019 --forward-only",
+                      vmm_test_prog(), run_path, out_path, set_path);
     assert_int_equal(rc, 0);
     assert_non_null(strstr(out, "(RK4)"));
     vmm_filter_settings_default(&s);
@@ -622,7 +626,8 @@ static void test_cli_good(void **state)
     vmm_run_free(&res_run);
 
     /* the low-pass baseline needs no model */
-    rc = vmm_test_run(out, sizeof out, "%s filter %s --out %s --lowpass 2", vmm_test_prog(), run_path, out_path);
+    rc = vmm_test_run(out, sizeof out, "%s filter %s --out %s --lowpass 2", vmm_test_prog(), run_path,
+                      out_path);
     assert_int_equal(rc, 0);
     assert_int_equal(vmm_lowpass_run(&res, r.t, r.z, r.n, 2.0, &err), 0);
     vmm_run_init(&res_run);
@@ -642,7 +647,8 @@ static void test_cli_bad_input(void **state)
     static const struct {
         const char *text, *expect1, *expect2;
     } cases[] = {
-        {"time,x0,y0,psi,delta,thrust\n0,0,0,0,0,10\n0.01,0.01,0,0,0,10\n0.005,0.02,0,0,0,10\n", ":4", "time"},
+        {"time,x0,y0,psi,delta,thrust\n0,0,0,0,0,10\n0.01,0.01,0,0,0,10\n0.005,0.02,0,0,0,10\n", ":4",
+         "time"},
         {"time,x0,y0,psi,delta,thrust\n0,0,0,0,0,10\n0.01,0.01,0,0,0,10\n0.01,0.02,0,0,0,10\n", ":4", "time"},
         {"time,x0,y0,psi,delta,thrust\n0,0,0,0,0,10\nnan,0.01,0,0,0,10\n0.02,0.02,0,0,0,10\n", ":3", "time"},
         {"time,x0,psi,delta,thrust\n0,0,0,0,10\n0.01,0.01,0,0,10\n", "y0", NULL},
@@ -659,8 +665,10 @@ static void test_cli_bad_input(void **state)
     snprintf(outp, sizeof outp, "%s/out.csv", dir);
     for (i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         assert_int_equal(vmm_test_write(path, cases[i].text), 0);
-        rc = vmm_test_run(out, sizeof out, "%s filter --ship data/wpcc.ship --params data/wpcc_mavmm.params "
-                          "%s --out %s", vmm_test_prog(), path, outp);
+        rc = vmm_test_run(out, sizeof out,
+                          "%s filter --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+                          "%s --out %s",
+                          vmm_test_prog(), path, outp);
         print_message("case %zu: exit %d: %s", i, rc, out);
         assert_true(rc > 0 && rc < 128);
         assert_non_null(strstr(out, "bad.csv"));
@@ -668,8 +676,10 @@ static void test_cli_bad_input(void **state)
         if (cases[i].expect2) assert_non_null(strstr(out, cases[i].expect2));
     }
     /* usage errors */
-    rc = vmm_test_run(out, sizeof out, "%s filter %s --out %s --q-u abc --ship data/wpcc.ship "
-                      "--params data/wpcc_mavmm.params", vmm_test_prog(), path, outp);
+    rc = vmm_test_run(out, sizeof out,
+                      "%s filter %s --out %s --q-u abc --ship data/wpcc.ship "
+                      "--params data/wpcc_mavmm.params",
+                      vmm_test_prog(), path, outp);
     assert_true(rc > 0 && rc < 128);
     assert_non_null(strstr(out, "--q-u"));
     rc = vmm_test_run(out, sizeof out, "%s filter %s --out %s --bogus", vmm_test_prog(), path, outp);
@@ -734,15 +744,18 @@ static void test_cli_simulate_then_filter(void **state)
     static const char *const cols[6] = {"x0", "y0", "psi", "u", "v", "r"};
     static const char *const tcols[6] = {"x0_true", "y0_true", "psi_true", "u", "v", "r"};
     (void)state;
-    rc = vmm_test_run(out, sizeof out, "%s simulate --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+    rc = vmm_test_run(out, sizeof out,
+                      "%s simulate --ship data/wpcc.ship --params data/wpcc_mavmm.params "
                       "--manoeuvre zigzag:20/20 --duration 40 --noise-pos 0.0167 --noise-psi 0.167 --seed 7 "
-                      "--out %s/zz.csv", vmm_test_prog(), dir);
+                      "--out %s/zz.csv",
+                      vmm_test_prog(), dir);
     if (rc != 0) fail_msg("vmm simulate: %s", out);
-    rc = vmm_test_run(out, sizeof out, "%s filter --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+    rc = vmm_test_run(out, sizeof out,
+                      "%s filter --ship data/wpcc.ship --params data/wpcc_mavmm.params "
                       "%s/zz.csv --out %s/f.csv && %s filter --ship data/wpcc.ship --params "
                       "data/wpcc_mavmm.params %s/zz.csv --out %s/e.csv --forward-only && %s filter "
-                      "%s/zz.csv --out %s/lp.csv --lowpass 1", vmm_test_prog(), dir, dir, vmm_test_prog(),
-                      dir, dir, vmm_test_prog(), dir, dir);
+                      "%s/zz.csv --out %s/lp.csv --lowpass 1",
+                      vmm_test_prog(), dir, dir, vmm_test_prog(), dir, dir, vmm_test_prog(), dir, dir);
     print_message("%s", out);
     assert_int_equal(rc, 0);
     {
@@ -789,9 +802,11 @@ static void test_cli_thrust_from_rev(void **state)
     int rc, keep[32], nk = 0, cu, ct;
     double sum = 0;
     (void)state;
-    rc = vmm_test_run(out, sizeof out, "%s simulate --ship data/kvlcc2.ship --params data/kvlcc2_mavmm.params "
+    rc = vmm_test_run(out, sizeof out,
+                      "%s simulate --ship data/kvlcc2.ship --params data/kvlcc2_mavmm.params "
                       "--manoeuvre zigzag:20/20 --rev 10 --duration 25 --noise-pos 0.0167 --noise-psi 0.167 "
-                      "--out %s/kv.csv", vmm_test_prog(), dir);
+                      "--out %s/kv.csv",
+                      vmm_test_prog(), dir);
     if (rc != 0) fail_msg("vmm simulate: %s", out);
     snprintf(p, sizeof p, "%s/kv.csv", dir);
     vmm_run_init(&full);
@@ -811,12 +826,16 @@ static void test_cli_thrust_from_rev(void **state)
     }
     snprintf(p, sizeof p, "%s/kv_rev.csv", dir);
     assert_int_equal(vmm_run_write(&cut, p, &err), 0);
-    rc = vmm_test_run(out, sizeof out, "%s filter --ship data/kvlcc2.ship --params data/kvlcc2_mavmm.params "
-                      "%s --out %s/kv_f.csv", vmm_test_prog(), p, dir);
+    rc = vmm_test_run(out, sizeof out,
+                      "%s filter --ship data/kvlcc2.ship --params data/kvlcc2_mavmm.params "
+                      "%s --out %s/kv_f.csv",
+                      vmm_test_prog(), p, dir);
     assert_true(rc > 0 && rc < 128);
     assert_non_null(strstr(out, "'thrust'"));
-    rc = vmm_test_run(out, sizeof out, "%s filter --ship data/kvlcc2.ship --params data/kvlcc2_mavmm.params "
-                      "%s --out %s/kv_f.csv --thrust-from-rev", vmm_test_prog(), p, dir);
+    rc = vmm_test_run(out, sizeof out,
+                      "%s filter --ship data/kvlcc2.ship --params data/kvlcc2_mavmm.params "
+                      "%s --out %s/kv_f.csv --thrust-from-rev",
+                      vmm_test_prog(), p, dir);
     print_message("%s", out);
     assert_int_equal(rc, 0);
     snprintf(p, sizeof p, "%s/kv_f.csv", dir);

@@ -44,7 +44,7 @@ static double rmse(const double *x, int j)
 {
     double s = 0;
     int k;
-    for (k = 100; k < N - 100; k++) {   /* away from the start-up and the end */
+    for (k = 100; k < N - 100; k++) { /* away from the start-up and the end */
         double d = VMM_STATE_AT(x, k)[j] - VMM_STATE_AT(truth, k)[j];
         s += d * d;
     }
@@ -66,8 +66,7 @@ static void test_float_double_agree(void **state)
     (void)state;
     for (j = 0; j < 6; j++) {
         double ef = rel_diff(xf_f, xf_d, j), es = rel_diff(xs_f, xs_d, j);
-        printf("float vs double %-3s: EKF %.2e  RTS %.2e (relative to max |x|)\n",
-               state_name[j], ef, es);
+        printf("float vs double %-3s: EKF %.2e  RTS %.2e (relative to max |x|)\n", state_name[j], ef, es);
         assert_true(ef <= 1e-4);
         assert_true(es <= 1e-4);
     }
@@ -78,8 +77,8 @@ static void test_both_track_truth(void **state)
     int j;
     (void)state;
     for (j = 0; j < 6; j++)
-        printf("RMSE vs truth %-3s: EKF double %.3e float %.3e | RTS double %.3e float %.3e\n",
-               state_name[j], rmse(xf_d, j), rmse(xf_f, j), rmse(xs_d, j), rmse(xs_f, j));
+        printf("RMSE vs truth %-3s: EKF double %.3e float %.3e | RTS double %.3e float %.3e\n", state_name[j],
+               rmse(xf_d, j), rmse(xf_f, j), rmse(xs_d, j), rmse(xs_f, j));
     /* positions: better than one measurement (sigma 0.0167 m) */
     assert_true(rmse(xs_d, 0) < 0.0167 && rmse(xs_d, 1) < 0.0167);
     assert_true(rmse(xs_f, 0) < 0.0167 && rmse(xs_f, 1) < 0.0167);

@@ -60,11 +60,20 @@ static void test_all_files(void **state)
         }
         assert_int_equal(run.n, files[f].rows);
         assert_int_equal(run.ncol, 14);
-        ct = COL(&run, "time"); cx = COL(&run, "x0"); cpsi = COL(&run, "psi");
-        cu = COL(&run, "u"); cv = COL(&run, "v"); cr = COL(&run, "r"); cd = COL(&run, "delta");
-        cth = COL(&run, "thrust"); crev = COL(&run, "rev"); cxd = COL(&run, "x0_dot");
-        cyd = COL(&run, "y0_dot"); cphi = COL(&run, "phi");
-        (void)COL(&run, "y0"); (void)COL(&run, "torque");
+        ct = COL(&run, "time");
+        cx = COL(&run, "x0");
+        cpsi = COL(&run, "psi");
+        cu = COL(&run, "u");
+        cv = COL(&run, "v");
+        cr = COL(&run, "r");
+        cd = COL(&run, "delta");
+        cth = COL(&run, "thrust");
+        crev = COL(&run, "rev");
+        cxd = COL(&run, "x0_dot");
+        cyd = COL(&run, "y0_dot");
+        cphi = COL(&run, "phi");
+        (void)COL(&run, "y0");
+        (void)COL(&run, "torque");
         n = run.n;
         /* 20 Hz, duration as in the README table; file lines: 4 header lines, data from line 5 */
         assert_close(VMM_RUN_AT(&run, n - 1, ct) - VMM_RUN_AT(&run, 0, ct), files[f].duration, 0, 1e-6);
@@ -91,9 +100,9 @@ static void test_all_files(void **state)
             cross += VMM_RUN_AT(&run, i, cphi) * uu * VMM_RUN_AT(&run, i, cr);
             if (fabs(VMM_RUN_AT(&run, i, cpsi)) > max_psi) max_psi = fabs(VMM_RUN_AT(&run, i, cpsi));
             if (fabs(VMM_RUN_AT(&run, i, cphi)) > max_phi) max_phi = fabs(VMM_RUN_AT(&run, i, cphi));
-            assert_true(VMM_RUN_AT(&run, i, cth) > 20 && VMM_RUN_AT(&run, i, cth) < 80);  /* N */
-            assert_close(VMM_RUN_AT(&run, i, crev), 10.23, 0, 0.05);                         /* 1/s */
-            assert_true(fabs(VMM_RUN_AT(&run, i, cd)) <= 36 * VMM_PI_D / 180);                  /* rad */
+            assert_true(VMM_RUN_AT(&run, i, cth) > 20 && VMM_RUN_AT(&run, i, cth) < 80); /* N */
+            assert_close(VMM_RUN_AT(&run, i, crev), 10.23, 0, 0.05);                     /* 1/s */
+            assert_true(fabs(VMM_RUN_AT(&run, i, cd)) <= 36 * VMM_PI_D / 180);           /* rad */
         }
         s_rr = sqrt(s_rr / (double)(n - 2));
         s_dd = sqrt(s_dd / (double)(n - 2));
@@ -117,11 +126,14 @@ static void test_all_files(void **state)
         if (s_xd > worst_xd) worst_xd = s_xd;
         vmm_run_free(&run);
     }
-    print_message("hsva: 13 files; worst rms(r - dpsi/dt) %.5f rad/s (%.1f %% of rms dpsi/dt); worst rms(x0_dot - "
-                  "dx0/dt) %.5f m/s\n", worst_r, 100 * worst_rel, worst_xd);
+    print_message(
+        "hsva: 13 files; worst rms(r - dpsi/dt) %.5f rad/s (%.1f %% of rms dpsi/dt); worst rms(x0_dot - "
+        "dx0/dt) %.5f m/s\n",
+        worst_r, 100 * worst_rel, worst_xd);
 }
 
-static const char head[] = " HSVA, experimental data CPMC\n KVLCC2\n Z35M-0/5M-0 \xb0\n Time series of motions\n";
+static const char head[] =
+    " HSVA, experimental data CPMC\n KVLCC2\n Z35M-0/5M-0 \xb0\n Time series of motions\n";
 
 static void expect(const char *body, const char *const *frags)
 {
@@ -148,8 +160,10 @@ static void expect(const char *body, const char *const *frags)
         }
 }
 
-#define ROW "  .000000000  2.93  .00045  .043137920  1.1783  .00051  .0382  -.0082  -.0122  10.2295  40.85  1.01\n"
-#define ROW2 "  .050000000  2.99  .00046  .043510710  1.1781  .00078  .0375  -.0059  -.0122  10.2295  40.81  1.01\n"
+#define ROW                                                                                                  \
+    "  .000000000  2.93  .00045  .043137920  1.1783  .00051  .0382  -.0082  -.0122  10.2295  40.85  1.01\n"
+#define ROW2                                                                                                 \
+    "  .050000000  2.99  .00046  .043510710  1.1781  .00078  .0375  -.0059  -.0122  10.2295  40.81  1.01\n"
 
 static void test_parse_small(void **state)
 {
@@ -172,8 +186,10 @@ static void test_parse_small(void **state)
     assert_close(VMM_RUN_AT(&run, 1, vmm_run_col(&run, "x0_dot")), 1.1781, 1e-15, 0);
     {
         double psi = 0.043510710 * VMM_PI_D / 180;
-        assert_close(VMM_RUN_AT(&run, 1, vmm_run_col(&run, "u")), 1.1781 * cos(psi) + 0.00078 * sin(psi), 1e-14, 0);
-        assert_close(VMM_RUN_AT(&run, 1, vmm_run_col(&run, "v")), -1.1781 * sin(psi) + 0.00078 * cos(psi), 1e-12, 1e-16);
+        assert_close(VMM_RUN_AT(&run, 1, vmm_run_col(&run, "u")), 1.1781 * cos(psi) + 0.00078 * sin(psi),
+                     1e-14, 0);
+        assert_close(VMM_RUN_AT(&run, 1, vmm_run_col(&run, "v")), -1.1781 * sin(psi) + 0.00078 * cos(psi),
+                     1e-12, 1e-16);
     }
     vmm_run_free(&run);
 }
@@ -181,33 +197,58 @@ static void test_parse_small(void **state)
 static void test_parse_errors(void **state)
 {
     (void)state;
-    { const char *f[] = {"h.dat:6", "wrong number of fields: 11", NULL};
-      expect(ROW "  .05 1 2 3 4 5 6 7 8 9 10\n", f); }
-    { const char *f[] = {"h.dat:5:", "column 'thrust'", "not a number", "'4O.85'", NULL};
-      expect("  .000000000  2.93  .00045  .0431  1.17  .0005  .038  -.008  -.012  10.2  4O.85  1.01\n", f); }
-    { const char *f[] = {"h.dat:5", "column 'psi'", "NaN", NULL};
-      expect("  0 2.93 .00045 nan 1.17 .0005 .038 -.008 -.012 10.2 40.85 1.01\n", f); }
-    { const char *f[] = {"h.dat:6", "column 'time'", "repeats", NULL};
-      expect(ROW ROW, f); }
-    { const char *f[] = {"h.dat:1", "header", NULL};
-      expect("!" ROW ROW2 ROW2 ROW2 ROW2, f); }
-    { const char *f[] = {"h.dat", "header only", NULL};
-      expect("", f); }
-    { const char *f[] = {"h.dat", "empty file", NULL};
-      expect("!", f); }
-    { const char *f[] = {"h.dat:2", "inside the header", NULL};
-      expect("! HSVA\n KVLCC2", f); }
-    { const char *f[] = {"h.dat:5", "NUL", NULL};
-      vmm_run run; vmm_err err;
-      char text[512];
-      size_t n = (size_t)snprintf(text, sizeof text, "%s  .0 1 2", head);
-      text[n] = '\0'; text[n + 1] = '3'; text[n + 2] = '\n';
-      assert_int_equal(vmm_hsva_parse(&run, text, n + 3, "h.dat", &err), -1);
-      assert_non_null(strstr(err.msg, f[0])); assert_non_null(strstr(err.msg, f[1])); }
-    { const char *f[] = {"cannot open", NULL};
-      vmm_run run; vmm_err err;
-      assert_int_equal(vmm_hsva_read(&run, "/nonexistent/x.dat", &err), -1);
-      assert_non_null(strstr(err.msg, f[0])); }
+    {
+        const char *f[] = {"h.dat:6", "wrong number of fields: 11", NULL};
+        expect(ROW "  .05 1 2 3 4 5 6 7 8 9 10\n", f);
+    }
+    {
+        const char *f[] = {"h.dat:5:", "column 'thrust'", "not a number", "'4O.85'", NULL};
+        expect("  .000000000  2.93  .00045  .0431  1.17  .0005  .038  -.008  -.012  10.2  4O.85  1.01\n", f);
+    }
+    {
+        const char *f[] = {"h.dat:5", "column 'psi'", "NaN", NULL};
+        expect("  0 2.93 .00045 nan 1.17 .0005 .038 -.008 -.012 10.2 40.85 1.01\n", f);
+    }
+    {
+        const char *f[] = {"h.dat:6", "column 'time'", "repeats", NULL};
+        expect(ROW ROW, f);
+    }
+    {
+        const char *f[] = {"h.dat:1", "header", NULL};
+        expect("!" ROW ROW2 ROW2 ROW2 ROW2, f);
+    }
+    {
+        const char *f[] = {"h.dat", "header only", NULL};
+        expect("", f);
+    }
+    {
+        const char *f[] = {"h.dat", "empty file", NULL};
+        expect("!", f);
+    }
+    {
+        const char *f[] = {"h.dat:2", "inside the header", NULL};
+        expect("! HSVA\n KVLCC2", f);
+    }
+    {
+        const char *f[] = {"h.dat:5", "NUL", NULL};
+        vmm_run run;
+        vmm_err err;
+        char text[512];
+        size_t n = (size_t)snprintf(text, sizeof text, "%s  .0 1 2", head);
+        text[n] = '\0';
+        text[n + 1] = '3';
+        text[n + 2] = '\n';
+        assert_int_equal(vmm_hsva_parse(&run, text, n + 3, "h.dat", &err), -1);
+        assert_non_null(strstr(err.msg, f[0]));
+        assert_non_null(strstr(err.msg, f[1]));
+    }
+    {
+        const char *f[] = {"cannot open", NULL};
+        vmm_run run;
+        vmm_err err;
+        assert_int_equal(vmm_hsva_read(&run, "/nonexistent/x.dat", &err), -1);
+        assert_non_null(strstr(err.msg, f[0]));
+    }
 }
 
 int main(void)

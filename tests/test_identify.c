@@ -198,10 +198,10 @@ static void test_rudder_delay_controls(void **state)
     /* T = 0.2: t - T = -0.2, -0.1, 0.05, 0.1, 0.3, 0.7 */
     want[0] = 0;
     want[1] = 0;
-    want[2] = 0.5 * 0.01;                         /* halfway 0 .. 0.1 */
-    want[3] = 0.01;                               /* at 0.1 */
-    want[4] = 0.09;                               /* at 0.3 */
-    want[5] = 0.25 + (0.81 - 0.25) * 0.2 / 0.4;   /* halfway 0.5 .. 0.9 */
+    want[2] = 0.5 * 0.01;                       /* halfway 0 .. 0.1 */
+    want[3] = 0.01;                             /* at 0.1 */
+    want[4] = 0.09;                             /* at 0.3 */
+    want[5] = 0.25 + (0.81 - 0.25) * 0.2 / 0.4; /* halfway 0.5 .. 0.9 */
     assert_int_equal(vmm_run_delay_rudder(c, &run, "r.csv", 0.2, &err), 0);
     for (k = 0; k < 6; k++) assert_close((double)c[k].delta, want[k], 0, VMM_TOL(1e-15, 1e-7));
     for (k = 0; k < 6; k++) before[k] = c[k].delta;
@@ -224,9 +224,10 @@ static void test_rudder_delay_params(void **state)
     static const char *const bad[] = {"model mavmm\nrudder_delay -0.1\n", "model mavmm\nrudder_delay abc\n",
                                       "model mavmm\nrudder_delay 5.5\n", "model mavmm\nrudder_delay\n",
                                       "model mavmm\nrudder_delay 0.2\nrudder_delay 0.3\n"};
-    static const char *const why[] = {"p.params:2:14: field 'rudder_delay'", "p.params:2:14: field 'rudder_delay'",
-                                      "p.params:2:14: field 'rudder_delay'", "p.params:2: field 'rudder_delay'",
-                                      "p.params:3: field 'rudder_delay': duplicate"};
+    static const char *const why[] = {
+        "p.params:2:14: field 'rudder_delay'", "p.params:2:14: field 'rudder_delay'",
+        "p.params:2:14: field 'rudder_delay'", "p.params:2: field 'rudder_delay'",
+        "p.params:3: field 'rudder_delay': duplicate"};
     size_t i;
     (void)state;
     load_truth();
@@ -286,7 +287,8 @@ static void test_pipeline_noise_free(void **state)
     truth_turning(&mt, &truth);
     truth_turning(&me, &res->model);
     print_message("noise-free pipeline: tactical diameter %.4f m (truth %.4f m, %+.3f %%), advance %.4f m "
-                  "(truth %.4f m, %+.3f %%)\n", me.tactical_diameter, mt.tactical_diameter,
+                  "(truth %.4f m, %+.3f %%)\n",
+                  me.tactical_diameter, mt.tactical_diameter,
                   100 * (me.tactical_diameter / mt.tactical_diameter - 1), me.advance, mt.advance,
                   100 * (me.advance / mt.advance - 1));
     assert_close(me.tactical_diameter, mt.tactical_diameter, 0.005, 0);
@@ -336,8 +338,10 @@ static void check_wpcc_sim(const vmm_identify_opts *o, double tol_weak)
     vmm_metrics mt, me;
     vmm_err err = VMM_ERR_INIT;
     int i;
-    struct { const char *a, *b; } sums[] = {{"Xu", "Xuu"}, {"Yr", "Yur"}, {"Nr", "Nur"}, {"Xvr", NULL},
-                                            {"Yv", NULL},  {"Nv", NULL},  {"Ndelta", NULL}};
+    struct {
+        const char *a, *b;
+    } sums[] = {{"Xu", "Xuu"}, {"Yr", "Yur"}, {"Nr", "Nur"},   {"Xvr", NULL},
+                {"Yv", NULL},  {"Nv", NULL},  {"Ndelta", NULL}};
     load_truth();
     for (i = 0; i < 5; i++) {
         vmm_run_init(&tr[i]);
@@ -352,9 +356,9 @@ static void check_wpcc_sim(const vmm_identify_opts *o, double tol_weak)
         vmm_model_cov mc;
         vmm_dof d;
         size_t k, j;
-        print_message("output-error refinement: %d iterations, J/n %.4f -> %.4f, %.2f s\n", res->oem.iterations,
-                      res->oem.cost_start / (double)res->oem.nobs, res->oem.cost / (double)res->oem.nobs,
-                      res->oem.seconds);
+        print_message("output-error refinement: %d iterations, J/n %.4f -> %.4f, %.2f s\n",
+                      res->oem.iterations, res->oem.cost_start / (double)res->oem.nobs,
+                      res->oem.cost / (double)res->oem.nobs, res->oem.seconds);
         assert_true(res->oem.converged);
         /* the weights are the campaign's true noise: J/n ~ 1 */
         assert_close(res->oem.cost / (double)res->oem.nobs, 1.0, 0.02, 0);
@@ -377,8 +381,9 @@ static void check_wpcc_sim(const vmm_identify_opts *o, double tol_weak)
     for (i = 0; i < 7; i++) {
         double t = coef(&truth, sums[i].a) + (sums[i].b ? coef(&truth, sums[i].b) : 0);
         double e = coef(&res->model, sums[i].a) + (sums[i].b ? coef(&res->model, sums[i].b) : 0);
-        print_message("  %s%s%s: truth %.5f identified %.5f (x1000), %+.2f %%\n", sums[i].a, sums[i].b ? "+" : "",
-                      sums[i].b ? sums[i].b : "", 1000 * t, 1000 * e, 100 * (e / t - 1));
+        print_message("  %s%s%s: truth %.5f identified %.5f (x1000), %+.2f %%\n", sums[i].a,
+                      sums[i].b ? "+" : "", sums[i].b ? sums[i].b : "", 1000 * t, 1000 * e,
+                      100 * (e / t - 1));
         if (strcmp(sums[i].a, "Nv") && strcmp(sums[i].a, "Xvr")) {
             assert_close(e, t, 0.05, 0);
         } else {
@@ -391,9 +396,10 @@ static void check_wpcc_sim(const vmm_identify_opts *o, double tol_weak)
     }
     truth_turning(&mt, &truth);
     truth_turning(&me, &res->model);
-    print_message("wpcc_sim: advance %.4f m (truth %.4f, %+.3f %%), tactical diameter %.4f m (truth %.4f, %+.3f %%)\n",
-                  me.advance, mt.advance, 100 * (me.advance / mt.advance - 1), me.tactical_diameter,
-                  mt.tactical_diameter, 100 * (me.tactical_diameter / mt.tactical_diameter - 1));
+    print_message(
+        "wpcc_sim: advance %.4f m (truth %.4f, %+.3f %%), tactical diameter %.4f m (truth %.4f, %+.3f %%)\n",
+        me.advance, mt.advance, 100 * (me.advance / mt.advance - 1), me.tactical_diameter,
+        mt.tactical_diameter, 100 * (me.tactical_diameter / mt.tactical_diameter - 1));
     assert_close(me.advance, mt.advance, 0.02, 0);
     assert_close(me.tactical_diameter, mt.tactical_diameter, 0.02, 0);
     vmm_identify_result_free(res);
@@ -465,7 +471,8 @@ static void test_duplicate_feature(void **state)
     data.acc = calloc(n * 3, sizeof *data.acc);
     data.c = calloc(n, sizeof *data.c);
     for (i = 0; i < n; i++) {
-        double t = 0.1 * (double)i, u = 0.9 + 0.05 * sin(0.1 * t), v = 0.03 * sin(0.3 * t), r = 0.05 * cos(0.2 * t);
+        double t = 0.1 * (double)i, u = 0.9 + 0.05 * sin(0.1 * t), v = 0.03 * sin(0.3 * t),
+               r = 0.05 * cos(0.2 * t);
         data.t[i] = t;
         VMM_STATE_AT(data.x, i)[VMM_U] = u;
         VMM_STATE_AT(data.x, i)[VMM_V] = v;
@@ -476,8 +483,9 @@ static void test_duplicate_feature(void **state)
         data.c[i].delta = -2.0 * r * ship.L / sqrt(u * u + v * v);
         data.c[i].thrust = 10;
     }
-    assert_int_equal(vmm_identify_regress(&est, reg, NULL, NULL, NULL, &ship, VMM_LVMM, &brix, VMM_THRUST_GIVEN,
-                                          &data, 1, 0, 0, NULL, 0, &err), -1);
+    assert_int_equal(vmm_identify_regress(&est, reg, NULL, NULL, NULL, &ship, VMM_LVMM, &brix,
+                                          VMM_THRUST_GIVEN, &data, 1, 0, 0, NULL, 0, &err),
+                     -1);
     print_message("%s\n", err.msg);
     assert_non_null(strstr(err.msg, "'Ndelta'"));
     assert_non_null(strstr(err.msg, "'Nr'"));
@@ -508,9 +516,9 @@ static void test_monte_carlo(void **state)
     /* a hand-made covariance: Xu, Xuu strongly negatively correlated (as u' ~ 1 makes them);
        Ndelta; and across dofs Yr with Nr (correlation 0.8) */
     {
-        size_t nn = mc.n, qu = vmm_model_cov_pos(&mc, VMM_DOF_X, iu), quu = vmm_model_cov_pos(&mc, VMM_DOF_X, iuu),
-               qnd = vmm_model_cov_pos(&mc, VMM_DOF_N, 4), qyr = vmm_model_cov_pos(&mc, VMM_DOF_Y, 1),
-               qnr = vmm_model_cov_pos(&mc, VMM_DOF_N, 1);
+        size_t nn = mc.n, qu = vmm_model_cov_pos(&mc, VMM_DOF_X, iu),
+               quu = vmm_model_cov_pos(&mc, VMM_DOF_X, iuu), qnd = vmm_model_cov_pos(&mc, VMM_DOF_N, 4),
+               qyr = vmm_model_cov_pos(&mc, VMM_DOF_Y, 1), qnr = vmm_model_cov_pos(&mc, VMM_DOF_N, 1);
         assert_int_equal(mc.free_idx[1][1], 1); /* Yr */
         assert_int_equal(mc.free_idx[2][1], 1); /* Nr */
         mc.cov[qu * nn + qu] = 4e-6;
@@ -530,7 +538,12 @@ static void test_monte_carlo(void **state)
         b = (double)draw.X[1] - (double)truth.X[1];
         c = (double)draw.Y[1] - (double)truth.Y[1];
         d = (double)draw.N[1] - (double)truth.N[1];
-        sx += a; sxx += a * a; sy += b; syy += b * b; sxy += a * b; syn += c * d;
+        sx += a;
+        sxx += a * a;
+        sy += b;
+        syy += b * b;
+        sxy += a * b;
+        syn += c * d;
         assert_close(draw.Y[4], draw.N[4] / draw.x_r_prime, 1e-12, 0);
         assert_close(draw.X[2], truth.X[2], 0, 0); /* zero variance: held */
     }
@@ -565,9 +578,12 @@ static void test_cli(void **state)
     int st;
     (void)state;
     NEED_DOUBLE();
-    st = vmm_test_run(out, sizeof out, "%s identify --ship data/wpcc.ship --model mavmm --passes 1 "
-                      "data/wpcc_sim/zigzag_20_20.csv data/wpcc_sim/zigzag_-20_20.csv data/wpcc_sim/pullout_20.csv "
-                      "--out %s/id.params", vmm_test_prog(), dir);
+    st = vmm_test_run(
+        out, sizeof out,
+        "%s identify --ship data/wpcc.ship --model mavmm --passes 1 "
+        "data/wpcc_sim/zigzag_20_20.csv data/wpcc_sim/zigzag_-20_20.csv data/wpcc_sim/pullout_20.csv "
+        "--out %s/id.params",
+        vmm_test_prog(), dir);
     if (st) fail_msg("%s", out);
     assert_non_null(strstr(out, "value*1000"));
     assert_non_null(strstr(out, "Nvvdelta"));
@@ -590,8 +606,10 @@ static void test_cli(void **state)
         }
     }
     /* Monte Carlo from the identified parameters and their covariance file */
-    st = vmm_test_run(out, sizeof out, "%s predict --ship data/wpcc.ship --params %s/id.params --manoeuvre turning:35 "
-                      "--monte-carlo 20 --seed 7", vmm_test_prog(), dir);
+    st = vmm_test_run(out, sizeof out,
+                      "%s predict --ship data/wpcc.ship --params %s/id.params --manoeuvre turning:35 "
+                      "--monte-carlo 20 --seed 7",
+                      vmm_test_prog(), dir);
     if (st) fail_msg("%s", out);
     {
         const char *p = strstr(out, "tactical_diameter_mean "), *lo = strstr(out, "tactical_diameter_p2.5 "),
@@ -609,8 +627,10 @@ static void test_cli(void **state)
     }
     /* --output-error: the refinement's summary and per-run RMSE lines; its covariance file holds
        cross-dof pairs; a bad iteration limit is a usage error */
-    st = vmm_test_run(out, sizeof out, "%s identify --ship data/wpcc.ship --output-error data/wpcc_sim/zigzag_20_20.csv "
-                      "data/wpcc_sim/pullout_20.csv --out %s/oe.params", vmm_test_prog(), dir);
+    st = vmm_test_run(out, sizeof out,
+                      "%s identify --ship data/wpcc.ship --output-error data/wpcc_sim/zigzag_20_20.csv "
+                      "data/wpcc_sim/pullout_20.csv --out %s/oe.params",
+                      vmm_test_prog(), dir);
     if (st) fail_msg("%s", out);
     assert_non_null(strstr(out, "# output-error refinement: "));
     assert_non_null(strstr(out, "#   data/wpcc_sim/pullout_20.csv: simulated position RMSE "));
@@ -623,15 +643,20 @@ static void test_cli(void **state)
         assert_non_null(strstr(text, "cov Yr Nr "));
         free(text);
     }
-    st = vmm_test_run(out, sizeof out, "%s identify --ship data/wpcc.ship --output-error --oem-iterations 0 "
-                      "data/wpcc_sim/pullout_20.csv --out %s/oe.params", vmm_test_prog(), dir);
+    st = vmm_test_run(out, sizeof out,
+                      "%s identify --ship data/wpcc.ship --output-error --oem-iterations 0 "
+                      "data/wpcc_sim/pullout_20.csv --out %s/oe.params",
+                      vmm_test_prog(), dir);
     assert_int_equal(st, 2);
     assert_non_null(strstr(out, "--oem-iterations: expected a whole number 1..1000, got 0"));
     /* vmm select: the split by size (the 10/10 zigzags smallest, the turning circle largest),
        three candidates scored, the best retrained and tested */
-    st = vmm_test_run(out, sizeof out, "%s select --ship data/wpcc.ship data/wpcc_sim/turning_35.csv "
-                      "data/wpcc_sim/zigzag_10_10.csv data/wpcc_sim/zigzag_-10_10.csv data/wpcc_sim/zigzag_20_20.csv "
-                      "data/wpcc_sim/zigzag_-20_20.csv data/wpcc_sim/pullout_20.csv", vmm_test_prog());
+    st = vmm_test_run(
+        out, sizeof out,
+        "%s select --ship data/wpcc.ship data/wpcc_sim/turning_35.csv "
+        "data/wpcc_sim/zigzag_10_10.csv data/wpcc_sim/zigzag_-10_10.csv data/wpcc_sim/zigzag_20_20.csv "
+        "data/wpcc_sim/zigzag_-20_20.csv data/wpcc_sim/pullout_20.csv",
+        vmm_test_prog());
     if (st) fail_msg("%s", out);
     assert_non_null(strstr(out, "train      data/wpcc_sim/zigzag_-10_10.csv"));
     assert_non_null(strstr(out, "test       data/wpcc_sim/turning_35.csv"));
@@ -653,13 +678,15 @@ static void test_cli(void **state)
         char p[512];
         snprintf(p, sizeof p, "%s/nodelta.csv", dir);
         vmm_test_write(p, "time,x0,y0,psi,thrust\n0,0,0,0,10\n0.01,0.01,0,0,10\n0.02,0.02,0,0,10\n");
-        st = vmm_test_run(out, sizeof out, "%s identify --ship data/wpcc.ship --model mavmm %s --out %s/x.params",
+        st = vmm_test_run(out, sizeof out,
+                          "%s identify --ship data/wpcc.ship --model mavmm %s --out %s/x.params",
                           vmm_test_prog(), p, dir);
         assert_int_not_equal(st, 0);
         assert_non_null(strstr(out, "nodelta.csv"));
         assert_non_null(strstr(out, "delta"));
     }
-    st = vmm_test_run(out, sizeof out, "%s identify --ship data/wpcc.ship --model xvmm x.csv --out y", vmm_test_prog());
+    st = vmm_test_run(out, sizeof out, "%s identify --ship data/wpcc.ship --model xvmm x.csv --out y",
+                      vmm_test_prog());
     assert_int_not_equal(st, 0);
     assert_non_null(strstr(out, "--model"));
 }
@@ -680,22 +707,28 @@ static void test_thrust_from_rev(void **state)
     (void)state;
     NEED_DOUBLE();
     for (i = 0; i < 3; i++) {
-        st = vmm_test_run(out, sizeof out, "%s simulate --ship data/kvlcc2.ship --params data/kvlcc2_mavmm.params "
-                          "--manoeuvre zigzag:%s --rev 10 --duration 80 --noise-pos 0.01 --noise-psi 0.1 --seed %d "
-                          "--out %s/kv%d.csv", vmm_test_prog(), zz[i], 3 + i, dir, i);
+        st = vmm_test_run(
+            out, sizeof out,
+            "%s simulate --ship data/kvlcc2.ship --params data/kvlcc2_mavmm.params "
+            "--manoeuvre zigzag:%s --rev 10 --duration 80 --noise-pos 0.01 --noise-psi 0.1 --seed %d "
+            "--out %s/kv%d.csv",
+            vmm_test_prog(), zz[i], 3 + i, dir, i);
         if (st) fail_msg("%s", out);
     }
-    st = vmm_test_run(out, sizeof out, "%s identify --ship data/kvlcc2.ship --model mavmm --thrust-from-rev "
-                      "%s/kv0.csv %s/kv1.csv %s/kv2.csv --out %s/kv.params", vmm_test_prog(), dir, dir, dir, dir);
+    st = vmm_test_run(out, sizeof out,
+                      "%s identify --ship data/kvlcc2.ship --model mavmm --thrust-from-rev "
+                      "%s/kv0.csv %s/kv1.csv %s/kv2.csv --out %s/kv.params",
+                      vmm_test_prog(), dir, dir, dir, dir);
     if (st) fail_msg("%s", out);
     if (vmm_ship_read(&ks, "data/kvlcc2.ship", &err)) fail_msg("%s", err.msg);
     if (vmm_params_read(&kt, &ks, "data/kvlcc2_mavmm.params", &err)) fail_msg("%s", err.msg);
     snprintf(p, sizeof p, "%s/kv.params", dir);
     if (vmm_params_read(&ke, &ks, p, &err)) fail_msg("%s", err.msg);
     print_message("kvlcc2 from rev: Nr+Nur %.4f (truth %.4f), Ndelta %.4f (%.4f), Nthrust %.3f (%.3f), "
-                  "Yv %.3f (%.3f) x1000\n", 1e3 * (coef(&ke, "Nr") + coef(&ke, "Nur")),
-                  1e3 * (coef(&kt, "Nr") + coef(&kt, "Nur")), 1e3 * coef(&ke, "Ndelta"), 1e3 * coef(&kt, "Ndelta"),
-                  1e3 * coef(&ke, "Nthrust"), 1e3 * coef(&kt, "Nthrust"), 1e3 * coef(&ke, "Yv"), 1e3 * coef(&kt, "Yv"));
+                  "Yv %.3f (%.3f) x1000\n",
+                  1e3 * (coef(&ke, "Nr") + coef(&ke, "Nur")), 1e3 * (coef(&kt, "Nr") + coef(&kt, "Nur")),
+                  1e3 * coef(&ke, "Ndelta"), 1e3 * coef(&kt, "Ndelta"), 1e3 * coef(&ke, "Nthrust"),
+                  1e3 * coef(&kt, "Nthrust"), 1e3 * coef(&ke, "Yv"), 1e3 * coef(&kt, "Yv"));
     assert_close(coef(&ke, "Nr") + coef(&ke, "Nur"), coef(&kt, "Nr") + coef(&kt, "Nur"), 0.05, 0);
     assert_close(coef(&ke, "Yr") + coef(&ke, "Yur"), coef(&kt, "Yr") + coef(&kt, "Yur"), 0.05, 0);
     assert_close(coef(&ke, "Ndelta"), coef(&kt, "Ndelta"), 0.05, 0);
@@ -704,14 +737,16 @@ static void test_thrust_from_rev(void **state)
     /* without rev the propeller model has nothing to predict from */
     snprintf(p, sizeof p, "%s/norev.csv", dir);
     vmm_test_write(p, "time,x0,y0,psi,delta,thrust\n0,0,0,0,0,40\n0.05,0.06,0,0,0,40\n0.1,0.12,0,0,0,40\n");
-    st = vmm_test_run(out, sizeof out, "%s identify --ship data/kvlcc2.ship --model mavmm --thrust-from-rev %s "
-                      "--out %s/x.params", vmm_test_prog(), p, dir);
+    st = vmm_test_run(out, sizeof out,
+                      "%s identify --ship data/kvlcc2.ship --model mavmm --thrust-from-rev %s "
+                      "--out %s/x.params",
+                      vmm_test_prog(), p, dir);
     assert_int_not_equal(st, 0);
     assert_non_null(strstr(out, "'rev'"));
 }
 
 /* The report line starting with `start` contains `want` and not `not` (may be NULL). */
-static void expect_report_line(const char *buf, const char *start, const char *want, const char *not)
+static void expect_report_line(const char *buf, const char *start, const char *want, const char * not )
 {
     char line[512];
     const char *p = strstr(buf, start), *e;
@@ -720,7 +755,7 @@ static void expect_report_line(const char *buf, const char *start, const char *w
     snprintf(line, sizeof line, "%.*s", (int)(e ? e - p : (long)strlen(p)), p);
     print_message("  %s\n", line);
     if (!strstr(line, want)) fail_msg("report line '%s' lacks '%s'", line, want);
-    if (not && strstr(line, not)) fail_msg("report line '%s' says '%s'", line, not);
+    if (not &&strstr(line, not )) fail_msg("report line '%s' says '%s'", line, not );
 }
 
 /* A custom truth model -- the wPCC MAVMM plus the cross-flow terms Yvvv and Nvvv -- simulates
@@ -733,7 +768,8 @@ static void test_custom_recovery(void **state)
     const double Yvvv = -0.15, Nvvv = -0.03;
     vmm_run tr[6];
     const vmm_run *rp[6];
-    const char *names[6] = {"zigzag 10/10", "zigzag -10/10", "zigzag 20/20", "zigzag -20/20", "pull-out", "turn 35"};
+    const char *names[6] = {"zigzag 10/10",  "zigzag -10/10", "zigzag 20/20",
+                            "zigzag -20/20", "pull-out",      "turn 35"};
     vmm_identify_opts o;
     vmm_identify_result *res = malloc(sizeof *res);
     vmm_model mavmm;
@@ -767,8 +803,8 @@ static void test_custom_recovery(void **state)
     if (vmm_identify(res, &ship, rp, names, 6, &o, &err)) fail_msg("%s", err.msg);
     print_comparison(&res->model);
     assert_int_equal(res->model.kind, VMM_CUSTOM);
-    print_message("custom recovery: Yvvv %.5f (truth %.5f), Nvvv %.5f (truth %.5f)\n", coef(&res->model, "Yvvv"),
-                  Yvvv, coef(&res->model, "Nvvv"), Nvvv);
+    print_message("custom recovery: Yvvv %.5f (truth %.5f), Nvvv %.5f (truth %.5f)\n",
+                  coef(&res->model, "Yvvv"), Yvvv, coef(&res->model, "Nvvv"), Nvvv);
     assert_close(coef(&res->model, "Yvvv"), Yvvv, 0.1, 0);
     assert_close(coef(&res->model, "Nvvv"), Nvvv, 0.1, 0);
     truth_turning(&mt, &truth);
@@ -776,13 +812,14 @@ static void test_custom_recovery(void **state)
     print_message("custom recovery: tactical diameter %.4f m (truth %.4f m)\n", me.tactical_diameter,
                   mt.tactical_diameter);
     assert_close(me.tactical_diameter, mt.tactical_diameter, 0.01, 0);
-    {   /* the cross-flow terms matter: the MAVMM alone misses the turn by more */
+    { /* the cross-flow terms matter: the MAVMM alone misses the turn by more */
         vmm_metrics mm;
         truth_turning(&mm, &mavmm);
         print_message("  the truth without Yvvv, Nvvv: tactical diameter %.4f m\n", mm.tactical_diameter);
-        assert_true(fabs(mm.tactical_diameter - mt.tactical_diameter) > 3 * fabs(me.tactical_diameter - mt.tactical_diameter));
+        assert_true(fabs(mm.tactical_diameter - mt.tactical_diameter) >
+                    3 * fabs(me.tactical_diameter - mt.tactical_diameter));
     }
-    {   /* the report names each term and judges the two identified */
+    { /* the report names each term and judges the two identified */
         char *buf = NULL;
         size_t len = 0;
         FILE *f = open_memstream(&buf, &len);
@@ -817,37 +854,47 @@ static void test_cli_custom(void **state)
     (void)state;
     NEED_DOUBLE();
     /* standard output only: the warnings on stderr name terms too */
-    st = vmm_test_run(ref, sizeof ref, "{ %s identify --ship data/wpcc.ship --passes 1 %s --out %s/m.params "
-                      "2>/dev/null; }", vmm_test_prog(), runs, dir);
+    st = vmm_test_run(ref, sizeof ref,
+                      "{ %s identify --ship data/wpcc.ship --passes 1 %s --out %s/m.params "
+                      "2>/dev/null; }",
+                      vmm_test_prog(), runs, dir);
     if (st) fail_msg("%s", ref);
-    st = vmm_test_run(out, sizeof out, "{ %s identify --ship data/wpcc.ship --passes 1 --model custom --terms "
-                      "Xu,Xuu,Xrr,Xvr,Xdeltadelta,Xthrust,Yv,Nv,Yr,Nr,Yu,Nu,Yur,Nur,Ndelta,Nthrustdelta,Ythrust,"
-                      "Nthrust,Nvvdelta %s --out %s/c.params 2>/dev/null; }", vmm_test_prog(), runs, dir);
+    st = vmm_test_run(
+        out, sizeof out,
+        "{ %s identify --ship data/wpcc.ship --passes 1 --model custom --terms "
+        "Xu,Xuu,Xrr,Xvr,Xdeltadelta,Xthrust,Yv,Nv,Yr,Nr,Yu,Nu,Yur,Nur,Ndelta,Nthrustdelta,Ythrust,"
+        "Nthrust,Nvvdelta %s --out %s/c.params 2>/dev/null; }",
+        vmm_test_prog(), runs, dir);
     if (st) fail_msg("%s", out);
     t1 = strstr(ref, "Xu ");
     t2 = strstr(out, "Xu ");
     assert_non_null(t1);
     assert_non_null(t2);
-    assert_string_equal(t1, t2);   /* the table from Xu on: every value and se */
+    assert_string_equal(t1, t2); /* the table from Xu on: every value and se */
     assert_non_null(strstr(out, "# custom coefficients"));
-    st = vmm_test_run(out, sizeof out, "%s identify --ship data/wpcc.ship --passes 1 --add-terms Yvvv,Nvvv %s "
+    st = vmm_test_run(out, sizeof out,
+                      "%s identify --ship data/wpcc.ship --passes 1 --add-terms Yvvv,Nvvv %s "
                       "--out %s/a.params && grep -c '^terms' %s/a.params && %s predict --ship data/wpcc.ship "
-                      "--params %s/a.params --manoeuvre turning:35 --monte-carlo 4 --seed 3", vmm_test_prog(), runs,
-                      dir, dir, vmm_test_prog(), dir);
+                      "--params %s/a.params --manoeuvre turning:35 --monte-carlo 4 --seed 3",
+                      vmm_test_prog(), runs, dir, dir, vmm_test_prog(), dir);
     if (st) fail_msg("%s", out);
     assert_non_null(strstr(out, "Yvvv "));
-    assert_non_null(strstr(out, "\n3\n"));   /* the terms lines of the written file */
+    assert_non_null(strstr(out, "\n3\n")); /* the terms lines of the written file */
     assert_non_null(strstr(out, "tactical_diameter_mean "));
-    st = vmm_test_run(out, sizeof out, "%s identify --ship data/wpcc.ship --add-terms Yvvv,Nfoo %s --out %s/b.params",
+    st = vmm_test_run(out, sizeof out,
+                      "%s identify --ship data/wpcc.ship --add-terms Yvvv,Nfoo %s --out %s/b.params",
                       vmm_test_prog(), runs, dir);
     assert_int_equal(st, 1);
     assert_non_null(strstr(out, "option --add-terms: item 2: field 'Nfoo': unknown term"));
-    st = vmm_test_run(out, sizeof out, "%s identify --ship data/wpcc.ship --model custom --terms Xu,Xvvv %s --out "
-                      "%s/b.params", vmm_test_prog(), runs, dir);
+    st = vmm_test_run(out, sizeof out,
+                      "%s identify --ship data/wpcc.ship --model custom --terms Xu,Xvvv %s --out "
+                      "%s/b.params",
+                      vmm_test_prog(), runs, dir);
     assert_int_equal(st, 1);
     assert_non_null(strstr(out, "field 'Xvvv': not in the catalogue"));
-    st = vmm_test_run(out, sizeof out, "%s identify --ship data/wpcc.ship --model custom %s --out %s/b.params",
-                      vmm_test_prog(), runs, dir);
+    st =
+        vmm_test_run(out, sizeof out, "%s identify --ship data/wpcc.ship --model custom %s --out %s/b.params",
+                     vmm_test_prog(), runs, dir);
     assert_int_equal(st, 2);
     assert_non_null(strstr(out, "--model custom needs --terms"));
 }

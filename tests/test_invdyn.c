@@ -42,14 +42,17 @@ static void check_inverse(const vmm_system *s, fx_rng *g, int rev)
         assert_int_equal(vmm_invdyn(F, prime, s, x, xd + 3, &c), VMM_OK);
         assert_close(prime[VMM_PVSPEED], sqrt(x[3] * x[3] + x[4] * x[4]), 1e-6, 0);
         assert_int_equal(vmm_model_forces(P, &s->model, prime[VMM_PU], prime[VMM_PV], prime[VMM_PR],
-                                          prime[VMM_PDELTA], prime[VMM_PT]), VMM_OK);
+                                          prime[VMM_PDELTA], prime[VMM_PT]),
+                         VMM_OK);
         assert_close(F[0], P[0], FTOL * 100, FTOL * 1e-2);
         assert_close(F[1], P[1], FTOL * 100, FTOL * 1e-2);
         assert_close(F[2], P[2], FTOL * 100, FTOL * 1e-2);
         if (rev) {
             vmm_real T;
             assert_int_equal(vmm_system_thrust(&T, s, x, &c), VMM_OK);
-            assert_close(prime[VMM_PT], T / (0.5 * s->ship.rho * (x[3] * x[3] + x[4] * x[4]) * s->ship.L * s->ship.L), 1e-6, 0);
+            assert_close(prime[VMM_PT],
+                         T / (0.5 * s->ship.rho * (x[3] * x[3] + x[4] * x[4]) * s->ship.L * s->ship.L), 1e-6,
+                         0);
         }
     }
 }
@@ -100,7 +103,8 @@ static void test_labels_by_hand(void **state)
     rdp = -0.003 * L * L / V2;
     assert_close(F[0], (mp - truth.Xudot) * udp - mp * rp * vp - mp * xg * rp * rp, HTOL, 0);
     assert_close(F[1], (mp - truth.Yvdot) * vdp + (mp * xg - truth.Yrdot) * rdp + mp * up * rp, HTOL, 0);
-    assert_close(F[2], (Izp - truth.Nrdot) * rdp + (mp * xg - truth.Nvdot) * vdp + mp * xg * up * rp, HTOL, 0);
+    assert_close(F[2], (Izp - truth.Nrdot) * rdp + (mp * xg - truth.Nvdot) * vdp + mp * xg * up * rp, HTOL,
+                 0);
     assert_close(prime[VMM_PT], 10.0 / (q * V2 * L * L), HTOL, 0);
     /* below the minimum speed the prime system is refused */
     x[3] = 0.001;
@@ -187,7 +191,8 @@ static void test_exact_mavmm(void **state)
             }
         }
         /* exact data: the SSR is zero up to the normal equations' cancellation, eps * y^T y */
-        print_message("dof %d: sigma2 %.3g yty %.3g cond %.3g\n", d, (double)res[d].sigma2, (double)res[d].yty, (double)res[d].cond);
+        print_message("dof %d: sigma2 %.3g yty %.3g cond %.3g\n", d, (double)res[d].sigma2,
+                      (double)res[d].yty, (double)res[d].cond);
         assert_true(res[d].ssr <= (double)res[d].n * VMM_EPS * res[d].yty);
         assert_true(res[d].cond >= 1.0);
     }

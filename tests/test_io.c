@@ -133,8 +133,8 @@ static void expect_ship_error(const char *text, const char *const *frags)
         }
 }
 
-#define SHIP_BASE \
-    "L 7\nB 1.2688\nT .455\nCB 0.81\nvolume 3.27\nm 3272\nI_z 9908.58464288\nx_G 0.2436\nrho 1000\n" \
+#define SHIP_BASE                                                                                            \
+    "L 7\nB 1.2688\nT .455\nCB 0.81\nvolume 3.27\nm 3272\nI_z 9908.58464288\nx_G 0.2436\nrho 1000\n"         \
     "n_prop 1\nD 0.204\nx_p -3.38\nx_r -3.5\nw_p0 0.4\ntdf 0.245\nlambda 45.7\nspeed 1.18\n"
 /* line 18 follows */
 
@@ -149,49 +149,95 @@ static void test_ship_errors(void **state)
         assert_int_equal(s.has_propeller, 0);
         assert_close(s.T, 0.455, VMM_TOL(1e-15, 1.2e-7), 0);
     }
-    { const char *f[] = {"s.ship", "field 'rudder_rate'", "missing", NULL}; expect_ship_error(SHIP_BASE, f); }
-    { const char *f[] = {"s.ship:18:1", "field 'rudder_rat'", "unknown name", NULL};
-      expect_ship_error(SHIP_BASE "rudder_rat 15\n", f); }
-    { const char *f[] = {"s.ship:19", "field 'L'", "duplicate", "line 1", NULL};
-      expect_ship_error(SHIP_BASE "rudder_rate 15\nL 7\n", f); }
-    { const char *f[] = {"s.ship:18:13", "field 'rudder_rate'", "NaN", NULL};
-      expect_ship_error(SHIP_BASE "rudder_rate nan\n", f); }
-    { const char *f[] = {"s.ship:18", "field 'rudder_rate'", "infinite", NULL};
-      expect_ship_error(SHIP_BASE "rudder_rate inf\n", f); }
-    { const char *f[] = {"s.ship:18", "field 'rudder_rate'", "not a number", "'fast'", NULL};
-      expect_ship_error(SHIP_BASE "rudder_rate fast\n", f); }
-    { const char *f[] = {"s.ship:18", "field 'rudder_rate'", "not a number", "'15deg'", NULL};
-      expect_ship_error(SHIP_BASE "rudder_rate 15deg\n", f); }
-    { const char *f[] = {"s.ship:18", "field 'rudder_rate'", "unexpected text", "'deg/s'", NULL};
-      expect_ship_error(SHIP_BASE "rudder_rate 15 deg/s\n", f); }
-    { const char *f[] = {"s.ship:18", "field 'rudder_rate'", "value missing", NULL};
-      expect_ship_error(SHIP_BASE "rudder_rate\n", f); }
-    { const char *f[] = {"s.ship:1", "field 'L'", "positive", "zero", NULL};
-      expect_ship_error("L 0\n", f); }
-    { const char *f[] = {"s.ship:1", "field 'm'", "negative", NULL};
-      expect_ship_error("m -3272\n", f); }
-    { const char *f[] = {"s.ship:1", "field 'speed'", "positive", NULL};
-      expect_ship_error("speed 0\n", f); }
-    { const char *f[] = {"s.ship:1", "field 'x_r'", "zero", NULL};
-      expect_ship_error("x_r 0\n", f); }
-    { const char *f[] = {"s.ship:1", "field 'tdf'", "[0, 1)", NULL};
-      expect_ship_error("tdf 1.2\n", f); }
-    { const char *f[] = {"s.ship:1", "field 'CB'", "(0, 1]", NULL}; expect_ship_error("CB 1.2\n", f); }
-    { const char *f[] = {"s.ship:1", "field 'n_prop'", "whole number", NULL};
-      expect_ship_error("n_prop 1.5\n", f); }
-    { const char *f[] = {"s.ship", "empty ship file", NULL}; expect_ship_error("", f); }
-    { const char *f[] = {"s.ship", "empty ship file", NULL}; expect_ship_error("# comment\n\n  \n", f); }
-    { const char *f[] = {"s.ship:2", "NUL", NULL};
-      static const char t[] = "L 7\nB \0\x01\n";
-      assert_int_equal(vmm_ship_parse(&s, t, sizeof t - 1, "s.ship", &err), -1);
-      assert_non_null(strstr(err.msg, f[0])); assert_non_null(strstr(err.msg, f[1])); }
-    /* propeller group: all or none */
-    { const char *f[] = {"s.ship", "field 'kt2'", "missing", "all or none", "'kt0'", "line 19", NULL};
-      expect_ship_error(SHIP_BASE "rudder_rate 15\nkt0 0.3\nkt1 -0.2\n", f); }
     {
-        const char *t = SHIP_BASE "rudder_rate 15\nkt0 0.3\nkt1 -0.2\nkt2 -.1\nwake_c1_pos 1\nwake_c2_pos 2\n"
-                                  "wake_c3_pos 3\nwake_c4_pos 4\nwake_c1_neg 5\nwake_c2_neg 6\nwake_c3_neg 7\n"
-                                  "wake_c4_neg 8\n";
+        const char *f[] = {"s.ship", "field 'rudder_rate'", "missing", NULL};
+        expect_ship_error(SHIP_BASE, f);
+    }
+    {
+        const char *f[] = {"s.ship:18:1", "field 'rudder_rat'", "unknown name", NULL};
+        expect_ship_error(SHIP_BASE "rudder_rat 15\n", f);
+    }
+    {
+        const char *f[] = {"s.ship:19", "field 'L'", "duplicate", "line 1", NULL};
+        expect_ship_error(SHIP_BASE "rudder_rate 15\nL 7\n", f);
+    }
+    {
+        const char *f[] = {"s.ship:18:13", "field 'rudder_rate'", "NaN", NULL};
+        expect_ship_error(SHIP_BASE "rudder_rate nan\n", f);
+    }
+    {
+        const char *f[] = {"s.ship:18", "field 'rudder_rate'", "infinite", NULL};
+        expect_ship_error(SHIP_BASE "rudder_rate inf\n", f);
+    }
+    {
+        const char *f[] = {"s.ship:18", "field 'rudder_rate'", "not a number", "'fast'", NULL};
+        expect_ship_error(SHIP_BASE "rudder_rate fast\n", f);
+    }
+    {
+        const char *f[] = {"s.ship:18", "field 'rudder_rate'", "not a number", "'15deg'", NULL};
+        expect_ship_error(SHIP_BASE "rudder_rate 15deg\n", f);
+    }
+    {
+        const char *f[] = {"s.ship:18", "field 'rudder_rate'", "unexpected text", "'deg/s'", NULL};
+        expect_ship_error(SHIP_BASE "rudder_rate 15 deg/s\n", f);
+    }
+    {
+        const char *f[] = {"s.ship:18", "field 'rudder_rate'", "value missing", NULL};
+        expect_ship_error(SHIP_BASE "rudder_rate\n", f);
+    }
+    {
+        const char *f[] = {"s.ship:1", "field 'L'", "positive", "zero", NULL};
+        expect_ship_error("L 0\n", f);
+    }
+    {
+        const char *f[] = {"s.ship:1", "field 'm'", "negative", NULL};
+        expect_ship_error("m -3272\n", f);
+    }
+    {
+        const char *f[] = {"s.ship:1", "field 'speed'", "positive", NULL};
+        expect_ship_error("speed 0\n", f);
+    }
+    {
+        const char *f[] = {"s.ship:1", "field 'x_r'", "zero", NULL};
+        expect_ship_error("x_r 0\n", f);
+    }
+    {
+        const char *f[] = {"s.ship:1", "field 'tdf'", "[0, 1)", NULL};
+        expect_ship_error("tdf 1.2\n", f);
+    }
+    {
+        const char *f[] = {"s.ship:1", "field 'CB'", "(0, 1]", NULL};
+        expect_ship_error("CB 1.2\n", f);
+    }
+    {
+        const char *f[] = {"s.ship:1", "field 'n_prop'", "whole number", NULL};
+        expect_ship_error("n_prop 1.5\n", f);
+    }
+    {
+        const char *f[] = {"s.ship", "empty ship file", NULL};
+        expect_ship_error("", f);
+    }
+    {
+        const char *f[] = {"s.ship", "empty ship file", NULL};
+        expect_ship_error("# comment\n\n  \n", f);
+    }
+    {
+        const char *f[] = {"s.ship:2", "NUL", NULL};
+        static const char t[] = "L 7\nB \0\x01\n";
+        assert_int_equal(vmm_ship_parse(&s, t, sizeof t - 1, "s.ship", &err), -1);
+        assert_non_null(strstr(err.msg, f[0]));
+        assert_non_null(strstr(err.msg, f[1]));
+    }
+    /* propeller group: all or none */
+    {
+        const char *f[] = {"s.ship", "field 'kt2'", "missing", "all or none", "'kt0'", "line 19", NULL};
+        expect_ship_error(SHIP_BASE "rudder_rate 15\nkt0 0.3\nkt1 -0.2\n", f);
+    }
+    {
+        const char *t =
+            SHIP_BASE "rudder_rate 15\nkt0 0.3\nkt1 -0.2\nkt2 -.1\nwake_c1_pos 1\nwake_c2_pos 2\n"
+                      "wake_c3_pos 3\nwake_c4_pos 4\nwake_c1_neg 5\nwake_c2_neg 6\nwake_c3_neg 7\n"
+                      "wake_c4_neg 8\n";
         assert_int_equal(vmm_ship_parse(&s, t, strlen(t), "s.ship", &err), 0);
         assert_int_equal(s.has_propeller, 1);
         assert_close(s.kt[2], -0.1, VMM_TOL(1e-15, 1.2e-7), 0);
@@ -368,45 +414,83 @@ static void test_params_errors(void **state)
     (void)state;
     read_ship(&s, "data/wpcc.ship");
     {
-        const char *t = "# comment\nmodel mavmm\nXu -.02 .001\nNdelta -0.002\nXthrust 0.883 # fixed, agrees\n";
+        const char *t =
+            "# comment\nmodel mavmm\nXu -.02 .001\nNdelta -0.002\nXthrust 0.883 # fixed, agrees\n";
         assert_int_equal(vmm_params_parse(&m, &s, t, strlen(t), "p.params", &err), 0);
         assert_close(vmm_test_coef(&m, "Xu"), -0.02, VMM_TOL(1e-15, 1.2e-7), 0);
         assert_close(vmm_test_se(&m, "Xu"), 0.001, VMM_TOL(1e-15, 1.2e-7), 0);
-        assert_close(vmm_test_coef(&m, "Ydelta"), -0.002 / (-2.42 / 5.014563106796117), VMM_TOL(1e-12, 1e-6), 0); /* tie applied */
+        assert_close(vmm_test_coef(&m, "Ydelta"), -0.002 / (-2.42 / 5.014563106796117), VMM_TOL(1e-12, 1e-6),
+                     0);                                 /* tie applied */
         assert_close(vmm_test_coef(&m, "Xuu"), 0, 0, 0); /* missing terms are zero */
     }
-    { const char *f[] = {"p.params:2:1", "field 'Xuuu'", "unknown coefficient", "mavmm", NULL};
-      expect_params_error(&s, "model mavmm\nXuuu 1\n", f); }
-    { const char *f[] = {"p.params:2", "field 'Xu'", "NaN", NULL}; expect_params_error(&s, "model mavmm\nXu nan\n", f); }
-    { const char *f[] = {"p.params:2", "field 'Xu'", "not a number", "'abc'", NULL};
-      expect_params_error(&s, "model mavmm\nXu abc\n", f); }
-    { const char *f[] = {"p.params:2", "field 'Xu'", "standard error", "not a number", NULL};
-      expect_params_error(&s, "model mavmm\nXu 1 x\n", f); }
-    { const char *f[] = {"p.params:2", "field 'Xu'", "standard error", "negative", NULL};
-      expect_params_error(&s, "model mavmm\nXu 1 -0.1\n", f); }
-    { const char *f[] = {"p.params:2", "field 'Xu'", "unexpected text", NULL};
-      expect_params_error(&s, "model mavmm\nXu 1 0.1 0.2\n", f); }
-    { const char *f[] = {"p.params:3", "field 'Xu'", "duplicate", "line 2", NULL};
-      expect_params_error(&s, "model mavmm\nXu 1\nXu 2\n", f); }
-    { const char *f[] = {"p.params:3", "field 'Yvdot'", "duplicate", NULL};
-      expect_params_error(&s, "model mavmm\nYvdot 1\nYvdot 2\n", f); }
-    { const char *f[] = {"p.params:1", "field 'model'", "unknown model 'mmg'", NULL};
-      expect_params_error(&s, "model mmg\n", f); }
-    { const char *f[] = {"p.params:1", "field 'model'", "first line", "'Xu'", NULL};
-      expect_params_error(&s, "Xu 1\nmodel mavmm\n", f); }
-    { const char *f[] = {"p.params", "field 'model'", "missing", NULL}; expect_params_error(&s, "", f); }
-    { const char *f[] = {"p.params:3", "field 'model'", "duplicate", NULL};
-      expect_params_error(&s, "model mavmm\nXu 1\nmodel lvmm\n", f); }
-    { const char *f[] = {"p.params:2", "field 'Xthrust'", "fixed", "0.9", "0.883", NULL};
-      expect_params_error(&s, "model mavmm\nXthrust 0.9\n", f); }
-    { const char *f[] = {"p.params:2", "field 'Ythrust'", "fixed", "twin-screw", NULL};
-      expect_params_error(&s, "model mavmm\nYthrust 0.07\n", f); }
-    { const char *f[] = {"p.params:3", "field 'Ydelta'", "tied", "Ndelta", NULL};
-      expect_params_error(&s, "model mavmm\nNdelta -0.002\nYdelta 0.003\n", f); }
-    { const char *f[] = {"p.params:2", "field 'Xudot'", "no standard error", NULL};
-      expect_params_error(&s, "model mavmm\nXudot 0.001 0.1\n", f); }
-    { const char *f[] = {"p.params:2", "field 'Xuu'", "unknown coefficient", "lvmm", NULL};
-      expect_params_error(&s, "model lvmm\nXuu 1\n", f); }
+    {
+        const char *f[] = {"p.params:2:1", "field 'Xuuu'", "unknown coefficient", "mavmm", NULL};
+        expect_params_error(&s, "model mavmm\nXuuu 1\n", f);
+    }
+    {
+        const char *f[] = {"p.params:2", "field 'Xu'", "NaN", NULL};
+        expect_params_error(&s, "model mavmm\nXu nan\n", f);
+    }
+    {
+        const char *f[] = {"p.params:2", "field 'Xu'", "not a number", "'abc'", NULL};
+        expect_params_error(&s, "model mavmm\nXu abc\n", f);
+    }
+    {
+        const char *f[] = {"p.params:2", "field 'Xu'", "standard error", "not a number", NULL};
+        expect_params_error(&s, "model mavmm\nXu 1 x\n", f);
+    }
+    {
+        const char *f[] = {"p.params:2", "field 'Xu'", "standard error", "negative", NULL};
+        expect_params_error(&s, "model mavmm\nXu 1 -0.1\n", f);
+    }
+    {
+        const char *f[] = {"p.params:2", "field 'Xu'", "unexpected text", NULL};
+        expect_params_error(&s, "model mavmm\nXu 1 0.1 0.2\n", f);
+    }
+    {
+        const char *f[] = {"p.params:3", "field 'Xu'", "duplicate", "line 2", NULL};
+        expect_params_error(&s, "model mavmm\nXu 1\nXu 2\n", f);
+    }
+    {
+        const char *f[] = {"p.params:3", "field 'Yvdot'", "duplicate", NULL};
+        expect_params_error(&s, "model mavmm\nYvdot 1\nYvdot 2\n", f);
+    }
+    {
+        const char *f[] = {"p.params:1", "field 'model'", "unknown model 'mmg'", NULL};
+        expect_params_error(&s, "model mmg\n", f);
+    }
+    {
+        const char *f[] = {"p.params:1", "field 'model'", "first line", "'Xu'", NULL};
+        expect_params_error(&s, "Xu 1\nmodel mavmm\n", f);
+    }
+    {
+        const char *f[] = {"p.params", "field 'model'", "missing", NULL};
+        expect_params_error(&s, "", f);
+    }
+    {
+        const char *f[] = {"p.params:3", "field 'model'", "duplicate", NULL};
+        expect_params_error(&s, "model mavmm\nXu 1\nmodel lvmm\n", f);
+    }
+    {
+        const char *f[] = {"p.params:2", "field 'Xthrust'", "fixed", "0.9", "0.883", NULL};
+        expect_params_error(&s, "model mavmm\nXthrust 0.9\n", f);
+    }
+    {
+        const char *f[] = {"p.params:2", "field 'Ythrust'", "fixed", "twin-screw", NULL};
+        expect_params_error(&s, "model mavmm\nYthrust 0.07\n", f);
+    }
+    {
+        const char *f[] = {"p.params:3", "field 'Ydelta'", "tied", "Ndelta", NULL};
+        expect_params_error(&s, "model mavmm\nNdelta -0.002\nYdelta 0.003\n", f);
+    }
+    {
+        const char *f[] = {"p.params:2", "field 'Xudot'", "no standard error", NULL};
+        expect_params_error(&s, "model mavmm\nXudot 0.001 0.1\n", f);
+    }
+    {
+        const char *f[] = {"p.params:2", "field 'Xuu'", "unknown coefficient", "lvmm", NULL};
+        expect_params_error(&s, "model lvmm\nXuu 1\n", f);
+    }
     assert_int_equal(vmm_params_read(&m, &s, "/nonexistent/p.params", &err), -1);
     assert_non_null(strstr(err.msg, "cannot open"));
 }
@@ -428,8 +512,9 @@ static void test_params_ties_none(void **state)
     read_params(&b, &s, path);
     assert_int_equal(b.tie_rudder, 0);
     assert_int_equal(vmm_test_flag(&b, "Ydelta"), VMM_TERM_FREE);
-    assert_close(vmm_test_coef(&b, "Ydelta"), (vmm_real)0.003, 0, 0);  /* sec. 6: Ydelta = 0.003 ... */
-    assert_close(vmm_test_coef(&b, "Ndelta"), (vmm_real)-0.0015, 1e-15, 0);/* ... Ndelta = -Ydelta/2, not tied */
+    assert_close(vmm_test_coef(&b, "Ydelta"), (vmm_real)0.003, 0, 0); /* sec. 6: Ydelta = 0.003 ... */
+    assert_close(vmm_test_coef(&b, "Ndelta"), (vmm_real)-0.0015, 1e-15,
+                 0); /* ... Ndelta = -Ydelta/2, not tied */
     assert_memory_equal(&a, &b, sizeof a);
     remove(path);
     {
@@ -442,12 +527,18 @@ static void test_params_ties_none(void **state)
         assert_int_equal(vmm_params_parse(&b, &s, t, strlen(t), "p.params", &err), 0);
         assert_int_equal(vmm_test_flag(&b, "Ydelta"), VMM_TERM_TIED);
     }
-    { const char *f[] = {"p.params:2", "field 'ties'", "'ties rudder' or 'ties none'", NULL};
-      expect_params_error(&s, "model mavmm\nties maybe\n", f); }
-    { const char *f[] = {"p.params:3", "field 'ties'", "duplicate", NULL};
-      expect_params_error(&s, "model mavmm\nties none\nties none\n", f); }
-    { const char *f[] = {"p.params:3", "field 'ties'", "before the coefficients", NULL};
-      expect_params_error(&s, "model mavmm\nYdelta 0.003\nties none\n", f); }
+    {
+        const char *f[] = {"p.params:2", "field 'ties'", "'ties rudder' or 'ties none'", NULL};
+        expect_params_error(&s, "model mavmm\nties maybe\n", f);
+    }
+    {
+        const char *f[] = {"p.params:3", "field 'ties'", "duplicate", NULL};
+        expect_params_error(&s, "model mavmm\nties none\nties none\n", f);
+    }
+    {
+        const char *f[] = {"p.params:3", "field 'ties'", "before the coefficients", NULL};
+        expect_params_error(&s, "model mavmm\nYdelta 0.003\nties none\n", f);
+    }
 }
 
 /* ---- reader plausibility bounds (README, "Bad input"): at the edges, references by hand ---- */
@@ -523,7 +614,8 @@ static void test_params_plausibility_edges(void **state)
     assert_non_null(strstr(err.msg, "p:2: field 'Xudot': implausible: the effective surge mass"));
     /* a determinant <= 0 with a positive diagonal: Yrdot Nvdot = (m' - Yvdot')(I_z' - Nrdot') */
     {
-        double iz = (double)s.I_z / (0.5 * (double)s.rho * pow((double)s.L, 5)), xg = (double)s.x_G / (double)s.L;
+        double iz = (double)s.I_z / (0.5 * (double)s.rho * pow((double)s.L, 5)),
+               xg = (double)s.x_G / (double)s.L;
         double c = sqrt(mp * iz) * 1.01;
         snprintf(text, sizeof text, "model mavmm\nYrdot %.17g\nNvdot %.17g\n", mp * xg - c, mp * xg - c);
         assert_int_equal(vmm_params_parse(&m, &s, text, strlen(text), "p", &err), -1);
@@ -647,7 +739,8 @@ static void test_cov_parse_in_memory_cr_only_lines(void **state)
     assert_non_null(strstr(err.msg, "mem:2"));
     assert_non_null(strstr(err.msg, "line 1"));
     /* CRLF, no final newline; the digest is handed back for the caller to check */
-    if (vmm_model_cov_parse(mc, &cov_model, ok, sizeof ok - 1, "mem", &h, &line, &err)) fail_msg("%s", err.msg);
+    if (vmm_model_cov_parse(mc, &cov_model, ok, sizeof ok - 1, "mem", &h, &line, &err))
+        fail_msg("%s", err.msg);
     assert_true(h == UINT64_C(0xff));
     assert_int_equal(line, 1);
     q = vmm_model_cov_pos(mc, VMM_DOF_N, 1);
@@ -662,7 +755,8 @@ static void test_cov_negative_variance_or_not_psd_is_an_error_naming_the_term(vo
     load_cov_model();
     expect_cov_error(dir, "cov Xu Xu 1e-6\ncov Nr Nr -1e-6\n", "c.cov:2", "'Nr'");
     /* |correlation| = 2 between Yv and Nr: the leading block fails at Nr (Yv comes first) */
-    expect_cov_error(dir, "cov Yv Yv 1e-6\ncov Nr Nr 1e-6\ncov Yv Nr 2e-6\n", "'Nr'", "positive semidefinite");
+    expect_cov_error(dir, "cov Yv Yv 1e-6\ncov Nr Nr 1e-6\ncov Yv Nr 2e-6\n", "'Nr'",
+                     "positive semidefinite");
     /* a correlation of 0.9 is fine */
     {
         vmm_model_cov *mc = malloc(sizeof *mc);
@@ -717,7 +811,9 @@ static void test_cov_of_another_params_file_is_refused(void **state)
     assert_non_null(strstr(err.msg, "P.cov does not belong to"));
     assert_non_null(strstr(err.msg, "re-run vmm identify or delete it"));
     /* an older .cov without a digest line is read (with a warning on stderr) */
-    assert_int_equal(vmm_test_run(NULL, 0, "grep -v params_digest '%s' > '%s.new' && mv '%s.new' '%s'", pc, pc, pc, pc), 0);
+    assert_int_equal(
+        vmm_test_run(NULL, 0, "grep -v params_digest '%s' > '%s.new' && mv '%s.new' '%s'", pc, pc, pc, pc),
+        0);
     assert_int_equal(vmm_model_cov_read(back, &cov_model, pc, &err), 0);
     /* a bad digest field */
     expect_cov_error(dir, "params_digest 12zz\ncov Xu Xu 1e-6\n", "c.cov:1", "params_digest");
@@ -768,8 +864,8 @@ static void test_params_custom(void **state)
     snprintf(path, sizeof path, "%s/custom.params", vmm_test_tmpdir());
     read_ship(&s, "data/kvlcc2.ship");
     for (ties = 0; ties < 2; ties++) {
-        static const char *const terms[] = {"Xu", "Xuu", "Xvvvv", "Xthrust", "Yv", "Nv", "Yvvv", "Nr",
-                                            "Nvvdelta", "Yrrr", "Ndelta", NULL};
+        static const char *const terms[] = {"Xu",   "Xuu", "Xvvvv",    "Xthrust", "Yv",     "Nv",
+                                            "Yvvv", "Nr",  "Nvvdelta", "Yrrr",    "Ndelta", NULL};
         assert_int_equal(vmm_model_init(&a, VMM_CUSTOM, &s), VMM_OK);
         assert_int_equal(vmm_model_set_ties(&a, ties), VMM_OK);
         for (i = 0; terms[i]; i++) assert_int_equal(vmm_model_add_term(&a, &s, terms[i]), VMM_OK);
@@ -797,7 +893,7 @@ static void test_params_custom(void **state)
             assert_non_null(strstr(buf, "ties none\n"));
             assert_non_null(strstr(buf, "terms Yv Nv Yvvv Nr Nvvdelta Yrrr Ndelta\n"));
         }
-        assert_null(strstr(buf, "\nNvvv"));   /* absent terms are not written */
+        assert_null(strstr(buf, "\nNvvv")); /* absent terms are not written */
         assert_null(strstr(buf, "\nYr "));
     }
     remove(path);
@@ -805,7 +901,8 @@ static void test_params_custom(void **state)
     {
         const char *t = "model custom\nterms Xu Xthrust\nterms Yv,Nv\nXu -0.02\n";
         vmm_dof dof;
-        assert_int_equal(vmm_params_parse(&b, &s, t, strlen(t), "p.params", &err), -1); /* "Yv,Nv" is one word */
+        assert_int_equal(vmm_params_parse(&b, &s, t, strlen(t), "p.params", &err),
+                         -1); /* "Yv,Nv" is one word */
         t = "model custom\nterms Xu Xthrust\nterms Yv Nv\nXu -0.02\n";
         assert_int_equal(vmm_params_parse(&b, &s, t, strlen(t), "p.params", &err), 0);
         assert_int_equal(b.kind, VMM_CUSTOM);
@@ -813,18 +910,30 @@ static void test_params_custom(void **state)
         assert_close(vmm_test_coef(&b, "Nv"), 0, 0, 0);
         assert_int_equal(vmm_model_find_term(&b, "Nr", &dof, &k), VMM_ENOTFOUND);
     }
-    { const char *f[] = {"p.params:2:1", "field 'terms'", "only a 'model custom'", NULL};
-      expect_params_error(&s, "model mavmm\nterms Yvvv\n", f); }
-    { const char *f[] = {"p.params:2:1", "field 'terms'", "missing", NULL};
-      expect_params_error(&s, "model custom\nXu 1\n", f); }
-    { const char *f[] = {"p.params:4:1", "field 'terms'", "before the values", NULL};
-      expect_params_error(&s, "model custom\nterms Xu Yv Nv\nXu 1\nterms Xuu\n", f); }
-    { const char *f[] = {"p.params:3", "field 'ties'", "before the 'terms'", NULL};
-      expect_params_error(&s, "model custom\nterms Xu Yv Nv\nties none\n", f); }
-    { const char *f[] = {"p.params:2", "field 'terms'", "no term named", NULL};
-      expect_params_error(&s, "model custom\nterms\n", f); }
-    { const char *f[] = {"p.params:2:10", "field 'Xu'", "duplicate term", NULL};
-      expect_params_error(&s, "model custom\nterms Xu Xu\n", f); }
+    {
+        const char *f[] = {"p.params:2:1", "field 'terms'", "only a 'model custom'", NULL};
+        expect_params_error(&s, "model mavmm\nterms Yvvv\n", f);
+    }
+    {
+        const char *f[] = {"p.params:2:1", "field 'terms'", "missing", NULL};
+        expect_params_error(&s, "model custom\nXu 1\n", f);
+    }
+    {
+        const char *f[] = {"p.params:4:1", "field 'terms'", "before the values", NULL};
+        expect_params_error(&s, "model custom\nterms Xu Yv Nv\nXu 1\nterms Xuu\n", f);
+    }
+    {
+        const char *f[] = {"p.params:3", "field 'ties'", "before the 'terms'", NULL};
+        expect_params_error(&s, "model custom\nterms Xu Yv Nv\nties none\n", f);
+    }
+    {
+        const char *f[] = {"p.params:2", "field 'terms'", "no term named", NULL};
+        expect_params_error(&s, "model custom\nterms\n", f);
+    }
+    {
+        const char *f[] = {"p.params:2:10", "field 'Xu'", "duplicate term", NULL};
+        expect_params_error(&s, "model custom\nterms Xu Xu\n", f);
+    }
     /* the option lists of vmm identify */
     assert_int_equal(vmm_model_init(&a, VMM_MAVMM, &s), VMM_OK);
     assert_int_equal(vmm_model_add_term_list(&a, &s, "Yvvv,Nvvv Xvvvv", "option --add-terms", &err), 0);
@@ -841,10 +950,14 @@ static void test_params_custom(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_ship_files),    cmocka_unit_test(test_ship_roundtrip),
-        cmocka_unit_test(test_ship_errors),   cmocka_unit_test(test_params_wpcc),
-        cmocka_unit_test(test_params_kvlcc2), cmocka_unit_test(test_params_roundtrip),
-        cmocka_unit_test(test_params_errors), cmocka_unit_test(test_params_ties_none),
+        cmocka_unit_test(test_ship_files),
+        cmocka_unit_test(test_ship_roundtrip),
+        cmocka_unit_test(test_ship_errors),
+        cmocka_unit_test(test_params_wpcc),
+        cmocka_unit_test(test_params_kvlcc2),
+        cmocka_unit_test(test_params_roundtrip),
+        cmocka_unit_test(test_params_errors),
+        cmocka_unit_test(test_params_ties_none),
         cmocka_unit_test(test_ship_plausibility_edges),
         cmocka_unit_test(test_params_plausibility_edges),
         cmocka_unit_test(test_cov_empty_or_directory_is_an_error_not_zero_covariance),

@@ -13,13 +13,17 @@
 #define NSTATES 300
 /* float: FD in single precision cannot resolve 1e-6; the step is larger there too */
 #define REL_TOL VMM_TOL(1e-6, 2e-2)
-#define FLOOR VMM_TOL(1e-3, 1e-1)  /* entries below FLOOR x the row's largest are compared absolutely */
+#define FLOOR   VMM_TOL(1e-3, 1e-1) /* entries below FLOOR x the row's largest are compared absolutely */
 #define FD_STEP VMM_TOL(1e-3, 1e-2)
 
-typedef struct jac_stats { int n; int skipped; double worst; } jac_stats;
+typedef struct jac_stats {
+    int n;
+    int skipped;
+    double worst;
+} jac_stats;
 
-static void fd_column(double *col, const vmm_system *sys, const vmm_real *x, const vmm_controls *c,
-                      int j, double h)
+static void fd_column(double *col, const vmm_system *sys, const vmm_real *x, const vmm_controls *c, int j,
+                      double h)
 {
     /* Richardson: D = (4 D(h/2) - D(h)) / 3, D(h) = (f(x+h) - f(x-h)) / 2h */
     double Dh[6], Dh2[6];
@@ -34,7 +38,8 @@ static void fd_column(double *col, const vmm_system *sys, const vmm_real *x, con
         assert_int_equal(vmm_system_f(sys, fm, NULL, xm, c), VMM_OK);
         for (i = 0; i < 6; i++) {
             double d = ((double)fp[i] - (double)fm[i]) / ((double)xp[j] - (double)xm[j]);
-            if (pass == 0) Dh[i] = d; else Dh2[i] = d;
+            if (pass == 0) Dh[i] = d;
+            else Dh2[i] = d;
         }
     }
     for (i = 0; i < 6; i++) col[i] = (4.0 * Dh2[i] - Dh[i]) / 3.0;
@@ -51,7 +56,7 @@ static void check_state(jac_stats *st, const vmm_system *sys, const vmm_real *x,
     scale[3] = scale[4] = V;
     scale[5] = V / sys->ship.L;
     assert_int_equal(vmm_system_f(sys, f, J, x, c), VMM_OK);
-    {   /* f with and without the Jacobian request must agree */
+    { /* f with and without the Jacobian request must agree */
         vmm_real f2[6];
         assert_int_equal(vmm_system_f(sys, f2, NULL, x, c), VMM_OK);
         for (i = 0; i < 6; i++) assert_close(f2[i], f[i], VMM_TOL(1e-10, 3e-5), VMM_TOL(1e-14, 1e-07));
@@ -75,9 +80,9 @@ static void check_state(jac_stats *st, const vmm_system *sys, const vmm_real *x,
             if (err > st->worst) st->worst = err;
             if (!(err <= REL_TOL)) {
                 print_error("J[%d][%d] analytic %.15g fd %.15g err %.3g at x = [%g %g %g %g %g %g] "
-                            "delta %g thrust %g rev %g\n", i, j, a, b, err, (double)x[0], (double)x[1],
-                            (double)x[2], (double)x[3], (double)x[4], (double)x[5], (double)c->delta,
-                            (double)c->thrust, (double)c->rev);
+                            "delta %g thrust %g rev %g\n",
+                            i, j, a, b, err, (double)x[0], (double)x[1], (double)x[2], (double)x[3],
+                            (double)x[4], (double)x[5], (double)c->delta, (double)c->thrust, (double)c->rev);
                 fail();
             }
         }
@@ -122,12 +127,15 @@ static void run_model(const char *name, const vmm_ship *s, const vmm_model *m, v
             /* stay away from the wake switch at beta_p = 0 (the FD stencil must not straddle it) */
             vmm_real bp;
             assert_int_equal(vmm_propeller_beta_p(&bp, s, x[3], x[4], x[5]), VMM_OK);
-            if (fabs((double)bp) < 0.02) { st.skipped++; continue; }
+            if (fabs((double)bp) < 0.02) {
+                st.skipped++;
+                continue;
+            }
         }
         check_state(&st, &sys, x, &c);
     }
-    fprintf(stderr, "jacobian %-22s %d states (%d skipped near beta_p = 0), worst rel err %.2e\n",
-            name, st.n, st.skipped, st.worst);
+    fprintf(stderr, "jacobian %-22s %d states (%d skipped near beta_p = 0), worst rel err %.2e\n", name, st.n,
+            st.skipped, st.worst);
 }
 
 static void random_coefs(vmm_model *m, uint64_t seed)
@@ -152,7 +160,7 @@ static void test_lvmm(void **state)
     assert_int_equal(vmm_brix(&m, &s, VMM_XUDOT_PHYSICAL), VMM_OK);
     random_coefs(&m, 11);
     run_model("lvmm wpcc", &s, &m, VMM_THRUST_GIVEN, 1);
-    fx_ship_kvlcc2(&s);             /* x_G != 0 */
+    fx_ship_kvlcc2(&s); /* x_G != 0 */
     assert_int_equal(vmm_brix(&m, &s, VMM_XUDOT_PUBLISHED), VMM_OK);
     random_coefs(&m, 12);
     run_model("lvmm kvlcc2 rev", &s, &m, VMM_THRUST_FROM_REV, 2);
@@ -194,10 +202,11 @@ static void test_mavmm(void **state)
  * Yvvr ...), a Y-only and an N-only monomial (the other absent), against central differences. */
 static void test_custom(void **state)
 {
-    static const char *const terms[] = {"Xu", "Xuu", "Xvv", "Xrr", "Xvr", "Xvvvv", "Xdeltadelta", "Xthrust",
-                                        "Yv", "Nv", "Yr", "Nr", "Yvvv", "Nvvv", "Yvvr", "Nvvr", "Yvrr", "Nvrr",
-                                        "Yrrr", "Nrrr", "Ndelta", "Nvvdelta", "Nvdeltadelta", "Nthrustdelta",
-                                        "Yur", "Nuu", NULL};
+    static const char *const terms[] = {
+        "Xu",       "Xuu",          "Xvv",          "Xrr",  "Xvr",  "Xvvvv", "Xdeltadelta",
+        "Xthrust",  "Yv",           "Nv",           "Yr",   "Nr",   "Yvvv",  "Nvvv",
+        "Yvvr",     "Nvvr",         "Yvrr",         "Nvrr", "Yrrr", "Nrrr",  "Ndelta",
+        "Nvvdelta", "Nvdeltadelta", "Nthrustdelta", "Yur",  "Nuu",  NULL};
     vmm_ship s;
     vmm_model m;
     size_t i;
@@ -207,7 +216,7 @@ static void test_custom(void **state)
     for (i = 0; terms[i]; i++) assert_int_equal(vmm_model_add_term(&m, &s, terms[i]), VMM_OK);
     assert_int_equal(fx_added_masses(&m, &s), 0);
     random_coefs(&m, 31);
-    assert_true(m.X[5] != 0);   /* Xvvvv */
+    assert_true(m.X[5] != 0); /* Xvvvv */
     assert_int_equal(vmm_model_apply_ties(&m), VMM_OK);
     run_model("custom kvlcc2 thrust", &s, &m, VMM_THRUST_GIVEN, 9);
     run_model("custom kvlcc2 rev", &s, &m, VMM_THRUST_FROM_REV, 10);
@@ -245,10 +254,8 @@ static void test_guards(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_lvmm),
-        cmocka_unit_test(test_avmm),
-        cmocka_unit_test(test_mavmm), cmocka_unit_test(test_custom),
-        cmocka_unit_test(test_guards),
+        cmocka_unit_test(test_lvmm),   cmocka_unit_test(test_avmm),   cmocka_unit_test(test_mavmm),
+        cmocka_unit_test(test_custom), cmocka_unit_test(test_guards),
     };
     return cmocka_run_group_tests_name("jacobian", tests, NULL, NULL);
 }

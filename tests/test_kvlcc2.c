@@ -25,26 +25,26 @@
 #include <stdlib.h>
 
 static const char *const runs13[13] = {
-    "Z_05_01", "Z_10_01", "Z_10_05", "Z_10_10_P", "Z_10_10_S", "Z_15_01", "Z_15_05",
-    "Z_20_05", "Z_20_10_P", "Z_20_10_S", "Z_25_05", "Z_30_05", "Z_35_05",
+    "Z_05_01", "Z_10_01",   "Z_10_05",   "Z_10_10_P", "Z_10_10_S", "Z_15_01", "Z_15_05",
+    "Z_20_05", "Z_20_10_P", "Z_20_10_S", "Z_25_05",   "Z_30_05",   "Z_35_05",
 };
 
 /* The identification job runs in the double build (vmm/lsq.h: long runs need double; in float the
  * KVLCC2 EKF loses positive definiteness late in long runs). */
-#define NEED_DOUBLE()                                                                         \
-    do {                                                                                      \
-        if (VMM_TEST_FLOAT) {                                                                 \
-            print_message("test_kvlcc2: SKIPPED in the float build: the identification job "  \
-                          "needs the double build\n");                                        \
-            skip();                                                                           \
-        }                                                                                     \
+#define NEED_DOUBLE()                                                                                        \
+    do {                                                                                                     \
+        if (VMM_TEST_FLOAT) {                                                                                \
+            print_message("test_kvlcc2: SKIPPED in the float build: the identification job "                 \
+                          "needs the double build\n");                                                       \
+            skip();                                                                                          \
+        }                                                                                                    \
     } while (0)
 
-#define NEED_DATA(dir)                                                                        \
-    do {                                                                                      \
-        if (!(dir)) {                                                                         \
-            fail_msg("test_kvlcc2: data/kvlcc2/hsva is missing (vendored in the repository)"); \
-        }                                                                                     \
+#define NEED_DATA(dir)                                                                                       \
+    do {                                                                                                     \
+        if (!(dir)) {                                                                                        \
+            fail_msg("test_kvlcc2: data/kvlcc2/hsva is missing (vendored in the repository)");               \
+        }                                                                                                    \
     } while (0)
 
 static vmm_ship kvlcc2_ship(void)
@@ -149,8 +149,8 @@ static void test_wake_smoothed(void **state)
     assert_int_equal(vmm_wake_fit_solve(&wr, &wf, &err), 0);
     for (k = 0; k < 4; k++) {
         double pp = vmm_kvlcc2_wake_pos_published[k], pn = vmm_kvlcc2_wake_neg_published[k];
-        print_message("smoothed: C%d pos %.4f (%.4f)  neg %.4f (%.4f)\n", k + 1, wr.c_pos[k], pp,
-                      wr.c_neg[k], pn);
+        print_message("smoothed: C%d pos %.4f (%.4f)  neg %.4f (%.4f)\n", k + 1, wr.c_pos[k], pp, wr.c_neg[k],
+                      pn);
         assert_true(wr.c_pos[k] / pp > 0.5 && wr.c_pos[k] / pp < 2.0);
         assert_true(wr.c_neg[k] / pn > 0.5 && wr.c_neg[k] / pn < 2.0);
         assert_close(wr.c_pos[k], pp, 0.10, 0.005);
@@ -173,14 +173,19 @@ static void test_rev_thrust_follows_speed(void **state)
     double tmin = 1e9, tmax = -1e9, umin = 1e9, worst = 0;
     (void)state;
     snprintf(path, sizeof path, "%s/tc.csv", dir);
-    rc = vmm_test_run(buf, sizeof buf, "%s simulate --ship data/kvlcc2.ship --params data/kvlcc2_mavmm.params "
+    rc = vmm_test_run(buf, sizeof buf,
+                      "%s simulate --ship data/kvlcc2.ship --params data/kvlcc2_mavmm.params "
                       "--manoeuvre turning:-35 --rev 10.3 --speed 1.18 --rudder-rate 16 --dt 0.1 --out %s",
                       vmm_test_prog(), path);
     if (rc) print_error("%s\n", buf);
     assert_int_equal(rc, 0);
     assert_int_equal(vmm_run_read(&tr, path, &err), 0);
-    ct = vmm_run_col(&tr, "time"); cu = vmm_run_col(&tr, "u"); cv = vmm_run_col(&tr, "v");
-    cr = vmm_run_col(&tr, "r"); cd = vmm_run_col(&tr, "delta"); cT = vmm_run_col(&tr, "thrust");
+    ct = vmm_run_col(&tr, "time");
+    cu = vmm_run_col(&tr, "u");
+    cv = vmm_run_col(&tr, "v");
+    cr = vmm_run_col(&tr, "r");
+    cd = vmm_run_col(&tr, "delta");
+    cT = vmm_run_col(&tr, "thrust");
     cn = vmm_run_col(&tr, "rev");
     assert_true(ct >= 0 && cu >= 0 && cv >= 0 && cr >= 0 && cd >= 0 && cT >= 0 && cn >= 0);
     assert_true(tr.n > 100);
@@ -189,8 +194,10 @@ static void test_rev_thrust_follows_speed(void **state)
         double u = VMM_RUN_AT(&tr, i, cu);
         assert_close(VMM_RUN_AT(&tr, i, cn), 10.3, VMM_TOL(1e-12, 1e-6), 0);
         assert_int_equal(vmm_propeller_thrust(&T, NULL, &s, u, VMM_RUN_AT(&tr, i, cv), VMM_RUN_AT(&tr, i, cr),
-                                              VMM_RUN_AT(&tr, i, cd), 10.3), VMM_OK);
-        if (fabs(VMM_RUN_AT(&tr, i, cT) - (double)T) > worst) worst = fabs(VMM_RUN_AT(&tr, i, cT) - (double)T);
+                                              VMM_RUN_AT(&tr, i, cd), 10.3),
+                         VMM_OK);
+        if (fabs(VMM_RUN_AT(&tr, i, cT) - (double)T) > worst)
+            worst = fabs(VMM_RUN_AT(&tr, i, cT) - (double)T);
         if (VMM_RUN_AT(&tr, i, cT) < tmin) tmin = VMM_RUN_AT(&tr, i, cT);
         if (VMM_RUN_AT(&tr, i, cT) > tmax) tmax = VMM_RUN_AT(&tr, i, cT);
         if (u < umin) umin = u;
@@ -198,11 +205,13 @@ static void test_rev_thrust_follows_speed(void **state)
     print_message("rev 10.3: u from 1.18 down to %.3f m/s, thrust %.2f..%.2f N, worst |T - T_model| %.2g N\n",
                   umin, tmin, tmax, worst);
     assert_true(worst < VMM_TOL(1e-9, 1e-3));
-    assert_true(umin < 0.6);          /* the ship slows in the turn ... */
-    assert_true(tmax - tmin > 3.0);   /* ... and the thrust changes with it (rev constant) */
+    assert_true(umin < 0.6);        /* the ship slows in the turn ... */
+    assert_true(tmax - tmin > 3.0); /* ... and the thrust changes with it (rev constant) */
     vmm_run_free(&tr);
-    rc = vmm_test_run(buf, sizeof buf, "%s predict --ship data/kvlcc2.ship --params data/kvlcc2_mavmm.params "
-                      "--manoeuvre turning:-35 --rev 10.3 --speed 1.18 --rudder-rate 16", vmm_test_prog());
+    rc = vmm_test_run(buf, sizeof buf,
+                      "%s predict --ship data/kvlcc2.ship --params data/kvlcc2_mavmm.params "
+                      "--manoeuvre turning:-35 --rev 10.3 --speed 1.18 --rudder-rate 16",
+                      vmm_test_prog());
     if (rc) print_error("%s\n", buf);
     assert_int_equal(rc, 0);
     assert_non_null(strstr(buf, "tactical_diameter"));
@@ -221,8 +230,8 @@ static void test_prediction_conditions(void **state)
     int rc;
     (void)state;
     vmm_kvlcc2_opts_default(&o);
-    snprintf(opts, sizeof opts, "--speed %g --rev %g --rudder-rate %g --integrator %s", o.approach_speed, o.rev,
-             o.rudder_rate_deg, o.integrator == VMM_SIM_RK4 ? "rk4" : "cvode");
+    snprintf(opts, sizeof opts, "--speed %g --rev %g --rudder-rate %g --integrator %s", o.approach_speed,
+             o.rev, o.rudder_rate_deg, o.integrator == VMM_SIM_RK4 ? "rk4" : "cvode");
     snprintf(path, sizeof path, "%s/cond.txt", dir);
     f = fopen(path, "w");
     assert_non_null(f);
@@ -235,7 +244,8 @@ static void test_prediction_conditions(void **state)
     assert_non_null(strstr(line, "approach speed 1.18 m/s"));
     assert_non_null(strstr(line, "rudder rate 16 deg/s, integrator cvode"));
     /* the scripts' fallbacks */
-    rc = vmm_test_run(buf, sizeof buf, "sed -n 's/^KPRED=${VMM_KVLCC2_PREDICT:-\\(.*\\)}$/\\1/p' scripts/report.sh");
+    rc = vmm_test_run(buf, sizeof buf,
+                      "sed -n 's/^KPRED=${VMM_KVLCC2_PREDICT:-\\(.*\\)}$/\\1/p' scripts/report.sh");
     assert_int_equal(rc, 0);
     if ((p = strchr(buf, '\n'))) *p = 0;
     assert_string_equal(buf, opts);
@@ -256,8 +266,10 @@ static void test_prediction_conditions(void **state)
     f = fopen(path, "r");
     assert_non_null(fgets(line, sizeof line, f));
     fclose(f);
-    rc = vmm_test_run(buf, sizeof buf, "sh -c \"$(sed -n '/^kvlcc2_conditions() {/,/^}/p' scripts/report.sh); "
-                      "kvlcc2_conditions %s\"", opts);
+    rc = vmm_test_run(buf, sizeof buf,
+                      "sh -c \"$(sed -n '/^kvlcc2_conditions() {/,/^}/p' scripts/report.sh); "
+                      "kvlcc2_conditions %s\"",
+                      opts);
     assert_int_equal(rc, 0);
     if ((p = strchr(buf, '\n'))) *p = 0;
     assert_string_equal(buf, line);
@@ -337,10 +349,10 @@ static void test_job(void **state)
     assert_close(m->X[0] + m->X[1], pub->X[0] + pub->X[1], 0.05, 0);
     /* predictions: the published model's within 3 %, IMO pass */
     {
-        const vmm_metrics *a[6] = {&r->turn_port[0], &r->turn_stbd[0], &r->zz10_port[0], &r->zz10_stbd[0],
-                                   &r->zz20_port[0], &r->zz20_stbd[0]};
-        const vmm_metrics *b[6] = {&r->turn_port[1], &r->turn_stbd[1], &r->zz10_port[1], &r->zz10_stbd[1],
-                                   &r->zz20_port[1], &r->zz20_stbd[1]};
+        const vmm_metrics *a[6] = {&r->turn_port[0], &r->turn_stbd[0], &r->zz10_port[0],
+                                   &r->zz10_stbd[0], &r->zz20_port[0], &r->zz20_stbd[0]};
+        const vmm_metrics *b[6] = {&r->turn_port[1], &r->turn_stbd[1], &r->zz10_port[1],
+                                   &r->zz10_stbd[1], &r->zz20_port[1], &r->zz20_stbd[1]};
         int i;
         for (i = 0; i < 6; i++) {
             assert_int_equal(a[i]->imo, VMM_IMO_PASS);
@@ -367,7 +379,7 @@ static void test_job(void **state)
         assert_close(s.wake_pos[2], r->wake_final.c_pos[2], 1e-12, 0);
         assert_int_equal(vmm_params_read(&back, &s, q, &err), 0);
         assert_close(back.N[0], m->N[0], 1e-12, 0);
-        assert_close(back.X[5], 0.755, 1e-12, 0);   /* Xthrust fixed */
+        assert_close(back.X[5], 0.755, 1e-12, 0); /* Xthrust fixed */
         /* the provenance comments, as vmm identify writes them */
         assert_int_equal(vmm_params_thrust_provenance(q), 1);
         snprintf(q, sizeof q, "%s/train_mavmm.params", job1_dir);

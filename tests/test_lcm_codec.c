@@ -29,15 +29,21 @@ static double rnd_double(void)
     uint64_t b = rnd();
     double d;
     switch (b % 8) {
-    case 0: memcpy(&d, &b, sizeof d); return d;        /* any bits, NaN payloads included */
+    case 0: memcpy(&d, &b, sizeof d); return d; /* any bits, NaN payloads included */
     case 1: return NAN;
     case 2: return (b & 16) ? INFINITY : -INFINITY;
     case 3: return (b & 16) ? 0.0 : -0.0;
     default: return ((double)(int64_t)rnd() / 9.2e18) * 1e3;
     }
 }
-static int64_t rnd_i64(void) { return (int64_t)rnd(); }
-static int32_t rnd_i32(void) { return (int32_t)(uint32_t)rnd(); }
+static int64_t rnd_i64(void)
+{
+    return (int64_t)rnd();
+}
+static int32_t rnd_i32(void)
+{
+    return (int32_t)(uint32_t)rnd();
+}
 
 static void fill_measurement(vmm_lcm_measurement *a, vmm_measurement_t *g)
 {
@@ -107,8 +113,8 @@ static void test_fingerprints_match_generated(void **state)
  * types and array sizes), so that sign-extension cases of the shift are exercised. */
 static void test_hash_algorithm_vs_lcmgen(void **state)
 {
-    static const char *types[] = {"int8_t", "int16_t", "int32_t", "int64_t", "float", "double",
-                                  "boolean", "byte"};
+    static const char *types[] = {"int8_t", "int16_t", "int32_t", "int64_t",
+                                  "float",  "double",  "boolean", "byte"};
     const char *dir = vmm_test_tmpdir();
     int s;
     (void)state;
@@ -134,10 +140,9 @@ static void test_hash_algorithm_vs_lcmgen(void **state)
             snprintf(dims[i], sizeof dims[i], "%u", (unsigned)(1 + rnd() % 3000));
             m[i].dim = dims[i];
             if (m[i].ndim)
-                len += (size_t)snprintf(text + len, sizeof text - len, "  %s %s[%s];\n", ty[i],
-                                        names[i], dims[i]);
-            else
-                len += (size_t)snprintf(text + len, sizeof text - len, "  %s %s;\n", ty[i], names[i]);
+                len += (size_t)snprintf(text + len, sizeof text - len, "  %s %s[%s];\n", ty[i], names[i],
+                                        dims[i]);
+            else len += (size_t)snprintf(text + len, sizeof text - len, "  %s %s;\n", ty[i], names[i]);
         }
         snprintf(text + len, sizeof text - len, "}\n");
         snprintf(lcmpath, sizeof lcmpath, "%s/s%d.lcm", dir, s);
@@ -163,9 +168,12 @@ static void test_byte_identical_with_lcmgen(void **state)
     int it;
     (void)state;
     for (it = 0; it < 2000; it++) {
-        vmm_lcm_measurement am; vmm_measurement_t gm;
-        vmm_lcm_filtered_state as; vmm_filtered_state_t gs;
-        static vmm_lcm_prediction ap; static vmm_prediction_t gp;
+        vmm_lcm_measurement am;
+        vmm_measurement_t gm;
+        vmm_lcm_filtered_state as;
+        vmm_filtered_state_t gs;
+        static vmm_lcm_prediction ap;
+        static vmm_prediction_t gp;
         size_t len = 0;
         fill_measurement(&am, &gm);
         assert_int_equal(vmm_lcm_measurement_encode(a, sizeof a, &len, &am), VMM_OK);
@@ -197,9 +205,12 @@ static void test_round_trip(void **state)
     int it, i;
     (void)state;
     for (it = 0; it < 2000; it++) {
-        vmm_lcm_measurement am, bm; vmm_measurement_t gm, hm;
-        vmm_lcm_filtered_state as, bs; vmm_filtered_state_t gs, hs;
-        static vmm_lcm_prediction ap, bp; static vmm_prediction_t gp, hp;
+        vmm_lcm_measurement am, bm;
+        vmm_measurement_t gm, hm;
+        vmm_lcm_filtered_state as, bs;
+        vmm_filtered_state_t gs, hs;
+        static vmm_lcm_prediction ap, bp;
+        static vmm_prediction_t gp, hp;
         size_t len;
         memset(&bm, 0x55, sizeof bm);
         fill_measurement(&am, &gm);
@@ -219,9 +230,9 @@ static void test_round_trip(void **state)
         fill_state(&as, &gs);
         assert_int_equal(vmm_lcm_filtered_state_encode(buf, sizeof buf, &len, &as), VMM_OK);
         assert_int_equal(vmm_lcm_filtered_state_decode(&bs, buf, len), VMM_OK);
-        assert_true(bs.utime == as.utime && bs.status == as.status && bs.n_accepted == as.n_accepted
-                    && bs.n_rejected == as.n_rejected && bs.n_dropped == as.n_dropped
-                    && bs.n_reinit == as.n_reinit);
+        assert_true(bs.utime == as.utime && bs.status == as.status && bs.n_accepted == as.n_accepted &&
+                    bs.n_rejected == as.n_rejected && bs.n_dropped == as.n_dropped &&
+                    bs.n_reinit == as.n_reinit);
         assert_memory_equal(bs.x, as.x, sizeof as.x);
         assert_memory_equal(bs.P, as.P, sizeof as.P);
         assert_memory_equal(bs.innovation, as.innovation, sizeof as.innovation);
@@ -305,8 +316,8 @@ static void test_malformed_refused(void **state)
     fill_prediction(&p, &gp);
     assert_int_equal(vmm_lcm_prediction_encode(buf, sizeof buf, &len, &p), VMM_OK);
     {
-        static const unsigned char bad[][4] = {{0xff, 0xff, 0xff, 0xff}, {0, 0, 0, 129},
-                                               {0x7f, 0xff, 0xff, 0xff}, {0x80, 0, 0, 0}};
+        static const unsigned char bad[][4] = {
+            {0xff, 0xff, 0xff, 0xff}, {0, 0, 0, 129}, {0x7f, 0xff, 0xff, 0xff}, {0x80, 0, 0, 0}};
         for (k = 0; k < 4; k++) {
             memcpy(copy, buf, len);
             memcpy(copy + 8 + 24, bad[k], 4);
@@ -323,8 +334,7 @@ static void test_malformed_refused(void **state)
     assert_int_equal(vmm_lcm_prediction_encode(buf, sizeof buf, &len, &p), VMM_EINVAL);
     p.n = 3;
     memset(copy, 0xab, sizeof copy);
-    assert_int_equal(vmm_lcm_prediction_encode(copy, VMM_LCM_PREDICTION_SIZE - 1, &len, &p),
-                     VMM_EBUFFER);
+    assert_int_equal(vmm_lcm_prediction_encode(copy, VMM_LCM_PREDICTION_SIZE - 1, &len, &p), VMM_EBUFFER);
     assert_int_equal(copy[0], 0xab);
     assert_int_equal(vmm_lcm_measurement_encode(copy, 64, &len, &m), VMM_EBUFFER);
     assert_int_equal(vmm_lcm_filtered_state_encode(copy, 427, &len, &s), VMM_EBUFFER);
@@ -347,8 +357,10 @@ static void test_random_bytes(void **state)
         vmm_status a, b, c;
         for (k = 0; k < len; k++) buf[k] = (unsigned char)rnd();
         if ((it & 1) && len >= 8) {
-            uint64_t h = it % 3 == 0 ? VMM_LCM_MEASUREMENT_HASH
-                         : it % 3 == 1 ? VMM_LCM_FILTERED_STATE_HASH : VMM_LCM_PREDICTION_HASH, fp;
+            uint64_t h = it % 3 == 0   ? VMM_LCM_MEASUREMENT_HASH
+                         : it % 3 == 1 ? VMM_LCM_FILTERED_STATE_HASH
+                                       : VMM_LCM_PREDICTION_HASH,
+                     fp;
             vmm_lcm_fingerprint(&fp, h);
             for (k = 0; k < 8; k++) buf[k] = (unsigned char)(fp >> (56 - 8 * k));
         }

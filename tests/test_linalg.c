@@ -60,7 +60,10 @@ static void test_chol_known(void **state)
     assert_int_equal(vmm_chol(A, A, 4), VMM_OK);
     for (i = 0; i < 16; i++) assert_close(A[i], L0[i], VMM_TOL(1e-5, 3e-5), 1e-5);
     /* triangular solves: residuals */
-    b[0] = 1; b[1] = -2; b[2] = 0.5; b[3] = 3;
+    b[0] = 1;
+    b[1] = -2;
+    b[2] = 0.5;
+    b[3] = 3;
     assert_int_equal(vmm_trsv_lower(x, L, b, 4), VMM_OK);
     for (i = 0; i < 4; i++) {
         double s = 0;
@@ -120,7 +123,8 @@ static void test_spd_inv_hilbert(void **state)
         vmm_real P[n * n];
         assert_int_equal(vmm_mat_mul(P, H, Hi, n, n, n), VMM_OK);
         for (i = 0; i < n; i++)
-            for (j = 0; j < n; j++) assert_close(P[i * n + j], i == j ? 1.0 : 0.0, 0, sizeof(vmm_real) == 4 ? 5e-2 : 1e-9);
+            for (j = 0; j < n; j++)
+                assert_close(P[i * n + j], i == j ? 1.0 : 0.0, 0, sizeof(vmm_real) == 4 ? 5e-2 : 1e-9);
         assert_int_equal(vmm_spd_inv(H, H, n, W), VMM_OK);
         for (i = 0; i < n * n; i++) assert_close(H[i], Hi[i], VMM_TOL(1e-12, 3e-5), 0);
     }
@@ -131,7 +135,7 @@ static void test_not_pd(void **state)
     vmm_real A[9] = {1, 2, 0, 2, 1, 0, 0, 0, 1}; /* eigenvalues 3, -1, 1 */
     vmm_real L[9], W[9];
     vmm_real N[4] = {1, 0, 0, 0};
-    vmm_real Z[4] = {4, 2, 2, 1};                /* singular: pivot 0 */
+    vmm_real Z[4] = {4, 2, 2, 1}; /* singular: pivot 0 */
     (void)state;
     assert_int_equal(vmm_chol(L, A, 3), VMM_ENOTPD);
     assert_int_equal(vmm_spd_inv(L, A, 3, W), VMM_ENOTPD);
@@ -154,10 +158,8 @@ static void test_not_pd(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_mul),
-        cmocka_unit_test(test_transpose_symmetrize),
-        cmocka_unit_test(test_chol_known),
-        cmocka_unit_test(test_spd_inv_hilbert),
+        cmocka_unit_test(test_mul),        cmocka_unit_test(test_transpose_symmetrize),
+        cmocka_unit_test(test_chol_known), cmocka_unit_test(test_spd_inv_hilbert),
         cmocka_unit_test(test_not_pd),
     };
     return cmocka_run_group_tests_name("linalg", tests, NULL, NULL);

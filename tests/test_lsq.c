@@ -285,10 +285,14 @@ static void test_draw(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_line_se),        cmocka_unit_test(test_merge),
-        cmocka_unit_test(test_label_combination), cmocka_unit_test(test_singular),
-        cmocka_unit_test(test_nonfinite),      cmocka_unit_test(test_condition),
-        cmocka_unit_test(test_eigen),          cmocka_unit_test(test_draw),
+        cmocka_unit_test(test_line_se),
+        cmocka_unit_test(test_merge),
+        cmocka_unit_test(test_label_combination),
+        cmocka_unit_test(test_singular),
+        cmocka_unit_test(test_nonfinite),
+        cmocka_unit_test(test_condition),
+        cmocka_unit_test(test_eigen),
+        cmocka_unit_test(test_draw),
     };
     return cmocka_run_group_tests_name("lsq", tests, NULL, NULL);
 }

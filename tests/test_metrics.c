@@ -91,7 +91,7 @@ static void test_turning_points(void **st)
     /* build p90, p180 from chosen advance/transfer/diameter in the course frame */
     p90[0] = p0[0] + a * cos(psi0) - tr * sin(psi0);
     p90[1] = p0[1] + a * sin(psi0) + tr * cos(psi0);
-    p180[0] = p0[0] + 2 * cos(psi0) + td * sin(psi0);   /* other side: |.| */
+    p180[0] = p0[0] + 2 * cos(psi0) + td * sin(psi0); /* other side: |.| */
     p180[1] = p0[1] + 2 * sin(psi0) - td * cos(psi0);
     vmm_metrics_clear(&m);
     vmm_turning_metrics(&m, p0, psi0, p90, p180);
@@ -103,7 +103,8 @@ static void test_turning_points(void **st)
 }
 
 /* psi = psi0 - s * A(t) sin(w t), A = A1 for the first half period, A2 after */
-static void sine_track(vmm_run *r, double psi0, int s, double A1, double A2, double w, double dt, double t_end)
+static void sine_track(vmm_run *r, double psi0, int s, double A1, double A2, double w, double dt,
+                       double t_end)
 {
     static const char *const cols[] = {"time", "psi", NULL};
     long k, n = (long)floor(t_end / dt + 0.5);
@@ -181,7 +182,10 @@ static void test_imo_limits(void **st)
     vmm_imo_assess(&m, 5, 1, 16);
     assert_int_equal(m.imo, VMM_IMO_FAIL);
     /* 20/20: first <= 25, no second limit */
-    m.rudder_deg = 20; m.trigger_deg = 20; m.first_overshoot = 25; m.second_overshoot = 99;
+    m.rudder_deg = 20;
+    m.trigger_deg = 20;
+    m.first_overshoot = 25;
+    m.second_overshoot = 99;
     vmm_imo_assess(&m, 5, 1, 16);
     assert_close(m.first_overshoot_limit, 25, 0, 0);
     assert_true(isnan(m.second_overshoot_limit));
@@ -190,11 +194,14 @@ static void test_imo_limits(void **st)
     vmm_imo_assess(&m, 5, 1, 16);
     assert_int_equal(m.imo, VMM_IMO_FAIL);
     /* other zigzags: no criterion */
-    m.rudder_deg = 15; m.trigger_deg = 15;
+    m.rudder_deg = 15;
+    m.trigger_deg = 15;
     vmm_imo_assess(&m, 5, 1, 16);
     assert_int_equal(m.imo, VMM_IMO_NONE);
     /* a NaN overshoot (not reached) fails */
-    m.rudder_deg = 20; m.trigger_deg = 20; m.first_overshoot = NAN;
+    m.rudder_deg = 20;
+    m.trigger_deg = 20;
+    m.first_overshoot = NAN;
     vmm_imo_assess(&m, 5, 1, 16);
     assert_int_equal(m.imo, VMM_IMO_FAIL);
     /* turning: advance <= 4.5 L, tactical diameter <= 5 L, boundaries inclusive */

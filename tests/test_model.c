@@ -69,9 +69,12 @@ static void test_names(void **state)
     fx_ship_wpcc(&s);
     assert_int_equal(vmm_model_init(&m, VMM_LVMM, &s), VMM_OK);
     check_spelling(&m);
-    names(buf, &m, VMM_DOF_X); assert_string_equal(buf, "Xu Xv Xr Xdelta");
-    names(buf, &m, VMM_DOF_Y); assert_string_equal(buf, "Yu Yv Yr Ydelta");
-    names(buf, &m, VMM_DOF_N); assert_string_equal(buf, "Nu Nv Nr Ndelta");
+    names(buf, &m, VMM_DOF_X);
+    assert_string_equal(buf, "Xu Xv Xr Xdelta");
+    names(buf, &m, VMM_DOF_Y);
+    assert_string_equal(buf, "Yu Yv Yr Ydelta");
+    names(buf, &m, VMM_DOF_N);
+    assert_string_equal(buf, "Nu Nv Nr Ndelta");
     assert_int_equal(m.linear_eom, 1);
 
     assert_int_equal(vmm_model_init(&m, VMM_AVMM, &s), VMM_OK);
@@ -88,9 +91,12 @@ static void test_names(void **state)
 
     assert_int_equal(vmm_model_init(&m, VMM_MAVMM, &s), VMM_OK);
     check_spelling(&m);
-    names(buf, &m, VMM_DOF_X); assert_string_equal(buf, "Xu Xuu Xrr Xvr Xdeltadelta Xthrust");
-    names(buf, &m, VMM_DOF_Y); assert_string_equal(buf, "Yv Yr Yu Yur Ydelta Ythrustdelta Ythrust Yvvdelta");
-    names(buf, &m, VMM_DOF_N); assert_string_equal(buf, "Nv Nr Nu Nur Ndelta Nthrustdelta Nthrust Nvvdelta");
+    names(buf, &m, VMM_DOF_X);
+    assert_string_equal(buf, "Xu Xuu Xrr Xvr Xdeltadelta Xthrust");
+    names(buf, &m, VMM_DOF_Y);
+    assert_string_equal(buf, "Yv Yr Yu Yur Ydelta Ythrustdelta Ythrust Yvvdelta");
+    names(buf, &m, VMM_DOF_N);
+    assert_string_equal(buf, "Nv Nr Nu Nur Ndelta Nthrustdelta Nthrust Nvvdelta");
 
     assert_int_equal(vmm_model_find_term(&m, "Xuuu", &d, &k), VMM_ENOTFOUND);
     assert_int_equal(vmm_model_find_term(&m, "Zu", &d, &k), VMM_ENOTFOUND);
@@ -149,8 +155,10 @@ static void test_fixed_and_tied(void **state)
     assert_int_equal(vmm_test_flag(&m, "Yv"), VMM_TERM_FREE);
     assert_int_equal(vmm_test_flag(&m, "Ndelta"), VMM_TERM_FREE);
     /* Y = N / x_r', x_r' = -2.42 / 5.0146 */
-    assert_close(vmm_test_coef(&m, "Ydelta"), -1.993e-3 / (-2.42 / 5.014563106796117), VMM_TOL(1e-12, 3e-5), 0);
-    assert_close(vmm_test_coef(&m, "Yvvdelta"), -19.051e-3 / (-2.42 / 5.014563106796117), VMM_TOL(1e-12, 3e-5), 0);
+    assert_close(vmm_test_coef(&m, "Ydelta"), -1.993e-3 / (-2.42 / 5.014563106796117), VMM_TOL(1e-12, 3e-5),
+                 0);
+    assert_close(vmm_test_coef(&m, "Yvvdelta"), -19.051e-3 / (-2.42 / 5.014563106796117),
+                 VMM_TOL(1e-12, 3e-5), 0);
     /* KVLCC2: single screw, Ythrust free */
     fx_ship_kvlcc2(&s);
     assert_int_equal(fx_mavmm_kvlcc2(&m, &s), 0);
@@ -162,7 +170,8 @@ static void test_fixed_and_tied(void **state)
     assert_int_equal(vmm_model_init(&m, VMM_AVMM, &s), VMM_OK);
     {
         size_t k, ntied = 0;
-        for (k = 0; k < m.nYN; k++) if (m.flagY[k] == VMM_TERM_TIED) ntied++;
+        for (k = 0; k < m.nYN; k++)
+            if (m.flagY[k] == VMM_TERM_TIED) ntied++;
         assert_int_equal(ntied, 10);
         assert_int_equal(vmm_test_flag(&m, "Ydeltadeltadelta"), VMM_TERM_TIED);
         assert_int_equal(vmm_test_flag(&m, "Yvdeltadelta"), VMM_TERM_TIED);
@@ -195,10 +204,10 @@ static void test_forces_mavmm(void **state)
                    2.719e-3 * d * d + 0.755 * T;
         double N = -7.156e-3 * v - 105.618e-3 * r + 0.063e-3 * u + 102.252e-3 * u * r - 1.274e-3 * d -
                    391.596e-3 * T * d - 32.523e-3 * T - 19.257e-3 * v * v * d;
-        double Y = -24.467e-3 * v + 256.065e-3 * r - 0.119e-3 * u - 252.991e-3 * u * r +
-                   -1.274e-3 / xr * d - 391.596e-3 / xr * T * d + 77.34e-3 * T - 19.257e-3 / xr * v * v * d;
-        assert_int_equal(vmm_model_forces(F, &m, (vmm_real)u, (vmm_real)v, (vmm_real)r, (vmm_real)d,
-                                          (vmm_real)T), VMM_OK);
+        double Y = -24.467e-3 * v + 256.065e-3 * r - 0.119e-3 * u - 252.991e-3 * u * r + -1.274e-3 / xr * d -
+                   391.596e-3 / xr * T * d + 77.34e-3 * T - 19.257e-3 / xr * v * v * d;
+        assert_int_equal(
+            vmm_model_forces(F, &m, (vmm_real)u, (vmm_real)v, (vmm_real)r, (vmm_real)d, (vmm_real)T), VMM_OK);
         assert_close(F[0], X, VMM_TOL(1e-12, 3e-5), VMM_TOL(1e-15, 1e-7));
         assert_close(F[1], Y, VMM_TOL(1e-12, 3e-5), VMM_TOL(1e-15, 1e-7));
         assert_close(F[2], N, VMM_TOL(1e-12, 3e-5), VMM_TOL(1e-15, 1e-7));
@@ -224,7 +233,8 @@ static void test_monomial(void **state)
         pm[i] -= h;
         fp = (double)vmm_monomial_eval(&e, pp[0], pp[1], pp[2], pp[3], pp[4], NULL);
         fm = (double)vmm_monomial_eval(&e, pm[0], pm[1], pm[2], pm[3], pm[4], d2);
-        assert_close(d[i], (fp - fm) / ((double)(vmm_real)pp[i] - (double)(vmm_real)pm[i]), VMM_TOL(1e-6, 1e-3), VMM_TOL(1e-15, 1e-9));
+        assert_close(d[i], (fp - fm) / ((double)(vmm_real)pp[i] - (double)(vmm_real)pm[i]),
+                     VMM_TOL(1e-6, 1e-3), VMM_TOL(1e-15, 1e-9));
     }
 }
 
@@ -284,9 +294,11 @@ static void custom_like(vmm_model *c, const vmm_model *kind_model, const vmm_shi
     assert_int_equal(c->nYN, kind_model->nYN);
     for (d = 0; d < 3; d++)
         for (k = 0; k < vmm_model_nterms(c, (vmm_dof)d); k++) {
-            assert_int_equal(vmm_model_flags_c(c, (vmm_dof)d)[k], vmm_model_flags_c(kind_model, (vmm_dof)d)[k]);
+            assert_int_equal(vmm_model_flags_c(c, (vmm_dof)d)[k],
+                             vmm_model_flags_c(kind_model, (vmm_dof)d)[k]);
             if (vmm_model_flags_c(c, (vmm_dof)d)[k] == VMM_TERM_FIXED) /* the ship's value, not copied */
-                assert_true(vmm_model_coef_c(c, (vmm_dof)d)[k] == vmm_model_coef_c(kind_model, (vmm_dof)d)[k]);
+                assert_true(vmm_model_coef_c(c, (vmm_dof)d)[k] ==
+                            vmm_model_coef_c(kind_model, (vmm_dof)d)[k]);
             vmm_model_coef(c, (vmm_dof)d)[k] = vmm_model_coef_c(kind_model, (vmm_dof)d)[k];
         }
     c->Xudot = kind_model->Xudot;
@@ -298,7 +310,8 @@ static void custom_like(vmm_model *c, const vmm_model *kind_model, const vmm_shi
 
 /* f and df/dx of a custom model with exactly a kind's terms are bit-identical to the kind's
  * (the kind is the reference) at random states, thrust given and from rev. */
-static void expect_same_system(const vmm_ship *s, const vmm_model *ref, const vmm_model *cus, vmm_thrust_source ts)
+static void expect_same_system(const vmm_ship *s, const vmm_model *ref, const vmm_model *cus,
+                               vmm_thrust_source ts)
 {
     vmm_system a, b;
     fx_rng g = {77};
@@ -331,9 +344,11 @@ static void expect_same_system(const vmm_ship *s, const vmm_model *ref, const vm
         assert_int_equal(vmm_system_f(&b, fb, NULL, x, &c), VMM_OK);
         assert_memory_equal(fa, fb, sizeof fa);
         assert_int_equal(vmm_model_forces(Fa, &a.model, x[VMM_U] / (vmm_real)V, x[VMM_V] / (vmm_real)V,
-                                          x[VMM_R], c.delta, VMM_R(0.001)), VMM_OK);
+                                          x[VMM_R], c.delta, VMM_R(0.001)),
+                         VMM_OK);
         assert_int_equal(vmm_model_forces(Fb, &b.model, x[VMM_U] / (vmm_real)V, x[VMM_V] / (vmm_real)V,
-                                          x[VMM_R], c.delta, VMM_R(0.001)), VMM_OK);
+                                          x[VMM_R], c.delta, VMM_R(0.001)),
+                         VMM_OK);
         assert_memory_equal(Fa, Fb, sizeof Fa);
     }
     assert_true(nok > 400);
@@ -378,10 +393,11 @@ static void test_custom_equals_kinds(void **state)
  * kinds are subsets; names that spell no monomial and monomials outside it are refused. */
 static void test_catalogue(void **state)
 {
-    static const char *const families[] = {
-        "Yvvv", "Yvvr", "Yvrr", "Yrrr", "Nvvv", "Nvvr", "Nvrr", "Nrrr", "Xvv", "Xrr", "Xvvvv",
-        "Yvvdelta", "Yvdeltadelta", "Yrrdelta", "Yrdeltadelta", "Yvrdelta", "Nvvdelta", "Nvdeltadelta",
-        "Nrrdelta", "Nrdeltadelta", "Nvrdelta", NULL};
+    static const char *const families[] = {"Yvvv",     "Yvvr",     "Yvrr",         "Yrrr",     "Nvvv",
+                                           "Nvvr",     "Nvrr",     "Nrrr",         "Xvv",      "Xrr",
+                                           "Xvvvv",    "Yvvdelta", "Yvdeltadelta", "Yrrdelta", "Yrdeltadelta",
+                                           "Yvrdelta", "Nvvdelta", "Nvdeltadelta", "Nrrdelta", "Nrdeltadelta",
+                                           "Nvrdelta", NULL};
     vmm_ship s;
     vmm_model m, kind_m;
     vmm_dof d, d2;
@@ -413,7 +429,8 @@ static void test_catalogue(void **state)
     assert_int_equal(m.nYN, 24);
     check_spelling(&m);
     for (i = 0; families[i]; i++)
-        if (vmm_model_find_term(&m, families[i], &d, &k) != VMM_OK) fail_msg("%s not in the catalogue", families[i]);
+        if (vmm_model_find_term(&m, families[i], &d, &k) != VMM_OK)
+            fail_msg("%s not in the catalogue", families[i]);
     /* the fixed and tied rules of the kinds */
     assert_int_equal(vmm_test_flag(&m, "Xthrust"), VMM_TERM_FIXED);
     assert_close(vmm_test_coef(&m, "Xthrust"), (double)(VMM_R(1.0) - s.tdf), 0, 0);
@@ -431,7 +448,7 @@ static void test_catalogue(void **state)
     }
     /* refused names */
     assert_int_equal(vmm_model_add_term(&m, &s, "Yfoo"), VMM_EFORMAT);
-    assert_int_equal(vmm_model_add_term(&m, &s, "Yvu"), VMM_EFORMAT);      /* factors out of order */
+    assert_int_equal(vmm_model_add_term(&m, &s, "Yvu"), VMM_EFORMAT); /* factors out of order */
     assert_int_equal(vmm_model_add_term(&m, &s, "Y"), VMM_EFORMAT);
     assert_int_equal(vmm_model_add_term(&m, &s, ""), VMM_EFORMAT);
     assert_int_equal(vmm_model_add_term(&m, &s, "Zv"), VMM_EFORMAT);
@@ -444,7 +461,7 @@ static void test_catalogue(void **state)
     assert_int_equal(vmm_model_add_term(&kind_m, &s, "Yvvv"), VMM_EINVAL); /* linearised equations */
     /* a kind plus terms: custom, the kind's terms first, flags kept */
     assert_int_equal(vmm_model_init(&kind_m, VMM_MAVMM, &s), VMM_OK);
-    assert_int_equal(vmm_model_add_term(&kind_m, &s, "Yv"), VMM_OK);        /* already there: no change */
+    assert_int_equal(vmm_model_add_term(&kind_m, &s, "Yv"), VMM_OK); /* already there: no change */
     assert_int_equal(kind_m.kind, VMM_MAVMM);
     assert_int_equal(vmm_model_add_term(&kind_m, &s, "Nvvv"), VMM_OK);
     assert_int_equal(kind_m.kind, VMM_CUSTOM);
@@ -466,7 +483,7 @@ static void test_custom_absent(void **state)
     assert_int_equal(vmm_model_init(&m, VMM_CUSTOM, &s), VMM_OK);
     assert_int_equal(vmm_model_add_term(&m, &s, "Yv"), VMM_OK);
     assert_int_equal(vmm_model_add_term(&m, &s, "Nr"), VMM_OK);
-    assert_int_equal(vmm_model_add_term(&m, &s, "Nvvdelta"), VMM_OK);  /* the tie brings Yvvdelta */
+    assert_int_equal(vmm_model_add_term(&m, &s, "Nvvdelta"), VMM_OK); /* the tie brings Yvvdelta */
     assert_int_equal(m.nYN, 3);
     assert_int_equal(m.flagN[0], VMM_TERM_ABSENT);
     assert_int_equal(m.flagY[1], VMM_TERM_ABSENT);
@@ -484,7 +501,7 @@ static void test_custom_absent(void **state)
     /* ties off and on again: absent stays absent; a Y delta term without its N stays free */
     assert_int_equal(vmm_model_set_ties(&m, 0), VMM_OK);
     assert_int_equal(m.flagY[2], VMM_TERM_FREE);
-    assert_int_equal(vmm_model_add_term(&m, &s, "Ydelta"), VMM_OK);    /* no tie: N stays absent */
+    assert_int_equal(vmm_model_add_term(&m, &s, "Ydelta"), VMM_OK); /* no tie: N stays absent */
     assert_int_equal(m.flagN[3], VMM_TERM_ABSENT);
     assert_int_equal(vmm_model_set_ties(&m, 1), VMM_OK);
     assert_int_equal(m.flagY[2], VMM_TERM_TIED);

@@ -130,14 +130,17 @@ static void test_exact_recovery(void **state)
         size_t k;
         double worst_se = 0;
         for (d = 0; d < 3; d++) {
-            const vmm_real *c = vmm_model_coef_c(&res.model, (vmm_dof)d), *t = vmm_model_coef_c(&truth, (vmm_dof)d);
+            const vmm_real *c = vmm_model_coef_c(&res.model, (vmm_dof)d),
+                           *t = vmm_model_coef_c(&truth, (vmm_dof)d);
             const vmm_real *se = vmm_model_se_c(&res.model, (vmm_dof)d);
             for (k = 0; k < vmm_model_nterms(&truth, (vmm_dof)d); k++) {
                 double s1 = (double)se[k] / sqrt(res.sigma2); /* the se if the misfit were the noise */
-                if (se[k] > 0 && fabs((double)(c[k] - t[k])) / s1 > worst_se) worst_se = fabs((double)(c[k] - t[k])) / s1;
+                if (se[k] > 0 && fabs((double)(c[k] - t[k])) / s1 > worst_se)
+                    worst_se = fabs((double)(c[k] - t[k])) / s1;
             }
         }
-        print_message("exact recovery: worst error %.2e of the standard error at sigma_pos %.4f m; position RMSE %.2e m\n",
+        print_message("exact recovery: worst error %.2e of the standard error at sigma_pos %.4f m; position "
+                      "RMSE %.2e m\n",
                       worst_se, o.sigma_pos, res.rmse[0]);
         assert_true(worst_se < 0.01);
     }
@@ -191,9 +194,11 @@ static void test_se_against_scatter(void **state)
     vmm_oem_result_init(&res);
     for (q = 0; q < NREAL; q++) {
         for (r = 0; r < 2; r++) {
-            int jx = vmm_run_col(&tr[r], "x0"), jy = vmm_run_col(&tr[r], "y0"), jp = vmm_run_col(&tr[r], "psi");
+            int jx = vmm_run_col(&tr[r], "x0"), jy = vmm_run_col(&tr[r], "y0"),
+                jp = vmm_run_col(&tr[r], "psi");
             vmm_run_init(&noisy[r]);
-            for (i = 0; i < tr[r].ncol; i++) assert_true(vmm_run_add_col(&noisy[r], tr[r].names[i]) == (int)i);
+            for (i = 0; i < tr[r].ncol; i++)
+                assert_true(vmm_run_add_col(&noisy[r], tr[r].names[i]) == (int)i);
             for (i = 0; i < tr[r].n; i++) {
                 assert_true(vmm_run_append(&noisy[r], &tr[r].data[i * tr[r].ncol]) == 0);
                 VMM_RUN_AT(&noisy[r], i, jx) += o.sigma_pos * vmm_rng_gauss(&rng);
@@ -223,8 +228,9 @@ static void test_se_against_scatter(void **state)
         for (q = 0; q < NREAL; q++) mean += est[q][k] / NREAL;
         for (q = 0; q < NREAL; q++) var += (est[q][k] - mean) * (est[q][k] - mean) / (NREAL - 1);
         ratio = sqrt(var) / se[k];
-        print_message("  %-9s truth %10.5f  mean %10.5f (%+.2f se/sqrt(n))  scatter %.3e  se %.3e  ratio %.2f\n",
-                      names[k], 1000 * t, 1000 * mean, (mean - t) / (se[k] / sqrt(NREAL)), sqrt(var), se[k], ratio);
+        print_message(
+            "  %-9s truth %10.5f  mean %10.5f (%+.2f se/sqrt(n))  scatter %.3e  se %.3e  ratio %.2f\n",
+            names[k], 1000 * t, 1000 * mean, (mean - t) / (se[k] / sqrt(NREAL)), sqrt(var), se[k], ratio);
         assert_true(fabs(mean - t) < 4 * se[k] / sqrt(NREAL));
         assert_true(ratio > 0.49 && ratio < 1.69);
     }
@@ -277,8 +283,9 @@ static void test_missing_measurements(void **state)
     vmm_oem_result_init(&res);
     if (vmm_oem_refine(&res, &ship, &start, VMM_THRUST_GIVEN, &sp, 1, &o, &err)) fail_msg("%s", err.msg);
     w = worst_rel(&res.model, worst, sizeof worst);
-    print_message("missing measurements: %zu of %zu values measured, %d iterations, worst %s %.2e, RMSE %.2e m\n",
-                  nmeas, 3 * tr.n, res.iterations, worst, w, res.rmse[0]);
+    print_message(
+        "missing measurements: %zu of %zu values measured, %d iterations, worst %s %.2e, RMSE %.2e m\n",
+        nmeas, 3 * tr.n, res.iterations, worst, w, res.rmse[0]);
     assert_int_equal(res.nobs, nmeas);
     assert_true(res.converged);
     assert_true(w < 1e-3);
@@ -328,7 +335,8 @@ static void test_bad_input(void **state)
         for (i = 0; i < tr.ncol; i++) assert_true(vmm_run_add_col(&none, tr.names[i]) == (int)i);
         for (i = 0; i < 50; i++) {
             assert_true(vmm_run_append(&none, &tr.data[i * tr.ncol]) == 0);
-            for (k = 0; k < 3; k++) VMM_RUN_AT(&none, i, vmm_run_col(&none, k == 0 ? "x0" : k == 1 ? "y0" : "psi")) = NAN;
+            for (k = 0; k < 3; k++)
+                VMM_RUN_AT(&none, i, vmm_run_col(&none, k == 0 ? "x0" : k == 1 ? "y0" : "psi")) = NAN;
         }
         span_of(&sp, &none, "empty.csv");
         sp.x_init[0] = sp.x_init[1] = sp.x_init[2] = 0;
@@ -421,7 +429,8 @@ static double prior_distance(const vmm_identify_result *res, const vmm_model *m)
         for (a = 0; a < mc->nfree[d]; a++) {
             size_t k = mc->free_idx[d][a];
             dv[vmm_model_cov_pos(mc, (vmm_dof)d, a)] =
-                (double)vmm_model_coef_c(m, (vmm_dof)d)[k] - (double)vmm_model_coef_c(&res->regressed, (vmm_dof)d)[k];
+                (double)vmm_model_coef_c(m, (vmm_dof)d)[k] -
+                (double)vmm_model_coef_c(&res->regressed, (vmm_dof)d)[k];
         }
     /* s = dv^T C^-1 dv by Gaussian elimination (independent of the refinement's Cholesky) */
     Ci = malloc(n * n * sizeof *Ci);
@@ -458,13 +467,27 @@ static double prior_distance(const vmm_identify_result *res, const vmm_model *m)
  * minimising misfit + prior); it converges. */
 static void test_prior_wpcc(void **state)
 {
-    static const struct { const char *name; double v; } ref[] = {
-        {"Xu", -0.021550326377283168},   {"Xuu", 0.02072340552463302},    {"Xrr", -0.001622574545508056},
-        {"Xvr", -0.008151997347636624},  {"Xdeltadelta", -0.0027967547502988858}, {"Yv", -0.02027467605124961},
-        {"Yr", 0.06624092838376355},     {"Yu", -2.7165616209084882e-05}, {"Yur", -0.06758864028412231},
-        {"Yvvdelta", 0.040048494886762424}, {"Nv", -7.919410654733123e-05}, {"Nr", -0.038383795505834234},
-        {"Nu", -2.990294202070607e-06},  {"Nur", 0.036561693990382386},   {"Ndelta", -0.001993740784134038},
-        {"Nthrustdelta", -0.006975341484373232}, {"Nvvdelta", -0.019327178771489643},
+    static const struct {
+        const char *name;
+        double v;
+    } ref[] = {
+        {"Xu", -0.021550326377283168},
+        {"Xuu", 0.02072340552463302},
+        {"Xrr", -0.001622574545508056},
+        {"Xvr", -0.008151997347636624},
+        {"Xdeltadelta", -0.0027967547502988858},
+        {"Yv", -0.02027467605124961},
+        {"Yr", 0.06624092838376355},
+        {"Yu", -2.7165616209084882e-05},
+        {"Yur", -0.06758864028412231},
+        {"Yvvdelta", 0.040048494886762424},
+        {"Nv", -7.919410654733123e-05},
+        {"Nr", -0.038383795505834234},
+        {"Nu", -2.990294202070607e-06},
+        {"Nur", 0.036561693990382386},
+        {"Ndelta", -0.001993740784134038},
+        {"Nthrustdelta", -0.006975341484373232},
+        {"Nvvdelta", -0.019327178771489643},
     };
     vmm_identify_result r0, r1;
     vmm_run run;
@@ -498,10 +521,11 @@ static void test_prior_wpcc(void **state)
     J0 = r0.oem.cost;
     J1 = r1.oem.cost - r1.oem.cost_prior;
     Jreg = r1.oem.cost_start; /* the priors are 0 at the start */
-    print_message("prior: distance from the regression (chi2 in its covariance) %.4g unregularised, %.4g MAP; data "
-                  "J/n regression %.6f, MAP %.6f, unregularised %.6f; %d iterations; prior cost %.4g\n",
-                  d0, d1, Jreg / (double)r1.oem.nobs, J1 / (double)r1.oem.nobs, J0 / (double)r0.oem.nobs,
-                  r1.oem.iterations, r1.oem.cost_prior);
+    print_message(
+        "prior: distance from the regression (chi2 in its covariance) %.4g unregularised, %.4g MAP; data "
+        "J/n regression %.6f, MAP %.6f, unregularised %.6f; %d iterations; prior cost %.4g\n",
+        d0, d1, Jreg / (double)r1.oem.nobs, J1 / (double)r1.oem.nobs, J0 / (double)r0.oem.nobs,
+        r1.oem.iterations, r1.oem.cost_prior);
     assert_true(d1 < d0);
     assert_true(d1 > 0);
     assert_true(J0 < J1 && J1 < Jreg);
@@ -567,8 +591,8 @@ static void test_segments_diverging_start(void **state)
     vmm_oem_result_init(&res);
     if (vmm_oem_refine(&res, &ship, &start, VMM_THRUST_GIVEN, sp, 3, &o, &err)) fail_msg("%s", err.msg);
     w = worst_rel(&res.model, worst, sizeof worst);
-    print_message("segments: dropped %zu (%s), %d iterations, worst %s %.2e, relative gradient %.2e\n", res.ndropped,
-                  res.dropped, res.iterations, worst, w, res.grad_rel);
+    print_message("segments: dropped %zu (%s), %d iterations, worst %s %.2e, relative gradient %.2e\n",
+                  res.ndropped, res.dropped, res.iterations, worst, w, res.grad_rel);
     assert_true(res.converged);
     assert_int_equal(res.ndropped, 1);
     assert_non_null(strstr(res.dropped, "seg 0"));
@@ -580,14 +604,17 @@ static void test_segments_diverging_start(void **state)
         size_t j;
         double worst_se = 0;
         for (d = 0; d < 3; d++) {
-            const vmm_real *c = vmm_model_coef_c(&res.model, (vmm_dof)d), *t = vmm_model_coef_c(&truth, (vmm_dof)d);
+            const vmm_real *c = vmm_model_coef_c(&res.model, (vmm_dof)d),
+                           *t = vmm_model_coef_c(&truth, (vmm_dof)d);
             const vmm_real *se = vmm_model_se_c(&res.model, (vmm_dof)d);
             for (j = 0; j < vmm_model_nterms(&truth, (vmm_dof)d); j++) {
                 double s1 = (double)se[j] / sqrt(res.sigma2); /* the se at the campaign's noise */
-                if (se[j] > 0 && fabs((double)(c[j] - t[j])) / s1 > worst_se) worst_se = fabs((double)(c[j] - t[j])) / s1;
+                if (se[j] > 0 && fabs((double)(c[j] - t[j])) / s1 > worst_se)
+                    worst_se = fabs((double)(c[j] - t[j])) / s1;
             }
         }
-        print_message("segments: worst error %.2e of the standard error at sigma_pos %.4f m\n", worst_se, o.sigma_pos);
+        print_message("segments: worst error %.2e of the standard error at sigma_pos %.4f m\n", worst_se,
+                      o.sigma_pos);
         assert_true(worst_se < 0.05);
     }
     assert_int_equal(res.nsign, 0);
@@ -626,17 +653,20 @@ static void test_kvlcc2_converges(void **state)
     o.oem_prior_weight = 1;
     vmm_identify_result_init(&res);
     if (vmm_identify(&res, &ks, rp, files, NR, &o, &err)) fail_msg("%s", err.msg);
-    print_message("kvlcc2: %zu spans, %d iterations, converged %d, relative gradient %.2e, step %.2e, J/n %.4f -> "
-                  "%.4f, sign changes %zu %s, %.2f s\n", res.oem.nruns, res.oem.iterations, res.oem.converged,
-                  res.oem.grad_rel, res.oem.step_rel, res.oem.cost_start / (double)res.oem.nobs,
-                  res.oem.cost / (double)res.oem.nobs, res.oem.nsign, res.oem.sign_changes, res.oem.seconds);
+    print_message(
+        "kvlcc2: %zu spans, %d iterations, converged %d, relative gradient %.2e, step %.2e, J/n %.4f -> "
+        "%.4f, sign changes %zu %s, %.2f s\n",
+        res.oem.nruns, res.oem.iterations, res.oem.converged, res.oem.grad_rel, res.oem.step_rel,
+        res.oem.cost_start / (double)res.oem.nobs, res.oem.cost / (double)res.oem.nobs, res.oem.nsign,
+        res.oem.sign_changes, res.oem.seconds);
     assert_true(res.oem.converged);
     assert_true(res.oem.iterations < o.oem_max_iter);
     assert_true(res.oem.grad_rel < 1e-3);
     assert_int_equal(res.oem.nsign, 0);
     assert_int_equal(res.oem.ndropped, 0);
     for (r = 0; r < NR; r++) {
-        print_message("  %s: position RMSE %.4f -> %.4f m\n", files[r], res.oem_rmse_start[r], res.oem_rmse[r]);
+        print_message("  %s: position RMSE %.4f -> %.4f m\n", files[r], res.oem_rmse_start[r],
+                      res.oem_rmse[r]);
         assert_true(res.oem_rmse[r] < res.oem_rmse_start[r]);
     }
     vmm_identify_result_free(&res);
@@ -646,12 +676,9 @@ static void test_kvlcc2_converges(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_exact_recovery),
-        cmocka_unit_test(test_se_against_scatter),
-        cmocka_unit_test(test_missing_measurements),
-        cmocka_unit_test(test_bad_input),
-        cmocka_unit_test(test_prior_wpcc),
-        cmocka_unit_test(test_segments_diverging_start),
+        cmocka_unit_test(test_exact_recovery),       cmocka_unit_test(test_se_against_scatter),
+        cmocka_unit_test(test_missing_measurements), cmocka_unit_test(test_bad_input),
+        cmocka_unit_test(test_prior_wpcc),           cmocka_unit_test(test_segments_diverging_start),
         cmocka_unit_test(test_kvlcc2_converges),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

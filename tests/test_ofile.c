@@ -291,7 +291,8 @@ static void test_fnv1a64_published_vectors(void **state)
     assert_true(vmm_fnv1a64(VMM_FNV1A64_INIT, "", 0) == UINT64_C(0xcbf29ce484222325));
     assert_true(vmm_fnv1a64(VMM_FNV1A64_INIT, "a", 1) == UINT64_C(0xaf63dc4c8601ec8c));
     assert_true(vmm_fnv1a64(VMM_FNV1A64_INIT, "foobar", 6) == UINT64_C(0x85944171f73967e8));
-    assert_true(vmm_fnv1a64(vmm_fnv1a64(VMM_FNV1A64_INIT, "foo", 3), "bar", 3) == UINT64_C(0x85944171f73967e8));
+    assert_true(vmm_fnv1a64(vmm_fnv1a64(VMM_FNV1A64_INIT, "foo", 3), "bar", 3) ==
+                UINT64_C(0x85944171f73967e8));
     snprintf(path, sizeof path, "%s/f", dir);
     assert_int_equal(vmm_test_write(path, "foobar"), 0);
     assert_int_equal(vmm_file_fnv1a64(&h, path, &err), 0);

@@ -15,7 +15,6 @@ static const char *const wpcc_runs[] = {"data/wpcc_sim/zigzag_10_10.csv", "data/
                                         "data/wpcc_sim/pullout_20.csv"};
 #define NRUNS 3
 
-
 /* Every coefficient of a against b: exactly (rel = 0) or to rel. */
 static void same_model(const vmm_model *a, const vmm_model *b, double rel)
 {
@@ -23,11 +22,10 @@ static void same_model(const vmm_model *a, const vmm_model *b, double rel)
     size_t k;
     for (d = 0; d < 3; d++)
         for (k = 0; k < vmm_model_nterms(a, (vmm_dof)d); k++) {
-            double x = (double)vmm_model_coef_c(a, (vmm_dof)d)[k], y = (double)vmm_model_coef_c(b, (vmm_dof)d)[k];
-            if (rel == 0)
-                assert_true(x == y);
-            else
-                assert_close(x, y, rel, 1e-300);
+            double x = (double)vmm_model_coef_c(a, (vmm_dof)d)[k],
+                   y = (double)vmm_model_coef_c(b, (vmm_dof)d)[k];
+            if (rel == 0) assert_true(x == y);
+            else assert_close(x, y, rel, 1e-300);
         }
 }
 
@@ -56,12 +54,13 @@ static void test_wpcc_runs(void **state)
     for (i = 0; i < NRUNS; i++) {
         vmm_run_init(&run);
         if (vmm_run_read(&run, wpcc_runs[i], &err)) fail_msg("%s", err.msg);
-        if (vmm_smoothed_run_filter(&data[i], &run, wpcc_runs[i], &sys, &o.first, o.trim, o.acc_span, 1, &err))
+        if (vmm_smoothed_run_filter(&data[i], &run, wpcc_runs[i], &sys, &o.first, o.trim, o.acc_span, 1,
+                                    &err))
             fail_msg("%s", err.msg);
         vmm_run_free(&run);
     }
-    if (vmm_identify_regress(&ref, reg, r2ref, &nsamples, &nslow, &ship, VMM_MAVMM, &brix, VMM_THRUST_GIVEN, data,
-                             NRUNS, 0, 0, NULL, 0, &err))
+    if (vmm_identify_regress(&ref, reg, r2ref, &nsamples, &nslow, &ship, VMM_MAVMM, &brix, VMM_THRUST_GIVEN,
+                             data, NRUNS, 0, 0, NULL, 0, &err))
         fail_msg("%s", err.msg);
     /* the runs added in order onto one partial: the same additions */
     if (vmm_partial_setup_init(s, &ship, VMM_MAVMM, &brix, VMM_THRUST_GIVEN, &err)) fail_msg("%s", err.msg);
@@ -77,7 +76,8 @@ static void test_wpcc_runs(void **state)
     for (d = 0; d < 3; d++) {
         size_t k;
         for (k = 0; k < vmm_model_nterms(&ref, (vmm_dof)d); k++)
-            assert_close(vmm_model_se_c(&got, (vmm_dof)d)[k], vmm_model_se_c(&ref, (vmm_dof)d)[k], 1e-13, 1e-300);
+            assert_close(vmm_model_se_c(&got, (vmm_dof)d)[k], vmm_model_se_c(&ref, (vmm_dof)d)[k], 1e-13,
+                         1e-300);
         assert_close(r2[d], r2ref[d], 1e-12, 0); /* R^2: a ratio of sums formed in another order */
     }
     /* per-run partials merged in a different grouping: equal up to the rounding of the sums */
@@ -133,7 +133,8 @@ static void test_drop_collinear(void **state)
     data.acc = calloc(n * VMM_NV, sizeof *data.acc);
     data.c = calloc(n, sizeof *data.c);
     for (i = 0; i < n; i++) {
-        double t = 0.1 * (double)i, u = 0.9 + 0.05 * sin(0.1 * t), v = 0.03 * sin(0.3 * t), r = 0.05 * cos(0.2 * t);
+        double t = 0.1 * (double)i, u = 0.9 + 0.05 * sin(0.1 * t), v = 0.03 * sin(0.3 * t),
+               r = 0.05 * cos(0.2 * t);
         data.t[i] = t;
         VMM_STATE_AT(data.x, i)[VMM_U] = u;
         VMM_STATE_AT(data.x, i)[VMM_V] = v;
@@ -144,8 +145,8 @@ static void test_drop_collinear(void **state)
         data.c[i].delta = -2.0 * r * ship.L / sqrt(u * u + v * v);
         data.c[i].thrust = 10;
     }
-    if (vmm_identify_regress(&ref, reg, NULL, NULL, NULL, &ship, VMM_LVMM, &brix, VMM_THRUST_GIVEN, &data, 1, 0, 1,
-                             note, sizeof note, &err))
+    if (vmm_identify_regress(&ref, reg, NULL, NULL, NULL, &ship, VMM_LVMM, &brix, VMM_THRUST_GIVEN, &data, 1,
+                             0, 1, note, sizeof note, &err))
         fail_msg("%s", err.msg);
     if (vmm_partial_setup_init(s, &ship, VMM_LVMM, &brix, VMM_THRUST_GIVEN, &err)) fail_msg("%s", err.msg);
     vmm_partial_init(p, s);

@@ -30,8 +30,15 @@ static char *slurp(const char *path, size_t *len)
     n = ftell(f);
     fseek(f, 0, SEEK_SET);
     s = malloc((size_t)n + 1);
-    if (!s) { fclose(f); return NULL; }
-    if (fread(s, 1, (size_t)n, f) != (size_t)n) { free(s); fclose(f); return NULL; }
+    if (!s) {
+        fclose(f);
+        return NULL;
+    }
+    if (fread(s, 1, (size_t)n, f) != (size_t)n) {
+        free(s);
+        fclose(f);
+        return NULL;
+    }
     s[n] = '\0';
     fclose(f);
     if (len) *len = (size_t)n;
@@ -51,15 +58,29 @@ static void make_run(vmm_run *run, size_t n, double R, double y_off, int with_uv
         double t = 0.1 * (double)i + 1.0 / 3.0, U = 0.96177, x, y, psi, r = 0, delta = 0, v = 0;
         double row[8];
         double t0 = 0.1 * (double)n / 8;
-        if (t <= t0) { x = U * t; y = 0; psi = 0; }
-        else {
+        if (t <= t0) {
+            x = U * t;
+            y = 0;
+            psi = 0;
+        } else {
             double a = (t - t0) * U / R;
-            x = U * t0 + R * sin(a); y = R * (1 - cos(a)); psi = a; r = U / R;
-            delta = -35 * VMM_PI_D / 180; v = -0.0123456789;
+            x = U * t0 + R * sin(a);
+            y = R * (1 - cos(a));
+            psi = a;
+            r = U / R;
+            delta = -35 * VMM_PI_D / 180;
+            v = -0.0123456789;
         }
-        row[0] = t; row[1] = x; row[2] = y + y_off; row[3] = psi;
-        if (with_uvr) { row[4] = U; row[5] = v; row[6] = r; row[7] = delta; }
-        else row[4] = delta;
+        row[0] = t;
+        row[1] = x;
+        row[2] = y + y_off;
+        row[3] = psi;
+        if (with_uvr) {
+            row[4] = U;
+            row[5] = v;
+            row[6] = r;
+            row[7] = delta;
+        } else row[4] = delta;
         assert_int_equal(vmm_run_append(run, row), 0);
     }
 }
@@ -126,9 +147,19 @@ static size_t svg_series(const char *svg, char titles[][128], int *paths, size_t
             if (go && go < next) next = go;
             if (pp && pp < next) next = pp;
             if (!next) break;
-            if (next == pp) { if (pp[1] == 'u') nu++; else np++; q = pp + 4; continue; }
-            if (next == go) { depth++; q = go + 2; continue; }
-            depth--; q = gc + 4;
+            if (next == pp) {
+                if (pp[1] == 'u') nu++;
+                else np++;
+                q = pp + 4;
+                continue;
+            }
+            if (next == go) {
+                depth++;
+                q = go + 2;
+                continue;
+            }
+            depth--;
+            q = gc + 4;
             if (depth == 0) break;
         }
         if (t && t < q) {
@@ -165,7 +196,10 @@ static double *read_block(const char *script, const char *name, size_t *rows, si
                 char *e;
                 double x = strtod(q, &e);
                 if (e == q) break;
-                if (n == cap) { cap = cap ? 2 * cap : 1024; v = realloc(v, cap * sizeof *v); }
+                if (n == cap) {
+                    cap = cap ? 2 * cap : 1024;
+                    v = realloc(v, cap * sizeof *v);
+                }
                 v[n++] = x;
                 k++;
                 q = e;
@@ -275,17 +309,23 @@ static size_t png_inked_border(const char *path)
 
 /* ------------------------------------------------------------------ kinds, both formats */
 
-static void draw_both(vmm_plot_kind kind, const vmm_plot_input *in, size_t nin,
-                      const vmm_plot_opts *o, const char *stem)
+static void draw_both(vmm_plot_kind kind, const vmm_plot_input *in, size_t nin, const vmm_plot_opts *o,
+                      const char *stem)
 {
     char out[256];
     vmm_err err;
     err.msg[0] = '\0';
     snprintf(out, sizeof out, "%s/%s.svg", dir, stem);
-    if (vmm_plot_runs(kind, in, nin, out, o, &err)) { print_error("%s\n", err.msg); fail(); }
+    if (vmm_plot_runs(kind, in, nin, out, o, &err)) {
+        print_error("%s\n", err.msg);
+        fail();
+    }
     check_svg(out);
     snprintf(out, sizeof out, "%s/%s.png", dir, stem);
-    if (vmm_plot_runs(kind, in, nin, out, o, &err)) { print_error("%s\n", err.msg); fail(); }
+    if (vmm_plot_runs(kind, in, nin, out, o, &err)) {
+        print_error("%s\n", err.msg);
+        fail();
+    }
     check_png(out);
 }
 
@@ -315,7 +355,10 @@ static void expect_titles(const char *svgpath, const char *const *want, size_t n
     for (j = 0; j < nwant; j++) {
         int found = 0;
         for (k = 0; k < n; k++) found |= !strcmp(titles[k], want[j]);
-        if (!found) { print_error("%s: no series titled '%s'\n", svgpath, want[j]); fail(); }
+        if (!found) {
+            print_error("%s: no series titled '%s'\n", svgpath, want[j]);
+            fail();
+        }
     }
     free(s);
 }
@@ -381,7 +424,7 @@ static void test_timeseries_compare(void **state)
 /* A filter output as `vmm filter` writes it (smoothed states, variances, innovations). */
 static void make_filtered(vmm_run *f, const vmm_run *m)
 {
-    static const char *const cols[] = {"time", "x0", "y0", "psi", "u", "v", "r",
+    static const char *const cols[] = {"time", "x0",   "y0",    "psi",      "u",        "v",        "r",
                                        "P_x0", "P_y0", "P_psi", "innov_x0", "innov_y0", "innov_psi"};
     size_t i, j;
     vmm_run_init(f);
@@ -410,7 +453,8 @@ static void test_filter(void **state)
     snprintf(svg, sizeof svg, "%s/filter.svg", dir);
     {
         /* track: measured + smoothed; 3 panels x (band, measured, smoothed); innovations: 3 */
-        const char *want[] = {"meas.csv", "filtered.csv", "±2σ", "smoothed", "measured", "x0", "y0", "psi [deg]"};
+        const char *want[] = {"meas.csv", "filtered.csv", "±2σ", "smoothed",
+                              "measured", "x0",           "y0",  "psi [deg]"};
         expect_titles(svg, want, 8, 2 + 9 + 3);
     }
     {
@@ -434,9 +478,9 @@ static void test_filter(void **state)
  * residuals measured - smoothed (heading wrapped), and a NIS panel is added. */
 static void test_filter_ekf_layout(void **state)
 {
-    static const char *const cols[] = {"time", "x0", "y0", "psi", "u", "v", "r", "u_dot", "v_dot",
-                                       "r_dot", "P_x0", "P_y0", "P_psi", "P_u", "P_v", "P_r",
-                                       "nis", "delta"};
+    static const char *const cols[] = {"time",  "x0",    "y0",    "psi",   "u",    "v",
+                                       "r",     "u_dot", "v_dot", "r_dot", "P_x0", "P_y0",
+                                       "P_psi", "P_u",   "P_v",   "P_r",   "nis",  "delta"};
     vmm_run m, f;
     vmm_plot_input in[2] = {{&m, "meas.csv", NULL}, {&f, "out.csv", "EKF + RTS"}};
     char svg[256], gp[256], *s;
@@ -610,8 +654,8 @@ static void test_mc_append_prediction(void **state)
     (void)state;
     make_run(&nom, 100, 10, 0, 1);
     make_run(&r1, 100, 10.5, 0.2, 1);
-    make_run(&r2, 100, 9.5, -0.2, 0);   /* no u v r */
-    make_run(&shortr, 60, 9.8, 0, 1);  /* stopped early */
+    make_run(&r2, 100, 9.5, -0.2, 0); /* no u v r */
+    make_run(&shortr, 60, 9.8, 0, 1); /* stopped early */
     assert_int_equal(vmm_plot_mc_append(&nom, &r1, 1, "r1", &err), 0);
     assert_int_equal(vmm_plot_mc_append(&nom, &r2, 2, "r2", &err), 0);
     assert_int_equal(vmm_plot_mc_append(&nom, &shortr, 3, "r3", &err), 0);
@@ -663,8 +707,9 @@ static void test_data_blocks_equal_run(void **state)
     VMM_RUN_AT(&a, 17, 5) = NAN; /* a missing sample stays missing */
     write_run(&a, "data.csv", csv, sizeof csv);
     snprintf(out, sizeof out, "%s/data.svg", dir);
-    assert_int_equal(vmm_test_run(NULL, 0, "%s plot compare %s %s %s --out %s", vmm_test_prog(),
-                                  csv, csv, argv_labels, out), 0);
+    assert_int_equal(vmm_test_run(NULL, 0, "%s plot compare %s %s %s --out %s", vmm_test_prog(), csv, csv,
+                                  argv_labels, out),
+                     0);
     snprintf(gp, sizeof gp, "%s/data.gp", dir);
     s = slurp(gp, NULL);
     assert_non_null(s);
@@ -682,8 +727,8 @@ static void test_data_blocks_equal_run(void **state)
             assert_true(c >= 0);
             for (i = 0; i < rows; i++)
                 if (!same(v[i * cols + j], VMM_RUN_AT(&back, i, c))) {
-                    print_error("row %zu column %s: script %.17g, file %.17g\n", i, order[j],
-                                v[i * cols + j], VMM_RUN_AT(&back, i, c));
+                    print_error("row %zu column %s: script %.17g, file %.17g\n", i, order[j], v[i * cols + j],
+                                VMM_RUN_AT(&back, i, c));
                     fail();
                 }
         }
@@ -713,7 +758,7 @@ static void test_turning_marks(void **state)
     const double R = 12.5, U = 0.96177;
     double t_exec, x_exec, x1 = U * 15.0, adv;
     (void)state;
-    make_run(&a, 1200, R, 0, 1); /* 120 s: a full circle takes 2 pi R / U = 82 s */
+    make_run(&a, 1200, R, 0, 1);     /* 120 s: a full circle takes 2 pi R / U = 82 s */
     t_exec = VMM_RUN_AT(&a, 146, 0); /* rows 0..146 have t <= t0 = 15 s */
     x_exec = U * t_exec;
     adv = x1 + R - x_exec;
@@ -825,8 +870,13 @@ static void test_zigzag_overlay(void **state)
         if (i == 1) rud = 10;
         else if (rud > 0 && psi <= -10) rud = -10;
         else if (rud < 0 && psi >= 10) rud = 10;
-        row[0] = t; row[1] = t; row[2] = 0; row[3] = psi * VMM_PI_D / 180;
-        row[4] = 1; row[5] = 0; row[6] = -A * w * cos(w * t) * VMM_PI_D / 180;
+        row[0] = t;
+        row[1] = t;
+        row[2] = 0;
+        row[3] = psi * VMM_PI_D / 180;
+        row[4] = 1;
+        row[5] = 0;
+        row[6] = -A * w * cos(w * t) * VMM_PI_D / 180;
         row[7] = rud * VMM_PI_D / 180;
         assert_int_equal(vmm_run_append(&z, row), 0);
     }
@@ -851,7 +901,7 @@ static void test_zigzag_overlay(void **state)
         const char *p = strstr(s, "set label '1st overshoot");
         double y;
         assert_non_null(p);
-        assert_int_equal(sscanf(strstr(p, "first ") , "first %lf", &y), 1);
+        assert_int_equal(sscanf(strstr(p, "first "), "first %lf", &y), 1);
         assert_close(y, -A, 0, 2e-3); /* below: the first turn goes to port */
         p = strstr(s, "set label '2nd overshoot");
         assert_int_equal(sscanf(strstr(p, "first "), "first %lf", &y), 1);
@@ -877,7 +927,9 @@ static void test_zigzag_overlay(void **state)
  * background), at the default size and at an extreme aspect. */
 static void test_png_not_clipped(void **state)
 {
-    static const struct { int w, h; } sizes[] = {{0, 0}, {1400, 500}, {600, 900}};
+    static const struct {
+        int w, h;
+    } sizes[] = {{0, 0}, {1400, 500}, {600, 900}};
     vmm_run a, b, fl, w;
     vmm_plot_input in2[2] = {{&a, "measured_run_with_a_long_name.csv", NULL}, {&b, "simulated.csv", NULL}};
     vmm_plot_input fin[2] = {{&a, "meas.csv", NULL}, {&fl, "filtered.csv", NULL}};
@@ -891,10 +943,16 @@ static void test_png_not_clipped(void **state)
     make_filtered(&fl, &a);
     make_mc(&w, 300, 3);
     for (z = 0; z < sizeof sizes / sizeof sizes[0]; z++) {
-        struct { vmm_plot_kind kind; const vmm_plot_input *in; size_t n; const char *name; } k[] = {
-            {VMM_PLOT_TRACK, in2, 2, "track"},        {VMM_PLOT_TIMESERIES, in2, 2, "timeseries"},
-            {VMM_PLOT_COMPARE, in2, 2, "compare"},    {VMM_PLOT_FILTER, fin, 2, "filter"},
-            {VMM_PLOT_MONTECARLO, mcin, 1, "montecarlo"}};
+        struct {
+            vmm_plot_kind kind;
+            const vmm_plot_input *in;
+            size_t n;
+            const char *name;
+        } k[] = {{VMM_PLOT_TRACK, in2, 2, "track"},
+                 {VMM_PLOT_TIMESERIES, in2, 2, "timeseries"},
+                 {VMM_PLOT_COMPARE, in2, 2, "compare"},
+                 {VMM_PLOT_FILTER, fin, 2, "filter"},
+                 {VMM_PLOT_MONTECARLO, mcin, 1, "montecarlo"}};
         size_t i;
         for (i = 0; i < sizeof k / sizeof k[0]; i++) {
             vmm_err err;
@@ -995,35 +1053,56 @@ static void test_errors_api(void **state)
         assert_int_equal(vmm_run_append(&a, r0), 0);
         assert_int_equal(vmm_run_append(&a, r1), 0);
         assert_int_equal(vmm_plot_runs(VMM_PLOT_TRACK, &in, 1, out, NULL, &err), -1);
-        { const char *f[] = {"nopsi.csv", "column 'psi' missing", "track", NULL}; expect_msg(err.msg, f); }
+        {
+            const char *f[] = {"nopsi.csv", "column 'psi' missing", "track", NULL};
+            expect_msg(err.msg, f);
+        }
         assert_int_equal(vmm_plot_runs(VMM_PLOT_TIMESERIES, &in, 1, out, NULL, &err), -1);
-        { const char *f[] = {"nopsi.csv", "'psi'", "timeseries", NULL}; expect_msg(err.msg, f); }
+        {
+            const char *f[] = {"nopsi.csv", "'psi'", "timeseries", NULL};
+            expect_msg(err.msg, f);
+        }
         assert_int_equal(vmm_plot_runs(VMM_PLOT_FILTER, &in, 1, out, NULL, &err), -1);
-        { const char *f[] = {"nopsi.csv", "'psi'", "filter", NULL}; expect_msg(err.msg, f); }
+        {
+            const char *f[] = {"nopsi.csv", "'psi'", "filter", NULL};
+            expect_msg(err.msg, f);
+        }
         /* non-monotonic time (a generated run: lines count from 2, the third row is line 4) */
         assert_true(vmm_run_add_col(&a, "psi") >= 0);
         assert_int_equal(vmm_run_append(&a, NULL), 0);
         VMM_RUN_AT(&a, 2, 0) = r2[0];
         assert_int_equal(vmm_plot_runs(VMM_PLOT_TRACK, &in, 1, out, NULL, &err), -1);
-        { const char *f[] = {"nopsi.csv:4", "column 'time'", "increase", NULL}; expect_msg(err.msg, f); }
+        {
+            const char *f[] = {"nopsi.csv:4", "column 'time'", "increase", NULL};
+            expect_msg(err.msg, f);
+        }
     }
     /* one row */
     make_run(&one, 1, 10, 0, 1);
     in.run = &one;
     in.path = "one.csv";
     assert_int_equal(vmm_plot_runs(VMM_PLOT_TRACK, &in, 1, out, NULL, &err), -1);
-    { const char *f[] = {"one.csv", "1 row", "at least 2", NULL}; expect_msg(err.msg, f); }
+    {
+        const char *f[] = {"one.csv", "1 row", "at least 2", NULL};
+        expect_msg(err.msg, f);
+    }
     /* bad extension, missing gnuplot */
     vmm_run_free(&one);
     make_run(&one, 20, 10, 0, 1);
     assert_int_equal(vmm_plot_runs(VMM_PLOT_TRACK, &in, 1, "x.pdf", NULL, &err), -1);
-    { const char *f[] = {"x.pdf", ".svg or .png", NULL}; expect_msg(err.msg, f); }
+    {
+        const char *f[] = {"x.pdf", ".svg or .png", NULL};
+        expect_msg(err.msg, f);
+    }
     {
         vmm_plot_opts o;
         vmm_plot_opts_init(&o);
         o.gnuplot = "/nonexistent/gnuplot";
         assert_int_equal(vmm_plot_runs(VMM_PLOT_TRACK, &in, 1, out, &o, &err), -1);
-        { const char *f[] = {"gnuplot", "gnuplot-nox", NULL}; expect_msg(err.msg, f); }
+        {
+            const char *f[] = {"gnuplot", "gnuplot-nox", NULL};
+            expect_msg(err.msg, f);
+        }
     }
     vmm_run_free(&a);
     vmm_run_free(&one);
@@ -1038,39 +1117,74 @@ static void test_errors_cli(void **state)
     write_run(&a, "cli.csv", csv, sizeof csv);
     snprintf(pic, sizeof pic, "%s/cli.svg", dir);
     /* gnuplot missing from PATH */
-    assert_int_not_equal(vmm_test_run(out, sizeof out, "env PATH=/nonexistent VMM_GNUPLOT= %s plot track %s --out %s",
-                                      vmm_test_prog(), csv, pic), 0);
-    { const char *f[] = {"gnuplot", "not found on PATH", "gnuplot-nox", NULL}; expect_msg(out, f); }
+    assert_int_not_equal(vmm_test_run(out, sizeof out,
+                                      "env PATH=/nonexistent VMM_GNUPLOT= %s plot track %s --out %s",
+                                      vmm_test_prog(), csv, pic),
+                         0);
+    {
+        const char *f[] = {"gnuplot", "not found on PATH", "gnuplot-nox", NULL};
+        expect_msg(out, f);
+    }
     /* a column missing for the kind (no r u v is fine for timeseries; no x0 for track is not) */
-    assert_int_equal(vmm_test_run(out, sizeof out, "%s plot timeseries %s --out %s", vmm_test_prog(), csv, pic), 0);
+    assert_int_equal(
+        vmm_test_run(out, sizeof out, "%s plot timeseries %s --out %s", vmm_test_prog(), csv, pic), 0);
     snprintf(bad, sizeof bad, "%s/nox.csv", dir);
     vmm_test_write(bad, "time,y0,psi,delta\n0,0,0,0\n1,1,0,0\n");
-    assert_int_not_equal(vmm_test_run(out, sizeof out, "%s plot track %s --out %s", vmm_test_prog(), bad, pic), 0);
-    { const char *f[] = {"nox.csv", "column 'x0' missing", NULL}; expect_msg(out, f); }
+    assert_int_not_equal(
+        vmm_test_run(out, sizeof out, "%s plot track %s --out %s", vmm_test_prog(), bad, pic), 0);
+    {
+        const char *f[] = {"nox.csv", "column 'x0' missing", NULL};
+        expect_msg(out, f);
+    }
     /* non-monotonic time in a file: the line is named */
     vmm_test_write(bad, "time,x0,y0,psi,delta\n0,0,0,0,0\n1,1,0,0,0\n0.5,2,0,0,0\n");
-    assert_int_not_equal(vmm_test_run(out, sizeof out, "%s plot track %s --out %s", vmm_test_prog(), bad, pic), 0);
-    { const char *f[] = {"nox.csv:4", "time", NULL}; expect_msg(out, f); }
+    assert_int_not_equal(
+        vmm_test_run(out, sizeof out, "%s plot track %s --out %s", vmm_test_prog(), bad, pic), 0);
+    {
+        const char *f[] = {"nox.csv:4", "time", NULL};
+        expect_msg(out, f);
+    }
     /* one row, and a header only */
     vmm_test_write(bad, "time,x0,y0,psi,delta\n0,0,0,0,0\n");
-    assert_int_not_equal(vmm_test_run(out, sizeof out, "%s plot track %s --out %s", vmm_test_prog(), bad, pic), 0);
-    { const char *f[] = {"nox.csv", "1 row", NULL}; expect_msg(out, f); }
+    assert_int_not_equal(
+        vmm_test_run(out, sizeof out, "%s plot track %s --out %s", vmm_test_prog(), bad, pic), 0);
+    {
+        const char *f[] = {"nox.csv", "1 row", NULL};
+        expect_msg(out, f);
+    }
     vmm_test_write(bad, "time,x0,y0,psi,delta\n");
-    assert_int_not_equal(vmm_test_run(out, sizeof out, "%s plot track %s --out %s", vmm_test_prog(), bad, pic), 0);
-    { const char *f[] = {"nox.csv", NULL}; expect_msg(out, f); }
+    assert_int_not_equal(
+        vmm_test_run(out, sizeof out, "%s plot track %s --out %s", vmm_test_prog(), bad, pic), 0);
+    {
+        const char *f[] = {"nox.csv", NULL};
+        expect_msg(out, f);
+    }
     /* usage errors */
-    assert_int_equal(vmm_test_run(out, sizeof out, "%s plot circles %s --out %s", vmm_test_prog(), csv, pic), 2);
-    { const char *f[] = {"unknown kind 'circles'", NULL}; expect_msg(out, f); }
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s plot circles %s --out %s", vmm_test_prog(), csv, pic),
+                     2);
+    {
+        const char *f[] = {"unknown kind 'circles'", NULL};
+        expect_msg(out, f);
+    }
     assert_int_equal(vmm_test_run(out, sizeof out, "%s plot track %s", vmm_test_prog(), csv), 2);
-    { const char *f[] = {"--out", NULL}; expect_msg(out, f); }
+    {
+        const char *f[] = {"--out", NULL};
+        expect_msg(out, f);
+    }
     /* a picture and the script next to it */
-    assert_int_equal(vmm_test_run(out, sizeof out, "%s plot track %s --out %s/cli.png --size 400x300", vmm_test_prog(), csv, dir), 0);
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s plot track %s --out %s/cli.png --size 400x300",
+                                  vmm_test_prog(), csv, dir),
+                     0);
     snprintf(pic, sizeof pic, "%s/cli.png", dir);
     check_png(pic);
     snprintf(pic, sizeof pic, "%s/cli.gp", dir);
-    { struct stat st; assert_int_equal(stat(pic, &st), 0); }
+    {
+        struct stat st;
+        assert_int_equal(stat(pic, &st), 0);
+    }
     /* the kept script redraws the picture by itself */
-    assert_int_equal(vmm_test_run(out, sizeof out, "cd %s && rm -f cli.png && gnuplot cli.gp && test -s cli.png", dir), 0);
+    assert_int_equal(
+        vmm_test_run(out, sizeof out, "cd %s && rm -f cli.png && gnuplot cli.gp && test -s cli.png", dir), 0);
     /* --ship: the outline has the ship's length and beam (the first outline sits at the start) */
     {
         vmm_ship ship;
@@ -1079,8 +1193,11 @@ static void test_errors_cli(void **state)
         double *v;
         size_t rows, cols;
         assert_int_equal(vmm_ship_read(&ship, "data/wpcc.ship", &err), 0);
-        assert_int_equal(vmm_test_run(out, sizeof out, "%s plot track %s --ship data/wpcc.ship --script-only --out %s/ship.svg",
-                                      vmm_test_prog(), csv, dir), 0);
+        assert_int_equal(
+            vmm_test_run(out, sizeof out,
+                         "%s plot track %s --ship data/wpcc.ship --script-only --out %s/ship.svg",
+                         vmm_test_prog(), csv, dir),
+            0);
         snprintf(pic, sizeof pic, "%s/ship.gp", dir);
         s = slurp(pic, NULL);
         assert_non_null(s);
@@ -1106,8 +1223,11 @@ static void test_predict_plot(void **state)
     size_t rows, cols;
     (void)state;
     snprintf(pic, sizeof pic, "%s/tc.svg", dir);
-    assert_int_equal(vmm_test_run(out, sizeof out, "%s predict --ship data/wpcc.ship --params data/wpcc_mavmm.params "
-                                  "--manoeuvre turning:35 --plot %s", vmm_test_prog(), pic), 0);
+    assert_int_equal(vmm_test_run(out, sizeof out,
+                                  "%s predict --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+                                  "--manoeuvre turning:35 --plot %s",
+                                  vmm_test_prog(), pic),
+                     0);
     assert_non_null(strstr(out, "tactical_diameter"));
     check_svg(pic);
     {
@@ -1127,12 +1247,18 @@ static void test_predict_plot(void **state)
     free(s);
     /* replay: the measured run and the simulation */
     snprintf(csv, sizeof csv, "%s/zz.csv", dir);
-    assert_int_equal(vmm_test_run(out, sizeof out, "%s simulate --ship data/wpcc.ship --params data/wpcc_mavmm.params "
-                                  "--manoeuvre zigzag:20/20 --noise-pos 0.05 --noise-psi 0.5 --dt 0.1 --out %s",
-                                  vmm_test_prog(), csv), 0);
+    assert_int_equal(
+        vmm_test_run(out, sizeof out,
+                     "%s simulate --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+                     "--manoeuvre zigzag:20/20 --noise-pos 0.05 --noise-psi 0.5 --dt 0.1 --out %s",
+                     vmm_test_prog(), csv),
+        0);
     snprintf(pic, sizeof pic, "%s/rep.png", dir);
-    assert_int_equal(vmm_test_run(out, sizeof out, "%s predict --ship data/wpcc.ship --params data/wpcc_mavmm.params "
-                                  "--manoeuvre replay:%s --plot %s", vmm_test_prog(), csv, pic), 0);
+    assert_int_equal(vmm_test_run(out, sizeof out,
+                                  "%s predict --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+                                  "--manoeuvre replay:%s --plot %s",
+                                  vmm_test_prog(), csv, pic),
+                     0);
     assert_non_null(strstr(out, "rmse"));
     check_png(pic);
     /* vmm filter --plot: the filter picture of the run and the filter output */
@@ -1140,8 +1266,11 @@ static void test_predict_plot(void **state)
         char fout[256];
         snprintf(fout, sizeof fout, "%s/zzf.csv", dir);
         snprintf(pic, sizeof pic, "%s/zzf.svg", dir);
-        assert_int_equal(vmm_test_run(out, sizeof out, "%s filter --ship data/wpcc.ship --params data/wpcc_mavmm.params "
-                                      "%s --out %s --plot %s", vmm_test_prog(), csv, fout, pic), 0);
+        assert_int_equal(vmm_test_run(out, sizeof out,
+                                      "%s filter --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+                                      "%s --out %s --plot %s",
+                                      vmm_test_prog(), csv, fout, pic),
+                         0);
         check_svg(pic);
         {
             /* track 2; 3 x (measured - smoothed, band, zero line); NIS 2 */
@@ -1160,12 +1289,19 @@ static void test_predict_plot(void **state)
         if (stat("data/wpcc_sim/zigzag_20_20.csv", &st) != 0) {
             print_message("data/wpcc_sim not made (make data): --monte-carlo --plot not tested\n");
         } else {
-            assert_int_equal(vmm_test_run(out, sizeof out, "%s identify --ship data/wpcc.ship --model mavmm "
-                                          "data/wpcc_sim/zigzag_20_20.csv data/wpcc_sim/zigzag_-10_10.csv --out %s",
-                                          vmm_test_prog(), params), 0);
+            assert_int_equal(
+                vmm_test_run(out, sizeof out,
+                             "%s identify --ship data/wpcc.ship --model mavmm "
+                             "data/wpcc_sim/zigzag_20_20.csv data/wpcc_sim/zigzag_-10_10.csv --out %s",
+                             vmm_test_prog(), params),
+                0);
             snprintf(pic, sizeof pic, "%s/mcp.svg", dir);
-            assert_int_equal(vmm_test_run(out, sizeof out, "%s predict --ship data/wpcc.ship --params %s --manoeuvre turning:35 "
-                                          "--monte-carlo 6 --seed 3 --plot %s", vmm_test_prog(), params, pic), 0);
+            assert_int_equal(
+                vmm_test_run(out, sizeof out,
+                             "%s predict --ship data/wpcc.ship --params %s --manoeuvre turning:35 "
+                             "--monte-carlo 6 --seed 3 --plot %s",
+                             vmm_test_prog(), params, pic),
+                0);
             assert_non_null(strstr(out, "advance_mean"));
             check_svg(pic);
             {
@@ -1173,8 +1309,12 @@ static void test_predict_plot(void **state)
                 expect_titles(pic, want, 3, 3 + 8);
             }
             snprintf(pic, sizeof pic, "%s/nom.svg", dir);
-            assert_int_equal(vmm_test_run(out, sizeof out, "%s predict --ship data/wpcc.ship --params %s --manoeuvre turning:35 "
-                                          "--plot %s", vmm_test_prog(), params, pic), 0);
+            assert_int_equal(
+                vmm_test_run(out, sizeof out,
+                             "%s predict --ship data/wpcc.ship --params %s --manoeuvre turning:35 "
+                             "--plot %s",
+                             vmm_test_prog(), params, pic),
+                0);
             snprintf(pic, sizeof pic, "%s/mcp.gp", dir);
             s1 = slurp(pic, NULL);
             snprintf(pic, sizeof pic, "%s/nom.gp", dir);
@@ -1195,8 +1335,11 @@ static void test_predict_plot(void **state)
         }
     }
     /* a bad picture name is an error, after the metrics */
-    assert_int_not_equal(vmm_test_run(out, sizeof out, "%s predict --ship data/wpcc.ship --params data/wpcc_mavmm.params "
-                                      "--manoeuvre turning:35 --plot %s/tc.pdf", vmm_test_prog(), dir), 0);
+    assert_int_not_equal(vmm_test_run(out, sizeof out,
+                                      "%s predict --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+                                      "--manoeuvre turning:35 --plot %s/tc.pdf",
+                                      vmm_test_prog(), dir),
+                         0);
     assert_non_null(strstr(out, ".svg or .png"));
 }
 
@@ -1208,13 +1351,20 @@ static void test_report(void **state)
     (void)state;
     snprintf(demo, sizeof demo, "%s/demo", dir);
     snprintf(rep, sizeof rep, "%s/report", dir);
-    assert_int_equal(vmm_test_run(out, sizeof out, "mkdir -p %s && %s simulate --ship data/wpcc.ship --params data/wpcc_mavmm.params "
-                                  "--manoeuvre zigzag:20/20 --noise-pos 0.01 --noise-psi 0.1 --dt 0.1 --out %s/zz20.csv && "
-                                  "%s simulate --ship data/wpcc.ship --params data/wpcc_mavmm.params --manoeuvre turning:-30 "
-                                  "--noise-pos 0.01 --noise-psi 0.1 --dt 0.1 --duration 40 --out %s/tc30.csv",
-                                  demo, vmm_test_prog(), demo, vmm_test_prog(), demo), 0);
-    assert_int_equal(vmm_test_run(out, sizeof out, "VMM_REPORT_DEMO=%s VMM_SHARED=/nonexistent VMM_REPORT_MC=5 sh scripts/report.sh %s %s",
-                                  demo, vmm_test_prog(), rep), 0);
+    assert_int_equal(
+        vmm_test_run(
+            out, sizeof out,
+            "mkdir -p %s && %s simulate --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+            "--manoeuvre zigzag:20/20 --noise-pos 0.01 --noise-psi 0.1 --dt 0.1 --out %s/zz20.csv && "
+            "%s simulate --ship data/wpcc.ship --params data/wpcc_mavmm.params --manoeuvre turning:-30 "
+            "--noise-pos 0.01 --noise-psi 0.1 --dt 0.1 --duration 40 --out %s/tc30.csv",
+            demo, vmm_test_prog(), demo, vmm_test_prog(), demo),
+        0);
+    assert_int_equal(
+        vmm_test_run(out, sizeof out,
+                     "VMM_REPORT_DEMO=%s VMM_SHARED=/nonexistent VMM_REPORT_MC=5 sh scripts/report.sh %s %s",
+                     demo, vmm_test_prog(), rep),
+        0);
     assert_non_null(strstr(out, "index.html"));
     snprintf(path, sizeof path, "%s/index.html", rep);
     idx = slurp(path, NULL);
@@ -1323,7 +1473,10 @@ static void test_plot_code_injection_hostile_names(void **state)
         snprintf(csv, sizeof csv, "%s/%s.csv", hd, hostile[k]);
         snprintf(pic, sizeof pic, "%s/%s.svg", hd, hostile[k]);
         snprintf(gp, sizeof gp, "%s/%s.gp", hd, hostile[k]);
-        if (vmm_run_write(&a, csv, &err)) { print_error("%s\n", err.msg); fail(); }
+        if (vmm_run_write(&a, csv, &err)) {
+            print_error("%s\n", err.msg);
+            fail();
+        }
         paths[0] = csv;
         labels[0] = k % 3 ? hostile[k] : NULL; /* else the legend is the (hostile) file name */
         vmm_plot_opts_init(&o);
@@ -1389,12 +1542,14 @@ static void test_plot_code_injection_cli(void **state)
     make_run(&a, 60, 10, 0, 1);
     assert_int_equal(vmm_test_run(out, sizeof out, "mkdir -p '%s'", cd), 0);
     write_run(&a, "cli_hostile/zz.csv", csv, sizeof csv);
-    assert_int_equal(vmm_test_run(out, sizeof out,
-                                  "cd '%s' && f=\"$(printf 'a\\nsystem(\"touch PWNED\")\\n#.csv')\" && "
-                                  "cp zz.csv \"$f\" && %s plot track \"$f\" --out out.svg && "
-                                  "%s plot compare \"$f\" zz.csv --title \"$f\" --label \"$f\" --out \"$f.svg\" && "
-                                  "test -s out.svg && test -s \"$f.svg\" && test ! -e PWNED",
-                                  cd, prog, prog), 0);
+    assert_int_equal(
+        vmm_test_run(out, sizeof out,
+                     "cd '%s' && f=\"$(printf 'a\\nsystem(\"touch PWNED\")\\n#.csv')\" && "
+                     "cp zz.csv \"$f\" && %s plot track \"$f\" --out out.svg && "
+                     "%s plot compare \"$f\" zz.csv --title \"$f\" --label \"$f\" --out \"$f.svg\" && "
+                     "test -s out.svg && test -s \"$f.svg\" && test ! -e PWNED",
+                     cd, prog, prog),
+        0);
     assert_no_pwned(cd);
     vmm_run_free(&a);
 }
@@ -1427,7 +1582,8 @@ static void test_plot_string_literal_exact(void **state)
     assert_non_null(strstr(s, "set output (ARGC > 0 ? ARG1 : \"q\\047\\042\\134\\140\\044\\050x\\051\\100y"
                               "\\011\\001\\012\\045z.svg\")"));
     free(s);
-    assert_int_equal(vmm_test_run(out, sizeof out, "cd '%s' && ls | grep -c . >/dev/null && gnuplot *.gp", hd), 0);
+    assert_int_equal(
+        vmm_test_run(out, sizeof out, "cd '%s' && ls | grep -c . >/dev/null && gnuplot *.gp", hd), 0);
     snprintf(pic, sizeof pic, "%s/%s.svg", hd, name);
     assert_int_equal(stat(pic, &st), 0);
     check_svg(pic);
@@ -1470,11 +1626,15 @@ static void test_plot_picture_atomic(void **state)
     vmm_plot_opts_init(&o);
     /* a gnuplot that writes half a picture and fails */
     snprintf(fake, sizeof fake, "%s/fail.sh", ad);
-    assert_int_equal(vmm_test_write(fake, "#!/bin/sh\necho '<svg half' > \"$3\"; echo 'boom' >&2; exit 3\n"), 0);
+    assert_int_equal(vmm_test_write(fake, "#!/bin/sh\necho '<svg half' > \"$3\"; echo 'boom' >&2; exit 3\n"),
+                     0);
     assert_int_equal(vmm_test_run(out, sizeof out, "chmod +x '%s'", fake), 0);
     o.gnuplot = fake;
     assert_int_equal(vmm_plot_runs(VMM_PLOT_TRACK, &in, 1, pic, &o, &err), -1);
-    { const char *f[] = {"gnuplot failed", "exit status 3", "boom", NULL}; expect_msg(err.msg, f); }
+    {
+        const char *f[] = {"gnuplot failed", "exit status 3", "boom", NULL};
+        expect_msg(err.msg, f);
+    }
     after = slurp(pic, &na);
     assert_non_null(after);
     assert_int_equal(na, nb);
@@ -1484,7 +1644,10 @@ static void test_plot_picture_atomic(void **state)
     /* one that exits 0 without drawing */
     o.gnuplot = "/bin/true";
     assert_int_equal(vmm_plot_runs(VMM_PLOT_TRACK, &in, 1, pic, &o, &err), -1);
-    { const char *f[] = {"wrote no picture", "p.svg", NULL}; expect_msg(err.msg, f); }
+    {
+        const char *f[] = {"wrote no picture", "p.svg", NULL};
+        expect_msg(err.msg, f);
+    }
     after = slurp(pic, &na);
     assert_non_null(after);
     assert_int_equal(na, nb);

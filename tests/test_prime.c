@@ -12,21 +12,33 @@
 static void test_denominators(void **state)
 {
     const double L = 7.0, rho = 1025.0, V = 1.3, h = 0.5 * rho;
-    const struct { vmm_prime_kind k; double den; } tab[] = {
-        {VMM_P_LENGTH, L}, {VMM_P_AREA, L * L}, {VMM_P_VOLUME, L * L * L},
-        {VMM_P_MASS, h * L * L * L}, {VMM_P_INERTIA, h * pow(L, 5)}, {VMM_P_VELOCITY, V},
-        {VMM_P_ANGULAR_VELOCITY, V / L}, {VMM_P_ACCELERATION, V * V / L},
-        {VMM_P_ANGULAR_ACCELERATION, V * V / (L * L)}, {VMM_P_FORCE, h * V * V * L * L},
-        {VMM_P_MOMENT, h * V * V * pow(L, 3)}, {VMM_P_TIME, L / V}, {VMM_P_ANGLE, 1.0},
-        {VMM_P_DENSITY, h}};
+    const struct {
+        vmm_prime_kind k;
+        double den;
+    } tab[] = {{VMM_P_LENGTH, L},
+               {VMM_P_AREA, L * L},
+               {VMM_P_VOLUME, L * L * L},
+               {VMM_P_MASS, h * L * L * L},
+               {VMM_P_INERTIA, h * pow(L, 5)},
+               {VMM_P_VELOCITY, V},
+               {VMM_P_ANGULAR_VELOCITY, V / L},
+               {VMM_P_ACCELERATION, V * V / L},
+               {VMM_P_ANGULAR_ACCELERATION, V * V / (L * L)},
+               {VMM_P_FORCE, h * V * V * L * L},
+               {VMM_P_MOMENT, h * V * V * pow(L, 3)},
+               {VMM_P_TIME, L / V},
+               {VMM_P_ANGLE, 1.0},
+               {VMM_P_DENSITY, h}};
     size_t i;
     (void)state;
     for (i = 0; i < sizeof tab / sizeof tab[0]; i++) {
         vmm_real den, p, back;
         const double x = 0.37 + (double)i;
-        assert_int_equal(vmm_prime_denominator(&den, tab[i].k, (vmm_real)L, (vmm_real)rho, (vmm_real)V), VMM_OK);
+        assert_int_equal(vmm_prime_denominator(&den, tab[i].k, (vmm_real)L, (vmm_real)rho, (vmm_real)V),
+                         VMM_OK);
         assert_close(den, tab[i].den, VMM_TOL(1e-14, 3e-5), 0);
-        assert_int_equal(vmm_prime(&p, (vmm_real)x, tab[i].k, (vmm_real)L, (vmm_real)rho, (vmm_real)V), VMM_OK);
+        assert_int_equal(vmm_prime(&p, (vmm_real)x, tab[i].k, (vmm_real)L, (vmm_real)rho, (vmm_real)V),
+                         VMM_OK);
         assert_close(p, x / tab[i].den, VMM_TOL(1e-14, 3e-5), 0);
         assert_int_equal(vmm_unprime(&back, p, tab[i].k, (vmm_real)L, (vmm_real)rho, (vmm_real)V), VMM_OK);
         assert_close(back, x, VMM_TOL(1e-14, 3e-5), 0);
@@ -69,11 +81,12 @@ static void si_accel(double *acc, const vmm_system *sys, const vmm_real *x, cons
     double XD, YD, ND, FX, FY, FN, a11, a12, a21, a22, det;
     assert_int_equal(vmm_system_thrust(&T, sys, x, c), VMM_OK);
     assert_int_equal(vmm_model_forces(Fp, m, (vmm_real)(u / V), (vmm_real)(v / V), (vmm_real)(r * L / V),
-                                      c->delta, (vmm_real)(T / (hr * V * V * L * L))), VMM_OK);
+                                      c->delta, (vmm_real)(T / (hr * V * V * L * L))),
+                     VMM_OK);
     XD = Fp[0] * hr * V * V * L * L;
     YD = Fp[1] * hr * V * V * L * L;
     ND = Fp[2] * hr * V * V * L * L * L;
-    if (m->linear_eom) {       /* u replaced by the reference speed V, no surge coupling */
+    if (m->linear_eom) { /* u replaced by the reference speed V, no surge coupling */
         FX = XD;
         FY = YD - mass * V * r;
         FN = ND - mass * xG * V * r;
@@ -82,7 +95,10 @@ static void si_accel(double *acc, const vmm_system *sys, const vmm_real *x, cons
         FY = YD - mass * u * r;
         FN = ND - mass * xG * u * r;
     }
-    a11 = mass - Yvd; a12 = mass * xG - Yrd; a21 = mass * xG - Nvd; a22 = Iz - Nrd;
+    a11 = mass - Yvd;
+    a12 = mass * xG - Yrd;
+    a21 = mass * xG - Nvd;
+    a22 = Iz - Nrd;
     det = a11 * a22 - a12 * a21;
     acc[0] = FX / (mass - Xud);
     acc[1] = (a22 * FY - a12 * FN) / det;
@@ -101,8 +117,11 @@ static void compare(const char *name, const vmm_ship *s, const vmm_model *m, vmm
         vmm_controls c;
         double acc[3], b = fx_range(&g, -0.4, 0.4), V = fx_range(&g, 0.2, 1.5);
         int i;
-        x[0] = 3; x[1] = -2; x[2] = (vmm_real)fx_range(&g, -3, 3);
-        x[3] = (vmm_real)(V * cos(b)); x[4] = (vmm_real)(V * sin(b));
+        x[0] = 3;
+        x[1] = -2;
+        x[2] = (vmm_real)fx_range(&g, -3, 3);
+        x[3] = (vmm_real)(V * cos(b));
+        x[4] = (vmm_real)(V * sin(b));
         x[5] = (vmm_real)(fx_range(&g, -0.8, 0.8) * V / s->L);
         c.delta = (vmm_real)fx_range(&g, -0.6, 0.6);
         c.thrust = (vmm_real)fx_range(&g, 0, 40);
@@ -141,8 +160,12 @@ static void test_eom_prime_vs_si(void **state)
     assert_int_equal(fx_added_masses(&m, &s), 0);
     {
         size_t k;
-        for (k = 0; k < m.nX; k++) if (!m.flagX[k]) m.X[k] = (vmm_real)(0.001 * (double)k - 0.01);
-        for (k = 0; k < m.nYN; k++) { m.N[k] = (vmm_real)(0.002 * (double)(k % 5) - 0.004); m.Y[k] = (vmm_real)(0.003 - 0.0005 * (double)k); }
+        for (k = 0; k < m.nX; k++)
+            if (!m.flagX[k]) m.X[k] = (vmm_real)(0.001 * (double)k - 0.01);
+        for (k = 0; k < m.nYN; k++) {
+            m.N[k] = (vmm_real)(0.002 * (double)(k % 5) - 0.004);
+            m.Y[k] = (vmm_real)(0.003 - 0.0005 * (double)k);
+        }
     }
     compare("avmm kvlcc2", &s, &m, VMM_THRUST_GIVEN);
 }

@@ -48,11 +48,13 @@ static void test_sets(void **state)
     assert_int_equal(vmm_propeller_beta_p(&bp, &s, (vmm_real)u, (vmm_real)-0.1, 0), VMM_OK);
     assert_close(bp, atan2(0.1, u), VMM_TOL(1e-14, 3e-5), 0);
     assert_int_equal(vmm_propeller_wake(&w, &s, (vmm_real)u, (vmm_real)-0.1, 0, (vmm_real)d), VMM_OK);
-    assert_close(w, 0.40 - 0.1735 * d + 0.4589 * d * d - 1.8865 * bp * bp + 0.0515 * u, VMM_TOL(1e-13, 3e-5), 0);
+    assert_close(w, 0.40 - 0.1735 * d + 0.4589 * d * d - 1.8865 * bp * bp + 0.0515 * u, VMM_TOL(1e-13, 3e-5),
+                 0);
     assert_int_equal(vmm_propeller_beta_p(&bp, &s, (vmm_real)u, (vmm_real)0.1, 0), VMM_OK);
     assert_true(bp < 0);
     assert_int_equal(vmm_propeller_wake(&w, &s, (vmm_real)u, (vmm_real)0.1, 0, (vmm_real)d), VMM_OK);
-    assert_close(w, 0.40 - 0.1066 * d + 0.0771 * d * d + 1.2958 * bp * bp + 0.0514 * u, VMM_TOL(1e-13, 3e-5), 0);
+    assert_close(w, 0.40 - 0.1066 * d + 0.0771 * d * d + 1.2958 * bp * bp + 0.0514 * u, VMM_TOL(1e-13, 3e-5),
+                 0);
     /* yaw rate alone: beta_p = -x_p r / V, x_p < 0, so r > 0 gives beta_p > 0 */
     assert_int_equal(vmm_propeller_beta_p(&bp, &s, (vmm_real)u, 0, (vmm_real)0.05), VMM_OK);
     assert_close(bp, 3.386214442013129 * 0.05 / u, VMM_TOL(1e-13, 3e-5), 0);
@@ -75,21 +77,26 @@ static void test_dT_fd(void **state)
         x[0] = fx_range(&g, 0.2, 1.6);
         x[1] = fx_range(&g, -0.4, 0.4);
         x[2] = fx_range(&g, -0.15, 0.15);
-        assert_int_equal(vmm_propeller_beta_p(&bp, &s, (vmm_real)x[0], (vmm_real)x[1], (vmm_real)x[2]), VMM_OK);
+        assert_int_equal(vmm_propeller_beta_p(&bp, &s, (vmm_real)x[0], (vmm_real)x[1], (vmm_real)x[2]),
+                         VMM_OK);
         if (fabs((double)bp) < 0.02) continue;
         assert_int_equal(vmm_propeller_thrust(&T, dT, &s, (vmm_real)x[0], (vmm_real)x[1], (vmm_real)x[2],
-                                              (vmm_real)delta, (vmm_real)rev), VMM_OK);
+                                              (vmm_real)delta, (vmm_real)rev),
+                         VMM_OK);
         h[0] = h[1] = h[2] = VMM_TOL(1e-5, 3e-3);
         for (j = 0; j < 3; j++) {
             double xp[3] = {x[0], x[1], x[2]}, xm[3] = {x[0], x[1], x[2]};
             vmm_real Tp, Tm;
             xp[j] += h[j];
             xm[j] -= h[j];
-            assert_int_equal(vmm_propeller_thrust(&Tp, NULL, &s, (vmm_real)xp[0], (vmm_real)xp[1], (vmm_real)xp[2],
-                                                  (vmm_real)delta, (vmm_real)rev), VMM_OK);
-            assert_int_equal(vmm_propeller_thrust(&Tm, NULL, &s, (vmm_real)xm[0], (vmm_real)xm[1], (vmm_real)xm[2],
-                                                  (vmm_real)delta, (vmm_real)rev), VMM_OK);
-            assert_close(dT[j], ((double)Tp - (double)Tm) / ((double)(vmm_real)xp[j] - (double)(vmm_real)xm[j]),
+            assert_int_equal(vmm_propeller_thrust(&Tp, NULL, &s, (vmm_real)xp[0], (vmm_real)xp[1],
+                                                  (vmm_real)xp[2], (vmm_real)delta, (vmm_real)rev),
+                             VMM_OK);
+            assert_int_equal(vmm_propeller_thrust(&Tm, NULL, &s, (vmm_real)xm[0], (vmm_real)xm[1],
+                                                  (vmm_real)xm[2], (vmm_real)delta, (vmm_real)rev),
+                             VMM_OK);
+            assert_close(dT[j],
+                         ((double)Tp - (double)Tm) / ((double)(vmm_real)xp[j] - (double)(vmm_real)xm[j]),
                          VMM_TOL(1e-6, 3e-3), VMM_TOL(1e-6, 3e-3) * fabs((double)T));
         }
         checked++;

@@ -99,7 +99,9 @@ static void test_wake_recovers_truth(void **state)
         double u, v, r, delta, rev = 10.3, w_meas, bp;
         vmm_real T, w_true, bpr;
         /* simple LCG for a spread of states */
-#define RND() ((seed = seed * 6364136223846793005UL + 1442695040888963407UL), (double)((seed >> 11) & 0xfffff) / 1048576.0)
+#define RND()                                                                                                \
+    ((seed = seed * 6364136223846793005UL + 1442695040888963407UL),                                          \
+     (double)((seed >> 11) & 0xfffff) / 1048576.0)
         u = 0.6 + 0.6 * RND();
         v = 0.25 * (RND() - 0.5);
         r = 0.12 * (RND() - 0.5);
@@ -208,7 +210,8 @@ static void test_cli(void **state)
         fprintf(f, "%.17g,0,0,0,%.17g,%.17g,%.17g,%.17g,%.17g,10.3\n", t, u, v, r, delta, (double)T);
     }
     fclose(f);
-    rc = vmm_test_run(buf, sizeof buf, "%s propeller --ship data/kvlcc2.ship --open-water %s --as-is %s --out %s",
+    rc = vmm_test_run(buf, sizeof buf,
+                      "%s propeller --ship data/kvlcc2.ship --open-water %s --as-is %s --out %s",
                       vmm_test_prog(), ow, run, out);
     if (rc != 0) print_error("%s\n", buf);
     assert_int_equal(rc, 0);
@@ -227,7 +230,8 @@ static void test_cli(void **state)
                       vmm_test_prog(), ow, out);
     assert_int_equal(rc, 2);
     assert_non_null(strstr(buf, "no run files"));
-    rc = vmm_test_run(buf, sizeof buf, "%s propeller --ship data/kvlcc2.ship --open-water %s/none.csv %s --out %s",
+    rc = vmm_test_run(buf, sizeof buf,
+                      "%s propeller --ship data/kvlcc2.ship --open-water %s/none.csv %s --out %s",
                       vmm_test_prog(), dir, run, out);
     assert_int_equal(rc, 1);
     assert_non_null(strstr(buf, "none.csv"));
@@ -245,12 +249,9 @@ static void test_cli(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_kt_fit_exact),
-        cmocka_unit_test(test_kt_invert),
-        cmocka_unit_test(test_wake_recovers_truth),
-        cmocka_unit_test(test_wake_skips),
-        cmocka_unit_test(test_open_water_file_errors),
-        cmocka_unit_test(test_cli),
+        cmocka_unit_test(test_kt_fit_exact),           cmocka_unit_test(test_kt_invert),
+        cmocka_unit_test(test_wake_recovers_truth),    cmocka_unit_test(test_wake_skips),
+        cmocka_unit_test(test_open_water_file_errors), cmocka_unit_test(test_cli),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

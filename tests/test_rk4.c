@@ -9,7 +9,9 @@
 #include "core_fixtures.h"
 
 /* x0' = x1, x1' = -w^2 x0 (oscillator); psi' = -a psi; u' = c.delta; v' = t-free 0; r' = -r. */
-typedef struct osc { double w, a; } osc;
+typedef struct osc {
+    double w, a;
+} osc;
 static vmm_status osc_f(const void *ctx, vmm_real *xdot, vmm_real *dfdx, const vmm_real *x,
                         const vmm_controls *c)
 {
@@ -20,7 +22,7 @@ static vmm_status osc_f(const void *ctx, vmm_real *xdot, vmm_real *dfdx, const v
     xdot[2] = (vmm_real)(-o->a) * x[2];
     xdot[3] = c->delta;
     xdot[4] = 0;
-    xdot[5] = -x[5] * x[5];  /* r' = -r^2: r(t) = r0 / (1 + r0 t) */
+    xdot[5] = -x[5] * x[5]; /* r' = -r^2: r(t) = r0 / (1 + r0 t) */
     return VMM_OK;
 }
 
@@ -103,14 +105,19 @@ static void test_straight_line(void **state)
     assert_int_equal(fx_mavmm_wpcc(&m, &s), 0);
     Teq = -(-20.948e-3 + 20.124e-3) / 0.883 * 0.5 * 1000.0 * U * U * s.L * s.L;
     fprintf(stderr, "wPCC equilibrium thrust %.4f N\n", Teq);
-    assert_close(Teq, 10.85, 0.002, 0);   /* sec. 14: about 10.85 N holds 0.96177 m/s */
+    assert_close(Teq, 10.85, 0.002, 0); /* sec. 14: about 10.85 N holds 0.96177 m/s */
     assert_int_equal(fx_set(&m, "Yu", 0), 0);
     assert_int_equal(fx_set(&m, "Nu", 0), 0);
     assert_int_equal(vmm_system_init(&sys, &s, &m, VMM_THRUST_GIVEN), VMM_OK);
     c.delta = 0;
     c.thrust = (vmm_real)Teq;
     c.rev = 0;
-    x[0] = 0; x[1] = 0; x[2] = (vmm_real)psi0; x[3] = (vmm_real)U; x[4] = 0; x[5] = 0;
+    x[0] = 0;
+    x[1] = 0;
+    x[2] = (vmm_real)psi0;
+    x[3] = (vmm_real)U;
+    x[4] = 0;
+    x[5] = 0;
     for (k = 0; k < n; k++) assert_int_equal(vmm_rk4_step(x, vmm_system_f, &sys, x, &c, (vmm_real)h), VMM_OK);
     assert_close(x[3], U, VMM_TOL(1e-9, 3e-4), 0);
     assert_close(x[4], 0, 0, VMM_TOL(1e-12, 1e-05));

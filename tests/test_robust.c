@@ -17,7 +17,7 @@
 #include "vmm/host/err.h"
 #include "vmm/host/run.h"
 
-#define SHIP "data/wpcc.ship"
+#define SHIP   "data/wpcc.ship"
 #define PARAMS "data/wpcc_mavmm.params"
 
 static char out[1 << 16];
@@ -37,7 +37,8 @@ static void test_stdout_dev_full_is_exit_1(void **s)
     expect_stdout_error("brix --ship " SHIP);
     expect_stdout_error("help");
     expect_stdout_error("help identify");
-    expect_stdout_error("simulate --ship " SHIP " --params " PARAMS " --manoeuvre zigzag:10/10 --duration 5 --out -");
+    expect_stdout_error("simulate --ship " SHIP " --params " PARAMS
+                        " --manoeuvre zigzag:10/10 --duration 5 --out -");
     expect_stdout_error("filter --ship " SHIP " --params " PARAMS " data/wpcc_sim/zigzag_10_10.csv --out -");
 }
 
@@ -46,8 +47,10 @@ static void test_identify_and_lcm_dump_stdout_dev_full_is_exit_1(void **s)
     char args[1024], d[64];
     (void)s;
     snprintf(d, sizeof d, "%s", vmm_test_tmpdir());
-    snprintf(args, sizeof args, "identify --ship " SHIP " --model mavmm --passes 1 data/wpcc_sim/zigzag_20_20.csv "
-             "data/wpcc_sim/pullout_20.csv --out %s/P", d);
+    snprintf(args, sizeof args,
+             "identify --ship " SHIP " --model mavmm --passes 1 data/wpcc_sim/zigzag_20_20.csv "
+             "data/wpcc_sim/pullout_20.csv --out %s/P",
+             d);
     expect_stdout_error(args);
     { /* the table was lost: P and P.cov are not written either */
         char p[256];
@@ -57,7 +60,8 @@ static void test_identify_and_lcm_dump_stdout_dev_full_is_exit_1(void **s)
         snprintf(p, sizeof p, "%s/P.cov", d);
         assert_int_not_equal(stat(p, &st), 0);
     }
-    if (vmm_test_run(out, sizeof out, "%s lcm-replay data/wpcc_sim/zigzag_10_10.csv --lcm-url 'file://%s/m.log?mode=w'",
+    if (vmm_test_run(out, sizeof out,
+                     "%s lcm-replay data/wpcc_sim/zigzag_10_10.csv --lcm-url 'file://%s/m.log?mode=w'",
                      vmm_test_prog(), d) != 0)
         fail_msg("lcm-replay: %s", out);
     snprintf(args, sizeof args, "lcm-dump %s/m.log --out -", d);
@@ -105,8 +109,10 @@ static void test_convert_on_full_disk_keeps_old_run(void **s)
     snprintf(run, sizeof run, "%s/run.csv", mnt);
     snprintf(keep, sizeof keep, "%s/keep.csv", dir);
     /* a valid 8 KB run on the small disk, then fill the disk up */
-    rc = vmm_test_run(out, sizeof out, "head -c 8000 data/wpcc_sim/zigzag_10_10.csv | sed '$d' > '%s' && cp '%s' '%s' && "
-                      "{ dd if=/dev/zero of='%s/fill' bs=1k 2>/dev/null; true; }", run, run, keep, mnt);
+    rc = vmm_test_run(out, sizeof out,
+                      "head -c 8000 data/wpcc_sim/zigzag_10_10.csv | sed '$d' > '%s' && cp '%s' '%s' && "
+                      "{ dd if=/dev/zero of='%s/fill' bs=1k 2>/dev/null; true; }",
+                      run, run, keep, mnt);
     if (rc != 0) {
         umount_small_tmpfs(mnt);
         fail_msg("setup: %s", out);
@@ -121,7 +127,8 @@ static void test_convert_on_full_disk_keeps_old_run(void **s)
         if (parsed) vmm_run_free(&r);
         umount_small_tmpfs(mnt);
         if (rc != 1 || !strstr(out, run) || !strstr(out, "unchanged"))
-            fail_msg("convert onto a full disk: rc %d, expected 1 and a message naming %s; got:\n%s", rc, run, out);
+            fail_msg("convert onto a full disk: rc %d, expected 1 and a message naming %s; got:\n%s", rc, run,
+                     out);
         assert_true(ok_same);
         assert_true(parsed);
         assert_false(left);
@@ -131,9 +138,11 @@ static void test_convert_on_full_disk_keeps_old_run(void **s)
 /* identify a short campaign into P (with P.cov beside it); rc and output in out. */
 static int identify_into(const char *p)
 {
-    return vmm_test_run(out, sizeof out, "{ %s identify --ship " SHIP " --model mavmm --passes 1 "
-                        "data/wpcc_sim/zigzag_20_20.csv data/wpcc_sim/pullout_20.csv --out '%s' 2>&1 >/dev/null; }",
-                        vmm_test_prog(), p);
+    return vmm_test_run(
+        out, sizeof out,
+        "{ %s identify --ship " SHIP " --model mavmm --passes 1 "
+        "data/wpcc_sim/zigzag_20_20.csv data/wpcc_sim/pullout_20.csv --out '%s' 2>&1 >/dev/null; }",
+        vmm_test_prog(), p);
 }
 
 static void test_identify_with_unwritable_cov_keeps_params_and_cov(void **s)
@@ -162,8 +171,10 @@ static void test_identify_with_unwritable_cov_keeps_params_and_cov(void **s)
     snprintf(keepc, sizeof keepc, "%s/keep.cov", dir);
     rc = identify_into(p);
     if (rc == 0)
-        rc = vmm_test_run(out, sizeof out, "cp '%s' '%s' && cp '%s' '%s' && "
-                          "{ dd if=/dev/zero of='%s/fill' bs=1k 2>/dev/null; true; }", p, keep, pc, keepc, mnt);
+        rc = vmm_test_run(out, sizeof out,
+                          "cp '%s' '%s' && cp '%s' '%s' && "
+                          "{ dd if=/dev/zero of='%s/fill' bs=1k 2>/dev/null; true; }",
+                          p, keep, pc, keepc, mnt);
     if (rc != 0) {
         umount_small_tmpfs(mnt);
         fail_msg("setup: %s", out);
@@ -212,10 +223,12 @@ static void test_kill_9_during_simulate_and_convert_keeps_old_file(void **s)
     (void)s;
     snprintf(dir, sizeof dir, "%s", vmm_test_tmpdir());
     kill_during_write_keeps_old_file(dir, "simulate --ship " SHIP " --params " PARAMS
-                                     " --manoeuvre zigzag:10/10 --duration 2000");
-    assert_int_equal(vmm_test_run(out, sizeof out, "%s simulate --ship " SHIP " --params " PARAMS
+                                          " --manoeuvre zigzag:10/10 --duration 2000");
+    assert_int_equal(vmm_test_run(out, sizeof out,
+                                  "%s simulate --ship " SHIP " --params " PARAMS
                                   " --manoeuvre zigzag:10/10 --duration 2000 --out '%s/big.csv'",
-                                  vmm_test_prog(), dir), 0);
+                                  vmm_test_prog(), dir),
+                     0);
     snprintf(args, sizeof args, "convert --from run '%s/big.csv'", dir);
     kill_during_write_keeps_old_file(dir, args);
     (void)vmm_test_run(NULL, 0, "rm -f '%s/big.csv'", dir);
@@ -238,22 +251,27 @@ static void test_output_equal_to_input_is_refused(void **s)
     snprintf(run, sizeof run, "%s/run.csv", d);
     snprintf(ship, sizeof ship, "%s/s.ship", d);
     snprintf(par, sizeof par, "%s/p.params", d);
-    assert_int_equal(vmm_test_run(NULL, 0, "cp data/wpcc_sim/zigzag_10_10.csv %s && cp " SHIP " %s && cp " PARAMS
-                                  " %s && %s lcm-replay %s --lcm-url 'file://%s/m.log?mode=w' >/dev/null 2>&1",
-                                  run, ship, par, vmm_test_prog(), run, d), 0);
+    assert_int_equal(
+        vmm_test_run(NULL, 0,
+                     "cp data/wpcc_sim/zigzag_10_10.csv %s && cp " SHIP " %s && cp " PARAMS
+                     " %s && %s lcm-replay %s --lcm-url 'file://%s/m.log?mode=w' >/dev/null 2>&1",
+                     run, ship, par, vmm_test_prog(), run, d),
+        0);
     snprintf(a, sizeof a, "convert --from run %s --out %s/./run.csv", run, d);
     expect_output_is_input(a, run, "data/wpcc_sim/zigzag_10_10.csv");
     snprintf(a, sizeof a, "filter --ship %s --params %s %s --out %s", ship, par, run, run);
     expect_output_is_input(a, run, "data/wpcc_sim/zigzag_10_10.csv");
     snprintf(a, sizeof a, "filter --ship %s --params %s %s --out %s", ship, par, run, par);
     expect_output_is_input(a, par, PARAMS);
-    snprintf(a, sizeof a, "simulate --ship %s --params %s --manoeuvre replay:%s --out %s", ship, par, run, run);
+    snprintf(a, sizeof a, "simulate --ship %s --params %s --manoeuvre replay:%s --out %s", ship, par, run,
+             run);
     expect_output_is_input(a, run, "data/wpcc_sim/zigzag_10_10.csv");
     snprintf(a, sizeof a, "simulate --ship %s --params %s --manoeuvre turning:35 --out %s", ship, par, ship);
     expect_output_is_input(a, ship, SHIP);
     snprintf(a, sizeof a, "identify --ship %s --model mavmm --passes 1 %s --out %s", ship, run, run);
     expect_output_is_input(a, run, "data/wpcc_sim/zigzag_10_10.csv");
-    snprintf(a, sizeof a, "identify --ship %s --model mavmm --passes 1 --initial %s %s --out %s", ship, par, run, par);
+    snprintf(a, sizeof a, "identify --ship %s --model mavmm --passes 1 --initial %s %s --out %s", ship, par,
+             run, par);
     expect_output_is_input(a, par, PARAMS);
     snprintf(a, sizeof a, "propeller --ship %s --open-water %s %s --out %s", ship, run, run, ship);
     expect_output_is_input(a, ship, SHIP);

@@ -11,7 +11,7 @@
 #include "vmm/host/io.h"
 #include "zigzag_sim.h"
 
-#define NS 60               /* samples */
+#define NS 60                 /* samples */
 #define NT (6 + 3 * (NS - 1)) /* unknowns: x_0 and the velocity noises w_1 .. w_{N-1} */
 
 /* Dense Cholesky of H[n x n] in place (lower), and solve. */
@@ -80,8 +80,14 @@ static void make_problem(problem *pb, trng *g)
     pb->m0[3] = 0.95;
     for (i = 0; i < VMM_NX; i++) pb->P0[VMM_IJ(i, i)] = i < VMM_U ? 4e-4 : 1e-2;
     pb->P0[VMM_IJ(VMM_V, VMM_R)] = pb->P0[VMM_IJ(VMM_R, VMM_V)] = 2e-3;
-    pb->Q[0] = 0.01; pb->Q[4] = 0.02; pb->Q[8] = 0.005; pb->Q[5] = pb->Q[7] = 0.002;
-    pb->R[0] = 4e-4; pb->R[4] = 4e-4; pb->R[8] = 2.5e-5; pb->R[1] = pb->R[3] = 1e-4;
+    pb->Q[0] = 0.01;
+    pb->Q[4] = 0.02;
+    pb->Q[8] = 0.005;
+    pb->Q[5] = pb->Q[7] = 0.002;
+    pb->R[0] = 4e-4;
+    pb->R[4] = 4e-4;
+    pb->R[8] = 2.5e-5;
+    pb->R[1] = pb->R[3] = 1e-4;
 }
 
 /* Batch least squares. x_k = Phi_k x_0 + sum_j Gamma_kj w_j + d_k (affine in the unknowns theta
@@ -201,15 +207,15 @@ static void batch_ls(const problem *pb, double *xs, double *Ps)
 
 /* Runs the EKF over the problem (update at sample 0 from the prior, then predict/update),
  * storing the per-step arrays for the smoother. */
-static void run_filter(const problem *pb, vmm_real *xf, vmm_real *Pf, vmm_real *xp, vmm_real *Pp,
-                       vmm_real *A)
+static void run_filter(const problem *pb, vmm_real *xf, vmm_real *Pf, vmm_real *xp, vmm_real *Pp, vmm_real *A)
 {
     vmm_ekf ekf;
     int k;
     assert_int_equal(vmm_ekf_init(&ekf, pb->m0, pb->P0, pb->Q, pb->R), VMM_OK);
     for (k = 0; k < NS; k++) {
-        if (k) assert_int_equal(vmm_ekf_predict(&ekf, lin_f, NULL, &pb->c[k - 1], pb->dt[k],
-                                                VMM_COV_AT(A, k)), VMM_OK);
+        if (k)
+            assert_int_equal(vmm_ekf_predict(&ekf, lin_f, NULL, &pb->c[k - 1], pb->dt[k], VMM_COV_AT(A, k)),
+                             VMM_OK);
         memcpy(VMM_STATE_AT(xp, k), ekf.x, VMM_NX * sizeof(vmm_real));
         memcpy(VMM_COV_AT(Pp, k), ekf.P, VMM_NX * VMM_NX * sizeof(vmm_real));
         assert_int_equal(vmm_ekf_update(&ekf, pb->z + 3 * k, pb->mask[k]), VMM_OK);
@@ -338,7 +344,8 @@ static void test_filter_run_recomputes_priors_exactly(void **state)
             }
             if (k)
                 assert_int_equal(vmm_ekf_predict(&ekf, vmm_system_f, &sys, &r.c[k - 1],
-                                                 (vmm_real)(r.t[k] - r.t[k - 1]), VMM_COV_AT(A, k)), VMM_OK);
+                                                 (vmm_real)(r.t[k] - r.t[k - 1]), VMM_COV_AT(A, k)),
+                                 VMM_OK);
             memcpy(VMM_STATE_AT(xp, k), ekf.x, sizeof ekf.x);
             memcpy(VMM_COV_AT(Pp, k), ekf.P, sizeof ekf.P);
             st = vmm_ekf_update(&ekf, zk, mask);

@@ -37,14 +37,13 @@ static void test_basic(void **state)
     vmm_run run;
     vmm_err err;
     (void)state;
-    const char *text =
-        "# a comment line\n"
-        "\n"
-        "time, x0 ,y0,psi,delta,thrust  # trailing comment\n"
-        "0,1,2,.05,-.007193220,10.85\n"
-        "   \n"
-        "0.5 , 1e1, -2.5E-1, 3, nan, \n"
-        "1,+1,0,0,NaN,1  # comment after data\n";
+    const char *text = "# a comment line\n"
+                       "\n"
+                       "time, x0 ,y0,psi,delta,thrust  # trailing comment\n"
+                       "0,1,2,.05,-.007193220,10.85\n"
+                       "   \n"
+                       "0.5 , 1e1, -2.5E-1, 3, nan, \n"
+                       "1,+1,0,0,NaN,1  # comment after data\n";
     assert_int_equal(parse(&run, text, &err), 0);
     assert_int_equal(run.n, 3);
     assert_int_equal(run.ncol, 6);
@@ -183,7 +182,9 @@ static void test_roundtrip(void **state)
         row[0] = 0.05 * (double)i + 1e-3;
         for (j = 1; j < 3; j++) {
             double m;
-            s ^= s << 13; s ^= s >> 7; s ^= s << 17; /* xorshift64 */
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17; /* xorshift64 */
             m = (double)(s >> 11) / 9007199254740992.0;
             row[j] = (m - 0.5) * pow(10.0, (double)((int)(s % 40) - 20));
         }
@@ -334,10 +335,14 @@ static void test_err_prefix_run(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_basic),          cmocka_unit_test(test_crlf_any_order_no_time),
-        cmocka_unit_test(test_errors),         cmocka_unit_test(test_roundtrip),
-        cmocka_unit_test(test_write_refuses),  cmocka_unit_test(test_require),
-        cmocka_unit_test(test_read_missing_file), cmocka_unit_test(test_parse_number),
+        cmocka_unit_test(test_basic),
+        cmocka_unit_test(test_crlf_any_order_no_time),
+        cmocka_unit_test(test_errors),
+        cmocka_unit_test(test_roundtrip),
+        cmocka_unit_test(test_write_refuses),
+        cmocka_unit_test(test_require),
+        cmocka_unit_test(test_read_missing_file),
+        cmocka_unit_test(test_parse_number),
         cmocka_unit_test(test_err_prefix_run),
     };
     return cmocka_run_group_tests_name("run", tests, NULL, NULL);

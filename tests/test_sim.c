@@ -73,16 +73,24 @@ typedef struct ana_ctx {
 
 static int ana_controls(void *u, vmm_controls *c, double t, const double *x, vmm_err *e)
 {
-    (void)u; (void)x; (void)e;
+    (void)u;
+    (void)x;
+    (void)e;
     c->delta = (vmm_real)(t < T1 ? A * t : A * T1);
     c->thrust = (vmm_real)0.5;
     c->rev = 0;
     return 0;
 }
-static double ana_break(void *u, double t) { (void)u; return t < T1 - 1e-12 ? T1 : INFINITY; }
+static double ana_break(void *u, double t)
+{
+    (void)u;
+    return t < T1 - 1e-12 ? T1 : INFINITY;
+}
 static int ana_events(void *u, double *g, double t, const double *x, vmm_err *e)
 {
-    (void)u; (void)t; (void)e;
+    (void)u;
+    (void)t;
+    (void)e;
     g[0] = x[2] - P;
     g[1] = x[3];
     return 0;
@@ -90,7 +98,8 @@ static int ana_events(void *u, double *g, double t, const double *x, vmm_err *e)
 static int ana_on_event(void *u, const int *found, double t, const double *x, vmm_err *e)
 {
     ana_ctx *a = u;
-    (void)x; (void)e;
+    (void)x;
+    (void)e;
     if (found[1] && a->n_u0 < 8) a->t_u0[a->n_u0++] = t;
     if (found[0]) {
         assert_int_equal(found[0], 1);
@@ -104,7 +113,8 @@ static int ana_output(void *u, double t, const double *x, const vmm_controls *c,
     ana_ctx *a = u;
     double xe[6];
     int i;
-    (void)c; (void)e;
+    (void)c;
+    (void)e;
     exact(xe, t);
     for (i = 0; i < 6; i++)
         if (fabs(x[i] - xe[i]) > a->max_err[i]) a->max_err[i] = fabs(x[i] - xe[i]);
@@ -171,15 +181,35 @@ static void run_analytic(vmm_sim_integrator integ, vmm_sim_lmm lmm, double tol_x
         assert_int_equal(a.n_u0, 3);
         for (k = 0; k < 3; k++) assert_close(a.t_u0[k], (k + 1) * VMM_PI_D / W, 0, tol_t);
     }
-    assert_true(st.restarts >= 1);   /* the breakpoint at T1 */
+    assert_true(st.restarts >= 1); /* the breakpoint at T1 */
 }
 
 /* (the float core evaluates f in single precision: looser bounds there) */
-static void test_analytic_cvode_adams(void **s) { (void)s; run_analytic(VMM_SIM_CVODE, VMM_SIM_ADAMS, VMM_TOL(1e-8, 1e-4), VMM_TOL(1e-8, 1e-4), 0); }
-static void test_analytic_cvode_bdf(void **s) { (void)s; run_analytic(VMM_SIM_CVODE, VMM_SIM_BDF, VMM_TOL(1e-7, 1e-4), VMM_TOL(1e-7, 1e-4), 0); }
-static void test_analytic_rk4(void **s) { (void)s; run_analytic(VMM_SIM_RK4, VMM_SIM_ADAMS, VMM_TOL(1e-7, 1e-4), VMM_TOL(1e-7, 1e-4), 0); }
-static void test_analytic_stop_cvode(void **s) { (void)s; run_analytic(VMM_SIM_CVODE, VMM_SIM_ADAMS, VMM_TOL(1e-8, 1e-4), VMM_TOL(1e-8, 1e-4), 1); }
-static void test_analytic_stop_rk4(void **s) { (void)s; run_analytic(VMM_SIM_RK4, VMM_SIM_ADAMS, VMM_TOL(1e-7, 1e-4), VMM_TOL(1e-7, 1e-4), 1); }
+static void test_analytic_cvode_adams(void **s)
+{
+    (void)s;
+    run_analytic(VMM_SIM_CVODE, VMM_SIM_ADAMS, VMM_TOL(1e-8, 1e-4), VMM_TOL(1e-8, 1e-4), 0);
+}
+static void test_analytic_cvode_bdf(void **s)
+{
+    (void)s;
+    run_analytic(VMM_SIM_CVODE, VMM_SIM_BDF, VMM_TOL(1e-7, 1e-4), VMM_TOL(1e-7, 1e-4), 0);
+}
+static void test_analytic_rk4(void **s)
+{
+    (void)s;
+    run_analytic(VMM_SIM_RK4, VMM_SIM_ADAMS, VMM_TOL(1e-7, 1e-4), VMM_TOL(1e-7, 1e-4), 0);
+}
+static void test_analytic_stop_cvode(void **s)
+{
+    (void)s;
+    run_analytic(VMM_SIM_CVODE, VMM_SIM_ADAMS, VMM_TOL(1e-8, 1e-4), VMM_TOL(1e-8, 1e-4), 1);
+}
+static void test_analytic_stop_rk4(void **s)
+{
+    (void)s;
+    run_analytic(VMM_SIM_RK4, VMM_SIM_ADAMS, VMM_TOL(1e-7, 1e-4), VMM_TOL(1e-7, 1e-4), 1);
+}
 
 /* ---------- wPCC ---------- */
 
@@ -192,7 +222,12 @@ static void wpcc_system(vmm_system *sys)
     assert_int_equal(vmm_system_init(sys, &s, &m, VMM_THRUST_GIVEN), VMM_OK);
 }
 
-static void opts_rk4(vmm_sim_opts *o) { vmm_sim_opts_default(o); o->integrator = VMM_SIM_RK4; o->h = 0.01; }
+static void opts_rk4(vmm_sim_opts *o)
+{
+    vmm_sim_opts_default(o);
+    o->integrator = VMM_SIM_RK4;
+    o->h = 0.01;
+}
 static void opts_cvode(vmm_sim_opts *o)
 {
     vmm_sim_opts_default(o);
@@ -212,7 +247,7 @@ static void test_approach_wpcc(void **s)
     (void)s;
     wpcc_system(&sys);
     assert_int_equal(vmm_approach_solve(&T, &sys, 0.96177, &err), 0);
-    assert_close(T, 10.85, 0, 0.01);              /* method.md sec. 14: about 10.85 N */
+    assert_close(T, 10.85, 0, 0.01); /* method.md sec. 14: about 10.85 N */
     c.thrust = (vmm_real)T;
     assert_int_equal(vmm_system_f(&sys, f, NULL, x, &c), VMM_OK);
     assert_close(f[VMM_U], 0, 0, VMM_TOL(1e-12, 1e-6));
@@ -326,8 +361,8 @@ static void test_zigzag(void **s)
     wpcc_zigzag(&a, NULL, &o);
     opts_cvode(&o);
     wpcc_zigzag(&b, &track, &o);
-    print_message("wPCC 20/20 zigzag: RK4 %.9f %.9f deg, CVODE %.9f %.9f deg\n",
-                  a.first_overshoot, a.second_overshoot, b.first_overshoot, b.second_overshoot);
+    print_message("wPCC 20/20 zigzag: RK4 %.9f %.9f deg, CVODE %.9f %.9f deg\n", a.first_overshoot,
+                  a.second_overshoot, b.first_overshoot, b.second_overshoot);
     assert_true(b.first_overshoot > 0 && b.first_overshoot < 25);
     assert_true(b.second_overshoot > 0 && b.second_overshoot < 25);
     assert_close(a.first_overshoot, b.first_overshoot, TIGHT, VMM_TOL(1e-8, 1e-3));
@@ -344,11 +379,13 @@ static void test_zigzag(void **s)
     cd = vmm_run_col(&track, "delta");
     for (i = 1; i < track.n; i++)
         if (VMM_RUN_AT(&track, i - 1, cd) != 0 &&
-            (VMM_RUN_AT(&track, i - 1, cd) > 0) != (VMM_RUN_AT(&track, i, cd) > 0)) nswitch++;
+            (VMM_RUN_AT(&track, i - 1, cd) > 0) != (VMM_RUN_AT(&track, i, cd) > 0))
+            nswitch++;
     assert_int_equal(nswitch, 2);
-    for (i = 1; i < track.n; i++)   /* the rudder never moves faster than the rudder rate */
+    for (i = 1; i < track.n; i++) /* the rudder never moves faster than the rudder rate */
         assert_true(fabs(VMM_RUN_AT(&track, i, cd) - VMM_RUN_AT(&track, i - 1, cd)) <=
-                    14.9 * DEG * (VMM_RUN_AT(&track, i, 0) - VMM_RUN_AT(&track, i - 1, 0)) * (1 + VMM_TOL(1e-9, 1e-5)));
+                    14.9 * DEG * (VMM_RUN_AT(&track, i, 0) - VMM_RUN_AT(&track, i - 1, 0)) *
+                        (1 + VMM_TOL(1e-9, 1e-5)));
     vmm_run_free(&track);
 }
 
@@ -390,7 +427,8 @@ static void test_zigzag_reaction(void **s)
             tback = VMM_RUN_AT(&track, i, 0) - (20 * DEG - VMM_RUN_AT(&track, i, cd)) / (14.9 * DEG);
     }
     print_message("zigzag 20/20 reaction 0.3 s: trigger at %.4f s, rudder back at %.4f s; first overshoot "
-                  "%.3f deg (no reaction %.3f)\n", tc, tback, b.first_overshoot, a.first_overshoot);
+                  "%.3f deg (no reaction %.3f)\n",
+                  tc, tback, b.first_overshoot, a.first_overshoot);
     assert_close(tback - tc, 0.3, 0, 2e-3);
     assert_true(b.first_overshoot > a.first_overshoot + 0.3);
     m.reaction = -0.1;
@@ -501,8 +539,9 @@ static void test_rudder_delay_turn(void **s)
         if (e > dmax) dmax = e;
     }
     print_message("rudder delay 0.5 s, 40 s turn: vmm vs hand RK4 max state difference %.3g; "
-                  "x0 y0 %.4f %.4f m (no delay: %.4f %.4f m)\n", dmax, x[VMM_X0], x[VMM_Y0],
-                  VMM_RUN_AT(&tr0, tr0.n - 1, 1 + VMM_X0), VMM_RUN_AT(&tr0, tr0.n - 1, 1 + VMM_Y0));
+                  "x0 y0 %.4f %.4f m (no delay: %.4f %.4f m)\n",
+                  dmax, x[VMM_X0], x[VMM_Y0], VMM_RUN_AT(&tr0, tr0.n - 1, 1 + VMM_X0),
+                  VMM_RUN_AT(&tr0, tr0.n - 1, 1 + VMM_Y0));
     assert_true(dmax < VMM_TOL(1e-8, 1e-3));
     /* the delay matters: without it the ship is ahead in the turn by far more than the tolerance */
     assert_true(hypot(VMM_RUN_AT(&tr0, tr0.n - 1, 1 + VMM_X0) - x[VMM_X0],
@@ -589,9 +628,10 @@ static void test_kvlcc2_rev(void **s)
         kvlcc2_turning(&a, NULL, &o, &sa, rud);
         opts_cvode(&o);
         kvlcc2_turning(&b, &track, &o, &sb, rud);
-        print_message("KVLCC2 %+g deg turning, rev 10.3: RK4 advance %.9f td %.9f; CVODE advance %.9f td %.9f "
-                      "(CVODE events %ld, restarts %ld)\n", rud, a.advance, a.tactical_diameter,
-                      b.advance, b.tactical_diameter, sb.events, sb.restarts);
+        print_message(
+            "KVLCC2 %+g deg turning, rev 10.3: RK4 advance %.9f td %.9f; CVODE advance %.9f td %.9f "
+            "(CVODE events %ld, restarts %ld)\n",
+            rud, a.advance, a.tactical_diameter, b.advance, b.tactical_diameter, sb.events, sb.restarts);
         assert_close(a.advance, b.advance, 5e-4, 0);
         assert_close(a.tactical_diameter, b.tactical_diameter, 5e-4, 0);
         assert_close(a.advance, b.advance, TIGHT, 0);
@@ -606,7 +646,8 @@ static void test_kvlcc2_rev(void **s)
             vmm_real T;
             const double *row = &VMM_RUN_AT(&track, i, 0);
             assert_int_equal(vmm_propeller_thrust(&T, NULL, &ship, (vmm_real)row[4], (vmm_real)row[5],
-                                                  (vmm_real)row[6], (vmm_real)row[7], (vmm_real)10.3), VMM_OK);
+                                                  (vmm_real)row[6], (vmm_real)row[7], (vmm_real)10.3),
+                             VMM_OK);
             assert_close(row[cT], T, VMM_TOL(1e-12, 1e-6), 1e-12);
             assert_close(row[cn], 10.3, VMM_TOL(0, 1e-6), 0);
         }
@@ -669,10 +710,12 @@ static void test_bad_input(void **s)
  * u = exp(t) (u' = u) crosses the divergence bound 100 x the initial 1 m/s at t = ln 100 =
  * 4.605 s, and the run ends there with an error naming that time, under CVODE and RK4, within
  * a second. A stable model with a step budget of 50 ends at the 50th step. */
-static vmm_status f_unstable(const void *ctx, vmm_real *xd, vmm_real *J, const vmm_real *x, const vmm_controls *c)
+static vmm_status f_unstable(const void *ctx, vmm_real *xd, vmm_real *J, const vmm_real *x,
+                             const vmm_controls *c)
 {
     int i;
-    (void)ctx; (void)c;
+    (void)ctx;
+    (void)c;
     for (i = 0; i < 6; i++) xd[i] = 0;
     xd[VMM_X0] = x[VMM_U];
     xd[VMM_U] = x[VMM_U];
@@ -684,10 +727,13 @@ static vmm_status f_unstable(const void *ctx, vmm_real *xd, vmm_real *J, const v
     return VMM_OK;
 }
 
-static vmm_status f_still(const void *ctx, vmm_real *xd, vmm_real *J, const vmm_real *x, const vmm_controls *c)
+static vmm_status f_still(const void *ctx, vmm_real *xd, vmm_real *J, const vmm_real *x,
+                          const vmm_controls *c)
 {
     int i;
-    (void)ctx; (void)c; (void)x;
+    (void)ctx;
+    (void)c;
+    (void)x;
     for (i = 0; i < 6; i++) xd[i] = 0;
     xd[VMM_X0] = 1;
     if (J)
@@ -697,7 +743,10 @@ static vmm_status f_still(const void *ctx, vmm_real *xd, vmm_real *J, const vmm_
 
 static int zero_controls(void *u, vmm_controls *c, double t, const double *x, vmm_err *e)
 {
-    (void)u; (void)t; (void)x; (void)e;
+    (void)u;
+    (void)t;
+    (void)x;
+    (void)e;
     memset(c, 0, sizeof *c);
     return 0;
 }

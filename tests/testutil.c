@@ -10,13 +10,13 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-void vmm_assert_close_(double a, double b, double rel_tol, double abs_tol,
-                       const char *expr, const char *file, int line)
+void vmm_assert_close_(double a, double b, double rel_tol, double abs_tol, const char *expr, const char *file,
+                       int line)
 {
     double tol = abs_tol + rel_tol * fabs(b);
     if (!(fabs(a - b) <= tol)) {
-        print_error("%s:%d: %s = %.17g, expected %.17g (tol %.3g, diff %.3g)\n",
-                    file, line, expr, a, b, tol, fabs(a - b));
+        print_error("%s:%d: %s = %.17g, expected %.17g (tol %.3g, diff %.3g)\n", file, line, expr, a, b, tol,
+                    fabs(a - b));
         _fail(file, line);
     }
 }
@@ -45,7 +45,10 @@ int vmm_test_run(char *out, size_t size, const char *fmt, ...)
         while (len + 1 < size && (k = fread(out + len, 1, size - 1 - len, p)) > 0) len += k;
         out[len] = '\0';
     }
-    { char sink[4096]; while (fread(sink, 1, sizeof sink, p) > 0) {} }
+    {
+        char sink[4096];
+        while (fread(sink, 1, sizeof sink, p) > 0) {}
+    }
     st = pclose(p);
     if (st == -1) return -1;
     return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + (WIFSIGNALED(st) ? WTERMSIG(st) : 0);

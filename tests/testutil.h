@@ -9,9 +9,10 @@
 #include <cmocka.h>
 
 /* |a - b| <= abs_tol + rel_tol * |b|, in double (assert_float_equal casts to float). */
-void vmm_assert_close_(double a, double b, double rel_tol, double abs_tol,
-                       const char *expr, const char *file, int line);
-#define assert_close(a, b, rel, abs_) vmm_assert_close_((double)(a), (double)(b), (rel), (abs_), #a, __FILE__, __LINE__)
+void vmm_assert_close_(double a, double b, double rel_tol, double abs_tol, const char *expr, const char *file,
+                       int line);
+#define assert_close(a, b, rel, abs_)                                                                        \
+    vmm_assert_close_((double)(a), (double)(b), (rel), (abs_), #a, __FILE__, __LINE__)
 
 /* A tolerance chosen by the real type of the core under test: VMM_TOL(double_tol, float_tol).
  * `make check REAL=float` compiles the tests with -DVMM_REAL_FLOAT (vmm_real = float, eps
@@ -20,10 +21,10 @@ void vmm_assert_close_(double a, double b, double rel_tol, double abs_tol,
  * The double build keeps its tolerance unchanged. VMM_TEST_FLOAT is 1 in the float build. */
 #ifdef VMM_REAL_FLOAT
 #define VMM_TOL(double_tol, float_tol) (float_tol)
-#define VMM_TEST_FLOAT 1
+#define VMM_TEST_FLOAT                 1
 #else
 #define VMM_TOL(double_tol, float_tol) (double_tol)
-#define VMM_TEST_FLOAT 0
+#define VMM_TEST_FLOAT                 0
 #endif
 
 /* Path of the vmm program under test ($VMM, default build/vmm). */

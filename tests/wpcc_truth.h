@@ -10,9 +10,15 @@
  * X_u/X_uu, Y_r/Y_ur, N_r/N_ur nearly collinear): the float core (firmware: filter and
  * predict) cannot resolve them, so the pipeline tests need the double core. */
 #ifdef VMM_REAL_FLOAT
-#define NEED_DOUBLE() do { print_message("skipped in the float build: identification needs the double core\n"); skip(); } while (0)
+#define NEED_DOUBLE()                                                                                        \
+    do {                                                                                                     \
+        print_message("skipped in the float build: identification needs the double core\n");                 \
+        skip();                                                                                              \
+    } while (0)
 #else
-#define NEED_DOUBLE() do { } while (0)
+#define NEED_DOUBLE()                                                                                        \
+    do {                                                                                                     \
+    } while (0)
 #endif
 
 static vmm_ship ship;

@@ -15,22 +15,22 @@
 
 typedef struct zz_run {
     size_t n;
-    double *t;          /* [n] */
-    double *z;          /* [n*3] noisy x0, y0, psi (NaN = dropped) */
-    double *xt;         /* [n*6] truth */
-    double *acct;       /* [n*3] truth u_dot, v_dot, r_dot = f(x_true, c) */
-    vmm_controls *c;    /* [n] */
+    double *t;       /* [n] */
+    double *z;       /* [n*3] noisy x0, y0, psi (NaN = dropped) */
+    double *xt;      /* [n*6] truth */
+    double *acct;    /* [n*3] truth u_dot, v_dot, r_dot = f(x_true, c) */
+    vmm_controls *c; /* [n] */
 } zz_run;
 
 typedef struct zz_opts {
-    double duration, h;       /* [s] */
-    double approach;          /* straight approach before the first rudder order [s] */
-    double rudder, trigger;   /* [deg] */
-    double thrust;            /* [N] */
+    double duration, h;     /* [s] */
+    double approach;        /* straight approach before the first rudder order [s] */
+    double rudder, trigger; /* [deg] */
+    double thrust;          /* [N] */
     double sig_pos, sig_psi_deg;
-    double drop;              /* probability that a sample is missing entirely */
-    double drop_elem;         /* probability that one element is NaN */
-    double jitter;            /* dt = h (1 + jitter (2U - 1)) */
+    double drop;      /* probability that a sample is missing entirely */
+    double drop_elem; /* probability that one element is NaN */
+    double jitter;    /* dt = h (1 + jitter (2U - 1)) */
     unsigned long long seed;
 } zz_opts;
 

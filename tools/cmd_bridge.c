@@ -28,8 +28,7 @@ const char vmm_help_bridge[] =
     "    --thrust-from-rev  thrust from the propeller model and the measured rev (else: thrust)\n"
     "    On SIGINT/SIGTERM or the end of an input log it prints a summary of counts. Exit 1\n"
     "    when a publish failed, or (unless --skip-corrupt) when corrupt log events were skipped\n"
-    "    or implausible utimes rejected.\n"
-    VMM_BRIDGE_OPTIONS_HELP
+    "    or implausible utimes rejected.\n" VMM_BRIDGE_OPTIONS_HELP
     "    Options take their value as '--name VALUE' or '--name=VALUE'; -h, --help: this text";
 
 static volatile sig_atomic_t stop_flag;
@@ -124,8 +123,8 @@ static int read_model(bridge_cli *c)
         fprintf(stderr, "vmm bridge: %s\n", c->err.msg);
         return 1;
     }
-    if (vmm_system_init(&c->sys, &c->ship, &c->model, c->use_rev ? VMM_THRUST_FROM_REV : VMM_THRUST_GIVEN)
-        != VMM_OK) {
+    if (vmm_system_init(&c->sys, &c->ship, &c->model, c->use_rev ? VMM_THRUST_FROM_REV : VMM_THRUST_GIVEN) !=
+        VMM_OK) {
         fprintf(stderr, "vmm bridge: %s: %s: the mass matrix is singular\n", c->ship_path, c->params_path);
         return 1;
     }
@@ -147,7 +146,8 @@ static int resolve_urls(bridge_cli *c)
     if (c->file_out && !w) c->file_out = 0; /* a file:// URL for reading: liblcm refuses it */
     c->out_append = app;
     if (c->file_in && !c->out_url)
-        return opts_usage("bridge", "a file:// input needs --out-url (a log being read cannot be published to)");
+        return opts_usage("bridge",
+                          "a file:// input needs --out-url (a log being read cannot be published to)");
     return -1;
 }
 
@@ -159,7 +159,8 @@ static int open_input(bridge_cli *c)
             return opts_usage("bridge", "--lcm-url too long");
         c->in = lcm_create(c->in_url ? c->url : NULL);
         if (!c->in) {
-            fprintf(stderr, "vmm bridge: cannot open the input provider '%s'\n", c->in_url ? c->url : "(default)");
+            fprintf(stderr, "vmm bridge: cannot open the input provider '%s'\n",
+                    c->in_url ? c->url : "(default)");
             return 1;
         }
     } else if (vmm_lcmlog_open(&c->inlog, c->in_path, &c->err)) {
@@ -216,8 +217,8 @@ static int run_log(bridge_cli *c)
         if (strcmp(ev.channel, c->opt.ch_meas)) continue;
         /* speed=S: the difference of the events' log times / S of real time (plausible
            differences only) */
-        if (c->in_speed > 0 && have_prev && !vmm_utime_diff(&d, ev.utime, prev) && d > 0
-            && d <= (int64_t)(c->opt.max_jump * 1e6)) {
+        if (c->in_speed > 0 && have_prev && !vmm_utime_diff(&d, ev.utime, prev) && d > 0 &&
+            d <= (int64_t)(c->opt.max_jump * 1e6)) {
             double sec = (double)d / 1e6 / c->in_speed;
             struct timespec ts;
             ts.tv_sec = (time_t)sec;
@@ -263,26 +264,32 @@ static int finish(bridge_cli *c, int status)
     c->file_out = 0;
     n = vmm_bridge_counts_get(c->b);
     vmm_bridge_print_summary(stdout, c->b);
-    if (c->file_in) printf("corrupt %lu\nskipped_bytes %lld\n", c->inlog.skipped_events, c->inlog.skipped_bytes);
+    if (c->file_in)
+        printf("corrupt %lu\nskipped_bytes %lld\n", c->inlog.skipped_events, c->inlog.skipped_bytes);
     if (fflush(stdout) || ferror(stdout)) {
         fprintf(stderr, "vmm bridge: cannot write the summary to stdout\n");
         status = 1;
     }
     if (n->publish_failed) {
-        fprintf(stderr, "vmm bridge: %lu message(s) could not be published (states %lu, "
-                "predictions %lu attempted)\n", n->publish_failed, n->states, n->predictions);
+        fprintf(stderr,
+                "vmm bridge: %lu message(s) could not be published (states %lu, "
+                "predictions %lu attempted)\n",
+                n->publish_failed, n->states, n->predictions);
         status = 1;
     }
     if (c->file_in && c->inlog.skipped_events) {
-        fprintf(stderr, "vmm bridge: %s: %lu corrupt stretch(es) of %lld bytes in all skipped, the "
-                "first at byte %lld (%s)%s\n", c->in_path, c->inlog.skipped_events,
-                c->inlog.skipped_bytes, c->inlog.first_skip, c->inlog.first_why,
-                c->opt.skip_corrupt ? "" : "; --skip-corrupt accepts this");
+        fprintf(stderr,
+                "vmm bridge: %s: %lu corrupt stretch(es) of %lld bytes in all skipped, the "
+                "first at byte %lld (%s)%s\n",
+                c->in_path, c->inlog.skipped_events, c->inlog.skipped_bytes, c->inlog.first_skip,
+                c->inlog.first_why, c->opt.skip_corrupt ? "" : "; --skip-corrupt accepts this");
         if (!c->opt.skip_corrupt) status = 1;
     }
     if (n->time_rejected) {
-        fprintf(stderr, "vmm bridge: %lu message(s) with an implausible utime jump (over %g s) "
-                "rejected%s\n", n->time_rejected, c->opt.max_jump,
+        fprintf(stderr,
+                "vmm bridge: %lu message(s) with an implausible utime jump (over %g s) "
+                "rejected%s\n",
+                n->time_rejected, c->opt.max_jump,
                 c->opt.skip_corrupt ? "" : "; --skip-corrupt accepts this");
         if (!c->opt.skip_corrupt) status = 1;
     }
@@ -311,8 +318,11 @@ int vmm_cmd_bridge(int argc, char **argv)
         sigaction(SIGINT, &sa, NULL);
         sigaction(SIGTERM, &sa, NULL);
         fprintf(stderr, "vmm bridge: subscribed to '%s' on %s, states on '%s', predictions on '%s'\n",
-                c->opt.ch_meas, c->file_in ? c->in_url : c->in_url ? c->url : "(default URL)", c->opt.ch_state,
-                c->opt.ch_pred);
+                c->opt.ch_meas,
+                c->file_in  ? c->in_url
+                : c->in_url ? c->url
+                            : "(default URL)",
+                c->opt.ch_state, c->opt.ch_pred);
         rc = finish(c, c->file_in ? run_log(c) : run_lcm(c));
     } else {
         rc = 1;

@@ -25,10 +25,9 @@ int vmm_cmd_brix(int argc, char **argv)
     vmm_err err;
     vmm_status st;
     int physical = 0, rc;
-    const opt_spec spec[] = {
-        {"--ship", OPT_STR, &ship_path, NULL, 0, 0, NULL},
-        {"--physical-xudot", OPT_FLAG, &physical, NULL, 0, 0, NULL},
-        OPT_END};
+    const opt_spec spec[] = {{"--ship", OPT_STR, &ship_path, NULL, 0, 0, NULL},
+                             {"--physical-xudot", OPT_FLAG, &physical, NULL, 0, 0, NULL},
+                             OPT_END};
     const opt_spec *const tables[] = {spec, NULL};
     rc = opts_parse("brix", vmm_help_brix, tables, argc, argv, 1, NULL, 0);
     if (rc) return rc == OPTS_HELP ? 0 : 2;

@@ -37,13 +37,12 @@ int vmm_cmd_captive(int argc, char **argv)
     {
         const char *posv[1];
         opt_list pos;
-        const opt_spec spec[] = {
-            {"--ship", OPT_STR, &ship_path, NULL, 0, 0, NULL},
-            {"--params", OPT_STR, &params, NULL, 0, 0, NULL},
-            {"--open-water", OPT_STR, &ow_path, NULL, 0, 0, NULL},
-            {"--thrust", OPT_CHOICE, &thrust, NULL, 0, 0, "auto|model|measured"},
-            {"--no-table", OPT_FLAG, &no_table, NULL, 0, 0, NULL},
-            OPT_END};
+        const opt_spec spec[] = {{"--ship", OPT_STR, &ship_path, NULL, 0, 0, NULL},
+                                 {"--params", OPT_STR, &params, NULL, 0, 0, NULL},
+                                 {"--open-water", OPT_STR, &ow_path, NULL, 0, 0, NULL},
+                                 {"--thrust", OPT_CHOICE, &thrust, NULL, 0, 0, "auto|model|measured"},
+                                 {"--no-table", OPT_FLAG, &no_table, NULL, 0, 0, NULL},
+                                 OPT_END};
         const opt_spec *const tables[] = {spec, NULL};
         pos.v = posv;
         pos.n = 0;
@@ -52,7 +51,9 @@ int vmm_cmd_captive(int argc, char **argv)
         rc = 1;
         if (pos.n) table = posv[0];
     }
-    src = thrust == 1 ? VMM_CAPTIVE_THRUST_MODEL : thrust == 2 ? VMM_CAPTIVE_THRUST_MEASURED : VMM_CAPTIVE_THRUST_AUTO;
+    src = thrust == 1   ? VMM_CAPTIVE_THRUST_MODEL
+          : thrust == 2 ? VMM_CAPTIVE_THRUST_MEASURED
+                        : VMM_CAPTIVE_THRUST_AUTO;
     if (!ship_path) return opts_usage("captive", "--ship is required");
     if (!params) return opts_usage("captive", "--params is required");
     if (!table) return opts_usage("captive", "no captive table given");

@@ -109,7 +109,8 @@ int vmm_cmd_convert(int argc, char **argv)
         vmm_run_free(&run);
         return 1;
     }
-    fprintf(stderr, "vmm convert: %s: %zu rows, %zu columns\n", opts_is_stdio(out) ? "(standard output)" : out, run.n, run.ncol);
+    fprintf(stderr, "vmm convert: %s: %zu rows, %zu columns\n",
+            opts_is_stdio(out) ? "(standard output)" : out, run.n, run.ncol);
     vmm_run_free(&run);
     return 0;
 }

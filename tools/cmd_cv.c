@@ -45,24 +45,29 @@ const char vmm_help_cv[] =
 
 /* the manoeuvre of a measured run */
 typedef struct cv_man {
-    int zigzag;             /* 1 zigzag, 0 turn */
+    int zigzag; /* 1 zigzag, 0 turn */
     double t_exec, rudder_deg, trigger_deg, speed, rev, thrust;
-    double rudder_rate;     /* [rad/s] measured at the first reversal (zigzag), NaN: the ship's */
-    double reaction;        /* [s] zigzag: the rudder started back this long after the heading
+    double rudder_rate; /* [rad/s] measured at the first reversal (zigzag), NaN: the ship's */
+    double reaction;    /* [s] zigzag: the rudder started back this long after the heading
                                reached the trigger, at the first reversal (>= 0) */
 } cv_man;
 
-static double round_to(double v, double step) { return step * floor(v / step + 0.5); }
+static double round_to(double v, double step)
+{
+    return step * floor(v / step + 0.5);
+}
 
 static int detect(cv_man *m, const vmm_run *r, const char *path, vmm_err *err)
 {
     int ct = vmm_run_col(r, "time"), cd = vmm_run_col(r, "delta"), cp = vmm_run_col(r, "psi");
-    int cu = vmm_run_col(r, "u"), cv = vmm_run_col(r, "v"), cr = vmm_run_col(r, "rev"), cT = vmm_run_col(r, "thrust");
+    int cu = vmm_run_col(r, "u"), cv = vmm_run_col(r, "v"), cr = vmm_run_col(r, "rev"),
+        cT = vmm_run_col(r, "thrust");
     size_t i, i0 = 0, n = r->n, k, nav = 0;
     double s, peak = 0, psi0, su = 0, srev = 0, sT = 0;
     const char *base, *z;
     memset(m, 0, sizeof *m);
-    if (ct < 0 || cd < 0 || cp < 0) return vmm_err_set(err, "%s: cv needs the columns time, psi and delta", path);
+    if (ct < 0 || cd < 0 || cp < 0)
+        return vmm_err_set(err, "%s: cv needs the columns time, psi and delta", path);
     for (i = 0; i < n && fabs(VMM_RUN_AT(r, i, cd)) <= 0.5 * VMM_DEG_D; i++) {}
     if (i == n) return vmm_err_set(err, "%s: the rudder never leaves 0 (no manoeuvre to compare)", path);
     i0 = i;
@@ -171,7 +176,8 @@ static int predict_run(double *rmse, vmm_metrics *closed, vmm_metrics *replayed,
     *rmse = NAN;
     if (vmm_manoeuvre_run(NULL, &tr, sys, &m, NULL, NULL, err) == 0) {
         if (vmm_run_rmse(rmse, run, &tr, err)) goto done;
-        if (cm->zigzag) (void)vmm_zigzag_metrics_track(replayed, &tr, cm->t_exec, cm->rudder_deg, cm->trigger_deg, err);
+        if (cm->zigzag)
+            (void)vmm_zigzag_metrics_track(replayed, &tr, cm->t_exec, cm->rudder_deg, cm->trigger_deg, err);
         else (void)vmm_turning_metrics_track(replayed, &tr, cm->t_exec, err);
     }
     vmm_manoeuvre_default(&m, ship);
@@ -269,8 +275,14 @@ int vmm_cmd_cv(int argc, char **argv)
         if (drop) o.drop_collinear = 1;
         if (oe) o.output_error = 1;
     }
-    if (!ship_path) { free(names); return opts_usage("cv", "--ship is required"); }
-    if (nruns < 2) { free(names); return opts_usage("cv", "at least two run files are needed"); }
+    if (!ship_path) {
+        free(names);
+        return opts_usage("cv", "--ship is required");
+    }
+    if (nruns < 2) {
+        free(names);
+        return opts_usage("cv", "at least two run files are needed");
+    }
 
     if (vmm_ship_read(&ship, ship_path, &err)) goto fail;
     if (vmm_identify_opts_ship_preset(&o, preset, &err)) goto fail;
@@ -283,7 +295,10 @@ int vmm_cmd_cv(int argc, char **argv)
     }
     if (captive) {
         cap = malloc(sizeof *cap);
-        if (!cap) { vmm_err_set(&err, "out of memory"); goto fail; }
+        if (!cap) {
+            vmm_err_set(&err, "out of memory");
+            goto fail;
+        }
         if (vmm_captive_read(cap, captive, &err)) goto fail;
         if (cap_ow && vmm_captive_open_water(cap, cap_ow, &err)) goto fail;
         o.captive = cap;
@@ -294,14 +309,17 @@ int vmm_cmd_cv(int argc, char **argv)
     cm = calloc(nruns, sizeof *cm);
     rm = calloc(nruns, sizeof *rm);
     res = malloc(sizeof *res);
-    if (!runs || !rp || !tn || !cm || !rm || !res) { vmm_err_set(&err, "out of memory"); goto fail; }
+    if (!runs || !rp || !tn || !cm || !rm || !res) {
+        vmm_err_set(&err, "out of memory");
+        goto fail;
+    }
     vmm_identify_result_init(res);
     for (r = 0; r < nruns; r++) vmm_run_init(&runs[r]);
     for (r = 0; r < nruns; r++) {
         if (vmm_run_read(&runs[r], names[r], &err) || detect(&cm[r], &runs[r], names[r], &err)) goto fail;
     }
-    printf("# %-24s %8s %6s %6s %9s %9s %9s %9s %9s %9s %9s\n", "held-out run", "rmse_m", "kind", "", "meas_1",
-           "pred_1", "meas_2", "pred_2", "replay_1", "replay_2", "react_s");
+    printf("# %-24s %8s %6s %6s %9s %9s %9s %9s %9s %9s %9s\n", "held-out run", "rmse_m", "kind", "",
+           "meas_1", "pred_1", "meas_2", "pred_2", "replay_1", "replay_2", "react_s");
     for (r = 0; r < nruns; r++) {
         vmm_metrics meas, closed, rep;
         double rmse;
@@ -317,13 +335,14 @@ int vmm_cmd_cv(int argc, char **argv)
         }
         vmm_metrics_clear(&meas);
         if (cm[r].zigzag) {
-            if (vmm_zigzag_metrics_track(&meas, &runs[r], cm[r].t_exec, cm[r].rudder_deg, cm[r].trigger_deg, &err))
+            if (vmm_zigzag_metrics_track(&meas, &runs[r], cm[r].t_exec, cm[r].rudder_deg, cm[r].trigger_deg,
+                                         &err))
                 goto fail;
         } else if (vmm_turning_metrics_track(&meas, &runs[r], cm[r].t_exec, &err)) {
             goto fail;
         }
-        if (predict_run(&rmse, &closed, &rep, &ship, &res->model, o.thrust_source, &runs[r], names[r], &cm[r], reaction_k == 0,
-                        &err))
+        if (predict_run(&rmse, &closed, &rep, &ship, &res->model, o.thrust_source, &runs[r], names[r], &cm[r],
+                        reaction_k == 0, &err))
             goto fail;
         if (isfinite(rmse)) rm[nrm++] = rmse;
         if (cm[r].zigzag) {
@@ -339,18 +358,20 @@ int vmm_cmd_cv(int argc, char **argv)
                 nos++;
                 nosr++;
             }
-            printf("  %-24s %8.3f %6s %3.0f/%-2.0f@%4.1f %9.2f %9.2f %9.2f %9.2f %9.2f %9.2f %9.2f\n", names[r], rmse, "zigzag",
-                   fabs(cm[r].rudder_deg), cm[r].trigger_deg, cm[r].rudder_rate / VMM_DEG_D, meas.first_overshoot, closed.first_overshoot,
+            printf("  %-24s %8.3f %6s %3.0f/%-2.0f@%4.1f %9.2f %9.2f %9.2f %9.2f %9.2f %9.2f %9.2f\n",
+                   names[r], rmse, "zigzag", fabs(cm[r].rudder_deg), cm[r].trigger_deg,
+                   cm[r].rudder_rate / VMM_DEG_D, meas.first_overshoot, closed.first_overshoot,
                    meas.second_overshoot, closed.second_overshoot, rep.first_overshoot, rep.second_overshoot,
                    reaction_k == 0 ? cm[r].reaction : 0.0);
         } else {
-            double e1 = fabs(closed.advance - meas.advance), e2 = fabs(closed.tactical_diameter - meas.tactical_diameter);
+            double e1 = fabs(closed.advance - meas.advance),
+                   e2 = fabs(closed.tactical_diameter - meas.tactical_diameter);
             double e = isfinite(e1) && isfinite(e2) ? fmax(e1, e2) : INFINITY;
             if (e > turn_max) turn_max = e;
             nturn++;
             printf("  %-24s %8.3f %6s %6.0f %9.2f %9.2f %9.2f %9.2f %9.2f %9.2f\n", names[r], rmse, "turn",
-                   cm[r].rudder_deg, meas.advance, closed.advance, meas.tactical_diameter, closed.tactical_diameter,
-                   rep.advance, rep.tactical_diameter);
+                   cm[r].rudder_deg, meas.advance, closed.advance, meas.tactical_diameter,
+                   closed.tactical_diameter, rep.advance, rep.tactical_diameter);
         }
         fflush(stdout);
     }

@@ -104,26 +104,27 @@ static int parse_table(filter_cli *c, opt_list *pos, int argc, char **argv)
     vmm_filter_settings *s = &c->s;
     int pass, rc;
     for (pass = 0; pass < 2; pass++) {
-        const opt_spec spec[] = {{"--settings", OPT_STR, &c->settings_path, NULL, 0, 0, NULL},
-                                 {"--covariances", OPT_STR, &c->cov, NULL, 0, 0, NULL},
-                                 {"--ship", OPT_STR, &c->ship_path, NULL, 0, 0, NULL},
-                                 {"--params", OPT_STR, &c->params_path, NULL, 0, 0, NULL},
-                                 {"--out", OPT_STR, &c->out_path, NULL, 0, 0, NULL},
-                                 {"--plot", OPT_STR, &c->plot_path, NULL, 0, 0, NULL},
-                                 {"--forward-only", OPT_FLAG, &c->forward_only, NULL, 0, 0, NULL},
-                                 {"--rk4", OPT_FLAG, &c->rk4, NULL, 0, 0, NULL},
-                                 {"--thrust-from-rev", OPT_FLAG, &c->thrust_from_rev, NULL, 0, 0, NULL},
-                                 {"--lowpass", OPT_REAL, &c->lowpass, &c->have_lowpass, -HUGE_VAL, HUGE_VAL, NULL},
-                                 {"--q-u", OPT_REAL, &s->q_u, NULL, -HUGE_VAL, HUGE_VAL, NULL},
-                                 {"--q-v", OPT_REAL, &s->q_v, NULL, -HUGE_VAL, HUGE_VAL, NULL},
-                                 {"--q-r", OPT_REAL, &s->q_r, NULL, -HUGE_VAL, HUGE_VAL, NULL},
-                                 {"--e-pos", OPT_REAL, &s->e_pos, NULL, -HUGE_VAL, HUGE_VAL, NULL},
-                                 {"--e-psi", OPT_REAL, &s->e_psi, NULL, -HUGE_VAL, HUGE_VAL, NULL},
-                                 {"--h", OPT_REAL, &s->h, NULL, -HUGE_VAL, HUGE_VAL, NULL},
-                                 {"--gate", OPT_REAL, &s->gate, NULL, -HUGE_VAL, HUGE_VAL, NULL},
-                                 {"--n-init", OPT_INT, &s->n_init, NULL, 1, 1000000, NULL},
-                                 {"--p0", OPT_CHOICE, &c->p0, NULL, 0, 0, "data|method"},
-                                 OPT_END};
+        const opt_spec spec[] = {
+            {"--settings", OPT_STR, &c->settings_path, NULL, 0, 0, NULL},
+            {"--covariances", OPT_STR, &c->cov, NULL, 0, 0, NULL},
+            {"--ship", OPT_STR, &c->ship_path, NULL, 0, 0, NULL},
+            {"--params", OPT_STR, &c->params_path, NULL, 0, 0, NULL},
+            {"--out", OPT_STR, &c->out_path, NULL, 0, 0, NULL},
+            {"--plot", OPT_STR, &c->plot_path, NULL, 0, 0, NULL},
+            {"--forward-only", OPT_FLAG, &c->forward_only, NULL, 0, 0, NULL},
+            {"--rk4", OPT_FLAG, &c->rk4, NULL, 0, 0, NULL},
+            {"--thrust-from-rev", OPT_FLAG, &c->thrust_from_rev, NULL, 0, 0, NULL},
+            {"--lowpass", OPT_REAL, &c->lowpass, &c->have_lowpass, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--q-u", OPT_REAL, &s->q_u, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--q-v", OPT_REAL, &s->q_v, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--q-r", OPT_REAL, &s->q_r, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--e-pos", OPT_REAL, &s->e_pos, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--e-psi", OPT_REAL, &s->e_psi, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--h", OPT_REAL, &s->h, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--gate", OPT_REAL, &s->gate, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--n-init", OPT_INT, &s->n_init, NULL, 1, 1000000, NULL},
+            {"--p0", OPT_CHOICE, &c->p0, NULL, 0, 0, "data|method"},
+            OPT_END};
         const opt_spec *const tables[] = {spec, NULL};
         if (pass == 1) {
             if (!c->settings_path && !c->cov) break;
@@ -174,7 +175,10 @@ static int parse_options(filter_cli *c, int argc, char **argv)
         fprintf(stderr, "vmm filter: %s\n", c->err.msg);
         return 2;
     }
-    ins[0] = c->run_path; ins[1] = c->ship_path; ins[2] = c->params_path; ins[3] = c->settings_path;
+    ins[0] = c->run_path;
+    ins[1] = c->ship_path;
+    ins[2] = c->params_path;
+    ins[3] = c->settings_path;
     if (vmm_check_output_not_input(c->out_path, ins, 4, &c->err)) {
         fprintf(stderr, "vmm filter: %s\n", c->err.msg);
         return 2;
@@ -189,18 +193,23 @@ static int read_model(filter_cli *c)
     if (vmm_ship_read(&c->ship, c->ship_path, &c->err)) return -1;
     if (vmm_params_read(&c->model, &c->ship, c->params_path, &c->err)) return -1;
     if (c->thrust_from_rev && !c->ship.has_propeller)
-        return vmm_err_set(&c->err, "%s: --thrust-from-rev needs a ship with a propeller model (kt0 kt1 kt2, wake_*)",
+        return vmm_err_set(&c->err,
+                           "%s: --thrust-from-rev needs a ship with a propeller model (kt0 kt1 kt2, wake_*)",
                            c->ship_path);
     if (model_uses_thrust(&c->model)) {
         static const char *const rq[] = {"thrust", NULL}, *const rr[] = {"rev", NULL};
         if (vmm_run_require(&c->run, c->run_path, c->thrust_from_rev ? rr : rq, &c->err)) {
-            vmm_err_prefix(&c->err, "the model has thrust terms%s", c->thrust_from_rev ? " (--thrust-from-rev)" : "");
+            vmm_err_prefix(&c->err, "the model has thrust terms%s",
+                           c->thrust_from_rev ? " (--thrust-from-rev)" : "");
             return -1;
         }
-        if (vmm_run_require_finite(&c->run, c->run_path, c->thrust_from_rev ? "rev" : "thrust", &c->err)) return -1;
+        if (vmm_run_require_finite(&c->run, c->run_path, c->thrust_from_rev ? "rev" : "thrust", &c->err))
+            return -1;
     }
-    st = vmm_system_init(&c->sys, &c->ship, &c->model, c->thrust_from_rev ? VMM_THRUST_FROM_REV : VMM_THRUST_GIVEN);
-    if (st != VMM_OK) return vmm_err_set(&c->err, "%s with %s: %s", c->params_path, c->ship_path, vmm_status_str(st));
+    st = vmm_system_init(&c->sys, &c->ship, &c->model,
+                         c->thrust_from_rev ? VMM_THRUST_FROM_REV : VMM_THRUST_GIVEN);
+    if (st != VMM_OK)
+        return vmm_err_set(&c->err, "%s with %s: %s", c->params_path, c->ship_path, vmm_status_str(st));
     return 0;
 }
 
@@ -221,9 +230,13 @@ static int read_inputs(filter_cli *c)
     c->z = malloc(n * 3 * sizeof *c->z);
     c->c = malloc(n * sizeof *c->c);
     if (!c->t || !c->z || !c->c) return vmm_err_set(&c->err, "out of memory");
-    ct = vmm_run_col(run, "time"); cx = vmm_run_col(run, "x0"); cy = vmm_run_col(run, "y0");
-    cp = vmm_run_col(run, "psi"); cd = vmm_run_col(run, "delta");
-    cT = vmm_run_col(run, "thrust"); cr = vmm_run_col(run, "rev");
+    ct = vmm_run_col(run, "time");
+    cx = vmm_run_col(run, "x0");
+    cy = vmm_run_col(run, "y0");
+    cp = vmm_run_col(run, "psi");
+    cd = vmm_run_col(run, "delta");
+    cT = vmm_run_col(run, "thrust");
+    cr = vmm_run_col(run, "rev");
     for (k = 0; k < n; k++) {
         double *t = c->t;
         t[k] = VMM_RUN_AT(run, k, ct);
@@ -236,8 +249,9 @@ static int read_inputs(filter_cli *c)
                              : 0;
         c->c[k].rev = cr >= 0 && isfinite(VMM_RUN_AT(run, k, cr)) ? (vmm_real)VMM_RUN_AT(run, k, cr) : 0;
         if (k && !(t[k] > t[k - 1]))
-            return vmm_err_set(&c->err, "%s:%zu: column 'time': %.17g is %s the previous row's %.17g", c->run_path,
-                               vmm_run_line(run, k), t[k], t[k] == t[k - 1] ? "a duplicate of" : "before", t[k - 1]);
+            return vmm_err_set(&c->err, "%s:%zu: column 'time': %.17g is %s the previous row's %.17g",
+                               c->run_path, vmm_run_line(run, k), t[k],
+                               t[k] == t[k - 1] ? "a duplicate of" : "before", t[k - 1]);
     }
     return 0;
 }

@@ -113,34 +113,33 @@ static int parse_table(identify_cli *c, int argc, char **argv)
     int xudot = -1, thrust_from_rev = 0, drop = 0, oe = 0, preset_k = 0, rc;
     vmm_identify_opts *o = &c->o;
     opt_list pos;
-    const opt_spec spec[] = {
-        {"--ship", OPT_STR, &c->ship_path, NULL, 0, 0, NULL},
-        {"--out", OPT_STR, &c->out, NULL, 0, 0, NULL},
-        {"--initial", OPT_STR, &c->initial, NULL, 0, 0, NULL},
-        {"--first", OPT_STR, &c->first, NULL, 0, 0, NULL},
-        {"--later", OPT_STR, &c->later, NULL, 0, 0, NULL},
-        {"--covariances", OPT_CHOICE, &preset_k, NULL, 0, 0, "wide|refine|wpcc|kvlcc2"},
-        {"--design-out", OPT_STR, &c->design, NULL, 0, 0, NULL},
-        {"--model", OPT_STR, &model, NULL, 0, 0, NULL},
-        {"--add-terms", OPT_STR, &o->add_terms, NULL, 0, 0, NULL},
-        {"--filter-model", OPT_STR, &filter_model, NULL, 0, 0, NULL},
-        {"--passes", OPT_INT, &o->passes, NULL, 1, 20, NULL},
-        {"--xudot", OPT_CHOICE, &xudot, NULL, 0, 0, "physical|published"},
-        {"--thrust-from-rev", OPT_FLAG, &thrust_from_rev, NULL, 0, 0, NULL},
-        {"--report", OPT_FLAG, &c->report, NULL, 0, 0, NULL},
-        {"--drop-collinear", OPT_FLAG, &drop, NULL, 0, 0, NULL},
-        {"--output-error", OPT_FLAG, &oe, NULL, 0, 0, NULL},
-        {"--oem-iterations", OPT_INT, &o->oem_max_iter, NULL, 1, 1000, NULL},
-        {"--trim", OPT_REAL, &o->trim, NULL, 0, 1e6, NULL},
-        {"--acc-span", OPT_REAL, &o->acc_span, NULL, 0, 1e6, NULL},
-        {"--rudder-delay", OPT_REAL, &o->rudder_delay, NULL, 0, 5, NULL},
-        {"--captive", OPT_STR, &c->captive, NULL, 0, 0, NULL},
-        {"--captive-open-water", OPT_STR, &c->cap_ow, NULL, 0, 0, NULL},
-        {"--captive-weight", OPT_REAL, &o->captive_weight, NULL, 1e-12, 1e12, NULL},
-        {"--terms", OPT_STR, &o->free_terms, NULL, 0, 0, NULL},
-        {"--oem-prior-weight", OPT_REAL, &o->oem_prior_weight, NULL, 0, 1e12, NULL},
-        {"--oem-segment", OPT_REAL, &o->oem_segment, NULL, 0, 1e6, NULL},
-        OPT_END};
+    const opt_spec spec[] = {{"--ship", OPT_STR, &c->ship_path, NULL, 0, 0, NULL},
+                             {"--out", OPT_STR, &c->out, NULL, 0, 0, NULL},
+                             {"--initial", OPT_STR, &c->initial, NULL, 0, 0, NULL},
+                             {"--first", OPT_STR, &c->first, NULL, 0, 0, NULL},
+                             {"--later", OPT_STR, &c->later, NULL, 0, 0, NULL},
+                             {"--covariances", OPT_CHOICE, &preset_k, NULL, 0, 0, "wide|refine|wpcc|kvlcc2"},
+                             {"--design-out", OPT_STR, &c->design, NULL, 0, 0, NULL},
+                             {"--model", OPT_STR, &model, NULL, 0, 0, NULL},
+                             {"--add-terms", OPT_STR, &o->add_terms, NULL, 0, 0, NULL},
+                             {"--filter-model", OPT_STR, &filter_model, NULL, 0, 0, NULL},
+                             {"--passes", OPT_INT, &o->passes, NULL, 1, 20, NULL},
+                             {"--xudot", OPT_CHOICE, &xudot, NULL, 0, 0, "physical|published"},
+                             {"--thrust-from-rev", OPT_FLAG, &thrust_from_rev, NULL, 0, 0, NULL},
+                             {"--report", OPT_FLAG, &c->report, NULL, 0, 0, NULL},
+                             {"--drop-collinear", OPT_FLAG, &drop, NULL, 0, 0, NULL},
+                             {"--output-error", OPT_FLAG, &oe, NULL, 0, 0, NULL},
+                             {"--oem-iterations", OPT_INT, &o->oem_max_iter, NULL, 1, 1000, NULL},
+                             {"--trim", OPT_REAL, &o->trim, NULL, 0, 1e6, NULL},
+                             {"--acc-span", OPT_REAL, &o->acc_span, NULL, 0, 1e6, NULL},
+                             {"--rudder-delay", OPT_REAL, &o->rudder_delay, NULL, 0, 5, NULL},
+                             {"--captive", OPT_STR, &c->captive, NULL, 0, 0, NULL},
+                             {"--captive-open-water", OPT_STR, &c->cap_ow, NULL, 0, 0, NULL},
+                             {"--captive-weight", OPT_REAL, &o->captive_weight, NULL, 1e-12, 1e12, NULL},
+                             {"--terms", OPT_STR, &o->free_terms, NULL, 0, 0, NULL},
+                             {"--oem-prior-weight", OPT_REAL, &o->oem_prior_weight, NULL, 0, 1e12, NULL},
+                             {"--oem-segment", OPT_REAL, &o->oem_segment, NULL, 0, 1e6, NULL},
+                             OPT_END};
     const opt_spec *const tables[] = {spec, NULL};
     if (opts_list_alloc(&pos, "identify", argc)) return 1;
     c->names = pos.v;
@@ -150,7 +149,8 @@ static int parse_table(identify_cli *c, int argc, char **argv)
     if (model && vmm_model_kind_parse(&o->kind, model) != VMM_OK)
         return opts_usage("identify", "option --model '%s': expected lvmm, avmm, mavmm or custom", model);
     if (filter_model && vmm_model_kind_parse(&o->filter_kind, filter_model) != VMM_OK)
-        return opts_usage("identify", "option --filter-model '%s': expected lvmm, avmm or mavmm", filter_model);
+        return opts_usage("identify", "option --filter-model '%s': expected lvmm, avmm or mavmm",
+                          filter_model);
     if (o->kind == VMM_CUSTOM && !o->free_terms)
         return opts_usage("identify", "--model custom needs --terms NAME,NAME,...");
     c->preset = presets[preset_k];
@@ -177,12 +177,19 @@ static int parse_options(identify_cli *c, int argc, char **argv)
                                       "(P.cov) and the table goes to standard output; give a file name");
     if (c->nruns == 0) return opts_usage("identify", "no run files given");
     in = calloc(c->nruns + 4, sizeof *in);
-    if (!in) { fprintf(stderr, "vmm identify: out of memory\n"); return 1; }
-    in[0] = c->ship_path; in[1] = c->initial; in[2] = c->first; in[3] = c->later;
+    if (!in) {
+        fprintf(stderr, "vmm identify: out of memory\n");
+        return 1;
+    }
+    in[0] = c->ship_path;
+    in[1] = c->initial;
+    in[2] = c->first;
+    in[3] = c->later;
     for (r = 0; r < c->nruns; r++) in[4 + r] = c->names[r];
     snprintf(outs[0], sizeof outs[0], "%s", c->out);
     snprintf(outs[1], sizeof outs[1], "%s.cov", c->out);
-    for (k = 0; k < 3; k++) snprintf(outs[2 + k], sizeof outs[2 + k], "%s_%c.csv", c->design ? c->design : "", "XYN"[k]);
+    for (k = 0; k < 3; k++)
+        snprintf(outs[2 + k], sizeof outs[2 + k], "%s_%c.csv", c->design ? c->design : "", "XYN"[k]);
     for (k = 0; k < (c->design ? 5 : 2) && !bad; k++)
         bad = vmm_check_output_not_input(outs[k], in, c->nruns + 4, &c->err) != 0;
     free(in);
@@ -202,7 +209,8 @@ static int read_inputs(identify_cli *c)
     if (vmm_identify_opts_ship_preset(o, c->preset, &c->err)) return -1;
     if (c->first && vmm_filter_settings_read(&o->first, c->first, &c->err)) return -1;
     if (c->later && vmm_filter_settings_read(&o->later, c->later, &c->err)) return -1;
-    if (vmm_filter_settings_check(&o->first, &c->err) || vmm_filter_settings_check(&o->later, &c->err)) return -1;
+    if (vmm_filter_settings_check(&o->first, &c->err) || vmm_filter_settings_check(&o->later, &c->err))
+        return -1;
     if (c->initial) {
         if (vmm_params_read(&c->init, &c->ship, c->initial, &c->err)) return -1;
         o->initial = &c->init;
@@ -241,24 +249,29 @@ static void print_results(const identify_cli *c)
                vmm_model_kind_name(res->filter_model.kind), res->filter_dropped);
     vmm_identify_fprint_table(stdout, &res->model);
     if (res->ncaptive)
-        printf("# hybrid: %zu captive rows, weights X %.6g Y %.6g N %.6g (relative to one free-running sample)\n",
+        printf("# hybrid: %zu captive rows, weights X %.6g Y %.6g N %.6g (relative to one free-running "
+               "sample)\n",
                res->ncaptive, res->captive_w[0], res->captive_w[1], res->captive_w[2]);
-    printf("# %zu samples from %zu runs (%zu below the minimum speed), %d passes, regression force R^2 X %.6f Y %.6f N %.6f\n",
+    printf("# %zu samples from %zu runs (%zu below the minimum speed), %d passes, regression force R^2 X "
+           "%.6f Y %.6f N %.6f\n",
            res->nsamples, c->nruns, res->nslow, c->o.passes, res->r2[0], res->r2[1], res->r2[2]);
     if (res->refined) {
         const vmm_oem_result *q = &res->oem;
-        printf("# output-error refinement: %d iterations%s, %zu observations, %zu parameters, J/n %.6f -> %.6f "
-               "(sigma2 %.6f), %.2f s\n", q->iterations, q->converged ? "" : " (iteration limit, not converged)",
-               q->nobs, q->nparam, q->cost_start / (double)q->nobs, q->cost / (double)q->nobs, q->sigma2, q->seconds);
+        printf(
+            "# output-error refinement: %d iterations%s, %zu observations, %zu parameters, J/n %.6f -> %.6f "
+            "(sigma2 %.6f), %.2f s\n",
+            q->iterations, q->converged ? "" : " (iteration limit, not converged)", q->nobs, q->nparam,
+            q->cost_start / (double)q->nobs, q->cost / (double)q->nobs, q->sigma2, q->seconds);
         vmm_oem_opts od;
         vmm_oem_opts_default(&od);
-        printf("# output-error converged %d: relative gradient %.2e (tolerance %.0e), relative step %.2e (%.0e); "
-               "prior weight %g, %zu spans, %zu dropped; sign changes %zu%s%s\n", q->converged, q->grad_rel, od.gtol,
-               q->step_rel, od.xtol, c->o.oem_prior_weight, q->nruns, q->ndropped, q->nsign, q->nsign ? ": " : "",
-               q->sign_changes);
+        printf("# output-error converged %d: relative gradient %.2e (tolerance %.0e), relative step %.2e "
+               "(%.0e); "
+               "prior weight %g, %zu spans, %zu dropped; sign changes %zu%s%s\n",
+               q->converged, q->grad_rel, od.gtol, q->step_rel, od.xtol, c->o.oem_prior_weight, q->nruns,
+               q->ndropped, q->nsign, q->nsign ? ": " : "", q->sign_changes);
         for (r = 0; r < c->nruns; r++)
-            printf("#   %s: simulated position RMSE %.4f m with the regression's model, %.4f m refined\n", c->names[r],
-                   res->oem_rmse_start[r], res->oem_rmse[r]);
+            printf("#   %s: simulated position RMSE %.4f m with the regression's model, %.4f m refined\n",
+                   c->names[r], res->oem_rmse_start[r], res->oem_rmse[r]);
     }
     vmm_identify_warnings(stderr, "vmm identify: ", res, 1000.0);
 }
@@ -269,9 +282,11 @@ static int write_outputs(identify_cli *c, int argc, char **argv)
     char proc[2048];
     vmm_provenance prov;
     vmm_model_cov mc;
-    if (c->report && vmm_collinearity_report(stdout, c->res, &c->ship, c->o.thrust_source, c->o.rank_tol, &c->err))
+    if (c->report &&
+        vmm_collinearity_report(stdout, c->res, &c->ship, c->o.thrust_source, c->o.rank_tol, &c->err))
         return -1;
-    if (c->design && vmm_identify_dump_design(c->design, c->res, &c->ship, c->o.thrust_source, &c->err)) return -1;
+    if (c->design && vmm_identify_dump_design(c->design, c->res, &c->ship, c->o.thrust_source, &c->err))
+        return -1;
     command_line(proc, sizeof proc, "identify", argc, argv);
     prov.ship = c->ship_path;
     prov.runs = c->names;

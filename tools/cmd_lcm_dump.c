@@ -28,9 +28,9 @@ const char vmm_help_lcm_dump[] =
     "    Options take their value as '--name VALUE' or '--name=VALUE'; -h, --help: this text";
 
 static const char *state_cols[] = {
-    "time", "x0", "y0", "psi", "u", "v", "r", "delta", "thrust", "rev",
-    "P_x0", "P_y0", "P_psi", "P_u", "P_v", "P_r", "nu_x0", "nu_y0", "nu_psi", "nis",
-    "status", "n_accepted", "n_rejected", "n_dropped", "n_reinit"};
+    "time",   "x0",   "y0",     "psi",        "u",          "v",         "r",       "delta", "thrust",
+    "rev",    "P_x0", "P_y0",   "P_psi",      "P_u",        "P_v",       "P_r",     "nu_x0", "nu_y0",
+    "nu_psi", "nis",  "status", "n_accepted", "n_rejected", "n_dropped", "n_reinit"};
 static const char *pred_cols[] = {"start", "ahead", "t", "x0", "y0", "psi", "status"};
 #define NSC (sizeof state_cols / sizeof state_cols[0])
 #define NPC (sizeof pred_cols / sizeof pred_cols[0])
@@ -55,13 +55,12 @@ typedef struct dump_cli {
 /* The options and the output paths checked. -1: go on; else the exit status. */
 static int parse_options(dump_cli *c, int argc, char **argv)
 {
-    const opt_spec spec[] = {
-        {"--out", OPT_STR, &c->out, NULL, 0, 0, NULL},
-        {"--predictions", OPT_STR, &c->pred_out, NULL, 0, 0, NULL},
-        {"--state-channel", OPT_STR, &c->ch_state, NULL, 0, 0, NULL},
-        {"--pred-channel", OPT_STR, &c->ch_pred, NULL, 0, 0, NULL},
-        {"--skip-corrupt", OPT_FLAG, &c->skip_corrupt, NULL, 0, 0, NULL},
-        OPT_END};
+    const opt_spec spec[] = {{"--out", OPT_STR, &c->out, NULL, 0, 0, NULL},
+                             {"--predictions", OPT_STR, &c->pred_out, NULL, 0, 0, NULL},
+                             {"--state-channel", OPT_STR, &c->ch_state, NULL, 0, 0, NULL},
+                             {"--pred-channel", OPT_STR, &c->ch_pred, NULL, 0, 0, NULL},
+                             {"--skip-corrupt", OPT_FLAG, &c->skip_corrupt, NULL, 0, 0, NULL},
+                             OPT_END};
     const opt_spec *const tables[] = {spec, NULL};
     const char *files[1], *ins[2];
     opt_list pos;
@@ -167,15 +166,19 @@ static int write_outputs(dump_cli *c)
 {
     const vmm_lcmlog *log = &c->log;
     if (c->nstate + c->npred + c->nbad + c->nother == 0 && log->skipped_events) {
-        fprintf(stderr, "vmm lcm-dump: %s: no valid LCM event; corrupt from byte %lld (%s), "
-                "%lld bytes skipped\n", c->log_path, log->first_skip, log->first_why, log->skipped_bytes);
+        fprintf(stderr,
+                "vmm lcm-dump: %s: no valid LCM event; corrupt from byte %lld (%s), "
+                "%lld bytes skipped\n",
+                c->log_path, log->first_skip, log->first_why, log->skipped_bytes);
         return 1;
     }
     if (c->nstate + c->npred + c->nbad + c->nother == 0) {
-        fprintf(stderr, "vmm lcm-dump: %s: no LCM events found (empty, or not an LCM log file)\n", c->log_path);
+        fprintf(stderr, "vmm lcm-dump: %s: no LCM events found (empty, or not an LCM log file)\n",
+                c->log_path);
         return 1;
     }
-    if (vmm_run_write(&c->rs, c->out, &c->err) || (c->pred_out && vmm_run_write(&c->rp, c->pred_out, &c->err))) {
+    if (vmm_run_write(&c->rs, c->out, &c->err) ||
+        (c->pred_out && vmm_run_write(&c->rp, c->pred_out, &c->err))) {
         fprintf(stderr, "vmm lcm-dump: %s\n", c->err.msg);
         return 1;
     }
@@ -183,10 +186,11 @@ static int write_outputs(dump_cli *c)
             c->nother);
     if (!log->skipped_events) return 0;
     fprintf(stderr, "corrupt %lu\nskipped_bytes %lld\n", log->skipped_events, log->skipped_bytes);
-    fprintf(stderr, "vmm lcm-dump: %s: %lu corrupt stretch(es) of %lld bytes in all skipped, "
-            "the first at byte %lld (%s); %lu valid events read%s\n", c->log_path,
-            log->skipped_events, log->skipped_bytes, log->first_skip, log->first_why, log->events,
-            c->skip_corrupt ? "" : "; --skip-corrupt accepts this");
+    fprintf(stderr,
+            "vmm lcm-dump: %s: %lu corrupt stretch(es) of %lld bytes in all skipped, "
+            "the first at byte %lld (%s); %lu valid events read%s\n",
+            c->log_path, log->skipped_events, log->skipped_bytes, log->first_skip, log->first_why,
+            log->events, c->skip_corrupt ? "" : "; --skip-corrupt accepts this");
     return c->skip_corrupt ? 0 : 1;
 }
 

@@ -43,11 +43,10 @@ typedef struct replay_cli {
 /* -1: go on; else the exit status. */
 static int parse_options(replay_cli *c, int argc, char **argv)
 {
-    const opt_spec spec[] = {
-        {"--lcm-url", OPT_STR, &c->url, NULL, 0, 0, NULL},
-        {"--channel", OPT_STR, &c->channel, NULL, 0, 0, NULL},
-        {"--utime0", OPT_I64, &c->utime0, NULL, -VMM_UTIME0_MAX, VMM_UTIME0_MAX, NULL},
-        OPT_END};
+    const opt_spec spec[] = {{"--lcm-url", OPT_STR, &c->url, NULL, 0, 0, NULL},
+                             {"--channel", OPT_STR, &c->channel, NULL, 0, 0, NULL},
+                             {"--utime0", OPT_I64, &c->utime0, NULL, -VMM_UTIME0_MAX, VMM_UTIME0_MAX, NULL},
+                             OPT_END};
     const opt_spec *const tables[] = {spec, NULL};
     const char *files[1];
     opt_list pos;
@@ -69,8 +68,9 @@ static int open_io(replay_cli *c)
     static const char *const req[] = {"time", NULL};
     double speed;
     int i, w = 0;
-    if (vmm_run_read(&c->run, opts_in_path(c->path), &c->err) || vmm_run_require(&c->run, c->path, req, &c->err)
-        || vmm_run_require_finite(&c->run, c->path, "time", &c->err)) {
+    if (vmm_run_read(&c->run, opts_in_path(c->path), &c->err) ||
+        vmm_run_require(&c->run, c->path, req, &c->err) ||
+        vmm_run_require_finite(&c->run, c->path, "time", &c->err)) {
         fprintf(stderr, "vmm lcm-replay: %s\n", c->err.msg);
         vmm_run_free(&c->run);
         return 1;
@@ -79,8 +79,10 @@ static int open_io(replay_cli *c)
     for (i = 0; i < 6; i++) c->ci[i] = vmm_run_col(&c->run, cols[i]);
     c->file_out = vmm_lcmlog_url(c->log_path, sizeof c->log_path, &w, &c->app, &speed, c->url);
     if (c->file_out < 0 || (c->file_out && !w)) {
-        fprintf(stderr, "vmm lcm-replay: option --lcm-url: '%s': a file:// URL needs mode=w or "
-                "mode=a and a path\n", c->url);
+        fprintf(stderr,
+                "vmm lcm-replay: option --lcm-url: '%s': a file:// URL needs mode=w or "
+                "mode=a and a path\n",
+                c->url);
         vmm_run_free(&c->run);
         return 2;
     }
@@ -107,8 +109,8 @@ static int row_measurement(vmm_lcm_measurement *m, const replay_cli *c, size_t k
     int i;
     memset(m, 0, sizeof *m);
     ut = fabs(t) < 9e18 ? llround(t) : 0;
-    if (!(fabs(t) < 9e18) || (c->utime0 > 0 && ut > INT64_MAX - c->utime0)
-        || (c->utime0 < 0 && ut < INT64_MIN - c->utime0)) {
+    if (!(fabs(t) < 9e18) || (c->utime0 > 0 && ut > INT64_MAX - c->utime0) ||
+        (c->utime0 < 0 && ut < INT64_MIN - c->utime0)) {
         fprintf(stderr, "vmm lcm-replay: %s:%zu: column 'time': utime out of range%s\n", c->path,
                 vmm_run_line(&c->run, k), fabs(t) < 9e18 ? " with --utime0" : "");
         return -1;
@@ -169,7 +171,8 @@ int vmm_cmd_lcm_replay(int argc, char **argv)
         lcm_destroy(c.lcm);
     }
     fprintf(stderr, "published %zu\nfailed %zu\n", c.run.n - nfail, nfail);
-    if (nfail) fprintf(stderr, "vmm lcm-replay: %zu of %zu messages could not be published\n", nfail, c.run.n);
+    if (nfail)
+        fprintf(stderr, "vmm lcm-replay: %zu of %zu messages could not be published\n", nfail, c.run.n);
     vmm_run_free(&c.run);
     return nfail ? 1 : 0;
 }

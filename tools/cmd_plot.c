@@ -51,7 +51,8 @@ typedef struct plot_cli {
 static int parse_kind(plot_cli *c, int argc, char **argv)
 {
     int i;
-    if (argc < 2) return opts_usage("plot", "KIND is required (track, timeseries, compare, filter, montecarlo)");
+    if (argc < 2)
+        return opts_usage("plot", "KIND is required (track, timeseries, compare, filter, montecarlo)");
     if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h")) {
         printf("%s\n", vmm_help_plot);
         return 0;
@@ -72,18 +73,17 @@ static int parse_kind(plot_cli *c, int argc, char **argv)
 /* The options after KIND into c (the lists allocated). -1: go on; else the exit status. */
 static int parse_table(plot_cli *c, int argc, char **argv)
 {
-    const opt_spec spec[] = {
-        {"--out", OPT_STR, &c->out, NULL, 0, 0, NULL},
-        {"--label", OPT_LIST, &c->lab, NULL, 0, 0, NULL},
-        {"--measured", OPT_STR, &c->measured, NULL, 0, 0, NULL},
-        {"--title", OPT_STR, &c->title, NULL, 0, 0, NULL},
-        {"--ship", OPT_STR, &c->ship, NULL, 0, 0, NULL},
-        {"--length", OPT_REAL, &c->length, &c->have_length, 0, HUGE_VAL, NULL},
-        {"--beam", OPT_REAL, &c->beam, &c->have_beam, 0, HUGE_VAL, NULL},
-        {"--outline-every", OPT_REAL, &c->every, &c->have_every, 0, HUGE_VAL, NULL},
-        {"--size", OPT_STR, &c->size, NULL, 0, 0, NULL},
-        {"--script-only", OPT_FLAG, &c->script_only, NULL, 0, 0, NULL},
-        OPT_END};
+    const opt_spec spec[] = {{"--out", OPT_STR, &c->out, NULL, 0, 0, NULL},
+                             {"--label", OPT_LIST, &c->lab, NULL, 0, 0, NULL},
+                             {"--measured", OPT_STR, &c->measured, NULL, 0, 0, NULL},
+                             {"--title", OPT_STR, &c->title, NULL, 0, 0, NULL},
+                             {"--ship", OPT_STR, &c->ship, NULL, 0, 0, NULL},
+                             {"--length", OPT_REAL, &c->length, &c->have_length, 0, HUGE_VAL, NULL},
+                             {"--beam", OPT_REAL, &c->beam, &c->have_beam, 0, HUGE_VAL, NULL},
+                             {"--outline-every", OPT_REAL, &c->every, &c->have_every, 0, HUGE_VAL, NULL},
+                             {"--size", OPT_STR, &c->size, NULL, 0, 0, NULL},
+                             {"--script-only", OPT_FLAG, &c->script_only, NULL, 0, 0, NULL},
+                             OPT_END};
     const opt_spec *const tables[] = {spec, NULL};
     int rc;
     if (opts_list_alloc(&c->pos, "plot", argc) || opts_list_alloc(&c->lab, "plot", argc)) return 1;
@@ -111,7 +111,8 @@ static int apply_options(plot_cli *c)
         int w, h;
         char ch;
         if (sscanf(c->size, "%dx%d%c", &w, &h, &ch) != 2 || w < 50 || h < 50 || w > 20000 || h > 20000)
-            return opts_usage("plot", "option --size '%s': expected WIDTHxHEIGHT in pixels (50..20000)", c->size);
+            return opts_usage("plot", "option --size '%s': expected WIDTHxHEIGHT in pixels (50..20000)",
+                              c->size);
         o->width = w;
         o->height = h;
     }
@@ -120,7 +121,8 @@ static int apply_options(plot_cli *c)
         return 2;
     }
     if (opts_is_stdio(c->out))
-        return opts_usage("plot", "--out -: the picture needs a file name (FILE.svg or FILE.png, the script beside it)");
+        return opts_usage(
+            "plot", "--out -: the picture needs a file name (FILE.svg or FILE.png, the script beside it)");
     if (c->pos.n == 0) {
         fprintf(stderr, "vmm plot: no run files given\n");
         return 2;
@@ -147,7 +149,8 @@ static int read_inputs(plot_cli *c)
     }
     if (c->measured) {
         if (c->kind != VMM_PLOT_MONTECARLO) {
-            fprintf(stderr, "vmm plot: --measured is for kind montecarlo (compare and filter take the measured run first)\n");
+            fprintf(stderr, "vmm plot: --measured is for kind montecarlo (compare and filter take the "
+                            "measured run first)\n");
             return 2;
         }
         if (vmm_run_read(&c->mrun, c->measured, &c->err)) {

@@ -12,7 +12,8 @@
 
 const char vmm_help_predict[] =
     "vmm predict --ship S --params P --manoeuvre M [--speed U0] [--thrust N | --rev N]\n"
-    "            [--rudder-rate D] [--rudder-delay T] [--reaction T] [--dt H] [--duration T] [--integrator cvode|rk4] [--rtol R]\n"
+    "            [--rudder-rate D] [--rudder-delay T] [--reaction T] [--dt H] [--duration T] [--integrator "
+    "cvode|rk4] [--rtol R]\n"
     "            [--step H] [--plot FILE.svg|FILE.png] [--monte-carlo N [--seed K]]\n"
     "    simulates like 'vmm simulate' (same options, no --out or noise) and prints one metric\n"
     "    per line, 'name value', SI units:\n"
@@ -113,7 +114,8 @@ int vmm_cmd_predict(int argc, char **argv)
             vmm_plot_opts_init(&o);
             o.L = (double)c.shipd.L;
             o.B = (double)c.shipd.B;
-            if (vmm_plot_monte_carlo(plot, &c.sys, &c.man, &c.opts, c.params, mc, seed, c.manoeuvre, &o, 0, NULL, &err)) {
+            if (vmm_plot_monte_carlo(plot, &c.sys, &c.man, &c.opts, c.params, mc, seed, c.manoeuvre, &o, 0,
+                                     NULL, &err)) {
                 fprintf(stderr, "vmm predict: --plot: %s\n", err.msg);
                 rc = 1;
             }

@@ -41,13 +41,12 @@ int vmm_cmd_propeller(int argc, char **argv)
     int nruns, as_is = 0, published = 0, i, rc = 1;
     FILE *table;
     opt_list pos;
-    const opt_spec spec[] = {
-        {"--ship", OPT_STR, &ship_path, NULL, 0, 0, NULL},
-        {"--open-water", OPT_STR, &ow_path, NULL, 0, 0, NULL},
-        {"--out", OPT_STR, &out, NULL, 0, 0, NULL},
-        {"--as-is", OPT_FLAG, &as_is, NULL, 0, 0, NULL},
-        {"--published", OPT_FLAG, &published, NULL, 0, 0, NULL},
-        OPT_END};
+    const opt_spec spec[] = {{"--ship", OPT_STR, &ship_path, NULL, 0, 0, NULL},
+                             {"--open-water", OPT_STR, &ow_path, NULL, 0, 0, NULL},
+                             {"--out", OPT_STR, &out, NULL, 0, 0, NULL},
+                             {"--as-is", OPT_FLAG, &as_is, NULL, 0, 0, NULL},
+                             {"--published", OPT_FLAG, &published, NULL, 0, 0, NULL},
+                             OPT_END};
     const opt_spec *const tables[] = {spec, NULL};
     vmm_ship ship;
     vmm_open_water ow;
@@ -66,8 +65,10 @@ int vmm_cmd_propeller(int argc, char **argv)
     }
     if (!ship_path || !ow_path || !out) {
         free(runs);
-        return opts_usage("propeller", "%s", !ship_path ? "--ship is required" : !ow_path ? "--open-water is required"
-                                                                                     : "--out is required");
+        return opts_usage("propeller", "%s",
+                          !ship_path ? "--ship is required"
+                          : !ow_path ? "--open-water is required"
+                                     : "--out is required");
     }
     if (nruns == 0) {
         free(runs);

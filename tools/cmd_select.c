@@ -83,10 +83,14 @@ int vmm_cmd_select(int argc, char **argv)
     o.ident.progress = isatty(2);
     o.out = stdout;
     o.best = out_path ? &best : NULL;
-    if (vmm_ship_read(&ship, ship_path, &err) || vmm_identify_opts_ship_preset(&o.ident, preset, &err)) goto fail;
+    if (vmm_ship_read(&ship, ship_path, &err) || vmm_identify_opts_ship_preset(&o.ident, preset, &err))
+        goto fail;
     runs = calloc(nruns, sizeof *runs);
     rp = calloc(nruns, sizeof *rp);
-    if (!runs || !rp) { vmm_err_set(&err, "out of memory"); goto fail; }
+    if (!runs || !rp) {
+        vmm_err_set(&err, "out of memory");
+        goto fail;
+    }
     for (r = 0; r < nruns; r++) vmm_run_init(&runs[r]);
     for (r = 0; r < nruns; r++) {
         if (vmm_run_read(&runs[r], names[r], &err)) goto fail;

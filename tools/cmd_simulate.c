@@ -37,7 +37,8 @@ const char vmm_help_simulate[] =
     "                    zigzag until the third rudder reversal (at most 200 L/U0)\n"
     "    --noise-pos M   Gaussian noise, standard deviation M [m], added to x0 and y0\n"
     "    --noise-psi DEG Gaussian noise, standard deviation DEG [deg], added to psi\n"
-    "    --seed K        seed of the noise (default 1, 0 <= K <= 9.2e18); with noise, the true x0 y0 psi are kept\n"
+    "    --seed K        seed of the noise (default 1, 0 <= K <= 9.2e18); with noise, the true x0 y0 psi are "
+    "kept\n"
     "                    in extra columns x0_true y0_true psi_true (u v r stay noise-free)\n"
     "    --integrator    cvode (default; Adams, analytic Jacobian, events) or rk4 (fixed step)\n"
     "    --rtol R        CVODE relative tolerance (default 1e-8; atol = R/100)\n"
@@ -58,7 +59,8 @@ int vmm_cmd_simulate(int argc, char **argv)
     vmm_run_init(&track);
     {
         const char *ins[3];
-        ins[0] = c.ship; ins[1] = c.params;
+        ins[0] = c.ship;
+        ins[1] = c.params;
         ins[2] = c.manoeuvre && !strncmp(c.manoeuvre, "replay:", 7) ? c.manoeuvre + 7 : NULL;
         if (vmm_check_output_not_input(c.out, ins, 3, &err)) {
             fprintf(stderr, "vmm simulate: %s\n", err.msg);
@@ -88,7 +90,11 @@ int vmm_cmd_simulate(int argc, char **argv)
         for (k = 0; k < 3; k++) {
             col[k] = vmm_run_col(&track, names[k]);
             tcol[k] = vmm_run_add_col(&track, tnames[k]);
-            if (tcol[k] < 0) { fprintf(stderr, "vmm simulate: out of memory\n"); rc = 1; goto done; }
+            if (tcol[k] < 0) {
+                fprintf(stderr, "vmm simulate: out of memory\n");
+                rc = 1;
+                goto done;
+            }
         }
         for (i = 0; i < track.n; i++)
             for (k = 0; k < 3; k++) {

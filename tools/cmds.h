@@ -3,8 +3,8 @@
 #ifndef VMM_TOOLS_CMDS_H
 #define VMM_TOOLS_CMDS_H
 
-#define VMM_CMD(name) \
-    int vmm_cmd_##name(int argc, char **argv); \
+#define VMM_CMD(name)                                                                                        \
+    int vmm_cmd_##name(int argc, char **argv);                                                               \
     extern const char vmm_help_##name[];
 
 VMM_CMD(simulate)

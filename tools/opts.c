@@ -109,12 +109,8 @@ static int set_value(const char *cmd, const opt_spec *o, const char *v)
 {
     char why[96];
     switch (o->kind) {
-    case OPT_FLAG:
-        *(int *)o->dst = 1;
-        return 0;
-    case OPT_STR:
-        *(const char **)o->dst = v;
-        return 0;
+    case OPT_FLAG: *(int *)o->dst = 1; return 0;
+    case OPT_STR: *(const char **)o->dst = v; return 0;
     case OPT_LIST: {
         opt_list *l = (opt_list *)o->dst;
         l->v[l->n++] = v;

@@ -14,13 +14,13 @@
 #include <stdio.h>
 
 typedef enum {
-    OPT_FLAG,   /* no value: *(int *)dst = 1 */
-    OPT_STR,    /* *(const char **)dst = value */
-    OPT_LIST,   /* repeatable: appended to *(opt_list *)dst */
-    OPT_REAL,   /* *(double *)dst = finite number, lo <= v <= hi */
-    OPT_INT,    /* *(int *)dst = whole number, lo <= v <= hi */
-    OPT_I64,    /* *(long long *)dst = whole number, lo <= v <= hi */
-    OPT_CHOICE  /* *(int *)dst = index of the value in choices ("a|b|c") */
+    OPT_FLAG,  /* no value: *(int *)dst = 1 */
+    OPT_STR,   /* *(const char **)dst = value */
+    OPT_LIST,  /* repeatable: appended to *(opt_list *)dst */
+    OPT_REAL,  /* *(double *)dst = finite number, lo <= v <= hi */
+    OPT_INT,   /* *(int *)dst = whole number, lo <= v <= hi */
+    OPT_I64,   /* *(long long *)dst = whole number, lo <= v <= hi */
+    OPT_CHOICE /* *(int *)dst = index of the value in choices ("a|b|c") */
 } opt_kind;
 
 typedef struct opt_list {
@@ -29,7 +29,7 @@ typedef struct opt_list {
 } opt_list;
 
 typedef struct opt_spec {
-    const char *name;    /* "--ship" */
+    const char *name; /* "--ship" */
     opt_kind kind;
     void *dst;
     int *seen;           /* may be NULL: set to 1 when the option is given */
@@ -38,12 +38,15 @@ typedef struct opt_spec {
 } opt_spec;
 
 /* A table ends with an entry whose name is NULL. */
-#define OPT_END {NULL, OPT_FLAG, NULL, NULL, 0, 0, NULL}
+#define OPT_END                                                                                              \
+    {                                                                                                        \
+        NULL, OPT_FLAG, NULL, NULL, 0, 0, NULL                                                               \
+    }
 
 /* Results of opts_parse. */
-#define OPTS_OK 0
-#define OPTS_HELP 1   /* help printed: the command exits 0 */
-#define OPTS_USAGE 2  /* usage error printed: the command exits 2 */
+#define OPTS_OK    0
+#define OPTS_HELP  1 /* help printed: the command exits 0 */
+#define OPTS_USAGE 2 /* usage error printed: the command exits 2 */
 
 /* Parses argv[first..argc) against the option tables (a NULL-terminated list `tables`, each table
  * ended by OPT_END; the first table naming an option wins). pos->v must have room for argc

@@ -6,16 +6,16 @@
 #include "vmm/host/manoeuvre.h"
 
 typedef struct sim_cli {
-    const char *cmd;          /* "simulate" / "predict" for messages */
+    const char *cmd;                                    /* "simulate" / "predict" for messages */
     const char *ship, *params, *manoeuvre, *out, *plot; /* plot: predict's --plot */
     double speed, thrust, rev, rudder_rate, dt, duration, noise_pos, noise_psi, rtol, step;
     int have_speed, have_thrust, have_rev, have_rudder_rate, have_dt, have_duration;
     double rudder_delay, reaction; /* [s] --rudder-delay (overrides the parameter file's), --reaction */
     int have_rudder_delay, have_reaction;
     int have_noise, have_seed, have_rtol, have_step;
-    long long seed;           /* --seed, 0..9.2e18 */
-    int monte_carlo;          /* predict's --monte-carlo N (0: none) */
-    int from_rev;             /* the system takes its thrust from the propeller model */
+    long long seed;  /* --seed, 0..9.2e18 */
+    int monte_carlo; /* predict's --monte-carlo N (0: none) */
+    int from_rev;    /* the system takes its thrust from the propeller model */
     vmm_sim_integrator integrator;
     /* set up by sim_cli_setup */
     vmm_ship shipd;

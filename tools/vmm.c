@@ -38,11 +38,13 @@ static void usage(FILE *f)
                "Identifies ship manoeuvring models (LVMM, AVMM, MAVMM) from trajectories and\n"
                "predicts manoeuvres. Commands:\n\n");
     for (i = 0; i < NCMDS; i++) fprintf(f, "%s\n", cmds[i].help);
-    fprintf(f, "vmm help [COMMAND]\n    this text, or one command's (also: vmm COMMAND --help)\n"
-               "vmm version, vmm --version\n    prints \"vmm %s\"\n\n"
-               "Options take their value as '--name VALUE' or '--name=VALUE'; '--' ends the options;\n"
-               "'-' as a run or parameter file name is standard input or output. Exit status: 0 done,\n"
-               "1 bad input or failure, 2 usage error.\n", vmm_version());
+    fprintf(f,
+            "vmm help [COMMAND]\n    this text, or one command's (also: vmm COMMAND --help)\n"
+            "vmm version, vmm --version\n    prints \"vmm %s\"\n\n"
+            "Options take their value as '--name VALUE' or '--name=VALUE'; '--' ends the options;\n"
+            "'-' as a run or parameter file name is standard input or output. Exit status: 0 done,\n"
+            "1 bad input or failure, 2 usage error.\n",
+            vmm_version());
 }
 
 /* Every command's result on standard output must have reached it: a write error there (a full

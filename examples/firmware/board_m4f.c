@@ -5,23 +5,26 @@
 #include "firmware.h"
 
 #define FW_CORE_HZ 168000000u
-#define SYST_CSR (*(volatile uint32_t *)0xE000E010u)
-#define SYST_RVR (*(volatile uint32_t *)0xE000E014u)
-#define SYST_CVR (*(volatile uint32_t *)0xE000E018u)
+#define SYST_CSR   (*(volatile uint32_t *)0xE000E010u)
+#define SYST_RVR   (*(volatile uint32_t *)0xE000E014u)
+#define SYST_CVR   (*(volatile uint32_t *)0xE000E018u)
 
-static volatile uint32_t ticks;           /* incremented by SysTick_Handler */
+static volatile uint32_t ticks; /* incremented by SysTick_Handler */
 static uint32_t ticks_seen;
 static volatile vmm_real last_report[2 * VMM_NX];
 static volatile vmm_status last_status;
 
 void SysTick_Handler(void);
-void SysTick_Handler(void) { ticks++; }
+void SysTick_Handler(void)
+{
+    ticks++;
+}
 
 void board_init(void)
 {
     SYST_RVR = FW_CORE_HZ / FW_RATE_HZ - 1u;
     SYST_CVR = 0u;
-    SYST_CSR = 7u;                        /* core clock, interrupt, enable */
+    SYST_CSR = 7u; /* core clock, interrupt, enable */
 }
 
 void board_wait_tick(void)

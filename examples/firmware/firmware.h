@@ -9,7 +9,7 @@
 #include "vmm/model.h"
 #include "vmm/system.h"
 
-#define FW_RATE_HZ 100          /* EKF rate [Hz] */
+#define FW_RATE_HZ   100        /* EKF rate [Hz] */
 #define FW_PREDICT_S 30         /* prediction horizon [s], run once per second */
 #define FW_PREDICT_H VMM_R(0.1) /* RK4 step of the prediction [s] */
 #define FW_PREDICT_N 300        /* FW_PREDICT_S / FW_PREDICT_H */
@@ -24,11 +24,11 @@ vmm_status fw_wpcc_system(vmm_system *sys);
  * (sigma_pos 0.0167 m, sigma_psi 0.167 deg). fw_stub_init() restarts it. */
 typedef struct fw_stub {
     vmm_system truth;
-    vmm_real x[VMM_NX];         /* true state */
-    vmm_controls c;             /* current controls */
-    int zig_sign;               /* +1 / -1: current rudder side */
-    unsigned long rng;          /* noise generator state */
-    unsigned long k;            /* sample index */
+    vmm_real x[VMM_NX]; /* true state */
+    vmm_controls c;     /* current controls */
+    int zig_sign;       /* +1 / -1: current rudder side */
+    unsigned long rng;  /* noise generator state */
+    unsigned long k;    /* sample index */
 } fw_stub;
 vmm_status fw_stub_init(fw_stub *s);
 /* Advances the truth by one sample (1/FW_RATE_HZ s) and writes the measurement
@@ -37,7 +37,7 @@ vmm_status fw_stub_measure(fw_stub *s, vmm_real *y, vmm_controls *c);
 
 /* Board hooks. */
 void board_init(void);
-void board_wait_tick(void);     /* blocks until the next 1/FW_RATE_HZ tick */
+void board_wait_tick(void); /* blocks until the next 1/FW_RATE_HZ tick */
 /* Called once per second with the filtered state, the 30 s predicted end state and the
  * last status; returns nonzero to stop the loop (qemu runs end; hardware never stops). */
 int board_report(unsigned long seconds, const vmm_real *x_filt, const vmm_real *x_pred,

@@ -9,10 +9,10 @@
 #include "vmm/ekf.h"
 #include "vmm/rk4.h"
 
-static fw_stub stub;             /* the measurement source (truth ship + noise) */
-static vmm_system sys;           /* the filter's model */
+static fw_stub stub;   /* the measurement source (truth ship + noise) */
+static vmm_system sys; /* the filter's model */
 static vmm_ekf ekf;
-static vmm_real x_pred[VMM_NX];  /* end state of the latest 30 s prediction */
+static vmm_real x_pred[VMM_NX]; /* end state of the latest 30 s prediction */
 
 static vmm_status fw_filter_init(const vmm_real *z)
 {
@@ -21,14 +21,18 @@ static vmm_status fw_filter_init(const vmm_real *z)
     vmm_status st;
 
     /* method.md sec. 7, wPCC later passes: q 0.003 0.003 0.0019, e_pos 0.05 m, e_psi 0.5 deg */
-    st = vmm_ekf_method_covariances(Q, R, P0, VMM_R(0.003), VMM_R(0.003), VMM_R(0.0019),
-                                    VMM_R(0.05), VMM_R(0.5), h);
+    st = vmm_ekf_method_covariances(Q, R, P0, VMM_R(0.003), VMM_R(0.003), VMM_R(0.0019), VMM_R(0.05),
+                                    VMM_R(0.5), h);
     if (st != VMM_OK) return st;
-    x0[VMM_X0] = z[0]; x0[VMM_Y0] = z[1]; x0[VMM_PSI] = z[2];
-    x0[VMM_U] = VMM_R(0.96177); x0[VMM_V] = VMM_R(0.0); x0[VMM_R] = VMM_R(0.0);
+    x0[VMM_X0] = z[0];
+    x0[VMM_Y0] = z[1];
+    x0[VMM_PSI] = z[2];
+    x0[VMM_U] = VMM_R(0.96177);
+    x0[VMM_V] = VMM_R(0.0);
+    x0[VMM_R] = VMM_R(0.0);
     st = vmm_ekf_init(&ekf, x0, P0, Q, R);
     if (st != VMM_OK) return st;
-    ekf.gate = VMM_R(16.27);     /* chi2(3) 99.9 % */
+    ekf.gate = VMM_R(16.27); /* chi2(3) 99.9 % */
     return VMM_OK;
 }
 
@@ -68,7 +72,7 @@ int main(void)
         st = fw_stub_measure(&stub, z, &c);
         if (st == VMM_OK) {
             st = vmm_ekf_step(&ekf, vmm_system_f, &sys, &c, dt, z, VMM_EKF_MEAS_ALL, NULL);
-            if (st == VMM_EREJECTED) st = VMM_OK;   /* an outlier: the prediction stands */
+            if (st == VMM_EREJECTED) st = VMM_OK; /* an outlier: the prediction stands */
         }
         if (++tick % FW_RATE_HZ == 0) {
             seconds++;

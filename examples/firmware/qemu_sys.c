@@ -19,14 +19,14 @@ static long qsys_call3(long n, long a, long b, long c)
 
 void qsys_exit(int code)
 {
-    for (;;) (void)qsys_call3(1, code, 0, 0);     /* exit */
+    for (;;) (void)qsys_call3(1, code, 0, 0); /* exit */
 }
 
 void qsys_puts(const char *s)
 {
     long n = 0;
     while (s[n]) n++;
-    (void)qsys_call3(4, 1, (long)s, n);            /* write(1, s, n) */
+    (void)qsys_call3(4, 1, (long)s, n); /* write(1, s, n) */
 }
 
 void qsys_putlong(long v)
@@ -35,7 +35,10 @@ void qsys_putlong(long v)
     int i = 23;
     unsigned long u = v < 0 ? 0ul - (unsigned long)v : (unsigned long)v;
     buf[i] = 0;
-    do { buf[--i] = (char)('0' + (int)(u % 10u)); u /= 10u; } while (u && i > 1);
+    do {
+        buf[--i] = (char)('0' + (int)(u % 10u));
+        u /= 10u;
+    } while (u && i > 1);
     if (v < 0) buf[--i] = '-';
     qsys_puts(buf + i);
 }
@@ -47,12 +50,18 @@ void qsys_putfix(double v, int decimals)
     char frac[16];
     for (i = 0; i < decimals && i < 9; i++) scale *= 10;
     q = (long)(v * (double)scale + (v < 0 ? -0.5 : 0.5));
-    if (q < 0) { qsys_puts("-"); q = -q; }
+    if (q < 0) {
+        qsys_puts("-");
+        q = -q;
+    }
     qsys_putlong(q / scale);
     if (decimals > 0) {
         long f = q % scale;
         frac[decimals] = 0;
-        for (i = decimals - 1; i >= 0; i--) { frac[i] = (char)('0' + (int)(f % 10)); f /= 10; }
+        for (i = decimals - 1; i >= 0; i--) {
+            frac[i] = (char)('0' + (int)(f % 10));
+            f /= 10;
+        }
         qsys_puts(".");
         qsys_puts(frac);
     }

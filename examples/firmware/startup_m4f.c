@@ -10,8 +10,7 @@ void SysTick_Handler(void);
 
 void Default_Handler(void)
 {
-    for (;;) {
-    }
+    for (;;) {}
 }
 
 void Reset_Handler(void)
@@ -21,17 +20,27 @@ void Reset_Handler(void)
     *(volatile uint32_t *)0xE000ED88u |= 0xFu << 20;
     __asm__ volatile("dsb\n\tisb" ::: "memory");
     while (dst < &_edata) *dst++ = *src++;
-    for (dst = &_sbss; dst < &_ebss; ) *dst++ = 0;
+    for (dst = &_sbss; dst < &_ebss;) *dst++ = 0;
     (void)main();
     Default_Handler();
 }
 
 /* The first 16 entries (core exceptions); SysTick drives the 100 Hz loop. */
 typedef void (*vmm_fw_vector)(void);
-__attribute__((section(".isr_vector"), used))
-static const vmm_fw_vector vectors[16] = {
-    (vmm_fw_vector)(uintptr_t)&_estack, Reset_Handler,
-    Default_Handler, Default_Handler, Default_Handler, Default_Handler, Default_Handler,
-    0, 0, 0, 0,
-    Default_Handler, Default_Handler, 0, Default_Handler, SysTick_Handler
-};
+__attribute__((section(".isr_vector"), used)) static const vmm_fw_vector vectors[16] = {
+    (vmm_fw_vector)(uintptr_t)&_estack,
+    Reset_Handler,
+    Default_Handler,
+    Default_Handler,
+    Default_Handler,
+    Default_Handler,
+    Default_Handler,
+    0,
+    0,
+    0,
+    0,
+    Default_Handler,
+    Default_Handler,
+    0,
+    Default_Handler,
+    SysTick_Handler};

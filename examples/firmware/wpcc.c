@@ -3,27 +3,27 @@
 #include "vmm/brix.h"
 #include "vmm/rk4.h"
 
-typedef struct fw_coef { const char *name; vmm_real value; } fw_coef;
+typedef struct fw_coef {
+    const char *name;
+    vmm_real value;
+} fw_coef;
 
 /* The model's structure: a custom term set from the core's catalogue, built at start-up in
  * fixed-size storage (no table of the core's kinds is needed). Here the MAVMM's terms in its
  * order, plus the cross-flow terms Yvvv Nvvv (zero for the wPCC truth of sec. 14: put a ship's
  * values in wpcc_mavmm[] to use them). Delta terms bring their tied Y partner. */
 static const char *const fw_terms[] = {
-    "Xu", "Xuu", "Xrr", "Xvr", "Xdeltadelta", "Xthrust",
-    "Yv", "Nv", "Yr", "Nr", "Yu", "Nu", "Yur", "Nur", "Ndelta", "Nthrustdelta", "Ythrust", "Nthrust",
-    "Nvvdelta", "Yvvv", "Nvvv"};
+    "Xu", "Xuu", "Xrr", "Xvr",    "Xdeltadelta",  "Xthrust", "Yv",      "Nv",       "Yr",   "Nr",  "Yu",
+    "Nu", "Yur", "Nur", "Ndelta", "Nthrustdelta", "Ythrust", "Nthrust", "Nvvdelta", "Yvvv", "Nvvv"};
 
 /* method.md sec. 14, wPCC, prime (the table is x 1000). Tied Y terms follow from N. */
 static const fw_coef wpcc_mavmm[] = {
-    {"Xu", VMM_R(-0.020948)}, {"Xuu", VMM_R(0.020124)}, {"Xrr", VMM_R(-0.001413)},
-    {"Xvr", VMM_R(-0.007737)}, {"Xdeltadelta", VMM_R(-0.002927)},
-    {"Yv", VMM_R(-0.020347)}, {"Yr", VMM_R(0.06414)}, {"Yu", VMM_R(-0.000027)},
-    {"Yur", VMM_R(-0.065507)},
-    {"Nv", VMM_R(-0.00005)}, {"Nr", VMM_R(-0.037341)}, {"Nu", VMM_R(-0.000003)},
-    {"Nur", VMM_R(0.035525)}, {"Ndelta", VMM_R(-0.001993)}, {"Nthrustdelta", VMM_R(-0.005392)},
-    {"Nvvdelta", VMM_R(-0.019051)}
-};
+    {"Xu", VMM_R(-0.020948)},      {"Xuu", VMM_R(0.020124)},          {"Xrr", VMM_R(-0.001413)},
+    {"Xvr", VMM_R(-0.007737)},     {"Xdeltadelta", VMM_R(-0.002927)}, {"Yv", VMM_R(-0.020347)},
+    {"Yr", VMM_R(0.06414)},        {"Yu", VMM_R(-0.000027)},          {"Yur", VMM_R(-0.065507)},
+    {"Nv", VMM_R(-0.00005)},       {"Nr", VMM_R(-0.037341)},          {"Nu", VMM_R(-0.000003)},
+    {"Nur", VMM_R(0.035525)},      {"Ndelta", VMM_R(-0.001993)},      {"Nthrustdelta", VMM_R(-0.005392)},
+    {"Nvvdelta", VMM_R(-0.019051)}};
 
 vmm_status fw_wpcc_system(vmm_system *sys)
 {
@@ -60,8 +60,11 @@ vmm_status fw_wpcc_system(vmm_system *sys)
     if (st != VMM_OK) return st;
     st = vmm_brix_added_mass(am, &ship, VMM_XUDOT_PUBLISHED);
     if (st != VMM_OK) return st;
-    model.Xudot = am[0]; model.Yvdot = am[1]; model.Yrdot = am[2];
-    model.Nvdot = am[3]; model.Nrdot = am[4];
+    model.Xudot = am[0];
+    model.Yvdot = am[1];
+    model.Yrdot = am[2];
+    model.Nvdot = am[3];
+    model.Nrdot = am[4];
     for (i = 0; i < sizeof wpcc_mavmm / sizeof wpcc_mavmm[0]; i++) {
         vmm_dof dof;
         size_t k;

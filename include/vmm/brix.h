@@ -12,8 +12,8 @@ extern "C" {
 
 /* Sign convention of X_udot. */
 typedef enum vmm_xudot_sign {
-    VMM_XUDOT_PUBLISHED = 0,  /* the published formula's positive value (reproduces the reference) */
-    VMM_XUDOT_PHYSICAL = 1    /* negated: an added mass makes X_udot negative */
+    VMM_XUDOT_PUBLISHED = 0, /* the published formula's positive value (reproduces the reference) */
+    VMM_XUDOT_PHYSICAL = 1   /* negated: an added mass makes X_udot negative */
 } vmm_xudot_sign;
 
 /* Fills an LVMM (model initialised here by vmm_model_init) with the sec. 6 prime values:

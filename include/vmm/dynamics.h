@@ -30,8 +30,8 @@ typedef struct vmm_controls {
  * (VMM_ESPEED below minimum speed, VMM_ENONFINITE ...), in which case outputs are unspecified.
  * xdot, dfdx and x must not alias.
  */
-typedef vmm_status (*vmm_dynamics_fn)(const void *ctx, vmm_real *xdot, vmm_real *dfdx,
-                                      const vmm_real *x, const vmm_controls *c);
+typedef vmm_status (*vmm_dynamics_fn)(const void *ctx, vmm_real *xdot, vmm_real *dfdx, const vmm_real *x,
+                                      const vmm_controls *c);
 
 #ifdef __cplusplus
 }

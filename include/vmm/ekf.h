@@ -34,38 +34,33 @@ extern "C" {
 
 /* Propagation of the mean and the transition matrix over one step. */
 typedef enum vmm_ekf_prop {
-    VMM_EKF_EULER = 0,   /* forward Euler, A = I + dt df/dx (the method; default) */
-    VMM_EKF_RK4 = 1      /* classical RK4 mean, A = the Jacobian of the RK4 map */
+    VMM_EKF_EULER = 0, /* forward Euler, A = I + dt df/dx (the method; default) */
+    VMM_EKF_RK4 = 1    /* classical RK4 mean, A = the Jacobian of the RK4 map */
 } vmm_ekf_prop;
 
 /* Measurement mask bits (which of z = [x0, y0, psi] are present). */
-enum {
-    VMM_EKF_MEAS_X0 = 1u,
-    VMM_EKF_MEAS_Y0 = 2u,
-    VMM_EKF_MEAS_PSI = 4u,
-    VMM_EKF_MEAS_ALL = 7u
-};
+enum { VMM_EKF_MEAS_X0 = 1u, VMM_EKF_MEAS_Y0 = 2u, VMM_EKF_MEAS_PSI = 4u, VMM_EKF_MEAS_ALL = 7u };
 
 typedef struct vmm_ekf {
-    vmm_real x[VMM_NX];            /* current estimate (after the last update or predict) */
-    vmm_real P[VMM_NX * VMM_NX];   /* its covariance, symmetric positive definite */
-    vmm_real Q[VMM_NV * VMM_NV];   /* velocity process noise, added as dt^2 Q (see above) */
-    vmm_real R[VMM_NY * VMM_NY];   /* measurement noise covariance [m^2, m^2, rad^2] */
-    vmm_real gate;                 /* chi-square gate on the NIS; <= 0: off (init sets 0).
+    vmm_real x[VMM_NX];          /* current estimate (after the last update or predict) */
+    vmm_real P[VMM_NX * VMM_NX]; /* its covariance, symmetric positive definite */
+    vmm_real Q[VMM_NV * VMM_NV]; /* velocity process noise, added as dt^2 Q (see above) */
+    vmm_real R[VMM_NY * VMM_NY]; /* measurement noise covariance [m^2, m^2, rad^2] */
+    vmm_real gate;               /* chi-square gate on the NIS; <= 0: off (init sets 0).
                                       The same threshold applies whatever the number of rows
                                       (e.g. 11.345, the 99 % quantile of chi2(3)). */
-    vmm_ekf_prop prop;             /* propagation mode (init sets VMM_EKF_EULER) */
+    vmm_ekf_prop prop;           /* propagation mode (init sets VMM_EKF_EULER) */
     /* diagnostics of the last update attempt that got as far as the innovation
        (also set when the gate rejects): */
-    vmm_real innov[VMM_NY];        /* innovation nu; 0 for rows not measured */
-    vmm_real S[VMM_NY * VMM_NY];   /* innovation covariance; rows/cols not measured are 0 */
-    vmm_real nis;                  /* normalised innovation squared nu^T S^-1 nu */
-    unsigned rows;                 /* number of measurement rows used (0..3) */
-    unsigned mask;                 /* the mask of those rows */
+    vmm_real innov[VMM_NY];      /* innovation nu; 0 for rows not measured */
+    vmm_real S[VMM_NY * VMM_NY]; /* innovation covariance; rows/cols not measured are 0 */
+    vmm_real nis;                /* normalised innovation squared nu^T S^-1 nu */
+    unsigned rows;               /* number of measurement rows used (0..3) */
+    unsigned mask;               /* the mask of those rows */
     /* counters */
-    unsigned long n_accepted;      /* updates applied */
-    unsigned long n_rejected;      /* updates rejected by the gate */
-    unsigned long n_predict_only;  /* updates with no measured row (mask 0) */
+    unsigned long n_accepted;     /* updates applied */
+    unsigned long n_rejected;     /* updates rejected by the gate */
+    unsigned long n_predict_only; /* updates with no measured row (mask 0) */
 } vmm_ekf;
 
 /* The covariances of method.md sec. 7 from a process variance (q_u, q_v as the method gives them,
@@ -84,8 +79,8 @@ vmm_status vmm_ekf_method_covariances(vmm_real *Q, vmm_real *R, vmm_real *P0, vm
  * definiteness shows at each update).
  * Gate off, Euler propagation, diagnostics and counters zero. Non-finite input: VMM_ENONFINITE.
  * On error *ekf is unchanged. No argument may alias a member of *ekf. */
-vmm_status vmm_ekf_init(vmm_ekf *ekf, const vmm_real *x0, const vmm_real *P0,
-                        const vmm_real *Q, const vmm_real *R);
+vmm_status vmm_ekf_init(vmm_ekf *ekf, const vmm_real *x0, const vmm_real *P0, const vmm_real *Q,
+                        const vmm_real *R);
 
 /* Prediction over dt [s] (> 0, finite, else VMM_EINVAL) with controls c held: replaces x, P by
  * x-, P-. A_out[36] (may be NULL) receives the transition matrix used (for the RTS smoother).
@@ -93,8 +88,8 @@ vmm_status vmm_ekf_init(vmm_ekf *ekf, const vmm_real *x0, const vmm_real *P0,
  * use them). Errors from f (VMM_ESPEED ...) are returned as they are; a non-finite x-, A or P-
  * gives VMM_ENONFINITE, a P- with a non-positive diagonal VMM_ENOTPD. On error nothing (not
  * even A_out) is written. */
-vmm_status vmm_ekf_predict(vmm_ekf *ekf, vmm_dynamics_fn f, const void *ctx,
-                           const vmm_controls *c, vmm_real dt, vmm_real *A_out);
+vmm_status vmm_ekf_predict(vmm_ekf *ekf, vmm_dynamics_fn f, const void *ctx, const vmm_controls *c,
+                           vmm_real dt, vmm_real *A_out);
 
 /* Measurement update with z[3] = [x0, y0, psi] (m, m, rad); mask selects the present rows
  * (VMM_EKF_MEAS_* bits; elements not in the mask are not read, and may be NaN).
@@ -111,9 +106,8 @@ vmm_status vmm_ekf_update(vmm_ekf *ekf, const vmm_real *z, unsigned mask);
 /* One whole step, predict then update, transactional as a whole: on an error from either
  * part (other than VMM_EREJECTED) the filter and A_out are untouched. On VMM_EREJECTED the
  * filter holds the prediction and A_out[36] (may be NULL) the transition. */
-vmm_status vmm_ekf_step(vmm_ekf *ekf, vmm_dynamics_fn f, const void *ctx,
-                        const vmm_controls *c, vmm_real dt, const vmm_real *z, unsigned mask,
-                        vmm_real *A_out);
+vmm_status vmm_ekf_step(vmm_ekf *ekf, vmm_dynamics_fn f, const void *ctx, const vmm_controls *c, vmm_real dt,
+                        const vmm_real *z, unsigned mask, vmm_real *A_out);
 
 /* *out = a wrapped to (-pi, pi] [rad]: the exact remainder of a modulo 2 VMM_PI (the real
  * type's 2 pi) for every finite a, however large. VMM_ENONFINITE for a non-finite a (*out

@@ -40,8 +40,8 @@ extern "C" {
  * terms, else T' = 0). x[6], a[3] SI. VMM_ESPEED below VMM_MIN_SPEED, VMM_ENONFINITE on a
  * non-finite input. Outputs must not alias inputs.
  */
-vmm_status vmm_invdyn(vmm_real *forces, vmm_real *prime, const vmm_system *sys,
-                      const vmm_real *x, const vmm_real *a, const vmm_controls *c);
+vmm_status vmm_invdyn(vmm_real *forces, vmm_real *prime, const vmm_system *sys, const vmm_real *x,
+                      const vmm_real *a, const vmm_controls *c);
 
 /* The regression of the inverse dynamics: the three accumulators (X, Y, N) of one identification. */
 typedef struct vmm_invdyn_reg {

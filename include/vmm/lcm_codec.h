@@ -31,31 +31,39 @@ extern "C" {
 
 /* ---- vmm.measurement_t ---- */
 enum {
-    VMM_LCM_VALID_X0 = 1, VMM_LCM_VALID_Y0 = 2, VMM_LCM_VALID_PSI = 4,
-    VMM_LCM_VALID_DELTA = 8, VMM_LCM_VALID_THRUST = 16, VMM_LCM_VALID_REV = 32,
+    VMM_LCM_VALID_X0 = 1,
+    VMM_LCM_VALID_Y0 = 2,
+    VMM_LCM_VALID_PSI = 4,
+    VMM_LCM_VALID_DELTA = 8,
+    VMM_LCM_VALID_THRUST = 16,
+    VMM_LCM_VALID_REV = 32,
     VMM_LCM_VALID_ALL = 63
 };
 typedef struct vmm_lcm_measurement {
-    int64_t utime;                       /* [us] */
-    double x0, y0, psi;                  /* [m], [m], [rad] */
-    double delta, thrust, rev;           /* [rad], [N], [1/s] */
-    int8_t valid;                        /* VMM_LCM_VALID_* bits */
+    int64_t utime;             /* [us] */
+    double x0, y0, psi;        /* [m], [m], [rad] */
+    double delta, thrust, rev; /* [rad], [N], [1/s] */
+    int8_t valid;              /* VMM_LCM_VALID_* bits */
 } vmm_lcm_measurement;
-#define VMM_LCM_MEASUREMENT_SIZE 65u     /* encoded bytes, fingerprint included */
+#define VMM_LCM_MEASUREMENT_SIZE 65u /* encoded bytes, fingerprint included */
 
 /* ---- vmm.filtered_state_t ---- */
 enum {
-    VMM_LCM_STATUS_UPDATED = 1, VMM_LCM_STATUS_PREDICT_ONLY = 2, VMM_LCM_STATUS_INIT = 4,
-    VMM_LCM_STATUS_MASKED = 8, VMM_LCM_STATUS_GAP = 16, VMM_LCM_STATUS_ERROR = 32
+    VMM_LCM_STATUS_UPDATED = 1,
+    VMM_LCM_STATUS_PREDICT_ONLY = 2,
+    VMM_LCM_STATUS_INIT = 4,
+    VMM_LCM_STATUS_MASKED = 8,
+    VMM_LCM_STATUS_GAP = 16,
+    VMM_LCM_STATUS_ERROR = 32
 };
 typedef struct vmm_lcm_filtered_state {
-    int64_t utime;                       /* [us] */
-    double x[6];                         /* x0 y0 psi u v r (SI) */
-    double P[36];                        /* covariance, row-major 6 x 6 */
-    double innovation[3];                /* y - C x_pred (x0, y0, psi) */
-    double nis;                          /* normalised innovation squared */
-    double delta, thrust, rev;           /* controls held for the next prediction */
-    int32_t status;                      /* VMM_LCM_STATUS_* bits */
+    int64_t utime;             /* [us] */
+    double x[6];               /* x0 y0 psi u v r (SI) */
+    double P[36];              /* covariance, row-major 6 x 6 */
+    double innovation[3];      /* y - C x_pred (x0, y0, psi) */
+    double nis;                /* normalised innovation squared */
+    double delta, thrust, rev; /* controls held for the next prediction */
+    int32_t status;            /* VMM_LCM_STATUS_* bits */
     int32_t n_accepted, n_rejected, n_dropped, n_reinit;
 } vmm_lcm_filtered_state;
 #define VMM_LCM_FILTERED_STATE_SIZE 428u
@@ -63,11 +71,11 @@ typedef struct vmm_lcm_filtered_state {
 /* ---- vmm.prediction_t ---- */
 #define VMM_LCM_PRED_MAX 128
 typedef struct vmm_lcm_prediction {
-    int64_t utime;                       /* time of the starting state [us] */
-    double horizon;                      /* [s] */
-    double step;                         /* time between points [s] */
-    int32_t n;                           /* valid points, 0 .. VMM_LCM_PRED_MAX */
-    int32_t status;                      /* 0 ok, 1 stopped early */
+    int64_t utime;  /* time of the starting state [us] */
+    double horizon; /* [s] */
+    double step;    /* time between points [s] */
+    int32_t n;      /* valid points, 0 .. VMM_LCM_PRED_MAX */
+    int32_t status; /* 0 ok, 1 stopped early */
     double x0[VMM_LCM_PRED_MAX], y0[VMM_LCM_PRED_MAX], psi[VMM_LCM_PRED_MAX];
 } vmm_lcm_prediction;
 #define VMM_LCM_PREDICTION_SIZE 3112u
@@ -76,12 +84,14 @@ typedef struct vmm_lcm_prediction {
 #define VMM_LCM_MAX_SIZE VMM_LCM_PREDICTION_SIZE
 
 /* The struct hashes lcm-gen computes (before the rotation). vmm_lcm_type_hash recomputes them. */
-#define VMM_LCM_MEASUREMENT_HASH UINT64_C(0x894a14e4e5acb932)
+#define VMM_LCM_MEASUREMENT_HASH    UINT64_C(0x894a14e4e5acb932)
 #define VMM_LCM_FILTERED_STATE_HASH UINT64_C(0xd91caff0db600fce)
-#define VMM_LCM_PREDICTION_HASH UINT64_C(0xf1f10b2e3d6336b8)
+#define VMM_LCM_PREDICTION_HASH     UINT64_C(0xf1f10b2e3d6336b8)
 
 typedef enum vmm_lcm_type {
-    VMM_LCM_MEASUREMENT = 0, VMM_LCM_FILTERED_STATE = 1, VMM_LCM_PREDICTION = 2
+    VMM_LCM_MEASUREMENT = 0,
+    VMM_LCM_FILTERED_STATE = 1,
+    VMM_LCM_PREDICTION = 2
 } vmm_lcm_type;
 
 /* One member of an LCM struct for the hash: name, primitive type name ("double"), number of
@@ -112,16 +122,13 @@ vmm_status vmm_lcm_fingerprint(uint64_t *fp, uint64_t hash);
  */
 vmm_status vmm_lcm_measurement_encode(unsigned char *buf, size_t size, size_t *len,
                                       const vmm_lcm_measurement *msg);
-vmm_status vmm_lcm_measurement_decode(vmm_lcm_measurement *msg, const unsigned char *buf,
-                                      size_t len);
+vmm_status vmm_lcm_measurement_decode(vmm_lcm_measurement *msg, const unsigned char *buf, size_t len);
 vmm_status vmm_lcm_filtered_state_encode(unsigned char *buf, size_t size, size_t *len,
                                          const vmm_lcm_filtered_state *msg);
-vmm_status vmm_lcm_filtered_state_decode(vmm_lcm_filtered_state *msg, const unsigned char *buf,
-                                         size_t len);
+vmm_status vmm_lcm_filtered_state_decode(vmm_lcm_filtered_state *msg, const unsigned char *buf, size_t len);
 vmm_status vmm_lcm_prediction_encode(unsigned char *buf, size_t size, size_t *len,
                                      const vmm_lcm_prediction *msg);
-vmm_status vmm_lcm_prediction_decode(vmm_lcm_prediction *msg, const unsigned char *buf,
-                                     size_t len);
+vmm_status vmm_lcm_prediction_decode(vmm_lcm_prediction *msg, const unsigned char *buf, size_t len);
 
 /* Which of the three types an encoded message is, from its fingerprint (first 8 bytes).
  * VMM_EBUFFER if len < 8, VMM_ENOTFOUND for any other fingerprint. */

@@ -47,7 +47,7 @@ extern "C" {
 
 /* Features p <= VMM_MAX_TERMS; label columns nl <= VMM_LSQ_MAX_LABELS. */
 #define VMM_LSQ_MAX_LABELS (VMM_MAX_TERMS + 1)
-#define VMM_LSQ_MAX_COLS (VMM_MAX_TERMS + VMM_LSQ_MAX_LABELS)
+#define VMM_LSQ_MAX_COLS   (VMM_MAX_TERMS + VMM_LSQ_MAX_LABELS)
 
 /* Default rank tolerance on the equilibrated pivots 1 - R_j^2 (a VIF of 1/tol). */
 #ifdef VMM_REAL_FLOAT
@@ -57,32 +57,32 @@ extern "C" {
 #endif
 
 typedef struct vmm_lsq {
-    size_t p;       /* features */
-    size_t nl;      /* label columns */
-    size_t n;       /* samples accumulated */
+    size_t p;  /* features */
+    size_t nl; /* label columns */
+    size_t n;  /* samples accumulated */
     /* Gram matrix of [x | l], (p+nl) x (p+nl), row-major with stride p+nl; only the upper
        triangle (i <= j) is maintained. */
     vmm_real G[VMM_LSQ_MAX_COLS * VMM_LSQ_MAX_COLS];
 } vmm_lsq;
 
 typedef struct vmm_lsq_result {
-    size_t p;                                   /* features */
-    size_t n;                                   /* samples */
-    vmm_real b[VMM_MAX_TERMS];                  /* coefficients */
-    vmm_real se[VMM_MAX_TERMS];                 /* standard errors */
-    vmm_real cov[VMM_MAX_TERMS * VMM_MAX_TERMS];/* p x p, row-major, stride p */
-    vmm_real sigma2;                            /* residual variance SSR / (n - p) */
-    vmm_real ssr;                               /* residual sum of squares */
-    vmm_real yty;                               /* y^T y of the regressed label */
-    vmm_real cond;                              /* condition number of the equilibrated X^T X */
-    vmm_real scale[VMM_MAX_TERMS];              /* D: sqrt((X^T X)_jj) */
-    vmm_real L[VMM_MAX_TERMS * VMM_MAX_TERMS];  /* Cholesky factor of A_s, p x p, stride p */
+    size_t p;                                    /* features */
+    size_t n;                                    /* samples */
+    vmm_real b[VMM_MAX_TERMS];                   /* coefficients */
+    vmm_real se[VMM_MAX_TERMS];                  /* standard errors */
+    vmm_real cov[VMM_MAX_TERMS * VMM_MAX_TERMS]; /* p x p, row-major, stride p */
+    vmm_real sigma2;                             /* residual variance SSR / (n - p) */
+    vmm_real ssr;                                /* residual sum of squares */
+    vmm_real yty;                                /* y^T y of the regressed label */
+    vmm_real cond;                               /* condition number of the equilibrated X^T X */
+    vmm_real scale[VMM_MAX_TERMS];               /* D: sqrt((X^T X)_jj) */
+    vmm_real L[VMM_MAX_TERMS * VMM_MAX_TERMS];   /* Cholesky factor of A_s, p x p, stride p */
     vmm_real work[VMM_MAX_TERMS * VMM_MAX_TERMS];
     /* rank deficiency (VMM_ESINGULAR): bad < p is the failing feature, dep its partners */
-    size_t bad;                                 /* p when the system has full rank */
+    size_t bad; /* p when the system has full rank */
     size_t ndep;
     size_t dep[VMM_MAX_TERMS];
-    vmm_real pivot;                             /* the failing pivot 1 - R^2 (or 0) */
+    vmm_real pivot; /* the failing pivot 1 - R^2 (or 0) */
 } vmm_lsq_result;
 
 /* Empties an accumulator for p features (1..VMM_MAX_TERMS) and nl label columns

@@ -78,19 +78,19 @@ enum { VMM_TERM_FREE = 0, VMM_TERM_FIXED = 1, VMM_TERM_TIED = 2, VMM_TERM_ABSENT
 
 typedef struct vmm_model {
     vmm_model_kind kind;
-    int linear_eom;            /* 1: linearised equations of motion (LVMM, sec. 4) */
-    int tie_rudder;            /* 1: Y delta-terms tied to N (sec. 4) */
-    vmm_real x_r_prime;        /* x_r / L used by the ties */
+    int linear_eom;     /* 1: linearised equations of motion (LVMM, sec. 4) */
+    int tie_rudder;     /* 1: Y delta-terms tied to N (sec. 4) */
+    vmm_real x_r_prime; /* x_r / L used by the ties */
     /* added masses, prime (sec. 2): Xudot/(1/2 rho L^3), Yvdot likewise, Yrdot and Nvdot over
        1/2 rho L^4, Nrdot over 1/2 rho L^5 */
     vmm_real Xudot, Yvdot, Yrdot, Nvdot, Nrdot;
-    size_t nX, nYN;            /* number of X terms; of Y (= N) terms */
-    vmm_term tX[VMM_MAX_TERMS];   /* the X monomials, nX used, in evaluation order */
-    vmm_term tYN[VMM_MAX_TERMS];  /* the Y/N monomials, nYN used */
-    vmm_real X[VMM_MAX_TERMS], Y[VMM_MAX_TERMS], N[VMM_MAX_TERMS];         /* coefficients */
-    vmm_real seX[VMM_MAX_TERMS], seY[VMM_MAX_TERMS], seN[VMM_MAX_TERMS];   /* std errors, 0 if unknown */
+    size_t nX, nYN;              /* number of X terms; of Y (= N) terms */
+    vmm_term tX[VMM_MAX_TERMS];  /* the X monomials, nX used, in evaluation order */
+    vmm_term tYN[VMM_MAX_TERMS]; /* the Y/N monomials, nYN used */
+    vmm_real X[VMM_MAX_TERMS], Y[VMM_MAX_TERMS], N[VMM_MAX_TERMS];       /* coefficients */
+    vmm_real seX[VMM_MAX_TERMS], seY[VMM_MAX_TERMS], seN[VMM_MAX_TERMS]; /* std errors, 0 if unknown */
     unsigned char flagX[VMM_MAX_TERMS], flagY[VMM_MAX_TERMS], flagN[VMM_MAX_TERMS]; /* VMM_TERM_* */
-    vmm_real rudder_delay;     /* [s] the rudder force acts on delta(t - rudder_delay), 0 <= T <= 5
+    vmm_real rudder_delay; /* [s] the rudder force acts on delta(t - rudder_delay), 0 <= T <= 5
                                   (default 0). Not used by the core (vmm_system_f takes the
                                   controls as given): the host delays the rudder it hands over
                                   (vmm_run_delay_rudder, the manoeuvres) */
@@ -153,8 +153,8 @@ vmm_status vmm_model_added_mass(vmm_real **p, vmm_model *model, const char *name
 
 /* Value of a monomial at primed (u, v, r, delta, T) and its partial derivatives
  * d[0..4] with respect to u', v', r', delta, T'. d may be NULL. */
-vmm_real vmm_monomial_eval(const vmm_monomial *e, vmm_real u, vmm_real v, vmm_real r,
-                           vmm_real delta, vmm_real T, vmm_real *d);
+vmm_real vmm_monomial_eval(const vmm_monomial *e, vmm_real u, vmm_real v, vmm_real r, vmm_real delta,
+                           vmm_real T, vmm_real *d);
 
 /* Primed sample quantities: u', v', r', delta [rad], T' and V [m/s]. */
 enum { VMM_PU = 0, VMM_PV = 1, VMM_PR = 2, VMM_PDELTA = 3, VMM_PT = 4, VMM_PVSPEED = 5, VMM_NPRIME = 6 };
@@ -167,14 +167,14 @@ int vmm_model_uses_thrust(const vmm_model *model);
 vmm_status vmm_model_monomials(vmm_real *vals, const vmm_model *model, vmm_dof dof, const vmm_real *prime);
 /* The feature row of a dof: the monomials of its FREE terms, in term order, into feat[*nfeat]
  * (room for VMM_MAX_TERMS); idx (may be NULL) receives their term indices. */
-vmm_status vmm_model_features(vmm_real *feat, size_t *nfeat, size_t *idx, const vmm_model *model,
-                              vmm_dof dof, const vmm_real *prime);
+vmm_status vmm_model_features(vmm_real *feat, size_t *nfeat, size_t *idx, const vmm_model *model, vmm_dof dof,
+                              const vmm_real *prime);
 
 /* Hydrodynamic prime forces X_D', Y_D', N_D' (out[3]) at primed states u', v', r', delta [rad]
  * and T'. Sums every term of the model as stored (tied Y terms as they are: call
  * vmm_model_apply_ties first). VMM_ENONFINITE when a force is not finite. */
-vmm_status vmm_model_forces(vmm_real *out, const vmm_model *model, vmm_real u, vmm_real v,
-                            vmm_real r, vmm_real delta, vmm_real T);
+vmm_status vmm_model_forces(vmm_real *out, const vmm_model *model, vmm_real u, vmm_real v, vmm_real r,
+                            vmm_real delta, vmm_real T);
 
 #ifdef __cplusplus
 }

@@ -13,9 +13,20 @@ extern "C" {
 #include "vmm/status.h"
 
 typedef enum vmm_prime_kind {
-    VMM_P_LENGTH, VMM_P_AREA, VMM_P_VOLUME, VMM_P_MASS, VMM_P_INERTIA,
-    VMM_P_VELOCITY, VMM_P_ANGULAR_VELOCITY, VMM_P_ACCELERATION, VMM_P_ANGULAR_ACCELERATION,
-    VMM_P_FORCE, VMM_P_MOMENT, VMM_P_TIME, VMM_P_ANGLE, VMM_P_DENSITY
+    VMM_P_LENGTH,
+    VMM_P_AREA,
+    VMM_P_VOLUME,
+    VMM_P_MASS,
+    VMM_P_INERTIA,
+    VMM_P_VELOCITY,
+    VMM_P_ANGULAR_VELOCITY,
+    VMM_P_ACCELERATION,
+    VMM_P_ANGULAR_ACCELERATION,
+    VMM_P_FORCE,
+    VMM_P_MOMENT,
+    VMM_P_TIME,
+    VMM_P_ANGLE,
+    VMM_P_DENSITY
 } vmm_prime_kind;
 
 /* The denominator of a quantity kind: SI = prime * denominator (L [m], rho [kg/m^3], V [m/s]).
@@ -27,7 +38,8 @@ vmm_status vmm_prime_denominator(vmm_real *den, vmm_prime_kind kind, vmm_real L,
  * non-finite result; dst unchanged on error. */
 vmm_status vmm_prime(vmm_real *dst, vmm_real src, vmm_prime_kind kind, vmm_real L, vmm_real rho, vmm_real V);
 /* dst = src * denominator (back to SI). Errors as vmm_prime. */
-vmm_status vmm_unprime(vmm_real *dst, vmm_real src, vmm_prime_kind kind, vmm_real L, vmm_real rho, vmm_real V);
+vmm_status vmm_unprime(vmm_real *dst, vmm_real src, vmm_prime_kind kind, vmm_real L, vmm_real rho,
+                       vmm_real V);
 /* Total speed V = sqrt(u^2 + v^2); VMM_ESPEED below VMM_MIN_SPEED (V is still written). */
 vmm_status vmm_total_speed(vmm_real *V, vmm_real u, vmm_real v);
 

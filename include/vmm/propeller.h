@@ -21,14 +21,15 @@ extern "C" {
 vmm_status vmm_propeller_beta_p(vmm_real *beta_p, const vmm_ship *ship, vmm_real u, vmm_real v, vmm_real r);
 /* Wake fraction w_p [-] at the state (u, v [m/s], r [rad/s], delta [rad]); the C set is
  * ship->wake_pos when beta_p > 0, else ship->wake_neg. VMM_EINVAL without a propeller model. */
-vmm_status vmm_propeller_wake(vmm_real *w_p, const vmm_ship *ship, vmm_real u, vmm_real v, vmm_real r, vmm_real delta);
+vmm_status vmm_propeller_wake(vmm_real *w_p, const vmm_ship *ship, vmm_real u, vmm_real v, vmm_real r,
+                              vmm_real delta);
 /* Total thrust [N] at rev n [1/s]; dT[3] (may be NULL) receives dT/du [N s/m], dT/dv [N s/m],
  * dT/dr [N s] (delta held; the set switch at beta_p = 0 is a jump, its derivative is ignored).
  * n <= 0 gives zero thrust and zero derivatives (no astern model). VMM_EINVAL when the ship has
  * no propeller model (has_propeller == 0, n_prop < 1 or D <= 0); VMM_ESPEED when
  * V < VMM_MIN_SPEED; VMM_ENONFINITE for a non-finite input or result. */
-vmm_status vmm_propeller_thrust(vmm_real *thrust, vmm_real *dT, const vmm_ship *ship,
-                                vmm_real u, vmm_real v, vmm_real r, vmm_real delta, vmm_real rev);
+vmm_status vmm_propeller_thrust(vmm_real *thrust, vmm_real *dT, const vmm_ship *ship, vmm_real u, vmm_real v,
+                                vmm_real r, vmm_real delta, vmm_real rev);
 
 #ifdef __cplusplus
 }

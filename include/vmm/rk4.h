@@ -14,12 +14,12 @@ extern "C" {
  * Four evaluations of f (dfdx = NULL). x_next may alias x. VMM_EINVAL for h <= 0 or a NULL
  * argument; an error of f is passed on; VMM_ENONFINITE for a non-finite result. On error
  * x_next is unchanged. */
-vmm_status vmm_rk4_step(vmm_real *x_next, vmm_dynamics_fn f, const void *ctx,
-                        const vmm_real *x, const vmm_controls *c, vmm_real h);
+vmm_status vmm_rk4_step(vmm_real *x_next, vmm_dynamics_fn f, const void *ctx, const vmm_real *x,
+                        const vmm_controls *c, vmm_real h);
 /* One forward-Euler step x_next[6] = x + h f(x, c). x_next may alias x; errors and
  * unchanged-on-error as vmm_rk4_step. */
-vmm_status vmm_euler_step(vmm_real *x_next, vmm_dynamics_fn f, const void *ctx,
-                          const vmm_real *x, const vmm_controls *c, vmm_real h);
+vmm_status vmm_euler_step(vmm_real *x_next, vmm_dynamics_fn f, const void *ctx, const vmm_real *x,
+                          const vmm_controls *c, vmm_real h);
 
 #ifdef __cplusplus
 }

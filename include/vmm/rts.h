@@ -27,10 +27,9 @@ extern "C" {
  * other aliasing. G_out[36] (may be NULL) receives the smoother gain.
  * VMM_ENOTPD when Pp_k1 is not positive definite, VMM_ENONFINITE on a non-finite input or
  * result; on error no output is written. */
-vmm_status vmm_rts_step(vmm_real *xs_k, vmm_real *Ps_k, vmm_real *G_out,
-                        const vmm_real *xf_k, const vmm_real *Pf_k,
-                        const vmm_real *xp_k1, const vmm_real *Pp_k1, const vmm_real *A_k1,
-                        const vmm_real *xs_k1, const vmm_real *Ps_k1);
+vmm_status vmm_rts_step(vmm_real *xs_k, vmm_real *Ps_k, vmm_real *G_out, const vmm_real *xf_k,
+                        const vmm_real *Pf_k, const vmm_real *xp_k1, const vmm_real *Pp_k1,
+                        const vmm_real *A_k1, const vmm_real *xs_k1, const vmm_real *Ps_k1);
 
 /* The whole backward pass over n >= 1 samples. Arrays (sample k at offset 6k resp. 36k):
  *   xf[n*6], Pf[n*36]  the filtered estimates (after the update of sample k, or the prediction
@@ -42,8 +41,7 @@ vmm_status vmm_rts_step(vmm_real *xs_k, vmm_real *Ps_k, vmm_real *G_out,
  * (in-place); no other overlap. On error returns the status with *k_fail (may be NULL) = the
  * sample k whose step failed; samples k+1 .. n-1 of xs, Ps are then smoothed, the others are
  * unspecified (and, in place, may still hold filtered values). n == 0 or NULL: VMM_EINVAL. */
-vmm_status vmm_rts_smooth(vmm_real *xs, vmm_real *Ps, size_t *k_fail,
-                          const vmm_real *xf, const vmm_real *Pf,
+vmm_status vmm_rts_smooth(vmm_real *xs, vmm_real *Ps, size_t *k_fail, const vmm_real *xf, const vmm_real *Pf,
                           const vmm_real *xp, const vmm_real *Pp, const vmm_real *A, size_t n);
 
 #ifdef __cplusplus

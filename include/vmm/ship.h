@@ -13,26 +13,26 @@ extern "C" {
 #include "vmm/status.h"
 
 typedef struct vmm_ship {
-    vmm_real L;        /* length between perpendiculars [m] */
-    vmm_real B;        /* beam [m] */
-    vmm_real T;        /* draught [m] */
-    vmm_real CB;       /* block coefficient [-] */
-    vmm_real volume;   /* displacement volume [m^3] */
-    vmm_real m;        /* mass [kg] */
-    vmm_real I_z;      /* yaw moment of inertia [kg m^2] */
-    vmm_real x_G;      /* centre of gravity from midship [m] */
-    vmm_real rho;      /* water density [kg/m^3] */
-    int n_prop;        /* number of propellers */
-    vmm_real D;        /* propeller diameter [m] */
-    vmm_real x_p;      /* propeller x position [m] (negative aft) */
-    vmm_real x_r;      /* rudder x position [m] (negative aft) */
-    vmm_real w_p0;     /* wake fraction in straight ahead [-] */
-    vmm_real tdf;      /* thrust deduction factor t_df; X_T = 1 - tdf */
-    vmm_real lambda;   /* model scale [-] */
-    vmm_real speed;    /* default approach speed for manoeuvres [m/s] */
+    vmm_real L;           /* length between perpendiculars [m] */
+    vmm_real B;           /* beam [m] */
+    vmm_real T;           /* draught [m] */
+    vmm_real CB;          /* block coefficient [-] */
+    vmm_real volume;      /* displacement volume [m^3] */
+    vmm_real m;           /* mass [kg] */
+    vmm_real I_z;         /* yaw moment of inertia [kg m^2] */
+    vmm_real x_G;         /* centre of gravity from midship [m] */
+    vmm_real rho;         /* water density [kg/m^3] */
+    int n_prop;           /* number of propellers */
+    vmm_real D;           /* propeller diameter [m] */
+    vmm_real x_p;         /* propeller x position [m] (negative aft) */
+    vmm_real x_r;         /* rudder x position [m] (negative aft) */
+    vmm_real w_p0;        /* wake fraction in straight ahead [-] */
+    vmm_real tdf;         /* thrust deduction factor t_df; X_T = 1 - tdf */
+    vmm_real lambda;      /* model scale [-] */
+    vmm_real speed;       /* default approach speed for manoeuvres [m/s] */
     vmm_real rudder_rate; /* default rudder rate for manoeuvres [deg/s], model scale */
-    int has_propeller; /* nonzero when kt and wake coefficients below are valid */
-    vmm_real kt[3];    /* K_T = kt[2] J^2 + kt[1] J + kt[0]  (kt0, kt1, kt2) */
+    int has_propeller;    /* nonzero when kt and wake coefficients below are valid */
+    vmm_real kt[3];       /* K_T = kt[2] J^2 + kt[1] J + kt[0]  (kt0, kt1, kt2) */
     vmm_real wake_pos[4]; /* C1..C4 for beta_p > 0 */
     vmm_real wake_neg[4]; /* C1..C4 for beta_p <= 0 */
 } vmm_ship;
@@ -42,15 +42,15 @@ typedef struct vmm_ship {
  * [0.001, 1] (a slender hull has about 0.06); B < L and T < L. */
 #define VMM_SHIP_MASS_RATIO_MIN VMM_R(0.5)
 #define VMM_SHIP_MASS_RATIO_MAX VMM_R(2.0)
-#define VMM_SHIP_IZ_RATIO_MIN VMM_R(0.001)
-#define VMM_SHIP_IZ_RATIO_MAX VMM_R(1.0)
+#define VMM_SHIP_IZ_RATIO_MIN   VMM_R(0.001)
+#define VMM_SHIP_IZ_RATIO_MAX   VMM_R(1.0)
 
 /* The first plausibility bound a ship breaks (for a message naming it). */
 typedef struct vmm_ship_issue {
-    const char *field;  /* the field blamed: "m", "I_z", "B" or "T" (static string) */
-    const char *ratio;  /* what is bounded, e.g. "m / (rho volume)" (static string) */
-    vmm_real value;     /* its value */
-    vmm_real lo, hi;    /* the allowed range [lo, hi] */
+    const char *field; /* the field blamed: "m", "I_z", "B" or "T" (static string) */
+    const char *ratio; /* what is bounded, e.g. "m / (rho volume)" (static string) */
+    vmm_real value;    /* its value */
+    vmm_real lo, hi;   /* the allowed range [lo, hi] */
 } vmm_ship_issue;
 
 /* Checks the plausibility bounds above on a ship whose L, B, T, volume, m, I_z, rho are finite

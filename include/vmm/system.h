@@ -18,8 +18,8 @@ extern "C" {
 
 /* How the thrust that enters the model is obtained from the controls. */
 typedef enum vmm_thrust_source {
-    VMM_THRUST_GIVEN = 0,     /* controls.thrust [N] as given */
-    VMM_THRUST_FROM_REV = 1   /* predicted by the propeller model from u, v, r, delta and controls.rev */
+    VMM_THRUST_GIVEN = 0,   /* controls.thrust [N] as given */
+    VMM_THRUST_FROM_REV = 1 /* predicted by the propeller model from u, v, r, delta and controls.rev */
 } vmm_thrust_source;
 
 /* A ship + model pair ready for evaluation, with the prime mass matrix precomputed. */
@@ -29,15 +29,15 @@ typedef struct vmm_system {
     vmm_thrust_source thrust_source;
     /* precomputed (prime): m', I_z', x_G', the mass-matrix entries and S (sec. 3) */
     vmm_real m_p, Iz_p, xG_p;
-    vmm_real Mu;               /* m' - Xudot' */
+    vmm_real Mu;                 /* m' - Xudot' */
     vmm_real Mvv, Mvr, Mrv, Mrr; /* (m'-Yvdot'), (m'x_G'-Yrdot'), (m'x_G'-Nvdot'), (I_z'-Nrdot') */
-    vmm_real S;                /* Mvv*Mrr - Mvr*Mrv */
+    vmm_real S;                  /* Mvv*Mrr - Mvr*Mrv */
     /* further precomputed values (additions; set by vmm_system_init, do not edit) */
-    vmm_real iMu;              /* 1 / Mu */
-    vmm_real Minv[4];          /* inverse of [[Mvv, Mvr], [Mrv, Mrr]], row-major */
-    vmm_real half_rho_L2;      /* 1/2 rho L^2 [kg/m]: the force denominator is half_rho_L2 V^2 */
-    vmm_real iL, iL2;          /* 1/L [1/m], 1/L^2 [1/m^2] */
-    int uses_thrust;           /* nonzero when some term of the model contains T' */
+    vmm_real iMu;         /* 1 / Mu */
+    vmm_real Minv[4];     /* inverse of [[Mvv, Mvr], [Mrv, Mrr]], row-major */
+    vmm_real half_rho_L2; /* 1/2 rho L^2 [kg/m]: the force denominator is half_rho_L2 V^2 */
+    vmm_real iL, iL2;     /* 1/L [1/m], 1/L^2 [1/m^2] */
+    int uses_thrust;      /* nonzero when some term of the model contains T' */
 } vmm_system;
 
 /* Copies ship and model into sys and precomputes; the copy's tied Y terms are recomputed
@@ -55,8 +55,8 @@ vmm_status vmm_system_init(vmm_system *sys, const vmm_ship *ship, const vmm_mode
  * VMM_THRUST_FROM_REV, through the propeller thrust's dependence on u, v, r (delta and rev are
  * controls, not states). VMM_ESPEED when V = sqrt(u^2+v^2) < VMM_MIN_SPEED; VMM_ENONFINITE for
  * a non-finite input or result. xdot, dfdx, x must not alias. */
-vmm_status vmm_system_f(const void *ctx, vmm_real *xdot, vmm_real *dfdx,
-                        const vmm_real *x, const vmm_controls *c);
+vmm_status vmm_system_f(const void *ctx, vmm_real *xdot, vmm_real *dfdx, const vmm_real *x,
+                        const vmm_controls *c);
 
 /* The thrust [N] the system uses for a state x[6] and controls (given, or predicted). */
 vmm_status vmm_system_thrust(vmm_real *thrust, const vmm_system *sys, const vmm_real *x,

@@ -12,10 +12,11 @@ extern "C" {
 #define VMM_VERSION_PATCH 0
 
 #define VMM_VERSION_STR_(x) #x
-#define VMM_VERSION_STR(x) VMM_VERSION_STR_(x)
+#define VMM_VERSION_STR(x)  VMM_VERSION_STR_(x)
 /* "MAJOR.MINOR.PATCH", e.g. "0.9.0" */
-#define VMM_VERSION_STRING \
-    VMM_VERSION_STR(VMM_VERSION_MAJOR) "." VMM_VERSION_STR(VMM_VERSION_MINOR) "." VMM_VERSION_STR(VMM_VERSION_PATCH)
+#define VMM_VERSION_STRING                                                                                   \
+    VMM_VERSION_STR(VMM_VERSION_MAJOR)                                                                       \
+    "." VMM_VERSION_STR(VMM_VERSION_MINOR) "." VMM_VERSION_STR(VMM_VERSION_PATCH)
 /* one number for comparisons: MAJOR * 10000 + MINOR * 100 + PATCH */
 #define VMM_VERSION_NUMBER (VMM_VERSION_MAJOR * 10000 + VMM_VERSION_MINOR * 100 + VMM_VERSION_PATCH)
 

@@ -17,9 +17,9 @@
 typedef struct sample {
     int64_t utime;
     vmm_real z[3];
-    unsigned mask;     /* valid positions, VMM_EKF_MEAS_* */
-    vmm_controls c;    /* controls after masking (held values filled in) */
-    int masked;        /* some field was masked */
+    unsigned mask;  /* valid positions, VMM_EKF_MEAS_* */
+    vmm_controls c; /* controls after masking (held values filled in) */
+    int masked;     /* some field was masked */
 } sample;
 
 /* What a prediction needs: the state, its utime, the controls held. */
@@ -36,30 +36,30 @@ struct vmm_bridge {
     void *user;
     vmm_bridge_counts n;
     vmm_ekf ekf;
-    int running;                 /* 1 once initialised */
-    int reinit_pending;          /* the next published state carries STATUS_INIT */
+    int running;        /* 1 once initialised */
+    int reinit_pending; /* the next published state carries STATUS_INIT */
     sample buf[VMM_BRIDGE_INIT_MAX];
-    int nbuf, nfull;             /* buffered samples, of which with all positions */
+    int nbuf, nfull; /* buffered samples, of which with all positions */
     int have_last;
-    int64_t last_utime;          /* last processed (not dropped) message */
-    int64_t last_update_utime;   /* last accepted update */
-    int64_t max_jump_us;         /* opt.max_jump [us] */
-    int64_t jump_utime;          /* utime of the last rejected jump */
-    int njump;                   /* consecutive rejected jumps agreeing on a new time base */
-    vmm_controls c_last;         /* controls of the last processed message */
-    vmm_controls c_hold;         /* last valid value of each control */
-    double h;                    /* nominal filter step [s] */
-    unsigned long since_pred;    /* states published since the last prediction */
-    vmm_lcm_prediction pred;     /* prediction scratch (3 KB) */
+    int64_t last_utime;        /* last processed (not dropped) message */
+    int64_t last_update_utime; /* last accepted update */
+    int64_t max_jump_us;       /* opt.max_jump [us] */
+    int64_t jump_utime;        /* utime of the last rejected jump */
+    int njump;                 /* consecutive rejected jumps agreeing on a new time base */
+    vmm_controls c_last;       /* controls of the last processed message */
+    vmm_controls c_hold;       /* last valid value of each control */
+    double h;                  /* nominal filter step [s] */
+    unsigned long since_pred;  /* states published since the last prediction */
+    vmm_lcm_prediction pred;   /* prediction scratch (3 KB) */
     unsigned char pbuf[VMM_LCM_PREDICTION_SIZE];
     /* the prediction worker (opt.pred_async): a one-slot hand-off each way, under mu */
     int worker_on;
     pthread_t worker;
     pthread_mutex_t mu;
     pthread_cond_t cv_req, cv_idle;
-    int req_pending, busy, quit;  /* a request waits; the worker computes; it is to stop */
-    pred_req req;                 /* the newest request not yet taken by the worker */
-    int res_ready, res_ok;        /* a finished prediction waits to be published */
+    int req_pending, busy, quit; /* a request waits; the worker computes; it is to stop */
+    pred_req req;                /* the newest request not yet taken by the worker */
+    int res_ready, res_ok;       /* a finished prediction waits to be published */
     size_t res_len;
     unsigned char rbuf[VMM_LCM_PREDICTION_SIZE];
     unsigned long res_superseded; /* finished predictions replaced before publication */
@@ -88,7 +88,10 @@ void vmm_bridge_options_default(vmm_bridge_options *o)
     vmm_filter_settings_default(&o->filter);
 }
 
-const char *vmm_bridge_options_help(void) { return VMM_BRIDGE_OPTIONS_HELP; }
+const char *vmm_bridge_options_help(void)
+{
+    return VMM_BRIDGE_OPTIONS_HELP;
+}
 
 static int check_options(const vmm_bridge_options *o, vmm_err *err)
 {
@@ -104,8 +107,10 @@ static int check_options(const vmm_bridge_options *o, vmm_err *err)
     if (!(o->max_jump > 0 && o->max_jump <= 1e9))
         return vmm_err_set(err, "option --max-jump: must be in (0, 1e9] s");
     if (o->jump_confirm < 2 || o->jump_confirm > 1000000)
-        return vmm_err_set(err, "option --jump-confirm: %d outside 2..1000000 (one message "
-                           "never sets a new time base)", o->jump_confirm);
+        return vmm_err_set(err,
+                           "option --jump-confirm: %d outside 2..1000000 (one message "
+                           "never sets a new time base)",
+                           o->jump_confirm);
     if (o->pred_every) {
         if (!(o->horizon > 0)) return vmm_err_set(err, "option --horizon: must be > 0");
         if (!(o->pred_step > 0)) return vmm_err_set(err, "option --pred-step: must be > 0");
@@ -119,8 +124,8 @@ static int check_options(const vmm_bridge_options *o, vmm_err *err)
     return 0;
 }
 
-vmm_bridge *vmm_bridge_new(const vmm_system *sys, const vmm_bridge_options *opt,
-                           vmm_bridge_emit_fn emit, void *user, vmm_err *err)
+vmm_bridge *vmm_bridge_new(const vmm_system *sys, const vmm_bridge_options *opt, vmm_bridge_emit_fn emit,
+                           void *user, vmm_err *err)
 {
     vmm_bridge *b;
     if (!sys || !opt || !emit) {
@@ -144,8 +149,8 @@ vmm_bridge *vmm_bridge_new(const vmm_system *sys, const vmm_bridge_options *opt,
             vmm_err_set(err, "bridge: cannot create the prediction worker's mutex");
             return NULL;
         }
-        if (pthread_cond_init(&b->cv_req, NULL) || pthread_cond_init(&b->cv_idle, NULL)
-            || pthread_create(&b->worker, NULL, worker_main, b)) {
+        if (pthread_cond_init(&b->cv_req, NULL) || pthread_cond_init(&b->cv_idle, NULL) ||
+            pthread_create(&b->worker, NULL, worker_main, b)) {
             /* the conditions are plain memory until used: nothing else to undo */
             pthread_mutex_destroy(&b->mu);
             free(b);
@@ -173,18 +178,22 @@ void vmm_bridge_free(vmm_bridge *b)
     free(b);
 }
 
-const vmm_bridge_counts *vmm_bridge_counts_get(const vmm_bridge *b) { return &b->n; }
+const vmm_bridge_counts *vmm_bridge_counts_get(const vmm_bridge *b)
+{
+    return &b->n;
+}
 
 void vmm_bridge_print_summary(FILE *f, const vmm_bridge *b)
 {
     const vmm_bridge_counts *n = &b->n;
-    fprintf(f, "received %lu\nundecodable %lu\ndropped %lu\nmasked %lu\naccepted %lu\n"
-               "rejected %lu\npredict_only %lu\ngaps %lu\nreinit %lu\nerrors %lu\n"
-               "states %lu\npredictions %lu\npublish_failed %lu\ntime_rejected %lu\nrebased %lu\n"
-               "pred_dropped %lu\n",
-            n->received, n->undecodable, n->dropped, n->masked, n->accepted, n->rejected,
-            n->predict_only, n->gaps, n->reinit, n->errors, n->states, n->predictions,
-            n->publish_failed, n->time_rejected, n->rebased, n->pred_dropped);
+    fprintf(f,
+            "received %lu\nundecodable %lu\ndropped %lu\nmasked %lu\naccepted %lu\n"
+            "rejected %lu\npredict_only %lu\ngaps %lu\nreinit %lu\nerrors %lu\n"
+            "states %lu\npredictions %lu\npublish_failed %lu\ntime_rejected %lu\nrebased %lu\n"
+            "pred_dropped %lu\n",
+            n->received, n->undecodable, n->dropped, n->masked, n->accepted, n->rejected, n->predict_only,
+            n->gaps, n->reinit, n->errors, n->states, n->predictions, n->publish_failed, n->time_rejected,
+            n->rebased, n->pred_dropped);
 }
 
 /* ---- output ---- */
@@ -195,7 +204,10 @@ static void emit(vmm_bridge *b, const char *ch, const unsigned char *buf, size_t
 
 static void request_prediction(vmm_bridge *b);
 
-static int32_t clamp32(unsigned long v) { return v > 2147483647UL ? 2147483647 : (int32_t)v; }
+static int32_t clamp32(unsigned long v)
+{
+    return v > 2147483647UL ? 2147483647 : (int32_t)v;
+}
 
 static void publish_state(vmm_bridge *b, const sample *s, int32_t status, int updated)
 {
@@ -331,8 +343,8 @@ static void request_prediction(vmm_bridge *b)
 {
     size_t len;
     if (!b->worker_on) {
-        if (vmm_bridge_predict(b, &b->pred) == 0
-            && vmm_lcm_prediction_encode(b->pbuf, sizeof b->pbuf, &len, &b->pred) == VMM_OK) {
+        if (vmm_bridge_predict(b, &b->pred) == 0 &&
+            vmm_lcm_prediction_encode(b->pbuf, sizeof b->pbuf, &len, &b->pred) == VMM_OK) {
             emit(b, b->opt.ch_pred, b->pbuf, len);
             b->n.predictions++;
         } else {
@@ -445,8 +457,7 @@ static int start(vmm_bridge *b)
     int k, i, published = 0, updated;
     for (k = 0; k < b->nbuf; k++) {
         t[k] = (double)b->buf[k].utime / 1e6;
-        for (i = 0; i < 3; i++)
-            z[3 * k + i] = (b->buf[k].mask >> i) & 1u ? (double)b->buf[k].z[i] : NAN;
+        for (i = 0; i < 3; i++) z[3 * k + i] = (b->buf[k].mask >> i) & 1u ? (double)b->buf[k].z[i] : NAN;
     }
     b->h = fs->h > 0 ? fs->h : median_step(b);
     if (vmm_filter_start(&b->ekf, t, z, (size_t)b->nbuf, fs, b->h, &err)) {
@@ -499,8 +510,8 @@ static void restart(vmm_bridge *b, const sample *s, const char *why, double gap)
 {
     b->n.reinit++;
     if (b->opt.verbose)
-        fprintf(stderr, "bridge: %s of %.6g s before utime %lld (max gap %g s): re-initialising\n",
-                why, gap, (long long)s->utime, b->opt.max_gap);
+        fprintf(stderr, "bridge: %s of %.6g s before utime %lld (max gap %g s): re-initialising\n", why, gap,
+                (long long)s->utime, b->opt.max_gap);
     b->running = 0;
     b->nbuf = b->nfull = 0;
 }
@@ -525,11 +536,9 @@ int vmm_utime_diff(int64_t *d, int64_t a, int64_t b)
 static int time_jump(vmm_bridge *b, const sample *s, int64_t d)
 {
     int64_t e;
-    if (b->njump > 0 && !vmm_utime_diff(&e, s->utime, b->jump_utime) && e > 0
-        && e <= b->max_jump_us)
+    if (b->njump > 0 && !vmm_utime_diff(&e, s->utime, b->jump_utime) && e > 0 && e <= b->max_jump_us)
         b->njump++;
-    else
-        b->njump = 1;
+    else b->njump = 1;
     b->jump_utime = s->utime;
     if (b->njump < b->opt.jump_confirm) {
         b->n.time_rejected++;
@@ -537,10 +546,11 @@ static int time_jump(vmm_bridge *b, const sample *s, int64_t d)
     }
     b->n.rebased++;
     if (b->opt.verbose)
-        fprintf(stderr, "bridge: utime %lld: %d consecutive messages %s %.6g s from the last "
+        fprintf(stderr,
+                "bridge: utime %lld: %d consecutive messages %s %.6g s from the last "
                 "utime %lld (max jump %g s): re-initialising on the new time base\n",
-                (long long)s->utime, b->njump, d > 0 ? "jumped" : "went back",
-                fabs((double)d / 1e6), (long long)b->last_utime, b->opt.max_jump);
+                (long long)s->utime, b->njump, d > 0 ? "jumped" : "went back", fabs((double)d / 1e6),
+                (long long)b->last_utime, b->opt.max_jump);
     b->running = 0;
     b->nbuf = b->nfull = 0;
     b->have_last = 0;
@@ -555,8 +565,7 @@ static int process(vmm_bridge *b, const sample *s)
     int updated;
     int32_t status;
     if (b->have_last) {
-        if (vmm_utime_diff(&d, s->utime, b->last_utime) || d > b->max_jump_us
-            || d < -b->max_jump_us) {
+        if (vmm_utime_diff(&d, s->utime, b->last_utime) || d > b->max_jump_us || d < -b->max_jump_us) {
             if (!time_jump(b, s, d)) return 0;
             d = 0;
         } else {
@@ -603,9 +612,12 @@ int vmm_bridge_feed_msg(vmm_bridge *b, const vmm_lcm_measurement *m)
     s.z[0] = (vmm_real)m->x0;
     s.z[1] = (vmm_real)m->y0;
     s.z[2] = (vmm_real)m->psi;
-    if ((v & VMM_LCM_VALID_X0) && isfinite(m->x0)) s.mask |= VMM_EKF_MEAS_X0; else masked = 1;
-    if ((v & VMM_LCM_VALID_Y0) && isfinite(m->y0)) s.mask |= VMM_EKF_MEAS_Y0; else masked = 1;
-    if ((v & VMM_LCM_VALID_PSI) && isfinite(m->psi)) s.mask |= VMM_EKF_MEAS_PSI; else masked = 1;
+    if ((v & VMM_LCM_VALID_X0) && isfinite(m->x0)) s.mask |= VMM_EKF_MEAS_X0;
+    else masked = 1;
+    if ((v & VMM_LCM_VALID_Y0) && isfinite(m->y0)) s.mask |= VMM_EKF_MEAS_Y0;
+    else masked = 1;
+    if ((v & VMM_LCM_VALID_PSI) && isfinite(m->psi)) s.mask |= VMM_EKF_MEAS_PSI;
+    else masked = 1;
     if ((v & VMM_LCM_VALID_DELTA) && isfinite(m->delta)) b->c_hold.delta = (vmm_real)m->delta;
     else masked = 1;
     if ((v & VMM_LCM_VALID_THRUST) && isfinite(m->thrust)) b->c_hold.thrust = (vmm_real)m->thrust;
@@ -657,10 +669,9 @@ int vmm_bridge_input_url(char *out, size_t size, const char *url)
     int n;
     if (!url) url = "";
     q = strchr(url, '?');
-    if (strncmp(url, "file://", 7) != 0 || (q && strstr(q, "speed="))
-        || (q && strstr(q, "mode=") && !strstr(q, "mode=r")))
+    if (strncmp(url, "file://", 7) != 0 || (q && strstr(q, "speed=")) ||
+        (q && strstr(q, "mode=") && !strstr(q, "mode=r")))
         n = snprintf(out, size, "%s", url);
-    else
-        n = snprintf(out, size, "%s%cspeed=0", url, q ? '&' : '?');
+    else n = snprintf(out, size, "%s%cspeed=0", url, q ? '&' : '?');
     return n < 0 || (size_t)n >= size ? -1 : 0;
 }

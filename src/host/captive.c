@@ -10,8 +10,8 @@
 #include "vmm/host/propeller_id.h"
 
 enum { C_RUN, C_BETA, C_DELTA, C_R, C_U, C_RPS, C_X, C_Y, C_N, C_TX, C_COUNT };
-static const char *const col_names[C_COUNT] = {"Run No.", "beta(deg)", "delta(deg)", "r", "Speed(m/s)",
-                                                "rps", "X'", "Y'", "N'", "TX'"};
+static const char *const col_names[C_COUNT] = {"Run No.", "beta(deg)", "delta(deg)", "r",  "Speed(m/s)",
+                                               "rps",     "X'",        "Y'",         "N'", "TX'"};
 static const int col_required[C_COUNT] = {0, 1, 1, 0, 1, 0, 1, 1, 1, 0};
 
 /* field [*s, *e) trimmed of blanks and one pair of double quotes */
@@ -31,7 +31,8 @@ static void trim(const char **s, const char **e)
 
 /* Splits line [p, end) at commas: fs/fe field bounds (trimmed), fc the 1-based column of each
  * field's first byte. Returns the field count (at most MAX_FIELDS; more is an error: -1). */
-static int split(const char *p, const char *end, const char *line0, const char **fs, const char **fe, size_t *fc)
+static int split(const char *p, const char *end, const char *line0, const char **fs, const char **fe,
+                 size_t *fc)
 {
     int n = 0;
     for (;;) {
@@ -61,7 +62,8 @@ int vmm_captive_parse(vmm_captive *c, const char *text, size_t len, const char *
     snprintf(c->name, sizeof c->name, "%s", name ? name : "captive table");
     name = c->name;
     for (k = 0; k < C_COUNT; k++) col[k] = -1;
-    if (len >= 3 && (unsigned char)p[0] == 0xEF && (unsigned char)p[1] == 0xBB && (unsigned char)p[2] == 0xBF) p += 3;
+    if (len >= 3 && (unsigned char)p[0] == 0xEF && (unsigned char)p[1] == 0xBB && (unsigned char)p[2] == 0xBF)
+        p += 3;
     while (p < end) {
         const char *l0 = p, *le = p, *q;
         int nf, blank = 1;
@@ -93,8 +95,10 @@ int vmm_captive_parse(vmm_captive *c, const char *text, size_t len, const char *
                     }
             for (k = 0; k < C_COUNT; k++)
                 if (col_required[k] && col[k] < 0)
-                    return vmm_err_set(err, "%s:%zu:1: field '%s': missing column (a captive table needs "
-                                       "beta(deg), delta(deg), Speed(m/s), X', Y', N')", name, line, col_names[k]);
+                    return vmm_err_set(err,
+                                       "%s:%zu:1: field '%s': missing column (a captive table needs "
+                                       "beta(deg), delta(deg), Speed(m/s), X', Y', N')",
+                                       name, line, col_names[k]);
             ncols = nf;
             have_header = 1;
             continue;
@@ -115,25 +119,28 @@ int vmm_captive_parse(vmm_captive *c, const char *text, size_t len, const char *
                 if (vmm_parse_number(&v[k], fs[j], (size_t)(fe[j] - fs[j]), 0, &why)) {
                     char qb[64];
                     vmm_quote(qb, sizeof qb, fs[j], (size_t)(fe[j] - fs[j]));
-                    return vmm_err_set(err, "%s:%zu:%zu: field '%s': %s: '%s'", name, line, fc[j], col_names[k],
-                                       why ? why : "not a number", qb);
+                    return vmm_err_set(err, "%s:%zu:%zu: field '%s': %s: '%s'", name, line, fc[j],
+                                       col_names[k], why ? why : "not a number", qb);
                 }
             }
             if (!(fabs(v[C_BETA]) <= 90))
-                return vmm_err_set(err, "%s:%zu:%zu: field '%s': drift angle %g deg outside -90..90", name, line,
-                                   fc[col[C_BETA]], col_names[C_BETA], v[C_BETA]);
+                return vmm_err_set(err, "%s:%zu:%zu: field '%s': drift angle %g deg outside -90..90", name,
+                                   line, fc[col[C_BETA]], col_names[C_BETA], v[C_BETA]);
             if (!(v[C_U] > 0))
                 return vmm_err_set(err, "%s:%zu:%zu: field '%s': speed %g m/s; must be > 0", name, line,
                                    fc[col[C_U]], col_names[C_U], v[C_U]);
             if (col[C_R] >= 0 && v[C_R] != 0)
-                return vmm_err_set(err, "%s:%zu:%zu: field '%s': yaw rate %g; only static tests (r = 0) are "
-                                   "supported", name, line, fc[col[C_R]], col_names[C_R], v[C_R]);
+                return vmm_err_set(err,
+                                   "%s:%zu:%zu: field '%s': yaw rate %g; only static tests (r = 0) are "
+                                   "supported",
+                                   name, line, fc[col[C_R]], col_names[C_R], v[C_R]);
             if (col[C_RPS] >= 0 && !(v[C_RPS] >= 0))
                 return vmm_err_set(err, "%s:%zu:%zu: field '%s': propeller rate %g 1/s; must be >= 0", name,
                                    line, fc[col[C_RPS]], col_names[C_RPS], v[C_RPS]);
             if (col[C_RUN] >= 0 && !(v[C_RUN] == floor(v[C_RUN]) && fabs(v[C_RUN]) <= 1e9))
-                return vmm_err_set(err, "%s:%zu:%zu: field '%s': test number %g; must be a whole number, |n| <= 1e9",
-                                   name, line, fc[col[C_RUN]], col_names[C_RUN], v[C_RUN]);
+                return vmm_err_set(
+                    err, "%s:%zu:%zu: field '%s': test number %g; must be a whole number, |n| <= 1e9", name,
+                    line, fc[col[C_RUN]], col_names[C_RUN], v[C_RUN]);
             row->run_no = col[C_RUN] >= 0 ? (long)v[C_RUN] : (long)(c->n + 1);
             row->beta = v[C_BETA] * VMM_DEG_D;
             row->delta = v[C_DELTA] * VMM_DEG_D;
@@ -177,16 +184,18 @@ int vmm_captive_prime(double *prime, const vmm_captive *c, size_t i, const vmm_s
         int model_ok = sys->ship.has_propeller && isfinite(row->rev);
         if (src == VMM_CAPTIVE_THRUST_MEASURED || (src == VMM_CAPTIVE_THRUST_AUTO && !model_ok)) {
             if (!isfinite(row->TX))
-                return vmm_err_set(err, "%s:%zu: field 'TX'': no measured thrust (and %s)", c->name, row->line,
-                                   sys->ship.has_propeller ? "no rps column" : "the ship has no propeller model");
+                return vmm_err_set(
+                    err, "%s:%zu: field 'TX'': no measured thrust (and %s)", c->name, row->line,
+                    sys->ship.has_propeller ? "no rps column" : "the ship has no propeller model");
             T = row->TX;
         } else {
             vmm_real x[VMM_NX] = {0}, Tn = 0;
             vmm_controls ctl;
             vmm_status st;
             if (!model_ok)
-                return vmm_err_set(err, "%s:%zu: thrust from the propeller model needs %s", c->name, row->line,
-                                   sys->ship.has_propeller ? "the rps column" : "a ship with a propeller model");
+                return vmm_err_set(
+                    err, "%s:%zu: thrust from the propeller model needs %s", c->name, row->line,
+                    sys->ship.has_propeller ? "the rps column" : "a ship with a propeller model");
             memset(&ctl, 0, sizeof ctl);
             x[VMM_U] = (vmm_real)(row->U * cos(row->beta));
             x[VMM_V] = (vmm_real)(-row->U * sin(row->beta));
@@ -202,8 +211,10 @@ int vmm_captive_prime(double *prime, const vmm_captive *c, size_t i, const vmm_s
                 st = vmm_propeller_thrust(&Tn, NULL, &ps, x[VMM_U], x[VMM_V], 0, ctl.delta, ctl.rev);
             }
             if (st != VMM_OK)
-                return vmm_err_set(err, "%s:%zu: propeller thrust: %s", c->name, row->line, vmm_status_str(st));
-            T = (double)Tn / (0.5 * (double)sys->ship.rho * (double)sys->ship.L * (double)sys->ship.L * row->U * row->U);
+                return vmm_err_set(err, "%s:%zu: propeller thrust: %s", c->name, row->line,
+                                   vmm_status_str(st));
+            T = (double)Tn /
+                (0.5 * (double)sys->ship.rho * (double)sys->ship.L * (double)sys->ship.L * row->U * row->U);
         }
     }
     prime[VMM_PT] = T;
@@ -264,13 +275,13 @@ void vmm_captive_fprint(FILE *f, const vmm_captive *c, const double *pred, const
 {
     size_t i;
     if (table) {
-        fprintf(f, "# %6s %7s %7s %7s %12s %12s %12s %12s %12s %12s\n", "run", "beta", "delta", "U", "X'_meas",
-                "X'_model", "Y'_meas", "Y'_model", "N'_meas", "N'_model");
+        fprintf(f, "# %6s %7s %7s %7s %12s %12s %12s %12s %12s %12s\n", "run", "beta", "delta", "U",
+                "X'_meas", "X'_model", "Y'_meas", "Y'_model", "N'_meas", "N'_model");
         for (i = 0; i < c->n; i++) {
             const vmm_captive_row *r = &c->row[i];
             fprintf(f, "  %6ld %7.2f %7.2f %7.4f %12.5e %12.5e %12.5e %12.5e %12.5e %12.5e\n", r->run_no,
-                    r->beta / VMM_DEG_D, r->delta / VMM_DEG_D, r->U, r->X, pred[3 * i], r->Y, pred[3 * i + 1], r->N,
-                    pred[3 * i + 2]);
+                    r->beta / VMM_DEG_D, r->delta / VMM_DEG_D, r->U, r->X, pred[3 * i], r->Y, pred[3 * i + 1],
+                    r->N, pred[3 * i + 2]);
         }
     }
     if (rel) {
@@ -282,8 +293,9 @@ void vmm_captive_fprint(FILE *f, const vmm_captive *c, const double *pred, const
 
 /* labels of test i for the regression of id's template: lab[d][0] = force - fixed terms,
  * Y: lab[1][1 + j] = the tied monomials; feat[d][] the free monomials */
-static int captive_rows(vmm_real feat[3][VMM_MAX_TERMS], vmm_real lab[3][VMM_LSQ_MAX_LABELS], const vmm_invdyn_reg *id,
-                        const vmm_captive *c, size_t i, vmm_captive_thrust src, vmm_err *err)
+static int captive_rows(vmm_real feat[3][VMM_MAX_TERMS], vmm_real lab[3][VMM_LSQ_MAX_LABELS],
+                        const vmm_invdyn_reg *id, const vmm_captive *c, size_t i, vmm_captive_thrust src,
+                        vmm_err *err)
 {
     const vmm_model *m = &id->sys.model;
     double prime[VMM_NPRIME], meas[3];
@@ -323,8 +335,8 @@ int vmm_captive_ident_add(vmm_invdyn_reg *id, const vmm_captive *c, size_t i, co
         vmm_real s;
         vmm_status st;
         if (!(w[d] > 0) || !isfinite(w[d]))
-            return vmm_err_set(err, "%s: captive weight %g of dof %c: must be a positive number", c->name, w[d],
-                               "XYN"[d]);
+            return vmm_err_set(err, "%s: captive weight %g of dof %c: must be a positive number", c->name,
+                               w[d], "XYN"[d]);
         s = (vmm_real)sqrt(w[d]);
         for (j = 0; j < id->nfree[d]; j++) feat[d][j] *= s;
         for (j = 0; j < id->acc[d].nl; j++) lab[d][j] *= s;

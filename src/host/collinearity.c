@@ -10,8 +10,8 @@
 
 #include <cholmod.h>
 
-int vmm_cholmod_check(double *b_chol, int *status, size_t *minor, const vmm_lsq *acc,
-                      const vmm_real *w, vmm_err *err)
+int vmm_cholmod_check(double *b_chol, int *status, size_t *minor, const vmm_lsq *acc, const vmm_real *w,
+                      vmm_err *err)
 {
     cholmod_common cc;
     cholmod_sparse *A = NULL;
@@ -49,8 +49,7 @@ int vmm_cholmod_check(double *b_chol, int *status, size_t *minor, const vmm_lsq 
             double s = 0;
             if (w)
                 for (j = 0; j < nl; j++) s += (double)w[j] * (double)acc->G[i * nc + p + j];
-            else
-                s = (double)acc->G[i * nc + p];
+            else s = (double)acc->G[i * nc + p];
             Bx[i] = s / scale[i];
         }
     }
@@ -113,7 +112,8 @@ static const char *verdict(double vif, double t)
 {
     if (!(fabs(t) >= VMM_IDENT_T_MIN)) return "not identified by these data (|value/se| < 3)";
     if (!(vif <= VMM_IDENT_VIF_WEAK)) return "weakly identified: severe collinearity (VIF > 1000)";
-    if (!(vif <= VMM_IDENT_VIF_OK)) return "identified, collinear (10 < VIF <= 1000: judge it with its correlates)";
+    if (!(vif <= VMM_IDENT_VIF_OK))
+        return "identified, collinear (10 < VIF <= 1000: judge it with its correlates)";
     return "identified";
 }
 
@@ -139,7 +139,8 @@ static void term_verdicts(FILE *f, const vmm_identify_result *res, const vmm_inv
         } else if (fl[k] == VMM_TERM_TIED) {
             fprintf(f, "%c:   %-18s tied to N / x_r' (identified with its N term)\n", "XYN"[d], a);
         } else if (listed(res->dropped, a)) {
-            fprintf(f, "%c:   %-18s not identifiable: fixed at 0, inseparable from the other terms\n", "XYN"[d], a);
+            fprintf(f, "%c:   %-18s not identifiable: fixed at 0, inseparable from the other terms\n",
+                    "XYN"[d], a);
         } else {
             fprintf(f, "%c:   %-18s fixed by the ship (not identified)\n", "XYN"[d], a);
         }
@@ -200,9 +201,10 @@ int vmm_collinearity_report(FILE *f, const vmm_identify_result *res, const vmm_s
         vmm_sym_eigenvalues(ev, As, p, work);
         for (i = 0; i < p; i++)
             if ((double)ev[i] > rank_tol * (double)ev[p - 1]) rank++;
-        fprintf(f, "%c: %zu samples, %zu features, condition number %.4g (equilibrated X^T X; %.4g of the "
-                   "equilibrated design matrix), numerical rank %zu/%zu\n",
-                "XYN"[d], acc->n, p, (double)lr->cond, sqrt((double)lr->cond), rank, p);
+        fprintf(f,
+                "%c: %zu samples, %zu features, condition number %.4g (equilibrated X^T X; %.4g of the "
+                "equilibrated design matrix), numerical rank %zu/%zu\n",
+                "XYN"[d], acc -> n, p, (double)lr -> cond, sqrt((double)lr->cond), rank, p);
         fprintf(f, "%c:   VIF", "XYN"[d]);
         for (i = 0; i < p; i++) {
             /* VIF_j = (A_s^-1)_jj = cov_jj D_j^2 / sigma2 */
@@ -226,12 +228,20 @@ int vmm_collinearity_report(FILE *f, const vmm_identify_result *res, const vmm_s
             double dd = fabs(bch[i] - (double)lr->b[i]) / den;
             if (dd > maxdiff) maxdiff = dd;
         }
-        fprintf(f, "%c:   CHOLMOD: status %d, minor %zu of %zu (%s), max relative difference from the dense solve %.3g\n",
-                "XYN"[d], status, minor, p, minor == p ? "positive definite" : "NOT positive definite", maxdiff);
-        fprintf(f, "%c:   per term (identified: VIF <= %g and |value/se| >= %g; collinear: VIF > %g; weakly: VIF > "
-                   "%g)%s\n", "XYN"[d], VMM_IDENT_VIF_OK, VMM_IDENT_T_MIN, VMM_IDENT_VIF_OK, VMM_IDENT_VIF_WEAK,
-                (double)lr->cond > VMM_IDENT_COND_MAX ? "; the equation is ill-conditioned (condition number of the "
-                                                        "equilibrated X^T X above 1e8): its weak terms trade off" : "");
+        fprintf(f,
+                "%c:   CHOLMOD: status %d, minor %zu of %zu (%s), max relative difference from the dense "
+                "solve %.3g\n",
+                "XYN"[d], status, minor, p, minor == p ? "positive definite" : "NOT positive definite",
+                maxdiff);
+        fprintf(
+            f,
+            "%c:   per term (identified: VIF <= %g and |value/se| >= %g; collinear: VIF > %g; weakly: VIF > "
+            "%g)%s\n",
+            "XYN"[d], VMM_IDENT_VIF_OK, VMM_IDENT_T_MIN, VMM_IDENT_VIF_OK, VMM_IDENT_VIF_WEAK,
+            (double)lr -> cond > VMM_IDENT_COND_MAX
+                              ? "; the equation is ill-conditioned (condition number of the "
+                                "equilibrated X^T X above 1e8): its weak terms trade off"
+                              : "");
         term_verdicts(f, res, id, d, lr, vifs);
     }
     rc = 0;
@@ -316,7 +326,8 @@ int vmm_identify_dump_design(const char *prefix, const vmm_identify_result *res,
         }
         fprintf(f, "label\n");
         for (i = 0; i < nrow; i++) {
-            for (j = 0; j <= p; j++) fprintf(f, "%.17g%c", (double)rows[i * (p + 1) + j], j == p ? '\n' : ',');
+            for (j = 0; j <= p; j++)
+                fprintf(f, "%.17g%c", (double)rows[i * (p + 1) + j], j == p ? '\n' : ',');
         }
         free(rows);
         if (vmm_ofile_commit(&o, err)) goto done;

@@ -11,18 +11,24 @@ static size_t utf8_len(const unsigned char *s, size_t n)
 {
     size_t len, i;
     unsigned long cp;
-    if (s[0] >= 0xC2 && s[0] <= 0xDF) { len = 2; cp = s[0] & 0x1Fu; }
-    else if (s[0] >= 0xE0 && s[0] <= 0xEF) { len = 3; cp = s[0] & 0x0Fu; }
-    else if (s[0] >= 0xF0 && s[0] <= 0xF4) { len = 4; cp = s[0] & 0x07u; }
-    else return 0;
+    if (s[0] >= 0xC2 && s[0] <= 0xDF) {
+        len = 2;
+        cp = s[0] & 0x1Fu;
+    } else if (s[0] >= 0xE0 && s[0] <= 0xEF) {
+        len = 3;
+        cp = s[0] & 0x0Fu;
+    } else if (s[0] >= 0xF0 && s[0] <= 0xF4) {
+        len = 4;
+        cp = s[0] & 0x07u;
+    } else return 0;
     if (len > n) return 0;
     for (i = 1; i < len; i++) {
         if ((s[i] & 0xC0u) != 0x80u) return 0;
         cp = (cp << 6) | (s[i] & 0x3Fu);
     }
     if ((len == 3 && cp < 0x800) || (len == 4 && (cp < 0x10000 || cp > 0x10FFFF))) return 0; /* overlong */
-    if (cp >= 0xD800 && cp <= 0xDFFF) return 0;  /* surrogate */
-    if (cp <= 0x9F) return 0;                    /* C1 control (0xC2 0x80..0x9F) */
+    if (cp >= 0xD800 && cp <= 0xDFFF) return 0;                                              /* surrogate */
+    if (cp <= 0x9F) return 0; /* C1 control (0xC2 0x80..0x9F) */
     return len;
 }
 
@@ -35,12 +41,25 @@ size_t vmm_escape(char *dst, size_t size, const char *src)
         unsigned char c = s[i];
         char e[8];
         size_t el, ul = 0;
-        if (c >= 0x20 && c < 0x7F) { e[0] = (char)c; el = 1; }
-        else if (c == '\n') { memcpy(e, "\\n", 2); el = 2; }
-        else if (c == '\r') { memcpy(e, "\\r", 2); el = 2; }
-        else if (c == '\t') { memcpy(e, "\\t", 2); el = 2; }
-        else if (c >= 0x80 && (ul = utf8_len(s + i, n - i)) > 0) { memcpy(e, s + i, ul); el = ul; }
-        else { snprintf(e, sizeof e, "\\x%02x", c); el = 4; }
+        if (c >= 0x20 && c < 0x7F) {
+            e[0] = (char)c;
+            el = 1;
+        } else if (c == '\n') {
+            memcpy(e, "\\n", 2);
+            el = 2;
+        } else if (c == '\r') {
+            memcpy(e, "\\r", 2);
+            el = 2;
+        } else if (c == '\t') {
+            memcpy(e, "\\t", 2);
+            el = 2;
+        } else if (c >= 0x80 && (ul = utf8_len(s + i, n - i)) > 0) {
+            memcpy(e, s + i, ul);
+            el = ul;
+        } else {
+            snprintf(e, sizeof e, "\\x%02x", c);
+            el = 4;
+        }
         if (o + el >= size) break; /* never a cut escape or character */
         memcpy(dst + o, e, el);
         o += el;

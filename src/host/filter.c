@@ -31,11 +31,16 @@ void vmm_filter_settings_default(vmm_filter_settings *s)
 
 int vmm_filter_settings_check(const vmm_filter_settings *s, vmm_err *err)
 {
-    if (!(s->q_u >= 0) || !isfinite(s->q_u)) return vmm_err_set(err, "field 'q_u': must be a finite value >= 0");
-    if (!(s->q_v >= 0) || !isfinite(s->q_v)) return vmm_err_set(err, "field 'q_v': must be a finite value >= 0");
-    if (!(s->q_r >= 0) || !isfinite(s->q_r)) return vmm_err_set(err, "field 'q_r': must be a finite value >= 0");
-    if (!(s->e_pos > 0) || !isfinite(s->e_pos)) return vmm_err_set(err, "field 'e_pos': must be a finite value > 0");
-    if (!(s->e_psi > 0) || !isfinite(s->e_psi)) return vmm_err_set(err, "field 'e_psi': must be a finite value > 0");
+    if (!(s->q_u >= 0) || !isfinite(s->q_u))
+        return vmm_err_set(err, "field 'q_u': must be a finite value >= 0");
+    if (!(s->q_v >= 0) || !isfinite(s->q_v))
+        return vmm_err_set(err, "field 'q_v': must be a finite value >= 0");
+    if (!(s->q_r >= 0) || !isfinite(s->q_r))
+        return vmm_err_set(err, "field 'q_r': must be a finite value >= 0");
+    if (!(s->e_pos > 0) || !isfinite(s->e_pos))
+        return vmm_err_set(err, "field 'e_pos': must be a finite value > 0");
+    if (!(s->e_psi > 0) || !isfinite(s->e_psi))
+        return vmm_err_set(err, "field 'e_psi': must be a finite value > 0");
     if (!isfinite(s->h)) return vmm_err_set(err, "field 'h': must be finite (<= 0: median dt)");
     if (!isfinite(s->gate)) return vmm_err_set(err, "field 'gate': must be finite (<= 0: off)");
     if (s->n_init < 1) return vmm_err_set(err, "field 'n_init': must be >= 1");
@@ -43,12 +48,15 @@ int vmm_filter_settings_check(const vmm_filter_settings *s, vmm_err *err)
 }
 
 /* The settings a file may name, in the order of the "known:" list of messages. */
-static const char *const setting_names[] = {"q_u", "q_v", "q_r", "e_pos", "e_psi", "h", "gate",
-                                            "rk4", "forward_only", "n_init", "p0"};
+static const char *const setting_names[] = {"q_u",  "q_v", "q_r",          "e_pos",  "e_psi", "h",
+                                            "gate", "rk4", "forward_only", "n_init", "p0"};
 #define NSETTING (sizeof setting_names / sizeof setting_names[0])
-#define SQ 120 /* quoted token buffer */
+#define SQ       120 /* quoted token buffer */
 
-static int set_blank(char c) { return c == ' ' || c == '\t' || c == '\v' || c == '\f'; }
+static int set_blank(char c)
+{
+    return c == ' ' || c == '\t' || c == '\v' || c == '\f';
+}
 
 /* Sets setting k of s from the token v[0..vn); -1 with err naming name:line:col. */
 static int setting_apply(vmm_filter_settings *s, size_t k, const char *v, size_t vn, const char *name,
@@ -62,14 +70,15 @@ static int setting_apply(vmm_filter_settings *s, size_t k, const char *v, size_t
         else if (vn == 4 && !memcmp(v, "data", 4)) s->p0 = VMM_P0_DATA;
         else {
             vmm_quote(q, sizeof q, v, vn);
-            return vmm_err_set(err, "%s:%zu:%zu: field 'p0': '%s' is not 'method' or 'data'", name, line, col, q);
+            return vmm_err_set(err, "%s:%zu:%zu: field 'p0': '%s' is not 'method' or 'data'", name, line, col,
+                               q);
         }
         return 0;
     }
     if (vmm_parse_number(&x, v, vn, 0, &why)) {
         vmm_quote(q, sizeof q, v, vn);
-        return vmm_err_set(err, "%s:%zu:%zu: field '%s': %s: '%s' (a finite number is required)", name, line, col,
-                           field, why, q);
+        return vmm_err_set(err, "%s:%zu:%zu: field '%s': %s: '%s' (a finite number is required)", name, line,
+                           col, field, why, q);
     }
     switch (k) {
     case 0: s->q_u = x; break;
@@ -83,8 +92,8 @@ static int setting_apply(vmm_filter_settings *s, size_t k, const char *v, size_t
     case 8: s->forward_only = x != 0; break;
     default:
         if (x != floor(x) || x < 1 || x > 1e6)
-            return vmm_err_set(err, "%s:%zu:%zu: field 'n_init': must be a whole number from 1 to 1000000", name,
-                               line, col);
+            return vmm_err_set(err, "%s:%zu:%zu: field 'n_init': must be a whole number from 1 to 1000000",
+                               name, line, col);
         s->n_init = (int)x;
         break;
     }
@@ -128,16 +137,19 @@ int vmm_filter_settings_parse(vmm_filter_settings *s, const char *text, size_t l
                 if (strlen(setting_names[k]) == nn && !memcmp(setting_names[k], nb, nn)) break;
             if (k == NSETTING) {
                 vmm_quote(q, sizeof q, nb, nn);
-                return vmm_err_set(err, "%s:%zu:%zu: field '%s': unknown setting (known: q_u q_v q_r e_pos e_psi h "
-                                   "gate rk4 forward_only n_init p0)", name, line, (size_t)(nb - ls) + 1, q);
+                return vmm_err_set(
+                    err,
+                    "%s:%zu:%zu: field '%s': unknown setting (known: q_u q_v q_r e_pos e_psi h "
+                    "gate rk4 forward_only n_init p0)",
+                    name, line, (size_t)(nb - ls) + 1, q);
             }
             if (seen[k])
-                return vmm_err_set(err, "%s:%zu:%zu: field '%s': duplicate (first given on line %zu)", name, line,
-                                   (size_t)(nb - ls) + 1, setting_names[k], seen[k]);
+                return vmm_err_set(err, "%s:%zu:%zu: field '%s': duplicate (first given on line %zu)", name,
+                                   line, (size_t)(nb - ls) + 1, setting_names[k], seen[k]);
             while (c < ce && set_blank(*c)) c++;
             if (c >= ce)
-                return vmm_err_set(err, "%s:%zu:%zu: field '%s': value missing (expected 'name value' pairs)", name,
-                                   line, (size_t)(nb - ls) + 1, setting_names[k]);
+                return vmm_err_set(err, "%s:%zu:%zu: field '%s': value missing (expected 'name value' pairs)",
+                                   name, line, (size_t)(nb - ls) + 1, setting_names[k]);
             vb = c;
             while (c < ce && !set_blank(*c)) c++;
             vn = (size_t)(c - vb);
@@ -168,8 +180,7 @@ int vmm_filter_settings_read(vmm_filter_settings *s, const char *path, vmm_err *
     return rc;
 }
 
-void vmm_filter_covariances(vmm_real *Q, vmm_real *R, vmm_real *P0, const vmm_filter_settings *s,
-                            double h)
+void vmm_filter_covariances(vmm_real *Q, vmm_real *R, vmm_real *P0, const vmm_filter_settings *s, double h)
 {
     /* the core computes them (firmware uses the same function); invalid settings give zeros,
        which vmm_ekf_init then refuses as not positive definite */
@@ -181,8 +192,8 @@ void vmm_filter_covariances(vmm_real *Q, vmm_real *R, vmm_real *P0, const vmm_fi
     }
 }
 
-int vmm_filter_initial_state(vmm_real *x, double *cov, const double *t, const double *z,
-                             size_t n, int n_init, const vmm_real *R, vmm_err *err)
+int vmm_filter_initial_state(vmm_real *x, double *cov, const double *t, const double *z, size_t n, int n_init,
+                             const vmm_real *R, vmm_err *err)
 {
     size_t i, m = 0, lim = n < (size_t)n_init ? n : (size_t)n_init;
     double tm = 0, xm = 0, ym = 0, pm = 0, stt = 0, sx = 0, sy = 0, sp = 0, psi0 = 0;
@@ -256,8 +267,8 @@ int vmm_filter_initial_state(vmm_real *x, double *cov, const double *t, const do
     return 0;
 }
 
-int vmm_filter_start(vmm_ekf *ekf, const double *t, const double *z, size_t n,
-                     const vmm_filter_settings *s, double h, vmm_err *err)
+int vmm_filter_start(vmm_ekf *ekf, const double *t, const double *z, size_t n, const vmm_filter_settings *s,
+                     double h, vmm_err *err)
 {
     vmm_real Q[VMM_NV * VMM_NV], R[VMM_NY * VMM_NY], P0[VMM_NX * VMM_NX], x0[VMM_NX];
     double cov0[VMM_NX * VMM_NX];
@@ -269,7 +280,8 @@ int vmm_filter_start(vmm_ekf *ekf, const double *t, const double *z, size_t n,
     if (s->p0 == VMM_P0_DATA)
         for (i = 0; i < VMM_NX; i++)
             for (j = 0; j < VMM_NX; j++)
-                P0[VMM_IJ(i, j)] = (vmm_real)cov0[VMM_IJ(i, j)] + (i == j && i >= VMM_U ? P0[VMM_IJ(i, j)] : 0);
+                P0[VMM_IJ(i, j)] =
+                    (vmm_real)cov0[VMM_IJ(i, j)] + (i == j && i >= VMM_U ? P0[VMM_IJ(i, j)] : 0);
     st = vmm_ekf_init(ekf, x0, P0, Q, R);
     if (st != VMM_OK)
         return vmm_err_set(err, "filter initialisation: %s (check the settings)", vmm_status_str(st));
@@ -360,24 +372,26 @@ int vmm_filter_accelerations(vmm_filter_result *res, double span)
  * implausible and the covariance loses positive definiteness. */
 static void step_failed(vmm_err *err, size_t k, double tk, const char *step, vmm_status st, const vmm_real *x)
 {
-    const char *cause = st == VMM_ENOTPD || st == VMM_ENONFINITE || st == VMM_ESINGULAR || st == VMM_EDIVERGED
-        ? "the filter model diverged: its prediction left the measured track and became implausible, so the "
-          "covariance is no longer positive definite. Check the model (parameters identified from other "
-          "runs, a model that is unstable here; identify again, e.g. with --drop-collinear) or give the "
-          "filter more process noise (settings q_u q_v q_r)"
-        : st == VMM_ESPEED
-        ? "the estimated speed fell below the prime-system minimum: the filter model diverged (it predicts "
-          "the ship stopping), or the run does not start at speed"
-        : "the filter could not continue with this model";
-    vmm_err_set_sample(err, k, "sample %zu (t = %g): filter %s failed: %s; state x0 %.6g m, y0 %.6g m, psi %.6g "
-                       "rad, u %.6g m/s, v %.6g m/s, r %.6g rad/s; %s", k, tk, step, vmm_status_str(st),
-                       (double)x[VMM_X0], (double)x[VMM_Y0], (double)x[VMM_PSI], (double)x[VMM_U],
-                       (double)x[VMM_V], (double)x[VMM_R], cause);
+    const char *cause =
+        st == VMM_ENOTPD || st == VMM_ENONFINITE || st == VMM_ESINGULAR || st == VMM_EDIVERGED
+            ? "the filter model diverged: its prediction left the measured track and became implausible, so "
+              "the "
+              "covariance is no longer positive definite. Check the model (parameters identified from other "
+              "runs, a model that is unstable here; identify again, e.g. with --drop-collinear) or give the "
+              "filter more process noise (settings q_u q_v q_r)"
+        : st == VMM_ESPEED ? "the estimated speed fell below the prime-system minimum: the filter model "
+                             "diverged (it predicts "
+                             "the ship stopping), or the run does not start at speed"
+                           : "the filter could not continue with this model";
+    vmm_err_set_sample(err, k,
+                       "sample %zu (t = %g): filter %s failed: %s; state x0 %.6g m, y0 %.6g m, psi %.6g "
+                       "rad, u %.6g m/s, v %.6g m/s, r %.6g rad/s; %s",
+                       k, tk, step, vmm_status_str(st), (double)x[VMM_X0], (double)x[VMM_Y0],
+                       (double)x[VMM_PSI], (double)x[VMM_U], (double)x[VMM_V], (double)x[VMM_R], cause);
 }
 
-int vmm_filter_run(vmm_filter_result *res, const double *t, const double *z,
-                   const vmm_controls *c, size_t n, vmm_dynamics_fn f, const void *ctx,
-                   const vmm_filter_settings *s, vmm_err *err)
+int vmm_filter_run(vmm_filter_result *res, const double *t, const double *z, const vmm_controls *c, size_t n,
+                   vmm_dynamics_fn f, const void *ctx, const vmm_filter_settings *s, vmm_err *err)
 {
     double h, nis_sum = 0, rows_sum = 0;
     vmm_ekf ekf;
@@ -391,7 +405,9 @@ int vmm_filter_run(vmm_filter_result *res, const double *t, const double *z,
     for (k = 0; k < n; k++)
         if (!isfinite(c[k].delta) || !isfinite(c[k].thrust) || !isfinite(c[k].rev))
             return vmm_err_set_sample(err, k, "sample %zu (t = %g): control %s is not finite", k, t[k],
-                               !isfinite(c[k].delta) ? "delta" : !isfinite(c[k].thrust) ? "thrust" : "rev");
+                                      !isfinite(c[k].delta)    ? "delta"
+                                      : !isfinite(c[k].thrust) ? "thrust"
+                                                               : "rev");
     h = s->h > 0 ? s->h : vmm_median_dt(t, n);
     if (vmm_filter_start(&ekf, t, z, n, s, h, err)) return -1;
 
@@ -457,7 +473,8 @@ int vmm_filter_run(vmm_filter_result *res, const double *t, const double *z,
                 st = vmm_rts_step(xs, Ps, NULL, VMM_STATE_AT(res->x, k), Pf, e.x, e.P, A,
                                   VMM_STATE_AT(res->x, k + 1), Ps1);
             if (st != VMM_OK) {
-                vmm_err_set_sample(err, k, "sample %zu (t = %g): smoother step failed: %s", k, t[k], vmm_status_str(st));
+                vmm_err_set_sample(err, k, "sample %zu (t = %g): smoother step failed: %s", k, t[k],
+                                   vmm_status_str(st));
                 goto fail;
             }
             memcpy(VMM_STATE_AT(res->x, k), xs, sizeof xs);
@@ -481,9 +498,9 @@ fail:
 
 int vmm_filter_output(vmm_run *out, const vmm_filter_result *res, const vmm_run *in, vmm_err *err)
 {
-    static const char *const names[] = {"time", "x0", "y0", "psi", "u", "v", "r",
-                                        "u_dot", "v_dot", "r_dot", "P_x0", "P_y0", "P_psi",
-                                        "P_u", "P_v", "P_r", "nis"};
+    static const char *const names[] = {"time",  "x0",    "y0",    "psi",   "u",    "v",
+                                        "r",     "u_dot", "v_dot", "r_dot", "P_x0", "P_y0",
+                                        "P_psi", "P_u",   "P_v",   "P_r",   "nis"};
     static const char *const pass[] = {"delta", "thrust", "rev"};
     int pc[3] = {-1, -1, -1}, oc[3] = {-1, -1, -1};
     size_t i, j, nb = sizeof names / sizeof names[0];
@@ -500,7 +517,8 @@ int vmm_filter_output(vmm_run *out, const vmm_filter_result *res, const vmm_run 
         row[0] = res->t[i];
         for (j = 0; j < VMM_NX; j++) row[1 + j] = (double)VMM_STATE_AT(res->x, i)[j];
         for (j = 0; j < VMM_NV; j++) row[1 + VMM_NX + j] = VMM_ACC_AT(res->acc, i)[j];
-        for (j = 0; j < VMM_NX; j++) row[1 + VMM_NX + VMM_NV + j] = res->Pdiag ? (double)VMM_STATE_AT(res->Pdiag, i)[j] : NAN;
+        for (j = 0; j < VMM_NX; j++)
+            row[1 + VMM_NX + VMM_NV + j] = res->Pdiag ? (double)VMM_STATE_AT(res->Pdiag, i)[j] : NAN;
         row[1 + 2 * VMM_NX + VMM_NV] = res->nis ? res->nis[i] : NAN;
         for (j = 0; j < 3; j++)
             if (oc[j] >= 0) row[oc[j]] = i < in->n ? VMM_RUN_AT(in, i, pc[j]) : NAN;

@@ -12,15 +12,33 @@
 #define DEG2RAD VMM_DEG_D
 
 /* Output columns, in order. */
-enum { O_TIME, O_X0, O_Y0, O_PSI, O_U, O_V, O_R, O_DELTA, O_THRUST, O_REV, O_PHI, O_TORQUE,
-       O_X0DOT, O_Y0DOT, O_N };
-static const char *const out_names[O_N] = {"time", "x0", "y0", "psi", "u", "v", "r", "delta",
-                                           "thrust", "rev", "phi", "torque", "x0_dot", "y0_dot"};
+enum {
+    O_TIME,
+    O_X0,
+    O_Y0,
+    O_PSI,
+    O_U,
+    O_V,
+    O_R,
+    O_DELTA,
+    O_THRUST,
+    O_REV,
+    O_PHI,
+    O_TORQUE,
+    O_X0DOT,
+    O_Y0DOT,
+    O_N
+};
+static const char *const out_names[O_N] = {"time",  "x0",     "y0",  "psi", "u",      "v",      "r",
+                                           "delta", "thrust", "rev", "phi", "torque", "x0_dot", "y0_dot"};
 /* File columns. */
-static const char *const in_names[VMM_HSVA_NCOL] = {"time", "x0", "y0", "psi", "u", "v", "p", "r",
-                                                    "delta", "rev", "thrust", "torque"};
+static const char *const in_names[VMM_HSVA_NCOL] = {"time", "x0", "y0",    "psi", "u",      "v",
+                                                    "p",    "r",  "delta", "rev", "thrust", "torque"};
 
-static int is_blank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
+static int is_blank(char c)
+{
+    return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
+}
 
 /* Splits [s, e) into blank-separated fields; returns the count (fields beyond max are counted,
  * not stored). */
@@ -83,8 +101,10 @@ int vmm_hsva_parse(vmm_run *run, const char *text, size_t len, const char *name,
                     numeric += vmm_parse_number(&v, fs[k], fn[k], 0, NULL) == 0;
                 }
                 if (numeric == nf) {
-                    vmm_err_set(err, "%s:%zu: expected %d header lines of text before the data, found a "
-                                "data row (header missing?)", name, line, VMM_HSVA_HEADER_LINES);
+                    vmm_err_set(err,
+                                "%s:%zu: expected %d header lines of text before the data, found a "
+                                "data row (header missing?)",
+                                name, line, VMM_HSVA_HEADER_LINES);
                     goto fail;
                 }
             }
@@ -92,34 +112,43 @@ int vmm_hsva_parse(vmm_run *run, const char *text, size_t len, const char *name,
         }
         if (nf == 0) continue; /* blank line (e.g. at the end) */
         if (nf != VMM_HSVA_NCOL) {
-            vmm_err_set(err, "%s:%zu: wrong number of fields: %zu, an HSVA row has %d (time x0 y0 psi u v p "
-                        "r delta rev thrust torque)", name, line, nf, VMM_HSVA_NCOL);
+            vmm_err_set(err,
+                        "%s:%zu: wrong number of fields: %zu, an HSVA row has %d (time x0 y0 psi u v p "
+                        "r delta rev thrust torque)",
+                        name, line, nf, VMM_HSVA_NCOL);
             goto fail;
         }
         for (j = 0; j < VMM_HSVA_NCOL; j++) {
             const char *why = "not a number";
             if (vmm_parse_number(&in[j], fs[j], fn[j], 0, &why)) {
                 vmm_quote(q, sizeof q, fs[j], fn[j]);
-                vmm_err_set(err, "%s:%zu:%zu: column '%s' (field %zu): %s: '%s'", name, line, fc[j], in_names[j],
-                            j + 1, why, q);
+                vmm_err_set(err, "%s:%zu:%zu: column '%s' (field %zu): %s: '%s'", name, line, fc[j],
+                            in_names[j], j + 1, why, q);
                 goto fail;
             }
         }
         if (run->n > 0 && !(in[0] > tprev)) {
-            vmm_err_set(err, "%s:%zu: column 'time': time %.9f %s the previous row's %.9f; time must "
-                        "increase strictly", name, line, in[0], in[0] == tprev ? "repeats" : "is before", tprev);
+            vmm_err_set(err,
+                        "%s:%zu: column 'time': time %.9f %s the previous row's %.9f; time must "
+                        "increase strictly",
+                        name, line, in[0], in[0] == tprev ? "repeats" : "is before", tprev);
             goto fail;
         }
         /* the run reader's plausibility bounds (vmm/host/run.h), in the file's units */
         if (!(fabs(in[8]) <= VMM_RUN_DELTA_MAX / DEG2RAD)) {
-            vmm_err_set(err, "%s:%zu:%zu: column 'delta' (field 9): implausible rudder angle %g deg; |delta| <= 90 "
-                        "deg is required", name, line, fc[8], in[8]);
+            vmm_err_set(
+                err,
+                "%s:%zu:%zu: column 'delta' (field 9): implausible rudder angle %g deg; |delta| <= 90 "
+                "deg is required",
+                name, line, fc[8], in[8]);
             goto fail;
         }
         for (j = 1; j <= 2; j++)
             if (!(fabs(in[j]) <= VMM_RUN_POS_MAX)) {
-                vmm_err_set(err, "%s:%zu:%zu: column '%s' (field %zu): implausible position %g m; |%s| <= %g m is "
-                            "required", name, line, fc[j], in_names[j], j + 1, in[j], in_names[j], VMM_RUN_POS_MAX);
+                vmm_err_set(err,
+                            "%s:%zu:%zu: column '%s' (field %zu): implausible position %g m; |%s| <= %g m is "
+                            "required",
+                            name, line, fc[j], in_names[j], j + 1, in[j], in_names[j], VMM_RUN_POS_MAX);
                 goto fail;
             }
         tprev = in[0];

@@ -110,8 +110,8 @@ void vmm_identify_result_free(vmm_identify_result *r)
 }
 
 int vmm_smoothed_run_filter(vmm_smoothed_run *data, const vmm_run *run, const char *name,
-                            const vmm_system *sys, const vmm_filter_settings *s, double trim,
-                            double acc_span, int need_thrust, vmm_err *err)
+                            const vmm_system *sys, const vmm_filter_settings *s, double trim, double acc_span,
+                            int need_thrust, vmm_err *err)
 {
     size_t i0, i1;
     static const char *const req[] = {"time", "x0", "y0", "psi", "delta", NULL};
@@ -196,8 +196,8 @@ void vmm_singular_message(char *buf, size_t size, const vmm_model *model, vmm_do
     static const char letters[3] = {'X', 'Y', 'N'};
     if (vmm_model_term_name(name, sizeof name, model, d, free_idx[reg->bad]) != VMM_OK) strcpy(name, "?");
     if (reg->ndep == 0) {
-        snprintf(buf, size, "%c: feature '%s' is identically zero in the data (rank deficient)",
-                 letters[d], name);
+        snprintf(buf, size, "%c: feature '%s' is identically zero in the data (rank deficient)", letters[d],
+                 name);
         return;
     }
     snprintf(buf, size, "%c: feature '%s' is collinear with", letters[d], name);
@@ -212,7 +212,6 @@ void vmm_singular_message(char *buf, size_t size, const vmm_model *model, vmm_do
     snprintf(buf + len, size > len ? size - len : 0,
              " (1 - R^2 = %.3g; remove one of them or add runs that separate them)", (double)reg->pivot);
 }
-
 
 /* Terms whose monomials are linear combinations of other free terms' monomials for EVERY
  * sample, because u'^2 + v'^2 = 1 in the prime system (e.g. AVMM: u'^2 v' = v' - v'^3), can
@@ -237,7 +236,8 @@ int vmm_identify_structural_reduce(vmm_model *tmpl, char *note, size_t nsize)
             size_t idx[VMM_MAX_TERMS], nf = 0, i, k;
             int j;
             unsigned char *fl = vmm_model_flags(tmpl, (vmm_dof)d);
-            (void)vmm_model_features(feat, &nf, idx, tmpl, (vmm_dof)d, (vmm_real[VMM_NPRIME]){1, 0, 0, 0, 0, 1});
+            (void)vmm_model_features(feat, &nf, idx, tmpl, (vmm_dof)d,
+                                     (vmm_real[VMM_NPRIME]){1, 0, 0, 0, 0, 1});
             if (nf == 0 || vmm_lsq_init(acc, nf, 1) != VMM_OK) break;
             for (i = 0; i < 400; i++) {
                 double rnd[4], beta;
@@ -279,7 +279,8 @@ int vmm_identify_target(vmm_model *target, const vmm_ship *ship, const vmm_ident
         return vmm_err_set(err, "model custom: its terms are needed (--terms NAME,NAME,...)");
     if (o->kind == VMM_CUSTOM && vmm_model_add_term_list(target, ship, o->free_terms, "option --terms", err))
         return -1;
-    if (o->add_terms && vmm_model_add_term_list(target, ship, o->add_terms, "option --add-terms", err)) return -1;
+    if (o->add_terms && vmm_model_add_term_list(target, ship, o->add_terms, "option --add-terms", err))
+        return -1;
     {
         int d;
         for (d = 0; d < 3; d++) {
@@ -287,17 +288,16 @@ int vmm_identify_target(vmm_model *target, const vmm_ship *ship, const vmm_ident
             size_t k, nfree = 0;
             for (k = 0; k < vmm_model_nterms(target, (vmm_dof)d); k++) nfree += fl[k] == VMM_TERM_FREE;
             if (nfree == 0)
-                return vmm_err_set(err, "%s model: the %c equation has no free term to identify", 
+                return vmm_err_set(err, "%s model: the %c equation has no free term to identify",
                                    vmm_model_kind_name(target->kind), "XYN"[d]);
         }
     }
     return 0;
 }
 
-int vmm_identify_regress(vmm_model *model, vmm_lsq_result *reg, double *r2, size_t *nsamples,
-                         size_t *nslow, const vmm_ship *ship, vmm_model_kind kind,
-                         const vmm_model *am_model, vmm_thrust_source src,
-                         const vmm_smoothed_run *data, size_t nruns, double rank_tol,
+int vmm_identify_regress(vmm_model *model, vmm_lsq_result *reg, double *r2, size_t *nsamples, size_t *nslow,
+                         const vmm_ship *ship, vmm_model_kind kind, const vmm_model *am_model,
+                         vmm_thrust_source src, const vmm_smoothed_run *data, size_t nruns, double rank_tol,
                          int drop_collinear, char *note, size_t note_size, vmm_err *err)
 {
     return vmm_identify_regress_x(model, reg, r2, nsamples, nslow, ship, kind, am_model, src, data, nruns,
@@ -341,12 +341,11 @@ static int select_terms(vmm_model *tmpl, const char *list, vmm_err *err)
     return 0;
 }
 
-int vmm_identify_regress_x(vmm_model *model, vmm_lsq_result *reg, double *r2, size_t *nsamples,
-                           size_t *nslow, const vmm_ship *ship, vmm_model_kind kind,
-                           const vmm_model *am_model, vmm_thrust_source src,
-                           const vmm_smoothed_run *data, size_t nruns, double rank_tol,
-                           int drop_collinear, char *note, size_t note_size,
-                           vmm_regress_extra *ex, vmm_err *err)
+int vmm_identify_regress_x(vmm_model *model, vmm_lsq_result *reg, double *r2, size_t *nsamples, size_t *nslow,
+                           const vmm_ship *ship, vmm_model_kind kind, const vmm_model *am_model,
+                           vmm_thrust_source src, const vmm_smoothed_run *data, size_t nruns, double rank_tol,
+                           int drop_collinear, char *note, size_t note_size, vmm_regress_extra *ex,
+                           vmm_err *err)
 {
     const vmm_captive *cap = ex ? ex->captive : NULL;
     double cw[3] = {1, 1, 1}, cssr[3] = {0, 0, 0};
@@ -372,7 +371,8 @@ int vmm_identify_regress_x(vmm_model *model, vmm_lsq_result *reg, double *r2, si
     tmpl.Nrdot = am_model->Nrdot;
     if (ex && ex->free_terms && select_terms(&tmpl, ex->free_terms, err))
         return -1; /* the selection first: the structural reduction sees only the chosen terms */
-    if (vmm_identify_structural_reduce(&tmpl, dropped, sizeof dropped)) return vmm_err_set(err, "out of memory");
+    if (vmm_identify_structural_reduce(&tmpl, dropped, sizeof dropped))
+        return vmm_err_set(err, "out of memory");
     if (note && note_size) snprintf(note, note_size, "%s", dropped);
     if (cap) {
         /* the captive rows' weights: given, the previous pass's, or a preliminary solve's */
@@ -422,10 +422,10 @@ int vmm_identify_regress_x(vmm_model *model, vmm_lsq_result *reg, double *r2, si
         }
         if (cap)
             for (i = 0; i < cap->n; i++)
-                if (vmm_captive_ident_add(id, cap, i, cw, (vmm_captive_thrust)ex->captive_thrust, err)) goto done;
+                if (vmm_captive_ident_add(id, cap, i, cw, (vmm_captive_thrust)ex->captive_thrust, err))
+                    goto done;
         st = vmm_invdyn_reg_solve(model, reg, &bad, id, rank_tol);
-        if (st == VMM_ESINGULAR && drop_collinear && attempt < 3 * VMM_MAX_TERMS &&
-            id->nfree[bad] > 1) {
+        if (st == VMM_ESINGULAR && drop_collinear && attempt < 3 * VMM_MAX_TERMS && id->nfree[bad] > 1) {
             /* fix the failing feature at 0 and solve again (rank-revealing by elimination) */
             size_t k = id->free_idx[bad][reg[bad].bad];
             char name[VMM_NAME_MAX];
@@ -536,7 +536,8 @@ static int refine(vmm_identify_result *res, const vmm_ship *ship, const vmm_run 
         return vmm_err_set(err, "output-error refinement: prior weight %g, segment %g s: must be >= 0",
                            o->oem_prior_weight, o->oem_segment);
     if (o->oem_segment > 0 && o->oem_segment < 1)
-        return vmm_err_set(err, "output-error refinement: segment %g s: 0 (whole runs) or at least 1 s", o->oem_segment);
+        return vmm_err_set(err, "output-error refinement: segment %g s: 0 (whole runs) or at least 1 s",
+                           o->oem_segment);
     /* the spans: pass 0 counts, pass 1 fills */
     for (pass = 0; pass < 2; pass++) {
         nspans = 0;
@@ -625,13 +626,14 @@ static int refine(vmm_identify_result *res, const vmm_ship *ship, const vmm_run 
     {
         size_t len = strlen(res->warning);
         if (!res->oem.converged && len + 1 < sizeof res->warning)
-            len += (size_t)snprintf(res->warning + len, sizeof res->warning - len,
-                                    "%sthe output-error refinement stopped at its iteration limit (%d), not converged",
-                                    len ? "; " : "", res->oem.iterations);
+            len += (size_t)snprintf(
+                res->warning + len, sizeof res->warning - len,
+                "%sthe output-error refinement stopped at its iteration limit (%d), not converged",
+                len ? "; " : "", res->oem.iterations);
         if (res->oem.nsign && len + 1 < sizeof res->warning)
             len += (size_t)snprintf(res->warning + len, sizeof res->warning - len,
-                                    "%sthe output-error refinement changed the sign of %.160s", len ? "; " : "",
-                                    res->oem.sign_changes);
+                                    "%sthe output-error refinement changed the sign of %.160s",
+                                    len ? "; " : "", res->oem.sign_changes);
         if (res->oem.ndropped && len + 1 < sizeof res->warning)
             snprintf(res->warning + len, sizeof res->warning - len,
                      "%soutput-error refinement: %zu segments dropped (their simulation fails): %.120s",
@@ -694,7 +696,8 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
     ex.target = &target;
     for (pass = 1; pass <= o->passes; pass++) {
         const vmm_filter_settings *s = pass == 1 ? &o->first : &o->later;
-        fmodel.rudder_delay = (vmm_real)o->rudder_delay; /* filter and regression see the same delayed rudder */
+        fmodel.rudder_delay =
+            (vmm_real)o->rudder_delay; /* filter and regression see the same delayed rudder */
         st = vmm_system_init(sys, ship, &fmodel, o->thrust_source);
         if (st != VMM_OK) {
             vmm_err_set(err, "pass %d: filter model (%s): %s", pass, vmm_model_kind_name(fmodel.kind),
@@ -705,8 +708,8 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
         free_data(res->data, nruns);
         for (r = 0; r < nruns; r++) {
             if (o->progress)
-                fprintf(stderr, "pass %d/%d: filtering %s (%zu/%zu) with the %s\n", pass, o->passes,
-                        names[r], r + 1, nruns, vmm_model_kind_name(fmodel.kind));
+                fprintf(stderr, "pass %d/%d: filtering %s (%zu/%zu) with the %s\n", pass, o->passes, names[r],
+                        r + 1, nruns, vmm_model_kind_name(fmodel.kind));
             if (vmm_smoothed_run_filter(&res->data[r], runs[r], names[r], sys, s, o->trim, o->acc_span,
                                         need_thrust, err)) {
                 vmm_err_prefix(err, "pass %d", pass);
@@ -716,10 +719,12 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
         res->t_filter += vmm_wall_seconds() - t0;
         res->filter_model = fmodel;
         t0 = vmm_wall_seconds();
-        if (o->progress) fprintf(stderr, "pass %d/%d: regression (%s)\n", pass, o->passes, vmm_model_kind_name(target.kind));
-        if (vmm_identify_regress_x(&res->model, res->reg, res->r2, &res->nsamples, &res->nslow, ship,
-                                   o->kind, &init, o->thrust_source, res->data, nruns, o->rank_tol,
-                                   o->drop_collinear, res->dropped, sizeof res->dropped, &ex, err)) {
+        if (o->progress)
+            fprintf(stderr, "pass %d/%d: regression (%s)\n", pass, o->passes,
+                    vmm_model_kind_name(target.kind));
+        if (vmm_identify_regress_x(&res->model, res->reg, res->r2, &res->nsamples, &res->nslow, ship, o->kind,
+                                   &init, o->thrust_source, res->data, nruns, o->rank_tol, o->drop_collinear,
+                                   res->dropped, sizeof res->dropped, &ex, err)) {
             vmm_err_prefix(err, "pass %d", pass);
             goto done;
         }
@@ -736,8 +741,10 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
                                             o->thrust_source, res->data, nruns, o->rank_tol, 1, fdropped,
                                             sizeof fdropped, err)) {
                 snprintf(res->warning, sizeof res->warning,
-                         "pass %d: the %s could not be identified for filtering (%.120s); filtering with the %s instead",
-                         pass, vmm_model_kind_name(o->filter_kind), err ? err->msg : "", vmm_model_kind_name(o->kind));
+                         "pass %d: the %s could not be identified for filtering (%.120s); filtering with the "
+                         "%s instead",
+                         pass, vmm_model_kind_name(o->filter_kind), err ? err->msg : "",
+                         vmm_model_kind_name(o->kind));
                 if (o->progress) fprintf(stderr, "warning: %s\n", res->warning);
                 fmodel = res->model;
             } else {
@@ -787,8 +794,11 @@ void vmm_identify_fprint_table(FILE *f, const vmm_model *model)
         for (k = 0; k < n; k++) {
             char name[VMM_NAME_MAX];
             if (vmm_model_term_name(name, sizeof name, model, (vmm_dof)d, k) != VMM_OK) continue;
-            fprintf(f, "%-18s %14.6e %12.4e %12.4f%s\n", name, (double)c[k], (double)se[k], 1000.0 * (double)c[k],
-                    fl[k] == VMM_TERM_FIXED ? "  fixed" : fl[k] == VMM_TERM_TIED ? "  tied" : "");
+            fprintf(f, "%-18s %14.6e %12.4e %12.4f%s\n", name, (double)c[k], (double)se[k],
+                    1000.0 * (double)c[k],
+                    fl[k] == VMM_TERM_FIXED  ? "  fixed"
+                    : fl[k] == VMM_TERM_TIED ? "  tied"
+                                             : "");
         }
     }
 }

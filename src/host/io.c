@@ -18,7 +18,7 @@
 #include "vmm/system.h"
 
 #define TOK_MAX 4
-#define QBUF 200
+#define QBUF    200
 
 /* Relative tolerance when a fixed or tied value given in a file is compared with the derived one. */
 #ifdef VMM_REAL_FLOAT
@@ -26,7 +26,6 @@
 #else
 #define AGREE_TOL 1e-9
 #endif
-
 
 typedef struct {
     const char *s;
@@ -66,9 +65,11 @@ static int next_line(lines *it, tok *t, int max, vmm_err *err)
             if (n >= max) {
                 char qb[QBUF];
                 vmm_quote(qb, sizeof qb, b, (size_t)(ce - b));
-                return vmm_err_set(err, "%s:%zu:%zu: field '%.*s': unexpected text '%s' (expected at most "
-                                   "%d items on a line)", it->name, it->line, (size_t)(b - ls) + 1,
-                                   t[0].n < 64 ? (int)t[0].n : 64, t[0].s, qb, max);
+                return vmm_err_set(err,
+                                   "%s:%zu:%zu: field '%.*s': unexpected text '%s' (expected at most "
+                                   "%d items on a line)",
+                                   it->name, it->line, (size_t)(b - ls) + 1, t[0].n < 64 ? (int)t[0].n : 64,
+                                   t[0].s, qb, max);
             }
             t[n].s = b;
             t[n].n = (size_t)(q - b);
@@ -107,8 +108,14 @@ static int tok_number(double *v, const tok *t, const lines *it, const char *fiel
 
 enum { SF_REAL = 0, SF_INT = 1 };
 /* Checks: what a valid value must be. */
-enum { CK_ANY = 0, CK_POS = 1, CK_NONNEG = 2, CK_UNIT = 3 /* 0 <= v < 1 */, CK_NONZERO = 4,
-       CK_CB = 5 /* 0 < v <= 1 */ };
+enum {
+    CK_ANY = 0,
+    CK_POS = 1,
+    CK_NONNEG = 2,
+    CK_UNIT = 3 /* 0 <= v < 1 */,
+    CK_NONZERO = 4,
+    CK_CB = 5 /* 0 < v <= 1 */
+};
 
 typedef struct {
     const char *name;
@@ -156,7 +163,8 @@ static const ship_field ship_fields[] = {
 static const char *check_problem(int check, double v)
 {
     switch (check) {
-    case CK_POS: return v > 0 ? NULL : (v == 0 ? "must be positive, is zero" : "must be positive, is negative");
+    case CK_POS:
+        return v > 0 ? NULL : (v == 0 ? "must be positive, is zero" : "must be positive, is negative");
     case CK_NONNEG: return v >= 0 ? NULL : "must not be negative";
     case CK_UNIT: return (v >= 0 && v < 1) ? NULL : "must be in [0, 1)";
     case CK_NONZERO: return v != 0 ? NULL : "must not be zero";
@@ -204,26 +212,27 @@ int vmm_ship_parse(vmm_ship *ship, const char *text, size_t len, const char *nam
                 break;
             }
         if (!f)
-            return vmm_err_set(err, "%s:%zu:%zu: field '%s': unknown name (a ship file names L B T CB volume m "
-                               "I_z x_G rho n_prop D x_p x_r w_p0 tdf lambda speed rudder_rate, and optionally "
-                               "kt0 kt1 kt2 wake_c1_pos..wake_c4_pos wake_c1_neg..wake_c4_neg)",
-                               name, it.line, t[0].col, tq(qb, &t[0]));
+            return vmm_err_set(
+                err,
+                "%s:%zu:%zu: field '%s': unknown name (a ship file names L B T CB volume m "
+                "I_z x_G rho n_prop D x_p x_r w_p0 tdf lambda speed rudder_rate, and optionally "
+                "kt0 kt1 kt2 wake_c1_pos..wake_c4_pos wake_c1_neg..wake_c4_neg)",
+                name, it.line, t[0].col, tq(qb, &t[0]));
         if (seen[k])
             return vmm_err_set(err, "%s:%zu:%zu: field '%s': duplicate (first given on line %zu)", name,
                                it.line, t[0].col, f->name, seen[k]);
-        if (n < 2)
-            return vmm_err_set(err, "%s:%zu: field '%s': value missing", name, it.line, f->name);
+        if (n < 2) return vmm_err_set(err, "%s:%zu: field '%s': value missing", name, it.line, f->name);
         if (tok_number(&v, &t[1], &it, f->name, err)) return -1;
         if (!isfinite((double)(vmm_real)v))
-            return vmm_err_set(err, "%s:%zu:%zu: field '%s': out of range for the %s build: '%s'", name, it.line,
-                               t[1].col, f->name, VMM_REAL_NAME, tq(qb, &t[1]));
+            return vmm_err_set(err, "%s:%zu:%zu: field '%s': out of range for the %s build: '%s'", name,
+                               it.line, t[1].col, f->name, VMM_REAL_NAME, tq(qb, &t[1]));
         if ((why = check_problem(f->check, v)) != NULL)
             return vmm_err_set(err, "%s:%zu:%zu: field '%s': %s (%s): %s", name, it.line, t[1].col, f->name,
                                why, f->what, tq(qb, &t[1]));
         if (f->type == SF_INT) {
             if (v != floor(v) || v > 64)
-                return vmm_err_set(err, "%s:%zu:%zu: field '%s': must be a whole number from 1 to 64: '%s'", name,
-                                   it.line, t[1].col, f->name, tq(qb, &t[1]));
+                return vmm_err_set(err, "%s:%zu:%zu: field '%s': must be a whole number from 1 to 64: '%s'",
+                                   name, it.line, t[1].col, f->name, tq(qb, &t[1]));
             *(int *)(void *)((char *)ship + f->off) = (int)v;
         } else {
             *(vmm_real *)(void *)((char *)ship + f->off) = (vmm_real)v;
@@ -234,13 +243,15 @@ int vmm_ship_parse(vmm_ship *ship, const char *text, size_t len, const char *nam
     {
         int any = 0;
         for (k = 0; k < NSHIP; k++) any |= seen[k] != 0;
-        if (!any) return vmm_err_set(err, "%s:%zu: empty ship file (no 'name value' lines)", name,
-                                     it.line ? it.line : 1);
+        if (!any)
+            return vmm_err_set(err, "%s:%zu: empty ship file (no 'name value' lines)", name,
+                               it.line ? it.line : 1);
     }
     for (k = 0; k < NSHIP; k++)
         if (!ship_fields[k].group && !seen[k])
-            return vmm_err_set(err, "%s:%zu: field '%s': missing (%s): not given in the file's %zu lines", name,
-                               it.line ? it.line : 1, ship_fields[k].name, ship_fields[k].what, it.line);
+            return vmm_err_set(err, "%s:%zu: field '%s': missing (%s): not given in the file's %zu lines",
+                               name, it.line ? it.line : 1, ship_fields[k].name, ship_fields[k].what,
+                               it.line);
     if (ngroup) {
         for (k = 0; k < NSHIP; k++)
             if (ship_fields[k].group && !seen[k]) {
@@ -250,7 +261,8 @@ int vmm_ship_parse(vmm_ship *ship, const char *text, size_t len, const char *nam
                         first = j;
                         break;
                     }
-                return vmm_err_set(err, "%s:%zu: field '%s': missing; the propeller model is all or none "
+                return vmm_err_set(err,
+                                   "%s:%zu: field '%s': missing; the propeller model is all or none "
                                    "(kt0 kt1 kt2 and wake_c1..c4 _pos/_neg), and '%s' is given on line %zu",
                                    name, it.line, ship_fields[k].name, ship_fields[first].name, seen[first]);
             }
@@ -262,13 +274,14 @@ int vmm_ship_parse(vmm_ship *ship, const char *text, size_t len, const char *nam
         if (vmm_ship_plausible(ship, &is) != VMM_OK) {
             char b1[32], b2[32], b3[32];
             for (k = 0; k < NSHIP && strcmp(ship_fields[k].name, is.field); k++) {}
-            return vmm_err_set(err, "%s:%zu: field '%s': implausible: %s = %s, the plausible range is [%s, %s] "
-                               "(README, \"Bad input\")", name, k < NSHIP ? seen[k] : it.line, is.field, is.ratio,
-                               real_g(b1, is.value), real_g(b2, is.lo), real_g(b3, is.hi));
+            return vmm_err_set(err,
+                               "%s:%zu: field '%s': implausible: %s = %s, the plausible range is [%s, %s] "
+                               "(README, \"Bad input\")",
+                               name, k < NSHIP ? seen[k] : it.line, is.field, is.ratio, real_g(b1, is.value),
+                               real_g(b2, is.lo), real_g(b3, is.hi));
         }
         st = vmm_ship_check(ship);
-        if (st != VMM_OK)
-            return vmm_err_set(err, "%s: the ship is not usable: %s", name, vmm_status_str(st));
+        if (st != VMM_OK) return vmm_err_set(err, "%s: the ship is not usable: %s", name, vmm_status_str(st));
     }
     return 0;
 }
@@ -292,11 +305,12 @@ int vmm_ship_fprint(FILE *f, const vmm_ship *ship)
         if (sf->group && !ship->has_propeller) continue;
         if (sf->type == SF_INT)
             fprintf(f, "%-12s %d\n", sf->name, *(const int *)(const void *)((const char *)ship + sf->off));
-        else
-        {
+        else {
             char b[32];
-            fprintf(f, "%-12s %s  # %s\n", sf->name,
-                    vmm_shortest_g(b, (double)*(const vmm_real *)(const void *)((const char *)ship + sf->off)), sf->what);
+            fprintf(
+                f, "%-12s %s  # %s\n", sf->name,
+                vmm_shortest_g(b, (double)*(const vmm_real *)(const void *)((const char *)ship + sf->off)),
+                sf->what);
         }
     }
     return ferror(f) ? -1 : 0;
@@ -363,22 +377,23 @@ static const char *term_problem(char *buf, size_t size, vmm_status st, const vmm
 {
     char cat[1024];
     if (st == VMM_EFORMAT)
-        snprintf(buf, size, "unknown term (a term is X, Y or N followed by the monomial's factors in the order "
+        snprintf(buf, size,
+                 "unknown term (a term is X, Y or N followed by the monomial's factors in the order "
                  "thrust u v r delta, e.g. Yvvv Nvvdelta Xvvvv, or X0 Y0 N0 for a constant)");
     else if (st == VMM_ENOTFOUND)
         snprintf(buf, size, "not in the catalogue of terms (%s)", catalogue_names(cat, sizeof cat));
     else if (st == VMM_EINVAL && model && model->linear_eom)
         snprintf(buf, size, "the linear model (lvmm) takes no added terms");
-    else
-        snprintf(buf, size, "cannot add it: %s", vmm_status_str(st));
+    else snprintf(buf, size, "cannot add it: %s", vmm_status_str(st));
     return buf;
 }
 
 /* Adds one named term: -1 with "PREFIX: field 'NAME': ..." when refused or a duplicate of an
  * earlier name of the same list (named[][]: 0, or the 1-based position, item or line `unit`, it
  * was named at). */
-static int add_named_term(vmm_model *model, const vmm_ship *ship, const char *nm, size_t named[3][VMM_MAX_TERMS],
-                          size_t pos, const char *unit, const char *prefix, vmm_err *err)
+static int add_named_term(vmm_model *model, const vmm_ship *ship, const char *nm,
+                          size_t named[3][VMM_MAX_TERMS], size_t pos, const char *unit, const char *prefix,
+                          vmm_err *err)
 {
     char why[1400];
     vmm_dof dof;
@@ -418,7 +433,8 @@ int vmm_model_add_term_list(vmm_model *model, const vmm_ship *ship, const char *
         if (n > VMM_NAME_MAX) {
             char qb[QBUF], why[1400];
             vmm_quote(qb, sizeof qb, b, n);
-            return vmm_err_set(err, "%s: field '%s': %s", prefix, qb, term_problem(why, sizeof why, VMM_EFORMAT, model));
+            return vmm_err_set(err, "%s: field '%s': %s", prefix, qb,
+                               term_problem(why, sizeof why, VMM_EFORMAT, model));
         }
         memcpy(nm, b, n);
         nm[n] = '\0';
@@ -429,7 +445,8 @@ int vmm_model_add_term_list(vmm_model *model, const vmm_ship *ship, const char *
 }
 
 /* The values a kind's initialisation gives (fixed terms), for the agreement checks. */
-static void params_snapshot(const vmm_model *model, double given[3][VMM_MAX_TERMS], vmm_real fixed0[3][VMM_MAX_TERMS])
+static void params_snapshot(const vmm_model *model, double given[3][VMM_MAX_TERMS],
+                            vmm_real fixed0[3][VMM_MAX_TERMS])
 {
     int d;
     size_t k;
@@ -459,8 +476,9 @@ static int params_terms_line(vmm_model *model, const vmm_ship *ship, const tok *
         nm[t[i].n] = '\0';
         if (add_named_term(model, ship, nm, named, it->line, "on line", prefix, err)) return -1;
     }
-    if (n < 2) return vmm_err_set(err, "%s:%zu: field 'terms': no term named (expected 'terms NAME NAME ...')",
-                                  it->name, it->line);
+    if (n < 2)
+        return vmm_err_set(err, "%s:%zu: field 'terms': no term named (expected 'terms NAME NAME ...')",
+                           it->name, it->line);
     return 0;
 }
 
@@ -473,11 +491,12 @@ static int parse_rudder_delay(vmm_model *model, const tok *t, int n, const lines
         return vmm_err_set(err, "%s:%zu: field 'rudder_delay': duplicate (first given on line %zu)", it->name,
                            it->line, *seen_line);
     if (n != 2)
-        return vmm_err_set(err, "%s:%zu: field 'rudder_delay': expected 'rudder_delay SECONDS'", it->name, it->line);
+        return vmm_err_set(err, "%s:%zu: field 'rudder_delay': expected 'rudder_delay SECONDS'", it->name,
+                           it->line);
     if (tok_number(&v, &t[1], it, "rudder_delay", err)) return -1;
     if (!(v >= 0 && v <= 5))
-        return vmm_err_set(err, "%s:%zu:%zu: field 'rudder_delay': %g s is not within 0..5 s", it->name, it->line,
-                           t[1].col, v);
+        return vmm_err_set(err, "%s:%zu:%zu: field 'rudder_delay': %g s is not within 0..5 s", it->name,
+                           it->line, t[1].col, v);
     model->rudder_delay = (vmm_real)v;
     *seen_line = it->line;
     return 0;
@@ -517,19 +536,23 @@ int vmm_params_parse(vmm_model *model, const vmm_ship *ship, const char *text, s
             vmm_model_kind kind;
             char kn[16];
             if (!tok_eq(&t[0], "model"))
-                return vmm_err_set(err, "%s:%zu:%zu: field 'model': the first line must be 'model "
-                                   "lvmm|avmm|mavmm|custom', found '%s'", name, it.line, t[0].col, tq(qb, &t[0]));
+                return vmm_err_set(err,
+                                   "%s:%zu:%zu: field 'model': the first line must be 'model "
+                                   "lvmm|avmm|mavmm|custom', found '%s'",
+                                   name, it.line, t[0].col, tq(qb, &t[0]));
             if (n != 2)
-                return vmm_err_set(err, "%s:%zu: field 'model': expected 'model lvmm|avmm|mavmm|custom'", name,
-                                   it.line);
-            if (t[1].n >= sizeof kn || (memcpy(kn, t[1].s, t[1].n), kn[t[1].n] = '\0',
-                                        vmm_model_kind_parse(&kind, kn) != VMM_OK))
-                return vmm_err_set(err, "%s:%zu:%zu: field 'model': unknown model '%s' (lvmm, avmm, mavmm or "
-                                   "custom)", name, it.line, t[1].col, tq(qb, &t[1]));
+                return vmm_err_set(err, "%s:%zu: field 'model': expected 'model lvmm|avmm|mavmm|custom'",
+                                   name, it.line);
+            if (t[1].n >= sizeof kn ||
+                (memcpy(kn, t[1].s, t[1].n), kn[t[1].n] = '\0', vmm_model_kind_parse(&kind, kn) != VMM_OK))
+                return vmm_err_set(err,
+                                   "%s:%zu:%zu: field 'model': unknown model '%s' (lvmm, avmm, mavmm or "
+                                   "custom)",
+                                   name, it.line, t[1].col, tq(qb, &t[1]));
             st = vmm_model_init(model, kind, ship);
             if (st != VMM_OK)
-                return vmm_err_set(err, "%s:%zu: field 'model': cannot set up the model for this ship: %s", name,
-                                   it.line, vmm_status_str(st));
+                return vmm_err_set(err, "%s:%zu: field 'model': cannot set up the model for this ship: %s",
+                                   name, it.line, vmm_status_str(st));
             model_line = it.line;
             params_snapshot(model, given, fixed0);
             continue;
@@ -537,12 +560,15 @@ int vmm_params_parse(vmm_model *model, const vmm_ship *ship, const char *text, s
         if (tok_eq(&t[0], "terms")) {
             /* a custom model's terms, before any value (README, parameter files) */
             if (model->kind != VMM_CUSTOM)
-                return vmm_err_set(err, "%s:%zu:%zu: field 'terms': only a 'model custom' file lists its terms "
-                                   "(the %s model's terms are fixed)", name, it.line, t[0].col,
-                                   vmm_model_kind_name(model->kind));
+                return vmm_err_set(err,
+                                   "%s:%zu:%zu: field 'terms': only a 'model custom' file lists its terms "
+                                   "(the %s model's terms are fixed)",
+                                   name, it.line, t[0].col, vmm_model_kind_name(model->kind));
             if (value_line)
-                return vmm_err_set(err, "%s:%zu:%zu: field 'terms': must come before the values (line %zu "
-                                   "gives one)", name, it.line, t[0].col, value_line);
+                return vmm_err_set(err,
+                                   "%s:%zu:%zu: field 'terms': must come before the values (line %zu "
+                                   "gives one)",
+                                   name, it.line, t[0].col, value_line);
             if (params_terms_line(model, ship, t, n, &it, named, err)) return -1;
             params_snapshot(model, given, fixed0);
             terms_line = it.line;
@@ -551,12 +577,14 @@ int vmm_params_parse(vmm_model *model, const vmm_ship *ship, const char *text, s
         if (n > 3) {
             char qb2[QBUF];
             vmm_quote(qb2, sizeof qb2, t[3].s, (size_t)(t[n - 1].s + t[n - 1].n - t[3].s));
-            return vmm_err_set(err, "%s:%zu:%zu: field '%s': unexpected text '%s' (expected at most 3 items on a "
-                               "line)", name, it.line, t[3].col, tq(qb, &t[0]), qb2);
+            return vmm_err_set(err,
+                               "%s:%zu:%zu: field '%s': unexpected text '%s' (expected at most 3 items on a "
+                               "line)",
+                               name, it.line, t[3].col, tq(qb, &t[0]), qb2);
         }
         if (tok_eq(&t[0], "model"))
-            return vmm_err_set(err, "%s:%zu: field 'model': duplicate (first given on line %zu)", name, it.line,
-                               model_line);
+            return vmm_err_set(err, "%s:%zu: field 'model': duplicate (first given on line %zu)", name,
+                               it.line, model_line);
         if (tok_eq(&t[0], "ties")) {
             /* "ties rudder" (the default, method sec. 4) or "ties none" (e.g. the sec. 6 model) */
             if (ties_line)
@@ -581,47 +609,54 @@ int vmm_params_parse(vmm_model *model, const vmm_ship *ship, const char *text, s
             continue;
         }
         if (t[0].n > VMM_NAME_MAX)
-            return vmm_err_set(err, "%s:%zu:%zu: field '%s': unknown coefficient name", name, it.line, t[0].col,
-                               tq(qb, &t[0]));
+            return vmm_err_set(err, "%s:%zu:%zu: field '%s': unknown coefficient name", name, it.line,
+                               t[0].col, tq(qb, &t[0]));
         memcpy(nm, t[0].s, t[0].n);
         nm[t[0].n] = '\0';
         for (d = 0; d < 5; d++)
             if (!strcmp(nm, added_names[d])) ai = d;
         if (ai < 0 && model->kind == VMM_CUSTOM && !terms_line)
-            return vmm_err_set(err, "%s:%zu:%zu: field 'terms': missing; a custom model names its terms on 'terms "
-                               "NAME NAME ...' lines before the values", name, it.line, t[0].col);
+            return vmm_err_set(err,
+                               "%s:%zu:%zu: field 'terms': missing; a custom model names its terms on 'terms "
+                               "NAME NAME ...' lines before the values",
+                               name, it.line, t[0].col);
         if (ai < 0 && model->kind == VMM_CUSTOM && vmm_model_find_term(model, nm, &dof, &k) != VMM_OK) {
             vmm_monomial e;
             if (vmm_term_parse(&dof, &e, nm) == VMM_OK)
-                return vmm_err_set(err, "%s:%zu:%zu: field '%s': not among this custom model's terms (name it on "
-                                   "a 'terms' line before the values)", name, it.line, t[0].col, nm);
+                return vmm_err_set(err,
+                                   "%s:%zu:%zu: field '%s': not among this custom model's terms (name it on "
+                                   "a 'terms' line before the values)",
+                                   name, it.line, t[0].col, nm);
         }
         if (ai < 0 && vmm_model_find_term(model, nm, &dof, &k) != VMM_OK)
-            return vmm_err_set(err, "%s:%zu:%zu: field '%s': unknown coefficient name for the %s model "
-                               "(names spell the monomial, e.g. Xuu Yvvdelta Nthrustdelta; added masses Xudot "
-                               "Yvdot Yrdot Nvdot Nrdot)", name, it.line, t[0].col, tq(qb, &t[0]),
-                               vmm_model_kind_name(model->kind));
+            return vmm_err_set(
+                err,
+                "%s:%zu:%zu: field '%s': unknown coefficient name for the %s model "
+                "(names spell the monomial, e.g. Xuu Yvvdelta Nthrustdelta; added masses Xudot "
+                "Yvdot Yrdot Nvdot Nrdot)",
+                name, it.line, t[0].col, tq(qb, &t[0]), vmm_model_kind_name(model->kind));
         if (ai >= 0 ? seen_added[ai] != 0 : seen[dof][k] != 0)
-            return vmm_err_set(err, "%s:%zu:%zu: field '%s': duplicate (first given on line %zu)", name, it.line,
-                               t[0].col, nm, ai >= 0 ? seen_added[ai] : seen[dof][k]);
+            return vmm_err_set(err, "%s:%zu:%zu: field '%s': duplicate (first given on line %zu)", name,
+                               it.line, t[0].col, nm, ai >= 0 ? seen_added[ai] : seen[dof][k]);
         if (n < 2) return vmm_err_set(err, "%s:%zu: field '%s': value missing", name, it.line, nm);
         value_line = it.line;
         if (tok_number(&v, &t[1], &it, nm, err)) return -1;
         if (!isfinite((double)(vmm_real)v))
-            return vmm_err_set(err, "%s:%zu:%zu: field '%s': out of range for the %s build: '%s'", name, it.line,
-                               t[1].col, nm, VMM_REAL_NAME, tq(qb, &t[1]));
+            return vmm_err_set(err, "%s:%zu:%zu: field '%s': out of range for the %s build: '%s'", name,
+                               it.line, t[1].col, nm, VMM_REAL_NAME, tq(qb, &t[1]));
         if (!(fabs(v) < VMM_PARAMS_COEF_MAX))
-            return vmm_err_set(err, "%s:%zu:%zu: field '%s': implausible: |%s| must be below %g in prime units "
-                               "(README, \"Bad input\")", name, it.line, t[1].col, nm, tq(qb, &t[1]),
-                               VMM_PARAMS_COEF_MAX);
+            return vmm_err_set(err,
+                               "%s:%zu:%zu: field '%s': implausible: |%s| must be below %g in prime units "
+                               "(README, \"Bad input\")",
+                               name, it.line, t[1].col, nm, tq(qb, &t[1]), VMM_PARAMS_COEF_MAX);
         if (n == 3) {
             const char *why = "not a number";
             if (vmm_parse_number(&se, t[2].s, t[2].n, 0, &why))
                 return vmm_err_set(err, "%s:%zu:%zu: field '%s': standard error: %s: '%s'", name, it.line,
                                    t[2].col, nm, why, tq(qb, &t[2]));
             if (se < 0)
-                return vmm_err_set(err, "%s:%zu:%zu: field '%s': standard error must not be negative: '%s'", name,
-                                   it.line, t[2].col, nm, tq(qb, &t[2]));
+                return vmm_err_set(err, "%s:%zu:%zu: field '%s': standard error must not be negative: '%s'",
+                                   name, it.line, t[2].col, nm, tq(qb, &t[2]));
         }
         if (ai >= 0) {
             if (n == 3 && se != 0)
@@ -635,9 +670,11 @@ int vmm_params_parse(vmm_model *model, const vmm_ship *ship, const char *text, s
             unsigned char fl = vmm_model_flags(model, dof)[k];
             char b1[32], b2[32];
             if (fl == VMM_TERM_FIXED && !agrees(v, given[dof][k]))
-                return vmm_err_set(err, "%s:%zu:%zu: field '%s': fixed term: the file gives %s but the ship "
-                                   "fixes it at %s (%s); remove the line or make it agree", name, it.line,
-                                   t[1].col, nm, vmm_shortest_g(b1, v), vmm_shortest_g(b2, given[dof][k]),
+                return vmm_err_set(err,
+                                   "%s:%zu:%zu: field '%s': fixed term: the file gives %s but the ship "
+                                   "fixes it at %s (%s); remove the line or make it agree",
+                                   name, it.line, t[1].col, nm, vmm_shortest_g(b1, v),
+                                   vmm_shortest_g(b2, given[dof][k]),
                                    dof == VMM_DOF_X ? "1 - tdf" : "0 on a twin-screw ship");
             vmm_model_coef(model, dof)[k] = (vmm_real)v;
             vmm_model_se(model, dof)[k] = (vmm_real)se;
@@ -646,11 +683,15 @@ int vmm_params_parse(vmm_model *model, const vmm_ship *ship, const char *text, s
         }
     }
     if (!model_line)
-        return vmm_err_set(err, "%s:%zu: field 'model': missing; the first line must be 'model "
-                           "lvmm|avmm|mavmm|custom'", name, it.line ? it.line : 1);
+        return vmm_err_set(err,
+                           "%s:%zu: field 'model': missing; the first line must be 'model "
+                           "lvmm|avmm|mavmm|custom'",
+                           name, it.line ? it.line : 1);
     if (model->kind == VMM_CUSTOM && !terms_line)
-        return vmm_err_set(err, "%s:%zu: field 'terms': missing; a custom model names its terms on 'terms NAME "
-                           "NAME ...' lines after the model line", name, model_line);
+        return vmm_err_set(err,
+                           "%s:%zu: field 'terms': missing; a custom model names its terms on 'terms NAME "
+                           "NAME ...' lines after the model line",
+                           name, model_line);
     /* fixed terms keep the ship's values exactly */
     for (d = 0; d < 3; d++) {
         vmm_real *c = vmm_model_coef(model, (vmm_dof)d);
@@ -672,7 +713,8 @@ int vmm_params_parse(vmm_model *model, const vmm_ship *ship, const char *text, s
         st = vmm_system_init(sy, ship, model, VMM_THRUST_GIVEN);
         if (st != VMM_OK && st != VMM_ESINGULAR) {
             free(sy);
-            return vmm_err_set(err, "%s: the model is not usable with this ship: %s", name, vmm_status_str(st));
+            return vmm_err_set(err, "%s: the model is not usable with this ship: %s", name,
+                               vmm_status_str(st));
         }
         if (!((double)sy->Mu > 0)) {
             field = "Xudot";
@@ -684,16 +726,18 @@ int vmm_params_parse(vmm_model *model, const vmm_ship *ship, const char *text, s
             why = "the effective yaw inertia I_z' - Nrdot' must be positive";
         } else if (st == VMM_ESINGULAR || !((double)sy->S > 0)) {
             field = seen_added[2] ? "Yrdot" : seen_added[3] ? "Nvdot" : "Yvdot";
-            why = "the sway-yaw mass matrix [[m' - Yvdot', m' x_G' - Yrdot'], [m' x_G' - Nvdot', I_z' - Nrdot']] "
+            why = "the sway-yaw mass matrix [[m' - Yvdot', m' x_G' - Yrdot'], [m' x_G' - Nvdot', I_z' - "
+                  "Nrdot']] "
                   "must be positive definite (its determinant is not positive)";
         }
         if (why) {
             size_t line = model_line;
             for (d = 0; d < 5; d++)
                 if (!strcmp(added_names[d], field) && seen_added[d]) line = seen_added[d];
-            vmm_err_set(err, "%s:%zu: field '%s': implausible: %s (m' - Xudot' = %s, m' - Yvdot' = %s, I_z' - "
-                        "Nrdot' = %s; README, \"Bad input\")", name, line, field, why,
-                        real_g(b1, sy->Mu), real_g(b2, sy->Mvv), real_g(b3, sy->Mrr));
+            vmm_err_set(err,
+                        "%s:%zu: field '%s': implausible: %s (m' - Xudot' = %s, m' - Yvdot' = %s, I_z' - "
+                        "Nrdot' = %s; README, \"Bad input\")",
+                        name, line, field, why, real_g(b1, sy->Mu), real_g(b2, sy->Mvv), real_g(b3, sy->Mrr));
             free(sy);
             return -1;
         }
@@ -706,9 +750,10 @@ int vmm_params_parse(vmm_model *model, const vmm_ship *ship, const char *text, s
             char nm[VMM_NAME_MAX + 1], nn[VMM_NAME_MAX + 1], b1[32], b2[32];
             vmm_model_term_name(nm, sizeof nm, model, VMM_DOF_Y, k);
             vmm_model_term_name(nn, sizeof nn, model, VMM_DOF_N, k);
-            return vmm_err_set(err, "%s:%zu: field '%s': tied term: the file gives %s but %s / x_r' = %s; "
-                               "remove the line or make it agree", name, seen[VMM_DOF_Y][k], nm,
-                               vmm_shortest_g(b1, given[VMM_DOF_Y][k]), nn,
+            return vmm_err_set(err,
+                               "%s:%zu: field '%s': tied term: the file gives %s but %s / x_r' = %s; "
+                               "remove the line or make it agree",
+                               name, seen[VMM_DOF_Y][k], nm, vmm_shortest_g(b1, given[VMM_DOF_Y][k]), nn,
                                vmm_shortest_g(b2, (double)vmm_model_coef_c(model, VMM_DOF_Y)[k]));
         }
     }
@@ -733,7 +778,8 @@ int vmm_params_fprint(FILE *f, const vmm_model *model)
     char nm[VMM_NAME_MAX + 1], b1[32];
     fprintf(f, "model %s\n", vmm_model_kind_name(model->kind));
     if (!model->tie_rudder) fprintf(f, "ties none\n");
-    if (model->rudder_delay != 0) fprintf(f, "rudder_delay %s\n", vmm_shortest_g(b1, (double)model->rudder_delay));
+    if (model->rudder_delay != 0)
+        fprintf(f, "rudder_delay %s\n", vmm_shortest_g(b1, (double)model->rudder_delay));
     if (model->kind == VMM_CUSTOM) {
         /* the terms in evaluation order: X, then each Y/N monomial's present names */
         size_t col = 0;
@@ -757,7 +803,9 @@ int vmm_params_fprint(FILE *f, const vmm_model *model)
         }
     }
     fprintf(f, "# added masses (prime)\n");
-    for (i = 0; i < 5; i++) fprintf(f, "%-14s %s\n", added_names[i], vmm_shortest_g(b1, (double)*added_ptr((vmm_model *)model, i)));
+    for (i = 0; i < 5; i++)
+        fprintf(f, "%-14s %s\n", added_names[i],
+                vmm_shortest_g(b1, (double)*added_ptr((vmm_model *)model, i)));
     for (d = 0; d < 3; d++) {
         const vmm_real *c = vmm_model_coef_c(model, (vmm_dof)d);
         const vmm_real *se = vmm_model_se((vmm_model *)model, (vmm_dof)d);

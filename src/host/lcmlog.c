@@ -125,11 +125,9 @@ int vmm_lcmlog_next(vmm_lcmlog *l, vmm_lcmlog_event *ev, vmm_err *err)
                                ferror(l->f) ? strerror(errno) : "the file shrank");
         chlen = (int32_t)get32(h + 20);
         datalen = (int32_t)get32(h + 24);
-        ok = get32(h) == VMM_LCMLOG_SYNC && chlen >= 1 && chlen <= VMM_LCMLOG_CHANNEL_MAX
-             && datalen >= 0 && datalen <= VMM_LCMLOG_DATA_MAX
-             && (long long)VMM_LCMLOG_HEADER + chlen + datalen <= left;
-        if (get32(h) != VMM_LCMLOG_SYNC)
-            snprintf(why, sizeof why, "no sync word");
+        ok = get32(h) == VMM_LCMLOG_SYNC && chlen >= 1 && chlen <= VMM_LCMLOG_CHANNEL_MAX && datalen >= 0 &&
+             datalen <= VMM_LCMLOG_DATA_MAX && (long long)VMM_LCMLOG_HEADER + chlen + datalen <= left;
+        if (get32(h) != VMM_LCMLOG_SYNC) snprintf(why, sizeof why, "no sync word");
         else if (chlen < 1 || chlen > VMM_LCMLOG_CHANNEL_MAX)
             snprintf(why, sizeof why, "channel length %ld outside 1..%d", (long)chlen,
                      VMM_LCMLOG_CHANNEL_MAX);
@@ -143,13 +141,14 @@ int vmm_lcmlog_next(vmm_lcmlog *l, vmm_lcmlog_event *ev, vmm_err *err)
         if (ok) {
             if ((size_t)datalen > l->cap) {
                 unsigned char *d = realloc(l->data, (size_t)datalen);
-                if (!d) return vmm_err_set(err, "%s: out of memory (event of %ld bytes at byte %lld)",
-                                           l->name, (long)datalen, l->pos);
+                if (!d)
+                    return vmm_err_set(err, "%s: out of memory (event of %ld bytes at byte %lld)", l->name,
+                                       (long)datalen, l->pos);
                 l->data = d;
                 l->cap = (size_t)datalen;
             }
-            if (read_at(l, l->pos + VMM_LCMLOG_HEADER, l->channel, (size_t)chlen)
-                || (datalen > 0 && fread(l->data, 1, (size_t)datalen, l->f) != (size_t)datalen))
+            if (read_at(l, l->pos + VMM_LCMLOG_HEADER, l->channel, (size_t)chlen) ||
+                (datalen > 0 && fread(l->data, 1, (size_t)datalen, l->f) != (size_t)datalen))
                 return vmm_err_set(err, "%s: read error at byte %lld: %s", l->name, l->pos,
                                    ferror(l->f) ? strerror(errno) : "the file shrank");
             l->channel[chlen] = 0;
@@ -166,8 +165,10 @@ int vmm_lcmlog_next(vmm_lcmlog *l, vmm_lcmlog_event *ev, vmm_err *err)
                     if (in < 0) return vmm_err_set(err, "%s: read error after byte %lld", l->name, l->pos);
                     ok = in >= end;
                     if (!ok)
-                        snprintf(why, sizeof why, "event of %lld bytes not followed by a sync "
-                                 "word, with one inside it", end - l->pos);
+                        snprintf(why, sizeof why,
+                                 "event of %lld bytes not followed by a sync "
+                                 "word, with one inside it",
+                                 end - l->pos);
                 }
             }
         }
@@ -202,13 +203,12 @@ int vmm_lcmlog_create(vmm_lcmlog *l, const char *path, const char *mode, vmm_err
     return 0;
 }
 
-int vmm_lcmlog_write(vmm_lcmlog *l, int64_t utime, const char *channel, const void *data,
-                     size_t len)
+int vmm_lcmlog_write(vmm_lcmlog *l, int64_t utime, const char *channel, const void *data, size_t len)
 {
     unsigned char h[VMM_LCMLOG_HEADER];
     size_t chlen = channel ? strlen(channel) : 0;
-    if (!l->f || !l->writing || chlen < 1 || chlen > VMM_LCMLOG_CHANNEL_MAX
-        || len > (size_t)VMM_LCMLOG_DATA_MAX || (len && !data)) {
+    if (!l->f || !l->writing || chlen < 1 || chlen > VMM_LCMLOG_CHANNEL_MAX ||
+        len > (size_t)VMM_LCMLOG_DATA_MAX || (len && !data)) {
         l->write_failed++;
         return -1;
     }
@@ -217,8 +217,8 @@ int vmm_lcmlog_write(vmm_lcmlog *l, int64_t utime, const char *channel, const vo
     put64(h + 12, utime);
     put32(h + 20, (uint32_t)chlen);
     put32(h + 24, (uint32_t)len);
-    if (fwrite(h, 1, sizeof h, l->f) != sizeof h || fwrite(channel, 1, chlen, l->f) != chlen
-        || (len && fwrite(data, 1, len, l->f) != len) || fflush(l->f)) {
+    if (fwrite(h, 1, sizeof h, l->f) != sizeof h || fwrite(channel, 1, chlen, l->f) != chlen ||
+        (len && fwrite(data, 1, len, l->f) != len) || fflush(l->f)) {
         clearerr(l->f);
         l->write_failed++;
         return -1;
@@ -232,8 +232,7 @@ int vmm_lcmlog_emit(void *user, const char *channel, const unsigned char *buf, s
 {
     struct timespec ts;
     int64_t utime = 0;
-    if (clock_gettime(CLOCK_REALTIME, &ts) == 0)
-        utime = (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
+    if (clock_gettime(CLOCK_REALTIME, &ts) == 0) utime = (int64_t)ts.tv_sec * 1000000 + ts.tv_nsec / 1000;
     return vmm_lcmlog_write((vmm_lcmlog *)user, utime, channel, buf, len);
 }
 
@@ -250,11 +249,10 @@ int vmm_lcmlog_close(vmm_lcmlog *l, vmm_err *err)
             what = "fsync", e = errno;
         if (fclose(l->f) && !what) what = "close", e = errno;
         l->f = NULL;
-        if (what)
-            rc = vmm_err_set(err, "%s: %s failed: %s", l->name, what, strerror(e));
+        if (what) rc = vmm_err_set(err, "%s: %s failed: %s", l->name, what, strerror(e));
         else if (l->write_failed)
-            rc = vmm_err_set(err, "%s: %lu of %lu events could not be written", l->name,
-                             l->write_failed, l->write_failed + l->events);
+            rc = vmm_err_set(err, "%s: %lu of %lu events could not be written", l->name, l->write_failed,
+                             l->write_failed + l->events);
     } else if (l->f && l->own) {
         fclose(l->f);
     }
@@ -265,8 +263,7 @@ int vmm_lcmlog_close(vmm_lcmlog *l, vmm_err *err)
     return rc;
 }
 
-int vmm_lcmlog_url(char *path, size_t size, int *writing, int *append, double *speed,
-                   const char *url)
+int vmm_lcmlog_url(char *path, size_t size, int *writing, int *append, double *speed, const char *url)
 {
     const char *q, *p;
     size_t n;

@@ -83,8 +83,8 @@ static int fill_missing(double *y, const double *t, size_t n)
     return 0;
 }
 
-int vmm_lowpass_run(vmm_filter_result *res, const double *t, const double *z, size_t n,
-                    double fc, vmm_err *err)
+int vmm_lowpass_run(vmm_filter_result *res, const double *t, const double *z, size_t n, double fc,
+                    vmm_err *err)
 {
     double *w = NULL, *d = NULL, fs;
     size_t i, j;

@@ -42,14 +42,20 @@ static int parse_num(double *v, const char *s, const char *end)
 int vmm_manoeuvre_parse(vmm_manoeuvre *m, vmm_run *replay_run, const char *spec, vmm_err *err)
 {
     const char *colon;
-    if (!spec || !*spec) return vmm_err_set(err, "manoeuvre: empty (expected turning:RUDDER, zigzag:RUDDER/TRIGGER or replay:RUN.csv)");
+    if (!spec || !*spec)
+        return vmm_err_set(
+            err, "manoeuvre: empty (expected turning:RUDDER, zigzag:RUDDER/TRIGGER or replay:RUN.csv)");
     colon = strchr(spec, ':');
     if (colon && (size_t)(colon - spec) == 7 && !strncmp(spec, "turning", 7)) {
         double a;
         if (parse_num(&a, colon + 1, colon + strlen(colon)) != 0)
-            return vmm_err_set(err, "manoeuvre '%s': expected turning:RUDDER with the rudder angle in degrees (e.g. turning:35)", spec);
+            return vmm_err_set(
+                err,
+                "manoeuvre '%s': expected turning:RUDDER with the rudder angle in degrees (e.g. turning:35)",
+                spec);
         if (a == 0 || fabs(a) >= 90)
-            return vmm_err_set(err, "manoeuvre '%s': the rudder angle must be nonzero and within (-90, 90) degrees", spec);
+            return vmm_err_set(
+                err, "manoeuvre '%s': the rudder angle must be nonzero and within (-90, 90) degrees", spec);
         m->kind = VMM_MAN_TURNING;
         m->rudder = a * DEG;
         m->trigger = 0;
@@ -58,10 +64,13 @@ int vmm_manoeuvre_parse(vmm_manoeuvre *m, vmm_run *replay_run, const char *spec,
     if (colon && (size_t)(colon - spec) == 6 && !strncmp(spec, "zigzag", 6)) {
         const char *slash = strchr(colon + 1, '/');
         double a, b;
-        if (!slash || parse_num(&a, colon + 1, slash) != 0 || parse_num(&b, slash + 1, slash + strlen(slash)) != 0)
-            return vmm_err_set(err, "manoeuvre '%s': expected zigzag:RUDDER/TRIGGER in degrees (e.g. zigzag:20/20)", spec);
+        if (!slash || parse_num(&a, colon + 1, slash) != 0 ||
+            parse_num(&b, slash + 1, slash + strlen(slash)) != 0)
+            return vmm_err_set(
+                err, "manoeuvre '%s': expected zigzag:RUDDER/TRIGGER in degrees (e.g. zigzag:20/20)", spec);
         if (a == 0 || fabs(a) >= 90)
-            return vmm_err_set(err, "manoeuvre '%s': the rudder angle must be nonzero and within (-90, 90) degrees", spec);
+            return vmm_err_set(
+                err, "manoeuvre '%s': the rudder angle must be nonzero and within (-90, 90) degrees", spec);
         if (!(b > 0) || b >= 180)
             return vmm_err_set(err, "manoeuvre '%s': the heading trigger must be in (0, 180) degrees", spec);
         m->kind = VMM_MAN_ZIGZAG;
@@ -84,7 +93,9 @@ int vmm_manoeuvre_parse(vmm_manoeuvre *m, vmm_run *replay_run, const char *spec,
         m->replay_name = path;
         return 0;
     }
-    return vmm_err_set(err, "manoeuvre '%s': unknown (expected turning:RUDDER, zigzag:RUDDER/TRIGGER or replay:RUN.csv)", spec);
+    return vmm_err_set(
+        err, "manoeuvre '%s': unknown (expected turning:RUDDER, zigzag:RUDDER/TRIGGER or replay:RUN.csv)",
+        spec);
 }
 
 /* ---------------- approach ---------------- */
@@ -109,22 +120,31 @@ int vmm_approach_solve(double *out, const vmm_system *sys, double U, vmm_err *er
     double a, b, fa, fb, scale;
     int it;
     if (!(U > (double)VMM_MIN_SPEED) || !isfinite(U))
-        return vmm_err_set(err, "approach speed %g m/s: must be finite and > %g m/s (the prime system is undefined at zero speed)",
+        return vmm_err_set(err,
+                           "approach speed %g m/s: must be finite and > %g m/s (the prime system is "
+                           "undefined at zero speed)",
                            U, (double)VMM_MIN_SPEED);
     if (rev && !sys->ship.has_propeller)
-        return vmm_err_set(err, "approach: rev given but the ship has no propeller model (kt0 kt1 kt2, wake coefficients)");
+        return vmm_err_set(
+            err, "approach: rev given but the ship has no propeller model (kt0 kt1 kt2, wake coefficients)");
     scale = rev ? U / (double)sys->ship.D
                 : 0.5 * (double)sys->ship.rho * U * U * (double)sys->ship.L * (double)sys->ship.L * 1e-3;
     a = rev ? 1e-6 * scale : 0.0;
-    if (approach_f(&fa, sys, U, a) != 0) return vmm_err_set(err, "approach: the model cannot be evaluated at u = %g m/s", U);
+    if (approach_f(&fa, sys, U, a) != 0)
+        return vmm_err_set(err, "approach: the model cannot be evaluated at u = %g m/s", U);
     if (fa >= 0)
-        return vmm_err_set(err, "approach: the model does not decelerate at u = %g m/s without %s (u_dot = %g m/s^2): "
-                           "no %s >= 0 holds the speed", U, what, fa, what);
+        return vmm_err_set(
+            err,
+            "approach: the model does not decelerate at u = %g m/s without %s (u_dot = %g m/s^2): "
+            "no %s >= 0 holds the speed",
+            U, what, fa, what);
     b = scale;
     for (it = 0; it < 80; it++) {
-        if (approach_f(&fb, sys, U, b) != 0) return vmm_err_set(err, "approach: the model cannot be evaluated at %s %g", what, b);
+        if (approach_f(&fb, sys, U, b) != 0)
+            return vmm_err_set(err, "approach: the model cannot be evaluated at %s %g", what, b);
         if (fb > 0) break;
-        a = b; fa = fb;
+        a = b;
+        fa = fb;
         b *= 2;
     }
     if (!(fb > 0)) return vmm_err_set(err, "approach: no %s up to %g holds u = %g m/s", what, b, U);
@@ -135,10 +155,20 @@ int vmm_approach_solve(double *out, const vmm_system *sys, double U, vmm_err *er
         for (it = 0; it < 200; it++) {
             c = (a * fb - b * fa) / (fb - fa);
             if (!(c > a && c < b)) c = 0.5 * (a + b);
-            if (approach_f(&fc, sys, U, c) != 0) return vmm_err_set(err, "approach: the model cannot be evaluated at %s %g", what, c);
+            if (approach_f(&fc, sys, U, c) != 0)
+                return vmm_err_set(err, "approach: the model cannot be evaluated at %s %g", what, c);
             if (fabs(fc) < 1e-13 || (b - a) < 1e-13 * fabs(c)) break;
-            if (fc < 0) { a = c; fa = fc; if (side == -1) fb *= 0.5; side = -1; }
-            else { b = c; fb = fc; if (side == 1) fa *= 0.5; side = 1; }
+            if (fc < 0) {
+                a = c;
+                fa = fc;
+                if (side == -1) fb *= 0.5;
+                side = -1;
+            } else {
+                b = c;
+                fb = fc;
+                if (side == 1) fa *= 0.5;
+                side = 1;
+            }
         }
         *out = c;
     }
@@ -161,23 +191,23 @@ typedef struct man_ctx {
     const vmm_manoeuvre *m;
     int from_rev;
     double thrust, rev;
-    double seg_t0, seg_d0, seg_target, rate;   /* rudder segment */
-    double delay;          /* [s] rudder delay T (sys->model.rudder_delay) */
-    int hist_path;         /* delay or reaction > 0: the rudder from the segment history */
+    double seg_t0, seg_d0, seg_target, rate; /* rudder segment */
+    double delay;                            /* [s] rudder delay T (sys->model.rudder_delay) */
+    int hist_path;                           /* delay or reaction > 0: the rudder from the segment history */
     man_seg hist[MAN_MAX_SEG];
     int nseg;
     double psi0, p0[2];
-    double sgn;            /* sign of the current rudder command (+1 port) */
-    int nrev;              /* zigzag reversals so far */
-    int stop_at_end;       /* default duration: stop at 360 deg / third reversal */
-    int evmap[EV_MAX];     /* event kind -> index, -1 if not used */
+    double sgn;        /* sign of the current rudder command (+1 port) */
+    int nrev;          /* zigzag reversals so far */
+    int stop_at_end;   /* default duration: stop at 360 deg / third reversal */
+    int evmap[EV_MAX]; /* event kind -> index, -1 if not used */
     int evkind[VMM_SIM_MAX_EVENTS];
     int nev;
     /* results */
     int got90, got180;
     double p90[2], p180[2], t90, t180;
     double over[2];
-    double dpsi_max;       /* largest heading change in the turning direction [rad] */
+    double dpsi_max; /* largest heading change in the turning direction [rad] */
     /* replay */
     const vmm_run *rp;
     int rt, rdelta, rthrust, rrev;
@@ -245,7 +275,8 @@ static double replay_interp(man_ctx *c, int col, double t)
 static int man_controls(void *u, vmm_controls *c, double t, const double *x, vmm_err *err)
 {
     man_ctx *mc = u;
-    (void)x; (void)err;
+    (void)x;
+    (void)err;
     if (mc->rp) {
         c->delta = (vmm_real)replay_interp(mc, mc->rdelta, t - mc->delay);
         c->thrust = (vmm_real)(mc->from_rev ? 0 : replay_interp(mc, mc->rthrust, t));
@@ -264,10 +295,11 @@ static double man_next_break(void *u, double t)
     double eps = 1e-12 * (1 + fabs(t));
     if (mc->rp) {
         const vmm_run *r = mc->rp;
-        size_t lo = 0, hi = r->n;   /* first sample time > t + eps */
+        size_t lo = 0, hi = r->n; /* first sample time > t + eps */
         while (lo < hi) {
             size_t mid = (lo + hi) / 2;
-            if (VMM_RUN_AT(r, mid, mc->rt) > t + eps) hi = mid; else lo = mid + 1;
+            if (VMM_RUN_AT(r, mid, mc->rt) > t + eps) hi = mid;
+            else lo = mid + 1;
         }
         {
             double tb = lo < r->n ? VMM_RUN_AT(r, lo, mc->rt) : INFINITY;
@@ -277,9 +309,11 @@ static double man_next_break(void *u, double t)
                 hi = r->n;
                 while (lo < hi) {
                     size_t mid = (lo + hi) / 2;
-                    if (VMM_RUN_AT(r, mid, mc->rt) > td + eps) hi = mid; else lo = mid + 1;
+                    if (VMM_RUN_AT(r, mid, mc->rt) > td + eps) hi = mid;
+                    else lo = mid + 1;
                 }
-                if (lo < r->n && VMM_RUN_AT(r, lo, mc->rt) + mc->delay < tb) tb = VMM_RUN_AT(r, lo, mc->rt) + mc->delay;
+                if (lo < r->n && VMM_RUN_AT(r, lo, mc->rt) + mc->delay < tb)
+                    tb = VMM_RUN_AT(r, lo, mc->rt) + mc->delay;
             }
             return tb;
         }
@@ -301,7 +335,10 @@ static double man_next_break(void *u, double t)
 }
 
 /* heading change towards the side the current (turning) or given rudder sign turns the ship */
-static double dpsi(const man_ctx *mc, const double *x, double sgn) { return -(x[VMM_PSI] - mc->psi0) * sgn; }
+static double dpsi(const man_ctx *mc, const double *x, double sgn)
+{
+    return -(x[VMM_PSI] - mc->psi0) * sgn;
+}
 
 static int man_events(void *u, double *g, double t, const double *x, vmm_err *err)
 {
@@ -319,7 +356,8 @@ static int man_events(void *u, double *g, double t, const double *x, vmm_err *er
             vmm_real bp;
             vmm_status st = vmm_propeller_beta_p(&bp, &mc->sys->ship, (vmm_real)x[VMM_U], (vmm_real)x[VMM_V],
                                                  (vmm_real)x[VMM_R]);
-            if (st != VMM_OK) return vmm_err_set(err, "simulation: beta_p at t = %g s: %s", t, vmm_status_str(st));
+            if (st != VMM_OK)
+                return vmm_err_set(err, "simulation: beta_p at t = %g s: %s", t, vmm_status_str(st));
             g[i] = (double)bp;
             break;
         }
@@ -338,10 +376,20 @@ static int man_on_event(void *u, const int *found, double t, const double *x, vm
         if (!found[i]) continue;
         switch (mc->evkind[i]) {
         case EV_H90:
-            if (!mc->got90) { mc->got90 = 1; mc->p90[0] = x[VMM_X0]; mc->p90[1] = x[VMM_Y0]; mc->t90 = t; }
+            if (!mc->got90) {
+                mc->got90 = 1;
+                mc->p90[0] = x[VMM_X0];
+                mc->p90[1] = x[VMM_Y0];
+                mc->t90 = t;
+            }
             break;
         case EV_H180:
-            if (!mc->got180) { mc->got180 = 1; mc->p180[0] = x[VMM_X0]; mc->p180[1] = x[VMM_Y0]; mc->t180 = t; }
+            if (!mc->got180) {
+                mc->got180 = 1;
+                mc->p180[0] = x[VMM_X0];
+                mc->p180[1] = x[VMM_Y0];
+                mc->t180 = t;
+            }
             break;
         case EV_END:
             if (mc->stop_at_end) return VMM_SIM_STOP;
@@ -364,7 +412,7 @@ static int man_on_event(void *u, const int *found, double t, const double *x, vm
                 mc->over[mc->nrev - 1] = (dpsi(mc, x, -mc->sgn) - mc->m->trigger) / DEG;
             break;
         case EV_BETA:
-            rc = VMM_SIM_RESTART;   /* the wake coefficient set changes here */
+            rc = VMM_SIM_RESTART; /* the wake coefficient set changes here */
             break;
         }
     }
@@ -380,20 +428,23 @@ static int man_output(void *u, double t, const double *x, const vmm_controls *c,
     mc->row[0] = t;
     memcpy(mc->row + 1, x, VMM_NX * sizeof(double));
     /* the commanded (recorded) rudder; the force used delta_cmd(t - T) */
-    mc->row[7] = mc->delay > 0 ? (mc->rp ? replay_interp(mc, mc->rdelta, t) : cmd_delta(mc, t)) : (double)c->delta;
+    mc->row[7] =
+        mc->delay > 0 ? (mc->rp ? replay_interp(mc, mc->rdelta, t) : cmd_delta(mc, t)) : (double)c->delta;
     if (mc->from_rev) {
         vmm_real T, xr[VMM_NX];
         int i;
         vmm_status st;
         for (i = 0; i < VMM_NX; i++) xr[i] = (vmm_real)x[i];
         st = vmm_system_thrust(&T, mc->sys, xr, c);
-        if (st != VMM_OK) return vmm_err_set(err, "simulation: thrust at t = %g s: %s", t, vmm_status_str(st));
+        if (st != VMM_OK)
+            return vmm_err_set(err, "simulation: thrust at t = %g s: %s", t, vmm_status_str(st));
         mc->row[8] = (double)T;
         mc->row[9] = (double)c->rev;
     } else {
         mc->row[8] = (double)c->thrust;
     }
-    if (vmm_run_append(mc->track, mc->row) != 0) return vmm_err_set(err, "simulation: out of memory for the track");
+    if (vmm_run_append(mc->track, mc->row) != 0)
+        return vmm_err_set(err, "simulation: out of memory for the track");
     return 0;
 }
 
@@ -408,11 +459,13 @@ static void add_event(man_ctx *mc, int kind, int dir)
 static int check_system_mode(const vmm_system *sys, const vmm_manoeuvre *m, vmm_err *err)
 {
     if (m->approach == VMM_APPROACH_THRUST && sys->thrust_source != VMM_THRUST_GIVEN)
-        return vmm_err_set(err, "manoeuvre: --thrust given but the system takes its thrust from the propeller model (rev)");
+        return vmm_err_set(
+            err, "manoeuvre: --thrust given but the system takes its thrust from the propeller model (rev)");
     if (m->approach == VMM_APPROACH_REV && sys->thrust_source != VMM_THRUST_FROM_REV)
         return vmm_err_set(err, "manoeuvre: --rev given but the system does not use the propeller model");
     if (sys->thrust_source == VMM_THRUST_FROM_REV && !sys->ship.has_propeller)
-        return vmm_err_set(err, "manoeuvre: rev needs the ship's propeller model (kt0 kt1 kt2 and wake coefficients in the ship file)");
+        return vmm_err_set(err, "manoeuvre: rev needs the ship's propeller model (kt0 kt1 kt2 and wake "
+                                "coefficients in the ship file)");
     return 0;
 }
 
@@ -420,7 +473,8 @@ static int check_system_mode(const vmm_system *sys, const vmm_manoeuvre *m, vmm_
 static int replay_initial(double *x, const vmm_run *r, const char *name, vmm_err *err)
 {
     int ct = vmm_run_col(r, "time"), cx = vmm_run_col(r, "x0"), cy = vmm_run_col(r, "y0");
-    int cp = vmm_run_col(r, "psi"), cu = vmm_run_col(r, "u"), cv = vmm_run_col(r, "v"), cr = vmm_run_col(r, "r");
+    int cp = vmm_run_col(r, "psi"), cu = vmm_run_col(r, "u"), cv = vmm_run_col(r, "v"),
+        cr = vmm_run_col(r, "r");
     x[VMM_X0] = VMM_RUN_AT(r, 0, cx);
     x[VMM_Y0] = VMM_RUN_AT(r, 0, cy);
     x[VMM_PSI] = VMM_RUN_AT(r, 0, cp);
@@ -442,7 +496,8 @@ static int replay_initial(double *x, const vmm_run *r, const char *name, vmm_err
     {
         int i;
         for (i = 0; i < VMM_NX; i++)
-            if (!isfinite(x[i])) return vmm_err_set(err, "%s: the initial state (first rows) is not finite", name);
+            if (!isfinite(x[i]))
+                return vmm_err_set(err, "%s: the initial state (first rows) is not finite", name);
     }
     return 0;
 }
@@ -481,18 +536,23 @@ int vmm_manoeuvre_run(vmm_metrics *out, vmm_run *track, const vmm_system *sys, v
         mc.rdelta = vmm_run_col(r, "delta");
         mc.rthrust = vmm_run_col(r, "thrust");
         mc.rrev = vmm_run_col(r, "rev");
-        if (mc.rt < 0 || mc.rdelta < 0 || vmm_run_col(r, "x0") < 0 || vmm_run_col(r, "y0") < 0 || vmm_run_col(r, "psi") < 0)
+        if (mc.rt < 0 || mc.rdelta < 0 || vmm_run_col(r, "x0") < 0 || vmm_run_col(r, "y0") < 0 ||
+            vmm_run_col(r, "psi") < 0)
             return vmm_err_set(err, "%s: replay needs the columns time x0 y0 psi delta", name);
         if (r->n < 2) return vmm_err_set(err, "%s: replay needs at least 2 samples", name);
-        if (mc.from_rev && mc.rrev < 0) return vmm_err_set(err, "%s: no column 'rev' (the propeller model needs it)", name);
+        if (mc.from_rev && mc.rrev < 0)
+            return vmm_err_set(err, "%s: no column 'rev' (the propeller model needs it)", name);
         if (!mc.from_rev && mc.rthrust < 0) {
             size_t k;
             int uses = 0;
-            for (k = 0; k < sys->model.nX; k++) if (sys->model.tX[k].e.thrust) uses = 1;
-            for (k = 0; k < sys->model.nYN; k++) if (sys->model.tYN[k].e.thrust) uses = 1;
+            for (k = 0; k < sys->model.nX; k++)
+                if (sys->model.tX[k].e.thrust) uses = 1;
+            for (k = 0; k < sys->model.nYN; k++)
+                if (sys->model.tYN[k].e.thrust) uses = 1;
             if (uses) return vmm_err_set(err, "%s: no column 'thrust' (the model has thrust terms)", name);
         }
-        if (vmm_run_require_finite(r, name, "time", err) != 0 || vmm_run_require_finite(r, name, "delta", err) != 0)
+        if (vmm_run_require_finite(r, name, "time", err) != 0 ||
+            vmm_run_require_finite(r, name, "delta", err) != 0)
             return -1;
         if (mc.from_rev && vmm_run_require_finite(r, name, "rev", err) != 0) return -1;
         if (!mc.from_rev && mc.rthrust >= 0 && vmm_run_require_finite(r, name, "thrust", err) != 0) return -1;
@@ -500,21 +560,26 @@ int vmm_manoeuvre_run(vmm_metrics *out, vmm_run *track, const vmm_system *sys, v
         t0 = VMM_RUN_AT(r, 0, mc.rt);
         t_end = VMM_RUN_AT(r, r->n - 1, mc.rt);
         if (m->duration > 0 && t0 + m->duration < t_end) t_end = t0 + m->duration;
-        o.dt_out = 0;   /* at the run's sample times */
+        o.dt_out = 0; /* at the run's sample times */
         mc.psi0 = x[VMM_PSI];
         mc.sgn = 1;
         if (mc.from_rev) add_event(&mc, EV_BETA, 0);
     } else {
         if (!(m->speed > (double)VMM_MIN_SPEED) || !isfinite(m->speed))
-            return vmm_err_set(err, "manoeuvre: approach speed %g m/s must be finite and > %g m/s", m->speed, (double)VMM_MIN_SPEED);
+            return vmm_err_set(err, "manoeuvre: approach speed %g m/s must be finite and > %g m/s", m->speed,
+                               (double)VMM_MIN_SPEED);
         if (!(m->rudder_rate > 0) || !isfinite(m->rudder_rate))
-            return vmm_err_set(err, "manoeuvre: rudder rate %g deg/s must be finite and > 0", m->rudder_rate / DEG);
+            return vmm_err_set(err, "manoeuvre: rudder rate %g deg/s must be finite and > 0",
+                               m->rudder_rate / DEG);
         if (!(m->rudder != 0) || !isfinite(m->rudder) || fabs(m->rudder) >= 90 * DEG)
-            return vmm_err_set(err, "manoeuvre: rudder angle %g deg must be nonzero, within (-90, 90)", m->rudder / DEG);
+            return vmm_err_set(err, "manoeuvre: rudder angle %g deg must be nonzero, within (-90, 90)",
+                               m->rudder / DEG);
         if (m->kind == VMM_MAN_ZIGZAG && !(m->trigger > 0 && m->trigger < 180 * DEG))
-            return vmm_err_set(err, "manoeuvre: zigzag heading trigger %g deg must be in (0, 180)", m->trigger / DEG);
+            return vmm_err_set(err, "manoeuvre: zigzag heading trigger %g deg must be in (0, 180)",
+                               m->trigger / DEG);
         if (m->kind == VMM_MAN_ZIGZAG && !(m->reaction >= 0 && m->reaction < 60))
-            return vmm_err_set(err, "manoeuvre: zigzag reaction time %g s must be within 0..60 s", m->reaction);
+            return vmm_err_set(err, "manoeuvre: zigzag reaction time %g s must be within 0..60 s",
+                               m->reaction);
         mc.hist_path = mc.delay > 0 || (m->kind == VMM_MAN_ZIGZAG && m->reaction > 0);
         if (!isfinite(m->duration) || m->duration < 0)
             return vmm_err_set(err, "manoeuvre: duration %g s must be finite and >= 0", m->duration);
@@ -524,11 +589,14 @@ int vmm_manoeuvre_run(vmm_metrics *out, vmm_run *track, const vmm_system *sys, v
         if (m->approach == VMM_APPROACH_SOLVE) {
             double q;
             if (vmm_approach_solve(&q, sys, m->speed, err) != 0) return -1;
-            if (mc.from_rev) m->rev = q; else m->thrust = q;
+            if (mc.from_rev) m->rev = q;
+            else m->thrust = q;
         } else if (m->approach == VMM_APPROACH_THRUST) {
-            if (!isfinite(m->thrust)) return vmm_err_set(err, "manoeuvre: thrust %g N is not finite", m->thrust);
+            if (!isfinite(m->thrust))
+                return vmm_err_set(err, "manoeuvre: thrust %g N is not finite", m->thrust);
         } else {
-            if (!(m->rev > 0) || !isfinite(m->rev)) return vmm_err_set(err, "manoeuvre: rev %g 1/s must be finite and > 0", m->rev);
+            if (!(m->rev > 0) || !isfinite(m->rev))
+                return vmm_err_set(err, "manoeuvre: rev %g 1/s must be finite and > 0", m->rev);
         }
         mc.thrust = m->thrust;
         mc.rev = m->rev;
@@ -609,15 +677,17 @@ int vmm_manoeuvre_run(vmm_metrics *out, vmm_run *track, const vmm_system *sys, v
     }
     /* a message for vmm_predict_manoeuvre when the manoeuvre did not complete (rc stays 0) */
     if (out && m->kind == VMM_MAN_TURNING && !mc.got180)
-        vmm_err_set(err, "turning circle: the heading changed by only %.1f deg in %.6g s (no 180 deg crossing)",
+        vmm_err_set(err,
+                    "turning circle: the heading changed by only %.1f deg in %.6g s (no 180 deg crossing)",
                     mc.dpsi_max / DEG, tf - t0);
     if (out && m->kind == VMM_MAN_ZIGZAG && isnan(mc.over[1]))
-        vmm_err_set(err, "zigzag: %d rudder reversal(s) in %.6g s, the second overshoot was not reached", mc.nrev, tf - t0);
+        vmm_err_set(err, "zigzag: %d rudder reversal(s) in %.6g s, the second overshoot was not reached",
+                    mc.nrev, tf - t0);
     return 0;
 }
 
-int vmm_predict_manoeuvre(vmm_metrics *out, const vmm_system *sys, vmm_manoeuvre *m,
-                          const vmm_sim_opts *opts, vmm_run *track, vmm_err *err)
+int vmm_predict_manoeuvre(vmm_metrics *out, const vmm_system *sys, vmm_manoeuvre *m, const vmm_sim_opts *opts,
+                          vmm_run *track, vmm_err *err)
 {
     vmm_metrics met;
     vmm_err e2;

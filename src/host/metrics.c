@@ -20,8 +20,7 @@ void vmm_metrics_clear(vmm_metrics *m)
     m->speed = m->thrust = m->rev = NAN;
 }
 
-void vmm_turning_metrics(vmm_metrics *m, const double *p0, double psi0, const double *p90,
-                         const double *p180)
+void vmm_turning_metrics(vmm_metrics *m, const double *p0, double psi0, const double *p90, const double *p180)
 {
     double ex = cos(psi0), ey = sin(psi0);
     m->is_zigzag = 0;
@@ -71,8 +70,8 @@ static int exec_point(const vmm_run *tr, int ct, double t_exec, size_t *i0, vmm_
 {
     size_t i;
     if (!(t_exec >= VMM_RUN_AT(tr, 0, ct) && t_exec <= VMM_RUN_AT(tr, tr->n - 1, ct)))
-        return vmm_err_set(err, "metrics: rudder-execute time %g s is outside the track (%g .. %g s)",
-                           t_exec, VMM_RUN_AT(tr, 0, ct), VMM_RUN_AT(tr, tr->n - 1, ct));
+        return vmm_err_set(err, "metrics: rudder-execute time %g s is outside the track (%g .. %g s)", t_exec,
+                           VMM_RUN_AT(tr, 0, ct), VMM_RUN_AT(tr, tr->n - 1, ct));
     for (i = 0; i + 1 < tr->n && VMM_RUN_AT(tr, i + 1, ct) <= t_exec; i++) {}
     *i0 = i;
     return 0;
@@ -105,15 +104,18 @@ int vmm_turning_metrics_track(vmm_metrics *m, const vmm_run *tr, double t_exec, 
                 got[k] = 1;
                 break;
             }
-            prev = d; tprev = ti; xp = xi; yp = yi;
+            prev = d;
+            tprev = ti;
+            xp = xi;
+            yp = yi;
         }
     }
     vmm_turning_metrics(m, p0, psi0, got[0] ? pk[0] : NULL, got[1] ? pk[1] : NULL);
     return 0;
 }
 
-int vmm_zigzag_metrics_track(vmm_metrics *m, const vmm_run *tr, double t_exec,
-                             double rudder_deg, double trigger_deg, vmm_err *err)
+int vmm_zigzag_metrics_track(vmm_metrics *m, const vmm_run *tr, double t_exec, double rudder_deg,
+                             double trigger_deg, vmm_err *err)
 {
     int ct, cp, k;
     size_t i0, i, hint = 0;
@@ -134,7 +136,10 @@ int vmm_zigzag_metrics_track(vmm_metrics *m, const vmm_run *tr, double t_exec,
         /* extreme until the other side's trigger is crossed */
         for (; i < tr->n && s * (VMM_RUN_AT(tr, i, cp) - psi0) > -b; i++) {
             double y = s * (VMM_RUN_AT(tr, i, cp) - psi0);
-            if (y > ymax) { ymax = y; jmax = i; }
+            if (y > ymax) {
+                ymax = y;
+                jmax = i;
+            }
         }
         if (jmax > 0 && jmax + 1 < tr->n) {
             double ya = s * (VMM_RUN_AT(tr, jmax - 1, cp) - psi0);
@@ -173,7 +178,10 @@ double vmm_imo_second_overshoot_10(double LV)
     return 17.5 + 0.75 * LV;
 }
 
-static int near(double a, double b) { return fabs(a - b) <= 1e-9 * (1 + fabs(b)); }
+static int near(double a, double b)
+{
+    return fabs(a - b) <= 1e-9 * (1 + fabs(b));
+}
 
 void vmm_imo_assess(vmm_metrics *m, double L, double V, double lambda)
 {
@@ -185,14 +193,17 @@ void vmm_imo_assess(vmm_metrics *m, double L, double V, double lambda)
         m->advance_limit = 4.5 * L;
         m->tactical_diameter_limit = 5.0 * L;
         m->imo = (m->advance <= m->advance_limit && m->tactical_diameter <= m->tactical_diameter_limit)
-                     ? VMM_IMO_PASS : VMM_IMO_FAIL;
+                     ? VMM_IMO_PASS
+                     : VMM_IMO_FAIL;
         return;
     }
     if (near(fabs(m->rudder_deg), 10) && near(m->trigger_deg, 10)) {
         m->first_overshoot_limit = vmm_imo_first_overshoot_10(m->L_over_V);
         m->second_overshoot_limit = vmm_imo_second_overshoot_10(m->L_over_V);
         m->imo = (m->first_overshoot <= m->first_overshoot_limit &&
-                  m->second_overshoot <= m->second_overshoot_limit) ? VMM_IMO_PASS : VMM_IMO_FAIL;
+                  m->second_overshoot <= m->second_overshoot_limit)
+                     ? VMM_IMO_PASS
+                     : VMM_IMO_FAIL;
     } else if (near(fabs(m->rudder_deg), 20) && near(m->trigger_deg, 20)) {
         m->first_overshoot_limit = 25.0;
         m->imo = m->first_overshoot <= m->first_overshoot_limit ? VMM_IMO_PASS : VMM_IMO_FAIL;
@@ -214,8 +225,10 @@ int vmm_run_rmse(double *rmse, const vmm_run *meas, const vmm_run *sim, vmm_err 
         double t = VMM_RUN_AT(meas, i, mt), x = VMM_RUN_AT(meas, i, mx), y = VMM_RUN_AT(meas, i, my);
         double xs, ys;
         if (!(t >= t_lo - 1e-9 && t <= t_hi + 1e-9) || !isfinite(x) || !isfinite(y)) continue;
-        if (sim->n == 1) { xs = VMM_RUN_AT(sim, 0, sx); ys = VMM_RUN_AT(sim, 0, sy); }
-        else {
+        if (sim->n == 1) {
+            xs = VMM_RUN_AT(sim, 0, sx);
+            ys = VMM_RUN_AT(sim, 0, sy);
+        } else {
             double tc = t < t_lo ? t_lo : (t > t_hi ? t_hi : t);
             xs = interp_col(sim, st, sx, tc, &hint);
             ys = interp_col(sim, st, sy, tc, &hint);
@@ -224,11 +237,13 @@ int vmm_run_rmse(double *rmse, const vmm_run *meas, const vmm_run *sim, vmm_err 
         sum += (x - xs) * (x - xs) + (y - ys) * (y - ys);
         n++;
     }
-    if (n == 0) return vmm_err_set(err, "rmse: no sample of the measured run lies inside the simulated run's time span");
+    if (n == 0)
+        return vmm_err_set(err,
+                           "rmse: no sample of the measured run lies inside the simulated run's time span");
     *rmse = sqrt(sum / (double)n);
     if (!isfinite(*rmse))
         return vmm_err_set(err, "rmse: not finite (the deviations overflow: the simulation diverged or the "
-                           "measured run is implausible)");
+                                "measured run is implausible)");
     return 0;
 }
 

@@ -90,11 +90,14 @@ static void pos_name(char *buf, size_t size, const vmm_model_cov *mc, const vmm_
 static int cov_fprint(FILE *f, const vmm_model_cov *mc, const vmm_model *model, const uint64_t *digest)
 {
     size_t i, j, n = mc->n;
-    fprintf(f, "# coefficient covariance of the %s (prime units) over its free terms; pairs not listed are 0\n",
+    fprintf(f,
+            "# coefficient covariance of the %s (prime units) over its free terms; pairs not listed are 0\n",
             vmm_model_kind_name(model->kind));
     if (digest)
-        fprintf(f, "# params_digest: FNV-1a 64 of the parameter file this covariance belongs to\n"
-                   "params_digest %016" PRIx64 "\n", *digest);
+        fprintf(f,
+                "# params_digest: FNV-1a 64 of the parameter file this covariance belongs to\n"
+                "params_digest %016" PRIx64 "\n",
+                *digest);
     fprintf(f, "# cov NAME1 NAME2 value\n");
     for (i = 0; i < n; i++)
         for (j = i; j < n; j++) {
@@ -125,18 +128,21 @@ int vmm_params_cov_write(const vmm_model *model, const vmm_provenance *prov, con
     vmm_ofile a, b;
     uint64_t h;
     int n;
-    if (!model || !mc || !params_path) return vmm_err_set(err, "%s: nothing to write", params_path ? params_path : "<null>");
+    if (!model || !mc || !params_path)
+        return vmm_err_set(err, "%s: nothing to write", params_path ? params_path : "<null>");
     if (!strcmp(params_path, "-"))
-        return vmm_err_set(err, "-: a parameter file with its covariance beside it cannot go to standard output");
+        return vmm_err_set(err,
+                           "-: a parameter file with its covariance beside it cannot go to standard output");
     n = snprintf(cpath, sizeof cpath, "%s.cov", params_path);
-    if (n < 0 || (size_t)n >= sizeof cpath) return vmm_err_set(err, "%.200s...: cannot create: path too long", params_path);
+    if (n < 0 || (size_t)n >= sizeof cpath)
+        return vmm_err_set(err, "%.200s...: cannot create: path too long", params_path);
     if (vmm_ofile_open(&a, params_path, err)) return -1;
     errno = 0;
     if ((prov && vmm_provenance_fprint(a.f, prov)) || vmm_params_fprint(a.f, model) || fflush(a.f) != 0) {
         int e = errno ? errno : EIO;
         vmm_ofile_discard(&a);
-        return vmm_err_set(err, "%s: write error: %s (neither it nor %s is replaced)", params_path, strerror(e),
-                           cpath);
+        return vmm_err_set(err, "%s: write error: %s (neither it nor %s is replaced)", params_path,
+                           strerror(e), cpath);
     }
     if (vmm_file_fnv1a64(&h, a.tmp, err)) { /* the bytes the parameter file will have */
         vmm_ofile_discard(&a);
@@ -165,7 +171,6 @@ static int params_of_cov(char *buf, size_t size, const char *path)
     buf[n - 4] = '\0';
     return 0;
 }
-
 
 /* -1 with err naming the first term where the covariance stops being positive semidefinite
  * (the smallest leading block that vmm_chol_psd_d cannot factor). */
@@ -198,12 +203,14 @@ static int check_psd(const vmm_model_cov *mc, const vmm_model *model, const char
     free(C);
     free(L);
     pos_name(a, sizeof a, mc, model, lo - 1);
-    return vmm_err_set(err, "%s: term '%s': the covariance is not positive semidefinite (its variance is "
-                            "smaller than its covariances with the terms before it allow)", path, a);
+    return vmm_err_set(err,
+                       "%s: term '%s': the covariance is not positive semidefinite (its variance is "
+                       "smaller than its covariances with the terms before it allow)",
+                       path, a);
 }
 
-int vmm_model_cov_parse(vmm_model_cov *mc, const vmm_model *model, const char *in, size_t len, const char *path,
-                        uint64_t *digest_out, size_t *digest_line_out, vmm_err *err)
+int vmm_model_cov_parse(vmm_model_cov *mc, const vmm_model *model, const char *in, size_t len,
+                        const char *path, uint64_t *digest_out, size_t *digest_line_out, vmm_err *err)
 {
     char *text = NULL, *p, *end;
     size_t lineno = 0, nentries = 0, digest_line = 0, *seen = NULL, n;
@@ -222,7 +229,7 @@ int vmm_model_cov_parse(vmm_model_cov *mc, const vmm_model *model, const char *i
     }
     if (len) memcpy(text, in, len);
     text[len] = '\0';
-    for (p = text, end = text + len; p < end; ) {
+    for (p = text, end = text + len; p < end;) {
         char *eol = p, *tok[6], *h, *s, *num_end;
         size_t ntok = 0, ia = (size_t)-1, ib = (size_t)-1, i, ka, kb;
         vmm_dof da, db;
@@ -244,12 +251,13 @@ int vmm_model_cov_parse(vmm_model_cov *mc, const vmm_model *model, const char *i
         if (!strcmp(tok[0], "params_digest")) {
             unsigned long long d;
             if (ntok != 2 || strlen(tok[1]) != 16 || strspn(tok[1], "0123456789abcdefABCDEF") != 16) {
-                vmm_err_set(err, "%s:%zu: field 'params_digest': expected 16 hexadecimal digits", path, lineno);
+                vmm_err_set(err, "%s:%zu: field 'params_digest': expected 16 hexadecimal digits", path,
+                            lineno);
                 goto done;
             }
             if (digest_line) {
-                vmm_err_set(err, "%s:%zu: field 'params_digest': given twice (first on line %zu)", path, lineno,
-                            digest_line);
+                vmm_err_set(err, "%s:%zu: field 'params_digest': given twice (first on line %zu)", path,
+                            lineno, digest_line);
                 goto done;
             }
             d = strtoull(tok[1], NULL, 16);
@@ -269,8 +277,8 @@ int vmm_model_cov_parse(vmm_model_cov *mc, const vmm_model *model, const char *i
         if (strlen(tok[1]) >= VMM_NAME_MAX || strlen(tok[2]) >= VMM_NAME_MAX ||
             vmm_model_find_term(model, tok[1], &da, &ka) != VMM_OK ||
             vmm_model_find_term(model, tok[2], &db, &kb) != VMM_OK) {
-            vmm_err_set(err, "%s:%zu: '%.60s' '%.60s' are not two terms of the %s", path, lineno, tok[1], tok[2],
-                        vmm_model_kind_name(model->kind));
+            vmm_err_set(err, "%s:%zu: '%.60s' '%.60s' are not two terms of the %s", path, lineno, tok[1],
+                        tok[2], vmm_model_kind_name(model->kind));
             goto done;
         }
         for (i = 0; i < mc->nfree[da]; i++)
@@ -278,7 +286,8 @@ int vmm_model_cov_parse(vmm_model_cov *mc, const vmm_model *model, const char *i
         for (i = 0; i < mc->nfree[db]; i++)
             if (mc->free_idx[db][i] == kb) ib = vmm_model_cov_pos(mc, db, i);
         if (ia == (size_t)-1 || ib == (size_t)-1) {
-            vmm_err_set(err, "%s:%zu: '%s' or '%s' is fixed or tied (no covariance)", path, lineno, tok[1], tok[2]);
+            vmm_err_set(err, "%s:%zu: '%s' or '%s' is fixed or tied (no covariance)", path, lineno, tok[1],
+                        tok[2]);
             goto done;
         }
         if (seen[ia * n + ib]) {
@@ -287,7 +296,8 @@ int vmm_model_cov_parse(vmm_model_cov *mc, const vmm_model *model, const char *i
             goto done;
         }
         if (ia == ib && v < 0) {
-            vmm_err_set(err, "%s:%zu: term '%s': field 'value': negative variance %.6g", path, lineno, tok[1], v);
+            vmm_err_set(err, "%s:%zu: term '%s': field 'value': negative variance %.6g", path, lineno, tok[1],
+                        v);
             goto done;
         }
         seen[ia * n + ib] = seen[ib * n + ia] = lineno;
@@ -296,8 +306,10 @@ int vmm_model_cov_parse(vmm_model_cov *mc, const vmm_model *model, const char *i
         nentries++;
     }
     if (nentries == 0 && n > 0) {
-        vmm_err_set(err, "%s:%zu: no 'cov NAME1 NAME2 value' lines (an empty covariance file; delete it to use "
-                         "the standard errors of the parameter file)", path, lineno ? lineno : 1);
+        vmm_err_set(err,
+                    "%s:%zu: no 'cov NAME1 NAME2 value' lines (an empty covariance file; delete it to use "
+                    "the standard errors of the parameter file)",
+                    path, lineno ? lineno : 1);
         goto done;
     }
     if (check_psd(mc, model, path, err)) goto done;
@@ -326,7 +338,8 @@ int vmm_model_cov_read(vmm_model_cov *mc, const vmm_model *model, const char *pa
     rc = vmm_model_cov_parse(mc, model, text, len, path, &digest, &digest_line, err);
     free(text);
     if (rc) return -1;
-    if (params_of_cov(ppath, sizeof ppath, path) != 0) return 0; /* not named P.cov: nothing to check against */
+    if (params_of_cov(ppath, sizeof ppath, path) != 0)
+        return 0; /* not named P.cov: nothing to check against */
     if (digest_line) {
         uint64_t h;
         if (vmm_file_fnv1a64(&h, ppath, err)) {
@@ -334,11 +347,15 @@ int vmm_model_cov_read(vmm_model_cov *mc, const vmm_model *model, const char *pa
             return -1;
         }
         if (h != digest)
-            return vmm_err_set(err, "%s does not belong to %s (written by another identification); re-run vmm "
-                                    "identify or delete it", path, ppath);
+            return vmm_err_set(err,
+                               "%s does not belong to %s (written by another identification); re-run vmm "
+                               "identify or delete it",
+                               path, ppath);
     } else {
-        fprintf(stderr, "vmm: warning: %s has no params_digest line (an older file): cannot check that it "
-                        "belongs to %s\n", path, ppath);
+        fprintf(stderr,
+                "vmm: warning: %s has no params_digest line (an older file): cannot check that it "
+                "belongs to %s\n",
+                path, ppath);
     }
     return 0;
 }
@@ -404,8 +421,8 @@ static double percentile(const double *sorted, size_t n, double p)
 }
 
 int vmm_predict_monte_carlo(FILE *f, const vmm_system *sys, const vmm_manoeuvre *man,
-                            const vmm_sim_opts *opts, const char *params_path, int n,
-                            uint64_t seed, vmm_err *err)
+                            const vmm_sim_opts *opts, const char *params_path, int n, uint64_t seed,
+                            vmm_err *err)
 {
     static const char *const tnames[3] = {"advance", "transfer", "tactical_diameter"};
     static const char *const znames[2] = {"first_overshoot", "second_overshoot"};
@@ -431,16 +448,17 @@ int vmm_predict_monte_carlo(FILE *f, const vmm_system *sys, const vmm_manoeuvre 
         }
     if (vmm_mc_init_params(m, &sys->model, params_path, &from_se, cpath, sizeof cpath, err)) goto done;
     if (from_se)
-        fprintf(f, "# covariance: the standard errors of %s (no %s; correlations ignored)\n", params_path, cpath);
-    else
-        fprintf(f, "# covariance: %s\n", cpath);
+        fprintf(f, "# covariance: the standard errors of %s (no %s; correlations ignored)\n", params_path,
+                cpath);
+    else fprintf(f, "# covariance: %s\n", cpath);
     vmm_rng_seed(&rng, seed);
     for (i = 0; i < n; i++) {
         vmm_model draw;
         vmm_manoeuvre mi = *man;
         vmm_metrics met;
         vmm_err e2 = VMM_ERR_INIT;
-        if (vmm_mc_draw(&draw, m, &rng) || vmm_system_init(s, &sys->ship, &draw, sys->thrust_source) != VMM_OK ||
+        if (vmm_mc_draw(&draw, m, &rng) ||
+            vmm_system_init(s, &sys->ship, &draw, sys->thrust_source) != VMM_OK ||
             vmm_predict_manoeuvre(&met, s, &mi, opts, NULL, &e2)) {
             nfail++;
             continue;
@@ -467,8 +485,8 @@ int vmm_predict_monte_carlo(FILE *f, const vmm_system *sys, const vmm_manoeuvre 
         for (j = 0; j < nok; j++) mean += vals[k][j];
         mean /= (double)nok;
         qsort(vals[k], nok, sizeof *vals[k], vmm_cmp_double);
-        fprintf(f, "%s_mean %.6g\n%s_p2.5 %.6g\n%s_p97.5 %.6g\n", name, mean, name, percentile(vals[k], nok, 2.5),
-                name, percentile(vals[k], nok, 97.5));
+        fprintf(f, "%s_mean %.6g\n%s_p2.5 %.6g\n%s_p97.5 %.6g\n", name, mean, name,
+                percentile(vals[k], nok, 2.5), name, percentile(vals[k], nok, 97.5));
     }
     fprintf(f, "draws_failed %zu\n", nfail);
     rc = 0;

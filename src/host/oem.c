@@ -49,15 +49,15 @@ void vmm_oem_result_free(vmm_oem_result *r)
 /* one span: its rows copied out (into the problem's workspace) */
 typedef struct orun {
     size_t n;
-    double *t;          /* [n] */
-    double *z;          /* [n*VMM_NY] measured x0, y0, psi */
-    vmm_controls *c;    /* [n] */
+    double *t;       /* [n] */
+    double *z;       /* [n*VMM_NY] measured x0, y0, psi */
+    vmm_controls *c; /* [n] */
     const char *name;
     const vmm_run *run;
-    size_t row0;        /* first row in run */
-    size_t nmeas;       /* measured (non-NaN) elements of z */
-    size_t roff;        /* offset of its residuals [n*VMM_NY] in the problem's residual arrays */
-    int dropped;        /* 1: its simulation with the start model fails: no residuals, its
+    size_t row0;  /* first row in run */
+    size_t nmeas; /* measured (non-NaN) elements of z */
+    size_t roff;  /* offset of its residuals [n*VMM_NY] in the problem's residual arrays */
+    int dropped;  /* 1: its simulation with the start model fails: no residuals, its
                            initial state held */
 } orun;
 
@@ -88,15 +88,17 @@ typedef struct step_controls {
 static int step_controls_at(void *u, vmm_controls *c, int stage, double t, const double *x, vmm_err *err)
 {
     const step_controls *sc = u;
-    (void)t; (void)x; (void)err;
+    (void)t;
+    (void)x;
+    (void)err;
     *c = stage == 0 ? sc->o->c[sc->i] : stage == 3 ? sc->o->c[sc->i + 1] : sc->cm;
     return 0;
 }
 
 /* Weighted residuals res[n*VMM_NY] of run o simulated from x_init with sys. On failure -1 with
  * *t_fail and *st (the step that failed). */
-static int residuals(double *res, const vmm_system *sys, const orun *o, const double *x_init,
-                     const double *w, double *t_fail, vmm_status *st)
+static int residuals(double *res, const vmm_system *sys, const orun *o, const double *x_init, const double *w,
+                     double *t_fail, vmm_status *st)
 {
     double x[VMM_NX], k1[VMM_NX];
     step_controls sc;
@@ -110,7 +112,8 @@ static int residuals(double *res, const vmm_system *sys, const orun *o, const do
         res[i * VMM_NY + 0] = isnan(z[0]) ? 0 : (z[0] - x[VMM_X0]) / w[0];
         res[i * VMM_NY + 1] = isnan(z[1]) ? 0 : (z[1] - x[VMM_Y0]) / w[1];
         res[i * VMM_NY + 2] = isnan(z[2]) ? 0 : vmm_wrap_pi(z[2] - x[VMM_PSI]) / w[2];
-        if (!isfinite(res[i * VMM_NY + 0]) || !isfinite(res[i * VMM_NY + 1]) || !isfinite(res[i * VMM_NY + 2])) {
+        if (!isfinite(res[i * VMM_NY + 0]) || !isfinite(res[i * VMM_NY + 1]) ||
+            !isfinite(res[i * VMM_NY + 2])) {
             *t_fail = o->t[i];
             *st = VMM_ENONFINITE;
             return -1;
@@ -157,7 +160,8 @@ static void param_name(char *buf, size_t size, const pmap *pm, const orun *runs,
 {
     static const char *const st[VMM_NX] = {"x0", "y0", "psi", "u", "v", "r"};
     if (j < pm->nc) {
-        if (vmm_model_term_name(buf, size, &pm->m, (vmm_dof)pm->d[j], pm->k[j]) != VMM_OK) snprintf(buf, size, "?");
+        if (vmm_model_term_name(buf, size, &pm->m, (vmm_dof)pm->d[j], pm->k[j]) != VMM_OK)
+            snprintf(buf, size, "?");
     } else {
         size_t q = j - pm->nc;
         snprintf(buf, size, "initial %s of %s", st[q % VMM_NX], runs[q / VMM_NX].name);
@@ -170,28 +174,28 @@ static void param_name(char *buf, size_t size, const pmap *pm, const orun *runs,
 typedef struct oem_problem {
     const vmm_ship *ship;
     vmm_thrust_source src;
-    orun *runs;         /* [nruns] */
+    orun *runs; /* [nruns] */
     size_t nruns;
     pmap *pm;
     vmm_system *sys;
-    double w[VMM_NY];   /* sigma_pos, sigma_pos, sigma_psi */
-    size_t np;          /* pm->nc + VMM_NX * nruns parameters */
-    size_t nobs;        /* measured values */
-    size_t nmax;        /* samples of the longest run */
-    double *p, *pt;     /* [np] the parameters, the trial point */
-    double *A, *M;      /* [np*np] J^T J, its damped or equilibrated copy (factored) */
-    double *g, *dl;     /* [np] -J^T res, the step (or the equilibration scales) */
-    double *cols;       /* [(nc + VMM_NX) * VMM_NY * nmax] sensitivity columns of one run */
-    double *Rb, *Rt;    /* [VMM_NY * sum n] residuals at p and at pt; run r at runs[r].roff */
-    vmm_controls *call; /* [the longest run's rows] scratch of the loading */
+    double w[VMM_NY];      /* sigma_pos, sigma_pos, sigma_psi */
+    size_t np;             /* pm->nc + VMM_NX * nruns parameters */
+    size_t nobs;           /* measured values */
+    size_t nmax;           /* samples of the longest run */
+    double *p, *pt;        /* [np] the parameters, the trial point */
+    double *A, *M;         /* [np*np] J^T J, its damped or equilibrated copy (factored) */
+    double *g, *dl;        /* [np] -J^T res, the step (or the equilibration scales) */
+    double *cols;          /* [(nc + VMM_NX) * VMM_NY * nmax] sensitivity columns of one run */
+    double *Rb, *Rt;       /* [VMM_NY * sum n] residuals at p and at pt; run r at runs[r].roff */
+    vmm_controls *call;    /* [the longest run's rows] scratch of the loading */
     double *t_all, *z_all; /* [sum n], [VMM_NY * sum n] the runs' times and measurements */
     vmm_controls *c_all;   /* [sum n] the runs' controls */
-    int has_prior;      /* Pinfo set or some xinfo > 0 */
-    double *Pinfo;      /* [nc*nc] prior_weight C^-1 of the coefficient prior, or NULL */
-    double *xinfo;      /* [VMM_NX * nruns] 1/x_sigma^2 of the initial-state priors (0: none) */
-    double *p0;         /* [np] the priors' means: the start coefficients and x_init */
-    size_t nsens_fail;  /* sensitivity columns whose simulation failed both ways (left 0) */
-    void *block;        /* the workspace */
+    int has_prior;         /* Pinfo set or some xinfo > 0 */
+    double *Pinfo;         /* [nc*nc] prior_weight C^-1 of the coefficient prior, or NULL */
+    double *xinfo;         /* [VMM_NX * nruns] 1/x_sigma^2 of the initial-state priors (0: none) */
+    double *p0;            /* [np] the priors' means: the start coefficients and x_init */
+    size_t nsens_fail;     /* sensitivity columns whose simulation failed both ways (left 0) */
+    void *block;           /* the workspace */
 } oem_problem;
 
 /* the initial state of run r in a parameter vector */
@@ -252,8 +256,8 @@ static double fd_step(const pmap *pm, size_t j, double v)
     double rel = sizeof(vmm_real) == sizeof(double) ? 1e-6 : 3e-3;
     if (j >= pm->nc) {
         size_t q = (j - pm->nc) % VMM_NX;
-        if (q < VMM_PSI) return rel;                            /* x0, y0 [m] */
-        if (q == VMM_PSI) return rel * 1e-2;                    /* psi [rad] */
+        if (q < VMM_PSI) return rel;         /* x0, y0 [m] */
+        if (q == VMM_PSI) return rel * 1e-2; /* psi [rad] */
     }
     return rel * (fabs(v) > 1e-3 ? fabs(v) : 1e-3);
 }
@@ -363,8 +367,8 @@ static int span_rows(size_t *i0, size_t *n, const vmm_oem_span *s, vmm_err *err)
     for (a = 0; a < run->n && VMM_RUN_AT(run, a, jt) < s->t0 - 1e-9; a++) {}
     for (b = a; b < run->n && VMM_RUN_AT(run, b, jt) <= s->t1 + 1e-9; b++) {}
     if (b < a + 3)
-        return vmm_err_set(err, "%s: %zu samples between t = %g s and %g s; at least 3 needed", name, b - a, s->t0,
-                           s->t1);
+        return vmm_err_set(err, "%s: %zu samples between t = %g s and %g s; at least 3 needed", name, b - a,
+                           s->t0, s->t1);
     *i0 = a;
     *n = b - a;
     return 0;
@@ -372,8 +376,8 @@ static int span_rows(size_t *i0, size_t *n, const vmm_oem_span *s, vmm_err *err)
 
 /* copies the span's rows out of the run into o (t, z, c already pointing into the workspace,
  * o->n and o->row0 set), checking them; call[run->n] is scratch */
-static int load_span(orun *o, vmm_controls *call, const vmm_oem_span *s, int need_thrust, vmm_thrust_source src,
-                     double rudder_delay, vmm_err *err)
+static int load_span(orun *o, vmm_controls *call, const vmm_oem_span *s, int need_thrust,
+                     vmm_thrust_source src, double rudder_delay, vmm_err *err)
 {
     const vmm_run *run = s->run;
     const char *name = o->name;
@@ -389,7 +393,8 @@ static int load_span(orun *o, vmm_controls *call, const vmm_oem_span *s, int nee
         double t = VMM_RUN_AT(run, row, jt);
         int j;
         if (!isfinite(t))
-            return vmm_err_set(err, "%s:%zu: column 'time': not a finite number", name, vmm_run_line(run, row));
+            return vmm_err_set(err, "%s:%zu: column 'time': not a finite number", name,
+                               vmm_run_line(run, row));
         if (i > 0 && !(t > o->t[i - 1]))
             return vmm_err_set(err, "%s:%zu: column 'time': %.17g does not increase (previous %.17g)", name,
                                vmm_run_line(run, row), t, o->t[i - 1]);
@@ -397,7 +402,8 @@ static int load_span(orun *o, vmm_controls *call, const vmm_oem_span *s, int nee
         for (j = 0; j < VMM_NY; j++) {
             double v = VMM_RUN_AT(run, row, cols[j]);
             if (isinf(v))
-                return vmm_err_set(err, "%s:%zu: column '%s': infinite (a missing measurement is empty or nan)",
+                return vmm_err_set(err,
+                                   "%s:%zu: column '%s': infinite (a missing measurement is empty or nan)",
                                    name, vmm_run_line(run, row), cn[j]);
             o->z[i * VMM_NY + j] = v; /* NaN: missing, no residual */
             if (!isnan(v)) o->nmeas++;
@@ -459,8 +465,9 @@ static int prior_information(double *Pinfo, oem_problem *P, const double *C, dou
     for (a = 0; a < nc; a++) {
         if (!(C[a * nc + a] > 0) || !isfinite(C[a * nc + a])) {
             param_name(name, sizeof name, P->pm, P->runs, a);
-            return vmm_err_set(err, "output-error refinement: prior covariance of '%s': variance %g, must be > 0", name,
-                               C[a * nc + a]);
+            return vmm_err_set(err,
+                               "output-error refinement: prior covariance of '%s': variance %g, must be > 0",
+                               name, C[a * nc + a]);
         }
         sc[a] = 1 / sqrt(C[a * nc + a]);
     }
@@ -468,8 +475,8 @@ static int prior_information(double *Pinfo, oem_problem *P, const double *C, dou
         for (b = 0; b < nc; b++) M[a * nc + b] = C[a * nc + b] * sc[a] * sc[b];
     if ((piv = vmm_chol_d(M, nc)) != 0) {
         param_name(name, sizeof name, P->pm, P->runs, piv - 1);
-        return vmm_err_set(err, "output-error refinement: the prior covariance is not positive definite at '%s'",
-                           name);
+        return vmm_err_set(
+            err, "output-error refinement: the prior covariance is not positive definite at '%s'", name);
     }
     for (b = 0; b < nc; b++) {
         for (a = 0; a < nc; a++) e[a] = a == b ? 1 : 0;
@@ -482,9 +489,9 @@ static int prior_information(double *Pinfo, oem_problem *P, const double *C, dou
 /* The problem of vmm_oem_refine: checks the spans, finds the free coefficients (into
  * out->nfree, out->free_idx), makes the one workspace allocation and copies the runs and the
  * start parameters in. */
-static int oem_load(oem_problem *P, const vmm_ship *ship, const vmm_model *start,
-                    vmm_thrust_source src, const vmm_oem_span *spans, size_t nruns, const vmm_oem_opts *o,
-                    vmm_oem_result *out, vmm_err *err)
+static int oem_load(oem_problem *P, const vmm_ship *ship, const vmm_model *start, vmm_thrust_source src,
+                    const vmm_oem_span *spans, size_t nruns, const vmm_oem_opts *o, vmm_oem_result *out,
+                    vmm_err *err)
 {
     size_t r, j, d, nc = 0, ntot = 0, nrun_max = 0, size = 0, i0, n;
     pmap pm0;
@@ -547,12 +554,15 @@ static int oem_load(oem_problem *P, const vmm_ship *ship, const vmm_model *start
             return -1;
         }
         if (ru->nmeas < 6)
-            return vmm_err_set(err, "output-error refinement: %s: %zu measured values of x0, y0, psi in the span; "
-                                    "at least 6 needed", ru->name, ru->nmeas);
+            return vmm_err_set(err,
+                               "output-error refinement: %s: %zu measured values of x0, y0, psi in the span; "
+                               "at least 6 needed",
+                               ru->name, ru->nmeas);
         P->nobs += ru->nmeas;
     }
     if (P->nobs <= P->np)
-        return vmm_err_set(err, "output-error refinement: %zu observations for %zu parameters", P->nobs, P->np);
+        return vmm_err_set(err, "output-error refinement: %zu observations for %zu parameters", P->nobs,
+                           P->np);
     for (j = 0; j < nc; j++) P->p[j] = (double)vmm_model_coef(&P->pm->m, (vmm_dof)P->pm->d[j])[P->pm->k[j]];
     for (r = 0; r < nruns; r++)
         for (j = 0; j < VMM_NX; j++) {
@@ -562,14 +572,17 @@ static int oem_load(oem_problem *P, const vmm_ship *ship, const vmm_model *start
                 return vmm_err_set(err, "output-error refinement: %s: initial state %zu is not finite",
                                    P->runs[r].name, j);
             if (!(sg >= 0) || isinf(sg))
-                return vmm_err_set(err, "output-error refinement: %s: x_sigma[%zu] %g: must be finite and >= 0 "
-                                        "(0: no prior)", P->runs[r].name, j, sg);
+                return vmm_err_set(err,
+                                   "output-error refinement: %s: x_sigma[%zu] %g: must be finite and >= 0 "
+                                   "(0: no prior)",
+                                   P->runs[r].name, j, sg);
             P->xinfo[VMM_NX * r + j] = sg > 0 ? 1 / (sg * sg) : 0;
             if (sg > 0) P->has_prior = 1;
         }
     memcpy(P->p0, P->p, P->np * sizeof *P->p0);
     if (!(o->prior_weight >= 0) || isinf(o->prior_weight))
-        return vmm_err_set(err, "output-error refinement: prior weight %g: must be finite and >= 0", o->prior_weight);
+        return vmm_err_set(err, "output-error refinement: prior weight %g: must be finite and >= 0",
+                           o->prior_weight);
     if (o->prior_cov && o->prior_weight > 0 && nc > 0) {
         if (prior_information(P->Pinfo, P, o->prior_cov, o->prior_weight, err)) return -1;
         P->has_prior = 1;
@@ -588,8 +601,10 @@ static int check_identifiable(const oem_problem *P, vmm_err *err)
     for (j = 0; j < P->np; j++)
         if (!(P->A[j * P->np + j] > 0)) {
             param_name(name, sizeof name, P->pm, P->runs, j);
-            return vmm_err_set(err, "output-error refinement: '%s' does not affect the simulated positions and "
-                                    "heading of any run (not identifiable)", name);
+            return vmm_err_set(err,
+                               "output-error refinement: '%s' does not affect the simulated positions and "
+                               "heading of any run (not identifiable)",
+                               name);
         }
     return 0;
 }
@@ -672,8 +687,11 @@ static int oem_covariance(oem_problem *P, vmm_oem_result *out, double J, vmm_err
         for (k = 0; k < np; k++) M[j * np + k] *= sc[j] * sc[k];
     if ((piv = vmm_chol_d(M, np)) != 0) {
         param_name(name, sizeof name, pm, P->runs, piv - 1);
-        return vmm_err_set(err, "output-error refinement: the Gauss-Newton matrix is not positive definite at '%s' "
-                                "(the positions do not separate it from the parameters before it)", name);
+        return vmm_err_set(
+            err,
+            "output-error refinement: the Gauss-Newton matrix is not positive definite at '%s' "
+            "(the positions do not separate it from the parameters before it)",
+            name);
     }
     out->nobs = P->nobs;
     out->nparam = np - VMM_NX * out->ndropped; /* a dropped span's initial state is held */
@@ -697,8 +715,9 @@ static int oem_covariance(oem_problem *P, vmm_oem_result *out, double J, vmm_err
 
 /* The physically signed quantities: sums of terms (a term the model lacks counts 0) */
 static const char *const signed_sums[][2] = {
-    {"Xu", "Xuu"}, {"Xdeltadelta", NULL}, {"Yv", NULL}, {"Yr", "Yur"}, {"Ydelta", NULL}, {"Yvvdelta", NULL},
-    {"Nv", NULL},  {"Nr", NULL},          {"Nr", "Nur"}, {"Ndelta", NULL}, {"Nvvdelta", NULL},
+    {"Xu", "Xuu"},    {"Xdeltadelta", NULL}, {"Yv", NULL},       {"Yr", "Yur"},
+    {"Ydelta", NULL}, {"Yvvdelta", NULL},    {"Nv", NULL},       {"Nr", NULL},
+    {"Nr", "Nur"},    {"Ndelta", NULL},      {"Nvvdelta", NULL},
 };
 
 /* the value of signed_sums[q] in m; *has 0 when the model has none of its terms, *anyfree 1
@@ -731,17 +750,17 @@ static void sign_check(vmm_oem_result *out, const vmm_model *start)
         if (!h0 || !f0 || a == 0 || !((a > 0 && b <= 0) || (a < 0 && b >= 0))) continue;
         out->nsign++;
         if (len < sizeof out->sign_changes) {
-            int w = snprintf(out->sign_changes + len, sizeof out->sign_changes - len, "%s%s%s%s %.4g -> %.4g (x1000)",
-                             len ? ", " : "", signed_sums[q][0], signed_sums[q][1] ? "+" : "",
-                             signed_sums[q][1] ? signed_sums[q][1] : "", 1000 * a, 1000 * b);
+            int w = snprintf(out->sign_changes + len, sizeof out->sign_changes - len,
+                             "%s%s%s%s %.4g -> %.4g (x1000)", len ? ", " : "", signed_sums[q][0],
+                             signed_sums[q][1] ? "+" : "", signed_sums[q][1] ? signed_sums[q][1] : "",
+                             1000 * a, 1000 * b);
             if (w > 0) len += (size_t)w;
         }
     }
 }
 
-int vmm_oem_refine(vmm_oem_result *res, const vmm_ship *ship, const vmm_model *start,
-                   vmm_thrust_source src, const vmm_oem_span *spans, size_t nruns,
-                   const vmm_oem_opts *o, vmm_err *err)
+int vmm_oem_refine(vmm_oem_result *res, const vmm_ship *ship, const vmm_model *start, vmm_thrust_source src,
+                   const vmm_oem_span *spans, size_t nruns, const vmm_oem_opts *o, vmm_err *err)
 {
     oem_problem P;
     vmm_oem_result *out = NULL;
@@ -752,8 +771,8 @@ int vmm_oem_refine(vmm_oem_result *res, const vmm_ship *ship, const vmm_model *s
     memset(&P, 0, sizeof P);
     if (nruns == 0) return vmm_err_set(err, "output-error refinement: no runs");
     if (!(o->sigma_pos > 0) || !(o->sigma_psi > 0))
-        return vmm_err_set(err, "output-error refinement: sigma_pos %g m, sigma_psi %g rad: must be > 0", o->sigma_pos,
-                           o->sigma_psi);
+        return vmm_err_set(err, "output-error refinement: sigma_pos %g m, sigma_psi %g rad: must be > 0",
+                           o->sigma_pos, o->sigma_psi);
     out = malloc(sizeof *out);
     if (!out) return vmm_err_set(err, "out of memory");
     vmm_oem_result_init(out);
@@ -788,7 +807,8 @@ int vmm_oem_refine(vmm_oem_result *res, const vmm_ship *ship, const vmm_model *s
         goto done;
     }
     for (r = 0; r < nruns; r++)
-        out->rmse_start[r] = P.runs[r].dropped ? NAN : position_rmse(P.Rb + P.runs[r].roff, &P.runs[r], o->sigma_pos);
+        out->rmse_start[r] =
+            P.runs[r].dropped ? NAN : position_rmse(P.Rb + P.runs[r].roff, &P.runs[r], o->sigma_pos);
     out->cost_start = J;
     out->converged = 0;
     for (it = 0; it < o->max_iter; it++) {
@@ -818,7 +838,8 @@ int vmm_oem_refine(vmm_oem_result *res, const vmm_ship *ship, const vmm_model *s
         out->rmse[r] = ru->dropped ? NAN : position_rmse(P.Rb + ru->roff, ru, o->sigma_pos);
         out->npos[r] = 0;
         for (j = 0; j < ru->n; j++)
-            if (!ru->dropped && !isnan(ru->z[j * VMM_NY + VMM_X0]) && !isnan(ru->z[j * VMM_NY + VMM_Y0])) out->npos[r]++;
+            if (!ru->dropped && !isnan(ru->z[j * VMM_NY + VMM_X0]) && !isnan(ru->z[j * VMM_NY + VMM_Y0]))
+                out->npos[r]++;
         for (j = 0; j < VMM_NX; j++) VMM_STATE_AT(out->x_init, r)[j] = x_init_of(&P, P.p, r)[j];
     }
     sign_check(out, start);

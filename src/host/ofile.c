@@ -40,7 +40,8 @@ int vmm_ofile_open(vmm_ofile *o, const char *path, vmm_err *err)
         strcpy(o->path, "-");
         return 0;
     }
-    if (strlen(path) >= sizeof o->path) return vmm_err_set(err, "%.200s...: cannot create: path too long", path);
+    if (strlen(path) >= sizeof o->path)
+        return vmm_err_set(err, "%.200s...: cannot create: path too long", path);
     strcpy(o->path, path);
     if (stat(path, &st) == 0) {
         if (S_ISDIR(st.st_mode)) return vmm_err_set(err, "%s: cannot create: is a directory", path);
@@ -55,7 +56,8 @@ int vmm_ofile_open(vmm_ofile *o, const char *path, vmm_err *err)
     if (!*base) return vmm_err_set(err, "%s: cannot create: no file name", path);
     dlen = (size_t)(base - path);
     n = snprintf(o->tmp, sizeof o->tmp, "%.*s.%s.XXXXXX", (int)dlen, path, base);
-    if (n < 0 || (size_t)n >= sizeof o->tmp) return vmm_err_set(err, "%s: cannot create: path too long", path);
+    if (n < 0 || (size_t)n >= sizeof o->tmp)
+        return vmm_err_set(err, "%s: cannot create: path too long", path);
     fd = mkstemp(o->tmp);
     if (fd < 0) {
         int e = errno;
@@ -164,7 +166,8 @@ int vmm_check_output_not_input(const char *out, const char *const *in, size_t n,
     size_t i;
     for (i = 0; i < n; i++)
         if (in[i] && vmm_path_same_file(out, in[i]))
-            return vmm_err_set(err, "%s: output is also an input (%s); choose another output path", out, in[i]);
+            return vmm_err_set(err, "%s: output is also an input (%s); choose another output path", out,
+                               in[i]);
     return 0;
 }
 

@@ -32,8 +32,7 @@ void vmm_partial_init(vmm_partial *p, const vmm_partial_setup *s)
     memcpy(p->acc, s->reg.acc, sizeof p->acc);
 }
 
-int vmm_partial_add_run(vmm_partial *p, const vmm_partial_setup *s, const vmm_smoothed_run *d,
-                        vmm_err *err)
+int vmm_partial_add_run(vmm_partial *p, const vmm_partial_setup *s, const vmm_smoothed_run *d, vmm_err *err)
 {
     vmm_invdyn_reg *id = malloc(sizeof *id);
     size_t i, nused = 0;
@@ -66,10 +65,11 @@ int vmm_partial_merge(vmm_partial *p, const vmm_partial *q, vmm_err *err)
     int d;
     for (d = 0; d < 3; d++)
         if (p->acc[d].p != q->acc[d].p || p->acc[d].nl != q->acc[d].nl)
-            return vmm_err_set(err, "partials of different models: %c has %zu+%zu and %zu+%zu columns", "XYN"[d],
-                               p->acc[d].p, p->acc[d].nl, q->acc[d].p, q->acc[d].nl);
+            return vmm_err_set(err, "partials of different models: %c has %zu+%zu and %zu+%zu columns",
+                               "XYN"[d], p -> acc[d].p, p->acc[d].nl, q->acc[d].p, q->acc[d].nl);
     for (d = 0; d < 3; d++)
-        if (vmm_lsq_merge(&p->acc[d], &q->acc[d]) != VMM_OK) return vmm_err_set(err, "merge %c failed", "XYN"[d]);
+        if (vmm_lsq_merge(&p->acc[d], &q->acc[d]) != VMM_OK)
+            return vmm_err_set(err, "merge %c failed", "XYN"[d]);
     p->nused += q->nused;
     p->nslow += q->nslow;
     p->nruns += q->nruns;
@@ -170,7 +170,8 @@ int vmm_partial_add_residuals(vmm_partial_resid *r, const vmm_partial_setup *s, 
                                             VMM_ACC_AT(d->acc, i), &d->c[i]);
         if (st == VMM_ESPEED) continue;
         if (st != VMM_OK)
-            return vmm_err_set(err, "%s: sample %zu: residual: %s", d->name ? d->name : "run", i, vmm_status_str(st));
+            return vmm_err_set(err, "%s: sample %zu: residual: %s", d->name ? d->name : "run", i,
+                               vmm_status_str(st));
         for (k = 0; k < 3; k++) {
             q.ssr[k] += (double)res3[k] * (double)res3[k];
             q.sl[k] += (double)lab[k];

@@ -57,8 +57,7 @@ int vmm_plot_script_path(char *dst, size_t size, const char *out, vmm_err *err)
     const char *dot;
     size_t stem;
     if (!out || !*out) return vmm_err_set(err, "plot: no output file (--out FILE.svg|FILE.png)");
-    if (!out_ext(out))
-        return vmm_err_set(err, "%s: the picture must end in .svg or .png", out);
+    if (!out_ext(out)) return vmm_err_set(err, "%s: the picture must end in .svg or .png", out);
     dot = strrchr(out, '.');
     stem = (size_t)(dot - out);
     if (stem + 4 > size) return vmm_err_set(err, "%s: path too long", out);
@@ -77,8 +76,10 @@ int vmm_plot_find_gnuplot(char *dst, size_t size, const char *prog, vmm_err *err
             strcpy(dst, prog);
             return 0;
         }
-        return vmm_err_set(err, "gnuplot program '%s' not found or not executable: install the "
-                                "Debian package gnuplot-nox (apt-get install gnuplot-nox)", prog);
+        return vmm_err_set(err,
+                           "gnuplot program '%s' not found or not executable: install the "
+                           "Debian package gnuplot-nox (apt-get install gnuplot-nox)",
+                           prog);
     }
     path = getenv("PATH");
     if (!path) path = "/usr/bin:/bin";
@@ -89,16 +90,17 @@ int vmm_plot_find_gnuplot(char *dst, size_t size, const char *prog, vmm_err *err
         struct stat st;
         if (n == 0) snprintf(cand, sizeof cand, "./%s", prog);
         else snprintf(cand, sizeof cand, "%.*s/%s", (int)n, p, prog);
-        if (stat(cand, &st) == 0 && S_ISREG(st.st_mode) && access(cand, X_OK) == 0 &&
-            strlen(cand) < size) {
+        if (stat(cand, &st) == 0 && S_ISREG(st.st_mode) && access(cand, X_OK) == 0 && strlen(cand) < size) {
             strcpy(dst, cand);
             return 0;
         }
         if (!e) break;
         p = e + 1;
     }
-    return vmm_err_set(err, "'%s' not found on PATH: vmm plot needs gnuplot; install the Debian "
-                            "package gnuplot-nox (apt-get install gnuplot-nox)", prog);
+    return vmm_err_set(err,
+                       "'%s' not found on PATH: vmm plot needs gnuplot; install the Debian "
+                       "package gnuplot-nox (apt-get install gnuplot-nox)",
+                       prog);
 }
 
 static int check_rows_time(const vmm_run *run, const char *path, vmm_err *err)
@@ -106,8 +108,8 @@ static int check_rows_time(const vmm_run *run, const char *path, vmm_err *err)
     int t;
     size_t i;
     if (!run || run->n < 2)
-        return vmm_err_set(err, "%s: %zu row%s; a picture needs at least 2 samples", path,
-                           run ? run->n : 0, run && run->n == 1 ? "" : "s");
+        return vmm_err_set(err, "%s: %zu row%s; a picture needs at least 2 samples", path, run ? run->n : 0,
+                           run && run->n == 1 ? "" : "s");
     t = vmm_run_col(run, "time");
     if (t < 0) return vmm_err_set(err, "%s: column 'time' missing (every plot needs it)", path);
     for (i = 0; i < run->n; i++) {
@@ -115,16 +117,17 @@ static int check_rows_time(const vmm_run *run, const char *path, vmm_err *err)
         if (!isfinite(ti))
             return vmm_err_set(err, "%s:%zu: column 'time': not finite", path, vmm_run_line(run, i));
         if (i > 0 && !(ti > VMM_RUN_AT(run, i - 1, t)))
-            return vmm_err_set(err, "%s:%zu: column 'time': %.17g does not increase (previous "
-                                    "row %.17g); time must increase strictly",
+            return vmm_err_set(err,
+                               "%s:%zu: column 'time': %.17g does not increase (previous "
+                               "row %.17g); time must increase strictly",
                                path, vmm_run_line(run, i), ti, VMM_RUN_AT(run, i - 1, t));
     }
     return 0;
 }
 
 /* names: NULL-terminated list, all required. */
-static int check_cols(const vmm_run *run, const char *path, const char *kind,
-                      const char *const *names, vmm_err *err)
+static int check_cols(const vmm_run *run, const char *path, const char *kind, const char *const *names,
+                      vmm_err *err)
 {
     size_t j;
     for (j = 0; names[j]; j++)
@@ -135,18 +138,17 @@ static int check_cols(const vmm_run *run, const char *path, const char *kind,
                 if (q) strncat(need, " ", sizeof need - strlen(need) - 1);
                 strncat(need, names[q], sizeof need - strlen(need) - 1);
             }
-            return vmm_err_set(err, "%s: column '%s' missing (plot kind '%s' needs %s)", path,
-                               names[j], kind, need);
+            return vmm_err_set(err, "%s: column '%s' missing (plot kind '%s' needs %s)", path, names[j], kind,
+                               need);
         }
     return 0;
 }
 
-
 /* ------------------------------------------------------------------ vmm_plot_runs in steps */
 
 /* Every run: rows and time; then the columns the kind needs. */
-static int check_inputs(vmm_plot_kind kind, const vmm_plot_input *in, size_t nin,
-                        const vmm_plot_opts *o, vmm_err *err)
+static int check_inputs(vmm_plot_kind kind, const vmm_plot_input *in, size_t nin, const vmm_plot_opts *o,
+                        vmm_err *err)
 {
     static const char *const need_track[] = {"time", "x0", "y0", "psi", NULL};
     static const char *const need_ts[] = {"time", "psi", "delta", NULL};
@@ -158,8 +160,10 @@ static int check_inputs(vmm_plot_kind kind, const vmm_plot_input *in, size_t nin
     size_t k;
     if (nin == 0 || !in) return vmm_err_set(err, "plot %s: no run files given", kname);
     if (kind == VMM_PLOT_FILTER && nin > 2)
-        return vmm_err_set(err, "plot filter: give FILTERED.csv or MEASURED.csv FILTERED.csv "
-                                "(%zu files given)", nin);
+        return vmm_err_set(err,
+                           "plot filter: give FILTERED.csv or MEASURED.csv FILTERED.csv "
+                           "(%zu files given)",
+                           nin);
     for (k = 0; k < nin; k++)
         if (check_rows_time(in[k].run, vmm_plot_in_path(in, k, tmp, sizeof tmp), err)) return -1;
     if (o->measured && check_rows_time(o->measured->run, mpath, err)) return -1;
@@ -227,8 +231,8 @@ static int out_dir(char *dir, size_t size, const char *out, vmm_err *err)
 
 /* The runs drawn as $runK with their legend names and colours: the inputs, or for montecarlo
  * the nominal and the measured run. */
-static void set_runblocks(vmm_plot_runblk *rb, size_t nrb, vmm_plot_kind kind,
-                          const vmm_plot_input *in, const vmm_plot_opts *o)
+static void set_runblocks(vmm_plot_runblk *rb, size_t nrb, vmm_plot_kind kind, const vmm_plot_input *in,
+                          const vmm_plot_opts *o)
 {
     char tmp[64];
     size_t k;
@@ -250,8 +254,8 @@ static void set_runblocks(vmm_plot_runblk *rb, size_t nrb, vmm_plot_kind kind,
 
 /* The script's header comment: how to redraw, and the inputs (as escaped literals, so that no
  * name can end the comment line). */
-static void put_header(FILE *f, vmm_plot_kind kind, const vmm_plot_input *in, size_t nin,
-                       const char *dir, const char *scriptbase)
+static void put_header(FILE *f, vmm_plot_kind kind, const vmm_plot_input *in, size_t nin, const char *dir,
+                       const char *scriptbase)
 {
     char tmp[64];
     size_t k;
@@ -265,13 +269,13 @@ static void put_header(FILE *f, vmm_plot_kind kind, const vmm_plot_input *in, si
         vmm_gp_string(f, vmm_plot_in_path(in, k, tmp, sizeof tmp));
     }
     fputs("\n# data blocks hold the run files' values (%.17g, NaN = missing); angles are drawn in "
-          "degrees\n", f);
+          "degrees\n",
+          f);
 }
 
 /* Header, terminal, $runK blocks and the kind's part. */
-static int write_script(FILE *f, vmm_plot_kind kind, const vmm_plot_input *in, size_t nin,
-                        const char *out, const char *dir, const char *scriptbase,
-                        const vmm_plot_opts *o, vmm_err *err)
+static int write_script(FILE *f, vmm_plot_kind kind, const vmm_plot_input *in, size_t nin, const char *out,
+                        const char *dir, const char *scriptbase, const vmm_plot_opts *o, vmm_err *err)
 {
     vmm_plot_runblk *rb = NULL;
     size_t k, nrb;
@@ -332,8 +336,8 @@ int vmm_plot_runs(vmm_plot_kind kind, const vmm_plot_input *in, size_t nin, cons
 
 /* ------------------------------------------------------------------ entry points */
 
-int vmm_plot_files(vmm_plot_kind kind, const char *const *paths, const char *const *labels,
-                   size_t n, const char *out, const vmm_plot_opts *opts, vmm_err *err)
+int vmm_plot_files(vmm_plot_kind kind, const char *const *paths, const char *const *labels, size_t n,
+                   const char *out, const vmm_plot_opts *opts, vmm_err *err)
 {
     vmm_run *runs;
     vmm_plot_input *in;
@@ -377,8 +381,10 @@ int vmm_plot_mc_append(vmm_run *wide, const vmm_run *real, size_t k, const char 
         for (i = 0; i < real->n; i++)
             if (fabs(VMM_RUN_AT(real, i, tr) - VMM_RUN_AT(wide, i, tw)) >
                 1e-9 * fmax(1, fabs(VMM_RUN_AT(wide, i, tw))))
-                return vmm_err_set(err, "%s:%zu: column 'time': %.17g differs from the nominal's "
-                                        "%.17g", nm, vmm_run_line(real, i), VMM_RUN_AT(real, i, tr),
+                return vmm_err_set(err,
+                                   "%s:%zu: column 'time': %.17g differs from the nominal's "
+                                   "%.17g",
+                                   nm, vmm_run_line(real, i), VMM_RUN_AT(real, i, tr),
                                    VMM_RUN_AT(wide, i, tw));
     for (q = 0; q < VMM_NX; q++) {
         int src = vmm_run_col(real, vmm_plot_mcq[q]), dst;
@@ -392,20 +398,20 @@ int vmm_plot_mc_append(vmm_run *wide, const vmm_run *real, size_t k, const char 
     return 0;
 }
 
-int vmm_plot_prediction(const vmm_run *sim, const char *label, const char *out,
-                        const vmm_plot_opts *opts, vmm_err *err)
+int vmm_plot_prediction(const vmm_run *sim, const char *label, const char *out, const vmm_plot_opts *opts,
+                        vmm_err *err)
 {
     vmm_plot_input in;
     in.run = sim;
     in.path = label ? label : "prediction";
     in.label = label ? label : "prediction";
-    return vmm_plot_runs(vmm_run_col(sim, "x0_mc1") >= 0 ? VMM_PLOT_MONTECARLO : VMM_PLOT_COMPARE,
-                         &in, 1, out, opts, err);
+    return vmm_plot_runs(vmm_run_col(sim, "x0_mc1") >= 0 ? VMM_PLOT_MONTECARLO : VMM_PLOT_COMPARE, &in, 1,
+                         out, opts, err);
 }
 
-int vmm_plot_filter_result(const vmm_run *measured, const char *measured_path,
-                           const vmm_run *filtered, const char *filtered_path, const char *out,
-                           const vmm_plot_opts *opts, vmm_err *err)
+int vmm_plot_filter_result(const vmm_run *measured, const char *measured_path, const vmm_run *filtered,
+                           const char *filtered_path, const char *out, const vmm_plot_opts *opts,
+                           vmm_err *err)
 {
     vmm_plot_input in[2];
     size_t n = 0;

@@ -54,10 +54,8 @@ int vmm_plot_kind_compare(FILE *f, const vmm_plot_runblk *rb, size_t nrb, const 
         double hh = (zz.ok && qs[i] == VMM_PQ_PSI ? 2.0 : 1.0) / (nq + zz.ok);
         top -= hh;
         fprintf(f, "set size noratio 0.5,%.6f\nset origin 0.5,%.6f\n", hh, top);
-        if (zz.ok && qs[i] == VMM_PQ_PSI)
-            vmm_gp_zigzag_panel(f, rb, nrb, &zz, i == nq - 1, 1);
-        else
-            vmm_gp_ts_panel(f, rb, nrb, qs[i], 0, i == nq - 1, 1);
+        if (zz.ok && qs[i] == VMM_PQ_PSI) vmm_gp_zigzag_panel(f, rb, nrb, &zz, i == nq - 1, 1);
+        else vmm_gp_ts_panel(f, rb, nrb, qs[i], 0, i == nq - 1, 1);
     }
     fputs("unset multiplot\n", f);
     free(noutl);

@@ -56,8 +56,10 @@ static int find_cols(filt_cols *c, const vmm_plot_input *in, size_t nin, vmm_err
     for (s = 0; s < NS; s++) {
         c->cs[s] = vmm_run_col(fr, st[s]);
         if (c->cs[s] < 0)
-            return vmm_err_set(err, "%s: column '%s' missing (plot kind 'filter' needs the smoothed "
-                                    "x0 y0 psi of `vmm filter`)", c->fpath, st[s]);
+            return vmm_err_set(err,
+                               "%s: column '%s' missing (plot kind 'filter' needs the smoothed "
+                               "x0 y0 psi of `vmm filter`)",
+                               c->fpath, st[s]);
     }
     for (s = 0; s < NS; s++) {
         char vname[64];
@@ -69,16 +71,20 @@ static int find_cols(filt_cols *c, const vmm_plot_input *in, size_t nin, vmm_err
             c->vk[s] = (int)i;
         }
         if (c->cv[s] < 0)
-            return vmm_err_set(err, "%s: column 'P_%s' missing (plot kind 'filter' needs the "
-                                    "variance of %s written by `vmm filter`; also accepted: var_%s, "
-                                    "sigma_%s)", c->fpath, st[s], st[s], st[s], st[s]);
+            return vmm_err_set(err,
+                               "%s: column 'P_%s' missing (plot kind 'filter' needs the "
+                               "variance of %s written by `vmm filter`; also accepted: var_%s, "
+                               "sigma_%s)",
+                               c->fpath, st[s], st[s], st[s], st[s]);
         c->ci[s] = find_any(fr, innov_cands, st[s]);
         if (c->ci[s] >= 0) c->ninnov++;
         if (c->min) {
             c->cm[s] = vmm_run_col(c->min->run, st[s]);
             if (c->cm[s] < 0)
-                return vmm_err_set(err, "%s: column '%s' missing (the measured run of plot kind "
-                                        "'filter')", vmm_plot_in_path(in, 0, tmp, sizeof tmp), st[s]);
+                return vmm_err_set(err,
+                                   "%s: column '%s' missing (the measured run of plot kind "
+                                   "'filter')",
+                                   vmm_plot_in_path(in, 0, tmp, sizeof tmp), st[s]);
         } else {
             c->cm[s] = find_any(fr, meas_cands, st[s]);
         }
@@ -95,8 +101,14 @@ static void put_blocks(FILE *f, const filt_cols *c)
     const char *names[16];
     cols[nc] = c->ct;
     names[nc++] = "time";
-    for (s = 0; s < NS; s++) { cols[nc] = c->cs[s]; names[nc++] = st[s]; }
-    for (s = 0; s < NS; s++) { cols[nc] = c->cv[s]; names[nc++] = fr->names[c->cv[s]]; }
+    for (s = 0; s < NS; s++) {
+        cols[nc] = c->cs[s];
+        names[nc++] = st[s];
+    }
+    for (s = 0; s < NS; s++) {
+        cols[nc] = c->cv[s];
+        names[nc++] = fr->names[c->cv[s]];
+    }
     for (s = 0; s < NS; s++) {
         cols[nc] = c->ci[s];
         names[nc++] = c->ci[s] >= 0 ? fr->names[c->ci[s]] : "none";
@@ -159,7 +171,8 @@ static void put_residuals(FILE *f, filt_cols *c)
  * run, else 2-4 of $meas: mref, in block mblk). */
 typedef struct {
     char sd[NS][64], mref[NS][32];
-    char evf[32], evm[32], evfm[32]; /* strides: the filter's grid (lines, markers), the measurement's block (markers) */
+    char evf[32], evm[32],
+        evfm[32]; /* strides: the filter's grid (lines, markers), the measurement's block (markers) */
     const char *mblk;
     int havem;
 } filt_refs;
@@ -192,11 +205,11 @@ static void put_track(FILE *f, const filt_cols *c, const filt_refs *r, const vmm
     vmm_gp_track_axes(f, tr, 2, 0);
     fputs("set xlabel 'y0 [m]  (east)'\nset ylabel 'x0 [m]  (north)'\nplot ", f);
     if (r->havem) {
-        fprintf(f, "%s %susing %s:%s with points pt 7 ps 0.3 lc rgb '#808080' title ", r->mblk,
-                r->evm, r->mref[1], r->mref[0]);
-        vmm_gp_text(f, min ? (min->label ? min->label
-                                         : vmm_plot_base_name(min->path ? min->path : "measured"))
-                           : "measured");
+        fprintf(f, "%s %susing %s:%s with points pt 7 ps 0.3 lc rgb '#808080' title ", r->mblk, r->evm,
+                r->mref[1], r->mref[0]);
+        vmm_gp_text(f,
+                    min ? (min->label ? min->label : vmm_plot_base_name(min->path ? min->path : "measured"))
+                        : "measured");
         fputs(" noenhanced, \\\n     ", f);
     }
     fprintf(f, "$filt %susing 3:2 with lines lw 2 lc rgb '#d62728' title ", r->evf);
@@ -211,7 +224,8 @@ static void put_origin(FILE *f, double h, int row)
 {
     fprintf(f, "set size noratio 0.55,%.6f\nset origin 0.45,%.6f\n", h, 1 - (row + 1) * h);
     fputs("set lmargin 11\nset rmargin 33\nset key outside right top vertical Left reverse box samplen 2 "
-          "notitle\n", f);
+          "notitle\n",
+          f);
 }
 
 /* The panel of state `row` (x0, y0, psi) against time: band, measurement, smoothed. With the
@@ -224,24 +238,29 @@ static void put_state_panel(FILE *f, const filt_cols *c, const filt_refs *r, int
     fputs(row == rows - 1 ? "set xlabel 'time [s]'\n" : "unset xlabel\n", f);
     if (c->nresid) {
         fprintf(f, "set ylabel '%s'\nset key title 'measured - smoothed'\n",
-                row == 0 ? "Δx0 [m]" : row == 1 ? "Δy0 [m]" : "Δpsi [deg]");
+                row == 0   ? "Δx0 [m]"
+                : row == 1 ? "Δy0 [m]"
+                           : "Δpsi [deg]");
         /* the points under the band (translucent), so that a narrow band stays visible */
-        fprintf(f, "plot $resid %susing 1:($%d%s) with points pt 7 ps 0.3 lc rgb '#909090' title 'measured', "
-                   "\\\n     $filt %susing 1:(-2*%s%s):(2*%s%s) with filledcurves "
-                   "fc rgb '#e6550d' fs transparent solid 0.45 noborder title '±2σ', \\\n     "
-                   "$filt %susing 1:(0) with lines lw 1.5 lc rgb '#d62728' title 'smoothed'\n",
+        fprintf(f,
+                "plot $resid %susing 1:($%d%s) with points pt 7 ps 0.3 lc rgb '#909090' title 'measured', "
+                "\\\n     $filt %susing 1:(-2*%s%s):(2*%s%s) with filledcurves "
+                "fc rgb '#e6550d' fs transparent solid 0.45 noborder title '±2σ', \\\n     "
+                "$filt %susing 1:(0) with lines lw 1.5 lc rgb '#d62728' title 'smoothed'\n",
                 r->evfm, 2 + row, deg, r->evf, r->sd[row], deg, r->sd[row], deg, r->evf);
         return;
     }
     fprintf(f, "set ylabel '%s'\n", row == 0 ? "x0 [m]" : row == 1 ? "y0 [m]" : "psi [deg]");
-    fprintf(f, "plot $filt %susing 1:(($%d-2*%s)%s):(($%d+2*%s)%s) with filledcurves "
-               "fc rgb '#fcbba1' fs solid 1.0 noborder title '±2σ', \\\n     ",
+    fprintf(f,
+            "plot $filt %susing 1:(($%d-2*%s)%s):(($%d+2*%s)%s) with filledcurves "
+            "fc rgb '#fcbba1' fs solid 1.0 noborder title '±2σ', \\\n     ",
             r->evf, 2 + row, r->sd[row], deg, 2 + row, r->sd[row], deg);
     if (r->havem)
-        fprintf(f, "%s %susing 1:($%s%s) with points pt 7 ps 0.3 lc rgb '#808080' title 'measured', \\\n     ",
+        fprintf(f,
+                "%s %susing 1:($%s%s) with points pt 7 ps 0.3 lc rgb '#808080' title 'measured', \\\n     ",
                 r->mblk, r->evm, r->mref[row], deg);
-    fprintf(f, "$filt %susing 1:($%d%s) with lines lw 1.5 lc rgb '#d62728' title 'smoothed'\n",
-            r->evf, 2 + row, deg);
+    fprintf(f, "$filt %susing 1:($%d%s) with lines lw 1.5 lc rgb '#d62728' title 'smoothed'\n", r->evf,
+            2 + row, deg);
 }
 
 /* The innovations of x0 y0 psi in one panel, each in its own unit: x0, y0 on the left axis [m],
@@ -251,7 +270,8 @@ static void put_innov_panel(FILE *f, const filt_cols *c, const filt_refs *r, int
     int first = 1, s;
     put_origin(f, 1.0 / rows, row);
     fputs("set ylabel 'innovation x0, y0 [m]'\nset y2label 'innovation psi [deg]'\n"
-          "set y2tics\nset ytics nomirror\nset rmargin 26\n", f);
+          "set y2tics\nset ytics nomirror\nset rmargin 26\n",
+          f);
     fputs(row == rows - 1 ? "set xlabel 'time [s]'\n" : "unset xlabel\n", f);
     fputs("plot ", f);
     for (s = 0; s < NS; s++) {
@@ -269,13 +289,14 @@ static void put_innov_panel(FILE *f, const filt_cols *c, const filt_refs *r, int
 static void put_nis_panel(FILE *f, const filt_refs *r, int row, int rows)
 {
     put_origin(f, 1.0 / rows, row);
-    fprintf(f, "set ylabel 'NIS'\nset xlabel 'time [s]'\nset key\nplot "
-          "$nis %susing 1:2 with lines lw 1 lc rgb '#9467bd' title 'normalised innovation squared', "
-          "\\\n     7.81 with lines dt 2 lc rgb '#444444' title 'chi2(3) 95 %%'\n", r->evf);
+    fprintf(f,
+            "set ylabel 'NIS'\nset xlabel 'time [s]'\nset key\nplot "
+            "$nis %susing 1:2 with lines lw 1 lc rgb '#9467bd' title 'normalised innovation squared', "
+            "\\\n     7.81 with lines dt 2 lc rgb '#444444' title 'chi2(3) 95 %%'\n",
+            r->evf);
 }
 
-int vmm_plot_kind_filter(FILE *f, const vmm_plot_input *in, size_t nin, const vmm_plot_opts *o,
-                         vmm_err *err)
+int vmm_plot_kind_filter(FILE *f, const vmm_plot_input *in, size_t nin, const vmm_plot_opts *o, vmm_err *err)
 {
     filt_cols c;
     filt_refs r;

@@ -16,8 +16,7 @@
 /* Runs `gp -c ./script picture` in dir (script and picture: base names there; the script sets
  * its output to ARG1); gnuplot's output is collected and quoted on failure, printed on stderr
  * (warnings) on success. No name reaches a shell or the script's text. */
-static int run_gnuplot(const char *gp, const char *dir, const char *script, const char *picture,
-                       vmm_err *err)
+static int run_gnuplot(const char *gp, const char *dir, const char *script, const char *picture, vmm_err *err)
 {
     char sarg[4096];
     int fd[2], st;
@@ -61,10 +60,9 @@ static int run_gnuplot(const char *gp, const char *dir, const char *script, cons
             return vmm_err_set(err, "plot: cannot enter directory '%s'", dir);
         if (WIFEXITED(st) && WEXITSTATUS(st) == 127)
             return vmm_err_set(err, "plot: cannot run '%s': install the Debian package gnuplot-nox", gp);
-        return vmm_err_set(err, "gnuplot failed (%s %d) on %s/%s: %s",
-                           WIFEXITED(st) ? "exit status" : "signal",
-                           WIFEXITED(st) ? WEXITSTATUS(st) : WTERMSIG(st), dir, script,
-                           len ? msg : "(no message)");
+        return vmm_err_set(
+            err, "gnuplot failed (%s %d) on %s/%s: %s", WIFEXITED(st) ? "exit status" : "signal",
+            WIFEXITED(st) ? WEXITSTATUS(st) : WTERMSIG(st), dir, script, len ? msg : "(no message)");
     }
     /* on success, pass on gnuplot's warnings except the harmless "empty range" of a constant series */
     {
@@ -85,8 +83,7 @@ int vmm_plot_temp_file(char *dst, size_t size, const char *dir, const char *suff
     static unsigned long serial; /* host layer: distinct names within one process */
     int tries;
     for (tries = 0; tries < 100; tries++) {
-        int fd, n = snprintf(dst, size, "%s/.vmm-plot-%ld-%lu%s", dir, (long)getpid(), serial++,
-                             suffix);
+        int fd, n = snprintf(dst, size, "%s/.vmm-plot-%ld-%lu%s", dir, (long)getpid(), serial++, suffix);
         if (n < 0 || (size_t)n >= size) return vmm_err_set(err, "%s: path too long", dir);
         fd = open(dst, O_WRONLY | O_CREAT | O_EXCL, 0666);
         if (fd >= 0) {
@@ -117,8 +114,7 @@ int vmm_plot_commit(const char *tmp, const char *dst, vmm_err *err)
     return 0;
 }
 
-int vmm_plot_gnuplot_draw(const char *gp, const char *dir, const char *script, const char *out,
-                          vmm_err *err)
+int vmm_plot_gnuplot_draw(const char *gp, const char *dir, const char *script, const char *out, vmm_err *err)
 {
     char tmp[4096];
     struct stat st;

@@ -10,8 +10,8 @@
 
 int vmm_plot_monte_carlo(const char *out, const vmm_system *sys, const vmm_manoeuvre *man,
                          const vmm_sim_opts *opts, const char *params_path, int n, uint64_t seed,
-                         const char *label, const vmm_plot_opts *popts, int keep_csv,
-                         size_t *nfailed, vmm_err *err)
+                         const char *label, const vmm_plot_opts *popts, int keep_csv, size_t *nfailed,
+                         vmm_err *err)
 {
     vmm_mc *m = malloc(sizeof *m);
     vmm_system *s = malloc(sizeof *s);
@@ -51,7 +51,8 @@ int vmm_plot_monte_carlo(const char *out, const vmm_system *sys, const vmm_manoe
         mi = *man;
         mi.duration = T; /* the nominal's duration: the same output grid */
         snprintf(name, sizeof name, "draw %d", i + 1);
-        if (vmm_mc_draw(&draw, m, &rng) || vmm_system_init(s, &sys->ship, &draw, sys->thrust_source) != VMM_OK ||
+        if (vmm_mc_draw(&draw, m, &rng) ||
+            vmm_system_init(s, &sys->ship, &draw, sys->thrust_source) != VMM_OK ||
             vmm_manoeuvre_run(NULL, &r, s, &mi, opts, NULL, &e2) ||
             vmm_plot_mc_append(&wide, &r, nok + 1, name, &e2)) {
             nfail++;

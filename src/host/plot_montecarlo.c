@@ -40,9 +40,11 @@ static int mc_count(size_t *K, const vmm_plot_input *in, size_t nin, vmm_err *er
         (*K)++;
     }
     if (*K == 0)
-        return vmm_err_set(err, "%s: no Monte Carlo realisations: expected columns x0_mc1 "
-                                "y0_mc1 psi_mc1 ... (or give the realisations as further run "
-                                "files after the nominal)", vmm_plot_in_path(in, 0, tmp, sizeof tmp));
+        return vmm_err_set(err,
+                           "%s: no Monte Carlo realisations: expected columns x0_mc1 "
+                           "y0_mc1 psi_mc1 ... (or give the realisations as further run "
+                           "files after the nominal)",
+                           vmm_plot_in_path(in, 0, tmp, sizeof tmp));
     return 0;
 }
 
@@ -54,14 +56,16 @@ static int mc_check_grid(const vmm_run *r, const char *rp, const vmm_plot_input 
     char tmp[64];
     size_t i;
     if (r->n != nom->n)
-        return vmm_err_set(err, "%s: %zu rows, the nominal run %s has %zu; Monte Carlo "
-                                "realisations must share the nominal's time grid",
+        return vmm_err_set(err,
+                           "%s: %zu rows, the nominal run %s has %zu; Monte Carlo "
+                           "realisations must share the nominal's time grid",
                            rp, r->n, vmm_plot_in_path(in, 0, tmp, sizeof tmp), nom->n);
     for (i = 0; i < r->n; i++) {
         double a = VMM_RUN_AT(r, i, tr), b = VMM_RUN_AT(nom, i, tn);
         if (fabs(a - b) > 1e-9 * fmax(1, fabs(b)))
-            return vmm_err_set(err, "%s:%zu: column 'time': %.17g differs from the "
-                                    "nominal's %.17g; realisations must share its time grid",
+            return vmm_err_set(err,
+                               "%s:%zu: column 'time': %.17g differs from the "
+                               "nominal's %.17g; realisations must share its time grid",
                                rp, vmm_run_line(r, i), a, b);
     }
     return 0;
@@ -82,8 +86,10 @@ static int mc_copy(mcset *mc, size_t k, const vmm_plot_input *in, size_t nin, vm
         else snprintf(name, sizeof name, "%s", vmm_plot_mcq[q]);
         cols[q] = vmm_run_col(r, name);
         if (cols[q] < 0 && q <= VMM_PSI)
-            return vmm_err_set(err, "%s: column '%s' missing (plot kind 'montecarlo' needs "
-                                    "x0 y0 psi of every realisation)", rp, name);
+            return vmm_err_set(err,
+                               "%s: column '%s' missing (plot kind 'montecarlo' needs "
+                               "x0 y0 psi of every realisation)",
+                               rp, name);
     }
     for (i = 0; i < mc->n; i++) {
         double *x = VMM_STATE_AT(mc->val, k * mc->n + i);
@@ -134,7 +140,8 @@ static void put_band(FILE *f, const mcset *mc, const vmm_run *nom)
     int ct = vmm_run_col(nom, "time"), p;
     size_t i, k;
     fputs("$band << EOD\n# time psi_lo psi_hi r_lo r_hi u_lo u_hi v_lo v_hi (min and max over the "
-          "realisations)\n", f);
+          "realisations)\n",
+          f);
     for (i = 0; i < mc->n; i++) {
         vmm_gp_num(f, VMM_RUN_AT(nom, i, ct));
         for (p = 0; p < NMCP; p++) {
@@ -166,8 +173,8 @@ static int has_band(const mcset *mc, int s)
 
 /* The track panel (left half): realisations, nominal with its outlines, measured run. */
 static void put_mc_track(FILE *f, const mcset *mc, const vmm_plot_input *in, size_t nin,
-                         const vmm_plot_runblk *rb, size_t nrb, const vmm_plot_opts *o,
-                         vmm_plot_outline oc, int noutl)
+                         const vmm_plot_runblk *rb, size_t nrb, const vmm_plot_opts *o, vmm_plot_outline oc,
+                         int noutl)
 {
     const vmm_run *tr[VMM_PLOT_MAXIN + 1];
     size_t nt = 0, k;
@@ -200,8 +207,8 @@ static void put_mc_track(FILE *f, const mcset *mc, const vmm_plot_input *in, siz
 }
 
 /* Time-series panel p (of NMCP) in row `row` of np (right half): band, nominal, measured. */
-static void put_mc_panel(FILE *f, const mcset *mc, const vmm_plot_runblk *rb, size_t nrb, int p,
-                         int row, int np)
+static void put_mc_panel(FILE *f, const mcset *mc, const vmm_plot_runblk *rb, size_t nrb, int p, int row,
+                         int np)
 {
     int qq = mc_q[p];
     double h = 1.0 / np;
@@ -214,12 +221,13 @@ static void put_mc_panel(FILE *f, const mcset *mc, const vmm_plot_runblk *rb, si
     fputs(row == 0 ? "set key\n" : "unset key\n", f);
     fputs("plot ", f);
     if (has_band(mc, mc_state[p]))
-        fprintf(f, "$band %susing 1:($%d%s):($%d%s) with filledcurves fc rgb '#c6dbef' "
-                   "fs solid 1.0 noborder title 'Monte Carlo range', \\\n     ",
+        fprintf(f,
+                "$band %susing 1:($%d%s):($%d%s) with filledcurves fc rgb '#c6dbef' "
+                "fs solid 1.0 noborder title 'Monte Carlo range', \\\n     ",
                 vmm_gp_every(ev, mc->n), 2 + 2 * p, deg, 3 + 2 * p, deg);
     vmm_gp_ycol(y, sizeof y, rb[0].bcol[qq], vmm_plot_qdeg[qq]);
-    fprintf(f, "$run1 %susing 1:%s with lines lw 2 lc rgb '%s' title ", vmm_gp_every(ev, rb[0].run->n),
-            y, rb[0].color);
+    fprintf(f, "$run1 %susing 1:%s with lines lw 2 lc rgb '%s' title ", vmm_gp_every(ev, rb[0].run->n), y,
+            rb[0].color);
     vmm_gp_text(f, rb[0].label);
     fputs(" noenhanced", f);
     if (nrb > 1 && rb[1].bcol[qq]) {
@@ -232,9 +240,8 @@ static void put_mc_panel(FILE *f, const mcset *mc, const vmm_plot_runblk *rb, si
     fputs("\n", f);
 }
 
-int vmm_plot_kind_montecarlo(FILE *f, const vmm_plot_input *in, size_t nin,
-                             const vmm_plot_runblk *rb, size_t nrb, const vmm_plot_opts *o,
-                             vmm_err *err)
+int vmm_plot_kind_montecarlo(FILE *f, const vmm_plot_input *in, size_t nin, const vmm_plot_runblk *rb,
+                             size_t nrb, const vmm_plot_opts *o, vmm_err *err)
 {
     mcset mc;
     vmm_plot_outline oc;

@@ -11,7 +11,7 @@ const char *const vmm_plot_palette[VMM_PLOT_NPAL] = {"#d62728", "#1f77b4", "#2ca
                                                      "#9467bd", "#8c564b", "#e377c2", "#17becf"};
 
 const char *const vmm_plot_qname[VMM_NPQ] = {"x0", "y0", "psi", "r", "delta", "u", "v"};
-const char *const vmm_plot_qlabel[VMM_NPQ] = {"x0 [m]", "y0 [m]", "psi [deg]", "r [deg/s]",
+const char *const vmm_plot_qlabel[VMM_NPQ] = {"x0 [m]",      "y0 [m]",  "psi [deg]", "r [deg/s]",
                                               "delta [deg]", "u [m/s]", "v [m/s]"};
 const int vmm_plot_qdeg[VMM_NPQ] = {0, 0, 1, 1, 1, 0, 0};
 
@@ -53,9 +53,9 @@ static int is_control(unsigned char c)
  * only after the command line went through backquote and macro substitution. */
 static int dq_plain(unsigned char c)
 {
-    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
-           c == ' ' || c == '.' || c == '_' || c == '-' || c == '/' || c == '+' || c == ',' ||
-           c == ':' || c == '=' || c >= 0x80;
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == ' ' ||
+           c == '.' || c == '_' || c == '-' || c == '/' || c == '+' || c == ',' || c == ':' || c == '=' ||
+           c >= 0x80;
 }
 
 void vmm_gp_string(FILE *f, const char *s)
@@ -93,8 +93,8 @@ void vmm_gp_text(FILE *f, const char *s)
     fputc('\'', f);
 }
 
-void vmm_gp_block(FILE *f, const char *name, const vmm_run *run, const int *cols,
-                  const char *const *colnames, size_t nc)
+void vmm_gp_block(FILE *f, const char *name, const vmm_run *run, const int *cols, const char *const *colnames,
+                  size_t nc)
 {
     size_t i, j;
     fprintf(f, "$%s << EOD\n#", name);
@@ -158,14 +158,18 @@ void vmm_gp_ycol(char *dst, size_t n, int c, int deg)
 void vmm_gp_terminal(FILE *f, int ext, const char *outbase, int w, int h)
 {
     if (ext == 1) {
-        fprintf(f, "set terminal svg size %d,%d dynamic enhanced font 'Arial,12' "
-                   "background '#ffffff'\n", w, h);
+        fprintf(f,
+                "set terminal svg size %d,%d dynamic enhanced font 'Arial,12' "
+                "background '#ffffff'\n",
+                w, h);
     } else {
-        fprintf(f, "if (strstrt(GPVAL_TERMINALS, 'pngcairo') > 0) {\n"
-                   "    set terminal pngcairo size %d,%d enhanced font 'Sans,10' background '#ffffff'\n"
-                   "} else {\n"
-                   "    set terminal png size %d,%d enhanced background '#ffffff'\n"
-                   "}\n", w, h, w, h);
+        fprintf(f,
+                "if (strstrt(GPVAL_TERMINALS, 'pngcairo') > 0) {\n"
+                "    set terminal pngcairo size %d,%d enhanced font 'Sans,10' background '#ffffff'\n"
+                "} else {\n"
+                "    set terminal png size %d,%d enhanced background '#ffffff'\n"
+                "}\n",
+                w, h, w, h);
     }
     fputs("set output (ARGC > 0 ? ARG1 : ", f);
     vmm_gp_string(f, outbase);

@@ -20,7 +20,7 @@ int vmm_plot_ts_quantities(int *qs, const vmm_plot_runblk *rb, size_t nr, const 
 
 /* One time-series panel of quantity q for the runs that have it; key only when key != 0. */
 void vmm_gp_ts_panel(FILE *f, const vmm_plot_runblk *rb, size_t nr, int q, int key, int xlabel,
-                         int measured_first)
+                     int measured_first)
 {
     size_t k;
     int first = 1;
@@ -37,8 +37,7 @@ void vmm_gp_ts_panel(FILE *f, const vmm_plot_runblk *rb, size_t nr, int q, int k
         first = 0;
         vmm_gp_ycol(y, sizeof y, rb[k].bcol[q], vmm_plot_qdeg[q]);
         fprintf(f, "$run%zu %susing 1:%s with lines lw %s lc rgb '%s'%s title ", k + 1,
-                vmm_gp_every(ev, rb[k].run->n), y,
-                (measured_first && k == 0) ? "2.5" : "1.5", rb[k].color,
+                vmm_gp_every(ev, rb[k].run->n), y, (measured_first && k == 0) ? "2.5" : "1.5", rb[k].color,
                 (!measured_first || k == 0) ? "" : " dt 2");
         vmm_gp_text(f, rb[k].label);
         fputs(" noenhanced", f);
@@ -49,15 +48,15 @@ void vmm_gp_ts_panel(FILE *f, const vmm_plot_runblk *rb, size_t nr, int q, int k
 /* The panels of the kind timeseries, in this order when present. */
 static const int ts_want[5] = {VMM_PQ_PSI, VMM_PQ_R, VMM_PQ_DELTA, VMM_PQ_U, VMM_PQ_V};
 
-int vmm_plot_kind_timeseries(FILE *f, const vmm_plot_runblk *rb, size_t nrb,
-                             const vmm_plot_opts *o, vmm_err *err)
+int vmm_plot_kind_timeseries(FILE *f, const vmm_plot_runblk *rb, size_t nrb, const vmm_plot_opts *o,
+                             vmm_err *err)
 {
     int qs[5], nq = vmm_plot_ts_quantities(qs, rb, nrb, ts_want, 5), i;
     (void)err;
     /* the grid's margins in characters: equal panels, aligned left edges, room for the time
      * axis's tics and label under the last panel and for the top tic label above the first */
-    fprintf(f, "set multiplot layout %d,1 margins char 12, char 3, char 4, char %s spacing 0, char 1",
-            nq, o->title ? "3" : "1.5");
+    fprintf(f, "set multiplot layout %d,1 margins char 12, char 3, char 4, char %s spacing 0, char 1", nq,
+            o->title ? "3" : "1.5");
     if (o->title) {
         fputs(" title ", f);
         vmm_gp_text(f, o->title);

@@ -31,13 +31,13 @@ static int is_coord(const char *name, const char *c)
  * half-length), each at least 0.4 times the other so a long straight run stays readable, and the
  * same tic step on both axes. Resets with put_track_axes_reset. */
 int vmm_plot_track_ranges(double *lo, double *hi, double *step, const vmm_run *const *runs, size_t nr,
-                        double pad)
+                          double pad)
 {
     return vmm_plot_track_ranges_tc(lo, hi, step, runs, nr, pad, NULL);
 }
 
-int vmm_plot_track_ranges_tc(double *lo, double *hi, double *step, const vmm_run *const *runs,
-                             size_t nr, double pad, const vmm_plot_tc *tc)
+int vmm_plot_track_ranges_tc(double *lo, double *hi, double *step, const vmm_run *const *runs, size_t nr,
+                             double pad, const vmm_plot_tc *tc)
 {
     double span[2], c[2], big;
     size_t k, i, j;
@@ -135,8 +135,8 @@ int vmm_gp_outline(FILE *f, int k, const vmm_run *r, vmm_plot_outline c)
     int count = 0;
     double next;
     if (c.every < 0 || cx < 0 || cy < 0 || cp < 0) return 0;
-    fprintf(f, "$outline%d << EOD\n# x0 y0 (hull of L %.6g m, B %.6g m every %.6g s)\n", k, c.L,
-            c.B, c.every);
+    fprintf(f, "$outline%d << EOD\n# x0 y0 (hull of L %.6g m, B %.6g m every %.6g s)\n", k, c.L, c.B,
+            c.every);
     next = VMM_RUN_AT(r, 0, ct);
     for (i = 0; i < r->n; i++) {
         double t = VMM_RUN_AT(r, i, ct), x = VMM_RUN_AT(r, i, cx), y = VMM_RUN_AT(r, i, cy),
@@ -160,7 +160,7 @@ int vmm_gp_outline(FILE *f, int k, const vmm_run *r, vmm_plot_outline c)
 
 /* The track panel of nr runs (+ outlines). First run style: measured when measured_first. */
 void vmm_gp_track_panel(FILE *f, const vmm_plot_runblk *rb, size_t nr, const int *noutl, double every,
-                           int measured_first)
+                        int measured_first)
 {
     size_t k;
     int first = 1, outline_titled = 0;
@@ -171,8 +171,9 @@ void vmm_gp_track_panel(FILE *f, const vmm_plot_runblk *rb, size_t nr, const int
         if (!first) fputs(", \\\n     ", f);
         first = 0;
         fprintf(f, "$run%zu %susing %d:%d with lines lw %s lc rgb '%s'%s title ", k + 1,
-                vmm_gp_every(ev, rb[k].run->n), rb[k].bcol[VMM_PQ_Y0], rb[k].bcol[VMM_PQ_X0], (measured_first && k == 0) ? "2.5" : "1.5",
-                rb[k].color, (!measured_first || k == 0) ? "" : " dt 2");
+                vmm_gp_every(ev, rb[k].run->n), rb[k].bcol[VMM_PQ_Y0], rb[k].bcol[VMM_PQ_X0],
+                (measured_first && k == 0) ? "2.5" : "1.5", rb[k].color,
+                (!measured_first || k == 0) ? "" : " dt 2");
         vmm_gp_text(f, rb[k].label);
         fputs(" noenhanced", f);
         if (noutl[k] > 0) {
@@ -190,8 +191,7 @@ void vmm_gp_track_panel(FILE *f, const vmm_plot_runblk *rb, size_t nr, const int
     fputs("\n", f);
 }
 
-int vmm_plot_kind_track(FILE *f, const vmm_plot_runblk *rb, size_t nrb, const vmm_plot_opts *o,
-                        vmm_err *err)
+int vmm_plot_kind_track(FILE *f, const vmm_plot_runblk *rb, size_t nrb, const vmm_plot_opts *o, vmm_err *err)
 {
     const vmm_run *tr[VMM_PLOT_MAXIN];
     vmm_plot_outline oc = vmm_plot_outline_setup(rb, nrb, o);

@@ -131,8 +131,10 @@ static void dim_arrow(FILE *f, const double *a, const double *b, const char *col
 {
     double mx = 0.5 * (a[1] + b[1]), my = 0.5 * (a[0] + b[0]);
     int right = mx > 0.5 * (mid_lo[1] + mid_hi[1]);
-    fprintf(f, "set arrow from %.10g,%.10g to %.10g,%.10g heads size screen 0.012,20 lw 1.5 "
-               "lc rgb '%s' front\n", a[1], a[0], b[1], b[0], color);
+    fprintf(f,
+            "set arrow from %.10g,%.10g to %.10g,%.10g heads size screen 0.012,20 lw 1.5 "
+            "lc rgb '%s' front\n",
+            a[1], a[0], b[1], b[0], color);
     fprintf(f, "set label '%s", text);
     if (isfinite(value)) fprintf(f, " %.4g m", value); /* NaN: the name alone (compact) */
     if (isfinite(value) && L > 0) fprintf(f, " (%.2f L)", value / L);
@@ -147,29 +149,31 @@ static void mark_point(FILE *f, const double *p, const char *text, double t, con
     int right = p[1] > 0.5 * (lo[1] + hi[1]);
     fprintf(f, "set label '%s", text);
     if (isfinite(t)) fprintf(f, " (t = %.4g s)", t); /* NaN: the name alone (compact) */
-    fprintf(f, "' at %.10g,%.10g %s point pt 7 ps 1.2 lc rgb '#000000' "
-               "offset character %d,-0.8 boxed front noenhanced\n", p[1], p[0],
-            right ? "right" : "left", right ? -1 : 1);
+    fprintf(f,
+            "' at %.10g,%.10g %s point pt 7 ps 1.2 lc rgb '#000000' "
+            "offset character %d,-0.8 boxed front noenhanced\n",
+            p[1], p[0], right ? "right" : "left", right ? -1 : 1);
 }
 
-void vmm_gp_turning_marks(FILE *f, const vmm_plot_tc *tc, const double *lo, const double *hi,
-                          double sx, int top)
+void vmm_gp_turning_marks(FILE *f, const vmm_plot_tc *tc, const double *lo, const double *hi, double sx,
+                          int top)
 {
     static const char dimc[] = "#7f3f00", limc[] = "#cc0000";
     double a[2], b[2], along, alongp;
     if (!tc->ok) return;
     fputs("# turning circle: execute, 90 and 180 deg heading points, advance, transfer, tactical "
           "diameter (vmm_turning_metrics_track) and the IMO limits\n"
-          "set style textbox opaque noborder margins 1,1\n", f);
-    along = tc->have180 ? fmax(tc->m.advance, (tc->p180[0] - tc->p0[0]) * tc->e[0] +
-                                                  (tc->p180[1] - tc->p0[1]) * tc->e[1])
+          "set style textbox opaque noborder margins 1,1\n",
+          f);
+    along = tc->have180 ? fmax(tc->m.advance,
+                               (tc->p180[0] - tc->p0[0]) * tc->e[0] + (tc->p180[1] - tc->p0[1]) * tc->e[1])
                         : tc->m.advance;
     alongp = tc->L > 0 ? fmax(along, 4.5 * tc->L) : along;
     /* the original course through the execute point */
     course_point(a, tc, 0, 0);
     course_point(b, tc, 1.05 * alongp, 0);
-    fprintf(f, "set arrow from %.10g,%.10g to %.10g,%.10g nohead dt 3 lw 1 lc rgb '#666666' back\n",
-            a[1], a[0], b[1], b[0]);
+    fprintf(f, "set arrow from %.10g,%.10g to %.10g,%.10g nohead dt 3 lw 1 lc rgb '#666666' back\n", a[1],
+            a[0], b[1], b[0]);
     /* advance along the course to the foot of the 90 deg point, transfer across to it */
     course_point(b, tc, tc->m.advance, 0);
     dim_arrow(f, a, b, dimc, "advance", top ? NAN : tc->m.advance, tc->L, lo, hi);
@@ -177,8 +181,8 @@ void vmm_gp_turning_marks(FILE *f, const vmm_plot_tc *tc, const double *lo, cons
     if (tc->have180) {
         double s = (tc->p180[0] - tc->p0[0]) * tc->e[0] + (tc->p180[1] - tc->p0[1]) * tc->e[1];
         course_point(a, tc, s, 0);
-        dim_arrow(f, a, tc->p180, dimc, "tactical diameter", top ? NAN : tc->m.tactical_diameter,
-                  tc->L, lo, hi);
+        dim_arrow(f, a, tc->p180, dimc, "tactical diameter", top ? NAN : tc->m.tactical_diameter, tc->L, lo,
+                  hi);
     }
     course_point(a, tc, 0, 0);
     mark_point(f, a, "execute", top ? NAN : tc->t0, lo, hi);
@@ -189,24 +193,26 @@ void vmm_gp_turning_marks(FILE *f, const vmm_plot_tc *tc, const double *lo, cons
         int right;
         course_point(a, tc, adv, 0);
         course_point(b, tc, adv, 1.02 * across);
-        fprintf(f, "set arrow from %.10g,%.10g to %.10g,%.10g nohead dt 2 lw 1.5 lc rgb '%s' front\n",
-                a[1], a[0], b[1], b[0], limc);
+        fprintf(f, "set arrow from %.10g,%.10g to %.10g,%.10g nohead dt 2 lw 1.5 lc rgb '%s' front\n", a[1],
+                a[0], b[1], b[0], limc);
         right = b[1] > 0.5 * (lo[1] + hi[1]);
         if (top) fputs("set label 'IMO 4.5 L'", f);
         else fprintf(f, "set label 'IMO advance limit 4.5 L = %.4g m'", adv);
-        fprintf(f, " at %.10g,%.10g %s offset "
-                   "character %d,-1 tc rgb '%s' front noenhanced\n", b[1], b[0],
-                right ? "right" : "left", right ? -1 : 1, limc);
+        fprintf(f,
+                " at %.10g,%.10g %s offset "
+                "character %d,-1 tc rgb '%s' front noenhanced\n",
+                b[1], b[0], right ? "right" : "left", right ? -1 : 1, limc);
         course_point(a, tc, 0, across);
         course_point(b, tc, 1.05 * alongp, across);
-        fprintf(f, "set arrow from %.10g,%.10g to %.10g,%.10g nohead dt 2 lw 1.5 lc rgb '%s' front\n",
-                a[1], a[0], b[1], b[0], limc);
+        fprintf(f, "set arrow from %.10g,%.10g to %.10g,%.10g nohead dt 2 lw 1.5 lc rgb '%s' front\n", a[1],
+                a[0], b[1], b[0], limc);
         right = a[1] > 0.5 * (lo[1] + hi[1]);
         if (top) fputs("set label 'IMO 5 L'", f);
         else fprintf(f, "set label 'IMO tactical diameter limit 5 L = %.4g m'", across);
-        fprintf(f, " at %.10g,%.10g %s offset "
-                   "character %d,1 tc rgb '%s' front noenhanced\n", a[1], a[0],
-                right ? "right" : "left", right ? -1 : 1, limc);
+        fprintf(f,
+                " at %.10g,%.10g %s offset "
+                "character %d,1 tc rgb '%s' front noenhanced\n",
+                a[1], a[0], right ? "right" : "left", right ? -1 : 1, limc);
     }
     /* the summary: two lines under the picture, or four short ones from its top left corner */
     {
@@ -215,11 +221,13 @@ void vmm_gp_turning_marks(FILE *f, const vmm_plot_tc *tc, const double *lo, cons
         if (tc->have180) snprintf(l[2], sizeof l[2], "%.4g m", tc->m.tactical_diameter);
         else snprintf(l[2], sizeof l[2], "not reached");
         if (tc->L > 0)
-            snprintf(l[3], sizeof l[3], "IMO (L = %.4g m): advance <= %.4g m, tactical diameter <= %.4g m: %s",
-                     tc->L, tc->m.advance_limit, tc->m.tactical_diameter_limit,
-                     !tc->have180 ? "not assessed" : tc->m.imo == VMM_IMO_PASS ? "pass" : "fail");
-        else
-            snprintf(l[3], sizeof l[3], "IMO limits need the ship length (--ship or --length)");
+            snprintf(l[3], sizeof l[3],
+                     "IMO (L = %.4g m): advance <= %.4g m, tactical diameter <= %.4g m: %s", tc->L,
+                     tc->m.advance_limit, tc->m.tactical_diameter_limit,
+                     !tc->have180                ? "not assessed"
+                     : tc->m.imo == VMM_IMO_PASS ? "pass"
+                                                 : "fail");
+        else snprintf(l[3], sizeof l[3], "IMO limits need the ship length (--ship or --length)");
         if (!top) {
             char t[160];
             snprintf(t, sizeof t, "%s", l[2]);
@@ -229,8 +237,8 @@ void vmm_gp_turning_marks(FILE *f, const vmm_plot_tc *tc, const double *lo, cons
             nl = 2;
             fputs("set bmargin 7\n", f);
             for (i = 0; i < nl; i++)
-                fprintf(f, "set label '%s' at screen %.3f, character %.1f center front noenhanced\n",
-                        l[i], sx, 2.6 - 1.4 * i);
+                fprintf(f, "set label '%s' at screen %.3f, character %.1f center front noenhanced\n", l[i],
+                        sx, 2.6 - 1.4 * i);
         } else {
             char t[160], u[160];
             snprintf(t, sizeof t, "%s", l[2]);
@@ -238,9 +246,12 @@ void vmm_gp_turning_marks(FILE *f, const vmm_plot_tc *tc, const double *lo, cons
             snprintf(l[0], sizeof l[0], "advance %.4g m, transfer %.4g m", tc->m.advance, tc->m.transfer);
             snprintf(l[1], sizeof l[1], "tactical diameter %s", t);
             if (tc->L > 0) {
-                snprintf(l[2], sizeof l[2], "IMO (L = %.4g m): advance <= %.4g m,", tc->L, tc->m.advance_limit);
+                snprintf(l[2], sizeof l[2], "IMO (L = %.4g m): advance <= %.4g m,", tc->L,
+                         tc->m.advance_limit);
                 snprintf(l[3], sizeof l[3], "tactical diameter <= %.4g m: %s", tc->m.tactical_diameter_limit,
-                         !tc->have180 ? "not assessed" : tc->m.imo == VMM_IMO_PASS ? "pass" : "fail");
+                         !tc->have180                ? "not assessed"
+                         : tc->m.imo == VMM_IMO_PASS ? "pass"
+                                                     : "fail");
             } else {
                 snprintf(l[2], sizeof l[2], "IMO limits need the ship length");
                 snprintf(l[3], sizeof l[3], "(--ship or --length)");
@@ -248,8 +259,8 @@ void vmm_gp_turning_marks(FILE *f, const vmm_plot_tc *tc, const double *lo, cons
             nl = 4;
             fputs("set tmargin 7\n", f);
             for (i = 0; i < nl; i++)
-                fprintf(f, "set label '%s' at screen 0, screen 1 offset 1,%.1f left front noenhanced\n",
-                        l[i], -1.2 - 1.3 * i);
+                fprintf(f, "set label '%s' at screen 0, screen 1 offset 1,%.1f left front noenhanced\n", l[i],
+                        -1.2 - 1.3 * i);
         }
     }
 }

@@ -42,8 +42,8 @@ int vmm_plot_zigzag_find(vmm_plot_zz *zz, const vmm_run *r, double L, double lam
     if (!isfinite(trig) || !(fabs(rud) > 1.0 * DEG)) return -1;
     side = rud > 0 ? 1 : -1;
     vmm_metrics_clear(&zz->m);
-    if (vmm_zigzag_metrics_track(&zz->m, r, zz->t0, side * floor(fabs(rud) / DEG + 0.5),
-                                 floor(trig + 0.5), &err))
+    if (vmm_zigzag_metrics_track(&zz->m, r, zz->t0, side * floor(fabs(rud) / DEG + 0.5), floor(trig + 0.5),
+                                 &err))
         return -1;
     zz->L = L > 0 && isfinite(L) ? L : 0;
     zz->lambda = lambda > 0 ? lambda : 1;
@@ -54,17 +54,20 @@ int vmm_plot_zigzag_find(vmm_plot_zz *zz, const vmm_run *r, double L, double lam
 }
 
 /* A horizontal line at y [deg] with a label at its left end. */
-static void level(FILE *f, double y, const char *color, const char *dt, const char *text, double v,
-                  int above)
+static void level(FILE *f, double y, const char *color, const char *dt, const char *text, double v, int above)
 {
-    fprintf(f, "set arrow from graph 0, first %.10g to graph 1, first %.10g nohead lw 1.2 dt %s "
-               "lc rgb '%s' front\n", y, y, dt, color);
-    fprintf(f, "set label '%s %.3g°' at graph 0.01, first %.10g left offset 0,%s tc rgb '%s' "
-               "boxed front noenhanced\n", text, v, y, above ? "0.7" : "-0.7", color);
+    fprintf(f,
+            "set arrow from graph 0, first %.10g to graph 1, first %.10g nohead lw 1.2 dt %s "
+            "lc rgb '%s' front\n",
+            y, y, dt, color);
+    fprintf(f,
+            "set label '%s %.3g°' at graph 0.01, first %.10g left offset 0,%s tc rgb '%s' "
+            "boxed front noenhanced\n",
+            text, v, y, above ? "0.7" : "-0.7", color);
 }
 
-void vmm_gp_zigzag_panel(FILE *f, const vmm_plot_runblk *rb, size_t nr, const vmm_plot_zz *zz,
-                         int xlabel, int measured_first)
+void vmm_gp_zigzag_panel(FILE *f, const vmm_plot_runblk *rb, size_t nr, const vmm_plot_zz *zz, int xlabel,
+                         int measured_first)
 {
     /* port rudder (delta > 0) turns the heading down first (vmm_zigzag_metrics_track) */
     double s = zz->m.rudder_deg > 0 ? -1 : 1, b = zz->m.trigger_deg, p0 = zz->psi0 / DEG;
@@ -74,8 +77,9 @@ void vmm_gp_zigzag_panel(FILE *f, const vmm_plot_runblk *rb, size_t nr, const vm
     size_t k;
     int first = 1, j;
     char ev[32];
-    fprintf(f, "# zigzag %g/%g: heading change and rudder overlaid, +-trigger, overshoots, IMO limits\n"
-               "set style textbox opaque noborder margins 1,1\n",
+    fprintf(f,
+            "# zigzag %g/%g: heading change and rudder overlaid, +-trigger, overshoots, IMO limits\n"
+            "set style textbox opaque noborder margins 1,1\n",
             fabs(zz->m.rudder_deg), b);
     level(f, b, "#555555", "3", "+trigger", b, 1);
     level(f, -b, "#555555", "3", "-trigger", -b, 0);
@@ -107,8 +111,7 @@ void vmm_gp_zigzag_panel(FILE *f, const vmm_plot_runblk *rb, size_t nr, const vm
             for (i = 0; i < r->n; i++) {
                 if (cp >= 0 && isfinite(VMM_RUN_AT(r, i, cp)))
                     Y = fmax(Y, fabs(VMM_RUN_AT(r, i, cp) / DEG - p0));
-                if (cd >= 0 && isfinite(VMM_RUN_AT(r, i, cd)))
-                    Y = fmax(Y, fabs(VMM_RUN_AT(r, i, cd) / DEG));
+                if (cd >= 0 && isfinite(VMM_RUN_AT(r, i, cd))) Y = fmax(Y, fabs(VMM_RUN_AT(r, i, cd) / DEG));
             }
         }
         Y *= 1.12;
@@ -123,26 +126,25 @@ void vmm_gp_zigzag_panel(FILE *f, const vmm_plot_runblk *rb, size_t nr, const vm
         if (!rb[k].bcol[VMM_PQ_PSI]) continue;
         if (!first) fputs(", \\\n     ", f);
         first = 0;
-        fprintf(f, "$run%zu %susing 1:($%d*180/pi - %.10g) with lines lw %s lc rgb '%s'%s title ",
-                k + 1, vmm_gp_every(ev, rb[k].run->n), rb[k].bcol[VMM_PQ_PSI], p0, lw, rb[k].color,
+        fprintf(f, "$run%zu %susing 1:($%d*180/pi - %.10g) with lines lw %s lc rgb '%s'%s title ", k + 1,
+                vmm_gp_every(ev, rb[k].run->n), rb[k].bcol[VMM_PQ_PSI], p0, lw, rb[k].color,
                 (!measured_first || k == 0) ? "" : " dt 2");
         if (nr > 1) { /* the run's legend name before the quantity */
             fputs("(", f);
             vmm_gp_text(f, rb[k].label);
             fputs(".' ψ - ψ0')", f);
-        } else
-            fputs("'ψ - ψ0'", f);
+        } else fputs("'ψ - ψ0'", f);
         fputs(" noenhanced", f);
         if (rb[k].bcol[VMM_PQ_DELTA]) {
-            fprintf(f, ", \\\n     $run%zu %susing 1:($%d*180/pi) with lines lw 1.2 lc rgb '%s' "
-                       "dt 4 title ",
+            fprintf(f,
+                    ", \\\n     $run%zu %susing 1:($%d*180/pi) with lines lw 1.2 lc rgb '%s' "
+                    "dt 4 title ",
                     k + 1, vmm_gp_every(ev, rb[k].run->n), rb[k].bcol[VMM_PQ_DELTA], rb[k].color);
             if (nr > 1) {
                 fputs("(", f);
                 vmm_gp_text(f, rb[k].label);
                 fputs(".' δ')", f);
-            } else
-                fputs("'δ'", f);
+            } else fputs("'δ'", f);
             fputs(" noenhanced", f);
         }
     }

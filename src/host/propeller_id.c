@@ -63,8 +63,8 @@ int vmm_open_water_parse(vmm_open_water *ow, const char *text, size_t len, const
     for (i = 0; i < run.n; i++) {
         double j = VMM_RUN_AT(&run, i, cj), kt = VMM_RUN_AT(&run, i, ck);
         if (!isfinite(j) || !isfinite(kt)) {
-            vmm_err_set(err, "%s:%zu: column '%s': value is not a finite number", path,
-                        vmm_run_line(&run, i), run.names[isfinite(j) ? ck : cj]);
+            vmm_err_set(err, "%s:%zu: column '%s': value is not a finite number", path, vmm_run_line(&run, i),
+                        run.names[isfinite(j) ? ck : cj]);
             vmm_run_free(&run);
             vmm_open_water_free(ow);
             return -1;
@@ -90,8 +90,7 @@ int vmm_open_water_read(vmm_open_water *ow, const char *path, vmm_err *err)
     return rc;
 }
 
-int vmm_kt_fit(double *kt, double *se, double *rms, const double *J, const double *KT, size_t n,
-               vmm_err *err)
+int vmm_kt_fit(double *kt, double *se, double *rms, const double *J, const double *KT, size_t n, vmm_err *err)
 {
     vmm_lsq acc;
     vmm_lsq_result res;
@@ -110,8 +109,7 @@ int vmm_kt_fit(double *kt, double *se, double *rms, const double *J, const doubl
             return vmm_err_set(err, "K_T fit: point %zu (J %g, K_T %g) is not finite", i + 1, J[i], KT[i]);
     }
     st = vmm_lsq_solve(&res, &acc, NULL, 0);
-    if (st != VMM_OK)
-        return vmm_err_set(err, "K_T fit: %s (are all J equal?)", vmm_status_str(st));
+    if (st != VMM_OK) return vmm_err_set(err, "K_T fit: %s (are all J equal?)", vmm_status_str(st));
     /* exact residuals (the normal equations' SSR loses digits) */
     {
         double ssr = 0;
@@ -157,8 +155,8 @@ int vmm_kt_invert(double *J, const double *kt, double KT)
     return 0;
 }
 
-int vmm_wake_measured(double *w_p, double *beta_p, const vmm_ship *ship, double u, double v,
-                      double r, double rev, double thrust)
+int vmm_wake_measured(double *w_p, double *beta_p, const vmm_ship *ship, double u, double v, double r,
+                      double rev, double thrust)
 {
     double nD4, KT, J;
     vmm_real bp;
@@ -185,13 +183,12 @@ int vmm_wake_fit_init(vmm_wake_fit *wf)
 {
     if (!wf) return -1;
     memset(wf->nskip, 0, sizeof wf->nskip);
-    if (vmm_lsq_init(&wf->acc[0], 4, 1) != VMM_OK || vmm_lsq_init(&wf->acc[1], 4, 1) != VMM_OK)
-        return -1;
+    if (vmm_lsq_init(&wf->acc[0], 4, 1) != VMM_OK || vmm_lsq_init(&wf->acc[1], 4, 1) != VMM_OK) return -1;
     return 0;
 }
 
-int vmm_wake_fit_add(vmm_wake_fit *wf, const vmm_ship *ship, double u, double v, double r,
-                     double delta, double rev, double thrust)
+int vmm_wake_fit_add(vmm_wake_fit *wf, const vmm_ship *ship, double u, double v, double r, double delta,
+                     double rev, double thrust)
 {
     double w, bp;
     vmm_real x[4], l[1];
@@ -218,8 +215,8 @@ int vmm_wake_fit_add(vmm_wake_fit *wf, const vmm_ship *ship, double u, double v,
     return VMM_WAKE_USED;
 }
 
-int vmm_wake_fit_add_run(vmm_wake_fit *wf, const vmm_ship *ship, const vmm_run *run,
-                         const char *name, size_t *nused, vmm_err *err)
+int vmm_wake_fit_add_run(vmm_wake_fit *wf, const vmm_ship *ship, const vmm_run *run, const char *name,
+                         size_t *nused, vmm_err *err)
 {
     static const char *const need[] = {"u", "v", "r", "delta", "rev", "thrust", NULL};
     int c[6];
@@ -229,8 +226,8 @@ int vmm_wake_fit_add_run(vmm_wake_fit *wf, const vmm_ship *ship, const vmm_run *
     for (k = 0; k < 6; k++) c[k] = vmm_run_col(run, need[k]);
     for (i = 0; i < run->n; i++) {
         if (vmm_wake_fit_add(wf, ship, VMM_RUN_AT(run, i, c[0]), VMM_RUN_AT(run, i, c[1]),
-                             VMM_RUN_AT(run, i, c[2]), VMM_RUN_AT(run, i, c[3]),
-                             VMM_RUN_AT(run, i, c[4]), VMM_RUN_AT(run, i, c[5])) == VMM_WAKE_USED)
+                             VMM_RUN_AT(run, i, c[2]), VMM_RUN_AT(run, i, c[3]), VMM_RUN_AT(run, i, c[4]),
+                             VMM_RUN_AT(run, i, c[5])) == VMM_WAKE_USED)
             used++;
     }
     if (nused) *nused = used;
@@ -249,12 +246,13 @@ int vmm_wake_fit_solve(vmm_wake_result *res, const vmm_wake_fit *wf, vmm_err *er
         vmm_status st;
         double *c = s ? res->c_neg : res->c_pos, *se = s ? res->se_neg : res->se_pos;
         if (wf->acc[s].n < 8)
-            return vmm_err_set(err, "wake fit (%s): %zu usable samples, too few", setname[s],
-                               wf->acc[s].n);
+            return vmm_err_set(err, "wake fit (%s): %zu usable samples, too few", setname[s], wf->acc[s].n);
         st = vmm_lsq_solve(&lr, &wf->acc[s], NULL, 0);
         if (st != VMM_OK)
-            return vmm_err_set(err, "wake fit (%s): %s (the samples do not vary delta, beta_p "
-                               "and u independently)", setname[s], vmm_status_str(st));
+            return vmm_err_set(err,
+                               "wake fit (%s): %s (the samples do not vary delta, beta_p "
+                               "and u independently)",
+                               setname[s], vmm_status_str(st));
         for (k = 0; k < 4; k++) {
             c[k] = (double)lr.b[k];
             se[k] = (double)lr.se[k];
@@ -283,8 +281,8 @@ void vmm_ship_set_propeller(vmm_ship *ship, const double *kt, const vmm_wake_res
     ship->has_propeller = 1;
 }
 
-void vmm_propeller_fprint(FILE *f, const double *kt, const double *kt_se,
-                          const vmm_wake_result *wake, int published)
+void vmm_propeller_fprint(FILE *f, const double *kt, const double *kt_se, const vmm_wake_result *wake,
+                          int published)
 {
     static const char *const cn[4] = {"C1", "C2", "C3", "C4"};
     size_t k;
@@ -296,8 +294,9 @@ void vmm_propeller_fprint(FILE *f, const double *kt, const double *kt_se,
         fprintf(f, "\n");
     }
     if (!wake) return;
-    fprintf(f, "wake w_p = w_p0 + C1 delta + C2 delta^2 + C3 beta_p^2 + C4 u "
-               "(%zu samples used; skipped: %zu non-finite, %zu rev/thrust <= 0, %zu slow, %zu no root)\n",
+    fprintf(f,
+            "wake w_p = w_p0 + C1 delta + C2 delta^2 + C3 beta_p^2 + C4 u "
+            "(%zu samples used; skipped: %zu non-finite, %zu rev/thrust <= 0, %zu slow, %zu no root)\n",
             wake->nskip[0], wake->nskip[1], wake->nskip[2], wake->nskip[3], wake->nskip[4]);
     fprintf(f, "  %-4s %10s %8s%s %10s %8s%s\n", "", "beta_p>0", "se", published ? " published" : "",
             "beta_p<=0", "se", published ? " published" : "");
@@ -310,12 +309,12 @@ void vmm_propeller_fprint(FILE *f, const double *kt, const double *kt_se,
     }
     fprintf(f, "  %-4s %10zu %8s%s %10zu\n", "n", wake->n_pos, "", published ? "           " : "",
             wake->n_neg);
-    fprintf(f, "  %-4s %10.4f %8s%s %10.4f\n", "rms", wake->rms_pos, "",
-            published ? "           " : "", wake->rms_neg);
+    fprintf(f, "  %-4s %10.4f %8s%s %10.4f\n", "rms", wake->rms_pos, "", published ? "           " : "",
+            wake->rms_neg);
 }
 
-int vmm_wake_fit_add_file(vmm_wake_fit *wf, const vmm_ship *ship, const char *path, int as_is,
-                          size_t *nused, vmm_err *err)
+int vmm_wake_fit_add_file(vmm_wake_fit *wf, const vmm_ship *ship, const char *path, int as_is, size_t *nused,
+                          vmm_err *err)
 {
     vmm_run run;
     int rc;
@@ -345,8 +344,8 @@ void vmm_kvlcc2_filter_settings(vmm_filter_settings *s, int later)
     s->h = 0.05;
 }
 
-int vmm_propeller_smooth_run(vmm_run *out, const vmm_ship *ship, const vmm_run *raw,
-                             const char *name, vmm_err *err)
+int vmm_propeller_smooth_run(vmm_run *out, const vmm_ship *ship, const vmm_run *raw, const char *name,
+                             vmm_err *err)
 {
     static const char *const req[] = {"time", "x0", "y0", "psi", "delta", NULL};
     vmm_model lvmm;
@@ -366,7 +365,8 @@ int vmm_propeller_smooth_run(vmm_run *out, const vmm_ship *ship, const vmm_run *
         return -1;
     st = vmm_brix(&lvmm, ship, VMM_XUDOT_PUBLISHED);
     if (st == VMM_OK) st = vmm_system_init(&sys, ship, &lvmm, VMM_THRUST_GIVEN);
-    if (st != VMM_OK) return vmm_err_set(err, "%s: semi-empirical filter model: %s", name, vmm_status_str(st));
+    if (st != VMM_OK)
+        return vmm_err_set(err, "%s: semi-empirical filter model: %s", name, vmm_status_str(st));
     vmm_kvlcc2_filter_settings(&fs, 0);
     t = malloc(n * sizeof *t);
     z = malloc(3 * n * sizeof *z);

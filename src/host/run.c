@@ -49,7 +49,10 @@ void vmm_quote(char *buf, size_t size, const char *s, size_t n)
     for (i = 0; i < n && o + 5 < size; i++) {
         unsigned char c = (unsigned char)s[i];
         if (i >= QUOTE_MAX) {
-            if (o + 4 < size) { memcpy(buf + o, "...", 3); o += 3; }
+            if (o + 4 < size) {
+                memcpy(buf + o, "...", 3);
+                o += 3;
+            }
             break;
         }
         if (c >= 32 && c < 127) buf[o++] = (char)c;
@@ -58,8 +61,10 @@ void vmm_quote(char *buf, size_t size, const char *s, size_t n)
     buf[o < size ? o : size - 1] = '\0';
 }
 
-
-static int is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
+static int is_space(char c)
+{
+    return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f';
+}
 
 /* Trims [*b, *e) of blanks. */
 static void trim(const char **b, const char **e)
@@ -91,21 +96,25 @@ static int parse_number(double *v, const char *s, size_t n, int allow_nan, const
     char *end;
     size_t i;
     if (n == 0 || ieq(s, n, "nan")) {
-        if (allow_nan) { *v = NAN; return 0; }
+        if (allow_nan) {
+            *v = NAN;
+            return 0;
+        }
         *why = n == 0 ? "empty value" : "NaN is not allowed";
         return -1;
     }
-    if (n >= sizeof buf) { *why = "not a number (too long)"; return -1; }
+    if (n >= sizeof buf) {
+        *why = "not a number (too long)";
+        return -1;
+    }
     for (i = 0; i < n; i++) {
         char c = s[i];
         if (!((c >= '0' && c <= '9') || c == '.' || c == '+' || c == '-' || c == 'e' || c == 'E')) {
             if (ieq(s, n, "inf") || ieq(s, n, "+inf") || ieq(s, n, "-inf") || ieq(s, n, "infinity") ||
                 ieq(s, n, "+infinity") || ieq(s, n, "-infinity"))
                 *why = "infinite value is not allowed";
-            else if (allow_nan || !(ieq(s, n, "+nan") || ieq(s, n, "-nan")))
-                *why = "not a number";
-            else
-                *why = "NaN is not allowed";
+            else if (allow_nan || !(ieq(s, n, "+nan") || ieq(s, n, "-nan"))) *why = "not a number";
+            else *why = "NaN is not allowed";
             return -1;
         }
     }
@@ -113,8 +122,14 @@ static int parse_number(double *v, const char *s, size_t n, int allow_nan, const
     buf[n] = '\0';
     errno = 0;
     *v = strtod(buf, &end);
-    if (end == buf || *end != '\0') { *why = "not a number"; return -1; }
-    if (!isfinite(*v)) { *why = "number out of range (infinite)"; return -1; }
+    if (end == buf || *end != '\0') {
+        *why = "not a number";
+        return -1;
+    }
+    if (!isfinite(*v)) {
+        *why = "number out of range (infinite)";
+        return -1;
+    }
     return 0;
 }
 
@@ -175,11 +190,13 @@ static int bounds_check(const vmm_run *run, const double *row, const char *name,
         char b[32];
         if (isnan(v)) continue;
         if (!strcmp(c, "delta") && !(fabs(v) <= VMM_RUN_DELTA_MAX))
-            return vmm_err_set(err, "%s:%zu: column 'delta': implausible rudder angle %s rad (%.4g deg); "
-                               "|delta| <= pi/2 rad (90 deg) is required (delta is in radians)", name, line,
-                               vmm_shortest_g(b, v), v * 180.0 / VMM_PI_D);
+            return vmm_err_set(err,
+                               "%s:%zu: column 'delta': implausible rudder angle %s rad (%.4g deg); "
+                               "|delta| <= pi/2 rad (90 deg) is required (delta is in radians)",
+                               name, line, vmm_shortest_g(b, v), v * 180.0 / VMM_PI_D);
         if ((!strcmp(c, "x0") || !strcmp(c, "y0")) && !(fabs(v) <= VMM_RUN_POS_MAX))
-            return vmm_err_set(err, "%s:%zu: column '%s': implausible position %s m; |%s| <= %g m is required",
+            return vmm_err_set(err,
+                               "%s:%zu: column '%s': implausible position %s m; |%s| <= %g m is required",
                                name, line, c, vmm_shortest_g(b, v), c, VMM_RUN_POS_MAX);
     }
     return 0;
@@ -236,27 +253,32 @@ int vmm_run_parse(vmm_run *run, const char *text, size_t len, const char *name, 
                 trim(&b, &e);
                 col_char = (size_t)(fs - ls) + 1;
                 if (b == e) {
-                    vmm_err_set(err, "%s:%zu:%zu: header: column %zu has an empty name", name, line,
-                                col_char, run->ncol + 1);
+                    vmm_err_set(err, "%s:%zu:%zu: header: column %zu has an empty name", name, line, col_char,
+                                run->ncol + 1);
                     goto fail;
                 }
                 for (j = 0; j < (size_t)(e - b); j++) {
                     unsigned char c = (unsigned char)b[j];
                     if (c < 32 || c >= 127) {
                         vmm_quote(q, sizeof q, b, (size_t)(e - b));
-                        vmm_err_set(err, "%s:%zu:%zu: header: column name '%s' contains a "
-                                    "non-printable or non-ASCII byte", name, line, col_char, q);
+                        vmm_err_set(err,
+                                    "%s:%zu:%zu: header: column name '%s' contains a "
+                                    "non-printable or non-ASCII byte",
+                                    name, line, col_char, q);
                         goto fail;
                     }
                 }
                 if (parse_number(&dv, b, (size_t)(e - b), 0, &why) == 0) {
                     vmm_quote(q, sizeof q, b, (size_t)(e - b));
-                    vmm_err_set(err, "%s:%zu:%zu: header: expected a row of column names, found the "
-                                "number '%s'", name, line, col_char, q);
+                    vmm_err_set(err,
+                                "%s:%zu:%zu: header: expected a row of column names, found the "
+                                "number '%s'",
+                                name, line, col_char, q);
                     goto fail;
                 }
                 for (j = 0; j < run->ncol; j++)
-                    if (strlen(run->names[j]) == (size_t)(e - b) && !memcmp(run->names[j], b, (size_t)(e - b))) {
+                    if (strlen(run->names[j]) == (size_t)(e - b) &&
+                        !memcmp(run->names[j], b, (size_t)(e - b))) {
                         vmm_quote(q, sizeof q, b, (size_t)(e - b));
                         vmm_err_set(err, "%s:%zu:%zu: header: duplicate column '%s' (columns %zu and %zu)",
                                     name, line, col_char, q, j + 1, run->ncol + 1);
@@ -296,22 +318,24 @@ int vmm_run_parse(vmm_run *run, const char *text, size_t len, const char *name, 
                 fs = fe + 1;
             }
             if (nf != run->ncol) {
-                vmm_err_set(err, "%s:%zu: wrong number of fields: %zu, the header has %zu columns",
-                            name, line, nf, run->ncol);
+                vmm_err_set(err, "%s:%zu: wrong number of fields: %zu, the header has %zu columns", name,
+                            line, nf, run->ncol);
                 goto fail;
             }
             if (tcol >= 0) {
                 double t = row[tcol];
                 if (!isfinite(t)) {
-                    vmm_err_set(err, "%s:%zu: column 'time': missing (NaN) time; time must be finite",
-                                name, line);
+                    vmm_err_set(err, "%s:%zu: column 'time': missing (NaN) time; time must be finite", name,
+                                line);
                     goto fail;
                 }
                 if (run->n > 0 && !(t > tprev)) {
                     char b1[32], b2[32];
-                    vmm_err_set(err, "%s:%zu: column 'time': time %s %s the previous row's %s "
-                                "(line %zu); time must increase strictly", name, line, vmm_shortest_g(b1, t),
-                                t == tprev ? "repeats" : "is before", vmm_shortest_g(b2, tprev), run->lines[run->n - 1]);
+                    vmm_err_set(err,
+                                "%s:%zu: column 'time': time %s %s the previous row's %s "
+                                "(line %zu); time must increase strictly",
+                                name, line, vmm_shortest_g(b1, t), t == tprev ? "repeats" : "is before",
+                                vmm_shortest_g(b2, tprev), run->lines[run->n - 1]);
                     goto fail;
                 }
                 tprev = t;
@@ -406,15 +430,17 @@ int vmm_run_write(const vmm_run *run, const char *path, vmm_err *err)
     if (!run || !path) return vmm_err_set(err, "%s: nothing to write", path ? path : "<null>");
     for (j = 0; j < run->ncol; j++) {
         const char *s = run->names[j];
-        if (!*s || strpbrk(s, ",#\n\r")) return vmm_err_set(err, "%s: column %zu: name '%s' cannot be written "
-                                                          "(empty or contains ',', '#' or a newline)",
-                                                          path, j + 1, s);
+        if (!*s || strpbrk(s, ",#\n\r"))
+            return vmm_err_set(err,
+                               "%s: column %zu: name '%s' cannot be written "
+                               "(empty or contains ',', '#' or a newline)",
+                               path, j + 1, s);
     }
     for (i = 0; i < run->n; i++)
         for (j = 0; j < run->ncol; j++)
             if (isinf(VMM_RUN_AT(run, i, j)))
-                return vmm_err_set(err, "%s: row %zu: column '%s': infinite value cannot be written",
-                                   path, i + 1, run->names[j]);
+                return vmm_err_set(err, "%s: row %zu: column '%s': infinite value cannot be written", path,
+                                   i + 1, run->names[j]);
     if (vmm_ofile_open(&o, path, err)) return -1;
     f = o.f;
     for (j = 0; j < run->ncol; j++) fprintf(f, "%s%s", j ? "," : "", run->names[j]);
@@ -488,7 +514,8 @@ int vmm_run_require(const vmm_run *run, const char *path, const char *const *nam
             list[0] = '\0';
             for (m = 0; names[m] && o + 2 < sizeof list; m++)
                 o += (size_t)snprintf(list + o, sizeof list - o, "%s%s", m ? " " : "", names[m]);
-            return vmm_err_set(err, "%s:1: column '%s': missing (required columns: %s)", path, names[k], list);
+            return vmm_err_set(err, "%s:1: column '%s': missing (required columns: %s)", path, names[k],
+                               list);
         }
     return 0;
 }
@@ -503,8 +530,8 @@ int vmm_run_require_finite(const vmm_run *run, const char *path, const char *nam
     for (i = 0; i < run->n; i++) {
         double v = VMM_RUN_AT(run, i, c);
         if (!isfinite(v))
-            return vmm_err_set(err, "%s:%zu: column '%s': %s value; a finite value is required here",
-                               path, vmm_run_line(run, i), name, isnan(v) ? "missing (NaN)" : "infinite");
+            return vmm_err_set(err, "%s:%zu: column '%s': %s value; a finite value is required here", path,
+                               vmm_run_line(run, i), name, isnan(v) ? "missing (NaN)" : "infinite");
     }
     return 0;
 }
@@ -522,19 +549,23 @@ int vmm_run_controls(vmm_controls *c, const vmm_run *run, const char *name, int 
     size_t i;
     if (jd < 0) return vmm_err_set(err, "%s: missing column 'delta'", name);
     if (need_thrust && src == VMM_THRUST_GIVEN && jt < 0)
-        return vmm_err_set(err, "%s: missing column 'thrust' (the model has thrust terms; "
-                                "or use --thrust-from-rev with a 'rev' column)", name);
+        return vmm_err_set(err,
+                           "%s: missing column 'thrust' (the model has thrust terms; "
+                           "or use --thrust-from-rev with a 'rev' column)",
+                           name);
     if (need_thrust && src == VMM_THRUST_FROM_REV && jr < 0)
         return vmm_err_set(err, "%s: missing column 'rev' (thrust predicted from rev)", name);
     for (i = 0; i < run->n; i++) {
         double d = VMM_RUN_AT(run, i, jd);
         if (!isfinite(d))
-            return vmm_err_set(err, "%s:%zu: column 'delta': not a finite number", name, vmm_run_line(run, i));
+            return vmm_err_set(err, "%s:%zu: column 'delta': not a finite number", name,
+                               vmm_run_line(run, i));
         c[i].delta = (vmm_real)d;
         c[i].thrust = jt >= 0 ? (vmm_real)VMM_RUN_AT(run, i, jt) : (vmm_real)NAN;
         c[i].rev = jr >= 0 ? (vmm_real)VMM_RUN_AT(run, i, jr) : (vmm_real)NAN;
         if (need_thrust && src == VMM_THRUST_GIVEN && !isfinite((double)c[i].thrust))
-            return vmm_err_set(err, "%s:%zu: column 'thrust': not a finite number", name, vmm_run_line(run, i));
+            return vmm_err_set(err, "%s:%zu: column 'thrust': not a finite number", name,
+                               vmm_run_line(run, i));
         if (need_thrust && src == VMM_THRUST_FROM_REV && !isfinite((double)c[i].rev))
             return vmm_err_set(err, "%s:%zu: column 'rev': not a finite number", name, vmm_run_line(run, i));
         /* a control the model does not use is 0 (the filter requires finite controls) */
@@ -561,7 +592,10 @@ int vmm_run_delay_rudder(vmm_controls *c, const vmm_run *run, const char *name, 
         if (k > i) k = i;
         while (k > 0 && VMM_RUN_AT(run, k, jt) > ts) k--;
         ta = VMM_RUN_AT(run, k, jt);
-        if (k == 0 && ts <= ta) { c[i].delta = c[0].delta; continue; }
+        if (k == 0 && ts <= ta) {
+            c[i].delta = c[0].delta;
+            continue;
+        }
         tb = VMM_RUN_AT(run, k + 1, jt);
         c[i].delta = (vmm_real)((double)c[k].delta +
                                 ((double)c[k + 1].delta - (double)c[k].delta) * (ts - ta) / (tb - ta));

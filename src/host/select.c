@@ -120,7 +120,7 @@ done:
 
 /* Scores a model on a set of runs: mean replay RMSE and force R^2 per dof (filtered with fsys). */
 typedef struct score {
-    double rmse;      /* mean over runs; INFINITY when a replay failed */
+    double rmse; /* mean over runs; INFINITY when a replay failed */
     double r2[3];
     int failed;
     char note[300];
@@ -185,8 +185,8 @@ done:
     return rc;
 }
 
-int vmm_select(const vmm_ship *ship, const vmm_run *const *runs, const char *const *names,
-               size_t nruns, const vmm_select_opts *o, vmm_err *err)
+int vmm_select(const vmm_ship *ship, const vmm_run *const *runs, const char *const *names, size_t nruns,
+               const vmm_select_opts *o, vmm_err *err)
 {
     static const vmm_model_kind kinds[3] = {VMM_LVMM, VMM_AVMM, VMM_MAVMM};
     FILE *f = o->out ? o->out : stdout;
@@ -228,7 +228,8 @@ int vmm_select(const vmm_ship *ship, const vmm_run *const *runs, const char *con
     ntr = o->ntrain > 0 ? (size_t)o->ntrain : nruns - 2 * (nruns / 3);
     if (nva < 1) nva = 1;
     if (ntr < 1 || ntr + nva >= nruns) {
-        vmm_err_set(err, "select: split %zu training + %zu validation leaves no test run of %zu", ntr, nva, nruns);
+        vmm_err_set(err, "select: split %zu training + %zu validation leaves no test run of %zu", ntr, nva,
+                    nruns);
         goto done;
     }
     nte = nruns - ntr - nva;
@@ -237,8 +238,12 @@ int vmm_select(const vmm_ship *ship, const vmm_run *const *runs, const char *con
     for (i = 0; i < nte; i++) test[i] = sz[ntr + nva + i].idx;
     fprintf(f, "# runs by size (max |delta| deg, max |r| deg/s, max |beta| deg, score)\n");
     for (i = 0; i < nruns; i++)
-        fprintf(f, "%-10s %-40s %7.2f %7.3f %7.2f %6.3f\n", i < ntr ? "train" : i < ntr + nva ? "validation" : "test",
-                names[sz[i].idx], sz[i].delta * 180 / VMM_PI_D, sz[i].r * 180 / VMM_PI_D, sz[i].beta * 180 / VMM_PI_D, sz[i].score);
+        fprintf(f, "%-10s %-40s %7.2f %7.3f %7.2f %6.3f\n",
+                i < ntr         ? "train"
+                : i < ntr + nva ? "validation"
+                                : "test",
+                names[sz[i].idx], sz[i].delta * 180 / VMM_PI_D, sz[i].r * 180 / VMM_PI_D,
+                sz[i].beta * 180 / VMM_PI_D, sz[i].score);
     for (i = 0; i < ntr; i++) {
         sub[i] = runs[train[i]];
         subn[i] = names[train[i]];
@@ -255,7 +260,8 @@ int vmm_select(const vmm_ship *ship, const vmm_run *const *runs, const char *con
             sc[c].r2[0] = sc[c].r2[1] = sc[c].r2[2] = NAN;
             snprintf(sc[c].note, sizeof sc[c].note, "training failed: %.250s", e2.msg);
         } else {
-            if (score_model(&sc[c], ship, &res->model, &res->filter_model, &io, runs, names, val, nva, err)) goto done;
+            if (score_model(&sc[c], ship, &res->model, &res->filter_model, &io, runs, names, val, nva, err))
+                goto done;
             if (best < 0 || sc[c].rmse < sc[best].rmse) best = c;
         }
         if (sc[c].failed) /* no numbers to show: say so instead of printing inf/nan */
@@ -287,7 +293,8 @@ int vmm_select(const vmm_ship *ship, const vmm_run *const *runs, const char *con
                 vmm_model_kind_name(kinds[best]), ntr + nva);
         if (score_model(&ts, ship, &best_model, &best_fmodel, &io, runs, names, test, nte, err)) goto done;
         fprintf(f, "%-6s %14s %10s %10s %10s\n", "set", "rmse_m", "R2_X", "R2_Y", "R2_N");
-        fprintf(f, "%-6s %14.5g %10.6f %10.6f %10.6f  %s\n", "test", ts.rmse, ts.r2[0], ts.r2[1], ts.r2[2], ts.note);
+        fprintf(f, "%-6s %14.5g %10.6f %10.6f %10.6f  %s\n", "test", ts.rmse, ts.r2[0], ts.r2[1], ts.r2[2],
+                ts.note);
         vmm_identify_fprint_table(f, &best_model);
         vmm_identify_result_free(res);
     }

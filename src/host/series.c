@@ -33,8 +33,7 @@ double vmm_median_dt(const double *t, size_t n)
     return m;
 }
 
-void vmm_diff_span(double *dy, size_t ds, const double *y, size_t ys, const double *t, size_t n,
-                   double span)
+void vmm_diff_span(double *dy, size_t ds, const double *y, size_t ys, const double *t, size_t n, double span)
 {
     size_t i;
     if (span > 0 && n >= 2) {
@@ -64,21 +63,20 @@ void vmm_diff_span(double *dy, size_t ds, const double *y, size_t ys, const doub
     for (i = 1; i + 1 < n; i++) {
         double h1 = t[i] - t[i - 1], h2 = t[i + 1] - t[i];
         double ym = y[(i - 1) * ys], y0 = y[i * ys], yp = y[(i + 1) * ys];
-        dy[i * ds] = (h1 * h1 * yp - h2 * h2 * ym + (h2 * h2 - h1 * h1) * y0) /
-                     (h1 * h2 * (h1 + h2));
+        dy[i * ds] = (h1 * h1 * yp - h2 * h2 * ym + (h2 * h2 - h1 * h1) * y0) / (h1 * h2 * (h1 + h2));
     }
     {
         /* one-sided second order: the derivative of the parabola through the end 3 points */
         double h1 = t[1] - t[0], h2 = t[2] - t[1];
         double y0 = y[0], y1 = y[ys], y2 = y[2 * ys];
-        dy[0] = -(2 * h1 + h2) / (h1 * (h1 + h2)) * y0 + (h1 + h2) / (h1 * h2) * y1 -
-                h1 / (h2 * (h1 + h2)) * y2;
+        dy[0] =
+            -(2 * h1 + h2) / (h1 * (h1 + h2)) * y0 + (h1 + h2) / (h1 * h2) * y1 - h1 / (h2 * (h1 + h2)) * y2;
         h1 = t[n - 2] - t[n - 3];
         h2 = t[n - 1] - t[n - 2];
         y0 = y[(n - 3) * ys];
         y1 = y[(n - 2) * ys];
         y2 = y[(n - 1) * ys];
-        dy[(n - 1) * ds] = h2 / (h1 * (h1 + h2)) * y0 - (h1 + h2) / (h1 * h2) * y1 +
-                           (2 * h2 + h1) / (h2 * (h1 + h2)) * y2;
+        dy[(n - 1) * ds] =
+            h2 / (h1 * (h1 + h2)) * y0 - (h1 + h2) / (h1 * h2) * y1 + (2 * h2 + h1) / (h2 * (h1 + h2)) * y2;
     }
 }

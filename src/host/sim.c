@@ -54,22 +54,32 @@ static int budget_check(const budget *b, long steps, double t, const double *x, 
     int i;
     for (i = 0; i < NX; i++)
         if (!isfinite(x[i]))
-            return vmm_err_set(err, "simulation: the state diverged at t = %.6g s of %.6g s: component %d is "
-                               "not finite", t, b->t_end, i);
+            return vmm_err_set(err,
+                               "simulation: the state diverged at t = %.6g s of %.6g s: component %d is "
+                               "not finite",
+                               t, b->t_end, i);
     if (fabs(x[VMM_U]) > b->max_speed || fabs(x[VMM_V]) > b->max_speed)
-        return vmm_err_set(err, "simulation: the state diverged at t = %.6g s of %.6g s: u = %.6g m/s, "
+        return vmm_err_set(err,
+                           "simulation: the state diverged at t = %.6g s of %.6g s: u = %.6g m/s, "
                            "v = %.6g m/s beyond %g m/s (%g x the initial speed %.6g m/s, taken as at least "
-                           "1 m/s)", t, b->t_end, x[VMM_U], x[VMM_V], b->max_speed, b->max_speed / b->speed_ref,
+                           "1 m/s)",
+                           t, b->t_end, x[VMM_U], x[VMM_V], b->max_speed, b->max_speed / b->speed_ref,
                            b->speed_ref);
     if (fabs(x[VMM_R]) > b->max_r)
-        return vmm_err_set(err, "simulation: the state diverged at t = %.6g s of %.6g s: r = %.6g rad/s "
-                           "beyond %g rad/s", t, b->t_end, x[VMM_R], b->max_r);
+        return vmm_err_set(err,
+                           "simulation: the state diverged at t = %.6g s of %.6g s: r = %.6g rad/s "
+                           "beyond %g rad/s",
+                           t, b->t_end, x[VMM_R], b->max_r);
     if (steps > b->max_steps)
-        return vmm_err_set(err, "simulation: step budget of %ld steps spent at t = %.6g s of %.6g s "
-                           "(the model is probably unstable or stiff there)", b->max_steps, t, b->t_end);
+        return vmm_err_set(err,
+                           "simulation: step budget of %ld steps spent at t = %.6g s of %.6g s "
+                           "(the model is probably unstable or stiff there)",
+                           b->max_steps, t, b->t_end);
     if ((steps & 63) == 0 && vmm_wall_seconds() > b->t_wall_end)
-        return vmm_err_set(err, "simulation: wall-clock budget of %g s spent at t = %.6g s of %.6g s "
-                           "after %ld steps", b->max_seconds, t, b->t_end, steps);
+        return vmm_err_set(err,
+                           "simulation: wall-clock budget of %g s spent at t = %.6g s of %.6g s "
+                           "after %ld steps",
+                           b->max_seconds, t, b->t_end, steps);
     return 0;
 }
 
@@ -84,7 +94,10 @@ static int eval_fc(vmm_dynamics_fn f, const void *fctx, double *xdot, double *J,
     *st = f(fctx, fr, J ? Jr : NULL, xr, c);
     if (*st != VMM_OK) return -1;
     for (i = 0; i < NX; i++) {
-        if (!isfinite((double)fr[i])) { *st = VMM_ENONFINITE; return -1; }
+        if (!isfinite((double)fr[i])) {
+            *st = VMM_ENONFINITE;
+            return -1;
+        }
         xdot[i] = (double)fr[i];
     }
     if (J)
@@ -114,9 +127,11 @@ int vmm_sim_rk4_step(double *x_next, double *k1, int have_k1, vmm_dynamics_fn f,
     if (!have_k1)
         if (controls(uctx, &c, 0, t, x, err) != 0 || eval_fc(f, fctx, k1, NULL, x, &c, st) != 0) return -1;
     for (i = 0; i < NX; i++) xs[i] = x[i] + 0.5 * h * k1[i];
-    if (controls(uctx, &c, 1, t + 0.5 * h, xs, err) != 0 || eval_fc(f, fctx, k2, NULL, xs, &c, st) != 0) return -1;
+    if (controls(uctx, &c, 1, t + 0.5 * h, xs, err) != 0 || eval_fc(f, fctx, k2, NULL, xs, &c, st) != 0)
+        return -1;
     for (i = 0; i < NX; i++) xs[i] = x[i] + 0.5 * h * k2[i];
-    if (controls(uctx, &c, 2, t + 0.5 * h, xs, err) != 0 || eval_fc(f, fctx, k3, NULL, xs, &c, st) != 0) return -1;
+    if (controls(uctx, &c, 2, t + 0.5 * h, xs, err) != 0 || eval_fc(f, fctx, k3, NULL, xs, &c, st) != 0)
+        return -1;
     for (i = 0; i < NX; i++) xs[i] = x[i] + h * k3[i];
     if (controls(uctx, &c, 3, t + h, xs, err) != 0 || eval_fc(f, fctx, k4, NULL, xs, &c, st) != 0) return -1;
     for (i = 0; i < NX; i++) x_next[i] = x[i] + h / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
@@ -126,11 +141,14 @@ int vmm_sim_rk4_step(double *x_next, double *k1, int have_k1, vmm_dynamics_fn f,
 static int f_error(vmm_err *err, vmm_status st, double t, const double *x)
 {
     if (st == VMM_ESPEED)
-        return vmm_err_set(err, "simulation: total speed fell below the minimum %g m/s at t = %.6g s "
-                           "(u = %.6g m/s, v = %.6g m/s)", (double)VMM_MIN_SPEED, t, x[VMM_U], x[VMM_V]);
-    return vmm_err_set(err, "simulation: the model failed at t = %.6g s: %s "
-                       "(u = %.6g m/s, v = %.6g m/s, r = %.6g rad/s)", t, vmm_status_str(st),
-                       x[VMM_U], x[VMM_V], x[VMM_R]);
+        return vmm_err_set(err,
+                           "simulation: total speed fell below the minimum %g m/s at t = %.6g s "
+                           "(u = %.6g m/s, v = %.6g m/s)",
+                           (double)VMM_MIN_SPEED, t, x[VMM_U], x[VMM_V]);
+    return vmm_err_set(err,
+                       "simulation: the model failed at t = %.6g s: %s "
+                       "(u = %.6g m/s, v = %.6g m/s, r = %.6g rad/s)",
+                       t, vmm_status_str(st), x[VMM_U], x[VMM_V], x[VMM_R]);
 }
 
 static int emit(const vmm_sim_problem *p, double t, const double *x, vmm_err *err)
@@ -150,25 +168,33 @@ static int check_args(const vmm_sim_problem *p, const vmm_sim_opts *o, double t0
                       const double *x, vmm_err *err)
 {
     int i;
-    if (!p || !o || !p->f || !p->controls || !x) return vmm_err_set(err, "simulation: missing problem, options or state");
+    if (!p || !o || !p->f || !p->controls || !x)
+        return vmm_err_set(err, "simulation: missing problem, options or state");
     if (!(t_end > t0) || !isfinite(t0) || !isfinite(t_end))
         return vmm_err_set(err, "simulation: end time %g must be finite and after the start %g", t_end, t0);
-    if (isnan(o->dt_out) || isinf(o->dt_out)) return vmm_err_set(err, "simulation: output interval %g must be finite", o->dt_out);
-    if (!(o->dt_out > 0) && !p->next_break) return vmm_err_set(err, "simulation: output interval %g must be > 0", o->dt_out);
-    if (p->nevents < 0 || p->nevents > VMM_SIM_MAX_EVENTS) return vmm_err_set(err, "simulation: %d events (max %d)", p->nevents, VMM_SIM_MAX_EVENTS);
-    if (p->nevents > 0 && (!p->events || !p->on_event)) return vmm_err_set(err, "simulation: events without callbacks");
+    if (isnan(o->dt_out) || isinf(o->dt_out))
+        return vmm_err_set(err, "simulation: output interval %g must be finite", o->dt_out);
+    if (!(o->dt_out > 0) && !p->next_break)
+        return vmm_err_set(err, "simulation: output interval %g must be > 0", o->dt_out);
+    if (p->nevents < 0 || p->nevents > VMM_SIM_MAX_EVENTS)
+        return vmm_err_set(err, "simulation: %d events (max %d)", p->nevents, VMM_SIM_MAX_EVENTS);
+    if (p->nevents > 0 && (!p->events || !p->on_event))
+        return vmm_err_set(err, "simulation: events without callbacks");
     for (i = 0; i < NX; i++)
-        if (!isfinite(x[i])) return vmm_err_set(err, "simulation: initial state component %d is not finite", i);
-    if (o->integrator == VMM_SIM_RK4 && !(o->h > 0 && isfinite(o->h))) return vmm_err_set(err, "simulation: RK4 step %g must be > 0", o->h);
-    if (o->integrator == VMM_SIM_CVODE && !(o->rtol > 0 && o->atol > 0)) return vmm_err_set(err, "simulation: CVODE tolerances must be > 0");
+        if (!isfinite(x[i]))
+            return vmm_err_set(err, "simulation: initial state component %d is not finite", i);
+    if (o->integrator == VMM_SIM_RK4 && !(o->h > 0 && isfinite(o->h)))
+        return vmm_err_set(err, "simulation: RK4 step %g must be > 0", o->h);
+    if (o->integrator == VMM_SIM_CVODE && !(o->rtol > 0 && o->atol > 0))
+        return vmm_err_set(err, "simulation: CVODE tolerances must be > 0");
     return 0;
 }
 
 /* ================================ RK4 ================================ */
 
 /* cubic Hermite on a step: x(s), s in [0, 1] */
-static void hermite(double *xs, double s, double h, const double *x0, const double *f0,
-                    const double *x1, const double *f1)
+static void hermite(double *xs, double s, double h, const double *x0, const double *f0, const double *x1,
+                    const double *f1)
 {
     double s2 = s * s, s3 = s2 * s;
     double h00 = 2 * s3 - 3 * s2 + 1, h10 = s3 - 2 * s2 + s, h01 = -2 * s3 + 3 * s2, h11 = s3 - s2;
@@ -187,7 +213,8 @@ static int problem_controls(void *u, vmm_controls *c, int stage, double t, const
 static int rk4_step(const vmm_sim_problem *p, double *xn, double *k1_io, int have_k1, double t,
                     const double *x, double h, vmm_status *st, vmm_err *err, vmm_sim_stats *s)
 {
-    if (vmm_sim_rk4_step(xn, k1_io, have_k1, p->f, p->fctx, problem_controls, (void *)p, t, x, h, st, err) != 0)
+    if (vmm_sim_rk4_step(xn, k1_io, have_k1, p->f, p->fctx, problem_controls, (void *)p, t, x, h, st, err) !=
+        0)
         return -1;
     s->fevals += have_k1 ? 3 : 4;
     s->steps++;
@@ -201,8 +228,8 @@ static int crossed(double ga, double gb, int dir)
     return 0;
 }
 
-static int run_rk4(const vmm_sim_problem *p, const vmm_sim_opts *o, double t0, double t_end,
-                   double *x, double *t_final, vmm_sim_stats *s, vmm_err *err)
+static int run_rk4(const vmm_sim_problem *p, const vmm_sim_opts *o, double t0, double t_end, double *x,
+                   double *t_final, vmm_sim_stats *s, vmm_err *err)
 {
     double t = t0, k1[NX], xn[NX], fn[NX], xs[NX];
     double g0[VMM_SIM_MAX_EVENTS], g1[VMM_SIM_MAX_EVENTS], gs[VMM_SIM_MAX_EVENTS];
@@ -255,13 +282,18 @@ static int run_rk4(const vmm_sim_problem *p, const vmm_sim_opts *o, double t0, d
                         hermite(xs, sm, hs, x, k1, xn, fn);
                         if (p->events(p->uctx, gs, t + sm * hs, xs, err) != 0) return -1;
                         gm = gs[i];
-                        if (gm == 0) { a = b = sm; break; }
+                        if (gm == 0) {
+                            a = b = sm;
+                            break;
+                        }
                         if ((gm < 0) == (ga < 0)) {
-                            a = sm; ga = gm;
+                            a = sm;
+                            ga = gm;
                             if (side == -1) gb *= 0.5;
                             side = -1;
                         } else {
-                            b = sm; gb = gm;
+                            b = sm;
+                            gb = gm;
                             if (side == 1) ga *= 0.5;
                             side = 1;
                         }
@@ -323,9 +355,14 @@ static int run_rk4(const vmm_sim_problem *p, const vmm_sim_opts *o, double t0, d
             memcpy(x, xn, sizeof xn);
             t = t1;
             if (ne > 0) memcpy(g0, g1, sizeof g0);
-            if (have_fn) { memcpy(k1, fn, sizeof k1); have_k1 = 1; }
-            else have_k1 = 0;
-            if (t == tb && tb < t_end) { s->restarts++; have_k1 = 0; }
+            if (have_fn) {
+                memcpy(k1, fn, sizeof k1);
+                have_k1 = 1;
+            } else have_k1 = 0;
+            if (t == tb && tb < t_end) {
+                s->restarts++;
+                have_k1 = 0;
+            }
         }
     }
     if (t > last_out + 1e-9 * o->h)
@@ -340,8 +377,8 @@ typedef struct cv_ud {
     const vmm_sim_problem *p;
     vmm_err *err;
     vmm_err cberr;
-    int cbfail;           /* a callback (controls/events) failed: message in cberr */
-    vmm_status st;        /* last f failure */
+    int cbfail;    /* a callback (controls/events) failed: message in cberr */
+    vmm_status st; /* last f failure */
     double tfail, xfail[NX];
     long nf, nj;
     char cvmsg[512];
@@ -354,27 +391,36 @@ static int cv_rhs(realtype t, N_Vector y, N_Vector ydot, void *ud_)
     vmm_status st = VMM_OK;
     ud->nf++;
     if (eval_f(ud->p, fv, NULL, t, yv, NULL, &st, &ud->cberr) != 0) {
-        if (st == VMM_OK) { ud->cbfail = 1; return -1; }
+        if (st == VMM_OK) {
+            ud->cbfail = 1;
+            return -1;
+        }
         ud->st = st;
         ud->tfail = t;
         memcpy(ud->xfail, yv, sizeof ud->xfail);
-        return st == VMM_ENONFINITE ? 1 : -1;   /* non-finite: let CVODE retry a smaller step */
+        return st == VMM_ENONFINITE ? 1 : -1; /* non-finite: let CVODE retry a smaller step */
     }
     ud->st = VMM_OK;
     return 0;
 }
 
-static int cv_jac(realtype t, N_Vector y, N_Vector fy, SUNMatrix Jm, void *ud_, N_Vector t1,
-                  N_Vector t2, N_Vector t3)
+static int cv_jac(realtype t, N_Vector y, N_Vector fy, SUNMatrix Jm, void *ud_, N_Vector t1, N_Vector t2,
+                  N_Vector t3)
 {
     cv_ud *ud = ud_;
     double *yv = N_VGetArrayPointer(y), f[NX], J[NX * NX];
     vmm_status st = VMM_OK;
     int i, j;
-    (void)fy; (void)t1; (void)t2; (void)t3;
+    (void)fy;
+    (void)t1;
+    (void)t2;
+    (void)t3;
     ud->nj++;
     if (eval_f(ud->p, f, J, t, yv, NULL, &st, &ud->cberr) != 0) {
-        if (st == VMM_OK) { ud->cbfail = 1; return -1; }
+        if (st == VMM_OK) {
+            ud->cbfail = 1;
+            return -1;
+        }
         ud->st = st;
         ud->tfail = t;
         memcpy(ud->xfail, yv, sizeof ud->xfail);
@@ -398,7 +444,7 @@ static int cv_root(realtype t, N_Vector y, realtype *g, void *ud_)
 static void cv_errh(int code, const char *module, const char *function, char *msg, void *ud_)
 {
     cv_ud *ud = ud_;
-    if (code >= 0) return;   /* warnings are not errors */
+    if (code >= 0) return; /* warnings are not errors */
     snprintf(ud->cvmsg, sizeof ud->cvmsg, "%s %s: %s", module, function, msg);
 }
 
@@ -413,8 +459,8 @@ static int cv_fail(cv_ud *ud, int flag, double t)
                        ud->cvmsg[0] ? ud->cvmsg : "no message");
 }
 
-static int run_cvode(const vmm_sim_problem *p, const vmm_sim_opts *o, double t0, double t_end,
-                     double *x, double *t_final, vmm_sim_stats *s, vmm_err *err)
+static int run_cvode(const vmm_sim_problem *p, const vmm_sim_opts *o, double t0, double t_end, double *x,
+                     double *t_final, vmm_sim_stats *s, vmm_err *err)
 {
     SUNContext ctx = NULL;
     N_Vector y = NULL, yo = NULL;
@@ -436,17 +482,21 @@ static int run_cvode(const vmm_sim_problem *p, const vmm_sim_opts *o, double t0,
     y = N_VNew_Serial(NX, ctx);
     yo = N_VNew_Serial(NX, ctx);
     A = SUNDenseMatrix(NX, NX, ctx);
-    if (!y || !yo || !A) { vmm_err_set(err, "simulation: out of memory"); goto done; }
+    if (!y || !yo || !A) {
+        vmm_err_set(err, "simulation: out of memory");
+        goto done;
+    }
     LS = SUNLinSol_Dense(y, A, ctx);
     mem = CVodeCreate(o->lmm == VMM_SIM_BDF ? CV_BDF : CV_ADAMS, ctx);
-    if (!LS || !mem) { vmm_err_set(err, "simulation: CVODE setup failed"); goto done; }
+    if (!LS || !mem) {
+        vmm_err_set(err, "simulation: CVODE setup failed");
+        goto done;
+    }
     memcpy(N_VGetArrayPointer(y), x, NX * sizeof(double));
     CVodeSetErrHandlerFn(mem, cv_errh, &ud);
     if (CVodeInit(mem, cv_rhs, t0, y) != CV_SUCCESS ||
-        CVodeSStolerances(mem, o->rtol, o->atol) != CV_SUCCESS ||
-        CVodeSetUserData(mem, &ud) != CV_SUCCESS ||
-        CVodeSetLinearSolver(mem, LS, A) != CV_SUCCESS ||
-        CVodeSetJacFn(mem, cv_jac) != CV_SUCCESS ||
+        CVodeSStolerances(mem, o->rtol, o->atol) != CV_SUCCESS || CVodeSetUserData(mem, &ud) != CV_SUCCESS ||
+        CVodeSetLinearSolver(mem, LS, A) != CV_SUCCESS || CVodeSetJacFn(mem, cv_jac) != CV_SUCCESS ||
         CVodeSetMaxNumSteps(mem, o->max_steps > 0 ? o->max_steps : 100000) != CV_SUCCESS ||
         CVodeSetMaxHnilWarns(mem, -1) != CV_SUCCESS) {
         cv_fail(&ud, -1, t0);
@@ -466,9 +516,15 @@ static int run_cvode(const vmm_sim_problem *p, const vmm_sim_opts *o, double t0,
     while (t < t_end) {
         double tb = next_break(p, t), tret = t;
         if (tb > t_end) tb = t_end;
-        if (tb > t && CVodeSetStopTime(mem, tb) != CV_SUCCESS) { cv_fail(&ud, -1, t); goto done; }
+        if (tb > t && CVodeSetStopTime(mem, tb) != CV_SUCCESS) {
+            cv_fail(&ud, -1, t);
+            goto done;
+        }
         flag = CVode(mem, tb, y, &tret, CV_ONE_STEP);
-        if (flag < 0) { cv_fail(&ud, flag, tret); goto done; }
+        if (flag < 0) {
+            cv_fail(&ud, flag, tret);
+            goto done;
+        }
         if (budget_check(&bud, ++ncalls, tret, N_VGetArrayPointer(y), err) != 0) goto done;
         if (grid) {
             for (;;) {
@@ -478,7 +534,10 @@ static int run_cvode(const vmm_sim_problem *p, const vmm_sim_opts *o, double t0,
                     memcpy(xo, N_VGetArrayPointer(y), sizeof xo);
                 } else {
                     int dk = CVodeGetDky(mem, to, 0, yo);
-                    if (dk != CV_SUCCESS) { cv_fail(&ud, dk, to); goto done; }
+                    if (dk != CV_SUCCESS) {
+                        cv_fail(&ud, dk, to);
+                        goto done;
+                    }
                     memcpy(xo, N_VGetArrayPointer(yo), sizeof xo);
                 }
                 if (emit(p, to, xo, err) != 0) goto done;
@@ -497,7 +556,10 @@ static int run_cvode(const vmm_sim_problem *p, const vmm_sim_opts *o, double t0,
             if (r == VMM_SIM_STOP) break;
             if (r == VMM_SIM_RESTART) {
                 s->restarts++;
-                if (CVodeReInit(mem, t, y) != CV_SUCCESS) { cv_fail(&ud, -1, t); goto done; }
+                if (CVodeReInit(mem, t, y) != CV_SUCCESS) {
+                    cv_fail(&ud, -1, t);
+                    goto done;
+                }
             }
             continue;
         }
@@ -509,7 +571,10 @@ static int run_cvode(const vmm_sim_problem *p, const vmm_sim_opts *o, double t0,
             if (t >= t_end) break;
             if (!p->keep_history_at_breaks) {
                 s->restarts++;
-                if (CVodeReInit(mem, t, y) != CV_SUCCESS) { cv_fail(&ud, -1, t); goto done; }
+                if (CVodeReInit(mem, t, y) != CV_SUCCESS) {
+                    cv_fail(&ud, -1, t);
+                    goto done;
+                }
             }
         }
     }
@@ -536,8 +601,8 @@ done:
     return rc;
 }
 
-int vmm_sim_run(const vmm_sim_problem *p, const vmm_sim_opts *o, double t0, double t_end,
-                double *x, double *t_final, vmm_sim_stats *stats, vmm_err *err)
+int vmm_sim_run(const vmm_sim_problem *p, const vmm_sim_opts *o, double t0, double t_end, double *x,
+                double *t_final, vmm_sim_stats *stats, vmm_err *err)
 {
     vmm_sim_stats local;
     double tf = t0;

@@ -55,9 +55,9 @@ static void setup(void)
     vmm_ship ship;
     vmm_model model;
     vmm_err err;
-    if (vmm_ship_read(&ship, "data/wpcc.ship", &err)
-        || vmm_params_read(&model, &ship, "data/wpcc_mavmm.params", &err)
-        || vmm_system_init(&sys, &ship, &model, VMM_THRUST_GIVEN) != VMM_OK) {
+    if (vmm_ship_read(&ship, "data/wpcc.ship", &err) ||
+        vmm_params_read(&model, &ship, "data/wpcc_mavmm.params", &err) ||
+        vmm_system_init(&sys, &ship, &model, VMM_THRUST_GIVEN) != VMM_OK) {
         fprintf(stderr, "fuzz_bridge: run from the project root (data/wpcc.ship): %s\n", err.msg);
         abort();
     }

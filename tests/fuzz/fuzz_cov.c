@@ -12,7 +12,8 @@
 
 static const char ship_text[] =
     "L 7\nB 1.2688\nT 0.455\nCB 0.81\nvolume 3.27\nm 3272\nI_z 9908.58464288\nx_G 0.2436\nrho 1000\n"
-    "n_prop 1\nD 0.204\nx_p -3.386\nx_r -3.5\nw_p0 0.4\ntdf 0.245\nlambda 45.7\nspeed 1.18\nrudder_rate 15.68\n";
+    "n_prop 1\nD 0.204\nx_p -3.386\nx_r -3.5\nw_p0 0.4\ntdf 0.245\nlambda 45.7\nspeed 1.18\nrudder_rate "
+    "15.68\n";
 static const char params_text[] =
     "model mavmm\nXudot 0.00179\nYvdot -0.006109\nYrdot -0.00033\nNvdot -0.00033\nNrdot -0.000299\n"
     "Xu -0.00048\nXvr 0.0036\nYv -0.02\nYr 0.0064\nNv -0.00005\nNr -0.0037\nNdelta -0.0015\n";

@@ -34,8 +34,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (!in) return 0;
     memcpy(in, data + 1, n);
     if (data[0] % 4 && n >= 8) {
-        uint64_t h = data[0] % 4 == 1 ? VMM_LCM_MEASUREMENT_HASH
-                     : data[0] % 4 == 2 ? VMM_LCM_FILTERED_STATE_HASH : VMM_LCM_PREDICTION_HASH, fp;
+        uint64_t h = data[0] % 4 == 1   ? VMM_LCM_MEASUREMENT_HASH
+                     : data[0] % 4 == 2 ? VMM_LCM_FILTERED_STATE_HASH
+                                        : VMM_LCM_PREDICTION_HASH,
+                 fp;
         int k;
         vmm_lcm_fingerprint(&fp, h);
         for (k = 0; k < 8; k++) in[k] = (unsigned char)(fp >> (56 - 8 * k));
@@ -43,23 +45,21 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     st = vmm_lcm_measurement_decode(&m, in, n);
     check(st, n, VMM_LCM_MEASUREMENT_SIZE);
     if (st == VMM_OK) {
-        if (vmm_lcm_measurement_encode(out, sizeof out, &len, &m) != VMM_OK || len != n
-            || memcmp(out, in, n))
+        if (vmm_lcm_measurement_encode(out, sizeof out, &len, &m) != VMM_OK || len != n || memcmp(out, in, n))
             abort();
     }
     st = vmm_lcm_filtered_state_decode(&s, in, n);
     check(st, n, VMM_LCM_FILTERED_STATE_SIZE);
     if (st == VMM_OK) {
-        if (vmm_lcm_filtered_state_encode(out, sizeof out, &len, &s) != VMM_OK || len != n
-            || memcmp(out, in, n))
+        if (vmm_lcm_filtered_state_encode(out, sizeof out, &len, &s) != VMM_OK || len != n ||
+            memcmp(out, in, n))
             abort();
     }
     st = vmm_lcm_prediction_decode(&p, in, n);
     check(st, n, VMM_LCM_PREDICTION_SIZE);
     if (st == VMM_OK) {
         if (p.n < 0 || p.n > VMM_LCM_PRED_MAX) abort();
-        if (vmm_lcm_prediction_encode(out, sizeof out, &len, &p) != VMM_OK || len != n
-            || memcmp(out, in, n))
+        if (vmm_lcm_prediction_encode(out, sizeof out, &len, &p) != VMM_OK || len != n || memcmp(out, in, n))
             abort();
     }
     st = vmm_lcm_identify(&ty, in, n);

@@ -34,10 +34,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         long long end = ev.offset + VMM_LCMLOG_HEADER + (long long)cl + (long long)ev.datalen;
         if (ev.offset < last_end || end > (long long)size || cl < 1) abort();
         p = data + ev.offset;
-        if (be32(p) != VMM_LCMLOG_SYNC || be32(p + 20) != cl || be32(p + 24) != ev.datalen)
-            abort();
-        if (memcmp(p + VMM_LCMLOG_HEADER, ev.channel, cl)
-            || (ev.datalen && memcmp(p + VMM_LCMLOG_HEADER + cl, ev.data, ev.datalen)))
+        if (be32(p) != VMM_LCMLOG_SYNC || be32(p + 20) != cl || be32(p + 24) != ev.datalen) abort();
+        if (memcmp(p + VMM_LCMLOG_HEADER, ev.channel, cl) ||
+            (ev.datalen && memcmp(p + VMM_LCMLOG_HEADER + cl, ev.data, ev.datalen)))
             abort();
         covered += end - ev.offset;
         last_end = end;

@@ -12,7 +12,8 @@
 
 static const char ship_text[] =
     "L 7\nB 1.2688\nT 0.455\nCB 0.81\nvolume 3.27\nm 3272\nI_z 9908.58464288\nx_G 0.2436\nrho 1000\n"
-    "n_prop 1\nD 0.204\nx_p -3.386\nx_r -3.5\nw_p0 0.4\ntdf 0.245\nlambda 45.7\nspeed 1.18\nrudder_rate 15.68\n";
+    "n_prop 1\nD 0.204\nx_p -3.386\nx_r -3.5\nw_p0 0.4\ntdf 0.245\nlambda 45.7\nspeed 1.18\nrudder_rate "
+    "15.68\n";
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
@@ -31,7 +32,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (vmm_params_parse(&model, &ship, (const char *)data, size, "in.params", &err) == 0) {
         for (d = 0; d < 3; d++)
             for (i = 0; i < vmm_model_nterms(&model, (vmm_dof)d); i++)
-                if (!(fabs((double)vmm_model_coef_c(&model, (vmm_dof)d)[i]) < 2 * VMM_PARAMS_COEF_MAX)) abort();
+                if (!(fabs((double)vmm_model_coef_c(&model, (vmm_dof)d)[i]) < 2 * VMM_PARAMS_COEF_MAX))
+                    abort();
         if (vmm_system_init(&sys, &ship, &model, VMM_THRUST_GIVEN) != VMM_OK) abort();
         if (!(sys.Mu > 0) || !(sys.Mvv > 0) || !(sys.Mrr > 0) || !(sys.S > 0)) abort();
     } else {

@@ -14,7 +14,8 @@
 
 static const char ship_text[] =
     "L 7\nB 1.2688\nT 0.455\nCB 0.81\nvolume 3.27\nm 3272\nI_z 9908.58464288\nx_G 0.2436\nrho 1000\n"
-    "n_prop 1\nD 0.204\nx_p -3.386\nx_r -3.5\nw_p0 0.4\ntdf 0.245\nlambda 45.7\nspeed 1.18\nrudder_rate 15.68\n";
+    "n_prop 1\nD 0.204\nx_p -3.386\nx_r -3.5\nw_p0 0.4\ntdf 0.245\nlambda 45.7\nspeed 1.18\nrudder_rate "
+    "15.68\n";
 
 static void check_err(const vmm_err *err)
 {

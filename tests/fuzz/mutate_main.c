@@ -44,12 +44,27 @@ int main(int argc, char **argv)
             memcpy(buf, seed, len);
             for (k = 0; k < nm; k++) {
                 switch (rnd() % 6) {
-                case 0: if (m) buf[rnd() % m] ^= (uint8_t)(1u << (rnd() % 8)); break;
-                case 1: if (m) buf[rnd() % m] = (uint8_t)rnd(); break;
-                case 2: if (m) m = rnd() % m; break;
-                case 3: { size_t e = rnd() % 64; while (e-- && m < sizeof buf) buf[m++] = (uint8_t)rnd(); break; }
-                case 4: if (m > 1) buf[1 + rnd() % (m - 1)] = (rnd() & 1) ? 0xff : 0x00; break;
-                default: m = rnd() % 4096; for (size_t j = 0; j < m; j++) buf[j] = (uint8_t)rnd(); break;
+                case 0:
+                    if (m) buf[rnd() % m] ^= (uint8_t)(1u << (rnd() % 8));
+                    break;
+                case 1:
+                    if (m) buf[rnd() % m] = (uint8_t)rnd();
+                    break;
+                case 2:
+                    if (m) m = rnd() % m;
+                    break;
+                case 3: {
+                    size_t e = rnd() % 64;
+                    while (e-- && m < sizeof buf) buf[m++] = (uint8_t)rnd();
+                    break;
+                }
+                case 4:
+                    if (m > 1) buf[1 + rnd() % (m - 1)] = (rnd() & 1) ? 0xff : 0x00;
+                    break;
+                default:
+                    m = rnd() % 4096;
+                    for (size_t j = 0; j < m; j++) buf[j] = (uint8_t)rnd();
+                    break;
                 }
             }
             LLVMFuzzerTestOneInput(buf, m);

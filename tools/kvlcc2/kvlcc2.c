@@ -17,8 +17,8 @@
 #include "vmm/host/version.h"
 
 const char *const vmm_kvlcc2_runs[VMM_KVLCC2_NRUNS] = {
-    "Z_05_01", "Z_10_01", "Z_10_05", "Z_10_10_P", "Z_10_10_S", "Z_15_01", "Z_15_05",
-    "Z_20_05", "Z_20_10_P", "Z_20_10_S", "Z_25_05", "Z_30_05", VMM_KVLCC2_VALIDATION,
+    "Z_05_01",   "Z_10_01",   "Z_10_05", "Z_10_10_P", "Z_10_10_S",           "Z_15_01", "Z_15_05", "Z_20_05",
+    "Z_20_10_P", "Z_20_10_S", "Z_25_05", "Z_30_05",   VMM_KVLCC2_VALIDATION,
 };
 
 #define DEG VMM_DEG_D
@@ -43,8 +43,10 @@ void vmm_kvlcc2_conditions_fprint(FILE *f, const vmm_kvlcc2_opts *o)
 {
     vmm_sim_opts so;
     vmm_sim_opts_default(&so);
-    fprintf(f, "approach speed %.2f m/s, constant rev %.1f 1/s (thrust from the propeller model), "
-               "rudder rate %g deg/s, integrator ", o->approach_speed, o->rev, o->rudder_rate_deg);
+    fprintf(f,
+            "approach speed %.2f m/s, constant rev %.1f 1/s (thrust from the propeller model), "
+            "rudder rate %g deg/s, integrator ",
+            o->approach_speed, o->rev, o->rudder_rate_deg);
     if (o->integrator == VMM_SIM_RK4) fprintf(f, "rk4 (step %g s)", so.h);
     else fprintf(f, "cvode (rtol %g)", so.rtol);
 }
@@ -98,12 +100,30 @@ static int predict_all(vmm_kvlcc2_result *res, int slot, const vmm_ship *ship, c
     if (!sys) return vmm_err_set(err, "out of memory");
     vmm_sim_opts_default(&so);
     so.integrator = o->integrator;
-    cases[0].kind = VMM_MAN_TURNING; cases[0].rudder = 35; cases[0].trigger = 0; cases[0].out = &res->turn_port[slot];
-    cases[1].kind = VMM_MAN_TURNING; cases[1].rudder = -35; cases[1].trigger = 0; cases[1].out = &res->turn_stbd[slot];
-    cases[2].kind = VMM_MAN_ZIGZAG; cases[2].rudder = 10; cases[2].trigger = 10; cases[2].out = &res->zz10_port[slot];
-    cases[3].kind = VMM_MAN_ZIGZAG; cases[3].rudder = -10; cases[3].trigger = 10; cases[3].out = &res->zz10_stbd[slot];
-    cases[4].kind = VMM_MAN_ZIGZAG; cases[4].rudder = 20; cases[4].trigger = 20; cases[4].out = &res->zz20_port[slot];
-    cases[5].kind = VMM_MAN_ZIGZAG; cases[5].rudder = -20; cases[5].trigger = 20; cases[5].out = &res->zz20_stbd[slot];
+    cases[0].kind = VMM_MAN_TURNING;
+    cases[0].rudder = 35;
+    cases[0].trigger = 0;
+    cases[0].out = &res->turn_port[slot];
+    cases[1].kind = VMM_MAN_TURNING;
+    cases[1].rudder = -35;
+    cases[1].trigger = 0;
+    cases[1].out = &res->turn_stbd[slot];
+    cases[2].kind = VMM_MAN_ZIGZAG;
+    cases[2].rudder = 10;
+    cases[2].trigger = 10;
+    cases[2].out = &res->zz10_port[slot];
+    cases[3].kind = VMM_MAN_ZIGZAG;
+    cases[3].rudder = -10;
+    cases[3].trigger = 10;
+    cases[3].out = &res->zz10_stbd[slot];
+    cases[4].kind = VMM_MAN_ZIGZAG;
+    cases[4].rudder = 20;
+    cases[4].trigger = 20;
+    cases[4].out = &res->zz20_port[slot];
+    cases[5].kind = VMM_MAN_ZIGZAG;
+    cases[5].rudder = -20;
+    cases[5].trigger = 20;
+    cases[5].out = &res->zz20_stbd[slot];
     st = vmm_system_init(sys, ship, model, VMM_THRUST_FROM_REV);
     if (st != VMM_OK) {
         vmm_err_set(err, "prediction system: %s", vmm_status_str(st));
@@ -199,18 +219,23 @@ static void print_table(FILE *f, const vmm_kvlcc2_result *res, const vmm_kvlcc2_
 
 static void print_turn(FILE *f, const char *label, const vmm_metrics *m, double L)
 {
-    fprintf(f, "  %-22s advance %6.2f m (%4.2f L)  transfer %6.2f m  tactical diameter %6.2f m (%4.2f L)  "
-               "imo %s (limits %.1f m, %.1f m)\n",
+    fprintf(f,
+            "  %-22s advance %6.2f m (%4.2f L)  transfer %6.2f m  tactical diameter %6.2f m (%4.2f L)  "
+            "imo %s (limits %.1f m, %.1f m)\n",
             label, m->advance, m->advance / L, m->transfer, m->tactical_diameter, m->tactical_diameter / L,
-            m->imo == VMM_IMO_PASS ? "pass" : m->imo == VMM_IMO_FAIL ? "fail" : "none", m->advance_limit,
-            m->tactical_diameter_limit);
+            m->imo == VMM_IMO_PASS   ? "pass"
+            : m->imo == VMM_IMO_FAIL ? "fail"
+                                     : "none",
+            m->advance_limit, m->tactical_diameter_limit);
 }
 
 static void print_zz(FILE *f, const char *label, const vmm_metrics *m)
 {
     fprintf(f, "  %-22s first overshoot %5.2f deg  second overshoot %5.2f deg  imo %s", label,
             m->first_overshoot, m->second_overshoot,
-            m->imo == VMM_IMO_PASS ? "pass" : m->imo == VMM_IMO_FAIL ? "fail" : "none");
+            m->imo == VMM_IMO_PASS   ? "pass"
+            : m->imo == VMM_IMO_FAIL ? "fail"
+                                     : "none");
     if (isfinite(m->first_overshoot_limit)) fprintf(f, " (limits %.1f", m->first_overshoot_limit);
     if (isfinite(m->second_overshoot_limit)) fprintf(f, ", %.1f", m->second_overshoot_limit);
     if (isfinite(m->first_overshoot_limit)) fprintf(f, " deg)");
@@ -231,8 +256,8 @@ static void print_report(FILE *f, const vmm_kvlcc2_result *res, const vmm_kvlcc2
                 res->r2_final[2], res->nsamples_final);
     fprintf(f, "\n\nValidation run %s (replayed delta and rev, from the first smoothed state):\n",
             VMM_KVLCC2_VALIDATION);
-    fprintf(f, "  position RMSE, model trained on %d runs:      %7.3f m (%.3f L)\n", o->ntrain,
-            res->rmse_val, res->rmse_val / L);
+    fprintf(f, "  position RMSE, model trained on %d runs:      %7.3f m (%.3f L)\n", o->ntrain, res->rmse_val,
+            res->rmse_val / L);
     if (isfinite(res->rmse_val_ref))
         fprintf(f, "  position RMSE, published MAVMM (reference): %7.3f m (%.3f L)\n", res->rmse_val_ref,
                 res->rmse_val_ref / L);
@@ -306,7 +331,8 @@ static int load_inputs(kvlcc2_job *j, const vmm_kvlcc2_opts *o, vmm_err *err)
     int i;
     snprintf(p, sizeof p, "%s/open_water_characteristics.csv", o->data_dir ? o->data_dir : "");
     if (!o->data_dir || stat(p, &st) != 0)
-        return vmm_err_set(err, "%s: KVLCC2 data not found (the HSVA runs and "
+        return vmm_err_set(err,
+                           "%s: KVLCC2 data not found (the HSVA runs and "
                            "open_water_characteristics.csv of data/kvlcc2/hsva)",
                            o->data_dir ? o->data_dir : "(no data directory)");
     if (vmm_ship_read(&j->base, o->ship_path, err)) return -1;
@@ -362,9 +388,8 @@ static int identify_models(vmm_kvlcc2_result *res, const kvlcc2_job *j, const vm
         vmm_err_prefix(err, "training set");
         return -1;
     }
-    if (o->final_model &&
-        identify_set(&res->final, res->r2_final, &res->nsamples_final, &res->ship_final, j->rp, j->names,
-                     VMM_KVLCC2_NRUNS, o, err)) {
+    if (o->final_model && identify_set(&res->final, res->r2_final, &res->nsamples_final, &res->ship_final,
+                                       j->rp, j->names, VMM_KVLCC2_NRUNS, o, err)) {
         vmm_err_prefix(err, "final model");
         return -1;
     }
@@ -391,9 +416,8 @@ static int validate(vmm_kvlcc2_result *res, kvlcc2_job *j, const vmm_kvlcc2_opts
             return -1;
         }
     }
-    if (o->final_model &&
-        vmm_kvlcc2_replay_rmse(&res->rmse_val_final, NULL, &res->ship_final, &res->final, &j->sm[val],
-                               &j->raw[val], j->names[val], err)) {
+    if (o->final_model && vmm_kvlcc2_replay_rmse(&res->rmse_val_final, NULL, &res->ship_final, &res->final,
+                                                 &j->sm[val], &j->raw[val], j->names[val], err)) {
         vmm_err_prefix(err, "validation (final model)");
         return -1;
     }
@@ -492,9 +516,11 @@ int vmm_kvlcc2_run(vmm_kvlcc2_result *res, const vmm_kvlcc2_opts *o, FILE *f, vm
     res->t_total = vmm_wall_seconds() - t0;
     if (f) {
         print_report(f, res, o);
-        fprintf(f, "\ntimes: load %.2f s, propeller %.2f s, identification %.2f s, validation %.2f s, "
-                   "predictions %.2f s, total %.2f s\n",
-                res->t_load, res->t_propeller, res->t_identify, res->t_validate, res->t_predict, res->t_total);
+        fprintf(f,
+                "\ntimes: load %.2f s, propeller %.2f s, identification %.2f s, validation %.2f s, "
+                "predictions %.2f s, total %.2f s\n",
+                res->t_load, res->t_propeller, res->t_identify, res->t_validate, res->t_predict,
+                res->t_total);
     }
     rc = 0;
 done:

@@ -37,18 +37,18 @@ extern const char *const vmm_kvlcc2_runs[VMM_KVLCC2_NRUNS];
 #define VMM_KVLCC2_VALIDATION "Z_35_05"
 
 typedef struct vmm_kvlcc2_opts {
-    const char *run_dir;      /* directory of the converted runs <name>.csv (vmm convert); NULL:
+    const char *run_dir;    /* directory of the converted runs <name>.csv (vmm convert); NULL:
                                  read the .dat files of data_dir directly */
-    const char *data_dir;     /* the HSVA data (open_water_characteristics.csv, *.dat) */
-    const char *ship_path;    /* main particulars (data/kvlcc2.ship); its propeller is replaced */
-    const char *ref_params;   /* published MAVMM (data/kvlcc2_mavmm.params), NULL: no reference */
-    const char *ref_ship;     /* ship of ref_params (data/kvlcc2.ship: published propeller) */
-    const char *out_dir;      /* NULL: nothing written; else mavmm.params, kvlcc2.ship,
+    const char *data_dir;   /* the HSVA data (open_water_characteristics.csv, *.dat) */
+    const char *ship_path;  /* main particulars (data/kvlcc2.ship); its propeller is replaced */
+    const char *ref_params; /* published MAVMM (data/kvlcc2_mavmm.params), NULL: no reference */
+    const char *ref_ship;   /* ship of ref_params (data/kvlcc2.ship: published propeller) */
+    const char *out_dir;    /* NULL: nothing written; else mavmm.params, kvlcc2.ship,
                                  train_mavmm.params, train.ship, validation_sim.csv */
-    int passes;               /* identification passes (default 2) */
-    int ntrain;               /* training runs to use (first ntrain of the 12; default 12):
+    int passes;             /* identification passes (default 2) */
+    int ntrain;             /* training runs to use (first ntrain of the 12; default 12):
                                  a reduced set for quick tests */
-    int final_model;          /* 1: identify the final model on all 13 and predict (default 1) */
+    int final_model;        /* 1: identify the final model on all 13 and predict (default 1) */
     /* the prediction conditions (make kvlcc2 and make report share them, mk/kvlcc2.mk) */
     double approach_speed, rev, rudder_rate_deg; /* 1.18 m/s, 10.3 1/s, 16 deg/s */
     vmm_sim_integrator integrator;               /* VMM_SIM_CVODE, its default tolerances */
@@ -60,9 +60,9 @@ typedef struct vmm_kvlcc2_result {
     vmm_ship ship_train, ship_final;
     vmm_model train, final, published;
     int have_published;
-    double rmse_val;          /* training model on Z_35_05 [m] */
-    double rmse_val_ref;      /* published model on Z_35_05 [m] (NaN without reference) */
-    double rmse_val_final;    /* final model (Z_35_05 in its training data) [m] */
+    double rmse_val;       /* training model on Z_35_05 [m] */
+    double rmse_val_ref;   /* published model on Z_35_05 [m] (NaN without reference) */
+    double rmse_val_final; /* final model (Z_35_05 in its training data) [m] */
     /* predictions: [0] final model, [1] published model */
     vmm_metrics turn_port[2], turn_stbd[2], zz10_port[2], zz10_stbd[2], zz20_port[2], zz20_stbd[2];
     double r2_train[3], r2_final[3];

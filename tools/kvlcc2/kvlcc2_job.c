@@ -110,8 +110,9 @@ int main(int argc, char **argv)
         free(res);
         return strstr(err.msg, "KVLCC2 data not found") ? 3 : 1;
     }
-    if (o.out_dir) printf("wrote %s/mavmm.params %s/kvlcc2.ship %s/train_mavmm.params %s/train.ship\n",
-                          o.out_dir, o.out_dir, o.out_dir, o.out_dir);
+    if (o.out_dir)
+        printf("wrote %s/mavmm.params %s/kvlcc2.ship %s/train_mavmm.params %s/train.ship\n", o.out_dir,
+               o.out_dir, o.out_dir, o.out_dir);
     free(res);
     return 0;
 }

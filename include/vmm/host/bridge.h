@@ -56,26 +56,26 @@ extern "C" {
 #include "vmm/host/err.h"
 #include "vmm/host/filter.h"
 
-#define VMM_BRIDGE_CH_MEAS "VMM_MEASUREMENT"
+#define VMM_BRIDGE_CH_MEAS  "VMM_MEASUREMENT"
 #define VMM_BRIDGE_CH_STATE "VMM_STATE"
-#define VMM_BRIDGE_CH_PRED "VMM_PREDICTION"
+#define VMM_BRIDGE_CH_PRED  "VMM_PREDICTION"
 #define VMM_BRIDGE_INIT_MAX 64
 
 typedef struct vmm_bridge_options {
     const char *ch_meas, *ch_state, *ch_pred; /* channel names */
-    int pred_every;        /* K: a prediction every K published states (0: none) [default 10] */
-    double horizon;        /* T [s], default 60 */
-    double pred_step;      /* spacing of the predicted points [s], default 0.5
+    int pred_every;    /* K: a prediction every K published states (0: none) [default 10] */
+    double horizon;    /* T [s], default 60 */
+    double pred_step;  /* spacing of the predicted points [s], default 0.5
                               (horizon / pred_step + 1 <= VMM_LCM_PRED_MAX) */
-    double pred_h;         /* RK4 step of the prediction [s], default 0.05 (divides pred_step) */
-    double max_gap;        /* [s], default 5 */
-    double gap_factor;     /* dt > gap_factor * h is a gap [default 1.5] */
-    double max_jump;       /* [s], default 60: a larger jump of utime (either way) is rejected */
-    int jump_confirm;      /* consecutive messages on a new time base that re-initialise [3] */
-    int skip_corrupt;      /* `vmm bridge`: corrupt log events and rejected utimes are not an
+    double pred_h;     /* RK4 step of the prediction [s], default 0.05 (divides pred_step) */
+    double max_gap;    /* [s], default 5 */
+    double gap_factor; /* dt > gap_factor * h is a gap [default 1.5] */
+    double max_jump;   /* [s], default 60: a larger jump of utime (either way) is rejected */
+    int jump_confirm;  /* consecutive messages on a new time base that re-initialise [3] */
+    int skip_corrupt;  /* `vmm bridge`: corrupt log events and rejected utimes are not an
                               error (exit 0); the library only stores it (default 0) */
-    int verbose;           /* 1: a line per re-initialisation on stderr (default 1) */
-    int pred_async;        /* 1: predictions on a worker thread (see above); default 0 */
+    int verbose;       /* 1: a line per re-initialisation on stderr (default 1) */
+    int pred_async;    /* 1: predictions on a worker thread (see above); default 0 */
     /* the filter settings of `vmm filter` (vmm/host/filter.h), used the same way: Q, R, P0 by
        vmm_filter_covariances, the initial state by vmm_filter_initial_state over the buffered
        samples; h <= 0 means the median step of the buffered samples (the whole run's median
@@ -84,57 +84,56 @@ typedef struct vmm_bridge_options {
 } vmm_bridge_options;
 
 typedef struct vmm_bridge_counts {
-    unsigned long received;      /* messages on the measurement channel */
-    unsigned long undecodable;   /* wrong size or fingerprint */
-    unsigned long dropped;       /* duplicate or backwards utime */
-    unsigned long masked;        /* messages with at least one masked field */
-    unsigned long accepted;      /* measurement updates applied */
-    unsigned long rejected;      /* updates refused by the gate */
-    unsigned long predict_only;  /* steps without any valid position */
-    unsigned long gaps;          /* sub-stepped gaps */
-    unsigned long reinit;        /* re-initialisations after a gap */
-    unsigned long errors;        /* failed filter steps (state held) */
-    unsigned long states;        /* filtered states published */
-    unsigned long predictions;   /* predictions published */
-    unsigned long publish_failed;/* lcm_publish (or emit) failures */
-    unsigned long time_rejected; /* implausible utime jumps rejected */
-    unsigned long rebased;       /* re-initialisations on a new time base */
-    unsigned long pred_dropped;  /* prediction requests or results replaced by newer ones */
+    unsigned long received;       /* messages on the measurement channel */
+    unsigned long undecodable;    /* wrong size or fingerprint */
+    unsigned long dropped;        /* duplicate or backwards utime */
+    unsigned long masked;         /* messages with at least one masked field */
+    unsigned long accepted;       /* measurement updates applied */
+    unsigned long rejected;       /* updates refused by the gate */
+    unsigned long predict_only;   /* steps without any valid position */
+    unsigned long gaps;           /* sub-stepped gaps */
+    unsigned long reinit;         /* re-initialisations after a gap */
+    unsigned long errors;         /* failed filter steps (state held) */
+    unsigned long states;         /* filtered states published */
+    unsigned long predictions;    /* predictions published */
+    unsigned long publish_failed; /* lcm_publish (or emit) failures */
+    unsigned long time_rejected;  /* implausible utime jumps rejected */
+    unsigned long rebased;        /* re-initialisations on a new time base */
+    unsigned long pred_dropped;   /* prediction requests or results replaced by newer ones */
 } vmm_bridge_counts;
 
 /* Where encoded output goes: (channel, bytes). Returns 0 on success. */
-typedef int (*vmm_bridge_emit_fn)(void *user, const char *channel, const unsigned char *buf,
-                                  size_t len);
+typedef int (*vmm_bridge_emit_fn)(void *user, const char *channel, const unsigned char *buf, size_t len);
 
 typedef struct vmm_bridge vmm_bridge;
 
 /* The defaults above (channels VMM_MEASUREMENT, VMM_STATE, VMM_PREDICTION). */
 void vmm_bridge_options_default(vmm_bridge_options *opt);
-#define VMM_BRIDGE_OPTIONS_HELP \
-    "    --channel C        measurement channel (VMM_MEASUREMENT)\n" \
-    "    --state-channel C  filtered-state channel (VMM_STATE)\n" \
-    "    --pred-channel C   prediction channel (VMM_PREDICTION)\n" \
-    "    --pred-every K     a prediction every K filtered states, 0: none (10)\n" \
-    "    --horizon T        prediction horizon [s] (60)\n" \
-    "    --pred-step S      spacing of the predicted points [s] (0.5; at most 128 points)\n" \
-    "    --pred-h H         RK4 step of the prediction [s] (0.05)\n" \
-    "    --max-gap S        re-initialise after a gap longer than S [s] (5)\n" \
-    "    --gap-factor F     a step longer than F*h is sub-stepped as a gap (1.5)\n" \
-    "    --max-jump S       a utime more than S [s] after or before the last is rejected (60)\n" \
-    "    --jump-confirm K   K consecutive messages on a new time base re-initialise on it (3)\n" \
-    "    --skip-corrupt     corrupt log events and rejected utimes are counted, not an error\n" \
-    "    --quiet            no line per re-initialisation\n" \
-    "    --pred-inline      predictions computed on the measurement path, in order, every one\n" \
-    "                       published (reproducible; default: on a worker thread, the newest\n" \
-    "                       state's prediction, older requests dropped and counted)\n" \
-    "    filter settings, as `vmm filter` (same defaults):\n" \
-    "    --settings FILE    filter settings file (name value lines); other options override it\n" \
-    "    --q-u Q --q-v Q --q-r Q   process variances (0.003 0.003 0.0019; q_r in deg)\n" \
-    "    --e-pos M --e-psi DEG     maximum measurement errors (0.05 m, 0.5 deg)\n" \
-    "    --h H              step for Q [s] (default: median step of the first samples)\n" \
-    "    --gate G           chi-square gate on the NIS, 0: off (0)\n" \
-    "    --rk4              RK4 propagation in the EKF (default: forward Euler)\n" \
-    "    --n-init N         samples for the initial state (5)\n" \
+#define VMM_BRIDGE_OPTIONS_HELP                                                                              \
+    "    --channel C        measurement channel (VMM_MEASUREMENT)\n"                                         \
+    "    --state-channel C  filtered-state channel (VMM_STATE)\n"                                            \
+    "    --pred-channel C   prediction channel (VMM_PREDICTION)\n"                                           \
+    "    --pred-every K     a prediction every K filtered states, 0: none (10)\n"                            \
+    "    --horizon T        prediction horizon [s] (60)\n"                                                   \
+    "    --pred-step S      spacing of the predicted points [s] (0.5; at most 128 points)\n"                 \
+    "    --pred-h H         RK4 step of the prediction [s] (0.05)\n"                                         \
+    "    --max-gap S        re-initialise after a gap longer than S [s] (5)\n"                               \
+    "    --gap-factor F     a step longer than F*h is sub-stepped as a gap (1.5)\n"                          \
+    "    --max-jump S       a utime more than S [s] after or before the last is rejected (60)\n"             \
+    "    --jump-confirm K   K consecutive messages on a new time base re-initialise on it (3)\n"             \
+    "    --skip-corrupt     corrupt log events and rejected utimes are counted, not an error\n"              \
+    "    --quiet            no line per re-initialisation\n"                                                 \
+    "    --pred-inline      predictions computed on the measurement path, in order, every one\n"             \
+    "                       published (reproducible; default: on a worker thread, the newest\n"              \
+    "                       state's prediction, older requests dropped and counted)\n"                       \
+    "    filter settings, as `vmm filter` (same defaults):\n"                                                \
+    "    --settings FILE    filter settings file (name value lines); other options override it\n"            \
+    "    --q-u Q --q-v Q --q-r Q   process variances (0.003 0.003 0.0019; q_r in deg)\n"                     \
+    "    --e-pos M --e-psi DEG     maximum measurement errors (0.05 m, 0.5 deg)\n"                           \
+    "    --h H              step for Q [s] (default: median step of the first samples)\n"                    \
+    "    --gate G           chi-square gate on the NIS, 0: off (0)\n"                                        \
+    "    --rk4              RK4 propagation in the EKF (default: forward Euler)\n"                           \
+    "    --n-init N         samples for the initial state (5)\n"                                             \
     "    --p0 method|data   velocity block of P0 (data)\n"
 /* Help text of these options (static). */
 const char *vmm_bridge_options_help(void);
@@ -143,8 +142,8 @@ const char *vmm_bridge_options_help(void);
  * (always on the feeding thread). NULL with err set on bad options or when the prediction
  * worker cannot be started. vmm_bridge_free stops and joins the worker (a pending prediction
  * is not published: vmm_bridge_flush first). */
-vmm_bridge *vmm_bridge_new(const vmm_system *sys, const vmm_bridge_options *opt,
-                           vmm_bridge_emit_fn emit, void *user, vmm_err *err);
+vmm_bridge *vmm_bridge_new(const vmm_system *sys, const vmm_bridge_options *opt, vmm_bridge_emit_fn emit,
+                           void *user, vmm_err *err);
 void vmm_bridge_free(vmm_bridge *b);
 
 /* Processes one encoded measurement message (the bytes of one LCM message). Never fails on

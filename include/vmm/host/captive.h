@@ -32,20 +32,20 @@
 #define VMM_CAPTIVE_MAX 512 /* tests per table */
 
 typedef struct vmm_captive_row {
-    long run_no;          /* test number (Run No., else the data row number) */
-    double beta, delta;   /* [rad] */
-    double U;             /* [m/s] */
-    double rev;           /* [1/s], NaN without an rps column */
-    double X, Y, N;       /* measured prime forces */
-    double TX;            /* measured prime thrust, NaN without a TX' column */
-    size_t line;          /* line in the file */
+    long run_no;        /* test number (Run No., else the data row number) */
+    double beta, delta; /* [rad] */
+    double U;           /* [m/s] */
+    double rev;         /* [1/s], NaN without an rps column */
+    double X, Y, N;     /* measured prime forces */
+    double TX;          /* measured prime thrust, NaN without a TX' column */
+    size_t line;        /* line in the file */
 } vmm_captive_row;
 
 typedef struct vmm_captive {
     size_t n;
     vmm_captive_row row[VMM_CAPTIVE_MAX];
-    char name[256];       /* file name for messages */
-    int has_kt;           /* 1: kt below replaces the ship's K_T (vmm_captive_open_water) */
+    char name[256]; /* file name for messages */
+    int has_kt;     /* 1: kt below replaces the ship's K_T (vmm_captive_open_water) */
     double kt[3];
 } vmm_captive;
 
@@ -81,8 +81,7 @@ int vmm_captive_predict(double *pred, double *rel, const vmm_captive *c, const v
 
 /* Prints the table (run, beta, delta, U, T', measured and predicted X' Y' N') and the lines
  * rms_error_X_rel, rms_error_Y_rel, rms_error_N_rel. pred as from vmm_captive_predict. */
-void vmm_captive_fprint(FILE *f, const vmm_captive *c, const double *pred, const double *rel,
-                        int table);
+void vmm_captive_fprint(FILE *f, const vmm_captive *c, const double *pred, const double *rel, int table);
 
 /* ---- hybrid identification ---- */
 /* Adds test i as one row of each dof's normal equations of id (the model template, flags and

@@ -25,9 +25,9 @@ extern "C" {
  * |value/se| < 3 whatever its VIF. An equation whose equilibrated X^T X has a condition number
  * above VMM_IDENT_COND_MAX is called ill-conditioned. Fixed, tied and dropped (inseparable)
  * terms are named as such. */
-#define VMM_IDENT_VIF_OK 10.0
+#define VMM_IDENT_VIF_OK   10.0
 #define VMM_IDENT_VIF_WEAK 1000.0
-#define VMM_IDENT_T_MIN 3.0
+#define VMM_IDENT_T_MIN    3.0
 #define VMM_IDENT_COND_MAX 1e8
 
 /* Prints, per dof, the uncentred feature correlations above |0.9|, the variance inflation
@@ -52,8 +52,8 @@ double vmm_collinearity_vif(const vmm_lsq_result *lr, size_t i);
 int vmm_identify_warnings(FILE *f, const char *prefix, const vmm_identify_result *res, double vif_max);
 /* CHOLMOD solve of the equilibrated system of one solved regression: b_chol[p], the CHOLMOD
  * status and minor (minor == p: positive definite). Returns 0, -1 on a CHOLMOD failure. */
-int vmm_cholmod_check(double *b_chol, int *status, size_t *minor, const vmm_lsq *acc,
-                      const vmm_real *w, vmm_err *err);
+int vmm_cholmod_check(double *b_chol, int *status, size_t *minor, const vmm_lsq *acc, const vmm_real *w,
+                      vmm_err *err);
 
 /* Writes the final regressions' design matrices (free features and label per sample) to
  * PREFIX_X.csv, PREFIX_Y.csv, PREFIX_N.csv with, in '#' lines, the coefficients and standard

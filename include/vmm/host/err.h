@@ -13,7 +13,7 @@ extern "C" {
 
 typedef struct vmm_err {
     char msg[1024];
-    long sample;     /* the row or sample index the error is about (set by vmm_err_set_sample,
+    long sample; /* the row or sample index the error is about (set by vmm_err_set_sample,
                         read by vmm_err_prefix_run in vmm/host/run.h to name the file line);
                         -1: none */
 } vmm_err;
@@ -23,7 +23,10 @@ typedef struct vmm_err {
  * sequence. */
 
 /* An empty error: `vmm_err err = VMM_ERR_INIT;` */
-#define VMM_ERR_INIT {{0}, -1}
+#define VMM_ERR_INIT                                                                                         \
+    {                                                                                                        \
+        {0}, -1                                                                                              \
+    }
 
 /* printf-style: sets err->msg and err->sample = -1 (err may be NULL). Returns -1 so callers can
  * `return vmm_err_set(...)`. */

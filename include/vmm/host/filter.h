@@ -27,25 +27,25 @@ extern "C" {
 
 /* How the velocity block of P0 is set. */
 typedef enum vmm_p0_mode {
-    VMM_P0_METHOD = 0,  /* method sec. 7: P0 = diag(s_pos^2, s_pos^2, s_psi^2, Q11, Q22, Q33) */
-    VMM_P0_DATA = 1     /* P0 = the covariance of the initial estimate (vmm_filter_initial_state,
+    VMM_P0_METHOD = 0, /* method sec. 7: P0 = diag(s_pos^2, s_pos^2, s_psi^2, Q11, Q22, Q33) */
+    VMM_P0_DATA = 1    /* P0 = the covariance of the initial estimate (vmm_filter_initial_state,
                            positions, velocities and their cross terms) + diag(0, 0, 0, Q) */
 } vmm_p0_mode;
 
 /* Filter settings (method sec. 7 names). */
 typedef struct vmm_filter_settings {
-    double q_u, q_v;    /* process variances of surge and sway [m^2/s^4 per s, as the method] */
-    double q_r;         /* process variance of yaw in the method's degree-based unit: Q33 = q_r pi/180 h */
-    double e_pos;       /* maximum position error [m]; sigma_pos = e_pos / 3 */
-    double e_psi;       /* maximum heading error [deg]; sigma_psi = e_psi / 3 (in rad inside) */
-    double h;           /* time step [s] used in Q = diag(q_u, q_v, q_r pi/180) h;
+    double q_u, q_v;  /* process variances of surge and sway [m^2/s^4 per s, as the method] */
+    double q_r;       /* process variance of yaw in the method's degree-based unit: Q33 = q_r pi/180 h */
+    double e_pos;     /* maximum position error [m]; sigma_pos = e_pos / 3 */
+    double e_psi;     /* maximum heading error [deg]; sigma_psi = e_psi / 3 (in rad inside) */
+    double h;         /* time step [s] used in Q = diag(q_u, q_v, q_r pi/180) h;
                            <= 0: the median sample interval of the run */
-    double gate;        /* chi-square gate on the NIS, <= 0 off */
-    int rk4;            /* 1: RK4 propagation (VMM_EKF_RK4), 0: forward Euler (the method) */
-    int forward_only;   /* 1: output the EKF estimates, no smoothing */
-    int n_init;         /* samples averaged for the initial state (method: 5) */
-    vmm_p0_mode p0;     /* P0 velocity block */
-    int keep_cov;       /* 1: vmm_filter_run also returns the whole covariance history
+    double gate;      /* chi-square gate on the NIS, <= 0 off */
+    int rk4;          /* 1: RK4 propagation (VMM_EKF_RK4), 0: forward Euler (the method) */
+    int forward_only; /* 1: output the EKF estimates, no smoothing */
+    int n_init;       /* samples averaged for the initial state (method: 5) */
+    vmm_p0_mode p0;   /* P0 velocity block */
+    int keep_cov;     /* 1: vmm_filter_run also returns the whole covariance history
                            (res->Pup, 168 B per sample); 0 (default): its diagonal only */
 } vmm_filter_settings;
 
@@ -72,8 +72,7 @@ int vmm_filter_settings_check(const vmm_filter_settings *s, vmm_err *err);
 
 /* The method's covariances for a step h [s]: Q[9], R[9], P0[36] (P0 with the METHOD velocity
  * block; vmm_filter_run widens it for VMM_P0_DATA). */
-void vmm_filter_covariances(vmm_real *Q, vmm_real *R, vmm_real *P0, const vmm_filter_settings *s,
-                            double h);
+void vmm_filter_covariances(vmm_real *Q, vmm_real *R, vmm_real *P0, const vmm_filter_settings *s, double h);
 
 /* The initial state from the first min(n_init, n) samples that carry x0, y0 and psi (at least
  * two): a least-squares straight line through those positions and headings (psi unwrapped
@@ -83,8 +82,8 @@ void vmm_filter_covariances(vmm_real *Q, vmm_real *R, vmm_real *P0, const vmm_fi
  * difference.) cov[36] (may be NULL) receives the covariance of this estimate for the
  * measurement variances R (diagonal used), cross terms included.
  * -1 with err when fewer than two samples carry all of x0, y0, psi. */
-int vmm_filter_initial_state(vmm_real *x, double *cov, const double *t, const double *z,
-                             size_t n, int n_init, const vmm_real *R, vmm_err *err);
+int vmm_filter_initial_state(vmm_real *x, double *cov, const double *t, const double *z, size_t n, int n_init,
+                             const vmm_real *R, vmm_err *err);
 
 /* Initialises ekf for sample 0 exactly as vmm_filter_run does (shared with the LCM bridge):
  * the method's Q, R, P0 for step h [s] (vmm_filter_covariances), the initial state from the
@@ -92,13 +91,13 @@ int vmm_filter_initial_state(vmm_real *x, double *cov, const double *t, const do
  * covariance (+ Q on the velocity diagonal) for VMM_P0_DATA, then s->gate and s->rk4.
  * Sample 0 is not yet updated. -1 with err when there is no initial state or the EKF refuses
  * the covariances. */
-int vmm_filter_start(vmm_ekf *ekf, const double *t, const double *z, size_t n,
-                     const vmm_filter_settings *s, double h, vmm_err *err);
+int vmm_filter_start(vmm_ekf *ekf, const double *t, const double *z, size_t n, const vmm_filter_settings *s,
+                     double h, vmm_err *err);
 
 /* Packed symmetric 6 x 6 storage: the upper triangle row by row, VMM_NP elements per sample;
  * VMM_PACKED_AT(a, k) is sample k's. */
-#define VMM_NP (VMM_NX * (VMM_NX + 1) / 2)
-#define VMM_PACKED_AT(a, k) ((a) + (size_t)(k) * VMM_NP)
+#define VMM_NP              (VMM_NX * (VMM_NX + 1) / 2)
+#define VMM_PACKED_AT(a, k) ((a) + (size_t)(k)*VMM_NP)
 
 /* The result of a whole-run filter. All arrays are n long per sample (malloc'd).
  * Storage: the filter keeps only what the smoother needs (x and the packed covariance of each
@@ -108,19 +107,19 @@ int vmm_filter_start(vmm_ekf *ekf, const double *t, const double *z, size_t n,
  * the covariance history 168 B more only with keep_cov. */
 typedef struct vmm_filter_result {
     size_t n;
-    double *t;          /* [n] times [s] */
-    vmm_real *x;        /* [n*VMM_NX] the output estimate: smoothed, or filtered with forward_only */
-    vmm_real *Pdiag;    /* [n*VMM_NX] the variances of x (its covariance's diagonal; NULL for the
+    double *t;             /* [n] times [s] */
+    vmm_real *x;           /* [n*VMM_NX] the output estimate: smoothed, or filtered with forward_only */
+    vmm_real *Pdiag;       /* [n*VMM_NX] the variances of x (its covariance's diagonal; NULL for the
                            low-pass) */
-    vmm_real *Pup;      /* [n*VMM_NP] the whole covariance of x, packed (VMM_PACKED_AT,
+    vmm_real *Pup;         /* [n*VMM_NP] the whole covariance of x, packed (VMM_PACKED_AT,
                            vmm_filter_cov); NULL unless settings keep_cov */
-    double *acc;        /* [n*VMM_NV] u_dot, v_dot, r_dot [m/s^2, m/s^2, rad/s^2] of x */
-    double *nis;        /* [n] NIS of the update of each sample, NaN when none was applied */
+    double *acc;           /* [n*VMM_NV] u_dot, v_dot, r_dot [m/s^2, m/s^2, rad/s^2] of x */
+    double *nis;           /* [n] NIS of the update of each sample, NaN when none was applied */
     unsigned char *status; /* [n] 0 accepted, 1 rejected by the gate, 2 no measurement */
     unsigned long n_accepted, n_rejected, n_predict_only;
-    double nis_mean;    /* mean NIS over accepted updates (NaN if none) */
-    double rows_mean;   /* mean number of rows of those updates (the NIS's expected value) */
-    double h;           /* the h used in Q */
+    double nis_mean;  /* mean NIS over accepted updates (NaN if none) */
+    double rows_mean; /* mean number of rows of those updates (the NIS's expected value) */
+    double h;         /* the h used in Q */
 } vmm_filter_result;
 
 /* P[36] = the covariance of sample k < res->n, unpacked from res->Pup: 0, or -1 when the run
@@ -139,9 +138,8 @@ int vmm_filter_accelerations(vmm_filter_result *res, double span);
  * ("sample k (t = ...)": the caller maps k to a file line): non-finite or non-increasing time,
  * non-finite controls, a filter step that fails (speed too low, non-PD), n < 2; err->sample is
  * set to k for vmm_err_prefix_run. */
-int vmm_filter_run(vmm_filter_result *res, const double *t, const double *z,
-                   const vmm_controls *c, size_t n, vmm_dynamics_fn f, const void *ctx,
-                   const vmm_filter_settings *s, vmm_err *err);
+int vmm_filter_run(vmm_filter_result *res, const double *t, const double *z, const vmm_controls *c, size_t n,
+                   vmm_dynamics_fn f, const void *ctx, const vmm_filter_settings *s, vmm_err *err);
 
 /* Builds the output run: time, x0 y0 psi u v r, u_dot v_dot r_dot, P_x0 P_y0 P_psi P_u P_v P_r
  * (the covariance diagonal of the output estimate; NaN for the low-pass), nis, and the input's

@@ -48,7 +48,7 @@ extern "C" {
 
 /* Number of header lines and columns of an HSVA .dat file. */
 #define VMM_HSVA_HEADER_LINES 4
-#define VMM_HSVA_NCOL 12
+#define VMM_HSVA_NCOL         12
 
 /* Reads an HSVA .dat file into run (initialised here; free with vmm_run_free). -1 and err. */
 int vmm_hsva_read(vmm_run *run, const char *path, vmm_err *err);

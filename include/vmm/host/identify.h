@@ -41,61 +41,61 @@ extern "C" {
 struct vmm_captive;
 
 typedef struct vmm_identify_opts {
-    vmm_model_kind kind;          /* the model to identify (default MAVMM) */
-    const char *add_terms;        /* catalogue terms added to the kind's ("Yvvv,Nvvv"; NULL: none):
+    vmm_model_kind kind;        /* the model to identify (default MAVMM) */
+    const char *add_terms;      /* catalogue terms added to the kind's ("Yvvv,Nvvv"; NULL: none):
                                      the kind's fixed and tied rules apply to them too */
-    vmm_model_kind filter_kind;   /* the model identified for filtering passes >= 2 (AVMM) */
-    int passes;                   /* >= 1 (default 2) */
-    const vmm_model *initial;     /* first-pass filter model; NULL: vmm_brix LVMM */
-    vmm_xudot_sign xudot_sign;    /* for vmm_brix (default published) */
+    vmm_model_kind filter_kind; /* the model identified for filtering passes >= 2 (AVMM) */
+    int passes;                 /* >= 1 (default 2) */
+    const vmm_model *initial;   /* first-pass filter model; NULL: vmm_brix LVMM */
+    vmm_xudot_sign xudot_sign;  /* for vmm_brix (default published) */
     vmm_thrust_source thrust_source;
-    vmm_filter_settings first;    /* first-pass covariances (default: preset "wide") */
-    vmm_filter_settings later;    /* later-pass covariances (default: preset "wide") */
-    double rank_tol;              /* <= 0: VMM_LSQ_RANK_TOL */
-    double trim;                  /* [s] samples this close to either end of a run are left out
+    vmm_filter_settings first; /* first-pass covariances (default: preset "wide") */
+    vmm_filter_settings later; /* later-pass covariances (default: preset "wide") */
+    double rank_tol;           /* <= 0: VMM_LSQ_RANK_TOL */
+    double trim;               /* [s] samples this close to either end of a run are left out
                                      of the regression: the smoother's start-up transient (the
                                      initial velocity from five noisy samples) gives accelerations
                                      of m/s^2 there (default 1 s) */
-    double acc_span;              /* [s] the accelerations are central differences of the smoothed
+    double acc_span;           /* [s] the accelerations are central differences of the smoothed
                                      u, v, r over +-acc_span/2 (default 0.1 s: 10 samples at
                                      100 Hz, which averages the smoother's sample-to-sample
                                      jitter; <= 0: adjacent samples, the filter's own) */
-    double rudder_delay;          /* [s] the rudder delay T of the identified model: the controls
+    double rudder_delay;       /* [s] the rudder delay T of the identified model: the controls
                                      of sample k (filter and regression) use delta(t_k - T),
                                      interpolated in the run (vmm_run_delay_rudder); written to
                                      the model (default 0) */
-    int progress;                 /* 1: progress lines on stderr */
-    int drop_collinear;           /* 1: the target model's features that the data cannot separate
+    int progress;              /* 1: progress lines on stderr */
+    int drop_collinear;        /* 1: the target model's features that the data cannot separate
                                      are fixed at 0 one by one (named in result.dropped) instead
                                      of an error (default 0; the filter model always drops) */
-    int output_error;             /* 1: after the last pass, refine the target model by the
+    int output_error;          /* 1: after the last pass, refine the target model by the
                                      output-error method (vmm/host/oem.h) on every run, from the
                                      last pass's smoothed initial states over the same trimmed
                                      spans, residuals weighted by the later-pass e_pos/3, e_psi/3
                                      (default 0: the method's procedure alone) */
-    int oem_max_iter;             /* its Levenberg-Marquardt iterations (default 40) */
+    int oem_max_iter;          /* its Levenberg-Marquardt iterations (default 40) */
     /* hybrid identification and term selection (src/host/captive.c, vmm_identify_regress_x) */
     const struct vmm_captive *captive; /* static captive tests whose rows join the target model's
                                      normal equations (NULL: none, the default) */
-    double captive_weight;        /* > 0: the weight of each captive row relative to one
+    double captive_weight;             /* > 0: the weight of each captive row relative to one
                                      free-running sample, every dof; <= 0 (default): per dof
                                      sigma2_free / sigma2_captive, the residual variances of the
                                      two sources in the previous pass (pass 1: of a preliminary
                                      solve with weight 1) */
-    int captive_thrust;           /* vmm_captive_thrust of the captive rows (default 0: auto) */
-    const char *free_terms;       /* NULL (default): every term of `kind`; else the names of the
+    int captive_thrust;                /* vmm_captive_thrust of the captive rows (default 0: auto) */
+    const char *free_terms;            /* NULL (default): every term of `kind`; else the names of the
                                      terms left free, separated by blanks or commas, every other
                                      term of `kind` fixed at 0 (e.g. kind avmm with the MAVMM's
                                      terms and Yvvv Nvvv: a cross-flow MAVMM). Unknown and
                                      duplicate names are errors. With kind VMM_CUSTOM: the custom
                                      model's catalogue terms, in evaluation order (required) */
-    double oem_prior_weight;      /* W >= 0: the regression's estimate and covariance C as a MAP
+    double oem_prior_weight;           /* W >= 0: the regression's estimate and covariance C as a MAP
                                      prior, information W C^-1, and each span's initial state
                                      held to the smoothed state by a prior (sigma: the later-pass
                                      e_pos, e_psi; 0.02 U for u, v; 0.02 U/L for r; U the ship's
                                      speed) (default 0: no priors, the plain refinement; 1 for real
                                      data, docs/oem.md) */
-    double oem_segment;           /* [s] > 0: every run split into segments of this length (the
+    double oem_segment;                /* [s] > 0: every run split into segments of this length (the
                                      last one up to 1.5 times as long), each simulated from its
                                      own initial state (multiple shooting); 0: whole runs
                                      (default 0); 0 < T < 1 s is an error */
@@ -114,34 +114,34 @@ int vmm_identify_opts_ship_preset(vmm_identify_opts *o, const char *name, vmm_er
 /* The smoothed samples of one run as used in the regression. */
 typedef struct vmm_smoothed_run {
     size_t n;
-    double *t;           /* [n] */
-    vmm_real *x;         /* [n*VMM_NX] smoothed states */
-    vmm_real *acc;       /* [n*VMM_NV] accelerations */
-    vmm_controls *c;     /* [n] controls of the run */
-    const char *name;    /* run name (not owned) */
+    double *t;        /* [n] */
+    vmm_real *x;      /* [n*VMM_NX] smoothed states */
+    vmm_real *acc;    /* [n*VMM_NV] accelerations */
+    vmm_controls *c;  /* [n] controls of the run */
+    const char *name; /* run name (not owned) */
 } vmm_smoothed_run;
 
 typedef struct vmm_identify_result {
-    vmm_model model;              /* the identified target model, se set */
-    vmm_model filter_model;       /* the filter model of the last pass's input */
-    vmm_lsq_result reg[3];        /* final regressions X, Y, N (feature j = term free_idx[d][j]) */
+    vmm_model model;        /* the identified target model, se set */
+    vmm_model filter_model; /* the filter model of the last pass's input */
+    vmm_lsq_result reg[3];  /* final regressions X, Y, N (feature j = term free_idx[d][j]) */
     size_t free_idx[3][VMM_MAX_TERMS];
     size_t nfree[3];
-    double r2[3];                 /* force-prediction R^2 of the labels per dof */
-    size_t nsamples;              /* samples in the regression */
-    size_t nslow;                 /* samples below the minimum speed, not used */
+    double r2[3];    /* force-prediction R^2 of the labels per dof */
+    size_t nsamples; /* samples in the regression */
+    size_t nslow;    /* samples below the minimum speed, not used */
     size_t nruns;
-    vmm_smoothed_run *data;       /* [nruns] the last pass's smoothed runs (freed by _free) */
-    double t_filter, t_regress;   /* wall-clock seconds spent filtering+smoothing, regressing */
-    char warning[256];            /* non-fatal notes (e.g. filter model fell back) */
-    char dropped[256];            /* terms fixed at 0 as collinear (structural, or with
+    vmm_smoothed_run *data;            /* [nruns] the last pass's smoothed runs (freed by _free) */
+    double t_filter, t_regress;        /* wall-clock seconds spent filtering+smoothing, regressing */
+    char warning[256];                 /* non-fatal notes (e.g. filter model fell back) */
+    char dropped[256];                 /* terms fixed at 0 as collinear (structural, or with
                                      drop_collinear the data's; see _regress) */
-    char filter_dropped[256];     /* terms of the filter model fixed at 0 (structural or data) */
-    int refined;                  /* 1: model is the output-error refinement of regressed */
-    vmm_model regressed;          /* the last pass's regression (= model when not refined) */
-    size_t ncaptive;              /* captive rows in the last regression */
-    double captive_w[3];          /* their weights per dof (X, Y, N) */
-    vmm_oem_result oem;           /* the refinement (cost, iterations, per-span RMSE, covariance) */
+    char filter_dropped[256];          /* terms of the filter model fixed at 0 (structural or data) */
+    int refined;                       /* 1: model is the output-error refinement of regressed */
+    vmm_model regressed;               /* the last pass's regression (= model when not refined) */
+    size_t ncaptive;                   /* captive rows in the last regression */
+    double captive_w[3];               /* their weights per dof (X, Y, N) */
+    vmm_oem_result oem;                /* the refinement (cost, iterations, per-span RMSE, covariance) */
     double *oem_rmse_start, *oem_rmse; /* [nruns] simulated position RMSE [m] per run, over its
                                      spans (segments), with the regression's model and refined */
 } vmm_identify_result;
@@ -154,8 +154,8 @@ void vmm_identify_result_free(vmm_identify_result *r);
  * `thrust` column, or `rev` with VMM_THRUST_FROM_REV) is required when the system's model has
  * thrust terms or need_thrust is set (the model to be regressed has). */
 int vmm_smoothed_run_filter(vmm_smoothed_run *data, const vmm_run *run, const char *name,
-                            const vmm_system *sys, const vmm_filter_settings *s, double trim,
-                            double acc_span, int need_thrust, vmm_err *err);
+                            const vmm_system *sys, const vmm_filter_settings *s, double trim, double acc_span,
+                            int need_thrust, vmm_err *err);
 void vmm_smoothed_run_free(vmm_smoothed_run *d);
 
 /*
@@ -170,10 +170,9 @@ void vmm_smoothed_run_free(vmm_smoothed_run *d);
  * the features the data cannot separate (each failing pivot) instead of failing; they are
  * appended to note.
  */
-int vmm_identify_regress(vmm_model *model, vmm_lsq_result *reg, double *r2, size_t *nsamples,
-                         size_t *nslow, const vmm_ship *ship, vmm_model_kind kind,
-                         const vmm_model *am_model, vmm_thrust_source src,
-                         const vmm_smoothed_run *data, size_t nruns, double rank_tol,
+int vmm_identify_regress(vmm_model *model, vmm_lsq_result *reg, double *r2, size_t *nsamples, size_t *nslow,
+                         const vmm_ship *ship, vmm_model_kind kind, const vmm_model *am_model,
+                         vmm_thrust_source src, const vmm_smoothed_run *data, size_t nruns, double rank_tol,
                          int drop_collinear, char *note, size_t note_size, vmm_err *err);
 
 /* vmm_identify_regress with captive rows and a term selection (extra may be NULL: the same).
@@ -184,21 +183,20 @@ int vmm_identify_regress(vmm_model *model, vmm_lsq_result *reg, double *r2, size
  * include the weighted captive residuals; r2 is over the free-running samples only. */
 typedef struct vmm_regress_extra {
     const struct vmm_captive *captive;
-    int captive_thrust;            /* vmm_captive_thrust */
+    int captive_thrust; /* vmm_captive_thrust */
     double weight;
     double w_prev[3], w_used[3], w_next[3];
-    const char *free_terms;        /* as vmm_identify_opts.free_terms, applied to the template */
-    const vmm_model *target;       /* NULL: the model of `kind`; else the template to regress (its
+    const char *free_terms;  /* as vmm_identify_opts.free_terms, applied to the template */
+    const vmm_model *target; /* NULL: the model of `kind`; else the template to regress (its
                                       terms, flags and fixed values, e.g. a custom model from
                                       vmm_identify_target; coefficients and added masses unused),
                                       kind then ignored */
 } vmm_regress_extra;
-int vmm_identify_regress_x(vmm_model *model, vmm_lsq_result *reg, double *r2, size_t *nsamples,
-                           size_t *nslow, const vmm_ship *ship, vmm_model_kind kind,
-                           const vmm_model *am_model, vmm_thrust_source src,
-                           const vmm_smoothed_run *data, size_t nruns, double rank_tol,
-                           int drop_collinear, char *note, size_t note_size,
-                           vmm_regress_extra *extra, vmm_err *err);
+int vmm_identify_regress_x(vmm_model *model, vmm_lsq_result *reg, double *r2, size_t *nsamples, size_t *nslow,
+                           const vmm_ship *ship, vmm_model_kind kind, const vmm_model *am_model,
+                           vmm_thrust_source src, const vmm_smoothed_run *data, size_t nruns, double rank_tol,
+                           int drop_collinear, char *note, size_t note_size, vmm_regress_extra *extra,
+                           vmm_err *err);
 /* The target model's template of the options: kind; with kind VMM_CUSTOM the catalogue terms
  * of free_terms; then add_terms. -1 with err ("option --terms: item 2: field 'Yfoo': unknown
  * term ..."). */

@@ -43,8 +43,8 @@ int vmm_params_read(vmm_model *model, const vmm_ship *ship, const char *path, vm
 /* Parses parameter-file text held in memory; name is used in messages. A tied Y term given in
  * the text must agree with N / x_r' (relative 1e-9; 1e-5 in the float build), a fixed term with
  * the ship's value, or it is an error. */
-int vmm_params_parse(vmm_model *model, const vmm_ship *ship, const char *text, size_t len,
-                     const char *name, vmm_err *err);
+int vmm_params_parse(vmm_model *model, const vmm_ship *ship, const char *text, size_t len, const char *name,
+                     vmm_err *err);
 /* Writes every term (with se when nonzero) and the added masses; tied/fixed terms marked; a
  * custom model's "terms" lines first (absent Y/N terms are not written). */
 int vmm_params_write(const vmm_model *model, const char *path, vmm_err *err);

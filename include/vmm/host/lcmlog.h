@@ -26,35 +26,35 @@ extern "C" {
 
 #include "vmm/host/err.h"
 
-#define VMM_LCMLOG_SYNC 0xEDA1DA01UL
-#define VMM_LCMLOG_HEADER 28          /* bytes of sync + eventnum + utime + two lengths */
-#define VMM_LCMLOG_CHANNEL_MAX 255    /* longest channel name accepted [bytes] */
-#define VMM_LCMLOG_DATA_MAX (64L << 20) /* largest event data accepted [bytes] */
+#define VMM_LCMLOG_SYNC        0xEDA1DA01UL
+#define VMM_LCMLOG_HEADER      28          /* bytes of sync + eventnum + utime + two lengths */
+#define VMM_LCMLOG_CHANNEL_MAX 255         /* longest channel name accepted [bytes] */
+#define VMM_LCMLOG_DATA_MAX    (64L << 20) /* largest event data accepted [bytes] */
 
 typedef struct vmm_lcmlog_event {
     int64_t eventnum;
-    int64_t utime;              /* [us], as written in the log (not checked) */
-    const char *channel;        /* NUL-terminated; valid until the next read or close */
-    const unsigned char *data;  /* datalen bytes; valid until the next read or close */
+    int64_t utime;             /* [us], as written in the log (not checked) */
+    const char *channel;       /* NUL-terminated; valid until the next read or close */
+    const unsigned char *data; /* datalen bytes; valid until the next read or close */
     size_t datalen;
-    long long offset;           /* byte offset of the event's sync word in the file */
+    long long offset; /* byte offset of the event's sync word in the file */
 } vmm_lcmlog_event;
 
 typedef struct vmm_lcmlog {
     FILE *f;
-    int own;                    /* 1: opened here, closed by vmm_lcmlog_close */
+    int own; /* 1: opened here, closed by vmm_lcmlog_close */
     int writing;
-    char name[512];             /* for messages */
-    long long size, pos;        /* reader: file size and offset of the next byte [bytes] */
-    unsigned long events;       /* reader: events returned; writer: events written */
+    char name[512];               /* for messages */
+    long long size, pos;          /* reader: file size and offset of the next byte [bytes] */
+    unsigned long events;         /* reader: events returned; writer: events written */
     unsigned long skipped_events; /* reader: corrupt stretches skipped */
-    long long skipped_bytes;    /* reader: bytes in them */
-    long long first_skip;       /* reader: offset of the first corrupt byte (-1: none) */
-    char first_why[160];        /* reader: what was wrong there ("" when nothing was) */
-    unsigned long write_failed; /* writer: events not written (or not flushed) */
-    int64_t next_eventnum;      /* writer */
+    long long skipped_bytes;      /* reader: bytes in them */
+    long long first_skip;         /* reader: offset of the first corrupt byte (-1: none) */
+    char first_why[160];          /* reader: what was wrong there ("" when nothing was) */
+    unsigned long write_failed;   /* writer: events not written (or not flushed) */
+    int64_t next_eventnum;        /* writer */
     char channel[VMM_LCMLOG_CHANNEL_MAX + 1];
-    unsigned char *data;        /* reader: event data buffer */
+    unsigned char *data; /* reader: event data buffer */
     size_t cap;
 } vmm_lcmlog;
 
@@ -72,8 +72,7 @@ int vmm_lcmlog_next(vmm_lcmlog *l, vmm_lcmlog_event *ev, vmm_err *err);
 int vmm_lcmlog_create(vmm_lcmlog *l, const char *path, const char *mode, vmm_err *err);
 /* Writes one event (utime [us], channel NUL-terminated, len data bytes) and flushes it.
  * 0, or -1 (counted in write_failed; errno as left by stdio). */
-int vmm_lcmlog_write(vmm_lcmlog *l, int64_t utime, const char *channel, const void *data,
-                     size_t len);
+int vmm_lcmlog_write(vmm_lcmlog *l, int64_t utime, const char *channel, const void *data, size_t len);
 /* An emit function for vmm/host/bridge.h (user = a vmm_lcmlog * open for writing; the event
  * utime is the wall clock). */
 int vmm_lcmlog_emit(void *user, const char *channel, const unsigned char *buf, size_t len);
@@ -84,8 +83,7 @@ int vmm_lcmlog_close(vmm_lcmlog *l, vmm_err *err);
 /* A file:// URL "file://PATH[?k=v&...]": PATH into path[size], *writing = 1 for mode=w or
  * mode=a (*append = 1 for a), *speed the speed= value (0 when absent: as fast as possible).
  * Returns 1 for a file:// URL, 0 for another provider, -1 on a bad or too long URL. */
-int vmm_lcmlog_url(char *path, size_t size, int *writing, int *append, double *speed,
-                   const char *url);
+int vmm_lcmlog_url(char *path, size_t size, int *writing, int *append, double *speed, const char *url);
 
 #ifdef __cplusplus
 }

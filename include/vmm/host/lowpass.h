@@ -19,8 +19,8 @@ extern "C" {
  * on u, v, r; accelerations by central differences. res->P, Pf, xf are NULL, nis NaN.
  * Missing measurements are linearly interpolated first. -1 with err for fc <= 0 or
  * fc >= the Nyquist frequency, or fewer than 3 samples. */
-int vmm_lowpass_run(vmm_filter_result *res, const double *t, const double *z, size_t n,
-                    double fc, vmm_err *err);
+int vmm_lowpass_run(vmm_filter_result *res, const double *t, const double *z, size_t n, double fc,
+                    vmm_err *err);
 
 /* First-order Butterworth forward-backward filter of y[n] in place, sample rate fs [Hz],
  * cut-off fc [Hz] (0 < fc < fs/2). */

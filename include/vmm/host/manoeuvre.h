@@ -52,26 +52,26 @@ typedef enum vmm_manoeuvre_kind {
 } vmm_manoeuvre_kind;
 
 typedef enum vmm_approach_mode {
-    VMM_APPROACH_SOLVE = 0,   /* solve thrust (or rev) for u_dot = 0 at speed */
-    VMM_APPROACH_THRUST = 1,  /* thrust [N] given (system thrust_source must be GIVEN) */
-    VMM_APPROACH_REV = 2      /* rev [1/s] given (system thrust_source must be FROM_REV) */
+    VMM_APPROACH_SOLVE = 0,  /* solve thrust (or rev) for u_dot = 0 at speed */
+    VMM_APPROACH_THRUST = 1, /* thrust [N] given (system thrust_source must be GIVEN) */
+    VMM_APPROACH_REV = 2     /* rev [1/s] given (system thrust_source must be FROM_REV) */
 } vmm_approach_mode;
 
 typedef struct vmm_manoeuvre {
     vmm_manoeuvre_kind kind;
-    double rudder;        /* commanded rudder [rad], signed (> 0 to port); turning and zigzag */
-    double trigger;       /* zigzag heading trigger b [rad], > 0 */
-    double reaction;      /* zigzag: the rudder starts back this long [s] after the heading
+    double rudder;      /* commanded rudder [rad], signed (> 0 to port); turning and zigzag */
+    double trigger;     /* zigzag heading trigger b [rad], > 0 */
+    double reaction;    /* zigzag: the rudder starts back this long [s] after the heading
                              reaches the trigger (the steering's reaction time; >= 0, default 0) */
-    double rudder_rate;   /* [rad/s] > 0 */
-    double speed;         /* approach speed U0 [m/s] > 0 (turning, zigzag) */
+    double rudder_rate; /* [rad/s] > 0 */
+    double speed;       /* approach speed U0 [m/s] > 0 (turning, zigzag) */
     vmm_approach_mode approach;
-    double thrust;        /* [N], approach THRUST; on return of vmm_manoeuvre_run the thrust used */
-    double rev;           /* [1/s], approach REV; on return the rev used (SOLVE with FROM_REV) */
-    double duration;      /* [s]; <= 0: the default end (see above), capped at max_duration */
-    double max_duration;  /* [s] cap of the default end; <= 0: 200 L / U0 */
-    double dt_out;        /* output interval [s] (turning, zigzag); <= 0: 0.01 */
-    const vmm_run *replay;/* replay: the run whose controls are replayed (not owned) */
+    double thrust;           /* [N], approach THRUST; on return of vmm_manoeuvre_run the thrust used */
+    double rev;              /* [1/s], approach REV; on return the rev used (SOLVE with FROM_REV) */
+    double duration;         /* [s]; <= 0: the default end (see above), capped at max_duration */
+    double max_duration;     /* [s] cap of the default end; <= 0: 200 L / U0 */
+    double dt_out;           /* output interval [s] (turning, zigzag); <= 0: 0.01 */
+    const vmm_run *replay;   /* replay: the run whose controls are replayed (not owned) */
     const char *replay_name; /* its file name, for messages */
 } vmm_manoeuvre;
 
@@ -108,8 +108,8 @@ int vmm_manoeuvre_run(vmm_metrics *out, vmm_run *track, const vmm_system *sys, v
  * the second overshoot; -1 with err ("heading change reached only 120.3 deg in 60 s") if not.
  * Not for replay.
  */
-int vmm_predict_manoeuvre(vmm_metrics *out, const vmm_system *sys, vmm_manoeuvre *m,
-                          const vmm_sim_opts *opts, vmm_run *track, vmm_err *err);
+int vmm_predict_manoeuvre(vmm_metrics *out, const vmm_system *sys, vmm_manoeuvre *m, const vmm_sim_opts *opts,
+                          vmm_run *track, vmm_err *err);
 
 #ifdef __cplusplus
 }

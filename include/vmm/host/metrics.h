@@ -32,16 +32,16 @@ extern "C" {
 typedef enum vmm_imo_verdict { VMM_IMO_NONE = 0, VMM_IMO_PASS = 1, VMM_IMO_FAIL = 2 } vmm_imo_verdict;
 
 typedef struct vmm_metrics {
-    int is_zigzag;            /* 0 turning circle, 1 zigzag */
-    double rudder_deg;        /* commanded rudder [deg], signed */
-    double trigger_deg;       /* zigzag trigger [deg] */
+    int is_zigzag;      /* 0 turning circle, 1 zigzag */
+    double rudder_deg;  /* commanded rudder [deg], signed */
+    double trigger_deg; /* zigzag trigger [deg] */
     /* turning circle [m]; times [s] of the 90 / 180 deg crossings; NaN if not reached */
     double advance, transfer, tactical_diameter, t90, t180;
     /* zigzag [deg], NaN if not reached */
     double first_overshoot, second_overshoot;
     /* IMO limits (NaN where no criterion applies) and the verdict */
-    double L_over_V;          /* full scale [s] */
-    double advance_limit, tactical_diameter_limit;       /* [m] */
+    double L_over_V;                                      /* full scale [s] */
+    double advance_limit, tactical_diameter_limit;        /* [m] */
     double first_overshoot_limit, second_overshoot_limit; /* [deg] */
     vmm_imo_verdict imo;
     /* the approach: speed [m/s], thrust [N] and rev [1/s] (NaN when not used) */
@@ -71,8 +71,8 @@ int vmm_turning_metrics_track(vmm_metrics *m, const vmm_run *track, double t_exe
  * it and the next trigger crossing on the other side (or the track's end, if the heading has
  * turned back by then), refined by a parabola through the three samples around the extreme.
  */
-int vmm_zigzag_metrics_track(vmm_metrics *m, const vmm_run *track, double t_exec,
-                             double rudder_deg, double trigger_deg, vmm_err *err);
+int vmm_zigzag_metrics_track(vmm_metrics *m, const vmm_run *track, double t_exec, double rudder_deg,
+                             double trigger_deg, vmm_err *err);
 
 /* Fills the limits and verdict of m from its metrics: L [m], speed V [m/s] and scale lambda of
  * the model (lambda 1: full scale). */

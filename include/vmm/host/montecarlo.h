@@ -31,7 +31,7 @@ extern "C" {
 typedef struct vmm_model_cov {
     size_t nfree[3];
     size_t free_idx[3][VMM_MAX_TERMS];
-    size_t n;                             /* nfree[0] + nfree[1] + nfree[2] */
+    size_t n;                              /* nfree[0] + nfree[1] + nfree[2] */
     double cov[VMM_COV_MAX * VMM_COV_MAX]; /* n x n row-major */
 } vmm_model_cov;
 
@@ -60,8 +60,8 @@ int vmm_model_cov_read(vmm_model_cov *mc, const vmm_model *model, const char *pa
  * 0, or -1 with err as above, except the digest check against the parameter file, which is the
  * caller's: the digest goes to *digest and its line to *digest_line (0: no digest line); both
  * may be NULL. */
-int vmm_model_cov_parse(vmm_model_cov *mc, const vmm_model *model, const char *text, size_t len, const char *path,
-                        uint64_t *digest, size_t *digest_line, vmm_err *err);
+int vmm_model_cov_parse(vmm_model_cov *mc, const vmm_model *model, const char *text, size_t len,
+                        const char *path, uint64_t *digest, size_t *digest_line, vmm_err *err);
 /* Diagonal covariance from the model's standard errors (free terms: se != 0 or not fixed/tied). */
 void vmm_model_cov_from_se(vmm_model_cov *mc, const vmm_model *model);
 
@@ -69,8 +69,8 @@ void vmm_model_cov_from_se(vmm_model_cov *mc, const vmm_model *model);
  * diagonal jitter relative to the diagonal, reported in jitter). */
 typedef struct vmm_mc {
     vmm_model mean;
-    vmm_model_cov cov;                    /* the terms and their order */
-    double L[VMM_COV_MAX * VMM_COV_MAX];  /* n x n lower triangular */
+    vmm_model_cov cov;                   /* the terms and their order */
+    double L[VMM_COV_MAX * VMM_COV_MAX]; /* n x n lower triangular */
     double jitter;
 } vmm_mc;
 int vmm_mc_init(vmm_mc *mc, const vmm_model *mean, const vmm_model_cov *cov, vmm_err *err);
@@ -91,8 +91,8 @@ int vmm_mc_draw(vmm_model *out, const vmm_mc *mc, vmm_rng *rng);
  * the sorted draws), and "draws_failed k" for draws whose manoeuvre did not complete.
  * Returns 0, or -1 with err (no draw completed, bad covariance file). */
 int vmm_predict_monte_carlo(FILE *f, const vmm_system *sys, const vmm_manoeuvre *man,
-                            const vmm_sim_opts *opts, const char *params_path, int n,
-                            uint64_t seed, vmm_err *err);
+                            const vmm_sim_opts *opts, const char *params_path, int n, uint64_t seed,
+                            vmm_err *err);
 
 #ifdef __cplusplus
 }

@@ -44,17 +44,17 @@ extern "C" {
 #include "vmm/host/run.h"
 
 typedef struct vmm_oem_opts {
-    int max_iter;        /* Levenberg-Marquardt iterations (default 40) */
-    double rtol;         /* converged when an accepted step lowers J by less than rtol * J
+    int max_iter;     /* Levenberg-Marquardt iterations (default 40) */
+    double rtol;      /* converged when an accepted step lowers J by less than rtol * J
                             (default 1e-9) */
-    double gtol;         /* converged when, after an accepted step, the relative gradient
+    double gtol;      /* converged when, after an accepted step, the relative gradient
                             max_j |g_j| / sqrt(H_jj J) (the largest cosine between the weighted
                             residual vector and a sensitivity column; 0 at a minimum) is below
                             gtol (default 1e-3) ... */
-    double xtol;         /* ... and the relative step of the coefficients max_j |dp_j| /
+    double xtol;      /* ... and the relative step of the coefficients max_j |dp_j| /
                             max(|p_j|, 1e-3) is below xtol (default 1e-4) */
-    double sigma_pos;    /* [m] weight of the x0, y0 residuals (default 0.05/3: the filter's e_pos/3) */
-    double sigma_psi;    /* [rad] weight of the psi residuals (default 0.5/3 deg) */
+    double sigma_pos; /* [m] weight of the x0, y0 residuals (default 0.05/3: the filter's e_pos/3) */
+    double sigma_psi; /* [rad] weight of the psi residuals (default 0.5/3 deg) */
     /* MAP prior on the free coefficients: J += prior_weight (p - p_start)^T C^-1 (p - p_start),
        C = prior_cov[ncoef*ncoef] (row-major, the free terms in the order of the result's
        free_idx: X, then Y, then N; e.g. the regression's covariance), prior_weight >= 0
@@ -71,44 +71,44 @@ void vmm_oem_opts_default(vmm_oem_opts *o);
  * cover one run (segments: multiple shooting), each with its own initial state. */
 typedef struct vmm_oem_span {
     const vmm_run *run;
-    const char *name;     /* for messages */
-    double t0, t1;        /* [s] */
-    double x_init[6];     /* SI state at the first row of the span */
-    double x_sigma[6];    /* [m, m, rad, m/s, m/s, rad/s] prior standard deviations of the
+    const char *name;  /* for messages */
+    double t0, t1;     /* [s] */
+    double x_init[6];  /* SI state at the first row of the span */
+    double x_sigma[6]; /* [m, m, rad, m/s, m/s, rad/s] prior standard deviations of the
                              initial state around x_init: J += sum ((x - x_init)/x_sigma)^2;
                              0: no prior on that state (free, as without) */
 } vmm_oem_span;
 
 typedef struct vmm_oem_result {
-    vmm_model model;                      /* refined; se = sqrt(diag of the covariance) */
-    size_t nfree[3];                      /* free terms per dof and their indices: the */
-    size_t free_idx[3][VMM_MAX_TERMS];    /* order of cov (X, then Y, then N) */
-    size_t ncoef;                         /* nfree[0] + nfree[1] + nfree[2] */
+    vmm_model model;                                   /* refined; se = sqrt(diag of the covariance) */
+    size_t nfree[3];                                   /* free terms per dof and their indices: the */
+    size_t free_idx[3][VMM_MAX_TERMS];                 /* order of cov (X, then Y, then N) */
+    size_t ncoef;                                      /* nfree[0] + nfree[1] + nfree[2] */
     double cov[3 * VMM_MAX_TERMS * 3 * VMM_MAX_TERMS]; /* ncoef x ncoef: the coefficient block
                                              of the joint covariance (initial states
                                              marginalised) */
-    double cost_start, cost;              /* J at the start and at the minimum */
-    double sigma2;                        /* (cost - cost_prior) / (n_obs - n_param) */
-    size_t nobs, nparam;                  /* measured values (3 per fully measured sample);
+    double cost_start, cost;                           /* J at the start and at the minimum */
+    double sigma2;                                     /* (cost - cost_prior) / (n_obs - n_param) */
+    size_t nobs, nparam;                               /* measured values (3 per fully measured sample);
                                              free coefficients + 6 per run */
-    int iterations;                       /* Levenberg-Marquardt iterations done */
-    int converged;                        /* 1: gtol and xtol met, or rtol met, or no step
+    int iterations;                                    /* Levenberg-Marquardt iterations done */
+    int converged;                                     /* 1: gtol and xtol met, or rtol met, or no step
                                              lowers J; 0: max_iter reached (a warning) */
-    double grad_rel, step_rel;            /* the criterion's values at the last iteration */
-    double cost_prior;                    /* the priors' part of cost */
-    size_t ndropped;                      /* spans whose simulation with the start model fails:
+    double grad_rel, step_rel;                         /* the criterion's values at the last iteration */
+    double cost_prior;                                 /* the priors' part of cost */
+    size_t ndropped;                                   /* spans whose simulation with the start model fails:
                                              left out (rmse NaN), named in dropped */
     char dropped[256];
-    size_t nsign;                         /* physically signed quantities whose sign differs
+    size_t nsign; /* physically signed quantities whose sign differs
                                              from the start model's (the regression's), named
                                              with both values in sign_changes */
     char sign_changes[512];
     size_t nruns;
-    double *rmse_start, *rmse;            /* [nruns] position RMSE [m] of the simulation with the
+    double *rmse_start, *rmse; /* [nruns] position RMSE [m] of the simulation with the
                                              start and the refined model (allocated) */
-    double *x_init;                       /* [nruns*6] refined initial states (allocated) */
-    size_t *npos;                         /* [nruns] samples with both positions measured */
-    double seconds;                       /* wall-clock time */
+    double *x_init;            /* [nruns*6] refined initial states (allocated) */
+    size_t *npos;              /* [nruns] samples with both positions measured */
+    double seconds;            /* wall-clock time */
 } vmm_oem_result;
 
 void vmm_oem_result_init(vmm_oem_result *r);
@@ -132,9 +132,8 @@ void vmm_oem_result_free(vmm_oem_result *r);
  * Yvvdelta, Nv, Nr, Nr+Nur, Ndelta, Nvvdelta (those the model has with a free member; a term
  * the model lacks counts 0, so Yr+Yur is Yr in the LVMM). A sign change is never silent: it is counted and named in the result.
  */
-int vmm_oem_refine(vmm_oem_result *res, const vmm_ship *ship, const vmm_model *start,
-                   vmm_thrust_source src, const vmm_oem_span *spans, size_t nruns,
-                   const vmm_oem_opts *o, vmm_err *err);
+int vmm_oem_refine(vmm_oem_result *res, const vmm_ship *ship, const vmm_model *start, vmm_thrust_source src,
+                   const vmm_oem_span *spans, size_t nruns, const vmm_oem_opts *o, vmm_err *err);
 
 #ifdef __cplusplus
 }

@@ -31,10 +31,10 @@ extern "C" {
 #define VMM_OFILE_PATH_MAX 4096
 
 typedef struct vmm_ofile {
-    FILE *f;                          /* write here (NULL when not open) */
-    int is_stdout;                    /* path was "-" */
-    char path[VMM_OFILE_PATH_MAX];    /* the destination */
-    char tmp[VMM_OFILE_PATH_MAX];     /* the temporary beside it ("" for standard output) */
+    FILE *f;                       /* write here (NULL when not open) */
+    int is_stdout;                 /* path was "-" */
+    char path[VMM_OFILE_PATH_MAX]; /* the destination */
+    char tmp[VMM_OFILE_PATH_MAX];  /* the temporary beside it ("" for standard output) */
 } vmm_ofile;
 
 /* Opens a temporary beside path (or standard output for "-"). The temporary gets the mode of an

@@ -37,22 +37,22 @@
 typedef struct vmm_partial_setup {
     vmm_model tmpl;
     vmm_invdyn_reg reg;
-    char dropped[256];   /* terms fixed at 0, space separated (structural, then data) */
+    char dropped[256]; /* terms fixed at 0, space separated (structural, then data) */
 } vmm_partial_setup;
 
 /* The normal equations of some runs. */
 typedef struct vmm_partial {
-    vmm_lsq acc[3];      /* X, Y, N (layout of the setup's reg) */
-    size_t nused;        /* samples accumulated */
-    size_t nslow;        /* samples below the minimum speed, not used */
-    size_t nruns;        /* runs added */
+    vmm_lsq acc[3]; /* X, Y, N (layout of the setup's reg) */
+    size_t nused;   /* samples accumulated */
+    size_t nslow;   /* samples below the minimum speed, not used */
+    size_t nruns;   /* runs added */
 } vmm_partial;
 
 /* Exact residual sums of some runs against one solved model. */
 typedef struct vmm_partial_resid {
-    double ssr[3];       /* sum of squared residuals per dof */
-    double sl[3], sll[3];/* sum of the labels and of their squares (for R^2) */
-    size_t n;            /* samples */
+    double ssr[3];        /* sum of squared residuals per dof */
+    double sl[3], sll[3]; /* sum of the labels and of their squares (for R^2) */
+    size_t n;             /* samples */
 } vmm_partial_resid;
 
 /* Template of `kind` for ship with the added masses of am_model; -1 with err. s must not alias. */
@@ -62,8 +62,7 @@ int vmm_partial_setup_init(vmm_partial_setup *s, const vmm_ship *ship, vmm_model
 void vmm_partial_init(vmm_partial *p, const vmm_partial_setup *s);
 /* Adds every sample of d (above the minimum speed) to p; -1 with err naming the run, sample and
  * time, p unchanged in that case. */
-int vmm_partial_add_run(vmm_partial *p, const vmm_partial_setup *s, const vmm_smoothed_run *d,
-                        vmm_err *err);
+int vmm_partial_add_run(vmm_partial *p, const vmm_partial_setup *s, const vmm_smoothed_run *d, vmm_err *err);
 /* p += q (same layout, else -1). p may equal q. */
 int vmm_partial_merge(vmm_partial *p, const vmm_partial *q, vmm_err *err);
 /* Solves N, Y, X (vmm_invdyn_reg_solve) into model (se from the normal equations) and reg[3].

@@ -71,20 +71,20 @@ typedef enum vmm_plot_kind {
 /* One input run: the table, its file name (messages, default legend name) and a label. */
 typedef struct vmm_plot_input {
     const vmm_run *run;
-    const char *path;   /* file name; NULL: "run K" */
-    const char *label;  /* legend name; NULL: the base name of path */
+    const char *path;  /* file name; NULL: "run K" */
+    const char *label; /* legend name; NULL: the base name of path */
 } vmm_plot_input;
 
 typedef struct vmm_plot_opts {
-    double L, B;            /* hull outline length and beam [m]; <= 0: L from the track extent
+    double L, B;                    /* hull outline length and beam [m]; <= 0: L from the track extent
                                (a tenth of it), B = 0.18 L */
-    double outline_every;   /* seconds between outlines on tracks; < 0: none; 0: about ten */
-    double lambda;          /* model scale [-] of the runs, for the IMO zigzag limits (full-scale
+    double outline_every;           /* seconds between outlines on tracks; < 0: none; 0: about ten */
+    double lambda;                  /* model scale [-] of the runs, for the IMO zigzag limits (full-scale
                                L/V); <= 0: 1 (full scale). The IMO limits need L > 0 */
-    const char *title;      /* picture title; NULL: none */
-    int width, height;      /* picture size in pixels; 0: the kind's default */
-    const char *gnuplot;    /* the program; NULL: $VMM_GNUPLOT, else "gnuplot" searched on PATH */
-    int script_only;        /* nonzero: write the script, do not run gnuplot */
+    const char *title;              /* picture title; NULL: none */
+    int width, height;              /* picture size in pixels; 0: the kind's default */
+    const char *gnuplot;            /* the program; NULL: $VMM_GNUPLOT, else "gnuplot" searched on PATH */
+    int script_only;                /* nonzero: write the script, do not run gnuplot */
     const vmm_plot_input *measured; /* montecarlo: a measured run to overlay (may be NULL) */
 } vmm_plot_opts;
 
@@ -104,8 +104,8 @@ int vmm_plot_runs(vmm_plot_kind kind, const vmm_plot_input *in, size_t nin, cons
 
 /* Reads the run files (vmm_run_read) and draws them; labels may be NULL or hold n entries
  * (NULL entries: the file name). opts->measured, if set, is used as given. */
-int vmm_plot_files(vmm_plot_kind kind, const char *const *paths, const char *const *labels,
-                   size_t n, const char *out, const vmm_plot_opts *opts, vmm_err *err);
+int vmm_plot_files(vmm_plot_kind kind, const char *const *paths, const char *const *labels, size_t n,
+                   const char *out, const vmm_plot_opts *opts, vmm_err *err);
 
 /* Builds the wide Monte Carlo layout: copies x0 y0 psi (and u v r when present) of realisation
  * real into new columns x0_mcK y0_mcK psi_mcK ... of wide (K = k, 1-based), row by row; rows of
@@ -117,14 +117,14 @@ int vmm_plot_mc_append(vmm_run *wide, const vmm_run *real, size_t k, const char 
 /* The picture of `vmm predict --plot FILE`: the montecarlo kind when sim holds realisations
  * (x0_mc1 ...), else the track and time series of the predicted run (kind compare with one
  * run). label: legend name (NULL: "prediction"). */
-int vmm_plot_prediction(const vmm_run *sim, const char *label, const char *out,
-                        const vmm_plot_opts *opts, vmm_err *err);
+int vmm_plot_prediction(const vmm_run *sim, const char *label, const char *out, const vmm_plot_opts *opts,
+                        vmm_err *err);
 
 /* The picture of `vmm filter --plot FILE`: kind filter of the measured run (may be NULL) and the
  * filter output. */
-int vmm_plot_filter_result(const vmm_run *measured, const char *measured_path,
-                           const vmm_run *filtered, const char *filtered_path, const char *out,
-                           const vmm_plot_opts *opts, vmm_err *err);
+int vmm_plot_filter_result(const vmm_run *measured, const char *measured_path, const vmm_run *filtered,
+                           const char *filtered_path, const char *out, const vmm_plot_opts *opts,
+                           vmm_err *err);
 
 /* Finds the gnuplot program (as vmm_plot_runs does): writes its path into dst. -1 with a message
  * naming the Debian package gnuplot-nox when it is not found. */

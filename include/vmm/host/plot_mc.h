@@ -21,8 +21,8 @@ extern "C" {
  * when keep_csv is nonzero. -1 with err when the nominal fails or no draw completes. */
 int vmm_plot_monte_carlo(const char *out, const vmm_system *sys, const vmm_manoeuvre *man,
                          const vmm_sim_opts *opts, const char *params_path, int n, uint64_t seed,
-                         const char *label, const vmm_plot_opts *popts, int keep_csv,
-                         size_t *nfailed, vmm_err *err);
+                         const char *label, const vmm_plot_opts *popts, int keep_csv, size_t *nfailed,
+                         vmm_err *err);
 
 #ifdef __cplusplus
 }

@@ -70,9 +70,9 @@ int vmm_kt_invert(double *J, const double *kt, double KT);
 enum {
     VMM_WAKE_USED = 0,
     VMM_WAKE_SKIP_NONFINITE = 1,
-    VMM_WAKE_SKIP_REV = 2,      /* rev <= 0 or thrust <= 0 */
-    VMM_WAKE_SKIP_SPEED = 3,    /* u < VMM_WAKE_MIN_U */
-    VMM_WAKE_SKIP_ROOT = 4,     /* no physical J for the measured K_T */
+    VMM_WAKE_SKIP_REV = 2,   /* rev <= 0 or thrust <= 0 */
+    VMM_WAKE_SKIP_SPEED = 3, /* u < VMM_WAKE_MIN_U */
+    VMM_WAKE_SKIP_ROOT = 4,  /* no physical J for the measured K_T */
     VMM_WAKE_NREASON = 5
 };
 
@@ -80,47 +80,47 @@ enum {
  * rev [1/s], total thrust [N] with the ship's kt (ship->kt), D, rho, n_prop, x_p (the wake
  * coefficients of the ship are not used). Returns VMM_WAKE_USED (0) or a skip reason; then
  * *w_p and *beta_p are NaN. */
-int vmm_wake_measured(double *w_p, double *beta_p, const vmm_ship *ship, double u, double v,
-                      double r, double rev, double thrust);
+int vmm_wake_measured(double *w_p, double *beta_p, const vmm_ship *ship, double u, double v, double r,
+                      double rev, double thrust);
 
 /* The accumulating wake regression: set 0 is beta_p > 0, set 1 beta_p <= 0. */
 typedef struct vmm_wake_fit {
     vmm_lsq acc[2];
-    size_t nskip[VMM_WAKE_NREASON];   /* [0]: samples used; others by reason */
+    size_t nskip[VMM_WAKE_NREASON]; /* [0]: samples used; others by reason */
 } vmm_wake_fit;
 
 typedef struct vmm_wake_result {
-    double c_pos[4], se_pos[4];       /* C1..C4 and se for beta_p > 0 */
-    double c_neg[4], se_neg[4];       /* for beta_p <= 0 */
-    size_t n_pos, n_neg;              /* samples in each regression */
-    double rms_pos, rms_neg;          /* rms residual of w_p */
-    double r2_pos, r2_neg;            /* uncentred R^2 of w_p - w_p0 */
+    double c_pos[4], se_pos[4]; /* C1..C4 and se for beta_p > 0 */
+    double c_neg[4], se_neg[4]; /* for beta_p <= 0 */
+    size_t n_pos, n_neg;        /* samples in each regression */
+    double rms_pos, rms_neg;    /* rms residual of w_p */
+    double r2_pos, r2_neg;      /* uncentred R^2 of w_p - w_p0 */
     size_t nskip[VMM_WAKE_NREASON];
 } vmm_wake_result;
 
 int vmm_wake_fit_init(vmm_wake_fit *wf);
 /* Adds one sample (see vmm_wake_measured); ship->w_p0 is subtracted. Returns the reason code
  * (0 used); a skipped sample is counted, not an error. */
-int vmm_wake_fit_add(vmm_wake_fit *wf, const vmm_ship *ship, double u, double v, double r,
-                     double delta, double rev, double thrust);
+int vmm_wake_fit_add(vmm_wake_fit *wf, const vmm_ship *ship, double u, double v, double r, double delta,
+                     double rev, double thrust);
 /* Adds every row of a run with columns u v r delta rev thrust (a smoothed run of `vmm filter`,
  * or any run carrying velocity estimates). -1 with err naming the file and the missing column.
  * *nused (may be NULL) receives the rows used. */
-int vmm_wake_fit_add_run(vmm_wake_fit *wf, const vmm_ship *ship, const vmm_run *run,
-                         const char *name, size_t *nused, vmm_err *err);
+int vmm_wake_fit_add_run(vmm_wake_fit *wf, const vmm_ship *ship, const vmm_run *run, const char *name,
+                         size_t *nused, vmm_err *err);
 /* Reads a run file and adds it. A run with a u_dot column is a smoothed run (vmm filter): its
  * u v r are used. Any other run is smoothed first by vmm_propeller_smooth_run(), unless as_is,
  * which uses the run's u v r columns as they are. *nused (may be NULL): rows used. */
-int vmm_wake_fit_add_file(vmm_wake_fit *wf, const vmm_ship *ship, const char *path, int as_is,
-                          size_t *nused, vmm_err *err);
+int vmm_wake_fit_add_file(vmm_wake_fit *wf, const vmm_ship *ship, const char *path, int as_is, size_t *nused,
+                          vmm_err *err);
 /* Smooths a raw run (time x0 y0 psi delta, rev, thrust) for the wake fit: EKF + RTS
  * (vmm/host/filter.h) with the semi-empirical LVMM of the ship (vmm_brix, published X_udot
  * sign; no thrust term, so no propeller model is needed) and the KVLCC2 first-pass
  * covariances of method.md sec. 7 (q 0.03 0.03 0.19, e_pos 0.1 m, e_psi 1 deg, h 0.05 s).
  * out (initialised here) receives the filter's output run (time x0 y0 psi u v r u_dot v_dot
  * r_dot, covariances, delta thrust rev). -1 with err naming the run. */
-int vmm_propeller_smooth_run(vmm_run *out, const vmm_ship *ship, const vmm_run *raw,
-                             const char *name, vmm_err *err);
+int vmm_propeller_smooth_run(vmm_run *out, const vmm_ship *ship, const vmm_run *raw, const char *name,
+                             vmm_err *err);
 /* The KVLCC2 covariances of method.md sec. 7 (later = 0: first pass q 0.03 0.03 0.19; 1: later
  * passes 0.003 0.003 0.0019; e_pos 0.1 m, e_psi 1 deg, h 0.05 s) on the filter defaults. */
 void vmm_kvlcc2_filter_settings(vmm_filter_settings *s, int later);
@@ -137,8 +137,8 @@ extern const double vmm_kvlcc2_wake_neg_published[4];
 
 /* Prints the identified K_T and wake coefficients with se, next to the published KVLCC2 values
  * when published != 0. kt_se may be NULL. */
-void vmm_propeller_fprint(FILE *f, const double *kt, const double *kt_se,
-                          const vmm_wake_result *wake, int published);
+void vmm_propeller_fprint(FILE *f, const double *kt, const double *kt_se, const vmm_wake_result *wake,
+                          int published);
 
 #ifdef __cplusplus
 }

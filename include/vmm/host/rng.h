@@ -17,7 +17,7 @@ extern "C" {
 
 typedef struct vmm_rng {
     uint64_t s[4];
-    int have_spare;   /* the polar method makes two normals per draw; the second is kept */
+    int have_spare; /* the polar method makes two normals per draw; the second is kept */
     double spare;
 } vmm_rng;
 

@@ -24,19 +24,19 @@ extern "C" {
 #include "vmm/host/err.h"
 
 typedef struct vmm_run {
-    size_t n;        /* rows (samples) */
-    size_t ncol;     /* columns */
-    size_t cap;      /* allocated rows */
-    char **names;    /* ncol column names */
-    double *data;    /* n * ncol, row-major: data[i*ncol + j] */
-    size_t *lines;   /* cap entries: line number in the file of each row; NULL for generated runs */
+    size_t n;      /* rows (samples) */
+    size_t ncol;   /* columns */
+    size_t cap;    /* allocated rows */
+    char **names;  /* ncol column names */
+    double *data;  /* n * ncol, row-major: data[i*ncol + j] */
+    size_t *lines; /* cap entries: line number in the file of each row; NULL for generated runs */
 } vmm_run;
 
 /* Plausibility bounds the run reader applies to the columns with a meaning (README, "Bad
  * input"): |delta| <= VMM_RUN_DELTA_MAX [rad] (90 deg), |x0|, |y0| <= VMM_RUN_POS_MAX [m]. A
  * missing (NaN) value passes; time must be finite and increase strictly; no value is infinite. */
 #define VMM_RUN_DELTA_MAX (VMM_PI_D / 2.0)
-#define VMM_RUN_POS_MAX 1e7
+#define VMM_RUN_POS_MAX   1e7
 
 void vmm_run_init(vmm_run *run);
 void vmm_run_free(vmm_run *run);

@@ -27,8 +27,7 @@ double vmm_median_dt(const double *t, size_t n);
  * span > 0 [s] (n >= 2): (y[hi] - y[lo]) / (t[hi] - t[lo]) with lo, hi the outermost samples
  *   within +-span/2 of t[i], at least the neighbours (one-sided at the ends): the windowed
  *   difference that averages a smoother's sample-to-sample jitter. */
-void vmm_diff_span(double *dy, size_t ds, const double *y, size_t ys, const double *t, size_t n,
-                   double span);
+void vmm_diff_span(double *dy, size_t ds, const double *y, size_t ys, const double *t, size_t n, double span);
 
 #ifdef __cplusplus
 }

@@ -45,20 +45,20 @@ typedef enum vmm_sim_lmm { VMM_SIM_ADAMS = 0, VMM_SIM_BDF = 1 } vmm_sim_lmm;
 
 /* on_event return values */
 enum {
-    VMM_SIM_CONTINUE = 0,  /* nothing changed: integrate on (CVODE keeps its history) */
-    VMM_SIM_RESTART = 1,   /* the controls or f changed at this time: restart the integrator */
-    VMM_SIM_STOP = 2       /* end the integration here (the final sample is output) */
+    VMM_SIM_CONTINUE = 0, /* nothing changed: integrate on (CVODE keeps its history) */
+    VMM_SIM_RESTART = 1,  /* the controls or f changed at this time: restart the integrator */
+    VMM_SIM_STOP = 2      /* end the integration here (the final sample is output) */
 };
 
 typedef struct vmm_sim_problem {
-    vmm_dynamics_fn f;          /* the dynamics; must fill dfdx when asked (CVODE's Jacobian) */
-    const void *fctx;           /* f's context (const vmm_system * for the ship models) */
-    void *uctx;                 /* context of the callbacks below */
+    vmm_dynamics_fn f; /* the dynamics; must fill dfdx when asked (CVODE's Jacobian) */
+    const void *fctx;  /* f's context (const vmm_system * for the ship models) */
+    void *uctx;        /* context of the callbacks below */
     /* Controls at (t, x). Continuous in t between breakpoints. Returns 0, or -1 with err set. */
     int (*controls)(void *uctx, vmm_controls *c, double t, const double *x, vmm_err *err);
     /* The first control breakpoint strictly after t, or INFINITY. NULL: none. */
     double (*next_break)(void *uctx, double t);
-    int nevents;                /* number of event functions, 0..VMM_SIM_MAX_EVENTS */
+    int nevents;                       /* number of event functions, 0..VMM_SIM_MAX_EVENTS */
     int direction[VMM_SIM_MAX_EVENTS]; /* 0: any crossing, +1: g increasing only, -1: decreasing */
     /* g[nevents] at (t, x). Returns 0, or -1 with err set. */
     int (*events)(void *uctx, double *g, double t, const double *x, vmm_err *err);
@@ -76,28 +76,28 @@ typedef struct vmm_sim_problem {
 
 typedef struct vmm_sim_opts {
     vmm_sim_integrator integrator;
-    vmm_sim_lmm lmm;       /* CVODE only */
-    double rtol;           /* CVODE relative tolerance (default 1e-8) */
-    double atol;           /* CVODE absolute tolerance, all components (default 1e-10) */
-    double h;              /* RK4 step [s] (default 0.01) */
-    double dt_out;         /* output interval [s]; <= 0: output at the breakpoints */
-    long max_steps;        /* CVODE steps between outputs (default 100000) */
+    vmm_sim_lmm lmm; /* CVODE only */
+    double rtol;     /* CVODE relative tolerance (default 1e-8) */
+    double atol;     /* CVODE absolute tolerance, all components (default 1e-10) */
+    double h;        /* RK4 step [s] (default 0.01) */
+    double dt_out;   /* output interval [s]; <= 0: output at the breakpoints */
+    long max_steps;  /* CVODE steps between outputs (default 100000) */
     /* The budget of one run, against a hang on an unstable model (each ends the run with an
      * error naming the time reached; a value <= 0 takes the default): */
-    long max_total_steps;  /* integrator steps in all (CVODE: CV_ONE_STEP calls; default 1e6) */
-    double max_seconds;    /* wall clock [s] (default 60) */
+    long max_total_steps;    /* integrator steps in all (CVODE: CV_ONE_STEP calls; default 1e6) */
+    double max_seconds;      /* wall clock [s] (default 60) */
     double max_speed_factor; /* divergence: |u| or |v| beyond this times the initial speed
                               * sqrt(u^2 + v^2), at least 1 m/s (default 100) */
-    double max_r;          /* divergence: |r| beyond this [rad/s] (default 10) */
+    double max_r;            /* divergence: |r| beyond this [rad/s] (default 10) */
 } vmm_sim_opts;
 
 /* Counters of one run. */
 typedef struct vmm_sim_stats {
-    long steps;            /* integrator steps */
-    long fevals;           /* f evaluations (RK4: 4 per step; CVODE: RHS calls) */
-    long jevals;           /* Jacobian evaluations (CVODE) */
-    long restarts;         /* restarts at breakpoints and events */
-    long events;           /* located events */
+    long steps;    /* integrator steps */
+    long fevals;   /* f evaluations (RK4: 4 per step; CVODE: RHS calls) */
+    long jevals;   /* Jacobian evaluations (CVODE) */
+    long restarts; /* restarts at breakpoints and events */
+    long events;   /* located events */
 } vmm_sim_stats;
 
 /* Defaults above (CVODE, Adams, rtol 1e-8, atol 1e-10, h 0.01, dt_out 0.01; budget 1e6 steps,
@@ -111,8 +111,8 @@ void vmm_sim_opts_default(vmm_sim_opts *o);
  * CVODE error text; a callback's message; the step or wall-clock budget spent at t = ...; the
  * state diverged at t = ...: non-finite, |u| or |v| or |r| beyond the bounds of the options).
  */
-int vmm_sim_run(const vmm_sim_problem *p, const vmm_sim_opts *o, double t0, double t_end,
-                double *x, double *t_final, vmm_sim_stats *stats, vmm_err *err);
+int vmm_sim_run(const vmm_sim_problem *p, const vmm_sim_opts *o, double t0, double t_end, double *x,
+                double *t_final, vmm_sim_stats *stats, vmm_err *err);
 
 /* Controls of RK4 stage `stage` (0: k1 at t, 1 and 2: k2 and k3 at t + h/2, 3: k4 at t + h) at
  * (t, x[6]). Returns 0, or -1 with err set. */
