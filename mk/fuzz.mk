@@ -27,7 +27,7 @@ FUZZ_ALL := $(patsubst tests/fuzz/fuzz_%.c,%,$(wildcard tests/fuzz/fuzz_*.c))
 FUZZ_TARGETS ?= $(FUZZ_ALL)
 
 # the host text readers (fuzz_run.c)
-FUZZ_SRCS_run := src/host/err.c src/host/run.c src/host/io.c src/host/hsva.c
+FUZZ_SRCS_run := src/host/err.c src/host/run.c src/host/io.c src/host/hsva.c src/host/ofile.c
 FUZZ_ARGS_run := -max_len=8192
 
 # the LCM log reader (fuzz_lcmlog.c) and the bridge's message path (fuzz_bridge.c; it reads
@@ -76,11 +76,11 @@ CHECK_EXTRA += fuzz-smoke
 
 # ---- the readers' targets: ship, params, settings, open-water curve, HSVA, .cov, captive ----
 # (one reader each; fuzz_run.c above still runs the run, ship, params and HSVA parsers together)
-FUZZ_SRCS_ship := src/host/err.c src/host/run.c src/host/io.c
+FUZZ_SRCS_ship := src/host/err.c src/host/run.c src/host/io.c src/host/ofile.c
 FUZZ_ARGS_ship := -max_len=8192
-FUZZ_SRCS_params := src/host/err.c src/host/run.c src/host/io.c
+FUZZ_SRCS_params := src/host/err.c src/host/run.c src/host/io.c src/host/ofile.c
 FUZZ_ARGS_params := -max_len=8192
-FUZZ_SRCS_hsva := src/host/err.c src/host/run.c src/host/hsva.c
+FUZZ_SRCS_hsva := src/host/err.c src/host/run.c src/host/hsva.c src/host/ofile.c
 FUZZ_ARGS_hsva := -max_len=8192
 # the settings, open-water, .cov and captive readers sit in files that need the whole host layer
 FUZZ_SRCS_settings = $(HOST_SRC)
