@@ -20,9 +20,16 @@ FUZZ_CC ?= clang
 FUZZ_SECONDS ?= 60
 FUZZ_SMOKE_SECONDS ?= 10
 FUZZ_DIR := build/fuzz
-FUZZ_CFLAGS := -std=c99 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
-               -fno-omit-frame-pointer -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -Iinclude \
-               -I/usr/include/suitesparse -I$(BUILD)/gen
+FUZZ_BASE := -std=c99 -g -O1 -fno-sanitize-recover=all -fno-omit-frame-pointer \
+             -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -Iinclude -I/usr/include/suitesparse -I$(BUILD)/gen
+FUZZ_CFLAGS := $(FUZZ_BASE) -fsanitize=fuzzer,address,undefined
+# every library source is compiled once for all targets (coverage and sanitizers, no libFuzzer
+# main) into $(FUZZ_DIR)/obj; each target links its own file with the objects it needs
+FUZZ_OBJ_CFLAGS := $(FUZZ_BASE) -fsanitize=fuzzer-no-link,address,undefined
+fuzzobj = $(patsubst %.c,$(FUZZ_DIR)/obj/%.o,$(1))
+$(FUZZ_DIR)/obj/%.o: %.c | $(HOST_GEN_DEPS)
+	@mkdir -p $(@D)
+	$(FUZZ_CC) $(FUZZ_OBJ_CFLAGS) -MMD -MP -c $< -o $@
 FUZZ_ALL := $(patsubst tests/fuzz/fuzz_%.c,%,$(wildcard tests/fuzz/fuzz_*.c))
 FUZZ_TARGETS ?= $(FUZZ_ALL)
 
@@ -38,10 +45,13 @@ FUZZ_SRCS_bridge = $(HOST_SRC)
 FUZZ_LIBS_bridge = $(LDLIBS_HOST)
 FUZZ_ARGS_bridge := -max_len=4096
 
-$(FUZZ_DIR)/fuzz_%: tests/fuzz/fuzz_%.c $(CORE_SRC) $(HOST_SRC)
-	@mkdir -p $(@D)
-	@$(call mkdep,$(FUZZ_CC) $(FUZZ_CFLAGS),$< $(CORE_SRC) $(FUZZ_SRCS_$*))
-	$(FUZZ_CC) $(FUZZ_CFLAGS) -o $@ $< $(CORE_SRC) $(FUZZ_SRCS_$*) -lm $(FUZZ_LIBS_$*)
+# the link rules of the targets: generated at the end of this file, when every FUZZ_SRCS_NAME is set
+define fuzz_target_rule
+$(FUZZ_DIR)/fuzz_$(1): tests/fuzz/fuzz_$(1).c $$(call fuzzobj,$$(CORE_SRC) $$(FUZZ_SRCS_$(1)))
+	@mkdir -p $$(@D)
+	@$$(call mkdep,$$(FUZZ_CC) $$(FUZZ_BASE),$$<)
+	$$(FUZZ_CC) $$(FUZZ_CFLAGS) -o $$@ $$< $$(call fuzzobj,$$(CORE_SRC) $$(FUZZ_SRCS_$(1))) -lm $$(FUZZ_LIBS_$(1))
+endef
 
 .PHONY: fuzz fuzz-build fuzz-smoke fuzz-run
 fuzz-build: $(patsubst %,$(FUZZ_DIR)/fuzz_%,$(FUZZ_TARGETS))
@@ -103,14 +113,24 @@ READER_FUZZ := ship params hsva settings openwater cov captive
 READER_MUTATIONS ?= 3000
 READER_MUTATE_CFLAGS := -std=c99 -g -O1 -fsanitize=address,undefined -fno-sanitize-recover=all \
     -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -Iinclude -I/usr/include/suitesparse -I$(BUILD)/gen
-$(patsubst %,$(FUZZ_DIR)/mutate_%,$(READER_FUZZ)): $(FUZZ_DIR)/mutate_%: tests/fuzz/fuzz_%.c \
-    tests/fuzz/mutate_main.c $(CORE_SRC) $(HOST_SRC) $(wildcard include/vmm/*.h include/vmm/host/*.h) \
-    $(BUILD)/libvmm_host.a
+# (the library sources compiled once into $(FUZZ_DIR)/mobj, as for the libFuzzer targets)
+mutobj = $(patsubst %.c,$(FUZZ_DIR)/mobj/%.o,$(1))
+$(FUZZ_DIR)/mobj/%.o: %.c | $(HOST_GEN_DEPS)
 	@mkdir -p $(@D)
-	$(CC) $(READER_MUTATE_CFLAGS) -o $@ $< tests/fuzz/mutate_main.c $(CORE_SRC) $(FUZZ_SRCS_$*) -lm \
-	    $(FUZZ_LIBS_$*)
+	$(CC) $(READER_MUTATE_CFLAGS) -MMD -MP -c $< -o $@
+define mutate_target_rule
+$(FUZZ_DIR)/mutate_$(1): tests/fuzz/fuzz_$(1).c $$(call mutobj,tests/fuzz/mutate_main.c $$(CORE_SRC) $$(FUZZ_SRCS_$(1)))
+	@mkdir -p $$(@D)
+	@$$(call mkdep,$$(CC) $$(READER_MUTATE_CFLAGS),$$<)
+	$$(CC) $$(READER_MUTATE_CFLAGS) -o $$@ $$< $$(call mutobj,tests/fuzz/mutate_main.c $$(CORE_SRC) $$(FUZZ_SRCS_$(1))) -lm \
+	    $$(FUZZ_LIBS_$(1))
+endef
 .PHONY: fuzz-readers-mutate
 fuzz-readers-mutate: $(patsubst %,$(FUZZ_DIR)/mutate_%,$(READER_FUZZ))
 	@for t in $(READER_FUZZ); do printf 'fuzz-readers-mutate: %s: ' $$t; \
 	  $(FUZZ_DIR)/mutate_$$t -n $(READER_MUTATIONS) tests/fuzz/corpus_$$t/* || exit 1; done
 CHECK_EXTRA += fuzz-readers-mutate
+
+# the targets' link rules (every FUZZ_SRCS_NAME above is set by now)
+$(foreach t,$(FUZZ_ALL),$(eval $(call fuzz_target_rule,$(t))))
+$(foreach t,$(READER_FUZZ),$(eval $(call mutate_target_rule,$(t))))

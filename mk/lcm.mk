@@ -57,12 +57,11 @@ build/fuzz/mutate_lcmlog: tests/fuzz/fuzz_lcmlog.c tests/fuzz/mutate_main.c src/
 	@$(call mkdep,$(CC) -std=c99 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -Iinclude,$(filter %.c,$^))
 	$(CC) -std=c99 -g -O1 -fsanitize=address,undefined -fno-sanitize-recover=all \
 	    -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -Iinclude -o $@ $(filter %.c,$^)
-build/fuzz/mutate_bridge: tests/fuzz/fuzz_bridge.c tests/fuzz/mutate_main.c $(CORE_SRC) $(HOST_SRC) | $(HOST_GEN_DEPS)
+build/fuzz/mutate_bridge: tests/fuzz/fuzz_bridge.c $(call mutobj,tests/fuzz/mutate_main.c $(CORE_SRC) $(HOST_SRC))
 	@mkdir -p $(@D)
-	@$(call mkdep,$(CC) -std=c99 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -Iinclude -I/usr/include/suitesparse -I$(BUILD)/gen,$(filter %.c,$^))
-	$(CC) -std=c99 -g -O1 -fsanitize=address,undefined -fno-sanitize-recover=all \
-	    -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -Iinclude -I/usr/include/suitesparse -I$(BUILD)/gen \
-	    -o $@ tests/fuzz/fuzz_bridge.c tests/fuzz/mutate_main.c $(CORE_SRC) $(HOST_SRC) -lm $(LDLIBS_HOST)
+	@$(call mkdep,$(CC) $(READER_MUTATE_CFLAGS),$<)
+	$(CC) $(READER_MUTATE_CFLAGS) -o $@ $< $(call mutobj,tests/fuzz/mutate_main.c $(CORE_SRC) $(HOST_SRC)) \
+	    -lm $(LDLIBS_HOST)
 .PHONY: fuzz-lcmlog-mutate fuzz-bridge-mutate
 fuzz-lcmlog-mutate: build/fuzz/mutate_lcmlog
 	@build/fuzz/mutate_lcmlog -n 20000 tests/fuzz/corpus_lcmlog/*
