@@ -92,38 +92,23 @@ static int predict_all(vmm_kvlcc2_result *res, int slot, const vmm_ship *ship, c
     vmm_sim_opts so;
     vmm_status st;
     int i, rc = -1;
-    struct {
+    /* 35 deg turns to port and starboard, 10/10 and 20/20 zigzags with the first rudder to
+       port and to starboard */
+    static const struct {
         vmm_manoeuvre_kind kind;
         double rudder, trigger;
-        vmm_metrics *out;
-    } cases[6];
+    } cases[6] = {{VMM_MAN_TURNING, 35, 0}, {VMM_MAN_TURNING, -35, 0}, {VMM_MAN_ZIGZAG, 10, 10},
+                  {VMM_MAN_ZIGZAG, -10, 10}, {VMM_MAN_ZIGZAG, 20, 20}, {VMM_MAN_ZIGZAG, -20, 20}};
+    vmm_metrics *out[6];
+    out[0] = &res->turn_port[slot];
+    out[1] = &res->turn_stbd[slot];
+    out[2] = &res->zz10_port[slot];
+    out[3] = &res->zz10_stbd[slot];
+    out[4] = &res->zz20_port[slot];
+    out[5] = &res->zz20_stbd[slot];
     if (!sys) return vmm_err_set(err, "out of memory");
     vmm_sim_opts_default(&so);
     so.integrator = o->integrator;
-    cases[0].kind = VMM_MAN_TURNING;
-    cases[0].rudder = 35;
-    cases[0].trigger = 0;
-    cases[0].out = &res->turn_port[slot];
-    cases[1].kind = VMM_MAN_TURNING;
-    cases[1].rudder = -35;
-    cases[1].trigger = 0;
-    cases[1].out = &res->turn_stbd[slot];
-    cases[2].kind = VMM_MAN_ZIGZAG;
-    cases[2].rudder = 10;
-    cases[2].trigger = 10;
-    cases[2].out = &res->zz10_port[slot];
-    cases[3].kind = VMM_MAN_ZIGZAG;
-    cases[3].rudder = -10;
-    cases[3].trigger = 10;
-    cases[3].out = &res->zz10_stbd[slot];
-    cases[4].kind = VMM_MAN_ZIGZAG;
-    cases[4].rudder = 20;
-    cases[4].trigger = 20;
-    cases[4].out = &res->zz20_port[slot];
-    cases[5].kind = VMM_MAN_ZIGZAG;
-    cases[5].rudder = -20;
-    cases[5].trigger = 20;
-    cases[5].out = &res->zz20_stbd[slot];
     st = vmm_system_init(sys, ship, model, VMM_THRUST_FROM_REV);
     if (st != VMM_OK) {
         vmm_err_set(err, "prediction system: %s", vmm_status_str(st));
@@ -139,7 +124,7 @@ static int predict_all(vmm_kvlcc2_result *res, int slot, const vmm_ship *ship, c
         m.speed = o->approach_speed;
         m.approach = VMM_APPROACH_REV;
         m.rev = o->rev;
-        if (vmm_predict_manoeuvre(cases[i].out, sys, &m, &so, NULL, err)) {
+        if (vmm_predict_manoeuvre(out[i], sys, &m, &so, NULL, err)) {
             vmm_err_prefix(err, "%s %g%s%g", m.kind == VMM_MAN_TURNING ? "turning" : "zigzag",
                            cases[i].rudder, m.kind == VMM_MAN_TURNING ? "" : "/", cases[i].trigger);
             goto done;
