@@ -56,44 +56,56 @@ vmm_status vmm_invdyn(vmm_real *forces, vmm_real *prime, const vmm_system *sys, 
     return VMM_OK;
 }
 
+vmm_status vmm_invdyn_layout(size_t nfree[3], size_t free_idx[3][VMM_MAX_TERMS], size_t *ntied,
+                             size_t tied_idx[VMM_MAX_TERMS], const vmm_model *m)
+{
+    size_t k;
+    int d;
+    if (!nfree || !free_idx || !ntied || !tied_idx || !m) return VMM_EINVAL;
+    if (m->nX > VMM_MAX_TERMS || m->nYN > VMM_MAX_TERMS) return VMM_ERANGE;
+    *ntied = 0;
+    for (d = 0; d < 3; d++) {
+        const unsigned char *fl = vmm_model_flags_c(m, (vmm_dof)d);
+        size_t n = vmm_model_nterms(m, (vmm_dof)d);
+        nfree[d] = 0;
+        for (k = 0; k < n; k++) {
+            if (fl[k] == VMM_TERM_FREE) free_idx[d][nfree[d]++] = k;
+            if (d == VMM_DOF_Y && fl[k] == VMM_TERM_TIED) tied_idx[(*ntied)++] = k;
+        }
+    }
+    return VMM_OK;
+}
+
 vmm_status vmm_invdyn_reg_init(vmm_invdyn_reg *id, const vmm_system *sys)
 {
-    const vmm_model *m;
-    size_t k;
     int d;
     vmm_status st;
     if (!id || !sys) return VMM_EINVAL;
     id->sys = *sys;
-    m = &id->sys.model;
-    if (m->nX > VMM_MAX_TERMS || m->nYN > VMM_MAX_TERMS) return VMM_ERANGE;
-    id->ntied = 0;
     id->nslow = 0;
-    for (d = 0; d < 3; d++) {
-        const unsigned char *fl = vmm_model_flags_c(m, (vmm_dof)d);
-        size_t n = vmm_model_nterms(m, (vmm_dof)d);
-        id->nfree[d] = 0;
-        for (k = 0; k < n; k++) {
-            if (fl[k] == VMM_TERM_FREE) id->free_idx[d][id->nfree[d]++] = k;
-            if (d == VMM_DOF_Y && fl[k] == VMM_TERM_TIED) id->tied_idx[id->ntied++] = k;
-        }
+    st = vmm_invdyn_layout(id->nfree, id->free_idx, &id->ntied, id->tied_idx, &id->sys.model);
+    if (st != VMM_OK) return st;
+    for (d = 0; d < 3; d++)
         if (id->nfree[d] == 0) return VMM_EINVAL;
-    }
     st = vmm_lsq_init(&id->acc[VMM_DOF_X], id->nfree[VMM_DOF_X], 1);
     if (st == VMM_OK) st = vmm_lsq_init(&id->acc[VMM_DOF_Y], id->nfree[VMM_DOF_Y], 1 + id->ntied);
     if (st == VMM_OK) st = vmm_lsq_init(&id->acc[VMM_DOF_N], id->nfree[VMM_DOF_N], 1);
     return st;
 }
 
-/* Label columns and features of the three dofs at one sample. */
-static vmm_status sample_rows(vmm_real feat[3][VMM_MAX_TERMS], vmm_real lab[3][VMM_LSQ_MAX_LABELS],
-                              const vmm_invdyn_reg *id, const vmm_real *x, const vmm_real *a,
-                              const vmm_controls *c)
+vmm_status vmm_invdyn_rows(vmm_real feat[3][VMM_MAX_TERMS], vmm_real lab[3][VMM_LSQ_MAX_LABELS],
+                           const vmm_system *sys, const size_t nfree[3],
+                           const size_t free_idx[3][VMM_MAX_TERMS], size_t ntied, const size_t *tied_idx,
+                           const vmm_real *x, const vmm_real *a, const vmm_controls *c)
 {
-    const vmm_model *m = &id->sys.model;
+    const vmm_model *m;
     vmm_real F[3], prime[VMM_NPRIME], vals[VMM_MAX_TERMS];
     size_t k, j;
     int d;
-    vmm_status st = vmm_invdyn(F, prime, &id->sys, x, a, c);
+    vmm_status st;
+    if (!feat || !lab || !sys || !nfree || !free_idx || (ntied > 0 && !tied_idx)) return VMM_EINVAL;
+    m = &sys->model;
+    st = vmm_invdyn(F, prime, sys, x, a, c);
     if (st != VMM_OK) return st;
     for (d = 0; d < 3; d++) {
         const unsigned char *fl = vmm_model_flags_c(m, (vmm_dof)d);
@@ -102,12 +114,12 @@ static vmm_status sample_rows(vmm_real feat[3][VMM_MAX_TERMS], vmm_real lab[3][V
         vmm_real y = F[d];
         st = vmm_model_monomials(vals, m, (vmm_dof)d, prime);
         if (st != VMM_OK) return st;
-        for (j = 0; j < id->nfree[d]; j++) feat[d][j] = vals[id->free_idx[d][j]];
+        for (j = 0; j < nfree[d]; j++) feat[d][j] = vals[free_idx[d][j]];
         for (k = 0; k < n; k++)
             if (fl[k] == VMM_TERM_FIXED) y -= coef[k] * vals[k];
         lab[d][0] = y;
         if (d == VMM_DOF_Y)
-            for (j = 0; j < id->ntied; j++) lab[d][1 + j] = vals[id->tied_idx[j]];
+            for (j = 0; j < ntied; j++) lab[d][1 + j] = vals[tied_idx[j]];
     }
     return VMM_OK;
 }
@@ -119,7 +131,8 @@ vmm_status vmm_invdyn_reg_add(vmm_invdyn_reg *id, const vmm_real *x, const vmm_r
     int d;
     vmm_status st;
     if (!id || !x || !a || !c) return VMM_EINVAL;
-    st = sample_rows(feat, lab, id, x, a, c);
+    st = vmm_invdyn_rows(feat, lab, &id->sys, id->nfree, (const size_t(*)[VMM_MAX_TERMS])id->free_idx, id->ntied,
+                         id->tied_idx, x, a, c);
     if (st == VMM_ESPEED) {
         id->nslow++;
         return st;

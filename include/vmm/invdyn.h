@@ -43,6 +43,24 @@ extern "C" {
 vmm_status vmm_invdyn(vmm_real *forces, vmm_real *prime, const vmm_system *sys, const vmm_real *x,
                       const vmm_real *a, const vmm_controls *c);
 
+/* The term layout of the per-dof regressions of a model: nfree[3] free terms per dof (X, Y, N)
+ * with their term indices free_idx[d][0..nfree[d]-1] (term order), and the ntied tied Y terms
+ * tied_idx[0..ntied-1] (their N partners have the same index). VMM_ERANGE when the model has
+ * more than VMM_MAX_TERMS terms. A dof without free terms is not an error here. */
+vmm_status vmm_invdyn_layout(size_t nfree[3], size_t free_idx[3][VMM_MAX_TERMS], size_t *ntied,
+                             size_t tied_idx[VMM_MAX_TERMS], const vmm_model *model);
+
+/* The regression rows of one sample, exactly as vmm_invdyn_reg_add accumulates them, for the
+ * layout of vmm_invdyn_layout (sys->model's terms): feat[d][j] the monomial of free term
+ * free_idx[d][j]; lab[d][0] the force of vmm_invdyn minus the fixed terms; lab[Y][1 + j] the
+ * monomial of tied term tied_idx[j] (the Y label is lab[Y][0] - sum_j (N_k / x_r') lab[Y][1 + j]).
+ * Other entries are not written. x[6], a[3] SI. Errors as vmm_invdyn (VMM_ESPEED,
+ * VMM_ENONFINITE, ...); the rows may then be partly written. Outputs must not alias inputs. */
+vmm_status vmm_invdyn_rows(vmm_real feat[3][VMM_MAX_TERMS], vmm_real lab[3][VMM_LSQ_MAX_LABELS],
+                           const vmm_system *sys, const size_t nfree[3],
+                           const size_t free_idx[3][VMM_MAX_TERMS], size_t ntied, const size_t *tied_idx,
+                           const vmm_real *x, const vmm_real *a, const vmm_controls *c);
+
 /* The regression of the inverse dynamics: the three accumulators (X, Y, N) of one identification. */
 typedef struct vmm_invdyn_reg {
     vmm_system sys;                    /* ship, template model (terms, flags, fixed values), mass matrix */

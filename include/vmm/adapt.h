@@ -1,0 +1,164 @@
+/*
+ * vmm/adapt.h -- online adaptation: the model's free coefficients re-identified sample by
+ * sample while the ship sails (recursive least squares with directional forgetting, a trust
+ * region around the prior model, outlier gating and a covariance reset policy).
+ *
+ * Regression (the batch regression of vmm/invdyn.h, one sample at a time). Per dof d (X, Y, N)
+ * the features phi[p_d] are the monomials of the model's FREE terms and the label y_d the prime
+ * force of the inverse dynamics minus the fixed terms (vmm_invdyn_rows, the same code as
+ * vmm_invdyn_reg_add). Y's tied terms (tie_rudder) are moved to its label with the N
+ * coefficients as they stand before the sample (y_Y = l_0 - sum_k (N_k / x_r') m_k): N, then Y,
+ * then X, as the batch solve. Each dof is a linear Gaussian model y = phi^T theta + e,
+ * e ~ N(0, sigma2_d), theta the free coefficients (prime), P their covariance (prime^2):
+ *
+ *   a-priori residual  eps = y - phi^T theta,   r = phi^T P phi,   s = r + sigma2
+ *   gate               eps^2 > gate^2 s in any dof: the sample is not used (n_gated += 1)
+ *   forgetting         mu = exp(-dt / T_forget) (dt the sample's time step, T_forget [s])
+ *   directional forgetting (Kulhavy-Karny / Bittanti form, in the information R = P^-1):
+ *                      R+ = R - (1 - mu) w w^T / (w^T P w) + w w^T,   w = phi / sqrt(sigma2)
+ *                      i.e. a fraction (1 - mu) of the information along the excited direction
+ *                      is forgotten and the sample's information added; directions the sample
+ *                      does not excite keep theirs (straight sailing does not wind P up). On one
+ *                      repeated direction this is exponential forgetting with a memory of
+ *                      T_forget. In P form, with rho = w^T P w and g = P w:
+ *                        beta = 1 - (1 - mu) / rho   (beta = 1 when rho < excite: no forgetting)
+ *                        P+ = P - beta / (1 + beta rho) g g^T  (forced symmetric)
+ *                        theta+ = theta + g eps / (sqrt(sigma2) (1 + beta rho))
+ *   trust region       theta_j clamped to [prior_j - w_j, prior_j + w_j],
+ *                      w_j = trust_rel |prior_j| + trust_sd sd0_j  (n_clamped += 1 per clamp)
+ *   residual variance  sigma2 <- sigma2 (1 + alpha (eps^2 / s - 1)), alpha = 1 - exp(-dt/T_sigma),
+ *                      floored at 1e-6 of its initial value; the initial value is the mean eps^2
+ *                      of the prior model over the first n_warm usable samples (no update then).
+ *   covariance reset   P = P0 = diag(sd0^2) when a diagonal leaves (0, p_max sd0_j^2] or is not
+ *                      finite (n_reset += 1), and when change_run consecutive samples are gated
+ *                      (a persistent change, not an outlier: the estimator is re-opened and the
+ *                      sample used; n_change += 1).
+ * The prior standard deviations sd0_j are the prior model's standard errors where they are > 0,
+ * else prior_rel |prior_j| + 0.01 max_k |prior_k| (k over the dof's free terms).
+ *
+ * The samples. vmm_adapt_update takes a state x[6] with its accelerations a[3] (as the batch
+ * identification: derivatives of smoothed velocities, not the model's own f, which would return
+ * the model). vmm_adapt_push builds such samples online from the EKF's filtered (forward) states,
+ * a fixed-lag smoother of its own: over a window of the last `win` pushed states (times t_i)
+ * it fits u, v, r by a quadratic in (t - t_c) by least squares and hands the fit's value and
+ * slope at the window's middle sample (time t_c, its controls) to vmm_adapt_update. The
+ * adapted sample therefore lags the filter by (win - 1) / 2 samples, and carries the filter's
+ * own bias: the forward EKF's velocities lag the truth where its model is wrong, by an amount
+ * that shrinks with the process noise Q (docs/adaptation.md). Push only states that followed an
+ * accepted measurement update (a state predicted through a dropout is the model's own); a step
+ * larger than gap_max, a time that does not increase or a non-finite state restarts the window
+ * (n_restart += 1).
+ *
+ * Everything is caller-owned and fixed-size (no allocation, no globals, no stdio). All
+ * functions are transactional: on any error (including VMM_EREJECTED) the estimate (theta, P,
+ * sigma2) is exactly as before; only the counters say what happened. Stack: under 1.5 KiB per
+ * frame in double.
+ */
+#ifndef VMM_ADAPT_H
+#define VMM_ADAPT_H
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#include "vmm/config.h"
+#include "vmm/status.h"
+#include "vmm/dynamics.h"
+#include "vmm/model.h"
+#include "vmm/system.h"
+
+/* Longest differentiating window of vmm_adapt_push [samples]. */
+#define VMM_ADAPT_MAX_WIN 41
+
+/* Settings (vmm_adapt_default_opts gives the defaults named here). */
+typedef struct vmm_adapt_opts {
+    vmm_real T_forget;  /* [s] memory of the directional forgetting, > 0 (default 300) */
+    vmm_real excite;    /* rho below which a sample forgets nothing (default 1e-3) */
+    vmm_real gate;      /* a-priori residual gate [sigma]; <= 0: off (default 5) */
+    size_t change_run;  /* consecutive gated samples taken as a change (reset, use); 0: never (default 50) */
+    vmm_real trust_rel; /* trust band half-width relative to |prior| (default 0.5) */
+    vmm_real trust_sd;  /* plus this many prior standard deviations (default 3) */
+    vmm_real prior_rel; /* prior sd relative to |prior| where the prior has no se (default 0.2) */
+    vmm_real p_max;     /* reset when P_jj > p_max sd0_j^2, >= 1 (default 100) */
+    size_t n_warm;      /* samples that set the initial residual variance, >= 1 (default 50) */
+    vmm_real T_sigma;   /* [s] memory of the residual variance, > 0 (default 600) */
+    size_t win;         /* samples in the vmm_adapt_push window, odd, 5..VMM_ADAPT_MAX_WIN (default 21) */
+    vmm_real gap_max;   /* [s] a larger step between pushed states restarts the window (default 1) */
+} vmm_adapt_opts;
+
+/* The recursive estimate of one dof. */
+typedef struct vmm_adapt_dof {
+    size_t p;                                /* free terms */
+    size_t idx[VMM_MAX_TERMS];               /* their term indices in the model */
+    vmm_real theta[VMM_MAX_TERMS];           /* current coefficients (prime) */
+    vmm_real prior[VMM_MAX_TERMS];           /* the prior model's */
+    vmm_real sd0[VMM_MAX_TERMS];             /* prior standard deviations */
+    vmm_real P[VMM_MAX_TERMS * VMM_MAX_TERMS]; /* covariance of theta, p x p, row-major, stride p */
+    vmm_real sigma2;                         /* residual (label noise) variance, prime^2 */
+    vmm_real eps;                            /* a-priori residual of the last used or gated sample */
+} vmm_adapt_dof;
+
+typedef struct vmm_adapt {
+    vmm_adapt_opts opts;
+    vmm_system sys;           /* ship, prior model (fixed terms, ties, added masses), thrust source */
+    size_t ntied;             /* tied Y terms */
+    size_t tied_idx[VMM_MAX_TERMS];
+    vmm_adapt_dof dof[3];     /* X, Y, N */
+    size_t nwarm_done;        /* samples averaged into the initial sigma2 so far */
+    size_t gated_run;         /* consecutive gated samples */
+    /* the vmm_adapt_push window (ring buffer of the last `win` pushed states) */
+    size_t wn, whead;         /* states held, index of the oldest */
+    vmm_real wt[VMM_ADAPT_MAX_WIN];             /* times [s] */
+    vmm_real wx[VMM_ADAPT_MAX_WIN * VMM_NX];    /* states */
+    vmm_controls wc[VMM_ADAPT_MAX_WIN];         /* controls */
+    int formed;               /* 1 when the last vmm_adapt_push formed a sample (and tried it) */
+    /* counters */
+    unsigned long n_used;      /* samples that updated the estimate */
+    unsigned long n_warm;      /* samples used for the initial sigma2 */
+    unsigned long n_gated;     /* samples refused by the residual gate */
+    unsigned long n_nonfinite; /* samples refused as non-finite */
+    unsigned long n_slow;      /* samples refused below VMM_MIN_SPEED */
+    unsigned long n_clamped;   /* coefficient clamps at the trust band */
+    unsigned long n_reset;     /* covariance resets (health) */
+    unsigned long n_change;    /* covariance resets on a persistent change */
+    unsigned long n_restart;   /* window restarts (gap, time order, non-finite state) */
+} vmm_adapt;
+
+/* The defaults above into *opts. */
+vmm_status vmm_adapt_default_opts(vmm_adapt_opts *opts);
+
+/* Starts an adaptation from the prior in sys (ship, model, thrust source as vmm_system_init;
+ * the prior's standard errors, where > 0, set sd0). opts NULL: the defaults. VMM_EINVAL for an
+ * option out of its range (above) or a dof without free terms, VMM_ERANGE for too many terms.
+ * On error *ad is unspecified. ad must not alias sys or opts. */
+vmm_status vmm_adapt_init(vmm_adapt *ad, const vmm_system *sys, const vmm_adapt_opts *opts);
+
+/* One sample: state x[6] (SI; only u, v, r are used), accelerations a[3] = u_dot, v_dot, r_dot
+ * (m/s^2, m/s^2, rad/s^2), the controls held over it, dt [s] (> 0) its time step (for the
+ * forgetting). Returns VMM_OK (used, or used for the warm-up), VMM_EREJECTED (gated, counted),
+ * VMM_ESPEED (below VMM_MIN_SPEED, counted), VMM_ENONFINITE (a non-finite input, counted),
+ * VMM_EINVAL (NULL, dt <= 0). Transactional (see above). Inputs must not alias *ad. */
+vmm_status vmm_adapt_update(vmm_adapt *ad, const vmm_real *x, const vmm_real *a, const vmm_controls *c,
+                            vmm_real dt);
+
+/* One filtered state x[6] at time t [s] with its controls into the window; when the window is
+ * full, the sample at its middle is formed (ad->formed = 1) and passed to vmm_adapt_update, whose
+ * status is returned (dt = the mean step of the window). Otherwise VMM_OK, ad->formed = 0. A
+ * non-finite or non-increasing t, a step above gap_max or a non-finite u, v, r restarts the
+ * window with this state (or empty, if it is not finite) and returns VMM_OK (n_restart += 1).
+ * VMM_EINVAL for NULL. */
+vmm_status vmm_adapt_push(vmm_adapt *ad, vmm_real t, const vmm_real *x, const vmm_controls *c);
+
+/* The current model: the prior with every free coefficient replaced by its estimate, its
+ * standard error by sqrt(P_jj), the ties applied (vmm_model_apply_ties). model must not alias
+ * *ad. */
+vmm_status vmm_adapt_model(vmm_model *model, const vmm_adapt *ad);
+
+/* Resets every covariance to P0 (a manual re-opening; theta and sigma2 are kept). */
+vmm_status vmm_adapt_reset(vmm_adapt *ad);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif
