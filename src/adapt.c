@@ -1,11 +1,18 @@
-/* src/adapt.c -- online adaptation of a model's free coefficients (vmm/adapt.h). */
+/* src/adapt.c -- online adaptation of a model's free coefficients (vmm/adapt.h): a directional-
+ * forgetting recursive least squares per dof over the batch regression's rows (vmm_invdyn_rows),
+ * with a residual gate, a trust band around the prior, covariance resets and a fixed-lag
+ * differentiating window over the filter's states. */
 #include "vmm/adapt.h"
+#include "vmm/invdyn.h"
+#include "vmm/linalg.h"
+
+#define SIGMA2_FLOOR VMM_R(1e-6) /* sigma2 never below this fraction of its warm-up value */
 
 vmm_status vmm_adapt_default_opts(vmm_adapt_opts *opts)
 {
     if (!opts) return VMM_EINVAL;
     opts->T_forget = VMM_R(300.0);
-    opts->excite = VMM_R(1e-3);
+    opts->excite = VMM_R(0.1);
     opts->gate = VMM_R(5.0);
     opts->change_run = 50;
     opts->trust_rel = VMM_R(0.5);
@@ -19,42 +26,364 @@ vmm_status vmm_adapt_default_opts(vmm_adapt_opts *opts)
     return VMM_OK;
 }
 
+static int fin_pos(vmm_real v)
+{
+    return VMM_ISFINITE(v) && v > VMM_R(0.0);
+}
+
+static int fin_nonneg(vmm_real v)
+{
+    return VMM_ISFINITE(v) && v >= VMM_R(0.0);
+}
+
+static vmm_status check_opts(const vmm_adapt_opts *o)
+{
+    if (!fin_pos(o->T_forget) || !fin_nonneg(o->excite) || !VMM_ISFINITE(o->gate) || !fin_nonneg(o->trust_rel) ||
+        !fin_nonneg(o->trust_sd) || !fin_nonneg(o->prior_rel) || !VMM_ISFINITE(o->p_max) ||
+        !(o->p_max >= VMM_R(1.0)) || o->n_warm < 1 || !fin_pos(o->T_sigma) || !fin_pos(o->gap_max))
+        return VMM_EINVAL;
+    if (o->win < 5 || o->win > VMM_ADAPT_MAX_WIN || o->win % 2 == 0) return VMM_EINVAL;
+    return VMM_OK;
+}
+
+/* P = diag(sd0^2) for one dof of p terms. */
+static void cov_reset(vmm_adapt_dof *e, size_t p)
+{
+    size_t i, j;
+    for (i = 0; i < p; i++)
+        for (j = 0; j < p; j++) e->P[i * p + j] = i == j ? e->sd0[i] * e->sd0[i] : VMM_R(0.0);
+}
+
 vmm_status vmm_adapt_init(vmm_adapt *ad, const vmm_system *sys, const vmm_adapt_opts *opts)
 {
-    (void)ad;
-    (void)sys;
-    (void)opts;
-    return VMM_EINVAL; /* not yet implemented */
+    const vmm_model *m;
+    size_t j, k;
+    int d;
+    vmm_status st;
+    if (!ad || !sys) return VMM_EINVAL;
+    if (opts) {
+        st = check_opts(opts);
+        if (st != VMM_OK) return st;
+        ad->opts = *opts;
+    } else {
+        (void)vmm_adapt_default_opts(&ad->opts);
+    }
+    ad->sys = *sys;
+    m = &ad->sys.model;
+    st = vmm_invdyn_layout(ad->nfree, ad->free_idx, &ad->ntied, ad->tied_idx, m);
+    if (st != VMM_OK) return st;
+    if (ad->ntied > 0 && !(VMM_FABS(m->x_r_prime) > VMM_R(0.0))) return VMM_EINVAL;
+    for (j = 0; j < ad->ntied; j++) {
+        ad->tied_pos[j] = VMM_MAX_TERMS;
+        for (k = 0; k < ad->nfree[VMM_DOF_N]; k++)
+            if (ad->free_idx[VMM_DOF_N][k] == ad->tied_idx[j]) ad->tied_pos[j] = k;
+    }
+    for (d = 0; d < 3; d++) {
+        vmm_adapt_dof *e = &ad->dof[d];
+        const vmm_real *coef = vmm_model_coef_c(m, (vmm_dof)d);
+        const vmm_real *se = vmm_model_se_c(m, (vmm_dof)d);
+        const size_t p = ad->nfree[d];
+        vmm_real cmax = VMM_R(0.0);
+        if (p == 0) return VMM_EINVAL;
+        for (j = 0; j < p; j++) {
+            const vmm_real cj = coef[ad->free_idx[d][j]];
+            if (!VMM_ISFINITE(cj)) return VMM_EINVAL;
+            if (VMM_FABS(cj) > cmax) cmax = VMM_FABS(cj);
+        }
+        for (j = 0; j < p; j++) {
+            const size_t t = ad->free_idx[d][j];
+            e->prior[j] = e->theta[j] = coef[t];
+            e->sd0[j] = fin_pos(se[t]) ? se[t] : ad->opts.prior_rel * VMM_FABS(coef[t]) + VMM_R(0.01) * cmax;
+            if (!fin_pos(e->sd0[j])) return VMM_EINVAL; /* an all-zero prior without standard errors */
+        }
+        cov_reset(e, p);
+        e->sigma2 = e->sigma2_0 = VMM_R(0.0);
+        e->eps = VMM_R(0.0);
+    }
+    ad->nwarm_done = 0;
+    ad->gated_run = 0;
+    ad->wn = ad->whead = 0;
+    ad->formed = 0;
+    ad->n_used = ad->n_warm = ad->n_gated = ad->n_nonfinite = ad->n_slow = 0;
+    ad->n_clamped = ad->n_reset = ad->n_change = ad->n_restart = 0;
+    return VMM_OK;
+}
+
+/* phi^T P phi for p features. */
+static vmm_real quad(const vmm_real *P, const vmm_real *phi, size_t p)
+{
+    vmm_real q = VMM_R(0.0);
+    size_t i, j;
+    for (i = 0; i < p; i++) {
+        vmm_real row = VMM_R(0.0);
+        for (j = 0; j < p; j++) row += P[i * p + j] * phi[j];
+        q += phi[i] * row;
+    }
+    return q;
+}
+
+/* The directional-forgetting update of one dof with features phi[p], a-priori residual eps,
+ * rho-part r = phi^T P phi, forgetting mu, the excitation ratio; then the health check, the
+ * trust band and sigma2. Inputs are finite (checked by the caller). */
+static void dof_commit(vmm_adapt *ad, vmm_adapt_dof *e, size_t p, const vmm_real *phi, vmm_real eps, vmm_real r,
+                       vmm_real mu, vmm_real alpha)
+{
+    const vmm_adapt_opts *o = &ad->opts;
+    vmm_real g[VMM_MAX_TERMS];
+    const vmm_real s2 = e->sigma2, sig = VMM_SQRT(s2);
+    const vmm_real rho = r / s2, s = r + s2;
+    vmm_real beta = VMM_R(1.0), c, gain, z2;
+    size_t i, j;
+    int bad = 0;
+    if (rho > VMM_R(0.0) && rho >= o->excite * (VMM_R(1.0) - mu)) beta = VMM_R(1.0) - (VMM_R(1.0) - mu) / rho;
+    /* g = P w, w = phi / sigma */
+    for (i = 0; i < p; i++) {
+        vmm_real acc = VMM_R(0.0);
+        for (j = 0; j < p; j++) acc += e->P[i * p + j] * phi[j];
+        g[i] = acc / sig;
+    }
+    c = beta / (VMM_R(1.0) + beta * rho);
+    gain = eps / (sig * (VMM_R(1.0) + beta * rho));
+    for (i = 0; i < p; i++) e->theta[i] += g[i] * gain;
+    for (i = 0; i < p; i++)
+        for (j = i; j < p; j++) {
+            const vmm_real v = e->P[i * p + j] - c * g[i] * g[j];
+            e->P[i * p + j] = v;
+            e->P[j * p + i] = v;
+        }
+    for (i = 0; i < p; i++) {
+        const vmm_real dii = e->P[i * p + i];
+        if (!VMM_ISFINITE(dii) || !(dii > VMM_R(0.0)) || dii > o->p_max * e->sd0[i] * e->sd0[i]) bad = 1;
+    }
+    if (bad) {
+        cov_reset(e, p);
+        ad->n_reset++;
+    }
+    for (i = 0; i < p; i++) {
+        const vmm_real w = o->trust_rel * VMM_FABS(e->prior[i]) + o->trust_sd * e->sd0[i];
+        if (!VMM_ISFINITE(e->theta[i])) {
+            e->theta[i] = e->prior[i];
+            ad->n_clamped++;
+        } else if (e->theta[i] > e->prior[i] + w) {
+            e->theta[i] = e->prior[i] + w;
+            ad->n_clamped++;
+        } else if (e->theta[i] < e->prior[i] - w) {
+            e->theta[i] = e->prior[i] - w;
+            ad->n_clamped++;
+        }
+    }
+    z2 = eps * eps / s;
+    if (o->gate > VMM_R(0.0) && z2 > o->gate * o->gate) z2 = o->gate * o->gate;
+    e->sigma2 = s2 * (VMM_R(1.0) + alpha * (z2 - VMM_R(1.0)));
+    if (!(e->sigma2 >= SIGMA2_FLOOR * e->sigma2_0)) e->sigma2 = SIGMA2_FLOOR * e->sigma2_0;
+    e->eps = eps;
 }
 
 vmm_status vmm_adapt_update(vmm_adapt *ad, const vmm_real *x, const vmm_real *a, const vmm_controls *c,
                             vmm_real dt)
 {
-    (void)ad;
-    (void)x;
-    (void)a;
-    (void)c;
-    (void)dt;
-    return VMM_EINVAL;
+    static const int order[3] = {VMM_DOF_N, VMM_DOF_Y, VMM_DOF_X};
+    vmm_real feat[3][VMM_MAX_TERMS], lab[3][VMM_LSQ_MAX_LABELS];
+    vmm_real eps[3], r[3], mu, alpha;
+    size_t i, j, oi;
+    int gated = 0;
+    vmm_status st;
+    if (!ad || !x || !a || !c) return VMM_EINVAL;
+    if (!VMM_ISFINITE(dt) || !(dt > VMM_R(0.0))) return VMM_EINVAL;
+    st = vmm_invdyn_rows(feat, lab, &ad->sys, ad->nfree, (const size_t(*)[VMM_MAX_TERMS])ad->free_idx, ad->ntied,
+                         ad->tied_idx, x, a, c);
+    if (st == VMM_ESPEED) {
+        ad->n_slow++;
+        return st;
+    }
+    if (st == VMM_ENONFINITE) {
+        ad->n_nonfinite++;
+        return st;
+    }
+    if (st != VMM_OK) return st;
+    /* the labels (Y with its ties on the current N) and the a-priori residuals */
+    for (oi = 0; oi < 3; oi++) {
+        const int d = order[oi];
+        const vmm_adapt_dof *e = &ad->dof[d];
+        const size_t p = ad->nfree[d];
+        vmm_real y = lab[d][0], pred = VMM_R(0.0);
+        if (d == VMM_DOF_Y)
+            for (j = 0; j < ad->ntied; j++) {
+                const size_t k = ad->tied_pos[j];
+                const vmm_real nk =
+                    k < VMM_MAX_TERMS ? ad->dof[VMM_DOF_N].theta[k] : ad->sys.model.N[ad->tied_idx[j]];
+                y -= nk / ad->sys.model.x_r_prime * lab[d][1 + j];
+            }
+        for (i = 0; i < p; i++) {
+            if (!VMM_ISFINITE(feat[d][i])) {
+                ad->n_nonfinite++;
+                return VMM_ENONFINITE;
+            }
+            pred += feat[d][i] * e->theta[i];
+        }
+        eps[d] = y - pred;
+        r[d] = quad(e->P, feat[d], p);
+        if (!VMM_ISFINITE(eps[d]) || !VMM_ISFINITE(r[d])) {
+            ad->n_nonfinite++;
+            return VMM_ENONFINITE;
+        }
+    }
+    /* the warm-up: the prior model's mean squared residual */
+    if (ad->nwarm_done < ad->opts.n_warm) {
+        const vmm_real n1 = (vmm_real)(ad->nwarm_done + 1);
+        for (i = 0; i < 3; i++) {
+            vmm_adapt_dof *e = &ad->dof[i];
+            e->sigma2 += (eps[i] * eps[i] - e->sigma2) / n1;
+            e->eps = eps[i];
+        }
+        ad->nwarm_done++;
+        ad->n_warm++;
+        if (ad->nwarm_done == ad->opts.n_warm)
+            for (i = 0; i < 3; i++) {
+                vmm_adapt_dof *e = &ad->dof[i];
+                if (!(e->sigma2 > VMM_R(0.0))) e->sigma2 = VMM_R(1e-30);
+                e->sigma2_0 = e->sigma2;
+            }
+        return VMM_OK;
+    }
+    if (ad->opts.gate > VMM_R(0.0))
+        for (i = 0; i < 3; i++)
+            if (eps[i] * eps[i] > ad->opts.gate * ad->opts.gate * (r[i] + ad->dof[i].sigma2)) gated = 1;
+    if (gated) {
+        ad->gated_run++;
+        if (ad->opts.change_run == 0 || ad->gated_run < ad->opts.change_run) {
+            for (i = 0; i < 3; i++) ad->dof[i].eps = eps[i];
+            ad->n_gated++;
+            return VMM_EREJECTED;
+        }
+        /* a persistent change: re-open the estimator and use the sample */
+        for (i = 0; i < 3; i++) {
+            cov_reset(&ad->dof[i], ad->nfree[i]);
+            r[i] = quad(ad->dof[i].P, feat[i], ad->nfree[i]);
+        }
+        ad->n_change++;
+    }
+    ad->gated_run = 0;
+    mu = VMM_EXP(-dt / ad->opts.T_forget);
+    alpha = VMM_R(1.0) - VMM_EXP(-dt / ad->opts.T_sigma);
+    for (oi = 0; oi < 3; oi++) {
+        const int d = order[oi];
+        dof_commit(ad, &ad->dof[d], ad->nfree[d], feat[d], eps[d], r[d], mu, alpha);
+    }
+    ad->n_used++;
+    return VMM_OK;
+}
+
+/* Index of window entry i (0 = oldest). */
+static size_t wslot(const vmm_adapt *ad, size_t i)
+{
+    return (ad->whead + i) % ad->opts.win;
+}
+
+static void win_restart(vmm_adapt *ad)
+{
+    ad->wn = 0;
+    ad->whead = 0;
+    ad->n_restart++;
 }
 
 vmm_status vmm_adapt_push(vmm_adapt *ad, vmm_real t, const vmm_real *x, const vmm_controls *c)
 {
-    (void)ad;
-    (void)t;
-    (void)x;
-    (void)c;
-    return VMM_EINVAL;
+    const size_t W = ad ? ad->opts.win : 0;
+    size_t i, k, slot;
+    int fin;
+    if (!ad || !x || !c) return VMM_EINVAL;
+    ad->formed = 0;
+    fin = VMM_ISFINITE(t) && VMM_ISFINITE(c->delta) && VMM_ISFINITE(c->thrust) && VMM_ISFINITE(c->rev);
+    for (i = VMM_U; i <= VMM_R; i++) fin = fin && VMM_ISFINITE(x[i]);
+    if (!fin) {
+        if (ad->wn > 0) win_restart(ad);
+        return VMM_OK;
+    }
+    if (ad->wn > 0) {
+        const vmm_real last = ad->wt[wslot(ad, ad->wn - 1)];
+        if (!(t > last) || t - last > ad->opts.gap_max) win_restart(ad);
+    }
+    if (ad->wn < W) {
+        slot = wslot(ad, ad->wn);
+        ad->wn++;
+    } else {
+        slot = ad->whead;
+        ad->whead = (ad->whead + 1) % W;
+    }
+    ad->wt[slot] = t;
+    for (i = 0; i < VMM_NX; i++) ad->wx[slot * VMM_NX + i] = x[i];
+    ad->wc[slot] = *c;
+    if (ad->wn < W) return VMM_OK;
+    {
+        /* quadratic least-squares fit of u, v, r in tau = (t - t_c) / h over the window */
+        const size_t mid = wslot(ad, W / 2);
+        const vmm_real tc = ad->wt[mid], t0 = ad->wt[wslot(ad, 0)], t1 = ad->wt[wslot(ad, W - 1)];
+        const vmm_real h = VMM_R(0.5) * (t1 - t0);
+        vmm_real M[9], L[9], b[3][3], xs[VMM_NX], acc[3], S[5];
+        vmm_status st;
+        for (i = 0; i < 5; i++) S[i] = VMM_R(0.0);
+        for (i = 0; i < 3; i++) b[i][0] = b[i][1] = b[i][2] = VMM_R(0.0);
+        for (k = 0; k < W; k++) {
+            const size_t s = wslot(ad, k);
+            const vmm_real tau = (ad->wt[s] - tc) / h, tau2 = tau * tau;
+            S[0] += VMM_R(1.0);
+            S[1] += tau;
+            S[2] += tau2;
+            S[3] += tau2 * tau;
+            S[4] += tau2 * tau2;
+            for (i = 0; i < 3; i++) {
+                const vmm_real y = ad->wx[s * VMM_NX + VMM_U + i];
+                b[i][0] += y;
+                b[i][1] += tau * y;
+                b[i][2] += tau2 * y;
+            }
+        }
+        M[0] = S[0], M[1] = S[1], M[2] = S[2];
+        M[3] = S[1], M[4] = S[2], M[5] = S[3];
+        M[6] = S[2], M[7] = S[3], M[8] = S[4];
+        st = vmm_chol(L, M, 3);
+        if (st != VMM_OK) {
+            win_restart(ad);
+            return VMM_OK;
+        }
+        for (i = 0; i < VMM_NX; i++) xs[i] = ad->wx[mid * VMM_NX + i];
+        for (i = 0; i < 3; i++) {
+            st = vmm_chol_solve(b[i], L, b[i], 3);
+            if (st != VMM_OK) {
+                win_restart(ad);
+                return VMM_OK;
+            }
+            xs[VMM_U + i] = b[i][0];
+            acc[i] = b[i][1] / h;
+        }
+        ad->formed = 1;
+        return vmm_adapt_update(ad, xs, acc, &ad->wc[mid], (t1 - t0) / (vmm_real)(W - 1));
+    }
 }
 
 vmm_status vmm_adapt_model(vmm_model *model, const vmm_adapt *ad)
 {
+    size_t j;
+    int d;
     if (!model || !ad) return VMM_EINVAL;
-    return VMM_EINVAL;
+    *model = ad->sys.model;
+    for (d = 0; d < 3; d++) {
+        vmm_real *coef = vmm_model_coef(model, (vmm_dof)d);
+        vmm_real *se = vmm_model_se(model, (vmm_dof)d);
+        const size_t p = ad->nfree[d];
+        for (j = 0; j < p; j++) {
+            coef[ad->free_idx[d][j]] = ad->dof[d].theta[j];
+            se[ad->free_idx[d][j]] = VMM_SQRT(ad->dof[d].P[j * p + j]);
+        }
+    }
+    return vmm_model_apply_ties(model);
 }
 
 vmm_status vmm_adapt_reset(vmm_adapt *ad)
 {
+    int d;
     if (!ad) return VMM_EINVAL;
-    return VMM_EINVAL;
+    for (d = 0; d < 3; d++) cov_reset(&ad->dof[d], ad->nfree[d]);
+    return VMM_OK;
 }

@@ -21,7 +21,8 @@
  *                      does not excite keep theirs (straight sailing does not wind P up). On one
  *                      repeated direction this is exponential forgetting with a memory of
  *                      T_forget. In P form, with rho = w^T P w and g = P w:
- *                        beta = 1 - (1 - mu) / rho   (beta = 1 when rho < excite: no forgetting)
+ *                        beta = 1 - (1 - mu) / rho   (beta = 1, no forgetting, when
+ *                                                     rho < excite (1 - mu): the excitation test)
  *                        P+ = P - beta / (1 + beta rho) g g^T  (forced symmetric)
  *                        theta+ = theta + g eps / (sqrt(sigma2) (1 + beta rho))
  *   trust region       theta_j clamped to [prior_j - w_j, prior_j + w_j],
@@ -73,7 +74,9 @@ extern "C" {
 /* Settings (vmm_adapt_default_opts gives the defaults named here). */
 typedef struct vmm_adapt_opts {
     vmm_real T_forget;  /* [s] memory of the directional forgetting, > 0 (default 300) */
-    vmm_real excite;    /* rho below which a sample forgets nothing (default 1e-3) */
+    vmm_real excite;    /* excitation test: a sample forgets only when rho >= excite (1 - mu), i.e. when
+                           it adds at least excite times the information it would forget
+                           (default 0.1; 0: classical directional forgetting) */
     vmm_real gate;      /* a-priori residual gate [sigma]; <= 0: off (default 5) */
     size_t change_run;  /* consecutive gated samples taken as a change (reset, use); 0: never (default 50) */
     vmm_real trust_rel; /* trust band half-width relative to |prior| (default 0.5) */
@@ -88,21 +91,24 @@ typedef struct vmm_adapt_opts {
 
 /* The recursive estimate of one dof. */
 typedef struct vmm_adapt_dof {
-    size_t p;                                /* free terms */
-    size_t idx[VMM_MAX_TERMS];               /* their term indices in the model */
     vmm_real theta[VMM_MAX_TERMS];           /* current coefficients (prime) */
     vmm_real prior[VMM_MAX_TERMS];           /* the prior model's */
     vmm_real sd0[VMM_MAX_TERMS];             /* prior standard deviations */
     vmm_real P[VMM_MAX_TERMS * VMM_MAX_TERMS]; /* covariance of theta, p x p, row-major, stride p */
     vmm_real sigma2;                         /* residual (label noise) variance, prime^2 */
+    vmm_real sigma2_0;                       /* its value at the end of the warm-up */
     vmm_real eps;                            /* a-priori residual of the last used or gated sample */
 } vmm_adapt_dof;
 
 typedef struct vmm_adapt {
     vmm_adapt_opts opts;
     vmm_system sys;           /* ship, prior model (fixed terms, ties, added masses), thrust source */
+    size_t nfree[3];          /* free terms per dof (X, Y, N): the estimate's sizes p_d */
+    size_t free_idx[3][VMM_MAX_TERMS]; /* their term indices in the model (vmm_invdyn_layout) */
     size_t ntied;             /* tied Y terms */
     size_t tied_idx[VMM_MAX_TERMS];
+    size_t tied_pos[VMM_MAX_TERMS]; /* position of each tie's N partner among N's free terms,
+                                       VMM_MAX_TERMS when that N term is fixed */
     vmm_adapt_dof dof[3];     /* X, Y, N */
     size_t nwarm_done;        /* samples averaged into the initial sigma2 so far */
     size_t gated_run;         /* consecutive gated samples */
