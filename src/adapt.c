@@ -14,14 +14,15 @@ vmm_status vmm_adapt_default_opts(vmm_adapt_opts *opts)
     opts->T_forget = VMM_R(300.0);
     opts->excite = VMM_R(0.1);
     opts->gate = VMM_R(5.0);
-    opts->change_run = 50;
+    opts->change_run = 30;
+    opts->change_level = VMM_R(9.0);
     opts->trust_rel = VMM_R(0.5);
     opts->trust_sd = VMM_R(3.0);
     opts->prior_rel = VMM_R(0.2);
     opts->p_max = VMM_R(100.0);
     opts->n_warm = 50;
-    opts->T_sigma = VMM_R(600.0);
-    opts->win = 21;
+    opts->T_sigma = VMM_R(300.0);
+    opts->block = 11;
     opts->gap_max = VMM_R(1.0);
     return VMM_OK;
 }
@@ -40,9 +41,9 @@ static vmm_status check_opts(const vmm_adapt_opts *o)
 {
     if (!fin_pos(o->T_forget) || !fin_nonneg(o->excite) || !VMM_ISFINITE(o->gate) || !fin_nonneg(o->trust_rel) ||
         !fin_nonneg(o->trust_sd) || !fin_nonneg(o->prior_rel) || !VMM_ISFINITE(o->p_max) ||
-        !(o->p_max >= VMM_R(1.0)) || o->n_warm < 1 || !fin_pos(o->T_sigma) || !fin_pos(o->gap_max))
+        !(o->p_max >= VMM_R(1.0)) || o->n_warm < 1 || !fin_pos(o->T_sigma) || !fin_pos(o->gap_max) || !VMM_ISFINITE(o->change_level) || !(o->change_level > VMM_R(1.0)))
         return VMM_EINVAL;
-    if (o->win < 5 || o->win > VMM_ADAPT_MAX_WIN || o->win % 2 == 0) return VMM_EINVAL;
+    if (o->block < 2 || o->block > VMM_ADAPT_MAX_BLOCK) return VMM_EINVAL;
     return VMM_OK;
 }
 
@@ -101,8 +102,8 @@ vmm_status vmm_adapt_init(vmm_adapt *ad, const vmm_system *sys, const vmm_adapt_
         e->eps = VMM_R(0.0);
     }
     ad->nwarm_done = 0;
-    ad->gated_run = 0;
-    ad->wn = ad->whead = 0;
+    ad->nis_avg = VMM_R(1.0);
+    ad->bn = 0;
     ad->formed = 0;
     ad->n_used = ad->n_warm = ad->n_gated = ad->n_nonfinite = ad->n_slow = 0;
     ad->n_clamped = ad->n_reset = ad->n_change = ad->n_restart = 0;
@@ -179,28 +180,15 @@ static void dof_commit(vmm_adapt *ad, vmm_adapt_dof *e, size_t p, const vmm_real
     e->eps = eps;
 }
 
-vmm_status vmm_adapt_update(vmm_adapt *ad, const vmm_real *x, const vmm_real *a, const vmm_controls *c,
-                            vmm_real dt)
+vmm_status vmm_adapt_update_rows(vmm_adapt *ad, const vmm_real feat[3][VMM_MAX_TERMS],
+                                 const vmm_real lab[3][VMM_LSQ_MAX_LABELS], vmm_real dt)
 {
     static const int order[3] = {VMM_DOF_N, VMM_DOF_Y, VMM_DOF_X};
-    vmm_real feat[3][VMM_MAX_TERMS], lab[3][VMM_LSQ_MAX_LABELS];
     vmm_real eps[3], r[3], mu, alpha;
     size_t i, j, oi;
     int gated = 0;
-    vmm_status st;
-    if (!ad || !x || !a || !c) return VMM_EINVAL;
+    if (!ad || !feat || !lab) return VMM_EINVAL;
     if (!VMM_ISFINITE(dt) || !(dt > VMM_R(0.0))) return VMM_EINVAL;
-    st = vmm_invdyn_rows(feat, lab, &ad->sys, ad->nfree, (const size_t(*)[VMM_MAX_TERMS])ad->free_idx, ad->ntied,
-                         ad->tied_idx, x, a, c);
-    if (st == VMM_ESPEED) {
-        ad->n_slow++;
-        return st;
-    }
-    if (st == VMM_ENONFINITE) {
-        ad->n_nonfinite++;
-        return st;
-    }
-    if (st != VMM_OK) return st;
     /* the labels (Y with its ties on the current N) and the a-priori residuals */
     for (oi = 0; oi < 3; oi++) {
         const int d = order[oi];
@@ -214,13 +202,7 @@ vmm_status vmm_adapt_update(vmm_adapt *ad, const vmm_real *x, const vmm_real *a,
                     k < VMM_MAX_TERMS ? ad->dof[VMM_DOF_N].theta[k] : ad->sys.model.N[ad->tied_idx[j]];
                 y -= nk / ad->sys.model.x_r_prime * lab[d][1 + j];
             }
-        for (i = 0; i < p; i++) {
-            if (!VMM_ISFINITE(feat[d][i])) {
-                ad->n_nonfinite++;
-                return VMM_ENONFINITE;
-            }
-            pred += feat[d][i] * e->theta[i];
-        }
+        for (i = 0; i < p; i++) pred += feat[d][i] * e->theta[i];
         eps[d] = y - pred;
         r[d] = quad(e->P, feat[d], p);
         if (!VMM_ISFINITE(eps[d]) || !VMM_ISFINITE(r[d])) {
@@ -246,24 +228,35 @@ vmm_status vmm_adapt_update(vmm_adapt *ad, const vmm_real *x, const vmm_real *a,
             }
         return VMM_OK;
     }
-    if (ad->opts.gate > VMM_R(0.0))
-        for (i = 0; i < 3; i++)
-            if (eps[i] * eps[i] > ad->opts.gate * ad->opts.gate * (r[i] + ad->dof[i].sigma2)) gated = 1;
-    if (gated) {
-        ad->gated_run++;
-        if (ad->opts.change_run == 0 || ad->gated_run < ad->opts.change_run) {
+    {
+        /* the gate and the change test */
+        const vmm_real g2 = ad->opts.gate > VMM_R(0.0) ? ad->opts.gate * ad->opts.gate : VMM_REAL_MAX;
+        vmm_real zmax = VMM_R(0.0), avg = ad->nis_avg;
+        for (i = 0; i < 3; i++) {
+            const vmm_real z2 = eps[i] * eps[i] / (r[i] + ad->dof[i].sigma2);
+            if (z2 > g2) gated = 1;
+            if (z2 > zmax) zmax = z2;
+        }
+        if (zmax > g2) zmax = g2;
+        if (ad->opts.change_run > 0) avg += (zmax - avg) / (vmm_real)ad->opts.change_run;
+        if (ad->opts.change_run > 0 && avg > ad->opts.change_level) {
+            /* a change: re-open the estimator and use the sample */
+            for (i = 0; i < 3; i++) {
+                cov_reset(&ad->dof[i], ad->nfree[i]);
+                r[i] = quad(ad->dof[i].P, feat[i], ad->nfree[i]);
+            }
+            ad->n_change++;
+            ad->nis_avg = VMM_R(1.0);
+            gated = 0;
+        } else if (gated) {
             for (i = 0; i < 3; i++) ad->dof[i].eps = eps[i];
+            ad->nis_avg = avg;
             ad->n_gated++;
             return VMM_EREJECTED;
+        } else {
+            ad->nis_avg = avg;
         }
-        /* a persistent change: re-open the estimator and use the sample */
-        for (i = 0; i < 3; i++) {
-            cov_reset(&ad->dof[i], ad->nfree[i]);
-            r[i] = quad(ad->dof[i].P, feat[i], ad->nfree[i]);
-        }
-        ad->n_change++;
     }
-    ad->gated_run = 0;
     mu = VMM_EXP(-dt / ad->opts.T_forget);
     alpha = VMM_R(1.0) - VMM_EXP(-dt / ad->opts.T_sigma);
     for (oi = 0; oi < 3; oi++) {
@@ -274,91 +267,165 @@ vmm_status vmm_adapt_update(vmm_adapt *ad, const vmm_real *x, const vmm_real *a,
     return VMM_OK;
 }
 
-/* Index of window entry i (0 = oldest). */
-static size_t wslot(const vmm_adapt *ad, size_t i)
+/* The rows of one state; non-finite entries are VMM_ENONFINITE. */
+static vmm_status rows_of(const vmm_adapt *ad, vmm_real feat[3][VMM_MAX_TERMS], vmm_real lab[3][VMM_LSQ_MAX_LABELS],
+                          const vmm_real *x, const vmm_real *a, const vmm_controls *c)
 {
-    return (ad->whead + i) % ad->opts.win;
+    size_t i;
+    int d;
+    vmm_status st = vmm_invdyn_rows(feat, lab, &ad->sys, ad->nfree, (const size_t(*)[VMM_MAX_TERMS])ad->free_idx,
+                                    ad->ntied, ad->tied_idx, x, a, c);
+    if (st != VMM_OK) return st;
+    for (d = 0; d < 3; d++) {
+        const size_t nl = d == VMM_DOF_Y ? 1 + ad->ntied : 1;
+        for (i = 0; i < ad->nfree[d]; i++)
+            if (!VMM_ISFINITE(feat[d][i])) return VMM_ENONFINITE;
+        for (i = 0; i < nl; i++)
+            if (!VMM_ISFINITE(lab[d][i])) return VMM_ENONFINITE;
+    }
+    return VMM_OK;
 }
 
-static void win_restart(vmm_adapt *ad)
+vmm_status vmm_adapt_update(vmm_adapt *ad, const vmm_real *x, const vmm_real *a, const vmm_controls *c,
+                            vmm_real dt)
 {
-    ad->wn = 0;
-    ad->whead = 0;
-    ad->n_restart++;
+    vmm_real feat[3][VMM_MAX_TERMS], lab[3][VMM_LSQ_MAX_LABELS];
+    vmm_status st;
+    if (!ad || !x || !a || !c) return VMM_EINVAL;
+    if (!VMM_ISFINITE(dt) || !(dt > VMM_R(0.0))) return VMM_EINVAL;
+    st = rows_of(ad, feat, lab, x, a, c);
+    if (st == VMM_ESPEED) {
+        ad->n_slow++;
+        return st;
+    }
+    if (st == VMM_ENONFINITE) {
+        ad->n_nonfinite++;
+        return st;
+    }
+    if (st != VMM_OK) return st;
+    return vmm_adapt_update_rows(ad, (const vmm_real(*)[VMM_MAX_TERMS])feat,
+                                 (const vmm_real(*)[VMM_LSQ_MAX_LABELS])lab, dt);
+}
+
+/* Number of label columns of dof d. */
+static size_t nlab(const vmm_adapt *ad, int d)
+{
+    return d == VMM_DOF_Y ? 1 + ad->ntied : 1;
+}
+
+/* Starts a block with state x (its q-weighted rows in pfeat/plab already). */
+static void block_start(vmm_adapt *ad, vmm_real t, const vmm_real *x, const vmm_controls *c, vmm_real q)
+{
+    size_t i, j;
+    int d;
+    ad->bn = 1;
+    ad->bt0 = ad->bt1 = t;
+    for (i = 0; i < 3; i++) ad->bvel0[i] = x[VMM_U + i];
+    for (i = 0; i < VMM_NX; i++) ad->bx1[i] = x[i];
+    ad->bc1 = *c;
+    ad->bq = VMM_R(0.0);
+    ad->bq1 = q;
+    for (d = 0; d < 3; d++) {
+        for (j = 0; j < ad->nfree[d]; j++) ad->bfeat[d][j] = VMM_R(0.0);
+        for (j = 0; j < nlab(ad, d); j++) ad->blab[d][j] = VMM_R(0.0);
+    }
+}
+
+/* q-weighted rows of state x under controls c: feat, lab *= q = 1/2 rho L^2 V^2. */
+static vmm_status qrows(const vmm_adapt *ad, vmm_real feat[3][VMM_MAX_TERMS], vmm_real lab[3][VMM_LSQ_MAX_LABELS],
+                        const vmm_real *x, const vmm_controls *c, vmm_real *q_out)
+{
+    static const vmm_real zero3[3] = {VMM_R(0.0), VMM_R(0.0), VMM_R(0.0)};
+    const vmm_real q = ad->sys.half_rho_L2 * (x[VMM_U] * x[VMM_U] + x[VMM_V] * x[VMM_V]);
+    size_t j;
+    int d;
+    vmm_status st = rows_of(ad, feat, lab, x, zero3, c);
+    if (st != VMM_OK) return st;
+    for (d = 0; d < 3; d++) {
+        for (j = 0; j < ad->nfree[d]; j++) feat[d][j] *= q;
+        for (j = 0; j < nlab(ad, d); j++) lab[d][j] *= q;
+    }
+    *q_out = q;
+    return VMM_OK;
+}
+
+static int same_controls(const vmm_controls *a, const vmm_controls *b)
+{
+    return a->delta == b->delta && a->thrust == b->thrust && a->rev == b->rev;
+}
+
+/* The block restarts; with (t, x, c) when they are usable. */
+static vmm_status block_restart(vmm_adapt *ad, vmm_real t, const vmm_real *x, const vmm_controls *c)
+{
+    vmm_real q;
+    vmm_status st;
+    if (ad->bn > 0) ad->n_restart++;
+    ad->bn = 0;
+    if (!VMM_ISFINITE(t)) return VMM_OK;
+    st = qrows(ad, ad->pfeat, ad->plab, x, c, &q);
+    if (st == VMM_OK) block_start(ad, t, x, c, q);
+    return st == VMM_OK || st == VMM_ESPEED || st == VMM_ENONFINITE ? VMM_OK : st;
 }
 
 vmm_status vmm_adapt_push(vmm_adapt *ad, vmm_real t, const vmm_real *x, const vmm_controls *c)
 {
-    const size_t W = ad ? ad->opts.win : 0;
-    size_t i, k, slot;
-    int fin;
+    static const vmm_real zero3[3] = {VMM_R(0.0), VMM_R(0.0), VMM_R(0.0)};
+    vmm_real feat[3][VMM_MAX_TERMS], lab[3][VMM_LSQ_MAX_LABELS], q, half;
+    size_t i, j;
+    int d;
+    vmm_status st;
     if (!ad || !x || !c) return VMM_EINVAL;
     ad->formed = 0;
-    fin = VMM_ISFINITE(t) && VMM_ISFINITE(c->delta) && VMM_ISFINITE(c->thrust) && VMM_ISFINITE(c->rev);
-    for (i = VMM_U; i <= VMM_R; i++) fin = fin && VMM_ISFINITE(x[i]);
-    if (!fin) {
-        if (ad->wn > 0) win_restart(ad);
-        return VMM_OK;
+    if (ad->bn == 0 || !VMM_ISFINITE(t) || !(t > ad->bt1) || t - ad->bt1 > ad->opts.gap_max)
+        return block_restart(ad, t, x, c);
+    /* the segment from the latest state to this one, under the latest state's controls (held) */
+    st = qrows(ad, feat, lab, x, &ad->bc1, &q);
+    if (st != VMM_OK) return block_restart(ad, t, x, c);
+    half = VMM_R(0.5) * (t - ad->bt1);
+    for (d = 0; d < 3; d++) {
+        for (j = 0; j < ad->nfree[d]; j++) ad->bfeat[d][j] += half * (ad->pfeat[d][j] + feat[d][j]);
+        for (j = 0; j < nlab(ad, d); j++) ad->blab[d][j] += half * (ad->plab[d][j] + lab[d][j]);
     }
-    if (ad->wn > 0) {
-        const vmm_real last = ad->wt[wslot(ad, ad->wn - 1)];
-        if (!(t > last) || t - last > ad->opts.gap_max) win_restart(ad);
+    ad->bq += half * (ad->bq1 + q);
+    /* this state under its own controls starts the next segment */
+    if (!same_controls(c, &ad->bc1)) {
+        st = qrows(ad, feat, lab, x, c, &q);
+        if (st != VMM_OK) return block_restart(ad, t, x, c);
     }
-    if (ad->wn < W) {
-        slot = wslot(ad, ad->wn);
-        ad->wn++;
-    } else {
-        slot = ad->whead;
-        ad->whead = (ad->whead + 1) % W;
+    for (d = 0; d < 3; d++) {
+        for (j = 0; j < ad->nfree[d]; j++) ad->pfeat[d][j] = feat[d][j];
+        for (j = 0; j < nlab(ad, d); j++) ad->plab[d][j] = lab[d][j];
     }
-    ad->wt[slot] = t;
-    for (i = 0; i < VMM_NX; i++) ad->wx[slot * VMM_NX + i] = x[i];
-    ad->wc[slot] = *c;
-    if (ad->wn < W) return VMM_OK;
+    ad->bq1 = q;
+    ad->bt1 = t;
+    for (i = 0; i < VMM_NX; i++) ad->bx1[i] = x[i];
+    ad->bc1 = *c;
+    ad->bn++;
+    if (ad->bn < ad->opts.block) return VMM_OK;
     {
-        /* quadratic least-squares fit of u, v, r in tau = (t - t_c) / h over the window */
-        const size_t mid = wslot(ad, W / 2);
-        const vmm_real tc = ad->wt[mid], t0 = ad->wt[wslot(ad, 0)], t1 = ad->wt[wslot(ad, W - 1)];
-        const vmm_real h = VMM_R(0.5) * (t1 - t0);
-        vmm_real M[9], L[9], b[3][3], xs[VMM_NX], acc[3], S[5];
-        vmm_status st;
-        for (i = 0; i < 5; i++) S[i] = VMM_R(0.0);
-        for (i = 0; i < 3; i++) b[i][0] = b[i][1] = b[i][2] = VMM_R(0.0);
-        for (k = 0; k < W; k++) {
-            const size_t s = wslot(ad, k);
-            const vmm_real tau = (ad->wt[s] - tc) / h, tau2 = tau * tau;
-            S[0] += VMM_R(1.0);
-            S[1] += tau;
-            S[2] += tau2;
-            S[3] += tau2 * tau;
-            S[4] += tau2 * tau2;
-            for (i = 0; i < 3; i++) {
-                const vmm_real y = ad->wx[s * VMM_NX + VMM_U + i];
-                b[i][0] += y;
-                b[i][1] += tau * y;
-                b[i][2] += tau2 * y;
-            }
+        /* the block's sample: the inertial part from the velocity difference */
+        const vmm_real T = t - ad->bt0;
+        vmm_real am[3], F0[3], Fa[3];
+        for (i = 0; i < 3; i++) am[i] = (x[VMM_U + i] - ad->bvel0[i]) / T;
+        st = vmm_invdyn(F0, NULL, &ad->sys, x, zero3, c);
+        if (st == VMM_OK) st = vmm_invdyn(Fa, NULL, &ad->sys, x, am, c);
+        if (st == VMM_OK && !(ad->bq > VMM_R(0.0))) st = VMM_ENONFINITE;
+        if (st != VMM_OK) return block_restart(ad, t, x, c);
+        for (d = 0; d < 3; d++) {
+            for (j = 0; j < ad->nfree[d]; j++) ad->sfeat[d][j] = ad->bfeat[d][j] / ad->bq;
+            ad->slab[d][0] = (ad->blab[d][0] + q * (Fa[d] - F0[d]) * T) / ad->bq;
+            for (j = 1; j < nlab(ad, d); j++) ad->slab[d][j] = ad->blab[d][j] / ad->bq;
         }
-        M[0] = S[0], M[1] = S[1], M[2] = S[2];
-        M[3] = S[1], M[4] = S[2], M[5] = S[3];
-        M[6] = S[2], M[7] = S[3], M[8] = S[4];
-        st = vmm_chol(L, M, 3);
-        if (st != VMM_OK) {
-            win_restart(ad);
-            return VMM_OK;
-        }
-        for (i = 0; i < VMM_NX; i++) xs[i] = ad->wx[mid * VMM_NX + i];
-        for (i = 0; i < 3; i++) {
-            st = vmm_chol_solve(b[i], L, b[i], 3);
-            if (st != VMM_OK) {
-                win_restart(ad);
-                return VMM_OK;
-            }
-            xs[VMM_U + i] = b[i][0];
-            acc[i] = b[i][1] / h;
-        }
+        ad->sdt = T;
         ad->formed = 1;
-        return vmm_adapt_update(ad, xs, acc, &ad->wc[mid], (t1 - t0) / (vmm_real)(W - 1));
+        /* this state starts the next block (its rows are in pfeat/plab) */
+        block_start(ad, t, x, c, q);
+        for (d = 0; d < 3; d++) {
+            for (j = 0; j < ad->nfree[d]; j++) feat[d][j] = ad->sfeat[d][j];
+            for (j = 0; j < nlab(ad, d); j++) lab[d][j] = ad->slab[d][j];
+        }
+        return vmm_adapt_update_rows(ad, (const vmm_real(*)[VMM_MAX_TERMS])feat,
+                                     (const vmm_real(*)[VMM_LSQ_MAX_LABELS])lab, T);
     }
 }
 

@@ -31,24 +31,34 @@
  *                      floored at 1e-6 of its initial value; the initial value is the mean eps^2
  *                      of the prior model over the first n_warm usable samples (no update then).
  *   covariance reset   P = P0 = diag(sd0^2) when a diagonal leaves (0, p_max sd0_j^2] or is not
- *                      finite (n_reset += 1), and when change_run consecutive samples are gated
- *                      (a persistent change, not an outlier: the estimator is re-opened and the
- *                      sample used; n_change += 1).
+ *                      finite (n_reset += 1), and on a change: the running mean (weight
+ *                      1/change_run) of max_d min(eps_d^2 / s_d, gate^2) over all samples, gated or
+ *                      not, exceeds change_level (the model no longer explains the data, which
+ *                      isolated outliers cannot cause: each adds at most gate^2 / change_run). The
+ *                      estimator is re-opened (P = P0 in every dof), the mean restarts at 1 and
+ *                      the sample is used (n_change += 1).
  * The prior standard deviations sd0_j are the prior model's standard errors where they are > 0,
  * else prior_rel |prior_j| + 0.01 max_k |prior_k| (k over the dof's free terms).
  *
- * The samples. vmm_adapt_update takes a state x[6] with its accelerations a[3] (as the batch
+ * The samples. vmm_adapt_update takes one state x[6] with its accelerations a[3] (as the batch
  * identification: derivatives of smoothed velocities, not the model's own f, which would return
- * the model). vmm_adapt_push builds such samples online from the EKF's filtered (forward) states,
- * a fixed-lag smoother of its own: over a window of the last `win` pushed states (times t_i)
- * it fits u, v, r by a quadratic in (t - t_c) by least squares and hands the fit's value and
- * slope at the window's middle sample (time t_c, its controls) to vmm_adapt_update. The
- * adapted sample therefore lags the filter by (win - 1) / 2 samples, and carries the filter's
- * own bias: the forward EKF's velocities lag the truth where its model is wrong, by an amount
- * that shrinks with the process noise Q (docs/adaptation.md). Push only states that followed an
- * accepted measurement update (a state predicted through a dropout is the model's own); a step
- * larger than gap_max, a time that does not increase or a non-finite state restarts the window
- * (n_restart += 1).
+ * the model). vmm_adapt_push builds samples online from the EKF's filtered (forward) states
+ * without differentiating them: the regression equation integrated over a block of `block`
+ * consecutive pushed states t_0 .. t_n (the integral form of the same equations):
+ *   phi_bar = int q phi dt / int q dt,   y_bar = (int q l(x, 0) dt + q (l(x, a_m) - l(x, 0)) T) / int q dt
+ * with q = 1/2 rho L^2 V^2 (the prime force scale of each state), l(x, a) the label of
+ * vmm_invdyn_rows (every label column), T = t_n - t_0 and a_m = (velocity(t_n) - velocity(t_0)) / T:
+ * the inertial part of q l is linear in the acceleration with a constant coefficient (the prime
+ * scaling cancels), so its integral is exactly that of the mean acceleration, and only the
+ * velocity difference over the block enters (no fit, no smoothing bias). The integrals are
+ * trapezoidal over the pushed states; the controls of each state are taken as they are at its
+ * time. The sample (sfeat, slab, dt = T) goes to vmm_adapt_update_rows at the block's end; the
+ * next block starts with that last state. The adapted sample therefore lags the filter by
+ * T / 2 and carries the filter's own error: the forward EKF's velocities lag the truth where
+ * its model is wrong, by an amount that shrinks with the process noise Q (docs/adaptation.md).
+ * Push only states that followed an accepted measurement update (a state predicted through a
+ * dropout is the model's own); a step larger than gap_max, a time that does not increase, a
+ * non-finite state or one below VMM_MIN_SPEED restarts the block (n_restart += 1).
  *
  * Everything is caller-owned and fixed-size (no allocation, no globals, no stdio). All
  * functions are transactional: on any error (including VMM_EREJECTED) the estimate (theta, P,
@@ -67,9 +77,10 @@ extern "C" {
 #include "vmm/dynamics.h"
 #include "vmm/model.h"
 #include "vmm/system.h"
+#include "vmm/lsq.h"
 
-/* Longest differentiating window of vmm_adapt_push [samples]. */
-#define VMM_ADAPT_MAX_WIN 41
+/* Longest integration block of vmm_adapt_push [samples]. */
+#define VMM_ADAPT_MAX_BLOCK 1000
 
 /* Settings (vmm_adapt_default_opts gives the defaults named here). */
 typedef struct vmm_adapt_opts {
@@ -78,15 +89,17 @@ typedef struct vmm_adapt_opts {
                            it adds at least excite times the information it would forget
                            (default 0.1; 0: classical directional forgetting) */
     vmm_real gate;      /* a-priori residual gate [sigma]; <= 0: off (default 5) */
-    size_t change_run;  /* consecutive gated samples taken as a change (reset, use); 0: never (default 50) */
+    size_t change_run;  /* samples in the change test's running mean (EWMA weight 1/change_run); 0: no
+                           change test (default 30) */
+    vmm_real change_level; /* a change when that mean of the normalised residual exceeds this (default 4) */
     vmm_real trust_rel; /* trust band half-width relative to |prior| (default 0.5) */
     vmm_real trust_sd;  /* plus this many prior standard deviations (default 3) */
     vmm_real prior_rel; /* prior sd relative to |prior| where the prior has no se (default 0.2) */
     vmm_real p_max;     /* reset when P_jj > p_max sd0_j^2, >= 1 (default 100) */
     size_t n_warm;      /* samples that set the initial residual variance, >= 1 (default 50) */
     vmm_real T_sigma;   /* [s] memory of the residual variance, > 0 (default 600) */
-    size_t win;         /* samples in the vmm_adapt_push window, odd, 5..VMM_ADAPT_MAX_WIN (default 21) */
-    vmm_real gap_max;   /* [s] a larger step between pushed states restarts the window (default 1) */
+    size_t block;       /* states per vmm_adapt_push block, 2..VMM_ADAPT_MAX_BLOCK (default 11: 1 s at 10 Hz) */
+    vmm_real gap_max;   /* [s] a larger step between pushed states restarts the block (default 1) */
 } vmm_adapt_opts;
 
 /* The recursive estimate of one dof. */
@@ -111,13 +124,21 @@ typedef struct vmm_adapt {
                                        VMM_MAX_TERMS when that N term is fixed */
     vmm_adapt_dof dof[3];     /* X, Y, N */
     size_t nwarm_done;        /* samples averaged into the initial sigma2 so far */
-    size_t gated_run;         /* consecutive gated samples */
-    /* the vmm_adapt_push window (ring buffer of the last `win` pushed states) */
-    size_t wn, whead;         /* states held, index of the oldest */
-    vmm_real wt[VMM_ADAPT_MAX_WIN];             /* times [s] */
-    vmm_real wx[VMM_ADAPT_MAX_WIN * VMM_NX];    /* states */
-    vmm_controls wc[VMM_ADAPT_MAX_WIN];         /* controls */
-    int formed;               /* 1 when the last vmm_adapt_push formed a sample (and tried it) */
+    vmm_real nis_avg;         /* the change test's running mean of max_d min(eps_d^2 / s_d, gate^2) */
+    /* the vmm_adapt_push block (running trapezoidal integrals) */
+    size_t bn;                /* states in the current block */
+    vmm_real bt0, bt1;        /* times of its first and latest state [s] */
+    vmm_real bvel0[3];        /* u, v, r of its first state */
+    vmm_real bq;              /* int q dt so far */
+    vmm_real bq1;             /* q of the latest state */
+    vmm_real bfeat[3][VMM_MAX_TERMS], blab[3][VMM_LSQ_MAX_LABELS];   /* int q phi dt, int q l(x, 0) dt */
+    vmm_real pfeat[3][VMM_MAX_TERMS], plab[3][VMM_LSQ_MAX_LABELS];   /* q phi, q l(x, 0) of the latest state */
+    vmm_real bx1[VMM_NX];     /* the latest state */
+    vmm_controls bc1;         /* and its controls */
+    int formed;               /* 1 when the last vmm_adapt_push closed a block (and tried its sample) */
+    vmm_real sfeat[3][VMM_MAX_TERMS], slab[3][VMM_LSQ_MAX_LABELS]; /* that sample (phi_bar, y_bar
+                                 columns), for a batch regression over the same samples */
+    vmm_real sdt;             /* and its T [s] */
     /* counters */
     unsigned long n_used;      /* samples that updated the estimate */
     unsigned long n_warm;      /* samples used for the initial sigma2 */
@@ -147,12 +168,19 @@ vmm_status vmm_adapt_init(vmm_adapt *ad, const vmm_system *sys, const vmm_adapt_
 vmm_status vmm_adapt_update(vmm_adapt *ad, const vmm_real *x, const vmm_real *a, const vmm_controls *c,
                             vmm_real dt);
 
-/* One filtered state x[6] at time t [s] with its controls into the window; when the window is
- * full, the sample at its middle is formed (ad->formed = 1) and passed to vmm_adapt_update, whose
- * status is returned (dt = the mean step of the window). Otherwise VMM_OK, ad->formed = 0. A
- * non-finite or non-increasing t, a step above gap_max or a non-finite u, v, r restarts the
- * window with this state (or empty, if it is not finite) and returns VMM_OK (n_restart += 1).
- * VMM_EINVAL for NULL. */
+/* The same with the regression rows given: feat[d][0..p_d-1] (the free terms' features of dof d,
+ * the order of vmm_invdyn_layout) and the label columns lab[d][0] (force minus fixed terms) and,
+ * for Y, lab[Y][1 + j] (the tied monomials), as vmm_invdyn_rows writes them; dt [s] > 0. Returns
+ * and counts as vmm_adapt_update (no VMM_ESPEED). Inputs must not alias *ad. */
+vmm_status vmm_adapt_update_rows(vmm_adapt *ad, const vmm_real feat[3][VMM_MAX_TERMS],
+                                 const vmm_real lab[3][VMM_LSQ_MAX_LABELS], vmm_real dt);
+
+/* One filtered state x[6] at time t [s] with its controls into the current block; when the block
+ * has `block` states, its integrated sample is formed (ad->formed = 1, sfeat/slab/sdt) and passed
+ * to vmm_adapt_update_rows, whose status is returned; the state also starts the next block.
+ * Otherwise VMM_OK, ad->formed = 0. A non-finite or non-increasing t, a step above gap_max, a
+ * non-finite state or controls or a speed below VMM_MIN_SPEED restart the block (with this state
+ * when it is usable, else empty) and return VMM_OK (n_restart += 1). VMM_EINVAL for NULL. */
 vmm_status vmm_adapt_push(vmm_adapt *ad, vmm_real t, const vmm_real *x, const vmm_controls *c);
 
 /* The current model: the prior with every free coefficient replaced by its estimate, its
