@@ -39,9 +39,10 @@ static int fin_nonneg(vmm_real v)
 
 static vmm_status check_opts(const vmm_adapt_opts *o)
 {
-    if (!fin_pos(o->T_forget) || !fin_nonneg(o->excite) || !VMM_ISFINITE(o->gate) || !fin_nonneg(o->trust_rel) ||
-        !fin_nonneg(o->trust_sd) || !fin_nonneg(o->prior_rel) || !VMM_ISFINITE(o->p_max) ||
-        !(o->p_max >= VMM_R(1.0)) || o->n_warm < 1 || !fin_pos(o->T_sigma) || !fin_pos(o->gap_max) || !VMM_ISFINITE(o->change_level) || !(o->change_level > VMM_R(1.0)))
+    if (!fin_pos(o->T_forget) || !fin_nonneg(o->excite) || !VMM_ISFINITE(o->gate) ||
+        !fin_nonneg(o->trust_rel) || !fin_nonneg(o->trust_sd) || !fin_nonneg(o->prior_rel) ||
+        !VMM_ISFINITE(o->p_max) || !(o->p_max >= VMM_R(1.0)) || o->n_warm < 1 || !fin_pos(o->T_sigma) ||
+        !fin_pos(o->gap_max) || !VMM_ISFINITE(o->change_level) || !(o->change_level > VMM_R(1.0)))
         return VMM_EINVAL;
     if (o->block < 2 || o->block > VMM_ADAPT_MAX_BLOCK) return VMM_EINVAL;
     return VMM_OK;
@@ -123,11 +124,25 @@ static vmm_real quad(const vmm_real *P, const vmm_real *phi, size_t p)
     return q;
 }
 
+/* Whether a dof's covariance is finite with its diagonal within (0, p_max sd0_j^2]. */
+static int cov_healthy(const vmm_adapt *ad, const vmm_adapt_dof *e, size_t p)
+{
+    size_t i;
+    for (i = 0; i < p * p; i++)
+        if (!VMM_ISFINITE(e->P[i])) return 0;
+    for (i = 0; i < p; i++) {
+        const vmm_real dii = e->P[i * p + i];
+        if (!VMM_ISFINITE(dii) || !(dii > VMM_R(0.0)) || dii > ad->opts.p_max * e->sd0[i] * e->sd0[i])
+            return 0;
+    }
+    return 1;
+}
+
 /* The directional-forgetting update of one dof with features phi[p], a-priori residual eps,
  * rho-part r = phi^T P phi, forgetting mu, the excitation ratio; then the health check, the
  * trust band and sigma2. Inputs are finite (checked by the caller). */
-static void dof_commit(vmm_adapt *ad, vmm_adapt_dof *e, size_t p, const vmm_real *phi, vmm_real eps, vmm_real r,
-                       vmm_real mu, vmm_real alpha)
+static void dof_commit(vmm_adapt *ad, vmm_adapt_dof *e, size_t p, const vmm_real *phi, vmm_real eps,
+                       vmm_real r, vmm_real mu, vmm_real alpha)
 {
     const vmm_adapt_opts *o = &ad->opts;
     vmm_real g[VMM_MAX_TERMS];
@@ -135,7 +150,6 @@ static void dof_commit(vmm_adapt *ad, vmm_adapt_dof *e, size_t p, const vmm_real
     const vmm_real rho = r / s2, s = r + s2;
     vmm_real beta = VMM_R(1.0), c, gain, z2;
     size_t i, j;
-    int bad = 0;
     if (rho > VMM_R(0.0) && rho >= o->excite * (VMM_R(1.0) - mu)) beta = VMM_R(1.0) - (VMM_R(1.0) - mu) / rho;
     /* g = P w, w = phi / sigma */
     for (i = 0; i < p; i++) {
@@ -152,11 +166,7 @@ static void dof_commit(vmm_adapt *ad, vmm_adapt_dof *e, size_t p, const vmm_real
             e->P[i * p + j] = v;
             e->P[j * p + i] = v;
         }
-    for (i = 0; i < p; i++) {
-        const vmm_real dii = e->P[i * p + i];
-        if (!VMM_ISFINITE(dii) || !(dii > VMM_R(0.0)) || dii > o->p_max * e->sd0[i] * e->sd0[i]) bad = 1;
-    }
-    if (bad) {
+    if (!cov_healthy(ad, e, p)) {
         cov_reset(e, p);
         ad->n_reset++;
     }
@@ -189,6 +199,12 @@ vmm_status vmm_adapt_update_rows(vmm_adapt *ad, const vmm_real feat[3][VMM_MAX_T
     int gated = 0;
     if (!ad || !feat || !lab) return VMM_EINVAL;
     if (!VMM_ISFINITE(dt) || !(dt > VMM_R(0.0))) return VMM_EINVAL;
+    /* a broken covariance (it cannot become one through the recursion) is reset first */
+    for (i = 0; i < 3; i++)
+        if (!cov_healthy(ad, &ad->dof[i], ad->nfree[i])) {
+            cov_reset(&ad->dof[i], ad->nfree[i]);
+            ad->n_reset++;
+        }
     /* the labels (Y with its ties on the current N) and the a-priori residuals */
     for (oi = 0; oi < 3; oi++) {
         const int d = order[oi];
@@ -268,13 +284,15 @@ vmm_status vmm_adapt_update_rows(vmm_adapt *ad, const vmm_real feat[3][VMM_MAX_T
 }
 
 /* The rows of one state; non-finite entries are VMM_ENONFINITE. */
-static vmm_status rows_of(const vmm_adapt *ad, vmm_real feat[3][VMM_MAX_TERMS], vmm_real lab[3][VMM_LSQ_MAX_LABELS],
-                          const vmm_real *x, const vmm_real *a, const vmm_controls *c)
+static vmm_status rows_of(const vmm_adapt *ad, vmm_real feat[3][VMM_MAX_TERMS],
+                          vmm_real lab[3][VMM_LSQ_MAX_LABELS], const vmm_real *x, const vmm_real *a,
+                          const vmm_controls *c)
 {
     size_t i;
     int d;
-    vmm_status st = vmm_invdyn_rows(feat, lab, &ad->sys, ad->nfree, (const size_t(*)[VMM_MAX_TERMS])ad->free_idx,
-                                    ad->ntied, ad->tied_idx, x, a, c);
+    vmm_status st =
+        vmm_invdyn_rows(feat, lab, &ad->sys, ad->nfree, (const size_t(*)[VMM_MAX_TERMS])ad->free_idx,
+                        ad->ntied, ad->tied_idx, x, a, c);
     if (st != VMM_OK) return st;
     for (d = 0; d < 3; d++) {
         const size_t nl = d == VMM_DOF_Y ? 1 + ad->ntied : 1;
@@ -332,8 +350,9 @@ static void block_start(vmm_adapt *ad, vmm_real t, const vmm_real *x, const vmm_
 }
 
 /* q-weighted rows of state x under controls c: feat, lab *= q = 1/2 rho L^2 V^2. */
-static vmm_status qrows(const vmm_adapt *ad, vmm_real feat[3][VMM_MAX_TERMS], vmm_real lab[3][VMM_LSQ_MAX_LABELS],
-                        const vmm_real *x, const vmm_controls *c, vmm_real *q_out)
+static vmm_status qrows(const vmm_adapt *ad, vmm_real feat[3][VMM_MAX_TERMS],
+                        vmm_real lab[3][VMM_LSQ_MAX_LABELS], const vmm_real *x, const vmm_controls *c,
+                        vmm_real *q_out)
 {
     static const vmm_real zero3[3] = {VMM_R(0.0), VMM_R(0.0), VMM_R(0.0)};
     const vmm_real q = ad->sys.half_rho_L2 * (x[VMM_U] * x[VMM_U] + x[VMM_V] * x[VMM_V]);

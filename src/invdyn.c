@@ -131,8 +131,8 @@ vmm_status vmm_invdyn_reg_add(vmm_invdyn_reg *id, const vmm_real *x, const vmm_r
     int d;
     vmm_status st;
     if (!id || !x || !a || !c) return VMM_EINVAL;
-    st = vmm_invdyn_rows(feat, lab, &id->sys, id->nfree, (const size_t(*)[VMM_MAX_TERMS])id->free_idx, id->ntied,
-                         id->tied_idx, x, a, c);
+    st = vmm_invdyn_rows(feat, lab, &id->sys, id->nfree, (const size_t(*)[VMM_MAX_TERMS])id->free_idx,
+                         id->ntied, id->tied_idx, x, a, c);
     if (st == VMM_ESPEED) {
         id->nslow++;
         return st;

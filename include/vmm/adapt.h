@@ -30,8 +30,9 @@
  *   residual variance  sigma2 <- sigma2 (1 + alpha (eps^2 / s - 1)), alpha = 1 - exp(-dt/T_sigma),
  *                      floored at 1e-6 of its initial value; the initial value is the mean eps^2
  *                      of the prior model over the first n_warm usable samples (no update then).
- *   covariance reset   P = P0 = diag(sd0^2) when a diagonal leaves (0, p_max sd0_j^2] or is not
- *                      finite (n_reset += 1), and on a change: the running mean (weight
+ *   covariance reset   P = P0 = diag(sd0^2) when a diagonal leaves (0, p_max sd0_j^2] or an
+ *                      element is not finite, after an update or found so at the start of one (that reset
+ *                      stands even if the update then fails; n_reset += 1), and on a change: the running mean (weight
  *                      1/change_run) of max_d min(eps_d^2 / s_d, gate^2) over all samples, gated or
  *                      not, exceeds change_level (the model no longer explains the data, which
  *                      isolated outliers cannot cause: each adds at most gate^2 / change_run). The
@@ -84,61 +85,61 @@ extern "C" {
 
 /* Settings (vmm_adapt_default_opts gives the defaults named here). */
 typedef struct vmm_adapt_opts {
-    vmm_real T_forget;  /* [s] memory of the directional forgetting, > 0 (default 300) */
-    vmm_real excite;    /* excitation test: a sample forgets only when rho >= excite (1 - mu), i.e. when
+    vmm_real T_forget;     /* [s] memory of the directional forgetting, > 0 (default 300) */
+    vmm_real excite;       /* excitation test: a sample forgets only when rho >= excite (1 - mu), i.e. when
                            it adds at least excite times the information it would forget
                            (default 0.1; 0: classical directional forgetting) */
-    vmm_real gate;      /* a-priori residual gate [sigma]; <= 0: off (default 5) */
-    size_t change_run;  /* samples in the change test's running mean (EWMA weight 1/change_run); 0: no
+    vmm_real gate;         /* a-priori residual gate [sigma]; <= 0: off (default 5) */
+    size_t change_run;     /* samples in the change test's running mean (EWMA weight 1/change_run); 0: no
                            change test (default 30) */
     vmm_real change_level; /* a change when that mean of the normalised residual exceeds this (default 4) */
-    vmm_real trust_rel; /* trust band half-width relative to |prior| (default 0.5) */
-    vmm_real trust_sd;  /* plus this many prior standard deviations (default 3) */
-    vmm_real prior_rel; /* prior sd relative to |prior| where the prior has no se (default 0.2) */
-    vmm_real p_max;     /* reset when P_jj > p_max sd0_j^2, >= 1 (default 100) */
-    size_t n_warm;      /* samples that set the initial residual variance, >= 1 (default 50) */
-    vmm_real T_sigma;   /* [s] memory of the residual variance, > 0 (default 600) */
-    size_t block;       /* states per vmm_adapt_push block, 2..VMM_ADAPT_MAX_BLOCK (default 11: 1 s at 10 Hz) */
-    vmm_real gap_max;   /* [s] a larger step between pushed states restarts the block (default 1) */
+    vmm_real trust_rel;    /* trust band half-width relative to |prior| (default 0.5) */
+    vmm_real trust_sd;     /* plus this many prior standard deviations (default 3) */
+    vmm_real prior_rel;    /* prior sd relative to |prior| where the prior has no se (default 0.2) */
+    vmm_real p_max;        /* reset when P_jj > p_max sd0_j^2, >= 1 (default 100) */
+    size_t n_warm;         /* samples that set the initial residual variance, >= 1 (default 50) */
+    vmm_real T_sigma;      /* [s] memory of the residual variance, > 0 (default 600) */
+    size_t block;     /* states per vmm_adapt_push block, 2..VMM_ADAPT_MAX_BLOCK (default 11: 1 s at 10 Hz) */
+    vmm_real gap_max; /* [s] a larger step between pushed states restarts the block (default 1) */
 } vmm_adapt_opts;
 
 /* The recursive estimate of one dof. */
 typedef struct vmm_adapt_dof {
-    vmm_real theta[VMM_MAX_TERMS];           /* current coefficients (prime) */
-    vmm_real prior[VMM_MAX_TERMS];           /* the prior model's */
-    vmm_real sd0[VMM_MAX_TERMS];             /* prior standard deviations */
+    vmm_real theta[VMM_MAX_TERMS];             /* current coefficients (prime) */
+    vmm_real prior[VMM_MAX_TERMS];             /* the prior model's */
+    vmm_real sd0[VMM_MAX_TERMS];               /* prior standard deviations */
     vmm_real P[VMM_MAX_TERMS * VMM_MAX_TERMS]; /* covariance of theta, p x p, row-major, stride p */
-    vmm_real sigma2;                         /* residual (label noise) variance, prime^2 */
-    vmm_real sigma2_0;                       /* its value at the end of the warm-up */
-    vmm_real eps;                            /* a-priori residual of the last used or gated sample */
+    vmm_real sigma2;                           /* residual (label noise) variance, prime^2 */
+    vmm_real sigma2_0;                         /* its value at the end of the warm-up */
+    vmm_real eps;                              /* a-priori residual of the last used or gated sample */
 } vmm_adapt_dof;
 
 typedef struct vmm_adapt {
     vmm_adapt_opts opts;
-    vmm_system sys;           /* ship, prior model (fixed terms, ties, added masses), thrust source */
-    size_t nfree[3];          /* free terms per dof (X, Y, N): the estimate's sizes p_d */
+    vmm_system sys;  /* ship, prior model (fixed terms, ties, added masses), thrust source */
+    size_t nfree[3]; /* free terms per dof (X, Y, N): the estimate's sizes p_d */
     size_t free_idx[3][VMM_MAX_TERMS]; /* their term indices in the model (vmm_invdyn_layout) */
-    size_t ntied;             /* tied Y terms */
+    size_t ntied;                      /* tied Y terms */
     size_t tied_idx[VMM_MAX_TERMS];
     size_t tied_pos[VMM_MAX_TERMS]; /* position of each tie's N partner among N's free terms,
                                        VMM_MAX_TERMS when that N term is fixed */
-    vmm_adapt_dof dof[3];     /* X, Y, N */
-    size_t nwarm_done;        /* samples averaged into the initial sigma2 so far */
-    vmm_real nis_avg;         /* the change test's running mean of max_d min(eps_d^2 / s_d, gate^2) */
+    vmm_adapt_dof dof[3];           /* X, Y, N */
+    size_t nwarm_done;              /* samples averaged into the initial sigma2 so far */
+    vmm_real nis_avg;               /* the change test's running mean of max_d min(eps_d^2 / s_d, gate^2) */
     /* the vmm_adapt_push block (running trapezoidal integrals) */
-    size_t bn;                /* states in the current block */
-    vmm_real bt0, bt1;        /* times of its first and latest state [s] */
-    vmm_real bvel0[3];        /* u, v, r of its first state */
-    vmm_real bq;              /* int q dt so far */
-    vmm_real bq1;             /* q of the latest state */
-    vmm_real bfeat[3][VMM_MAX_TERMS], blab[3][VMM_LSQ_MAX_LABELS];   /* int q phi dt, int q l(x, 0) dt */
-    vmm_real pfeat[3][VMM_MAX_TERMS], plab[3][VMM_LSQ_MAX_LABELS];   /* q phi, q l(x, 0) of the latest state */
-    vmm_real bx1[VMM_NX];     /* the latest state */
-    vmm_controls bc1;         /* and its controls */
-    int formed;               /* 1 when the last vmm_adapt_push closed a block (and tried its sample) */
+    size_t bn;         /* states in the current block */
+    vmm_real bt0, bt1; /* times of its first and latest state [s] */
+    vmm_real bvel0[3]; /* u, v, r of its first state */
+    vmm_real bq;       /* int q dt so far */
+    vmm_real bq1;      /* q of the latest state */
+    vmm_real bfeat[3][VMM_MAX_TERMS], blab[3][VMM_LSQ_MAX_LABELS]; /* int q phi dt, int q l(x, 0) dt */
+    vmm_real pfeat[3][VMM_MAX_TERMS], plab[3][VMM_LSQ_MAX_LABELS]; /* q phi, q l(x, 0) of the latest state */
+    vmm_real bx1[VMM_NX];                                          /* the latest state */
+    vmm_controls bc1;                                              /* and its controls */
+    int formed; /* 1 when the last vmm_adapt_push closed a block (and tried its sample) */
     vmm_real sfeat[3][VMM_MAX_TERMS], slab[3][VMM_LSQ_MAX_LABELS]; /* that sample (phi_bar, y_bar
                                  columns), for a batch regression over the same samples */
-    vmm_real sdt;             /* and its T [s] */
+    vmm_real sdt;                                                  /* and its T [s] */
     /* counters */
     unsigned long n_used;      /* samples that updated the estimate */
     unsigned long n_warm;      /* samples used for the initial sigma2 */

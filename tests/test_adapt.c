@@ -1,0 +1,885 @@
+/* tests/test_adapt.c -- online adaptation (vmm/adapt.h) against the truth model that makes the
+ * data: a simulated wPCC voyage (data/wpcc.ship, data/wpcc_mavmm.params), zigzags, turns and
+ * heading-hold legs at 10 Hz, position and heading noise as the demo's (sigma 0.0167 m,
+ * 0.167 deg), the core's EKF (method covariances, chi-square gate) on the prior model, its
+ * filtered states pushed into the adaptation's fixed-lag window. The truth is integrated by the
+ * core's RK4 (4 substeps per sample), independent of the EKF and of the adaptation.
+ *   - the RLS step against a hand-computed one (one sample, two features' worth of algebra),
+ *   - transactional errors, option checks, the trust band, the covariance reset,
+ *   - change tracking: N_r and Y_v +20 % at t = 600 s,
+ *   - no drift: 1 h without a change against the batch regression of the same samples,
+ *   - faults: outliers, dropouts and NaN elements in the measurements, NaN and outlier samples
+ *     handed to the adaptation directly. */
+#include "testutil.h"
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "vmm/adapt.h"
+#include "vmm/ekf.h"
+#include "vmm/invdyn.h"
+#include "vmm/rk4.h"
+#include "vmm/host/manoeuvre.h"
+#include "ekf_testmodels.h"
+#include "wpcc_truth.h"
+
+static int verbose(void)
+{
+    const char *v = getenv("VMM_TEST_VERBOSE");
+    return v && *v && *v != '0';
+}
+
+/* ---- the voyage ---- */
+
+typedef struct voy_opts {
+    double h;          /* sample interval [s] */
+    double duration;   /* [s] */
+    double t_change;   /* the truth changes here (< 0: never) */
+    double change;     /* factor on N_r and Y_v */
+    double t_straight; /* heading hold from here on (< 0: never) */
+    double outlier_p;  /* probability of a position/heading outlier in a sample */
+    double outlier_m;  /* its size [m] (and the same number of degrees on psi) */
+    double drop_p;     /* probability of a missing sample */
+    double nan_p;      /* probability of a NaN element */
+    unsigned long long seed;
+    int batch;      /* also the batch regression of the same samples */
+    double refresh; /* the EKF's model is the adapted one, refreshed every `refresh` s (0: the prior) */
+    double q_scale; /* the EKF's process noise times this */
+    int smooth_src; /* push the truth with white noise sig_uv, sig_r instead of the EKF's states */
+    double sig_uv, sig_r;
+    double st_spike_p, st_spike; /* probability of a v spike [m/s] in a pushed state */
+    double st_nan_p;             /* probability of a NaN r in a pushed state */
+} voy_opts;
+
+#define HIST_MAX 4000 /* one entry per second */
+
+typedef struct voy_out {
+    vmm_adapt ad;
+    vmm_invdyn_reg reg;
+    size_t nh;
+    double Nr[HIST_MAX], Yv[HIST_MAX], Nur[HIST_MAX];
+    unsigned long ekf_rejected, pushed;
+} voy_out;
+
+static void voy_default(voy_opts *o)
+{
+    o->h = 0.1;
+    o->duration = 600;
+    o->t_change = -1;
+    o->change = 1.2;
+    o->t_straight = -1;
+    o->outlier_p = 0;
+    o->outlier_m = 0;
+    o->drop_p = 0;
+    o->nan_p = 0;
+    o->seed = 20261217;
+    o->batch = 0;
+    o->refresh = 10;
+    o->q_scale = 1;
+    o->smooth_src = 0;
+    o->sig_uv = 0.001;
+    o->sig_r = 0.00025;
+    o->st_spike_p = 0;
+    o->st_spike = 0;
+    o->st_nan_p = 0;
+}
+
+/* The manoeuvre schedule: a 440 s cycle of zigzags, turns and heading-hold legs. */
+enum { SEG_ZIGZAG, SEG_TURN, SEG_HOLD };
+typedef struct seg {
+    int kind;
+    double dur, rudder_deg, trigger_deg;
+} seg;
+static const seg schedule[] = {
+    {SEG_ZIGZAG, 100, 20, 20}, {SEG_HOLD, 20, 0, 0}, {SEG_TURN, 70, 35, 0},  {SEG_HOLD, 30, 0, 0},
+    {SEG_ZIGZAG, 100, 10, 10}, {SEG_HOLD, 20, 0, 0}, {SEG_TURN, 70, -35, 0}, {SEG_HOLD, 30, 0, 0},
+};
+#define NSEG (sizeof schedule / sizeof schedule[0])
+
+typedef struct pilot {
+    size_t seg;
+    double seg_start, psi_base, target;
+} pilot;
+
+static double clampd(double v, double lo, double hi)
+{
+    return v < lo ? lo : v > hi ? hi : v;
+}
+
+/* The rudder order at time t for the truth state x (delta > 0 turns to port, psi decreasing). */
+static double pilot_order(pilot *p, double t, const vmm_real *x, const voy_opts *o)
+{
+    const double deg = VMM_DEG_D;
+    const seg *s;
+    int straight = o->t_straight >= 0 && t >= o->t_straight;
+    if (!straight && t - p->seg_start >= schedule[p->seg].dur) {
+        p->seg = (p->seg + 1) % NSEG;
+        p->seg_start = t;
+        p->psi_base = (double)x[VMM_PSI];
+        p->target = 0;
+    }
+    if (straight && p->seg != NSEG) {
+        p->seg = NSEG; /* hold from here on */
+        p->psi_base = (double)x[VMM_PSI];
+    }
+    if (p->seg == NSEG || schedule[p->seg].kind == SEG_HOLD)
+        return clampd(1.5 * ((double)x[VMM_PSI] - p->psi_base) + 4.0 * (double)x[VMM_R], -15 * deg, 15 * deg);
+    s = &schedule[p->seg];
+    if (s->kind == SEG_TURN) return s->rudder_deg * deg;
+    {
+        const double a = s->rudder_deg * deg, b = s->trigger_deg * deg,
+                     dpsi = (double)x[VMM_PSI] - p->psi_base;
+        if (p->target == 0) p->target = a;
+        if (p->target > 0 && dpsi <= -b) p->target = -a;
+        if (p->target < 0 && dpsi >= b) p->target = a;
+        return p->target;
+    }
+}
+
+static void system_of(vmm_system *sys, const vmm_model *m)
+{
+    assert_int_equal(vmm_system_init(sys, &ship, m, VMM_THRUST_GIVEN), VMM_OK);
+}
+
+/* The truth after the change: N_r and Y_v times `change`. */
+static void changed_truth(vmm_model *m, double change)
+{
+    vmm_dof d;
+    size_t k;
+    *m = truth;
+    assert_int_equal(vmm_model_find_term(m, "Nr", &d, &k), VMM_OK);
+    m->N[k] *= (vmm_real)change;
+    assert_int_equal(vmm_model_find_term(m, "Yv", &d, &k), VMM_OK);
+    m->Y[k] *= (vmm_real)change;
+}
+
+static double coef(const vmm_model *m, const char *name)
+{
+    return vmm_test_coef(m, name);
+}
+
+/* Sails the voyage; the EKF filters with the prior model; its accepted states are pushed. */
+static void voyage(voy_out *out, const vmm_model *prior, const vmm_adapt_opts *aopts, const voy_opts *o)
+{
+    vmm_system sys_a, sys_b, sys_f;
+    vmm_model tb;
+    vmm_ekf ekf;
+    vmm_controls c_prev = {0, 0, 0};
+    int rejected_run = 0;
+    vmm_real x[VMM_NX] = {0, 0, 0, 0, 0, 0}, Q[9], R[9], P0[36], x0[VMM_NX];
+    trng g = {o->seed * 2654435761ULL + 88172645463325252ULL, 0, 0};
+    pilot pl = {0, 0, 0, 0};
+    double delta = 0, thrust = 0, t = 0;
+    const double rate = (double)ship.rudder_rate * VMM_DEG_D;
+    const double sp = 0.0167, spsi = 0.167 * VMM_DEG_D;
+    const size_t n = (size_t)(o->duration / o->h + 0.5);
+    size_t k;
+    vmm_err err = VMM_ERR_INIT;
+    int i;
+
+    system_of(&sys_a, &truth);
+    changed_truth(&tb, o->change);
+    system_of(&sys_b, &tb);
+    system_of(&sys_f, prior);
+    if (vmm_approach_solve(&thrust, &sys_a, (double)ship.speed, &err)) fail_msg("%s", err.msg);
+    assert_int_equal(vmm_adapt_init(&out->ad, &sys_f, aopts), VMM_OK);
+    if (o->batch) assert_int_equal(vmm_invdyn_reg_init(&out->reg, &sys_f), VMM_OK);
+    out->nh = 0;
+    out->ekf_rejected = out->pushed = 0;
+    x[VMM_U] = ship.speed;
+    assert_int_equal(vmm_ekf_method_covariances(Q, R, P0, 0.003, 0.003, 0.0019, 0.05, 0.5, (vmm_real)o->h),
+                     VMM_OK);
+    for (i = 0; i < 9; i++) Q[i] *= (vmm_real)o->q_scale;
+    for (i = 0; i < VMM_NX; i++) x0[i] = x[i];
+    assert_int_equal(vmm_ekf_init(&ekf, x0, P0, Q, R), VMM_OK);
+    ekf.gate = 16.27;
+    ekf.prop = VMM_EKF_RK4; /* Euler's discretisation error biases the samples by several % at 10 Hz */
+    for (k = 0; k < n; k++, t = (double)k * o->h) {
+        const vmm_system *truth_sys = (o->t_change >= 0 && t >= o->t_change) ? &sys_b : &sys_a;
+        vmm_controls c;
+        vmm_real z[3];
+        unsigned mask = VMM_EKF_MEAS_ALL;
+        double order;
+        vmm_status st;
+        c.delta = (vmm_real)delta;
+        c.thrust = (vmm_real)thrust;
+        c.rev = 0;
+        /* the measurement of sample k (the truth at t), with its faults */
+        z[0] = x[VMM_X0] + (vmm_real)(sp * trng_normal(&g));
+        z[1] = x[VMM_Y0] + (vmm_real)(sp * trng_normal(&g));
+        z[2] = x[VMM_PSI] + (vmm_real)(spsi * trng_normal(&g));
+        if (o->outlier_p > 0 && trng_uniform(&g) < o->outlier_p) {
+            z[0] += (vmm_real)o->outlier_m;
+            z[2] += (vmm_real)(o->outlier_m * VMM_DEG_D);
+        }
+        if (o->drop_p > 0 && trng_uniform(&g) < o->drop_p) {
+            mask = 0;
+            z[0] = z[1] = z[2] = NAN;
+        }
+        if (o->nan_p > 0)
+            for (i = 0; i < 3; i++)
+                if (trng_uniform(&g) < o->nan_p) {
+                    z[i] = NAN;
+                    mask &= ~(1u << i);
+                }
+        if (k > 0) {
+            /* the prediction from k-1 to k under the controls held over that interval */
+            st = vmm_ekf_step(&ekf, vmm_system_f, &sys_f, &c_prev, (vmm_real)o->h, z, mask, NULL);
+            if (st == VMM_EREJECTED) {
+                out->ekf_rejected++;
+                /* the harness's re-lock (as a bridge does): after 3 rejections in a row the
+                   measurement is taken with the gate off (the filter's model is off, not the
+                   sensors) */
+                if (++rejected_run >= 3) {
+                    const vmm_real gate = ekf.gate;
+                    ekf.gate = 0;
+                    st = vmm_ekf_update(&ekf, z, mask);
+                    ekf.gate = gate;
+                    assert_int_equal(st, VMM_OK);
+                    rejected_run = 0;
+                }
+            } else {
+                assert_int_equal(st, VMM_OK);
+                rejected_run = 0;
+            }
+            if (st == VMM_OK && mask == VMM_EKF_MEAS_ALL) {
+                vmm_real xs[VMM_NX];
+                for (i = 0; i < VMM_NX; i++) xs[i] = ekf.x[i];
+                if (o->smooth_src) {
+                    /* a smoother-quality state: the truth with white velocity noise */
+                    for (i = 0; i < VMM_NX; i++) xs[i] = x[i];
+                    xs[VMM_U] += (vmm_real)(o->sig_uv * trng_normal(&g));
+                    xs[VMM_V] += (vmm_real)(o->sig_uv * trng_normal(&g));
+                    xs[VMM_R] += (vmm_real)(o->sig_r * trng_normal(&g));
+                }
+                if (o->st_spike_p > 0 && trng_uniform(&g) < o->st_spike_p) xs[VMM_V] += (vmm_real)o->st_spike;
+                if (o->st_nan_p > 0 && trng_uniform(&g) < o->st_nan_p) xs[VMM_R] = NAN;
+                st = vmm_adapt_push(&out->ad, (vmm_real)t, xs, &c);
+                out->pushed++;
+                assert_true(st == VMM_OK || st == VMM_EREJECTED || st == VMM_ESPEED);
+                if (o->batch && out->ad.formed && st == VMM_OK) {
+                    int d;
+                    for (d = 0; d < 3; d++)
+                        assert_int_equal(vmm_lsq_add(&out->reg.acc[d], out->ad.sfeat[d], out->ad.slab[d]),
+                                         VMM_OK);
+                }
+            }
+        }
+        if (k % (size_t)(1.0 / o->h + 0.5) == 0 && out->nh < HIST_MAX) {
+            vmm_model m;
+            assert_int_equal(vmm_adapt_model(&m, &out->ad), VMM_OK);
+            out->Nr[out->nh] = coef(&m, "Nr");
+            out->Yv[out->nh] = coef(&m, "Yv");
+            out->Nur[out->nh] = coef(&m, "Nur");
+            if (o->refresh > 0 && k > 0 && out->nh % (size_t)o->refresh == 0) system_of(&sys_f, &m);
+            out->nh++;
+        }
+        c_prev = c;
+        /* the truth over the sample interval, rudder held; then the rudder towards its order */
+        for (i = 0; i < 4; i++)
+            assert_int_equal(vmm_rk4_step(x, vmm_system_f, truth_sys, x, &c, (vmm_real)(o->h / 4)), VMM_OK);
+        order = pilot_order(&pl, t + o->h, x, o);
+        if (order > delta) delta = fmin(order, delta + rate * o->h);
+        if (order < delta) delta = fmax(order, delta - rate * o->h);
+    }
+}
+
+/* The 35 deg turning circle's tactical diameter [m] of a model. */
+static double tactical_diameter(const vmm_model *m)
+{
+    vmm_system sys;
+    vmm_manoeuvre man;
+    vmm_metrics met;
+    vmm_err err = VMM_ERR_INIT;
+    system_of(&sys, m);
+    vmm_manoeuvre_default(&man, &ship);
+    man.kind = VMM_MAN_TURNING;
+    man.rudder = 35 * VMM_DEG_D;
+    if (vmm_predict_manoeuvre(&met, &sys, &man, NULL, NULL, &err)) fail_msg("%s", err.msg);
+    return met.tactical_diameter;
+}
+
+static void print_counters(const char *what, const voy_out *v)
+{
+    if (!verbose()) return;
+    fprintf(
+        stderr,
+        "%s: used %lu warm %lu gated %lu nonfinite %lu slow %lu clamped %lu reset %lu change %lu restart %lu "
+        "(pushed %lu, ekf rejected %lu)\n",
+        what, v->ad.n_used, v->ad.n_warm, v->ad.n_gated, v->ad.n_nonfinite, v->ad.n_slow, v->ad.n_clamped,
+        v->ad.n_reset, v->ad.n_change, v->ad.n_restart, v->pushed, v->ekf_rejected);
+}
+
+static voy_out vout, vref; /* large: static storage */
+
+/* The yaw-damping derivative at u' = 1, dN'/dr' = N_r + N_ur: with u' = cos(beta) >= 0.97 in these
+ * manoeuvres the data determine it, and the manoeuvres depend on it; N_r and N_ur apart are
+ * separated only through 1 - u' (a few %), i.e. weakly (reported, not asserted tightly). */
+static double nr_eff(const vmm_model *m)
+{
+    return coef(m, "Nr") + coef(m, "Nur");
+}
+
+static double rel(double a, double b)
+{
+    return fabs(a / b - 1);
+}
+
+static void print_model_vs(const char *what, const vmm_model *m, const vmm_model *ref)
+{
+    int d;
+    size_t k;
+    if (!verbose()) return;
+    fprintf(stderr, "%s:\n", what);
+    for (d = 0; d < 3; d++)
+        for (k = 0; k < vmm_model_nterms(m, (vmm_dof)d); k++) {
+            char name[VMM_NAME_MAX];
+            double a = (double)vmm_model_coef_c(m, (vmm_dof)d)[k],
+                   b = (double)vmm_model_coef_c(ref, (vmm_dof)d)[k];
+            if (vmm_model_flags_c(m, (vmm_dof)d)[k] != VMM_TERM_FREE) continue;
+            assert_int_equal(vmm_model_term_name(name, sizeof name, m, (vmm_dof)d, k), VMM_OK);
+            fprintf(stderr, "  %-14s %+.6e ref %+.6e  %+8.3f %%  se %.2e\n", name, a, b, 100 * (a / b - 1),
+                    (double)vmm_model_se_c(m, (vmm_dof)d)[k]);
+        }
+}
+
+/* ---- the recursion against an independent computation ---- */
+
+/* Gauss-Jordan inverse of a small SPD matrix in double (the reference). */
+static void ref_inverse(double *Ai, const double *A, size_t n)
+{
+    double M[2 * VMM_MAX_TERMS * VMM_MAX_TERMS * 2];
+    size_t i, j, k, w = 2 * n;
+    for (i = 0; i < n; i++)
+        for (j = 0; j < w; j++) M[i * w + j] = j < n ? A[i * n + j] : (j - n == i ? 1.0 : 0.0);
+    for (i = 0; i < n; i++) {
+        double piv = M[i * w + i];
+        for (j = 0; j < w; j++) M[i * w + j] /= piv;
+        for (k = 0; k < n; k++)
+            if (k != i) {
+                double f = M[k * w + i];
+                for (j = 0; j < w; j++) M[k * w + j] -= f * M[i * w + j];
+            }
+    }
+    for (i = 0; i < n; i++)
+        for (j = 0; j < n; j++) Ai[i * n + j] = M[i * w + n + j];
+}
+
+static vmm_adapt ad1;
+
+/* A prior system: the wPCC truth. */
+static void truth_system(vmm_system *sys)
+{
+    load_truth();
+    system_of(sys, &truth);
+}
+
+/* One directional-forgetting step of vmm_adapt_update_rows against the information form
+ * R+ = R - (1 - mu) w w^T / (w^T P w) + w w^T, theta+ = theta + P+ w eps / sigma (in double). */
+static void test_step_reference(void **state)
+{
+    vmm_system sys;
+    vmm_adapt_opts o;
+    vmm_real feat[3][VMM_MAX_TERMS], lab[3][VMM_LSQ_MAX_LABELS];
+    double P[VMM_MAX_TERMS * VMM_MAX_TERMS], R[VMM_MAX_TERMS * VMM_MAX_TERMS],
+        Pn[VMM_MAX_TERMS * VMM_MAX_TERMS];
+    double th[VMM_MAX_TERMS], w[VMM_MAX_TERMS], eps, rho, mu, sig;
+    const double dt = 1.0;
+    size_t i, j, p;
+    int d, step;
+    trng g = {12345, 0, 0};
+    (void)state;
+    truth_system(&sys);
+    assert_int_equal(vmm_adapt_default_opts(&o), VMM_OK);
+    o.n_warm = 1;
+    o.gate = 0; /* no gate, no change test: the bare recursion */
+    o.change_run = 0;
+    o.trust_rel = 100; /* no clamp */
+    o.T_forget = 20;   /* strong forgetting: beta < 0 occurs */
+    o.excite = 0;
+    assert_int_equal(vmm_adapt_init(&ad1, &sys, &o), VMM_OK);
+    for (step = 0; step < 40; step++) {
+        vmm_adapt_dof before[3];
+        for (d = 0; d < 3; d++) {
+            for (j = 0; j < ad1.nfree[d]; j++) feat[d][j] = (vmm_real)(0.2 * trng_normal(&g));
+            for (j = 0; j < VMM_LSQ_MAX_LABELS; j++) lab[d][j] = (vmm_real)(0.001 * trng_normal(&g));
+        }
+        memcpy(before, ad1.dof, sizeof before);
+        assert_int_equal(vmm_adapt_update_rows(&ad1, (const vmm_real(*)[VMM_MAX_TERMS])feat,
+                                               (const vmm_real(*)[VMM_LSQ_MAX_LABELS])lab, dt),
+                         VMM_OK);
+        if (step == 0) continue; /* the warm-up sample */
+        for (d = 0; d < 3; d++) {
+            const vmm_adapt_dof *e = &before[d];
+            double y = (double)lab[d][0];
+            p = ad1.nfree[d];
+            if (d == VMM_DOF_Y)
+                for (j = 0; j < ad1.ntied; j++) {
+                    size_t kk = ad1.tied_pos[j];
+                    double nk = kk < VMM_MAX_TERMS ? (double)before[VMM_DOF_N].theta[kk]
+                                                   : (double)sys.model.N[ad1.tied_idx[j]];
+                    y -= nk / (double)sys.model.x_r_prime * (double)lab[d][1 + j];
+                }
+            sig = sqrt((double)e->sigma2);
+            eps = y;
+            for (i = 0; i < p; i++) {
+                eps -= (double)feat[d][i] * (double)e->theta[i];
+                w[i] = (double)feat[d][i] / sig;
+                th[i] = (double)e->theta[i];
+                for (j = 0; j < p; j++) P[i * p + j] = (double)e->P[i * p + j];
+            }
+            ref_inverse(R, P, p);
+            rho = 0;
+            for (i = 0; i < p; i++)
+                for (j = 0; j < p; j++) rho += w[i] * P[i * p + j] * w[j];
+            mu = exp(-dt / (double)o.T_forget);
+            for (i = 0; i < p; i++)
+                for (j = 0; j < p; j++) R[i * p + j] += (1 - (1 - mu) / rho) * w[i] * w[j];
+            ref_inverse(Pn, R, p);
+            for (i = 0; i < p; i++) {
+                double gi = 0;
+                for (j = 0; j < p; j++) gi += Pn[i * p + j] * w[j];
+                th[i] += gi * eps / sig;
+            }
+            for (i = 0; i < p; i++) {
+                assert_close(ad1.dof[d].theta[i], th[i], VMM_TOL(1e-7, 1e-3),
+                             VMM_TOL(1e-12, 1e-4) * sqrt(Pn[i * p + i]));
+                for (j = 0; j < p; j++)
+                    assert_close(ad1.dof[d].P[i * p + j], Pn[i * p + j], VMM_TOL(1e-6, 1e-3),
+                                 VMM_TOL(1e-9, 1e-4) * sqrt(Pn[i * p + i] * Pn[j * p + j]));
+            }
+        }
+    }
+    assert_int_equal(ad1.n_used, 39);
+    assert_int_equal(ad1.n_warm, 1);
+}
+
+/* Without forgetting and with a vague prior the recursion is the batch least squares of the
+ * same rows (vmm_lsq). */
+static void test_batch_equivalence(void **state)
+{
+    vmm_system sys;
+    vmm_adapt_opts o;
+    static vmm_lsq acc;
+    static vmm_lsq_result res;
+    vmm_real feat[3][VMM_MAX_TERMS], lab[3][VMM_LSQ_MAX_LABELS];
+    size_t j, k;
+    trng g = {777, 0, 0};
+    const int d = VMM_DOF_N;
+    (void)state;
+    NEED_DOUBLE();
+    truth_system(&sys);
+    assert_int_equal(vmm_adapt_default_opts(&o), VMM_OK);
+    o.n_warm = 1;
+    o.gate = 0;
+    o.change_run = 0;
+    o.trust_rel = 1e6;
+    o.T_forget = 1e30; /* mu = 1 */
+    o.T_sigma = 1e30;  /* sigma2 fixed at the warm-up value */
+    for (j = 0; j < VMM_MAX_TERMS; j++)
+        sys.model.seX[j] = sys.model.seY[j] = sys.model.seN[j] = 10; /* a vague prior */
+    assert_int_equal(vmm_adapt_init(&ad1, &sys, &o), VMM_OK);
+    assert_int_equal(vmm_lsq_init(&acc, ad1.nfree[d], 1), VMM_OK);
+    for (k = 0; k < 400; k++) {
+        int dd;
+        for (dd = 0; dd < 3; dd++) {
+            for (j = 0; j < VMM_MAX_TERMS; j++) feat[dd][j] = (vmm_real)trng_normal(&g);
+            for (j = 0; j < VMM_LSQ_MAX_LABELS; j++) lab[dd][j] = (vmm_real)(0.01 * trng_normal(&g));
+            lab[dd][0] += feat[dd][0] * VMM_R(0.03) - feat[dd][1] * VMM_R(0.02);
+        }
+        assert_int_equal(vmm_adapt_update_rows(&ad1, (const vmm_real(*)[VMM_MAX_TERMS])feat,
+                                               (const vmm_real(*)[VMM_LSQ_MAX_LABELS])lab, 0.1),
+                         VMM_OK);
+        if (k > 0) assert_int_equal(vmm_lsq_add(&acc, feat[d], lab[d]), VMM_OK);
+    }
+    assert_int_equal(vmm_lsq_solve(&res, &acc, NULL, 0), VMM_OK);
+    if (verbose())
+        for (j = 0; j < ad1.nfree[d]; j++)
+            fprintf(stderr, "j %zu rls %.9g batch %.9g  prior %.3g sd0 %.3g resets %lu clamped %lu\n", j,
+                    (double)ad1.dof[d].theta[j], (double)res.b[j], (double)ad1.dof[d].prior[j],
+                    (double)ad1.dof[d].sd0[j], ad1.n_reset, ad1.n_clamped);
+    for (j = 0; j < ad1.nfree[d]; j++) {
+        assert_close(ad1.dof[d].theta[j], res.b[j], 2e-5, 1e-9);
+        /* the covariance is sigma2 (X^T X)^-1 with the adaptation's sigma2 */
+        assert_close(ad1.dof[d].P[j * ad1.nfree[d] + j],
+                     res.cov[j * ad1.nfree[d] + j] / res.sigma2 * ad1.dof[d].sigma2, 1e-4, 0);
+    }
+}
+
+/* Errors leave the estimate exactly as it was; options are checked. */
+static void test_errors_and_options(void **state)
+{
+    vmm_system sys;
+    vmm_adapt_opts o, bad;
+    vmm_adapt_dof before[3];
+    vmm_real x[VMM_NX] = {0, 0, 0, 0.9, 0.05, 0.01}, a[3] = {0.001, 0.002, 0.0003};
+    vmm_controls c = {0.1, 10, 0};
+    vmm_model m;
+    size_t k;
+    (void)state;
+    truth_system(&sys);
+    assert_int_equal(vmm_adapt_default_opts(&o), VMM_OK);
+    o.n_warm = 2;
+    assert_int_equal(vmm_adapt_init(&ad1, &sys, &o), VMM_OK);
+    for (k = 0; k < 5; k++) assert_int_equal(vmm_adapt_update(&ad1, x, a, &c, 0.1), VMM_OK);
+    memcpy(before, ad1.dof, sizeof before);
+    x[VMM_V] = NAN;
+    assert_int_equal(vmm_adapt_update(&ad1, x, a, &c, 0.1), VMM_ENONFINITE);
+    x[VMM_V] = 0.05;
+    a[1] = INFINITY;
+    assert_int_equal(vmm_adapt_update(&ad1, x, a, &c, 0.1), VMM_ENONFINITE);
+    a[1] = 0.002;
+    c.delta = NAN;
+    assert_int_equal(vmm_adapt_update(&ad1, x, a, &c, 0.1), VMM_ENONFINITE);
+    c.delta = 0.1;
+    assert_int_equal(vmm_adapt_update(&ad1, x, a, &c, 0), VMM_EINVAL);
+    assert_int_equal(vmm_adapt_update(&ad1, x, a, &c, NAN), VMM_EINVAL);
+    assert_int_equal(vmm_adapt_update(&ad1, NULL, a, &c, 0.1), VMM_EINVAL);
+    x[VMM_U] = 0.001;
+    x[VMM_V] = 0;
+    assert_int_equal(vmm_adapt_update(&ad1, x, a, &c, 0.1), VMM_ESPEED);
+    assert_memory_equal(before, ad1.dof, sizeof before);
+    assert_int_equal(ad1.n_nonfinite, 3);
+    assert_int_equal(ad1.n_slow, 1);
+    /* the pushed path: a NaN state restarts the block, nothing else */
+    x[VMM_U] = 0.9;
+    assert_int_equal(vmm_adapt_push(&ad1, 0.0, x, &c), VMM_OK);
+    x[VMM_R] = NAN;
+    assert_int_equal(vmm_adapt_push(&ad1, 0.1, x, &c), VMM_OK);
+    assert_int_equal(ad1.n_restart, 1);
+    assert_int_equal(ad1.bn, 0);
+    assert_memory_equal(before, ad1.dof, sizeof before);
+    /* the model: free terms from theta, se from P, ties applied */
+    assert_int_equal(vmm_adapt_model(&m, &ad1), VMM_OK);
+    assert_close(coef(&m, "Ydelta"), coef(&m, "Ndelta") / (double)m.x_r_prime, VMM_TOL(1e-12, 1e-6), 0);
+    assert_close(vmm_test_se(&m, "Nr"), sqrt((double)ad1.dof[VMM_DOF_N].P[1 * ad1.nfree[2] + 1]),
+                 VMM_TOL(1e-12, 1e-6), 0);
+    assert_int_equal(vmm_adapt_model(NULL, &ad1), VMM_EINVAL);
+    /* options out of range */
+    bad = o;
+    bad.T_forget = 0;
+    assert_int_equal(vmm_adapt_init(&ad1, &sys, &bad), VMM_EINVAL);
+    bad = o;
+    bad.block = 1;
+    assert_int_equal(vmm_adapt_init(&ad1, &sys, &bad), VMM_EINVAL);
+    bad = o;
+    bad.p_max = 0.5;
+    assert_int_equal(vmm_adapt_init(&ad1, &sys, &bad), VMM_EINVAL);
+    bad = o;
+    bad.n_warm = 0;
+    assert_int_equal(vmm_adapt_init(&ad1, &sys, &bad), VMM_EINVAL);
+    bad = o;
+    bad.change_level = 1;
+    assert_int_equal(vmm_adapt_init(&ad1, &sys, &bad), VMM_EINVAL);
+    assert_int_equal(vmm_adapt_init(&ad1, NULL, &o), VMM_EINVAL);
+    assert_int_equal(vmm_adapt_init(&ad1, &sys, NULL), VMM_OK); /* the defaults */
+}
+
+/* The trust band clamps; the gate rejects outliers (counted, estimate unchanged); a persistent
+ * misfit re-opens the estimator; a broken covariance is reset to P0. */
+static void test_band_gate_resets(void **state)
+{
+    vmm_system sys;
+    vmm_adapt_opts o;
+    vmm_adapt_dof before[3];
+    vmm_real feat[3][VMM_MAX_TERMS], lab[3][VMM_LSQ_MAX_LABELS];
+    size_t j, k;
+    int d;
+    trng g = {99, 0, 0};
+    vmm_status st;
+    (void)state;
+    truth_system(&sys);
+    assert_int_equal(vmm_adapt_default_opts(&o), VMM_OK);
+    o.n_warm = 20;
+    o.change_run = 0;
+    assert_int_equal(vmm_adapt_init(&ad1, &sys, &o), VMM_OK);
+    /* rows consistent with the prior + noise */
+    for (k = 0; k < 60; k++) {
+        for (d = 0; d < 3; d++) {
+            double y = 0;
+            for (j = 0; j < ad1.nfree[d]; j++) {
+                feat[d][j] = (vmm_real)trng_normal(&g);
+                y += (double)feat[d][j] * (double)ad1.dof[d].prior[j];
+            }
+            for (j = 0; j < VMM_LSQ_MAX_LABELS; j++) lab[d][j] = 0;
+            lab[d][0] = (vmm_real)(y + 1e-4 * trng_normal(&g));
+        }
+        /* Y's label as the prior's ties would add it back */
+        for (j = 0; j < ad1.ntied; j++) lab[VMM_DOF_Y][1 + j] = 0;
+        assert_int_equal(vmm_adapt_update_rows(&ad1, (const vmm_real(*)[VMM_MAX_TERMS])feat,
+                                               (const vmm_real(*)[VMM_LSQ_MAX_LABELS])lab, 1.0),
+                         VMM_OK);
+    }
+    /* an outlier: 1000 sigma in N */
+    memcpy(before, ad1.dof, sizeof before);
+    lab[VMM_DOF_N][0] += 0.1;
+    st = vmm_adapt_update_rows(&ad1, (const vmm_real(*)[VMM_MAX_TERMS])feat,
+                               (const vmm_real(*)[VMM_LSQ_MAX_LABELS])lab, 1.0);
+    assert_int_equal(st, VMM_EREJECTED);
+    assert_int_equal(ad1.n_gated, 1);
+    for (d = 0; d < 3; d++) {
+        assert_memory_equal(before[d].theta, ad1.dof[d].theta, sizeof before[d].theta);
+        assert_memory_equal(before[d].P, ad1.dof[d].P, sizeof before[d].P);
+        assert_true(before[d].sigma2 == ad1.dof[d].sigma2);
+    }
+    /* the band: labels of 10 x the prior drive N_r to its band edge, exactly (a fresh estimate,
+       gate off, sigma2 fixed) */
+    {
+        vmm_adapt_opts ob = o;
+        ob.gate = 0;
+        ob.n_warm = 1;
+        ob.T_sigma = 1e30;
+        assert_int_equal(vmm_adapt_init(&ad1, &sys, &ob), VMM_OK);
+    }
+    for (k = 0; k < 200; k++) {
+        for (d = 0; d < 3; d++) {
+            double y = 0;
+            for (j = 0; j < ad1.nfree[d]; j++) {
+                feat[d][j] = (vmm_real)trng_normal(&g);
+                y += (double)feat[d][j] * (double)ad1.dof[d].prior[j] * (d == VMM_DOF_N ? 10.0 : 1.0);
+            }
+            lab[d][0] = (vmm_real)(y + 1e-4 * trng_normal(&g));
+        }
+        assert_int_equal(vmm_adapt_update_rows(&ad1, (const vmm_real(*)[VMM_MAX_TERMS])feat,
+                                               (const vmm_real(*)[VMM_LSQ_MAX_LABELS])lab, 1.0),
+                         VMM_OK);
+    }
+    assert_true(ad1.n_clamped > 0);
+    for (j = 0; j < ad1.nfree[VMM_DOF_N]; j++) {
+        const vmm_adapt_dof *e = &ad1.dof[VMM_DOF_N];
+        const double w = (double)(o.trust_rel * VMM_FABS(e->prior[j]) + o.trust_sd * e->sd0[j]);
+        assert_true(fabs((double)e->theta[j] - (double)e->prior[j]) <= w * (1 + 1e-12));
+    }
+    {
+        const vmm_adapt_dof *e = &ad1.dof[VMM_DOF_N]; /* N_r (free term 1) sits on its edge */
+        const double w = (double)(o.trust_rel * VMM_FABS(e->prior[1]) + o.trust_sd * e->sd0[1]);
+        assert_close(fabs((double)e->theta[1] - (double)e->prior[1]), w, 1e-12, 0);
+    }
+    /* a broken covariance is reset to P0 at the next update (then updated) */
+    ad1.dof[VMM_DOF_X].P[0] = -1;
+    ad1.dof[VMM_DOF_Y].P[1] = NAN;
+    assert_int_equal(vmm_adapt_update_rows(&ad1, (const vmm_real(*)[VMM_MAX_TERMS])feat,
+                                           (const vmm_real(*)[VMM_LSQ_MAX_LABELS])lab, 1.0),
+                     VMM_OK);
+    assert_int_equal(ad1.n_reset, 2);
+    for (d = 0; d < 2; d++)
+        for (j = 0; j < ad1.nfree[d]; j++) {
+            const vmm_real pjj = ad1.dof[d].P[j * ad1.nfree[d] + j];
+            assert_true(pjj > 0 && pjj <= ad1.dof[d].sd0[j] * ad1.dof[d].sd0[j]);
+        }
+    ad1.opts.gate = 5;
+    /* the change test: a persistent misfit (every residual ~ 6 sigma) re-opens the estimator */
+    ad1.opts.change_run = 30;
+    assert_int_equal(vmm_adapt_reset(&ad1), VMM_OK);
+    ad1.nis_avg = 1;
+    for (k = 0; k < 200 && ad1.n_change == 0; k++) {
+        for (d = 0; d < 3; d++) {
+            double y = 0;
+            for (j = 0; j < ad1.nfree[d]; j++) {
+                feat[d][j] = (vmm_real)(0.01 * trng_normal(&g));
+                y += (double)feat[d][j] * (double)ad1.dof[d].theta[j];
+            }
+            lab[d][0] = (vmm_real)(y + 6 * sqrt((double)ad1.dof[d].sigma2));
+        }
+        (void)vmm_adapt_update_rows(&ad1, (const vmm_real(*)[VMM_MAX_TERMS])feat,
+                                    (const vmm_real(*)[VMM_LSQ_MAX_LABELS])lab, 1.0);
+    }
+    assert_int_equal(ad1.n_change, 1);
+    assert_true(k < 60); /* about change_run ln(35/27) ... a few dozen samples */
+}
+
+/* ---- acceptance: the voyages ---- */
+
+/* N_r and Y_v +20 % at t = 600 s; manoeuvres until 1500 s, then 10 min of heading hold. The
+ * adaptation is fed smoother-quality states (the truth with white velocity noise of 1 mm/s and
+ * 0.014 deg/s, what a fixed-lag smoother of this data delivers): the core's behaviour, free of
+ * the forward EKF's lean towards its own model (test_ekf_voyage and docs/adaptation.md). The
+ * EKF runs alongside on the adapted model (refreshed every second). */
+static void test_change_tracking(void **state)
+{
+    voy_opts o;
+    vmm_model tb, m;
+    double nr1, yv1, td1, td;
+    size_t s, t_reach = 0;
+    (void)state;
+    NEED_DOUBLE();
+    load_truth();
+    voy_default(&o);
+    o.t_change = 600;
+    o.duration = 2100;
+    o.t_straight = 1500;
+    o.refresh = 1;
+    o.smooth_src = 1;
+    voyage(&vout, &truth, NULL, &o);
+    print_counters("change", &vout);
+    changed_truth(&tb, o.change);
+    nr1 = nr_eff(&tb);
+    yv1 = coef(&tb, "Yv");
+    if (verbose())
+        for (s = 0; s < vout.nh; s += 60)
+            fprintf(stderr, "t %4zu  Nr %+7.3f %%  Nr+Nur %+7.3f %%  Yv %+7.3f %%\n", s,
+                    100 * (vout.Nr[s] / coef(&tb, "Nr") - 1), 100 * ((vout.Nr[s] + vout.Nur[s]) / nr1 - 1),
+                    100 * (vout.Yv[s] / yv1 - 1));
+    /* before the change: the prior (the truth) kept */
+    assert_true(rel(vout.Nr[599] + vout.Nur[599], nr_eff(&truth)) < 0.03);
+    assert_true(rel(vout.Yv[599], coef(&truth, "Yv")) < 0.03);
+    /* the change detected (the estimator re-opened) */
+    assert_true(vout.ad.n_change >= 1);
+    /* within 5 % of the new values from t_reach on, through the manoeuvres */
+    for (s = 600; s < 1500; s++)
+        if (rel(vout.Nr[s] + vout.Nur[s], nr1) >= 0.05 || rel(vout.Yv[s], yv1) >= 0.05) t_reach = s + 1;
+    if (verbose()) fprintf(stderr, "within 5 %% from t = %zu s on\n", t_reach);
+    assert_true(t_reach <= 900); /* 300 s after the change (measured: 780 s) */
+    /* straight sailing 1500 .. 2100 s: no wind-up */
+    for (s = 1500; s < 2100; s++) {
+        assert_true(rel(vout.Yv[s], yv1) < 0.02);
+        assert_true(rel(vout.Nr[s] + vout.Nur[s], nr1) < 0.03); /* measured up to 2.7 % */
+    }
+    /* the prediction follows the new truth */
+    assert_int_equal(vmm_adapt_model(&m, &vout.ad), VMM_OK);
+    td1 = tactical_diameter(&tb);
+    td = tactical_diameter(&m);
+    if (verbose())
+        fprintf(stderr, "TD new truth %.4f adapted %.4f (%.2f %%) prior %.4f; N_r itself %+.2f %%\n", td1, td,
+                100 * (td / td1 - 1), tactical_diameter(&truth),
+                100 * (coef(&m, "Nr") / coef(&tb, "Nr") - 1));
+    assert_true(rel(td, td1) < 0.01);
+}
+
+/* Force discrepancy of two models over the samples of a regression: RMS of (F_a - F_b) over RMS
+ * of F_b, per dof, from the accumulated rows (features and labels), as max over dofs. */
+static double force_distance(const vmm_model *a, const vmm_model *b, const vmm_invdyn_reg *reg)
+{
+    /* the Gram matrix holds sum x x^T: RMS(x^T (ta - tb)) = sqrt(d^T G d / n) */
+    double worst = 0;
+    int d;
+    for (d = 0; d < 3; d++) {
+        const vmm_lsq *acc = &reg->acc[d];
+        const size_t p = acc->p, st = acc->p + acc->nl;
+        double dd[VMM_MAX_TERMS], tb[VMM_MAX_TERMS], num = 0, den = 0;
+        size_t i, j;
+        for (j = 0; j < p; j++) {
+            const size_t t = reg->free_idx[d][j];
+            dd[j] = (double)vmm_model_coef_c(a, (vmm_dof)d)[t] - (double)vmm_model_coef_c(b, (vmm_dof)d)[t];
+            tb[j] = (double)vmm_model_coef_c(b, (vmm_dof)d)[t];
+        }
+        for (i = 0; i < p; i++)
+            for (j = 0; j < p; j++) {
+                const double gij = (double)(i <= j ? acc->G[i * st + j] : acc->G[j * st + i]);
+                num += dd[i] * gij * dd[j];
+                den += tb[i] * gij * tb[j];
+            }
+        if (sqrt(num / den) > worst) worst = sqrt(num / den);
+    }
+    return worst;
+}
+
+/* No change over 1 h: the adapted model stays within 1 % of the batch regression of the same
+ * samples. The real filter chain: the EKF's states (RK4 propagation) on the prior model (the
+ * truth; the filter's model is switched by the bridge, not here). */
+static void test_no_drift_1h(void **state)
+{
+    voy_opts o;
+    vmm_model m, b;
+    vmm_lsq_result res[3];
+    double dist, tdb, tda;
+    size_t s;
+    (void)state;
+    NEED_DOUBLE();
+    load_truth();
+    voy_default(&o);
+    o.duration = 3600;
+    o.batch = 1;
+    o.refresh = 0;
+    voyage(&vout, &truth, NULL, &o);
+    print_counters("1 h", &vout);
+    assert_int_equal(vmm_adapt_model(&m, &vout.ad), VMM_OK);
+    assert_int_equal(vmm_invdyn_reg_solve(&b, res, NULL, &vout.reg, 0), VMM_OK);
+    print_model_vs("adapted vs batch", &m, &b);
+    dist = force_distance(&m, &b, &vout.reg);
+    tdb = tactical_diameter(&b);
+    tda = tactical_diameter(&m);
+    if (verbose())
+        fprintf(stderr, "force distance %.3f %%, TD batch %.4f adapted %.4f truth %.4f\n", 100 * dist, tdb,
+                tda, tactical_diameter(&truth));
+    assert_true(dist < 0.01);
+    assert_true(rel(tda, tdb) < 0.01);
+    assert_true(rel(coef(&m, "Yv"), coef(&b, "Yv")) < 0.01);
+    assert_true(rel(nr_eff(&m), nr_eff(&b)) < 0.01);
+    /* and all along the last 50 min (no drift): Y_v and dN'/dr' within 2 % of the truth */
+    for (s = 600; s < vout.nh; s++) {
+        assert_true(rel(vout.Yv[s], coef(&truth, "Yv")) < 0.02);
+        assert_true(rel(vout.Nr[s] + vout.Nur[s], nr_eff(&truth)) < 0.02);
+    }
+}
+
+/* Faults: outliers (1 m position, 1 deg heading) and NaN elements in the measurements, dropped
+ * samples, and spikes (0.2 m/s in v) and NaNs in the pushed states: the adapted model stays as
+ * close to the truth as the fault-free run's (forces within 2.5 %; that run: 1.7 %), its tactical
+ * diameter within 1 %; without the gate the same faults corrupt it. */
+static void test_faults(void **state)
+{
+    voy_opts o;
+    vmm_model m, mref;
+    double dist, dref;
+    (void)state;
+    NEED_DOUBLE();
+    load_truth();
+    voy_default(&o);
+    o.duration = 900;
+    o.batch = 1;
+    o.refresh = 0;
+    voyage(&vref, &truth, NULL, &o);
+    o.outlier_p = 0.01;
+    o.outlier_m = 1.0;
+    o.drop_p = 0.02;
+    o.nan_p = 0.01;
+    o.st_spike_p = 0.005;
+    o.st_spike = 0.2;
+    o.st_nan_p = 0.005;
+    o.batch = 0;
+    voyage(&vout, &truth, NULL, &o);
+    print_counters("faults", &vout);
+    assert_true(vout.ad.n_gated > 0);
+    assert_true(vout.ad.n_restart > 0);
+    assert_true(vout.ekf_rejected > 0);
+    assert_int_equal(vmm_adapt_model(&m, &vout.ad), VMM_OK);
+    assert_int_equal(vmm_adapt_model(&mref, &vref.ad), VMM_OK);
+    dist = force_distance(&m, &truth, &vref.reg);
+    dref = force_distance(&mref, &truth, &vref.reg);
+    if (verbose())
+        fprintf(stderr,
+                "faults: force distance to the truth %.3f %% (fault-free run %.3f %%), TD %.4f truth %.4f\n",
+                100 * dist, 100 * dref, tactical_diameter(&m), tactical_diameter(&truth));
+    assert_true(dist < 0.025); /* the fault-free run: 1.7 % (the scatter of 300 s of memory) */
+    assert_true(rel(tactical_diameter(&m), tactical_diameter(&truth)) < 0.01);
+    /* the same faults without the gate and the change test: the model is corrupted */
+    {
+        vmm_adapt_opts ao;
+        vmm_model mb;
+        assert_int_equal(vmm_adapt_default_opts(&ao), VMM_OK);
+        ao.gate = 0;
+        ao.change_run = 0;
+        voyage(&vout, &truth, &ao, &o);
+        print_counters("faults, no gate", &vout);
+        assert_int_equal(vmm_adapt_model(&mb, &vout.ad), VMM_OK);
+        if (verbose())
+            fprintf(stderr, "faults, no gate: force distance to the truth %.3f %%\n",
+                    100 * force_distance(&mb, &truth, &vref.reg));
+        assert_true(force_distance(&mb, &truth, &vref.reg) > 2 * dist);
+    }
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_step_reference),
+        cmocka_unit_test(test_batch_equivalence),
+        cmocka_unit_test(test_errors_and_options),
+        cmocka_unit_test(test_band_gate_resets),
+        cmocka_unit_test(test_change_tracking),
+        cmocka_unit_test(test_no_drift_1h),
+        cmocka_unit_test(test_faults),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
