@@ -33,6 +33,8 @@ void board_wait_tick(void)
     ticks_seen++;
 }
 
+static volatile unsigned long adapt_used; /* for a debugger: blocks used by the adaptation */
+
 int board_report(unsigned long seconds, const vmm_real *x_filt, const vmm_real *x_pred,
                  const vmm_real *x_true, vmm_status st)
 {
@@ -44,5 +46,13 @@ int board_report(unsigned long seconds, const vmm_real *x_filt, const vmm_real *
         last_report[VMM_NX + i] = x_pred[i];
     }
     last_status = st;
+    return 0;
+}
+
+int board_report_adapt(unsigned long seconds, const vmm_adapt *ad, const vmm_model *prior)
+{
+    (void)seconds;
+    (void)prior;
+    adapt_used = ad->n_used;
     return 0;
 }

@@ -80,3 +80,60 @@ int board_report(unsigned long seconds, const vmm_real *x_filt, const vmm_real *
     }
     return 0;
 }
+
+/* The adapted model against the filter's (the stub's truth is the same model): every 10 s the
+ * counters and Y_v, N_r + N_ur; at the end every free coefficient finite, the blocks used, and
+ * Y_v within 5 %, N_r + N_ur (a difference of two terms ten times larger) within 10 % of the
+ * truth after 50 one-second blocks in the float core. */
+static vmm_model adapted;
+
+static double coef_of(const vmm_model *m, const char *name)
+{
+    vmm_dof d;
+    size_t k;
+    if (vmm_model_find_term(m, name, &d, &k) != VMM_OK) return 0.0 / 0.0;
+    return (double)vmm_model_coef_c(m, d)[k];
+}
+
+int board_report_adapt(unsigned long seconds, const vmm_adapt *ad, const vmm_model *prior)
+{
+    double yv, nr, yv0, nr0, ey, en;
+    int d, ok = 1;
+    size_t j;
+    if (vmm_adapt_model(&adapted, ad) != VMM_OK) {
+        qsys_puts("firmware: adapt: no model\n");
+        failed = 1;
+        return 1;
+    }
+    yv = coef_of(&adapted, "Yv");
+    nr = coef_of(&adapted, "Nr") + coef_of(&adapted, "Nur");
+    yv0 = coef_of(prior, "Yv");
+    nr0 = coef_of(prior, "Nr") + coef_of(prior, "Nur");
+    ey = yv / yv0 - 1;
+    en = nr / nr0 - 1;
+    if (seconds % 10 == 0 || seconds >= FW_QEMU_SECONDS) {
+        qsys_puts("t ");
+        qsys_putlong((long)seconds);
+        qsys_puts(" s  adapt: blocks used ");
+        qsys_putlong((long)ad->n_used);
+        qsys_puts(" gated ");
+        qsys_putlong((long)ad->n_gated);
+        qsys_puts(" resets ");
+        qsys_putlong((long)(ad->n_reset + ad->n_change));
+        qsys_puts("  Yv ");
+        qsys_putfix(100.0 * ey, 2);
+        qsys_puts(" %  Nr+Nur ");
+        qsys_putfix(100.0 * en, 2);
+        qsys_puts(" % of the truth\n");
+    }
+    if (seconds >= FW_QEMU_SECONDS) {
+        for (d = 0; d < 3; d++)
+            for (j = 0; j < ad->nfree[d]; j++)
+                if (!VMM_ISFINITE(ad->dof[d].theta[j])) ok = 0;
+        if (ad->n_used < 30 || !(ey < 0.05 && ey > -0.05) || !(en < 0.10 && en > -0.10)) ok = 0;
+        qsys_puts(ok ? "firmware: adapt ok\n" : "firmware: adapt FAIL\n");
+        if (!ok) failed = 1;
+        return 1;
+    }
+    return 0;
+}

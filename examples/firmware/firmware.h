@@ -8,6 +8,7 @@
 #include "vmm/status.h"
 #include "vmm/model.h"
 #include "vmm/system.h"
+#include "vmm/adapt.h"
 
 #define FW_RATE_HZ   100        /* EKF rate [Hz] */
 #define FW_PREDICT_S 30         /* prediction horizon [s], run once per second */
@@ -42,5 +43,9 @@ void board_wait_tick(void); /* blocks until the next 1/FW_RATE_HZ tick */
  * last status; returns nonzero to stop the loop (qemu runs end; hardware never stops). */
 int board_report(unsigned long seconds, const vmm_real *x_filt, const vmm_real *x_pred,
                  const vmm_real *x_true, vmm_status st);
+
+/* Called once per second after board_report with the online adaptation and the filter's (prior)
+ * model; returns nonzero to stop the loop. */
+int board_report_adapt(unsigned long seconds, const vmm_adapt *ad, const vmm_model *prior);
 
 #endif

@@ -1,0 +1,120 @@
+/* bench/bench_adapt.c -- the online adaptation's costs with the wPCC MAVMM (data/wpcc.ship,
+ * data/wpcc_mavmm.params) on a simulated 20/20 zigzag at 100 Hz, 50 s (tests/zigzag_sim.h).
+ * Prints `name value unit` lines (the best of 20 passes over the run):
+ *   adapt_push_ns         one vmm_adapt_push of a state (the block integration: the regression
+ *                         rows of the state once or twice, plus one RLS step per closed block of
+ *                         101 states, i.e. 1 s; the per-sample average)
+ *   adapt_update_ns       one vmm_adapt_update (the rows of a state with its accelerations and
+ *                         one directional-forgetting RLS step in X, Y and N)
+ *   adapt_update_rows_ns  one vmm_adapt_update_rows (the RLS step alone, rows given)
+ *   adapt_state_bytes     sizeof(vmm_adapt)
+ * Instruction counts (callgrind) and the M4F estimates come from bench/cross_steps.c
+ * (adapt_push_*, adapt_update_*: make bench via mk/cross.mk). */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <math.h>
+
+#include "vmm/adapt.h"
+#include "vmm/host/io.h"
+#include "../tests/zigzag_sim.h"
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static volatile double sink;
+static vmm_adapt ad, ad0;
+static vmm_real rows_feat[3][VMM_MAX_TERMS], rows_lab[3][VMM_LSQ_MAX_LABELS];
+
+int main(void)
+{
+    vmm_ship ship;
+    vmm_model model;
+    vmm_system sys;
+    vmm_err err = VMM_ERR_INIT;
+    vmm_adapt_opts o;
+    zz_opts zo;
+    zz_run r;
+    size_t k, n;
+    int rep;
+    double t0, best;
+
+    if (vmm_ship_read(&ship, "data/wpcc.ship", &err) ||
+        vmm_params_read(&model, &ship, "data/wpcc_mavmm.params", &err)) {
+        fprintf(stderr, "bench_adapt: %s\n", err.msg);
+        return 1;
+    }
+    if (vmm_system_init(&sys, &ship, &model, VMM_THRUST_GIVEN) != VMM_OK) return 1;
+    zz_default(&zo);
+    if (zz_sim(&r, &sys, &zo)) return 1;
+    n = r.n;
+    vmm_adapt_default_opts(&o);
+    o.block = 101;
+    o.n_warm = 1;
+    if (vmm_adapt_init(&ad0, &sys, &o) != VMM_OK) return 1;
+
+    /* push: every truth state with its controls (held from it on) */
+    best = 1e30;
+    for (rep = 0; rep < 20; rep++) {
+        ad = ad0;
+        t0 = now();
+        for (k = 0; k < n; k++) {
+            vmm_real x[VMM_NX];
+            int i;
+            for (i = 0; i < VMM_NX; i++) x[i] = (vmm_real)r.xt[VMM_NX * k + (size_t)i];
+            (void)vmm_adapt_push(&ad, (vmm_real)r.t[k], x, &r.c[k]);
+        }
+        t0 = (now() - t0) / (double)n;
+        if (t0 < best) best = t0;
+        sink = (double)ad.dof[2].theta[0];
+    }
+    printf("adapt_push_ns %.1f ns\n", best * 1e9);
+    if (ad.n_used < 10) {
+        fprintf(stderr, "bench_adapt: only %lu blocks used\n", ad.n_used);
+        return 1;
+    }
+    for (k = 0; k < 3; k++) {
+        memcpy(rows_feat[k], ad.sfeat[k], sizeof rows_feat[k]);
+        memcpy(rows_lab[k], ad.slab[k], sizeof rows_lab[k]);
+    }
+
+    /* update: truth states with their true accelerations */
+    best = 1e30;
+    for (rep = 0; rep < 20; rep++) {
+        ad = ad0;
+        t0 = now();
+        for (k = 0; k < n; k++) {
+            vmm_real x[VMM_NX], a[3];
+            int i;
+            for (i = 0; i < VMM_NX; i++) x[i] = (vmm_real)r.xt[VMM_NX * k + (size_t)i];
+            for (i = 0; i < 3; i++) a[i] = (vmm_real)r.acct[3 * k + (size_t)i];
+            (void)vmm_adapt_update(&ad, x, a, &r.c[k], (vmm_real)zo.h);
+        }
+        t0 = (now() - t0) / (double)n;
+        if (t0 < best) best = t0;
+        sink = (double)ad.dof[2].theta[0];
+    }
+    printf("adapt_update_ns %.1f ns\n", best * 1e9);
+
+    /* the RLS step alone on one block's rows */
+    best = 1e30;
+    for (rep = 0; rep < 20; rep++) {
+        ad = ad0;
+        t0 = now();
+        for (k = 0; k < n; k++)
+            (void)vmm_adapt_update_rows(&ad, (const vmm_real(*)[VMM_MAX_TERMS])rows_feat,
+                                        (const vmm_real(*)[VMM_LSQ_MAX_LABELS])rows_lab, VMM_R(1.0));
+        t0 = (now() - t0) / (double)n;
+        if (t0 < best) best = t0;
+        sink = (double)ad.dof[2].theta[0];
+    }
+    printf("adapt_update_rows_ns %.1f ns\n", best * 1e9);
+    printf("adapt_state_bytes %zu bytes\n", sizeof(vmm_adapt));
+    zz_free(&r);
+    return 0;
+}
