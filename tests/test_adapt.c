@@ -691,10 +691,12 @@ static void test_band_gate_resets(void **state)
 /* ---- acceptance: the voyages ---- */
 
 /* N_r and Y_v +20 % at t = 600 s; manoeuvres until 1500 s, then 10 min of heading hold. The
- * adaptation is fed smoother-quality states (the truth with white velocity noise of 1 mm/s and
- * 0.014 deg/s, what a fixed-lag smoother of this data delivers): the core's behaviour, free of
- * the forward EKF's lean towards its own model (test_ekf_voyage and docs/adaptation.md). The
- * EKF runs alongside on the adapted model (refreshed every second). */
+ * adaptation is fed idealised states: the truth with white velocity noise of 1 mm/s and
+ * 0.014 deg/s, several times better than the forward EKF of this run delivers (3-5 mm/s and
+ * about 0.15 deg/s RMS), and without its lean towards the filter's model. This tests the core's
+ * recursion, change test, forgetting and band on the real manoeuvres; with the EKF's own states
+ * a change of this size is not tracked (docs/adaptation.md). The EKF runs alongside on the
+ * adapted model (refreshed every second). */
 static void test_change_tracking(void **state)
 {
     voy_opts o;
