@@ -27,17 +27,18 @@
  *                        theta+ = theta + g eps / (sqrt(sigma2) (1 + beta rho))
  *   trust region       theta_j clamped to [prior_j - w_j, prior_j + w_j],
  *                      w_j = trust_rel |prior_j| + trust_sd sd0_j  (n_clamped += 1 per clamp)
- *   residual variance  sigma2 <- sigma2 (1 + alpha (eps^2 / s - 1)), alpha = 1 - exp(-dt/T_sigma),
- *                      floored at 1e-6 of its initial value; the initial value is the mean eps^2
- *                      of the prior model over the first n_warm usable samples (no update then).
+ *   residual variance  sigma2 <- sigma2 (1 + alpha (min(eps^2 / s, gate^2) - 1)),
+ *                      alpha = 1 - exp(-dt / T_sigma), floored at 1e-6 of its initial value; the
+ *                      initial value is the mean eps^2 of the prior model over the first n_warm
+ *                      usable samples (no update then).
  *   covariance reset   P = P0 = diag(sd0^2) when a diagonal leaves (0, p_max sd0_j^2] or an
- *                      element is not finite, after an update or found so at the start of one (that reset
- *                      stands even if the update then fails; n_reset += 1), and on a change: the running mean (weight
- *                      1/change_run) of max_d min(eps_d^2 / s_d, gate^2) over all samples, gated or
- *                      not, exceeds change_level (the model no longer explains the data, which
- *                      isolated outliers cannot cause: each adds at most gate^2 / change_run). The
- *                      estimator is re-opened (P = P0 in every dof), the mean restarts at 1 and
- *                      the sample is used (n_change += 1).
+ *                      element is not finite, after an update or found so at the start of one
+ *                      (that reset stands even if the update then fails; n_reset += 1).
+ *   change test        the running mean (weight 1/change_run) of max_d min(eps_d^2 / s_d, gate^2)
+ *                      over all samples, gated or not, exceeds change_level: the model no longer
+ *                      explains the data (isolated outliers cannot cause it: each adds at most
+ *                      gate^2 / change_run). The estimator is re-opened (P = P0 in every dof),
+ *                      the mean restarts at 1 and the sample is used (n_change += 1).
  * The prior standard deviations sd0_j are the prior model's standard errors where they are > 0,
  * else prior_rel |prior_j| + 0.01 max_k |prior_k| (k over the dof's free terms).
  *
@@ -52,19 +53,22 @@
  * the inertial part of q l is linear in the acceleration with a constant coefficient (the prime
  * scaling cancels), so its integral is exactly that of the mean acceleration, and only the
  * velocity difference over the block enters (no fit, no smoothing bias). The integrals are
- * trapezoidal over the pushed states; the controls of each state are taken as they are at its
- * time. The sample (sfeat, slab, dt = T) goes to vmm_adapt_update_rows at the block's end; the
- * next block starts with that last state. The adapted sample therefore lags the filter by
- * T / 2 and carries the filter's own error: the forward EKF's velocities lag the truth where
- * its model is wrong, by an amount that shrinks with the process noise Q (docs/adaptation.md).
+ * trapezoidal over the pushed states, each interval under the controls of the state that starts
+ * it (zero-order hold: push(t, x, c) takes the controls applied from t on). The sample (sfeat,
+ * slab, dt = T) goes to vmm_adapt_update_rows at the block's end; the next block starts with that
+ * last state. The adapted sample therefore lags the filter by T / 2 and carries the filter's own
+ * error: with the filter's model right and RK4 propagation (VMM_EKF_RK4; Euler's discretisation
+ * biases the samples by a few %) the EKF's states give nearly unbiased samples, but its states
+ * lean towards its model when the model is wrong, so a large change is not tracked from them
+ * (docs/adaptation.md).
  * Push only states that followed an accepted measurement update (a state predicted through a
  * dropout is the model's own); a step larger than gap_max, a time that does not increase, a
  * non-finite state or one below VMM_MIN_SPEED restarts the block (n_restart += 1).
  *
  * Everything is caller-owned and fixed-size (no allocation, no globals, no stdio). All
  * functions are transactional: on any error (including VMM_EREJECTED) the estimate (theta, P,
- * sigma2) is exactly as before; only the counters say what happened. Stack: under 1.5 KiB per
- * frame in double.
+ * sigma2) is exactly as before; only the counters say what happened. Stack: the deepest frame
+ * 1344 B on the Cortex-M7 (double, vmm_adapt_push), 704 B on the M4F (float).
  */
 #ifndef VMM_ADAPT_H
 #define VMM_ADAPT_H
