@@ -93,9 +93,13 @@ static int steps_run(int mode, int n)
     for (i = 0; i < 6; i++) Xf[i] = ekf.x[i];
     for (i = 0; i < 36; i++) Pf[i] = ekf.P[i];
     for (k = 1; k < n && st == VMM_OK; k++) {
-        if (mode == 1 || mode == 5) {
+        if (mode == 1) {
             st = vmm_ekf_step(&ekf, vmm_system_f, &sys, C + k, h, Z + 3 * k, VMM_EKF_MEAS_ALL, NULL);
-            if (mode == 5 && st == VMM_OK) st = vmm_adapt_push(&adapt, (vmm_real)k * h, ekf.x, C + k);
+            continue;
+        }
+        if (mode == 5) {
+            st = vmm_ekf_step(&ekf, vmm_system_f, &sys, C + k, h, Z + 3 * k, VMM_EKF_MEAS_ALL, NULL);
+            if (st == VMM_OK) st = vmm_adapt_push(&adapt, (vmm_real)k * h, ekf.x, C + k);
             if (st == VMM_EREJECTED || st == VMM_ESPEED) st = VMM_OK;
             continue;
         }
