@@ -280,7 +280,11 @@ static int write_script(FILE *f, vmm_plot_kind kind, const vmm_plot_input *in, s
     vmm_plot_runblk *rb = NULL;
     size_t k, nrb;
     int w, h, rc = 0;
+    vmm_plot_opts sized = *o; /* the kinds see the picture's size */
     canvas_size(&w, &h, kind, in, nin, o);
+    sized.width = w;
+    sized.height = h;
+    o = &sized;
     put_header(f, kind, in, nin, dir, scriptbase);
     vmm_gp_terminal(f, out_ext(out), vmm_plot_base_name(out), w, h);
     fputs("\n", f);
@@ -302,18 +306,13 @@ static int write_script(FILE *f, vmm_plot_kind kind, const vmm_plot_input *in, s
     return rc;
 }
 
-int vmm_plot_runs(vmm_plot_kind kind, const vmm_plot_input *in, size_t nin, const char *out,
-                  const vmm_plot_opts *opts, vmm_err *err)
+int vmm_plot_emit(const char *out, const vmm_plot_opts *o, vmm_plot_writer write, void *ctx, vmm_err *err)
 {
-    vmm_plot_opts o;
     char script[4096], dir[4096], gp[4096], tmp[4096];
     FILE *f;
     int rc;
-    if (opts) o = *opts;
-    else vmm_plot_opts_init(&o);
     if (vmm_plot_script_path(script, sizeof script, out, err)) return -1;
-    if (check_inputs(kind, in, nin, &o, err)) return -1;
-    if (!o.script_only && vmm_plot_find_gnuplot(gp, sizeof gp, o.gnuplot, err)) return -1;
+    if (!o->script_only && vmm_plot_find_gnuplot(gp, sizeof gp, o->gnuplot, err)) return -1;
     if (out_dir(dir, sizeof dir, out, err)) return -1;
     /* the script: written to a temporary file beside it, then renamed */
     if (vmm_plot_temp_file(tmp, sizeof tmp, dir, ".gp", err)) return -1;
@@ -322,7 +321,7 @@ int vmm_plot_runs(vmm_plot_kind kind, const vmm_plot_input *in, size_t nin, cons
         unlink(tmp);
         return vmm_err_set(err, "%s: cannot write: %s", script, strerror(errno));
     }
-    rc = write_script(f, kind, in, nin, out, dir, vmm_plot_base_name(script), &o, err);
+    rc = write(f, out_ext(out), vmm_plot_base_name(out), dir, vmm_plot_base_name(script), ctx, err);
     if (fflush(f) != 0 && !rc) rc = vmm_err_set(err, "%s: write failed: %s", script, strerror(errno));
     if (fclose(f) != 0 && !rc) rc = vmm_err_set(err, "%s: write failed: %s", script, strerror(errno));
     if (rc) {
@@ -330,8 +329,44 @@ int vmm_plot_runs(vmm_plot_kind kind, const vmm_plot_input *in, size_t nin, cons
         return -1;
     }
     if (vmm_plot_commit(tmp, script, err)) return -1;
-    if (o.script_only) return 0;
+    if (o->script_only) return 0;
     return vmm_plot_gnuplot_draw(gp, dir, vmm_plot_base_name(script), out, err);
+}
+
+/* The context of write_runs_script. */
+typedef struct runs_ctx {
+    vmm_plot_kind kind;
+    const vmm_plot_input *in;
+    size_t nin;
+    const char *out;
+    const vmm_plot_opts *o;
+} runs_ctx;
+
+static int write_runs_script(FILE *f, int ext, const char *outbase, const char *dir, const char *scriptbase,
+                             void *ctx, vmm_err *err)
+{
+    const runs_ctx *c = ctx;
+    (void)ext;
+    (void)outbase;
+    return write_script(f, c->kind, c->in, c->nin, c->out, dir, scriptbase, c->o, err);
+}
+
+int vmm_plot_runs(vmm_plot_kind kind, const vmm_plot_input *in, size_t nin, const char *out,
+                  const vmm_plot_opts *opts, vmm_err *err)
+{
+    vmm_plot_opts o;
+    char script[4096];
+    runs_ctx c;
+    if (opts) o = *opts;
+    else vmm_plot_opts_init(&o);
+    if (vmm_plot_script_path(script, sizeof script, out, err)) return -1;
+    if (check_inputs(kind, in, nin, &o, err)) return -1;
+    c.kind = kind;
+    c.in = in;
+    c.nin = nin;
+    c.out = out;
+    c.o = &o;
+    return vmm_plot_emit(out, &o, write_runs_script, &c, err);
 }
 
 /* ------------------------------------------------------------------ entry points */

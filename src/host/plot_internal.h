@@ -11,6 +11,9 @@
  *   plot_compare.c     kind compare (track beside the time series)
  *   plot_filter.c      kind filter
  *   plot_montecarlo.c  kind montecarlo
+ *   plot_ecdf.c        the Monte Carlo metrics' ECDFs (vmm/host/plot_fit.h)
+ *   plot_captive.c     the captive fit (vmm/host/plot_fit.h)
+ *   plot_cv.c          the cross-validation picture (vmm/host/plot_fit.h)
  *
  * Strings from the user (file names, labels, titles) reach a script only through
  * vmm_gp_string (exact, escaped) or vmm_gp_text (control characters dropped); data only as
@@ -187,6 +190,31 @@ int vmm_plot_kind_montecarlo(FILE *f, const vmm_plot_input *in, size_t nin,
 
 /* The state columns of a Monte Carlo realisation, in state order (VMM_X0 .. VMM_R). */
 extern const char *const vmm_plot_mcq[VMM_NX];
+
+/* ------------------------------------------------------------------ scripts of any picture (plot.c) */
+
+/* Writes a picture's script into f: ext 1 svg, 2 png; outbase the picture's base name, dir its
+ * directory, scriptbase the script's base name (for the header comment). 0, or -1 with err. */
+typedef int (*vmm_plot_writer)(FILE *f, int ext, const char *outbase, const char *dir,
+                               const char *scriptbase, void *ctx, vmm_err *err);
+/* The script of out (FILE.gp) written by write atomically, then (unless o->script_only) the
+ * picture drawn by gnuplot, atomically. */
+int vmm_plot_emit(const char *out, const vmm_plot_opts *o, vmm_plot_writer write, void *ctx, vmm_err *err);
+/* The header comment of a picture's script: how to redraw it, and its input file (may be NULL). */
+void vmm_gp_header(FILE *f, const char *what, const char *dir, const char *scriptbase, const char *input);
+/* "set TICS STEP" (TICS: xtics, ytics) for about n tics over [lo, hi] (a 1-2-5 step); autofreq
+ * when the range is empty or not finite. */
+void vmm_gp_tics_for_range(FILE *f, const char *tics, double lo, double hi, int n);
+
+/* ------------------------------------------------------------------ text tables (plot_script.c) */
+
+/* Splits line (modified) at blanks into at most max tokens; returns their count. */
+int vmm_plot_tokens(char *line, char **tok, int max);
+/* tok as a number (the whole token; "nan" accepted): 0, or -1. */
+int vmm_plot_num(double *v, const char *tok);
+/* The next line of text[len] from *pos (its end written as '\0' into a copy buf[size], longer
+ * lines cut); 0 at the end. *lineno counts lines. */
+int vmm_plot_next_line(char *buf, size_t size, const char *text, size_t len, size_t *pos, size_t *lineno);
 
 /* ------------------------------------------------------------------ gnuplot (plot_gnuplot.c) */
 

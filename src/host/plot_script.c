@@ -5,6 +5,7 @@
 #include "plot_internal.h"
 
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 const char *const vmm_plot_palette[VMM_PLOT_NPAL] = {"#d62728", "#1f77b4", "#2ca02c", "#ff7f0e",
@@ -183,4 +184,62 @@ void vmm_gp_title(FILE *f, const vmm_plot_opts *o, const char *dflt)
     fputs("set title ", f);
     vmm_gp_text(f, t);
     fputs(" noenhanced\n", f);
+}
+
+void vmm_gp_header(FILE *f, const char *what, const char *dir, const char *scriptbase, const char *input)
+{
+    fprintf(f, "# written by vmm (%s); redraw with: cd ", what);
+    vmm_gp_string(f, dir);
+    fputs(" && gnuplot ", f);
+    vmm_gp_string(f, scriptbase);
+    if (input) {
+        fputs("\n# input: ", f);
+        vmm_gp_string(f, input);
+    }
+    fputs("\n", f);
+}
+
+void vmm_gp_tics_for_range(FILE *f, const char *tics, double lo, double hi, int n)
+{
+    if (!(isfinite(lo) && isfinite(hi) && hi > lo) || n < 1) {
+        fprintf(f, "set %s autofreq\n", tics);
+        return;
+    }
+    fprintf(f, "set %s %.10g\n", tics, vmm_plot_nice_step((hi - lo) / n));
+}
+
+int vmm_plot_tokens(char *line, char **tok, int max)
+{
+    int n = 0;
+    char *p = line;
+    while (*p && n < max) {
+        while (*p == ' ' || *p == '\t' || *p == '\r') p++;
+        if (!*p) break;
+        tok[n++] = p;
+        while (*p && *p != ' ' && *p != '\t' && *p != '\r') p++;
+        if (*p) *p++ = '\0';
+    }
+    return n;
+}
+
+int vmm_plot_num(double *v, const char *tok)
+{
+    char *e;
+    if (!*tok) return -1;
+    *v = strtod(tok, &e);
+    if (*e || isinf(*v)) return -1;
+    return 0;
+}
+
+int vmm_plot_next_line(char *buf, size_t size, const char *text, size_t len, size_t *pos, size_t *lineno)
+{
+    size_t s = *pos, e = s, n;
+    if (s >= len) return 0;
+    while (e < len && text[e] != '\n') e++;
+    n = e - s < size - 1 ? e - s : size - 1;
+    memcpy(buf, text + s, n);
+    buf[n] = '\0';
+    *pos = e < len ? e + 1 : e;
+    (*lineno)++;
+    return 1;
 }
