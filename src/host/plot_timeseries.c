@@ -4,6 +4,8 @@
  */
 #include "plot_internal.h"
 
+#include <math.h>
+
 /* Time-series quantities to draw: those in the list present in at least one run. */
 int vmm_plot_ts_quantities(int *qs, const vmm_plot_runblk *rb, size_t nr, const int *want, int nwant)
 {
@@ -30,6 +32,21 @@ void vmm_gp_ts_panel(FILE *f, const vmm_plot_runblk *rb, size_t nr, int q, int k
     else fputs("unset xlabel\nset format x ''\n", f);
     if (key) fputs("set key\n", f);
     else fputs("unset key\n", f);
+    { /* the tic step from the range of the curves: about four intervals, never crowded */
+        double lo = HUGE_VAL, hi = -HUGE_VAL, sc = vmm_plot_qdeg[q] ? 180 / VMM_PI_D : 1;
+        size_t i;
+        for (k = 0; k < nr; k++) {
+            int c = vmm_run_col(rb[k].run, vmm_plot_qname[q]);
+            if (!rb[k].bcol[q] || c < 0) continue;
+            for (i = 0; i < rb[k].run->n; i++) {
+                double v = VMM_RUN_AT(rb[k].run, i, c) * sc;
+                if (!isfinite(v)) continue;
+                lo = v < lo ? v : lo;
+                hi = v > hi ? v : hi;
+            }
+        }
+        vmm_gp_tics_for_range(f, "ytics", lo, hi, 4);
+    }
     fputs("plot ", f);
     for (k = 0; k < nr; k++) {
         if (!rb[k].bcol[q]) continue;
@@ -42,7 +59,7 @@ void vmm_gp_ts_panel(FILE *f, const vmm_plot_runblk *rb, size_t nr, int q, int k
         vmm_gp_text(f, rb[k].label);
         fputs(" noenhanced", f);
     }
-    fputs("\n", f);
+    fputs("\nset ytics autofreq\n", f);
 }
 
 /* The panels of the kind timeseries, in this order when present. */
