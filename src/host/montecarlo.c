@@ -411,7 +411,7 @@ int vmm_mc_draw(vmm_model *out, const vmm_mc *mc, vmm_rng *rng)
     return vmm_model_apply_ties(out) == VMM_OK ? 0 : -1;
 }
 
-static double percentile(const double *sorted, size_t n, double p)
+double vmm_mc_percentile(const double *sorted, size_t n, double p)
 {
     double pos = p / 100.0 * (double)(n - 1);
     size_t i = (size_t)pos;
@@ -486,7 +486,7 @@ int vmm_predict_monte_carlo(FILE *f, const vmm_system *sys, const vmm_manoeuvre 
         mean /= (double)nok;
         qsort(vals[k], nok, sizeof *vals[k], vmm_cmp_double);
         fprintf(f, "%s_mean %.6g\n%s_p2.5 %.6g\n%s_p97.5 %.6g\n", name, mean, name,
-                percentile(vals[k], nok, 2.5), name, percentile(vals[k], nok, 97.5));
+                vmm_mc_percentile(vals[k], nok, 2.5), name, vmm_mc_percentile(vals[k], nok, 97.5));
     }
     fprintf(f, "draws_failed %zu\n", nfail);
     rc = 0;

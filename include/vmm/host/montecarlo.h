@@ -90,6 +90,10 @@ int vmm_mc_draw(vmm_model *out, const vmm_mc *mc, vmm_rng *rng);
  * metric "NAME_mean v", "NAME_p2.5 v", "NAME_p97.5 v" (percentiles by linear interpolation of
  * the sorted draws), and "draws_failed k" for draws whose manoeuvre did not complete.
  * Returns 0, or -1 with err (no draw completed, bad covariance file). */
+/* The p-th percentile (0 <= p <= 100) of sorted[n] (ascending, n >= 1) by linear interpolation
+ * between the neighbouring draws (position p/100 (n - 1)), as vmm_predict_monte_carlo prints. */
+double vmm_mc_percentile(const double *sorted, size_t n, double p);
+
 int vmm_predict_monte_carlo(FILE *f, const vmm_system *sys, const vmm_manoeuvre *man,
                             const vmm_sim_opts *opts, const char *params_path, int n, uint64_t seed,
                             vmm_err *err);
