@@ -4,9 +4,45 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 
 #include "vmm/host/montecarlo.h"
+#include "vmm/host/plot_fit.h"
 #include "vmm/host/rng.h"
+
+/* out with its extension replaced by suffix (".ecdf.svg", ".draws.csv") into dst. */
+static int sibling(char *dst, size_t size, const char *out, const char *suffix, vmm_err *err)
+{
+    const char *dot = strrchr(out, '.'), *slash = strrchr(out, '/');
+    size_t stem = dot && (!slash || dot > slash) ? (size_t)(dot - out) : strlen(out);
+    int n = snprintf(dst, size, "%.*s%s", (int)stem, out, suffix);
+    if (n < 0 || (size_t)n >= size) return vmm_err_set(err, "%s: path too long", out);
+    return 0;
+}
+
+/* The metrics picture of the draws beside out: OUT.ecdf.EXT, and the draws OUT.draws.csv. */
+static int draw_metrics(const char *out, const vmm_metrics *nominal, const vmm_metrics *draws, size_t n,
+                        const char *label, const vmm_plot_opts *popts, vmm_err *err)
+{
+    vmm_plot_opts o;
+    char pic[4096], csv[4096];
+    const char *dot = strrchr(out, '.');
+    vmm_plot_ecdf e;
+    int rc = -1;
+    vmm_plot_ecdf_init(&e);
+    if (popts) o = *popts;
+    else vmm_plot_opts_init(&o);
+    if (!o.title) o.title = label; /* the manoeuvre */
+    o.width = o.height = 0;        /* the picture's own size */
+    if (sibling(pic, sizeof pic, out, dot && !strcasecmp(dot, ".png") ? ".ecdf.png" : ".ecdf.svg", err) ||
+        sibling(csv, sizeof csv, out, ".draws.csv", err))
+        return -1;
+    if (vmm_plot_ecdf_set(&e, nominal, draws, n, err) == 0 && vmm_plot_ecdf_write(&e, csv, err) == 0 &&
+        vmm_plot_ecdf_draw(&e, pic, &o, err) == 0)
+        rc = 0;
+    vmm_plot_ecdf_free(&e);
+    return rc;
+}
 
 int vmm_plot_monte_carlo(const char *out, const vmm_system *sys, const vmm_manoeuvre *man,
                          const vmm_sim_opts *opts, const char *params_path, int n, uint64_t seed,
@@ -16,13 +52,14 @@ int vmm_plot_monte_carlo(const char *out, const vmm_system *sys, const vmm_manoe
     vmm_mc *m = malloc(sizeof *m);
     vmm_system *s = malloc(sizeof *s);
     vmm_run wide;
+    vmm_metrics nominal, *met = n > 0 ? malloc((size_t)n * sizeof *met) : NULL;
     vmm_manoeuvre mi = *man;
     vmm_rng rng;
     size_t nok = 0, nfail = 0;
     int i, rc = -1, ct;
     double T;
     vmm_run_init(&wide);
-    if (!m || !s) {
+    if (!m || !s || (n > 0 && !met)) {
         vmm_err_set(err, "out of memory");
         goto done;
     }
@@ -30,7 +67,7 @@ int vmm_plot_monte_carlo(const char *out, const vmm_system *sys, const vmm_manoe
         vmm_err_set(err, "--monte-carlo %d: at least 1 draw", n);
         goto done;
     }
-    if (vmm_manoeuvre_run(NULL, &wide, sys, &mi, opts, NULL, err)) {
+    if (vmm_manoeuvre_run(&nominal, &wide, sys, &mi, opts, NULL, err)) {
         vmm_err_prefix(err, "Monte Carlo plot: the nominal prediction");
         goto done;
     }
@@ -53,7 +90,7 @@ int vmm_plot_monte_carlo(const char *out, const vmm_system *sys, const vmm_manoe
         snprintf(name, sizeof name, "draw %d", i + 1);
         if (vmm_mc_draw(&draw, m, &rng) ||
             vmm_system_init(s, &sys->ship, &draw, sys->thrust_source) != VMM_OK ||
-            vmm_manoeuvre_run(NULL, &r, s, &mi, opts, NULL, &e2) ||
+            vmm_manoeuvre_run(&met[nok], &r, s, &mi, opts, NULL, &e2) ||
             vmm_plot_mc_append(&wide, &r, nok + 1, name, &e2)) {
             nfail++;
         } else {
@@ -74,8 +111,11 @@ int vmm_plot_monte_carlo(const char *out, const vmm_system *sys, const vmm_manoe
         if (vmm_run_write(&wide, csv, err)) goto done;
     }
     if (vmm_plot_prediction(&wide, label, out, popts, err)) goto done;
+    /* the metrics of the same draws (located by the events, as vmm_predict_monte_carlo's) */
+    if (draw_metrics(out, &nominal, met, nok, label, popts, err)) goto done;
     rc = 0;
 done:
+    free(met);
     vmm_run_free(&wide);
     free(m);
     free(s);
