@@ -8,10 +8,11 @@
 #include "opts.h"
 #include "vmm/host/captive.h"
 #include "vmm/host/io.h"
+#include "vmm/host/plot_fit.h"
 
 const char vmm_help_captive[] =
     "vmm captive --ship S --params P CAPTIVE.csv [--open-water CSV] [--thrust auto|model|measured]\n"
-    "            [--no-table]\n"
+    "            [--no-table] [--plot FILE.svg|FILE.png]\n"
     "    predicts the model's total prime forces X' Y' N' at every static captive test of\n"
     "    CAPTIVE.csv (u = U cos beta, v = -U sin beta, r = 0, the test's rudder angle and thrust)\n"
     "    and prints a table (measured and predicted) and the lines rms_error_X_rel,\n"
@@ -22,11 +23,13 @@ const char vmm_help_captive[] =
     "      --thrust SRC       auto (default): the ship's propeller model at the test's rps when\n"
     "                         the ship has one, else the measured TX'; model; measured (TX')\n"
     "      --no-table         only the three rms_error lines\n"
+    "      --plot FILE        also draw measured and model Y', N' over beta and over delta\n"
+    "                         (gnuplot; script kept beside it as FILE.gp; vmm plot captive)\n"
     "    Options take their value as '--name VALUE' or '--name=VALUE'; -h, --help: this text";
 
 int vmm_cmd_captive(int argc, char **argv)
 {
-    const char *ship_path = NULL, *params = NULL, *table = NULL, *ow_path = NULL;
+    const char *ship_path = NULL, *params = NULL, *table = NULL, *ow_path = NULL, *plot = NULL;
     int no_table = 0, thrust = 0, rc = 1;
     vmm_captive_thrust src;
     vmm_ship ship;
@@ -42,6 +45,7 @@ int vmm_cmd_captive(int argc, char **argv)
                                  {"--open-water", OPT_STR, &ow_path, NULL, 0, 0, NULL},
                                  {"--thrust", OPT_CHOICE, &thrust, NULL, 0, 0, "auto|model|measured"},
                                  {"--no-table", OPT_FLAG, &no_table, NULL, 0, 0, NULL},
+                                 {"--plot", OPT_STR, &plot, NULL, 0, 0, NULL},
                                  OPT_END};
         const opt_spec *const tables[] = {spec, NULL};
         pos.v = posv;
@@ -72,6 +76,7 @@ int vmm_cmd_captive(int argc, char **argv)
     }
     if (vmm_captive_predict(pred, rel, c, &ship, &model, src, &err)) goto done;
     vmm_captive_fprint(stdout, c, pred, rel, !no_table);
+    if (plot && vmm_plot_captive_result(plot, c, pred, rel, NULL, &err)) goto done;
     rc = 0;
 done:
     if (rc) fprintf(stderr, "vmm captive: %s\n", err.msg);

@@ -7,6 +7,7 @@
 #include "cmds.h"
 #include "opts.h"
 #include "vmm/host/plot.h"
+#include "vmm/host/plot_fit.h"
 #include "vmm/host/run.h"
 #include "vmm/host/io.h"
 
@@ -21,6 +22,14 @@ const char vmm_help_plot[] =
     "                  +-2 sigma band, and the innovations (output of vmm filter)\n"
     "      montecarlo  MC.csv (columns x0 y0 psi... nominal, x0_mcK y0_mcK psi_mcK... realisation K)\n"
     "                  or NOMINAL.csv REAL1.csv...: realisations' band around the nominal\n"
+    "      ecdf        DRAWS.csv (FILE.draws.csv of vmm predict --monte-carlo N --plot FILE):\n"
+    "                  the ECDF of each metric over the draws, its 95 % interval, the nominal\n"
+    "                  and the IMO limit\n"
+    "      captive     TABLE.txt (what vmm captive prints): measured and model Y', N' over the\n"
+    "                  drift angle (delta = 0) and over the rudder angle (beta = 0)\n"
+    "      cv          CV.txt (what vmm cv prints): predicted against measured overshoots of\n"
+    "                  every held-out run, the 1:1 line and the +-1.5 deg band\n"
+    "                  (ecdf, captive, cv: one input file; --title --size --script-only apply)\n"
     "    --out FILE          picture, .svg or .png (required)\n"
     "    --label NAME        legend name of the next run, in order (repeatable; default file name)\n"
     "    --measured RUN.csv  montecarlo: a measured run to overlay\n"
@@ -42,6 +51,7 @@ typedef struct plot_cli {
     const char *out, *measured, *ship, *size, *title;
     int script_only, have_length, have_beam, have_every;
     double length, beam, every;
+    int fit;           /* 0: a kind of vmm_plot_kind; 1 ecdf, 2 captive, 3 cv (vmm/host/plot_fit.h) */
     opt_list pos, lab; /* the run files, the labels */
     vmm_run mrun;
     vmm_plot_input min;
@@ -51,8 +61,15 @@ typedef struct plot_cli {
 static int parse_kind(plot_cli *c, int argc, char **argv)
 {
     int i;
+    static const char *const fits[3] = {"ecdf", "captive", "cv"};
     if (argc < 2)
-        return opts_usage("plot", "KIND is required (track, timeseries, compare, filter, montecarlo)");
+        return opts_usage("plot",
+                          "KIND is required (track, timeseries, compare, filter, montecarlo, ecdf, captive, cv)");
+    for (i = 0; i < 3; i++)
+        if (!strcmp(argv[1], fits[i])) {
+            c->fit = i + 1;
+            return -1;
+        }
     if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h")) {
         printf("%s\n", vmm_help_plot);
         return 0;
@@ -65,9 +82,10 @@ static int parse_kind(plot_cli *c, int argc, char **argv)
                 return 0;
             }
         return opts_usage("plot", "KIND comes first: vmm plot KIND RUN.csv... (track, timeseries, compare, "
-                                  "filter, montecarlo)");
+                                  "filter, montecarlo, ecdf, captive, cv)");
     }
-    return opts_usage("plot", "unknown kind '%s' (track, timeseries, compare, filter, montecarlo)", argv[1]);
+    return opts_usage("plot", "unknown kind '%s' (track, timeseries, compare, filter, montecarlo, ecdf, captive, cv)",
+                      argv[1]);
 }
 
 /* The options after KIND into c (the lists allocated). -1: go on; else the exit status. */
@@ -127,6 +145,19 @@ static int apply_options(plot_cli *c)
         fprintf(stderr, "vmm plot: no run files given\n");
         return 2;
     }
+    if (c->fit) {
+        static const char *const fits[3] = {"ecdf", "captive", "cv"};
+        const char *bad = c->lab.n       ? "--label"
+                          : c->measured  ? "--measured"
+                          : c->ship      ? "--ship"
+                          : c->have_length ? "--length"
+                          : c->have_beam ? "--beam"
+                          : c->have_every ? "--outline-every"
+                                          : NULL;
+        if (bad) return opts_usage("plot", "option %s is not for kind %s", bad, fits[c->fit - 1]);
+        if (c->pos.n != 1)
+            return opts_usage("plot", "kind %s takes one input file (%d given)", fits[c->fit - 1], (int)c->pos.n);
+    }
     if (c->lab.n > c->pos.n) {
         fprintf(stderr, "vmm plot: %zu labels for %zu run files\n", (size_t)c->lab.n, (size_t)c->pos.n);
         return 2;
@@ -165,11 +196,40 @@ static int read_inputs(plot_cli *c)
     return -1;
 }
 
+/* The kinds of vmm/host/plot_fit.h: read the one input, draw it. 0, or -1 with c->err. */
+static int draw_fit(plot_cli *c)
+{
+    const char *in = c->pos.v[0];
+    int rc = -1;
+    if (c->fit == 1) {
+        vmm_run r;
+        vmm_plot_ecdf e;
+        vmm_run_init(&r);
+        vmm_plot_ecdf_init(&e);
+        if (vmm_run_read(&r, in, &c->err) == 0 && vmm_plot_ecdf_from_run(&e, &r, in, &c->err) == 0)
+            rc = vmm_plot_ecdf_draw(&e, c->out, &c->o, &c->err);
+        vmm_plot_ecdf_free(&e);
+        vmm_run_free(&r);
+    } else if (c->fit == 2) {
+        vmm_plot_captive t;
+        vmm_plot_captive_init(&t);
+        if (vmm_plot_captive_read(&t, in, &c->err) == 0) rc = vmm_plot_captive_draw(&t, c->out, &c->o, &c->err);
+        vmm_plot_captive_free(&t);
+    } else {
+        vmm_plot_cv t;
+        vmm_plot_cv_init(&t);
+        if (vmm_plot_cv_read(&t, in, &c->err) == 0) rc = vmm_plot_cv_draw(&t, c->out, &c->o, &c->err);
+        vmm_plot_cv_free(&t);
+    }
+    return rc;
+}
+
 /* The picture and its script; their names on stderr. The exit status. */
 static int draw(plot_cli *c)
 {
     char script[4096];
-    if (vmm_plot_files(c->kind, c->pos.v, c->lab.v, (size_t)c->pos.n, c->out, &c->o, &c->err)) {
+    if (c->fit ? draw_fit(c)
+               : vmm_plot_files(c->kind, c->pos.v, c->lab.v, (size_t)c->pos.n, c->out, &c->o, &c->err)) {
         fprintf(stderr, "vmm plot: %s\n", c->err.msg);
         return 1;
     }
