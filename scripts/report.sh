@@ -10,8 +10,17 @@
 #      controls (vmm predict --manoeuvre replay:RUN --plot), a compare plot and the position RMSE;
 #   4. the turning circle (35 deg) and zigzags predicted by the identified model against the
 #      IMO limits (vmm predict --plot), with the track and time series;
-#   5. the Monte Carlo band of the turning circle (vmm predict --monte-carlo N --plot), when
-#      available.
+#   5. the Monte Carlo summary (percentiles of the metrics); the pictures are on the Monte Carlo
+#      page, OUTDIR/montecarlo.html: per data set the band of the turning circle's realisations
+#      and the ECDF of each metric of the turning circle and the 10/10 zigzag over the draws, with
+#      the 95 % interval and the IMO limit (vmm predict --monte-carlo N --plot FILE writes
+#      FILE.ecdf.svg beside FILE.svg);
+#   KVLCC2 only:
+#   6. the captive fit: measured against predicted Y' and N' of the static captive tests over the
+#      drift and the rudder angle (vmm captive --plot, data/kvlcc2/captive);
+#   7. the cross-validation: every run held out in turn (vmm cv with the page's identify
+#      options, run in the background while the pages are built), predicted against measured
+#      overshoots with the 1:1 line and the +-1.5 deg band (vmm plot cv).
 # Each page states the conditions of its predictions (the options given to vmm predict: for
 # KVLCC2 those of `make kvlcc2`, approach speed 1.18 m/s, constant rev 10.3 1/s, rudder rate
 # 16 deg/s); the index lists every predicted manoeuvre's metrics and IMO verdict.
@@ -24,7 +33,8 @@ set -u
 VMM=${1:-build/vmm}
 OUT=${2:-build/report}
 KD=${VMM_KVLCC2_DATA:-data/kvlcc2/hsva}
-[ -n "${VMM_SHARED:-}" ] && KD="$VMM_SHARED/data/kvlcc2_hsva"
+KC=${VMM_KVLCC2_CAPTIVE:-data/kvlcc2/captive}
+[ -n "${VMM_SHARED:-}" ] && KD="$VMM_SHARED/data/kvlcc2_hsva" && KC="$VMM_SHARED/data/kvlcc2_captive"
 MC_N=${VMM_REPORT_MC:-50}
 # the KVLCC2 prediction conditions, those of make kvlcc2 (KVLCC2_PREDICT of mk/kvlcc2.mk)
 KPRED=${VMM_KVLCC2_PREDICT:---speed 1.18 --rev 10.3 --rudder-rate 16 --integrator cvode}
@@ -155,6 +165,7 @@ metrics_table() { # page file [truth-metrics-file]
 #        PREDICT_OPTS(conditions of the predictions) CONDITIONS(their description) RUN.csv...
 do_set() {
     name=$1; title=$2; ship=$3; truth=$4; cov=$5; extra=$6; holdout=$7; pred=$8; cond=$9; shift 9
+    captive=$CAPTIVE
     d="$OUT/$name"; mkdir -p "$d"
     page="$OUT/$name.html"
     page_head "$page" "$title"
@@ -259,21 +270,76 @@ do_set() {
         else note "$name" "IMO manoeuvres" missing "$badm"; fi
     fi
 
-    # 5: Monte Carlo
-    echo '<h2>5. Monte Carlo band of the turning circle</h2>' >> "$page"
+    # 5: Monte Carlo (the pictures on the Monte Carlo page, assembled from $OUT/.mc_$name)
+    echo '<h2>5. Monte Carlo</h2>' >> "$page"
+    mcf="$OUT/.mc_$name"
+    printf '<h2 id="%s">%s</h2>\n' "$name" "$(printf '%s' "$title" | esc)" > "$mcf"
     if [ -z "$params" ]; then
         missing_html "$page" mc "needs the identified model"
+        missing_html "$mcf" mc "needs the identified model"
         note "$name" "Monte Carlo" missing "needs the identified model"
-    elif "$VMM" predict --ship "$ship" --params "$params" --manoeuvre turning:35 $pred --dt 0.1 --monte-carlo "$MC_N" \
-             --plot "$d/mc.svg" > "$d/mc.txt" 2> "$d/mc.log" && [ -s "$d/mc.svg" ]; then
-        printf '<p>%s coefficient vectors drawn from the regression covariance (vmm predict --monte-carlo %s), conditions: %s.</p><pre>' "$MC_N" "$MC_N" "$(printf '%s' "$cond" | esc)" >> "$page"
-        esc < "$d/mc.txt" >> "$page"
-        printf '</pre><img src="%s/mc.svg" alt="Monte Carlo">\n' "$name" >> "$page"
-        note "$name" "Monte Carlo" ok "$MC_N realisations"
     else
-        r=$(reason "$d/mc.log")
-        missing_html "$page" mc "vmm predict --monte-carlo failed: $r"
-        note "$name" "Monte Carlo" missing "vmm predict --monte-carlo failed: $r"
+        printf '<p>%s coefficient vectors drawn from the regression covariance (<code>vmm predict --monte-carlo %s</code>), conditions: %s. Pictures: the <a href="montecarlo.html#%s">Monte Carlo page</a>.</p>\n' "$MC_N" "$MC_N" "$(printf '%s' "$cond" | esc)" "$name" >> "$page"
+        printf '<p>%s coefficient vectors drawn from the regression covariance, conditions: %s (<a href="%s.html">%s page</a>).</p>\n' "$MC_N" "$(printf '%s' "$cond" | esc)" "$name" "$name" >> "$mcf"
+        mcbad=""
+        for m in turning:35 zigzag:10/10; do
+            tag=mc_$(echo "$m" | tr ':/' '__')
+            if "$VMM" predict --ship "$ship" --params "$params" --manoeuvre "$m" $pred --dt 0.1 --monte-carlo "$MC_N" \
+                   --plot "$d/$tag.svg" > "$d/$tag.txt" 2> "$d/$tag.log" && [ -s "$d/$tag.ecdf.svg" ]; then
+                printf '<h3>%s</h3><pre>' "$m" >> "$page"
+                esc < "$d/$tag.txt" >> "$page"
+                echo '</pre>' >> "$page"
+                printf '<h3>%s</h3>\n' "$m" >> "$mcf"
+                printf '<p>Every realisation'"'"'s track (grey) around the nominal, and the band from the smallest to the largest realisation over time.</p><img src="%s/%s.svg" alt="Monte Carlo band %s">\n' "$name" "$tag" "$m" >> "$mcf"
+                printf '<p>The ECDF of each metric over the draws (fraction of the draws at or below a value): the 95 %% interval shaded (the 2.5 and 97.5 percentiles printed by vmm predict), the nominal prediction dashed, the IMO limit red (an arrow at the edge when it is off the scale). Draws: <a href="%s/%s.draws.csv">%s.draws.csv</a>.</p><img src="%s/%s.ecdf.svg" alt="ECDF %s">\n' "$name" "$tag" "$tag" "$name" "$tag" "$m" >> "$mcf"
+            else
+                r=$(reason "$d/$tag.log")
+                mcbad="$mcbad $m: $r"
+                missing_html "$page" mc "vmm predict --monte-carlo ($m) failed: $r"
+                missing_html "$mcf" mc "vmm predict --monte-carlo ($m) failed: $r"
+            fi
+        done
+        if [ -z "$mcbad" ]; then note "$name" "Monte Carlo" ok "$MC_N draws each: turning circle, zigzag 10/10"
+        else note "$name" "Monte Carlo" missing "$mcbad"; fi
+    fi
+
+    # 6 + 7 (KVLCC2): the captive fit and the cross-validation
+    if [ -n "$captive" ]; then
+        echo '<h2>6. Captive fit</h2>' >> "$page"
+        if [ -z "$params" ]; then
+            missing_html "$page" captive "needs the identified model"
+            note "$name" "captive fit" missing "needs the identified model"
+        elif [ ! -f "$captive/captive.csv" ]; then
+            missing_html "$page" captive "$captive/captive.csv not present"
+            note "$name" "captive fit" missing "$captive/captive.csv not present"
+        else
+            ow=""; [ -f "$captive/open_water_characteristics_captive.csv" ] && ow="--open-water $captive/open_water_characteristics_captive.csv"
+            if "$VMM" captive --ship "$ship" --params "$params" "$captive/captive.csv" $ow --plot "$d/captive.svg" \
+                   > "$d/captive.txt" 2> "$d/captive.log" && [ -s "$d/captive.svg" ]; then
+                printf '<p>The identified model (section 1, from the free-running runs only) at the conditions of the %s static captive tests of %s (<code>vmm captive --plot</code>): measured (circles) and predicted (crosses) Y'"'"' and N'"'"' over the drift angle (tests at &delta; = 0; the drift + rudder tests apart) and over the rudder angle (tests at &beta; = 0; the other carriage speeds apart). RMS error over RMS measured force: ' "$(grep -cvE '^(#|rms_)' "$d/captive.txt")" "$(printf '%s' "$captive" | esc)" >> "$page"
+                awk '/^rms_error_/ { d = substr($1, 11, 1); printf "%s%s&prime; %.1f %%", n++ ? ", " : "", d, 100 * $2 } END { print ".</p>" }' "$d/captive.txt" >> "$page"
+                printf '<img src="%s/captive.svg" alt="captive fit">\n' "$name" >> "$page"
+                note "$name" "captive fit" ok "$(awk '/^rms_error_/ { printf "%s %.3g ", $1, $2 }' "$d/captive.txt")"
+            else
+                r=$(reason "$d/captive.log")
+                missing_html "$page" captive "vmm captive failed: $r"
+                note "$name" "captive fit" missing "vmm captive failed: $r"
+            fi
+        fi
+        echo '<h2>7. Cross-validation</h2>' >> "$page"
+        if [ -n "$CV_PID" ]; then wait "$CV_PID"; cv_rc=$?; CV_PID=""; else cv_rc=1; fi
+        CV_TIME=$(cat "$d/cv.time" 2>/dev/null)
+        if [ "$cv_rc" -eq 0 ] && "$VMM" plot cv "$d/cv.txt" --out "$d/cv.svg" > /dev/null 2> "$d/cv_plot.log"; then
+            printf '<p>Leave-one-run-out (<code>vmm cv</code> with the identify options of section 1, %s s in the background): each run predicted by the model identified on the others; its overshoots measured on the run against the closed-loop zigzag at the run'"'"'s approach (red) and the replay of its rudder (blue), with the 1:1 line and the &plusmn;1.5 deg band.</p><pre>' "$CV_TIME" >> "$page"
+            esc < "$d/cv.txt" >> "$page"
+            printf '</pre><img src="%s/cv.svg" alt="cross-validation">\n' "$name" >> "$page"
+            note "$name" "cross-validation" ok "$(awk '$1 == "cv_overshoot_max_error_deg" { printf "max overshoot error %s deg", $2 }' "$d/cv.txt")"
+        else
+            r="vmm cv failed: $(reason "$d/cv.log")"
+            [ "$cv_rc" -eq 0 ] && r="vmm plot cv failed: $(reason "$d/cv_plot.log")"
+            missing_html "$page" cv "$r"
+            note "$name" "cross-validation" missing "$r"
+        fi
     fi
     printf '<p>This page took %s s.</p></body></html>\n' "$(elapsed "$T_SET")" >> "$page"
     note "$name" "time" ok "$(elapsed "$T_SET") s"
@@ -281,15 +347,10 @@ do_set() {
 
 # ---------------------------------------------------------------- data sets
 SETS=""
-if ls "$DEMO"/*.csv > /dev/null 2>&1; then
-    SETS="$SETS wpcc_sim"
-    truth=""; [ -f data/wpcc_mavmm.params ] && truth=data/wpcc_mavmm.params
-    PRED=""; PRED_TEXT="the ship file's approach speed and rudder rate, thrust solved for the approach speed, integrator cvode (rtol 1e-08)"; PRED_NOTE=""
-    do_set wpcc_sim "wPCC (synthetic demo data, $DEMO)" data/wpcc.ship "$truth" wpcc "--output-error" 'turning*' \
-        "$PRED" "$PRED_TEXT" "$DEMO"/*.csv
-else
-    note wpcc_sim "data" missing "$DEMO/*.csv not found (the demo runs simulated by vmm)"
-fi
+CAPTIVE=""; CV_PID=""; CV_TIME=""
+# KVLCC2 first converted, and its cross-validation (13 identifications, the longest part) started
+# in the background, so that it runs beside the pages on the second core
+KV_OK=0
 if ls "$KD"/*.dat > /dev/null 2>&1; then
     mkdir -p "$OUT/kvlcc2/runs"
     conv_bad=""
@@ -299,20 +360,46 @@ if ls "$KD"/*.dat > /dev/null 2>&1; then
             { conv_bad="$conv_bad $b: $(reason "$OUT/kvlcc2/runs/$b.log")"; rm -f "$OUT/kvlcc2/runs/$b.csv"; }
     done
     if ls "$OUT"/kvlcc2/runs/*.csv > /dev/null 2>&1; then
-        [ -n "$conv_bad" ] && note kvlcc2 "conversion" missing "vmm convert failed for$conv_bad"
-        SETS="$SETS kvlcc2"
-        extra=""
-        head -n 40 "$OUT"/kvlcc2/runs/*.csv 2>/dev/null | grep -q 'rev' && extra="--thrust-from-rev"
-        PRED=$KPRED; PRED_TEXT=$(kvlcc2_conditions $KPRED)
-        PRED_NOTE="The same conditions as make kvlcc2. Its model differs: make kvlcc2 identifies the propeller model (K_T, wake) from the data and the MAVMM with the identification pipeline; this page's model is vmm identify's on the ship file's propeller model."
-        do_set kvlcc2 "KVLCC2 (HSVA model tests, $KD)" data/kvlcc2.ship "" kvlcc2 "$extra" '' "$PRED" "$PRED_TEXT" \
-            "$OUT"/kvlcc2/runs/*.csv
+        KV_OK=1
+        kextra=""
+        head -n 40 "$OUT"/kvlcc2/runs/*.csv 2>/dev/null | grep -q 'rev' && kextra="--thrust-from-rev"
+        ( T=$(now); "$VMM" cv --ship data/kvlcc2.ship --model mavmm --covariances kvlcc2 $kextra "$OUT"/kvlcc2/runs/*.csv \
+              > "$OUT/kvlcc2/cv.txt" 2> "$OUT/kvlcc2/cv.log"; rc=$?; elapsed "$T" > "$OUT/kvlcc2/cv.time"; exit $rc ) &
+        CV_PID=$!
     else
         note kvlcc2 "data" missing "vmm convert --from hsva failed for every file:$conv_bad"
     fi
 else
     note kvlcc2 "data" missing "$KD not present"
 fi
+if ls "$DEMO"/*.csv > /dev/null 2>&1; then
+    SETS="$SETS wpcc_sim"
+    truth=""; [ -f data/wpcc_mavmm.params ] && truth=data/wpcc_mavmm.params
+    PRED=""; PRED_TEXT="the ship file's approach speed and rudder rate, thrust solved for the approach speed, integrator cvode (rtol 1e-08)"; PRED_NOTE=""
+    do_set wpcc_sim "wPCC (synthetic demo data, $DEMO)" data/wpcc.ship "$truth" wpcc "--output-error" 'turning*' \
+        "$PRED" "$PRED_TEXT" "$DEMO"/*.csv
+else
+    note wpcc_sim "data" missing "$DEMO/*.csv not found (the demo runs simulated by vmm)"
+fi
+if [ "$KV_OK" -eq 1 ]; then
+    [ -n "$conv_bad" ] && note kvlcc2 "conversion" missing "vmm convert failed for$conv_bad"
+    SETS="$SETS kvlcc2"
+    PRED=$KPRED; PRED_TEXT=$(kvlcc2_conditions $KPRED)
+    PRED_NOTE="The same conditions as make kvlcc2. Its model differs: make kvlcc2 identifies the propeller model (K_T, wake) from the data and the MAVMM with the identification pipeline; this page's model is vmm identify's on the ship file's propeller model."
+    CAPTIVE=$KC
+    do_set kvlcc2 "KVLCC2 (HSVA model tests, $KD)" data/kvlcc2.ship "" kvlcc2 "$kextra" '' "$PRED" "$PRED_TEXT" \
+        "$OUT"/kvlcc2/runs/*.csv
+    CAPTIVE=""
+fi
+[ -n "$CV_PID" ] && wait "$CV_PID"
+
+# ---------------------------------------------------------------- Monte Carlo page
+mcp="$OUT/montecarlo.html"
+page_head "$mcp" "vmm report: Monte Carlo"
+echo '<p><a href="index.html">&larr; report index</a></p><p>The spread of the predicted manoeuvres from the uncertainty of the identified coefficients: coefficient vectors drawn from their covariance (the regression'"'"'s, kept beside the parameter file), each draw simulated like the nominal prediction. An ECDF rather than a histogram: with tens of draws no bin width to choose, every draw visible, the 2.5 and 97.5 percentiles where the curve crosses 0.025 and 0.975, and the fraction of draws beyond an IMO limit read at the limit line.</p>' >> "$mcp"
+for s in $SETS; do [ -f "$OUT/.mc_$s" ] && cat "$OUT/.mc_$s" >> "$mcp"; rm -f "$OUT/.mc_$s"; done
+[ -z "$SETS" ] && echo '<p class="missing">no data set available</p>' >> "$mcp"
+echo '</body></html>' >> "$mcp"
 
 # ---------------------------------------------------------------- index
 idx="$OUT/index.html"
@@ -321,6 +408,7 @@ printf '<p>Built by <code>make report</code> on %s with %s.</p>\n' "$(date -u '+
 echo '<h2>Data sets</h2><ul>' >> "$idx"
 for s in $SETS; do printf '<li><a href="%s.html">%s</a></li>\n' "$s" "$s" >> "$idx"; done
 [ -z "$SETS" ] && echo '<li class="missing">none available</li>' >> "$idx"
+echo '<li><a href="montecarlo.html">Monte Carlo</a>: the spread of every data set'"'"'s turning circle and 10/10 zigzag (ECDF of the metrics, IMO limits)</li>' >> "$idx"
 echo '</ul><h2>IMO verdicts (MSC.137(76)) of the predicted manoeuvres</h2>' >> "$idx"
 if [ -s "$VERDICTS" ]; then
     echo '<table><tr><th class="l">data set</th><th class="l">manoeuvre</th><th class="l">metrics [m, deg]</th><th class="l">IMO</th></tr>' >> "$idx"
