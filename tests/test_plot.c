@@ -13,6 +13,7 @@
 #include <zlib.h>
 
 #include "vmm/host/plot.h"
+#include "vmm/host/plot_fit.h"
 #include "vmm/host/run.h"
 #include "vmm/host/io.h"
 
@@ -1682,6 +1683,565 @@ static int teardown(void **state)
     return 0;
 }
 
+/* ------------------------------------------------------------------ ECDF, captive fit, cross-validation */
+
+/* A cv table as vmm cv prints it (3 zigzags, one turn), and a captive table as vmm captive
+ * prints it: values chosen here, so every count and error below is known. */
+static const char cv_text[] =
+    "# held-out run               rmse_m   kind           meas_1    pred_1    meas_2    pred_2  replay_1  "
+    "replay_2   react_s\n"
+    "  runs/HSVA_Z_10_10_P.csv    1.975 zigzag  10/10@13.3      9.69      7.67     17.82     14.80      7.35     "
+    "22.75      0.25\n"
+    "  runs/HSVA_Z_05_01.csv      3.517 zigzag   5/1 @11.0      1.73      1.54      2.12      2.46      2.43      "
+    "0.53      0.43\n"
+    "  runs/HSVA_Z_20_05.csv      4.569 zigzag  20/5 @14.3      8.05      8.26     13.85       nan      7.94     "
+    "11.32      0.26\n"
+    "  runs/turn_35.csv           1.200 turn        35     100.00    110.00    200.00    190.00    101.00    201.00\n"
+    "cv_position_rmse_median_m 3.5\n"
+    "cv_overshoot_max_error_deg 3.02\n";
+
+/* n captive rows: drift tests (delta 0) at U 1.17, rudder tests (beta 0) at 1.17 and 0.5, two
+ * combined; Y' = 1e-3 (0.4 beta + 0.05 delta) measured, the model 10 % off. */
+static void captive_text(char *buf, size_t size)
+{
+    static const double b[] = {-20, -10, -4, 0, 4, 10, 20, 0, 0, 0, 0, 0, 0, 12, -12};
+    static const double d[] = {0, 0, 0, 0, 0, 0, 0, -20, -10, 10, 20, 10, -10, -16, 16};
+    static const double U[] = {1.17, 1.17, 1.17, 1.17, 1.17, 1.17, 1.17, 1.17, 1.17, 1.17, 1.17, 0.5, 0.5, 1.17, 1.17};
+    size_t i, off;
+    off = (size_t)snprintf(buf, size, "# %6s %7s %7s %7s %12s %12s %12s %12s %12s %12s\n", "run", "beta", "delta", "U",
+                           "X'_meas", "X'_model", "Y'_meas", "Y'_model", "N'_meas", "N'_model");
+    for (i = 0; i < sizeof b / sizeof b[0]; i++) {
+        double Y = 1e-3 * (0.4 * b[i] + 0.05 * d[i]), N = -1e-3 * (0.2 * b[i] + 0.025 * d[i]);
+        off += (size_t)snprintf(buf + off, size - off, "  %6zu %7.2f %7.2f %7.4f %12.5e %12.5e %12.5e %12.5e %12.5e %12.5e\n",
+                                300 + i, b[i], d[i], U[i], -1e-4, -1.1e-4, Y, 1.1 * Y, N, 0.9 * N);
+    }
+    snprintf(buf + off, size - off, "rms_error_X_rel 0.1\nrms_error_Y_rel 0.123\nrms_error_N_rel 0.1\n");
+}
+
+/* 41 draws: advance 10, 10.5, ... 30 (shuffled), transfer NaN in one draw, tactical diameter
+ * 2 * advance; the nominal 20 / 9 / 40, limits advance 32 (on the scale) and tactical diameter 400
+ * (off it). Percentiles by definition (position p/100 (n - 1) = 1 and 39 of the sorted 10, 10.5,
+ * ... 30): advance 2.5 % -> 10.5, 97.5 % -> 29.5. */
+static void make_ecdf(vmm_plot_ecdf *e)
+{
+    size_t i;
+    vmm_plot_ecdf_init(e);
+    e->n = 41;
+    e->nm = 3;
+    e->val = malloc(e->n * e->nm * sizeof *e->val);
+    assert_non_null(e->val);
+    snprintf(e->name[0], sizeof e->name[0], "advance");
+    snprintf(e->name[1], sizeof e->name[1], "transfer");
+    snprintf(e->name[2], sizeof e->name[2], "tactical_diameter");
+    e->unit[0] = e->unit[1] = e->unit[2] = "m";
+    for (i = 0; i < e->n; i++) {
+        double a = 10 + 0.5 * (double)((i * 17) % 41); /* a permutation of 0..40 */
+        e->val[i] = a;
+        e->val[e->n + i] = i == 7 ? NAN : 0.4 * a;
+        e->val[2 * e->n + i] = 2 * a;
+    }
+    e->nominal[0] = 20;
+    e->nominal[1] = 9;
+    e->nominal[2] = 40;
+    e->limit[0] = 32;
+    e->limit[1] = NAN;
+    e->limit[2] = 400;
+}
+
+/* The script of a picture (FILE.gp for FILE.svg|png), slurped. */
+static char *script_of(const char *pic)
+{
+    char gp[512];
+    size_t n = strlen(pic);
+    snprintf(gp, sizeof gp, "%.*s.gp", (int)(n - 4), pic);
+    return slurp(gp, NULL);
+}
+
+static void expect_in_script(const char *s, const char *const *frags, const char *what)
+{
+    size_t k;
+    for (k = 0; frags[k]; k++)
+        if (!strstr(s, frags[k])) {
+            print_error("%s: the script lacks '%s'\n", what, frags[k]);
+            fail();
+        }
+}
+
+static void check_svg_small(const char *pic)
+{
+    struct stat st;
+    check_svg(pic);
+    assert_int_equal(stat(pic, &st), 0);
+    if (st.st_size >= 200 * 1024) {
+        print_error("%s: %lld bytes, not under 200 KB\n", pic, (long long)st.st_size);
+        fail();
+    }
+}
+
+/* Every new kind's script holds its annotations: the metric labels, the limit lines, the 1:1
+ * line and the band, the units; both formats drawn, the SVG under 200 KB. */
+static void test_fit_annotations(void **state)
+{
+    char pic[256], capbuf[8192], *s;
+    vmm_plot_ecdf e;
+    vmm_plot_captive cap;
+    vmm_plot_cv cv;
+    vmm_err err;
+    int ext;
+    (void)state;
+    make_ecdf(&e);
+    vmm_plot_captive_init(&cap);
+    vmm_plot_cv_init(&cv);
+    captive_text(capbuf, sizeof capbuf);
+    assert_int_equal(vmm_plot_captive_parse(&cap, capbuf, strlen(capbuf), "cap.txt", &err), 0);
+    assert_int_equal(cap.n, 15);
+    assert_close(cap.rel[1], 0.123, 0, 1e-12);
+    assert_close(cap.row[13].beta_deg, 12, 0, 1e-12);
+    assert_close(cap.row[13].pred[1], 1.1e-3 * (0.4 * 12 - 0.05 * 16), 1e-5, 0);
+    assert_int_equal(vmm_plot_cv_parse(&cv, cv_text, strlen(cv_text), "cv.txt", &err), 0);
+    assert_int_equal(cv.n, 4);
+    assert_true(cv.row[0].zigzag && !cv.row[3].zigzag);
+    assert_close(cv.row[1].rudder_deg, 5, 0, 0);
+    assert_close(cv.row[1].trigger_deg, 1, 0, 0);
+    assert_close(cv.row[0].pred[1], 14.80, 0, 1e-12);
+    assert_true(isnan(cv.row[2].pred[1]));
+    assert_close(cv.row[3].replay[1], 201, 0, 1e-12);
+    assert_string_equal(cv.row[2].name, "runs/HSVA_Z_20_05.csv");
+    for (ext = 0; ext < 2; ext++) {
+        const char *x = ext ? "png" : "svg";
+        /* ECDF: the percentiles (10.5 and 29.5 by definition), the limit on the scale, the other off */
+        snprintf(pic, sizeof pic, "%s/ecdf.%s", dir, x);
+        if (vmm_plot_ecdf_draw(&e, pic, NULL, &err)) {
+            print_error("%s\n", err.msg);
+            fail();
+        }
+        if (ext) check_png(pic);
+        else check_svg_small(pic);
+        s = script_of(pic);
+        assert_non_null(s);
+        {
+            const char *f[] = {"set xlabel 'advance [m]'", "set xlabel 'tactical diameter [m]'",
+                               "set ylabel 'fraction of draws ≤ x'", "95 % of the draws in [10.5, 29.5] m\"",
+                               "set object 1 rect from first 10.5, graph 0 to first 29.5, graph 1",
+                               "'2.5 %: 10.5'", "'97.5 %: 29.5'", "'IMO limit 32 m'",
+                               "set arrow from first 32, graph 0 to first 32, graph 1 nohead",
+                               "'nominal 20'", "IMO limit 400 m\\noff the scale,",
+                               /* 400 - 97.5 % of the tactical diameter (59) */
+                               "341 m beyond\\nthe 95 % interval", "40 of 41 draws finite", "with steps",
+                               "'41 Monte Carlo draws'", NULL};
+            expect_in_script(s, f, "ecdf");
+        }
+        free(s);
+        /* captive: both dofs over both angles, the units, the RMS error, every test in a block */
+        snprintf(pic, sizeof pic, "%s/captive.%s", dir, x);
+        if (vmm_plot_captive_draw(&cap, pic, NULL, &err)) {
+            print_error("%s\n", err.msg);
+            fail();
+        }
+        if (ext) check_png(pic);
+        else check_svg_small(pic);
+        s = script_of(pic);
+        assert_non_null(s);
+        {
+            const char *f[] = {"Y' over β (δ = 0)", "N' over δ (β = 0)", "set xlabel 'drift angle β [deg]'",
+                               "set xlabel 'rudder angle δ [deg]'", "1000 Y' [-]", "1000 N' [-]", "Y / ½ρU²L²",
+                               "N / ½ρU²L³", "RMS error 12.3 % of RMS measured", "title 'measured'",
+                               "title 'model'", "title 'δ ≠ 0, measured'", "title 'other speeds, model'", NULL};
+            expect_in_script(s, f, "captive");
+        }
+        {
+            size_t r, c, nr = 0, set;
+            double *v;
+            /* 7 drift tests at the main speed, 2 combined, 4 rudder tests at it (the zero test
+             * also), 2 at the other speed */
+            static const size_t want[4] = {7, 2, 5, 2};
+            for (set = 0; set < 4; set++) {
+                char name[16];
+                snprintf(name, sizeof name, "cap%zu", set);
+                v = read_block(s, name, &r, &c);
+                assert_non_null(v);
+                if (r != want[set]) {
+                    print_error("captive block %s: %zu rows, expected %zu\n", name, r, want[set]);
+                    fail();
+                }
+                nr += r;
+                free(v);
+            }
+            (void)nr;
+            v = read_block(s, "cap0", &r, &c);
+            assert_close(v[0], -20, 0, 0); /* sorted by beta */
+            assert_close(v[1], 1e-3 * 0.4 * -20, 1e-5, 0);
+            assert_close(v[2], 1.1e-3 * 0.4 * -20, 1e-5, 0);
+            free(v);
+        }
+        free(s);
+        /* cross-validation: the 1:1 line, the band, the counts and errors worked out by hand */
+        snprintf(pic, sizeof pic, "%s/cv.%s", dir, x);
+        if (vmm_plot_cv_draw(&cv, pic, NULL, &err)) {
+            print_error("%s\n", err.msg);
+            fail();
+        }
+        if (ext) check_png(pic);
+        else check_svg_small(pic);
+        s = script_of(pic);
+        assert_non_null(s);
+        {
+            const char *f[] = {"x with lines lw 1.2 lc rgb '#555555' dt 2 title '1:1'",
+                               "'+' using 1:($1-1.5):($1+1.5) with filledcurves", "title '±1.5 deg'",
+                               "set xlabel 'measured 1st overshoot [deg]'",
+                               "set ylabel 'predicted 2nd overshoot [deg]'",
+                               "set xlabel 'measured advance [m]'", "set xlabel 'measured tactical diameter [m]'",
+                               /* 1st: |7.67-9.69| 2.02, |1.54-1.73|, |8.26-8.05|: 2 of 3 within */
+                               "closed loop: max |pred - meas| 2.02 deg", "2 of 3 within ±1.5 deg",
+                               /* 2nd: 3.02 and 0.34 (one NaN): 1 of 2; replay 4.93 */
+                               "closed loop: max |pred - meas| 3.02 deg", "1 of 2 within ±1.5 deg",
+                               "replay: max |replay - meas| 4.93 deg", "closed loop: max |pred - meas| 10 m",
+                               "title 'closed loop'", "title 'replay'",
+                               /* the names less the common prefix HSVA_Z_ and .csv */
+                               "\"10_10_P\"", "\"05_01\"", "\"turn_35\"", NULL};
+            expect_in_script(s, f, "cv");
+        }
+        free(s);
+    }
+    vmm_plot_ecdf_free(&e);
+    vmm_plot_captive_free(&cap);
+    vmm_plot_cv_free(&cv);
+}
+
+/* Each new kind rendered to PNG at several aspects: no label on the picture's border. */
+static void test_fit_png_not_clipped(void **state)
+{
+    static const struct {
+        int w, h;
+    } sizes[] = {{0, 0}, {1500, 450}, {600, 900}};
+    char pic[256], capbuf[8192];
+    vmm_plot_ecdf e;
+    vmm_plot_captive cap;
+    vmm_plot_cv cv;
+    vmm_plot_opts o;
+    vmm_err err;
+    size_t z;
+    (void)state;
+    make_ecdf(&e);
+    vmm_plot_captive_init(&cap);
+    vmm_plot_cv_init(&cv);
+    captive_text(capbuf, sizeof capbuf);
+    assert_int_equal(vmm_plot_captive_parse(&cap, capbuf, strlen(capbuf), "cap.txt", &err), 0);
+    assert_int_equal(vmm_plot_cv_parse(&cv, cv_text, strlen(cv_text), "cv.txt", &err), 0);
+    for (z = 0; z < sizeof sizes / sizeof sizes[0]; z++) {
+        int k;
+        for (k = 0; k < 3; k++) {
+            size_t ink;
+            int rc;
+            vmm_plot_opts_init(&o);
+            o.width = sizes[z].w;
+            o.height = sizes[z].h;
+            o.title = "a title long enough to reach towards the picture's edges, with β and δ";
+            snprintf(pic, sizeof pic, "%s/clipfit_%d_%zu.png", dir, k, z);
+            rc = k == 0   ? vmm_plot_ecdf_draw(&e, pic, &o, &err)
+                 : k == 1 ? vmm_plot_captive_draw(&cap, pic, &o, &err)
+                          : vmm_plot_cv_draw(&cv, pic, &o, &err);
+            if (rc) {
+                print_error("%s\n", err.msg);
+                fail();
+            }
+            ink = png_inked_border(pic);
+            if (ink) {
+                print_error("%s: %zu inked pixels on the picture's border (clipped text)\n", pic, ink);
+                fail();
+            }
+        }
+    }
+    vmm_plot_ecdf_free(&e);
+    vmm_plot_captive_free(&cap);
+    vmm_plot_cv_free(&cv);
+}
+
+/* User strings in the new kinds' titles and point names are text in the script, never code. */
+static void test_fit_code_injection(void **state)
+{
+    char hd[256], pic[512], capbuf[8192], cvbuf[4096], *s;
+    vmm_plot_ecdf e;
+    vmm_plot_captive cap;
+    vmm_plot_cv cv;
+    vmm_plot_opts o;
+    vmm_err err;
+    size_t k;
+    (void)state;
+    snprintf(hd, sizeof hd, "%s/fithostile", dir);
+    assert_int_equal(vmm_test_run(cvbuf, sizeof cvbuf, "mkdir -p '%s'", hd), 0);
+    make_ecdf(&e);
+    vmm_plot_captive_init(&cap);
+    vmm_plot_cv_init(&cv);
+    captive_text(capbuf, sizeof capbuf);
+    assert_int_equal(vmm_plot_captive_parse(&cap, capbuf, strlen(capbuf), "cap.txt", &err), 0);
+    /* run names with quotes, backquotes, $(...), a macro, a backslash: one line each */
+    snprintf(cvbuf, sizeof cvbuf,
+             "  a\"`touch PWNED`\".csv  1 zigzag 10/10@1 9 8 17 15 7 20 0\n"
+             "  b'$(touch PWNED)'@x.csv  1 zigzag 10/10@1 2 2 3 3 2 3 0\n"
+             "  c\\\\\";system('touch PWNED')  1 zigzag 10/10@1 5 6 9 8 5 9 0\n");
+    assert_int_equal(vmm_plot_cv_parse(&cv, cvbuf, strlen(cvbuf), "cv.txt", &err), 0);
+    assert_int_equal(cv.n, 3);
+    for (k = 0; k < NHOSTILE; k++) {
+        int kind;
+        for (kind = 0; kind < 3; kind++) {
+            int rc;
+            vmm_plot_opts_init(&o);
+            o.title = hostile[k];
+            snprintf(pic, sizeof pic, "%s/%s_%d.svg", hd, hostile[(k + (size_t)kind) % NHOSTILE], kind);
+            rc = kind == 0   ? vmm_plot_ecdf_draw(&e, pic, &o, &err)
+                 : kind == 1 ? vmm_plot_captive_draw(&cap, pic, &o, &err)
+                             : vmm_plot_cv_draw(&cv, pic, &o, &err);
+            if (rc) {
+                print_error("hostile title %zu, kind %d: %s\n", k, kind, err.msg);
+                fail();
+            }
+            check_svg(pic);
+            s = script_of(pic);
+            assert_non_null(s);
+            assert_no_raw_line(s, hostile[k]);
+            assert_null(strstr(s, "\nsystem("));
+            if (kind == 2) { /* the run names as point labels: data, every unsafe byte replaced */
+                assert_non_null(strstr(s, " \"a__touch_PWNED__\"\n"));
+                assert_non_null(strstr(s, " \"b___touch_PWNED___x\"\n"));
+            }
+            free(s);
+        }
+        assert_no_pwned(hd);
+        assert_no_pwned(".");
+    }
+    vmm_plot_ecdf_free(&e);
+    vmm_plot_captive_free(&cap);
+    vmm_plot_cv_free(&cv);
+}
+
+/* Bad input to the new plot commands: file:line errors, exit 1 (bad input) or 2 (bad usage). */
+static void test_fit_errors(void **state)
+{
+    char out[4096], path[256], pic[256];
+    vmm_plot_cv cv;
+    vmm_plot_captive cap;
+    vmm_err err;
+    (void)state;
+    vmm_plot_cv_init(&cv);
+    vmm_plot_captive_init(&cap);
+    {
+        const char bad[] = "# header\n  a.csv 1 zigzag 10/10@1 9 x 17 15 7 20 0\n";
+        const char *f[] = {"cv.txt:2:", "field 'pred_1'", "'x' is not a number", NULL};
+        assert_int_equal(vmm_plot_cv_parse(&cv, bad, strlen(bad), "cv.txt", &err), -1);
+        expect_msg(err.msg, f);
+    }
+    {
+        const char bad[] = "\n\n  a.csv 1 sideways 10 9 8\n";
+        const char *f[] = {"cv.txt:3:", "field 'kind'", NULL};
+        assert_int_equal(vmm_plot_cv_parse(&cv, bad, strlen(bad), "cv.txt", &err), -1);
+        expect_msg(err.msg, f);
+    }
+    {
+        const char bad[] = "  a.csv 1 zigzag 10/10@1 9 8 17\n";
+        const char *f[] = {"cv.txt:1:", "7 numbers", NULL};
+        assert_int_equal(vmm_plot_cv_parse(&cv, bad, strlen(bad), "cv.txt", &err), -1);
+        expect_msg(err.msg, f);
+    }
+    {
+        const char *f[] = {"cv.txt", "no held-out run", NULL};
+        assert_int_equal(vmm_plot_cv_parse(&cv, "# only\ncv_x 1\n", 14, "cv.txt", &err), -1);
+        expect_msg(err.msg, f);
+    }
+    {
+        const char bad[] = "# h\n  1 0 0 1.1 1 2 3 4 5\n";
+        const char *f[] = {"cap.txt:2:", "9 fields", "10", NULL};
+        assert_int_equal(vmm_plot_captive_parse(&cap, bad, strlen(bad), "cap.txt", &err), -1);
+        expect_msg(err.msg, f);
+    }
+    {
+        const char bad[] = "# h\n  1 0 0 1.1 1 2 3 4 5 6\n  2 95 0 1.1 1 2 3 4 5 6\n";
+        const char *f[] = {"cap.txt:3:", "field 'beta'", "outside", NULL};
+        assert_int_equal(vmm_plot_captive_parse(&cap, bad, strlen(bad), "cap.txt", &err), -1);
+        expect_msg(err.msg, f);
+    }
+    {
+        const char bad[] = "  1 0 0 nan 1 2 3 4 5 6\n";
+        const char *f[] = {"cap.txt:1:", "field 'U'", NULL};
+        assert_int_equal(vmm_plot_captive_parse(&cap, bad, strlen(bad), "cap.txt", &err), -1);
+        expect_msg(err.msg, f);
+    }
+    /* the command line */
+    snprintf(pic, sizeof pic, "%s/bad.svg", dir);
+    snprintf(path, sizeof path, "%s/badcv.txt", dir);
+    vmm_test_write(path, "# h\n  a.csv 1 zigzag 10/10@1 9 8 17 15 7 20 0\n  b.csv 1 zigzag 10/10@1 9 8 17 15 7 20\n");
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s plot cv %s --out %s", vmm_test_prog(), path, pic), 1);
+    {
+        const char *f[] = {"badcv.txt:3:", NULL};
+        expect_msg(out, f);
+    }
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s plot cv %s/none.txt --out %s", vmm_test_prog(), dir, pic), 1);
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s plot cv %s %s --out %s", vmm_test_prog(), path, path, pic), 2);
+    {
+        const char *f[] = {"one input file", NULL};
+        expect_msg(out, f);
+    }
+    assert_int_equal(
+        vmm_test_run(out, sizeof out, "%s plot captive %s --label x --out %s", vmm_test_prog(), path, pic), 2);
+    {
+        const char *f[] = {"--label", "not for kind captive", NULL};
+        expect_msg(out, f);
+    }
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s plot ecdf %s --out %s.txt", vmm_test_prog(), path, pic), 1);
+    {
+        const char *f[] = {"must end in .svg or .png", NULL};
+        expect_msg(out, f);
+    }
+    snprintf(path, sizeof path, "%s/baddraws.csv", dir);
+    vmm_test_write(path, "draw,advance\n0,10\n1,11\n2.5,12\n");
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s plot ecdf %s --out %s", vmm_test_prog(), path, pic), 1);
+    {
+        const char *f[] = {"baddraws.csv:4:", "column 'draw'", NULL};
+        expect_msg(out, f);
+    }
+    vmm_test_write(path, "draw,speed\n0,10\n1,11\n");
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s plot ecdf %s --out %s", vmm_test_prog(), path, pic), 1);
+    {
+        const char *f[] = {"baddraws.csv", "no metric column", NULL};
+        expect_msg(out, f);
+    }
+    assert_int_equal(vmm_test_run(out, sizeof out,
+                                  "%s captive --ship data/kvlcc2.ship --params data/kvlcc2_mavmm.params "
+                                  "data/kvlcc2/captive/captive.csv --no-table --plot %s/cap.pdf",
+                                  vmm_test_prog(), dir),
+                     1);
+    {
+        const char *f[] = {"cap.pdf", "must end in .svg or .png", NULL};
+        expect_msg(out, f);
+    }
+    vmm_plot_cv_free(&cv);
+    vmm_plot_captive_free(&cap);
+}
+
+static int cmp_dbl(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* vmm predict --monte-carlo --plot: the draws file holds the draws whose percentiles vmm predict
+ * printed (recomputed here from the file by the definition), and the ECDF picture shows them;
+ * vmm captive --plot and vmm plot captive on its table draw the same tests. */
+static void test_fit_commands(void **state)
+{
+    char out[8192], pic[256], csv[256], *s;
+    vmm_run r;
+    vmm_err err;
+    (void)state;
+    snprintf(pic, sizeof pic, "%s/kmc.svg", dir);
+    assert_int_equal(vmm_test_run(out, sizeof out,
+                                  "%s predict --ship data/kvlcc2.ship --params data/kvlcc2_mavmm.params "
+                                  "--manoeuvre zigzag:10/10 --speed 1.18 --rev 10.3 --dt 0.2 --monte-carlo 12 "
+                                  "--plot %s",
+                                  vmm_test_prog(), pic),
+                     0);
+    snprintf(csv, sizeof csv, "%s/kmc.draws.csv", dir);
+    vmm_run_init(&r);
+    if (vmm_run_read(&r, csv, &err)) {
+        print_error("%s\n", err.msg);
+        fail();
+    }
+    {
+        static const char *const m[2] = {"first_overshoot", "second_overshoot"};
+        int k;
+        assert_int_equal(r.n, 13); /* the nominal and 12 draws */
+        for (k = 0; k < 2; k++) {
+            int c = vmm_run_col(&r, m[k]);
+            double v[12], pos, lo, hi, printed;
+            size_t i, n = 0;
+            char key[64];
+            const char *p;
+            assert_true(c >= 0);
+            assert_close(VMM_RUN_AT(&r, 0, vmm_run_col(&r, "draw")), 0, 0, 0);
+            for (i = 1; i < r.n; i++) v[n++] = VMM_RUN_AT(&r, i, c);
+            qsort(v, n, sizeof v[0], cmp_dbl);
+            pos = 0.025 * (double)(n - 1);
+            lo = v[(size_t)pos] + (pos - floor(pos)) * (v[(size_t)pos + 1] - v[(size_t)pos]);
+            pos = 0.975 * (double)(n - 1);
+            hi = v[(size_t)pos] + (pos - floor(pos)) * (v[(size_t)pos + 1] - v[(size_t)pos]);
+            snprintf(key, sizeof key, "%s_p2.5 ", m[k]);
+            p = strstr(out, key);
+            assert_non_null(p);
+            printed = strtod(p + strlen(key), NULL);
+            assert_close(lo, printed, 1e-5, 0);
+            snprintf(key, sizeof key, "%s_p97.5 ", m[k]);
+            p = strstr(out, key);
+            assert_non_null(p);
+            printed = strtod(p + strlen(key), NULL);
+            assert_close(hi, printed, 1e-5, 0);
+            assert_true(hi > lo); /* a spread: the draws differ */
+        }
+    }
+    vmm_run_free(&r);
+    snprintf(pic, sizeof pic, "%s/kmc.ecdf.svg", dir);
+    check_svg_small(pic);
+    s = script_of(pic);
+    assert_non_null(s);
+    {
+        const char *f[] = {"'zigzag:10/10'", "12 Monte Carlo draws", "1st overshoot\\n95 % of the draws",
+                           "IMO limit", "set xlabel '2nd overshoot [deg]'", NULL};
+        expect_in_script(s, f, "predict --monte-carlo ecdf");
+    }
+    free(s);
+    /* the draws file redrawn by vmm plot ecdf */
+    snprintf(pic, sizeof pic, "%s/kmc2.png", dir);
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s plot ecdf %s --out %s", vmm_test_prog(), csv, pic), 0);
+    check_png(pic);
+    /* the captive fit of the real tests, from the command and from its printed table */
+    snprintf(pic, sizeof pic, "%s/kcap.svg", dir);
+    snprintf(csv, sizeof csv, "%s/kcap.txt", dir);
+    assert_int_equal(vmm_test_run(out, sizeof out,
+                                  "%s captive --ship data/kvlcc2.ship --params data/kvlcc2_mavmm.params "
+                                  "data/kvlcc2/captive/captive.csv --plot %s > %s",
+                                  vmm_test_prog(), pic, csv),
+                     0);
+    check_svg_small(pic);
+    s = script_of(pic);
+    assert_non_null(s);
+    {
+        size_t rows, cols;
+        double *v = read_block(s, "cap0", &rows, &cols);
+        assert_non_null(v);
+        assert_true(rows >= 20); /* the drift tests of data/kvlcc2/captive */
+        free(v);
+    }
+    free(s);
+    snprintf(pic, sizeof pic, "%s/kcap2.svg", dir);
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s plot captive %s --out %s", vmm_test_prog(), csv, pic), 0);
+    {
+        char *a, *b, gp[256];
+        const char *pa, *pb;
+        snprintf(gp, sizeof gp, "%s/kcap.gp", dir);
+        a = slurp(gp, NULL);
+        snprintf(gp, sizeof gp, "%s/kcap2.gp", dir);
+        b = slurp(gp, NULL);
+        assert_true(a && b);
+        /* the same data blocks (the table prints 5 digits: compare the abscissae and the run numbers) */
+        pa = strstr(a, "$cap2 << EOD");
+        pb = strstr(b, "$cap2 << EOD");
+        assert_true(pa && pb);
+        {
+            size_t ra, rb, ca, cb, i;
+            double *va = read_block(a, "cap2", &ra, &ca), *vb = read_block(b, "cap2", &rb, &cb);
+            assert_int_equal(ra, rb);
+            for (i = 0; i < ra; i++) {
+                assert_close(va[i * ca], vb[i * cb], 0, 1e-9);         /* delta */
+                assert_close(va[i * ca + 5], vb[i * cb + 5], 0, 0);    /* run */
+                assert_close(va[i * ca + 2], vb[i * cb + 2], 1e-5, 0); /* Y' model */
+            }
+            free(va);
+            free(vb);
+        }
+        free(a);
+        free(b);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1705,6 +2265,11 @@ int main(void)
         cmocka_unit_test(test_plot_code_injection_cli),
         cmocka_unit_test(test_plot_string_literal_exact),
         cmocka_unit_test(test_plot_picture_atomic),
+        cmocka_unit_test(test_fit_annotations),
+        cmocka_unit_test(test_fit_png_not_clipped),
+        cmocka_unit_test(test_fit_code_injection),
+        cmocka_unit_test(test_fit_errors),
+        cmocka_unit_test(test_fit_commands),
     };
     return cmocka_run_group_tests_name("plot", tests, setup, teardown);
 }

@@ -200,7 +200,9 @@ static int read_inputs(plot_cli *c)
 static int draw_fit(plot_cli *c)
 {
     const char *in = c->pos.v[0];
+    char script[4096];
     int rc = -1;
+    if (vmm_plot_script_path(script, sizeof script, c->out, &c->err)) return -1; /* before reading */
     if (c->fit == 1) {
         vmm_run r;
         vmm_plot_ecdf e;

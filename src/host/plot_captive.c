@@ -196,11 +196,11 @@ static int write_captive(FILE *f, int ext, const char *outbase, const char *dir,
     fputs("\n", f);
     for (s = 0; s < 4; s++) ns[s] = put_set(f, c, s, Umain, x->idx);
     fputs("set multiplot layout 2,2 margins char 13, char 4, char 8, char ", f);
-    fputs(x->o->title ? "5" : "3", f);
-    fputs(" spacing char 14, char 5", f);
+    fputs(x->o->title ? "7" : "4", f);
+    fputs(" spacing char 14, char 7", f);
     if (x->o->title) {
         fputs(" title ", f);
-        vmm_gp_text(f, x->o->title);
+        vmm_gp_text_wrap(f, x->o->title, (size_t)w / 9);
         fputs(" font ',13' noenhanced", f);
     }
     fputs("\n", f);
@@ -211,8 +211,23 @@ static int write_captive(FILE *f, int ext, const char *outbase, const char *dir,
             const char *dn = d == 1 ? "Y'" : "N'", *ab = col == 0 ? "β" : "δ";
             char rel[64] = "";
             if (isfinite(c->rel[d]))
-                snprintf(rel, sizeof rel, ";  RMS error %.3g %% of RMS measured (all tests)", 100 * c->rel[d]);
+                snprintf(rel, sizeof rel, "\\nRMS error %.3g %%%s", 100 * c->rel[d],
+                         w / 2 > 420 ? " of RMS measured (all tests)" : " (all tests)");
             fprintf(f, "set title \"%s over %s (%s)%s\" noenhanced\n", dn, ab, col == 0 ? "δ = 0" : "β = 0", rel);
+            { /* x tics from the range of the column's tests, as many as the panel's width takes */
+                double lo = HUGE_VAL, hi = -HUGE_VAL;
+                size_t i;
+                for (i = 0; i < c->n; i++) {
+                    const vmm_plot_captive_row *r = &c->row[i];
+                    double a = col == 0 ? r->beta_deg : r->delta_deg;
+                    if (!in_set(r, sa, Umain) && !in_set(r, sb, Umain)) continue;
+                    lo = fmin(lo, a);
+                    hi = fmax(hi, a);
+                }
+                vmm_gp_tics_for_range(f, "xtics", lo, hi, w / 2 > 500 ? 6 : w / 2 > 330 ? 4 : 3);
+                if (hi > lo) fprintf(f, "set xrange [%.10g:%.10g]\n", lo - 0.04 * (hi - lo), hi + 0.04 * (hi - lo));
+                else fputs("set autoscale x\n", f);
+            }
             fprintf(f, "set xlabel '%s [deg]'\nset ylabel \"1000 %s [-]   (%s)\"\n",
                     col == 0 ? "drift angle β" : "rudder angle δ", dn, d == 1 ? "Y / ½ρU²L²" : "N / ½ρU²L³");
             /* one key per column, under the lower panel (it names the markers of both rows) */
@@ -222,7 +237,7 @@ static int write_captive(FILE *f, int ext, const char *outbase, const char *dir,
                         "maxrows 2 font ',9'\n",
                         col == 0 ? 0.28 : 0.77);
             else fputs("unset key\n", f);
-            fputs("set xtics autofreq\nset ytics autofreq\nplot ", f);
+            fputs("set ytics autofreq\nplot ", f);
             if (ns[sa])
                 fprintf(f,
                         "$cap%d using 1:($%d*1000) with points pt 6 ps 1.3 lw 1.2 lc rgb '#000000' title 'measured', \\\n     "

@@ -196,14 +196,23 @@ typedef struct cv_ctx {
     int np;
 } cv_ctx;
 
-static void put_panel(FILE *f, const vmm_plot_cv *cv, const cv_panel *p, int k, int np, int titled, int w, int h)
+/* Panel k in cell (row, col) of an nr x nc grid of a w x h picture (top: pixels for the title). */
+static void put_panel(FILE *f, const vmm_plot_cv *cv, const cv_panel *p, int k, int nc, int nr, double top, int w,
+                      int h)
 {
     double lo = HUGE_VAL, hi = -HUGE_VAL, emax = 0, rmax = 0, band = p->zigzag ? VMM_PLOT_CV_BAND_DEG : 0;
     size_t i, npts = 0, nin = 0, nrep = 0, nlab[2];
     int side;
     char nm[64];
-    double x0 = (double)k / np, x1 = (double)(k + 1) / np;
-    (void)np;
+    int col = k % nc, row = k / nc;
+    double x0 = (double)col / nc, x1 = (double)(col + 1) / nc;
+    double ch = (1 - top / h) / nr, y1 = 1 - top / h - row * ch, y0 = y1 - ch; /* the cell, screen */
+    /* a square plot area, centred across the cell: cw pixels across less the axes (120) and
+     * ch h pixels high less the summary and the x axis below (125) and the panel title (45) */
+    double cw = (double)w / nc - 120, sq = fmin(cw, ch * h - 170);
+    double yb = y1 - (45.0 + sq) / h; /* the plot's bottom: the square at the top of the cell */
+    (void)x1;
+    (void)y0;
     fprintf(f, "\n# panel %d: %s\n$cv%d << EOD\n# measured predicted replayed name\n", k + 1, p->title, k + 1);
     for (i = 0; i < cv->n; i++) {
         const vmm_plot_cv_row *r = &cv->row[i];
@@ -244,7 +253,7 @@ static void put_panel(FILE *f, const vmm_plot_cv *cv, const cv_panel *p, int k, 
     fprintf(f,
             "set lmargin at screen %.4f\nset rmargin at screen %.4f\nset bmargin at screen %.4f\n"
             "set tmargin at screen %.4f\n",
-            x0 + 90.0 / w, x1 - 30.0 / w, 125.0 / h, 1 - (titled ? 70.0 : 45.0) / h);
+            x0 + (90.0 + 0.5 * (cw - sq)) / w, x0 + (90.0 + 0.5 * (cw - sq) + sq) / w, yb, yb + sq / h);
     for (side = 0; side < 2; side++) {
         nlab[side] = 0;
         for (i = 0; i < cv->n; i++) {
@@ -262,22 +271,22 @@ static void put_panel(FILE *f, const vmm_plot_cv *cv, const cv_panel *p, int k, 
         if (nlab[side]) fputs("EOD\n", f);
     }
     fprintf(f, "set xrange [%.10g:%.10g]\nset yrange [%.10g:%.10g]\n", lo, hi, lo, hi);
-    vmm_gp_tics_for_range(f, "xtics", lo, hi, 6);
-    vmm_gp_tics_for_range(f, "ytics", lo, hi, 6);
+    vmm_gp_tics_for_range(f, "xtics", lo, hi, sq > 300 ? 6 : 4);
+    vmm_gp_tics_for_range(f, "ytics", lo, hi, sq > 300 ? 6 : 4);
     fprintf(f, "set xlabel 'measured %s [%s]'\nset ylabel 'predicted %s [%s]'\n", p->title, p->unit, p->title,
             p->unit);
-    fprintf(f, "set label %d '%s' at graph 0.5, graph 1.04 center font ',13' noenhanced\n", 10 * k + 1, p->title);
+    fprintf(f, "set label %d '%s' at graph 0.5, graph 1.0 center offset 0,1 font ',13' noenhanced\n", 10 * k + 1, p->title);
     if (npts)
         fprintf(f,
                 "set label %d 'closed loop: max |pred - meas| %.3g %s%s' at screen %.4f, screen %.4f "
                 "left noenhanced\n",
-                10 * k + 2, emax, p->unit, "", x0 + 20.0 / w, 62.0 / h);
+                10 * k + 2, emax, p->unit, "", x0 + 20.0 / w, yb - 63.0 / h);
     if (p->zigzag && npts)
         fprintf(f, "set label %d '%zu of %zu within ±%.3g %s' at screen %.4f, screen %.4f left noenhanced\n",
-                10 * k + 3, nin, npts, band, p->unit, x0 + 20.0 / w, 42.0 / h);
+                10 * k + 3, nin, npts, band, p->unit, x0 + 20.0 / w, yb - 83.0 / h);
     if (nrep)
         fprintf(f, "set label %d 'replay: max |replay - meas| %.3g %s' at screen %.4f, screen %.4f left noenhanced\n",
-                10 * k + 4, rmax, p->unit, x0 + 20.0 / w, (p->zigzag ? 22.0 : 42.0) / h);
+                10 * k + 4, rmax, p->unit, x0 + 20.0 / w, yb - (p->zigzag ? 103.0 : 83.0) / h);
     fputs("set key top left box opaque samplen 2 spacing 1.1 font ',9'\nset samples 2\nplot ", f);
     if (band > 0)
         fprintf(f,
@@ -307,17 +316,22 @@ static int write_cv(FILE *f, int ext, const char *outbase, const char *dir, cons
 {
     cv_ctx *c = vctx;
     int w = c->o->width > 0 ? c->o->width : 520 * c->np + 80, h = c->o->height > 0 ? c->o->height : 640, k;
+    int nc = c->np, nr;
+    double top = c->o->title ? 25.0 + 22.0 * (double)(strlen(c->o->title) / (size_t)(w / 9 > 8 ? w / 9 : 8) + 1) : 0;
     (void)err;
+    /* the panels side by side, or in a grid when the picture is too narrow for them */
+    while (nc > 1 && (double)w / nc < 300) nc--;
+    nr = (c->np + nc - 1) / nc;
     vmm_gp_header(f, "cross-validation: predicted against measured, the held-out runs", dir, scriptbase, NULL);
     vmm_gp_terminal(f, ext, outbase, w, h);
     fputs("set multiplot", f);
     if (c->o->title) {
         fputs(" title ", f);
-        vmm_gp_text(f, c->o->title);
+        vmm_gp_text_wrap(f, c->o->title, (size_t)w / 9);
         fputs(" font ',13' noenhanced", f);
     }
     fputs("\n", f);
-    for (k = 0; k < c->np; k++) put_panel(f, c->cv, &c->p[k], k, c->np, c->o->title != NULL, w, h);
+    for (k = 0; k < c->np; k++) put_panel(f, c->cv, &c->p[k], k, nc, nr, top, w, h);
     fputs("unset multiplot\n", f);
     return 0;
 }

@@ -181,7 +181,7 @@ static void vline(FILE *f, double x, const char *color, const char *dt, double l
             x, x, lw, dt, color);
 }
 
-static void put_metric(FILE *f, ecdf_ctx *x, size_t k)
+static void put_metric(FILE *f, ecdf_ctx *x, size_t k, double panel_w)
 {
     const vmm_plot_ecdf *e = x->e;
     const char *unit = e->unit[k] ? e->unit[k] : "";
@@ -231,9 +231,9 @@ static void put_metric(FILE *f, ecdf_ctx *x, size_t k)
         vmm_gp_num(f, hi);
         fputs(" 1\nEOD\n", f);
         fprintf(f, "set xrange [%.10g:%.10g]\nset yrange [0:1.0]\n", lo, hi);
-        vmm_gp_tics_for_range(f, "xtics", lo, hi, 5);
+        vmm_gp_tics_for_range(f, "xtics", lo, hi, panel_w > 330 ? 5 : panel_w > 220 ? 3 : 2);
         fputs("set ytics 0.2\nset mytics 2\n", f);
-        fprintf(f, "set title '%s: 95 %% of the draws in [%.4g, %.4g] %s' noenhanced\n", label, p25, p975, unit);
+        fprintf(f, "set title \"%s\\n95 %% of the draws in [%.4g, %.4g] %s\" noenhanced\n", label, p25, p975, unit);
         fprintf(f, "set xlabel '%s [%s]'\nset ylabel 'fraction of draws ≤ x'\n", label, unit);
         fprintf(f,
                 "set object 1 rect from first %.10g, graph 0 to first %.10g, graph 1 fc rgb '#dbe9f6' "
@@ -267,12 +267,12 @@ static void put_metric(FILE *f, ecdf_ctx *x, size_t k)
             int right = lim > hi;
             double margin = right ? lim - p975 : p25 - lim;
             fprintf(f,
-                    "set arrow from graph %s, graph 0.3 to graph %s, graph 0.3 head filled lw 2 lc rgb '#cc0000' "
+                    "set arrow from graph %s, graph 0.2 to graph %s, graph 0.2 head filled lw 2 lc rgb '#cc0000' "
                     "front\n",
                     right ? "0.80" : "0.20", right ? "0.98" : "0.02");
             fprintf(f,
-                    "set label 4 \"IMO limit %.4g %s, off the scale\\n(%.3g %s beyond the 95 %% interval)\" at "
-                    "graph %s, graph 0.39 %s tc rgb '#cc0000' font ',9' boxed front\n",
+                    "set label 4 \"IMO limit %.4g %s\\noff the scale,\\n%.3g %s beyond\\nthe 95 %% interval\" at "
+                    "graph %s, graph 0.45 %s tc rgb '#cc0000' font ',9' boxed front\n",
                     lim, unit, margin, unit, right ? "0.98" : "0.02", right ? "right" : "left");
         }
         fprintf(f, "plot $ecdf%zu using 1:2 with steps lw 2 lc rgb '#1f77b4' notitle\n", k + 1);
@@ -286,20 +286,23 @@ static int write_ecdf(FILE *f, int ext, const char *outbase, const char *dir, co
     ecdf_ctx *x = vctx;
     const vmm_plot_ecdf *e = x->e;
     int w = x->o->width > 0 ? x->o->width : 460 * (int)e->nm + 60, h = x->o->height > 0 ? x->o->height : 520;
-    size_t k;
+    size_t k, nc = e->nm, nr = 1;
     (void)err;
+    /* the panels side by side, or one above the other in a narrow picture */
+    while (nc > 1 && (double)w / (double)nc < 300) nc--;
+    nr = (e->nm + nc - 1) / nc;
     vmm_gp_header(f, "Monte Carlo metrics: the ECDF over the draws, 95 % interval, IMO limit", dir, scriptbase,
                   NULL);
     vmm_gp_terminal(f, ext, outbase, w, h);
-    fprintf(f, "set multiplot layout 1,%zu margins char 11, char 4, char 5, char %s spacing char 12", e->nm,
-            x->o->title ? "6" : "4");
+    fprintf(f, "set multiplot layout %zu,%zu margins char 11, char 4, char 4, char %s spacing char 12, char 8", nr,
+            nc, x->o->title ? "7" : "5");
     fputs(" title ", f);
     if (x->o->title) {
-        vmm_gp_text(f, x->o->title);
+        vmm_gp_text_wrap(f, x->o->title, (size_t)w / 9);
         fprintf(f, ".\"\\n%zu Monte Carlo draws\"", e->n);
     } else fprintf(f, "'%zu Monte Carlo draws'", e->n);
     fputs(" noenhanced\nunset key\nset style textbox opaque noborder margins 0.5,0.5\n", f);
-    for (k = 0; k < e->nm; k++) put_metric(f, x, k);
+    for (k = 0; k < e->nm; k++) put_metric(f, x, k, (double)w / (double)nc - 130);
     fputs("unset multiplot\n", f);
     return 0;
 }

@@ -84,6 +84,9 @@ void vmm_gp_num(FILE *f, double v);
 void vmm_gp_string(FILE *f, const char *s);
 /* s as display text (titles, legend names): single-quoted, control characters dropped. */
 void vmm_gp_text(FILE *f, const char *s);
+/* s as vmm_gp_text, broken at blanks into lines of at most maxc bytes (a string expression
+ * 'line1'."\n".'line2'; valid where gnuplot takes a title expression). */
+void vmm_gp_text_wrap(FILE *f, const char *s, size_t maxc);
 /* Data block $name holding columns cols[0..nc) of run (-1: a NaN column); colnames are the
  * header comment (fixed or matched column names). */
 void vmm_gp_block(FILE *f, const char *name, const vmm_run *run, const int *cols,

@@ -243,3 +243,32 @@ int vmm_plot_next_line(char *buf, size_t size, const char *text, size_t len, siz
     (*lineno)++;
     return 1;
 }
+
+void vmm_gp_text_wrap(FILE *f, const char *s, size_t maxc)
+{
+    size_t n = strlen(s), start = 0;
+    char *part = malloc(n + 1);
+    if (!part || maxc < 8 || n <= maxc) {
+        free(part);
+        vmm_gp_text(f, s);
+        return;
+    }
+    while (start < n) {
+        size_t end = n, k;
+        if (n - start > maxc) { /* the last blank within maxc bytes, else a hard cut */
+            end = start + maxc;
+            for (k = end; k > start; k--)
+                if (s[k] == ' ') break;
+            if (k > start) end = k;
+            /* never cut inside a UTF-8 sequence */
+            while (end > start + 1 && end < n && ((unsigned char)s[end] & 0xC0) == 0x80) end--;
+        }
+        memcpy(part, s + start, end - start);
+        part[end - start] = '\0';
+        if (start) fputs(".\"\\n\".", f);
+        vmm_gp_text(f, part);
+        start = end;
+        while (start < n && s[start] == ' ') start++;
+    }
+    free(part);
+}
