@@ -308,6 +308,8 @@ static size_t png_inked_border(const char *path)
     return ink;
 }
 
+static void check_svg_small(const char *pic);
+
 /* ------------------------------------------------------------------ kinds, both formats */
 
 static void draw_both(vmm_plot_kind kind, const vmm_plot_input *in, size_t nin, const vmm_plot_opts *o,
@@ -910,6 +912,30 @@ static void test_zigzag_overlay(void **state)
     }
     assert_non_null(strstr(s, "set label 'IMO 1st overshoot limit 10°'"));
     assert_non_null(strstr(s, "set label 'IMO 2nd overshoot limit 25°'"));
+    /* the narrow track's slot: narrower than half the picture, the time series from its edge
+     * across the rest */
+    {
+        const char *p = strstr(s, "set size ratio -1 ");
+        double tw, sw, sh, ox, oy;
+        assert_non_null(p);
+        assert_int_equal(sscanf(p, "set size ratio -1 %lf,1", &tw), 1);
+        assert_true(tw >= 0.28 && tw < 0.45);
+        p = strstr(s, "set size noratio ");
+        assert_non_null(p);
+        assert_int_equal(sscanf(p, "set size noratio %lf,%lf\nset origin %lf,%lf", &sw, &sh, &ox, &oy), 4);
+        assert_close(ox, tw, 0, 1e-4);
+        assert_close(sw, 1 - tw, 0, 1e-4);
+    }
+    /* the r panel's tics from its range (+-A w deg/s): 3 to 8 intervals, never crowded */
+    {
+        const char *p = strstr(s, "set ylabel 'r [deg/s]'");
+        double step, span = 2 * A * w;
+        assert_non_null(p);
+        p = strstr(p, "set ytics ");
+        assert_non_null(p);
+        assert_int_equal(sscanf(p, "set ytics %lf", &step), 1);
+        assert_true(span / step >= 3 && span / step <= 8);
+    }
     free(s);
     snprintf(out, sizeof out, "%s/zz.png", dir);
     assert_int_equal(png_inked_border(out), 0);
@@ -1372,6 +1398,7 @@ static void test_report(void **state)
     assert_non_null(idx);
     assert_non_null(strstr(idx, "</html>"));
     assert_non_null(strstr(idx, "href=\"wpcc_sim.html\""));
+    assert_non_null(strstr(idx, "href=\"montecarlo.html\""));
     assert_non_null(strstr(idx, "/nonexistent/data/kvlcc2_hsva not present"));
     snprintf(path, sizeof path, "%s/wpcc_sim.html", rep);
     pg = slurp(path, NULL);
@@ -1389,6 +1416,20 @@ static void test_report(void **state)
         if (strstr(idx, "IMO manoeuvres</td><td class=\"l ok\">ok")) {
             assert_non_null(strstr(pg, "tactical_diameter [m]"));
             assert_non_null(strstr(pg, "IMO (MSC.137(76))"));
+        }
+        /* the Monte Carlo page: the band and the ECDFs of both manoeuvres, drawn and linked */
+        if (strstr(idx, "Monte Carlo</td><td class=\"l ok\">ok")) {
+            char *mc;
+            snprintf(path, sizeof path, "%s/montecarlo.html", rep);
+            mc = slurp(path, NULL);
+            assert_non_null(mc);
+            assert_non_null(strstr(mc, "<img src=\"wpcc_sim/mc_turning_35.ecdf.svg\""));
+            assert_non_null(strstr(mc, "<img src=\"wpcc_sim/mc_zigzag_10_10.ecdf.svg\""));
+            assert_non_null(strstr(mc, "<img src=\"wpcc_sim/mc_turning_35.svg\""));
+            assert_non_null(strstr(pg, "href=\"montecarlo.html#wpcc_sim\""));
+            snprintf(path, sizeof path, "%s/wpcc_sim/mc_zigzag_10_10.ecdf.svg", rep);
+            check_svg_small(path);
+            free(mc);
         }
     } else {
         /* not identified: the page says so with the command's message, later parts depend on it */
