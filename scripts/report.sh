@@ -348,9 +348,24 @@ do_set() {
 # ---------------------------------------------------------------- data sets
 SETS=""
 CAPTIVE=""; CV_PID=""; CV_TIME=""
-# KVLCC2 first converted, and its cross-validation (13 identifications, the longest part) started
-# in the background, so that it runs beside the pages on the second core
-KV_OK=0
+# The two data sets are built side by side in the background (each its notes and verdicts in
+# files of its own, joined in order afterwards), and the KVLCC2 cross-validation (13
+# identifications, the longest part) beside its page.
+MAIN_STATUS=$STATUS; MAIN_VERDICTS=$VERDICTS
+for s in wpcc_sim kvlcc2; do : > "$OUT/.status.$s"; : > "$OUT/.verdicts.$s"; done
+PIDS=""
+STATUS="$OUT/.status.wpcc_sim"; VERDICTS="$OUT/.verdicts.wpcc_sim"
+if ls "$DEMO"/*.csv > /dev/null 2>&1; then
+    SETS="$SETS wpcc_sim"
+    truth=""; [ -f data/wpcc_mavmm.params ] && truth=data/wpcc_mavmm.params
+    PRED=""; PRED_TEXT="the ship file's approach speed and rudder rate, thrust solved for the approach speed, integrator cvode (rtol 1e-08)"; PRED_NOTE=""
+    do_set wpcc_sim "wPCC (synthetic demo data, $DEMO)" data/wpcc.ship "$truth" wpcc "--output-error" 'turning*' \
+        "$PRED" "$PRED_TEXT" "$DEMO"/*.csv > "$OUT/.out.wpcc_sim" &
+    PIDS="$PIDS $!"
+else
+    note wpcc_sim "data" missing "$DEMO/*.csv not found (the demo runs simulated by vmm)"
+fi
+STATUS="$OUT/.status.kvlcc2"; VERDICTS="$OUT/.verdicts.kvlcc2"
 if ls "$KD"/*.dat > /dev/null 2>&1; then
     mkdir -p "$OUT/kvlcc2/runs"
     conv_bad=""
@@ -360,38 +375,34 @@ if ls "$KD"/*.dat > /dev/null 2>&1; then
             { conv_bad="$conv_bad $b: $(reason "$OUT/kvlcc2/runs/$b.log")"; rm -f "$OUT/kvlcc2/runs/$b.csv"; }
     done
     if ls "$OUT"/kvlcc2/runs/*.csv > /dev/null 2>&1; then
-        KV_OK=1
+        [ -n "$conv_bad" ] && note kvlcc2 "conversion" missing "vmm convert failed for$conv_bad"
+        SETS="$SETS kvlcc2"
         kextra=""
         head -n 40 "$OUT"/kvlcc2/runs/*.csv 2>/dev/null | grep -q 'rev' && kextra="--thrust-from-rev"
-        ( T=$(now); "$VMM" cv --ship data/kvlcc2.ship --model mavmm --covariances kvlcc2 $kextra "$OUT"/kvlcc2/runs/*.csv \
-              > "$OUT/kvlcc2/cv.txt" 2> "$OUT/kvlcc2/cv.log"; rc=$?; elapsed "$T" > "$OUT/kvlcc2/cv.time"; exit $rc ) &
-        CV_PID=$!
+        PRED=$KPRED; PRED_TEXT=$(kvlcc2_conditions $KPRED)
+        PRED_NOTE="The same conditions as make kvlcc2. Its model differs: make kvlcc2 identifies the propeller model (K_T, wake) from the data and the MAVMM with the identification pipeline; this page's model is vmm identify's on the ship file's propeller model."
+        (
+            ( T=$(now); "$VMM" cv --ship data/kvlcc2.ship --model mavmm --covariances kvlcc2 $kextra "$OUT"/kvlcc2/runs/*.csv \
+                  > "$OUT/kvlcc2/cv.txt" 2> "$OUT/kvlcc2/cv.log"; rc=$?; elapsed "$T" > "$OUT/kvlcc2/cv.time"; exit $rc ) &
+            CV_PID=$!
+            CAPTIVE=$KC
+            do_set kvlcc2 "KVLCC2 (HSVA model tests, $KD)" data/kvlcc2.ship "" kvlcc2 "$kextra" '' "$PRED" "$PRED_TEXT" \
+                "$OUT"/kvlcc2/runs/*.csv
+        ) > "$OUT/.out.kvlcc2" &
+        PIDS="$PIDS $!"
     else
         note kvlcc2 "data" missing "vmm convert --from hsva failed for every file:$conv_bad"
     fi
 else
     note kvlcc2 "data" missing "$KD not present"
 fi
-if ls "$DEMO"/*.csv > /dev/null 2>&1; then
-    SETS="$SETS wpcc_sim"
-    truth=""; [ -f data/wpcc_mavmm.params ] && truth=data/wpcc_mavmm.params
-    PRED=""; PRED_TEXT="the ship file's approach speed and rudder rate, thrust solved for the approach speed, integrator cvode (rtol 1e-08)"; PRED_NOTE=""
-    do_set wpcc_sim "wPCC (synthetic demo data, $DEMO)" data/wpcc.ship "$truth" wpcc "--output-error" 'turning*' \
-        "$PRED" "$PRED_TEXT" "$DEMO"/*.csv
-else
-    note wpcc_sim "data" missing "$DEMO/*.csv not found (the demo runs simulated by vmm)"
-fi
-if [ "$KV_OK" -eq 1 ]; then
-    [ -n "$conv_bad" ] && note kvlcc2 "conversion" missing "vmm convert failed for$conv_bad"
-    SETS="$SETS kvlcc2"
-    PRED=$KPRED; PRED_TEXT=$(kvlcc2_conditions $KPRED)
-    PRED_NOTE="The same conditions as make kvlcc2. Its model differs: make kvlcc2 identifies the propeller model (K_T, wake) from the data and the MAVMM with the identification pipeline; this page's model is vmm identify's on the ship file's propeller model."
-    CAPTIVE=$KC
-    do_set kvlcc2 "KVLCC2 (HSVA model tests, $KD)" data/kvlcc2.ship "" kvlcc2 "$kextra" '' "$PRED" "$PRED_TEXT" \
-        "$OUT"/kvlcc2/runs/*.csv
-    CAPTIVE=""
-fi
-[ -n "$CV_PID" ] && wait "$CV_PID"
+for p in $PIDS; do wait "$p"; done
+STATUS=$MAIN_STATUS; VERDICTS=$MAIN_VERDICTS
+for s in wpcc_sim kvlcc2; do
+    cat "$OUT/.status.$s" >> "$STATUS"; cat "$OUT/.verdicts.$s" >> "$VERDICTS"
+    [ -f "$OUT/.out.$s" ] && cat "$OUT/.out.$s"
+    rm -f "$OUT/.status.$s" "$OUT/.verdicts.$s" "$OUT/.out.$s"
+done
 
 # ---------------------------------------------------------------- Monte Carlo page
 mcp="$OUT/montecarlo.html"
