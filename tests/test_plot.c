@@ -1731,13 +1731,17 @@ static int teardown(void **state)
 static const char cv_text[] =
     "# held-out run               rmse_m   kind           meas_1    pred_1    meas_2    pred_2  replay_1  "
     "replay_2   react_s\n"
-    "  runs/HSVA_Z_10_10_P.csv    1.975 zigzag  10/10@13.3      9.69      7.67     17.82     14.80      7.35     "
+    "  runs/HSVA_Z_10_10_P.csv    1.975 zigzag  10/10@13.3      9.69      7.67     17.82     14.80      7.35 "
+    "    "
     "22.75      0.25\n"
-    "  runs/HSVA_Z_05_01.csv      3.517 zigzag   5/1 @11.0      1.73      1.54      2.12      2.46      2.43      "
+    "  runs/HSVA_Z_05_01.csv      3.517 zigzag   5/1 @11.0      1.73      1.54      2.12      2.46      2.43 "
+    "     "
     "0.53      0.43\n"
-    "  runs/HSVA_Z_20_05.csv      4.569 zigzag  20/5 @14.3      8.05      8.26     13.85       nan      7.94     "
+    "  runs/HSVA_Z_20_05.csv      4.569 zigzag  20/5 @14.3      8.05      8.26     13.85       nan      7.94 "
+    "    "
     "11.32      0.26\n"
-    "  runs/turn_35.csv           1.200 turn        35     100.00    110.00    200.00    190.00    101.00    201.00\n"
+    "  runs/turn_35.csv           1.200 turn        35     100.00    110.00    200.00    190.00    101.00    "
+    "201.00\n"
     "cv_position_rmse_median_m 3.5\n"
     "cv_overshoot_max_error_deg 3.02\n";
 
@@ -1747,13 +1751,15 @@ static void captive_text(char *buf, size_t size)
 {
     static const double b[] = {-20, -10, -4, 0, 4, 10, 20, 0, 0, 0, 0, 0, 0, 12, -12};
     static const double d[] = {0, 0, 0, 0, 0, 0, 0, -20, -10, 10, 20, 10, -10, -16, 16};
-    static const double U[] = {1.17, 1.17, 1.17, 1.17, 1.17, 1.17, 1.17, 1.17, 1.17, 1.17, 1.17, 0.5, 0.5, 1.17, 1.17};
+    static const double U[] = {1.17, 1.17, 1.17, 1.17, 1.17, 1.17, 1.17, 1.17,
+                               1.17, 1.17, 1.17, 0.5,  0.5,  1.17, 1.17};
     size_t i, off;
-    off = (size_t)snprintf(buf, size, "# %6s %7s %7s %7s %12s %12s %12s %12s %12s %12s\n", "run", "beta", "delta", "U",
-                           "X'_meas", "X'_model", "Y'_meas", "Y'_model", "N'_meas", "N'_model");
+    off = (size_t)snprintf(buf, size, "# %6s %7s %7s %7s %12s %12s %12s %12s %12s %12s\n", "run", "beta",
+                           "delta", "U", "X'_meas", "X'_model", "Y'_meas", "Y'_model", "N'_meas", "N'_model");
     for (i = 0; i < sizeof b / sizeof b[0]; i++) {
         double Y = 1e-3 * (0.4 * b[i] + 0.05 * d[i]), N = -1e-3 * (0.2 * b[i] + 0.025 * d[i]);
-        off += (size_t)snprintf(buf + off, size - off, "  %6zu %7.2f %7.2f %7.4f %12.5e %12.5e %12.5e %12.5e %12.5e %12.5e\n",
+        off += (size_t)snprintf(buf + off, size - off,
+                                "  %6zu %7.2f %7.2f %7.4f %12.5e %12.5e %12.5e %12.5e %12.5e %12.5e\n",
                                 300 + i, b[i], d[i], U[i], -1e-4, -1.1e-4, Y, 1.1 * Y, N, 0.9 * N);
     }
     snprintf(buf + off, size - off, "rms_error_X_rel 0.1\nrms_error_Y_rel 0.123\nrms_error_N_rel 0.1\n");
@@ -1865,8 +1871,8 @@ static void test_fit_annotations(void **state)
                                "set ylabel 'fraction of draws ≤ x'", "95 % of the draws in [10.5, 29.5] m\"",
                                "set object 1 rect from first 10.5, graph 0 to first 29.5, graph 1",
                                "'2.5 %: 10.5'", "'97.5 %: 29.5'", "'IMO limit 32 m'",
-                               "set arrow from first 32, graph 0 to first 32, graph 1 nohead",
-                               "'nominal 20'", "IMO limit 400 m\\noff the scale,",
+                               "set arrow from first 32, graph 0 to first 32, graph 1 nohead", "'nominal 20'",
+                               "IMO limit 400 m\\noff the scale,",
                                /* 400 - 97.5 % of the tactical diameter (59) */
                                "341 m beyond\\nthe 95 % interval", "40 of 41 draws finite", "with steps",
                                "'41 Monte Carlo draws'", NULL};
@@ -1884,10 +1890,20 @@ static void test_fit_annotations(void **state)
         s = script_of(pic);
         assert_non_null(s);
         {
-            const char *f[] = {"Y' over β (δ = 0)", "N' over δ (β = 0)", "set xlabel 'drift angle β [deg]'",
-                               "set xlabel 'rudder angle δ [deg]'", "1000 Y' [-]", "1000 N' [-]", "Y / ½ρU²L²",
-                               "N / ½ρU²L³", "RMS error 12.3 % of RMS measured", "title 'measured'",
-                               "title 'model'", "title 'δ ≠ 0, measured'", "title 'other speeds, model'", NULL};
+            const char *f[] = {"Y' over β (δ = 0)",
+                               "N' over δ (β = 0)",
+                               "set xlabel 'drift angle β [deg]'",
+                               "set xlabel 'rudder angle δ [deg]'",
+                               "1000 Y' [-]",
+                               "1000 N' [-]",
+                               "Y / ½ρU²L²",
+                               "N / ½ρU²L³",
+                               "RMS error 12.3 % of RMS measured",
+                               "title 'measured'",
+                               "title 'model'",
+                               "title 'δ ≠ 0, measured'",
+                               "title 'other speeds, model'",
+                               NULL};
             expect_in_script(s, f, "captive");
         }
         {
@@ -1927,19 +1943,19 @@ static void test_fit_annotations(void **state)
         s = script_of(pic);
         assert_non_null(s);
         {
-            const char *f[] = {"x with lines lw 1.2 lc rgb '#555555' dt 2 title '1:1'",
-                               "'+' using 1:($1-1.5):($1+1.5) with filledcurves", "title '±1.5 deg'",
-                               "set xlabel 'measured 1st overshoot [deg]'",
-                               "set ylabel 'predicted 2nd overshoot [deg]'",
-                               "set xlabel 'measured advance [m]'", "set xlabel 'measured tactical diameter [m]'",
-                               /* 1st: |7.67-9.69| 2.02, |1.54-1.73|, |8.26-8.05|: 2 of 3 within */
-                               "closed loop: max |pred - meas| 2.02 deg", "2 of 3 within ±1.5 deg",
-                               /* 2nd: 3.02 and 0.34 (one NaN): 1 of 2; replay 4.93 */
-                               "closed loop: max |pred - meas| 3.02 deg", "1 of 2 within ±1.5 deg",
-                               "replay: max |replay - meas| 4.93 deg", "closed loop: max |pred - meas| 10 m",
-                               "title 'closed loop'", "title 'replay'",
-                               /* the names less the common prefix HSVA_Z_ and .csv */
-                               "\"10_10_P\"", "\"05_01\"", "\"turn_35\"", NULL};
+            const char *f[] = {
+                "x with lines lw 1.2 lc rgb '#555555' dt 2 title '1:1'",
+                "'+' using 1:($1-1.5):($1+1.5) with filledcurves", "title '±1.5 deg'",
+                "set xlabel 'measured 1st overshoot [deg]'", "set ylabel 'predicted 2nd overshoot [deg]'",
+                "set xlabel 'measured advance [m]'", "set xlabel 'measured tactical diameter [m]'",
+                /* 1st: |7.67-9.69| 2.02, |1.54-1.73|, |8.26-8.05|: 2 of 3 within */
+                "closed loop: max |pred - meas| 2.02 deg", "2 of 3 within ±1.5 deg",
+                /* 2nd: 3.02 and 0.34 (one NaN): 1 of 2; replay 4.93 */
+                "closed loop: max |pred - meas| 3.02 deg", "1 of 2 within ±1.5 deg",
+                "replay: max |replay - meas| 4.93 deg", "closed loop: max |pred - meas| 10 m",
+                "title 'closed loop'", "title 'replay'",
+                /* the names less the common prefix HSVA_Z_ and .csv */
+                "\"10_10_P\"", "\"05_01\"", "\"turn_35\"", NULL};
             expect_in_script(s, f, "cv");
         }
         free(s);
@@ -2110,38 +2126,45 @@ static void test_fit_errors(void **state)
     /* the command line */
     snprintf(pic, sizeof pic, "%s/bad.svg", dir);
     snprintf(path, sizeof path, "%s/badcv.txt", dir);
-    vmm_test_write(path, "# h\n  a.csv 1 zigzag 10/10@1 9 8 17 15 7 20 0\n  b.csv 1 zigzag 10/10@1 9 8 17 15 7 20\n");
+    vmm_test_write(
+        path, "# h\n  a.csv 1 zigzag 10/10@1 9 8 17 15 7 20 0\n  b.csv 1 zigzag 10/10@1 9 8 17 15 7 20\n");
     assert_int_equal(vmm_test_run(out, sizeof out, "%s plot cv %s --out %s", vmm_test_prog(), path, pic), 1);
     {
         const char *f[] = {"badcv.txt:3:", NULL};
         expect_msg(out, f);
     }
-    assert_int_equal(vmm_test_run(out, sizeof out, "%s plot cv %s/none.txt --out %s", vmm_test_prog(), dir, pic), 1);
-    assert_int_equal(vmm_test_run(out, sizeof out, "%s plot cv %s %s --out %s", vmm_test_prog(), path, path, pic), 2);
+    assert_int_equal(
+        vmm_test_run(out, sizeof out, "%s plot cv %s/none.txt --out %s", vmm_test_prog(), dir, pic), 1);
+    assert_int_equal(
+        vmm_test_run(out, sizeof out, "%s plot cv %s %s --out %s", vmm_test_prog(), path, path, pic), 2);
     {
         const char *f[] = {"one input file", NULL};
         expect_msg(out, f);
     }
     assert_int_equal(
-        vmm_test_run(out, sizeof out, "%s plot captive %s --label x --out %s", vmm_test_prog(), path, pic), 2);
+        vmm_test_run(out, sizeof out, "%s plot captive %s --label x --out %s", vmm_test_prog(), path, pic),
+        2);
     {
         const char *f[] = {"--label", "not for kind captive", NULL};
         expect_msg(out, f);
     }
-    assert_int_equal(vmm_test_run(out, sizeof out, "%s plot ecdf %s --out %s.txt", vmm_test_prog(), path, pic), 1);
+    assert_int_equal(
+        vmm_test_run(out, sizeof out, "%s plot ecdf %s --out %s.txt", vmm_test_prog(), path, pic), 1);
     {
         const char *f[] = {"must end in .svg or .png", NULL};
         expect_msg(out, f);
     }
     snprintf(path, sizeof path, "%s/baddraws.csv", dir);
     vmm_test_write(path, "draw,advance\n0,10\n1,11\n2.5,12\n");
-    assert_int_equal(vmm_test_run(out, sizeof out, "%s plot ecdf %s --out %s", vmm_test_prog(), path, pic), 1);
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s plot ecdf %s --out %s", vmm_test_prog(), path, pic),
+                     1);
     {
         const char *f[] = {"baddraws.csv:4:", "column 'draw'", NULL};
         expect_msg(out, f);
     }
     vmm_test_write(path, "draw,speed\n0,10\n1,11\n");
-    assert_int_equal(vmm_test_run(out, sizeof out, "%s plot ecdf %s --out %s", vmm_test_prog(), path, pic), 1);
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s plot ecdf %s --out %s", vmm_test_prog(), path, pic),
+                     1);
     {
         const char *f[] = {"baddraws.csv", "no metric column", NULL};
         expect_msg(out, f);
@@ -2175,12 +2198,13 @@ static void test_fit_commands(void **state)
     vmm_err err;
     (void)state;
     snprintf(pic, sizeof pic, "%s/kmc.svg", dir);
-    assert_int_equal(vmm_test_run(out, sizeof out,
-                                  "%s predict --ship data/kvlcc2.ship --params data/kvlcc2_mavmm.params "
-                                  "--manoeuvre zigzag:10/10 --speed 1.18 --rev 10.3 --dt 0.2 --monte-carlo 12 "
-                                  "--plot %s",
-                                  vmm_test_prog(), pic),
-                     0);
+    assert_int_equal(
+        vmm_test_run(out, sizeof out,
+                     "%s predict --ship data/kvlcc2.ship --params data/kvlcc2_mavmm.params "
+                     "--manoeuvre zigzag:10/10 --speed 1.18 --rev 10.3 --dt 0.2 --monte-carlo 12 "
+                     "--plot %s",
+                     vmm_test_prog(), pic),
+        0);
     snprintf(csv, sizeof csv, "%s/kmc.draws.csv", dir);
     vmm_run_init(&r);
     if (vmm_run_read(&r, csv, &err)) {
@@ -2224,8 +2248,12 @@ static void test_fit_commands(void **state)
     s = script_of(pic);
     assert_non_null(s);
     {
-        const char *f[] = {"'zigzag:10/10'", "12 Monte Carlo draws", "1st overshoot\\n95 % of the draws",
-                           "IMO limit", "set xlabel '2nd overshoot [deg]'", NULL};
+        const char *f[] = {"'zigzag:10/10'",
+                           "12 Monte Carlo draws",
+                           "1st overshoot\\n95 % of the draws",
+                           "IMO limit",
+                           "set xlabel '2nd overshoot [deg]'",
+                           NULL};
         expect_in_script(s, f, "predict --monte-carlo ecdf");
     }
     free(s);
@@ -2253,7 +2281,8 @@ static void test_fit_commands(void **state)
     }
     free(s);
     snprintf(pic, sizeof pic, "%s/kcap2.svg", dir);
-    assert_int_equal(vmm_test_run(out, sizeof out, "%s plot captive %s --out %s", vmm_test_prog(), csv, pic), 0);
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s plot captive %s --out %s", vmm_test_prog(), csv, pic),
+                     0);
     {
         char *a, *b, gp[256];
         const char *pa, *pb;

@@ -63,8 +63,8 @@ static int parse_kind(plot_cli *c, int argc, char **argv)
     int i;
     static const char *const fits[3] = {"ecdf", "captive", "cv"};
     if (argc < 2)
-        return opts_usage("plot",
-                          "KIND is required (track, timeseries, compare, filter, montecarlo, ecdf, captive, cv)");
+        return opts_usage(
+            "plot", "KIND is required (track, timeseries, compare, filter, montecarlo, ecdf, captive, cv)");
     for (i = 0; i < 3; i++)
         if (!strcmp(argv[1], fits[i])) {
             c->fit = i + 1;
@@ -84,7 +84,8 @@ static int parse_kind(plot_cli *c, int argc, char **argv)
         return opts_usage("plot", "KIND comes first: vmm plot KIND RUN.csv... (track, timeseries, compare, "
                                   "filter, montecarlo, ecdf, captive, cv)");
     }
-    return opts_usage("plot", "unknown kind '%s' (track, timeseries, compare, filter, montecarlo, ecdf, captive, cv)",
+    return opts_usage("plot",
+                      "unknown kind '%s' (track, timeseries, compare, filter, montecarlo, ecdf, captive, cv)",
                       argv[1]);
 }
 
@@ -147,16 +148,17 @@ static int apply_options(plot_cli *c)
     }
     if (c->fit) {
         static const char *const fits[3] = {"ecdf", "captive", "cv"};
-        const char *bad = c->lab.n       ? "--label"
-                          : c->measured  ? "--measured"
-                          : c->ship      ? "--ship"
+        const char *bad = c->lab.n         ? "--label"
+                          : c->measured    ? "--measured"
+                          : c->ship        ? "--ship"
                           : c->have_length ? "--length"
-                          : c->have_beam ? "--beam"
-                          : c->have_every ? "--outline-every"
-                                          : NULL;
+                          : c->have_beam   ? "--beam"
+                          : c->have_every  ? "--outline-every"
+                                           : NULL;
         if (bad) return opts_usage("plot", "option %s is not for kind %s", bad, fits[c->fit - 1]);
         if (c->pos.n != 1)
-            return opts_usage("plot", "kind %s takes one input file (%d given)", fits[c->fit - 1], (int)c->pos.n);
+            return opts_usage("plot", "kind %s takes one input file (%d given)", fits[c->fit - 1],
+                              (int)c->pos.n);
     }
     if (c->lab.n > c->pos.n) {
         fprintf(stderr, "vmm plot: %zu labels for %zu run files\n", (size_t)c->lab.n, (size_t)c->pos.n);
@@ -215,7 +217,8 @@ static int draw_fit(plot_cli *c)
     } else if (c->fit == 2) {
         vmm_plot_captive t;
         vmm_plot_captive_init(&t);
-        if (vmm_plot_captive_read(&t, in, &c->err) == 0) rc = vmm_plot_captive_draw(&t, c->out, &c->o, &c->err);
+        if (vmm_plot_captive_read(&t, in, &c->err) == 0)
+            rc = vmm_plot_captive_draw(&t, c->out, &c->o, &c->err);
         vmm_plot_captive_free(&t);
     } else {
         vmm_plot_cv t;

@@ -29,7 +29,7 @@ void vmm_plot_captive_free(vmm_plot_captive *c)
 
 int vmm_plot_captive_parse(vmm_plot_captive *c, const char *text, size_t len, const char *name, vmm_err *err)
 {
-    static const char *const field[10] = {"run",     "beta",     "delta",   "U",       "X'_meas",
+    static const char *const field[10] = {"run",      "beta",    "delta",    "U",       "X'_meas",
                                           "X'_model", "Y'_meas", "Y'_model", "N'_meas", "N'_model"};
     char buf[4096], *tok[16];
     size_t pos = 0, line = 0, cap = 0;
@@ -45,19 +45,20 @@ int vmm_plot_captive_parse(vmm_plot_captive *c, const char *text, size_t len, co
             for (d = 0; d < 3; d++)
                 if (tok[0][10] == dofs[d] && !strcmp(tok[0] + 11, "_rel")) break;
             if (d == 3 || n != 2 || vmm_plot_num(&c->rel[d], tok[1]))
-                return vmm_err_set(err, "%s:%zu: field '%s': expected 'rms_error_X|Y|N_rel NUMBER'", name, line,
-                                   tok[0]);
+                return vmm_err_set(err, "%s:%zu: field '%s': expected 'rms_error_X|Y|N_rel NUMBER'", name,
+                                   line, tok[0]);
             continue;
         }
         if (n != 10)
-            return vmm_err_set(err,
-                               "%s:%zu: %d fields; a test row of vmm captive has 10 (run beta delta U X'_meas "
-                               "X'_model Y'_meas Y'_model N'_meas N'_model)",
-                               name, line, n);
+            return vmm_err_set(
+                err,
+                "%s:%zu: %d fields; a test row of vmm captive has 10 (run beta delta U X'_meas "
+                "X'_model Y'_meas Y'_model N'_meas N'_model)",
+                name, line, n);
         for (k = 0; k < 10; k++)
             if (vmm_plot_num(&v[k], tok[k]) || (k < 4 && !isfinite(v[k])))
-                return vmm_err_set(err, "%s:%zu: field '%s': '%s' is not a%s number", name, line, field[k], tok[k],
-                                   k < 4 ? " finite" : "");
+                return vmm_err_set(err, "%s:%zu: field '%s': '%s' is not a%s number", name, line, field[k],
+                                   tok[k], k < 4 ? " finite" : "");
         if (fabs(v[1]) > 90 || fabs(v[2]) > 90)
             return vmm_err_set(err, "%s:%zu: field '%s': %g deg is outside +-90 deg", name, line,
                                fabs(v[1]) > 90 ? "beta" : "delta", fabs(v[1]) > 90 ? v[1] : v[2]);
@@ -78,7 +79,8 @@ int vmm_plot_captive_parse(vmm_plot_captive *c, const char *text, size_t len, co
         }
         r->line = line;
     }
-    if (c->n == 0) return vmm_err_set(err, "%s: no captive test (expected the table vmm captive prints)", name);
+    if (c->n == 0)
+        return vmm_err_set(err, "%s: no captive test (expected the table vmm captive prints)", name);
     return 0;
 }
 
@@ -181,8 +183,8 @@ typedef struct cap_ctx {
     size_t *idx;
 } cap_ctx;
 
-static int write_captive(FILE *f, int ext, const char *outbase, const char *dir, const char *scriptbase, void *vctx,
-                         vmm_err *err)
+static int write_captive(FILE *f, int ext, const char *outbase, const char *dir, const char *scriptbase,
+                         void *vctx, vmm_err *err)
 {
     cap_ctx *x = vctx;
     const vmm_plot_captive *c = x->c;
@@ -213,7 +215,8 @@ static int write_captive(FILE *f, int ext, const char *outbase, const char *dir,
             if (isfinite(c->rel[d]))
                 snprintf(rel, sizeof rel, "\\nRMS error %.3g %%%s", 100 * c->rel[d],
                          w / 2 > 420 ? " of RMS measured (all tests)" : " (all tests)");
-            fprintf(f, "set title \"%s over %s (%s)%s\" noenhanced\n", dn, ab, col == 0 ? "δ = 0" : "β = 0", rel);
+            fprintf(f, "set title \"%s over %s (%s)%s\" noenhanced\n", dn, ab, col == 0 ? "δ = 0" : "β = 0",
+                    rel);
             { /* x tics from the range of the column's tests, as many as the panel's width takes */
                 double lo = HUGE_VAL, hi = -HUGE_VAL;
                 size_t i;
@@ -225,31 +228,38 @@ static int write_captive(FILE *f, int ext, const char *outbase, const char *dir,
                     hi = fmax(hi, a);
                 }
                 vmm_gp_tics_for_range(f, "xtics", lo, hi, w / 2 > 500 ? 6 : w / 2 > 330 ? 4 : 3);
-                if (hi > lo) fprintf(f, "set xrange [%.10g:%.10g]\n", lo - 0.04 * (hi - lo), hi + 0.04 * (hi - lo));
+                if (hi > lo)
+                    fprintf(f, "set xrange [%.10g:%.10g]\n", lo - 0.04 * (hi - lo), hi + 0.04 * (hi - lo));
                 else fputs("set autoscale x\n", f);
             }
             fprintf(f, "set xlabel '%s [deg]'\nset ylabel \"1000 %s [-]   (%s)\"\n",
                     col == 0 ? "drift angle β" : "rudder angle δ", dn, d == 1 ? "Y / ½ρU²L²" : "N / ½ρU²L³");
             /* one key per column, under the lower panel (it names the markers of both rows) */
             if (d == 2)
-                fprintf(f,
-                        "set key at screen %.2f, screen 0.01 bottom center horizontal box samplen 2 spacing 1.1 "
-                        "maxrows 2 font ',9'\n",
-                        col == 0 ? 0.28 : 0.77);
+                fprintf(
+                    f,
+                    "set key at screen %.2f, screen 0.01 bottom center horizontal box samplen 2 spacing 1.1 "
+                    "maxrows 2 font ',9'\n",
+                    col == 0 ? 0.28 : 0.77);
             else fputs("unset key\n", f);
             fputs("set ytics autofreq\nplot ", f);
             if (ns[sa])
                 fprintf(f,
-                        "$cap%d using 1:($%d*1000) with points pt 6 ps 1.3 lw 1.2 lc rgb '#000000' title 'measured', \\\n     "
-                        "$cap%d using 1:($%d*1000) with linespoints pt 2 ps 1.1 lw 1.5 lc rgb '#d62728' title 'model'",
+                        "$cap%d using 1:($%d*1000) with points pt 6 ps 1.3 lw 1.2 lc rgb '#000000' title "
+                        "'measured', \\\n     "
+                        "$cap%d using 1:($%d*1000) with linespoints pt 2 ps 1.1 lw 1.5 lc rgb '#d62728' "
+                        "title 'model'",
                         sa, cm, sa, cm + 1);
             else fputs("NaN notitle", f);
             if (ns[sb])
                 fprintf(f,
-                        ", \\\n     $cap%d using 1:($%d*1000) with points pt 8 ps 1.2 lw 1.2 lc rgb '#777777' title '%s, "
-                        "measured', \\\n     $cap%d using 1:($%d*1000) with points pt 1 ps 1.1 lw 1.2 lc rgb '#ff7f0e' "
+                        ", \\\n     $cap%d using 1:($%d*1000) with points pt 8 ps 1.2 lw 1.2 lc rgb "
+                        "'#777777' title '%s, "
+                        "measured', \\\n     $cap%d using 1:($%d*1000) with points pt 1 ps 1.1 lw 1.2 lc rgb "
+                        "'#ff7f0e' "
                         "title '%s, model'",
-                        sb, cm, col == 0 ? "δ ≠ 0" : "other speeds", sb, cm + 1, col == 0 ? "δ ≠ 0" : "other speeds");
+                        sb, cm, col == 0 ? "δ ≠ 0" : "other speeds", sb, cm + 1,
+                        col == 0 ? "δ ≠ 0" : "other speeds");
             fputs("\n", f);
         }
     fputs("unset multiplot\n", f);
@@ -272,7 +282,8 @@ int vmm_plot_captive_draw(const vmm_plot_captive *c, const char *out, const vmm_
         has_d |= fabs(c->row[i].beta_deg) < ZERO_DEG;
     }
     if (!has_b && !has_d)
-        return vmm_err_set(err, "plot captive: no test at delta = 0 nor at beta = 0 (nothing to draw over beta or delta)");
+        return vmm_err_set(
+            err, "plot captive: no test at delta = 0 nor at beta = 0 (nothing to draw over beta or delta)");
     x.c = c;
     x.o = &o;
     x.idx = malloc(c->n * sizeof *x.idx);

@@ -37,9 +37,10 @@ static int cv_nums(double *v, char **tok, int n, const char *const *field, const
 
 static int cv_row(vmm_plot_cv_row *r, char *buf, const char *name, size_t line, vmm_err *err)
 {
-    static const char *const zf[7] = {"meas_1", "pred_1", "meas_2", "pred_2", "replay_1", "replay_2", "react_s"};
-    static const char *const tf[6] = {"meas_advance", "pred_advance", "meas_td", "pred_td", "replay_advance",
-                                      "replay_td"};
+    static const char *const zf[7] = {"meas_1",   "pred_1",   "meas_2", "pred_2",
+                                      "replay_1", "replay_2", "react_s"};
+    static const char *const tf[6] = {"meas_advance", "pred_advance",   "meas_td",
+                                      "pred_td",      "replay_advance", "replay_td"};
     char *tok[64];
     double v[7];
     int n = vmm_plot_tokens(buf, tok, 64), k, kind = -1;
@@ -68,12 +69,14 @@ static int cv_row(vmm_plot_cv_row *r, char *buf, const char *name, size_t line, 
         char mb[128] = "";
         double rud, trig;
         if (n - kind - 1 < 8)
-            return vmm_err_set(err, "%s:%zu: a zigzag line needs R/T@RATE and 7 numbers after 'zigzag' (%d fields)",
-                               name, line, n - kind - 1);
+            return vmm_err_set(
+                err, "%s:%zu: a zigzag line needs R/T@RATE and 7 numbers after 'zigzag' (%d fields)", name,
+                line, n - kind - 1);
         if (cv_nums(v, tok + n - 7, 7, zf, name, line, err)) return -1;
         for (k = kind + 1; k < n - 7; k++) strncat(mb, tok[k], sizeof mb - strlen(mb) - 1);
         if (sscanf(mb, "%lf/%lf", &rud, &trig) != 2 || !isfinite(rud) || !isfinite(trig))
-            return vmm_err_set(err, "%s:%zu: field 'manoeuvre': '%s' is not RUDDER/TRIGGER@RATE", name, line, mb);
+            return vmm_err_set(err, "%s:%zu: field 'manoeuvre': '%s' is not RUDDER/TRIGGER@RATE", name, line,
+                               mb);
         r->rudder_deg = rud;
         r->trigger_deg = trig;
         r->meas[0] = v[0];
@@ -84,10 +87,12 @@ static int cv_row(vmm_plot_cv_row *r, char *buf, const char *name, size_t line, 
         r->replay[1] = v[5];
     } else {
         if (n - kind - 1 != 7)
-            return vmm_err_set(err, "%s:%zu: a turn line needs the rudder and 6 numbers after 'turn' (%d fields)",
+            return vmm_err_set(err,
+                               "%s:%zu: a turn line needs the rudder and 6 numbers after 'turn' (%d fields)",
                                name, line, n - kind - 1);
         if (vmm_plot_num(&r->rudder_deg, tok[kind + 1]))
-            return vmm_err_set(err, "%s:%zu: field 'rudder': '%s' is not a number", name, line, tok[kind + 1]);
+            return vmm_err_set(err, "%s:%zu: field 'rudder': '%s' is not a number", name, line,
+                               tok[kind + 1]);
         if (cv_nums(v, tok + n - 6, 6, tf, name, line, err)) return -1;
         r->trigger_deg = NAN;
         r->meas[0] = v[0];
@@ -119,8 +124,8 @@ int vmm_plot_cv_parse(vmm_plot_cv *cv, const char *text, size_t len, const char 
         cv->n++;
     }
     if (cv->n == 0)
-        return vmm_err_set(err, "%s: no held-out run (expected the table vmm cv prints: NAME RMSE zigzag|turn ...)",
-                           name);
+        return vmm_err_set(
+            err, "%s: no held-out run (expected the table vmm cv prints: NAME RMSE zigzag|turn ...)", name);
     return 0;
 }
 
@@ -162,8 +167,8 @@ static void short_name(char *dst, size_t size, const vmm_plot_cv *cv, size_t i)
     if (n - pre == 0) pre = 0;
     for (j = 0, k = pre; k < n && j + 1 < size; k++, j++) {
         unsigned char c = (unsigned char)b[k];
-        dst[j] = (char)((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' ||
-                                c == '.' || c == '-' || c == '+'
+        dst[j] = (char)((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                                c == '_' || c == '.' || c == '-' || c == '+'
                             ? c
                             : '_');
     }
@@ -183,7 +188,8 @@ static int panel_has(const vmm_plot_cv *cv, const cv_panel *p)
     size_t i;
     for (i = 0; i < cv->n; i++) {
         const vmm_plot_cv_row *r = &cv->row[i];
-        if (r->zigzag == p->zigzag && isfinite(r->meas[p->m]) && (isfinite(r->pred[p->m]) || isfinite(r->replay[p->m])))
+        if (r->zigzag == p->zigzag && isfinite(r->meas[p->m]) &&
+            (isfinite(r->pred[p->m]) || isfinite(r->replay[p->m])))
             return 1;
     }
     return 0;
@@ -197,8 +203,8 @@ typedef struct cv_ctx {
 } cv_ctx;
 
 /* Panel k in cell (row, col) of an nr x nc grid of a w x h picture (top: pixels for the title). */
-static void put_panel(FILE *f, const vmm_plot_cv *cv, const cv_panel *p, int k, int nc, int nr, double top, int w,
-                      int h)
+static void put_panel(FILE *f, const vmm_plot_cv *cv, const cv_panel *p, int k, int nc, int nr, double top,
+                      int w, int h)
 {
     double lo = HUGE_VAL, hi = -HUGE_VAL, emax = 0, rmax = 0, band = p->zigzag ? VMM_PLOT_CV_BAND_DEG : 0;
     size_t i, npts = 0, nin = 0, nrep = 0, nlab[2];
@@ -213,7 +219,8 @@ static void put_panel(FILE *f, const vmm_plot_cv *cv, const cv_panel *p, int k, 
     double yb = y1 - (45.0 + sq) / h; /* the plot's bottom: the square at the top of the cell */
     (void)x1;
     (void)y0;
-    fprintf(f, "\n# panel %d: %s\n$cv%d << EOD\n# measured predicted replayed name\n", k + 1, p->title, k + 1);
+    fprintf(f, "\n# panel %d: %s\n$cv%d << EOD\n# measured predicted replayed name\n", k + 1, p->title,
+            k + 1);
     for (i = 0; i < cv->n; i++) {
         const vmm_plot_cv_row *r = &cv->row[i];
         double a = r->meas[p->m], b = r->pred[p->m], c = r->replay[p->m];
@@ -259,7 +266,8 @@ static void put_panel(FILE *f, const vmm_plot_cv *cv, const cv_panel *p, int k, 
         for (i = 0; i < cv->n; i++) {
             const vmm_plot_cv_row *r = &cv->row[i];
             double a = r->meas[p->m], b = isfinite(r->pred[p->m]) ? r->pred[p->m] : r->replay[p->m];
-            if (r->zigzag != p->zigzag || !isfinite(a) || !isfinite(b) || (a >= 0.5 * (lo + hi)) != side) continue;
+            if (r->zigzag != p->zigzag || !isfinite(a) || !isfinite(b) || (a >= 0.5 * (lo + hi)) != side)
+                continue;
             if (!nlab[side]) fprintf(f, "$cv%dl%d << EOD\n# measured predicted name\n", k + 1, side);
             nlab[side]++;
             short_name(nm, sizeof nm, cv, i);
@@ -275,7 +283,8 @@ static void put_panel(FILE *f, const vmm_plot_cv *cv, const cv_panel *p, int k, 
     vmm_gp_tics_for_range(f, "ytics", lo, hi, sq > 300 ? 6 : 4);
     fprintf(f, "set xlabel 'measured %s [%s]'\nset ylabel 'predicted %s [%s]'\n", p->title, p->unit, p->title,
             p->unit);
-    fprintf(f, "set label %d '%s' at graph 0.5, graph 1.0 center offset 0,1 font ',13' noenhanced\n", 10 * k + 1, p->title);
+    fprintf(f, "set label %d '%s' at graph 0.5, graph 1.0 center offset 0,1 font ',13' noenhanced\n",
+            10 * k + 1, p->title);
     if (npts)
         fprintf(f,
                 "set label %d 'closed loop: max |pred - meas| %.3g %s%s' at screen %.4f, screen %.4f "
@@ -285,7 +294,9 @@ static void put_panel(FILE *f, const vmm_plot_cv *cv, const cv_panel *p, int k, 
         fprintf(f, "set label %d '%zu of %zu within ±%.3g %s' at screen %.4f, screen %.4f left noenhanced\n",
                 10 * k + 3, nin, npts, band, p->unit, x0 + 20.0 / w, yb - 83.0 / h);
     if (nrep)
-        fprintf(f, "set label %d 'replay: max |replay - meas| %.3g %s' at screen %.4f, screen %.4f left noenhanced\n",
+        fprintf(f,
+                "set label %d 'replay: max |replay - meas| %.3g %s' at screen %.4f, screen %.4f left "
+                "noenhanced\n",
                 10 * k + 4, rmax, p->unit, x0 + 20.0 / w, yb - (p->zigzag ? 103.0 : 83.0) / h);
     fputs("set key top left box opaque samplen 2 spacing 1.1 font ',9'\nset samples 2\nplot ", f);
     if (band > 0)
@@ -303,26 +314,29 @@ static void put_panel(FILE *f, const vmm_plot_cv *cv, const cv_panel *p, int k, 
      * 5.4 crashes on a labels plot without one) */
     for (side = 0; side < 2; side++)
         if (nlab[side])
-            fprintf(f,
-                    ", \\\n     $cv%dl%d using 1:2:3 with labels %s offset %s,0.35 font ',8' tc rgb '#444444' "
-                    "noenhanced notitle",
-                    k + 1, side, side ? "right" : "left", side ? "-0.6" : "0.6");
+            fprintf(
+                f,
+                ", \\\n     $cv%dl%d using 1:2:3 with labels %s offset %s,0.35 font ',8' tc rgb '#444444' "
+                "noenhanced notitle",
+                k + 1, side, side ? "right" : "left", side ? "-0.6" : "0.6");
     fputs("\n", f);
     fputs("unset label\n", f);
 }
 
-static int write_cv(FILE *f, int ext, const char *outbase, const char *dir, const char *scriptbase, void *vctx,
-                    vmm_err *err)
+static int write_cv(FILE *f, int ext, const char *outbase, const char *dir, const char *scriptbase,
+                    void *vctx, vmm_err *err)
 {
     cv_ctx *c = vctx;
     int w = c->o->width > 0 ? c->o->width : 520 * c->np + 80, h = c->o->height > 0 ? c->o->height : 640, k;
     int nc = c->np, nr;
-    double top = c->o->title ? 25.0 + 22.0 * (double)(strlen(c->o->title) / (size_t)(w / 9 > 8 ? w / 9 : 8) + 1) : 0;
+    double top =
+        c->o->title ? 25.0 + 22.0 * (double)(strlen(c->o->title) / (size_t)(w / 9 > 8 ? w / 9 : 8) + 1) : 0;
     (void)err;
     /* the panels side by side, or in a grid when the picture is too narrow for them */
     while (nc > 1 && (double)w / nc < 300) nc--;
     nr = (c->np + nc - 1) / nc;
-    vmm_gp_header(f, "cross-validation: predicted against measured, the held-out runs", dir, scriptbase, NULL);
+    vmm_gp_header(f, "cross-validation: predicted against measured, the held-out runs", dir, scriptbase,
+                  NULL);
     vmm_gp_terminal(f, ext, outbase, w, h);
     fputs("set multiplot", f);
     if (c->o->title) {

@@ -48,7 +48,9 @@ int vmm_plot_ecdf_from_run(vmm_plot_ecdf *e, const vmm_run *run, const char *pat
     size_t i, nd = 0, j;
     int nominal_row = -1;
     vmm_plot_ecdf_free(e);
-    if (cd < 0) return vmm_err_set(err, "%s: column 'draw' missing (a draws file of vmm predict --monte-carlo)", path);
+    if (cd < 0)
+        return vmm_err_set(err, "%s: column 'draw' missing (a draws file of vmm predict --monte-carlo)",
+                           path);
     for (k = 0; k < NKNOWN && e->nm < VMM_PLOT_ECDF_MAXM; k++) {
         char ln[64];
         int c = vmm_run_col(run, known[k]);
@@ -68,7 +70,8 @@ int vmm_plot_ecdf_from_run(vmm_plot_ecdf *e, const vmm_run *run, const char *pat
     for (i = 0; i < run->n; i++) {
         double d = VMM_RUN_AT(run, i, cd);
         if (!(d >= 0) || d != floor(d) || d > 1e9)
-            return vmm_err_set(err, "%s:%zu: column 'draw': %.17g is not a draw number (0 the nominal, 1, 2, ...)",
+            return vmm_err_set(err,
+                               "%s:%zu: column 'draw': %.17g is not a draw number (0 the nominal, 1, 2, ...)",
                                path, vmm_run_line(run, i), d);
         if (d == 0) {
             if (nominal_row >= 0)
@@ -177,8 +180,10 @@ typedef struct ecdf_ctx {
 /* A vertical line at x with a rotated label beside it. */
 static void vline(FILE *f, double x, const char *color, const char *dt, double lw)
 {
-    fprintf(f, "set arrow from first %.10g, graph 0 to first %.10g, graph 1 nohead lw %g dt %s lc rgb '%s' front\n",
-            x, x, lw, dt, color);
+    fprintf(
+        f,
+        "set arrow from first %.10g, graph 0 to first %.10g, graph 1 nohead lw %g dt %s lc rgb '%s' front\n",
+        x, x, lw, dt, color);
 }
 
 static void put_metric(FILE *f, ecdf_ctx *x, size_t k, double panel_w)
@@ -233,22 +238,29 @@ static void put_metric(FILE *f, ecdf_ctx *x, size_t k, double panel_w)
         fprintf(f, "set xrange [%.10g:%.10g]\nset yrange [0:1.0]\n", lo, hi);
         vmm_gp_tics_for_range(f, "xtics", lo, hi, panel_w > 330 ? 5 : panel_w > 220 ? 3 : 2);
         fputs("set ytics 0.2\nset mytics 2\n", f);
-        fprintf(f, "set title \"%s\\n95 %% of the draws in [%.4g, %.4g] %s\" noenhanced\n", label, p25, p975, unit);
+        fprintf(f, "set title \"%s\\n95 %% of the draws in [%.4g, %.4g] %s\" noenhanced\n", label, p25, p975,
+                unit);
         fprintf(f, "set xlabel '%s [%s]'\nset ylabel 'fraction of draws ≤ x'\n", label, unit);
         fprintf(f,
                 "set object 1 rect from first %.10g, graph 0 to first %.10g, graph 1 fc rgb '#dbe9f6' "
                 "fs solid 1.0 noborder behind\n",
                 p25, p975);
-        fputs("set arrow from graph 0, first 0.025 to graph 1, first 0.025 nohead lw 0.8 dt 3 lc rgb '#1f77b4'\n"
-              "set arrow from graph 0, first 0.975 to graph 1, first 0.975 nohead lw 0.8 dt 3 lc rgb '#1f77b4'\n",
+        fputs("set arrow from graph 0, first 0.025 to graph 1, first 0.025 nohead lw 0.8 dt 3 lc rgb "
+              "'#1f77b4'\n"
+              "set arrow from graph 0, first 0.975 to graph 1, first 0.975 nohead lw 0.8 dt 3 lc rgb "
+              "'#1f77b4'\n",
               f);
         /* the percentile labels beside their bounds, on the side towards the panel's middle */
         {
             int l = p25 < 0.5 * (lo + hi), r = p975 < 0.5 * (lo + hi);
-            fprintf(f, "set label 1 '2.5 %%: %.4g' at first %.10g, graph 0.06 %s offset %s,0 font ',9' boxed front\n", p25,
-                    p25, l ? "left" : "right", l ? "0.5" : "-0.5");
-            fprintf(f, "set label 2 '97.5 %%: %.4g' at first %.10g, graph 0.92 %s offset %s,0 font ',9' boxed front\n", p975,
-                    p975, r ? "left" : "right", r ? "0.5" : "-0.5");
+            fprintf(f,
+                    "set label 1 '2.5 %%: %.4g' at first %.10g, graph 0.06 %s offset %s,0 font ',9' boxed "
+                    "front\n",
+                    p25, p25, l ? "left" : "right", l ? "0.5" : "-0.5");
+            fprintf(f,
+                    "set label 2 '97.5 %%: %.4g' at first %.10g, graph 0.92 %s offset %s,0 font ',9' boxed "
+                    "front\n",
+                    p975, p975, r ? "left" : "right", r ? "0.5" : "-0.5");
         }
         if (isfinite(nom)) {
             vline(f, nom, "#2ca02c", "2", 1.5);
@@ -259,29 +271,32 @@ static void put_metric(FILE *f, ecdf_ctx *x, size_t k, double panel_w)
         }
         if (on) {
             vline(f, lim, "#cc0000", "1", 2.5);
-            fprintf(f,
-                    "set label 4 'IMO limit %.4g %s' at first %.10g, graph 0.5 rotate by 90 center offset 1.1,0 "
-                    "tc rgb '#cc0000' front\n",
-                    lim, unit, lim);
+            fprintf(
+                f,
+                "set label 4 'IMO limit %.4g %s' at first %.10g, graph 0.5 rotate by 90 center offset 1.1,0 "
+                "tc rgb '#cc0000' front\n",
+                lim, unit, lim);
         } else if (isfinite(lim)) {
             int right = lim > hi;
             double margin = right ? lim - p975 : p25 - lim;
-            fprintf(f,
-                    "set arrow from graph %s, graph 0.2 to graph %s, graph 0.2 head filled lw 2 lc rgb '#cc0000' "
-                    "front\n",
-                    right ? "0.80" : "0.20", right ? "0.98" : "0.02");
-            fprintf(f,
-                    "set label 4 \"IMO limit %.4g %s\\noff the scale,\\n%.3g %s beyond\\nthe 95 %% interval\" at "
-                    "graph %s, graph 0.45 %s tc rgb '#cc0000' font ',9' boxed front\n",
-                    lim, unit, margin, unit, right ? "0.98" : "0.02", right ? "right" : "left");
+            fprintf(
+                f,
+                "set arrow from graph %s, graph 0.2 to graph %s, graph 0.2 head filled lw 2 lc rgb '#cc0000' "
+                "front\n",
+                right ? "0.80" : "0.20", right ? "0.98" : "0.02");
+            fprintf(
+                f,
+                "set label 4 \"IMO limit %.4g %s\\noff the scale,\\n%.3g %s beyond\\nthe 95 %% interval\" at "
+                "graph %s, graph 0.45 %s tc rgb '#cc0000' font ',9' boxed front\n",
+                lim, unit, margin, unit, right ? "0.98" : "0.02", right ? "right" : "left");
         }
         fprintf(f, "plot $ecdf%zu using 1:2 with steps lw 2 lc rgb '#1f77b4' notitle\n", k + 1);
         fputs("unset arrow\nunset label\nunset object 1\n", f);
     }
 }
 
-static int write_ecdf(FILE *f, int ext, const char *outbase, const char *dir, const char *scriptbase, void *vctx,
-                      vmm_err *err)
+static int write_ecdf(FILE *f, int ext, const char *outbase, const char *dir, const char *scriptbase,
+                      void *vctx, vmm_err *err)
 {
     ecdf_ctx *x = vctx;
     const vmm_plot_ecdf *e = x->e;
@@ -291,11 +306,12 @@ static int write_ecdf(FILE *f, int ext, const char *outbase, const char *dir, co
     /* the panels side by side, or one above the other in a narrow picture */
     while (nc > 1 && (double)w / (double)nc < 300) nc--;
     nr = (e->nm + nc - 1) / nc;
-    vmm_gp_header(f, "Monte Carlo metrics: the ECDF over the draws, 95 % interval, IMO limit", dir, scriptbase,
-                  NULL);
+    vmm_gp_header(f, "Monte Carlo metrics: the ECDF over the draws, 95 % interval, IMO limit", dir,
+                  scriptbase, NULL);
     vmm_gp_terminal(f, ext, outbase, w, h);
-    fprintf(f, "set multiplot layout %zu,%zu margins char 11, char 4, char 4, char %s spacing char 12, char 8", nr,
-            nc, x->o->title ? "7" : "5");
+    fprintf(f,
+            "set multiplot layout %zu,%zu margins char 11, char 4, char 4, char %s spacing char 12, char 8",
+            nr, nc, x->o->title ? "7" : "5");
     fputs(" title ", f);
     if (x->o->title) {
         vmm_gp_text_wrap(f, x->o->title, (size_t)w / 9);

@@ -89,8 +89,8 @@ void vmm_gp_text(FILE *f, const char *s);
 void vmm_gp_text_wrap(FILE *f, const char *s, size_t maxc);
 /* Data block $name holding columns cols[0..nc) of run (-1: a NaN column); colnames are the
  * header comment (fixed or matched column names). */
-void vmm_gp_block(FILE *f, const char *name, const vmm_run *run, const int *cols,
-                  const char *const *colnames, size_t nc);
+void vmm_gp_block(FILE *f, const char *name, const vmm_run *run, const int *cols, const char *const *colnames,
+                  size_t nc);
 /* $runK of rb->run; fills rb->bcol. */
 void vmm_gp_runblock(FILE *f, int k, vmm_plot_runblk *rb);
 /* y expression of block column c into dst (n bytes): "($c*180/pi)" when deg, else "c". */
@@ -105,12 +105,12 @@ void vmm_gp_title(FILE *f, const vmm_plot_opts *o, const char *dflt);
 
 /* Equal-scale ranges over every run's x0/y0 columns (x0_meas, x0_mcK too) plus pad [m]:
  * lo/hi[0] north, [1] east; *step the tic step. -1 when no finite coordinate. */
-int vmm_plot_track_ranges(double *lo, double *hi, double *step, const vmm_run *const *runs,
-                          size_t nr, double pad);
+int vmm_plot_track_ranges(double *lo, double *hi, double *step, const vmm_run *const *runs, size_t nr,
+                          double pad);
 /* The same, the box also covering the turning-circle marks of tc (NULL: none; plot_turning.c). */
 struct vmm_plot_tc;
-int vmm_plot_track_ranges_tc(double *lo, double *hi, double *step, const vmm_run *const *runs,
-                             size_t nr, double pad, const struct vmm_plot_tc *tc);
+int vmm_plot_track_ranges_tc(double *lo, double *hi, double *step, const vmm_run *const *runs, size_t nr,
+                             double pad, const struct vmm_plot_tc *tc);
 void vmm_gp_track_axes(FILE *f, const vmm_run *const *runs, size_t nr, double pad);
 void vmm_gp_track_axes_reset(FILE *f);
 /* Outline size from opts (or the track extent) and spacing (or about ten over the duration). */
@@ -119,8 +119,8 @@ vmm_plot_outline vmm_plot_outline_setup(const vmm_plot_runblk *rb, size_t nr, co
 int vmm_gp_outline(FILE *f, int k, const vmm_run *r, vmm_plot_outline c);
 /* The track panel of nr runs with their outlines (noutl[k] > 0). measured_first: the first run
  * drawn thick, the others dashed. */
-void vmm_gp_track_panel(FILE *f, const vmm_plot_runblk *rb, size_t nr, const int *noutl,
-                        double every, int measured_first);
+void vmm_gp_track_panel(FILE *f, const vmm_plot_runblk *rb, size_t nr, const int *noutl, double every,
+                        int measured_first);
 
 /* ------------------------------------------------------------------ turning circle (plot_turning.c) */
 
@@ -147,8 +147,8 @@ void vmm_plot_turning_extent(double *lo, double *hi, const vmm_plot_tc *tc);
  * that labels on the right half are right-justified (inside the picture). The two summary lines
  * centred at screen x sx under the panel (top 0, a bottom margin of 7 characters), or from the
  * picture's top left corner (top 1, a top margin of 5). */
-void vmm_gp_turning_marks(FILE *f, const vmm_plot_tc *tc, const double *lo, const double *hi,
-                          double sx, int top);
+void vmm_gp_turning_marks(FILE *f, const vmm_plot_tc *tc, const double *lo, const double *hi, double sx,
+                          int top);
 
 /* ------------------------------------------------------------------ zigzag (plot_zigzag.c) */
 
@@ -165,8 +165,8 @@ typedef struct vmm_plot_zz {
 int vmm_plot_zigzag_find(vmm_plot_zz *zz, const vmm_run *r, double L, double lambda);
 /* The panel of psi - psi0 and delta [deg] of every run on one time axis, the +-trigger lines,
  * the overshoot levels with their values and the IMO limit lines (the first run's zigzag). */
-void vmm_gp_zigzag_panel(FILE *f, const vmm_plot_runblk *rb, size_t nr, const vmm_plot_zz *zz,
-                         int xlabel, int measured_first);
+void vmm_gp_zigzag_panel(FILE *f, const vmm_plot_runblk *rb, size_t nr, const vmm_plot_zz *zz, int xlabel,
+                         int measured_first);
 
 /* ------------------------------------------------------------------ time series (plot_timeseries.c) */
 
@@ -179,17 +179,14 @@ void vmm_gp_ts_panel(FILE *f, const vmm_plot_runblk *rb, size_t nr, int q, int k
 /* ------------------------------------------------------------------ the kinds */
 
 /* Each writes the kind's blocks and plot commands after the terminal and the $runK blocks. */
-int vmm_plot_kind_track(FILE *f, const vmm_plot_runblk *rb, size_t nrb, const vmm_plot_opts *o,
-                        vmm_err *err);
-int vmm_plot_kind_timeseries(FILE *f, const vmm_plot_runblk *rb, size_t nrb,
-                             const vmm_plot_opts *o, vmm_err *err);
+int vmm_plot_kind_track(FILE *f, const vmm_plot_runblk *rb, size_t nrb, const vmm_plot_opts *o, vmm_err *err);
+int vmm_plot_kind_timeseries(FILE *f, const vmm_plot_runblk *rb, size_t nrb, const vmm_plot_opts *o,
+                             vmm_err *err);
 int vmm_plot_kind_compare(FILE *f, const vmm_plot_runblk *rb, size_t nrb, const vmm_plot_opts *o,
                           vmm_err *err);
-int vmm_plot_kind_filter(FILE *f, const vmm_plot_input *in, size_t nin, const vmm_plot_opts *o,
-                         vmm_err *err);
-int vmm_plot_kind_montecarlo(FILE *f, const vmm_plot_input *in, size_t nin,
-                             const vmm_plot_runblk *rb, size_t nrb, const vmm_plot_opts *o,
-                             vmm_err *err);
+int vmm_plot_kind_filter(FILE *f, const vmm_plot_input *in, size_t nin, const vmm_plot_opts *o, vmm_err *err);
+int vmm_plot_kind_montecarlo(FILE *f, const vmm_plot_input *in, size_t nin, const vmm_plot_runblk *rb,
+                             size_t nrb, const vmm_plot_opts *o, vmm_err *err);
 
 /* The state columns of a Monte Carlo realisation, in state order (VMM_X0 .. VMM_R). */
 extern const char *const vmm_plot_mcq[VMM_NX];
@@ -198,8 +195,8 @@ extern const char *const vmm_plot_mcq[VMM_NX];
 
 /* Writes a picture's script into f: ext 1 svg, 2 png; outbase the picture's base name, dir its
  * directory, scriptbase the script's base name (for the header comment). 0, or -1 with err. */
-typedef int (*vmm_plot_writer)(FILE *f, int ext, const char *outbase, const char *dir,
-                               const char *scriptbase, void *ctx, vmm_err *err);
+typedef int (*vmm_plot_writer)(FILE *f, int ext, const char *outbase, const char *dir, const char *scriptbase,
+                               void *ctx, vmm_err *err);
 /* The script of out (FILE.gp) written by write atomically, then (unless o->script_only) the
  * picture drawn by gnuplot, atomically. */
 int vmm_plot_emit(const char *out, const vmm_plot_opts *o, vmm_plot_writer write, void *ctx, vmm_err *err);
@@ -229,7 +226,6 @@ int vmm_plot_commit(const char *tmp, const char *dst, vmm_err *err);
 /* Writes the picture out (in dir, script its base name there) atomically: gnuplot draws a
  * temporary file of dir, which replaces out only when gnuplot succeeded and wrote something;
  * else out is left as it was and err says why. */
-int vmm_plot_gnuplot_draw(const char *gp, const char *dir, const char *script, const char *out,
-                          vmm_err *err);
+int vmm_plot_gnuplot_draw(const char *gp, const char *dir, const char *script, const char *out, vmm_err *err);
 
 #endif

@@ -64,8 +64,8 @@ int vmm_plot_ecdf_from_run(vmm_plot_ecdf *e, const vmm_run *run, const char *pat
 /* e from metrics: the nominal prediction's (its is_zigzag chooses the metrics, its IMO limits
  * are the limits) and those of n draws (NaN: not reached). -1 with err (out of memory). */
 struct vmm_metrics;
-int vmm_plot_ecdf_set(vmm_plot_ecdf *e, const struct vmm_metrics *nominal, const struct vmm_metrics *draws, size_t n,
-                      vmm_err *err);
+int vmm_plot_ecdf_set(vmm_plot_ecdf *e, const struct vmm_metrics *nominal, const struct vmm_metrics *draws,
+                      size_t n, vmm_err *err);
 /* e as the draws file at path (atomic). */
 int vmm_plot_ecdf_write(const vmm_plot_ecdf *e, const char *path, vmm_err *err);
 /* The ECDF picture of e into out (.svg or .png). -1 with err (a metric without a finite draw). */
@@ -100,10 +100,11 @@ int vmm_plot_captive_parse(vmm_plot_captive *c, const char *text, size_t len, co
  * and the RMS errors rel[3] (may be NULL) of vmm_captive_predict (vmm/host/captive.h). opts may
  * be NULL. */
 struct vmm_captive;
-int vmm_plot_captive_result(const char *out, const struct vmm_captive *cap, const double *pred, const double *rel,
-                            const vmm_plot_opts *opts, vmm_err *err);
+int vmm_plot_captive_result(const char *out, const struct vmm_captive *cap, const double *pred,
+                            const double *rel, const vmm_plot_opts *opts, vmm_err *err);
 /* The picture of c into out. -1 with err (no test at delta = 0 nor at beta = 0). */
-int vmm_plot_captive_draw(const vmm_plot_captive *c, const char *out, const vmm_plot_opts *opts, vmm_err *err);
+int vmm_plot_captive_draw(const vmm_plot_captive *c, const char *out, const vmm_plot_opts *opts,
+                          vmm_err *err);
 
 /* ------------------------------------------------------------------ cross-validation */
 
