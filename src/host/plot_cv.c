@@ -287,9 +287,9 @@ static void put_panel(FILE *f, const vmm_plot_cv *cv, const cv_panel *p, int k, 
             10 * k + 1, p->title);
     if (npts)
         fprintf(f,
-                "set label %d 'closed loop: max |pred - meas| %.3g %s%s' at screen %.4f, screen %.4f "
+                "set label %d 'closed loop: max |pred - meas| %.3g %s' at screen %.4f, screen %.4f "
                 "left noenhanced\n",
-                10 * k + 2, emax, p->unit, "", x0 + 20.0 / w, yb - 63.0 / h);
+                10 * k + 2, emax, p->unit, x0 + 20.0 / w, yb - 63.0 / h);
     if (p->zigzag && npts)
         fprintf(f, "set label %d '%zu of %zu within ±%.3g %s' at screen %.4f, screen %.4f left noenhanced\n",
                 10 * k + 3, nin, npts, band, p->unit, x0 + 20.0 / w, yb - 83.0 / h);
