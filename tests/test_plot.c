@@ -2178,6 +2178,28 @@ static void test_fit_errors(void **state)
         const char *f[] = {"cap.pdf", "must end in .svg or .png", NULL};
         expect_msg(out, f);
     }
+    /* edge cases drawn, not refused: drift tests only (the delta panels empty, said so); a
+     * run with a measured overshoot but no prediction (the replay only) */
+    snprintf(path, sizeof path, "%s/driftonly.txt", dir);
+    vmm_test_write(path, "  1 10 0 1.1 1 2 3 4 5 6\n  2 -10 0 1.1 1 2 3 4 5 6\n");
+    snprintf(pic, sizeof pic, "%s/driftonly.svg", dir);
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s plot captive %s --out %s", vmm_test_prog(), path, pic),
+                     0);
+    {
+        char *s = script_of(pic);
+        assert_non_null(s);
+        assert_non_null(strstr(s, "'no test at β = 0'"));
+        free(s);
+    }
+    snprintf(path, sizeof path, "%s/nopred.txt", dir);
+    vmm_test_write(path, "  a.csv 1 zigzag 10/10@1 9 nan 17 nan 7 nan 0\n");
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s plot cv %s --out %s", vmm_test_prog(), path, pic), 0);
+    vmm_test_write(path, "  a.csv 1 zigzag 10/10@1 nan nan nan nan nan nan 0\n");
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s plot cv %s --out %s", vmm_test_prog(), path, pic), 1);
+    {
+        const char *f[] = {"no held-out run with a measured and a predicted metric", NULL};
+        expect_msg(out, f);
+    }
     vmm_plot_cv_free(&cv);
     vmm_plot_captive_free(&cap);
 }

@@ -242,6 +242,11 @@ static int write_captive(FILE *f, int ext, const char *outbase, const char *dir,
                     "maxrows 2 font ',9'\n",
                     col == 0 ? 0.28 : 0.77);
             else fputs("unset key\n", f);
+            if (!ns[sa] && !ns[sb])
+                fprintf(f,
+                        "set xrange [-1:1]\nset yrange [-1:1]\nset label 1 'no test at %s = 0' at graph 0.5, "
+                        "graph 0.5 center noenhanced\n",
+                        col == 0 ? "δ" : "β");
             fputs("set ytics autofreq\nplot ", f);
             if (ns[sa])
                 fprintf(f,
@@ -250,7 +255,7 @@ static int write_captive(FILE *f, int ext, const char *outbase, const char *dir,
                         "$cap%d using 1:($%d*1000) with linespoints pt 2 ps 1.1 lw 1.5 lc rgb '#d62728' "
                         "title 'model'",
                         sa, cm, sa, cm + 1);
-            else fputs("NaN notitle", f);
+            else fputs("NaN notitle", f); /* no such test: the other set alone, or an empty panel */
             if (ns[sb])
                 fprintf(f,
                         ", \\\n     $cap%d using 1:($%d*1000) with points pt 8 ps 1.2 lw 1.2 lc rgb "
@@ -260,7 +265,7 @@ static int write_captive(FILE *f, int ext, const char *outbase, const char *dir,
                         "title '%s, model'",
                         sb, cm, col == 0 ? "δ ≠ 0" : "other speeds", sb, cm + 1,
                         col == 0 ? "δ ≠ 0" : "other speeds");
-            fputs("\n", f);
+            fputs("\nunset label\nset autoscale y\n", f);
         }
     fputs("unset multiplot\n", f);
     return 0;
