@@ -2334,6 +2334,45 @@ static void test_fit_commands(void **state)
     }
 }
 
+/* The KVLCC2 page on three of the HSVA runs: its captive fit and cross-validation sections with
+ * their pictures, and their parts ok in the index. */
+static void test_report_kvlcc2(void **state)
+{
+    char out[8192], kd[256], rep[256], path[300], *idx, *pg;
+    (void)state;
+    snprintf(kd, sizeof kd, "%s/hsva3", dir);
+    snprintf(rep, sizeof rep, "%s/report_kv", dir);
+    assert_int_equal(vmm_test_run(out, sizeof out,
+                                  "mkdir -p %s && for r in Z_10_10_P Z_20_05 Z_35_05; do "
+                                  "cp data/kvlcc2/hsva/HSVA_CPMC_KVLCC2_$r.dat %s/; done",
+                                  kd, kd),
+                     0);
+    assert_int_equal(vmm_test_run(out, sizeof out,
+                                  "VMM_REPORT_DEMO=/nonexistent VMM_KVLCC2_DATA=%s VMM_REPORT_MC=5 sh "
+                                  "scripts/report.sh %s %s",
+                                  kd, vmm_test_prog(), rep),
+                     0);
+    snprintf(path, sizeof path, "%s/index.html", rep);
+    idx = slurp(path, NULL);
+    snprintf(path, sizeof path, "%s/kvlcc2.html", rep);
+    pg = slurp(path, NULL);
+    assert_true(idx && pg);
+    assert_non_null(strstr(idx, "captive fit</td><td class=\"l ok\">ok"));
+    assert_non_null(strstr(idx, "cross-validation</td><td class=\"l ok\">ok"));
+    assert_non_null(strstr(pg, "<h2>6. Captive fit</h2>"));
+    assert_non_null(strstr(pg, "<img src=\"kvlcc2/captive.svg\""));
+    assert_non_null(strstr(pg, "RMS error over RMS measured force: X&prime;"));
+    assert_non_null(strstr(pg, "<h2>7. Cross-validation</h2>"));
+    assert_non_null(strstr(pg, "<img src=\"kvlcc2/cv.svg\""));
+    assert_non_null(strstr(pg, "HSVA_CPMC_KVLCC2_Z_35_05.csv"));
+    snprintf(path, sizeof path, "%s/kvlcc2/captive.svg", rep);
+    check_svg_small(path);
+    snprintf(path, sizeof path, "%s/kvlcc2/cv.svg", rep);
+    check_svg_small(path);
+    free(idx);
+    free(pg);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -2362,6 +2401,7 @@ int main(void)
         cmocka_unit_test(test_fit_code_injection),
         cmocka_unit_test(test_fit_errors),
         cmocka_unit_test(test_fit_commands),
+        cmocka_unit_test(test_report_kvlcc2),
     };
     return cmocka_run_group_tests_name("plot", tests, setup, teardown);
 }
