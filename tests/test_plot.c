@@ -1960,6 +1960,38 @@ static void test_fit_annotations(void **state)
         }
         free(s);
     }
+    /* 20000 draws: the steps decimated, the SVG under 200 KB, the block keeps every draw */
+    {
+        vmm_plot_ecdf big;
+        size_t i, rows, cols;
+        double *v;
+        vmm_plot_ecdf_init(&big);
+        big.n = 20000;
+        big.nm = 1;
+        big.val = malloc(big.n * sizeof *big.val);
+        assert_non_null(big.val);
+        snprintf(big.name[0], sizeof big.name[0], "advance");
+        big.unit[0] = "m";
+        big.nominal[0] = 20;
+        big.limit[0] = 30;
+        for (i = 0; i < big.n; i++) big.val[i] = 20 + sin(0.37 * (double)i);
+        snprintf(pic, sizeof pic, "%s/ecdf_big.svg", dir);
+        if (vmm_plot_ecdf_draw(&big, pic, NULL, &err)) {
+            print_error("%s\n", err.msg);
+            fail();
+        }
+        check_svg_small(pic);
+        s = script_of(pic);
+        assert_non_null(s);
+        assert_non_null(strstr(s, "plot $ecdf1 every "));
+        v = read_block(s, "ecdf1", &rows, &cols);
+        assert_non_null(v);
+        assert_int_equal(rows, big.n + 2);
+        assert_close(v[2 * (rows - 2) + 1], 1, 0, 1e-12); /* the last draw at fraction 1 */
+        free(v);
+        free(s);
+        vmm_plot_ecdf_free(&big);
+    }
     vmm_plot_ecdf_free(&e);
     vmm_plot_captive_free(&cap);
     vmm_plot_cv_free(&cv);

@@ -290,7 +290,20 @@ static void put_metric(FILE *f, ecdf_ctx *x, size_t k, double panel_w)
                 "graph %s, graph 0.45 %s tc rgb '#cc0000' font ',9' boxed front\n",
                 lim, unit, margin, unit, right ? "0.98" : "0.02", right ? "right" : "left");
         }
-        fprintf(f, "plot $ecdf%zu using 1:2 with steps lw 2 lc rgb '#1f77b4' notitle\n", k + 1);
+        /* decimated as the run plots are: at most VMM_PLOT_MAXPTS steps drawn (the block keeps
+         * every draw), the last row (the curve's end at 1) always */
+        {
+            char ev[32];
+            fprintf(f, "plot $ecdf%zu %susing 1:2 with steps lw 2 lc rgb '#1f77b4' notitle", k + 1,
+                    vmm_gp_every(ev, n + 2));
+            if (ev[0]) { /* from the last row drawn to the end */
+                size_t st = (size_t)strtoul(ev + 6, NULL, 10), last = (n + 1) / st * st;
+                fprintf(f,
+                        ", \\\n     $ecdf%zu every ::%zu using 1:2 with steps lw 2 lc rgb '#1f77b4' notitle",
+                        k + 1, last);
+            }
+            fputs("\n", f);
+        }
         fputs("unset arrow\nunset label\nunset object 1\n", f);
     }
 }
