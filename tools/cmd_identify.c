@@ -52,6 +52,8 @@ const char vmm_help_identify[] =
     "                              smoother's; default 0: no priors; 1 for real data (docs/oem.md)\n"
     "      --oem-segment T         split every run into segments of T s, each from its own\n"
     "                              smoothed initial state (multiple shooting); default 0: whole runs\n"
+    "      --threads N             threads of the refinement's sensitivities, over the runs\n"
+    "                              (default: the online processors; the result is the same for any N)\n"
     "      --first FILE, --later FILE  filter settings files (vmm filter syntax) per pass\n"
     "      --thrust-from-rev       thrust predicted by the ship's propeller model from `rev`\n"
     "      --xudot physical|published  sign of the semi-empirical X_udot (default published)\n"
@@ -139,6 +141,7 @@ static int parse_table(identify_cli *c, int argc, char **argv)
                              {"--terms", OPT_STR, &o->free_terms, NULL, 0, 0, NULL},
                              {"--oem-prior-weight", OPT_REAL, &o->oem_prior_weight, NULL, 0, 1e12, NULL},
                              {"--oem-segment", OPT_REAL, &o->oem_segment, NULL, 0, 1e6, NULL},
+                             {"--threads", OPT_INT, &o->oem_threads, NULL, 1, 256, NULL},
                              OPT_END};
     const opt_spec *const tables[] = {spec, NULL};
     if (opts_list_alloc(&pos, "identify", argc)) return 1;

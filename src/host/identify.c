@@ -49,6 +49,7 @@ void vmm_identify_opts_default(vmm_identify_opts *o)
     o->oem_max_iter = 40;
     o->oem_prior_weight = 0; /* 1 biases the synthetic wPCC refinement towards the regression (docs/oem.md) */
     o->oem_segment = 0;
+    o->oem_threads = 0;
 }
 
 int vmm_identify_opts_ship_preset(vmm_identify_opts *o, const char *name, vmm_err *err)
@@ -532,6 +533,7 @@ static int refine(vmm_identify_result *res, const vmm_ship *ship, const vmm_run 
     oo.sigma_pos = o->later.e_pos / 3;
     oo.sigma_psi = o->later.e_psi / 3 * VMM_PI_D / 180;
     oo.progress = o->progress;
+    oo.threads = o->oem_threads;
     if (!(o->oem_prior_weight >= 0) || !(o->oem_segment >= 0))
         return vmm_err_set(err, "output-error refinement: prior weight %g, segment %g s: must be >= 0",
                            o->oem_prior_weight, o->oem_segment);

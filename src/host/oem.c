@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "vmm/host/clock.h"
+#include "vmm/host/oem_sens.h"
 #include "vmm/host/sim.h" /* vmm_sim_rk4_step */
 
 #include "vmm/invdyn.h"
@@ -27,6 +28,8 @@ void vmm_oem_opts_default(vmm_oem_opts *o)
     o->sigma_pos = 0.05 / 3;
     o->sigma_psi = 0.5 / 3 * VMM_PI_D / 180;
     o->progress = 0;
+    o->threads = 0;
+    o->fd_sensitivities = 0;
 }
 
 void vmm_oem_result_init(vmm_oem_result *r)
@@ -185,7 +188,6 @@ typedef struct oem_problem {
     double *p, *pt;        /* [np] the parameters, the trial point */
     double *A, *M;         /* [np*np] J^T J, its damped or equilibrated copy (factored) */
     double *g, *dl;        /* [np] -J^T res, the step (or the equilibration scales) */
-    double *cols;          /* [(nc + VMM_NX) * VMM_NY * nmax] sensitivity columns of one run */
     double *Rb, *Rt;       /* [VMM_NY * sum n] residuals at p and at pt; run r at runs[r].roff */
     vmm_controls *call;    /* [the longest run's rows] scratch of the loading */
     double *t_all, *z_all; /* [sum n], [VMM_NY * sum n] the runs' times and measurements */
@@ -195,6 +197,8 @@ typedef struct oem_problem {
     double *xinfo;         /* [VMM_NX * nruns] 1/x_sigma^2 of the initial-state priors (0: none) */
     double *p0;            /* [np] the priors' means: the start coefficients and x_init */
     size_t nsens_fail;     /* sensitivity columns whose simulation failed both ways (left 0) */
+    int threads;           /* threads of the sensitivity pass (<= 0: the online processors) */
+    int fd_sens;           /* 1: every sensitivity by forward differences */
     void *block;           /* the workspace */
 } oem_problem;
 
@@ -262,71 +266,206 @@ static double fd_step(const pmap *pm, size_t j, double v)
     return rel * (fabs(v) > 1e-3 ? fabs(v) : 1e-3);
 }
 
+/* 1 when parameter q enters f linearly (a model coefficient) or is an initial state: its
+ * sensitivity is analytic (vmm/host/oem_sens.h); any other parameter takes forward differences */
+static int param_analytic(const oem_problem *P, size_t q)
+{
+    return !P->fd_sens && (q < P->pm->nc || q >= P->np - VMM_NX * P->nruns);
+}
+
+/* The sensitivity pass of normal_eq over the runs, on threads: run r's normal equations into
+ * Ar + r*nl*nl and gr + r*nl (its local parameters: the coefficients, then its initial
+ * state), worker w's scratch at work + w*wsize. */
+typedef struct sens_pass {
+    oem_problem *P;
+    const vmm_system *sys; /* at p */
+    const double *p, *Rb;
+    size_t nl, wsize;
+    double *Ar, *gr, *work;
+    int *fail;       /* [nruns] 1: a sensitivity simulation failed */
+    size_t *nfail;   /* [nruns] columns left 0 */
+    double *tf;      /* [nruns] its time */
+    vmm_status *stv; /* [nruns] its status */
+} sens_pass;
+
+/* finite-difference column col[nn] of parameter q of run o (forward, backward when the forward
+ * point's simulation fails: a model at the edge of its stability); pw[np] a copy of p, sysw a
+ * scratch system. -1 when both sides fail. */
+static int fd_column(double *col, const oem_problem *P, vmm_system *sysw, double *pw, const orun *o, size_t r,
+                     size_t q, const double *rb, double *t_fail, vmm_status *st)
+{
+    double save = pw[q], h = fd_step(P->pm, q, save);
+    size_t i, nn = VMM_NY * o->n;
+    vmm_model m;
+    int side, ok = 0;
+    for (side = 0; side < 2 && !ok; side++) {
+        double hs = side ? -h : h;
+        pw[q] = save + hs;
+        hs = pw[q] - save; /* the step actually taken */
+        pmap_put(&m, P->pm, pw);
+        *t_fail = NAN;
+        if ((*st = vmm_system_init(sysw, P->ship, &m, P->src)) == VMM_OK &&
+            residuals(col, sysw, o, x_init_of(P, pw, r), P->w, t_fail, st) == 0) {
+            ok = 1;
+            h = hs;
+        }
+    }
+    pw[q] = save;
+    if (!ok) return -1;
+    for (i = 0; i < nn; i++) col[i] = (col[i] - rb[i]) / h;
+    return 0;
+}
+
+static void sens_one(void *ctx, size_t r, int worker)
+{
+    sens_pass *sp = ctx;
+    oem_problem *P = sp->P;
+    const orun *o = &P->runs[r];
+    const pmap *pm = P->pm;
+    const size_t nl = sp->nl, nn = VMM_NY * o->n, nc = pm->nc;
+    double *Ar = sp->Ar + r * nl * nl, *gr = sp->gr + r * nl, *wk = sp->work + (size_t)worker * sp->wsize;
+    const double *rb = sp->Rb + o->roff;
+    vmm_oem_coefs cf;
+    vmm_oem_sens_run sr;
+    size_t j, a, b, i;
+    int all = 1;
+    sp->fail[r] = 0;
+    sp->nfail[r] = 0;
+    if (o->dropped) return;
+    cf.nc = nc;
+    cf.d = pm->d;
+    cf.k = pm->k;
+    sr.n = o->n;
+    sr.t = o->t;
+    sr.z = o->z;
+    sr.c = o->c;
+    sr.x_init = x_init_of(P, (double *)sp->p, r);
+    sr.w = P->w;
+    for (j = 0; j < nl; j++)
+        if (!param_analytic(P, j < nc ? j : nc + VMM_NX * r + (j - nc))) all = 0;
+    if (all) {
+        /* every column analytic: the normal equations accumulated sample by sample */
+        if (vmm_oem_sens(Ar, gr, NULL, sp->sys, &cf, &sr, rb, wk, &sp->tf[r], &sp->stv[r])) {
+            sp->fail[r] = 1;
+            sp->nfail[r] = nl;
+        }
+        return;
+    } else {
+        /* some columns by finite differences: all columns first, then their products */
+        double *cols = wk, *pw = cols + nl * VMM_NY * P->nmax, *sw = pw + P->np;
+        vmm_system *sysw = (vmm_system *)(void *)(sw + vmm_oem_sens_work_size(nc));
+        memcpy(pw, sp->p, P->np * sizeof *pw);
+        if (!P->fd_sens &&
+            vmm_oem_sens(NULL, NULL, cols, sp->sys, &cf, &sr, NULL, sw, &sp->tf[r], &sp->stv[r])) {
+            sp->fail[r] = 1;
+            sp->nfail[r] = nl;
+            return;
+        }
+        for (j = 0; j < nl; j++) {
+            size_t q = j < nc ? j : nc + VMM_NX * r + (j - nc);
+            double *col = cols + j * nn;
+            if (param_analytic(P, q)) continue;
+            if (fd_column(col, P, sysw, pw, o, r, q, rb, &sp->tf[r], &sp->stv[r])) {
+                /* this span's simulation fails at both neighbours: no information from it */
+                memset(col, 0, nn * sizeof *col);
+                sp->fail[r] = 1;
+                sp->nfail[r]++;
+            }
+        }
+        for (a = 0; a < nl; a++) {
+            const double *ca = cols + a * nn;
+            double s = 0;
+            for (i = 0; i < nn; i++) s += ca[i] * rb[i];
+            gr[a] = -s;
+            for (b = 0; b <= a; b++) {
+                const double *cb = cols + b * nn;
+                double t = 0;
+                for (i = 0; i < nn; i++) t += ca[i] * cb[i];
+                Ar[a * nl + b] = Ar[b * nl + a] = t;
+            }
+        }
+    }
+}
+
 /* Normal matrix A[np*np] = J^T J and g = -J^T res (J = d res / d p) at p, residuals Rb, the
- * priors' information and gradient added. A dropped run's initial state gets A_jj = 1 (held).
- * A sensitivity column whose simulation fails both ways is left 0 (counted in nsens_fail) when
- * several runs share the fit, else -1. */
+ * priors' information and gradient added. The sensitivities: analytic (the discrete RK4 step
+ * differentiated, vmm/host/oem_sens.h) for the coefficients and initial states, forward
+ * differences for any other parameter (or all with fd_sens); the runs on P->threads threads,
+ * each run's sums on its own and added in run order (the result does not depend on the thread
+ * count). A dropped run's initial state gets A_jj = 1 (held). A run whose sensitivity
+ * simulation fails is left out (its columns counted in nsens_fail) when several runs share the
+ * fit, else -1. */
 static int normal_eq(double *A, double *g, oem_problem *P, double *p, const double *Rb, size_t *bad_run,
                      double *t_fail, vmm_status *st)
 {
     const pmap *pm = P->pm;
-    size_t r, j, a, b, i, np = P->np;
+    size_t r, j, a, b, np = P->np, nl = pm->nc + VMM_NX, nth;
+    sens_pass sp;
+    vmm_model m;
+    int threads = P->threads > 0 ? P->threads : vmm_oem_default_threads(), rc = -1;
+    void *blk;
     memset(A, 0, np * np * sizeof *A);
     memset(g, 0, np * sizeof *g);
+    nth = (size_t)threads < P->nruns ? (size_t)threads : P->nruns;
+    if (nth < 1) nth = 1;
+    memset(&sp, 0, sizeof sp);
+    sp.P = P;
+    sp.p = p;
+    sp.Rb = Rb;
+    sp.nl = nl;
+    /* worker scratch: the sensitivity workspace, or the columns, a parameter copy and a system
+       for the finite differences */
+    sp.wsize = nl * VMM_NY * P->nmax + np + vmm_oem_sens_work_size(pm->nc) +
+               (sizeof(vmm_system) + sizeof(double) - 1) / sizeof(double) + 1;
+    blk = malloc(P->nruns * (nl * nl + nl + 2) * sizeof(double) + nth * sp.wsize * sizeof(double) +
+                 P->nruns * (sizeof(int) + sizeof(size_t) + sizeof(vmm_status)) + sizeof(vmm_system) + 64);
+    if (!blk) {
+        *bad_run = 0;
+        *t_fail = NAN;
+        *st = VMM_EBUFFER;
+        return -1;
+    }
+    {
+        char *c = blk;
+        sp.Ar = (double *)(void *)c;
+        sp.gr = sp.Ar + P->nruns * nl * nl;
+        sp.tf = sp.gr + P->nruns * nl;
+        sp.work = sp.tf + P->nruns;
+        c = (char *)(sp.work + nth * sp.wsize);
+        sp.sys = (vmm_system *)(void *)c;
+        c += (sizeof(vmm_system) + 15) / 16 * 16;
+        sp.nfail = (size_t *)(void *)c;
+        c += P->nruns * sizeof(size_t);
+        sp.stv = (vmm_status *)(void *)c;
+        c += P->nruns * sizeof(vmm_status);
+        sp.fail = (int *)(void *)c;
+    }
+    pmap_put(&m, pm, p);
+    *t_fail = NAN;
+    if ((*st = vmm_system_init((vmm_system *)sp.sys, P->ship, &m, P->src)) != VMM_OK) {
+        *bad_run = 0;
+        goto done;
+    }
+    (void)vmm_oem_parallel_for(P->nruns, (int)nth, sens_one, &sp);
     for (r = 0; r < P->nruns; r++) {
-        const orun *o = &P->runs[r];
-        const double *rb = Rb + o->roff;
-        size_t nn = VMM_NY * o->n, nl = pm->nc + VMM_NX, idx[3 * VMM_MAX_TERMS + VMM_NX];
-        if (o->dropped) {
+        const double *Ar = sp.Ar + r * nl * nl, *gr = sp.gr + r * nl;
+        size_t idx[3 * VMM_MAX_TERMS + VMM_NX];
+        if (P->runs[r].dropped) {
             for (j = 0; j < VMM_NX; j++) A[(pm->nc + VMM_NX * r + j) * (np + 1)] = 1;
             continue;
         }
-        for (j = 0; j < nl; j++) {
-            size_t q = j < pm->nc ? j : pm->nc + VMM_NX * r + (j - pm->nc);
-            double save = p[q], h = fd_step(pm, q, save);
-            double *col = P->cols + j * nn;
-            vmm_model m;
-            int side, ok = 0;
-            idx[j] = q;
-            /* forward difference; backward when the forward point's simulation fails (a model at
-               the edge of its stability, e.g. an AVMM extrapolated beyond its training runs) */
-            for (side = 0; side < 2 && !ok; side++) {
-                double hs = side ? -h : h;
-                p[q] = save + hs;
-                hs = p[q] - save; /* the step actually taken */
-                pmap_put(&m, pm, p);
-                *t_fail = NAN;
-                if ((*st = vmm_system_init(P->sys, P->ship, &m, P->src)) == VMM_OK &&
-                    residuals(col, P->sys, o, x_init_of(P, p, r), P->w, t_fail, st) == 0) {
-                    ok = 1;
-                    h = hs;
-                }
-            }
-            p[q] = save;
-            if (!ok && P->nruns == 1) {
-                *bad_run = r;
-                return -1;
-            }
-            if (!ok) {
-                /* this span's simulation fails at both neighbours: no information from it */
-                memset(col, 0, nn * sizeof *col);
-                P->nsens_fail++;
-                continue;
-            }
-            for (i = 0; i < nn; i++) col[i] = (col[i] - rb[i]) / h;
+        if (sp.fail[r] && P->nruns == 1) {
+            *bad_run = r;
+            *t_fail = sp.tf[r];
+            *st = sp.stv[r];
+            goto done;
         }
+        P->nsens_fail += sp.nfail[r];
+        if (sp.nfail[r] == nl) continue; /* nothing from this run */
+        for (j = 0; j < nl; j++) idx[j] = j < pm->nc ? j : pm->nc + VMM_NX * r + (j - pm->nc);
         for (a = 0; a < nl; a++) {
-            const double *ca = P->cols + a * nn;
-            double s = 0;
-            for (i = 0; i < nn; i++) s += ca[i] * rb[i];
-            g[idx[a]] -= s;
-            for (b = 0; b <= a; b++) {
-                const double *cb = P->cols + b * nn;
-                double t = 0;
-                for (i = 0; i < nn; i++) t += ca[i] * cb[i];
-                A[idx[a] * np + idx[b]] += t;
-                if (a != b) A[idx[b] * np + idx[a]] += t;
-            }
+            g[idx[a]] += gr[a];
+            for (b = 0; b < nl; b++) A[idx[a] * np + idx[b]] += Ar[a * nl + b];
         }
     }
     if (P->Pinfo)
@@ -341,7 +480,10 @@ static int normal_eq(double *A, double *g, oem_problem *P, double *p, const doub
             A[a * np + a] += P->xinfo[j];
             g[a] -= P->xinfo[j] * (p[a] - P->p0[a]);
         }
-    return 0;
+    rc = 0;
+done:
+    free(blk);
+    return rc;
 }
 
 static void sim_fail(vmm_err *err, const char *what, const char *run, double t_fail, vmm_status st)
@@ -435,7 +577,6 @@ static void oem_layout(oem_problem *P, char *base, size_t *size, size_t nrun_max
     P->dl = carve(base, &off, np * sizeof(double));
     P->A = carve(base, &off, np * np * sizeof(double));
     P->M = carve(base, &off, np * np * sizeof(double));
-    P->cols = carve(base, &off, (nc + VMM_NX) * VMM_NY * P->nmax * sizeof(double));
     P->Rb = carve(base, &off, VMM_NY * ntot * sizeof(double));
     P->Rt = carve(base, &off, VMM_NY * ntot * sizeof(double));
     P->call = carve(base, &off, nrun_max * sizeof(vmm_controls));
@@ -777,6 +918,8 @@ int vmm_oem_refine(vmm_oem_result *res, const vmm_ship *ship, const vmm_model *s
     if (!out) return vmm_err_set(err, "out of memory");
     vmm_oem_result_init(out);
     if (oem_load(&P, ship, start, src, spans, nruns, o, out, err)) goto done;
+    P.threads = o->threads;
+    P.fd_sens = o->fd_sensitivities;
     out->rmse_start = malloc(nruns * sizeof(double));
     out->rmse = malloc(nruns * sizeof(double));
     out->x_init = malloc(nruns * VMM_NX * sizeof(double));

@@ -99,6 +99,9 @@ typedef struct vmm_identify_opts {
                                      last one up to 1.5 times as long), each simulated from its
                                      own initial state (multiple shooting); 0: whole runs
                                      (default 0); 0 < T < 1 s is an error */
+    int oem_threads;                   /* threads of the refinement's sensitivity pass (<= 0, the
+                                     default: the online processors; the result is the same for
+                                     any number) */
 } vmm_identify_opts;
 
 /* Defaults above, covariances "wide", P0 from the initial-velocity error (VMM_P0_DATA),

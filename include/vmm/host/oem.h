@@ -17,7 +17,10 @@
  * where the simulation starts from the run's (estimated) initial state and is driven by the
  * run's measured controls: classical RK4 at the run's own sample times, the controls linear
  * between samples (the midpoint stages see their mean). Levenberg-Marquardt (Marquardt's
- * diagonal scaling) on the Gauss-Newton normal matrix, sensitivities by forward differences.
+ * diagonal scaling) on the Gauss-Newton normal matrix. The sensitivities are analytic: the
+ * discrete RK4 step differentiated exactly with respect to the coefficients (the model is
+ * linear in them) and the initial state (vmm/host/oem_sens.h), the runs on threads; forward
+ * differences for a parameter that is neither (and all with fd_sensitivities).
  * Tied terms follow their N counterparts; fixed terms stay fixed.
  *
  * Covariance of the result: sigma2 H^-1 (H = J^T J plus the priors' information) with sigma2 =
@@ -60,8 +63,12 @@ typedef struct vmm_oem_opts {
        free_idx: X, then Y, then N; e.g. the regression's covariance), prior_weight >= 0
        (1: C as given; 0: no prior). prior_cov NULL: no prior (default). */
     const double *prior_cov;
-    double prior_weight; /* default 1 */
-    int progress;        /* 1: one line per iteration on stderr */
+    double prior_weight;  /* default 1 */
+    int progress;         /* 1: one line per iteration on stderr */
+    int threads;          /* threads of the sensitivity pass, over the runs (<= 0, the default:
+                            the online processors); the result is the same for any number */
+    int fd_sensitivities; /* 1: every sensitivity by forward differences (one simulation per
+                             parameter), as a cross-check of the analytic ones (default 0) */
 } vmm_oem_opts;
 
 void vmm_oem_opts_default(vmm_oem_opts *o);

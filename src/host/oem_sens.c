@@ -1,0 +1,372 @@
+/*
+ * oem_sens.c -- forward sensitivities of the output-error refinement's RK4 simulation, the
+ * normal equations from them, and the loop over runs on threads (vmm/host/oem_sens.h).
+ */
+#include "vmm/host/oem_sens.h"
+
+#include <math.h>
+#include <pthread.h>
+#include <string.h>
+#include <unistd.h>
+
+#define NX   VMM_NX
+#define MAXC (3 * VMM_MAX_TERMS)
+#define MAXE 4 /* the largest exponent of a term (vmm_system_init refuses more) */
+
+/* the rows of the sensitivity matrices are padded to a multiple of 4 (zero columns), so that the
+ * loops below run over whole blocks of 4 (which the compiler turns into vector operations) */
+static size_t padded(size_t nl)
+{
+    return (nl + 3) / 4 * 4;
+}
+
+size_t vmm_oem_sens_work_size(size_t nc)
+{
+    const size_t ld = padded(nc + NX);
+    return 4 * NX * ld + 3 * ld + ld * ld;
+}
+
+/* d f / d p of the coefficients: f_U += kv fu[j] m_j, f_V += kv fv[j] m_j, f_R += kr fr[j] m_j
+ * (kv = V^2/L, kr = V^2/L^2, m_j the monomial of coefficient j at the stage's point) */
+typedef struct coef_info {
+    size_t nc;
+    unsigned char e[MAXC][5]; /* exponents of u', v', r', delta, T' */
+    double fu[MAXC], fv[MAXC], fr[MAXC];
+} coef_info;
+
+static void coef_info_init(coef_info *ci, const vmm_system *sys, const vmm_oem_coefs *cf)
+{
+    const vmm_model *m = &sys->model;
+    size_t j;
+    ci->nc = cf->nc;
+    for (j = 0; j < cf->nc; j++) {
+        size_t k = cf->k[j];
+        const vmm_monomial *e = cf->d[j] == VMM_DOF_X ? &m->tX[k].e : &m->tYN[k].e;
+        double tie = 0;
+        ci->e[j][0] = e->u;
+        ci->e[j][1] = e->v;
+        ci->e[j][2] = e->r;
+        ci->e[j][3] = e->delta;
+        ci->e[j][4] = e->thrust;
+        ci->fu[j] = ci->fv[j] = ci->fr[j] = 0;
+        if (cf->d[j] == VMM_DOF_X) {
+            ci->fu[j] = (double)sys->iMu;
+        } else if (cf->d[j] == VMM_DOF_Y) {
+            ci->fv[j] = (double)sys->Minv[0];
+            ci->fr[j] = (double)sys->Minv[2];
+        } else {
+            if (m->tie_rudder && m->flagY[k] == VMM_TERM_TIED) tie = 1 / (double)m->x_r_prime;
+            ci->fv[j] = (double)sys->Minv[0] * tie + (double)sys->Minv[1];
+            ci->fr[j] = (double)sys->Minv[2] * tie + (double)sys->Minv[3];
+        }
+    }
+}
+
+static void powers(double *p, double x)
+{
+    p[0] = 1;
+    p[1] = x;
+    p[2] = x * x;
+    p[3] = p[2] * x;
+    p[4] = p[2] * p[2];
+}
+
+/* One stage: k[6] = f(xs, c), and dk[6*nl] = A Sst + B (A = d f / d x at xs, B = d f / d p).
+ * -1 with *st on an error of f or a non-finite derivative or Jacobian. */
+static int stage(double *k, double *restrict dk, const double *restrict Sst, size_t ld, const vmm_system *sys,
+                 const coef_info *ci, const double *xs, const vmm_controls *c, vmm_status *st)
+{
+    vmm_real xr[NX], fr[NX], Jr[NX * NX];
+    double pw[5][MAXE + 1], V2, iV, kv, kr, T = 0, q;
+    size_t i, m, j;
+    for (i = 0; i < NX; i++) xr[i] = (vmm_real)xs[i];
+    if ((*st = vmm_system_f(sys, fr, Jr, xr, c)) != VMM_OK) return -1;
+    for (i = 0; i < NX; i++) {
+        k[i] = (double)fr[i];
+        if (!isfinite(k[i])) {
+            *st = VMM_ENONFINITE;
+            return -1;
+        }
+    }
+    /* dk = A Sst, row by row over A's non-zero entries (the kinematic rows and the velocity
+       block; the positions never enter f). A non-finite Jacobian shows in the sensitivities,
+       which the caller checks. */
+    for (i = 0; i < NX; i++) {
+        double *restrict di = dk + i * ld;
+        int first = 1;
+        for (m = 0; m < NX; m++) {
+            const double a = (double)Jr[VMM_IJ(i, m)];
+            const double *restrict sm = Sst + m * ld;
+            if (a == 0) continue;
+            if (first)
+                for (j = 0; j < ld; j += 4) {
+                    di[j] = a * sm[j];
+                    di[j + 1] = a * sm[j + 1];
+                    di[j + 2] = a * sm[j + 2];
+                    di[j + 3] = a * sm[j + 3];
+                }
+            else
+                for (j = 0; j < ld; j += 4) {
+                    di[j] += a * sm[j];
+                    di[j + 1] += a * sm[j + 1];
+                    di[j + 2] += a * sm[j + 2];
+                    di[j + 3] += a * sm[j + 3];
+                }
+            first = 0;
+        }
+        if (first) memset(di, 0, ld * sizeof *di);
+    }
+    if (ci->nc == 0) return 0;
+    /* B: the monomials at the primed point (as vmm_system_f primes it) */
+    V2 = (double)xr[VMM_U] * (double)xr[VMM_U] + (double)xr[VMM_V] * (double)xr[VMM_V];
+    iV = 1 / sqrt(V2);
+    q = (double)sys->half_rho_L2 * V2;
+    if (sys->uses_thrust) {
+        vmm_real Tr;
+        if ((*st = vmm_system_thrust(&Tr, sys, xr, c)) != VMM_OK) return -1;
+        T = (double)Tr;
+    }
+    powers(pw[0], (double)xr[VMM_U] * iV);
+    powers(pw[1], (double)xr[VMM_V] * iV);
+    powers(pw[2], (double)xr[VMM_R] * (double)sys->ship.L * iV);
+    powers(pw[3], (double)c->delta);
+    powers(pw[4], T / q);
+    kv = V2 * (double)sys->iL;
+    kr = V2 * (double)sys->iL2;
+    for (j = 0; j < ci->nc; j++) {
+        const unsigned char *e = ci->e[j];
+        const double val = pw[0][e[0]] * pw[1][e[1]] * pw[2][e[2]] * pw[3][e[3]] * pw[4][e[4]];
+        dk[VMM_U * ld + j] += kv * ci->fu[j] * val;
+        dk[VMM_V * ld + j] += kv * ci->fv[j] * val;
+        dk[VMM_R * ld + j] += kr * ci->fr[j] * val;
+    }
+    return 0;
+}
+
+/* dst[len] = S + a dk (len a multiple of 4) */
+static void axpy_rows(double *restrict dst, const double *restrict S, double a, const double *restrict dk,
+                      size_t len)
+{
+    size_t j;
+    for (j = 0; j < len; j += 4) {
+        dst[j] = S[j] + a * dk[j];
+        dst[j + 1] = S[j + 1] + a * dk[j + 1];
+        dst[j + 2] = S[j + 2] + a * dk[j + 2];
+        dst[j + 3] = S[j + 3] + a * dk[j + 3];
+    }
+}
+
+/* acc[len] += w dk */
+static void add_rows(double *restrict acc, double w, const double *restrict dk, size_t len)
+{
+    size_t j;
+    for (j = 0; j < len; j += 4) {
+        acc[j] += w * dk[j];
+        acc[j + 1] += w * dk[j + 1];
+        acc[j + 2] += w * dk[j + 2];
+        acc[j + 3] += w * dk[j + 3];
+    }
+}
+
+/* the lower triangle of T[ld*ld] (stride ld, rounded up to blocks of 4 into the upper part,
+ * which is never read) += sum over q < nq of r_q^T r_q */
+static void syrk_rows(double *restrict T, double *const *r, int nq, size_t nl, size_t ld)
+{
+    size_t a, b;
+    if (nq == 3) {
+        const double *restrict r0 = r[0], *restrict r1 = r[1], *restrict r2 = r[2];
+        for (a = 0; a < nl; a++) {
+            const double p0 = r0[a], p1 = r1[a], p2 = r2[a];
+            double *restrict Ta = T + a * ld;
+            for (b = 0; b <= a; b += 4) {
+                Ta[b] += p0 * r0[b] + p1 * r1[b] + p2 * r2[b];
+                Ta[b + 1] += p0 * r0[b + 1] + p1 * r1[b + 1] + p2 * r2[b + 1];
+                Ta[b + 2] += p0 * r0[b + 2] + p1 * r1[b + 2] + p2 * r2[b + 2];
+                Ta[b + 3] += p0 * r0[b + 3] + p1 * r1[b + 3] + p2 * r2[b + 3];
+            }
+        }
+    } else {
+        int q;
+        for (q = 0; q < nq; q++) {
+            const double *restrict rq = r[q];
+            for (a = 0; a < nl; a++) {
+                const double p0 = rq[a];
+                double *restrict Ta = T + a * ld;
+                for (b = 0; b <= a; b += 4) {
+                    Ta[b] += p0 * rq[b];
+                    Ta[b + 1] += p0 * rq[b + 1];
+                    Ta[b + 2] += p0 * rq[b + 2];
+                    Ta[b + 3] += p0 * rq[b + 3];
+                }
+            }
+        }
+    }
+}
+
+int vmm_oem_sens(double *A, double *g, double *cols, const vmm_system *sys, const vmm_oem_coefs *cf,
+                 const vmm_oem_sens_run *o, const double *rb, double *work, double *t_fail, vmm_status *st)
+{
+    coef_info ci;
+    const size_t nc = cf->nc, nl = nc + NX, ld = padded(nl), len = NX * ld, nn = 3 * o->n;
+    double *S = work, *Sst = S + len, *dk = Sst + len, *acc = dk + len, *rr = acc + len, *T = rr + 3 * ld;
+    double x[NX], xs[NX], k1[NX], k2[NX], k3[NX], k4[NX];
+    size_t i, j, a, b;
+    int q;
+    *st = VMM_OK;
+    coef_info_init(&ci, sys, cf);
+    memset(S, 0, len * sizeof *S);
+    memset(rr, 0, 3 * ld * sizeof *rr);
+    for (j = 0; j < NX; j++) {
+        S[j * ld + nc + j] = 1;
+        x[j] = o->x_init[j];
+    }
+    if (A) {
+        memset(T, 0, ld * ld * sizeof *T);
+        memset(g, 0, nl * sizeof *g);
+    }
+    for (i = 0; i < o->n; i++) {
+        const double *z = o->z + 3 * i;
+        double *r[3];
+        int nq = 0;
+        /* the residuals' derivatives at sample i: -S[q] / w[q] for the measured q (x0, y0, psi
+           are the state's first rows) */
+        for (q = 0; q < 3; q++) {
+            double *restrict rq = rr + (size_t)nq * ld;
+            const double *restrict sq = S + (size_t)q * ld;
+            const double iw = -1 / o->w[q];
+            if (isnan(z[q])) {
+                if (cols)
+                    for (j = 0; j < nl; j++) cols[j * nn + 3 * i + (size_t)q] = 0;
+                continue;
+            }
+            for (j = 0; j < ld; j += 4) {
+                rq[j] = iw * sq[j];
+                rq[j + 1] = iw * sq[j + 1];
+                rq[j + 2] = iw * sq[j + 2];
+                rq[j + 3] = iw * sq[j + 3];
+            }
+            if (cols)
+                for (j = 0; j < nl; j++) cols[j * nn + 3 * i + (size_t)q] = rq[j];
+            if (A) {
+                const double e = rb[3 * i + (size_t)q];
+                for (j = 0; j < nl; j++) g[j] -= rq[j] * e;
+            }
+            r[nq++] = rq;
+        }
+        if (A) syrk_rows(T, r, nq, nl, ld);
+        if (cols || i + 1 == o->n)
+            for (j = 0; j < 3 * ld; j++)
+                if (!isfinite(S[j])) {
+                    *t_fail = o->t[i];
+                    *st = VMM_ENONFINITE;
+                    return -1;
+                }
+        if (i + 1 < o->n) {
+            const double h = (double)(vmm_real)(o->t[i + 1] - o->t[i]);
+            vmm_controls cm;
+            cm.delta = VMM_R(0.5) * (o->c[i].delta + o->c[i + 1].delta);
+            cm.thrust = VMM_R(0.5) * (o->c[i].thrust + o->c[i + 1].thrust);
+            cm.rev = VMM_R(0.5) * (o->c[i].rev + o->c[i + 1].rev);
+            *t_fail = o->t[i];
+            /* the stages as vmm_sim_rk4_step takes them, each with its sensitivity */
+            if (stage(k1, dk, S, ld, sys, &ci, x, &o->c[i], st)) return -1;
+            memcpy(acc, dk, len * sizeof *acc);
+            for (j = 0; j < NX; j++) xs[j] = x[j] + 0.5 * h * k1[j];
+            axpy_rows(Sst, S, 0.5 * h, dk, len);
+            if (stage(k2, dk, Sst, ld, sys, &ci, xs, &cm, st)) return -1;
+            add_rows(acc, 2, dk, len);
+            for (j = 0; j < NX; j++) xs[j] = x[j] + 0.5 * h * k2[j];
+            axpy_rows(Sst, S, 0.5 * h, dk, len);
+            if (stage(k3, dk, Sst, ld, sys, &ci, xs, &cm, st)) return -1;
+            add_rows(acc, 2, dk, len);
+            for (j = 0; j < NX; j++) xs[j] = x[j] + h * k3[j];
+            axpy_rows(Sst, S, h, dk, len);
+            if (stage(k4, dk, Sst, ld, sys, &ci, xs, &o->c[i + 1], st)) return -1;
+            add_rows(acc, 1, dk, len);
+            add_rows(S, h / 6.0, acc, len);
+            for (j = 0; j < NX; j++) x[j] = x[j] + h / 6.0 * (k1[j] + 2 * k2[j] + 2 * k3[j] + k4[j]);
+        }
+    }
+    if (A) {
+        for (a = 0; a < nl; a++)
+            for (b = 0; b <= a; b++) A[a * nl + b] = A[b * nl + a] = T[a * ld + b];
+        /* a non-finite sensitivity anywhere reaches A's diagonal or g */
+        for (a = 0; a < nl; a++)
+            if (!isfinite(A[a * nl + a]) || !isfinite(g[a])) {
+                *t_fail = o->t[o->n - 1];
+                *st = VMM_ENONFINITE;
+                return -1;
+            }
+    }
+    return 0;
+}
+
+int vmm_oem_default_threads(void)
+{
+    long n = sysconf(_SC_NPROCESSORS_ONLN);
+    return n >= 1 ? (n > 256 ? 256 : (int)n) : 1;
+}
+
+typedef struct pfor {
+    size_t n, next;
+    pthread_mutex_t mu;
+    void (*fn)(void *ctx, size_t i, int worker);
+    void *ctx;
+} pfor;
+
+typedef struct pfor_worker {
+    pfor *pf;
+    int id;
+} pfor_worker;
+
+static void *pfor_run(void *arg)
+{
+    const pfor_worker *w = arg;
+    pfor *pf = w->pf;
+    for (;;) {
+        size_t i;
+        pthread_mutex_lock(&pf->mu);
+        i = pf->next++;
+        pthread_mutex_unlock(&pf->mu);
+        if (i >= pf->n) break;
+        pf->fn(pf->ctx, i, w->id);
+    }
+    return NULL;
+}
+
+int vmm_oem_parallel_for(size_t n, int threads, void (*fn)(void *ctx, size_t i, int worker), void *ctx)
+{
+    enum { MAXT = 256 };
+    pthread_t th[MAXT];
+    pfor_worker wk[MAXT];
+    pfor pf;
+    int t, started = 0;
+    size_t i;
+    if (threads <= 0) threads = vmm_oem_default_threads();
+    if (threads > MAXT) threads = MAXT;
+    if ((size_t)threads > n) threads = n > 0 ? (int)n : 1;
+    if (threads == 1) {
+        for (i = 0; i < n; i++) fn(ctx, i, 0);
+        return 1;
+    }
+    pf.n = n;
+    pf.next = 0;
+    pf.fn = fn;
+    pf.ctx = ctx;
+    if (pthread_mutex_init(&pf.mu, NULL) != 0) {
+        for (i = 0; i < n; i++) fn(ctx, i, 0);
+        return 1;
+    }
+    for (t = 1; t < threads; t++) {
+        wk[t].pf = &pf;
+        wk[t].id = t;
+        if (pthread_create(&th[t], NULL, pfor_run, &wk[t]) != 0) break;
+        started++;
+    }
+    wk[0].pf = &pf;
+    wk[0].id = 0;
+    (void)pfor_run(&wk[0]);
+    for (t = 1; t <= started; t++) pthread_join(th[t], NULL);
+    pthread_mutex_destroy(&pf.mu);
+    return started + 1;
+}
