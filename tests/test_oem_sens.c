@@ -1,0 +1,382 @@
+/* The output-error refinement's analytic sensitivities (vmm/host/oem_sens.h): the sensitivity
+ * columns against central differences of an independent simulation (vmm_sim_rk4_step, the
+ * coefficients put into the model and the system rebuilt), the normal equations against the
+ * columns' own products, the refinement with analytic against forward-difference sensitivities
+ * on the synthetic wPCC runs, and the result on 1 and 2 threads bit for bit. */
+#include "testutil.h"
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include "vmm/host/identify.h"
+#include "vmm/host/io.h"
+#include "vmm/host/manoeuvre.h"
+#include "vmm/host/num.h"
+#include "vmm/host/oem.h"
+#include "vmm/host/oem_sens.h"
+#include "vmm/host/sim.h"
+
+#include "wpcc_truth.h"
+
+#define DEG VMM_DEG_D
+enum { NS = 301 }; /* 3 s at 100 Hz */
+
+/* a 20/20 zigzag of the truth model, its first NS samples, positions perturbed a little */
+static void short_run(double *t, double *z, vmm_controls *c, double *x0)
+{
+    vmm_system sys;
+    vmm_manoeuvre m;
+    vmm_sim_opts so;
+    vmm_run tr;
+    vmm_err err = VMM_ERR_INIT;
+    int jt, jx, jy, jp, jd, jT, j;
+    size_t i;
+    static const char *const st[6] = {"x0", "y0", "psi", "u", "v", "r"};
+    assert_int_equal(vmm_system_init(&sys, &ship, &truth, VMM_THRUST_GIVEN), VMM_OK);
+    vmm_manoeuvre_default(&m, &ship);
+    m.kind = VMM_MAN_ZIGZAG;
+    m.rudder = 20 * DEG;
+    m.trigger = 20 * DEG;
+    m.dt_out = 0.01;
+    m.duration = 15;
+    vmm_sim_opts_default(&so);
+    vmm_run_init(&tr);
+    if (vmm_manoeuvre_run(NULL, &tr, &sys, &m, &so, NULL, &err)) fail_msg("%s", err.msg);
+    assert_true(tr.n >= 1000 + NS);
+    jt = vmm_run_col(&tr, "time");
+    jx = vmm_run_col(&tr, "x0");
+    jy = vmm_run_col(&tr, "y0");
+    jp = vmm_run_col(&tr, "psi");
+    jd = vmm_run_col(&tr, "delta");
+    jT = vmm_run_col(&tr, "thrust");
+    /* from t = 10 s on: the rudder moving, a turn under way */
+    for (i = 0; i < NS; i++) {
+        size_t row = 1000 + i;
+        t[i] = VMM_RUN_AT(&tr, row, jt);
+        z[3 * i] = VMM_RUN_AT(&tr, row, jx) + 0.01 * sin(0.7 * (double)i);
+        z[3 * i + 1] = VMM_RUN_AT(&tr, row, jy) - 0.01 * cos(0.3 * (double)i);
+        z[3 * i + 2] = VMM_RUN_AT(&tr, row, jp) + 1e-3 * sin(0.5 * (double)i);
+        c[i].delta = (vmm_real)VMM_RUN_AT(&tr, row, jd);
+        c[i].thrust = (vmm_real)VMM_RUN_AT(&tr, row, jT);
+        c[i].rev = 0;
+    }
+    z[3 * 50 + 1] = NAN; /* a missing measurement: no residual */
+    for (j = 0; j < 6; j++) x0[j] = VMM_RUN_AT(&tr, 1000, vmm_run_col(&tr, st[j]));
+    vmm_run_free(&tr);
+}
+
+typedef struct stage_c {
+    const vmm_controls *c;
+    size_t i;
+    vmm_controls cm;
+} stage_c;
+
+static int stage_controls(void *u, vmm_controls *c, int stage, double t, const double *x, vmm_err *err)
+{
+    const stage_c *s = u;
+    (void)t;
+    (void)x;
+    (void)err;
+    *c = stage == 0 ? s->c[s->i] : stage == 3 ? s->c[s->i + 1] : s->cm;
+    return 0;
+}
+
+/* the weighted residuals res[3n] of the RK4 simulation of model m from x_init: the refinement's
+ * definition, written out again */
+static void residuals(double *res, const vmm_model *m, const double *t, const double *z,
+                      const vmm_controls *c, size_t n, const double *x_init, const double *w)
+{
+    vmm_system sys;
+    double x[6], k1[6];
+    vmm_status st;
+    stage_c sc;
+    size_t i;
+    int j;
+    assert_int_equal(vmm_system_init(&sys, &ship, m, VMM_THRUST_GIVEN), VMM_OK);
+    for (j = 0; j < 6; j++) x[j] = x_init[j];
+    sc.c = c;
+    for (i = 0; i < n; i++) {
+        for (j = 0; j < 3; j++) {
+            double e = j == 2 ? vmm_wrap_pi(z[3 * i + 2] - x[2]) : z[3 * i + j] - x[j];
+            res[3 * i + j] = isnan(z[3 * i + j]) ? 0 : e / w[j];
+        }
+        if (i + 1 < n) {
+            sc.i = i;
+            sc.cm.delta = VMM_R(0.5) * (c[i].delta + c[i + 1].delta);
+            sc.cm.thrust = VMM_R(0.5) * (c[i].thrust + c[i + 1].thrust);
+            sc.cm.rev = VMM_R(0.5) * (c[i].rev + c[i + 1].rev);
+            assert_int_equal(vmm_sim_rk4_step(x, k1, 0, vmm_system_f, &sys, stage_controls, &sc, t[i], x,
+                                              (double)(vmm_real)(t[i + 1] - t[i]), &st, NULL),
+                             0);
+        }
+    }
+}
+
+/* the free coefficients of the truth model */
+static size_t free_coefs(int *d, size_t *k)
+{
+    size_t n = 0, j;
+    int dd;
+    for (dd = 0; dd < 3; dd++)
+        for (j = 0; j < vmm_model_nterms(&truth, (vmm_dof)dd); j++)
+            if (vmm_model_flags_c(&truth, (vmm_dof)dd)[j] == VMM_TERM_FREE) {
+                d[n] = dd;
+                k[n++] = j;
+            }
+    return n;
+}
+
+/* Every sensitivity column (16 coefficients, 6 initial states) against central differences of
+ * the independent simulation: relative 1e-6 of the column's largest entry (the central
+ * difference's truncation error at a relative step of 1e-4 is ~1e-8, its rounding ~1e-11). */
+static void test_columns_vs_central_differences(void **state)
+{
+    static double t[NS], z[3 * NS], rp[3 * NS], rm[3 * NS], rb[3 * NS];
+    static vmm_controls c[NS];
+    double x0[6], w[3] = {0.05 / 3, 0.05 / 3, 0.5 / 3 * VMM_PI_D / 180}, *cols, *work, *A, *g, tf = 0;
+    int d[3 * VMM_MAX_TERMS];
+    size_t k[3 * VMM_MAX_TERMS], nc, nl, j, i, a, b;
+    vmm_oem_coefs cf;
+    vmm_oem_sens_run o;
+    vmm_system sys;
+    vmm_status st;
+    double worst = 0;
+    (void)state;
+    NEED_DOUBLE();
+    load_truth();
+    short_run(t, z, c, x0);
+    nc = free_coefs(d, k);
+    assert_int_equal(nc, 16);
+    nl = nc + 6;
+    cf.nc = nc;
+    cf.d = d;
+    cf.k = k;
+    o.n = NS;
+    o.t = t;
+    o.z = z;
+    o.c = c;
+    o.x_init = x0;
+    o.w = w;
+    cols = malloc(nl * 3 * NS * sizeof *cols);
+    work = malloc(vmm_oem_sens_work_size(nc) * sizeof *work);
+    A = malloc(nl * nl * sizeof *A);
+    g = malloc(nl * sizeof *g);
+    assert_non_null(cols);
+    assert_non_null(work);
+    assert_non_null(A);
+    assert_non_null(g);
+    assert_int_equal(vmm_system_init(&sys, &ship, &truth, VMM_THRUST_GIVEN), VMM_OK);
+    assert_int_equal(vmm_oem_sens(NULL, NULL, cols, &sys, &cf, &o, NULL, work, &tf, &st), 0);
+    for (j = 0; j < nl; j++) {
+        double xp[6], xm[6], h, cmax = 0, emax = 0;
+        vmm_model mp = truth, mm = truth;
+        memcpy(xp, x0, sizeof xp);
+        memcpy(xm, x0, sizeof xm);
+        if (j < nc) {
+            vmm_real *cp = vmm_model_coef(&mp, (vmm_dof)d[j]), *cm = vmm_model_coef(&mm, (vmm_dof)d[j]);
+            double v = (double)cp[k[j]];
+            h = 1e-4 * fabs(v);
+            cp[k[j]] = (vmm_real)(v + h);
+            cm[k[j]] = (vmm_real)(v - h);
+            h = 0.5 * ((double)cp[k[j]] - (double)cm[k[j]]);
+            vmm_model_apply_ties(&mp);
+            vmm_model_apply_ties(&mm);
+        } else {
+            size_t q = j - nc;
+            h = q < 2 ? 1e-3 : q == 2 ? 1e-5 : 1e-4 * (fabs(x0[q]) > 1e-3 ? fabs(x0[q]) : 1e-3);
+            xp[q] += h;
+            xm[q] -= h;
+            h = 0.5 * (xp[q] - xm[q]);
+        }
+        residuals(rp, &mp, t, z, c, NS, xp, w);
+        residuals(rm, &mm, t, z, c, NS, xm, w);
+        for (i = 0; i < 3 * NS; i++) {
+            double fd = (rp[i] - rm[i]) / (2 * h), an = cols[j * 3 * NS + i];
+            if (fabs(fd) > cmax) cmax = fabs(fd);
+            if (fabs(fd - an) > emax) emax = fabs(fd - an);
+        }
+        assert_true(cmax > 0);
+        if (emax / cmax > worst) worst = emax / cmax;
+        if (!(emax / cmax < 1e-6)) fail_msg("column %zu: relative error %.3e", j, emax / cmax);
+    }
+    print_message("sensitivities: worst relative error against central differences %.2e\n", worst);
+    /* the missing measurement's rows are 0 */
+    for (j = 0; j < nl; j++) assert_true(cols[j * 3 * NS + 3 * 50 + 1] == 0);
+    /* the normal equations: the columns' products */
+    residuals(rb, &truth, t, z, c, NS, x0, w);
+    assert_int_equal(vmm_oem_sens(A, g, NULL, &sys, &cf, &o, rb, work, &tf, &st), 0);
+    for (a = 0; a < nl; a++) {
+        double s = 0;
+        for (i = 0; i < 3 * NS; i++) s -= cols[a * 3 * NS + i] * rb[i];
+        assert_close(g[a], s, 1e-10, 1e-12 * sqrt(A[a * nl + a]));
+        for (b = 0; b < nl; b++) {
+            double p = 0;
+            for (i = 0; i < 3 * NS; i++) p += cols[a * 3 * NS + i] * cols[b * 3 * NS + i];
+            assert_close(A[a * nl + b], p, 1e-10, 1e-12 * sqrt(A[a * nl + a] * A[b * nl + b]));
+            assert_true(A[a * nl + b] == A[b * nl + a]);
+        }
+    }
+    free(cols);
+    free(work);
+    free(A);
+    free(g);
+}
+
+/* the identification of the wPCC MAVMM with the refinement on two of the synthetic runs
+ * (data/wpcc_sim, make data) */
+static void identify_oem(vmm_identify_result *res, int threads, int fd, vmm_run *runs)
+{
+    static const char *files[] = {"data/wpcc_sim/zigzag_10_10.csv", "data/wpcc_sim/zigzag_-20_20.csv"};
+    const vmm_run *rp[2] = {&runs[0], &runs[1]};
+    vmm_identify_opts o;
+    vmm_err err = VMM_ERR_INIT;
+    (void)fd;
+    vmm_identify_opts_default(&o);
+    o.output_error = 1;
+    o.oem_threads = threads;
+    vmm_identify_result_init(res);
+    if (vmm_identify(res, &ship, rp, files, 2, &o, &err)) fail_msg("%s", err.msg);
+}
+
+static void read_runs(vmm_run *runs)
+{
+    static const char *files[] = {"data/wpcc_sim/zigzag_10_10.csv", "data/wpcc_sim/zigzag_-20_20.csv"};
+    vmm_err err = VMM_ERR_INIT;
+    int r;
+    for (r = 0; r < 2; r++) {
+        vmm_run_init(&runs[r]);
+        if (vmm_run_read(&runs[r], files[r], &err)) fail_msg("%s (make data)", err.msg);
+    }
+}
+
+/* The refinement from the same start (the regression's model and smoothed initial states) with
+ * analytic and with forward-difference sensitivities: the same minimum within 1 % of each
+ * standard error (the forward differences' own error is ~1e-6 relative), the same standard
+ * errors within 1e-3 relative. */
+static void test_analytic_vs_forward_differences(void **state)
+{
+    vmm_run runs[2];
+    vmm_identify_result ra;
+    vmm_oem_span sp[2];
+    vmm_oem_opts o;
+    vmm_oem_result an, fd;
+    vmm_err err = VMM_ERR_INIT;
+    double worst = 0, worst_se = 0;
+    size_t r, q, j;
+    int d;
+    (void)state;
+    NEED_DOUBLE();
+    load_truth();
+    read_runs(runs);
+    identify_oem(&ra, 0, 0, runs); /* the regression's model and smoothed states */
+    for (r = 0; r < 2; r++) {
+        const vmm_smoothed_run *dd = &ra.data[r];
+        memset(&sp[r], 0, sizeof sp[r]);
+        sp[r].run = &runs[r];
+        sp[r].name = r ? "zigzag -20/20" : "zigzag 10/10";
+        sp[r].t0 = dd->t[0];
+        sp[r].t1 = dd->t[dd->n - 1];
+        for (q = 0; q < 6; q++) sp[r].x_init[q] = (double)VMM_STATE_AT(dd->x, 0)[q];
+    }
+    vmm_oem_opts_default(&o);
+    o.sigma_pos = 0.05 / 3;
+    o.sigma_psi = 0.5 / 3 * VMM_PI_D / 180;
+    vmm_oem_result_init(&an);
+    vmm_oem_result_init(&fd);
+    if (vmm_oem_refine(&an, &ship, &ra.regressed, VMM_THRUST_GIVEN, sp, 2, &o, &err)) fail_msg("%s", err.msg);
+    o.fd_sensitivities = 1;
+    if (vmm_oem_refine(&fd, &ship, &ra.regressed, VMM_THRUST_GIVEN, sp, 2, &o, &err)) fail_msg("%s", err.msg);
+    assert_true(an.converged);
+    assert_true(fd.converged);
+    for (d = 0; d < 3; d++) {
+        const vmm_real *ca = vmm_model_coef_c(&an.model, (vmm_dof)d),
+                       *cb = vmm_model_coef_c(&fd.model, (vmm_dof)d);
+        const vmm_real *sa = vmm_model_se_c(&an.model, (vmm_dof)d),
+                       *sb = vmm_model_se_c(&fd.model, (vmm_dof)d);
+        for (j = 0; j < vmm_model_nterms(&an.model, (vmm_dof)d); j++) {
+            if (!(sa[j] > 0)) continue;
+            if (fabs((double)(ca[j] - cb[j])) / (double)sa[j] > worst)
+                worst = fabs((double)(ca[j] - cb[j])) / (double)sa[j];
+            if (fabs((double)(sa[j] - sb[j])) / (double)sa[j] > worst_se)
+                worst_se = fabs((double)(sa[j] - sb[j])) / (double)sa[j];
+        }
+    }
+    print_message("analytic vs forward differences: %d and %d iterations, J %.6f and %.6f, worst coefficient "
+                  "difference %.2e se, worst se difference %.2e relative\n",
+                  an.iterations, fd.iterations, an.cost, fd.cost, worst, worst_se);
+    assert_true(worst < 0.01);
+    assert_true(worst_se < 1e-3);
+    assert_close(an.cost, fd.cost, 1e-8, 0);
+    vmm_oem_result_free(&an);
+    vmm_oem_result_free(&fd);
+    vmm_identify_result_free(&ra);
+    for (r = 0; r < 2; r++) vmm_run_free(&runs[r]);
+}
+
+/* The refinement on 1 and 2 threads: the same result bit for bit (each run's sums on its own,
+ * added in run order). */
+static void test_threads_bit_identical(void **state)
+{
+    vmm_run runs[2];
+    vmm_identify_result r1, rn;
+    int threads;
+    (void)state;
+    NEED_DOUBLE();
+    load_truth();
+    read_runs(runs);
+    identify_oem(&r1, 1, 0, runs);
+    assert_true(r1.refined);
+    for (threads = 2; threads <= 2; threads++) {
+        identify_oem(&rn, threads, 0, runs);
+        assert_int_equal(rn.oem.iterations, r1.oem.iterations);
+        assert_memory_equal(&rn.model.X, &r1.model.X, sizeof r1.model.X);
+        assert_memory_equal(&rn.model.Y, &r1.model.Y, sizeof r1.model.Y);
+        assert_memory_equal(&rn.model.N, &r1.model.N, sizeof r1.model.N);
+        assert_memory_equal(&rn.model.seN, &r1.model.seN, sizeof r1.model.seN);
+        assert_memory_equal(rn.oem.cov, r1.oem.cov, r1.oem.ncoef * r1.oem.ncoef * sizeof(double));
+        assert_memory_equal(rn.oem.x_init, r1.oem.x_init, 2 * 6 * sizeof(double));
+        assert_true(rn.oem.cost == r1.oem.cost);
+        vmm_identify_result_free(&rn);
+    }
+    vmm_identify_result_free(&r1);
+    vmm_run_free(&runs[0]);
+    vmm_run_free(&runs[1]);
+}
+
+/* The parallel loop: every item once, on at most the threads asked for. */
+typedef struct pf_ctx {
+    int hits[100];
+    int worker_max;
+} pf_ctx;
+
+static void pf_item(void *ctx, size_t i, int worker)
+{
+    pf_ctx *p = ctx;
+    p->hits[i]++; /* item i is written by one thread only */
+    (void)worker;
+}
+
+static void test_parallel_for(void **state)
+{
+    pf_ctx p;
+    int t, i;
+    (void)state;
+    for (t = 0; t <= 4; t++) {
+        memset(&p, 0, sizeof p);
+        assert_true(vmm_oem_parallel_for(100, t, pf_item, &p) >= 1);
+        for (i = 0; i < 100; i++) assert_int_equal(p.hits[i], 1);
+    }
+    assert_int_equal(vmm_oem_parallel_for(1, 8, pf_item, &p), 1);
+    assert_int_equal(vmm_oem_parallel_for(0, 8, pf_item, &p), 1);
+    assert_true(vmm_oem_default_threads() >= 1);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_columns_vs_central_differences),
+        cmocka_unit_test(test_analytic_vs_forward_differences),
+        cmocka_unit_test(test_threads_bit_identical),
+        cmocka_unit_test(test_parallel_for),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
