@@ -84,30 +84,38 @@ vmm_status vmm_invdyn_reg_init(vmm_invdyn_reg *id, const vmm_system *sys)
     return st;
 }
 
+/* The monomials of a sample: vals[0] the X terms', vals[1] the Y/N terms' (one list for Y and N). */
+static vmm_status sample_monomials(vmm_real vals[2][VMM_MAX_TERMS], const vmm_model *m, const vmm_real *prime)
+{
+    vmm_status st = vmm_model_monomials(vals[0], m, VMM_DOF_X, prime);
+    if (st == VMM_OK) st = vmm_model_monomials(vals[1], m, VMM_DOF_Y, prime);
+    return st;
+}
+
 /* Label columns and features of the three dofs at one sample. */
 static vmm_status sample_rows(vmm_real feat[3][VMM_MAX_TERMS], vmm_real lab[3][VMM_LSQ_MAX_LABELS],
                               const vmm_invdyn_reg *id, const vmm_real *x, const vmm_real *a,
                               const vmm_controls *c)
 {
     const vmm_model *m = &id->sys.model;
-    vmm_real F[3], prime[VMM_NPRIME], vals[VMM_MAX_TERMS];
+    vmm_real F[3], prime[VMM_NPRIME], vals[2][VMM_MAX_TERMS];
     size_t k, j;
     int d;
     vmm_status st = vmm_invdyn(F, prime, &id->sys, x, a, c);
     if (st != VMM_OK) return st;
+    if ((st = sample_monomials(vals, m, prime)) != VMM_OK) return st;
     for (d = 0; d < 3; d++) {
         const unsigned char *fl = vmm_model_flags_c(m, (vmm_dof)d);
         const vmm_real *coef = vmm_model_coef_c(m, (vmm_dof)d);
+        const vmm_real *v = vals[d == VMM_DOF_X ? 0 : 1];
         size_t n = vmm_model_nterms(m, (vmm_dof)d);
         vmm_real y = F[d];
-        st = vmm_model_monomials(vals, m, (vmm_dof)d, prime);
-        if (st != VMM_OK) return st;
-        for (j = 0; j < id->nfree[d]; j++) feat[d][j] = vals[id->free_idx[d][j]];
+        for (j = 0; j < id->nfree[d]; j++) feat[d][j] = v[id->free_idx[d][j]];
         for (k = 0; k < n; k++)
-            if (fl[k] == VMM_TERM_FIXED) y -= coef[k] * vals[k];
+            if (fl[k] == VMM_TERM_FIXED) y -= coef[k] * v[k];
         lab[d][0] = y;
         if (d == VMM_DOF_Y)
-            for (j = 0; j < id->ntied; j++) lab[d][1 + j] = vals[id->tied_idx[j]];
+            for (j = 0; j < id->ntied; j++) lab[d][1 + j] = v[id->tied_idx[j]];
     }
     return VMM_OK;
 }
@@ -199,27 +207,33 @@ vmm_status vmm_invdyn_residual(vmm_real *resid, vmm_real *label, const vmm_syste
                                const vmm_model *model, const vmm_real *x, const vmm_real *a,
                                const vmm_controls *c)
 {
-    vmm_real F[3], P[3], prime[VMM_NPRIME], vals[VMM_MAX_TERMS];
+    vmm_real F[3], P[3], prime[VMM_NPRIME], vals[2][VMM_MAX_TERMS];
     int d;
     size_t k;
     vmm_status st;
     if (!resid || !sys || !model) return VMM_EINVAL;
+    if (model->nX > VMM_MAX_TERMS || model->nYN > VMM_MAX_TERMS) return VMM_ERANGE;
     st = vmm_invdyn(F, prime, sys, x, a, c);
     if (st != VMM_OK) return st;
-    st = vmm_model_forces(P, model, prime[VMM_PU], prime[VMM_PV], prime[VMM_PR], prime[VMM_PDELTA],
-                          prime[VMM_PT]);
-    if (st != VMM_OK) return st;
+    /* the monomials once; the model's forces summed from them in vmm_model_forces' order */
+    if ((st = sample_monomials(vals, model, prime)) != VMM_OK) return st;
+    P[0] = P[1] = P[2] = VMM_R(0.0);
+    for (k = 0; k < model->nX; k++) P[0] += model->X[k] * vals[0][k];
+    for (k = 0; k < model->nYN; k++) {
+        P[1] += model->Y[k] * vals[1][k];
+        P[2] += model->N[k] * vals[1][k];
+    }
+    if (!VMM_ISFINITE(P[0]) || !VMM_ISFINITE(P[1]) || !VMM_ISFINITE(P[2])) return VMM_ENONFINITE;
     for (d = 0; d < 3; d++) resid[d] = F[d] - P[d];
     if (label) {
         for (d = 0; d < 3; d++) {
             const unsigned char *fl = vmm_model_flags_c(model, (vmm_dof)d);
             const vmm_real *coef = vmm_model_coef_c(model, (vmm_dof)d);
+            const vmm_real *v = vals[d == VMM_DOF_X ? 0 : 1];
             size_t n = vmm_model_nterms(model, (vmm_dof)d);
-            st = vmm_model_monomials(vals, model, (vmm_dof)d, prime);
-            if (st != VMM_OK) return st;
             label[d] = F[d];
             for (k = 0; k < n; k++)
-                if (fl[k] != VMM_TERM_FREE) label[d] -= coef[k] * vals[k];
+                if (fl[k] != VMM_TERM_FREE) label[d] -= coef[k] * v[k];
         }
     }
     return VMM_OK;

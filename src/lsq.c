@@ -49,10 +49,18 @@ vmm_status vmm_lsq_add(vmm_lsq *acc, const vmm_real *x, const vmm_real *l)
     for (i = 0; i < nc; i++)
         if (!VMM_ISFINITE(z[i])) return VMM_ENONFINITE;
     for (i = 0; i < nc; i++) {
-        vmm_real zi = z[i];
+        const vmm_real zi = z[i];
         vmm_real *row = acc->G + i * nc;
         if (zi == VMM_R(0.0)) continue;
-        for (j = i; j < nc; j++) row[j] += zi * z[j];
+        /* blocks of 4 (the compiler's vector operations), then the rest; the same products and
+           sums as one element at a time */
+        for (j = i; j + 4 <= nc; j += 4) {
+            row[j] += zi * z[j];
+            row[j + 1] += zi * z[j + 1];
+            row[j + 2] += zi * z[j + 2];
+            row[j + 3] += zi * z[j + 3];
+        }
+        for (; j < nc; j++) row[j] += zi * z[j];
     }
     acc->n++;
     return VMM_OK;

@@ -312,14 +312,33 @@ int vmm_model_uses_thrust(const vmm_model *model)
 vmm_status vmm_model_monomials(vmm_real *vals, const vmm_model *model, vmm_dof dof, const vmm_real *prime)
 {
     const vmm_term *t;
+    vmm_real pw[5][5];
     size_t n, k;
+    int f, j;
     if (!vals || !model || !prime) return VMM_EINVAL;
     t = vmm_model_terms(model, dof);
     n = vmm_model_nterms(model, dof);
     if (n > VMM_MAX_TERMS) return VMM_EINVAL;
+    /* the powers 0..4 of u', v', r', delta, T' once, by repeated multiplication as
+       vmm_monomial_eval forms them (x^n = x^(n-1) x), so the values are the same bit for bit */
+    for (f = 0; f < 5; f++) {
+        const vmm_real x = prime[f == 0   ? VMM_PU
+                                 : f == 1 ? VMM_PV
+                                 : f == 2 ? VMM_PR
+                                 : f == 3 ? VMM_PDELTA
+                                          : VMM_PT];
+        pw[f][0] = VMM_R(1.0);
+        pw[f][1] = x;
+        for (j = 2; j < 5; j++) pw[f][j] = pw[f][j - 1] * x;
+    }
     for (k = 0; k < n; k++) {
-        vals[k] = vmm_monomial_eval(&t[k].e, prime[VMM_PU], prime[VMM_PV], prime[VMM_PR], prime[VMM_PDELTA],
-                                    prime[VMM_PT], NULL);
+        const vmm_monomial *e = &t[k].e;
+        if (e->u > 4 || e->v > 4 || e->r > 4 || e->delta > 4 || e->thrust > 4) {
+            vals[k] = vmm_monomial_eval(e, prime[VMM_PU], prime[VMM_PV], prime[VMM_PR], prime[VMM_PDELTA],
+                                        prime[VMM_PT], NULL);
+        } else {
+            vals[k] = pw[0][e->u] * pw[1][e->v] * pw[2][e->r] * pw[3][e->delta] * pw[4][e->thrust];
+        }
         if (!VMM_ISFINITE(vals[k])) return VMM_ENONFINITE;
     }
     return VMM_OK;
