@@ -3,13 +3,21 @@
  * the RTS smoother (+ accelerations) and the regression (inverse dynamics, normal equations,
  * solve, exact-residual pass), and the core's per-sample accumulation alone.
  * Filter vs smoother: each run's filtering is timed with forward_only (EKF only) and in full
- * (EKF + RTS + accelerations); the smoother is the difference. Prints `name value unit`. */
+ * (EKF + RTS + accelerations); the smoother is the difference. Prints `name value unit`.
+ * The ratios of the acceptance, within this one run:
+ *   identify_filter_run_us_per_sample   vmm_filter_run as bench_ekf's filter_run_us_per_sample (the
+ *                          wPCC MAVMM, default settings, allocation included, the best of 10) on
+ *                          the 20/20 zigzag here
+ *   identify_total_over_filter_run      identify_total_per_sample / the above
+ *   identify_output_error_over_total    identify_output_error_per_sample / identify_total_per_sample
+ *   identify_output_error_per_sample_1thread  the refinement on one thread (--threads 1) */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
+#include "vmm/host/filter.h"
 #include "vmm/host/identify.h"
 #include "vmm/host/io.h"
 
@@ -35,7 +43,7 @@ int main(void)
     vmm_identify_result *res = malloc(sizeof *res);
     vmm_err err = VMM_ERR_INIT;
     size_t i, nsamp = 0;
-    double t_ekf = 0, t_full = 0, t_id, t0, t_reg = 0, t_acc;
+    double t_ekf = 0, t_full = 0, t_id, t0, t_reg = 0, t_acc, t_frun = 1e30;
     int r, reps = 3, k;
     if (!sys || !res) return 1;
     if (vmm_ship_read(&ship, "data/wpcc.ship", &err)) {
@@ -104,18 +112,61 @@ int main(void)
     printf("identify_regression_per_sample %.3f us\n", 1e6 * t_reg / (double)nsamp);
     printf("identify_accumulate_core_per_sample %.1f ns\n", 1e9 * t_acc);
     printf("identify_passes %d passes\n", o.passes);
-    /* the same followed by the output-error refinement (--output-error), once */
+    /* vmm_filter_run with the truth MAVMM on the 20/20 zigzag (bench_ekf's filter_run) */
+    {
+        vmm_model truth;
+        vmm_filter_settings fs;
+        vmm_filter_result fr;
+        const vmm_run *ru = &runs[2];
+        size_t n = ru->n;
+        double *t = malloc(n * sizeof *t), *z = malloc(3 * n * sizeof *z);
+        vmm_controls *c = malloc(n * sizeof *c);
+        int jt = vmm_run_col(ru, "time"), jx = vmm_run_col(ru, "x0"), jy = vmm_run_col(ru, "y0"),
+            jp = vmm_run_col(ru, "psi");
+        if (!t || !z || !c || vmm_params_read(&truth, &ship, "data/wpcc_mavmm.params", &err) ||
+            vmm_system_init(sys, &ship, &truth, VMM_THRUST_GIVEN) != VMM_OK ||
+            vmm_run_controls(c, ru, files[2], 1, VMM_THRUST_GIVEN, &err))
+            goto fail;
+        for (i = 0; i < n; i++) {
+            t[i] = VMM_RUN_AT(ru, i, jt);
+            z[3 * i] = VMM_RUN_AT(ru, i, jx);
+            z[3 * i + 1] = VMM_RUN_AT(ru, i, jy);
+            z[3 * i + 2] = VMM_RUN_AT(ru, i, jp);
+        }
+        vmm_filter_settings_default(&fs);
+        vmm_filter_result_init(&fr);
+        for (k = 0; k < 10; k++) {
+            t0 = now();
+            if (vmm_filter_run(&fr, t, z, c, n, vmm_system_f, sys, &fs, &err)) goto fail;
+            t0 = (now() - t0) / (double)n;
+            vmm_filter_result_free(&fr);
+            if (t0 < t_frun) t_frun = t0;
+        }
+        free(t);
+        free(z);
+        free(c);
+    }
+    printf("identify_filter_run_us_per_sample %.3f us\n", 1e6 * t_frun);
+    printf("identify_total_over_filter_run %.2f x\n", t_id / (double)nsamp / t_frun);
+    /* the same followed by the output-error refinement (--output-error), once on one thread, once
+       on the default threads */
     {
         vmm_identify_opts oo = o;
+        double t1;
         oo.output_error = 1;
+        oo.oem_threads = 1;
         if (vmm_identify(res, &ship, rp, files, NR, &oo, &err)) goto fail;
+        t1 = res->oem.seconds;
+        oo.oem_threads = 0;
+        if (vmm_identify(res, &ship, rp, files, NR, &oo, &err)) goto fail;
+        printf("identify_output_error_per_sample_1thread %.3f us\n", 1e6 * t1 / (double)nsamp);
         printf("identify_output_error_per_sample %.3f us\n", 1e6 * res->oem.seconds / (double)nsamp);
+        printf("identify_output_error_over_total %.2f x\n", res->oem.seconds / t_id);
         printf("identify_output_error_iterations %d iterations\n", res->oem.iterations);
-        /* each iteration simulates every run once per free coefficient and per own initial state,
-           plus the trial steps: per simulated sample */
-        printf("identify_output_error_per_simulated_sample %.1f ns\n",
-               1e9 * res->oem.seconds / ((double)res->oem.iterations + 1) /
-                   ((double)(res->oem.nparam - VMM_NX * NR) + 7) / (double)nsamp);
+        /* each iteration simulates every run once with its sensitivities, plus the trial steps:
+           per sample and iteration */
+        printf("identify_output_error_per_sample_iteration %.1f ns\n",
+               1e9 * res->oem.seconds / ((double)res->oem.iterations + 1) / (double)nsamp);
         printf("identify_output_error_seconds %.2f s\n", res->oem.seconds);
     }
     vmm_identify_result_free(res);
