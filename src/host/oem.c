@@ -225,32 +225,78 @@ static double prior_cost(const oem_problem *P, const double *p)
 /* J = sum of squares over all runs at p (plus the priors'), the residuals into R (run r at
  * runs[r].roff; a dropped run's are 0). -1 when a simulation fails (run index, time and
  * status out). */
+/* cost_at's simulations, one per run, on threads: run r's residuals into R + roff, their sum
+ * of squares ss[r], or fail[r] with its time and status */
+typedef struct cost_pass {
+    const oem_problem *P;
+    double *R, *ss, *tf;
+    const double *p;
+    int *fail;
+    vmm_status *stv;
+} cost_pass;
+
+static void cost_one(void *ctx, size_t r, int worker)
+{
+    const cost_pass *cp = ctx;
+    const oem_problem *P = cp->P;
+    double *res = cp->R + P->runs[r].roff;
+    (void)worker;
+    cp->fail[r] = 0;
+    cp->ss[r] = 0;
+    cp->tf[r] = NAN;
+    if (P->runs[r].dropped) {
+        memset(res, 0, VMM_NY * P->runs[r].n * sizeof *res);
+        return;
+    }
+    if (residuals(res, P->sys, &P->runs[r], x_init_of(P, (double *)cp->p, r), P->w, &cp->tf[r], &cp->stv[r]))
+        cp->fail[r] = 1;
+    else cp->ss[r] = sumsq(res, VMM_NY * P->runs[r].n);
+}
+
 static int cost_at(double *J, double *R, const oem_problem *P, double *p, size_t *bad_run, double *t_fail,
                    vmm_status *st)
 {
     vmm_model m;
     size_t r;
+    cost_pass cp;
+    void *blk;
+    int rc = -1;
     pmap_put(&m, P->pm, p);
     *t_fail = NAN;
     if ((*st = vmm_system_init(P->sys, P->ship, &m, P->src)) != VMM_OK) {
         *bad_run = 0;
         return -1;
     }
+    /* the runs' simulations on threads; the first failing run as the serial loop would name it,
+       the sum in run order */
+    if (!(blk = malloc(P->nruns * (2 * sizeof(double) + sizeof(int) + sizeof(vmm_status))))) {
+        *bad_run = 0;
+        *st = VMM_EBUFFER;
+        return -1;
+    }
+    cp.P = P;
+    cp.R = R;
+    cp.p = p;
+    cp.ss = blk;
+    cp.tf = cp.ss + P->nruns;
+    cp.stv = (vmm_status *)(void *)(cp.tf + P->nruns);
+    cp.fail = (int *)(void *)(cp.stv + P->nruns);
+    (void)vmm_oem_parallel_for(P->nruns, P->threads, cost_one, &cp);
     *J = 0;
     for (r = 0; r < P->nruns; r++) {
-        double *res = R + P->runs[r].roff;
-        if (P->runs[r].dropped) {
-            memset(res, 0, VMM_NY * P->runs[r].n * sizeof *res);
-            continue;
-        }
-        if (residuals(res, P->sys, &P->runs[r], x_init_of(P, p, r), P->w, t_fail, st)) {
+        if (cp.fail[r]) {
             *bad_run = r;
-            return -1;
+            *t_fail = cp.tf[r];
+            *st = cp.stv[r];
+            goto done;
         }
-        *J += sumsq(res, VMM_NY * P->runs[r].n);
+        *J += cp.ss[r];
     }
     if (P->has_prior) *J += prior_cost(P, p);
-    return 0;
+    rc = 0;
+done:
+    free(blk);
+    return rc;
 }
 
 /* finite-difference step of parameter j (value v) */

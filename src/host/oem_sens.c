@@ -13,17 +13,21 @@
 #define MAXC (3 * VMM_MAX_TERMS)
 #define MAXE 4 /* the largest exponent of a term (vmm_system_init refuses more) */
 
-/* the rows of the sensitivity matrices are padded to a multiple of 4 (zero columns), so that the
- * loops below run over whole blocks of 4 (which the compiler turns into vector operations) */
-static size_t padded(size_t nl)
+/* The rows of the sensitivity matrices are padded to a multiple of 4 (zero columns), so that the
+ * loops below run over whole blocks of 4 (which the compiler turns into vector operations). */
+static size_t padded(size_t n)
 {
-    return (nl + 3) / 4 * 4;
+    return (n + 3) / 4 * 4;
 }
 
+/* Only the columns of the coefficients and of the initial u, v, r are propagated: f does not
+ * depend on x0, y0, and psi enters only the kinematics by a rotation, so the columns of the
+ * initial x0, y0, psi are exactly e_x0, e_y0 and (-(y0 - y0_init), x0 - x0_init, 1, 0, 0, 0)
+ * at every sample of the discrete simulation as well. */
 size_t vmm_oem_sens_work_size(size_t nc)
 {
-    const size_t ld = padded(nc + NX);
-    return 4 * NX * ld + 3 * ld + ld * ld;
+    const size_t lp = padded(nc + 3), ld = padded(nc + NX);
+    return 5 * NX * lp + 3 * ld + ld * ld;
 }
 
 /* d f / d p of the coefficients: f_U += kv fu[j] m_j, f_V += kv fv[j] m_j, f_R += kr fr[j] m_j
@@ -71,13 +75,19 @@ static void powers(double *p, double x)
     p[4] = p[2] * p[2];
 }
 
-/* One stage: k[6] = f(xs, c), and dk[6*nl] = A Sst + B (A = d f / d x at xs, B = d f / d p).
- * -1 with *st on an error of f or a non-finite derivative or Jacobian. */
-static int stage(double *k, double *restrict dk, const double *restrict Sst, size_t ld, const vmm_system *sys,
+/* One stage at xs with the stage's sensitivity Sin[6*lp] (lp propagated columns): k[6] = f(xs, c),
+ * dk = A Sin + B (A = d f / d x at xs, B = d f / d p), folded row by row into the step:
+ * acc = dk (first stage) or acc += wgt dk; Sout = S + a dk when Sout is not NULL (the next
+ * stage's sensitivity); S += h6 (acc + dk) at the last stage (last != 0). -1 with *st on an
+ * error of f or a non-finite derivative. A non-finite Jacobian shows in the sensitivities,
+ * which the caller checks. */
+static int stage(double *k, double *restrict acc, double *restrict Sout, double *S, const double *Sin,
+                 size_t lp, int first_stage, double wgt, double a, int last, double h6, const vmm_system *sys,
                  const coef_info *ci, const double *xs, const vmm_controls *c, vmm_status *st)
 {
     vmm_real xr[NX], fr[NX], Jr[NX * NX];
-    double pw[5][MAXE + 1], V2, iV, kv, kr, T = 0, q;
+    double pw[5][MAXE + 1], V2, iV, kv, kr, T = 0, q, mono[MAXC];
+    double di[MAXC + 4];
     size_t i, m, j;
     for (i = 0; i < NX; i++) xr[i] = (vmm_real)xs[i];
     if ((*st = vmm_system_f(sys, fr, Jr, xr, c)) != VMM_OK) return -1;
@@ -88,84 +98,93 @@ static int stage(double *k, double *restrict dk, const double *restrict Sst, siz
             return -1;
         }
     }
-    /* dk = A Sst, row by row over A's non-zero entries (the kinematic rows and the velocity
-       block; the positions never enter f). A non-finite Jacobian shows in the sensitivities,
-       which the caller checks. */
+    kv = kr = 0;
+    if (ci->nc > 0) {
+        /* B: the monomials at the primed point (as vmm_system_f primes it) */
+        V2 = (double)xr[VMM_U] * (double)xr[VMM_U] + (double)xr[VMM_V] * (double)xr[VMM_V];
+        iV = 1 / sqrt(V2);
+        q = (double)sys->half_rho_L2 * V2;
+        if (sys->uses_thrust) {
+            vmm_real Tr;
+            if ((*st = vmm_system_thrust(&Tr, sys, xr, c)) != VMM_OK) return -1;
+            T = (double)Tr;
+        }
+        powers(pw[0], (double)xr[VMM_U] * iV);
+        powers(pw[1], (double)xr[VMM_V] * iV);
+        powers(pw[2], (double)xr[VMM_R] * (double)sys->ship.L * iV);
+        powers(pw[3], (double)c->delta);
+        powers(pw[4], T / q);
+        kv = V2 * (double)sys->iL;
+        kr = V2 * (double)sys->iL2;
+        for (j = 0; j < ci->nc; j++) {
+            const unsigned char *e = ci->e[j];
+            mono[j] = pw[0][e[0]] * pw[1][e[1]] * pw[2][e[2]] * pw[3][e[3]] * pw[4][e[4]];
+        }
+    }
+    /* dk row by row over A's non-zero entries (the kinematic rows and the velocity block), then
+       folded into the step */
     for (i = 0; i < NX; i++) {
-        double *restrict di = dk + i * ld;
+        double *restrict ai = acc + i * lp, *si = S + i * lp;
         int first = 1;
         for (m = 0; m < NX; m++) {
-            const double a = (double)Jr[VMM_IJ(i, m)];
-            const double *restrict sm = Sst + m * ld;
-            if (a == 0) continue;
+            const double aj = (double)Jr[VMM_IJ(i, m)];
+            const double *sm = Sin + m * lp;
+            if (aj == 0) continue;
             if (first)
-                for (j = 0; j < ld; j += 4) {
-                    di[j] = a * sm[j];
-                    di[j + 1] = a * sm[j + 1];
-                    di[j + 2] = a * sm[j + 2];
-                    di[j + 3] = a * sm[j + 3];
+                for (j = 0; j < lp; j += 4) {
+                    di[j] = aj * sm[j];
+                    di[j + 1] = aj * sm[j + 1];
+                    di[j + 2] = aj * sm[j + 2];
+                    di[j + 3] = aj * sm[j + 3];
                 }
             else
-                for (j = 0; j < ld; j += 4) {
-                    di[j] += a * sm[j];
-                    di[j + 1] += a * sm[j + 1];
-                    di[j + 2] += a * sm[j + 2];
-                    di[j + 3] += a * sm[j + 3];
+                for (j = 0; j < lp; j += 4) {
+                    di[j] += aj * sm[j];
+                    di[j + 1] += aj * sm[j + 1];
+                    di[j + 2] += aj * sm[j + 2];
+                    di[j + 3] += aj * sm[j + 3];
                 }
             first = 0;
         }
-        if (first) memset(di, 0, ld * sizeof *di);
-    }
-    if (ci->nc == 0) return 0;
-    /* B: the monomials at the primed point (as vmm_system_f primes it) */
-    V2 = (double)xr[VMM_U] * (double)xr[VMM_U] + (double)xr[VMM_V] * (double)xr[VMM_V];
-    iV = 1 / sqrt(V2);
-    q = (double)sys->half_rho_L2 * V2;
-    if (sys->uses_thrust) {
-        vmm_real Tr;
-        if ((*st = vmm_system_thrust(&Tr, sys, xr, c)) != VMM_OK) return -1;
-        T = (double)Tr;
-    }
-    powers(pw[0], (double)xr[VMM_U] * iV);
-    powers(pw[1], (double)xr[VMM_V] * iV);
-    powers(pw[2], (double)xr[VMM_R] * (double)sys->ship.L * iV);
-    powers(pw[3], (double)c->delta);
-    powers(pw[4], T / q);
-    kv = V2 * (double)sys->iL;
-    kr = V2 * (double)sys->iL2;
-    for (j = 0; j < ci->nc; j++) {
-        const unsigned char *e = ci->e[j];
-        const double val = pw[0][e[0]] * pw[1][e[1]] * pw[2][e[2]] * pw[3][e[3]] * pw[4][e[4]];
-        dk[VMM_U * ld + j] += kv * ci->fu[j] * val;
-        dk[VMM_V * ld + j] += kv * ci->fv[j] * val;
-        dk[VMM_R * ld + j] += kr * ci->fr[j] * val;
+        if (first)
+            for (j = 0; j < lp; j++) di[j] = 0;
+        if (i >= VMM_U) {
+            const double *f = i == VMM_U ? ci->fu : i == VMM_V ? ci->fv : ci->fr;
+            const double kk = i == VMM_R ? kr : kv;
+            for (j = 0; j < ci->nc; j++) di[j] += kk * f[j] * mono[j];
+        }
+        if (first_stage)
+            for (j = 0; j < lp; j += 4) {
+                ai[j] = di[j];
+                ai[j + 1] = di[j + 1];
+                ai[j + 2] = di[j + 2];
+                ai[j + 3] = di[j + 3];
+            }
+        else if (!last)
+            for (j = 0; j < lp; j += 4) {
+                ai[j] += wgt * di[j];
+                ai[j + 1] += wgt * di[j + 1];
+                ai[j + 2] += wgt * di[j + 2];
+                ai[j + 3] += wgt * di[j + 3];
+            }
+        if (Sout) {
+            double *restrict oi = Sout + i * lp;
+            for (j = 0; j < lp; j += 4) {
+                oi[j] = si[j] + a * di[j];
+                oi[j + 1] = si[j + 1] + a * di[j + 1];
+                oi[j + 2] = si[j + 2] + a * di[j + 2];
+                oi[j + 3] = si[j + 3] + a * di[j + 3];
+            }
+        }
+        if (last)
+            for (j = 0; j < lp; j += 4) {
+                si[j] += h6 * (ai[j] + di[j]);
+                si[j + 1] += h6 * (ai[j + 1] + di[j + 1]);
+                si[j + 2] += h6 * (ai[j + 2] + di[j + 2]);
+                si[j + 3] += h6 * (ai[j + 3] + di[j + 3]);
+            }
     }
     return 0;
-}
-
-/* dst[len] = S + a dk (len a multiple of 4) */
-static void axpy_rows(double *restrict dst, const double *restrict S, double a, const double *restrict dk,
-                      size_t len)
-{
-    size_t j;
-    for (j = 0; j < len; j += 4) {
-        dst[j] = S[j] + a * dk[j];
-        dst[j + 1] = S[j + 1] + a * dk[j + 1];
-        dst[j + 2] = S[j + 2] + a * dk[j + 2];
-        dst[j + 3] = S[j + 3] + a * dk[j + 3];
-    }
-}
-
-/* acc[len] += w dk */
-static void add_rows(double *restrict acc, double w, const double *restrict dk, size_t len)
-{
-    size_t j;
-    for (j = 0; j < len; j += 4) {
-        acc[j] += w * dk[j];
-        acc[j + 1] += w * dk[j + 1];
-        acc[j + 2] += w * dk[j + 2];
-        acc[j + 3] += w * dk[j + 3];
-    }
 }
 
 /* the lower triangle of T[ld*ld] (stride ld, rounded up to blocks of 4 into the upper part,
@@ -207,8 +226,11 @@ int vmm_oem_sens(double *A, double *g, double *cols, const vmm_system *sys, cons
                  const vmm_oem_sens_run *o, const double *rb, double *work, double *t_fail, vmm_status *st)
 {
     coef_info ci;
-    const size_t nc = cf->nc, nl = nc + NX, ld = padded(nl), len = NX * ld, nn = 3 * o->n;
-    double *S = work, *Sst = S + len, *dk = Sst + len, *acc = dk + len, *rr = acc + len, *T = rr + 3 * ld;
+    /* propagated columns: the coefficients, then the initial u, v, r (lp of them, padded); the
+       residual rows: the coefficients, then the initial x0, y0, psi, u, v, r (ld, padded) */
+    const size_t nc = cf->nc, nl = nc + NX, lp = padded(nc + 3), ld = padded(nl), len = NX * lp,
+                 nn = 3 * o->n;
+    double *S = work, *Sa = S + len, *Sb = Sa + len, *acc = Sb + len, *rr = acc + 2 * len, *T = rr + 3 * ld;
     double x[NX], xs[NX], k1[NX], k2[NX], k3[NX], k4[NX];
     size_t i, j, a, b;
     int q;
@@ -216,35 +238,34 @@ int vmm_oem_sens(double *A, double *g, double *cols, const vmm_system *sys, cons
     coef_info_init(&ci, sys, cf);
     memset(S, 0, len * sizeof *S);
     memset(rr, 0, 3 * ld * sizeof *rr);
-    for (j = 0; j < NX; j++) {
-        S[j * ld + nc + j] = 1;
-        x[j] = o->x_init[j];
-    }
+    for (j = 0; j < 3; j++) S[(VMM_U + j) * lp + nc + j] = 1;
+    for (j = 0; j < NX; j++) x[j] = o->x_init[j];
     if (A) {
         memset(T, 0, ld * ld * sizeof *T);
         memset(g, 0, nl * sizeof *g);
     }
     for (i = 0; i < o->n; i++) {
         const double *z = o->z + 3 * i;
+        /* d (x0, y0, psi) / d psi_init */
+        const double dpsi[3] = {-(x[VMM_Y0] - o->x_init[VMM_Y0]), x[VMM_X0] - o->x_init[VMM_X0], 1};
         double *r[3];
         int nq = 0;
-        /* the residuals' derivatives at sample i: -S[q] / w[q] for the measured q (x0, y0, psi
-           are the state's first rows) */
+        /* the residuals' derivatives at sample i: -(d x_q / d p) / w[q] for the measured q (x0,
+           y0, psi are the state's first rows) */
         for (q = 0; q < 3; q++) {
             double *restrict rq = rr + (size_t)nq * ld;
-            const double *restrict sq = S + (size_t)q * ld;
+            const double *restrict sq = S + (size_t)q * lp;
             const double iw = -1 / o->w[q];
             if (isnan(z[q])) {
                 if (cols)
                     for (j = 0; j < nl; j++) cols[j * nn + 3 * i + (size_t)q] = 0;
                 continue;
             }
-            for (j = 0; j < ld; j += 4) {
-                rq[j] = iw * sq[j];
-                rq[j + 1] = iw * sq[j + 1];
-                rq[j + 2] = iw * sq[j + 2];
-                rq[j + 3] = iw * sq[j + 3];
-            }
+            for (j = 0; j < nc; j++) rq[j] = iw * sq[j];
+            rq[nc + VMM_X0] = q == VMM_X0 ? iw : 0;
+            rq[nc + VMM_Y0] = q == VMM_Y0 ? iw : 0;
+            rq[nc + VMM_PSI] = iw * dpsi[q];
+            for (j = 0; j < 3; j++) rq[nc + VMM_U + j] = iw * sq[nc + j];
             if (cols)
                 for (j = 0; j < nl; j++) cols[j * nn + 3 * i + (size_t)q] = rq[j];
             if (A) {
@@ -255,35 +276,27 @@ int vmm_oem_sens(double *A, double *g, double *cols, const vmm_system *sys, cons
         }
         if (A) syrk_rows(T, r, nq, nl, ld);
         if (cols || i + 1 == o->n)
-            for (j = 0; j < 3 * ld; j++)
+            for (j = 0; j < 3 * lp; j++)
                 if (!isfinite(S[j])) {
                     *t_fail = o->t[i];
                     *st = VMM_ENONFINITE;
                     return -1;
                 }
         if (i + 1 < o->n) {
-            const double h = (double)(vmm_real)(o->t[i + 1] - o->t[i]);
+            const double h = (double)(vmm_real)(o->t[i + 1] - o->t[i]), h6 = h / 6.0;
             vmm_controls cm;
             cm.delta = VMM_R(0.5) * (o->c[i].delta + o->c[i + 1].delta);
             cm.thrust = VMM_R(0.5) * (o->c[i].thrust + o->c[i + 1].thrust);
             cm.rev = VMM_R(0.5) * (o->c[i].rev + o->c[i + 1].rev);
             *t_fail = o->t[i];
             /* the stages as vmm_sim_rk4_step takes them, each with its sensitivity */
-            if (stage(k1, dk, S, ld, sys, &ci, x, &o->c[i], st)) return -1;
-            memcpy(acc, dk, len * sizeof *acc);
+            if (stage(k1, acc, Sa, S, S, lp, 1, 1, 0.5 * h, 0, h6, sys, &ci, x, &o->c[i], st)) return -1;
             for (j = 0; j < NX; j++) xs[j] = x[j] + 0.5 * h * k1[j];
-            axpy_rows(Sst, S, 0.5 * h, dk, len);
-            if (stage(k2, dk, Sst, ld, sys, &ci, xs, &cm, st)) return -1;
-            add_rows(acc, 2, dk, len);
+            if (stage(k2, acc, Sb, S, Sa, lp, 0, 2, 0.5 * h, 0, h6, sys, &ci, xs, &cm, st)) return -1;
             for (j = 0; j < NX; j++) xs[j] = x[j] + 0.5 * h * k2[j];
-            axpy_rows(Sst, S, 0.5 * h, dk, len);
-            if (stage(k3, dk, Sst, ld, sys, &ci, xs, &cm, st)) return -1;
-            add_rows(acc, 2, dk, len);
+            if (stage(k3, acc, Sa, S, Sb, lp, 0, 2, h, 0, h6, sys, &ci, xs, &cm, st)) return -1;
             for (j = 0; j < NX; j++) xs[j] = x[j] + h * k3[j];
-            axpy_rows(Sst, S, h, dk, len);
-            if (stage(k4, dk, Sst, ld, sys, &ci, xs, &o->c[i + 1], st)) return -1;
-            add_rows(acc, 1, dk, len);
-            add_rows(S, h / 6.0, acc, len);
+            if (stage(k4, acc, NULL, S, Sa, lp, 0, 1, 0, 1, h6, sys, &ci, xs, &o->c[i + 1], st)) return -1;
             for (j = 0; j < NX; j++) x[j] = x[j] + h / 6.0 * (k1[j] + 2 * k2[j] + 2 * k3[j] + k4[j]);
         }
     }
