@@ -36,6 +36,7 @@ typedef struct coef_info {
     size_t nc;
     unsigned char e[MAXC][5]; /* exponents of u', v', r', delta, T' */
     double fu[MAXC], fv[MAXC], fr[MAXC];
+    size_t nrow[3], row[3][MAXC]; /* per row U, V, R: the coefficients with a non-zero factor */
 } coef_info;
 
 static void coef_info_init(coef_info *ci, const vmm_system *sys, const vmm_oem_coefs *cf)
@@ -63,6 +64,12 @@ static void coef_info_init(coef_info *ci, const vmm_system *sys, const vmm_oem_c
             ci->fv[j] = (double)sys->Minv[0] * tie + (double)sys->Minv[1];
             ci->fr[j] = (double)sys->Minv[2] * tie + (double)sys->Minv[3];
         }
+    }
+    ci->nrow[0] = ci->nrow[1] = ci->nrow[2] = 0;
+    for (j = 0; j < cf->nc; j++) {
+        if (ci->fu[j] != 0) ci->row[0][ci->nrow[0]++] = j;
+        if (ci->fv[j] != 0) ci->row[1][ci->nrow[1]++] = j;
+        if (ci->fr[j] != 0) ci->row[2][ci->nrow[2]++] = j;
     }
 }
 
@@ -151,7 +158,11 @@ static int stage(double *k, double *restrict acc, double *restrict Sout, double 
         if (i >= VMM_U) {
             const double *f = i == VMM_U ? ci->fu : i == VMM_V ? ci->fv : ci->fr;
             const double kk = i == VMM_R ? kr : kv;
-            for (j = 0; j < ci->nc; j++) di[j] += kk * f[j] * mono[j];
+            const size_t *rw = ci->row[i - VMM_U], nr = ci->nrow[i - VMM_U];
+            for (m = 0; m < nr; m++) {
+                j = rw[m];
+                di[j] += kk * f[j] * mono[j];
+            }
         }
         if (first_stage)
             for (j = 0; j < lp; j += 4) {
