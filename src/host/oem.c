@@ -222,9 +222,6 @@ static double prior_cost(const oem_problem *P, const double *p)
     return s;
 }
 
-/* J = sum of squares over all runs at p (plus the priors'), the residuals into R (run r at
- * runs[r].roff; a dropped run's are 0). -1 when a simulation fails (run index, time and
- * status out). */
 /* cost_at's simulations, one per run, on threads: run r's residuals into R + roff, their sum
  * of squares ss[r], or fail[r] with its time and status */
 typedef struct cost_pass {
@@ -253,6 +250,9 @@ static void cost_one(void *ctx, size_t r, int worker)
     else cp->ss[r] = sumsq(res, VMM_NY * P->runs[r].n);
 }
 
+/* J = sum of squares over all runs at p (plus the priors'), the residuals into R (run r at
+ * runs[r].roff; a dropped run's are 0). -1 when a simulation fails (run index, time and
+ * status out). */
 static int cost_at(double *J, double *R, const oem_problem *P, double *p, size_t *bad_run, double *t_fail,
                    vmm_status *st)
 {
