@@ -6,6 +6,8 @@
  * pivots turn every division of the solves into a multiplication. Every product is written as
  * row axpys over six contiguous columns (vectorised on the host); the inputs are symmetric as
  * the EKF writes them, so nothing is averaged, and the new Ps gets its upper triangle mirrored.
+ * The step is the gain (vmm_rts_gain) followed by its application (vmm_rts_apply), so a
+ * fixed-lag smoother that keeps the gains (vmm/fixlag.h) repeats the same arithmetic.
  */
 #include "vmm/rts.h"
 #include "vmm/ekf.h"
@@ -13,17 +15,13 @@
 
 #define NX VMM_NX
 
-vmm_status vmm_rts_step(vmm_real *xs_k, vmm_real *Ps_k, vmm_real *G_out, const vmm_real *xf_k,
-                        const vmm_real *Pf_k, const vmm_real *xp_k1, const vmm_real *Pp_k1,
-                        const vmm_real *A_k1, const vmm_real *xs_k1, const vmm_real *Ps_k1)
+vmm_status vmm_rts_gain(vmm_real *Gt, const vmm_real *Pf_k, const vmm_real *Pp_k1, const vmm_real *A_k1)
 {
-    vmm_real L[NX * NX], rd[NX], Gt[NX * NX], D[NX * NX], W[NX * NX];
-    vmm_real *const Pn = D; /* D is free once W = G D is formed: it receives the new Ps */
-    vmm_real dx[NX], xn[NX];
+    vmm_real L[NX * NX], rd[NX];
     size_t i, j, k;
     vmm_status st;
 
-    if (!xs_k || !Ps_k || !xf_k || !Pf_k || !xp_k1 || !Pp_k1 || !A_k1 || !xs_k1 || !Ps_k1) return VMM_EINVAL;
+    if (!Gt || !Pf_k || !Pp_k1 || !A_k1) return VMM_EINVAL;
     st = vmm_chol_rd_(L, rd, Pp_k1, NX);
     if (st != VMM_OK) return st;
     /* Gt = A Pf, row i = sum_k A[i][k] Pf[k, :] (A's zeros skipped: the ship models'
@@ -39,6 +37,20 @@ vmm_status vmm_rts_step(vmm_real *xs_k, vmm_real *Ps_k, vmm_real *G_out, const v
     }
     vmm_trsm6_lower_rd_(Gt, L, rd, NX);
     vmm_trsm6_lower_t_rd_(Gt, L, rd, NX);
+    return VMM_OK;
+}
+
+vmm_status vmm_rts_apply(vmm_real *xs_k, vmm_real *Ps_k, const vmm_real *Gt, const vmm_real *xf_k,
+                         const vmm_real *Pf_k, const vmm_real *xp_k1, const vmm_real *Pp_k1,
+                         const vmm_real *xs_k1, const vmm_real *Ps_k1)
+{
+    vmm_real D[NX * NX], W[NX * NX];
+    vmm_real *const Pn = D; /* D is free once W = G D is formed: it receives the new Ps */
+    vmm_real dx[NX], xn[NX];
+    size_t i, j, k;
+    vmm_status st;
+
+    if (!xs_k || !Ps_k || !Gt || !xf_k || !Pf_k || !xp_k1 || !Pp_k1 || !xs_k1 || !Ps_k1) return VMM_EINVAL;
     /* dx = xs_{k+1} - xp_{k+1} (psi wrapped); xn = xf + G dx = xf + sum_k dx[k] Gt[k, :] */
     for (i = 0; i < NX; i++) dx[i] = xs_k1[i] - xp_k1[i];
     st = vmm_ekf_wrap_angle(&dx[VMM_PSI], dx[VMM_PSI]);
@@ -64,6 +76,22 @@ vmm_status vmm_rts_step(vmm_real *xs_k, vmm_real *Ps_k, vmm_real *G_out, const v
     if (!vmm_all_finite_(xn, NX) || !vmm_all_finite_(Pn, NX * NX)) return VMM_ENONFINITE;
     for (i = 0; i < NX; i++) xs_k[i] = xn[i];
     for (i = 0; i < NX * NX; i++) Ps_k[i] = Pn[i];
+    return VMM_OK;
+}
+
+vmm_status vmm_rts_step(vmm_real *xs_k, vmm_real *Ps_k, vmm_real *G_out, const vmm_real *xf_k,
+                        const vmm_real *Pf_k, const vmm_real *xp_k1, const vmm_real *Pp_k1,
+                        const vmm_real *A_k1, const vmm_real *xs_k1, const vmm_real *Ps_k1)
+{
+    vmm_real Gt[NX * NX];
+    size_t i, j;
+    vmm_status st;
+
+    if (!xs_k || !Ps_k || !xf_k || !Pf_k || !xp_k1 || !Pp_k1 || !A_k1 || !xs_k1 || !Ps_k1) return VMM_EINVAL;
+    st = vmm_rts_gain(Gt, Pf_k, Pp_k1, A_k1);
+    if (st != VMM_OK) return st;
+    st = vmm_rts_apply(xs_k, Ps_k, Gt, xf_k, Pf_k, xp_k1, Pp_k1, xs_k1, Ps_k1);
+    if (st != VMM_OK) return st;
     if (G_out)
         for (i = 0; i < NX; i++)
             for (j = 0; j < NX; j++) G_out[i * NX + j] = Gt[j * NX + i];

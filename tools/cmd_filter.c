@@ -1,4 +1,5 @@
 /* tools/cmd_filter.c -- `vmm filter`: EKF + RTS (or the low-pass baseline) over a run file. */
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -25,6 +26,13 @@ const char vmm_help_filter[] =
     "    delta thrust rev. Summary (accepted/rejected updates, mean NIS) on stderr, with a hint\n"
     "    when the mean NIS is far from its expected value (the covariances do not fit the data).\n"
     "    --forward-only      write the EKF estimates (no smoothing)\n"
+    "    --lag T             streaming fixed-lag smoother for logs of any length: each sample\n"
+    "                        is written once T seconds of later samples have been read, smoothed\n"
+    "                        over them (RTS over a window of the last T s; the last T s of the\n"
+    "                        log as the full smoother); memory independent of the log's length.\n"
+    "                        T longer than the run gives the whole-run smoother's output; h is\n"
+    "                        the median interval of the first 128 samples unless --h is given.\n"
+    "                        Not with --lowpass, --plot or a rudder delay\n"
     "    --lowpass HZ        the low-pass baseline (sec. 12) with cut-off HZ instead of the EKF\n"
     "                        (--ship/--params not needed; P_* columns are NaN)\n"
     "    --covariances wide|refine|wpcc|kvlcc2|FILE  the covariances of a vmm identify preset\n"
@@ -83,8 +91,8 @@ static int apply_covariances(vmm_filter_settings *s, const char *cov, vmm_err *e
 /* The command's state from the options to the summary. */
 typedef struct filter_cli {
     const char *ship_path, *params_path, *run_path, *out_path, *settings_path, *plot_path, *cov;
-    double lowpass;
-    int thrust_from_rev, forward_only, rk4, p0, have_lowpass;
+    double lowpass, lag;
+    int thrust_from_rev, forward_only, rk4, p0, have_lowpass, have_lag;
     vmm_filter_settings s;
     vmm_run run, out;
     vmm_err err;
@@ -115,6 +123,7 @@ static int parse_table(filter_cli *c, opt_list *pos, int argc, char **argv)
             {"--rk4", OPT_FLAG, &c->rk4, NULL, 0, 0, NULL},
             {"--thrust-from-rev", OPT_FLAG, &c->thrust_from_rev, NULL, 0, 0, NULL},
             {"--lowpass", OPT_REAL, &c->lowpass, &c->have_lowpass, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--lag", OPT_REAL, &c->lag, &c->have_lag, -HUGE_VAL, HUGE_VAL, NULL},
             {"--q-u", OPT_REAL, &s->q_u, NULL, -HUGE_VAL, HUGE_VAL, NULL},
             {"--q-v", OPT_REAL, &s->q_v, NULL, -HUGE_VAL, HUGE_VAL, NULL},
             {"--q-r", OPT_REAL, &s->q_r, NULL, -HUGE_VAL, HUGE_VAL, NULL},
@@ -171,6 +180,11 @@ static int parse_options(filter_cli *c, int argc, char **argv)
     if (!c->have_lowpass && (!c->ship_path || !c->params_path))
         return opts_usage("filter", "--ship and --params are required (or --lowpass HZ)");
     if (c->have_lowpass && !(c->lowpass > 0)) return opts_usage("filter", "--lowpass must be > 0");
+    if (c->have_lag && !(c->lag >= 0 && isfinite(c->lag)))
+        return opts_usage("filter", "--lag must be a finite time >= 0 [s]");
+    if (c->have_lag && c->have_lowpass) return opts_usage("filter", "--lag is for the EKF, not --lowpass");
+    if (c->have_lag && c->plot_path)
+        return opts_usage("filter", "--plot needs the whole run: not with --lag");
     if (vmm_filter_settings_check(&c->s, &c->err)) {
         fprintf(stderr, "vmm filter: %s\n", c->err.msg);
         return 2;
@@ -279,6 +293,302 @@ static int run_and_write(filter_cli *c)
     return 0;
 }
 
+/* ---- --lag: the log read, filtered and written in chunks ---- */
+
+/* The run file read in chunks of whole lines: each chunk is parsed by the run reader
+ * (vmm_run_parse, the same rules) with the header line put in front of it, and its rows get
+ * their lines in the file; errors of the reader are mapped back to those lines. */
+#define CHUNK_BYTES (1u << 20)
+
+typedef struct chunk_reader {
+    FILE *f;
+    const char *path;
+    char *buf;       /* the header line, then the chunk's lines */
+    size_t hdr_len;  /* bytes of the header line in buf (0 before the first chunk) */
+    size_t hdr_line; /* its line in the file */
+    size_t len;      /* bytes in buf */
+    size_t line0;    /* line in the file of the chunk's first line */
+    char *carry;     /* a partial last line read ahead */
+    size_t ncarry;
+    int eof;
+} chunk_reader;
+
+/* 1 when text[0..n) has a line that is neither blank nor a comment. */
+static int has_data_line(const char *p, size_t n)
+{
+    const char *end = p + n;
+    int in_comment = 0;
+    for (; p < end; p++) {
+        if (*p == '\n') in_comment = 0;
+        else if (*p == '#') in_comment = 1;
+        else if (!in_comment && *p != ' ' && *p != '\t' && *p != '\r' && *p != '\v' && *p != '\f') return 1;
+    }
+    return 0;
+}
+
+/* Rewrites "PATH:L" and "(line L)" of a reader message on chunk text (the header at local line
+ * 1, the chunk's lines from local line 2) to the lines of the file. */
+static void map_lines(vmm_err *err, const chunk_reader *r)
+{
+    char out[sizeof err->msg];
+    const char *p = err->msg;
+    size_t o = 0, pl = strlen(r->path);
+    while (*p && o + 32 < sizeof out) {
+        size_t skip = 0;
+        if (p == err->msg && !strncmp(p, r->path, pl) && p[pl] == ':') skip = pl + 1;
+        else if (!strncmp(p, "(line ", 6)) skip = 6;
+        if (skip && p[skip] >= '0' && p[skip] <= '9') {
+            char *e;
+            unsigned long long L = strtoull(p + skip, &e, 10);
+            size_t real = L <= 1 ? r->hdr_line : r->line0 + (size_t)L - 2;
+            memcpy(out + o, p, skip);
+            o += skip;
+            o += (size_t)snprintf(out + o, sizeof out - o, "%zu", real);
+            p = e;
+            continue;
+        }
+        out[o++] = *p++;
+    }
+    out[o] = 0;
+    snprintf(err->msg, sizeof err->msg, "%s", out);
+}
+
+/* The next chunk parsed into *run (rows with their file lines): 1 when a chunk was read, 0 at
+ * the end of the file, -1 with err. The first chunk is the file's beginning as it is (header,
+ * byte order mark); the header line is kept for the later ones. */
+static int chunk_next(chunk_reader *r, vmm_run *run, vmm_err *err)
+{
+    for (;;) {
+        size_t start = r->hdr_len, i, nl = 0, cut;
+        char *last;
+        vmm_run_free(run);
+        if (r->eof && !r->ncarry) return 0;
+        r->len = start;
+        memcpy(r->buf + start, r->carry, r->ncarry);
+        r->len += r->ncarry;
+        r->ncarry = 0;
+        if (!r->eof) {
+            size_t got = fread(r->buf + r->len, 1, CHUNK_BYTES, r->f);
+            if (ferror(r->f)) return vmm_err_set(err, "%s: read error", r->path);
+            r->len += got;
+            if (got < CHUNK_BYTES) r->eof = 1;
+        }
+        if (r->len == start) return 0;
+        /* the chunk ends after its last newline; the rest waits for the next read */
+        last = NULL;
+        if (!r->eof)
+            for (i = r->len; i-- > start;)
+                if (r->buf[i] == '\n') {
+                    last = r->buf + i;
+                    break;
+                }
+        cut = last ? (size_t)(last - r->buf) + 1 : r->len;
+        if (!r->eof && !last && r->len - start >= CHUNK_BYTES)
+            return vmm_err_set(err, "%s:%zu: line longer than %u bytes", r->path, r->line0, CHUNK_BYTES);
+        r->ncarry = r->len - cut;
+        memcpy(r->carry, r->buf + cut, r->ncarry);
+        for (i = start; i < cut; i++) nl += r->buf[i] == '\n';
+        if (r->hdr_len == 0) {
+            /* the first chunk, as the file begins: parsed as it is, then its header line (the
+               first that is not blank or a comment, without its comment) kept for the others */
+            const char *bb = r->buf;
+            size_t p = 0, line = 1;
+            if (vmm_run_parse(run, bb, cut, r->path, err)) return -1;
+            if (cut >= 3 && !memcmp(bb, "\xEF\xBB\xBF", 3)) p = 3;
+            for (;;) {
+                const char *le = memchr(bb + p, '\n', cut - p), *ce;
+                size_t e = le ? (size_t)(le - bb) : cut, hl;
+                ce = memchr(bb + p, '#', e - p);
+                hl = (ce ? (size_t)(ce - bb) : e) - p;
+                if (has_data_line(bb + p, hl)) {
+                    memmove(r->buf, bb + p, hl);
+                    r->buf[hl] = '\n';
+                    r->hdr_len = hl + 1;
+                    r->hdr_line = line;
+                    break;
+                }
+                p = e + 1;
+                line++;
+            }
+            r->line0 = 1 + nl;
+            return 1;
+        }
+        if (!has_data_line(r->buf + start, cut - start)) {
+            r->line0 += nl;
+            continue;
+        }
+        if (vmm_run_parse(run, r->buf, cut, r->path, err)) {
+            map_lines(err, r);
+            return -1;
+        }
+        for (i = 0; i < run->n; i++) run->lines[i] = r->line0 + run->lines[i] - 2;
+        r->line0 += nl;
+        return 1;
+    }
+}
+
+/* The output file of the stream: the columns of vmm_filter_output, written as vmm_run_write
+ * writes them. */
+typedef struct stream_writer {
+    vmm_ofile o;
+    const char *path;
+    int pass[3]; /* delta thrust rev present in the input */
+} stream_writer;
+
+static int write_row(void *user, const vmm_filter_out *s, vmm_err *err)
+{
+    stream_writer *w = user;
+    double row[17 + 3];
+    size_t j, n = 0;
+    row[n++] = s->t;
+    for (j = 0; j < VMM_NX; j++) row[n++] = (double)s->x[j];
+    for (j = 0; j < VMM_NV; j++) row[n++] = s->acc[j];
+    for (j = 0; j < VMM_NX; j++) row[n++] = (double)s->Pdiag[j];
+    row[n++] = s->nis;
+    for (j = 0; j < 3; j++)
+        if (w->pass[j]) row[n++] = s->extra[j];
+    for (j = 0; j < n; j++) {
+        if (isinf(row[j]))
+            return vmm_err_set(err, "%s: sample %zu: infinite value cannot be written", w->path, s->k);
+        if (j) fputc(',', w->o.f);
+        if (isnan(row[j])) fputs("nan", w->o.f);
+        else fprintf(w->o.f, "%.17g", row[j]);
+    }
+    fputc('\n', w->o.f);
+    if (ferror(w->o.f)) return vmm_err_set(err, "%s: write error", w->path);
+    return 0;
+}
+
+/* The checks vmm filter makes of the whole run, on one chunk (its rows carry their file
+ * lines). */
+static int check_chunk(filter_cli *c, int uses_thrust)
+{
+    static const char *const req[] = {"time", "x0", "y0", "psi", "delta", NULL};
+    if (vmm_run_require(&c->run, c->run_path, req, &c->err)) return -1;
+    if (vmm_run_require_finite(&c->run, c->run_path, "time", &c->err)) return -1;
+    if (vmm_run_require_finite(&c->run, c->run_path, "delta", &c->err)) return -1;
+    if (uses_thrust &&
+        vmm_run_require_finite(&c->run, c->run_path, c->thrust_from_rev ? "rev" : "thrust", &c->err))
+        return -1;
+    return 0;
+}
+
+/* --lag: the run read in chunks, each row pushed into the streaming filter, its output
+ * written as it comes. -1 with err. */
+static int run_streaming(filter_cli *c)
+{
+    static const char *const names[] = {"time",  "x0",    "y0",    "psi",   "u",    "v",
+                                        "r",     "u_dot", "v_dot", "r_dot", "P_x0", "P_y0",
+                                        "P_psi", "P_u",   "P_v",   "P_r",   "nis"};
+    static const char *const pass[] = {"delta", "thrust", "rev"};
+    chunk_reader r;
+    stream_writer w;
+    vmm_filter_stream *fs = NULL;
+    int rc = -1, got, uses_thrust = 0, open = 0, col[3], cx, cy, cp, cd, cT, cr;
+    double tprev = 0;
+    size_t nrows = 0, j, k, prev_line = 0;
+
+    memset(&r, 0, sizeof r);
+    memset(&w, 0, sizeof w);
+    r.path = c->run_path;
+    r.buf = malloc(3 * (size_t)CHUNK_BYTES + 16);
+    r.carry = malloc((size_t)CHUNK_BYTES + 16);
+    if (!r.buf || !r.carry) {
+        vmm_err_set(&c->err, "out of memory");
+        goto out;
+    }
+    r.f = fopen(opts_in_path(c->run_path), "rb");
+    if (!r.f) {
+        vmm_err_set(&c->err, "%s: cannot open: %s", c->run_path, strerror(errno));
+        goto out;
+    }
+    got = chunk_next(&r, &c->run, &c->err);
+    if (got <= 0) {
+        if (got == 0)
+            vmm_err_set(&c->err, "%s:1: empty run file (no header row of column names)", c->run_path);
+        goto out;
+    }
+    if (vmm_run_require(&c->run, c->run_path, (const char *const[]){"time", "x0", "y0", "psi", "delta", NULL},
+                        &c->err) ||
+        read_model(c))
+        goto out;
+    uses_thrust = model_uses_thrust(&c->model);
+    if (c->sys.model.rudder_delay != 0) {
+        vmm_err_set(&c->err, "%s: the model's rudder_delay %g s: --lag does not delay the rudder yet",
+                    c->params_path, (double)c->sys.model.rudder_delay);
+        goto out;
+    }
+    fs = vmm_filter_stream_new(&c->s, c->lag, vmm_system_f, &c->sys, write_row, &w, &c->err);
+    if (!fs) goto out;
+    w.path = c->out_path;
+    if (vmm_ofile_open(&w.o, c->out_path, &c->err)) goto out;
+    open = 1;
+    for (j = 0; j < sizeof names / sizeof names[0]; j++) fprintf(w.o.f, "%s%s", j ? "," : "", names[j]);
+    for (j = 0; j < 3; j++) {
+        col[j] = vmm_run_col(&c->run, pass[j]);
+        w.pass[j] = col[j] >= 0;
+        if (w.pass[j]) fprintf(w.o.f, ",%s", pass[j]);
+    }
+    fputc('\n', w.o.f);
+    cx = vmm_run_col(&c->run, "x0");
+    cy = vmm_run_col(&c->run, "y0");
+    cp = vmm_run_col(&c->run, "psi");
+    cd = vmm_run_col(&c->run, "delta");
+    cT = vmm_run_col(&c->run, "thrust");
+    cr = vmm_run_col(&c->run, "rev");
+    do {
+        const vmm_run *run = &c->run;
+        const int ct = vmm_run_col(run, "time");
+        if (check_chunk(c, uses_thrust)) goto out;
+        for (k = 0; k < run->n; k++, nrows++) {
+            double z[3], x[3], t = VMM_RUN_AT(run, k, ct);
+            vmm_controls u;
+            if (nrows && !(t > tprev)) {
+                vmm_err_set(&c->err, "%s:%zu: column 'time': %.17g is %s the previous row's %.17g (line %zu)",
+                            c->run_path, vmm_run_line(run, k), t, t == tprev ? "a duplicate of" : "before",
+                            tprev, prev_line);
+                goto out;
+            }
+            z[0] = VMM_RUN_AT(run, k, cx);
+            z[1] = VMM_RUN_AT(run, k, cy);
+            z[2] = VMM_RUN_AT(run, k, cp);
+            u.delta = (vmm_real)VMM_RUN_AT(run, k, cd);
+            u.thrust = cT >= 0 && isfinite(VMM_RUN_AT(run, k, cT)) && !c->thrust_from_rev
+                           ? (vmm_real)VMM_RUN_AT(run, k, cT)
+                           : 0;
+            u.rev = cr >= 0 && isfinite(VMM_RUN_AT(run, k, cr)) ? (vmm_real)VMM_RUN_AT(run, k, cr) : 0;
+            for (j = 0; j < 3; j++) x[j] = col[j] >= 0 ? VMM_RUN_AT(run, k, col[j]) : NAN;
+            if (vmm_filter_stream_push(fs, t, z, &u, x, &c->err)) {
+                /* the failing sample is this row (a forward step) or an older one (the
+                   smoother: its sample number and time are in the message) */
+                if (c->err.sample == (long)nrows)
+                    vmm_err_prefix(&c->err, "%s:%zu", c->run_path, vmm_run_line(run, k));
+                else vmm_err_prefix(&c->err, "%s", c->run_path);
+                goto out;
+            }
+            tprev = t;
+            prev_line = vmm_run_line(run, k);
+        }
+        got = chunk_next(&r, &c->run, &c->err);
+        if (got < 0) goto out;
+    } while (got > 0);
+    if (vmm_filter_stream_end(fs, &c->err)) {
+        vmm_err_prefix(&c->err, "%s", c->run_path);
+        goto out;
+    }
+    vmm_filter_stream_summary(&c->res, fs);
+    open = 0;
+    if (vmm_ofile_commit(&w.o, &c->err)) goto out;
+    rc = 0;
+out:
+    if (open) vmm_ofile_discard(&w.o);
+    if (r.f) fclose(r.f);
+    free(r.buf);
+    free(r.carry);
+    vmm_filter_stream_free(fs);
+    return rc;
+}
+
 /* The summary on stderr, with a hint when the mean NIS is far from its expected value. */
 static void print_summary(const filter_cli *c)
 {
@@ -289,8 +599,12 @@ static void print_summary(const filter_cli *c)
         fprintf(stderr,
                 "vmm filter: %zu samples, %s%s, h %g s: accepted %lu, rejected %lu, predict-only %lu, "
                 "mean NIS %.3f (expected %.2f)\n",
-                c->run.n, c->s.forward_only ? "EKF" : "EKF + RTS", c->s.rk4 ? " (RK4)" : "", res->h,
-                res->n_accepted, res->n_rejected, res->n_predict_only, res->nis_mean, res->rows_mean);
+                res->n,
+                c->have_lag         ? "EKF + fixed-lag RTS"
+                : c->s.forward_only ? "EKF"
+                                    : "EKF + RTS",
+                c->s.rk4 ? " (RK4)" : "", res->h, res->n_accepted, res->n_rejected, res->n_predict_only,
+                res->nis_mean, res->rows_mean);
     /* the NIS of a filter whose covariances fit the data averages the measurement count */
     if (c->lowpass == 0 && res->rows_mean > 0 &&
         (res->nis_mean > 2 * res->rows_mean || res->nis_mean < 0.5 * res->rows_mean))
@@ -320,7 +634,7 @@ int vmm_cmd_filter(int argc, char **argv)
     vmm_filter_result_init(&c->res);
     rc = parse_options(c, argc, argv);
     if (rc < 0) {
-        if (read_inputs(c) || run_and_write(c)) {
+        if (c->have_lag ? run_streaming(c) : (read_inputs(c) || run_and_write(c))) {
             fprintf(stderr, "vmm filter: %s\n", c->err.msg);
             rc = 1;
         } else {

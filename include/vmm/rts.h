@@ -31,6 +31,19 @@ vmm_status vmm_rts_step(vmm_real *xs_k, vmm_real *Ps_k, vmm_real *G_out, const v
                         const vmm_real *Pf_k, const vmm_real *xp_k1, const vmm_real *Pp_k1,
                         const vmm_real *A_k1, const vmm_real *xs_k1, const vmm_real *Ps_k1);
 
+/* The two halves of vmm_rts_step, for a smoother that reuses the gain (vmm/fixlag.h):
+ * vmm_rts_gain writes Gt[36] = G^T = (Pp_k1)^-1 A_k1 Pf_k (the transposed gain; depends on the
+ * filter's quantities only); VMM_ENOTPD when Pp_k1 is not positive definite, Gt not written.
+ * No aliasing of Gt with an input. */
+vmm_status vmm_rts_gain(vmm_real *Gt, const vmm_real *Pf_k, const vmm_real *Pp_k1, const vmm_real *A_k1);
+/* vmm_rts_apply: xs_k[6], Ps_k[36] from the transposed gain Gt[36] (vmm_rts_gain) and the other
+ * inputs of vmm_rts_step; vmm_rts_step(...) is exactly vmm_rts_gain then vmm_rts_apply (the same
+ * bits). xs_k, Ps_k may alias xf_k, Pf_k, or xs_k1, Ps_k1 (they are written last);
+ * no other aliasing. VMM_ENONFINITE on a non-finite result (nothing written). */
+vmm_status vmm_rts_apply(vmm_real *xs_k, vmm_real *Ps_k, const vmm_real *Gt, const vmm_real *xf_k,
+                         const vmm_real *Pf_k, const vmm_real *xp_k1, const vmm_real *Pp_k1,
+                         const vmm_real *xs_k1, const vmm_real *Ps_k1);
+
 /* The whole backward pass over n >= 1 samples. Arrays (sample k at offset 6k resp. 36k):
  *   xf[n*6], Pf[n*36]  the filtered estimates (after the update of sample k, or the prediction
  *                      where sample k had no accepted update);

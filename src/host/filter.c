@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "vmm/fixlag.h"
 #include "vmm/rts.h"
 
 void vmm_filter_settings_default(vmm_filter_settings *s)
@@ -390,6 +391,51 @@ static void step_failed(vmm_err *err, size_t k, double tk, const char *step, vmm
                        (double)x[VMM_PSI], (double)x[VMM_U], (double)x[VMM_V], (double)x[VMM_R], cause);
 }
 
+/* One forward step of sample k (shared by the whole-run and the streaming filter): the
+ * prediction from k - 1 over dt = t[k] - t[k-1] (its time tk) with the controls c_prev (k > 0;
+ * A_out[36] may be NULL; xp_out[6], Pp_out[36], may be NULL, receive the prediction), then the update with z[3] (NaN = missing element). Status, NIS and the accepted
+ * updates' sums; -1 with err naming the sample on a failed step. */
+static int forward_step(vmm_ekf *ekf, unsigned char *status, double *nis, double *nis_sum, double *rows_sum,
+                        size_t k, double tk, vmm_real dt, const double *z, const vmm_controls *c_prev,
+                        vmm_dynamics_fn f, const void *ctx, vmm_real *A_out, vmm_real *xp_out,
+                        vmm_real *Pp_out, vmm_err *err)
+{
+    vmm_real zk[3];
+    unsigned mask = 0;
+    vmm_status st;
+    size_t i;
+    for (i = 0; i < 3; i++) {
+        double v = z[i];
+        zk[i] = (vmm_real)(isfinite(v) ? v : 0.0);
+        if (isfinite(v)) mask |= 1u << i;
+    }
+    if (k) {
+        st = vmm_ekf_predict(ekf, f, ctx, c_prev, dt, A_out);
+        if (st != VMM_OK) {
+            step_failed(err, k, tk, "prediction", st, ekf->x);
+            return -1;
+        }
+        if (xp_out) memcpy(xp_out, ekf->x, sizeof ekf->x);
+        if (Pp_out) memcpy(Pp_out, ekf->P, sizeof ekf->P);
+    }
+    st = vmm_ekf_update(ekf, zk, mask);
+    *nis = NAN;
+    if (st == VMM_OK && mask) {
+        *status = 0;
+        *nis = (double)ekf->nis;
+        *nis_sum += (double)ekf->nis;
+        *rows_sum += ekf->rows;
+    } else if (st == VMM_OK) {
+        *status = 2;
+    } else if (st == VMM_EREJECTED) {
+        *status = 1;
+    } else {
+        step_failed(err, k, tk, "measurement update", st, ekf->x);
+        return -1;
+    }
+    return 0;
+}
+
 int vmm_filter_run(vmm_filter_result *res, const double *t, const double *z, const vmm_controls *c, size_t n,
                    vmm_dynamics_fn f, const void *ctx, const vmm_filter_settings *s, vmm_err *err)
 {
@@ -416,35 +462,10 @@ int vmm_filter_run(vmm_filter_result *res, const double *t, const double *z, con
     memcpy(res->t, t, n * sizeof *t);
     /* forward: x and the packed P of each filtered sample, all the smoother needs */
     for (k = 0; k < n; k++) {
-        vmm_real zk[3];
-        unsigned mask = 0;
-        for (i = 0; i < 3; i++) {
-            double v = z[3 * k + i];
-            zk[i] = (vmm_real)(isfinite(v) ? v : 0.0);
-            if (isfinite(v)) mask |= 1u << i;
-        }
-        if (k) {
-            st = vmm_ekf_predict(&ekf, f, ctx, &c[k - 1], (vmm_real)(t[k] - t[k - 1]), NULL);
-            if (st != VMM_OK) {
-                step_failed(err, k, t[k], "prediction", st, ekf.x);
-                goto fail;
-            }
-        }
-        st = vmm_ekf_update(&ekf, zk, mask);
-        res->nis[k] = NAN;
-        if (st == VMM_OK && mask) {
-            res->status[k] = 0;
-            res->nis[k] = (double)ekf.nis;
-            nis_sum += (double)ekf.nis;
-            rows_sum += ekf.rows;
-        } else if (st == VMM_OK) {
-            res->status[k] = 2;
-        } else if (st == VMM_EREJECTED) {
-            res->status[k] = 1;
-        } else {
-            step_failed(err, k, t[k], "measurement update", st, ekf.x);
+        if (forward_step(&ekf, &res->status[k], &res->nis[k], &nis_sum, &rows_sum, k, t[k],
+                         k ? (vmm_real)(t[k] - t[k - 1]) : 0, z + 3 * k, k ? &c[k - 1] : NULL, f, ctx, NULL,
+                         NULL, NULL, err))
             goto fail;
-        }
         memcpy(VMM_STATE_AT(res->x, k), ekf.x, sizeof ekf.x);
         pack6(VMM_PACKED_AT(res->Pup, k), ekf.P);
         diag6(VMM_STATE_AT(res->Pdiag, k), ekf.P);
@@ -532,4 +553,307 @@ int vmm_filter_output(vmm_run *out, const vmm_filter_result *res, const vmm_run 
 nomem:
     vmm_run_free(out);
     return vmm_err_set(err, "out of memory building the output run");
+}
+
+/* ---- streaming: the fixed-lag smoother ---- */
+
+/* What the output of a window sample needs besides its state (a ring parallel to the
+ * fixed-lag window's slots, the same index). */
+typedef struct stream_meta {
+    size_t k;
+    double t, nis, extra[3];
+    unsigned char status;
+} stream_meta;
+
+struct vmm_filter_stream {
+    vmm_filter_settings s;
+    double lag, h;
+    vmm_dynamics_fn f;
+    const void *ctx;
+    vmm_filter_emit_fn emit;
+    void *user;
+    int started, dead;
+    /* the first samples, until the start (initial state and h) */
+    size_t nbuf, nbuf_complete;
+    double tb[VMM_FILTER_STREAM_START], zb[3 * VMM_FILTER_STREAM_START], xb[3 * VMM_FILTER_STREAM_START];
+    vmm_controls cb[VMM_FILTER_STREAM_START];
+    /* the filter */
+    vmm_ekf ekf;
+    size_t k;      /* samples filtered */
+    double t_last; /* time of the last sample pushed */
+    vmm_controls c_last;
+    double nis_sum, rows_sum;
+    /* the window */
+    vmm_fixlag fl;
+    vmm_fixlag_slot *slots;
+    stream_meta *meta;
+    size_t peak;
+    /* the last three smoothed samples, for the central-difference accelerations */
+    vmm_filter_out acc_q[3];
+    size_t nsm; /* smoothed samples so far */
+};
+
+vmm_filter_stream *vmm_filter_stream_new(const vmm_filter_settings *s, double lag, vmm_dynamics_fn f,
+                                         const void *ctx, vmm_filter_emit_fn emit, void *user, vmm_err *err)
+{
+    vmm_filter_stream *fs;
+    if (!s || !f || !emit) {
+        vmm_err_set(err, "filter stream: no settings, model or output given");
+        return NULL;
+    }
+    if (vmm_filter_settings_check(s, err)) return NULL;
+    if (!(lag >= 0) || !isfinite(lag)) {
+        vmm_err_set(err, "field 'lag': must be a finite value >= 0 [s]");
+        return NULL;
+    }
+    fs = calloc(1, sizeof *fs);
+    if (!fs) {
+        vmm_err_set(err, "out of memory");
+        return NULL;
+    }
+    fs->s = *s;
+    fs->lag = s->forward_only ? 0 : lag;
+    fs->f = f;
+    fs->ctx = ctx;
+    fs->emit = emit;
+    fs->user = user;
+    fs->slots = malloc(64 * sizeof *fs->slots);
+    fs->meta = malloc(64 * sizeof *fs->meta);
+    if (!fs->slots || !fs->meta || vmm_fixlag_init(&fs->fl, fs->slots, 64) != VMM_OK) {
+        vmm_filter_stream_free(fs);
+        vmm_err_set(err, "out of memory");
+        return NULL;
+    }
+    return fs;
+}
+
+void vmm_filter_stream_free(vmm_filter_stream *fs)
+{
+    if (!fs) return;
+    free(fs->slots);
+    free(fs->meta);
+    free(fs);
+}
+
+/* The acceleration stage: smoothed sample o (in order) in, samples with their accelerations
+ * out, one sample later (the central differences of vmm_filter_accelerations, computed by the
+ * same vmm_diff_span over the three samples around each: the same bits). last: o is the final
+ * sample (NULL: the end with no new sample). */
+static int acc_emit(vmm_filter_stream *fs, const vmm_filter_out *o, vmm_err *err)
+{
+    double t3[3], v3[3 * VMM_NV], d3[3 * VMM_NV];
+    size_t i, j, m;
+    if (o) {
+        if (fs->nsm >= 3) {
+            fs->acc_q[0] = fs->acc_q[1];
+            fs->acc_q[1] = fs->acc_q[2];
+        }
+        fs->acc_q[fs->nsm < 3 ? fs->nsm : 2] = *o;
+        fs->nsm++;
+        if (fs->nsm < 3) return 0;
+    } else if (fs->nsm < 3) {
+        /* the whole run has one or two samples */
+        if (fs->nsm == 0) return 0;
+        for (i = 0; i < fs->nsm; i++) {
+            t3[i] = fs->acc_q[i].t;
+            for (j = 0; j < VMM_NV; j++) v3[i * VMM_NV + j] = (double)fs->acc_q[i].x[VMM_U + j];
+        }
+        for (j = 0; j < VMM_NV; j++) vmm_diff_span(d3 + j, VMM_NV, v3 + j, VMM_NV, t3, fs->nsm, 0);
+        for (i = 0; i < fs->nsm; i++) {
+            for (j = 0; j < VMM_NV; j++) fs->acc_q[i].acc[j] = d3[i * VMM_NV + j];
+            if (fs->emit(fs->user, &fs->acc_q[i], err)) return -1;
+        }
+        return 0;
+    }
+    for (i = 0; i < 3; i++) {
+        t3[i] = fs->acc_q[i].t;
+        for (j = 0; j < VMM_NV; j++) v3[i * VMM_NV + j] = (double)fs->acc_q[i].x[VMM_U + j];
+    }
+    for (j = 0; j < VMM_NV; j++) vmm_diff_span(d3 + j, VMM_NV, v3 + j, VMM_NV, t3, 3, 0);
+    /* new sample: the first (once) and the middle one; the end: the last one */
+    m = o ? 1 : 2;
+    for (i = (o && fs->nsm == 3) ? 0 : m; i <= m; i++) {
+        for (j = 0; j < VMM_NV; j++) fs->acc_q[i].acc[j] = d3[i * VMM_NV + j];
+        if (fs->emit(fs->user, &fs->acc_q[i], err)) return -1;
+    }
+    return 0;
+}
+
+/* Window index i's output sample with the smoothed x, P. */
+static int window_out(vmm_filter_stream *fs, size_t i, const vmm_real *xs, const vmm_real *Ps, vmm_err *err)
+{
+    const stream_meta *m = &fs->meta[(fs->fl.head + i) % fs->fl.cap];
+    vmm_filter_out o;
+    size_t j;
+    o.k = m->k;
+    o.t = m->t;
+    for (j = 0; j < VMM_NX; j++) {
+        o.x[j] = xs[j];
+        o.Pdiag[j] = Ps[VMM_IJ(j, j)];
+    }
+    for (j = 0; j < VMM_NV; j++) o.acc[j] = 0;
+    o.nis = m->nis;
+    o.status = m->status;
+    for (j = 0; j < 3; j++) o.extra[j] = m->extra[j];
+    return acc_emit(fs, &o, err);
+}
+
+/* Doubles the window's capacity (slots and meta, in window order). */
+static int window_grow(vmm_filter_stream *fs, vmm_err *err)
+{
+    size_t cap = 2 * fs->fl.cap, i;
+    vmm_fixlag_slot *ns = malloc(cap * sizeof *ns);
+    stream_meta *nm = malloc(cap * sizeof *nm);
+    if (!ns || !nm) {
+        free(ns);
+        free(nm);
+        return vmm_err_set(err, "out of memory for a window of %zu samples (lag %g s)", cap, fs->lag);
+    }
+    for (i = 0; i < fs->fl.n; i++) nm[i] = fs->meta[(fs->fl.head + i) % fs->fl.cap];
+    (void)vmm_fixlag_move(&fs->fl, ns, cap);
+    free(fs->slots);
+    free(fs->meta);
+    fs->slots = ns;
+    fs->meta = nm;
+    return 0;
+}
+
+/* Filters one sample (the EKF step, into the window), then writes every window sample that is
+ * at least lag older than it. */
+static int stream_step(vmm_filter_stream *fs, double t, const double *z, const vmm_controls *c,
+                       const double *extra, vmm_err *err)
+{
+    vmm_real A[VMM_NX * VMM_NX], xp[VMM_NX], Pp[VMM_NX * VMM_NX];
+    stream_meta *m;
+    unsigned char status = 0;
+    double nis = NAN;
+    size_t k = fs->k, j;
+    vmm_status st;
+    if (fs->fl.n == fs->fl.cap && window_grow(fs, err)) return -1;
+    if (forward_step(&fs->ekf, &status, &nis, &fs->nis_sum, &fs->rows_sum, k, t,
+                     k ? (vmm_real)(t - fs->t_last) : 0, z, k ? &fs->c_last : NULL, fs->f, fs->ctx, A, xp, Pp,
+                     err))
+        return -1;
+    st = vmm_fixlag_push(&fs->fl, fs->ekf.x, fs->ekf.P, k ? xp : NULL, k ? Pp : NULL, k ? A : NULL);
+    if (st != VMM_OK)
+        return vmm_err_set_sample(err, k, "sample %zu (t = %g): smoother step failed: %s", k, t,
+                                  vmm_status_str(st));
+    m = &fs->meta[(fs->fl.head + fs->fl.n - 1) % fs->fl.cap];
+    m->k = k;
+    m->t = t;
+    m->nis = nis;
+    m->status = status;
+    for (j = 0; j < 3; j++) m->extra[j] = extra ? extra[j] : NAN;
+    if (fs->fl.n > fs->peak) fs->peak = fs->fl.n;
+    fs->k++;
+    fs->t_last = t;
+    fs->c_last = *c;
+    /* the window's oldest samples that are lag old */
+    while (fs->fl.n > 0 && t - fs->meta[fs->fl.head].t >= fs->lag) {
+        vmm_real xs[VMM_NX], Ps[VMM_NX * VMM_NX];
+        st = vmm_fixlag_smooth(&fs->fl, xs, Ps, 0);
+        if (st != VMM_OK)
+            return vmm_err_set_sample(err, fs->meta[fs->fl.head].k,
+                                      "sample %zu (t = %g): smoother step failed: %s",
+                                      fs->meta[fs->fl.head].k, fs->meta[fs->fl.head].t, vmm_status_str(st));
+        if (window_out(fs, 0, xs, Ps, err)) return -1;
+        (void)vmm_fixlag_pop(&fs->fl);
+    }
+    return 0;
+}
+
+/* The start: h and the initial state from the buffered first samples, then those samples
+ * filtered. */
+static int stream_start(vmm_filter_stream *fs, vmm_err *err)
+{
+    size_t i;
+    fs->h = fs->s.h > 0 ? fs->s.h : vmm_median_dt(fs->tb, fs->nbuf);
+    if (vmm_filter_start(&fs->ekf, fs->tb, fs->zb, fs->nbuf, &fs->s, fs->h, err)) return -1;
+    fs->started = 1;
+    for (i = 0; i < fs->nbuf; i++)
+        if (stream_step(fs, fs->tb[i], fs->zb + 3 * i, &fs->cb[i], fs->xb + 3 * i, err)) return -1;
+    return 0;
+}
+
+int vmm_filter_stream_push(vmm_filter_stream *fs, double t, const double *z, const vmm_controls *c,
+                           const double *extra, vmm_err *err)
+{
+    size_t k, i, lim;
+    if (!fs || fs->dead) return vmm_err_set(err, "filter stream: finished");
+    k = fs->started ? fs->k : fs->nbuf;
+    fs->dead = 1;
+    if (!z || !c) return vmm_err_set_sample(err, k, "sample %zu: no measurement or controls given", k);
+    if (!isfinite(t)) return vmm_err_set_sample(err, k, "sample %zu: time is not finite", k);
+    if (k && !(t > (fs->started ? fs->t_last : fs->tb[k - 1])))
+        return vmm_err_set_sample(err, k, "sample %zu: time %.17g is not after the previous %.17g", k, t,
+                                  fs->started ? fs->t_last : fs->tb[k - 1]);
+    if (!isfinite(c->delta) || !isfinite(c->thrust) || !isfinite(c->rev))
+        return vmm_err_set_sample(err, k, "sample %zu (t = %g): control %s is not finite", k, t,
+                                  !isfinite(c->delta)    ? "delta"
+                                  : !isfinite(c->thrust) ? "thrust"
+                                                         : "rev");
+    if (fs->started) {
+        if (stream_step(fs, t, z, c, extra, err)) return -1;
+        fs->dead = 0;
+        return 0;
+    }
+    fs->tb[k] = t;
+    fs->cb[k] = *c;
+    for (i = 0; i < 3; i++) {
+        fs->zb[3 * k + i] = z[i];
+        fs->xb[3 * k + i] = extra ? extra[i] : NAN;
+    }
+    fs->nbuf++;
+    if (isfinite(z[0]) && isfinite(z[1]) && isfinite(z[2])) fs->nbuf_complete++;
+    /* start when the buffer is full and holds the samples of the initial state (or when it is
+       full with too few of them: vmm_filter_start then says so) */
+    lim = fs->s.n_init < 2 ? 2 : (size_t)fs->s.n_init;
+    if (fs->nbuf == VMM_FILTER_STREAM_START || (fs->s.h > 0 && fs->nbuf_complete >= lim))
+        if (stream_start(fs, err)) return -1;
+    fs->dead = 0;
+    return 0;
+}
+
+int vmm_filter_stream_end(vmm_filter_stream *fs, vmm_err *err)
+{
+    size_t i, i_fail = 0;
+    vmm_status st;
+    if (!fs || fs->dead) return vmm_err_set(err, "filter stream: finished");
+    fs->dead = 1;
+    if (!fs->started) {
+        if (fs->nbuf < 2) return vmm_err_set(err, "need at least 2 samples, have %zu", fs->nbuf);
+        if (stream_start(fs, err)) return -1;
+    }
+    st = vmm_fixlag_finish(&fs->fl, &i_fail);
+    if (st != VMM_OK) {
+        const stream_meta *m = &fs->meta[(fs->fl.head + i_fail) % fs->fl.cap];
+        return vmm_err_set_sample(err, m->k, "sample %zu (t = %g): smoother step failed: %s", m->k, m->t,
+                                  vmm_status_str(st));
+    }
+    for (i = 0; i < fs->fl.n; i++) {
+        const vmm_fixlag_slot *sl = vmm_fixlag_at(&fs->fl, i);
+        if (window_out(fs, i, sl->xf, sl->Pf, err)) return -1;
+    }
+    while (fs->fl.n) (void)vmm_fixlag_pop(&fs->fl);
+    return acc_emit(fs, NULL, err);
+}
+
+void vmm_filter_stream_summary(vmm_filter_result *res, const vmm_filter_stream *fs)
+{
+    vmm_filter_result_init(res);
+    if (!fs) return;
+    res->n = fs->started ? fs->k : fs->nbuf;
+    res->h = fs->h;
+    res->n_accepted = fs->ekf.n_accepted;
+    res->n_rejected = fs->ekf.n_rejected;
+    res->n_predict_only = fs->ekf.n_predict_only;
+    if (fs->ekf.n_accepted) {
+        res->nis_mean = fs->nis_sum / (double)fs->ekf.n_accepted;
+        res->rows_mean = fs->rows_sum / (double)fs->ekf.n_accepted;
+    }
+}
+
+size_t vmm_filter_stream_peak_window(const vmm_filter_stream *fs)
+{
+    return fs ? fs->peak : 0;
 }

@@ -141,6 +141,61 @@ int vmm_filter_accelerations(vmm_filter_result *res, double span);
 int vmm_filter_run(vmm_filter_result *res, const double *t, const double *z, const vmm_controls *c, size_t n,
                    vmm_dynamics_fn f, const void *ctx, const vmm_filter_settings *s, vmm_err *err);
 
+/* ---- streaming: a fixed-lag smoother for logs of unbounded length ----
+ *
+ * The same EKF as vmm_filter_run, fed one sample at a time; each sample k is written (emit)
+ * once a sample at least lag seconds later has arrived, smoothed by RTS over the samples in
+ * between (vmm/fixlag.h: a window of the last samples with their predictions and smoother
+ * gains; one backward pass of gain applications per output sample, about 0.2 us per window
+ * sample), and at the end of the log the remaining window is smoothed once, as the full
+ * smoother would. Memory: the window (960 B per sample within the lag, doubled as needed) and
+ * the first samples used for the start; independent of the run's length.
+ * With lag >= the run's duration the output equals vmm_filter_run's (the same bits, when h is
+ * the same: see below); lag 0 gives the EKF estimates.
+ * Differences from vmm_filter_run: h <= 0 takes the median interval of the first
+ * VMM_FILTER_STREAM_START samples (not the whole run's); the accelerations are the same
+ * central differences, computed with a delay of one sample; keep_cov is ignored and
+ * forward_only gives the EKF estimates (lag 0). */
+#define VMM_FILTER_STREAM_START 128
+
+/* One output sample of the stream. */
+typedef struct vmm_filter_out {
+    size_t k;               /* sample index (push order) */
+    double t;               /* time [s] */
+    vmm_real x[VMM_NX];     /* smoothed state */
+    vmm_real Pdiag[VMM_NX]; /* its variances */
+    double acc[VMM_NV];     /* u_dot, v_dot, r_dot [m/s^2, m/s^2, rad/s^2] */
+    double nis;             /* NIS of the sample's update, NaN when none was applied */
+    unsigned char status;   /* 0 accepted, 1 rejected by the gate, 2 no measurement */
+    double extra[3];        /* the values given with the sample (vmm_filter_stream_push) */
+} vmm_filter_out;
+
+/* Called for every output sample, in order; a non-zero return stops the stream with that
+ * error (err set by the callback). */
+typedef int (*vmm_filter_emit_fn)(void *user, const vmm_filter_out *o, vmm_err *err);
+
+typedef struct vmm_filter_stream vmm_filter_stream;
+
+/* A new stream (malloc'd; NULL with err for invalid settings, lag < 0 or not finite, or no
+ * memory). f, ctx: the dynamics; emit(user, ...) receives the output samples. */
+vmm_filter_stream *vmm_filter_stream_new(const vmm_filter_settings *s, double lag, vmm_dynamics_fn f,
+                                         const void *ctx, vmm_filter_emit_fn emit, void *user, vmm_err *err);
+/* Sample k: time t [s] (finite, after the previous), z[3] = [x0, y0, psi] (NaN = missing), the
+ * controls c held from t to the next sample, extra[3] (may be NULL: NaN) passed through to the
+ * output. -1 with err (err->sample = k) on a bad sample or a failed filter step, or the
+ * callback's error; the stream is then finished (later calls return -1). */
+int vmm_filter_stream_push(vmm_filter_stream *fs, double t, const double *z, const vmm_controls *c,
+                           const double *extra, vmm_err *err);
+/* The end of the log: the rest smoothed and emitted. -1 with err (fewer than 2 samples, a
+ * failed step). */
+int vmm_filter_stream_end(vmm_filter_stream *fs, vmm_err *err);
+/* The counters, mean NIS and h so far into res's scalar fields (res->n = samples pushed; no
+ * arrays). */
+void vmm_filter_stream_summary(vmm_filter_result *res, const vmm_filter_stream *fs);
+/* The largest window held so far [samples] (memory: 960 B each in double). */
+size_t vmm_filter_stream_peak_window(const vmm_filter_stream *fs);
+void vmm_filter_stream_free(vmm_filter_stream *fs);
+
 /* Builds the output run: time, x0 y0 psi u v r, u_dot v_dot r_dot, P_x0 P_y0 P_psi P_u P_v P_r
  * (the covariance diagonal of the output estimate; NaN for the low-pass), nis, and the input's
  * delta, thrust, rev columns when present in `in` (may be NULL). */
