@@ -15,6 +15,11 @@
  *   naive_max_abs_diff_x, naive_max_abs_diff_xs  agreement of the filtered / smoothed states
  *   filter_run_us_per_sample   vmm_filter_run (EKF + RTS + accelerations, allocation included)
  *   lowpass_run_us_per_sample  vmm_lowpass_run at 2 Hz
+ *   filter_stream_lag0_us_per_sample, filter_stream_lag1_us_per_sample   the streaming filter
+ *                      (vmm_filter_stream_*, output discarded) at lag 0 and 1 s (a window of 100
+ *                      samples)
+ *   fixlag_ns_per_window_sample  (lag1 - lag0) / 100: one gain application per window sample
+ *                      and output sample
  * Usage: bench_ekf [--write-run FILE]  (also writes the run used, for bench/peers) */
 #include <stdio.h>
 #include <stdlib.h>
@@ -39,6 +44,14 @@ static double now(void)
 }
 
 static volatile double sink;
+
+static int discard_out(void *user, const vmm_filter_out *o, vmm_err *err)
+{
+    (void)user;
+    (void)err;
+    sink = (double)o->x[0];
+    return 0;
+}
 
 #define CH  100 /* steps per timed chunk */
 #define NCH 64  /* chunks: runs up to NCH * CH + 1 samples */
@@ -300,6 +313,29 @@ int main(int argc, char **argv)
         if (t0 < best) best = t0;
     }
     printf("lowpass_run_us_per_sample %.3f us\n", best * 1e6);
+    {
+        double bl[2];
+        int li;
+        for (li = 0; li < 2; li++) {
+            best = 1e30;
+            for (rep = 0; rep < 5; rep++) {
+                vmm_filter_stream *fs;
+                t0 = now();
+                fs = vmm_filter_stream_new(&s, li ? 1.0 : 0.0, vmm_system_f, &sys, discard_out, NULL, &err);
+                if (!fs) return 1;
+                for (k = 0; k < n; k++)
+                    if (vmm_filter_stream_push(fs, r.t[k], r.z + 3 * k, &r.c[k], NULL, &err)) return 1;
+                if (vmm_filter_stream_end(fs, &err)) return 1;
+                vmm_filter_stream_free(fs);
+                t0 = (now() - t0) / (double)n;
+                if (t0 < best) best = t0;
+            }
+            bl[li] = best;
+        }
+        printf("filter_stream_lag0_us_per_sample %.3f us\n", bl[0] * 1e6);
+        printf("filter_stream_lag1_us_per_sample %.3f us\n", bl[1] * 1e6);
+        printf("fixlag_ns_per_window_sample %.1f ns\n", (bl[1] - bl[0]) / 100.0 * 1e9);
+    }
     zz_free(&r);
     return 0;
 }
