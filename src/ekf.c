@@ -187,7 +187,7 @@ static vmm_status predict_core(const vmm_ekf *ekf, vmm_dynamics_fn f, const void
 {
     vmm_real T[NX * NX], U[NX * NX];
     const vmm_real dt2 = dt * dt;
-    size_t i, j, k;
+    size_t i, j;
     vmm_status st;
 
     if (!f || !c) return VMM_EINVAL;
@@ -214,24 +214,10 @@ static vmm_status predict_core(const vmm_ekf *ekf, vmm_dynamics_fn f, const void
     /* T = A P, row i = sum_k A[i][k] P[k, :]; U = T^T = P A^T; Pn = A U, row i =
        sum_k A[i][k] U[k, :] (= A P A^T), A's zeros skipped in both (the ship models'
        transitions are about half zeros); then its upper triangle mirrored, + dt^2 E Q E^T */
-    for (i = 0; i < NX; i++) {
-        vmm_real *ti = T + i * NX;
-        for (j = 0; j < NX; j++) ti[j] = VMM_R(0.0);
-        for (k = 0; k < NX; k++) {
-            const vmm_real a = A[i * NX + k];
-            if (a != VMM_R(0.0)) vmm_axpy6_(ti, a, ekf->P + k * NX);
-        }
-    }
+    for (i = 0; i < NX; i++) vmm_rowcomb6_(T + i * NX, NULL, A + i * NX, 1, NX, ekf->P, 0, 1);
     for (i = 0; i < NX; i++)
         for (j = 0; j < NX; j++) U[i * NX + j] = T[j * NX + i];
-    for (i = 0; i < NX; i++) {
-        vmm_real *pi = Pn + i * NX;
-        for (j = 0; j < NX; j++) pi[j] = VMM_R(0.0);
-        for (k = 0; k < NX; k++) {
-            const vmm_real a = A[i * NX + k];
-            if (a != VMM_R(0.0)) vmm_axpy6_(pi, a, U + k * NX);
-        }
-    }
+    for (i = 0; i < NX; i++) vmm_rowcomb6_(Pn + i * NX, NULL, A + i * NX, 1, NX, U, 0, 1);
     for (i = 0; i < NX; i++)
         for (j = i + 1; j < NX; j++) Pn[j * NX + i] = Pn[i * NX + j];
     for (i = 0; i < NV; i++)
@@ -270,7 +256,8 @@ typedef struct upd_diag {
 static int pd6(vmm_real *W, const vmm_real *A)
 {
     size_t i, j, k;
-    for (i = 0; i < NX * NX; i++) W[i] = A[i];
+    for (i = 0; i < NX; i++) /* the lower triangle is all it reads */
+        for (j = 0; j <= i; j++) W[i * NX + j] = A[i * NX + j];
     for (j = 0; j < NX; j++) {
         const vmm_real d = W[j * NX + j];
         vmm_real id;
@@ -344,31 +331,26 @@ static vmm_status update_core(const vmm_ekf *ekf, const vmm_real *x, const vmm_r
         for (i = 0; i < NX; i++) Kt[j * NX + i] = on[j] ? P[j * NX + i] : VMM_R(0.0);
     vmm_trsm6_lower_rd_(Kt, L, rd, NY);
     vmm_trsm6_lower_t_rd_(Kt, L, rd, NY);
-    /* (K R)^T = R K^T, row j = sum_l R[j][l] Kt[l, :] (K's padded rows are zero, so R's
-       padded entries do not matter); xn = x + K nu = x + sum_j nu[j] Kt[j, :] */
-    for (j = 0; j < NY; j++) {
-        vmm_real *kr = KRt + j * NX;
-        for (i = 0; i < NX; i++) kr[i] = VMM_R(0.0);
-        for (l = 0; l < NY; l++) vmm_axpy6_(kr, ekf->R[j * NY + l], Kt + l * NX);
-    }
-    for (i = 0; i < NX; i++) xn[i] = x[i];
-    for (j = 0; j < NY; j++) vmm_axpy6_(xn, nu[j], Kt + j * NX);
+    /* (K R)^T = R K^T, row j = sum_l R[j][l] Kt[l, :], R's zeros skipped (K's padded rows are
+       zero, so R's padded entries do not matter); xn = x + K nu = x + sum_j nu[j] Kt[j, :] */
+    for (j = 0; j < NY; j++) vmm_rowcomb6_(KRt + j * NX, NULL, ekf->R + j * NY, 1, NY, Kt, 0, 1);
+    vmm_rowcomb6_(xn, x, nu, 1, NY, Kt, 0, 0);
     /* Joseph form, P+ = (I - K C) P (I - K C)^T + K R K^T, as
        T = (I - K C) P = P - K (C P): row i = P[i, :] - sum_j K[i][j] P[j, :];
-       P+ = T (I - K C)^T + K R K^T = T + (K R - T C^T) K^T: row i = T[i, :] +
-       sum_j (KR[i][j] - T[i][j]) Kt[j, :]; upper triangle mirrored */
+       P+ = T (I - K C)^T + K R K^T = T + (K R - T C^T) K^T: P+[i][l] = T[i][l] +
+       sum_j (KR[i][j] - T[i][j]) Kt[j][l], for l >= i only, mirrored */
+    for (i = 0; i < NX; i++) vmm_rowcomb6_(T + i * NX, P + i * NX, Kt + i, NX, NY, P, 1, 0);
     for (i = 0; i < NX; i++) {
-        vmm_real *ti = T + i * NX;
-        for (l = 0; l < NX; l++) ti[l] = P[i * NX + l];
-        for (j = 0; j < NY; j++) vmm_axpy6_(ti, -Kt[j * NX + i], P + j * NX);
+        const vmm_real m0 = KRt[0 * NX + i] - T[i * NX + 0], m1 = KRt[1 * NX + i] - T[i * NX + 1],
+                       m2 = KRt[2 * NX + i] - T[i * NX + 2];
+        for (l = i; l < NX; l++) {
+            vmm_real sum = T[i * NX + l];
+            sum += m0 * Kt[0 * NX + l];
+            sum += m1 * Kt[1 * NX + l];
+            sum += m2 * Kt[2 * NX + l];
+            Pn[i * NX + l] = Pn[l * NX + i] = sum;
+        }
     }
-    for (i = 0; i < NX; i++) {
-        vmm_real *pi = Pn + i * NX;
-        for (l = 0; l < NX; l++) pi[l] = T[i * NX + l];
-        for (j = 0; j < NY; j++) vmm_axpy6_(pi, KRt[j * NX + i] - T[i * NX + j], Kt + j * NX);
-    }
-    for (i = 0; i < NX; i++)
-        for (l = i + 1; l < NX; l++) Pn[l * NX + i] = Pn[i * NX + l];
     if (!vmm_all_finite_(xn, NX) || !vmm_all_finite_(Pn, NX * NX)) return VMM_ENONFINITE;
     if (!pd6(T, Pn)) return VMM_ENOTPD;
     for (i = 0; i < NX; i++) x_out[i] = xn[i];
@@ -418,7 +400,8 @@ vmm_status vmm_ekf_step(vmm_ekf *ekf, vmm_dynamics_fn f, const void *ctx, const 
     st = predict_core(ekf, f, ctx, c, dt, xn, Pn, A);
     if (st != VMM_OK) return st;
     if (mask != 0) {
-        su = update_core(ekf, xn, Pn, z, mask, xn, Pn, &d);
+        /* an accepted update writes the filter's x, P itself (last, on success only) */
+        su = update_core(ekf, xn, Pn, z, mask, ekf->x, ekf->P, &d);
         if (su != VMM_OK && su != VMM_EREJECTED) return su;
         commit_diag(ekf, &d);
         if (su == VMM_OK) ekf->n_accepted++;
@@ -426,8 +409,10 @@ vmm_status vmm_ekf_step(vmm_ekf *ekf, vmm_dynamics_fn f, const void *ctx, const 
     } else {
         ekf->n_predict_only++;
     }
-    for (i = 0; i < NX; i++) ekf->x[i] = xn[i];
-    for (i = 0; i < NX * NX; i++) ekf->P[i] = Pn[i];
+    if (su != VMM_OK || mask == 0) {
+        for (i = 0; i < NX; i++) ekf->x[i] = xn[i];
+        for (i = 0; i < NX * NX; i++) ekf->P[i] = Pn[i];
+    }
     if (A_out)
         for (i = 0; i < NX * NX; i++) A_out[i] = A[i];
     return su;

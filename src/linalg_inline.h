@@ -8,6 +8,14 @@
 #include "vmm/config.h"
 #include "vmm/status.h"
 
+/* The six-element kernels below are inlined even at -Os (the M4F build): as calls their
+ * accumulators would go through memory and each call costs a frame. */
+#if defined(__GNUC__)
+#define VMM_KERNEL_ static inline __attribute__((always_inline))
+#else
+#define VMM_KERNEL_ static inline
+#endif
+
 /* 1 when every one of a[0..n) is finite. Branch-free: a * 0 is a signed zero for every finite
  * a and NaN for an infinity or a NaN, so the sums are zero exactly when all are finite (six
  * independent sums: no long chain of dependent additions). */
@@ -85,9 +93,58 @@ static inline void vmm_trsv_lower_t_(vmm_real *x, const vmm_real *L, const vmm_r
     }
 }
 
-/* Six-element row kernels, written out so that the compiler keeps them in registers and
- * vectorises them at -O2 (the state has six elements): y += a x, y *= a. */
-static inline void vmm_axpy6_(vmm_real *y, vmm_real a, const vmm_real *x)
+/* Six-element row kernels, written out so that the compiler keeps the row in six registers
+ * and vectorises it at -O2 (the state has six elements).
+ * vmm_rowcomb6_: y[6] = init[6] (NULL: zeros) + sum_k c[k * cs] B[6k .. 6k+6) over k < n,
+ * in increasing k (the sum of y += c_k B_k row axpys, the same bits); sub 1: minus instead of
+ * plus; skip 1: terms with c_k == 0 are left out (the zeros of a transition). The row is added
+ * up in locals and stored once: y may alias init, not B. n, cs, sub and skip are constants at
+ * every call, so each instance is specialised. */
+VMM_KERNEL_ void vmm_rowcomb6_(vmm_real *y, const vmm_real *init, const vmm_real *c, size_t cs, size_t n,
+                               const vmm_real *B, int sub, int skip)
+{
+    vmm_real y0, y1, y2, y3, y4, y5;
+    size_t k;
+    if (init) {
+        y0 = init[0];
+        y1 = init[1];
+        y2 = init[2];
+        y3 = init[3];
+        y4 = init[4];
+        y5 = init[5];
+    } else {
+        y0 = y1 = y2 = y3 = y4 = y5 = VMM_R(0.0);
+    }
+    for (k = 0; k < n; k++) {
+        const vmm_real a = c[k * cs];
+        const vmm_real *b = B + 6 * k;
+        if (skip && a == VMM_R(0.0)) continue;
+        if (sub) {
+            y0 -= a * b[0];
+            y1 -= a * b[1];
+            y2 -= a * b[2];
+            y3 -= a * b[3];
+            y4 -= a * b[4];
+            y5 -= a * b[5];
+        } else {
+            y0 += a * b[0];
+            y1 += a * b[1];
+            y2 += a * b[2];
+            y3 += a * b[3];
+            y4 += a * b[4];
+            y5 += a * b[5];
+        }
+    }
+    y[0] = y0;
+    y[1] = y1;
+    y[2] = y2;
+    y[3] = y3;
+    y[4] = y4;
+    y[5] = y5;
+}
+
+/* y += a x (six elements). */
+VMM_KERNEL_ void vmm_axpy6_(vmm_real *y, vmm_real a, const vmm_real *x)
 {
     y[0] += a * x[0];
     y[1] += a * x[1];
@@ -97,34 +154,26 @@ static inline void vmm_axpy6_(vmm_real *y, vmm_real a, const vmm_real *x)
     y[5] += a * x[5];
 }
 
-static inline void vmm_scal6_(vmm_real *y, vmm_real a)
-{
-    y[0] *= a;
-    y[1] *= a;
-    y[2] *= a;
-    y[3] *= a;
-    y[4] *= a;
-    y[5] *= a;
-}
-
 /* Six right-hand sides, row-major B[n x 6] in place, with rd[n] the reciprocal diagonal of L
- * from vmm_chol_rd_: L Y = B (forward), resp. L^T X = Y (backward); each row update is one
- * six-element axpy. */
-static inline void vmm_trsm6_lower_rd_(vmm_real *B, const vmm_real *L, const vmm_real *rd, size_t n)
+ * from vmm_chol_rd_: L Y = B (forward), resp. L^T X = Y (backward); each row is its
+ * subtractions in increasing k, then the scaling by rd[i], added up in registers. */
+VMM_KERNEL_ void vmm_trsm6_lower_rd_(vmm_real *B, const vmm_real *L, const vmm_real *rd, size_t n)
 {
-    size_t i, k;
+    size_t i, j;
     for (i = 0; i < n; i++) {
-        for (k = 0; k < i; k++) vmm_axpy6_(B + i * 6, -L[i * n + k], B + k * 6);
-        vmm_scal6_(B + i * 6, rd[i]);
+        vmm_real *bi = B + i * 6;
+        vmm_rowcomb6_(bi, bi, L + i * n, 1, i, B, 1, 0);
+        for (j = 0; j < 6; j++) bi[j] *= rd[i];
     }
 }
 
-static inline void vmm_trsm6_lower_t_rd_(vmm_real *B, const vmm_real *L, const vmm_real *rd, size_t n)
+VMM_KERNEL_ void vmm_trsm6_lower_t_rd_(vmm_real *B, const vmm_real *L, const vmm_real *rd, size_t n)
 {
-    size_t i, k;
+    size_t i, j;
     for (i = n; i-- > 0;) {
-        for (k = i + 1; k < n; k++) vmm_axpy6_(B + i * 6, -L[k * n + i], B + k * 6);
-        vmm_scal6_(B + i * 6, rd[i]);
+        vmm_real *bi = B + i * 6;
+        if (i + 1 < n) vmm_rowcomb6_(bi, bi, L + (i + 1) * n + i, n, n - 1 - i, B + (i + 1) * 6, 1, 0);
+        for (j = 0; j < 6; j++) bi[j] *= rd[i];
     }
 }
 

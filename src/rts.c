@@ -15,68 +15,65 @@
 
 #define NX VMM_NX
 
-vmm_status vmm_rts_gain(vmm_real *Gt, const vmm_real *Pf_k, const vmm_real *Pp_k1, const vmm_real *A_k1)
+/* The gain half: Gt = (Pp)^-1 A Pf (no argument checks). */
+static inline vmm_status rts_gain_(vmm_real *Gt, const vmm_real *Pf_k, const vmm_real *Pp_k1,
+                                   const vmm_real *A_k1)
 {
     vmm_real L[NX * NX], rd[NX];
-    size_t i, j, k;
-    vmm_status st;
-
-    if (!Gt || !Pf_k || !Pp_k1 || !A_k1) return VMM_EINVAL;
-    st = vmm_chol_rd_(L, rd, Pp_k1, NX);
+    size_t i;
+    vmm_status st = vmm_chol_rd_(L, rd, Pp_k1, NX);
     if (st != VMM_OK) return st;
     /* Gt = A Pf, row i = sum_k A[i][k] Pf[k, :] (A's zeros skipped: the ship models'
        transitions are about half zeros); then Pp Gt = A Pf solved for all six columns at once
        (Gt = G^T, Pp and Pf symmetric) */
-    for (i = 0; i < NX; i++) {
-        vmm_real *gi = Gt + i * NX;
-        for (j = 0; j < NX; j++) gi[j] = VMM_R(0.0);
-        for (k = 0; k < NX; k++) {
-            const vmm_real a = A_k1[i * NX + k];
-            if (a != VMM_R(0.0)) vmm_axpy6_(gi, a, Pf_k + k * NX);
-        }
-    }
+    for (i = 0; i < NX; i++) vmm_rowcomb6_(Gt + i * NX, NULL, A_k1 + i * NX, 1, NX, Pf_k, 0, 1);
     vmm_trsm6_lower_rd_(Gt, L, rd, NX);
     vmm_trsm6_lower_t_rd_(Gt, L, rd, NX);
     return VMM_OK;
 }
 
-vmm_status vmm_rts_apply(vmm_real *xs_k, vmm_real *Ps_k, const vmm_real *Gt, const vmm_real *xf_k,
-                         const vmm_real *Pf_k, const vmm_real *xp_k1, const vmm_real *Pp_k1,
-                         const vmm_real *xs_k1, const vmm_real *Ps_k1)
+/* The application half (no argument checks); outputs written last. */
+static inline vmm_status rts_apply_(vmm_real *xs_k, vmm_real *Ps_k, const vmm_real *Gt, const vmm_real *xf_k,
+                                    const vmm_real *Pf_k, const vmm_real *xp_k1, const vmm_real *Pp_k1,
+                                    const vmm_real *xs_k1, const vmm_real *Ps_k1)
 {
     vmm_real D[NX * NX], W[NX * NX];
     vmm_real *const Pn = D; /* D is free once W = G D is formed: it receives the new Ps */
     vmm_real dx[NX], xn[NX];
-    size_t i, j, k;
+    size_t i, j;
     vmm_status st;
 
-    if (!xs_k || !Ps_k || !Gt || !xf_k || !Pf_k || !xp_k1 || !Pp_k1 || !xs_k1 || !Ps_k1) return VMM_EINVAL;
     /* dx = xs_{k+1} - xp_{k+1} (psi wrapped); xn = xf + G dx = xf + sum_k dx[k] Gt[k, :] */
     for (i = 0; i < NX; i++) dx[i] = xs_k1[i] - xp_k1[i];
     st = vmm_ekf_wrap_angle(&dx[VMM_PSI], dx[VMM_PSI]);
     if (st != VMM_OK) return st;
-    for (i = 0; i < NX; i++) xn[i] = xf_k[i];
-    for (k = 0; k < NX; k++) vmm_axpy6_(xn, dx[k], Gt + k * NX);
+    vmm_rowcomb6_(xn, xf_k, dx, 1, NX, Gt, 0, 0);
     /* D = Ps_{k+1} - Pp_{k+1} (both symmetric as stored: no averaging); W = G D, row i =
        sum_k G[i][k] D[k, :]; Ps = Pf + W G^T, row i = Pf[i, :] + sum_k W[i][k] Gt[k, :],
        then its upper triangle mirrored (exact symmetry) */
     for (i = 0; i < NX * NX; i++) D[i] = Ps_k1[i] - Pp_k1[i];
-    for (i = 0; i < NX; i++) {
-        vmm_real *wi = W + i * NX;
-        for (j = 0; j < NX; j++) wi[j] = VMM_R(0.0);
-        for (k = 0; k < NX; k++) vmm_axpy6_(wi, Gt[k * NX + i], D + k * NX);
-    }
-    for (i = 0; i < NX; i++) {
-        vmm_real *pi = Pn + i * NX;
-        for (j = 0; j < NX; j++) pi[j] = Pf_k[i * NX + j];
-        for (k = 0; k < NX; k++) vmm_axpy6_(pi, W[i * NX + k], Gt + k * NX);
-    }
+    for (i = 0; i < NX; i++) vmm_rowcomb6_(W + i * NX, NULL, Gt + i, NX, NX, D, 0, 0);
+    for (i = 0; i < NX; i++) vmm_rowcomb6_(Pn + i * NX, Pf_k + i * NX, W + i * NX, 1, NX, Gt, 0, 0);
     for (i = 0; i < NX; i++)
         for (j = i + 1; j < NX; j++) Pn[j * NX + i] = Pn[i * NX + j];
     if (!vmm_all_finite_(xn, NX) || !vmm_all_finite_(Pn, NX * NX)) return VMM_ENONFINITE;
     for (i = 0; i < NX; i++) xs_k[i] = xn[i];
     for (i = 0; i < NX * NX; i++) Ps_k[i] = Pn[i];
     return VMM_OK;
+}
+
+vmm_status vmm_rts_gain(vmm_real *Gt, const vmm_real *Pf_k, const vmm_real *Pp_k1, const vmm_real *A_k1)
+{
+    if (!Gt || !Pf_k || !Pp_k1 || !A_k1) return VMM_EINVAL;
+    return rts_gain_(Gt, Pf_k, Pp_k1, A_k1);
+}
+
+vmm_status vmm_rts_apply(vmm_real *xs_k, vmm_real *Ps_k, const vmm_real *Gt, const vmm_real *xf_k,
+                         const vmm_real *Pf_k, const vmm_real *xp_k1, const vmm_real *Pp_k1,
+                         const vmm_real *xs_k1, const vmm_real *Ps_k1)
+{
+    if (!xs_k || !Ps_k || !Gt || !xf_k || !Pf_k || !xp_k1 || !Pp_k1 || !xs_k1 || !Ps_k1) return VMM_EINVAL;
+    return rts_apply_(xs_k, Ps_k, Gt, xf_k, Pf_k, xp_k1, Pp_k1, xs_k1, Ps_k1);
 }
 
 vmm_status vmm_rts_step(vmm_real *xs_k, vmm_real *Ps_k, vmm_real *G_out, const vmm_real *xf_k,
@@ -88,9 +85,9 @@ vmm_status vmm_rts_step(vmm_real *xs_k, vmm_real *Ps_k, vmm_real *G_out, const v
     vmm_status st;
 
     if (!xs_k || !Ps_k || !xf_k || !Pf_k || !xp_k1 || !Pp_k1 || !A_k1 || !xs_k1 || !Ps_k1) return VMM_EINVAL;
-    st = vmm_rts_gain(Gt, Pf_k, Pp_k1, A_k1);
+    st = rts_gain_(Gt, Pf_k, Pp_k1, A_k1);
     if (st != VMM_OK) return st;
-    st = vmm_rts_apply(xs_k, Ps_k, Gt, xf_k, Pf_k, xp_k1, Pp_k1, xs_k1, Ps_k1);
+    st = rts_apply_(xs_k, Ps_k, Gt, xf_k, Pf_k, xp_k1, Pp_k1, xs_k1, Ps_k1);
     if (st != VMM_OK) return st;
     if (G_out)
         for (i = 0; i < NX; i++)
