@@ -306,13 +306,13 @@ static vmm_status update_core(const vmm_ekf *ekf, const vmm_real *x, const vmm_r
         for (l = 0; l < NY; l++)
             S[j * NY + l] =
                 (on[j] && on[l]) ? P[j * NX + l] + ekf->R[j * NY + l] : (j == l ? VMM_R(1.0) : VMM_R(0.0));
-    st = vmm_chol_rd_(L, rd, S, NY);
+    st = vmm_ldl_rd_(L, rd, S, NY);
     if (st != VMM_OK) return st;
-    for (j = 0; j < NY; j++) { /* the whitened innovation w = L^-1 nu */
+    for (j = 0; j < NY; j++) { /* w = L^-1 nu (unit L); NIS = sum w_j^2 / D_j */
         vmm_real sum = nu[j];
         for (l = 0; l < j; l++) sum -= L[j * NY + l] * w[l];
-        w[j] = sum * rd[j];
-        nis += w[j] * w[j];
+        w[j] = sum;
+        nis += sum * sum * rd[j];
     }
     if (!VMM_ISFINITE(nis)) return VMM_ENONFINITE;
 
@@ -329,8 +329,7 @@ static vmm_status update_core(const vmm_ekf *ekf, const vmm_real *x, const vmm_r
        missing row; solved for the six columns at once */
     for (j = 0; j < NY; j++)
         for (i = 0; i < NX; i++) Kt[j * NX + i] = on[j] ? P[j * NX + i] : VMM_R(0.0);
-    vmm_trsm6_lower_rd_(Kt, L, rd, NY);
-    vmm_trsm6_lower_t_rd_(Kt, L, rd, NY);
+    vmm_ldl_solve6_(Kt, L, rd, NY);
     /* (K R)^T = R K^T, row j = sum_l R[j][l] Kt[l, :], R's zeros skipped (K's padded rows are
        zero, so R's padded entries do not matter); xn = x + K nu = x + sum_j nu[j] Kt[j, :] */
     for (j = 0; j < NY; j++) vmm_rowcomb6_(KRt + j * NX, NULL, ekf->R + j * NY, 1, NY, Kt, 0, 1);

@@ -177,4 +177,41 @@ VMM_KERNEL_ void vmm_trsm6_lower_t_rd_(vmm_real *B, const vmm_real *L, const vmm
     }
 }
 
+/* LDL^T without square roots of the symmetric A[n x n] (n <= 6) from its lower triangle:
+ * L unit lower (its strict lower triangle written, nothing else), rd[n] = 1 / D (the pivots'
+ * reciprocals: n divisions in all). VMM_ENOTPD when a pivot is <= 0 or not finite (a
+ * non-finite element of A reaches its row's pivot). L must not alias A. */
+VMM_KERNEL_ vmm_status vmm_ldl_rd_(vmm_real *L, vmm_real *rd, const vmm_real *A, size_t n)
+{
+    vmm_real E[6 * 6]; /* E[i][j] = L[i][j] D[j], j < i */
+    size_t i, j, k;
+    for (i = 0; i < n; i++) {
+        vmm_real d = A[i * n + i];
+        for (j = 0; j < i; j++) {
+            vmm_real s = A[i * n + j];
+            for (k = 0; k < j; k++) s -= L[i * n + k] * E[j * 6 + k];
+            E[i * 6 + j] = s;
+            L[i * n + j] = s * rd[j];
+            d -= L[i * n + j] * s;
+        }
+        if (!(d > VMM_R(0.0)) || !VMM_ISFINITE(d)) return VMM_ENOTPD;
+        rd[i] = VMM_R(1.0) / d;
+    }
+    return VMM_OK;
+}
+
+/* Six right-hand sides, B[n x 6] in place: B = (L D L^T)^-1 B with L, rd from vmm_ldl_rd_
+ * (forward with the unit L, the scaling by rd, backward with L^T), each row's terms added up
+ * in registers. */
+VMM_KERNEL_ void vmm_ldl_solve6_(vmm_real *B, const vmm_real *L, const vmm_real *rd, size_t n)
+{
+    size_t i, j;
+    for (i = 1; i < n; i++) vmm_rowcomb6_(B + i * 6, B + i * 6, L + i * n, 1, i, B, 1, 0);
+    for (i = n; i-- > 0;) {
+        vmm_real *bi = B + i * 6;
+        for (j = 0; j < 6; j++) bi[j] *= rd[i];
+        if (i + 1 < n) vmm_rowcomb6_(bi, bi, L + (i + 1) * n + i, n, n - 1 - i, B + (i + 1) * 6, 1, 0);
+    }
+}
+
 #endif

@@ -21,14 +21,13 @@ static inline vmm_status rts_gain_(vmm_real *Gt, const vmm_real *Pf_k, const vmm
 {
     vmm_real L[NX * NX], rd[NX];
     size_t i;
-    vmm_status st = vmm_chol_rd_(L, rd, Pp_k1, NX);
+    vmm_status st = vmm_ldl_rd_(L, rd, Pp_k1, NX);
     if (st != VMM_OK) return st;
     /* Gt = A Pf, row i = sum_k A[i][k] Pf[k, :] (A's zeros skipped: the ship models'
        transitions are about half zeros); then Pp Gt = A Pf solved for all six columns at once
        (Gt = G^T, Pp and Pf symmetric) */
     for (i = 0; i < NX; i++) vmm_rowcomb6_(Gt + i * NX, NULL, A_k1 + i * NX, 1, NX, Pf_k, 0, 1);
-    vmm_trsm6_lower_rd_(Gt, L, rd, NX);
-    vmm_trsm6_lower_t_rd_(Gt, L, rd, NX);
+    vmm_ldl_solve6_(Gt, L, rd, NX);
     return VMM_OK;
 }
 
