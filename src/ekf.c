@@ -185,7 +185,7 @@ static vmm_status rk4_transition(vmm_real *xn, vmm_real *A, vmm_dynamics_fn f, c
 static vmm_status predict_core(const vmm_ekf *ekf, vmm_dynamics_fn f, const void *ctx, const vmm_controls *c,
                                vmm_real dt, vmm_real *xn, vmm_real *Pn, vmm_real *A)
 {
-    vmm_real T[NX * NX], U[NX * NX];
+    vmm_real T[NX * NX];
     const vmm_real dt2 = dt * dt;
     size_t i, j;
     vmm_status st;
@@ -211,13 +211,11 @@ static vmm_status predict_core(const vmm_ekf *ekf, vmm_dynamics_fn f, const void
     }
     if (!vmm_all_finite_(xn, NX) || !vmm_all_finite_(A, NX * NX)) return VMM_ENONFINITE;
 
-    /* T = A P, row i = sum_k A[i][k] P[k, :]; U = T^T = P A^T; Pn = A U, row i =
-       sum_k A[i][k] U[k, :] (= A P A^T), A's zeros skipped in both (the ship models'
+    /* T = A P, row i = sum_k A[i][k] P[k, :]; Pn = A T^T, row i = sum_k A[i][k] T[:, k]
+       (= A P A^T; T's columns read in place), A's zeros skipped in both (the ship models'
        transitions are about half zeros); then its upper triangle mirrored, + dt^2 E Q E^T */
     for (i = 0; i < NX; i++) vmm_rowcomb6_(T + i * NX, NULL, A + i * NX, 1, NX, ekf->P, 0, 1);
-    for (i = 0; i < NX; i++)
-        for (j = 0; j < NX; j++) U[i * NX + j] = T[j * NX + i];
-    for (i = 0; i < NX; i++) vmm_rowcomb6_(Pn + i * NX, NULL, A + i * NX, 1, NX, U, 0, 1);
+    for (i = 0; i < NX; i++) vmm_rowcomb6s_(Pn + i * NX, NULL, A + i * NX, 1, NX, T, 1, NX, 0, 1);
     for (i = 0; i < NX; i++)
         for (j = i + 1; j < NX; j++) Pn[j * NX + i] = Pn[i * NX + j];
     for (i = 0; i < NV; i++)
@@ -251,26 +249,6 @@ typedef struct upd_diag {
     unsigned rows, mask;
 } upd_diag;
 
-/* Positive-definiteness test of a symmetric 6 x 6 matrix: LDL^T pivots all > 0 (no square
- * roots; W[NX * NX] scratch). */
-static int pd6(vmm_real *W, const vmm_real *A)
-{
-    size_t i, j, k;
-    for (i = 0; i < NX; i++) /* the lower triangle is all it reads */
-        for (j = 0; j <= i; j++) W[i * NX + j] = A[i * NX + j];
-    for (j = 0; j < NX; j++) {
-        const vmm_real d = W[j * NX + j];
-        vmm_real id;
-        if (!(d > VMM_R(0.0)) || !VMM_ISFINITE(d)) return 0;
-        id = VMM_R(1.0) / d;
-        for (i = j + 1; i < NX; i++) {
-            const vmm_real l = W[i * NX + j] * id;
-            for (k = j + 1; k <= i; k++) W[i * NX + k] -= l * W[k * NX + j];
-        }
-    }
-    return 1;
-}
-
 /* Update of (x, P) by z with the filter's R and gate. Writes d always when it returns VMM_OK
  * or VMM_EREJECTED; writes x_out, P_out only on VMM_OK, at the very end (so they may alias
  * x, P).
@@ -280,7 +258,7 @@ static int pd6(vmm_real *W, const vmm_real *A)
 static vmm_status update_core(const vmm_ekf *ekf, const vmm_real *x, const vmm_real *P, const vmm_real *z,
                               unsigned mask, vmm_real *x_out, vmm_real *P_out, upd_diag *d)
 {
-    vmm_real S[NY * NY], L[NY * NY], rd[NY], nu[NY], w[NY];
+    vmm_real S[NY * NY], L[NY * NY], rd[NY], nu[NY], w[NY], w6[NX];
     vmm_real Kt[NY * NX], KRt[NY * NX], T[NX * NX], Pn[NX * NX], xn[NX];
     vmm_real nis = VMM_R(0.0);
     int on[NY];
@@ -328,7 +306,10 @@ static vmm_status update_core(const vmm_ekf *ekf, const vmm_real *x, const vmm_r
     /* K^T = S^-1 (P C^T)^T: row j of (P C^T)^T is row j of P (P symmetric), zero for a
        missing row; solved for the six columns at once */
     for (j = 0; j < NY; j++)
-        for (i = 0; i < NX; i++) Kt[j * NX + i] = on[j] ? P[j * NX + i] : VMM_R(0.0);
+        if (on[j])
+            for (i = 0; i < NX; i++) Kt[j * NX + i] = P[j * NX + i];
+        else
+            for (i = 0; i < NX; i++) Kt[j * NX + i] = VMM_R(0.0);
     vmm_ldl_solve6_(Kt, L, rd, NY);
     /* (K R)^T = R K^T, row j = sum_l R[j][l] Kt[l, :], R's zeros skipped (K's padded rows are
        zero, so R's padded entries do not matter); xn = x + K nu = x + sum_j nu[j] Kt[j, :] */
@@ -351,7 +332,8 @@ static vmm_status update_core(const vmm_ekf *ekf, const vmm_real *x, const vmm_r
         }
     }
     if (!vmm_all_finite_(xn, NX) || !vmm_all_finite_(Pn, NX * NX)) return VMM_ENONFINITE;
-    if (!pd6(T, Pn)) return VMM_ENOTPD;
+    /* positive definite: the LDL^T pivots of P+ all > 0 (T, reused, takes the factor) */
+    if (vmm_ldl_rd_(T, w6, Pn, NX) != VMM_OK) return VMM_ENOTPD;
     for (i = 0; i < NX; i++) x_out[i] = xn[i];
     for (i = 0; i < NX * NX; i++) P_out[i] = Pn[i];
     return VMM_OK;

@@ -15,6 +15,13 @@
 #else
 #define VMM_KERNEL_ static inline
 #endif
+/* Their loops over at most six rows are unrolled when optimising for speed (gcc leaves loops of
+ * six with a variable count rolled at -O2); not at -Os. */
+#if defined(__GNUC__) && !defined(__clang__) && !defined(__OPTIMIZE_SIZE__)
+#define VMM_UNROLL6_ _Pragma("GCC unroll 6")
+#else
+#define VMM_UNROLL6_
+#endif
 
 /* 1 when every one of a[0..n) is finite. Branch-free: a * 0 is a signed zero for every finite
  * a and NaN for an infinity or a NaN, so the sums are zero exactly when all are finite (six
@@ -99,9 +106,11 @@ static inline void vmm_trsv_lower_t_(vmm_real *x, const vmm_real *L, const vmm_r
  * in increasing k (the sum of y += c_k B_k row axpys, the same bits); sub 1: minus instead of
  * plus; skip 1: terms with c_k == 0 are left out (the zeros of a transition). The row is added
  * up in locals and stored once: y may alias init, not B. n, cs, sub and skip are constants at
- * every call, so each instance is specialised. */
-VMM_KERNEL_ void vmm_rowcomb6_(vmm_real *y, const vmm_real *init, const vmm_real *c, size_t cs, size_t n,
-                               const vmm_real *B, int sub, int skip)
+ * every call, so each instance is specialised.
+ * vmm_rowcomb6s_: the same with row k of B at B + rs k and its elements es apart (es = 6,
+ * rs = 1: the columns of a 6 x 6 B, i.e. B^T's rows, with no transposed copy). */
+VMM_KERNEL_ void vmm_rowcomb6s_(vmm_real *y, const vmm_real *init, const vmm_real *c, size_t cs, size_t n,
+                                const vmm_real *B, size_t rs, size_t es, int sub, int skip)
 {
     vmm_real y0, y1, y2, y3, y4, y5;
     size_t k;
@@ -115,24 +124,25 @@ VMM_KERNEL_ void vmm_rowcomb6_(vmm_real *y, const vmm_real *init, const vmm_real
     } else {
         y0 = y1 = y2 = y3 = y4 = y5 = VMM_R(0.0);
     }
+    VMM_UNROLL6_
     for (k = 0; k < n; k++) {
         const vmm_real a = c[k * cs];
-        const vmm_real *b = B + 6 * k;
+        const vmm_real *b = B + rs * k;
         if (skip && a == VMM_R(0.0)) continue;
         if (sub) {
-            y0 -= a * b[0];
-            y1 -= a * b[1];
-            y2 -= a * b[2];
-            y3 -= a * b[3];
-            y4 -= a * b[4];
-            y5 -= a * b[5];
+            y0 -= a * b[0 * es];
+            y1 -= a * b[1 * es];
+            y2 -= a * b[2 * es];
+            y3 -= a * b[3 * es];
+            y4 -= a * b[4 * es];
+            y5 -= a * b[5 * es];
         } else {
-            y0 += a * b[0];
-            y1 += a * b[1];
-            y2 += a * b[2];
-            y3 += a * b[3];
-            y4 += a * b[4];
-            y5 += a * b[5];
+            y0 += a * b[0 * es];
+            y1 += a * b[1 * es];
+            y2 += a * b[2 * es];
+            y3 += a * b[3 * es];
+            y4 += a * b[4 * es];
+            y5 += a * b[5 * es];
         }
     }
     y[0] = y0;
@@ -141,6 +151,12 @@ VMM_KERNEL_ void vmm_rowcomb6_(vmm_real *y, const vmm_real *init, const vmm_real
     y[3] = y3;
     y[4] = y4;
     y[5] = y5;
+}
+
+VMM_KERNEL_ void vmm_rowcomb6_(vmm_real *y, const vmm_real *init, const vmm_real *c, size_t cs, size_t n,
+                               const vmm_real *B, int sub, int skip)
+{
+    vmm_rowcomb6s_(y, init, c, cs, n, B, 6, 1, sub, skip);
 }
 
 /* y += a x (six elements). */
