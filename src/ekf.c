@@ -204,8 +204,10 @@ static vmm_status predict_core(const vmm_ekf *ekf, vmm_dynamics_fn f, const void
         st = f(ctx, xdot, A, ekf->x, c);
         if (st != VMM_OK) return st;
         for (i = 0; i < NX; i++) xn[i] = ekf->x[i] + dt * xdot[i];
-        for (i = 0; i < NX * NX; i++) A[i] *= dt;
-        for (i = 0; i < NX; i++) A[i * NX + i] += VMM_R(1.0);
+        for (i = 0; i < NX; i++) {
+            vmm_scal6_(A + i * NX, dt);
+            A[i * NX + i] += VMM_R(1.0);
+        }
     } else {
         return VMM_EINVAL;
     }
@@ -216,8 +218,7 @@ static vmm_status predict_core(const vmm_ekf *ekf, vmm_dynamics_fn f, const void
        transitions are about half zeros); then its upper triangle mirrored, + dt^2 E Q E^T */
     for (i = 0; i < NX; i++) vmm_rowcomb6_(T + i * NX, NULL, A + i * NX, 1, NX, ekf->P, 0, 1);
     for (i = 0; i < NX; i++) vmm_rowcomb6s_(Pn + i * NX, NULL, A + i * NX, 1, NX, T, 1, NX, 0, 1);
-    for (i = 0; i < NX; i++)
-        for (j = i + 1; j < NX; j++) Pn[j * NX + i] = Pn[i * NX + j];
+    vmm_mirror6_(Pn);
     for (i = 0; i < NV; i++)
         for (j = 0; j < NV; j++) Pn[(NY + i) * NX + NY + j] += dt2 * ekf->Q[i * NV + j];
     if (!vmm_all_finite_(Pn, NX * NX)) return VMM_ENONFINITE;
@@ -279,11 +280,16 @@ static vmm_status update_core(const vmm_ekf *ekf, const vmm_real *x, const vmm_r
         st = vmm_ekf_wrap_angle(&nu[VMM_PSI], nu[VMM_PSI]);
         if (st != VMM_OK) return st;
     }
-    /* S = C P C^T + R, padded */
-    for (j = 0; j < NY; j++)
-        for (l = 0; l < NY; l++)
-            S[j * NY + l] =
-                (on[j] && on[l]) ? P[j * NX + l] + ekf->R[j * NY + l] : (j == l ? VMM_R(1.0) : VMM_R(0.0));
+    /* S = C P C^T + R, padded (every row measured: no padding to test) */
+    if (m == NY) {
+        for (j = 0; j < NY; j++)
+            for (l = 0; l < NY; l++) S[j * NY + l] = P[j * NX + l] + ekf->R[j * NY + l];
+    } else {
+        for (j = 0; j < NY; j++)
+            for (l = 0; l < NY; l++)
+                S[j * NY + l] = (on[j] && on[l]) ? P[j * NX + l] + ekf->R[j * NY + l]
+                                                 : (j == l ? VMM_R(1.0) : VMM_R(0.0));
+    }
     st = vmm_ldl_rd_(L, rd, S, NY);
     if (st != VMM_OK) return st;
     for (j = 0; j < NY; j++) { /* w = L^-1 nu (unit L); NIS = sum w_j^2 / D_j */
@@ -296,7 +302,8 @@ static vmm_status update_core(const vmm_ekf *ekf, const vmm_real *x, const vmm_r
 
     for (j = 0; j < NY; j++) {
         d->innov[j] = nu[j];
-        for (l = 0; l < NY; l++) d->S[j * NY + l] = (on[j] && on[l]) ? S[j * NY + l] : VMM_R(0.0);
+        for (l = 0; l < NY; l++)
+            d->S[j * NY + l] = (m == NY || (on[j] && on[l])) ? S[j * NY + l] : VMM_R(0.0);
     }
     d->nis = nis;
     d->rows = m;

@@ -170,6 +170,50 @@ VMM_KERNEL_ void vmm_axpy6_(vmm_real *y, vmm_real a, const vmm_real *x)
     y[5] += a * x[5];
 }
 
+/* The lower triangle of a 6 x 6 P set to its upper one (exact symmetry), written out. */
+VMM_KERNEL_ void vmm_mirror6_(vmm_real *P)
+{
+    P[6] = P[1];
+    P[12] = P[2];
+    P[18] = P[3];
+    P[24] = P[4];
+    P[30] = P[5];
+    P[13] = P[8];
+    P[19] = P[9];
+    P[25] = P[10];
+    P[31] = P[11];
+    P[20] = P[15];
+    P[26] = P[16];
+    P[32] = P[17];
+    P[27] = P[22];
+    P[33] = P[23];
+    P[34] = P[29];
+}
+
+/* y = a - b, six elements (y may alias a or b). */
+VMM_KERNEL_ void vmm_sub6_(vmm_real *y, const vmm_real *a, const vmm_real *b)
+{
+    const vmm_real y0 = a[0] - b[0], y1 = a[1] - b[1], y2 = a[2] - b[2], y3 = a[3] - b[3], y4 = a[4] - b[4],
+                   y5 = a[5] - b[5];
+    y[0] = y0;
+    y[1] = y1;
+    y[2] = y2;
+    y[3] = y3;
+    y[4] = y4;
+    y[5] = y5;
+}
+
+/* y *= a, six elements. */
+VMM_KERNEL_ void vmm_scal6_(vmm_real *y, vmm_real a)
+{
+    y[0] *= a;
+    y[1] *= a;
+    y[2] *= a;
+    y[3] *= a;
+    y[4] *= a;
+    y[5] *= a;
+}
+
 /* Six right-hand sides, row-major B[n x 6] in place, with rd[n] the reciprocal diagonal of L
  * from vmm_chol_rd_: L Y = B (forward), resp. L^T X = Y (backward); each row is its
  * subtractions in increasing k, then the scaling by rd[i], added up in registers. */
@@ -221,11 +265,11 @@ VMM_KERNEL_ vmm_status vmm_ldl_rd_(vmm_real *L, vmm_real *rd, const vmm_real *A,
  * in registers. */
 VMM_KERNEL_ void vmm_ldl_solve6_(vmm_real *B, const vmm_real *L, const vmm_real *rd, size_t n)
 {
-    size_t i, j;
+    size_t i;
     for (i = 1; i < n; i++) vmm_rowcomb6_(B + i * 6, B + i * 6, L + i * n, 1, i, B, 1, 0);
     for (i = n; i-- > 0;) {
         vmm_real *bi = B + i * 6;
-        for (j = 0; j < 6; j++) bi[j] *= rd[i];
+        vmm_scal6_(bi, rd[i]);
         if (i + 1 < n) vmm_rowcomb6_(bi, bi, L + (i + 1) * n + i, n, n - 1 - i, B + (i + 1) * 6, 1, 0);
     }
 }

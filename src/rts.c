@@ -39,7 +39,7 @@ static inline vmm_status rts_apply_(vmm_real *xs_k, vmm_real *Ps_k, const vmm_re
     vmm_real D[NX * NX], W[NX * NX];
     vmm_real *const Pn = D; /* D is free once W = G D is formed: it receives the new Ps */
     vmm_real dx[NX], xn[NX];
-    size_t i, j;
+    size_t i;
     vmm_status st;
 
     /* dx = xs_{k+1} - xp_{k+1} (psi wrapped); xn = xf + G dx = xf + sum_k dx[k] Gt[k, :] */
@@ -50,11 +50,10 @@ static inline vmm_status rts_apply_(vmm_real *xs_k, vmm_real *Ps_k, const vmm_re
     /* D = Ps_{k+1} - Pp_{k+1} (both symmetric as stored: no averaging); W = G D, row i =
        sum_k G[i][k] D[k, :]; Ps = Pf + W G^T, row i = Pf[i, :] + sum_k W[i][k] Gt[k, :],
        then its upper triangle mirrored (exact symmetry) */
-    for (i = 0; i < NX * NX; i++) D[i] = Ps_k1[i] - Pp_k1[i];
+    for (i = 0; i < NX; i++) vmm_sub6_(D + i * NX, Ps_k1 + i * NX, Pp_k1 + i * NX);
     for (i = 0; i < NX; i++) vmm_rowcomb6_(W + i * NX, NULL, Gt + i, NX, NX, D, 0, 0);
     for (i = 0; i < NX; i++) vmm_rowcomb6_(Pn + i * NX, Pf_k + i * NX, W + i * NX, 1, NX, Gt, 0, 0);
-    for (i = 0; i < NX; i++)
-        for (j = i + 1; j < NX; j++) Pn[j * NX + i] = Pn[i * NX + j];
+    vmm_mirror6_(Pn);
     if (!vmm_all_finite_(xn, NX) || !vmm_all_finite_(Pn, NX * NX)) return VMM_ENONFINITE;
     for (i = 0; i < NX; i++) xs_k[i] = xn[i];
     for (i = 0; i < NX * NX; i++) Ps_k[i] = Pn[i];
