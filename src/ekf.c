@@ -338,9 +338,12 @@ static vmm_status update_core(const vmm_ekf *ekf, const vmm_real *x, const vmm_r
             Pn[i * NX + l] = Pn[l * NX + i] = sum;
         }
     }
-    if (!vmm_all_finite_(xn, NX) || !vmm_all_finite_(Pn, NX * NX)) return VMM_ENONFINITE;
-    /* positive definite: the LDL^T pivots of P+ all > 0 (T, reused, takes the factor) */
-    if (vmm_ldl_rd_(T, w6, Pn, NX) != VMM_OK) return VMM_ENOTPD;
+    if (!vmm_all_finite_(xn, NX)) return VMM_ENONFINITE;
+    /* positive definite: the LDL^T pivots of P+ all > 0 (T, reused, takes the factor). A
+       non-finite element of the (exactly symmetric) P+ reaches a pivot, so a factorisation
+       that succeeds has also shown P+ finite; a failed one is told apart here */
+    if (vmm_ldl_rd_(T, w6, Pn, NX) != VMM_OK)
+        return vmm_all_finite_(Pn, NX * NX) ? VMM_ENOTPD : VMM_ENONFINITE;
     for (i = 0; i < NX; i++) x_out[i] = xn[i];
     for (i = 0; i < NX * NX; i++) P_out[i] = Pn[i];
     return VMM_OK;

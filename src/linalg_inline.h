@@ -245,10 +245,13 @@ VMM_KERNEL_ vmm_status vmm_ldl_rd_(vmm_real *L, vmm_real *rd, const vmm_real *A,
 {
     vmm_real E[6 * 6]; /* E[i][j] = L[i][j] D[j], j < i */
     size_t i, j, k;
+    VMM_UNROLL6_
     for (i = 0; i < n; i++) {
         vmm_real d = A[i * n + i];
+        VMM_UNROLL6_
         for (j = 0; j < i; j++) {
             vmm_real s = A[i * n + j];
+            VMM_UNROLL6_
             for (k = 0; k < j; k++) s -= L[i * n + k] * E[j * 6 + k];
             E[i * 6 + j] = s;
             L[i * n + j] = s * rd[j];
