@@ -211,7 +211,9 @@ static vmm_status predict_core(const vmm_ekf *ekf, vmm_dynamics_fn f, const void
     } else {
         return VMM_EINVAL;
     }
-    if (!vmm_all_finite_(xn, NX) || !vmm_all_finite_(A, NX * NX)) return VMM_ENONFINITE;
+    /* a non-finite element A[i][k] reaches T[i][k] (through P[k][k] > 0) and then Pn[i][i]:
+       the check of Pn below covers A */
+    if (!vmm_all_finite_(xn, NX)) return VMM_ENONFINITE;
 
     /* T = A P, row i = sum_k A[i][k] P[k, :]; Pn = A T^T, row i = sum_k A[i][k] T[:, k]
        (= A P A^T; T's columns read in place), A's zeros skipped in both (the ship models'
