@@ -10,7 +10,8 @@
  *   naive_ekf_step_ns, naive_rts_step_ns   the dense reference of bench/naive_kf.h (Joseph EKF
  *                      + RTS over 6x6 loops, -O2) on the same run, timed interleaved with the two
  *                      above (30 passes, each timed in chunks of 100 steps, the best of each chunk)
- *   ekf_step_kept_ns   predict + update keeping x-, P-, A, x+, P+ for the smoother (as the naive)
+ *   ekf_step_kept_ns   one vmm_ekf_step_keep (predict + update) keeping x-, P-, A, x+, P+ for
+ *                      the smoother (as the naive does)
  *   ekf_rts_over_naive (ekf_step_kept_ns + rts_step_ns) / (naive_ekf_step_ns + naive_rts_step_ns)
  *   naive_max_abs_diff_x, naive_max_abs_diff_xs  agreement of the filtered / smoothed states
  *   filter_run_us_per_sample   vmm_filter_run (EKF + RTS + accelerations, allocation included)
@@ -204,10 +205,8 @@ int main(int argc, char **argv)
                 for (k = c0; k < c1; k++) {
                     vmm_real z[3] = {(vmm_real)r.z[3 * k], (vmm_real)r.z[3 * k + 1],
                                      (vmm_real)r.z[3 * k + 2]};
-                    vmm_ekf_predict(&ekf, vmm_system_f, &sys, &r.c[k - 1], (vmm_real)0.01, VMM_COV_AT(A, k));
-                    memcpy(VMM_STATE_AT(xp, k), ekf.x, sizeof ekf.x);
-                    memcpy(VMM_COV_AT(Pp, k), ekf.P, sizeof ekf.P);
-                    vmm_ekf_update(&ekf, z, 7);
+                    vmm_ekf_step_keep(&ekf, vmm_system_f, &sys, &r.c[k - 1], (vmm_real)0.01, z, 7,
+                                      VMM_COV_AT(A, k), VMM_STATE_AT(xp, k), VMM_COV_AT(Pp, k));
                     memcpy(VMM_STATE_AT(xf, k), ekf.x, sizeof ekf.x);
                     memcpy(VMM_COV_AT(Pf, k), ekf.P, sizeof ekf.P);
                 }

@@ -382,8 +382,9 @@ vmm_status vmm_ekf_update(vmm_ekf *ekf, const vmm_real *z, unsigned mask)
     return st;
 }
 
-vmm_status vmm_ekf_step(vmm_ekf *ekf, vmm_dynamics_fn f, const void *ctx, const vmm_controls *c, vmm_real dt,
-                        const vmm_real *z, unsigned mask, vmm_real *A_out)
+vmm_status vmm_ekf_step_keep(vmm_ekf *ekf, vmm_dynamics_fn f, const void *ctx, const vmm_controls *c,
+                             vmm_real dt, const vmm_real *z, unsigned mask, vmm_real *A_out, vmm_real *xp_out,
+                             vmm_real *Pp_out)
 {
     vmm_real xn[NX], Pn[NX * NX], A[NX * NX];
     upd_diag d;
@@ -408,5 +409,15 @@ vmm_status vmm_ekf_step(vmm_ekf *ekf, vmm_dynamics_fn f, const void *ctx, const 
     }
     if (A_out)
         for (i = 0; i < NX * NX; i++) A_out[i] = A[i];
+    if (xp_out)
+        for (i = 0; i < NX; i++) xp_out[i] = xn[i];
+    if (Pp_out)
+        for (i = 0; i < NX * NX; i++) Pp_out[i] = Pn[i];
     return su;
+}
+
+vmm_status vmm_ekf_step(vmm_ekf *ekf, vmm_dynamics_fn f, const void *ctx, const vmm_controls *c, vmm_real dt,
+                        const vmm_real *z, unsigned mask, vmm_real *A_out)
+{
+    return vmm_ekf_step_keep(ekf, f, ctx, c, dt, z, mask, A_out, NULL, NULL);
 }

@@ -248,6 +248,52 @@ static void test_transactional(void **state)
     assert_int_equal(vmm_ekf_init(&copy, x, P, Q, R), VMM_ENOTPD);
 }
 
+/* vmm_ekf_step_keep: the same filter, bit for bit, as vmm_ekf_predict then vmm_ekf_update, with
+ * the prediction and transition those wrote; a rejected update still keeps them; an error
+ * writes none of them. */
+static void test_step_keep(void **state)
+{
+    vmm_ekf a, b, copy;
+    vmm_real x[6], P[36], Q[9], R[9], A1[36], A2[36], xp[6], Pp[36];
+    vmm_real z[3] = {0.1, -0.2, 0.05}, zfar[3] = {5.0, -0.2, 0.05};
+    vmm_controls c = {0.1, 5, 0};
+    int i, k;
+    (void)state;
+    setup_cov(x, P, Q, R);
+    assert_int_equal(vmm_ekf_init(&a, x, P, Q, R), VMM_OK);
+    b = a;
+    for (k = 0; k < 20; k++) {
+        const unsigned mask = (unsigned)(k % 8);
+        vmm_status sa, sb;
+        z[0] += 0.01;
+        assert_int_equal(vmm_ekf_predict(&a, lin_f, NULL, &c, 0.01, A1), VMM_OK);
+        sb = vmm_ekf_step_keep(&b, lin_f, NULL, &c, 0.01, z, mask, A2, xp, Pp);
+        assert_memory_equal(a.x, xp, sizeof xp);
+        assert_memory_equal(a.P, Pp, sizeof Pp);
+        assert_memory_equal(A1, A2, sizeof A1);
+        sa = vmm_ekf_update(&a, z, mask);
+        assert_int_equal(sa, sb);
+        assert_memory_equal(&a, &b, sizeof a);
+    }
+    /* rejected by the gate: the prediction kept and returned */
+    b.gate = a.gate = 1.0;
+    assert_int_equal(vmm_ekf_predict(&a, lin_f, NULL, &c, 0.01, A1), VMM_OK);
+    assert_int_equal(vmm_ekf_step_keep(&b, lin_f, NULL, &c, 0.01, zfar, 7, A2, xp, Pp), VMM_EREJECTED);
+    assert_memory_equal(a.x, xp, sizeof xp);
+    assert_memory_equal(a.P, Pp, sizeof Pp);
+    assert_memory_equal(a.x, b.x, sizeof a.x);
+    /* an error: nothing written */
+    copy = b;
+    for (i = 0; i < 36; i++) A2[i] = Pp[i] = -99;
+    for (i = 0; i < 6; i++) xp[i] = -99;
+    assert_int_equal(vmm_ekf_step_keep(&b, lin_f, NULL, &c, -1.0, z, 7, A2, xp, Pp), VMM_EINVAL);
+    b.R[8] = copy.R[8] = -1.0;
+    assert_int_equal(vmm_ekf_step_keep(&b, lin_f, NULL, &c, 0.01, z, 7, A2, xp, Pp), VMM_ENOTPD);
+    assert_memory_equal(&b, &copy, sizeof b);
+    for (i = 0; i < 36; i++) assert_true(A2[i] == -99 && Pp[i] == -99);
+    for (i = 0; i < 6; i++) assert_true(xp[i] == -99);
+}
+
 /* The gate rejects a 1 m outlier, counts it, keeps the prediction and NIS. */
 static void test_gate(void **state)
 {
@@ -519,6 +565,7 @@ int main(void)
         cmocka_unit_test(test_against_textbook_kf),
         cmocka_unit_test(test_rk4_transition),
         cmocka_unit_test(test_transactional),
+        cmocka_unit_test(test_step_keep),
         cmocka_unit_test(test_gate),
         cmocka_unit_test(test_wrap),
         cmocka_unit_test(test_wrap_huge_heading_not_reduced),

@@ -109,6 +109,14 @@ vmm_status vmm_ekf_update(vmm_ekf *ekf, const vmm_real *z, unsigned mask);
 vmm_status vmm_ekf_step(vmm_ekf *ekf, vmm_dynamics_fn f, const void *ctx, const vmm_controls *c, vmm_real dt,
                         const vmm_real *z, unsigned mask, vmm_real *A_out);
 
+/* vmm_ekf_step that also keeps what the RTS smoother needs of the step: the prediction
+ * xp_out[6] = x-, Pp_out[36] = P- and the transition A_out[36] (each may be NULL), written
+ * with the filter's commit (not on an error other than VMM_EREJECTED). The same arithmetic as
+ * vmm_ekf_predict then vmm_ekf_update. Outputs must not alias *ekf or each other. */
+vmm_status vmm_ekf_step_keep(vmm_ekf *ekf, vmm_dynamics_fn f, const void *ctx, const vmm_controls *c,
+                             vmm_real dt, const vmm_real *z, unsigned mask, vmm_real *A_out, vmm_real *xp_out,
+                             vmm_real *Pp_out);
+
 /* *out = a wrapped to (-pi, pi] [rad]: the exact remainder of a modulo 2 VMM_PI (the real
  * type's 2 pi) for every finite a, however large. VMM_ENONFINITE for a non-finite a (*out
  * unchanged). */
