@@ -2,12 +2,13 @@
  * ekf.c -- the fixed-size extended Kalman filter of vmm/ekf.h (method.md sec. 7).
  *
  * Structure exploited: C = [I3 0] selects rows, so S = P[rows,rows] + R[rows,rows] and
- * K^T = S^-1 P[rows,:] need no multiplication by C (one Cholesky factor with reciprocal pivots:
- * no division in the solves); the Joseph form is evaluated as T = P - K P[rows,:],
- * P+ = T + (K R - T[:,rows]) K^T, its upper triangle mirrored; missing rows by zero padding
- * (fixed-size loops). Every product is a sequence of six-element row axpys (vmm_axpy6_, kept in
- * registers and vectorised at -O2), skipping the zeros of the transition A (A P A^T = A (A P)^T:
- * the ship models' transitions are about half zeros); finiteness is tested without branches.
+ * K^T = S^-1 P[rows,:] need no multiplication by C (S factored as L D L^T with the pivots'
+ * reciprocals: no square root, no division in the solves); the Joseph form is evaluated as
+ * T = P - K P[rows,:], P+ = T + (K R - T[:,rows]) K^T on its upper triangle, mirrored; missing
+ * rows by zero padding (fixed-size loops). Every product is a sum of six-element rows added up
+ * in registers (vmm_rowcomb6_, vectorised at -O2, inlined at -Os), skipping the zeros of the
+ * transition A (A P A^T = A (A P)^T: the ship models' transitions are about half zeros);
+ * finiteness is tested without branches, P+'s definiteness by the same LDL^T.
  * Every public function computes into locals and commits only on success.
  */
 #include "vmm/ekf.h"

@@ -1,10 +1,10 @@
 /*
  * rts.c -- the Rauch-Tung-Striebel smoother of vmm/rts.h (method.md sec. 7).
  *
- * G^T = (Pp_{k+1})^-1 (A_{k+1} Pf_k) is found by a Cholesky solve with the six columns of
- * B = A Pf (Pp and Pf are symmetric), never by an explicit inverse; the factor's reciprocal
- * pivots turn every division of the solves into a multiplication. Every product is written as
- * row axpys over six contiguous columns (vectorised on the host); the inputs are symmetric as
+ * G^T = (Pp_{k+1})^-1 (A_{k+1} Pf_k) is found by an L D L^T solve (no square roots) with the
+ * six columns of B = A Pf (Pp and Pf are symmetric), never by an explicit inverse; the pivots'
+ * reciprocals turn every division of the solves into a multiplication. Every product is a sum
+ * of six-element rows added up in registers (vmm_rowcomb6_); the inputs are symmetric as
  * the EKF writes them, so nothing is averaged, and the new Ps gets its upper triangle mirrored.
  * The step is the gain (vmm_rts_gain) followed by its application (vmm_rts_apply), so a
  * fixed-lag smoother that keeps the gains (vmm/fixlag.h) repeats the same arithmetic.

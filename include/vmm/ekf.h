@@ -19,7 +19,8 @@
  * All functions are transactional: on any error other than VMM_EREJECTED the filter (state,
  * covariance, diagnostics, counters) is left exactly as it was.
  * Stack: a handful of 6x6 locals per function, no recursion; the largest frame is the
- * prediction with the RK4 transition inlined, 1528 B on Cortex-M7 (double), 840 B on M4F (float).
+ * update, 1544 B on Cortex-M7 (double), and the prediction with the RK4 transition inlined, 840 B
+ * on M4F (float).
  */
 #ifndef VMM_EKF_H
 #define VMM_EKF_H

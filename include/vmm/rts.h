@@ -2,7 +2,7 @@
  * vmm/rts.h -- Rauch-Tung-Striebel smoother (method.md sec. 7) over caller-owned arrays.
  *
  * Backward step k (k = n-2 ... 0), with A_{k+1} the transition from sample k to k+1:
- *   G    = Pf_k A_{k+1}^T (Pp_{k+1})^-1        (Cholesky solve, no explicit inverse)
+ *   G    = Pf_k A_{k+1}^T (Pp_{k+1})^-1        (L D L^T solve, no explicit inverse)
  *   xs_k = xf_k + G (xs_{k+1} - xp_{k+1})      (the psi difference wrapped to (-pi, pi])
  *   Ps_k = Pf_k + G (Ps_{k+1} - Pp_{k+1}) G^T  (its upper triangle mirrored: exactly symmetric)
  * xs_{n-1} = xf_{n-1}, Ps_{n-1} = Pf_{n-1}.
