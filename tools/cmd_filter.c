@@ -600,9 +600,9 @@ static void print_summary(const filter_cli *c)
                 "vmm filter: %zu samples, %s%s, h %g s: accepted %lu, rejected %lu, predict-only %lu, "
                 "mean NIS %.3f (expected %.2f)\n",
                 res->n,
-                c->have_lag         ? "EKF + fixed-lag RTS"
-                : c->s.forward_only ? "EKF"
-                                    : "EKF + RTS",
+                c->s.forward_only ? "EKF"
+                : c->have_lag     ? "EKF + fixed-lag RTS"
+                                  : "EKF + RTS",
                 c->s.rk4 ? " (RK4)" : "", res->h, res->n_accepted, res->n_rejected, res->n_predict_only,
                 res->nis_mean, res->rows_mean);
     /* the NIS of a filter whose covariances fit the data averages the measurement count */
