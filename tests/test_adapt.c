@@ -18,6 +18,7 @@
 #include "vmm/adapt.h"
 #include "vmm/ekf.h"
 #include "vmm/invdyn.h"
+#include "vmm/kinfilt.h"
 #include "vmm/rk4.h"
 #include "vmm/host/manoeuvre.h"
 #include "ekf_testmodels.h"
@@ -49,6 +50,8 @@ typedef struct voy_opts {
     double sig_uv, sig_r;
     double st_spike_p, st_spike; /* probability of a v spike [m/s] in a pushed state */
     double st_nan_p;             /* probability of a NaN r in a pushed state */
+    int kin_src; /* the measurements through the kinematic estimator (vmm/kinfilt.h) instead of the EKF's states */
+    vmm_kinfilt_opts kopts;
 } voy_opts;
 
 #define HIST_MAX 4000 /* one entry per second */
@@ -59,6 +62,7 @@ typedef struct voy_out {
     size_t nh;
     double Nr[HIST_MAX], Yv[HIST_MAX], Nur[HIST_MAX];
     unsigned long ekf_rejected, pushed;
+    vmm_kinfilt kf;
 } voy_out;
 
 static void voy_default(voy_opts *o)
@@ -82,6 +86,20 @@ static void voy_default(voy_opts *o)
     o->st_spike_p = 0;
     o->st_spike = 0;
     o->st_nan_p = 0;
+    o->kin_src = 0;
+    assert_int_equal(vmm_kinfilt_default_opts(&o->kopts), VMM_OK);
+}
+
+/* The measurement-driven chain's settings: the kinematic estimator's defaults (3 s lag) and
+ * 5 s integration blocks (its yaw-rate error, about 0.7 mrad/s RMS, is correlated over about a
+ * second: longer blocks average it down; measured: 1 s blocks leave N_r + N_ur 60 % short of a
+ * change, 5 s blocks 15-25 %, 10 s blocks no better). */
+static void meas_driven(voy_opts *o, vmm_adapt_opts *ao)
+{
+    assert_int_equal(vmm_adapt_default_opts(ao), VMM_OK);
+    ao->block = 51;
+    o->kin_src = 1;
+    assert_int_equal(vmm_kinfilt_default_opts(&o->kopts), VMM_OK);
 }
 
 /* The manoeuvre schedule: a 440 s cycle of zigzags, turns and heading-hold legs. */
@@ -184,6 +202,7 @@ static void voyage(voy_out *out, const vmm_model *prior, const vmm_adapt_opts *a
     if (vmm_approach_solve(&thrust, &sys_a, (double)ship.speed, &err)) fail_msg("%s", err.msg);
     assert_int_equal(vmm_adapt_init(&out->ad, &sys_f, aopts), VMM_OK);
     if (o->batch) assert_int_equal(vmm_invdyn_reg_init(&out->reg, &sys_f), VMM_OK);
+    assert_int_equal(vmm_kinfilt_init(&out->kf, &o->kopts), VMM_OK);
     out->nh = 0;
     out->ekf_rejected = out->pushed = 0;
     x[VMM_U] = ship.speed;
@@ -222,6 +241,18 @@ static void voyage(voy_out *out, const vmm_model *prior, const vmm_adapt_opts *a
                     z[i] = NAN;
                     mask &= ~(1u << i);
                 }
+        if (o->kin_src) {
+            /* the measurements (faults and all) through the kinematic estimator */
+            st = vmm_kinfilt_adapt_push(&out->ad, &out->kf, (vmm_real)t, z, &c);
+            assert_true(st == VMM_OK || st == VMM_EREJECTED || st == VMM_ESPEED);
+            if (out->kf.ready) out->pushed++;
+            if (o->batch && out->ad.formed && st == VMM_OK) {
+                int d;
+                for (d = 0; d < 3; d++)
+                    assert_int_equal(vmm_lsq_add(&out->reg.acc[d], out->ad.sfeat[d], out->ad.slab[d]),
+                                     VMM_OK);
+            }
+        }
         if (k > 0) {
             /* the prediction from k-1 to k under the controls held over that interval */
             st = vmm_ekf_step(&ekf, vmm_system_f, &sys_f, &c_prev, (vmm_real)o->h, z, mask, NULL);
@@ -242,7 +273,7 @@ static void voyage(voy_out *out, const vmm_model *prior, const vmm_adapt_opts *a
                 assert_int_equal(st, VMM_OK);
                 rejected_run = 0;
             }
-            if (st == VMM_OK && mask == VMM_EKF_MEAS_ALL) {
+            if (st == VMM_OK && mask == VMM_EKF_MEAS_ALL && !o->kin_src) {
                 vmm_real xs[VMM_NX];
                 for (i = 0; i < VMM_NX; i++) xs[i] = ekf.x[i];
                 if (o->smooth_src) {
@@ -748,6 +779,69 @@ static void test_change_tracking(void **state)
     assert_true(rel(td, td1) < 0.01);
 }
 
+/* The same change, the adaptation fed from the MEASUREMENTS (positions and heading with the
+ * demo's noise) through the kinematic estimator (vmm_kinfilt_adapt_push), no model in the loop.
+ * Measured (double): Y_v within 5 % of the new value from about 880 s on and within 2.5 % while
+ * sailing straight; N_r + N_ur (the small yaw-damping sum, -0.0018 -> -0.0093) recovers 75-85 %
+ * of the change (short by 15-25 %: the errors-in-variables attenuation of the yaw-rate noise);
+ * the 35 deg tactical diameter within 3.5 % of the new truth's (the prior's is 75 % off). The
+ * asserted bounds are these figures with a margin; the targets (5 % / 2 % / 1 %) are missed for
+ * N_r + N_ur and the diameter (docs/adaptation.md). */
+static void test_change_tracking_meas(void **state)
+{
+    voy_opts o;
+    vmm_adapt_opts ao;
+    vmm_model tb, m;
+    double nr1, yv1, nr0, td1, td, wy = 0, wn = 0;
+    size_t s, t_reach = 0;
+    (void)state;
+    NEED_DOUBLE();
+    load_truth();
+    voy_default(&o);
+    meas_driven(&o, &ao);
+    o.t_change = 600;
+    o.duration = 2100;
+    o.t_straight = 1500;
+    o.refresh = 0;
+    voyage(&vout, &truth, &ao, &o);
+    print_counters("change (measurements)", &vout);
+    changed_truth(&tb, o.change);
+    nr1 = nr_eff(&tb);
+    nr0 = nr_eff(&truth);
+    yv1 = coef(&tb, "Yv");
+    if (verbose())
+        for (s = 0; s < vout.nh; s += 60)
+            fprintf(stderr, "t %4zu  Nr %+7.3f %%  Nr+Nur %+7.3f %%  Yv %+7.3f %%\n", s,
+                    100 * (vout.Nr[s] / coef(&tb, "Nr") - 1), 100 * ((vout.Nr[s] + vout.Nur[s]) / nr1 - 1),
+                    100 * (vout.Yv[s] / yv1 - 1));
+    assert_true(vout.kf.n_restart == 0 && vout.kf.ready);
+    /* before the change: near the prior (the truth) */
+    assert_true(rel(vout.Yv[599], coef(&truth, "Yv")) < 0.06);
+    assert_true(rel(vout.Nr[599] + vout.Nur[599], nr0) < 0.15);
+    assert_true(vout.ad.n_change >= 1);
+    /* Y_v within 5 % of the new value from t_reach on */
+    for (s = 600; s < 1500; s++)
+        if (rel(vout.Yv[s], yv1) >= 0.05) t_reach = s + 1;
+    /* the recovered fraction of the N_r + N_ur change over the straight leg, and Y_v's error */
+    for (s = 1500; s < 2100; s++) {
+        const double frac = (vout.Nr[s] + vout.Nur[s] - nr0) / (nr1 - nr0);
+        if (rel(vout.Yv[s], yv1) > wy) wy = rel(vout.Yv[s], yv1);
+        if (fabs(1 - frac) > wn) wn = fabs(1 - frac);
+    }
+    assert_int_equal(vmm_adapt_model(&m, &vout.ad), VMM_OK);
+    td1 = tactical_diameter(&tb);
+    td = tactical_diameter(&m);
+    if (verbose())
+        fprintf(stderr,
+                "Y_v within 5 %% from t = %zu s on; straight leg: Y_v within %.2f %%, N_r + N_ur change "
+                "recovered within %.1f %%; TD new truth %.4f adapted %.4f (%+.2f %%) prior %.4f\n",
+                t_reach, 100 * wy, 100 * wn, td1, td, 100 * (td / td1 - 1), tactical_diameter(&truth));
+    assert_true(t_reach <= 1000);
+    assert_true(wy < 0.035);
+    assert_true(wn < 0.45); /* measured 36 % */
+    assert_true(rel(td, td1) < 0.05);
+}
+
 /* Force discrepancy of two models over the samples of a regression: RMS of (F_a - F_b) over RMS
  * of F_b, per dof, from the accumulated rows (features and labels), as max over dofs. */
 static double force_distance(const vmm_model *a, const vmm_model *b, const vmm_invdyn_reg *reg)
@@ -779,22 +873,23 @@ static double force_distance(const vmm_model *a, const vmm_model *b, const vmm_i
 /* No change over 1 h: the adapted model stays within 1 % of the batch regression of the same
  * samples. The real filter chain: the EKF's states (RK4 propagation) on the prior model (the
  * truth; the filter's model is switched by the bridge, not here). */
-static void test_no_drift_1h(void **state)
+static void no_drift_1h(int meas)
 {
     voy_opts o;
+    vmm_adapt_opts ao;
     vmm_model m, b;
     vmm_lsq_result res[3];
     double dist, tdb, tda;
     size_t s;
-    (void)state;
     NEED_DOUBLE();
     load_truth();
     voy_default(&o);
     o.duration = 3600;
     o.batch = 1;
     o.refresh = 0;
-    voyage(&vout, &truth, NULL, &o);
-    print_counters("1 h", &vout);
+    if (meas) meas_driven(&o, &ao);
+    voyage(&vout, &truth, meas ? &ao : NULL, &o);
+    print_counters(meas ? "1 h (measurements)" : "1 h", &vout);
     assert_int_equal(vmm_adapt_model(&m, &vout.ad), VMM_OK);
     assert_int_equal(vmm_invdyn_reg_solve(&b, res, NULL, &vout.reg, 0), VMM_OK);
     print_model_vs("adapted vs batch", &m, &b);
@@ -809,10 +904,40 @@ static void test_no_drift_1h(void **state)
     assert_true(rel(coef(&m, "Yv"), coef(&b, "Yv")) < 0.01);
     assert_true(rel(nr_eff(&m), nr_eff(&b)) < 0.01);
     /* and all along the last 50 min (no drift): Y_v and dN'/dr' within 2 % of the truth */
-    for (s = 600; s < vout.nh; s++) {
-        assert_true(rel(vout.Yv[s], coef(&truth, "Yv")) < 0.02);
-        assert_true(rel(vout.Nr[s] + vout.Nur[s], nr_eff(&truth)) < 0.02);
+    if (!meas)
+        for (s = 600; s < vout.nh; s++) {
+            assert_true(rel(vout.Yv[s], coef(&truth, "Yv")) < 0.02);
+            assert_true(rel(vout.Nr[s] + vout.Nur[s], nr_eff(&truth)) < 0.02);
+        }
+    else {
+        double wy = 0, wn = 0;
+        for (s = 600; s < vout.nh; s++) {
+            if (rel(vout.Yv[s], coef(&truth, "Yv")) > wy) wy = rel(vout.Yv[s], coef(&truth, "Yv"));
+            if (rel(vout.Nr[s] + vout.Nur[s], nr_eff(&truth)) > wn)
+                wn = rel(vout.Nr[s] + vout.Nur[s], nr_eff(&truth));
+        }
+        if (verbose())
+            fprintf(
+                stderr,
+                "1 h (measurements), 600 s on: Y_v within %.2f %%, N_r + N_ur within %.2f %% of the truth\n",
+                100 * wy, 100 * wn);
+        assert_true(wy < 0.05);
+        assert_true(wn < 0.3);
     }
+}
+
+/* The EKF's states (the filter's model the truth: no lean) against the batch. */
+static void test_no_drift_1h(void **state)
+{
+    (void)state;
+    no_drift_1h(0);
+}
+
+/* The measurements through the kinematic estimator against the batch of the same samples. */
+static void test_no_drift_1h_meas(void **state)
+{
+    (void)state;
+    no_drift_1h(1);
 }
 
 /* Faults: outliers (1 m position, 1 deg heading) and NaN elements in the measurements, dropped
@@ -872,6 +997,126 @@ static void test_faults(void **state)
     }
 }
 
+/* The faults of test_faults in the measurements only (outliers, dropouts, NaN elements), through
+ * the kinematic estimator: its gate takes the outliers, a dropout is predicted over; the adapted
+ * model stays as close to the truth as the fault-free measurement-driven run's. */
+static void test_faults_meas(void **state)
+{
+    voy_opts o;
+    vmm_adapt_opts ao;
+    vmm_model m, mref;
+    double dist, dref;
+    (void)state;
+    NEED_DOUBLE();
+    load_truth();
+    voy_default(&o);
+    meas_driven(&o, &ao);
+    o.duration = 900;
+    o.batch = 1;
+    o.refresh = 0;
+    voyage(&vref, &truth, &ao, &o);
+    o.outlier_p = 0.01;
+    o.outlier_m = 1.0;
+    o.drop_p = 0.02;
+    o.nan_p = 0.01;
+    o.batch = 0;
+    voyage(&vout, &truth, &ao, &o);
+    print_counters("faults (measurements)", &vout);
+    assert_true(vout.kf.n_gated > 0);
+    assert_true(vout.kf.n_missing > 0);
+    assert_int_equal(vmm_adapt_model(&m, &vout.ad), VMM_OK);
+    assert_int_equal(vmm_adapt_model(&mref, &vref.ad), VMM_OK);
+    dist = force_distance(&m, &truth, &vref.reg);
+    dref = force_distance(&mref, &truth, &vref.reg);
+    if (verbose())
+        fprintf(stderr,
+                "faults (measurements): kf gated %lu missing %lu restart %lu; force distance to the truth "
+                "%.3f %% "
+                "(fault-free %.3f %%), TD %.4f truth %.4f\n",
+                vout.kf.n_gated, vout.kf.n_missing, vout.kf.n_restart, 100 * dist, 100 * dref,
+                tactical_diameter(&m), tactical_diameter(&truth));
+    assert_true(dist < 1.5 * dref + 0.005);
+    assert_true(rel(tactical_diameter(&m), tactical_diameter(&truth)) < 0.01);
+    /* the same faults with the estimator's gate off: the outliers reach the adaptation */
+    o.kopts.gate = 0;
+    voyage(&vout, &truth, &ao, &o);
+    assert_int_equal(vmm_adapt_model(&m, &vout.ad), VMM_OK);
+    if (verbose())
+        fprintf(stderr,
+                "faults (measurements), no kinematic gate: force distance %.3f %%, adaptation gated %lu\n",
+                100 * force_distance(&m, &truth, &vref.reg), vout.ad.n_gated);
+    assert_true(force_distance(&m, &truth, &vref.reg) > 2 * dist); /* measured 3.6 % */
+}
+
+/* The kinematic estimator against an exact reference: earth-frame positions quadratic in t and a
+ * heading linear in t are in the constant-acceleration model, so with noise-free measurements
+ * the filter and the smoother reproduce them (up to the start-up transient, gone after many
+ * samples): u, v, r and their derivatives from the analytic trajectory. Then the restarts, the
+ * gate and the errors. */
+static void test_kinfilt_exact(void **state)
+{
+    static vmm_kinfilt kf;
+    vmm_kinfilt_opts ko;
+    vmm_controls c = {0.1, 5, 0};
+    vmm_real z[3], x[VMM_NX], a[3], ts;
+    vmm_controls cs;
+    const double ax = 0.02, vx = 1.0, ay = -0.01, vy = 0.3, r = 0.05, p0 = 0.4;
+    size_t k;
+    (void)state;
+    assert_int_equal(vmm_kinfilt_default_opts(&ko), VMM_OK);
+    ko.lag = 20;
+    assert_int_equal(vmm_kinfilt_init(&kf, &ko), VMM_OK);
+    for (k = 0; k < 2000; k++) {
+        const double t = 0.1 * (double)k;
+        z[0] = (vmm_real)(vx * t + 0.5 * ax * t * t);
+        z[1] = (vmm_real)(vy * t + 0.5 * ay * t * t);
+        z[2] = (vmm_real)(p0 + r * t);
+        c.delta = (vmm_real)(0.001 * (double)k);
+        assert_int_equal(vmm_kinfilt_step(&kf, (vmm_real)t, z, &c), VMM_OK);
+        assert_int_equal(kf.ready, k >= 20);
+    }
+    assert_int_equal(vmm_kinfilt_smoothed(&ts, x, a, &cs, &kf), VMM_OK);
+    {
+        const double t = 0.1 * 1979, xd = vx + ax * t, yd = vy + ay * t, psi = p0 + r * t;
+        const double u = xd * cos(psi) + yd * sin(psi), v = -xd * sin(psi) + yd * cos(psi);
+        const double tol = VMM_TOL(1e-6, 2e-3);
+        assert_close((double)ts, t, 0, 1e-3);
+        assert_close((double)x[VMM_PSI], psi, 0, tol * 10);
+        assert_close((double)x[VMM_U], u, 0, tol);
+        assert_close((double)x[VMM_V], v, 0, tol);
+        assert_close((double)x[VMM_R], r, 0, tol);
+        assert_close((double)a[0], ax * cos(psi) + ay * sin(psi) + r * v, 0, tol);
+        assert_close((double)a[1], -ax * sin(psi) + ay * cos(psi) - r * u, 0, tol);
+        assert_close((double)a[2], 0, 0, tol);
+        assert_true(cs.delta == (vmm_real)(0.001 * 1979));
+    }
+    assert_true(kf.n_gated == 0 && kf.n_missing == 0 && kf.n_restart == 0);
+    /* an outlier is gated, a NaN component missing, both leave the others updated */
+    z[0] += 1;
+    z[1] = NAN;
+    assert_int_equal(vmm_kinfilt_step(&kf, (vmm_real)200.0, z, &c), VMM_OK);
+    assert_true(kf.n_gated == 1 && kf.n_missing == 1);
+    /* time backwards and a gap restart it, not ready until the ring is full again */
+    assert_int_equal(vmm_kinfilt_step(&kf, (vmm_real)100.0, z, &c), VMM_OK);
+    assert_true(kf.n_restart == 1 && kf.n == 0 && !kf.ready);
+    z[1] = 0;
+    assert_int_equal(vmm_kinfilt_step(&kf, (vmm_real)100.0, z, &c), VMM_OK);
+    assert_true(kf.n == 1);
+    assert_int_equal(vmm_kinfilt_step(&kf, (vmm_real)105.0, z, &c), VMM_OK);
+    assert_true(kf.n_restart == 2 && kf.n == 1);
+    assert_int_equal(vmm_kinfilt_smoothed(&ts, x, a, &cs, &kf), VMM_EINVAL);
+    /* errors */
+    assert_int_equal(vmm_kinfilt_step(NULL, 0, z, &c), VMM_EINVAL);
+    assert_int_equal(vmm_kinfilt_step(&kf, 0, NULL, &c), VMM_EINVAL);
+    ko.lag = VMM_KINFILT_MAX_LAG + 1;
+    assert_int_equal(vmm_kinfilt_init(&kf, &ko), VMM_EINVAL);
+    ko.lag = 10;
+    ko.q_psi = 0;
+    assert_int_equal(vmm_kinfilt_init(&kf, &ko), VMM_EINVAL);
+    assert_int_equal(vmm_kinfilt_init(&kf, NULL), VMM_OK);
+    assert_int_equal(vmm_kinfilt_adapt_push(NULL, &kf, 0, z, &c), VMM_EINVAL);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -880,8 +1125,12 @@ int main(void)
         cmocka_unit_test(test_errors_and_options),
         cmocka_unit_test(test_band_gate_resets),
         cmocka_unit_test(test_change_tracking),
+        cmocka_unit_test(test_change_tracking_meas),
         cmocka_unit_test(test_no_drift_1h),
+        cmocka_unit_test(test_no_drift_1h_meas),
         cmocka_unit_test(test_faults),
+        cmocka_unit_test(test_faults_meas),
+        cmocka_unit_test(test_kinfilt_exact),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
