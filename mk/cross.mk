@@ -19,9 +19,19 @@ CROSS_CFLAGS := $(WARN_CORE) -Os -ffunction-sections -fdata-sections -fstack-usa
 CROSS_M4F := -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -DVMM_REAL_FLOAT
 CROSS_M7 := -mcpu=cortex-m7 -mthumb -mfpu=fpv5-d16 -mfloat-abi=hard
 
-M4F_OBJ := $(patsubst src/%.c,build/m4f/core/%.o,$(CORE_SRC))
+# Left out of the M4F archive (the 32 KiB budget; the example firmware does not use them):
+# the kinematic estimator (vmm/kinfilt.h), built apart as build/m4f/opt/ for its size.
+# M4F_OPTIONAL= puts it back in.
+M4F_OPTIONAL ?= src/kinfilt.c
+M4F_SRC := $(filter-out $(M4F_OPTIONAL),$(CORE_SRC))
+M4F_OBJ := $(patsubst src/%.c,build/m4f/core/%.o,$(M4F_SRC))
+M4F_OPT_OBJ := $(patsubst src/%.c,build/m4f/opt/%.o,$(M4F_OPTIONAL))
 M7_OBJ := $(patsubst src/%.c,build/m7/core/%.o,$(CORE_SRC))
 build/m4f/core/%.o: src/%.c
+	@mkdir -p $(@D)
+	$(CROSS_CC) $(CROSS_CFLAGS) $(CROSS_M4F) $(DEPFLAGS) -c $< -o $@
+
+build/m4f/opt/%.o: src/%.c
 	@mkdir -p $(@D)
 	$(CROSS_CC) $(CROSS_CFLAGS) $(CROSS_M4F) $(DEPFLAGS) -c $< -o $@
 
@@ -31,7 +41,11 @@ build/m7/core/%.o: src/%.c
 
 # The archive is rebuilt when the list of core files changes (a removed src/*.c must not
 # linger in it): build/*/objs.list holds the list and is rewritten only when it differs.
-build/m4f/objs.list build/m7/objs.list: cross-force
+build/m4f/objs.list: cross-force
+	@mkdir -p $(@D)
+	@echo "$(M4F_SRC)" | cmp -s - $@ || echo "$(M4F_SRC)" > $@
+
+build/m7/objs.list: cross-force
 	@mkdir -p $(@D)
 	@echo "$(CORE_SRC)" | cmp -s - $@ || echo "$(CORE_SRC)" > $@
 
@@ -95,7 +109,8 @@ bench-cross: cross-build build/bench/cross_steps build/firmware/cross_steps-m4f.
 
 .PHONY: cross cross-libs cross-build
 cross-libs: build/m4f/libvmm.a build/m7/libvmm.a
-cross-build: build/m4f/libvmm.a build/m7/libvmm.a build/firmware/firmware.elf build/firmware/qemu-run.txt
+cross-build: build/m4f/libvmm.a build/m7/libvmm.a build/firmware/firmware.elf build/firmware/qemu-run.txt $(M4F_OPT_OBJ)
 
 cross: cross-build
 	@sh scripts/cross-report.sh build/cross-report.txt
+	@$(if $(M4F_OPT_OBJ),echo "optional on the M4F (not in build/m4f/libvmm.a, not in the budget):" && $(CROSS)size $(M4F_OPT_OBJ),true)
