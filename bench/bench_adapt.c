@@ -8,6 +8,10 @@
  *                         one directional-forgetting RLS step in X, Y and N)
  *   adapt_update_rows_ns  one vmm_adapt_update_rows (the RLS step alone, rows given)
  *   adapt_state_bytes     sizeof(vmm_adapt)
+ *   kinfilt_step_ns       one vmm_kinfilt_step (three white-jerk Kalman filters, their RTS gains)
+ *   kinfilt_smoothed_ns   one vmm_kinfilt_smoothed (the RTS backward pass over the 30-sample lag)
+ *   kinfilt_adapt_push_ns one vmm_kinfilt_adapt_push (both and the adaptation's push, 51-sample blocks)
+ *   kinfilt_state_bytes   sizeof(vmm_kinfilt)
  * Instruction counts (callgrind) and the M4F estimates come from bench/cross_steps.c
  * (adapt_push_*, adapt_update_*: make bench via mk/cross.mk). */
 #include <stdio.h>
@@ -17,6 +21,7 @@
 #include <math.h>
 
 #include "vmm/adapt.h"
+#include "vmm/kinfilt.h"
 #include "vmm/host/io.h"
 #include "../tests/zigzag_sim.h"
 
@@ -29,6 +34,7 @@ static double now(void)
 
 static volatile double sink;
 static vmm_adapt ad, ad0;
+static vmm_kinfilt kf;
 static vmm_real rows_feat[3][VMM_MAX_TERMS], rows_lab[3][VMM_LSQ_MAX_LABELS];
 
 int main(void)
@@ -115,6 +121,53 @@ int main(void)
     }
     printf("adapt_update_rows_ns %.1f ns\n", best * 1e9);
     printf("adapt_state_bytes %zu bytes\n", sizeof(vmm_adapt));
+
+    /* the kinematic estimator on the measured positions and heading (the truth's here) */
+    {
+        double bs = 1e30, bm = 1e30, bp = 1e30;
+        vmm_adapt_opts om;
+        vmm_adapt_default_opts(&om);
+        om.block = 51;
+        for (rep = 0; rep < 20; rep++) {
+            double ts_sum = 0;
+            vmm_kinfilt_init(&kf, NULL);
+            for (k = 0; k < n; k++) {
+                vmm_real z[3], ts, xs[VMM_NX];
+                double t1;
+                z[0] = (vmm_real)r.xt[VMM_NX * k + VMM_X0];
+                z[1] = (vmm_real)r.xt[VMM_NX * k + VMM_Y0];
+                z[2] = (vmm_real)r.xt[VMM_NX * k + VMM_PSI];
+                t0 = now();
+                (void)vmm_kinfilt_step(&kf, (vmm_real)r.t[k], z, &r.c[k]);
+                t1 = now();
+                ts_sum += t1 - t0;
+                if (kf.ready) {
+                    (void)vmm_kinfilt_smoothed(&ts, xs, NULL, NULL, &kf);
+                    t0 = now() - t1;
+                    if (t0 < bm) bm = t0;
+                    sink = (double)xs[VMM_U];
+                }
+            }
+            ts_sum /= (double)n;
+            if (ts_sum < bs) bs = ts_sum;
+            if (vmm_adapt_init(&ad, &sys, &om) != VMM_OK) return 1;
+            vmm_kinfilt_init(&kf, NULL);
+            t0 = now();
+            for (k = 0; k < n; k++) {
+                vmm_real z[3];
+                z[0] = (vmm_real)r.xt[VMM_NX * k + VMM_X0];
+                z[1] = (vmm_real)r.xt[VMM_NX * k + VMM_Y0];
+                z[2] = (vmm_real)r.xt[VMM_NX * k + VMM_PSI];
+                (void)vmm_kinfilt_adapt_push(&ad, &kf, (vmm_real)r.t[k], z, &r.c[k]);
+            }
+            t0 = (now() - t0) / (double)n;
+            if (t0 < bp) bp = t0;
+        }
+        printf("kinfilt_step_ns %.1f ns\n", bs * 1e9);
+        printf("kinfilt_smoothed_ns %.1f ns\n", bm * 1e9);
+        printf("kinfilt_adapt_push_ns %.1f ns\n", bp * 1e9);
+        printf("kinfilt_state_bytes %zu bytes\n", sizeof(vmm_kinfilt));
+    }
     zz_free(&r);
     return 0;
 }
