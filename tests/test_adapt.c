@@ -781,12 +781,14 @@ static void test_change_tracking(void **state)
 
 /* The same change, the adaptation fed from the MEASUREMENTS (positions and heading with the
  * demo's noise) through the kinematic estimator (vmm_kinfilt_adapt_push), no model in the loop.
- * Measured (double): Y_v within 5 % of the new value from about 880 s on and within 2.5 % while
- * sailing straight; N_r + N_ur (the small yaw-damping sum, -0.0018 -> -0.0093) recovers 75-85 %
- * of the change (short by 15-25 %: the errors-in-variables attenuation of the yaw-rate noise);
- * the 35 deg tactical diameter within 3.5 % of the new truth's (the prior's is 75 % off). The
- * asserted bounds are these figures with a margin; the targets (5 % / 2 % / 1 %) are missed for
- * N_r + N_ur and the diameter (docs/adaptation.md). */
+ * Measured (double): Y_v within 5 % of the new value from t = 838 s on and within 2.5 % while
+ * sailing straight; N_r + N_ur (the small yaw-damping sum, -0.0018 -> -0.0093) 15-28 % short of
+ * the new value from 900 s on, i.e. 64-80 % of the change recovered (the errors-in-variables
+ * attenuation of the estimator's yaw-rate error), and it slides back by about 7 % of the new
+ * value over the 10 min straight leg; N_r itself within 5 % from about 1380 s; the 35 deg
+ * tactical diameter +3.1 % off the new truth's (the prior's is 75 % off). The asserted bounds
+ * are these figures with a margin; the targets (5 % / 2 % / 1 %) are missed for N_r + N_ur and
+ * the diameter (docs/adaptation.md). */
 static void test_change_tracking_meas(void **state)
 {
     voy_opts o;

@@ -60,7 +60,8 @@
  * error: with the filter's model right and RK4 propagation (VMM_EKF_RK4; Euler's discretisation
  * biases the samples by a few %) the EKF's states give nearly unbiased samples, but its states
  * lean towards its model when the model is wrong, so a large change is not tracked from them
- * (docs/adaptation.md).
+ * (docs/adaptation.md). Model-independent states from the measurements alone: vmm/kinfilt.h
+ * (vmm_kinfilt_adapt_push feeds its fixed-lag smoothed samples here; use 5 s blocks with it).
  * Push only states that followed an accepted measurement update (a state predicted through a
  * dropout is the model's own); a step larger than gap_max, a time that does not increase, a
  * non-finite state or one below VMM_MIN_SPEED restarts the block (n_restart += 1).
