@@ -6,10 +6,15 @@
  * core's RK4 (4 substeps per sample), independent of the EKF and of the adaptation.
  *   - the RLS step against a hand-computed one (one sample, two features' worth of algebra),
  *   - transactional errors, option checks, the trust band, the covariance reset,
- *   - change tracking: N_r and Y_v +20 % at t = 600 s,
- *   - no drift: 1 h without a change against the batch regression of the same samples,
+ *   - change tracking: N_r and Y_v +20 % at t = 600 s, from idealised states (the truth with
+ *     small white noise) and from the measurements (vmm_kinfilt_adapt_push, no model in the
+ *     state estimation),
+ *   - no drift: 1 h without a change against the batch regression of the same samples, from
+ *     the EKF's states and from the measurements,
  *   - faults: outliers, dropouts and NaN elements in the measurements, NaN and outlier samples
- *     handed to the adaptation directly. */
+ *     handed to the adaptation directly; the same measurement faults through the kinematic
+ *     estimator,
+ *   - the kinematic estimator against an exact (quadratic) trajectory, its restarts and gate. */
 #include "testutil.h"
 #include <math.h>
 #include <stdio.h>
