@@ -19,10 +19,10 @@ CROSS_CFLAGS := $(WARN_CORE) -Os -ffunction-sections -fdata-sections -fstack-usa
 CROSS_M4F := -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -DVMM_REAL_FLOAT
 CROSS_M7 := -mcpu=cortex-m7 -mthumb -mfpu=fpv5-d16 -mfloat-abi=hard
 
-# Left out of the M4F archive (the 32 KiB budget; the example firmware does not use them):
-# the kinematic estimator (vmm/kinfilt.h), built apart as build/m4f/opt/ for its size.
-# M4F_OPTIONAL= puts it back in.
-M4F_OPTIONAL ?= src/kinfilt.c
+# Sources to leave out of the M4F archive (built apart as build/m4f/opt/ for their size), e.g.
+# M4F_OPTIONAL=src/kinfilt.c; none by default: the whole core fits its 40 KiB budget, and the
+# filter core its 32 KiB (scripts/cross-report.sh).
+M4F_OPTIONAL ?=
 M4F_SRC := $(filter-out $(M4F_OPTIONAL),$(CORE_SRC))
 M4F_OBJ := $(patsubst src/%.c,build/m4f/core/%.o,$(M4F_SRC))
 M4F_OPT_OBJ := $(patsubst src/%.c,build/m4f/opt/%.o,$(M4F_OPTIONAL))
