@@ -1,8 +1,12 @@
-/* lcm_codec.c -- LCM wire format of vmm.measurement_t, vmm.filtered_state_t and
- * vmm.prediction_t without liblcm (see vmm/lcm_codec.h). */
+/* lcm_codec.c -- LCM wire format of vmm.measurement_t, vmm.filtered_state_t,
+ * vmm.prediction_t and vmm.model_t without liblcm (see vmm/lcm_codec.h). */
 #include <string.h>
 
+#include "vmm/config.h"
 #include "vmm/lcm_codec.h"
+
+/* vmm.model_t's arrays hold a model's term tables */
+typedef char model_terms_fit[VMM_LCM_MODEL_TERMS == VMM_MAX_TERMS ? 1 : -1];
 
 /* ---- member tables (declaration order of lcm_types/NAME.lcm) ---- */
 static const vmm_lcm_member members_measurement[] = {
@@ -21,6 +25,18 @@ static const vmm_lcm_member members_prediction[] = {
     {"utime", "int64_t", 0, ""}, {"horizon", "double", 0, ""}, {"step", "double", 0, ""},
     {"n", "int32_t", 0, ""},     {"status", "int32_t", 0, ""}, {"x0", "double", 1, "128"},
     {"y0", "double", 1, "128"},  {"psi", "double", 1, "128"},
+};
+static const vmm_lcm_member members_model[] = {
+    {"utime", "int64_t", 0, ""},        {"kind", "int32_t", 0, ""},      {"nX", "int32_t", 0, ""},
+    {"nYN", "int32_t", 0, ""},          {"eX", "int8_t", 1, "120"},      {"eYN", "int8_t", 1, "120"},
+    {"flagX", "int8_t", 1, "24"},       {"flagY", "int8_t", 1, "24"},    {"flagN", "int8_t", 1, "24"},
+    {"X", "double", 1, "24"},           {"Y", "double", 1, "24"},        {"N", "double", 1, "24"},
+    {"seX", "double", 1, "24"},         {"seY", "double", 1, "24"},      {"seN", "double", 1, "24"},
+    {"estX", "double", 1, "24"},        {"estY", "double", 1, "24"},     {"estN", "double", 1, "24"},
+    {"se_estX", "double", 1, "24"},     {"se_estY", "double", 1, "24"},  {"se_estN", "double", 1, "24"},
+    {"status", "int32_t", 0, ""},       {"n_updates", "int32_t", 0, ""}, {"n_tests", "int32_t", 0, ""},
+    {"n_switches", "int32_t", 0, ""},   {"window", "int32_t", 0, ""},    {"nis_model", "double", 0, ""},
+    {"nis_candidate", "double", 0, ""}, {"forgetting", "double", 0, ""},
 };
 
 /* ---- the lcm-gen hash ---- */
@@ -73,6 +89,8 @@ vmm_status vmm_lcm_type_hash(uint64_t *hash, vmm_lcm_type type)
     case VMM_LCM_PREDICTION:
         return vmm_lcm_hash(hash, members_prediction,
                             sizeof members_prediction / sizeof members_prediction[0]);
+    case VMM_LCM_MODEL:
+        return vmm_lcm_hash(hash, members_model, sizeof members_model / sizeof members_model[0]);
     }
     return VMM_EINVAL;
 }
@@ -130,6 +148,13 @@ static unsigned char *put_i8(unsigned char *p, int8_t x)
     return p + 1;
 }
 
+static unsigned char *put_i8s(unsigned char *p, const int8_t *x, size_t n)
+{
+    size_t i;
+    for (i = 0; i < n; i++) p = put_i8(p, x[i]);
+    return p;
+}
+
 static const unsigned char *get_u64(uint64_t *v, const unsigned char *p)
 {
     uint64_t x = 0;
@@ -172,6 +197,13 @@ static const unsigned char *get_i8(int8_t *v, const unsigned char *p)
     unsigned x = p[0];
     *v = (x & 0x80u) ? (int8_t)(-(int)(~x & 0xffu) - 1) : (int8_t)x;
     return p + 1;
+}
+
+static const unsigned char *get_i8s(int8_t *v, const unsigned char *p, size_t n)
+{
+    size_t i;
+    for (i = 0; i < n; i++) p = get_i8(&v[i], p);
+    return p;
 }
 
 static vmm_status check_fingerprint(const unsigned char *buf, size_t len, size_t size, uint64_t hash)
@@ -313,6 +345,90 @@ vmm_status vmm_lcm_prediction_decode(vmm_lcm_prediction *msg, const unsigned cha
     return VMM_OK;
 }
 
+/* ---- model ---- */
+#define NT VMM_LCM_MODEL_TERMS
+vmm_status vmm_lcm_model_encode(unsigned char *buf, size_t size, size_t *len, const vmm_lcm_model *msg)
+{
+    unsigned char *p = buf;
+    if (!buf || !msg) return VMM_EINVAL;
+    if (msg->nX < 0 || msg->nX > NT || msg->nYN < 0 || msg->nYN > NT) return VMM_EINVAL;
+    if (size < VMM_LCM_MODEL_SIZE) return VMM_EBUFFER;
+    p = put_u64(p, rotl1(VMM_LCM_MODEL_HASH));
+    p = put_i64(p, msg->utime);
+    p = put_i32(p, msg->kind);
+    p = put_i32(p, msg->nX);
+    p = put_i32(p, msg->nYN);
+    p = put_i8s(p, msg->eX, 5 * NT);
+    p = put_i8s(p, msg->eYN, 5 * NT);
+    p = put_i8s(p, msg->flagX, NT);
+    p = put_i8s(p, msg->flagY, NT);
+    p = put_i8s(p, msg->flagN, NT);
+    p = put_f64s(p, msg->X, NT);
+    p = put_f64s(p, msg->Y, NT);
+    p = put_f64s(p, msg->N, NT);
+    p = put_f64s(p, msg->seX, NT);
+    p = put_f64s(p, msg->seY, NT);
+    p = put_f64s(p, msg->seN, NT);
+    p = put_f64s(p, msg->estX, NT);
+    p = put_f64s(p, msg->estY, NT);
+    p = put_f64s(p, msg->estN, NT);
+    p = put_f64s(p, msg->se_estX, NT);
+    p = put_f64s(p, msg->se_estY, NT);
+    p = put_f64s(p, msg->se_estN, NT);
+    p = put_i32(p, msg->status);
+    p = put_i32(p, msg->n_updates);
+    p = put_i32(p, msg->n_tests);
+    p = put_i32(p, msg->n_switches);
+    p = put_i32(p, msg->window);
+    p = put_f64(p, msg->nis_model);
+    p = put_f64(p, msg->nis_candidate);
+    p = put_f64(p, msg->forgetting);
+    if (len) *len = (size_t)(p - buf);
+    return VMM_OK;
+}
+
+vmm_status vmm_lcm_model_decode(vmm_lcm_model *msg, const unsigned char *buf, size_t len)
+{
+    const unsigned char *p = buf;
+    vmm_status st;
+    if (!buf || !msg) return VMM_EINVAL;
+    st = check_fingerprint(buf, len, VMM_LCM_MODEL_SIZE, VMM_LCM_MODEL_HASH);
+    if (st != VMM_OK) return st;
+    p += 8;
+    p = get_i64(&msg->utime, p);
+    p = get_i32(&msg->kind, p);
+    p = get_i32(&msg->nX, p);
+    p = get_i32(&msg->nYN, p);
+    if (msg->nX < 0 || msg->nX > NT || msg->nYN < 0 || msg->nYN > NT) return VMM_EFORMAT;
+    p = get_i8s(msg->eX, p, 5 * NT);
+    p = get_i8s(msg->eYN, p, 5 * NT);
+    p = get_i8s(msg->flagX, p, NT);
+    p = get_i8s(msg->flagY, p, NT);
+    p = get_i8s(msg->flagN, p, NT);
+    p = get_f64s(msg->X, p, NT);
+    p = get_f64s(msg->Y, p, NT);
+    p = get_f64s(msg->N, p, NT);
+    p = get_f64s(msg->seX, p, NT);
+    p = get_f64s(msg->seY, p, NT);
+    p = get_f64s(msg->seN, p, NT);
+    p = get_f64s(msg->estX, p, NT);
+    p = get_f64s(msg->estY, p, NT);
+    p = get_f64s(msg->estN, p, NT);
+    p = get_f64s(msg->se_estX, p, NT);
+    p = get_f64s(msg->se_estY, p, NT);
+    p = get_f64s(msg->se_estN, p, NT);
+    p = get_i32(&msg->status, p);
+    p = get_i32(&msg->n_updates, p);
+    p = get_i32(&msg->n_tests, p);
+    p = get_i32(&msg->n_switches, p);
+    p = get_i32(&msg->window, p);
+    p = get_f64(&msg->nis_model, p);
+    p = get_f64(&msg->nis_candidate, p);
+    (void)get_f64(&msg->forgetting, p);
+    return VMM_OK;
+}
+#undef NT
+
 vmm_status vmm_lcm_identify(vmm_lcm_type *type, const unsigned char *buf, size_t len)
 {
     uint64_t fp;
@@ -322,6 +438,7 @@ vmm_status vmm_lcm_identify(vmm_lcm_type *type, const unsigned char *buf, size_t
     if (fp == rotl1(VMM_LCM_MEASUREMENT_HASH)) *type = VMM_LCM_MEASUREMENT;
     else if (fp == rotl1(VMM_LCM_FILTERED_STATE_HASH)) *type = VMM_LCM_FILTERED_STATE;
     else if (fp == rotl1(VMM_LCM_PREDICTION_HASH)) *type = VMM_LCM_PREDICTION;
+    else if (fp == rotl1(VMM_LCM_MODEL_HASH)) *type = VMM_LCM_MODEL;
     else return VMM_ENOTFOUND;
     return VMM_OK;
 }

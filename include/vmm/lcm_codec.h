@@ -1,5 +1,5 @@
 /*
- * vmm/lcm_codec.h -- the LCM wire format of the three vmm message types (lcm_types/NAME.lcm,
+ * vmm/lcm_codec.h -- the LCM wire format of the four vmm message types (lcm_types/NAME.lcm,
  * package vmm), for firmware: encode and decode into caller buffers, no allocation, no
  * liblcm, no stdio. Byte-identical with the C code lcm-gen 1.3.1 generates (tests/test_lcm_codec.c).
  *
@@ -14,7 +14,7 @@
  *
  * Decoding checks structure only: the exact length (shorter: VMM_EBUFFER, longer:
  * VMM_EFORMAT), the fingerprint (VMM_EFORMAT) and, for a prediction, 0 <= n <= 128
- * (VMM_EFORMAT). It does NOT reject NaN or infinite values: they are legal on the wire and
+ * (VMM_EFORMAT), for a model 0 <= nX, nYN <= VMM_LCM_MODEL_TERMS (VMM_EFORMAT). It does NOT reject NaN or infinite values: they are legal on the wire and
  * lcm-gen's decoder passes them; the consumer decides (the bridge masks a non-finite
  * measurement field as if its valid bit were clear). On any error *msg is unspecified.
  */
@@ -80,18 +80,48 @@ typedef struct vmm_lcm_prediction {
 } vmm_lcm_prediction;
 #define VMM_LCM_PREDICTION_SIZE 3112u
 
-/* The largest encoded size of the three. */
+/* ---- vmm.model_t (`vmm bridge --adapt`) ---- */
+#define VMM_LCM_MODEL_TERMS 24 /* = VMM_MAX_TERMS of vmm/config.h (asserted in lcm_codec.c) */
+enum { VMM_LCM_FLAG_FREE = 0, VMM_LCM_FLAG_FIXED = 1, VMM_LCM_FLAG_TIED = 2, VMM_LCM_FLAG_ABSENT = 3 };
+enum {
+    VMM_LCM_MODEL_SWITCHED = 1, /* the filter switched to this model at this message */
+    VMM_LCM_MODEL_REFUSED = 2,  /* the last completed test refused its candidate */
+    VMM_LCM_MODEL_TESTING = 4,  /* a candidate is being tested */
+    VMM_LCM_MODEL_PRIOR = 8,    /* the model in use is still the prior */
+    VMM_LCM_MODEL_FINAL = 16    /* the last message, published at the end */
+};
+typedef struct vmm_lcm_model {
+    int64_t utime;                       /* [us] */
+    int32_t kind;                        /* vmm_model_kind */
+    int32_t nX, nYN;                     /* terms used, 0 .. VMM_LCM_MODEL_TERMS */
+    int8_t eX[5 * VMM_LCM_MODEL_TERMS];  /* u v r delta thrust exponents of X term k at 5k */
+    int8_t eYN[5 * VMM_LCM_MODEL_TERMS]; /* the same for the Y/N monomials */
+    int8_t flagX[VMM_LCM_MODEL_TERMS], flagY[VMM_LCM_MODEL_TERMS], flagN[VMM_LCM_MODEL_TERMS];
+    double X[VMM_LCM_MODEL_TERMS], Y[VMM_LCM_MODEL_TERMS], N[VMM_LCM_MODEL_TERMS]; /* in use, prime */
+    double seX[VMM_LCM_MODEL_TERMS], seY[VMM_LCM_MODEL_TERMS], seN[VMM_LCM_MODEL_TERMS];
+    double estX[VMM_LCM_MODEL_TERMS], estY[VMM_LCM_MODEL_TERMS], estN[VMM_LCM_MODEL_TERMS]; /* estimate */
+    double se_estX[VMM_LCM_MODEL_TERMS], se_estY[VMM_LCM_MODEL_TERMS], se_estN[VMM_LCM_MODEL_TERMS];
+    int32_t status; /* VMM_LCM_MODEL_* bits */
+    int32_t n_updates, n_tests, n_switches, window;
+    double nis_model, nis_candidate; /* mean clipped NIS over the last test window */
+    double forgetting;               /* [s], 0: none */
+} vmm_lcm_model;
+#define VMM_LCM_MODEL_SIZE 2688u
+
+/* The largest encoded size of the four. */
 #define VMM_LCM_MAX_SIZE VMM_LCM_PREDICTION_SIZE
 
 /* The struct hashes lcm-gen computes (before the rotation). vmm_lcm_type_hash recomputes them. */
 #define VMM_LCM_MEASUREMENT_HASH    UINT64_C(0x894a14e4e5acb932)
 #define VMM_LCM_FILTERED_STATE_HASH UINT64_C(0xd91caff0db600fce)
 #define VMM_LCM_PREDICTION_HASH     UINT64_C(0xf1f10b2e3d6336b8)
+#define VMM_LCM_MODEL_HASH          UINT64_C(0x065696bc9f839fb5)
 
 typedef enum vmm_lcm_type {
     VMM_LCM_MEASUREMENT = 0,
     VMM_LCM_FILTERED_STATE = 1,
-    VMM_LCM_PREDICTION = 2
+    VMM_LCM_PREDICTION = 2,
+    VMM_LCM_MODEL = 3
 } vmm_lcm_type;
 
 /* One member of an LCM struct for the hash: name, primitive type name ("double"), number of
@@ -109,7 +139,7 @@ typedef struct vmm_lcm_member {
  * update(v, c) = ((v << 8) ^ (v >> 55)) + c on a signed 64-bit v (arithmetic shift).
  * *hash receives v (not rotated). VMM_EINVAL on NULL arguments or ndim outside 0..1. */
 vmm_status vmm_lcm_hash(uint64_t *hash, const vmm_lcm_member *members, size_t n);
-/* The hash of one of the three vmm types from its member table (equals VMM_LCM_*_HASH). */
+/* The hash of one of the four vmm types from its member table (equals VMM_LCM_*_HASH). */
 vmm_status vmm_lcm_type_hash(uint64_t *hash, vmm_lcm_type type);
 /* The 8-byte fingerprint on the wire for a hash: *fp = (h << 1) + (h >> 63). */
 vmm_status vmm_lcm_fingerprint(uint64_t *fp, uint64_t hash);
@@ -129,8 +159,11 @@ vmm_status vmm_lcm_filtered_state_decode(vmm_lcm_filtered_state *msg, const unsi
 vmm_status vmm_lcm_prediction_encode(unsigned char *buf, size_t size, size_t *len,
                                      const vmm_lcm_prediction *msg);
 vmm_status vmm_lcm_prediction_decode(vmm_lcm_prediction *msg, const unsigned char *buf, size_t len);
+/* model: VMM_EINVAL also for nX or nYN outside 0..VMM_LCM_MODEL_TERMS */
+vmm_status vmm_lcm_model_encode(unsigned char *buf, size_t size, size_t *len, const vmm_lcm_model *msg);
+vmm_status vmm_lcm_model_decode(vmm_lcm_model *msg, const unsigned char *buf, size_t len);
 
-/* Which of the three types an encoded message is, from its fingerprint (first 8 bytes).
+/* Which of the four types an encoded message is, from its fingerprint (first 8 bytes).
  * VMM_EBUFFER if len < 8, VMM_ENOTFOUND for any other fingerprint. */
 vmm_status vmm_lcm_identify(vmm_lcm_type *type, const unsigned char *buf, size_t len);
 

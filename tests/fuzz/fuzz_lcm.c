@@ -1,4 +1,4 @@
-/* libFuzzer target: the core LCM decoders (vmm/lcm_codec.h) on arbitrary bytes. Each decoder
+/* libFuzzer target: the core LCM decoders of the four types (vmm/lcm_codec.h) on arbitrary bytes. Each decoder
  * must return OK, VMM_EBUFFER or VMM_EFORMAT and never read outside the input; a decoded
  * message must re-encode to exactly the input bytes. The first input byte optionally forces a
  * correct fingerprint so the fuzzer reaches the field decoding quickly. */
@@ -22,6 +22,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     static vmm_lcm_prediction p;
     static vmm_lcm_filtered_state s;
+    static vmm_lcm_model mo;
     vmm_lcm_measurement m;
     vmm_lcm_type ty;
     vmm_status st;
@@ -33,10 +34,11 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     in = malloc(n ? n : 1);
     if (!in) return 0;
     memcpy(in, data + 1, n);
-    if (data[0] % 4 && n >= 8) {
-        uint64_t h = data[0] % 4 == 1   ? VMM_LCM_MEASUREMENT_HASH
-                     : data[0] % 4 == 2 ? VMM_LCM_FILTERED_STATE_HASH
-                                        : VMM_LCM_PREDICTION_HASH,
+    if (data[0] % 5 && n >= 8) {
+        uint64_t h = data[0] % 5 == 1   ? VMM_LCM_MEASUREMENT_HASH
+                     : data[0] % 5 == 2 ? VMM_LCM_FILTERED_STATE_HASH
+                     : data[0] % 5 == 3 ? VMM_LCM_PREDICTION_HASH
+                                        : VMM_LCM_MODEL_HASH,
                  fp;
         int k;
         vmm_lcm_fingerprint(&fp, h);
@@ -60,6 +62,13 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (st == VMM_OK) {
         if (p.n < 0 || p.n > VMM_LCM_PRED_MAX) abort();
         if (vmm_lcm_prediction_encode(out, sizeof out, &len, &p) != VMM_OK || len != n || memcmp(out, in, n))
+            abort();
+    }
+    st = vmm_lcm_model_decode(&mo, in, n);
+    check(st, n, VMM_LCM_MODEL_SIZE);
+    if (st == VMM_OK) {
+        if (mo.nX < 0 || mo.nX > VMM_LCM_MODEL_TERMS || mo.nYN < 0 || mo.nYN > VMM_LCM_MODEL_TERMS) abort();
+        if (vmm_lcm_model_encode(out, sizeof out, &len, &mo) != VMM_OK || len != n || memcmp(out, in, n))
             abort();
     }
     st = vmm_lcm_identify(&ty, in, n);
