@@ -26,29 +26,41 @@ const char vmm_help_bridge[] =
     "    --out-url URL      output provider (default: the input's; required for file:// input),\n"
     "                       e.g. 'file:///out.log?mode=w' (written by vmm: each event checked)\n"
     "    --thrust-from-rev  thrust from the propeller model and the measured rev (else: thrust)\n"
+    "    With --adapt the model is re-identified online and published on the model channel\n"
+    "    (vmm.model_t: the coefficients in use with their standard errors, the running\n"
+    "    estimate); the filter and the predictions switch to a candidate only when its mean NIS\n"
+    "    over a test window is not worse than the model's. SIGUSR1 writes the model in use to\n"
+    "    --model-out (atomically: never a half-written file); so does the end.\n"
     "    On SIGINT/SIGTERM or the end of an input log it prints a summary of counts. Exit 1\n"
     "    when a publish failed, or (unless --skip-corrupt) when corrupt log events were skipped\n"
     "    or implausible utimes rejected.\n" VMM_BRIDGE_OPTIONS_HELP
     "    Options take their value as '--name VALUE' or '--name=VALUE'; -h, --help: this text";
 
-static volatile sig_atomic_t stop_flag;
+static volatile sig_atomic_t stop_flag, write_flag;
 static void on_signal(int sig)
 {
     (void)sig;
     stop_flag = 1;
 }
+static void on_usr1(int sig)
+{
+    (void)sig;
+    write_flag = 1;
+}
 
 /* The command's state from the options to the summary. */
 typedef struct bridge_cli {
-    const char *ship_path, *params_path, *in_url, *out_url, *settings;
+    const char *ship_path, *params_path, *in_url, *out_url, *settings, *prior_path, *model_out;
     char url[4096], in_path[4096], out_path[4096];
     vmm_lcmlog inlog, outlog;
     double in_speed;
     int file_in, file_out, out_append, use_rev, quiet, rk4, p0, pred_inline;
     vmm_bridge_options opt;
     vmm_ship ship;
-    vmm_model model;
+    vmm_model model, prior;
     vmm_system sys;
+    double forgetting;
+    unsigned long writes; /* parameter files written */
     vmm_err err;
     vmm_bridge *b;
     lcm_t *in, *out;
@@ -94,6 +106,15 @@ static int parse_options(bridge_cli *c, int argc, char **argv)
             {"--skip-corrupt", OPT_FLAG, &opt->skip_corrupt, NULL, 0, 0, NULL},
             {"--max-jump", OPT_REAL, &opt->max_jump, NULL, -HUGE_VAL, HUGE_VAL, NULL},
             {"--jump-confirm", OPT_INT, &opt->jump_confirm, NULL, 2, 1000000, NULL},
+            {"--adapt", OPT_FLAG, &opt->adapt, NULL, 0, 0, NULL},
+            {"--forgetting", OPT_REAL, &c->forgetting, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--prior", OPT_STR, &c->prior_path, NULL, 0, 0, NULL},
+            {"--model-channel", OPT_STR, &opt->ch_model, NULL, 0, 0, NULL},
+            {"--model-every", OPT_INT, &opt->model_every, NULL, 1, 1000000000, NULL},
+            {"--adapt-window", OPT_INT, &opt->adapt_window, NULL, 10, 10000000, NULL},
+            {"--adapt-margin", OPT_REAL, &opt->adapt_margin, NULL, 0, HUGE_VAL, NULL},
+            {"--nis-clip", OPT_REAL, &opt->nis_clip, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--model-out", OPT_STR, &c->model_out, NULL, 0, 0, NULL},
             OPT_END};
         const opt_spec *const tables[] = {spec, NULL};
         if (pass == 1) {
@@ -108,6 +129,9 @@ static int parse_options(bridge_cli *c, int argc, char **argv)
         if (rc) return rc == OPTS_HELP ? 0 : 2;
     }
     if (c->quiet) opt->verbose = 0;
+    if (c->forgetting == c->forgetting) opt->adapt_opt.T_forget = (vmm_real)c->forgetting; /* given */
+    if (!opt->adapt && (c->prior_path || c->model_out))
+        return opts_usage("bridge", "--prior and --model-out need --adapt");
     opt->pred_async = !c->pred_inline;
     if (c->rk4) opt->filter.rk4 = 1;
     if (c->p0 >= 0) opt->filter.p0 = c->p0 == 1 ? VMM_P0_METHOD : VMM_P0_DATA;
@@ -127,6 +151,13 @@ static int read_model(bridge_cli *c)
         VMM_OK) {
         fprintf(stderr, "vmm bridge: %s: %s: the mass matrix is singular\n", c->ship_path, c->params_path);
         return 1;
+    }
+    if (c->prior_path) {
+        if (vmm_params_read(&c->prior, &c->ship, c->prior_path, &c->err)) {
+            fprintf(stderr, "vmm bridge: %s\n", c->err.msg);
+            return 1;
+        }
+        c->opt.prior = &c->prior;
     }
     return 0;
 }
@@ -197,6 +228,34 @@ static int open_output(bridge_cli *c)
     return 0;
 }
 
+/* The model in use written to --model-out (SIGUSR1, the end). 0, or 1 with a message. */
+static int write_model(bridge_cli *c)
+{
+    vmm_provenance prov;
+    memset(&prov, 0, sizeof prov);
+    prov.ship = c->ship_path;
+    prov.procedure = "vmm bridge --adapt (the model in use: the last candidate that passed the NIS test)";
+    prov.thrust = c->use_rev ? VMM_THRUST_FROM_REV : VMM_THRUST_GIVEN;
+    if (vmm_bridge_write_params(c->b, &prov, c->model_out, &c->err)) {
+        fprintf(stderr, "vmm bridge: %s\n", c->err.msg);
+        return 1;
+    }
+    c->writes++;
+    return 0;
+}
+
+/* A SIGUSR1 received: the model file written (or a line saying why not). */
+static void on_write_request(bridge_cli *c)
+{
+    write_flag = 0;
+    if (!c->model_out) {
+        fprintf(stderr, "vmm bridge: SIGUSR1: no --model-out given, nothing written\n");
+        return;
+    }
+    if (!write_model(c) && !c->quiet)
+        fprintf(stderr, "vmm bridge: SIGUSR1: model written to %s\n", c->model_out);
+}
+
 static void close_io(bridge_cli *c)
 {
     if (c->file_out) vmm_lcmlog_close(&c->outlog, NULL);
@@ -228,6 +287,7 @@ static int run_log(bridge_cli *c)
         prev = ev.utime;
         have_prev = 1;
         vmm_bridge_feed(c->b, ev.data, ev.datalen);
+        if (write_flag) on_write_request(c);
     }
     if (rc < 0) {
         fprintf(stderr, "vmm bridge: %s\n", c->err.msg);
@@ -242,6 +302,10 @@ static int run_lcm(bridge_cli *c)
     while (!stop_flag) {
         int rc = lcm_handle_timeout(c->in, 100);
         vmm_bridge_poll(c->b); /* a prediction finished after the last message */
+        if (write_flag) {
+            on_write_request(c);
+            if (rc < 0) continue; /* SIGUSR1 interrupted the wait */
+        }
         if (rc < 0) {
             if (stop_flag) break; /* the signal interrupted the wait */
             fprintf(stderr, "vmm bridge: lcm_handle failed\n");
@@ -257,6 +321,10 @@ static int finish(bridge_cli *c, int status)
     const vmm_bridge_counts *n;
     if (stop_flag) fprintf(stderr, "vmm bridge: signal received, stopping\n");
     vmm_bridge_flush(c->b); /* the last prediction requested is published before the end */
+    if (c->opt.adapt) {
+        if (vmm_bridge_model_final(c->b)) status = 1; /* counted in publish_failed */
+        if (c->model_out && write_model(c)) status = 1;
+    }
     if (c->file_out && vmm_lcmlog_close(&c->outlog, &c->err)) {
         fprintf(stderr, "vmm bridge: %s\n", c->err.msg);
         status = 1;
@@ -306,6 +374,7 @@ int vmm_cmd_bridge(int argc, char **argv)
         return 1;
     }
     c->p0 = -1;
+    c->forgetting = NAN; /* not given: the estimator's default */
     if ((rc = parse_options(c, argc, argv)) >= 0 || (rc = read_model(c)) > 0 || (rc = resolve_urls(c)) >= 0 ||
         (rc = open_input(c)) >= 0) {
         free(c);
@@ -317,6 +386,8 @@ int vmm_cmd_bridge(int argc, char **argv)
         sigemptyset(&sa.sa_mask);
         sigaction(SIGINT, &sa, NULL);
         sigaction(SIGTERM, &sa, NULL);
+        sa.sa_handler = on_usr1;
+        sigaction(SIGUSR1, &sa, NULL);
         fprintf(stderr, "vmm bridge: subscribed to '%s' on %s, states on '%s', predictions on '%s'\n",
                 c->opt.ch_meas,
                 c->file_in  ? c->in_url

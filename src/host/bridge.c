@@ -29,6 +29,27 @@ typedef struct pred_req {
     vmm_controls c;
 } pred_req;
 
+/* The online adaptation (opt.adapt; allocated only then). */
+typedef struct adapt_state {
+    vmm_adapt ad; /* the recursive estimate (vmm/adapt.h) */
+    int64_t t0;   /* utime of time 0 of the pushed states */
+    int have_t0;
+    int testing;                /* a candidate is being tested */
+    vmm_model cand;             /* the candidate (the estimate when the test started) */
+    vmm_system csys;            /* its system */
+    vmm_ekf cekf;               /* the shadow filter running with it */
+    int tn, tpairs;             /* messages of the test so far; of which with both NIS */
+    double sum_model, sum_cand; /* clipped NIS sums over the pairs */
+    unsigned long next_try;     /* n_used at which a candidate may next be formed */
+    double nis_model, nis_cand; /* means of the last completed test */
+    int refused;                /* the last completed test refused its candidate */
+    int prior_in_use;           /* no switch yet */
+    unsigned long since_model;  /* states published since the last vmm.model_t */
+    vmm_system req_sys;         /* the model in use for the pending prediction request (under mu) */
+    vmm_system wsys;            /* the worker's copy */
+    unsigned char mbuf[VMM_LCM_MODEL_SIZE];
+} adapt_state;
+
 struct vmm_bridge {
     vmm_system sys;
     vmm_bridge_options opt;
@@ -65,6 +86,7 @@ struct vmm_bridge {
     unsigned long res_superseded; /* finished predictions replaced before publication */
     vmm_lcm_prediction wpred;     /* the worker's scratch */
     unsigned char wbuf[VMM_LCM_PREDICTION_SIZE];
+    adapt_state *as; /* online adaptation, NULL when off */
 };
 
 static void *worker_main(void *arg);
@@ -86,6 +108,12 @@ void vmm_bridge_options_default(vmm_bridge_options *o)
     o->jump_confirm = 3;
     o->verbose = 1;
     vmm_filter_settings_default(&o->filter);
+    o->ch_model = VMM_BRIDGE_CH_MODEL;
+    vmm_adapt_default_opts(&o->adapt_opt);
+    o->adapt_window = 300;
+    o->adapt_margin = 0.0;
+    o->nis_clip = 16.27;
+    o->model_every = 10;
 }
 
 const char *vmm_bridge_options_help(void)
@@ -121,6 +149,58 @@ static int check_options(const vmm_bridge_options *o, vmm_err *err)
             return vmm_err_set(err, "options --horizon/--pred-step: %.0f points, at most %d", np,
                                VMM_LCM_PRED_MAX);
     }
+    if (o->adapt) {
+        if (!o->ch_model || !*o->ch_model) return vmm_err_set(err, "bridge: empty model channel name");
+        if (!(o->adapt_opt.T_forget > 0) || !isfinite((double)o->adapt_opt.T_forget))
+            return vmm_err_set(err, "option --forgetting: must be > 0 s");
+        if (o->adapt_window < 10 || o->adapt_window > 10000000)
+            return vmm_err_set(err, "option --adapt-window: %d outside 10..10000000", o->adapt_window);
+        if (!(o->adapt_margin >= 0) || !isfinite(o->adapt_margin))
+            return vmm_err_set(err, "option --adapt-margin: must be >= 0");
+        if (!(o->nis_clip > 0) || !isfinite(o->nis_clip))
+            return vmm_err_set(err, "option --nis-clip: must be > 0");
+        if (o->model_every < 1) return vmm_err_set(err, "option --model-every: must be >= 1");
+    }
+    return 0;
+}
+
+/* 1 when two models have the same terms in the same order with the same flags. */
+static int same_terms(const vmm_model *a, const vmm_model *b)
+{
+    size_t k;
+    if (a->kind != b->kind || a->nX != b->nX || a->nYN != b->nYN) return 0;
+    for (k = 0; k < a->nX; k++)
+        if (memcmp(&a->tX[k].e, &b->tX[k].e, sizeof a->tX[k].e) || a->flagX[k] != b->flagX[k]) return 0;
+    for (k = 0; k < a->nYN; k++)
+        if (memcmp(&a->tYN[k].e, &b->tYN[k].e, sizeof a->tYN[k].e) || a->flagY[k] != b->flagY[k] ||
+            a->flagN[k] != b->flagN[k])
+            return 0;
+    return 1;
+}
+
+/* The adaptation's state from the prior (opt->prior or the system's model). 0, or -1 with err. */
+static int adapt_new(vmm_bridge *b, const vmm_bridge_options *opt, vmm_err *err)
+{
+    const vmm_model *prior = opt->prior ? opt->prior : &b->sys.model;
+    vmm_system *psys;
+    vmm_status st;
+    if (!same_terms(prior, &b->sys.model))
+        return vmm_err_set(err, "option --prior: the prior model has other terms (kind, terms, fixed or "
+                                "tied ones) than the filter's model (--params)");
+    b->as = calloc(1, sizeof *b->as);
+    psys = malloc(sizeof *psys);
+    if (!b->as || !psys) {
+        free(psys);
+        return vmm_err_set(err, "bridge: out of memory");
+    }
+    st = vmm_system_init(psys, &b->sys.ship, prior, b->sys.thrust_source);
+    if (st == VMM_OK) st = vmm_adapt_init(&b->as->ad, psys, &opt->adapt_opt);
+    free(psys);
+    if (st != VMM_OK)
+        return vmm_err_set(err, "option --adapt: the adaptation cannot start from the prior model (%s)",
+                           vmm_status_str(st));
+    b->as->prior_in_use = 1;
+    b->opt.prior = NULL; /* copied into the estimate */
     return 0;
 }
 
@@ -143,8 +223,14 @@ vmm_bridge *vmm_bridge_new(const vmm_system *sys, const vmm_bridge_options *opt,
     b->emit = emit;
     b->user = user;
     b->max_jump_us = (int64_t)(opt->max_jump * 1e6);
+    if (opt->adapt && adapt_new(b, opt, err)) {
+        free(b->as);
+        free(b);
+        return NULL;
+    }
     if (opt->pred_async && opt->pred_every > 0) {
         if (pthread_mutex_init(&b->mu, NULL)) {
+            free(b->as);
             free(b);
             vmm_err_set(err, "bridge: cannot create the prediction worker's mutex");
             return NULL;
@@ -153,6 +239,7 @@ vmm_bridge *vmm_bridge_new(const vmm_system *sys, const vmm_bridge_options *opt,
             pthread_create(&b->worker, NULL, worker_main, b)) {
             /* the conditions are plain memory until used: nothing else to undo */
             pthread_mutex_destroy(&b->mu);
+            free(b->as);
             free(b);
             vmm_err_set(err, "bridge: cannot start the prediction worker thread");
             return NULL;
@@ -175,6 +262,7 @@ void vmm_bridge_free(vmm_bridge *b)
         pthread_cond_destroy(&b->cv_idle);
         pthread_mutex_destroy(&b->mu);
     }
+    free(b->as);
     free(b);
 }
 
@@ -194,6 +282,12 @@ void vmm_bridge_print_summary(FILE *f, const vmm_bridge *b)
             n->received, n->undecodable, n->dropped, n->masked, n->accepted, n->rejected, n->predict_only,
             n->gaps, n->reinit, n->errors, n->states, n->predictions, n->publish_failed, n->time_rejected,
             n->rebased, n->pred_dropped);
+    if (b->as)
+        fprintf(f,
+                "adapt_pushed %lu\nadapt_used %lu\nadapt_gated %lu\ntests %lu\nswitches %lu\n"
+                "tests_void %lu\nmodels %lu\n",
+                n->adapt_pushed, n->adapt_used, n->adapt_gated, n->tests, n->switches, n->tests_void,
+                n->models);
 }
 
 /* ---- output ---- */
@@ -319,10 +413,11 @@ static void *worker_main(void *arg)
         while (!b->req_pending && !b->quit) pthread_cond_wait(&b->cv_req, &b->mu);
         if (b->quit) break;
         r = b->req;
+        if (b->as) b->as->wsys = b->as->req_sys; /* the filter's model may switch meanwhile */
         b->req_pending = 0;
         b->busy = 1;
         pthread_mutex_unlock(&b->mu);
-        predict_from(&b->sys, &b->opt, &r, &b->wpred);
+        predict_from(b->as ? &b->as->wsys : &b->sys, &b->opt, &r, &b->wpred);
         ok = vmm_lcm_prediction_encode(b->wbuf, sizeof b->wbuf, &len, &b->wpred) == VMM_OK;
         pthread_mutex_lock(&b->mu);
         if (b->res_ready) b->res_superseded++;
@@ -355,6 +450,7 @@ static void request_prediction(vmm_bridge *b)
     pthread_mutex_lock(&b->mu);
     if (b->req_pending) b->n.pred_dropped++;
     current_req(b, &b->req);
+    if (b->as) b->as->req_sys = b->sys;
     b->req_pending = 1;
     pthread_cond_signal(&b->cv_req);
     pthread_mutex_unlock(&b->mu);
@@ -405,46 +501,275 @@ static double median_step(const vmm_bridge *b)
     return m % 2 ? d[m / 2] : 0.5 * (d[m / 2 - 1] + d[m / 2]);
 }
 
-/* One filter step to sample s from the previous one (dt > 0 [s]); returns the status bits. */
-static int32_t step(vmm_bridge *b, const sample *s, double dt, int *updated)
+/* What one filter step did. */
+enum { STEP_ERROR, STEP_PREDICT_ONLY, STEP_UPDATED, STEP_REJECTED };
+
+/* One step of ekf (model sys) to sample s from the previous message (dt > 0 [s], its controls
+ * c_prev, the nominal step h): the prediction, in sub-steps of at most h over a gap, then the
+ * update. A failed prediction or update leaves *ekf as it was. *out: STEP_*; returns the
+ * status bits. No counting (the bridge's filter and the adaptation's shadow filter share it). */
+static int32_t filter_step(vmm_ekf *ekf, const vmm_system *sys, const vmm_controls *c_prev, const sample *s,
+                           double dt, double h, double gap_factor, int *out)
 {
     int32_t status = 0;
     int nsub = 1, k;
     vmm_status st;
-    vmm_ekf save = b->ekf;
-    *updated = 0;
-    if (dt > b->opt.gap_factor * b->h) {
-        nsub = (int)ceil(dt / b->h);
+    vmm_ekf save = *ekf;
+    if (dt > gap_factor * h) {
+        nsub = (int)ceil(dt / h);
         status |= VMM_LCM_STATUS_GAP;
-        b->n.gaps++;
     }
     for (k = 0; k < nsub; k++) {
-        st = vmm_ekf_predict(&b->ekf, vmm_system_f, &b->sys, &b->c_last, (vmm_real)(dt / nsub), NULL);
+        st = vmm_ekf_predict(ekf, vmm_system_f, sys, c_prev, (vmm_real)(dt / nsub), NULL);
         if (st != VMM_OK) {
-            b->ekf = save;
-            b->n.errors++;
+            *ekf = save;
+            *out = STEP_ERROR;
             return status | VMM_LCM_STATUS_ERROR;
         }
     }
     if (s->mask == 0) {
-        b->n.predict_only++;
+        *out = STEP_PREDICT_ONLY;
         return status | VMM_LCM_STATUS_PREDICT_ONLY;
     }
-    st = vmm_ekf_update(&b->ekf, s->z, s->mask);
+    st = vmm_ekf_update(ekf, s->z, s->mask);
     if (st == VMM_OK) {
-        b->n.accepted++;
-        b->last_update_utime = s->utime;
-        *updated = 1;
+        *out = STEP_UPDATED;
         return status | VMM_LCM_STATUS_UPDATED;
     }
     if (st == VMM_EREJECTED) {
-        b->n.rejected++;
-        *updated = 1; /* innovation and NIS describe the rejected measurement */
+        *out = STEP_REJECTED;
         return status | VMM_LCM_STATUS_PREDICT_ONLY;
     }
-    b->ekf = save;
-    b->n.errors++;
+    *ekf = save;
+    *out = STEP_ERROR;
     return status | VMM_LCM_STATUS_ERROR;
+}
+
+/* The bridge's filter step to sample s (dt > 0 [s]), counted; returns the status bits.
+ * *updated: the innovation and NIS describe this message (applied or rejected by the gate). */
+static int32_t step(vmm_bridge *b, const sample *s, double dt, int *updated)
+{
+    int out;
+    int32_t status = filter_step(&b->ekf, &b->sys, &b->c_last, s, dt, b->h, b->opt.gap_factor, &out);
+    *updated = out == STEP_UPDATED || out == STEP_REJECTED;
+    if (status & VMM_LCM_STATUS_GAP) b->n.gaps++;
+    switch (out) {
+    case STEP_ERROR: b->n.errors++; break;
+    case STEP_PREDICT_ONLY: b->n.predict_only++; break;
+    case STEP_UPDATED:
+        b->n.accepted++;
+        b->last_update_utime = s->utime;
+        break;
+    default: b->n.rejected++; break;
+    }
+    return status;
+}
+
+/* ---- online adaptation ---- */
+static double clip_nis(const vmm_bridge *b, vmm_real nis)
+{
+    double v = (double)nis;
+    return v < b->opt.nis_clip ? v : b->opt.nis_clip; /* NaN: the clip */
+}
+
+static void fill_coefs(double *dst, const vmm_real *src, size_t n)
+{
+    size_t k;
+    for (k = 0; k < VMM_LCM_MODEL_TERMS; k++) dst[k] = k < n ? (double)src[k] : 0.0;
+}
+
+int vmm_bridge_models(const vmm_bridge *b, vmm_model *in_use, vmm_model *estimate)
+{
+    if (!b || !b->as) return VMM_EINVAL;
+    if (in_use) *in_use = b->sys.model;
+    if (estimate && vmm_adapt_model(estimate, &b->as->ad) != VMM_OK) *estimate = b->sys.model;
+    return 0;
+}
+
+int vmm_bridge_model_msg(const vmm_bridge *b, vmm_lcm_model *m, int32_t extra_status)
+{
+    const adapt_state *a;
+    const vmm_model *u = &b->sys.model;
+    vmm_model est;
+    size_t k;
+    if (!b || !m || !b->as) return VMM_EINVAL;
+    a = b->as;
+    if (vmm_bridge_models(b, NULL, &est)) return VMM_EINVAL;
+    memset(m, 0, sizeof *m);
+    m->utime = b->last_utime;
+    m->kind = (int32_t)u->kind;
+    m->nX = (int32_t)u->nX;
+    m->nYN = (int32_t)u->nYN;
+    for (k = 0; k < u->nX; k++) {
+        const vmm_monomial *e = &u->tX[k].e;
+        m->eX[5 * k] = (int8_t)e->u;
+        m->eX[5 * k + 1] = (int8_t)e->v;
+        m->eX[5 * k + 2] = (int8_t)e->r;
+        m->eX[5 * k + 3] = (int8_t)e->delta;
+        m->eX[5 * k + 4] = (int8_t)e->thrust;
+        m->flagX[k] = (int8_t)u->flagX[k];
+    }
+    for (k = 0; k < u->nYN; k++) {
+        const vmm_monomial *e = &u->tYN[k].e;
+        m->eYN[5 * k] = (int8_t)e->u;
+        m->eYN[5 * k + 1] = (int8_t)e->v;
+        m->eYN[5 * k + 2] = (int8_t)e->r;
+        m->eYN[5 * k + 3] = (int8_t)e->delta;
+        m->eYN[5 * k + 4] = (int8_t)e->thrust;
+        m->flagY[k] = (int8_t)u->flagY[k];
+        m->flagN[k] = (int8_t)u->flagN[k];
+    }
+    fill_coefs(m->X, u->X, u->nX);
+    fill_coefs(m->Y, u->Y, u->nYN);
+    fill_coefs(m->N, u->N, u->nYN);
+    fill_coefs(m->seX, u->seX, u->nX);
+    fill_coefs(m->seY, u->seY, u->nYN);
+    fill_coefs(m->seN, u->seN, u->nYN);
+    fill_coefs(m->estX, est.X, u->nX);
+    fill_coefs(m->estY, est.Y, u->nYN);
+    fill_coefs(m->estN, est.N, u->nYN);
+    fill_coefs(m->se_estX, est.seX, u->nX);
+    fill_coefs(m->se_estY, est.seY, u->nYN);
+    fill_coefs(m->se_estN, est.seN, u->nYN);
+    m->status = extra_status;
+    if (a->refused) m->status |= VMM_LCM_MODEL_REFUSED;
+    if (a->testing) m->status |= VMM_LCM_MODEL_TESTING;
+    if (a->prior_in_use) m->status |= VMM_LCM_MODEL_PRIOR;
+    m->n_updates = clamp32(a->ad.n_used);
+    m->n_tests = clamp32(b->n.tests);
+    m->n_switches = clamp32(b->n.switches);
+    m->window = b->opt.adapt_window;
+    m->nis_model = a->nis_model;
+    m->nis_candidate = a->nis_cand;
+    m->forgetting = (double)b->opt.adapt_opt.T_forget;
+    return 0;
+}
+
+static int publish_model(vmm_bridge *b, int32_t extra_status)
+{
+    vmm_lcm_model m;
+    size_t len;
+    if (vmm_bridge_model_msg(b, &m, extra_status) ||
+        vmm_lcm_model_encode(b->as->mbuf, sizeof b->as->mbuf, &len, &m) != VMM_OK) {
+        b->n.publish_failed++;
+        return -1;
+    }
+    emit(b, b->opt.ch_model, b->as->mbuf, len);
+    b->n.models++;
+    b->as->since_model = 0;
+    return 0;
+}
+
+int vmm_bridge_model_final(vmm_bridge *b)
+{
+    unsigned long failed;
+    if (!b || !b->as) return -1;
+    failed = b->n.publish_failed;
+    if (publish_model(b, VMM_LCM_MODEL_FINAL)) return -1;
+    return b->n.publish_failed == failed ? 0 : -1;
+}
+
+int vmm_bridge_write_params(const vmm_bridge *b, const vmm_provenance *prov, const char *path, vmm_err *err)
+{
+    if (!b || !path) return vmm_err_set(err, "bridge: no model to write");
+    return vmm_params_write_prov(&b->sys.model, prov, path, err);
+}
+
+/* A running test is abandoned (re-initialisation). */
+static void adapt_abandon(vmm_bridge *b)
+{
+    if (b->as && b->as->testing) {
+        b->as->testing = 0;
+        b->n.tests_void++;
+    }
+}
+
+/* The shadow filter's step over the same message as the bridge's (before c_last moves on), and
+ * the test's NIS pair. */
+static void adapt_shadow_step(vmm_bridge *b, const sample *s, double dt, int updated)
+{
+    adapt_state *a = b->as;
+    int out;
+    if (!a->testing) return;
+    (void)filter_step(&a->cekf, &a->csys, &b->c_last, s, dt, b->h, b->opt.gap_factor, &out);
+    a->tn++;
+    if (updated && (out == STEP_UPDATED || out == STEP_REJECTED) && a->cekf.mask == b->ekf.mask) {
+        a->sum_model += clip_nis(b, b->ekf.nis);
+        a->sum_cand += clip_nis(b, a->cekf.nis);
+        a->tpairs++;
+    }
+}
+
+/* The end of a test window: the decision, and the switch when the candidate passes. 1 when the
+ * filter switched. */
+static int adapt_decide(vmm_bridge *b)
+{
+    adapt_state *a = b->as;
+    int i;
+    a->testing = 0;
+    if (2 * a->tpairs < a->tn) {
+        b->n.tests_void++;
+        return 0;
+    }
+    b->n.tests++;
+    a->nis_model = a->sum_model / a->tpairs;
+    a->nis_cand = a->sum_cand / a->tpairs;
+    if (!(a->nis_cand <= (1.0 + b->opt.adapt_margin) * a->nis_model)) {
+        a->refused = 1;
+        return 0;
+    }
+    a->refused = 0;
+    a->prior_in_use = 0;
+    b->sys = a->csys;
+    for (i = 0; i < VMM_NX; i++) b->ekf.x[i] = a->cekf.x[i];
+    memcpy(b->ekf.P, a->cekf.P, sizeof b->ekf.P);
+    b->n.switches++;
+    return 1;
+}
+
+/* A new test: the estimate of the moment as the candidate, the shadow filter from the filter. */
+static void adapt_start_test(vmm_bridge *b)
+{
+    adapt_state *a = b->as;
+    vmm_ship ship;
+    a->next_try = a->ad.n_used + (unsigned long)b->opt.adapt_window;
+    ship = b->sys.ship;
+    if (vmm_adapt_model(&a->cand, &a->ad) != VMM_OK ||
+        vmm_system_init(&a->csys, &ship, &a->cand, b->sys.thrust_source) != VMM_OK) {
+        b->n.tests_void++;
+        return;
+    }
+    a->cekf = b->ekf;
+    a->tn = a->tpairs = 0;
+    a->sum_model = a->sum_cand = 0.0;
+    a->testing = 1;
+}
+
+/* After the bridge's step to s and its published state: the state pushed to the estimate (see
+ * vmm/host/bridge.h for which), the test advanced (allow_test), the model published when due. */
+static void adapt_after(vmm_bridge *b, const sample *s, int32_t status, int allow_test)
+{
+    adapt_state *a = b->as;
+    int switched = 0;
+    int64_t d;
+    if ((status & VMM_LCM_STATUS_UPDATED) && clip_nis(b, b->ekf.nis) < b->opt.nis_clip) {
+        if (!a->have_t0 || vmm_utime_diff(&d, s->utime, a->t0) || d < 0) {
+            a->t0 = s->utime;
+            a->have_t0 = 1;
+            d = 0;
+        }
+        (void)vmm_adapt_push(&a->ad, (vmm_real)((double)d / 1e6), b->ekf.x, &s->c);
+        b->n.adapt_pushed++;
+        b->n.adapt_used = a->ad.n_used;
+        b->n.adapt_gated = a->ad.n_gated;
+    }
+    if (allow_test) {
+        if (a->testing && a->tn >= b->opt.adapt_window) switched = adapt_decide(b);
+        if (!a->testing && a->ad.n_used >= a->next_try && a->ad.n_used >= (unsigned long)b->opt.adapt_window)
+            adapt_start_test(b);
+    }
+    if (switched || ++a->since_model >= (unsigned long)b->opt.model_every)
+        (void)publish_model(b, switched ? VMM_LCM_MODEL_SWITCHED : 0);
 }
 
 /* Initialises from the buffer exactly as vmm_filter_run does at sample 0 (the same functions,
@@ -500,6 +825,7 @@ static int start(vmm_bridge *b)
         b->c_last = s->c;
         b->last_utime = s->utime;
         publish_state(b, s, status, updated);
+        if (b->as) adapt_after(b, s, status, 0);
         published++;
     }
     b->nbuf = b->nfull = 0;
@@ -514,6 +840,7 @@ static void restart(vmm_bridge *b, const sample *s, const char *why, double gap)
                 (long long)s->utime, b->opt.max_gap);
     b->running = 0;
     b->nbuf = b->nfull = 0;
+    adapt_abandon(b);
 }
 
 int vmm_utime_diff(int64_t *d, int64_t a, int64_t b)
@@ -555,6 +882,8 @@ static int time_jump(vmm_bridge *b, const sample *s, int64_t d)
     b->nbuf = b->nfull = 0;
     b->have_last = 0;
     b->njump = 0;
+    adapt_abandon(b);
+    if (b->as) b->as->have_t0 = 0; /* the pushed states' times on the new base */
     return 1;
 }
 
@@ -596,9 +925,11 @@ static int process(vmm_bridge *b, const sample *s)
         return 0;
     }
     status = step(b, s, dt, &updated);
+    if (b->as) adapt_shadow_step(b, s, dt, updated);
     b->c_last = s->c;
     b->last_utime = s->utime;
     publish_state(b, s, status, updated);
+    if (b->as) adapt_after(b, s, status, 1);
     return 1;
 }
 

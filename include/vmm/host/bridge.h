@@ -36,6 +36,28 @@
  *     vmm_bridge_flush. Its utime says which state it starts from.
  * A failed filter step (VMM_ESPEED, non-finite ...) leaves the state as it was
  * (STATUS_ERROR, counted); nothing here aborts on bad input.
+ *
+ * Online adaptation (adapt = 1; vmm/adapt.h does the estimation, docs/adaptation.md):
+ *   - the estimate starts from the prior (opt.prior, or the system's model) and takes, through
+ *     vmm_adapt_push, every filtered state that followed an accepted measurement update whose
+ *     NIS is at most nis_clip (an outlier the filter took is not pushed; a state predicted
+ *     through a dropout, a gap, a failed step or a masked message without positions neither),
+ *     at time (utime - the first utime) / 1e6 [s];
+ *   - the filter and the predictions use the model "in use": at first the system's model, then
+ *     the last candidate that passed the consistency test. A test starts when the estimate has
+ *     used adapt_window samples (and again after each test): the candidate is the estimate at
+ *     that moment (vmm_adapt_model), and a shadow EKF copied from the filter runs with it over
+ *     the next adapt_window messages, fed exactly as the filter. Over the messages where both
+ *     computed an innovation, each NIS is clipped at nis_clip and averaged: nis_model (the
+ *     filter's), nis_candidate (the shadow's). The candidate passes when at least half of the
+ *     window's messages were paired and nis_candidate <= (1 + adapt_margin) nis_model; then the
+ *     filter switches to it (its model, and the shadow's state and covariance). Otherwise it
+ *     is refused and the filter keeps its model. A re-initialisation abandons a running test;
+ *   - a vmm.model_t on ch_model every model_every published states, at every switch, and by
+ *     vmm_bridge_model_final at the end (STATUS_FINAL);
+ *   - vmm_bridge_write_params writes the model in use as a parameter file (vmm_ofile: never
+ *     half-written).
+ * With adapt = 0 nothing of this runs and the message path is the one above.
  */
 #ifndef VMM_HOST_BRIDGE_H
 #define VMM_HOST_BRIDGE_H
@@ -53,12 +75,15 @@ extern "C" {
 #include "vmm/system.h"
 #include "vmm/ekf.h"
 #include "vmm/lcm_codec.h"
+#include "vmm/adapt.h"
 #include "vmm/host/err.h"
 #include "vmm/host/filter.h"
+#include "vmm/host/io.h"
 
 #define VMM_BRIDGE_CH_MEAS  "VMM_MEASUREMENT"
 #define VMM_BRIDGE_CH_STATE "VMM_STATE"
 #define VMM_BRIDGE_CH_PRED  "VMM_PREDICTION"
+#define VMM_BRIDGE_CH_MODEL "VMM_MODEL"
 #define VMM_BRIDGE_INIT_MAX 64
 
 typedef struct vmm_bridge_options {
@@ -81,6 +106,19 @@ typedef struct vmm_bridge_options {
        samples; h <= 0 means the median step of the buffered samples (the whole run's median
        for `vmm filter`: equal for evenly sampled data). forward_only is ignored. */
     vmm_filter_settings filter;
+    /* online adaptation (see above) */
+    int adapt;                /* 1: on (default 0) */
+    const char *ch_model;     /* vmm.model_t channel (VMM_MODEL) */
+    const vmm_model *prior;   /* the adaptation's prior (copied at vmm_bridge_new); NULL: the
+                                 system's model */
+    vmm_adapt_opts adapt_opt; /* the estimator's settings (vmm_adapt_default_opts; T_forget is
+                                 --forgetting) */
+    int adapt_window;         /* N: messages per consistency test, >= 10 (default 300) */
+    double adapt_margin;      /* a candidate passes with nis_candidate <= (1 + margin) nis_model,
+                                 >= 0 (default 0: not worse) */
+    double nis_clip;          /* NIS clipped at this in the test's means; states with a larger
+                                 NIS are not pushed (default 16.27, chi2(3) at 0.999) */
+    int model_every;          /* a vmm.model_t every K published states, >= 1 (default 10) */
 } vmm_bridge_options;
 
 typedef struct vmm_bridge_counts {
@@ -100,6 +138,15 @@ typedef struct vmm_bridge_counts {
     unsigned long time_rejected;  /* implausible utime jumps rejected */
     unsigned long rebased;        /* re-initialisations on a new time base */
     unsigned long pred_dropped;   /* prediction requests or results replaced by newer ones */
+    /* online adaptation (0 without it) */
+    unsigned long adapt_pushed; /* states pushed to the estimate */
+    unsigned long adapt_used;   /* samples that updated it (vmm_adapt n_used) */
+    unsigned long adapt_gated;  /* samples its residual gate refused */
+    unsigned long tests;        /* consistency tests completed */
+    unsigned long switches;     /* of which passed: the filter switched model */
+    unsigned long tests_void;   /* tests abandoned (re-initialisation, too few paired NIS,
+                                     candidate not usable) */
+    unsigned long models;       /* vmm.model_t published */
 } vmm_bridge_counts;
 
 /* Where encoded output goes: (channel, bytes). Returns 0 on success. */
@@ -134,7 +181,17 @@ void vmm_bridge_options_default(vmm_bridge_options *opt);
     "    --gate G           chi-square gate on the NIS, 0: off (0)\n"                                        \
     "    --rk4              RK4 propagation in the EKF (default: forward Euler)\n"                           \
     "    --n-init N         samples for the initial state (5)\n"                                             \
-    "    --p0 method|data   velocity block of P0 (data)\n"
+    "    --p0 method|data   velocity block of P0 (data)\n"                                                   \
+    "    online adaptation (docs/adaptation.md):\n"                                                          \
+    "    --adapt            re-identify the model while sailing; publish it (vmm.model_t)\n"                 \
+    "    --forgetting T     memory of the estimate's forgetting [s] (300)\n"                                 \
+    "    --prior P          the estimate's prior parameter file (default: --params)\n"                       \
+    "    --model-channel C  vmm.model_t channel (VMM_MODEL)\n"                                               \
+    "    --model-every K    a vmm.model_t every K filtered states, and at each switch (10)\n"                \
+    "    --adapt-window N   messages per consistency test of a candidate model (300)\n"                      \
+    "    --adapt-margin M   the candidate passes when its mean NIS <= (1+M) * the model's (0)\n"             \
+    "    --nis-clip C       NIS clipped at C in the means; larger NIS: not adapted on (16.27)\n"             \
+    "    --model-out FILE   the model in use as a parameter file at exit and on SIGUSR1\n"
 /* Help text of these options (static). */
 const char *vmm_bridge_options_help(void);
 
@@ -166,6 +223,18 @@ void vmm_bridge_print_summary(FILE *f, const vmm_bridge *b);
 /* The prediction of the bridge's current filtered state (utime of that state); VMM_EINVAL
  * before initialisation. Usable without LCM (benchmarks). */
 int vmm_bridge_predict(vmm_bridge *b, vmm_lcm_prediction *pred);
+
+/* Adaptation (adapt = 1; VMM_EINVAL / NULL without it). The model in use (filter and
+ * predictions) into *in_use, the current estimate into *estimate (either may be NULL). */
+int vmm_bridge_models(const vmm_bridge *b, vmm_model *in_use, vmm_model *estimate);
+/* The vmm.model_t of the moment (utime of the last processed message; status bits as
+ * published, plus extra_status). */
+int vmm_bridge_model_msg(const vmm_bridge *b, vmm_lcm_model *m, int32_t extra_status);
+/* Publishes the last vmm.model_t (STATUS_FINAL) on ch_model (the end of an input). 0, -1. */
+int vmm_bridge_model_final(vmm_bridge *b);
+/* Writes the model in use as a parameter file (vmm_params_write_prov, prov may be NULL):
+ * atomically, the old file untouched on any failure. 0, or -1 with err. */
+int vmm_bridge_write_params(const vmm_bridge *b, const vmm_provenance *prov, const char *path, vmm_err *err);
 
 /* LCM glue: an emit function publishing on an lcm_t (user = the lcm_t *). */
 int vmm_bridge_emit_lcm(void *user, const char *channel, const unsigned char *buf, size_t len);
