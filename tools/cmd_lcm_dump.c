@@ -1,5 +1,5 @@
-/* tools/cmd_lcm_dump.c -- `vmm lcm-dump LOG --out OUT.csv`: filtered states (and predictions)
- * of an LCM log as run files. */
+/* tools/cmd_lcm_dump.c -- `vmm lcm-dump LOG --out OUT.csv`: filtered states (and predictions,
+ * and the models of `vmm bridge --adapt`) of an LCM log as run files. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -13,13 +13,19 @@
 #include "vmm/host/run.h"
 
 const char vmm_help_lcm_dump[] =
-    "vmm lcm-dump LOG --out OUT.csv [--predictions PRED.csv] [--state-channel C]\n"
-    "             [--pred-channel C] [--skip-corrupt]\n"
+    "vmm lcm-dump LOG --out OUT.csv [--predictions PRED.csv] [--models MODEL.csv]\n"
+    "             [--state-channel C] [--pred-channel C] [--model-channel C] [--skip-corrupt]\n"
     "    writes the vmm.filtered_state_t messages of an LCM log as a run file: time [s] (utime\n"
     "    / 1e6), x0 y0 psi u v r, the controls delta thrust rev, the covariance diagonal\n"
     "    P_x0 .. P_r, the innovations nu_x0 nu_y0 nu_psi, nis, status and the counters; with\n"
     "    --predictions the vmm.prediction_t messages, one row per point: start [s], ahead [s],\n"
-    "    t = start + ahead [s], x0 y0 psi, status. Channels default VMM_STATE, VMM_PREDICTION;\n"
+    "    t = start + ahead [s], x0 y0 psi, status; with --models the vmm.model_t messages\n"
+    "    (`vmm bridge --adapt`), one row each: time [s], status, n_updates, n_tests,\n"
+    "    n_switches, window, nis_model, nis_candidate, forgetting, then per term (X, Y, N in\n"
+    "    the model's order, absent ones left out) NAME (in use), se_NAME, est_NAME (the\n"
+    "    running estimate), se_est_NAME; the terms are those of the first model message (a\n"
+    "    later one with other terms is counted undecodable). Channels default VMM_STATE,\n"
+    "    VMM_PREDICTION, VMM_MODEL;\n"
     "    messages on them that do not decode are counted and skipped. Corrupt log events (a\n"
     "    header that does not fit the file, a bad sync word) are skipped up to the next valid\n"
     "    event and counted; they make the command fail (exit 1, after writing the outputs)\n"
@@ -32,6 +38,9 @@ static const char *state_cols[] = {
     "rev",    "P_x0", "P_y0",   "P_psi",      "P_u",        "P_v",       "P_r",     "nu_x0", "nu_y0",
     "nu_psi", "nis",  "status", "n_accepted", "n_rejected", "n_dropped", "n_reinit"};
 static const char *pred_cols[] = {"start", "ahead", "t", "x0", "y0", "psi", "status"};
+static const char *model_cols[] = {"time",   "status",    "n_updates",     "n_tests",   "n_switches",
+                                   "window", "nis_model", "nis_candidate", "forgetting"};
+#define NMC (sizeof model_cols / sizeof model_cols[0])
 #define NSC (sizeof state_cols / sizeof state_cols[0])
 #define NPC (sizeof pred_cols / sizeof pred_cols[0])
 
@@ -44,12 +53,15 @@ static int add_cols(vmm_run *r, const char **names, size_t n)
 }
 
 typedef struct dump_cli {
-    const char *log_path, *out, *pred_out, *ch_state, *ch_pred;
+    const char *log_path, *out, *pred_out, *model_out, *ch_state, *ch_pred, *ch_model;
     int skip_corrupt;
-    vmm_run rs, rp;
+    vmm_run rs, rp, rm;
     vmm_err err;
     vmm_lcmlog log;
-    unsigned long nstate, npred, nbad, nother;
+    unsigned long nstate, npred, nmodel, nbad, nother;
+    int have_layout;      /* the model columns are set (from the first model message) */
+    vmm_lcm_model layout; /* that message: its kind, terms and flags */
+    double *mrow;         /* a row of rm */
 } dump_cli;
 
 /* The options and the output paths checked. -1: go on; else the exit status. */
@@ -59,10 +71,12 @@ static int parse_options(dump_cli *c, int argc, char **argv)
                              {"--predictions", OPT_STR, &c->pred_out, NULL, 0, 0, NULL},
                              {"--state-channel", OPT_STR, &c->ch_state, NULL, 0, 0, NULL},
                              {"--pred-channel", OPT_STR, &c->ch_pred, NULL, 0, 0, NULL},
+                             {"--models", OPT_STR, &c->model_out, NULL, 0, 0, NULL},
+                             {"--model-channel", OPT_STR, &c->ch_model, NULL, 0, 0, NULL},
                              {"--skip-corrupt", OPT_FLAG, &c->skip_corrupt, NULL, 0, 0, NULL},
                              OPT_END};
     const opt_spec *const tables[] = {spec, NULL};
-    const char *files[1], *ins[2];
+    const char *files[1], *ins[3];
     opt_list pos;
     int i;
     pos.v = files;
@@ -71,17 +85,25 @@ static int parse_options(dump_cli *c, int argc, char **argv)
     if (i) return i == OPTS_HELP ? 0 : 2;
     c->log_path = pos.n ? pos.v[0] : NULL;
     if (!c->log_path || !c->out) return opts_usage("lcm-dump", "LOG and --out are required");
-    if (opts_is_stdio(c->out) && opts_is_stdio(c->pred_out))
-        return opts_usage("lcm-dump", "--out - and --predictions -: only one of them can be standard output");
+    if (opts_is_stdio(c->out) + opts_is_stdio(c->pred_out) + opts_is_stdio(c->model_out) > 1)
+        return opts_usage("lcm-dump",
+                          "--out, --predictions, --models: only one of them can be standard output");
     ins[0] = c->log_path;
     ins[1] = c->out;
+    ins[2] = c->pred_out;
     if (vmm_check_output_not_input(c->out, ins, 1, &c->err) ||
-        (c->pred_out && vmm_check_output_not_input(c->pred_out, ins, 2, &c->err))) {
+        (c->pred_out && vmm_check_output_not_input(c->pred_out, ins, 2, &c->err)) ||
+        (c->model_out && vmm_check_output_not_input(c->model_out, ins, 3, &c->err))) {
         fprintf(stderr, "vmm lcm-dump: %s\n", c->err.msg);
         return 2;
     }
     if (c->pred_out && !opts_is_stdio(c->out) && !strcmp(c->out, c->pred_out))
         return opts_usage("lcm-dump", "--out and --predictions are the same file %s", c->out);
+    if (c->model_out && !opts_is_stdio(c->model_out) &&
+        ((!opts_is_stdio(c->out) && !strcmp(c->out, c->model_out)) ||
+         (c->pred_out && !strcmp(c->pred_out, c->model_out))))
+        return opts_usage("lcm-dump", "--models names the same file as --out or --predictions: %s",
+                          c->model_out);
     return -1;
 }
 
@@ -124,6 +146,115 @@ static int add_prediction(vmm_run *rp, const vmm_lcm_prediction *p)
     return rc;
 }
 
+/* The term names of a model message into a model of its kind and terms (*tmp); 0, or -1 when the
+ * message does not describe one (kind, exponents 0..4, flags). */
+static int model_terms(vmm_model *tmp, const vmm_lcm_model *m)
+{
+    int k, j;
+    memset(tmp, 0, sizeof *tmp);
+    if (m->kind < 0 || m->kind > (int32_t)VMM_CUSTOM) return -1;
+    tmp->kind = (vmm_model_kind)m->kind;
+    tmp->nX = (size_t)m->nX;
+    tmp->nYN = (size_t)m->nYN;
+    for (k = 0; k < m->nX + m->nYN; k++) {
+        const int8_t *e = k < m->nX ? &m->eX[5 * k] : &m->eYN[5 * (k - m->nX)];
+        vmm_monomial *t = k < m->nX ? &tmp->tX[k].e : &tmp->tYN[k - m->nX].e;
+        for (j = 0; j < 5; j++)
+            if (e[j] < 0 || e[j] > 4) return -1;
+        t->u = (unsigned char)e[0];
+        t->v = (unsigned char)e[1];
+        t->r = (unsigned char)e[2];
+        t->delta = (unsigned char)e[3];
+        t->thrust = (unsigned char)e[4];
+    }
+    for (k = 0; k < VMM_LCM_MODEL_TERMS; k++) {
+        if (m->flagX[k] < 0 || m->flagX[k] > 3 || m->flagY[k] < 0 || m->flagY[k] > 3 || m->flagN[k] < 0 ||
+            m->flagN[k] > 3)
+            return -1;
+        tmp->flagX[k] = (unsigned char)m->flagX[k];
+        tmp->flagY[k] = (unsigned char)m->flagY[k];
+        tmp->flagN[k] = (unsigned char)m->flagN[k];
+    }
+    return 0;
+}
+
+/* 1 when m has the terms of the layout message. */
+static int same_layout(const vmm_lcm_model *a, const vmm_lcm_model *m)
+{
+    return a->kind == m->kind && a->nX == m->nX && a->nYN == m->nYN && !memcmp(a->eX, m->eX, sizeof a->eX) &&
+           !memcmp(a->eYN, m->eYN, sizeof a->eYN) && !memcmp(a->flagX, m->flagX, sizeof a->flagX) &&
+           !memcmp(a->flagY, m->flagY, sizeof a->flagY) && !memcmp(a->flagN, m->flagN, sizeof a->flagN);
+}
+
+/* Whether term k of dof d is a column (absent Y/N terms are not). */
+static int term_present(const vmm_lcm_model *m, int d, int k)
+{
+    const int8_t *f = d == 0 ? m->flagX : d == 1 ? m->flagY : m->flagN;
+    return f[k] != VMM_LCM_FLAG_ABSENT;
+}
+
+/* The model columns from the first model message m. 0, -1 bad message, -2 out of memory. */
+static int model_columns(dump_cli *c, const vmm_lcm_model *m)
+{
+    static const char *const pre[4] = {"", "se_", "est_", "se_est_"};
+    vmm_model tmp;
+    int d, k, j;
+    if (model_terms(&tmp, m)) return -1;
+    if (add_cols(&c->rm, model_cols, NMC)) return -2;
+    for (d = 0; d < 3; d++) {
+        int n = d == 0 ? m->nX : m->nYN;
+        for (k = 0; k < n; k++) {
+            char name[64], col[80];
+            if (!term_present(m, d, k)) continue;
+            if (vmm_model_term_name(name, sizeof name, &tmp, (vmm_dof)d, (size_t)k) != VMM_OK) return -1;
+            for (j = 0; j < 4; j++) {
+                snprintf(col, sizeof col, "%s%s", pre[j], name);
+                if (vmm_run_add_col(&c->rm, col) < 0) return -2;
+            }
+        }
+    }
+    c->mrow = malloc(c->rm.ncol * sizeof *c->mrow);
+    if (!c->mrow) return -2;
+    c->layout = *m;
+    c->have_layout = 1;
+    return 0;
+}
+
+/* One model message as a row of rm. 0, -1 bad (counted by the caller), -2 out of memory. */
+static int add_model(dump_cli *c, const vmm_lcm_model *m)
+{
+    double *row;
+    size_t j = NMC;
+    int d, k, rc;
+    if (!c->have_layout && (rc = model_columns(c, m)) != 0) return rc;
+    if (!same_layout(&c->layout, m)) return -1;
+    row = c->mrow;
+    row[0] = (double)m->utime / 1e6;
+    row[1] = m->status;
+    row[2] = m->n_updates;
+    row[3] = m->n_tests;
+    row[4] = m->n_switches;
+    row[5] = m->window;
+    row[6] = m->nis_model;
+    row[7] = m->nis_candidate;
+    row[8] = m->forgetting;
+    for (d = 0; d < 3; d++) {
+        const double *v = d == 0 ? m->X : d == 1 ? m->Y : m->N;
+        const double *se = d == 0 ? m->seX : d == 1 ? m->seY : m->seN;
+        const double *ev = d == 0 ? m->estX : d == 1 ? m->estY : m->estN;
+        const double *es = d == 0 ? m->se_estX : d == 1 ? m->se_estY : m->se_estN;
+        int n = d == 0 ? m->nX : m->nYN;
+        for (k = 0; k < n; k++) {
+            if (!term_present(m, d, k)) continue;
+            row[j++] = v[k];
+            row[j++] = se[k];
+            row[j++] = ev[k];
+            row[j++] = es[k];
+        }
+    }
+    return vmm_run_append(&c->rm, row) ? -2 : 0;
+}
+
 /* Every event of the log into rs and rp, counted. 0, or 1 with a message. */
 static int read_log(dump_cli *c)
 {
@@ -146,6 +277,15 @@ static int read_log(dump_cli *c)
                 if (add_prediction(&c->rp, &p)) rc = 1;
                 c->npred++;
             }
+        } else if (c->model_out && !strcmp(ev.channel, c->ch_model)) {
+            static vmm_lcm_model m;
+            int mr;
+            if (vmm_lcm_model_decode(&m, ev.data, ev.datalen) != VMM_OK || (mr = add_model(c, &m)) == -1) {
+                c->nbad++;
+            } else {
+                if (mr) rc = 1;
+                c->nmodel++;
+            }
         } else {
             c->nother++;
         }
@@ -165,25 +305,31 @@ static int read_log(dump_cli *c)
 static int write_outputs(dump_cli *c)
 {
     const vmm_lcmlog *log = &c->log;
-    if (c->nstate + c->npred + c->nbad + c->nother == 0 && log->skipped_events) {
+    if (c->nstate + c->npred + c->nmodel + c->nbad + c->nother == 0 && log->skipped_events) {
         fprintf(stderr,
                 "vmm lcm-dump: %s: no valid LCM event; corrupt from byte %lld (%s), "
                 "%lld bytes skipped\n",
                 c->log_path, log->first_skip, log->first_why, log->skipped_bytes);
         return 1;
     }
-    if (c->nstate + c->npred + c->nbad + c->nother == 0) {
+    if (c->nstate + c->npred + c->nmodel + c->nbad + c->nother == 0) {
         fprintf(stderr, "vmm lcm-dump: %s: no LCM events found (empty, or not an LCM log file)\n",
                 c->log_path);
         return 1;
     }
+    if (c->model_out && !c->have_layout && add_cols(&c->rm, model_cols, NMC)) {
+        fprintf(stderr, "vmm lcm-dump: out of memory\n");
+        return 1;
+    }
     if (vmm_run_write(&c->rs, c->out, &c->err) ||
-        (c->pred_out && vmm_run_write(&c->rp, c->pred_out, &c->err))) {
+        (c->pred_out && vmm_run_write(&c->rp, c->pred_out, &c->err)) ||
+        (c->model_out && vmm_run_write(&c->rm, c->model_out, &c->err))) {
         fprintf(stderr, "vmm lcm-dump: %s\n", c->err.msg);
         return 1;
     }
-    fprintf(stderr, "states %lu\npredictions %lu\nundecodable %lu\nother %lu\n", c->nstate, c->npred, c->nbad,
-            c->nother);
+    fprintf(stderr, "states %lu\npredictions %lu\n", c->nstate, c->npred);
+    if (c->model_out) fprintf(stderr, "models %lu\n", c->nmodel);
+    fprintf(stderr, "undecodable %lu\nother %lu\n", c->nbad, c->nother);
     if (!log->skipped_events) return 0;
     fprintf(stderr, "corrupt %lu\nskipped_bytes %lld\n", log->skipped_events, log->skipped_bytes);
     fprintf(stderr,
@@ -201,6 +347,7 @@ int vmm_cmd_lcm_dump(int argc, char **argv)
     memset(&c, 0, sizeof c);
     c.ch_state = VMM_BRIDGE_CH_STATE;
     c.ch_pred = VMM_BRIDGE_CH_PRED;
+    c.ch_model = VMM_BRIDGE_CH_MODEL;
     if ((rc = parse_options(&c, argc, argv)) >= 0) return rc;
     if (vmm_lcmlog_open(&c.log, c.log_path, &c.err)) {
         fprintf(stderr, "vmm lcm-dump: %s\n", c.err.msg);
@@ -208,6 +355,7 @@ int vmm_cmd_lcm_dump(int argc, char **argv)
     }
     vmm_run_init(&c.rs);
     vmm_run_init(&c.rp);
+    vmm_run_init(&c.rm);
     if (add_cols(&c.rs, state_cols, NSC) || add_cols(&c.rp, pred_cols, NPC)) {
         fprintf(stderr, "vmm lcm-dump: out of memory\n");
         rc = 1;
@@ -217,5 +365,7 @@ int vmm_cmd_lcm_dump(int argc, char **argv)
     vmm_lcmlog_close(&c.log, NULL);
     vmm_run_free(&c.rs);
     vmm_run_free(&c.rp);
+    vmm_run_free(&c.rm);
+    free(c.mrow);
     return rc;
 }
