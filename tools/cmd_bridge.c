@@ -114,6 +114,8 @@ static int parse_options(bridge_cli *c, int argc, char **argv)
             {"--adapt-window", OPT_INT, &opt->adapt_window, NULL, 10, 10000000, NULL},
             {"--adapt-margin", OPT_REAL, &opt->adapt_margin, NULL, 0, HUGE_VAL, NULL},
             {"--nis-clip", OPT_REAL, &opt->nis_clip, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--outlier-ratio", OPT_REAL, &opt->outlier_ratio, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--outlier-hold", OPT_INT, &opt->outlier_hold, NULL, 0, 1000000, NULL},
             {"--model-out", OPT_STR, &c->model_out, NULL, 0, 0, NULL},
             OPT_END};
         const opt_spec *const tables[] = {spec, NULL};

@@ -45,8 +45,11 @@ typedef struct adapt_state {
     int refused;                /* the last completed test refused its candidate */
     int prior_in_use;           /* no switch yet */
     unsigned long since_model;  /* states published since the last vmm.model_t */
-    vmm_system req_sys;         /* the model in use for the pending prediction request (under mu) */
-    vmm_system wsys;            /* the worker's copy */
+    double nis_ref;             /* running mean of the clipped NIS (the outlier test) */
+    int nis_ref_n;
+    int hold; /* states still held back after an outlier */ /* updates in it, up to 50 */
+    vmm_system req_sys; /* the model in use for the pending prediction request (under mu) */
+    vmm_system wsys;    /* the worker's copy */
     unsigned char mbuf[VMM_LCM_MODEL_SIZE];
 } adapt_state;
 
@@ -112,7 +115,9 @@ void vmm_bridge_options_default(vmm_bridge_options *o)
     vmm_adapt_default_opts(&o->adapt_opt);
     o->adapt_window = 300;
     o->adapt_margin = 0.0;
-    o->nis_clip = 16.27;
+    o->nis_clip = 100.0;
+    o->outlier_ratio = 20.0;
+    o->outlier_hold = 20;
     o->model_every = 10;
 }
 
@@ -159,6 +164,10 @@ static int check_options(const vmm_bridge_options *o, vmm_err *err)
             return vmm_err_set(err, "option --adapt-margin: must be >= 0");
         if (!(o->nis_clip > 0) || !isfinite(o->nis_clip))
             return vmm_err_set(err, "option --nis-clip: must be > 0");
+        if (!(o->outlier_ratio >= 1) || !isfinite(o->outlier_ratio))
+            return vmm_err_set(err, "option --outlier-ratio: must be >= 1");
+        if (o->outlier_hold < 0 || o->outlier_hold > 1000000)
+            return vmm_err_set(err, "option --outlier-hold: %d outside 0..1000000", o->outlier_hold);
         if (o->model_every < 1) return vmm_err_set(err, "option --model-every: must be >= 1");
     }
     return 0;
@@ -745,6 +754,24 @@ static void adapt_start_test(vmm_bridge *b)
     a->testing = 1;
 }
 
+/* 1 when an update's NIS marks an outlier (or the filter's recovery from one): above
+ * outlier_ratio times the running mean of the clipped NIS (an exponential mean over about 50
+ * updates; the outliers themselves do not enter it). Updates the mean. */
+static int adapt_outlier(vmm_bridge *b, vmm_real nis)
+{
+    adapt_state *a = b->as;
+    double v = clip_nis(b, nis);
+    if (!(nis == nis)) return 1;
+    if (a->nis_ref_n < 50) { /* the plain mean of the first 50, then exponential */
+        a->nis_ref = (a->nis_ref * a->nis_ref_n + v) / (a->nis_ref_n + 1);
+        a->nis_ref_n++;
+        return 0;
+    }
+    if ((double)nis > b->opt.outlier_ratio * a->nis_ref) return 1;
+    a->nis_ref += (v - a->nis_ref) / 50.0;
+    return 0;
+}
+
 /* After the bridge's step to s and its published state: the state pushed to the estimate (see
  * vmm/host/bridge.h for which), the test advanced (allow_test), the model published when due. */
 static void adapt_after(vmm_bridge *b, const sample *s, int32_t status, int allow_test)
@@ -752,7 +779,9 @@ static void adapt_after(vmm_bridge *b, const sample *s, int32_t status, int allo
     adapt_state *a = b->as;
     int switched = 0;
     int64_t d;
-    if ((status & VMM_LCM_STATUS_UPDATED) && clip_nis(b, b->ekf.nis) < b->opt.nis_clip) {
+    if ((status & VMM_LCM_STATUS_UPDATED) && adapt_outlier(b, b->ekf.nis)) a->hold = b->opt.outlier_hold;
+    else if (a->hold > 0) a->hold--;
+    else if (status & VMM_LCM_STATUS_UPDATED) {
         if (!a->have_t0 || vmm_utime_diff(&d, s->utime, a->t0) || d < 0) {
             a->t0 = s->utime;
             a->have_t0 = 1;

@@ -40,9 +40,10 @@
  * Online adaptation (adapt = 1; vmm/adapt.h does the estimation, docs/adaptation.md):
  *   - the estimate starts from the prior (opt.prior, or the system's model) and takes, through
  *     vmm_adapt_push, every filtered state that followed an accepted measurement update whose
- *     NIS is at most nis_clip (an outlier the filter took is not pushed; a state predicted
- *     through a dropout, a gap, a failed step or a masked message without positions neither),
- *     at time (utime - the first utime) / 1e6 [s];
+ *     NIS is not an outlier (above outlier_ratio times the running mean of the clipped NIS:
+ *     an outlier the filter took, and the outlier_hold states after it (its recovery), are
+ *     not pushed; nor is a state predicted through a dropout, a failed step or a message
+ *     without positions), at time (utime - the first utime) / 1e6 [s];
  *   - the filter and the predictions use the model "in use": at first the system's model, then
  *     the last candidate that passed the consistency test. A test starts when the estimate has
  *     used adapt_window samples (and again after each test): the candidate is the estimate at
@@ -116,8 +117,12 @@ typedef struct vmm_bridge_options {
     int adapt_window;         /* N: messages per consistency test, >= 10 (default 300) */
     double adapt_margin;      /* a candidate passes with nis_candidate <= (1 + margin) nis_model,
                                  >= 0 (default 0: not worse) */
-    double nis_clip;          /* NIS clipped at this in the test's means; states with a larger
-                                 NIS are not pushed (default 16.27, chi2(3) at 0.999) */
+    double nis_clip;          /* NIS clipped at this in the test's means and the running mean
+                                 (default 100: an outlier weighs as 100, not 1e5) */
+    double outlier_ratio;     /* a state whose NIS exceeds this times the running mean of the
+                                 clipped NIS is an outlier, not pushed, >= 1 (default 20) */
+    int outlier_hold;         /* nor are the next K states after an outlier (the filter's
+                                 recovery from it), >= 0 (default 20) */
     int model_every;          /* a vmm.model_t every K published states, >= 1 (default 10) */
 } vmm_bridge_options;
 
@@ -190,7 +195,9 @@ void vmm_bridge_options_default(vmm_bridge_options *opt);
     "    --model-every K    a vmm.model_t every K filtered states, and at each switch (10)\n"                \
     "    --adapt-window N   messages per consistency test of a candidate model (300)\n"                      \
     "    --adapt-margin M   the candidate passes when its mean NIS <= (1+M) * the model's (0)\n"             \
-    "    --nis-clip C       NIS clipped at C in the means; larger NIS: not adapted on (16.27)\n"             \
+    "    --nis-clip C       each NIS clipped at C in the test's means (100)\n"                               \
+    "    --outlier-ratio R  a state whose NIS is over R * the running mean NIS is not adapted on (20)\n"     \
+    "    --outlier-hold K   nor are the K states after it (20)\n"                                            \
     "    --model-out FILE   the model in use as a parameter file at exit and on SIGUSR1\n"
 /* Help text of these options (static). */
 const char *vmm_bridge_options_help(void);
