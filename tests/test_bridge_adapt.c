@@ -478,6 +478,324 @@ static void test_faults(void **state)
     }
 }
 
+/* ---- the commands ---- */
+
+/* The voyage's measurements as a run file (time x0 y0 psi delta thrust). */
+static void write_run(const char *path, const double *truth, size_t n)
+{
+    FILE *f = fopen(path, "w");
+    size_t k;
+    assert_non_null(f);
+    fprintf(f, "time,x0,y0,psi,delta,thrust\n");
+    for (k = 0; k < n; k++) {
+        vmm_lcm_measurement m;
+        measurement(&m, truth, k);
+        fprintf(f, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", (double)k * DT, m.x0, m.y0, m.psi, m.delta,
+                m.thrust);
+    }
+    fclose(f);
+}
+
+/* The voyage's measurements as an LCM log whose event times are the messages' utimes (so that
+ * a reader's speed=S paces them). */
+static void write_log(const char *path, const double *truth, size_t n)
+{
+    vmm_lcmlog l;
+    vmm_err err;
+    size_t k, len;
+    assert_int_equal(vmm_lcmlog_create(&l, path, "w", &err), 0);
+    for (k = 0; k < n; k++) {
+        vmm_lcm_measurement m;
+        unsigned char buf[VMM_LCM_MEASUREMENT_SIZE];
+        measurement(&m, truth, k);
+        assert_int_equal(vmm_lcm_measurement_encode(buf, sizeof buf, &len, &m), VMM_OK);
+        assert_int_equal(vmm_lcmlog_write(&l, m.utime, VMM_BRIDGE_CH_MEAS, buf, len), 0);
+    }
+    assert_int_equal(vmm_lcmlog_close(&l, &err), 0);
+}
+
+#define ADAPT_CMD                                                                                            \
+    "%s bridge --ship data/wpcc.ship --params data/wpcc_mavmm.params --quiet --adapt --q-u 0.09 --q-v 0.09 " \
+    "--q-r 0.057 "
+
+static unsigned long count_after(const char *out, const char *name)
+{
+    const char *p = strstr(out, name);
+    assert_non_null(p);
+    return strtoul(p + strlen(name), NULL, 10);
+}
+
+/* A 10 min voyage (change at 100 s) replayed into a log, bridged with --adapt log to log,
+ * dumped: the model CSV has the columns time, status, counters, NIS means, forgetting and four
+ * per term (22 MAVMM terms: 97), one row per vmm.model_t the bridge published (its summary's
+ * count), the last one flagged FINAL; the parameter file written at the end parses with the
+ * ship and holds exactly the last published coefficients in use (and their se). */
+static void test_cli_log_to_log(void **state)
+{
+    enum { N = 6000 };
+    static double truth[N * VMM_NX];
+    static char out[16384];
+    const char *dir = vmm_test_tmpdir(), *vmm = vmm_test_prog();
+    char run[256], in_log[256], out_log[256], states[256], models[256], params[256];
+    static const char *const first[] = {"time",   "status",    "n_updates",     "n_tests",   "n_switches",
+                                        "window", "nis_model", "nis_candidate", "forgetting"};
+    unsigned long nmodels, nsw;
+    vmm_run r;
+    vmm_model pm;
+    vmm_err err;
+    size_t k, last;
+    int dof;
+    (void)state;
+    rng = 99;
+    simulate(truth, N, 100.0);
+    snprintf(run, sizeof run, "%s/run.csv", dir);
+    snprintf(in_log, sizeof in_log, "%s/in.log", dir);
+    snprintf(out_log, sizeof out_log, "%s/out.log", dir);
+    snprintf(states, sizeof states, "%s/states.csv", dir);
+    snprintf(models, sizeof models, "%s/models.csv", dir);
+    snprintf(params, sizeof params, "%s/adapted.params", dir);
+    write_run(run, truth, N);
+    assert_int_equal(
+        vmm_test_run(out, sizeof out, "%s lcm-replay %s --lcm-url 'file://%s?mode=w'", vmm, run, in_log), 0);
+    assert_int_equal(vmm_test_run(out, sizeof out,
+                                  ADAPT_CMD
+                                  "--pred-inline --model-every 20 --adapt-window 200 --model-out %s "
+                                  "--lcm-url 'file://%s?mode=r' --out-url 'file://%s?mode=w'",
+                                  vmm, params, in_log, out_log),
+                     0);
+    assert_non_null(strstr(out, "states 6000\n"));
+    nmodels = count_after(out, "\nmodels ");
+    nsw = count_after(out, "\nswitches ");
+    assert_true(nmodels >= N / 20);
+    assert_true(nsw >= 1);
+    assert_int_equal(
+        vmm_test_run(out, sizeof out, "%s lcm-dump %s --out %s --models %s", vmm, out_log, states, models),
+        0);
+    assert_int_equal(count_after(out, "models "), nmodels);
+    assert_int_equal(count_after(out, "undecodable "), 0);
+    vmm_run_init(&r);
+    assert_int_equal(vmm_run_read(&r, models, &err), 0);
+    assert_int_equal(r.n, nmodels);
+    assert_int_equal(r.ncol, 9 + 4 * 22);
+    for (k = 0; k < 9; k++) assert_int_equal(vmm_run_col(&r, first[k]), (int)k);
+    assert_int_equal(vmm_run_col(&r, "Xu"), 9);
+    assert_int_equal(vmm_run_col(&r, "se_Xu"), 10);
+    assert_int_equal(vmm_run_col(&r, "est_Xu"), 11);
+    assert_int_equal(vmm_run_col(&r, "se_est_Xu"), 12);
+    assert_true(vmm_run_col(&r, "Ythrust") > 0 && vmm_run_col(&r, "Nvvdelta") == (int)r.ncol - 4);
+    last = r.n - 1;
+    assert_true((int)VMM_RUN_AT(&r, last, 1) & VMM_LCM_MODEL_FINAL);
+    assert_close(VMM_RUN_AT(&r, last, 4), (double)nsw, 0, 0);
+    assert_close(VMM_RUN_AT(&r, last, 5), 200.0, 0, 0);
+    assert_close(VMM_RUN_AT(&r, last, 8), 300.0, 0, 0); /* the estimator's default forgetting */
+    for (k = 1; k < r.n; k++) assert_true(VMM_RUN_AT(&r, k, 0) >= VMM_RUN_AT(&r, k - 1, 0));
+    /* the parameter file: every coefficient and se equal to the last row's in use */
+    assert_int_equal(vmm_params_read(&pm, &ship, params, &err), 0);
+    for (dof = 0; dof < 3; dof++) {
+        size_t nt = vmm_model_nterms(&pm, (vmm_dof)dof);
+        for (k = 0; k < nt; k++) {
+            char name[64], col[80];
+            vmm_model_term_name(name, sizeof name, &pm, (vmm_dof)dof, k);
+            snprintf(col, sizeof col, "se_%s", name);
+            assert_true(vmm_run_col(&r, name) > 0);
+            assert_close(vmm_model_coef_c(&pm, (vmm_dof)dof)[k], VMM_RUN_AT(&r, last, vmm_run_col(&r, name)),
+                         FLT ? 1e-6 : 0, FLT ? 1e-9 : 0);
+            assert_close(vmm_model_se_c(&pm, (vmm_dof)dof)[k], VMM_RUN_AT(&r, last, vmm_run_col(&r, col)),
+                         FLT ? 1e-6 : 0, FLT ? 1e-9 : 0);
+        }
+    }
+    /* it is not the prior any more (a switch happened) */
+    assert_true(coef(&pm, "Nr") != coef(&model_a, "Nr"));
+    vmm_run_free(&r);
+}
+
+/* SIGUSR1 while the bridge adapts (a log read at 100 times its speed, about 2 s): the model file
+ * is written at each signal, atomically: every copy taken while the signals come is a complete
+ * parameter file (parses, as many lines as the final one) and no temporary is left behind.
+ * On memq:// (nothing arriving) a SIGUSR1 writes the prior and the bridge carries on; SIGINT
+ * ends it with exit 0 and the file written again; without --model-out SIGUSR1 says so. */
+static void test_cli_sigusr1(void **state)
+{
+    enum { N = 2000 };
+    static double truth[N * VMM_NX];
+    static char out[16384];
+    const char *dir = vmm_test_tmpdir(), *vmm = vmm_test_prog();
+    char in_log[256], params[256], snap[300], *text;
+    unsigned long nsnap, k, nlines = 0, written;
+    vmm_model pm;
+    vmm_err err;
+    FILE *f;
+    int c, rc;
+    (void)state;
+    rng = 5;
+    simulate(truth, N, 100.0);
+    snprintf(in_log, sizeof in_log, "%s/in1.log", dir);
+    snprintf(params, sizeof params, "%s/usr1.params", dir);
+    write_log(in_log, truth, N);
+    rc = vmm_test_run(
+        out, sizeof out,
+        "(d=%s; " ADAPT_CMD "--adapt-window 100 --model-out %s --lcm-url 'file://%s?mode=r&speed=100' "
+        "--out-url \"file://$d/out1.log?mode=w\" >$d/usr1.out 2>$d/usr1.err & pid=$!; i=0; "
+        "while ! grep -q subscribed $d/usr1.err && [ $i -lt 400 ]; do sleep 0.01; i=$((i+1)); done; "
+        "n=0; while kill -0 $pid 2>/dev/null; do kill -USR1 $pid 2>/dev/null; sleep 0.04; "
+        "if cp %s $d/snap.$n 2>/dev/null; then n=$((n+1)); fi; done; wait $pid; rc=$?; "
+        "echo snaps $n; grep -c 'SIGUSR1: model written' $d/usr1.err; "
+        "ls -a $d | grep -c '^\\.usr1\\.params\\.' ; exit $rc)",
+        dir, vmm, params, in_log, params);
+    fprintf(stderr, "%s", out);
+    assert_int_equal(rc, 0);
+    nsnap = count_after(out, "snaps ");
+    written = strtoul(strchr(strstr(out, "snaps "), '\n') + 1, &text, 10);
+    assert_true(nsnap >= 20);
+    assert_true(written >= 20);
+    assert_int_equal(strtoul(text, NULL, 10), 0); /* no temporary left */
+    /* the final file (written at the end) and every copy: complete */
+    f = fopen(params, "r");
+    assert_non_null(f);
+    while ((c = fgetc(f)) != EOF)
+        if (c == '\n') nlines++;
+    fclose(f);
+    assert_true(nlines > 30);
+    assert_int_equal(vmm_params_read(&pm, &ship, params, &err), 0);
+    for (k = 0; k < nsnap; k++) {
+        unsigned long nl = 0;
+        int last = '\n';
+        snprintf(snap, sizeof snap, "%s/snap.%lu", dir, k);
+        f = fopen(snap, "r");
+        assert_non_null(f);
+        while ((c = fgetc(f)) != EOF) {
+            if (c == '\n') nl++;
+            last = c;
+        }
+        fclose(f);
+        assert_int_equal(last, '\n');
+        assert_int_equal(nl, nlines);
+        if (vmm_params_read(&pm, &ship, snap, &err)) fprintf(stderr, "%s\n", err.msg);
+        assert_int_equal(vmm_params_read(&pm, &ship, snap, &err), 0);
+        remove(snap);
+    }
+    /* memq: SIGUSR1 writes the prior and the bridge goes on; SIGINT: exit 0, written again */
+    remove(params);
+    rc = vmm_test_run(
+        out, sizeof out,
+        "(d=%s; " ADAPT_CMD "--model-out %s --lcm-url memq:// >$d/usr2.out 2>&1 & pid=$!; i=0; "
+        "while ! grep -q subscribed $d/usr2.out && [ $i -lt 400 ]; do sleep 0.01; i=$((i+1)); done; "
+        "kill -USR1 $pid; i=0; while ! test -f %s && [ $i -lt 400 ]; do sleep 0.01; i=$((i+1)); done; "
+        "cp %s $d/usr2.params; kill -USR1 $pid; sleep 0.1; kill -INT $pid; wait $pid; rc=$?; "
+        "cat $d/usr2.out; exit $rc)",
+        dir, vmm, params, params, params);
+    assert_int_equal(rc, 0);
+    assert_non_null(strstr(out, "SIGUSR1: model written"));
+    assert_non_null(strstr(out, "signal received"));
+    assert_non_null(strstr(out, "received 0\n"));
+    assert_non_null(strstr(out, "models 1\n")); /* the final one */
+    assert_int_equal(vmm_params_read(&pm, &ship, params, &err), 0);
+    assert_close(coef(&pm, "Nr"), coef(&model_a, "Nr"), 0, 0);
+    assert_close(coef(&pm, "Yvvdelta"), coef(&model_a, "Yvvdelta"), FLT ? 1e-6 : 1e-15, 0);
+    snprintf(snap, sizeof snap, "%s/usr2.params", dir);
+    assert_int_equal(vmm_params_read(&pm, &ship, snap, &err), 0);
+    assert_close(coef(&pm, "Xuu"), coef(&model_a, "Xuu"), 0, 0);
+    /* without --model-out */
+    rc = vmm_test_run(
+        out, sizeof out,
+        "(d=%s; " ADAPT_CMD "--lcm-url memq:// >$d/usr3.out 2>&1 & pid=$!; i=0; "
+        "while ! grep -q subscribed $d/usr3.out && [ $i -lt 400 ]; do sleep 0.01; i=$((i+1)); done; "
+        "kill -USR1 $pid; sleep 0.2; kill -TERM $pid; wait $pid; rc=$?; cat $d/usr3.out; exit $rc)",
+        dir, vmm);
+    assert_int_equal(rc, 0);
+    assert_non_null(strstr(out, "no --model-out given"));
+}
+
+/* Bad options and priors are refused, naming the option or file (usage: 2, input: 1). */
+static void test_cli_options(void **state)
+{
+    static char out[8192];
+    const char *dir = vmm_test_tmpdir(), *vmm = vmm_test_prog();
+    char lv[256], txt[512];
+    static const char *const bad[][2] = {
+        {"--adapt-window 5", "--adapt-window"},     {"--forgetting 0", "--forgetting"},
+        {"--adapt-margin -1", "--adapt-margin"},    {"--nis-clip 0", "--nis-clip"},
+        {"--outlier-ratio 0.5", "--outlier-ratio"}, {"--outlier-hold -1", "--outlier-hold"},
+        {"--model-every 0", "--model-every"}};
+    size_t i;
+    (void)state;
+    for (i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        assert_int_equal(vmm_test_run(out, sizeof out, ADAPT_CMD "%s --lcm-url memq://", vmm, bad[i][0]), 2);
+        assert_non_null(strstr(out, bad[i][1]));
+    }
+    assert_int_equal(vmm_test_run(out, sizeof out,
+                                  "%s bridge --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+                                  "--model-out x.params --lcm-url memq://",
+                                  vmm),
+                     2);
+    assert_non_null(strstr(out, "need --adapt"));
+    assert_int_equal(
+        vmm_test_run(out, sizeof out, ADAPT_CMD "--prior %s/none.params --lcm-url memq://", vmm, dir), 1);
+    assert_non_null(strstr(out, "none.params"));
+    /* a prior of another kind (other terms) */
+    snprintf(lv, sizeof lv, "%s/lvmm.params", dir);
+    snprintf(txt, sizeof txt, "model lvmm\nXu -0.02\nYv -0.02\nYr 0.005\nNv -0.006\nNr -0.003\n");
+    assert_int_equal(vmm_test_write(lv, txt), 0);
+    assert_int_equal(vmm_test_run(out, sizeof out, ADAPT_CMD "--prior %s --lcm-url memq://", vmm, lv), 1);
+    assert_non_null(strstr(out, "--prior"));
+    assert_non_null(strstr(out, "other terms"));
+}
+
+/* lcm-dump --models: a model message with an impossible exponent, and one with other terms than
+ * the first, are counted undecodable; the others are rows. */
+static void test_lcm_dump_models(void **state)
+{
+    static char out[8192];
+    const char *dir = vmm_test_tmpdir(), *vmm = vmm_test_prog();
+    char logp[256], csv[256];
+    static vmm_lcm_model m;
+    static unsigned char buf[VMM_LCM_MODEL_SIZE];
+    vmm_lcmlog l;
+    vmm_err err;
+    vmm_run r;
+    size_t len;
+    int i;
+    (void)state;
+    snprintf(logp, sizeof logp, "%s/models.log", dir);
+    snprintf(csv, sizeof csv, "%s/m.csv", dir);
+    memset(&m, 0, sizeof m);
+    m.kind = VMM_MAVMM;
+    m.nX = 2;
+    m.nYN = 1;
+    m.eX[0] = 1;     /* Xu */
+    m.eX[5 + 2] = 2; /* Xrr */
+    m.eYN[1] = 1;    /* v */
+    m.flagX[1] = VMM_LCM_FLAG_FIXED;
+    m.flagY[0] = VMM_LCM_FLAG_ABSENT; /* Nv only */
+    assert_int_equal(vmm_lcmlog_create(&l, logp, "w", &err), 0);
+    for (i = 0; i < 5; i++) {
+        vmm_lcm_model e = m;
+        e.utime = 1000000 * (i + 1);
+        e.X[0] = 0.1 * i;
+        e.se_estN[0] = 0.01 * i;
+        if (i == 2) e.eX[0] = 7; /* not a monomial of the catalogue's powers */
+        if (i == 3) e.nX = 1;    /* other terms */
+        assert_int_equal(vmm_lcm_model_encode(buf, sizeof buf, &len, &e), VMM_OK);
+        assert_int_equal(vmm_lcmlog_emit(&l, VMM_BRIDGE_CH_MODEL, buf, len), 0);
+    }
+    assert_int_equal(vmm_lcmlog_close(&l, &err), 0);
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s lcm-dump %s --out - --models %s", vmm, logp, csv), 0);
+    assert_int_equal(count_after(out, "models "), 3);
+    assert_int_equal(count_after(out, "undecodable "), 2);
+    vmm_run_init(&r);
+    assert_int_equal(vmm_run_read(&r, csv, &err), 0);
+    assert_int_equal(r.n, 3);
+    assert_int_equal(r.ncol, 9 + 4 * 3);
+    assert_int_equal(vmm_run_col(&r, "Xu"), 9);
+    assert_int_equal(vmm_run_col(&r, "se_est_Xrr"), 16);
+    assert_int_equal(vmm_run_col(&r, "Nv"), 17);
+    assert_int_equal(vmm_run_col(&r, "Yv"), -1);
+    assert_close(VMM_RUN_AT(&r, 2, 0), 5.0, 0, 0);
+    assert_close(VMM_RUN_AT(&r, 2, 9), 0.4, 1e-15, 0);
+    assert_close(VMM_RUN_AT(&r, 2, 20), 0.04, 1e-15, 0);
+    vmm_run_free(&r);
+}
+
 static int setup(void **state)
 {
     vmm_err err;
@@ -504,8 +822,9 @@ static int setup(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_change_tracking),
-        cmocka_unit_test(test_faults),
+        cmocka_unit_test(test_change_tracking), cmocka_unit_test(test_faults),
+        cmocka_unit_test(test_cli_log_to_log),  cmocka_unit_test(test_cli_sigusr1),
+        cmocka_unit_test(test_cli_options),     cmocka_unit_test(test_lcm_dump_models),
     };
     return cmocka_run_group_tests_name("bridge_adapt", tests, setup, NULL);
 }

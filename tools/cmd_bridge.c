@@ -107,14 +107,14 @@ static int parse_options(bridge_cli *c, int argc, char **argv)
             {"--max-jump", OPT_REAL, &opt->max_jump, NULL, -HUGE_VAL, HUGE_VAL, NULL},
             {"--jump-confirm", OPT_INT, &opt->jump_confirm, NULL, 2, 1000000, NULL},
             {"--adapt", OPT_FLAG, &opt->adapt, NULL, 0, 0, NULL},
-            {"--forgetting", OPT_REAL, &c->forgetting, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--forgetting", OPT_REAL, &c->forgetting, NULL, 1e-3, 1e12, NULL},
             {"--prior", OPT_STR, &c->prior_path, NULL, 0, 0, NULL},
             {"--model-channel", OPT_STR, &opt->ch_model, NULL, 0, 0, NULL},
             {"--model-every", OPT_INT, &opt->model_every, NULL, 1, 1000000000, NULL},
             {"--adapt-window", OPT_INT, &opt->adapt_window, NULL, 10, 10000000, NULL},
             {"--adapt-margin", OPT_REAL, &opt->adapt_margin, NULL, 0, HUGE_VAL, NULL},
-            {"--nis-clip", OPT_REAL, &opt->nis_clip, NULL, -HUGE_VAL, HUGE_VAL, NULL},
-            {"--outlier-ratio", OPT_REAL, &opt->outlier_ratio, NULL, -HUGE_VAL, HUGE_VAL, NULL},
+            {"--nis-clip", OPT_REAL, &opt->nis_clip, NULL, 1e-6, HUGE_VAL, NULL},
+            {"--outlier-ratio", OPT_REAL, &opt->outlier_ratio, NULL, 1, HUGE_VAL, NULL},
             {"--outlier-hold", OPT_INT, &opt->outlier_hold, NULL, 0, 1000000, NULL},
             {"--model-out", OPT_STR, &c->model_out, NULL, 0, 0, NULL},
             OPT_END};
@@ -254,8 +254,7 @@ static void on_write_request(bridge_cli *c)
         fprintf(stderr, "vmm bridge: SIGUSR1: no --model-out given, nothing written\n");
         return;
     }
-    if (!write_model(c) && !c->quiet)
-        fprintf(stderr, "vmm bridge: SIGUSR1: model written to %s\n", c->model_out);
+    if (!write_model(c)) fprintf(stderr, "vmm bridge: SIGUSR1: model written to %s\n", c->model_out);
 }
 
 static void close_io(bridge_cli *c)
