@@ -5,7 +5,9 @@
  * received, one process), the time of one 60 s prediction, and the ratios
  *   bridge_throughput_ratio       log to log with / without predictions (feeding thread's CPU)
  *   bridge_throughput_ratio_wall  the same by wall clock
- * with the predictions published and dropped (superseded by newer requests) of the run.
+ * with the predictions published and dropped (superseded by newer requests) of the run, and the
+ * per-message cost in process without and with --adapt (bridge_feed_msg_per_s,
+ * bridge_adapt_msg_per_s, their ratio and the extra microseconds per message).
  * Prints `name value unit` lines. Run from the project root (reads data/wpcc.*). */
 #include <math.h>
 #include <stdio.h>
@@ -57,6 +59,15 @@ static int cmp(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
     return x < y ? -1 : x > y;
+}
+
+static int null_emit(void *u, const char *ch, const unsigned char *buf, size_t len)
+{
+    (void)u;
+    (void)ch;
+    (void)buf;
+    (void)len;
+    return 0;
 }
 
 static volatile int got;
@@ -251,6 +262,41 @@ int main(void)
             printf("bridge_latency_1khz_predictions_dropped %lu predictions\n",
                    vmm_bridge_counts_get(b)->pred_dropped);
         }
+    }
+
+    /* ---- the per-message cost of --adapt: in process (vmm_bridge_feed_msg, output encoded and
+       dropped, no predictions), the same messages without and with the adaptation (the estimate's
+       update, the shadow filter of the consistency test, a vmm.model_t every 10 messages) ---- */
+    for (pass = 0; pass < 2; pass++) {
+        static double rate[2];
+        vmm_bridge *ba;
+        vmm_bridge_options oa = opt;
+        oa.pred_every = 0;
+        oa.pred_async = 0;
+        oa.adapt = pass;
+        ba = vmm_bridge_new(&sys, &oa, null_emit, NULL, &err);
+        if (!ba) return 1;
+        t0 = cpu();
+        for (k = 0; k < NLOG; k++) {
+            vmm_lcm_measurement m;
+            meas(&m, k);
+            vmm_bridge_feed_msg(ba, &m);
+        }
+        t1 = cpu();
+        if (vmm_bridge_counts_get(ba)->states != NLOG || (pass && !vmm_bridge_counts_get(ba)->adapt_used)) {
+            fprintf(stderr, "bench_bridge: adapt pass %d: %lu states of %d\n", pass,
+                    vmm_bridge_counts_get(ba)->states, NLOG);
+            return 1;
+        }
+        rate[pass] = NLOG / (t1 - t0);
+        printf("%s %.0f msg/s\n", pass ? "bridge_adapt_msg_per_s" : "bridge_feed_msg_per_s", rate[pass]);
+        if (pass) {
+            printf("bridge_adapt_msg_us %.2f us\n", 1e6 / rate[1]);
+            printf("bridge_adapt_extra_us %.2f us\n", 1e6 / rate[1] - 1e6 / rate[0]);
+            printf("bridge_adapt_cost_ratio %.2f x\n", rate[0] / rate[1]);
+            printf("bridge_adapt_tests %lu tests\n", vmm_bridge_counts_get(ba)->tests);
+        }
+        vmm_bridge_free(ba);
     }
 
     /* ---- one 60 s prediction (121 points, RK4 step 0.05 s) ---- */
