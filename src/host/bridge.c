@@ -40,7 +40,8 @@ typedef struct adapt_state {
     vmm_ekf cekf;               /* the shadow filter running with it */
     int tn, tpairs;             /* messages of the test so far; of which with both NIS */
     double sum_model, sum_cand; /* clipped NIS sums over the pairs */
-    unsigned long next_try;     /* n_used at which a candidate may next be formed */
+    unsigned long used_at_cand; /* n_used when the last candidate was formed */
+    int have_cand;              /* a candidate was formed */
     double nis_model, nis_cand; /* means of the last completed test */
     int refused;                /* the last completed test refused its candidate */
     int prior_in_use;           /* no switch yet */
@@ -741,7 +742,8 @@ static void adapt_start_test(vmm_bridge *b)
 {
     adapt_state *a = b->as;
     vmm_ship ship;
-    a->next_try = a->ad.n_used + (unsigned long)b->opt.adapt_window;
+    a->used_at_cand = a->ad.n_used;
+    a->have_cand = 1;
     ship = b->sys.ship;
     if (vmm_adapt_model(&a->cand, &a->ad) != VMM_OK ||
         vmm_system_init(&a->csys, &ship, &a->cand, b->sys.thrust_source) != VMM_OK) {
@@ -794,7 +796,8 @@ static void adapt_after(vmm_bridge *b, const sample *s, int32_t status, int allo
     }
     if (allow_test) {
         if (a->testing && a->tn >= b->opt.adapt_window) switched = adapt_decide(b);
-        if (!a->testing && a->ad.n_used >= a->next_try && a->ad.n_used >= (unsigned long)b->opt.adapt_window)
+        if (!a->testing && b->n.adapt_pushed >= (unsigned long)b->opt.adapt_window && a->ad.n_used > 0 &&
+            (!a->have_cand || a->ad.n_used > a->used_at_cand))
             adapt_start_test(b);
     }
     if (switched || ++a->since_model >= (unsigned long)b->opt.model_every)

@@ -45,8 +45,9 @@
  *     not pushed; nor is a state predicted through a dropout, a failed step or a message
  *     without positions), at time (utime - the first utime) / 1e6 [s];
  *   - the filter and the predictions use the model "in use": at first the system's model, then
- *     the last candidate that passed the consistency test. A test starts when the estimate has
- *     used adapt_window samples (and again after each test): the candidate is the estimate at
+ *     the last candidate that passed the consistency test. A test starts once adapt_window
+ *     states have been pushed, and again after each test as soon as the estimate has taken a
+ *     new sample (vmm/adapt.h forms one per block of states): the candidate is the estimate at
  *     that moment (vmm_adapt_model), and a shadow EKF copied from the filter runs with it over
  *     the next adapt_window messages, fed exactly as the filter. Over the messages where both
  *     computed an innovation, each NIS is clipped at nis_clip and averaged: nis_model (the
