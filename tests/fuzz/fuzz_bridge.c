@@ -7,9 +7,12 @@
  *        bits 3-4  x0 or psi replaced by NaN, inf or 1e308;
  *   r[3] the valid bits, r[4..7] position noise [cm], r[8] heading noise [mrad], r[9] rudder
  *   [0.5 deg], r[10..11] thrust [0.01 N].
+ * A byte left over after the records (size - 1 not a multiple of 12), odd: --adapt (a test
+ * window of 10 messages, a model every 3 states).
  * The positions follow a straight run at 1 m/s so the filter starts and runs. Never a crash or
  * a sanitizer report; every emitted message decodes; published states are finite, in
- * strictly increasing utime except on a re-initialisation; received counts every message. */
+ * strictly increasing utime except on a re-initialisation; published models are finite;
+ * received counts every message. */
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -25,7 +28,7 @@ static int have_sys;
 typedef struct out_check {
     int have;
     int64_t last;
-    unsigned long states;
+    unsigned long states, models;
 } out_check;
 
 static int emit(void *user, const char *ch, const unsigned char *buf, size_t len)
@@ -44,6 +47,13 @@ static int emit(void *user, const char *ch, const unsigned char *buf, size_t len
     } else if (!strcmp(ch, VMM_BRIDGE_CH_PRED)) {
         static vmm_lcm_prediction p;
         if (vmm_lcm_prediction_decode(&p, buf, len) != VMM_OK) abort();
+    } else if (!strcmp(ch, VMM_BRIDGE_CH_MODEL)) {
+        static vmm_lcm_model m;
+        int i;
+        if (vmm_lcm_model_decode(&m, buf, len) != VMM_OK) abort();
+        for (i = 0; i < VMM_LCM_MODEL_TERMS; i++)
+            if (!isfinite(m.X[i]) || !isfinite(m.Y[i]) || !isfinite(m.N[i]) || !isfinite(m.estN[i])) abort();
+        o->models++;
     } else {
         abort();
     }
@@ -94,6 +104,11 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     opt.filter.n_init = 2 + ((data[0] >> 4) & 3);
     if ((data[0] >> 6) & 1) opt.max_jump = 1;
     opt.jump_confirm = 2 + ((data[0] >> 7) & 1);
+    if ((size - 1) % 12 && (data[size - 1] & 1)) {
+        opt.adapt = 1;
+        opt.adapt_window = 10;
+        opt.model_every = 3;
+    }
     memset(&oc, 0, sizeof oc);
     b = vmm_bridge_new(&sys, &opt, emit, &oc, &err);
     if (!b) abort();
@@ -143,6 +158,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (vmm_bridge_counts_get(b)->received != fed) abort();
     if (vmm_bridge_counts_get(b)->states != oc.states) abort();
     if (vmm_bridge_counts_get(b)->publish_failed) abort();
+    if (vmm_bridge_counts_get(b)->models != oc.models) abort();
     vmm_bridge_free(b);
     return 0;
 }
