@@ -36,7 +36,8 @@ static const vmm_lcm_member members_model[] = {
     {"se_estX", "double", 1, "24"},     {"se_estY", "double", 1, "24"},  {"se_estN", "double", 1, "24"},
     {"status", "int32_t", 0, ""},       {"n_updates", "int32_t", 0, ""}, {"n_tests", "int32_t", 0, ""},
     {"n_switches", "int32_t", 0, ""},   {"window", "int32_t", 0, ""},    {"nis_model", "double", 0, ""},
-    {"nis_candidate", "double", 0, ""}, {"forgetting", "double", 0, ""},
+    {"nis_candidate", "double", 0, ""}, {"pos_model", "double", 0, ""},  {"pos_candidate", "double", 0, ""},
+    {"forgetting", "double", 0, ""},
 };
 
 /* ---- the lcm-gen hash ---- */
@@ -382,6 +383,8 @@ vmm_status vmm_lcm_model_encode(unsigned char *buf, size_t size, size_t *len, co
     p = put_i32(p, msg->window);
     p = put_f64(p, msg->nis_model);
     p = put_f64(p, msg->nis_candidate);
+    p = put_f64(p, msg->pos_model);
+    p = put_f64(p, msg->pos_candidate);
     p = put_f64(p, msg->forgetting);
     if (len) *len = (size_t)(p - buf);
     return VMM_OK;
@@ -424,6 +427,8 @@ vmm_status vmm_lcm_model_decode(vmm_lcm_model *msg, const unsigned char *buf, si
     p = get_i32(&msg->window, p);
     p = get_f64(&msg->nis_model, p);
     p = get_f64(&msg->nis_candidate, p);
+    p = get_f64(&msg->pos_model, p);
+    p = get_f64(&msg->pos_candidate, p);
     (void)get_f64(&msg->forgetting, p);
     return VMM_OK;
 }

@@ -215,7 +215,8 @@ static double pred_error(const vmm_model *m, const vmm_system *ref, const double
     return d / (double)nk;
 }
 
-/* The filter settings of these tests: the process noise 10 times the defaults, so that the
+/* The filter settings of these tests: RK4 propagation (Euler at 10 Hz biases the estimator's
+ * samples by a few %, vmm/adapt.h) and the process noise 10 times the defaults, so that the
  * forward filter follows a changed ship closely enough for its states to carry the change (the
  * estimate takes the filter's states: with the defaults they keep much of the old model's
  * bias; much more process noise and the NIS no longer tells the models apart). */
@@ -229,6 +230,7 @@ static void adapt_options(vmm_bridge_options *opt)
     opt->filter.q_u *= QF;
     opt->filter.q_v *= QF;
     opt->filter.q_r *= QF;
+    opt->filter.rk4 = 1;
 }
 
 static vmm_bridge *new_bridge(capture *cap, const vmm_bridge_options *opt)
@@ -291,8 +293,9 @@ static size_t model_at(const capture *cap, double t)
 }
 
 /* Every published model: finite; its in-use coefficients change only at a message flagged
- * SWITCHED, whose test passed (nis_candidate <= nis_model, margin 0) and which counts one more
- * switch; the estimate's standard errors are positive. Returns the switches seen. */
+ * SWITCHED, whose test passed (nis_candidate <= nis_model, pos_candidate <= pos_model, margin
+ * 0) and which counts one more switch; the estimate's standard errors are positive. Returns the
+ * switches seen. */
 static int check_models(const capture *cap)
 {
     size_t k, j;
@@ -312,6 +315,7 @@ static int check_models(const capture *cap)
         if (m->status & VMM_LCM_MODEL_SWITCHED) {
             sw++;
             assert_true(m->nis_candidate <= m->nis_model);
+            assert_true(m->pos_candidate <= m->pos_model && m->pos_model > 0);
             assert_int_equal(m->n_switches, sw);
             assert_false(m->status & VMM_LCM_MODEL_PRIOR);
         } else {
@@ -327,8 +331,8 @@ static int check_models(const capture *cap)
  * model in use stays at the truth (forces within 5 % (N'), 50 % (Y') of the change). After it
  * the published model follows the new truth: 60 s predictions along the last 10 min, from true
  * states under the voyage's own controls, within half the old model's error, both for the
- * model in use and for the running estimate, and the forces no further from the new truth than
- * the old model's (plus a margin). Every switch passed the NIS test (check_models); the
+ * model in use and for the running estimate, and the yaw moment closer to the new truth than
+ * the old model's. Every switch passed the NIS test (check_models); the
  * predictions the bridge publishes are those of the published model in use (an RK4 prediction
  * from the published coefficients reproduces them). */
 static void test_change_tracking(void **state)
@@ -357,6 +361,11 @@ static void test_change_tracking(void **state)
     assert_true(cap.nm >= (size_t)(N / opt.model_every));
     sw = check_models(&cap);
     assert_int_equal(sw, (int)n->switches);
+    /* the test refuses too: some candidates failed it (flagged REFUSED until the next test) */
+    assert_true(n->tests > n->switches);
+    for (k = 0; k < cap.nm && !(cap.m[k].status & VMM_LCM_MODEL_REFUSED); k++) {}
+    assert_true(k < cap.nm);
+    assert_true(cap.m[k].nis_candidate > cap.m[k].nis_model || cap.m[k].pos_candidate > cap.m[k].pos_model);
     assert_int_equal(n->tests + n->tests_void, (unsigned long)cap.m[cap.nm - 1].n_tests + n->tests_void);
     assert_true(n->tests >= 50);
     assert_true(n->adapt_pushed > N * 9 / 10 && n->adapt_used > 0);
@@ -393,9 +402,9 @@ static void test_change_tracking(void **state)
                 coef(&model_b, "Yv"), sw, n->tests);
         assert_true(pu < 0.5 * pa);
         assert_true(pe < 0.5 * pa);
-        /* forces: the filter's model no further from the new truth than the old model plus a
-           margin (N_r and N_ur wander along their common direction, see distance()) */
-        assert_true(en < 1.2 && ey < 1.5);
+        /* the yaw moment closer to the new truth than the old model's (the sway force is not
+           resolved as well: the change 0.2 Y_v v' is small beside its other terms; printed) */
+        assert_true(en < 1.0);
         /* when the model in use first predicted within half the old model's error: at a switch */
         for (k = model_at(&cap, T_CHANGE); k < cap.nm; k++) {
             vmm_model mk;
@@ -539,8 +548,8 @@ static void write_log(const char *path, const double *truth, size_t n)
 }
 
 #define ADAPT_CMD                                                                                            \
-    "%s bridge --ship data/wpcc.ship --params data/wpcc_mavmm.params --quiet --adapt --q-u 0.03 --q-v 0.03 " \
-    "--q-r 0.019 "
+    "%s bridge --ship data/wpcc.ship --params data/wpcc_mavmm.params --quiet --adapt --rk4 --q-u 0.03 "      \
+    "--q-v 0.03 --q-r 0.019 "
 
 static unsigned long count_after(const char *out, const char *name)
 {
@@ -550,8 +559,8 @@ static unsigned long count_after(const char *out, const char *name)
 }
 
 /* A 10 min voyage (change at 100 s) replayed into a log, bridged with --adapt log to log,
- * dumped: the model CSV has the columns time, status, counters, NIS means, forgetting and four
- * per term (22 MAVMM terms: 97), one row per vmm.model_t the bridge published (its summary's
+ * dumped: the model CSV has the columns time, status, counters, NIS and position error means,
+ * forgetting and four per term (22 MAVMM terms: 99), one row per vmm.model_t the bridge published (its summary's
  * count), the last one flagged FINAL; the parameter file written at the end parses with the
  * ship and holds exactly the last published coefficients in use (and their se). */
 static void test_cli_log_to_log(void **state)
@@ -561,8 +570,9 @@ static void test_cli_log_to_log(void **state)
     static char out[16384];
     const char *dir = vmm_test_tmpdir(), *vmm = vmm_test_prog();
     char run[256], in_log[256], out_log[256], states[256], models[256], params[256];
-    static const char *const first[] = {"time",   "status",    "n_updates",     "n_tests",   "n_switches",
-                                        "window", "nis_model", "nis_candidate", "forgetting"};
+    static const char *const first[] = {"time",       "status",        "n_updates", "n_tests",
+                                        "n_switches", "window",        "nis_model", "nis_candidate",
+                                        "pos_model",  "pos_candidate", "forgetting"};
     unsigned long nmodels, nsw;
     vmm_run r;
     vmm_model pm;
@@ -600,18 +610,18 @@ static void test_cli_log_to_log(void **state)
     vmm_run_init(&r);
     assert_int_equal(vmm_run_read(&r, models, &err), 0);
     assert_int_equal(r.n, nmodels);
-    assert_int_equal(r.ncol, 9 + 4 * 22);
-    for (k = 0; k < 9; k++) assert_int_equal(vmm_run_col(&r, first[k]), (int)k);
-    assert_int_equal(vmm_run_col(&r, "Xu"), 9);
-    assert_int_equal(vmm_run_col(&r, "se_Xu"), 10);
-    assert_int_equal(vmm_run_col(&r, "est_Xu"), 11);
-    assert_int_equal(vmm_run_col(&r, "se_est_Xu"), 12);
+    assert_int_equal(r.ncol, 11 + 4 * 22);
+    for (k = 0; k < 11; k++) assert_int_equal(vmm_run_col(&r, first[k]), (int)k);
+    assert_int_equal(vmm_run_col(&r, "Xu"), 11);
+    assert_int_equal(vmm_run_col(&r, "se_Xu"), 12);
+    assert_int_equal(vmm_run_col(&r, "est_Xu"), 13);
+    assert_int_equal(vmm_run_col(&r, "se_est_Xu"), 14);
     assert_true(vmm_run_col(&r, "Ythrust") > 0 && vmm_run_col(&r, "Nvvdelta") == (int)r.ncol - 4);
     last = r.n - 1;
     assert_true((int)VMM_RUN_AT(&r, last, 1) & VMM_LCM_MODEL_FINAL);
     assert_close(VMM_RUN_AT(&r, last, 4), (double)nsw, 0, 0);
     assert_close(VMM_RUN_AT(&r, last, 5), 200.0, 0, 0);
-    assert_close(VMM_RUN_AT(&r, last, 8), 300.0, 0, 0); /* the estimator's default forgetting */
+    assert_close(VMM_RUN_AT(&r, last, 10), 300.0, 0, 0); /* the estimator's default forgetting */
     for (k = 1; k < r.n; k++) assert_true(VMM_RUN_AT(&r, k, 0) >= VMM_RUN_AT(&r, k - 1, 0));
     /* the parameter file: every coefficient and se equal to the last row's in use */
     assert_int_equal(vmm_params_read(&pm, &ship, params, &err), 0);
@@ -742,7 +752,7 @@ static void test_cli_options(void **state)
         {"--adapt-window 5", "--adapt-window"},     {"--forgetting 0", "--forgetting"},
         {"--adapt-margin -1", "--adapt-margin"},    {"--nis-clip 0", "--nis-clip"},
         {"--outlier-ratio 0.5", "--outlier-ratio"}, {"--outlier-hold -1", "--outlier-hold"},
-        {"--model-every 0", "--model-every"}};
+        {"--model-every 0", "--model-every"},       {"--adapt-horizon -1", "--adapt-horizon"}};
     size_t i;
     (void)state;
     for (i = 0; i < sizeof bad / sizeof bad[0]; i++) {
@@ -811,14 +821,14 @@ static void test_lcm_dump_models(void **state)
     vmm_run_init(&r);
     assert_int_equal(vmm_run_read(&r, csv, &err), 0);
     assert_int_equal(r.n, 3);
-    assert_int_equal(r.ncol, 9 + 4 * 3);
-    assert_int_equal(vmm_run_col(&r, "Xu"), 9);
-    assert_int_equal(vmm_run_col(&r, "se_est_Xrr"), 16);
-    assert_int_equal(vmm_run_col(&r, "Nv"), 17);
+    assert_int_equal(r.ncol, 11 + 4 * 3);
+    assert_int_equal(vmm_run_col(&r, "Xu"), 11);
+    assert_int_equal(vmm_run_col(&r, "se_est_Xrr"), 18);
+    assert_int_equal(vmm_run_col(&r, "Nv"), 19);
     assert_int_equal(vmm_run_col(&r, "Yv"), -1);
     assert_close(VMM_RUN_AT(&r, 2, 0), 5.0, 0, 0);
-    assert_close(VMM_RUN_AT(&r, 2, 9), 0.4, 1e-15, 0);
-    assert_close(VMM_RUN_AT(&r, 2, 20), 0.04, 1e-15, 0);
+    assert_close(VMM_RUN_AT(&r, 2, 11), 0.4, 1e-15, 0);
+    assert_close(VMM_RUN_AT(&r, 2, 22), 0.04, 1e-15, 0);
     vmm_run_free(&r);
 }
 

@@ -76,6 +76,8 @@ static void fill_model(vmm_lcm_model *a, vmm_model_t *g)
     a->window = g->window = (int32_t)(uint32_t)rnd();
     a->nis_model = g->nis_model = rnd_double();
     a->nis_candidate = g->nis_candidate = rnd_double();
+    a->pos_model = g->pos_model = rnd_double();
+    a->pos_candidate = g->pos_candidate = rnd_double();
     a->forgetting = g->forgetting = rnd_double();
 }
 
@@ -130,6 +132,8 @@ static void test_byte_identical_and_round_trip(void **state)
         assert_memory_equal(bm.se_estN, am.se_estN, sizeof am.se_estN);
         assert_memory_equal(&bm.nis_model, &am.nis_model, sizeof(double));
         assert_memory_equal(&bm.nis_candidate, &am.nis_candidate, sizeof(double));
+        assert_memory_equal(&bm.pos_model, &am.pos_model, sizeof(double));
+        assert_memory_equal(&bm.pos_candidate, &am.pos_candidate, sizeof(double));
         assert_memory_equal(&bm.forgetting, &am.forgetting, sizeof(double));
         /* the generated decoder reads our bytes to the same values */
         assert_int_equal(vmm_model_t_decode(a, 0, (int)len, &hm), (int)len);
@@ -159,7 +163,7 @@ static void test_known_layout(void **state)
     m.X[0] = 1.0;
     m.forgetting = 2.0;
     assert_int_equal(vmm_lcm_model_encode(buf, sizeof buf, &len, &m), VMM_OK);
-    assert_int_equal(len, 2688);
+    assert_int_equal(len, 2704);
     assert_int_equal(buf[15], 1);
     assert_int_equal(buf[19], 2);
     assert_int_equal(buf[23], 6);

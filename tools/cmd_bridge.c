@@ -113,6 +113,7 @@ static int parse_options(bridge_cli *c, int argc, char **argv)
             {"--model-every", OPT_INT, &opt->model_every, NULL, 1, 1000000000, NULL},
             {"--adapt-window", OPT_INT, &opt->adapt_window, NULL, 10, 10000000, NULL},
             {"--adapt-margin", OPT_REAL, &opt->adapt_margin, NULL, 0, HUGE_VAL, NULL},
+            {"--adapt-horizon", OPT_REAL, &opt->adapt_horizon, NULL, 0, 1e6, NULL},
             {"--nis-clip", OPT_REAL, &opt->nis_clip, NULL, 1e-6, HUGE_VAL, NULL},
             {"--outlier-ratio", OPT_REAL, &opt->outlier_ratio, NULL, 1, HUGE_VAL, NULL},
             {"--outlier-hold", OPT_INT, &opt->outlier_hold, NULL, 0, 1000000, NULL},

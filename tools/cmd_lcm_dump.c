@@ -21,11 +21,11 @@ const char vmm_help_lcm_dump[] =
     "    --predictions the vmm.prediction_t messages, one row per point: start [s], ahead [s],\n"
     "    t = start + ahead [s], x0 y0 psi, status; with --models the vmm.model_t messages\n"
     "    (`vmm bridge --adapt`), one row each: time [s], status, n_updates, n_tests,\n"
-    "    n_switches, window, nis_model, nis_candidate, forgetting, then per term (X, Y, N in\n"
-    "    the model's order, absent ones left out) NAME (in use), se_NAME, est_NAME (the\n"
-    "    running estimate), se_est_NAME; the terms are those of the first model message (a\n"
-    "    later one with other terms is counted undecodable). Channels default VMM_STATE,\n"
-    "    VMM_PREDICTION, VMM_MODEL;\n"
+    "    n_switches, window, nis_model, nis_candidate, pos_model, pos_candidate, forgetting,\n"
+    "    then per term (X, Y, N in the model's order, absent ones left out) NAME (in use),\n"
+    "    se_NAME, est_NAME (the running estimate), se_est_NAME; the terms are those of the\n"
+    "    first model message (a later one with other terms is counted undecodable). Channels\n"
+    "    default VMM_STATE, VMM_PREDICTION, VMM_MODEL;\n"
     "    messages on them that do not decode are counted and skipped. Corrupt log events (a\n"
     "    header that does not fit the file, a bad sync word) are skipped up to the next valid\n"
     "    event and counted; they make the command fail (exit 1, after writing the outputs)\n"
@@ -38,8 +38,9 @@ static const char *state_cols[] = {
     "rev",    "P_x0", "P_y0",   "P_psi",      "P_u",        "P_v",       "P_r",     "nu_x0", "nu_y0",
     "nu_psi", "nis",  "status", "n_accepted", "n_rejected", "n_dropped", "n_reinit"};
 static const char *pred_cols[] = {"start", "ahead", "t", "x0", "y0", "psi", "status"};
-static const char *model_cols[] = {"time",   "status",    "n_updates",     "n_tests",   "n_switches",
-                                   "window", "nis_model", "nis_candidate", "forgetting"};
+static const char *model_cols[] = {"time",       "status",        "n_updates", "n_tests",
+                                   "n_switches", "window",        "nis_model", "nis_candidate",
+                                   "pos_model",  "pos_candidate", "forgetting"};
 #define NMC (sizeof model_cols / sizeof model_cols[0])
 #define NSC (sizeof state_cols / sizeof state_cols[0])
 #define NPC (sizeof pred_cols / sizeof pred_cols[0])
@@ -237,7 +238,9 @@ static int add_model(dump_cli *c, const vmm_lcm_model *m)
     row[5] = m->window;
     row[6] = m->nis_model;
     row[7] = m->nis_candidate;
-    row[8] = m->forgetting;
+    row[8] = m->pos_model;
+    row[9] = m->pos_candidate;
+    row[10] = m->forgetting;
     for (d = 0; d < 3; d++) {
         const double *v = d == 0 ? m->X : d == 1 ? m->Y : m->N;
         const double *se = d == 0 ? m->seX : d == 1 ? m->seY : m->seN;

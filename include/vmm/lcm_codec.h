@@ -104,9 +104,10 @@ typedef struct vmm_lcm_model {
     int32_t status; /* VMM_LCM_MODEL_* bits */
     int32_t n_updates, n_tests, n_switches, window;
     double nis_model, nis_candidate; /* mean clipped NIS over the last test window */
+    double pos_model, pos_candidate; /* RMS position error of its open-loop predictions [m] */
     double forgetting;               /* [s], 0: none */
 } vmm_lcm_model;
-#define VMM_LCM_MODEL_SIZE 2688u
+#define VMM_LCM_MODEL_SIZE 2704u
 
 /* The largest encoded size of the four. */
 #define VMM_LCM_MAX_SIZE VMM_LCM_PREDICTION_SIZE
@@ -115,7 +116,7 @@ typedef struct vmm_lcm_model {
 #define VMM_LCM_MEASUREMENT_HASH    UINT64_C(0x894a14e4e5acb932)
 #define VMM_LCM_FILTERED_STATE_HASH UINT64_C(0xd91caff0db600fce)
 #define VMM_LCM_PREDICTION_HASH     UINT64_C(0xf1f10b2e3d6336b8)
-#define VMM_LCM_MODEL_HASH          UINT64_C(0x065696bc9f839fb5)
+#define VMM_LCM_MODEL_HASH          UINT64_C(0x2d455433dab8ed69)
 
 typedef enum vmm_lcm_type {
     VMM_LCM_MEASUREMENT = 0,

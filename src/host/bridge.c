@@ -43,6 +43,13 @@ typedef struct adapt_state {
     unsigned long used_at_cand; /* n_used when the last candidate was formed */
     int have_cand;              /* a candidate was formed */
     double nis_model, nis_cand; /* means of the last completed test */
+    /* the test's open-loop predictions: both models from the filter's state, reset every
+       adapt_horizon seconds; squared position errors against the measurements */
+    vmm_real olx[2][VMM_NX]; /* the model in use's, the candidate's */
+    double ol_t;             /* time since the last reset [s] */
+    double ol_sum[2];
+    unsigned long ol_n;
+    double pos_model, pos_cand; /* RMS of the last completed test [m] */
     int refused;                /* the last completed test refused its candidate */
     int prior_in_use;           /* no switch yet */
     unsigned long since_model;  /* states published since the last vmm.model_t */
@@ -119,6 +126,7 @@ void vmm_bridge_options_default(vmm_bridge_options *o)
     o->nis_clip = 100.0;
     o->outlier_ratio = 20.0;
     o->outlier_hold = 20;
+    o->adapt_horizon = 30.0;
     o->model_every = 10;
 }
 
@@ -167,6 +175,8 @@ static int check_options(const vmm_bridge_options *o, vmm_err *err)
             return vmm_err_set(err, "option --nis-clip: must be > 0");
         if (!(o->outlier_ratio >= 1) || !isfinite(o->outlier_ratio))
             return vmm_err_set(err, "option --outlier-ratio: must be >= 1");
+        if (!(o->adapt_horizon >= 0) || !isfinite(o->adapt_horizon))
+            return vmm_err_set(err, "option --adapt-horizon: must be >= 0 s");
         if (o->outlier_hold < 0 || o->outlier_hold > 1000000)
             return vmm_err_set(err, "option --outlier-hold: %d outside 0..1000000", o->outlier_hold);
         if (o->model_every < 1) return vmm_err_set(err, "option --model-every: must be >= 1");
@@ -651,6 +661,8 @@ int vmm_bridge_model_msg(const vmm_bridge *b, vmm_lcm_model *m, int32_t extra_st
     m->window = b->opt.adapt_window;
     m->nis_model = a->nis_model;
     m->nis_candidate = a->nis_cand;
+    m->pos_model = a->pos_model;
+    m->pos_candidate = a->pos_cand;
     m->forgetting = (double)b->opt.adapt_opt.T_forget;
     return 0;
 }
@@ -696,6 +708,42 @@ static void adapt_abandon(vmm_bridge *b)
 
 /* The shadow filter's step over the same message as the bridge's (before c_last moves on), and
  * the test's NIS pair. */
+static void adapt_ol_reset(vmm_bridge *b)
+{
+    adapt_state *a = b->as;
+    int i;
+    for (i = 0; i < VMM_NX; i++) a->olx[0][i] = a->olx[1][i] = b->ekf.x[i];
+    a->ol_t = 0.0;
+}
+
+/* The open-loop predictions of both models over the message (dt [s], the previous message's
+ * controls, RK4 in steps of at most h), their position errors against its measurement, and a
+ * reset to the filter's state every adapt_horizon seconds or after a failed step. */
+static void adapt_ol_step(vmm_bridge *b, const sample *s, double dt)
+{
+    adapt_state *a = b->as;
+    const vmm_system *sy[2];
+    int m, k, nsub = (int)ceil(dt / b->h), ok = 1;
+    vmm_real hh;
+    if (nsub < 1) nsub = 1;
+    hh = (vmm_real)(dt / nsub);
+    sy[0] = &b->sys;
+    sy[1] = &a->csys;
+    for (m = 0; m < 2 && ok; m++)
+        for (k = 0; k < nsub && ok; k++)
+            if (vmm_rk4_step(a->olx[m], vmm_system_f, sy[m], a->olx[m], &b->c_last, hh) != VMM_OK) ok = 0;
+    a->ol_t += dt;
+    if (ok && (s->mask & VMM_EKF_MEAS_X0) && (s->mask & VMM_EKF_MEAS_Y0)) {
+        for (m = 0; m < 2; m++) {
+            double ex = (double)a->olx[m][VMM_X0] - (double)s->z[0],
+                   ey = (double)a->olx[m][VMM_Y0] - (double)s->z[1];
+            a->ol_sum[m] += ex * ex + ey * ey;
+        }
+        a->ol_n++;
+    }
+    if (!ok || a->ol_t >= b->opt.adapt_horizon) adapt_ol_reset(b);
+}
+
 static void adapt_shadow_step(vmm_bridge *b, const sample *s, double dt, int updated)
 {
     adapt_state *a = b->as;
@@ -708,6 +756,7 @@ static void adapt_shadow_step(vmm_bridge *b, const sample *s, double dt, int upd
         a->sum_cand += clip_nis(b, a->cekf.nis);
         a->tpairs++;
     }
+    if (b->opt.adapt_horizon > 0) adapt_ol_step(b, s, dt);
 }
 
 /* The end of a test window: the decision, and the switch when the candidate passes. 1 when the
@@ -724,7 +773,10 @@ static int adapt_decide(vmm_bridge *b)
     b->n.tests++;
     a->nis_model = a->sum_model / a->tpairs;
     a->nis_cand = a->sum_cand / a->tpairs;
-    if (!(a->nis_cand <= (1.0 + b->opt.adapt_margin) * a->nis_model)) {
+    a->pos_model = a->ol_n ? sqrt(a->ol_sum[0] / (double)a->ol_n) : 0.0;
+    a->pos_cand = a->ol_n ? sqrt(a->ol_sum[1] / (double)a->ol_n) : 0.0;
+    if (!(a->nis_cand <= (1.0 + b->opt.adapt_margin) * a->nis_model) ||
+        !(a->pos_cand <= (1.0 + b->opt.adapt_margin) * a->pos_model)) {
         a->refused = 1;
         return 0;
     }
@@ -753,6 +805,9 @@ static void adapt_start_test(vmm_bridge *b)
     a->cekf = b->ekf;
     a->tn = a->tpairs = 0;
     a->sum_model = a->sum_cand = 0.0;
+    a->ol_sum[0] = a->ol_sum[1] = 0.0;
+    a->ol_n = 0;
+    adapt_ol_reset(b);
     a->testing = 1;
 }
 

@@ -52,8 +52,12 @@
  *     the next adapt_window messages, fed exactly as the filter. Over the messages where both
  *     computed an innovation, each NIS is clipped at nis_clip and averaged: nis_model (the
  *     filter's), nis_candidate (the shadow's). The candidate passes when at least half of the
- *     window's messages were paired and nis_candidate <= (1 + adapt_margin) nis_model; then the
- *     filter switches to it (its model, and the shadow's state and covariance). Otherwise it
+ *     window's messages were paired, nis_candidate <= (1 + adapt_margin) nis_model and (with
+ *     adapt_horizon > 0) the same holds for open-loop predictions: both models, restarted from
+ *     the filter's state every adapt_horizon seconds and run (RK4, the messages' controls)
+ *     through the window, give RMS position errors pos_model, pos_candidate against the
+ *     measured positions. Then the filter switches to the candidate (its model, and the
+ *     shadow's state and covariance). Otherwise it
  *     is refused and the filter keeps its model. A re-initialisation abandons a running test;
  *   - a vmm.model_t on ch_model every model_every published states, at every switch, and by
  *     vmm_bridge_model_final at the end (STATUS_FINAL);
@@ -116,8 +120,11 @@ typedef struct vmm_bridge_options {
     vmm_adapt_opts adapt_opt; /* the estimator's settings (vmm_adapt_default_opts; T_forget is
                                  --forgetting) */
     int adapt_window;         /* N: messages per consistency test, >= 10 (default 300) */
-    double adapt_margin;      /* a candidate passes with nis_candidate <= (1 + margin) nis_model,
-                                 >= 0 (default 0: not worse) */
+    double adapt_margin;      /* a candidate passes with nis_candidate <= (1 + margin) nis_model
+                                 (and the same for pos_*), >= 0 (default 0: not worse) */
+    double adapt_horizon;     /* [s] the test's open-loop predictions restart from the filter's
+                                 state every this many seconds; 0: no prediction test, the NIS
+                                 alone decides (default 30) */
     double nis_clip;          /* NIS clipped at this in the test's means and the running mean
                                  (default 100: an outlier weighs as 100, not 1e5) */
     double outlier_ratio;     /* a state whose NIS exceeds this times the running mean of the
@@ -196,6 +203,7 @@ void vmm_bridge_options_default(vmm_bridge_options *opt);
     "    --model-every K    a vmm.model_t every K filtered states, and at each switch (10)\n"                \
     "    --adapt-window N   messages per consistency test of a candidate model (300)\n"                      \
     "    --adapt-margin M   the candidate passes when its mean NIS <= (1+M) * the model's (0)\n"             \
+    "    --adapt-horizon S  and its open-loop predictions, restarted every S s, too; 0: NIS only (30)\n"     \
     "    --nis-clip C       each NIS clipped at C in the test's means (100)\n"                               \
     "    --outlier-ratio R  a state whose NIS is over R * the running mean NIS is not adapted on (20)\n"     \
     "    --outlier-hold K   nor are the K states after it (20)\n"                                            \
