@@ -7,7 +7,8 @@
  *   bridge_throughput_ratio_wall  the same by wall clock
  * with the predictions published and dropped (superseded by newer requests) of the run, and the
  * per-message cost in process without and with --adapt (bridge_feed_msg_per_s,
- * bridge_adapt_msg_per_s, their ratio and the extra microseconds per message).
+ * bridge_adapt_msg_per_s, their ratio and the extra microseconds per message; the same with
+ * RK4 propagation, *_rk4_*).
  * Prints `name value unit` lines. Run from the project root (reads data/wpcc.*). */
 #include <math.h>
 #include <stdio.h>
@@ -267,13 +268,16 @@ int main(void)
     /* ---- the per-message cost of --adapt: in process (vmm_bridge_feed_msg, output encoded and
        dropped, no predictions), the same messages without and with the adaptation (the estimate's
        update, the shadow filter of the consistency test, a vmm.model_t every 10 messages) ---- */
-    for (pass = 0; pass < 2; pass++) {
-        static double rate[2];
+    for (pass = 0; pass < 4; pass++) {
+        static double rate[4];
+        static const char *const name[4] = {"bridge_feed_msg_per_s", "bridge_adapt_msg_per_s",
+                                            "bridge_feed_rk4_msg_per_s", "bridge_adapt_rk4_msg_per_s"};
         vmm_bridge *ba;
         vmm_bridge_options oa = opt;
         oa.pred_every = 0;
         oa.pred_async = 0;
-        oa.adapt = pass;
+        oa.adapt = pass & 1;
+        oa.filter.rk4 = pass >> 1; /* RK4 propagation, as docs/adaptation.md advises with --adapt */
         ba = vmm_bridge_new(&sys, &oa, null_emit, NULL, &err);
         if (!ba) return 1;
         t0 = cpu();
@@ -283,14 +287,16 @@ int main(void)
             vmm_bridge_feed_msg(ba, &m);
         }
         t1 = cpu();
-        if (vmm_bridge_counts_get(ba)->states != NLOG || (pass && !vmm_bridge_counts_get(ba)->adapt_used)) {
+        if (vmm_bridge_counts_get(ba)->states != NLOG ||
+            ((pass & 1) && !vmm_bridge_counts_get(ba)->adapt_used)) {
             fprintf(stderr, "bench_bridge: adapt pass %d: %lu states of %d\n", pass,
                     vmm_bridge_counts_get(ba)->states, NLOG);
             return 1;
         }
         rate[pass] = NLOG / (t1 - t0);
-        printf("%s %.0f msg/s\n", pass ? "bridge_adapt_msg_per_s" : "bridge_feed_msg_per_s", rate[pass]);
-        if (pass) {
+        printf("%s %.0f msg/s\n", name[pass], rate[pass]);
+        if (pass == 3) printf("bridge_adapt_rk4_msg_us %.2f us\n", 1e6 / rate[3]);
+        if (pass == 1) {
             printf("bridge_adapt_msg_us %.2f us\n", 1e6 / rate[1]);
             printf("bridge_adapt_extra_us %.2f us\n", 1e6 / rate[1] - 1e6 / rate[0]);
             printf("bridge_adapt_cost_ratio %.2f x\n", rate[0] / rate[1]);
