@@ -327,6 +327,69 @@ static int check_models(const capture *cap)
     return sw;
 }
 
+/* The model message in use when the prediction starting at utime ut was requested: the last
+ * one before ut, or at ut unless it is the switch of that message (the prediction is requested
+ * with the state, before the switch). */
+static const vmm_lcm_model *model_for_prediction(const capture *cap, int64_t ut)
+{
+    const vmm_lcm_model *m = NULL;
+    size_t k;
+    for (k = 0; k < cap->nm; k++) {
+        if (cap->m[k].utime > ut || (cap->m[k].utime == ut && (cap->m[k].status & VMM_LCM_MODEL_SWITCHED)))
+            break;
+        m = &cap->m[k];
+    }
+    return m;
+}
+
+/* Every `every`-th published prediction equals an RK4 prediction (the bridge's step 0.05 s,
+ * 121 points) from its starting state, with its controls held, under the published
+ * coefficients of the model in use when it was requested. Some checked predictions come after
+ * a switch, and there the old model's predictions differ by more than 5 cm (the check can
+ * fail). */
+static void check_predictions(const capture *cap, size_t every)
+{
+    size_t i, k, after = 0;
+    double dafter = 0;
+    for (i = 0; i < cap->np; i += every) {
+        const vmm_lcm_prediction *p = &cap->p[i];
+        const vmm_lcm_filtered_state *st = NULL;
+        const vmm_lcm_model *mm = model_for_prediction(cap, p->utime);
+        vmm_model pm;
+        vmm_system ps;
+        vmm_real x[VMM_NX], xa[VMM_NX];
+        vmm_controls c;
+        double dmax = 0;
+        int q, j;
+        assert_non_null(mm);
+        for (k = 0; k < cap->ns; k++)
+            if (cap->s[k].utime == p->utime) st = &cap->s[k];
+        assert_non_null(st);
+        msg_model(&pm, mm, 0);
+        assert_int_equal(vmm_system_init(&ps, &ship, &pm, VMM_THRUST_GIVEN), VMM_OK);
+        for (j = 0; j < VMM_NX; j++) x[j] = xa[j] = (vmm_real)st->x[j];
+        c.delta = (vmm_real)st->delta;
+        c.thrust = (vmm_real)st->thrust;
+        c.rev = (vmm_real)st->rev;
+        assert_int_equal(p->n, 121);
+        for (q = 1; q < p->n; q++) {
+            for (j = 0; j < 10; j++) {
+                vmm_rk4_step(x, vmm_system_f, &ps, x, &c, (vmm_real)0.05);
+                vmm_rk4_step(xa, vmm_system_f, &sys_a, xa, &c, (vmm_real)0.05);
+            }
+            assert_close(p->x0[q], x[VMM_X0], 0, FLT ? 1e-2 : 1e-9);
+            assert_close(p->y0[q], x[VMM_Y0], 0, FLT ? 1e-2 : 1e-9);
+            assert_close(p->psi[q], x[VMM_PSI], 0, FLT ? 1e-4 : 1e-11);
+            if (fabs(p->x0[q] - xa[VMM_X0]) > dmax) dmax = fabs(p->x0[q] - xa[VMM_X0]);
+        }
+        if (mm->n_switches > 0) {
+            after++;
+            if (dmax > dafter) dafter = dmax;
+        }
+    }
+    assert_true(after > 0 && dafter > 0.05);
+}
+
 /* The change tracking: N_r and Y_v +20 % at 600 s of a 30 min voyage. Before the change the
  * model in use stays at the truth (forces within 5 % (N'), 50 % (Y') of the change). After it
  * the published model follows the new truth: 60 s predictions along the last 10 min, from true
@@ -345,7 +408,7 @@ static void test_change_tracking(void **state)
     const vmm_bridge_counts *n;
     vmm_model mu, me;
     double ey, en;
-    size_t i, k;
+    size_t k;
     int sw;
     (void)state;
     memset(&cap, 0, sizeof cap);
@@ -416,35 +479,40 @@ static void test_change_tracking(void **state)
         fprintf(stderr, "predictions within half the old model's error %.0f s after the change\n",
                 (double)(cap.m[k].utime - T0_US) / 1e6 - T_CHANGE);
     }
-    /* the predictions: every one reproduced from the published coefficients of the model in use
-       when it was requested (the last model message before it) */
-    assert_true(cap.np == N / 50);
-    for (i = 0; i < cap.np; i += 7) {
-        const vmm_lcm_prediction *p = &cap.p[i];
-        const vmm_lcm_filtered_state *st = NULL;
-        vmm_model pm;
-        vmm_system ps;
-        vmm_real x[VMM_NX];
-        vmm_controls c;
-        int q, j;
-        assert_true(cap.p_model[i] > 0);
-        for (k = 0; k < cap.ns; k++)
-            if (cap.s[k].utime == p->utime) st = &cap.s[k];
-        assert_non_null(st);
-        msg_model(&pm, &cap.m[cap.p_model[i] - 1], 0);
-        assert_int_equal(vmm_system_init(&ps, &ship, &pm, VMM_THRUST_GIVEN), VMM_OK);
-        for (j = 0; j < VMM_NX; j++) x[j] = (vmm_real)st->x[j];
-        c.delta = (vmm_real)st->delta;
-        c.thrust = (vmm_real)st->thrust;
-        c.rev = (vmm_real)st->rev;
-        assert_int_equal(p->n, 121);
-        for (q = 1; q < p->n; q++) {
-            for (j = 0; j < 10; j++) vmm_rk4_step(x, vmm_system_f, &ps, x, &c, (vmm_real)0.05);
-            assert_close(p->x0[q], x[VMM_X0], 0, FLT ? 1e-2 : 1e-9);
-            assert_close(p->y0[q], x[VMM_Y0], 0, FLT ? 1e-2 : 1e-9);
-            assert_close(p->psi[q], x[VMM_PSI], 0, FLT ? 1e-4 : 1e-11);
-        }
-    }
+    /* the predictions: reproduced from the published coefficients of the model in use */
+    check_predictions(&cap, 7);
+    vmm_bridge_free(b);
+    cap_free(&cap);
+}
+
+/* The predictions on the worker thread (the default of `vmm bridge`): each published one is
+ * that of the model in use when it was requested, although the filter switches meanwhile (the
+ * worker gets a copy of the model with each request); published + dropped = requested. */
+static void test_async_predictions(void **state)
+{
+    enum { N = 9000 };
+    static double truth[N * VMM_NX];
+    vmm_bridge_options opt;
+    capture cap;
+    vmm_bridge *b;
+    const vmm_bridge_counts *n;
+    (void)state;
+    memset(&cap, 0, sizeof cap);
+    rng = 777;
+    simulate(truth, N, T_CHANGE);
+    adapt_options(&opt);
+    opt.pred_async = 1;
+    opt.pred_every = 20;
+    b = new_bridge(&cap, &opt);
+    feed_voyage(b, truth, N, 0);
+    vmm_bridge_flush(b);
+    n = vmm_bridge_counts_get(b);
+    assert_int_equal(n->predictions + n->pred_dropped, N / 20);
+    assert_int_equal(cap.np, n->predictions);
+    assert_true(n->switches > 0);
+    fprintf(stderr, "worker predictions: %lu published, %lu dropped, %lu switches\n", n->predictions,
+            n->pred_dropped, n->switches);
+    check_predictions(&cap, 1);
     vmm_bridge_free(b);
     cap_free(&cap);
 }
@@ -858,9 +926,10 @@ static int setup(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_change_tracking), cmocka_unit_test(test_faults),
-        cmocka_unit_test(test_cli_log_to_log),  cmocka_unit_test(test_cli_sigusr1),
-        cmocka_unit_test(test_cli_options),     cmocka_unit_test(test_lcm_dump_models),
+        cmocka_unit_test(test_change_tracking),   cmocka_unit_test(test_faults),
+        cmocka_unit_test(test_async_predictions), cmocka_unit_test(test_cli_log_to_log),
+        cmocka_unit_test(test_cli_sigusr1),       cmocka_unit_test(test_cli_options),
+        cmocka_unit_test(test_lcm_dump_models),
     };
     return cmocka_run_group_tests_name("bridge_adapt", tests, setup, NULL);
 }
