@@ -71,13 +71,16 @@ static void simulate(double *truth, size_t n, double t_change)
     }
 }
 
+/* the measurement noise the filter's defaults assume: e_pos 0.05 m, e_psi 0.5 deg as 3 sigma */
+#define SIG_POS 0.0167
+#define SIG_PSI (0.167 * DEG)
 static void measurement(vmm_lcm_measurement *m, const double *truth, size_t k)
 {
     memset(m, 0, sizeof *m);
     m->utime = T0_US + (int64_t)k * 100000;
-    m->x0 = VMM_STATE_AT(truth, k)[VMM_X0] + 0.01 * gauss();
-    m->y0 = VMM_STATE_AT(truth, k)[VMM_Y0] + 0.01 * gauss();
-    m->psi = VMM_STATE_AT(truth, k)[VMM_PSI] + 0.001 * gauss();
+    m->x0 = VMM_STATE_AT(truth, k)[VMM_X0] + SIG_POS * gauss();
+    m->y0 = VMM_STATE_AT(truth, k)[VMM_Y0] + SIG_POS * gauss();
+    m->psi = VMM_STATE_AT(truth, k)[VMM_PSI] + SIG_PSI * gauss();
     m->delta = rudder((double)k * DT);
     m->thrust = thrust((double)k * DT);
     m->rev = NAN;
@@ -215,22 +218,25 @@ static double pred_error(const vmm_model *m, const vmm_system *ref, const double
     return d / (double)nk;
 }
 
-/* The filter settings of these tests: RK4 propagation (Euler at 10 Hz biases the estimator's
- * samples by a few %, vmm/adapt.h) and the process noise 10 times the defaults, so that the
- * forward filter follows a changed ship closely enough for its states to carry the change (the
- * estimate takes the filter's states: with the defaults they keep much of the old model's
- * bias; much more process noise and the NIS no longer tells the models apart). */
-#define QF 10.0
-static void adapt_options(vmm_bridge_options *opt)
+/* The settings of these tests: `vmm bridge --adapt` with its defaults (the kinematic source),
+ * predictions every 50 states; source VMM_BRIDGE_ADAPT_EKF: the filter's states instead, with
+ * RK4 propagation (Euler at 10 Hz biases the samples by a few %, vmm/adapt.h) and the process
+ * noise 10 times the defaults, so that the forward filter follows a changed ship closely enough
+ * for its states to carry part of the change (with the defaults they keep much of the old
+ * model's bias; much more and the NIS no longer tells the models apart). */
+static void adapt_options(vmm_bridge_options *opt, int source)
 {
     vmm_bridge_options_default(opt);
     opt->adapt = 1;
     opt->verbose = 0;
     opt->pred_every = 50;
-    opt->filter.q_u *= QF;
-    opt->filter.q_v *= QF;
-    opt->filter.q_r *= QF;
-    opt->filter.rk4 = 1;
+    opt->adapt_source = source;
+    if (source == VMM_BRIDGE_ADAPT_EKF) {
+        opt->filter.q_u *= 10;
+        opt->filter.q_v *= 10;
+        opt->filter.q_r *= 10;
+        opt->filter.rk4 = 1;
+    }
 }
 
 static vmm_bridge *new_bridge(capture *cap, const vmm_bridge_options *opt)
@@ -393,12 +399,12 @@ static void check_predictions(const capture *cap, size_t every)
 /* The change tracking: N_r and Y_v +20 % at 600 s of a 30 min voyage. Before the change the
  * model in use stays at the truth (forces within 5 % (N'), 50 % (Y') of the change). After it
  * the published model follows the new truth: 60 s predictions along the last 10 min, from true
- * states under the voyage's own controls, within half the old model's error, both for the
- * model in use and for the running estimate, and the yaw moment closer to the new truth than
- * the old model's. Every switch passed the NIS test (check_models); the
- * predictions the bridge publishes are those of the published model in use (an RK4 prediction
- * from the published coefficients reproduces them). */
-static void test_change_tracking(void **state)
+ * states under the voyage's own controls, within pred_bound of the old model's error, both for
+ * the model in use and for the running estimate, and the yaw moment within moment_bound of the
+ * change. Every switch passed the test (check_models); the predictions the bridge publishes are
+ * those of the published model in use (an RK4 prediction from the published coefficients
+ * reproduces them). */
+static void run_change(int source, double pred_bound, double moment_bound)
 {
     enum { N = 18000 };
     static double truth[N * VMM_NX];
@@ -410,11 +416,10 @@ static void test_change_tracking(void **state)
     double ey, en;
     size_t k;
     int sw;
-    (void)state;
     memset(&cap, 0, sizeof cap);
     rng = 12345;
     simulate(truth, N, T_CHANGE);
-    adapt_options(&opt);
+    adapt_options(&opt, source);
     b = new_bridge(&cap, &opt);
     assert_int_equal(feed_voyage(b, truth, N, 0), N);
     n = vmm_bridge_counts_get(b);
@@ -463,11 +468,11 @@ static void test_change_tracking(void **state)
                 "(truth %.5f) Yv %.5f (truth %.5f); switches %d, tests %lu\n",
                 en, ey, enn, eny, pu, pe, pa, coef(&mu, "Nr"), coef(&model_b, "Nr"), coef(&mu, "Yv"),
                 coef(&model_b, "Yv"), sw, n->tests);
-        assert_true(pu < 0.5 * pa);
-        assert_true(pe < 0.5 * pa);
-        /* the yaw moment closer to the new truth than the old model's (the sway force is not
-           resolved as well: the change 0.2 Y_v v' is small beside its other terms; printed) */
-        assert_true(en < 1.0);
+        assert_true(pu < pred_bound * pa);
+        assert_true(pe < pred_bound * pa);
+        /* the yaw moment (the sway force is not resolved as well from the filter's states: the
+           change 0.2 Y_v v' is small beside its other terms; printed) */
+        assert_true(en < moment_bound);
         /* when the model in use first predicted within half the old model's error: at a switch */
         for (k = model_at(&cap, T_CHANGE); k < cap.nm; k++) {
             vmm_model mk;
@@ -485,6 +490,22 @@ static void test_change_tracking(void **state)
     cap_free(&cap);
 }
 
+/* With the defaults (samples from the kinematic smoother of the measurements): the predictions
+ * within 5 % of the old model's error, the yaw moment within 10 % of the change. */
+static void test_change_tracking(void **state)
+{
+    (void)state;
+    run_change(VMM_BRIDGE_ADAPT_KINEMATIC, 0.05, 0.1);
+}
+
+/* From the filter's states (--adapt-source ekf, --rk4, 10 x Q): within half the old model's
+ * error, the yaw moment closer than the old model's. */
+static void test_change_tracking_ekf(void **state)
+{
+    (void)state;
+    run_change(VMM_BRIDGE_ADAPT_EKF, 0.5, 1.0);
+}
+
 /* The predictions on the worker thread (the default of `vmm bridge`): each published one is
  * that of the model in use when it was requested, although the filter switches meanwhile (the
  * worker gets a copy of the model with each request); published + dropped = requested. */
@@ -500,7 +521,7 @@ static void test_async_predictions(void **state)
     memset(&cap, 0, sizeof cap);
     rng = 777;
     simulate(truth, N, T_CHANGE);
-    adapt_options(&opt);
+    adapt_options(&opt, VMM_BRIDGE_ADAPT_KINEMATIC);
     opt.pred_async = 1;
     opt.pred_every = 20;
     b = new_bridge(&cap, &opt);
@@ -519,10 +540,10 @@ static void test_async_predictions(void **state)
 
 /* The same voyage with the bridge's faults: outliers, NaN positions and rudders, dropouts,
  * duplicates and reordered messages. Counted as such; every published model finite, every
- * switch a passed test; the model in use at the end predicts the new truth better than the old
- * model (60 s predictions within 60 % of its error). Without the change the faults leave the
- * model in use at the truth: its 60 s predictions within 20 % of the change's effect, its
- * forces within 20 % (N') and 50 % (Y') of the change. */
+ * switch a passed test; the model in use at the end predicts the new truth (60 s predictions
+ * within 10 % of the old model's error). Without the change the faults leave the model in use
+ * at the truth: its 60 s predictions within 5 % of the change's effect, its forces within 20 %
+ * (N') and 50 % (Y') of the change. */
 static void test_faults(void **state)
 {
     enum { N = 18000 };
@@ -539,7 +560,7 @@ static void test_faults(void **state)
         memset(&cap, 0, sizeof cap);
         rng = 4242;
         simulate(truth, N, pass ? -1.0 : T_CHANGE);
-        adapt_options(&opt);
+        adapt_options(&opt, VMM_BRIDGE_ADAPT_KINEMATIC);
         b = new_bridge(&cap, &opt);
         feed_voyage(b, truth, N, 1);
         n = vmm_bridge_counts_get(b);
@@ -558,7 +579,7 @@ static void test_faults(void **state)
                     "m off "
                     "the new truth (old model %.2f m); switches %lu\n",
                     en, ey, pu, pa, n->switches);
-            assert_true(pu < 0.6 * pa);
+            assert_true(pu < 0.1 * pa);
             assert_true(n->switches > 0);
         } else {
             /* the scale: how far the change moves the 60 s predictions */
@@ -571,7 +592,7 @@ static void test_faults(void **state)
                     "it (the change: %.2f m); Nr %.5f (truth %.5f), Yv %.5f (%.5f)\n",
                     en, ey, pu, pc, coef(&mu, "Nr"), coef(&model_a, "Nr"), coef(&mu, "Yv"),
                     coef(&model_a, "Yv"));
-            assert_true(pu < 0.2 * pc);
+            assert_true(pu < 0.05 * pc);
             assert_true(en < 0.2 && ey < 0.5);
         }
         vmm_bridge_free(b);
@@ -820,7 +841,8 @@ static void test_cli_options(void **state)
         {"--adapt-window 5", "--adapt-window"},     {"--forgetting 0", "--forgetting"},
         {"--adapt-margin -1", "--adapt-margin"},    {"--nis-clip 0", "--nis-clip"},
         {"--outlier-ratio 0.5", "--outlier-ratio"}, {"--outlier-hold -1", "--outlier-hold"},
-        {"--model-every 0", "--model-every"},       {"--adapt-horizon -1", "--adapt-horizon"}};
+        {"--model-every 0", "--model-every"},       {"--adapt-horizon -1", "--adapt-horizon"},
+        {"--adapt-source x", "--adapt-source"},     {"--adapt-block 1", "--adapt-block"}};
     size_t i;
     (void)state;
     for (i = 0; i < sizeof bad / sizeof bad[0]; i++) {
@@ -926,10 +948,10 @@ static int setup(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_change_tracking),   cmocka_unit_test(test_faults),
-        cmocka_unit_test(test_async_predictions), cmocka_unit_test(test_cli_log_to_log),
-        cmocka_unit_test(test_cli_sigusr1),       cmocka_unit_test(test_cli_options),
-        cmocka_unit_test(test_lcm_dump_models),
+        cmocka_unit_test(test_change_tracking), cmocka_unit_test(test_change_tracking_ekf),
+        cmocka_unit_test(test_faults),          cmocka_unit_test(test_async_predictions),
+        cmocka_unit_test(test_cli_log_to_log),  cmocka_unit_test(test_cli_sigusr1),
+        cmocka_unit_test(test_cli_options),     cmocka_unit_test(test_lcm_dump_models),
     };
     return cmocka_run_group_tests_name("bridge_adapt", tests, setup, NULL);
 }

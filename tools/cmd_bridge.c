@@ -54,7 +54,7 @@ typedef struct bridge_cli {
     char url[4096], in_path[4096], out_path[4096];
     vmm_lcmlog inlog, outlog;
     double in_speed;
-    int file_in, file_out, out_append, use_rev, quiet, rk4, p0, pred_inline;
+    int file_in, file_out, out_append, use_rev, quiet, rk4, p0, pred_inline, source, block;
     vmm_bridge_options opt;
     vmm_ship ship;
     vmm_model model, prior;
@@ -113,6 +113,8 @@ static int parse_options(bridge_cli *c, int argc, char **argv)
             {"--model-every", OPT_INT, &opt->model_every, NULL, 1, 1000000000, NULL},
             {"--adapt-window", OPT_INT, &opt->adapt_window, NULL, 10, 10000000, NULL},
             {"--adapt-margin", OPT_REAL, &opt->adapt_margin, NULL, 0, HUGE_VAL, NULL},
+            {"--adapt-source", OPT_CHOICE, &c->source, NULL, 0, 0, "ekf|kinematic"},
+            {"--adapt-block", OPT_INT, &c->block, NULL, 2, VMM_ADAPT_MAX_BLOCK, NULL},
             {"--adapt-horizon", OPT_REAL, &opt->adapt_horizon, NULL, 0, 1e6, NULL},
             {"--nis-clip", OPT_REAL, &opt->nis_clip, NULL, 1e-6, HUGE_VAL, NULL},
             {"--outlier-ratio", OPT_REAL, &opt->outlier_ratio, NULL, 1, HUGE_VAL, NULL},
@@ -138,6 +140,9 @@ static int parse_options(bridge_cli *c, int argc, char **argv)
     opt->pred_async = !c->pred_inline;
     if (c->rk4) opt->filter.rk4 = 1;
     if (c->p0 >= 0) opt->filter.p0 = c->p0 == 1 ? VMM_P0_METHOD : VMM_P0_DATA;
+    if (c->source >= 0)
+        opt->adapt_source = c->source == 1 ? VMM_BRIDGE_ADAPT_KINEMATIC : VMM_BRIDGE_ADAPT_EKF;
+    if (c->block > 0) opt->adapt_opt.block = (size_t)c->block;
     if (!c->ship_path || !c->params_path) return opts_usage("bridge", "--ship and --params are required");
     return -1;
 }
@@ -376,6 +381,7 @@ int vmm_cmd_bridge(int argc, char **argv)
         return 1;
     }
     c->p0 = -1;
+    c->source = -1;
     c->forgetting = NAN; /* not given: the estimator's default */
     if ((rc = parse_options(c, argc, argv)) >= 0 || (rc = read_model(c)) > 0 || (rc = resolve_urls(c)) >= 0 ||
         (rc = open_input(c)) >= 0) {

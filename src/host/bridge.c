@@ -31,8 +31,9 @@ typedef struct pred_req {
 
 /* The online adaptation (opt.adapt; allocated only then). */
 typedef struct adapt_state {
-    vmm_adapt ad; /* the recursive estimate (vmm/adapt.h) */
-    int64_t t0;   /* utime of time 0 of the pushed states */
+    vmm_adapt ad;   /* the recursive estimate (vmm/adapt.h) */
+    vmm_kinfilt kf; /* the kinematic estimator of the samples (adapt_source 1) */
+    int64_t t0;     /* utime of time 0 of the pushed states */
     int have_t0;
     int testing;                /* a candidate is being tested */
     vmm_model cand;             /* the candidate (the estimate when the test started) */
@@ -121,6 +122,10 @@ void vmm_bridge_options_default(vmm_bridge_options *o)
     vmm_filter_settings_default(&o->filter);
     o->ch_model = VMM_BRIDGE_CH_MODEL;
     vmm_adapt_default_opts(&o->adapt_opt);
+    o->adapt_opt.block = 51; /* 5 s at 10 Hz: the block integrals average the kinematic
+                                estimator's correlated yaw-rate error (docs/adaptation.md) */
+    o->adapt_source = VMM_BRIDGE_ADAPT_KINEMATIC;
+    vmm_kinfilt_default_opts(&o->kin_opt);
     o->adapt_window = 300;
     o->adapt_margin = 0.0;
     o->nis_clip = 100.0;
@@ -177,6 +182,11 @@ static int check_options(const vmm_bridge_options *o, vmm_err *err)
             return vmm_err_set(err, "option --outlier-ratio: must be >= 1");
         if (!(o->adapt_horizon >= 0) || !isfinite(o->adapt_horizon))
             return vmm_err_set(err, "option --adapt-horizon: must be >= 0 s");
+        if (o->adapt_source != VMM_BRIDGE_ADAPT_EKF && o->adapt_source != VMM_BRIDGE_ADAPT_KINEMATIC)
+            return vmm_err_set(err, "option --adapt-source: ekf or kinematic");
+        if (o->adapt_opt.block < 2 || o->adapt_opt.block > VMM_ADAPT_MAX_BLOCK)
+            return vmm_err_set(err, "option --adapt-block: %lu outside 2..%d",
+                               (unsigned long)o->adapt_opt.block, VMM_ADAPT_MAX_BLOCK);
         if (o->outlier_hold < 0 || o->outlier_hold > 1000000)
             return vmm_err_set(err, "option --outlier-hold: %d outside 0..1000000", o->outlier_hold);
         if (o->model_every < 1) return vmm_err_set(err, "option --model-every: must be >= 1");
@@ -215,6 +225,8 @@ static int adapt_new(vmm_bridge *b, const vmm_bridge_options *opt, vmm_err *err)
     }
     st = vmm_system_init(psys, &b->sys.ship, prior, b->sys.thrust_source);
     if (st == VMM_OK) st = vmm_adapt_init(&b->as->ad, psys, &opt->adapt_opt);
+    if (st == VMM_OK && opt->adapt_source == VMM_BRIDGE_ADAPT_KINEMATIC)
+        st = vmm_kinfilt_init(&b->as->kf, &opt->kin_opt);
     free(psys);
     if (st != VMM_OK)
         return vmm_err_set(err, "option --adapt: the adaptation cannot start from the prior model (%s)",
@@ -836,9 +848,24 @@ static void adapt_after(vmm_bridge *b, const sample *s, int32_t status, int allo
     adapt_state *a = b->as;
     int switched = 0;
     int64_t d;
-    if ((status & VMM_LCM_STATUS_UPDATED) && adapt_outlier(b, b->ekf.nis)) a->hold = b->opt.outlier_hold;
-    else if (a->hold > 0) a->hold--;
-    else if (status & VMM_LCM_STATUS_UPDATED) {
+    if (b->opt.adapt_source == VMM_BRIDGE_ADAPT_KINEMATIC) {
+        /* every processed message's measurement: the estimator gates, predicts over missing
+           components and restarts over gaps itself */
+        vmm_real z[3];
+        int i;
+        if (!a->have_t0 || vmm_utime_diff(&d, s->utime, a->t0) || d < 0) {
+            a->t0 = s->utime;
+            a->have_t0 = 1;
+            d = 0;
+        }
+        for (i = 0; i < 3; i++) z[i] = (s->mask >> i) & 1u ? s->z[i] : (vmm_real)NAN;
+        (void)vmm_kinfilt_adapt_push(&a->ad, &a->kf, (vmm_real)((double)d / 1e6), z, &s->c);
+        b->n.adapt_pushed++;
+    } else if ((status & VMM_LCM_STATUS_UPDATED) && adapt_outlier(b, b->ekf.nis)) {
+        a->hold = b->opt.outlier_hold;
+    } else if (a->hold > 0) {
+        a->hold--;
+    } else if (status & VMM_LCM_STATUS_UPDATED) {
         if (!a->have_t0 || vmm_utime_diff(&d, s->utime, a->t0) || d < 0) {
             a->t0 = s->utime;
             a->have_t0 = 1;
@@ -846,9 +873,9 @@ static void adapt_after(vmm_bridge *b, const sample *s, int32_t status, int allo
         }
         (void)vmm_adapt_push(&a->ad, (vmm_real)((double)d / 1e6), b->ekf.x, &s->c);
         b->n.adapt_pushed++;
-        b->n.adapt_used = a->ad.n_used;
-        b->n.adapt_gated = a->ad.n_gated;
     }
+    b->n.adapt_used = a->ad.n_used;
+    b->n.adapt_gated = a->ad.n_gated;
     if (allow_test) {
         if (a->testing && a->tn >= b->opt.adapt_window) switched = adapt_decide(b);
         if (!a->testing && b->n.adapt_pushed >= (unsigned long)b->opt.adapt_window && a->ad.n_used > 0 &&

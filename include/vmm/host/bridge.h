@@ -38,9 +38,13 @@
  * (STATUS_ERROR, counted); nothing here aborts on bad input.
  *
  * Online adaptation (adapt = 1; vmm/adapt.h does the estimation, docs/adaptation.md):
- *   - the estimate starts from the prior (opt.prior, or the system's model) and takes, through
- *     vmm_adapt_push, every filtered state that followed an accepted measurement update whose
- *     NIS is not an outlier (above outlier_ratio times the running mean of the clipped NIS:
+ *   - the estimate starts from the prior (opt.prior, or the system's model). With adapt_source
+ *     VMM_BRIDGE_ADAPT_KINEMATIC (the default) it takes every processed message's measured
+ *     positions and heading (masked ones NaN) with its controls through vmm_kinfilt_adapt_push
+ *     (vmm/kinfilt.h: a kinematic fixed-lag smoother, no hydrodynamic model, its own gate);
+ *     with VMM_BRIDGE_ADAPT_EKF, through vmm_adapt_push, every filtered state that followed an
+ *     accepted measurement update whose NIS is not an outlier (above outlier_ratio times the
+ *     running mean of the clipped NIS:
  *     an outlier the filter took, and the outlier_hold states after it (its recovery), are
  *     not pushed; nor is a state predicted through a dropout, a failed step or a message
  *     without positions), at time (utime - the first utime) / 1e6 [s];
@@ -82,6 +86,7 @@ extern "C" {
 #include "vmm/ekf.h"
 #include "vmm/lcm_codec.h"
 #include "vmm/adapt.h"
+#include "vmm/kinfilt.h"
 #include "vmm/host/err.h"
 #include "vmm/host/filter.h"
 #include "vmm/host/io.h"
@@ -90,6 +95,7 @@ extern "C" {
 #define VMM_BRIDGE_CH_STATE "VMM_STATE"
 #define VMM_BRIDGE_CH_PRED  "VMM_PREDICTION"
 #define VMM_BRIDGE_CH_MODEL "VMM_MODEL"
+enum { VMM_BRIDGE_ADAPT_EKF = 0, VMM_BRIDGE_ADAPT_KINEMATIC = 1 };
 #define VMM_BRIDGE_INIT_MAX 64
 
 typedef struct vmm_bridge_options {
@@ -117,8 +123,12 @@ typedef struct vmm_bridge_options {
     const char *ch_model;     /* vmm.model_t channel (VMM_MODEL) */
     const vmm_model *prior;   /* the adaptation's prior (copied at vmm_bridge_new); NULL: the
                                  system's model */
-    vmm_adapt_opts adapt_opt; /* the estimator's settings (vmm_adapt_default_opts; T_forget is
-                                 --forgetting) */
+    int adapt_source;         /* the samples: VMM_BRIDGE_ADAPT_KINEMATIC (default: every message's
+                                 measurement through vmm_kinfilt_adapt_push, no model in the
+                                 state estimation) or VMM_BRIDGE_ADAPT_EKF (the filter's states) */
+    vmm_kinfilt_opts kin_opt; /* the kinematic estimator's settings (vmm_kinfilt_default_opts) */
+    vmm_adapt_opts adapt_opt; /* the estimator's settings (vmm_adapt_default_opts, but block 51:
+                                 5 s at 10 Hz; T_forget is --forgetting, block --adapt-block) */
     int adapt_window;         /* N: messages per consistency test, >= 10 (default 300) */
     double adapt_margin;      /* a candidate passes with nis_candidate <= (1 + margin) nis_model
                                  (and the same for pos_*), >= 0 (default 0: not worse) */
@@ -199,6 +209,9 @@ void vmm_bridge_options_default(vmm_bridge_options *opt);
     "    --adapt            re-identify the model while sailing; publish it (vmm.model_t)\n"                 \
     "    --forgetting T     memory of the estimate's forgetting [s] (300)\n"                                 \
     "    --prior P          the estimate's prior parameter file (default: --params)\n"                       \
+    "    --adapt-source kinematic|ekf  its samples: a kinematic smoother of the measurements\n"              \
+    "                       (no model; default) or the filter's states (which lean on its model)\n"          \
+    "    --adapt-block N    states per integrated sample of the estimate (51: 5 s at 10 Hz)\n"               \
     "    --model-channel C  vmm.model_t channel (VMM_MODEL)\n"                                               \
     "    --model-every K    a vmm.model_t every K filtered states, and at each switch (10)\n"                \
     "    --adapt-window N   messages per consistency test of a candidate model (300)\n"                      \
