@@ -55,10 +55,10 @@ typedef struct adapt_state {
     int prior_in_use;           /* no switch yet */
     unsigned long since_model;  /* states published since the last vmm.model_t */
     double nis_ref;             /* running mean of the clipped NIS (the outlier test) */
-    int nis_ref_n;
-    int hold; /* states still held back after an outlier */ /* updates in it, up to 50 */
-    vmm_system req_sys; /* the model in use for the pending prediction request (under mu) */
-    vmm_system wsys;    /* the worker's copy */
+    int nis_ref_n;              /* updates in it, up to 50 */
+    int hold;                   /* states still held back after an outlier */
+    vmm_system req_sys;         /* the model in use for the pending prediction request (under mu) */
+    vmm_system wsys;            /* the worker's copy */
     unsigned char mbuf[VMM_LCM_MODEL_SIZE];
 } adapt_state;
 
