@@ -53,9 +53,11 @@ TOOL_OBJ := $(patsubst tools/%.c,$(BUILD)/tools/%.o,$(TOOL_SRC))
 TEST_BIN := $(patsubst tests/%.c,$(BUILD)/tests/%,$(TEST_SRC))
 BENCH_BIN := $(patsubst bench/%.c,$(BUILD)/bench/%,$(BENCH_SRC))
 
-# Fragments may append to HOST_EXTRA_OBJ, HOST_GEN_DEPS, CHECK_EXTRA, BENCH_EXTRA, and TEST_EXTRA
-# (tests of this tree only, e.g. script tests, run by tests/run.sh beside TEST_BIN).
+# Fragments may append to HOST_EXTRA_OBJ, HOST_GEN_DEPS, CHECK_EXTRA, BENCH_EXTRA, TEST_EXTRA
+# (tests of this tree only, e.g. script tests, run by tests/run.sh beside TEST_BIN), and
+# CHECK_BUILD_EXTRA (what CHECK_EXTRA runs, built with the trees in check-build).
 TEST_EXTRA :=
+CHECK_BUILD_EXTRA :=
 HOST_EXTRA_OBJ :=
 HOST_GEN_DEPS :=
 CHECK_EXTRA :=
@@ -104,10 +106,11 @@ $(BUILD)/bench/bench_%: bench/bench_%.c $(BUILD)/libvmm_host.a $(BUILD)/libvmm.a
 	$(CC) $(CFLAGS_HOST) $(DEPFLAGS) -Itests -O2 -o $@ $< $(BUILD)/libvmm_host.a $(BUILD)/libvmm.a $(LDLIBS_HOST)
 
 # ---- tests ----
-# check: builds the plain tree and the ASan+UBSan tree (build/asan) in one make -j$(JOBS), runs
-# both suites in one parallel runner (one closing line "tests: N passed, N failed"), then the
-# core's no-malloc/no-stdio check and the extras (fuzz smoke, LCM mutation run).
-# With SAN=1 or REAL=float only the one tree is built and run.
+# check: builds the plain and the ASan+UBSan trees (build/asan) and what the extras run in one
+# make -j$(JOBS), checks the core for allocation and stdio (check-nm), then runs both suites in
+# one parallel runner (one closing line "tests: N passed, N failed") and, beside it, the extras
+# (fuzz smoke, the gcc mutation runs; one make -j1, its output printed after the suites').
+# With SAN=1 or REAL=float only the one tree is built and run. docs/testing.md: where the time goes.
 ifeq ($(SAN)$(REAL),double)
 CHECK_TREES := $(BUILD) build/asan
 else
@@ -119,14 +122,22 @@ CHECK_BINS = $(foreach t,$(CHECK_TREES),$(patsubst $(BUILD)/%,$(t)/%,$(TEST_BIN)
 CHECK_J = $(if $(filter -j%,$(MAKEFLAGS)),,-j$(JOBS))
 check:
 	@$(MAKE) --no-print-directory $(CHECK_J) check-build
-	@sh tests/run.sh -j $(JOBS) $(CHECK_BINS) $(TEST_EXTRA)
 	@$(MAKE) --no-print-directory check-nm
-	@$(MAKE) --no-print-directory $(CHECK_J) $(CHECK_EXTRA)
+	@rm -f $(BUILD)/check-extra.log $(BUILD)/check-extra.rc; \
+	{ $(MAKE) --no-print-directory -j1 $(CHECK_EXTRA) > $(BUILD)/check-extra.log 2>&1; \
+	  echo $$? > $(BUILD)/check-extra.rc; } & \
+	sh tests/run.sh -j $(JOBS) $(CHECK_BINS) $(TEST_EXTRA); rc=$$?; wait; \
+	cat $(BUILD)/check-extra.log; x=$$(cat $(BUILD)/check-extra.rc 2>/dev/null); \
+	[ "$$x" = 0 ] || echo "check: the extras ($(CHECK_EXTRA)) failed (status $${x:-?})" >&2; \
+	[ $$rc -eq 0 ] && [ "$$x" = 0 ]
 
-# the trees of `make check`: this one, and build/asan through a sub-make (its own BUILD and flags)
+# the trees of `make check`: this one, and build/asan through a sub-make (its own BUILD and flags),
+# after the ASan archives that the extras link (MUTATE_LIBS, mk/fuzz.mk: made by a sub-make of
+# their own, which must not run beside this one)
 .PHONY: check-build check-build-asan
-check-build: all $(TEST_BIN) $(TEST_EXTRA) $(if $(filter build/asan,$(CHECK_TREES)),check-build-asan)
-check-build-asan:
+check-build: all $(TEST_BIN) $(TEST_EXTRA) $(CHECK_BUILD_EXTRA) \
+             $(if $(filter build/asan,$(CHECK_TREES)),check-build-asan)
+check-build-asan: $(MUTATE_LIBS)
 	@$(MAKE) --no-print-directory BUILD=build/asan SAN=1 all $(patsubst $(BUILD)/%,build/asan/%,$(TEST_BIN))
 
 check-run: all $(TEST_BIN) $(TEST_EXTRA)

@@ -36,7 +36,18 @@ $(FCMP)/double/float_driver.o: tests/float_driver.c
 	@mkdir -p $(@D)
 	$(CC) $(FCMP_CFLAGS) $(DEPFLAGS) -DFDRV_PREFIX=vmm_fdrv_double -c $< -o $@
 
-$(FCMP)/drv_%.o: $(foreach n,$(FCMP_NAMES),$(FCMP)/%/$(n).o)
+# In the double tree the double copy's core objects are the tree's own ($(BUILD)/core: the same
+# compiler, flags and sources; FCMP_CFLAGS only adds include directories that src/*.c do not
+# use), so only the firmware system and the driver are compiled again.
+ifeq ($(REALDEF),)
+FCMP_OBJ_double := $(CORE_OBJ) $(FCMP)/double/fw_wpcc.o $(FCMP)/double/float_driver.o
+else
+FCMP_OBJ_double := $(foreach n,$(FCMP_NAMES),$(FCMP)/double/$(n).o)
+endif
+FCMP_OBJ_float := $(foreach n,$(FCMP_NAMES),$(FCMP)/float/$(n).o)
+$(FCMP)/drv_float.o: $(FCMP_OBJ_float)
+$(FCMP)/drv_double.o: $(FCMP_OBJ_double)
+$(FCMP)/drv_%.o:
 	$(LD) -r -o $@.tmp $^
 	$(OBJCOPY) --keep-global-symbol=vmm_fdrv_$*_simulate --keep-global-symbol=vmm_fdrv_$*_filter $@.tmp $@
 	@rm -f $@.tmp

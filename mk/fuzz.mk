@@ -5,9 +5,12 @@
 #                             each for FUZZ_SECONDS (default 60) on a copy of its seed corpus
 #                             tests/fuzz/corpus_NAME/ (when present; new inputs go to
 #                             build/fuzz/corpus_NAME, the seeds in the repository stay as they are)
-#   make fuzz-smoke           the same for FUZZ_SMOKE_SECONDS (default 10) per target, the targets
-#                             side by side under make -j; part of `make check` (CHECK_EXTRA);
-#                             skipped with a message without clang
+#   make fuzz-smoke           the same for a fixed number of inputs per target instead of a time
+#                             (FUZZ_SMOKE_RUNS, default 50000, the seeds included; FUZZ_SMOKE_RUNS_NAME
+#                             for a slow target), the targets side by side under make -j; part of
+#                             `make check` (CHECK_EXTRA); skipped with a message without clang.
+#                             A fixed count does the same work on a loaded machine as on an idle
+#                             one; the long runs (make fuzz, docs/results.md) give the depth.
 #   make fuzz-build           only builds the targets
 #   make fuzz FUZZ_TARGETS=run   one target only
 #
@@ -18,7 +21,11 @@
 
 FUZZ_CC ?= clang
 FUZZ_SECONDS ?= 60
-FUZZ_SMOKE_SECONDS ?= 10
+FUZZ_SMOKE_RUNS ?= 50000
+# the slow targets: the host text reader runs ~10 k inputs/s, the bridge (a filter step per
+# message) ~80/s; these counts keep each near 2 s like the others
+FUZZ_SMOKE_RUNS_run ?= 20000
+FUZZ_SMOKE_RUNS_bridge ?= 200
 FUZZ_DIR := build/fuzz
 FUZZ_BASE := -std=c99 -g -O1 -fno-sanitize-recover=all -fno-omit-frame-pointer \
              -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -Iinclude -I/usr/include/suitesparse -I$(BUILD)/gen
@@ -56,14 +63,17 @@ endef
 .PHONY: fuzz fuzz-build fuzz-smoke fuzz-run
 fuzz-build: $(patsubst %,$(FUZZ_DIR)/fuzz_%,$(FUZZ_TARGETS))
 
-# fuzz-run: runs each built target for FUZZ_SECONDS, one make target each (fuzz-run-NAME), so
-# that make -j runs them side by side; a crash stops with its reproducer path.
+# fuzz-run: runs each built target for FUZZ_SECONDS (with FUZZ_SMOKE=1: for its smoke count of
+# inputs), one make target each (fuzz-run-NAME), so that make -j runs them side by side; a crash
+# stops with its reproducer path.
+fuzz_limit = $(if $(FUZZ_SMOKE),-runs=$(or $(FUZZ_SMOKE_RUNS_$(1)),$(FUZZ_SMOKE_RUNS)),-max_total_time=$(FUZZ_SECONDS))
+fuzz_limit_text = $(if $(FUZZ_SMOKE),$(or $(FUZZ_SMOKE_RUNS_$(1)),$(FUZZ_SMOKE_RUNS)) inputs,$(FUZZ_SECONDS) s)
 fuzz-run: $(patsubst %,fuzz-run-%,$(FUZZ_TARGETS))
 fuzz-run-%: $(FUZZ_DIR)/fuzz_%
 	@t=$*; mkdir -p $(FUZZ_DIR)/corpus_$$t $(FUZZ_DIR)/artifacts_$$t; \
 	seeds=""; [ -d tests/fuzz/corpus_$$t ] && seeds=tests/fuzz/corpus_$$t; \
-	echo "fuzz: $$t for $(FUZZ_SECONDS) s"; \
-	$(FUZZ_DIR)/fuzz_$$t -max_total_time=$(FUZZ_SECONDS) -rss_limit_mb=2048 -print_final_stats=1 \
+	echo "fuzz: $$t for $(call fuzz_limit_text,$*)"; \
+	$(FUZZ_DIR)/fuzz_$$t $(call fuzz_limit,$*) -rss_limit_mb=2048 -print_final_stats=1 \
 	  -artifact_prefix=$(FUZZ_DIR)/artifacts_$$t/ $(FUZZ_ARGS_$*) \
 	  $(FUZZ_DIR)/corpus_$$t $$seeds > $(FUZZ_DIR)/fuzz_$$t.log 2>&1 \
 	  || { tail -40 $(FUZZ_DIR)/fuzz_$$t.log; echo "fuzz: $$t FAILED (log $(FUZZ_DIR)/fuzz_$$t.log)"; exit 1; }; \
@@ -73,16 +83,24 @@ fuzz:
 	@if ! command -v $(FUZZ_CC) >/dev/null 2>&1; then echo "fuzz: $(FUZZ_CC) not found, cannot build libFuzzer targets" >&2; exit 1; fi
 	@$(MAKE) --no-print-directory fuzz-run
 
+# the probe: $(FUZZ_CC) exists and links -fsanitize=fuzzer (a shell condition)
+FUZZ_PROBE = command -v $(FUZZ_CC) >/dev/null 2>&1 && mkdir -p build && \
+    printf 'int LLVMFuzzerTestOneInput(const char *d, unsigned long n){(void)d;(void)n;return 0;}\n' | \
+    $(FUZZ_CC) -x c -fsanitize=fuzzer,address,undefined -o build/fuzz-probe - >/dev/null 2>&1 && rm -f build/fuzz-probe
 fuzz-smoke:
 	@if ! command -v $(FUZZ_CC) >/dev/null 2>&1; then \
 	  echo "fuzz-smoke: SKIPPED: $(FUZZ_CC) not found (libFuzzer targets need clang)"; \
-	elif ! printf 'int LLVMFuzzerTestOneInput(const char *d, unsigned long n){(void)d;(void)n;return 0;}\n' | \
-	    $(FUZZ_CC) -x c -fsanitize=fuzzer,address,undefined -o $(FUZZ_DIR)-probe - >/dev/null 2>&1; then \
+	elif ! { $(FUZZ_PROBE); }; then \
 	  echo "fuzz-smoke: SKIPPED: $(FUZZ_CC) cannot link -fsanitize=fuzzer (install libclang-rt-14-dev)"; \
-	else rm -f $(FUZZ_DIR)-probe; \
-	  $(MAKE) --no-print-directory -Otarget fuzz-run FUZZ_SECONDS=$(FUZZ_SMOKE_SECONDS); fi
+	else $(MAKE) --no-print-directory -Otarget fuzz-run FUZZ_SMOKE=1; fi
 
 CHECK_EXTRA += fuzz-smoke
+# the targets are built with the trees of make check (check-build), not after the test suite;
+# without clang's libFuzzer nothing is built (fuzz-smoke says why it skips)
+.PHONY: fuzz-build-if-clang
+fuzz-build-if-clang: | $(HOST_GEN_DEPS)
+	@if { $(FUZZ_PROBE); }; then $(MAKE) --no-print-directory fuzz-build; fi
+CHECK_BUILD_EXTRA += fuzz-build-if-clang
 
 # ---- the readers' targets: ship, params, settings, open-water curve, HSVA, .cov, captive ----
 # (one reader each; fuzz_run.c above still runs the run, ship, params and HSVA parsers together)
@@ -113,23 +131,34 @@ READER_FUZZ := ship params hsva settings openwater cov captive
 READER_MUTATIONS ?= 3000
 READER_MUTATE_CFLAGS := -std=c99 -g -O1 -fsanitize=address,undefined -fno-sanitize-recover=all \
     -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -Iinclude -I/usr/include/suitesparse -I$(BUILD)/gen
-# (the library sources compiled once into $(FUZZ_DIR)/mobj, as for the libFuzzer targets)
+# The library comes from the ASan+UBSan tree of make check (build/asan, the same gcc sanitizers at
+# -O1 -g, plus -fno-omit-frame-pointer): its two archives, made by a sub-make (before the tree's
+# own sub-make in check-build, so that the two never build the same objects at once); only
+# mutate_main.c is compiled here, into $(FUZZ_DIR)/mobj.
+MUTATE_LIBS := build/asan/libvmm_host.a build/asan/libvmm.a
+ifneq ($(BUILD),build/asan)
+.PHONY: mutate-libs-force
+mutate-libs-force:
+$(MUTATE_LIBS) &: mutate-libs-force
+	@$(MAKE) --no-print-directory BUILD=build/asan SAN=1 $(MUTATE_LIBS)
+endif
 mutobj = $(patsubst %.c,$(FUZZ_DIR)/mobj/%.o,$(1))
 $(FUZZ_DIR)/mobj/%.o: %.c | $(HOST_GEN_DEPS)
 	@mkdir -p $(@D)
 	$(CC) $(READER_MUTATE_CFLAGS) -MMD -MP -c $< -o $@
 define mutate_target_rule
-$(FUZZ_DIR)/mutate_$(1): tests/fuzz/fuzz_$(1).c $$(call mutobj,tests/fuzz/mutate_main.c $$(CORE_SRC) $$(FUZZ_SRCS_$(1)))
+$(FUZZ_DIR)/mutate_$(1): tests/fuzz/fuzz_$(1).c $$(call mutobj,tests/fuzz/mutate_main.c) $$(MUTATE_LIBS)
 	@mkdir -p $$(@D)
 	@$$(call mkdep,$$(CC) $$(READER_MUTATE_CFLAGS),$$<)
-	$$(CC) $$(READER_MUTATE_CFLAGS) -o $$@ $$< $$(call mutobj,tests/fuzz/mutate_main.c $$(CORE_SRC) $$(FUZZ_SRCS_$(1))) -lm \
-	    $$(FUZZ_LIBS_$(1))
+	$$(CC) $$(READER_MUTATE_CFLAGS) -o $$@ $$< $$(call mutobj,tests/fuzz/mutate_main.c) $$(MUTATE_LIBS) \
+	    $$(LDLIBS_HOST)
 endef
 .PHONY: fuzz-readers-mutate
 fuzz-readers-mutate: $(patsubst %,$(FUZZ_DIR)/mutate_%,$(READER_FUZZ))
 	@for t in $(READER_FUZZ); do printf 'fuzz-readers-mutate: %s: ' $$t; \
 	  $(FUZZ_DIR)/mutate_$$t -n $(READER_MUTATIONS) tests/fuzz/corpus_$$t/* || exit 1; done
 CHECK_EXTRA += fuzz-readers-mutate
+CHECK_BUILD_EXTRA += $(patsubst %,$(FUZZ_DIR)/mutate_%,$(READER_FUZZ))
 
 # the targets' link rules (every FUZZ_SRCS_NAME above is set by now)
 $(foreach t,$(FUZZ_ALL),$(eval $(call fuzz_target_rule,$(t))))

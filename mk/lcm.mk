@@ -38,30 +38,19 @@ FUZZ_ARGS_lcm := -max_len=4096
 
 # Without the libFuzzer runtime (libclang-rt-14-dev) the target still runs in `make check`:
 # gcc ASan+UBSan with tests/fuzz/mutate_main.c over the seeds in tests/fuzz/corpus_lcm and
-# 20000 mutations of each.
+# 20000 mutations of each. The gcc stand-ins link the ASan tree's archives (MUTATE_LIBS, mk/fuzz.mk).
 LCM_MUTATE := build/fuzz/mutate_lcm
-$(LCM_MUTATE): tests/fuzz/fuzz_lcm.c tests/fuzz/mutate_main.c src/lcm_codec.c
+# the same gcc stand-in for the LCM log reader and the bridge's message path
+LCM_MUTATE_HOST := build/fuzz/mutate_lcmlog build/fuzz/mutate_bridge
+$(LCM_MUTATE) $(LCM_MUTATE_HOST): build/fuzz/mutate_%: tests/fuzz/fuzz_%.c $(call mutobj,tests/fuzz/mutate_main.c) $(MUTATE_LIBS)
 	@mkdir -p $(@D)
-	@$(call mkdep,$(CC) -std=c99 -Iinclude,tests/fuzz/fuzz_lcm.c tests/fuzz/mutate_main.c src/lcm_codec.c)
-	$(CC) -std=c99 -g -O1 -fsanitize=address,undefined -fno-sanitize-recover=all -Iinclude \
-	    -o $@ tests/fuzz/fuzz_lcm.c tests/fuzz/mutate_main.c src/lcm_codec.c
+	@$(call mkdep,$(CC) $(READER_MUTATE_CFLAGS),$<)
+	$(CC) $(READER_MUTATE_CFLAGS) -o $@ $< $(call mutobj,tests/fuzz/mutate_main.c) $(MUTATE_LIBS) $(LDLIBS_HOST)
+CHECK_BUILD_EXTRA += $(LCM_MUTATE) $(LCM_MUTATE_HOST)
 .PHONY: fuzz-lcm-mutate
 fuzz-lcm-mutate: $(LCM_MUTATE)
 	@$(LCM_MUTATE) -n 20000 tests/fuzz/corpus_lcm/*
 CHECK_EXTRA += fuzz-lcm-mutate
-
-# the same gcc stand-in for the LCM log reader and the bridge's message path
-LCM_MUTATE_HOST := build/fuzz/mutate_lcmlog build/fuzz/mutate_bridge
-build/fuzz/mutate_lcmlog: tests/fuzz/fuzz_lcmlog.c tests/fuzz/mutate_main.c src/host/lcmlog.c src/host/err.c
-	@mkdir -p $(@D)
-	@$(call mkdep,$(CC) -std=c99 -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -Iinclude,$(filter %.c,$^))
-	$(CC) -std=c99 -g -O1 -fsanitize=address,undefined -fno-sanitize-recover=all \
-	    -D_POSIX_C_SOURCE=200809L -D_DEFAULT_SOURCE -Iinclude -o $@ $(filter %.c,$^)
-build/fuzz/mutate_bridge: tests/fuzz/fuzz_bridge.c $(call mutobj,tests/fuzz/mutate_main.c $(CORE_SRC) $(HOST_SRC))
-	@mkdir -p $(@D)
-	@$(call mkdep,$(CC) $(READER_MUTATE_CFLAGS),$<)
-	$(CC) $(READER_MUTATE_CFLAGS) -o $@ $< $(call mutobj,tests/fuzz/mutate_main.c $(CORE_SRC) $(HOST_SRC)) \
-	    -lm $(LDLIBS_HOST)
 .PHONY: fuzz-lcmlog-mutate fuzz-bridge-mutate
 fuzz-lcmlog-mutate: build/fuzz/mutate_lcmlog
 	@build/fuzz/mutate_lcmlog -n 20000 tests/fuzz/corpus_lcmlog/*
