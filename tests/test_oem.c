@@ -169,10 +169,13 @@ static void test_exact_recovery(void **state)
  * the two zigzags: per coefficient the mean error stays within 4 se/sqrt(n) of 0 (unbiased) and
  * the scatter over the realisations matches the reported standard error (ratio within the
  * chi-square 99.9 % band of n - 1 = 11 degrees of freedom: 0.49..1.69); J/n_obs within
- * 1 +- 5 sqrt(2/n_obs) (the weights are the true noise). */
+ * 1 +- 5 sqrt(2/n_obs) (the weights are the true noise). Under the sanitizers (VMM_TEST_SAN) two
+ * realisations: each runs the same refinement path as the twelve, and J/n_obs is asserted for
+ * each; the statistics over the twelve are the plain suite's. */
 static void test_se_against_scatter(void **state)
 {
     enum { NREAL = 12 };
+    const int nreal = VMM_TEST_SAN ? 2 : NREAL;
     static const char *const names[] = {"Xu", "Xvr", "Yv", "Yr", "Nv", "Nr", "Ndelta", "Nvvdelta"};
     enum { NC = sizeof names / sizeof names[0] };
     vmm_run tr[2], noisy[2];
@@ -192,7 +195,7 @@ static void test_se_against_scatter(void **state)
     vmm_rng_seed(&rng, 20261212);
     vmm_oem_opts_default(&o);
     vmm_oem_result_init(&res);
-    for (q = 0; q < NREAL; q++) {
+    for (q = 0; q < nreal; q++) {
         for (r = 0; r < 2; r++) {
             int jx = vmm_run_col(&tr[r], "x0"), jy = vmm_run_col(&tr[r], "y0"),
                 jp = vmm_run_col(&tr[r], "psi");
@@ -219,7 +222,7 @@ static void test_se_against_scatter(void **state)
         }
         for (r = 0; r < 2; r++) vmm_run_free(&noisy[r]);
     }
-    for (k = 0; k < NC; k++) {
+    for (k = 0; k < NC && nreal == NREAL; k++) {
         vmm_dof d;
         size_t j;
         double t, mean = 0, var = 0, ratio;

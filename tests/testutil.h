@@ -27,6 +27,23 @@ void vmm_assert_close_(double a, double b, double rel_tol, double abs_tol, const
 #define VMM_TEST_FLOAT                 0
 #endif
 
+/* VMM_TEST_SAN is 1 in the sanitizer builds (gcc or clang -fsanitize=address: make check's
+ * build/asan tree, SAN=1), 0 otherwise. A test that repeats one code path on many inputs to
+ * assert a statistic over them may run fewer repetitions there, asserting per repetition what
+ * holds per repetition: the sanitizers look for memory errors and undefined behaviour, which
+ * the same path shows on the first inputs as on the last; the plain suite asserts the
+ * statistic on the full count. Say so at the test. */
+#if defined(__SANITIZE_ADDRESS__)
+#define VMM_TEST_SAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define VMM_TEST_SAN 1
+#endif
+#endif
+#ifndef VMM_TEST_SAN
+#define VMM_TEST_SAN 0
+#endif
+
 /* Path of the vmm program under test ($VMM, default build/vmm). */
 const char *vmm_test_prog(void);
 /* Runs a shell command; returns its exit status (-1 if it could not run). Output captured into
