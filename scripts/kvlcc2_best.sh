@@ -59,7 +59,7 @@ for p in "$K"/candidates/*.params; do cap "candidate $(basename "$p" .params)" "
 
 turn() { # PARAMS SIDE -> "advance tactical_diameter"
     timeout 30 $VMM predict --ship "$SHIP" --params "$1" --manoeuvre "turning:$2" $PRED 2>/dev/null |
-        awk '{ v[$1] = $2 } END { printf "%s %s\n", v["advance"] == "" ? "nan" : v["advance"], v["tactical_diameter"] == "" ? "nan" : v["tactical_diameter"] }'
+        awk '$2 != "not_reached" { v[$1] = $2 } END { printf "%s %s\n", v["advance"] == "" ? "nan" : v["advance"], v["tactical_diameter"] == "" ? "nan" : v["tactical_diameter"] }'
 }
 echo
 echo "35 deg turning circles [m], vmm predict $PRED:"

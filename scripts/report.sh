@@ -140,7 +140,7 @@ metrics_table() { # page file [truth-metrics-file]
                  unit = (m ~ /overshoot/) ? " [deg]" : (m ~ /rmse|advance|transfer|diameter/ ? " [m]" : "")
                  lim = (m "_limit") in val ? val[m "_limit"] : ""
                  v = val[m] + 0; if (v < 0) v = -v
-                 ok = lim == "" ? "" : (v <= lim + 0 ? "<span class=\"pass\">within</span>" : "<span class=\"fail\">exceeds</span>")
+                 ok = lim == "" || val[m] == "not_reached" ? "" : (v <= lim + 0 ? "<span class=\"pass\">within</span>" : "<span class=\"fail\">exceeds</span>")
                  printf "<tr><td class=\"l\">%s%s</td><td>%s</td><td>%s</td><td class=\"l\">%s</td>", m, unit, val[m], lim, ok
                  if (truth != "") printf "<td>%s</td>", (m in tv) ? tv[m] : ""
                  printf "</tr>\n"

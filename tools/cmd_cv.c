@@ -151,6 +151,36 @@ static double median(double *v, size_t n)
 }
 
 /* The held-out run's predictions with a model: replay RMSE, closed-loop and replay metrics. */
+/* A table cell: the value, or not_reached (a metric the run or the prediction did not reach) */
+static const char *cell(char *buf, double v)
+{
+    if (isfinite(v)) snprintf(buf, 16, "%9.2f", v);
+    else snprintf(buf, 16, "%9s", "not_reached");
+    return buf;
+}
+
+/* Why a cell says not_reached: on stderr, per run and per metric (zigzag: the run's kind, also
+ * for a prediction that failed and left its metrics cleared) */
+static void note_unreached(const char *name, int zigzag, const vmm_metrics *meas, const vmm_metrics *closed,
+                           const vmm_metrics *rep)
+{
+    static const char *const what[3] = {"measured", "predicted", "replayed"};
+    static const char *const where[3] = {"in the recorded run", "in the closed-loop prediction",
+                                         "in the replay of the run's rudder"};
+    const vmm_metrics *ms[3];
+    char who[600];
+    int k;
+    ms[0] = meas;
+    ms[1] = closed;
+    ms[2] = rep;
+    for (k = 0; k < 3; k++) {
+        vmm_metrics m = *ms[k];
+        m.is_zigzag = zigzag;
+        snprintf(who, sizeof who, "vmm cv: %s: %s", name, what[k]);
+        (void)vmm_metrics_fprint_unreached(stderr, who, &m, where[k], NULL);
+    }
+}
+
 static int predict_run(double *rmse, vmm_metrics *closed, vmm_metrics *replayed, const vmm_ship *ship,
                        const vmm_model *model, vmm_thrust_source src, const vmm_run *run, const char *path,
                        const cv_man *cm, int reaction, vmm_err *err)
@@ -322,6 +352,7 @@ int vmm_cmd_cv(int argc, char **argv)
            "meas_1", "pred_1", "meas_2", "pred_2", "replay_1", "replay_2", "react_s");
     for (r = 0; r < nruns; r++) {
         vmm_metrics meas, closed, rep;
+        char b[6][16];
         double rmse;
         size_t nt = 0;
         for (k = 0; k < nruns; k++)
@@ -358,20 +389,24 @@ int vmm_cmd_cv(int argc, char **argv)
                 nos++;
                 nosr++;
             }
-            printf("  %-24s %8.3f %6s %3.0f/%-2.0f@%4.1f %9.2f %9.2f %9.2f %9.2f %9.2f %9.2f %9.2f\n",
-                   names[r], rmse, "zigzag", fabs(cm[r].rudder_deg), cm[r].trigger_deg,
-                   cm[r].rudder_rate / VMM_DEG_D, meas.first_overshoot, closed.first_overshoot,
-                   meas.second_overshoot, closed.second_overshoot, rep.first_overshoot, rep.second_overshoot,
+            printf("  %-24s %8.3f %6s %3.0f/%-2.0f@%4.1f %s %s %s %s %s %s %9.2f\n", names[r], rmse, "zigzag",
+                   fabs(cm[r].rudder_deg), cm[r].trigger_deg, cm[r].rudder_rate / VMM_DEG_D,
+                   cell(b[0], meas.first_overshoot), cell(b[1], closed.first_overshoot),
+                   cell(b[2], meas.second_overshoot), cell(b[3], closed.second_overshoot),
+                   cell(b[4], rep.first_overshoot), cell(b[5], rep.second_overshoot),
                    reaction_k == 0 ? cm[r].reaction : 0.0);
+            note_unreached(names[r], 1, &meas, &closed, &rep);
         } else {
             double e1 = fabs(closed.advance - meas.advance),
                    e2 = fabs(closed.tactical_diameter - meas.tactical_diameter);
             double e = isfinite(e1) && isfinite(e2) ? fmax(e1, e2) : INFINITY;
             if (e > turn_max) turn_max = e;
             nturn++;
-            printf("  %-24s %8.3f %6s %6.0f %9.2f %9.2f %9.2f %9.2f %9.2f %9.2f\n", names[r], rmse, "turn",
-                   cm[r].rudder_deg, meas.advance, closed.advance, meas.tactical_diameter,
-                   closed.tactical_diameter, rep.advance, rep.tactical_diameter);
+            printf("  %-24s %8.3f %6s %6.0f %s %s %s %s %s %s\n", names[r], rmse, "turn", cm[r].rudder_deg,
+                   cell(b[0], meas.advance), cell(b[1], closed.advance), cell(b[2], meas.tactical_diameter),
+                   cell(b[3], closed.tactical_diameter), cell(b[4], rep.advance),
+                   cell(b[5], rep.tactical_diameter));
+            note_unreached(names[r], 0, &meas, &closed, &rep);
         }
         fflush(stdout);
     }

@@ -25,8 +25,8 @@ const char vmm_help_predict[] =
     "      then 'imo pass', 'imo fail' or 'imo none' (no IMO criterion for this manoeuvre)\n"
     "      replay:RUN  rmse [m]: the position RMSE of the simulation against RUN's x0 y0\n"
     "    The metrics come from event location: the exact 90/180 deg heading crossings and the\n"
-    "    yaw-rate zeros after each rudder reversal. Exit status 1 if the manoeuvre did not\n"
-    "    complete in --duration.\n"
+    "    yaw-rate zeros after each rudder reversal. A metric the manoeuvre did not reach in\n"
+    "    --duration prints as 'NAME not_reached' (the reason on stderr) and the exit status is 1.\n"
     "    --plot FILE   also draw the predicted track and time series (replay: against the run;\n"
     "                  --monte-carlo: every draw's track and the band around the nominal) with\n"
     "                  gnuplot, as 'vmm plot' does (script kept beside it as FILE.gp)\n"
@@ -124,14 +124,19 @@ int vmm_cmd_predict(int argc, char **argv)
         return rc;
     }
     vmm_run_init(&track);
-    if (vmm_predict_manoeuvre(&met, &c.sys, &c.man, &c.opts, plot ? &track : NULL, &err) != 0) {
+    /* vmm_manoeuvre_run rather than vmm_predict_manoeuvre: an incomplete manoeuvre still gives
+       the metrics it reached (printed), those it did not print as not_reached, with the reason
+       on stderr, and the exit status is 1 */
+    err.msg[0] = '\0';
+    if (vmm_manoeuvre_run(&met, plot ? &track : NULL, &c.sys, &c.man, &c.opts, NULL, &err) != 0) {
         fprintf(stderr, "vmm predict: %s\n", err.msg);
         vmm_run_free(&track);
         sim_cli_free(&c);
         return 1;
     }
     vmm_metrics_fprint(stdout, &met);
-    rc = plot ? draw_prediction(plot, &c, &track) : 0;
+    rc = vmm_metrics_fprint_unreached(stderr, "vmm predict", &met, err.msg, "; increase --duration") ? 1 : 0;
+    if (plot && draw_prediction(plot, &c, &track)) rc = 1;
     vmm_run_free(&track);
     sim_cli_free(&c);
     return rc;

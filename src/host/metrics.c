@@ -250,7 +250,25 @@ int vmm_run_rmse(double *rmse, const vmm_run *meas, const vmm_run *sim, vmm_err 
 static void line(FILE *f, const char *name, double v)
 {
     if (isfinite(v)) fprintf(f, "%s %.6g\n", name, v);
-    else fprintf(f, "%s nan\n", name);
+    else fprintf(f, "%s not_reached\n", name);
+}
+
+/* The verdict's word: "not_reached" when a metric with a limit was not reached and no reached
+ * one exceeds its limit (the verdict is then undecided, not a failure). */
+static const char *imo_word(const vmm_metrics *m)
+{
+    const double v[4] = {m->advance, m->tactical_diameter, m->first_overshoot, m->second_overshoot};
+    const double lim[4] = {m->advance_limit, m->tactical_diameter_limit, m->first_overshoot_limit,
+                           m->second_overshoot_limit};
+    int k, missing = 0, exceeds = 0;
+    if (m->imo == VMM_IMO_PASS) return "pass";
+    if (m->imo == VMM_IMO_NONE) return "none";
+    for (k = 0; k < 4; k++) {
+        if (!isfinite(lim[k])) continue;
+        if (!isfinite(v[k])) missing = 1;
+        else if (fabs(v[k]) > lim[k]) exceeds = 1;
+    }
+    return missing && !exceeds ? "not_reached" : "fail";
 }
 
 void vmm_metrics_fprint(FILE *f, const vmm_metrics *m)
@@ -267,5 +285,31 @@ void vmm_metrics_fprint(FILE *f, const vmm_metrics *m)
         if (isfinite(m->first_overshoot_limit)) line(f, "first_overshoot_limit", m->first_overshoot_limit);
         if (isfinite(m->second_overshoot_limit)) line(f, "second_overshoot_limit", m->second_overshoot_limit);
     }
-    fprintf(f, "imo %s\n", m->imo == VMM_IMO_PASS ? "pass" : m->imo == VMM_IMO_FAIL ? "fail" : "none");
+    fprintf(f, "imo %s\n", imo_word(m));
+}
+
+int vmm_metrics_fprint_unreached(FILE *f, const char *who, const vmm_metrics *m, const char *detail,
+                                 const char *hint)
+{
+    static const char *const name[5] = {"advance", "transfer", "tactical diameter", "first overshoot",
+                                        "second overshoot"};
+    static const char *const generic[5] = {
+        "the heading never changed by 90 deg", "the heading never changed by 90 deg",
+        "the heading never changed by 180 deg", "no first rudder reversal followed by its overshoot peak",
+        "no second rudder reversal followed by its overshoot peak"};
+    double v[5];
+    size_t k, k0 = m->is_zigzag ? 3 : 0, k1 = m->is_zigzag ? 5 : 3;
+    int count = 0;
+    v[0] = m->advance;
+    v[1] = m->transfer;
+    v[2] = m->tactical_diameter;
+    v[3] = m->first_overshoot;
+    v[4] = m->second_overshoot;
+    for (k = k0; k < k1; k++) {
+        if (isfinite(v[k])) continue;
+        fprintf(f, "%s: %s not reached: %s%s%s%s%s\n", who, name[k], generic[k], detail && detail[0] ? " (" : "",
+                detail && detail[0] ? detail : "", detail && detail[0] ? ")" : "", hint && hint[0] ? hint : "");
+        count++;
+    }
+    return count;
 }

@@ -90,9 +90,22 @@ double vmm_imo_second_overshoot_10(double L_over_V);
  */
 int vmm_run_rmse(double *rmse, const vmm_run *meas, const vmm_run *sim, vmm_err *err);
 
-/* Prints the metrics as `name value` lines (interfaces.md), ending with `imo pass|fail|none`. */
+/* Prints the metrics as `name value` lines (interfaces.md), ending with `imo pass|fail|none`.
+ * A metric the manoeuvre did not reach (NaN: the run ended before the heading crossing or the
+ * rudder reversal) prints as `name not_reached` (e.g. `tactical_diameter not_reached`), never as
+ * a bare nan, and the verdict as `imo not_reached` unless a reached metric already exceeds its
+ * limit (then `imo fail`); vmm_metrics_fprint_unreached says why on stderr. */
 #include <stdio.h>
 void vmm_metrics_fprint(FILE *f, const vmm_metrics *m);
+
+/* For each metric of m that was not reached (turning: advance, transfer, tactical diameter;
+ * zigzag: first and second overshoot) one line on f (stderr for the commands):
+ *   "WHO: NAME not reached: REASON (DETAIL)HINT"
+ * REASON names the missing heading change or rudder reversal; detail (NULL or "": left out) e.g.
+ * vmm_manoeuvre_run's message on the incomplete manoeuvre; hint (NULL or "": none) is appended
+ * as given, e.g. "; increase --duration". Returns the number of lines (0: every metric reached). */
+int vmm_metrics_fprint_unreached(FILE *f, const char *who, const vmm_metrics *m, const char *detail,
+                                 const char *hint);
 
 #ifdef __cplusplus
 }
