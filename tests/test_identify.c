@@ -440,12 +440,20 @@ static void test_wpcc_sim_refine(void **state)
  * (vmm/host/oem.h). All seven of issue 4's quantities within 5 % of the truth, the turning
  * circle within 2 %; the covariance kept beside the parameter file is the refinement's. Over
  * 24 noise realisations of the campaign (README, Identification) the refinement's scatter was
- * X_vr 1.3 %, N_v 2.9 % (its standard errors 1.35 %, 3.4 %), the largest N_v error 6.1 %. */
+ * X_vr 1.3 %, N_v 2.9 % (its standard errors 1.35 %, 3.4 %), the largest N_v error 6.1 %.
+ * Plain suite only (VMM_TEST_SAN): its code path, vmm_identify's passes and then the refinement
+ * over several runs, runs under the sanitizers in test_oem (test_prior_wpcc: the same
+ * identification of a data/wpcc_sim run with --output-error; test_kvlcc2_converges: four runs,
+ * segments) and in test_cli below (vmm identify --output-error over two of these runs). */
 static void test_wpcc_sim_output_error(void **state)
 {
     vmm_identify_opts o;
     (void)state;
     NEED_DOUBLE();
+    if (VMM_TEST_SAN) {
+        print_message("skipped under the sanitizers: the same path runs in test_oem and test_cli\n");
+        skip();
+    }
     vmm_identify_opts_default(&o);
     o.output_error = 1;
     check_wpcc_sim(&o, 0.05);
