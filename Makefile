@@ -123,7 +123,7 @@ CHECK_J = $(if $(filter -j%,$(MAKEFLAGS)),,-j$(JOBS))
 check:
 	@$(MAKE) --no-print-directory $(CHECK_J) check-build
 	@$(MAKE) --no-print-directory check-nm
-	@rm -f $(BUILD)/check-extra.log $(BUILD)/check-extra.rc; \
+	@mkdir -p $(BUILD) && rm -f $(BUILD)/check-extra.log $(BUILD)/check-extra.rc; \
 	{ $(MAKE) --no-print-directory -j1 $(CHECK_EXTRA) > $(BUILD)/check-extra.log 2>&1; \
 	  echo $$? > $(BUILD)/check-extra.rc; } & \
 	sh tests/run.sh -j $(JOBS) $(CHECK_BINS) $(TEST_EXTRA); rc=$$?; wait; \
