@@ -54,8 +54,10 @@ CHECK_EXTRA += fuzz-lcm-mutate
 .PHONY: fuzz-lcmlog-mutate fuzz-bridge-mutate
 fuzz-lcmlog-mutate: build/fuzz/mutate_lcmlog
 	@build/fuzz/mutate_lcmlog -n 20000 tests/fuzz/corpus_lcmlog/*
+# (500 mutations of each seed: the bridge runs a filter step per message, ~1.4 ms an input
+# under the sanitizers; the libFuzzer target and make fuzz go deeper)
 fuzz-bridge-mutate: build/fuzz/mutate_bridge
-	@build/fuzz/mutate_bridge -n 2000 tests/fuzz/corpus_bridge/*
+	@build/fuzz/mutate_bridge -n 500 tests/fuzz/corpus_bridge/*
 CHECK_EXTRA += fuzz-lcmlog-mutate fuzz-bridge-mutate
 
 # ---- the LCM types for other languages (make lcm-types), installed by make install ----

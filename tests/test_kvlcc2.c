@@ -402,7 +402,9 @@ static int file_equal(const char *a, const char *b)
     return same;
 }
 
-/* Identification is deterministic: a second job writes byte-identical files. */
+/* Identification is deterministic: a second job writes byte-identical files. Plain suite only
+ * (VMM_TEST_SAN): the second job runs the first one's path again, which test_job has run under
+ * the sanitizers already. */
 static void test_deterministic(void **state)
 {
     const char *dir = vmm_test_kvlcc2_dir();
@@ -413,6 +415,10 @@ static void test_deterministic(void **state)
     (void)state;
     NEED_DATA(dir);
     NEED_DOUBLE();
+    if (VMM_TEST_SAN) {
+        print_message("skipped under the sanitizers: test_job ran the job's path\n");
+        skip();
+    }
     assert_non_null(job1);
     r2 = malloc(sizeof *r2);
     assert_non_null(r2);
