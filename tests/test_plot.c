@@ -2133,6 +2133,18 @@ static void test_fit_errors(void **state)
         expect_msg(err.msg, f);
     }
     {
+        /* vmm cv prints a metric the held-out manoeuvre did not reach as not_reached: a missing
+           value (NaN), not a bad table. */
+        const char ok[] = "  a.csv 1 zigzag 10/10@1 9 not_reached 17 15 7 20 0\n  b.csv 2 zigzag 10/10@1 5 6 9 8 5 9 0\n";
+        assert_int_equal(vmm_plot_cv_parse(&cv, ok, strlen(ok), "cv.txt", &err), 0);
+        assert_int_equal((int)cv.n, 2);
+        assert_true(isnan(cv.row[0].pred[0]));
+        assert_true(cv.row[0].meas[0] == 9.0);
+        assert_true(cv.row[1].pred[0] == 6.0);
+        vmm_plot_cv_free(&cv);
+        vmm_plot_cv_init(&cv);
+    }
+    {
         const char *f[] = {"cv.txt", "no held-out run", NULL};
         assert_int_equal(vmm_plot_cv_parse(&cv, "# only\ncv_x 1\n", 14, "cv.txt", &err), -1);
         expect_msg(err.msg, f);

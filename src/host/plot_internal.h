@@ -210,7 +210,7 @@ void vmm_gp_tics_for_range(FILE *f, const char *tics, double lo, double hi, int 
 
 /* Splits line (modified) at blanks into at most max tokens; returns their count. */
 int vmm_plot_tokens(char *line, char **tok, int max);
-/* tok as a number (the whole token; "nan" accepted): 0, or -1. */
+/* tok as a number (the whole token; "nan" and "not_reached", a metric not reached, read as NaN): 0, or -1. */
 int vmm_plot_num(double *v, const char *tok);
 /* The next line of text[len] from *pos (its end written as '\0' into a copy buf[size], longer
  * lines cut); 0 at the end. *lineno counts lines. */

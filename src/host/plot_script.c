@@ -226,6 +226,10 @@ int vmm_plot_num(double *v, const char *tok)
 {
     char *e;
     if (!*tok) return -1;
+    if (strcmp(tok, "not_reached") == 0) { /* a metric the manoeuvre did not reach (metrics.c) */
+        *v = NAN;
+        return 0;
+    }
     *v = strtod(tok, &e);
     if (*e || isinf(*v)) return -1;
     return 0;
