@@ -5,6 +5,7 @@
  */
 #include "vmm/host/oem.h"
 #include "vmm/host/num.h"
+#include "oem_internal.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -195,6 +196,8 @@ typedef struct oem_problem {
     double *xinfo;         /* [VMM_NX * nruns] 1/x_sigma^2 of the initial-state priors (0: none) */
     double *p0;            /* [np] the priors' means: the start coefficients and x_init */
     size_t nsens_fail;     /* sensitivity columns whose simulation failed both ways (left 0) */
+    int one_of_many;       /* 1: one span of a fit over several (vmm_oem_partial_run): a failing
+                              sensitivity column is left 0 as in a fit of several spans */
     void *block;           /* the workspace */
 } oem_problem;
 
@@ -303,7 +306,7 @@ static int normal_eq(double *A, double *g, oem_problem *P, double *p, const doub
                 }
             }
             p[q] = save;
-            if (!ok && P->nruns == 1) {
+            if (!ok && P->nruns == 1 && !P->one_of_many) {
                 *bad_run = r;
                 return -1;
             }
@@ -855,4 +858,86 @@ done:
     free(out);
     oem_free(&P);
     return rc;
+}
+
+/* ---- for the distributed refinement (vmm/host/partial.h, declared in oem_internal.h): the
+ * problem of one span and its cost and normal equations, as vmm_oem_refine computes them ---- */
+
+struct oem_problem *vmm_oem_problem_load(const vmm_ship *ship, const vmm_model *start, vmm_thrust_source src,
+                                         const vmm_oem_span *span, const vmm_oem_opts *o, vmm_err *err)
+{
+    oem_problem *P = malloc(sizeof *P);
+    vmm_oem_result *out = malloc(sizeof *out);
+    int rc = -1;
+    if (!P || !out) {
+        vmm_err_set(err, "out of memory");
+    } else {
+        vmm_oem_result_init(out);
+        rc = oem_load(P, ship, start, src, span, 1, o, out, err);
+        P->one_of_many = 1;
+        if (rc) oem_free(P);
+    }
+    free(out);
+    if (rc) {
+        free(P);
+        return NULL;
+    }
+    return P;
+}
+
+void vmm_oem_problem_free(struct oem_problem *P)
+{
+    if (!P) return;
+    oem_free(P);
+    free(P);
+}
+
+size_t vmm_oem_problem_np(const struct oem_problem *P)
+{
+    return P->np;
+}
+
+double *vmm_oem_problem_params(struct oem_problem *P)
+{
+    return P->p;
+}
+
+size_t vmm_oem_problem_nmeas(const struct oem_problem *P)
+{
+    return P->runs[0].nmeas;
+}
+
+size_t vmm_oem_problem_nsens_fail(const struct oem_problem *P)
+{
+    return P->nsens_fail;
+}
+
+int vmm_oem_problem_cost(double *J, struct oem_problem *P, double *t_fail, vmm_status *st)
+{
+    size_t bad_run = 0;
+    return cost_at(J, P->Rb, P, P->p, &bad_run, t_fail, st);
+}
+
+int vmm_oem_problem_normal_eq(const double **A, const double **g, struct oem_problem *P, double *t_fail,
+                              vmm_status *st)
+{
+    size_t bad_run = 0;
+    *A = P->A;
+    *g = P->g;
+    return normal_eq(P->A, P->g, P, P->p, P->Rb, &bad_run, t_fail, st);
+}
+
+void vmm_oem_problem_rmse(double *rmse, size_t *npos, const struct oem_problem *P, double sigma_pos)
+{
+    const orun *ru = &P->runs[0];
+    size_t j;
+    *rmse = position_rmse(P->Rb + ru->roff, ru, sigma_pos);
+    *npos = 0;
+    for (j = 0; j < ru->n; j++)
+        if (!isnan(ru->z[j * VMM_NY + VMM_X0]) && !isnan(ru->z[j * VMM_NY + VMM_Y0])) (*npos)++;
+}
+
+void vmm_oem_sign_check(vmm_oem_result *out, const vmm_model *start)
+{
+    sign_check(out, start);
 }

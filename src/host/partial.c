@@ -1,8 +1,11 @@
 /* The identification's regression as map and reduce over runs (vmm/host/partial.h). */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include "vmm/host/partial.h"
+#include "vmm/host/num.h"
+#include "oem_internal.h"
 
 int vmm_partial_setup_init(vmm_partial_setup *s, const vmm_ship *ship, vmm_model_kind kind,
                            const vmm_model *am_model, vmm_thrust_source src, vmm_err *err)
@@ -209,4 +212,476 @@ int vmm_partial_finish(vmm_model *model, vmm_lsq_result *reg, double *r2, const 
     }
     vmm_model_apply_ties(model);
     return 0;
+}
+
+/* ---- the output-error refinement as map and reduce ---- */
+
+static int oem_no_priors(const vmm_oem_opts *o, const double *x_sigma, const char *name, vmm_err *err)
+{
+    int j;
+    if (!(o->sigma_pos > 0) || !(o->sigma_psi > 0))
+        return vmm_err_set(err, "output-error refinement: sigma_pos %g m, sigma_psi %g rad: must be > 0",
+                           o->sigma_pos, o->sigma_psi);
+    if (o->prior_cov && o->prior_weight > 0)
+        return vmm_err_set(err, "output-error refinement: a coefficient prior is not supported by the "
+                                "distributed refinement");
+    if (x_sigma)
+        for (j = 0; j < VMM_NX; j++)
+            if (x_sigma[j] != 0)
+                return vmm_err_set(err,
+                                   "output-error refinement: %s: x_sigma[%d] %g: initial-state priors are not "
+                                   "supported by the distributed refinement",
+                                   name, j, x_sigma[j]);
+    return 0;
+}
+
+int vmm_oem_partial_run(vmm_oem_partial *out, const vmm_ship *ship, const vmm_model *start, vmm_thrust_source src,
+                        const vmm_oem_span *span, const double *p, int normal, const vmm_oem_opts *o,
+                        vmm_err *err)
+{
+    struct oem_problem *P;
+    const double *A, *g;
+    double t_fail = NAN;
+    vmm_status st = VMM_OK;
+    size_t np;
+    memset(out, 0, offsetof(vmm_oem_partial, A));
+    if (oem_no_priors(o, span->x_sigma, span->name ? span->name : "run", err)) return -1;
+    if (!(P = vmm_oem_problem_load(ship, start, src, span, o, err))) return -1;
+    np = vmm_oem_problem_np(P);
+    if (np > VMM_OEM_PARTIAL_NP) {
+        vmm_oem_problem_free(P);
+        return vmm_err_set(err, "output-error refinement: %zu parameters for one span", np);
+    }
+    out->np = np;
+    out->nmeas = vmm_oem_problem_nmeas(P);
+    if (p) memcpy(vmm_oem_problem_params(P), p, np * sizeof *p);
+    if (vmm_oem_problem_cost(&out->cost, P, &t_fail, &st) == 0) {
+        vmm_oem_problem_rmse(&out->rmse, &out->npos, P, o->sigma_pos);
+        if (normal) {
+            if (vmm_oem_problem_normal_eq(&A, &g, P, &t_fail, &st) == 0) {
+                memcpy(out->A, A, np * np * sizeof *A);
+                memcpy(out->g, g, np * sizeof *g);
+                out->normal = 1;
+                out->nsens_fail = vmm_oem_problem_nsens_fail(P);
+            } else {
+                out->failed = 1;
+            }
+        }
+    } else {
+        out->failed = 1;
+    }
+    if (out->failed) {
+        out->t_fail = t_fail;
+        out->status = (int)st;
+    }
+    vmm_oem_problem_free(P);
+    return 0;
+}
+
+/* the message of a failing simulation, as vmm_oem_refine's */
+static int oem_sim_fail(vmm_err *err, const char *what, const char *run, double t_fail, int st)
+{
+    if (isnan(t_fail))
+        return vmm_err_set(err, "output-error refinement: %s: the model: %s", what, vmm_status_str((vmm_status)st));
+    return vmm_err_set(err, "output-error refinement: %s: %s fails at t = %.3f s: %s", run, what, t_fail,
+                       vmm_status_str((vmm_status)st));
+}
+
+/* name of parameter j, as vmm_oem_refine's messages */
+static void oem_param_name(char *buf, size_t size, const vmm_oem_fit *f, size_t j)
+{
+    static const char *const st[VMM_NX] = {"x0", "y0", "psi", "u", "v", "r"};
+    if (j < f->nc) {
+        if (vmm_model_term_name(buf, size, &f->start, (vmm_dof)f->d[j], f->k[j]) != VMM_OK) snprintf(buf, size, "?");
+    } else {
+        size_t q = j - f->nc;
+        snprintf(buf, size, "initial %s of %s", st[q % VMM_NX], f->names[q / VMM_NX]);
+    }
+}
+
+void vmm_oem_fit_free(vmm_oem_fit *f)
+{
+    if (!f) return;
+    free(f->p);
+    free(f->pt);
+    free(f->A);
+    free(f->M);
+    free(f->g);
+    free(f->dl);
+    free(f->rmse_start);
+    free(f->rmse);
+    free(f->rmse_t);
+    free(f->nmeas);
+    free(f->npos);
+    free(f->dropped);
+    memset(f, 0, sizeof *f);
+}
+
+int vmm_oem_fit_init(vmm_oem_fit *f, const vmm_model *start, size_t nruns, const char *const *names,
+                     const double *x_init, const vmm_oem_opts *o, vmm_err *err)
+{
+    size_t r, j, d, np;
+    memset(f, 0, sizeof *f);
+    if (nruns == 0) return vmm_err_set(err, "output-error refinement: no runs");
+    if (oem_no_priors(o, NULL, NULL, err)) return -1;
+    f->start = *start;
+    f->o = *o;
+    f->names = names;
+    f->nruns = nruns;
+    for (d = 0; d < 3; d++) {
+        const unsigned char *fl = vmm_model_flags_c(&f->start, (vmm_dof)d);
+        size_t nt = vmm_model_nterms(&f->start, (vmm_dof)d);
+        for (j = 0; j < nt; j++)
+            if (fl[j] == VMM_TERM_FREE) {
+                f->d[f->nc] = (int)d;
+                f->k[f->nc] = j;
+                f->nc++;
+                f->free_idx[d][f->nfree[d]++] = j;
+            }
+    }
+    np = f->np = f->nc + VMM_NX * nruns;
+    f->p = calloc(np, sizeof(double));
+    f->pt = calloc(np, sizeof(double));
+    f->g = calloc(np, sizeof(double));
+    f->dl = calloc(np, sizeof(double));
+    f->A = calloc(np * np, sizeof(double));
+    f->M = calloc(np * np, sizeof(double));
+    f->rmse_start = calloc(nruns, sizeof(double));
+    f->rmse = calloc(nruns, sizeof(double));
+    f->rmse_t = calloc(nruns, sizeof(double));
+    f->nmeas = calloc(nruns, sizeof(size_t));
+    f->npos = calloc(nruns, sizeof(size_t));
+    f->dropped = calloc(nruns, 1);
+    if (!f->p || !f->pt || !f->g || !f->dl || !f->A || !f->M || !f->rmse_start || !f->rmse || !f->rmse_t ||
+        !f->nmeas || !f->npos || !f->dropped) {
+        vmm_oem_fit_free(f);
+        return vmm_err_set(err, "out of memory");
+    }
+    for (j = 0; j < f->nc; j++) f->p[j] = (double)vmm_model_coef_c(&f->start, (vmm_dof)f->d[j])[f->k[j]];
+    for (r = 0; r < nruns; r++)
+        for (j = 0; j < VMM_NX; j++) {
+            if (!isfinite(VMM_STATE_AT(x_init, r)[j])) {
+                vmm_err_set(err, "output-error refinement: %s: initial state %zu is not finite", names[r], j);
+                vmm_oem_fit_free(f);
+                return -1;
+            }
+            VMM_STATE_AT(f->p + f->nc, r)[j] = VMM_STATE_AT(x_init, r)[j];
+        }
+    f->lambda = 1e-3;
+    f->need = VMM_OEM_NEED_COST;
+    f->stage = 0;
+    f->J = 0;
+    f->bad_run = (size_t)-1;
+    f->t_fail = NAN;
+    return 0;
+}
+
+int vmm_oem_fit_active(const vmm_oem_fit *f, size_t r)
+{
+    return r < f->nruns && !f->dropped[r];
+}
+
+void vmm_oem_fit_params(double *p, const vmm_oem_fit *f, size_t r)
+{
+    const double *q = f->stage == 2 ? f->pt : f->p;
+    memcpy(p, q, f->nc * sizeof *p);
+    memcpy(p + f->nc, VMM_STATE_AT(q + f->nc, r), VMM_NX * sizeof *p);
+}
+
+int vmm_oem_fit_add(vmm_oem_fit *f, size_t r, const vmm_oem_partial *q, vmm_err *err)
+{
+    size_t a, b, nl = f->nc + VMM_NX, np = f->np;
+    if (f->need == VMM_OEM_NEED_DONE) return vmm_err_set(err, "output-error refinement: the fit is done");
+    if (!vmm_oem_fit_active(f, r) || r < f->nadded)
+        return vmm_err_set(err, "output-error refinement: span %zu added out of order or dropped", r);
+    if (q->np != nl)
+        return vmm_err_set(err, "output-error refinement: span %zu: a partial of %zu parameters, the fit has %zu",
+                           r, q->np, nl);
+    if (!q->failed && (q->normal != 0) != (f->need == VMM_OEM_NEED_NORMAL))
+        return vmm_err_set(err, "output-error refinement: span %zu: a partial of the wrong kind", r);
+    f->nadded = r + 1;
+    if (q->failed && f->bad_run == (size_t)-1) {
+        f->bad_run = r;
+        f->t_fail = q->t_fail;
+        f->bad_status = q->status;
+    }
+    switch (f->stage) {
+    case 0:
+        f->nmeas[r] = q->nmeas;
+        f->npos[r] = q->npos;
+        f->nobs += q->nmeas;
+        if (q->failed) {
+            size_t len = strlen(f->dropped_names);
+            if (len + 1 < sizeof f->dropped_names)
+                snprintf(f->dropped_names + len, sizeof f->dropped_names - len, "%s%s (t = %.2f s: %s)",
+                         len ? ", " : "", f->names[r], q->t_fail, vmm_status_str((vmm_status)q->status));
+            f->dropped[r] = 1;
+            f->ndropped++;
+            f->bad_run = r; /* the last failing span names the error when every span fails */
+            f->t_fail = q->t_fail;
+            f->bad_status = q->status;
+        } else {
+            f->J += q->cost;
+            f->rmse_start[r] = q->rmse;
+        }
+        break;
+    case 1:
+    case 3:
+        if (q->failed) break;
+        for (a = 0; a < nl; a++) {
+            size_t ia = a < f->nc ? a : f->nc + VMM_NX * r + (a - f->nc);
+            f->g[ia] += q->g[a];
+            for (b = 0; b < nl; b++) {
+                size_t ib = b < f->nc ? b : f->nc + VMM_NX * r + (b - f->nc);
+                f->A[ia * np + ib] += q->A[a * nl + b];
+            }
+        }
+        f->nsens_fail += q->nsens_fail;
+        break;
+    default:
+        if (q->failed)
+            f->tfailed = 1;
+        else if (!f->tfailed) {
+            f->Jt += q->cost;
+            f->rmse_t[r] = q->rmse;
+        }
+        break;
+    }
+    return 0;
+}
+
+/* the next evaluation: the normal equations at p (stage 1 or 3) or the cost at pt (stage 2) */
+static void oem_begin(vmm_oem_fit *f, int stage)
+{
+    size_t r, j, np = f->np;
+    f->stage = stage;
+    f->nadded = 0;
+    f->bad_run = (size_t)-1;
+    f->t_fail = NAN;
+    f->bad_status = 0;
+    if (stage == 2) {
+        f->need = VMM_OEM_NEED_COST;
+        f->Jt = 0;
+        f->tfailed = 0;
+    } else {
+        f->need = VMM_OEM_NEED_NORMAL;
+        memset(f->A, 0, np * np * sizeof *f->A);
+        memset(f->g, 0, np * sizeof *f->g);
+        for (r = 0; r < f->nruns; r++)
+            if (f->dropped[r])
+                for (j = 0; j < VMM_NX; j++) f->A[(f->nc + VMM_NX * r + j) * (np + 1)] = 1;
+    }
+}
+
+/* the checks after the normal equations: a failing sensitivity of a single span, a parameter
+ * that moves nothing */
+static int oem_normal_checks(vmm_oem_fit *f, vmm_err *err)
+{
+    size_t j;
+    char name[96];
+    if (f->bad_run != (size_t)-1 || (f->nruns == 1 && f->nsens_fail > 0)) {
+        size_t r = f->bad_run != (size_t)-1 ? f->bad_run : 0;
+        return oem_sim_fail(err, "a sensitivity simulation", f->names[r], f->t_fail, f->bad_status);
+    }
+    for (j = 0; j < f->np; j++)
+        if (!(f->A[j * f->np + j] > 0)) {
+            oem_param_name(name, sizeof name, f, j);
+            return vmm_err_set(err,
+                               "output-error refinement: '%s' does not affect the simulated positions and "
+                               "heading of any run (not identifiable)",
+                               name);
+        }
+    return 0;
+}
+
+/* the next damped step from p with lambda raised until its matrix factors; 0 when lambda
+ * passes 1e12 (no step) */
+static int oem_trial(vmm_oem_fit *f)
+{
+    size_t i, np = f->np;
+    while (f->lambda <= 1e12) {
+        memcpy(f->M, f->A, np * np * sizeof *f->M);
+        for (i = 0; i < np; i++) f->M[i * np + i] *= 1 + f->lambda;
+        if (vmm_chol_d(f->M, np)) {
+            f->lambda *= 10;
+            continue;
+        }
+        memcpy(f->dl, f->g, np * sizeof *f->dl);
+        vmm_chol_solve_d(f->M, f->dl, np);
+        for (i = 0; i < np; i++) f->pt[i] = f->p[i] + f->dl[i];
+        oem_begin(f, 2);
+        return 1;
+    }
+    return 0;
+}
+
+int vmm_oem_fit_next(vmm_oem_fit *f, vmm_err *err)
+{
+    size_t i, r, np = f->np;
+    f->line[0] = '\0';
+    switch (f->stage) {
+    case 0:
+        if (f->nobs <= np)
+            return vmm_err_set(err, "output-error refinement: %zu observations for %zu parameters", f->nobs, np);
+        if (f->ndropped == f->nruns)
+            return oem_sim_fail(err, "the start model's simulation", f->names[f->bad_run], f->t_fail,
+                                f->bad_status);
+        for (r = 0; r < f->nruns; r++)
+            if (f->dropped[r]) {
+                f->nobs -= f->nmeas[r];
+                f->rmse_start[r] = NAN;
+            }
+        if (f->nobs <= np - VMM_NX * f->ndropped)
+            return vmm_err_set(err, "output-error refinement: %zu observations for %zu parameters", f->nobs,
+                               np - VMM_NX * f->ndropped);
+        memcpy(f->rmse, f->rmse_start, f->nruns * sizeof *f->rmse);
+        f->cost_start = f->J;
+        f->converged = 0;
+        f->it = 0;
+        oem_begin(f, f->o.max_iter > 0 ? 1 : 3);
+        return 0;
+    case 1:
+        if (oem_normal_checks(f, err)) return -1;
+        f->grad_rel = f->step_rel = 0;
+        for (i = 0; i < np; i++) {
+            double c = f->J > 0 ? fabs(f->g[i]) / sqrt(f->A[i * np + i] * f->J) : 0;
+            if (c > f->grad_rel) f->grad_rel = c;
+        }
+        break;
+    case 2:
+        if (!f->tfailed && f->Jt < f->J) {
+            double J0 = f->J, dJ;
+            for (i = 0; i < f->nc; i++) {
+                double q = fabs(f->dl[i]) / (fabs(f->p[i]) > 1e-3 ? fabs(f->p[i]) : 1e-3);
+                if (q > f->step_rel) f->step_rel = q;
+            }
+            memcpy(f->p, f->pt, np * sizeof *f->p);
+            for (r = 0; r < f->nruns; r++)
+                if (!f->dropped[r]) f->rmse[r] = f->rmse_t[r];
+            dJ = f->J - f->Jt;
+            f->J = f->Jt;
+            f->iterations = f->it + 1;
+            snprintf(f->line, sizeof f->line,
+                     "output-error iteration %d: J %.6g -> %.6g (%.4f per observation), lambda %.1e, relative "
+                     "gradient %.2e, relative step %.2e",
+                     f->it + 1, J0, f->J, f->J / (double)f->nobs, f->lambda, f->grad_rel, f->step_rel);
+            f->lambda = f->lambda / 10 > 1e-9 ? f->lambda / 10 : 1e-9;
+            if (dJ < f->o.rtol * f->J || (f->grad_rel < f->o.gtol && f->step_rel < f->o.xtol)) {
+                f->converged = 1;
+                oem_begin(f, 3);
+            } else if (++f->it < f->o.max_iter) {
+                oem_begin(f, 1);
+            } else {
+                oem_begin(f, 3);
+            }
+            return 0;
+        }
+        f->lambda *= 10;
+        break;
+    case 3:
+        if (oem_normal_checks(f, err)) return -1;
+        f->need = VMM_OEM_NEED_DONE;
+        f->stage = 4;
+        return 0;
+    default:
+        return vmm_err_set(err, "output-error refinement: the fit is done");
+    }
+    /* stages 1 and 2 (rejected): the next trial step, or none: a minimum to working precision
+       (the normal equations at p stand for the covariance) */
+    if (!oem_trial(f)) {
+        f->iterations = f->it + 1;
+        f->converged = 1;
+        f->need = VMM_OEM_NEED_DONE;
+        f->stage = 4;
+    }
+    return 0;
+}
+
+int vmm_oem_fit_result(vmm_oem_result *res, const vmm_oem_fit *f, vmm_err *err)
+{
+    size_t np = f->np, nc = f->nc, j, k, a, r, piv;
+    double *M = NULL, *sc = NULL, *e = NULL;
+    vmm_oem_result *out = NULL;
+    char name[96];
+    int rc = -1;
+    if (f->need != VMM_OEM_NEED_DONE) return vmm_err_set(err, "output-error refinement: the fit is not done");
+    M = malloc(np * np * sizeof *M);
+    sc = malloc(np * sizeof *sc);
+    e = malloc(np * sizeof *e);
+    out = malloc(sizeof *out);
+    if (!M || !sc || !e || !out) {
+        vmm_err_set(err, "out of memory");
+        goto done;
+    }
+    vmm_oem_result_init(out);
+    /* the covariance as vmm_oem_refine's: the equilibrated normal matrix at the minimum */
+    for (j = 0; j < np; j++) {
+        sc[j] = 1 / sqrt(f->A[j * np + j]);
+        for (k = 0; k < np; k++) M[j * np + k] = f->A[j * np + k];
+    }
+    for (j = 0; j < np; j++)
+        for (k = 0; k < np; k++) M[j * np + k] *= sc[j] * sc[k];
+    if ((piv = vmm_chol_d(M, np)) != 0) {
+        oem_param_name(name, sizeof name, f, piv - 1);
+        vmm_err_set(err,
+                    "output-error refinement: the Gauss-Newton matrix is not positive definite at '%s' "
+                    "(the positions do not separate it from the parameters before it)",
+                    name);
+        goto done;
+    }
+    out->nobs = f->nobs;
+    out->nparam = np - VMM_NX * f->ndropped;
+    out->cost = f->J;
+    out->cost_prior = 0;
+    out->sigma2 = (f->J - out->cost_prior) / (double)(f->nobs - out->nparam);
+    out->model = f->start;
+    for (j = 0; j < nc; j++) vmm_model_coef(&out->model, (vmm_dof)f->d[j])[f->k[j]] = (vmm_real)f->p[j];
+    (void)vmm_model_apply_ties(&out->model);
+    out->ncoef = nc;
+    for (j = 0; j < nc; j++) {
+        vmm_real *se = vmm_model_se(&out->model, (vmm_dof)f->d[j]);
+        for (a = 0; a < np; a++) e[a] = a == j ? 1 : 0;
+        vmm_chol_solve_d(M, e, np);
+        for (a = 0; a < nc; a++) out->cov[a * nc + j] = out->sigma2 * e[a] * sc[a] * sc[j];
+        se[f->k[j]] = (vmm_real)sqrt(out->cov[j * nc + j]);
+    }
+    (void)vmm_model_apply_ties(&out->model);
+    memcpy(out->nfree, f->nfree, sizeof out->nfree);
+    memcpy(out->free_idx, f->free_idx, sizeof out->free_idx);
+    out->cost_start = f->cost_start;
+    out->iterations = f->iterations;
+    out->converged = f->converged;
+    out->grad_rel = f->grad_rel;
+    out->step_rel = f->step_rel;
+    out->ndropped = f->ndropped;
+    snprintf(out->dropped, sizeof out->dropped, "%s", f->dropped_names);
+    out->rmse_start = malloc(f->nruns * sizeof(double));
+    out->rmse = malloc(f->nruns * sizeof(double));
+    out->x_init = malloc(f->nruns * VMM_NX * sizeof(double));
+    out->npos = malloc(f->nruns * sizeof(size_t));
+    if (!out->rmse_start || !out->rmse || !out->x_init || !out->npos) {
+        vmm_err_set(err, "out of memory");
+        goto done;
+    }
+    for (r = 0; r < f->nruns; r++) {
+        out->rmse_start[r] = f->dropped[r] ? NAN : f->rmse_start[r];
+        out->rmse[r] = f->dropped[r] ? NAN : f->rmse[r];
+        out->npos[r] = f->dropped[r] ? 0 : f->npos[r];
+        for (j = 0; j < VMM_NX; j++) VMM_STATE_AT(out->x_init, r)[j] = VMM_STATE_AT(f->p + nc, r)[j];
+    }
+    vmm_oem_sign_check(out, &f->start);
+    out->nruns = f->nruns;
+    out->seconds = 0;
+    vmm_oem_result_free(res);
+    *res = *out;
+    out->rmse_start = out->rmse = out->x_init = NULL;
+    out->npos = NULL;
+    rc = 0;
+done:
+    if (out) vmm_oem_result_free(out);
+    free(out);
+    free(M);
+    free(sc);
+    free(e);
+    return rc;
 }

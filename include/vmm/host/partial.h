@@ -31,6 +31,7 @@
 #include "vmm/invdyn.h"
 #include "vmm/host/err.h"
 #include "vmm/host/identify.h"
+#include "vmm/host/oem.h"
 
 /* The template of one regression: the model with its structural and dropped terms fixed, and the
  * feature layout of its three accumulators (reg.acc are empty). */
@@ -81,5 +82,101 @@ void vmm_partial_resid_merge(vmm_partial_resid *r, const vmm_partial_resid *q);
  * ties; p gives the sample count. -1 with err on a non-finite covariance. */
 int vmm_partial_finish(vmm_model *model, vmm_lsq_result *reg, double *r2, const vmm_partial_setup *s,
                        const vmm_partial *p, const vmm_partial_resid *r, vmm_err *err);
+
+/*
+ * The output-error refinement (vmm/host/oem.h) as map and reduce over runs. Its Gauss-Newton
+ * normal equations add up over the runs as the regression's do: the coefficient block is the
+ * sum of every run's, a run's initial state couples only with the coefficients. Per
+ * Levenberg-Marquardt evaluation:
+ *   map      vmm_oem_partial_run: one span's cost, or its cost and normal equations, at the
+ *            parameters the fit hands out for it (vmm_oem_fit_params);
+ *   reduce   vmm_oem_fit_add, in run order, into the fit's dense normal matrix;
+ *   step     vmm_oem_fit_next: accept or reject, lambda, convergence, exactly as
+ *            vmm_oem_refine (its sums in the same order: the result is bit for bit
+ *            vmm_oem_refine's on the same spans).
+ * The client's matrix is dense, (nc + 6 nruns)^2 doubles (0.3 GB at 1,000 runs): the fit is
+ * meant for tens to hundreds of runs. No priors (vmm_oem_opts.prior_cov, span x_sigma): -1.
+ */
+#define VMM_OEM_PARTIAL_NP (3 * VMM_MAX_TERMS + VMM_NX) /* most parameters of one span */
+
+/* One span's part of the refinement at one parameter vector: fixed-size and pointer-free (the
+ * first np*np values of A are used: a sender may send only those). */
+typedef struct vmm_oem_partial {
+    size_t np;           /* nc + 6: the free coefficients (X, Y, N), then the span's initial state */
+    int normal;          /* 1: A and g set */
+    int failed;          /* 1: the simulation fails at t_fail [s] (NaN: the model) with status */
+    int status;          /* vmm_status of the failure */
+    double t_fail;       /* [s] */
+    double cost;         /* sum of the squared weighted residuals */
+    double rmse;         /* [m] position RMSE */
+    size_t nmeas, npos;  /* measured values; samples with both positions measured */
+    size_t nsens_fail;   /* sensitivity columns whose simulation fails both ways, left 0 */
+    double g[VMM_OEM_PARTIAL_NP];                      /* [np] -J^T r */
+    double A[VMM_OEM_PARTIAL_NP * VMM_OEM_PARTIAL_NP]; /* [np*np] J^T J (row-major, stride np) */
+} vmm_oem_partial;
+
+/* Evaluates span (x_sigma all 0) of start's refinement at p[nc + 6] (the free coefficients,
+ * then the span's initial state; NULL: start's and span->x_init): the cost and, with normal,
+ * the normal equations. A failing simulation is a result (out->failed), not an error. -1 with
+ * err: a bad span (its file and line), a prior, out of memory. out must not alias. */
+int vmm_oem_partial_run(vmm_oem_partial *out, const vmm_ship *ship, const vmm_model *start, vmm_thrust_source src,
+                        const vmm_oem_span *span, const double *p, int normal, const vmm_oem_opts *o,
+                        vmm_err *err);
+
+/* What the fit needs next: every active span's partial of that kind at vmm_oem_fit_params. */
+typedef enum {
+    VMM_OEM_NEED_COST = 0,   /* the cost (vmm_oem_partial_run with normal 0) */
+    VMM_OEM_NEED_NORMAL = 1, /* the cost and normal equations (normal 1) */
+    VMM_OEM_NEED_DONE = 2    /* vmm_oem_fit_result */
+} vmm_oem_need;
+
+/* The client's side: the Levenberg-Marquardt state of vmm_oem_refine, the merged normal
+ * equations (allocated: vmm_oem_fit_free). */
+typedef struct vmm_oem_fit {
+    vmm_model start;
+    vmm_oem_opts o;
+    const char *const *names;            /* [nruns] */
+    size_t nruns, nc, np;                /* np = nc + 6 nruns */
+    int d[3 * VMM_MAX_TERMS];            /* parameter j < nc: coefficient k[j] of dof d[j] */
+    size_t k[3 * VMM_MAX_TERMS];
+    size_t nfree[3], free_idx[3][VMM_MAX_TERMS];
+    double *p, *pt, *A, *M, *g, *dl;     /* [np], [np], [np*np], [np*np], [np], [np] */
+    double *rmse_start, *rmse, *rmse_t; /* [nruns] */
+    size_t *nmeas, *npos;                /* [nruns] */
+    unsigned char *dropped;              /* [nruns] 1: its simulation with the start model fails */
+    vmm_oem_need need;
+    int stage;                           /* 0 start cost, 1 normal (iteration), 2 trial cost, 3 final normal */
+    int it, iterations, converged;
+    size_t nadded, nobs, ndropped, nsens_fail;
+    double J, Jt, lambda, grad_rel, step_rel, cost_start;
+    int tfailed;                         /* a trial's simulation failed */
+    size_t bad_run;                      /* the first failing run of the evaluation */
+    double t_fail;
+    int bad_status;
+    char dropped_names[256];
+    char line[256];                      /* after an accepted step: vmm_oem_refine's progress line */
+} vmm_oem_fit;
+
+/* A fit of start's free terms on nruns spans named names[nruns] (kept by pointer: they must
+ * live as long as f) with the start initial states x_init[nruns*6]; o->prior_cov must be NULL.
+ * Needs VMM_OEM_NEED_COST first. -1 with err (f then needs no free). */
+int vmm_oem_fit_init(vmm_oem_fit *f, const vmm_model *start, size_t nruns, const char *const *names,
+                     const double *x_init, const vmm_oem_opts *o, vmm_err *err);
+void vmm_oem_fit_free(vmm_oem_fit *f);
+/* 1 when span r takes part in the next evaluation (0: dropped). */
+int vmm_oem_fit_active(const vmm_oem_fit *f, size_t r);
+/* The parameters [nc + 6] at which span r is evaluated next. */
+void vmm_oem_fit_params(double *p, const vmm_oem_fit *f, size_t r);
+/* Adds span r's partial (of the kind f->need, at vmm_oem_fit_params); the active spans in
+ * increasing r. -1 with err: out of order, wrong kind or size. */
+int vmm_oem_fit_add(vmm_oem_fit *f, size_t r, const vmm_oem_partial *q, vmm_err *err);
+/* After the evaluation's partials: one step of vmm_oem_refine; the next need into f->need
+ * (f->line non-empty after an accepted step). -1 with err as
+ * vmm_oem_refine's (the start model failing on every span, too few observations, a parameter
+ * not identifiable). */
+int vmm_oem_fit_next(vmm_oem_fit *f, vmm_err *err);
+/* At VMM_OEM_NEED_DONE: the result as vmm_oem_refine's (res's previous arrays freed; nruns
+ * spans; seconds 0). -1 with err: the Gauss-Newton matrix not positive definite. */
+int vmm_oem_fit_result(vmm_oem_result *res, const vmm_oem_fit *f, vmm_err *err);
 
 #endif
