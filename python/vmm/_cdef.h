@@ -106,8 +106,11 @@ typedef struct {
 typedef struct {
     vmm_model model; size_t nfree[3]; size_t ncoef; double cov[...];
     double cost_start, cost, sigma2; size_t nobs, nparam; int iterations, converged;
-    size_t nruns; double *rmse_start, *rmse; ...;
+    double grad_rel, step_rel; size_t ndropped; char dropped[256]; size_t nsign; char sign_changes[512];
+    size_t nruns; double *rmse_start, *rmse, *x_init; size_t *npos; ...;
 } vmm_oem_result;
+void vmm_oem_result_init(vmm_oem_result *r);
+void vmm_oem_result_free(vmm_oem_result *r);
 typedef struct {
     vmm_model model, filter_model; vmm_lsq_result reg[3]; size_t nfree[3];
     double r2[3]; size_t nsamples, nslow, nruns; vmm_smoothed_run *data;
@@ -176,3 +179,34 @@ int fclose(FILE *f);
 int vmm_predict_monte_carlo(FILE *f, const vmm_system *sys, const vmm_manoeuvre *man,
                             const vmm_sim_opts *opts, const char *params_path, int n,
                             uint64_t seed, vmm_err *err);
+
+/* the output-error refinement as map and reduce (vmm/host/partial.h) */
+typedef struct {
+    int max_iter; double rtol, gtol, xtol, sigma_pos, sigma_psi; const double *prior_cov;
+    double prior_weight; int progress; ...;
+} vmm_oem_opts;
+void vmm_oem_opts_default(vmm_oem_opts *o);
+typedef struct {
+    const vmm_run *run; const char *name; double t0, t1; double x_init[6], x_sigma[6]; ...;
+} vmm_oem_span;
+#define VMM_OEM_PARTIAL_NP ...
+typedef struct {
+    size_t np; int normal, failed, status; double t_fail, cost, rmse; size_t nmeas, npos, nsens_fail;
+    double g[...]; double A[...]; ...;
+} vmm_oem_partial;
+typedef enum { VMM_OEM_NEED_COST, VMM_OEM_NEED_NORMAL, VMM_OEM_NEED_DONE, ... } vmm_oem_need;
+typedef struct {
+    size_t nruns, nc, np; vmm_oem_need need; int iterations, converged; double J, lambda;
+    size_t nobs, ndropped; char line[256]; ...;
+} vmm_oem_fit;
+int vmm_oem_partial_run(vmm_oem_partial *out, const vmm_ship *ship, const vmm_model *start, vmm_thrust_source src,
+                        const vmm_oem_span *span, const double *p, int normal, const vmm_oem_opts *o,
+                        vmm_err *err);
+int vmm_oem_fit_init(vmm_oem_fit *f, const vmm_model *start, size_t nruns, const char *const *names,
+                     const double *x_init, const vmm_oem_opts *o, vmm_err *err);
+void vmm_oem_fit_free(vmm_oem_fit *f);
+int vmm_oem_fit_active(const vmm_oem_fit *f, size_t r);
+void vmm_oem_fit_params(double *p, const vmm_oem_fit *f, size_t r);
+int vmm_oem_fit_add(vmm_oem_fit *f, size_t r, const vmm_oem_partial *q, vmm_err *err);
+int vmm_oem_fit_next(vmm_oem_fit *f, vmm_err *err);
+int vmm_oem_fit_result(vmm_oem_result *res, const vmm_oem_fit *f, vmm_err *err);

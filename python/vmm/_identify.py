@@ -2,14 +2,15 @@
 from __future__ import annotations
 
 import functools
+import math
 import os
 from dataclasses import dataclass, field
-from typing import Callable, Dict, Iterable, List, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Dict, Iterable, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
 from ._vmm import ffi, lib
-from .core import Model, Run, Ship, _as_run, _check, _kind, _new_err, _status, _system, brix, KINDS
+from .core import Model, Run, Ship, _as_run, _check, _dptr, _f64, _kind, _new_err, _status, _system, brix, KINDS
 from .errors import Error, UsageError
 
 _OPT_NAMES = ("kind", "filter_kind", "passes", "initial", "xudot_sign", "thrust_source", "preset", "first",
@@ -118,20 +119,41 @@ def identify(ship: Ship, runs: Sequence[Union[Run, str, os.PathLike]], **options
         model = Model._wrap(ffi.addressof(res.model), ship)
         regressed = Model._wrap(ffi.addressof(res.regressed), ship)
         fmodel = Model._wrap(ffi.addressof(res.filter_model), ship)
-        oem = None
-        if res.refined:
-            oem = dict(cost_start=res.oem.cost_start, cost=res.oem.cost, iterations=res.oem.iterations,
-                       converged=bool(res.oem.converged), sigma2=res.oem.sigma2,
-                       cov=np.array([res.oem.cov[i] for i in range(res.oem.ncoef ** 2)]).reshape(
-                           res.oem.ncoef, res.oem.ncoef),
-                       rmse_start=[res.oem.rmse_start[i] for i in range(res.oem.nruns)],
-                       rmse=[res.oem.rmse[i] for i in range(res.oem.nruns)])
+        oem = _oem_dict(res.oem) if res.refined else None
         return IdentifyResult(model, regressed, fmodel, _regressions(regressed, res.reg, res.nfree, _free_names(regressed)),
                               dict(zip("XYN", res.r2)), res.nsamples, res.nslow, res.nruns,
                               ffi.string(res.dropped).decode(), ffi.string(res.filter_dropped).decode(),
                               ffi.string(res.warning).decode(), bool(res.refined), oem)
     finally:
         lib.vmm_identify_result_free(res)
+
+
+def _oem_dict(r) -> Dict[str, Any]:
+    """The refinement's result (a vmm_oem_result) as a dict: cost_start, cost, iterations,
+    converged, sigma2, cov [ncoef, ncoef] (X, then Y, then N free terms), nobs, nparam, grad_rel,
+    step_rel, dropped, sign_changes, per span rmse_start, rmse [m], npos and x_init [nspans, 6]."""
+    n = int(r.nruns)
+    return dict(cost_start=r.cost_start, cost=r.cost, iterations=int(r.iterations), converged=bool(r.converged),
+                sigma2=r.sigma2, cov=np.array([r.cov[i] for i in range(r.ncoef ** 2)]).reshape(r.ncoef, r.ncoef),
+                nobs=int(r.nobs), nparam=int(r.nparam), grad_rel=r.grad_rel, step_rel=r.step_rel,
+                dropped=ffi.string(r.dropped).decode(), sign_changes=ffi.string(r.sign_changes).decode(),
+                rmse_start=[r.rmse_start[i] for i in range(n)], rmse=[r.rmse[i] for i in range(n)],
+                npos=[int(r.npos[i]) for i in range(n)],
+                x_init=np.array([r.x_init[i] for i in range(6 * n)]).reshape(n, 6))
+
+
+def _oem_warning(oem: Dict[str, Any], ndropped: int, warning: str) -> str:
+    """warning with the refinement's own appended, as vmm_identify words them."""
+    parts = [warning] if warning else []
+    if not oem["converged"]:
+        parts.append("the output-error refinement stopped at its iteration limit (%d), not converged"
+                     % oem["iterations"])
+    if oem["sign_changes"]:
+        parts.append("the output-error refinement changed the sign of %.160s" % oem["sign_changes"])
+    if ndropped:
+        parts.append("output-error refinement: %d segments dropped (their simulation fails): %.120s"
+                     % (ndropped, oem["dropped"]))
+    return "; ".join(parts)[:255]
 
 
 # ---------------------------------------------------------------------------- map and reduce
@@ -326,3 +348,206 @@ def finish(model: Model, regs, setup, merged: Partial, resid: Residuals):
     err = _new_err()
     _check(lib.vmm_partial_finish(model._c, regs, r2, setup, merged._c, resid._c, err), err)
     return dict(zip("XYN", r2))
+
+
+# ---------------------------------------------------------------------------- output error, map and reduce
+def oem_options(*, max_iter: int = 40, sigma_pos: float = 0.05 / 3, sigma_psi: float = 0.5 / 3 * math.pi / 180,
+                rtol: Optional[float] = None, gtol: Optional[float] = None, xtol: Optional[float] = None) -> Any:
+    """A vmm_oem_opts (vmm/host/oem.h): max_iter, the weights sigma_pos [m] and sigma_psi [rad], the
+    convergence tolerances; no priors (the distributed refinement has none)."""
+    o = ffi.new("vmm_oem_opts *")
+    lib.vmm_oem_opts_default(o)
+    o.max_iter, o.sigma_pos, o.sigma_psi = max_iter, sigma_pos, sigma_psi
+    for k, v in (("rtol", rtol), ("gtol", gtol), ("xtol", xtol)):
+        if v is not None:
+            setattr(o, k, v)
+    return o
+
+
+def _identify_oem_options(o: Any) -> Any:
+    """The refinement's options as vmm_identify sets them from its own (o a vmm_identify_opts)."""
+    return oem_options(max_iter=int(o.oem_max_iter), sigma_pos=o.later.e_pos / 3,
+                       sigma_psi=o.later.e_psi / 3 * 3.14159265358979323846 / 180)
+
+
+class OemSpan:
+    """The part of one run the refinement fits (vmm_oem_span): the run, rows t0 <= time <= t1 [s],
+    the start initial state x_init[6] (SI: x0, y0, psi, u, v, r). Picklable (the run's data
+    travel with it): in vmm.dask it is made, and stays, on the worker that reads the run."""
+
+    def __init__(self, run: Run, name: str, t0: float, t1: float, x_init: Sequence[float]) -> None:
+        self.run, self.name, self.t0, self.t1 = run, name, float(t0), float(t1)
+        self.x_init = np.array(x_init, dtype=np.float64).reshape(6)
+        self._cname = ffi.new("char[]", name.encode())
+
+    @classmethod
+    def from_smoothed(cls, run: Union[Run, str, os.PathLike], smoothed: "Smoothed") -> "OemSpan":
+        """The span vmm_identify refines for a run: its smoothed samples' time range and first state."""
+        r = _as_run(run)
+        return cls(r, smoothed.name, smoothed.t[0], smoothed.t[-1], smoothed.x[0])
+
+    def _c(self) -> Any:
+        s = ffi.new("vmm_oem_span *")
+        s.run = self.run._c
+        s.name = self._cname
+        s.t0, s.t1 = self.t0, self.t1
+        for j in range(6):
+            s.x_init[j] = self.x_init[j]
+        return s
+
+    def __reduce__(self) -> Tuple[Any, ...]:
+        return (OemSpan, (self.run, self.name, self.t0, self.t1, self.x_init))
+
+
+_OEM_HEAD = None
+
+
+def _oem_head() -> int:
+    global _OEM_HEAD
+    if _OEM_HEAD is None:
+        _OEM_HEAD = int(ffi.offsetof("vmm_oem_partial", "g"))
+    return _OEM_HEAD
+
+
+class OemPartial:
+    """One span's cost, or cost and Gauss-Newton normal equations, at one parameter vector
+    (vmm_oem_partial, fixed size). Pickles as its header, g and the used np x np block of A
+    (np = free coefficients + 6; 8 (np^2 + np) + 96 bytes: 4.5 kB for the wPCC MAVMM), never
+    samples."""
+
+    def __init__(self, c: Any = None) -> None:
+        self._c = ffi.new("vmm_oem_partial *")
+        if c is not None:
+            ffi.memmove(self._c, c, ffi.sizeof("vmm_oem_partial"))
+
+    @property
+    def cost(self) -> float:
+        return float(self._c.cost)
+
+    @property
+    def failed(self) -> bool:
+        return bool(self._c.failed)
+
+    @property
+    def normal(self) -> bool:
+        return bool(self._c.normal)
+
+    def __reduce__(self) -> Tuple[Any, ...]:
+        np_ = int(self._c.np)
+        head = bytes(ffi.buffer(self._c, _oem_head()))
+        g = bytes(ffi.buffer(self._c.g, 8 * np_))
+        a = bytes(ffi.buffer(self._c.A, 8 * np_ * np_)) if self._c.normal else b""
+        return (_oem_partial_from, (head, g, a))
+
+
+def _oem_partial_from(head: bytes, g: bytes, a: bytes) -> OemPartial:
+    p = OemPartial()
+    ffi.memmove(p._c, head, len(head))
+    ffi.memmove(p._c.g, g, len(g))
+    ffi.memmove(p._c.A, a, len(a))
+    return p
+
+
+def oem_partial(ship: Ship, start: Model, span: OemSpan, params: Optional[np.ndarray], normal: bool,
+                opts: Any, thrust_source: str = "given") -> OemPartial:
+    """One span's partial of start's refinement at params [nc + 6] (the free coefficients X, Y, N,
+    then the span's initial state; None: start's and span.x_init): the cost, and with normal the
+    normal equations (vmm_oem_partial_run). A failing simulation is a result (.failed)."""
+    q = OemPartial()
+    err = _new_err()
+    p = ffi.NULL if params is None else _dptr(_f64(params, "params", 1))
+    sp = span._c()
+    _check(lib.vmm_oem_partial_run(q._c, ship._c, start._c, {"given": 0, "rev": 1}[thrust_source], sp, p,
+                                   int(normal), opts, err), err, span.name)
+    return q
+
+
+class OemFit:
+    """The client's side of the distributed refinement (vmm_oem_fit): Levenberg-Marquardt exactly
+    as vmm_oem_refine, on the normal equations merged from the spans' partials in span order.
+    Loop: while fit.need != "done": evaluate every active span's partial (fit.normal tells the
+    kind) at fit.params(r), fit.add(r, partial) in span order, fit.next()."""
+
+    def __init__(self, start: Model, names: Sequence[str], x_init: np.ndarray, opts: Any) -> None:
+        self.start = start
+        self._names = [ffi.new("char[]", n.encode()) for n in names]
+        self._np = ffi.new("char *[]", self._names)
+        self._x = _f64(np.asarray(x_init, dtype=np.float64).reshape(-1), "x_init", 1)
+        if self._x.shape[0] != 6 * len(names):
+            raise UsageError("x_init: %d values for %d spans" % (self._x.shape[0], len(names)))
+        self._c = ffi.new("vmm_oem_fit *")
+        self._live = False
+        err = _new_err()
+        _check(lib.vmm_oem_fit_init(self._c, start._c, len(names), self._np, _dptr(self._x), opts, err), err)
+        self._live = True
+        self._p = np.empty(int(self._c.nc) + 6)
+
+    def __del__(self) -> None:
+        if getattr(self, "_live", False):
+            lib.vmm_oem_fit_free(self._c)
+            self._live = False
+
+    @property
+    def need(self) -> str:
+        """"cost", "normal" or "done"."""
+        return {lib.VMM_OEM_NEED_COST: "cost", lib.VMM_OEM_NEED_NORMAL: "normal"}.get(int(self._c.need), "done")
+
+    @property
+    def normal(self) -> bool:
+        return int(self._c.need) == lib.VMM_OEM_NEED_NORMAL
+
+    @property
+    def nruns(self) -> int:
+        return int(self._c.nruns)
+
+    @property
+    def line(self) -> str:
+        """After an accepted step: vmm_oem_refine's progress line for it (else "")."""
+        return ffi.string(self._c.line).decode()
+
+    def active(self) -> List[int]:
+        """The spans the next evaluation needs (every span not dropped)."""
+        return [r for r in range(self.nruns) if lib.vmm_oem_fit_active(self._c, r)]
+
+    def params(self, r: int) -> np.ndarray:
+        """Span r's parameters [nc + 6] for the next evaluation."""
+        lib.vmm_oem_fit_params(_dptr(self._p), self._c, r)
+        return self._p.copy()
+
+    def add(self, r: int, q: OemPartial) -> None:
+        err = _new_err()
+        _check(lib.vmm_oem_fit_add(self._c, r, q._c, err), err)
+
+    def next(self) -> None:
+        err = _new_err()
+        _check(lib.vmm_oem_fit_next(self._c, err), err)
+
+    def result(self, ship: Ship) -> Tuple[Model, Dict[str, Any]]:
+        """(the refined model with its standard errors, the result dict as IdentifyResult.oem)."""
+        res = ffi.new("vmm_oem_result *")
+        lib.vmm_oem_result_init(res)
+        err = _new_err()
+        try:
+            _check(lib.vmm_oem_fit_result(res, self._c, err), err)
+            return Model._wrap(ffi.addressof(res.model), ship), _oem_dict(res)
+        finally:
+            lib.vmm_oem_result_free(res)
+
+    def ndropped(self) -> int:
+        return int(self._c.ndropped)
+
+
+Evaluate = Callable[[bool, List[Tuple[int, np.ndarray]]], Iterable[OemPartial]]
+
+
+def oem_run(fit: OemFit, evaluate: Evaluate, say: Callable[[str], None] = lambda m: None) -> None:
+    """Drives fit to its end: evaluate(normal, [(r, params), ...]) returns the spans' partials in
+    the order asked (a local map, or one on a cluster); say receives the progress lines."""
+    while fit.need != "done":
+        rs = fit.active()
+        normal = fit.normal
+        for r, q in zip(rs, evaluate(normal, [(r, fit.params(r)) for r in rs])):
+            fit.add(r, q)
+        fit.next()
+        if fit.line:
+            say(fit.line)

@@ -4,12 +4,16 @@ Each run is read, filtered and smoothed on the worker that processes it; the smo
 stay there (a Dask future) for the pass's two maps, the normal equations and the exact
 residuals. Only fixed-size partials (vmm.identify.Partial, Residuals) leave a worker and are
 merged in a tree on the workers; the client solves. A lost worker's tasks are recomputed by
-Dask from their inputs, which gives the same partials. The output-error refinement is not
-distributed (use vmm.identify(..., output_error=True) on one machine)."""
+Dask from their inputs, which gives the same partials. The output-error refinement
+(output_error=True) is one map over the runs per Levenberg-Marquardt evaluation: each worker
+simulates its runs and returns their Gauss-Newton products (vmm.identify.OemPartial), the
+client adds them in run order and takes the step (refine())."""
 from __future__ import annotations
 
 import os
 import sys
+
+import numpy as np
 from typing import Callable, Dict, List, Optional, Sequence, Union
 
 from ._vmm import ffi, lib
@@ -48,6 +52,42 @@ def _w_merge_resid(*parts):
     return _id.merge_residuals(parts)
 
 
+def _w_oem_span(path, sm):
+    """The run's span for the refinement, made on the worker that reads the run."""
+    return _id.OemSpan.from_smoothed(path, sm)
+
+
+def _w_span_x(span):
+    return span.x_init
+
+
+def _w_oem(ship, model, span, params, normal, opts_bytes, src):
+    o = ffi.new("vmm_oem_opts *")
+    ffi.memmove(o, opts_bytes, len(opts_bytes))
+    return _id.oem_partial(ship, model, span, params, normal, o, src)
+
+
+def refine(client, ship, model, spans, names, x_init, opts, thrust_source="given", say=lambda m: None):
+    """The output-error refinement of model over a Dask cluster: spans are futures of
+    vmm.identify.OemSpan (one per run, on the workers), x_init their start states [n, 6]. Each
+    Levenberg-Marquardt evaluation is one map over the spans (vmm_oem_partial_run on the
+    worker that holds the span), its partials added in span order on the client (vmm_oem_fit):
+    the result is bit for bit vmm_oem_refine's on the same spans. Returns (refined model, the
+    result dict as IdentifyResult.oem, the spans dropped)."""
+    fit = _id.OemFit(model, names, x_init, opts)
+    opts_b = bytes(ffi.buffer(opts))
+
+    def evaluate(normal, items):
+        futs = [client.submit(_w_oem, ship, model, spans[r], p, normal, opts_b, thrust_source, pure=False)
+                for r, p in items]
+        for f in futs:
+            yield f.result()
+            f.release()
+    _id.oem_run(fit, evaluate, say)
+    refined, oem = fit.result(ship)
+    return refined, oem, fit.ndropped()
+
+
 def _chain(client, ship, sms, kind, am_model, src):
     acc = None
     for f in sms:
@@ -67,7 +107,7 @@ def identify(client, run_paths: Sequence[Union[str, os.PathLike]], ship: Union[S
              first: dict = None, later: dict = None, rank_tol: float = None, trim: float = None,
              acc_span: float = None, drop_collinear: bool = False, on_error: str = "raise",
              progress: Union[bool, Callable[[str], None]] = False, reduce: str = "ordered",
-             fan_in: int = 8) -> _id.IdentifyResult:
+             fan_in: int = 8, output_error: bool = False, oem_max_iter: Optional[int] = None) -> _id.IdentifyResult:
     """vmm.identify over a Dask cluster: the same procedure (passes, filter model, covariance
     presets, trim, acc_span) and the same result up to the rounding of the partial sums.
     run_paths are read by the workers (a path every worker can open). on_error="raise" (default)
@@ -78,7 +118,10 @@ def identify(client, run_paths: Sequence[Union[str, os.PathLike]], ship: Union[S
     chain of small tasks after the parallel filtering, so the normal equations are bit for bit
     those of vmm.identify; "tree" accumulates each run alone and merges in a tree of fan_in
     (fully parallel; the sums differ in rounding, which the ill-conditioned regressions amplify:
-    about 1e-8 relative on the wPCC MAVMM, more on its AVMM filter model)."""
+    about 1e-8 relative on the wPCC MAVMM, more on its AVMM filter model).
+    output_error: then the output-error refinement of the last pass's model on every run (as
+    vmm.identify(..., output_error=True)), one map over the runs per Levenberg-Marquardt
+    evaluation (refine()); oem_max_iter its iteration limit (default 40)."""
     if reduce not in ("ordered", "tree"):
         raise ValueError("reduce %r: 'ordered' or 'tree'" % reduce)
     if on_error not in ("raise", "skip"):
@@ -89,7 +132,8 @@ def identify(client, run_paths: Sequence[Union[str, os.PathLike]], ship: Union[S
     say = (lambda m: print(m, file=sys.stderr)) if progress is True else (progress or (lambda m: None))
     o, _keep = _id.identify_options(ship, kind=kind, filter_kind=filter_kind, passes=passes, initial=initial,
                                     xudot_sign=xudot_sign, thrust_source=thrust_source, preset=preset,
-                                    first=first, later=later, rank_tol=rank_tol, trim=trim, acc_span=acc_span)
+                                    first=first, later=later, rank_tol=rank_tol, trim=trim, acc_span=acc_span,
+                                    oem_max_iter=oem_max_iter)
     first_b, later_b = bytes(ffi.buffer(ffi.addressof(o.first))), bytes(ffi.buffer(ffi.addressof(o.later)))
     init = initial if initial is not None else brix(ship, xudot_sign)
     need_thrust = Model(kind, ship)._uses_thrust() or Model(filter_kind, ship)._uses_thrust()
@@ -135,10 +179,21 @@ def identify(client, run_paths: Sequence[Union[str, os.PathLike]], ship: Union[S
             rf = [client.submit(_w_resid, ship, sm[x], model, skey, pure=False) for x in paths]
             resid = _tree(client, rf, _w_merge_resid, fan_in)
             r2 = _id.finish(model, regs, setup, mp, resid)
-            res = _id.IdentifyResult(model, model, fmodel,
+            final, oem = model, None
+            if output_error:
+                say("output-error refinement of the %s on %d runs (%d spans), prior weight 0"
+                    % (model.kind, len(paths), len(paths)))
+                spans = [client.submit(_w_oem_span, x, sm[x], pure=False) for x in paths]
+                x_init = np.array(client.gather([client.submit(_w_span_x, f, pure=False) for f in spans]))
+                final, oem, ndropped = refine(client, ship, model, spans, paths, x_init,
+                                              _id._identify_oem_options(o), thrust_source, say)
+                warning = _id._oem_warning(oem, ndropped, warning)
+                for f in spans:
+                    f.release()
+            res = _id.IdentifyResult(final, model, fmodel,
                                      _id._regressions(model, regs, None, _id._free_names(model)), r2,
                                      int(mp._c.nused), int(mp._c.nslow), len(paths),
-                                     ffi.string(setup.dropped).decode(), filter_dropped, warning, False, None,
+                                     ffi.string(setup.dropped).decode(), filter_dropped, warning, output_error, oem,
                                      skipped)
             for f in list(sm.values()) + rf:
                 f.release()
