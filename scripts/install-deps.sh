@@ -7,7 +7,7 @@ set -eu
 PKGS="make gcc libc6-dev libcmocka-dev libsundials-dev libsuitesparse-dev liblcm-dev liblcm-bin \
 gcc-arm-none-eabi libnewlib-arm-none-eabi binutils-arm-none-eabi clang clang-format libclang-rt-14-dev llvm valgrind gnuplot-nox qemu-user \
 g++ cmake pkg-config man-db liblcm-java default-jdk-headless python3-venv zlib1g-dev"
-PKGS="$PKGS python3-venv python3-dev python3-setuptools python3-numpy python3-pytest python3-cffi python3-scipy python3-pandas python3-dask python3-distributed"
+PKGS="$PKGS python3-venv python3-dev python3-setuptools python3-numpy python3-pytest python3-cffi python3-scipy python3-pandas python3-dask python3-distributed python3-mypy"
 missing=""
 for p in $PKGS; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"

@@ -10,18 +10,21 @@ from typing import Any, Callable, Dict, Iterable, List, Optional, Sequence, Tupl
 import numpy as np
 
 from ._vmm import ffi, lib
-from .core import Model, Run, Ship, _as_run, _check, _dptr, _f64, _kind, _new_err, _status, _system, brix, KINDS
+from .core import (CData, FloatArray, Model, PathLike, Run, Ship, _as_run, _check, _dptr, _f64, _kind, _new_err,
+                   _status, _system, brix, KINDS)
 from .errors import Error, UsageError
 
 _OPT_NAMES = ("kind", "filter_kind", "passes", "initial", "xudot_sign", "thrust_source", "preset", "first",
               "later", "rank_tol", "trim", "acc_span", "progress", "drop_collinear", "output_error", "oem_max_iter")
 
 
-def identify_options(ship: Ship, *, kind="mavmm", filter_kind="avmm", passes: int = 2, initial: Model = None,
-                     xudot_sign: str = "published", thrust_source: str = "given", preset: str = None,
-                     first: dict = None, later: dict = None, rank_tol: float = None, trim: float = None,
-                     acc_span: float = None, progress: bool = False, drop_collinear: bool = False,
-                     output_error: bool = False, oem_max_iter: int = None):
+def identify_options(ship: Ship, *, kind: Union[str, int] = "mavmm", filter_kind: Union[str, int] = "avmm",
+                     passes: int = 2, initial: Optional[Model] = None, xudot_sign: str = "published",
+                     thrust_source: str = "given", preset: Optional[str] = None,
+                     first: Optional[Dict[str, Any]] = None, later: Optional[Dict[str, Any]] = None,
+                     rank_tol: Optional[float] = None, trim: Optional[float] = None,
+                     acc_span: Optional[float] = None, progress: bool = False, drop_collinear: bool = False,
+                     output_error: bool = False, oem_max_iter: Optional[int] = None) -> Tuple[CData, CData]:
     """A vmm_identify_opts with the CLI's options (vmm identify --help): the covariance preset
     ("wide", "wpcc", "kvlcc2", "refine"), first/later filter settings overrides as dicts."""
     o = ffi.new("vmm_identify_opts *")
@@ -56,9 +59,9 @@ class Regression:
     """One dof's regression: coefficients b, standard errors se, covariance cov [p, p] of the free
     terms named in names; sigma2, ssr, cond, n."""
     names: List[str]
-    b: np.ndarray
-    se: np.ndarray
-    cov: np.ndarray
+    b: FloatArray
+    se: FloatArray
+    cov: FloatArray
     sigma2: float
     ssr: float
     cond: float
@@ -79,11 +82,11 @@ class IdentifyResult:
     filter_dropped: str = ""
     warning: str = ""
     refined: bool = False
-    oem: Optional[dict] = None
+    oem: Optional[Dict[str, Any]] = None
     skipped: Dict[str, str] = field(default_factory=dict)   # dask on_error="skip": run -> message
 
 
-def _regressions(model: Model, regs, nfree, free_names) -> Dict[str, Regression]:
+def _regressions(model: Model, regs: CData, nfree: Any, free_names: List[List[str]]) -> Dict[str, Regression]:
     out = {}
     for d, dof in enumerate("XYN"):
         r = regs[d]
@@ -94,28 +97,28 @@ def _regressions(model: Model, regs, nfree, free_names) -> Dict[str, Regression]
     return out
 
 
-def _free_names(model: Model):
+def _free_names(model: Model) -> List[List[str]]:
     fl = model.flags()
-    names = [[], [], []]
+    names: List[List[str]] = [[], [], []]
     for n in model.names():
         if fl[n] == "free":
             names["XYN".index(n[0])].append(n)
     return names
 
 
-def identify(ship: Ship, runs: Sequence[Union[Run, str, os.PathLike]], **options) -> IdentifyResult:
+def identify(ship: Ship, runs: Sequence[Union[Run, PathLike]], **options: Any) -> IdentifyResult:
     """The identification procedure (vmm_identify, as `vmm identify`) over runs (paths or Runs).
     Options as identify_options(). The C work runs with the GIL released."""
-    runs = [_as_run(r) for r in runs]
-    names = [ffi.new("char[]", (r.path or "run%d" % i).encode()) for i, r in enumerate(runs)]
+    rs = [_as_run(r) for r in runs]
+    names = [ffi.new("char[]", (r.path or "run%d" % i).encode()) for i, r in enumerate(rs)]
     o, keep = identify_options(ship, **options)
     res = ffi.new("vmm_identify_result *")
     lib.vmm_identify_result_init(res)
     err = _new_err()
-    rp = ffi.new("vmm_run *[]", [r._c for r in runs])
+    rp = ffi.new("vmm_run *[]", [r._c for r in rs])
     npp = ffi.new("char *[]", names)
     try:
-        _check(lib.vmm_identify(res, ship._c, rp, npp, len(runs), o, err), err)
+        _check(lib.vmm_identify(res, ship._c, rp, npp, len(rs), o, err), err)
         model = Model._wrap(ffi.addressof(res.model), ship)
         regressed = Model._wrap(ffi.addressof(res.regressed), ship)
         fmodel = Model._wrap(ffi.addressof(res.filter_model), ship)
@@ -128,7 +131,7 @@ def identify(ship: Ship, runs: Sequence[Union[Run, str, os.PathLike]], **options
         lib.vmm_identify_result_free(res)
 
 
-def _oem_dict(r) -> Dict[str, Any]:
+def _oem_dict(r: CData) -> Dict[str, Any]:
     """The refinement's result (a vmm_oem_result) as a dict: cost_start, cost, iterations,
     converged, sigma2, cov [ncoef, ncoef] (X, then Y, then N free terms), nobs, nparam, grad_rel,
     step_rel, dropped, sign_changes, per span rmse_start, rmse [m], npos and x_init [nspans, 6]."""
@@ -161,11 +164,11 @@ class Smoothed:
     """One run filtered and smoothed for the regression (vmm_smoothed_run): t, x[n, 6], acc[n, 3],
     controls[n, 3]. Stays on the worker that made it in vmm.dask."""
 
-    def __init__(self, name, t, x, acc, c):
+    def __init__(self, name: str, t: FloatArray, x: FloatArray, acc: FloatArray, c: FloatArray) -> None:
         self.name, self.t, self.x, self.acc, self.c = name, t, x, acc, c
         self._cname = ffi.new("char[]", name.encode())
 
-    def _c(self):
+    def _c(self) -> CData:
         d = ffi.new("vmm_smoothed_run *")
         d.n = self.t.shape[0]
         d.t = ffi.cast("double *", ffi.from_buffer(self.t))
@@ -175,26 +178,26 @@ class Smoothed:
         d.name = self._cname
         return d
 
-    def __reduce__(self):
+    def __reduce__(self) -> Tuple[Any, ...]:
         return (Smoothed, (self.name, self.t, self.x, self.acc, self.c))
 
 
-def smooth(ship: Ship, filter_model: Model, run: Union[Run, str], settings, *, trim: float = 1.0,
+def smooth(ship: Ship, filter_model: Model, run: Union[Run, PathLike], settings: CData, *, trim: float = 1.0,
            acc_span: float = 0.1, need_thrust: bool = True, thrust_source: str = "given",
-           name: str = None) -> Smoothed:
+           name: Optional[str] = None) -> Smoothed:
     """One run filtered and smoothed with filter_model (vmm_smoothed_run_filter); settings a
     vmm.filter_settings() or the opts' first/later."""
-    run = _as_run(run)
-    name = name or run.path or "run"
+    r = _as_run(run)
+    name = name or r.path or "run"
     sys = _system(ship, filter_model, thrust_source)
     d = ffi.new("vmm_smoothed_run *")
     err = _new_err()
-    _check(lib.vmm_smoothed_run_filter(d, run._c, name.encode(), sys, settings, trim, acc_span, int(need_thrust), err),
+    _check(lib.vmm_smoothed_run_filter(d, r._c, name.encode(), sys, settings, trim, acc_span, int(need_thrust), err),
            err, name)
     try:
         n = d.n
 
-        def arr(p, k):
+        def arr(p: CData, k: int) -> FloatArray:
             return np.frombuffer(ffi.buffer(p, n * k * 8), dtype=np.float64).copy().reshape(n, k) if k > 1 else \
                 np.frombuffer(ffi.buffer(p, n * 8), dtype=np.float64).copy()
         return Smoothed(name, arr(d.t, 1), arr(d.x, 6), arr(d.acc, 3),
@@ -204,7 +207,7 @@ def smooth(ship: Ship, filter_model: Model, run: Union[Run, str], settings, *, t
 
 
 @functools.lru_cache(maxsize=16)
-def _setup_cached(key):
+def _setup_cached(key: Tuple[Any, ...]) -> CData:
     ship, kind, am, src = key[0], key[1], key[2], key[3]
     s = ffi.new("vmm_partial_setup *")
     err = _new_err()
@@ -217,7 +220,7 @@ def _setup_cached(key):
     return s
 
 
-def _setup(ship: Ship, kind, am_model: Model, thrust_source: str = "given"):
+def _setup(ship: Ship, kind: Union[str, int], am_model: Model, thrust_source: str = "given") -> CData:
     key = (bytes(ffi.buffer(ship._c)), _kind(kind), tuple(am_model.added_masses().values()),
            {"given": 0, "rev": 1}[thrust_source])
     return _setup_cached(key)
@@ -227,7 +230,7 @@ class Partial:
     """The normal equations of some runs (vmm_partial: fixed size, about 3 x 8 x 49^2 bytes,
     picklable; never samples) for one regression template (kind, ship, added masses)."""
 
-    def __init__(self, key, c=None):
+    def __init__(self, key: Tuple[Any, ...], c: Any = None) -> None:
         self.key = key
         self._c = ffi.new("vmm_partial *")
         if c is None:
@@ -236,35 +239,35 @@ class Partial:
             ffi.memmove(self._c, c, ffi.sizeof("vmm_partial"))
 
     @property
-    def nused(self):
-        return self._c.nused
+    def nused(self) -> int:
+        return int(self._c.nused)
 
     @property
-    def nruns(self):
-        return self._c.nruns
+    def nruns(self) -> int:
+        return int(self._c.nruns)
 
-    def __reduce__(self):
+    def __reduce__(self) -> Tuple[Any, ...]:
         return (Partial, (self.key, bytes(ffi.buffer(self._c))))
 
 
 class Residuals:
     """Exact residual sums of some runs against one solved model (vmm_partial_resid)."""
 
-    def __init__(self, c=None):
+    def __init__(self, c: Any = None) -> None:
         self._c = ffi.new("vmm_partial_resid *")
         if c is not None:
             ffi.memmove(self._c, c, ffi.sizeof("vmm_partial_resid"))
 
-    def __reduce__(self):
+    def __reduce__(self) -> Tuple[Any, ...]:
         return (Residuals, (bytes(ffi.buffer(self._c)),))
 
 
-def _key(ship, kind, am_model, thrust_source="given"):
+def _key(ship: Ship, kind: Union[str, int], am_model: Model, thrust_source: str = "given") -> Tuple[Any, ...]:
     return (bytes(ffi.buffer(ship._c)), _kind(kind), tuple(am_model.added_masses().values()),
             {"given": 0, "rev": 1}[thrust_source])
 
 
-def accumulate(ship: Ship, smoothed: Smoothed, kind="mavmm", am_model: Model = None,
+def accumulate(ship: Ship, smoothed: Smoothed, kind: Union[str, int] = "mavmm", am_model: Optional[Model] = None,
                thrust_source: str = "given") -> Partial:
     """One run's normal equations for a regression of `kind` (added masses of am_model, default
     the Brix LVMM's)."""
@@ -296,7 +299,8 @@ def merge(partials: Iterable[Partial]) -> Partial:
     return out
 
 
-def residuals(ship: Ship, smoothed: Smoothed, model: Model, solved_key) -> Residuals:
+def residuals(ship: Ship, smoothed: Smoothed, model: Model, solved_key: Tuple[Any, str]) -> Residuals:
+    """One run's exact residual sums against a model solved by solve() (its solved_key)."""
     r = Residuals()
     s = _solve_setup(solved_key)
     err = _new_err()
@@ -305,16 +309,17 @@ def residuals(ship: Ship, smoothed: Smoothed, model: Model, solved_key) -> Resid
 
 
 def merge_residuals(items: Iterable[Residuals]) -> Residuals:
+    """The sum of residual sums."""
     out = Residuals()
     for q in items:
         lib.vmm_partial_resid_merge(out._c, q._c)
     return out
 
 
-_SOLVED = {}
+_SOLVED: Dict[Tuple[Any, str], CData] = {}
 
 
-def _solve_setup(solved_key):
+def _solve_setup(solved_key: Tuple[Any, str]) -> CData:
     """The setup after the solve's drops: (template key, dropped names) -> setup."""
     key, drops = solved_key
     s = _SOLVED.get(solved_key)
@@ -326,7 +331,8 @@ def _solve_setup(solved_key):
     return s
 
 
-def solve(ship: Ship, merged: Partial, *, rank_tol: float = 0.0, drop_collinear: bool = False):
+def solve(ship: Ship, merged: Partial, *, rank_tol: float = 0.0,
+          drop_collinear: bool = False) -> Tuple[Model, CData, CData, Partial, Tuple[Any, str]]:
     """Solves the merged normal equations: (Model with se from the normal equations, regs, setup,
     solved key). finish() replaces the se by the exact-residual ones."""
     s = ffi.new("vmm_partial_setup *", _setup_cached(merged.key)[0])
@@ -342,7 +348,7 @@ def solve(ship: Ship, merged: Partial, *, rank_tol: float = 0.0, drop_collinear:
     return model, regs, s, p, skey
 
 
-def finish(model: Model, regs, setup, merged: Partial, resid: Residuals):
+def finish(model: Model, regs: CData, setup: CData, merged: Partial, resid: Residuals) -> Dict[str, float]:
     """Exact-residual SSR, se and R^2 into model and regs; returns r2 {X, Y, N}."""
     r2 = ffi.new("double[3]")
     err = _new_err()
@@ -381,7 +387,7 @@ class OemSpan:
         self._cname = ffi.new("char[]", name.encode())
 
     @classmethod
-    def from_smoothed(cls, run: Union[Run, str, os.PathLike], smoothed: "Smoothed") -> "OemSpan":
+    def from_smoothed(cls, run: Union[Run, PathLike], smoothed: "Smoothed") -> "OemSpan":
         """The span vmm_identify refines for a run: its smoothed samples' time range and first state."""
         r = _as_run(run)
         return cls(r, smoothed.name, smoothed.t[0], smoothed.t[-1], smoothed.x[0])
@@ -448,7 +454,7 @@ def _oem_partial_from(head: bytes, g: bytes, a: bytes) -> OemPartial:
     return p
 
 
-def oem_partial(ship: Ship, start: Model, span: OemSpan, params: Optional[np.ndarray], normal: bool,
+def oem_partial(ship: Ship, start: Model, span: OemSpan, params: Optional[FloatArray], normal: bool,
                 opts: Any, thrust_source: str = "given") -> OemPartial:
     """One span's partial of start's refinement at params [nc + 6] (the free coefficients X, Y, N,
     then the span's initial state; None: start's and span.x_init): the cost, and with normal the
@@ -468,7 +474,7 @@ class OemFit:
     Loop: while fit.need != "done": evaluate every active span's partial (fit.normal tells the
     kind) at fit.params(r), fit.add(r, partial) in span order, fit.next()."""
 
-    def __init__(self, start: Model, names: Sequence[str], x_init: np.ndarray, opts: Any) -> None:
+    def __init__(self, start: Model, names: Sequence[str], x_init: FloatArray, opts: CData) -> None:
         self.start = start
         self._names = [ffi.new("char[]", n.encode()) for n in names]
         self._np = ffi.new("char *[]", self._names)
@@ -494,7 +500,7 @@ class OemFit:
 
     @property
     def normal(self) -> bool:
-        return int(self._c.need) == lib.VMM_OEM_NEED_NORMAL
+        return bool(int(self._c.need) == lib.VMM_OEM_NEED_NORMAL)
 
     @property
     def nruns(self) -> int:
@@ -503,13 +509,13 @@ class OemFit:
     @property
     def line(self) -> str:
         """After an accepted step: vmm_oem_refine's progress line for it (else "")."""
-        return ffi.string(self._c.line).decode()
+        return str(ffi.string(self._c.line).decode())
 
     def active(self) -> List[int]:
         """The spans the next evaluation needs (every span not dropped)."""
         return [r for r in range(self.nruns) if lib.vmm_oem_fit_active(self._c, r)]
 
-    def params(self, r: int) -> np.ndarray:
+    def params(self, r: int) -> FloatArray:
         """Span r's parameters [nc + 6] for the next evaluation."""
         lib.vmm_oem_fit_params(_dptr(self._p), self._c, r)
         return self._p.copy()
@@ -537,7 +543,7 @@ class OemFit:
         return int(self._c.ndropped)
 
 
-Evaluate = Callable[[bool, List[Tuple[int, np.ndarray]]], Iterable[OemPartial]]
+Evaluate = Callable[[bool, List[Tuple[int, FloatArray]]], Iterable[OemPartial]]
 
 
 def oem_run(fit: OemFit, evaluate: Evaluate, say: Callable[[str], None] = lambda m: None) -> None:

@@ -5,14 +5,17 @@ import math
 import os
 import tempfile
 from dataclasses import dataclass, field, asdict
-from typing import Dict, Iterable, List, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Dict, Iterator, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
+import numpy.typing as npt
 
 from ._vmm import ffi, lib
 from .errors import Error, UsageError, from_message
 
-PathLike = Union[str, os.PathLike]
+PathLike = Union[str, "os.PathLike[str]"]
+FloatArray = npt.NDArray[np.float64]
+CData = Any  # a cffi object (vmm._vmm.ffi): a C struct, array or pointer
 KINDS = {"lvmm": lib.VMM_LVMM, "avmm": lib.VMM_AVMM, "mavmm": lib.VMM_MAVMM}
 _KIND_NAME = {v: k for k, v in KINDS.items()}
 SHIP_FIELDS = ("L", "B", "T", "CB", "volume", "m", "I_z", "x_G", "rho", "n_prop", "D", "x_p", "x_r",
@@ -20,22 +23,22 @@ SHIP_FIELDS = ("L", "B", "T", "CB", "volume", "m", "I_z", "x_G", "rho", "n_prop"
 ADDED_MASSES = ("Xudot", "Yvdot", "Yrdot", "Nvdot", "Nrdot")
 
 
-def _new_err():
+def _new_err() -> CData:
     e = ffi.new("vmm_err *")
     e.sample = -1
     return e
 
 
-def _raise(err, path: Optional[str] = None):
+def _raise(err: CData, path: Optional[str] = None) -> None:
     raise from_message(ffi.string(err.msg).decode("utf-8", "replace"), path)
 
 
-def _check(rc: int, err, path: Optional[str] = None):
+def _check(rc: int, err: CData, path: Optional[str] = None) -> None:
     if rc != 0:
         _raise(err, path)
 
 
-def _status(st: int, what: str):
+def _status(st: int, what: str) -> None:
     if st != lib.VMM_OK:
         raise Error("%s: %s" % (what, ffi.string(lib.vmm_status_str(st)).decode()))
 
@@ -43,7 +46,7 @@ def _status(st: int, what: str):
 def _kind(kind: Union[str, int]) -> int:
     if isinstance(kind, str):
         try:
-            return KINDS[kind.lower()]
+            return int(KINDS[kind.lower()])
         except KeyError:
             raise UsageError("kind %r: one of lvmm, avmm, mavmm" % kind) from None
     return int(kind)
@@ -53,7 +56,7 @@ def _b(path: PathLike) -> bytes:
     return os.fsencode(os.fspath(path))
 
 
-def _f64(a, name: str, ndim: int, cols: Optional[int] = None) -> np.ndarray:
+def _f64(a: Any, name: str, ndim: int, cols: Optional[int] = None) -> FloatArray:
     """a as a C-contiguous float64 array (no copy when it already is one); ValueError naming it."""
     arr = np.asarray(a)
     if arr.dtype.kind not in "fiu":
@@ -65,7 +68,7 @@ def _f64(a, name: str, ndim: int, cols: Optional[int] = None) -> np.ndarray:
     return arr
 
 
-def _dptr(arr: np.ndarray):
+def _dptr(arr: FloatArray) -> CData:
     return ffi.cast("double *", ffi.from_buffer(arr))
 
 
@@ -73,7 +76,7 @@ def _dptr(arr: np.ndarray):
 class Ship:
     """A ship (vmm/ship.h). Ship.read(path), Ship(**values), .to_dict(), .write(path)."""
 
-    def __init__(self, **values):
+    def __init__(self, **values: Any) -> None:
         self._c = ffi.new("vmm_ship *")
         for k, v in values.items():
             self[k] = v
@@ -91,13 +94,13 @@ class Ship:
         err = _new_err()
         _check(lib.vmm_ship_write(self._c, _b(path), err), err, os.fspath(path))
 
-    def __getitem__(self, k: str):
+    def __getitem__(self, k: str) -> Any:
         if k not in SHIP_FIELDS:
             raise KeyError(k)
         v = getattr(self._c, k)
         return list(v) if k in ("kt", "wake_pos", "wake_neg") else v
 
-    def __setitem__(self, k: str, v) -> None:
+    def __setitem__(self, k: str, v: Any) -> None:
         if k not in SHIP_FIELDS:
             raise UsageError("ship field %r: one of %s" % (k, " ".join(SHIP_FIELDS)))
         if k in ("kt", "wake_pos", "wake_neg"):
@@ -110,7 +113,7 @@ class Ship:
         else:
             setattr(self._c, k, v)
 
-    def __getattr__(self, k: str):
+    def __getattr__(self, k: str) -> Any:
         if k.startswith("_") or k not in SHIP_FIELDS:
             raise AttributeError(k)
         return self[k]
@@ -118,7 +121,7 @@ class Ship:
     def to_dict(self) -> Dict[str, object]:
         return {k: self[k] for k in SHIP_FIELDS}
 
-    def __reduce__(self):
+    def __reduce__(self) -> Tuple[Any, ...]:
         return (_ship_from_bytes, (bytes(ffi.buffer(self._c)),))
 
 
@@ -133,7 +136,7 @@ class Model:
     """A model of one kind for a ship (vmm/model.h): coefficients, standard errors, flags and the
     added masses, by the method's names (Xu, Yvvdelta, ...)."""
 
-    def __init__(self, kind: Union[str, int], ship: Ship, **coefficients):
+    def __init__(self, kind: Union[str, int], ship: Ship, **coefficients: float) -> None:
         self.ship = ship
         self._c = ffi.new("vmm_model *")
         _status(lib.vmm_model_init(self._c, _kind(kind), ship._c), "model")
@@ -143,7 +146,7 @@ class Model:
             lib.vmm_model_apply_ties(self._c)
 
     @classmethod
-    def _wrap(cls, c, ship: Ship) -> "Model":
+    def _wrap(cls, c: CData, ship: Ship) -> "Model":
         m = cls.__new__(cls)
         m.ship = ship
         m._c = ffi.new("vmm_model *")
@@ -166,14 +169,14 @@ class Model:
     def kind(self) -> str:
         return _KIND_NAME[int(self._c.kind)]
 
-    def _terms(self):
+    def _terms(self) -> Iterator[Tuple[str, int, int]]:
         buf = ffi.new("char[]", lib.VMM_NAME_MAX)
         for d, n in ((0, self._c.nX), (1, self._c.nYN), (2, self._c.nYN)):
             for k in range(n):
                 lib.vmm_model_term_name(buf, lib.VMM_NAME_MAX, self._c, d, k)
                 yield ffi.string(buf).decode(), d, k
 
-    def _arrays(self, d):
+    def _arrays(self, d: int) -> Tuple[CData, CData, CData]:
         c = self._c
         return ((c.X, c.seX, c.flagX), (c.Y, c.seY, c.flagY), (c.N, c.seN, c.flagN))[d]
 
@@ -196,10 +199,10 @@ class Model:
 
     def __getitem__(self, name: str) -> float:
         if name in ADDED_MASSES:
-            return getattr(self._c, name)
+            return float(getattr(self._c, name))
         for n, d, k in self._terms():
             if n == name:
-                return self._arrays(d)[0][k]
+                return float(self._arrays(d)[0][k])
         raise KeyError(name)
 
     def __setitem__(self, name: str, value: float) -> None:
@@ -218,15 +221,18 @@ class Model:
         se = self.standard_errors()
         return [(n, v, se[n], f[n]) for n, v in self.coefficients().items()]
 
-    def __reduce__(self):
+    def __reduce__(self) -> Tuple[Any, ...]:
         c = self._c
         state = dict(kind=int(c.kind), linear_eom=c.linear_eom, tie_rudder=c.tie_rudder, x_r_prime=c.x_r_prime,
                      am={k: getattr(c, k) for k in ADDED_MASSES},
                      arrays=[[list(a) for a in self._arrays(d)] for d in range(3)])
         return (_model_from_state, (self.ship, state))
 
+    def _uses_thrust(self) -> bool:
+        return bool(lib.vmm_model_uses_thrust(self._c))
 
-def _model_from_state(ship: Ship, st: dict) -> Model:
+
+def _model_from_state(ship: Ship, st: Dict[str, Any]) -> Model:
     m = Model(st["kind"], ship)
     c = m._c
     c.linear_eom, c.tie_rudder, c.x_r_prime = st["linear_eom"], st["tie_rudder"], st["x_r_prime"]
@@ -253,7 +259,7 @@ class Run:
     messages; Run.from_columns(time=..., x0=..., ...) or Run(array, names) wrap numpy data (no copy
     when the array is C-contiguous float64)."""
 
-    def __init__(self, data=None, names: Optional[Sequence[str]] = None, path: Optional[str] = None):
+    def __init__(self, data: Any = None, names: Optional[Sequence[str]] = None, path: Optional[str] = None) -> None:
         self.path = path
         self._owned = False
         self._c = ffi.new("vmm_run *")
@@ -272,7 +278,7 @@ class Run:
             self._c.lines = ffi.NULL
 
     @classmethod
-    def from_columns(cls, **cols) -> "Run":
+    def from_columns(cls, **cols: Any) -> "Run":
         names = list(cols)
         arr = np.column_stack([np.asarray(cols[n], dtype=np.float64) for n in names])
         return cls(arr, names)
@@ -286,13 +292,13 @@ class Run:
         return r
 
     @classmethod
-    def _adopt(cls, c, path=None) -> "Run":
+    def _adopt(cls, c: CData, path: Optional[str] = None) -> "Run":
         r = cls(path=path)
         r._c = c
         r._owned = True
         return r
 
-    def __del__(self):
+    def __del__(self) -> None:
         if getattr(self, "_owned", False):
             lib.vmm_run_free(self._c)
             self._owned = False
@@ -306,32 +312,33 @@ class Run:
         return [ffi.string(self._c.names[j]).decode() for j in range(self._c.ncol)]
 
     @property
-    def data(self) -> np.ndarray:
+    def data(self) -> FloatArray:
         """(n, ncol) float64 view of the C data (no copy; valid while the Run lives)."""
         n, k = self._c.n, self._c.ncol
         if n == 0:
             return np.zeros((0, k))
         return np.frombuffer(ffi.buffer(self._c.data, n * k * 8), dtype=np.float64).reshape(n, k)
 
-    def __len__(self):
-        return self._c.n
+    def __len__(self) -> int:
+        return int(self._c.n)
 
-    def __getitem__(self, name: str) -> np.ndarray:
+    def __getitem__(self, name: str) -> FloatArray:
         return self.data[:, self.columns.index(name)]
 
-    def to_dict(self) -> Dict[str, np.ndarray]:
+    def to_dict(self) -> Dict[str, FloatArray]:
         d = self.data
         return {n: d[:, j].copy() for j, n in enumerate(self.columns)}
 
-    def to_dataframe(self):
+    def to_dataframe(self) -> Any:
+        """A pandas DataFrame of a copy of the data."""
         import pandas as pd
         return pd.DataFrame(self.data.copy(), columns=self.columns)
 
-    def __reduce__(self):
+    def __reduce__(self) -> Tuple[Any, ...]:
         return (_run_from_state, (self.data.copy(), self.columns, self.path))
 
 
-def _run_from_state(data, names, path):
+def _run_from_state(data: FloatArray, names: List[str], path: Optional[str]) -> Run:
     r = Run(data, names)
     r.path = path
     return r
@@ -369,21 +376,23 @@ class Metrics:
         return asdict(self)
 
 
-def _metrics(c) -> Metrics:
+def _metrics(c: CData) -> Metrics:
     kw = {f: getattr(c, f) for f in Metrics.__dataclass_fields__ if f not in ("imo", "is_zigzag")}
     return Metrics(is_zigzag=bool(c.is_zigzag), imo={0: "none", 1: "pass", 2: "fail"}[int(c.imo)], **kw)
 
 
-def _system(ship: Ship, model: Model, thrust_source: str = "given"):
+def _system(ship: Ship, model: Model, thrust_source: str = "given") -> CData:
     sys = ffi.new("vmm_system *")
     _status(lib.vmm_system_init(sys, ship._c, model._c, {"given": 0, "rev": 1}[thrust_source]), "system")
     return sys
 
 
-def _manoeuvre(ship: Ship, manoeuvre: str, speed, thrust, rev, rudder_rate, duration, dt, replay):
+def _manoeuvre(ship: Ship, manoeuvre: str, speed: Optional[float], thrust: Optional[float], rev: Optional[float],
+               rudder_rate: Optional[float], duration: Optional[float], dt: Optional[float],
+               replay: Optional[Union["Run", PathLike]]) -> Tuple[CData, List[Any]]:
     m = ffi.new("vmm_manoeuvre *")
     lib.vmm_manoeuvre_default(m, ship._c)
-    keep = []
+    keep: List[Any] = []
     kind, _, arg = manoeuvre.partition(":")
     deg = math.pi / 180
     if kind == "turning":
@@ -419,11 +428,12 @@ def _manoeuvre(ship: Ship, manoeuvre: str, speed, thrust, rev, rudder_rate, dura
     return m, keep
 
 
-def simulate(ship: Ship, model: Model, manoeuvre: str = "turning:35", *, speed: float = None,
-             thrust: float = None, rev: float = None, rudder_rate: float = None, duration: float = None,
-             dt: float = None, replay: Union[Run, PathLike] = None, integrator: str = "cvode",
-             rtol: float = None, atol: float = None, thrust_source: str = "given",
-             dataframe: bool = False, _predict: bool = False):
+def simulate(ship: Ship, model: Model, manoeuvre: str = "turning:35", *, speed: Optional[float] = None,
+             thrust: Optional[float] = None, rev: Optional[float] = None, rudder_rate: Optional[float] = None,
+             duration: Optional[float] = None, dt: Optional[float] = None,
+             replay: Optional[Union[Run, PathLike]] = None, integrator: str = "cvode",
+             rtol: Optional[float] = None, atol: Optional[float] = None, thrust_source: str = "given",
+             dataframe: bool = False, _predict: bool = False) -> Tuple[Metrics, Any]:
     """Simulates a manoeuvre ("turning:A", "zigzag:A/B" in degrees, "replay:FILE" or replay=Run).
     speed [m/s], thrust [N], rev [1/s], rudder_rate [deg/s], duration [s], dt [s] as the CLI.
     Returns (Metrics, track): the track a dict of numpy columns, or a pandas DataFrame; metrics
@@ -454,14 +464,14 @@ def simulate(ship: Ship, model: Model, manoeuvre: str = "turning:35", *, speed: 
     return _metrics(out), (run.to_dataframe() if dataframe else run.to_dict())
 
 
-def predict(ship: Ship, model: Model, manoeuvre: str = "turning:35", **kw) -> Metrics:
+def predict(ship: Ship, model: Model, manoeuvre: str = "turning:35", **kw: Any) -> Metrics:
     """The metrics of `vmm predict` (advance, transfer, tactical diameter, overshoots, IMO): the
     simulation runs until they are reached (an error if they are not)."""
     return simulate(ship, model, manoeuvre, _predict=True, **kw)[0]
 
 
 def monte_carlo(ship: Ship, params_path: PathLike, manoeuvre: str = "turning:35", n: int = 100,
-                seed: int = 1, **kw) -> Dict[str, float]:
+                seed: int = 1, **kw: Any) -> Dict[str, Union[float, str]]:
     """`vmm predict --monte-carlo n --seed seed`: n draws from the covariance kept beside the
     parameter file (params_path + ".cov", else its standard errors); {metric_mean|_p2.5|_p97.5: v}."""
     model = Model.read(params_path, ship)
@@ -477,7 +487,7 @@ def monte_carlo(ship: Ship, params_path: PathLike, manoeuvre: str = "turning:35"
         rc = lib.vmm_predict_monte_carlo(f, sys, m, o, _b(params_path), n, seed, err)
         lib.fclose(f)
         _check(rc, err, os.fspath(params_path))
-        out = {}
+        out: Dict[str, Union[float, str]] = {}
         for line in open(p):
             parts = line.split()
             if len(parts) == 2 and not line.startswith("#"):
@@ -489,7 +499,7 @@ def monte_carlo(ship: Ship, params_path: PathLike, manoeuvre: str = "turning:35"
 
 
 # ---------------------------------------------------------------------------- filter
-def filter_settings(preset: Optional[str] = None, **values):
+def filter_settings(preset: Optional[str] = None, **values: Any) -> CData:
     """A vmm_filter_settings (q_u, q_v, q_r, e_pos, e_psi, h, gate, rk4, forward_only, n_init)."""
     s = ffi.new("vmm_filter_settings *")
     lib.vmm_filter_settings_default(s)
@@ -502,8 +512,9 @@ def filter_settings(preset: Optional[str] = None, **values):
     return s
 
 
-def filter(ship: Ship, model: Model, t, z, delta, thrust=None, rev=None, *, thrust_source: str = "given",
-           acc_span: float = 0.0, **settings) -> Dict[str, np.ndarray]:
+def filter(ship: Ship, model: Model, t: npt.ArrayLike, z: npt.ArrayLike, delta: npt.ArrayLike,
+           thrust: Optional[npt.ArrayLike] = None, rev: Optional[npt.ArrayLike] = None, *,
+           thrust_source: str = "given", acc_span: float = 0.0, **settings: Any) -> Dict[str, FloatArray]:
     """EKF + RTS (or EKF alone with forward_only=1) of measurements z[n, 3] = x0, y0, psi
     ([m], [m], [rad]; NaN: missing) at t[n] [s] with the controls delta[n] [rad], thrust[n] [N],
     rev[n] [1/s]. Returns t, x[n, 6] (x0 y0 psi u v r), Pdiag[n, 6] (the variances of x),
@@ -514,7 +525,7 @@ def filter(ship: Ship, model: Model, t, z, delta, thrust=None, rev=None, *, thru
     if z.shape[0] != n:
         raise UsageError("z: %d rows, t has %d" % (z.shape[0], n))
     c = ffi.new("vmm_controls[]", max(n, 1))
-    cols = {}
+    cols: Dict[str, FloatArray] = {}
     if thrust is None and model._uses_thrust() and thrust_source == "given":
         raise UsageError("thrust: required, the %s model has thrust terms" % model.kind)
     if rev is None and thrust_source == "rev":
@@ -537,7 +548,7 @@ def filter(ship: Ship, model: Model, t, z, delta, thrust=None, rev=None, *, thru
         if acc_span > 0 and lib.vmm_filter_accelerations(res, acc_span):
             raise Error("out of memory")
 
-        def arr(p, k):
+        def arr(p: CData, k: int) -> FloatArray:
             return np.frombuffer(ffi.buffer(p, n * k * 8), dtype=np.float64).copy()
         out = dict(t=arr(res.t, 1), x=arr(res.x, 6).reshape(n, 6), Pdiag=arr(res.Pdiag, 6).reshape(n, 6),
                    acc=arr(res.acc, 3).reshape(n, 3), nis=arr(res.nis, 1))
@@ -552,26 +563,26 @@ def filter(ship: Ship, model: Model, t, z, delta, thrust=None, rev=None, *, thru
     return out
 
 
-def _uses_thrust(self) -> bool:
-    return bool(lib.vmm_model_uses_thrust(self._c))
+class Dynamics:
+    """The model's equations of motion as f(x[6], delta [rad], thrust [N], rev [1/s]) -> xdot[6]
+    (vmm_system_f; SI, earth-fixed x0, y0, psi and body u, v, r); .system is the vmm_system."""
+
+    def __init__(self, ship: Ship, model: Model, thrust_source: str = "given") -> None:
+        self.system = _system(ship, model, thrust_source)
+        self._xdot = ffi.new("vmm_real[6]")
+        self._x = ffi.new("vmm_real[6]")
+        self._u = ffi.new("vmm_controls *")
+
+    def __call__(self, x: Sequence[float], delta: float, thrust: float = float("nan"),
+                 rev: float = float("nan")) -> FloatArray:
+        for i in range(6):
+            self._x[i] = x[i]
+        self._u.delta, self._u.thrust, self._u.rev = delta, thrust, rev
+        _status(lib.vmm_system_f(self.system, self._xdot, ffi.NULL, self._x, self._u), "dynamics")
+        return np.array([self._xdot[i] for i in range(6)])
 
 
-Model._uses_thrust = _uses_thrust
-
-
-def dynamics(ship: Ship, model: Model, thrust_source: str = "given"):
+def dynamics(ship: Ship, model: Model, thrust_source: str = "given") -> Dynamics:
     """The model's equations of motion as f(x[6], delta [rad], thrust [N], rev [1/s]) -> xdot[6]
     (vmm_system_f; SI, earth-fixed x0, y0, psi and body u, v, r)."""
-    sys = _system(ship, model, thrust_source)
-    xdot = ffi.new("vmm_real[6]")
-    xs = ffi.new("vmm_real[6]")
-    c = ffi.new("vmm_controls *")
-
-    def f(x, delta, thrust=float("nan"), rev=float("nan")):
-        for i in range(6):
-            xs[i] = x[i]
-        c.delta, c.thrust, c.rev = delta, thrust, rev
-        _status(lib.vmm_system_f(sys, xdot, ffi.NULL, xs, c), "dynamics")
-        return np.array([xdot[i] for i in range(6)])
-    f.system = sys
-    return f
+    return Dynamics(ship, model, thrust_source)

@@ -13,61 +13,71 @@ from __future__ import annotations
 import os
 import sys
 
+from typing import Any, Callable, Dict, Iterator, List, Optional, Sequence, Tuple, Union
+
 import numpy as np
-from typing import Callable, Dict, List, Optional, Sequence, Union
 
 from ._vmm import ffi, lib
-from .core import Model, Ship, brix, _kind
+from .core import CData, FloatArray, Model, PathLike, Ship, brix, _kind
 from .errors import Error
 from . import _identify as _id
 
 
-def _w_smooth(ship, fmodel, path, settings_bytes, trim, acc_span, need_thrust, src):
+Client = Any  # a distributed.Client
+Future = Any  # a distributed.Future
+
+
+def _w_smooth(ship: Ship, fmodel: Model, path: PathLike, settings_bytes: bytes, trim: float, acc_span: float,
+              need_thrust: bool, src: str) -> _id.Smoothed:
     s = ffi.new("vmm_filter_settings *")
     ffi.memmove(s, settings_bytes, len(settings_bytes))
     return _id.smooth(ship, fmodel, os.fspath(path), s, trim=trim, acc_span=acc_span, need_thrust=need_thrust,
                       thrust_source=src, name=os.fspath(path))
 
 
-def _w_accumulate(ship, sm, kind, am_model, src):
+def _w_accumulate(ship: Ship, sm: _id.Smoothed, kind: Union[str, int], am_model: Model, src: str) -> _id.Partial:
     return _id.accumulate(ship, sm, kind, am_model, src)
 
 
-def _w_fold(ship, prev, sm, kind, am_model, src):
+def _w_fold(ship: Ship, prev: Optional[_id.Partial], sm: _id.Smoothed, kind: Union[str, int], am_model: Model,
+            src: str) -> _id.Partial:
     """prev + one run, the samples added onto prev in order: the same additions as vmm_identify."""
     if prev is None:
         return _id.accumulate(ship, sm, kind, am_model, src)
     return _id.accumulate_onto(prev, sm)
 
 
-def _w_merge(*parts):
+def _w_merge(*parts: _id.Partial) -> _id.Partial:
     return _id.merge(parts)
 
 
-def _w_resid(ship, sm, model, skey):
+def _w_resid(ship: Ship, sm: _id.Smoothed, model: Model, skey: Any) -> _id.Residuals:
     return _id.residuals(ship, sm, model, skey)
 
 
-def _w_merge_resid(*parts):
+def _w_merge_resid(*parts: _id.Residuals) -> _id.Residuals:
     return _id.merge_residuals(parts)
 
 
-def _w_oem_span(path, sm):
+def _w_oem_span(path: PathLike, sm: _id.Smoothed) -> _id.OemSpan:
     """The run's span for the refinement, made on the worker that reads the run."""
     return _id.OemSpan.from_smoothed(path, sm)
 
 
-def _w_span_x(span):
+def _w_span_x(span: _id.OemSpan) -> FloatArray:
     return span.x_init
 
 
-def _w_oem(ship, model, span, params, normal, opts_bytes, src):
+def _w_oem(ship: Ship, model: Model, span: _id.OemSpan, params: FloatArray, normal: bool, opts_bytes: bytes,
+           src: str) -> _id.OemPartial:
     o = ffi.new("vmm_oem_opts *")
     ffi.memmove(o, opts_bytes, len(opts_bytes))
     return _id.oem_partial(ship, model, span, params, normal, o, src)
 
 
-def refine(client, ship, model, spans, names, x_init, opts, thrust_source="given", say=lambda m: None):
+def refine(client: Client, ship: Ship, model: Model, spans: Sequence[Future], names: Sequence[str],
+           x_init: FloatArray, opts: CData, thrust_source: str = "given",
+           say: Callable[[str], None] = lambda m: None) -> Tuple[Model, Dict[str, Any], int]:
     """The output-error refinement of model over a Dask cluster: spans are futures of
     vmm.identify.OemSpan (one per run, on the workers), x_init their start states [n, 6]. Each
     Levenberg-Marquardt evaluation is one map over the spans (vmm_oem_partial_run on the
@@ -77,7 +87,7 @@ def refine(client, ship, model, spans, names, x_init, opts, thrust_source="given
     fit = _id.OemFit(model, names, x_init, opts)
     opts_b = bytes(ffi.buffer(opts))
 
-    def evaluate(normal, items):
+    def evaluate(normal: bool, items: List[Tuple[int, FloatArray]]) -> Iterator[_id.OemPartial]:
         futs = [client.submit(_w_oem, ship, model, spans[r], p, normal, opts_b, thrust_source, pure=False)
                 for r, p in items]
         for f in futs:
@@ -88,24 +98,28 @@ def refine(client, ship, model, spans, names, x_init, opts, thrust_source="given
     return refined, oem, fit.ndropped()
 
 
-def _chain(client, ship, sms, kind, am_model, src):
-    acc = None
+def _chain(client: Client, ship: Ship, sms: Sequence[Future], kind: Union[str, int], am_model: Model,
+           src: str) -> _id.Partial:
+    acc: Optional[Future] = None
     for f in sms:
         acc = client.submit(_w_fold, ship, acc, f, kind, am_model, src, pure=False)
-    return acc.result()
+    assert acc is not None
+    return acc.result()  # type: ignore[no-any-return]
 
 
-def _tree(client, futs, fn, fan=8):
+def _tree(client: Client, futs: List[Future], fn: Callable[..., Any], fan: int = 8) -> Any:
     while len(futs) > 1:
         futs = [client.submit(fn, *futs[i:i + fan], pure=False) for i in range(0, len(futs), fan)]
     return futs[0].result()
 
 
-def identify(client, run_paths: Sequence[Union[str, os.PathLike]], ship: Union[Ship, str], *,
-             kind="mavmm", filter_kind="avmm", passes: int = 2, initial: Model = None,
-             xudot_sign: str = "published", thrust_source: str = "given", preset: str = None,
-             first: dict = None, later: dict = None, rank_tol: float = None, trim: float = None,
-             acc_span: float = None, drop_collinear: bool = False, on_error: str = "raise",
+def identify(client: Client, run_paths: Sequence[PathLike], ship: Union[Ship, str], *,
+             kind: Union[str, int] = "mavmm", filter_kind: Union[str, int] = "avmm", passes: int = 2,
+             initial: Optional[Model] = None, xudot_sign: str = "published", thrust_source: str = "given",
+             preset: Optional[str] = None, first: Optional[Dict[str, Any]] = None,
+             later: Optional[Dict[str, Any]] = None, rank_tol: Optional[float] = None,
+             trim: Optional[float] = None, acc_span: Optional[float] = None, drop_collinear: bool = False,
+             on_error: str = "raise",
              progress: Union[bool, Callable[[str], None]] = False, reduce: str = "ordered",
              fan_in: int = 8, output_error: bool = False, oem_max_iter: Optional[int] = None) -> _id.IdentifyResult:
     """vmm.identify over a Dask cluster: the same procedure (passes, filter model, covariance
@@ -126,10 +140,14 @@ def identify(client, run_paths: Sequence[Union[str, os.PathLike]], ship: Union[S
         raise ValueError("reduce %r: 'ordered' or 'tree'" % reduce)
     if on_error not in ("raise", "skip"):
         raise ValueError("on_error %r: 'raise' or 'skip'" % on_error)
-    from distributed import as_completed, wait
+    if passes < 1:
+        raise ValueError("passes %d: at least 1" % passes)
+    import distributed
+    as_completed: Any = distributed.as_completed
     if not isinstance(ship, Ship):
         ship = Ship.read(ship)
-    say = (lambda m: print(m, file=sys.stderr)) if progress is True else (progress or (lambda m: None))
+    say: Callable[[str], None] = ((lambda m: print(m, file=sys.stderr)) if progress is True
+                                  else (progress or (lambda m: None)))
     o, _keep = _id.identify_options(ship, kind=kind, filter_kind=filter_kind, passes=passes, initial=initial,
                                     xudot_sign=xudot_sign, thrust_source=thrust_source, preset=preset,
                                     first=first, later=later, rank_tol=rank_tol, trim=trim, acc_span=acc_span,
@@ -168,18 +186,21 @@ def identify(client, run_paths: Sequence[Union[str, os.PathLike]], ship: Union[S
         if not paths:
             raise Error("no run left (%d skipped)" % len(skipped))
 
-        def reduce_(k):
+        sh: Ship = ship
+
+        def reduce_(k: Union[str, int]) -> _id.Partial:
             if reduce == "ordered":
-                return _chain(client, ship, [sm[x] for x in paths], k, init, thrust_source)
-            parts = [client.submit(_w_accumulate, ship, sm[x], k, init, thrust_source, pure=False) for x in paths]
-            return _tree(client, parts, _w_merge, fan_in)
+                return _chain(client, sh, [sm[x] for x in paths], k, init, thrust_source)
+            parts = [client.submit(_w_accumulate, sh, sm[x], k, init, thrust_source, pure=False) for x in paths]
+            return _tree(client, parts, _w_merge, fan_in)  # type: ignore[no-any-return]
         merged = reduce_(kind)
         model, regs, setup, mp, skey = _id.solve(ship, merged, rank_tol=o.rank_tol, drop_collinear=drop_collinear)
         if p == passes:
             rf = [client.submit(_w_resid, ship, sm[x], model, skey, pure=False) for x in paths]
             resid = _tree(client, rf, _w_merge_resid, fan_in)
             r2 = _id.finish(model, regs, setup, mp, resid)
-            final, oem = model, None
+            final: Model = model
+            oem: Optional[Dict[str, Any]] = None
             if output_error:
                 say("output-error refinement of the %s on %d runs (%d spans), prior weight 0"
                     % (model.kind, len(paths), len(paths)))
@@ -212,3 +233,4 @@ def identify(client, run_paths: Sequence[Union[str, os.PathLike]], ship: Union[S
                 fmodel = model
         for f in sm.values():
             f.release()
+    raise AssertionError("not reached")

@@ -3,7 +3,7 @@ as Python exceptions carrying file, line, column and field."""
 from __future__ import annotations
 
 import re
-from typing import Optional
+from typing import Any, Dict, Optional, Tuple, Type
 
 _LOC = re.compile(r"(?P<file>[^\s:][^:]*?):(?P<line>\d+)(?::(?P<col>\d+))?: "
                   r"(?:(?:field|column) '(?P<field>[^']*)': )?")
@@ -14,10 +14,14 @@ class Error(Exception):
     """A vmm error. message is vmm's text; file, line, column, field where it names them."""
 
     def __init__(self, message: str, file: Optional[str] = None, line: Optional[int] = None,
-                 column: Optional[int] = None, field: Optional[str] = None):
+                 column: Optional[int] = None, field: Optional[str] = None) -> None:
         super().__init__(message)
         self.message = message
         self.file, self.line, self.column, self.field = file, line, column, field
+        self.failed: Dict[str, str] = {}  # vmm.dask: the runs that failed, path -> message
+
+    def __reduce__(self) -> Tuple[Any, ...]:
+        return (_rebuild, (type(self), self.message, self.file, self.line, self.column, self.field, self.failed))
 
 
 class FileError(Error):
@@ -48,12 +52,8 @@ def from_message(msg: str, path: Optional[str] = None) -> Error:
     return ComputeError(msg, path)
 
 
-def _rebuild(cls, message, file, line, column, field):
-    return cls(message, file, line, column, field)
-
-
-def _reduce(self):
-    return (_rebuild, (type(self), self.message, self.file, self.line, self.column, self.field))
-
-
-Error.__reduce__ = _reduce
+def _rebuild(cls: Type[Error], message: str, file: Optional[str], line: Optional[int], column: Optional[int],
+             field: Optional[str], failed: Optional[Dict[str, str]] = None) -> Error:
+    e = cls(message, file, line, column, field)
+    e.failed = dict(failed or {})
+    return e
