@@ -9,7 +9,14 @@ with fresh Gaussian noise on x0, y0 (sigma 0.0167 m) and psi (0.167 deg), seeded
 written as a run file (time x0 y0 psi delta thrust) into a temporary folder that the workers
 read. Prints `name value unit` lines.
 
-    python python/bench/fleet.py [--runs 2000] [--seconds 50] [--workers 1,2] [--keep DIR]"""
+--output-error N: instead, two passes and then N iterations of the distributed output-error
+refinement (vmm.dask.identify(output_error=True, oem_max_iter=N)); prints the time per
+Levenberg-Marquardt iteration (from the progress lines: one map of the normal equations and one
+of the trial costs each, after the first), and the client's part (adding the partials into the
+dense normal matrix of nc + 6 runs parameters, the Cholesky steps).
+
+    python python/bench/fleet.py [--runs 2000] [--seconds 50] [--workers 1,2] [--keep DIR]
+    python python/bench/fleet.py --runs 200 --output-error 4"""
 import argparse
 import math
 import os
@@ -61,12 +68,36 @@ def make_fleet(folder, nruns, seconds):
     return ship, paths, nsamples
 
 
+def oem_bench(c, w, ship, paths, iters, rate):
+    stamps = []
+
+    def progress(line):
+        if line.startswith("output-error"):
+            stamps.append(time.time())
+    stats = {}
+    t0 = time.time()
+    res = vmm.dask.identify(c, paths, ship, kind="mavmm", output_error=True, oem_max_iter=iters,
+                            progress=progress, oem_stats=stats)
+    dt = time.time() - t0
+    nc = len([n for n, f in res.regressed.flags().items() if f == "free"])
+    per = [b - a for a, b in zip(stamps[1:], stamps[2:])]  # iteration 2 onwards
+    rate[w] = 1 / (sum(per) / len(per))
+    print("oem_params %d parameters" % (nc + 6 * len(paths)))
+    print("oem_total_%dw %.1f s" % (w, dt))
+    print("oem_first_iteration_%dw %.1f s" % (w, stamps[1] - stamps[0]))
+    print("oem_s_per_iteration_%dw %.2f s" % (w, sum(per) / len(per)))
+    print("oem_evaluations_%dw %d maps (%d with normal equations)" % (w, stats["evaluations"], stats["normal"]))
+    print("oem_client_%dw %.2f s" % (w, stats["client_s"]))
+    print("oem_iterations_%dw %d" % (w, res.oem["iterations"]))
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--runs", type=int, default=2000)
     ap.add_argument("--seconds", type=float, default=50)
     ap.add_argument("--workers", default="1,2")
     ap.add_argument("--keep", default=None)
+    ap.add_argument("--output-error", type=int, default=0)
     a = ap.parse_args()
     from distributed import Client, LocalCluster
     folder = a.keep or tempfile.mkdtemp(prefix="vmm-fleet-")
@@ -79,6 +110,11 @@ def main():
         print("fleet_generate %.1f s" % (time.time() - t0))
         rate = {}
         for w in [int(x) for x in a.workers.split(",")]:
+            if a.output_error:
+                with LocalCluster(n_workers=w, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                  dashboard_address=None) as cl, Client(cl) as c:
+                    oem_bench(c, w, ship, paths, a.output_error, rate)
+                continue
             with LocalCluster(n_workers=w, threads_per_worker=1, processes=True, host="127.0.0.1",
                               dashboard_address=None) as cl, Client(cl) as c:
                 t0 = time.time()
@@ -90,7 +126,7 @@ def main():
             print("fleet_us_per_sample_%dw %.2f us" % (w, 1e6 * w / rate[w]))
             assert res.nsamples > 0.9 * nsamples
         if 1 in rate and 2 in rate:
-            print("fleet_speedup_1_to_2 %.2f x" % (rate[2] / rate[1]))
+            print("%s_speedup_1_to_2 %.2f x" % ("oem" if a.output_error else "fleet", rate[2] / rate[1]))
     finally:
         if not a.keep:
             shutil.rmtree(folder, ignore_errors=True)

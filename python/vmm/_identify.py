@@ -551,9 +551,14 @@ def oem_run(fit: OemFit, evaluate: Evaluate, say: Callable[[str], None] = lambda
     the order asked (a local map, or one on a cluster); say receives the progress lines."""
     while fit.need != "done":
         rs = fit.active()
-        normal = fit.normal
-        for r, q in zip(rs, evaluate(normal, [(r, fit.params(r)) for r in rs])):
-            fit.add(r, q)
+        n = 0
+        for q in evaluate(fit.normal, [(r, fit.params(r)) for r in rs]):  # consumed to its end
+            if n >= len(rs):
+                raise UsageError("evaluate: more partials than the %d asked for" % len(rs))
+            fit.add(rs[n], q)
+            n += 1
+        if n != len(rs):
+            raise UsageError("evaluate: %d partials for the %d asked for" % (n, len(rs)))
         fit.next()
         if fit.line:
             say(fit.line)

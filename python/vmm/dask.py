@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import os
 import sys
+import time
 
 from typing import Any, Callable, Dict, Iterator, List, Optional, Sequence, Tuple, Union
 
@@ -77,23 +78,36 @@ def _w_oem(ship: Ship, model: Model, span: _id.OemSpan, params: FloatArray, norm
 
 def refine(client: Client, ship: Ship, model: Model, spans: Sequence[Future], names: Sequence[str],
            x_init: FloatArray, opts: CData, thrust_source: str = "given",
-           say: Callable[[str], None] = lambda m: None) -> Tuple[Model, Dict[str, Any], int]:
+           say: Callable[[str], None] = lambda m: None,
+           stats: Optional[Dict[str, float]] = None) -> Tuple[Model, Dict[str, Any], int]:
     """The output-error refinement of model over a Dask cluster: spans are futures of
     vmm.identify.OemSpan (one per run, on the workers), x_init their start states [n, 6]. Each
     Levenberg-Marquardt evaluation is one map over the spans (vmm_oem_partial_run on the
     worker that holds the span), its partials added in span order on the client (vmm_oem_fit):
     the result is bit for bit vmm_oem_refine's on the same spans. Returns (refined model, the
-    result dict as IdentifyResult.oem, the spans dropped)."""
+    result dict as IdentifyResult.oem, the spans dropped). stats, when given, receives
+    "evaluations" (maps), "normal" (those with normal equations), "wait_s" (the client waiting
+    for partials) and "client_s" (the rest: submitting, adding the partials, stepping)."""
     fit = _id.OemFit(model, names, x_init, opts)
     opts_b = bytes(ffi.buffer(opts))
+    st = stats if stats is not None else {}
+    for k in ("evaluations", "normal", "wait_s", "client_s"):
+        st[k] = 0.0
+    t0 = time.perf_counter()
 
     def evaluate(normal: bool, items: List[Tuple[int, FloatArray]]) -> Iterator[_id.OemPartial]:
+        st["evaluations"] += 1
+        st["normal"] += int(normal)
         futs = [client.submit(_w_oem, ship, model, spans[r], p, normal, opts_b, thrust_source, pure=False)
                 for r, p in items]
         for f in futs:
-            yield f.result()
+            t = time.perf_counter()
+            q = f.result()
+            st["wait_s"] += time.perf_counter() - t
+            yield q
             f.release()
     _id.oem_run(fit, evaluate, say)
+    st["client_s"] = time.perf_counter() - t0 - st["wait_s"]
     refined, oem = fit.result(ship)
     return refined, oem, fit.ndropped()
 
@@ -121,7 +135,8 @@ def identify(client: Client, run_paths: Sequence[PathLike], ship: Union[Ship, st
              trim: Optional[float] = None, acc_span: Optional[float] = None, drop_collinear: bool = False,
              on_error: str = "raise",
              progress: Union[bool, Callable[[str], None]] = False, reduce: str = "ordered",
-             fan_in: int = 8, output_error: bool = False, oem_max_iter: Optional[int] = None) -> _id.IdentifyResult:
+             fan_in: int = 8, output_error: bool = False, oem_max_iter: Optional[int] = None,
+             oem_stats: Optional[Dict[str, float]] = None) -> _id.IdentifyResult:
     """vmm.identify over a Dask cluster: the same procedure (passes, filter model, covariance
     presets, trim, acc_span) and the same result up to the rounding of the partial sums.
     run_paths are read by the workers (a path every worker can open). on_error="raise" (default)
@@ -135,7 +150,8 @@ def identify(client: Client, run_paths: Sequence[PathLike], ship: Union[Ship, st
     about 1e-8 relative on the wPCC MAVMM, more on its AVMM filter model).
     output_error: then the output-error refinement of the last pass's model on every run (as
     vmm.identify(..., output_error=True)), one map over the runs per Levenberg-Marquardt
-    evaluation (refine()); oem_max_iter its iteration limit (default 40)."""
+    evaluation (refine()); oem_max_iter its iteration limit (default 40); oem_stats as
+    refine()'s stats."""
     if reduce not in ("ordered", "tree"):
         raise ValueError("reduce %r: 'ordered' or 'tree'" % reduce)
     if on_error not in ("raise", "skip"):
@@ -207,7 +223,7 @@ def identify(client: Client, run_paths: Sequence[PathLike], ship: Union[Ship, st
                 spans = [client.submit(_w_oem_span, x, sm[x], pure=False) for x in paths]
                 x_init = np.array(client.gather([client.submit(_w_span_x, f, pure=False) for f in spans]))
                 final, oem, ndropped = refine(client, ship, model, spans, paths, x_init,
-                                              _id._identify_oem_options(o), thrust_source, say)
+                                              _id._identify_oem_options(o), thrust_source, say, oem_stats)
                 warning = _id._oem_warning(oem, ndropped, warning)
                 for f in spans:
                     f.release()
