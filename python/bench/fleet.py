@@ -68,12 +68,20 @@ def make_fleet(folder, nruns, seconds):
     return ship, paths, nsamples
 
 
+def _cpu_s():
+    import resource
+    return resource.getrusage(resource.RUSAGE_SELF).ru_utime + resource.getrusage(resource.RUSAGE_SELF).ru_stime
+
+
 def oem_bench(c, w, ship, paths, iters, rate):
-    stamps = []
+    stamps, cpu, load = [], [], []
 
     def progress(line):
         if line.startswith("output-error"):
             stamps.append(time.time())
+        if line.startswith("output-error refinement of") or line.startswith("output-error iteration %d:" % iters):
+            cpu.append(sum(c.run(_cpu_s).values()))
+            load.append(os.getloadavg()[0])
     stats = {}
     t0 = time.time()
     res = vmm.dask.identify(c, paths, ship, kind="mavmm", output_error=True, oem_max_iter=iters,
@@ -89,6 +97,10 @@ def oem_bench(c, w, ship, paths, iters, rate):
     print("oem_evaluations_%dw %d maps (%d with normal equations)" % (w, stats["evaluations"], stats["normal"]))
     print("oem_client_%dw %.2f s" % (w, stats["client_s"]))
     print("oem_iterations_%dw %d" % (w, res.oem["iterations"]))
+    # the workers' CPU time over the refinement: what the shared cores gave them
+    print("oem_worker_cpu_per_iteration_%dw %.2f s" % (w, (cpu[1] - cpu[0]) / (len(stamps) - 1)))
+    print("oem_worker_cpu_share_%dw %.2f cores" % (w, (cpu[1] - cpu[0]) / (stamps[-1] - stamps[0])))
+    print("oem_load_average_%dw %.1f" % (w, sum(load) / len(load)))
 
 
 def main():

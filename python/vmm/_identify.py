@@ -418,8 +418,8 @@ def _oem_head() -> int:
 class OemPartial:
     """One span's cost, or cost and Gauss-Newton normal equations, at one parameter vector
     (vmm_oem_partial, fixed size). Pickles as its header, g and the used np x np block of A
-    (np = free coefficients + 6; 8 (np^2 + np) + 96 bytes: 4.5 kB for the wPCC MAVMM), never
-    samples."""
+    (np = free coefficients + 6; 8 (np^2 + np) + 72 bytes: 4.1 kB for the wPCC MAVMM's 16 free
+    terms, 0.25 kB for a cost alone), never samples."""
 
     def __init__(self, c: Any = None) -> None:
         self._c = ffi.new("vmm_oem_partial *")
@@ -521,10 +521,12 @@ class OemFit:
         return self._p.copy()
 
     def add(self, r: int, q: OemPartial) -> None:
+        """Adds span r's partial of the current evaluation (the active spans in increasing r)."""
         err = _new_err()
         _check(lib.vmm_oem_fit_add(self._c, r, q._c, err), err)
 
     def next(self) -> None:
+        """Takes the step of vmm_oem_refine after an evaluation; the next need into .need."""
         err = _new_err()
         _check(lib.vmm_oem_fit_next(self._c, err), err)
 
@@ -540,6 +542,7 @@ class OemFit:
             lib.vmm_oem_result_free(res)
 
     def ndropped(self) -> int:
+        """Spans dropped because their simulation with the start model fails."""
         return int(self._c.ndropped)
 
 

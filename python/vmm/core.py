@@ -91,6 +91,7 @@ class Ship:
         return s
 
     def write(self, path: PathLike) -> None:
+        """Writes the ship file (vmm_ship_write); FileError when it cannot."""
         err = _new_err()
         _check(lib.vmm_ship_write(self._c, _b(path), err), err, os.fspath(path))
 
@@ -119,6 +120,7 @@ class Ship:
         return self[k]
 
     def to_dict(self) -> Dict[str, object]:
+        """{field: value} of every ship field (SI units, as in the ship file)."""
         return {k: self[k] for k in SHIP_FIELDS}
 
     def __reduce__(self) -> Tuple[Any, ...]:
@@ -162,6 +164,7 @@ class Model:
         return m
 
     def write(self, path: PathLike) -> None:
+        """Writes the parameter file (vmm_params_write): coefficients, standard errors, flags."""
         err = _new_err()
         _check(lib.vmm_params_write(self._c, _b(path), err), err, os.fspath(path))
 
@@ -181,6 +184,7 @@ class Model:
         return ((c.X, c.seX, c.flagX), (c.Y, c.seY, c.flagY), (c.N, c.seN, c.flagN))[d]
 
     def names(self) -> List[str]:
+        """The hydrodynamic terms' names (X, then Y, then N, in the model's order)."""
         return [n for n, _, _ in self._terms()]
 
     def coefficients(self) -> Dict[str, float]:
@@ -188,13 +192,16 @@ class Model:
         return {n: self._arrays(d)[0][k] for n, d, k in self._terms()}
 
     def standard_errors(self) -> Dict[str, float]:
+        """{name: standard error} (0 where unknown)."""
         return {n: self._arrays(d)[1][k] for n, d, k in self._terms()}
 
     def flags(self) -> Dict[str, str]:
+        """{name: "free" | "fixed" | "tied"}."""
         names = {0: "free", 1: "fixed", 2: "tied"}
         return {n: names[self._arrays(d)[2][k]] for n, d, k in self._terms()}
 
     def added_masses(self) -> Dict[str, float]:
+        """{Xudot, Yvdot, Yrdot, Nvdot, Nrdot} (prime units)."""
         return {k: getattr(self._c, k) for k in ADDED_MASSES}
 
     def __getitem__(self, name: str) -> float:
@@ -304,6 +311,7 @@ class Run:
             self._owned = False
 
     def write(self, path: PathLike) -> None:
+        """Writes the run file (vmm_run_write, CSV with a header)."""
         err = _new_err()
         _check(lib.vmm_run_write(self._c, _b(path), err), err, os.fspath(path))
 
@@ -326,6 +334,7 @@ class Run:
         return self.data[:, self.columns.index(name)]
 
     def to_dict(self) -> Dict[str, FloatArray]:
+        """{column: a copy of its values}."""
         d = self.data
         return {n: d[:, j].copy() for j, n in enumerate(self.columns)}
 
@@ -373,6 +382,7 @@ class Metrics:
     rev: float
 
     def to_dict(self) -> Dict[str, object]:
+        """The metrics as a dict."""
         return asdict(self)
 
 
