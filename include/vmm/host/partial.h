@@ -94,8 +94,9 @@ int vmm_partial_finish(vmm_model *model, vmm_lsq_result *reg, double *r2, const 
  *   step     vmm_oem_fit_next: accept or reject, lambda, convergence, exactly as
  *            vmm_oem_refine (its sums in the same order: the result is bit for bit
  *            vmm_oem_refine's on the same spans).
- * The client's matrix is dense, (nc + 6 nruns)^2 doubles (0.3 GB at 1,000 runs): the fit is
- * meant for tens to hundreds of runs. No priors (vmm_oem_opts.prior_cov, span x_sigma): -1.
+ * The client's matrices are dense, twice (nc + 6 nruns)^2 doubles (24 MB at 200 runs, 0.6 GB at
+ * 1,000), and each step factors one (n^3/3 flops): the fit is meant for tens to hundreds of runs.
+ * No priors (vmm_oem_opts.prior_cov, span x_sigma): -1.
  */
 #define VMM_OEM_PARTIAL_NP (3 * VMM_MAX_TERMS + VMM_NX) /* most parameters of one span */
 
