@@ -228,16 +228,17 @@ static int oem_no_priors(const vmm_oem_opts *o, const double *x_sigma, const cha
     if (x_sigma)
         for (j = 0; j < VMM_NX; j++)
             if (x_sigma[j] != 0)
-                return vmm_err_set(err,
-                                   "output-error refinement: %s: x_sigma[%d] %g: initial-state priors are not "
-                                   "supported by the distributed refinement",
-                                   name, j, x_sigma[j]);
+                return vmm_err_set(
+                    err,
+                    "output-error refinement: %s: x_sigma[%d] %g: initial-state priors are not "
+                    "supported by the distributed refinement",
+                    name, j, x_sigma[j]);
     return 0;
 }
 
-int vmm_oem_partial_run(vmm_oem_partial *out, const vmm_ship *ship, const vmm_model *start, vmm_thrust_source src,
-                        const vmm_oem_span *span, const double *p, int normal, const vmm_oem_opts *o,
-                        vmm_err *err)
+int vmm_oem_partial_run(vmm_oem_partial *out, const vmm_ship *ship, const vmm_model *start,
+                        vmm_thrust_source src, const vmm_oem_span *span, const double *p, int normal,
+                        const vmm_oem_opts *o, vmm_err *err)
 {
     struct oem_problem *P;
     const double *A, *g;
@@ -282,7 +283,8 @@ int vmm_oem_partial_run(vmm_oem_partial *out, const vmm_ship *ship, const vmm_mo
 static int oem_sim_fail(vmm_err *err, const char *what, const char *run, double t_fail, int st)
 {
     if (isnan(t_fail))
-        return vmm_err_set(err, "output-error refinement: %s: the model: %s", what, vmm_status_str((vmm_status)st));
+        return vmm_err_set(err, "output-error refinement: %s: the model: %s", what,
+                           vmm_status_str((vmm_status)st));
     return vmm_err_set(err, "output-error refinement: %s: %s fails at t = %.3f s: %s", run, what, t_fail,
                        vmm_status_str((vmm_status)st));
 }
@@ -292,7 +294,8 @@ static void oem_param_name(char *buf, size_t size, const vmm_oem_fit *f, size_t 
 {
     static const char *const st[VMM_NX] = {"x0", "y0", "psi", "u", "v", "r"};
     if (j < f->nc) {
-        if (vmm_model_term_name(buf, size, &f->start, (vmm_dof)f->d[j], f->k[j]) != VMM_OK) snprintf(buf, size, "?");
+        if (vmm_model_term_name(buf, size, &f->start, (vmm_dof)f->d[j], f->k[j]) != VMM_OK)
+            snprintf(buf, size, "?");
     } else {
         size_t q = j - f->nc;
         snprintf(buf, size, "initial %s of %s", st[q % VMM_NX], f->names[q / VMM_NX]);
@@ -395,7 +398,8 @@ int vmm_oem_fit_add(vmm_oem_fit *f, size_t r, const vmm_oem_partial *q, vmm_err 
     if (!vmm_oem_fit_active(f, r) || r < f->nadded)
         return vmm_err_set(err, "output-error refinement: span %zu added out of order or dropped", r);
     if (q->np != nl)
-        return vmm_err_set(err, "output-error refinement: span %zu: a partial of %zu parameters, the fit has %zu",
+        return vmm_err_set(err,
+                           "output-error refinement: span %zu: a partial of %zu parameters, the fit has %zu",
                            r, q->np, nl);
     if (!q->failed && (q->normal != 0) != (f->need == VMM_OEM_NEED_NORMAL))
         return vmm_err_set(err, "output-error refinement: span %zu: a partial of the wrong kind", r);
@@ -439,8 +443,7 @@ int vmm_oem_fit_add(vmm_oem_fit *f, size_t r, const vmm_oem_partial *q, vmm_err 
         f->nsens_fail += q->nsens_fail;
         break;
     default:
-        if (q->failed)
-            f->tfailed = 1;
+        if (q->failed) f->tfailed = 1;
         else if (!f->tfailed) {
             f->Jt += q->cost;
             f->rmse_t[r] = q->rmse;
@@ -522,7 +525,8 @@ int vmm_oem_fit_next(vmm_oem_fit *f, vmm_err *err)
     switch (f->stage) {
     case 0:
         if (f->nobs <= np)
-            return vmm_err_set(err, "output-error refinement: %zu observations for %zu parameters", f->nobs, np);
+            return vmm_err_set(err, "output-error refinement: %zu observations for %zu parameters", f->nobs,
+                               np);
         if (f->ndropped == f->nruns)
             return oem_sim_fail(err, "the start model's simulation", f->names[f->bad_run], f->t_fail,
                                 f->bad_status);
@@ -561,10 +565,11 @@ int vmm_oem_fit_next(vmm_oem_fit *f, vmm_err *err)
             dJ = f->J - f->Jt;
             f->J = f->Jt;
             f->iterations = f->it + 1;
-            snprintf(f->line, sizeof f->line,
-                     "output-error iteration %d: J %.6g -> %.6g (%.4f per observation), lambda %.1e, relative "
-                     "gradient %.2e, relative step %.2e",
-                     f->it + 1, J0, f->J, f->J / (double)f->nobs, f->lambda, f->grad_rel, f->step_rel);
+            snprintf(
+                f->line, sizeof f->line,
+                "output-error iteration %d: J %.6g -> %.6g (%.4f per observation), lambda %.1e, relative "
+                "gradient %.2e, relative step %.2e",
+                f->it + 1, J0, f->J, f->J / (double)f->nobs, f->lambda, f->grad_rel, f->step_rel);
             f->lambda = f->lambda / 10 > 1e-9 ? f->lambda / 10 : 1e-9;
             if (dJ < f->o.rtol * f->J || (f->grad_rel < f->o.gtol && f->step_rel < f->o.xtol)) {
                 f->converged = 1;
@@ -583,8 +588,7 @@ int vmm_oem_fit_next(vmm_oem_fit *f, vmm_err *err)
         f->need = VMM_OEM_NEED_DONE;
         f->stage = 4;
         return 0;
-    default:
-        return vmm_err_set(err, "output-error refinement: the fit is done");
+    default: return vmm_err_set(err, "output-error refinement: the fit is done");
     }
     /* stages 1 and 2 (rejected): the next trial step, or none: a minimum to working precision
        (the normal equations at p stand for the covariance) */

@@ -103,16 +103,16 @@ int vmm_partial_finish(vmm_model *model, vmm_lsq_result *reg, double *r2, const 
 /* One span's part of the refinement at one parameter vector: fixed-size and pointer-free (the
  * first np*np values of A are used: a sender may send only those). */
 typedef struct vmm_oem_partial {
-    size_t np;           /* nc + 6: the free coefficients (X, Y, N), then the span's initial state */
-    int normal;          /* 1: A and g set */
-    int failed;          /* 1: the simulation fails at t_fail [s] (NaN: the model) with status */
-    int status;          /* vmm_status of the failure */
-    double t_fail;       /* [s] */
-    double cost;         /* sum of the squared weighted residuals */
-    double rmse;         /* [m] position RMSE */
-    size_t nmeas, npos;  /* measured values; samples with both positions measured */
-    size_t nsens_fail;   /* sensitivity columns whose simulation fails both ways, left 0 */
-    double g[VMM_OEM_PARTIAL_NP];                      /* [np] -J^T r */
+    size_t np;                    /* nc + 6: the free coefficients (X, Y, N), then the span's initial state */
+    int normal;                   /* 1: A and g set */
+    int failed;                   /* 1: the simulation fails at t_fail [s] (NaN: the model) with status */
+    int status;                   /* vmm_status of the failure */
+    double t_fail;                /* [s] */
+    double cost;                  /* sum of the squared weighted residuals */
+    double rmse;                  /* [m] position RMSE */
+    size_t nmeas, npos;           /* measured values; samples with both positions measured */
+    size_t nsens_fail;            /* sensitivity columns whose simulation fails both ways, left 0 */
+    double g[VMM_OEM_PARTIAL_NP]; /* [np] -J^T r */
     double A[VMM_OEM_PARTIAL_NP * VMM_OEM_PARTIAL_NP]; /* [np*np] J^T J (row-major, stride np) */
 } vmm_oem_partial;
 
@@ -120,9 +120,9 @@ typedef struct vmm_oem_partial {
  * then the span's initial state; NULL: start's and span->x_init): the cost and, with normal,
  * the normal equations. A failing simulation is a result (out->failed), not an error. -1 with
  * err: a bad span (its file and line), a prior, out of memory. out must not alias. */
-int vmm_oem_partial_run(vmm_oem_partial *out, const vmm_ship *ship, const vmm_model *start, vmm_thrust_source src,
-                        const vmm_oem_span *span, const double *p, int normal, const vmm_oem_opts *o,
-                        vmm_err *err);
+int vmm_oem_partial_run(vmm_oem_partial *out, const vmm_ship *ship, const vmm_model *start,
+                        vmm_thrust_source src, const vmm_oem_span *span, const double *p, int normal,
+                        const vmm_oem_opts *o, vmm_err *err);
 
 /* What the fit needs next: every active span's partial of that kind at vmm_oem_fit_params. */
 typedef enum {
@@ -136,26 +136,26 @@ typedef enum {
 typedef struct vmm_oem_fit {
     vmm_model start;
     vmm_oem_opts o;
-    const char *const *names;            /* [nruns] */
-    size_t nruns, nc, np;                /* np = nc + 6 nruns */
-    int d[3 * VMM_MAX_TERMS];            /* parameter j < nc: coefficient k[j] of dof d[j] */
+    const char *const *names; /* [nruns] */
+    size_t nruns, nc, np;     /* np = nc + 6 nruns */
+    int d[3 * VMM_MAX_TERMS]; /* parameter j < nc: coefficient k[j] of dof d[j] */
     size_t k[3 * VMM_MAX_TERMS];
     size_t nfree[3], free_idx[3][VMM_MAX_TERMS];
-    double *p, *pt, *A, *M, *g, *dl;     /* [np], [np], [np*np], [np*np], [np], [np] */
+    double *p, *pt, *A, *M, *g, *dl;    /* [np], [np], [np*np], [np*np], [np], [np] */
     double *rmse_start, *rmse, *rmse_t; /* [nruns] */
-    size_t *nmeas, *npos;                /* [nruns] */
-    unsigned char *dropped;              /* [nruns] 1: its simulation with the start model fails */
+    size_t *nmeas, *npos;               /* [nruns] */
+    unsigned char *dropped;             /* [nruns] 1: its simulation with the start model fails */
     vmm_oem_need need;
-    int stage;                           /* 0 start cost, 1 normal (iteration), 2 trial cost, 3 final normal */
+    int stage; /* 0 start cost, 1 normal (iteration), 2 trial cost, 3 final normal */
     int it, iterations, converged;
     size_t nadded, nobs, ndropped, nsens_fail;
     double J, Jt, lambda, grad_rel, step_rel, cost_start;
-    int tfailed;                         /* a trial's simulation failed */
-    size_t bad_run;                      /* the first failing run of the evaluation */
+    int tfailed;    /* a trial's simulation failed */
+    size_t bad_run; /* the first failing run of the evaluation */
     double t_fail;
     int bad_status;
     char dropped_names[256];
-    char line[256];                      /* after an accepted step: vmm_oem_refine's progress line */
+    char line[256]; /* after an accepted step: vmm_oem_refine's progress line */
 } vmm_oem_fit;
 
 /* A fit of start's free terms on nruns spans named names[nruns] (kept by pointer: they must
