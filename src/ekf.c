@@ -2,12 +2,13 @@
  * ekf.c -- the fixed-size extended Kalman filter of vmm/ekf.h (method.md sec. 7).
  *
  * Structure exploited: C = [I3 0] selects rows, so S = P[rows,rows] + R[rows,rows] and
- * K^T = S^-1 P[rows,:] need no multiplication by C (one Cholesky factor with reciprocal pivots:
- * no division in the solves); the Joseph form is evaluated as T = P - K P[rows,:],
- * P+ = T + (K R - T[:,rows]) K^T, its upper triangle mirrored; missing rows by zero padding
- * (fixed-size loops). Every product is a sequence of six-element row axpys (vmm_axpy6_, kept in
- * registers and vectorised at -O2), skipping the zeros of the transition A (A P A^T = A (A P)^T:
- * the ship models' transitions are about half zeros); finiteness is tested without branches.
+ * K^T = S^-1 P[rows,:] need no multiplication by C (S factored as L D L^T with the pivots'
+ * reciprocals: no square root, no division in the solves); the Joseph form is evaluated as
+ * T = P - K P[rows,:], P+ = T + (K R - T[:,rows]) K^T on its upper triangle, mirrored; missing
+ * rows by zero padding (fixed-size loops). Every product is a sum of six-element rows added up
+ * in registers (vmm_rowcomb6_, vectorised at -O2, inlined at -Os), skipping the zeros of the
+ * transition A (A P A^T = A (A P)^T: the ship models' transitions are about half zeros);
+ * finiteness is tested without branches, P+'s definiteness by the same LDL^T.
  * Every public function computes into locals and commits only on success.
  */
 #include "vmm/ekf.h"
@@ -185,9 +186,9 @@ static vmm_status rk4_transition(vmm_real *xn, vmm_real *A, vmm_dynamics_fn f, c
 static vmm_status predict_core(const vmm_ekf *ekf, vmm_dynamics_fn f, const void *ctx, const vmm_controls *c,
                                vmm_real dt, vmm_real *xn, vmm_real *Pn, vmm_real *A)
 {
-    vmm_real T[NX * NX], U[NX * NX];
+    vmm_real T[NX * NX];
     const vmm_real dt2 = dt * dt;
-    size_t i, j, k;
+    size_t i, j;
     vmm_status st;
 
     if (!f || !c) return VMM_EINVAL;
@@ -204,36 +205,23 @@ static vmm_status predict_core(const vmm_ekf *ekf, vmm_dynamics_fn f, const void
         st = f(ctx, xdot, A, ekf->x, c);
         if (st != VMM_OK) return st;
         for (i = 0; i < NX; i++) xn[i] = ekf->x[i] + dt * xdot[i];
-        for (i = 0; i < NX * NX; i++) A[i] *= dt;
-        for (i = 0; i < NX; i++) A[i * NX + i] += VMM_R(1.0);
+        for (i = 0; i < NX; i++) {
+            vmm_scal6_(A + i * NX, dt);
+            A[i * NX + i] += VMM_R(1.0);
+        }
     } else {
         return VMM_EINVAL;
     }
-    if (!vmm_all_finite_(xn, NX) || !vmm_all_finite_(A, NX * NX)) return VMM_ENONFINITE;
+    /* a non-finite element A[i][k] reaches T[i][k] (through P[k][k] > 0) and then Pn[i][i]:
+       the check of Pn below covers A */
+    if (!vmm_all_finite_(xn, NX)) return VMM_ENONFINITE;
 
-    /* T = A P, row i = sum_k A[i][k] P[k, :]; U = T^T = P A^T; Pn = A U, row i =
-       sum_k A[i][k] U[k, :] (= A P A^T), A's zeros skipped in both (the ship models'
+    /* T = A P, row i = sum_k A[i][k] P[k, :]; Pn = A T^T, row i = sum_k A[i][k] T[:, k]
+       (= A P A^T; T's columns read in place), A's zeros skipped in both (the ship models'
        transitions are about half zeros); then its upper triangle mirrored, + dt^2 E Q E^T */
-    for (i = 0; i < NX; i++) {
-        vmm_real *ti = T + i * NX;
-        for (j = 0; j < NX; j++) ti[j] = VMM_R(0.0);
-        for (k = 0; k < NX; k++) {
-            const vmm_real a = A[i * NX + k];
-            if (a != VMM_R(0.0)) vmm_axpy6_(ti, a, ekf->P + k * NX);
-        }
-    }
-    for (i = 0; i < NX; i++)
-        for (j = 0; j < NX; j++) U[i * NX + j] = T[j * NX + i];
-    for (i = 0; i < NX; i++) {
-        vmm_real *pi = Pn + i * NX;
-        for (j = 0; j < NX; j++) pi[j] = VMM_R(0.0);
-        for (k = 0; k < NX; k++) {
-            const vmm_real a = A[i * NX + k];
-            if (a != VMM_R(0.0)) vmm_axpy6_(pi, a, U + k * NX);
-        }
-    }
-    for (i = 0; i < NX; i++)
-        for (j = i + 1; j < NX; j++) Pn[j * NX + i] = Pn[i * NX + j];
+    for (i = 0; i < NX; i++) vmm_rowcomb6_(T + i * NX, NULL, A + i * NX, 1, NX, ekf->P, 0, 1);
+    for (i = 0; i < NX; i++) vmm_rowcomb6s_(Pn + i * NX, NULL, A + i * NX, 1, NX, T, 1, NX, 0, 1);
+    vmm_mirror6_(Pn);
     for (i = 0; i < NV; i++)
         for (j = 0; j < NV; j++) Pn[(NY + i) * NX + NY + j] += dt2 * ekf->Q[i * NV + j];
     if (!vmm_all_finite_(Pn, NX * NX)) return VMM_ENONFINITE;
@@ -265,25 +253,6 @@ typedef struct upd_diag {
     unsigned rows, mask;
 } upd_diag;
 
-/* Positive-definiteness test of a symmetric 6 x 6 matrix: LDL^T pivots all > 0 (no square
- * roots; W[NX * NX] scratch). */
-static int pd6(vmm_real *W, const vmm_real *A)
-{
-    size_t i, j, k;
-    for (i = 0; i < NX * NX; i++) W[i] = A[i];
-    for (j = 0; j < NX; j++) {
-        const vmm_real d = W[j * NX + j];
-        vmm_real id;
-        if (!(d > VMM_R(0.0)) || !VMM_ISFINITE(d)) return 0;
-        id = VMM_R(1.0) / d;
-        for (i = j + 1; i < NX; i++) {
-            const vmm_real l = W[i * NX + j] * id;
-            for (k = j + 1; k <= i; k++) W[i * NX + k] -= l * W[k * NX + j];
-        }
-    }
-    return 1;
-}
-
 /* Update of (x, P) by z with the filter's R and gate. Writes d always when it returns VMM_OK
  * or VMM_EREJECTED; writes x_out, P_out only on VMM_OK, at the very end (so they may alias
  * x, P).
@@ -293,7 +262,7 @@ static int pd6(vmm_real *W, const vmm_real *A)
 static vmm_status update_core(const vmm_ekf *ekf, const vmm_real *x, const vmm_real *P, const vmm_real *z,
                               unsigned mask, vmm_real *x_out, vmm_real *P_out, upd_diag *d)
 {
-    vmm_real S[NY * NY], L[NY * NY], rd[NY], nu[NY], w[NY];
+    vmm_real S[NY * NY], L[NY * NY], rd[NY], nu[NY], w[NY], w6[NX];
     vmm_real Kt[NY * NX], KRt[NY * NX], T[NX * NX], Pn[NX * NX], xn[NX];
     vmm_real nis = VMM_R(0.0);
     int on[NY];
@@ -314,24 +283,30 @@ static vmm_status update_core(const vmm_ekf *ekf, const vmm_real *x, const vmm_r
         st = vmm_ekf_wrap_angle(&nu[VMM_PSI], nu[VMM_PSI]);
         if (st != VMM_OK) return st;
     }
-    /* S = C P C^T + R, padded */
-    for (j = 0; j < NY; j++)
-        for (l = 0; l < NY; l++)
-            S[j * NY + l] =
-                (on[j] && on[l]) ? P[j * NX + l] + ekf->R[j * NY + l] : (j == l ? VMM_R(1.0) : VMM_R(0.0));
-    st = vmm_chol_rd_(L, rd, S, NY);
+    /* S = C P C^T + R, padded (every row measured: no padding to test) */
+    if (m == NY) {
+        for (j = 0; j < NY; j++)
+            for (l = 0; l < NY; l++) S[j * NY + l] = P[j * NX + l] + ekf->R[j * NY + l];
+    } else {
+        for (j = 0; j < NY; j++)
+            for (l = 0; l < NY; l++)
+                S[j * NY + l] = (on[j] && on[l]) ? P[j * NX + l] + ekf->R[j * NY + l]
+                                                 : (j == l ? VMM_R(1.0) : VMM_R(0.0));
+    }
+    st = vmm_ldl_rd_(L, rd, S, NY);
     if (st != VMM_OK) return st;
-    for (j = 0; j < NY; j++) { /* the whitened innovation w = L^-1 nu */
+    for (j = 0; j < NY; j++) { /* w = L^-1 nu (unit L); NIS = sum w_j^2 / D_j */
         vmm_real sum = nu[j];
         for (l = 0; l < j; l++) sum -= L[j * NY + l] * w[l];
-        w[j] = sum * rd[j];
-        nis += w[j] * w[j];
+        w[j] = sum;
+        nis += sum * sum * rd[j];
     }
     if (!VMM_ISFINITE(nis)) return VMM_ENONFINITE;
 
     for (j = 0; j < NY; j++) {
         d->innov[j] = nu[j];
-        for (l = 0; l < NY; l++) d->S[j * NY + l] = (on[j] && on[l]) ? S[j * NY + l] : VMM_R(0.0);
+        for (l = 0; l < NY; l++)
+            d->S[j * NY + l] = (m == NY || (on[j] && on[l])) ? S[j * NY + l] : VMM_R(0.0);
     }
     d->nis = nis;
     d->rows = m;
@@ -341,36 +316,37 @@ static vmm_status update_core(const vmm_ekf *ekf, const vmm_real *x, const vmm_r
     /* K^T = S^-1 (P C^T)^T: row j of (P C^T)^T is row j of P (P symmetric), zero for a
        missing row; solved for the six columns at once */
     for (j = 0; j < NY; j++)
-        for (i = 0; i < NX; i++) Kt[j * NX + i] = on[j] ? P[j * NX + i] : VMM_R(0.0);
-    vmm_trsm6_lower_rd_(Kt, L, rd, NY);
-    vmm_trsm6_lower_t_rd_(Kt, L, rd, NY);
-    /* (K R)^T = R K^T, row j = sum_l R[j][l] Kt[l, :] (K's padded rows are zero, so R's
-       padded entries do not matter); xn = x + K nu = x + sum_j nu[j] Kt[j, :] */
-    for (j = 0; j < NY; j++) {
-        vmm_real *kr = KRt + j * NX;
-        for (i = 0; i < NX; i++) kr[i] = VMM_R(0.0);
-        for (l = 0; l < NY; l++) vmm_axpy6_(kr, ekf->R[j * NY + l], Kt + l * NX);
-    }
-    for (i = 0; i < NX; i++) xn[i] = x[i];
-    for (j = 0; j < NY; j++) vmm_axpy6_(xn, nu[j], Kt + j * NX);
+        if (on[j])
+            for (i = 0; i < NX; i++) Kt[j * NX + i] = P[j * NX + i];
+        else
+            for (i = 0; i < NX; i++) Kt[j * NX + i] = VMM_R(0.0);
+    vmm_ldl_solve6_(Kt, L, rd, NY);
+    /* (K R)^T = R K^T, row j = sum_l R[j][l] Kt[l, :], R's zeros skipped (K's padded rows are
+       zero, so R's padded entries do not matter); xn = x + K nu = x + sum_j nu[j] Kt[j, :] */
+    for (j = 0; j < NY; j++) vmm_rowcomb6_(KRt + j * NX, NULL, ekf->R + j * NY, 1, NY, Kt, 0, 1);
+    vmm_rowcomb6_(xn, x, nu, 1, NY, Kt, 0, 0);
     /* Joseph form, P+ = (I - K C) P (I - K C)^T + K R K^T, as
        T = (I - K C) P = P - K (C P): row i = P[i, :] - sum_j K[i][j] P[j, :];
-       P+ = T (I - K C)^T + K R K^T = T + (K R - T C^T) K^T: row i = T[i, :] +
-       sum_j (KR[i][j] - T[i][j]) Kt[j, :]; upper triangle mirrored */
+       P+ = T (I - K C)^T + K R K^T = T + (K R - T C^T) K^T: P+[i][l] = T[i][l] +
+       sum_j (KR[i][j] - T[i][j]) Kt[j][l], for l >= i only, mirrored */
+    for (i = 0; i < NX; i++) vmm_rowcomb6_(T + i * NX, P + i * NX, Kt + i, NX, NY, P, 1, 0);
     for (i = 0; i < NX; i++) {
-        vmm_real *ti = T + i * NX;
-        for (l = 0; l < NX; l++) ti[l] = P[i * NX + l];
-        for (j = 0; j < NY; j++) vmm_axpy6_(ti, -Kt[j * NX + i], P + j * NX);
+        const vmm_real m0 = KRt[0 * NX + i] - T[i * NX + 0], m1 = KRt[1 * NX + i] - T[i * NX + 1],
+                       m2 = KRt[2 * NX + i] - T[i * NX + 2];
+        for (l = i; l < NX; l++) {
+            vmm_real sum = T[i * NX + l];
+            sum += m0 * Kt[0 * NX + l];
+            sum += m1 * Kt[1 * NX + l];
+            sum += m2 * Kt[2 * NX + l];
+            Pn[i * NX + l] = Pn[l * NX + i] = sum;
+        }
     }
-    for (i = 0; i < NX; i++) {
-        vmm_real *pi = Pn + i * NX;
-        for (l = 0; l < NX; l++) pi[l] = T[i * NX + l];
-        for (j = 0; j < NY; j++) vmm_axpy6_(pi, KRt[j * NX + i] - T[i * NX + j], Kt + j * NX);
-    }
-    for (i = 0; i < NX; i++)
-        for (l = i + 1; l < NX; l++) Pn[l * NX + i] = Pn[i * NX + l];
-    if (!vmm_all_finite_(xn, NX) || !vmm_all_finite_(Pn, NX * NX)) return VMM_ENONFINITE;
-    if (!pd6(T, Pn)) return VMM_ENOTPD;
+    if (!vmm_all_finite_(xn, NX)) return VMM_ENONFINITE;
+    /* positive definite: the LDL^T pivots of P+ all > 0 (T, reused, takes the factor). A
+       non-finite element of the (exactly symmetric) P+ reaches a pivot, so a factorisation
+       that succeeds has also shown P+ finite; a failed one is told apart here */
+    if (vmm_ldl_rd_(T, w6, Pn, NX) != VMM_OK)
+        return vmm_all_finite_(Pn, NX * NX) ? VMM_ENOTPD : VMM_ENONFINITE;
     for (i = 0; i < NX; i++) x_out[i] = xn[i];
     for (i = 0; i < NX * NX; i++) P_out[i] = Pn[i];
     return VMM_OK;
@@ -407,8 +383,9 @@ vmm_status vmm_ekf_update(vmm_ekf *ekf, const vmm_real *z, unsigned mask)
     return st;
 }
 
-vmm_status vmm_ekf_step(vmm_ekf *ekf, vmm_dynamics_fn f, const void *ctx, const vmm_controls *c, vmm_real dt,
-                        const vmm_real *z, unsigned mask, vmm_real *A_out)
+vmm_status vmm_ekf_step_keep(vmm_ekf *ekf, vmm_dynamics_fn f, const void *ctx, const vmm_controls *c,
+                             vmm_real dt, const vmm_real *z, unsigned mask, vmm_real *A_out, vmm_real *xp_out,
+                             vmm_real *Pp_out)
 {
     vmm_real xn[NX], Pn[NX * NX], A[NX * NX];
     upd_diag d;
@@ -418,7 +395,8 @@ vmm_status vmm_ekf_step(vmm_ekf *ekf, vmm_dynamics_fn f, const void *ctx, const 
     st = predict_core(ekf, f, ctx, c, dt, xn, Pn, A);
     if (st != VMM_OK) return st;
     if (mask != 0) {
-        su = update_core(ekf, xn, Pn, z, mask, xn, Pn, &d);
+        /* an accepted update writes the filter's x, P itself (last, on success only) */
+        su = update_core(ekf, xn, Pn, z, mask, ekf->x, ekf->P, &d);
         if (su != VMM_OK && su != VMM_EREJECTED) return su;
         commit_diag(ekf, &d);
         if (su == VMM_OK) ekf->n_accepted++;
@@ -426,9 +404,21 @@ vmm_status vmm_ekf_step(vmm_ekf *ekf, vmm_dynamics_fn f, const void *ctx, const 
     } else {
         ekf->n_predict_only++;
     }
-    for (i = 0; i < NX; i++) ekf->x[i] = xn[i];
-    for (i = 0; i < NX * NX; i++) ekf->P[i] = Pn[i];
+    if (su != VMM_OK || mask == 0) {
+        for (i = 0; i < NX; i++) ekf->x[i] = xn[i];
+        for (i = 0; i < NX * NX; i++) ekf->P[i] = Pn[i];
+    }
     if (A_out)
         for (i = 0; i < NX * NX; i++) A_out[i] = A[i];
+    if (xp_out)
+        for (i = 0; i < NX; i++) xp_out[i] = xn[i];
+    if (Pp_out)
+        for (i = 0; i < NX * NX; i++) Pp_out[i] = Pn[i];
     return su;
+}
+
+vmm_status vmm_ekf_step(vmm_ekf *ekf, vmm_dynamics_fn f, const void *ctx, const vmm_controls *c, vmm_real dt,
+                        const vmm_real *z, unsigned mask, vmm_real *A_out)
+{
+    return vmm_ekf_step_keep(ekf, f, ctx, c, dt, z, mask, A_out, NULL, NULL);
 }
