@@ -16,6 +16,12 @@ SKIP = {"bridge.c"}
 SOURCES = sorted(glob.glob(os.path.join(ROOT, "src", "*.c"))) + sorted(
     p for p in glob.glob(os.path.join(ROOT, "src", "host", "*.c")) if os.path.basename(p) not in SKIP)
 
+# build_ext relinks the extension only when one of its sources or depends is newer than it: the
+# C sources and every header they include, so that a change of the C tree reaches an existing
+# python/build (the objects are compiled outside build_ext, which does not see them)
+DEPENDS = SOURCES + sorted(glob.glob(os.path.join(ROOT, "include", "vmm", "**", "*.h"), recursive=True) +
+                           glob.glob(os.path.join(ROOT, "src", "**", "*.h"), recursive=True))
+
 GLUE = r"""
 #include <stdio.h>
 #include <stdint.h>
@@ -65,6 +71,7 @@ ffibuilder.set_source(
     "vmm._vmm",
     GLUE,
     extra_objects=c_objects(),
+    depends=DEPENDS,
     include_dirs=INCLUDES,
     define_macros=MACROS,
     extra_compile_args=CFLAGS,
