@@ -14,8 +14,8 @@ struct oem_problem;
 
 /* The problem of vmm_oem_refine on the one span (its checks, its copy of the rows, its
  * parameters: the start model's free coefficients, X then Y then N, then span->x_init), marked
- * as one span of a fit over several (a sensitivity column whose simulation fails both ways is
- * left 0 and counted, as in vmm_oem_refine over several spans). Allocated; NULL with err. */
+ * as one span of a fit over several (a span whose sensitivity simulation fails is left out, its
+ * columns counted, as in vmm_oem_refine over several spans). Allocated; NULL with err. */
 struct oem_problem *vmm_oem_problem_load(const vmm_ship *ship, const vmm_model *start, vmm_thrust_source src,
                                          const vmm_oem_span *span, const vmm_oem_opts *o, vmm_err *err);
 void vmm_oem_problem_free(struct oem_problem *P);
@@ -25,7 +25,7 @@ size_t vmm_oem_problem_np(const struct oem_problem *P);
 double *vmm_oem_problem_params(struct oem_problem *P);
 /* Measured (non-NaN) values of x0, y0, psi in the span. */
 size_t vmm_oem_problem_nmeas(const struct oem_problem *P);
-/* Sensitivity columns left 0 so far. */
+/* Sensitivity columns left out so far (their simulation failed). */
 size_t vmm_oem_problem_nsens_fail(const struct oem_problem *P);
 /* *J = the span's sum of squared weighted residuals at the parameters (plus its priors'), the
  * residuals kept for the next two calls. -1 when the simulation fails: *t_fail (NaN: the model

@@ -111,7 +111,7 @@ typedef struct vmm_oem_partial {
     double cost;                  /* sum of the squared weighted residuals */
     double rmse;                  /* [m] position RMSE */
     size_t nmeas, npos;           /* measured values; samples with both positions measured */
-    size_t nsens_fail;            /* sensitivity columns whose simulation fails both ways, left 0 */
+    size_t nsens_fail;            /* sensitivity columns whose simulation fails, left out (0) */
     double g[VMM_OEM_PARTIAL_NP]; /* [np] -J^T r */
     double A[VMM_OEM_PARTIAL_NP * VMM_OEM_PARTIAL_NP]; /* [np*np] J^T J (row-major, stride np) */
 } vmm_oem_partial;
