@@ -52,6 +52,12 @@ const char vmm_help_identify[] =
     "                              smoother's; default 0: no priors; 1 for real data (docs/oem.md)\n"
     "      --oem-segment T         split every run into segments of T s, each from its own\n"
     "                              smoothed initial state (multiple shooting); default 0: whole runs\n"
+    "      --oem-captive yes|no    with --captive: the captive rows are also residuals of the\n"
+    "                              output error (hybrid output error; a test weighs as in the\n"
+    "                              regression, W free-running samples; default yes)\n"
+    "      --oem-free-masses LIST  the output error also estimates these added masses (Xudot\n"
+    "                              Yvdot Yrdot Nvdot Nrdot, comma separated, or all), the mass\n"
+    "                              matrix kept positive definite (default: held at the initial's)\n"
     "      --first FILE, --later FILE  filter settings files (vmm filter syntax) per pass\n"
     "      --thrust-from-rev       thrust predicted by the ship's propeller model from `rev`\n"
     "      --xudot physical|published  sign of the semi-empirical X_udot (default published)\n"
@@ -110,7 +116,8 @@ static int parse_table(identify_cli *c, int argc, char **argv)
 {
     const char *model = NULL, *filter_model = NULL;
     static const char *const presets[] = {"wide", "refine", "wpcc", "kvlcc2"};
-    int xudot = -1, thrust_from_rev = 0, drop = 0, oe = 0, preset_k = 0, rc;
+    int xudot = -1, thrust_from_rev = 0, drop = 0, oe = 0, preset_k = 0, rc, oem_cap = -1;
+    const char *masses = NULL;
     vmm_identify_opts *o = &c->o;
     opt_list pos;
     const opt_spec spec[] = {{"--ship", OPT_STR, &c->ship_path, NULL, 0, 0, NULL},
@@ -139,6 +146,8 @@ static int parse_table(identify_cli *c, int argc, char **argv)
                              {"--terms", OPT_STR, &o->free_terms, NULL, 0, 0, NULL},
                              {"--oem-prior-weight", OPT_REAL, &o->oem_prior_weight, NULL, 0, 1e12, NULL},
                              {"--oem-segment", OPT_REAL, &o->oem_segment, NULL, 0, 1e6, NULL},
+                             {"--oem-captive", OPT_CHOICE, &oem_cap, NULL, 0, 0, "yes|no"},
+                             {"--oem-free-masses", OPT_STR, &masses, NULL, 0, 0, NULL},
                              OPT_END};
     const opt_spec *const tables[] = {spec, NULL};
     if (opts_list_alloc(&pos, "identify", argc)) return 1;
@@ -158,6 +167,13 @@ static int parse_table(identify_cli *c, int argc, char **argv)
     if (thrust_from_rev) o->thrust_source = VMM_THRUST_FROM_REV;
     if (drop) o->drop_collinear = 1;
     if (oe) o->output_error = 1;
+    if (oem_cap >= 0) o->oem_captive = oem_cap == 0;
+    if (masses && vmm_oem_parse_masses(&o->oem_free_masses, masses, &c->err))
+        return opts_usage("identify", "option --oem-free-masses '%s': %s", masses, c->err.msg);
+    if ((masses || oem_cap >= 0) && !oe)
+        return opts_usage("identify", "%s needs --output-error",
+                          masses ? "--oem-free-masses" : "--oem-captive");
+    if (oem_cap >= 0 && !c->captive) return opts_usage("identify", "--oem-captive needs --captive");
     return -1;
 }
 
@@ -269,6 +285,24 @@ static void print_results(const identify_cli *c)
                "prior weight %g, %zu spans, %zu dropped; sign changes %zu%s%s\n",
                q->converged, q->grad_rel, od.gtol, q->step_rel, od.xtol, c->o.oem_prior_weight, q->nruns,
                q->ndropped, q->nsign, q->nsign ? ": " : "", q->sign_changes);
+        if (q->cost_captive > 0)
+            printf(
+                "# hybrid output error: %zu captive rows in its objective (J part %.6g), captive rms error "
+                "over rms measured X %.4f Y %.4f N %.4f\n",
+                res->ncaptive, q->cost_captive, q->captive_rel[0], q->captive_rel[1], q->captive_rel[2]);
+        if (q->free_masses) {
+            size_t i;
+            printf("# output error: added masses estimated (x1000, se):");
+            for (i = 0; i < VMM_N_ADDED_MASS; i++)
+                if (q->free_masses & (1u << i)) {
+                    vmm_real *mp = NULL;
+                    vmm_model mm = res->model;
+                    (void)vmm_model_added_mass(&mp, &mm, vmm_added_mass_name(i));
+                    printf(" %s %.4f (%.4f)", vmm_added_mass_name(i), 1000.0 * (double)*mp,
+                           1000.0 * q->mass_se[i]);
+                }
+            printf("\n");
+        }
         for (r = 0; r < c->nruns; r++)
             printf("#   %s: simulated position RMSE %.4f m with the regression's model, %.4f m refined\n",
                    c->names[r], res->oem_rmse_start[r], res->oem_rmse[r]);

@@ -49,6 +49,8 @@ void vmm_identify_opts_default(vmm_identify_opts *o)
     o->oem_max_iter = 40;
     o->oem_prior_weight = 0; /* 1 biases the synthetic wPCC refinement towards the regression (docs/oem.md) */
     o->oem_segment = 0;
+    o->oem_captive = 1;
+    o->oem_free_masses = 0;
 }
 
 int vmm_identify_opts_ship_preset(vmm_identify_opts *o, const char *name, vmm_err *err)
@@ -485,6 +487,7 @@ int vmm_identify_regress_x(vmm_model *model, vmm_lsq_result *reg, double *r2, si
         for (d = 0; d < 3; d++) {
             double s2f = ssr[d] / (double)nused, s2c = cssr[d] / (double)cap->n;
             ex->w_next[d] = s2c > 0 ? s2f / s2c : 1.0;
+            ex->s2_free[d] = s2f;
         }
     }
     for (d = 0; d < 3; d++) {
@@ -532,6 +535,18 @@ static int refine(vmm_identify_result *res, const vmm_ship *ship, const vmm_run 
     oo.sigma_pos = o->later.e_pos / 3;
     oo.sigma_psi = o->later.e_psi / 3 * VMM_PI_D / 180;
     oo.progress = o->progress;
+    oo.free_masses = o->oem_free_masses;
+    if (o->captive && o->oem_captive && res->ncaptive) {
+        int d;
+        oo.captive = o->captive;
+        oo.captive_thrust = o->captive_thrust;
+        for (d = 0; d < 3; d++) {
+            if (!(res->captive_s2free[d] > 0))
+                return vmm_err_set(err, "hybrid output error: the free-running residual variance of %c is %g",
+                                   "XYN"[d], res -> captive_s2free[d]);
+            oo.captive_info[d] = res->captive_w[d] / res->captive_s2free[d];
+        }
+    }
     if (!(o->oem_prior_weight >= 0) || !(o->oem_segment >= 0))
         return vmm_err_set(err, "output-error refinement: prior weight %g, segment %g s: must be >= 0",
                            o->oem_prior_weight, o->oem_segment);
@@ -732,6 +747,7 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
         if (o->captive) {
             res->ncaptive = o->captive->n;
             memcpy(res->captive_w, ex.w_used, sizeof res->captive_w);
+            memcpy(res->captive_s2free, ex.s2_free, sizeof res->captive_s2free);
             memcpy(ex.w_prev, ex.w_next, sizeof ex.w_prev); /* the next pass's weights */
         }
         if (pass < o->passes) {

@@ -10,6 +10,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include "vmm/host/captive.h"
 #include "vmm/host/clock.h"
 #include "vmm/host/sim.h" /* vmm_sim_rk4_step */
 
@@ -27,6 +28,41 @@ void vmm_oem_opts_default(vmm_oem_opts *o)
     o->sigma_pos = 0.05 / 3;
     o->sigma_psi = 0.5 / 3 * VMM_PI_D / 180;
     o->progress = 0;
+    o->captive = NULL;
+    o->captive_thrust = 0;
+    o->captive_info[0] = o->captive_info[1] = o->captive_info[2] = 1;
+    o->free_masses = 0;
+}
+
+int vmm_oem_parse_masses(unsigned *bits, const char *list, vmm_err *err)
+{
+    const char *p = list ? list : "";
+    *bits = 0;
+    while (*p) {
+        size_t n = 0, i;
+        while (*p == ' ' || *p == ',' || *p == '\t') p++;
+        if (!*p) break;
+        while (p[n] && p[n] != ' ' && p[n] != ',' && p[n] != '\t') n++;
+        if (n == 3 && !strncmp(p, "all", 3)) {
+            if (*bits) return vmm_err_set(err, "added-mass list: 'all' together with names");
+            *bits = (1u << VMM_N_ADDED_MASS) - 1;
+        } else {
+            for (i = 0; i < VMM_N_ADDED_MASS; i++)
+                if (strlen(vmm_added_mass_name(i)) == n && !strncmp(p, vmm_added_mass_name(i), n)) break;
+            if (i == VMM_N_ADDED_MASS)
+                return vmm_err_set(err,
+                                   "added-mass list: unknown name '%.*s' (expected Xudot Yvdot Yrdot Nvdot "
+                                   "Nrdot or all)",
+                                   (int)(n < 40 ? n : 40), p);
+            if (*bits & (1u << i))
+                return vmm_err_set(err, "added-mass list: duplicate name '%.*s'", (int)n, p);
+            *bits |= 1u << i;
+        }
+        p += n;
+    }
+    if (!*bits)
+        return vmm_err_set(err, "added-mass list: empty (expected Xudot Yvdot Yrdot Nvdot Nrdot or all)");
+    return 0;
 }
 
 void vmm_oem_result_init(vmm_oem_result *r)
@@ -61,19 +97,33 @@ typedef struct orun {
                            initial state held */
 } orun;
 
-/* the free coefficients: parameter j < nc is coefficient k[j] of dof d[j] */
+/* The model parameters (before the initial states): parameter j < ncoef is coefficient k[j]
+ * of dof d[j]; ncoef <= j < nc is added mass k[j] (vmm_added_mass_name order, d[j] = PM_MASS). */
+enum { PM_MASS = 3, PM_MAX = 3 * VMM_MAX_TERMS + VMM_N_ADDED_MASS };
 typedef struct pmap {
     vmm_model m;
-    size_t nc;
-    int d[3 * VMM_MAX_TERMS];
-    size_t k[3 * VMM_MAX_TERMS];
+    size_t nc;    /* coefficients and masses */
+    size_t ncoef; /* coefficients */
+    int d[PM_MAX];
+    size_t k[PM_MAX];
 } pmap;
+
+/* the model's added mass i (0..4) */
+static vmm_real *mass_of(vmm_model *m, size_t i)
+{
+    vmm_real *q = NULL;
+    (void)vmm_model_added_mass(&q, m, vmm_added_mass_name(i));
+    return q;
+}
 
 static void pmap_put(vmm_model *m, const pmap *pm, const double *p)
 {
     size_t j;
     *m = pm->m;
-    for (j = 0; j < pm->nc; j++) vmm_model_coef(m, (vmm_dof)pm->d[j])[pm->k[j]] = (vmm_real)p[j];
+    for (j = 0; j < pm->nc; j++) {
+        if (pm->d[j] == PM_MASS) *mass_of(m, pm->k[j]) = (vmm_real)p[j];
+        else vmm_model_coef(m, (vmm_dof)pm->d[j])[pm->k[j]] = (vmm_real)p[j];
+    }
     (void)vmm_model_apply_ties(m);
 }
 
@@ -159,7 +209,9 @@ static double position_rmse(const double *res, const orun *o, double sigma_pos)
 static void param_name(char *buf, size_t size, const pmap *pm, const orun *runs, size_t j)
 {
     static const char *const st[VMM_NX] = {"x0", "y0", "psi", "u", "v", "r"};
-    if (j < pm->nc) {
+    if (j < pm->nc && pm->d[j] == PM_MASS) {
+        snprintf(buf, size, "%s", vmm_added_mass_name(pm->k[j]));
+    } else if (j < pm->nc) {
         if (vmm_model_term_name(buf, size, &pm->m, (vmm_dof)pm->d[j], pm->k[j]) != VMM_OK)
             snprintf(buf, size, "?");
     } else {
@@ -191,12 +243,45 @@ typedef struct oem_problem {
     double *t_all, *z_all; /* [sum n], [VMM_NY * sum n] the runs' times and measurements */
     vmm_controls *c_all;   /* [sum n] the runs' controls */
     int has_prior;         /* Pinfo set or some xinfo > 0 */
-    double *Pinfo;         /* [nc*nc] prior_weight C^-1 of the coefficient prior, or NULL */
+    double *Pinfo;         /* [ncoef*ncoef] prior_weight C^-1 of the coefficient prior, or NULL */
     double *xinfo;         /* [VMM_NX * nruns] 1/x_sigma^2 of the initial-state priors (0: none) */
     double *p0;            /* [np] the priors' means: the start coefficients and x_init */
     size_t nsens_fail;     /* sensitivity columns whose simulation failed both ways (left 0) */
     void *block;           /* the workspace */
+    /* hybrid output error: the captive tests (ncap 0: none) */
+    size_t ncap;
+    double *cap_prime; /* [ncap*VMM_NPRIME] primed conditions, the thrust fixed at loading */
+    double *cap_meas;  /* [ncap*3] measured X' Y' N' */
+    double *cap_r;     /* [ncap*3] weighted residuals at the point of the last captive_res */
+    double *cap_cols;  /* [ncoef*ncap*3] their sensitivities to the coefficients */
+    double cap_sw[3];  /* sqrt(captive_info) per dof */
+    void *cap_block;
+    int check_mass; /* 1: added masses are parameters: a model whose mass matrix is not positive
+                       definite fails like a simulation */
 } oem_problem;
+
+/* Weighted captive residuals r[ncap*3] = sqrt(info_d) (measured - model force) of model m;
+ * 0, or -1 with *st. */
+static int captive_res(double *r, const oem_problem *P, const vmm_model *m, vmm_status *st)
+{
+    size_t i;
+    int d;
+    for (i = 0; i < P->ncap; i++) {
+        const double *pr = P->cap_prime + i * VMM_NPRIME;
+        vmm_real F[3];
+        *st = vmm_model_forces(F, m, (vmm_real)pr[VMM_PU], (vmm_real)pr[VMM_PV], 0, (vmm_real)pr[VMM_PDELTA],
+                               (vmm_real)pr[VMM_PT]);
+        if (*st != VMM_OK) return -1;
+        for (d = 0; d < 3; d++) r[3 * i + d] = P->cap_sw[d] * (P->cap_meas[3 * i + d] - (double)F[d]);
+    }
+    return 0;
+}
+
+/* 1 when the system's mass matrix is positive definite (as vmm_params_read requires) */
+static int mass_pd(const vmm_system *sys)
+{
+    return (double)sys->Mu > 0 && (double)sys->Mvv > 0 && (double)sys->Mrr > 0 && (double)sys->S > 0;
+}
 
 /* the initial state of run r in a parameter vector */
 static double *x_init_of(const oem_problem *P, double *p, size_t r)
@@ -208,13 +293,13 @@ static double *x_init_of(const oem_problem *P, double *p, size_t r)
  * sum ((x - x_init)/x_sigma)^2 over the initial states that have a prior. */
 static double prior_cost(const oem_problem *P, const double *p)
 {
-    size_t a, b, nc = P->pm->nc, q;
+    size_t a, b, nc = P->pm->ncoef, q, nm = P->pm->nc;
     double s = 0;
     if (P->Pinfo)
         for (a = 0; a < nc; a++)
             for (b = 0; b < nc; b++) s += (p[a] - P->p0[a]) * P->Pinfo[a * nc + b] * (p[b] - P->p0[b]);
     for (q = 0; q < VMM_NX * P->nruns; q++)
-        if (P->xinfo[q] > 0) s += P->xinfo[q] * (p[nc + q] - P->p0[nc + q]) * (p[nc + q] - P->p0[nc + q]);
+        if (P->xinfo[q] > 0) s += P->xinfo[q] * (p[nm + q] - P->p0[nm + q]) * (p[nm + q] - P->p0[nm + q]);
     return s;
 }
 
@@ -228,7 +313,8 @@ static int cost_at(double *J, double *R, const oem_problem *P, double *p, size_t
     size_t r;
     pmap_put(&m, P->pm, p);
     *t_fail = NAN;
-    if ((*st = vmm_system_init(P->sys, P->ship, &m, P->src)) != VMM_OK) {
+    if ((*st = vmm_system_init(P->sys, P->ship, &m, P->src)) != VMM_OK ||
+        (P->check_mass && !mass_pd(P->sys) && (*st = VMM_EINVAL) != VMM_OK)) {
         *bad_run = 0;
         return -1;
     }
@@ -246,6 +332,13 @@ static int cost_at(double *J, double *R, const oem_problem *P, double *p, size_t
         *J += sumsq(res, VMM_NY * P->runs[r].n);
     }
     if (P->has_prior) *J += prior_cost(P, p);
+    if (P->ncap) {
+        if (captive_res(P->cap_r, P, &m, st)) {
+            *bad_run = 0;
+            return -1;
+        }
+        *J += sumsq(P->cap_r, 3 * P->ncap);
+    }
     return 0;
 }
 
@@ -262,6 +355,58 @@ static double fd_step(const pmap *pm, size_t j, double v)
     return rel * (fabs(v) > 1e-3 ? fabs(v) : 1e-3);
 }
 
+/* The objective's terms beyond the trajectories, added to A[np*np] and g[np] at p: the
+ * coefficient prior W C^-1, the initial-state priors and the captive rows (their sensitivities
+ * by forward differences over the coefficients: the forces are linear in them, ties included).
+ * 0, or -1 with *st when the model's forces fail. */
+static int objective_terms(double *A, double *g, oem_problem *P, double *p, vmm_status *st)
+{
+    const pmap *pm = P->pm;
+    size_t a, b, i, j, np = P->np, nc = pm->ncoef, nn = 3 * P->ncap;
+    if (P->Pinfo)
+        for (a = 0; a < nc; a++)
+            for (b = 0; b < nc; b++) {
+                A[a * np + b] += P->Pinfo[a * nc + b];
+                g[a] -= P->Pinfo[a * nc + b] * (p[b] - P->p0[b]);
+            }
+    for (j = 0; j < VMM_NX * P->nruns; j++)
+        if (P->xinfo[j] > 0) {
+            a = pm->nc + j;
+            A[a * np + a] += P->xinfo[j];
+            g[a] -= P->xinfo[j] * (p[a] - P->p0[a]);
+        }
+    if (P->ncap) {
+        vmm_model m;
+        pmap_put(&m, pm, p);
+        if (captive_res(P->cap_r, P, &m, st)) return -1;
+        for (j = 0; j < nc; j++) {
+            double save = p[j], h = fd_step(pm, j, save), *col = P->cap_cols + j * nn;
+            p[j] = save + h;
+            h = p[j] - save;
+            pmap_put(&m, pm, p);
+            p[j] = save;
+            if (captive_res(col, P, &m, st)) return -1;
+            for (i = 0; i < nn; i++) col[i] = (col[i] - P->cap_r[i]) / h;
+        }
+        pmap_put(&m, pm, p);
+        if (captive_res(P->cap_r, P, &m, st)) return -1;
+        for (a = 0; a < nc; a++) {
+            const double *ca = P->cap_cols + a * nn;
+            double s = 0;
+            for (i = 0; i < nn; i++) s += ca[i] * P->cap_r[i];
+            g[a] -= s;
+            for (b = 0; b <= a; b++) {
+                const double *cb = P->cap_cols + b * nn;
+                double t = 0;
+                for (i = 0; i < nn; i++) t += ca[i] * cb[i];
+                A[a * np + b] += t;
+                if (a != b) A[b * np + a] += t;
+            }
+        }
+    }
+    return 0;
+}
+
 /* Normal matrix A[np*np] = J^T J and g = -J^T res (J = d res / d p) at p, residuals Rb, the
  * priors' information and gradient added. A dropped run's initial state gets A_jj = 1 (held).
  * A sensitivity column whose simulation fails both ways is left 0 (counted in nsens_fail) when
@@ -276,7 +421,7 @@ static int normal_eq(double *A, double *g, oem_problem *P, double *p, const doub
     for (r = 0; r < P->nruns; r++) {
         const orun *o = &P->runs[r];
         const double *rb = Rb + o->roff;
-        size_t nn = VMM_NY * o->n, nl = pm->nc + VMM_NX, idx[3 * VMM_MAX_TERMS + VMM_NX];
+        size_t nn = VMM_NY * o->n, nl = pm->nc + VMM_NX, idx[PM_MAX + VMM_NX];
         if (o->dropped) {
             for (j = 0; j < VMM_NX; j++) A[(pm->nc + VMM_NX * r + j) * (np + 1)] = 1;
             continue;
@@ -329,19 +474,9 @@ static int normal_eq(double *A, double *g, oem_problem *P, double *p, const doub
             }
         }
     }
-    if (P->Pinfo)
-        for (a = 0; a < pm->nc; a++)
-            for (b = 0; b < pm->nc; b++) {
-                A[a * np + b] += P->Pinfo[a * pm->nc + b];
-                g[a] -= P->Pinfo[a * pm->nc + b] * (p[b] - P->p0[b]);
-            }
-    for (j = 0; j < VMM_NX * P->nruns; j++)
-        if (P->xinfo[j] > 0) {
-            a = pm->nc + j;
-            A[a * np + a] += P->xinfo[j];
-            g[a] -= P->xinfo[j] * (p[a] - P->p0[a]);
-        }
-    return 0;
+    *bad_run = 0;
+    *t_fail = NAN;
+    return objective_terms(A, g, P, p, st);
 }
 
 static void sim_fail(vmm_err *err, const char *what, const char *run, double t_fail, vmm_status st)
@@ -452,6 +587,7 @@ static void oem_layout(oem_problem *P, char *base, size_t *size, size_t nrun_max
 static void oem_free(oem_problem *P)
 {
     free(P->block);
+    free(P->cap_block);
     memset(P, 0, sizeof *P);
 }
 
@@ -459,7 +595,7 @@ static void oem_free(oem_problem *P)
  * P->M, P->dl). -1 with err naming the first term where C is not positive definite. */
 static int prior_information(double *Pinfo, oem_problem *P, const double *C, double W, vmm_err *err)
 {
-    size_t nc = P->pm->nc, a, b, piv;
+    size_t nc = P->pm->ncoef, a, b, piv;
     double *M = P->M, *sc = P->dl, *e = P->pt;
     char name[96];
     for (a = 0; a < nc; a++) {
@@ -518,7 +654,20 @@ static int oem_load(oem_problem *P, const vmm_ship *ship, const vmm_model *start
                 out->free_idx[d][out->nfree[d]++] = j;
             }
     }
+    pm0.ncoef = nc;
+    /* the freed added masses after the coefficients */
+    if (o->free_masses >> VMM_N_ADDED_MASS)
+        return vmm_err_set(err,
+                           "output-error refinement: free_masses 0x%x: only bits 0..%d (the %d added masses)",
+                           o->free_masses, VMM_N_ADDED_MASS - 1, VMM_N_ADDED_MASS);
+    for (j = 0; j < VMM_N_ADDED_MASS; j++)
+        if (o->free_masses & (1u << j)) {
+            pm0.d[nc] = PM_MASS;
+            pm0.k[nc] = j;
+            nc++;
+        }
     pm0.nc = nc;
+    P->check_mass = o->free_masses != 0;
     P->np = nc + VMM_NX * nruns;
     /* the spans' rows: their sizes, the one allocation, then the rows */
     for (r = 0; r < nruns; r++) {
@@ -563,7 +712,17 @@ static int oem_load(oem_problem *P, const vmm_ship *ship, const vmm_model *start
     if (P->nobs <= P->np)
         return vmm_err_set(err, "output-error refinement: %zu observations for %zu parameters", P->nobs,
                            P->np);
-    for (j = 0; j < nc; j++) P->p[j] = (double)vmm_model_coef(&P->pm->m, (vmm_dof)P->pm->d[j])[P->pm->k[j]];
+    for (j = 0; j < nc; j++)
+        P->p[j] = P->pm->d[j] == PM_MASS
+                      ? (double)*mass_of(&P->pm->m, P->pm->k[j])
+                      : (double)vmm_model_coef(&P->pm->m, (vmm_dof)P->pm->d[j])[P->pm->k[j]];
+    if (P->check_mass) {
+        vmm_status st = vmm_system_init(P->sys, ship, start, src);
+        if (st != VMM_OK || !mass_pd(P->sys))
+            return vmm_err_set(
+                err, "output-error refinement: the start model's mass matrix is not positive definite "
+                     "(m' - Xudot', m' - Yvdot', I_z' - Nrdot' and the sway-yaw determinant must be > 0)");
+    }
     for (r = 0; r < nruns; r++)
         for (j = 0; j < VMM_NX; j++) {
             double sg = spans[r].x_sigma[j];
@@ -583,11 +742,40 @@ static int oem_load(oem_problem *P, const vmm_ship *ship, const vmm_model *start
     if (!(o->prior_weight >= 0) || isinf(o->prior_weight))
         return vmm_err_set(err, "output-error refinement: prior weight %g: must be finite and >= 0",
                            o->prior_weight);
-    if (o->prior_cov && o->prior_weight > 0 && nc > 0) {
+    if (o->prior_cov && o->prior_weight > 0 && P->pm->ncoef > 0) {
         if (prior_information(P->Pinfo, P, o->prior_cov, o->prior_weight, err)) return -1;
         P->has_prior = 1;
     } else {
         P->Pinfo = NULL;
+    }
+    if (o->captive && o->captive->n > 0) {
+        const vmm_captive *c = o->captive;
+        size_t nn = 3 * c->n, nct = P->pm->ncoef;
+        vmm_status st;
+        for (d = 0; d < 3; d++) {
+            if (!(o->captive_info[d] > 0) || isinf(o->captive_info[d]))
+                return vmm_err_set(
+                    err, "output-error refinement: captive weight %g of dof %c: must be a positive number",
+                    o->captive_info[d], "XYN"[d]);
+            P->cap_sw[d] = sqrt(o->captive_info[d]);
+        }
+        P->cap_block = malloc((c->n * VMM_NPRIME + 2 * nn + nct * nn) * sizeof(double));
+        if (!P->cap_block) return vmm_err_set(err, "out of memory");
+        P->cap_prime = P->cap_block;
+        P->cap_meas = P->cap_prime + c->n * VMM_NPRIME;
+        P->cap_r = P->cap_meas + nn;
+        P->cap_cols = P->cap_r + nn;
+        if ((st = vmm_system_init(P->sys, ship, start, src)) != VMM_OK)
+            return vmm_err_set(err, "output-error refinement: captive rows: %s", vmm_status_str(st));
+        for (j = 0; j < c->n; j++) {
+            if (vmm_captive_prime(P->cap_prime + j * VMM_NPRIME, c, j, P->sys,
+                                  (vmm_captive_thrust)o->captive_thrust, err))
+                return vmm_err_prefix(err, "output-error refinement: captive rows");
+            P->cap_meas[3 * j + 0] = c->row[j].X;
+            P->cap_meas[3 * j + 1] = c->row[j].Y;
+            P->cap_meas[3 * j + 2] = c->row[j].N;
+        }
+        P->ncap = c->n;
     }
     return 0;
 }
@@ -697,17 +885,24 @@ static int oem_covariance(oem_problem *P, vmm_oem_result *out, double J, vmm_err
     out->nparam = np - VMM_NX * out->ndropped; /* a dropped span's initial state is held */
     out->cost = J;
     out->cost_prior = P->has_prior ? prior_cost(P, P->p) : 0;
-    out->sigma2 = (J - out->cost_prior) / (double)(P->nobs - out->nparam);
+    out->cost_captive = P->ncap ? sumsq(P->cap_r, 3 * P->ncap) : 0; /* cap_r is at P->p (normal_eq) */
+    out->sigma2 = (J - out->cost_prior - out->cost_captive) / (double)(P->nobs - out->nparam);
     pmap_put(&out->model, pm, P->p);
     /* the coefficient block of the inverse, column by column (the coefficients come first,
-       X then Y then N) */
-    out->ncoef = pm->nc;
+       X then Y then N), then the freed masses' variances */
+    out->ncoef = pm->ncoef;
+    out->free_masses = 0;
+    for (j = 0; j < VMM_N_ADDED_MASS; j++) out->mass_se[j] = 0;
     for (j = 0; j < pm->nc; j++) {
-        vmm_real *se = vmm_model_se(&out->model, (vmm_dof)pm->d[j]);
         for (a = 0; a < np; a++) e[a] = a == j ? 1 : 0;
         vmm_chol_solve_d(M, e, np);
-        for (a = 0; a < pm->nc; a++) out->cov[a * pm->nc + j] = out->sigma2 * e[a] * sc[a] * sc[j];
-        se[pm->k[j]] = (vmm_real)sqrt(out->cov[j * pm->nc + j]);
+        if (pm->d[j] == PM_MASS) {
+            out->mass_se[pm->k[j]] = sqrt(out->sigma2 * e[j]) * sc[j];
+            out->free_masses |= 1u << pm->k[j];
+            continue;
+        }
+        for (a = 0; a < pm->ncoef; a++) out->cov[a * pm->ncoef + j] = out->sigma2 * e[a] * sc[a] * sc[j];
+        vmm_model_se(&out->model, (vmm_dof)pm->d[j])[pm->k[j]] = (vmm_real)sqrt(out->cov[j * pm->ncoef + j]);
     }
     (void)vmm_model_apply_ties(&out->model);
     return 0;
@@ -843,6 +1038,16 @@ int vmm_oem_refine(vmm_oem_result *res, const vmm_ship *ship, const vmm_model *s
         for (j = 0; j < VMM_NX; j++) VMM_STATE_AT(out->x_init, r)[j] = x_init_of(&P, P.p, r)[j];
     }
     sign_check(out, start);
+    for (j = 0; j < 3; j++) {
+        double se = 0, sm = 0;
+        size_t i;
+        for (i = 0; i < P.ncap; i++) {
+            double e = P.cap_r[3 * i + j] / P.cap_sw[j], f = P.cap_meas[3 * i + j];
+            se += e * e;
+            sm += f * f;
+        }
+        out->captive_rel[j] = P.ncap && sm > 0 ? sqrt(se / sm) : NAN;
+    }
     out->nruns = nruns;
     out->seconds = vmm_wall_seconds() - t0;
     vmm_oem_result_free(res);

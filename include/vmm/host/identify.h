@@ -99,6 +99,14 @@ typedef struct vmm_identify_opts {
                                      last one up to 1.5 times as long), each simulated from its
                                      own initial state (multiple shooting); 0: whole runs
                                      (default 0); 0 < T < 1 s is an error */
+    int oem_captive;                   /* 1 (default): with captive tests and output_error, the
+                                     captive rows are also residuals of the output-error
+                                     objective (hybrid output error), test i of dof d weighted by
+                                     captive_w[d] / sigma2_free,d of the last regression, i.e. as
+                                     W free-running samples as in the regression; 0: the
+                                     refinement sees the trajectories only */
+    unsigned oem_free_masses;          /* the output error also estimates these added masses (bits
+                                     of vmm_oem_opts.free_masses, vmm_oem_parse_masses; default 0) */
 } vmm_identify_opts;
 
 /* Defaults above, covariances "wide", P0 from the initial-velocity error (VMM_P0_DATA),
@@ -141,6 +149,8 @@ typedef struct vmm_identify_result {
     vmm_model regressed;               /* the last pass's regression (= model when not refined) */
     size_t ncaptive;                   /* captive rows in the last regression */
     double captive_w[3];               /* their weights per dof (X, Y, N) */
+    double captive_s2free[3];          /* the free-running residual variance per dof of the last
+                                     regression (the unit of the captive weights) */
     vmm_oem_result oem;                /* the refinement (cost, iterations, per-span RMSE, covariance) */
     double *oem_rmse_start, *oem_rmse; /* [nruns] simulated position RMSE [m] per run, over its
                                      spans (segments), with the regression's model and refined */
@@ -186,6 +196,7 @@ typedef struct vmm_regress_extra {
     int captive_thrust; /* vmm_captive_thrust */
     double weight;
     double w_prev[3], w_used[3], w_next[3];
+    double s2_free[3];       /* out: the free-running samples' residual variance per dof */
     const char *free_terms;  /* as vmm_identify_opts.free_terms, applied to the template */
     const vmm_model *target; /* NULL: the model of `kind`; else the template to regress (its
                                       terms, flags and fixed values, e.g. a custom model from

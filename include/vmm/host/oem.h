@@ -13,12 +13,17 @@
  *
  *       + prior_weight (p - p_start)^T C^-1 (p - p_start)        (optional MAP prior, C given)
  *       + sum over spans, states s of ((x_s - x_init,s)/x_sigma_s)^2  (optional, per span)
+ *       + sum over captive tests i, dofs d of captive_info[d] (F_d,i - F_d(model))^2
+ *                                                    (optional: hybrid output error, prime forces)
  *
  * where the simulation starts from the run's (estimated) initial state and is driven by the
  * run's measured controls: classical RK4 at the run's own sample times, the controls linear
  * between samples (the midpoint stages see their mean). Levenberg-Marquardt (Marquardt's
  * diagonal scaling) on the Gauss-Newton normal matrix, sensitivities by forward differences.
- * Tied terms follow their N counterparts; fixed terms stay fixed.
+ * Tied terms follow their N counterparts; fixed terms stay fixed. On request (free_masses) the
+ * added masses are parameters too (forward differences), with the mass matrix held positive
+ * definite: a step that makes m' - Xudot', m' - Yvdot', I_z' - Nrdot' or the sway-yaw
+ * determinant non-positive is rejected as a failed simulation is.
  *
  * Covariance of the result: sigma2 H^-1 (H = J^T J plus the priors' information) with sigma2 =
  * the data's part of J_min / (n_obs - n_param) (1 when
@@ -43,6 +48,8 @@ extern "C" {
 #include "vmm/host/err.h"
 #include "vmm/host/run.h"
 
+struct vmm_captive;
+
 typedef struct vmm_oem_opts {
     int max_iter;     /* Levenberg-Marquardt iterations (default 40) */
     double rtol;      /* converged when an accepted step lowers J by less than rtol * J
@@ -62,9 +69,28 @@ typedef struct vmm_oem_opts {
     const double *prior_cov;
     double prior_weight; /* default 1 */
     int progress;        /* 1: one line per iteration on stderr */
+    /* Hybrid output error: every static captive test of `captive` (vmm/host/captive.h, not
+       owned; NULL: none, the default) is one more residual per dof, measured minus model prime
+       force (r = 0, the test's delta and thrust from captive_thrust, a vmm_captive_thrust),
+       squared and weighted by captive_info[d] (> 0, per dof X, Y, N; identify sets it to W /
+       sigma2_free,d: a test weighs as W free-running samples of the regression whose residual
+       variance is the unit). The captive forces do not depend on the added masses or the
+       initial states, only on the coefficients. */
+    const struct vmm_captive *captive;
+    int captive_thrust;
+    double captive_info[3];
+    /* Added masses freed as parameters: bit i set = added mass i of vmm_added_mass_name
+       (Xudot Yvdot Yrdot Nvdot Nrdot) is estimated (default 0: all held at the start model's).
+       No prior holds them; the mass matrix stays positive definite. */
+    unsigned free_masses;
 } vmm_oem_opts;
 
 void vmm_oem_opts_default(vmm_oem_opts *o);
+
+/* Parses a list of added-mass names (blanks or commas between them; "all": the five) into bits
+ * of vmm_oem_opts.free_masses. -1 with err naming an unknown or duplicate name or an empty
+ * list. */
+int vmm_oem_parse_masses(unsigned *bits, const char *list, vmm_err *err);
 
 /* The part of one run the refinement fits: rows with t0 <= time <= t1, the initial state
  * estimate x_init at the first of them (e.g. the smoothed state there). Several spans may
@@ -88,15 +114,21 @@ typedef struct vmm_oem_result {
                                              of the joint covariance (initial states
                                              marginalised) */
     double cost_start, cost;                           /* J at the start and at the minimum */
-    double sigma2;                                     /* (cost - cost_prior) / (n_obs - n_param) */
-    size_t nobs, nparam;                               /* measured values (3 per fully measured sample);
+    double sigma2;             /* (cost - cost_prior - cost_captive) / (n_obs - n_param) */
+    size_t nobs, nparam;       /* measured values (3 per fully measured sample);
                                              free coefficients + 6 per run */
-    int iterations;                                    /* Levenberg-Marquardt iterations done */
-    int converged;                                     /* 1: gtol and xtol met, or rtol met, or no step
+    int iterations;            /* Levenberg-Marquardt iterations done */
+    int converged;             /* 1: gtol and xtol met, or rtol met, or no step
                                              lowers J; 0: max_iter reached (a warning) */
-    double grad_rel, step_rel;                         /* the criterion's values at the last iteration */
-    double cost_prior;                                 /* the priors' part of cost */
-    size_t ndropped;                                   /* spans whose simulation with the start model fails:
+    double grad_rel, step_rel; /* the criterion's values at the last iteration */
+    double cost_prior;         /* the priors' part of cost */
+    double cost_captive;       /* the captive rows' part of cost (0 without) */
+    double captive_rel[3];     /* RMS captive error over RMS measured per
+                                             dof of the refined model (NaN without captive rows) */
+    unsigned free_masses;      /* as in the options */
+    double mass_se[5];         /* standard errors of the freed added masses
+                                             (Xudot Yvdot Yrdot Nvdot Nrdot; 0 when held) */
+    size_t ndropped;           /* spans whose simulation with the start model fails:
                                              left out (rmse NaN), named in dropped */
     char dropped[256];
     size_t nsign; /* physically signed quantities whose sign differs

@@ -1,0 +1,413 @@
+/* The hybrid output error (captive rows in the output-error objective) and the added masses as
+ * output-error parameters (vmm/host/oem.h), against the truth model that generated the data:
+ * the static captive forces of the wPCC truth (data/wpcc_mavmm.params) and its zigzags,
+ * integrated by CVODE (not by the refinement's RK4). Also the bad input of the new options. */
+#include "testutil.h"
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "vmm/host/captive.h"
+#include "vmm/host/identify.h"
+#include "vmm/host/io.h"
+#include "vmm/host/manoeuvre.h"
+#include "vmm/host/oem.h"
+#include "vmm/host/rng.h"
+
+#define DEG VMM_DEG_D
+
+#include "wpcc_truth.h"
+
+/* A zigzag of a model, CVODE (rtol 1e-10), sampled every dt seconds, exact positions. */
+static void simulate(vmm_run *track, const vmm_model *model, double rudder, double trigger, double dt)
+{
+    vmm_system sys;
+    vmm_manoeuvre m;
+    vmm_sim_opts so;
+    vmm_err err = VMM_ERR_INIT;
+    assert_int_equal(vmm_system_init(&sys, &ship, model, VMM_THRUST_GIVEN), VMM_OK);
+    vmm_manoeuvre_default(&m, &ship);
+    m.kind = VMM_MAN_ZIGZAG;
+    m.rudder = rudder * DEG;
+    m.trigger = trigger * DEG;
+    m.dt_out = dt;
+    vmm_sim_opts_default(&so);
+    so.rtol = 1e-10;
+    so.atol = 1e-12;
+    vmm_run_init(track);
+    if (vmm_manoeuvre_run(NULL, track, &sys, &m, &so, NULL, &err)) fail_msg("%s", err.msg);
+}
+
+static void span_of(vmm_oem_span *s, const vmm_run *run, const char *name)
+{
+    int jt = vmm_run_col(run, "time"), j;
+    static const char *const st[6] = {"x0", "y0", "psi", "u", "v", "r"};
+    memset(s, 0, sizeof *s);
+    s->run = run;
+    s->name = name;
+    s->t0 = VMM_RUN_AT(run, 0, jt);
+    s->t1 = VMM_RUN_AT(run, run->n - 1, jt);
+    for (j = 0; j < 6; j++) s->x_init[j] = VMM_RUN_AT(run, 0, vmm_run_col(run, st[j]));
+}
+
+/* Every free coefficient of the truth off by +-5 % (alternating). */
+static void perturbed(vmm_model *m)
+{
+    int d;
+    size_t k, i = 0;
+    *m = truth;
+    for (d = 0; d < 3; d++) {
+        vmm_real *c = vmm_model_coef(m, (vmm_dof)d);
+        const unsigned char *fl = vmm_model_flags_c(m, (vmm_dof)d);
+        for (k = 0; k < vmm_model_nterms(m, (vmm_dof)d); k++)
+            if (fl[k] == VMM_TERM_FREE) c[k] *= (vmm_real)(i++ % 2 ? 0.95 : 1.05);
+    }
+    vmm_model_apply_ties(m);
+}
+
+/* The static captive tests of a model as a table (text): drift -12..12 deg by 4, rudder -20..20
+ * deg by 10, at the ship's speed, prime thrust TX (the X' column includes X_thrust T'), the
+ * forces from vmm_model_forces at u' = cos beta, v' = -sin beta, r' = 0. */
+static void captive_text(char *buf, size_t size, const vmm_model *m, double TX)
+{
+    size_t len;
+    int b, dl;
+    len = (size_t)snprintf(buf, size, "Run No.,beta(deg),delta(deg),Speed(m/s),X',Y',N',TX'\n");
+    for (b = -12; b <= 12; b += 4)
+        for (dl = -20; dl <= 20; dl += 10) {
+            vmm_real F[3];
+            double beta = b * DEG;
+            assert_int_equal(vmm_model_forces(F, m, (vmm_real)cos(beta), (vmm_real)-sin(beta), 0,
+                                              (vmm_real)(dl * DEG), (vmm_real)TX),
+                             VMM_OK);
+            len += (size_t)snprintf(buf + len, size - len, "%zu,%d,%d,%.6f,%.17g,%.17g,%.17g,%.17g\n", len, b,
+                                    dl, (double)ship.speed, (double)F[0], (double)F[1], (double)F[2], TX);
+        }
+}
+
+/* the approach's prime thrust of a simulated run: thrust / (1/2 rho L^2 U^2) at its first row */
+static double prime_thrust(const vmm_run *r)
+{
+    double T = VMM_RUN_AT(r, 0, vmm_run_col(r, "thrust")), U = VMM_RUN_AT(r, 0, vmm_run_col(r, "u"));
+    return T / (0.5 * (double)ship.rho * (double)ship.L * (double)ship.L * U * U);
+}
+
+static void add_noise(vmm_run *noisy, const vmm_run *tr, double sp, double spsi, unsigned long seed)
+{
+    vmm_rng rng;
+    size_t i;
+    int jx = vmm_run_col(tr, "x0"), jy = vmm_run_col(tr, "y0"), jp = vmm_run_col(tr, "psi");
+    vmm_rng_seed(&rng, seed);
+    vmm_run_init(noisy);
+    for (i = 0; i < tr->ncol; i++) assert_true(vmm_run_add_col(noisy, tr->names[i]) == (int)i);
+    for (i = 0; i < tr->n; i++) {
+        assert_true(vmm_run_append(noisy, &tr->data[i * tr->ncol]) == 0);
+        VMM_RUN_AT(noisy, i, jx) += sp * vmm_rng_gauss(&rng);
+        VMM_RUN_AT(noisy, i, jy) += sp * vmm_rng_gauss(&rng);
+        VMM_RUN_AT(noisy, i, jp) += spsi * vmm_rng_gauss(&rng);
+    }
+}
+
+/* The static terms (no r in the monomial) and their worst error over the truth in units of the
+ * estimate's standard error; the worst over every term into *all. */
+static double static_error_se(const vmm_model *est, double *all, char *worst, size_t size)
+{
+    int d;
+    size_t k;
+    double w = 0;
+    *all = 0;
+    for (d = 0; d < 3; d++) {
+        const vmm_real *c = vmm_model_coef_c(est, (vmm_dof)d), *t = vmm_model_coef_c(&truth, (vmm_dof)d);
+        const vmm_real *se = vmm_model_se_c(est, (vmm_dof)d);
+        const unsigned char *fl = vmm_model_flags_c(est, (vmm_dof)d);
+        const vmm_term *tm = vmm_model_terms(est, (vmm_dof)d);
+        for (k = 0; k < vmm_model_nterms(est, (vmm_dof)d); k++) {
+            double e;
+            if (fl[k] != VMM_TERM_FREE || !(se[k] > 0)) continue;
+            e = fabs((double)(c[k] - t[k])) / (double)se[k];
+            if (e > *all) *all = e;
+            if (tm[k].e.r == 0 && e > w) {
+                w = e;
+                vmm_model_term_name(worst, size, est, (vmm_dof)d, k);
+            }
+        }
+    }
+    return w;
+}
+
+/* Hybrid output error on one noisy zigzag (the campaign's noise, sigma_pos 0.0167 m) and the 35
+ * exact static captive tests of the truth, weight 1e12 per squared prime force: the refined
+ * model reproduces the captive forces (RMS error over RMS measured < 1e-3 per dof and below 1 % of
+ * the trajectory-only fit's, which is 6e-3..9e-2), every coefficient stays within 4 of its standard errors of
+ * the truth, the static terms' standard errors shrink (the captive rows add information), and
+ * the captive part of J equals sum_d info_d sum_i (F_meas - F_model)^2 recomputed by
+ * vmm_captive_predict (an independent path: the table's rows, its thrust, the model's ties). */
+static void test_hybrid_recovers_truth(void **state)
+{
+    vmm_run tr, noisy;
+    vmm_oem_span sp;
+    vmm_oem_opts o;
+    vmm_oem_result plain, hyb;
+    vmm_model start;
+    vmm_captive *cap = malloc(sizeof *cap);
+    vmm_err err = VMM_ERR_INIT;
+    char *text = malloc(16384), worst[VMM_NAME_MAX] = "";
+    double *pred, rel[3], rel_plain[3], all_p, all_h, ws_p, ws_h, J = 0;
+    size_t i;
+    int d, shrink = 0, nstatic = 0;
+    (void)state;
+    NEED_DOUBLE();
+    assert_non_null(cap);
+    assert_non_null(text);
+    load_truth();
+    simulate(&tr, &truth, 20, 20, 0.1);
+    add_noise(&noisy, &tr, 0.05 / 3, 0.5 / 3 * DEG, 20261217);
+    captive_text(text, 16384, &truth, prime_thrust(&tr));
+    if (vmm_captive_parse(cap, text, strlen(text), "truth_captive.csv", &err)) fail_msg("%s", err.msg);
+    assert_int_equal(cap->n, 35);
+    span_of(&sp, &tr, "zigzag 20/20");
+    sp.run = &noisy;
+    perturbed(&start);
+    vmm_oem_opts_default(&o);
+    vmm_oem_result_init(&plain);
+    vmm_oem_result_init(&hyb);
+    if (vmm_oem_refine(&plain, &ship, &start, VMM_THRUST_GIVEN, &sp, 1, &o, &err)) fail_msg("%s", err.msg);
+    o.captive = cap;
+    o.captive_thrust = VMM_CAPTIVE_THRUST_MEASURED;
+    o.captive_info[0] = o.captive_info[1] = o.captive_info[2] = 1e12;
+    if (vmm_oem_refine(&hyb, &ship, &start, VMM_THRUST_GIVEN, &sp, 1, &o, &err)) fail_msg("%s", err.msg);
+    pred = malloc(3 * cap->n * sizeof *pred);
+    assert_non_null(pred);
+    if (vmm_captive_predict(pred, rel, cap, &ship, &plain.model, VMM_CAPTIVE_THRUST_MEASURED, &err))
+        fail_msg("%s", err.msg);
+    print_message("trajectory only: captive rel. error X %.2e Y %.2e N %.2e\n", rel[0], rel[1], rel[2]);
+    memcpy(rel_plain, rel, sizeof rel);
+    assert_true(isnan(plain.captive_rel[0]));
+    assert_true(plain.cost_captive == 0);
+    assert_true(rel[1] > 1e-3 && rel[2] > 1e-3);
+    if (vmm_captive_predict(pred, rel, cap, &ship, &hyb.model, VMM_CAPTIVE_THRUST_MEASURED, &err))
+        fail_msg("%s", err.msg);
+    for (i = 0; i < cap->n; i++) {
+        const double meas[3] = {cap->row[i].X, cap->row[i].Y, cap->row[i].N};
+        for (d = 0; d < 3; d++)
+            J += o.captive_info[d] * (meas[d] - pred[3 * i + d]) * (meas[d] - pred[3 * i + d]);
+    }
+    print_message(
+        "hybrid: %d iterations, captive rel. error X %.2e Y %.2e N %.2e, J captive %.6e (recomputed "
+        "%.6e)\n",
+        hyb.iterations, rel[0], rel[1], rel[2], hyb.cost_captive, J);
+    assert_true(hyb.converged);
+    for (d = 0; d < 3; d++) {
+        assert_true(rel[d] < 1e-3 && rel[d] < 0.01 * rel_plain[d]);
+        assert_close(hyb.captive_rel[d], rel[d], 1e-12, 1e-6);
+    }
+    assert_close(hyb.cost_captive, J, 1e-12, 1e-6);
+    ws_p = static_error_se(&plain.model, &all_p, worst, sizeof worst);
+    ws_h = static_error_se(&hyb.model, &all_h, worst, sizeof worst);
+    print_message(
+        "worst |error|/se: trajectory only static %.2f all %.2f; hybrid static %.2f (%s) all %.2f\n", ws_p,
+        all_p, ws_h, worst, all_h);
+    assert_true(all_h < 4);
+    for (d = 0; d < 3; d++) {
+        const vmm_term *tm = vmm_model_terms(&hyb.model, (vmm_dof)d);
+        const unsigned char *fl = vmm_model_flags_c(&hyb.model, (vmm_dof)d);
+        size_t k;
+        for (k = 0; k < vmm_model_nterms(&hyb.model, (vmm_dof)d); k++)
+            if (fl[k] == VMM_TERM_FREE && tm[k].e.r == 0) {
+                nstatic++;
+                shrink += vmm_model_se_c(&hyb.model, (vmm_dof)d)[k] <
+                          0.5 * vmm_model_se_c(&plain.model, (vmm_dof)d)[k];
+            }
+    }
+    print_message("static terms whose se halves with the captive rows: %d of %d\n", shrink, nstatic);
+    assert_true(shrink >= nstatic / 2);
+    vmm_oem_result_free(&plain);
+    vmm_oem_result_free(&hyb);
+    vmm_run_free(&tr);
+    vmm_run_free(&noisy);
+    free(pred);
+    free(cap);
+    free(text);
+}
+
+/* The added masses as output-error parameters: noise-free zigzags 20/20 and -10/10 of the truth
+ * (100 Hz), the start 5 % off in every coefficient and Nrdot 20 % off. Freed, Nrdot and every
+ * coefficient return to the truth within 1e-3 relative; held at the wrong value, the fit stays
+ * poor (J 1e3 times larger). Its standard error is reported, 0 for the held masses. */
+static void test_masses_recovered(void **state)
+{
+    vmm_run tr[2];
+    vmm_oem_span sp[2];
+    vmm_oem_opts o;
+    vmm_oem_result held, freed;
+    vmm_model start;
+    vmm_err err = VMM_ERR_INIT;
+    int d;
+    size_t k;
+    double wc = 0;
+    (void)state;
+    NEED_DOUBLE();
+    load_truth();
+    simulate(&tr[0], &truth, 20, 20, 0.01);
+    simulate(&tr[1], &truth, -10, 10, 0.01);
+    span_of(&sp[0], &tr[0], "zigzag 20/20");
+    span_of(&sp[1], &tr[1], "zigzag -10/10");
+    perturbed(&start);
+    start.Nrdot = (vmm_real)(0.8 * (double)truth.Nrdot);
+    vmm_oem_opts_default(&o);
+    vmm_oem_result_init(&held);
+    vmm_oem_result_init(&freed);
+    if (vmm_oem_refine(&held, &ship, &start, VMM_THRUST_GIVEN, sp, 2, &o, &err)) fail_msg("%s", err.msg);
+    assert_int_equal(vmm_oem_parse_masses(&o.free_masses, " Nrdot", &err), 0);
+    assert_int_equal(o.free_masses, 1u << 4);
+    if (vmm_oem_refine(&freed, &ship, &start, VMM_THRUST_GIVEN, sp, 2, &o, &err)) fail_msg("%s", err.msg);
+    for (d = 0; d < 3; d++) {
+        const vmm_real *c = vmm_model_coef_c(&freed.model, (vmm_dof)d),
+                       *t = vmm_model_coef_c(&truth, (vmm_dof)d);
+        for (k = 0; k < vmm_model_nterms(&truth, (vmm_dof)d); k++)
+            if (t[k] != 0) wc = fmax(wc, fabs((double)c[k] / (double)t[k] - 1));
+    }
+    print_message(
+        "masses freed: %d iterations, J %.3e (held: %.3e), Yvdot %.6f (truth %.6f, se %.2e), Nrdot %.6f "
+        "(truth %.6f, se %.2e) x1000, worst coefficient rel. error %.2e\n",
+        freed.iterations, freed.cost, held.cost, 1000 * (double)freed.model.Yvdot, 1000 * (double)truth.Yvdot,
+        1000 * freed.mass_se[1], 1000 * (double)freed.model.Nrdot, 1000 * (double)truth.Nrdot,
+        1000 * freed.mass_se[4], wc);
+    assert_true(freed.converged);
+    assert_close((double)freed.model.Yvdot, (double)truth.Yvdot, 0, 1e-3);
+    assert_close((double)freed.model.Nrdot, (double)truth.Nrdot, 0, 1e-3);
+    assert_true(wc < 1e-3);
+    assert_true(held.cost > 1e3 * freed.cost);
+    assert_int_equal(freed.free_masses, o.free_masses);
+    assert_int_equal(freed.nparam, held.nparam + 1);
+    assert_true(freed.mass_se[4] > 0);
+    assert_true(freed.mass_se[0] == 0 && freed.mass_se[1] == 0 && freed.mass_se[2] == 0 &&
+                freed.mass_se[3] == 0);
+    assert_true(held.model.Nrdot == start.Nrdot && held.model.Yvdot == start.Yvdot);
+    vmm_oem_result_free(&held);
+    vmm_oem_result_free(&freed);
+    vmm_run_free(&tr[0]);
+    vmm_run_free(&tr[1]);
+}
+
+/* Bad input of the masses and the captive rows; the result is untouched on error. */
+static void test_bad_input(void **state)
+{
+    vmm_run tr;
+    vmm_oem_span sp;
+    vmm_oem_opts o;
+    vmm_oem_result res;
+    vmm_model start;
+    vmm_captive *cap = malloc(sizeof *cap);
+    vmm_err err = VMM_ERR_INIT;
+    char *text = malloc(16384);
+    unsigned bits = 0;
+    (void)state;
+    NEED_DOUBLE();
+    assert_non_null(cap);
+    assert_non_null(text);
+    load_truth();
+    /* the mass list */
+    assert_int_equal(vmm_oem_parse_masses(&bits, "Nrdot,Xmass", &err), -1);
+    assert_non_null(strstr(err.msg, "unknown name 'Xmass'"));
+    assert_int_equal(vmm_oem_parse_masses(&bits, "Nrdot Nrdot", &err), -1);
+    assert_non_null(strstr(err.msg, "duplicate name 'Nrdot'"));
+    assert_int_equal(vmm_oem_parse_masses(&bits, " , ", &err), -1);
+    assert_non_null(strstr(err.msg, "empty"));
+    assert_int_equal(vmm_oem_parse_masses(&bits, "all,Nrdot", &err), -1);
+    assert_int_equal(vmm_oem_parse_masses(&bits, "all", &err), 0);
+    assert_int_equal(bits, 31u);
+    simulate(&tr, &truth, 20, 20, 0.1);
+    span_of(&sp, &tr, "zigzag 20/20");
+    vmm_oem_opts_default(&o);
+    vmm_oem_result_init(&res);
+    /* a bit beyond the five masses */
+    o.free_masses = 1u << 5;
+    assert_int_equal(vmm_oem_refine(&res, &ship, &truth, VMM_THRUST_GIVEN, &sp, 1, &o, &err), -1);
+    print_message("%s\n", err.msg);
+    assert_non_null(strstr(err.msg, "free_masses"));
+    /* a start whose yaw inertia I_z' - Nrdot' is not positive */
+    o.free_masses = 1u << 4;
+    start = truth;
+    start.Nrdot = (vmm_real)(2 * (double)ship.I_z / (0.5 * (double)ship.rho * pow((double)ship.L, 5.0)) + 1);
+    assert_int_equal(vmm_oem_refine(&res, &ship, &start, VMM_THRUST_GIVEN, &sp, 1, &o, &err), -1);
+    print_message("%s\n", err.msg);
+    assert_non_null(strstr(err.msg, "not positive definite"));
+    /* a captive weight that is not positive */
+    o.free_masses = 0;
+    captive_text(text, 16384, &truth, prime_thrust(&tr));
+    if (vmm_captive_parse(cap, text, strlen(text), "c.csv", &err)) fail_msg("%s", err.msg);
+    o.captive = cap;
+    o.captive_thrust = VMM_CAPTIVE_THRUST_MEASURED;
+    o.captive_info[1] = 0;
+    assert_int_equal(vmm_oem_refine(&res, &ship, &truth, VMM_THRUST_GIVEN, &sp, 1, &o, &err), -1);
+    print_message("%s\n", err.msg);
+    assert_non_null(strstr(err.msg, "captive weight 0 of dof Y"));
+    /* captive thrust from the propeller model: this ship has none */
+    o.captive_info[1] = 1;
+    o.captive_thrust = VMM_CAPTIVE_THRUST_MODEL;
+    assert_int_equal(vmm_oem_refine(&res, &ship, &truth, VMM_THRUST_GIVEN, &sp, 1, &o, &err), -1);
+    print_message("%s\n", err.msg);
+    assert_non_null(strstr(err.msg, "c.csv:"));
+    assert_null(res.rmse);
+    vmm_run_free(&tr);
+    free(cap);
+    free(text);
+}
+
+/* The command line: the new options' usage errors (exit 2) in vmm identify and vmm cv. */
+static void test_cli_usage(void **state)
+{
+    char *out = malloc(65536);
+    const char *runs = "data/wpcc_sim/zigzag_20_20.csv data/wpcc_sim/zigzag_10_10.csv";
+    const char *dir = vmm_test_tmpdir();
+    (void)state;
+    assert_non_null(out);
+    assert_int_equal(vmm_test_run(out, 65536,
+                                  "%s identify --ship data/wpcc.ship --out %s/p.params --output-error "
+                                  "--oem-free-masses Nrdot,Foo %s",
+                                  vmm_test_prog(), dir, runs),
+                     2);
+    assert_non_null(strstr(out, "unknown name 'Foo'"));
+    assert_int_equal(
+        vmm_test_run(out, 65536,
+                     "%s identify --ship data/wpcc.ship --out %s/p.params --oem-free-masses Nrdot %s",
+                     vmm_test_prog(), dir, runs),
+        2);
+    assert_non_null(strstr(out, "--oem-free-masses needs --output-error"));
+    assert_int_equal(vmm_test_run(out, 65536,
+                                  "%s identify --ship data/wpcc.ship --out %s/p.params --output-error "
+                                  "--oem-captive no %s",
+                                  vmm_test_prog(), dir, runs),
+                     2);
+    assert_non_null(strstr(out, "--oem-captive needs --captive"));
+    assert_int_equal(vmm_test_run(out, 65536,
+                                  "%s identify --ship data/wpcc.ship --out %s/p.params --output-error "
+                                  "--oem-captive maybe %s",
+                                  vmm_test_prog(), dir, runs),
+                     2);
+    assert_int_equal(vmm_test_run(out, 65536, "%s cv --ship data/wpcc.ship --oem-free-masses Nrdot Nrdot %s",
+                                  vmm_test_prog(), runs),
+                     2);
+    assert_int_equal(
+        vmm_test_run(out, 65536,
+                     "%s cv --ship data/wpcc.ship --output-error --oem-free-masses Nrdot,Nrdot %s",
+                     vmm_test_prog(), runs),
+        2);
+    assert_non_null(strstr(out, "duplicate name 'Nrdot'"));
+    assert_int_equal(vmm_test_run(out, 65536, "%s cv --ship data/wpcc.ship --replay-start middle %s",
+                                  vmm_test_prog(), runs),
+                     2);
+    free(out);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_hybrid_recovers_truth),
+        cmocka_unit_test(test_masses_recovered),
+        cmocka_unit_test(test_bad_input),
+        cmocka_unit_test(test_cli_usage),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
