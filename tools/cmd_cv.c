@@ -20,7 +20,7 @@ const char vmm_help_cv[] =
     "    leave-one-run-out cross-validation: for every run, identifies the model on the other\n"
     "    runs (as vmm identify with the same options) and predicts the held-out run:\n"
     "      rmse        position RMSE [m] of its replay (measured delta and rev/thrust, from its\n"
-    "                  first row, as vmm predict --manoeuvre replay:RUN)\n"
+    "                  first row, as vmm predict --manoeuvre replay:RUN; see --replay-start)\n"
     "      zigzag run  first and second overshoot [deg], measured (from the run's track) and\n"
     "                  predicted by the closed-loop zigzag at the run's approach speed, rev and\n"
     "                  rudder rate (measured over the first reversal, plateau to plateau; a\n"
@@ -36,7 +36,13 @@ const char vmm_help_cv[] =
     "      identify options: --model --terms --passes --filter-model --covariances --first\n"
     "      --later --thrust-from-rev --xudot --drop-collinear --output-error --oem-iterations\n"
     "      --captive --captive-weight --captive-open-water --trim T --acc-span T --rudder-delay T\n"
+    "      --oem-prior-weight W --oem-segment T --oem-captive yes|no --oem-free-masses LIST\n"
     "      (vmm help identify; the rudder delay also acts in the held-out replay and zigzag)\n"
+    "      --replay-start first-row|smoothed  the replay's initial state: the held-out run's\n"
+    "                 first row as recorded (x0 y0 psi u v r; default), or its first state\n"
+    "                 smoothed (EKF + RTS) from its own measurements with the model trained\n"
+    "                 without it and the later-pass covariances (the smoother's start-up\n"
+    "                 transient makes it the least accurate smoothed state; docs/kvlcc2-study.md)\n"
     "      --reaction measured|none   the closed-loop zigzag's rudder starts back after the\n"
     "                 heading trigger with the held-out run's own reaction time (measured at\n"
     "                 its first reversal: column react_s; default), or at the trigger (none)\n"
@@ -152,9 +158,12 @@ static double median(double *v, size_t n)
 
 /* The held-out run's predictions with a model: replay RMSE, closed-loop and replay metrics. */
 static int predict_run(double *rmse, vmm_metrics *closed, vmm_metrics *replayed, const vmm_ship *ship,
-                       const vmm_model *model, vmm_thrust_source src, const vmm_run *run, const char *path,
-                       const cv_man *cm, int reaction, vmm_err *err)
+                       const vmm_model *model, vmm_thrust_source src, vmm_run *run, const char *path,
+                       const cv_man *cm, int reaction, const double *x_start, vmm_err *err)
 {
+    static const char *const sc[VMM_NX] = {"x0", "y0", "psi", "u", "v", "r"};
+    double saved[VMM_NX];
+    int col[VMM_NX], j, rep_rc;
     vmm_system *sys = malloc(sizeof *sys);
     vmm_manoeuvre m;
     vmm_run tr;
@@ -174,7 +183,18 @@ static int predict_run(double *rmse, vmm_metrics *closed, vmm_metrics *replayed,
     m.replay = run;
     m.replay_name = path;
     *rmse = NAN;
-    if (vmm_manoeuvre_run(NULL, &tr, sys, &m, NULL, NULL, err) == 0) {
+    /* the replay from x_start: the first row's state columns replaced for the replay only */
+    for (j = 0; j < VMM_NX; j++) {
+        col[j] = vmm_run_col(run, sc[j]);
+        if (x_start && col[j] >= 0) {
+            saved[j] = VMM_RUN_AT(run, 0, col[j]);
+            run->data[col[j]] = x_start[j];
+        }
+    }
+    rep_rc = vmm_manoeuvre_run(NULL, &tr, sys, &m, NULL, NULL, err);
+    for (j = 0; j < VMM_NX; j++)
+        if (x_start && col[j] >= 0) run->data[col[j]] = saved[j];
+    if (rep_rc == 0) {
         if (vmm_run_rmse(rmse, run, &tr, err)) goto done;
         if (cm->zigzag)
             (void)vmm_zigzag_metrics_track(replayed, &tr, cm->t_exec, cm->rudder_deg, cm->trigger_deg, err);
@@ -202,11 +222,36 @@ done:
     return rc;
 }
 
+/* The first state of the held-out run smoothed (EKF + RTS) from its own measurements with the
+ * model trained without it and the identification's later-pass covariances, into x[VMM_NX]. */
+static int smoothed_start(double *x, const vmm_ship *ship, const vmm_model *trained,
+                          const vmm_identify_opts *o, const vmm_run *run, const char *name, vmm_err *err)
+{
+    vmm_system *sys = malloc(sizeof *sys);
+    vmm_smoothed_run d;
+    vmm_status st;
+    int j;
+    if (!sys) return vmm_err_set(err, "out of memory");
+    if ((st = vmm_system_init(sys, ship, trained, o->thrust_source)) != VMM_OK) {
+        free(sys);
+        return vmm_err_set(err, "%s: the replay's smoothed start: %s", name, vmm_status_str(st));
+    }
+    if (vmm_smoothed_run_filter(&d, run, name, sys, &o->later, 0, o->acc_span, 0, err)) {
+        free(sys);
+        return vmm_err_prefix(err, "the replay's smoothed start");
+    }
+    for (j = 0; j < VMM_NX; j++) x[j] = (double)VMM_STATE_AT(d.x, 0)[j];
+    vmm_smoothed_run_free(&d);
+    free(sys);
+    return 0;
+}
+
 int vmm_cmd_cv(int argc, char **argv)
 {
     const char *ship_path = NULL, *out = NULL, *initial = NULL, *first = NULL, *later = NULL;
     const char *preset = "wide", *captive = NULL, *cap_ow = NULL;
-    int rc = 1, reaction_k = 0;
+    int rc = 1, reaction_k = 0, start_k = 0;
+    double *xs = NULL; /* [nruns*VMM_NX] the held-out runs' smoothed first states */
     size_t nruns = 0, r, k;
     vmm_identify_opts o;
     vmm_ship ship;
@@ -225,7 +270,8 @@ int vmm_cmd_cv(int argc, char **argv)
     {
         const char *model = NULL, *filter_model = NULL;
         static const char *const presets[] = {"wide", "refine", "wpcc", "kvlcc2"};
-        int xudot = -1, thrust_from_rev = 0, drop = 0, oe = 0, preset_k = 0;
+        int xudot = -1, thrust_from_rev = 0, drop = 0, oe = 0, preset_k = 0, oem_cap = -1;
+        const char *masses = NULL;
         opt_list pos;
         const opt_spec spec[] = {
             {"--ship", OPT_STR, &ship_path, NULL, 0, 0, NULL},
@@ -250,6 +296,11 @@ int vmm_cmd_cv(int argc, char **argv)
             {"--captive-open-water", OPT_STR, &cap_ow, NULL, 0, 0, NULL},
             {"--captive-weight", OPT_REAL, &o.captive_weight, NULL, 1e-12, 1e12, NULL},
             {"--terms", OPT_STR, &o.free_terms, NULL, 0, 0, NULL},
+            {"--oem-prior-weight", OPT_REAL, &o.oem_prior_weight, NULL, 0, 1e12, NULL},
+            {"--oem-segment", OPT_REAL, &o.oem_segment, NULL, 0, 1e6, NULL},
+            {"--oem-captive", OPT_CHOICE, &oem_cap, NULL, 0, 0, "yes|no"},
+            {"--oem-free-masses", OPT_STR, &masses, NULL, 0, 0, NULL},
+            {"--replay-start", OPT_CHOICE, &start_k, NULL, 0, 0, "first-row|smoothed"},
             OPT_END};
         const opt_spec *const tables[] = {spec, NULL};
         if (opts_list_alloc(&pos, "cv", argc)) return 1;
@@ -274,6 +325,20 @@ int vmm_cmd_cv(int argc, char **argv)
         if (thrust_from_rev) o.thrust_source = VMM_THRUST_FROM_REV;
         if (drop) o.drop_collinear = 1;
         if (oe) o.output_error = 1;
+        if (oem_cap >= 0) o.oem_captive = oem_cap == 0;
+        if (masses && vmm_oem_parse_masses(&o.oem_free_masses, masses, &err)) {
+            free(names);
+            return opts_usage("cv", "option --oem-free-masses '%s': %s", masses, err.msg);
+        }
+        if ((masses || oem_cap >= 0) && !oe) {
+            free(names);
+            return opts_usage("cv", "%s needs --output-error",
+                              masses ? "--oem-free-masses" : "--oem-captive");
+        }
+        if (oem_cap >= 0 && !captive) {
+            free(names);
+            return opts_usage("cv", "--oem-captive needs --captive");
+        }
     }
     if (!ship_path) {
         free(names);
@@ -308,8 +373,9 @@ int vmm_cmd_cv(int argc, char **argv)
     tn = calloc(nruns, sizeof *tn);
     cm = calloc(nruns, sizeof *cm);
     rm = calloc(nruns, sizeof *rm);
+    xs = calloc(nruns * VMM_NX, sizeof *xs);
     res = malloc(sizeof *res);
-    if (!runs || !rp || !tn || !cm || !rm || !res) {
+    if (!runs || !rp || !tn || !cm || !rm || !xs || !res) {
         vmm_err_set(&err, "out of memory");
         goto fail;
     }
@@ -333,6 +399,9 @@ int vmm_cmd_cv(int argc, char **argv)
             vmm_err_prefix(&err, "without %s", names[r]);
             goto fail;
         }
+        if (start_k == 1 &&
+            smoothed_start(VMM_STATE_AT(xs, r), &ship, &res->model, &o, &runs[r], names[r], &err))
+            goto fail;
         vmm_metrics_clear(&meas);
         if (cm[r].zigzag) {
             if (vmm_zigzag_metrics_track(&meas, &runs[r], cm[r].t_exec, cm[r].rudder_deg, cm[r].trigger_deg,
@@ -342,7 +411,7 @@ int vmm_cmd_cv(int argc, char **argv)
             goto fail;
         }
         if (predict_run(&rmse, &closed, &rep, &ship, &res->model, o.thrust_source, &runs[r], names[r], &cm[r],
-                        reaction_k == 0, &err))
+                        reaction_k == 0, start_k == 1 ? VMM_STATE_AT(xs, r) : NULL, &err))
             goto fail;
         if (isfinite(rmse)) rm[nrm++] = rmse;
         if (cm[r].zigzag) {
@@ -409,6 +478,7 @@ cleanup:
     free(tn);
     free(cm);
     free(rm);
+    free(xs);
     free(cap);
     free(names);
     return rc;

@@ -97,8 +97,8 @@ static int predict_all(vmm_kvlcc2_result *res, int slot, const vmm_ship *ship, c
     static const struct {
         vmm_manoeuvre_kind kind;
         double rudder, trigger;
-    } cases[6] = {{VMM_MAN_TURNING, 35, 0}, {VMM_MAN_TURNING, -35, 0}, {VMM_MAN_ZIGZAG, 10, 10},
-                  {VMM_MAN_ZIGZAG, -10, 10}, {VMM_MAN_ZIGZAG, 20, 20}, {VMM_MAN_ZIGZAG, -20, 20}};
+    } cases[6] = {{VMM_MAN_TURNING, 35, 0},  {VMM_MAN_TURNING, -35, 0}, {VMM_MAN_ZIGZAG, 10, 10},
+                  {VMM_MAN_ZIGZAG, -10, 10}, {VMM_MAN_ZIGZAG, 20, 20},  {VMM_MAN_ZIGZAG, -20, 20}};
     vmm_metrics *out[6];
     out[0] = &res->turn_port[slot];
     out[1] = &res->turn_stbd[slot];
@@ -239,7 +239,7 @@ static void print_report(FILE *f, const vmm_kvlcc2_result *res, const vmm_kvlcc2
     if (o->final_model)
         fprintf(f, "; final %.4f %.4f %.4f (%zu samples)", res->r2_final[0], res->r2_final[1],
                 res->r2_final[2], res->nsamples_final);
-    fprintf(f, "\n\nValidation run %s (replayed delta and rev, from the first smoothed state):\n",
+    fprintf(f, "\n\nValidation run %s (replayed delta and rev, from its first row as recorded):\n",
             VMM_KVLCC2_VALIDATION);
     fprintf(f, "  position RMSE, model trained on %d runs:      %7.3f m (%.3f L)\n", o->ntrain, res->rmse_val,
             res->rmse_val / L);
@@ -385,7 +385,7 @@ static int identify_models(vmm_kvlcc2_result *res, const kvlcc2_job *j, const vm
 static int validate(vmm_kvlcc2_result *res, kvlcc2_job *j, const vmm_kvlcc2_opts *o, vmm_err *err)
 {
     const int val = VMM_KVLCC2_NRUNS - 1;
-    if (vmm_kvlcc2_replay_rmse(&res->rmse_val, &j->val_track, &res->ship_train, &res->train, &j->sm[val],
+    if (vmm_kvlcc2_replay_rmse(&res->rmse_val, &j->val_track, &res->ship_train, &res->train, &j->raw[val],
                                &j->raw[val], j->names[val], err)) {
         vmm_err_prefix(err, "validation (training model)");
         return -1;
@@ -395,14 +395,14 @@ static int validate(vmm_kvlcc2_result *res, kvlcc2_job *j, const vmm_kvlcc2_opts
         if (vmm_ship_read(&rs, o->ref_ship, err) || vmm_params_read(&res->published, &rs, o->ref_params, err))
             return -1;
         res->have_published = 1;
-        if (vmm_kvlcc2_replay_rmse(&res->rmse_val_ref, NULL, &rs, &res->published, &j->sm[val], &j->raw[val],
+        if (vmm_kvlcc2_replay_rmse(&res->rmse_val_ref, NULL, &rs, &res->published, &j->raw[val], &j->raw[val],
                                    j->names[val], err)) {
             vmm_err_prefix(err, "validation (published model)");
             return -1;
         }
     }
     if (o->final_model && vmm_kvlcc2_replay_rmse(&res->rmse_val_final, NULL, &res->ship_final, &res->final,
-                                                 &j->sm[val], &j->raw[val], j->names[val], err)) {
+                                                 &j->raw[val], &j->raw[val], j->names[val], err)) {
         vmm_err_prefix(err, "validation (final model)");
         return -1;
     }

@@ -13,7 +13,8 @@
  * all 13. The propeller wake is identified on the same sets (training ship: the 12 training
  * runs; final ship: all 13), each from runs smoothed with the sec. 6 LVMM (vmm_propeller_smooth_run).
  * Validation: the training model replays Z_35_05 (its delta and rev, linearly interpolated) from
- * the first smoothed state; RMSE of the positions against the measured ones (vmm_run_rmse).
+ * its first row as recorded (x0 y0 psi u v r, as vmm cv does: docs/kvlcc2-study.md, "Which
+ * initial state"); RMSE of the positions against the measured ones (vmm_run_rmse).
  * The published MAVMM (a parameter file, e.g. data/kvlcc2_mavmm.params with the published
  * propeller model of data/kvlcc2.ship) replays the same run as the reference.
  * Predictions with the final model and ship: 35 deg turning circles to port and starboard and
