@@ -300,9 +300,10 @@ static int run_job(vmm_kvlcc2_result *res, const char *out_dir)
  * published propeller model) replaying the same run Z_35_05 with the same controls from the same
  * state, and below 2 L. Why: the published model was identified from all 13 runs, Z_35_05
  * included, so it is an optimistic reference for a holdout; Z_35_05 is the largest-rudder run,
- * so the training model extrapolates (the sec. 10 split puts the largest runs in test). Measured:
- * 10.7 m (1.53 L) against the published 8.03 m (1.15 L), ratio 1.33. The final model (all 13
- * runs, like the published one) must do as well as the published one within 10 % (measured 8.02 m).
+ * so the training model extrapolates (the sec. 10 split puts the largest runs in test). Measured
+ * (replayed from the run's first row as recorded, as vmm cv does): 10.62 m (1.52 L) against the
+ * published 7.96 m (1.14 L), ratio 1.33. The final model (all 13 runs, like the published one)
+ * must do as well as the published one within 10 % (measured 7.95 m).
  */
 static void test_job(void **state)
 {

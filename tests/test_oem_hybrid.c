@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "vmm/host/captive.h"
+#include "vmm/host/hsva.h"
 #include "vmm/host/identify.h"
 #include "vmm/host/io.h"
 #include "vmm/host/manoeuvre.h"
@@ -401,6 +402,75 @@ static void test_cli_usage(void **state)
     free(out);
 }
 
+/* The vendored KVLCC2 data: four HSVA zigzags (measured thrust) and the 81 static captive tests.
+ * The cross-flow MAVMM identified hybrid (W 30), then refined by the hybrid output error (prior
+ * weight 1, 20 s segments): it converges by the stated criterion with no sign change, keeps
+ * the captive target (rms error over rms measured Y', N' <= 0.10, as vmm_captive_predict
+ * recomputes them) and fits every run better than the regression. */
+static void test_kvlcc2_hybrid(void **state)
+{
+    static const char *const files[] = {
+        "data/kvlcc2/hsva/HSVA_CPMC_KVLCC2_Z_10_10_P.dat", "data/kvlcc2/hsva/HSVA_CPMC_KVLCC2_Z_10_10_S.dat",
+        "data/kvlcc2/hsva/HSVA_CPMC_KVLCC2_Z_20_10_P.dat", "data/kvlcc2/hsva/HSVA_CPMC_KVLCC2_Z_35_05.dat"};
+    enum { NR = sizeof files / sizeof files[0] };
+    vmm_run runs[NR];
+    const vmm_run *rp[NR];
+    vmm_ship ks;
+    vmm_identify_opts o;
+    vmm_identify_result *res = malloc(sizeof *res);
+    vmm_captive *cap = malloc(sizeof *cap);
+    vmm_err err = VMM_ERR_INIT;
+    double *pred, rel[3];
+    size_t r;
+    (void)state;
+    NEED_DOUBLE();
+    assert_non_null(res);
+    assert_non_null(cap);
+    if (vmm_ship_read(&ks, "data/kvlcc2.ship", &err)) fail_msg("%s", err.msg);
+    if (vmm_captive_read(cap, "data/kvlcc2/captive/captive.csv", &err) ||
+        vmm_captive_open_water(cap, "data/kvlcc2/captive/open_water_characteristics_captive.csv", &err))
+        fail_msg("%s", err.msg);
+    for (r = 0; r < NR; r++) {
+        if (vmm_hsva_read(&runs[r], files[r], &err)) fail_msg("%s", err.msg);
+        rp[r] = &runs[r];
+    }
+    vmm_identify_opts_default(&o);
+    if (vmm_identify_opts_ship_preset(&o, "kvlcc2", &err)) fail_msg("%s", err.msg);
+    o.kind = VMM_AVMM;
+    o.free_terms = "Xu Xuu Xrr Xvr Xdeltadelta Yv Yr Yu Yur Ythrust Nv Nr Nu Nur Ndelta Nthrustdelta Nthrust "
+                   "Nvvdelta Yvvv Nvvv Xvv";
+    o.captive = cap;
+    o.captive_weight = 30;
+    o.output_error = 1;
+    o.oem_segment = 20;
+    o.oem_prior_weight = 1;
+    vmm_identify_result_init(res);
+    if (vmm_identify(res, &ks, rp, files, NR, &o, &err)) fail_msg("%s", err.msg);
+    pred = malloc(3 * cap->n * sizeof *pred);
+    assert_non_null(pred);
+    if (vmm_captive_predict(pred, rel, cap, &ks, &res->model, VMM_CAPTIVE_THRUST_AUTO, &err))
+        fail_msg("%s", err.msg);
+    print_message(
+        "kvlcc2 hybrid output error: %zu spans, %d iterations, converged %d, relative gradient %.2e, "
+        "sign changes %zu, captive J %.4g, captive rel. error X %.3f Y %.3f N %.3f (recomputed %.3f "
+        "%.3f %.3f), %.2f s\n",
+        res->oem.nruns, res->oem.iterations, res->oem.converged, res->oem.grad_rel, res->oem.nsign,
+        res->oem.cost_captive, res->oem.captive_rel[0], res->oem.captive_rel[1], res->oem.captive_rel[2],
+        rel[0], rel[1], rel[2], res->oem.seconds);
+    assert_true(res->oem.converged);
+    assert_true(res->oem.iterations < o.oem_max_iter);
+    assert_int_equal(res->oem.nsign, 0);
+    assert_true(res->oem.cost_captive > 0);
+    assert_true(rel[1] <= 0.10 && rel[2] <= 0.10);
+    for (r = 0; r < 3; r++) assert_close(res->oem.captive_rel[r], rel[r], 1e-9, 1e-6);
+    for (r = 0; r < NR; r++) assert_true(res->oem_rmse[r] < res->oem_rmse_start[r]);
+    vmm_identify_result_free(res);
+    for (r = 0; r < NR; r++) vmm_run_free(&runs[r]);
+    free(pred);
+    free(res);
+    free(cap);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -408,6 +478,7 @@ int main(void)
         cmocka_unit_test(test_masses_recovered),
         cmocka_unit_test(test_bad_input),
         cmocka_unit_test(test_cli_usage),
+        cmocka_unit_test(test_kvlcc2_hybrid),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
