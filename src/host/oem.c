@@ -313,8 +313,10 @@ static int cost_at(double *J, double *R, const oem_problem *P, double *p, size_t
     size_t r;
     pmap_put(&m, P->pm, p);
     *t_fail = NAN;
-    if ((*st = vmm_system_init(P->sys, P->ship, &m, P->src)) != VMM_OK ||
-        (P->check_mass && !mass_pd(P->sys) && (*st = VMM_EINVAL) != VMM_OK)) {
+    *st = vmm_system_init(P->sys, P->ship, &m, P->src);
+    if (*st == VMM_OK && P->check_mass && !mass_pd(P->sys))
+        *st = VMM_EINVAL; /* freed masses: a mass matrix that is not positive definite */
+    if (*st != VMM_OK) {
         *bad_run = 0;
         return -1;
     }
