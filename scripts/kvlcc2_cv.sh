@@ -28,6 +28,10 @@ XFRD="$XF Nvdeltadelta Nrdeltadelta Nrrdelta Nvrdelta Ndeltadeltadelta"
 NOUR="Xu Xuu Xrr Xvr Xdeltadelta Yv Yr Yu Ythrust Nv Nr Nu Ndelta Nthrustdelta Nthrust Nvvdelta"
 HYB="--captive $CAP --captive-open-water $OW"
 BASE="--covariances kvlcc2 --thrust-from-rev"
+# the output error as docs/oem.md recommends it (MAP prior weight 1, 20 s segments); with
+# --captive it is the hybrid output error unless --oem-captive no
+OEM="--output-error --oem-prior-weight 1 --oem-segment 20"
+XH30="$BASE --model avmm --terms \"$XF\" $HYB --captive-weight 30"
 
 candidates() {
 cat <<LIST
@@ -57,6 +61,16 @@ xflow2_hyb_w100|$BASE --model avmm --terms "$XF2" $HYB --captive-weight 100
 xflow_rd_hyb_w100|$BASE --model avmm --terms "$XFRD" $HYB --captive-weight 100
 xflow_hyb_w100_oem10|$BASE --model avmm --terms "$XF" $HYB --captive-weight 100 --output-error --oem-iterations 10
 no_ur_xflow_hyb_w100|$BASE --model avmm --terms "$NOUR Yvvv Nvvv Xvv" $HYB --captive-weight 100
+baseline_first_row|$BASE --replay-start first-row
+oem_w1_s20|$BASE $OEM
+xflow_hyb_w30_oem|$XH30 $OEM --oem-captive no
+xflow_hyb_w30_hoem|$XH30 $OEM
+xflow_hyb_w30_hoem_nr|$XH30 $OEM --oem-free-masses Nrdot
+xflow_hyb_w30_hoem_m|$XH30 $OEM --oem-free-masses Yvdot,Yrdot,Nvdot,Nrdot
+xflow_hyb_w30_hoem_p01|$XH30 --output-error --oem-prior-weight 0.1 --oem-segment 20
+xflow_hyb_w30_hoem_p10|$XH30 --output-error --oem-prior-weight 10 --oem-segment 20
+xflow_hyb_w30_hoem_p0|$XH30 --output-error --oem-prior-weight 0 --oem-segment 20
+xflow_hyb_w100_hoem|$BASE --model avmm --terms "$XF" $HYB --captive-weight 100 $OEM
 LIST
 }
 
@@ -68,7 +82,7 @@ candidates | while IFS='|' read -r name opts; do
         keep=0; for w in "$@"; do [ "$w" = "$name" ] && keep=1; done
         [ $keep = 1 ] || continue
     fi
-    eval "timeout 600 $VMM cv --ship $SHIP $opts $RUNS --out $OUT/$name.params" > "$OUT/$name.cv" 2>&1 || { echo "$name: cv failed (see $OUT/$name.cv)"; continue; }
+    eval "timeout ${CV_TIMEOUT:-3600} $VMM cv --ship $SHIP $opts $RUNS --out $OUT/$name.params" > "$OUT/$name.cv" 2>&1 || { echo "$name: cv failed (see $OUT/$name.cv)"; continue; }
     $VMM captive --ship $SHIP --params $OUT/$name.params $CAP --open-water $OW --no-table > "$OUT/$name.captive" 2>&1 || true
     for side in 35 -35; do
         timeout 30 $VMM predict --ship $SHIP --params $OUT/$name.params --manoeuvre turning:$side --speed 1.18 --rev 10.3 \
