@@ -28,27 +28,41 @@ PRED=${VMM_KVLCC2_PREDICT:---speed 1.18 --rev 10.3 --rudder-rate 16 --integrator
 XFRD="$XF Nvdeltadelta Nrdeltadelta Nrrdelta Nvrdelta Ndeltadeltadelta"
 # the recommended procedure (docs/kvlcc2-study.md): cross-flow MAVMM, hybrid with the captive
 # tests at weight 30, rudder_delay 0 (the cross-validated scan over 0..0.8 s and the regression's
-# R^2 both choose 0: scripts/kvlcc2_lag.sh, "Rudder lag and the tank's reversal")
-BEST_NAME=xflow_hyb_w30
-BEST="$BASE --model avmm --terms \"$XF\" $HYB --captive-weight 30"
+# R^2 both choose 0: scripts/kvlcc2_lag.sh, "Rudder lag and the tank's reversal"), then the
+# hybrid output error over 20 s segments: the captive rows (W 30) stay in its objective and
+# hold the static terms, no coefficient prior (weight 0, chosen by cross-validation over
+# 0, 0.1, 1, 10; candidate xflow_hyb_w30_hoem_p0)
+BEST_NAME=xflow_hyb_w30_hoem_p0
+BEST="$BASE --model avmm --terms \"$XF\" $HYB --captive-weight 30 --output-error --oem-prior-weight 0 --oem-segment 20"
 
 cap() { # NAME SHIP PARAMS
     $VMM captive --ship "$2" --params "$3" "$CAP" --open-water "$OW" --no-table |
-        awk -v n="$1" '{ v[$1] = $2 } END { printf "  %-38s X %.4f  Y %.4f  N %.4f\n", n, v["rms_error_X_rel"], v["rms_error_Y_rel"], v["rms_error_N_rel"] }'
+        awk -v n="$1" '{ v[$1] = $2 } END { printf "  %-42s X %.4f  Y %.4f  N %.4f\n", n, v["rms_error_X_rel"], v["rms_error_Y_rel"], v["rms_error_N_rel"] }'
 }
 mkdir -p "$K/candidates"
-eval "$VMM identify --ship $SHIP $BEST $RUNS --out $K/best.params" > "$K/best.log"
+# the recommended model in the background (its output error takes most of the time), the
+# candidates meanwhile
+eval "$VMM identify --ship $SHIP $BEST $RUNS --out $K/best.params" > "$K/best.log" 2>&1 &
+best_pid=$!
 # other candidate procedures of the study, for the spread of the extrapolated circles
 while IFS='|' read -r name opts; do
     eval "$VMM identify --ship $SHIP $opts $RUNS --out $K/candidates/$name.params" > "$K/candidates/$name.log" 2>&1 ||
         echo "  ($name: identification failed, see $K/candidates/$name.log)"
 done <<LIST
 hybrid_w100|$BASE $HYB --captive-weight 100
+xflow_hyb_w30|$BASE --model avmm --terms "$XF" $HYB --captive-weight 30
 xflow|$BASE --model avmm --terms "$XF"
 xflow_hyb_w100|$BASE --model avmm --terms "$XF" $HYB --captive-weight 100
 xflow2_hyb_w100|$BASE --model avmm --terms "$XF2" $HYB --captive-weight 100
 xflow_rd_hyb_w100|$BASE --model avmm --terms "$XFRD" $HYB --captive-weight 100
 LIST
+if ! wait $best_pid; then
+    echo "make kvlcc2: the identification of best.params failed:" >&2
+    tail -n 5 "$K/best.log" >&2
+    exit 1
+fi
+echo
+grep '^# output-error converged\|^# hybrid output error\|^# output error: added' "$K/best.log" | sed 's/^# /best.params: /' || true
 echo
 echo "Captive forces (81 static tests of $CAP), RMS error over RMS measured:"
 cap "published MAVMM (data/)" data/kvlcc2.ship data/kvlcc2_mavmm.params
@@ -77,4 +91,9 @@ awk '$1 != "nan" && $2 != "nan" && $3 != "nan" && $4 != "nan" {
      END { printf "  spread across %d models: port advance %.2f..%.2f, tactical diameter %.2f..%.2f; stbd advance %.2f..%.2f, tactical diameter %.2f..%.2f m\n",
                   n, lo[1], hi[1], lo[2], hi[2], lo[3], hi[3], lo[4], hi[4] }' "$K/candidates/turns"
 rm -f "$K/candidates/turns"
+echo
+echo "Course stability, pull-out from a 20 deg turn (scripts/kvlcc2_pullout.sh; yaw rate [deg/s] at the"
+echo "end of the turn and 600 s after the rudder is back at 0):"
+VMM=$VMM KVLCC2_OUT=$K SHIP=$SHIP scripts/kvlcc2_pullout.sh "$K/best.params" "$K/mavmm.params" data/kvlcc2_mavmm.params |
+    sed 's/^/  /'
 echo "wrote $K/best.params ($BEST_NAME; mavmm.params stays the plain MAVMM)"
