@@ -215,12 +215,131 @@ static void test_zigzag_metric_flat_top(void **state)
     vmm_run_free(&tr);
 }
 
+/* the value in column col (0: the run name) of the line of `vmm cv` output naming run */
+static double cv_column(const char *out, const char *run, int col)
+{
+    const char *p = strstr(out, run), *q;
+    double v = NAN;
+    int k = 0;
+    if (!p) {
+        print_error("no line for '%s' in:\n%s\n", run, out);
+        fail();
+    }
+    q = p + strlen(run);
+    if (col == 1 && sscanf(q, " %lf", &v) == 1) return v;
+    /* the last 7 fields: meas_1 pred_1 meas_2 pred_2 replay_1 replay_2 react_s (col 2..8) */
+    {
+        char line[512];
+        const char *e = strchr(q, '\n');
+        size_t n = e ? (size_t)(e - q) : strlen(q);
+        double f[32];
+        char *tok, *save = NULL;
+        if (n >= sizeof line) n = sizeof line - 1;
+        memcpy(line, q, n);
+        line[n] = '\0';
+        for (tok = strtok_r(line, " ", &save); tok && k < 32; tok = strtok_r(NULL, " ", &save))
+            if (sscanf(tok, "%lf", &f[k]) == 1 && strchr(tok, '/') == NULL && strchr(tok, '@') == NULL) k++;
+        if (k >= 8) v = f[k - 9 + col];
+    }
+    return v;
+}
+
+/* --replay-start: smoothed replays the held-out run from its first state smoothed with the model
+ * trained without it. Independent reference: the same chain by separate commands (vmm identify
+ * on the other runs, vmm filter with the identification's later-pass settings, the run's first
+ * row replaced by the smoothed state, vmm predict --manoeuvre replay:) gives the same RMSE;
+ * first-row is the default; the closed-loop zigzag does not depend on the replay's start. */
+static void test_cv_replay_start(void **state)
+{
+    static const char *const man[] = {"10/10", "-10/10", "20/20"};
+    static const char *const sc[6] = {"x0", "y0", "psi", "u", "v", "r"};
+    const char *dir = vmm_test_tmpdir();
+    char files[2048] = "", *out = malloc(65536), *out2 = malloc(65536), p[512], run0[512];
+    double rm_cv, rm_ref;
+    vmm_run r, f;
+    vmm_err err = VMM_ERR_INIT;
+    size_t i;
+    int j;
+    (void)state;
+    assert_non_null(out);
+    assert_non_null(out2);
+    if (VMM_TEST_FLOAT) {
+        printf("skipped in the float build: identification needs the double core\n");
+        free(out);
+        free(out2);
+        skip();
+        return;
+    }
+    for (i = 0; i < 3; i++) {
+        snprintf(p, sizeof p, "%s/S_%zu.csv", dir, i);
+        assert_int_equal(vmm_test_run(out, 65536,
+                                      "%s simulate --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+                                      "--manoeuvre zigzag:%s --duration 60 --dt 0.05 --out %s",
+                                      vmm_test_prog(), man[i], p),
+                         0);
+        strcat(files, " ");
+        strcat(files, p);
+    }
+    snprintf(run0, sizeof run0, "%s/S_0.csv", dir);
+    assert_int_equal(vmm_test_run(out, 65536, "%s cv --ship data/wpcc.ship --replay-start smoothed%s",
+                                  vmm_test_prog(), files),
+                     0);
+    rm_cv = cv_column(out, run0, 1);
+    /* the reference chain for the held-out S_0 */
+    assert_int_equal(
+        vmm_test_run(out2, 65536,
+                     "%s identify --ship data/wpcc.ship %s/S_1.csv %s/S_2.csv --out %s/f0.params",
+                     vmm_test_prog(), dir, dir, dir),
+        0);
+    assert_int_equal(
+        vmm_test_run(out2, 65536,
+                     "%s filter --ship data/wpcc.ship --params %s/f0.params --covariances wide --n-init 50 "
+                     "--p0 data %s --out %s/f0.csv",
+                     vmm_test_prog(), dir, run0, dir),
+        0);
+    snprintf(p, sizeof p, "%s/f0.csv", dir);
+    if (vmm_run_read(&f, p, &err) || vmm_run_read(&r, run0, &err)) fail_msg("%s", err.msg);
+    for (j = 0; j < 6; j++)
+        VMM_RUN_AT(&r, 0, vmm_run_col(&r, sc[j])) = VMM_RUN_AT(&f, 0, vmm_run_col(&f, sc[j]));
+    snprintf(p, sizeof p, "%s/S_0s.csv", dir);
+    if (vmm_run_write(&r, p, &err)) fail_msg("%s", err.msg);
+    vmm_run_free(&r);
+    vmm_run_free(&f);
+    assert_int_equal(
+        vmm_test_run(out2, 65536,
+                     "%s predict --ship data/wpcc.ship --params %s/f0.params --manoeuvre replay:%s",
+                     vmm_test_prog(), dir, p),
+        0);
+    rm_ref = line_value(out2, "rmse");
+    print_message(
+        "held-out S_0 from its smoothed first state: vmm cv %.3f m, identify + filter + predict %.5f m\n",
+        rm_cv, rm_ref);
+    assert_close(rm_cv, rm_ref, 1e-3, 0);
+    /* the default is the first row: it replays S_0 far better on these exact runs */
+    assert_int_equal(vmm_test_run(out2, 65536, "%s cv --ship data/wpcc.ship%s", vmm_test_prog(), files), 0);
+    print_message("held-out S_0 from its first row: %.3f m\n", cv_column(out2, run0, 1));
+    assert_true(cv_column(out2, run0, 1) < 0.1 * rm_cv);
+    for (j = 2; j <= 5; j++) assert_true(cv_column(out, run0, j) == cv_column(out2, run0, j));
+    {
+        char *a = malloc(65536);
+        assert_non_null(a);
+        assert_int_equal(vmm_test_run(a, 65536, "%s cv --ship data/wpcc.ship --replay-start first-row%s",
+                                      vmm_test_prog(), files),
+                         0);
+        assert_string_equal(a, out2);
+        free(a);
+    }
+    free(out);
+    free(out2);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_zigzag_metric_flat_top),
         cmocka_unit_test(test_cv_truth_zigzags),
         cmocka_unit_test(test_cv_rudder_delay),
+        cmocka_unit_test(test_cv_replay_start),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
