@@ -70,6 +70,8 @@ xflow_hyb_w30_hoem_m|$XH30 $OEM --oem-free-masses Yvdot,Yrdot,Nvdot,Nrdot
 xflow_hyb_w30_hoem_p01|$XH30 --output-error --oem-prior-weight 0.1 --oem-segment 20
 xflow_hyb_w30_hoem_p10|$XH30 --output-error --oem-prior-weight 10 --oem-segment 20
 xflow_hyb_w30_hoem_p0|$XH30 --output-error --oem-prior-weight 0 --oem-segment 20
+xflow_hyb_w30_hoem_p0_nr|$XH30 --output-error --oem-prior-weight 0 --oem-segment 20 --oem-free-masses Nrdot
+xflow_hyb_w100_hoem_p0|$BASE --model avmm --terms "$XF" $HYB --captive-weight 100 --output-error --oem-prior-weight 0 --oem-segment 20
 xflow_hyb_w100_hoem|$BASE --model avmm --terms "$XF" $HYB --captive-weight 100 $OEM
 LIST
 }
