@@ -56,58 +56,78 @@ vmm_status vmm_invdyn(vmm_real *forces, vmm_real *prime, const vmm_system *sys, 
     return VMM_OK;
 }
 
+vmm_status vmm_invdyn_layout(size_t nfree[3], size_t free_idx[3][VMM_MAX_TERMS], size_t *ntied,
+                             size_t tied_idx[VMM_MAX_TERMS], const vmm_model *m)
+{
+    size_t k;
+    int d;
+    if (!nfree || !free_idx || !ntied || !tied_idx || !m) return VMM_EINVAL;
+    if (m->nX > VMM_MAX_TERMS || m->nYN > VMM_MAX_TERMS) return VMM_ERANGE;
+    *ntied = 0;
+    for (d = 0; d < 3; d++) {
+        const unsigned char *fl = vmm_model_flags_c(m, (vmm_dof)d);
+        size_t n = vmm_model_nterms(m, (vmm_dof)d);
+        nfree[d] = 0;
+        for (k = 0; k < n; k++) {
+            if (fl[k] == VMM_TERM_FREE) free_idx[d][nfree[d]++] = k;
+            if (d == VMM_DOF_Y && fl[k] == VMM_TERM_TIED) tied_idx[(*ntied)++] = k;
+        }
+    }
+    return VMM_OK;
+}
+
 vmm_status vmm_invdyn_reg_init(vmm_invdyn_reg *id, const vmm_system *sys)
 {
-    const vmm_model *m;
-    size_t k;
     int d;
     vmm_status st;
     if (!id || !sys) return VMM_EINVAL;
     id->sys = *sys;
-    m = &id->sys.model;
-    if (m->nX > VMM_MAX_TERMS || m->nYN > VMM_MAX_TERMS) return VMM_ERANGE;
-    id->ntied = 0;
     id->nslow = 0;
-    for (d = 0; d < 3; d++) {
-        const unsigned char *fl = vmm_model_flags_c(m, (vmm_dof)d);
-        size_t n = vmm_model_nterms(m, (vmm_dof)d);
-        id->nfree[d] = 0;
-        for (k = 0; k < n; k++) {
-            if (fl[k] == VMM_TERM_FREE) id->free_idx[d][id->nfree[d]++] = k;
-            if (d == VMM_DOF_Y && fl[k] == VMM_TERM_TIED) id->tied_idx[id->ntied++] = k;
-        }
+    st = vmm_invdyn_layout(id->nfree, id->free_idx, &id->ntied, id->tied_idx, &id->sys.model);
+    if (st != VMM_OK) return st;
+    for (d = 0; d < 3; d++)
         if (id->nfree[d] == 0) return VMM_EINVAL;
-    }
     st = vmm_lsq_init(&id->acc[VMM_DOF_X], id->nfree[VMM_DOF_X], 1);
     if (st == VMM_OK) st = vmm_lsq_init(&id->acc[VMM_DOF_Y], id->nfree[VMM_DOF_Y], 1 + id->ntied);
     if (st == VMM_OK) st = vmm_lsq_init(&id->acc[VMM_DOF_N], id->nfree[VMM_DOF_N], 1);
     return st;
 }
 
-/* Label columns and features of the three dofs at one sample. */
-static vmm_status sample_rows(vmm_real feat[3][VMM_MAX_TERMS], vmm_real lab[3][VMM_LSQ_MAX_LABELS],
-                              const vmm_invdyn_reg *id, const vmm_real *x, const vmm_real *a,
-                              const vmm_controls *c)
+/* The monomials of a sample: vals[0] the X terms', vals[1] the Y/N terms' (one list for Y and N). */
+static vmm_status sample_monomials(vmm_real vals[2][VMM_MAX_TERMS], const vmm_model *m, const vmm_real *prime)
 {
-    const vmm_model *m = &id->sys.model;
-    vmm_real F[3], prime[VMM_NPRIME], vals[VMM_MAX_TERMS];
+    vmm_status st = vmm_model_monomials(vals[0], m, VMM_DOF_X, prime);
+    if (st == VMM_OK) st = vmm_model_monomials(vals[1], m, VMM_DOF_Y, prime);
+    return st;
+}
+
+vmm_status vmm_invdyn_rows(vmm_real feat[3][VMM_MAX_TERMS], vmm_real lab[3][VMM_LSQ_MAX_LABELS],
+                           const vmm_system *sys, const size_t nfree[3],
+                           const size_t free_idx[3][VMM_MAX_TERMS], size_t ntied, const size_t *tied_idx,
+                           const vmm_real *x, const vmm_real *a, const vmm_controls *c)
+{
+    const vmm_model *m;
+    vmm_real F[3], prime[VMM_NPRIME], vals[2][VMM_MAX_TERMS];
     size_t k, j;
     int d;
-    vmm_status st = vmm_invdyn(F, prime, &id->sys, x, a, c);
+    vmm_status st;
+    if (!feat || !lab || !sys || !nfree || !free_idx || (ntied > 0 && !tied_idx)) return VMM_EINVAL;
+    m = &sys->model;
+    st = vmm_invdyn(F, prime, sys, x, a, c);
     if (st != VMM_OK) return st;
+    if ((st = sample_monomials(vals, m, prime)) != VMM_OK) return st;
     for (d = 0; d < 3; d++) {
         const unsigned char *fl = vmm_model_flags_c(m, (vmm_dof)d);
         const vmm_real *coef = vmm_model_coef_c(m, (vmm_dof)d);
+        const vmm_real *v = vals[d == VMM_DOF_X ? 0 : 1];
         size_t n = vmm_model_nterms(m, (vmm_dof)d);
         vmm_real y = F[d];
-        st = vmm_model_monomials(vals, m, (vmm_dof)d, prime);
-        if (st != VMM_OK) return st;
-        for (j = 0; j < id->nfree[d]; j++) feat[d][j] = vals[id->free_idx[d][j]];
+        for (j = 0; j < nfree[d]; j++) feat[d][j] = v[free_idx[d][j]];
         for (k = 0; k < n; k++)
-            if (fl[k] == VMM_TERM_FIXED) y -= coef[k] * vals[k];
+            if (fl[k] == VMM_TERM_FIXED) y -= coef[k] * v[k];
         lab[d][0] = y;
         if (d == VMM_DOF_Y)
-            for (j = 0; j < id->ntied; j++) lab[d][1 + j] = vals[id->tied_idx[j]];
+            for (j = 0; j < ntied; j++) lab[d][1 + j] = v[tied_idx[j]];
     }
     return VMM_OK;
 }
@@ -119,7 +139,8 @@ vmm_status vmm_invdyn_reg_add(vmm_invdyn_reg *id, const vmm_real *x, const vmm_r
     int d;
     vmm_status st;
     if (!id || !x || !a || !c) return VMM_EINVAL;
-    st = sample_rows(feat, lab, id, x, a, c);
+    st = vmm_invdyn_rows(feat, lab, &id->sys, id->nfree, (const size_t(*)[VMM_MAX_TERMS])id->free_idx,
+                         id->ntied, id->tied_idx, x, a, c);
     if (st == VMM_ESPEED) {
         id->nslow++;
         return st;
@@ -199,27 +220,33 @@ vmm_status vmm_invdyn_residual(vmm_real *resid, vmm_real *label, const vmm_syste
                                const vmm_model *model, const vmm_real *x, const vmm_real *a,
                                const vmm_controls *c)
 {
-    vmm_real F[3], P[3], prime[VMM_NPRIME], vals[VMM_MAX_TERMS];
+    vmm_real F[3], P[3], prime[VMM_NPRIME], vals[2][VMM_MAX_TERMS];
     int d;
     size_t k;
     vmm_status st;
     if (!resid || !sys || !model) return VMM_EINVAL;
+    if (model->nX > VMM_MAX_TERMS || model->nYN > VMM_MAX_TERMS) return VMM_ERANGE;
     st = vmm_invdyn(F, prime, sys, x, a, c);
     if (st != VMM_OK) return st;
-    st = vmm_model_forces(P, model, prime[VMM_PU], prime[VMM_PV], prime[VMM_PR], prime[VMM_PDELTA],
-                          prime[VMM_PT]);
-    if (st != VMM_OK) return st;
+    /* the monomials once; the model's forces summed from them in vmm_model_forces' order */
+    if ((st = sample_monomials(vals, model, prime)) != VMM_OK) return st;
+    P[0] = P[1] = P[2] = VMM_R(0.0);
+    for (k = 0; k < model->nX; k++) P[0] += model->X[k] * vals[0][k];
+    for (k = 0; k < model->nYN; k++) {
+        P[1] += model->Y[k] * vals[1][k];
+        P[2] += model->N[k] * vals[1][k];
+    }
+    if (!VMM_ISFINITE(P[0]) || !VMM_ISFINITE(P[1]) || !VMM_ISFINITE(P[2])) return VMM_ENONFINITE;
     for (d = 0; d < 3; d++) resid[d] = F[d] - P[d];
     if (label) {
         for (d = 0; d < 3; d++) {
             const unsigned char *fl = vmm_model_flags_c(model, (vmm_dof)d);
             const vmm_real *coef = vmm_model_coef_c(model, (vmm_dof)d);
+            const vmm_real *v = vals[d == VMM_DOF_X ? 0 : 1];
             size_t n = vmm_model_nterms(model, (vmm_dof)d);
-            st = vmm_model_monomials(vals, model, (vmm_dof)d, prime);
-            if (st != VMM_OK) return st;
             label[d] = F[d];
             for (k = 0; k < n; k++)
-                if (fl[k] != VMM_TERM_FREE) label[d] -= coef[k] * vals[k];
+                if (fl[k] != VMM_TERM_FREE) label[d] -= coef[k] * v[k];
         }
     }
     return VMM_OK;

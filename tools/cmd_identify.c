@@ -58,6 +58,8 @@ const char vmm_help_identify[] =
     "      --oem-free-masses LIST  the output error also estimates these added masses (Xudot\n"
     "                              Yvdot Yrdot Nvdot Nrdot, comma separated, or all), the mass\n"
     "                              matrix kept positive definite (default: held at the initial's)\n"
+    "      --threads N             threads of the refinement's sensitivities, over the runs\n"
+    "                              (default: the online processors; the result is the same for any N)\n"
     "      --first FILE, --later FILE  filter settings files (vmm filter syntax) per pass\n"
     "      --thrust-from-rev       thrust predicted by the ship's propeller model from `rev`\n"
     "      --xudot physical|published  sign of the semi-empirical X_udot (default published)\n"
@@ -148,6 +150,7 @@ static int parse_table(identify_cli *c, int argc, char **argv)
                              {"--oem-segment", OPT_REAL, &o->oem_segment, NULL, 0, 1e6, NULL},
                              {"--oem-captive", OPT_CHOICE, &oem_cap, NULL, 0, 0, "yes|no"},
                              {"--oem-free-masses", OPT_STR, &masses, NULL, 0, 0, NULL},
+                             {"--threads", OPT_INT, &o->oem_threads, NULL, 1, 256, NULL},
                              OPT_END};
     const opt_spec *const tables[] = {spec, NULL};
     if (opts_list_alloc(&pos, "identify", argc)) return 1;

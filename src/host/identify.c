@@ -51,6 +51,7 @@ void vmm_identify_opts_default(vmm_identify_opts *o)
     o->oem_segment = 0;
     o->oem_captive = 1;
     o->oem_free_masses = 0;
+    o->oem_threads = 0;
 }
 
 int vmm_identify_opts_ship_preset(vmm_identify_opts *o, const char *name, vmm_err *err)
@@ -547,6 +548,7 @@ static int refine(vmm_identify_result *res, const vmm_ship *ship, const vmm_run 
             oo.captive_info[d] = res->captive_w[d] / res->captive_s2free[d];
         }
     }
+    oo.threads = o->oem_threads;
     if (!(o->oem_prior_weight >= 0) || !(o->oem_segment >= 0))
         return vmm_err_set(err, "output-error refinement: prior weight %g, segment %g s: must be >= 0",
                            o->oem_prior_weight, o->oem_segment);

@@ -107,6 +107,9 @@ typedef struct vmm_identify_opts {
                                      refinement sees the trajectories only */
     unsigned oem_free_masses;          /* the output error also estimates these added masses (bits
                                      of vmm_oem_opts.free_masses, vmm_oem_parse_masses; default 0) */
+    int oem_threads;                   /* threads of the refinement's sensitivity pass (<= 0, the
+                                     default: the online processors; the result is the same for
+                                     any number) */
 } vmm_identify_opts;
 
 /* Defaults above, covariances "wide", P0 from the initial-velocity error (VMM_P0_DATA),

@@ -19,11 +19,14 @@
  * where the simulation starts from the run's (estimated) initial state and is driven by the
  * run's measured controls: classical RK4 at the run's own sample times, the controls linear
  * between samples (the midpoint stages see their mean). Levenberg-Marquardt (Marquardt's
- * diagonal scaling) on the Gauss-Newton normal matrix, sensitivities by forward differences.
- * Tied terms follow their N counterparts; fixed terms stay fixed. On request (free_masses) the
- * added masses are parameters too (forward differences), with the mass matrix held positive
- * definite: a step that makes m' - Xudot', m' - Yvdot', I_z' - Nrdot' or the sway-yaw
- * determinant non-positive is rejected as a failed simulation is.
+ * diagonal scaling) on the Gauss-Newton normal matrix. The sensitivities are analytic: the
+ * discrete RK4 step differentiated exactly with respect to the coefficients (the model is
+ * linear in them) and the initial state (vmm/host/oem_sens.h), the runs on threads; forward
+ * differences for a parameter that is neither (and all with fd_sensitivities).
+ * Tied terms follow their N counterparts; fixed terms stay fixed.
+ * On request (free_masses) the added masses are parameters too (forward differences), with the
+ * mass matrix held positive definite: a step that makes m' - Xudot', m' - Yvdot', I_z' - Nrdot'
+ * or the sway-yaw determinant non-positive is rejected as a failed simulation is.
  *
  * Covariance of the result: sigma2 H^-1 (H = J^T J plus the priors' information) with sigma2 =
  * the data's part of J_min / (n_obs - n_param) (1 when
@@ -67,8 +70,12 @@ typedef struct vmm_oem_opts {
        free_idx: X, then Y, then N; e.g. the regression's covariance), prior_weight >= 0
        (1: C as given; 0: no prior). prior_cov NULL: no prior (default). */
     const double *prior_cov;
-    double prior_weight; /* default 1 */
-    int progress;        /* 1: one line per iteration on stderr */
+    double prior_weight;  /* default 1 */
+    int progress;         /* 1: one line per iteration on stderr */
+    int threads;          /* threads of the sensitivity pass, over the runs (<= 0, the default:
+                            the online processors); the result is the same for any number */
+    int fd_sensitivities; /* 1: every sensitivity by forward differences (one simulation per
+                             parameter), as a cross-check of the analytic ones (default 0) */
     /* Hybrid output error: every static captive test of `captive` (vmm/host/captive.h, not
        owned; NULL: none, the default) is one more residual per dof, measured minus model prime
        force (r = 0, the test's delta and thrust from captive_thrust, a vmm_captive_thrust),
