@@ -31,9 +31,9 @@ XFRD="$XF Nvdeltadelta Nrdeltadelta Nrrdelta Nvrdelta Ndeltadeltadelta"
 # R^2 both choose 0: scripts/kvlcc2_lag.sh, "Rudder lag and the tank's reversal"), then the
 # hybrid output error over 20 s segments: the captive rows (W 30) stay in its objective and
 # hold the static terms, no coefficient prior (weight 0, chosen by cross-validation over
-# 0, 0.1, 1, 10; candidate xflow_hyb_w30_hoem_p0)
-BEST_NAME=xflow_hyb_w30_hoem_p0
-BEST="$BASE --model avmm --terms \"$XF\" $HYB --captive-weight 30 --output-error --oem-prior-weight 0 --oem-segment 20"
+# 0, 0.1, 1, 10), N_rdot estimated with the coefficients (candidate xflow_hyb_w30_hoem_p0_nr)
+BEST_NAME=xflow_hyb_w30_hoem_p0_nr
+BEST="$BASE --model avmm --terms \"$XF\" $HYB --captive-weight 30 --output-error --oem-prior-weight 0 --oem-segment 20 --oem-free-masses Nrdot"
 
 cap() { # NAME SHIP PARAMS
     $VMM captive --ship "$2" --params "$3" "$CAP" --open-water "$OW" --no-table |
