@@ -179,6 +179,13 @@ static int add_name(vmm_run *run, const char *s, size_t n)
     return 0;
 }
 
+double vmm_run_limit(const char *column)
+{
+    if (!strcmp(column, "delta")) return VMM_RUN_DELTA_MAX;
+    if (!strcmp(column, "x0") || !strcmp(column, "y0")) return VMM_RUN_POS_MAX;
+    return HUGE_VAL;
+}
+
 /* The plausibility bounds of the columns with a meaning (README, "Bad input"): a NaN (missing)
  * value passes, an implausible one is an error naming line and column. */
 static int bounds_check(const vmm_run *run, const double *row, const char *name, size_t line, vmm_err *err)
@@ -189,12 +196,13 @@ static int bounds_check(const vmm_run *run, const double *row, const char *name,
         double v = row[j];
         char b[32];
         if (isnan(v)) continue;
-        if (!strcmp(c, "delta") && !(fabs(v) <= VMM_RUN_DELTA_MAX))
+        if (fabs(v) <= vmm_run_limit(c)) continue;
+        if (!strcmp(c, "delta"))
             return vmm_err_set(err,
                                "%s:%zu: column 'delta': implausible rudder angle %s rad (%.4g deg); "
                                "|delta| <= pi/2 rad (90 deg) is required (delta is in radians)",
                                name, line, vmm_shortest_g(b, v), v * 180.0 / VMM_PI_D);
-        if ((!strcmp(c, "x0") || !strcmp(c, "y0")) && !(fabs(v) <= VMM_RUN_POS_MAX))
+        if (!strcmp(c, "x0") || !strcmp(c, "y0"))
             return vmm_err_set(err,
                                "%s:%zu: column '%s': implausible position %s m; |%s| <= %g m is required",
                                name, line, c, vmm_shortest_g(b, v), c, VMM_RUN_POS_MAX);

@@ -37,6 +37,10 @@ typedef struct vmm_run {
  * missing (NaN) value passes; time must be finite and increase strictly; no value is infinite. */
 #define VMM_RUN_DELTA_MAX (VMM_PI_D / 2.0)
 #define VMM_RUN_POS_MAX   1e7
+/* The bound above of a column by name [its unit]: VMM_RUN_DELTA_MAX for delta, VMM_RUN_POS_MAX
+ * for x0 and y0, HUGE_VAL for any other column (only an infinite value is implausible there).
+ * The run reader and the LCM bridge (vmm/host/bridge.h) both check |value| <= this. */
+double vmm_run_limit(const char *column);
 
 void vmm_run_init(vmm_run *run);
 void vmm_run_free(vmm_run *run);
