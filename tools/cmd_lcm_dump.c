@@ -320,8 +320,12 @@ static int write_outputs(dump_cli *c)
                 c->log_path);
         return 1;
     }
-    if (c->model_out && !c->have_layout && add_cols(&c->rm, model_cols, NMC)) {
-        fprintf(stderr, "vmm lcm-dump: out of memory\n");
+    if (c->model_out && !c->nmodel) {
+        /* a header-only file is not a run file (vmm's reader refuses it): nothing is written */
+        fprintf(stderr,
+                "vmm lcm-dump: %s: --models: no model message (vmm.model_t) on channel '%s'; "
+                "nothing written\n",
+                c->log_path, c->ch_model);
         return 1;
     }
     if (vmm_run_write(&c->rs, c->out, &c->err) ||

@@ -12,6 +12,7 @@
 
 #include "vmm/host/bridge.h"
 #include "vmm/host/num.h"
+#include "vmm/host/run.h"
 #include "vmm/rk4.h"
 
 typedef struct sample {
@@ -99,7 +100,17 @@ struct vmm_bridge {
     vmm_lcm_prediction wpred;     /* the worker's scratch */
     unsigned char wbuf[VMM_LCM_PREDICTION_SIZE];
     adapt_state *as; /* online adaptation, NULL when off */
+    /* the plausibility bounds of the fields [their units] and their rate-limited notes */
+    double limit[VMM_BRIDGE_NFIELD];
+    int noted[VMM_BRIDGE_NFIELD];                /* a note was printed */
+    int64_t note_utime[VMM_BRIDGE_NFIELD];       /* the utime of the last one */
+    unsigned long note_quiet[VMM_BRIDGE_NFIELD]; /* implausible values since, without a note */
 };
+
+static const char *const field_name[VMM_BRIDGE_NFIELD] = {"x0", "y0", "psi", "delta", "thrust", "rev"};
+static const char *const field_unit[VMM_BRIDGE_NFIELD] = {"m", "m", "rad", "rad", "N", "1/s"};
+#define NOTE_EVERY_US INT64_C(10000000) /* at most one note per field per 10 s of message time */
+#define GRAVITY       9.80665           /* [m/s^2], the thrust bound m g */
 
 static void *worker_main(void *arg);
 
@@ -149,6 +160,18 @@ static int check_options(const vmm_bridge_options *o, vmm_err *err)
     if (o->filter.n_init < 2 || o->filter.n_init > VMM_BRIDGE_INIT_MAX / 2)
         return vmm_err_set(err, "option --n-init: %d outside 2..%d", o->filter.n_init,
                            VMM_BRIDGE_INIT_MAX / 2);
+    if (!strcmp(o->ch_state, o->ch_meas))
+        return vmm_err_set(err, "option --state-channel: '%s' is the measurement channel", o->ch_state);
+    if (o->pred_every && (!strcmp(o->ch_pred, o->ch_meas) || !strcmp(o->ch_pred, o->ch_state)))
+        return vmm_err_set(err, "option --pred-channel: '%s' is the %s channel", o->ch_pred,
+                           strcmp(o->ch_pred, o->ch_meas) ? "state" : "measurement");
+    if (o->adapt && o->ch_model &&
+        (!strcmp(o->ch_model, o->ch_meas) || !strcmp(o->ch_model, o->ch_state) ||
+         (o->pred_every && !strcmp(o->ch_model, o->ch_pred))))
+        return vmm_err_set(err, "option --model-channel: '%s' is the %s channel", o->ch_model,
+                           !strcmp(o->ch_model, o->ch_meas)    ? "measurement"
+                           : !strcmp(o->ch_model, o->ch_state) ? "state"
+                                                               : "prediction");
     if (!(o->max_gap > 0)) return vmm_err_set(err, "option --max-gap: must be > 0");
     if (!(o->gap_factor >= 1)) return vmm_err_set(err, "option --gap-factor: must be >= 1");
     if (!(o->max_jump > 0 && o->max_jump <= 1e9))
@@ -255,6 +278,11 @@ vmm_bridge *vmm_bridge_new(const vmm_system *sys, const vmm_bridge_options *opt,
     b->emit = emit;
     b->user = user;
     b->max_jump_us = (int64_t)(opt->max_jump * 1e6);
+    {
+        int k;
+        for (k = 0; k < VMM_BRIDGE_NFIELD; k++) b->limit[k] = vmm_run_limit(field_name[k]);
+        b->limit[VMM_BRIDGE_FIELD_THRUST] = (double)sys->ship.m * GRAVITY;
+    }
     if (opt->adapt && adapt_new(b, opt, err)) {
         free(b->as);
         free(b);
@@ -314,6 +342,19 @@ void vmm_bridge_print_summary(FILE *f, const vmm_bridge *b)
             n->received, n->undecodable, n->dropped, n->masked, n->accepted, n->rejected, n->predict_only,
             n->gaps, n->reinit, n->errors, n->states, n->predictions, n->publish_failed, n->time_rejected,
             n->rebased, n->pred_dropped);
+    {
+        int k, any = 0;
+        for (k = 0; k < VMM_BRIDGE_NFIELD; k++)
+            fprintf(f, "implausible_%s %lu\n", field_name[k], n->implausible[k]);
+        for (k = 0; k < VMM_BRIDGE_NFIELD; k++) {
+            if (!n->implausible[k]) continue;
+            fprintf(stderr, "%s %s %lu", any ? "," : "bridge: implausible values masked:", field_name[k],
+                    n->implausible[k]);
+            any = 1;
+        }
+        if (any) fprintf(stderr, " (of %lu messages)\n", n->received);
+    }
+    if (!n->received) fprintf(stderr, "bridge: no message received on channel '%s'\n", b->opt.ch_meas);
     if (b->as)
         fprintf(f,
                 "adapt_pushed %lu\nadapt_used %lu\nadapt_gated %lu\ntests %lu\nswitches %lu\n"
@@ -1047,6 +1088,30 @@ static int process(vmm_bridge *b, const sample *s)
     return 1;
 }
 
+/* 1 when field k (valid bit set: bit) is usable: valid, finite and within its bound. An
+ * implausible value is counted, with a note (rate-limited per field in message time). */
+static int field_ok(vmm_bridge *b, int k, int bit, double v, int64_t utime)
+{
+    int64_t d;
+    if (!bit || !isfinite(v)) return 0;
+    if (fabs(v) <= b->limit[k]) return 1;
+    b->n.implausible[k]++;
+    if (!b->opt.verbose) return 0;
+    if (b->noted[k] && !vmm_utime_diff(&d, utime, b->note_utime[k]) && d >= 0 && d < NOTE_EVERY_US) {
+        b->note_quiet[k]++;
+        return 0;
+    }
+    fprintf(stderr, "bridge: utime %lld: field '%s' = %.6g %s is implausible (|%s| <= %.6g %s%s): masked",
+            (long long)utime, field_name[k], v, field_unit[k], field_name[k], b->limit[k], field_unit[k],
+            k == VMM_BRIDGE_FIELD_THRUST ? ", the ship's weight m g" : "");
+    if (b->note_quiet[k]) fprintf(stderr, "; %lu more since the last note", b->note_quiet[k]);
+    fputc('\n', stderr);
+    b->noted[k] = 1;
+    b->note_utime[k] = utime;
+    b->note_quiet[k] = 0;
+    return 0;
+}
+
 int vmm_bridge_feed_msg(vmm_bridge *b, const vmm_lcm_measurement *m)
 {
     sample s;
@@ -1057,17 +1122,21 @@ int vmm_bridge_feed_msg(vmm_bridge *b, const vmm_lcm_measurement *m)
     s.z[0] = (vmm_real)m->x0;
     s.z[1] = (vmm_real)m->y0;
     s.z[2] = (vmm_real)m->psi;
-    if ((v & VMM_LCM_VALID_X0) && isfinite(m->x0)) s.mask |= VMM_EKF_MEAS_X0;
+    if (field_ok(b, VMM_BRIDGE_FIELD_X0, v & VMM_LCM_VALID_X0, m->x0, m->utime)) s.mask |= VMM_EKF_MEAS_X0;
     else masked = 1;
-    if ((v & VMM_LCM_VALID_Y0) && isfinite(m->y0)) s.mask |= VMM_EKF_MEAS_Y0;
+    if (field_ok(b, VMM_BRIDGE_FIELD_Y0, v & VMM_LCM_VALID_Y0, m->y0, m->utime)) s.mask |= VMM_EKF_MEAS_Y0;
     else masked = 1;
-    if ((v & VMM_LCM_VALID_PSI) && isfinite(m->psi)) s.mask |= VMM_EKF_MEAS_PSI;
+    if (field_ok(b, VMM_BRIDGE_FIELD_PSI, v & VMM_LCM_VALID_PSI, m->psi, m->utime))
+        s.mask |= VMM_EKF_MEAS_PSI;
     else masked = 1;
-    if ((v & VMM_LCM_VALID_DELTA) && isfinite(m->delta)) b->c_hold.delta = (vmm_real)m->delta;
+    if (field_ok(b, VMM_BRIDGE_FIELD_DELTA, v & VMM_LCM_VALID_DELTA, m->delta, m->utime))
+        b->c_hold.delta = (vmm_real)m->delta;
     else masked = 1;
-    if ((v & VMM_LCM_VALID_THRUST) && isfinite(m->thrust)) b->c_hold.thrust = (vmm_real)m->thrust;
+    if (field_ok(b, VMM_BRIDGE_FIELD_THRUST, v & VMM_LCM_VALID_THRUST, m->thrust, m->utime))
+        b->c_hold.thrust = (vmm_real)m->thrust;
     else if (b->sys.thrust_source == VMM_THRUST_GIVEN) masked = 1;
-    if ((v & VMM_LCM_VALID_REV) && isfinite(m->rev)) b->c_hold.rev = (vmm_real)m->rev;
+    if (field_ok(b, VMM_BRIDGE_FIELD_REV, v & VMM_LCM_VALID_REV, m->rev, m->utime))
+        b->c_hold.rev = (vmm_real)m->rev;
     else if (b->sys.thrust_source == VMM_THRUST_FROM_REV) masked = 1;
     s.c = b->c_hold;
     s.masked = masked;

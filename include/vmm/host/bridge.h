@@ -11,7 +11,12 @@
  *     max_jump after the previous rejected one) does the bridge re-initialise on it (rebased,
  *     one line on stderr) with the last of them;
  *   - otherwise utime <= the last processed utime (duplicate or backwards): dropped, counted;
- *   - a field is masked when its valid bit is clear or its value is not finite; a masked
+ *   - a field is masked when its valid bit is clear, its value is not finite, or it is
+ *     implausible: |x0|, |y0| > VMM_RUN_POS_MAX, |delta| > VMM_RUN_DELTA_MAX (the run reader's
+ *     bounds, vmm_run_limit in vmm/host/run.h) or |thrust| > the ship's weight m g (9.80665
+ *     m/s^2); an implausible value is a fault, counted per field (implausible[]), with a line
+ *     on stderr naming the field, the utime and the bound (verbose; at most one per field per
+ *     10 s of message time, the lines left out counted in the next one); a masked
  *     control holds its last valid value (0 before any), masked positions are left out of the
  *     update (vmm_ekf_update's mask);
  *   - until the filter is initialised the messages are buffered (n_init of them with all of
@@ -97,6 +102,16 @@ extern "C" {
 #define VMM_BRIDGE_CH_MODEL "VMM_MODEL"
 enum { VMM_BRIDGE_ADAPT_EKF = 0, VMM_BRIDGE_ADAPT_KINEMATIC = 1 };
 #define VMM_BRIDGE_INIT_MAX 64
+/* The measurement fields, in the order of vmm.measurement_t (the index of implausible[]). */
+enum {
+    VMM_BRIDGE_FIELD_X0,
+    VMM_BRIDGE_FIELD_Y0,
+    VMM_BRIDGE_FIELD_PSI,
+    VMM_BRIDGE_FIELD_DELTA,
+    VMM_BRIDGE_FIELD_THRUST,
+    VMM_BRIDGE_FIELD_REV,
+    VMM_BRIDGE_NFIELD
+};
 
 typedef struct vmm_bridge_options {
     const char *ch_meas, *ch_state, *ch_pred; /* channel names */
@@ -170,6 +185,8 @@ typedef struct vmm_bridge_counts {
     unsigned long tests_void;   /* tests abandoned (re-initialisation, too few paired NIS,
                                      candidate not usable) */
     unsigned long models;       /* vmm.model_t published */
+    /* implausible values masked, per field (VMM_BRIDGE_FIELD_*) */
+    unsigned long implausible[VMM_BRIDGE_NFIELD];
 } vmm_bridge_counts;
 
 /* Where encoded output goes: (channel, bytes). Returns 0 on success. */
@@ -177,7 +194,9 @@ typedef int (*vmm_bridge_emit_fn)(void *user, const char *channel, const unsigne
 
 typedef struct vmm_bridge vmm_bridge;
 
-/* The defaults above (channels VMM_MEASUREMENT, VMM_STATE, VMM_PREDICTION). */
+/* The defaults above (channels VMM_MEASUREMENT, VMM_STATE, VMM_PREDICTION). vmm_bridge_new
+ * refuses two uses of one channel: the measurement, state, prediction (pred_every > 0) and
+ * model (adapt) channels must differ. */
 void vmm_bridge_options_default(vmm_bridge_options *opt);
 #define VMM_BRIDGE_OPTIONS_HELP                                                                              \
     "    --channel C        measurement channel (VMM_MEASUREMENT)\n"                                         \
@@ -192,7 +211,7 @@ void vmm_bridge_options_default(vmm_bridge_options *opt);
     "    --max-jump S       a utime more than S [s] after or before the last is rejected (60)\n"             \
     "    --jump-confirm K   K consecutive messages on a new time base re-initialise on it (3)\n"             \
     "    --skip-corrupt     corrupt log events and rejected utimes are counted, not an error\n"              \
-    "    --quiet            no line per re-initialisation\n"                                                 \
+    "    --quiet            no line per re-initialisation or implausible field value\n"                      \
     "    --pred-inline      predictions computed on the measurement path, in order, every one\n"             \
     "                       published (reproducible; default: on a worker thread, the newest\n"              \
     "                       state's prediction, older requests dropped and counted)\n"                       \
@@ -246,7 +265,9 @@ void vmm_bridge_flush(vmm_bridge *b);
 
 /* Counts; with pred_async, predictions and pred_dropped are final after vmm_bridge_flush. */
 const vmm_bridge_counts *vmm_bridge_counts_get(const vmm_bridge *b);
-/* The summary lines "name value" of the counts. */
+/* The summary lines "name value" of the counts (implausible_x0 ... implausible_rev: the
+ * implausible values masked per field). On stderr besides: "no message received" when none
+ * was, and a line with the fields that had implausible values. */
 void vmm_bridge_print_summary(FILE *f, const vmm_bridge *b);
 
 /* The prediction of the bridge's current filtered state (utime of that state); VMM_EINVAL
