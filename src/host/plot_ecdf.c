@@ -39,12 +39,13 @@ void vmm_plot_ecdf_init(vmm_plot_ecdf *e)
 void vmm_plot_ecdf_free(vmm_plot_ecdf *e)
 {
     free(e->val);
+    free(e->failed);
     vmm_plot_ecdf_init(e);
 }
 
 int vmm_plot_ecdf_from_run(vmm_plot_ecdf *e, const vmm_run *run, const char *path, vmm_err *err)
 {
-    int cd = vmm_run_col(run, "draw"), cols[VMM_PLOT_ECDF_MAXM], lim[VMM_PLOT_ECDF_MAXM], k;
+    int cd = vmm_run_col(run, "draw"), cf = vmm_run_col(run, "failed"), cols[VMM_PLOT_ECDF_MAXM], lim[VMM_PLOT_ECDF_MAXM], k;
     size_t i, nd = 0, j;
     int nominal_row = -1;
     vmm_plot_ecdf_free(e);
@@ -82,22 +83,33 @@ int vmm_plot_ecdf_from_run(vmm_plot_ecdf *e, const vmm_run *run, const char *pat
     }
     if (nd == 0) return vmm_err_set(err, "%s: no draw (rows with draw >= 1)", path);
     e->val = malloc(nd * e->nm * sizeof *e->val);
-    if (!e->val) return vmm_err_set(err, "%s: out of memory", path);
+    e->failed = calloc(nd, 1);
+    if (!e->val || !e->failed) return vmm_err_set(err, "%s: out of memory", path);
     e->n = nd;
+    if (cf >= 0)
+        for (i = 0, j = 0; i < run->n; i++) {
+            double fv = VMM_RUN_AT(run, i, cf);
+            if ((int)i == nominal_row) continue;
+            if (fv != 0 && fv != 1)
+                return vmm_err_set(err, "%s:%zu: column 'failed': %.17g is not 0 or 1", path,
+                                   vmm_run_line(run, i), fv);
+            e->failed[j++] = fv == 1;
+        }
     for (k = 0; k < (int)e->nm; k++) {
         e->nominal[k] = nominal_row >= 0 ? VMM_RUN_AT(run, (size_t)nominal_row, cols[k]) : NAN;
         e->limit[k] = NAN;
         for (i = 0, j = 0; i < run->n; i++) {
             if (lim[k] >= 0 && !isfinite(e->limit[k])) e->limit[k] = VMM_RUN_AT(run, i, lim[k]);
             if ((int)i == nominal_row) continue;
-            e->val[(size_t)k * nd + j++] = VMM_RUN_AT(run, i, cols[k]);
+            e->val[(size_t)k * nd + j] = e->failed[j] ? NAN : VMM_RUN_AT(run, i, cols[k]);
+            j++;
         }
     }
     return 0;
 }
 
-int vmm_plot_ecdf_set(vmm_plot_ecdf *e, const vmm_metrics *nominal, const vmm_metrics *draws, size_t n,
-                      vmm_err *err)
+int vmm_plot_ecdf_set(vmm_plot_ecdf *e, const vmm_metrics *nominal, const vmm_metrics *draws,
+                      const unsigned char *failed, size_t n, vmm_err *err)
 {
     size_t k, i;
     int zz = nominal->is_zigzag;
@@ -105,7 +117,8 @@ int vmm_plot_ecdf_set(vmm_plot_ecdf *e, const vmm_metrics *nominal, const vmm_me
     e->nm = zz ? 2 : 3;
     e->n = n;
     e->val = malloc((n ? n : 1) * e->nm * sizeof *e->val);
-    if (!e->val) return vmm_err_set(err, "Monte Carlo metrics: out of memory");
+    e->failed = calloc(n ? n : 1, 1);
+    if (!e->val || !e->failed) return vmm_err_set(err, "Monte Carlo metrics: out of memory");
     for (k = 0; k < e->nm; k++) {
         int ki = zz ? 3 + (int)k : (int)k;
         snprintf(e->name[k], sizeof e->name[0], "%s", known[ki]);
@@ -126,7 +139,10 @@ int vmm_plot_ecdf_set(vmm_plot_ecdf *e, const vmm_metrics *nominal, const vmm_me
     }
     for (i = 0; i < n; i++) {
         const vmm_metrics *m = &draws[i];
-        if (zz) {
+        e->failed[i] = failed && failed[i];
+        if (e->failed[i]) {
+            for (k = 0; k < e->nm; k++) e->val[k * n + i] = NAN;
+        } else if (zz) {
             e->val[i] = m->first_overshoot;
             e->val[n + i] = m->second_overshoot;
         } else {
@@ -143,7 +159,7 @@ int vmm_plot_ecdf_write(const vmm_plot_ecdf *e, const char *path, vmm_err *err)
     vmm_run r;
     size_t i, k;
     int rc = -1;
-    double row[1 + 2 * VMM_PLOT_ECDF_MAXM];
+    double row[2 + 2 * VMM_PLOT_ECDF_MAXM];
     vmm_run_init(&r);
     if (vmm_run_add_col(&r, "draw") < 0) goto oom;
     for (k = 0; k < e->nm; k++)
@@ -153,12 +169,14 @@ int vmm_plot_ecdf_write(const vmm_plot_ecdf *e, const char *path, vmm_err *err)
         snprintf(ln, sizeof ln, "%s_limit", e->name[k]);
         if (vmm_run_add_col(&r, ln) < 0) goto oom;
     }
+    if (vmm_run_add_col(&r, "failed") < 0) goto oom;
     for (i = 0; i <= e->n; i++) {
         row[0] = (double)i;
         for (k = 0; k < e->nm; k++) {
             row[1 + k] = i == 0 ? e->nominal[k] : e->val[k * e->n + i - 1];
             row[1 + e->nm + k] = e->limit[k];
         }
+        row[1 + 2 * e->nm] = i > 0 && e->failed && e->failed[i - 1] ? 1 : 0;
         if (vmm_run_append(&r, row)) goto oom;
     }
     rc = vmm_run_write(&r, path, err);
@@ -177,13 +195,19 @@ typedef struct ecdf_ctx {
     double *sorted; /* one metric's finite draws */
 } ecdf_ctx;
 
-/* A vertical line at x with a rotated label beside it. */
-static void vline(FILE *f, double x, const char *color, const char *dt, double lw)
+/* The draws of e that failed (left out of the statistics). */
+static size_t ecdf_nfailed(const vmm_plot_ecdf *e)
 {
-    fprintf(
-        f,
-        "set arrow from first %.10g, graph 0 to first %.10g, graph 1 nohead lw %g dt %s lc rgb '%s' front\n",
-        x, x, lw, dt, color);
+    size_t i, nf = 0;
+    for (i = 0; e->failed && i < e->n; i++) nf += e->failed[i] != 0;
+    return nf;
+}
+
+/* A vertical line at x with a rotated label beside it. */
+static void vline(FILE *f, double x, const char *color, const char *dt, double lw, const char *layer)
+{
+    fprintf(f, "set arrow from first %.10g, graph 0 to first %.10g, graph 1 nohead lw %g dt %s lc rgb '%s' %s\n",
+            x, x, lw, dt, color, layer);
 }
 
 static void put_metric(FILE *f, ecdf_ctx *x, size_t k, double panel_w)
@@ -193,10 +217,10 @@ static void put_metric(FILE *f, ecdf_ctx *x, size_t k, double panel_w)
     int ki = known_index(e->name[k]);
     const char *label = ki >= 0 ? known_label[ki] : e->name[k];
     double *s = x->sorted, p25, p975, lo, hi, span, lim = e->limit[k], nom = e->nominal[k];
-    size_t n = 0, i;
+    size_t n = 0, i, nok = e->n - ecdf_nfailed(e);
     for (i = 0; i < e->n; i++) {
         double v = e->val[k * e->n + i];
-        if (isfinite(v)) s[n++] = v;
+        if (isfinite(v) && !(e->failed && e->failed[i])) s[n++] = v;
     }
     qsort(s, n, sizeof *s, vmm_cmp_double);
     p25 = vmm_mc_percentile(s, n, 2.5);
@@ -224,8 +248,10 @@ static void put_metric(FILE *f, ecdf_ctx *x, size_t k, double panel_w)
         }
         lo -= 0.08 * span;
         hi += 0.08 * span;
-        fprintf(f, "\n# %s: %zu of %zu draws finite; 2.5 and 97.5 percentiles %.10g %.10g\n$ecdf%zu << EOD\n",
-                e->name[k], n, e->n, p25, p975, k + 1);
+        fprintf(f,
+                "\n# %s: %zu of the %zu draws that did not fail reached it (%zu failed); 2.5 and 97.5 "
+                "percentiles %.10g %.10g\n$ecdf%zu << EOD\n",
+                e->name[k], n, nok, e->n - nok, p25, p975, k + 1);
         fputs("# value fraction of draws <= value\n", f);
         vmm_gp_num(f, s[0]);
         fputs(" 0\n", f);
@@ -238,8 +264,13 @@ static void put_metric(FILE *f, ecdf_ctx *x, size_t k, double panel_w)
         fprintf(f, "set xrange [%.10g:%.10g]\nset yrange [0:1.0]\n", lo, hi);
         vmm_gp_tics_for_range(f, "xtics", lo, hi, panel_w > 330 ? 5 : panel_w > 220 ? 3 : 2);
         fputs("set ytics 0.2\nset mytics 2\n", f);
-        fprintf(f, "set title \"%s\\n95 %% of the draws in [%.4g, %.4g] %s\" noenhanced\n", label, p25, p975,
-                unit);
+        /* the ECDF rises to 1 over the draws that reached the metric: say over how many */
+        if (n < nok)
+            fprintf(f, "set title \"%s: %zu draws (%zu did not reach it)\\n95 %% in [%.4g, %.4g] %s\" noenhanced\n",
+                    label, n, nok - n, p25, p975, unit);
+        else
+            fprintf(f, "set title \"%s: %zu draws\\n95 %% in [%.4g, %.4g] %s\" noenhanced\n", label, n, p25,
+                    p975, unit);
         fprintf(f, "set xlabel '%s [%s]'\nset ylabel 'fraction of draws ≤ x'\n", label, unit);
         fprintf(f,
                 "set object 1 rect from first %.10g, graph 0 to first %.10g, graph 1 fc rgb '#dbe9f6' "
@@ -263,14 +294,15 @@ static void put_metric(FILE *f, ecdf_ctx *x, size_t k, double panel_w)
                     p975, p975, r ? "left" : "right", r ? "0.5" : "-0.5");
         }
         if (isfinite(nom)) {
-            vline(f, nom, "#2ca02c", "2", 1.5);
+            /* behind the curve and the (opaque) percentile labels, which it must not cross */
+            vline(f, nom, "#2ca02c", "2", 1.5, "back");
             fprintf(f,
                     "set label 3 'nominal %.4g' at first %.10g, graph 0.5 rotate by 90 center offset -0.9,0 "
                     "tc rgb '#2ca02c' font ',9' front\n",
                     nom, nom);
         }
         if (on) {
-            vline(f, lim, "#cc0000", "1", 2.5);
+            vline(f, lim, "#cc0000", "1", 2.5, "front");
             fprintf(
                 f,
                 "set label 4 'IMO limit %.4g %s' at first %.10g, graph 0.5 rotate by 90 center offset 1.1,0 "
@@ -314,10 +346,12 @@ static int write_ecdf(FILE *f, int ext, const char *outbase, const char *dir, co
     ecdf_ctx *x = vctx;
     const vmm_plot_ecdf *e = x->e;
     int w = x->o->width > 0 ? x->o->width : 460 * (int)e->nm + 60, h = x->o->height > 0 ? x->o->height : 520;
-    size_t k, nc = e->nm, nr = 1;
+    size_t k, nc = e->nm, nr = 1, nf = ecdf_nfailed(e);
+    char cnt[128];
     (void)err;
-    /* the panels side by side, or one above the other in a narrow picture */
-    while (nc > 1 && (double)w / (double)nc < 300) nc--;
+    /* the panels side by side, or one above the other in a narrow picture (a panel's subtitle
+     * needs about 380 px) */
+    while (nc > 1 && (double)w / (double)nc < 380) nc--;
     nr = (e->nm + nc - 1) / nc;
     vmm_gp_header(f, "Monte Carlo metrics: the ECDF over the draws, 95 % interval, IMO limit", dir,
                   scriptbase, NULL);
@@ -326,10 +360,12 @@ static int write_ecdf(FILE *f, int ext, const char *outbase, const char *dir, co
             "set multiplot layout %zu,%zu margins char 11, char 4, char 4, char %s spacing char 12, char 8",
             nr, nc, x->o->title ? "7" : "5");
     fputs(" title ", f);
+    if (nf) snprintf(cnt, sizeof cnt, "%zu Monte Carlo draws, %zu failed (left out)", e->n, nf);
+    else snprintf(cnt, sizeof cnt, "%zu Monte Carlo draws", e->n);
     if (x->o->title) {
         vmm_gp_text_wrap(f, x->o->title, (size_t)w / 9);
-        fprintf(f, ".\"\\n%zu Monte Carlo draws\"", e->n);
-    } else fprintf(f, "'%zu Monte Carlo draws'", e->n);
+        fprintf(f, ".\"\\n%s\"", cnt);
+    } else fprintf(f, "'%s'", cnt);
     fputs(" noenhanced\nunset key\nset style textbox opaque noborder margins 0.5,0.5\n", f);
     for (k = 0; k < e->nm; k++) put_metric(f, x, k, (double)w / (double)nc - 130);
     fputs("unset multiplot\n", f);
@@ -349,7 +385,7 @@ int vmm_plot_ecdf_draw(const vmm_plot_ecdf *e, const char *out, const vmm_plot_o
     if (!e || e->n == 0 || e->nm == 0) return vmm_err_set(err, "plot ecdf: no draws");
     for (k = 0; k < e->nm; k++) {
         int any = 0;
-        for (i = 0; i < e->n; i++) any |= isfinite(e->val[k * e->n + i]) != 0;
+        for (i = 0; i < e->n; i++) any |= isfinite(e->val[k * e->n + i]) && !(e->failed && e->failed[i]);
         if (!any) return vmm_err_set(err, "plot ecdf: metric '%s': no draw reached it (all NaN)", e->name[k]);
     }
     x.e = e;

@@ -1,11 +1,13 @@
 /* src/host/plot_mc.c -- Monte Carlo realisations of a prediction drawn with vmm plot (plot_mc.h). */
 #include "vmm/host/plot_mc.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
 
+#include "vmm/host/metrics.h"
 #include "vmm/host/montecarlo.h"
 #include "vmm/host/plot_fit.h"
 #include "vmm/host/rng.h"
@@ -20,9 +22,11 @@ static int sibling(char *dst, size_t size, const char *out, const char *suffix, 
     return 0;
 }
 
-/* The metrics picture of the draws beside out: OUT.ecdf.EXT, and the draws OUT.draws.csv. */
-static int draw_metrics(const char *out, const vmm_metrics *nominal, const vmm_metrics *draws, size_t n,
-                        const char *label, const vmm_plot_opts *popts, vmm_err *err)
+/* The metrics picture of the draws beside out: OUT.ecdf.EXT, and the draws OUT.draws.csv. draws[n]
+ * are all the draws, failed[i] nonzero for a draw left out of the statistics. */
+static int draw_metrics(const char *out, const vmm_metrics *nominal, const vmm_metrics *draws,
+                        const unsigned char *failed, size_t n, const char *label, const vmm_plot_opts *popts,
+                        vmm_err *err)
 {
     vmm_plot_opts o;
     char pic[4096], csv[4096];
@@ -37,7 +41,7 @@ static int draw_metrics(const char *out, const vmm_metrics *nominal, const vmm_m
     if (sibling(pic, sizeof pic, out, dot && !strcasecmp(dot, ".png") ? ".ecdf.png" : ".ecdf.svg", err) ||
         sibling(csv, sizeof csv, out, ".draws.csv", err))
         return -1;
-    if (vmm_plot_ecdf_set(&e, nominal, draws, n, err) == 0 && vmm_plot_ecdf_write(&e, csv, err) == 0 &&
+    if (vmm_plot_ecdf_set(&e, nominal, draws, failed, n, err) == 0 && vmm_plot_ecdf_write(&e, csv, err) == 0 &&
         vmm_plot_ecdf_draw(&e, pic, &o, err) == 0)
         rc = 0;
     vmm_plot_ecdf_free(&e);
@@ -53,13 +57,15 @@ int vmm_plot_monte_carlo(const char *out, const vmm_system *sys, const vmm_manoe
     vmm_system *s = malloc(sizeof *s);
     vmm_run wide;
     vmm_metrics nominal, *met = n > 0 ? malloc((size_t)n * sizeof *met) : NULL;
+    unsigned char *failed = n > 0 ? calloc((size_t)n, 1) : NULL;
     vmm_manoeuvre mi = *man;
     vmm_rng rng;
+    vmm_plot_opts o;
+    char title[1024];
     size_t nok = 0, nfail = 0;
     int i, rc = -1, ct;
-    double T;
     vmm_run_init(&wide);
-    if (!m || !s || (n > 0 && !met)) {
+    if (!m || !s || (n > 0 && (!met || !failed))) {
         vmm_err_set(err, "out of memory");
         goto done;
     }
@@ -76,9 +82,10 @@ int vmm_plot_monte_carlo(const char *out, const vmm_system *sys, const vmm_manoe
         vmm_err_set(err, "Monte Carlo plot: the nominal prediction has no time column or fewer than 2 rows");
         goto done;
     }
-    T = VMM_RUN_AT(&wide, wide.n - 1, ct);
     if (vmm_mc_init_params(m, &sys->model, params_path, NULL, NULL, 0, err)) goto done;
     vmm_rng_seed(&rng, seed);
+    /* every draw exactly as vmm_predict_monte_carlo makes it (the same manoeuvre, its own default
+     * end, the same test of completion), so the picture holds the draws its statistics use */
     for (i = 0; i < n; i++) {
         vmm_model draw;
         vmm_run r;
@@ -86,21 +93,34 @@ int vmm_plot_monte_carlo(const char *out, const vmm_system *sys, const vmm_manoe
         char name[64];
         vmm_run_init(&r);
         mi = *man;
-        mi.duration = T; /* the nominal's duration: the same output grid */
         snprintf(name, sizeof name, "draw %d", i + 1);
         if (vmm_mc_draw(&draw, m, &rng) ||
             vmm_system_init(s, &sys->ship, &draw, sys->thrust_source) != VMM_OK ||
-            vmm_manoeuvre_run(&met[nok], &r, s, &mi, opts, NULL, &e2) ||
-            vmm_plot_mc_append(&wide, &r, nok + 1, name, &e2)) {
+            vmm_predict_manoeuvre(&met[i], s, &mi, opts, &r, &e2)) {
+            vmm_metrics_clear(&met[i]); /* not reached: left out of the statistics */
+            failed[i] = 1;
             nfail++;
         } else {
+            /* drawn over the nominal's time grid: its rows up to the nominal's end, without a last
+             * row at the draw's own end off the grid */
+            int tr = vmm_run_col(&r, "time");
+            if (r.n > wide.n) r.n = wide.n;
+            if (tr >= 0 && r.n > 0 &&
+                fabs(VMM_RUN_AT(&r, r.n - 1, tr) - VMM_RUN_AT(&wide, r.n - 1, ct)) >
+                    1e-9 * fmax(1, fabs(VMM_RUN_AT(&wide, r.n - 1, ct))))
+                r.n--;
+            if (vmm_plot_mc_append(&wide, &r, nok + 1, name, &e2)) {
+                vmm_run_free(&r);
+                *err = e2;
+                goto done;
+            }
             nok++;
         }
         vmm_run_free(&r);
     }
     if (nfailed) *nfailed = nfail;
     if (nok == 0) {
-        vmm_err_set(err, "Monte Carlo plot: none of the %d draws completed", n);
+        vmm_err_set(err, "Monte Carlo plot: none of the %d draws completed the manoeuvre", n);
         goto done;
     }
     if (keep_csv) {
@@ -110,12 +130,19 @@ int vmm_plot_monte_carlo(const char *out, const vmm_system *sys, const vmm_manoe
         snprintf(csv, sizeof csv, "%.*s.mc.csv", (int)stem, out);
         if (vmm_run_write(&wide, csv, err)) goto done;
     }
-    if (vmm_plot_prediction(&wide, label, out, popts, err)) goto done;
+    /* the track picture says how many draws it holds and how many failed */
+    if (popts) o = *popts;
+    else vmm_plot_opts_init(&o);
+    snprintf(title, sizeof title, "%s%s%zu of %d Monte Carlo draws completed, %zu failed (left out)",
+             o.title ? o.title : label ? label : "", o.title || label ? ": " : "", nok, n, nfail);
+    o.title = title;
+    if (vmm_plot_prediction(&wide, label, out, &o, err)) goto done;
     /* the metrics of the same draws (located by the events, as vmm_predict_monte_carlo's) */
-    if (draw_metrics(out, &nominal, met, nok, label, popts, err)) goto done;
+    if (draw_metrics(out, &nominal, met, failed, (size_t)n, label, popts, err)) goto done;
     rc = 0;
 done:
     free(met);
+    free(failed);
     vmm_run_free(&wide);
     free(m);
     free(s);
