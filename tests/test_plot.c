@@ -1868,14 +1868,18 @@ static void test_fit_annotations(void **state)
         assert_non_null(s);
         {
             const char *f[] = {"set xlabel 'advance [m]'", "set xlabel 'tactical diameter [m]'",
-                               "set ylabel 'fraction of draws ≤ x'", "95 % of the draws in [10.5, 29.5] m\"",
+                               "set ylabel 'fraction of draws ≤ x'",
+                               "advance: 41 draws\\n95 % in [10.5, 29.5] m\"",
+                               /* the transfer's ECDF over the 40 draws that reached it, and says so */
+                               "transfer: 40 draws (1 did not reach it)\\n95 % in [",
                                "set object 1 rect from first 10.5, graph 0 to first 29.5, graph 1",
                                "'2.5 %: 10.5'", "'97.5 %: 29.5'", "'IMO limit 32 m'",
                                "set arrow from first 32, graph 0 to first 32, graph 1 nohead", "'nominal 20'",
                                "IMO limit 400 m\\noff the scale,",
                                /* 400 - 97.5 % of the tactical diameter (59) */
-                               "341 m beyond\\nthe 95 % interval", "40 of 41 draws finite", "with steps",
-                               "'41 Monte Carlo draws'", NULL};
+                               "341 m beyond\\nthe 95 % interval",
+                               "# transfer: 40 of the 41 draws that did not fail reached it (0 failed)",
+                               "with steps", "'41 Monte Carlo draws'", NULL};
             expect_in_script(s, f, "ecdf");
         }
         free(s);
@@ -2135,7 +2139,8 @@ static void test_fit_errors(void **state)
     {
         /* vmm cv prints a metric the held-out manoeuvre did not reach as not_reached: a missing
            value (NaN), not a bad table. */
-        const char ok[] = "  a.csv 1 zigzag 10/10@1 9 not_reached 17 15 7 20 0\n  b.csv 2 zigzag 10/10@1 5 6 9 8 5 9 0\n";
+        const char ok[] =
+            "  a.csv 1 zigzag 10/10@1 9 not_reached 17 15 7 20 0\n  b.csv 2 zigzag 10/10@1 5 6 9 8 5 9 0\n";
         assert_int_equal(vmm_plot_cv_parse(&cv, ok, strlen(ok), "cv.txt", &err), 0);
         assert_int_equal((int)cv.n, 2);
         assert_true(isnan(cv.row[0].pred[0]));
@@ -2316,7 +2321,7 @@ static void test_fit_commands(void **state)
     {
         const char *f[] = {"'zigzag:10/10'",
                            "12 Monte Carlo draws",
-                           "1st overshoot\\n95 % of the draws",
+                           "1st overshoot: 12 draws\\n95 % in [",
                            "IMO limit",
                            "set xlabel '2nd overshoot [deg]'",
                            NULL};

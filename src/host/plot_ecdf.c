@@ -45,7 +45,8 @@ void vmm_plot_ecdf_free(vmm_plot_ecdf *e)
 
 int vmm_plot_ecdf_from_run(vmm_plot_ecdf *e, const vmm_run *run, const char *path, vmm_err *err)
 {
-    int cd = vmm_run_col(run, "draw"), cf = vmm_run_col(run, "failed"), cols[VMM_PLOT_ECDF_MAXM], lim[VMM_PLOT_ECDF_MAXM], k;
+    int cd = vmm_run_col(run, "draw"), cf = vmm_run_col(run, "failed"), cols[VMM_PLOT_ECDF_MAXM],
+        lim[VMM_PLOT_ECDF_MAXM], k;
     size_t i, nd = 0, j;
     int nominal_row = -1;
     vmm_plot_ecdf_free(e);
@@ -206,7 +207,8 @@ static size_t ecdf_nfailed(const vmm_plot_ecdf *e)
 /* A vertical line at x with a rotated label beside it. */
 static void vline(FILE *f, double x, const char *color, const char *dt, double lw, const char *layer)
 {
-    fprintf(f, "set arrow from first %.10g, graph 0 to first %.10g, graph 1 nohead lw %g dt %s lc rgb '%s' %s\n",
+    fprintf(f,
+            "set arrow from first %.10g, graph 0 to first %.10g, graph 1 nohead lw %g dt %s lc rgb '%s' %s\n",
             x, x, lw, dt, color, layer);
 }
 
@@ -266,8 +268,10 @@ static void put_metric(FILE *f, ecdf_ctx *x, size_t k, double panel_w)
         fputs("set ytics 0.2\nset mytics 2\n", f);
         /* the ECDF rises to 1 over the draws that reached the metric: say over how many */
         if (n < nok)
-            fprintf(f, "set title \"%s: %zu draws (%zu did not reach it)\\n95 %% in [%.4g, %.4g] %s\" noenhanced\n",
-                    label, n, nok - n, p25, p975, unit);
+            fprintf(
+                f,
+                "set title \"%s: %zu draws (%zu did not reach it)\\n95 %% in [%.4g, %.4g] %s\" noenhanced\n",
+                label, n, nok - n, p25, p975, unit);
         else
             fprintf(f, "set title \"%s: %zu draws\\n95 %% in [%.4g, %.4g] %s\" noenhanced\n", label, n, p25,
                     p975, unit);

@@ -72,6 +72,9 @@ const char *vmm_gp_every(char *buf, size_t n);
 const char *vmm_gp_every_marks(char *buf, size_t n);
 /* The same with at most max points (>= 1). */
 const char *vmm_gp_every_max(char *buf, size_t n, size_t max);
+/* Its stride k (>= 1): the smallest giving at most max (>= 1) of n samples. For data blocks
+ * written decimated (the Monte Carlo realisations), every k-th sample. */
+size_t vmm_gp_stride(size_t n, size_t max);
 /* 1, 2, 5 times a power of ten near raw (> 0; else 1). */
 double vmm_plot_nice_step(double raw);
 

@@ -41,8 +41,8 @@ static int draw_metrics(const char *out, const vmm_metrics *nominal, const vmm_m
     if (sibling(pic, sizeof pic, out, dot && !strcasecmp(dot, ".png") ? ".ecdf.png" : ".ecdf.svg", err) ||
         sibling(csv, sizeof csv, out, ".draws.csv", err))
         return -1;
-    if (vmm_plot_ecdf_set(&e, nominal, draws, failed, n, err) == 0 && vmm_plot_ecdf_write(&e, csv, err) == 0 &&
-        vmm_plot_ecdf_draw(&e, pic, &o, err) == 0)
+    if (vmm_plot_ecdf_set(&e, nominal, draws, failed, n, err) == 0 &&
+        vmm_plot_ecdf_write(&e, csv, err) == 0 && vmm_plot_ecdf_draw(&e, pic, &o, err) == 0)
         rc = 0;
     vmm_plot_ecdf_free(&e);
     return rc;
@@ -134,7 +134,10 @@ int vmm_plot_monte_carlo(const char *out, const vmm_system *sys, const vmm_manoe
     if (popts) o = *popts;
     else vmm_plot_opts_init(&o);
     snprintf(title, sizeof title, "%s%s%zu of %d Monte Carlo draws completed, %zu failed (left out)",
-             o.title ? o.title : label ? label : "", o.title || label ? ": " : "", nok, n, nfail);
+             o.title ? o.title
+             : label ? label
+                     : "",
+             o.title || label ? ": " : "", nok, n, nfail);
     o.title = title;
     if (vmm_plot_prediction(&wide, label, out, &o, err)) goto done;
     /* the metrics of the same draws (located by the events, as vmm_predict_monte_carlo's) */

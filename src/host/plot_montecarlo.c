@@ -113,45 +113,73 @@ static int mc_collect(mcset *mc, const vmm_plot_input *in, size_t nin, vmm_err *
     return 0;
 }
 
-/* $mcreal: every realisation (time x0 y0 psi u v r), blank-line separated. */
+/* The realisations' tracks drawn: at most VMM_PLOT_MC_MAXPATHS of them (the first), sharing about
+ * VMM_PLOT_MC_TRACKPTS points (at least VMM_PLOT_MC_MINPTS each), so the script and the picture stay
+ * small whatever the number of draws; the band uses every realisation. */
+#define VMM_PLOT_MC_MAXPATHS 40
+#define VMM_PLOT_MC_TRACKPTS 1000
+#define VMM_PLOT_MC_MINPTS   25
+
+static size_t mc_paths(const mcset *mc)
+{
+    return mc->K < VMM_PLOT_MC_MAXPATHS ? mc->K : VMM_PLOT_MC_MAXPATHS;
+}
+
+/* $mcreal: the drawn realisations (time x0 y0), blank-line separated, decimated to the
+ * picture's resolution (vmm_gp_stride): every k-th sample and the last with a position. */
 static void put_realisations(FILE *f, const mcset *mc, const vmm_run *nom)
 {
     int ct = vmm_run_col(nom, "time");
-    size_t k, i, q;
-    fprintf(f, "$mcreal << EOD\n# %zu realisations, separated by blank lines: time x0 y0 psi u v r\n", mc->K);
-    for (k = 0; k < mc->K; k++) {
-        for (i = 0; i < mc->n; i++) {
+    size_t k, i, np = mc_paths(mc), per = np ? VMM_PLOT_MC_TRACKPTS / np : 1;
+    size_t st = vmm_gp_stride(mc->n, per > VMM_PLOT_MC_MINPTS ? per : VMM_PLOT_MC_MINPTS);
+    fprintf(f,
+            "$mcreal << EOD\n# %zu of %zu realisations, separated by blank lines, every %zu-th sample: "
+            "time x0 y0\n",
+            np, mc->K, st);
+    for (k = 0; k < np; k++) {
+        size_t last = 0;
+        for (i = 0; i < mc->n; i++)
+            if (isfinite(VMM_STATE_AT(mc->val, k * mc->n + i)[VMM_X0])) last = i;
+        for (i = 0; i <= last; i++) {
             const double *x = VMM_STATE_AT(mc->val, k * mc->n + i);
+            if (i % st != 0 && i != last) continue;
             vmm_gp_num(f, VMM_RUN_AT(nom, i, ct));
-            for (q = 0; q < VMM_NX; q++) {
-                fputc(' ', f);
-                vmm_gp_num(f, x[q]);
-            }
+            fputc(' ', f);
+            vmm_gp_num(f, x[VMM_X0]);
+            fputc(' ', f);
+            vmm_gp_num(f, x[VMM_Y0]);
             fputc('\n', f);
         }
-        if (k + 1 < mc->K) fputs("\n", f);
+        if (k + 1 < np) fputs("\n", f);
     }
     fputs("EOD\n\n", f);
 }
 
-/* $band: time, then lo hi for psi r u v (NaN where no realisation has a value). */
+/* $band: time, then lo hi for psi r u v (NaN where no realisation has a value), decimated to
+ * VMM_PLOT_MAXPTS rows (vmm_gp_stride) as an envelope: the row of sample i holds the smallest and
+ * largest value over the samples from i to the next row written, so no excursion is lost. */
 static void put_band(FILE *f, const mcset *mc, const vmm_run *nom)
 {
     int ct = vmm_run_col(nom, "time"), p;
-    size_t i, k;
-    fputs("$band << EOD\n# time psi_lo psi_hi r_lo r_hi u_lo u_hi v_lo v_hi (min and max over the "
-          "realisations)\n",
-          f);
+    size_t i, j, k, st = vmm_gp_stride(mc->n, VMM_PLOT_MAXPTS);
+    fprintf(f,
+            "$band << EOD\n# time psi_lo psi_hi r_lo r_hi u_lo u_hi v_lo v_hi (min and max over the "
+            "realisations and over the %zu samples from each row to the next)\n",
+            st);
     for (i = 0; i < mc->n; i++) {
+        size_t end = i + st < mc->n ? i + st : mc->n;
+        if (i % st != 0 && i != mc->n - 1) continue;
+        if (i % st != 0) end = mc->n; /* the last sample */
         vmm_gp_num(f, VMM_RUN_AT(nom, i, ct));
         for (p = 0; p < NMCP; p++) {
             double lo = HUGE_VAL, hi = -HUGE_VAL;
-            for (k = 0; k < mc->K; k++) {
-                double v = VMM_STATE_AT(mc->val, k * mc->n + i)[mc_state[p]];
-                if (!isfinite(v)) continue;
-                if (v < lo) lo = v;
-                if (v > hi) hi = v;
-            }
+            for (j = i; j < end; j++)
+                for (k = 0; k < mc->K; k++) {
+                    double v = VMM_STATE_AT(mc->val, k * mc->n + j)[mc_state[p]];
+                    if (!isfinite(v)) continue;
+                    if (v < lo) lo = v;
+                    if (v > hi) hi = v;
+                }
             fputc(' ', f);
             vmm_gp_num(f, lo <= hi ? lo : NAN);
             fputc(' ', f);
@@ -186,9 +214,11 @@ static void put_mc_track(FILE *f, const mcset *mc, const vmm_plot_input *in, siz
     if (nrb > 1) tr[nt++] = rb[1].run;
     vmm_gp_track_axes(f, tr, nt, 0.5 * oc.L);
     fputs("set xlabel 'y0 [m]  (east)'\nset ylabel 'x0 [m]  (north)'\nplot ", f);
-    fprintf(f, "$mcreal %susing 3:2 with lines lw 0.5 lc rgb '#a0a0a0' title '%zu realisations'",
-            /* the realisations share about 1200 points (at least 40 each) */
-            vmm_gp_every_max(ev, mc->n, mc->K ? (1200 / mc->K > 40 ? 1200 / mc->K : 40) : 1), mc->K);
+    if (mc->K > mc_paths(mc))
+        fprintf(f,
+                "$mcreal using 3:2 with lines lw 0.5 lc rgb '#a0a0a0' title '%zu of %zu realisations drawn'",
+                mc_paths(mc), mc->K);
+    else fprintf(f, "$mcreal using 3:2 with lines lw 0.5 lc rgb '#a0a0a0' title '%zu realisations'", mc->K);
     fprintf(f, ", \\\n     $run1 %susing %d:%d with lines lw 2 lc rgb '%s' title ",
             vmm_gp_every(ev, rb[0].run->n), rb[0].bcol[VMM_PQ_Y0], rb[0].bcol[VMM_PQ_X0], rb[0].color);
     vmm_gp_text(f, rb[0].label);
@@ -222,9 +252,9 @@ static void put_mc_panel(FILE *f, const mcset *mc, const vmm_plot_runblk *rb, si
     fputs("plot ", f);
     if (has_band(mc, mc_state[p]))
         fprintf(f,
-                "$band %susing 1:($%d%s):($%d%s) with filledcurves fc rgb '#c6dbef' "
+                "$band using 1:($%d%s):($%d%s) with filledcurves fc rgb '#c6dbef' "
                 "fs solid 1.0 noborder title 'Monte Carlo range', \\\n     ",
-                vmm_gp_every(ev, mc->n), 2 + 2 * p, deg, 3 + 2 * p, deg);
+                2 + 2 * p, deg, 3 + 2 * p, deg);
     vmm_gp_ycol(y, sizeof y, rb[0].bcol[qq], vmm_plot_qdeg[qq]);
     fprintf(f, "$run1 %susing 1:%s with lines lw 2 lc rgb '%s' title ", vmm_gp_every(ev, rb[0].run->n), y,
             rb[0].color);

@@ -130,11 +130,17 @@ void vmm_gp_runblock(FILE *f, int k, vmm_plot_runblk *rb)
     vmm_gp_block(f, bname, rb->run, cols, names, (size_t)nc);
 }
 
-const char *vmm_gp_every_max(char *buf, size_t n, size_t max)
+size_t vmm_gp_stride(size_t n, size_t max)
 {
     size_t k;
     if (max < 1) max = 1;
     k = (n + max - 1) / max;
+    return k < 1 ? 1 : k;
+}
+
+const char *vmm_gp_every_max(char *buf, size_t n, size_t max)
+{
+    size_t k = vmm_gp_stride(n, max);
     if (k <= 1) buf[0] = '\0';
     else snprintf(buf, 32, "every %zu ", k);
     return buf;
