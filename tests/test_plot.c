@@ -2139,8 +2139,7 @@ static void test_fit_errors(void **state)
     {
         /* vmm cv prints a metric the held-out manoeuvre did not reach as not_reached: a missing
            value (NaN), not a bad table. */
-        const char ok[] =
-            "  a.csv 1 zigzag 10/10@1 9 not_reached 17 15 7 20 0\n  b.csv 2 zigzag 10/10@1 5 6 9 8 5 9 0\n";
+        const char ok[] = "  a.csv 1 zigzag 10/10@1 9 not_reached 17 15 7 20 0\n  b.csv 2 zigzag 10/10@1 5 6 9 8 5 9 0\n";
         assert_int_equal(vmm_plot_cv_parse(&cv, ok, strlen(ok), "cv.txt", &err), 0);
         assert_int_equal((int)cv.n, 2);
         assert_true(isnan(cv.row[0].pred[0]));

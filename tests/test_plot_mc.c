@@ -128,6 +128,7 @@ static void test_mc_failed_draws(void **state)
     ndraws = (int)printed(out, "draws");
     nfailed = (int)printed(out, "draws_failed");
     assert_int_equal(ndraws + nfailed, 40);
+    print_message("40 draws: %d completed, %d failed\n", ndraws, nfailed);
     assert_true(nfailed > 0); /* the case under test: failing draws */
     assert_true(ndraws >= 3);
     /* the draws file: the nominal and the 40 draws, the failed marked with NaN metrics */

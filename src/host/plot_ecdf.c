@@ -333,7 +333,7 @@ static void put_metric(FILE *f, ecdf_ctx *x, size_t k, double panel_w)
             fprintf(f, "plot $ecdf%zu %susing 1:2 with steps lw 2 lc rgb '#1f77b4' notitle", k + 1,
                     vmm_gp_every(ev, n + 2));
             if (ev[0]) { /* from the last row drawn to the end */
-                size_t st = (size_t)strtoul(ev + 6, NULL, 10), last = (n + 1) / st * st;
+                size_t st = vmm_gp_stride(n + 2, VMM_PLOT_MAXPTS), last = (n + 1) / st * st;
                 fprintf(f,
                         ", \\\n     $ecdf%zu every ::%zu using 1:2 with steps lw 2 lc rgb '#1f77b4' notitle",
                         k + 1, last);
