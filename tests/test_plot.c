@@ -988,6 +988,8 @@ static void test_png_not_clipped(void **state)
             o.L = 3.0;
             o.width = sizes[z].w;
             o.height = sizes[z].h;
+            if (k[i].kind == VMM_PLOT_MONTECARLO) /* the title of vmm predict --monte-carlo --plot */
+                o.title = "zigzag:20/20: 14 of 40 Monte Carlo draws completed, 26 failed (left out)";
             snprintf(out, sizeof out, "%s/clip_%s_%zu.png", dir, k[i].name, z);
             if (vmm_plot_runs(k[i].kind, k[i].in, k[i].n, out, &o, &err)) {
                 print_error("%s\n", err.msg);

@@ -208,7 +208,11 @@ static void put_mc_track(FILE *f, const mcset *mc, const vmm_plot_input *in, siz
     size_t nt = 0, k;
     char ev[32];
     fputs("set multiplot\n", f);
-    vmm_gp_title(f, o, NULL);
+    if (o->title) { /* over the track's half: broken into lines to its width (about 8 px a character) */
+        fputs("set title ", f);
+        vmm_gp_text_wrap(f, o->title, (size_t)(o->width > 0 ? o->width : 1200) / 16);
+        fputs(" noenhanced\n", f);
+    }
     fputs("set size ratio -1 0.5,1\nset origin 0,0\n", f);
     for (k = 0; k < nin && nt < VMM_PLOT_MAXIN; k++) tr[nt++] = in[k].run;
     if (nrb > 1) tr[nt++] = rb[1].run;
