@@ -7,10 +7,12 @@
 #include <string.h>
 #include <strings.h>
 
+#include "vmm/dynamics.h"
 #include "vmm/host/metrics.h"
 #include "vmm/host/montecarlo.h"
 #include "vmm/host/plot_fit.h"
 #include "vmm/host/rng.h"
+#include "plot_internal.h"
 
 /* out with its extension replaced by suffix (".ecdf.svg", ".draws.csv") into dst. */
 static int sibling(char *dst, size_t size, const char *out, const char *suffix, vmm_err *err)
@@ -48,6 +50,62 @@ static int draw_metrics(const char *out, const vmm_metrics *nominal, const vmm_m
     return rc;
 }
 
+/* Copies the completed draw r (its rows on the nominal's grid, checked) as realisation k into
+ * trk (k * rows + i states each, NaN beyond the draw's end or for a missing u v r). -1 with err
+ * when r lacks x0 y0 psi or its time differs from the nominal's. */
+static int keep_draw(double *trk, size_t k, size_t rows, const vmm_run *r, const vmm_run *nom, int ct,
+                     const char *name, vmm_err *err)
+{
+    int tr = vmm_run_col(r, "time"), c[VMM_NX];
+    size_t i, q;
+    for (q = 0; q < VMM_NX; q++) {
+        c[q] = vmm_run_col(r, vmm_plot_mcq[q]);
+        if (c[q] < 0 && q <= VMM_PSI)
+            return vmm_err_set(err, "%s: column '%s' missing", name, vmm_plot_mcq[q]);
+    }
+    for (i = 0; i < rows; i++) {
+        double *x = VMM_STATE_AT(trk, k * rows + i);
+        if (i < r->n && tr >= 0 &&
+            fabs(VMM_RUN_AT(r, i, tr) - VMM_RUN_AT(nom, i, ct)) >
+                1e-9 * fmax(1, fabs(VMM_RUN_AT(nom, i, ct))))
+            return vmm_err_set(err, "%s:%zu: column 'time': %.17g differs from the nominal's %.17g", name,
+                               i + 1, VMM_RUN_AT(r, i, tr), VMM_RUN_AT(nom, i, ct));
+        for (q = 0; q < VMM_NX; q++) x[q] = i < r->n && c[q] >= 0 ? VMM_RUN_AT(r, i, c[q]) : NAN;
+    }
+    return 0;
+}
+
+/* The wide layout (vmm/host/plot.h) of the nominal nom and the K realisations of trk into w, built
+ * with every column before the rows (adding a column to a filled run copies it: K columns one by
+ * one would cost K^2 rows). -1 with err (out of memory). */
+static int build_wide(vmm_run *w, const vmm_run *nom, const double *trk, size_t K, vmm_err *err)
+{
+    size_t j, k, q, i, nc = nom->ncol + K * VMM_NX;
+    double *row = malloc(nc * sizeof *row);
+    char col[64];
+    vmm_run_init(w);
+    if (!row) return vmm_err_set(err, "Monte Carlo plot: out of memory");
+    for (j = 0; j < nom->ncol; j++)
+        if (vmm_run_add_col(w, nom->names[j]) < 0) goto oom;
+    for (k = 0; k < K; k++)
+        for (q = 0; q < VMM_NX; q++) {
+            snprintf(col, sizeof col, "%s_mc%zu", vmm_plot_mcq[q], k + 1);
+            if (vmm_run_add_col(w, col) < 0) goto oom;
+        }
+    for (i = 0; i < nom->n; i++) {
+        for (j = 0; j < nom->ncol; j++) row[j] = VMM_RUN_AT(nom, i, j);
+        for (k = 0; k < K; k++)
+            for (q = 0; q < VMM_NX; q++)
+                row[nom->ncol + k * VMM_NX + q] = VMM_STATE_AT(trk, k * nom->n + i)[q];
+        if (vmm_run_append(w, row)) goto oom;
+    }
+    free(row);
+    return 0;
+oom:
+    free(row);
+    return vmm_err_set(err, "Monte Carlo plot: out of memory building the wide layout");
+}
+
 int vmm_plot_monte_carlo(const char *out, const vmm_system *sys, const vmm_manoeuvre *man,
                          const vmm_sim_opts *opts, const char *params_path, int n, uint64_t seed,
                          const char *label, const vmm_plot_opts *popts, int keep_csv, size_t *nfailed,
@@ -55,7 +113,8 @@ int vmm_plot_monte_carlo(const char *out, const vmm_system *sys, const vmm_manoe
 {
     vmm_mc *m = malloc(sizeof *m);
     vmm_system *s = malloc(sizeof *s);
-    vmm_run wide;
+    vmm_run wide, all;
+    double *trk = NULL;
     vmm_metrics nominal, *met = n > 0 ? malloc((size_t)n * sizeof *met) : NULL;
     unsigned char *failed = n > 0 ? calloc((size_t)n, 1) : NULL;
     vmm_manoeuvre mi = *man;
@@ -65,6 +124,7 @@ int vmm_plot_monte_carlo(const char *out, const vmm_system *sys, const vmm_manoe
     size_t nok = 0, nfail = 0;
     int i, rc = -1, ct;
     vmm_run_init(&wide);
+    vmm_run_init(&all);
     if (!m || !s || (n > 0 && (!met || !failed))) {
         vmm_err_set(err, "out of memory");
         goto done;
@@ -80,6 +140,11 @@ int vmm_plot_monte_carlo(const char *out, const vmm_system *sys, const vmm_manoe
     ct = vmm_run_col(&wide, "time");
     if (ct < 0 || wide.n < 2) {
         vmm_err_set(err, "Monte Carlo plot: the nominal prediction has no time column or fewer than 2 rows");
+        goto done;
+    }
+    trk = malloc((size_t)n * wide.n * VMM_NX * sizeof *trk);
+    if (!trk) {
+        vmm_err_set(err, "Monte Carlo plot: out of memory");
         goto done;
     }
     if (vmm_mc_init_params(m, &sys->model, params_path, NULL, NULL, 0, err)) goto done;
@@ -109,7 +174,7 @@ int vmm_plot_monte_carlo(const char *out, const vmm_system *sys, const vmm_manoe
                 fabs(VMM_RUN_AT(&r, r.n - 1, tr) - VMM_RUN_AT(&wide, r.n - 1, ct)) >
                     1e-9 * fmax(1, fabs(VMM_RUN_AT(&wide, r.n - 1, ct))))
                 r.n--;
-            if (vmm_plot_mc_append(&wide, &r, nok + 1, name, &e2)) {
+            if (keep_draw(trk, nok, wide.n, &r, &wide, ct, name, &e2)) {
                 vmm_run_free(&r);
                 *err = e2;
                 goto done;
@@ -123,6 +188,10 @@ int vmm_plot_monte_carlo(const char *out, const vmm_system *sys, const vmm_manoe
         vmm_err_set(err, "Monte Carlo plot: none of the %d draws completed the manoeuvre", n);
         goto done;
     }
+    if (build_wide(&all, &wide, trk, nok, err)) goto done;
+    vmm_run_free(&wide);
+    wide = all;
+    vmm_run_init(&all);
     if (keep_csv) {
         char csv[4096];
         const char *dot = strrchr(out, '.');
@@ -146,6 +215,8 @@ int vmm_plot_monte_carlo(const char *out, const vmm_system *sys, const vmm_manoe
 done:
     free(met);
     free(failed);
+    free(trk);
+    vmm_run_free(&all);
     vmm_run_free(&wide);
     free(m);
     free(s);
