@@ -988,6 +988,8 @@ static void test_png_not_clipped(void **state)
             o.L = 3.0;
             o.width = sizes[z].w;
             o.height = sizes[z].h;
+            if (k[i].kind == VMM_PLOT_MONTECARLO) /* the title of vmm predict --monte-carlo --plot */
+                o.title = "zigzag:20/20: 14 of 40 Monte Carlo draws completed, 26 failed (left out)";
             snprintf(out, sizeof out, "%s/clip_%s_%zu.png", dir, k[i].name, z);
             if (vmm_plot_runs(k[i].kind, k[i].in, k[i].n, out, &o, &err)) {
                 print_error("%s\n", err.msg);
@@ -1868,14 +1870,18 @@ static void test_fit_annotations(void **state)
         assert_non_null(s);
         {
             const char *f[] = {"set xlabel 'advance [m]'", "set xlabel 'tactical diameter [m]'",
-                               "set ylabel 'fraction of draws ≤ x'", "95 % of the draws in [10.5, 29.5] m\"",
+                               "set ylabel 'fraction of draws ≤ x'",
+                               "advance: 41 draws\\n95 % in [10.5, 29.5] m\"",
+                               /* the transfer's ECDF over the 40 draws that reached it, and says so */
+                               "transfer: 40 draws (1 did not reach it)\\n95 % in [",
                                "set object 1 rect from first 10.5, graph 0 to first 29.5, graph 1",
                                "'2.5 %: 10.5'", "'97.5 %: 29.5'", "'IMO limit 32 m'",
                                "set arrow from first 32, graph 0 to first 32, graph 1 nohead", "'nominal 20'",
                                "IMO limit 400 m\\noff the scale,",
                                /* 400 - 97.5 % of the tactical diameter (59) */
-                               "341 m beyond\\nthe 95 % interval", "40 of 41 draws finite", "with steps",
-                               "'41 Monte Carlo draws'", NULL};
+                               "341 m beyond\\nthe 95 % interval",
+                               "# transfer: 40 of the 41 draws that did not fail reached it (0 failed)",
+                               "with steps", "'41 Monte Carlo draws'", NULL};
             expect_in_script(s, f, "ecdf");
         }
         free(s);
@@ -2316,7 +2322,7 @@ static void test_fit_commands(void **state)
     {
         const char *f[] = {"'zigzag:10/10'",
                            "12 Monte Carlo draws",
-                           "1st overshoot\\n95 % of the draws",
+                           "1st overshoot: 12 draws\\n95 % in [",
                            "IMO limit",
                            "set xlabel '2nd overshoot [deg]'",
                            NULL};
