@@ -221,6 +221,7 @@ static double cv_column(const char *out, const char *run, int col)
     const char *p = strstr(out, run), *q;
     double v = NAN;
     int k = 0;
+    while (p && p[strlen(run)] != ' ') p = strstr(p + 1, run); /* the table's line, not a note */
     if (!p) {
         print_error("no line for '%s' in:\n%s\n", run, out);
         fail();
@@ -333,13 +334,140 @@ static void test_cv_replay_start(void **state)
     free(out2);
 }
 
+/* The manoeuvre field of vmm cv's zigzag lines: runs simulated as `make data` simulates
+ * data/wpcc_sim (same ship, params, dt, noise, seeds, names): the truth is the simulated zigzag,
+ * -10/10 and 20/20, which the table must state exactly (one token, the 7 numbers after it), and the
+ * measured trigger must agree with it within 0.15 deg (the heading noise is 0.167 deg a sample). A
+ * run whose name states no angles gets the measured ones (trigger to 0.1 deg); a run whose name
+ * disagrees with its measurement gets the measured ones, with a note. */
+static void test_cv_zigzag_field(void **state)
+{
+    static const char *const man[] = {"-10/10", "20/20", "10/10", "10/10"};
+    static const char *const fname[] = {"zigzag_-10_10", "zigzag_20_20", "plain", "zigzag_10_5"};
+    static const int seed[] = {102, 103, 101, 101};
+    const char *dir = vmm_test_tmpdir();
+    char files[2048] = "", *out = malloc(65536), p[512], want[64];
+    const char *q;
+    size_t i;
+    (void)state;
+    assert_non_null(out);
+    if (VMM_TEST_FLOAT) {
+        printf("skipped in the float build: identification needs the double core\n");
+        free(out);
+        skip();
+        return;
+    }
+    for (i = 0; i < 4; i++) {
+        snprintf(p, sizeof p, "%s/%s.csv", dir, fname[i]);
+        assert_int_equal(vmm_test_run(out, 65536,
+                                      "%s simulate --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+                                      "--dt 0.01 --noise-pos 0.0167 --noise-psi 0.167 --manoeuvre zigzag:%s "
+                                      "--duration 60 --seed %d --out %s",
+                                      vmm_test_prog(), man[i], seed[i], p),
+                         0);
+        strcat(files, " ");
+        strcat(files, p);
+    }
+    assert_int_equal(vmm_test_run(out, 65536, "%s cv --ship data/wpcc.ship%s", vmm_test_prog(), files), 0);
+    for (i = 0; i < 4; i++) {
+        char name[512], field[64], rest[512];
+        double rm, tr, v[7];
+        int nf;
+        const char *e;
+        snprintf(p, sizeof p, "# %s/%s.csv: zigzag measured ", dir, fname[i]);
+        q = strstr(out, p);
+        if (!q) print_error("no note '%s' in:\n%s\n", p, out);
+        assert_non_null(q);
+        assert_int_equal(sscanf(q + strlen(p), "%lf/%lf", &rm, &tr), 2);
+        print_message("%s: measured %.3f/%.3f deg\n", fname[i], rm, tr);
+        assert_close(rm, i == 1 ? 20 : 10, 1e-9, 0);
+        assert_close(tr, i == 1 ? 20 : 10, 0.15, 0);
+        /* the table's line: NAME RMSE zigzag FIELD and 7 numbers, nothing else */
+        snprintf(p, sizeof p, "  %s/%s.csv ", dir, fname[i]);
+        q = strstr(out, p);
+        assert_non_null(q);
+        e = strchr(q, '\n');
+        assert_non_null(e);
+        snprintf(rest, sizeof rest, "%.*s", (int)(e - q), q);
+        nf = sscanf(rest, "%511s %lf zigzag %63s %lf %lf %lf %lf %lf %lf %lf %511s", name, &rm, field, &v[0],
+                    &v[1], &v[2], &v[3], &v[4], &v[5], &v[6], name);
+        if (nf != 10) print_error("line '%s': %d fields read\n", rest, nf);
+        assert_int_equal(nf, 10);
+        if (i < 2) {
+            snprintf(want, sizeof want, "%s@", i == 0 ? "10/10" : "20/20");
+        } else {
+            /* measured: the trigger to 0.1 deg */
+            snprintf(want, sizeof want, "10/%.1f@", floor(tr / 0.1 + 0.5) * 0.1);
+            if (!strcmp(want, "10/10.0@")) snprintf(want, sizeof want, "10/10@");
+        }
+        if (strncmp(field, want, strlen(want)))
+            print_error("%s: field '%s', want '%s...'\n", fname[i], field, want);
+        assert_true(strncmp(field, want, strlen(want)) == 0);
+    }
+    assert_non_null(strstr(out, "zigzag_10_5.csv: the name says zigzag 10/5 but the run measures"));
+    free(out);
+}
+
+/* The 13 KVLCC2 HSVA zigzags (data/kvlcc2/hsva): their names say Z_<rudder>_<trigger>; the
+ * measured rudder must agree with the name within 0.1 deg, the measured trigger must lie 0 to 1 deg
+ * beyond the name's (the rudder starts back after the heading reached it: the steering's reaction),
+ * and the table's manoeuvre field is the name's R/T@RATE. */
+static void test_cv_kvlcc2_names(void **state)
+{
+    static const char *const runs[] = {"Z_05_01", "Z_10_01", "Z_10_05", "Z_10_10_P", "Z_10_10_S",
+                                       "Z_15_01", "Z_15_05", "Z_20_05", "Z_20_10_P", "Z_20_10_S",
+                                       "Z_25_05", "Z_30_05", "Z_35_05"};
+    const char *dir = vmm_test_tmpdir(), *hsva = vmm_test_kvlcc2_dir(), *q;
+    char files[4096] = "", *out = malloc(65536), p[512], want[64];
+    size_t i;
+    (void)state;
+    assert_non_null(out);
+    assert_non_null(hsva); /* the vendored KVLCC2 data must be there */
+    if (VMM_TEST_FLOAT) {
+        printf("skipped in the float build: identification needs the double core\n");
+        free(out);
+        skip();
+        return;
+    }
+    for (i = 0; i < 13; i++) {
+        snprintf(p, sizeof p, "%s/%s.csv", dir, runs[i]);
+        assert_int_equal(vmm_test_run(out, 65536,
+                                      "%s convert --from hsva %s/HSVA_CPMC_KVLCC2_%s.dat --out %s",
+                                      vmm_test_prog(), hsva, runs[i], p),
+                         0);
+        strcat(files, " ");
+        strcat(files, p);
+    }
+    assert_int_equal(vmm_test_run(out, 65536, "%s cv --ship data/kvlcc2.ship%s", vmm_test_prog(), files), 0);
+    for (i = 0; i < 13; i++) {
+        int R, T;
+        double rm, tr;
+        char field[64];
+        assert_int_equal(sscanf(runs[i], "Z_%d_%d", &R, &T), 2);
+        snprintf(p, sizeof p, "# %s/%s.csv: zigzag measured ", dir, runs[i]);
+        q = strstr(out, p);
+        if (!q) print_error("no note '%s' in:\n%s\n", p, out);
+        assert_non_null(q);
+        assert_int_equal(sscanf(q + strlen(p), "%lf/%lf", &rm, &tr), 2);
+        print_message("%s: measured %.2f/%.2f deg\n", runs[i], rm, tr);
+        assert_close(rm, R, 0.1, 0);
+        assert_true(tr >= T && tr <= T + 1.0);
+        snprintf(p, sizeof p, "  %s/%s.csv ", dir, runs[i]);
+        q = strstr(out, p);
+        assert_non_null(q);
+        assert_int_equal(sscanf(q + strlen(p), "%*f zigzag %63s", field), 1);
+        snprintf(want, sizeof want, "%d/%d@", R, T);
+        assert_true(strncmp(field, want, strlen(want)) == 0);
+    }
+    free(out);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_zigzag_metric_flat_top),
-        cmocka_unit_test(test_cv_truth_zigzags),
-        cmocka_unit_test(test_cv_rudder_delay),
-        cmocka_unit_test(test_cv_replay_start),
+        cmocka_unit_test(test_zigzag_metric_flat_top), cmocka_unit_test(test_cv_truth_zigzags),
+        cmocka_unit_test(test_cv_zigzag_field),        cmocka_unit_test(test_cv_kvlcc2_names),
+        cmocka_unit_test(test_cv_rudder_delay),        cmocka_unit_test(test_cv_replay_start),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -27,9 +27,13 @@ const char vmm_help_cv[] =
     "                  turn: the ship file's); also those of the replayed track\n"
     "      turn run    advance and tactical diameter [m], measured and predicted likewise\n"
     "    The manoeuvre of a run: a zigzag when the rudder changes side after execute, else a\n"
-    "    turn; execute = the first sample with |delta| > 0.5 deg; rudder = the first plateau's\n"
-    "    rounded angle; the zigzag trigger from a name Z_<rudder>_<trigger>... (HSVA), else the\n"
-    "    rounded heading change when the rudder starts back.\n"
+    "    turn; execute = the first sample with |delta| > 0.5 deg; measured: the rudder = the first\n"
+    "    plateau's peak, the zigzag trigger = the heading change (smoothed over +-0.25 s) from\n"
+    "    execute to where the rudder starts back; printed as '# RUN: ...' lines. A zigzag whose\n"
+    "    file name says Z_<rudder>_<trigger> (HSVA) or zigzag_<rudder>_<trigger> (vmm simulate,\n"
+    "    make data) uses the name's angles when the measured ones agree within 1 deg (rudder) and\n"
+    "    1.5 deg (trigger), else the measured ones: the rudder rounded to 1 deg, the trigger to\n"
+    "    0.1 deg. The zigzag line's manoeuvre field RUDDER/TRIGGER@RATE [deg, deg/s] has no blank.\n"
     "    Prints one line per run, then cv_overshoot_max_error_deg (closed-loop zigzags),\n"
     "    cv_overshoot_replay_max_error_deg, cv_position_rmse_median_m, cv_position_rmse_max_m,\n"
     "    cv_turn_max_error_m (turn runs only).\n"
@@ -53,10 +57,56 @@ const char vmm_help_cv[] =
 typedef struct cv_man {
     int zigzag; /* 1 zigzag, 0 turn */
     double t_exec, rudder_deg, trigger_deg, speed, rev, thrust;
-    double rudder_rate; /* [rad/s] measured at the first reversal (zigzag), NaN: the ship's */
-    double reaction;    /* [s] zigzag: the rudder started back this long after the heading
+    double rudder_rate;               /* [rad/s] measured at the first reversal (zigzag), NaN: the ship's */
+    double reaction;                  /* [s] zigzag: the rudder started back this long after the heading
                                reached the trigger, at the first reversal (>= 0) */
+    double rudder_meas, trigger_meas; /* [deg] as measured from the run (first plateau's peak, signed;
+                                         heading change when the rudder starts back) */
+    int named; /* 1: rudder and trigger from the file name (agreeing with the measured ones) */
 } cv_man;
+
+/* The rudder/trigger agreement between a run's name and its measurement [deg] */
+#define CV_NAME_TOL_RUDDER  1.0
+#define CV_NAME_TOL_TRIGGER 1.5
+
+/* R and T of a file name ..Z_R_T.. (HSVA) or ..zigzag_R_T.. (vmm simulate, make data; R signed):
+ * 1 and |R|, T > 0, else 0 */
+static int name_zigzag(double *rud, double *trig, const char *path)
+{
+    const char *base = strrchr(path, '/'), *z;
+    int a, b;
+    base = base ? base + 1 : path;
+    z = strstr(base, "zigzag_");
+    if (z && sscanf(z, "zigzag_%d_%d", &a, &b) == 2 && a != 0 && b > 0) goto found;
+    z = strstr(base, "Z_");
+    if (z && sscanf(z, "Z_%d_%d", &a, &b) == 2 && a != 0 && b > 0) goto found;
+    return 0;
+found:
+    *rud = fabs((double)a);
+    *trig = (double)b;
+    return 1;
+}
+
+/* the heading [rad] at time t: the least-squares line through the samples within t +- 0.25 s (at
+ * least 3 each side), which averages out the heading's measurement noise */
+static double psi_at(const vmm_run *r, int ct, int cp, size_t i, double t)
+{
+    size_t n = r->n, a = i, b = i, k;
+    double st = 0, sp = 0, stt = 0, stp = 0, m, d;
+    while (a > 0 && (i - a < 3 || t - VMM_RUN_AT(r, a - 1, ct) <= 0.25)) a--;
+    while (b + 1 < n && (b - i < 3 || VMM_RUN_AT(r, b + 1, ct) - t <= 0.25)) b++;
+    for (k = a; k <= b; k++) {
+        double x = VMM_RUN_AT(r, k, ct) - t, y = VMM_RUN_AT(r, k, cp);
+        st += x;
+        sp += y;
+        stt += x * x;
+        stp += x * y;
+    }
+    m = (double)(b - a + 1);
+    d = m * stt - st * st;
+    if (!(d > 0)) return VMM_RUN_AT(r, i, cp);
+    return (sp * stt - st * stp) / d; /* the line's value at x = 0 */
+}
 
 static double round_to(double v, double step)
 {
@@ -70,7 +120,6 @@ static int detect(cv_man *m, const vmm_run *r, const char *path, vmm_err *err)
         cT = vmm_run_col(r, "thrust");
     size_t i, i0 = 0, n = r->n, k, nav = 0;
     double s, peak = 0, psi0, su = 0, srev = 0, sT = 0;
-    const char *base, *z;
     memset(m, 0, sizeof *m);
     if (ct < 0 || cd < 0 || cp < 0)
         return vmm_err_set(err, "%s: cv needs the columns time, psi and delta", path);
@@ -86,6 +135,7 @@ static int detect(cv_man *m, const vmm_run *r, const char *path, vmm_err *err)
         if (d > peak) peak = d;
         if (d < peak - 0.5 * VMM_DEG_D) break;
     }
+    m->rudder_meas = s * peak / VMM_DEG_D;
     m->rudder_deg = s * round_to(peak / VMM_DEG_D, 1);
     m->zigzag = 0;
     for (k = i; k < n; k++)
@@ -95,7 +145,7 @@ static int detect(cv_man *m, const vmm_run *r, const char *path, vmm_err *err)
         }
     m->rudder_rate = NAN;
     if (m->zigzag) {
-        int a, b;
+        double nr, nt;
         /* the rudder rate of the first reversal: from its plateau to the other side's */
         for (k = i; k < n && s * VMM_RUN_AT(r, k, cd) > -(peak - 0.5 * VMM_DEG_D); k++) {}
         if (k < n && i > 0) {
@@ -103,12 +153,31 @@ static int detect(cv_man *m, const vmm_run *r, const char *path, vmm_err *err)
             double dt = VMM_RUN_AT(r, k, ct) - VMM_RUN_AT(r, i - 1, ct);
             if (dt > 0 && dd > 0) m->rudder_rate = dd / dt;
         }
-        base = strrchr(path, '/');
-        base = base ? base + 1 : path;
-        z = strstr(base, "Z_");
-        if (z && sscanf(z, "Z_%d_%d", &a, &b) == 2 && b > 0) m->trigger_deg = b;
-        else m->trigger_deg = round_to(fabs(VMM_RUN_AT(r, i < n ? i : n - 1, cp) - psi0) / VMM_DEG_D, 1);
-        if (!(m->trigger_deg > 0)) m->trigger_deg = 1;
+        /* the trigger as measured: the heading change from execute to where the rudder starts back
+           (left the plateau by 0.5 deg, less 0.5 deg at the measured rate), both smoothed */
+        {
+            size_t j = i < n ? i : n - 1;
+            double tback = VMM_RUN_AT(r, j, ct);
+            if (isfinite(m->rudder_rate)) tback -= (peak - s * VMM_RUN_AT(r, j, cd)) / m->rudder_rate;
+            size_t je = i0 > 0 ? i0 - 1 : 0;
+            m->trigger_meas =
+                fabs(psi_at(r, ct, cp, j, tback) - psi_at(r, ct, cp, je, VMM_RUN_AT(r, je, ct))) / VMM_DEG_D;
+        }
+        if (name_zigzag(&nr, &nt, path) && fabs(nr - peak / VMM_DEG_D) <= CV_NAME_TOL_RUDDER &&
+            fabs(nt - m->trigger_meas) <= CV_NAME_TOL_TRIGGER) {
+            m->named = 1;
+            m->rudder_deg = s * nr;
+            m->trigger_deg = nt;
+        } else {
+            m->trigger_deg = round_to(m->trigger_meas, 0.1);
+            if (name_zigzag(&nr, &nt, path))
+                fprintf(stderr,
+                        "vmm cv: %s: the name says zigzag %g/%g but the run measures %.2f/%.2f deg (more "
+                        "than %g/%g apart): the measured ones used\n",
+                        path, nr, nt, peak / VMM_DEG_D, m->trigger_meas, CV_NAME_TOL_RUDDER,
+                        CV_NAME_TOL_TRIGGER);
+        }
+        if (!(m->trigger_deg > 0)) m->trigger_deg = 0.1;
         /* the reaction: from the heading's trigger crossing (interpolated) to the rudder's start
            back (where it left the plateau by 0.5 deg, less 0.5 deg at the measured rate) */
         if (isfinite(m->rudder_rate) && i < n) {
@@ -142,6 +211,23 @@ static int detect(cv_man *m, const vmm_run *r, const char *path, vmm_err *err)
     m->rev = srev / (double)nav;
     m->thrust = sT / (double)nav;
     return 0;
+}
+
+/* a number of the manoeuvre field: an integer as such, else one decimal */
+static int man_num(char *buf, size_t len, double v)
+{
+    return v == floor(v) && fabs(v) < 1e6 ? snprintf(buf, len, "%.0f", v) : snprintf(buf, len, "%.1f", v);
+}
+
+/* The manoeuvre field of a zigzag line, one token (no blank): RUDDER/TRIGGER@RATE [deg, deg/s], the
+ * rudder and trigger the predictions use; RATE nan when not measured */
+static const char *man_field(char *buf, const cv_man *m)
+{
+    char a[24], b[24];
+    (void)man_num(a, sizeof a, fabs(m->rudder_deg));
+    (void)man_num(b, sizeof b, m->trigger_deg);
+    snprintf(buf, 64, "%s/%s@%.1f", a, b, m->rudder_rate / VMM_DEG_D);
+    return buf;
 }
 
 static int cmp_d(const void *a, const void *b)
@@ -413,12 +499,15 @@ int vmm_cmd_cv(int argc, char **argv)
     for (r = 0; r < nruns; r++) vmm_run_init(&runs[r]);
     for (r = 0; r < nruns; r++) {
         if (vmm_run_read(&runs[r], names[r], &err) || detect(&cm[r], &runs[r], names[r], &err)) goto fail;
+        if (cm[r].zigzag)
+            printf("# %s: zigzag measured %.2f/%.2f deg (rudder/trigger)%s\n", names[r],
+                   fabs(cm[r].rudder_meas), cm[r].trigger_meas, cm[r].named ? ", the name's used" : "");
     }
     printf("# %-24s %8s %6s %6s %9s %9s %9s %9s %9s %9s %9s\n", "held-out run", "rmse_m", "kind", "",
            "meas_1", "pred_1", "meas_2", "pred_2", "replay_1", "replay_2", "react_s");
     for (r = 0; r < nruns; r++) {
         vmm_metrics meas, closed, rep;
-        char b[6][16];
+        char b[6][16], mf[64];
         double rmse;
         size_t nt = 0;
         for (k = 0; k < nruns; k++)
@@ -458,12 +547,11 @@ int vmm_cmd_cv(int argc, char **argv)
                 nos++;
                 nosr++;
             }
-            printf("  %-24s %8.3f %6s %3.0f/%-2.0f@%4.1f %s %s %s %s %s %s %9.2f\n", names[r], rmse, "zigzag",
-                   fabs(cm[r].rudder_deg), cm[r].trigger_deg, cm[r].rudder_rate / VMM_DEG_D,
-                   cell(b[0], meas.first_overshoot), cell(b[1], closed.first_overshoot),
-                   cell(b[2], meas.second_overshoot), cell(b[3], closed.second_overshoot),
-                   cell(b[4], rep.first_overshoot), cell(b[5], rep.second_overshoot),
-                   reaction_k == 0 ? cm[r].reaction : 0.0);
+            printf("  %-24s %8.3f %6s %-12s %s %s %s %s %s %s %9.2f\n", names[r], rmse, "zigzag",
+                   man_field(mf, &cm[r]), cell(b[0], meas.first_overshoot),
+                   cell(b[1], closed.first_overshoot), cell(b[2], meas.second_overshoot),
+                   cell(b[3], closed.second_overshoot), cell(b[4], rep.first_overshoot),
+                   cell(b[5], rep.second_overshoot), reaction_k == 0 ? cm[r].reaction : 0.0);
             note_unreached(names[r], 1, &meas, &closed, &rep);
         } else {
             double e1 = fabs(closed.advance - meas.advance),
