@@ -102,6 +102,15 @@ static void test_usage_errors(void **s)
     char a[1024];
     (void)s;
     expect_usage_error("turning:", "predict " SIM " --manoeuvre turn:35");
+    /* a picture that is neither .svg nor .png is bad usage, as an unknown plot kind (exit 2) */
+    expect_usage_error("a.jpg: the picture must end in .svg or .png",
+                       "predict " SIM " --manoeuvre zigzag:10/10 --plot a.jpg");
+    expect_usage_error("option --out: a.jpg: the picture must end in .svg or .png",
+                       "plot track data/kvlcc2/captive/captive.csv --out a.jpg");
+    expect_usage_error("option --out: a: the picture", "plot track x.csv --out=a");
+    expect_usage_error("option --plot: a.JPG", "filter " SIM " r.csv --out x.csv --plot a.JPG");
+    expect_usage_error("option --plot: a.pdf", "captive --ship " SHIP " c.csv --plot a.pdf");
+    expect_usage_error("unknown kind 'circles'", "plot circles x.csv --out a.svg");
     expect_usage_error("zigzag:", "predict " SIM " --manoeuvre zigzag:20");
     expect_usage_error("needs a value", "predict " SIM " --manoeuvre turning:35 --dt");
     expect_usage_error("--dt", "predict " SIM " --manoeuvre turning:35 --dt=0.1x");

@@ -2193,7 +2193,7 @@ static void test_fit_errors(void **state)
         expect_msg(out, f);
     }
     assert_int_equal(
-        vmm_test_run(out, sizeof out, "%s plot ecdf %s --out %s.txt", vmm_test_prog(), path, pic), 1);
+        vmm_test_run(out, sizeof out, "%s plot ecdf %s --out %s.txt", vmm_test_prog(), path, pic), 2);
     {
         const char *f[] = {"must end in .svg or .png", NULL};
         expect_msg(out, f);
@@ -2217,7 +2217,7 @@ static void test_fit_errors(void **state)
                                   "%s captive --ship data/kvlcc2.ship --params data/kvlcc2_mavmm.params "
                                   "data/kvlcc2/captive/captive.csv --no-table --plot %s/cap.pdf",
                                   vmm_test_prog(), dir),
-                     1);
+                     2);
     {
         const char *f[] = {"cap.pdf", "must end in .svg or .png", NULL};
         expect_msg(out, f);

@@ -45,7 +45,7 @@ int vmm_cmd_captive(int argc, char **argv)
                                  {"--open-water", OPT_STR, &ow_path, NULL, 0, 0, NULL},
                                  {"--thrust", OPT_CHOICE, &thrust, NULL, 0, 0, "auto|model|measured"},
                                  {"--no-table", OPT_FLAG, &no_table, NULL, 0, 0, NULL},
-                                 {"--plot", OPT_STR, &plot, NULL, 0, 0, NULL},
+                                 {"--plot", OPT_PICTURE, &plot, NULL, 0, 0, NULL},
                                  OPT_END};
         const opt_spec *const tables[] = {spec, NULL};
         pos.v = posv;

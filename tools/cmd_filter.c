@@ -118,7 +118,7 @@ static int parse_table(filter_cli *c, opt_list *pos, int argc, char **argv)
             {"--ship", OPT_STR, &c->ship_path, NULL, 0, 0, NULL},
             {"--params", OPT_STR, &c->params_path, NULL, 0, 0, NULL},
             {"--out", OPT_STR, &c->out_path, NULL, 0, 0, NULL},
-            {"--plot", OPT_STR, &c->plot_path, NULL, 0, 0, NULL},
+            {"--plot", OPT_PICTURE, &c->plot_path, NULL, 0, 0, NULL},
             {"--forward-only", OPT_FLAG, &c->forward_only, NULL, 0, 0, NULL},
             {"--rk4", OPT_FLAG, &c->rk4, NULL, 0, 0, NULL},
             {"--thrust-from-rev", OPT_FLAG, &c->thrust_from_rev, NULL, 0, 0, NULL},

@@ -92,7 +92,7 @@ static int parse_kind(plot_cli *c, int argc, char **argv)
 /* The options after KIND into c (the lists allocated). -1: go on; else the exit status. */
 static int parse_table(plot_cli *c, int argc, char **argv)
 {
-    const opt_spec spec[] = {{"--out", OPT_STR, &c->out, NULL, 0, 0, NULL},
+    const opt_spec spec[] = {{"--out", OPT_PICTURE, &c->out, NULL, 0, 0, NULL},
                              {"--label", OPT_LIST, &c->lab, NULL, 0, 0, NULL},
                              {"--measured", OPT_STR, &c->measured, NULL, 0, 0, NULL},
                              {"--title", OPT_STR, &c->title, NULL, 0, 0, NULL},

@@ -7,6 +7,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "vmm/host/err.h"
+#include "vmm/host/plot.h"
+
 int opts_usage(const char *cmd, const char *fmt, ...)
 {
     va_list ap;
@@ -111,6 +114,14 @@ static int set_value(const char *cmd, const opt_spec *o, const char *v)
     switch (o->kind) {
     case OPT_FLAG: *(int *)o->dst = 1; return 0;
     case OPT_STR: *(const char **)o->dst = v; return 0;
+    case OPT_PICTURE: {
+        char gp[4096];
+        vmm_err e = VMM_ERR_INIT;
+        if (!opts_is_stdio(v) && vmm_plot_script_path(gp, sizeof gp, v, &e))
+            return opts_usage(cmd, "option %s: %s", o->name, e.msg);
+        *(const char **)o->dst = v;
+        return 0;
+    }
     case OPT_LIST: {
         opt_list *l = (opt_list *)o->dst;
         l->v[l->n++] = v;
@@ -196,7 +207,8 @@ int opts_parse(const char *cmd, const char *help, const opt_spec *const *tables,
             if (i + 1 >= argc) return opts_usage(cmd, "option %s needs a value", o->name);
             v = argv[++i];
         }
-        if (o->kind == OPT_STR && v && !*v) return opts_usage(cmd, "option %s: empty value", o->name);
+        if ((o->kind == OPT_STR || o->kind == OPT_PICTURE) && v && !*v)
+            return opts_usage(cmd, "option %s: empty value", o->name);
         if (set_value(cmd, o, v)) return OPTS_USAGE;
         if (o->seen) *o->seen = 1;
     }

@@ -4,7 +4,8 @@
  * error); an option given twice keeps its last value (OPT_LIST: every value); `--` ends the
  * options; any other argument (including a lone `-`, standard input or output) is positional. `-h` and `--help` print the command's help text on stdout and stop
  * the parse (before any check of required options). Errors -- unknown option, missing value,
- * bad number, value out of range, unknown choice, too many positionals -- print
+ * bad number, value out of range, unknown choice, a picture that is not .svg or .png, too many
+ * positionals -- print
  * "vmm CMD: ... (see 'vmm help CMD')" on stderr; all of them are usage errors (exit 2).
  * Numbers are strict: the whole string, finite; integers reject fractions and overflow and must
  * lie within the option's documented range. */
@@ -14,13 +15,16 @@
 #include <stdio.h>
 
 typedef enum {
-    OPT_FLAG,  /* no value: *(int *)dst = 1 */
-    OPT_STR,   /* *(const char **)dst = value */
-    OPT_LIST,  /* repeatable: appended to *(opt_list *)dst */
-    OPT_REAL,  /* *(double *)dst = finite number, lo <= v <= hi */
-    OPT_INT,   /* *(int *)dst = whole number, lo <= v <= hi */
-    OPT_I64,   /* *(long long *)dst = whole number, lo <= v <= hi */
-    OPT_CHOICE /* *(int *)dst = index of the value in choices ("a|b|c") */
+    OPT_FLAG,   /* no value: *(int *)dst = 1 */
+    OPT_STR,    /* *(const char **)dst = value */
+    OPT_LIST,   /* repeatable: appended to *(opt_list *)dst */
+    OPT_REAL,   /* *(double *)dst = finite number, lo <= v <= hi */
+    OPT_INT,    /* *(int *)dst = whole number, lo <= v <= hi */
+    OPT_I64,    /* *(long long *)dst = whole number, lo <= v <= hi */
+    OPT_CHOICE, /* *(int *)dst = index of the value in choices ("a|b|c") */
+    OPT_PICTURE /* *(const char **)dst = a picture's path ending in .svg or .png (as the plots
+                   require: vmm_plot_script_path), or "-" (left to the command); any other
+                   extension is a usage error */
 } opt_kind;
 
 typedef struct opt_list {

@@ -63,7 +63,7 @@ int sim_cli_parse(sim_cli *c, int argc, char **argv, int allow_out, const char *
                                  {"--noise-pos", OPT_REAL, &c->noise_pos, &c->have_noise, 0, HUGE_VAL, NULL},
                                  {"--noise-psi", OPT_REAL, &c->noise_psi, &c->have_noise, 0, HUGE_VAL, NULL},
                                  OPT_END};
-    const opt_spec predict_only[] = {{"--plot", OPT_STR, &c->plot, NULL, 0, 0, NULL},
+    const opt_spec predict_only[] = {{"--plot", OPT_PICTURE, &c->plot, NULL, 0, 0, NULL},
                                      {"--monte-carlo", OPT_INT, &c->monte_carlo, NULL, 1, 1000000, NULL},
                                      OPT_END};
     const opt_spec *const tables[] = {common, allow_out ? sim_only : predict_only, NULL};
