@@ -509,7 +509,8 @@ static char *slurp(const char *path, size_t *len)
 
 /* `vmm filter --lag T` with T longer than the run writes the same file, byte for byte, as
  * `vmm filter` (h given: the same h); a run of 2.5 MB (three reader chunks) with a bad field
- * far into it gives the same error, naming the same line, as the whole-run reader; usage. */
+ * far into it gives the same error, naming the same line, as the whole-run reader; so do the
+ * filter's failures (a prediction of a buffered start sample, an update after an outlier); usage. */
 static void test_cli_lag(void **state)
 {
     const char *dir = vmm_test_tmpdir();
@@ -561,6 +562,39 @@ static void test_cli_lag(void **state)
     assert_int_equal(rc, 1);
     assert_non_null(strstr(msg1, ":21005:"));
     assert_string_equal(out, msg1);
+    /* the filter's errors name the same line: thrust 1e300 in every row (the prediction of
+       sample 1 fails: with --lag while the start's samples are still buffered), an x0 outlier
+       of 2e6 m on line 3000 (the update fails a few samples later; --h: the same h) */
+    {
+        static const char *const edit[2] = {"NR > 2 && $1 ~ /^[0-9]/ { $6 = \"1e300\" }",
+                                            "NR == 3000 { $2 = \"2e6\" }"};
+        for (la = 0; la < 2; la++) {
+            char msg2[2048], *e1, *e2;
+            unsigned long line = 0, sample = 0;
+            rc = vmm_test_run(out, sizeof out, "awk -F, -v OFS=, '%s { print }' %s > %s", edit[la], run_path,
+                              bad_path);
+            assert_int_equal(rc, 0);
+            rc = vmm_test_run(msg1, sizeof msg1,
+                              "%s filter --ship data/wpcc.ship --params data/wpcc_mavmm.params %s --out %s "
+                              "--h 0.01 2>&1 | grep ' sample '",
+                              vmm_test_prog(), bad_path, out1);
+            rc = vmm_test_run(msg2, sizeof msg2,
+                              "%s filter --ship data/wpcc.ship --params data/wpcc_mavmm.params %s --out %s "
+                              "--h 0.01 --lag 2 2>&1 | grep ' sample '",
+                              vmm_test_prog(), bad_path, out2);
+            print_message("whole: %sstream: %s", msg1, msg2);
+            e1 = strstr(msg1, "bad.csv:");
+            e2 = strstr(msg2, "bad.csv:");
+            assert_non_null(e1);
+            assert_non_null(e2);
+            assert_int_equal(sscanf(e1, "bad.csv:%lu: sample %lu", &line, &sample), 2);
+            /* the file: comment, header, rows from line 3; a blank and a comment after row 17 */
+            assert_int_equal(line, sample + (sample < 17 ? 3 : 5));
+            if (la == 0) assert_int_equal(sample, 1);
+            else assert_true(line >= 3000 && line < 3020);
+            assert_string_equal(e2, e1);
+        }
+    }
     /* usage */
     rc = vmm_test_run(out, sizeof out,
                       "%s filter --ship data/wpcc.ship --params data/wpcc_mavmm.params %s --out %s --lag -1",

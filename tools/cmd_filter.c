@@ -473,6 +473,60 @@ static int check_chunk(filter_cli *c, int uses_thrust)
     return 0;
 }
 
+/* The file lines of the recent samples (sample number -> line), for the errors of the stream
+ * about an older sample than the one pushed (the start's buffered samples, the smoother's window):
+ * every sample within the last 2 lag + 1 s and at least the last VMM_FILTER_STREAM_START + 1. */
+typedef struct line_log {
+    size_t *line;
+    double *t;
+    size_t k0, n, cap; /* line[i] is sample k0 + i */
+} line_log;
+
+static int line_log_add(line_log *l, size_t k, double t, size_t line, double keep_s)
+{
+    if (l->n == l->cap) {
+        size_t drop = 0;
+        while (drop < l->n && l->n - drop > VMM_FILTER_STREAM_START + 1 && t - l->t[drop] > keep_s) drop++;
+        if (drop) {
+            memmove(l->line, l->line + drop, (l->n - drop) * sizeof *l->line);
+            memmove(l->t, l->t + drop, (l->n - drop) * sizeof *l->t);
+            l->k0 += drop;
+            l->n -= drop;
+        }
+        if (l->n == l->cap) {
+            size_t cap = l->cap ? 2 * l->cap : 1024;
+            size_t *nl = realloc(l->line, cap * sizeof *nl);
+            double *nt;
+            if (!nl) return -1;
+            l->line = nl;
+            nt = realloc(l->t, cap * sizeof *nt);
+            if (!nt) return -1;
+            l->t = nt;
+            l->cap = cap;
+        }
+    }
+    if (l->n == 0) l->k0 = k;
+    l->line[l->n] = line;
+    l->t[l->n++] = t;
+    return 0;
+}
+
+/* The line of sample k, 0 when it is no longer (or not) logged. */
+static size_t line_log_find(const line_log *l, long k)
+{
+    if (k < 0 || (size_t)k < l->k0 || (size_t)k - l->k0 >= l->n) return 0;
+    return l->line[(size_t)k - l->k0];
+}
+
+/* An error of the stream: prefixed with the file and the line of its sample, as the whole-run
+ * filter names them (vmm_err_prefix_run), or the file only when the sample is unknown. */
+static void stream_err_prefix(vmm_err *err, const char *path, const line_log *l)
+{
+    size_t line = line_log_find(l, err->sample);
+    if (line) vmm_err_prefix(err, "%s:%zu", path, line);
+    else vmm_err_prefix(err, "%s", path);
+}
+
 /* --lag: the run read in chunks, each row pushed into the streaming filter, its output
  * written as it comes. -1 with err. */
 static int run_streaming(filter_cli *c)
@@ -483,6 +537,7 @@ static int run_streaming(filter_cli *c)
     static const char *const pass[] = {"delta", "thrust", "rev"};
     chunk_reader r;
     stream_writer w;
+    line_log ll;
     vmm_filter_stream *fs = NULL;
     int rc = -1, got, uses_thrust = 0, open = 0, col[3], cx, cy, cp, cd, cT, cr;
     double tprev = 0;
@@ -490,6 +545,7 @@ static int run_streaming(filter_cli *c)
 
     memset(&r, 0, sizeof r);
     memset(&w, 0, sizeof w);
+    memset(&ll, 0, sizeof ll);
     r.path = c->run_path;
     r.buf = malloc(3 * (size_t)CHUNK_BYTES + 16);
     r.carry = malloc((size_t)CHUNK_BYTES + 16);
@@ -558,12 +614,14 @@ static int run_streaming(filter_cli *c)
                            : 0;
             u.rev = cr >= 0 && isfinite(VMM_RUN_AT(run, k, cr)) ? (vmm_real)VMM_RUN_AT(run, k, cr) : 0;
             for (j = 0; j < 3; j++) x[j] = col[j] >= 0 ? VMM_RUN_AT(run, k, col[j]) : NAN;
+            if (line_log_add(&ll, nrows, t, vmm_run_line(run, k), 2 * c->lag + 1)) {
+                vmm_err_set(&c->err, "out of memory");
+                goto out;
+            }
             if (vmm_filter_stream_push(fs, t, z, &u, x, &c->err)) {
-                /* the failing sample is this row (a forward step) or an older one (the
-                   smoother: its sample number and time are in the message) */
-                if (c->err.sample == (long)nrows)
-                    vmm_err_prefix(&c->err, "%s:%zu", c->run_path, vmm_run_line(run, k));
-                else vmm_err_prefix(&c->err, "%s", c->run_path);
+                /* the failing sample is this row (a forward step) or an older one (a buffered
+                   sample of the start, the smoother's window): its line from the log */
+                stream_err_prefix(&c->err, c->run_path, &ll);
                 goto out;
             }
             tprev = t;
@@ -573,7 +631,7 @@ static int run_streaming(filter_cli *c)
         if (got < 0) goto out;
     } while (got > 0);
     if (vmm_filter_stream_end(fs, &c->err)) {
-        vmm_err_prefix(&c->err, "%s", c->run_path);
+        stream_err_prefix(&c->err, c->run_path, &ll);
         goto out;
     }
     vmm_filter_stream_summary(&c->res, fs);
@@ -585,6 +643,8 @@ out:
     if (r.f) fclose(r.f);
     free(r.buf);
     free(r.carry);
+    free(ll.line);
+    free(ll.t);
     vmm_filter_stream_free(fs);
     return rc;
 }
