@@ -907,6 +907,40 @@ static void test_cli_custom(void **state)
     assert_non_null(strstr(out, "--model custom needs --terms"));
 }
 
+/* A run whose thrust is 1e300 in every row: the smoother copes (the filter model is the
+ * kinematic one in pass 1), the regression's rows are not finite; the error names the run file,
+ * the line and sample of the first row the regression uses (after the 1 s trim: sample 20 at
+ * dt 0.05, line 22) and the field, with and without --output-error. */
+static void test_nonfinite_row_named(void **state)
+{
+    const char *dir = vmm_test_tmpdir();
+    char out[8192], run[512], bad[512];
+    int k;
+    (void)state;
+    snprintf(run, sizeof run, "%s/zz.csv", dir);
+    snprintf(bad, sizeof bad, "%s/hugethrust.csv", dir);
+    assert_int_equal(vmm_test_run(out, sizeof out,
+                                  "%s simulate --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+                                  "--manoeuvre zigzag:10/10 --duration 30 --dt 0.05 --seed 5 --out %s",
+                                  vmm_test_prog(), run),
+                     0);
+    assert_int_equal(
+        vmm_test_run(out, sizeof out,
+                     "awk -F, -v OFS=, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == \"thrust\") c = i } "
+                     "NR > 1 { $c = \"1e300\" } { print }' %s > %s",
+                     run, bad),
+        0);
+    for (k = 0; k < 2; k++) {
+        assert_int_equal(vmm_test_run(out, sizeof out,
+                                      "%s identify --ship data/wpcc.ship%s %s --out %s/x.params",
+                                      vmm_test_prog(), k ? " --output-error" : "", bad, dir),
+                         1);
+        print_message("%s", out);
+        assert_non_null(strstr(out, "hugethrust.csv:22: sample 20 (t = 1 s): the regression row"));
+        assert_non_null(strstr(out, "(field 'thrust' = 1e+300)"));
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -923,6 +957,7 @@ int main(void)
         cmocka_unit_test(test_rudder_delay_identify),
         cmocka_unit_test(test_rudder_delay_params),
         cmocka_unit_test(test_rudder_delay_controls),
+        cmocka_unit_test(test_nonfinite_row_named),
     };
     return cmocka_run_group_tests_name("identify", tests, NULL, NULL);
 }

@@ -344,6 +344,99 @@ static int select_terms(vmm_model *tmpl, const char *list, vmm_err *err)
     return 0;
 }
 
+/* 1 when v and its square (the normal equations accumulate products) are finite */
+static int row_finite(double v)
+{
+    return isfinite(v) && isfinite(v * v);
+}
+
+/* The first sample whose regression row is not finite (its features, label or inputs, or their
+ * squares): an error about it naming the run, the sample (err->sample: its index in data[r]),
+ * its time, the input field and the term; 0 when every row is finite. */
+static int nonfinite_row(const vmm_invdyn_reg *id, const vmm_model *tmpl, const vmm_smoothed_run *data,
+                         size_t nruns, vmm_err *err)
+{
+    static const char *const xs[VMM_NX] = {"x0", "y0", "psi", "u", "v", "r"};
+    static const char *const as[VMM_NV] = {"u_dot", "v_dot", "r_dot"};
+    size_t r, i, j;
+    for (r = 0; r < nruns; r++)
+        for (i = 0; i < data[r].n; i++) {
+            vmm_real feat[3][VMM_MAX_TERMS], lab[3][VMM_LSQ_MAX_LABELS];
+            const vmm_real *x = VMM_STATE_AT(data[r].x, i), *a = VMM_ACC_AT(data[r].acc, i);
+            const vmm_controls *c = &data[r].c[i];
+            const char *field = NULL;
+            double fv = 0;
+            char term[VMM_NAME_MAX] = "";
+            int d;
+            vmm_status st = vmm_invdyn_rows(feat, lab, &id->sys, id->nfree, id->free_idx, id->ntied,
+                                            id->tied_idx, x, a, c);
+            if (st == VMM_ESPEED) continue;
+            if (st == VMM_OK) {
+                for (d = 0; d < 3 && !term[0]; d++) {
+                    for (j = 0; j < id->nfree[d] && !term[0]; j++)
+                        if (!row_finite((double)feat[d][j]) &&
+                            vmm_model_term_name(term, sizeof term, tmpl, (vmm_dof)d, id->free_idx[d][j]) !=
+                                VMM_OK)
+                            snprintf(term, sizeof term, "?");
+                    if (!term[0] && !row_finite((double)lab[d][0]))
+                        snprintf(term, sizeof term, "the %c force", "XYN"[d]);
+                }
+                if (!term[0]) continue;
+            }
+            /* the input that makes it so: a non-finite or huge value */
+            if (!row_finite((double)c->thrust) || fabs((double)c->thrust) > 1e100)
+                field = "thrust", fv = (double)c->thrust;
+            else if (!row_finite((double)c->rev) || fabs((double)c->rev) > 1e100)
+                field = "rev", fv = (double)c->rev;
+            else if (!row_finite((double)c->delta) || fabs((double)c->delta) > 1e100)
+                field = "delta", fv = (double)c->delta;
+            for (j = 0; !field && j < VMM_NX; j++)
+                if (!row_finite((double)x[j]) || fabs((double)x[j]) > 1e100) field = xs[j], fv = (double)x[j];
+            for (j = 0; !field && j < VMM_NV; j++)
+                if (!row_finite((double)a[j]) || fabs((double)a[j]) > 1e100) field = as[j], fv = (double)a[j];
+            vmm_err_set_sample(err, i, "%s (t = %.17g s): the regression row%s%s is not finite%s%s%s%.6g%s",
+                               data[r].name, data[r].t[i], term[0] ? " of " : "", term,
+                               field ? " (field '" : "", field ? field : "", field ? "' = " : "",
+                               field ? fv : 0.0, field ? ")" : "");
+            if (!field) {
+                /* without a field: drop the empty number */
+                char *q = strstr(err->msg, "is not finite");
+                if (q) q[strlen("is not finite")] = 0;
+            }
+            err->sample = (long)i;
+            return (int)r + 1;
+        }
+    return 0;
+}
+
+/* A regression error about sample K of a smoothed run (err->sample = K, "NAME (t = T s)" in the
+ * message, nonfinite_row): "NAME (t = T s)" becomes "NAME:LINE: sample J (t = T s)", J the run
+ * file's row at that time and LINE its line. Other errors unchanged; err->sample cleared. */
+static void regress_err_line(vmm_err *err, const vmm_smoothed_run *data, const vmm_run *const *runs,
+                             const char *const *names, size_t nruns)
+{
+    size_t r, j;
+    long k = err->sample;
+    err->sample = -1;
+    if (k < 0) return;
+    for (r = 0; r < nruns; r++) {
+        char key[1200], rest[sizeof err->msg], *p;
+        double t;
+        int jt = vmm_run_col(runs[r], "time");
+        if ((size_t)k >= data[r].n || jt < 0) continue;
+        t = data[r].t[k];
+        snprintf(key, sizeof key, "%s (t = %.17g s)", names[r], t);
+        p = strstr(err->msg, key);
+        if (!p) continue;
+        for (j = 0; j < runs[r]->n && VMM_RUN_AT(runs[r], j, jt) != t; j++) {}
+        if (j == runs[r]->n) return;
+        snprintf(rest, sizeof rest, "%s", p + strlen(key));
+        snprintf(p, sizeof err->msg - (size_t)(p - err->msg), "%s:%zu: sample %zu (t = %.17g s)%s", names[r],
+                 vmm_run_line(runs[r], j), j, t, rest);
+        return;
+    }
+}
+
 int vmm_identify_regress_x(vmm_model *model, vmm_lsq_result *reg, double *r2, size_t *nsamples, size_t *nslow,
                            const vmm_ship *ship, vmm_model_kind kind, const vmm_model *am_model,
                            vmm_thrust_source src, const vmm_smoothed_run *data, size_t nruns, double rank_tol,
@@ -449,7 +542,9 @@ int vmm_identify_regress_x(vmm_model *model, vmm_lsq_result *reg, double *r2, si
         goto done;
     }
     if (st != VMM_OK) {
-        vmm_err_set(err, "%s regression: %s", vmm_model_kind_name(tmpl.kind), vmm_status_str(st));
+        if (st == VMM_ENONFINITE && nonfinite_row(id, &tmpl, data, nruns, err))
+            vmm_err_prefix(err, "%s regression: %s", vmm_model_kind_name(tmpl.kind), vmm_status_str(st));
+        else vmm_err_set(err, "%s regression: %s", vmm_model_kind_name(tmpl.kind), vmm_status_str(st));
         goto done;
     }
     /* exact residuals: SSR, standard errors and R^2 without the normal equations' cancellation */
@@ -742,6 +837,7 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
         if (vmm_identify_regress_x(&res->model, res->reg, res->r2, &res->nsamples, &res->nslow, ship, o->kind,
                                    &init, o->thrust_source, res->data, nruns, o->rank_tol, o->drop_collinear,
                                    res->dropped, sizeof res->dropped, &ex, err)) {
+            regress_err_line(err, res->data, runs, names, nruns);
             vmm_err_prefix(err, "pass %d", pass);
             goto done;
         }
