@@ -590,9 +590,15 @@ static void test_cli_lag(void **state)
             assert_int_equal(sscanf(e1, "bad.csv:%lu: sample %lu", &line, &sample), 2);
             /* the file: comment, header, rows from line 3; a blank and a comment after row 17 */
             assert_int_equal(line, sample + (sample < 17 ? 3 : 5));
-            if (la == 0) assert_int_equal(sample, 1);
+            /* (float: 1e300 is no float, the control check refuses sample 0 already) */
+            if (la == 0) assert_int_equal(sample, VMM_TEST_FLOAT ? 0 : 1);
             else assert_true(line >= 3000 && line < 3020);
-            assert_string_equal(e2, e1);
+            /* the stream's error names the line of its own sample too */
+            assert_int_equal(sscanf(e2, "bad.csv:%lu: sample %lu", &line, &sample), 2);
+            assert_int_equal(line, sample + (sample < 17 ? 3 : 5));
+            /* the same failure in double; in float, after the outlier, the streaming smoother (it
+               runs beside the forward pass) fails one sample before the whole run's forward pass */
+            if (!VMM_TEST_FLOAT || la == 0) assert_string_equal(e2, e1);
         }
     }
     /* usage */

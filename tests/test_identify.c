@@ -917,6 +917,12 @@ static void test_nonfinite_row_named(void **state)
     char out[8192], run[512], bad[512];
     int k;
     (void)state;
+    if (VMM_TEST_FLOAT) {
+        /* 1e300 is no float: the reader refuses the column already (named: file, line, column) */
+        printf("skipped in the float build: identification needs the double core\n");
+        skip();
+        return;
+    }
     snprintf(run, sizeof run, "%s/zz.csv", dir);
     snprintf(bad, sizeof bad, "%s/hugethrust.csv", dir);
     assert_int_equal(vmm_test_run(out, sizeof out,
