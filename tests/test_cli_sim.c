@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "testutil.h"
 #include "vmm/brix.h"
@@ -326,6 +327,47 @@ static void test_kvlcc2_replay(void **s)
     assert_true(metric(out, "second_overshoot_limit") >= 25 && metric(out, "second_overshoot_limit") <= 40);
 }
 
+static int is_chr(const char *path)
+{
+    struct stat st;
+    return stat(path, &st) == 0 && S_ISCHR(st.st_mode);
+}
+
+/* --out on a device: written in place, never replaced by a regular file. /dev/null: exit 0;
+ * /dev/full: exit 1 with the device named; both stay character devices (simulate, filter, the
+ * streaming filter --lag). */
+static void test_out_to_device(void **s)
+{
+    static const char *const cmds[] = {"simulate --ship " SHIP " --params " PARAMS " --manoeuvre turning:35",
+                                       "filter --ship " SHIP " --params " PARAMS " RUN",
+                                       "filter --lag 2 --ship " SHIP " --params " PARAMS " RUN"};
+    char run[512], cmd[1024];
+    const char *dev[2] = {"/dev/null", "/dev/full"};
+    size_t i, k;
+    (void)s;
+    if (!is_chr("/dev/null") || !is_chr("/dev/full"))
+        fail_msg("/dev/null or /dev/full is not a character device before the test: recreate it "
+                 "(mknod -m 666 /dev/null c 1 3; mknod -m 666 /dev/full c 1 7)");
+    snprintf(run, sizeof run, "%s/dev_run.csv", tmp);
+    assert_int_equal(vmm_test_run(out, sizeof out,
+                                  "%s simulate --ship %s --params %s --manoeuvre zigzag:10/10 --out %s",
+                                  vmm_test_prog(), SHIP, PARAMS, run),
+                     0);
+    for (i = 0; i < sizeof cmds / sizeof cmds[0]; i++)
+        for (k = 0; k < 2; k++) {
+            const char *r = strstr(cmds[i], "RUN");
+            int rc;
+            if (r)
+                snprintf(cmd, sizeof cmd, "%s %.*s%s --out %s", vmm_test_prog(), (int)(r - cmds[i]), cmds[i],
+                         run, dev[k]);
+            else snprintf(cmd, sizeof cmd, "%s %s --out %s", vmm_test_prog(), cmds[i], dev[k]);
+            rc = vmm_test_run(out, sizeof out, "%s", cmd);
+            if (rc != (int)k) fail_msg("%s: exit %d, not %d:\n%s", cmd, rc, (int)k, out);
+            if (k == 1 && !strstr(out, "/dev/full: write error")) fail_msg("%s: no message:\n%s", cmd, out);
+            if (!is_chr(dev[k])) fail_msg("%s replaced %s", cmd, dev[k]);
+        }
+}
+
 static void test_help(void **s)
 {
     (void)s;
@@ -341,9 +383,13 @@ static void test_help(void **s)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_bad_input),           cmocka_unit_test(test_brix_table),
-        cmocka_unit_test(test_predict_vs_simulate), cmocka_unit_test(test_noise),
-        cmocka_unit_test(test_kvlcc2_replay),       cmocka_unit_test(test_help),
+        cmocka_unit_test(test_bad_input),
+        cmocka_unit_test(test_brix_table),
+        cmocka_unit_test(test_predict_vs_simulate),
+        cmocka_unit_test(test_noise),
+        cmocka_unit_test(test_kvlcc2_replay),
+        cmocka_unit_test(test_out_to_device),
+        cmocka_unit_test(test_help),
     };
     tmp = vmm_test_tmpdir();
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -278,6 +278,127 @@ static void test_stdout_dev_full_is_an_error(void **state)
     assert_int_equal(WEXITSTATUS(status), 0);
 }
 
+/* 1 when path is a character device (stat follows links). */
+static int is_chr(const char *path)
+{
+    struct stat st;
+    return stat(path, &st) == 0 && S_ISCHR(st.st_mode);
+}
+
+/* An existing device is written in place, never replaced by a renamed temporary: /dev/null takes
+ * the data and stays a character device (commit 0); /dev/full fails at the commit with ENOSPC
+ * named on the path, and stays a character device. Nothing is created in /dev. */
+static void test_device_written_in_place(void **state)
+{
+    vmm_ofile o;
+    vmm_err err;
+    (void)state;
+    if (!is_chr("/dev/null") || !is_chr("/dev/full"))
+        fail_msg("/dev/null or /dev/full is not a character device before the test: recreate it "
+                 "(mknod -m 666 /dev/null c 1 3; mknod -m 666 /dev/full c 1 7)");
+    assert_int_equal(vmm_ofile_open(&o, "/dev/null", &err), 0);
+    assert_int_equal(o.is_direct, 1);
+    assert_string_equal(o.tmp, "");
+    write_big(o.f, 1 << 20);
+    assert_int_equal(vmm_ofile_commit(&o, &err), 0);
+    assert_true(is_chr("/dev/null"));
+
+    assert_int_equal(vmm_ofile_open(&o, "/dev/full", &err), 0);
+    write_big(o.f, 1 << 20);
+    assert_int_equal(vmm_ofile_commit(&o, &err), -1);
+    assert_non_null(strstr(err.msg, "/dev/full: write error"));
+    assert_non_null(strstr(err.msg, strerror(ENOSPC)));
+    assert_true(is_chr("/dev/full"));
+    /* a small write fails only at the flush: still reported */
+    assert_int_equal(vmm_ofile_open(&o, "/dev/full", &err), 0);
+    fputs("x\n", o.f);
+    assert_int_equal(vmm_ofile_commit(&o, &err), -1);
+    assert_non_null(strstr(err.msg, "/dev/full"));
+    /* a discard closes it and removes nothing */
+    assert_int_equal(vmm_ofile_open(&o, "/dev/null", &err), 0);
+    vmm_ofile_discard(&o);
+    assert_true(is_chr("/dev/null"));
+    assert_true(is_chr("/dev/full"));
+}
+
+/* A FIFO with a reader gets every byte written and stays a FIFO; the reader (a child) counts the
+ * bytes. */
+static void test_fifo_written_in_place(void **state)
+{
+    const char *dir = fresh_dir();
+    char path[512];
+    struct stat st;
+    vmm_ofile o;
+    vmm_err err;
+    pid_t pid;
+    int status;
+    (void)state;
+    snprintf(path, sizeof path, "%s/fifo", dir);
+    assert_int_equal(mkfifo(path, 0600), 0);
+    pid = fork();
+    assert_true(pid >= 0);
+    if (pid == 0) {
+        char buf[4096];
+        long total = 0;
+        ssize_t k;
+        int fd = open(path, O_RDONLY);
+        if (fd < 0) _exit(3);
+        while ((k = read(fd, buf, sizeof buf)) > 0) total += k;
+        _exit(total == 65 * 1000 ? 0 : 4);
+    }
+    assert_int_equal(vmm_ofile_open(&o, path, &err), 0);
+    write_big(o.f, 65 * 1000);
+    assert_int_equal(vmm_ofile_commit(&o, &err), 0);
+    assert_int_equal(waitpid(pid, &status, 0), pid);
+    assert_true(WIFEXITED(status));
+    assert_int_equal(WEXITSTATUS(status), 0);
+    assert_int_equal(stat(path, &st), 0);
+    assert_true(S_ISFIFO(st.st_mode));
+    assert_int_equal(count_entries(dir), 1);
+}
+
+/* A symbolic link to a regular file: the target is replaced (atomically, no temporary left) and
+ * the link stays a link; a link to nothing and a socket are refused. */
+static void test_symlink_and_socket(void **state)
+{
+    const char *dir = fresh_dir();
+    char target[512], link[512], dangling[512], sock[512];
+    struct stat st;
+    vmm_ofile o;
+    vmm_err err;
+    (void)state;
+    snprintf(target, sizeof target, "%s/target.csv", dir);
+    snprintf(link, sizeof link, "%s/link.csv", dir);
+    snprintf(dangling, sizeof dangling, "%s/dangling.csv", dir);
+    assert_int_equal(vmm_test_write(target, "old\n"), 0);
+    assert_int_equal(symlink("target.csv", link), 0);
+    assert_int_equal(vmm_ofile_open(&o, link, &err), 0);
+    fputs("new\n", o.f);
+    assert_int_equal(vmm_ofile_commit(&o, &err), 0);
+    assert_int_equal(lstat(link, &st), 0);
+    assert_true(S_ISLNK(st.st_mode));
+    assert_string_equal(slurp(target), "new\n");
+    assert_int_equal(count_entries(dir), 2);
+
+    assert_int_equal(symlink("nothing", dangling), 0);
+    assert_int_equal(vmm_ofile_open(&o, dangling, &err), -1);
+    assert_non_null(strstr(err.msg, "dangling.csv: cannot create: a symbolic link"));
+    assert_int_equal(lstat(dangling, &st), 0);
+    assert_true(S_ISLNK(st.st_mode));
+    assert_int_equal(count_entries(dir), 3);
+
+    snprintf(sock, sizeof sock, "%s/sock", dir);
+    assert_int_equal(vmm_test_run(NULL, 0,
+                                  "python3 -c 'import socket,sys; "
+                                  "socket.socket(socket.AF_UNIX).bind(sys.argv[1])' %s",
+                                  sock),
+                     0);
+    assert_int_equal(vmm_ofile_open(&o, sock, &err), -1);
+    assert_non_null(strstr(err.msg, "sock: cannot write: is a socket"));
+    assert_int_equal(stat(sock, &st), 0);
+    assert_true(S_ISSOCK(st.st_mode));
+}
+
 /* The digest of the params/.cov pair: the published FNV-1a 64 test vectors (Fowler, Noll, Vo:
  * "" cbf29ce484222325, "a" af63dc4c8601ec8c, "foobar" 85944171f73967e8), in one piece, in two
  * pieces, and of a file. */
@@ -314,6 +435,9 @@ int main(void)
         cmocka_unit_test(test_pair_commits_both_or_neither),
         cmocka_unit_test(test_output_equal_to_input_is_refused),
         cmocka_unit_test(test_stdout_dev_full_is_an_error),
+        cmocka_unit_test(test_device_written_in_place),
+        cmocka_unit_test(test_fifo_written_in_place),
+        cmocka_unit_test(test_symlink_and_socket),
         cmocka_unit_test(test_fnv1a64_published_vectors),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -25,9 +25,28 @@ static int dir_of(char *dir, size_t size, const char *path)
     return 0;
 }
 
+/* Opens an existing device, FIFO or other non-regular file for writing in place (no O_CREAT, no
+ * O_TRUNC: a shell's "> /dev/null"): such a file cannot be replaced by a rename without destroying
+ * it. A FIFO without a reader blocks here, as in a shell. */
+static int open_direct(vmm_ofile *o, const char *path, const struct stat *st, vmm_err *err)
+{
+    int fd;
+    if (S_ISSOCK(st->st_mode)) return vmm_err_set(err, "%s: cannot write: is a socket", path);
+    fd = open(path, O_WRONLY | O_NOCTTY);
+    if (fd < 0) return vmm_err_set(err, "%s: cannot open: %s", path, strerror(errno));
+    o->f = fdopen(fd, "w");
+    if (!o->f) {
+        int e = errno;
+        close(fd);
+        return vmm_err_set(err, "%s: cannot open: %s", path, strerror(e));
+    }
+    o->is_direct = 1;
+    return 0;
+}
+
 int vmm_ofile_open(vmm_ofile *o, const char *path, vmm_err *err)
 {
-    const char *base;
+    const char *dest, *base;
     size_t dlen;
     struct stat st;
     mode_t mode;
@@ -43,19 +62,36 @@ int vmm_ofile_open(vmm_ofile *o, const char *path, vmm_err *err)
     if (strlen(path) >= sizeof o->path)
         return vmm_err_set(err, "%.200s...: cannot create: path too long", path);
     strcpy(o->path, path);
+    strcpy(o->dest, path);
     if (stat(path, &st) == 0) {
         if (S_ISDIR(st.st_mode)) return vmm_err_set(err, "%s: cannot create: is a directory", path);
+        if (!S_ISREG(st.st_mode)) return open_direct(o, path, &st, err) ? -1 : 0;
         mode = st.st_mode & 07777;
+    } else if (lstat(path, &st) == 0 && S_ISLNK(st.st_mode)) {
+        return vmm_err_set(err, "%s: cannot create: a symbolic link that does not resolve", path);
     } else {
         mode_t um = umask(022);
         umask(um);
         mode = (mode_t)(0666 & ~um);
     }
-    base = strrchr(path, '/');
-    base = base ? base + 1 : path;
+    if (lstat(path, &st) == 0 && S_ISLNK(st.st_mode)) {
+        /* A symbolic link to a regular file: the target is replaced atomically (the temporary
+         * beside it) and the link stays a link. */
+        char *real = realpath(path, NULL);
+        if (!real) return vmm_err_set(err, "%s: cannot create: %s", path, strerror(errno));
+        if (strlen(real) >= sizeof o->dest) {
+            free(real);
+            return vmm_err_set(err, "%s: cannot create: path too long", path);
+        }
+        strcpy(o->dest, real);
+        free(real);
+    }
+    dest = o->dest;
+    base = strrchr(dest, '/');
+    base = base ? base + 1 : dest;
     if (!*base) return vmm_err_set(err, "%s: cannot create: no file name", path);
-    dlen = (size_t)(base - path);
-    n = snprintf(o->tmp, sizeof o->tmp, "%.*s.%s.XXXXXX", (int)dlen, path, base);
+    dlen = (size_t)(base - dest);
+    n = snprintf(o->tmp, sizeof o->tmp, "%.*s.%s.XXXXXX", (int)dlen, dest, base);
     if (n < 0 || (size_t)n >= sizeof o->tmp)
         return vmm_err_set(err, "%s: cannot create: path too long", path);
     fd = mkstemp(o->tmp);
@@ -95,11 +131,14 @@ static int finish(vmm_ofile *o, vmm_err *err)
         o->f = NULL;
         return vmm_stdout_check(err);
     }
+    errno = 0;
     if (fflush(o->f) != 0) e = errno ? errno : EIO;
     else if (ferror(o->f)) e = EIO;
-    else if (fsync(fileno(o->f)) != 0) e = errno;
+    else if (fsync(fileno(o->f)) != 0 && !(o->is_direct && (errno == EINVAL || errno == EROFS)))
+        e = errno; /* a device or FIFO may not support fsync: its writes were still checked */
     if (fclose(o->f) != 0 && !e) e = errno ? errno : EIO;
     o->f = NULL;
+    if (e && o->is_direct) return vmm_err_set(err, "%s: write error: %s", o->path, strerror(e));
     if (e) {
         unlink(o->tmp);
         o->tmp[0] = '\0';
@@ -114,8 +153,8 @@ static int install(vmm_ofile *o, vmm_err *err)
 {
     char dir[VMM_OFILE_PATH_MAX];
     int fd;
-    if (o->is_stdout) return 0;
-    if (rename(o->tmp, o->path) != 0) {
+    if (o->is_stdout || o->is_direct) return 0;
+    if (rename(o->tmp, o->dest) != 0) {
         int e = errno;
         unlink(o->tmp);
         o->tmp[0] = '\0';
@@ -123,7 +162,7 @@ static int install(vmm_ofile *o, vmm_err *err)
                            strerror(e));
     }
     o->tmp[0] = '\0';
-    if (dir_of(dir, sizeof dir, o->path) == 0 && (fd = open(dir, O_RDONLY)) >= 0) {
+    if (dir_of(dir, sizeof dir, o->dest) == 0 && (fd = open(dir, O_RDONLY)) >= 0) {
         (void)fsync(fd); /* some file systems refuse fsync on a directory: the rename stands */
         close(fd);
     }

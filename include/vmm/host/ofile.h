@@ -8,6 +8,12 @@
  * unwritable directory, a failed write or a process killed mid-write leaves it as it was (a
  * killed process may leave its ".NAME.XXXXXX" temporary behind, never a truncated NAME).
  * The path "-" is standard output: written directly, flushed and checked at the commit.
+ * An existing destination that is not a regular file (a character or block device such as
+ * /dev/null or /dev/full, a FIFO) is written in place, never replaced: opened O_WRONLY without
+ * O_CREAT or O_TRUNC (a FIFO without a reader blocks, as in a shell), every write and the close
+ * checked, the commit's error names the path. A socket or a directory is refused. A symbolic
+ * link is resolved: its target is written as above (atomically when it is a regular file) and
+ * the link stays; a link that does not resolve (dangling, a loop) is refused.
  *
  * Usage:
  *     vmm_ofile o;
@@ -33,16 +39,21 @@ extern "C" {
 typedef struct vmm_ofile {
     FILE *f;                       /* write here (NULL when not open) */
     int is_stdout;                 /* path was "-" */
-    char path[VMM_OFILE_PATH_MAX]; /* the destination */
+    int is_direct;                 /* an existing device or FIFO written in place (no temporary) */
+    char path[VMM_OFILE_PATH_MAX]; /* the destination as given (the name in messages) */
+    char dest[VMM_OFILE_PATH_MAX]; /* the file replaced: path with a symbolic link resolved */
     char tmp[VMM_OFILE_PATH_MAX];  /* the temporary beside it ("" for standard output) */
 } vmm_ofile;
 
-/* Opens a temporary beside path (or standard output for "-"). The temporary gets the mode of an
- * existing destination, else 0666 less the umask. -1 with err "PATH: cannot create: REASON"
- * (directory missing or unwritable, path too long, path is a directory). */
+/* Opens a temporary beside path (or standard output for "-", or an existing device or FIFO in
+ * place). The temporary gets the mode of an existing destination, else 0666 less the umask. -1
+ * with err "PATH: cannot create: REASON" (directory missing or unwritable, path too long, path is
+ * a directory, a dangling symbolic link), "PATH: cannot open: REASON" (a device or FIFO) or
+ * "PATH: cannot write: is a socket". */
 int vmm_ofile_open(vmm_ofile *o, const char *path, vmm_err *err);
 /* Checks the stream, flushes, fsyncs, closes and renames the temporary over the destination,
- * then fsyncs the directory. On any failure the temporary is removed, the destination is left
+ * then fsyncs the directory (a device or FIFO: flushed, checked and closed; fsync where the
+ * device supports it). On any failure the temporary is removed, the destination is left
  * as it was and -1 is returned with err "PATH: write error: REASON". o is closed either way. */
 int vmm_ofile_commit(vmm_ofile *o, vmm_err *err);
 /* Closes and removes the temporary; the destination is untouched. Safe on a closed o. */
