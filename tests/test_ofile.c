@@ -399,6 +399,47 @@ static void test_symlink_and_socket(void **state)
     assert_true(S_ISSOCK(st.st_mode));
 }
 
+/* Two outputs naming one file by other names, existing or not; the start-time check of an output
+ * written only at the end: 0 for a new file in a writable directory, "-", /dev/null and an
+ * existing file; -1 naming the path for a missing directory, a directory, a dangling link. The
+ * check writes nothing. */
+static void test_same_target_and_check(void **state)
+{
+    const char *dir = fresh_dir();
+    char a[512], b[512], c[512], sub[512];
+    vmm_err err;
+    (void)state;
+    snprintf(a, sizeof a, "%s/x.params", dir);
+    snprintf(b, sizeof b, "%s/./x.params", dir);
+    snprintf(c, sizeof c, "%s/y.params", dir);
+    assert_int_equal(vmm_path_same_target(a, b), 1); /* neither exists */
+    assert_int_equal(vmm_path_same_target(a, c), 0);
+    assert_int_equal(vmm_path_same_target("-", "-"), 0);
+    assert_int_equal(vmm_ofile_check(a, &err), 0);
+    assert_int_equal(count_entries(dir), 0);
+    assert_int_equal(vmm_test_write(a, "x\n"), 0);
+    assert_int_equal(vmm_path_same_target(b, a), 1);
+    assert_int_equal(symlink("x.params", c), 0);
+    assert_int_equal(vmm_path_same_target(a, c), 1);
+    assert_int_equal(vmm_ofile_check(a, &err), 0);
+    assert_int_equal(vmm_ofile_check(c, &err), 0);
+    assert_int_equal(vmm_ofile_check("-", &err), 0);
+    assert_int_equal(vmm_ofile_check("/dev/null", &err), 0);
+    snprintf(sub, sizeof sub, "%s/no/x.params", dir);
+    assert_int_equal(vmm_ofile_check(sub, &err), -1);
+    assert_non_null(strstr(err.msg, "no/x.params: cannot create"));
+    assert_int_equal(vmm_ofile_check(dir, &err), -1);
+    assert_non_null(strstr(err.msg, "is a directory"));
+    snprintf(sub, sizeof sub, "%s/x.params/y", dir);
+    assert_int_equal(vmm_ofile_check(sub, &err), -1);
+    assert_non_null(strstr(err.msg, "x.params/y: cannot create"));
+    snprintf(sub, sizeof sub, "%s/dangling", dir);
+    assert_int_equal(symlink("nothing", sub), 0);
+    assert_int_equal(vmm_ofile_check(sub, &err), -1);
+    assert_non_null(strstr(err.msg, "dangling: cannot create: a symbolic link"));
+    assert_int_equal(count_entries(dir), 3);
+}
+
 /* The digest of the params/.cov pair: the published FNV-1a 64 test vectors (Fowler, Noll, Vo:
  * "" cbf29ce484222325, "a" af63dc4c8601ec8c, "foobar" 85944171f73967e8), in one piece, in two
  * pieces, and of a file. */
@@ -438,6 +479,7 @@ int main(void)
         cmocka_unit_test(test_device_written_in_place),
         cmocka_unit_test(test_fifo_written_in_place),
         cmocka_unit_test(test_symlink_and_socket),
+        cmocka_unit_test(test_same_target_and_check),
         cmocka_unit_test(test_fnv1a64_published_vectors),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -200,6 +200,61 @@ int vmm_path_same_file(const char *a, const char *b)
     return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
 }
 
+int vmm_path_same_target(const char *a, const char *b)
+{
+    char da[VMM_OFILE_PATH_MAX], db[VMM_OFILE_PATH_MAX];
+    const char *ba, *bb;
+    struct stat sa, sb;
+    if (!a || !b || !strcmp(a, "-") || !strcmp(b, "-")) return 0;
+    if (vmm_path_same_file(a, b)) return 1;
+    ba = strrchr(a, '/');
+    bb = strrchr(b, '/');
+    ba = ba ? ba + 1 : a;
+    bb = bb ? bb + 1 : b;
+    if (!*ba || strcmp(ba, bb)) return 0;
+    if (dir_of(da, sizeof da, a) || dir_of(db, sizeof db, b)) return !strcmp(a, b);
+    if (stat(da, &sa) != 0 || stat(db, &sb) != 0) return !strcmp(a, b);
+    return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+}
+
+int vmm_ofile_check(const char *path, vmm_err *err)
+{
+    char dir[VMM_OFILE_PATH_MAX];
+    const char *dest = path;
+    char *real = NULL;
+    struct stat st;
+    int rc = 0;
+    if (!path || !*path) return vmm_err_set(err, "output: empty path");
+    if (!strcmp(path, "-")) return 0;
+    if (strlen(path) >= VMM_OFILE_PATH_MAX)
+        return vmm_err_set(err, "%.200s...: cannot create: path too long", path);
+    if (stat(path, &st) == 0) {
+        if (S_ISDIR(st.st_mode)) return vmm_err_set(err, "%s: cannot create: is a directory", path);
+        if (S_ISSOCK(st.st_mode)) return vmm_err_set(err, "%s: cannot write: is a socket", path);
+        if (!S_ISREG(st.st_mode)) {
+            if (access(path, W_OK) != 0)
+                return vmm_err_set(err, "%s: cannot open: %s", path, strerror(errno));
+            return 0;
+        }
+        if (lstat(path, &st) == 0 && S_ISLNK(st.st_mode) && (real = realpath(path, NULL)) != NULL)
+            dest = real;
+    } else if (errno != ENOENT) {
+        return vmm_err_set(err, "%s: cannot create: %s", path, strerror(errno));
+    } else if (lstat(path, &st) == 0 && S_ISLNK(st.st_mode)) {
+        return vmm_err_set(err, "%s: cannot create: a symbolic link that does not resolve", path);
+    }
+    if (!*(strrchr(dest, '/') ? strrchr(dest, '/') + 1 : dest))
+        rc = vmm_err_set(err, "%s: cannot create: no file name", path);
+    else if (dir_of(dir, sizeof dir, dest)) rc = vmm_err_set(err, "%s: cannot create: path too long", path);
+    else if (stat(dir, &st) != 0) rc = vmm_err_set(err, "%s: cannot create: %s", path, strerror(errno));
+    else if (!S_ISDIR(st.st_mode))
+        rc = vmm_err_set(err, "%s: cannot create: %s is not a directory", path, dir);
+    else if (access(dir, W_OK | X_OK) != 0)
+        rc = vmm_err_set(err, "%s: cannot create: %s", path, strerror(errno));
+    free(real);
+    return rc;
+}
+
 int vmm_check_output_not_input(const char *out, const char *const *in, size_t n, vmm_err *err)
 {
     size_t i;

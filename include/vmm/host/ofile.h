@@ -66,6 +66,16 @@ int vmm_ofile_commit_pair(vmm_ofile *a, vmm_ofile *b, vmm_err *err);
 
 /* 1 when both paths name the same existing file (same device and inode), else 0. */
 int vmm_path_same_file(const char *a, const char *b);
+/* 1 when a and b name the same file, existing or yet to be created: the same file (as
+ * vmm_path_same_file), or the same file name in the same directory (by any name of it). For two
+ * outputs of one command. "-" never matches. */
+int vmm_path_same_target(const char *a, const char *b);
+/* Checks, writing nothing, that vmm_ofile_open(path) can be expected to succeed later: 0 for "-"
+ * and an existing writable device or FIFO; else the path is not a directory, a socket or a
+ * dangling symbolic link, and its directory (a link's target's) exists and is writable. -1 with
+ * err as vmm_ofile_open's ("PATH: cannot create: REASON"). For an output written only at the end
+ * of a long run. */
+int vmm_ofile_check(const char *path, vmm_err *err);
 /* -1 with err "OUT: output is also an input (IN); choose another output path" when out names
  * the same file as any of in[n] (NULL entries skipped; "-" never matches). */
 int vmm_check_output_not_input(const char *out, const char *const *in, size_t n, vmm_err *err);
