@@ -15,6 +15,7 @@
 #include "vmm/host/bridge.h"
 #include "vmm/host/io.h"
 #include "vmm/host/lcmlog.h"
+#include "vmm/host/ofile.h"
 #include "vmm/host/run.h"
 #include "vmm/prime.h"
 #include "vmm/invdyn.h"
@@ -854,7 +855,7 @@ static void test_cli_options(void **state)
                                   "--model-out x.params --lcm-url memq://",
                                   vmm),
                      2);
-    assert_non_null(strstr(out, "need --adapt"));
+    assert_non_null(strstr(out, "--model-out needs --adapt"));
     assert_int_equal(
         vmm_test_run(out, sizeof out, ADAPT_CMD "--prior %s/none.params --lcm-url memq://", vmm, dir), 1);
     assert_non_null(strstr(out, "none.params"));
@@ -865,6 +866,155 @@ static void test_cli_options(void **state)
     assert_int_equal(vmm_test_run(out, sizeof out, ADAPT_CMD "--prior %s --lcm-url memq://", vmm, lv), 1);
     assert_non_null(strstr(out, "--prior"));
     assert_non_null(strstr(out, "other terms"));
+}
+
+static uint64_t digest(const char *path)
+{
+    uint64_t h;
+    vmm_err err;
+    if (vmm_file_fnv1a64(&h, path, &err)) fail_msg("%s", err.msg);
+    return h;
+}
+
+/* --model-out and the --out-url log never overwrite an input (the input log, --params, --prior,
+ * by another name of the same file) nor each other: exit 2, every file unchanged (digests), the
+ * log not created. */
+static void test_cli_outputs_not_inputs(void **state)
+{
+    enum { N = 50 };
+    static double truth[N * VMM_NX];
+    static char out[8192];
+    const char *dir = vmm_test_tmpdir(), *vmm = vmm_test_prog();
+    const char *base;
+    char in_log[256], out_log[256], params[256], cmd[2048];
+    uint64_t h_log, h_params;
+    size_t i;
+    (void)state;
+    rng = 7;
+    simulate(truth, N, -1.0);
+    snprintf(in_log, sizeof in_log, "%s/in.log", dir);
+    snprintf(out_log, sizeof out_log, "%s/out.log", dir);
+    snprintf(params, sizeof params, "%s/p.params", dir);
+    write_log(in_log, truth, N);
+    assert_int_equal(vmm_test_run(out, sizeof out, "cp data/wpcc_mavmm.params %s", params), 0);
+    h_log = digest(in_log);
+    h_params = digest(params);
+    base = strrchr(dir, '/') + 1;
+    {
+        /* %1$s vmm, the directory, its base name */
+        const char *const cases[][2] = {
+            {"--model-out D/./in.log --lcm-url file://D/in.log --out-url file://D/out.log?mode=w",
+             "also an input"},
+            {"--model-out D/out.log --lcm-url file://D/in.log --out-url file://D/./out.log?mode=w",
+             "same file as the --out-url log"},
+            {"--params D/p.params --model-out D/../B/p.params --lcm-url memq://", "also an input"},
+            {"--prior D/p.params --model-out D/./p.params --lcm-url memq://", "also an input"},
+            {"--lcm-url file://D/in.log --out-url file://D//in.log?mode=w", "also an input"},
+            {"--params D/p.params --lcm-url file://D/in.log --out-url file://D/./p.params?mode=a",
+             "also an input"}};
+        for (i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+            const char *p;
+            size_t n = (size_t)snprintf(cmd, sizeof cmd, ADAPT_CMD, vmm);
+            for (p = cases[i][0]; *p && n + 300 < sizeof cmd; p++) {
+                if (*p == 'D' && p[1] == '/') {
+                    n += (size_t)snprintf(cmd + n, sizeof cmd - n, "%s", dir);
+                } else if (*p == 'B' && p[1] == '/') {
+                    n += (size_t)snprintf(cmd + n, sizeof cmd - n, "%s", base);
+                } else {
+                    cmd[n++] = *p;
+                }
+            }
+            cmd[n] = '\0';
+            if (vmm_test_run(out, sizeof out, "%s", cmd) != 2) fail_msg("not exit 2: %s\n%s", cmd, out);
+            if (!strstr(out, cases[i][1])) fail_msg("no '%s': %s\n%s", cases[i][1], cmd, out);
+            assert_true(digest(in_log) == h_log);
+            assert_true(digest(params) == h_params);
+            assert_int_equal(access(out_log, F_OK), -1);
+        }
+    }
+    /* an existing out log named twice: refused as well, and unchanged */
+    assert_int_equal(vmm_test_write(out_log, "keep\n"), 0);
+    assert_int_equal(vmm_test_run(out, sizeof out,
+                                  ADAPT_CMD "--model-out %s/./out.log --lcm-url 'file://%s?mode=r' "
+                                            "--out-url 'file://%s?mode=w'",
+                                  vmm, dir, in_log, out_log),
+                     2);
+    assert_non_null(strstr(out, "same file as the --out-url log"));
+    assert_true(digest(out_log) == vmm_fnv1a64(VMM_FNV1A64_INIT, "keep\n", 5));
+}
+
+/* --model-out is checked at the start, not at the end of the voyage: a missing directory or a
+ * directory is exit 1 naming it at once; every option of the adaptation without --adapt is exit 2
+ * naming it; a model the adaptation cannot start from names the equation and why, exit 1, and
+ * leaves no output log behind. */
+static void test_cli_adapt_checks(void **state)
+{
+    enum { N = 50 };
+    static double truth[N * VMM_NX];
+    static char out[8192];
+    static const char *const only[][2] = {
+        {"--forgetting 100", "--forgetting"},      {"--prior data/wpcc_mavmm.params", "--prior"},
+        {"--model-channel M", "--model-channel"},  {"--model-every 5", "--model-every"},
+        {"--adapt-window=100", "--adapt-window"},  {"--adapt-margin 0.1", "--adapt-margin"},
+        {"--adapt-source ekf", "--adapt-source"},  {"--adapt-block 11", "--adapt-block"},
+        {"--adapt-horizon 10", "--adapt-horizon"}, {"--nis-clip 50", "--nis-clip"},
+        {"--outlier-ratio 10", "--outlier-ratio"}, {"--outlier-hold 5", "--outlier-hold"},
+        {"--model-out x.params", "--model-out"}};
+    const char *dir = vmm_test_tmpdir(), *vmm = vmm_test_prog();
+    char in_log[256], out_log[256], bad[256], txt[512], needle[64];
+    size_t i;
+    (void)state;
+    assert_int_equal(
+        vmm_test_run(out, sizeof out, ADAPT_CMD "--model-out /nonexistent/x.params --lcm-url memq://", vmm),
+        1);
+    assert_non_null(strstr(out, "--model-out /nonexistent/x.params: cannot create"));
+    assert_int_equal(vmm_test_run(out, sizeof out, ADAPT_CMD "--model-out %s --lcm-url memq://", vmm, dir),
+                     1);
+    assert_non_null(strstr(out, "is a directory"));
+    for (i = 0; i < sizeof only / sizeof only[0]; i++) {
+        assert_int_equal(vmm_test_run(out, sizeof out,
+                                      "%s bridge --ship data/wpcc.ship --params data/wpcc_mavmm.params %s "
+                                      "--lcm-url memq://",
+                                      vmm, only[i][0]),
+                         2);
+        snprintf(needle, sizeof needle, "%s needs --adapt", only[i][1]);
+        if (!strstr(out, needle)) fail_msg("%s: no '%s':\n%s", only[i][0], needle, out);
+    }
+    rng = 8;
+    simulate(truth, N, -1.0);
+    snprintf(in_log, sizeof in_log, "%s/in.log", dir);
+    snprintf(out_log, sizeof out_log, "%s/out.log", dir);
+    write_log(in_log, truth, N);
+    /* Y and N all zero, no standard errors: no prior spread in Y */
+    snprintf(bad, sizeof bad, "%s/zero.params", dir);
+    snprintf(txt, sizeof txt, "model mavmm\nXu -0.02\nXuu 0.02\n");
+    assert_int_equal(vmm_test_write(bad, txt), 0);
+    assert_int_equal(vmm_test_run(out, sizeof out,
+                                  "%s bridge --ship data/wpcc.ship --params %s --quiet --adapt "
+                                  "--lcm-url 'file://%s?mode=r' --out-url 'file://%s?mode=w'",
+                                  vmm, bad, in_log, out_log),
+                     1);
+    assert_non_null(strstr(out, "zero.params: the free terms of the Y equation are all 0"));
+    assert_null(strstr(out, "invalid argument"));
+    assert_int_equal(access(out_log, F_OK), -1);
+    /* a custom model without X terms */
+    snprintf(bad, sizeof bad, "%s/nox.params", dir);
+    snprintf(txt, sizeof txt, "model custom\nterms Yv Yr Nv Nr\nYv -0.02\nYr 0.005\nNv -0.006\nNr -0.003\n");
+    assert_int_equal(vmm_test_write(bad, txt), 0);
+    assert_int_equal(vmm_test_run(out, sizeof out,
+                                  "%s bridge --ship data/wpcc.ship --params %s --quiet --adapt "
+                                  "--lcm-url 'file://%s?mode=r' --out-url 'file://%s?mode=w'",
+                                  vmm, bad, in_log, out_log),
+                     1);
+    assert_non_null(strstr(out, "nox.params: the X equation has no free term"));
+    assert_int_equal(access(out_log, F_OK), -1);
+    /* the same model without --adapt runs (the check is the adaptation's) */
+    assert_int_equal(vmm_test_run(out, sizeof out,
+                                  "%s bridge --ship data/wpcc.ship --params %s --quiet "
+                                  "--lcm-url 'file://%s?mode=r' --out-url 'file://%s?mode=w'",
+                                  vmm, bad, in_log, out_log),
+                     0);
+    assert_int_equal(access(out_log, F_OK), 0);
 }
 
 /* lcm-dump --models: a model message with an impossible exponent, and one with other terms than
@@ -948,10 +1098,16 @@ static int setup(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_change_tracking), cmocka_unit_test(test_change_tracking_ekf),
-        cmocka_unit_test(test_faults),          cmocka_unit_test(test_async_predictions),
-        cmocka_unit_test(test_cli_log_to_log),  cmocka_unit_test(test_cli_sigusr1),
-        cmocka_unit_test(test_cli_options),     cmocka_unit_test(test_lcm_dump_models),
+        cmocka_unit_test(test_change_tracking),
+        cmocka_unit_test(test_change_tracking_ekf),
+        cmocka_unit_test(test_faults),
+        cmocka_unit_test(test_async_predictions),
+        cmocka_unit_test(test_cli_log_to_log),
+        cmocka_unit_test(test_cli_sigusr1),
+        cmocka_unit_test(test_cli_options),
+        cmocka_unit_test(test_lcm_dump_models),
+        cmocka_unit_test(test_cli_outputs_not_inputs),
+        cmocka_unit_test(test_cli_adapt_checks),
     };
     return cmocka_run_group_tests_name("bridge_adapt", tests, setup, NULL);
 }

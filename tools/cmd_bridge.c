@@ -12,6 +12,8 @@
 #include "vmm/host/bridge.h"
 #include "vmm/host/io.h"
 #include "vmm/host/lcmlog.h"
+#include "vmm/host/ofile.h"
+#include "vmm/invdyn.h"
 
 const char vmm_help_bridge[] =
     "vmm bridge --ship S --params P [--lcm-url URL] [--out-url URL] [--thrust-from-rev] [options]\n"
@@ -55,6 +57,7 @@ typedef struct bridge_cli {
     vmm_lcmlog inlog, outlog;
     double in_speed;
     int file_in, file_out, out_append, use_rev, quiet, rk4, p0, pred_inline, source, block;
+    int in_is_file; /* --lcm-url is a file:// URL (read by vmm or left to liblcm) */
     vmm_bridge_options opt;
     vmm_ship ship;
     vmm_model model, prior;
@@ -66,13 +69,21 @@ typedef struct bridge_cli {
     lcm_t *in, *out;
 } bridge_cli;
 
+/* The options of the online adaptation: each needs --adapt (their order in seen[]). */
+static const char *const adapt_only[] = {
+    "--forgetting",    "--prior",        "--model-channel", "--model-every",   "--adapt-window",
+    "--adapt-margin",  "--adapt-source", "--adapt-block",   "--adapt-horizon", "--nis-clip",
+    "--outlier-ratio", "--outlier-hold", "--model-out"};
+#define N_ADAPT_ONLY (sizeof adapt_only / sizeof adapt_only[0])
+
 /* The options (two passes over one table: the first finds --settings; the settings file is read
  * and the second pass lets the other options override it, as vmm filter). -1: go on; else the
  * exit status. */
 static int parse_options(bridge_cli *c, int argc, char **argv)
 {
     vmm_bridge_options *opt = &c->opt;
-    int pass, rc;
+    int pass, rc, seen[N_ADAPT_ONLY] = {0};
+    size_t i;
     vmm_bridge_options_default(opt);
     for (pass = 0; pass < 2; pass++) {
         const opt_spec spec[] = {
@@ -107,19 +118,19 @@ static int parse_options(bridge_cli *c, int argc, char **argv)
             {"--max-jump", OPT_REAL, &opt->max_jump, NULL, -HUGE_VAL, HUGE_VAL, NULL},
             {"--jump-confirm", OPT_INT, &opt->jump_confirm, NULL, 2, 1000000, NULL},
             {"--adapt", OPT_FLAG, &opt->adapt, NULL, 0, 0, NULL},
-            {"--forgetting", OPT_REAL, &c->forgetting, NULL, 1e-3, 1e12, NULL},
-            {"--prior", OPT_STR, &c->prior_path, NULL, 0, 0, NULL},
-            {"--model-channel", OPT_STR, &opt->ch_model, NULL, 0, 0, NULL},
-            {"--model-every", OPT_INT, &opt->model_every, NULL, 1, 1000000000, NULL},
-            {"--adapt-window", OPT_INT, &opt->adapt_window, NULL, 10, 10000000, NULL},
-            {"--adapt-margin", OPT_REAL, &opt->adapt_margin, NULL, 0, HUGE_VAL, NULL},
-            {"--adapt-source", OPT_CHOICE, &c->source, NULL, 0, 0, "ekf|kinematic"},
-            {"--adapt-block", OPT_INT, &c->block, NULL, 2, VMM_ADAPT_MAX_BLOCK, NULL},
-            {"--adapt-horizon", OPT_REAL, &opt->adapt_horizon, NULL, 0, 1e6, NULL},
-            {"--nis-clip", OPT_REAL, &opt->nis_clip, NULL, 1e-6, HUGE_VAL, NULL},
-            {"--outlier-ratio", OPT_REAL, &opt->outlier_ratio, NULL, 1, HUGE_VAL, NULL},
-            {"--outlier-hold", OPT_INT, &opt->outlier_hold, NULL, 0, 1000000, NULL},
-            {"--model-out", OPT_STR, &c->model_out, NULL, 0, 0, NULL},
+            {"--forgetting", OPT_REAL, &c->forgetting, &seen[0], 1e-3, 1e12, NULL},
+            {"--prior", OPT_STR, &c->prior_path, &seen[1], 0, 0, NULL},
+            {"--model-channel", OPT_STR, &opt->ch_model, &seen[2], 0, 0, NULL},
+            {"--model-every", OPT_INT, &opt->model_every, &seen[3], 1, 1000000000, NULL},
+            {"--adapt-window", OPT_INT, &opt->adapt_window, &seen[4], 10, 10000000, NULL},
+            {"--adapt-margin", OPT_REAL, &opt->adapt_margin, &seen[5], 0, HUGE_VAL, NULL},
+            {"--adapt-source", OPT_CHOICE, &c->source, &seen[6], 0, 0, "ekf|kinematic"},
+            {"--adapt-block", OPT_INT, &c->block, &seen[7], 2, VMM_ADAPT_MAX_BLOCK, NULL},
+            {"--adapt-horizon", OPT_REAL, &opt->adapt_horizon, &seen[8], 0, 1e6, NULL},
+            {"--nis-clip", OPT_REAL, &opt->nis_clip, &seen[9], 1e-6, HUGE_VAL, NULL},
+            {"--outlier-ratio", OPT_REAL, &opt->outlier_ratio, &seen[10], 1, HUGE_VAL, NULL},
+            {"--outlier-hold", OPT_INT, &opt->outlier_hold, &seen[11], 0, 1000000, NULL},
+            {"--model-out", OPT_STR, &c->model_out, &seen[12], 0, 0, NULL},
             OPT_END};
         const opt_spec *const tables[] = {spec, NULL};
         if (pass == 1) {
@@ -135,8 +146,10 @@ static int parse_options(bridge_cli *c, int argc, char **argv)
     }
     if (c->quiet) opt->verbose = 0;
     if (c->forgetting == c->forgetting) opt->adapt_opt.T_forget = (vmm_real)c->forgetting; /* given */
-    if (!opt->adapt && (c->prior_path || c->model_out))
-        return opts_usage("bridge", "--prior and --model-out need --adapt");
+    for (i = 0; i < N_ADAPT_ONLY && !opt->adapt; i++)
+        if (seen[i])
+            return opts_usage("bridge", "%s needs --adapt (an option of the online adaptation)",
+                              adapt_only[i]);
     opt->pred_async = !c->pred_inline;
     if (c->rk4) opt->filter.rk4 = 1;
     if (c->p0 >= 0) opt->filter.p0 = c->p0 == 1 ? VMM_P0_METHOD : VMM_P0_DATA;
@@ -178,6 +191,7 @@ static int resolve_urls(bridge_cli *c)
     if (!c->in_url) c->in_url = getenv("LCM_DEFAULT_URL");
     c->file_in = vmm_lcmlog_url(c->in_path, sizeof c->in_path, &w, &app, &speed, c->in_url);
     if (c->file_in < 0) return opts_usage("bridge", "--lcm-url: bad or too long file:// URL");
+    c->in_is_file = c->file_in;
     if (c->file_in && w) c->file_in = 0; /* a log being written: left to liblcm, as before */
     c->in_speed = speed;
     c->file_out = vmm_lcmlog_url(c->out_path, sizeof c->out_path, &w, &app, &speed, c->out_url);
@@ -187,6 +201,78 @@ static int resolve_urls(bridge_cli *c)
     if (c->file_in && !c->out_url)
         return opts_usage("bridge",
                           "a file:// input needs --out-url (a log being read cannot be published to)");
+    return -1;
+}
+
+/* No output is also an input (the same file by any name: exit 2) and --model-out, written only
+ * at SIGUSR1 and the end, can be created (checked now, not after hours: exit 1). -1: go on; else
+ * the exit status. */
+static int check_outputs(bridge_cli *c)
+{
+    const char *ins[5];
+    ins[0] = c->ship_path;
+    ins[1] = c->params_path;
+    ins[2] = c->prior_path;
+    ins[3] = c->settings;
+    ins[4] = c->in_is_file ? c->in_path : NULL;
+    if ((c->file_out && vmm_check_output_not_input(c->out_path, ins, 5, &c->err)) ||
+        (c->model_out && vmm_check_output_not_input(c->model_out, ins, 5, &c->err))) {
+        fprintf(stderr, "vmm bridge: %s\n", c->err.msg);
+        return 2;
+    }
+    if (c->model_out && c->file_out && vmm_path_same_target(c->model_out, c->out_path))
+        return opts_usage("bridge", "--model-out names the same file as the --out-url log %s", c->out_path);
+    if (c->model_out && vmm_ofile_check(c->model_out, &c->err)) {
+        fprintf(stderr, "vmm bridge: --model-out %s\n", c->err.msg);
+        return 1;
+    }
+    return -1;
+}
+
+/* Why the adaptation cannot start from its prior (m: --prior, else --params), for the message
+ * of a failed vmm_bridge_new: the conditions of vmm_adapt_init on the model, named. 0 with
+ * why[size] set, or -1 when none of them applies. */
+static int adapt_why(char *why, size_t size, const vmm_model *m, const char *path)
+{
+    static const char *const eq[3] = {"X", "Y", "N"};
+    size_t nfree[3], free_idx[3][VMM_MAX_TERMS], ntied, tied_idx[VMM_MAX_TERMS], j;
+    int d;
+    char name[64];
+    if (vmm_invdyn_layout(nfree, free_idx, &ntied, tied_idx, m) != VMM_OK) {
+        snprintf(why, size, "%s: more than %d terms in an equation", path, VMM_MAX_TERMS);
+        return 0;
+    }
+    if (ntied > 0 && !(m->x_r_prime > 0 || m->x_r_prime < 0)) {
+        snprintf(why, size, "%s: tied Y/N terms with x_r' = 0 (the rudder at midship)", path);
+        return 0;
+    }
+    for (d = 0; d < 3; d++) {
+        const vmm_real *coef = vmm_model_coef_c(m, (vmm_dof)d);
+        const vmm_real *se = vmm_model_se_c(m, (vmm_dof)d);
+        int any = 0, known_se = 0;
+        if (nfree[d] == 0) {
+            snprintf(why, size, "%s: the %s equation has no free term (all fixed or tied): nothing to adapt",
+                     path, eq[d]);
+            return 0;
+        }
+        for (j = 0; j < nfree[d]; j++) {
+            const size_t t = free_idx[d][j];
+            if (!(coef[t] == coef[t]) || coef[t] - coef[t] != 0) {
+                if (vmm_model_term_name(name, sizeof name, m, (vmm_dof)d, t) != VMM_OK) strcpy(name, "?");
+                snprintf(why, size, "%s: %s is not finite", path, name);
+                return 0;
+            }
+            if (coef[t] != 0) any = 1;
+            if (se[t] > 0 && se[t] - se[t] == 0) known_se = 1;
+        }
+        if (!any && !known_se) {
+            snprintf(why, size,
+                     "%s: the free terms of the %s equation are all 0 with no standard errors: the "
+                     "estimate has no prior spread (give standard errors or nonzero values)",
+                     path, eq[d]);
+            return 0;
+        }
+    }
     return -1;
 }
 
@@ -214,22 +300,32 @@ static int open_input(bridge_cli *c)
 static int open_output(bridge_cli *c)
 {
     c->out = c->in;
-    if (c->file_out) {
-        if (vmm_lcmlog_create(&c->outlog, c->out_path, c->out_append ? "a" : "w", &c->err)) {
-            fprintf(stderr, "vmm bridge: %s\n", c->err.msg);
-            c->file_out = 0;
-            return 1;
-        }
-    } else if (c->out_url) {
+    if (!c->file_out && c->out_url) {
         c->out = lcm_create(c->out_url);
         if (!c->out) {
             fprintf(stderr, "vmm bridge: cannot open the output provider '%s'\n", c->out_url);
             return 1;
         }
     }
+    /* the bridge before the output log (it emits nothing yet): a model the adaptation cannot
+       start from leaves no empty log behind */
     c->b = c->file_out ? vmm_bridge_new(&c->sys, &c->opt, vmm_lcmlog_emit, &c->outlog, &c->err)
                        : vmm_bridge_new(&c->sys, &c->opt, vmm_bridge_emit_lcm, c->out, &c->err);
-    if (!c->b || (!c->file_in && vmm_bridge_subscribe(c->b, c->in, &c->err))) {
+    if (!c->b) {
+        char why[512];
+        if (c->opt.adapt && adapt_why(why, sizeof why, c->prior_path ? &c->prior : &c->model,
+                                      c->prior_path ? c->prior_path : c->params_path) == 0)
+            fprintf(stderr, "vmm bridge: --adapt: the adaptation cannot start from the model: %s\n", why);
+        else fprintf(stderr, "vmm bridge: %s\n", c->err.msg);
+        c->file_out = 0;
+        return 1;
+    }
+    if (c->file_out && vmm_lcmlog_create(&c->outlog, c->out_path, c->out_append ? "a" : "w", &c->err)) {
+        fprintf(stderr, "vmm bridge: %s\n", c->err.msg);
+        c->file_out = 0;
+        return 1;
+    }
+    if (!c->file_in && vmm_bridge_subscribe(c->b, c->in, &c->err)) {
         fprintf(stderr, "vmm bridge: %s\n", c->err.msg);
         return 1;
     }
@@ -384,7 +480,7 @@ int vmm_cmd_bridge(int argc, char **argv)
     c->source = -1;
     c->forgetting = NAN; /* not given: the estimator's default */
     if ((rc = parse_options(c, argc, argv)) >= 0 || (rc = read_model(c)) > 0 || (rc = resolve_urls(c)) >= 0 ||
-        (rc = open_input(c)) >= 0) {
+        (rc = check_outputs(c)) >= 0 || (rc = open_input(c)) >= 0) {
         free(c);
         return rc;
     }
