@@ -377,8 +377,8 @@ static void test_cli_notes(void **state)
     assert_int_equal(count_after(out, "implausible_thrust "), NV);
 }
 
-/* --model-channel on the state channel: refused before anything is read (the option and the use
- * named; the exit status is the command's for a bridge that cannot start). */
+/* --model-channel on the state channel: bad usage (exit 2), refused before anything is read, both
+ * options and the channel named. */
 static void test_cli_model_channel(void **state)
 {
     static char out[8192];
@@ -386,8 +386,8 @@ static void test_cli_model_channel(void **state)
     int rc;
     (void)state;
     rc = vmm_test_run(out, sizeof out, BRIDGE_CMD "--adapt --model-channel VMM_STATE --lcm-url memq://", vmm);
-    assert_true(rc != 0 && rc != -1);
-    assert_non_null(strstr(out, "--model-channel: 'VMM_STATE' is the state channel"));
+    assert_int_equal(rc, 2);
+    assert_non_null(strstr(out, "--state-channel and --model-channel name the same channel 'VMM_STATE'"));
     assert_null(strstr(out, "subscribed"));
 }
 
