@@ -116,6 +116,7 @@ vmm_status vmm_ekf_init(vmm_ekf *ekf, const vmm_real *x0, const vmm_real *P0, co
         }
     ekf->gate = VMM_R(0.0);
     ekf->prop = VMM_EKF_EULER;
+    ekf->max_speed = VMM_R(0.0);
     for (i = 0; i < NY; i++) ekf->innov[i] = VMM_R(0.0);
     for (i = 0; i < NY * NY; i++) ekf->S[i] = VMM_R(0.0);
     ekf->nis = VMM_R(0.0);
@@ -215,6 +216,11 @@ static vmm_status predict_core(const vmm_ekf *ekf, vmm_dynamics_fn f, const void
     /* a non-finite element A[i][k] reaches T[i][k] (through P[k][k] > 0) and then Pn[i][i]:
        the check of Pn below covers A */
     if (!vmm_all_finite_(xn, NX)) return VMM_ENONFINITE;
+    /* the divergence check (squared: no root; a speed far above the bound, squared, stays
+       finite or is +inf, which compares above it too) */
+    if (ekf->max_speed > VMM_R(0.0) &&
+        xn[VMM_U] * xn[VMM_U] + xn[VMM_V] * xn[VMM_V] > ekf->max_speed * ekf->max_speed)
+        return VMM_EDIVERGED;
 
     /* T = A P, row i = sum_k A[i][k] P[k, :]; Pn = A T^T, row i = sum_k A[i][k] T[:, k]
        (= A P A^T; T's columns read in place), A's zeros skipped in both (the ship models'

@@ -248,6 +248,43 @@ static void test_transactional(void **state)
     assert_int_equal(vmm_ekf_init(&copy, x, P, Q, R), VMM_ENOTPD);
 }
 
+/* The divergence check: a prediction whose speed (of the textbook prediction, computed here)
+ * is above max_speed is refused with VMM_EDIVERGED by predict and step, the filter and A_out
+ * untouched; just above that speed, or with the check off (init's 0), the same step passes. */
+static void test_divergence_check(void **state)
+{
+    vmm_ekf ekf, copy;
+    vmm_real x[6], P[36], Q[9], R[9], A[36], xr[6], Pr[36], Qr[9];
+    vmm_real z[3] = {0.1, -0.2, 0.05};
+    vmm_controls c = {0.1, 5, 0};
+    const vmm_real dt = 0.05;
+    vmm_real speed;
+    int i;
+    (void)state;
+    setup_cov(x, P, Q, R);
+    assert_int_equal(vmm_ekf_init(&ekf, x, P, Q, R), VMM_OK);
+    assert_true(ekf.max_speed == 0);
+    memcpy(xr, x, sizeof xr);
+    memcpy(Pr, P, sizeof Pr);
+    memcpy(Qr, Q, sizeof Qr);
+    ref_predict(xr, Pr, Qr, dt, &c);
+    speed = (vmm_real)sqrt((double)(xr[VMM_U] * xr[VMM_U] + xr[VMM_V] * xr[VMM_V]));
+    assert_true(speed > 0.1);
+    ekf.max_speed = speed * VMM_R(0.999);
+    copy = ekf;
+    for (i = 0; i < 36; i++) A[i] = -99;
+    assert_int_equal(vmm_ekf_predict(&ekf, lin_f, NULL, &c, dt, A), VMM_EDIVERGED);
+    assert_int_equal(vmm_ekf_step(&ekf, lin_f, NULL, &c, dt, z, 7, A), VMM_EDIVERGED);
+    assert_memory_equal(&ekf, &copy, sizeof ekf);
+    for (i = 0; i < 36; i++) assert_true(A[i] == -99);
+    ekf.max_speed = speed * VMM_R(1.001);
+    assert_int_equal(vmm_ekf_predict(&ekf, lin_f, NULL, &c, dt, A), VMM_OK);
+    for (i = 0; i < 6; i++) assert_close(ekf.x[i], xr[i], VMM_TOL(1e-12, 1e-5), VMM_TOL(1e-12, 1e-5));
+    ekf = copy;
+    ekf.max_speed = 0;
+    assert_int_equal(vmm_ekf_predict(&ekf, lin_f, NULL, &c, dt, A), VMM_OK);
+}
+
 /* vmm_ekf_step_keep: the same filter, bit for bit, as vmm_ekf_predict then vmm_ekf_update, with
  * the prediction and transition those wrote; a rejected update still keeps them; an error
  * writes none of them. */
@@ -566,6 +603,7 @@ int main(void)
         cmocka_unit_test(test_rk4_transition),
         cmocka_unit_test(test_transactional),
         cmocka_unit_test(test_step_keep),
+        cmocka_unit_test(test_divergence_check),
         cmocka_unit_test(test_gate),
         cmocka_unit_test(test_wrap),
         cmocka_unit_test(test_wrap_huge_heading_not_reduced),

@@ -51,6 +51,15 @@ typedef struct vmm_ekf {
                                       The same threshold applies whatever the number of rows
                                       (e.g. 11.345, the 99 % quantile of chi2(3)). */
     vmm_ekf_prop prop;           /* propagation mode (init sets VMM_EKF_EULER) */
+    vmm_real max_speed;          /* divergence check [m/s]: a prediction whose speed
+                                      sqrt(u^2 + v^2) exceeds it is refused with
+                                      VMM_EDIVERGED (nothing changed); <= 0: off (init sets
+                                      0). A diverging model's prediction can run from the
+                                      run's speed to 1e14 m/s in a few steps while the
+                                      covariance, growing with it, keeps the NIS moderate:
+                                      the covariance checks fire only once it is too late
+                                      to say why. The host sets a multiple of the run's
+                                      measured speed (vmm/host/filter.h). */
     /* diagnostics of the last update attempt that got as far as the innovation
        (also set when the gate rejects): */
     vmm_real innov[VMM_NY];      /* innovation nu; 0 for rows not measured */
@@ -87,8 +96,8 @@ vmm_status vmm_ekf_init(vmm_ekf *ekf, const vmm_real *x0, const vmm_real *P0, co
  * x-, P-. A_out[36] (may be NULL) receives the transition matrix used (for the RTS smoother).
  * A non-finite c->delta gives VMM_ENONFINITE (thrust and rev are checked by f, which may not
  * use them). Errors from f (VMM_ESPEED ...) are returned as they are; a non-finite x-, A or P-
- * gives VMM_ENONFINITE, a P- with a non-positive diagonal VMM_ENOTPD. On error nothing (not
- * even A_out) is written. */
+ * gives VMM_ENONFINITE, a P- with a non-positive diagonal VMM_ENOTPD, a speed of x- above
+ * ekf->max_speed (when > 0) VMM_EDIVERGED. On error nothing (not even A_out) is written. */
 vmm_status vmm_ekf_predict(vmm_ekf *ekf, vmm_dynamics_fn f, const void *ctx, const vmm_controls *c,
                            vmm_real dt, vmm_real *A_out);
 

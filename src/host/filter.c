@@ -367,14 +367,47 @@ int vmm_filter_accelerations(vmm_filter_result *res, double span)
     return 0;
 }
 
+/* The divergence check of a whole run (vmm_ekf's max_speed): DIVERGED_FACTOR times the run's
+ * largest measured speed, the position change over DIVERGED_SPAN s (or the whole run, if
+ * shorter) divided by its time, so that a position noise of e_pos moves it by about
+ * e_pos / DIVERGED_SPAN. A filter that tracks the run stays near its measured speed; a
+ * diverging model's prediction leaves it within a few steps. 0 (off) when no two samples
+ * have positions. */
+#define DIVERGED_FACTOR 5.0
+#define DIVERGED_SPAN 1.0
+
+static double measured_speed_max(const double *t, const double *z, size_t n)
+{
+    size_t i, j = 0;
+    double vmax = 0, span = DIVERGED_SPAN;
+    if (n < 2) return 0;
+    if (t[n - 1] - t[0] < span) span = t[n - 1] - t[0];
+    for (i = 0; i < n; i++) {
+        const double *zi = z + 3 * i, *zj;
+        double dt, v;
+        if (j <= i) j = i + 1;
+        while (j < n && t[j] - t[i] < span) j++;
+        if (j >= n) break;
+        zj = z + 3 * j;
+        dt = t[j] - t[i];
+        if (!isfinite(zi[0]) || !isfinite(zi[1]) || !isfinite(zj[0]) || !isfinite(zj[1]) || !(dt > 0)) continue;
+        v = hypot(zj[0] - zi[0], zj[1] - zi[1]) / dt;
+        if (v > vmax) vmax = v;
+    }
+    return vmax;
+}
+
 /* The error of a failed filter step at sample k: what failed, the state it failed on, and why
  * that usually happens. A filter step fails on good data when the model's prediction runs
  * away from the measurements (a diverging or wrongly identified model): the state grows
  * implausible and the covariance loses positive definiteness. */
-static void step_failed(vmm_err *err, size_t k, double tk, const char *step, vmm_status st, const vmm_real *x)
+static void step_failed(vmm_err *err, size_t k, double tk, const char *step, vmm_status st, const vmm_real *x,
+                        double max_speed)
 {
+    char why[400];
     const char *cause =
-        st == VMM_ENOTPD || st == VMM_ENONFINITE || st == VMM_ESINGULAR || st == VMM_EDIVERGED
+        st == VMM_EDIVERGED ? why
+        : st == VMM_ENOTPD || st == VMM_ENONFINITE || st == VMM_ESINGULAR
             ? "the filter model diverged: its prediction left the measured track and became implausible, so "
               "the "
               "covariance is no longer positive definite. Check the model (parameters identified from other "
@@ -384,6 +417,12 @@ static void step_failed(vmm_err *err, size_t k, double tk, const char *step, vmm
                              "diverged (it predicts "
                              "the ship stopping), or the run does not start at speed"
                            : "the filter could not continue with this model";
+    snprintf(why, sizeof why,
+             "the filter model diverged: its prediction from this state runs faster than %.3g m/s (%g times "
+             "the run's largest measured speed). Check the model (parameters identified from other runs, a "
+             "model that is unstable here; identify again, e.g. with --drop-collinear) or give the filter "
+             "more process noise (settings q_u q_v q_r)",
+             max_speed, DIVERGED_FACTOR);
     vmm_err_set_sample(err, k,
                        "sample %zu (t = %g): filter %s failed: %s; state x0 %.6g m, y0 %.6g m, psi %.6g "
                        "rad, u %.6g m/s, v %.6g m/s, r %.6g rad/s; %s",
@@ -412,7 +451,7 @@ static int forward_step(vmm_ekf *ekf, unsigned char *status, double *nis, double
     if (k) {
         st = vmm_ekf_predict(ekf, f, ctx, c_prev, dt, A_out);
         if (st != VMM_OK) {
-            step_failed(err, k, tk, "prediction", st, ekf->x);
+            step_failed(err, k, tk, "prediction", st, ekf->x, (double)ekf->max_speed);
             return -1;
         }
         if (xp_out) memcpy(xp_out, ekf->x, sizeof ekf->x);
@@ -430,7 +469,7 @@ static int forward_step(vmm_ekf *ekf, unsigned char *status, double *nis, double
     } else if (st == VMM_EREJECTED) {
         *status = 1;
     } else {
-        step_failed(err, k, tk, "measurement update", st, ekf->x);
+        step_failed(err, k, tk, "measurement update", st, ekf->x, (double)ekf->max_speed);
         return -1;
     }
     return 0;
@@ -456,6 +495,7 @@ int vmm_filter_run(vmm_filter_result *res, const double *t, const double *z, con
                                                                : "rev");
     h = s->h > 0 ? s->h : vmm_median_dt(t, n);
     if (vmm_filter_start(&ekf, t, z, n, s, h, err)) return -1;
+    ekf.max_speed = (vmm_real)(DIVERGED_FACTOR * measured_speed_max(t, z, n));
 
     if (alloc_result(res, n, 1)) goto nomem;
     res->h = h;
