@@ -244,6 +244,99 @@ static double cv_column(const char *out, const char *run, int col)
     return v;
 }
 
+/* A fold that fails is reported and the others go on. Three truth zigzags and a fourth run
+ * whose positions are scaled by 0.1 (the ship seems to move at a tenth of its speed): a model
+ * identified with that run diverges in pass 2 on a good run (its prediction faster than 5 times
+ * the run's measured speed), so the three folds holding out a good run fail, each named with
+ * its error, while the fold holding out the bad run succeeds. Independent check: vmm identify
+ * on the same training sets fails, resp. succeeds; the metrics are that one fold's. */
+static void test_cv_failed_fold(void **state)
+{
+    static const char *const man[] = {"10/10", "-10/10", "20/20"};
+    const char *dir = vmm_test_tmpdir();
+    char files[2048] = "", good[2048] = "", bad[512], p[512], line[1024], *out = malloc(65536);
+    const char *row;
+    FILE *in, *fo;
+    size_t i;
+    double rmse;
+    (void)state;
+    assert_non_null(out);
+    if (VMM_TEST_FLOAT) {
+        printf("skipped in the float build: identification needs the double core\n");
+        free(out);
+        skip();
+        return;
+    }
+    for (i = 0; i < 3; i++) {
+        snprintf(p, sizeof p, "%s/F_%zu.csv", dir, i);
+        assert_int_equal(vmm_test_run(out, 65536,
+                                      "%s simulate --ship data/wpcc.ship --params data/wpcc_mavmm.params "
+                                      "--manoeuvre zigzag:%s --duration 60 --dt 0.05 --noise-pos 0.005 "
+                                      "--noise-psi 0.05 --seed %zu --out %s",
+                                      vmm_test_prog(), man[i], 7 + i, p),
+                         0);
+        strcat(good, " ");
+        strcat(good, p);
+    }
+    /* the bad run: F_0 with x0, y0 (columns 2 and 3) times 0.1 */
+    snprintf(p, sizeof p, "%s/F_0.csv", dir);
+    snprintf(bad, sizeof bad, "%s/F_slow.csv", dir);
+    in = fopen(p, "r");
+    fo = fopen(bad, "w");
+    assert_non_null(in);
+    assert_non_null(fo);
+    assert_non_null(fgets(line, sizeof line, in));
+    assert_true(strncmp(line, "time,x0,y0,", 11) == 0);
+    fputs(line, fo);
+    while (fgets(line, sizeof line, in)) {
+        double t, x, y;
+        int n = 0;
+        assert_int_equal(sscanf(line, "%lf,%lf,%lf,%n", &t, &x, &y, &n), 3);
+        fprintf(fo, "%.17g,%.17g,%.17g,%s", t, 0.1 * x, 0.1 * y, line + n);
+    }
+    fclose(in);
+    fclose(fo);
+    snprintf(files, sizeof files, "%s %s", good, bad);
+    assert_int_equal(
+        vmm_test_run(out, 65536, "%s cv --ship data/wpcc.ship --covariances wpcc%s", vmm_test_prog(), files),
+        1);
+    assert_true(line_value(out, "cv_folds") == 4);
+    assert_true(line_value(out, "cv_folds_failed") == 3);
+    assert_non_null(strstr(out, "# the metrics below are over the 1 of 4 folds that succeeded"));
+    assert_non_null(strstr(out, "3 of 4 folds failed"));
+    for (i = 0; i < 3; i++) {
+        char head[600];
+        const char *q;
+        snprintf(head, sizeof head, "# %s/F_%zu.csv", dir, i);
+        q = strstr(out, head);
+        assert_non_null(q);
+        q = strstr(q, " failed: pass 2: ");
+        assert_non_null(q);
+        assert_non_null(strstr(q, "filter prediction failed: diverged"));
+    }
+    /* the one fold that succeeded: its row, and the metrics are its own */
+    snprintf(line, sizeof line, "\n  %s ", bad);
+    row = strstr(out, line);
+    assert_non_null(row);
+    assert_int_equal(sscanf(row + strlen(line), "%lf", &rmse), 1);
+    assert_true(isfinite(rmse));
+    assert_close(line_value(out, "cv_position_rmse_median_m"), rmse, 1e-3, 0);
+    assert_close(line_value(out, "cv_position_rmse_max_m"), rmse, 1e-3, 0);
+    /* the same training sets by vmm identify: with the bad run it diverges, without it not */
+    assert_int_equal(
+        vmm_test_run(
+            out, 65536,
+            "%s identify --ship data/wpcc.ship --covariances wpcc --out %s/F.params %s/F_1.csv %s/F_2.csv %s",
+            vmm_test_prog(), dir, dir, dir, bad),
+        1);
+    assert_non_null(strstr(out, "diverged"));
+    assert_int_equal(vmm_test_run(out, 65536,
+                                  "%s identify --ship data/wpcc.ship --covariances wpcc --out %s/F.params%s",
+                                  vmm_test_prog(), dir, good),
+                     0);
+    free(out);
+}
+
 /* --replay-start: smoothed replays the held-out run from its first state smoothed with the model
  * trained without it. Independent reference: the same chain by separate commands (vmm identify
  * on the other runs, vmm filter with the identification's later-pass settings, the run's first
@@ -336,10 +429,9 @@ static void test_cv_replay_start(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_zigzag_metric_flat_top),
-        cmocka_unit_test(test_cv_truth_zigzags),
-        cmocka_unit_test(test_cv_rudder_delay),
-        cmocka_unit_test(test_cv_replay_start),
+        cmocka_unit_test(test_zigzag_metric_flat_top), cmocka_unit_test(test_cv_truth_zigzags),
+        cmocka_unit_test(test_cv_rudder_delay),        cmocka_unit_test(test_cv_replay_start),
+        cmocka_unit_test(test_cv_failed_fold),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

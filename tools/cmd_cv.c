@@ -33,6 +33,10 @@ const char vmm_help_cv[] =
     "    Prints one line per run, then cv_overshoot_max_error_deg (closed-loop zigzags),\n"
     "    cv_overshoot_replay_max_error_deg, cv_position_rmse_median_m, cv_position_rmse_max_m,\n"
     "    cv_turn_max_error_m (turn runs only).\n"
+    "    A fold whose identification fails (e.g. a filter that diverges) is a comment row\n"
+    "    '# RUN failed: ERROR' (also on stderr) and the others go on; then cv_folds,\n"
+    "    cv_folds_failed and the metrics over the folds that succeeded; exit status 1 when a\n"
+    "    fold failed (after all of them).\n"
     "      identify options: --model --terms --passes --filter-model --covariances --first\n"
     "      --later --thrust-from-rev --xudot --drop-collinear --output-error --oem-iterations\n"
     "      --captive --captive-weight --captive-open-water --trim T --acc-span T --rudder-delay T\n"
@@ -294,7 +298,7 @@ int vmm_cmd_cv(int argc, char **argv)
     vmm_captive *cap = NULL;
     cv_man *cm = NULL;
     double *rm = NULL, os_max = 0, osr_max = 0, turn_max = 0;
-    size_t nos = 0, nosr = 0, nturn = 0, nrm = 0;
+    size_t nos = 0, nosr = 0, nturn = 0, nrm = 0, nfailed = 0;
 
     vmm_identify_opts_default(&o);
     {
@@ -426,13 +430,17 @@ int vmm_cmd_cv(int argc, char **argv)
                 rp[nt] = &runs[k];
                 tn[nt++] = names[k];
             }
-        if (vmm_identify(res, &ship, rp, tn, nt, &o, &err)) {
-            vmm_err_prefix(&err, "without %s", names[r]);
-            goto fail;
+        /* a fold that fails (its identification or the held-out run's smoothed start) is a
+           result: reported on its row and on stderr, the other folds go on */
+        if (vmm_identify(res, &ship, rp, tn, nt, &o, &err) ||
+            (start_k == 1 &&
+             smoothed_start(VMM_STATE_AT(xs, r), &ship, &res->model, &o, &runs[r], names[r], &err))) {
+            printf("# %-24s failed: %s\n", names[r], err.msg);
+            fprintf(stderr, "vmm cv: fold without %s failed: %s\n", names[r], err.msg);
+            fflush(stdout);
+            nfailed++;
+            continue;
         }
-        if (start_k == 1 &&
-            smoothed_start(VMM_STATE_AT(xs, r), &ship, &res->model, &o, &runs[r], names[r], &err))
-            goto fail;
         vmm_metrics_clear(&meas);
         if (cm[r].zigzag) {
             if (vmm_zigzag_metrics_track(&meas, &runs[r], cm[r].t_exec, cm[r].rudder_deg, cm[r].trigger_deg,
@@ -479,6 +487,9 @@ int vmm_cmd_cv(int argc, char **argv)
         }
         fflush(stdout);
     }
+    printf("cv_folds %zu\ncv_folds_failed %zu\n", nruns, nfailed);
+    if (nfailed)
+        printf("# the metrics below are over the %zu of %zu folds that succeeded\n", nruns - nfailed, nruns);
     if (nrm) {
         double mx = 0;
         for (k = 0; k < nrm; k++) mx = fmax(mx, rm[k]);
@@ -498,7 +509,13 @@ int vmm_cmd_cv(int argc, char **argv)
         if (vmm_identify(res, &ship, rp, tn, nruns, &o, &err)) goto fail;
         if (vmm_params_write(&res->model, out, &err)) goto fail;
     }
-    rc = 0;
+    if (nfailed) {
+        fprintf(stderr, "vmm cv: %zu of %zu folds failed (their errors above); exit status 1\n", nfailed,
+                nruns);
+        rc = 1;
+    } else {
+        rc = 0;
+    }
     goto cleanup;
 fail:
     fprintf(stderr, "vmm cv: %s\n", err.msg);

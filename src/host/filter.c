@@ -374,7 +374,7 @@ int vmm_filter_accelerations(vmm_filter_result *res, double span)
  * diverging model's prediction leaves it within a few steps. 0 (off) when no two samples
  * have positions. */
 #define DIVERGED_FACTOR 5.0
-#define DIVERGED_SPAN 1.0
+#define DIVERGED_SPAN   1.0
 
 static double measured_speed_max(const double *t, const double *z, size_t n)
 {
@@ -390,7 +390,8 @@ static double measured_speed_max(const double *t, const double *z, size_t n)
         if (j >= n) break;
         zj = z + 3 * j;
         dt = t[j] - t[i];
-        if (!isfinite(zi[0]) || !isfinite(zi[1]) || !isfinite(zj[0]) || !isfinite(zj[1]) || !(dt > 0)) continue;
+        if (!isfinite(zi[0]) || !isfinite(zi[1]) || !isfinite(zj[0]) || !isfinite(zj[1]) || !(dt > 0))
+            continue;
         v = hypot(zj[0] - zi[0], zj[1] - zi[1]) / dt;
         if (v > vmax) vmax = v;
     }
