@@ -279,7 +279,8 @@ static void test_cv_failed_fold(void **state)
         strcat(good, " ");
         strcat(good, p);
     }
-    /* the bad run: F_0 with x0, y0 (columns 2 and 3) times 0.1 */
+    /* the bad run: F_0 with x0, y0 (columns 2 and 3) times 0.03 (at 0.1 the pass-1 filter model is
+       implausible, |Xu'| > 1000, and identify falls back to filtering with the MAVMM, which works) */
     snprintf(p, sizeof p, "%s/F_0.csv", dir);
     snprintf(bad, sizeof bad, "%s/F_slow.csv", dir);
     in = fopen(p, "r");
@@ -293,7 +294,7 @@ static void test_cv_failed_fold(void **state)
         double t, x, y;
         int n = 0;
         assert_int_equal(sscanf(line, "%lf,%lf,%lf,%n", &t, &x, &y, &n), 3);
-        fprintf(fo, "%.17g,%.17g,%.17g,%s", t, 0.1 * x, 0.1 * y, line + n);
+        fprintf(fo, "%.17g,%.17g,%.17g,%s", t, 0.03 * x, 0.03 * y, line + n);
     }
     fclose(in);
     fclose(fo);
@@ -551,6 +552,31 @@ static void test_cv_kvlcc2_names(void **state)
         assert_int_equal(sscanf(q + strlen(p), "%*f zigzag %63s", field), 1);
         snprintf(want, sizeof want, "%d/%d@", R, T);
         assert_true(strncmp(field, want, strlen(want)) == 0);
+    }
+    {
+        /* The fold without Z_15_05 with the kvlcc2 covariances: its pass-1 AVMM (the filter model)
+           sits at a collinearity limit where --drop-collinear's choice flips with the last bits of
+           the states, and came out with Xu' = -2.6e6 (on this toolchain: measured). identify must not
+           filter with such a model (|c| >= 1000, which no parameter file is accepted with): it warns
+           and filters pass 2 with the MAVMM, and the fit is the study's (R^2 X 0.95 measured). */
+        char fold[4096] = "", *w;
+        double r2x = 0;
+        for (i = 0; i < 13; i++)
+            if (strcmp(runs[i], "Z_15_05")) {
+                snprintf(p, sizeof p, " %s/%s.csv", dir, runs[i]);
+                strcat(fold, p);
+            }
+        snprintf(p, sizeof p, "%s/fold.params", dir);
+        assert_int_equal(vmm_test_run(out, 65536,
+                                      "%s identify --ship data/kvlcc2.ship --covariances kvlcc2 --thrust-from-rev "
+                                      "--out %s%s",
+                                      vmm_test_prog(), p, fold),
+                         0);
+        assert_non_null(strstr(out, "the avmm identified for filtering is implausible (Xu = "));
+        w = strstr(out, "regression force R^2 X ");
+        assert_non_null(w);
+        assert_int_equal(sscanf(w, "regression force R^2 X %lf", &r2x), 1);
+        assert_true(r2x > 0.9);
     }
     free(out);
 }

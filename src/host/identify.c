@@ -761,12 +761,31 @@ done:
     return rc;
 }
 
+/* The first coefficient of m with |c| >= VMM_PARAMS_COEF_MAX (the parameter files' plausibility
+   bound) or not finite, as "NAME = VALUE" into buf: 1; else 0. */
+static int implausible_coef(char *buf, size_t size, const vmm_model *m)
+{
+    int d;
+    size_t k;
+    for (d = 0; d < 3; d++) {
+        const vmm_real *c = vmm_model_coef_c(m, (vmm_dof)d);
+        for (k = 0; k < vmm_model_nterms(m, (vmm_dof)d); k++)
+            if (!(fabs((double)c[k]) < VMM_PARAMS_COEF_MAX)) {
+                char nm[64] = "?";
+                vmm_model_term_name(nm, sizeof nm, m, (vmm_dof)d, k);
+                snprintf(buf, size, "%s = %.6g", nm, (double)c[k]);
+                return 1;
+            }
+    }
+    return 0;
+}
+
 int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *const *runs,
                  const char *const *names, size_t nruns, const vmm_identify_opts *o, vmm_err *err)
 {
     vmm_model init, fmodel, tmp, target;
     vmm_regress_extra ex;
-    char fdropped[256] = "";
+    char fdropped[256] = "", bad[96] = "";
     int need_thrust;
     vmm_lsq_result *treg = NULL;
     vmm_system *sys = NULL;
@@ -858,6 +877,18 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
                          "pass %d: the %s could not be identified for filtering (%.120s); filtering with the "
                          "%s instead",
                          pass, vmm_model_kind_name(o->filter_kind), err ? err->msg : "",
+                         vmm_model_kind_name(o->kind));
+                if (o->progress) fprintf(stderr, "warning: %s\n", res->warning);
+                fmodel = res->model;
+            } else if (implausible_coef(bad, sizeof bad, &tmp)) {
+                /* The regression of the filter model can sit at a collinearity limit where the
+                   features it drops flip with the last bits of the states, and leave a model no
+                   parameter file would be accepted with (|c| >= VMM_PARAMS_COEF_MAX): never filter
+                   with it. */
+                snprintf(res->warning, sizeof res->warning,
+                         "pass %d: the %s identified for filtering is implausible (%s, |c| must be below %g "
+                         "in prime units); filtering with the %s instead",
+                         pass, vmm_model_kind_name(o->filter_kind), bad, VMM_PARAMS_COEF_MAX,
                          vmm_model_kind_name(o->kind));
                 if (o->progress) fprintf(stderr, "warning: %s\n", res->warning);
                 fmodel = res->model;
