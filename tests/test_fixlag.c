@@ -596,9 +596,19 @@ static void test_cli_lag(void **state)
             /* the stream's error names the line of its own sample too */
             assert_int_equal(sscanf(e2, "bad.csv:%lu: sample %lu", &line, &sample), 2);
             assert_int_equal(line, sample + (sample < 17 ? 3 : 5));
-            /* the same failure in double; in float, after the outlier, the streaming smoother (it
-               runs beside the forward pass) fails one sample before the whole run's forward pass */
-            if (!VMM_TEST_FLOAT || la == 0) assert_string_equal(e2, e1);
+            /* the same failing sample (file, line, sample, time) in double; in float, after the
+               outlier, the streaming smoother (it runs beside the forward pass) fails one sample
+               before the whole run's forward pass. The step and reason may differ: the whole-run
+               filter knows the run's largest speed and refuses a prediction faster than 5 times it
+               ("prediction failed: diverged"), the stream cannot know it in advance (it fails later
+               in the same sample: "non-finite value", or the update's "not positive definite"). */
+            if (!VMM_TEST_FLOAT || la == 0) {
+                const char *f1 = strstr(e1, "): "), *f2 = strstr(e2, "): ");
+                assert_non_null(f1);
+                assert_non_null(f2);
+                assert_int_equal((int)(f1 - e1), (int)(f2 - e2));
+                assert_true(strncmp(e1, e2, (size_t)(f1 - e1)) == 0);
+            }
         }
     }
     /* usage */
