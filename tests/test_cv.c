@@ -517,6 +517,15 @@ static void test_cv_kvlcc2_names(void **state)
     (void)state;
     assert_non_null(out);
     assert_non_null(hsva); /* the vendored KVLCC2 data must be there */
+    if (VMM_TEST_SAN) {
+        /* its code paths (vmm convert --from hsva, vmm cv, vmm identify's passes) run under the
+           sanitizers in test_kvlcc2 and in this file's synthetic tests; the 13-run cross-validation
+           itself runs in the plain suite */
+        printf("skipped under the sanitizers: the plain suite runs it\n");
+        free(out);
+        skip();
+        return;
+    }
     if (VMM_TEST_FLOAT) {
         printf("skipped in the float build: identification needs the double core\n");
         free(out);

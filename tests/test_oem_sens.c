@@ -275,6 +275,9 @@ static void test_analytic_vs_forward_differences(void **state)
         sp[r].name = r ? "zigzag -20/20" : "zigzag 10/10";
         sp[r].t0 = dd->t[0];
         sp[r].t1 = dd->t[dd->n - 1];
+        /* under the sanitizers the first 20 s of each run (the same code paths; the forward
+           differences are 20 times slower there): the comparison is of the same kind */
+        if (VMM_TEST_SAN && sp[r].t1 > sp[r].t0 + 20) sp[r].t1 = sp[r].t0 + 20;
         for (q = 0; q < 6; q++) sp[r].x_init[q] = (double)VMM_STATE_AT(dd->x, 0)[q];
     }
     vmm_oem_opts_default(&o);

@@ -952,7 +952,19 @@ static void test_zigzag_overlay(void **state)
 
 /* Every kind rendered to PNG: no text runs off the picture (the outer frame of pixels is
  * background), at the default size and at an extreme aspect. */
+static void test_png_not_clipped_body(void **state);
+/* Under the sanitizers skipped: the pixels are gnuplot's rendering of the same scripts, whose
+   writers run under the sanitizers in the annotation tests; the plain suite renders them. */
 static void test_png_not_clipped(void **state)
+{
+    if (VMM_TEST_SAN) {
+        printf("skipped under the sanitizers: the plain suite renders the pictures\n");
+        skip();
+        return;
+    }
+    test_png_not_clipped_body(state);
+}
+static void test_png_not_clipped_body(void **state)
 {
     static const struct {
         int w, h;
@@ -2004,7 +2016,19 @@ static void test_fit_annotations(void **state)
 }
 
 /* Each new kind rendered to PNG at several aspects: no label on the picture's border. */
+static void test_fit_png_not_clipped_body(void **state);
+/* Under the sanitizers skipped: the pixels are gnuplot's rendering of the same scripts, whose
+   writers run under the sanitizers in the annotation tests; the plain suite renders them. */
 static void test_fit_png_not_clipped(void **state)
+{
+    if (VMM_TEST_SAN) {
+        printf("skipped under the sanitizers: the plain suite renders the pictures\n");
+        skip();
+        return;
+    }
+    test_fit_png_not_clipped_body(state);
+}
+static void test_fit_png_not_clipped_body(void **state)
 {
     static const struct {
         int w, h;
