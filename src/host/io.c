@@ -323,8 +323,10 @@ int vmm_ship_write(const vmm_ship *ship, const char *path, vmm_err *err)
     if (vmm_ofile_open(&o, path, err)) return -1;
     fprintf(o.f, "# vmm ship file: name value, SI at model scale, x positions from midship (forward +)\n");
     if (vmm_ship_fprint(o.f, ship)) {
+        int regular = !o.is_stdout && !o.is_direct; /* a device or FIFO was written in place */
         vmm_ofile_discard(&o);
-        return vmm_err_set(err, "%s: write error (the previous file, if any, is unchanged)", path);
+        return vmm_err_set(err, "%s: write error%s", path,
+                           regular ? " (the previous file, if any, is unchanged)" : "");
     }
     return vmm_ofile_commit(&o, err);
 }
@@ -881,8 +883,10 @@ int vmm_params_write_prov(const vmm_model *model, const vmm_provenance *prov, co
     if (!model || !path) return vmm_err_set(err, "%s: nothing to write", path ? path : "<null>");
     if (vmm_ofile_open(&o, path, err)) return -1;
     if ((prov && vmm_provenance_fprint(o.f, prov)) || vmm_params_fprint(o.f, model)) {
+        int regular = !o.is_stdout && !o.is_direct; /* a device or FIFO was written in place */
         vmm_ofile_discard(&o);
-        return vmm_err_set(err, "%s: write error (the previous file, if any, is unchanged)", path);
+        return vmm_err_set(err, "%s: write error%s", path,
+                           regular ? " (the previous file, if any, is unchanged)" : "");
     }
     return vmm_ofile_commit(&o, err);
 }

@@ -115,8 +115,10 @@ int vmm_model_cov_write(const vmm_model_cov *mc, const vmm_model *model, const c
     vmm_ofile o;
     if (vmm_ofile_open(&o, path, err)) return -1;
     if (cov_fprint(o.f, mc, model, NULL)) {
+        int regular = !o.is_stdout && !o.is_direct; /* a device or FIFO was written in place */
         vmm_ofile_discard(&o);
-        return vmm_err_set(err, "%s: write error (the previous file, if any, is unchanged)", path);
+        return vmm_err_set(err, "%s: write error%s", path,
+                           regular ? " (the previous file, if any, is unchanged)" : "");
     }
     return vmm_ofile_commit(&o, err);
 }
