@@ -92,6 +92,38 @@ static void test_bad_input(void **state)
     expect_error("beta(deg),delta(deg),Speed(m/s),X',Y',N'\n0,0,1,0,0\n",
                  "bad.csv:2:10: 5 fields, the header has 6");
     expect_error("beta(deg),delta(deg),Speed(m/s),X',Y',N'\n", "bad.csv: no tests after the header");
+    /* the plausibility bounds: each names its field (a huge rudder angle used to fail later, in
+     * the propeller thrust); the bounds themselves pass */
+    expect_error("beta(deg),delta(deg),Speed(m/s),X',Y',N'\n0,1e300,1,0,0,0\n",
+                 "bad.csv:2:3: field 'delta(deg)': implausible rudder angle 1e+300 deg; |delta| <= 90 deg is "
+                 "required");
+    expect_error("beta(deg),delta(deg),Speed(m/s),X',Y',N'\n0,-90.5,1,0,0,0\n",
+                 "bad.csv:2:3: field 'delta(deg)': implausible rudder angle -90.5 deg; |delta| <= 90 deg is "
+                 "required");
+    expect_error("beta(deg),delta(deg),Speed(m/s),X',Y',N'\n0,0,51,0,0,0\n",
+                 "bad.csv:2:5: field 'Speed(m/s)': implausible speed 51 m/s; <= 50 m/s is required");
+    expect_error("beta(deg),delta(deg),Speed(m/s),X',Y',N',rps\n0,0,1,0,0,0,101\n",
+                 "bad.csv:2:13: field 'rps': implausible propeller rate 101 1/s; <= 100 1/s is required");
+    expect_error("beta(deg),delta(deg),Speed(m/s),X',Y',N'\n0,0,1,1.5,0,0\n",
+                 "bad.csv:2:7: field 'X'': implausible prime force 1.5; |X'| <= 1 is required");
+    expect_error("beta(deg),delta(deg),Speed(m/s),X',Y',N'\n0,0,1,0,-1e300,0\n",
+                 "bad.csv:2:9: field 'Y'': implausible prime force -1e+300; |Y'| <= 1 is required");
+    expect_error("beta(deg),delta(deg),Speed(m/s),X',Y',N'\n0,0,1,0,0,2\n",
+                 "bad.csv:2:11: field 'N'': implausible prime force 2; |N'| <= 1 is required");
+    expect_error("beta(deg),delta(deg),Speed(m/s),X',Y',N',TX'\n0,0,1,0,0,0,1e10\n",
+                 "bad.csv:2:13: field 'TX'': implausible prime force 1e+10; |TX'| <= 1 is required");
+    {
+        static const char edge[] = "beta(deg),delta(deg),Speed(m/s),X',Y',N',TX',rps\n"
+                                   "-90,90,50,-1,1,-1,1,100\n90,-90,0.01,1,-1,1,-1,0\n";
+        vmm_captive *c = malloc(sizeof *c);
+        vmm_err err = VMM_ERR_INIT;
+        assert_non_null(c);
+        assert_int_equal(vmm_captive_parse(c, edge, strlen(edge), "edge.csv", &err), 0);
+        assert_int_equal(c->n, 2);
+        assert_true(fabs(c->row[0].delta - 90 * VMM_DEG_D) < 1e-15);
+        assert_true(c->row[0].U == 50 && c->row[0].rev == 100 && c->row[1].TX == -1);
+        free(c);
+    }
 }
 
 static vmm_ship wpcc_ship(void)

@@ -14,6 +14,15 @@ static const char *const col_names[C_COUNT] = {"Run No.", "beta(deg)", "delta(de
                                                "rps",     "X'",        "Y'",         "N'", "TX'"};
 static const int col_required[C_COUNT] = {0, 1, 1, 0, 1, 0, 1, 1, 1, 0};
 
+/* Plausibility bounds of a static captive test (README "Bad input"): the drift and rudder angles
+ * within +-90 deg, the carriage speed at most 50 m/s (about 100 kn), the propeller rate at most
+ * 100 1/s (6000 rpm) and the prime forces |X'|, |Y'|, |N'|, |TX'| <= 1 (a model test's are of
+ * order 0.01: 1 means a force of the ship's 0.5 rho L^2 U^2 itself). */
+#define CAP_ANGLE_MAX 90.0
+#define CAP_SPEED_MAX 50.0
+#define CAP_RPS_MAX   100.0
+#define CAP_PRIME_MAX 1.0
+
 /* field [*s, *e) trimmed of blanks and one pair of double quotes */
 static void trim(const char **s, const char **e)
 {
@@ -126,9 +135,23 @@ int vmm_captive_parse(vmm_captive *c, const char *text, size_t len, const char *
             if (!(fabs(v[C_BETA]) <= 90))
                 return vmm_err_set(err, "%s:%zu:%zu: field '%s': drift angle %g deg outside -90..90", name,
                                    line, fc[col[C_BETA]], col_names[C_BETA], v[C_BETA]);
+            if (!(fabs(v[C_DELTA]) <= CAP_ANGLE_MAX))
+                return vmm_err_set(
+                    err,
+                    "%s:%zu:%zu: field '%s': implausible rudder angle %g deg; |delta| <= %g deg is required",
+                    name, line, fc[col[C_DELTA]], col_names[C_DELTA], v[C_DELTA], CAP_ANGLE_MAX);
             if (!(v[C_U] > 0))
                 return vmm_err_set(err, "%s:%zu:%zu: field '%s': speed %g m/s; must be > 0", name, line,
                                    fc[col[C_U]], col_names[C_U], v[C_U]);
+            if (!(v[C_U] <= CAP_SPEED_MAX))
+                return vmm_err_set(err,
+                                   "%s:%zu:%zu: field '%s': implausible speed %g m/s; <= %g m/s is required",
+                                   name, line, fc[col[C_U]], col_names[C_U], v[C_U], CAP_SPEED_MAX);
+            for (k = C_X; k < C_COUNT; k++) /* X' Y' N' TX' (TX' may be empty: NaN) */
+                if (col[k] >= 0 && fabs(v[k]) > CAP_PRIME_MAX)
+                    return vmm_err_set(
+                        err, "%s:%zu:%zu: field '%s': implausible prime force %g; |%s| <= %g is required",
+                        name, line, fc[col[k]], col_names[k], v[k], col_names[k], CAP_PRIME_MAX);
             if (col[C_R] >= 0 && v[C_R] != 0)
                 return vmm_err_set(err,
                                    "%s:%zu:%zu: field '%s': yaw rate %g; only static tests (r = 0) are "
@@ -137,6 +160,10 @@ int vmm_captive_parse(vmm_captive *c, const char *text, size_t len, const char *
             if (col[C_RPS] >= 0 && !(v[C_RPS] >= 0))
                 return vmm_err_set(err, "%s:%zu:%zu: field '%s': propeller rate %g 1/s; must be >= 0", name,
                                    line, fc[col[C_RPS]], col_names[C_RPS], v[C_RPS]);
+            if (col[C_RPS] >= 0 && v[C_RPS] > CAP_RPS_MAX)
+                return vmm_err_set(
+                    err, "%s:%zu:%zu: field '%s': implausible propeller rate %g 1/s; <= %g 1/s is required",
+                    name, line, fc[col[C_RPS]], col_names[C_RPS], v[C_RPS], CAP_RPS_MAX);
             if (col[C_RUN] >= 0 && !(v[C_RUN] == floor(v[C_RUN]) && fabs(v[C_RUN]) <= 1e9))
                 return vmm_err_set(
                     err, "%s:%zu:%zu: field '%s': test number %g; must be a whole number, |n| <= 1e9", name,
