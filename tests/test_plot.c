@@ -2165,7 +2165,8 @@ static void test_fit_errors(void **state)
     {
         /* vmm cv prints a metric the held-out manoeuvre did not reach as not_reached: a missing
            value (NaN), not a bad table. */
-        const char ok[] = "  a.csv 1 zigzag 10/10@1 9 not_reached 17 15 7 20 0\n  b.csv 2 zigzag 10/10@1 5 6 9 8 5 9 0\n";
+        const char ok[] =
+            "  a.csv 1 zigzag 10/10@1 9 not_reached 17 15 7 20 0\n  b.csv 2 zigzag 10/10@1 5 6 9 8 5 9 0\n";
         assert_int_equal(vmm_plot_cv_parse(&cv, ok, strlen(ok), "cv.txt", &err), 0);
         assert_int_equal((int)cv.n, 2);
         assert_true(isnan(cv.row[0].pred[0]));
@@ -2186,7 +2187,7 @@ static void test_fit_errors(void **state)
         expect_msg(err.msg, f);
     }
     {
-        const char bad[] = "# h\n  1 0 0 1.1 1 2 3 4 5 6\n  2 95 0 1.1 1 2 3 4 5 6\n";
+        const char bad[] = "# h\n  1 0 0 1.1 0.1 0.2 0.3 0.4 0.5 0.6\n  2 95 0 1.1 0.1 0.2 0.3 0.4 0.5 0.6\n";
         const char *f[] = {"cap.txt:3:", "field 'beta'", "outside", NULL};
         assert_int_equal(vmm_plot_captive_parse(&cap, bad, strlen(bad), "cap.txt", &err), -1);
         expect_msg(err.msg, f);
@@ -2197,8 +2198,150 @@ static void test_fit_errors(void **state)
         assert_int_equal(vmm_plot_captive_parse(&cap, bad, strlen(bad), "cap.txt", &err), -1);
         expect_msg(err.msg, f);
     }
+    /* the plausibility bounds: a finite but absurd number is refused naming its field (it used to
+     * stretch an axis to it); the bounds themselves are read */
+    {
+        static const struct {
+            const char *text, *where, *field, *what;
+        } cap_bad[] = {
+            {"  1 0 0 1.1 0.1 0.2 1e300 0.4 0.5 0.6\n", "cap.txt:1:", "field 'Y'_meas'",
+             "implausible: 1e+300, the plausible range is [-1, 1]"},
+            {"  1 0 0 1.1 -1.01 0.2 0.3 0.4 0.5 0.6\n", "cap.txt:1:", "field 'X'_meas'",
+             "implausible: -1.01, the plausible range is [-1, 1]"},
+            {"# h\n  1 0 0 1.1 0.1 0.2 0.3 0.4 1.5 0.6\n", "cap.txt:2:", "field 'N'_meas'",
+             "implausible: 1.5,"},
+            {"  1 0 0 1.1 0.1 0.2 0.3 -2000 0.5 0.6\n", "cap.txt:1:", "field 'Y'_model'",
+             "implausible: -2000, the plausible range is [-1000, 1000]"},
+            {"  1 0 0 1.1 0.1 0.2 0.3 0.4 0.5 1e308\n", "cap.txt:1:", "field 'N'_model'", "[-1000, 1000]"},
+            {"  1 0 0 51 0.1 0.2 0.3 0.4 0.5 0.6\n", "cap.txt:1:", "field 'U'",
+             "implausible: 51 m/s, the plausible range is [0, 50] m/s"},
+            {"  1 0 0 -1 0.1 0.2 0.3 0.4 0.5 0.6\n", "cap.txt:1:", "field 'U'", "implausible: -1 m/s"},
+            {"  1.5 0 0 1.1 0.1 0.2 0.3 0.4 0.5 0.6\n", "cap.txt:1:", "field 'run'", "not a test number"},
+            {"  1 0 0 1.1 0.1 0.2 0.3 0.4 0.5 0.6\nrms_error_Y_rel 1e300\n", "cap.txt:2:",
+             "field 'rms_error_Y_rel'", "implausible: 1e+300, the plausible range is [0, 1e+06]"},
+            {"  1 0 0 1.1 0.1 0.2 0.3 0.4 0.5 0.6\nrms_error_X_rel -0.5\n",
+             "cap.txt:2:", "field 'rms_error_X_rel'", "implausible: -0.5"},
+            {"  1 0 91 1.1 0.1 0.2 0.3 0.4 0.5 0.6\n", "cap.txt:1:", "field 'delta'", "outside"},
+        };
+        static const struct {
+            const char *text, *where, *field, *what;
+        } cv_bad[] = {
+            {"  a.csv 1 turn 35 100 1e300 200 190 101 199\n", "cv.txt:1:", "field 'pred_advance'",
+             "implausible: 1e+300 m, the plausible range is [-1e+07, 1e+07] m"},
+            {"  a.csv 1 turn 35 100 110 200 190 101 -2e7\n", "cv.txt:1:", "field 'replay_td'",
+             "implausible: -2e+07 m"},
+            {"  a.csv 1 turn 95 100 110 200 190 101 199\n", "cv.txt:1:", "field 'rudder'",
+             "implausible: 95 deg, the plausible range is [-90, 90] deg"},
+            {"  a.csv 1e300 turn 35 100 110 200 190 101 199\n", "cv.txt:1:", "field 'rmse_m'",
+             "implausible: 1e+300 m, the plausible range is [0, 1e+07] m"},
+            {"  a.csv -1 turn 35 100 110 200 190 101 199\n", "cv.txt:1:", "field 'rmse_m'",
+             "implausible: -1 m"},
+            {"# h\n  a.csv 1 zigzag 10/10@1 1e308 8 17 15 7 20 0\n", "cv.txt:2:", "field 'meas_1'",
+             "implausible: 1e+308 deg, the plausible range is [-360, 360] deg"},
+            {"  a.csv 1 zigzag 10/10@1 9 8 17 361 7 20 0\n", "cv.txt:1:", "field 'pred_2'",
+             "implausible: 361 deg"},
+            {"  a.csv 1 zigzag 10/10@1 9 8 17 15 7 -400 0\n", "cv.txt:1:", "field 'replay_2'",
+             "implausible: -400 deg"},
+            {"  a.csv 1 zigzag 10/10@1 9 8 17 15 7 20 -0.5\n", "cv.txt:1:", "field 'react_s'",
+             "implausible: -0.5 s, the plausible range is [0, 3600] s"},
+            {"  a.csv 1 zigzag 10/10@1 9 8 17 15 7 20 1e9\n", "cv.txt:1:", "field 'react_s'",
+             "implausible: 1e+09 s"},
+            {"  a.csv 1 zigzag 100/10@1 9 8 17 15 7 20 0\n", "cv.txt:1:", "field 'manoeuvre: rudder'",
+             "implausible: 100 deg, the plausible range is [-90, 90] deg"},
+            {"  a.csv 1 zigzag 10/1e300@1 9 8 17 15 7 20 0\n", "cv.txt:1:", "field 'manoeuvre: trigger'",
+             "the plausible range is [-180, 180] deg"},
+        };
+        size_t i;
+        for (i = 0; i < sizeof cap_bad / sizeof cap_bad[0]; i++) {
+            const char *f[] = {cap_bad[i].where, cap_bad[i].field, cap_bad[i].what, NULL};
+            assert_int_equal(
+                vmm_plot_captive_parse(&cap, cap_bad[i].text, strlen(cap_bad[i].text), "cap.txt", &err), -1);
+            expect_msg(err.msg, f);
+        }
+        for (i = 0; i < sizeof cv_bad / sizeof cv_bad[0]; i++) {
+            const char *f[] = {cv_bad[i].where, cv_bad[i].field, cv_bad[i].what, NULL};
+            assert_int_equal(vmm_plot_cv_parse(&cv, cv_bad[i].text, strlen(cv_bad[i].text), "cv.txt", &err),
+                             -1);
+            expect_msg(err.msg, f);
+        }
+    }
+    {
+        const char edge[] = "  1 0 0 50 -1 -1000 1 1000 -1 1000\n  2 0 0 0.01 1 1000 -1 -1000 1 -1000\n"
+                            "rms_error_X_rel 1e6\nrms_error_Y_rel 0\nrms_error_N_rel nan\n";
+        const char cvedge[] = "  a.csv 1e7 turn 90 -1e7 1e7 1e7 -1e7 0 1e7\n"
+                              "  b.csv 0 zigzag -90/180@1 360 -360 0 360 -360 360 3600\n";
+        assert_int_equal(vmm_plot_captive_parse(&cap, edge, strlen(edge), "cap.txt", &err), 0);
+        assert_int_equal((int)cap.n, 2);
+        assert_true(cap.row[0].U == 50 && cap.row[0].pred[0] == -1000 && cap.row[1].meas[0] == 1);
+        assert_true(cap.rel[0] == 1e6 && cap.rel[1] == 0 && isnan(cap.rel[2]));
+        assert_int_equal(vmm_plot_cv_parse(&cv, cvedge, strlen(cvedge), "cv.txt", &err), 0);
+        assert_int_equal((int)cv.n, 2);
+        assert_true(cv.row[0].rmse == 1e7 && cv.row[0].rudder_deg == 90 && cv.row[0].meas[0] == -1e7);
+        assert_true(cv.row[1].rudder_deg == -90 && cv.row[1].trigger_deg == 180 && cv.row[1].pred[0] == -360);
+        vmm_plot_cv_free(&cv);
+        vmm_plot_cv_init(&cv);
+    }
     /* the command line */
     snprintf(pic, sizeof pic, "%s/bad.svg", dir);
+    /* the reviewer's three: exit 1 naming the field, no picture */
+    snprintf(path, sizeof path, "%s/implcap.txt", dir);
+    vmm_test_write(path, "  1 0 0 1.1 0.1 0.2 1e300 0.4 0.5 0.6\n");
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s plot captive %s --out %s", vmm_test_prog(), path, pic),
+                     1);
+    {
+        const char *f[] = {
+            "implcap.txt:1: field 'Y'_meas': implausible: 1e+300, the plausible range is [-1, 1]", NULL};
+        expect_msg(out, f);
+    }
+    snprintf(path, sizeof path, "%s/impldraws.csv", dir);
+    vmm_test_write(path, "draw,first_overshoot,second_overshoot,failed\n0,5,7,0\n1,1e308,7,0\n2,6,8,0\n");
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s plot ecdf %s --out %s", vmm_test_prog(), path, pic),
+                     1);
+    {
+        const char *f[] = {"impldraws.csv:3: field 'first_overshoot': implausible: 1e+308 deg, the plausible "
+                           "range is [-360, 360] deg",
+                           NULL};
+        expect_msg(out, f);
+    }
+    vmm_test_write(
+        path, "draw,advance,tactical_diameter,tactical_diameter_limit\n0,300,500,1e300\n1,310,510,1e300\n");
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s plot ecdf %s --out %s", vmm_test_prog(), path, pic),
+                     1);
+    {
+        const char *f[] = {"impldraws.csv:2: field 'tactical_diameter_limit': implausible: 1e+300 m, the "
+                           "plausible range is [-1e+07, 1e+07] m",
+                           NULL};
+        expect_msg(out, f);
+    }
+    vmm_test_write(path, "draw,advance,transfer\n0,300,200\n1,-2e7,210\n");
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s plot ecdf %s --out %s", vmm_test_prog(), path, pic),
+                     1);
+    {
+        const char *f[] = {"impldraws.csv:3: field 'advance': implausible: -2e+07 m", NULL};
+        expect_msg(out, f);
+    }
+    vmm_test_write(path, "draw,second_overshoot,failed\n0,5,0\n1,nan,1\n2,-361,0\n");
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s plot ecdf %s --out %s", vmm_test_prog(), path, pic),
+                     1);
+    {
+        const char *f[] = {"impldraws.csv:4: field 'second_overshoot': implausible: -361 deg", NULL};
+        expect_msg(out, f);
+    }
+    vmm_test_write(
+        path, "draw,first_overshoot,first_overshoot_limit\n0,360,360\n1,-360,360\n2,nan,360\n3,10,360\n");
+    assert_int_equal(
+        vmm_test_run(out, sizeof out, "%s plot ecdf %s --out %s/impledge.svg", vmm_test_prog(), path, dir),
+        0);
+    snprintf(path, sizeof path, "%s/implcv.txt", dir);
+    vmm_test_write(path, "  a.csv 1 turn 35 100 1e300 200 190 101 199\n");
+    assert_int_equal(vmm_test_run(out, sizeof out, "%s plot cv %s --out %s", vmm_test_prog(), path, pic), 1);
+    {
+        const char *f[] = {"implcv.txt:1: field 'pred_advance': implausible: 1e+300 m, the plausible range "
+                           "is [-1e+07, 1e+07] m",
+                           NULL};
+        expect_msg(out, f);
+    }
+    assert_int_equal(access(pic, F_OK), -1);
     snprintf(path, sizeof path, "%s/badcv.txt", dir);
     vmm_test_write(
         path, "# h\n  a.csv 1 zigzag 10/10@1 9 8 17 15 7 20 0\n  b.csv 1 zigzag 10/10@1 9 8 17 15 7 20\n");
@@ -2255,7 +2398,7 @@ static void test_fit_errors(void **state)
     /* edge cases drawn, not refused: drift tests only (the delta panels empty, said so); a
      * run with a measured overshoot but no prediction (the replay only) */
     snprintf(path, sizeof path, "%s/driftonly.txt", dir);
-    vmm_test_write(path, "  1 10 0 1.1 1 2 3 4 5 6\n  2 -10 0 1.1 1 2 3 4 5 6\n");
+    vmm_test_write(path, "  1 10 0 1.1 0.1 0.2 0.3 0.4 0.5 0.6\n  2 -10 0 1.1 0.1 0.2 0.3 0.4 0.5 0.6\n");
     snprintf(pic, sizeof pic, "%s/driftonly.svg", dir);
     assert_int_equal(vmm_test_run(out, sizeof out, "%s plot captive %s --out %s", vmm_test_prog(), path, pic),
                      0);

@@ -14,6 +14,15 @@
 #include "vmm/host/captive.h"
 #include "plot_internal.h"
 
+/* Plausibility bounds of the table read back (README "Bad input"): the speed and the measured
+ * prime forces as the captive reader bounds them (vmm/host/captive.h: U <= 50 m/s, |X'|, |Y'|,
+ * |N'| <= 1); a model's forces may be far off, but not beyond 1000 (the parameter file's bound on
+ * one prime coefficient); the relative RMS errors within [0, 1e6]. */
+#define CAPTIVE_U_MAX     50.0
+#define CAPTIVE_MEAS_MAX  1.0
+#define CAPTIVE_MODEL_MAX 1000.0
+#define CAPTIVE_REL_MAX   1e6
+
 void vmm_plot_captive_init(vmm_plot_captive *c)
 {
     c->n = 0;
@@ -47,6 +56,7 @@ int vmm_plot_captive_parse(vmm_plot_captive *c, const char *text, size_t len, co
             if (d == 3 || n != 2 || vmm_plot_num(&c->rel[d], tok[1]))
                 return vmm_err_set(err, "%s:%zu: field '%s': expected 'rms_error_X|Y|N_rel NUMBER'", name,
                                    line, tok[0]);
+            if (vmm_plot_bound(c->rel[d], 0, CAPTIVE_REL_MAX, "", name, line, tok[0], err)) return -1;
             continue;
         }
         if (n != 10)
@@ -62,6 +72,16 @@ int vmm_plot_captive_parse(vmm_plot_captive *c, const char *text, size_t len, co
         if (fabs(v[1]) > 90 || fabs(v[2]) > 90)
             return vmm_err_set(err, "%s:%zu: field '%s': %g deg is outside +-90 deg", name, line,
                                fabs(v[1]) > 90 ? "beta" : "delta", fabs(v[1]) > 90 ? v[1] : v[2]);
+        if (v[0] != floor(v[0]) || fabs(v[0]) > 1e9)
+            return vmm_err_set(err,
+                               "%s:%zu: field 'run': %g is not a test number (a whole number, |n| <= 1e9)",
+                               name, line, v[0]);
+        if (vmm_plot_bound(v[3], 0, CAPTIVE_U_MAX, "m/s", name, line, field[3], err)) return -1;
+        for (k = 4; k < 10;
+             k++) { /* measured (even k) as the captive reader bounds them, the model's wider */
+            double b = k % 2 ? CAPTIVE_MODEL_MAX : CAPTIVE_MEAS_MAX;
+            if (vmm_plot_bound(v[k], -b, b, "", name, line, field[k], err)) return -1;
+        }
         if (c->n == cap) {
             vmm_plot_captive_row *nr = realloc(c->row, (cap ? 2 * cap : 64) * sizeof *nr);
             if (!nr) return vmm_err_set(err, "%s: out of memory", name);

@@ -24,14 +24,20 @@ void vmm_plot_cv_free(vmm_plot_cv *cv)
     vmm_plot_cv_init(cv);
 }
 
-/* The numbers tok[0..n) into v; -1 with err naming the field. */
-static int cv_nums(double *v, char **tok, int n, const char *const *field, const char *name, size_t line,
-                   vmm_err *err)
+#define CV_TRIGGER_MAX_DEG 180.0  /* a zigzag's heading trigger */
+#define CV_REACT_MAX_S     3600.0 /* the reaction from the trigger to the rudder's start back */
+
+/* The numbers tok[0..n) into v, each within [lo[k], hi[k]] (in unit[k]); -1 with err naming the
+ * field. */
+static int cv_nums(double *v, char **tok, int n, const char *const *field, const double *lo, const double *hi,
+                   const char *const *unit, const char *name, size_t line, vmm_err *err)
 {
     int k;
-    for (k = 0; k < n; k++)
+    for (k = 0; k < n; k++) {
         if (vmm_plot_num(&v[k], tok[k]))
             return vmm_err_set(err, "%s:%zu: field '%s': '%s' is not a number", name, line, field[k], tok[k]);
+        if (vmm_plot_bound(v[k], lo[k], hi[k], unit[k], name, line, field[k], err)) return -1;
+    }
     return 0;
 }
 
@@ -41,6 +47,15 @@ static int cv_row(vmm_plot_cv_row *r, char *buf, const char *name, size_t line, 
                                       "replay_1", "replay_2", "react_s"};
     static const char *const tf[6] = {"meas_advance", "pred_advance",   "meas_td",
                                       "pred_td",      "replay_advance", "replay_td"};
+#define O VMM_PLOT_OVERSHOOT_MAX_DEG
+#define D VMM_PLOT_DIST_MAX_M
+    static const double zlo[7] = {-O, -O, -O, -O, -O, -O, 0}, zb[7] = {O, O, O, O, O, O, CV_REACT_MAX_S};
+    static const double tlo[6] = {-D, -D, -D, -D, -D, -D}, tb[6] = {D, D, D, D, D, D};
+#undef O
+#undef D
+    static const char *const zu[7] = {"deg", "deg", "deg", "deg", "deg", "deg", "s"}, *const tu[6] = {
+                                                                                          "m", "m", "m",
+                                                                                          "m", "m", "m"};
     char *tok[64];
     double v[7];
     int n = vmm_plot_tokens(buf, tok, 64), k, kind = -1;
@@ -57,6 +72,7 @@ static int cv_row(vmm_plot_cv_row *r, char *buf, const char *name, size_t line, 
     r->zigzag = tok[kind][0] == 'z';
     if (vmm_plot_num(&r->rmse, tok[kind - 1]))
         return vmm_err_set(err, "%s:%zu: field 'rmse_m': '%s' is not a number", name, line, tok[kind - 1]);
+    if (vmm_plot_bound(r->rmse, 0, VMM_PLOT_DIST_MAX_M, "m", name, line, "rmse_m", err)) return -1;
     {
         size_t off = 0;
         for (k = 0; k < kind - 1; k++) {
@@ -72,11 +88,16 @@ static int cv_row(vmm_plot_cv_row *r, char *buf, const char *name, size_t line, 
             return vmm_err_set(
                 err, "%s:%zu: a zigzag line needs R/T@RATE and 7 numbers after 'zigzag' (%d fields)", name,
                 line, n - kind - 1);
-        if (cv_nums(v, tok + n - 7, 7, zf, name, line, err)) return -1;
+        if (cv_nums(v, tok + n - 7, 7, zf, zlo, zb, zu, name, line, err)) return -1;
         for (k = kind + 1; k < n - 7; k++) strncat(mb, tok[k], sizeof mb - strlen(mb) - 1);
         if (sscanf(mb, "%lf/%lf", &rud, &trig) != 2 || !isfinite(rud) || !isfinite(trig))
             return vmm_err_set(err, "%s:%zu: field 'manoeuvre': '%s' is not RUDDER/TRIGGER@RATE", name, line,
                                mb);
+        if (vmm_plot_bound(rud, -VMM_PLOT_RUDDER_MAX_DEG, VMM_PLOT_RUDDER_MAX_DEG, "deg", name, line,
+                           "manoeuvre: rudder", err) ||
+            vmm_plot_bound(trig, -CV_TRIGGER_MAX_DEG, CV_TRIGGER_MAX_DEG, "deg", name, line,
+                           "manoeuvre: trigger", err))
+            return -1;
         r->rudder_deg = rud;
         r->trigger_deg = trig;
         r->meas[0] = v[0];
@@ -93,7 +114,10 @@ static int cv_row(vmm_plot_cv_row *r, char *buf, const char *name, size_t line, 
         if (vmm_plot_num(&r->rudder_deg, tok[kind + 1]))
             return vmm_err_set(err, "%s:%zu: field 'rudder': '%s' is not a number", name, line,
                                tok[kind + 1]);
-        if (cv_nums(v, tok + n - 6, 6, tf, name, line, err)) return -1;
+        if (vmm_plot_bound(r->rudder_deg, -VMM_PLOT_RUDDER_MAX_DEG, VMM_PLOT_RUDDER_MAX_DEG, "deg", name,
+                           line, "rudder", err))
+            return -1;
+        if (cv_nums(v, tok + n - 6, 6, tf, tlo, tb, tu, name, line, err)) return -1;
         r->trigger_deg = NAN;
         r->meas[0] = v[0];
         r->pred[0] = v[1];

@@ -96,6 +96,17 @@ int vmm_plot_ecdf_from_run(vmm_plot_ecdf *e, const vmm_run *run, const char *pat
                                    vmm_run_line(run, i), fv);
             e->failed[j++] = fv == 1;
         }
+    for (k = 0; k < (int)e->nm; k++) { /* the plausibility bounds (NaN: failed or not reached) */
+        double b = strcmp(e->unit[k], "deg") ? VMM_PLOT_DIST_MAX_M : VMM_PLOT_OVERSHOOT_MAX_DEG;
+        char ln[64];
+        snprintf(ln, sizeof ln, "%s_limit", e->name[k]);
+        for (i = 0; i < run->n; i++)
+            if (vmm_plot_bound(VMM_RUN_AT(run, i, cols[k]), -b, b, e->unit[k], path, vmm_run_line(run, i),
+                               e->name[k], err) ||
+                (lim[k] >= 0 && vmm_plot_bound(VMM_RUN_AT(run, i, lim[k]), -b, b, e->unit[k], path,
+                                               vmm_run_line(run, i), ln, err)))
+                return -1;
+    }
     for (k = 0; k < (int)e->nm; k++) {
         e->nominal[k] = nominal_row >= 0 ? VMM_RUN_AT(run, (size_t)nominal_row, cols[k]) : NAN;
         e->limit[k] = NAN;

@@ -215,6 +215,17 @@ void vmm_gp_tics_for_range(FILE *f, const char *tics, double lo, double hi, int 
 int vmm_plot_tokens(char *line, char **tok, int max);
 /* tok as a number (the whole token; "nan" and "not_reached", a metric not reached, read as NaN): 0, or -1. */
 int vmm_plot_num(double *v, const char *tok);
+/* The plausibility bound of a field read back: 0 when v is NaN (missing, checked by the caller)
+ * or within [lo, hi]; else -1 with err "NAME:LINE: field 'FIELD': implausible: V UNIT, the
+ * plausible range is [LO, HI] UNIT" (unit [SI or deg] may be ""). */
+int vmm_plot_bound(double v, double lo, double hi, const char *unit, const char *name, size_t line,
+                   const char *field, vmm_err *err);
+/* The bounds of the manoeuvre metrics read back (vmm cv's table, the Monte Carlo draws; README
+ * "Bad input"): a distance (advance, transfer, tactical diameter, position RMSE) within the run
+ * reader's position bound 1e7 m, an overshoot within a full turn, a rudder angle within 90 deg. */
+#define VMM_PLOT_DIST_MAX_M        1e7
+#define VMM_PLOT_OVERSHOOT_MAX_DEG 360.0
+#define VMM_PLOT_RUDDER_MAX_DEG    90.0
 /* The next line of text[len] from *pos (its end written as '\0' into a copy buf[size], longer
  * lines cut); 0 at the end. *lineno counts lines. */
 int vmm_plot_next_line(char *buf, size_t size, const char *text, size_t len, size_t *pos, size_t *lineno);

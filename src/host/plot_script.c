@@ -241,6 +241,15 @@ int vmm_plot_num(double *v, const char *tok)
     return 0;
 }
 
+int vmm_plot_bound(double v, double lo, double hi, const char *unit, const char *name, size_t line,
+                   const char *field, vmm_err *err)
+{
+    const char *sp = *unit ? " " : "";
+    if (isnan(v) || (v >= lo && v <= hi)) return 0;
+    return vmm_err_set(err, "%s:%zu: field '%s': implausible: %g%s%s, the plausible range is [%g, %g]%s%s",
+                       name, line, field, v, sp, unit, lo, hi, sp, unit);
+}
+
 int vmm_plot_next_line(char *buf, size_t size, const char *text, size_t len, size_t *pos, size_t *lineno)
 {
     size_t s = *pos, e = s, n;
