@@ -404,11 +404,15 @@ static void check_predictions(const capture *cap, size_t every)
  * the model in use and for the running estimate, and the yaw moment within moment_bound of the
  * change. Every switch passed the test (check_models); the predictions the bridge publishes are
  * those of the published model in use (an RK4 prediction from the published coefficients
- * reproduces them). */
+ * reproduces them).
+ * Under the sanitizers (VMM_TEST_SAN) the voyage is 20 min: the change at 600 s, the same bridge
+ * and every assertion above, "the last 10 min" then the 10 min right after the change (the
+ * tracking has to be done by 10 min after it, not by 20); the plain suite sails the 30 min. */
 static void run_change(int source, double pred_bound, double moment_bound)
 {
-    enum { N = 18000 };
-    static double truth[N * VMM_NX];
+    enum { NFULL = 18000 };
+    static double truth[NFULL * VMM_NX];
+    const size_t nv = VMM_TEST_SAN ? NFULL * 2 / 3 : NFULL;
     vmm_bridge_options opt;
     capture cap;
     vmm_bridge *b;
@@ -419,15 +423,15 @@ static void run_change(int source, double pred_bound, double moment_bound)
     int sw;
     memset(&cap, 0, sizeof cap);
     rng = 12345;
-    simulate(truth, N, T_CHANGE);
+    simulate(truth, nv, T_CHANGE);
     adapt_options(&opt, source);
     b = new_bridge(&cap, &opt);
-    assert_int_equal(feed_voyage(b, truth, N, 0), N);
+    assert_int_equal(feed_voyage(b, truth, nv, 0), nv);
     n = vmm_bridge_counts_get(b);
     assert_int_equal(cap.bad, 0);
-    assert_int_equal(n->states, N);
+    assert_int_equal(n->states, nv);
     assert_int_equal(cap.nm, n->models);
-    assert_true(cap.nm >= (size_t)(N / opt.model_every));
+    assert_true(cap.nm >= (size_t)(nv / opt.model_every));
     sw = check_models(&cap);
     assert_int_equal(sw, (int)n->switches);
     /* the test refuses too: some candidates failed it (flagged REFUSED until the next test) */
@@ -436,8 +440,10 @@ static void run_change(int source, double pred_bound, double moment_bound)
     assert_true(k < cap.nm);
     assert_true(cap.m[k].nis_candidate > cap.m[k].nis_model || cap.m[k].pos_candidate > cap.m[k].pos_model);
     assert_int_equal(n->tests + n->tests_void, (unsigned long)cap.m[cap.nm - 1].n_tests + n->tests_void);
-    assert_true(n->tests >= 50);
-    assert_true(n->adapt_pushed > N * 9 / 10 && n->adapt_used > 0);
+    /* tests of adapt_window (300) messages back to back, less the waits for a new sample:
+       50 in the plain suite's 30 min (measured 51, 50), 30 in 20 min (measured 31, 30) */
+    assert_true(n->tests >= (nv - 3000) / 300);
+    assert_true(n->adapt_pushed > nv * 9 / 10 && n->adapt_used > 0);
     /* before the change */
     msg_model(&mu, &cap.m[model_at(&cap, T_CHANGE - 1)], 0);
     distance(&ey, &en, &mu, &model_a, truth, 0, 6000);
@@ -454,15 +460,15 @@ static void run_change(int source, double pred_bound, double moment_bound)
        voyage's last 10 min and in 60 s predictions along it */
     msg_model(&mu, &cap.m[cap.nm - 1], 0);
     msg_model(&me, &cap.m[cap.nm - 1], 1);
-    distance(&ey, &en, &model_a, &model_b, truth, N - 6000, N);
+    distance(&ey, &en, &model_a, &model_b, truth, nv - 6000, nv);
     assert_close(en, 1.0, 1e-12, 0); /* the reference of the scale */
     {
         double eny, enn, pa, pu, pe;
-        distance(&ey, &en, &mu, &model_b, truth, N - 6000, N);
-        distance(&eny, &enn, &me, &model_b, truth, N - 6000, N);
-        pa = pred_error(&model_a, &sys_b, truth, N - 6000, N);
-        pu = pred_error(&mu, &sys_b, truth, N - 6000, N);
-        pe = pred_error(&me, &sys_b, truth, N - 6000, N);
+        distance(&ey, &en, &mu, &model_b, truth, nv - 6000, nv);
+        distance(&eny, &enn, &me, &model_b, truth, nv - 6000, nv);
+        pa = pred_error(&model_a, &sys_b, truth, nv - 6000, nv);
+        pu = pred_error(&mu, &sys_b, truth, nv - 6000, nv);
+        pe = pred_error(&me, &sys_b, truth, nv - 6000, nv);
         fprintf(stderr,
                 "at the end, of the change: model in use N' %.3f Y' %.3f, estimate N' %.3f Y' %.3f; 60 s "
                 "predictions off the new truth: in use %.2f m, estimate %.2f m, old model %.2f m; Nr %.5f "
@@ -479,7 +485,7 @@ static void run_change(int source, double pred_bound, double moment_bound)
             vmm_model mk;
             if (!(cap.m[k].status & VMM_LCM_MODEL_SWITCHED)) continue;
             msg_model(&mk, &cap.m[k], 0);
-            if (pred_error(&mk, &sys_b, truth, N - 6000, N) < 0.5 * pa) break;
+            if (pred_error(&mk, &sys_b, truth, nv - 6000, nv) < 0.5 * pa) break;
         }
         assert_true(k < cap.nm);
         fprintf(stderr, "predictions within half the old model's error %.0f s after the change\n",
@@ -557,7 +563,10 @@ static void test_faults(void **state)
     double ey, en;
     int pass;
     (void)state;
-    for (pass = 0; pass < 2; pass++) {
+    /* Under the sanitizers (VMM_TEST_SAN) the first pass only: the second feeds the same faults
+       through the same bridge on a voyage without the change (the same code paths, a statistic
+       of the model at the end); the plain suite runs both. */
+    for (pass = 0; pass < (VMM_TEST_SAN ? 1 : 2); pass++) {
         memset(&cap, 0, sizeof cap);
         rng = 4242;
         simulate(truth, N, pass ? -1.0 : T_CHANGE);
