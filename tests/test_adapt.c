@@ -879,7 +879,12 @@ static double force_distance(const vmm_model *a, const vmm_model *b, const vmm_i
 
 /* No change over 1 h: the adapted model stays within 1 % of the batch regression of the same
  * samples. The real filter chain: the EKF's states (RK4 propagation) on the prior model (the
- * truth; the filter's model is switched by the bridge, not here). */
+ * truth; the filter's model is switched by the bridge, not here). Under the sanitizers
+ * (VMM_TEST_SAN) a shorter voyage: the same chain and every assertion, over 20 min from the
+ * EKF's states (force distance 0.61 % against 0.21 % over the hour), 40 min from the
+ * measurements (over 20 min the adapted N_r + N_ur is 1 % or more off the batch's, whose
+ * samples are not yet 300 s of memory away from the start); the no-drift bounds from 600 s to
+ * the end. The plain suite sails the hour. */
 static void no_drift_1h(int meas)
 {
     voy_opts o;
@@ -891,7 +896,7 @@ static void no_drift_1h(int meas)
     NEED_DOUBLE();
     load_truth();
     voy_default(&o);
-    o.duration = 3600;
+    o.duration = VMM_TEST_SAN ? (meas ? 2400 : 1200) : 3600;
     o.batch = 1;
     o.refresh = 0;
     if (meas) meas_driven(&o, &ao);
