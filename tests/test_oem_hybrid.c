@@ -258,7 +258,11 @@ static void test_masses_recovered(void **state)
     vmm_oem_opts_default(&o);
     vmm_oem_result_init(&held);
     vmm_oem_result_init(&freed);
-    if (vmm_oem_refine(&held, &ship, &start, VMM_THRUST_GIVEN, sp, 2, &o, &err)) fail_msg("%s", err.msg);
+    /* Under the sanitizers (VMM_TEST_SAN) the freed masses only: the refinement with the masses
+       held is the default one, which test_oem runs under the sanitizers (test_exact_recovery on
+       the same kind of zigzags); the plain suite compares the two fits. */
+    if (!VMM_TEST_SAN && vmm_oem_refine(&held, &ship, &start, VMM_THRUST_GIVEN, sp, 2, &o, &err))
+        fail_msg("%s", err.msg);
     assert_int_equal(vmm_oem_parse_masses(&o.free_masses, " Nrdot", &err), 0);
     assert_int_equal(o.free_masses, 1u << 4);
     if (vmm_oem_refine(&freed, &ship, &start, VMM_THRUST_GIVEN, sp, 2, &o, &err)) fail_msg("%s", err.msg);
@@ -278,13 +282,13 @@ static void test_masses_recovered(void **state)
     assert_close((double)freed.model.Yvdot, (double)truth.Yvdot, 0, 1e-3);
     assert_close((double)freed.model.Nrdot, (double)truth.Nrdot, 0, 1e-3);
     assert_true(wc < 1e-3);
-    assert_true(held.cost > 1e3 * freed.cost);
+    if (!VMM_TEST_SAN) assert_true(held.cost > 1e3 * freed.cost);
     assert_int_equal(freed.free_masses, o.free_masses);
-    assert_int_equal(freed.nparam, held.nparam + 1);
+    if (!VMM_TEST_SAN) assert_int_equal(freed.nparam, held.nparam + 1);
     assert_true(freed.mass_se[4] > 0);
     assert_true(freed.mass_se[0] == 0 && freed.mass_se[1] == 0 && freed.mass_se[2] == 0 &&
                 freed.mass_se[3] == 0);
-    assert_true(held.model.Nrdot == start.Nrdot && held.model.Yvdot == start.Yvdot);
+    if (!VMM_TEST_SAN) assert_true(held.model.Nrdot == start.Nrdot && held.model.Yvdot == start.Yvdot);
     vmm_oem_result_free(&held);
     vmm_oem_result_free(&freed);
     vmm_run_free(&tr[0]);
