@@ -421,7 +421,9 @@ static void test_wpcc_sim(void **state)
 /* The converged procedure: later passes filter with the MAVMM being identified, covariances
  * "refine", 8 passes. Over six noise realisations of the campaign X_vr and N_v stayed within
  * 11.7 % and 14.6 % of the truth (README); the default procedure misses these bounds on the
- * committed seeds (X_vr -29 %). */
+ * committed seeds (X_vr -29 %). Under the sanitizers (VMM_TEST_SAN) 4 passes instead of 8: the
+ * same procedure (the later passes filter with the MAVMM being identified), and the same bounds,
+ * which 4 passes already meet (X_vr -8.3 %, N_v -10.3 %); the plain suite runs the 8. */
 static void test_wpcc_sim_refine(void **state)
 {
     vmm_identify_opts o;
@@ -432,7 +434,7 @@ static void test_wpcc_sim_refine(void **state)
     if (vmm_identify_opts_ship_preset(&o, "refine", &err)) fail_msg("%s", err.msg);
     assert_int_equal(o.later.n_init, 50);
     o.filter_kind = VMM_MAVMM;
-    o.passes = 8;
+    o.passes = VMM_TEST_SAN ? 4 : 8;
     check_wpcc_sim(&o, 0.20);
 }
 
