@@ -422,6 +422,39 @@ double vmm_mc_percentile(const double *sorted, size_t n, double p)
     return sorted[i] * (1 - fr) + sorted[i + 1] * fr;
 }
 
+int vmm_mc_run_draws(vmm_metrics *met, unsigned char *failed, size_t *nfail, const vmm_system *sys,
+                     const vmm_manoeuvre *man, const vmm_sim_opts *opts, const vmm_mc *mc, int n, uint64_t seed,
+                     vmm_mc_track_fn track, void *ctx, vmm_err *err)
+{
+    vmm_system *s = malloc(sizeof *s);
+    vmm_rng rng;
+    int i;
+    *nfail = 0;
+    if (!s) return vmm_err_set(err, "out of memory");
+    vmm_rng_seed(&rng, seed);
+    for (i = 0; i < n; i++) {
+        vmm_model draw;
+        vmm_manoeuvre mi = *man;
+        vmm_run r;
+        vmm_err e2 = VMM_ERR_INIT;
+        vmm_run_init(&r);
+        failed[i] = 0;
+        if (vmm_mc_draw(&draw, mc, &rng) || vmm_system_init(s, &sys->ship, &draw, sys->thrust_source) != VMM_OK ||
+            vmm_predict_manoeuvre(&met[i], s, &mi, opts, track ? &r : NULL, &e2)) {
+            vmm_metrics_clear(&met[i]); /* not reached: left out of the statistics */
+            failed[i] = 1;
+            (*nfail)++;
+        } else if (track && track(ctx, i, &r, err)) {
+            vmm_run_free(&r);
+            free(s);
+            return -1;
+        }
+        vmm_run_free(&r);
+    }
+    free(s);
+    return 0;
+}
+
 int vmm_predict_monte_carlo(FILE *f, const vmm_system *sys, const vmm_manoeuvre *man,
                             const vmm_sim_opts *opts, const char *params_path, int n, uint64_t seed,
                             vmm_err *err)
@@ -429,18 +462,18 @@ int vmm_predict_monte_carlo(FILE *f, const vmm_system *sys, const vmm_manoeuvre 
     static const char *const tnames[3] = {"advance", "transfer", "tactical_diameter"};
     static const char *const znames[2] = {"first_overshoot", "second_overshoot"};
     vmm_mc *m = malloc(sizeof *m);
-    vmm_system *s = malloc(sizeof *s);
+    vmm_metrics *met = n > 0 ? malloc((size_t)n * sizeof *met) : NULL;
+    unsigned char *failed = n > 0 ? malloc((size_t)n) : NULL;
     double *vals[3] = {NULL, NULL, NULL};
     char cpath[4096];
-    vmm_rng rng;
     int i, k, nm = man->kind == VMM_MAN_ZIGZAG ? 2 : 3, rc = -1, from_se = 0;
     size_t nok = 0, nfail = 0;
-    if (!m || !s) {
-        vmm_err_set(err, "out of memory");
-        goto done;
-    }
     if (n < 1) {
         vmm_err_set(err, "--monte-carlo %d: at least 1 draw", n);
+        goto done;
+    }
+    if (!m || !met || !failed) {
+        vmm_err_set(err, "out of memory");
         goto done;
     }
     for (k = 0; k < nm; k++)
@@ -453,25 +486,16 @@ int vmm_predict_monte_carlo(FILE *f, const vmm_system *sys, const vmm_manoeuvre 
         fprintf(f, "# covariance: the standard errors of %s (no %s; correlations ignored)\n", params_path,
                 cpath);
     else fprintf(f, "# covariance: %s\n", cpath);
-    vmm_rng_seed(&rng, seed);
+    if (vmm_mc_run_draws(met, failed, &nfail, sys, man, opts, m, n, seed, NULL, NULL, err)) goto done;
     for (i = 0; i < n; i++) {
-        vmm_model draw;
-        vmm_manoeuvre mi = *man;
-        vmm_metrics met;
-        vmm_err e2 = VMM_ERR_INIT;
-        if (vmm_mc_draw(&draw, m, &rng) ||
-            vmm_system_init(s, &sys->ship, &draw, sys->thrust_source) != VMM_OK ||
-            vmm_predict_manoeuvre(&met, s, &mi, opts, NULL, &e2)) {
-            nfail++;
-            continue;
-        }
+        if (failed[i]) continue;
         if (nm == 3) {
-            vals[0][nok] = met.advance;
-            vals[1][nok] = met.transfer;
-            vals[2][nok] = met.tactical_diameter;
+            vals[0][nok] = met[i].advance;
+            vals[1][nok] = met[i].transfer;
+            vals[2][nok] = met[i].tactical_diameter;
         } else {
-            vals[0][nok] = met.first_overshoot;
-            vals[1][nok] = met.second_overshoot;
+            vals[0][nok] = met[i].first_overshoot;
+            vals[1][nok] = met[i].second_overshoot;
         }
         nok++;
     }
@@ -494,7 +518,8 @@ int vmm_predict_monte_carlo(FILE *f, const vmm_system *sys, const vmm_manoeuvre 
     rc = 0;
 done:
     for (k = 0; k < 3; k++) free(vals[k]);
+    free(met);
+    free(failed);
     free(m);
-    free(s);
     return rc;
 }

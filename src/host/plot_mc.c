@@ -106,26 +106,52 @@ oom:
     return vmm_err_set(err, "Monte Carlo plot: out of memory building the wide layout");
 }
 
+/* vmm_mc_run_draws's track callback: the completed draw cut to the nominal's time grid (its rows
+ * up to the nominal's end, without a last row at the draw's own end off the grid), kept as the
+ * next realisation. */
+typedef struct keep_ctx {
+    double *trk;
+    size_t nok;
+    const vmm_run *nom;
+    int ct;
+} keep_ctx;
+
+static int keep_track(void *ctx, int i, const vmm_run *track, vmm_err *err)
+{
+    keep_ctx *k = ctx;
+    vmm_run r = *track; /* a shallow copy: only its row count is cut */
+    char name[64];
+    int tr = vmm_run_col(&r, "time");
+    snprintf(name, sizeof name, "draw %d", i + 1);
+    if (r.n > k->nom->n) r.n = k->nom->n;
+    if (tr >= 0 && r.n > 0 &&
+        fabs(VMM_RUN_AT(&r, r.n - 1, tr) - VMM_RUN_AT(k->nom, r.n - 1, k->ct)) >
+            1e-9 * fmax(1, fabs(VMM_RUN_AT(k->nom, r.n - 1, k->ct))))
+        r.n--;
+    if (keep_draw(k->trk, k->nok, k->nom->n, &r, k->nom, k->ct, name, err)) return -1;
+    k->nok++;
+    return 0;
+}
+
 int vmm_plot_monte_carlo(const char *out, const vmm_system *sys, const vmm_manoeuvre *man,
                          const vmm_sim_opts *opts, const char *params_path, int n, uint64_t seed,
                          const char *label, const vmm_plot_opts *popts, int keep_csv, size_t *nfailed,
                          vmm_err *err)
 {
     vmm_mc *m = malloc(sizeof *m);
-    vmm_system *s = malloc(sizeof *s);
     vmm_run wide, all;
     double *trk = NULL;
     vmm_metrics nominal, *met = n > 0 ? malloc((size_t)n * sizeof *met) : NULL;
     unsigned char *failed = n > 0 ? calloc((size_t)n, 1) : NULL;
     vmm_manoeuvre mi = *man;
-    vmm_rng rng;
+    keep_ctx kc;
     vmm_plot_opts o;
     char title[1024];
     size_t nok = 0, nfail = 0;
-    int i, rc = -1, ct;
+    int rc = -1, ct;
     vmm_run_init(&wide);
     vmm_run_init(&all);
-    if (!m || !s || (n > 0 && (!met || !failed))) {
+    if (!m || (n > 0 && (!met || !failed))) {
         vmm_err_set(err, "out of memory");
         goto done;
     }
@@ -148,41 +174,14 @@ int vmm_plot_monte_carlo(const char *out, const vmm_system *sys, const vmm_manoe
         goto done;
     }
     if (vmm_mc_init_params(m, &sys->model, params_path, NULL, NULL, 0, err)) goto done;
-    vmm_rng_seed(&rng, seed);
-    /* every draw exactly as vmm_predict_monte_carlo makes it (the same manoeuvre, its own default
-     * end, the same test of completion), so the picture holds the draws its statistics use */
-    for (i = 0; i < n; i++) {
-        vmm_model draw;
-        vmm_run r;
-        vmm_err e2 = VMM_ERR_INIT;
-        char name[64];
-        vmm_run_init(&r);
-        mi = *man;
-        snprintf(name, sizeof name, "draw %d", i + 1);
-        if (vmm_mc_draw(&draw, m, &rng) ||
-            vmm_system_init(s, &sys->ship, &draw, sys->thrust_source) != VMM_OK ||
-            vmm_predict_manoeuvre(&met[i], s, &mi, opts, &r, &e2)) {
-            vmm_metrics_clear(&met[i]); /* not reached: left out of the statistics */
-            failed[i] = 1;
-            nfail++;
-        } else {
-            /* drawn over the nominal's time grid: its rows up to the nominal's end, without a last
-             * row at the draw's own end off the grid */
-            int tr = vmm_run_col(&r, "time");
-            if (r.n > wide.n) r.n = wide.n;
-            if (tr >= 0 && r.n > 0 &&
-                fabs(VMM_RUN_AT(&r, r.n - 1, tr) - VMM_RUN_AT(&wide, r.n - 1, ct)) >
-                    1e-9 * fmax(1, fabs(VMM_RUN_AT(&wide, r.n - 1, ct))))
-                r.n--;
-            if (keep_draw(trk, nok, wide.n, &r, &wide, ct, name, &e2)) {
-                vmm_run_free(&r);
-                *err = e2;
-                goto done;
-            }
-            nok++;
-        }
-        vmm_run_free(&r);
-    }
+    kc.trk = trk;
+    kc.nok = 0;
+    kc.nom = &wide;
+    kc.ct = ct;
+    /* the draws of vmm_predict_monte_carlo (one loop: vmm_mc_run_draws), so the picture holds the
+       draws its statistics use */
+    if (vmm_mc_run_draws(met, failed, &nfail, sys, man, opts, m, n, seed, keep_track, &kc, err)) goto done;
+    nok = kc.nok;
     if (nfailed) *nfailed = nfail;
     if (nok == 0) {
         vmm_err_set(err, "Monte Carlo plot: none of the %d draws completed the manoeuvre", n);
@@ -219,6 +218,5 @@ done:
     vmm_run_free(&all);
     vmm_run_free(&wide);
     free(m);
-    free(s);
     return rc;
 }

@@ -84,12 +84,27 @@ int vmm_mc_init_params(vmm_mc *mc, const vmm_model *mean, const char *params_pat
  * follow their N counterparts (vmm_model_apply_ties). */
 int vmm_mc_draw(vmm_model *out, const vmm_mc *mc, vmm_rng *rng);
 
+/* A completed draw's track, for vmm_mc_run_draws: i the draw's index (0-based), track its run
+ * (vmm_predict_manoeuvre's; the callee may keep a copy, not the run). 0, or -1 with err to stop. */
+typedef int (*vmm_mc_track_fn)(void *ctx, int i, const vmm_run *track, vmm_err *err);
+
+/* The n Monte Carlo draws of `vmm predict --monte-carlo N --seed K`, made in one place: draw i
+ * of mc (vmm_mc_draw, in order from vmm_rng_seed(seed)), simulated with the manoeuvre man
+ * (vmm_predict_manoeuvre, its own end and test of completion). met[n]: the metrics of each
+ * draw (vmm_metrics_clear when it failed); failed[n]: 1 for a draw whose coefficients or
+ * manoeuvre failed, else 0; *nfail their count. With track non-NULL each completed draw's
+ * track goes to track(ctx, i, ...). Returns 0, or -1 with err when track stopped (n >= 1). */
+int vmm_mc_run_draws(vmm_metrics *met, unsigned char *failed, size_t *nfail, const vmm_system *sys,
+                     const vmm_manoeuvre *man, const vmm_sim_opts *opts, const vmm_mc *mc, int n, uint64_t seed,
+                     vmm_mc_track_fn track, void *ctx, vmm_err *err);
+
 /* Monte Carlo prediction (`vmm predict --monte-carlo N --seed K`): n coefficient draws of the
  * model in sys (covariance from params_path + ".cov" when it exists, else the standard errors
- * of the parameter file, diagonal; said on f), each simulated with the manoeuvre; prints per
- * metric "NAME_mean v", "NAME_p2.5 v", "NAME_p97.5 v" (percentiles by linear interpolation of
- * the sorted draws), and "draws_failed k" for draws whose manoeuvre did not complete.
- * Returns 0, or -1 with err (no draw completed, bad covariance file). */
+ * of the parameter file, diagonal; said on f), each simulated with the manoeuvre
+ * (vmm_mc_run_draws); prints per metric "NAME_mean v", "NAME_p2.5 v", "NAME_p97.5 v"
+ * (percentiles by linear interpolation of the sorted draws), and "draws_failed k" for draws
+ * whose manoeuvre did not complete. Returns 0, or -1 with err (no draw completed, bad
+ * covariance file). */
 /* The p-th percentile (0 <= p <= 100) of sorted[n] (ascending, n >= 1) by linear interpolation
  * between the neighbouring draws (position p/100 (n - 1)), as vmm_predict_monte_carlo prints. */
 double vmm_mc_percentile(const double *sorted, size_t n, double p);
