@@ -387,7 +387,7 @@ static void test_cli_model_channel(void **state)
     (void)state;
     rc = vmm_test_run(out, sizeof out, BRIDGE_CMD "--adapt --model-channel VMM_STATE --lcm-url memq://", vmm);
     assert_int_equal(rc, 2);
-    assert_non_null(strstr(out, "--state-channel and --model-channel name the same channel 'VMM_STATE'"));
+    assert_non_null(strstr(out, "option --model-channel: 'VMM_STATE' is the state channel"));
     assert_null(strstr(out, "subscribed"));
 }
 

@@ -157,17 +157,8 @@ static int parse_options(bridge_cli *c, int argc, char **argv)
         opt->adapt_source = c->source == 1 ? VMM_BRIDGE_ADAPT_KINEMATIC : VMM_BRIDGE_ADAPT_EKF;
     if (c->block > 0) opt->adapt_opt.block = (size_t)c->block;
     if (!c->ship_path || !c->params_path) return opts_usage("bridge", "--ship and --params are required");
-    { /* two uses of one channel are bad usage (vmm_bridge_new refuses them too) */
-        const char *name[4] = {"--channel", "--state-channel", "--pred-channel", "--model-channel"};
-        const char *ch[4];
-        int use[4] = {1, 1, 0, 0}, a, b;
-        ch[0] = opt->ch_meas, ch[1] = opt->ch_state, ch[2] = opt->ch_pred, ch[3] = opt->ch_model;
-        use[2] = opt->pred_every > 0, use[3] = opt->adapt;
-        for (a = 0; a < 4; a++)
-            for (b = a + 1; b < 4; b++)
-                if (use[a] && use[b] && ch[a] && ch[b] && strcmp(ch[a], ch[b]) == 0)
-                    return opts_usage("bridge", "%s and %s name the same channel '%s'", name[a], name[b], ch[a]);
-    }
+    /* the options vmm_bridge_new would refuse are bad usage: checked before anything is opened */
+    if (vmm_bridge_options_check(opt, &c->err)) return opts_usage("bridge", "%s", c->err.msg);
     return -1;
 }
 

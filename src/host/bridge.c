@@ -151,7 +151,7 @@ const char *vmm_bridge_options_help(void)
     return VMM_BRIDGE_OPTIONS_HELP;
 }
 
-static int check_options(const vmm_bridge_options *o, vmm_err *err)
+int vmm_bridge_options_check(const vmm_bridge_options *o, vmm_err *err)
 {
     double np;
     if (!o->ch_meas || !o->ch_state || !o->ch_pred || !*o->ch_meas || !*o->ch_state || !*o->ch_pred)
@@ -267,7 +267,7 @@ vmm_bridge *vmm_bridge_new(const vmm_system *sys, const vmm_bridge_options *opt,
         vmm_err_set(err, "bridge: missing system, options or output");
         return NULL;
     }
-    if (check_options(opt, err)) return NULL;
+    if (vmm_bridge_options_check(opt, err)) return NULL;
     b = calloc(1, sizeof *b);
     if (!b) {
         vmm_err_set(err, "bridge: out of memory");

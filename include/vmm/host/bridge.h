@@ -198,6 +198,11 @@ typedef struct vmm_bridge vmm_bridge;
  * refuses two uses of one channel: the measurement, state, prediction (pred_every > 0) and
  * model (adapt) channels must differ. */
 void vmm_bridge_options_default(vmm_bridge_options *opt);
+/* The checks vmm_bridge_new makes on opt alone (channel names and their uses, the filter's
+ * settings, gaps, jumps, the prediction's horizon and steps, the adaptation's options), so that
+ * a command can refuse bad options as bad usage before it opens anything. 0, or -1 with err
+ * naming the option. */
+int vmm_bridge_options_check(const vmm_bridge_options *opt, vmm_err *err);
 #define VMM_BRIDGE_OPTIONS_HELP                                                                              \
     "    --channel C        measurement channel (VMM_MEASUREMENT)\n"                                         \
     "    --state-channel C  filtered-state channel (VMM_STATE)\n"                                            \
