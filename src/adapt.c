@@ -56,6 +56,58 @@ static void cov_reset(vmm_adapt_dof *e, size_t p)
         for (j = 0; j < p; j++) e->P[i * p + j] = i == j ? e->sd0[i] * e->sd0[i] : VMM_R(0.0);
 }
 
+static vmm_status prior_fault(vmm_adapt_prior_fault *fault, int *dof, size_t *term, vmm_adapt_prior_fault f, int d,
+                              size_t t, vmm_status st)
+{
+    if (fault) *fault = f;
+    if (dof) *dof = d;
+    if (term) *term = t;
+    return st;
+}
+
+/* The prior spread of a free term (sd0): its standard error where > 0, else prior_rel |c| + 1 %
+   of the equation's largest |c|. */
+static vmm_real prior_sd(vmm_real se, vmm_real c, vmm_real cmax, const vmm_adapt_opts *o)
+{
+    return fin_pos(se) ? se : o->prior_rel * VMM_FABS(c) + VMM_R(0.01) * cmax;
+}
+
+vmm_status vmm_adapt_check_prior(vmm_adapt_prior_fault *fault, int *dof, size_t *term, const vmm_model *m,
+                                 const vmm_adapt_opts *opts)
+{
+    size_t nfree[3], free_idx[3][VMM_MAX_TERMS], ntied, tied_idx[VMM_MAX_TERMS], j;
+    vmm_adapt_opts def;
+    vmm_status st;
+    int d;
+    if (!m) return VMM_EINVAL;
+    if (!opts) {
+        (void)vmm_adapt_default_opts(&def);
+        opts = &def;
+    }
+    st = vmm_invdyn_layout(nfree, free_idx, &ntied, tied_idx, m);
+    if (st != VMM_OK) return prior_fault(fault, dof, term, VMM_ADAPT_PRIOR_TERMS, -1, (size_t)-1, st);
+    if (ntied > 0 && !(VMM_FABS(m->x_r_prime) > VMM_R(0.0)))
+        return prior_fault(fault, dof, term, VMM_ADAPT_PRIOR_TIED_XR, -1, (size_t)-1, VMM_EINVAL);
+    for (d = 0; d < 3; d++) {
+        const vmm_real *coef = vmm_model_coef_c(m, (vmm_dof)d);
+        const vmm_real *se = vmm_model_se_c(m, (vmm_dof)d);
+        vmm_real cmax = VMM_R(0.0);
+        if (nfree[d] == 0) return prior_fault(fault, dof, term, VMM_ADAPT_PRIOR_NO_FREE, d, (size_t)-1, VMM_EINVAL);
+        for (j = 0; j < nfree[d]; j++) {
+            const vmm_real cj = coef[free_idx[d][j]];
+            if (!VMM_ISFINITE(cj))
+                return prior_fault(fault, dof, term, VMM_ADAPT_PRIOR_NONFINITE, d, free_idx[d][j], VMM_EINVAL);
+            if (VMM_FABS(cj) > cmax) cmax = VMM_FABS(cj);
+        }
+        for (j = 0; j < nfree[d]; j++) {
+            const size_t t = free_idx[d][j];
+            if (!fin_pos(prior_sd(se[t], coef[t], cmax, opts)))
+                return prior_fault(fault, dof, term, VMM_ADAPT_PRIOR_NO_SPREAD, d, t, VMM_EINVAL);
+        }
+    }
+    return prior_fault(fault, dof, term, VMM_ADAPT_PRIOR_OK, -1, (size_t)-1, VMM_OK);
+}
+
 vmm_status vmm_adapt_init(vmm_adapt *ad, const vmm_system *sys, const vmm_adapt_opts *opts)
 {
     const vmm_model *m;
@@ -72,9 +124,9 @@ vmm_status vmm_adapt_init(vmm_adapt *ad, const vmm_system *sys, const vmm_adapt_
     }
     ad->sys = *sys;
     m = &ad->sys.model;
-    st = vmm_invdyn_layout(ad->nfree, ad->free_idx, &ad->ntied, ad->tied_idx, m);
+    st = vmm_adapt_check_prior(NULL, NULL, NULL, m, &ad->opts);
     if (st != VMM_OK) return st;
-    if (ad->ntied > 0 && !(VMM_FABS(m->x_r_prime) > VMM_R(0.0))) return VMM_EINVAL;
+    (void)vmm_invdyn_layout(ad->nfree, ad->free_idx, &ad->ntied, ad->tied_idx, m); /* checked above */
     for (j = 0; j < ad->ntied; j++) {
         ad->tied_pos[j] = VMM_MAX_TERMS;
         for (k = 0; k < ad->nfree[VMM_DOF_N]; k++)
@@ -86,17 +138,12 @@ vmm_status vmm_adapt_init(vmm_adapt *ad, const vmm_system *sys, const vmm_adapt_
         const vmm_real *se = vmm_model_se_c(m, (vmm_dof)d);
         const size_t p = ad->nfree[d];
         vmm_real cmax = VMM_R(0.0);
-        if (p == 0) return VMM_EINVAL;
-        for (j = 0; j < p; j++) {
-            const vmm_real cj = coef[ad->free_idx[d][j]];
-            if (!VMM_ISFINITE(cj)) return VMM_EINVAL;
-            if (VMM_FABS(cj) > cmax) cmax = VMM_FABS(cj);
-        }
+        for (j = 0; j < p; j++)
+            if (VMM_FABS(coef[ad->free_idx[d][j]]) > cmax) cmax = VMM_FABS(coef[ad->free_idx[d][j]]);
         for (j = 0; j < p; j++) {
             const size_t t = ad->free_idx[d][j];
             e->prior[j] = e->theta[j] = coef[t];
-            e->sd0[j] = fin_pos(se[t]) ? se[t] : ad->opts.prior_rel * VMM_FABS(coef[t]) + VMM_R(0.01) * cmax;
-            if (!fin_pos(e->sd0[j])) return VMM_EINVAL; /* an all-zero prior without standard errors */
+            e->sd0[j] = prior_sd(se[t], coef[t], cmax, &ad->opts);
         }
         cov_reset(e, p);
         e->sigma2 = e->sigma2_0 = VMM_R(0.0);

@@ -543,6 +543,49 @@ static void test_batch_equivalence(void **state)
 }
 
 /* Errors leave the estimate exactly as it was; options are checked. */
+/* The prior's conditions, one place (vmm_adapt_check_prior, also behind vmm_adapt_init): the
+ * truth passes; each made-up fault is named with its equation and term, and init refuses it. */
+static void test_prior_check(void **state)
+{
+    vmm_system sys, bad;
+    vmm_adapt_prior_fault f;
+    int d;
+    size_t t, k, n;
+    vmm_real *c, *se;
+    (void)state;
+    truth_system(&sys);
+    assert_int_equal(vmm_adapt_check_prior(&f, &d, &t, &sys.model, NULL), VMM_OK);
+    assert_int_equal(f, VMM_ADAPT_PRIOR_OK);
+    assert_int_equal(d, -1);
+    /* a non-finite free coefficient: the third Y term */
+    bad = sys;
+    vmm_model_coef(&bad.model, VMM_DOF_Y)[2] = NAN;
+    assert_int_equal(vmm_adapt_check_prior(&f, &d, &t, &bad.model, NULL), VMM_EINVAL);
+    assert_int_equal(f, VMM_ADAPT_PRIOR_NONFINITE);
+    assert_int_equal(d, VMM_DOF_Y);
+    assert_int_equal((int)t, 2);
+    assert_int_equal(vmm_adapt_init(&ad1, &bad, NULL), VMM_EINVAL);
+    /* N all 0 without standard errors: no prior spread */
+    bad = sys;
+    c = vmm_model_coef(&bad.model, VMM_DOF_N);
+    se = vmm_model_se(&bad.model, VMM_DOF_N);
+    n = vmm_model_nterms(&bad.model, VMM_DOF_N);
+    for (k = 0; k < n; k++) c[k] = se[k] = 0;
+    assert_int_equal(vmm_adapt_check_prior(&f, &d, &t, &bad.model, NULL), VMM_EINVAL);
+    assert_int_equal(f, VMM_ADAPT_PRIOR_NO_SPREAD);
+    assert_int_equal(d, VMM_DOF_N);
+    assert_int_equal(vmm_adapt_init(&ad1, &bad, NULL), VMM_EINVAL);
+    /* ... with a standard error on every term it has a spread again */
+    for (k = 0; k < n; k++) se[k] = VMM_R(0.001);
+    assert_int_equal(vmm_adapt_check_prior(NULL, NULL, NULL, &bad.model, NULL), VMM_OK);
+    /* tied Y/N terms (the MAVMM's rudder ties) with the rudder at midship */
+    bad = sys;
+    bad.model.x_r_prime = 0;
+    assert_int_equal(vmm_adapt_check_prior(&f, &d, &t, &bad.model, NULL), VMM_EINVAL);
+    assert_int_equal(f, VMM_ADAPT_PRIOR_TIED_XR);
+    assert_int_equal(vmm_adapt_init(&ad1, &bad, NULL), VMM_EINVAL);
+}
+
 static void test_errors_and_options(void **state)
 {
     vmm_system sys;
@@ -1134,6 +1177,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_step_reference),
         cmocka_unit_test(test_batch_equivalence),
+        cmocka_unit_test(test_prior_check),
         cmocka_unit_test(test_errors_and_options),
         cmocka_unit_test(test_band_gate_resets),
         cmocka_unit_test(test_change_tracking),

@@ -231,51 +231,38 @@ static int check_outputs(bridge_cli *c)
     return -1;
 }
 
-/* Why the adaptation cannot start from its prior (m: --prior, else --params), for the message
- * of a failed vmm_bridge_new: the conditions of vmm_adapt_init on the model, named. 0 with
- * why[size] set, or -1 when none of them applies. */
-static int adapt_why(char *why, size_t size, const vmm_model *m, const char *path)
+/* Why the adaptation cannot start from the prior m (path: its file) with the options o, after a
+ * failed vmm_bridge_new: vmm_adapt_check_prior's reason, named. 0 with why[size] set, or -1 when
+ * the prior is not the cause. */
+static int adapt_why(char *why, size_t size, const vmm_model *m, const vmm_adapt_opts *o, const char *path)
 {
     static const char *const eq[3] = {"X", "Y", "N"};
-    size_t nfree[3], free_idx[3][VMM_MAX_TERMS], ntied, tied_idx[VMM_MAX_TERMS], j;
+    vmm_adapt_prior_fault f;
     int d;
-    char name[64];
-    if (vmm_invdyn_layout(nfree, free_idx, &ntied, tied_idx, m) != VMM_OK) {
-        snprintf(why, size, "%s: more than %d terms in an equation", path, VMM_MAX_TERMS);
-        return 0;
-    }
-    if (ntied > 0 && !(m->x_r_prime > 0 || m->x_r_prime < 0)) {
+    size_t t;
+    char name[64] = "?";
+    if (vmm_adapt_check_prior(&f, &d, &t, m, o) == VMM_OK) return -1;
+    if (d >= 0 && t != (size_t)-1 && vmm_model_term_name(name, sizeof name, m, (vmm_dof)d, t) != VMM_OK)
+        strcpy(name, "?");
+    switch (f) {
+    case VMM_ADAPT_PRIOR_TERMS: snprintf(why, size, "%s: more than %d terms in an equation", path, VMM_MAX_TERMS); break;
+    case VMM_ADAPT_PRIOR_TIED_XR:
         snprintf(why, size, "%s: tied Y/N terms with x_r' = 0 (the rudder at midship)", path);
-        return 0;
+        break;
+    case VMM_ADAPT_PRIOR_NO_FREE:
+        snprintf(why, size, "%s: the %s equation has no free term (all fixed or tied): nothing to adapt", path,
+                 eq[d]);
+        break;
+    case VMM_ADAPT_PRIOR_NONFINITE: snprintf(why, size, "%s: %s is not finite", path, name); break;
+    case VMM_ADAPT_PRIOR_NO_SPREAD:
+        snprintf(why, size,
+                 "%s: the free terms of the %s equation are all 0 with no standard errors: the "
+                 "estimate has no prior spread (give standard errors or nonzero values; first: %s)",
+                 path, eq[d], name);
+        break;
+    default: return -1;
     }
-    for (d = 0; d < 3; d++) {
-        const vmm_real *coef = vmm_model_coef_c(m, (vmm_dof)d);
-        const vmm_real *se = vmm_model_se_c(m, (vmm_dof)d);
-        int any = 0, known_se = 0;
-        if (nfree[d] == 0) {
-            snprintf(why, size, "%s: the %s equation has no free term (all fixed or tied): nothing to adapt",
-                     path, eq[d]);
-            return 0;
-        }
-        for (j = 0; j < nfree[d]; j++) {
-            const size_t t = free_idx[d][j];
-            if (!(coef[t] == coef[t]) || coef[t] - coef[t] != 0) {
-                if (vmm_model_term_name(name, sizeof name, m, (vmm_dof)d, t) != VMM_OK) strcpy(name, "?");
-                snprintf(why, size, "%s: %s is not finite", path, name);
-                return 0;
-            }
-            if (coef[t] != 0) any = 1;
-            if (se[t] > 0 && se[t] - se[t] == 0) known_se = 1;
-        }
-        if (!any && !known_se) {
-            snprintf(why, size,
-                     "%s: the free terms of the %s equation are all 0 with no standard errors: the "
-                     "estimate has no prior spread (give standard errors or nonzero values)",
-                     path, eq[d]);
-            return 0;
-        }
-    }
-    return -1;
+    return 0;
 }
 
 /* The input provider or log. -1: go on; else the exit status (nothing to close). */
@@ -315,7 +302,7 @@ static int open_output(bridge_cli *c)
                        : vmm_bridge_new(&c->sys, &c->opt, vmm_bridge_emit_lcm, c->out, &c->err);
     if (!c->b) {
         char why[512];
-        if (c->opt.adapt && adapt_why(why, sizeof why, c->prior_path ? &c->prior : &c->model,
+        if (c->opt.adapt && adapt_why(why, sizeof why, c->prior_path ? &c->prior : &c->model, &c->opt.adapt_opt,
                                       c->prior_path ? c->prior_path : c->params_path) == 0)
             fprintf(stderr, "vmm bridge: --adapt: the adaptation cannot start from the model: %s\n", why);
         else fprintf(stderr, "vmm bridge: %s\n", c->err.msg);

@@ -160,9 +160,28 @@ typedef struct vmm_adapt {
 /* The defaults above into *opts. */
 vmm_status vmm_adapt_default_opts(vmm_adapt_opts *opts);
 
+/* What makes a prior model unusable for vmm_adapt_init (vmm_adapt_check_prior). */
+typedef enum vmm_adapt_prior_fault {
+    VMM_ADAPT_PRIOR_OK = 0,
+    VMM_ADAPT_PRIOR_TERMS,     /* more than VMM_MAX_TERMS terms in an equation (VMM_ERANGE) */
+    VMM_ADAPT_PRIOR_TIED_XR,   /* tied Y/N terms with x_r' = 0 */
+    VMM_ADAPT_PRIOR_NO_FREE,   /* an equation without free terms: nothing to adapt */
+    VMM_ADAPT_PRIOR_NONFINITE, /* a free coefficient not finite */
+    VMM_ADAPT_PRIOR_NO_SPREAD  /* a free term with no prior spread: no standard error and the
+                                  equation's free coefficients all 0 */
+} vmm_adapt_prior_fault;
+
+/* The conditions vmm_adapt_init puts on the prior model m with the options opts (NULL: the
+ * defaults): VMM_OK, or the status vmm_adapt_init returns with *fault the reason, *dof the
+ * equation (VMM_DOF_X..N; -1 when none) and *term the index of the term in it (m's order;
+ * (size_t)-1 when none). fault, dof, term may be NULL. */
+vmm_status vmm_adapt_check_prior(vmm_adapt_prior_fault *fault, int *dof, size_t *term, const vmm_model *m,
+                                 const vmm_adapt_opts *opts);
+
 /* Starts an adaptation from the prior in sys (ship, model, thrust source as vmm_system_init;
  * the prior's standard errors, where > 0, set sd0). opts NULL: the defaults. VMM_EINVAL for an
- * option out of its range (above) or a dof without free terms, VMM_ERANGE for too many terms.
+ * option out of its range (above) or a prior vmm_adapt_check_prior refuses (VMM_ERANGE for too
+ * many terms).
  * On error *ad is unspecified. ad must not alias sys or opts. */
 vmm_status vmm_adapt_init(vmm_adapt *ad, const vmm_system *sys, const vmm_adapt_opts *opts);
 
