@@ -62,11 +62,37 @@ int vmm_test_write(const char *path, const char *text)
     return fclose(f);
 }
 
+/* The temporary directories this test process made, removed when it exits (atexit; not after
+ * a crash, and not with VMM_TEST_KEEP=1 in the environment: then they stay for inspection). A
+ * child the test forks and that exits does not remove its parent's directories. */
+#define TMPDIR_MAX 512
+static char tmpdirs[TMPDIR_MAX][32];
+static size_t n_tmpdirs;
+static pid_t tmpdirs_owner;
+
+static void remove_tmpdirs(void)
+{
+    const char *keep = getenv("VMM_TEST_KEEP");
+    size_t i;
+    if (getpid() != tmpdirs_owner) return;
+    if (keep && *keep && strcmp(keep, "0") != 0) {
+        for (i = 0; i < n_tmpdirs; i++) fprintf(stderr, "VMM_TEST_KEEP: kept %s\n", tmpdirs[i]);
+        return;
+    }
+    for (i = 0; i < n_tmpdirs; i++) vmm_test_rmtmp(tmpdirs[i]);
+}
+
 const char *vmm_test_tmpdir(void)
 {
-    static char buf[64];
+    static char buf[32];
     strcpy(buf, "/tmp/vmm-test-XXXXXX");
     if (!mkdtemp(buf)) return "/tmp";
+    if (n_tmpdirs == 0 || tmpdirs_owner != getpid()) {
+        if (tmpdirs_owner == 0) (void)atexit(remove_tmpdirs);
+        tmpdirs_owner = getpid();
+        n_tmpdirs = 0;
+    }
+    if (n_tmpdirs < TMPDIR_MAX) strcpy(tmpdirs[n_tmpdirs++], buf);
     return buf;
 }
 

@@ -51,7 +51,9 @@ const char *vmm_test_prog(void);
 int vmm_test_run(char *out, size_t size, const char *fmt, ...);
 /* Writes text to a file; returns 0 on success. */
 int vmm_test_write(const char *path, const char *text);
-/* A fresh temporary directory path (created), e.g. /tmp/vmm-test-XXXXXX. */
+/* A fresh temporary directory path (created), e.g. /tmp/vmm-test-XXXXXX, in a static buffer (copy it
+ * before the next call). It is removed with its contents when the test process exits normally
+ * (kept with VMM_TEST_KEEP=1, and after a crash). */
 const char *vmm_test_tmpdir(void);
 /* Removes dir and everything in it, if it is a directory vmm_test_tmpdir made (/tmp/vmm-test-*). */
 void vmm_test_rmtmp(const char *dir);
