@@ -5,6 +5,7 @@
 #include "vmm/host/select.h"
 #include "vmm/host/manoeuvre.h"
 #include "vmm/host/metrics.h"
+#include "vmm/host/replay.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -59,13 +60,11 @@ static int cmp_score(const void *a, const void *b)
 static int replay_rmse(double *rmse, const vmm_system *sys, const vmm_run *run, const char *name,
                        const vmm_smoothed_run *data, vmm_err *err)
 {
-    vmm_run copy, track;
-    vmm_manoeuvre m;
+    vmm_run copy;
     int rc = -1, ju, jv, jr, j;
     size_t i;
     static const char *const st[6] = {"x0", "y0", "psi", "u", "v", "r"};
     vmm_run_init(&copy);
-    vmm_run_init(&track);
     /* a copy of the run with the first row's state replaced by the smoothed one */
     for (j = 0; j < (int)run->ncol; j++)
         if (vmm_run_add_col(&copy, run->names[j]) < 0) goto done;
@@ -88,10 +87,6 @@ static int replay_rmse(double *rmse, const vmm_system *sys, const vmm_run *run, 
         }
     }
     for (j = 0; j < 6; j++) VMM_RUN_AT(&copy, 0, vmm_run_col(&copy, st[j])) = (double)data->x[j];
-    vmm_manoeuvre_default(&m, &sys->ship);
-    m.kind = VMM_MAN_REPLAY;
-    m.replay = &copy;
-    m.replay_name = name;
     {
         /* a candidate may be unstable outside its training data, and CVODE then crawls through
            every one of the replay's breakpoints: fixed-step RK4 at h = 0.01 s bounds the cost
@@ -100,21 +95,15 @@ static int replay_rmse(double *rmse, const vmm_system *sys, const vmm_run *run, 
         vmm_sim_opts_default(&so);
         so.integrator = VMM_SIM_RK4;
         so.h = 0.01;
-        if (vmm_manoeuvre_run(NULL, &track, sys, &m, &so, NULL, err)) {
+        if (vmm_replay_rmse(rmse, NULL, sys, &copy, name, run, &so, err)) {
             vmm_err_prefix(err, "replay of %s", name);
             goto done;
         }
     }
-    if (0) {
-        vmm_err_prefix(err, "replay of %s", name);
-        goto done;
-    }
-    if (vmm_run_rmse(rmse, run, &track, err)) goto done;
     rc = 0;
 done:
     if (rc && err && !err->msg[0]) vmm_err_set(err, "%s: out of memory", name);
     vmm_run_free(&copy);
-    vmm_run_free(&track);
     return rc;
 }
 
