@@ -1,9 +1,15 @@
 /* src/kinfilt.c -- the model-independent kinematic estimator (vmm/kinfilt.h): three white-jerk
- * Kalman filters on x0, y0, psi (and the yaw rate, when a gyro measures it) with a fixed-lag RTS
- * smoother over a ring of filtered states. */
+ * Kalman filters on x0, y0, psi (and the yaw rate, when a gyro measures it, with its bias as a
+ * fourth state of the heading axis) with a fixed-lag RTS smoother over a ring of filtered states. */
 #include "vmm/kinfilt.h"
 #include "vmm/ekf.h"
 #include "vmm/linalg.h"
+
+/* The flat per-axis layout of vmm_kinfilt_entry.s, .C and vmm_kinfilt.P: axis ax's state at
+   S_OFF(ax), its n x n row-major matrices at C_OFF(ax) (n 3, the heading's 4 with the bias). */
+#define S_OFF(ax)    ((size_t)(ax)*3)
+#define C_OFF(ax)    ((size_t)(ax)*9)
+#define AX_N(kf, ax) ((ax) == 2 ? (kf)->n_psi : (size_t)3)
 
 vmm_status vmm_kinfilt_default_opts(vmm_kinfilt_opts *opts)
 {
@@ -13,6 +19,8 @@ vmm_status vmm_kinfilt_default_opts(vmm_kinfilt_opts *opts)
     opts->q_pos = VMM_R(1e-3);
     opts->q_psi = VMM_R(1e-5);
     opts->sigma_r = VMM_R(0.02) * VMM_PI / VMM_R(180.0);
+    opts->q_bias = VMM_KINFILT_Q_BIAS;
+    opts->sigma_bias = VMM_R(0.5) * VMM_PI / VMM_R(180.0);
     opts->lag = 30;
     opts->gate = VMM_R(5.0);
     opts->gap_max = VMM_R(1.0);
@@ -28,72 +36,112 @@ vmm_status vmm_kinfilt_init(vmm_kinfilt *kf, const vmm_kinfilt_opts *opts)
 {
     if (!kf) return VMM_EINVAL;
     if (opts) {
-        if (!fin_pos(opts->sigma_pos) || !fin_pos(opts->sigma_psi) || !fin_pos(opts->sigma_r) ||
-            !fin_pos(opts->q_pos) || !fin_pos(opts->q_psi) || opts->lag > VMM_KINFILT_MAX_LAG ||
-            !VMM_ISFINITE(opts->gate) || !fin_pos(opts->gap_max))
+        const vmm_real pos[] = {opts->sigma_pos, opts->sigma_psi, opts->sigma_r, opts->q_pos, opts->q_psi,
+                                opts->gap_max,   opts->sigma_bias, opts->q_bias + VMM_R(1.0)};
+        size_t i;
+        for (i = 0; i < sizeof pos / sizeof pos[0]; i++)
+            if (!fin_pos(pos[i])) return VMM_EINVAL;
+        if (opts->lag > VMM_KINFILT_MAX_LAG || !VMM_ISFINITE(opts->gate) || opts->q_bias < VMM_R(0.0))
             return VMM_EINVAL;
         kf->opts = *opts;
     } else {
         (void)vmm_kinfilt_default_opts(&kf->opts);
     }
+    kf->n_psi = kf->opts.q_bias > VMM_R(0.0) ? 4 : 3;
     kf->n = 0;
     kf->head = 0;
     kf->ready = 0;
+    kf->bias_set = 0;
     kf->n_meas = kf->n_gated = kf->n_missing = kf->n_restart = kf->n_rate = 0;
     return VMM_OK;
 }
 
-/* s_out = F(h) s */
-static void predict_mean(vmm_real *out, const vmm_real *s, vmm_real h)
+/* out = F(h) s, n 3 or 4 (the bias, s[3], constant) */
+static void predict_mean(vmm_real *out, const vmm_real *s, vmm_real h, size_t n)
 {
     out[0] = s[0] + h * s[1] + VMM_R(0.5) * h * h * s[2];
     out[1] = s[1] + h * s[2];
     out[2] = s[2];
+    if (n > 3) out[3] = s[3];
 }
 
-/* Pp = F P F^T + Q(h, q), 3 x 3 */
-static void predict_cov(vmm_real *Pp, const vmm_real *P, vmm_real h, vmm_real q)
+/* F(h), n x n */
+static void trans(vmm_real *F, vmm_real h, size_t n)
 {
-    const vmm_real F[9] = {VMM_R(1.0), h,          VMM_R(0.5) * h * h, VMM_R(0.0), VMM_R(1.0),
-                           h,          VMM_R(0.0), VMM_R(0.0),         VMM_R(1.0)};
+    size_t i;
+    for (i = 0; i < n * n; i++) F[i] = VMM_R(0.0);
+    for (i = 0; i < n; i++) F[i * n + i] = VMM_R(1.0);
+    F[1] = F[n + 2] = h;
+    F[2] = VMM_R(0.5) * h * h;
+}
+
+/* Pp = F P F^T + Q(h, q) (+ qb h on the bias), n x n */
+static void predict_cov(vmm_real *Pp, const vmm_real *P, vmm_real h, vmm_real q, vmm_real qb, size_t n)
+{
     const vmm_real h2 = h * h, h3 = h2 * h;
     const vmm_real Q[9] = {q * h3 * h2 / VMM_R(20.0), q * h2 * h2 / VMM_R(8.0), q * h3 / VMM_R(6.0),
                            q * h2 * h2 / VMM_R(8.0),  q * h3 / VMM_R(3.0),      q * h2 / VMM_R(2.0),
                            q * h3 / VMM_R(6.0),       q * h2 / VMM_R(2.0),      q * h};
-    vmm_real FP[9];
+    vmm_real F[16], FP[16];
     size_t i, j, k;
-    for (i = 0; i < 3; i++)
-        for (j = 0; j < 3; j++) {
+    trans(F, h, n);
+    for (i = 0; i < n; i++)
+        for (j = 0; j < n; j++) {
             vmm_real acc = VMM_R(0.0);
-            for (k = 0; k < 3; k++) acc += F[i * 3 + k] * P[k * 3 + j];
-            FP[i * 3 + j] = acc;
+            for (k = 0; k < n; k++) acc += F[i * n + k] * P[k * n + j];
+            FP[i * n + j] = acc;
         }
-    for (i = 0; i < 3; i++)
-        for (j = i; j < 3; j++) {
-            vmm_real acc = Q[i * 3 + j];
-            for (k = 0; k < 3; k++) acc += FP[i * 3 + k] * F[j * 3 + k];
-            Pp[i * 3 + j] = acc;
-            Pp[j * 3 + i] = acc;
+    for (i = 0; i < n; i++)
+        for (j = i; j < n; j++) {
+            vmm_real acc = i < 3 && j < 3 ? Q[i * 3 + j] : i == 3 && j == 3 ? qb * h : VMM_R(0.0);
+            for (k = 0; k < n; k++) acc += FP[i * n + k] * F[j * n + k];
+            Pp[i * n + j] = acc;
+            Pp[j * n + i] = acc;
         }
 }
 
-/* C = P F^T Pp^-1, i.e. Pp C^T = F P (Pp and P symmetric) column by column. */
-static vmm_status rts_gain(vmm_real *C, const vmm_real *P, const vmm_real *Pp, vmm_real h)
+/* C = P F^T Pp^-1, i.e. Pp C^T = F P (Pp and P symmetric) column by column, n x n. */
+static vmm_status rts_gain(vmm_real *C, const vmm_real *P, const vmm_real *Pp, vmm_real h, size_t n)
 {
-    vmm_real L[9], b[3], x[3];
+    vmm_real L[16], b[4], x[4];
     size_t i, j;
-    vmm_status st = vmm_chol(L, Pp, 3);
+    vmm_status st = vmm_chol(L, Pp, n);
     if (st != VMM_OK) return st;
-    for (j = 0; j < 3; j++) { /* column j of F P = row j of C^T's right-hand side */
-        b[0] = P[0 * 3 + j] + h * P[1 * 3 + j] + VMM_R(0.5) * h * h * P[2 * 3 + j];
-        b[1] = P[1 * 3 + j] + h * P[2 * 3 + j];
-        b[2] = P[2 * 3 + j];
-        st = vmm_chol_solve(x, L, b, 3);
+    for (j = 0; j < n; j++) { /* column j of F P = row j of C^T's right-hand side */
+        b[0] = P[0 * n + j] + h * P[1 * n + j] + VMM_R(0.5) * h * h * P[2 * n + j];
+        b[1] = P[1 * n + j] + h * P[2 * n + j];
+        b[2] = P[2 * n + j];
+        if (n > 3) b[3] = P[3 * n + j];
+        st = vmm_chol_solve(x, L, b, n);
         if (st != VMM_OK) return st;
-        for (i = 0; i < 3; i++) C[j * 3 + i] = x[i]; /* C^T column j = C row j */
+        for (i = 0; i < n; i++) C[j * n + i] = x[i]; /* C^T column j = C row j */
     }
-    for (i = 0; i < 9; i++)
+    for (i = 0; i < n * n; i++)
         if (!VMM_ISFINITE(C[i])) return VMM_ENONFINITE;
+    return VMM_OK;
+}
+
+/* One scalar update of an axis (n states) with the row H = e_i (+ e_3 when hb: the gyro's bias),
+   innovation nu, noise variance R: 1 when gated (nothing changed), else s, P updated; VMM_ENOTPD
+   for a diagonal that is no longer positive. */
+static vmm_status scalar_update(int *gated, vmm_real *s, vmm_real *P, size_t n, size_t i, int hb, vmm_real nu,
+                                vmm_real R, vmm_real gate)
+{
+    vmm_real pr[4], S;
+    size_t r, cc;
+    for (r = 0; r < n; r++) pr[r] = hb ? P[r * n + i] + P[r * n + 3] : P[r * n + i];
+    S = (hb ? pr[i] + pr[3] : pr[i]) + R;
+    *gated = gate > VMM_R(0.0) && nu * nu > gate * gate * S;
+    if (*gated) return VMM_OK;
+    for (r = 0; r < n; r++) s[r] += pr[r] / S * nu;
+    for (r = 0; r < n; r++)
+        for (cc = r; cc < n; cc++) {
+            const vmm_real v = P[r * n + cc] - VMM_R(0.5) * (pr[r] / S * pr[cc] + pr[cc] / S * pr[r]);
+            P[r * n + cc] = v;
+            P[cc * n + r] = v;
+        }
+    for (r = 0; r < n; r++)
+        if (!(P[r * n + r] > VMM_R(0.0))) return VMM_ENOTPD;
     return VMM_OK;
 }
 
@@ -102,6 +150,9 @@ static void start(vmm_kinfilt *kf, vmm_real t, const vmm_real *z, const vmm_cont
     static const vmm_real v0[3] = {VMM_R(2.0), VMM_R(2.0), VMM_R(0.5)};
     static const vmm_real a0[3] = {VMM_R(0.5), VMM_R(0.5), VMM_R(0.1)};
     vmm_kinfilt_entry *e = &kf->ring[0];
+    /* the gyro's bias outlives a restart (a gap does not change it) */
+    const vmm_real b = kf->bias_set ? kf->ring[kf->head].s[S_OFF(2) + 3] : VMM_R(0.0);
+    const vmm_real pb = kf->bias_set ? kf->P[C_OFF(2) + 15] : kf->opts.sigma_bias * kf->opts.sigma_bias;
     size_t ax, i;
     kf->head = 0;
     kf->n = 1;
@@ -109,23 +160,31 @@ static void start(vmm_kinfilt *kf, vmm_real t, const vmm_real *z, const vmm_cont
     e->c = *c;
     for (ax = 0; ax < 3; ax++) {
         const vmm_real sg = ax == 2 ? kf->opts.sigma_psi : kf->opts.sigma_pos;
-        e->s[ax][0] = z[ax];
-        e->s[ax][1] = e->s[ax][2] = VMM_R(0.0);
-        for (i = 0; i < 9; i++) kf->P[ax][i] = VMM_R(0.0);
-        kf->P[ax][0] = sg * sg;
-        kf->P[ax][4] = v0[ax] * v0[ax];
-        kf->P[ax][8] = a0[ax] * a0[ax];
+        const size_t n = AX_N(kf, ax);
+        vmm_real *s = e->s + S_OFF(ax), *P = kf->P + C_OFF(ax);
+        s[0] = z[ax];
+        s[1] = s[2] = VMM_R(0.0);
+        for (i = 0; i < n * n; i++) P[i] = VMM_R(0.0);
+        P[0] = sg * sg;
+        P[n + 1] = v0[ax] * v0[ax];
+        P[2 * n + 2] = a0[ax] * a0[ax];
+        if (n > 3) {
+            s[3] = b;
+            P[15] = pb;
+        }
     }
+    kf->bias_set = kf->n_psi > 3;
 }
 
 vmm_status vmm_kinfilt_step(vmm_kinfilt *kf, vmm_real t, const vmm_real *z, const vmm_controls *c)
 {
     const size_t cap = kf ? kf->opts.lag + 1 : 1;
-    vmm_real Pn[3][9], Cn[3][9], sn[3][3];
+    vmm_real Pn[VMM_KINFILT_NC], Cn[VMM_KINFILT_NC], sn[VMM_KINFILT_NS];
     unsigned long gated = 0, missing = 0, rate = 0;
     vmm_kinfilt_entry *prev;
     vmm_real h;
     size_t ax, i;
+    int g;
     vmm_status st;
     if (!kf || !z || !c) return VMM_EINVAL;
     if (kf->n == 0 || !VMM_ISFINITE(t) || !(t > kf->ring[kf->head].t) ||
@@ -145,88 +204,51 @@ vmm_status vmm_kinfilt_step(vmm_kinfilt *kf, vmm_real t, const vmm_real *z, cons
     for (ax = 0; ax < 3; ax++) {
         const vmm_real q = ax == 2 ? kf->opts.q_psi : kf->opts.q_pos;
         const vmm_real sg = ax == 2 ? kf->opts.sigma_psi : kf->opts.sigma_pos;
-        vmm_real Pp[9], nu, S, k0, k1, k2, p0, p1, p2;
-        predict_mean(sn[ax], prev->s[ax], h);
-        predict_cov(Pp, kf->P[ax], h, q);
-        st = rts_gain(Cn[ax], kf->P[ax], Pp, h);
+        const size_t n = AX_N(kf, ax);
+        vmm_real *s = sn + S_OFF(ax), *P = Pn + C_OFF(ax), nu;
+        predict_mean(s, prev->s + S_OFF(ax), h, n);
+        predict_cov(P, kf->P + C_OFF(ax), h, q, kf->opts.q_bias, n);
+        st = rts_gain(Cn + C_OFF(ax), kf->P + C_OFF(ax), P, h, n);
         if (st != VMM_OK) return st;
-        for (i = 0; i < 9; i++) Pn[ax][i] = Pp[i];
         if (!VMM_ISFINITE(z[ax])) {
             missing++;
             continue;
         }
-        nu = z[ax] - sn[ax][0];
+        nu = z[ax] - s[0];
         if (ax == 2) {
             st = vmm_ekf_wrap_angle(&nu, nu);
             if (st != VMM_OK) return st;
         }
-        S = Pp[0] + sg * sg;
-        if (kf->opts.gate > VMM_R(0.0) && nu * nu > kf->opts.gate * kf->opts.gate * S) {
-            gated++;
-            continue;
-        }
-        p0 = Pp[0];
-        p1 = Pp[3];
-        p2 = Pp[6];
-        k0 = p0 / S;
-        k1 = p1 / S;
-        k2 = p2 / S;
-        sn[ax][0] += k0 * nu;
-        sn[ax][1] += k1 * nu;
-        sn[ax][2] += k2 * nu;
-        {
-            const vmm_real k[3] = {k0, k1, k2}, pr[3] = {p0, p1, p2};
-            size_t r, cc;
-            for (r = 0; r < 3; r++)
-                for (cc = r; cc < 3; cc++) {
-                    const vmm_real v = Pp[r * 3 + cc] - VMM_R(0.5) * (k[r] * pr[cc] + k[cc] * pr[r]);
-                    Pn[ax][r * 3 + cc] = v;
-                    Pn[ax][cc * 3 + r] = v;
-                }
-        }
-        if (!(Pn[ax][0] > VMM_R(0.0)) || !(Pn[ax][4] > VMM_R(0.0)) || !(Pn[ax][8] > VMM_R(0.0)))
-            return VMM_ENOTPD;
+        st = scalar_update(&g, s, P, n, 0, 0, nu, sg * sg, kf->opts.gate);
+        if (st != VMM_OK) return st;
+        gated += (unsigned long)g;
     }
     /* the yaw rate (a gyro), when measured: a second scalar update of the heading axis, of its
-       rate (row e_1), on the heading's update (independent noises: sequential = joint) */
+       rate plus the bias (row e_1 + e_3; e_1 without the bias state), on the heading's update
+       (independent noises: sequential = joint) */
     if (VMM_ISFINITE(z[VMM_KINFILT_Z_R])) {
-        vmm_real *P = Pn[2], *s = sn[2];
+        vmm_real *s = sn + S_OFF(2);
+        const int hb = kf->n_psi > 3;
         const vmm_real sr = kf->opts.sigma_r;
-        const vmm_real nu = z[VMM_KINFILT_Z_R] - s[1], S = P[4] + sr * sr;
-        if (kf->opts.gate > VMM_R(0.0) && nu * nu > kf->opts.gate * kf->opts.gate * S) {
-            gated++;
-        } else {
-            const vmm_real pr[3] = {P[1], P[4], P[7]};
-            const vmm_real k[3] = {pr[0] / S, pr[1] / S, pr[2] / S};
-            size_t r, cc;
-            for (r = 0; r < 3; r++) s[r] += k[r] * nu;
-            for (r = 0; r < 3; r++)
-                for (cc = r; cc < 3; cc++) {
-                    const vmm_real v = P[r * 3 + cc] - VMM_R(0.5) * (k[r] * pr[cc] + k[cc] * pr[r]);
-                    P[r * 3 + cc] = v;
-                    P[cc * 3 + r] = v;
-                }
-            if (!(P[0] > VMM_R(0.0)) || !(P[4] > VMM_R(0.0)) || !(P[8] > VMM_R(0.0))) return VMM_ENOTPD;
-            rate = 1;
-        }
+        st = scalar_update(&g, s, Pn + C_OFF(2), kf->n_psi, 1, hb,
+                           z[VMM_KINFILT_Z_R] - (hb ? s[1] + s[3] : s[1]), sr * sr, kf->opts.gate);
+        if (st != VMM_OK) return st;
+        gated += (unsigned long)g;
+        rate = (unsigned long)!g;
     }
-    for (ax = 0; ax < 3; ax++)
-        for (i = 0; i < 3; i++)
-            if (!VMM_ISFINITE(sn[ax][i])) return VMM_ENONFINITE;
+    for (i = 0; i < S_OFF(2) + kf->n_psi; i++)
+        if (!VMM_ISFINITE(sn[i])) return VMM_ENONFINITE;
     /* commit */
-    for (ax = 0; ax < 3; ax++) {
-        for (i = 0; i < 9; i++) {
-            prev->C[ax][i] = Cn[ax][i];
-            kf->P[ax][i] = Pn[ax][i];
-        }
+    for (i = 0; i < VMM_KINFILT_NC; i++) {
+        prev->C[i] = Cn[i];
+        kf->P[i] = Pn[i];
     }
     kf->head = (kf->head + 1) % cap;
     {
         vmm_kinfilt_entry *e = &kf->ring[kf->head];
         e->t = t;
         e->c = *c;
-        for (ax = 0; ax < 3; ax++)
-            for (i = 0; i < 3; i++) e->s[ax][i] = sn[ax][i];
+        for (i = 0; i < VMM_KINFILT_NS; i++) e->s[i] = sn[i];
     }
     if (kf->n < cap) kf->n++;
     kf->ready = kf->n >= cap;
@@ -240,12 +262,11 @@ vmm_status vmm_kinfilt_step(vmm_kinfilt *kf, vmm_real t, const vmm_real *z, cons
 vmm_status vmm_kinfilt_smoothed(vmm_real *t, vmm_real *x, vmm_real *a, vmm_controls *c, const vmm_kinfilt *kf)
 {
     const size_t cap = kf ? kf->opts.lag + 1 : 1;
-    vmm_real s[3][3], cp, sp;
+    vmm_real s[VMM_KINFILT_NS], cp, sp;
     size_t ax, i, j, idx, m;
     if (!t || !x || !kf || !kf->ready) return VMM_EINVAL;
     idx = kf->head;
-    for (ax = 0; ax < 3; ax++)
-        for (i = 0; i < 3; i++) s[ax][i] = kf->ring[idx].s[ax][i];
+    for (i = 0; i < VMM_KINFILT_NS; i++) s[i] = kf->ring[idx].s[i];
     for (m = 0; m < kf->opts.lag; m++) {
         const vmm_kinfilt_entry *nx = &kf->ring[idx];
         const vmm_kinfilt_entry *e;
@@ -254,31 +275,41 @@ vmm_status vmm_kinfilt_smoothed(vmm_real *t, vmm_real *x, vmm_real *a, vmm_contr
         e = &kf->ring[idx];
         h = nx->t - e->t;
         for (ax = 0; ax < 3; ax++) {
-            vmm_real pr[3], d[3];
-            predict_mean(pr, e->s[ax], h);
-            for (i = 0; i < 3; i++) d[i] = s[ax][i] - pr[i];
-            for (i = 0; i < 3; i++) {
-                vmm_real acc = e->s[ax][i];
-                for (j = 0; j < 3; j++) acc += e->C[ax][i * 3 + j] * d[j];
-                s[ax][i] = acc;
+            const size_t n = AX_N(kf, ax);
+            const vmm_real *es = e->s + S_OFF(ax), *C = e->C + C_OFF(ax);
+            vmm_real pr[4], d[4], *sa = s + S_OFF(ax);
+            predict_mean(pr, es, h, n);
+            for (i = 0; i < n; i++) d[i] = sa[i] - pr[i];
+            for (i = 0; i < n; i++) {
+                vmm_real acc = es[i];
+                for (j = 0; j < n; j++) acc += C[i * n + j] * d[j];
+                sa[i] = acc;
             }
         }
     }
     *t = kf->ring[idx].t;
-    cp = VMM_COS(s[2][0]);
-    sp = VMM_SIN(s[2][0]);
-    x[VMM_X0] = s[0][0];
-    x[VMM_Y0] = s[1][0];
-    x[VMM_PSI] = s[2][0];
-    x[VMM_U] = s[0][1] * cp + s[1][1] * sp;
-    x[VMM_V] = -s[0][1] * sp + s[1][1] * cp;
-    x[VMM_R] = s[2][1];
+    cp = VMM_COS(s[S_OFF(2)]);
+    sp = VMM_SIN(s[S_OFF(2)]);
+    x[VMM_X0] = s[S_OFF(0)];
+    x[VMM_Y0] = s[S_OFF(1)];
+    x[VMM_PSI] = s[S_OFF(2)];
+    x[VMM_U] = s[S_OFF(0) + 1] * cp + s[S_OFF(1) + 1] * sp;
+    x[VMM_V] = -s[S_OFF(0) + 1] * sp + s[S_OFF(1) + 1] * cp;
+    x[VMM_R] = s[S_OFF(2) + 1];
     if (a) {
-        a[0] = s[0][2] * cp + s[1][2] * sp + x[VMM_R] * x[VMM_V];
-        a[1] = -s[0][2] * sp + s[1][2] * cp - x[VMM_R] * x[VMM_U];
-        a[2] = s[2][2];
+        a[0] = s[S_OFF(0) + 2] * cp + s[S_OFF(1) + 2] * sp + x[VMM_R] * x[VMM_V];
+        a[1] = -s[S_OFF(0) + 2] * sp + s[S_OFF(1) + 2] * cp - x[VMM_R] * x[VMM_U];
+        a[2] = s[S_OFF(2) + 2];
     }
     if (c) *c = kf->ring[idx].c;
+    return VMM_OK;
+}
+
+vmm_status vmm_kinfilt_gyro_bias(vmm_real *b, vmm_real *sd, const vmm_kinfilt *kf)
+{
+    if (!b || !kf || !kf->bias_set) return VMM_EINVAL;
+    *b = kf->ring[kf->head].s[S_OFF(2) + 3];
+    if (sd) *sd = VMM_SQRT(kf->P[C_OFF(2) + 15]);
     return VMM_OK;
 }
 

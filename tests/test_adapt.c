@@ -57,10 +57,12 @@ typedef struct voy_opts {
     double st_nan_p;             /* probability of a NaN r in a pushed state */
     int kin_src; /* the measurements through the kinematic estimator (vmm/kinfilt.h) instead of the EKF's states */
     vmm_kinfilt_opts kopts;
-    double gyro_sd;    /* a yaw-rate gyro among the measurements: white noise [rad/s] (<= 0: no gyro) */
-    double gyro_bias;  /* its constant bias [rad/s] */
-    double gyro_nan_p; /* probability of a NaN gyro sample */
-    double gyro_out;   /* a gyro outlier [rad/s], with probability outlier_p */
+    double gyro_sd;     /* a yaw-rate gyro among the measurements: white noise [rad/s] (<= 0: no gyro) */
+    double gyro_bias;   /* its bias [rad/s] */
+    double gyro_bias_t; /* from here on [s] (< 0: never) the bias is gyro_bias2 */
+    double gyro_bias2;  /* [rad/s] */
+    double gyro_nan_p;  /* probability of a NaN gyro sample */
+    double gyro_out;    /* a gyro outlier [rad/s], with probability outlier_p */
 } voy_opts;
 
 #define HIST_MAX 4000 /* one entry per second */
@@ -70,6 +72,7 @@ typedef struct voy_out {
     vmm_invdyn_reg reg;
     size_t nh;
     double Nr[HIST_MAX], Yv[HIST_MAX], Nur[HIST_MAX];
+    double Bg[HIST_MAX], Bsd[HIST_MAX]; /* the estimator's gyro bias, its sd [rad/s] (NaN: none) */
     unsigned long ekf_rejected, pushed;
     vmm_kinfilt kf;
 } voy_out;
@@ -99,6 +102,8 @@ static void voy_default(voy_opts *o)
     assert_int_equal(vmm_kinfilt_default_opts(&o->kopts), VMM_OK);
     o->gyro_sd = 0;
     o->gyro_bias = 0;
+    o->gyro_bias_t = -1;
+    o->gyro_bias2 = 0;
     o->gyro_nan_p = 0;
     o->gyro_out = 0;
 }
@@ -116,10 +121,11 @@ static void meas_driven(voy_opts *o, vmm_adapt_opts *ao)
 }
 
 /* The same with a yaw-rate gyro (white noise 0.02 deg/s at 10 Hz, the estimator's sigma_r the
- * same), the quiet-sample test on (info_min 1), and the estimator's positions smoothed more
- * (q_pos 3e-5 m^2/s^5, lag 50): with r measured the yaw-damping sum is limited by the errors of
- * u, v from the positions, not by the heading (docs/adaptation.md: on the change voyage N_r + N_ur
- * 5.57 % off on the straight leg with the defaults, 4.54 % so; Y_v 2.28 %, 1.77 %). */
+ * same; its bias estimated, the estimator's default q_bias), the quiet-sample test on (info_min
+ * 1), and the estimator's positions smoothed more (q_pos 3e-5 m^2/s^5, lag 50): with r measured
+ * the yaw-damping sum is limited by the errors of u, v from the positions, not by the heading
+ * (docs/adaptation.md: on the change voyage, without the bias state, N_r + N_ur 5.57 % off on the
+ * straight leg with the defaults, 4.54 % so; Y_v 2.28 %, 1.77 %). */
 static void gyro_driven(voy_opts *o, vmm_adapt_opts *ao)
 {
     meas_driven(o, ao);
@@ -273,7 +279,8 @@ static void voyage(voy_out *out, const vmm_model *prior, const vmm_adapt_opts *a
                 }
         z[VMM_KINFILT_Z_R] = (vmm_real)NAN;
         if (o->gyro_sd > 0) {
-            z[VMM_KINFILT_Z_R] = x[VMM_R] + (vmm_real)(o->gyro_bias + o->gyro_sd * trng_normal(&gg));
+            const double bias = o->gyro_bias_t >= 0 && t >= o->gyro_bias_t ? o->gyro_bias2 : o->gyro_bias;
+            z[VMM_KINFILT_Z_R] = x[VMM_R] + (vmm_real)(bias + o->gyro_sd * trng_normal(&gg));
             if (o->gyro_out > 0 && trng_uniform(&gg) < o->outlier_p)
                 z[VMM_KINFILT_Z_R] += (vmm_real)o->gyro_out;
             if (o->gyro_nan_p > 0 && trng_uniform(&gg) < o->gyro_nan_p) z[VMM_KINFILT_Z_R] = (vmm_real)NAN;
@@ -343,6 +350,12 @@ static void voyage(voy_out *out, const vmm_model *prior, const vmm_adapt_opts *a
             out->Nr[out->nh] = coef(&m, "Nr");
             out->Yv[out->nh] = coef(&m, "Yv");
             out->Nur[out->nh] = coef(&m, "Nur");
+            {
+                vmm_real b, sd;
+                const int ok = vmm_kinfilt_gyro_bias(&b, &sd, &out->kf) == VMM_OK;
+                out->Bg[out->nh] = ok ? (double)b : NAN;
+                out->Bsd[out->nh] = ok ? (double)sd : NAN;
+            }
             if (o->refresh > 0 && k > 0 && out->nh % (size_t)o->refresh == 0) system_of(&sys_f, &m);
             out->nh++;
         }
@@ -997,13 +1010,14 @@ static void test_change_tracking_meas(void **state)
 }
 
 /* The same voyage with a yaw-rate gyro among the measurements (a MEMS/FOG rate gyro at 10 Hz,
- * white noise 0.02 deg/s, no bias; gyro_driven: the quiet-sample test on, the estimator's
- * positions smoothed more). Measured (double): Y_v within 5 % of the new value from t = 860 s
- * on, N_r + N_ur from 1350 s on; on the straight leg Y_v within 1.77 % and N_r + N_ur within
- * 4.54 % of the new value (the 2 % and 5 % targets; with the estimator's defaults 2.28 % and
- * 5.57 %); N_r and N_ur apart 11-13 % short at the end (their split is weakly determined); the
- * 35 deg tactical diameter +0.36 % off the new truth's (no gyro: +3.1 %). Over six noise seeds
- * and gyro qualities: docs/adaptation.md. */
+ * white noise 0.02 deg/s, no bias, the estimator's bias state on as by default; gyro_driven:
+ * the quiet-sample test on, the estimator's positions smoothed more). Measured (double): Y_v
+ * within 5 % of the new value from t = 860 s on, N_r + N_ur from 1305 s on; on the straight leg
+ * Y_v within 1.79 % and N_r + N_ur within 4.52 % of the new value (the 2 % and 5 % targets);
+ * N_r and N_ur apart 11-13 % short at the end (their split is weakly determined); the 35 deg
+ * tactical diameter +0.33 % off the new truth's (no gyro: +3.1 %). Without the bias state
+ * (q_bias 0): 860 s, 1350 s, 1.77 %, 4.54 %, +0.36 %. With a bias: test_change_tracking_gyro_bias.
+ * Over six noise seeds and gyro qualities: docs/adaptation.md. */
 static void test_change_tracking_gyro(void **state)
 {
     voy_opts o;
@@ -1016,10 +1030,85 @@ static void test_change_tracking_gyro(void **state)
     change_voyage_meas(&f, &o, &ao, "change (measurements, gyro)");
     assert_true(vout.kf.n_rate > 20000);
     assert_true(f.t_yv <= 900);           /* measured 860 s */
-    assert_true(f.t_nreff <= 1400);       /* measured 1350 s */
-    assert_true(f.wy < 0.02);             /* the target; measured 1.77 % */
-    assert_true(f.wn_rel < 0.05);         /* the target; measured 4.54 % */
-    assert_true(rel(f.td, f.td1) < 0.01); /* the target; measured 0.36 % */
+    assert_true(f.t_nreff <= 1400);       /* measured 1305 s */
+    assert_true(f.wy < 0.02);             /* the target; measured 1.79 % */
+    assert_true(f.wn_rel < 0.05);         /* the target; measured 4.52 % */
+    assert_true(rel(f.td, f.td1) < 0.01); /* the target; measured 0.33 % */
+}
+
+/* The gyro with a bias the estimator does not know: a MEMS gyro's 0.05 deg/s (and 0.01), and a
+ * step of the bias at 1200 s (0.05 -> -0.03 deg/s, a temperature jump), on the change voyage of
+ * test_change_tracking_gyro. The kinematic estimator's bias state (vmm_kinfilt_opts.q_bias,
+ * default 1e-11 rad^2/s^3) takes it out of the yaw rate against the heading. Asserted: with the
+ * constant biases every figure of test_change_tracking_gyro; the estimated bias (the newest
+ * filtered one, vmm_kinfilt_gyro_bias) within 0.008 deg/s of the true one from 60 s on (its
+ * own sd 0.0012 deg/s) and from 120 s after the step. Measured (double): with 0.05 or 0.01 deg/s
+ * the figures of the bias-free run (Y_v within 5 % from 860 s, N_r + N_ur from 1305 s; straight
+ * leg 1.79 %, 4.52 %; the tactical diameter +0.33 %); the bias within 0.0052 deg/s from 60 s on
+ *. The step: followed to 0.008 deg/s in 89 s (0.0036
+ * deg/s from 120 s after); its transient, in the manoeuvres, costs the yaw damping (N_r + N_ur
+ * on the straight leg 6.8 %, within 5 % only on the leg; not asserted), Y_v 1.80 % and the
+ * diameter +0.82 % (asserted 2 %, 1 %). The control: the bias state off (q_bias 0) with the
+ * 0.05 deg/s bias: the diameter +3.9 % (asserted > 2 %: the test sees the bias). */
+static void test_change_tracking_gyro_bias(void **state)
+{
+    static const struct {
+        double b, t_step, b2;
+    } cases[] = {{0.05, -1, 0}, {0.01, -1, 0}, {0.05, 1200, -0.03}};
+    voy_opts o;
+    vmm_adapt_opts ao;
+    change_figs f;
+    size_t ci, s;
+    (void)state;
+    NEED_DOUBLE();
+    for (ci = 0; ci < sizeof cases / sizeof cases[0]; ci++) {
+        double worst = 0, worst_step = 0;
+        size_t t_step_in = 0;
+        voy_default(&o);
+        gyro_driven(&o, &ao);
+        o.gyro_bias = cases[ci].b * VMM_DEG_D;
+        o.gyro_bias_t = cases[ci].t_step;
+        o.gyro_bias2 = cases[ci].b2 * VMM_DEG_D;
+        change_voyage_meas(&f, &o, &ao, "change (measurements, gyro with a bias)");
+        assert_true(vout.kf.n_rate > 20000);
+        assert_true(f.t_yv <= 900);
+        assert_true(f.wy < 0.02);
+        assert_true(rel(f.td, f.td1) < 0.01);
+        if (cases[ci].t_step < 0) { /* the step's transient costs the yaw damping (below) */
+            assert_true(f.t_nreff <= 1400);
+            assert_true(f.wn_rel < 0.05);
+        }
+        /* the bias: converged from 60 s on, the step followed within 120 s */
+        for (s = 60; s < vout.nh; s++) {
+            const int after = cases[ci].t_step >= 0 && (double)s >= cases[ci].t_step;
+            const double err = fabs(vout.Bg[s] - (after ? o.gyro_bias2 : o.gyro_bias)) / VMM_DEG_D;
+            assert_true(vout.Bsd[s] > 0 && vout.Bsd[s] < 0.002 * VMM_DEG_D); /* its sd: 0.0012 deg/s */
+            if (!after) {
+                if (err > worst) worst = err;
+            } else {
+                if (err >= 0.008) t_step_in = s + 1;
+                if ((double)s >= cases[ci].t_step + 120 && err > worst_step) worst_step = err;
+            }
+        }
+        if (verbose())
+            fprintf(
+                stderr,
+                "bias %.3f deg/s: estimate within %.4f deg/s from 60 s on; step to %.3f at %.0f s: within "
+                "0.008 deg/s from %zu s, within %.4f deg/s from 120 s after\n",
+                cases[ci].b, worst, cases[ci].b2, cases[ci].t_step, t_step_in, worst_step);
+        assert_true(worst < 0.008);
+        assert_true(worst_step < 0.008);
+        if (cases[ci].t_step >= 0) assert_true((double)t_step_in <= cases[ci].t_step + 120);
+    }
+    /* the control: the same bias, no bias state */
+    voy_default(&o);
+    gyro_driven(&o, &ao);
+    o.gyro_bias = 0.05 * VMM_DEG_D;
+    o.kopts.q_bias = 0;
+    change_voyage_meas(&f, &o, &ao, "change (measurements, gyro with a bias, no bias state)");
+    assert_int_equal(vmm_kinfilt_gyro_bias(&(vmm_real){0}, NULL, &vout.kf), VMM_EINVAL);
+    if (verbose()) fprintf(stderr, "no bias state: the diameter %+.2f %%\n", 100 * (f.td / f.td1 - 1));
+    assert_true(rel(f.td, f.td1) > 0.02);
 }
 
 /* Force discrepancy of two models over the samples of a regression: RMS of (F_a - F_b) over RMS
@@ -1109,7 +1198,7 @@ static void no_drift_1h(int meas)
                     "1 h (measurements%s), 600 s on: Y_v within %.2f %%, N_r + N_ur within %.2f %% of the "
                     "truth\n",
                     meas == 2 ? ", gyro" : "", 100 * wy, 100 * wn);
-        /* measured: Y_v 4.5 %, N_r + N_ur 4.2 %; with the gyro 1.05 %, 0.64 % */
+        /* measured: Y_v 4.5 %, N_r + N_ur 4.2 %; with the gyro 1.05 %, 0.66 % */
         assert_true(wy < (meas == 2 ? 0.02 : 0.05));
         assert_true(wn < (meas == 2 ? 0.02 : 0.3));
     }
@@ -1363,6 +1452,55 @@ static void test_kinfilt_exact(void **state)
     z[VMM_KINFILT_Z_R] = (vmm_real)(r + 0.1);
     assert_int_equal(vmm_kinfilt_step(&kf, (vmm_real)60.0, z, &c), VMM_OK);
     assert_true(kf.n_rate == 599 && kf.n_gated == 1);
+    /* a gyro bias (0.2 deg/s, exact otherwise): the bias state (the default) estimates it, the
+       smoothed r is the true rate; the bias outlives a restart; without the bias state the
+       smoothed r is the biased gyro's (10 sigma_r off) and the heading, which then disagrees, is
+       refused by the gate */
+    {
+        const double bias = 0.2 * VMM_DEG_D;
+        vmm_real b, sd;
+        int off;
+        for (off = 0; off < 2; off++) {
+            ko.q_bias = off ? 0 : VMM_KINFILT_Q_BIAS;
+            assert_int_equal(vmm_kinfilt_init(&kf, &ko), VMM_OK);
+            assert_int_equal(vmm_kinfilt_gyro_bias(&b, &sd, &kf), VMM_EINVAL); /* not started */
+            for (k = 0; k < 1200; k++) {
+                const double t = 0.1 * (double)k;
+                exact_meas(z, &e, t, 1);
+                z[VMM_KINFILT_Z_R] += (vmm_real)bias;
+                assert_int_equal(vmm_kinfilt_step(&kf, (vmm_real)t, z, &c), VMM_OK);
+            }
+            assert_int_equal(vmm_kinfilt_smoothed(&ts, x, a, &cs, &kf), VMM_OK);
+            if (off) {
+                assert_int_equal(vmm_kinfilt_gyro_bias(&b, &sd, &kf), VMM_EINVAL);
+                assert_close((double)x[VMM_R] - r, bias, 0, 0.01 * bias); /* the bias enters r */
+                assert_true(kf.n_gated > 1000); /* and the heading then disagrees: refused */
+                continue;
+            }
+            assert_true(kf.n_rate == 1199 && kf.n_gated == 0);
+            assert_close((double)x[VMM_R], r, 0, VMM_TOL(1e-6, 1e-4));
+            assert_int_equal(vmm_kinfilt_gyro_bias(&b, &sd, &kf), VMM_OK);
+            assert_close((double)b, bias, 0, VMM_TOL(1e-6, 1e-4));
+            assert_true(sd > 0 && (double)sd < 0.01 * VMM_DEG_D);
+            /* a restart (a gap) keeps the bias */
+            exact_meas(z, &e, 130.0, 1);
+            assert_int_equal(vmm_kinfilt_step(&kf, (vmm_real)130.0, z, &c), VMM_OK);
+            assert_true(kf.n_restart == 1 && kf.n == 1);
+            assert_int_equal(vmm_kinfilt_gyro_bias(&b, NULL, &kf), VMM_OK);
+            assert_close((double)b, bias, 0, VMM_TOL(1e-6, 1e-4));
+        }
+        ko.q_bias = VMM_KINFILT_Q_BIAS;
+        assert_int_equal(vmm_kinfilt_gyro_bias(NULL, &sd, &kf), VMM_EINVAL);
+        assert_int_equal(vmm_kinfilt_gyro_bias(&b, &sd, NULL), VMM_EINVAL);
+        ko.q_bias = -1e-12;
+        assert_int_equal(vmm_kinfilt_init(&kf, &ko), VMM_EINVAL);
+        ko.q_bias = (vmm_real)NAN;
+        assert_int_equal(vmm_kinfilt_init(&kf, &ko), VMM_EINVAL);
+        ko.q_bias = VMM_KINFILT_Q_BIAS;
+        ko.sigma_bias = 0;
+        assert_int_equal(vmm_kinfilt_init(&kf, &ko), VMM_EINVAL);
+        ko.sigma_bias = (vmm_real)(0.5 * VMM_DEG_D);
+    }
     ko.sigma_r = 0;
     assert_int_equal(vmm_kinfilt_init(&kf, &ko), VMM_EINVAL);
     ko.sigma_r = (vmm_real)(0.02 * VMM_DEG_D);
@@ -1381,13 +1519,21 @@ static void test_kinfilt_exact(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_step_reference),       cmocka_unit_test(test_batch_equivalence),
-        cmocka_unit_test(test_prior_check),          cmocka_unit_test(test_errors_and_options),
-        cmocka_unit_test(test_band_gate_resets),     cmocka_unit_test(test_change_tracking),
-        cmocka_unit_test(test_change_tracking_meas), cmocka_unit_test(test_change_tracking_gyro),
-        cmocka_unit_test(test_no_drift_1h),          cmocka_unit_test(test_no_drift_1h_meas),
-        cmocka_unit_test(test_no_drift_1h_gyro),     cmocka_unit_test(test_faults),
-        cmocka_unit_test(test_faults_meas),          cmocka_unit_test(test_faults_gyro),
+        cmocka_unit_test(test_step_reference),
+        cmocka_unit_test(test_batch_equivalence),
+        cmocka_unit_test(test_prior_check),
+        cmocka_unit_test(test_errors_and_options),
+        cmocka_unit_test(test_band_gate_resets),
+        cmocka_unit_test(test_change_tracking),
+        cmocka_unit_test(test_change_tracking_meas),
+        cmocka_unit_test(test_change_tracking_gyro),
+        cmocka_unit_test(test_change_tracking_gyro_bias),
+        cmocka_unit_test(test_no_drift_1h),
+        cmocka_unit_test(test_no_drift_1h_meas),
+        cmocka_unit_test(test_no_drift_1h_gyro),
+        cmocka_unit_test(test_faults),
+        cmocka_unit_test(test_faults_meas),
+        cmocka_unit_test(test_faults_gyro),
         cmocka_unit_test(test_kinfilt_exact),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
