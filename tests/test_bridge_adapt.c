@@ -528,10 +528,13 @@ static void test_change_tracking(void **state)
 }
 
 /* The same with a rate gyro (0.02 deg/s white noise, --sigma-r default) among the
- * measurements, its yaw rate in the EKF and in the kinematic estimator: measured (double), the
- * yaw moment along the last 10 min within 0.002 of the change (without the gyro 0.013), the
- * sway force 0.064 (0.102), 60 s predictions 0.01 m off the new truth (0.04 m); asserted: the
- * predictions within 1 % of the old model's error, the yaw moment within 1 % of the change. */
+ * measurements, its yaw rate in the EKF and in the kinematic estimator (with the bridge's
+ * settings for a gyro: q_pos 3e-5, lag 50, the bias estimated): measured (double), the yaw
+ * moment along the last 10 min within 0.001 of the change (without the gyro 0.013), the sway
+ * force 0.044 (0.102), 60 s predictions 0.02 m off the new truth (0.04 m), 16 switches in 51
+ * tests. With the estimator's defaults (q_pos 1e-3, lag 30) and its bias state: 0.002, 0.056,
+ * 0.01 m; without the bias state as well: 0.002, 0.064, 0.01 m. Asserted: the predictions within
+ * 1 % of the old model's error, the yaw moment within 1 % of the change. */
 static void test_change_tracking_gyro(void **state)
 {
     (void)state;
@@ -1011,7 +1014,9 @@ static void test_cli_adapt_checks(void **state)
         {"--adapt-source ekf", "--adapt-source"},  {"--adapt-block 11", "--adapt-block"},
         {"--adapt-horizon 10", "--adapt-horizon"}, {"--nis-clip 50", "--nis-clip"},
         {"--outlier-ratio 10", "--outlier-ratio"}, {"--outlier-hold 5", "--outlier-hold"},
-        {"--model-out x.params", "--model-out"}};
+        {"--model-out x.params", "--model-out"},   {"--kin-q-pos 1e-4", "--kin-q-pos"},
+        {"--kin-q-psi 1e-4", "--kin-q-psi"},       {"--kin-lag 10", "--kin-lag"},
+        {"--gyro-bias-q 0", "--gyro-bias-q"}};
     const char *dir = vmm_test_tmpdir(), *vmm = vmm_test_prog();
     char in_log[256], out_log[256], bad[256], txt[512], needle[64];
     size_t i;
@@ -1067,6 +1072,105 @@ static void test_cli_adapt_checks(void **state)
                                   vmm, bad, in_log, out_log),
                      0);
     assert_int_equal(access(out_log, F_OK), 0);
+}
+
+/* The bridged log's model CSV (vmm bridge --adapt with the options opts, then lcm-dump --models)
+ * into *r. */
+static void kin_models(vmm_run *r, const char *in_log, const char *opts, const char *tag)
+{
+    static char out[16384];
+    const char *dir = vmm_test_tmpdir(), *vmm = vmm_test_prog();
+    char out_log[256], states[256], models[256];
+    vmm_err err;
+    snprintf(out_log, sizeof out_log, "%s/out_%s.log", dir, tag);
+    snprintf(states, sizeof states, "%s/states_%s.csv", dir, tag);
+    snprintf(models, sizeof models, "%s/models_%s.csv", dir, tag);
+    if (vmm_test_run(out, sizeof out,
+                     ADAPT_CMD
+                     "--pred-every 0 --model-every 49 --adapt-block 11 %s --lcm-url 'file://%s?mode=r' "
+                     "--out-url 'file://%s?mode=w'",
+                     vmm, opts, in_log, out_log) != 0)
+        fail_msg("vmm bridge %s:\n%s", opts, out);
+    assert_int_equal(
+        vmm_test_run(out, sizeof out, "%s lcm-dump %s --out %s --models %s", vmm, out_log, states, models),
+        0);
+    vmm_run_init(r);
+    if (vmm_run_read(r, models, &err)) fail_msg("%s", err.msg);
+    assert_true(r->n > 2);
+}
+
+/* The last row's value of a column. */
+static double last_of(const vmm_run *r, const char *col)
+{
+    const int c = vmm_run_col(r, col);
+    assert_true(c >= 0);
+    return VMM_RUN_AT(r, r->n - 1, (size_t)c);
+}
+
+/* The kinematic smoother's options reach it: the smoothing lag delays the samples (n_updates at
+ * the end: one 11-state block less per 10 samples of lag, exactly), q_pos changes the estimate;
+ * on a log with a gyro the defaults are q_pos 3e-5 and lag 50 (the same CSV as those given) and
+ * --gyro-bias-q 0 (no bias state) changes the estimate; each needs --adapt (test_cli_adapt_checks),
+ * bad values are bad usage naming the option. */
+static void test_cli_kin_options(void **state)
+{
+    enum { N = 1000 };
+    static double truth[N * VMM_NX];
+    static char out[8192];
+    static const char *const bad[][2] = {
+        {"--kin-q-pos 0", "--kin-q-pos"},      {"--kin-q-pos -1e-5", "--kin-q-pos"},
+        {"--kin-q-pos inf", "--kin-q-pos"},    {"--kin-q-psi 0", "--kin-q-psi"},
+        {"--kin-lag 51", "--kin-lag"},         {"--kin-lag -1", "--kin-lag"},
+        {"--kin-lag x", "--kin-lag"},          {"--gyro-bias-q -1e-12", "--gyro-bias-q"},
+        {"--gyro-bias-q nan", "--gyro-bias-q"}};
+    const char *dir = vmm_test_tmpdir(), *vmm = vmm_test_prog();
+    char in_log[256], gyro_log[256];
+    vmm_run r0, r50, rq, g, g1, g0;
+    size_t i, k;
+    (void)state;
+    rng = 31;
+    simulate(truth, N, -1.0);
+    snprintf(in_log, sizeof in_log, "%s/in.log", dir);
+    snprintf(gyro_log, sizeof gyro_log, "%s/gyro.log", dir);
+    write_log(in_log, truth, N);
+    rng = 31;
+    rng_gyro = 777;
+    gyro_sd = 0.02 * DEG;
+    write_log(gyro_log, truth, N);
+    gyro_sd = 0;
+    /* no gyro: lag 0 against 50 (the default 30 in between), q_pos */
+    kin_models(&r0, in_log, "--kin-lag 0", "lag0");
+    kin_models(&r50, in_log, "--kin-lag=50", "lag50");
+    kin_models(&rq, in_log, "--kin-q-pos 1e-5 --kin-q-psi 2e-5", "qpos");
+    fprintf(stderr, "n_updates at the end: lag 0 %.0f, lag 50 %.0f; est_Yv (lag 50) %.6g, q_pos 1e-5 %.6g\n",
+            last_of(&r0, "n_updates"), last_of(&r50, "n_updates"), last_of(&r50, "est_Yv"),
+            last_of(&rq, "est_Yv"));
+    assert_close(last_of(&r0, "n_updates") - last_of(&r50, "n_updates"), 5.0, 0, 0);
+    assert_true(last_of(&rq, "est_Yv") != last_of(&r0, "est_Yv") &&
+                last_of(&rq, "est_Yv") != last_of(&r50, "est_Yv"));
+    /* with the gyro: the defaults are the gyro's settings; the bias state matters */
+    kin_models(&g, gyro_log, "", "g");
+    kin_models(&g1, gyro_log, "--kin-q-pos 3e-5 --kin-lag 50 --gyro-bias-q 1e-11", "g1");
+    kin_models(&g0, gyro_log, "--gyro-bias-q 0", "g0");
+    assert_int_equal(g.n, g1.n);
+    assert_int_equal(g.ncol, g1.ncol);
+    for (k = 0; k < g.n * g.ncol; k++)
+        assert_true(g.data[k] == g1.data[k] || (isnan(g.data[k]) && isnan(g1.data[k])));
+    assert_true(last_of(&g0, "est_Nr") != last_of(&g, "est_Nr"));
+    assert_true(last_of(&g, "n_updates") < last_of(&r0, "n_updates")); /* lag 50 */
+    vmm_run_free(&r0);
+    vmm_run_free(&r50);
+    vmm_run_free(&rq);
+    vmm_run_free(&g);
+    vmm_run_free(&g1);
+    vmm_run_free(&g0);
+    /* bad values: exit 2, the option named, before anything is opened */
+    for (i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        assert_int_equal(vmm_test_run(out, sizeof out, ADAPT_CMD "%s --lcm-url 'file://%s?mode=r'", vmm,
+                                      bad[i][0], in_log),
+                         2);
+        if (!strstr(out, bad[i][1])) fail_msg("%s: no '%s':\n%s", bad[i][0], bad[i][1], out);
+    }
 }
 
 /* lcm-dump --models: a model message with an impossible exponent, and one with other terms than
@@ -1150,17 +1254,12 @@ static int setup(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_change_tracking),
-        cmocka_unit_test(test_change_tracking_ekf),
-        cmocka_unit_test(test_change_tracking_gyro),
-        cmocka_unit_test(test_change_tracking_ekf_gyro),
-        cmocka_unit_test(test_faults),
-        cmocka_unit_test(test_async_predictions),
-        cmocka_unit_test(test_cli_log_to_log),
-        cmocka_unit_test(test_cli_sigusr1),
-        cmocka_unit_test(test_cli_options),
-        cmocka_unit_test(test_lcm_dump_models),
-        cmocka_unit_test(test_cli_outputs_not_inputs),
+        cmocka_unit_test(test_change_tracking),      cmocka_unit_test(test_change_tracking_ekf),
+        cmocka_unit_test(test_change_tracking_gyro), cmocka_unit_test(test_change_tracking_ekf_gyro),
+        cmocka_unit_test(test_cli_kin_options),      cmocka_unit_test(test_faults),
+        cmocka_unit_test(test_async_predictions),    cmocka_unit_test(test_cli_log_to_log),
+        cmocka_unit_test(test_cli_sigusr1),          cmocka_unit_test(test_cli_options),
+        cmocka_unit_test(test_lcm_dump_models),      cmocka_unit_test(test_cli_outputs_not_inputs),
         cmocka_unit_test(test_cli_adapt_checks),
     };
     return cmocka_run_group_tests_name("bridge_adapt", tests, setup, NULL);

@@ -66,8 +66,10 @@ typedef struct bridge_cli {
     vmm_model model, prior;
     vmm_system sys;
     double forgetting;
-    double sigma_r;       /* --sigma-r [deg/s]; NaN: not given */
-    unsigned long writes; /* parameter files written */
+    double sigma_r;                           /* --sigma-r [deg/s]; NaN: not given */
+    double kin_q_pos, kin_q_psi, gyro_bias_q; /* --kin-q-pos, --kin-q-psi, --gyro-bias-q; NaN: not given */
+    int kin_lag;                              /* --kin-lag; -1: not given */
+    unsigned long writes;                     /* parameter files written */
     vmm_err err;
     vmm_bridge *b;
     lcm_t *in, *out;
@@ -77,7 +79,8 @@ typedef struct bridge_cli {
 static const char *const adapt_only[] = {
     "--forgetting",    "--prior",        "--model-channel", "--model-every",   "--adapt-window",
     "--adapt-margin",  "--adapt-source", "--adapt-block",   "--adapt-horizon", "--nis-clip",
-    "--outlier-ratio", "--outlier-hold", "--model-out"};
+    "--outlier-ratio", "--outlier-hold", "--model-out",     "--kin-q-pos",     "--kin-q-psi",
+    "--kin-lag",       "--gyro-bias-q"};
 #define N_ADAPT_ONLY (sizeof adapt_only / sizeof adapt_only[0])
 
 /* The options (two passes over one table: the first finds --settings; the settings file is read
@@ -136,6 +139,10 @@ static int parse_options(bridge_cli *c, int argc, char **argv)
             {"--outlier-ratio", OPT_REAL, &opt->outlier_ratio, &seen[10], 1, HUGE_VAL, NULL},
             {"--outlier-hold", OPT_INT, &opt->outlier_hold, &seen[11], 0, 1000000, NULL},
             {"--model-out", OPT_STR, &c->model_out, &seen[12], 0, 0, NULL},
+            {"--kin-q-pos", OPT_REAL, &c->kin_q_pos, &seen[13], -HUGE_VAL, HUGE_VAL, NULL},
+            {"--kin-q-psi", OPT_REAL, &c->kin_q_psi, &seen[14], -HUGE_VAL, HUGE_VAL, NULL},
+            {"--kin-lag", OPT_INT, &c->kin_lag, &seen[15], 0, VMM_KINFILT_MAX_LAG, NULL},
+            {"--gyro-bias-q", OPT_REAL, &c->gyro_bias_q, &seen[16], -HUGE_VAL, HUGE_VAL, NULL},
             OPT_END};
         const opt_spec *const tables[] = {spec, NULL};
         if (pass == 1) {
@@ -162,6 +169,12 @@ static int parse_options(bridge_cli *c, int argc, char **argv)
     if (c->source >= 0)
         opt->adapt_source = c->source == 1 ? VMM_BRIDGE_ADAPT_KINEMATIC : VMM_BRIDGE_ADAPT_EKF;
     if (c->block > 0) opt->adapt_opt.block = (size_t)c->block;
+    /* the kinematic smoother's options: for its settings with and without a gyro alike */
+    if (c->kin_q_pos == c->kin_q_pos) opt->kin_opt.q_pos = opt->kin_opt_gyro.q_pos = (vmm_real)c->kin_q_pos;
+    if (c->kin_q_psi == c->kin_q_psi) opt->kin_opt.q_psi = opt->kin_opt_gyro.q_psi = (vmm_real)c->kin_q_psi;
+    if (c->gyro_bias_q == c->gyro_bias_q)
+        opt->kin_opt.q_bias = opt->kin_opt_gyro.q_bias = (vmm_real)c->gyro_bias_q;
+    if (c->kin_lag >= 0) opt->kin_opt.lag = opt->kin_opt_gyro.lag = (size_t)c->kin_lag;
     if (!c->ship_path || !c->params_path) return opts_usage("bridge", "--ship and --params are required");
     /* the options vmm_bridge_new would refuse are bad usage: checked before anything is opened */
     if (vmm_bridge_options_check(opt, &c->err)) return opts_usage("bridge", "%s", c->err.msg);
@@ -483,6 +496,8 @@ int vmm_cmd_bridge(int argc, char **argv)
     c->source = -1;
     c->forgetting = NAN; /* not given: the estimator's default */
     c->sigma_r = NAN;    /* not given: the bridge's default */
+    c->kin_q_pos = c->kin_q_psi = c->gyro_bias_q = NAN;
+    c->kin_lag = -1;
     if ((rc = parse_options(c, argc, argv)) >= 0 || (rc = read_model(c)) > 0 || (rc = resolve_urls(c)) >= 0 ||
         (rc = check_outputs(c)) >= 0 || (rc = open_input(c)) >= 0) {
         free(c);

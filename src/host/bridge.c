@@ -34,6 +34,7 @@ typedef struct pred_req {
 typedef struct adapt_state {
     vmm_adapt ad;   /* the recursive estimate (vmm/adapt.h) */
     vmm_kinfilt kf; /* the kinematic estimator of the samples (adapt_source 1) */
+    int kin_gyro;   /* it runs with kin_opt_gyro (a message carried a yaw rate) */
     int64_t t0;     /* utime of time 0 of the pushed states */
     int have_t0;
     int testing;                /* a candidate is being tested */
@@ -139,6 +140,9 @@ void vmm_bridge_options_default(vmm_bridge_options *o)
     vmm_kinfilt_default_opts(&o->kin_opt);
     o->sigma_r = 0.02 * VMM_PI_D / 180.0;
     o->kin_opt.sigma_r = (vmm_real)o->sigma_r;
+    o->kin_opt_gyro = o->kin_opt;
+    o->kin_opt_gyro.q_pos = VMM_R(3e-5); /* with r measured, u and v limit the yaw damping */
+    o->kin_opt_gyro.lag = 50;
     o->adapt_window = 300;
     o->adapt_margin = 0.0;
     o->nis_clip = 100.0;
@@ -151,6 +155,31 @@ void vmm_bridge_options_default(vmm_bridge_options *o)
 const char *vmm_bridge_options_help(void)
 {
     return VMM_BRIDGE_OPTIONS_HELP;
+}
+
+/* The kinematic estimator's settings that `vmm bridge` sets, by their options; then the rest. */
+static int kin_check(const vmm_kinfilt_opts *k, vmm_err *err)
+{
+    vmm_kinfilt_opts t = *k;
+    vmm_kinfilt *kf;
+    vmm_status st;
+    if (!(k->q_pos > 0) || !isfinite((double)k->q_pos))
+        return vmm_err_set(err, "option --kin-q-pos: must be > 0 m^2/s^5");
+    if (!(k->q_psi > 0) || !isfinite((double)k->q_psi))
+        return vmm_err_set(err, "option --kin-q-psi: must be > 0 rad^2/s^5");
+    if (k->lag > VMM_KINFILT_MAX_LAG)
+        return vmm_err_set(err, "option --kin-lag: %lu outside 0..%d", (unsigned long)k->lag,
+                           VMM_KINFILT_MAX_LAG);
+    if (!(k->q_bias >= 0) || !isfinite((double)k->q_bias))
+        return vmm_err_set(err, "option --gyro-bias-q: must be >= 0 rad^2/s^3 (0: no bias estimated)");
+    /* the others (not options of the command) through the estimator's own check */
+    if (!(t.sigma_r > 0)) t.sigma_r = VMM_R(1.0); /* the bridge's sigma_r replaces it */
+    kf = malloc(sizeof *kf);
+    if (!kf) return vmm_err_set(err, "bridge: out of memory");
+    st = vmm_kinfilt_init(kf, &t);
+    free(kf);
+    if (st != VMM_OK) return vmm_err_set(err, "bridge: the kinematic estimator's settings are out of range");
+    return 0;
 }
 
 int vmm_bridge_options_check(const vmm_bridge_options *o, vmm_err *err)
@@ -211,6 +240,7 @@ int vmm_bridge_options_check(const vmm_bridge_options *o, vmm_err *err)
             return vmm_err_set(err, "option --adapt-horizon: must be >= 0 s");
         if (o->adapt_source != VMM_BRIDGE_ADAPT_EKF && o->adapt_source != VMM_BRIDGE_ADAPT_KINEMATIC)
             return vmm_err_set(err, "option --adapt-source: ekf or kinematic");
+        if (kin_check(&o->kin_opt, err) || kin_check(&o->kin_opt_gyro, err)) return -1;
         if (o->adapt_opt.block < 2 || o->adapt_opt.block > VMM_ADAPT_MAX_BLOCK)
             return vmm_err_set(err, "option --adapt-block: %lu outside 2..%d",
                                (unsigned long)o->adapt_opt.block, VMM_ADAPT_MAX_BLOCK);
@@ -235,6 +265,15 @@ static int same_terms(const vmm_model *a, const vmm_model *b)
     return 1;
 }
 
+/* (Re)starts the kinematic estimator with kin_opt, or kin_opt_gyro (gyro 1); sigma_r the
+   bridge's when that is > 0 (the same gyro as the EKF's row). */
+static vmm_status kin_start(adapt_state *a, const vmm_bridge_options *opt, int gyro)
+{
+    vmm_kinfilt_opts ko = gyro ? opt->kin_opt_gyro : opt->kin_opt;
+    if (opt->sigma_r > 0) ko.sigma_r = (vmm_real)opt->sigma_r;
+    a->kin_gyro = gyro;
+    return vmm_kinfilt_init(&a->kf, &ko);
+}
 /* The adaptation's state from the prior (opt->prior or the system's model). 0, or -1 with err. */
 static int adapt_new(vmm_bridge *b, const vmm_bridge_options *opt, vmm_err *err)
 {
@@ -252,11 +291,7 @@ static int adapt_new(vmm_bridge *b, const vmm_bridge_options *opt, vmm_err *err)
     }
     st = vmm_system_init(psys, &b->sys.ship, prior, b->sys.thrust_source);
     if (st == VMM_OK) st = vmm_adapt_init(&b->as->ad, psys, &opt->adapt_opt);
-    if (st == VMM_OK && opt->adapt_source == VMM_BRIDGE_ADAPT_KINEMATIC) {
-        vmm_kinfilt_opts ko = opt->kin_opt;
-        if (opt->sigma_r > 0) ko.sigma_r = (vmm_real)opt->sigma_r; /* the same gyro */
-        st = vmm_kinfilt_init(&b->as->kf, &ko);
-    }
+    if (st == VMM_OK && opt->adapt_source == VMM_BRIDGE_ADAPT_KINEMATIC) st = kin_start(b->as, opt, 0);
     free(psys);
     if (st != VMM_OK)
         return vmm_err_set(err, "option --adapt: the adaptation cannot start from the prior model (%s)",
@@ -909,6 +944,8 @@ static void adapt_after(vmm_bridge *b, const sample *s, int32_t status, int allo
         }
         for (i = 0; i < 3; i++) z[i] = (s->mask >> i) & 1u ? s->z[i] : (vmm_real)NAN;
         z[VMM_KINFILT_Z_R] = (s->mask & VMM_EKF_MEAS_R) ? s->z[VMM_EKF_Z_R] : (vmm_real)NAN;
+        /* the first yaw rate: the estimator restarts with the settings for a gyro (checked) */
+        if (!a->kin_gyro && (s->mask & VMM_EKF_MEAS_R)) (void)kin_start(a, &b->opt, 1);
         (void)vmm_kinfilt_adapt_push(&a->ad, &a->kf, (vmm_real)((double)d / 1e6), z, &s->c);
         b->n.adapt_pushed++;
     } else if ((status & VMM_LCM_STATUS_UPDATED) && adapt_outlier(b, b->ekf.nis)) {

@@ -50,7 +50,9 @@
  *   - the estimate starts from the prior (opt.prior, or the system's model). With adapt_source
  *     VMM_BRIDGE_ADAPT_KINEMATIC (the default) it takes every processed message's measured
  *     positions and heading (masked ones NaN) with its controls through vmm_kinfilt_adapt_push
- *     (vmm/kinfilt.h: a kinematic fixed-lag smoother, no hydrodynamic model, its own gate);
+ *     (vmm/kinfilt.h: a kinematic fixed-lag smoother, no hydrodynamic model, its own gate;
+ *     settings kin_opt, and from the first message with a yaw rate on kin_opt_gyro, the
+ *     estimator restarted with them; the gyro's bias estimated unless q_bias is 0);
  *     with VMM_BRIDGE_ADAPT_EKF, through vmm_adapt_push, every filtered state that followed an
  *     accepted measurement update whose NIS is not an outlier (above outlier_ratio times the
  *     running mean of the clipped NIS:
@@ -150,6 +152,11 @@ typedef struct vmm_bridge_options {
                                  measurement through vmm_kinfilt_adapt_push, no model in the
                                  state estimation) or VMM_BRIDGE_ADAPT_EKF (the filter's states) */
     vmm_kinfilt_opts kin_opt; /* the kinematic estimator's settings (vmm_kinfilt_default_opts) */
+    /* its settings from the first message that carries a yaw rate (VALID_R, sigma_r > 0) on, the
+       estimator then restarted with them (default kin_opt with q_pos 3e-5 m^2/s^5 and lag 50:
+       with r measured the positions limit the yaw damping, docs/adaptation.md); in both the
+       bridge's sigma_r replaces sigma_r when it is > 0 */
+    vmm_kinfilt_opts kin_opt_gyro;
     vmm_adapt_opts adapt_opt; /* the estimator's settings (vmm_adapt_default_opts, but block 51:
                                  5 s at 10 Hz; T_forget is --forgetting, block --adapt-block) */
     int adapt_window;         /* N: messages per consistency test, >= 10 (default 300) */
@@ -247,6 +254,13 @@ int vmm_bridge_options_check(const vmm_bridge_options *opt, vmm_err *err);
     "    --adapt-source kinematic|ekf  its samples: a kinematic smoother of the measurements\n"              \
     "                       (no model; default) or the filter's states (which lean on its model)\n"          \
     "    --adapt-block N    states per integrated sample of the estimate (51: 5 s at 10 Hz)\n"               \
+    "    the kinematic smoother of --adapt-source kinematic (each option for both settings):\n"              \
+    "    --kin-q-pos Q      jerk spectral density of x0, y0 [m^2/s^5] (1e-3; with a gyro 3e-5)\n"            \
+    "    --kin-q-psi Q      jerk spectral density of the heading [rad^2/s^5] (1e-5)\n"                       \
+    "    --kin-lag N        smoothing lag [samples], 0..50 (30; with a gyro 50)\n"                           \
+    "    --gyro-bias-q Q    spectral density of the gyro bias's random walk [rad^2/s^3]; 0: no\n"            \
+    "                       bias estimated, the yaw rate taken as measured (1e-11)\n"                        \
+    "                       (\"with a gyro\": from the first message with a yaw rate on)\n"                  \
     "    --model-channel C  vmm.model_t channel (VMM_MODEL)\n"                                               \
     "    --model-every K    a vmm.model_t every K filtered states, and at each switch (10)\n"                \
     "    --adapt-window N   messages per consistency test of a candidate model (300)\n"                      \
