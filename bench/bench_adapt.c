@@ -13,7 +13,8 @@
  *   kinfilt_smoothed_ns   one vmm_kinfilt_smoothed (the RTS backward pass over the 30-sample lag)
  *   kinfilt_adapt_push_ns one vmm_kinfilt_adapt_push (both and the adaptation's push, 51-sample blocks)
  *   kinfilt_adapt_push_gyro_ns  the same with a gyro's yaw rate and the settings used with one
- *                         (q_pos 3e-5, lag 50: a longer backward pass)
+ *                         (q_pos 3e-5, lag 50: a longer backward pass; the gyro's bias estimated)
+ *   kinfilt_adapt_push_gyro_nobias_ns  the same without the gyro-bias state (q_bias 0)
  *   kinfilt_state_bytes   sizeof(vmm_kinfilt)
  * Instruction counts (callgrind) and the M4F estimates come from bench/cross_steps.c
  * (adapt_push_*, adapt_update_*: make bench via mk/cross.mk). */
@@ -209,6 +210,19 @@ int main(void)
             if (t0 < bp) bp = t0;
         }
         printf("kinfilt_adapt_push_gyro_ns %.1f ns\n", bp * 1e9);
+        /* the same without the gyro-bias state (q_bias 0: the yaw rate taken as measured) */
+        bp = 1e30;
+        for (rep = 0; rep < 20; rep++) {
+            vmm_kinfilt_opts ko;
+            vmm_kinfilt_default_opts(&ko);
+            ko.q_pos = VMM_R(3e-5);
+            ko.lag = 50;
+            ko.q_bias = 0;
+            if (vmm_adapt_init(&ad, &sys, &om) != VMM_OK || vmm_kinfilt_init(&kf, &ko) != VMM_OK) return 1;
+            t0 = chain_seconds(&r, 1);
+            if (t0 < bp) bp = t0;
+        }
+        printf("kinfilt_adapt_push_gyro_nobias_ns %.1f ns\n", bp * 1e9);
         printf("kinfilt_state_bytes %zu bytes\n", sizeof(vmm_kinfilt));
     }
     zz_free(&r);

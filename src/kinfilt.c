@@ -36,8 +36,9 @@ vmm_status vmm_kinfilt_init(vmm_kinfilt *kf, const vmm_kinfilt_opts *opts)
 {
     if (!kf) return VMM_EINVAL;
     if (opts) {
-        const vmm_real pos[] = {opts->sigma_pos, opts->sigma_psi, opts->sigma_r, opts->q_pos, opts->q_psi,
-                                opts->gap_max,   opts->sigma_bias, opts->q_bias + VMM_R(1.0)};
+        const vmm_real pos[] = {
+            opts->sigma_pos, opts->sigma_psi, opts->sigma_r,    opts->q_pos,
+            opts->q_psi,     opts->gap_max,   opts->sigma_bias, opts->q_bias + VMM_R(1.0)};
         size_t i;
         for (i = 0; i < sizeof pos / sizeof pos[0]; i++)
             if (!fin_pos(pos[i])) return VMM_EINVAL;
@@ -76,7 +77,7 @@ static void trans(vmm_real *F, vmm_real h, size_t n)
 }
 
 /* Pp = F P F^T + Q(h, q) (+ qb h on the bias), n x n */
-static void predict_cov(vmm_real *Pp, const vmm_real *P, vmm_real h, vmm_real q, vmm_real qb, size_t n)
+static inline void predict_cov(vmm_real *Pp, const vmm_real *P, vmm_real h, vmm_real q, vmm_real qb, size_t n)
 {
     const vmm_real h2 = h * h, h3 = h2 * h;
     const vmm_real Q[9] = {q * h3 * h2 / VMM_R(20.0), q * h2 * h2 / VMM_R(8.0), q * h3 / VMM_R(6.0),
@@ -101,7 +102,7 @@ static void predict_cov(vmm_real *Pp, const vmm_real *P, vmm_real h, vmm_real q,
 }
 
 /* C = P F^T Pp^-1, i.e. Pp C^T = F P (Pp and P symmetric) column by column, n x n. */
-static vmm_status rts_gain(vmm_real *C, const vmm_real *P, const vmm_real *Pp, vmm_real h, size_t n)
+static inline vmm_status rts_gain(vmm_real *C, const vmm_real *P, const vmm_real *Pp, vmm_real h, size_t n)
 {
     vmm_real L[16], b[4], x[4];
     size_t i, j;
@@ -119,6 +120,16 @@ static vmm_status rts_gain(vmm_real *C, const vmm_real *P, const vmm_real *Pp, v
     for (i = 0; i < n * n; i++)
         if (!VMM_ISFINITE(C[i])) return VMM_ENONFINITE;
     return VMM_OK;
+}
+
+/* An axis's prediction over h (state s, covariance P) and the RTS gain C from the previous
+   state sp, Pc; called with a constant n, so that each size gets its own unrolled copy. */
+static inline vmm_status axis_predict(vmm_real *s, vmm_real *P, vmm_real *C, const vmm_real *sp,
+                                      const vmm_real *Pc, vmm_real h, vmm_real q, vmm_real qb, size_t n)
+{
+    predict_mean(s, sp, h, n);
+    predict_cov(P, Pc, h, q, qb, n);
+    return rts_gain(C, Pc, P, h, n);
 }
 
 /* One scalar update of an axis (n states) with the row H = e_i (+ e_3 when hb: the gyro's bias),
@@ -206,9 +217,12 @@ vmm_status vmm_kinfilt_step(vmm_kinfilt *kf, vmm_real t, const vmm_real *z, cons
         const vmm_real sg = ax == 2 ? kf->opts.sigma_psi : kf->opts.sigma_pos;
         const size_t n = AX_N(kf, ax);
         vmm_real *s = sn + S_OFF(ax), *P = Pn + C_OFF(ax), nu;
-        predict_mean(s, prev->s + S_OFF(ax), h, n);
-        predict_cov(P, kf->P + C_OFF(ax), h, q, kf->opts.q_bias, n);
-        st = rts_gain(Cn + C_OFF(ax), kf->P + C_OFF(ax), P, h, n);
+        if (n == 3)
+            st = axis_predict(s, P, Cn + C_OFF(ax), prev->s + S_OFF(ax), kf->P + C_OFF(ax), h, q,
+                              kf->opts.q_bias, 3);
+        else
+            st = axis_predict(s, P, Cn + C_OFF(ax), prev->s + S_OFF(ax), kf->P + C_OFF(ax), h, q,
+                              kf->opts.q_bias, 4);
         if (st != VMM_OK) return st;
         if (!VMM_ISFINITE(z[ax])) {
             missing++;
@@ -259,11 +273,26 @@ vmm_status vmm_kinfilt_step(vmm_kinfilt *kf, vmm_real t, const vmm_real *z, cons
     return VMM_OK;
 }
 
+/* One RTS backward step of an axis (n states): sa = es + C (sa - F(h) es). Called with a
+   constant n, so that each size gets its own unrolled copy. */
+static inline void rts_back(vmm_real *sa, const vmm_real *es, const vmm_real *C, vmm_real h, size_t n)
+{
+    vmm_real pr[4], d[4];
+    size_t i, j;
+    predict_mean(pr, es, h, n);
+    for (i = 0; i < n; i++) d[i] = sa[i] - pr[i];
+    for (i = 0; i < n; i++) {
+        vmm_real acc = es[i];
+        for (j = 0; j < n; j++) acc += C[i * n + j] * d[j];
+        sa[i] = acc;
+    }
+}
+
 vmm_status vmm_kinfilt_smoothed(vmm_real *t, vmm_real *x, vmm_real *a, vmm_controls *c, const vmm_kinfilt *kf)
 {
     const size_t cap = kf ? kf->opts.lag + 1 : 1;
     vmm_real s[VMM_KINFILT_NS], cp, sp;
-    size_t ax, i, j, idx, m;
+    size_t ax, i, idx, m;
     if (!t || !x || !kf || !kf->ready) return VMM_EINVAL;
     idx = kf->head;
     for (i = 0; i < VMM_KINFILT_NS; i++) s[i] = kf->ring[idx].s[i];
@@ -275,16 +304,8 @@ vmm_status vmm_kinfilt_smoothed(vmm_real *t, vmm_real *x, vmm_real *a, vmm_contr
         e = &kf->ring[idx];
         h = nx->t - e->t;
         for (ax = 0; ax < 3; ax++) {
-            const size_t n = AX_N(kf, ax);
-            const vmm_real *es = e->s + S_OFF(ax), *C = e->C + C_OFF(ax);
-            vmm_real pr[4], d[4], *sa = s + S_OFF(ax);
-            predict_mean(pr, es, h, n);
-            for (i = 0; i < n; i++) d[i] = sa[i] - pr[i];
-            for (i = 0; i < n; i++) {
-                vmm_real acc = es[i];
-                for (j = 0; j < n; j++) acc += C[i * n + j] * d[j];
-                sa[i] = acc;
-            }
+            if (AX_N(kf, ax) == 3) rts_back(s + S_OFF(ax), e->s + S_OFF(ax), e->C + C_OFF(ax), h, 3);
+            else rts_back(s + S_OFF(ax), e->s + S_OFF(ax), e->C + C_OFF(ax), h, 4);
         }
     }
     *t = kf->ring[idx].t;
