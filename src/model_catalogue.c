@@ -1,5 +1,6 @@
 /* model_catalogue.c -- the catalogue of monomials every model draws its terms from
- * (vmm/model.h): the AVMM's tables, the LVMM's extra X terms, and the cross-flow term X_vvvv. */
+ * (vmm/model.h): the AVMM's tables, the LVMM's extra X terms, the cross-flow term X_vvvv and the
+ * even-degree Y/N monomials (port/starboard asymmetry). */
 #include "vmm/model.h"
 #include "model_internal.h"
 
@@ -22,11 +23,17 @@ static const vmm_term_def catalogue_YN[] = {
     {"udelta", {1, 0, 0, 1, 0}},  {"uudelta", {2, 0, 0, 1, 0}},     {"vdeltadelta", {0, 1, 0, 2, 0}},
     {"vvdelta", {0, 2, 0, 1, 0}}, {"rdeltadelta", {0, 0, 1, 2, 0}}, {"rrdelta", {0, 0, 2, 1, 0}},
     {"vrdelta", {0, 1, 1, 1, 0}}, {"thrustdelta", {0, 0, 0, 1, 1}}, {"thrust", {0, 0, 0, 0, 1}},
-    {"0", {0, 0, 0, 0, 0}},       {"u", {1, 0, 0, 0, 0}},           {"uu", {2, 0, 0, 0, 0}}};
+    {"0", {0, 0, 0, 0, 0}},       {"u", {1, 0, 0, 0, 0}},           {"uu", {2, 0, 0, 0, 0}},
+    /* the even-degree monomials of (v, r, delta): zero for a port/starboard symmetric ship
+       (N(-v,-r,-delta) = -N(v,r,delta)), a single-screw ship's asymmetry growing with the
+       motion (the propeller's swirl at the rudder); not in any kind */
+    {"vv", {0, 2, 0, 0, 0}},      {"rr", {0, 0, 2, 0, 0}},          {"vr", {0, 1, 1, 0, 0}},
+    {"deltadelta", {0, 0, 0, 2, 0}}, {"vdelta", {0, 1, 0, 1, 0}},   {"rdelta", {0, 0, 1, 1, 0}}};
 
-/* Every catalogue list fits a model (compile-time check: a negative array size otherwise). */
+/* The X catalogue fits a model (compile-time check: a negative array size otherwise). The Y/N
+ * catalogue is larger than one model's maximum: a model holds at most VMM_MAX_TERMS of its
+ * monomials (vmm_model_add_term: VMM_ERANGE past it); the AVMM's own 24 fit. */
 typedef char vmm_catalogue_fits_X[(sizeof catalogue_X / sizeof catalogue_X[0] <= VMM_MAX_TERMS) ? 1 : -1];
-typedef char vmm_catalogue_fits_YN[(sizeof catalogue_YN / sizeof catalogue_YN[0] <= VMM_MAX_TERMS) ? 1 : -1];
 
 const vmm_term_def *vmm_catalogue_table(vmm_dof dof, size_t *n)
 {
@@ -193,7 +200,7 @@ vmm_status vmm_model_add_term(vmm_model *model, const vmm_ship *ship, const char
     for (k = 0; k < n && !same_monomial(&model->tYN[k].e, &e); k++) {}
     if (k < n && (dof == VMM_DOF_Y ? model->flagY : model->flagN)[k] != VMM_TERM_ABSENT) return VMM_OK;
     if (k == n) {
-        if (n >= VMM_MAX_TERMS) return VMM_ERANGE;
+        if (n >= VMM_MAX_TERMS) return VMM_ERANGE; /* the Y/N catalogue is larger than a model */
         model->tYN[k].e = e;
         model->flagY[k] = VMM_TERM_ABSENT;
         model->flagN[k] = VMM_TERM_ABSENT;

@@ -399,7 +399,7 @@ static void test_catalogue(void **state)
                                            "Yvrdelta", "Nvvdelta", "Nvdeltadelta", "Nrrdelta", "Nrdeltadelta",
                                            "Nvrdelta", NULL};
     vmm_ship s;
-    vmm_model m, kind_m;
+    vmm_model m, kind_m, m2;
     vmm_dof d, d2;
     vmm_monomial e;
     size_t k, k2, i;
@@ -411,22 +411,30 @@ static void test_catalogue(void **state)
     assert_int_equal(kd, VMM_CUSTOM);
     assert_string_equal(vmm_model_kind_name(VMM_CUSTOM), "custom");
     assert_int_equal(vmm_catalogue_nterms(VMM_DOF_X), 20);
-    assert_int_equal(vmm_catalogue_nterms(VMM_DOF_Y), 24);
-    assert_int_equal(vmm_catalogue_nterms(VMM_DOF_N), 24);
+    /* Y/N: the AVMM's 24 and the 6 even-degree monomials, more than one model holds */
+    assert_int_equal(vmm_catalogue_nterms(VMM_DOF_Y), 30);
+    assert_int_equal(vmm_catalogue_nterms(VMM_DOF_N), 30);
     assert_int_equal(vmm_model_init(&m, VMM_CUSTOM, &s), VMM_OK);
+    assert_int_equal(vmm_model_init(&m2, VMM_CUSTOM, &s), VMM_OK);
     assert_int_equal(m.nX + m.nYN, 0);
     for (d = VMM_DOF_X; d <= VMM_DOF_N; d++)
         for (k = 0; k < vmm_catalogue_nterms(d); k++) {
+            /* the first VMM_MAX_TERMS into m, the rest (refused by the full m) into m2 */
+            vmm_model *to = k < VMM_MAX_TERMS ? &m : &m2;
             assert_int_equal(vmm_catalogue_term_name(nm, sizeof nm, d, k), VMM_OK);
-            assert_int_equal(vmm_model_add_term(&m, &s, nm), VMM_OK);
-            assert_int_equal(vmm_model_find_term(&m, nm, &d2, &k2), VMM_OK);
+            if (k >= VMM_MAX_TERMS) assert_int_equal(vmm_model_add_term(&m, &s, nm), VMM_ERANGE);
+            assert_int_equal(vmm_model_add_term(to, &s, nm), VMM_OK);
+            assert_int_equal(vmm_model_find_term(to, nm, &d2, &k2), VMM_OK);
             assert_int_equal(d2, d);
-            assert_int_equal(vmm_model_term_name(buf, sizeof buf, &m, d2, k2), VMM_OK);
+            assert_int_equal(vmm_model_term_name(buf, sizeof buf, to, d2, k2), VMM_OK);
             assert_string_equal(buf, nm);
         }
     assert_int_equal(vmm_catalogue_term_name(nm, sizeof nm, VMM_DOF_X, 20), VMM_ERANGE);
+    assert_int_equal(vmm_catalogue_term_name(nm, sizeof nm, VMM_DOF_N, 30), VMM_ERANGE);
     assert_int_equal(m.nX, 20);
-    assert_int_equal(m.nYN, 24);
+    assert_int_equal(m.nYN, VMM_MAX_TERMS);
+    assert_int_equal(m2.nYN, 6);
+    check_spelling(&m2);
     check_spelling(&m);
     for (i = 0; families[i]; i++)
         if (vmm_model_find_term(&m, families[i], &d, &k) != VMM_OK)

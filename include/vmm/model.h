@@ -35,7 +35,9 @@
  * monomial a model may use: X the AVMM's X terms, the LVMM's Xv Xr Xdelta and the cross-flow
  * term Xvvvv (MMG: X_vv v^2 + X_vr v r + X_rr r^2 + X_vvvv v^4); Y and N the AVMM's 24 (the
  * cross-flow terms vvv vvr vrr rrr, the rudder-drift couplings vvdelta vdeltadelta rrdelta
- * rdeltadelta vrdelta, ...). Every kind is a subset of it. A custom model starts empty
+ * rdeltadelta vrdelta, ...) and the even-degree monomials vv rr vr deltadelta vdelta rdelta
+ * (zero for a port/starboard symmetric ship, N(-v,-r,-delta) = -N(v,r,delta): a single-screw
+ * ship's asymmetry that grows with the motion; in no kind). Every kind is a subset of it. A custom model starts empty
  * (vmm_model_init) and takes catalogue terms one by one (vmm_model_add_term), in the order
  * given: that order is the evaluation order, so a custom model with exactly the terms of a kind,
  * in its order, gives bit-identical forces, f and Jacobian. X terms and Y/N monomials are each
@@ -44,7 +46,8 @@
  * tied rules apply as to the kinds (Xthrust fixed at 1 - tdf, twin-screw Ythrust Nthrust at 0,
  * with tie_rudder a delta term is a Y/N pair with Y tied to N / x_r'). Custom models use the
  * nonlinear equations of motion. All sizes are compile-time: at most VMM_MAX_TERMS X terms and
- * VMM_MAX_TERMS Y/N monomials (the catalogue fits), no pointers: models copy by value.
+ * VMM_MAX_TERMS Y/N monomials (the X catalogue fits; the Y/N catalogue has more entries than
+ * one model holds), no pointers: models copy by value.
  * A ship + model pair ready for evaluation (vmm_system, the state derivative): vmm/system.h.
  */
 #ifndef VMM_MODEL_H
@@ -108,7 +111,8 @@ vmm_status vmm_model_init(vmm_model *model, vmm_model_kind kind, const vmm_ship 
  * tie_rudder a delta term brings its Y/N partner, Y tied. Naming a term already present is
  * VMM_OK and changes nothing. VMM_EFORMAT: name does not spell a monomial (X/Y/N, then factors
  * thrust u v r delta in this order, or "0"); VMM_ENOTFOUND: a monomial not in the catalogue;
- * VMM_EINVAL: NULL argument, or the model uses the linearised equations (LVMM). */
+ * VMM_EINVAL: NULL argument, or the model uses the linearised equations (LVMM); VMM_ERANGE: the
+ * model already holds VMM_MAX_TERMS Y/N monomials (the model is left unchanged). */
 vmm_status vmm_model_add_term(vmm_model *model, const vmm_ship *ship, const char *name);
 /* Parses a coefficient name into its dof and exponents (VMM_EFORMAT when it spells none). */
 vmm_status vmm_term_parse(vmm_dof *dof, vmm_monomial *e, const char *name);

@@ -384,6 +384,9 @@ static const char *term_problem(char *buf, size_t size, vmm_status st, const vmm
                  "thrust u v r delta, e.g. Yvvv Nvvdelta Xvvvv, or X0 Y0 N0 for a constant)");
     else if (st == VMM_ENOTFOUND)
         snprintf(buf, size, "not in the catalogue of terms (%s)", catalogue_names(cat, sizeof cat));
+    else if (st == VMM_ERANGE)
+        snprintf(buf, size, "too many terms: a model holds at most %d X terms and %d Y/N monomials",
+                 VMM_MAX_TERMS, VMM_MAX_TERMS);
     else if (st == VMM_EINVAL && model && model->linear_eom)
         snprintf(buf, size, "the linear model (lvmm) takes no added terms");
     else snprintf(buf, size, "cannot add it: %s", vmm_status_str(st));
