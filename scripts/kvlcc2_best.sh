@@ -28,16 +28,21 @@ PRED=${VMM_KVLCC2_PREDICT:---speed 1.18 --rev 10.3 --rudder-rate 16 --integrator
 XFRD="$XF Nvdeltadelta Nrdeltadelta Nrrdelta Nvrdelta Ndeltadeltadelta"
 # the recommended procedure (docs/kvlcc2-study.md): cross-flow MAVMM with the rudder-inflow
 # coupling N_rdeltadelta (Y_rdeltadelta tied: the rudder's yaw-rate-induced drift at large
-# rudder angles), hybrid with the captive tests at weight 10, rudder_delay 0 (the
+# rudder angles) and the even-degree (port/starboard asymmetric) terms Yrr Nrr Yvv Nvv of a
+# single-screw ship, hybrid with the captive tests at weight 10, rudder_delay 0 (the
 # cross-validated scan over 0..0.8 s and the regression's R^2 both choose 0:
 # scripts/kvlcc2_lag.sh, "Rudder lag and the tank's reversal"), then the hybrid output error
 # over 20 s segments: the captive rows (W 10) stay in its objective and hold the static terms,
 # no coefficient prior (weight 0, chosen by cross-validation over 0, 0.1, 1, 10), N_rdot
-# estimated with the coefficients (candidate rdr_w10_hoem: of the candidates it meets the most
-# targets, the captive one and the output error better than its own regression on every
-# cross-validated measure, and then has the smallest overshoot error)
-BEST_NAME=rdr_w10_hoem
-BEST="$BASE --model avmm --terms \"$XF Nrdeltadelta\" $HYB --captive-weight 10 --output-error --oem-prior-weight 0 --oem-segment 20 --oem-free-masses Nrdot"
+# estimated with the coefficients (candidate ev_ynrr_ynvv: of the candidates it meets the most
+# targets, held-out Z_35_05 within 8 m, the captive one and the output error better than its
+# own regression on every cross-validated measure, and then has the smallest overshoot error).
+# The AVMM holds 24 Y/N monomials and a model at most 24, so the even terms make it a custom
+# model: the earlier best's terms in the AVMM's order (bit for bit the same model without the
+# even terms), filtered with itself.
+BEST_NAME=ev_ynrr_ynvv
+EVB="Xu Xuu Xvv Xrr Xvr Xdeltadelta Xthrust Yv Nv Yr Nr Yvvv Nvvv Yur Nur Ndelta Nvvdelta Nrdeltadelta Nthrustdelta Ythrust Nthrust Yu Nu"
+BEST="$BASE --model custom --filter-model custom --terms \"$EVB Yrr Nrr Yvv Nvv\" $HYB --captive-weight 10 --output-error --oem-prior-weight 0 --oem-segment 20 --oem-free-masses Nrdot"
 
 cap() { # NAME SHIP PARAMS
     $VMM captive --ship "$2" --params "$3" "$CAP" --open-water "$OW" --no-table |
@@ -59,6 +64,7 @@ xflow|$BASE --model avmm --terms "$XF"
 xflow_hyb_w100|$BASE --model avmm --terms "$XF" $HYB --captive-weight 100
 xflow2_hyb_w100|$BASE --model avmm --terms "$XF2" $HYB --captive-weight 100
 xflow_rd_hyb_w100|$BASE --model avmm --terms "$XFRD" $HYB --captive-weight 100
+rdr_w10_hoem|$BASE --model avmm --terms "$XF Nrdeltadelta" $HYB --captive-weight 10 --output-error --oem-prior-weight 0 --oem-segment 20 --oem-free-masses Nrdot
 LIST
 if ! wait $best_pid; then
     echo "make kvlcc2: the identification of best.params failed:" >&2

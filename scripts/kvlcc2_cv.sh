@@ -34,6 +34,12 @@ OEM="--output-error --oem-prior-weight 1 --oem-segment 20"
 XH30="$BASE --model avmm --terms \"$XF\" $HYB --captive-weight 30"
 # the output error of best.params: hybrid, no prior, 20 s segments, N_rdot estimated
 HOEM0="--output-error --oem-prior-weight 0 --oem-segment 20 --oem-free-masses Nrdot"
+# the even-degree (asymmetric) terms: the AVMM holds 24 Y/N monomials, a model at most 24, so
+# they go into a custom model: rdr_w10_hoem's terms in the AVMM's order, filtered with itself
+# (ev_base is rdr_w10_hoem bit for bit), then the even terms at the end
+EVB="Xu Xuu Xvv Xrr Xvr Xdeltadelta Xthrust Yv Nv Yr Nr Yvvv Nvvv Yur Nur Ndelta Nvvdelta Nrdeltadelta Nthrustdelta Ythrust Nthrust Yu Nu"
+EVR="$BASE --model custom --filter-model custom $HYB --captive-weight 10"
+EV="$EVR $HOEM0"
 
 candidates() {
 cat <<LIST
@@ -97,6 +103,40 @@ rdr_rrd_hyb_w30|$BASE --model avmm --terms "$XF Nrdeltadelta Nrrdelta" $HYB --ca
 rdr_hoem_stab0|$BASE --model avmm --terms "$XF Nrdeltadelta" $HYB --captive-weight 30 $HOEM0 --oem-stability-min 0
 best_stab0|$XH30 $HOEM0 --oem-stability-min 0
 rd2_hoem_stab0|$BASE --model avmm --terms "$XF Nvdeltadelta Nrdeltadelta" $HYB --captive-weight 30 $HOEM0 --oem-stability-min 0
+ev_base|$EV --terms "$EVB"
+ev_nrr|$EV --terms "$EVB Nrr"
+ev_nvv|$EV --terms "$EVB Nvv"
+ev_nvr|$EV --terms "$EVB Nvr"
+ev_ndd|$EV --terms "$EVB Ndeltadelta"
+ev_nvd|$EV --terms "$EVB Nvdelta"
+ev_nrd|$EV --terms "$EVB Nrdelta"
+ev_nrr_nvv|$EV --terms "$EVB Nrr Nvv"
+ev_nrr_ndd|$EV --terms "$EVB Nrr Ndeltadelta"
+ev_ynrr|$EV --terms "$EVB Yrr Nrr"
+ev_ynvv|$EV --terms "$EVB Yvv Nvv"
+ev_ynvr|$EV --terms "$EVB Yvr Nvr"
+ev_ynrr_ynvv|$EV --terms "$EVB Yrr Nrr Yvv Nvv"
+ev_ynrr_ndd|$EV --terms "$EVB Yrr Nrr Ndeltadelta"
+ev_n4|$EV --terms "$EVB Nvv Nrr Nvr Ndeltadelta"
+ev_ynrr_ynvr|$EV --terms "$EVB Yrr Nrr Yvr Nvr"
+ev_nrr_nvr|$EV --terms "$EVB Nrr Nvr"
+ev_ynvr_w30|$BASE --model custom --filter-model custom $HYB --captive-weight 30 $HOEM0 --terms "$EVB Yvr Nvr"
+ev_ynrr_w30|$BASE --model custom --filter-model custom $HYB --captive-weight 30 $HOEM0 --terms "$EVB Yrr Nrr"
+ev_base_reg|$EVR --terms "$EVB"
+ev_nrr_reg|$EVR --terms "$EVB Nrr"
+ev_nrr_nvv_reg|$EVR --terms "$EVB Nrr Nvv"
+ev_ynrr_reg|$EVR --terms "$EVB Yrr Nrr"
+ev_ynvr_reg|$EVR --terms "$EVB Yvr Nvr"
+ev_ynrr_ynvv_reg|$EVR --terms "$EVB Yrr Nrr Yvv Nvv"
+ev_ynrr_ynvr_reg|$EVR --terms "$EVB Yrr Nrr Yvr Nvr"
+ev_ndd_reg|$EVR --terms "$EVB Ndeltadelta"
+ev_ynrr_w30_reg|$BASE --model custom --filter-model custom $HYB --captive-weight 30 --terms "$EVB Yrr Nrr"
+ev_ynrr_ynvv_w30|$BASE --model custom --filter-model custom $HYB --captive-weight 30 $HOEM0 --terms "$EVB Yrr Nrr Yvv Nvv"
+ev_ynrr_ynvv_w30_reg|$BASE --model custom --filter-model custom $HYB --captive-weight 30 --terms "$EVB Yrr Nrr Yvv Nvv"
+ev_ynrr_nvv|$EV --terms "$EVB Yrr Nrr Nvv"
+ev_ynrr_nvv_reg|$EVR --terms "$EVB Yrr Nrr Nvv"
+ev_nrr_ynvv|$EV --terms "$EVB Nrr Yvv Nvv"
+ev_nrr_ynvv_reg|$EVR --terms "$EVB Nrr Yvv Nvv"
 LIST
 }
 
