@@ -436,6 +436,89 @@ static void test_deterministic(void **state)
     free(r2);
 }
 
+/* The KVLCC2 zigzags' mirror pattern (data/kvlcc2/hsva: Z_10_10_P / _S first overshoots 9.69 /
+ * 9.69 deg, second 17.82 / 20.54; Z_20_10_P / _S 11.97 / 11.71 and 13.87 / 15.62: the second
+ * overshoot of the starboard-first run, to port, is the larger, the first ones nearly equal) is
+ * the reference: make kvlcc2's recommended procedure (scripts/kvlcc2_best.sh, on the 13 runs
+ * converted as make kvlcc2 does) converges without a sign change, meets the captive target (Y', N' <= 0.10),
+ * identifies N_rr negative (a turn to port at either yaw rate: the larger port overshoots), and
+ * its in-sample 10/10 and 20/10 mirror zigzags split the second overshoots the measured way by
+ * more than 0.5 deg and more than the first ones (the previous best, without the even terms:
+ * 0.01 and 0.12 deg, measured). Plain suite only (VMM_TEST_SAN: the output error's time). */
+static void test_best_procedure(void **state)
+{
+    const char *dir = vmm_test_kvlcc2_dir();
+    char *buf = malloc(65536), p[600];
+    double os[4][2];
+    vmm_ship s;
+    vmm_model m;
+    vmm_err err;
+    vmm_dof d;
+    size_t k;
+    int rc, i;
+    (void)state;
+    NEED_DATA(dir);
+    NEED_DOUBLE();
+    if (VMM_TEST_SAN) {
+        print_message("skipped under the sanitizers: the output error takes minutes there\n");
+        skip();
+    }
+    assert_non_null(job1);
+    assert_non_null(buf);
+    rc = vmm_test_run(buf, 65536,
+                      "K='%s' VMM='%s' D='%s' CAP=data/kvlcc2/captive/captive.csv "
+                      "OW=data/kvlcc2/captive/open_water_characteristics_captive.csv sh -c '"
+                      "for f in $D/HSVA_CPMC_KVLCC2_Z_*.dat; do r=${f##*KVLCC2_}; "
+                      "$VMM convert --from hsva $f --out $K/${r%%.dat}.csv >/dev/null 2>&1 || exit 4; done; "
+                      "eval \"$(sed -n \"/^MAVMM=/p;/^XF=/p;/^HYB=/p;/^BASE=/p;/^EVB=/p;/^BEST=/p;/^BEST_NAME=/p\" "
+                      "scripts/kvlcc2_best.sh)\"; "
+                      "grep -q \"^$BEST_NAME|\" scripts/kvlcc2_cv.sh || { echo no cv candidate $BEST_NAME; exit 3; }; "
+                      "eval \"$VMM identify --ship $K/kvlcc2.ship $BEST $(ls $K/Z_*.csv | tr \"\\n\" \" \") "
+                      "--out $K/best.params\" 2>&1 | grep \"converged\\|sign change\"; "
+                      "$VMM captive --ship $K/kvlcc2.ship --params $K/best.params $CAP --open-water $OW --no-table'",
+                      job1_dir, vmm_test_prog(), dir);
+    print_message("%s", buf);
+    assert_int_equal(rc, 0);
+    assert_non_null(strstr(buf, "output-error converged 1"));
+    assert_non_null(strstr(buf, "sign changes 0"));
+    {
+        const char *y = strstr(buf, "rms_error_Y_rel "), *n = strstr(buf, "rms_error_N_rel ");
+        assert_non_null(y);
+        assert_non_null(n);
+        assert_true(strtod(y + 16, NULL) <= 0.10);
+        assert_true(strtod(n + 16, NULL) <= 0.10);
+    }
+    snprintf(p, sizeof p, "%s/kvlcc2.ship", job1_dir);
+    assert_int_equal(vmm_ship_read(&s, p, &err), 0);
+    snprintf(p, sizeof p, "%s/best.params", job1_dir);
+    if (vmm_params_read(&m, &s, p, &err)) fail_msg("%s", err.msg);
+    assert_int_equal(vmm_model_find_term(&m, "Nrr", &d, &k), VMM_OK);
+    print_message("best.params: Nrr %.4g (se %.2g)\n", (double)m.N[k], (double)m.seN[k]);
+    assert_true(m.N[k] < 0 && -m.N[k] > 3 * m.seN[k]);
+    for (i = 0; i < 4; i++) {
+        static const char *const man[4] = {"zigzag:10/10", "zigzag:-10/10", "zigzag:20/10", "zigzag:-20/10"};
+        const char *a, *b;
+        rc = vmm_test_run(buf, 65536,
+                          "%s predict --ship %s/kvlcc2.ship --params %s --manoeuvre %s --speed 1.18 --rev 10.3 "
+                          "--rudder-rate 16",
+                          vmm_test_prog(), job1_dir, p, man[i]);
+        assert_int_equal(rc, 0);
+        a = strstr(buf, "first_overshoot "); /* not first_overshoot_limit */
+        b = strstr(buf, "second_overshoot ");
+        assert_non_null(a);
+        assert_non_null(b);
+        os[i][0] = strtod(a + 16, NULL);
+        os[i][1] = strtod(b + 17, NULL);
+        print_message("  %-14s %.2f / %.2f deg\n", man[i], os[i][0], os[i][1]);
+    }
+    for (i = 0; i < 4; i += 2) {
+        const double d1 = os[i + 1][0] - os[i][0], d2 = os[i + 1][1] - os[i][1];
+        assert_true(d2 > 0.5);
+        assert_true(d2 > fabs(d1));
+    }
+    free(buf);
+}
+
 static void test_job_absent_data(void **state)
 {
     vmm_kvlcc2_opts o;
@@ -470,6 +553,7 @@ int main(void)
         cmocka_unit_test(test_job_absent_data),
         cmocka_unit_test(test_job),
         cmocka_unit_test(test_deterministic),
+        cmocka_unit_test(test_best_procedure),
     };
     return cmocka_run_group_tests(tests, NULL, teardown);
 }
