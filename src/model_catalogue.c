@@ -15,20 +15,21 @@ static const vmm_term_def catalogue_X[] = {
     {"uvr", {1, 1, 1, 0, 0}},        {"rdelta", {0, 0, 1, 1, 0}},      {"urdelta", {1, 0, 1, 1, 0}},
     {"thrust", {0, 0, 0, 0, 1}},     {"v", {0, 1, 0, 0, 0}},           {"r", {0, 0, 1, 0, 0}},
     {"delta", {0, 0, 0, 1, 0}},      {"vvvv", {0, 4, 0, 0, 0}}};
+/* Y and N: the AVMM's 24, then the even-degree monomials of (v, r, delta) vv rr vr deltadelta
+ * vdelta rdelta: zero for a port/starboard symmetric ship (N(-v,-r,-delta) = -N(v,r,delta)), a
+ * single-screw ship's asymmetry growing with the motion (the propeller's swirl at the rudder);
+ * in no kind. */
 static const vmm_term_def catalogue_YN[] = {
-    {"v", {0, 1, 0, 0, 0}},       {"r", {0, 0, 1, 0, 0}},           {"vvv", {0, 3, 0, 0, 0}},
-    {"vvr", {0, 2, 1, 0, 0}},     {"rrr", {0, 0, 3, 0, 0}},         {"vrr", {0, 1, 2, 0, 0}},
-    {"uuv", {2, 1, 0, 0, 0}},     {"uur", {2, 0, 1, 0, 0}},         {"uv", {1, 1, 0, 0, 0}},
-    {"ur", {1, 0, 1, 0, 0}},      {"delta", {0, 0, 0, 1, 0}},       {"deltadeltadelta", {0, 0, 0, 3, 0}},
-    {"udelta", {1, 0, 0, 1, 0}},  {"uudelta", {2, 0, 0, 1, 0}},     {"vdeltadelta", {0, 1, 0, 2, 0}},
-    {"vvdelta", {0, 2, 0, 1, 0}}, {"rdeltadelta", {0, 0, 1, 2, 0}}, {"rrdelta", {0, 0, 2, 1, 0}},
-    {"vrdelta", {0, 1, 1, 1, 0}}, {"thrustdelta", {0, 0, 0, 1, 1}}, {"thrust", {0, 0, 0, 0, 1}},
-    {"0", {0, 0, 0, 0, 0}},       {"u", {1, 0, 0, 0, 0}},           {"uu", {2, 0, 0, 0, 0}},
-    /* the even-degree monomials of (v, r, delta): zero for a port/starboard symmetric ship
-       (N(-v,-r,-delta) = -N(v,r,delta)), a single-screw ship's asymmetry growing with the
-       motion (the propeller's swirl at the rudder); not in any kind */
-    {"vv", {0, 2, 0, 0, 0}},      {"rr", {0, 0, 2, 0, 0}},          {"vr", {0, 1, 1, 0, 0}},
-    {"deltadelta", {0, 0, 0, 2, 0}}, {"vdelta", {0, 1, 0, 1, 0}},   {"rdelta", {0, 0, 1, 1, 0}}};
+    {"v", {0, 1, 0, 0, 0}},          {"r", {0, 0, 1, 0, 0}},           {"vvv", {0, 3, 0, 0, 0}},
+    {"vvr", {0, 2, 1, 0, 0}},        {"rrr", {0, 0, 3, 0, 0}},         {"vrr", {0, 1, 2, 0, 0}},
+    {"uuv", {2, 1, 0, 0, 0}},        {"uur", {2, 0, 1, 0, 0}},         {"uv", {1, 1, 0, 0, 0}},
+    {"ur", {1, 0, 1, 0, 0}},         {"delta", {0, 0, 0, 1, 0}},       {"deltadeltadelta", {0, 0, 0, 3, 0}},
+    {"udelta", {1, 0, 0, 1, 0}},     {"uudelta", {2, 0, 0, 1, 0}},     {"vdeltadelta", {0, 1, 0, 2, 0}},
+    {"vvdelta", {0, 2, 0, 1, 0}},    {"rdeltadelta", {0, 0, 1, 2, 0}}, {"rrdelta", {0, 0, 2, 1, 0}},
+    {"vrdelta", {0, 1, 1, 1, 0}},    {"thrustdelta", {0, 0, 0, 1, 1}}, {"thrust", {0, 0, 0, 0, 1}},
+    {"0", {0, 0, 0, 0, 0}},          {"u", {1, 0, 0, 0, 0}},           {"uu", {2, 0, 0, 0, 0}},
+    {"vv", {0, 2, 0, 0, 0}},         {"rr", {0, 0, 2, 0, 0}},          {"vr", {0, 1, 1, 0, 0}},
+    {"deltadelta", {0, 0, 0, 2, 0}}, {"vdelta", {0, 1, 0, 1, 0}},      {"rdelta", {0, 0, 1, 1, 0}}};
 
 /* The X catalogue fits a model (compile-time check: a negative array size otherwise). The Y/N
  * catalogue is larger than one model's maximum: a model holds at most VMM_MAX_TERMS of its

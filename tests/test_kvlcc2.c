@@ -465,18 +465,19 @@ static void test_best_procedure(void **state)
     }
     assert_non_null(job1);
     assert_non_null(buf);
-    rc = vmm_test_run(buf, 65536,
-                      "K='%s' VMM='%s' D='%s' CAP=data/kvlcc2/captive/captive.csv "
-                      "OW=data/kvlcc2/captive/open_water_characteristics_captive.csv sh -c '"
-                      "for f in $D/HSVA_CPMC_KVLCC2_Z_*.dat; do r=${f##*KVLCC2_}; "
-                      "$VMM convert --from hsva $f --out $K/${r%%.dat}.csv >/dev/null 2>&1 || exit 4; done; "
-                      "eval \"$(sed -n \"/^MAVMM=/p;/^XF=/p;/^HYB=/p;/^BASE=/p;/^EVB=/p;/^BEST=/p;/^BEST_NAME=/p\" "
-                      "scripts/kvlcc2_best.sh)\"; "
-                      "grep -q \"^$BEST_NAME|\" scripts/kvlcc2_cv.sh || { echo no cv candidate $BEST_NAME; exit 3; }; "
-                      "eval \"$VMM identify --ship $K/kvlcc2.ship $BEST $(ls $K/Z_*.csv | tr \"\\n\" \" \") "
-                      "--out $K/best.params\" 2>&1 | grep \"converged\\|sign change\"; "
-                      "$VMM captive --ship $K/kvlcc2.ship --params $K/best.params $CAP --open-water $OW --no-table'",
-                      job1_dir, vmm_test_prog(), dir);
+    rc = vmm_test_run(
+        buf, 65536,
+        "K='%s' VMM='%s' D='%s' CAP=data/kvlcc2/captive/captive.csv "
+        "OW=data/kvlcc2/captive/open_water_characteristics_captive.csv sh -c '"
+        "for f in $D/HSVA_CPMC_KVLCC2_Z_*.dat; do r=${f##*KVLCC2_}; "
+        "$VMM convert --from hsva $f --out $K/${r%%.dat}.csv >/dev/null 2>&1 || exit 4; done; "
+        "eval \"$(sed -n \"/^MAVMM=/p;/^XF=/p;/^HYB=/p;/^BASE=/p;/^EVB=/p;/^BEST=/p;/^BEST_NAME=/p\" "
+        "scripts/kvlcc2_best.sh)\"; "
+        "grep -q \"^$BEST_NAME|\" scripts/kvlcc2_cv.sh || { echo no cv candidate $BEST_NAME; exit 3; }; "
+        "eval \"$VMM identify --ship $K/kvlcc2.ship $BEST $(ls $K/Z_*.csv | tr \"\\n\" \" \") "
+        "--out $K/best.params\" 2>&1 | grep \"converged\\|sign change\"; "
+        "$VMM captive --ship $K/kvlcc2.ship --params $K/best.params $CAP --open-water $OW --no-table'",
+        job1_dir, vmm_test_prog(), dir);
     print_message("%s", buf);
     assert_int_equal(rc, 0);
     assert_non_null(strstr(buf, "output-error converged 1"));
@@ -498,10 +499,11 @@ static void test_best_procedure(void **state)
     for (i = 0; i < 4; i++) {
         static const char *const man[4] = {"zigzag:10/10", "zigzag:-10/10", "zigzag:20/10", "zigzag:-20/10"};
         const char *a, *b;
-        rc = vmm_test_run(buf, 65536,
-                          "%s predict --ship %s/kvlcc2.ship --params %s --manoeuvre %s --speed 1.18 --rev 10.3 "
-                          "--rudder-rate 16",
-                          vmm_test_prog(), job1_dir, p, man[i]);
+        rc = vmm_test_run(
+            buf, 65536,
+            "%s predict --ship %s/kvlcc2.ship --params %s --manoeuvre %s --speed 1.18 --rev 10.3 "
+            "--rudder-rate 16",
+            vmm_test_prog(), job1_dir, p, man[i]);
         assert_int_equal(rc, 0);
         a = strstr(buf, "first_overshoot "); /* not first_overshoot_limit */
         b = strstr(buf, "second_overshoot ");

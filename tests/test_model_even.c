@@ -69,7 +69,8 @@ static void test_even_catalogue(void **state)
     set_coef(&m, "Yrdelta", -0.02);
     assert_int_equal(vmm_model_forces(fp, &m, 1, (vmm_real)v, (vmm_real)r, (vmm_real)d, 0), VMM_OK);
     assert_int_equal(vmm_model_forces(fm, &m, 1, (vmm_real)-v, (vmm_real)-r, (vmm_real)-d, 0), VMM_OK);
-    assert_close((double)fp[2], 1e-3 * v * v + 2e-3 * r * r - 3e-3 * v * r + 4e-4 * d * d + 5e-3 * v * d - 6e-4 * r * d,
+    assert_close((double)fp[2],
+                 1e-3 * v * v + 2e-3 * r * r - 3e-3 * v * r + 4e-4 * d * d + 5e-3 * v * d - 6e-4 * r * d,
                  VMM_TOL(1e-12, 1e-5), 0);
     assert_close((double)fp[1], 0.01 * v * v - 0.02 * r * d, VMM_TOL(1e-12, 1e-5), 0);
     assert_close((double)fm[2], (double)fp[2], VMM_TOL(1e-12, 1e-5), 0); /* even: no sign change */
@@ -129,14 +130,16 @@ static void test_even_limits(void **state)
     print_message("%s\n", err.msg);
     assert_non_null(strstr(err.msg, "item 5: field 'Nrr': duplicate term (first named as item 3)"));
     assert_int_equal(vmm_model_init(&m, VMM_CUSTOM, &ship), VMM_OK);
-    assert_int_equal(vmm_model_add_term_list(&m, &ship, "Ndeltadelta,Nv,Ndeltadelta", "option --terms", &err), -1);
+    assert_int_equal(vmm_model_add_term_list(&m, &ship, "Ndeltadelta,Nv,Ndeltadelta", "option --terms", &err),
+                     -1);
     assert_non_null(strstr(err.msg, "item 3: field 'Ndeltadelta': duplicate term (first named as item 1)"));
     /* even monomials the catalogue does not hold, and misspellings */
     assert_int_equal(vmm_model_init(&m, VMM_CUSTOM, &ship), VMM_OK);
     assert_int_equal(vmm_model_add_term_list(&m, &ship, "Nv,Nrrrr", "option --terms", &err), -1);
     print_message("%s\n", err.msg);
     assert_non_null(strstr(err.msg, "item 2: field 'Nrrrr': not in the catalogue of terms ("));
-    assert_non_null(strstr(err.msg, " Yvv Yrr Yvr Ydeltadelta Yvdelta Yrdelta and the same with N")); /* not cut */
+    assert_non_null(
+        strstr(err.msg, " Yvv Yrr Yvr Ydeltadelta Yvdelta Yrdelta and the same with N")); /* not cut */
     assert_int_equal(vmm_model_add_term_list(&m, &ship, "Nuvv", "option --terms", &err), -1);
     assert_non_null(strstr(err.msg, "field 'Nuvv': not in the catalogue"));
     assert_int_equal(vmm_model_add_term_list(&m, &ship, "Nrv", "option --terms", &err), -1);
@@ -225,7 +228,8 @@ static void test_even_recovery(void **state)
     char terms[512];
     vmm_run tr[6];
     const vmm_run *rp[6];
-    const char *names[6] = {"zigzag 10/10", "zigzag -10/10", "zigzag 20/20", "zigzag -20/20", "turn 35", "turn -35"};
+    const char *names[6] = {"zigzag 10/10",  "zigzag -10/10", "zigzag 20/20",
+                            "zigzag -20/20", "turn 35",       "turn -35"};
     vmm_model est, sym;
     double t1, t2, e1, e2, s1, s2;
     int i;
@@ -268,9 +272,9 @@ static void test_even_recovery(void **state)
         print_message("  20/20 mirror difference (-first minus +first) 1st / 2nd [deg]: truth %.3f / %.3f, "
                       "even %.3f / %.3f, symmetric %.3f / %.3f\n",
                       t1, t2, e1, e2, s1, s2);
-        assert_true(fabs(t2) > 0.5);                /* the truth's asymmetry is visible */
-        assert_true(fabs(t2) > 1.5 * fabs(t1));     /* and grows with the motion */
-        assert_close(e2, t2, 0, 0.05 * fabs(t2));   /* the even model reproduces it */
+        assert_true(fabs(t2) > 0.5);              /* the truth's asymmetry is visible */
+        assert_true(fabs(t2) > 1.5 * fabs(t1));   /* and grows with the motion */
+        assert_close(e2, t2, 0, 0.05 * fabs(t2)); /* the even model reproduces it */
         assert_close(e1, t1, 0, 0.05 * fabs(t2));
         /* without them (the constant terms Yu Nu Nthrust... are all the asymmetry it has) the
            model misses it many times worse */
