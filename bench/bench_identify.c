@@ -24,6 +24,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <time.h>
 
 #include "vmm/host/filter.h"
@@ -35,6 +36,14 @@ static double now(void)
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* this process's minor page faults so far */
+static long minflt_now(void)
+{
+    struct rusage ru;
+    if (getrusage(RUSAGE_SELF, &ru)) return 0;
+    return ru.ru_minflt;
 }
 
 /* this thread's CPU time [s]: what the other jobs on a loaded machine do not add to */
@@ -50,7 +59,7 @@ int main(void)
     static const char *files[] = {"data/wpcc_sim/zigzag_10_10.csv", "data/wpcc_sim/zigzag_-10_10.csv",
                                   "data/wpcc_sim/zigzag_20_20.csv", "data/wpcc_sim/zigzag_-20_20.csv",
                                   "data/wpcc_sim/pullout_20.csv"};
-    enum { NR = 5 };
+    enum { NR = 5, NREP = 5 };
     vmm_run runs[NR];
     const vmm_run *rp[NR];
     vmm_ship ship;
@@ -61,8 +70,9 @@ int main(void)
     vmm_err err = VMM_ERR_INIT;
     size_t i, nsamp = 0;
     double t_ekf = 0, t_full = 0, t_id, t_idbest = 1e30, t0, t_reg = 0, t_acc, t_frun = 1e30, t_frunk = 1e30;
-    double c_idbest = 1e30, c_frun = 1e30;
-    int r, reps = 5, k;
+    double c_idbest = 1e30, c_frun = 1e30, t_idk[NREP];
+    long pf_id[NREP];
+    int r, reps = NREP, k;
     if (!sys || !res) return 1;
     if (vmm_ship_read(&ship, "data/wpcc.ship", &err)) {
         fprintf(stderr, "bench_identify: %s\n", err.msg);
@@ -105,10 +115,13 @@ int main(void)
     t_id = 0;
     for (k = 0; k < reps; k++) {
         double t1, c0 = cpu_now();
+        long f0 = minflt_now();
         t0 = now();
         if (vmm_identify(res, &ship, rp, files, NR, &o, &err)) goto fail;
         t1 = now() - t0;
         c0 = cpu_now() - c0;
+        pf_id[k] = minflt_now() - f0;
+        t_idk[k] = t1;
         t_id += t1;
         if (t1 < t_idbest) t_idbest = t1;
         if (c0 < c_idbest) c_idbest = c0;
@@ -133,6 +146,12 @@ int main(void)
     }
     printf("identify_samples %zu samples\n", nsamp);
     printf("identify_total_per_sample %.3f us\n", 1e6 * t_id / (double)nsamp);
+    /* each of the 5 identifications (the mean above is theirs) and its minor page faults (the
+       first touches of freshly mapped memory) */
+    for (k = 0; k < reps; k++) {
+        printf("identify_total_per_sample_%d %.3f us\n", k + 1, 1e6 * t_idk[k] / (double)nsamp);
+        printf("identify_page_faults_%d %ld faults\n", k + 1, pf_id[k]);
+    }
     printf("identify_filter_ekf_per_sample_pass %.3f us\n", 1e6 * t_ekf / (double)nsamp);
     printf("identify_smoother_rts_per_sample_pass %.3f us\n", 1e6 * (t_full - t_ekf) / (double)nsamp);
     printf("identify_regression_per_sample %.3f us\n", 1e6 * t_reg / (double)nsamp);
