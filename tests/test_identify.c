@@ -336,6 +336,45 @@ static void test_pipeline_noise_free(void **state)
             print_message("%s regression with and without the sample table: the same bits (dropped: %s)\n",
                           vmm_model_kind_name(kind), n1[0] ? n1 : "none");
         }
+        /* the regression accumulates the Y and N rows once (the union of their columns) and
+           takes each dof's normal equations from it: the same coefficients, bit for bit, as
+           the core's one accumulator per dof fed one sample at a time (vmm_invdyn_reg_add) */
+        {
+            vmm_model tmpl, m3;
+            vmm_system *sys = malloc(sizeof *sys);
+            vmm_invdyn_reg *id = malloc(sizeof *id);
+            size_t r, k, ngood = 0;
+            assert_non_null(sys);
+            assert_non_null(id);
+            memset(&ex, 0, sizeof ex);
+            if (vmm_identify_regress_x(&m1, g1, NULL, NULL, NULL, &ship, VMM_MAVMM, &init, VMM_THRUST_GIVEN,
+                                       res->data, res->nruns, 0, 0, NULL, 0, &ex, &err))
+                fail_msg("%s", err.msg);
+            assert_int_equal(vmm_model_init(&tmpl, VMM_MAVMM, &ship), VMM_OK);
+            tmpl.Xudot = init.Xudot;
+            tmpl.Yvdot = init.Yvdot;
+            tmpl.Yrdot = init.Yrdot;
+            tmpl.Nvdot = init.Nvdot;
+            tmpl.Nrdot = init.Nrdot;
+            assert_int_equal(vmm_identify_structural_reduce(&tmpl, NULL, 0), 0);
+            assert_int_equal(vmm_system_init(sys, &ship, &tmpl, VMM_THRUST_GIVEN), VMM_OK);
+            assert_int_equal(vmm_invdyn_reg_init(id, sys), VMM_OK);
+            assert_true(id->ntied > 0 && id->nfree[VMM_DOF_Y] > 0); /* Y's tied columns are N's features */
+            for (r = 0; r < res->nruns; r++)
+                for (k = 0; k < res->data[r].n; k++)
+                    if (vmm_invdyn_reg_add(id, VMM_STATE_AT(res->data[r].x, k), VMM_ACC_AT(res->data[r].acc, k),
+                                           &res->data[r].c[k]) == VMM_OK)
+                        ngood++;
+            assert_true(ngood > 10000);
+            assert_int_equal(vmm_invdyn_reg_solve(&m3, g2, NULL, id, 0), VMM_OK);
+            for (d = 0; d < 3; d++)
+                assert_memory_equal(vmm_model_coef_c(&m1, (vmm_dof)d), vmm_model_coef_c(&m3, (vmm_dof)d),
+                                    vmm_model_nterms(&m1, (vmm_dof)d) * sizeof(vmm_real));
+            print_message("MAVMM regression against one accumulator per dof: the same coefficients "
+                          "(%zu samples)\n", ngood);
+            free(sys);
+            free(id);
+        }
         free(g1);
         free(g2);
     }

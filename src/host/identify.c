@@ -461,23 +461,109 @@ static void regress_err_line(vmm_err *err, const vmm_smoothed_run *data, const v
  * they are needed, with the same bits. */
 #define TABLE_MAX ((size_t)128 * 1024 * 1024)
 
-/* Adds the nb rows of each dof's block (zb + d BLOCK VMM_LSQ_MAX_COLS: rows of p + nl values,
- * packed; row k of sample bidx[k] of data[brun[k]]) to its accumulator. A block with a
- * non-finite value: -1, err naming the sample of its first such row. */
-static int block_flush(vmm_invdyn_reg *id, const vmm_real *zb, size_t nb, const size_t *brun,
+/* The Y and N equations of the ship models regress on the same monomials (tYN): Y on its free
+ * terms with its tied terms' monomials as labels, N on its free terms, which are mostly the
+ * same columns. Their normal equations then share most of their Gram matrix: the rows of the
+ * union of their columns (each monomial once, Y's label, N's label) are accumulated once and
+ * each dof's Gram matrix is taken from it (yn_split). */
+typedef struct yn_share {
+    vmm_lsq acc;                        /* the union's Gram matrix (p + nl = nc; never solved) */
+    size_t nc, ncy, ncn;                /* columns of the union, of Y's rows, of N's rows */
+    size_t off[VMM_LSQ_MAX_COLS];       /* union column c = the row scratch's value off[c] */
+    size_t mapy[VMM_LSQ_MAX_COLS];      /* Y's column i = union column mapy[i] */
+    size_t mapn[VMM_LSQ_MAX_COLS];      /* N's column i = union column mapn[i] */
+} yn_share;
+
+/* The union column of key (a monomial index, or VMM_MAX_TERMS + 0/1 for Y's/N's label), added
+ * when new with its value at scratch offset o. */
+static size_t yn_col(yn_share *u, size_t *keys, size_t key, size_t o)
+{
+    size_t c;
+    for (c = 0; c < u->nc; c++)
+        if (keys[c] == key) return c;
+    keys[u->nc] = key;
+    u->off[u->nc] = o;
+    return u->nc++;
+}
+
+/* Sets u up for id (as vmm_invdyn_reg_init left it); 1 when the union is smaller than Y's and
+ * N's rows apart (in Gram products), else 0 (each dof accumulated on its own). The row scratch
+ * that yn_row gathers from holds, as vmm_invdyn_rows_sample writes them, Y's features (nfree[Y]),
+ * Y's labels (1 + ntied), N's features (nfree[N]) and N's label. */
+static int yn_init(yn_share *u, const vmm_invdyn_reg *id)
+{
+    size_t keys[VMM_LSQ_MAX_COLS], j, py = id->nfree[VMM_DOF_Y], pn = id->nfree[VMM_DOF_N];
+    size_t oy = py + id->acc[VMM_DOF_Y].nl; /* N's features in the scratch */
+    u->nc = 0;
+    u->ncy = py + id->acc[VMM_DOF_Y].nl;
+    u->ncn = pn + id->acc[VMM_DOF_N].nl;
+    if (id->acc[VMM_DOF_Y].nl != 1 + id->ntied || id->acc[VMM_DOF_N].nl != 1) return 0;
+    for (j = 0; j < pn; j++) u->mapn[j] = yn_col(u, keys, id->free_idx[VMM_DOF_N][j], oy + j);
+    u->mapn[pn] = yn_col(u, keys, VMM_MAX_TERMS + 1, oy + pn);
+    for (j = 0; j < py; j++) u->mapy[j] = yn_col(u, keys, id->free_idx[VMM_DOF_Y][j], j);
+    u->mapy[py] = yn_col(u, keys, VMM_MAX_TERMS, py);
+    for (j = 0; j < id->ntied; j++) u->mapy[py + 1 + j] = yn_col(u, keys, id->tied_idx[j], py + 1 + j);
+    if (u->nc * (u->nc + 1) >= u->ncy * (u->ncy + 1) + u->ncn * (u->ncn + 1)) return 0;
+    return vmm_lsq_init(&u->acc, u->nc > VMM_MAX_TERMS ? VMM_MAX_TERMS : u->nc - 1,
+                        u->nc > VMM_MAX_TERMS ? u->nc - VMM_MAX_TERMS : 1) == VMM_OK;
+}
+
+/* The union row z[nc] from the row scratch sc (yn_init) */
+static void yn_row(vmm_real *z, const yn_share *u, const vmm_real *sc)
+{
+    size_t c;
+    for (c = 0; c < u->nc; c++) z[c] = sc[u->off[c]];
+}
+
+/* Y's and N's accumulators of id (as vmm_invdyn_reg_init left them, nothing added) from the
+ * union's: each element of their upper triangles is the same sum of the same products (a b or
+ * b a, the same bits), in the same order, as adding their rows to each of them. */
+static void yn_split(vmm_invdyn_reg *id, const yn_share *u)
+{
+    int d;
+    for (d = VMM_DOF_Y; d <= VMM_DOF_N; d++) {
+        vmm_lsq *acc = &id->acc[d];
+        const size_t *map = d == VMM_DOF_Y ? u->mapy : u->mapn, nc = acc->p + acc->nl;
+        size_t i, j;
+        for (i = 0; i < nc; i++)
+            for (j = i; j < nc; j++) {
+                size_t a = map[i], b = map[j];
+                acc->G[i * nc + j] = a <= b ? u->acc.G[a * u->nc + b] : u->acc.G[b * u->nc + a];
+            }
+        acc->n = u->acc.n;
+    }
+}
+
+/* The row width of dof d's block: its features and labels; with yn the Y block holds the
+ * union's rows and the N block is unused. */
+static size_t row_width(const vmm_invdyn_reg *id, const yn_share *yn, int d)
+{
+    if (yn && d == VMM_DOF_Y) return yn->nc;
+    return id->acc[d].p + id->acc[d].nl;
+}
+
+/* Adds the nb rows of each dof's block (zb + d BLOCK VMM_LSQ_MAX_COLS: rows of row_width values,
+ * packed; row k of sample bidx[k] of data[brun[k]]) to its accumulator (the Y block to the
+ * union's with yn). A block with a non-finite value: -1, err naming the sample of its first
+ * such row. */
+static int block_flush(vmm_invdyn_reg *id, yn_share *yn, const vmm_real *zb, size_t nb, const size_t *brun,
                        const size_t *bidx, const vmm_smoothed_run *data, vmm_err *err)
 {
     size_t k, j;
     int d;
-    for (d = 0; d < 3; d++)
-        if (vmm_lsq_add_rows(&id->acc[d], zb + d * BLOCK * VMM_LSQ_MAX_COLS, nb) != VMM_OK) break;
+    for (d = 0; d < 3; d++) {
+        vmm_lsq *acc = yn && d == VMM_DOF_Y ? &yn->acc : &id->acc[d];
+        if (yn && d == VMM_DOF_N) continue;
+        if (vmm_lsq_add_rows(acc, zb + d * BLOCK * VMM_LSQ_MAX_COLS, nb) != VMM_OK) break;
+    }
     if (d == 3) return 0;
     /* (the dofs before d took the block; the regression stops here, so that does not matter) */
     for (k = 0; k < nb; k++) {
         int bad = 0;
         for (d = 0; d < 3 && !bad; d++) {
-            size_t nc = id->acc[d].p + id->acc[d].nl;
+            size_t nc = row_width(id, yn, d);
             const vmm_real *z = zb + d * BLOCK * VMM_LSQ_MAX_COLS + k * nc;
+            if (yn && d == VMM_DOF_N) continue;
             for (j = 0; j < nc; j++)
                 if (!VMM_ISFINITE(z[j])) bad = 1;
         }
@@ -501,6 +587,7 @@ int vmm_identify_regress_x(vmm_model *model, vmm_lsq_result *reg, double *r2, si
     vmm_model tmpl;
     vmm_system *sys = NULL;
     vmm_invdyn_reg *id = NULL;
+    yn_share *yn_acc = NULL, *yn;
     vmm_dof bad = VMM_DOF_X;
     vmm_status st;
     size_t r, i, nused = 0, ntot = 0, ns = 0;
@@ -508,6 +595,7 @@ int vmm_identify_regress_x(vmm_model *model, vmm_lsq_result *reg, double *r2, si
     double ssr[3] = {0, 0, 0}, sl[3] = {0, 0, 0}, sll[3] = {0, 0, 0};
     char dropped[256];
     vmm_real *tab = NULL, *zb = NULL, one[VMM_INVDYN_SAMPLE_MAX];
+    vmm_real scr[2 * VMM_LSQ_MAX_COLS];
     unsigned char *used = NULL;
     size_t brun[BLOCK], bidx[BLOCK];
     if (ex && ex->target) {
@@ -544,6 +632,7 @@ int vmm_identify_regress_x(vmm_model *model, vmm_lsq_result *reg, double *r2, si
     }
     sys = malloc(sizeof *sys);
     id = malloc(sizeof *id);
+    yn_acc = malloc(sizeof *yn_acc);
     for (r = 0; r < nruns; r++) ntot += data[r].n;
     if (sys && vmm_system_init(sys, ship, &tmpl, src) == VMM_OK) ns = vmm_invdyn_sample_size(&tmpl);
     if (ntot && ns && ntot <= (ex && ex->table_max ? ex->table_max : TABLE_MAX) / (ns * sizeof *tab)) {
@@ -555,7 +644,7 @@ int vmm_identify_regress_x(vmm_model *model, vmm_lsq_result *reg, double *r2, si
     }
     used = malloc(ntot ? ntot : 1);
     zb = malloc(3 * BLOCK * VMM_LSQ_MAX_COLS * sizeof *zb);
-    if (!sys || !id || !used || !zb) {
+    if (!sys || !id || !yn_acc || !used || !zb) {
         vmm_err_set(err, "out of memory");
         goto done;
     }
@@ -567,6 +656,8 @@ int vmm_identify_regress_x(vmm_model *model, vmm_lsq_result *reg, double *r2, si
             vmm_err_set(err, "identification init: %s", vmm_status_str(st));
             goto done;
         }
+        /* Y and N on (mostly) the same columns: their union's rows accumulated once */
+        yn = yn_init(yn_acc, id) ? yn_acc : NULL;
         /* one pass over the samples: the inverse dynamics and monomials into the sample table
            (the first attempt; the terms, so the table, stay the same), the rows as
            vmm_invdyn_reg_add builds them, written into blocks of BLOCK rows and accumulated a
@@ -586,8 +677,15 @@ int vmm_identify_regress_x(vmm_model *model, vmm_lsq_result *reg, double *r2, si
                     if (st == VMM_ESPEED) continue;
                 }
                 for (d = 0; d < 3; d++) {
-                    feat[d] = zb + d * BLOCK * VMM_LSQ_MAX_COLS + nb * (id->nfree[d] + id->acc[d].nl);
+                    feat[d] = zb + d * BLOCK * VMM_LSQ_MAX_COLS + nb * row_width(id, yn, d);
                     lab[d] = feat[d] + id->nfree[d];
+                }
+                if (yn) {
+                    /* Y's and N's rows into the scratch, gathered into the union's row below */
+                    feat[VMM_DOF_Y] = scr;
+                    lab[VMM_DOF_Y] = scr + id->nfree[VMM_DOF_Y];
+                    feat[VMM_DOF_N] = lab[VMM_DOF_Y] + id->acc[VMM_DOF_Y].nl;
+                    lab[VMM_DOF_N] = feat[VMM_DOF_N] + id->nfree[VMM_DOF_N];
                 }
                 if (st == VMM_OK)
                     st = vmm_invdyn_rows_sample(feat, lab, &sys->model, id->nfree,
@@ -595,20 +693,22 @@ int vmm_identify_regress_x(vmm_model *model, vmm_lsq_result *reg, double *r2, si
                                                 id->tied_idx, sq);
                 if (st != VMM_OK) {
                     /* the block's earlier samples first */
-                    if (nb && block_flush(id, zb, nb, brun, bidx, data, err)) goto done;
+                    if (nb && block_flush(id, yn, zb, nb, brun, bidx, data, err)) goto done;
                     vmm_err_set(err, "%s: sample %zu (t = %g s): inverse dynamics: %s", data[r].name, i,
                                 data[r].t[i], vmm_status_str(st));
                     goto done;
                 }
+                if (yn) yn_row(zb + VMM_DOF_Y * BLOCK * VMM_LSQ_MAX_COLS + nb * yn->nc, yn, scr);
                 brun[nb] = r;
                 bidx[nb] = i;
                 nused++;
                 if (++nb == BLOCK) {
-                    if (block_flush(id, zb, nb, brun, bidx, data, err)) goto done;
+                    if (block_flush(id, yn, zb, nb, brun, bidx, data, err)) goto done;
                     nb = 0;
                 }
             }
-        if (nb && block_flush(id, zb, nb, brun, bidx, data, err)) goto done;
+        if (nb && block_flush(id, yn, zb, nb, brun, bidx, data, err)) goto done;
+        if (yn) yn_split(id, yn);
         id->nslow = ntot - nused;
         if (nused == 0) {
             vmm_err_set(err, "no sample above the minimum speed");
@@ -707,6 +807,7 @@ int vmm_identify_regress_x(vmm_model *model, vmm_lsq_result *reg, double *r2, si
 done:
     free(sys);
     free(id);
+    free(yn_acc);
     free(tab);
     free(used);
     free(zb);
