@@ -119,9 +119,24 @@ void vmm_identify_result_free(vmm_identify_result *r)
  * sample, 128 MiB at most); a longer run's are recomputed, with the same bits. */
 #define KEEP_PRED_MAX ((size_t)128 * 1024 * 1024 / 504)
 
+/* vmm_smoothed_run_filter with the run's median sample interval given (h_median > 0: as the
+ * filter would find it, used when the settings leave h to the median) and returned (*h_out, the
+ * interval the filter used; may be NULL): a later pass over the same run does not sort its
+ * intervals again. */
+static int smoothed_run_filter_h(vmm_smoothed_run *data, const vmm_run *run, const char *name,
+                                 const vmm_system *sys, const vmm_filter_settings *s, double trim,
+                                 double acc_span, int need_thrust, double h_median, double *h_out, vmm_err *err);
+
 int vmm_smoothed_run_filter(vmm_smoothed_run *data, const vmm_run *run, const char *name,
                             const vmm_system *sys, const vmm_filter_settings *s, double trim, double acc_span,
                             int need_thrust, vmm_err *err)
+{
+    return smoothed_run_filter_h(data, run, name, sys, s, trim, acc_span, need_thrust, 0, NULL, err);
+}
+
+static int smoothed_run_filter_h(vmm_smoothed_run *data, const vmm_run *run, const char *name,
+                                 const vmm_system *sys, const vmm_filter_settings *s, double trim,
+                                 double acc_span, int need_thrust, double h_median, double *h_out, vmm_err *err)
 {
     size_t i0, i1;
     static const char *const req[] = {"time", "x0", "y0", "psi", "delta", NULL};
@@ -169,6 +184,7 @@ int vmm_smoothed_run_filter(vmm_smoothed_run *data, const vmm_run *run, const ch
     fs = *s;
     fs.keep_pred = n <= KEEP_PRED_MAX;
     fs.acc_span = acc_span > 0 ? acc_span : 0;
+    if (!(fs.h > 0) && h_median > 0) fs.h = h_median; /* the same value vmm_filter_run would find */
     vmm_filter_result_init(&fr);
     if (vmm_filter_run(&fr, data->t, z, data->c, n, vmm_system_f, sys, &fs, err)) {
         free(z);
@@ -176,6 +192,7 @@ int vmm_smoothed_run_filter(vmm_smoothed_run *data, const vmm_run *run, const ch
         vmm_smoothed_run_free(data);
         return vmm_err_prefix_run(err, name, run);
     }
+    if (h_out) *h_out = fr.h;
     free(z);
     data->name = name;
     /* the samples more than trim seconds from both ends */
@@ -1002,6 +1019,7 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
     vmm_system *sys = NULL;
     vmm_status st;
     size_t r;
+    double *h_median = NULL; /* [nruns] each run's median sample interval once found, else 0 */
     int pass, rc = -1;
     double t0;
     if (nruns == 0) return vmm_err_set(err, "no runs given");
@@ -1023,6 +1041,7 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
                       (vmm_model_init(&fk, o->filter_kind, ship) == VMM_OK && vmm_model_uses_thrust(&fk));
     }
     res->data = calloc(nruns, sizeof *res->data);
+    h_median = calloc(nruns, sizeof *h_median); /* NULL: each pass finds it again */
     treg = malloc(3 * sizeof *treg);
     sys = malloc(sizeof *sys);
     if (!res->data || !treg || !sys) {
@@ -1052,11 +1071,14 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
             if (o->progress)
                 fprintf(stderr, "pass %d/%d: filtering %s (%zu/%zu) with the %s\n", pass, o->passes, names[r],
                         r + 1, nruns, vmm_model_kind_name(fmodel.kind));
-            if (vmm_smoothed_run_filter(&res->data[r], runs[r], names[r], sys, s, o->trim, o->acc_span,
-                                        need_thrust, err)) {
+            double hr = 0;
+            if (smoothed_run_filter_h(&res->data[r], runs[r], names[r], sys, s, o->trim, o->acc_span,
+                                      need_thrust, h_median ? h_median[r] : 0, &hr, err)) {
                 vmm_err_prefix(err, "pass %d", pass);
                 goto done;
             }
+            /* the median interval of the run, for the later passes (the same times) */
+            if (h_median && !(s->h > 0)) h_median[r] = hr;
         }
         res->t_filter += vmm_wall_seconds() - t0;
         res->filter_model = fmodel;
@@ -1130,6 +1152,7 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
     if (o->output_error && refine(res, ship, runs, names, nruns, o, err)) goto done;
     rc = 0;
 done:
+    free(h_median);
     free(treg);
     free(sys);
     if (rc) vmm_identify_result_free(res);
