@@ -593,11 +593,39 @@ static int block_flush(vmm_invdyn_reg *id, yn_share *yn, const vmm_real *zb, siz
     return vmm_err_set(err, "regression: accumulation: %s", vmm_status_str(VMM_ENONFINITE));
 }
 
+/* The sample table of the regressions of one identification: allocated by the first (sized
+ * for the largest, tab_want values, when it knows) and reused by the later ones, both passes,
+ * instead of one fresh allocation each (whose first touches cost a page fault per 4 KiB). */
+typedef struct regress_ws {
+    vmm_real *tab;
+    size_t tab_cap;  /* values */
+    size_t tab_want; /* values to allocate at least (0: what the regression needs) */
+} regress_ws;
+
+static int regress_impl(vmm_model *model, vmm_lsq_result *reg, double *r2, size_t *nsamples, size_t *nslow,
+                        const vmm_ship *ship, vmm_model_kind kind, const vmm_model *am_model,
+                        vmm_thrust_source src, const vmm_smoothed_run *data, size_t nruns, double rank_tol,
+                        int drop_collinear, char *note, size_t note_size, vmm_regress_extra *ex,
+                        regress_ws *ws, vmm_err *err);
+
 int vmm_identify_regress_x(vmm_model *model, vmm_lsq_result *reg, double *r2, size_t *nsamples, size_t *nslow,
                            const vmm_ship *ship, vmm_model_kind kind, const vmm_model *am_model,
                            vmm_thrust_source src, const vmm_smoothed_run *data, size_t nruns, double rank_tol,
                            int drop_collinear, char *note, size_t note_size, vmm_regress_extra *ex,
                            vmm_err *err)
+{
+    regress_ws ws = {NULL, 0, 0};
+    int rc = regress_impl(model, reg, r2, nsamples, nslow, ship, kind, am_model, src, data, nruns, rank_tol,
+                          drop_collinear, note, note_size, ex, &ws, err);
+    free(ws.tab);
+    return rc;
+}
+
+static int regress_impl(vmm_model *model, vmm_lsq_result *reg, double *r2, size_t *nsamples, size_t *nslow,
+                        const vmm_ship *ship, vmm_model_kind kind, const vmm_model *am_model,
+                        vmm_thrust_source src, const vmm_smoothed_run *data, size_t nruns, double rank_tol,
+                        int drop_collinear, char *note, size_t note_size, vmm_regress_extra *ex,
+                        regress_ws *ws, vmm_err *err)
 {
     const vmm_captive *cap = ex ? ex->captive : NULL;
     double cw[3] = {1, 1, 1}, cssr[3] = {0, 0, 0};
@@ -640,8 +668,8 @@ int vmm_identify_regress_x(vmm_model *model, vmm_lsq_result *reg, double *r2, si
         } else {
             vmm_regress_extra pre = *ex;
             pre.weight = 1;
-            if (vmm_identify_regress_x(model, reg, NULL, NULL, NULL, ship, kind, am_model, src, data, nruns,
-                                       rank_tol, drop_collinear, NULL, 0, &pre, err))
+            if (regress_impl(model, reg, NULL, NULL, NULL, ship, kind, am_model, src, data, nruns, rank_tol,
+                             drop_collinear, NULL, 0, &pre, ws, err))
                 return vmm_err_prefix(err, "preliminary solve for the captive weights");
             memcpy(cw, pre.w_next, sizeof cw);
         }
@@ -653,11 +681,17 @@ int vmm_identify_regress_x(vmm_model *model, vmm_lsq_result *reg, double *r2, si
     for (r = 0; r < nruns; r++) ntot += data[r].n;
     if (sys && vmm_system_init(sys, ship, &tmpl, src) == VMM_OK) ns = vmm_invdyn_sample_size(&tmpl);
     if (ntot && ns && ntot <= (ex && ex->table_max ? ex->table_max : TABLE_MAX) / (ns * sizeof *tab)) {
-        tab = malloc(ntot * ns * sizeof *tab);
-        if (!tab) {
-            vmm_err_set(err, "out of memory");
-            goto done;
+        if (ws->tab_cap < ntot * ns) {
+            size_t want = ws->tab_want > ntot * ns ? ws->tab_want : ntot * ns;
+            free(ws->tab);
+            ws->tab_cap = 0;
+            if (!(ws->tab = malloc(want * sizeof *ws->tab))) {
+                vmm_err_set(err, "out of memory");
+                goto done;
+            }
+            ws->tab_cap = want;
         }
+        tab = ws->tab;
     }
     used = malloc(ntot ? ntot : 1);
     zb = malloc(3 * BLOCK * VMM_LSQ_MAX_COLS * sizeof *zb);
@@ -825,7 +859,6 @@ done:
     free(sys);
     free(id);
     free(yn_acc);
-    free(tab);
     free(used);
     free(zb);
     return rc;
@@ -1020,6 +1053,7 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
     vmm_status st;
     size_t r;
     double *h_median = NULL; /* [nruns] each run's median sample interval once found, else 0 */
+    regress_ws ws = {NULL, 0, 0};
     int pass, rc = -1;
     double t0;
     if (nruns == 0) return vmm_err_set(err, "no runs given");
@@ -1086,9 +1120,19 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
         if (o->progress)
             fprintf(stderr, "pass %d/%d: regression (%s)\n", pass, o->passes,
                     vmm_model_kind_name(target.kind));
-        if (vmm_identify_regress_x(&res->model, res->reg, res->r2, &res->nsamples, &res->nslow, ship, o->kind,
-                                   &init, o->thrust_source, res->data, nruns, o->rank_tol, o->drop_collinear,
-                                   res->dropped, sizeof res->dropped, &ex, err)) {
+        if (!ws.tab_want) {
+            /* the table for the largest of the regressions to come, allocated once */
+            vmm_model fk;
+            size_t ntot = 0, ns = vmm_invdyn_sample_size(&target);
+            for (r = 0; r < nruns; r++) ntot += res->data[r].n;
+            if (o->passes > 1 && o->filter_kind != o->kind && vmm_model_init(&fk, o->filter_kind, ship) == VMM_OK &&
+                vmm_invdyn_sample_size(&fk) > ns)
+                ns = vmm_invdyn_sample_size(&fk);
+            ws.tab_want = ntot * ns;
+        }
+        if (regress_impl(&res->model, res->reg, res->r2, &res->nsamples, &res->nslow, ship, o->kind, &init,
+                         o->thrust_source, res->data, nruns, o->rank_tol, o->drop_collinear, res->dropped,
+                         sizeof res->dropped, &ex, &ws, err)) {
             regress_err_line(err, res->data, runs, names, nruns);
             vmm_err_prefix(err, "pass %d", pass);
             goto done;
@@ -1103,9 +1147,9 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
         if (pass < o->passes) {
             if (o->filter_kind == o->kind) {
                 fmodel = res->model;
-            } else if (vmm_identify_regress(&tmp, treg, NULL, NULL, NULL, ship, o->filter_kind, &init,
-                                            o->thrust_source, res->data, nruns, o->rank_tol, 1, fdropped,
-                                            sizeof fdropped, err)) {
+            } else if (regress_impl(&tmp, treg, NULL, NULL, NULL, ship, o->filter_kind, &init, o->thrust_source,
+                                    res->data, nruns, o->rank_tol, 1, fdropped, sizeof fdropped, NULL, &ws,
+                                    err)) {
                 snprintf(res->warning, sizeof res->warning,
                          "pass %d: the %s could not be identified for filtering (%.120s); filtering with the "
                          "%s instead",
@@ -1130,6 +1174,10 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
                 snprintf(res->filter_dropped, sizeof res->filter_dropped, "%s", fdropped);
             }
         }
+        /* (the table is not kept through the next pass's filtering) */
+        free(ws.tab);
+        ws.tab = NULL;
+        ws.tab_cap = ws.tab_want = 0;
         res->t_regress += vmm_wall_seconds() - t0;
     }
     {
@@ -1152,6 +1200,7 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
     if (o->output_error && refine(res, ship, runs, names, nruns, o, err)) goto done;
     rc = 0;
 done:
+    free(ws.tab);
     free(h_median);
     free(treg);
     free(sys);
