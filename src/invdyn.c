@@ -26,7 +26,7 @@ vmm_status vmm_invdyn(vmm_real *forces, vmm_real *prime, const vmm_system *sys, 
     udp = a[0] * L / V2;
     vdp = a[1] * L / V2;
     rdp = a[2] * L * L / V2;
-    if (vmm_model_uses_thrust(&sys->model)) {
+    if (sys->uses_thrust) { /* vmm_model_uses_thrust(&sys->model), from vmm_system_init */
         st = vmm_system_thrust(&T, sys, x, c);
         if (st != VMM_OK) return st;
         if (!VMM_ISFINITE(T)) return VMM_ENONFINITE;
