@@ -596,11 +596,44 @@ static int block_flush(vmm_invdyn_reg *id, yn_share *yn, const vmm_real *zb, siz
 /* The sample table of the regressions of one identification: allocated by the first (sized
  * for the largest, tab_want values, when it knows) and reused by the later ones, both passes,
  * instead of one fresh allocation each (whose first touches cost a page fault per 4 KiB). */
+typedef struct reduce_memo reduce_memo;
 typedef struct regress_ws {
     vmm_real *tab;
-    size_t tab_cap;  /* values */
-    size_t tab_want; /* values to allocate at least (0: what the regression needs) */
+    size_t tab_cap;     /* values */
+    size_t tab_want;    /* values to allocate at least (0: what the regression needs) */
+    reduce_memo *memo;  /* the structural reductions done so far (NULL: none kept) */
 } regress_ws;
+
+/* The structural reductions of the templates an identification regresses (the target's and the
+ * filter model's, the same in every pass): vmm_identify_structural_reduce is deterministic, so
+ * a template seen before gets the result it got then. */
+#define MEMO_MAX 2
+struct reduce_memo {
+    int n;
+    vmm_model in[MEMO_MAX], out[MEMO_MAX];
+    char note[MEMO_MAX][256];
+};
+
+/* vmm_identify_structural_reduce(tmpl, note, nsize) through memo (may be NULL). */
+static int structural_reduce_memo(vmm_model *tmpl, char *note, size_t nsize, reduce_memo *memo)
+{
+    int i;
+    if (memo)
+        for (i = 0; i < memo->n; i++)
+            if (!memcmp(&memo->in[i], tmpl, sizeof *tmpl)) {
+                *tmpl = memo->out[i];
+                if (note && nsize) snprintf(note, nsize, "%s", memo->note[i]);
+                return 0;
+            }
+    if (!memo || memo->n == MEMO_MAX) return vmm_identify_structural_reduce(tmpl, note, nsize);
+    i = memo->n;
+    memo->in[i] = *tmpl;
+    if (vmm_identify_structural_reduce(tmpl, memo->note[i], sizeof memo->note[i])) return -1;
+    memo->out[i] = *tmpl;
+    memo->n++;
+    if (note && nsize) snprintf(note, nsize, "%s", memo->note[i]);
+    return 0;
+}
 
 static int regress_impl(vmm_model *model, vmm_lsq_result *reg, double *r2, size_t *nsamples, size_t *nslow,
                         const vmm_ship *ship, vmm_model_kind kind, const vmm_model *am_model,
@@ -614,7 +647,7 @@ int vmm_identify_regress_x(vmm_model *model, vmm_lsq_result *reg, double *r2, si
                            int drop_collinear, char *note, size_t note_size, vmm_regress_extra *ex,
                            vmm_err *err)
 {
-    regress_ws ws = {NULL, 0, 0};
+    regress_ws ws = {NULL, 0, 0, NULL};
     int rc = regress_impl(model, reg, r2, nsamples, nslow, ship, kind, am_model, src, data, nruns, rank_tol,
                           drop_collinear, note, note_size, ex, &ws, err);
     free(ws.tab);
@@ -656,7 +689,7 @@ static int regress_impl(vmm_model *model, vmm_lsq_result *reg, double *r2, size_
     tmpl.Nrdot = am_model->Nrdot;
     if (ex && ex->free_terms && select_terms(&tmpl, ex->free_terms, err))
         return -1; /* the selection first: the structural reduction sees only the chosen terms */
-    if (vmm_identify_structural_reduce(&tmpl, dropped, sizeof dropped))
+    if (structural_reduce_memo(&tmpl, dropped, sizeof dropped, ws->memo))
         return vmm_err_set(err, "out of memory");
     if (note && note_size) snprintf(note, note_size, "%s", dropped);
     if (cap) {
@@ -1053,7 +1086,7 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
     vmm_status st;
     size_t r;
     double *h_median = NULL; /* [nruns] each run's median sample interval once found, else 0 */
-    regress_ws ws = {NULL, 0, 0};
+    regress_ws ws = {NULL, 0, 0, NULL};
     int pass, rc = -1;
     double t0;
     if (nruns == 0) return vmm_err_set(err, "no runs given");
@@ -1076,6 +1109,8 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
     }
     res->data = calloc(nruns, sizeof *res->data);
     h_median = calloc(nruns, sizeof *h_median); /* NULL: each pass finds it again */
+    ws.memo = malloc(sizeof *ws.memo);            /* NULL: each regression reduces again */
+    if (ws.memo) ws.memo->n = 0;
     treg = malloc(3 * sizeof *treg);
     sys = malloc(sizeof *sys);
     if (!res->data || !treg || !sys) {
@@ -1201,6 +1236,7 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
     rc = 0;
 done:
     free(ws.tab);
+    free(ws.memo);
     free(h_median);
     free(treg);
     free(sys);
