@@ -538,7 +538,8 @@ int vmm_filter_run(vmm_filter_result *res, const double *t, const double *z, con
         if (keep && k) pack6(VMM_PACKED_AT(Ppk, k), Pp);
         memcpy(VMM_STATE_AT(res->x, k), ekf.x, sizeof ekf.x);
         pack6(VMM_PACKED_AT(res->Pup, k), ekf.P);
-        diag6(VMM_STATE_AT(res->Pdiag, k), ekf.P);
+        /* (the smoother writes the variances of every sample but the last) */
+        if (s->forward_only || k == n - 1) diag6(VMM_STATE_AT(res->Pdiag, k), ekf.P);
     }
     res->n_accepted = ekf.n_accepted;
     res->n_rejected = ekf.n_rejected;
