@@ -602,7 +602,81 @@ typedef struct regress_ws {
     size_t tab_cap;     /* values */
     size_t tab_want;    /* values to allocate at least (0: what the regression needs) */
     reduce_memo *memo;  /* the structural reductions done so far (NULL: none kept) */
+    /* The pass's shared samples (share_gather): share's samples (the filter model's, whose
+       terms include the target's) in tab and their statuses in share_st, filled by the first
+       regression of the pass that takes its own samples from them; the filter model's
+       regression then reads them instead of computing them again */
+    const vmm_system *share; /* NULL: nothing shared */
+    vmm_status *share_st;    /* [share_cap] */
+    size_t share_cap;
+    int share_filled;
 } regress_ws;
+
+/* 1 when the inverse dynamics of sys and sh are the same arithmetic on the same constants (the
+ * mass matrix, m', x_G', L, rho, the equations, the thrust): their forces are the same bits */
+static int same_forces(const vmm_system *sys, const vmm_system *sh)
+{
+    return sys->ship.L == sh->ship.L && sys->ship.rho == sh->ship.rho && sys->m_p == sh->m_p &&
+           sys->xG_p == sh->xG_p && sys->Mu == sh->Mu && sys->Mvv == sh->Mvv && sys->Mvr == sh->Mvr &&
+           sys->Mrv == sh->Mrv && sys->Mrr == sh->Mrr && sys->model.linear_eom == sh->model.linear_eom &&
+           sys->thrust_source == sh->thrust_source && (!sys->uses_thrust || sh->uses_thrust);
+}
+
+static int same_monomial(const vmm_monomial *a, const vmm_monomial *b)
+{
+    return a->u == b->u && a->v == b->v && a->r == b->r && a->delta == b->delta && a->thrust == b->thrust;
+}
+
+/* The columns of sh's sample (vmm_invdyn_sample) that hold sys's: map[k] for k < 3 + nX + nYN
+ * of sys; each monomial is the same product of the same powers (vmm_model_monomials), so the
+ * same bits. 0 when some term of sys is not among sh's or the forces differ. */
+static int share_map(size_t *map, const vmm_system *sys, const vmm_system *sh)
+{
+    const vmm_model *m = &sys->model, *ms = &sh->model;
+    size_t k, j;
+    if (!same_forces(sys, sh) || 3 + m->nX + m->nYN > VMM_INVDYN_SAMPLE_MAX) return 0;
+    for (k = 0; k < 3; k++) map[k] = k;
+    for (k = 0; k < m->nX; k++) {
+        for (j = 0; j < ms->nX && !same_monomial(&m->tX[k].e, &ms->tX[j].e); j++) {}
+        if (j == ms->nX) return 0;
+        map[3 + k] = 3 + j;
+    }
+    for (k = 0; k < m->nYN; k++) {
+        for (j = 0; j < ms->nYN && !same_monomial(&m->tYN[k].e, &ms->tYN[j].e); j++) {}
+        if (j == ms->nYN) return 0;
+        map[3 + m->nX + k] = 3 + ms->nX + j;
+    }
+    return 1;
+}
+
+/* 1 when sys's sample table is sh's, column for column */
+static int share_same(const vmm_system *sys, const vmm_system *sh)
+{
+    size_t k;
+    if (sys->model.nX != sh->model.nX || sys->model.nYN != sh->model.nYN || !same_forces(sys, sh) ||
+        sys->uses_thrust != sh->uses_thrust)
+        return 0;
+    for (k = 0; k < sys->model.nX; k++)
+        if (!same_monomial(&sys->model.tX[k].e, &sh->model.tX[k].e)) return 0;
+    for (k = 0; k < sys->model.nYN; k++)
+        if (!same_monomial(&sys->model.tYN[k].e, &sh->model.tYN[k].e)) return 0;
+    return 1;
+}
+
+/* Sample q (state x, accelerations a, controls c) of sys into s[ns] through the shared table:
+ * share's sample computed there first (unless filled), then sys's columns taken from it; where
+ * share's failed other than by speed, sys's computed (its own status). */
+static vmm_status share_gather(vmm_real *s, size_t ns, regress_ws *ws, const size_t *map, const vmm_system *sys,
+                               size_t q, const vmm_real *x, const vmm_real *a, const vmm_controls *c)
+{
+    size_t sns = vmm_invdyn_sample_size(&ws->share->model), k;
+    vmm_real *src = ws->tab + q * sns;
+    if (!ws->share_filled) ws->share_st[q] = vmm_invdyn_sample(src, ws->share, x, a, c);
+    if (ws->share_st[q] == VMM_ESPEED) return VMM_ESPEED;
+    if (ws->share_st[q] != VMM_OK) return vmm_invdyn_sample(s, sys, x, a, c);
+    for (k = 0; k < ns; k++) s[k] = src[map[k]];
+    return VMM_OK;
+}
 
 /* The structural reductions of the templates an identification regresses (the target's and the
  * filter model's, the same in every pass): vmm_identify_structural_reduce is deterministic, so
@@ -647,7 +721,7 @@ int vmm_identify_regress_x(vmm_model *model, vmm_lsq_result *reg, double *r2, si
                            int drop_collinear, char *note, size_t note_size, vmm_regress_extra *ex,
                            vmm_err *err)
 {
-    regress_ws ws = {NULL, 0, 0, NULL};
+    regress_ws ws = {NULL, 0, 0, NULL, NULL, NULL, 0, 0};
     int rc = regress_impl(model, reg, r2, nsamples, nslow, ship, kind, am_model, src, data, nruns, rank_tol,
                           drop_collinear, note, note_size, ex, &ws, err);
     free(ws.tab);
@@ -674,6 +748,10 @@ static int regress_impl(vmm_model *model, vmm_lsq_result *reg, double *r2, size_
     char dropped[256];
     vmm_real *tab = NULL, *zb = NULL, one[VMM_INVDYN_SAMPLE_MAX];
     vmm_real scr[2 * VMM_LSQ_MAX_COLS];
+    /* where the samples come from: our table (or computed each time without one), the shared
+       table filled by an earlier regression (ours), or ours taken from the shared ones */
+    enum { OWN, SHARE_FILLED, SHARE_GATHER } mode = OWN;
+    size_t smap[VMM_INVDYN_SAMPLE_MAX];
     unsigned char *used = NULL;
     size_t brun[BLOCK], bidx[BLOCK];
     if (ex && ex->target) {
@@ -713,6 +791,16 @@ static int regress_impl(vmm_model *model, vmm_lsq_result *reg, double *r2, size_
     yn_acc = malloc(sizeof *yn_acc);
     for (r = 0; r < nruns; r++) ntot += data[r].n;
     if (sys && vmm_system_init(sys, ship, &tmpl, src) == VMM_OK) ns = vmm_invdyn_sample_size(&tmpl);
+    if (sys && ns && ws->share && ntot <= ws->share_cap &&
+        ntot <= TABLE_MAX / (vmm_invdyn_sample_size(&ws->share->model) * sizeof *tab) && !(ex && ex->table_max)) {
+        /* the shared samples: ours are the shared ones (filled), or taken from them */
+        if (ws->share_filled && share_same(sys, ws->share)) mode = SHARE_FILLED;
+        else if (!ws->share_filled && share_same(sys, ws->share)) mode = OWN; /* fills it as usual */
+        else if (share_map(smap, sys, ws->share)) mode = SHARE_GATHER;
+    }
+    if (mode == SHARE_GATHER) {
+        ns = vmm_invdyn_sample_size(&ws->share->model); /* the table's */
+    }
     if (ntot && ns && ntot <= (ex && ex->table_max ? ex->table_max : TABLE_MAX) / (ns * sizeof *tab)) {
         if (ws->tab_cap < ntot * ns) {
             size_t want = ws->tab_want > ntot * ns ? ws->tab_want : ntot * ns;
@@ -725,6 +813,11 @@ static int regress_impl(vmm_model *model, vmm_lsq_result *reg, double *r2, size_
             ws->tab_cap = want;
         }
         tab = ws->tab;
+    }
+    if (mode == SHARE_GATHER) {
+        /* the shared table is not ours: our samples go through one */
+        ns = vmm_invdyn_sample_size(&tmpl);
+        tab = NULL;
     }
     used = malloc(ntot ? ntot : 1);
     zb = malloc(3 * BLOCK * VMM_LSQ_MAX_COLS * sizeof *zb);
@@ -751,7 +844,16 @@ static int regress_impl(vmm_model *model, vmm_lsq_result *reg, double *r2, size_
         for (r = 0; r < nruns; r++)
             for (i = 0; i < data[r].n; i++, q++) {
                 vmm_real *feat[3], *lab[3], *sq = tab ? tab + q * ns : one;
-                if (attempt == 0 || !tab) {
+                if (mode == SHARE_GATHER) {
+                    st = share_gather(one, ns, ws, smap, sys, q, VMM_STATE_AT(data[r].x, i),
+                                      VMM_ACC_AT(data[r].acc, i), &data[r].c[i]);
+                    if (attempt == 0) used[q] = st == VMM_OK;
+                    if (st == VMM_ESPEED) continue;
+                } else if (mode == SHARE_FILLED && attempt == 0) {
+                    st = ws->share_st[q];
+                    used[q] = st == VMM_OK;
+                    if (st == VMM_ESPEED) continue;
+                } else if (attempt == 0 || !tab) {
                     st = vmm_invdyn_sample(sq, sys, VMM_STATE_AT(data[r].x, i), VMM_ACC_AT(data[r].acc, i),
                                            &data[r].c[i]);
                     if (attempt == 0) used[q] = st == VMM_OK;
@@ -792,6 +894,7 @@ static int regress_impl(vmm_model *model, vmm_lsq_result *reg, double *r2, size_
                 }
             }
         if (nb && block_flush(id, yn, zb, nb, brun, bidx, data, err)) goto done;
+        if (mode == SHARE_GATHER) ws->share_filled = 1; /* every sample's, from the first attempt on */
         if (yn) yn_split(id, yn);
         id->nslow = ntot - nused;
         if (nused == 0) {
@@ -837,7 +940,11 @@ static int regress_impl(vmm_model *model, vmm_lsq_result *reg, double *r2, size_
             for (i = 0; i < data[r].n; i++, q++) {
                 vmm_real res3[3], lab[3];
                 if (!used[q]) continue;
-                if (tab) st = vmm_invdyn_residual_sample(res3, lab, model, tab + q * ns);
+                if (mode == SHARE_GATHER) {
+                    st = share_gather(one, ns, ws, smap, sys, q, VMM_STATE_AT(data[r].x, i),
+                                      VMM_ACC_AT(data[r].acc, i), &data[r].c[i]);
+                    if (st == VMM_OK) st = vmm_invdyn_residual_sample(res3, lab, model, one);
+                } else if (tab) st = vmm_invdyn_residual_sample(res3, lab, model, tab + q * ns);
                 else
                     st = vmm_invdyn_residual(res3, lab, sys, model, VMM_STATE_AT(data[r].x, i),
                                              VMM_ACC_AT(data[r].acc, i), &data[r].c[i]);
@@ -1086,7 +1193,8 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
     vmm_status st;
     size_t r;
     double *h_median = NULL; /* [nruns] each run's median sample interval once found, else 0 */
-    regress_ws ws = {NULL, 0, 0, NULL};
+    regress_ws ws = {NULL, 0, 0, NULL, NULL, NULL, 0, 0};
+    vmm_system *share_sys = NULL;
     int pass, rc = -1;
     double t0;
     if (nruns == 0) return vmm_err_set(err, "no runs given");
@@ -1111,6 +1219,13 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
     h_median = calloc(nruns, sizeof *h_median); /* NULL: each pass finds it again */
     ws.memo = malloc(sizeof *ws.memo);            /* NULL: each regression reduces again */
     if (ws.memo) ws.memo->n = 0;
+    {
+        size_t ntot = 0;
+        for (r = 0; r < nruns; r++) ntot += runs[r]->n; /* at least the smoothed samples */
+        share_sys = malloc(sizeof *share_sys);         /* NULL: nothing shared */
+        ws.share_st = malloc((ntot ? ntot : 1) * sizeof *ws.share_st);
+        ws.share_cap = ws.share_st ? ntot : 0;
+    }
     treg = malloc(3 * sizeof *treg);
     sys = malloc(sizeof *sys);
     if (!res->data || !treg || !sys) {
@@ -1155,6 +1270,21 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
         if (o->progress)
             fprintf(stderr, "pass %d/%d: regression (%s)\n", pass, o->passes,
                     vmm_model_kind_name(target.kind));
+        if (pass < o->passes && o->filter_kind != o->kind && share_sys && ws.share_st) {
+            /* the target's samples taken from the filter model's (computed once for both, when
+               its terms include the target's), the same added masses as the regressions' */
+            vmm_model fk;
+            ws.share = NULL;
+            if (vmm_model_init(&fk, o->filter_kind, ship) == VMM_OK) {
+                fk.Xudot = init.Xudot;
+                fk.Yvdot = init.Yvdot;
+                fk.Yrdot = init.Yrdot;
+                fk.Nvdot = init.Nvdot;
+                fk.Nrdot = init.Nrdot;
+                if (vmm_system_init(share_sys, ship, &fk, o->thrust_source) == VMM_OK) ws.share = share_sys;
+            }
+            ws.share_filled = 0;
+        }
         if (!ws.tab_want) {
             /* the table for the largest of the regressions to come, allocated once */
             vmm_model fk;
@@ -1213,6 +1343,8 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
         free(ws.tab);
         ws.tab = NULL;
         ws.tab_cap = ws.tab_want = 0;
+        ws.share = NULL;
+        ws.share_filled = 0;
         res->t_regress += vmm_wall_seconds() - t0;
     }
     {
@@ -1237,6 +1369,8 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
 done:
     free(ws.tab);
     free(ws.memo);
+    free(ws.share_st);
+    free(share_sys);
     free(h_median);
     free(treg);
     free(sys);
