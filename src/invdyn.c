@@ -125,20 +125,30 @@ vmm_status vmm_invdyn_rows_sample(vmm_real *const feat[3], vmm_real *const lab[3
     size_t k, j;
     int d;
     if (!feat || !lab || !m || !nfree || !free_idx || (ntied > 0 && !tied_idx) || !s) return VMM_EINVAL;
+    /* the features; the labels: each force minus its fixed terms in term order (X, then Y and
+       N in one loop over their shared monomials); Y's tied monomials */
     for (d = 0; d < 3; d++) {
-        /* the dof's flags, values and terms (vmm_model_flags_c, _coef_c, _nterms), per sample
-           without the calls */
-        const unsigned char *fl = d == VMM_DOF_X ? m->flagX : d == VMM_DOF_Y ? m->flagY : m->flagN;
-        const vmm_real *coef = d == VMM_DOF_X ? m->X : d == VMM_DOF_Y ? m->Y : m->N;
         const vmm_real *v = s + 3 + (d == VMM_DOF_X ? 0 : m->nX);
-        size_t n = d == VMM_DOF_X ? m->nX : m->nYN;
-        vmm_real y = s[d], *fd = feat[d], *ld = lab[d];
+        vmm_real *fd = feat[d];
         for (j = 0; j < nfree[d]; j++) fd[j] = v[free_idx[d][j]];
-        for (k = 0; k < n; k++)
-            if (fl[k] == VMM_TERM_FIXED) y -= coef[k] * v[k];
-        ld[0] = y;
-        if (d == VMM_DOF_Y)
-            for (j = 0; j < ntied; j++) ld[1 + j] = v[tied_idx[j]];
+    }
+    {
+        const vmm_real *v = s + 3;
+        vmm_real y = s[VMM_DOF_X];
+        for (k = 0; k < m->nX; k++)
+            if (m->flagX[k] == VMM_TERM_FIXED) y -= m->X[k] * v[k];
+        lab[VMM_DOF_X][0] = y;
+    }
+    {
+        const vmm_real *v = s + 3 + m->nX;
+        vmm_real yy = s[VMM_DOF_Y], yn = s[VMM_DOF_N];
+        for (k = 0; k < m->nYN; k++) {
+            if (m->flagY[k] == VMM_TERM_FIXED) yy -= m->Y[k] * v[k];
+            if (m->flagN[k] == VMM_TERM_FIXED) yn -= m->N[k] * v[k];
+        }
+        lab[VMM_DOF_Y][0] = yy;
+        lab[VMM_DOF_N][0] = yn;
+        for (j = 0; j < ntied; j++) lab[VMM_DOF_Y][1 + j] = v[tied_idx[j]];
     }
     return VMM_OK;
 }
@@ -246,7 +256,7 @@ vmm_status vmm_invdyn_reg_solve(vmm_model *model, vmm_lsq_result *res, vmm_dof *
 vmm_status vmm_invdyn_residual_sample(vmm_real *resid, vmm_real *label, const vmm_model *model,
                                       const vmm_real *s)
 {
-    vmm_real P[3];
+    vmm_real P[3], L[3];
     const vmm_real *v0, *v1;
     int d;
     size_t k;
@@ -254,28 +264,28 @@ vmm_status vmm_invdyn_residual_sample(vmm_real *resid, vmm_real *label, const vm
     if (model->nX > VMM_MAX_TERMS || model->nYN > VMM_MAX_TERMS) return VMM_ERANGE;
     v0 = s + 3;
     v1 = s + 3 + model->nX;
-    /* the model's forces summed from the monomials in vmm_model_forces' order */
+    /* the model's forces summed from the monomials in vmm_model_forces' order, and in the same
+       loop the labels: the force minus the terms that are not free, in term order */
     P[0] = P[1] = P[2] = VMM_R(0.0);
-    for (k = 0; k < model->nX; k++) P[0] += model->X[k] * v0[k];
+    L[0] = s[0];
+    L[1] = s[1];
+    L[2] = s[2];
+    for (k = 0; k < model->nX; k++) {
+        const vmm_real t = model->X[k] * v0[k];
+        P[0] += t;
+        if (model->flagX[k] != VMM_TERM_FREE) L[0] -= t;
+    }
     for (k = 0; k < model->nYN; k++) {
-        P[1] += model->Y[k] * v1[k];
-        P[2] += model->N[k] * v1[k];
+        const vmm_real ty = model->Y[k] * v1[k], tn = model->N[k] * v1[k];
+        P[1] += ty;
+        P[2] += tn;
+        if (model->flagY[k] != VMM_TERM_FREE) L[1] -= ty;
+        if (model->flagN[k] != VMM_TERM_FREE) L[2] -= tn;
     }
     if (!VMM_ISFINITE(P[0]) || !VMM_ISFINITE(P[1]) || !VMM_ISFINITE(P[2])) return VMM_ENONFINITE;
     for (d = 0; d < 3; d++) resid[d] = s[d] - P[d];
-    if (label) {
-        for (d = 0; d < 3; d++) {
-            const unsigned char *fl = d == VMM_DOF_X   ? model->flagX
-                                      : d == VMM_DOF_Y ? model->flagY
-                                                       : model->flagN;
-            const vmm_real *coef = d == VMM_DOF_X ? model->X : d == VMM_DOF_Y ? model->Y : model->N;
-            const vmm_real *v = d == VMM_DOF_X ? v0 : v1;
-            size_t n = d == VMM_DOF_X ? model->nX : model->nYN;
-            label[d] = s[d];
-            for (k = 0; k < n; k++)
-                if (fl[k] != VMM_TERM_FREE) label[d] -= coef[k] * v[k];
-        }
-    }
+    if (label)
+        for (d = 0; d < 3; d++) label[d] = L[d];
     return VMM_OK;
 }
 
