@@ -9,6 +9,9 @@
  *                          wPCC MAVMM, default settings, allocation included, the best of 10) on
  *                          the 20/20 zigzag here
  *   identify_total_over_filter_run      identify_total_per_sample (the mean of 5 identifications) / the above
+ *   identify_total_per_sample_K, identify_page_faults_K  identification K of the 5 (K = 1..5) and its
+ *                          minor page faults (first touches of fresh memory: the first ones pay
+ *                          for the heap's growth, the later ones reuse it)
  *   identify_total_best_over_filter_run the best of the 5 / the above (the same statistic as the
  *                          denominator's: on a shared machine the best of several is the least
  *                          disturbed)
