@@ -240,7 +240,10 @@ int vmm_identify_target(vmm_model *target, const vmm_ship *ship, const vmm_ident
  * of memory. Deterministic: the same template always gives the same result. */
 int vmm_identify_structural_reduce(vmm_model *tmpl, char *note, size_t nsize);
 
-/* The whole procedure over nruns runs (names for messages). -1 with err. */
+/* The whole procedure over nruns runs (names for messages). -1 with err. The regressions of one
+ * pass share one sample table (vmm_identify_regress), and where the filter model's terms include
+ * the target's (the AVMM's the MAVMM's) the target's samples are taken from the filter model's:
+ * the same results as separate vmm_identify_regress_x calls, bit for bit. */
 int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *const *runs,
                  const char *const *names, size_t nruns, const vmm_identify_opts *o, vmm_err *err);
 
