@@ -53,6 +53,26 @@ static void test_diff_span_window(void **state)
     for (i = 0; i < 7; i++) y[i] = 1.0 + 3.0 * tu[i];
     vmm_diff_span(dy, 1, y, 1, tu, 7, 0.03);
     for (i = 0; i < 7; i++) assert_close(dy[i], 3.0, 1e-9, 1e-9);
+    /* three interleaved series at once: each the same bits as its own call, windowed and not,
+       on uneven times (and n = 1, 2) */
+    {
+        double y3[21 * 3], d3[21 * 3], d1[21];
+        size_t nn[4] = {21, 2, 1, 3};
+        int j, s, q;
+        for (i = 0; i < 21; i++) {
+            t[i] = 0.125 * i + 0.01 * (i % 3);
+            for (j = 0; j < 3; j++) y3[3 * i + j] = sin((1 + j) * t[i]) + j;
+        }
+        for (q = 0; q < 4; q++)
+            for (s = 0; s < 3; s++) {
+                const double span = s == 0 ? 0 : s == 1 ? 0.5 : 0.01;
+                vmm_diff_span_m(d3, 3, y3, 3, 3, t, nn[q], span);
+                for (j = 0; j < 3; j++) {
+                    vmm_diff_span(d1, 1, y3 + j, 3, t, nn[q], span);
+                    for (i = 0; i < (int)nn[q]; i++) assert_true(d3[3 * i + j] == d1[i]);
+                }
+            }
+    }
     t[4] = t[3];
     assert_int_equal(vmm_check_times(t, 21, &err), -1);
     assert_int_equal(err.sample, 4);

@@ -372,7 +372,7 @@ int vmm_filter_accelerations(vmm_filter_result *res, double span)
     if (!v) return -1;
     for (i = 0; i < n; i++)
         for (j = 0; j < VMM_NV; j++) VMM_ACC_AT(v, i)[j] = (double)VMM_STATE_AT(res->x, i)[VMM_U + j];
-    for (j = 0; j < VMM_NV; j++) vmm_diff_span(res->acc + j, VMM_NV, v + j, VMM_NV, res->t, n, span);
+    vmm_diff_span_m(res->acc, VMM_NV, v, VMM_NV, VMM_NV, res->t, n, span);
     free(v);
     return 0;
 }

@@ -28,6 +28,10 @@ double vmm_median_dt(const double *t, size_t n);
  *   within +-span/2 of t[i], at least the neighbours (one-sided at the ends): the windowed
  *   difference that averages a smoother's sample-to-sample jitter. */
 void vmm_diff_span(double *dy, size_t ds, const double *y, size_t ys, const double *t, size_t n, double span);
+/* vmm_diff_span of m series at once: series j is y[i*ys + j], its derivative dy[i*ds + j]
+ * (j < m); the same values as m calls (the window found once per sample). */
+void vmm_diff_span_m(double *dy, size_t ds, const double *y, size_t ys, size_t m, const double *t, size_t n,
+                     double span);
 
 #ifdef __cplusplus
 }
