@@ -362,8 +362,8 @@ static void test_pipeline_noise_free(void **state)
             assert_true(id->ntied > 0 && id->nfree[VMM_DOF_Y] > 0); /* Y's tied columns are N's features */
             for (r = 0; r < res->nruns; r++)
                 for (k = 0; k < res->data[r].n; k++)
-                    if (vmm_invdyn_reg_add(id, VMM_STATE_AT(res->data[r].x, k), VMM_ACC_AT(res->data[r].acc, k),
-                                           &res->data[r].c[k]) == VMM_OK)
+                    if (vmm_invdyn_reg_add(id, VMM_STATE_AT(res->data[r].x, k),
+                                           VMM_ACC_AT(res->data[r].acc, k), &res->data[r].c[k]) == VMM_OK)
                         ngood++;
             assert_true(ngood > 10000);
             assert_int_equal(vmm_invdyn_reg_solve(&m3, g2, NULL, id, 0), VMM_OK);
@@ -371,7 +371,8 @@ static void test_pipeline_noise_free(void **state)
                 assert_memory_equal(vmm_model_coef_c(&m1, (vmm_dof)d), vmm_model_coef_c(&m3, (vmm_dof)d),
                                     vmm_model_nterms(&m1, (vmm_dof)d) * sizeof(vmm_real));
             print_message("MAVMM regression against one accumulator per dof: the same coefficients "
-                          "(%zu samples)\n", ngood);
+                          "(%zu samples)\n",
+                          ngood);
             free(sys);
             free(id);
         }

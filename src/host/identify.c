@@ -125,7 +125,8 @@ void vmm_identify_result_free(vmm_identify_result *r)
  * intervals again. */
 static int smoothed_run_filter_h(vmm_smoothed_run *data, const vmm_run *run, const char *name,
                                  const vmm_system *sys, const vmm_filter_settings *s, double trim,
-                                 double acc_span, int need_thrust, double h_median, double *h_out, vmm_err *err);
+                                 double acc_span, int need_thrust, double h_median, double *h_out,
+                                 vmm_err *err);
 
 int vmm_smoothed_run_filter(vmm_smoothed_run *data, const vmm_run *run, const char *name,
                             const vmm_system *sys, const vmm_filter_settings *s, double trim, double acc_span,
@@ -136,7 +137,8 @@ int vmm_smoothed_run_filter(vmm_smoothed_run *data, const vmm_run *run, const ch
 
 static int smoothed_run_filter_h(vmm_smoothed_run *data, const vmm_run *run, const char *name,
                                  const vmm_system *sys, const vmm_filter_settings *s, double trim,
-                                 double acc_span, int need_thrust, double h_median, double *h_out, vmm_err *err)
+                                 double acc_span, int need_thrust, double h_median, double *h_out,
+                                 vmm_err *err)
 {
     size_t i0, i1;
     static const char *const req[] = {"time", "x0", "y0", "psi", "delta", NULL};
@@ -484,11 +486,11 @@ static void regress_err_line(vmm_err *err, const vmm_smoothed_run *data, const v
  * union of their columns (each monomial once, Y's label, N's label) are accumulated once and
  * each dof's Gram matrix is taken from it (yn_split). */
 typedef struct yn_share {
-    vmm_lsq acc;                        /* the union's Gram matrix (p + nl = nc; never solved) */
-    size_t nc, ncy, ncn;                /* columns of the union, of Y's rows, of N's rows */
-    size_t off[VMM_LSQ_MAX_COLS];       /* union column c = the row scratch's value off[c] */
-    size_t mapy[VMM_LSQ_MAX_COLS];      /* Y's column i = union column mapy[i] */
-    size_t mapn[VMM_LSQ_MAX_COLS];      /* N's column i = union column mapn[i] */
+    vmm_lsq acc;                   /* the union's Gram matrix (p + nl = nc; never solved) */
+    size_t nc, ncy, ncn;           /* columns of the union, of Y's rows, of N's rows */
+    size_t off[VMM_LSQ_MAX_COLS];  /* union column c = the row scratch's value off[c] */
+    size_t mapy[VMM_LSQ_MAX_COLS]; /* Y's column i = union column mapy[i] */
+    size_t mapn[VMM_LSQ_MAX_COLS]; /* N's column i = union column mapn[i] */
 } yn_share;
 
 /* The union column of key (a monomial index, or VMM_MAX_TERMS + 0/1 for Y's/N's label), added
@@ -599,9 +601,9 @@ static int block_flush(vmm_invdyn_reg *id, yn_share *yn, const vmm_real *zb, siz
 typedef struct reduce_memo reduce_memo;
 typedef struct regress_ws {
     vmm_real *tab;
-    size_t tab_cap;     /* values */
-    size_t tab_want;    /* values to allocate at least (0: what the regression needs) */
-    reduce_memo *memo;  /* the structural reductions done so far (NULL: none kept) */
+    size_t tab_cap;    /* values */
+    size_t tab_want;   /* values to allocate at least (0: what the regression needs) */
+    reduce_memo *memo; /* the structural reductions done so far (NULL: none kept) */
     /* The pass's shared samples (share_gather): share's samples (the filter model's, whose
        terms include the target's) in tab and their statuses in share_st, filled by the first
        regression of the pass that takes its own samples from them; the filter model's
@@ -666,8 +668,9 @@ static int share_same(const vmm_system *sys, const vmm_system *sh)
 /* Sample q (state x, accelerations a, controls c) of sys into s[ns] through the shared table:
  * share's sample computed there first (unless filled), then sys's columns taken from it; where
  * share's failed other than by speed, sys's computed (its own status). */
-static vmm_status share_gather(vmm_real *s, size_t ns, regress_ws *ws, const size_t *map, const vmm_system *sys,
-                               size_t q, const vmm_real *x, const vmm_real *a, const vmm_controls *c)
+static vmm_status share_gather(vmm_real *s, size_t ns, regress_ws *ws, const size_t *map,
+                               const vmm_system *sys, size_t q, const vmm_real *x, const vmm_real *a,
+                               const vmm_controls *c)
 {
     size_t sns = vmm_invdyn_sample_size(&ws->share->model), k;
     vmm_real *src = ws->tab + q * sns;
@@ -792,7 +795,8 @@ static int regress_impl(vmm_model *model, vmm_lsq_result *reg, double *r2, size_
     for (r = 0; r < nruns; r++) ntot += data[r].n;
     if (sys && vmm_system_init(sys, ship, &tmpl, src) == VMM_OK) ns = vmm_invdyn_sample_size(&tmpl);
     if (sys && ns && ws->share && ntot <= ws->share_cap &&
-        ntot <= TABLE_MAX / (vmm_invdyn_sample_size(&ws->share->model) * sizeof *tab) && !(ex && ex->table_max)) {
+        ntot <= TABLE_MAX / (vmm_invdyn_sample_size(&ws->share->model) * sizeof *tab) &&
+        !(ex && ex->table_max)) {
         /* the shared samples: ours are the shared ones (filled), or taken from them */
         if (ws->share_filled && share_same(sys, ws->share)) mode = SHARE_FILLED;
         else if (!ws->share_filled && share_same(sys, ws->share)) mode = OWN; /* fills it as usual */
@@ -1217,12 +1221,12 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
     }
     res->data = calloc(nruns, sizeof *res->data);
     h_median = calloc(nruns, sizeof *h_median); /* NULL: each pass finds it again */
-    ws.memo = malloc(sizeof *ws.memo);            /* NULL: each regression reduces again */
+    ws.memo = malloc(sizeof *ws.memo);          /* NULL: each regression reduces again */
     if (ws.memo) ws.memo->n = 0;
     {
         size_t ntot = 0;
         for (r = 0; r < nruns; r++) ntot += runs[r]->n; /* at least the smoothed samples */
-        share_sys = malloc(sizeof *share_sys);         /* NULL: nothing shared */
+        share_sys = malloc(sizeof *share_sys);          /* NULL: nothing shared */
         ws.share_st = malloc((ntot ? ntot : 1) * sizeof *ws.share_st);
         ws.share_cap = ws.share_st ? ntot : 0;
     }
@@ -1290,8 +1294,8 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
             vmm_model fk;
             size_t ntot = 0, ns = vmm_invdyn_sample_size(&target);
             for (r = 0; r < nruns; r++) ntot += res->data[r].n;
-            if (o->passes > 1 && o->filter_kind != o->kind && vmm_model_init(&fk, o->filter_kind, ship) == VMM_OK &&
-                vmm_invdyn_sample_size(&fk) > ns)
+            if (o->passes > 1 && o->filter_kind != o->kind &&
+                vmm_model_init(&fk, o->filter_kind, ship) == VMM_OK && vmm_invdyn_sample_size(&fk) > ns)
                 ns = vmm_invdyn_sample_size(&fk);
             ws.tab_want = ntot * ns;
         }
@@ -1312,9 +1316,9 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
         if (pass < o->passes) {
             if (o->filter_kind == o->kind) {
                 fmodel = res->model;
-            } else if (regress_impl(&tmp, treg, NULL, NULL, NULL, ship, o->filter_kind, &init, o->thrust_source,
-                                    res->data, nruns, o->rank_tol, 1, fdropped, sizeof fdropped, NULL, &ws,
-                                    err)) {
+            } else if (regress_impl(&tmp, treg, NULL, NULL, NULL, ship, o->filter_kind, &init,
+                                    o->thrust_source, res->data, nruns, o->rank_tol, 1, fdropped,
+                                    sizeof fdropped, NULL, &ws, err)) {
                 snprintf(res->warning, sizeof res->warning,
                          "pass %d: the %s could not be identified for filtering (%.120s); filtering with the "
                          "%s instead",

@@ -85,8 +85,8 @@ void vmm_diff_span_m(double *dy, size_t ds, const double *y, size_t ys, size_t m
             y0 = y[(n - 3) * ys];
             y1 = y[(n - 2) * ys];
             y2 = y[(n - 1) * ys];
-            dy[(n - 1) * ds] =
-                h2 / (h1 * (h1 + h2)) * y0 - (h1 + h2) / (h1 * h2) * y1 + (2 * h2 + h1) / (h2 * (h1 + h2)) * y2;
+            dy[(n - 1) * ds] = h2 / (h1 * (h1 + h2)) * y0 - (h1 + h2) / (h1 * h2) * y1 +
+                               (2 * h2 + h1) / (h2 * (h1 + h2)) * y2;
         }
     }
 }
