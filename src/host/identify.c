@@ -119,9 +119,26 @@ void vmm_identify_result_free(vmm_identify_result *r)
  * sample, 128 MiB at most); a longer run's are recomputed, with the same bits. */
 #define KEEP_PRED_MAX ((size_t)128 * 1024 * 1024 / 504)
 
+/* vmm_smoothed_run_filter with the run's median sample interval given (h_median > 0: as the
+ * filter would find it, used when the settings leave h to the median) and returned (*h_out, the
+ * interval the filter used; may be NULL): a later pass over the same run does not sort its
+ * intervals again. */
+static int smoothed_run_filter_h(vmm_smoothed_run *data, const vmm_run *run, const char *name,
+                                 const vmm_system *sys, const vmm_filter_settings *s, double trim,
+                                 double acc_span, int need_thrust, double h_median, double *h_out,
+                                 vmm_err *err);
+
 int vmm_smoothed_run_filter(vmm_smoothed_run *data, const vmm_run *run, const char *name,
                             const vmm_system *sys, const vmm_filter_settings *s, double trim, double acc_span,
                             int need_thrust, vmm_err *err)
+{
+    return smoothed_run_filter_h(data, run, name, sys, s, trim, acc_span, need_thrust, 0, NULL, err);
+}
+
+static int smoothed_run_filter_h(vmm_smoothed_run *data, const vmm_run *run, const char *name,
+                                 const vmm_system *sys, const vmm_filter_settings *s, double trim,
+                                 double acc_span, int need_thrust, double h_median, double *h_out,
+                                 vmm_err *err)
 {
     size_t i0, i1;
     static const char *const req[] = {"time", "x0", "y0", "psi", "delta", NULL};
@@ -169,6 +186,7 @@ int vmm_smoothed_run_filter(vmm_smoothed_run *data, const vmm_run *run, const ch
     fs = *s;
     fs.keep_pred = n <= KEEP_PRED_MAX;
     fs.acc_span = acc_span > 0 ? acc_span : 0;
+    if (!(fs.h > 0) && h_median > 0) fs.h = h_median; /* the same value vmm_filter_run would find */
     vmm_filter_result_init(&fr);
     if (vmm_filter_run(&fr, data->t, z, data->c, n, vmm_system_f, sys, &fs, err)) {
         free(z);
@@ -176,6 +194,7 @@ int vmm_smoothed_run_filter(vmm_smoothed_run *data, const vmm_run *run, const ch
         vmm_smoothed_run_free(data);
         return vmm_err_prefix_run(err, name, run);
     }
+    if (h_out) *h_out = fr.h;
     free(z);
     data->name = name;
     /* the samples more than trim seconds from both ends */
@@ -461,23 +480,109 @@ static void regress_err_line(vmm_err *err, const vmm_smoothed_run *data, const v
  * they are needed, with the same bits. */
 #define TABLE_MAX ((size_t)128 * 1024 * 1024)
 
-/* Adds the nb rows of each dof's block (zb + d BLOCK VMM_LSQ_MAX_COLS: rows of p + nl values,
- * packed; row k of sample bidx[k] of data[brun[k]]) to its accumulator. A block with a
- * non-finite value: -1, err naming the sample of its first such row. */
-static int block_flush(vmm_invdyn_reg *id, const vmm_real *zb, size_t nb, const size_t *brun,
+/* The Y and N equations of the ship models regress on the same monomials (tYN): Y on its free
+ * terms with its tied terms' monomials as labels, N on its free terms, which are mostly the
+ * same columns. Their normal equations then share most of their Gram matrix: the rows of the
+ * union of their columns (each monomial once, Y's label, N's label) are accumulated once and
+ * each dof's Gram matrix is taken from it (yn_split). */
+typedef struct yn_share {
+    vmm_lsq acc;                   /* the union's Gram matrix (p + nl = nc; never solved) */
+    size_t nc, ncy, ncn;           /* columns of the union, of Y's rows, of N's rows */
+    size_t off[VMM_LSQ_MAX_COLS];  /* union column c = the row scratch's value off[c] */
+    size_t mapy[VMM_LSQ_MAX_COLS]; /* Y's column i = union column mapy[i] */
+    size_t mapn[VMM_LSQ_MAX_COLS]; /* N's column i = union column mapn[i] */
+} yn_share;
+
+/* The union column of key (a monomial index, or VMM_MAX_TERMS + 0/1 for Y's/N's label), added
+ * when new with its value at scratch offset o. */
+static size_t yn_col(yn_share *u, size_t *keys, size_t key, size_t o)
+{
+    size_t c;
+    for (c = 0; c < u->nc; c++)
+        if (keys[c] == key) return c;
+    keys[u->nc] = key;
+    u->off[u->nc] = o;
+    return u->nc++;
+}
+
+/* Sets u up for id (as vmm_invdyn_reg_init left it); 1 when the union is smaller than Y's and
+ * N's rows apart (in Gram products), else 0 (each dof accumulated on its own). The row scratch
+ * that yn_row gathers from holds, as vmm_invdyn_rows_sample writes them, Y's features (nfree[Y]),
+ * Y's labels (1 + ntied), N's features (nfree[N]) and N's label. */
+static int yn_init(yn_share *u, const vmm_invdyn_reg *id)
+{
+    size_t keys[VMM_LSQ_MAX_COLS], j, py = id->nfree[VMM_DOF_Y], pn = id->nfree[VMM_DOF_N];
+    size_t oy = py + id->acc[VMM_DOF_Y].nl; /* N's features in the scratch */
+    u->nc = 0;
+    u->ncy = py + id->acc[VMM_DOF_Y].nl;
+    u->ncn = pn + id->acc[VMM_DOF_N].nl;
+    if (id->acc[VMM_DOF_Y].nl != 1 + id->ntied || id->acc[VMM_DOF_N].nl != 1) return 0;
+    for (j = 0; j < pn; j++) u->mapn[j] = yn_col(u, keys, id->free_idx[VMM_DOF_N][j], oy + j);
+    u->mapn[pn] = yn_col(u, keys, VMM_MAX_TERMS + 1, oy + pn);
+    for (j = 0; j < py; j++) u->mapy[j] = yn_col(u, keys, id->free_idx[VMM_DOF_Y][j], j);
+    u->mapy[py] = yn_col(u, keys, VMM_MAX_TERMS, py);
+    for (j = 0; j < id->ntied; j++) u->mapy[py + 1 + j] = yn_col(u, keys, id->tied_idx[j], py + 1 + j);
+    if (u->nc * (u->nc + 1) >= u->ncy * (u->ncy + 1) + u->ncn * (u->ncn + 1)) return 0;
+    return vmm_lsq_init(&u->acc, u->nc > VMM_MAX_TERMS ? VMM_MAX_TERMS : u->nc - 1,
+                        u->nc > VMM_MAX_TERMS ? u->nc - VMM_MAX_TERMS : 1) == VMM_OK;
+}
+
+/* The union row z[nc] from the row scratch sc (yn_init) */
+static void yn_row(vmm_real *z, const yn_share *u, const vmm_real *sc)
+{
+    size_t c;
+    for (c = 0; c < u->nc; c++) z[c] = sc[u->off[c]];
+}
+
+/* Y's and N's accumulators of id (as vmm_invdyn_reg_init left them, nothing added) from the
+ * union's: each element of their upper triangles is the same sum of the same products (a b or
+ * b a, the same bits), in the same order, as adding their rows to each of them. */
+static void yn_split(vmm_invdyn_reg *id, const yn_share *u)
+{
+    int d;
+    for (d = VMM_DOF_Y; d <= VMM_DOF_N; d++) {
+        vmm_lsq *acc = &id->acc[d];
+        const size_t *map = d == VMM_DOF_Y ? u->mapy : u->mapn, nc = acc->p + acc->nl;
+        size_t i, j;
+        for (i = 0; i < nc; i++)
+            for (j = i; j < nc; j++) {
+                size_t a = map[i], b = map[j];
+                acc->G[i * nc + j] = a <= b ? u->acc.G[a * u->nc + b] : u->acc.G[b * u->nc + a];
+            }
+        acc->n = u->acc.n;
+    }
+}
+
+/* The row width of dof d's block: its features and labels; with yn the Y block holds the
+ * union's rows and the N block is unused. */
+static size_t row_width(const vmm_invdyn_reg *id, const yn_share *yn, int d)
+{
+    if (yn && d == VMM_DOF_Y) return yn->nc;
+    return id->acc[d].p + id->acc[d].nl;
+}
+
+/* Adds the nb rows of each dof's block (zb + d BLOCK VMM_LSQ_MAX_COLS: rows of row_width values,
+ * packed; row k of sample bidx[k] of data[brun[k]]) to its accumulator (the Y block to the
+ * union's with yn). A block with a non-finite value: -1, err naming the sample of its first
+ * such row. */
+static int block_flush(vmm_invdyn_reg *id, yn_share *yn, const vmm_real *zb, size_t nb, const size_t *brun,
                        const size_t *bidx, const vmm_smoothed_run *data, vmm_err *err)
 {
     size_t k, j;
     int d;
-    for (d = 0; d < 3; d++)
-        if (vmm_lsq_add_rows(&id->acc[d], zb + d * BLOCK * VMM_LSQ_MAX_COLS, nb) != VMM_OK) break;
+    for (d = 0; d < 3; d++) {
+        vmm_lsq *acc = yn && d == VMM_DOF_Y ? &yn->acc : &id->acc[d];
+        if (yn && d == VMM_DOF_N) continue;
+        if (vmm_lsq_add_rows(acc, zb + d * BLOCK * VMM_LSQ_MAX_COLS, nb) != VMM_OK) break;
+    }
     if (d == 3) return 0;
     /* (the dofs before d took the block; the regression stops here, so that does not matter) */
     for (k = 0; k < nb; k++) {
         int bad = 0;
         for (d = 0; d < 3 && !bad; d++) {
-            size_t nc = id->acc[d].p + id->acc[d].nl;
+            size_t nc = row_width(id, yn, d);
             const vmm_real *z = zb + d * BLOCK * VMM_LSQ_MAX_COLS + k * nc;
+            if (yn && d == VMM_DOF_N) continue;
             for (j = 0; j < nc; j++)
                 if (!VMM_ISFINITE(z[j])) bad = 1;
         }
@@ -490,17 +595,154 @@ static int block_flush(vmm_invdyn_reg *id, const vmm_real *zb, size_t nb, const 
     return vmm_err_set(err, "regression: accumulation: %s", vmm_status_str(VMM_ENONFINITE));
 }
 
+/* The sample table of the regressions of one identification: allocated by the first (sized
+ * for the largest, tab_want values, when it knows) and reused by the later ones, both passes,
+ * instead of one fresh allocation each (whose first touches cost a page fault per 4 KiB). */
+typedef struct reduce_memo reduce_memo;
+typedef struct regress_ws {
+    vmm_real *tab;
+    size_t tab_cap;    /* values */
+    size_t tab_want;   /* values to allocate at least (0: what the regression needs) */
+    reduce_memo *memo; /* the structural reductions done so far (NULL: none kept) */
+    /* The pass's shared samples (share_gather): share's samples (the filter model's, whose
+       terms include the target's) in tab and their statuses in share_st, filled by the first
+       regression of the pass that takes its own samples from them; the filter model's
+       regression then reads them instead of computing them again */
+    const vmm_system *share; /* NULL: nothing shared */
+    vmm_status *share_st;    /* [share_cap] */
+    size_t share_cap;
+    int share_filled;
+} regress_ws;
+
+/* 1 when the inverse dynamics of sys and sh are the same arithmetic on the same constants (the
+ * mass matrix, m', x_G', L, rho, the equations, the thrust): their forces are the same bits */
+static int same_forces(const vmm_system *sys, const vmm_system *sh)
+{
+    return sys->ship.L == sh->ship.L && sys->ship.rho == sh->ship.rho && sys->m_p == sh->m_p &&
+           sys->xG_p == sh->xG_p && sys->Mu == sh->Mu && sys->Mvv == sh->Mvv && sys->Mvr == sh->Mvr &&
+           sys->Mrv == sh->Mrv && sys->Mrr == sh->Mrr && sys->model.linear_eom == sh->model.linear_eom &&
+           sys->thrust_source == sh->thrust_source && (!sys->uses_thrust || sh->uses_thrust);
+}
+
+static int same_monomial(const vmm_monomial *a, const vmm_monomial *b)
+{
+    return a->u == b->u && a->v == b->v && a->r == b->r && a->delta == b->delta && a->thrust == b->thrust;
+}
+
+/* The columns of sh's sample (vmm_invdyn_sample) that hold sys's: map[k] for k < 3 + nX + nYN
+ * of sys; each monomial is the same product of the same powers (vmm_model_monomials), so the
+ * same bits. 0 when some term of sys is not among sh's or the forces differ. */
+static int share_map(size_t *map, const vmm_system *sys, const vmm_system *sh)
+{
+    const vmm_model *m = &sys->model, *ms = &sh->model;
+    size_t k, j;
+    if (!same_forces(sys, sh) || 3 + m->nX + m->nYN > VMM_INVDYN_SAMPLE_MAX) return 0;
+    for (k = 0; k < 3; k++) map[k] = k;
+    for (k = 0; k < m->nX; k++) {
+        for (j = 0; j < ms->nX && !same_monomial(&m->tX[k].e, &ms->tX[j].e); j++) {}
+        if (j == ms->nX) return 0;
+        map[3 + k] = 3 + j;
+    }
+    for (k = 0; k < m->nYN; k++) {
+        for (j = 0; j < ms->nYN && !same_monomial(&m->tYN[k].e, &ms->tYN[j].e); j++) {}
+        if (j == ms->nYN) return 0;
+        map[3 + m->nX + k] = 3 + ms->nX + j;
+    }
+    return 1;
+}
+
+/* 1 when sys's sample table is sh's, column for column */
+static int share_same(const vmm_system *sys, const vmm_system *sh)
+{
+    size_t k;
+    if (sys->model.nX != sh->model.nX || sys->model.nYN != sh->model.nYN || !same_forces(sys, sh) ||
+        sys->uses_thrust != sh->uses_thrust)
+        return 0;
+    for (k = 0; k < sys->model.nX; k++)
+        if (!same_monomial(&sys->model.tX[k].e, &sh->model.tX[k].e)) return 0;
+    for (k = 0; k < sys->model.nYN; k++)
+        if (!same_monomial(&sys->model.tYN[k].e, &sh->model.tYN[k].e)) return 0;
+    return 1;
+}
+
+/* Sample q (state x, accelerations a, controls c) of sys into s[ns] through the shared table:
+ * share's sample computed there first (unless filled), then sys's columns taken from it; where
+ * share's failed other than by speed, sys's computed (its own status). */
+static vmm_status share_gather(vmm_real *s, size_t ns, regress_ws *ws, const size_t *map,
+                               const vmm_system *sys, size_t q, const vmm_real *x, const vmm_real *a,
+                               const vmm_controls *c)
+{
+    size_t sns = vmm_invdyn_sample_size(&ws->share->model), k;
+    vmm_real *src = ws->tab + q * sns;
+    if (!ws->share_filled) ws->share_st[q] = vmm_invdyn_sample(src, ws->share, x, a, c);
+    if (ws->share_st[q] == VMM_ESPEED) return VMM_ESPEED;
+    if (ws->share_st[q] != VMM_OK) return vmm_invdyn_sample(s, sys, x, a, c);
+    for (k = 0; k < ns; k++) s[k] = src[map[k]];
+    return VMM_OK;
+}
+
+/* The structural reductions of the templates an identification regresses (the target's and the
+ * filter model's, the same in every pass): vmm_identify_structural_reduce is deterministic, so
+ * a template seen before gets the result it got then. */
+#define MEMO_MAX 2
+struct reduce_memo {
+    int n;
+    vmm_model in[MEMO_MAX], out[MEMO_MAX];
+    char note[MEMO_MAX][256];
+};
+
+/* vmm_identify_structural_reduce(tmpl, note, nsize) through memo (may be NULL). */
+static int structural_reduce_memo(vmm_model *tmpl, char *note, size_t nsize, reduce_memo *memo)
+{
+    int i;
+    if (memo)
+        for (i = 0; i < memo->n; i++)
+            if (!memcmp(&memo->in[i], tmpl, sizeof *tmpl)) {
+                *tmpl = memo->out[i];
+                if (note && nsize) snprintf(note, nsize, "%s", memo->note[i]);
+                return 0;
+            }
+    if (!memo || memo->n == MEMO_MAX) return vmm_identify_structural_reduce(tmpl, note, nsize);
+    i = memo->n;
+    memo->in[i] = *tmpl;
+    if (vmm_identify_structural_reduce(tmpl, memo->note[i], sizeof memo->note[i])) return -1;
+    memo->out[i] = *tmpl;
+    memo->n++;
+    if (note && nsize) snprintf(note, nsize, "%s", memo->note[i]);
+    return 0;
+}
+
+static int regress_impl(vmm_model *model, vmm_lsq_result *reg, double *r2, size_t *nsamples, size_t *nslow,
+                        const vmm_ship *ship, vmm_model_kind kind, const vmm_model *am_model,
+                        vmm_thrust_source src, const vmm_smoothed_run *data, size_t nruns, double rank_tol,
+                        int drop_collinear, char *note, size_t note_size, vmm_regress_extra *ex,
+                        regress_ws *ws, vmm_err *err);
+
 int vmm_identify_regress_x(vmm_model *model, vmm_lsq_result *reg, double *r2, size_t *nsamples, size_t *nslow,
                            const vmm_ship *ship, vmm_model_kind kind, const vmm_model *am_model,
                            vmm_thrust_source src, const vmm_smoothed_run *data, size_t nruns, double rank_tol,
                            int drop_collinear, char *note, size_t note_size, vmm_regress_extra *ex,
                            vmm_err *err)
 {
+    regress_ws ws = {NULL, 0, 0, NULL, NULL, NULL, 0, 0};
+    int rc = regress_impl(model, reg, r2, nsamples, nslow, ship, kind, am_model, src, data, nruns, rank_tol,
+                          drop_collinear, note, note_size, ex, &ws, err);
+    free(ws.tab);
+    return rc;
+}
+
+static int regress_impl(vmm_model *model, vmm_lsq_result *reg, double *r2, size_t *nsamples, size_t *nslow,
+                        const vmm_ship *ship, vmm_model_kind kind, const vmm_model *am_model,
+                        vmm_thrust_source src, const vmm_smoothed_run *data, size_t nruns, double rank_tol,
+                        int drop_collinear, char *note, size_t note_size, vmm_regress_extra *ex,
+                        regress_ws *ws, vmm_err *err)
+{
     const vmm_captive *cap = ex ? ex->captive : NULL;
     double cw[3] = {1, 1, 1}, cssr[3] = {0, 0, 0};
     vmm_model tmpl;
     vmm_system *sys = NULL;
     vmm_invdyn_reg *id = NULL;
+    yn_share *yn_acc = NULL, *yn;
     vmm_dof bad = VMM_DOF_X;
     vmm_status st;
     size_t r, i, nused = 0, ntot = 0, ns = 0;
@@ -508,6 +750,11 @@ int vmm_identify_regress_x(vmm_model *model, vmm_lsq_result *reg, double *r2, si
     double ssr[3] = {0, 0, 0}, sl[3] = {0, 0, 0}, sll[3] = {0, 0, 0};
     char dropped[256];
     vmm_real *tab = NULL, *zb = NULL, one[VMM_INVDYN_SAMPLE_MAX];
+    vmm_real scr[2 * VMM_LSQ_MAX_COLS];
+    /* where the samples come from: our table (or computed each time without one), the shared
+       table filled by an earlier regression (ours), or ours taken from the shared ones */
+    enum { OWN, SHARE_FILLED, SHARE_GATHER } mode = OWN;
+    size_t smap[VMM_INVDYN_SAMPLE_MAX];
     unsigned char *used = NULL;
     size_t brun[BLOCK], bidx[BLOCK];
     if (ex && ex->target) {
@@ -523,7 +770,7 @@ int vmm_identify_regress_x(vmm_model *model, vmm_lsq_result *reg, double *r2, si
     tmpl.Nrdot = am_model->Nrdot;
     if (ex && ex->free_terms && select_terms(&tmpl, ex->free_terms, err))
         return -1; /* the selection first: the structural reduction sees only the chosen terms */
-    if (vmm_identify_structural_reduce(&tmpl, dropped, sizeof dropped))
+    if (structural_reduce_memo(&tmpl, dropped, sizeof dropped, ws->memo))
         return vmm_err_set(err, "out of memory");
     if (note && note_size) snprintf(note, note_size, "%s", dropped);
     if (cap) {
@@ -535,8 +782,8 @@ int vmm_identify_regress_x(vmm_model *model, vmm_lsq_result *reg, double *r2, si
         } else {
             vmm_regress_extra pre = *ex;
             pre.weight = 1;
-            if (vmm_identify_regress_x(model, reg, NULL, NULL, NULL, ship, kind, am_model, src, data, nruns,
-                                       rank_tol, drop_collinear, NULL, 0, &pre, err))
+            if (regress_impl(model, reg, NULL, NULL, NULL, ship, kind, am_model, src, data, nruns, rank_tol,
+                             drop_collinear, NULL, 0, &pre, ws, err))
                 return vmm_err_prefix(err, "preliminary solve for the captive weights");
             memcpy(cw, pre.w_next, sizeof cw);
         }
@@ -544,18 +791,41 @@ int vmm_identify_regress_x(vmm_model *model, vmm_lsq_result *reg, double *r2, si
     }
     sys = malloc(sizeof *sys);
     id = malloc(sizeof *id);
+    yn_acc = malloc(sizeof *yn_acc);
     for (r = 0; r < nruns; r++) ntot += data[r].n;
     if (sys && vmm_system_init(sys, ship, &tmpl, src) == VMM_OK) ns = vmm_invdyn_sample_size(&tmpl);
+    if (sys && ns && ws->share && ntot <= ws->share_cap &&
+        ntot <= TABLE_MAX / (vmm_invdyn_sample_size(&ws->share->model) * sizeof *tab) &&
+        !(ex && ex->table_max)) {
+        /* the shared samples: ours are the shared ones (filled), or taken from them */
+        if (ws->share_filled && share_same(sys, ws->share)) mode = SHARE_FILLED;
+        else if (!ws->share_filled && share_same(sys, ws->share)) mode = OWN; /* fills it as usual */
+        else if (share_map(smap, sys, ws->share)) mode = SHARE_GATHER;
+    }
+    if (mode == SHARE_GATHER) {
+        ns = vmm_invdyn_sample_size(&ws->share->model); /* the table's */
+    }
     if (ntot && ns && ntot <= (ex && ex->table_max ? ex->table_max : TABLE_MAX) / (ns * sizeof *tab)) {
-        tab = malloc(ntot * ns * sizeof *tab);
-        if (!tab) {
-            vmm_err_set(err, "out of memory");
-            goto done;
+        if (ws->tab_cap < ntot * ns) {
+            size_t want = ws->tab_want > ntot * ns ? ws->tab_want : ntot * ns;
+            free(ws->tab);
+            ws->tab_cap = 0;
+            if (!(ws->tab = malloc(want * sizeof *ws->tab))) {
+                vmm_err_set(err, "out of memory");
+                goto done;
+            }
+            ws->tab_cap = want;
         }
+        tab = ws->tab;
+    }
+    if (mode == SHARE_GATHER) {
+        /* the shared table is not ours: our samples go through one */
+        ns = vmm_invdyn_sample_size(&tmpl);
+        tab = NULL;
     }
     used = malloc(ntot ? ntot : 1);
     zb = malloc(3 * BLOCK * VMM_LSQ_MAX_COLS * sizeof *zb);
-    if (!sys || !id || !used || !zb) {
+    if (!sys || !id || !yn_acc || !used || !zb) {
         vmm_err_set(err, "out of memory");
         goto done;
     }
@@ -567,6 +837,8 @@ int vmm_identify_regress_x(vmm_model *model, vmm_lsq_result *reg, double *r2, si
             vmm_err_set(err, "identification init: %s", vmm_status_str(st));
             goto done;
         }
+        /* Y and N on (mostly) the same columns: their union's rows accumulated once */
+        yn = yn_init(yn_acc, id) ? yn_acc : NULL;
         /* one pass over the samples: the inverse dynamics and monomials into the sample table
            (the first attempt; the terms, so the table, stay the same), the rows as
            vmm_invdyn_reg_add builds them, written into blocks of BLOCK rows and accumulated a
@@ -576,7 +848,16 @@ int vmm_identify_regress_x(vmm_model *model, vmm_lsq_result *reg, double *r2, si
         for (r = 0; r < nruns; r++)
             for (i = 0; i < data[r].n; i++, q++) {
                 vmm_real *feat[3], *lab[3], *sq = tab ? tab + q * ns : one;
-                if (attempt == 0 || !tab) {
+                if (mode == SHARE_GATHER) {
+                    st = share_gather(one, ns, ws, smap, sys, q, VMM_STATE_AT(data[r].x, i),
+                                      VMM_ACC_AT(data[r].acc, i), &data[r].c[i]);
+                    if (attempt == 0) used[q] = st == VMM_OK;
+                    if (st == VMM_ESPEED) continue;
+                } else if (mode == SHARE_FILLED && attempt == 0) {
+                    st = ws->share_st[q];
+                    used[q] = st == VMM_OK;
+                    if (st == VMM_ESPEED) continue;
+                } else if (attempt == 0 || !tab) {
                     st = vmm_invdyn_sample(sq, sys, VMM_STATE_AT(data[r].x, i), VMM_ACC_AT(data[r].acc, i),
                                            &data[r].c[i]);
                     if (attempt == 0) used[q] = st == VMM_OK;
@@ -586,8 +867,15 @@ int vmm_identify_regress_x(vmm_model *model, vmm_lsq_result *reg, double *r2, si
                     if (st == VMM_ESPEED) continue;
                 }
                 for (d = 0; d < 3; d++) {
-                    feat[d] = zb + d * BLOCK * VMM_LSQ_MAX_COLS + nb * (id->nfree[d] + id->acc[d].nl);
+                    feat[d] = zb + d * BLOCK * VMM_LSQ_MAX_COLS + nb * row_width(id, yn, d);
                     lab[d] = feat[d] + id->nfree[d];
+                }
+                if (yn) {
+                    /* Y's and N's rows into the scratch, gathered into the union's row below */
+                    feat[VMM_DOF_Y] = scr;
+                    lab[VMM_DOF_Y] = scr + id->nfree[VMM_DOF_Y];
+                    feat[VMM_DOF_N] = lab[VMM_DOF_Y] + id->acc[VMM_DOF_Y].nl;
+                    lab[VMM_DOF_N] = feat[VMM_DOF_N] + id->nfree[VMM_DOF_N];
                 }
                 if (st == VMM_OK)
                     st = vmm_invdyn_rows_sample(feat, lab, &sys->model, id->nfree,
@@ -595,20 +883,23 @@ int vmm_identify_regress_x(vmm_model *model, vmm_lsq_result *reg, double *r2, si
                                                 id->tied_idx, sq);
                 if (st != VMM_OK) {
                     /* the block's earlier samples first */
-                    if (nb && block_flush(id, zb, nb, brun, bidx, data, err)) goto done;
+                    if (nb && block_flush(id, yn, zb, nb, brun, bidx, data, err)) goto done;
                     vmm_err_set(err, "%s: sample %zu (t = %g s): inverse dynamics: %s", data[r].name, i,
                                 data[r].t[i], vmm_status_str(st));
                     goto done;
                 }
+                if (yn) yn_row(zb + VMM_DOF_Y * BLOCK * VMM_LSQ_MAX_COLS + nb * yn->nc, yn, scr);
                 brun[nb] = r;
                 bidx[nb] = i;
                 nused++;
                 if (++nb == BLOCK) {
-                    if (block_flush(id, zb, nb, brun, bidx, data, err)) goto done;
+                    if (block_flush(id, yn, zb, nb, brun, bidx, data, err)) goto done;
                     nb = 0;
                 }
             }
-        if (nb && block_flush(id, zb, nb, brun, bidx, data, err)) goto done;
+        if (nb && block_flush(id, yn, zb, nb, brun, bidx, data, err)) goto done;
+        if (mode == SHARE_GATHER) ws->share_filled = 1; /* every sample's, from the first attempt on */
+        if (yn) yn_split(id, yn);
         id->nslow = ntot - nused;
         if (nused == 0) {
             vmm_err_set(err, "no sample above the minimum speed");
@@ -653,7 +944,11 @@ int vmm_identify_regress_x(vmm_model *model, vmm_lsq_result *reg, double *r2, si
             for (i = 0; i < data[r].n; i++, q++) {
                 vmm_real res3[3], lab[3];
                 if (!used[q]) continue;
-                if (tab) st = vmm_invdyn_residual_sample(res3, lab, model, tab + q * ns);
+                if (mode == SHARE_GATHER) {
+                    st = share_gather(one, ns, ws, smap, sys, q, VMM_STATE_AT(data[r].x, i),
+                                      VMM_ACC_AT(data[r].acc, i), &data[r].c[i]);
+                    if (st == VMM_OK) st = vmm_invdyn_residual_sample(res3, lab, model, one);
+                } else if (tab) st = vmm_invdyn_residual_sample(res3, lab, model, tab + q * ns);
                 else
                     st = vmm_invdyn_residual(res3, lab, sys, model, VMM_STATE_AT(data[r].x, i),
                                              VMM_ACC_AT(data[r].acc, i), &data[r].c[i]);
@@ -707,7 +1002,7 @@ int vmm_identify_regress_x(vmm_model *model, vmm_lsq_result *reg, double *r2, si
 done:
     free(sys);
     free(id);
-    free(tab);
+    free(yn_acc);
     free(used);
     free(zb);
     return rc;
@@ -901,6 +1196,9 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
     vmm_system *sys = NULL;
     vmm_status st;
     size_t r;
+    double *h_median = NULL; /* [nruns] each run's median sample interval once found, else 0 */
+    regress_ws ws = {NULL, 0, 0, NULL, NULL, NULL, 0, 0};
+    vmm_system *share_sys = NULL;
     int pass, rc = -1;
     double t0;
     if (nruns == 0) return vmm_err_set(err, "no runs given");
@@ -922,6 +1220,16 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
                       (vmm_model_init(&fk, o->filter_kind, ship) == VMM_OK && vmm_model_uses_thrust(&fk));
     }
     res->data = calloc(nruns, sizeof *res->data);
+    h_median = calloc(nruns, sizeof *h_median); /* NULL: each pass finds it again */
+    ws.memo = malloc(sizeof *ws.memo);          /* NULL: each regression reduces again */
+    if (ws.memo) ws.memo->n = 0;
+    {
+        size_t ntot = 0;
+        for (r = 0; r < nruns; r++) ntot += runs[r]->n; /* at least the smoothed samples */
+        share_sys = malloc(sizeof *share_sys);          /* NULL: nothing shared */
+        ws.share_st = malloc((ntot ? ntot : 1) * sizeof *ws.share_st);
+        ws.share_cap = ws.share_st ? ntot : 0;
+    }
     treg = malloc(3 * sizeof *treg);
     sys = malloc(sizeof *sys);
     if (!res->data || !treg || !sys) {
@@ -951,11 +1259,14 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
             if (o->progress)
                 fprintf(stderr, "pass %d/%d: filtering %s (%zu/%zu) with the %s\n", pass, o->passes, names[r],
                         r + 1, nruns, vmm_model_kind_name(fmodel.kind));
-            if (vmm_smoothed_run_filter(&res->data[r], runs[r], names[r], sys, s, o->trim, o->acc_span,
-                                        need_thrust, err)) {
+            double hr = 0;
+            if (smoothed_run_filter_h(&res->data[r], runs[r], names[r], sys, s, o->trim, o->acc_span,
+                                      need_thrust, h_median ? h_median[r] : 0, &hr, err)) {
                 vmm_err_prefix(err, "pass %d", pass);
                 goto done;
             }
+            /* the median interval of the run, for the later passes (the same times) */
+            if (h_median && !(s->h > 0)) h_median[r] = hr;
         }
         res->t_filter += vmm_wall_seconds() - t0;
         res->filter_model = fmodel;
@@ -963,9 +1274,34 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
         if (o->progress)
             fprintf(stderr, "pass %d/%d: regression (%s)\n", pass, o->passes,
                     vmm_model_kind_name(target.kind));
-        if (vmm_identify_regress_x(&res->model, res->reg, res->r2, &res->nsamples, &res->nslow, ship, o->kind,
-                                   &init, o->thrust_source, res->data, nruns, o->rank_tol, o->drop_collinear,
-                                   res->dropped, sizeof res->dropped, &ex, err)) {
+        if (pass < o->passes && o->filter_kind != o->kind && share_sys && ws.share_st) {
+            /* the target's samples taken from the filter model's (computed once for both, when
+               its terms include the target's), the same added masses as the regressions' */
+            vmm_model fk;
+            ws.share = NULL;
+            if (vmm_model_init(&fk, o->filter_kind, ship) == VMM_OK) {
+                fk.Xudot = init.Xudot;
+                fk.Yvdot = init.Yvdot;
+                fk.Yrdot = init.Yrdot;
+                fk.Nvdot = init.Nvdot;
+                fk.Nrdot = init.Nrdot;
+                if (vmm_system_init(share_sys, ship, &fk, o->thrust_source) == VMM_OK) ws.share = share_sys;
+            }
+            ws.share_filled = 0;
+        }
+        if (!ws.tab_want) {
+            /* the table for the largest of the regressions to come, allocated once */
+            vmm_model fk;
+            size_t ntot = 0, ns = vmm_invdyn_sample_size(&target);
+            for (r = 0; r < nruns; r++) ntot += res->data[r].n;
+            if (o->passes > 1 && o->filter_kind != o->kind &&
+                vmm_model_init(&fk, o->filter_kind, ship) == VMM_OK && vmm_invdyn_sample_size(&fk) > ns)
+                ns = vmm_invdyn_sample_size(&fk);
+            ws.tab_want = ntot * ns;
+        }
+        if (regress_impl(&res->model, res->reg, res->r2, &res->nsamples, &res->nslow, ship, o->kind, &init,
+                         o->thrust_source, res->data, nruns, o->rank_tol, o->drop_collinear, res->dropped,
+                         sizeof res->dropped, &ex, &ws, err)) {
             regress_err_line(err, res->data, runs, names, nruns);
             vmm_err_prefix(err, "pass %d", pass);
             goto done;
@@ -980,9 +1316,9 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
         if (pass < o->passes) {
             if (o->filter_kind == o->kind) {
                 fmodel = res->model;
-            } else if (vmm_identify_regress(&tmp, treg, NULL, NULL, NULL, ship, o->filter_kind, &init,
-                                            o->thrust_source, res->data, nruns, o->rank_tol, 1, fdropped,
-                                            sizeof fdropped, err)) {
+            } else if (regress_impl(&tmp, treg, NULL, NULL, NULL, ship, o->filter_kind, &init,
+                                    o->thrust_source, res->data, nruns, o->rank_tol, 1, fdropped,
+                                    sizeof fdropped, NULL, &ws, err)) {
                 snprintf(res->warning, sizeof res->warning,
                          "pass %d: the %s could not be identified for filtering (%.120s); filtering with the "
                          "%s instead",
@@ -1007,6 +1343,12 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
                 snprintf(res->filter_dropped, sizeof res->filter_dropped, "%s", fdropped);
             }
         }
+        /* (the table is not kept through the next pass's filtering) */
+        free(ws.tab);
+        ws.tab = NULL;
+        ws.tab_cap = ws.tab_want = 0;
+        ws.share = NULL;
+        ws.share_filled = 0;
         res->t_regress += vmm_wall_seconds() - t0;
     }
     {
@@ -1029,6 +1371,11 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
     if (o->output_error && refine(res, ship, runs, names, nruns, o, err)) goto done;
     rc = 0;
 done:
+    free(ws.tab);
+    free(ws.memo);
+    free(ws.share_st);
+    free(share_sys);
+    free(h_median);
     free(treg);
     free(sys);
     if (rc) vmm_identify_result_free(res);
