@@ -448,7 +448,7 @@ static void test_deterministic(void **state)
 static void test_best_procedure(void **state)
 {
     const char *dir = vmm_test_kvlcc2_dir();
-    char *buf = malloc(65536), p[600];
+    char *buf, p[600];
     double os[4][2];
     vmm_ship s;
     vmm_model m;
@@ -464,6 +464,7 @@ static void test_best_procedure(void **state)
         skip();
     }
     assert_non_null(job1);
+    buf = malloc(65536); /* after the skips: a skipped test leaks nothing */
     assert_non_null(buf);
     rc = vmm_test_run(
         buf, 65536,
