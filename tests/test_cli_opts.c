@@ -5,7 +5,8 @@
  *  - `--out -` writes the run to stdout, byte-identical to the file `--out FILE` writes; status
  *    lines stay off stdout;
  *  - strict numbers: fractions, overflow and values outside the documented range of an integer
- *    option exit 2 naming the option (lcm-replay --utime0, predict --seed, identify --passes);
+ *    option exit 2 naming the option (lcm-replay --utime0, predict --seed, identify --passes), and
+ *    so do bridge --adapt's smoother settings beyond their bound;
  *  - usage errors exit 2 (`--manoeuvre turn:35`, a missing value, `--flag=x`);
  *  - `vmm --version` and `vmm version` print "vmm MAJOR.MINOR.PATCH" of vmm/version.h. */
 #include <stdio.h>
@@ -126,6 +127,32 @@ static void test_usage_errors(void **s)
     expect_usage_error("--xudot", "select --ship " SHIP " --xudot negative r.csv");
     expect_usage_error("--from", "convert --from xls r.csv --out x.csv");
     expect_usage_error("--size", "plot track r.csv --out x.svg --size 10x");
+    /* bridge --adapt: the kinematic smoother's spectral densities have an upper bound (a far
+       larger one overflowed its covariances and silently refused every sample); checked before
+       anything is opened, the option named (the input is a log that does not exist: a missing
+       check ends with exit 1, not a wait for messages) */
+    snprintf(a, sizeof a,
+             "bridge " SIM
+             " --lcm-url 'file://%s/none.log?mode=r' --out-url 'file://%s/o.log?mode=w' --adapt",
+             tmp, tmp);
+    {
+        static const char *const bad[][2] = {
+            {"--kin-q-pos 1e7", "--kin-q-pos: expected a number <= 1e+06, got 1e7"},
+            {"--kin-q-psi 1e300", "--kin-q-psi: expected a number <= 1e+06, got 1e300"},
+            {"--gyro-bias-q=1e20", "--gyro-bias-q: expected a number <= 1e+06, got 1e20"},
+            {"--kin-q-pos 0", "option --kin-q-pos: must be > 0"},
+            {"--gyro-bias-q -1", "option --gyro-bias-q: must be >= 0"}};
+        size_t k;
+        char c[2048];
+        for (k = 0; k < sizeof bad / sizeof bad[0]; k++) {
+            snprintf(c, sizeof c, "%s %s", a, bad[k][0]);
+            expect_usage_error(bad[k][1], c);
+        }
+        snprintf(c, sizeof c, "bridge " SIM " --lcm-url 'file://%s/none.log?mode=r' --kin-q-pos 1e-3", tmp);
+        expect_usage_error("--kin-q-pos needs --adapt", c);
+    }
+    assert_int_equal(run_stdout(out, sizeof out, "bridge --help"), 0);
+    assert_non_null(strstr(out, "each at most 1e6"));
     /* a params file with its .cov beside it cannot go to standard output */
     expect_usage_error("--out -", "identify --ship " SHIP " --out - r.csv");
     expect_usage_error("standard output", "lcm-dump x.log --out - --predictions -");

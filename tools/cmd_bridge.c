@@ -83,6 +83,11 @@ static const char *const adapt_only[] = {
     "--kin-lag",       "--gyro-bias-q"};
 #define N_ADAPT_ONLY (sizeof adapt_only / sizeof adapt_only[0])
 
+/* The largest --kin-q-pos, --kin-q-psi, --gyro-bias-q: at least 1e9 times each default; far larger
+ * ones overflow the smoother's covariances (from about 1e20 on, a 10 Hz wPCC log gave adapt_used 0
+ * without a word). */
+#define KIN_Q_MAX 1e6
+
 /* The options (two passes over one table: the first finds --settings; the settings file is read
  * and the second pass lets the other options override it, as vmm filter). -1: go on; else the
  * exit status. */
@@ -139,10 +144,11 @@ static int parse_options(bridge_cli *c, int argc, char **argv)
             {"--outlier-ratio", OPT_REAL, &opt->outlier_ratio, &seen[10], 1, HUGE_VAL, NULL},
             {"--outlier-hold", OPT_INT, &opt->outlier_hold, &seen[11], 0, 1000000, NULL},
             {"--model-out", OPT_STR, &c->model_out, &seen[12], 0, 0, NULL},
-            {"--kin-q-pos", OPT_REAL, &c->kin_q_pos, &seen[13], -HUGE_VAL, HUGE_VAL, NULL},
-            {"--kin-q-psi", OPT_REAL, &c->kin_q_psi, &seen[14], -HUGE_VAL, HUGE_VAL, NULL},
+            /* the spectral densities at most KIN_Q_MAX (> 0 and >= 0: vmm_bridge_options_check) */
+            {"--kin-q-pos", OPT_REAL, &c->kin_q_pos, &seen[13], -HUGE_VAL, KIN_Q_MAX, NULL},
+            {"--kin-q-psi", OPT_REAL, &c->kin_q_psi, &seen[14], -HUGE_VAL, KIN_Q_MAX, NULL},
             {"--kin-lag", OPT_INT, &c->kin_lag, &seen[15], 0, VMM_KINFILT_MAX_LAG, NULL},
-            {"--gyro-bias-q", OPT_REAL, &c->gyro_bias_q, &seen[16], -HUGE_VAL, HUGE_VAL, NULL},
+            {"--gyro-bias-q", OPT_REAL, &c->gyro_bias_q, &seen[16], -HUGE_VAL, KIN_Q_MAX, NULL},
             OPT_END};
         const opt_spec *const tables[] = {spec, NULL};
         if (pass == 1) {

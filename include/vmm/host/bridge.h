@@ -254,7 +254,8 @@ int vmm_bridge_options_check(const vmm_bridge_options *opt, vmm_err *err);
     "    --adapt-source kinematic|ekf  its samples: a kinematic smoother of the measurements\n"              \
     "                       (no model; default) or the filter's states (which lean on its model)\n"          \
     "    --adapt-block N    states per integrated sample of the estimate (51: 5 s at 10 Hz)\n"               \
-    "    the kinematic smoother of --adapt-source kinematic (each option for both settings):\n"              \
+    "    the kinematic smoother of --adapt-source kinematic (each option sets it both without and\n"         \
+    "    with a gyro; Q > 0 (--gyro-bias-q: >= 0), each at most 1e6):\n"                                     \
     "    --kin-q-pos Q      jerk spectral density of x0, y0 [m^2/s^5] (1e-3; with a gyro 3e-5)\n"            \
     "    --kin-q-psi Q      jerk spectral density of the heading [rad^2/s^5] (1e-5)\n"                       \
     "    --kin-lag N        smoothing lag [samples], 0..50 (30; with a gyro 50)\n"                           \
