@@ -66,6 +66,8 @@ static const bad_case cases[] = {
      PARAMS,
      {":2:22:", "field 'Xvvv'", "not in the catalogue", "Xvvvv"}},
     {"params_term_not_listed.params", PARAMS, {":4:1:", "field 'Yvvv'", "not among", "'terms' line"}},
+    /* the AVMM's 24 Y/N monomials and an even-degree 25th (Nv, Nr are the pairs of Yv, Yr) */
+    {"params_too_many_terms.params", PARAMS, {":6:13:", "field 'Nrr'", "too many terms", "at most 24"}},
     {"params_huge_added_mass.params", PARAMS, {":2:7:", "field 'Yvdot'", "implausible", "below 1000"}},
     {"params_negative_effective_mass.params",
      PARAMS,
