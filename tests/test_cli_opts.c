@@ -141,7 +141,12 @@ static void test_usage_errors(void **s)
             {"--kin-q-psi 1e300", "--kin-q-psi: expected a number <= 1e+06, got 1e300"},
             {"--gyro-bias-q=1e20", "--gyro-bias-q: expected a number <= 1e+06, got 1e20"},
             {"--kin-q-pos 0", "option --kin-q-pos: must be > 0"},
-            {"--gyro-bias-q -1", "option --gyro-bias-q: must be >= 0"}};
+            {"--gyro-bias-q -1", "option --gyro-bias-q: must be >= 0"},
+            /* an option of the other sample source would do nothing */
+            {"--adapt-source ekf --kin-lag 10", "--kin-lag needs --adapt-source kinematic"},
+            {"--adapt-source=ekf --gyro-bias-q 0", "--gyro-bias-q needs --adapt-source kinematic"},
+            {"--outlier-ratio 5", "--outlier-ratio needs --adapt-source ekf"},
+            {"--adapt-source kinematic --outlier-hold 3", "--outlier-hold needs --adapt-source ekf"}};
         size_t k;
         char c[2048];
         for (k = 0; k < sizeof bad / sizeof bad[0]; k++) {

@@ -174,6 +174,19 @@ static int parse_options(bridge_cli *c, int argc, char **argv)
     if (c->p0 >= 0) opt->filter.p0 = c->p0 == 1 ? VMM_P0_METHOD : VMM_P0_DATA;
     if (c->source >= 0)
         opt->adapt_source = c->source == 1 ? VMM_BRIDGE_ADAPT_KINEMATIC : VMM_BRIDGE_ADAPT_EKF;
+    /* an option of the other sample source would do nothing: bad usage, as without --adapt */
+    for (i = 0; i < N_ADAPT_ONLY; i++) {
+        const int kin = !strncmp(adapt_only[i], "--kin-", 6) || !strcmp(adapt_only[i], "--gyro-bias-q");
+        const int ekf = !strncmp(adapt_only[i], "--outlier-", 10);
+        if (seen[i] && kin && opt->adapt_source != VMM_BRIDGE_ADAPT_KINEMATIC)
+            return opts_usage(
+                "bridge", "%s needs --adapt-source kinematic (the default; ekf takes the filter's states)",
+                adapt_only[i]);
+        if (seen[i] && ekf && opt->adapt_source != VMM_BRIDGE_ADAPT_EKF)
+            return opts_usage("bridge",
+                              "%s needs --adapt-source ekf (the default, kinematic, has its own gate)",
+                              adapt_only[i]);
+    }
     if (c->block > 0) opt->adapt_opt.block = (size_t)c->block;
     /* the kinematic smoother's options: for its settings with and without a gyro alike */
     if (c->kin_q_pos == c->kin_q_pos) opt->kin_opt.q_pos = opt->kin_opt_gyro.q_pos = (vmm_real)c->kin_q_pos;

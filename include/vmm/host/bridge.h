@@ -268,7 +268,8 @@ int vmm_bridge_options_check(const vmm_bridge_options *opt, vmm_err *err);
     "    --adapt-margin M   the candidate passes when its mean NIS <= (1+M) * the model's (0)\n"             \
     "    --adapt-horizon S  and its open-loop predictions, restarted every S s, too; 0: NIS only (30)\n"     \
     "    --nis-clip C       each NIS clipped at C in the test's means (100)\n"                               \
-    "    --outlier-ratio R  a state whose NIS is over R * the running mean NIS is not adapted on (20)\n"     \
+    "    --outlier-ratio R  (--adapt-source ekf) a state whose NIS is over R * the running mean\n"           \
+    "                       NIS is not adapted on (20)\n"                                                    \
     "    --outlier-hold K   nor are the K states after it (20)\n"                                            \
     "    --model-out FILE   the model in use as a parameter file at exit and on SIGUSR1\n"
 /* Help text of these options (static). */
