@@ -993,6 +993,18 @@ static void test_cli_custom(void **state)
     assert_non_null(t2);
     assert_string_equal(t1, t2); /* the table from Xu on: every value and se */
     assert_non_null(strstr(out, "# custom coefficients"));
+    /* the rudder terms named by their tied Y partners: the N terms the ties bring are free too
+       (they were fixed at 0 once, leaving the model without a rudder moment) */
+    st = vmm_test_run(
+        out, sizeof out,
+        "{ %s identify --ship data/wpcc.ship --passes 1 --model custom --terms "
+        "Xu,Xuu,Xrr,Xvr,Xdeltadelta,Xthrust,Yv,Nv,Yr,Nr,Yu,Nu,Yur,Nur,Ydelta,Ythrustdelta,Ythrust,"
+        "Nthrust,Yvvdelta %s --out %s/y.params 2>/dev/null; }",
+        vmm_test_prog(), runs, dir);
+    if (st) fail_msg("%s", out);
+    t2 = strstr(out, "Xu ");
+    assert_non_null(t2);
+    assert_string_equal(t1, t2);
     st = vmm_test_run(out, sizeof out,
                       "%s identify --ship data/wpcc.ship --passes 1 --add-terms Yvvv,Nvvv %s "
                       "--out %s/a.params && grep -c '^terms' %s/a.params && %s predict --ship data/wpcc.ship "

@@ -1241,7 +1241,10 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
     ex.captive = o->captive;
     ex.captive_thrust = o->captive_thrust;
     ex.weight = o->captive_weight;
-    ex.free_terms = o->free_terms;
+    /* a custom model is its term list already (vmm_identify_target: the named terms and the
+       partners their ties bring, e.g. Ndelta for a tied Ydelta): selecting from it again would
+       fix those partners at 0 */
+    ex.free_terms = o->kind == VMM_CUSTOM ? NULL : o->free_terms;
     ex.target = &target;
     for (pass = 1; pass <= o->passes; pass++) {
         const vmm_filter_settings *s = pass == 1 ? &o->first : &o->later;

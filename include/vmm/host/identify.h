@@ -89,7 +89,9 @@ typedef struct vmm_identify_opts {
                                      term of `kind` fixed at 0 (e.g. kind avmm with the MAVMM's
                                      terms and Yvvv Nvvv: a cross-flow MAVMM). Unknown and
                                      duplicate names are errors. With kind VMM_CUSTOM: the custom
-                                     model's catalogue terms, in evaluation order (required) */
+                                     model's catalogue terms, in evaluation order (required),
+                                     every one free (fixed or tied as the model's rules say:
+                                     a tied Y rudder term brings its N partner free) */
     double oem_prior_weight;           /* W >= 0: the regression's estimate and covariance C as a MAP
                                      prior, information W C^-1, and each span's initial state
                                      held to the smoothed state by a prior (sigma: the later-pass
