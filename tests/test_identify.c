@@ -614,6 +614,28 @@ static void test_duplicate_feature(void **state)
     vmm_smoothed_run_free(&data);
 }
 
+/* The AVMM on the four simulated zigzags alone: X_deltadelta is a combination of X_u, X_uu, X_uuu
+ * and X_vv to machine precision there (X_rr in pass 2 with these four), and the Cholesky pivot 1 - R^2 comes out below zero by
+ * rounding; the message says so instead of printing a negative 1 - R^2. Exit 1 (the data). */
+static void test_cli_exact_collinear(void **state)
+{
+    static char out[8192];
+    const char *dir = vmm_test_tmpdir();
+    int st;
+    (void)state;
+    NEED_DOUBLE();
+    st = vmm_test_run(out, sizeof out,
+                      "%s identify --ship data/wpcc.ship --model avmm data/wpcc_sim/zigzag_10_10.csv "
+                      "data/wpcc_sim/zigzag_-10_10.csv data/wpcc_sim/zigzag_20_20.csv "
+                      "data/wpcc_sim/zigzag_-20_20.csv --out %s/a.params",
+                      vmm_test_prog(), dir);
+    print_message("%s", out);
+    assert_int_equal(st, 1);
+    assert_non_null(strstr(out, "avmm regression: X: feature '"));
+    assert_non_null(strstr(out, "1 - R^2 below the rounding error"));
+    assert_null(strstr(out, "1 - R^2 = -"));
+}
+
 /* Monte Carlo: the tied terms follow N in every draw, the sample covariance of the draws
  * approaches the regression covariance, and the covariance file round-trips. */
 static void test_monte_carlo(void **state)
@@ -1080,6 +1102,7 @@ int main(void)
         cmocka_unit_test(test_pipeline_noise_free),
         cmocka_unit_test(test_custom_recovery),
         cmocka_unit_test(test_cli_custom),
+        cmocka_unit_test(test_cli_exact_collinear),
         cmocka_unit_test(test_wpcc_sim),
         cmocka_unit_test(test_wpcc_sim_refine),
         cmocka_unit_test(test_wpcc_sim_output_error),

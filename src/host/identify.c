@@ -242,8 +242,13 @@ void vmm_singular_message(char *buf, size_t size, const vmm_model *model, vmm_do
         snprintf(buf + len, size > len ? size - len : 0, "%s '%s'", i ? "," : "", other);
     }
     len = strlen(buf);
-    snprintf(buf + len, size > len ? size - len : 0,
-             " (1 - R^2 = %.3g; remove one of them or add runs that separate them)", (double)reg->pivot);
+    if (reg->pivot <= 0) /* the Cholesky pivot lost to rounding: collinear to machine precision */
+        snprintf(buf + len, size > len ? size - len : 0,
+                 " (1 - R^2 below the rounding error: exactly collinear in these runs; remove one of them "
+                 "or add runs that separate them)");
+    else
+        snprintf(buf + len, size > len ? size - len : 0,
+                 " (1 - R^2 = %.3g; remove one of them or add runs that separate them)", (double)reg->pivot);
 }
 
 /* Terms whose monomials are linear combinations of other free terms' monomials for EVERY
