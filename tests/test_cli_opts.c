@@ -125,6 +125,14 @@ static void test_usage_errors(void **s)
     expect_usage_error("--p0", "filter " SIM " --p0 exact r.csv --out x.csv");
     expect_usage_error("--integrator", "predict " SIM " --manoeuvre turning:35 --integrator euler");
     expect_usage_error("--xudot", "select --ship " SHIP " --xudot negative r.csv");
+    /* a custom filter model is the custom model itself: with another --model it used to fall
+       back to that model with only a warning */
+    expect_usage_error("--filter-model custom needs --model custom",
+                       "identify --ship " SHIP " --filter-model custom --out x.params r.csv");
+    expect_usage_error("--filter-model custom needs --model custom",
+                       "cv --ship " SHIP " --model avmm --filter-model custom r.csv s.csv");
+    expect_usage_error("expected lvmm, avmm, mavmm or custom",
+                       "identify --ship " SHIP " --filter-model lvm --out x.params r.csv");
     expect_usage_error("--from", "convert --from xls r.csv --out x.csv");
     expect_usage_error("--size", "plot track r.csv --out x.svg --size 10x");
     /* bridge --adapt: the kinematic smoother's spectral densities have an upper bound (a far

@@ -472,11 +472,15 @@ int vmm_cmd_cv(int argc, char **argv)
         rc = 1;
         if (model && vmm_model_kind_parse(&o.kind, model) != VMM_OK) {
             free(names);
-            return opts_usage("cv", "option --model '%s': expected lvmm, avmm or mavmm", model);
+            return opts_usage("cv", "option --model '%s': expected lvmm, avmm, mavmm or custom", model);
         }
         if (filter_model && vmm_model_kind_parse(&o.filter_kind, filter_model) != VMM_OK) {
             free(names);
-            return opts_usage("cv", "option --filter-model '%s': expected lvmm, avmm or mavmm", filter_model);
+            return opts_usage("cv", "option --filter-model '%s': expected lvmm, avmm, mavmm or custom", filter_model);
+        }
+        if (o.filter_kind == VMM_CUSTOM && o.kind != VMM_CUSTOM) {
+            free(names);
+            return opts_usage("cv", "--filter-model custom needs --model custom (its --terms are the filter's)");
         }
         preset = presets[preset_k];
         if (xudot >= 0) o.xudot_sign = xudot == 0 ? VMM_XUDOT_PHYSICAL : VMM_XUDOT_PUBLISHED;

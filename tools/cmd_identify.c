@@ -35,7 +35,8 @@ const char vmm_help_identify[] =
     "                              fixed and tied rules stay; the result is a custom model\n"
     "      --initial P             parameter file of the pass-1 filter model (default: vmm brix)\n"
     "      --passes N              identification passes (default 2, 1..20)\n"
-    "      --filter-model K        model identified to filter passes >= 2 (default avmm)\n"
+    "      --filter-model K        model identified to filter passes >= 2 (default avmm; custom, with\n"
+    "                              --model custom: the custom model itself)\n"
     "      --covariances wide|refine|wpcc|kvlcc2  filter covariances: wpcc, kvlcc2 the method's\n"
     "                              sec. 7 tables; wide (default) q_u 0.3, q_v 0.3, q_r 1.9, e_pos\n"
     "                              0.05, e_psi 0.5 in both passes (the tables' small process noise\n"
@@ -177,10 +178,12 @@ static int parse_table(identify_cli *c, int argc, char **argv)
     if (model && vmm_model_kind_parse(&o->kind, model) != VMM_OK)
         return opts_usage("identify", "option --model '%s': expected lvmm, avmm, mavmm or custom", model);
     if (filter_model && vmm_model_kind_parse(&o->filter_kind, filter_model) != VMM_OK)
-        return opts_usage("identify", "option --filter-model '%s': expected lvmm, avmm or mavmm",
+        return opts_usage("identify", "option --filter-model '%s': expected lvmm, avmm, mavmm or custom",
                           filter_model);
     if (o->kind == VMM_CUSTOM && !o->free_terms)
         return opts_usage("identify", "--model custom needs --terms NAME,NAME,...");
+    if (o->filter_kind == VMM_CUSTOM && o->kind != VMM_CUSTOM)
+        return opts_usage("identify", "--filter-model custom needs --model custom (its --terms are the filter's)");
     c->preset = presets[preset_k];
     if (xudot >= 0) o->xudot_sign = xudot == 0 ? VMM_XUDOT_PHYSICAL : VMM_XUDOT_PUBLISHED;
     if (thrust_from_rev) o->thrust_source = VMM_THRUST_FROM_REV;
