@@ -48,7 +48,7 @@ const char vmm_help_cv[] =
     "      --later --thrust-from-rev --xudot --drop-collinear --output-error --oem-iterations\n"
     "      --captive --captive-weight --captive-open-water --trim T --acc-span T --rudder-delay T\n"
     "      --oem-prior-weight W --oem-segment T --oem-step T --oem-captive yes|no\n"
-    "      --oem-free-masses LIST\n"
+    "      --oem-free-masses LIST --oem-psi-weight F --oem-captive-weight W\n"
     "      --oem-stability-min C --oem-stability-sigma S\n"
     "      (vmm help identify; the rudder delay also acts in the held-out replay and zigzag)\n"
     "      --replay-start first-row|smoothed  the replay's initial state: the held-out run's\n"
@@ -426,6 +426,7 @@ int vmm_cmd_cv(int argc, char **argv)
         static const char *const presets[] = {"wide", "refine", "wpcc", "kvlcc2"};
         int xudot = -1, thrust_from_rev = 0, drop = 0, oe = 0, preset_k = 0, oem_cap = -1;
         const char *masses = NULL;
+        double psi_w = NAN, cap_w = NAN;
         opt_list pos;
         const opt_spec spec[] = {
             {"--ship", OPT_STR, &ship_path, NULL, 0, 0, NULL},
@@ -455,6 +456,8 @@ int vmm_cmd_cv(int argc, char **argv)
             {"--oem-step", OPT_REAL, &o.oem_step, NULL, 0, 1e6, NULL},
             {"--oem-captive", OPT_CHOICE, &oem_cap, NULL, 0, 0, "yes|no"},
             {"--oem-free-masses", OPT_STR, &masses, NULL, 0, 0, NULL},
+            {"--oem-psi-weight", OPT_REAL, &psi_w, NULL, 1e-6, 1e6, NULL},
+            {"--oem-captive-weight", OPT_REAL, &cap_w, NULL, 1e-12, 1e12, NULL},
             {"--oem-stability-min", OPT_REAL, &o.oem_stability_min, NULL, -1, 1, NULL},
             {"--oem-stability-sigma", OPT_REAL, &o.oem_stability_sigma, NULL, 1e-30, 1, NULL},
             {"--refit-wake", OPT_FLAG, &refit_wake, NULL, 0, 0, NULL},
@@ -501,6 +504,17 @@ int vmm_cmd_cv(int argc, char **argv)
             free(names);
             return opts_usage("cv", "--oem-stability-min needs --output-error");
         }
+        if (!isnan(psi_w) && !oe) {
+            free(names);
+            return opts_usage("cv", "--oem-psi-weight needs --output-error");
+        }
+        if (!isnan(cap_w) && (!oe || !captive || !o.oem_captive)) {
+            free(names);
+            return opts_usage(
+                "cv", "--oem-captive-weight needs --output-error and --captive (not --oem-captive no)");
+        }
+        if (!isnan(psi_w)) o.oem_psi_weight = psi_w;
+        o.oem_captive_weight = cap_w;
         if (refit_wake && !thrust_from_rev) {
             free(names);
             return opts_usage("cv", "--refit-wake needs --thrust-from-rev (the wake acts through the "

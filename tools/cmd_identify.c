@@ -61,6 +61,10 @@ const char vmm_help_identify[] =
     "      --oem-captive yes|no    with --captive: the captive rows are also residuals of the\n"
     "                              output error (hybrid output error; a test weighs as in the\n"
     "                              regression, W free-running samples; default yes)\n"
+    "      --oem-captive-weight W  with --captive: the hybrid output error's captive weight, a\n"
+    "                              test as W free-running samples (default: the regression's)\n"
+    "      --oem-psi-weight F      the output error's heading residuals weigh F times their\n"
+    "                              (psi / sigma_psi)^2 against the positions' (default 1)\n"
     "      --oem-free-masses LIST  the output error also estimates these added masses (Xudot\n"
     "                              Yvdot Yrdot Nvdot Nrdot, comma separated, or all), the mass\n"
     "                              matrix kept positive definite (default: held at the initial's)\n"
@@ -131,6 +135,7 @@ static int parse_table(identify_cli *c, int argc, char **argv)
     static const char *const presets[] = {"wide", "refine", "wpcc", "kvlcc2"};
     int xudot = -1, thrust_from_rev = 0, drop = 0, oe = 0, preset_k = 0, rc, oem_cap = -1;
     const char *masses = NULL;
+    double psi_w = NAN, cap_w = NAN;
     vmm_identify_opts *o = &c->o;
     opt_list pos;
     const opt_spec spec[] = {{"--ship", OPT_STR, &c->ship_path, NULL, 0, 0, NULL},
@@ -162,6 +167,8 @@ static int parse_table(identify_cli *c, int argc, char **argv)
                              {"--oem-step", OPT_REAL, &o->oem_step, NULL, 0, 1e6, NULL},
                              {"--oem-captive", OPT_CHOICE, &oem_cap, NULL, 0, 0, "yes|no"},
                              {"--oem-free-masses", OPT_STR, &masses, NULL, 0, 0, NULL},
+                             {"--oem-psi-weight", OPT_REAL, &psi_w, NULL, 1e-6, 1e6, NULL},
+                             {"--oem-captive-weight", OPT_REAL, &cap_w, NULL, 1e-12, 1e12, NULL},
                              {"--threads", OPT_INT, &o->oem_threads, NULL, 1, 256, NULL},
                              OPT_END};
     const opt_spec stab[] = {
@@ -195,6 +202,12 @@ static int parse_table(identify_cli *c, int argc, char **argv)
     if (!isnan(o->oem_stability_min) && !oe)
         return opts_usage("identify", "--oem-stability-min needs --output-error");
     if (oem_cap >= 0 && !c->captive) return opts_usage("identify", "--oem-captive needs --captive");
+    if (!isnan(psi_w) && !oe) return opts_usage("identify", "--oem-psi-weight needs --output-error");
+    if (!isnan(cap_w) && (!oe || !c->captive || !o->oem_captive))
+        return opts_usage("identify",
+                          "--oem-captive-weight needs --output-error and --captive (not --oem-captive no)");
+    if (!isnan(psi_w)) o->oem_psi_weight = psi_w;
+    o->oem_captive_weight = cap_w;
     return -1;
 }
 

@@ -55,6 +55,8 @@ void vmm_identify_opts_default(vmm_identify_opts *o)
     o->oem_stability_min = NAN;
     o->oem_stability_sigma = 1e-8;
     o->oem_step = 0.05;
+    o->oem_psi_weight = 1;
+    o->oem_captive_weight = NAN;
 }
 
 int vmm_identify_opts_ship_preset(vmm_identify_opts *o, const char *name, vmm_err *err)
@@ -741,6 +743,7 @@ static int refine(vmm_identify_result *res, const vmm_ship *ship, const vmm_run 
     oo.free_masses = o->oem_free_masses;
     oo.stability_min = o->oem_stability_min;
     oo.stability_sigma = o->oem_stability_sigma;
+    oo.psi_weight = o->oem_psi_weight;
     if (o->captive && o->oem_captive && res->ncaptive) {
         int d;
         oo.captive = o->captive;
@@ -749,7 +752,8 @@ static int refine(vmm_identify_result *res, const vmm_ship *ship, const vmm_run 
             if (!(res->captive_s2free[d] > 0))
                 return vmm_err_set(err, "hybrid output error: the free-running residual variance of %c is %g",
                                    "XYN"[d], res -> captive_s2free[d]);
-            oo.captive_info[d] = res->captive_w[d] / res->captive_s2free[d];
+            oo.captive_info[d] = (isnan(o->oem_captive_weight) ? res->captive_w[d] : o->oem_captive_weight) /
+                                 res->captive_s2free[d];
         }
     }
     oo.threads = o->oem_threads;

@@ -29,6 +29,7 @@ void vmm_oem_opts_default(vmm_oem_opts *o)
     o->prior_weight = 1;
     o->sigma_pos = 0.05 / 3;
     o->sigma_psi = 0.5 / 3 * VMM_PI_D / 180;
+    o->psi_weight = 1;
     o->progress = 0;
     o->threads = 0;
     o->fd_sensitivities = 0;
@@ -1097,11 +1098,15 @@ static int oem_load(oem_problem *P, const vmm_ship *ship, const vmm_model *start
     char *base;
     int need_thrust = vmm_model_uses_thrust(start);
     memset(P, 0, sizeof *P);
+    if (!(o->psi_weight > 0) || !isfinite(o->psi_weight))
+        return vmm_err_set(err, "output-error refinement: heading weight %g: must be > 0 and finite",
+                           o->psi_weight);
     P->ship = ship;
     P->src = src;
     P->nruns = nruns;
     P->w[VMM_X0] = P->w[VMM_Y0] = o->sigma_pos;
-    P->w[VMM_PSI] = o->sigma_psi;
+    /* the heading residuals weigh psi_weight times (psi / sigma_psi)^2: sigma_psi / sqrt(w) */
+    P->w[VMM_PSI] = o->psi_weight == 1 ? o->sigma_psi : o->sigma_psi / sqrt(o->psi_weight);
     /* the free coefficients */
     memset(&pm0, 0, sizeof pm0);
     pm0.m = *start;

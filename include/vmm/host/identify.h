@@ -119,6 +119,11 @@ typedef struct vmm_identify_opts {
                                      the mean of its K measurements (vmm_oem_opts.max_step;
                                      default 0.05: 10 Hz logs unchanged, 100 Hz ones every 5th
                                      sample; 0: every sample) */
+    double oem_psi_weight;             /* the output error's relative heading weight
+                                     (vmm_oem_opts.psi_weight; > 0, default 1) */
+    double oem_captive_weight;         /* the hybrid output error's captive weight W: test i of dof
+                                     d weighted by W / sigma2_free,d (> 0); default NaN: the
+                                     regression's captive_w[d] (see oem_captive) */
 } vmm_identify_opts;
 
 /* Defaults above, covariances "wide", P0 from the initial-velocity error (VMM_P0_DATA),

@@ -9,7 +9,7 @@
  * start and minimises, over the model's free coefficients and every run's initial state,
  *
  *     J = sum over runs, samples k of  ((x0_k - x0_sim,k)/sigma_pos)^2 + ((y0_k - y0_sim,k)/sigma_pos)^2
- *                                    + (wrap(psi_k - psi_sim,k)/sigma_psi)^2
+ *                                    + psi_weight (wrap(psi_k - psi_sim,k)/sigma_psi)^2
  *
  *       + prior_weight (p - p_start)^T C^-1 (p - p_start)        (optional MAP prior, C given)
  *       + sum over spans, states s of ((x_s - x_init,s)/x_sigma_s)^2  (optional, per span)
@@ -57,17 +57,20 @@ extern "C" {
 struct vmm_captive;
 
 typedef struct vmm_oem_opts {
-    int max_iter;     /* Levenberg-Marquardt iterations (default 40) */
-    double rtol;      /* converged when an accepted step lowers J by less than rtol * J
+    int max_iter;      /* Levenberg-Marquardt iterations (default 40) */
+    double rtol;       /* converged when an accepted step lowers J by less than rtol * J
                             (default 1e-9) */
-    double gtol;      /* converged when, after an accepted step, the relative gradient
+    double gtol;       /* converged when, after an accepted step, the relative gradient
                             max_j |g_j| / sqrt(H_jj J) (the largest cosine between the weighted
                             residual vector and a sensitivity column; 0 at a minimum) is below
                             gtol (default 1e-3) ... */
-    double xtol;      /* ... and the relative step of the coefficients max_j |dp_j| /
+    double xtol;       /* ... and the relative step of the coefficients max_j |dp_j| /
                             max(|p_j|, 1e-3) is below xtol (default 1e-4) */
-    double sigma_pos; /* [m] weight of the x0, y0 residuals (default 0.05/3: the filter's e_pos/3) */
-    double sigma_psi; /* [rad] weight of the psi residuals (default 0.5/3 deg) */
+    double sigma_pos;  /* [m] weight of the x0, y0 residuals (default 0.05/3: the filter's e_pos/3) */
+    double sigma_psi;  /* [rad] weight of the psi residuals (default 0.5/3 deg) */
+    double psi_weight; /* relative weight of the heading residuals: J's psi part is psi_weight *
+                            sum (wrap(psi_k - psi_sim,k) / sigma_psi)^2 (> 0 and finite; default
+                            1: the weights of sigma_pos and sigma_psi alone, bit for bit) */
     /* MAP prior on the free coefficients: J += prior_weight (p - p_start)^T C^-1 (p - p_start),
        C = prior_cov[ncoef*ncoef] (row-major, the free terms in the order of the result's
        free_idx: X, then Y, then N; e.g. the regression's covariance), prior_weight >= 0
