@@ -9,8 +9,9 @@
 #                 $(BUILD)/kvlcc2/mavmm.params and $(BUILD)/kvlcc2/kvlcc2.ship (and train_*).
 #                 Then scripts/kvlcc2_best.sh: captive-force errors of every model (captive
 #                 tests of $(KVLCC2_CAPTIVE)), $(BUILD)/kvlcc2/best.params (docs/kvlcc2-study.md:
-#                 the hybrid output error with the rudder-inflow term N_rdeltadelta), the 35 deg
-#                 circles' spread across candidate
+#                 the hybrid output error of the cross-flow model with N_rdeltadelta and the
+#                 even terms Yrr Nrr Yvv Nvv, heading weight 5, captive weight 30 in its
+#                 objective), the 35 deg circles' spread across candidate
 #                 procedures and the pull-out check of course stability (scripts/kvlcc2_pullout.sh).
 #                 Stops with a message and status 1 when the data directory is absent.
 # The data are vendored in data/kvlcc2/hsva (data/kvlcc2/README.md: source and terms);

@@ -34,19 +34,24 @@ XFRD="$XF Nvdeltadelta Nrdeltadelta Nrrdelta Nvrdelta Ndeltadeltadelta"
 # scripts/kvlcc2_lag.sh, "Rudder lag and the tank's reversal"), then the hybrid output error
 # over 20 s segments: the captive rows (W 10) stay in its objective and hold the static terms,
 # no coefficient prior (weight 0, chosen by cross-validation over 0, 0.1, 1, 10), N_rdot
-# estimated with the coefficients (candidate ev_ynrr_ynvv: of the candidates it meets the most
-# targets, held-out Z_35_05 within 8 m, the captive one and the output error better than its
-# own regression on every cross-validated measure, and then has the smallest overshoot error).
+# estimated with the coefficients, the heading residuals weighted 5 times their sigma's
+# (--oem-psi-weight 5: the overshoots are a heading quantity) and the captive rows at weight 30
+# in the output error's objective (--oem-captive-weight 30: they hold N_vv near the captive
+# drift tests' |N_vv| < 1e-4, which the heading weight alone moves to -4.9e-4). Candidate
+# ev_ynrr_ynvv_psi5_oc30: of the candidates it meets the most targets, held-out Z_35_05 within
+# 8 m, the captive one and the output error better than its own regression on every
+# cross-validated measure, and then has the smallest overshoot error but one (ev_ynrr_ynvv_
+# psi10_oc30, 0.10 deg less, set aside: N_rr changes sign and N_vv leaves the captive bound).
 # The AVMM holds 24 Y/N monomials and a model at most 24, so the even terms make it a custom
 # model: the earlier best's terms in the AVMM's order (bit for bit the same model without the
 # even terms), filtered with itself.
-BEST_NAME=ev_ynrr_ynvv
+BEST_NAME=ev_ynrr_ynvv_psi5_oc30
 EVB="Xu Xuu Xvv Xrr Xvr Xdeltadelta Xthrust Yv Nv Yr Nr Yvvv Nvvv Yur Nur Ndelta Nvvdelta Nrdeltadelta Nthrustdelta Ythrust Nthrust Yu Nu"
-BEST="$BASE --model custom --filter-model custom --terms \"$EVB Yrr Nrr Yvv Nvv\" $HYB --captive-weight 10 --output-error --oem-prior-weight 0 --oem-segment 20 --oem-free-masses Nrdot"
+BEST="$BASE --model custom --filter-model custom --terms \"$EVB Yrr Nrr Yvv Nvv\" $HYB --captive-weight 10 --output-error --oem-prior-weight 0 --oem-segment 20 --oem-free-masses Nrdot --oem-psi-weight 5 --oem-captive-weight 30"
 
 cap() { # NAME SHIP PARAMS
     $VMM captive --ship "$2" --params "$3" "$CAP" --open-water "$OW" --no-table |
-        awk -v n="$1" '{ v[$1] = $2 } END { printf "  %-42s X %.4f  Y %.4f  N %.4f\n", n, v["rms_error_X_rel"], v["rms_error_Y_rel"], v["rms_error_N_rel"] }'
+        awk -v n="$1" '{ v[$1] = $2 } END { printf "  %-46s X %.4f  Y %.4f  N %.4f\n", n, v["rms_error_X_rel"], v["rms_error_Y_rel"], v["rms_error_N_rel"] }'
 }
 mkdir -p "$K/candidates"
 # the recommended model in the background (its output error takes most of the time), the
@@ -65,6 +70,7 @@ xflow_hyb_w100|$BASE --model avmm --terms "$XF" $HYB --captive-weight 100
 xflow2_hyb_w100|$BASE --model avmm --terms "$XF2" $HYB --captive-weight 100
 xflow_rd_hyb_w100|$BASE --model avmm --terms "$XFRD" $HYB --captive-weight 100
 rdr_w10_hoem|$BASE --model avmm --terms "$XF Nrdeltadelta" $HYB --captive-weight 10 --output-error --oem-prior-weight 0 --oem-segment 20 --oem-free-masses Nrdot
+ev_ynrr_ynvv|$BASE --model custom --filter-model custom --terms "$EVB Yrr Nrr Yvv Nvv" $HYB --captive-weight 10 --output-error --oem-prior-weight 0 --oem-segment 20 --oem-free-masses Nrdot
 LIST
 if ! wait $best_pid; then
     echo "make kvlcc2: the identification of best.params failed:" >&2

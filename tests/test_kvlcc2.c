@@ -441,10 +441,13 @@ static void test_deterministic(void **state)
  * overshoot of the starboard-first run, to port, is the larger, the first ones nearly equal) is
  * the reference: make kvlcc2's recommended procedure (scripts/kvlcc2_best.sh, on the 13 runs
  * converted as make kvlcc2 does) converges without a sign change, meets the captive target (Y', N' <= 0.10),
- * identifies N_rr negative (a turn to port at either yaw rate: the larger port overshoots), and
- * its in-sample 10/10 and 20/10 mirror zigzags split the second overshoots the measured way by
- * more than 0.5 deg and more than the first ones (the previous best, without the even terms:
- * 0.01 and 0.12 deg, measured). Plain suite only (VMM_TEST_SAN: the output error's time). */
+ * identifies N_rr negative (a turn to port at either yaw rate: the larger port overshoots),
+ * keeps N_vv within the captive drift tests' bound (their even part in beta at delta = 0 is
+ * flat, +3..5e-5 from 4 to 30 deg as at 0: |N_vv| < 1e-4; the heading weight without the
+ * output error's captive weight gives -4.9e-4), and its in-sample 10/10 and 20/10 mirror
+ * zigzags split the second overshoots the measured way by more than 0.5 deg and more than the
+ * first ones (the procedure without the even terms: 0.01 and 0.12 deg, measured). Plain suite
+ * only (VMM_TEST_SAN: the output error's time). */
 static void test_best_procedure(void **state)
 {
     const char *dir = vmm_test_kvlcc2_dir();
@@ -496,6 +499,9 @@ static void test_best_procedure(void **state)
     assert_int_equal(vmm_model_find_term(&m, "Nrr", &d, &k), VMM_OK);
     print_message("best.params: Nrr %.4g (se %.2g)\n", (double)m.N[k], (double)m.seN[k]);
     assert_true(m.N[k] < 0 && -m.N[k] > 3 * m.seN[k]);
+    assert_int_equal(vmm_model_find_term(&m, "Nvv", &d, &k), VMM_OK);
+    print_message("best.params: Nvv %.4g (se %.2g)\n", (double)m.N[k], (double)m.seN[k]);
+    assert_true(fabs((double)m.N[k]) < 1e-4);
     for (i = 0; i < 4; i++) {
         static const char *const man[4] = {"zigzag:10/10", "zigzag:-10/10", "zigzag:20/10", "zigzag:-20/10"};
         const char *a, *b;
