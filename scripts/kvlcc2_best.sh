@@ -36,8 +36,9 @@ XFRD="$XF Nvdeltadelta Nrdeltadelta Nrrdelta Nvrdelta Ndeltadeltadelta"
 # no coefficient prior (weight 0, chosen by cross-validation over 0, 0.1, 1, 10), N_rdot
 # estimated with the coefficients, the heading residuals weighted 5 times their sigma's
 # (--oem-psi-weight 5: the overshoots are a heading quantity) and the captive rows at weight 30
-# in the output error's objective (--oem-captive-weight 30: they hold N_vv near the captive
-# drift tests' |N_vv| < 1e-4, which the heading weight alone moves to -4.9e-4). Candidate
+# in the output error's objective (--oem-captive-weight 30; the regression keeps 10): the
+# heading pulls N_vv negative (-4.9e-4 at weight 5 alone), the captive rows positive (+1.6e-4
+# at 30 alone), the two together leave it within the captive drift tests' |N_vv| < 1e-4. Candidate
 # ev_ynrr_ynvv_psi5_oc30: of the candidates it meets the most targets, held-out Z_35_05 within
 # 8 m, the captive one and the output error better than its own regression on every
 # cross-validated measure, and then has the smallest overshoot error but one (ev_ynrr_ynvv_
