@@ -79,7 +79,7 @@ if ! wait $best_pid; then
     exit 1
 fi
 echo
-grep '^# output-error converged\|^# hybrid output error\|^# output error: added\|^# output error: course' "$K/best.log" | sed 's/^# /best.params: /' || true
+grep '^# output-error converged\|^# output error: residual weights\|^# hybrid output error\|^# output error: added\|^# output error: course' "$K/best.log" | sed 's/^# /best.params: /' || true
 echo
 echo "Captive forces (81 static tests of $CAP), RMS error over RMS measured:"
 cap "published MAVMM (data/)" data/kvlcc2.ship data/kvlcc2_mavmm.params

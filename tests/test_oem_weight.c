@@ -205,7 +205,9 @@ static void usage_error(char *out, const char *dir, const char *run, const char 
 }
 
 /* Bad values: a heading weight <= 0 or not finite is an error of vmm_oem_refine (the result
- * untouched); on the command line both options' bad values and missing companions exit 2. */
+ * untouched); on the command line both options' bad values and missing companions exit 2, and
+ * vmm identify reports a heading weight it was given (the default wide preset: e_pos 0.05 m,
+ * e_psi 0.5 deg, so sigma_pos 0.01667 m and sigma_psi 0.1667 deg). */
 static void test_bad_values(void **state)
 {
     static const double bad[4] = {0, -1, NAN, INFINITY};
@@ -250,6 +252,23 @@ static void test_bad_values(void **state)
                 "--oem-captive-weight: expected");
     usage_error(out, dir, run, "cv", "--output-error --oem-captive-weight 3",
                 "--oem-captive-weight needs --output-error and --captive");
+    /* the weights are reported: one # line with both, absent at the defaults */
+    assert_int_equal(
+        vmm_test_run(out, 65536,
+                     "%s identify --ship data/wpcc.ship --out %s/p.params --output-error --oem-iterations 1 "
+                     "--oem-psi-weight 2.5 %s",
+                     vmm_test_prog(), dir, run),
+        0);
+    assert_non_null(strstr(out,
+                           "# output error: residual weights: sigma_pos 0.01667 m, sigma_psi 0.1667 deg, "
+                           "heading weight 2.5 (--oem-psi-weight)\n"));
+    assert_int_equal(
+        vmm_test_run(
+            out, 65536,
+            "%s identify --ship data/wpcc.ship --out %s/p.params --output-error --oem-iterations 1 %s",
+            vmm_test_prog(), dir, run),
+        0);
+    assert_null(strstr(out, "residual weights"));
     vmm_run_free(&tr);
     free(out);
 }

@@ -335,6 +335,16 @@ static void print_results(const identify_cli *c)
                "prior weight %g, %zu spans, %zu dropped; sign changes %zu%s%s\n",
                q->converged, q->grad_rel, od.gtol, q->step_rel, od.xtol, c->o.oem_prior_weight, q->nruns,
                q->ndropped, q->nsign, q->nsign ? ": " : "", q->sign_changes);
+        if (c->o.oem_psi_weight != 1 || !isnan(c->o.oem_captive_weight)) {
+            printf(
+                "# output error: residual weights: sigma_pos %.4g m, sigma_psi %.4g deg, heading weight %g "
+                "(--oem-psi-weight)",
+                c->o.later.e_pos / 3, c->o.later.e_psi / 3, c->o.oem_psi_weight);
+            if (!isnan(c->o.oem_captive_weight))
+                printf(", captive weight %g (--oem-captive-weight; the regression's %g)",
+                       c->o.oem_captive_weight, res->captive_w[1]);
+            printf("\n");
+        }
         if (q->cost_captive > 0)
             printf(
                 "# hybrid output error: %zu captive rows in its objective (J part %.6g), captive rms error "
