@@ -1016,7 +1016,7 @@ static void test_cli_adapt_checks(void **state)
         {"--outlier-ratio 10", "--outlier-ratio"}, {"--outlier-hold 5", "--outlier-hold"},
         {"--model-out x.params", "--model-out"},   {"--kin-q-pos 1e-4", "--kin-q-pos"},
         {"--kin-q-psi 1e-4", "--kin-q-psi"},       {"--kin-lag 10", "--kin-lag"},
-        {"--gyro-bias-q 0", "--gyro-bias-q"}};
+        {"--kin-q-bias 0", "--kin-q-bias"}};
     const char *dir = vmm_test_tmpdir(), *vmm = vmm_test_prog();
     char in_log[256], out_log[256], bad[256], txt[512], needle[64];
     size_t i;
@@ -1110,7 +1110,7 @@ static double last_of(const vmm_run *r, const char *col)
 /* The kinematic smoother's options reach it: the smoothing lag delays the samples (n_updates at
  * the end: one 11-state block less per 10 samples of lag, exactly), q_pos changes the estimate;
  * on a log with a gyro the defaults are q_pos 3e-5 and lag 50 (the same CSV as those given) and
- * --gyro-bias-q 0 (no bias state) changes the estimate; each needs --adapt (test_cli_adapt_checks),
+ * --kin-q-bias 0 (no bias state) changes the estimate; each needs --adapt (test_cli_adapt_checks),
  * bad values are bad usage naming the option. */
 static void test_cli_kin_options(void **state)
 {
@@ -1121,8 +1121,8 @@ static void test_cli_kin_options(void **state)
         {"--kin-q-pos 0", "--kin-q-pos"},      {"--kin-q-pos -1e-5", "--kin-q-pos"},
         {"--kin-q-pos inf", "--kin-q-pos"},    {"--kin-q-psi 0", "--kin-q-psi"},
         {"--kin-lag 51", "--kin-lag"},         {"--kin-lag -1", "--kin-lag"},
-        {"--kin-lag x", "--kin-lag"},          {"--gyro-bias-q -1e-12", "--gyro-bias-q"},
-        {"--gyro-bias-q nan", "--gyro-bias-q"}};
+        {"--kin-lag x", "--kin-lag"},          {"--kin-q-bias -1e-12", "--kin-q-bias"},
+        {"--kin-q-bias nan", "--kin-q-bias"}};
     const char *dir = vmm_test_tmpdir(), *vmm = vmm_test_prog();
     char in_log[256], gyro_log[256];
     vmm_run r0, r50, rq, g, g1, g0;
@@ -1150,8 +1150,8 @@ static void test_cli_kin_options(void **state)
                 last_of(&rq, "est_Yv") != last_of(&r50, "est_Yv"));
     /* with the gyro: the defaults are the gyro's settings; the bias state matters */
     kin_models(&g, gyro_log, "", "g");
-    kin_models(&g1, gyro_log, "--kin-q-pos 3e-5 --kin-lag 50 --gyro-bias-q 1e-11", "g1");
-    kin_models(&g0, gyro_log, "--gyro-bias-q 0", "g0");
+    kin_models(&g1, gyro_log, "--kin-q-pos 3e-5 --kin-lag 50 --kin-q-bias 1e-11", "g1");
+    kin_models(&g0, gyro_log, "--kin-q-bias 0", "g0");
     assert_int_equal(g.n, g1.n);
     assert_int_equal(g.ncol, g1.ncol);
     for (k = 0; k < g.n * g.ncol; k++)

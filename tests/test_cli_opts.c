@@ -147,12 +147,12 @@ static void test_usage_errors(void **s)
         static const char *const bad[][2] = {
             {"--kin-q-pos 1e7", "--kin-q-pos: expected a number <= 1e+06, got 1e7"},
             {"--kin-q-psi 1e300", "--kin-q-psi: expected a number <= 1e+06, got 1e300"},
-            {"--gyro-bias-q=1e20", "--gyro-bias-q: expected a number <= 1e+06, got 1e20"},
+            {"--kin-q-bias=1e20", "--kin-q-bias: expected a number <= 1e+06, got 1e20"},
             {"--kin-q-pos 0", "option --kin-q-pos: must be > 0"},
-            {"--gyro-bias-q -1", "option --gyro-bias-q: must be >= 0"},
+            {"--kin-q-bias -1", "option --kin-q-bias: must be >= 0"},
             /* an option of the other sample source would do nothing */
             {"--adapt-source ekf --kin-lag 10", "--kin-lag needs --adapt-source kinematic"},
-            {"--adapt-source=ekf --gyro-bias-q 0", "--gyro-bias-q needs --adapt-source kinematic"},
+            {"--adapt-source=ekf --kin-q-bias 0", "--kin-q-bias needs --adapt-source kinematic"},
             {"--outlier-ratio 5", "--outlier-ratio needs --adapt-source ekf"},
             {"--adapt-source kinematic --outlier-hold 3", "--outlier-hold needs --adapt-source ekf"}};
         size_t k;

@@ -67,7 +67,7 @@ typedef struct bridge_cli {
     vmm_system sys;
     double forgetting;
     double sigma_r;                           /* --sigma-r [deg/s]; NaN: not given */
-    double kin_q_pos, kin_q_psi, gyro_bias_q; /* --kin-q-pos, --kin-q-psi, --gyro-bias-q; NaN: not given */
+    double kin_q_pos, kin_q_psi, gyro_bias_q; /* --kin-q-pos, --kin-q-psi, --kin-q-bias; NaN: not given */
     int kin_lag;                              /* --kin-lag; -1: not given */
     unsigned long writes;                     /* parameter files written */
     vmm_err err;
@@ -80,10 +80,10 @@ static const char *const adapt_only[] = {
     "--forgetting",    "--prior",        "--model-channel", "--model-every",   "--adapt-window",
     "--adapt-margin",  "--adapt-source", "--adapt-block",   "--adapt-horizon", "--nis-clip",
     "--outlier-ratio", "--outlier-hold", "--model-out",     "--kin-q-pos",     "--kin-q-psi",
-    "--kin-lag",       "--gyro-bias-q"};
+    "--kin-lag",       "--kin-q-bias"};
 #define N_ADAPT_ONLY (sizeof adapt_only / sizeof adapt_only[0])
 
-/* The largest --kin-q-pos, --kin-q-psi, --gyro-bias-q: at least 1e9 times each default; far larger
+/* The largest --kin-q-pos, --kin-q-psi, --kin-q-bias: at least 1e9 times each default; far larger
  * ones overflow the smoother's covariances (from about 1e20 on, a 10 Hz wPCC log gave adapt_used 0
  * without a word). */
 #define KIN_Q_MAX 1e6
@@ -148,7 +148,7 @@ static int parse_options(bridge_cli *c, int argc, char **argv)
             {"--kin-q-pos", OPT_REAL, &c->kin_q_pos, &seen[13], -HUGE_VAL, KIN_Q_MAX, NULL},
             {"--kin-q-psi", OPT_REAL, &c->kin_q_psi, &seen[14], -HUGE_VAL, KIN_Q_MAX, NULL},
             {"--kin-lag", OPT_INT, &c->kin_lag, &seen[15], 0, VMM_KINFILT_MAX_LAG, NULL},
-            {"--gyro-bias-q", OPT_REAL, &c->gyro_bias_q, &seen[16], -HUGE_VAL, KIN_Q_MAX, NULL},
+            {"--kin-q-bias", OPT_REAL, &c->gyro_bias_q, &seen[16], -HUGE_VAL, KIN_Q_MAX, NULL},
             OPT_END};
         const opt_spec *const tables[] = {spec, NULL};
         if (pass == 1) {
@@ -176,7 +176,7 @@ static int parse_options(bridge_cli *c, int argc, char **argv)
         opt->adapt_source = c->source == 1 ? VMM_BRIDGE_ADAPT_KINEMATIC : VMM_BRIDGE_ADAPT_EKF;
     /* an option of the other sample source would do nothing: bad usage, as without --adapt */
     for (i = 0; i < N_ADAPT_ONLY; i++) {
-        const int kin = !strncmp(adapt_only[i], "--kin-", 6) || !strcmp(adapt_only[i], "--gyro-bias-q");
+        const int kin = !strncmp(adapt_only[i], "--kin-", 6);
         const int ekf = !strncmp(adapt_only[i], "--outlier-", 10);
         if (seen[i] && kin && opt->adapt_source != VMM_BRIDGE_ADAPT_KINEMATIC)
             return opts_usage(

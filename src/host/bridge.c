@@ -171,7 +171,7 @@ static int kin_check(const vmm_kinfilt_opts *k, vmm_err *err)
         return vmm_err_set(err, "option --kin-lag: %lu outside 0..%d", (unsigned long)k->lag,
                            VMM_KINFILT_MAX_LAG);
     if (!(k->q_bias >= 0) || !isfinite((double)k->q_bias))
-        return vmm_err_set(err, "option --gyro-bias-q: must be >= 0 rad^2/s^3 (0: no bias estimated)");
+        return vmm_err_set(err, "option --kin-q-bias: must be >= 0 rad^2/s^3 (0: no bias estimated)");
     /* the others (not options of the command) through the estimator's own check */
     if (!(t.sigma_r > 0)) t.sigma_r = VMM_R(1.0); /* the bridge's sigma_r replaces it */
     kf = malloc(sizeof *kf);

@@ -255,11 +255,11 @@ int vmm_bridge_options_check(const vmm_bridge_options *opt, vmm_err *err);
     "                       (no model; default) or the filter's states (which lean on its model)\n"          \
     "    --adapt-block N    states per integrated sample of the estimate (51: 5 s at 10 Hz)\n"               \
     "    the kinematic smoother of --adapt-source kinematic (each option sets it both without and\n"         \
-    "    with a gyro; Q > 0 (--gyro-bias-q: >= 0), each at most 1e6):\n"                                     \
+    "    with a gyro; Q > 0 (--kin-q-bias: >= 0), each at most 1e6):\n"                                     \
     "    --kin-q-pos Q      jerk spectral density of x0, y0 [m^2/s^5] (1e-3; with a gyro 3e-5)\n"            \
     "    --kin-q-psi Q      jerk spectral density of the heading [rad^2/s^5] (1e-5)\n"                       \
     "    --kin-lag N        smoothing lag [samples], 0..50 (30; with a gyro 50)\n"                           \
-    "    --gyro-bias-q Q    spectral density of the gyro bias's random walk [rad^2/s^3]; 0: no\n"            \
+    "    --kin-q-bias Q     spectral density of the gyro bias's random walk [rad^2/s^3]; 0: no\n"            \
     "                       bias estimated, the yaw rate taken as measured (1e-11)\n"                        \
     "                       (\"with a gyro\": from the first message with a yaw rate on)\n"                  \
     "    --model-channel C  vmm.model_t channel (VMM_MODEL)\n"                                               \
