@@ -20,18 +20,7 @@
 /* A manoeuvre of the truth model, sampled at 100 Hz, positions only kept exact (noise-free). */
 static void simulate(vmm_run *track, vmm_manoeuvre_kind kind, double rudder, double trigger, double duration)
 {
-    vmm_system sys;
-    vmm_manoeuvre m;
-    vmm_err err = VMM_ERR_INIT;
-    assert_int_equal(vmm_system_init(&sys, &ship, &truth, VMM_THRUST_GIVEN), VMM_OK);
-    vmm_manoeuvre_default(&m, &ship);
-    m.kind = kind;
-    m.rudder = rudder * DEG;
-    m.trigger = trigger * DEG;
-    m.duration = duration;
-    m.dt_out = 0.01;
-    vmm_run_init(track);
-    if (vmm_manoeuvre_run(NULL, track, &sys, &m, NULL, NULL, &err)) fail_msg("%s", err.msg);
+    vmm_test_simulate(track, &ship, &truth, kind, rudder, trigger, duration, 0.01);
 }
 
 /* A pull-out: rudder 20 deg at the rudder rate, held 25 s, back to 0, 35 s more (replayed
@@ -103,17 +92,7 @@ static void print_comparison(const vmm_model *est)
  * come back within 5 %; identified with 0, Yr and Nr are off by 70-90 %. */
 static void simulate_delayed(vmm_run *track, const vmm_model *model, double rudder, double trigger)
 {
-    vmm_system sys;
-    vmm_manoeuvre m;
-    vmm_err err = VMM_ERR_INIT;
-    assert_int_equal(vmm_system_init(&sys, &ship, model, VMM_THRUST_GIVEN), VMM_OK);
-    vmm_manoeuvre_default(&m, &ship);
-    m.kind = VMM_MAN_ZIGZAG;
-    m.rudder = rudder * DEG;
-    m.trigger = trigger * DEG;
-    m.dt_out = 0.01;
-    vmm_run_init(track);
-    if (vmm_manoeuvre_run(NULL, track, &sys, &m, NULL, NULL, &err)) fail_msg("%s", err.msg);
+    vmm_test_simulate(track, &ship, model, VMM_MAN_ZIGZAG, rudder, trigger, -1, 0.01);
 }
 
 /* largest relative error of the sway, yaw and rudder terms against the truth */

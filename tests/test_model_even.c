@@ -158,18 +158,7 @@ static void test_even_limits(void **state)
 static void simulate(vmm_run *track, const vmm_model *model, vmm_manoeuvre_kind kind, double rudder,
                      double trigger, double duration)
 {
-    vmm_system sys;
-    vmm_manoeuvre m;
-    vmm_err err = VMM_ERR_INIT;
-    assert_int_equal(vmm_system_init(&sys, &ship, model, VMM_THRUST_GIVEN), VMM_OK);
-    vmm_manoeuvre_default(&m, &ship);
-    m.kind = kind;
-    m.rudder = rudder * DEG;
-    m.trigger = trigger * DEG;
-    m.duration = duration;
-    m.dt_out = 0.01;
-    vmm_run_init(track);
-    if (vmm_manoeuvre_run(NULL, track, &sys, &m, NULL, NULL, &err)) fail_msg("%s", err.msg);
+    vmm_test_simulate(track, &ship, model, kind, rudder, trigger, duration, 0.01);
 }
 
 /* First and second overshoot [deg] of a zigzag of model. */

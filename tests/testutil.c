@@ -1,6 +1,8 @@
 #include "testutil.h"
 
 #include "vmm/model.h"
+#include "vmm/config.h"
+#include "vmm/host/manoeuvre.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -141,4 +143,21 @@ unsigned char vmm_test_flag(vmm_model *m, const char *name)
     size_t k;
     test_find_term(m, name, &d, &k);
     return vmm_model_flags(m, d)[k];
+}
+
+void vmm_test_simulate(vmm_run *track, const vmm_ship *ship, const vmm_model *model, int kind, double rudder_deg,
+                       double trigger_deg, double duration, double dt_out)
+{
+    vmm_system sys;
+    vmm_manoeuvre m;
+    vmm_err err = VMM_ERR_INIT;
+    assert_int_equal(vmm_system_init(&sys, ship, model, VMM_THRUST_GIVEN), VMM_OK);
+    vmm_manoeuvre_default(&m, ship);
+    m.kind = (vmm_manoeuvre_kind)kind;
+    m.rudder = rudder_deg * VMM_DEG_D;
+    m.trigger = trigger_deg * VMM_DEG_D;
+    if (duration >= 0) m.duration = duration;
+    m.dt_out = dt_out;
+    vmm_run_init(track);
+    if (vmm_manoeuvre_run(NULL, track, &sys, &m, NULL, NULL, &err)) fail_msg("%s", err.msg);
 }

@@ -61,6 +61,16 @@ void vmm_test_rmtmp(const char *dir);
  * caller fails, saying so). */
 const char *vmm_test_kvlcc2_dir(void);
 
+/* A noise-free manoeuvre of model on ship (given thrust): kind (VMM_MAN_TURNING or _ZIGZAG),
+ * rudder and trigger [deg], duration [s] (< 0: the manoeuvre's default), sampled every dt_out
+ * [s] into track (initialised here); fails the test when the simulation fails. Declared on the
+ * types of vmm/host/manoeuvre.h. */
+struct vmm_run;
+struct vmm_ship;
+struct vmm_model;
+void vmm_test_simulate(struct vmm_run *track, const struct vmm_ship *ship, const struct vmm_model *model,
+                       int kind, double rudder_deg, double trigger_deg, double duration, double dt_out);
+
 /* A model's coefficient, standard error and flags by term name (fails the test when the model
  * has no such term). Declared on vmm_model from vmm/model.h. */
 struct vmm_model;
