@@ -65,6 +65,25 @@ static double chain_seconds(const zz_run *r, int gyro)
     return (now() - t0) / (double)r->n;
 }
 
+/* The best of 20 chains (chain_seconds with the gyro) with the estimator's settings for a gyro
+ * (q_pos 3e-5, lag 50) and q_bias (< 0: its default); -1 when an init fails. */
+static double gyro_chain_best(const zz_run *r, const vmm_system *sys, const vmm_adapt_opts *om, double q_bias)
+{
+    double best = 1e30, t;
+    int rep;
+    for (rep = 0; rep < 20; rep++) {
+        vmm_kinfilt_opts ko;
+        vmm_kinfilt_default_opts(&ko);
+        ko.q_pos = VMM_R(3e-5);
+        ko.lag = 50;
+        if (q_bias >= 0) ko.q_bias = (vmm_real)q_bias;
+        if (vmm_adapt_init(&ad, sys, om) != VMM_OK || vmm_kinfilt_init(&kf, &ko) != VMM_OK) return -1;
+        t = chain_seconds(r, 1);
+        if (t < best) best = t;
+    }
+    return best;
+}
+
 int main(void)
 {
     vmm_ship ship;
@@ -198,30 +217,11 @@ int main(void)
         printf("kinfilt_step_gyro_ns %.1f ns\n", bs * 1e9);
         printf("kinfilt_smoothed_ns %.1f ns\n", bm * 1e9);
         printf("kinfilt_adapt_push_ns %.1f ns\n", bp * 1e9);
-        /* the chain with the gyro and the settings used with one */
-        bp = 1e30;
-        for (rep = 0; rep < 20; rep++) {
-            vmm_kinfilt_opts ko;
-            vmm_kinfilt_default_opts(&ko);
-            ko.q_pos = VMM_R(3e-5);
-            ko.lag = 50;
-            if (vmm_adapt_init(&ad, &sys, &om) != VMM_OK || vmm_kinfilt_init(&kf, &ko) != VMM_OK) return 1;
-            t0 = chain_seconds(&r, 1);
-            if (t0 < bp) bp = t0;
-        }
+        /* the chain with the gyro and the settings used with one; then the same without the
+           gyro-bias state (q_bias 0: the yaw rate taken as measured) */
+        if ((bp = gyro_chain_best(&r, &sys, &om, -1)) < 0) return 1;
         printf("kinfilt_adapt_push_gyro_ns %.1f ns\n", bp * 1e9);
-        /* the same without the gyro-bias state (q_bias 0: the yaw rate taken as measured) */
-        bp = 1e30;
-        for (rep = 0; rep < 20; rep++) {
-            vmm_kinfilt_opts ko;
-            vmm_kinfilt_default_opts(&ko);
-            ko.q_pos = VMM_R(3e-5);
-            ko.lag = 50;
-            ko.q_bias = 0;
-            if (vmm_adapt_init(&ad, &sys, &om) != VMM_OK || vmm_kinfilt_init(&kf, &ko) != VMM_OK) return 1;
-            t0 = chain_seconds(&r, 1);
-            if (t0 < bp) bp = t0;
-        }
+        if ((bp = gyro_chain_best(&r, &sys, &om, 0)) < 0) return 1;
         printf("kinfilt_adapt_push_gyro_nobias_ns %.1f ns\n", bp * 1e9);
         printf("kinfilt_state_bytes %zu bytes\n", sizeof(vmm_kinfilt));
     }
