@@ -159,6 +159,12 @@ ev_ynrr_ynvv_ynvr_w30_psi3|$BASE --model custom --filter-model custom $HYB --cap
 ev_ynrr_ynvv_psi5_oc30|$EV --oem-psi-weight 5 --oem-captive-weight 30 --terms "$EVB Yrr Nrr Yvv Nvv"
 ev_ynrr_ynvv_psi10_oc30|$EV --oem-psi-weight 10 --oem-captive-weight 30 --terms "$EVB Yrr Nrr Yvv Nvv"
 ev_ynrr_ynvv_psi5_oc30_wake|$EV --oem-psi-weight 5 --oem-captive-weight 30 --refit-wake --terms "$EVB Yrr Nrr Yvv Nvv"
+ev_ynrr_ynvv_psi5_oc30_eq|$EV --oem-psi-weight 5 --oem-captive-weight 30 --oem-run-weight equal --terms "$EVB Yrr Nrr Yvv Nvv"
+ev_ynrr_ynvv_eq|$EV --oem-run-weight equal --terms "$EVB Yrr Nrr Yvv Nvv"
+ev_ynrr_ynvv_psi3_oc30_eq|$EV --oem-psi-weight 3 --oem-captive-weight 30 --oem-run-weight equal --terms "$EVB Yrr Nrr Yvv Nvv"
+ev_ynrr_ynvv_psi5_eq|$EV --oem-psi-weight 5 --oem-run-weight equal --terms "$EVB Yrr Nrr Yvv Nvv"
+ev_ynrr_ynvv_psi5_oc100_eq|$EV --oem-psi-weight 5 --oem-captive-weight 100 --oem-run-weight equal --terms "$EVB Yrr Nrr Yvv Nvv"
+ev_ynrr_ynvv_psi10_oc30_eq|$EV --oem-psi-weight 10 --oem-captive-weight 30 --oem-run-weight equal --terms "$EVB Yrr Nrr Yvv Nvv"
 LIST
 }
 

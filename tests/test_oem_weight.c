@@ -1,7 +1,8 @@
-/* The output error's relative weights (vmm/host/oem.h psi_weight; vmm/host/identify.h
- * oem_psi_weight, oem_captive_weight): the heading weight against the objective's value
- * computed by hand, the hybrid output error's captive weight against the captive part of J
- * recomputed from vmm_captive_predict, and the bad values of both (library and command line). */
+/* The output error's relative weights (vmm/host/oem.h psi_weight, run_weight;
+ * vmm/host/identify.h oem_psi_weight, oem_captive_weight, oem_run_weight): the heading weight
+ * and the equal run weights against the objective's value computed by hand, the hybrid output
+ * error's captive weight against the captive part of J recomputed from vmm_captive_predict, and
+ * the bad values of all three (library and command line). */
 #include "testutil.h"
 #include <math.h>
 #include <stdio.h>
@@ -104,6 +105,110 @@ static void test_psi_weight_objective(void **state)
         assert_true(Epsi > 0 && Jpos > 0);
         assert_close(J0[2], Jpos + 0.25 * Epsi, 1e-9, 0);
     }
+    vmm_run_free(&tr);
+}
+
+/* The span of run (not copied) over its rows i0 .. i1, from the TRUE state of tr at row i0 (tr:
+ * the run before its heading offset). */
+static void rows_span(vmm_oem_span *s, const vmm_run *run, const vmm_run *tr, size_t i0, size_t i1,
+                      const char *name)
+{
+    static const char *const st[6] = {"x0", "y0", "psi", "u", "v", "r"};
+    int jt = vmm_run_col(run, "time"), j;
+    memset(s, 0, sizeof *s);
+    s->run = run;
+    s->name = name;
+    s->t0 = VMM_RUN_AT(run, i0, jt);
+    s->t1 = VMM_RUN_AT(run, i1, jt);
+    for (j = 0; j < 6; j++) s->x_init[j] = VMM_RUN_AT(tr, i0, vmm_run_col(tr, st[j]));
+}
+
+/* J at the start (the truth) over the spans, every sample a residual, with run weight rw; the
+ * measured values into *nobs. */
+static double spans_cost(const vmm_oem_span *sp, size_t n, int rw, size_t *nobs, vmm_model *refined)
+{
+    vmm_oem_opts o;
+    vmm_oem_result res;
+    vmm_err err = VMM_ERR_INIT;
+    double J;
+    vmm_oem_opts_default(&o);
+    o.max_iter = 1;
+    o.max_step = 0;
+    o.run_weight = rw;
+    vmm_oem_result_init(&res);
+    if (vmm_oem_refine(&res, &ship, &truth, VMM_THRUST_GIVEN, sp, n, &o, &err)) fail_msg("%s", err.msg);
+    J = res.cost_start;
+    if (nobs) *nobs = res.nobs;
+    if (refined) *refined = res.model;
+    vmm_oem_result_free(&res);
+    return J;
+}
+
+/* Equal run weights on the objective, by hand. Run A: a noise-free 20/20 zigzag of the truth
+ * (100 Hz) with its measured heading offset by a1 = 0.01 rad; run B: the same zigzag offset by
+ * a2 = 0.03 rad, of which only the first 45 % of the rows are fitted, as two spans (two
+ * segments of one run: one run for the weights). The integrators' difference is ~1e-5 m and
+ * ~1e-7 rad, so each span's J is its heading offset's n (a / sigma_psi)^2 within 1e-4.
+ * - samples weighting (the default): J = J_A + J_B1 + J_B2, the spans' J alone;
+ * - equal: J = N / (2 N_A) J_A + N / (2 N_B) (J_B1 + J_B2) with N_A, N_B the runs' measured
+ *   values (3 per sample) and N their sum: to 1e-12 from the spans' J alone (a span alone: one
+ *   run, weight 1), and within 1e-4 of (N / 6) ((a1 / sigma_psi)^2 + (a2 / sigma_psi)^2) by hand;
+ *   it differs from the samples one (B, the shorter run, weighs more);
+ * - one run alone: equal weights are 1, the refinement the samples one bit for bit. */
+static void test_run_weight_objective(void **state)
+{
+    const double a1 = 0.01, a2 = 0.03, spsi = 0.5 / 3 * VMM_PI_D / 180;
+    vmm_run tr, A, B;
+    vmm_oem_span sp[3];
+    vmm_oem_opts o;
+    vmm_model m_s, m_e;
+    size_t nA, nB1, nB2, m, e, nall, nall2;
+    double JA, JB1, JB2, Js, Je, NA, NB, N, ref, hand;
+    (void)state;
+    NEED_DOUBLE();
+    load_truth();
+    vmm_oem_opts_default(&o);
+    assert_int_equal(o.run_weight, VMM_OEM_RUN_WEIGHT_SAMPLES);
+    oem_zigzag(&tr, &truth, 20, 20, 0.01);
+    psi_offset(&A, &tr, a1);
+    psi_offset(&B, &tr, a2);
+    e = 45 * tr.n / 100;
+    m = e / 2;
+    rows_span(&sp[0], &A, &tr, 0, A.n - 1, "A");
+    rows_span(&sp[1], &B, &tr, 0, m, "B [0]");
+    rows_span(&sp[2], &B, &tr, m + 1, e, "B [1]");
+    JA = spans_cost(&sp[0], 1, VMM_OEM_RUN_WEIGHT_SAMPLES, &nA, NULL);
+    JB1 = spans_cost(&sp[1], 1, VMM_OEM_RUN_WEIGHT_SAMPLES, &nB1, NULL);
+    JB2 = spans_cost(&sp[2], 1, VMM_OEM_RUN_WEIGHT_SAMPLES, &nB2, NULL);
+    assert_int_equal(nA, 3 * A.n);
+    assert_int_equal(nB1 + nB2, 3 * (e + 1));
+    Js = spans_cost(sp, 3, VMM_OEM_RUN_WEIGHT_SAMPLES, &nall, NULL);
+    Je = spans_cost(sp, 3, VMM_OEM_RUN_WEIGHT_EQUAL, &nall2, NULL);
+    NA = (double)nA;
+    NB = (double)(nB1 + nB2);
+    N = NA + NB;
+    ref = N / (2 * NA) * JA + N / (2 * NB) * (JB1 + JB2);
+    hand = N / 6 * ((a1 / spsi) * (a1 / spsi) + (a2 / spsi) * (a2 / spsi));
+    print_message("spans' J: A %.9e (%zu values), B %.9e + %.9e (%zu + %zu); samples %.9e, equal %.12e, "
+                  "from the spans %.12e, by hand %.9e\n",
+                  JA, nA, JB1, JB2, nB1, nB2, Js, Je, ref, hand);
+    assert_int_equal(nall, nA + nB1 + nB2);
+    assert_int_equal(nall2, nall);
+    assert_close(Js, JA + JB1 + JB2, 1e-12, 0);
+    assert_close(Je, ref, 1e-12, 0);
+    assert_close(Je, hand, 1e-4, 0);
+    assert_true(Je > 1.2 * Js);
+    /* one run: the same refinement */
+    (void)spans_cost(&sp[0], 1, VMM_OEM_RUN_WEIGHT_SAMPLES, NULL, &m_s);
+    (void)spans_cost(&sp[0], 1, VMM_OEM_RUN_WEIGHT_EQUAL, NULL, &m_e);
+    {
+        int d;
+        for (d = 0; d < 3; d++)
+            assert_memory_equal(vmm_model_coef_c(&m_s, (vmm_dof)d), vmm_model_coef_c(&m_e, (vmm_dof)d),
+                                vmm_model_nterms(&m_s, (vmm_dof)d) * sizeof(vmm_real));
+    }
+    vmm_run_free(&A);
+    vmm_run_free(&B);
     vmm_run_free(&tr);
 }
 
@@ -235,6 +340,14 @@ static void test_bad_values(void **state)
         assert_non_null(strstr(err.msg, "heading weight"));
         assert_null(res.rmse);
     }
+    o.psi_weight = 1;
+    for (k = 0; k < 2; k++) {
+        o.run_weight = k ? 2 : -1;
+        assert_int_equal(vmm_oem_refine(&res, &ship, &truth, VMM_THRUST_GIVEN, &sp, 1, &o, &err), -1);
+        print_message("%s\n", err.msg);
+        assert_non_null(strstr(err.msg, "run weight"));
+        assert_null(res.rmse);
+    }
     snprintf(run, sizeof run, "%s/z.csv", dir);
     if (vmm_run_write(&tr, run, &err)) fail_msg("%s", err.msg);
     usage_error(out, dir, run, "identify", "--output-error --oem-psi-weight 0", "--oem-psi-weight: expected");
@@ -246,6 +359,12 @@ static void test_bad_values(void **state)
                 "--oem-captive-weight: expected");
     usage_error(out, dir, run, "identify", "--output-error --oem-captive-weight 3",
                 "--oem-captive-weight needs --output-error and --captive");
+    usage_error(out, dir, run, "identify", "--output-error --oem-run-weight runs",
+                "--oem-run-weight: expected samples|equal, got runs");
+    usage_error(out, dir, run, "identify", "--oem-run-weight equal", "--oem-run-weight needs --output-error");
+    usage_error(out, dir, run, "cv", "--output-error --oem-run-weight 1",
+                "--oem-run-weight: expected samples|equal, got 1");
+    usage_error(out, dir, run, "cv", "--oem-run-weight samples", "--oem-run-weight needs --output-error");
     usage_error(out, dir, run, "cv", "--output-error --oem-psi-weight -1", "--oem-psi-weight: expected");
     usage_error(out, dir, run, "cv", "--oem-psi-weight 2", "--oem-psi-weight needs --output-error");
     usage_error(out, dir, run, "cv", "--output-error --oem-captive-weight 0",
@@ -269,6 +388,14 @@ static void test_bad_values(void **state)
             vmm_test_prog(), dir, run),
         0);
     assert_null(strstr(out, "residual weights"));
+    assert_null(strstr(out, "run weights"));
+    assert_int_equal(
+        vmm_test_run(out, 65536,
+                     "%s identify --ship data/wpcc.ship --out %s/p.params --output-error --oem-iterations 1 "
+                     "--oem-run-weight equal %s",
+                     vmm_test_prog(), dir, run),
+        0);
+    assert_non_null(strstr(out, "# output error: run weights equal (--oem-run-weight equal)"));
     vmm_run_free(&tr);
     free(out);
 }
@@ -277,6 +404,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_psi_weight_objective),
+        cmocka_unit_test(test_run_weight_objective),
         cmocka_unit_test(test_captive_weight),
         cmocka_unit_test(test_bad_values),
     };

@@ -49,6 +49,7 @@ const char vmm_help_cv[] =
     "      --captive --captive-weight --captive-open-water --trim T --acc-span T --rudder-delay T\n"
     "      --oem-prior-weight W --oem-segment T --oem-step T --oem-captive yes|no\n"
     "      --oem-free-masses LIST --oem-psi-weight F --oem-captive-weight W\n"
+    "      --oem-run-weight samples|equal\n"
     "      --oem-stability-min C --oem-stability-sigma S\n"
     "      (vmm help identify; the rudder delay also acts in the held-out replay and zigzag)\n"
     "      --replay-start first-row|smoothed  the replay's initial state: the held-out run's\n"
@@ -427,6 +428,7 @@ int vmm_cmd_cv(int argc, char **argv)
         int xudot = -1, thrust_from_rev = 0, drop = 0, oe = 0, preset_k = 0, oem_cap = -1;
         const char *masses = NULL;
         double psi_w = NAN, cap_w = NAN;
+        int run_w = -1;
         opt_list pos;
         const opt_spec spec[] = {
             {"--ship", OPT_STR, &ship_path, NULL, 0, 0, NULL},
@@ -457,6 +459,7 @@ int vmm_cmd_cv(int argc, char **argv)
             {"--oem-captive", OPT_CHOICE, &oem_cap, NULL, 0, 0, "yes|no"},
             {"--oem-free-masses", OPT_STR, &masses, NULL, 0, 0, NULL},
             {"--oem-psi-weight", OPT_REAL, &psi_w, NULL, 1e-6, 1e6, NULL},
+            {"--oem-run-weight", OPT_CHOICE, &run_w, NULL, 0, 0, "samples|equal"},
             {"--oem-captive-weight", OPT_REAL, &cap_w, NULL, 1e-12, 1e12, NULL},
             {"--oem-stability-min", OPT_REAL, &o.oem_stability_min, NULL, -1, 1, NULL},
             {"--oem-stability-sigma", OPT_REAL, &o.oem_stability_sigma, NULL, 1e-30, 1, NULL},
@@ -512,6 +515,11 @@ int vmm_cmd_cv(int argc, char **argv)
             free(names);
             return opts_usage("cv", "--oem-psi-weight needs --output-error");
         }
+        if (run_w >= 0 && !oe) {
+            free(names);
+            return opts_usage("cv", "--oem-run-weight needs --output-error");
+        }
+        if (run_w == 1) o.oem_run_weight = VMM_OEM_RUN_WEIGHT_EQUAL;
         if (!isnan(cap_w) && (!oe || !captive || !o.oem_captive)) {
             free(names);
             return opts_usage(

@@ -66,6 +66,10 @@ const char vmm_help_identify[] =
     "                              test as W free-running samples (default: the regression's)\n"
     "      --oem-psi-weight F      the output error's heading residuals weigh F times their\n"
     "                              (psi / sigma_psi)^2 against the positions' (default 1)\n"
+    "      --oem-run-weight samples|equal  how the runs weigh in the output error: every\n"
+    "                              sample alike, a run by its length (default), or every run\n"
+    "                              alike (run j's residuals weighted N / (R N_j); the total and\n"
+    "                              so the captive rows' share unchanged)\n"
     "      --oem-free-masses LIST  the output error also estimates these added masses (Xudot\n"
     "                              Yvdot Yrdot Nvdot Nrdot, comma separated, or all), the mass\n"
     "                              matrix kept positive definite (default: held at the initial's)\n"
@@ -137,6 +141,7 @@ static int parse_table(identify_cli *c, int argc, char **argv)
     int xudot = -1, thrust_from_rev = 0, drop = 0, oe = 0, preset_k = 0, rc, oem_cap = -1;
     const char *masses = NULL;
     double psi_w = NAN, cap_w = NAN;
+    int run_w = -1;
     vmm_identify_opts *o = &c->o;
     opt_list pos;
     const opt_spec spec[] = {{"--ship", OPT_STR, &c->ship_path, NULL, 0, 0, NULL},
@@ -169,6 +174,7 @@ static int parse_table(identify_cli *c, int argc, char **argv)
                              {"--oem-captive", OPT_CHOICE, &oem_cap, NULL, 0, 0, "yes|no"},
                              {"--oem-free-masses", OPT_STR, &masses, NULL, 0, 0, NULL},
                              {"--oem-psi-weight", OPT_REAL, &psi_w, NULL, 1e-6, 1e6, NULL},
+                             {"--oem-run-weight", OPT_CHOICE, &run_w, NULL, 0, 0, "samples|equal"},
                              {"--oem-captive-weight", OPT_REAL, &cap_w, NULL, 1e-12, 1e12, NULL},
                              {"--threads", OPT_INT, &o->oem_threads, NULL, 1, 256, NULL},
                              OPT_END};
@@ -206,6 +212,8 @@ static int parse_table(identify_cli *c, int argc, char **argv)
         return opts_usage("identify", "--oem-stability-min needs --output-error");
     if (oem_cap >= 0 && !c->captive) return opts_usage("identify", "--oem-captive needs --captive");
     if (!isnan(psi_w) && !oe) return opts_usage("identify", "--oem-psi-weight needs --output-error");
+    if (run_w >= 0 && !oe) return opts_usage("identify", "--oem-run-weight needs --output-error");
+    if (run_w == 1) o->oem_run_weight = VMM_OEM_RUN_WEIGHT_EQUAL;
     if (!isnan(cap_w) && (!oe || !c->captive || !o->oem_captive))
         return opts_usage("identify",
                           "--oem-captive-weight needs --output-error and --captive (not --oem-captive no)");
@@ -338,6 +346,9 @@ static void print_results(const identify_cli *c)
                "prior weight %g, %zu spans, %zu dropped; sign changes %zu%s%s\n",
                q->converged, q->grad_rel, od.gtol, q->step_rel, od.xtol, c->o.oem_prior_weight, q->nruns,
                q->ndropped, q->nsign, q->nsign ? ": " : "", q->sign_changes);
+        if (c->o.oem_run_weight == VMM_OEM_RUN_WEIGHT_EQUAL)
+            printf("# output error: run weights equal (--oem-run-weight equal): run j's residuals weigh "
+                   "N / (R N_j)\n");
         if (c->o.oem_psi_weight != 1 || !isnan(c->o.oem_captive_weight)) {
             printf(
                 "# output error: residual weights: sigma_pos %.4g m, sigma_psi %.4g deg, heading weight %g "

@@ -56,6 +56,7 @@ void vmm_identify_opts_default(vmm_identify_opts *o)
     o->oem_stability_sigma = 1e-8;
     o->oem_step = 0.05;
     o->oem_psi_weight = 1;
+    o->oem_run_weight = VMM_OEM_RUN_WEIGHT_SAMPLES;
     o->oem_captive_weight = NAN;
 }
 
@@ -1044,6 +1045,7 @@ static int refine(vmm_identify_result *res, const vmm_ship *ship, const vmm_run 
     oo.stability_min = o->oem_stability_min;
     oo.stability_sigma = o->oem_stability_sigma;
     oo.psi_weight = o->oem_psi_weight;
+    oo.run_weight = o->oem_run_weight;
     if (o->captive && o->oem_captive && res->ncaptive) {
         int d;
         oo.captive = o->captive;

@@ -30,6 +30,7 @@ void vmm_oem_opts_default(vmm_oem_opts *o)
     o->sigma_pos = 0.05 / 3;
     o->sigma_psi = 0.5 / 3 * VMM_PI_D / 180;
     o->psi_weight = 1;
+    o->run_weight = VMM_OEM_RUN_WEIGHT_SAMPLES;
     o->progress = 0;
     o->threads = 0;
     o->fd_sensitivities = 0;
@@ -1009,6 +1010,44 @@ static int load_span(orun *o, vmm_controls *call, const vmm_oem_span *s, int nee
     return 0;
 }
 
+/* The measured values of span o, each counted with the log samples averaged into it (sw^2). */
+static double span_count(const orun *o)
+{
+    double s = 0;
+    size_t i;
+    for (i = 0; i < VMM_NY * o->n; i++)
+        if (!isnan(o->z[i])) s += o->sw[i] * o->sw[i];
+    return s;
+}
+
+/* Equal run weights (vmm_oem_opts.run_weight): the spans of one run (the same vmm_run) share
+ * the weight w_j = N / (R N_j), N_j the run's measured values (span_count over its spans), N
+ * their sum over the R runs; each residual's weight sw is multiplied by sqrt(w_j). -1 when out of
+ * memory. */
+static int equal_run_weights(oem_problem *P)
+{
+    size_t r, q, R = 0;
+    double N = 0, *cnt = malloc(P->nruns * sizeof *cnt);
+    if (!cnt) return -1;
+    for (r = 0; r < P->nruns; r++) {
+        cnt[r] = span_count(&P->runs[r]);
+        N += cnt[r];
+        for (q = 0; q < r && P->runs[q].run != P->runs[r].run; q++) {}
+        if (q == r) R++;
+    }
+    for (r = 0; r < P->nruns; r++) {
+        orun *ru = &P->runs[r];
+        double Nj = 0, s;
+        size_t i;
+        for (q = 0; q < P->nruns; q++)
+            if (P->runs[q].run == ru->run) Nj += cnt[q];
+        s = sqrt(N / ((double)R * Nj));
+        for (i = 0; i < VMM_NY * ru->n; i++) ru->sw[i] *= s;
+    }
+    free(cnt);
+    return 0;
+}
+
 /* carves n bytes (rounded up to a multiple of 16) off the workspace at *off; base NULL: sizing */
 static void *carve(char *base, size_t *off, size_t n)
 {
@@ -1101,6 +1140,9 @@ static int oem_load(oem_problem *P, const vmm_ship *ship, const vmm_model *start
     if (!(o->psi_weight > 0) || !isfinite(o->psi_weight))
         return vmm_err_set(err, "output-error refinement: heading weight %g: must be > 0 and finite",
                            o->psi_weight);
+    if (o->run_weight != VMM_OEM_RUN_WEIGHT_SAMPLES && o->run_weight != VMM_OEM_RUN_WEIGHT_EQUAL)
+        return vmm_err_set(err, "output-error refinement: run weight %d: expected %d (samples) or %d (equal)",
+                           o->run_weight, VMM_OEM_RUN_WEIGHT_SAMPLES, VMM_OEM_RUN_WEIGHT_EQUAL);
     P->ship = ship;
     P->src = src;
     P->nruns = nruns;
@@ -1191,6 +1233,8 @@ static int oem_load(oem_problem *P, const vmm_ship *ship, const vmm_model *start
                                ru->name, ru->nmeas);
         P->nobs += ru->nmeas;
     }
+    if (o->run_weight == VMM_OEM_RUN_WEIGHT_EQUAL && equal_run_weights(P))
+        return vmm_err_set(err, "out of memory");
     if (P->nobs <= P->np)
         return vmm_err_set(err, "output-error refinement: %zu observations for %zu parameters", P->nobs,
                            P->np);

@@ -123,6 +123,9 @@ typedef struct vmm_identify_opts {
                                      sample; 0: every sample) */
     double oem_psi_weight;             /* the output error's relative heading weight
                                      (vmm_oem_opts.psi_weight; > 0, default 1) */
+    int oem_run_weight;                /* the output error's run weights (vmm_oem_opts.run_weight:
+                                     VMM_OEM_RUN_WEIGHT_SAMPLES, the default, or _EQUAL; a run's
+                                     segments are one run) */
     double oem_captive_weight;         /* the hybrid output error's captive weight W: test i of dof
                                      d weighted by W / sigma2_free,d (> 0); default NaN: the
                                      regression's captive_w[d] (see oem_captive) */

@@ -8,8 +8,8 @@
  * Jategaonkar, Flight Vehicle System Identification, ch. 4) takes the regression's model as its
  * start and minimises, over the model's free coefficients and every run's initial state,
  *
- *     J = sum over runs, samples k of  ((x0_k - x0_sim,k)/sigma_pos)^2 + ((y0_k - y0_sim,k)/sigma_pos)^2
- *                                    + psi_weight (wrap(psi_k - psi_sim,k)/sigma_psi)^2
+ *     J = sum over runs j, samples k of  w_j [ ((x0_k - x0_sim,k)/sigma_pos)^2 + ((y0_k - y0_sim,k)/sigma_pos)^2
+ *                                    + psi_weight (wrap(psi_k - psi_sim,k)/sigma_psi)^2 ]
  *
  *       + prior_weight (p - p_start)^T C^-1 (p - p_start)        (optional MAP prior, C given)
  *       + sum over spans, states s of ((x_s - x_init,s)/x_sigma_s)^2  (optional, per span)
@@ -17,7 +17,8 @@
  *                                                    (optional: hybrid output error, prime forces)
  *       + (min(0, C - C_min) / sigma_C)^2      (optional: course stability, vmm_course_stability)
  *
- * where the simulation starts from the run's (estimated) initial state and is driven by the
+ * where w_j is the run weight (run_weight: 1, or N / (R N_j) for equal run weights) and the
+ * simulation starts from the run's (estimated) initial state and is driven by the
  * run's measured controls: classical RK4 from sample to sample of every K-th of the run's own
  * samples (max_step; K = 1 on logs slower than 60 Hz), the controls linear between samples
  * (the midpoint stages see the log's control at the step's midpoint: the sample there, or the
@@ -33,7 +34,8 @@
  *
  * Covariance of the result: sigma2 H^-1 (H = J^T J plus the priors' information) with sigma2 =
  * the data's part of J_min / (n_obs - n_param) (1 when
- * sigma_pos and sigma_psi are the true noise), i.e. the Cramer-Rao bound of the estimate; its
+ * sigma_pos and sigma_psi are the true noise), i.e. the Cramer-Rao bound of the estimate (with
+ * equal run weights the weighted estimate's, not the bound); its
  * coefficient block goes beside the parameter file (P.cov) for the Monte Carlo.
  *
  * Use it when the runs are short enough that the model, started right, follows them (model
@@ -71,6 +73,17 @@ typedef struct vmm_oem_opts {
     double psi_weight; /* relative weight of the heading residuals: J's psi part is psi_weight *
                             sum (wrap(psi_k - psi_sim,k) / sigma_psi)^2 (> 0 and finite; default
                             1: the weights of sigma_pos and sigma_psi alone, bit for bit) */
+    int run_weight;    /* how the runs weigh against each other (vmm_oem_run_weight):
+                            VMM_OEM_RUN_WEIGHT_SAMPLES (0, the default): every measured value
+                            alike, so a run weighs by its length; VMM_OEM_RUN_WEIGHT_EQUAL:
+                            every run alike: the residuals of run j weigh w_j = N / (R N_j),
+                            N_j the run's measured values (over all its spans: the spans with the
+                            same `run` pointer are one run; at max_step > 0 each grid value
+                            counts the log samples averaged into it), N their sum over the R
+                            runs. The weights sum to N, so the data's total weight, and with it
+                            the captive rows' and the priors' weight relative to it, is that of
+                            samples weighting; with one run (or runs of equal length) both are
+                            the same. A span's position RMSE is unweighted either way. */
     /* MAP prior on the free coefficients: J += prior_weight (p - p_start)^T C^-1 (p - p_start),
        C = prior_cov[ncoef*ncoef] (row-major, the free terms in the order of the result's
        free_idx: X, then Y, then N; e.g. the regression's covariance), prior_weight >= 0
@@ -114,6 +127,9 @@ typedef struct vmm_oem_opts {
        (docs/oem.md, Simulation step). Finite and >= 0. */
     double max_step;
 } vmm_oem_opts;
+
+/* vmm_oem_opts.run_weight */
+typedef enum { VMM_OEM_RUN_WEIGHT_SAMPLES = 0, VMM_OEM_RUN_WEIGHT_EQUAL = 1 } vmm_oem_run_weight;
 
 void vmm_oem_opts_default(vmm_oem_opts *o);
 
