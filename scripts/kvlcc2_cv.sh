@@ -164,6 +164,13 @@ ev_ynrr_ynvv_eq|$EV --oem-run-weight equal --terms "$EVB Yrr Nrr Yvv Nvv"
 ev_ynrr_ynvv_psi3_oc30_eq|$EV --oem-psi-weight 3 --oem-captive-weight 30 --oem-run-weight equal --terms "$EVB Yrr Nrr Yvv Nvv"
 ev_ynrr_ynvv_psi5_eq|$EV --oem-psi-weight 5 --oem-run-weight equal --terms "$EVB Yrr Nrr Yvv Nvv"
 ev_ynrr_ynvv_psi5_oc100_eq|$EV --oem-psi-weight 5 --oem-captive-weight 100 --oem-run-weight equal --terms "$EVB Yrr Nrr Yvv Nvv"
+ev_ynrr_ynvv_psi5_oc20_eq|$EV --oem-psi-weight 5 --oem-captive-weight 20 --oem-run-weight equal --terms "$EVB Yrr Nrr Yvv Nvv"
+ev_ynrr_ynvv_psi3_eq|$EV --oem-psi-weight 3 --oem-run-weight equal --terms "$EVB Yrr Nrr Yvv Nvv"
+ev_ynrr_ynvv_psi3_oc20_eq|$EV --oem-psi-weight 3 --oem-captive-weight 20 --oem-run-weight equal --terms "$EVB Yrr Nrr Yvv Nvv"
+ev_ynrr_ynvv_psi2_eq|$EV --oem-psi-weight 2 --oem-run-weight equal --terms "$EVB Yrr Nrr Yvv Nvv"
+ev_ynrr_ynvv_psi5_oc25_eq|$EV --oem-psi-weight 5 --oem-captive-weight 25 --oem-run-weight equal --terms "$EVB Yrr Nrr Yvv Nvv"
+ev_ynrr_ynvv_psi4_oc25_eq|$EV --oem-psi-weight 4 --oem-captive-weight 25 --oem-run-weight equal --terms "$EVB Yrr Nrr Yvv Nvv"
+ev_ynrr_ynvv_psi4_oc30_eq|$EV --oem-psi-weight 4 --oem-captive-weight 30 --oem-run-weight equal --terms "$EVB Yrr Nrr Yvv Nvv"
 ev_ynrr_ynvv_psi10_oc30_eq|$EV --oem-psi-weight 10 --oem-captive-weight 30 --oem-run-weight equal --terms "$EVB Yrr Nrr Yvv Nvv"
 LIST
 }
