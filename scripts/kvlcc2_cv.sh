@@ -6,6 +6,12 @@
 # Needs `make kvlcc2` first (the converted runs and the identified ship in build/kvlcc2).
 #   scripts/kvlcc2_cv.sh [NAME...]    only the named candidates (default: all)
 # Prints one table row per candidate; the cv details go to build/kvlcc2/study/NAME.cv.
+#   scripts/kvlcc2_cv.sh --drift NAME RUN...   the held-out replays of candidate NAME: for each
+#   RUN (e.g. Z_15_01) the model identified without it (vmm identify, NAME's options) replays it
+#   (vmm simulate --manoeuvre replay:) and one line gives the position RMSE [m] (the cv's), the
+#   simulated minus measured heading at the end [deg], their mean yaw-rate difference [deg/s]
+#   and the model's course-stability criterion C' (docs/kvlcc2-study.md, "The median RMSE's
+#   price"); files in build/kvlcc2/study/drift/.
 # vmm cv's closed-loop zigzags start each rudder reversal with the held-out run's own measured
 # reaction time after the heading trigger (0.25-0.43 s on these runs; --reaction none: at the
 # trigger, as the first table of docs/kvlcc2-study.md was measured).
@@ -176,6 +182,33 @@ LIST
 }
 
 val() { awk -v n="$1" '$1 == n { print $2 }' "$2"; }
+if [ "${1:-}" = --drift ]; then
+    [ $# -ge 3 ] || { echo "usage: scripts/kvlcc2_cv.sh --drift NAME RUN..." >&2; exit 2; }
+    name=$2; shift 2
+    opts=$(candidates | awk -F'|' -v n="$name" '$1 == n { sub(/^[^|]*\|/, ""); print; exit }')
+    [ -n "$opts" ] || { echo "kvlcc2_cv.sh: no candidate $name" >&2; exit 2; }
+    D=$OUT/drift
+    mkdir -p "$D"
+    printf "%-26s %-10s %8s %9s %10s %11s\n" candidate run rmse_m dpsi_end dr_mean C_prime
+    for held in "$@"; do
+        [ -f "$K/$held.csv" ] || { echo "kvlcc2_cv.sh: no run $K/$held.csv" >&2; exit 2; }
+        train=$(ls $K/Z_*.csv | grep -v "/$held.csv\$" | tr '\n' ' ')
+        eval "$VMM identify --ship $SHIP $opts $train --out $D/$name.$held.params" > "$D/$name.$held.log" 2>&1
+        $VMM simulate --ship $SHIP --params $D/$name.$held.params --manoeuvre replay:$K/$held.csv \
+            --out $D/$name.$held.replay.csv > /dev/null 2>&1
+        C=$(sed -n "s/.*course-stability criterion C' \([^ ]*\).*/\1/p" "$D/$name.$held.log" | head -1)
+        # measured and replayed rows side by side (the replay is at the run's sample times)
+        paste -d, "$K/$held.csv" "$D/$name.$held.replay.csv" | awk -F, -v name="$name" -v held="$held" -v C="${C:-none}" '
+            NR == 1 { for (i = 1; i <= NF; i++) { if (!($i in c1)) c1[$i] = i; else c2[$i] = i } next }
+            { pi = 3.14159265358979324
+              dx = $(c1["x0"]) - $(c2["x0"]); dy = $(c1["y0"]) - $(c2["y0"]); e2 += dx * dx + dy * dy
+              d = $(c2["psi"]) - $(c1["psi"]); d = d - 2 * pi * int((d + pi) / (2 * pi) + (d + pi < 0 ? -1 : 0))
+              dr += $(c2["r"]) - $(c1["r"]); n++ }
+            END { printf "%-26s %-10s %8.2f %9.2f %10.4f %11s\n", name, held, sqrt(e2 / n), d * 180 / pi,
+                  dr / n * 180 / pi, C }'
+    done
+    exit 0
+fi
 printf "%-26s %9s %9s %9s %8s %8s %8s %8s %8s %8s %8s\n" candidate os_max os_rep_max rmse_med Z35_rmse \
     capX capY capN TD35p TD35s AD35p
 candidates | while IFS='|' read -r name opts; do

@@ -83,7 +83,9 @@ typedef struct vmm_oem_opts {
                             runs. The weights sum to N, so the data's total weight, and with it
                             the captive rows' and the priors' weight relative to it, is that of
                             samples weighting; with one run (or runs of equal length) both are
-                            the same. A span's position RMSE is unweighted either way. */
+                            the same. A span's position RMSE is unweighted either way. The
+                            distributed refinement (vmm/host/partial.h, one span per call)
+                            sees one run at a time: samples weighting there. */
     /* MAP prior on the free coefficients: J += prior_weight (p - p_start)^T C^-1 (p - p_start),
        C = prior_cov[ncoef*ncoef] (row-major, the free terms in the order of the result's
        free_idx: X, then Y, then N; e.g. the regression's covariance), prior_weight >= 0
