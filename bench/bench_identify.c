@@ -9,6 +9,12 @@
  *                          wPCC MAVMM, default settings, allocation included, the best of 10) on
  *                          the 20/20 zigzag here
  *   identify_total_over_filter_run      identify_total_per_sample (the mean of 5 identifications) / the above
+ *                          (the denominator's 10 runs are taken two after each identification, so
+ *                          that both sample the same stretch of the machine's time: on the shared
+ *                          machine its speed changes between two modes for seconds at a time,
+ *                          docs/benchmarks.md, Identification)
+ *   identify_total_over_filter_run_paired_K  identification K over the best of the two denominator
+ *                          runs right after it; _paired_median the median of the 5
  *   identify_total_per_sample_K, identify_page_faults_K  identification K of the 5 (K = 1..5) and its
  *                          minor page faults (first touches of fresh memory: the first ones pay
  *                          for the heap's growth, the later ones reuse it)
@@ -57,6 +63,32 @@ static double cpu_now(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+/* The denominator: vmm_filter_run with the default settings over the n samples t, z, c (the
+ * 20/20 zigzag), timed per sample by the clock (*tw) and this thread's CPU time (*tc), then the
+ * same with keep_pred (*tk). -1 with err on a failed run. */
+static int filter_run_once(double *tw, double *tc, double *tk, const double *t, const double *z,
+                           const vmm_controls *c, size_t n, const vmm_system *sys, vmm_err *err)
+{
+    vmm_filter_settings fs;
+    vmm_filter_result fr;
+    double t0, c0;
+    vmm_filter_settings_default(&fs);
+    vmm_filter_result_init(&fr);
+    c0 = cpu_now();
+    t0 = now();
+    if (vmm_filter_run(&fr, t, z, c, n, vmm_system_f, sys, &fs, err)) return -1;
+    *tw = (now() - t0) / (double)n;
+    *tc = (cpu_now() - c0) / (double)n;
+    vmm_filter_result_free(&fr);
+    /* the same with keep_pred, as the identification filters (not the denominator) */
+    fs.keep_pred = 1;
+    t0 = now();
+    if (vmm_filter_run(&fr, t, z, c, n, vmm_system_f, sys, &fs, err)) return -1;
+    *tk = (now() - t0) / (double)n;
+    vmm_filter_result_free(&fr);
+    return 0;
+}
+
 int main(void)
 {
     static const char *files[] = {"data/wpcc_sim/zigzag_10_10.csv", "data/wpcc_sim/zigzag_-10_10.csv",
@@ -67,16 +99,19 @@ int main(void)
     const vmm_run *rp[NR];
     vmm_ship ship;
     vmm_model brix;
-    vmm_system *sys = malloc(sizeof *sys);
+    vmm_system *sys = malloc(sizeof *sys), *tsys = malloc(sizeof *tsys);
     vmm_identify_opts o;
     vmm_identify_result *res = malloc(sizeof *res);
     vmm_err err = VMM_ERR_INIT;
     size_t i, nsamp = 0;
     double t_ekf = 0, t_full = 0, t_id, t_idbest = 1e30, t0, t_reg = 0, t_acc, t_frun = 1e30, t_frunk = 1e30;
-    double c_idbest = 1e30, c_frun = 1e30, t_idk[NREP];
+    double c_idbest = 1e30, c_frun = 1e30, t_idk[NREP], t_pair[NREP], pair[NREP];
+    double *ft = NULL, *fz = NULL;
+    vmm_controls *fc = NULL;
+    size_t fn;
     long pf_id[NREP];
-    int r, reps = NREP, k;
-    if (!sys || !res) return 1;
+    int r, reps = NREP, k, j;
+    if (!sys || !tsys || !res) return 1;
     if (vmm_ship_read(&ship, "data/wpcc.ship", &err)) {
         fprintf(stderr, "bench_identify: %s\n", err.msg);
         return 1;
@@ -113,7 +148,28 @@ int main(void)
         }
     t_ekf /= reps;
     t_full /= reps;
-    /* the whole procedure */
+    /* the denominator's data: the truth MAVMM on the 20/20 zigzag (bench_ekf's filter_run) */
+    {
+        vmm_model truth;
+        const vmm_run *ru = &runs[2];
+        int jt = vmm_run_col(ru, "time"), jx = vmm_run_col(ru, "x0"), jy = vmm_run_col(ru, "y0"),
+            jp = vmm_run_col(ru, "psi");
+        fn = ru->n;
+        ft = malloc(fn * sizeof *ft);
+        fz = malloc(3 * fn * sizeof *fz);
+        fc = malloc(fn * sizeof *fc);
+        if (!ft || !fz || !fc || vmm_params_read(&truth, &ship, "data/wpcc_mavmm.params", &err) ||
+            vmm_system_init(tsys, &ship, &truth, VMM_THRUST_GIVEN) != VMM_OK ||
+            vmm_run_controls(fc, ru, files[2], 1, VMM_THRUST_GIVEN, &err))
+            goto fail;
+        for (i = 0; i < fn; i++) {
+            ft[i] = VMM_RUN_AT(ru, i, jt);
+            fz[3 * i] = VMM_RUN_AT(ru, i, jx);
+            fz[3 * i + 1] = VMM_RUN_AT(ru, i, jy);
+            fz[3 * i + 2] = VMM_RUN_AT(ru, i, jp);
+        }
+    }
+    /* the whole procedure, each identification followed by two of the denominator's 10 runs */
     vmm_identify_result_init(res);
     t_id = 0;
     for (k = 0; k < reps; k++) {
@@ -128,6 +184,15 @@ int main(void)
         t_id += t1;
         if (t1 < t_idbest) t_idbest = t1;
         if (c0 < c_idbest) c_idbest = c0;
+        t_pair[k] = 1e30;
+        for (j = 0; j < 2; j++) {
+            double tw, tc, tk;
+            if (filter_run_once(&tw, &tc, &tk, ft, fz, fc, fn, tsys, &err)) goto fail;
+            if (tw < t_pair[k]) t_pair[k] = tw;
+            if (tw < t_frun) t_frun = tw;
+            if (tc < c_frun) c_frun = tc;
+            if (tk < t_frunk) t_frunk = tk;
+        }
     }
     t_id /= reps;
     t_reg = res->t_regress;
@@ -160,53 +225,21 @@ int main(void)
     printf("identify_regression_per_sample %.3f us\n", 1e6 * t_reg / (double)nsamp);
     printf("identify_accumulate_core_per_sample %.1f ns\n", 1e9 * t_acc);
     printf("identify_passes %d passes\n", o.passes);
-    /* vmm_filter_run with the truth MAVMM on the 20/20 zigzag (bench_ekf's filter_run) */
-    {
-        vmm_model truth;
-        vmm_filter_settings fs;
-        vmm_filter_result fr;
-        const vmm_run *ru = &runs[2];
-        size_t n = ru->n;
-        double *t = malloc(n * sizeof *t), *z = malloc(3 * n * sizeof *z);
-        vmm_controls *c = malloc(n * sizeof *c);
-        int jt = vmm_run_col(ru, "time"), jx = vmm_run_col(ru, "x0"), jy = vmm_run_col(ru, "y0"),
-            jp = vmm_run_col(ru, "psi");
-        if (!t || !z || !c || vmm_params_read(&truth, &ship, "data/wpcc_mavmm.params", &err) ||
-            vmm_system_init(sys, &ship, &truth, VMM_THRUST_GIVEN) != VMM_OK ||
-            vmm_run_controls(c, ru, files[2], 1, VMM_THRUST_GIVEN, &err))
-            goto fail;
-        for (i = 0; i < n; i++) {
-            t[i] = VMM_RUN_AT(ru, i, jt);
-            z[3 * i] = VMM_RUN_AT(ru, i, jx);
-            z[3 * i + 1] = VMM_RUN_AT(ru, i, jy);
-            z[3 * i + 2] = VMM_RUN_AT(ru, i, jp);
-        }
-        vmm_filter_settings_default(&fs);
-        vmm_filter_result_init(&fr);
-        for (k = 0; k < 10; k++) {
-            double c0 = cpu_now();
-            t0 = now();
-            if (vmm_filter_run(&fr, t, z, c, n, vmm_system_f, sys, &fs, &err)) goto fail;
-            t0 = (now() - t0) / (double)n;
-            c0 = (cpu_now() - c0) / (double)n;
-            vmm_filter_result_free(&fr);
-            if (t0 < t_frun) t_frun = t0;
-            if (c0 < c_frun) c_frun = c0;
-            /* the same with keep_pred, as the identification filters (not the denominator) */
-            fs.keep_pred = 1;
-            t0 = now();
-            if (vmm_filter_run(&fr, t, z, c, n, vmm_system_f, sys, &fs, &err)) goto fail;
-            t0 = (now() - t0) / (double)n;
-            vmm_filter_result_free(&fr);
-            if (t0 < t_frunk) t_frunk = t0;
-            fs.keep_pred = 0;
-        }
-        free(t);
-        free(z);
-        free(c);
-    }
     printf("identify_filter_run_us_per_sample %.3f us\n", 1e6 * t_frun);
     printf("identify_total_over_filter_run %.2f x\n", t_id / (double)nsamp / t_frun);
+    /* each identification over the denominator runs right after it (the same stretch of the
+       machine's time), and their median */
+    for (k = 0; k < reps; k++) {
+        pair[k] = t_idk[k] / (double)nsamp / t_pair[k];
+        printf("identify_total_over_filter_run_paired_%d %.2f x\n", k + 1, pair[k]);
+    }
+    for (k = 1; k < reps; k++) /* insertion sort of the 5 */
+        for (j = k; j > 0 && pair[j - 1] > pair[j]; j--) {
+            double w = pair[j];
+            pair[j] = pair[j - 1];
+            pair[j - 1] = w;
+        }
+    printf("identify_total_over_filter_run_paired_median %.2f x\n", pair[reps / 2]);
     printf("identify_total_best_per_sample %.3f us\n", 1e6 * t_idbest / (double)nsamp);
     printf("identify_total_best_over_filter_run %.2f x\n", t_idbest / (double)nsamp / t_frun);
     printf("identify_total_cpu_best_per_sample %.3f us\n", 1e6 * c_idbest / (double)nsamp);
@@ -240,7 +273,11 @@ int main(void)
     }
     vmm_identify_result_free(res);
     for (r = 0; r < NR; r++) vmm_run_free(&runs[r]);
+    free(ft);
+    free(fz);
+    free(fc);
     free(res);
+    free(tsys);
     free(sys);
     return 0;
 fail:
