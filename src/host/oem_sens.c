@@ -27,7 +27,7 @@ static size_t padded(size_t n)
 size_t vmm_oem_sens_work_size(size_t nc)
 {
     const size_t lp = padded(nc + 3), ld = padded(nc + NX);
-    return 5 * NX * lp + 3 * ld + ld * ld;
+    return 5 * NX * lp + 4 * ld + ld * ld;
 }
 
 /* d f / d p of the coefficients: f_U += kv fu[j] m_j, f_V += kv fv[j] m_j, f_R += kr fr[j] m_j
@@ -286,26 +286,26 @@ static void syrk_rows(double *restrict T, double *const *r, int nq, size_t nl, s
     }
 }
 
-/* vmm_oem_sens over the first nres samples of o; with S_end (then o has nres + 1 samples) the
- * simulation goes on to sample nres: S_end[6*nl] (row-major, stride nl) = d x / d p there and
- * x_end[6] the state */
+/* vmm_oem_sens over the first nres samples of o, nz (3 or 4) residuals per sample; with S_end
+ * (then o has nres + 1 samples) the simulation goes on to sample nres: S_end[6*nl] (row-major,
+ * stride nl) = d x / d p there and x_end[6] the state */
 static int sens_core(double *A, double *g, double *cols, double *S_end, double *x_end, const vmm_system *sys,
                      const vmm_oem_coefs *cf, const vmm_oem_sens_run *o, const vmm_controls *cmid,
-                     size_t nres, const double *rb, double *work, double *t_fail, vmm_status *st)
+                     size_t nres, size_t nz, const double *rb, double *work, double *t_fail, vmm_status *st)
 {
     coef_info ci;
     /* propagated columns: the coefficients, then the initial u, v, r (lp of them, padded); the
        residual rows: the coefficients, then the initial x0, y0, psi, u, v, r (ld, padded) */
     const size_t nc = cf->nc, nl = nc + NX, lp = padded(nc + 3), ld = padded(nl), len = NX * lp,
-                 nn = 3 * nres, n = S_end ? nres + 1 : nres;
-    double *S = work, *Sa = S + len, *Sb = Sa + len, *acc = Sb + len, *rr = acc + 2 * len, *T = rr + 3 * ld;
+                 nn = nz * nres, n = S_end ? nres + 1 : nres;
+    double *S = work, *Sa = S + len, *Sb = Sa + len, *acc = Sb + len, *rr = acc + 2 * len, *T = rr + 4 * ld;
     double x[NX], xs[NX], k1[NX], k2[NX], k3[NX], k4[NX];
     size_t i, j, a, b;
     int q;
     *st = VMM_OK;
     coef_info_init(&ci, sys, cf);
     memset(S, 0, len * sizeof *S);
-    memset(rr, 0, 3 * ld * sizeof *rr);
+    memset(rr, 0, 4 * ld * sizeof *rr);
     for (j = 0; j < 3; j++) S[(VMM_U + j) * lp + nc + j] = 1;
     for (j = 0; j < NX; j++) x[j] = o->x_init[j];
     if (A) {
@@ -313,10 +313,10 @@ static int sens_core(double *A, double *g, double *cols, double *S_end, double *
         memset(g, 0, nl * sizeof *g);
     }
     for (i = 0; i < n; i++) {
-        const double *z = o->z + 3 * i;
-        /* d (x0, y0, psi) / d psi_init */
-        const double dpsi[3] = {-(x[VMM_Y0] - o->x_init[VMM_Y0]), x[VMM_X0] - o->x_init[VMM_X0], 1};
-        double *r[3];
+        const double *z = o->z + nz * i;
+        /* d (x0, y0, psi, r) / d psi_init */
+        const double dpsi[4] = {-(x[VMM_Y0] - o->x_init[VMM_Y0]), x[VMM_X0] - o->x_init[VMM_X0], 1, 0};
+        double *r[4];
         int nq = 0;
         if (i == nres) { /* the continuation's last sample: no residuals */
             for (j = 0; j < 3 * lp; j++)
@@ -327,26 +327,27 @@ static int sens_core(double *A, double *g, double *cols, double *S_end, double *
                 }
             break;
         }
-        /* the residuals' derivatives at sample i: -(d x_q / d p) / w[q] for the measured q (x0,
-           y0, psi are the state's first rows) */
-        for (q = 0; q < 3; q++) {
+        /* the residuals' derivatives at sample i: -(d x_s / d p) / w[q] for the measured q (x0,
+           y0, psi are the state's first rows; the fourth residual, r, is the state VMM_R) */
+        for (q = 0; q < (int)nz; q++) {
+            const int s = q < 3 ? q : VMM_R;
             double *restrict rq = rr + (size_t)nq * ld;
-            const double *restrict sq = S + (size_t)q * lp;
-            const double iw = o->sw ? -o->sw[3 * i + (size_t)q] / o->w[q] : -1 / o->w[q];
+            const double *restrict sq = S + (size_t)s * lp;
+            const double iw = o->sw ? -o->sw[nz * i + (size_t)q] / o->w[q] : -1 / o->w[q];
             if (isnan(z[q])) {
                 if (cols)
-                    for (j = 0; j < nl; j++) cols[j * nn + 3 * i + (size_t)q] = 0;
+                    for (j = 0; j < nl; j++) cols[j * nn + nz * i + (size_t)q] = 0;
                 continue;
             }
             for (j = 0; j < nc; j++) rq[j] = iw * sq[j];
-            rq[nc + VMM_X0] = q == VMM_X0 ? iw : 0;
-            rq[nc + VMM_Y0] = q == VMM_Y0 ? iw : 0;
+            rq[nc + VMM_X0] = s == VMM_X0 ? iw : 0;
+            rq[nc + VMM_Y0] = s == VMM_Y0 ? iw : 0;
             rq[nc + VMM_PSI] = iw * dpsi[q];
             for (j = 0; j < 3; j++) rq[nc + VMM_U + j] = iw * sq[nc + j];
             if (cols)
-                for (j = 0; j < nl; j++) cols[j * nn + 3 * i + (size_t)q] = rq[j];
+                for (j = 0; j < nl; j++) cols[j * nn + nz * i + (size_t)q] = rq[j];
             if (A) {
-                const double e = rb[3 * i + (size_t)q];
+                const double e = rb[nz * i + (size_t)q];
                 for (j = 0; j < nl; j++) g[j] -= rq[j] * e;
             }
             r[nq++] = rq;
@@ -411,14 +412,26 @@ static int sens_core(double *A, double *g, double *cols, double *S_end, double *
 int vmm_oem_sens(double *A, double *g, double *cols, const vmm_system *sys, const vmm_oem_coefs *cf,
                  const vmm_oem_sens_run *o, const double *rb, double *work, double *t_fail, vmm_status *st)
 {
-    return sens_core(A, g, cols, NULL, NULL, sys, cf, o, NULL, o->n, rb, work, t_fail, st);
+    return sens_core(A, g, cols, NULL, NULL, sys, cf, o, NULL, o->n, 3, rb, work, t_fail, st);
 }
 
 int vmm_oem_sens_mid(double *A, double *g, double *cols, const vmm_system *sys, const vmm_oem_coefs *cf,
                      const vmm_oem_sens_run *o, const vmm_controls *cmid, const double *rb, double *work,
                      double *t_fail, vmm_status *st)
 {
-    return sens_core(A, g, cols, NULL, NULL, sys, cf, o, cmid, o->n, rb, work, t_fail, st);
+    return sens_core(A, g, cols, NULL, NULL, sys, cf, o, cmid, o->n, 3, rb, work, t_fail, st);
+}
+
+int vmm_oem_sens_nz(double *A, double *g, double *cols, double *S_end, double *x_end, const vmm_system *sys,
+                    const vmm_oem_coefs *cf, const vmm_oem_sens_run *o, const vmm_controls *cmid, size_t nres,
+                    size_t nz, const double *rb, double *work, double *t_fail, vmm_status *st)
+{
+    if (nz != 3 && nz != 4) {
+        *t_fail = o->t[0];
+        *st = VMM_EINVAL;
+        return -1;
+    }
+    return sens_core(A, g, cols, S_end, x_end, sys, cf, o, cmid, nres, nz, rb, work, t_fail, st);
 }
 
 size_t vmm_oem_sens_nchunks(size_t n)
@@ -435,14 +448,14 @@ int vmm_oem_sens_chunk(double *A, double *g, double *S_end, double *x_end, const
                        const vmm_oem_coefs *cf, const vmm_oem_sens_run *o, size_t nres, const double *rb,
                        double *work, double *t_fail, vmm_status *st)
 {
-    return sens_core(A, g, NULL, S_end, x_end, sys, cf, o, NULL, nres, rb, work, t_fail, st);
+    return sens_core(A, g, NULL, S_end, x_end, sys, cf, o, NULL, nres, 3, rb, work, t_fail, st);
 }
 
 int vmm_oem_sens_chunk_mid(double *A, double *g, double *S_end, double *x_end, const vmm_system *sys,
                            const vmm_oem_coefs *cf, const vmm_oem_sens_run *o, const vmm_controls *cmid,
                            size_t nres, const double *rb, double *work, double *t_fail, vmm_status *st)
 {
-    return sens_core(A, g, NULL, S_end, x_end, sys, cf, o, cmid, nres, rb, work, t_fail, st);
+    return sens_core(A, g, NULL, S_end, x_end, sys, cf, o, cmid, nres, 3, rb, work, t_fail, st);
 }
 
 void vmm_oem_sens_chain(double *A, double *g, double *Sig, const double *Ac, const double *gc,

@@ -112,6 +112,18 @@ int vmm_oem_sens_chunk_mid(double *A, double *g, double *S_end, double *x_end, c
                            size_t nres, const double *rb, double *work, double *t_fail, vmm_status *st);
 
 /*
+ * The general form of the four above, with nz residuals per sample: nz = 3 (x0, y0, psi, as
+ * they are) or 4, a fourth residual (z_r - r) / w[3] on the yaw rate (state VMM_R) [rad/s]; z,
+ * sw and rb then hold [n*4] (q = 3 the yaw rate; a NaN z_r has no residual), o->w [4], cols
+ * nl * 4n. S_end NULL: no continuation (then x_end is not written); cols NULL with A, or A
+ * NULL with cols, as vmm_oem_sens. nz = 3 is vmm_oem_sens_chunk_mid (S_end set) or
+ * vmm_oem_sens_mid (nres = o->n) bit for bit. Another nz: -1 with VMM_EINVAL.
+ */
+int vmm_oem_sens_nz(double *A, double *g, double *cols, double *S_end, double *x_end, const vmm_system *sys,
+                    const vmm_oem_coefs *cf, const vmm_oem_sens_run *o, const vmm_controls *cmid, size_t nres,
+                    size_t nz, const double *rb, double *work, double *t_fail, vmm_status *st);
+
+/*
  * Adds a chunk's normal equations Ac[nl*nl], gc[nl] (its parameters: the nc coefficients, then
  * its first state) to the run's A[nl*nl] (full, symmetric), g[nl] (the coefficients, then the
  * run's initial state): A += E^T Ac E, g += E^T gc with E = [I 0; Sig], Sig[6*nl] = d x_c / d p
