@@ -48,7 +48,7 @@ const char vmm_help_cv[] =
     "      --later --thrust-from-rev --xudot --drop-collinear --output-error --oem-iterations\n"
     "      --captive --captive-weight --captive-open-water --trim T --acc-span T --rudder-delay T\n"
     "      --oem-prior-weight W --oem-segment T --oem-step T --oem-captive yes|no\n"
-    "      --oem-free-masses LIST --oem-psi-weight F --oem-captive-weight W\n"
+    "      --oem-free-masses LIST --oem-psi-weight F --oem-r-weight F --oem-captive-weight W\n"
     "      --oem-run-weight samples|equal\n"
     "      --oem-stability-min C --oem-stability-sigma S\n"
     "      (vmm help identify; the rudder delay also acts in the held-out replay and zigzag)\n"
@@ -427,7 +427,7 @@ int vmm_cmd_cv(int argc, char **argv)
         static const char *const presets[] = {"wide", "refine", "wpcc", "kvlcc2"};
         int xudot = -1, thrust_from_rev = 0, drop = 0, oe = 0, preset_k = 0, oem_cap = -1;
         const char *masses = NULL;
-        double psi_w = NAN, cap_w = NAN;
+        double psi_w = NAN, cap_w = NAN, r_w = NAN;
         int run_w = -1;
         opt_list pos;
         const opt_spec spec[] = {
@@ -459,6 +459,7 @@ int vmm_cmd_cv(int argc, char **argv)
             {"--oem-captive", OPT_CHOICE, &oem_cap, NULL, 0, 0, "yes|no"},
             {"--oem-free-masses", OPT_STR, &masses, NULL, 0, 0, NULL},
             {"--oem-psi-weight", OPT_REAL, &psi_w, NULL, 1e-6, 1e6, NULL},
+            {"--oem-r-weight", OPT_REAL, &r_w, NULL, 0, 1e6, NULL},
             {"--oem-run-weight", OPT_CHOICE, &run_w, NULL, 0, 0, "samples|equal"},
             {"--oem-captive-weight", OPT_REAL, &cap_w, NULL, 1e-12, 1e12, NULL},
             {"--oem-stability-min", OPT_REAL, &o.oem_stability_min, NULL, -1, 1, NULL},
@@ -515,6 +516,10 @@ int vmm_cmd_cv(int argc, char **argv)
             free(names);
             return opts_usage("cv", "--oem-psi-weight needs --output-error");
         }
+        if (!isnan(r_w) && !oe) {
+            free(names);
+            return opts_usage("cv", "--oem-r-weight needs --output-error");
+        }
         if (run_w >= 0 && !oe) {
             free(names);
             return opts_usage("cv", "--oem-run-weight needs --output-error");
@@ -526,6 +531,7 @@ int vmm_cmd_cv(int argc, char **argv)
                 "cv", "--oem-captive-weight needs --output-error and --captive (not --oem-captive no)");
         }
         if (!isnan(psi_w)) o.oem_psi_weight = psi_w;
+        if (!isnan(r_w)) o.oem_r_weight = r_w;
         o.oem_captive_weight = cap_w;
         if (refit_wake && !thrust_from_rev) {
             free(names);

@@ -66,6 +66,9 @@ const char vmm_help_identify[] =
     "                              test as W free-running samples (default: the regression's)\n"
     "      --oem-psi-weight F      the output error's heading residuals weigh F times their\n"
     "                              (psi / sigma_psi)^2 against the positions' (default 1)\n"
+    "      --oem-r-weight F        a fourth output-error residual per sample, the smoothed yaw\n"
+    "                              rate against the simulated one, F ((r - r_sim) / sigma_r)^2,\n"
+    "                              sigma_r = 0.02 U / L (a number 0..1e6; default 0: none)\n"
     "      --oem-run-weight samples|equal  how the runs weigh in the output error: every\n"
     "                              sample alike, a run by its length (default), or every run\n"
     "                              alike (run j's residuals weighted N / (R N_j); the total and\n"
@@ -140,7 +143,7 @@ static int parse_table(identify_cli *c, int argc, char **argv)
     static const char *const presets[] = {"wide", "refine", "wpcc", "kvlcc2"};
     int xudot = -1, thrust_from_rev = 0, drop = 0, oe = 0, preset_k = 0, rc, oem_cap = -1;
     const char *masses = NULL;
-    double psi_w = NAN, cap_w = NAN;
+    double psi_w = NAN, cap_w = NAN, r_w = NAN;
     int run_w = -1;
     vmm_identify_opts *o = &c->o;
     opt_list pos;
@@ -174,6 +177,7 @@ static int parse_table(identify_cli *c, int argc, char **argv)
                              {"--oem-captive", OPT_CHOICE, &oem_cap, NULL, 0, 0, "yes|no"},
                              {"--oem-free-masses", OPT_STR, &masses, NULL, 0, 0, NULL},
                              {"--oem-psi-weight", OPT_REAL, &psi_w, NULL, 1e-6, 1e6, NULL},
+                             {"--oem-r-weight", OPT_REAL, &r_w, NULL, 0, 1e6, NULL},
                              {"--oem-run-weight", OPT_CHOICE, &run_w, NULL, 0, 0, "samples|equal"},
                              {"--oem-captive-weight", OPT_REAL, &cap_w, NULL, 1e-12, 1e12, NULL},
                              {"--threads", OPT_INT, &o->oem_threads, NULL, 1, 256, NULL},
@@ -212,12 +216,14 @@ static int parse_table(identify_cli *c, int argc, char **argv)
         return opts_usage("identify", "--oem-stability-min needs --output-error");
     if (oem_cap >= 0 && !c->captive) return opts_usage("identify", "--oem-captive needs --captive");
     if (!isnan(psi_w) && !oe) return opts_usage("identify", "--oem-psi-weight needs --output-error");
+    if (!isnan(r_w) && !oe) return opts_usage("identify", "--oem-r-weight needs --output-error");
     if (run_w >= 0 && !oe) return opts_usage("identify", "--oem-run-weight needs --output-error");
     if (run_w == 1) o->oem_run_weight = VMM_OEM_RUN_WEIGHT_EQUAL;
     if (!isnan(cap_w) && (!oe || !c->captive || !o->oem_captive))
         return opts_usage("identify",
                           "--oem-captive-weight needs --output-error and --captive (not --oem-captive no)");
     if (!isnan(psi_w)) o->oem_psi_weight = psi_w;
+    if (!isnan(r_w)) o->oem_r_weight = r_w;
     o->oem_captive_weight = cap_w;
     return -1;
 }
@@ -349,7 +355,7 @@ static void print_results(const identify_cli *c)
         if (c->o.oem_run_weight == VMM_OEM_RUN_WEIGHT_EQUAL)
             printf("# output error: run weights equal (--oem-run-weight equal): run j's residuals weigh "
                    "N / (R N_j)\n");
-        if (c->o.oem_psi_weight != 1 || !isnan(c->o.oem_captive_weight)) {
+        if (c->o.oem_psi_weight != 1 || !isnan(c->o.oem_captive_weight) || c->o.oem_r_weight > 0) {
             printf(
                 "# output error: residual weights: sigma_pos %.4g m, sigma_psi %.4g deg, heading weight %g "
                 "(--oem-psi-weight)",
@@ -357,6 +363,9 @@ static void print_results(const identify_cli *c)
             if (!isnan(c->o.oem_captive_weight))
                 printf(", captive weight %g (--oem-captive-weight; the regression's %g)",
                        c->o.oem_captive_weight, res->captive_w[1]);
+            if (c->o.oem_r_weight > 0)
+                printf(", yaw-rate weight %g (--oem-r-weight; sigma_r %.4g deg/s = 0.02 U / L)",
+                       c->o.oem_r_weight, 0.02 * (double)c->ship.speed / (double)c->ship.L * 180 / VMM_PI_D);
             printf("\n");
         }
         if (q->cost_captive > 0)

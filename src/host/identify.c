@@ -56,6 +56,7 @@ void vmm_identify_opts_default(vmm_identify_opts *o)
     o->oem_stability_sigma = 1e-8;
     o->oem_step = 0.05;
     o->oem_psi_weight = 1;
+    o->oem_r_weight = 0;
     o->oem_run_weight = VMM_OEM_RUN_WEIGHT_SAMPLES;
     o->oem_captive_weight = NAN;
 }
@@ -1034,7 +1035,7 @@ static int refine(vmm_identify_result *res, const vmm_ship *ship, const vmm_run 
     char *snames = NULL;
     vmm_model_cov *mc = NULL;
     vmm_oem_opts oo;
-    double U = (double)ship->speed, L = (double)ship->L, *acc = NULL;
+    double U = (double)ship->speed, L = (double)ship->L, *acc = NULL, *rsm = NULL;
     int rc = -1, pass;
     vmm_oem_opts_default(&oo);
     oo.max_iter = o->oem_max_iter;
@@ -1046,6 +1047,8 @@ static int refine(vmm_identify_result *res, const vmm_ship *ship, const vmm_run 
     oo.stability_sigma = o->oem_stability_sigma;
     oo.psi_weight = o->oem_psi_weight;
     oo.run_weight = o->oem_run_weight;
+    oo.r_weight = o->oem_r_weight;
+    oo.sigma_r = 0.02 * U / L; /* the smoother keeps no variance: the initial-state prior's r sigma */
     if (o->captive && o->oem_captive && res->ncaptive) {
         int d;
         oo.captive = o->captive;
@@ -1066,6 +1069,13 @@ static int refine(vmm_identify_result *res, const vmm_ship *ship, const vmm_run 
     if (o->oem_segment > 0 && o->oem_segment < 1)
         return vmm_err_set(err, "output-error refinement: segment %g s: 0 (whole runs) or at least 1 s",
                            o->oem_segment);
+    if (o->oem_r_weight > 0) { /* the smoothed yaw rate, passed down with the spans */
+        size_t ns = 0, i, k = 0;
+        for (r = 0; r < nruns; r++) ns += res->data[r].n;
+        if (!(rsm = malloc((ns ? ns : 1) * sizeof *rsm))) return vmm_err_set(err, "out of memory");
+        for (r = 0; r < nruns; r++)
+            for (i = 0; i < res->data[r].n; i++) rsm[k++] = (double)VMM_STATE_AT(res->data[r].x, i)[VMM_R];
+    }
     /* the spans: pass 0 counts, pass 1 fills */
     for (pass = 0; pass < 2; pass++) {
         nspans = 0;
@@ -1098,6 +1108,13 @@ static int refine(vmm_identify_result *res, const vmm_ship *ship, const vmm_run 
                         sp->x_sigma[VMM_PSI] = o->later.e_psi * VMM_PI_D / 180;
                         sp->x_sigma[VMM_U] = sp->x_sigma[VMM_V] = 0.02 * U;
                         sp->x_sigma[VMM_R] = 0.02 * U / L;
+                    }
+                    if (rsm) {
+                        size_t off = 0, q2;
+                        for (q2 = 0; q2 < r; q2++) off += res->data[q2].n;
+                        sp->r_t = dd->t + i0;
+                        sp->r_meas = rsm + off + i0;
+                        sp->r_n = i1 - i0;
                     }
                     run_of[nspans] = r;
                 }
@@ -1169,6 +1186,7 @@ static int refine(vmm_identify_result *res, const vmm_ship *ship, const vmm_run 
     }
     rc = 0;
 done:
+    free(rsm);
     free(acc);
     free(mc);
     free(spans);

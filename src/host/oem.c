@@ -30,6 +30,8 @@ void vmm_oem_opts_default(vmm_oem_opts *o)
     o->sigma_pos = 0.05 / 3;
     o->sigma_psi = 0.5 / 3 * VMM_PI_D / 180;
     o->psi_weight = 1;
+    o->r_weight = 0;
+    o->sigma_r = 0;
     o->run_weight = VMM_OEM_RUN_WEIGHT_SAMPLES;
     o->progress = 0;
     o->threads = 0;
@@ -119,6 +121,9 @@ void vmm_oem_result_free(vmm_oem_result *r)
     r->nruns = 0;
 }
 
+/* residuals per sample at most: x0, y0, psi and, with vmm_oem_opts.r_weight > 0, r */
+#define NZ_MAX 4
+
 /* one span: its samples on the simulation's grid (every K-th row from the first, and the
  * last) copied out (into the problem's workspace), each measurement the mean of those of its
  * window (load_span) */
@@ -126,8 +131,9 @@ typedef struct orun {
     size_t n;         /* samples on the grid */
     size_t nrow, K;   /* the span's rows, rows per step (max_step) */
     double *t;        /* [n] */
-    double *z;        /* [n*VMM_NY] measured x0, y0, psi: the means of the grid samples' windows */
-    double *sw;       /* [n*VMM_NY] the square roots of the measurements averaged into z (the
+    size_t nz;        /* residuals per sample: 3 (x0, y0, psi), or 4 (and r) with r_weight > 0 */
+    double *z;        /* [n*nz] measured x0, y0, psi (and r): the means of the grid samples' windows */
+    double *sw;       /* [n*nz] the square roots of the measurements averaged into z (the
                          residual's weight; 1 at K = 1) */
     vmm_controls *c;  /* [n] */
     vmm_controls *cm; /* [n] the controls at the midpoint of the step from sample i to i + 1 */
@@ -135,7 +141,7 @@ typedef struct orun {
     const vmm_run *run;
     size_t row0;           /* first row in run */
     size_t nmeas;          /* measured (non-NaN) elements of z */
-    size_t roff;           /* offset of its residuals [n*VMM_NY] in the problem's residual arrays */
+    size_t roff;           /* offset of its residuals [n*nz] in the problem's residual arrays */
     int dropped;           /* 1: its simulation with the start model fails: no residuals, its
                            initial state held */
     size_t chunk0, nchunk; /* its sensitivity chunks (vmm_oem_sens_nchunks): the problem's
@@ -190,7 +196,7 @@ static int step_controls_at(void *u, vmm_controls *c, int stage, double t, const
     return 0;
 }
 
-/* Weighted residuals res[n*VMM_NY] of run o simulated from x_init with sys; xc (when not NULL)
+/* Weighted residuals res[n*o->nz] of run o simulated from x_init with sys; xc (when not NULL)
  * [VMM_NX * o->nchunk] the simulated state at the first sample of each sensitivity chunk. On
  * failure -1 with *t_fail and *st (the step that failed). */
 static int residuals(double *res, double *xc, const vmm_system *sys, const orun *o, const double *x_init,
@@ -203,18 +209,19 @@ static int residuals(double *res, double *xc, const vmm_system *sys, const orun 
     sc.o = o;
     for (j = 0; j < VMM_NX; j++) x[j] = x_init[j];
     for (i = 0; i < o->n; i++) {
-        const double *z = o->z + i * VMM_NY;
+        const double *z = o->z + i * o->nz;
         if (xc && c < o->nchunk && i == vmm_oem_sens_chunk_start(o->n, c)) {
             for (j = 0; j < VMM_NX; j++) VMM_STATE_AT(xc, c)[j] = x[j];
             c++;
         }
         /* a missing measurement (NaN) has no residual */
-        const double *sw = o->sw + i * VMM_NY;
-        res[i * VMM_NY + 0] = isnan(z[0]) ? 0 : sw[0] * ((z[0] - x[VMM_X0]) / w[0]);
-        res[i * VMM_NY + 1] = isnan(z[1]) ? 0 : sw[1] * ((z[1] - x[VMM_Y0]) / w[1]);
-        res[i * VMM_NY + 2] = isnan(z[2]) ? 0 : sw[2] * (vmm_wrap_pi(z[2] - x[VMM_PSI]) / w[2]);
-        if (!isfinite(res[i * VMM_NY + 0]) || !isfinite(res[i * VMM_NY + 1]) ||
-            !isfinite(res[i * VMM_NY + 2])) {
+        const double *sw = o->sw + i * o->nz;
+        double *e = res + i * o->nz;
+        e[0] = isnan(z[0]) ? 0 : sw[0] * ((z[0] - x[VMM_X0]) / w[0]);
+        e[1] = isnan(z[1]) ? 0 : sw[1] * ((z[1] - x[VMM_Y0]) / w[1]);
+        e[2] = isnan(z[2]) ? 0 : sw[2] * (vmm_wrap_pi(z[2] - x[VMM_PSI]) / w[2]);
+        if (o->nz > 3) e[3] = isnan(z[3]) ? 0 : sw[3] * ((z[3] - x[VMM_R]) / w[3]);
+        if (!isfinite(e[0]) || !isfinite(e[1]) || !isfinite(e[2]) || (o->nz > 3 && !isfinite(e[3]))) {
             *t_fail = o->t[i];
             *st = VMM_ENONFINITE;
             return -1;
@@ -239,7 +246,7 @@ static double sumsq(const double *r, size_t n)
     return s;
 }
 
-/* Position RMSE [m] of a run from its weighted residuals res[n*VMM_NY] (x0, y0 weighted by
+/* Position RMSE [m] of a run from its weighted residuals res[n*nz] (x0, y0 weighted by
  * sigma_pos and sw) over its samples with both positions measured: at K > 1 against the
  * windows' means. */
 static double position_rmse(const double *res, const orun *o, double sigma_pos)
@@ -247,8 +254,8 @@ static double position_rmse(const double *res, const orun *o, double sigma_pos)
     double s = 0;
     size_t i, k = 0;
     for (i = 0; i < o->n; i++)
-        if (!isnan(o->z[i * VMM_NY + VMM_X0]) && !isnan(o->z[i * VMM_NY + VMM_Y0])) {
-            const double *e = res + i * VMM_NY, *sw = o->sw + i * VMM_NY;
+        if (!isnan(o->z[i * o->nz + VMM_X0]) && !isnan(o->z[i * o->nz + VMM_Y0])) {
+            const double *e = res + i * o->nz, *sw = o->sw + i * o->nz;
             const double ex = e[VMM_X0] / sw[VMM_X0], ey = e[VMM_Y0] / sw[VMM_Y0];
             s += ex * ex + ey * ey;
             k++;
@@ -281,7 +288,8 @@ typedef struct oem_problem {
     size_t nruns;
     pmap *pm;
     vmm_system *sys;
-    double w[VMM_NY]; /* sigma_pos, sigma_pos, sigma_psi */
+    size_t nz;        /* residuals per sample (orun.nz) */
+    double w[NZ_MAX]; /* sigma_pos, sigma_pos, sigma_psi, sigma_r (each over sqrt(its weight)) */
     size_t np;        /* pm->nc + VMM_NX * nruns parameters */
     size_t nobs;      /* measured values */
     size_t nmax;      /* samples of the longest run */
@@ -292,10 +300,10 @@ typedef struct oem_problem {
     int has_dprev;
     double *Rb, *Rt;       /* [xoff + VMM_NX * nchunks] residuals at p and at pt (run r's at
                               runs[r].roff), then the simulated states at the chunks' starts */
-    size_t xoff, nchunks;  /* VMM_NY * sum n; the sensitivity chunks of all runs */
+    size_t xoff, nchunks;  /* nz * sum n; the sensitivity chunks of all runs */
     vmm_controls *call;    /* [the longest run's rows] scratch of the loading */
-    double *t_all, *z_all; /* [sum n], [VMM_NY * sum n] the runs' times and measurements */
-    double *sw_all;        /* [VMM_NY * sum n] their weights (orun.sw) */
+    double *t_all, *z_all; /* [sum n], [nz * sum n] the runs' times and measurements */
+    double *sw_all;        /* [nz * sum n] their weights (orun.sw) */
     vmm_controls *c_all;   /* [sum n] the runs' controls */
     vmm_controls *cm_all;  /* [sum n] the runs' controls at each step's midpoint */
     int has_prior;         /* Pinfo set or some xinfo > 0 */
@@ -395,13 +403,13 @@ static void cost_one(void *ctx, size_t r, int worker)
     cp->ss[r] = 0;
     cp->tf[r] = NAN;
     if (P->runs[r].dropped) {
-        memset(res, 0, VMM_NY * P->runs[r].n * sizeof *res);
+        memset(res, 0, P->nz * P->runs[r].n * sizeof *res);
         return;
     }
     if (residuals(res, VMM_STATE_AT(cp->R + P->xoff, P->runs[r].chunk0), P->sys, &P->runs[r],
                   x_init_of(P, (double *)cp->p, r), P->w, &cp->tf[r], &cp->stv[r]))
         cp->fail[r] = 1;
-    else cp->ss[r] = sumsq(res, VMM_NY * P->runs[r].n);
+    else cp->ss[r] = sumsq(res, P->nz * P->runs[r].n);
 }
 
 /* J = sum of squares over all runs at p (plus the priors'), the residuals into R (run r at
@@ -604,15 +612,15 @@ static void sens_chunk_one(void *ctx, size_t k, int worker)
     cf.k = P->pm->k;
     sr.n = c + 1 < o->nchunk ? s1 - s0 + 1 : s1 - s0;
     sr.t = o->t + s0;
-    sr.z = o->z + VMM_NY * s0;
-    sr.sw = o->sw + VMM_NY * s0;
+    sr.z = o->z + P->nz * s0;
+    sr.sw = o->sw + P->nz * s0;
     sr.c = o->c + s0;
     sr.x_init = c == 0 ? x_init_of(P, (double *)sp->p, r) : VMM_STATE_AT(sp->Rb + P->xoff, k);
     sr.w = P->w;
-    if (vmm_oem_sens_chunk_mid(sp->Ac + k * nl * nl, sp->gc + k * nl,
-                               c + 1 < o->nchunk ? sp->Se + k * VMM_NX * nl : NULL, VMM_STATE_AT(sp->xe, k),
-                               sp->sys, &cf, &sr, o->cm + s0, s1 - s0, sp->Rb + o->roff + VMM_NY * s0,
-                               sp->work + (size_t)worker * sp->wsize, &sp->ctf[k], &sp->cst[k]))
+    if (vmm_oem_sens_nz(sp->Ac + k * nl * nl, sp->gc + k * nl, NULL,
+                        c + 1 < o->nchunk ? sp->Se + k * VMM_NX * nl : NULL, VMM_STATE_AT(sp->xe, k), sp->sys,
+                        &cf, &sr, o->cm + s0, s1 - s0, P->nz, sp->Rb + o->roff + P->nz * s0,
+                        sp->work + (size_t)worker * sp->wsize, &sp->ctf[k], &sp->cst[k]))
         sp->cfail[k] = 1;
 }
 
@@ -623,7 +631,7 @@ static int fd_column(double *col, const oem_problem *P, vmm_system *sysw, double
                      size_t q, const double *rb, double *t_fail, vmm_status *st)
 {
     double save = pw[q], h = fd_step(P->pm, q, save);
-    size_t i, nn = VMM_NY * o->n;
+    size_t i, nn = P->nz * o->n;
     vmm_model m;
     int side, ok = 0;
     for (side = 0; side < 2 && !ok; side++) {
@@ -650,7 +658,7 @@ static void sens_one(void *ctx, size_t r, int worker)
     oem_problem *P = sp->P;
     const orun *o = &P->runs[r];
     const pmap *pm = P->pm;
-    const size_t nl = sp->nl, nn = VMM_NY * o->n, nc = pm->nc;
+    const size_t nl = sp->nl, nn = P->nz * o->n, nc = pm->nc;
     double *Ar = sp->Ar + r * nl * nl, *gr = sp->gr + r * nl, *wk = sp->work + (size_t)worker * sp->wsize;
     const double *rb = sp->Rb + o->roff;
     vmm_oem_coefs cf;
@@ -674,18 +682,19 @@ static void sens_one(void *ctx, size_t r, int worker)
         if (!param_analytic(P, j < nc ? j : nc + VMM_NX * r + (j - nc))) all = 0;
     if (all) {
         /* every column analytic: the normal equations accumulated sample by sample */
-        if (vmm_oem_sens_mid(Ar, gr, NULL, sp->sys, &cf, &sr, o->cm, rb, wk, &sp->tf[r], &sp->stv[r])) {
+        if (vmm_oem_sens_nz(Ar, gr, NULL, NULL, NULL, sp->sys, &cf, &sr, o->cm, o->n, P->nz, rb, wk,
+                            &sp->tf[r], &sp->stv[r])) {
             sp->fail[r] = 1;
             sp->nfail[r] = nl;
         }
         return;
     } else {
         /* some columns by finite differences: all columns first, then their products */
-        double *cols = wk, *pw = cols + nl * VMM_NY * P->nmax, *sw = pw + P->np;
+        double *cols = wk, *pw = cols + nl * P->nz * P->nmax, *sw = pw + P->np;
         vmm_system *sysw = (vmm_system *)(void *)(sw + vmm_oem_sens_work_size(nc));
         memcpy(pw, sp->p, P->np * sizeof *pw);
-        if (!P->fd_sens &&
-            vmm_oem_sens_mid(NULL, NULL, cols, sp->sys, &cf, &sr, o->cm, NULL, sw, &sp->tf[r], &sp->stv[r])) {
+        if (!P->fd_sens && vmm_oem_sens_nz(NULL, NULL, cols, NULL, NULL, sp->sys, &cf, &sr, o->cm, o->n,
+                                           P->nz, NULL, sw, &sp->tf[r], &sp->stv[r])) {
             sp->fail[r] = 1;
             sp->nfail[r] = nl;
             return;
@@ -751,7 +760,7 @@ static int normal_eq(double *A, double *g, oem_problem *P, double *p, const doub
     /* worker scratch: the sensitivity workspace, or the columns, a parameter copy and a system
        for the finite differences */
     sp.wsize = chunked ? vmm_oem_sens_work_size(pm->nc) + VMM_NX * nl + nl * nl + VMM_NX * nl
-                       : nl * VMM_NY * P->nmax + np + vmm_oem_sens_work_size(pm->nc) +
+                       : nl * P->nz * P->nmax + np + vmm_oem_sens_work_size(pm->nc) +
                              (sizeof(vmm_system) + sizeof(double) - 1) / sizeof(double) + 1;
     blk = malloc(P->nruns * (nl * nl + nl + 2) * sizeof(double) + nth * sp.wsize * sizeof(double) +
                  P->nruns * (sizeof(int) + sizeof(size_t) + sizeof(vmm_status)) + sizeof(vmm_system) + 64 +
@@ -929,8 +938,9 @@ static vmm_controls mid_controls(const vmm_controls *call, size_t a, size_t b)
  * (NaN) value is left out with its mirror about g, so the mean stays centred; sw the square root
  * of the number averaged (the mean's variance is sigma^2 / that number); none: NaN (no
  * residual). psi is averaged as its differences, wrapped, from the first value taken. K = 1:
- * the sample's own values, weight 1. */
-static void window_mean(orun *o, size_t k, const int *cols)
+ * the sample's own values, weight 1. With o->nz = 4 the yaw rate likewise from rm[o->nrow] (the
+ * measured r at the span's rows; NULL otherwise). */
+static void window_mean(orun *o, size_t k, const int *cols, const double *rm)
 {
     const size_t g = k + 1 == o->n ? o->nrow - 1 : k * o->K, h0 = (o->K - 1) / 2;
     size_t h = k == 0 || k + 1 == o->n ? 0 : h0, d;
@@ -955,8 +965,22 @@ static void window_mean(orun *o, size_t k, const int *cols)
             s += da + db;
             m += 2;
         }
-        o->z[k * VMM_NY + (size_t)j] = m == 0 ? NAN : m == 1 ? ref : ref + s / (double)m;
-        o->sw[k * VMM_NY + (size_t)j] = m == 0 ? 1 : sqrt((double)m);
+        o->z[k * o->nz + (size_t)j] = m == 0 ? NAN : m == 1 ? ref : ref + s / (double)m;
+        o->sw[k * o->nz + (size_t)j] = m == 0 ? 1 : sqrt((double)m);
+        if (m) o->nmeas++;
+    }
+    if (o->nz > 3) { /* the yaw rate the same way, from rm[nrow] (the span's rows) */
+        double ref = rm[g], s = 0;
+        size_t m = isnan(ref) ? 0 : 1;
+        for (d = 1; d <= h; d++) {
+            const double a = rm[g - d], b = rm[g + d];
+            if (isnan(a) || isnan(b)) continue;
+            if (m == 0) ref = a;
+            s += (a - ref) + (b - ref);
+            m += 2;
+        }
+        o->z[k * o->nz + 3] = m == 0 ? NAN : m == 1 ? ref : ref + s / (double)m;
+        o->sw[k * o->nz + 3] = m == 0 ? 1 : sqrt((double)m);
         if (m) o->nmeas++;
     }
 }
@@ -1006,7 +1030,31 @@ static int load_span(orun *o, vmm_controls *call, const vmm_oem_span *s, int nee
         k++;
     }
     o->cm[o->n - 1] = o->c[o->n - 1]; /* no step after the last sample */
-    for (k = 0; k < o->n; k++) window_mean(o, k, cols);
+    if (o->nz > 3) {
+        /* the measured yaw rate at the span's rows: s->r_meas at the row of the same time (the
+           smoothed samples are rows of the run), NaN where there is none */
+        double *rm = malloc(o->nrow * sizeof *rm);
+        size_t q = 0;
+        if (!rm) return vmm_err_set(err, "out of memory");
+        for (i = 0; i < o->nrow; i++) {
+            const double t = VMM_RUN_AT(run, o->row0 + i, jt);
+            rm[i] = NAN;
+            if (!s->r_meas) continue;
+            while (q < s->r_n && s->r_t[q] < t) q++;
+            if (q < s->r_n && s->r_t[q] == t) {
+                if (isinf(s->r_meas[q])) {
+                    free(rm);
+                    return vmm_err_set(err, "%s:%zu: the measured yaw rate: infinite", name,
+                                       vmm_run_line(run, o->row0 + i));
+                }
+                rm[i] = s->r_meas[q];
+            }
+        }
+        for (k = 0; k < o->n; k++) window_mean(o, k, cols, rm);
+        free(rm);
+        return 0;
+    }
+    for (k = 0; k < o->n; k++) window_mean(o, k, cols, NULL);
     return 0;
 }
 
@@ -1015,7 +1063,7 @@ static double span_count(const orun *o)
 {
     double s = 0;
     size_t i;
-    for (i = 0; i < VMM_NY * o->n; i++)
+    for (i = 0; i < o->nz * o->n; i++)
         if (!isnan(o->z[i])) s += o->sw[i] * o->sw[i];
     return s;
 }
@@ -1042,7 +1090,7 @@ static int equal_run_weights(oem_problem *P)
         for (q = 0; q < P->nruns; q++)
             if (P->runs[q].run == ru->run) Nj += cnt[q];
         s = sqrt(N / ((double)R * Nj));
-        for (i = 0; i < VMM_NY * ru->n; i++) ru->sw[i] *= s;
+        for (i = 0; i < ru->nz * ru->n; i++) ru->sw[i] *= s;
     }
     free(cnt);
     return 0;
@@ -1071,13 +1119,13 @@ static void oem_layout(oem_problem *P, char *base, size_t *size, size_t nrun_max
     P->dprev = carve(base, &off, np * sizeof(double));
     P->A = carve(base, &off, np * np * sizeof(double));
     P->M = carve(base, &off, np * np * sizeof(double));
-    P->xoff = VMM_NY * ntot;
+    P->xoff = P->nz * ntot;
     P->Rb = carve(base, &off, (P->xoff + VMM_NX * P->nchunks) * sizeof(double));
     P->Rt = carve(base, &off, (P->xoff + VMM_NX * P->nchunks) * sizeof(double));
     P->call = carve(base, &off, nrun_max * sizeof(vmm_controls));
     P->t_all = carve(base, &off, ntot * sizeof(double));
-    P->z_all = carve(base, &off, VMM_NY * ntot * sizeof(double));
-    P->sw_all = carve(base, &off, VMM_NY * ntot * sizeof(double));
+    P->z_all = carve(base, &off, P->nz * ntot * sizeof(double));
+    P->sw_all = carve(base, &off, P->nz * ntot * sizeof(double));
     P->c_all = carve(base, &off, ntot * sizeof(vmm_controls));
     P->cm_all = carve(base, &off, ntot * sizeof(vmm_controls));
     P->Pinfo = carve(base, &off, nc * nc * sizeof(double));
@@ -1140,6 +1188,12 @@ static int oem_load(oem_problem *P, const vmm_ship *ship, const vmm_model *start
     if (!(o->psi_weight > 0) || !isfinite(o->psi_weight))
         return vmm_err_set(err, "output-error refinement: heading weight %g: must be > 0 and finite",
                            o->psi_weight);
+    if (!(o->r_weight >= 0) || !isfinite(o->r_weight))
+        return vmm_err_set(err, "output-error refinement: yaw-rate weight %g: must be >= 0 and finite",
+                           o->r_weight);
+    if (o->r_weight > 0 && (!(o->sigma_r > 0) || !isfinite(o->sigma_r)))
+        return vmm_err_set(err, "output-error refinement: sigma_r %g rad/s: must be > 0 and finite",
+                           o->sigma_r);
     if (o->run_weight != VMM_OEM_RUN_WEIGHT_SAMPLES && o->run_weight != VMM_OEM_RUN_WEIGHT_EQUAL)
         return vmm_err_set(err, "output-error refinement: run weight %d: expected %d (samples) or %d (equal)",
                            o->run_weight, VMM_OEM_RUN_WEIGHT_SAMPLES, VMM_OEM_RUN_WEIGHT_EQUAL);
@@ -1149,6 +1203,9 @@ static int oem_load(oem_problem *P, const vmm_ship *ship, const vmm_model *start
     P->w[VMM_X0] = P->w[VMM_Y0] = o->sigma_pos;
     /* the heading residuals weigh psi_weight times (psi / sigma_psi)^2: sigma_psi / sqrt(w) */
     P->w[VMM_PSI] = o->psi_weight == 1 ? o->sigma_psi : o->sigma_psi / sqrt(o->psi_weight);
+    /* the yaw-rate residuals (r_weight > 0) weigh r_weight (r / sigma_r)^2: a fourth per sample */
+    P->nz = o->r_weight > 0 ? 4 : 3;
+    P->w[3] = o->r_weight > 0 ? o->sigma_r / sqrt(o->r_weight) : 1;
     /* the free coefficients */
     memset(&pm0, 0, sizeof pm0);
     pm0.m = *start;
@@ -1211,11 +1268,12 @@ static int oem_load(oem_problem *P, const vmm_ship *ship, const vmm_model *start
         if (r == 0 || ru->K < out->step_min) out->step_min = ru->K;
         if (r == 0 || ru->K > out->step_max) out->step_max = ru->K;
         ru->t = P->t_all + ntot;
-        ru->z = P->z_all + VMM_NY * ntot;
-        ru->sw = P->sw_all + VMM_NY * ntot;
+        ru->nz = P->nz;
+        ru->z = P->z_all + P->nz * ntot;
+        ru->sw = P->sw_all + P->nz * ntot;
         ru->c = P->c_all + ntot;
         ru->cm = P->cm_all + ntot;
-        ru->roff = VMM_NY * ntot;
+        ru->roff = P->nz * ntot;
         ru->nchunk = vmm_oem_sens_nchunks(ru->n);
         ru->chunk0 = r > 0 ? P->runs[r - 1].chunk0 + P->runs[r - 1].nchunk : 0;
         ntot += ru->n;
@@ -1643,7 +1701,7 @@ int vmm_oem_refine(vmm_oem_result *res, const vmm_ship *ship, const vmm_model *s
         out->rmse[r] = ru->dropped ? NAN : position_rmse(P.Rb + ru->roff, ru, o->sigma_pos);
         out->npos[r] = 0;
         for (j = 0; j < ru->n; j++)
-            if (!ru->dropped && !isnan(ru->z[j * VMM_NY + VMM_X0]) && !isnan(ru->z[j * VMM_NY + VMM_Y0]))
+            if (!ru->dropped && !isnan(ru->z[j * ru->nz + VMM_X0]) && !isnan(ru->z[j * ru->nz + VMM_Y0]))
                 out->npos[r]++;
         for (j = 0; j < VMM_NX; j++) VMM_STATE_AT(out->x_init, r)[j] = x_init_of(&P, P.p, r)[j];
     }
@@ -1748,7 +1806,7 @@ void vmm_oem_problem_rmse(double *rmse, size_t *npos, const struct oem_problem *
     *rmse = position_rmse(P->Rb + ru->roff, ru, sigma_pos);
     *npos = 0;
     for (j = 0; j < ru->n; j++)
-        if (!isnan(ru->z[j * VMM_NY + VMM_X0]) && !isnan(ru->z[j * VMM_NY + VMM_Y0])) (*npos)++;
+        if (!isnan(ru->z[j * ru->nz + VMM_X0]) && !isnan(ru->z[j * ru->nz + VMM_Y0])) (*npos)++;
 }
 
 void vmm_oem_sign_check(vmm_oem_result *out, const vmm_model *start)

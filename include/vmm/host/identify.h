@@ -123,6 +123,9 @@ typedef struct vmm_identify_opts {
                                      sample; 0: every sample) */
     double oem_psi_weight;             /* the output error's relative heading weight
                                      (vmm_oem_opts.psi_weight; > 0, default 1) */
+    double oem_r_weight;               /* the output error's yaw-rate weight (vmm_oem_opts.r_weight:
+                                     the smoothed r against the simulated, sigma_r 0.02 U / L;
+                                     >= 0, default 0: none) */
     int oem_run_weight;                /* the output error's run weights (vmm_oem_opts.run_weight:
                                      VMM_OEM_RUN_WEIGHT_SAMPLES, the default, or _EQUAL; a run's
                                      segments are one run) */

@@ -9,7 +9,8 @@
  * start and minimises, over the model's free coefficients and every run's initial state,
  *
  *     J = sum over runs j, samples k of  w_j [ ((x0_k - x0_sim,k)/sigma_pos)^2 + ((y0_k - y0_sim,k)/sigma_pos)^2
- *                                    + psi_weight (wrap(psi_k - psi_sim,k)/sigma_psi)^2 ]
+ *                                    + psi_weight (wrap(psi_k - psi_sim,k)/sigma_psi)^2
+ *                                    + r_weight ((r_k - r_sim,k)/sigma_r)^2 ]   (r: optional)
  *
  *       + prior_weight (p - p_start)^T C^-1 (p - p_start)        (optional MAP prior, C given)
  *       + sum over spans, states s of ((x_s - x_init,s)/x_sigma_s)^2  (optional, per span)
@@ -73,6 +74,12 @@ typedef struct vmm_oem_opts {
     double psi_weight; /* relative weight of the heading residuals: J's psi part is psi_weight *
                             sum (wrap(psi_k - psi_sim,k) / sigma_psi)^2 (> 0 and finite; default
                             1: the weights of sigma_pos and sigma_psi alone, bit for bit) */
+    double r_weight;   /* relative weight of a fourth residual per sample, the yaw rate: J += r_weight
+                            sum (r_k - r_sim,k)^2 / sigma_r^2, r_k the span's r_meas (vmm_oem_span;
+                            a span without: none). >= 0 and finite; default 0: no yaw-rate
+                            residual, three per sample, the objective of before bit for bit */
+    double sigma_r;    /* [rad/s] the yaw rate's standard deviation (> 0 when r_weight > 0; e.g.
+                            the smoother's; identify: 0.02 U / L, the initial-state prior's) */
     int run_weight;    /* how the runs weigh against each other (vmm_oem_run_weight):
                             VMM_OEM_RUN_WEIGHT_SAMPLES (0, the default): every measured value
                             alike, so a run weighs by its length; VMM_OEM_RUN_WEIGHT_EQUAL:
@@ -166,6 +173,11 @@ typedef struct vmm_oem_span {
     double x_sigma[6]; /* [m, m, rad, m/s, m/s, rad/s] prior standard deviations of the
                              initial state around x_init: J += sum ((x - x_init)/x_sigma)^2;
                              0: no prior on that state (free, as without) */
+    /* the measured yaw rate for vmm_oem_opts.r_weight > 0 (e.g. the smoother's): r_meas[r_n]
+       [rad/s] at the times r_t[r_n] [s] (increasing; a span row whose time is not among them
+       has no yaw-rate residual, nor has a NaN); r_meas NULL: none (not owned) */
+    const double *r_t, *r_meas;
+    size_t r_n;
 } vmm_oem_span;
 
 typedef struct vmm_oem_result {
@@ -182,7 +194,7 @@ typedef struct vmm_oem_result {
     size_t step_min, step_max;         /* log samples per simulation step (K of max_step), the
                                              smallest and largest over the spans */
     size_t nobs, nparam;               /* measured values (3 per fully measured sample kept by
-                                             the step: every K-th);
+                                             the step: every K-th; 4 with the yaw rate);
                                              free coefficients + 6 per run */
     int iterations;                    /* Levenberg-Marquardt iterations done */
     int converged;                     /* 1: gtol and xtol met, or rtol met, or no step
