@@ -1,8 +1,10 @@
-/* The output error's relative weights (vmm/host/oem.h psi_weight, run_weight;
- * vmm/host/identify.h oem_psi_weight, oem_captive_weight, oem_run_weight): the heading weight
- * and the equal run weights against the objective's value computed by hand, the hybrid output
- * error's captive weight against the captive part of J recomputed from vmm_captive_predict, and
- * the bad values of all three (library and command line). */
+/* The output error's relative weights (vmm/host/oem.h psi_weight, run_weight, r_weight;
+ * vmm/host/identify.h oem_psi_weight, oem_captive_weight, oem_run_weight, oem_r_weight): the
+ * heading weight, the equal run weights and the yaw-rate residual against the objective's value
+ * computed by hand, the yaw-rate residual's gradient (vmm_oem_sens_nz) against central
+ * differences of the refinement's objective, the hybrid output error's captive weight against
+ * the captive part of J recomputed from vmm_captive_predict, and the bad values of all four
+ * (library and command line). */
 #include "testutil.h"
 #include <math.h>
 #include <stdio.h>
@@ -14,6 +16,9 @@
 #include "vmm/host/io.h"
 #include "vmm/host/manoeuvre.h"
 #include "vmm/host/oem.h"
+#include "vmm/host/num.h"
+#include "vmm/host/oem_sens.h"
+#include "vmm/host/sim.h"
 
 #define DEG VMM_DEG_D
 
@@ -212,6 +217,325 @@ static void test_run_weight_objective(void **state)
     vmm_run_free(&tr);
 }
 
+/* The yaw rate of run tr at its rows plus b [rad/s] (r[tr->n]) and the times (t[tr->n]). */
+static void rate_of(double *t, double *r, const vmm_run *tr, double b)
+{
+    const int jt = vmm_run_col(tr, "time"), jr = vmm_run_col(tr, "r");
+    size_t i;
+    for (i = 0; i < tr->n; i++) {
+        t[i] = VMM_RUN_AT(tr, i, jt);
+        r[i] = VMM_RUN_AT(tr, i, jr) + b;
+    }
+}
+
+/* J at the start (the truth, the span's true initial state) over the rows i0 .. i1 of tr, every
+ * sample a residual, with the yaw-rate weight F (sigma_r) and the measured yaw rate r[tr->n] at
+ * t (r NULL: the span has none); the measured values into *nobs. */
+static double rate_cost(const vmm_run *tr, size_t i0, size_t i1, const double *t, const double *r, double F,
+                        double sigma_r, const vmm_model *start, const double *x_init, size_t *nobs)
+{
+    vmm_oem_span sp;
+    vmm_oem_opts o;
+    vmm_oem_result res;
+    vmm_err err = VMM_ERR_INIT;
+    double J;
+    rows_span(&sp, tr, tr, i0, i1, "zigzag 20/20, yaw rate");
+    if (x_init) memcpy(sp.x_init, x_init, sizeof sp.x_init);
+    sp.r_t = t;
+    sp.r_meas = r;
+    sp.r_n = r ? tr->n : 0;
+    vmm_oem_opts_default(&o);
+    o.max_iter = 1;
+    o.max_step = 0;
+    o.r_weight = F;
+    o.sigma_r = sigma_r;
+    vmm_oem_result_init(&res);
+    if (vmm_oem_refine(&res, &ship, start, VMM_THRUST_GIVEN, &sp, 1, &o, &err)) fail_msg("%s", err.msg);
+    J = res.cost_start;
+    if (nobs) *nobs = res.nobs;
+    vmm_oem_result_free(&res);
+    return J;
+}
+
+/* The yaw-rate residual on the objective, by hand. The noise-free 20/20 zigzag of the truth
+ * (CVODE, 100 Hz) from its true initial state, its measured yaw rate the truth's r plus b at
+ * every sample: J(b) = J_3 + F sum_k (b + e_r,k)^2 / sigma_r^2 with e_r the integrators'
+ * difference (the same for every b), so J(b) + J(-b) - 2 J(0) = 2 F n (b / sigma_r)^2 exactly
+ * (b = 1e-3 rad/s, sigma_r = 2e-3 rad/s): to 1e-9 relative for F = 1, 4 and 0.3, and J(b) within
+ * 1e-4 of J_3 + F n (b / sigma_r)^2, J_3 the objective without the yaw rate. Four measured
+ * values per sample. At F = 0, or with F > 0 and a span without a measured yaw rate, J is J_3
+ * bit for bit, three values per sample. */
+static void test_r_weight_objective(void **state)
+{
+    static const double wts[3] = {1, 4, 0.3};
+    const double b = 1e-3, sr = 2e-3;
+    vmm_run tr;
+    double *t, *r, *rp, *rm, J3, J3b, J3c;
+    size_t k, n, nobs;
+    (void)state;
+    NEED_DOUBLE();
+    load_truth();
+    oem_zigzag(&tr, &truth, 20, 20, 0.01);
+    n = tr.n;
+    t = malloc(n * sizeof *t);
+    r = malloc(n * sizeof *r);
+    rp = malloc(n * sizeof *rp);
+    rm = malloc(n * sizeof *rm);
+    assert_non_null(t);
+    assert_non_null(r);
+    assert_non_null(rp);
+    assert_non_null(rm);
+    rate_of(t, r, &tr, 0);
+    rate_of(t, rp, &tr, b);
+    rate_of(t, rm, &tr, -b);
+    J3 = rate_cost(&tr, 0, n - 1, t, NULL, 0, sr, &truth, NULL, &nobs);
+    assert_int_equal(nobs, 3 * n);
+    J3b = rate_cost(&tr, 0, n - 1, t, rp, 0, sr, &truth, NULL, &nobs);
+    assert_int_equal(nobs, 3 * n);
+    J3c = rate_cost(&tr, 0, n - 1, t, NULL, 4, sr, &truth, NULL, &nobs);
+    assert_int_equal(nobs, 3 * n);
+    assert_true(J3b == J3);
+    assert_true(J3c == J3);
+    for (k = 0; k < 3; k++) {
+        const double F = wts[k], hand = F * (double)n * (b / sr) * (b / sr);
+        const double Jp = rate_cost(&tr, 0, n - 1, t, rp, F, sr, &truth, NULL, &nobs),
+                     Jm = rate_cost(&tr, 0, n - 1, t, rm, F, sr, &truth, NULL, NULL),
+                     J0 = rate_cost(&tr, 0, n - 1, t, r, F, sr, &truth, NULL, NULL);
+        print_message("yaw-rate weight %g: J(b) %.9e J(-b) %.9e J(0) %.9e (J_3 %.6e); J(b) + J(-b) - 2 J(0) "
+                      "%.12e, by hand 2 F n (b / sigma_r)^2 %.12e (n %zu)\n",
+                      F, Jp, Jm, J0, J3, Jp + Jm - 2 * J0, 2 * hand, n);
+        assert_int_equal(nobs, 4 * n);
+        assert_close(Jp + Jm - 2 * J0, 2 * hand, 1e-9, 0);
+        assert_close(Jp, J3 + hand, 1e-4, 0);
+        assert_true(J0 > J3 && J0 - J3 < 1e-3 * hand);
+    }
+    vmm_run_free(&tr);
+    free(t);
+    free(r);
+    free(rp);
+    free(rm);
+}
+
+typedef struct rate_stage {
+    const vmm_controls *c;
+    size_t i;
+    vmm_controls cm;
+} rate_stage;
+
+static int rate_stage_controls(void *u, vmm_controls *c, int stage, double t, const double *x, vmm_err *err)
+{
+    const rate_stage *s = u;
+    (void)t;
+    (void)x;
+    (void)err;
+    *c = stage == 0 ? s->c[s->i] : stage == 3 ? s->c[s->i + 1] : s->cm;
+    return 0;
+}
+
+/* The weighted residuals res[4n] (x0, y0, psi, r) of the RK4 simulation of the truth from x_init
+ * at the samples t[n], controls c[n]: the refinement's definition written out again. */
+static void rate_residuals(double *res, const double *t, const double *z, const vmm_controls *c, size_t n,
+                           const double *x_init, const double *w)
+{
+    vmm_system sys;
+    double x[6], k1[6];
+    vmm_status st;
+    rate_stage sc;
+    size_t i;
+    int j;
+    assert_int_equal(vmm_system_init(&sys, &ship, &truth, VMM_THRUST_GIVEN), VMM_OK);
+    memcpy(x, x_init, sizeof x);
+    sc.c = c;
+    for (i = 0; i < n; i++) {
+        for (j = 0; j < 4; j++) {
+            const int s = j < 3 ? j : VMM_R;
+            const double e = j == 2 ? vmm_wrap_pi(z[4 * i + 2] - x[2]) : z[4 * i + j] - x[s];
+            res[4 * i + j] = e / w[j];
+        }
+        if (i + 1 < n) {
+            sc.i = i;
+            sc.cm.delta = VMM_R(0.5) * (c[i].delta + c[i + 1].delta);
+            sc.cm.thrust = VMM_R(0.5) * (c[i].thrust + c[i + 1].thrust);
+            sc.cm.rev = VMM_R(0.5) * (c[i].rev + c[i + 1].rev);
+            assert_int_equal(vmm_sim_rk4_step(x, k1, 0, vmm_system_f, &sys, rate_stage_controls, &sc, t[i], x,
+                                              (double)(vmm_real)(t[i + 1] - t[i]), &st, NULL),
+                             0);
+        }
+    }
+}
+
+/* Parameter j of the central differences: j < nc coefficient (d[j], k[j]) of the truth scaled by
+ * 1 +- rel (ties applied), else the initial state x0[j - nc] +- rel 10 (x0, y0 [m]), rel 0.1
+ * (psi), rel max(|x|, 1e-3) (u, v, r); the half step taken. */
+static double rate_pair(vmm_model *mp, vmm_model *mm, double *xp, double *xm, const double *x0, const int *d,
+                        const size_t *k, size_t nc, size_t j, double rel)
+{
+    double h;
+    *mp = truth;
+    *mm = truth;
+    memcpy(xp, x0, 6 * sizeof *xp);
+    memcpy(xm, x0, 6 * sizeof *xm);
+    if (j < nc) {
+        vmm_real *cp = vmm_model_coef(mp, (vmm_dof)d[j]), *cm = vmm_model_coef(mm, (vmm_dof)d[j]);
+        const double v = (double)cp[k[j]];
+        cp[k[j]] = (vmm_real)(v + rel * fabs(v));
+        cm[k[j]] = (vmm_real)(v - rel * fabs(v));
+        h = 0.5 * ((double)cp[k[j]] - (double)cm[k[j]]);
+        vmm_model_apply_ties(mp);
+        vmm_model_apply_ties(mm);
+    } else {
+        const size_t s = j - nc;
+        h = s < 2 ? 10 * rel : s == 2 ? 0.1 * rel : rel * (fabs(x0[s]) > 1e-3 ? fabs(x0[s]) : 1e-3);
+        xp[s] += h;
+        xm[s] -= h;
+        h = 0.5 * (xp[s] - xm[s]);
+    }
+    return h;
+}
+
+/* The yaw-rate residual's gradient. 3 s (301 samples at 100 Hz) of the 20/20 zigzag from t =
+ * 10 s, the measured yaw rate the truth's plus 2e-3 sin(0.05 k) rad/s, at F = 4, sigma_r 2e-3
+ * rad/s: the analytic gradient dJ/dp = 2 sum_i rb_i d rb_i / dp of the sensitivities with four
+ * residuals per sample (vmm_oem_sens_nz: -2 g) against central differences of the refinement's
+ * own J (vmm_oem_refine's cost_start, its start model or initial state perturbed by rate_pair's
+ * steps at rel 1e-4 and 5e-5, Richardson-extrapolated) for all 16 coefficients and 6 initial
+ * states: 1e-6 of the scale |dJ/dp_j| + 1e-3 sqrt(A_jj J) (measured 3e-8). The residuals rb written out again give the
+ * refinement's J to 1e-12. The yaw rate matters: the gradient with nz = 3 differs by more than
+ * 10 % in some component; and nz = 4 with the yaw rate's rows NaN gives nz = 3's A and g bit for
+ * bit. A bad nz is VMM_EINVAL. */
+static void test_r_weight_gradient(void **state)
+{
+    enum { R0 = 1000, NRS = 301 };
+    const double F = 4, sr = 2e-3, spos = 0.05 / 3, spsi = 0.5 / 3 * VMM_PI_D / 180;
+    const double w4[4] = {spos, spos, spsi, sr / sqrt(F)};
+    static const char *const stn[6] = {"x0", "y0", "psi", "u", "v", "r"};
+    vmm_run tr;
+    double *tt, *rr, z4[4 * NRS], z3[3 * NRS], rb4[4 * NRS], rb3[3 * NRS], ts[NRS], x0[6], J,
+        Jrb = 0, tf = 0, worst = 0, rdiff = 0;
+    double *A4, *g4, *A3, *g3, *work;
+    vmm_controls c[NRS];
+    int d[3 * VMM_MAX_TERMS], jt, jx, jy, jp, jr, jd, jT;
+    size_t k[3 * VMM_MAX_TERMS], nc, nl, i, j;
+    vmm_oem_coefs cf;
+    vmm_oem_sens_run o;
+    vmm_system sys;
+    vmm_status st;
+    (void)state;
+    NEED_DOUBLE();
+    load_truth();
+    oem_zigzag(&tr, &truth, 20, 20, 0.01);
+    assert_true(tr.n > R0 + NRS);
+    tt = malloc(tr.n * sizeof *tt);
+    rr = malloc(tr.n * sizeof *rr);
+    assert_non_null(tt);
+    assert_non_null(rr);
+    rate_of(tt, rr, &tr, 0);
+    for (i = 0; i < tr.n; i++) rr[i] += 2e-3 * sin(0.05 * (double)i);
+    jt = vmm_run_col(&tr, "time");
+    jx = vmm_run_col(&tr, "x0");
+    jy = vmm_run_col(&tr, "y0");
+    jp = vmm_run_col(&tr, "psi");
+    jr = vmm_run_col(&tr, "r");
+    jd = vmm_run_col(&tr, "delta");
+    jT = vmm_run_col(&tr, "thrust");
+    (void)jr;
+    for (i = 0; i < NRS; i++) {
+        const size_t row = R0 + i;
+        ts[i] = VMM_RUN_AT(&tr, row, jt);
+        z4[4 * i] = z3[3 * i] = VMM_RUN_AT(&tr, row, jx);
+        z4[4 * i + 1] = z3[3 * i + 1] = VMM_RUN_AT(&tr, row, jy);
+        z4[4 * i + 2] = z3[3 * i + 2] = VMM_RUN_AT(&tr, row, jp);
+        z4[4 * i + 3] = rr[row];
+        c[i].delta = (vmm_real)VMM_RUN_AT(&tr, row, jd);
+        c[i].thrust = (vmm_real)VMM_RUN_AT(&tr, row, jT);
+        c[i].rev = 0;
+    }
+    for (j = 0; j < 6; j++) x0[j] = VMM_RUN_AT(&tr, R0, vmm_run_col(&tr, stn[j]));
+    nc = oem_free_coefs(d, k);
+    nl = nc + 6;
+    cf.nc = nc;
+    cf.d = d;
+    cf.k = k;
+    o.n = NRS;
+    o.t = ts;
+    o.z = z4;
+    o.c = c;
+    o.x_init = x0;
+    o.w = w4;
+    o.sw = NULL;
+    A4 = malloc(nl * nl * sizeof *A4);
+    A3 = malloc(nl * nl * sizeof *A3);
+    g4 = malloc(nl * sizeof *g4);
+    g3 = malloc(nl * sizeof *g3);
+    work = malloc(vmm_oem_sens_work_size(nc) * sizeof *work);
+    assert_non_null(A4);
+    assert_non_null(A3);
+    assert_non_null(g4);
+    assert_non_null(g3);
+    assert_non_null(work);
+    assert_int_equal(vmm_system_init(&sys, &ship, &truth, VMM_THRUST_GIVEN), VMM_OK);
+    rate_residuals(rb4, ts, z4, c, NRS, x0, w4);
+    for (i = 0; i < 4 * NRS; i++) Jrb += rb4[i] * rb4[i];
+    J = rate_cost(&tr, R0, R0 + NRS - 1, tt, rr, F, sr, &truth, NULL, NULL);
+    print_message("J: the refinement's %.12e, written out again %.12e\n", J, Jrb);
+    assert_close(J, Jrb, 1e-12, 0);
+    assert_int_equal(
+        vmm_oem_sens_nz(A4, g4, NULL, NULL, NULL, &sys, &cf, &o, NULL, NRS, 4, rb4, work, &tf, &st), 0);
+    for (j = 0; j < nl; j++) {
+        double xp[6], xm[6], h, fd, fd2, an, scale;
+        vmm_model mp, mm;
+        h = rate_pair(&mp, &mm, xp, xm, x0, d, k, nc, j, 1e-4);
+        fd = (rate_cost(&tr, R0, R0 + NRS - 1, tt, rr, F, sr, &mp, xp, NULL) -
+              rate_cost(&tr, R0, R0 + NRS - 1, tt, rr, F, sr, &mm, xm, NULL)) /
+             (2 * h);
+        h = rate_pair(&mp, &mm, xp, xm, x0, d, k, nc, j, 0.5e-4);
+        fd2 = (rate_cost(&tr, R0, R0 + NRS - 1, tt, rr, F, sr, &mp, xp, NULL) -
+               rate_cost(&tr, R0, R0 + NRS - 1, tt, rr, F, sr, &mm, xm, NULL)) /
+              (2 * h);
+        an = -2 * g4[j];
+        fd = (4 * fd2 - fd) / 3; /* Richardson: the h^2 truncation (1e-4 relative at 1e-4) out */
+        scale = fabs(an) + 1e-3 * sqrt(A4[j * nl + j] * J);
+        if (fabs(fd - an) / scale > worst) worst = fabs(fd - an) / scale;
+        if (!(fabs(fd - an) < 1e-6 * scale))
+            fail_msg("parameter %zu: dJ/dp %.9e, central difference %.9e", j, an, fd);
+    }
+    print_message("yaw-rate residual: worst gradient error against central differences %.2e of its scale\n",
+                  worst);
+    /* the same normal equations without the yaw rate: nz = 3 */
+    for (i = 0; i < NRS; i++)
+        for (j = 0; j < 3; j++) rb3[3 * i + j] = rb4[4 * i + j];
+    o.z = z3;
+    assert_int_equal(
+        vmm_oem_sens_nz(A3, g3, NULL, NULL, NULL, &sys, &cf, &o, NULL, NRS, 3, rb3, work, &tf, &st), 0);
+    for (j = 0; j < nl; j++) {
+        const double e = fabs(g4[j] - g3[j]) / (fabs(g4[j]) + 1e-300);
+        if (e > rdiff) rdiff = e;
+    }
+    print_message("the yaw rate's share of the gradient: largest relative change %.3f\n", rdiff);
+    assert_true(rdiff > 0.1);
+    /* nz = 4 with the yaw rate missing everywhere: nz = 3 bit for bit */
+    for (i = 0; i < NRS; i++) {
+        z4[4 * i + 3] = NAN;
+        rb4[4 * i + 3] = 0;
+    }
+    o.z = z4;
+    assert_int_equal(
+        vmm_oem_sens_nz(A4, g4, NULL, NULL, NULL, &sys, &cf, &o, NULL, NRS, 4, rb4, work, &tf, &st), 0);
+    assert_memory_equal(A4, A3, nl * nl * sizeof *A3);
+    assert_memory_equal(g4, g3, nl * sizeof *g3);
+    assert_int_equal(
+        vmm_oem_sens_nz(A4, g4, NULL, NULL, NULL, &sys, &cf, &o, NULL, NRS, 5, rb4, work, &tf, &st), -1);
+    assert_int_equal(st, VMM_EINVAL);
+    vmm_run_free(&tr);
+    free(tt);
+    free(rr);
+    free(A4);
+    free(A3);
+    free(g4);
+    free(g3);
+    free(work);
+}
+
 /* The hybrid output error's captive weight, separate from the regression's: a noise-free 20/20
  * zigzag of the truth and its 35 static captive tests, identified with the regression's captive
  * weight 10 and the output error's 1000 (3 iterations). The captive part of J that the
@@ -341,6 +665,23 @@ static void test_bad_values(void **state)
         assert_null(res.rmse);
     }
     o.psi_weight = 1;
+    for (k = 0; k < 3; k++) {
+        o.r_weight = k == 0 ? -1 : k == 1 ? NAN : INFINITY;
+        o.sigma_r = 1e-3;
+        assert_int_equal(vmm_oem_refine(&res, &ship, &truth, VMM_THRUST_GIVEN, &sp, 1, &o, &err), -1);
+        print_message("%s\n", err.msg);
+        assert_non_null(strstr(err.msg, "yaw-rate weight"));
+        assert_null(res.rmse);
+    }
+    for (k = 0; k < 2; k++) {
+        o.r_weight = 1;
+        o.sigma_r = k ? NAN : 0;
+        assert_int_equal(vmm_oem_refine(&res, &ship, &truth, VMM_THRUST_GIVEN, &sp, 1, &o, &err), -1);
+        print_message("%s\n", err.msg);
+        assert_non_null(strstr(err.msg, "sigma_r"));
+        assert_null(res.rmse);
+    }
+    o.r_weight = 0;
     for (k = 0; k < 2; k++) {
         o.run_weight = k ? 2 : -1;
         assert_int_equal(vmm_oem_refine(&res, &ship, &truth, VMM_THRUST_GIVEN, &sp, 1, &o, &err), -1);
@@ -367,6 +708,12 @@ static void test_bad_values(void **state)
     usage_error(out, dir, run, "cv", "--oem-run-weight samples", "--oem-run-weight needs --output-error");
     usage_error(out, dir, run, "cv", "--output-error --oem-psi-weight -1", "--oem-psi-weight: expected");
     usage_error(out, dir, run, "cv", "--oem-psi-weight 2", "--oem-psi-weight needs --output-error");
+    usage_error(out, dir, run, "identify", "--output-error --oem-r-weight -1", "--oem-r-weight: expected");
+    usage_error(out, dir, run, "identify", "--output-error --oem-r-weight nan", "--oem-r-weight: expected");
+    usage_error(out, dir, run, "identify", "--output-error --oem-r-weight 2e6", "--oem-r-weight: expected");
+    usage_error(out, dir, run, "identify", "--oem-r-weight 1", "--oem-r-weight needs --output-error");
+    usage_error(out, dir, run, "cv", "--output-error --oem-r-weight x", "--oem-r-weight: expected");
+    usage_error(out, dir, run, "cv", "--oem-r-weight 3", "--oem-r-weight needs --output-error");
     usage_error(out, dir, run, "cv", "--output-error --oem-captive-weight 0",
                 "--oem-captive-weight: expected");
     usage_error(out, dir, run, "cv", "--output-error --oem-captive-weight 3",
@@ -396,6 +743,20 @@ static void test_bad_values(void **state)
                      vmm_test_prog(), dir, run),
         0);
     assert_non_null(strstr(out, "# output error: run weights equal (--oem-run-weight equal)"));
+    /* the yaw-rate weight reported with its sigma_r = 0.02 U / L */
+    assert_int_equal(
+        vmm_test_run(out, 65536,
+                     "%s identify --ship data/wpcc.ship --out %s/p.params --output-error --oem-iterations 1 "
+                     "--oem-r-weight 3 %s",
+                     vmm_test_prog(), dir, run),
+        0);
+    {
+        char line[256];
+        snprintf(line, sizeof line, ", yaw-rate weight 3 (--oem-r-weight; sigma_r %.4g deg/s = 0.02 U / L)\n",
+                 0.02 * (double)ship.speed / (double)ship.L * 180 / VMM_PI_D);
+        print_message("%s", out);
+        assert_non_null(strstr(out, line));
+    }
     vmm_run_free(&tr);
     free(out);
 }
@@ -403,10 +764,9 @@ static void test_bad_values(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_psi_weight_objective),
-        cmocka_unit_test(test_run_weight_objective),
-        cmocka_unit_test(test_captive_weight),
-        cmocka_unit_test(test_bad_values),
+        cmocka_unit_test(test_psi_weight_objective), cmocka_unit_test(test_run_weight_objective),
+        cmocka_unit_test(test_r_weight_objective),   cmocka_unit_test(test_r_weight_gradient),
+        cmocka_unit_test(test_captive_weight),       cmocka_unit_test(test_bad_values),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
