@@ -178,6 +178,9 @@ ev_ynrr_ynvv_psi5_oc25_eq|$EV --oem-psi-weight 5 --oem-captive-weight 25 --oem-r
 ev_ynrr_ynvv_psi4_oc25_eq|$EV --oem-psi-weight 4 --oem-captive-weight 25 --oem-run-weight equal --terms "$EVB Yrr Nrr Yvv Nvv"
 ev_ynrr_ynvv_psi4_oc30_eq|$EV --oem-psi-weight 4 --oem-captive-weight 30 --oem-run-weight equal --terms "$EVB Yrr Nrr Yvv Nvv"
 ev_ynrr_ynvv_psi10_oc30_eq|$EV --oem-psi-weight 10 --oem-captive-weight 30 --oem-run-weight equal --terms "$EVB Yrr Nrr Yvv Nvv"
+ev_ynrr_ynvv_psi5_oc30_r1|$EV --oem-psi-weight 5 --oem-captive-weight 30 --oem-r-weight 1 --terms "$EVB Yrr Nrr Yvv Nvv"
+ev_ynrr_ynvv_psi5_oc30_r3|$EV --oem-psi-weight 5 --oem-captive-weight 30 --oem-r-weight 3 --terms "$EVB Yrr Nrr Yvv Nvv"
+ev_ynrr_ynvv_psi5_oc30_r10|$EV --oem-psi-weight 5 --oem-captive-weight 30 --oem-r-weight 10 --terms "$EVB Yrr Nrr Yvv Nvv"
 LIST
 }
 
