@@ -11,6 +11,7 @@
 #include "vmm/host/io.h"
 #include "vmm/host/manoeuvre.h"
 #include "vmm/host/oem.h"
+#include "vmm/host/sim.h"
 
 /* the largest relative coefficient error against the truth (its name into worst) */
 static inline double oem_worst_rel(const vmm_model *est, char *worst, size_t size)
@@ -164,6 +165,43 @@ static inline void oem_kvlcc2_read(vmm_ship *ks, vmm_run *runs, const vmm_run **
         if (vmm_hsva_read(&runs[r], oem_kvlcc2_files[r], &err)) fail_msg("%s", err.msg);
         rp[r] = &runs[r];
     }
+}
+
+/* ---- the refinement's simulation written out again, for the tests' independent references ----
+ * One RK4 step of sys (vmm_sim_rk4_step) from sample i to i + 1 of a log t[], c[]: the stage
+ * controls c[i] (stage 0), their midpoint mean (stages 1 and 2), c[i + 1] (stage 3); the step in
+ * vmm_real as the refinement takes it; x[6] in place. */
+typedef struct oem_stage_c {
+    const vmm_controls *c;
+    size_t i;
+    vmm_controls cm;
+} oem_stage_c;
+
+static inline int oem_stage_controls(void *u, vmm_controls *c, int stage, double t, const double *x,
+                                     vmm_err *err)
+{
+    const oem_stage_c *s = u;
+    (void)t;
+    (void)x;
+    (void)err;
+    *c = stage == 0 ? s->c[s->i] : stage == 3 ? s->c[s->i + 1] : s->cm;
+    return 0;
+}
+
+static inline void oem_log_rk4_step(double *x, const vmm_system *sys, const double *t, const vmm_controls *c,
+                                    size_t i)
+{
+    double k1[6];
+    vmm_status st;
+    oem_stage_c sc;
+    sc.c = c;
+    sc.i = i;
+    sc.cm.delta = VMM_R(0.5) * (c[i].delta + c[i + 1].delta);
+    sc.cm.thrust = VMM_R(0.5) * (c[i].thrust + c[i + 1].thrust);
+    sc.cm.rev = VMM_R(0.5) * (c[i].rev + c[i + 1].rev);
+    assert_int_equal(vmm_sim_rk4_step(x, k1, 0, vmm_system_f, sys, oem_stage_controls, &sc, t[i], x,
+                                      (double)(vmm_real)(t[i + 1] - t[i]), &st, NULL),
+                     0);
 }
 
 #endif

@@ -69,50 +69,23 @@ static void short_run(double *t, double *z, vmm_controls *c, double *x0)
     vmm_run_free(&tr);
 }
 
-typedef struct stage_c {
-    const vmm_controls *c;
-    size_t i;
-    vmm_controls cm;
-} stage_c;
-
-static int stage_controls(void *u, vmm_controls *c, int stage, double t, const double *x, vmm_err *err)
-{
-    const stage_c *s = u;
-    (void)t;
-    (void)x;
-    (void)err;
-    *c = stage == 0 ? s->c[s->i] : stage == 3 ? s->c[s->i + 1] : s->cm;
-    return 0;
-}
-
 /* the weighted residuals res[3n] of the RK4 simulation of model m from x_init: the refinement's
  * definition, written out again */
 static void residuals(double *res, const vmm_model *m, const double *t, const double *z,
                       const vmm_controls *c, size_t n, const double *x_init, const double *w)
 {
     vmm_system sys;
-    double x[6], k1[6];
-    vmm_status st;
-    stage_c sc;
+    double x[6];
     size_t i;
     int j;
     assert_int_equal(vmm_system_init(&sys, &ship, m, VMM_THRUST_GIVEN), VMM_OK);
     for (j = 0; j < 6; j++) x[j] = x_init[j];
-    sc.c = c;
     for (i = 0; i < n; i++) {
         for (j = 0; j < 3; j++) {
             double e = j == 2 ? vmm_wrap_pi(z[3 * i + 2] - x[2]) : z[3 * i + j] - x[j];
             res[3 * i + j] = isnan(z[3 * i + j]) ? 0 : e / w[j];
         }
-        if (i + 1 < n) {
-            sc.i = i;
-            sc.cm.delta = VMM_R(0.5) * (c[i].delta + c[i + 1].delta);
-            sc.cm.thrust = VMM_R(0.5) * (c[i].thrust + c[i + 1].thrust);
-            sc.cm.rev = VMM_R(0.5) * (c[i].rev + c[i + 1].rev);
-            assert_int_equal(vmm_sim_rk4_step(x, k1, 0, vmm_system_f, &sys, stage_controls, &sc, t[i], x,
-                                              (double)(vmm_real)(t[i + 1] - t[i]), &st, NULL),
-                             0);
-        }
+        if (i + 1 < n) oem_log_rk4_step(x, &sys, t, c, i);
     }
 }
 
@@ -211,21 +184,9 @@ static void test_columns_vs_central_differences(void **state)
 static void state_at(double *x, const vmm_system *sys, const double *t, const vmm_controls *c, size_t m,
                      const double *x_init)
 {
-    double k1[6];
-    vmm_status st;
-    stage_c sc;
     size_t i;
     memcpy(x, x_init, 6 * sizeof *x);
-    sc.c = c;
-    for (i = 0; i < m; i++) {
-        sc.i = i;
-        sc.cm.delta = VMM_R(0.5) * (c[i].delta + c[i + 1].delta);
-        sc.cm.thrust = VMM_R(0.5) * (c[i].thrust + c[i + 1].thrust);
-        sc.cm.rev = VMM_R(0.5) * (c[i].rev + c[i + 1].rev);
-        assert_int_equal(vmm_sim_rk4_step(x, k1, 0, vmm_system_f, sys, stage_controls, &sc, t[i], x,
-                                          (double)(vmm_real)(t[i + 1] - t[i]), &st, NULL),
-                         0);
-    }
+    for (i = 0; i < m; i++) oem_log_rk4_step(x, sys, t, c, i);
 }
 
 /* The run in three chunks (samples 0..99, 100..216, 217..300), each simulated from its own first

@@ -316,51 +316,24 @@ static void test_r_weight_objective(void **state)
     free(rm);
 }
 
-typedef struct rate_stage {
-    const vmm_controls *c;
-    size_t i;
-    vmm_controls cm;
-} rate_stage;
-
-static int rate_stage_controls(void *u, vmm_controls *c, int stage, double t, const double *x, vmm_err *err)
-{
-    const rate_stage *s = u;
-    (void)t;
-    (void)x;
-    (void)err;
-    *c = stage == 0 ? s->c[s->i] : stage == 3 ? s->c[s->i + 1] : s->cm;
-    return 0;
-}
-
 /* The weighted residuals res[4n] (x0, y0, psi, r) of the RK4 simulation of the truth from x_init
  * at the samples t[n], controls c[n]: the refinement's definition written out again. */
 static void rate_residuals(double *res, const double *t, const double *z, const vmm_controls *c, size_t n,
                            const double *x_init, const double *w)
 {
     vmm_system sys;
-    double x[6], k1[6];
-    vmm_status st;
-    rate_stage sc;
+    double x[6];
     size_t i;
     int j;
     assert_int_equal(vmm_system_init(&sys, &ship, &truth, VMM_THRUST_GIVEN), VMM_OK);
     memcpy(x, x_init, sizeof x);
-    sc.c = c;
     for (i = 0; i < n; i++) {
         for (j = 0; j < 4; j++) {
             const int s = j < 3 ? j : VMM_R;
             const double e = j == 2 ? vmm_wrap_pi(z[4 * i + 2] - x[2]) : z[4 * i + j] - x[s];
             res[4 * i + j] = e / w[j];
         }
-        if (i + 1 < n) {
-            sc.i = i;
-            sc.cm.delta = VMM_R(0.5) * (c[i].delta + c[i + 1].delta);
-            sc.cm.thrust = VMM_R(0.5) * (c[i].thrust + c[i + 1].thrust);
-            sc.cm.rev = VMM_R(0.5) * (c[i].rev + c[i + 1].rev);
-            assert_int_equal(vmm_sim_rk4_step(x, k1, 0, vmm_system_f, &sys, rate_stage_controls, &sc, t[i], x,
-                                              (double)(vmm_real)(t[i + 1] - t[i]), &st, NULL),
-                             0);
-        }
+        if (i + 1 < n) oem_log_rk4_step(x, &sys, t, c, i);
     }
 }
 
