@@ -6,6 +6,7 @@
 #ifndef OEM_FIXTURES_H
 #define OEM_FIXTURES_H
 
+#include <math.h>
 #include <string.h>
 #include "vmm/host/hsva.h"
 #include "vmm/host/io.h"
@@ -116,6 +117,37 @@ static inline void oem_zigzag(vmm_run *track, const vmm_model *model, double rud
     so.atol = 1e-12;
     vmm_run_init(track);
     if (vmm_manoeuvre_run(NULL, track, &sys, &m, &so, NULL, &err)) fail_msg("%s", err.msg);
+}
+
+/* Rows row0 .. row0 + n - 1 of a simulated track as the refinement's log: times t[n], the
+ * measurements z[3n] (x0, y0, psi; with perturb != 0 plus a fixed pattern, 0.01 sin(0.7 i) m,
+ * -0.01 cos(0.3 i) m, 1e-3 sin(0.5 i) rad, so that the fit has residuals), the controls c[n]
+ * (delta, thrust; rev 0) and the track's state at row0 into x0[6]. */
+static inline void oem_log_rows(double *t, double *z, vmm_controls *c, double *x0, const vmm_run *tr,
+                                size_t row0, size_t n, int perturb)
+{
+    static const char *const st[6] = {"x0", "y0", "psi", "u", "v", "r"};
+    const int jt = vmm_run_col(tr, "time"), jx = vmm_run_col(tr, "x0"), jy = vmm_run_col(tr, "y0"),
+              jp = vmm_run_col(tr, "psi"), jd = vmm_run_col(tr, "delta"), jT = vmm_run_col(tr, "thrust");
+    size_t i;
+    int j;
+    assert_true(tr->n >= row0 + n);
+    for (i = 0; i < n; i++) {
+        const size_t row = row0 + i;
+        t[i] = VMM_RUN_AT(tr, row, jt);
+        z[3 * i] = VMM_RUN_AT(tr, row, jx);
+        z[3 * i + 1] = VMM_RUN_AT(tr, row, jy);
+        z[3 * i + 2] = VMM_RUN_AT(tr, row, jp);
+        if (perturb) {
+            z[3 * i] = VMM_RUN_AT(tr, row, jx) + 0.01 * sin(0.7 * (double)i);
+            z[3 * i + 1] = VMM_RUN_AT(tr, row, jy) - 0.01 * cos(0.3 * (double)i);
+            z[3 * i + 2] = VMM_RUN_AT(tr, row, jp) + 1e-3 * sin(0.5 * (double)i);
+        }
+        c[i].delta = (vmm_real)VMM_RUN_AT(tr, row, jd);
+        c[i].thrust = (vmm_real)VMM_RUN_AT(tr, row, jT);
+        c[i].rev = 0;
+    }
+    for (j = 0; j < 6; j++) x0[j] = VMM_RUN_AT(tr, row0, vmm_run_col(tr, st[j]));
 }
 
 /* The span over all of run (not copied; name is its name in messages), from the run's first

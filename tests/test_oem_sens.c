@@ -33,9 +33,6 @@ static void short_run(double *t, double *z, vmm_controls *c, double *x0)
     vmm_sim_opts so;
     vmm_run tr;
     vmm_err err = VMM_ERR_INIT;
-    int jt, jx, jy, jp, jd, jT, j;
-    size_t i;
-    static const char *const st[6] = {"x0", "y0", "psi", "u", "v", "r"};
     assert_int_equal(vmm_system_init(&sys, &ship, &truth, VMM_THRUST_GIVEN), VMM_OK);
     vmm_manoeuvre_default(&m, &ship);
     m.kind = VMM_MAN_ZIGZAG;
@@ -46,26 +43,9 @@ static void short_run(double *t, double *z, vmm_controls *c, double *x0)
     vmm_sim_opts_default(&so);
     vmm_run_init(&tr);
     if (vmm_manoeuvre_run(NULL, &tr, &sys, &m, &so, NULL, &err)) fail_msg("%s", err.msg);
-    assert_true(tr.n >= 1000 + NS);
-    jt = vmm_run_col(&tr, "time");
-    jx = vmm_run_col(&tr, "x0");
-    jy = vmm_run_col(&tr, "y0");
-    jp = vmm_run_col(&tr, "psi");
-    jd = vmm_run_col(&tr, "delta");
-    jT = vmm_run_col(&tr, "thrust");
     /* from t = 10 s on: the rudder moving, a turn under way */
-    for (i = 0; i < NS; i++) {
-        size_t row = 1000 + i;
-        t[i] = VMM_RUN_AT(&tr, row, jt);
-        z[3 * i] = VMM_RUN_AT(&tr, row, jx) + 0.01 * sin(0.7 * (double)i);
-        z[3 * i + 1] = VMM_RUN_AT(&tr, row, jy) - 0.01 * cos(0.3 * (double)i);
-        z[3 * i + 2] = VMM_RUN_AT(&tr, row, jp) + 1e-3 * sin(0.5 * (double)i);
-        c[i].delta = (vmm_real)VMM_RUN_AT(&tr, row, jd);
-        c[i].thrust = (vmm_real)VMM_RUN_AT(&tr, row, jT);
-        c[i].rev = 0;
-    }
+    oem_log_rows(t, z, c, x0, &tr, 1000, NS, 1);
     z[3 * 50 + 1] = NAN; /* a missing measurement: no residual */
-    for (j = 0; j < 6; j++) x0[j] = VMM_RUN_AT(&tr, 1000, vmm_run_col(&tr, st[j]));
     vmm_run_free(&tr);
 }
 

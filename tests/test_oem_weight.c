@@ -381,13 +381,12 @@ static void test_r_weight_gradient(void **state)
     enum { R0 = 1000, NRS = 301 };
     const double F = 4, sr = 2e-3, spos = 0.05 / 3, spsi = 0.5 / 3 * VMM_PI_D / 180;
     const double w4[4] = {spos, spos, spsi, sr / sqrt(F)};
-    static const char *const stn[6] = {"x0", "y0", "psi", "u", "v", "r"};
     vmm_run tr;
     double *tt, *rr, z4[4 * NRS], z3[3 * NRS], rb4[4 * NRS], rb3[3 * NRS], ts[NRS], x0[6], J,
         Jrb = 0, tf = 0, worst = 0, rdiff = 0;
     double *A4, *g4, *A3, *g3, *work;
     vmm_controls c[NRS];
-    int d[3 * VMM_MAX_TERMS], jt, jx, jy, jp, jr, jd, jT;
+    int d[3 * VMM_MAX_TERMS];
     size_t k[3 * VMM_MAX_TERMS], nc, nl, i, j;
     vmm_oem_coefs cf;
     vmm_oem_sens_run o;
@@ -404,26 +403,11 @@ static void test_r_weight_gradient(void **state)
     assert_non_null(rr);
     rate_of(tt, rr, &tr, 0);
     for (i = 0; i < tr.n; i++) rr[i] += 2e-3 * sin(0.05 * (double)i);
-    jt = vmm_run_col(&tr, "time");
-    jx = vmm_run_col(&tr, "x0");
-    jy = vmm_run_col(&tr, "y0");
-    jp = vmm_run_col(&tr, "psi");
-    jr = vmm_run_col(&tr, "r");
-    jd = vmm_run_col(&tr, "delta");
-    jT = vmm_run_col(&tr, "thrust");
-    (void)jr;
+    oem_log_rows(ts, z3, c, x0, &tr, R0, NRS, 0);
     for (i = 0; i < NRS; i++) {
-        const size_t row = R0 + i;
-        ts[i] = VMM_RUN_AT(&tr, row, jt);
-        z4[4 * i] = z3[3 * i] = VMM_RUN_AT(&tr, row, jx);
-        z4[4 * i + 1] = z3[3 * i + 1] = VMM_RUN_AT(&tr, row, jy);
-        z4[4 * i + 2] = z3[3 * i + 2] = VMM_RUN_AT(&tr, row, jp);
-        z4[4 * i + 3] = rr[row];
-        c[i].delta = (vmm_real)VMM_RUN_AT(&tr, row, jd);
-        c[i].thrust = (vmm_real)VMM_RUN_AT(&tr, row, jT);
-        c[i].rev = 0;
+        for (j = 0; j < 3; j++) z4[4 * i + j] = z3[3 * i + j];
+        z4[4 * i + 3] = rr[R0 + i];
     }
-    for (j = 0; j < 6; j++) x0[j] = VMM_RUN_AT(&tr, R0, vmm_run_col(&tr, stn[j]));
     nc = oem_free_coefs(d, k);
     nl = nc + 6;
     cf.nc = nc;
