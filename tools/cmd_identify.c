@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include "cmds.h"
+#include "oem_opts.h"
 #include "opts.h"
 #include "vmm/host/collinearity.h"
 #include "vmm/host/identify.h"
@@ -141,10 +142,9 @@ static int parse_table(identify_cli *c, int argc, char **argv)
 {
     const char *model = NULL, *filter_model = NULL;
     static const char *const presets[] = {"wide", "refine", "wpcc", "kvlcc2"};
-    int xudot = -1, thrust_from_rev = 0, drop = 0, oe = 0, preset_k = 0, rc, oem_cap = -1;
-    const char *masses = NULL;
-    double psi_w = NAN, cap_w = NAN, r_w = NAN;
-    int run_w = -1;
+    int xudot = -1, thrust_from_rev = 0, drop = 0, preset_k = 0, rc;
+    oem_cli q;
+    opt_spec oem[OEM_OPTS_NSPEC];
     vmm_identify_opts *o = &c->o;
     opt_list pos;
     const opt_spec spec[] = {{"--ship", OPT_STR, &c->ship_path, NULL, 0, 0, NULL},
@@ -162,8 +162,6 @@ static int parse_table(identify_cli *c, int argc, char **argv)
                              {"--thrust-from-rev", OPT_FLAG, &thrust_from_rev, NULL, 0, 0, NULL},
                              {"--report", OPT_FLAG, &c->report, NULL, 0, 0, NULL},
                              {"--drop-collinear", OPT_FLAG, &drop, NULL, 0, 0, NULL},
-                             {"--output-error", OPT_FLAG, &oe, NULL, 0, 0, NULL},
-                             {"--oem-iterations", OPT_INT, &o->oem_max_iter, NULL, 1, 1000, NULL},
                              {"--trim", OPT_REAL, &o->trim, NULL, 0, 1e6, NULL},
                              {"--acc-span", OPT_REAL, &o->acc_span, NULL, 0, 1e6, NULL},
                              {"--rudder-delay", OPT_REAL, &o->rudder_delay, NULL, 0, 5, NULL},
@@ -171,22 +169,10 @@ static int parse_table(identify_cli *c, int argc, char **argv)
                              {"--captive-open-water", OPT_STR, &c->cap_ow, NULL, 0, 0, NULL},
                              {"--captive-weight", OPT_REAL, &o->captive_weight, NULL, 1e-12, 1e12, NULL},
                              {"--terms", OPT_STR, &o->free_terms, NULL, 0, 0, NULL},
-                             {"--oem-prior-weight", OPT_REAL, &o->oem_prior_weight, NULL, 0, 1e12, NULL},
-                             {"--oem-segment", OPT_REAL, &o->oem_segment, NULL, 0, 1e6, NULL},
-                             {"--oem-step", OPT_REAL, &o->oem_step, NULL, 0, 1e6, NULL},
-                             {"--oem-captive", OPT_CHOICE, &oem_cap, NULL, 0, 0, "yes|no"},
-                             {"--oem-free-masses", OPT_STR, &masses, NULL, 0, 0, NULL},
-                             {"--oem-psi-weight", OPT_REAL, &psi_w, NULL, 1e-6, 1e6, NULL},
-                             {"--oem-r-weight", OPT_REAL, &r_w, NULL, 0, 1e6, NULL},
-                             {"--oem-run-weight", OPT_CHOICE, &run_w, NULL, 0, 0, "samples|equal"},
-                             {"--oem-captive-weight", OPT_REAL, &cap_w, NULL, 1e-12, 1e12, NULL},
                              {"--threads", OPT_INT, &o->oem_threads, NULL, 1, 256, NULL},
                              OPT_END};
-    const opt_spec stab[] = {
-        {"--oem-stability-min", OPT_REAL, &o->oem_stability_min, NULL, -1, 1, NULL},
-        {"--oem-stability-sigma", OPT_REAL, &o->oem_stability_sigma, NULL, 1e-30, 1, NULL},
-        OPT_END};
-    const opt_spec *const tables[] = {spec, stab, NULL};
+    const opt_spec *const tables[] = {spec, oem, NULL};
+    oem_opts_table(oem, &q, o);
     if (opts_list_alloc(&pos, "identify", argc)) return 1;
     c->names = pos.v;
     rc = opts_parse("identify", vmm_help_identify, tables, argc, argv, 1, &pos, 0);
@@ -200,32 +186,13 @@ static int parse_table(identify_cli *c, int argc, char **argv)
     if (o->kind == VMM_CUSTOM && !o->free_terms)
         return opts_usage("identify", "--model custom needs --terms NAME,NAME,...");
     if (o->filter_kind == VMM_CUSTOM && o->kind != VMM_CUSTOM)
-        return opts_usage("identify", "--filter-model custom needs --model custom (its --terms are the filter's)");
+        return opts_usage("identify",
+                          "--filter-model custom needs --model custom (its --terms are the filter's)");
     c->preset = presets[preset_k];
     if (xudot >= 0) o->xudot_sign = xudot == 0 ? VMM_XUDOT_PHYSICAL : VMM_XUDOT_PUBLISHED;
     if (thrust_from_rev) o->thrust_source = VMM_THRUST_FROM_REV;
     if (drop) o->drop_collinear = 1;
-    if (oe) o->output_error = 1;
-    if (oem_cap >= 0) o->oem_captive = oem_cap == 0;
-    if (masses && vmm_oem_parse_masses(&o->oem_free_masses, masses, &c->err))
-        return opts_usage("identify", "option --oem-free-masses '%s': %s", masses, c->err.msg);
-    if ((masses || oem_cap >= 0) && !oe)
-        return opts_usage("identify", "%s needs --output-error",
-                          masses ? "--oem-free-masses" : "--oem-captive");
-    if (!isnan(o->oem_stability_min) && !oe)
-        return opts_usage("identify", "--oem-stability-min needs --output-error");
-    if (oem_cap >= 0 && !c->captive) return opts_usage("identify", "--oem-captive needs --captive");
-    if (!isnan(psi_w) && !oe) return opts_usage("identify", "--oem-psi-weight needs --output-error");
-    if (!isnan(r_w) && !oe) return opts_usage("identify", "--oem-r-weight needs --output-error");
-    if (run_w >= 0 && !oe) return opts_usage("identify", "--oem-run-weight needs --output-error");
-    if (run_w == 1) o->oem_run_weight = VMM_OEM_RUN_WEIGHT_EQUAL;
-    if (!isnan(cap_w) && (!oe || !c->captive || !o->oem_captive))
-        return opts_usage("identify",
-                          "--oem-captive-weight needs --output-error and --captive (not --oem-captive no)");
-    if (!isnan(psi_w)) o->oem_psi_weight = psi_w;
-    if (!isnan(r_w)) o->oem_r_weight = r_w;
-    o->oem_captive_weight = cap_w;
-    return -1;
+    return oem_opts_apply("identify", o, &q, c->captive != NULL, &c->err);
 }
 
 /* The required options, and no output (P, P.cov, the design dumps) overwriting an input or
