@@ -965,7 +965,8 @@ static void test_custom_recovery(void **state)
 /* `vmm identify --model custom --terms` and `--add-terms` on the command line: the custom model
  * with the MAVMM's terms reproduces `--model mavmm` digit for digit (the kind is the reference),
  * --add-terms writes a custom parameter file that predict reads with its .cov; term errors
- * exit 1 naming the option, item and field, a custom model without terms is a usage error. */
+ * are usage errors (exit 2) naming the option, item and field, as a custom model without terms
+ * is (test_cli_terms has the others). */
 static void test_cli_custom(void **state)
 {
     static char out[65536], ref[65536];
@@ -1018,13 +1019,13 @@ static void test_cli_custom(void **state)
     st = vmm_test_run(out, sizeof out,
                       "%s identify --ship data/wpcc.ship --add-terms Yvvv,Nfoo %s --out %s/b.params",
                       vmm_test_prog(), runs, dir);
-    assert_int_equal(st, 1);
+    assert_int_equal(st, 2);
     assert_non_null(strstr(out, "option --add-terms: item 2: field 'Nfoo': unknown term"));
     st = vmm_test_run(out, sizeof out,
                       "%s identify --ship data/wpcc.ship --model custom --terms Xu,Xvvv %s --out "
                       "%s/b.params",
                       vmm_test_prog(), runs, dir);
-    assert_int_equal(st, 1);
+    assert_int_equal(st, 2);
     assert_non_null(strstr(out, "field 'Xvvv': not in the catalogue"));
     st =
         vmm_test_run(out, sizeof out, "%s identify --ship data/wpcc.ship --model custom %s --out %s/b.params",

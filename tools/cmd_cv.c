@@ -8,6 +8,7 @@
 #include "cmds.h"
 #include "oem_opts.h"
 #include "opts.h"
+#include "term_opts.h"
 #include "vmm/config.h"
 #include "vmm/host/captive.h"
 #include "vmm/host/identify.h"
@@ -507,6 +508,10 @@ int vmm_cmd_cv(int argc, char **argv)
     if (out && vmm_ofile_check(out, &err)) goto fail; /* before the folds */
 
     if (vmm_ship_read(&ship, ship_path, &err)) goto fail;
+    if (term_opts_check("cv", &ship, &o) >= 0) { /* before the folds: one usage message */
+        rc = 2;
+        goto cleanup;
+    }
     if (vmm_identify_opts_ship_preset(&o, preset, &err)) goto fail;
     if (first && vmm_filter_settings_read(&o.first, first, &err)) goto fail;
     if (later && vmm_filter_settings_read(&o.later, later, &err)) goto fail;

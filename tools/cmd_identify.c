@@ -8,6 +8,7 @@
 #include "cmds.h"
 #include "oem_opts.h"
 #include "opts.h"
+#include "term_opts.h"
 #include "vmm/host/collinearity.h"
 #include "vmm/host/identify.h"
 #include "vmm/host/montecarlo.h"
@@ -33,7 +34,9 @@ const char vmm_help_identify[] =
     "                              Otherwise only these terms of --model are free, the others\n"
     "                              fixed at 0 (e.g. --model avmm --terms \"<the MAVMM's> Yvvv Nvvv\")\n"
     "      --add-terms A,B,...     catalogue terms added to the --model's (e.g. Yvvv,Nvvv); its\n"
-    "                              fixed and tied rules stay; the result is a custom model\n"
+    "                              fixed and tied rules stay; the result is a custom model\n"    "                              A name a list cannot take (unknown, twice, none, an equation\n"
+    "                              left without a free term) is bad usage (exit 2), checked\n"
+    "                              before any run is read\n"
     "      --initial P             parameter file of the pass-1 filter model (default: vmm brix)\n"
     "      --passes N              identification passes (default 2, 1..20)\n"
     "      --filter-model K        model identified to filter passes >= 2 (default avmm; custom, with\n"
@@ -239,12 +242,14 @@ static int parse_options(identify_cli *c, int argc, char **argv)
     return -1;
 }
 
-/* The ship, the covariances, the initial model, the captive tests and the runs. -1 with err. */
+/* The ship, the term options against it (a fault: 2 after its usage message), the covariances,
+ * the initial model, the captive tests and the runs. -1 with err. */
 static int read_inputs(identify_cli *c)
 {
     vmm_identify_opts *o = &c->o;
     size_t r;
     if (vmm_ship_read(&c->ship, c->ship_path, &c->err)) return -1;
+    if (term_opts_check("identify", &c->ship, o) >= 0) return 2;
     if (vmm_identify_opts_ship_preset(o, c->preset, &c->err)) return -1;
     if (c->first && vmm_filter_settings_read(&o->first, c->first, &c->err)) return -1;
     if (c->later && vmm_filter_settings_read(&o->later, c->later, &c->err)) return -1;
@@ -407,14 +412,16 @@ int vmm_cmd_identify(int argc, char **argv)
     rc = parse_options(c, argc, argv);
     if (rc < 0) {
         c->o.progress = isatty(2);
-        rc = 0;
-        if (read_inputs(c) || vmm_identify(c->res, &c->ship, c->rp, c->names, c->nruns, &c->o, &c->err)) {
+        rc = read_inputs(c);
+        if (rc == 2) {
+            /* a term option's usage message printed */
+        } else if (rc || vmm_identify(c->res, &c->ship, c->rp, c->names, c->nruns, &c->o, &c->err)) {
             rc = 1;
         } else {
             print_results(c);
             if (write_outputs(c, argc, argv)) rc = 1;
         }
-        if (rc) fprintf(stderr, "vmm identify: %s\n", c->err.msg);
+        if (rc == 1) fprintf(stderr, "vmm identify: %s\n", c->err.msg);
     }
     if (c->runs)
         for (r = 0; r < c->nruns; r++) vmm_run_free(&c->runs[r]);

@@ -1,0 +1,63 @@
+/* The term options of vmm identify and vmm cv (tools/term_opts.h). */
+#include "term_opts.h"
+
+#include <string.h>
+
+#include "opts.h"
+#include "vmm/host/err.h"
+
+/* --terms of a model that is not custom: the free terms of target it keeps (as vmm_identify's
+ * selection reads the list). -1 with err. */
+static int check_selection(const vmm_model *target, const char *list, vmm_err *err)
+{
+    unsigned char keep[3][VMM_MAX_TERMS];
+    const char *p = list;
+    size_t item = 0, k;
+    int d;
+    memset(keep, 0, sizeof keep);
+    while (*p) {
+        char name[VMM_NAME_MAX];
+        size_t n = 0;
+        vmm_dof dof;
+        while (*p == ' ' || *p == ',' || *p == '\t') p++;
+        if (!*p) break;
+        while (p[n] && p[n] != ' ' && p[n] != ',' && p[n] != '\t') n++;
+        item++;
+        if (n >= sizeof name)
+            return vmm_err_set(err, "option --terms: item %zu: field '%.*s': not a term of the %s", item,
+                               (int)n, p, vmm_model_kind_name(target->kind));
+        memcpy(name, p, n);
+        name[n] = '\0';
+        p += n;
+        if (vmm_model_find_term(target, name, &dof, &k) != VMM_OK)
+            return vmm_err_set(err,
+                               "option --terms: item %zu: field '%s': not a term of the %s (--add-terms adds "
+                               "catalogue terms; --model custom names its own)",
+                               item, name, vmm_model_kind_name(target->kind));
+        if (keep[dof][k])
+            return vmm_err_set(err, "option --terms: item %zu: field '%s': duplicate term", item, name);
+        keep[dof][k] = 1;
+    }
+    if (item == 0) return vmm_err_set(err, "option --terms: no term named");
+    for (d = 0; d < 3; d++) {
+        const unsigned char *fl = vmm_model_flags_c(target, (vmm_dof)d);
+        size_t nfree = 0;
+        for (k = 0; k < vmm_model_nterms(target, (vmm_dof)d); k++)
+            nfree += fl[k] == VMM_TERM_FREE && keep[d][k];
+        if (nfree == 0)
+            return vmm_err_set(err,
+                               "option --terms: no free %c term of the %s named (every equation needs one)",
+                               "XYN"[d], vmm_model_kind_name(target->kind));
+    }
+    return 0;
+}
+
+int term_opts_check(const char *cmd, const vmm_ship *ship, const vmm_identify_opts *o)
+{
+    vmm_model target;
+    vmm_err err = VMM_ERR_INIT;
+    if (vmm_identify_target(&target, ship, o, &err) ||
+        (o->kind != VMM_CUSTOM && o->free_terms && check_selection(&target, o->free_terms, &err)))
+        return opts_usage(cmd, "%s", err.msg);
+    return -1;
+}
