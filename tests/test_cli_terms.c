@@ -69,10 +69,35 @@ static void test_term_list_faults_exit_2(void **s)
                       "takes no added terms");
 }
 
+/* --add-terms naming a term the model has already is an error, not a silent no-op: it would
+ * change nothing (Xthrust stays fixed, Ydelta tied), so the user meant something else. A tied
+ * pair named in full (Yrdelta brings Nrdelta) is no such fault. */
+static void test_add_terms_present(void **s)
+{
+    int rc;
+    (void)s;
+    expect_term_usage("identify", "--add-terms Yvvv,Xu",
+                      "option --add-terms: item 2: field 'Xu': already a term of the mavmm model (free)",
+                      "adds the catalogue terms a model lacks");
+    expect_term_usage("identify", "--add-terms Xthrust",
+                      "field 'Xthrust': already a term of the mavmm model (fixed)", NULL);
+    expect_term_usage("identify", "--model avmm --add-terms Ydelta",
+                      "field 'Ydelta': already a term of the avmm model (tied)", NULL);
+    expect_term_usage(
+        "identify", "--model custom --terms Xu,Yv,Nv,Ydelta --add-terms Yvvv,Ndelta",
+        "option --add-terms: item 2: field 'Ndelta': already a term of the custom model of --terms", NULL);
+    /* the pair: accepted (the runs, which do not exist, are reached: exit 1 naming one) */
+    rc = vmm_test_run(out, sizeof out,
+                      "%s identify " SHIP " --add-terms Yrdelta,Nrdelta %s/no_run.csv --out %s/p",
+                      vmm_test_prog(), tmp, tmp);
+    if (rc != 1 || !strstr(out, "no_run.csv")) fail_msg("rc %d:\n%s", rc, out);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_term_list_faults_exit_2),
+        cmocka_unit_test(test_add_terms_present),
     };
     tmp = vmm_test_tmpdir();
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -52,11 +52,52 @@ static int check_selection(const vmm_model *target, const char *list, vmm_err *e
     return 0;
 }
 
+/* --add-terms: no name the model has already (the kind's terms; with --model custom those of
+ * --terms), read as vmm_model_add_term_list reads the list. Naming one would change nothing (a
+ * fixed term stays fixed, a tied one tied): an error, not a silent no-op. -1 with err. */
+static int check_not_present(const vmm_ship *ship, const vmm_identify_opts *o, vmm_err *err)
+{
+    vmm_model base;
+    const char *p = o->add_terms;
+    size_t item = 0;
+    if (vmm_model_init(&base, o->kind, ship) != VMM_OK) return 0; /* vmm_identify_target says why */
+    if (o->kind == VMM_CUSTOM &&
+        (!o->free_terms || vmm_model_add_term_list(&base, ship, o->free_terms, "option --terms", err)))
+        return o->free_terms ? -1 : 0;
+    while (*p) {
+        char name[VMM_NAME_MAX + 1];
+        size_t n = 0, k;
+        vmm_dof dof;
+        while (*p == ',' || *p == ' ') p++;
+        if (!*p) break;
+        while (p[n] && p[n] != ',' && p[n] != ' ') n++;
+        item++;
+        if (n < sizeof name) {
+            memcpy(name, p, n);
+            name[n] = '\0';
+            if (vmm_model_find_term(&base, name, &dof, &k) == VMM_OK) {
+                const unsigned char f = vmm_model_flags_c(&base, dof)[k];
+                return vmm_err_set(err,
+                                   "option --add-terms: item %zu: field '%s': already a term of the %s "
+                                   "model%s (%s); --add-terms "
+                                   "adds the catalogue terms a model lacks",
+                                   item, name, vmm_model_kind_name(o->kind),
+                                   o->kind == VMM_CUSTOM ? " of --terms" : "",
+                                   f == VMM_TERM_FIXED  ? "fixed"
+                                   : f == VMM_TERM_TIED ? "tied"
+                                                        : "free");
+            }
+        }
+        p += n;
+    }
+    return 0;
+}
+
 int term_opts_check(const char *cmd, const vmm_ship *ship, const vmm_identify_opts *o)
 {
     vmm_model target;
     vmm_err err = VMM_ERR_INIT;
-    if (vmm_identify_target(&target, ship, o, &err) ||
+    if ((o->add_terms && check_not_present(ship, o, &err)) || vmm_identify_target(&target, ship, o, &err) ||
         (o->kind != VMM_CUSTOM && o->free_terms && check_selection(&target, o->free_terms, &err)))
         return opts_usage(cmd, "%s", err.msg);
     return -1;
