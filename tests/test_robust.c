@@ -311,6 +311,13 @@ static void test_output_equal_to_input_is_refused(void **s)
     snprintf(a, sizeof a, "identify --ship %s --model mavmm --passes 1 --initial %s %s --out %s", ship, par,
              run, par);
     expect_output_is_input(a, par, PARAMS);
+    /* cv wrote its --out over an input after all the folds */
+    snprintf(a, sizeof a, "cv --ship %s --passes 1 %s data/wpcc_sim/zigzag_-10_10.csv --out %s/../%s/run.csv",
+             ship, run, d, strrchr(d, '/') + 1);
+    expect_output_is_input(a, run, "data/wpcc_sim/zigzag_10_10.csv");
+    snprintf(a, sizeof a, "cv --ship %s --passes 1 --initial %s %s data/wpcc_sim/zigzag_-10_10.csv --out %s",
+             ship, par, run, par);
+    expect_output_is_input(a, par, PARAMS);
     snprintf(a, sizeof a, "propeller --ship %s --open-water %s %s --out %s", ship, run, run, ship);
     expect_output_is_input(a, ship, SHIP);
     snprintf(a, sizeof a, "lcm-dump %s/m.log --out %s/m.log", d, d);
@@ -538,15 +545,18 @@ static void test_lcm_dump_outputs_all_or_nothing(void **s)
                      "cat '%s' >> '%s' && cp data/wpcc_sim/zigzag_10_10.csv '%s' && cp '%s' '%s'",
                      vmm_test_prog(), log, vmm_test_prog(), log, olog, olog, log, a, a, keep) != 0)
         fail_msg("setup: %s", out);
-    rc = vmm_test_run(out, sizeof out, "%s lcm-dump '%s' --out '%s' --measurements '%s' --predictions /dev/full 2>&1",
+    rc = vmm_test_run(out, sizeof out,
+                      "%s lcm-dump '%s' --out '%s' --measurements '%s' --predictions /dev/full 2>&1",
                       vmm_test_prog(), log, a, z);
     if (rc != 1 || !strstr(out, "/dev/full"))
-        fail_msg("lcm-dump with --predictions /dev/full: rc %d, expected 1 naming /dev/full; got:\n%s", rc, out);
+        fail_msg("lcm-dump with --predictions /dev/full: rc %d, expected 1 naming /dev/full; got:\n%s", rc,
+                 out);
     assert_true(same_bytes(a, keep));
     assert_int_not_equal(stat(z, &st), 0);
     assert_false(leftover_temporaries(dd));
     /* the same with writable outputs: all three written, A replaced */
-    rc = vmm_test_run(out, sizeof out, "%s lcm-dump '%s' --out '%s' --measurements '%s' --predictions '%s/p.csv' 2>&1",
+    rc = vmm_test_run(out, sizeof out,
+                      "%s lcm-dump '%s' --out '%s' --measurements '%s' --predictions '%s/p.csv' 2>&1",
                       vmm_test_prog(), log, a, z, dd);
     if (rc != 0) fail_msg("lcm-dump: %s", out);
     assert_non_null(strstr(out, "states 6001\n"));

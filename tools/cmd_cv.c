@@ -505,7 +505,29 @@ int vmm_cmd_cv(int argc, char **argv)
         free(names);
         return opts_usage("cv", "at least two run files are needed");
     }
-    if (out && vmm_ofile_check(out, &err)) goto fail; /* before the folds */
+    if (out) { /* --out is no input (exit 2, as vmm identify's) and writable (exit 1), before the folds */
+        const char **in = calloc(nruns + 6, sizeof *in);
+        int same;
+        if (!in) {
+            vmm_err_set(&err, "out of memory");
+            goto fail;
+        }
+        in[0] = ship_path;
+        in[1] = initial;
+        in[2] = first;
+        in[3] = later;
+        in[4] = captive;
+        in[5] = cap_ow;
+        for (r = 0; r < nruns; r++) in[6 + r] = names[r];
+        same = vmm_check_output_not_input(out, in, nruns + 6, &err);
+        free(in);
+        if (same) {
+            fprintf(stderr, "vmm cv: %s\n", err.msg);
+            free(names);
+            return 2;
+        }
+        if (vmm_ofile_check(out, &err)) goto fail;
+    }
 
     if (vmm_ship_read(&ship, ship_path, &err)) goto fail;
     if (term_opts_check("cv", &ship, &o) >= 0) { /* before the folds: one usage message */
