@@ -93,11 +93,45 @@ static void test_add_terms_present(void **s)
     if (rc != 1 || !strstr(out, "no_run.csv")) fail_msg("rc %d:\n%s", rc, out);
 }
 
+/* vmm cv takes identify's --add-terms (and --threads): its --out, identified on all runs, is
+ * identify's parameter file with the same options, value for value (the comments aside); a
+ * present term is the same usage error. */
+static void test_cv_add_terms(void **s)
+{
+    static char a[1 << 16], b[1 << 16];
+    const char *runs = "data/wpcc_sim/zigzag_20_20.csv data/wpcc_sim/pullout_20.csv";
+    int rc;
+    (void)s;
+    if (VMM_TEST_FLOAT) {
+        printf("skipped in the float build: identification needs the double core\n");
+        skip();
+        return;
+    }
+    rc = vmm_test_run(
+        out, sizeof out,
+        "%s cv " SHIP
+        " --add-terms Yvvv,Nvvv --threads 1 %s --out %s/cv.params >/dev/null && %s identify " SHIP
+        " --add-terms Yvvv,Nvvv %s --out %s/id.params >/dev/null",
+        vmm_test_prog(), runs, tmp, vmm_test_prog(), runs, tmp);
+    if (rc) fail_msg("rc %d:\n%s", rc, out);
+    assert_int_equal(vmm_test_run(a, sizeof a, "grep -v '^#' %s/cv.params", tmp), 0);
+    assert_int_equal(vmm_test_run(b, sizeof b, "grep -v '^#' %s/id.params", tmp), 0);
+    assert_non_null(strstr(a, "terms Xu"));
+    assert_non_null(strstr(a, "\nYvvv "));
+    assert_non_null(strstr(a, "\nNvvv "));
+    assert_string_equal(a, b);
+    expect_term_usage("cv", "--add-terms Yvvv,Xu", "option --add-terms: item 2: field 'Xu': already a term",
+                      NULL);
+    expect_term_usage("cv", "--add-terms Yvvv,Nfoo", "option --add-terms: item 2: field 'Nfoo': unknown term",
+                      NULL);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_term_list_faults_exit_2),
         cmocka_unit_test(test_add_terms_present),
+        cmocka_unit_test(test_cv_add_terms),
     };
     tmp = vmm_test_tmpdir();
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -46,13 +46,14 @@ const char vmm_help_cv[] =
     "    '# RUN failed: ERROR' (also on stderr) and the others go on; then cv_folds,\n"
     "    cv_folds_failed and the metrics over the folds that succeeded; exit status 1 when a\n"
     "    fold failed (after all of them).\n"
-    "      identify options: --model --terms --passes --filter-model --covariances --first\n"
-    "      --later --thrust-from-rev --xudot --drop-collinear --output-error --oem-iterations\n"
-    "      --captive --captive-weight --captive-open-water --trim T --acc-span T --rudder-delay T\n"
+    "      identify options: --model --terms --add-terms --initial --passes --filter-model\n"
+    "      --covariances --first --later --thrust-from-rev --xudot --drop-collinear --output-error\n"
+    "      --oem-iterations --captive --captive-weight --captive-open-water --trim T\n"
+    "      --acc-span T --rudder-delay T\n"
     "      --oem-prior-weight W --oem-segment T --oem-step T --oem-captive yes|no\n"
     "      --oem-free-masses LIST --oem-psi-weight F --oem-r-weight F --oem-captive-weight W\n"
     "      --oem-run-weight samples|equal\n"
-    "      --oem-stability-min C --oem-stability-sigma S\n"
+    "      --oem-stability-min C --oem-stability-sigma S --threads N\n"
     "      (vmm help identify; the rudder delay also acts in the held-out replay and zigzag)\n"
     "      --replay-start first-row|smoothed  the replay's initial state: the held-out run's\n"
     "                 first row as recorded (x0 y0 psi u v r; default), or its first state\n"
@@ -452,6 +453,8 @@ int vmm_cmd_cv(int argc, char **argv)
             {"--captive-open-water", OPT_STR, &cap_ow, NULL, 0, 0, NULL},
             {"--captive-weight", OPT_REAL, &o.captive_weight, NULL, 1e-12, 1e12, NULL},
             {"--terms", OPT_STR, &o.free_terms, NULL, 0, 0, NULL},
+            {"--add-terms", OPT_STR, &o.add_terms, NULL, 0, 0, NULL},
+            {"--threads", OPT_INT, &o.oem_threads, NULL, 1, 256, NULL},
             {"--refit-wake", OPT_FLAG, &refit_wake, NULL, 0, 0, NULL},
             {"--replay-start", OPT_CHOICE, &start_k, NULL, 0, 0, "first-row|smoothed"},
             OPT_END};
