@@ -505,7 +505,8 @@ static void usage_error(char *out, const char *dir, const char *runs, const char
     if (msg) assert_non_null(strstr(out, msg));
 }
 
-/* The command line: the new options' usage errors (exit 2) in vmm identify and vmm cv. */
+/* The command line: the new options' usage errors (exit 2) in vmm identify and vmm cv; an
+ * output-error option without --output-error is one. */
 static void test_cli_usage(void **state)
 {
     char *out = malloc(65536);
@@ -532,6 +533,20 @@ static void test_cli_usage(void **state)
     usage_error(out, dir, runs, "cv", "--output-error --oem-stability-min 0 --oem-stability-sigma 0",
                 "--oem-stability-sigma");
     usage_error(out, dir, runs, "identify", "--output-error --oem-stability-min nan", NULL);
+    /* every output-error option needs --output-error (these five once did nothing without it),
+       and the constraint's sigma its constraint */
+    {
+        static const char *const lone[] = {"--oem-iterations 3", "--oem-prior-weight 1", "--oem-segment 20",
+                                           "--oem-step 0", "--oem-stability-sigma 1e-3"};
+        char want[64];
+        size_t i;
+        for (i = 0; i < sizeof lone / sizeof lone[0]; i++) {
+            snprintf(want, sizeof want, "%.*s needs --output-error", (int)strcspn(lone[i], " "), lone[i]);
+            usage_error(out, dir, runs, i % 2 ? "cv" : "identify", lone[i], want);
+        }
+    }
+    usage_error(out, dir, runs, "cv", "--output-error --oem-stability-sigma 1e-3",
+                "--oem-stability-sigma needs --oem-stability-min");
     free(out);
 }
 

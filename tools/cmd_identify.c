@@ -53,7 +53,7 @@ const char vmm_help_identify[] =
     "                              measured x0, y0, psi when simulated with the measured controls\n"
     "                              (maximum likelihood; se from its Gauss-Newton covariance).\n"
     "                              Resolves the weakly determined terms (X_vr, N_v on zigzags)\n"
-    "                              that the regression alone biases (README, Identification)\n"
+    "                              that the regression alone biases (README, Identification)\n"    "                              Each --oem-* option needs it (without it: bad usage)\n"
     "      --oem-iterations N      its iteration limit (default 40)\n"
     "      --oem-prior-weight W    the regression's estimate and covariance as its MAP prior\n"
     "                              (information W C^-1) and the initial states held to the\n"

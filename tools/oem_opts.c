@@ -27,11 +27,17 @@ void oem_opts_table(opt_spec *spec, oem_cli *q, vmm_identify_opts *o)
     q->cap = q->run_w = -1;
     q->masses = NULL;
     q->psi_w = q->r_w = q->cap_w = NAN;
-    for (i = 0; i < OEM_OPTS_NSPEC; i++) spec[i] = t[i];
+    q->spec = spec;
+    for (i = 0; i < OEM_OPTS_NSPEC; i++) {
+        spec[i] = t[i];
+        q->seen[i] = 0;
+        if (spec[i].name) spec[i].seen = &q->seen[i];
+    }
 }
 
 int oem_opts_apply(const char *cmd, vmm_identify_opts *o, const oem_cli *q, int have_captive, vmm_err *err)
 {
+    size_t i;
     if (q->oe) o->output_error = 1;
     if (q->cap >= 0) o->oem_captive = q->cap == 0;
     if (q->masses && vmm_oem_parse_masses(&o->oem_free_masses, q->masses, err))
@@ -50,6 +56,15 @@ int oem_opts_apply(const char *cmd, vmm_identify_opts *o, const oem_cli *q, int 
     if (!isnan(q->cap_w) && (!q->oe || !have_captive || !o->oem_captive))
         return opts_usage(cmd,
                           "--oem-captive-weight needs --output-error and --captive (not --oem-captive no)");
+    /* the others: each would do nothing (as --oem-psi-weight and the above) */
+    for (i = 0; i < OEM_OPTS_NSPEC && q->spec[i].name; i++)
+        if (q->seen[i] && !q->oe && q->spec[i].dst != &q->oe)
+            return opts_usage(cmd, "%s needs --output-error", q->spec[i].name);
+    if (isnan(o->oem_stability_min)) {
+        for (i = 0; i < OEM_OPTS_NSPEC && q->spec[i].name; i++)
+            if (q->seen[i] && q->spec[i].dst == &o->oem_stability_sigma)
+                return opts_usage(cmd, "--oem-stability-sigma needs --oem-stability-min");
+    }
     if (q->run_w == 1) o->oem_run_weight = VMM_OEM_RUN_WEIGHT_EQUAL;
     if (!isnan(q->psi_w)) o->oem_psi_weight = q->psi_w;
     if (!isnan(q->r_w)) o->oem_r_weight = q->r_w;
