@@ -126,12 +126,61 @@ static void test_cv_add_terms(void **s)
                       NULL);
 }
 
+/* --terms and --add-terms given twice are one list each (the first list was dropped without a
+ * word: the last value won): the same table as the list given once, digit for digit; the items
+ * are counted over both. */
+static void test_repeated_lists_join(void **s)
+{
+    static char a[1 << 16], b[1 << 16];
+    const char *runs = "data/wpcc_sim/zigzag_20_20.csv data/wpcc_sim/pullout_20.csv";
+    (void)s;
+    if (VMM_TEST_FLOAT) {
+        printf("skipped in the float build: identification needs the double core\n");
+        skip();
+        return;
+    }
+    assert_int_equal(vmm_test_run(a, sizeof a,
+                                  "{ %s identify " SHIP
+                                  " --add-terms Yvvv,Nvvv %s --out %s/j1.params 2>/dev/null; }",
+                                  vmm_test_prog(), runs, tmp),
+                     0);
+    assert_int_equal(vmm_test_run(b, sizeof b,
+                                  "{ %s identify " SHIP
+                                  " --add-terms Yvvv --add-terms=Nvvv %s --out %s/j2.params 2>/dev/null; }",
+                                  vmm_test_prog(), runs, tmp),
+                     0);
+    assert_non_null(strstr(a, "Yvvv "));
+    assert_non_null(strstr(a, "Nvvv "));
+    assert_string_equal(a, b);
+    assert_int_equal(vmm_test_run(a, sizeof a,
+                                  "{ %s identify " SHIP
+                                  " --model custom --terms Xu,Xuu,Yv,Nv,Yr,Nr,Ydelta %s --out "
+                                  "%s/j3.params 2>/dev/null; }",
+                                  vmm_test_prog(), runs, tmp),
+                     0);
+    assert_int_equal(vmm_test_run(b, sizeof b,
+                                  "{ %s identify " SHIP
+                                  " --model custom --terms Xu,Xuu --terms 'Yv Nv' --terms Yr,Nr,Ydelta %s "
+                                  "--out %s/j4.params 2>/dev/null; }",
+                                  vmm_test_prog(), runs, tmp),
+                     0);
+    assert_non_null(strstr(a, "Ydelta "));
+    assert_string_equal(a, b);
+    expect_term_usage("identify", "--add-terms Yvvv --add-terms Yvvv",
+                      "option --add-terms: item 2: field 'Yvvv': duplicate term", NULL);
+    expect_term_usage("cv", "--terms Xu,Yv --terms Nv,Xu",
+                      "option --terms: item 4: field 'Xu': duplicate term", NULL);
+    expect_term_usage("identify", "--add-terms Yvvv --add-terms ''", "option --add-terms: empty value", NULL);
+    expect_term_usage("cv", "--terms= --terms Xu", "option --terms: empty value", NULL);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_term_list_faults_exit_2),
         cmocka_unit_test(test_add_terms_present),
         cmocka_unit_test(test_cv_add_terms),
+        cmocka_unit_test(test_repeated_lists_join),
     };
     tmp = vmm_test_tmpdir();
     return cmocka_run_group_tests(tests, NULL, NULL);

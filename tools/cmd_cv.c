@@ -431,7 +431,7 @@ int vmm_cmd_cv(int argc, char **argv)
         int xudot = -1, thrust_from_rev = 0, drop = 0, preset_k = 0;
         oem_cli q;
         opt_spec oem[OEM_OPTS_NSPEC];
-        opt_list pos;
+        term_lists tl;
         const opt_spec spec[] = {
             {"--ship", OPT_STR, &ship_path, NULL, 0, 0, NULL},
             {"--out", OPT_STR, &out, NULL, 0, 0, NULL},
@@ -452,19 +452,19 @@ int vmm_cmd_cv(int argc, char **argv)
             {"--captive", OPT_STR, &captive, NULL, 0, 0, NULL},
             {"--captive-open-water", OPT_STR, &cap_ow, NULL, 0, 0, NULL},
             {"--captive-weight", OPT_REAL, &o.captive_weight, NULL, 1e-12, 1e12, NULL},
-            {"--terms", OPT_STR, &o.free_terms, NULL, 0, 0, NULL},
-            {"--add-terms", OPT_STR, &o.add_terms, NULL, 0, 0, NULL},
+            {"--terms", OPT_LIST, &tl.terms, NULL, 0, 0, NULL},
+            {"--add-terms", OPT_LIST, &tl.add, NULL, 0, 0, NULL},
             {"--threads", OPT_INT, &o.oem_threads, NULL, 1, 256, NULL},
             {"--refit-wake", OPT_FLAG, &refit_wake, NULL, 0, 0, NULL},
             {"--replay-start", OPT_CHOICE, &start_k, NULL, 0, 0, "first-row|smoothed"},
             OPT_END};
         const opt_spec *const tables[] = {spec, oem, NULL};
         oem_opts_table(oem, &q, &o);
-        if (opts_list_alloc(&pos, "cv", argc)) return 1;
-        names = pos.v;
-        rc = opts_parse("cv", vmm_help_cv, tables, argc, argv, 1, &pos, 0);
-        nruns = (size_t)pos.n;
-        if (rc) {
+        if (term_lists_alloc(&tl, "cv", argc, argv)) return 1;
+        names = tl.pos.v; /* freed at the end, with the term options' values */
+        rc = opts_parse("cv", vmm_help_cv, tables, argc, argv, 1, &tl.pos, 0);
+        nruns = (size_t)tl.pos.n;
+        if (rc || (rc = term_lists_apply(&tl, "cv", &o)) >= 0) {
             free(names);
             return rc == OPTS_HELP ? 0 : 2;
         }

@@ -36,9 +36,12 @@ const char vmm_help_identify[] =
     "      --add-terms A,B,...     catalogue terms added to the --model's (e.g. Yvvv,Nvvv); its\n"
     "                              fixed and tied rules stay; the result is a custom model;\n"
     "                              a term the model has already is an error (it would change\n"
-    "                              nothing: a fixed term stays fixed)\n"    "                              A name a list cannot take (unknown, twice, none, an equation\n"
+    "                              nothing: a fixed term stays fixed)\n"
+    "                              A name a list cannot take (unknown, twice, none, an equation\n"
     "                              left without a free term) is bad usage (exit 2), checked\n"
-    "                              before any run is read\n"
+    "                              before any run is read. --terms and --add-terms may be\n"
+    "                              repeated: their values are one list (--add-terms Yvvv\n"
+    "                              --add-terms Nvvv is --add-terms Yvvv,Nvvv)\n"
     "      --initial P             parameter file of the pass-1 filter model (default: vmm brix)\n"
     "      --passes N              identification passes (default 2, 1..20)\n"
     "      --filter-model K        model identified to filter passes >= 2 (default avmm; custom, with\n"
@@ -53,7 +56,8 @@ const char vmm_help_identify[] =
     "                              measured x0, y0, psi when simulated with the measured controls\n"
     "                              (maximum likelihood; se from its Gauss-Newton covariance).\n"
     "                              Resolves the weakly determined terms (X_vr, N_v on zigzags)\n"
-    "                              that the regression alone biases (README, Identification)\n"    "                              Each --oem-* option needs it (without it: bad usage)\n"
+    "                              that the regression alone biases (README, Identification)\n"
+    "                              Each --oem-* option needs it (without it: bad usage)\n"
     "      --oem-iterations N      its iteration limit (default 40)\n"
     "      --oem-prior-weight W    the regression's estimate and covariance as its MAP prior\n"
     "                              (information W C^-1) and the initial states held to the\n"
@@ -138,7 +142,8 @@ typedef struct identify_cli {
     vmm_err err;
     vmm_run *runs;
     const vmm_run **rp;
-    const char **names; /* the run files (the option parser's list, freed at the end) */
+    const char **names; /* the run files (term_lists' allocation, with the term options' values:
+                           freed at the end) */
     vmm_identify_result *res;
 } identify_cli;
 
@@ -151,7 +156,7 @@ static int parse_table(identify_cli *c, int argc, char **argv)
     oem_cli q;
     opt_spec oem[OEM_OPTS_NSPEC];
     vmm_identify_opts *o = &c->o;
-    opt_list pos;
+    term_lists tl;
     const opt_spec spec[] = {{"--ship", OPT_STR, &c->ship_path, NULL, 0, 0, NULL},
                              {"--out", OPT_STR, &c->out, NULL, 0, 0, NULL},
                              {"--initial", OPT_STR, &c->initial, NULL, 0, 0, NULL},
@@ -160,7 +165,7 @@ static int parse_table(identify_cli *c, int argc, char **argv)
                              {"--covariances", OPT_CHOICE, &preset_k, NULL, 0, 0, "wide|refine|wpcc|kvlcc2"},
                              {"--design-out", OPT_STR, &c->design, NULL, 0, 0, NULL},
                              {"--model", OPT_STR, &model, NULL, 0, 0, NULL},
-                             {"--add-terms", OPT_STR, &o->add_terms, NULL, 0, 0, NULL},
+                             {"--add-terms", OPT_LIST, &tl.add, NULL, 0, 0, NULL},
                              {"--filter-model", OPT_STR, &filter_model, NULL, 0, 0, NULL},
                              {"--passes", OPT_INT, &o->passes, NULL, 1, 20, NULL},
                              {"--xudot", OPT_CHOICE, &xudot, NULL, 0, 0, "physical|published"},
@@ -173,16 +178,17 @@ static int parse_table(identify_cli *c, int argc, char **argv)
                              {"--captive", OPT_STR, &c->captive, NULL, 0, 0, NULL},
                              {"--captive-open-water", OPT_STR, &c->cap_ow, NULL, 0, 0, NULL},
                              {"--captive-weight", OPT_REAL, &o->captive_weight, NULL, 1e-12, 1e12, NULL},
-                             {"--terms", OPT_STR, &o->free_terms, NULL, 0, 0, NULL},
+                             {"--terms", OPT_LIST, &tl.terms, NULL, 0, 0, NULL},
                              {"--threads", OPT_INT, &o->oem_threads, NULL, 1, 256, NULL},
                              OPT_END};
     const opt_spec *const tables[] = {spec, oem, NULL};
     oem_opts_table(oem, &q, o);
-    if (opts_list_alloc(&pos, "identify", argc)) return 1;
-    c->names = pos.v;
-    rc = opts_parse("identify", vmm_help_identify, tables, argc, argv, 1, &pos, 0);
-    c->nruns = (size_t)pos.n;
+    if (term_lists_alloc(&tl, "identify", argc, argv)) return 1;
+    c->names = tl.pos.v;
+    rc = opts_parse("identify", vmm_help_identify, tables, argc, argv, 1, &tl.pos, 0);
+    c->nruns = (size_t)tl.pos.n;
     if (rc) return rc == OPTS_HELP ? 0 : 2;
+    if ((rc = term_lists_apply(&tl, "identify", o)) >= 0) return rc;
     if (model && vmm_model_kind_parse(&o->kind, model) != VMM_OK)
         return opts_usage("identify", "option --model '%s': expected lvmm, avmm, mavmm or custom", model);
     if (filter_model && vmm_model_kind_parse(&o->filter_kind, filter_model) != VMM_OK)

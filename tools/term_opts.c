@@ -1,6 +1,7 @@
 /* The term options of vmm identify and vmm cv (tools/term_opts.h). */
 #include "term_opts.h"
 
+#include <stdlib.h>
 #include <string.h>
 
 #include "opts.h"
@@ -100,5 +101,57 @@ int term_opts_check(const char *cmd, const vmm_ship *ship, const vmm_identify_op
     if ((o->add_terms && check_not_present(ship, o, &err)) || vmm_identify_target(&target, ship, o, &err) ||
         (o->kind != VMM_CUSTOM && o->free_terms && check_selection(&target, o->free_terms, &err)))
         return opts_usage(cmd, "%s", err.msg);
+    return -1;
+}
+
+int term_lists_alloc(term_lists *l, const char *cmd, int argc, char **argv)
+{
+    size_t n = (size_t)(argc > 0 ? argc : 1), text = 1;
+    const char **v;
+    int i;
+    for (i = 0; i < argc; i++) text += strlen(argv[i]) + 1;
+    v = malloc(3 * n * sizeof *v + text);
+    if (!v) {
+        fprintf(stderr, "vmm %s: out of memory\n", cmd);
+        return -1;
+    }
+    l->pos.v = v;
+    l->terms.v = v + n;
+    l->add.v = v + 2 * n;
+    l->pos.n = l->terms.n = l->add.n = 0;
+    l->text = (char *)(v + 3 * n);
+    return 0;
+}
+
+/* The values of one option joined with commas at *text (advanced past the NUL); NULL: none. */
+static const char *join(char **text, const opt_list *l)
+{
+    char *s = *text, *p = s;
+    int i;
+    if (l->n == 0) return NULL;
+    for (i = 0; i < l->n; i++) {
+        size_t n = strlen(l->v[i]);
+        if (i) *p++ = ',';
+        memcpy(p, l->v[i], n);
+        p += n;
+    }
+    *p++ = '\0';
+    *text = p;
+    return s;
+}
+
+int term_lists_apply(term_lists *l, const char *cmd, vmm_identify_opts *o)
+{
+    char *text = l->text;
+    const opt_list *ls[2];
+    static const char *const names[2] = {"--terms", "--add-terms"};
+    int k, i;
+    ls[0] = &l->terms;
+    ls[1] = &l->add;
+    for (k = 0; k < 2; k++)
+        for (i = 0; i < ls[k]->n; i++)
+            if (!*ls[k]->v[i]) return opts_usage(cmd, "option %s: empty value", names[k]);
+    if (l->terms.n) o->free_terms = join(&text, &l->terms);
+    if (l->add.n) o->add_terms = join(&text, &l->add);
     return -1;
 }
