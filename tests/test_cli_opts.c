@@ -7,7 +7,8 @@
  *  - strict numbers: fractions, overflow and values outside the documented range of an integer
  *    option exit 2 naming the option (lcm-replay --utime0, predict --seed, identify --passes), and
  *    so do bridge --adapt's smoother settings beyond their bound;
- *  - usage errors exit 2 (`--manoeuvre turn:35`, a missing value, `--flag=x`);
+ *  - usage errors exit 2 (`--manoeuvre turn:35`, a missing value, `--flag=x`); a bad value
+ *    with a blank in it is quoted in the message;
  *  - `vmm --version` and `vmm version` print "vmm MAJOR.MINOR.PATCH" of vmm/version.h. */
 #include <stdio.h>
 #include <stdlib.h>
@@ -125,6 +126,16 @@ static void test_usage_errors(void **s)
     expect_usage_error("--p0", "filter " SIM " --p0 exact r.csv --out x.csv");
     expect_usage_error("--integrator", "predict " SIM " --manoeuvre turning:35 --integrator euler");
     expect_usage_error("--xudot", "select --ship " SHIP " --xudot negative r.csv");
+    /* a bad value with a blank in it is quoted (it showed as "got  ", nothing to see) */
+    expect_usage_error("--oem-psi-weight: expected a number 1e-06..1e+06, got ' '",
+                       "identify --ship " SHIP " --output-error --oem-psi-weight ' ' --out x.params r.csv");
+    expect_usage_error("--oem-r-weight: expected a number 0..1e+06, got '1 '",
+                       "cv --ship " SHIP " --output-error --oem-r-weight '1 ' r.csv s.csv");
+    expect_usage_error("--oem-run-weight: expected samples|equal, got 'equal '",
+                       "identify --ship " SHIP
+                       " --output-error --oem-run-weight 'equal ' --out x.params r.csv");
+    expect_usage_error("--passes: expected a whole number 1..20, got ''",
+                       "identify --ship " SHIP " --passes= r.csv");
     /* a custom filter model is the custom model itself: with another --model it used to fall
        back to that model with only a warning */
     expect_usage_error("--filter-model custom needs --model custom",

@@ -108,8 +108,18 @@ static const opt_spec *find(const opt_spec *const *tables, const char *name, siz
     return NULL;
 }
 
+/* A bad value as the message shows it: as given, or quoted when empty or with a blank in it
+ * (else "got  " shows nothing) */
+static const char *shown(char *buf, size_t size, const char *v)
+{
+    if (*v && !strpbrk(v, " \t\r\n")) return v;
+    snprintf(buf, size, "'%s'", v);
+    return buf;
+}
+
 static int set_value(const char *cmd, const opt_spec *o, const char *v)
 {
+    char sv[256];
     char why[96];
     switch (o->kind) {
     case OPT_FLAG: *(int *)o->dst = 1; return 0;
@@ -131,7 +141,7 @@ static int set_value(const char *cmd, const opt_spec *o, const char *v)
         double x;
         if (parse_real(&x, v) || x < o->lo || x > o->hi) {
             range_text(why, sizeof why, o);
-            return opts_usage(cmd, "%s: expected %s, got %s", o->name, why, *v ? v : "''");
+            return opts_usage(cmd, "%s: expected %s, got %s", o->name, why, shown(sv, sizeof sv, v));
         }
         *(double *)o->dst = x;
         return 0;
@@ -141,7 +151,7 @@ static int set_value(const char *cmd, const opt_spec *o, const char *v)
         long long x;
         if (parse_whole(&x, v, o->lo, o->hi)) {
             range_text(why, sizeof why, o);
-            return opts_usage(cmd, "%s: expected %s, got %s", o->name, why, *v ? v : "''");
+            return opts_usage(cmd, "%s: expected %s, got %s", o->name, why, shown(sv, sizeof sv, v));
         }
         if (o->kind == OPT_INT) *(int *)o->dst = (int)x;
         else *(long long *)o->dst = x;
@@ -161,7 +171,7 @@ static int set_value(const char *cmd, const opt_spec *o, const char *v)
             k++;
             c = bar ? bar + 1 : c + len;
         }
-        return opts_usage(cmd, "%s: expected %s, got %s", o->name, o->choices, *v ? v : "''");
+        return opts_usage(cmd, "%s: expected %s, got %s", o->name, o->choices, shown(sv, sizeof sv, v));
     }
     }
     return opts_usage(cmd, "option %s: internal error", o->name);
