@@ -51,8 +51,10 @@ static void test_term_list_faults_exit_2(void **s)
         expect_term_usage(c, "--terms ,,,", "option --terms: no term named", NULL);
         expect_term_usage(c, "--terms Xu,Xuu,Nv,Nr", "option --terms: no free Y term of the mavmm named",
                           NULL);
-        expect_term_usage(c, "--terms Xu,Yv,Nv,Yrrrrrrrrrrrrrrrrrrrrrrrrrrr",
-                          "option --terms: item 4: field 'Yrrrrrrrrrrrrrrrrrrrrrrrrrrr': not a term", NULL);
+        expect_term_usage(
+            c, "--terms Xu,Yv,Nv,Yrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrr",
+            "option --terms: item 4: field 'Yrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrr...': not a term",
+            "(too long)");
         expect_term_usage(c, "--model custom", "--terms", NULL);
         expect_term_usage(c, "--model custom --terms Xu,Xvvv", "option --terms: item 2: field 'Xvvv'",
                           "not in the catalogue");

@@ -25,8 +25,9 @@ static int check_selection(const vmm_model *target, const char *list, vmm_err *e
         while (p[n] && p[n] != ' ' && p[n] != ',' && p[n] != '\t') n++;
         item++;
         if (n >= sizeof name)
-            return vmm_err_set(err, "option --terms: item %zu: field '%.*s': not a term of the %s", item,
-                               (int)n, p, vmm_model_kind_name(target->kind));
+            return vmm_err_set(err,
+                               "option --terms: item %zu: field '%.40s...': not a term of the %s (too long)",
+                               item, p, vmm_model_kind_name(target->kind));
         memcpy(name, p, n);
         name[n] = '\0';
         p += n;
