@@ -351,7 +351,8 @@ static void test_cli_errors(void **state)
                      2);
 }
 
-/* term lists: unknown and duplicate names are errors naming the term; a chosen subset is honoured */
+/* term lists: unknown and duplicate names are usage errors (exit 2) naming the option, the item
+ * and the term; a chosen subset is honoured */
 static void test_term_list(void **state)
 {
     char out[8192], p[512], q[512];
@@ -372,14 +373,14 @@ static void test_term_list(void **state)
                                   "%s identify --ship data/wpcc.ship --model avmm --terms 'Xu Yv Nq' "
                                   "%s --out %s",
                                   vmm_test_prog(), p, q),
-                     1);
-    assert_non_null(strstr(out, "unknown term 'Nq'"));
+                     2);
+    assert_non_null(strstr(out, "option --terms: item 3: field 'Nq': not a term of the avmm"));
     assert_int_equal(vmm_test_run(out, sizeof out,
                                   "%s identify --ship data/wpcc.ship --model avmm --terms 'Xu Yv,Nv Yv' "
                                   "%s --out %s",
                                   vmm_test_prog(), p, q),
-                     1);
-    assert_non_null(strstr(out, "duplicate term 'Yv'"));
+                     2);
+    assert_non_null(strstr(out, "option --terms: item 4: field 'Yv': duplicate term"));
     assert_int_equal(vmm_test_run(out, sizeof out,
                                   "%s identify --ship data/wpcc.ship --model avmm --terms "
                                   "'Xu Xuu Xdeltadelta Yv Yr Nv Nr Ndelta Nvvv' %s --out %s",
