@@ -547,6 +547,14 @@ static void test_cli_usage(void **state)
     }
     usage_error(out, dir, runs, "cv", "--output-error --oem-stability-sigma 1e-3",
                 "--oem-stability-sigma needs --oem-stability-min");
+    /* the captive tests' weight and open-water curve without the tests did nothing (a missing
+       open-water file was not even opened) */
+    usage_error(out, dir, runs, "identify", "--captive-weight 30", "--captive-weight needs --captive");
+    usage_error(out, dir, runs, "cv", "--captive-weight=30", "--captive-weight needs --captive");
+    usage_error(out, dir, runs, "identify", "--captive-open-water no_such_ow.csv",
+                "--captive-open-water needs --captive");
+    usage_error(out, dir, runs, "cv", "--captive-open-water no_such_ow.csv",
+                "--captive-open-water needs --captive");
     free(out);
 }
 

@@ -478,6 +478,11 @@ int vmm_cmd_cv(int argc, char **argv)
             return opts_usage("cv", "option --filter-model '%s': expected lvmm, avmm, mavmm or custom",
                               filter_model);
         }
+        if (!captive && (o.captive_weight > 0 || cap_ow)) { /* each would do nothing (the weight: > 0) */
+            free(names);
+            return opts_usage("cv", "%s needs --captive",
+                              o.captive_weight > 0 ? "--captive-weight" : "--captive-open-water");
+        }
         if (o.filter_kind == VMM_CUSTOM && o.kind != VMM_CUSTOM) {
             free(names);
             return opts_usage("cv",

@@ -111,10 +111,11 @@ const char vmm_help_identify[] =
     "      --captive CSV           hybrid identification: every static captive test of CSV\n"
     "                              (vmm captive) is one more row of the target model's normal\n"
     "                              equations, label = measured force minus the fixed terms\n"
-    "      --captive-weight W      weight of a captive row relative to one free-running sample\n"
+    "      --captive-weight W      (with --captive) weight of a captive row relative to one\n"
+    "                              free-running sample\n"
     "                              (default: per dof sigma2_free / sigma2_captive, the residual\n"
     "                              variances of the two sources in the previous pass)\n"
-    "      --captive-open-water CSV  the captive tests' own open-water curve (J, Kt)\n"
+    "      --captive-open-water CSV  (with --captive) the captive tests' own open-water curve (J, Kt)\n"
     "      warnings on stderr (always): a free term with VIF above 1000, and Yv, Nr, Ydelta,\n"
     "      Ndelta with the sign opposite to the method's (Yv, Nr, Ndelta < 0; Ydelta > 0)\n"
     "      the parameter file starts with comments: vmm version, date, ship, runs, this command\n"
@@ -196,6 +197,9 @@ static int parse_table(identify_cli *c, int argc, char **argv)
                           filter_model);
     if (o->kind == VMM_CUSTOM && !o->free_terms)
         return opts_usage("identify", "--model custom needs --terms NAME,NAME,...");
+    if (!c->captive && (o->captive_weight > 0 || c->cap_ow)) /* each would do nothing (the weight: > 0) */
+        return opts_usage("identify", "%s needs --captive",
+                          o->captive_weight > 0 ? "--captive-weight" : "--captive-open-water");
     if (o->filter_kind == VMM_CUSTOM && o->kind != VMM_CUSTOM)
         return opts_usage("identify",
                           "--filter-model custom needs --model custom (its --terms are the filter's)");
