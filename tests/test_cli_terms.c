@@ -176,6 +176,29 @@ static void test_repeated_lists_join(void **s)
     expect_term_usage("cv", "--terms= --terms Xu", "option --terms: empty value", NULL);
 }
 
+/* --add-terms with a --terms selection that leaves an added term out: the selection fixed it at 0
+ * without a word (added for nothing), now a usage error; named in both it is identified. */
+static void test_added_term_left_out(void **s)
+{
+    static const char *const mavmm =
+        "Xu,Xuu,Xrr,Xvr,Xdeltadelta,Yv,Nv,Yr,Nr,Yu,Nu,Yur,Nur,Ndelta,Nthrustdelta,Nvvdelta";
+    char a[512];
+    int rc;
+    (void)s;
+    snprintf(a, sizeof a, "--add-terms Yvvv,Nvvv --terms %s,Yvvv", mavmm);
+    expect_term_usage("identify", a, "option --add-terms: item 2: field 'Nvvv': --terms leaves it out",
+                      "fixed at 0");
+    expect_term_usage("cv", a, "option --add-terms: item 2: field 'Nvvv': --terms leaves it out", NULL);
+    snprintf(a, sizeof a, "--add-terms Yvvv --terms %s,Xfoo", mavmm);
+    expect_term_usage("identify", a, "field 'Xfoo': not a term of the mavmm with --add-terms", NULL);
+    /* both named: the runs (missing) are reached */
+    rc = vmm_test_run(out, sizeof out,
+                      "%s identify " SHIP
+                      " --add-terms Yvvv,Nvvv --terms %s,Yvvv,Nvvv %s/no_run.csv --out %s/p",
+                      vmm_test_prog(), mavmm, tmp, tmp);
+    if (rc != 1 || !strstr(out, "no_run.csv")) fail_msg("rc %d:\n%s", rc, out);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -183,6 +206,7 @@ int main(void)
         cmocka_unit_test(test_add_terms_present),
         cmocka_unit_test(test_cv_add_terms),
         cmocka_unit_test(test_repeated_lists_join),
+        cmocka_unit_test(test_added_term_left_out),
     };
     tmp = vmm_test_tmpdir();
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -9,10 +9,11 @@
 
 /* --terms of a model that is not custom: the free terms of target it keeps (as vmm_identify's
  * selection reads the list). -1 with err. */
-static int check_selection(const vmm_model *target, const char *list, vmm_err *err)
+static int check_selection(const vmm_model *target, const vmm_identify_opts *o, vmm_err *err)
 {
     unsigned char keep[3][VMM_MAX_TERMS];
-    const char *p = list;
+    const char *p = o->free_terms, *kind = vmm_model_kind_name(o->kind);
+    const char *with = o->add_terms ? " with --add-terms" : "";
     size_t item = 0, k;
     int d;
     memset(keep, 0, sizeof keep);
@@ -25,17 +26,18 @@ static int check_selection(const vmm_model *target, const char *list, vmm_err *e
         while (p[n] && p[n] != ' ' && p[n] != ',' && p[n] != '\t') n++;
         item++;
         if (n >= sizeof name)
-            return vmm_err_set(err,
-                               "option --terms: item %zu: field '%.40s...': not a term of the %s (too long)",
-                               item, p, vmm_model_kind_name(target->kind));
+            return vmm_err_set(
+                err, "option --terms: item %zu: field '%.40s...': not a term of the %s%s (too long)", item, p,
+                kind, with);
         memcpy(name, p, n);
         name[n] = '\0';
         p += n;
         if (vmm_model_find_term(target, name, &dof, &k) != VMM_OK)
-            return vmm_err_set(err,
-                               "option --terms: item %zu: field '%s': not a term of the %s (--add-terms adds "
-                               "catalogue terms; --model custom names its own)",
-                               item, name, vmm_model_kind_name(target->kind));
+            return vmm_err_set(
+                err,
+                "option --terms: item %zu: field '%s': not a term of the %s%s (--add-terms adds "
+                "catalogue terms; --model custom names its own)",
+                item, name, kind, with);
         if (keep[dof][k])
             return vmm_err_set(err, "option --terms: item %zu: field '%s': duplicate term", item, name);
         keep[dof][k] = 1;
@@ -48,8 +50,30 @@ static int check_selection(const vmm_model *target, const char *list, vmm_err *e
             nfree += fl[k] == VMM_TERM_FREE && keep[d][k];
         if (nfree == 0)
             return vmm_err_set(err,
-                               "option --terms: no free %c term of the %s named (every equation needs one)",
-                               "XYN"[d], vmm_model_kind_name(target->kind));
+                               "option --terms: no free %c term of the %s%s named (every equation needs one)",
+                               "XYN"[d], kind, with);
+    }
+    /* a free term --add-terms brings and --terms leaves out would be fixed at 0: added for nothing */
+    for (p = o->add_terms, item = 0; p && *p;) {
+        char name[VMM_NAME_MAX];
+        size_t n = 0;
+        vmm_dof dof;
+        while (*p == ',' || *p == ' ') p++;
+        if (!*p) break;
+        while (p[n] && p[n] != ',' && p[n] != ' ') n++;
+        item++;
+        if (n < sizeof name) {
+            memcpy(name, p, n);
+            name[n] = '\0';
+            if (vmm_model_find_term(target, name, &dof, &k) == VMM_OK &&
+                vmm_model_flags_c(target, dof)[k] == VMM_TERM_FREE && !keep[dof][k])
+                return vmm_err_set(
+                    err,
+                    "option --add-terms: item %zu: field '%s': --terms leaves it out, so it would be "
+                    "fixed at 0 (name it in --terms too)",
+                    item, name);
+        }
+        p += n;
     }
     return 0;
 }
@@ -100,7 +124,7 @@ int term_opts_check(const char *cmd, const vmm_ship *ship, const vmm_identify_op
     vmm_model target;
     vmm_err err = VMM_ERR_INIT;
     if ((o->add_terms && check_not_present(ship, o, &err)) || vmm_identify_target(&target, ship, o, &err) ||
-        (o->kind != VMM_CUSTOM && o->free_terms && check_selection(&target, o->free_terms, &err)))
+        (o->kind != VMM_CUSTOM && o->free_terms && check_selection(&target, o, &err)))
         return opts_usage(cmd, "%s", err.msg);
     return -1;
 }
