@@ -555,6 +555,15 @@ static void test_cli_usage(void **state)
                 "--captive-open-water needs --captive");
     usage_error(out, dir, runs, "cv", "--captive-open-water no_such_ow.csv",
                 "--captive-open-water needs --captive");
+    /* a long bad list is cut in the message (it was echoed whole) */
+    {
+        char a[700], want[128];
+        snprintf(a, sizeof a, "--output-error --oem-free-masses %0600d", 0);
+        snprintf(want, sizeof want, "option --oem-free-masses '%060d...': added-mass list", 0);
+        usage_error(out, dir, runs, "identify", a, want);
+        assert_null(
+            strstr(out, "0000000000000000000000000000000000000000000000000000000000000000000000000000000"));
+    }
     free(out);
 }
 

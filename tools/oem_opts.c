@@ -2,6 +2,7 @@
 #include "oem_opts.h"
 
 #include <math.h>
+#include <string.h>
 
 #include "vmm/host/oem.h"
 
@@ -41,7 +42,8 @@ int oem_opts_apply(const char *cmd, vmm_identify_opts *o, const oem_cli *q, int 
     if (q->oe) o->output_error = 1;
     if (q->cap >= 0) o->oem_captive = q->cap == 0;
     if (q->masses && vmm_oem_parse_masses(&o->oem_free_masses, q->masses, err))
-        return opts_usage(cmd, "option --oem-free-masses '%s': %s", q->masses, err->msg);
+        return opts_usage(cmd, "option --oem-free-masses '%.60s%s': %s", q->masses,
+                          strlen(q->masses) > 60 ? "..." : "", err->msg);
     if (!q->oe) {
         const char *given = q->masses                      ? "--oem-free-masses"
                             : q->cap >= 0                  ? "--oem-captive"
