@@ -136,6 +136,11 @@ static void test_usage_errors(void **s)
                        " --output-error --oem-run-weight 'equal ' --out x.params r.csv");
     expect_usage_error("--passes: expected a whole number 1..20, got ''",
                        "identify --ship " SHIP " --passes= r.csv");
+    /* an argument's control characters are escaped in the message, as in every file error (the
+       terminal got them raw) */
+    expect_usage_error("unknown option '--bo\\x1b[31mgus'", "identify --bo\"$(printf '\\033')\"[31mgus");
+    expect_usage_error("--passes: expected a whole number 1..20, got \\x1b[2J",
+                       "identify --ship " SHIP " --passes \"$(printf '\\033')[2J\" r.csv");
     /* a custom filter model is the custom model itself: with another --model it used to fall
        back to that model with only a warning */
     expect_usage_error("--filter-model custom needs --model custom",

@@ -12,12 +12,14 @@
 
 int opts_usage(const char *cmd, const char *fmt, ...)
 {
+    char msg[2048], shown_msg[4 * sizeof msg];
     va_list ap;
-    fprintf(stderr, "vmm %s: ", cmd);
     va_start(ap, fmt);
-    vfprintf(stderr, fmt, ap);
+    vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
-    fprintf(stderr, " (see 'vmm help %s')\n", cmd);
+    /* as every vmm_err message: an argument's control characters never reach the terminal raw */
+    (void)vmm_escape(shown_msg, sizeof shown_msg, msg);
+    fprintf(stderr, "vmm %s: %s (see 'vmm help %s')\n", cmd, shown_msg, cmd);
     return OPTS_USAGE;
 }
 
