@@ -97,6 +97,9 @@ static void test_unknown_option(void **s)
                  strcmp(cmds[i].cmd, "plot") ? "" : " track");
         expect_usage_error(needle, a);
     }
+    /* an unknown command too, its control characters escaped */
+    expect_usage_error("vmm: unknown command 'fo\\x1bo' (try 'vmm help')", "\"fo$(printf '\\033')o\"");
+    expect_usage_error("vmm: unknown command 'fo\\x1bo'", "help \"fo$(printf '\\033')o\"");
 }
 
 static void test_usage_errors(void **s)

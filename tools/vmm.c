@@ -5,6 +5,7 @@
 
 #include "cmds.h"
 #include "vmm/version.h"
+#include "vmm/host/err.h"
 #include "vmm/host/ofile.h"
 #include "vmm/host/version.h"
 
@@ -60,8 +61,16 @@ static int finish(const char *cmd, int rc)
     return rc;
 }
 
+/* An unknown command's name as a message shows it (control characters escaped, cut at size) */
+static const char *shown(char *buf, size_t size, const char *name)
+{
+    (void)vmm_escape(buf, size, name);
+    return buf;
+}
+
 static int dispatch(int argc, char **argv)
 {
+    char name[256];
     size_t i;
     if (argc < 2) {
         usage(stderr);
@@ -78,7 +87,7 @@ static int dispatch(int argc, char **argv)
                     printf("%s\n", cmds[i].help);
                     return 0;
                 }
-            fprintf(stderr, "vmm: unknown command '%s'\n", argv[2]);
+            fprintf(stderr, "vmm: unknown command '%s'\n", shown(name, sizeof name, argv[2]));
             return 2;
         }
         usage(stdout);
@@ -86,7 +95,7 @@ static int dispatch(int argc, char **argv)
     }
     for (i = 0; i < NCMDS; i++)
         if (!strcmp(argv[1], cmds[i].name)) return cmds[i].fn(argc - 1, argv + 1);
-    fprintf(stderr, "vmm: unknown command '%s' (try 'vmm help')\n", argv[1]);
+    fprintf(stderr, "vmm: unknown command '%s' (try 'vmm help')\n", shown(name, sizeof name, argv[1]));
     return 2;
 }
 
