@@ -55,7 +55,7 @@ static void test_term_list_faults_exit_2(void **s)
             c, "--terms Xu,Yv,Nv,Yrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrr",
             "option --terms: item 4: field 'Yrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrrr...': not a term",
             "(too long)");
-        expect_term_usage(c, "--model custom", "--terms", NULL);
+        expect_term_usage(c, "--model custom", "--model custom needs --terms NAME,NAME,...", NULL);
         expect_term_usage(c, "--model custom --terms Xu,Xvvv", "option --terms: item 2: field 'Xvvv'",
                           "not in the catalogue");
         expect_term_usage(c, "--model custom --terms Xu,Yv,Nv,Xu", "option --terms: item 4: field 'Xu'",

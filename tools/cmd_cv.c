@@ -478,6 +478,10 @@ int vmm_cmd_cv(int argc, char **argv)
             return opts_usage("cv", "option --filter-model '%s': expected lvmm, avmm, mavmm or custom",
                               filter_model);
         }
+        if (o.kind == VMM_CUSTOM && !o.free_terms) { /* as vmm identify */
+            free(names);
+            return opts_usage("cv", "--model custom needs --terms NAME,NAME,...");
+        }
         if (!captive && (o.captive_weight > 0 || cap_ow)) { /* each would do nothing (the weight: > 0) */
             free(names);
             return opts_usage("cv", "%s needs --captive",
