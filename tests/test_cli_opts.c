@@ -7,7 +7,8 @@
  *  - strict numbers: fractions, overflow and values outside the documented range of an integer
  *    option exit 2 naming the option (lcm-replay --utime0, predict --seed, identify --passes), and
  *    so do bridge --adapt's smoother settings beyond their bound;
- *  - usage errors exit 2 (`--manoeuvre turn:35`, a missing value, `--flag=x`);
+ *  - usage errors exit 2 (`--manoeuvre turn:35`, a missing value, `--flag=x`); a bad value
+ *    with a blank in it is quoted in the message;
  *  - `vmm --version` and `vmm version` print "vmm MAJOR.MINOR.PATCH" of vmm/version.h. */
 #include <stdio.h>
 #include <stdlib.h>
@@ -96,6 +97,9 @@ static void test_unknown_option(void **s)
                  strcmp(cmds[i].cmd, "plot") ? "" : " track");
         expect_usage_error(needle, a);
     }
+    /* an unknown command too, its control characters escaped */
+    expect_usage_error("vmm: unknown command 'fo\\x1bo' (try 'vmm help')", "\"fo$(printf '\\033')o\"");
+    expect_usage_error("vmm: unknown command 'fo\\x1bo'", "help \"fo$(printf '\\033')o\"");
 }
 
 static void test_usage_errors(void **s)
@@ -125,6 +129,21 @@ static void test_usage_errors(void **s)
     expect_usage_error("--p0", "filter " SIM " --p0 exact r.csv --out x.csv");
     expect_usage_error("--integrator", "predict " SIM " --manoeuvre turning:35 --integrator euler");
     expect_usage_error("--xudot", "select --ship " SHIP " --xudot negative r.csv");
+    /* a bad value with a blank in it is quoted (it showed as "got  ", nothing to see) */
+    expect_usage_error("--oem-psi-weight: expected a number 1e-06..1e+06, got ' '",
+                       "identify --ship " SHIP " --output-error --oem-psi-weight ' ' --out x.params r.csv");
+    expect_usage_error("--oem-r-weight: expected a number 0..1e+06, got '1 '",
+                       "cv --ship " SHIP " --output-error --oem-r-weight '1 ' r.csv s.csv");
+    expect_usage_error("--oem-run-weight: expected samples|equal, got 'equal '",
+                       "identify --ship " SHIP
+                       " --output-error --oem-run-weight 'equal ' --out x.params r.csv");
+    expect_usage_error("--passes: expected a whole number 1..20, got ''",
+                       "identify --ship " SHIP " --passes= r.csv");
+    /* an argument's control characters are escaped in the message, as in every file error (the
+       terminal got them raw) */
+    expect_usage_error("unknown option '--bo\\x1b[31mgus'", "identify --bo\"$(printf '\\033')\"[31mgus");
+    expect_usage_error("--passes: expected a whole number 1..20, got \\x1b[2J",
+                       "identify --ship " SHIP " --passes \"$(printf '\\033')[2J\" r.csv");
     /* a custom filter model is the custom model itself: with another --model it used to fall
        back to that model with only a warning */
     expect_usage_error("--filter-model custom needs --model custom",

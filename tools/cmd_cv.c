@@ -8,6 +8,7 @@
 #include "cmds.h"
 #include "oem_opts.h"
 #include "opts.h"
+#include "term_opts.h"
 #include "vmm/config.h"
 #include "vmm/host/captive.h"
 #include "vmm/host/identify.h"
@@ -45,13 +46,14 @@ const char vmm_help_cv[] =
     "    '# RUN failed: ERROR' (also on stderr) and the others go on; then cv_folds,\n"
     "    cv_folds_failed and the metrics over the folds that succeeded; exit status 1 when a\n"
     "    fold failed (after all of them).\n"
-    "      identify options: --model --terms --passes --filter-model --covariances --first\n"
-    "      --later --thrust-from-rev --xudot --drop-collinear --output-error --oem-iterations\n"
-    "      --captive --captive-weight --captive-open-water --trim T --acc-span T --rudder-delay T\n"
+    "      identify options: --model --terms --add-terms --initial --passes --filter-model\n"
+    "      --covariances --first --later --thrust-from-rev --xudot --drop-collinear --output-error\n"
+    "      --oem-iterations --captive --captive-weight --captive-open-water --trim T\n"
+    "      --acc-span T --rudder-delay T\n"
     "      --oem-prior-weight W --oem-segment T --oem-step T --oem-captive yes|no\n"
     "      --oem-free-masses LIST --oem-psi-weight F --oem-r-weight F --oem-captive-weight W\n"
     "      --oem-run-weight samples|equal\n"
-    "      --oem-stability-min C --oem-stability-sigma S\n"
+    "      --oem-stability-min C --oem-stability-sigma S --threads N\n"
     "      (vmm help identify; the rudder delay also acts in the held-out replay and zigzag)\n"
     "      --replay-start first-row|smoothed  the replay's initial state: the held-out run's\n"
     "                 first row as recorded (x0 y0 psi u v r; default), or its first state\n"
@@ -429,7 +431,7 @@ int vmm_cmd_cv(int argc, char **argv)
         int xudot = -1, thrust_from_rev = 0, drop = 0, preset_k = 0;
         oem_cli q;
         opt_spec oem[OEM_OPTS_NSPEC];
-        opt_list pos;
+        term_lists tl;
         const opt_spec spec[] = {
             {"--ship", OPT_STR, &ship_path, NULL, 0, 0, NULL},
             {"--out", OPT_STR, &out, NULL, 0, 0, NULL},
@@ -450,17 +452,19 @@ int vmm_cmd_cv(int argc, char **argv)
             {"--captive", OPT_STR, &captive, NULL, 0, 0, NULL},
             {"--captive-open-water", OPT_STR, &cap_ow, NULL, 0, 0, NULL},
             {"--captive-weight", OPT_REAL, &o.captive_weight, NULL, 1e-12, 1e12, NULL},
-            {"--terms", OPT_STR, &o.free_terms, NULL, 0, 0, NULL},
+            {"--terms", OPT_LIST, &tl.terms, NULL, 0, 0, NULL},
+            {"--add-terms", OPT_LIST, &tl.add, NULL, 0, 0, NULL},
+            {"--threads", OPT_INT, &o.oem_threads, NULL, 1, 256, NULL},
             {"--refit-wake", OPT_FLAG, &refit_wake, NULL, 0, 0, NULL},
             {"--replay-start", OPT_CHOICE, &start_k, NULL, 0, 0, "first-row|smoothed"},
             OPT_END};
         const opt_spec *const tables[] = {spec, oem, NULL};
         oem_opts_table(oem, &q, &o);
-        if (opts_list_alloc(&pos, "cv", argc)) return 1;
-        names = pos.v;
-        rc = opts_parse("cv", vmm_help_cv, tables, argc, argv, 1, &pos, 0);
-        nruns = (size_t)pos.n;
-        if (rc) {
+        if (term_lists_alloc(&tl, "cv", argc, argv)) return 1;
+        names = tl.pos.v; /* freed at the end, with the term options' values */
+        rc = opts_parse("cv", vmm_help_cv, tables, argc, argv, 1, &tl.pos, 0);
+        nruns = (size_t)tl.pos.n;
+        if (rc || (rc = term_lists_apply(&tl, "cv", &o)) >= 0) {
             free(names);
             return rc == OPTS_HELP ? 0 : 2;
         }
@@ -473,6 +477,15 @@ int vmm_cmd_cv(int argc, char **argv)
             free(names);
             return opts_usage("cv", "option --filter-model '%s': expected lvmm, avmm, mavmm or custom",
                               filter_model);
+        }
+        if (o.kind == VMM_CUSTOM && !o.free_terms) { /* as vmm identify */
+            free(names);
+            return opts_usage("cv", "--model custom needs --terms NAME,NAME,...");
+        }
+        if (!captive && (o.captive_weight > 0 || cap_ow)) { /* each would do nothing (the weight: > 0) */
+            free(names);
+            return opts_usage("cv", "%s needs --captive",
+                              o.captive_weight > 0 ? "--captive-weight" : "--captive-open-water");
         }
         if (o.filter_kind == VMM_CUSTOM && o.kind != VMM_CUSTOM) {
             free(names);
@@ -504,9 +517,35 @@ int vmm_cmd_cv(int argc, char **argv)
         free(names);
         return opts_usage("cv", "at least two run files are needed");
     }
-    if (out && vmm_ofile_check(out, &err)) goto fail; /* before the folds */
+    if (out) { /* --out is no input (exit 2, as vmm identify's) and writable (exit 1), before the folds */
+        const char **in = calloc(nruns + 6, sizeof *in);
+        int same;
+        if (!in) {
+            vmm_err_set(&err, "out of memory");
+            goto fail;
+        }
+        in[0] = ship_path;
+        in[1] = initial;
+        in[2] = first;
+        in[3] = later;
+        in[4] = captive;
+        in[5] = cap_ow;
+        for (r = 0; r < nruns; r++) in[6 + r] = names[r];
+        same = vmm_check_output_not_input(out, in, nruns + 6, &err);
+        free(in);
+        if (same) {
+            fprintf(stderr, "vmm cv: %s\n", err.msg);
+            free(names);
+            return 2;
+        }
+        if (vmm_ofile_check(out, &err)) goto fail;
+    }
 
     if (vmm_ship_read(&ship, ship_path, &err)) goto fail;
+    if (term_opts_check("cv", &ship, &o) >= 0) { /* before the folds: one usage message */
+        rc = 2;
+        goto cleanup;
+    }
     if (vmm_identify_opts_ship_preset(&o, preset, &err)) goto fail;
     if (first && vmm_filter_settings_read(&o.first, first, &err)) goto fail;
     if (later && vmm_filter_settings_read(&o.later, later, &err)) goto fail;

@@ -8,6 +8,7 @@
 #include "cmds.h"
 #include "oem_opts.h"
 #include "opts.h"
+#include "term_opts.h"
 #include "vmm/host/collinearity.h"
 #include "vmm/host/identify.h"
 #include "vmm/host/montecarlo.h"
@@ -33,7 +34,13 @@ const char vmm_help_identify[] =
     "                              Otherwise only these terms of --model are free, the others\n"
     "                              fixed at 0 (e.g. --model avmm --terms \"<the MAVMM's> Yvvv Nvvv\")\n"
     "      --add-terms A,B,...     catalogue terms added to the --model's (e.g. Yvvv,Nvvv); its\n"
-    "                              fixed and tied rules stay; the result is a custom model\n"
+    "                              fixed and tied rules stay; the result is a custom model.\n"
+    "                              Both lists may be repeated, their values joining (--add-terms\n"
+    "                              Yvvv --add-terms Nvvv is --add-terms Yvvv,Nvvv). Bad usage\n"
+    "                              (exit 2, before any run is read): a name unknown or given\n"
+    "                              twice, no name, an equation left without a free term, an\n"
+    "                              added term the model has already (it would change nothing:\n"
+    "                              a fixed term stays fixed) or that --terms leaves out\n"
     "      --initial P             parameter file of the pass-1 filter model (default: vmm brix)\n"
     "      --passes N              identification passes (default 2, 1..20)\n"
     "      --filter-model K        model identified to filter passes >= 2 (default avmm; custom, with\n"
@@ -49,6 +56,7 @@ const char vmm_help_identify[] =
     "                              (maximum likelihood; se from its Gauss-Newton covariance).\n"
     "                              Resolves the weakly determined terms (X_vr, N_v on zigzags)\n"
     "                              that the regression alone biases (README, Identification)\n"
+    "                              Each --oem-* option needs it (without it: bad usage)\n"
     "      --oem-iterations N      its iteration limit (default 40)\n"
     "      --oem-prior-weight W    the regression's estimate and covariance as its MAP prior\n"
     "                              (information W C^-1) and the initial states held to the\n"
@@ -102,10 +110,11 @@ const char vmm_help_identify[] =
     "      --captive CSV           hybrid identification: every static captive test of CSV\n"
     "                              (vmm captive) is one more row of the target model's normal\n"
     "                              equations, label = measured force minus the fixed terms\n"
-    "      --captive-weight W      weight of a captive row relative to one free-running sample\n"
+    "      --captive-weight W      (with --captive) weight of a captive row relative to one\n"
+    "                              free-running sample\n"
     "                              (default: per dof sigma2_free / sigma2_captive, the residual\n"
     "                              variances of the two sources in the previous pass)\n"
-    "      --captive-open-water CSV  the captive tests' own open-water curve (J, Kt)\n"
+    "      --captive-open-water CSV  (with --captive) the captive tests' own open-water curve (J, Kt)\n"
     "      warnings on stderr (always): a free term with VIF above 1000, and Yv, Nr, Ydelta,\n"
     "      Ndelta with the sign opposite to the method's (Yv, Nr, Ndelta < 0; Ydelta > 0)\n"
     "      the parameter file starts with comments: vmm version, date, ship, runs, this command\n"
@@ -133,7 +142,8 @@ typedef struct identify_cli {
     vmm_err err;
     vmm_run *runs;
     const vmm_run **rp;
-    const char **names; /* the run files (the option parser's list, freed at the end) */
+    const char **names; /* the run files (term_lists' allocation, with the term options' values:
+                           freed at the end) */
     vmm_identify_result *res;
 } identify_cli;
 
@@ -146,7 +156,7 @@ static int parse_table(identify_cli *c, int argc, char **argv)
     oem_cli q;
     opt_spec oem[OEM_OPTS_NSPEC];
     vmm_identify_opts *o = &c->o;
-    opt_list pos;
+    term_lists tl;
     const opt_spec spec[] = {{"--ship", OPT_STR, &c->ship_path, NULL, 0, 0, NULL},
                              {"--out", OPT_STR, &c->out, NULL, 0, 0, NULL},
                              {"--initial", OPT_STR, &c->initial, NULL, 0, 0, NULL},
@@ -155,7 +165,7 @@ static int parse_table(identify_cli *c, int argc, char **argv)
                              {"--covariances", OPT_CHOICE, &preset_k, NULL, 0, 0, "wide|refine|wpcc|kvlcc2"},
                              {"--design-out", OPT_STR, &c->design, NULL, 0, 0, NULL},
                              {"--model", OPT_STR, &model, NULL, 0, 0, NULL},
-                             {"--add-terms", OPT_STR, &o->add_terms, NULL, 0, 0, NULL},
+                             {"--add-terms", OPT_LIST, &tl.add, NULL, 0, 0, NULL},
                              {"--filter-model", OPT_STR, &filter_model, NULL, 0, 0, NULL},
                              {"--passes", OPT_INT, &o->passes, NULL, 1, 20, NULL},
                              {"--xudot", OPT_CHOICE, &xudot, NULL, 0, 0, "physical|published"},
@@ -168,16 +178,17 @@ static int parse_table(identify_cli *c, int argc, char **argv)
                              {"--captive", OPT_STR, &c->captive, NULL, 0, 0, NULL},
                              {"--captive-open-water", OPT_STR, &c->cap_ow, NULL, 0, 0, NULL},
                              {"--captive-weight", OPT_REAL, &o->captive_weight, NULL, 1e-12, 1e12, NULL},
-                             {"--terms", OPT_STR, &o->free_terms, NULL, 0, 0, NULL},
+                             {"--terms", OPT_LIST, &tl.terms, NULL, 0, 0, NULL},
                              {"--threads", OPT_INT, &o->oem_threads, NULL, 1, 256, NULL},
                              OPT_END};
     const opt_spec *const tables[] = {spec, oem, NULL};
     oem_opts_table(oem, &q, o);
-    if (opts_list_alloc(&pos, "identify", argc)) return 1;
-    c->names = pos.v;
-    rc = opts_parse("identify", vmm_help_identify, tables, argc, argv, 1, &pos, 0);
-    c->nruns = (size_t)pos.n;
+    if (term_lists_alloc(&tl, "identify", argc, argv)) return 1;
+    c->names = tl.pos.v;
+    rc = opts_parse("identify", vmm_help_identify, tables, argc, argv, 1, &tl.pos, 0);
+    c->nruns = (size_t)tl.pos.n;
     if (rc) return rc == OPTS_HELP ? 0 : 2;
+    if ((rc = term_lists_apply(&tl, "identify", o)) >= 0) return rc;
     if (model && vmm_model_kind_parse(&o->kind, model) != VMM_OK)
         return opts_usage("identify", "option --model '%s': expected lvmm, avmm, mavmm or custom", model);
     if (filter_model && vmm_model_kind_parse(&o->filter_kind, filter_model) != VMM_OK)
@@ -185,6 +196,9 @@ static int parse_table(identify_cli *c, int argc, char **argv)
                           filter_model);
     if (o->kind == VMM_CUSTOM && !o->free_terms)
         return opts_usage("identify", "--model custom needs --terms NAME,NAME,...");
+    if (!c->captive && (o->captive_weight > 0 || c->cap_ow)) /* each would do nothing (the weight: > 0) */
+        return opts_usage("identify", "%s needs --captive",
+                          o->captive_weight > 0 ? "--captive-weight" : "--captive-open-water");
     if (o->filter_kind == VMM_CUSTOM && o->kind != VMM_CUSTOM)
         return opts_usage("identify",
                           "--filter-model custom needs --model custom (its --terms are the filter's)");
@@ -239,12 +253,14 @@ static int parse_options(identify_cli *c, int argc, char **argv)
     return -1;
 }
 
-/* The ship, the covariances, the initial model, the captive tests and the runs. -1 with err. */
+/* The ship, the term options against it (a fault: 2 after its usage message), the covariances,
+ * the initial model, the captive tests and the runs. -1 with err. */
 static int read_inputs(identify_cli *c)
 {
     vmm_identify_opts *o = &c->o;
     size_t r;
     if (vmm_ship_read(&c->ship, c->ship_path, &c->err)) return -1;
+    if (term_opts_check("identify", &c->ship, o) >= 0) return 2;
     if (vmm_identify_opts_ship_preset(o, c->preset, &c->err)) return -1;
     if (c->first && vmm_filter_settings_read(&o->first, c->first, &c->err)) return -1;
     if (c->later && vmm_filter_settings_read(&o->later, c->later, &c->err)) return -1;
@@ -407,14 +423,16 @@ int vmm_cmd_identify(int argc, char **argv)
     rc = parse_options(c, argc, argv);
     if (rc < 0) {
         c->o.progress = isatty(2);
-        rc = 0;
-        if (read_inputs(c) || vmm_identify(c->res, &c->ship, c->rp, c->names, c->nruns, &c->o, &c->err)) {
+        rc = read_inputs(c);
+        if (rc == 2) {
+            /* a term option's usage message printed */
+        } else if (rc || vmm_identify(c->res, &c->ship, c->rp, c->names, c->nruns, &c->o, &c->err)) {
             rc = 1;
         } else {
             print_results(c);
             if (write_outputs(c, argc, argv)) rc = 1;
         }
-        if (rc) fprintf(stderr, "vmm identify: %s\n", c->err.msg);
+        if (rc == 1) fprintf(stderr, "vmm identify: %s\n", c->err.msg);
     }
     if (c->runs)
         for (r = 0; r < c->nruns; r++) vmm_run_free(&c->runs[r]);
