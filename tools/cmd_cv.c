@@ -50,7 +50,7 @@ const char vmm_help_cv[] =
     "      --captive --captive-weight --captive-open-water --trim T --acc-span T --rudder-delay T\n"
     "      --oem-prior-weight W --oem-segment T --oem-step T --oem-captive yes|no\n"
     "      --oem-free-masses LIST --oem-psi-weight F --oem-r-weight F --oem-captive-weight W\n"
-    "      --oem-run-weight samples|equal\n"
+    "      --oem-run-weight samples|equal --run-weight samples|equal\n"
     "      --oem-stability-min C --oem-stability-sigma S\n"
     "      (vmm help identify; the rudder delay also acts in the held-out replay and zigzag)\n"
     "      --replay-start first-row|smoothed  the replay's initial state: the held-out run's\n"
@@ -450,6 +450,7 @@ int vmm_cmd_cv(int argc, char **argv)
             {"--captive", OPT_STR, &captive, NULL, 0, 0, NULL},
             {"--captive-open-water", OPT_STR, &cap_ow, NULL, 0, 0, NULL},
             {"--captive-weight", OPT_REAL, &o.captive_weight, NULL, 1e-12, 1e12, NULL},
+            {"--run-weight", OPT_CHOICE, &o.run_weight, NULL, 0, 0, "samples|equal"},
             {"--terms", OPT_STR, &o.free_terms, NULL, 0, 0, NULL},
             {"--refit-wake", OPT_FLAG, &refit_wake, NULL, 0, 0, NULL},
             {"--replay-start", OPT_CHOICE, &start_k, NULL, 0, 0, "first-row|smoothed"},

@@ -106,6 +106,11 @@ const char vmm_help_identify[] =
     "                              (default: per dof sigma2_free / sigma2_captive, the residual\n"
     "                              variances of the two sources in the previous pass)\n"
     "      --captive-open-water CSV  the captive tests' own open-water curve (J, Kt)\n"
+    "      --run-weight samples|equal  how the runs weigh in the regressions (target and filter\n"
+    "                              model, every pass): every sample alike, a run by its length\n"
+    "                              (default), or every run alike (run j's samples weighted\n"
+    "                              N / (R N_j), N_j after the trim; the total, so the captive\n"
+    "                              weights' unit, unchanged); the output error's: --oem-run-weight\n"
     "      warnings on stderr (always): a free term with VIF above 1000, and Yv, Nr, Ydelta,\n"
     "      Ndelta with the sign opposite to the method's (Yv, Nr, Ndelta < 0; Ydelta > 0)\n"
     "      the parameter file starts with comments: vmm version, date, ship, runs, this command\n"
@@ -168,6 +173,7 @@ static int parse_table(identify_cli *c, int argc, char **argv)
                              {"--captive", OPT_STR, &c->captive, NULL, 0, 0, NULL},
                              {"--captive-open-water", OPT_STR, &c->cap_ow, NULL, 0, 0, NULL},
                              {"--captive-weight", OPT_REAL, &o->captive_weight, NULL, 1e-12, 1e12, NULL},
+                             {"--run-weight", OPT_CHOICE, &o->run_weight, NULL, 0, 0, "samples|equal"},
                              {"--terms", OPT_STR, &o->free_terms, NULL, 0, 0, NULL},
                              {"--threads", OPT_INT, &o->oem_threads, NULL, 1, 256, NULL},
                              OPT_END};
@@ -291,6 +297,8 @@ static void print_results(const identify_cli *c)
         printf("# hybrid: %zu captive rows, weights X %.6g Y %.6g N %.6g (relative to one free-running "
                "sample)\n",
                res->ncaptive, res->captive_w[0], res->captive_w[1], res->captive_w[2]);
+    if (res->run_w)
+        printf("# regression: run weights equal (--run-weight equal): run j's samples weigh N / (R N_j)\n");
     printf("# %zu samples from %zu runs (%zu below the minimum speed), %d passes, regression force R^2 X "
            "%.6f Y %.6f N %.6f\n",
            res->nsamples, c->nruns, res->nslow, c->o.passes, res->r2[0], res->r2[1], res->r2[2]);

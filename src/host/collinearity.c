@@ -170,9 +170,27 @@ int vmm_collinearity_report(FILE *f, const vmm_identify_result *res, const vmm_s
         goto done;
     }
     for (r = 0; r < res->nruns; r++)
-        for (i = 0; i < res->data[r].n; i++)
+        for (i = 0; i < res->data[r].n; i++) {
+            if (res->run_w && res->run_w[r] != 1.0) {
+                /* the regression's run weight: the sample's rows scaled by sqrt(w) */
+                vmm_real feat[3][VMM_MAX_TERMS], lab[3][VMM_LSQ_MAX_LABELS];
+                vmm_real s = (vmm_real)sqrt(res->run_w[r]);
+                size_t k;
+                if (vmm_invdyn_rows(feat, lab, &id->sys, id->nfree,
+                                    (const size_t(*)[VMM_MAX_TERMS])id->free_idx, id->ntied, id->tied_idx,
+                                    VMM_STATE_AT(res->data[r].x, i), VMM_ACC_AT(res->data[r].acc, i),
+                                    &res->data[r].c[i]) != VMM_OK)
+                    continue;
+                for (d = 0; d < 3; d++) {
+                    for (k = 0; k < id->nfree[d]; k++) feat[d][k] *= s;
+                    for (k = 0; k < id->acc[d].nl; k++) lab[d][k] *= s;
+                    (void)vmm_lsq_add(&id->acc[d], feat[d], lab[d]);
+                }
+                continue;
+            }
             (void)vmm_invdyn_reg_add(id, VMM_STATE_AT(res->data[r].x, i), VMM_ACC_AT(res->data[r].acc, i),
                                      &res->data[r].c[i]);
+        }
     fprintf(f, "# multicollinearity (uncentred: the regressions have no intercept)\n");
     for (d = 0; d < 3; d++) {
         const vmm_lsq *acc = &id->acc[d];

@@ -59,6 +59,8 @@ void vmm_identify_opts_default(vmm_identify_opts *o)
     o->oem_r_weight = 0;
     o->oem_run_weight = VMM_OEM_RUN_WEIGHT_SAMPLES;
     o->oem_captive_weight = NAN;
+    o->run_weight = VMM_OEM_RUN_WEIGHT_SAMPLES;
+    o->run_weights = NULL;
 }
 
 int vmm_identify_opts_ship_preset(vmm_identify_opts *o, const char *name, vmm_err *err)
@@ -112,6 +114,8 @@ void vmm_identify_result_free(vmm_identify_result *r)
     free(r->oem_rmse_start);
     free(r->oem_rmse);
     r->oem_rmse_start = r->oem_rmse = NULL;
+    free(r->run_w);
+    r->run_w = NULL;
     if (r->data)
         for (i = 0; i < r->nruns; i++) vmm_smoothed_run_free(&r->data[i]);
     free(r->data);
@@ -570,6 +574,20 @@ static size_t row_width(const vmm_invdyn_reg *id, const yn_share *yn, int d)
     return id->acc[d].p + id->acc[d].nl;
 }
 
+/* Scales row k of each dof's block (zb as block_flush's: features and labels) by s: a sample of
+ * weight s^2 in the normal equations */
+static void row_scale(vmm_real *zb, size_t k, const vmm_invdyn_reg *id, const yn_share *yn, vmm_real s)
+{
+    size_t j;
+    int d;
+    for (d = 0; d < 3; d++) {
+        size_t nc = row_width(id, yn, d);
+        vmm_real *z = zb + d * BLOCK * VMM_LSQ_MAX_COLS + k * nc;
+        if (yn && d == VMM_DOF_N) continue;
+        for (j = 0; j < nc; j++) z[j] *= s;
+    }
+}
+
 /* Adds the nb rows of each dof's block (zb + d BLOCK VMM_LSQ_MAX_COLS: rows of row_width values,
  * packed; row k of sample bidx[k] of data[brun[k]]) to its accumulator (the Y block to the
  * union's with yn). A block with a non-finite value: -1, err naming the sample of its first
@@ -747,7 +765,8 @@ static int regress_impl(vmm_model *model, vmm_lsq_result *reg, double *r2, size_
                         regress_ws *ws, vmm_err *err)
 {
     const vmm_captive *cap = ex ? ex->captive : NULL;
-    double cw[3] = {1, 1, 1}, cssr[3] = {0, 0, 0};
+    const double *run_w = ex ? ex->run_w : NULL; /* NULL: every sample 1 */
+    double cw[3] = {1, 1, 1}, cssr[3] = {0, 0, 0}, wsum = 0;
     vmm_model tmpl;
     vmm_system *sys = NULL;
     vmm_invdyn_reg *id = NULL;
@@ -898,6 +917,7 @@ static int regress_impl(vmm_model *model, vmm_lsq_result *reg, double *r2, size_
                     goto done;
                 }
                 if (yn) yn_row(zb + VMM_DOF_Y * BLOCK * VMM_LSQ_MAX_COLS + nb * yn->nc, yn, scr);
+                if (run_w && run_w[r] != 1.0) row_scale(zb, nb, id, yn, (vmm_real)sqrt(run_w[r]));
                 brun[nb] = r;
                 bidx[nb] = i;
                 nused++;
@@ -965,11 +985,22 @@ static int regress_impl(vmm_model *model, vmm_lsq_result *reg, double *r2, size_
                     vmm_err_set(err, "%s: sample %zu: residual: %s", data[r].name, i, vmm_status_str(st));
                     goto done;
                 }
+                if (run_w && run_w[r] != 1.0) {
+                    double w = run_w[r];
+                    for (d = 0; d < 3; d++) {
+                        ssr[d] += w * (double)res3[d] * (double)res3[d];
+                        sl[d] += w * (double)lab[d];
+                        sll[d] += w * (double)lab[d] * (double)lab[d];
+                    }
+                    wsum += w;
+                    continue;
+                }
                 for (d = 0; d < 3; d++) {
                     ssr[d] += (double)res3[d] * (double)res3[d];
                     sl[d] += (double)lab[d];
                     sll[d] += (double)lab[d] * (double)lab[d];
                 }
+                wsum += 1.0;
             }
     }
     if (cap) {
@@ -989,13 +1020,13 @@ static int regress_impl(vmm_model *model, vmm_lsq_result *reg, double *r2, size_
         }
         free(csys);
         for (d = 0; d < 3; d++) {
-            double s2f = ssr[d] / (double)nused, s2c = cssr[d] / (double)cap->n;
+            double s2f = ssr[d] / wsum, s2c = cssr[d] / (double)cap->n;
             ex->w_next[d] = s2c > 0 ? s2f / s2c : 1.0;
             ex->s2_free[d] = s2f;
         }
     }
     for (d = 0; d < 3; d++) {
-        double sst = sll[d] - sl[d] * sl[d] / (double)nused;
+        double sst = sll[d] - sl[d] * sl[d] / wsum;
         vmm_real *se = vmm_model_se(model, (vmm_dof)d);
         if (vmm_lsq_set_ssr(&reg[d], (vmm_real)(ssr[d] + cw[d] * cssr[d])) != VMM_OK) {
             vmm_err_set(err, "regression %c: covariance not finite", "XYN"[d]);
@@ -1197,6 +1228,26 @@ done:
 
 /* The first coefficient of m with |c| >= VMM_PARAMS_COEF_MAX (the parameter files' plausibility
    bound) or not finite, as "NAME = VALUE" into buf: 1; else 0. */
+/* The regressions' run weights of o into res->run_w (NULL: every sample 1, the default), from
+ * the smoothed runs' sample counts (after the trim). -1 with err. */
+static int run_weights(vmm_identify_result *res, const vmm_identify_opts *o, const char *const *names,
+                       vmm_err *err)
+{
+    size_t r, n = res->nruns, ntot = 0;
+    if (!o->run_weights && o->run_weight == VMM_OEM_RUN_WEIGHT_SAMPLES) return 0;
+    if (o->run_weight != VMM_OEM_RUN_WEIGHT_SAMPLES && o->run_weight != VMM_OEM_RUN_WEIGHT_EQUAL)
+        return vmm_err_set(err, "run weight %d: samples (0) or equal (1)", o->run_weight);
+    if (!(res->run_w = malloc(n * sizeof *res->run_w))) return vmm_err_set(err, "out of memory");
+    for (r = 0; r < n; r++) ntot += res->data[r].n;
+    for (r = 0; r < n; r++) {
+        double w = o->run_weights ? o->run_weights[r] : (double)ntot / ((double)n * (double)res->data[r].n);
+        if (!(w > 0) || !isfinite(w))
+            return vmm_err_set(err, "%s: run weight %g: must be a positive number", names[r], w);
+        res->run_w[r] = w;
+    }
+    return 0;
+}
+
 static int implausible_coef(char *buf, size_t size, const vmm_model *m)
 {
     int d;
@@ -1218,7 +1269,7 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
                  const char *const *names, size_t nruns, const vmm_identify_opts *o, vmm_err *err)
 {
     vmm_model init, fmodel, tmp, target;
-    vmm_regress_extra ex;
+    vmm_regress_extra ex, fex; /* the target's regressions; the filter model's (its run weights only) */
     char fdropped[256] = "", bad[96] = "";
     int need_thrust;
     vmm_lsq_result *treg = NULL;
@@ -1275,6 +1326,7 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
        fix those partners at 0 */
     ex.free_terms = o->kind == VMM_CUSTOM ? NULL : o->free_terms;
     ex.target = &target;
+    memset(&fex, 0, sizeof fex);
     for (pass = 1; pass <= o->passes; pass++) {
         const vmm_filter_settings *s = pass == 1 ? &o->first : &o->later;
         fmodel.rudder_delay =
@@ -1302,6 +1354,8 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
         }
         res->t_filter += vmm_wall_seconds() - t0;
         res->filter_model = fmodel;
+        if (pass == 1 && run_weights(res, o, names, err)) goto done;
+        ex.run_w = fex.run_w = res->run_w;
         t0 = vmm_wall_seconds();
         if (o->progress)
             fprintf(stderr, "pass %d/%d: regression (%s)\n", pass, o->passes,
@@ -1350,7 +1404,7 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
                 fmodel = res->model;
             } else if (regress_impl(&tmp, treg, NULL, NULL, NULL, ship, o->filter_kind, &init,
                                     o->thrust_source, res->data, nruns, o->rank_tol, 1, fdropped,
-                                    sizeof fdropped, NULL, &ws, err)) {
+                                    sizeof fdropped, res->run_w ? &fex : NULL, &ws, err)) {
                 snprintf(res->warning, sizeof res->warning,
                          "pass %d: the %s could not be identified for filtering (%.120s); filtering with the "
                          "%s instead",

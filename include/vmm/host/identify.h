@@ -132,6 +132,16 @@ typedef struct vmm_identify_opts {
     double oem_captive_weight;         /* the hybrid output error's captive weight W: test i of dof
                                      d weighted by W / sigma2_free,d (> 0); default NaN: the
                                      regression's captive_w[d] (see oem_captive) */
+    int run_weight;                    /* how the runs weigh in the regressions (the target's and
+                                     the filter model's, every pass; vmm_oem_run_weight values):
+                                     VMM_OEM_RUN_WEIGHT_SAMPLES (default) every sample 1, a run
+                                     by its length; VMM_OEM_RUN_WEIGHT_EQUAL every run alike:
+                                     the samples of run j weigh N / (R N_j) (N_j its samples
+                                     after the trim, N their total over the R runs: the weights
+                                     sum to N, so the captive rows' share and the residual
+                                     variances' scale stay) */
+    const double *run_weights;         /* NULL (default): as run_weight; else [nruns] the weight
+                                     of each sample of run j (> 0, finite), used as given */
 } vmm_identify_opts;
 
 /* Defaults above, covariances "wide", P0 from the initial-velocity error (VMM_P0_DATA),
@@ -179,6 +189,8 @@ typedef struct vmm_identify_result {
     vmm_oem_result oem;                /* the refinement (cost, iterations, per-span RMSE, covariance) */
     double *oem_rmse_start, *oem_rmse; /* [nruns] simulated position RMSE [m] per run, over its
                                      spans (segments), with the regression's model and refined */
+    double *run_w;                     /* [nruns] the regressions' weight of each sample of run j
+                                     (vmm_identify_opts.run_weight); NULL: 1 each (the default) */
 } vmm_identify_result;
 
 void vmm_identify_result_init(vmm_identify_result *r);
@@ -238,6 +250,12 @@ typedef struct vmm_regress_extra {
                                       + nYN) per sample); 0: 128 MiB. Past it each sample's
                                       forces and monomials are computed again where needed
                                       (the same bits, more time) */
+    const double *run_w;     /* NULL: every sample weight 1; else [nruns] the weight w_j > 0 of
+                                      each sample of data[j]: its rows scaled by sqrt(w_j), so
+                                      the normal equations, SSR, r2 and s2_free (sums over w_j
+                                      res^2 divided by sum w_j) are those of each sample given
+                                      w_j times (the standard errors' degrees of freedom stay
+                                      the row count) */
 } vmm_regress_extra;
 int vmm_identify_regress_x(vmm_model *model, vmm_lsq_result *reg, double *r2, size_t *nsamples, size_t *nslow,
                            const vmm_ship *ship, vmm_model_kind kind, const vmm_model *am_model,
