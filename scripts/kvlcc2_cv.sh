@@ -181,6 +181,20 @@ ev_ynrr_ynvv_psi10_oc30_eq|$EV --oem-psi-weight 10 --oem-captive-weight 30 --oem
 ev_ynrr_ynvv_psi5_oc30_r1|$EV --oem-psi-weight 5 --oem-captive-weight 30 --oem-r-weight 1 --terms "$EVB Yrr Nrr Yvv Nvv"
 ev_ynrr_ynvv_psi5_oc30_r3|$EV --oem-psi-weight 5 --oem-captive-weight 30 --oem-r-weight 3 --terms "$EVB Yrr Nrr Yvv Nvv"
 ev_ynrr_ynvv_psi5_oc30_r10|$EV --oem-psi-weight 5 --oem-captive-weight 30 --oem-r-weight 10 --terms "$EVB Yrr Nrr Yvv Nvv"
+# "The speed loss, the X terms and run weights in the regression" (docs/kvlcc2-study.md):
+# best.params' procedure with more X terms of the catalogue (the speed loss of the 10/10 zigzags)
+sg_xvvvv|$EV --oem-psi-weight 5 --oem-captive-weight 30 --terms "$EVB Yrr Nrr Yvv Nvv Xvvvv"
+sg_xvd_xrd|$EV --oem-psi-weight 5 --oem-captive-weight 30 --terms "$EVB Yrr Nrr Yvv Nvv Xvdelta Xrdelta"
+sg_xuvv_xurr|$EV --oem-psi-weight 5 --oem-captive-weight 30 --terms "$EVB Yrr Nrr Yvv Nvv Xuvv Xurr"
+sg_xvvvv_xrd|$EV --oem-psi-weight 5 --oem-captive-weight 30 --terms "$EVB Yrr Nrr Yvv Nvv Xvvvv Xrdelta"
+sg_xvvvv_reg|$EVR --terms "$EVB Yrr Nrr Yvv Nvv Xvvvv"
+sg_xuvv_xurr_reg|$EVR --terms "$EVB Yrr Nrr Yvv Nvv Xuvv Xurr"
+# run weights in the regression (--run-weight) too, with and without the output error's
+rw_eq_reg|$EVR --run-weight equal --terms "$EVB Yrr Nrr Yvv Nvv"
+rw_eq_both|$EV --oem-psi-weight 5 --oem-captive-weight 30 --run-weight equal --oem-run-weight equal --terms "$EVB Yrr Nrr Yvv Nvv"
+rw_eq_regw|$EV --oem-psi-weight 5 --oem-captive-weight 30 --run-weight equal --terms "$EVB Yrr Nrr Yvv Nvv"
+rw_eq_both_oc25|$EV --oem-psi-weight 5 --oem-captive-weight 25 --run-weight equal --oem-run-weight equal --terms "$EVB Yrr Nrr Yvv Nvv"
+rw_eq_both_oc20|$EV --oem-psi-weight 5 --oem-captive-weight 20 --run-weight equal --oem-run-weight equal --terms "$EVB Yrr Nrr Yvv Nvv"
 LIST
 }
 
