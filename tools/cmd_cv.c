@@ -52,7 +52,7 @@ const char vmm_help_cv[] =
     "      --acc-span T --rudder-delay T\n"
     "      --oem-prior-weight W --oem-segment T --oem-step T --oem-captive yes|no\n"
     "      --oem-free-masses LIST --oem-psi-weight F --oem-r-weight F --oem-captive-weight W\n"
-    "      --oem-run-weight samples|equal\n"
+    "      --oem-run-weight samples|equal --run-weight samples|equal\n"
     "      --oem-stability-min C --oem-stability-sigma S --threads N\n"
     "      (vmm help identify; the rudder delay also acts in the held-out replay and zigzag)\n"
     "      --replay-start first-row|smoothed  the replay's initial state: the held-out run's\n"
@@ -455,6 +455,7 @@ int vmm_cmd_cv(int argc, char **argv)
             {"--terms", OPT_LIST, &tl.terms, NULL, 0, 0, NULL},
             {"--add-terms", OPT_LIST, &tl.add, NULL, 0, 0, NULL},
             {"--threads", OPT_INT, &o.oem_threads, NULL, 1, 256, NULL},
+            {"--run-weight", OPT_CHOICE, &o.run_weight, NULL, 0, 0, "samples|equal"},
             {"--refit-wake", OPT_FLAG, &refit_wake, NULL, 0, 0, NULL},
             {"--replay-start", OPT_CHOICE, &start_k, NULL, 0, 0, "first-row|smoothed"},
             OPT_END};
