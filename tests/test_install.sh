@@ -25,6 +25,7 @@ export PKG_CONFIG_PATH=$p/lib/pkgconfig
 check "installed vmm --version" sh -c "'$p/bin/vmm' --version | grep -q '^vmm [0-9]*\.[0-9]*\.[0-9]*'"
 check "man -l vmm.1" sh -c "MANWIDTH=80 man -l '$p/share/man/man1/vmm.1' 2>/dev/null | grep -q 'vmm COMMAND'"
 check "a man page per command of vmm --help" sh -c "for c in \$('$p/bin/vmm' --help | sed -n 's/^vmm \([a-z][a-z-]*\) .*/\1/p' | grep -vx help); do test -f '$p/share/man/man1/vmm-'\$c.1 || { echo \"no man page vmm-\$c.1\"; exit 1; }; done"
+check "every installed C header has extern \"C\" guards" sh -c "grep -L '^extern \"C\" {' \$(find '$p/include' -name '*.h') > '$tmp/noguard'; test ! -s '$tmp/noguard' || { echo 'no extern \"C\" in:'; cat '$tmp/noguard'; exit 1; }"
 check "pkg-config --modversion vmm-host" sh -c "pkg-config --modversion vmm-host | grep -qx '[0-9]*\.[0-9]*\.[0-9]*'"
 core_c=$(pkg-config --cflags vmm) host_c=$(pkg-config --cflags vmm-host)
 core_l=$(pkg-config --libs vmm) host_l=$(pkg-config --libs vmm-host)

@@ -1,14 +1,18 @@
 // tests/cxx/consumer.cpp -- a C++ program using the installed vmm host library (through
 // pkg-config vmm-host or CMake's vmm::host): reads data/wpcc.ship, builds the semi-empirical
 // model (method.md sec. 6) and checks Yv, Nr and Xudot against the formulas evaluated here and
-// against the paper's table (x1000: Yv -9.713, Nr -1.719, Xudot 0.179). Exit 0 when they agree.
+// against the paper's table (x1000: Yv -9.713, Nr -1.719, Xudot 0.179); calls into the captive
+// and partial headers too (C linkage of every host header). Exit 0 when they agree.
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <string>
 
 #include "vmm/brix.h"
+#include "vmm/host/captive.h"
 #include "vmm/host/err.h"
 #include "vmm/host/io.h"
+#include "vmm/host/partial.h"
 #include "vmm/model.h"
 #include "vmm/version.h"
 
@@ -50,6 +54,15 @@ int main(int argc, char **argv)
     vmm_real *xudot = nullptr;
     ok &= vmm_model_added_mass(&xudot, &m, "Xudot") == VMM_OK && xudot;
     if (xudot) ok &= near("Xudot x1000 (paper)", 1000 * (double)*xudot, 0.179, 5e-4);
+    // C linkage: a captive table without its header line names the table; two residual sums add up
+    static vmm_captive cap;
+    const char bad[] = "1,2,3\n";
+    ok &=
+        vmm_captive_parse(&cap, bad, sizeof bad - 1, "cap.csv", &err) != 0 && std::strstr(err.msg, "cap.csv");
+    std::printf("%-22s %s\n", "captive parse error", err.msg);
+    vmm_partial_resid r1 = {{1, 2, 3}, {0, 0, 0}, {0, 0, 0}, 4}, r2 = {{0.5, 0, 0}, {0, 0, 0}, {0, 0, 0}, 6};
+    vmm_partial_resid_merge(&r1, &r2);
+    ok &= near("partial resid ssr X", r1.ssr[0], 1.5, 0) && r1.n == 10;
     std::printf("vmm %s (%d): %s\n", VMM_VERSION_STRING, VMM_VERSION_NUMBER,
                 ok ? "C++ consumer ok" : "FAILED");
     return ok ? 0 : 1;

@@ -29,6 +29,10 @@
 #include "vmm/invdyn.h"
 #include "vmm/host/err.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #define VMM_CAPTIVE_MAX 512 /* tests per table */
 
 typedef struct vmm_captive_row {
@@ -95,5 +99,9 @@ int vmm_captive_ident_add(vmm_invdyn_reg *id, const vmm_captive *c, size_t i, co
  * the regression labels (force minus fixed and tied terms) into lab[3] (may be NULL). */
 int vmm_captive_residual(double *res, double *lab, const vmm_captive *c, size_t i, const vmm_system *sys,
                          vmm_captive_thrust src, vmm_err *err);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

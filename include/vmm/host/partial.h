@@ -33,6 +33,10 @@
 #include "vmm/host/identify.h"
 #include "vmm/host/oem.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /* The template of one regression: the model with its structural and dropped terms fixed, and the
  * feature layout of its three accumulators (reg.acc are empty). */
 typedef struct vmm_partial_setup {
@@ -182,5 +186,9 @@ int vmm_oem_fit_next(vmm_oem_fit *f, vmm_err *err);
 /* At VMM_OEM_NEED_DONE: the result as vmm_oem_refine's (res's previous arrays freed; nruns
  * spans; seconds 0). -1 with err: the Gauss-Newton matrix not positive definite. */
 int vmm_oem_fit_result(vmm_oem_result *res, const vmm_oem_fit *f, vmm_err *err);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif
