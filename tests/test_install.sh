@@ -43,6 +43,10 @@ needs() { readelf -d "$1" | grep -q "NEEDED.*$2"; }
 check "shared C program needs libvmm.so.MAJOR" needs "$b/c_shared" 'libvmm\.so\.[0-9]'
 check "shared C++ program needs libvmm_host.so.MAJOR" needs "$b/cxx_shared" 'libvmm_host\.so\.[0-9]'
 check "static C++ program needs no libvmm" sh -c "! readelf -d '$b/cxx_static' | grep -q 'NEEDED.*libvmm'"
+# the README's run-time path for a prefix the loader does not search: -rpath from pkg-config's libdir
+rpath="-Wl,-rpath,$(pkg-config --variable=libdir vmm-host)"
+check "c++ consumer.cpp, pkg-config vmm-host, shared, -rpath libdir" c++ -std=c++11 -Wall -Werror $host_c -o "$b/cxx_rpath" tests/cxx/consumer.cpp $host_l "$rpath"
+check "run cxx_rpath without LD_LIBRARY_PATH" env -u LD_LIBRARY_PATH "$b/cxx_rpath" data/wpcc.ship
 for x in c_shared c_static; do check "run $x" env LD_LIBRARY_PATH="$p/lib" "$b/$x"; done
 for x in cxx_shared cxx_static; do check "run $x" env LD_LIBRARY_PATH="$p/lib" "$b/$x" data/wpcc.ship; done
 # the host API example against the installed tree; its turning circle is vmm predict's on the
