@@ -65,6 +65,23 @@ def test_shapes_raise_value_error(ship, truth):
         vmm.filter(ship, truth, t, np.zeros((10, 3)), np.zeros(10))
 
 
+@pytest.mark.parametrize("spec", ["turning", "turning:", "turning:35x", "turning:95", "zigzag:10",
+                                  "zigzag:10/abc", "zigzag:abc", "zigzag:20/0", "foo:1"])
+def test_bad_manoeuvre_as_cli(cli, root, ship, truth, spec):
+    """A manoeuvre the CLI refuses raises UsageError with the CLI's message (never a default)."""
+    p = cli("predict", "--ship", os.path.join(root, "data", "wpcc.ship"), "--params",
+            os.path.join(root, "data", "wpcc_mavmm.params"), "--manoeuvre", spec, check=False)
+    assert p.returncode == 2, p.stderr
+    for call in (vmm.predict, vmm.simulate):
+        with pytest.raises(vmm.UsageError) as ei:
+            call(ship, truth, spec)
+        assert str(ei.value) and str(ei.value) in p.stderr
+    with pytest.raises(vmm.UsageError, match="manoeuvre 35"):
+        vmm.predict(ship, truth, 35)  # type: ignore[arg-type]
+    with pytest.raises(vmm.UsageError, match="replay=Run"):
+        vmm.simulate(ship, truth, "replay")
+
+
 def test_partials_merge_and_pickle(ship, runs):
     """Per-run partials, pickled and merged, solve to the joined accumulation's coefficients."""
     init = vmm.brix(ship)

@@ -160,6 +160,7 @@ typedef struct {
     const vmm_run *replay; const char *replay_name; ...;
 } vmm_manoeuvre;
 void vmm_manoeuvre_default(vmm_manoeuvre *m, const vmm_ship *ship);
+int vmm_manoeuvre_parse(vmm_manoeuvre *m, vmm_run *replay_run, const char *spec, vmm_err *err);
 typedef enum { VMM_IMO_NONE, VMM_IMO_PASS, VMM_IMO_FAIL, ... } vmm_imo_verdict;
 typedef struct {
     int is_zigzag; double rudder_deg, trigger_deg, advance, transfer, tactical_diameter, t90, t180,

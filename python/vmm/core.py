@@ -403,17 +403,13 @@ def _manoeuvre(ship: Ship, manoeuvre: str, speed: Optional[float], thrust: Optio
     m = ffi.new("vmm_manoeuvre *")
     lib.vmm_manoeuvre_default(m, ship._c)
     keep: List[Any] = []
+    if not isinstance(manoeuvre, str):
+        raise UsageError("manoeuvre %r: a string, turning:A, zigzag:A/B or replay:FILE" % (manoeuvre,))
     kind, _, arg = manoeuvre.partition(":")
     deg = math.pi / 180
-    if kind == "turning":
-        m.kind = lib.VMM_MAN_TURNING
-        m.rudder = float(arg or 35) * deg
-    elif kind == "zigzag":
-        a, _, b = (arg or "10/10").partition("/")
-        m.kind = lib.VMM_MAN_ZIGZAG
-        m.rudder = float(a) * deg
-        m.trigger = float(b or a) * deg
-    elif kind == "replay":
+    if kind == "replay":
+        if replay is None and not arg:
+            raise UsageError("manoeuvre %r: expected replay:RUN.csv or replay=Run" % manoeuvre)
         r = _as_run(replay if replay is not None else arg)
         keep.append(r)
         m.kind = lib.VMM_MAN_REPLAY
@@ -422,7 +418,10 @@ def _manoeuvre(ship: Ship, manoeuvre: str, speed: Optional[float], thrust: Optio
         keep.append(nm)
         m.replay_name = nm
     else:
-        raise UsageError("manoeuvre %r: turning:A, zigzag:A/B or replay:FILE" % manoeuvre)
+        # turning:A and zigzag:A/B as the CLI reads them (vmm_manoeuvre_parse: its checks, its messages)
+        err = _new_err()
+        if lib.vmm_manoeuvre_parse(m, ffi.NULL, manoeuvre.encode(), err) != 0:
+            raise UsageError(ffi.string(err.msg).decode("utf-8", "replace"))
     if speed is not None:
         m.speed = speed
     if rudder_rate is not None:
