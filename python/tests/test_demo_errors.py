@@ -82,6 +82,32 @@ def test_bad_manoeuvre_as_cli(cli, root, ship, truth, spec):
         vmm.simulate(ship, truth, "replay")
 
 
+def test_bad_options_raise_usage_error(ship, truth, runs):
+    """A misspelt or mistyped setting or option names itself in a UsageError (a ValueError)."""
+    t = np.arange(10) * 0.1
+    z, d, th = np.zeros((10, 3)), np.zeros(10), np.zeros(10)
+    with pytest.raises(vmm.UsageError, match="filter setting 'gatee': one of q_u"):
+        vmm.filter(ship, truth, t, z, d, th, gatee=3.0)
+    with pytest.raises(vmm.UsageError, match="filter setting gate='x'"):
+        vmm.filter(ship, truth, t, z, d, th, gate="x")
+    with pytest.raises(vmm.UsageError, match="p0 'datum': one of method, data"):
+        vmm.filter(ship, truth, t, z, d, th, p0="datum")
+    with pytest.raises(vmm.UsageError, match="thrust_source 'revs': one of given, rev"):
+        vmm.filter(ship, truth, t, z, d, th, thrust_source="revs")
+    with pytest.raises(vmm.UsageError, match="later filter setting 'q_w'"):
+        vmm.identify(ship, runs[:1], later={"q_w": 1.0})
+    with pytest.raises(vmm.UsageError, match="xudot_sign 'negative'"):
+        vmm.identify(ship, runs[:1], xudot_sign="negative")
+    with pytest.raises(vmm.UsageError, match="identify option passes='two'"):
+        vmm.identify(ship, runs[:1], passes="two")
+    with pytest.raises(vmm.UsageError, match="xudot_sign 'neg'"):
+        vmm.brix(ship, "neg")
+    f = vmm.dynamics(ship, truth)
+    with pytest.raises(vmm.UsageError, match=r"x: 4 values, expected 6"):
+        f([0.0, 0.0, 0.0, 1.0], 0.0, 10.0)
+    assert f([0.0, 0.0, 0.0, 1.0, 0.0, 0.0], 0.0, 10.0).shape == (6,)
+
+
 def test_partials_merge_and_pickle(ship, runs):
     """Per-run partials, pickled and merged, solve to the joined accumulation's coefficients."""
     init = vmm.brix(ship)

@@ -10,8 +10,9 @@ from typing import Any, Callable, Dict, Iterable, List, Optional, Sequence, Tupl
 import numpy as np
 
 from ._vmm import ffi, lib
-from .core import (CData, FloatArray, Model, PathLike, Run, Ship, _as_run, _check, _dptr, _f64, _kind, _new_err,
-                   _status, _system, brix, KINDS)
+from .core import (CData, FloatArray, Model, PathLike, Run, Ship, _as_run, _check, _choice, _dptr, _f64, _kind,
+                   _new_err, _set_filter_settings, _setfield, _status, _system, brix, KINDS, THRUST_SOURCES,
+                   XUDOT_SIGNS)
 from .errors import Error, UsageError
 
 _OPT_NAMES = ("kind", "filter_kind", "passes", "initial", "xudot_sign", "thrust_source", "preset", "first",
@@ -32,20 +33,16 @@ def identify_options(ship: Ship, *, kind: Union[str, int] = "mavmm", filter_kind
     err = _new_err()
     if preset is not None:
         _check(lib.vmm_identify_opts_ship_preset(o, preset.encode(), err), err)
-    o.kind, o.filter_kind, o.passes = _kind(kind), _kind(filter_kind), passes
-    o.xudot_sign = {"published": 0, "physical": 1}[xudot_sign]
-    o.thrust_source = {"given": 0, "rev": 1}[thrust_source]
-    for dst, vals in ((o.first, first), (o.later, later)):
-        for k, v in (vals or {}).items():
-            setattr(dst, k, v)
-    if rank_tol is not None:
-        o.rank_tol = rank_tol
-    if trim is not None:
-        o.trim = trim
-    if acc_span is not None:
-        o.acc_span = acc_span
-    if oem_max_iter is not None:
-        o.oem_max_iter = oem_max_iter
+    o.kind, o.filter_kind = _kind(kind), _kind(filter_kind)
+    _setfield(o, "passes", passes, "identify option")
+    o.xudot_sign = _choice(xudot_sign, XUDOT_SIGNS, "xudot_sign")
+    o.thrust_source = _choice(thrust_source, THRUST_SOURCES, "thrust_source")
+    _set_filter_settings(o.first, first or {}, "first filter setting")
+    _set_filter_settings(o.later, later or {}, "later filter setting")
+    for name, value in (("rank_tol", rank_tol), ("trim", trim), ("acc_span", acc_span),
+                        ("oem_max_iter", oem_max_iter)):
+        if value is not None:
+            _setfield(o, name, value, "identify option")
     o.progress, o.drop_collinear, o.output_error = int(progress), int(drop_collinear), int(output_error)
     keep = None
     if initial is not None:
@@ -222,7 +219,7 @@ def _setup_cached(key: Tuple[Any, ...]) -> CData:
 
 def _setup(ship: Ship, kind: Union[str, int], am_model: Model, thrust_source: str = "given") -> CData:
     key = (bytes(ffi.buffer(ship._c)), _kind(kind), tuple(am_model.added_masses().values()),
-           {"given": 0, "rev": 1}[thrust_source])
+           _choice(thrust_source, THRUST_SOURCES, "thrust_source"))
     return _setup_cached(key)
 
 
@@ -264,7 +261,7 @@ class Residuals:
 
 def _key(ship: Ship, kind: Union[str, int], am_model: Model, thrust_source: str = "given") -> Tuple[Any, ...]:
     return (bytes(ffi.buffer(ship._c)), _kind(kind), tuple(am_model.added_masses().values()),
-            {"given": 0, "rev": 1}[thrust_source])
+            _choice(thrust_source, THRUST_SOURCES, "thrust_source"))
 
 
 def accumulate(ship: Ship, smoothed: Smoothed, kind: Union[str, int] = "mavmm", am_model: Optional[Model] = None,
@@ -466,8 +463,8 @@ def oem_partial(ship: Ship, start: Model, span: OemSpan, params: Optional[FloatA
     err = _new_err()
     p = ffi.NULL if params is None else _dptr(_f64(params, "params", 1))
     sp = span._c()
-    _check(lib.vmm_oem_partial_run(q._c, ship._c, start._c, {"given": 0, "rev": 1}[thrust_source], sp, p,
-                                   int(normal), opts, err), err, span.name)
+    src = _choice(thrust_source, THRUST_SOURCES, "thrust_source")
+    _check(lib.vmm_oem_partial_run(q._c, ship._c, start._c, src, sp, p, int(normal), opts, err), err, span.name)
     return q
 
 

@@ -52,6 +52,38 @@ def _kind(kind: Union[str, int]) -> int:
     return int(kind)
 
 
+def _choice(value: Any, table: Dict[str, int], what: str) -> int:
+    """table[value]; UsageError naming what and the choices otherwise."""
+    try:
+        return table[value]
+    except (KeyError, TypeError):
+        raise UsageError("%s %r: one of %s" % (what, value, ", ".join(table))) from None
+
+
+THRUST_SOURCES = {"given": 0, "rev": 1}
+XUDOT_SIGNS = {"published": 0, "physical": 1}
+FILTER_SETTINGS = ("q_u", "q_v", "q_r", "e_pos", "e_psi", "h", "gate", "rk4", "forward_only", "n_init", "p0",
+                   "keep_cov")
+
+
+def _setfield(dst: CData, name: str, value: Any, what: str) -> None:
+    """dst.name = value; UsageError naming what and name when the C field cannot take the value."""
+    try:
+        setattr(dst, name, value)
+    except (TypeError, OverflowError, ValueError) as e:
+        raise UsageError("%s %s=%r: %s" % (what, name, value, e)) from None
+
+
+def _set_filter_settings(s: CData, values: Dict[str, Any], what: str = "filter setting") -> None:
+    """The named fields of a vmm_filter_settings (FILTER_SETTINGS; p0 "method" or "data")."""
+    for k, v in values.items():
+        if k not in FILTER_SETTINGS:
+            raise UsageError("%s %r: one of %s" % (what, k, " ".join(FILTER_SETTINGS)))
+        if k == "p0" and isinstance(v, str):
+            v = _choice(v, {"method": 0, "data": 1}, "%s p0" % what)
+        _setfield(s, k, v, what)
+
+
 def _b(path: PathLike) -> bytes:
     return os.fsencode(os.fspath(path))
 
@@ -255,7 +287,7 @@ def _model_from_state(ship: Ship, st: Dict[str, Any]) -> Model:
 def brix(ship: Ship, xudot_sign: str = "published") -> Model:
     """The semi-empirical LVMM of the method's sec. 6 (Brix)."""
     m = Model("lvmm", ship)
-    sign = {"published": 0, "physical": 1}[xudot_sign]
+    sign = _choice(xudot_sign, XUDOT_SIGNS, "xudot_sign")
     _status(lib.vmm_brix(m._c, ship._c, sign), "brix")
     return m
 
@@ -393,7 +425,8 @@ def _metrics(c: CData) -> Metrics:
 
 def _system(ship: Ship, model: Model, thrust_source: str = "given") -> CData:
     sys = ffi.new("vmm_system *")
-    _status(lib.vmm_system_init(sys, ship._c, model._c, {"given": 0, "rev": 1}[thrust_source]), "system")
+    src = _choice(thrust_source, THRUST_SOURCES, "thrust_source")
+    _status(lib.vmm_system_init(sys, ship._c, model._c, src), "system")
     return sys
 
 
@@ -512,10 +545,7 @@ def filter_settings(preset: Optional[str] = None, **values: Any) -> CData:
     """A vmm_filter_settings (q_u, q_v, q_r, e_pos, e_psi, h, gate, rk4, forward_only, n_init)."""
     s = ffi.new("vmm_filter_settings *")
     lib.vmm_filter_settings_default(s)
-    for k, v in values.items():
-        if k == "p0":
-            v = {"method": 0, "data": 1}[v] if isinstance(v, str) else v
-        setattr(s, k, v)
+    _set_filter_settings(s, values)
     err = _new_err()
     _check(lib.vmm_filter_settings_check(s, err), err)
     return s
@@ -584,6 +614,8 @@ class Dynamics:
 
     def __call__(self, x: Sequence[float], delta: float, thrust: float = float("nan"),
                  rev: float = float("nan")) -> FloatArray:
+        if len(x) != 6:
+            raise UsageError("x: %d values, expected 6 (x0 y0 psi u v r)" % len(x))
         for i in range(6):
             self._x[i] = x[i]
         self._u.delta, self._u.thrust, self._u.rev = delta, thrust, rev
