@@ -108,6 +108,31 @@ def test_bad_options_raise_usage_error(ship, truth, runs):
     assert f([0.0, 0.0, 0.0, 1.0, 0.0, 0.0], 0.0, 10.0).shape == (6,)
 
 
+def test_non_finite_and_implausible_values_named(ship):
+    """A NaN, inf or text for a ship field, coefficient or added mass is refused where it is set,
+    naming it; an implausible ship names the field of vmm_ship_plausible's first broken bound."""
+    d = ship.to_dict()
+    assert vmm.Ship(**d).to_dict() == d
+    with pytest.raises(vmm.UsageError, match="ship field 'L': nan is not finite"):
+        vmm.Ship(**dict(d, L=float("nan")))
+    with pytest.raises(vmm.UsageError, match="ship field 'kt': inf is not finite"):
+        vmm.Ship(**dict(d, kt=[0.0, float("inf"), 0.0]))
+    with pytest.raises(vmm.UsageError, match="ship field 'B': 'wide' is not a number"):
+        vmm.Ship(**dict(d, B="wide"))
+    with pytest.raises(vmm.UsageError, match=r"ship field 'm': implausible: m / \(rho volume\) = 4.41") as ei:
+        vmm.Ship(**dict(d, m=4.41 * d["rho"] * d["volume"]))
+    assert ei.value.field == "m"
+    with pytest.raises(vmm.UsageError, match="ship: invalid value .*CB <= 1"):
+        vmm.Ship(**dict(d, CB=1.5))
+    with pytest.raises(vmm.UsageError, match="coefficient 'Xu': nan is not finite"):
+        vmm.Model("mavmm", ship, Xu=float("nan"))
+    m = vmm.Model("mavmm", ship)
+    with pytest.raises(vmm.UsageError, match="added mass 'Nrdot': -inf is not finite"):
+        m["Nrdot"] = float("-inf")
+    m["Yv"] = -0.02
+    assert m["Yv"] == -0.02
+
+
 def test_partials_merge_and_pickle(ship, runs):
     """Per-run partials, pickled and merged, solve to the joined accumulation's coefficients."""
     init = vmm.brix(ship)

@@ -6,7 +6,7 @@ typedef double vmm_real;
 #define VMM_NX ...
 #define VMM_NV ...
 #define VMM_NAME_MAX ...
-typedef enum { VMM_OK = 0, ... } vmm_status;
+typedef enum { VMM_OK = 0, VMM_EINVAL, VMM_ERANGE, ... } vmm_status;
 const char *vmm_status_str(vmm_status st);
 
 typedef struct { char msg[1024]; long sample; ...; } vmm_err;
@@ -20,6 +20,8 @@ typedef struct {
     ...;
 } vmm_ship;
 vmm_status vmm_ship_check(const vmm_ship *ship);
+typedef struct { const char *field; const char *ratio; vmm_real value, lo, hi; ...; } vmm_ship_issue;
+vmm_status vmm_ship_plausible(const vmm_ship *ship, vmm_ship_issue *issue);
 
 typedef enum { VMM_LVMM, VMM_AVMM, VMM_MAVMM, ... } vmm_model_kind;
 typedef enum { VMM_DOF_X, VMM_DOF_Y, VMM_DOF_N, ... } vmm_dof;

@@ -74,6 +74,17 @@ def _setfield(dst: CData, name: str, value: Any, what: str) -> None:
         raise UsageError("%s %s=%r: %s" % (what, name, value, e)) from None
 
 
+def _finite(value: Any, what: str) -> float:
+    """float(value), finite; UsageError naming what otherwise."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise UsageError("%s: %r is not a number" % (what, value)) from None
+    if not math.isfinite(v):
+        raise UsageError("%s: %r is not finite" % (what, v))
+    return v
+
+
 def _set_filter_settings(s: CData, values: Dict[str, Any], what: str = "filter setting") -> None:
     """The named fields of a vmm_filter_settings (FILTER_SETTINGS; p0 "method" or "data")."""
     for k, v in values.items():
@@ -113,7 +124,17 @@ class Ship:
         for k, v in values.items():
             self[k] = v
         if values:
-            _status(lib.vmm_ship_check(self._c), "ship")
+            st = lib.vmm_ship_check(self._c)
+            issue = ffi.new("vmm_ship_issue *")
+            if st == lib.VMM_ERANGE and lib.vmm_ship_plausible(self._c, issue) != lib.VMM_OK:
+                raise UsageError("ship field '%s': implausible: %s = %.6g, the plausible range is [%g, %g]" % (
+                    ffi.string(issue.field).decode(), ffi.string(issue.ratio).decode(), issue.value, issue.lo,
+                    issue.hi), field=ffi.string(issue.field).decode())
+            if st == lib.VMM_EINVAL:
+                raise UsageError("ship: invalid value (vmm_ship_check: L, B, T, CB <= 1, volume, m, I_z, rho, "
+                                 "lambda > 0; n_prop >= 0; tdf < 1; speed, rudder_rate >= 0; x_r != 0; with "
+                                 "has_propeller: n_prop >= 1, D > 0, 0 <= w_p0 < 1)")
+            _status(st, "ship")
 
     @classmethod
     def read(cls, path: PathLike) -> "Ship":
@@ -142,9 +163,11 @@ class Ship:
             if len(vals) != len(arr):
                 raise UsageError("ship field %r: %d values expected" % (k, len(arr)))
             for i, x in enumerate(vals):
-                arr[i] = float(x)
+                arr[i] = _finite(x, "ship field %r" % k)
+        elif k in ("n_prop", "has_propeller"):
+            _setfield(self._c, k, v, "ship field")
         else:
-            setattr(self._c, k, v)
+            setattr(self._c, k, _finite(v, "ship field %r" % k))
 
     def __getattr__(self, k: str) -> Any:
         if k.startswith("_") or k not in SHIP_FIELDS:
@@ -246,11 +269,11 @@ class Model:
 
     def __setitem__(self, name: str, value: float) -> None:
         if name in ADDED_MASSES:
-            setattr(self._c, name, float(value))
+            setattr(self._c, name, _finite(value, "added mass %r" % name))
             return
         for n, d, k in self._terms():
             if n == name:
-                self._arrays(d)[0][k] = float(value)
+                self._arrays(d)[0][k] = _finite(value, "coefficient %r" % name)
                 return
         raise UsageError("coefficient %r: not a term of the %s model" % (name, self.kind))
 
