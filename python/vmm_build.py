@@ -39,6 +39,7 @@ GLUE = r"""
 #include "vmm/host/manoeuvre.h"
 #include "vmm/host/metrics.h"
 #include "vmm/host/montecarlo.h"
+#include "vmm/host/version.h"
 /* vmm_filter_run with the ship model's dynamics (vmm_system_f) */
 static int vmm_py_filter_run(vmm_filter_result *res, const double *t, const double *z,
                              const vmm_controls *c, size_t n, const vmm_system *sys,
@@ -48,7 +49,9 @@ static int vmm_py_filter_run(vmm_filter_result *res, const double *t, const doub
 }
 """
 
-CFLAGS = ["-std=c99", "-O2", "-fPIC", "-Wno-unused-function", "-Wno-format-truncation"]
+# an undeclared function (a cdef whose header GLUE lacks) would be called as returning int: an error
+CFLAGS = ["-std=c99", "-O2", "-fPIC", "-Wno-unused-function", "-Wno-format-truncation",
+          "-Werror=implicit-function-declaration"]
 INCLUDES = [os.path.join(ROOT, "include"), "/usr/include/suitesparse"]
 MACROS = [("_POSIX_C_SOURCE", "200809L"), ("_DEFAULT_SOURCE", None)]
 

@@ -127,3 +127,12 @@ def test_monte_carlo_equals_cli(cli, runs, ship, tmp_path, root):
     assert keys
     for k in keys:
         assert got[k] == pytest.approx(ref[k], rel=5e-6), k
+
+
+def test_version_is_the_cli_s(cli):
+    """vmm.__version__ and the installed distribution's version are the C library's, as
+    `vmm --version` prints it ("vmm 0.9.0 (git ...)")."""
+    from importlib.metadata import version
+    want = cli("--version").stdout.split()[1]
+    assert vmm.__version__ == want
+    assert version("vmm") == want

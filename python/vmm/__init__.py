@@ -15,6 +15,7 @@ arguments and array shapes)."""
 from .errors import Error, FileError, ParseError, UsageError, ComputeError
 from .core import (Ship, Model, Run, Metrics, Dynamics, brix, simulate, predict, monte_carlo, filter,
                    filter_settings, dynamics, KINDS)
+from ._vmm import ffi as _ffi, lib as _lib
 from ._identify import (identify, identify_options, IdentifyResult, Regression, Smoothed, Partial,
                        Residuals, smooth, accumulate, merge, residuals, merge_residuals, solve, finish,
                        OemSpan, OemPartial, OemFit, oem_options, oem_partial, oem_run)
@@ -24,4 +25,7 @@ __all__ = ["Error", "FileError", "ParseError", "UsageError", "ComputeError", "Sh
            "identify", "identify_options", "IdentifyResult", "Regression", "Smoothed", "Partial",
            "Residuals", "smooth", "accumulate", "merge", "residuals", "merge_residuals", "solve",
            "finish", "KINDS", "Dynamics", "OemSpan", "OemPartial", "OemFit", "oem_options", "oem_partial",
-           "oem_run"]
+           "oem_run", "__version__"]
+
+#: the version of the C library compiled in ("MAJOR.MINOR.PATCH", vmm_version(); = vmm --version's)
+__version__: str = _ffi.string(_lib.vmm_version()).decode().split()[0]

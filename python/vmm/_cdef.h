@@ -8,6 +8,7 @@ typedef double vmm_real;
 #define VMM_NAME_MAX ...
 typedef enum { VMM_OK = 0, VMM_EINVAL, VMM_ERANGE, ... } vmm_status;
 const char *vmm_status_str(vmm_status st);
+const char *vmm_version(void);
 
 typedef struct { char msg[1024]; long sample; ...; } vmm_err;
 
