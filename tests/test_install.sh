@@ -26,6 +26,9 @@ check "installed vmm --version" sh -c "'$p/bin/vmm' --version | grep -q '^vmm [0
 check "man -l vmm.1" sh -c "MANWIDTH=80 man -l '$p/share/man/man1/vmm.1' 2>/dev/null | grep -q 'vmm COMMAND'"
 check "a man page per command of vmm --help" sh -c "for c in \$('$p/bin/vmm' --help | sed -n 's/^vmm \([a-z][a-z-]*\) .*/\1/p' | grep -vx help); do test -f '$p/share/man/man1/vmm-'\$c.1 || { echo \"no man page vmm-\$c.1\"; exit 1; }; done"
 check "every installed C header has extern \"C\" guards" sh -c "grep -L '^extern \"C\" {' \$(find '$p/include' -name '*.h') > '$tmp/noguard'; test ! -s '$tmp/noguard' || { echo 'no extern \"C\" in:'; cat '$tmp/noguard'; exit 1; }"
+check "the installed Python LCM types with PYTHONPATH (README): encode and decode a measurement" env \
+    PYTHONPATH="$p/lib/python3/dist-packages" /usr/bin/python3 -c \
+    'from vmm import measurement_t; m = measurement_t(); m.utime = 42; assert measurement_t.decode(m.encode()).utime == 42'
 check "pkg-config --modversion vmm-host" sh -c "pkg-config --modversion vmm-host | grep -qx '[0-9]*\.[0-9]*\.[0-9]*'"
 core_c=$(pkg-config --cflags vmm) host_c=$(pkg-config --cflags vmm-host)
 core_l=$(pkg-config --libs vmm) host_l=$(pkg-config --libs vmm-host)
