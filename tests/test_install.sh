@@ -55,8 +55,10 @@ for x in cxx_shared cxx_static; do check "run $x" env LD_LIBRARY_PATH="$p/lib" "
 # the host API example against the installed tree; its turning circle is vmm predict's on the
 # parameter file it wrote
 runs="data/wpcc_sim/zigzag_10_10.csv data/wpcc_sim/zigzag_-10_10.csv data/wpcc_sim/zigzag_20_20.csv data/wpcc_sim/zigzag_-20_20.csv data/wpcc_sim/pullout_20.csv"
-check "cc examples/host/identify_predict.c, pkg-config vmm-host" cc -std=c99 -Wall -Werror $host_c \
-    -o "$b/example" examples/host/identify_predict.c $host_l
+# its head comment's build line as written, with this prefix for $HOME/.local
+excmd=$(sed -n '/^ \*   cc -std=c99/,/pkg-config/p' examples/host/identify_predict.c | sed -e 's/^ \*  *//' -e 's/\\$//' |
+    tr '\n' ' ' | sed -e "s|\$HOME/.local|$p|g" -e "s|-o identify_predict |-o '$b/example' |")
+check "cc examples/host/identify_predict.c as its head comment says ($excmd)" sh -c "$excmd -Wall -Werror"
 # shellcheck disable=SC2086
 check "run the host example (identify from data/wpcc_sim, predict)" sh -c \
     "LD_LIBRARY_PATH='$p/lib' '$b/example' data/wpcc.ship '$tmp/ex.params' $runs > '$tmp/ex.txt'"

@@ -4,10 +4,11 @@
  * predict the 35 deg turning circle with it.
  *
  *   make install PREFIX=$HOME/.local
- *   cc -std=c99 $(PKG_CONFIG_PATH=$HOME/.local/lib/pkgconfig pkg-config --cflags --libs vmm-host) \
- *       -o identify_predict examples/host/identify_predict.c
+ *   cc -std=c99 -o identify_predict examples/host/identify_predict.c \
+ *       $(PKG_CONFIG_PATH=$HOME/.local/lib/pkgconfig pkg-config --cflags --libs vmm-host)
  *   LD_LIBRARY_PATH=$HOME/.local/lib ./identify_predict data/wpcc.ship out.params RUN.csv...
- * (or `make examples/host` in the source tree: build/examples/identify_predict). */
+ * (the libraries after the source: the linker takes from a library only what the objects
+ * before it need; or `make examples-host` in the source tree: build/examples/identify_predict). */
 #include <stdio.h>
 #include <stdlib.h>
 
