@@ -133,6 +133,30 @@ def test_non_finite_and_implausible_values_named(ship):
     assert m["Yv"] == -0.02
 
 
+def test_run_data_outlives_its_run(root, tmp_path):
+    """Run.read(p).data (the Run itself not kept) stays the file's values after the Run object is
+    gone and its memory could be reused; run in a child: a dangling view used to crash."""
+    path = os.path.join(root, "data", "wpcc_sim", "zigzag_10_10.csv")
+    code = """
+import gc, sys, numpy as np, vmm
+d = vmm.Run.read(sys.argv[1]).data
+col = vmm.Run.read(sys.argv[1])["psi"]
+gc.collect()
+junk = [vmm.Run.read(sys.argv[1]) for _ in range(4)]
+del junk
+gc.collect()
+filler = [np.full(10**5, 7.0) for _ in range(20)]
+ref = np.loadtxt(sys.argv[1], delimiter=",", skiprows=1)
+names = open(sys.argv[1]).readline().strip().split(",")
+assert d.shape == ref.shape, (d.shape, ref.shape)
+assert np.array_equal(d, ref), "the view changed"
+assert np.array_equal(col, ref[:, names.index("psi")])
+print("ok")
+"""
+    p = subprocess.run([sys.executable, "-c", code, path], capture_output=True, text=True)
+    assert p.returncode == 0 and p.stdout.strip() == "ok", (p.returncode, p.stdout, p.stderr)
+
+
 def test_partials_merge_and_pickle(ship, runs):
     """Per-run partials, pickled and merged, solve to the joined accumulation's coefficients."""
     init = vmm.brix(ship)

@@ -376,11 +376,12 @@ class Run:
 
     @property
     def data(self) -> FloatArray:
-        """(n, ncol) float64 view of the C data (no copy; valid while the Run lives)."""
+        """(n, ncol) float64 view of the C data (no copy). The view holds the Run: the C buffer
+        lives as long as the view does (`Run.read(p).data` is safe)."""
         n, k = self._c.n, self._c.ncol
         if n == 0:
             return np.zeros((0, k))
-        return np.frombuffer(ffi.buffer(self._c.data, n * k * 8), dtype=np.float64).reshape(n, k)
+        return np.asarray(_RunView(self, int(n), int(k)))
 
     def __len__(self) -> int:
         return int(self._c.n)
@@ -400,6 +401,16 @@ class Run:
 
     def __reduce__(self) -> Tuple[Any, ...]:
         return (_run_from_state, (self.data.copy(), self.columns, self.path))
+
+
+class _RunView:
+    """The base of Run.data: numpy's array interface over the C buffer, holding the Run (so that
+    vmm_run_free runs only after the last view is gone)."""
+
+    def __init__(self, run: Run, n: int, k: int) -> None:
+        self.run = run
+        self.__array_interface__ = {"shape": (n, k), "typestr": "<f8", "version": 3,
+                                    "data": (int(ffi.cast("uintptr_t", run._c.data)), False)}
 
 
 def _run_from_state(data: FloatArray, names: List[str], path: Optional[str]) -> Run:
