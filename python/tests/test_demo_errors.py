@@ -108,6 +108,19 @@ def test_bad_options_raise_usage_error(ship, truth, runs):
     assert f([0.0, 0.0, 0.0, 1.0, 0.0, 0.0], 0.0, 10.0).shape == (6,)
 
 
+@pytest.mark.parametrize("kw,msg", [
+    (dict(dt=0.0), "dt 0.0: must be > 0"), (dict(dt=float("nan")), "dt: nan is not finite"),
+    (dict(dt=-0.1), "dt -0.1: must be > 0"), (dict(duration=float("inf")), "duration: inf is not finite"),
+    (dict(duration=0.0), "duration 0.0: must be > 0"), (dict(rtol=1.5), r"rtol 1.5: must be > 0 and < 1"),
+    (dict(atol=-1e-9), "atol -1e-09: must be > 0"), (dict(integrator="euler"), "integrator 'euler': one of cvode, rk4"),
+])
+def test_bad_simulation_options(ship, truth, kw, msg):
+    """The simulation options the CLI refuses raise a UsageError instead of silently taking the
+    C library's default (which a value <= 0 or NaN selects there)."""
+    with pytest.raises(vmm.UsageError, match=msg):
+        vmm.simulate(ship, truth, "turning:35", **kw)
+
+
 def test_non_finite_and_implausible_values_named(ship):
     """A NaN, inf or text for a ship field, coefficient or added mass is refused where it is set,
     naming it; an implausible ship names the field of vmm_ship_plausible's first broken bound."""

@@ -464,12 +464,22 @@ def _system(ship: Ship, model: Model, thrust_source: str = "given") -> CData:
     return sys
 
 
+def _positive(**values: Optional[float]) -> None:
+    """The CLI's checks of --dt, --duration, --rtol (< 1 too) and an atol: finite and > 0 (the C
+    library takes a value <= 0 for its default). None: not given."""
+    for name, value in values.items():
+        hi = 1.0 if name == "rtol" else math.inf
+        if value is not None and not (0 < _finite(value, name) < hi):
+            raise UsageError("%s %r: must be > 0%s" % (name, value, "" if hi == math.inf else " and < %g" % hi))
+
+
 def _manoeuvre(ship: Ship, manoeuvre: str, speed: Optional[float], thrust: Optional[float], rev: Optional[float],
                rudder_rate: Optional[float], duration: Optional[float], dt: Optional[float],
                replay: Optional[Union["Run", PathLike]]) -> Tuple[CData, List[Any]]:
     m = ffi.new("vmm_manoeuvre *")
     lib.vmm_manoeuvre_default(m, ship._c)
     keep: List[Any] = []
+    _positive(dt=dt, duration=duration)
     if not isinstance(manoeuvre, str):
         raise UsageError("manoeuvre %r: a string, turning:A, zigzag:A/B or replay:FILE" % (manoeuvre,))
     kind, _, arg = manoeuvre.partition(":")
@@ -515,10 +525,12 @@ def simulate(ship: Ship, model: Model, manoeuvre: str = "turning:35", *, speed: 
     Returns (Metrics, track): the track a dict of numpy columns, or a pandas DataFrame; metrics
     not reached in the simulated time are NaN (predict() raises instead)."""
     sys = _system(ship, model, thrust_source)
+    _positive(rtol=rtol, atol=atol)
+    use_rk4 = _choice(integrator, {"cvode": 0, "rk4": 1}, "integrator")
     m, keep = _manoeuvre(ship, manoeuvre, speed, thrust, rev, rudder_rate, duration, dt, replay)
     o = ffi.new("vmm_sim_opts *")
     lib.vmm_sim_opts_default(o)
-    if integrator == "rk4":
+    if use_rk4:
         o.integrator = lib.VMM_SIM_RK4
     if rtol is not None:
         o.rtol = rtol
