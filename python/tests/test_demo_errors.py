@@ -100,6 +100,11 @@ def test_bad_options_raise_usage_error(ship, truth, runs):
         vmm.identify(ship, runs[:1], xudot_sign="negative")
     with pytest.raises(vmm.UsageError, match="identify option passes='two'"):
         vmm.identify(ship, runs[:1], passes="two")
+    with pytest.raises(vmm.UsageError, match="kind 7: one of lvmm"):
+        vmm.identify(ship, runs[:1], filter_kind=7)
+    with pytest.raises(vmm.UsageError, match="initial 'brix.params': a vmm.Model"):
+        vmm.identify(ship, runs[:1], initial="brix.params")
+    assert vmm.Model(vmm.KINDS["avmm"], ship).kind == "avmm"
     with pytest.raises(vmm.UsageError, match="xudot_sign 'neg'"):
         vmm.brix(ship, "neg")
     f = vmm.dynamics(ship, truth)

@@ -46,6 +46,8 @@ def identify_options(ship: Ship, *, kind: Union[str, int] = "mavmm", filter_kind
     o.progress, o.drop_collinear, o.output_error = int(progress), int(drop_collinear), int(output_error)
     keep = None
     if initial is not None:
+        if not isinstance(initial, Model):
+            raise UsageError("initial %r: a vmm.Model (e.g. vmm.Model.read(path, ship))" % (initial,))
         keep = ffi.new("vmm_model *", initial._c[0])
         o.initial = keep
     return o, keep

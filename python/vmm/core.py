@@ -49,6 +49,8 @@ def _kind(kind: Union[str, int]) -> int:
             return int(KINDS[kind.lower()])
         except KeyError:
             raise UsageError("kind %r: one of lvmm, avmm, mavmm" % kind) from None
+    if isinstance(kind, bool) or not isinstance(kind, int) or kind not in _KIND_NAME:
+        raise UsageError("kind %r: one of lvmm, avmm, mavmm (or vmm.KINDS' values)" % (kind,))
     return int(kind)
 
 
