@@ -53,6 +53,14 @@ def test_missing_file(tmp_path, ship):
     assert "none.csv" in str(ei.value)
 
 
+def test_directory_is_a_file_error(tmp_path, ship):
+    """A directory given as a file: FileError (vmm's "read error: Is a directory") with its path."""
+    for read in (vmm.Run.read, vmm.Ship.read, lambda p: vmm.Model.read(p, ship)):
+        with pytest.raises(vmm.FileError, match="read error") as ei:
+            read(tmp_path)
+        assert ei.value.file == str(tmp_path)
+
+
 def test_shapes_raise_value_error(ship, truth):
     t = np.arange(10) * 0.1
     with pytest.raises(ValueError, match="z: shape"):

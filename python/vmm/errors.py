@@ -46,7 +46,8 @@ def from_message(msg: str, path: Optional[str] = None) -> Error:
     if m and (path is None or m.group("file").endswith(path) or path.endswith(m.group("file"))):
         return ParseError(msg, m.group("file"), int(m.group("line")),
                           int(m.group("col")) if m.group("col") else None, m.group("field"))
-    if any(w in msg for w in ("cannot open", "cannot read", "No such file", "cannot write", "cannot create")):
+    if any(w in msg for w in ("cannot open", "cannot read", "No such file", "cannot write", "cannot create",
+                              "read error", "write error", "cannot replace", "cannot sync")):
         f = _FILE.match(msg)
         return FileError(msg, f.group("file") if f else path)
     return ComputeError(msg, path)
