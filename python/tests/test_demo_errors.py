@@ -139,8 +139,9 @@ def test_non_finite_and_implausible_values_named(ship):
     naming it; an implausible ship names the field of vmm_ship_plausible's first broken bound."""
     d = ship.to_dict()
     assert vmm.Ship(**d).to_dict() == d
-    with pytest.raises(vmm.UsageError, match="ship field 'L': nan is not finite"):
+    with pytest.raises(vmm.UsageError, match="ship field 'L': nan is not finite") as ei:
         vmm.Ship(**dict(d, L=float("nan")))
+    assert ei.value.field == "L"
     with pytest.raises(vmm.UsageError, match="ship field 'kt': inf is not finite"):
         vmm.Ship(**dict(d, kt=[0.0, float("inf"), 0.0]))
     with pytest.raises(vmm.UsageError, match="ship field 'B': 'wide' is not a number"):
@@ -150,8 +151,9 @@ def test_non_finite_and_implausible_values_named(ship):
     assert ei.value.field == "m"
     with pytest.raises(vmm.UsageError, match="ship: invalid value .*CB <= 1"):
         vmm.Ship(**dict(d, CB=1.5))
-    with pytest.raises(vmm.UsageError, match="coefficient 'Xu': nan is not finite"):
+    with pytest.raises(vmm.UsageError, match="coefficient 'Xu': nan is not finite") as ei:
         vmm.Model("mavmm", ship, Xu=float("nan"))
+    assert ei.value.field == "Xu"
     m = vmm.Model("mavmm", ship)
     with pytest.raises(vmm.UsageError, match="added mass 'Nrdot': -inf is not finite"):
         m["Nrdot"] = float("-inf")

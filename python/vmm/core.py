@@ -76,14 +76,14 @@ def _setfield(dst: CData, name: str, value: Any, what: str) -> None:
         raise UsageError("%s %s=%r: %s" % (what, name, value, e)) from None
 
 
-def _finite(value: Any, what: str) -> float:
-    """float(value), finite; UsageError naming what otherwise."""
+def _finite(value: Any, what: str, field: Optional[str] = None) -> float:
+    """float(value), finite; UsageError naming what (and its .field) otherwise."""
     try:
         v = float(value)
     except (TypeError, ValueError):
-        raise UsageError("%s: %r is not a number" % (what, value)) from None
+        raise UsageError("%s: %r is not a number" % (what, value), field=field) from None
     if not math.isfinite(v):
-        raise UsageError("%s: %r is not finite" % (what, v))
+        raise UsageError("%s: %r is not finite" % (what, v), field=field)
     return v
 
 
@@ -165,11 +165,11 @@ class Ship:
             if len(vals) != len(arr):
                 raise UsageError("ship field %r: %d values expected" % (k, len(arr)))
             for i, x in enumerate(vals):
-                arr[i] = _finite(x, "ship field %r" % k)
+                arr[i] = _finite(x, "ship field %r" % k, k)
         elif k in ("n_prop", "has_propeller"):
             _setfield(self._c, k, v, "ship field")
         else:
-            setattr(self._c, k, _finite(v, "ship field %r" % k))
+            setattr(self._c, k, _finite(v, "ship field %r" % k, k))
 
     def __getattr__(self, k: str) -> Any:
         if k.startswith("_") or k not in SHIP_FIELDS:
@@ -271,11 +271,11 @@ class Model:
 
     def __setitem__(self, name: str, value: float) -> None:
         if name in ADDED_MASSES:
-            setattr(self._c, name, _finite(value, "added mass %r" % name))
+            setattr(self._c, name, _finite(value, "added mass %r" % name, name))
             return
         for n, d, k in self._terms():
             if n == name:
-                self._arrays(d)[0][k] = _finite(value, "coefficient %r" % name)
+                self._arrays(d)[0][k] = _finite(value, "coefficient %r" % name, name)
                 return
         raise UsageError("coefficient %r: not a term of the %s model" % (name, self.kind))
 
