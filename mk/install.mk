@@ -39,6 +39,8 @@ $(VMM_GIT_H): vmm-git-describe
 	    "$$d" > $@.$$$$; if cmp -s $@.$$$$ $@; then rm -f $@.$$$$; else mv $@.$$$$ $@; fi
 
 # ---- shared libraries ----
+HDR_CORE := $(sort $(wildcard include/vmm/*.h))
+HDR_HOST := $(sort $(wildcard include/vmm/host/*.h))
 # from the objects of the static archives, which are position-independent (LIB_CFLAGS, Makefile)
 PIC_CORE_OBJ := $(CORE_OBJ)
 PIC_HOST_OBJ = $(HOST_OBJ)
@@ -48,14 +50,33 @@ SO_HOST := $(BUILD)/libvmm_host.so.$(VMM_V)
 .PHONY: shared install uninstall man
 shared: $(SO_CORE) $(SO_HOST)
 
-$(SO_CORE): $(PIC_CORE_OBJ)
-	$(CC) $(SANFLAGS) -shared -Wl,-soname,libvmm.so.$(VMM_V_MAJOR) -Wl,--no-undefined -o $@ $^ -lm
+# Each shared library exports what its installed headers name and nothing else (a linker version
+# script without version nodes, $(BUILD)/libNAME.map): every vmm_ or __vmm_ identifier of the
+# headers, and the LCM types' generated functions (vmm_TYPE_*, __vmm_TYPE_*; TYPE from
+# lcm_types/TYPE.lcm). The helpers that source files share through the internal headers
+# (src/*.h, src/host/*.h: vmm_gp_*, vmm_oem_lm_*, the model tables ...) stay local: no program
+# can declare them from the installed headers, and they are no part of the ABI.
+# $(call vmm_exports,HEADERS,GLOB PATTERNS): the version script on stdout
+vmm_exports = { printf '{\n  global:\n'; \
+    cat $(1) | grep -oE '\<_*vmm_[A-Za-z0-9_]+' | sort -u | sed 's/.*/    &;/'; \
+    for g in $(2); do printf '    %s;\n' "$$g"; done; printf '  local: *;\n};\n'; }
+VMM_LCM_NAMES := $(patsubst lcm_types/%.lcm,%,$(wildcard lcm_types/*.lcm))
+$(BUILD)/libvmm.map: $(HDR_CORE)
+	@mkdir -p $(@D)
+	$(call vmm_exports,$(HDR_CORE),) > $@.tmp && mv $@.tmp $@
+$(BUILD)/libvmm_host.map: $(HDR_HOST)
+	@mkdir -p $(@D)
+	$(call vmm_exports,$(HDR_HOST),$(foreach t,$(VMM_LCM_NAMES),vmm_$(t)_* __vmm_$(t)_*)) > $@.tmp && mv $@.tmp $@
+
+$(SO_CORE): $(PIC_CORE_OBJ) $(BUILD)/libvmm.map
+	$(CC) $(SANFLAGS) -shared -Wl,-soname,libvmm.so.$(VMM_V_MAJOR) -Wl,--no-undefined \
+	    -Wl,--version-script,$(BUILD)/libvmm.map -o $@ $(PIC_CORE_OBJ) -lm
 	ln -sf libvmm.so.$(VMM_V) $(BUILD)/libvmm.so.$(VMM_V_MAJOR)
 	ln -sf libvmm.so.$(VMM_V_MAJOR) $(BUILD)/libvmm.so
 
-$(SO_HOST): $(PIC_HOST_OBJ) $(SO_CORE)
-	$(CC) $(SANFLAGS) -shared -Wl,-soname,libvmm_host.so.$(VMM_V_MAJOR) -Wl,--no-undefined -o $@ \
-	    $(PIC_HOST_OBJ) $(SO_CORE) $(LDLIBS_HOST)
+$(SO_HOST): $(PIC_HOST_OBJ) $(SO_CORE) $(BUILD)/libvmm_host.map
+	$(CC) $(SANFLAGS) -shared -Wl,-soname,libvmm_host.so.$(VMM_V_MAJOR) -Wl,--no-undefined \
+	    -Wl,--version-script,$(BUILD)/libvmm_host.map -o $@ $(PIC_HOST_OBJ) $(SO_CORE) $(LDLIBS_HOST)
 	ln -sf libvmm_host.so.$(VMM_V) $(BUILD)/libvmm_host.so.$(VMM_V_MAJOR)
 	ln -sf libvmm_host.so.$(VMM_V_MAJOR) $(BUILD)/libvmm_host.so
 
@@ -84,8 +105,6 @@ $(BUILD)/man/vmm-%.1: $(BUILD)/vmm
 INSTALL_EXTRA_CMDS ?= true
 INSTALL_EXTRA_FILES ?=
 INSTALL_EXTRA_DIRS ?=
-HDR_CORE := $(sort $(wildcard include/vmm/*.h))
-HDR_HOST := $(sort $(wildcard include/vmm/host/*.h))
 LCM_C_HDR = $(patsubst lcm_types/%.lcm,$(BUILD)/gen/vmm_%.h,$(LCM_TYPES))
 INSTALL_SUBST = sed -e 's|@PREFIX@|$(PREFIX)|g' -e 's|@LIBDIR@|$(LIBDIR)|g' \
     -e 's|@INCLUDEDIR@|$(INCLUDEDIR)|g' -e 's|@BINDIR@|$(BINDIR)|g' -e 's|@VERSION@|$(VMM_V)|g' \

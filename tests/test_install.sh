@@ -29,6 +29,20 @@ check "every installed C header has extern \"C\" guards" sh -c "grep -L '^extern
 check "the installed Python LCM types with PYTHONPATH (README): encode and decode a measurement" env \
     PYTHONPATH="$p/lib/python3/dist-packages" /usr/bin/python3 -c \
     'from vmm import measurement_t; m = measurement_t(); m.utime = 42; assert measurement_t.decode(m.encode()).utime == 42'
+# the shared libraries' exported symbols: each named in an installed header (mk/install.mk's
+# version scripts keep the internal helpers local), and the API all there
+exports_declared() {
+  grep -ohE '\<_*vmm_[A-Za-z0-9_]+' $(find "$p/include" -name '*.h') | sort -u > "$tmp/decl"
+  nm -D --defined-only "$p"/lib/libvmm.so.*.*.* "$p"/lib/libvmm_host.so.*.*.* | awk '$2 ~ /^[TDBRVW]$/ { print $3 }' |
+    grep -vx '_init\|_fini' | sort -u > "$tmp/exported"
+  comm -23 "$tmp/exported" "$tmp/decl" > "$tmp/extra"
+  echo "$(wc -l < "$tmp/exported") exported"
+  test ! -s "$tmp/extra" || { echo "exported, in no installed header:"; cat "$tmp/extra"; return 1; }
+  for f in vmm_brix vmm_identify vmm_version vmm_captive_parse vmm_measurement_t_encode; do
+    grep -qx "$f" "$tmp/exported" || { echo "$f not exported"; return 1; }
+  done
+}
+check "the shared libraries export what the installed headers declare, nothing else" exports_declared
 check "pkg-config --modversion vmm-host" sh -c "pkg-config --modversion vmm-host | grep -qx '[0-9]*\.[0-9]*\.[0-9]*'"
 core_c=$(pkg-config --cflags vmm) host_c=$(pkg-config --cflags vmm-host)
 core_l=$(pkg-config --libs vmm) host_l=$(pkg-config --libs vmm-host)
