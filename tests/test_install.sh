@@ -25,6 +25,24 @@ export PKG_CONFIG_PATH=$p/lib/pkgconfig
 check "installed vmm --version" sh -c "'$p/bin/vmm' --version | grep -q '^vmm [0-9]*\.[0-9]*\.[0-9]*'"
 check "man -l vmm.1" sh -c "MANWIDTH=80 man -l '$p/share/man/man1/vmm.1' 2>/dev/null | grep -q 'vmm COMMAND'"
 check "a man page per command of vmm --help" sh -c "for c in \$('$p/bin/vmm' --help | sed -n 's/^vmm \([a-z][a-z-]*\) .*/\1/p' | grep -vx help); do test -f '$p/share/man/man1/vmm-'\$c.1 || { echo \"no man page vmm-\$c.1\"; exit 1; }; done"
+check "every installed C header has extern \"C\" guards" sh -c "grep -L '^extern \"C\" {' \$(find '$p/include' -name '*.h') > '$tmp/noguard'; test ! -s '$tmp/noguard' || { echo 'no extern \"C\" in:'; cat '$tmp/noguard'; exit 1; }"
+check "the installed Python LCM types with PYTHONPATH (README): encode and decode a measurement" env \
+    PYTHONPATH="$p/lib/python3/dist-packages" /usr/bin/python3 -c \
+    'from vmm import measurement_t; m = measurement_t(); m.utime = 42; assert measurement_t.decode(m.encode()).utime == 42'
+# the shared libraries' exported symbols: each named in an installed header (mk/install.mk's
+# version scripts keep the internal helpers local), and the API all there
+exports_declared() {
+  grep -ohE '\<_*vmm_[A-Za-z0-9_]+' $(find "$p/include" -name '*.h') | sort -u > "$tmp/decl"
+  nm -D --defined-only "$p"/lib/libvmm.so.*.*.* "$p"/lib/libvmm_host.so.*.*.* | awk '$2 ~ /^[TDBRVW]$/ { print $3 }' |
+    grep -vx '_init\|_fini' | sort -u > "$tmp/exported"
+  comm -23 "$tmp/exported" "$tmp/decl" > "$tmp/extra"
+  echo "$(wc -l < "$tmp/exported") exported"
+  test ! -s "$tmp/extra" || { echo "exported, in no installed header:"; cat "$tmp/extra"; return 1; }
+  for f in vmm_brix vmm_identify vmm_version vmm_captive_parse vmm_measurement_t_encode; do
+    grep -qx "$f" "$tmp/exported" || { echo "$f not exported"; return 1; }
+  done
+}
+check "the shared libraries export what the installed headers declare, nothing else" exports_declared
 check "pkg-config --modversion vmm-host" sh -c "pkg-config --modversion vmm-host | grep -qx '[0-9]*\.[0-9]*\.[0-9]*'"
 core_c=$(pkg-config --cflags vmm) host_c=$(pkg-config --cflags vmm-host)
 core_l=$(pkg-config --libs vmm) host_l=$(pkg-config --libs vmm-host)
@@ -42,13 +60,19 @@ needs() { readelf -d "$1" | grep -q "NEEDED.*$2"; }
 check "shared C program needs libvmm.so.MAJOR" needs "$b/c_shared" 'libvmm\.so\.[0-9]'
 check "shared C++ program needs libvmm_host.so.MAJOR" needs "$b/cxx_shared" 'libvmm_host\.so\.[0-9]'
 check "static C++ program needs no libvmm" sh -c "! readelf -d '$b/cxx_static' | grep -q 'NEEDED.*libvmm'"
+# the README's run-time path for a prefix the loader does not search: -rpath from pkg-config's libdir
+rpath="-Wl,-rpath,$(pkg-config --variable=libdir vmm-host)"
+check "c++ consumer.cpp, pkg-config vmm-host, shared, -rpath libdir" c++ -std=c++11 -Wall -Werror $host_c -o "$b/cxx_rpath" tests/cxx/consumer.cpp $host_l "$rpath"
+check "run cxx_rpath without LD_LIBRARY_PATH" env -u LD_LIBRARY_PATH "$b/cxx_rpath" data/wpcc.ship
 for x in c_shared c_static; do check "run $x" env LD_LIBRARY_PATH="$p/lib" "$b/$x"; done
 for x in cxx_shared cxx_static; do check "run $x" env LD_LIBRARY_PATH="$p/lib" "$b/$x" data/wpcc.ship; done
 # the host API example against the installed tree; its turning circle is vmm predict's on the
 # parameter file it wrote
 runs="data/wpcc_sim/zigzag_10_10.csv data/wpcc_sim/zigzag_-10_10.csv data/wpcc_sim/zigzag_20_20.csv data/wpcc_sim/zigzag_-20_20.csv data/wpcc_sim/pullout_20.csv"
-check "cc examples/host/identify_predict.c, pkg-config vmm-host" cc -std=c99 -Wall -Werror $host_c \
-    -o "$b/example" examples/host/identify_predict.c $host_l
+# its head comment's build line as written, with this prefix for $HOME/.local
+excmd=$(sed -n '/^ \*   cc -std=c99/,/pkg-config/p' examples/host/identify_predict.c | sed -e 's/^ \*  *//' -e 's/\\$//' |
+    tr '\n' ' ' | sed -e "s|\$HOME/.local|$p|g" -e "s|-o identify_predict |-o '$b/example' |")
+check "cc examples/host/identify_predict.c as its head comment says ($excmd)" sh -c "$excmd -Wall -Werror"
 # shellcheck disable=SC2086
 check "run the host example (identify from data/wpcc_sim, predict)" sh -c \
     "LD_LIBRARY_PATH='$p/lib' '$b/example' data/wpcc.ship '$tmp/ex.params' $runs > '$tmp/ex.txt'"

@@ -53,6 +53,14 @@ def test_missing_file(tmp_path, ship):
     assert "none.csv" in str(ei.value)
 
 
+def test_directory_is_a_file_error(tmp_path, ship):
+    """A directory given as a file: FileError (vmm's "read error: Is a directory") with its path."""
+    for read in (vmm.Run.read, vmm.Ship.read, lambda p: vmm.Model.read(p, ship)):
+        with pytest.raises(vmm.FileError, match="read error") as ei:
+            read(tmp_path)
+        assert ei.value.file == str(tmp_path)
+
+
 def test_shapes_raise_value_error(ship, truth):
     t = np.arange(10) * 0.1
     with pytest.raises(ValueError, match="z: shape"):
@@ -63,6 +71,118 @@ def test_shapes_raise_value_error(ship, truth):
         vmm.filter(ship, truth, np.array(["a"] * 10), np.zeros((10, 3)), np.zeros(10), np.zeros(10))
     with pytest.raises(ValueError, match="thrust: required"):
         vmm.filter(ship, truth, t, np.zeros((10, 3)), np.zeros(10))
+
+
+@pytest.mark.parametrize("spec", ["turning", "turning:", "turning:35x", "turning:95", "zigzag:10",
+                                  "zigzag:10/abc", "zigzag:abc", "zigzag:20/0", "foo:1"])
+def test_bad_manoeuvre_as_cli(cli, root, ship, truth, spec):
+    """A manoeuvre the CLI refuses raises UsageError with the CLI's message (never a default)."""
+    p = cli("predict", "--ship", os.path.join(root, "data", "wpcc.ship"), "--params",
+            os.path.join(root, "data", "wpcc_mavmm.params"), "--manoeuvre", spec, check=False)
+    assert p.returncode == 2, p.stderr
+    for call in (vmm.predict, vmm.simulate):
+        with pytest.raises(vmm.UsageError) as ei:
+            call(ship, truth, spec)
+        assert str(ei.value) and str(ei.value) in p.stderr
+    with pytest.raises(vmm.UsageError, match="manoeuvre 35"):
+        vmm.predict(ship, truth, 35)  # type: ignore[arg-type]
+    with pytest.raises(vmm.UsageError, match="replay=Run"):
+        vmm.simulate(ship, truth, "replay")
+
+
+def test_bad_options_raise_usage_error(ship, truth, runs):
+    """A misspelt or mistyped setting or option names itself in a UsageError (a ValueError)."""
+    t = np.arange(10) * 0.1
+    z, d, th = np.zeros((10, 3)), np.zeros(10), np.zeros(10)
+    with pytest.raises(vmm.UsageError, match="filter setting 'gatee': one of q_u"):
+        vmm.filter(ship, truth, t, z, d, th, gatee=3.0)
+    with pytest.raises(vmm.UsageError, match="filter setting gate='x'"):
+        vmm.filter(ship, truth, t, z, d, th, gate="x")
+    with pytest.raises(vmm.UsageError, match="p0 'datum': one of method, data"):
+        vmm.filter(ship, truth, t, z, d, th, p0="datum")
+    with pytest.raises(vmm.UsageError, match="thrust_source 'revs': one of given, rev"):
+        vmm.filter(ship, truth, t, z, d, th, thrust_source="revs")
+    with pytest.raises(vmm.UsageError, match="later filter setting 'q_w'"):
+        vmm.identify(ship, runs[:1], later={"q_w": 1.0})
+    with pytest.raises(vmm.UsageError, match="xudot_sign 'negative'"):
+        vmm.identify(ship, runs[:1], xudot_sign="negative")
+    with pytest.raises(vmm.UsageError, match="identify option passes='two'"):
+        vmm.identify(ship, runs[:1], passes="two")
+    with pytest.raises(vmm.UsageError, match="kind 7: one of lvmm"):
+        vmm.identify(ship, runs[:1], filter_kind=7)
+    with pytest.raises(vmm.UsageError, match="initial 'brix.params': a vmm.Model"):
+        vmm.identify(ship, runs[:1], initial="brix.params")
+    assert vmm.Model(vmm.KINDS["avmm"], ship).kind == "avmm"
+    with pytest.raises(vmm.UsageError, match="xudot_sign 'neg'"):
+        vmm.brix(ship, "neg")
+    f = vmm.dynamics(ship, truth)
+    with pytest.raises(vmm.UsageError, match=r"x: 4 values, expected 6"):
+        f([0.0, 0.0, 0.0, 1.0], 0.0, 10.0)
+    assert f([0.0, 0.0, 0.0, 1.0, 0.0, 0.0], 0.0, 10.0).shape == (6,)
+
+
+@pytest.mark.parametrize("kw,msg", [
+    (dict(dt=0.0), "dt 0.0: must be > 0"), (dict(dt=float("nan")), "dt: nan is not finite"),
+    (dict(dt=-0.1), "dt -0.1: must be > 0"), (dict(duration=float("inf")), "duration: inf is not finite"),
+    (dict(duration=0.0), "duration 0.0: must be > 0"), (dict(rtol=1.5), r"rtol 1.5: must be > 0 and < 1"),
+    (dict(atol=-1e-9), "atol -1e-09: must be > 0"), (dict(integrator="euler"), "integrator 'euler': one of cvode, rk4"),
+])
+def test_bad_simulation_options(ship, truth, kw, msg):
+    """The simulation options the CLI refuses raise a UsageError instead of silently taking the
+    C library's default (which a value <= 0 or NaN selects there)."""
+    with pytest.raises(vmm.UsageError, match=msg):
+        vmm.simulate(ship, truth, "turning:35", **kw)
+
+
+def test_non_finite_and_implausible_values_named(ship):
+    """A NaN, inf or text for a ship field, coefficient or added mass is refused where it is set,
+    naming it; an implausible ship names the field of vmm_ship_plausible's first broken bound."""
+    d = ship.to_dict()
+    assert vmm.Ship(**d).to_dict() == d
+    with pytest.raises(vmm.UsageError, match="ship field 'L': nan is not finite") as ei:
+        vmm.Ship(**dict(d, L=float("nan")))
+    assert ei.value.field == "L"
+    with pytest.raises(vmm.UsageError, match="ship field 'kt': inf is not finite"):
+        vmm.Ship(**dict(d, kt=[0.0, float("inf"), 0.0]))
+    with pytest.raises(vmm.UsageError, match="ship field 'B': 'wide' is not a number"):
+        vmm.Ship(**dict(d, B="wide"))
+    with pytest.raises(vmm.UsageError, match=r"ship field 'm': implausible: m / \(rho volume\) = 4.41") as ei:
+        vmm.Ship(**dict(d, m=4.41 * d["rho"] * d["volume"]))
+    assert ei.value.field == "m"
+    with pytest.raises(vmm.UsageError, match="ship: invalid value .*CB <= 1"):
+        vmm.Ship(**dict(d, CB=1.5))
+    with pytest.raises(vmm.UsageError, match="coefficient 'Xu': nan is not finite") as ei:
+        vmm.Model("mavmm", ship, Xu=float("nan"))
+    assert ei.value.field == "Xu"
+    m = vmm.Model("mavmm", ship)
+    with pytest.raises(vmm.UsageError, match="added mass 'Nrdot': -inf is not finite"):
+        m["Nrdot"] = float("-inf")
+    m["Yv"] = -0.02
+    assert m["Yv"] == -0.02
+
+
+def test_run_data_outlives_its_run(root, tmp_path):
+    """Run.read(p).data (the Run itself not kept) stays the file's values after the Run object is
+    gone and its memory could be reused; run in a child: a dangling view used to crash."""
+    path = os.path.join(root, "data", "wpcc_sim", "zigzag_10_10.csv")
+    code = """
+import gc, sys, numpy as np, vmm
+d = vmm.Run.read(sys.argv[1]).data
+col = vmm.Run.read(sys.argv[1])["psi"]
+gc.collect()
+junk = [vmm.Run.read(sys.argv[1]) for _ in range(4)]
+del junk
+gc.collect()
+filler = [np.full(10**5, 7.0) for _ in range(20)]
+ref = np.loadtxt(sys.argv[1], delimiter=",", skiprows=1)
+names = open(sys.argv[1]).readline().strip().split(",")
+assert d.shape == ref.shape, (d.shape, ref.shape)
+assert np.array_equal(d, ref), "the view changed"
+assert np.array_equal(col, ref[:, names.index("psi")])
+print("ok")
+"""
+    p = subprocess.run([sys.executable, "-c", code, path], capture_output=True, text=True)
+    assert p.returncode == 0 and p.stdout.strip() == "ok", (p.returncode, p.stdout, p.stderr)
 
 
 def test_partials_merge_and_pickle(ship, runs):

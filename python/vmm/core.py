@@ -49,7 +49,52 @@ def _kind(kind: Union[str, int]) -> int:
             return int(KINDS[kind.lower()])
         except KeyError:
             raise UsageError("kind %r: one of lvmm, avmm, mavmm" % kind) from None
+    if isinstance(kind, bool) or not isinstance(kind, int) or kind not in _KIND_NAME:
+        raise UsageError("kind %r: one of lvmm, avmm, mavmm (or vmm.KINDS' values)" % (kind,))
     return int(kind)
+
+
+def _choice(value: Any, table: Dict[str, int], what: str) -> int:
+    """table[value]; UsageError naming what and the choices otherwise."""
+    try:
+        return table[value]
+    except (KeyError, TypeError):
+        raise UsageError("%s %r: one of %s" % (what, value, ", ".join(table))) from None
+
+
+THRUST_SOURCES = {"given": 0, "rev": 1}
+XUDOT_SIGNS = {"published": 0, "physical": 1}
+FILTER_SETTINGS = ("q_u", "q_v", "q_r", "e_pos", "e_psi", "h", "gate", "rk4", "forward_only", "n_init", "p0",
+                   "keep_cov")
+
+
+def _setfield(dst: CData, name: str, value: Any, what: str) -> None:
+    """dst.name = value; UsageError naming what and name when the C field cannot take the value."""
+    try:
+        setattr(dst, name, value)
+    except (TypeError, OverflowError, ValueError) as e:
+        raise UsageError("%s %s=%r: %s" % (what, name, value, e)) from None
+
+
+def _finite(value: Any, what: str, field: Optional[str] = None) -> float:
+    """float(value), finite; UsageError naming what (and its .field) otherwise."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise UsageError("%s: %r is not a number" % (what, value), field=field) from None
+    if not math.isfinite(v):
+        raise UsageError("%s: %r is not finite" % (what, v), field=field)
+    return v
+
+
+def _set_filter_settings(s: CData, values: Dict[str, Any], what: str = "filter setting") -> None:
+    """The named fields of a vmm_filter_settings (FILTER_SETTINGS; p0 "method" or "data")."""
+    for k, v in values.items():
+        if k not in FILTER_SETTINGS:
+            raise UsageError("%s %r: one of %s" % (what, k, " ".join(FILTER_SETTINGS)))
+        if k == "p0" and isinstance(v, str):
+            v = _choice(v, {"method": 0, "data": 1}, "%s p0" % what)
+        _setfield(s, k, v, what)
 
 
 def _b(path: PathLike) -> bytes:
@@ -81,7 +126,17 @@ class Ship:
         for k, v in values.items():
             self[k] = v
         if values:
-            _status(lib.vmm_ship_check(self._c), "ship")
+            st = lib.vmm_ship_check(self._c)
+            issue = ffi.new("vmm_ship_issue *")
+            if st == lib.VMM_ERANGE and lib.vmm_ship_plausible(self._c, issue) != lib.VMM_OK:
+                raise UsageError("ship field '%s': implausible: %s = %.6g, the plausible range is [%g, %g]" % (
+                    ffi.string(issue.field).decode(), ffi.string(issue.ratio).decode(), issue.value, issue.lo,
+                    issue.hi), field=ffi.string(issue.field).decode())
+            if st == lib.VMM_EINVAL:
+                raise UsageError("ship: invalid value (vmm_ship_check: L, B, T, CB <= 1, volume, m, I_z, rho, "
+                                 "lambda > 0; n_prop >= 0; tdf < 1; speed, rudder_rate >= 0; x_r != 0; with "
+                                 "has_propeller: n_prop >= 1, D > 0, 0 <= w_p0 < 1)")
+            _status(st, "ship")
 
     @classmethod
     def read(cls, path: PathLike) -> "Ship":
@@ -110,9 +165,11 @@ class Ship:
             if len(vals) != len(arr):
                 raise UsageError("ship field %r: %d values expected" % (k, len(arr)))
             for i, x in enumerate(vals):
-                arr[i] = float(x)
+                arr[i] = _finite(x, "ship field %r" % k, k)
+        elif k in ("n_prop", "has_propeller"):
+            _setfield(self._c, k, v, "ship field")
         else:
-            setattr(self._c, k, v)
+            setattr(self._c, k, _finite(v, "ship field %r" % k, k))
 
     def __getattr__(self, k: str) -> Any:
         if k.startswith("_") or k not in SHIP_FIELDS:
@@ -214,11 +271,11 @@ class Model:
 
     def __setitem__(self, name: str, value: float) -> None:
         if name in ADDED_MASSES:
-            setattr(self._c, name, float(value))
+            setattr(self._c, name, _finite(value, "added mass %r" % name, name))
             return
         for n, d, k in self._terms():
             if n == name:
-                self._arrays(d)[0][k] = float(value)
+                self._arrays(d)[0][k] = _finite(value, "coefficient %r" % name, name)
                 return
         raise UsageError("coefficient %r: not a term of the %s model" % (name, self.kind))
 
@@ -255,7 +312,7 @@ def _model_from_state(ship: Ship, st: Dict[str, Any]) -> Model:
 def brix(ship: Ship, xudot_sign: str = "published") -> Model:
     """The semi-empirical LVMM of the method's sec. 6 (Brix)."""
     m = Model("lvmm", ship)
-    sign = {"published": 0, "physical": 1}[xudot_sign]
+    sign = _choice(xudot_sign, XUDOT_SIGNS, "xudot_sign")
     _status(lib.vmm_brix(m._c, ship._c, sign), "brix")
     return m
 
@@ -321,11 +378,12 @@ class Run:
 
     @property
     def data(self) -> FloatArray:
-        """(n, ncol) float64 view of the C data (no copy; valid while the Run lives)."""
+        """(n, ncol) float64 view of the C data (no copy). The view holds the Run: the C buffer
+        lives as long as the view does (`Run.read(p).data` is safe)."""
         n, k = self._c.n, self._c.ncol
         if n == 0:
             return np.zeros((0, k))
-        return np.frombuffer(ffi.buffer(self._c.data, n * k * 8), dtype=np.float64).reshape(n, k)
+        return np.asarray(_RunView(self, int(n), int(k)))
 
     def __len__(self) -> int:
         return int(self._c.n)
@@ -345,6 +403,16 @@ class Run:
 
     def __reduce__(self) -> Tuple[Any, ...]:
         return (_run_from_state, (self.data.copy(), self.columns, self.path))
+
+
+class _RunView:
+    """The base of Run.data: numpy's array interface over the C buffer, holding the Run (so that
+    vmm_run_free runs only after the last view is gone)."""
+
+    def __init__(self, run: Run, n: int, k: int) -> None:
+        self.run = run
+        self.__array_interface__ = {"shape": (n, k), "typestr": "<f8", "version": 3,
+                                    "data": (int(ffi.cast("uintptr_t", run._c.data)), False)}
 
 
 def _run_from_state(data: FloatArray, names: List[str], path: Optional[str]) -> Run:
@@ -393,8 +461,18 @@ def _metrics(c: CData) -> Metrics:
 
 def _system(ship: Ship, model: Model, thrust_source: str = "given") -> CData:
     sys = ffi.new("vmm_system *")
-    _status(lib.vmm_system_init(sys, ship._c, model._c, {"given": 0, "rev": 1}[thrust_source]), "system")
+    src = _choice(thrust_source, THRUST_SOURCES, "thrust_source")
+    _status(lib.vmm_system_init(sys, ship._c, model._c, src), "system")
     return sys
+
+
+def _positive(**values: Optional[float]) -> None:
+    """The CLI's checks of --dt, --duration, --rtol (< 1 too) and an atol: finite and > 0 (the C
+    library takes a value <= 0 for its default). None: not given."""
+    for name, value in values.items():
+        hi = 1.0 if name == "rtol" else math.inf
+        if value is not None and not (0 < _finite(value, name) < hi):
+            raise UsageError("%s %r: must be > 0%s" % (name, value, "" if hi == math.inf else " and < %g" % hi))
 
 
 def _manoeuvre(ship: Ship, manoeuvre: str, speed: Optional[float], thrust: Optional[float], rev: Optional[float],
@@ -403,17 +481,14 @@ def _manoeuvre(ship: Ship, manoeuvre: str, speed: Optional[float], thrust: Optio
     m = ffi.new("vmm_manoeuvre *")
     lib.vmm_manoeuvre_default(m, ship._c)
     keep: List[Any] = []
+    _positive(dt=dt, duration=duration)
+    if not isinstance(manoeuvre, str):
+        raise UsageError("manoeuvre %r: a string, turning:A, zigzag:A/B or replay:FILE" % (manoeuvre,))
     kind, _, arg = manoeuvre.partition(":")
     deg = math.pi / 180
-    if kind == "turning":
-        m.kind = lib.VMM_MAN_TURNING
-        m.rudder = float(arg or 35) * deg
-    elif kind == "zigzag":
-        a, _, b = (arg or "10/10").partition("/")
-        m.kind = lib.VMM_MAN_ZIGZAG
-        m.rudder = float(a) * deg
-        m.trigger = float(b or a) * deg
-    elif kind == "replay":
+    if kind == "replay":
+        if replay is None and not arg:
+            raise UsageError("manoeuvre %r: expected replay:RUN.csv or replay=Run" % manoeuvre)
         r = _as_run(replay if replay is not None else arg)
         keep.append(r)
         m.kind = lib.VMM_MAN_REPLAY
@@ -422,7 +497,10 @@ def _manoeuvre(ship: Ship, manoeuvre: str, speed: Optional[float], thrust: Optio
         keep.append(nm)
         m.replay_name = nm
     else:
-        raise UsageError("manoeuvre %r: turning:A, zigzag:A/B or replay:FILE" % manoeuvre)
+        # turning:A and zigzag:A/B as the CLI reads them (vmm_manoeuvre_parse: its checks, its messages)
+        err = _new_err()
+        if lib.vmm_manoeuvre_parse(m, ffi.NULL, manoeuvre.encode(), err) != 0:
+            raise UsageError(ffi.string(err.msg).decode("utf-8", "replace"))
     if speed is not None:
         m.speed = speed
     if rudder_rate is not None:
@@ -449,10 +527,12 @@ def simulate(ship: Ship, model: Model, manoeuvre: str = "turning:35", *, speed: 
     Returns (Metrics, track): the track a dict of numpy columns, or a pandas DataFrame; metrics
     not reached in the simulated time are NaN (predict() raises instead)."""
     sys = _system(ship, model, thrust_source)
+    _positive(rtol=rtol, atol=atol)
+    use_rk4 = _choice(integrator, {"cvode": 0, "rk4": 1}, "integrator")
     m, keep = _manoeuvre(ship, manoeuvre, speed, thrust, rev, rudder_rate, duration, dt, replay)
     o = ffi.new("vmm_sim_opts *")
     lib.vmm_sim_opts_default(o)
-    if integrator == "rk4":
+    if use_rk4:
         o.integrator = lib.VMM_SIM_RK4
     if rtol is not None:
         o.rtol = rtol
@@ -513,10 +593,7 @@ def filter_settings(preset: Optional[str] = None, **values: Any) -> CData:
     """A vmm_filter_settings (q_u, q_v, q_r, e_pos, e_psi, h, gate, rk4, forward_only, n_init)."""
     s = ffi.new("vmm_filter_settings *")
     lib.vmm_filter_settings_default(s)
-    for k, v in values.items():
-        if k == "p0":
-            v = {"method": 0, "data": 1}[v] if isinstance(v, str) else v
-        setattr(s, k, v)
+    _set_filter_settings(s, values)
     err = _new_err()
     _check(lib.vmm_filter_settings_check(s, err), err)
     return s
@@ -585,6 +662,8 @@ class Dynamics:
 
     def __call__(self, x: Sequence[float], delta: float, thrust: float = float("nan"),
                  rev: float = float("nan")) -> FloatArray:
+        if len(x) != 6:
+            raise UsageError("x: %d values, expected 6 (x0 y0 psi u v r)" % len(x))
         for i in range(6):
             self._x[i] = x[i]
         self._u.delta, self._u.thrust, self._u.rev = delta, thrust, rev
