@@ -271,7 +271,7 @@ vmm_status vmm_adapt_update_rows(vmm_adapt *ad, const vmm_real feat[3][VMM_MAX_T
                 const size_t k = ad->tied_pos[j];
                 const vmm_real nk =
                     k < VMM_MAX_TERMS ? ad->dof[VMM_DOF_N].theta[k] : ad->sys.model.N[ad->tied_idx[j]];
-                y -= nk / ad->sys.model.x_r_prime * lab[d][1 + j];
+                y -= vmm_model_tied_y(&ad->sys.model, ad->tied_idx[j], nk) * lab[d][1 + j];
             }
         for (i = 0; i < p; i++) pred += feat[d][i] * e->theta[i];
         eps[d] = y - pred;

@@ -231,7 +231,8 @@ vmm_status vmm_invdyn_reg_solve(vmm_model *model, vmm_lsq_result *res, vmm_dof *
             /* the N coefficients as solved (free) or as given (fixed) */
             for (j = 0; j < id->nfree[VMM_DOF_N]; j++) Nsol[id->free_idx[VMM_DOF_N][j]] = res[VMM_DOF_N].b[j];
             w[0] = VMM_R(1.0);
-            for (j = 0; j < id->ntied; j++) w[1 + j] = -Nsol[id->tied_idx[j]] / xr;
+            for (j = 0; j < id->ntied; j++)
+                w[1 + j] = -vmm_model_tied_y(&id->sys.model, id->tied_idx[j], Nsol[id->tied_idx[j]]);
             wp = w;
         }
         st = vmm_lsq_solve(&res[d], &id->acc[d], wp, rank_tol);

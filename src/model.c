@@ -35,6 +35,7 @@ vmm_status vmm_model_init(vmm_model *model, vmm_model_kind kind, const vmm_ship 
     if (model->nX > VMM_MAX_TERMS || model->nYN > VMM_MAX_TERMS) return VMM_ERANGE;
     model->tie_rudder = 1;
     model->x_r_prime = ship->x_r / ship->L;
+    (void)vmm_model_set_flow(model, ship);
     for (k = 0; k < model->nX; k++) {
         if (is_thrust_only(&model->tX[k].e)) {
             model->X[k] = VMM_R(1.0) - ship->tdf;
@@ -95,6 +96,14 @@ vmm_status vmm_model_term_name(char *buf, size_t size, const vmm_model *model, v
     buf[0] = '\0';
     if (size < 3) return VMM_EBUFFER;
     buf[0] = dof_letter(dof);
+    if (vmm_monomial_is_rudder(e)) {
+        if (size < 8) {
+            buf[0] = '\0';
+            return VMM_EBUFFER;
+        }
+        memcpy(buf + 1, "rudder", 7);
+        return VMM_OK;
+    }
     if (!(pw[0] | pw[1] | pw[2] | pw[3] | pw[4])) {
         buf[1] = '0';
         buf[2] = '\0';
@@ -193,6 +202,11 @@ vmm_status vmm_model_apply_ties(vmm_model *model)
     if (model->x_r_prime == VMM_R(0.0) || !VMM_ISFINITE(model->x_r_prime)) return VMM_EINVAL;
     for (k = 0; k < model->nYN; k++) {
         if (model->flagY[k] != VMM_TERM_TIED) continue;
+        if (vmm_monomial_is_rudder(&model->tYN[k].e)) {
+            model->Y[k] = model->N[k] * model->flow.tie;
+            model->seY[k] = model->seN[k] * VMM_FABS(model->flow.tie);
+            continue;
+        }
         model->Y[k] = model->N[k] / model->x_r_prime;
         model->seY[k] = model->seN[k] / VMM_FABS(model->x_r_prime);
     }
@@ -257,6 +271,11 @@ vmm_real vmm_monomial_eval(const vmm_monomial *e, vmm_real u, vmm_real v, vmm_re
     vmm_real f[5], df[5], val;
     int i, j;
     if (!e) return VMM_R(0.0);
+    if (vmm_monomial_is_rudder(e)) {
+        if (d)
+            for (i = 0; i < 5; i++) d[i] = VMM_R(0.0);
+        return VMM_R(0.0);
+    }
     f[0] = ipow_d(u, e->u, &df[0]);
     f[1] = ipow_d(v, e->v, &df[1]);
     f[2] = ipow_d(r, e->r, &df[2]);
@@ -282,9 +301,9 @@ vmm_status vmm_model_forces(vmm_real *out, const vmm_model *model, vmm_real u, v
     if (!out || !model) return VMM_EINVAL;
     if (model->nX > VMM_MAX_TERMS || model->nYN > VMM_MAX_TERMS) return VMM_ERANGE;
     for (k = 0; k < model->nX; k++)
-        X += model->X[k] * vmm_monomial_eval(&model->tX[k].e, u, v, r, delta, T, NULL);
+        X += model->X[k] * vmm_model_term_eval(model, VMM_DOF_X, &model->tX[k].e, u, v, r, delta, T, NULL);
     for (k = 0; k < model->nYN; k++) {
-        const vmm_real m = vmm_monomial_eval(&model->tYN[k].e, u, v, r, delta, T, NULL);
+        const vmm_real m = vmm_model_term_eval(model, VMM_DOF_Y, &model->tYN[k].e, u, v, r, delta, T, NULL);
         Y += model->Y[k] * m;
         N += model->N[k] * m;
     }
@@ -299,7 +318,7 @@ static int term_uses_thrust(const vmm_term *t, size_t n)
 {
     size_t k;
     for (k = 0; k < n; k++)
-        if (t[k].e.thrust) return 1;
+        if (t[k].e.thrust || vmm_monomial_is_rudder(&t[k].e)) return 1; /* the slipstream */
     return 0;
 }
 
@@ -334,8 +353,8 @@ vmm_status vmm_model_monomials(vmm_real *vals, const vmm_model *model, vmm_dof d
     for (k = 0; k < n; k++) {
         const vmm_monomial *e = &t[k].e;
         if (e->u > 4 || e->v > 4 || e->r > 4 || e->delta > 4 || e->thrust > 4) {
-            vals[k] = vmm_monomial_eval(e, prime[VMM_PU], prime[VMM_PV], prime[VMM_PR], prime[VMM_PDELTA],
-                                        prime[VMM_PT], NULL);
+            vals[k] = vmm_model_term_eval(model, dof, e, prime[VMM_PU], prime[VMM_PV], prime[VMM_PR],
+                                          prime[VMM_PDELTA], prime[VMM_PT], NULL);
         } else {
             vals[k] = pw[0][e->u] * pw[1][e->v] * pw[2][e->r] * pw[3][e->delta] * pw[4][e->thrust];
         }

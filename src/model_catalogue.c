@@ -14,7 +14,7 @@ static const vmm_term_def catalogue_X[] = {
     {"uvdelta", {1, 1, 0, 1, 0}},    {"uvv", {1, 2, 0, 0, 0}},         {"urr", {1, 0, 2, 0, 0}},
     {"uvr", {1, 1, 1, 0, 0}},        {"rdelta", {0, 0, 1, 1, 0}},      {"urdelta", {1, 0, 1, 1, 0}},
     {"thrust", {0, 0, 0, 0, 1}},     {"v", {0, 1, 0, 0, 0}},           {"r", {0, 0, 1, 0, 0}},
-    {"delta", {0, 0, 0, 1, 0}},      {"vvvv", {0, 4, 0, 0, 0}}};
+    {"delta", {0, 0, 0, 1, 0}},      {"vvvv", {0, 4, 0, 0, 0}},        {"rudder", {0, 0, 0, VMM_EXP_RUDDER, 0}}};
 /* Y and N: the AVMM's 24, then the even-degree monomials of (v, r, delta) vv rr vr deltadelta
  * vdelta rdelta: zero for a port/starboard symmetric ship (N(-v,-r,-delta) = -N(v,r,delta)), a
  * single-screw ship's asymmetry growing with the motion (the propeller's swirl at the rudder);
@@ -29,7 +29,8 @@ static const vmm_term_def catalogue_YN[] = {
     {"vrdelta", {0, 1, 1, 1, 0}},    {"thrustdelta", {0, 0, 0, 1, 1}}, {"thrust", {0, 0, 0, 0, 1}},
     {"0", {0, 0, 0, 0, 0}},          {"u", {1, 0, 0, 0, 0}},           {"uu", {2, 0, 0, 0, 0}},
     {"vv", {0, 2, 0, 0, 0}},         {"rr", {0, 0, 2, 0, 0}},          {"vr", {0, 1, 1, 0, 0}},
-    {"deltadelta", {0, 0, 0, 2, 0}}, {"vdelta", {0, 1, 0, 1, 0}},      {"rdelta", {0, 0, 1, 1, 0}}};
+    {"deltadelta", {0, 0, 0, 2, 0}}, {"vdelta", {0, 1, 0, 1, 0}},      {"rdelta", {0, 0, 1, 1, 0}},
+    {"rudder", {0, 0, 0, VMM_EXP_RUDDER, 0}}};
 
 /* The X catalogue fits a model (compile-time check: a negative array size otherwise). The Y/N
  * catalogue is larger than one model's maximum: a model holds at most VMM_MAX_TERMS of its
@@ -128,6 +129,11 @@ vmm_status vmm_term_parse(vmm_dof *dof, vmm_monomial *e, const char *name)
         return VMM_OK;
     }
     if (*p == '\0') return VMM_EFORMAT;
+    if (strcmp(p, "rudder") == 0) { /* the MMG rudder term (a pseudo-exponent of delta) */
+        memset(e, 0, sizeof *e);
+        e->delta = VMM_EXP_RUDDER;
+        return VMM_OK;
+    }
     while (*p) {
         while (f < 5 && !eat(&p, factor[f])) f++;
         if (f == 5) return VMM_EFORMAT;    /* an unknown factor, or one out of order */
@@ -181,6 +187,12 @@ vmm_status vmm_model_add_term(vmm_model *model, const vmm_ship *ship, const char
     if (st != VMM_OK) return st;
     if (catalogue_index(dof, &e) == vmm_catalogue_nterms(dof)) return VMM_ENOTFOUND;
     if (model->linear_eom) return VMM_EINVAL;
+    if (vmm_monomial_is_rudder(&e)) {
+        /* the rudder term needs the ship's inflow parameters: taken now, checked */
+        st = vmm_ship_rudder_check(ship, NULL);
+        if (st != VMM_OK) return st;
+        (void)vmm_model_set_flow(model, ship);
+    }
     if (dof == VMM_DOF_X) {
         for (k = 0; k < model->nX; k++)
             if (same_monomial(&model->tX[k].e, &e)) return VMM_OK;

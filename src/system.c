@@ -23,22 +23,26 @@ vmm_status vmm_system_init(vmm_system *sys, const vmm_ship *ship, const vmm_mode
     sys->ship = *ship;
     sys->model = *model;
     sys->thrust_source = thrust_source;
+    (void)vmm_model_set_flow(&sys->model, ship); /* the rudder terms' inflow from this ship */
     st = vmm_model_apply_ties(&sys->model);
     if (st != VMM_OK) return st;
 
     sys->uses_thrust = vmm_model_uses_thrust(model);
     for (k = 0; k < model->nX; k++) {
         const vmm_monomial *e = &model->tX[k].e;
-        if (e->u > MAX_EXP || e->v > MAX_EXP || e->r > MAX_EXP || e->delta > MAX_EXP || e->thrust > MAX_EXP)
+        if (vmm_monomial_is_rudder(e)) sys->has_rudder = 1;
+        else if (e->u > MAX_EXP || e->v > MAX_EXP || e->r > MAX_EXP || e->delta > MAX_EXP || e->thrust > MAX_EXP)
             return VMM_ERANGE;
         if (!VMM_ISFINITE(model->X[k])) return VMM_ENONFINITE;
     }
     for (k = 0; k < model->nYN; k++) {
         const vmm_monomial *e = &model->tYN[k].e;
-        if (e->u > MAX_EXP || e->v > MAX_EXP || e->r > MAX_EXP || e->delta > MAX_EXP || e->thrust > MAX_EXP)
+        if (vmm_monomial_is_rudder(e)) sys->has_rudder = 1;
+        else if (e->u > MAX_EXP || e->v > MAX_EXP || e->r > MAX_EXP || e->delta > MAX_EXP || e->thrust > MAX_EXP)
             return VMM_ERANGE;
         if (!VMM_ISFINITE(sys->model.Y[k]) || !VMM_ISFINITE(model->N[k])) return VMM_ENONFINITE;
     }
+    if (sys->has_rudder && vmm_ship_rudder_check(ship, NULL) != VMM_OK) return VMM_EINVAL;
 
     L = ship->L;
     half_rho = VMM_R(0.5) * ship->rho;
@@ -130,10 +134,13 @@ static vmm_status prime_velocities(prime_sample *p, const vmm_system *sys, const
     return VMM_OK;
 }
 
-/* Powers of the primed quantities and their derivatives, one table per factor. */
+/* Powers of the primed quantities and their derivatives, one table per factor; the rudder
+ * features phi_YN, phi_X and their gradients (vmm_rudder_features) when the model has a rudder
+ * term. */
 typedef struct prime_powers {
     vmm_real pu[MAX_EXP + 1], pv[MAX_EXP + 1], pr[MAX_EXP + 1], pd[MAX_EXP + 1], pT[MAX_EXP + 1];
     vmm_real dpu[MAX_EXP + 1], dpv[MAX_EXP + 1], dpr[MAX_EXP + 1], dpd[MAX_EXP + 1], dpT[MAX_EXP + 1];
+    vmm_real phi[2], dphi[10];
 } prime_powers;
 
 /* Hydrodynamic prime forces F[X, Y, N] of every term. */
@@ -143,11 +150,21 @@ static void hydro_forces(vmm_real *F, const vmm_model *mo, const prime_powers *w
     F[0] = F[1] = F[2] = VMM_R(0.0);
     for (k = 0; k < mo->nX; k++) {
         const vmm_monomial *e = &mo->tX[k].e;
+        if (vmm_monomial_is_rudder(e)) {
+            F[0] += mo->X[k] * w->phi[1];
+            continue;
+        }
         F[0] += mo->X[k] * w->pu[e->u] * w->pv[e->v] * w->pr[e->r] * w->pd[e->delta] * w->pT[e->thrust];
     }
     for (k = 0; k < mo->nYN; k++) {
         const vmm_monomial *e = &mo->tYN[k].e;
-        const vmm_real val = w->pu[e->u] * w->pv[e->v] * w->pr[e->r] * w->pd[e->delta] * w->pT[e->thrust];
+        vmm_real val;
+        if (vmm_monomial_is_rudder(e)) {
+            F[1] += mo->Y[k] * w->phi[0];
+            F[2] += mo->N[k] * w->phi[0];
+            continue;
+        }
+        val = w->pu[e->u] * w->pv[e->v] * w->pr[e->r] * w->pd[e->delta] * w->pT[e->thrust];
         F[1] += mo->Y[k] * val;
         F[2] += mo->N[k] * val;
     }
@@ -163,10 +180,19 @@ static void hydro_forces_grad(vmm_real *F, vmm_real G[3][4], const vmm_model *mo
     for (k = 0; k < mo->nX; k++) {
         const vmm_monomial *e = &mo->tX[k].e;
         const vmm_real cf = mo->X[k];
-        const vmm_real dT_ = w->pd[e->delta] * w->pT[e->thrust];
-        const vmm_real rdT = w->pr[e->r] * dT_;
-        const vmm_real vrdT = w->pv[e->v] * rdT;
-        const vmm_real uv = w->pu[e->u] * w->pv[e->v];
+        vmm_real dT_, rdT, vrdT, uv;
+        if (vmm_monomial_is_rudder(e)) { /* the rudder feature: d/d(u', v', r', T'), delta is a control */
+            F[0] += cf * w->phi[1];
+            G[0][0] += cf * w->dphi[5];
+            G[0][1] += cf * w->dphi[6];
+            G[0][2] += cf * w->dphi[7];
+            G[0][3] += cf * w->dphi[9];
+            continue;
+        }
+        dT_ = w->pd[e->delta] * w->pT[e->thrust];
+        rdT = w->pr[e->r] * dT_;
+        vrdT = w->pv[e->v] * rdT;
+        uv = w->pu[e->u] * w->pv[e->v];
         F[0] += cf * w->pu[e->u] * vrdT;
         G[0][0] += cf * w->dpu[e->u] * vrdT;
         G[0][1] += cf * w->pu[e->u] * w->dpv[e->v] * rdT;
@@ -176,15 +202,24 @@ static void hydro_forces_grad(vmm_real *F, vmm_real G[3][4], const vmm_model *mo
     for (k = 0; k < mo->nYN; k++) {
         const vmm_monomial *e = &mo->tYN[k].e;
         const vmm_real cy = mo->Y[k], cn = mo->N[k];
-        const vmm_real dT_ = w->pd[e->delta] * w->pT[e->thrust];
-        const vmm_real rdT = w->pr[e->r] * dT_;
-        const vmm_real vrdT = w->pv[e->v] * rdT;
-        const vmm_real uv = w->pu[e->u] * w->pv[e->v];
-        const vmm_real val = w->pu[e->u] * vrdT;
-        const vmm_real gu = w->dpu[e->u] * vrdT;
-        const vmm_real gv = w->pu[e->u] * w->dpv[e->v] * rdT;
-        const vmm_real gr = uv * w->dpr[e->r] * dT_;
-        const vmm_real gT = uv * w->pr[e->r] * w->pd[e->delta] * w->dpT[e->thrust];
+        vmm_real dT_, rdT, vrdT, uv, val, gu, gv, gr, gT;
+        if (vmm_monomial_is_rudder(e)) {
+            val = w->phi[0];
+            gu = w->dphi[0];
+            gv = w->dphi[1];
+            gr = w->dphi[2];
+            gT = w->dphi[4];
+        } else {
+            dT_ = w->pd[e->delta] * w->pT[e->thrust];
+            rdT = w->pr[e->r] * dT_;
+            vrdT = w->pv[e->v] * rdT;
+            uv = w->pu[e->u] * w->pv[e->v];
+            val = w->pu[e->u] * vrdT;
+            gu = w->dpu[e->u] * vrdT;
+            gv = w->pu[e->u] * w->dpv[e->v] * rdT;
+            gr = uv * w->dpr[e->r] * dT_;
+            gT = uv * w->pr[e->r] * w->pd[e->delta] * w->dpT[e->thrust];
+        }
         F[1] += cy * val;
         F[2] += cn * val;
         G[1][0] += cy * gu;
@@ -310,6 +345,11 @@ vmm_status vmm_system_f(const void *ctx, vmm_real *xdot, vmm_real *dfdx, const v
     powers(w.pr, w.dpr, p.rp);
     powers(w.pd, w.dpd, c->delta);
     powers(w.pT, w.dpT, p.Tp);
+    if (sys->has_rudder) {
+        st = vmm_rudder_features(w.phi, dfdx ? w.dphi : NULL, &sys->model.flow, p.up, p.vp, p.rp, c->delta,
+                                 p.Tp);
+        if (st != VMM_OK) return st;
+    }
     if (dfdx) hydro_forces_grad(F, G, &sys->model, &w);
     else hydro_forces(F, &sys->model, &w);
     rigid_body_forces(F, dfdx ? G : NULL, sys, &p);

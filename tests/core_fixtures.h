@@ -31,6 +31,7 @@ static inline void fx_ship_wpcc(vmm_ship *s)
     s->speed = 0.96177;
     s->rudder_rate = (vmm_real)(2.32 * sqrt(41.2));
     s->has_propeller = 0;
+    (void)vmm_ship_rudder_defaults(s); /* as a ship file without rudder_* lines */
 }
 
 static inline void fx_ship_kvlcc2(vmm_ship *s)
@@ -55,6 +56,7 @@ static inline void fx_ship_kvlcc2(vmm_ship *s)
     s->speed = 1.18;
     s->rudder_rate = (vmm_real)(2.32 * sqrt(45.7));
     s->has_propeller = 1;
+    (void)vmm_ship_rudder_defaults(s); /* as a ship file without rudder_* lines */
     s->kt[0] = 0.32419;
     s->kt[1] = -0.22091;
     s->kt[2] = -0.14905;

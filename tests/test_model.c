@@ -14,6 +14,10 @@ static void spell(char *buf, char dof, const vmm_monomial *e)
     int i;
     buf[0] = dof;
     buf[1] = '\0';
+    if (e->delta == VMM_EXP_RUDDER) { /* the rudder pseudo-monomial */
+        strcat(buf, "rudder");
+        return;
+    }
     for (i = 0; i < e->thrust; i++) strcat(buf, "thrust");
     for (i = 0; i < e->u; i++) strcat(buf, "u");
     for (i = 0; i < e->v; i++) strcat(buf, "v");
@@ -410,10 +414,11 @@ static void test_catalogue(void **state)
     assert_int_equal(vmm_model_kind_parse(&kd, "custom"), VMM_OK);
     assert_int_equal(kd, VMM_CUSTOM);
     assert_string_equal(vmm_model_kind_name(VMM_CUSTOM), "custom");
-    assert_int_equal(vmm_catalogue_nterms(VMM_DOF_X), 20);
-    /* Y/N: the AVMM's 24 and the 6 even-degree monomials, more than one model holds */
-    assert_int_equal(vmm_catalogue_nterms(VMM_DOF_Y), 30);
-    assert_int_equal(vmm_catalogue_nterms(VMM_DOF_N), 30);
+    assert_int_equal(vmm_catalogue_nterms(VMM_DOF_X), 21); /* the 20 monomials and Xrudder */
+    /* Y/N: the AVMM's 24, the 6 even-degree monomials and the rudder term, more than one model
+       holds */
+    assert_int_equal(vmm_catalogue_nterms(VMM_DOF_Y), 31);
+    assert_int_equal(vmm_catalogue_nterms(VMM_DOF_N), 31);
     assert_int_equal(vmm_model_init(&m, VMM_CUSTOM, &s), VMM_OK);
     assert_int_equal(vmm_model_init(&m2, VMM_CUSTOM, &s), VMM_OK);
     assert_int_equal(m.nX + m.nYN, 0);
@@ -429,11 +434,11 @@ static void test_catalogue(void **state)
             assert_int_equal(vmm_model_term_name(buf, sizeof buf, to, d2, k2), VMM_OK);
             assert_string_equal(buf, nm);
         }
-    assert_int_equal(vmm_catalogue_term_name(nm, sizeof nm, VMM_DOF_X, 20), VMM_ERANGE);
-    assert_int_equal(vmm_catalogue_term_name(nm, sizeof nm, VMM_DOF_N, 30), VMM_ERANGE);
-    assert_int_equal(m.nX, 20);
+    assert_int_equal(vmm_catalogue_term_name(nm, sizeof nm, VMM_DOF_X, 21), VMM_ERANGE);
+    assert_int_equal(vmm_catalogue_term_name(nm, sizeof nm, VMM_DOF_N, 31), VMM_ERANGE);
+    assert_int_equal(m.nX, 21);
     assert_int_equal(m.nYN, VMM_MAX_TERMS);
-    assert_int_equal(m2.nYN, 6);
+    assert_int_equal(m2.nYN, 7);
     check_spelling(&m2);
     check_spelling(&m);
     for (i = 0; families[i]; i++)

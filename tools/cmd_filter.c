@@ -63,7 +63,7 @@ static int model_uses_thrust(const vmm_model *m)
         const vmm_term *t = vmm_model_terms(m, (vmm_dof)d);
         const vmm_real *c = vmm_model_coef_c(m, (vmm_dof)d);
         for (k = 0; k < nt; k++)
-            if (t[k].e.thrust && c[k] != 0) return 1;
+            if ((t[k].e.thrust || vmm_monomial_is_rudder(&t[k].e)) && c[k] != 0) return 1; /* slipstream */
     }
     return 0;
 }

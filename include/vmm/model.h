@@ -65,10 +65,32 @@ extern "C" {
 typedef enum vmm_model_kind { VMM_LVMM = 0, VMM_AVMM = 1, VMM_MAVMM = 2, VMM_CUSTOM = 3 } vmm_model_kind;
 typedef enum vmm_dof { VMM_DOF_X = 0, VMM_DOF_Y = 1, VMM_DOF_N = 2 } vmm_dof;
 
-/* Exponents of one monomial. */
+/* Exponents of one monomial. The rudder term is a flagged pseudo-exponent: delta =
+ * VMM_EXP_RUDDER, the other exponents 0 (vmm_monomial_is_rudder); it counts as a delta term
+ * (delta > 0) for the ties. */
 typedef struct vmm_monomial {
     unsigned char u, v, r, delta, thrust;
 } vmm_monomial;
+#define VMM_EXP_RUDDER 128u
+
+/* The rudder terms "Xrudder", "Yrudder", "Nrudder" (MMG rudder, Yasukawa & Yoshimura 2015), in
+ * vmm's signs (delta > 0 turns to port, the MMG's delta_MMG = -delta; v, r, beta as the MMG's):
+ *   u_R' = eps (1 - w_P) sqrt(eta g^2 + (1 - eta) u'^2),  g = (1 - kappa) u' + kappa sqrt(u'^2 + K T'),
+ *          K = (4/pi) (L/D)^2 / (1 - w_P)^2   (= u' sqrt(1 + C_Th), C_Th = T / (1/2 rho u_P^2 pi D^2/4);
+ *          the root's argument is clamped at 0 for a thrust below -u'^2 / K)
+ *   beta_R = atan2(-v', u') - l_R' r',  v_R' = gamma_R beta_R (gamma_p for beta_R > 0, gamma_m < 0)
+ *   alpha_R = delta + atan2(v_R', u_R')  (= -alpha_R of the MMG),   U_R'^2 = u_R'^2 + v_R'^2
+ *   Y/N feature  phi_YN = U_R'^2 sin(alpha_R) cos(delta),   X feature  phi_X = U_R'^2 sin(alpha_R) sin(delta)
+ * so that Y = Yrudder phi_YN, N = Nrudder phi_YN, X = Xrudder phi_X, linear in the coefficients
+ * (Yrudder > 0, Nrudder < 0 as Ydelta, Ndelta; the MMG's Xrudder = -(1 - t_R) F_N' < 0). The flow
+ * parameters come from the ship (vmm_ship rudder_* fields, w_P = w_p0, D/L) and stay fixed. At the
+ * kink beta_R = 0 the value is continuous (v_R' = 0) and its slope takes the mean
+ * (gamma_p + gamma_m)/2 (the straight run, v = r = 0, is exactly there). */
+typedef struct vmm_rudder_flow {
+    vmm_real eps, kappa, eta, gamma_p, gamma_m, l_R, w_P;
+    vmm_real K;   /* (4/pi) (L/D)^2 / (1 - w_P)^2; 0 when the ship has no D */
+    vmm_real tie; /* Yrudder = Nrudder * tie, tie = (1 + a_H) / (x_r' + a_H x_H') */
+} vmm_rudder_flow;
 
 /* One term of a model: its monomial (held by value; the name is spelled from it, see
  * vmm_model_term_name). */
@@ -93,6 +115,7 @@ typedef struct vmm_model {
     vmm_real X[VMM_MAX_TERMS], Y[VMM_MAX_TERMS], N[VMM_MAX_TERMS];       /* coefficients */
     vmm_real seX[VMM_MAX_TERMS], seY[VMM_MAX_TERMS], seN[VMM_MAX_TERMS]; /* std errors, 0 if unknown */
     unsigned char flagX[VMM_MAX_TERMS], flagY[VMM_MAX_TERMS], flagN[VMM_MAX_TERMS]; /* VMM_TERM_* */
+    vmm_rudder_flow flow;  /* the rudder terms' inflow, from the ship (vmm_model_init) */
     vmm_real rudder_delay; /* [s] the rudder force acts on delta(t - rudder_delay), 0 <= T <= 5
                                   (default 0). Not used by the core (vmm_system_f takes the
                                   controls as given): the host delays the rudder it hands over
@@ -140,7 +163,8 @@ const unsigned char *vmm_model_flags_c(const vmm_model *model, vmm_dof dof);
 size_t vmm_model_nterms(const vmm_model *model, vmm_dof dof);
 /* The model's own term list of a dof (points into *model: valid while it lives). */
 const vmm_term *vmm_model_terms(const vmm_model *model, vmm_dof dof);
-/* Set Y[k] = N[k] / x_r' (and se = se_N / |x_r'|) for every Y term flagged VMM_TERM_TIED,
+/* Set Y[k] = N[k] / x_r' (and se = se_N / |x_r'|) for every Y term flagged VMM_TERM_TIED
+ * (the rudder term: Y = N * flow.tie, se = se_N |flow.tie|),
  * when tie_rudder is set (no-op otherwise). VMM_EINVAL when x_r' is 0. */
 vmm_status vmm_model_apply_ties(vmm_model *model);
 /* Switches the rudder ties on (on != 0: every Y term containing delta flagged VMM_TERM_TIED,
@@ -156,7 +180,8 @@ const char *vmm_added_mass_name(size_t i);
 vmm_status vmm_model_added_mass(vmm_real **p, vmm_model *model, const char *name);
 
 /* Value of a monomial at primed (u, v, r, delta, T) and its partial derivatives
- * d[0..4] with respect to u', v', r', delta, T'. d may be NULL. */
+ * d[0..4] with respect to u', v', r', delta, T'. d may be NULL. The rudder pseudo-monomial has
+ * no value without the ship's flow: 0 (and d 0); use vmm_model_term_eval. */
 vmm_real vmm_monomial_eval(const vmm_monomial *e, vmm_real u, vmm_real v, vmm_real r, vmm_real delta,
                            vmm_real T, vmm_real *d);
 
@@ -173,6 +198,25 @@ vmm_status vmm_model_monomials(vmm_real *vals, const vmm_model *model, vmm_dof d
  * (room for VMM_MAX_TERMS); idx (may be NULL) receives their term indices. */
 vmm_status vmm_model_features(vmm_real *feat, size_t *nfeat, size_t *idx, const vmm_model *model, vmm_dof dof,
                               const vmm_real *prime);
+
+/* 1 when e is the rudder pseudo-monomial (delta == VMM_EXP_RUDDER). */
+int vmm_monomial_is_rudder(const vmm_monomial *e);
+/* Sets model->flow from a ship (vmm_model_init does it; vmm_system_init does it again from its
+ * ship). VMM_EINVAL: NULL argument. */
+vmm_status vmm_model_set_flow(vmm_model *model, const vmm_ship *ship);
+/* The rudder features at primed u', v', r', delta [rad], T': phi[0] = phi_YN, phi[1] = phi_X
+ * (formulas above), and (dphi may be NULL) dphi[0..4] = d phi_YN / d(u', v', r', delta, T'),
+ * dphi[5..9] the same of phi_X. VMM_ENONFINITE when a value is not finite. */
+vmm_status vmm_rudder_features(vmm_real *phi, vmm_real *dphi, const vmm_rudder_flow *flow, vmm_real u,
+                               vmm_real v, vmm_real r, vmm_real delta, vmm_real T);
+/* The value of term e of a dof of the model (a monomial, or the rudder feature of that dof) at
+ * primed (u, v, r, delta, T) and its partial derivatives d[0..4] (may be NULL), as
+ * vmm_monomial_eval. */
+vmm_real vmm_model_term_eval(const vmm_model *model, vmm_dof dof, const vmm_monomial *e, vmm_real u,
+                             vmm_real v, vmm_real r, vmm_real delta, vmm_real T, vmm_real *d);
+/* The tied Y coefficient of Y/N term k for an N coefficient n: n / x_r', or n * flow.tie for the
+ * rudder term (0 for a NULL model or k out of range). */
+vmm_real vmm_model_tied_y(const vmm_model *model, size_t k, vmm_real n);
 
 /* Hydrodynamic prime forces X_D', Y_D', N_D' (out[3]) at primed states u', v', r', delta [rad]
  * and T'. Sums every term of the model as stored (tied Y terms as they are: call

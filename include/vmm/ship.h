@@ -35,7 +35,32 @@ typedef struct vmm_ship {
     vmm_real kt[3];       /* K_T = kt[2] J^2 + kt[1] J + kt[0]  (kt0, kt1, kt2) */
     vmm_real wake_pos[4]; /* C1..C4 for beta_p > 0 */
     vmm_real wake_neg[4]; /* C1..C4 for beta_p <= 0 */
+    /* The rudder's inflow (MMG, Yasukawa & Yoshimura 2015), used only by the rudder terms
+       Xrudder Yrudder Nrudder (vmm/model.h; the slipstream from the thrust, w_P = w_p0, D/L):
+       eta = D / H_R, u_R = eps u_P sqrt(eta (1 + kappa (sqrt(1 + C_Th) - 1))^2 + 1 - eta),
+       beta_R = beta - l_R' r', v_R = U gamma_R beta_R, gamma_R = rudder_gamma_p (beta_R > 0),
+       rudder_gamma_m (beta_R < 0); the Y/N tie Y = N (1 + a_H) / (x_r' + a_H x_H').
+       Ship files give them optionally (defaults vmm_ship_rudder_defaults: the published
+       KVLCC2 values); a ship built by hand has them 0, and a rudder term then refuses it
+       (vmm_ship_rudder_check). */
+    vmm_real rudder_eps;     /* flow-speed ratio epsilon [-], > 0 */
+    vmm_real rudder_kappa;   /* slipstream factor kappa [-], in [0, 1] */
+    vmm_real rudder_eta;     /* D / H_R [-], in (0, 1] */
+    vmm_real rudder_gamma_p; /* flow straightening gamma_R for beta_R > 0 [-], in [0, 2] */
+    vmm_real rudder_gamma_m; /* flow straightening gamma_R for beta_R < 0 [-], in [0, 2] */
+    vmm_real rudder_l_R;     /* l_R' [-] (primed by L), in [-2, 0] */
+    vmm_real rudder_a_H;     /* hull force increase a_H [-], in [0, 1) */
+    vmm_real rudder_x_H;     /* its position x_H' [-] (primed by L), in [-1, 1] */
 } vmm_ship;
+
+/* Sets the rudder-inflow fields of a ship to the published KVLCC2 values (Yasukawa &
+ * Yoshimura 2015, table of the KVLCC2): eps 1.09, kappa 0.50, eta 0.626, gamma_p 0.640,
+ * gamma_m 0.395, l_R' -0.710, a_H 0.312, x_H' -0.464. Other fields untouched. */
+vmm_status vmm_ship_rudder_defaults(vmm_ship *ship);
+/* Checks the rudder-inflow fields (ranges above) and 0 < D <= L: VMM_OK, or VMM_EINVAL (a
+ * range; VMM_ENONFINITE a non-finite value) with *field (may be NULL) the field's name (static
+ * string, e.g. "rudder_gamma_p"). */
+vmm_status vmm_ship_rudder_check(const vmm_ship *ship, const char **field);
 
 /* Plausibility bounds of a ship (vmm_ship_plausible): the mass against the displaced water,
  * m / (rho volume) in [0.5, 2]; the yaw inertia against the length, I_z / (m L^2) in
@@ -61,7 +86,8 @@ vmm_status vmm_ship_plausible(const vmm_ship *ship, vmm_ship_issue *issue);
 /* Checks that a ship description is physically usable: every real finite (VMM_ENONFINITE);
  * L, B, T, CB (<= 1), volume, m, I_z, rho, lambda > 0; n_prop >= 0; tdf < 1; speed and
  * rudder_rate >= 0; x_r != 0 (the rudder ties divide by it); with has_propeller: n_prop >= 1,
- * D > 0, 0 <= w_p0 < 1 and finite kt and wake coefficients (VMM_EINVAL otherwise); then the
+ * D > 0, 0 <= w_p0 < 1 and finite kt and wake coefficients (VMM_EINVAL otherwise); the
+ * rudder-inflow fields finite (their ranges: vmm_ship_rudder_check, where a term needs them); then the
  * plausibility bounds of vmm_ship_plausible (VMM_ERANGE). */
 vmm_status vmm_ship_check(const vmm_ship *ship);
 

@@ -38,6 +38,7 @@ typedef struct vmm_system {
     vmm_real half_rho_L2; /* 1/2 rho L^2 [kg/m]: the force denominator is half_rho_L2 V^2 */
     vmm_real iL, iL2;     /* 1/L [1/m], 1/L^2 [1/m^2] */
     int uses_thrust;      /* nonzero when some term of the model contains T' */
+    int has_rudder;       /* nonzero when the model has a rudder term (Xrudder, Yrudder/Nrudder) */
 } vmm_system;
 
 /* Copies ship and model into sys and precomputes; the copy's tied Y terms are recomputed

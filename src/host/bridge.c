@@ -252,6 +252,17 @@ int vmm_bridge_options_check(const vmm_bridge_options *o, vmm_err *err)
 }
 
 /* 1 when two models have the same terms in the same order with the same flags. */
+/* 1 when the model has a rudder term: vmm.model_t's term layout (exponents) cannot carry it. */
+static int model_has_rudder(const vmm_model *m)
+{
+    size_t k;
+    for (k = 0; k < m->nX && k < VMM_MAX_TERMS; k++)
+        if (vmm_monomial_is_rudder(&m->tX[k].e)) return 1;
+    for (k = 0; k < m->nYN && k < VMM_MAX_TERMS; k++)
+        if (vmm_monomial_is_rudder(&m->tYN[k].e)) return 1;
+    return 0;
+}
+
 static int same_terms(const vmm_model *a, const vmm_model *b)
 {
     size_t k;
@@ -283,6 +294,9 @@ static int adapt_new(vmm_bridge *b, const vmm_bridge_options *opt, vmm_err *err)
     if (!same_terms(prior, &b->sys.model))
         return vmm_err_set(err, "option --prior: the prior model has other terms (kind, terms, fixed or "
                                 "tied ones) than the filter's model (--params)");
+    if (model_has_rudder(&b->sys.model))
+        return vmm_err_set(err, "option --adapt: the model has a rudder term (Xrudder, Yrudder, Nrudder), "
+                                "which vmm.model_t cannot carry (its term layout is monomial exponents)");
     b->as = calloc(1, sizeof *b->as);
     psys = malloc(sizeof *psys);
     if (!b->as || !psys) {
@@ -705,10 +719,12 @@ int vmm_bridge_models(const vmm_bridge *b, vmm_model *in_use, vmm_model *estimat
 int vmm_bridge_model_msg(const vmm_bridge *b, vmm_lcm_model *m, int32_t extra_status)
 {
     const adapt_state *a;
-    const vmm_model *u = &b->sys.model;
+    const vmm_model *u;
     vmm_model est;
     size_t k;
     if (!b || !m || !b->as) return VMM_EINVAL;
+    u = &b->sys.model;
+    if (model_has_rudder(u)) return VMM_EFORMAT; /* the rudder term cannot travel (refused at --adapt) */
     a = b->as;
     if (vmm_bridge_models(b, NULL, &est)) return VMM_EINVAL;
     memset(m, 0, sizeof *m);

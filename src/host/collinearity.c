@@ -186,7 +186,8 @@ int vmm_collinearity_report(FILE *f, const vmm_identify_result *res, const vmm_s
         int any = 0;
         if (d == VMM_DOF_Y) {
             w[0] = 1;
-            for (j = 0; j < id->ntied; j++) w[1 + j] = -res->model.N[id->tied_idx[j]] / res->model.x_r_prime;
+            for (j = 0; j < id->ntied; j++)
+                w[1 + j] = -vmm_model_tied_y(&res->model, id->tied_idx[j], res->model.N[id->tied_idx[j]]);
             wp = w;
         }
         if (vmm_lsq_solve(lr, acc, wp, (vmm_real)rank_tol) != VMM_OK) {

@@ -122,7 +122,8 @@ typedef struct {
     size_t off;
     int type;
     int check;
-    int group; /* 0 required, 1 propeller model group (all or none) */
+    int group; /* 0 required, 1 propeller model group (all or none), 2 optional (rudder inflow:
+                  default vmm_ship_rudder_defaults) */
     const char *what;
 } ship_field;
 
@@ -157,6 +158,14 @@ static const ship_field ship_fields[] = {
     {"wake_c2_neg", SO(wake_neg[1]), SF_REAL, CK_ANY, 1, "wake C2 (delta^2), beta_p <= 0"},
     {"wake_c3_neg", SO(wake_neg[2]), SF_REAL, CK_ANY, 1, "wake C3 (beta_p^2), beta_p <= 0"},
     {"wake_c4_neg", SO(wake_neg[3]), SF_REAL, CK_ANY, 1, "wake C4 (u) [s/m], beta_p <= 0"},
+    {"rudder_eps", SO(rudder_eps), SF_REAL, CK_ANY, 2, "rudder flow-speed ratio epsilon, in (0, 3] [-]"},
+    {"rudder_kappa", SO(rudder_kappa), SF_REAL, CK_ANY, 2, "rudder slipstream factor kappa, in [0, 1] [-]"},
+    {"rudder_eta", SO(rudder_eta), SF_REAL, CK_ANY, 2, "D / H_R, in (0, 1] [-]"},
+    {"rudder_gamma_p", SO(rudder_gamma_p), SF_REAL, CK_ANY, 2, "flow straightening, beta_R > 0, in [0, 2] [-]"},
+    {"rudder_gamma_m", SO(rudder_gamma_m), SF_REAL, CK_ANY, 2, "flow straightening, beta_R < 0, in [0, 2] [-]"},
+    {"rudder_l_R", SO(rudder_l_R), SF_REAL, CK_ANY, 2, "l_R' of beta_R = beta - l_R' r', in [-2, 0] [-]"},
+    {"rudder_a_H", SO(rudder_a_H), SF_REAL, CK_ANY, 2, "hull force increase a_H, in [0, 0.999] [-]"},
+    {"rudder_x_H", SO(rudder_x_H), SF_REAL, CK_ANY, 2, "its position x_H' (by L), in [-1, 1] [-]"},
 };
 #define NSHIP (sizeof ship_fields / sizeof ship_fields[0])
 
@@ -196,6 +205,7 @@ int vmm_ship_parse(vmm_ship *ship, const char *text, size_t len, const char *nam
     if (!name) name = "<memory>";
     if (!ship) return vmm_err_set(err, "%s: no ship given", name);
     memset(ship, 0, sizeof *ship);
+    (void)vmm_ship_rudder_defaults(ship);
     memset(seen, 0, sizeof seen);
     it.p = text;
     it.end = text ? text + len : text;
@@ -216,7 +226,9 @@ int vmm_ship_parse(vmm_ship *ship, const char *text, size_t len, const char *nam
                 err,
                 "%s:%zu:%zu: field '%s': unknown name (a ship file names L B T CB volume m "
                 "I_z x_G rho n_prop D x_p x_r w_p0 tdf lambda speed rudder_rate, and optionally "
-                "kt0 kt1 kt2 wake_c1_pos..wake_c4_pos wake_c1_neg..wake_c4_neg)",
+                "kt0 kt1 kt2 wake_c1_pos..wake_c4_pos wake_c1_neg..wake_c4_neg, and the rudder "
+                "inflow rudder_eps rudder_kappa rudder_eta rudder_gamma_p rudder_gamma_m rudder_l_R "
+                "rudder_a_H rudder_x_H)",
                 name, it.line, t[0].col, tq(qb, &t[0]));
         if (seen[k])
             return vmm_err_set(err, "%s:%zu:%zu: field '%s': duplicate (first given on line %zu)", name,
@@ -238,7 +250,7 @@ int vmm_ship_parse(vmm_ship *ship, const char *text, size_t len, const char *nam
             *(vmm_real *)(void *)((char *)ship + f->off) = (vmm_real)v;
         }
         seen[k] = it.line;
-        if (f->group) ngroup++;
+        if (f->group == 1) ngroup++;
     }
     {
         int any = 0;
@@ -254,10 +266,10 @@ int vmm_ship_parse(vmm_ship *ship, const char *text, size_t len, const char *nam
                                it.line);
     if (ngroup) {
         for (k = 0; k < NSHIP; k++)
-            if (ship_fields[k].group && !seen[k]) {
+            if (ship_fields[k].group == 1 && !seen[k]) {
                 size_t first = 0, j;
                 for (j = 0; j < NSHIP; j++)
-                    if (ship_fields[j].group && seen[j]) {
+                    if (ship_fields[j].group == 1 && seen[j]) {
                         first = j;
                         break;
                     }
@@ -283,6 +295,19 @@ int vmm_ship_parse(vmm_ship *ship, const char *text, size_t len, const char *nam
         st = vmm_ship_check(ship);
         if (st != VMM_OK) return vmm_err_set(err, "%s: the ship is not usable: %s", name, vmm_status_str(st));
     }
+    {
+        const char *bad = NULL;
+        if (vmm_ship_rudder_check(ship, &bad) != VMM_OK && bad) {
+            char b1[32];
+            for (k = 0; k < NSHIP && strcmp(ship_fields[k].name, bad); k++) {}
+            if (k < NSHIP)
+                return vmm_err_set(err, "%s:%zu: field '%s': out of range (%s): %s", name,
+                                   seen[k] ? seen[k] : (it.line ? it.line : 1), bad, ship_fields[k].what,
+                                   real_g(b1, *(const vmm_real *)(const void *)((const char *)ship +
+                                                                                ship_fields[k].off)));
+            return vmm_err_set(err, "%s: field '%s': out of range for the rudder terms (0 < D <= L)", name, bad);
+        }
+    }
     return 0;
 }
 
@@ -300,9 +325,23 @@ int vmm_ship_read(vmm_ship *ship, const char *path, vmm_err *err)
 int vmm_ship_fprint(FILE *f, const vmm_ship *ship)
 {
     size_t k;
+    vmm_ship def;
+    int rudder_set = 0;
+    memset(&def, 0, sizeof def);
+    (void)vmm_ship_rudder_defaults(&def);
+    /* the rudder inflow: only the fields that differ from the defaults, none when all are 0
+       (a ship built in memory, whose rudder inflow is unset) */
+    for (k = 0; k < NSHIP; k++)
+        if (ship_fields[k].group == 2 &&
+            *(const vmm_real *)(const void *)((const char *)ship + ship_fields[k].off) != 0)
+            rudder_set = 1;
     for (k = 0; k < NSHIP; k++) {
         const ship_field *sf = &ship_fields[k];
-        if (sf->group && !ship->has_propeller) continue;
+        if (sf->group == 1 && !ship->has_propeller) continue;
+        if (sf->group == 2) {
+            const vmm_real v = *(const vmm_real *)(const void *)((const char *)ship + sf->off);
+            if (!rudder_set || v == *(const vmm_real *)(const void *)((const char *)&def + sf->off)) continue;
+        }
         if (sf->type == SF_INT)
             fprintf(f, "%-12s %d\n", sf->name, *(const int *)(const void *)((const char *)ship + sf->off));
         else {
@@ -389,6 +428,10 @@ static const char *term_problem(char *buf, size_t size, vmm_status st, const vmm
                  VMM_MAX_TERMS, VMM_MAX_TERMS);
     else if (st == VMM_EINVAL && model && model->linear_eom)
         snprintf(buf, size, "the linear model (lvmm) takes no added terms");
+    else if (st == VMM_EINVAL || st == VMM_ENONFINITE)
+        snprintf(buf, size, "cannot add it: %s (a rudder term needs the ship's rudder inflow: rudder_eps "
+                 "rudder_kappa rudder_eta rudder_gamma_p rudder_gamma_m rudder_l_R rudder_a_H rudder_x_H "
+                 "in range, and 0 < D <= L)", vmm_status_str(st));
     else snprintf(buf, size, "cannot add it: %s", vmm_status_str(st));
     return buf;
 }

@@ -546,9 +546,9 @@ int vmm_manoeuvre_run(vmm_metrics *out, vmm_run *track, const vmm_system *sys, v
             size_t k;
             int uses = 0;
             for (k = 0; k < sys->model.nX; k++)
-                if (sys->model.tX[k].e.thrust) uses = 1;
+                if (sys->model.tX[k].e.thrust || vmm_monomial_is_rudder(&sys->model.tX[k].e)) uses = 1;
             for (k = 0; k < sys->model.nYN; k++)
-                if (sys->model.tYN[k].e.thrust) uses = 1;
+                if (sys->model.tYN[k].e.thrust || vmm_monomial_is_rudder(&sys->model.tYN[k].e)) uses = 1;
             if (uses) return vmm_err_set(err, "%s: no column 'thrust' (the model has thrust terms)", name);
         }
         if (vmm_run_require_finite(r, name, "time", err) != 0 ||

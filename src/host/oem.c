@@ -46,7 +46,8 @@ void vmm_oem_opts_default(vmm_oem_opts *o)
 }
 
 /* C and the four linear derivatives (Y_v Y_r N_v N_r) of a model at u' = 1, v' = r' = delta = T'
- * = 0: each term's monomial derivative there (vmm_monomial_eval), times its coefficient */
+ * = 0: each term's monomial derivative there (vmm_model_term_eval: the rudder feature's too),
+ * times its coefficient */
 static double stability_of(double *deriv, const vmm_model *m, double m_p, double xG_p)
 {
     double D[4] = {0, 0, 0, 0};
@@ -59,7 +60,7 @@ static double stability_of(double *deriv, const vmm_model *m, double m_p, double
         for (k = 0; k < n; k++) {
             vmm_real d[5];
             if (fl[k] == VMM_TERM_ABSENT || c[k] == 0) continue;
-            (void)vmm_monomial_eval(&t[k].e, 1, 0, 0, 0, 0, d);
+            (void)vmm_model_term_eval(m, (vmm_dof)dof, &t[k].e, 1, 0, 0, 0, 0, d);
             D[2 * (dof - VMM_DOF_Y)] += (double)c[k] * (double)d[1];
             D[2 * (dof - VMM_DOF_Y) + 1] += (double)c[k] * (double)d[2];
         }

@@ -35,6 +35,8 @@ size_t vmm_oem_sens_work_size(size_t nc)
 typedef struct coef_info {
     size_t nc;
     unsigned char e[MAXC][5]; /* exponents of u', v', r', delta, T' */
+    unsigned char rudder[MAXC]; /* 0 a monomial; 1 the rudder feature phi_YN, 2 phi_X */
+    int any_rudder;
     double fu[MAXC], fv[MAXC], fr[MAXC];
     size_t nrow[3], row[3][MAXC]; /* per row U, V, R: the coefficients with a non-zero factor */
 } coef_info;
@@ -44,6 +46,7 @@ static void coef_info_init(coef_info *ci, const vmm_system *sys, const vmm_oem_c
     const vmm_model *m = &sys->model;
     size_t j;
     ci->nc = cf->nc;
+    ci->any_rudder = 0;
     for (j = 0; j < cf->nc; j++) {
         size_t k = cf->k[j];
         const vmm_monomial *e = cf->d[j] == VMM_DOF_X ? &m->tX[k].e : &m->tYN[k].e;
@@ -53,6 +56,12 @@ static void coef_info_init(coef_info *ci, const vmm_system *sys, const vmm_oem_c
         ci->e[j][2] = e->r;
         ci->e[j][3] = e->delta;
         ci->e[j][4] = e->thrust;
+        ci->rudder[j] = 0;
+        if (vmm_monomial_is_rudder(e)) { /* no powers: the feature (the exponents read 0) */
+            ci->rudder[j] = cf->d[j] == VMM_DOF_X ? 2 : 1;
+            ci->any_rudder = 1;
+            memset(ci->e[j], 0, sizeof ci->e[j]);
+        }
         ci->fu[j] = ci->fv[j] = ci->fr[j] = 0;
         if (cf->d[j] == VMM_DOF_X) {
             ci->fu[j] = (double)sys->iMu;
@@ -60,7 +69,8 @@ static void coef_info_init(coef_info *ci, const vmm_system *sys, const vmm_oem_c
             ci->fv[j] = (double)sys->Minv[0];
             ci->fr[j] = (double)sys->Minv[2];
         } else {
-            if (m->tie_rudder && m->flagY[k] == VMM_TERM_TIED) tie = 1 / (double)m->x_r_prime;
+            if (m->tie_rudder && m->flagY[k] == VMM_TERM_TIED)
+                tie = vmm_monomial_is_rudder(e) ? (double)m->flow.tie : 1 / (double)m->x_r_prime;
             ci->fv[j] = (double)sys->Minv[0] * tie + (double)sys->Minv[1];
             ci->fr[j] = (double)sys->Minv[2] * tie + (double)sys->Minv[3];
         }
@@ -177,6 +187,16 @@ static int stage(double *k, double *restrict acc, double *restrict Sout, double 
         for (j = 0; j < ci->nc; j++) {
             const unsigned char *e = ci->e[j];
             mono[j] = pw[0][e[0]] * pw[1][e[1]] * pw[2][e[2]] * pw[3][e[3]] * pw[4][e[4]];
+        }
+        if (ci->any_rudder) {
+            /* the rudder features at the same primed point (the core's, in vmm_real) */
+            vmm_real phi[2];
+            if ((*st = vmm_rudder_features(phi, NULL, &sys->model.flow, (vmm_real)pw[0][1], (vmm_real)pw[1][1],
+                                           (vmm_real)pw[2][1], (vmm_real)pw[3][1], (vmm_real)pw[4][1])) !=
+                VMM_OK)
+                return -1;
+            for (j = 0; j < ci->nc; j++)
+                if (ci->rudder[j]) mono[j] = (double)phi[ci->rudder[j] == 2 ? 1 : 0];
         }
     }
     /* B row by row (0 outside the row's coefficients), then a row of 0 (the kinematics') */
