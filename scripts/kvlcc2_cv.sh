@@ -46,6 +46,29 @@ HOEM0="--output-error --oem-prior-weight 0 --oem-segment 20 --oem-free-masses Nr
 EVB="Xu Xuu Xvv Xrr Xvr Xdeltadelta Xthrust Yv Nv Yr Nr Yvvv Nvvv Yur Nur Ndelta Nvvdelta Nrdeltadelta Nthrustdelta Ythrust Nthrust Yu Nu"
 EVR="$BASE --model custom --filter-model custom $HYB --captive-weight 10"
 EV="$EVR $HOEM0"
+# the MMG rudder term (docs/kvlcc2-study.md, "The MMG rudder term"): best's terms with the rudder
+# monomials Ndelta Nvvdelta Nrdeltadelta Nthrustdelta (Y tied) replaced by Nrudder (Yrudder tied),
+# and the ship's rudder-inflow variants a candidate names with its own --ship (vmm takes the
+# last --ship; the captive errors and the circles below use it too)
+MMGB="Xu Xuu Xvv Xrr Xvr Xdeltadelta Xthrust Yv Nv Yr Nr Yvvv Nvvv Yur Nur Nrudder Ythrust Nthrust Yu Nu"
+RS=$OUT/ships
+mkdir -p "$RS"
+rship() { # NAME LINE...: the identified ship with rudder-inflow lines appended
+    n=$1; shift
+    { cat "$SHIP"; for l in "$@"; do echo "$l"; done; } > "$RS/$n.ship"
+}
+rship gsym "rudder_gamma_p 0.5175" "rudder_gamma_m 0.5175"
+rship gp8 "rudder_gamma_p 0.8"
+rship gm2 "rudder_gamma_m 0.2"
+rship gp8m2 "rudder_gamma_p 0.8" "rudder_gamma_m 0.2"
+rship gp5m5 "rudder_gamma_p 0.5" "rudder_gamma_m 0.5"
+rship lr5 "rudder_l_R -0.5"
+rship lr9 "rudder_l_R -0.9"
+rship eta59 "rudder_eta 0.591"
+rship gsym_lr5 "rudder_gamma_p 0.5175" "rudder_gamma_m 0.5175" "rudder_l_R -0.5"
+rship ghalf "rudder_gamma_p 0.579" "rudder_gamma_m 0.456"
+rship grev "rudder_gamma_p 0.395" "rudder_gamma_m 0.640"
+rship ghalf_lr5 "rudder_gamma_p 0.579" "rudder_gamma_m 0.456" "rudder_l_R -0.5"
 
 candidates() {
 cat <<LIST
@@ -181,6 +204,28 @@ ev_ynrr_ynvv_psi10_oc30_eq|$EV --oem-psi-weight 10 --oem-captive-weight 30 --oem
 ev_ynrr_ynvv_psi5_oc30_r1|$EV --oem-psi-weight 5 --oem-captive-weight 30 --oem-r-weight 1 --terms "$EVB Yrr Nrr Yvv Nvv"
 ev_ynrr_ynvv_psi5_oc30_r3|$EV --oem-psi-weight 5 --oem-captive-weight 30 --oem-r-weight 3 --terms "$EVB Yrr Nrr Yvv Nvv"
 ev_ynrr_ynvv_psi5_oc30_r10|$EV --oem-psi-weight 5 --oem-captive-weight 30 --oem-r-weight 10 --terms "$EVB Yrr Nrr Yvv Nvv"
+# "The MMG rudder term": Nrudder for the rudder monomials, or added to best's terms; the inflow scans
+mmg_reg|$EVR --terms "$MMGB Yrr Nrr Yvv Nvv"
+mmg_psi5_oc30|$EV --oem-psi-weight 5 --oem-captive-weight 30 --terms "$MMGB Yrr Nrr Yvv Nvv"
+mmg_add_reg|$EVR --terms "$EVB Yrr Nrr Yvv Nvv Nrudder"
+mmg_add_psi5_oc30|$EV --oem-psi-weight 5 --oem-captive-weight 30 --terms "$EVB Yrr Nrr Yvv Nvv Nrudder"
+mmg_psi5_oc30_gsym|$EV --oem-psi-weight 5 --oem-captive-weight 30 --terms "$MMGB Yrr Nrr Yvv Nvv" --ship $RS/gsym.ship
+mmg_psi5_oc30_gp8|$EV --oem-psi-weight 5 --oem-captive-weight 30 --terms "$MMGB Yrr Nrr Yvv Nvv" --ship $RS/gp8.ship
+mmg_psi5_oc30_gm2|$EV --oem-psi-weight 5 --oem-captive-weight 30 --terms "$MMGB Yrr Nrr Yvv Nvv" --ship $RS/gm2.ship
+mmg_psi5_oc30_gp8m2|$EV --oem-psi-weight 5 --oem-captive-weight 30 --terms "$MMGB Yrr Nrr Yvv Nvv" --ship $RS/gp8m2.ship
+mmg_psi5_oc30_gp5m5|$EV --oem-psi-weight 5 --oem-captive-weight 30 --terms "$MMGB Yrr Nrr Yvv Nvv" --ship $RS/gp5m5.ship
+mmg_psi5_oc30_lr5|$EV --oem-psi-weight 5 --oem-captive-weight 30 --terms "$MMGB Yrr Nrr Yvv Nvv" --ship $RS/lr5.ship
+mmg_psi5_oc30_lr9|$EV --oem-psi-weight 5 --oem-captive-weight 30 --terms "$MMGB Yrr Nrr Yvv Nvv" --ship $RS/lr9.ship
+mmg_psi5_oc30_eta59|$EV --oem-psi-weight 5 --oem-captive-weight 30 --terms "$MMGB Yrr Nrr Yvv Nvv" --ship $RS/eta59.ship
+mmg_psi5_oc30_gsym_lr5|$EV --oem-psi-weight 5 --oem-captive-weight 30 --terms "$MMGB Yrr Nrr Yvv Nvv" --ship $RS/gsym_lr5.ship
+mmg_psi5_oc30_ghalf|$EV --oem-psi-weight 5 --oem-captive-weight 30 --terms "$MMGB Yrr Nrr Yvv Nvv" --ship $RS/ghalf.ship
+mmg_psi5_oc30_grev|$EV --oem-psi-weight 5 --oem-captive-weight 30 --terms "$MMGB Yrr Nrr Yvv Nvv" --ship $RS/grev.ship
+mmg_psi5_oc30_ghalf_lr5|$EV --oem-psi-weight 5 --oem-captive-weight 30 --terms "$MMGB Yrr Nrr Yvv Nvv" --ship $RS/ghalf_lr5.ship
+mmg_reg_gsym|$EVR --terms "$MMGB Yrr Nrr Yvv Nvv" --ship $RS/gsym.ship
+mmg_reg_ghalf|$EVR --terms "$MMGB Yrr Nrr Yvv Nvv" --ship $RS/ghalf.ship
+mmg_reg_ghalf_lr5|$EVR --terms "$MMGB Yrr Nrr Yvv Nvv" --ship $RS/ghalf_lr5.ship
+mmg_reg_gsym_lr5|$EVR --terms "$MMGB Yrr Nrr Yvv Nvv" --ship $RS/gsym_lr5.ship
+mmg_reg_lr5|$EVR --terms "$MMGB Yrr Nrr Yvv Nvv" --ship $RS/lr5.ship
 LIST
 }
 
@@ -220,9 +265,11 @@ candidates | while IFS='|' read -r name opts; do
         [ $keep = 1 ] || continue
     fi
     eval "timeout ${CV_TIMEOUT:-3600} $VMM cv --ship $SHIP $opts $RUNS --out $OUT/$name.params" > "$OUT/$name.cv" 2>&1 || { echo "$name: cv failed (see $OUT/$name.cv)"; continue; }
-    $VMM captive --ship $SHIP --params $OUT/$name.params $CAP --open-water $OW --no-table > "$OUT/$name.captive" 2>&1 || true
+    cship=$(echo "$opts" | sed -n 's/.*--ship \([^ ]*\).*/\1/p')   # a candidate's own ship, if any
+    cship=${cship:-$SHIP}
+    $VMM captive --ship $cship --params $OUT/$name.params $CAP --open-water $OW --no-table > "$OUT/$name.captive" 2>&1 || true
     for side in 35 -35; do
-        timeout 30 $VMM predict --ship $SHIP --params $OUT/$name.params --manoeuvre turning:$side --speed 1.18 --rev 10.3 \
+        timeout 30 $VMM predict --ship $cship --params $OUT/$name.params --manoeuvre turning:$side --speed 1.18 --rev 10.3 \
             --rudder-rate 16 > "$OUT/$name.turn$side" 2>&1 || true
     done
     z35=$(awk '$1 ~ /Z_35_05.csv$/ { print $2 }' "$OUT/$name.cv")

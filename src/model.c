@@ -202,13 +202,9 @@ vmm_status vmm_model_apply_ties(vmm_model *model)
     if (model->x_r_prime == VMM_R(0.0) || !VMM_ISFINITE(model->x_r_prime)) return VMM_EINVAL;
     for (k = 0; k < model->nYN; k++) {
         if (model->flagY[k] != VMM_TERM_TIED) continue;
-        if (vmm_monomial_is_rudder(&model->tYN[k].e)) {
-            model->Y[k] = model->N[k] * model->flow.tie;
-            model->seY[k] = model->seN[k] * VMM_FABS(model->flow.tie);
-            continue;
-        }
-        model->Y[k] = model->N[k] / model->x_r_prime;
-        model->seY[k] = model->seN[k] / VMM_FABS(model->x_r_prime);
+        /* N / x_r' (the rudder term: N flow.tie); se likewise, |se_N / x_r'| = se_N / |x_r'| */
+        model->Y[k] = vmm_model_tied_y(model, k, model->N[k]);
+        model->seY[k] = VMM_FABS(vmm_model_tied_y(model, k, model->seN[k]));
     }
     return VMM_OK;
 }

@@ -88,17 +88,14 @@ vmm_status vmm_rudder_features(vmm_real *phi, vmm_real *dphi, const vmm_rudder_f
         for (i = 0; i < 5; i++) {
             const vmm_real dUR2 = VMM_R(2.0) * (uR * duR[i] + vR * dvR[i]);
             const vmm_real URdth = uR * dvR[i] - vR * duR[i]; /* U_R'^2 d atan2(v_R', u_R') */
-            vmm_real dsa = dUR2 * sa + URdth * ca;            /* d (U_R'^2 sin alpha), delta apart */
-            if (i == 3) dsa += UR2 * ca;
+            const vmm_real dsa = dUR2 * sa + URdth * ca;      /* d (U_R'^2 sin alpha) through the flow */
             dphi[i] = dsa * cd;
             dphi[5 + i] = dsa * sd;
-            if (i == 3) {
-                dphi[i] -= UR2 * sa * sd;
-                dphi[5 + i] += UR2 * sa * cd;
-            }
         }
-        for (i = 0; i < 10; i++)
-            if (!VMM_ISFINITE(dphi[i])) return VMM_ENONFINITE;
+        /* delta itself: d(sin(alpha) cos(delta)) = cos(alpha + delta), d(sin(alpha) sin(delta)) =
+           sin(alpha + delta) (alpha = delta + ...) */
+        dphi[3] += UR2 * VMM_COS(alpha + delta);
+        dphi[8] += UR2 * VMM_SIN(alpha + delta);
     }
     if (!VMM_ISFINITE(phi[0]) || !VMM_ISFINITE(phi[1])) return VMM_ENONFINITE;
     return VMM_OK;

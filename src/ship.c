@@ -1,6 +1,8 @@
 /* ship.c -- validation of a ship description (vmm/ship.h). */
 #include "vmm/ship.h"
 
+#include <stddef.h>
+
 #define POS(x) ((x) > VMM_R(0.0))
 
 static vmm_status issue_set(vmm_ship_issue *issue, const char *field, const char *ratio, vmm_real value,
@@ -42,9 +44,7 @@ vmm_status vmm_ship_check(const vmm_ship *ship)
     {
         const vmm_real f[] = {ship->L,    ship->B,   ship->T,      ship->CB,    ship->volume,     ship->m,
                               ship->I_z,  ship->x_G, ship->rho,    ship->D,     ship->x_p,        ship->x_r,
-                              ship->w_p0, ship->tdf, ship->lambda, ship->speed, ship->rudder_rate,
-                              ship->rudder_eps, ship->rudder_kappa, ship->rudder_eta, ship->rudder_gamma_p,
-                              ship->rudder_gamma_m, ship->rudder_l_R, ship->rudder_a_H, ship->rudder_x_H};
+                              ship->w_p0, ship->tdf, ship->lambda, ship->speed, ship->rudder_rate};
         for (i = 0; i < (int)(sizeof f / sizeof f[0]); i++)
             if (!VMM_ISFINITE(f[i])) return VMM_ENONFINITE;
     }
@@ -66,44 +66,25 @@ vmm_status vmm_ship_check(const vmm_ship *ship)
     return vmm_ship_plausible(ship, NULL);
 }
 
-vmm_status vmm_ship_rudder_defaults(vmm_ship *ship)
-{
-    if (!ship) return VMM_EINVAL;
-    ship->rudder_eps = VMM_R(1.09);
-    ship->rudder_kappa = VMM_R(0.50);
-    ship->rudder_eta = VMM_R(0.626);
-    ship->rudder_gamma_p = VMM_R(0.640);
-    ship->rudder_gamma_m = VMM_R(0.395);
-    ship->rudder_l_R = VMM_R(-0.710);
-    ship->rudder_a_H = VMM_R(0.312);
-    ship->rudder_x_H = VMM_R(-0.464);
-    return VMM_OK;
-}
-
 vmm_status vmm_ship_rudder_check(const vmm_ship *ship, const char **field)
 {
-    static const char *const names[9] = {"rudder_eps",     "rudder_kappa", "rudder_eta",
-                                         "rudder_gamma_p", "rudder_gamma_m", "rudder_l_R",
-                                         "rudder_a_H",     "rudder_x_H",     "D"};
-    vmm_real v[9], lo[9], hi[9];
-    int i, open_lo[9];
+    /* the fields, their ranges [lo, hi] and whether lo is excluded */
+    static const char *const name[8] = {"rudder_eps",     "rudder_kappa", "rudder_eta", "rudder_gamma_p",
+                                        "rudder_gamma_m", "rudder_l_R",   "rudder_a_H", "rudder_x_H"};
+    static const unsigned short off[8] = {
+        offsetof(vmm_ship, rudder_eps),     offsetof(vmm_ship, rudder_kappa), offsetof(vmm_ship, rudder_eta),
+        offsetof(vmm_ship, rudder_gamma_p), offsetof(vmm_ship, rudder_gamma_m), offsetof(vmm_ship, rudder_l_R),
+        offsetof(vmm_ship, rudder_a_H),     offsetof(vmm_ship, rudder_x_H)};
+    static const signed char lo[8] = {0, 0, 0, 0, 0, -2, 0, -1}, hi[8] = {3, 1, 1, 2, 2, 0, 1, 1};
+    static const unsigned char open_lo[8] = {1, 0, 1, 0, 0, 0, 0, 0}, open_hi[8] = {0, 0, 0, 0, 0, 0, 1, 0};
+    int i;
     if (!ship) return VMM_EINVAL;
-    v[0] = ship->rudder_eps;     lo[0] = VMM_R(0.0);  hi[0] = VMM_R(3.0);  open_lo[0] = 1;
-    v[1] = ship->rudder_kappa;   lo[1] = VMM_R(0.0);  hi[1] = VMM_R(1.0);  open_lo[1] = 0;
-    v[2] = ship->rudder_eta;     lo[2] = VMM_R(0.0);  hi[2] = VMM_R(1.0);  open_lo[2] = 1;
-    v[3] = ship->rudder_gamma_p; lo[3] = VMM_R(0.0);  hi[3] = VMM_R(2.0);  open_lo[3] = 0;
-    v[4] = ship->rudder_gamma_m; lo[4] = VMM_R(0.0);  hi[4] = VMM_R(2.0);  open_lo[4] = 0;
-    v[5] = ship->rudder_l_R;     lo[5] = VMM_R(-2.0); hi[5] = VMM_R(0.0);  open_lo[5] = 0;
-    v[6] = ship->rudder_a_H;     lo[6] = VMM_R(0.0);  hi[6] = VMM_R(0.999); open_lo[6] = 0;
-    v[7] = ship->rudder_x_H;     lo[7] = VMM_R(-1.0); hi[7] = VMM_R(1.0);  open_lo[7] = 0;
-    v[8] = ship->D;              lo[8] = VMM_R(0.0);  hi[8] = ship->L;     open_lo[8] = 1;
-    for (i = 0; i < 9; i++) {
-        if (!VMM_ISFINITE(v[i])) {
-            if (field) *field = names[i];
-            return VMM_ENONFINITE;
-        }
-        if (v[i] < lo[i] || v[i] > hi[i] || (open_lo[i] && v[i] == lo[i])) {
-            if (field) *field = names[i];
+    for (i = 0; i < 8; i++) {
+        const vmm_real v = *(const vmm_real *)(const void *)((const char *)ship + off[i]);
+        const vmm_real a = (vmm_real)lo[i], b = (vmm_real)hi[i];
+        /* NaN fails every comparison */
+        if (!(open_lo[i] ? v > a : v >= a) || !(open_hi[i] ? v < b : v <= b)) {
+            if (field) *field = name[i];
             return VMM_EINVAL;
         }
     }

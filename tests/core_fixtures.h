@@ -8,6 +8,7 @@
 #include <string.h>
 #include "vmm/model.h"
 #include "vmm/brix.h"
+#include "vmm/host/io.h"
 
 static inline void fx_ship_wpcc(vmm_ship *s)
 {

@@ -115,6 +115,32 @@ static void test_rudder_feature(void **state)
                                          VMM_R(0.01), NULL);
         assert_true(fabs((double)(a + b)) > 1e-3 * fabs((double)a));
     }
+    /* the five partial derivatives (u', v', r', delta, T') of both features against central
+       differences, off the kink */
+    {
+        const vmm_real q0[5] = {VMM_R(0.97), VMM_R(-0.08), VMM_R(0.25), VMM_R(0.2), VMM_R(0.012)};
+        int dd, j;
+        for (dd = 0; dd < 2; dd++) {
+            const vmm_dof df = dd == 0 ? VMM_DOF_N : VMM_DOF_X;
+            vmm_real g[5];
+            (void)vmm_model_term_eval(&m, df, &e, q0[0], q0[1], q0[2], q0[3], q0[4], g);
+            for (j = 0; j < 5; j++) {
+                vmm_real qp[5], qm[5];
+                double fd;
+                const vmm_real h = (vmm_real)(JH * 10);
+                memcpy(qp, q0, sizeof qp);
+                memcpy(qm, q0, sizeof qm);
+                qp[j] += h;
+                qm[j] -= h;
+                fd = ((double)vmm_model_term_eval(&m, df, &e, qp[0], qp[1], qp[2], qp[3], qp[4], NULL) -
+                      (double)vmm_model_term_eval(&m, df, &e, qm[0], qm[1], qm[2], qm[3], qm[4], NULL)) /
+                     (2 * (double)h);
+                if (fabs((double)g[j] - fd) > JTOL * (fabs(fd) + 1e-3))
+                    fail_msg("%s d/dq[%d]: analytic %.10g, central %.10g", dd ? "phi_X" : "phi_YN", j,
+                             (double)g[j], fd);
+            }
+        }
+    }
     /* the monomial evaluator cannot evaluate it (no flow): 0 */
     assert_true(vmm_monomial_eval(&e, 1, 0, 0, VMM_R(0.1), 0, NULL) == VMM_R(0.0));
 }
@@ -254,10 +280,11 @@ static void test_rudder_files(void **state)
     /* bad values: file, line and field */
     {
         static const char *const bad[] = {"rudder_gamma_p 2.5", "rudder_eps 0", "rudder_kappa -0.1",
-                                          "rudder_l_R 0.3", "rudder_eta 1.5", "rudder_a_H 1"};
+                                          "rudder_l_R 0.3", "rudder_eta 1.5", "rudder_a_H 1", "rudder_x_H -1.5"};
         static const char *const want[] = {"field 'rudder_gamma_p': out of range", "field 'rudder_eps': out of range",
                                            "field 'rudder_kappa': out of range", "field 'rudder_l_R': out of range",
-                                           "field 'rudder_eta': out of range", "field 'rudder_a_H': out of range"};
+                                           "field 'rudder_eta': out of range", "field 'rudder_a_H': out of range",
+                                           "field 'rudder_x_H': out of range"};
         size_t i;
         FILE *in = fopen("data/wpcc.ship", "r");
         assert_non_null(in);
@@ -292,7 +319,8 @@ static void test_rudder_files(void **state)
     assert_int_equal(vmm_system_init(&(vmm_system){0}, &zero, &m, VMM_THRUST_GIVEN), VMM_EINVAL);
     zero = ship;
     zero.rudder_gamma_m = (vmm_real)NAN;
-    assert_int_equal(vmm_ship_check(&zero), VMM_ENONFINITE);
+    assert_int_equal(vmm_ship_rudder_check(&zero, &field), VMM_EINVAL);
+    assert_string_equal(field, "rudder_gamma_m");
     vmm_test_rmtmp(vmm_test_tmpdir());
 }
 

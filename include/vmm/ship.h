@@ -40,8 +40,8 @@ typedef struct vmm_ship {
        eta = D / H_R, u_R = eps u_P sqrt(eta (1 + kappa (sqrt(1 + C_Th) - 1))^2 + 1 - eta),
        beta_R = beta - l_R' r', v_R = U gamma_R beta_R, gamma_R = rudder_gamma_p (beta_R > 0),
        rudder_gamma_m (beta_R < 0); the Y/N tie Y = N (1 + a_H) / (x_r' + a_H x_H').
-       Ship files give them optionally (defaults vmm_ship_rudder_defaults: the published
-       KVLCC2 values); a ship built by hand has them 0, and a rudder term then refuses it
+       Ship files give them optionally (defaults vmm_ship_rudder_defaults of vmm/host/io.h:
+       the published KVLCC2 values); a ship built by hand has them 0, and a rudder term then refuses it
        (vmm_ship_rudder_check). */
     vmm_real rudder_eps;     /* flow-speed ratio epsilon [-], > 0 */
     vmm_real rudder_kappa;   /* slipstream factor kappa [-], in [0, 1] */
@@ -53,13 +53,9 @@ typedef struct vmm_ship {
     vmm_real rudder_x_H;     /* its position x_H' [-] (primed by L), in [-1, 1] */
 } vmm_ship;
 
-/* Sets the rudder-inflow fields of a ship to the published KVLCC2 values (Yasukawa &
- * Yoshimura 2015, table of the KVLCC2): eps 1.09, kappa 0.50, eta 0.626, gamma_p 0.640,
- * gamma_m 0.395, l_R' -0.710, a_H 0.312, x_H' -0.464. Other fields untouched. */
-vmm_status vmm_ship_rudder_defaults(vmm_ship *ship);
-/* Checks the rudder-inflow fields (ranges above) and 0 < D <= L: VMM_OK, or VMM_EINVAL (a
- * range; VMM_ENONFINITE a non-finite value) with *field (may be NULL) the field's name (static
- * string, e.g. "rudder_gamma_p"). */
+/* Checks the rudder-inflow fields (ranges above): VMM_OK, or VMM_EINVAL (out of
+ * its range, or NaN) with *field (may be NULL) the first such field's name (static string, e.g.
+ * "rudder_gamma_p"). */
 vmm_status vmm_ship_rudder_check(const vmm_ship *ship, const char **field);
 
 /* Plausibility bounds of a ship (vmm_ship_plausible): the mass against the displaced water,
@@ -83,11 +79,11 @@ typedef struct vmm_ship_issue {
  * (may be NULL) naming the first bound broken, in the order m, I_z, B, T. */
 vmm_status vmm_ship_plausible(const vmm_ship *ship, vmm_ship_issue *issue);
 
-/* Checks that a ship description is physically usable: every real finite (VMM_ENONFINITE);
+/* Checks that a ship description is physically usable: every real but the rudder inflow's
+ * (vmm_ship_rudder_check, where a rudder term needs them) finite (VMM_ENONFINITE);
  * L, B, T, CB (<= 1), volume, m, I_z, rho, lambda > 0; n_prop >= 0; tdf < 1; speed and
  * rudder_rate >= 0; x_r != 0 (the rudder ties divide by it); with has_propeller: n_prop >= 1,
- * D > 0, 0 <= w_p0 < 1 and finite kt and wake coefficients (VMM_EINVAL otherwise); the
- * rudder-inflow fields finite (their ranges: vmm_ship_rudder_check, where a term needs them); then the
+ * D > 0, 0 <= w_p0 < 1 and finite kt and wake coefficients (VMM_EINVAL otherwise); then the
  * plausibility bounds of vmm_ship_plausible (VMM_ERANGE). */
 vmm_status vmm_ship_check(const vmm_ship *ship);
 

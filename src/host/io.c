@@ -164,7 +164,7 @@ static const ship_field ship_fields[] = {
     {"rudder_gamma_p", SO(rudder_gamma_p), SF_REAL, CK_ANY, 2, "flow straightening, beta_R > 0, in [0, 2] [-]"},
     {"rudder_gamma_m", SO(rudder_gamma_m), SF_REAL, CK_ANY, 2, "flow straightening, beta_R < 0, in [0, 2] [-]"},
     {"rudder_l_R", SO(rudder_l_R), SF_REAL, CK_ANY, 2, "l_R' of beta_R = beta - l_R' r', in [-2, 0] [-]"},
-    {"rudder_a_H", SO(rudder_a_H), SF_REAL, CK_ANY, 2, "hull force increase a_H, in [0, 0.999] [-]"},
+    {"rudder_a_H", SO(rudder_a_H), SF_REAL, CK_ANY, 2, "hull force increase a_H, in [0, 1) [-]"},
     {"rudder_x_H", SO(rudder_x_H), SF_REAL, CK_ANY, 2, "its position x_H' (by L), in [-1, 1] [-]"},
 };
 #define NSHIP (sizeof ship_fields / sizeof ship_fields[0])
@@ -192,6 +192,20 @@ static const char *real_g(char *buf, vmm_real v)
         if ((vmm_real)strtod(buf, NULL) == v) return buf;
     }
     return vmm_shortest_g(buf, (double)v);
+}
+
+int vmm_ship_rudder_defaults(vmm_ship *ship)
+{
+    if (!ship) return -1;
+    ship->rudder_eps = VMM_R(1.09);
+    ship->rudder_kappa = VMM_R(0.50);
+    ship->rudder_eta = VMM_R(0.626);
+    ship->rudder_gamma_p = VMM_R(0.640);
+    ship->rudder_gamma_m = VMM_R(0.395);
+    ship->rudder_l_R = VMM_R(-0.710);
+    ship->rudder_a_H = VMM_R(0.312);
+    ship->rudder_x_H = VMM_R(-0.464);
+    return 0;
 }
 
 int vmm_ship_parse(vmm_ship *ship, const char *text, size_t len, const char *name, vmm_err *err)
@@ -305,7 +319,7 @@ int vmm_ship_parse(vmm_ship *ship, const char *text, size_t len, const char *nam
                                    seen[k] ? seen[k] : (it.line ? it.line : 1), bad, ship_fields[k].what,
                                    real_g(b1, *(const vmm_real *)(const void *)((const char *)ship +
                                                                                 ship_fields[k].off)));
-            return vmm_err_set(err, "%s: field '%s': out of range for the rudder terms (0 < D <= L)", name, bad);
+            return vmm_err_set(err, "%s: field '%s': out of range for the rudder terms", name, bad);
         }
     }
     return 0;
@@ -431,7 +445,7 @@ static const char *term_problem(char *buf, size_t size, vmm_status st, const vmm
     else if (st == VMM_EINVAL || st == VMM_ENONFINITE)
         snprintf(buf, size, "cannot add it: %s (a rudder term needs the ship's rudder inflow: rudder_eps "
                  "rudder_kappa rudder_eta rudder_gamma_p rudder_gamma_m rudder_l_R rudder_a_H rudder_x_H "
-                 "in range, and 0 < D <= L)", vmm_status_str(st));
+                 "in range)", vmm_status_str(st));
     else snprintf(buf, size, "cannot add it: %s", vmm_status_str(st));
     return buf;
 }
@@ -875,7 +889,9 @@ int vmm_params_fprint(FILE *f, const vmm_model *model)
                 else {
                     char nn[VMM_NAME_MAX + 1];
                     vmm_model_term_name(nn, sizeof nn, model, VMM_DOF_N, k);
-                    fprintf(f, "%-62s # tied = %s / x_r'\n", line, nn);
+                    if (vmm_monomial_is_rudder(&model->tYN[k].e))
+                        fprintf(f, "%-62s # tied = %s (1 + a_H) / (x_r' + a_H x_H')\n", line, nn);
+                    else fprintf(f, "%-62s # tied = %s / x_r'\n", line, nn);
                 }
             }
         }

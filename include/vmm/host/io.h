@@ -24,6 +24,11 @@ int vmm_ship_write(const vmm_ship *ship, const char *path, vmm_err *err);
  * rudder_rate (L B T CB volume m I_z rho D lambda speed rudder_rate > 0, n_prop a whole number
  * 1..64, 0 <= w_p0, tdf < 1, x_r != 0). kt0 kt1 kt2 wake_c1_pos..wake_c4_pos
  * wake_c1_neg..wake_c4_neg are all or none; all present sets has_propeller = 1. */
+/* Sets the rudder-inflow fields of a ship (vmm/ship.h; the ship files' defaults) to the
+ * published KVLCC2 values (Yasukawa & Yoshimura 2015, the KVLCC2's table): eps 1.09, kappa 0.50,
+ * eta 0.626, gamma_p 0.640, gamma_m 0.395, l_R' -0.710, a_H 0.312, x_H' -0.464. Other fields
+ * untouched. 0, or -1 for a NULL ship. */
+int vmm_ship_rudder_defaults(vmm_ship *ship);
 int vmm_ship_parse(vmm_ship *ship, const char *text, size_t len, const char *name, vmm_err *err);
 /* Writes the ship in ship-file syntax (%.17g, a comment per value). */
 int vmm_ship_fprint(FILE *f, const vmm_ship *ship);
