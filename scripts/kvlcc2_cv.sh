@@ -226,6 +226,10 @@ mmg_reg_ghalf|$EVR --terms "$MMGB Yrr Nrr Yvv Nvv" --ship $RS/ghalf.ship
 mmg_reg_ghalf_lr5|$EVR --terms "$MMGB Yrr Nrr Yvv Nvv" --ship $RS/ghalf_lr5.ship
 mmg_reg_gsym_lr5|$EVR --terms "$MMGB Yrr Nrr Yvv Nvv" --ship $RS/gsym_lr5.ship
 mmg_reg_lr5|$EVR --terms "$MMGB Yrr Nrr Yvv Nvv" --ship $RS/lr5.ship
+mmg_oc30_ghalf|$EV --oem-captive-weight 30 --terms "$MMGB Yrr Nrr Yvv Nvv" --ship $RS/ghalf.ship
+mmg_psi3_oc30_ghalf|$EV --oem-psi-weight 3 --oem-captive-weight 30 --terms "$MMGB Yrr Nrr Yvv Nvv" --ship $RS/ghalf.ship
+mmg_add_psi5_oc30_ghalf|$EV --oem-psi-weight 5 --oem-captive-weight 30 --terms "$EVB Yrr Nrr Yvv Nvv Nrudder" --ship $RS/ghalf.ship
+mmg_x_psi5_oc30_ghalf|$EV --oem-psi-weight 5 --oem-captive-weight 30 --terms "$(echo $MMGB | sed 's/Xdeltadelta/Xrudder/') Yrr Nrr Yvv Nvv" --ship $RS/ghalf.ship
 LIST
 }
 

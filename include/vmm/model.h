@@ -37,14 +37,18 @@
  * cross-flow terms vvv vvr vrr rrr, the rudder-drift couplings vvdelta vdeltadelta rrdelta
  * rdeltadelta vrdelta, ...) and the even-degree monomials vv rr vr deltadelta vdelta rdelta
  * (zero for a port/starboard symmetric ship, N(-v,-r,-delta) = -N(v,r,delta): a single-screw
- * ship's asymmetry that grows with the motion; in no kind). Every kind is a subset of it. A custom model starts empty
+ * ship's asymmetry that grows with the motion; in no kind), and in X and Y/N the MMG rudder term
+ * "Xrudder" / "Yrudder" "Nrudder" (not a monomial: the rudder normal force's shape from the
+ * slipstream and the drift at the rudder, below; in no kind). Every kind is a subset of it.
+ * A custom model starts empty
  * (vmm_model_init) and takes catalogue terms one by one (vmm_model_add_term), in the order
  * given: that order is the evaluation order, so a custom model with exactly the terms of a kind,
  * in its order, gives bit-identical forces, f and Jacobian. X terms and Y/N monomials are each
  * listed once; a Y/N monomial chosen for only one of Y and N is VMM_TERM_ABSENT in the other:
  * coefficient and se exactly 0, no feature, not written, not found by name. The same fixed and
  * tied rules apply as to the kinds (Xthrust fixed at 1 - tdf, twin-screw Ythrust Nthrust at 0,
- * with tie_rudder a delta term is a Y/N pair with Y tied to N / x_r'). Custom models use the
+ * with tie_rudder a delta term is a Y/N pair with Y tied to N / x_r', Yrudder to Nrudder flow.tie).
+ * Custom models use the
  * nonlinear equations of motion. All sizes are compile-time: at most VMM_MAX_TERMS X terms and
  * VMM_MAX_TERMS Y/N monomials (the X catalogue fits; the Y/N catalogue has more entries than
  * one model holds), no pointers: models copy by value.
@@ -133,8 +137,10 @@ vmm_status vmm_model_init(vmm_model *model, vmm_model_kind kind, const vmm_ship 
  * one. The ship's fixed rules apply (an added Xthrust is fixed at 1 - tdf, and so on); with
  * tie_rudder a delta term brings its Y/N partner, Y tied. Naming a term already present is
  * VMM_OK and changes nothing. VMM_EFORMAT: name does not spell a monomial (X/Y/N, then factors
- * thrust u v r delta in this order, or "0"); VMM_ENOTFOUND: a monomial not in the catalogue;
- * VMM_EINVAL: NULL argument, or the model uses the linearised equations (LVMM); VMM_ERANGE: the
+ * thrust u v r delta in this order, or "0", or "rudder"); VMM_ENOTFOUND: a monomial not in the catalogue;
+ * VMM_EINVAL: NULL argument, or the model uses the linearised equations (LVMM), or a rudder term
+ * on a ship whose rudder inflow fails vmm_ship_rudder_check (VMM_OK: the model's flow is set from
+ * this ship); VMM_ERANGE: the
  * model already holds VMM_MAX_TERMS Y/N monomials (the model is left unchanged). */
 vmm_status vmm_model_add_term(vmm_model *model, const vmm_ship *ship, const char *name);
 /* Parses a coefficient name into its dof and exponents (VMM_EFORMAT when it spells none). */
