@@ -1,8 +1,9 @@
 /* test_model_rudder.c -- the MMG rudder terms Xrudder Yrudder Nrudder (vmm/model.h): the
  * features against the MMG's formulas evaluated here in SI and in the MMG's own signs, the
  * system Jacobian against central differences (the kink at beta_R = 0 included), the rudder tie
- * with a_H x_H, the parameter and ship files, bad rudder-inflow values, and the regression
- * recovering a truth model that uses the term from simulated zigzags. */
+ * with a_H x_H, the parameter and ship files, bad rudder-inflow values, the regression
+ * recovering a truth model that uses the term from simulated zigzags, and the output error's
+ * sensitivity columns of the rudder coefficients against central differences. */
 #include "testutil.h"
 #include <math.h>
 #include <stdio.h>
@@ -12,7 +13,12 @@
 #include "vmm/host/io.h"
 #include "vmm/host/manoeuvre.h"
 
+#include "vmm/host/oem_sens.h"
+#include "vmm/host/num.h"
+
 #include "wpcc_truth.h"
+
+#include "oem_fixtures.h"
 
 #ifdef VMM_REAL_FLOAT
 #define FTOL 2e-5 /* relative, the feature in float */
@@ -127,7 +133,8 @@ static void test_rudder_feature(void **state)
             for (j = 0; j < 5; j++) {
                 vmm_real qp[5], qm[5];
                 double fd;
-                const vmm_real h = (vmm_real)(JH * 10);
+                /* a step relative to the quantity (T' is about 0.01) */
+                const vmm_real h = (vmm_real)(JH * 10 * fmax(fabs((double)q0[j]), 0.01));
                 memcpy(qp, q0, sizeof qp);
                 memcpy(qm, q0, sizeof qm);
                 qp[j] += h;
@@ -386,12 +393,101 @@ static void test_rudder_recovery(void **state)
     for (i = 0; i < 6; i++) vmm_run_free(&tr[i]);
 }
 
+enum { NS = 301 }; /* 3 s at 100 Hz */
+
+/* the weighted residuals res[3n] of the RK4 simulation of model m from x_init (the output error's
+ * definition, written out again) */
+static void oem_residuals(double *res, const vmm_model *m, const double *t, const double *z,
+                          const vmm_controls *c, size_t n, const double *x_init, const double *w)
+{
+    vmm_system sys;
+    double x[6];
+    size_t i;
+    int j;
+    assert_int_equal(vmm_system_init(&sys, &ship, m, VMM_THRUST_GIVEN), VMM_OK);
+    for (j = 0; j < 6; j++) x[j] = x_init[j];
+    for (i = 0; i < n; i++) {
+        for (j = 0; j < 3; j++) {
+            const double e = j == 2 ? vmm_wrap_pi(z[3 * i + 2] - x[2]) : z[3 * i + j] - x[j];
+            res[3 * i + j] = e / w[j];
+        }
+        if (i + 1 < n) oem_log_rk4_step(x, &sys, t, c, i);
+    }
+}
+
+/* The output error's sensitivity columns of Nrudder (Yrudder tied) and Xrudder (the rudder
+ * features at the stages, vmm_oem_sens) against central differences of the independent RK4
+ * simulation, on 3 s of a 20/20 zigzag of the wPCC truth with the rudder terms. */
+static void test_rudder_oem_sens(void **state)
+{
+    static double t[NS], z[3 * NS], rp[3 * NS], rm[3 * NS];
+    static vmm_controls c[NS];
+    double x0[6], w[3] = {0.05 / 3, 0.05 / 3, 0.5 / 3 * VMM_PI_D / 180}, *cols, *work, tf = 0;
+    int d[2] = {VMM_DOF_N, VMM_DOF_X};
+    size_t k[2], j, i;
+    vmm_dof dd;
+    vmm_model m;
+    vmm_run tr;
+    vmm_oem_coefs cf;
+    vmm_oem_sens_run o;
+    vmm_system sys;
+    vmm_status st;
+    (void)state;
+    NEED_DOUBLE();
+    load_truth();
+    m = truth;
+    assert_int_equal(vmm_model_add_term(&m, &ship, "Nrudder"), VMM_OK);
+    assert_int_equal(vmm_model_add_term(&m, &ship, "Xrudder"), VMM_OK);
+    set_coef(&m, "Nrudder", -0.0015);
+    set_coef(&m, "Xrudder", -0.0009);
+    assert_int_equal(vmm_model_apply_ties(&m), VMM_OK);
+    assert_int_equal(vmm_model_find_term(&m, "Nrudder", &dd, &k[0]), VMM_OK);
+    assert_int_equal(vmm_model_find_term(&m, "Xrudder", &dd, &k[1]), VMM_OK);
+    vmm_test_simulate(&tr, &ship, &m, VMM_MAN_ZIGZAG, 20, 20, 15, 0.01);
+    oem_log_rows(t, z, c, x0, &tr, 1000, NS, 1);
+    vmm_run_free(&tr);
+    cf.nc = 2;
+    cf.d = d;
+    cf.k = k;
+    o.n = NS;
+    o.t = t;
+    o.z = z;
+    o.c = c;
+    o.x_init = x0;
+    o.w = w;
+    o.sw = NULL;
+    cols = malloc((cf.nc + 6) * 3 * NS * sizeof *cols);
+    work = malloc(vmm_oem_sens_work_size(cf.nc) * sizeof *work);
+    assert_non_null(cols);
+    assert_non_null(work);
+    assert_int_equal(vmm_system_init(&sys, &ship, &m, VMM_THRUST_GIVEN), VMM_OK);
+    assert_int_equal(vmm_oem_sens(NULL, NULL, cols, &sys, &cf, &o, NULL, work, &tf, &st), 0);
+    for (j = 0; j < cf.nc; j++) {
+        double xp[6], xm[6], h, cmax = 0, emax = 0;
+        vmm_model mp, mm;
+        h = oem_cdiff_pair(&mp, &mm, xp, xm, &m, x0, d, k, cf.nc, j);
+        oem_residuals(rp, &mp, t, z, c, NS, xp, w);
+        oem_residuals(rm, &mm, t, z, c, NS, xm, w);
+        for (i = 0; i < 3 * NS; i++) {
+            const double fd = (rp[i] - rm[i]) / (2 * h), an = cols[j * 3 * NS + i];
+            if (fabs(fd) > cmax) cmax = fabs(fd);
+            if (fabs(fd - an) > emax) emax = fabs(fd - an);
+        }
+        print_message("%s column: largest %.4g, relative error %.2e\n", j ? "Xrudder" : "Nrudder", cmax,
+                      emax / cmax);
+        assert_true(cmax > 0);
+        if (!(emax / cmax < 1e-6)) fail_msg("column %zu: relative error %.3e", j, emax / cmax);
+    }
+    free(cols);
+    free(work);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_rudder_feature),  cmocka_unit_test(test_rudder_jacobian),
         cmocka_unit_test(test_rudder_tie),      cmocka_unit_test(test_rudder_files),
-        cmocka_unit_test(test_rudder_recovery),
+        cmocka_unit_test(test_rudder_recovery), cmocka_unit_test(test_rudder_oem_sens),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
