@@ -13,6 +13,7 @@
 #include "vmm/host/io.h"
 #include "vmm/host/manoeuvre.h"
 
+#include "vmm/host/bridge.h"
 #include "vmm/host/oem_sens.h"
 #include "vmm/host/num.h"
 
@@ -482,12 +483,50 @@ static void test_rudder_oem_sens(void **state)
     free(work);
 }
 
+static int no_emit(void *user, const char *channel, const unsigned char *data, size_t len)
+{
+    (void)user;
+    (void)channel;
+    (void)data;
+    (void)len;
+    return 0;
+}
+
+/* vmm.model_t's term layout (exponents) cannot carry the rudder term: the bridge refuses the
+ * adaptation with a message; without --adapt (no vmm.model_t) it runs. */
+static void test_rudder_bridge_refused(void **state)
+{
+    vmm_model m;
+    vmm_system sys;
+    vmm_bridge_options opt;
+    vmm_bridge *b;
+    vmm_err err = VMM_ERR_INIT;
+    (void)state;
+    load_truth();
+    m = truth;
+    assert_int_equal(vmm_model_add_term(&m, &ship, "Nrudder"), VMM_OK);
+    set_coef(&m, "Nrudder", -0.0015);
+    assert_int_equal(vmm_system_init(&sys, &ship, &m, VMM_THRUST_GIVEN), VMM_OK);
+    vmm_bridge_options_default(&opt);
+    opt.verbose = 0;
+    opt.adapt = 1;
+    b = vmm_bridge_new(&sys, &opt, no_emit, NULL, &err);
+    assert_null(b);
+    print_message("%s\n", err.msg);
+    assert_non_null(strstr(err.msg, "option --adapt: the model has a rudder term"));
+    opt.adapt = 0;
+    b = vmm_bridge_new(&sys, &opt, no_emit, NULL, &err);
+    assert_non_null(b);
+    vmm_bridge_free(b);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_rudder_feature),  cmocka_unit_test(test_rudder_jacobian),
         cmocka_unit_test(test_rudder_tie),      cmocka_unit_test(test_rudder_files),
         cmocka_unit_test(test_rudder_recovery), cmocka_unit_test(test_rudder_oem_sens),
+        cmocka_unit_test(test_rudder_bridge_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
