@@ -6,6 +6,8 @@
 
 #include <string.h>
 
+/* the rudder term's pseudo-exponent of delta (vmm/model.h) */
+#define RUD VMM_EXP_RUDDER
 /*                                   suffix    u  v  r  d  T */
 static const vmm_term_def catalogue_X[] = {
     {"u", {1, 0, 0, 0, 0}},          {"uu", {2, 0, 0, 0, 0}},          {"uuu", {3, 0, 0, 0, 0}},
@@ -14,7 +16,7 @@ static const vmm_term_def catalogue_X[] = {
     {"uvdelta", {1, 1, 0, 1, 0}},    {"uvv", {1, 2, 0, 0, 0}},         {"urr", {1, 0, 2, 0, 0}},
     {"uvr", {1, 1, 1, 0, 0}},        {"rdelta", {0, 0, 1, 1, 0}},      {"urdelta", {1, 0, 1, 1, 0}},
     {"thrust", {0, 0, 0, 0, 1}},     {"v", {0, 1, 0, 0, 0}},           {"r", {0, 0, 1, 0, 0}},
-    {"delta", {0, 0, 0, 1, 0}},      {"vvvv", {0, 4, 0, 0, 0}},        {"rudder", {0, 0, 0, VMM_EXP_RUDDER, 0}}};
+    {"delta", {0, 0, 0, 1, 0}},      {"vvvv", {0, 4, 0, 0, 0}},        {"rudder", {0, 0, 0, RUD, 0}}};
 /* Y and N: the AVMM's 24, then the even-degree monomials of (v, r, delta) vv rr vr deltadelta
  * vdelta rdelta: zero for a port/starboard symmetric ship (N(-v,-r,-delta) = -N(v,r,delta)), a
  * single-screw ship's asymmetry growing with the motion (the propeller's swirl at the rudder);
@@ -30,7 +32,7 @@ static const vmm_term_def catalogue_YN[] = {
     {"0", {0, 0, 0, 0, 0}},          {"u", {1, 0, 0, 0, 0}},           {"uu", {2, 0, 0, 0, 0}},
     {"vv", {0, 2, 0, 0, 0}},         {"rr", {0, 0, 2, 0, 0}},          {"vr", {0, 1, 1, 0, 0}},
     {"deltadelta", {0, 0, 0, 2, 0}}, {"vdelta", {0, 1, 0, 1, 0}},      {"rdelta", {0, 0, 1, 1, 0}},
-    {"rudder", {0, 0, 0, VMM_EXP_RUDDER, 0}}};
+    {"rudder", {0, 0, 0, RUD, 0}}};
 
 /* The X catalogue fits a model (compile-time check: a negative array size otherwise). The Y/N
  * catalogue is larger than one model's maximum: a model holds at most VMM_MAX_TERMS of its

@@ -33,8 +33,8 @@ vmm_status vmm_model_set_flow(vmm_model *model, const vmm_ship *ship)
     return VMM_OK;
 }
 
-vmm_status vmm_rudder_features(vmm_real *phi, vmm_real *dphi, const vmm_rudder_flow *f, vmm_real u, vmm_real v,
-                               vmm_real r, vmm_real delta, vmm_real T)
+vmm_status vmm_rudder_features(vmm_real *phi, vmm_real *dphi, const vmm_rudder_flow *f, vmm_real u,
+                               vmm_real v, vmm_real r, vmm_real delta, vmm_real T)
 {
     /* derivatives with respect to q = (u', v', r', delta, T') carried as arrays of 5 */
     vmm_real s2, sq, g, B, sB, uR, vR, beta, betaR, gam, gslope, V2, UR2, alpha, sa, ca, sd, cd, a;
@@ -101,8 +101,8 @@ vmm_status vmm_rudder_features(vmm_real *phi, vmm_real *dphi, const vmm_rudder_f
     return VMM_OK;
 }
 
-vmm_real vmm_model_term_eval(const vmm_model *model, vmm_dof dof, const vmm_monomial *e, vmm_real u, vmm_real v,
-                             vmm_real r, vmm_real delta, vmm_real T, vmm_real *d)
+vmm_real vmm_model_term_eval(const vmm_model *model, vmm_dof dof, const vmm_monomial *e, vmm_real u,
+                             vmm_real v, vmm_real r, vmm_real delta, vmm_real T, vmm_real *d)
 {
     vmm_real phi[2], dphi[10];
     const int x = dof == VMM_DOF_X;

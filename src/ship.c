@@ -72,8 +72,9 @@ vmm_status vmm_ship_rudder_check(const vmm_ship *ship, const char **field)
     static const char *const name[8] = {"rudder_eps",     "rudder_kappa", "rudder_eta", "rudder_gamma_p",
                                         "rudder_gamma_m", "rudder_l_R",   "rudder_a_H", "rudder_x_H"};
     static const unsigned short off[8] = {
-        offsetof(vmm_ship, rudder_eps),     offsetof(vmm_ship, rudder_kappa), offsetof(vmm_ship, rudder_eta),
-        offsetof(vmm_ship, rudder_gamma_p), offsetof(vmm_ship, rudder_gamma_m), offsetof(vmm_ship, rudder_l_R),
+        offsetof(vmm_ship, rudder_eps),     offsetof(vmm_ship, rudder_kappa),
+        offsetof(vmm_ship, rudder_eta),     offsetof(vmm_ship, rudder_gamma_p),
+        offsetof(vmm_ship, rudder_gamma_m), offsetof(vmm_ship, rudder_l_R),
         offsetof(vmm_ship, rudder_a_H),     offsetof(vmm_ship, rudder_x_H)};
     static const signed char lo[8] = {0, 0, 0, 0, 0, -2, 0, -1}, hi[8] = {3, 1, 1, 2, 2, 0, 1, 1};
     static const unsigned char open_lo[8] = {1, 0, 1, 0, 0, 0, 0, 0}, open_hi[8] = {0, 0, 0, 0, 0, 0, 1, 0};

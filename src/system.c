@@ -31,14 +31,16 @@ vmm_status vmm_system_init(vmm_system *sys, const vmm_ship *ship, const vmm_mode
     for (k = 0; k < model->nX; k++) {
         const vmm_monomial *e = &model->tX[k].e;
         if (vmm_monomial_is_rudder(e)) sys->has_rudder = 1;
-        else if (e->u > MAX_EXP || e->v > MAX_EXP || e->r > MAX_EXP || e->delta > MAX_EXP || e->thrust > MAX_EXP)
+        else if (e->u > MAX_EXP || e->v > MAX_EXP || e->r > MAX_EXP || e->delta > MAX_EXP ||
+                 e->thrust > MAX_EXP)
             return VMM_ERANGE;
         if (!VMM_ISFINITE(model->X[k])) return VMM_ENONFINITE;
     }
     for (k = 0; k < model->nYN; k++) {
         const vmm_monomial *e = &model->tYN[k].e;
         if (vmm_monomial_is_rudder(e)) sys->has_rudder = 1;
-        else if (e->u > MAX_EXP || e->v > MAX_EXP || e->r > MAX_EXP || e->delta > MAX_EXP || e->thrust > MAX_EXP)
+        else if (e->u > MAX_EXP || e->v > MAX_EXP || e->r > MAX_EXP || e->delta > MAX_EXP ||
+                 e->thrust > MAX_EXP)
             return VMM_ERANGE;
         if (!VMM_ISFINITE(sys->model.Y[k]) || !VMM_ISFINITE(model->N[k])) return VMM_ENONFINITE;
     }

@@ -138,8 +138,8 @@ static void test_even_limits(void **state)
     assert_int_equal(vmm_model_add_term_list(&m, &ship, "Nv,Nrrrr", "option --terms", &err), -1);
     print_message("%s\n", err.msg);
     assert_non_null(strstr(err.msg, "item 2: field 'Nrrrr': not in the catalogue of terms ("));
-    assert_non_null(
-        strstr(err.msg, " Yvv Yrr Yvr Ydeltadelta Yvdelta Yrdelta Yrudder and the same with N")); /* not cut */
+    assert_non_null(strstr(
+        err.msg, " Yvv Yrr Yvr Ydeltadelta Yvdelta Yrdelta Yrudder and the same with N")); /* not cut */
     assert_int_equal(vmm_model_add_term_list(&m, &ship, "Nuvv", "option --terms", &err), -1);
     assert_non_null(strstr(err.msg, "field 'Nuvv': not in the catalogue"));
     assert_int_equal(vmm_model_add_term_list(&m, &ship, "Nrv", "option --terms", &err), -1);

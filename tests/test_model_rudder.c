@@ -80,7 +80,7 @@ static void rudder_model(vmm_model *m)
 static void test_rudder_feature(void **state)
 {
     /* u [m/s], v [m/s], r [rad/s], delta [rad], T [N] */
-    static const double st[3][5] = {{0.90, -0.05, 0.03, 0.20, 6.0}, /* beta > 0, r > 0: beta_R > 0 */
+    static const double st[3][5] = {{0.90, -0.05, 0.03, 0.20, 6.0},  /* beta > 0, r > 0: beta_R > 0 */
                                     {0.85, 0.06, -0.05, -0.30, 9.0}, /* beta_R < 0 */
                                     {0.80, 0.02, 0.04, 0.35, 3.0}};  /* beta < 0 but beta_R > 0 */
     vmm_model m;
@@ -100,14 +100,12 @@ static void test_rudder_feature(void **state)
         vmm_real yn, x;
         shape = mmg_shape(&sdm, &cdm, &ship, u, v, r, d, T);
         betaR = atan2(-v, u) - (double)ship.rudder_l_R * r * (double)ship.L / U;
-        yn = vmm_model_term_eval(&m, VMM_DOF_N, &e, (vmm_real)(u / U), (vmm_real)(v / U),
-                                 (vmm_real)(r * (double)ship.L / U), (vmm_real)d,
-                                 (vmm_real)(T / (0.5 * (double)ship.rho * (double)(ship.L * ship.L) * U * U)),
-                                 NULL);
-        x = vmm_model_term_eval(&m, VMM_DOF_X, &e, (vmm_real)(u / U), (vmm_real)(v / U),
-                                (vmm_real)(r * (double)ship.L / U), (vmm_real)d,
-                                (vmm_real)(T / (0.5 * (double)ship.rho * (double)(ship.L * ship.L) * U * U)),
-                                NULL);
+        yn = vmm_model_term_eval(
+            &m, VMM_DOF_N, &e, (vmm_real)(u / U), (vmm_real)(v / U), (vmm_real)(r * (double)ship.L / U),
+            (vmm_real)d, (vmm_real)(T / (0.5 * (double)ship.rho * (double)(ship.L * ship.L) * U * U)), NULL);
+        x = vmm_model_term_eval(
+            &m, VMM_DOF_X, &e, (vmm_real)(u / U), (vmm_real)(v / U), (vmm_real)(r * (double)ship.L / U),
+            (vmm_real)d, (vmm_real)(T / (0.5 * (double)ship.rho * (double)(ship.L * ship.L) * U * U)), NULL);
         print_message("state %d: beta_R %+.4f  phi_YN %+.8f (MMG %+.8f)  phi_X %+.8f (MMG %+.8f)\n", i, betaR,
                       (double)yn, -shape * cdm, (double)x, shape * sdm);
         assert_true(i == 1 ? betaR < 0 : betaR > 0);
@@ -158,7 +156,8 @@ static void test_rudder_feature(void **state)
  * the mean of the one-sided slopes, which the Jacobian takes). */
 static void test_rudder_jacobian(void **state)
 {
-    static const double st[3][4] = {{0.9, -0.05, 0.03, 0.2}, {0.85, 0.06, -0.05, -0.3}, {0.95, 0.0, 0.0, 0.15}};
+    static const double st[3][4] = {
+        {0.9, -0.05, 0.03, 0.2}, {0.85, 0.06, -0.05, -0.3}, {0.95, 0.0, 0.0, 0.15}};
     vmm_model m = truth;
     vmm_system sys;
     int s, i, j;
@@ -287,12 +286,14 @@ static void test_rudder_files(void **state)
     assert_true(s3.rudder_gamma_p == VMM_R(0.5) && s3.rudder_gamma_m == ship.rudder_gamma_m);
     /* bad values: file, line and field */
     {
-        static const char *const bad[] = {"rudder_gamma_p 2.5", "rudder_eps 0", "rudder_kappa -0.1",
-                                          "rudder_l_R 0.3", "rudder_eta 1.5", "rudder_a_H 1", "rudder_x_H -1.5"};
-        static const char *const want[] = {"field 'rudder_gamma_p': out of range", "field 'rudder_eps': out of range",
-                                           "field 'rudder_kappa': out of range", "field 'rudder_l_R': out of range",
-                                           "field 'rudder_eta': out of range", "field 'rudder_a_H': out of range",
-                                           "field 'rudder_x_H': out of range"};
+        static const char *const bad[] = {"rudder_gamma_p 2.5", "rudder_eps 0",   "rudder_kappa -0.1",
+                                          "rudder_l_R 0.3",     "rudder_eta 1.5", "rudder_a_H 1",
+                                          "rudder_x_H -1.5"};
+        static const char *const want[] = {
+            "field 'rudder_gamma_p': out of range", "field 'rudder_eps': out of range",
+            "field 'rudder_kappa': out of range",   "field 'rudder_l_R': out of range",
+            "field 'rudder_eta': out of range",     "field 'rudder_a_H': out of range",
+            "field 'rudder_x_H': out of range"};
         size_t i;
         FILE *in = fopen("data/wpcc.ship", "r");
         assert_non_null(in);
@@ -338,12 +339,14 @@ static void test_rudder_files(void **state)
  * truth's. */
 static void test_rudder_recovery(void **state)
 {
-    static const char *const terms = "Xu,Xuu,Xrr,Xvr,Xthrust,Xrudder,Yv,Nv,Yr,Nr,Yu,Nu,Yur,Nur,Ythrust,Nthrust,Nrudder";
+    static const char *const terms =
+        "Xu,Xuu,Xrr,Xvr,Xthrust,Xrudder,Yv,Nv,Yr,Nr,Yu,Nu,Yur,Nur,Ythrust,Nthrust,Nrudder";
     const double TN = -0.0016, TX = -0.0010;
     vmm_model t, est;
     vmm_run tr[6];
     const vmm_run *rp[6];
-    const char *names[6] = {"zigzag 10/10", "zigzag -10/10", "zigzag 20/20", "zigzag -20/20", "turn 35", "turn -35"};
+    const char *names[6] = {"zigzag 10/10",  "zigzag -10/10", "zigzag 20/20",
+                            "zigzag -20/20", "turn 35",       "turn -35"};
     vmm_identify_opts o;
     vmm_identify_result *res;
     vmm_err err = VMM_ERR_INIT;
@@ -354,7 +357,8 @@ static void test_rudder_recovery(void **state)
     assert_int_equal(vmm_model_init(&t, VMM_CUSTOM, &ship), VMM_OK);
     if (vmm_model_add_term_list(&t, &ship, terms, "terms", &err)) fail_msg("%s", err.msg);
     {
-        static const char *const copy[] = {"Xu", "Xuu", "Xrr", "Xvr", "Yv", "Nv", "Yr", "Nr", "Yu", "Nu", "Yur", "Nur"};
+        static const char *const copy[] = {"Xu", "Xuu", "Xrr", "Xvr", "Yv",  "Nv",
+                                           "Yr", "Nr",  "Yu",  "Nu",  "Yur", "Nur"};
         size_t k;
         for (k = 0; k < sizeof copy / sizeof copy[0]; k++) set_coef(&t, copy[k], coef(&truth, copy[k]));
         t.Xudot = truth.Xudot;
@@ -385,8 +389,8 @@ static void test_rudder_recovery(void **state)
     free(res);
     print_message("rudder recovery: Nrudder %.7f (truth %.7f), Yrudder %.7f (%.7f), Xrudder %.7f (%.7f), "
                   "Nr %.6f (%.6f)\n",
-                  coef(&est, "Nrudder"), TN, coef(&est, "Yrudder"), coef(&t, "Yrudder"), coef(&est, "Xrudder"), TX,
-                  coef(&est, "Nr"), coef(&t, "Nr"));
+                  coef(&est, "Nrudder"), TN, coef(&est, "Yrudder"), coef(&t, "Yrudder"),
+                  coef(&est, "Xrudder"), TX, coef(&est, "Nr"), coef(&t, "Nr"));
     assert_close(coef(&est, "Nrudder"), TN, 0.02, 0);
     assert_close(coef(&est, "Yrudder"), coef(&t, "Yrudder"), 0.02, 0);
     assert_close(coef(&est, "Nr"), coef(&t, "Nr"), 0.05, 0);
@@ -523,9 +527,12 @@ static void test_rudder_bridge_refused(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_rudder_feature),  cmocka_unit_test(test_rudder_jacobian),
-        cmocka_unit_test(test_rudder_tie),      cmocka_unit_test(test_rudder_files),
-        cmocka_unit_test(test_rudder_recovery), cmocka_unit_test(test_rudder_oem_sens),
+        cmocka_unit_test(test_rudder_feature),
+        cmocka_unit_test(test_rudder_jacobian),
+        cmocka_unit_test(test_rudder_tie),
+        cmocka_unit_test(test_rudder_files),
+        cmocka_unit_test(test_rudder_recovery),
+        cmocka_unit_test(test_rudder_oem_sens),
         cmocka_unit_test(test_rudder_bridge_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -161,8 +161,10 @@ static const ship_field ship_fields[] = {
     {"rudder_eps", SO(rudder_eps), SF_REAL, CK_ANY, 2, "rudder flow-speed ratio epsilon, in (0, 3] [-]"},
     {"rudder_kappa", SO(rudder_kappa), SF_REAL, CK_ANY, 2, "rudder slipstream factor kappa, in [0, 1] [-]"},
     {"rudder_eta", SO(rudder_eta), SF_REAL, CK_ANY, 2, "D / H_R, in (0, 1] [-]"},
-    {"rudder_gamma_p", SO(rudder_gamma_p), SF_REAL, CK_ANY, 2, "flow straightening, beta_R > 0, in [0, 2] [-]"},
-    {"rudder_gamma_m", SO(rudder_gamma_m), SF_REAL, CK_ANY, 2, "flow straightening, beta_R < 0, in [0, 2] [-]"},
+    {"rudder_gamma_p", SO(rudder_gamma_p), SF_REAL, CK_ANY, 2,
+     "flow straightening, beta_R > 0, in [0, 2] [-]"},
+    {"rudder_gamma_m", SO(rudder_gamma_m), SF_REAL, CK_ANY, 2,
+     "flow straightening, beta_R < 0, in [0, 2] [-]"},
     {"rudder_l_R", SO(rudder_l_R), SF_REAL, CK_ANY, 2, "l_R' of beta_R = beta - l_R' r', in [-2, 0] [-]"},
     {"rudder_a_H", SO(rudder_a_H), SF_REAL, CK_ANY, 2, "hull force increase a_H, in [0, 1) [-]"},
     {"rudder_x_H", SO(rudder_x_H), SF_REAL, CK_ANY, 2, "its position x_H' (by L), in [-1, 1] [-]"},
@@ -315,10 +317,10 @@ int vmm_ship_parse(vmm_ship *ship, const char *text, size_t len, const char *nam
             char b1[32];
             for (k = 0; k < NSHIP && strcmp(ship_fields[k].name, bad); k++) {}
             if (k < NSHIP)
-                return vmm_err_set(err, "%s:%zu: field '%s': out of range (%s): %s", name,
-                                   seen[k] ? seen[k] : (it.line ? it.line : 1), bad, ship_fields[k].what,
-                                   real_g(b1, *(const vmm_real *)(const void *)((const char *)ship +
-                                                                                ship_fields[k].off)));
+                return vmm_err_set(
+                    err, "%s:%zu: field '%s': out of range (%s): %s", name,
+                    seen[k] ? seen[k] : (it.line ? it.line : 1), bad, ship_fields[k].what,
+                    real_g(b1, *(const vmm_real *)(const void *)((const char *)ship + ship_fields[k].off)));
             return vmm_err_set(err, "%s: field '%s': out of range for the rudder terms", name, bad);
         }
     }
@@ -443,9 +445,11 @@ static const char *term_problem(char *buf, size_t size, vmm_status st, const vmm
     else if (st == VMM_EINVAL && model && model->linear_eom)
         snprintf(buf, size, "the linear model (lvmm) takes no added terms");
     else if (st == VMM_EINVAL || st == VMM_ENONFINITE)
-        snprintf(buf, size, "cannot add it: %s (a rudder term needs the ship's rudder inflow: rudder_eps "
+        snprintf(buf, size,
+                 "cannot add it: %s (a rudder term needs the ship's rudder inflow: rudder_eps "
                  "rudder_kappa rudder_eta rudder_gamma_p rudder_gamma_m rudder_l_R rudder_a_H rudder_x_H "
-                 "in range)", vmm_status_str(st));
+                 "in range)",
+                 vmm_status_str(st));
     else snprintf(buf, size, "cannot add it: %s", vmm_status_str(st));
     return buf;
 }

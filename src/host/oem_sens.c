@@ -34,7 +34,7 @@ size_t vmm_oem_sens_work_size(size_t nc)
  * (kv = V^2/L, kr = V^2/L^2, m_j the monomial of coefficient j at the stage's point) */
 typedef struct coef_info {
     size_t nc;
-    unsigned char e[MAXC][5]; /* exponents of u', v', r', delta, T' */
+    unsigned char e[MAXC][5];   /* exponents of u', v', r', delta, T' */
     unsigned char rudder[MAXC]; /* 0 a monomial; 1 the rudder feature phi_YN, 2 phi_X */
     int any_rudder;
     double fu[MAXC], fv[MAXC], fr[MAXC];
@@ -191,9 +191,9 @@ static int stage(double *k, double *restrict acc, double *restrict Sout, double 
         if (ci->any_rudder) {
             /* the rudder features at the same primed point (the core's, in vmm_real) */
             vmm_real phi[2];
-            if ((*st = vmm_rudder_features(phi, NULL, &sys->model.flow, (vmm_real)pw[0][1], (vmm_real)pw[1][1],
-                                           (vmm_real)pw[2][1], (vmm_real)pw[3][1], (vmm_real)pw[4][1])) !=
-                VMM_OK)
+            if ((*st = vmm_rudder_features(phi, NULL, &sys->model.flow, (vmm_real)pw[0][1],
+                                           (vmm_real)pw[1][1], (vmm_real)pw[2][1], (vmm_real)pw[3][1],
+                                           (vmm_real)pw[4][1])) != VMM_OK)
                 return -1;
             for (j = 0; j < ci->nc; j++)
                 if (ci->rudder[j]) mono[j] = (double)phi[ci->rudder[j] == 2 ? 1 : 0];
