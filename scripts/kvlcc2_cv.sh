@@ -246,7 +246,8 @@ if [ "${1:-}" = --drift ]; then
         [ -f "$K/$held.csv" ] || { echo "kvlcc2_cv.sh: no run $K/$held.csv" >&2; exit 2; }
         train=$(ls $K/Z_*.csv | grep -v "/$held.csv\$" | tr '\n' ' ')
         eval "$VMM identify --ship $SHIP $opts $train --out $D/$name.$held.params" > "$D/$name.$held.log" 2>&1
-        $VMM simulate --ship $SHIP --params $D/$name.$held.params --manoeuvre replay:$K/$held.csv \
+        dship=$(echo "$opts" | sed -n 's/.*--ship \([^ ]*\).*/\1/p')   # a candidate's own ship, if any
+        $VMM simulate --ship ${dship:-$SHIP} --params $D/$name.$held.params --manoeuvre replay:$K/$held.csv \
             --out $D/$name.$held.replay.csv > /dev/null 2>&1
         C=$(sed -n "s/.*course-stability criterion C' \([^ ]*\).*/\1/p" "$D/$name.$held.log" | head -1)
         # measured and replayed rows side by side (the replay is at the run's sample times)
