@@ -1,6 +1,8 @@
 /* ship.c -- validation of a ship description (vmm/ship.h). */
 #include "vmm/ship.h"
 
+#include <stddef.h>
+
 #define POS(x) ((x) > VMM_R(0.0))
 
 static vmm_status issue_set(vmm_ship_issue *issue, const char *field, const char *ratio, vmm_real value,
@@ -62,4 +64,30 @@ vmm_status vmm_ship_check(const vmm_ship *ship)
             if (!VMM_ISFINITE(ship->wake_pos[i]) || !VMM_ISFINITE(ship->wake_neg[i])) return VMM_ENONFINITE;
     }
     return vmm_ship_plausible(ship, NULL);
+}
+
+vmm_status vmm_ship_rudder_check(const vmm_ship *ship, const char **field)
+{
+    /* the fields, their ranges [lo, hi] and whether lo is excluded */
+    static const char *const name[8] = {"rudder_eps",     "rudder_kappa", "rudder_eta", "rudder_gamma_p",
+                                        "rudder_gamma_m", "rudder_l_R",   "rudder_a_H", "rudder_x_H"};
+    static const unsigned short off[8] = {
+        offsetof(vmm_ship, rudder_eps),     offsetof(vmm_ship, rudder_kappa),
+        offsetof(vmm_ship, rudder_eta),     offsetof(vmm_ship, rudder_gamma_p),
+        offsetof(vmm_ship, rudder_gamma_m), offsetof(vmm_ship, rudder_l_R),
+        offsetof(vmm_ship, rudder_a_H),     offsetof(vmm_ship, rudder_x_H)};
+    static const signed char lo[8] = {0, 0, 0, 0, 0, -2, 0, -1}, hi[8] = {3, 1, 1, 2, 2, 0, 1, 1};
+    static const unsigned char open_lo[8] = {1, 0, 1, 0, 0, 0, 0, 0}, open_hi[8] = {0, 0, 0, 0, 0, 0, 1, 0};
+    int i;
+    if (!ship) return VMM_EINVAL;
+    for (i = 0; i < 8; i++) {
+        const vmm_real v = *(const vmm_real *)(const void *)((const char *)ship + off[i]);
+        const vmm_real a = (vmm_real)lo[i], b = (vmm_real)hi[i];
+        /* NaN fails every comparison */
+        if (!(open_lo[i] ? v > a : v >= a) || !(open_hi[i] ? v < b : v <= b)) {
+            if (field) *field = name[i];
+            return VMM_EINVAL;
+        }
+    }
+    return VMM_OK;
 }
