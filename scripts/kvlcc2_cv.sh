@@ -195,6 +195,20 @@ rw_eq_both|$EV --oem-psi-weight 5 --oem-captive-weight 30 --run-weight equal --o
 rw_eq_regw|$EV --oem-psi-weight 5 --oem-captive-weight 30 --run-weight equal --terms "$EVB Yrr Nrr Yvv Nvv"
 rw_eq_both_oc25|$EV --oem-psi-weight 5 --oem-captive-weight 25 --run-weight equal --oem-run-weight equal --terms "$EVB Yrr Nrr Yvv Nvv"
 rw_eq_both_oc20|$EV --oem-psi-weight 5 --oem-captive-weight 20 --run-weight equal --oem-run-weight equal --terms "$EVB Yrr Nrr Yvv Nvv"
+# "The cross-flow yaw-rate terms with the output error" (docs/kvlcc2-study.md): best.params'
+# procedure with the catalogue's v r cross terms and r^3, and their regressions alone
+xf_vrr|$EV --oem-psi-weight 5 --oem-captive-weight 30 --terms "$EVB Yrr Nrr Yvv Nvv Yvrr Nvrr"
+xf_vvr|$EV --oem-psi-weight 5 --oem-captive-weight 30 --terms "$EVB Yrr Nrr Yvv Nvv Yvvr Nvvr"
+xf_vvr_vrr|$EV --oem-psi-weight 5 --oem-captive-weight 30 --terms "$EVB Yrr Nrr Yvv Nvv Yvvr Nvvr Yvrr Nvrr"
+xf_rrr|$EV --oem-psi-weight 5 --oem-captive-weight 30 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr"
+xf_vrr_reg|$EVR --terms "$EVB Yrr Nrr Yvv Nvv Yvrr Nvrr"
+xf_vvr_reg|$EVR --terms "$EVB Yrr Nrr Yvv Nvv Yvvr Nvvr"
+xf_vvr_vrr_reg|$EVR --terms "$EVB Yrr Nrr Yvv Nvv Yvvr Nvvr Yvrr Nvrr"
+xf_rrr_reg|$EVR --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr"
+xf_nrrr|$EV --oem-psi-weight 5 --oem-captive-weight 30 --terms "$EVB Yrr Nrr Yvv Nvv Nrrr"
+xf_nrrr_reg|$EVR --terms "$EVB Yrr Nrr Yvv Nvv Nrrr"
+xf_rrr_psi10|$EV --oem-psi-weight 10 --oem-captive-weight 30 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr"
+xf_rrr_oc25|$EV --oem-psi-weight 5 --oem-captive-weight 25 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr"
 LIST
 }
 
