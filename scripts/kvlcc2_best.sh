@@ -28,27 +28,29 @@ PRED=${VMM_KVLCC2_PREDICT:---speed 1.18 --rev 10.3 --rudder-rate 16 --integrator
 XFRD="$XF Nvdeltadelta Nrdeltadelta Nrrdelta Nvrdelta Ndeltadeltadelta"
 # the recommended procedure (docs/kvlcc2-study.md): cross-flow MAVMM with the rudder-inflow
 # coupling N_rdeltadelta (Y_rdeltadelta tied: the rudder's yaw-rate-induced drift at large
-# rudder angles) and the even-degree (port/starboard asymmetric) terms Yrr Nrr Yvv Nvv of a
-# single-screw ship, hybrid with the captive tests at weight 10, rudder_delay 0 (the
-# cross-validated scan over 0..0.8 s and the regression's R^2 both choose 0:
-# scripts/kvlcc2_lag.sh, "Rudder lag and the tank's reversal"), then the hybrid output error
-# over 20 s segments: the captive rows (W 10) stay in its objective and hold the static terms,
-# no coefficient prior (weight 0, chosen by cross-validation over 0, 0.1, 1, 10), N_rdot
-# estimated with the coefficients, the heading residuals weighted 5 times their sigma's
+# rudder angles), the even-degree (port/starboard asymmetric) terms Yrr Nrr Yvv Nvv of a
+# single-screw ship and the cubic yaw-rate terms Yrrr Nrrr, hybrid with the captive tests at
+# weight 10, rudder_delay 0 (the cross-validated scan over 0..0.8 s and the regression's R^2
+# both choose 0: scripts/kvlcc2_lag.sh, "Rudder lag and the tank's reversal"), then the hybrid
+# output error over 20 s segments: the captive rows (W 10) stay in its objective and hold the
+# static terms, no coefficient prior (weight 0, chosen by cross-validation over 0, 0.1, 1, 10),
+# N_rdot estimated with the coefficients, the heading residuals weighted 5 times their sigma's
 # (--oem-psi-weight 5: the overshoots are a heading quantity) and the captive rows at weight 30
 # in the output error's objective (--oem-captive-weight 30; the regression keeps 10): the
-# heading pulls N_vv negative (-4.9e-4 at weight 5 alone), the captive rows positive (+1.6e-4
-# at 30 alone), the two together leave it within the captive drift tests' |N_vv| < 1e-4. Candidate
-# ev_ynrr_ynvv_psi5_oc30: of the candidates it meets the most targets, held-out Z_35_05 within
-# 8 m, the captive one and the output error better than its own regression on every
-# cross-validated measure, and then has the smallest overshoot error but one (ev_ynrr_ynvv_
-# psi10_oc30, 0.10 deg less, set aside: N_rr changes sign and N_vv leaves the captive bound).
+# heading pulls N_vv negative, the captive rows positive, the two together leave it within the
+# captive drift tests' |N_vv| < 1e-4. Candidate xf_rrr ("The cross-flow yaw-rate terms with the
+# output error"): of the candidates it meets the most targets, held-out Z_35_05 within 8 m, the
+# captive one and the output error better than its own regression on every cross-validated
+# measure, and then has the smallest overshoot error but one (xf_rrr_psi10, 0.03 deg less, set
+# aside: N_rr changes sign and N_vv leaves the captive bound). The regression alone gives
+# Yrrr Nrrr the opposite signs (-3.5e-3, +0.84e-3); the output error's (+8.2e-3, -1.47e-3)
+# come with a smaller N_r + N_ur u' slope in u' (N_ur 24.6e-3 against 40.5e-3 without them).
 # The AVMM holds 24 Y/N monomials and a model at most 24, so the even terms make it a custom
 # model: the earlier best's terms in the AVMM's order (bit for bit the same model without the
 # even terms), filtered with itself.
-BEST_NAME=ev_ynrr_ynvv_psi5_oc30
+BEST_NAME=xf_rrr
 EVB="Xu Xuu Xvv Xrr Xvr Xdeltadelta Xthrust Yv Nv Yr Nr Yvvv Nvvv Yur Nur Ndelta Nvvdelta Nrdeltadelta Nthrustdelta Ythrust Nthrust Yu Nu"
-BEST="$BASE --model custom --filter-model custom --terms \"$EVB Yrr Nrr Yvv Nvv\" $HYB --captive-weight 10 --output-error --oem-prior-weight 0 --oem-segment 20 --oem-free-masses Nrdot --oem-psi-weight 5 --oem-captive-weight 30"
+BEST="$BASE --model custom --filter-model custom --terms \"$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr\" $HYB --captive-weight 10 --output-error --oem-prior-weight 0 --oem-segment 20 --oem-free-masses Nrdot --oem-psi-weight 5 --oem-captive-weight 30"
 
 cap() { # NAME SHIP PARAMS
     $VMM captive --ship "$2" --params "$3" "$CAP" --open-water "$OW" --no-table |
@@ -72,6 +74,7 @@ xflow2_hyb_w100|$BASE --model avmm --terms "$XF2" $HYB --captive-weight 100
 xflow_rd_hyb_w100|$BASE --model avmm --terms "$XFRD" $HYB --captive-weight 100
 rdr_w10_hoem|$BASE --model avmm --terms "$XF Nrdeltadelta" $HYB --captive-weight 10 --output-error --oem-prior-weight 0 --oem-segment 20 --oem-free-masses Nrdot
 ev_ynrr_ynvv|$BASE --model custom --filter-model custom --terms "$EVB Yrr Nrr Yvv Nvv" $HYB --captive-weight 10 --output-error --oem-prior-weight 0 --oem-segment 20 --oem-free-masses Nrdot
+ev_ynrr_ynvv_psi5_oc30|$BASE --model custom --filter-model custom --terms "$EVB Yrr Nrr Yvv Nvv" $HYB --captive-weight 10 --output-error --oem-prior-weight 0 --oem-segment 20 --oem-free-masses Nrdot --oem-psi-weight 5 --oem-captive-weight 30
 LIST
 if ! wait $best_pid; then
     echo "make kvlcc2: the identification of best.params failed:" >&2
@@ -98,7 +101,7 @@ rm -f "$K/candidates/turns"
 for p in "$K/best.params" "$K/mavmm.params" "$K"/candidates/*.params; do
     name=$(basename "$p" .params)
     set -- $(turn "$p" 35) $(turn "$p" -35)
-    printf "  %-20s port: advance %6.2f  tactical diameter %6.2f   stbd: advance %6.2f  tactical diameter %6.2f\n" \
+    printf "  %-22s port: advance %6.2f  tactical diameter %6.2f   stbd: advance %6.2f  tactical diameter %6.2f\n" \
         "$name" "$1" "$2" "$3" "$4"
     echo "$1 $2 $3 $4" >> "$K/candidates/turns"
 done
