@@ -10,7 +10,7 @@
 #                 Then scripts/kvlcc2_best.sh: captive-force errors of every model (captive
 #                 tests of $(KVLCC2_CAPTIVE)), $(BUILD)/kvlcc2/best.params (docs/kvlcc2-study.md:
 #                 the hybrid output error of the cross-flow model with N_rdeltadelta and the
-#                 even terms Yrr Nrr Yvv Nvv, heading weight 5, captive weight 30 in its
+#                 even terms Yrr Nrr Yvv Nvv and the cubic Yrrr Nrrr, heading weight 5, captive weight 30 in its
 #                 objective), the 35 deg circles' spread across candidate
 #                 procedures and the pull-out check of course stability (scripts/kvlcc2_pullout.sh).
 #                 Stops with a message and status 1 when the data directory is absent.
