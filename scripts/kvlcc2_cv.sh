@@ -244,6 +244,20 @@ mmg_oc30_ghalf|$EV --oem-captive-weight 30 --terms "$MMGB Yrr Nrr Yvv Nvv" --shi
 mmg_psi3_oc30_ghalf|$EV --oem-psi-weight 3 --oem-captive-weight 30 --terms "$MMGB Yrr Nrr Yvv Nvv" --ship $RS/ghalf.ship
 mmg_add_psi5_oc30_ghalf|$EV --oem-psi-weight 5 --oem-captive-weight 30 --terms "$EVB Yrr Nrr Yvv Nvv Nrudder" --ship $RS/ghalf.ship
 mmg_x_psi5_oc30_ghalf|$EV --oem-psi-weight 5 --oem-captive-weight 30 --terms "$(echo $MMGB | sed 's/Xdeltadelta/Xrudder/') Yrr Nrr Yvv Nvv" --ship $RS/ghalf.ship
+# "The cross-flow yaw-rate terms with the output error" (docs/kvlcc2-study.md): best.params'
+# procedure with the catalogue's v r cross terms and r^3, and their regressions alone
+xf_vrr|$EV --oem-psi-weight 5 --oem-captive-weight 30 --terms "$EVB Yrr Nrr Yvv Nvv Yvrr Nvrr"
+xf_vvr|$EV --oem-psi-weight 5 --oem-captive-weight 30 --terms "$EVB Yrr Nrr Yvv Nvv Yvvr Nvvr"
+xf_vvr_vrr|$EV --oem-psi-weight 5 --oem-captive-weight 30 --terms "$EVB Yrr Nrr Yvv Nvv Yvvr Nvvr Yvrr Nvrr"
+xf_rrr|$EV --oem-psi-weight 5 --oem-captive-weight 30 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr"
+xf_vrr_reg|$EVR --terms "$EVB Yrr Nrr Yvv Nvv Yvrr Nvrr"
+xf_vvr_reg|$EVR --terms "$EVB Yrr Nrr Yvv Nvv Yvvr Nvvr"
+xf_vvr_vrr_reg|$EVR --terms "$EVB Yrr Nrr Yvv Nvv Yvvr Nvvr Yvrr Nvrr"
+xf_rrr_reg|$EVR --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr"
+xf_nrrr|$EV --oem-psi-weight 5 --oem-captive-weight 30 --terms "$EVB Yrr Nrr Yvv Nvv Nrrr"
+xf_nrrr_reg|$EVR --terms "$EVB Yrr Nrr Yvv Nvv Nrrr"
+xf_rrr_psi10|$EV --oem-psi-weight 10 --oem-captive-weight 30 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr"
+xf_rrr_oc25|$EV --oem-psi-weight 5 --oem-captive-weight 25 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr"
 LIST
 }
 
