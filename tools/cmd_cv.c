@@ -441,20 +441,21 @@ int vmm_cmd_cv(int argc, char **argv)
             {"--covariances", OPT_CHOICE, &preset_k, NULL, 0, 0, "wide|refine|wpcc|kvlcc2"},
             {"--model", OPT_STR, &model, NULL, 0, 0, NULL},
             {"--filter-model", OPT_STR, &filter_model, NULL, 0, 0, NULL},
-            {"--passes", OPT_INT, &o.passes, NULL, 1, 20, NULL},
+            {"--passes", OPT_INT, &o.passes, NULL, 1, VMM_IDENTIFY_PASSES_MAX, NULL},
             {"--xudot", OPT_CHOICE, &xudot, NULL, 0, 0, "physical|published"},
             {"--thrust-from-rev", OPT_FLAG, &thrust_from_rev, NULL, 0, 0, NULL},
             {"--drop-collinear", OPT_FLAG, &drop, NULL, 0, 0, NULL},
-            {"--trim", OPT_REAL, &o.trim, NULL, 0, 1e6, NULL},
-            {"--acc-span", OPT_REAL, &o.acc_span, NULL, 0, 1e6, NULL},
-            {"--rudder-delay", OPT_REAL, &o.rudder_delay, NULL, 0, 5, NULL},
+            {"--trim", OPT_REAL, &o.trim, NULL, 0, VMM_IDENTIFY_TRIM_MAX, NULL},
+            {"--acc-span", OPT_REAL, &o.acc_span, NULL, 0, VMM_IDENTIFY_ACC_SPAN_MAX, NULL},
+            {"--rudder-delay", OPT_REAL, &o.rudder_delay, NULL, 0, VMM_IDENTIFY_RUDDER_DELAY_MAX, NULL},
             {"--reaction", OPT_CHOICE, &reaction_k, NULL, 0, 0, "measured|none"},
             {"--captive", OPT_STR, &captive, NULL, 0, 0, NULL},
             {"--captive-open-water", OPT_STR, &cap_ow, NULL, 0, 0, NULL},
-            {"--captive-weight", OPT_REAL, &o.captive_weight, NULL, 1e-12, 1e12, NULL},
+            {"--captive-weight", OPT_REAL, &o.captive_weight, NULL, VMM_IDENTIFY_CAPTIVE_WEIGHT_MIN,
+             VMM_IDENTIFY_CAPTIVE_WEIGHT_MAX, NULL},
             {"--terms", OPT_LIST, &tl.terms, NULL, 0, 0, NULL},
             {"--add-terms", OPT_LIST, &tl.add, NULL, 0, 0, NULL},
-            {"--threads", OPT_INT, &o.oem_threads, NULL, 1, 256, NULL},
+            {"--threads", OPT_INT, &o.oem_threads, NULL, 1, VMM_IDENTIFY_THREADS_MAX, NULL},
             {"--run-weight", OPT_CHOICE, &o.run_weight, NULL, 0, 0, "samples|equal"},
             {"--refit-wake", OPT_FLAG, &refit_wake, NULL, 0, 0, NULL},
             {"--replay-start", OPT_CHOICE, &start_k, NULL, 0, 0, "first-row|smoothed"},
@@ -503,6 +504,10 @@ int vmm_cmd_cv(int argc, char **argv)
                 free(names);
                 return orc;
             }
+        }
+        if (vmm_identify_opts_check(&o, &err)) { /* the library's, before any file (never hit) */
+            free(names);
+            return opts_usage("cv", "%s", err.msg);
         }
         if (refit_wake && !thrust_from_rev) {
             free(names);

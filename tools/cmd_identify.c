@@ -162,31 +162,33 @@ static int parse_table(identify_cli *c, int argc, char **argv)
     opt_spec oem[OEM_OPTS_NSPEC];
     vmm_identify_opts *o = &c->o;
     term_lists tl;
-    const opt_spec spec[] = {{"--ship", OPT_STR, &c->ship_path, NULL, 0, 0, NULL},
-                             {"--out", OPT_STR, &c->out, NULL, 0, 0, NULL},
-                             {"--initial", OPT_STR, &c->initial, NULL, 0, 0, NULL},
-                             {"--first", OPT_STR, &c->first, NULL, 0, 0, NULL},
-                             {"--later", OPT_STR, &c->later, NULL, 0, 0, NULL},
-                             {"--covariances", OPT_CHOICE, &preset_k, NULL, 0, 0, "wide|refine|wpcc|kvlcc2"},
-                             {"--design-out", OPT_STR, &c->design, NULL, 0, 0, NULL},
-                             {"--model", OPT_STR, &model, NULL, 0, 0, NULL},
-                             {"--add-terms", OPT_LIST, &tl.add, NULL, 0, 0, NULL},
-                             {"--filter-model", OPT_STR, &filter_model, NULL, 0, 0, NULL},
-                             {"--passes", OPT_INT, &o->passes, NULL, 1, 20, NULL},
-                             {"--xudot", OPT_CHOICE, &xudot, NULL, 0, 0, "physical|published"},
-                             {"--thrust-from-rev", OPT_FLAG, &thrust_from_rev, NULL, 0, 0, NULL},
-                             {"--report", OPT_FLAG, &c->report, NULL, 0, 0, NULL},
-                             {"--drop-collinear", OPT_FLAG, &drop, NULL, 0, 0, NULL},
-                             {"--trim", OPT_REAL, &o->trim, NULL, 0, 1e6, NULL},
-                             {"--acc-span", OPT_REAL, &o->acc_span, NULL, 0, 1e6, NULL},
-                             {"--rudder-delay", OPT_REAL, &o->rudder_delay, NULL, 0, 5, NULL},
-                             {"--captive", OPT_STR, &c->captive, NULL, 0, 0, NULL},
-                             {"--captive-open-water", OPT_STR, &c->cap_ow, NULL, 0, 0, NULL},
-                             {"--captive-weight", OPT_REAL, &o->captive_weight, NULL, 1e-12, 1e12, NULL},
-                             {"--terms", OPT_LIST, &tl.terms, NULL, 0, 0, NULL},
-                             {"--run-weight", OPT_CHOICE, &o->run_weight, NULL, 0, 0, "samples|equal"},
-                             {"--threads", OPT_INT, &o->oem_threads, NULL, 1, 256, NULL},
-                             OPT_END};
+    const opt_spec spec[] = {
+        {"--ship", OPT_STR, &c->ship_path, NULL, 0, 0, NULL},
+        {"--out", OPT_STR, &c->out, NULL, 0, 0, NULL},
+        {"--initial", OPT_STR, &c->initial, NULL, 0, 0, NULL},
+        {"--first", OPT_STR, &c->first, NULL, 0, 0, NULL},
+        {"--later", OPT_STR, &c->later, NULL, 0, 0, NULL},
+        {"--covariances", OPT_CHOICE, &preset_k, NULL, 0, 0, "wide|refine|wpcc|kvlcc2"},
+        {"--design-out", OPT_STR, &c->design, NULL, 0, 0, NULL},
+        {"--model", OPT_STR, &model, NULL, 0, 0, NULL},
+        {"--add-terms", OPT_LIST, &tl.add, NULL, 0, 0, NULL},
+        {"--filter-model", OPT_STR, &filter_model, NULL, 0, 0, NULL},
+        {"--passes", OPT_INT, &o->passes, NULL, 1, VMM_IDENTIFY_PASSES_MAX, NULL},
+        {"--xudot", OPT_CHOICE, &xudot, NULL, 0, 0, "physical|published"},
+        {"--thrust-from-rev", OPT_FLAG, &thrust_from_rev, NULL, 0, 0, NULL},
+        {"--report", OPT_FLAG, &c->report, NULL, 0, 0, NULL},
+        {"--drop-collinear", OPT_FLAG, &drop, NULL, 0, 0, NULL},
+        {"--trim", OPT_REAL, &o->trim, NULL, 0, VMM_IDENTIFY_TRIM_MAX, NULL},
+        {"--acc-span", OPT_REAL, &o->acc_span, NULL, 0, VMM_IDENTIFY_ACC_SPAN_MAX, NULL},
+        {"--rudder-delay", OPT_REAL, &o->rudder_delay, NULL, 0, VMM_IDENTIFY_RUDDER_DELAY_MAX, NULL},
+        {"--captive", OPT_STR, &c->captive, NULL, 0, 0, NULL},
+        {"--captive-open-water", OPT_STR, &c->cap_ow, NULL, 0, 0, NULL},
+        {"--captive-weight", OPT_REAL, &o->captive_weight, NULL, VMM_IDENTIFY_CAPTIVE_WEIGHT_MIN,
+         VMM_IDENTIFY_CAPTIVE_WEIGHT_MAX, NULL},
+        {"--terms", OPT_LIST, &tl.terms, NULL, 0, 0, NULL},
+        {"--run-weight", OPT_CHOICE, &o->run_weight, NULL, 0, 0, "samples|equal"},
+        {"--threads", OPT_INT, &o->oem_threads, NULL, 1, VMM_IDENTIFY_THREADS_MAX, NULL},
+        OPT_END};
     const opt_spec *const tables[] = {spec, oem, NULL};
     oem_opts_table(oem, &q, o);
     if (term_lists_alloc(&tl, "identify", argc, argv)) return 1;
@@ -212,7 +214,10 @@ static int parse_table(identify_cli *c, int argc, char **argv)
     if (xudot >= 0) o->xudot_sign = xudot == 0 ? VMM_XUDOT_PHYSICAL : VMM_XUDOT_PUBLISHED;
     if (thrust_from_rev) o->thrust_source = VMM_THRUST_FROM_REV;
     if (drop) o->drop_collinear = 1;
-    return oem_opts_apply("identify", o, &q, c->captive != NULL, &c->err);
+    if ((rc = oem_opts_apply("identify", o, &q, c->captive != NULL, &c->err)) >= 0) return rc;
+    /* the library's own check, before any file is read: the table's ranges are its (never hit) */
+    if (vmm_identify_opts_check(o, &c->err)) return opts_usage("identify", "%s", c->err.msg);
+    return -1;
 }
 
 /* The required options, and no output (P, P.cov, the design dumps) overwriting an input or

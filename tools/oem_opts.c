@@ -10,18 +10,23 @@ void oem_opts_table(opt_spec *spec, oem_cli *q, vmm_identify_opts *o)
 {
     const opt_spec t[OEM_OPTS_NSPEC] = {
         {"--output-error", OPT_FLAG, &q->oe, NULL, 0, 0, NULL},
-        {"--oem-iterations", OPT_INT, &o->oem_max_iter, NULL, 1, 1000, NULL},
-        {"--oem-prior-weight", OPT_REAL, &o->oem_prior_weight, NULL, 0, 1e12, NULL},
-        {"--oem-segment", OPT_REAL, &o->oem_segment, NULL, 0, 1e6, NULL},
-        {"--oem-step", OPT_REAL, &o->oem_step, NULL, 0, 1e6, NULL},
+        {"--oem-iterations", OPT_INT, &o->oem_max_iter, NULL, 1, VMM_IDENTIFY_OEM_ITER_MAX, NULL},
+        {"--oem-prior-weight", OPT_REAL, &o->oem_prior_weight, NULL, 0, VMM_IDENTIFY_OEM_PRIOR_WEIGHT_MAX,
+         NULL},
+        {"--oem-segment", OPT_REAL, &o->oem_segment, NULL, 0, VMM_IDENTIFY_OEM_SEGMENT_MAX, NULL},
+        {"--oem-step", OPT_REAL, &o->oem_step, NULL, 0, VMM_IDENTIFY_OEM_STEP_MAX, NULL},
         {"--oem-captive", OPT_CHOICE, &q->cap, NULL, 0, 0, "yes|no"},
         {"--oem-free-masses", OPT_STR, &q->masses, NULL, 0, 0, NULL},
-        {"--oem-psi-weight", OPT_REAL, &q->psi_w, NULL, 1e-6, 1e6, NULL},
-        {"--oem-r-weight", OPT_REAL, &q->r_w, NULL, 0, 1e6, NULL},
+        {"--oem-psi-weight", OPT_REAL, &q->psi_w, NULL, VMM_IDENTIFY_OEM_PSI_WEIGHT_MIN,
+         VMM_IDENTIFY_OEM_PSI_WEIGHT_MAX, NULL},
+        {"--oem-r-weight", OPT_REAL, &q->r_w, NULL, 0, VMM_IDENTIFY_OEM_R_WEIGHT_MAX, NULL},
         {"--oem-run-weight", OPT_CHOICE, &q->run_w, NULL, 0, 0, "samples|equal"},
-        {"--oem-captive-weight", OPT_REAL, &q->cap_w, NULL, 1e-12, 1e12, NULL},
-        {"--oem-stability-min", OPT_REAL, &o->oem_stability_min, NULL, -1, 1, NULL},
-        {"--oem-stability-sigma", OPT_REAL, &o->oem_stability_sigma, NULL, 1e-30, 1, NULL},
+        {"--oem-captive-weight", OPT_REAL, &q->cap_w, NULL, VMM_IDENTIFY_OEM_CAPTIVE_WEIGHT_MIN,
+         VMM_IDENTIFY_OEM_CAPTIVE_WEIGHT_MAX, NULL},
+        {"--oem-stability-min", OPT_REAL, &o->oem_stability_min, NULL, -VMM_IDENTIFY_OEM_STABILITY_ABS,
+         VMM_IDENTIFY_OEM_STABILITY_ABS, NULL},
+        {"--oem-stability-sigma", OPT_REAL, &o->oem_stability_sigma, NULL,
+         VMM_IDENTIFY_OEM_STABILITY_SIGMA_MIN, VMM_IDENTIFY_OEM_STABILITY_SIGMA_MAX, NULL},
         OPT_END};
     size_t i;
     q->oe = 0;
@@ -67,6 +72,14 @@ int oem_opts_apply(const char *cmd, vmm_identify_opts *o, const oem_cli *q, int 
             if (q->seen[i] && q->spec[i].dst == &o->oem_stability_sigma)
                 return opts_usage(cmd, "--oem-stability-sigma needs --oem-stability-min");
     }
+    /* the gaps an inclusive range cannot state (vmm_identify_opts_check refuses them too) */
+    if (o->oem_segment > 0 && o->oem_segment < VMM_IDENTIFY_OEM_SEGMENT_MIN)
+        return opts_usage(cmd, "option --oem-segment %g: 0 (whole runs) or at least %g s", o->oem_segment,
+                          VMM_IDENTIFY_OEM_SEGMENT_MIN);
+    if (!(fabs(o->oem_stability_min) < VMM_IDENTIFY_OEM_STABILITY_ABS) && !isnan(o->oem_stability_min))
+        return opts_usage(cmd, "option --oem-stability-min %g: a number between -%g and %g, both excluded",
+                          o->oem_stability_min, VMM_IDENTIFY_OEM_STABILITY_ABS,
+                          VMM_IDENTIFY_OEM_STABILITY_ABS);
     if (q->run_w == 1) o->oem_run_weight = VMM_OEM_RUN_WEIGHT_EQUAL;
     if (!isnan(q->psi_w)) o->oem_psi_weight = q->psi_w;
     if (!isnan(q->r_w)) o->oem_r_weight = q->r_w;

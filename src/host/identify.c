@@ -63,6 +63,106 @@ void vmm_identify_opts_default(vmm_identify_opts *o)
     o->run_weights = NULL;
 }
 
+/* field in lo..hi (NaN and the infinities outside); -1 with err naming it. */
+static int check_real(const char *field, double v, double lo, double hi, const char *unit, vmm_err *err)
+{
+    char b[32];
+    if (v >= lo && v <= hi) return 0;
+    return vmm_err_set(err, "field '%s': %s: must be a number %g..%g%s", field, vmm_shortest_g(b, v), lo, hi,
+                       unit);
+}
+
+/* field one of lo..hi (an enumeration, a flag, a count; what NULL: "lo..hi"). */
+static int check_int(const char *field, long v, long lo, long hi, const char *what, vmm_err *err)
+{
+    if (v >= lo && v <= hi) return 0;
+    if (!what) return vmm_err_set(err, "field '%s': %ld: must be a whole number %ld..%ld", field, v, lo, hi);
+    return vmm_err_set(err, "field '%s': %ld: must be %s", field, v, what);
+}
+
+/* One pass's filter settings (vmm_filter_settings_check and p0), the field named pass.name. */
+static int check_pass(const char *pass, const vmm_filter_settings *s, vmm_err *err)
+{
+    vmm_err e = VMM_ERR_INIT;
+    if (vmm_filter_settings_check(s, &e)) {
+        if (!strncmp(e.msg, "field '", 7)) return vmm_err_set(err, "field '%s.%s", pass, e.msg + 7);
+        return vmm_err_set(err, "%s filter settings: %s", pass, e.msg);
+    }
+    if (s->p0 != VMM_P0_METHOD && s->p0 != VMM_P0_DATA)
+        return vmm_err_set(err, "field '%s.p0': %d: must be 0 (method) or 1 (data)", pass, (int)s->p0);
+    return 0;
+}
+
+int vmm_identify_opts_check(const vmm_identify_opts *o, vmm_err *err)
+{
+    char b[32];
+    if (!o) return vmm_err_set(err, "identify options: NULL");
+    if (check_int("kind", (long)o->kind, VMM_LVMM, VMM_CUSTOM, "0..3 (lvmm, avmm, mavmm, custom)", err) ||
+        check_int("filter_kind", (long)o->filter_kind, VMM_LVMM, VMM_CUSTOM,
+                  "0..3 (lvmm, avmm, mavmm, custom)", err))
+        return -1;
+    if (o->kind == VMM_CUSTOM && !o->free_terms)
+        return vmm_err_set(err, "field 'free_terms': kind custom needs the custom model's terms");
+    if (o->filter_kind == VMM_CUSTOM && o->kind != VMM_CUSTOM)
+        return vmm_err_set(err, "field 'filter_kind': custom needs kind custom (its terms are the filter's)");
+    if (check_int("passes", o->passes, 1, VMM_IDENTIFY_PASSES_MAX, NULL, err) ||
+        check_int("xudot_sign", (long)o->xudot_sign, 0, 1, "0 (published) or 1 (physical)", err) ||
+        check_int("thrust_source", (long)o->thrust_source, 0, 1, "0 (given) or 1 (from rev)", err) ||
+        check_pass("first", &o->first, err) || check_pass("later", &o->later, err))
+        return -1;
+    if (!isfinite(o->rank_tol))
+        return vmm_err_set(err, "field 'rank_tol': %s: must be finite (<= 0: the default)",
+                           vmm_shortest_g(b, o->rank_tol));
+    if (check_real("trim", o->trim, 0, VMM_IDENTIFY_TRIM_MAX, " [s]", err) ||
+        check_real("acc_span", o->acc_span, 0, VMM_IDENTIFY_ACC_SPAN_MAX, " [s] (0: adjacent samples)",
+                   err) ||
+        check_real("rudder_delay", o->rudder_delay, 0, VMM_IDENTIFY_RUDDER_DELAY_MAX, " [s]", err) ||
+        check_int("progress", o->progress, 0, 1, "0 or 1", err) ||
+        check_int("drop_collinear", o->drop_collinear, 0, 1, "0 or 1", err) ||
+        check_int("output_error", o->output_error, 0, 1, "0 or 1", err) ||
+        check_int("oem_max_iter", o->oem_max_iter, 1, VMM_IDENTIFY_OEM_ITER_MAX, NULL, err))
+        return -1;
+    if (!isfinite(o->captive_weight) || o->captive_weight > 0)
+        if (check_real("captive_weight", o->captive_weight, VMM_IDENTIFY_CAPTIVE_WEIGHT_MIN,
+                       VMM_IDENTIFY_CAPTIVE_WEIGHT_MAX, " (<= 0: from the residual variances)", err))
+            return -1;
+    if (check_int("captive_thrust", o->captive_thrust, VMM_CAPTIVE_THRUST_AUTO, VMM_CAPTIVE_THRUST_MEASURED,
+                  "0 (auto), 1 (model) or 2 (measured)", err) ||
+        check_real("oem_prior_weight", o->oem_prior_weight, 0, VMM_IDENTIFY_OEM_PRIOR_WEIGHT_MAX, "", err) ||
+        check_real("oem_segment", o->oem_segment, 0, VMM_IDENTIFY_OEM_SEGMENT_MAX, " [s]", err))
+        return -1;
+    if (o->oem_segment > 0 && o->oem_segment < VMM_IDENTIFY_OEM_SEGMENT_MIN)
+        return vmm_err_set(err,
+                           "field 'oem_segment': output-error refinement: segment %g s: 0 (whole runs) or "
+                           "at least 1 s",
+                           o->oem_segment);
+    if (check_int("oem_captive", o->oem_captive, 0, 1, "0 or 1", err)) return -1;
+    if (o->oem_free_masses >> VMM_N_ADDED_MASS)
+        return vmm_err_set(err, "field 'oem_free_masses': 0x%x: bits of the %d added masses only",
+                           o->oem_free_masses, VMM_N_ADDED_MASS);
+    if (o->oem_threads > VMM_IDENTIFY_THREADS_MAX)
+        return vmm_err_set(err, "field 'oem_threads': %d: at most %d (<= 0: the online processors)",
+                           o->oem_threads, VMM_IDENTIFY_THREADS_MAX);
+    if (!isnan(o->oem_stability_min) && !(fabs(o->oem_stability_min) < VMM_IDENTIFY_OEM_STABILITY_ABS))
+        return vmm_err_set(err, "field 'oem_stability_min': %s: must be a number -1 < C < 1 (NaN: none)",
+                           vmm_shortest_g(b, o->oem_stability_min));
+    if (check_real("oem_stability_sigma", o->oem_stability_sigma, VMM_IDENTIFY_OEM_STABILITY_SIGMA_MIN,
+                   VMM_IDENTIFY_OEM_STABILITY_SIGMA_MAX, "", err) ||
+        check_real("oem_step", o->oem_step, 0, VMM_IDENTIFY_OEM_STEP_MAX, " [s] (0: every sample)", err) ||
+        check_real("oem_psi_weight", o->oem_psi_weight, VMM_IDENTIFY_OEM_PSI_WEIGHT_MIN,
+                   VMM_IDENTIFY_OEM_PSI_WEIGHT_MAX, "", err) ||
+        check_real("oem_r_weight", o->oem_r_weight, 0, VMM_IDENTIFY_OEM_R_WEIGHT_MAX, "", err) ||
+        check_int("oem_run_weight", o->oem_run_weight, VMM_OEM_RUN_WEIGHT_SAMPLES, VMM_OEM_RUN_WEIGHT_EQUAL,
+                  "0 (samples) or 1 (equal)", err))
+        return -1;
+    if (!isnan(o->oem_captive_weight) &&
+        check_real("oem_captive_weight", o->oem_captive_weight, VMM_IDENTIFY_OEM_CAPTIVE_WEIGHT_MIN,
+                   VMM_IDENTIFY_OEM_CAPTIVE_WEIGHT_MAX, " (NaN: the regression's)", err))
+        return -1;
+    return check_int("run_weight", o->run_weight, VMM_OEM_RUN_WEIGHT_SAMPLES, VMM_OEM_RUN_WEIGHT_EQUAL,
+                     "0 (samples) or 1 (equal)", err);
+}
+
 int vmm_identify_opts_ship_preset(vmm_identify_opts *o, const char *name, vmm_err *err)
 {
     if (!strcmp(name, "wide")) {
@@ -1281,8 +1381,8 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
     vmm_system *share_sys = NULL;
     int pass, rc = -1;
     double t0;
+    if (vmm_identify_opts_check(o, err)) return -1;
     if (nruns == 0) return vmm_err_set(err, "no runs given");
-    if (o->passes < 1) return vmm_err_set(err, "passes %d: at least 1", o->passes);
     vmm_identify_result_free(res);
     vmm_identify_result_init(res);
     if (o->initial) {

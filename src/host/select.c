@@ -188,6 +188,11 @@ int vmm_select(const vmm_ship *ship, const vmm_run *const *runs, const char *con
     vmm_model best_model, best_fmodel;
     score sc[3];
     int c, best = -1, rc = -1;
+    {
+        vmm_identify_opts io = o->ident; /* as every candidate's identification sees them */
+        io.kind = kinds[0];
+        if (vmm_identify_opts_check(&io, err)) return -1;
+    }
     if (nruns < 3) return vmm_err_set(err, "select: %zu runs; at least 3 (train, validation, test)", nruns);
     sz = calloc(nruns, sizeof *sz);
     train = calloc(nruns, sizeof *train);

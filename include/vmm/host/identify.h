@@ -144,9 +144,44 @@ typedef struct vmm_identify_opts {
                                      of each sample of run j (> 0, finite), used as given */
 } vmm_identify_opts;
 
+/* The ranges of the options (inclusive; the command line's option tables use the same). A field
+ * with a sentinel (rank_tol <= 0, captive_weight <= 0, oem_threads <= 0, oem_stability_min and
+ * oem_captive_weight NaN) takes it besides its range. */
+#define VMM_IDENTIFY_PASSES_MAX              20    /* passes 1..20 */
+#define VMM_IDENTIFY_TRIM_MAX                1e6   /* [s] trim 0..1e6 */
+#define VMM_IDENTIFY_ACC_SPAN_MAX            1e6   /* [s] acc_span 0..1e6 (0: adjacent samples) */
+#define VMM_IDENTIFY_RUDDER_DELAY_MAX        5.0   /* [s] rudder_delay 0..5 */
+#define VMM_IDENTIFY_CAPTIVE_WEIGHT_MIN      1e-12 /* captive_weight 1e-12..1e12 (<= 0: auto) */
+#define VMM_IDENTIFY_CAPTIVE_WEIGHT_MAX      1e12
+#define VMM_IDENTIFY_THREADS_MAX             256  /* oem_threads ..256 (<= 0: the processors) */
+#define VMM_IDENTIFY_OEM_ITER_MAX            1000 /* oem_max_iter 1..1000 */
+#define VMM_IDENTIFY_OEM_PRIOR_WEIGHT_MAX    1e12 /* oem_prior_weight 0..1e12 */
+#define VMM_IDENTIFY_OEM_SEGMENT_MIN         1.0  /* [s] oem_segment 0, or 1..1e6 */
+#define VMM_IDENTIFY_OEM_SEGMENT_MAX         1e6
+#define VMM_IDENTIFY_OEM_STEP_MAX            1e6  /* [s] oem_step 0..1e6 */
+#define VMM_IDENTIFY_OEM_PSI_WEIGHT_MIN      1e-6 /* oem_psi_weight 1e-6..1e6 */
+#define VMM_IDENTIFY_OEM_PSI_WEIGHT_MAX      1e6
+#define VMM_IDENTIFY_OEM_R_WEIGHT_MAX        1e6   /* oem_r_weight 0..1e6 */
+#define VMM_IDENTIFY_OEM_CAPTIVE_WEIGHT_MIN  1e-12 /* oem_captive_weight 1e-12..1e12 (NaN: default) */
+#define VMM_IDENTIFY_OEM_CAPTIVE_WEIGHT_MAX  1e12
+#define VMM_IDENTIFY_OEM_STABILITY_ABS       1.0   /* |oem_stability_min| < 1 (NaN: none) */
+#define VMM_IDENTIFY_OEM_STABILITY_SIGMA_MIN 1e-30 /* oem_stability_sigma 1e-30..1 */
+#define VMM_IDENTIFY_OEM_STABILITY_SIGMA_MAX 1.0
+
 /* Defaults above, covariances "wide", P0 from the initial-velocity error (VMM_P0_DATA),
  * n_init 50, trim 1 s, acc_span 0.1 s. */
 void vmm_identify_opts_default(vmm_identify_opts *o);
+/* Checks every field of o against its range (the limits above; kind and filter_kind a
+ * vmm_model_kind, kind custom with free_terms, filter_kind custom only with kind custom;
+ * xudot_sign, thrust_source, captive_thrust, run_weight, oem_run_weight one of their values; the
+ * flags progress, drop_collinear, output_error, oem_captive 0 or 1; oem_free_masses bits of the
+ * VMM_N_ADDED_MASS masses; first and later vmm_filter_settings_check and p0 a vmm_p0_mode; a NaN
+ * or an infinity out of range wherever a number is). The pointers' targets (initial, captive,
+ * the term lists, run_weights) are checked where they are used. Returns 0, or -1 with err naming
+ * the field ("field 'trim': nan: must be a number 0..1e+06 [s]"; the settings' as "field
+ * 'later.q_u': ..."). vmm_identify and vmm_select call it first; vmm_identify_opts_default's
+ * options and the presets' pass. */
+int vmm_identify_opts_check(const vmm_identify_opts *o, vmm_err *err);
 /* Covariance presets into first/later (h: median dt): "wpcc" and "kvlcc2" are the method's
  * sec. 7 tables; "wide" (default) has q_u 0.3, q_v 0.3, q_r 1.9, e_pos 0.05 m, e_psi 0.5 deg in
  * both passes (the reasons: docs/research-notes.md); "refine" is "wide" in pass 1 and q_u 0.003,
