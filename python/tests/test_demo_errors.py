@@ -204,3 +204,38 @@ def test_partials_merge_and_pickle(ship, runs):
     for k in ref:
         assert m1[k] == ref[k], k                        # same additions in the same order
         assert m2[k] == pytest.approx(ref[k], rel=1e-6, abs=1e-12), k
+
+
+@pytest.mark.parametrize("kw,field,msg", [
+    (dict(trim=float("nan")), "trim", "field 'trim': nan: must be a number 0..1e+06"),
+    (dict(trim=float("inf")), "trim", "field 'trim': inf: must be a number 0..1e+06"),
+    (dict(acc_span=-0.1), "acc_span", "field 'acc_span': -0.1: must be a number 0..1e+06"),
+    (dict(oem_max_iter=-1), "oem_max_iter", "field 'oem_max_iter': -1: must be a whole number 1..1000"),
+    (dict(passes=0), "passes", "field 'passes': 0: must be a whole number 1..20"),
+    (dict(rank_tol=float("nan")), "rank_tol", "field 'rank_tol': nan: must be finite"),
+    (dict(later={"q_u": -1.0}), "later.q_u", "field 'later.q_u': must be a finite value >= 0"),
+])
+def test_identify_options_checked_by_the_library(ship, tmp_path, kw, field, msg):
+    """An identify option out of the range the CLI's table states is refused by the library's
+    vmm_identify_opts_check: a UsageError with its message and .field, raised before any run is
+    read (the run here does not exist)."""
+    with pytest.raises(vmm.UsageError) as ei:
+        vmm.identify(ship, [str(tmp_path / "missing.csv")], **kw)
+    assert ei.value.message.startswith(msg), ei.value.message
+    assert ei.value.field == field
+
+
+def test_identify_options_bad_kind_and_bounds(ship):
+    """A kind outside vmm_model_kind (set on the C options, past Python's own check) is the
+    library's UsageError naming the field; the bounds of the CLI's ranges pass."""
+    from vmm import _identify
+    o, _ = vmm.identify_options(ship, trim=0.0, acc_span=1e6, oem_max_iter=1000, passes=20)
+    _identify._check_options(o)
+    for name, value in (("kind", 7), ("filter_kind", 4), ("xudot_sign", 2), ("thrust_source", 5)):
+        o, _ = vmm.identify_options(ship)
+        setattr(o, name, value)
+        with pytest.raises(vmm.UsageError, match="field '%s': %d: must be" % (name, value)) as ei:
+            _identify._check_options(o)
+        assert ei.value.field == name
+    with pytest.raises(vmm.UsageError, match="kind 7: one of lvmm"):  # Python's own, before
+        vmm.identify_options(ship, kind=7)

@@ -103,6 +103,7 @@ typedef struct {
     ...;
 } vmm_identify_opts;
 void vmm_identify_opts_default(vmm_identify_opts *o);
+int vmm_identify_opts_check(const vmm_identify_opts *o, vmm_err *err);
 int vmm_identify_opts_ship_preset(vmm_identify_opts *o, const char *name, vmm_err *err);
 typedef struct {
     size_t n; double *t; vmm_real *x; vmm_real *acc; vmm_controls *c; const char *name; ...;

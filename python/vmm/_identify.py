@@ -13,7 +13,7 @@ from ._vmm import ffi, lib
 from .core import (CData, FloatArray, Model, PathLike, Run, Ship, _as_run, _check, _choice, _dptr, _f64, _kind,
                    _new_err, _set_filter_settings, _setfield, _status, _system, brix, KINDS, THRUST_SOURCES,
                    XUDOT_SIGNS)
-from .errors import Error, UsageError
+from .errors import Error, UsageError, usage_from_message
 
 _OPT_NAMES = ("kind", "filter_kind", "passes", "initial", "xudot_sign", "thrust_source", "preset", "first",
               "later", "rank_tol", "trim", "acc_span", "progress", "drop_collinear", "output_error", "oem_max_iter")
@@ -50,7 +50,16 @@ def identify_options(ship: Ship, *, kind: Union[str, int] = "mavmm", filter_kind
             raise UsageError("initial %r: a vmm.Model (e.g. vmm.Model.read(path, ship))" % (initial,))
         keep = ffi.new("vmm_model *", initial._c[0])
         o.initial = keep
+    _check_options(o)
     return o, keep
+
+
+def _check_options(o: CData) -> None:
+    """vmm_identify_opts_check: a UsageError naming the field (.field) of the first option out of
+    its range (the ranges of vmm identify's options)."""
+    err = _new_err()
+    if lib.vmm_identify_opts_check(o, err) != 0:
+        raise usage_from_message(ffi.string(err.msg).decode("utf-8", "replace"))
 
 
 @dataclass
@@ -108,9 +117,9 @@ def _free_names(model: Model) -> List[List[str]]:
 def identify(ship: Ship, runs: Sequence[Union[Run, PathLike]], **options: Any) -> IdentifyResult:
     """The identification procedure (vmm_identify, as `vmm identify`) over runs (paths or Runs).
     Options as identify_options(). The C work runs with the GIL released."""
+    o, keep = identify_options(ship, **options)  # checked before any run is read
     rs = [_as_run(r) for r in runs]
     names = [ffi.new("char[]", (r.path or "run%d" % i).encode()) for i, r in enumerate(rs)]
-    o, keep = identify_options(ship, **options)
     res = ffi.new("vmm_identify_result *")
     lib.vmm_identify_result_init(res)
     err = _new_err()

@@ -53,6 +53,16 @@ def from_message(msg: str, path: Optional[str] = None) -> Error:
     return ComputeError(msg, path)
 
 
+_OPTION = re.compile(r"field '(?P<field>[^']*)': ")
+
+
+def usage_from_message(msg: str) -> UsageError:
+    """The UsageError of an options check's message ("field 'trim': nan: must be ..."), its
+    field in .field."""
+    m = _OPTION.match(msg)
+    return UsageError(msg, field=m.group("field") if m else None)
+
+
 def _rebuild(cls: Type[Error], message: str, file: Optional[str], line: Optional[int], column: Optional[int],
              field: Optional[str], failed: Optional[Dict[str, str]] = None) -> Error:
     e = cls(message, file, line, column, field)
