@@ -9,7 +9,7 @@
  *  - vmm_identify and vmm_select refuse bad options first (before looking at their runs: the
  *    message is the check's, with no runs given at all);
  *  - the command line's ranges are the library's: for every ranged option of vmm identify and
- *    vmm cv, the value at each end of its table's range is accepted by the table and by the
+ *    vmm cv (and vmm select's --passes), the value at each end of its table's range is accepted by the table and by the
  *    library (the command goes on to its files: exit 1 on a missing ship, never the library's
  *    message), a value just outside is refused by the table (exit 2 naming the option) and by
  *    the library unless it is the field's sentinel; the gaps the tables cannot state
@@ -354,7 +354,11 @@ static const cli_range cli[] = {
 static int cli_status(const char *cmd, const char *opt, const char *value, const char *context)
 {
     int rc;
-    if (!strcmp(cmd, "identify"))
+    if (!strcmp(cmd, "select"))
+        rc = vmm_test_run(out, sizeof out,
+                          "%s select --ship %s/missing.ship %s %s %s %s/a.csv %s/b.csv %s/c.csv",
+                          vmm_test_prog(), tmp, context, opt, value, tmp, tmp, tmp);
+    else if (!strcmp(cmd, "identify"))
         rc = vmm_test_run(out, sizeof out, "%s identify --ship %s/missing.ship %s %s %s %s/a.csv --out %s/P",
                           vmm_test_prog(), tmp, context, opt, value, tmp, tmp);
     else
@@ -416,6 +420,12 @@ static void test_cli_ranges_are_the_library_s(void **s)
             agree(cmds[k], &stab, 0, 1, 0);
         }
     }
+    /* vmm select's one ranged identify option */
+    assert_string_equal(cli[0].opt, "--passes");
+    agree("select", &cli[0], cli[0].lo, 1, 0);
+    agree("select", &cli[0], cli[0].hi, 1, 0);
+    agree("select", &cli[0], cli[0].lo - 1, 0, 0);
+    agree("select", &cli[0], cli[0].hi + 1, 0, 0);
 }
 
 int main(void)

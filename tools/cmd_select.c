@@ -49,7 +49,7 @@ int vmm_cmd_select(int argc, char **argv)
     const opt_spec spec[] = {{"--ship", OPT_STR, &ship_path, NULL, 0, 0, NULL},
                              {"--out", OPT_STR, &out_path, NULL, 0, 0, NULL},
                              {"--covariances", OPT_CHOICE, &preset_k, NULL, 0, 0, "wide|refine|wpcc|kvlcc2"},
-                             {"--passes", OPT_INT, &o.ident.passes, NULL, 1, 20, NULL},
+                             {"--passes", OPT_INT, &o.ident.passes, NULL, 1, VMM_IDENTIFY_PASSES_MAX, NULL},
                              {"--train", OPT_INT, &o.ntrain, NULL, 1, 100000, NULL},
                              {"--validation", OPT_INT, &o.nval, NULL, 1, 100000, NULL},
                              {"--thrust-from-rev", OPT_FLAG, &thrust_from_rev, NULL, 0, 0, NULL},
