@@ -134,8 +134,8 @@ int vmm_identify_opts_check(const vmm_identify_opts *o, vmm_err *err)
     if (o->oem_segment > 0 && o->oem_segment < VMM_IDENTIFY_OEM_SEGMENT_MIN)
         return vmm_err_set(err,
                            "field 'oem_segment': output-error refinement: segment %g s: 0 (whole runs) or "
-                           "at least 1 s",
-                           o->oem_segment);
+                           "at least %g s",
+                           o->oem_segment, VMM_IDENTIFY_OEM_SEGMENT_MIN);
     if (check_int("oem_captive", o->oem_captive, 0, 1, "0 or 1", err)) return -1;
     if (o->oem_free_masses >> VMM_N_ADDED_MASS)
         return vmm_err_set(err, "field 'oem_free_masses': 0x%x: bits of the %d added masses only",
@@ -144,8 +144,9 @@ int vmm_identify_opts_check(const vmm_identify_opts *o, vmm_err *err)
         return vmm_err_set(err, "field 'oem_threads': %d: at most %d (<= 0: the online processors)",
                            o->oem_threads, VMM_IDENTIFY_THREADS_MAX);
     if (!isnan(o->oem_stability_min) && !(fabs(o->oem_stability_min) < VMM_IDENTIFY_OEM_STABILITY_ABS))
-        return vmm_err_set(err, "field 'oem_stability_min': %s: must be a number -1 < C < 1 (NaN: none)",
-                           vmm_shortest_g(b, o->oem_stability_min));
+        return vmm_err_set(err, "field 'oem_stability_min': %s: must be a number -%g < C < %g (NaN: none)",
+                           vmm_shortest_g(b, o->oem_stability_min), VMM_IDENTIFY_OEM_STABILITY_ABS,
+                           VMM_IDENTIFY_OEM_STABILITY_ABS);
     if (check_real("oem_stability_sigma", o->oem_stability_sigma, VMM_IDENTIFY_OEM_STABILITY_SIGMA_MIN,
                    VMM_IDENTIFY_OEM_STABILITY_SIGMA_MAX, "", err) ||
         check_real("oem_step", o->oem_step, 0, VMM_IDENTIFY_OEM_STEP_MAX, " [s] (0: every sample)", err) ||
