@@ -2577,6 +2577,23 @@ static void test_report_kvlcc2(void **state)
     snprintf(path, sizeof path, "%s/kvlcc2.html", rep);
     pg = slurp(path, NULL);
     assert_true(idx && pg);
+    {
+        /* on a failure, the report's own reason (its index row and the step's log) on stderr */
+        static const char *const row[2] = {"captive fit</td><td class=\"l ok\">ok",
+                                           "cross-validation</td><td class=\"l ok\">ok"};
+        static const char *const log[2] = {"kvlcc2/captive.log", "kvlcc2/cv.log"};
+        int k;
+        for (k = 0; k < 2; k++)
+            if (!strstr(idx, row[k])) {
+                const char *at = strstr(idx, k ? "cross-validation</td>" : "captive fit</td>");
+                char *lg;
+                snprintf(path, sizeof path, "%s/%s", rep, log[k]);
+                lg = slurp(path, NULL);
+                fprintf(stderr, "report index row: %.400s\n%s: %.2000s\n", at ? at : "(no row)", path,
+                        lg ? lg : "(no log)");
+                free(lg);
+            }
+    }
     assert_non_null(strstr(idx, "captive fit</td><td class=\"l ok\">ok"));
     assert_non_null(strstr(idx, "cross-validation</td><td class=\"l ok\">ok"));
     assert_non_null(strstr(pg, "<h2>6. Captive fit</h2>"));
