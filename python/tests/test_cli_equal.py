@@ -99,6 +99,21 @@ def test_ship_and_params_roundtrip(tmp_path, ship, truth):
         assert built[k] == pytest.approx(v, rel=1e-15, abs=1e-300), k
 
 
+def test_ship_from_dict_has_the_file_defaults(tmp_path, ship):
+    # a ship built from values gets the rudder term's inflow parameters as a ship file without
+    # them does (vmm_ship_rudder_defaults); the wPCC file gives none, so both are the defaults
+    built = vmm.Ship(**{k: v for k, v in ship.to_dict().items() if not k.startswith("rudder_")
+                        or k == "rudder_rate"})
+    assert built.to_dict() == ship.to_dict()
+    assert built.rudder_eps == 1.09 and built.rudder_gamma_p == 0.64 and built.rudder_l_R == -0.71
+    text = (tmp_path / "g.ship")
+    ship.write(text)
+    with open(text, "a") as f:
+        f.write("rudder_gamma_p 0.5\n")
+    assert vmm.Ship.read(text).rudder_gamma_p == 0.5
+    assert vmm.Ship(**dict(ship.to_dict(), rudder_gamma_p=0.5)).to_dict() == vmm.Ship.read(text).to_dict()
+
+
 def test_brix_equals_cli(cli, ship, root, tmp_path):
     out = tmp_path / "b.params"
     out.write_text(cli("brix", "--ship", os.path.join(root, "data", "wpcc.ship")).stdout)

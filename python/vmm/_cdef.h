@@ -18,6 +18,8 @@ typedef struct {
     vmm_real D, x_p, x_r, w_p0, tdf, lambda, speed, rudder_rate;
     int has_propeller;
     vmm_real kt[3], wake_pos[4], wake_neg[4];
+    vmm_real rudder_eps, rudder_kappa, rudder_eta, rudder_gamma_p, rudder_gamma_m, rudder_l_R, rudder_a_H,
+        rudder_x_H;
     ...;
 } vmm_ship;
 vmm_status vmm_ship_check(const vmm_ship *ship);
@@ -49,6 +51,7 @@ vmm_status vmm_system_init(vmm_system *sys, const vmm_ship *ship, const vmm_mode
 typedef struct { vmm_real delta, thrust, rev; ...; } vmm_controls;
 
 /* files */
+int vmm_ship_rudder_defaults(vmm_ship *ship);
 int vmm_ship_read(vmm_ship *ship, const char *path, vmm_err *err);
 int vmm_ship_write(const vmm_ship *ship, const char *path, vmm_err *err);
 int vmm_params_read(vmm_model *model, const vmm_ship *ship, const char *path, vmm_err *err);

@@ -19,7 +19,9 @@ CData = Any  # a cffi object (vmm._vmm.ffi): a C struct, array or pointer
 KINDS = {"lvmm": lib.VMM_LVMM, "avmm": lib.VMM_AVMM, "mavmm": lib.VMM_MAVMM}
 _KIND_NAME = {v: k for k, v in KINDS.items()}
 SHIP_FIELDS = ("L", "B", "T", "CB", "volume", "m", "I_z", "x_G", "rho", "n_prop", "D", "x_p", "x_r",
-               "w_p0", "tdf", "lambda", "speed", "rudder_rate", "has_propeller", "kt", "wake_pos", "wake_neg")
+               "w_p0", "tdf", "lambda", "speed", "rudder_rate", "has_propeller", "kt", "wake_pos", "wake_neg",
+               "rudder_eps", "rudder_kappa", "rudder_eta", "rudder_gamma_p", "rudder_gamma_m", "rudder_l_R",
+               "rudder_a_H", "rudder_x_H")
 ADDED_MASSES = ("Xudot", "Yvdot", "Yrdot", "Nvdot", "Nrdot")
 
 
@@ -123,6 +125,7 @@ class Ship:
 
     def __init__(self, **values: Any) -> None:
         self._c = ffi.new("vmm_ship *")
+        lib.vmm_ship_rudder_defaults(self._c)  # the rudder term's inflow parameters, as a ship file's
         for k, v in values.items():
             self[k] = v
         if values:
