@@ -851,6 +851,41 @@ static void test_params_and_cov_pair_with_cov_unwritable_replaces_neither(void *
 /* A custom model: 'terms' lines, written back in evaluation order and read bit-exactly (also
  * with ties off and with a Y-only and an N-only monomial); term-list errors name file, line,
  * column and field (the files of tests/bad: test_bad_input.c). */
+/* The name lists' one tokenizer: blanks, tabs and commas separate, in any mix and number; the
+   items come back in order with their lengths, the list untouched; an empty or all-separator list
+   has none. */
+static void test_list_next_items_and_separators(void **state)
+{
+    const char *const list = " ,Yvvv,\tNvvv  Xvvvv,,";
+    const char *p = list, *b = NULL;
+    (void)state;
+    assert_int_equal(vmm_list_next(&p, &b), 4);
+    assert_memory_equal(b, "Yvvv", 4);
+    assert_ptr_equal(b, list + 2);
+    assert_int_equal(vmm_list_next(&p, &b), 4);
+    assert_memory_equal(b, "Nvvv", 4);
+    assert_int_equal(vmm_list_next(&p, &b), 5);
+    assert_memory_equal(b, "Xvvvv", 5);
+    assert_int_equal(vmm_list_next(&p, &b), 0);
+    assert_int_equal(vmm_list_next(&p, &b), 0); /* stays at the end */
+    assert_int_equal(*p, '\0');
+    p = " \t,, ";
+    assert_int_equal(vmm_list_next(&p, &b), 0);
+    p = "";
+    assert_int_equal(vmm_list_next(&p, &b), 0);
+    {
+        /* a tab now separates the --terms list too (vmm_model_add_term_list) */
+        vmm_ship ship;
+        vmm_model m;
+        vmm_err err = VMM_ERR_INIT;
+        assert_int_equal(vmm_ship_read(&ship, "data/wpcc.ship", &err), 0);
+        assert_int_equal(vmm_model_init(&m, VMM_CUSTOM, &ship), VMM_OK);
+        assert_int_equal(vmm_model_add_term_list(&m, &ship, "Xu\tYv,Nv\tNr", "test", &err), 0);
+        assert_int_equal(m.nX, 1);
+        assert_int_equal(m.nYN, 2);
+    }
+}
+
 static void test_params_custom(void **state)
 {
     vmm_ship s;
@@ -967,6 +1002,7 @@ int main(void)
         cmocka_unit_test(test_cov_negative_variance_or_not_psd_is_an_error_naming_the_term),
         cmocka_unit_test(test_cov_of_another_params_file_is_refused),
         cmocka_unit_test(test_params_and_cov_pair_with_cov_unwritable_replaces_neither),
+        cmocka_unit_test(test_list_next_items_and_separators),
         cmocka_unit_test(test_params_custom),
     };
     return cmocka_run_group_tests_name("io", tests, NULL, NULL);

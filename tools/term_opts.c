@@ -6,6 +6,7 @@
 
 #include "opts.h"
 #include "vmm/host/err.h"
+#include "vmm/host/io.h"
 
 /* --terms of a model that is not custom: the free terms of target it keeps (as vmm_identify's
  * selection reads the list). -1 with err. */
@@ -17,21 +18,19 @@ static int check_selection(const vmm_model *target, const vmm_identify_opts *o, 
     size_t item = 0, k;
     int d;
     memset(keep, 0, sizeof keep);
-    while (*p) {
+    for (;;) {
         char name[VMM_NAME_MAX];
-        size_t n = 0;
+        const char *b;
+        const size_t n = vmm_list_next(&p, &b);
         vmm_dof dof;
-        while (*p == ' ' || *p == ',' || *p == '\t') p++;
-        if (!*p) break;
-        while (p[n] && p[n] != ' ' && p[n] != ',' && p[n] != '\t') n++;
+        if (!n) break;
         item++;
         if (n >= sizeof name)
             return vmm_err_set(
-                err, "option --terms: item %zu: field '%.40s...': not a term of the %s%s (too long)", item, p,
+                err, "option --terms: item %zu: field '%.40s...': not a term of the %s%s (too long)", item, b,
                 kind, with);
-        memcpy(name, p, n);
+        memcpy(name, b, n);
         name[n] = '\0';
-        p += n;
         if (vmm_model_find_term(target, name, &dof, &k) != VMM_OK)
             return vmm_err_set(
                 err,
@@ -54,16 +53,15 @@ static int check_selection(const vmm_model *target, const vmm_identify_opts *o, 
                                "XYN"[d], kind, with);
     }
     /* a free term --add-terms brings and --terms leaves out would be fixed at 0: added for nothing */
-    for (p = o->add_terms, item = 0; p && *p;) {
+    for (p = o->add_terms, item = 0; p;) {
         char name[VMM_NAME_MAX];
-        size_t n = 0;
+        const char *b;
+        const size_t n = vmm_list_next(&p, &b);
         vmm_dof dof;
-        while (*p == ',' || *p == ' ') p++;
-        if (!*p) break;
-        while (p[n] && p[n] != ',' && p[n] != ' ') n++;
+        if (!n) break;
         item++;
         if (n < sizeof name) {
-            memcpy(name, p, n);
+            memcpy(name, b, n);
             name[n] = '\0';
             if (vmm_model_find_term(target, name, &dof, &k) == VMM_OK &&
                 vmm_model_flags_c(target, dof)[k] == VMM_TERM_FREE && !keep[dof][k])
@@ -73,7 +71,6 @@ static int check_selection(const vmm_model *target, const vmm_identify_opts *o, 
                     "fixed at 0 (name it in --terms too)",
                     item, name);
         }
-        p += n;
     }
     return 0;
 }
@@ -90,16 +87,16 @@ static int check_not_present(const vmm_ship *ship, const vmm_identify_opts *o, v
     if (o->kind == VMM_CUSTOM &&
         (!o->free_terms || vmm_model_add_term_list(&base, ship, o->free_terms, "option --terms", err)))
         return o->free_terms ? -1 : 0;
-    while (*p) {
+    for (;;) {
         char name[VMM_NAME_MAX + 1];
-        size_t n = 0, k;
+        const char *b;
+        const size_t n = vmm_list_next(&p, &b);
+        size_t k;
         vmm_dof dof;
-        while (*p == ',' || *p == ' ') p++;
-        if (!*p) break;
-        while (p[n] && p[n] != ',' && p[n] != ' ') n++;
+        if (!n) break;
         item++;
         if (n < sizeof name) {
-            memcpy(name, p, n);
+            memcpy(name, b, n);
             name[n] = '\0';
             if (vmm_model_find_term(&base, name, &dof, &k) == VMM_OK) {
                 const unsigned char f = vmm_model_flags_c(&base, dof)[k];
@@ -114,7 +111,6 @@ static int check_not_present(const vmm_ship *ship, const vmm_identify_opts *o, v
                                                         : "free");
             }
         }
-        p += n;
     }
     return 0;
 }

@@ -466,17 +466,15 @@ static int select_terms(vmm_model *tmpl, const char *list, vmm_err *err)
     size_t k;
     int d;
     memset(keep, 0, sizeof keep);
-    while (*p) {
+    for (;;) {
         char name[VMM_NAME_MAX];
-        size_t n = 0;
+        const char *b;
+        const size_t n = vmm_list_next(&p, &b);
         vmm_dof dof;
-        while (*p == ' ' || *p == ',' || *p == '\t') p++;
-        if (!*p) break;
-        while (p[n] && p[n] != ' ' && p[n] != ',' && p[n] != '\t') n++;
-        if (n >= sizeof name) return vmm_err_set(err, "term list: name too long: '%.40s'", p);
-        memcpy(name, p, n);
+        if (!n) break;
+        if (n >= sizeof name) return vmm_err_set(err, "term list: name too long: '%.40s'", b);
+        memcpy(name, b, n);
         name[n] = '\0';
-        p += n;
         if (vmm_model_find_term(tmpl, name, &dof, &k) != VMM_OK)
             return vmm_err_set(err, "term list: unknown term '%s' (the %s has no such term)", name,
                                vmm_model_kind_name(tmpl->kind));

@@ -476,6 +476,17 @@ static int add_named_term(vmm_model *model, const vmm_ship *ship, const char *nm
     return 0;
 }
 
+size_t vmm_list_next(const char **p, const char **item)
+{
+    const char *s = *p;
+    size_t n = 0;
+    while (*s == ' ' || *s == ',' || *s == '\t') s++;
+    while (s[n] && s[n] != ' ' && s[n] != ',' && s[n] != '\t') n++;
+    *item = s;
+    *p = s + n;
+    return n;
+}
+
 int vmm_model_add_term_list(vmm_model *model, const vmm_ship *ship, const char *list, const char *what,
                             vmm_err *err)
 {
@@ -485,15 +496,11 @@ int vmm_model_add_term_list(vmm_model *model, const vmm_ship *ship, const char *
     char prefix[96];
     if (!model || !ship || !list) return vmm_err_set(err, "%s: no term list", what ? what : "terms");
     memset(named, 0, sizeof named);
-    while (*p) {
+    for (;;) {
         const char *b;
-        size_t n;
+        const size_t n = vmm_list_next(&p, &b);
         char nm[VMM_NAME_MAX + 1];
-        while (*p == ',' || *p == ' ') p++;
-        if (!*p) break;
-        b = p;
-        while (*p && *p != ',' && *p != ' ') p++;
-        n = (size_t)(p - b);
+        if (!n) break;
         pos++;
         snprintf(prefix, sizeof prefix, "%s: item %zu", what ? what : "terms", pos);
         if (n > VMM_NAME_MAX) {

@@ -4,6 +4,7 @@
  * the measured controls.
  */
 #include "vmm/host/oem.h"
+#include "vmm/host/io.h"
 #include "vmm/host/num.h"
 #include "oem_internal.h"
 
@@ -78,27 +79,26 @@ int vmm_oem_parse_masses(unsigned *bits, const char *list, vmm_err *err)
 {
     const char *p = list ? list : "";
     *bits = 0;
-    while (*p) {
-        size_t n = 0, i;
-        while (*p == ' ' || *p == ',' || *p == '\t') p++;
-        if (!*p) break;
-        while (p[n] && p[n] != ' ' && p[n] != ',' && p[n] != '\t') n++;
-        if (n == 3 && !strncmp(p, "all", 3)) {
+    for (;;) {
+        const char *b;
+        const size_t n = vmm_list_next(&p, &b);
+        size_t i;
+        if (!n) break;
+        if (n == 3 && !strncmp(b, "all", 3)) {
             if (*bits) return vmm_err_set(err, "added-mass list: 'all' together with names");
             *bits = (1u << VMM_N_ADDED_MASS) - 1;
         } else {
             for (i = 0; i < VMM_N_ADDED_MASS; i++)
-                if (strlen(vmm_added_mass_name(i)) == n && !strncmp(p, vmm_added_mass_name(i), n)) break;
+                if (strlen(vmm_added_mass_name(i)) == n && !strncmp(b, vmm_added_mass_name(i), n)) break;
             if (i == VMM_N_ADDED_MASS)
                 return vmm_err_set(err,
                                    "added-mass list: unknown name '%.*s' (expected Xudot Yvdot Yrdot Nvdot "
                                    "Nrdot or all)",
-                                   (int)(n < 40 ? n : 40), p);
+                                   (int)(n < 40 ? n : 40), b);
             if (*bits & (1u << i))
-                return vmm_err_set(err, "added-mass list: duplicate name '%.*s'", (int)n, p);
+                return vmm_err_set(err, "added-mass list: duplicate name '%.*s'", (int)n, b);
             *bits |= 1u << i;
         }
-        p += n;
     }
     if (!*bits)
         return vmm_err_set(err, "added-mass list: empty (expected Xudot Yvdot Yrdot Nvdot Nrdot or all)");

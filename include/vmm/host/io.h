@@ -77,6 +77,11 @@ int vmm_provenance_fprint(FILE *f, const vmm_provenance *prov);
  * file cannot be read: no error, the caller reads the file itself). */
 int vmm_params_thrust_provenance(const char *path);
 int vmm_params_fprint(FILE *f, const vmm_model *model);
+/* The next item of a name list (names separated by blanks, tabs or commas, as --terms,
+ * --add-terms and --oem-free-masses take them): skips the separators at *p, sets *item to the
+ * name's first character, returns its length (0: the list has no more items) and leaves *p just
+ * after the name. The list is not modified. */
+size_t vmm_list_next(const char **p, const char **item);
 /* Adds the catalogue terms of a list ("Yvvv,Nvvv" or blank separated) to model with
  * vmm_model_add_term (the model becomes custom). Errors "WHAT: item I: field 'NAME': ..." for
  * an unknown term, one not in the catalogue, or one named twice; what names the source
