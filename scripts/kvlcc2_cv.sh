@@ -258,6 +258,21 @@ xf_nrrr|$EV --oem-psi-weight 5 --oem-captive-weight 30 --terms "$EVB Yrr Nrr Yvv
 xf_nrrr_reg|$EVR --terms "$EVB Yrr Nrr Yvv Nvv Nrrr"
 xf_rrr_psi10|$EV --oem-psi-weight 10 --oem-captive-weight 30 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr"
 xf_rrr_oc25|$EV --oem-psi-weight 5 --oem-captive-weight 25 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr"
+# "The neighbours of xf_rrr" (docs/kvlcc2-study.md): best.params (xf_rrr) with Y_vrr N_vrr, with
+# the MMG rudder term for the rudder monomials (published inflow and gsym_lr5), its weight grid
+xf_rrr_vrr|$EV --oem-psi-weight 5 --oem-captive-weight 30 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Yvrr Nvrr"
+xf_rrr_vrr_reg|$EVR --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Yvrr Nvrr"
+xf_rrr_mmg|$EV --oem-psi-weight 5 --oem-captive-weight 30 --terms "$MMGB Yrr Nrr Yvv Nvv Yrrr Nrrr"
+xf_rrr_mmg_reg|$EVR --terms "$MMGB Yrr Nrr Yvv Nvv Yrrr Nrrr"
+xf_rrr_mmg_gsym_lr5|$EV --oem-psi-weight 5 --oem-captive-weight 30 --terms "$MMGB Yrr Nrr Yvv Nvv Yrrr Nrrr" --ship $RS/gsym_lr5.ship
+xf_rrr_mmg_reg_gsym_lr5|$EVR --terms "$MMGB Yrr Nrr Yvv Nvv Yrrr Nrrr" --ship $RS/gsym_lr5.ship
+xf_rrr_psi3|$EV --oem-psi-weight 3 --oem-captive-weight 30 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr"
+xf_rrr_psi7|$EV --oem-psi-weight 7 --oem-captive-weight 30 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr"
+xf_rrr_oc40|$EV --oem-psi-weight 5 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr"
+xf_rrr_oc20|$EV --oem-psi-weight 5 --oem-captive-weight 20 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr"
+xf_rrr_oc50|$EV --oem-psi-weight 5 --oem-captive-weight 50 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr"
+xf_rrr_psi7_oc40|$EV --oem-psi-weight 7 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr"
+xf_rrr_oc60|$EV --oem-psi-weight 5 --oem-captive-weight 60 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr"
 LIST
 }
 
