@@ -61,9 +61,10 @@ vmm_status vmm_rudder_features(vmm_real *phi, vmm_real *dphi, const vmm_rudder_f
         duR[0] = c * (f->eta * g * dg[0] + (VMM_R(1.0) - f->eta) * u);
         duR[4] = c * f->eta * g * dg[4];
     }
-    /* the drift at the rudder: beta_R = atan2(-v', u') - l_R' r', v_R' = gamma_R beta_R */
+    /* the drift at the rudder: beta_R = atan2(-v', |u'|) - l_R' r', v_R' = gamma_R beta_R (astern,
+       u' < 0, the drift from the reversed course: atan2(-v', u') would jump by 2 pi at v' = 0) */
     V2 = u * u + v * v;
-    beta = VMM_ATAN2(-v, u);
+    beta = VMM_ATAN2(-v, VMM_FABS(u));
     betaR = beta - f->l_R * r;
     gam = betaR > VMM_R(0.0) ? f->gamma_p : f->gamma_m;
     gslope = betaR > VMM_R(0.0)   ? f->gamma_p
@@ -71,8 +72,9 @@ vmm_status vmm_rudder_features(vmm_real *phi, vmm_real *dphi, const vmm_rudder_f
                                   : VMM_R(0.5) * (f->gamma_p + f->gamma_m);
     vR = gam * betaR;
     if (V2 > VMM_R(0.0)) {
-        dvR[0] = gslope * v / V2; /* d beta / du' = v' / V'^2, d beta / dv' = -u' / V'^2 */
-        dvR[1] = -gslope * u / V2;
+        /* d beta / du' = sgn(u') v' / V'^2, d beta / dv' = -|u'| / V'^2 (u' = 0: the ahead side's) */
+        dvR[0] = gslope * (u < VMM_R(0.0) ? -v : v) / V2;
+        dvR[1] = -gslope * VMM_FABS(u) / V2;
     }
     dvR[2] = -gslope * f->l_R;
     /* alpha_R = delta + atan2(v_R', u_R'); U_R'^2 d theta = u_R' dv_R' - v_R' du_R' */

@@ -216,6 +216,72 @@ static void test_rudder_jacobian(void **state)
     }
 }
 
+/* Going astern (u' < 0) the drift at the rudder is taken from the reversed course,
+ * atan2(-v', |u'|): the feature is continuous across v' = 0 (atan2(-v', u') jumps from +pi to -pi
+ * there, and an integrator going astern with a rudder term spent its step budget at that jump),
+ * and its derivatives match central differences there too. Each value is checked against the
+ * formulas of vmm/model.h written out here with the mirror state (u' -> -u' in the drift only). */
+static void test_rudder_astern(void **state)
+{
+    vmm_model m;
+    vmm_real a[2], b[2], g[10];
+    const vmm_rudder_flow *f;
+    int j;
+    (void)state;
+    load_truth();
+    rudder_model(&m);
+    f = &m.flow;
+    /* across v' = 0 at u' = -0.95: the two sides agree to the step's order */
+    assert_int_equal(
+        vmm_rudder_features(a, NULL, f, VMM_R(-0.95), VMM_R(1e-4), VMM_R(0.02), VMM_R(0.2), VMM_R(0.005)),
+        VMM_OK);
+    assert_int_equal(
+        vmm_rudder_features(b, NULL, f, VMM_R(-0.95), VMM_R(-1e-4), VMM_R(0.02), VMM_R(0.2), VMM_R(0.005)),
+        VMM_OK);
+    print_message("astern across v' = 0: phi_YN %+.8f / %+.8f, phi_X %+.8f / %+.8f\n", (double)a[0],
+                  (double)b[0], (double)a[1], (double)b[1]);
+    assert_true(fabs((double)(a[0] - b[0])) < 1e-3 * (fabs((double)a[0]) + 1e-6));
+    assert_true(fabs((double)(a[1] - b[1])) < 1e-3 * (fabs((double)a[1]) + 1e-6));
+    /* the value against the formulas: beta = atan2(-v', |u'|) */
+    {
+        const double u = -0.9, v = 0.2, r = 0.1, d = 0.25, T = 0.004;
+        const double K = (double)f->K, kap = (double)f->kappa, eta = (double)f->eta, aw = 1 - (double)f->w_P;
+        const double s2 = u * u + K * T > 0 ? u * u + K * T : 0;
+        const double gg = (1 - kap) * u + kap * sqrt(s2);
+        const double uR = (double)f->eps * aw * sqrt(eta * gg * gg + (1 - eta) * u * u);
+        const double betaR = atan2(-v, fabs(u)) - (double)f->l_R * r;
+        const double vR = (betaR > 0 ? (double)f->gamma_p : (double)f->gamma_m) * betaR;
+        const double al = d + atan2(vR, uR);
+        vmm_real q0[5];
+        q0[0] = (vmm_real)u;
+        q0[1] = (vmm_real)v;
+        q0[2] = (vmm_real)r;
+        q0[3] = (vmm_real)d;
+        q0[4] = (vmm_real)T;
+        assert_int_equal(vmm_rudder_features(a, g, f, q0[0], q0[1], q0[2], q0[3], q0[4]), VMM_OK);
+        assert_close((double)a[0], (uR * uR + vR * vR) * sin(al) * cos(d), FTOL, 0);
+        assert_close((double)a[1], (uR * uR + vR * vR) * sin(al) * sin(d), FTOL, 0);
+        /* the five partial derivatives of both features against central differences */
+        for (j = 0; j < 5; j++) {
+            vmm_real qp[5], qm[5], fp[2], fm[2];
+            const vmm_real h = (vmm_real)(JH * 10 * fmax(fabs((double)q0[j]), 0.01));
+            int k;
+            memcpy(qp, q0, sizeof qp);
+            memcpy(qm, q0, sizeof qm);
+            qp[j] += h;
+            qm[j] -= h;
+            assert_int_equal(vmm_rudder_features(fp, NULL, f, qp[0], qp[1], qp[2], qp[3], qp[4]), VMM_OK);
+            assert_int_equal(vmm_rudder_features(fm, NULL, f, qm[0], qm[1], qm[2], qm[3], qm[4]), VMM_OK);
+            for (k = 0; k < 2; k++) {
+                const double fd = ((double)fp[k] - (double)fm[k]) / (2 * (double)h);
+                if (fabs((double)g[5 * k + j] - fd) > JTOL * (fabs(fd) + 1e-3))
+                    fail_msg("astern %s d/dq[%d]: analytic %.10g, central %.10g", k ? "phi_X" : "phi_YN", j,
+                             (double)g[5 * k + j], fd);
+            }
+        }
+    }
+}
+
 /* The tie: Yrudder = Nrudder (1 + a_H) / (x_r' + a_H x_H'), not 1 / x_r' (about 1.7 % apart for
  * the KVLCC2 values); with a_H = 0 it is 1 / x_r'. */
 static void test_rudder_tie(void **state)
@@ -527,13 +593,10 @@ static void test_rudder_bridge_refused(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_rudder_feature),
-        cmocka_unit_test(test_rudder_jacobian),
-        cmocka_unit_test(test_rudder_tie),
-        cmocka_unit_test(test_rudder_files),
-        cmocka_unit_test(test_rudder_recovery),
-        cmocka_unit_test(test_rudder_oem_sens),
-        cmocka_unit_test(test_rudder_bridge_refused),
+        cmocka_unit_test(test_rudder_feature),  cmocka_unit_test(test_rudder_jacobian),
+        cmocka_unit_test(test_rudder_astern),   cmocka_unit_test(test_rudder_tie),
+        cmocka_unit_test(test_rudder_files),    cmocka_unit_test(test_rudder_recovery),
+        cmocka_unit_test(test_rudder_oem_sens), cmocka_unit_test(test_rudder_bridge_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -82,7 +82,9 @@ typedef struct vmm_monomial {
  *   u_R' = eps (1 - w_P) sqrt(eta g^2 + (1 - eta) u'^2),  g = (1 - kappa) u' + kappa sqrt(u'^2 + K T'),
  *          K = (4/pi) (L/D)^2 / (1 - w_P)^2   (= u' sqrt(1 + C_Th), C_Th = T / (1/2 rho u_P^2 pi D^2/4);
  *          the root's argument is clamped at 0 for a thrust below -u'^2 / K)
- *   beta_R = atan2(-v', u') - l_R' r',  v_R' = gamma_R beta_R (gamma_p for beta_R > 0, gamma_m < 0)
+ *   beta_R = atan2(-v', |u'|) - l_R' r',  v_R' = gamma_R beta_R (gamma_p for beta_R > 0, gamma_m < 0)
+ *          (|u'|: astern the drift from the reversed course, continuous at v' = 0, where
+ *          atan2(-v', u') jumps by 2 pi; ahead the MMG's atan2(-v', u'))
  *   alpha_R = delta + atan2(v_R', u_R')  (= -alpha_R of the MMG),   U_R'^2 = u_R'^2 + v_R'^2
  *   Y/N feature  phi_YN = U_R'^2 sin(alpha_R) cos(delta),   X feature  phi_X = U_R'^2 sin(alpha_R) sin(delta)
  * so that Y = Yrudder phi_YN, N = Nrudder phi_YN, X = Xrudder phi_X, linear in the coefficients
