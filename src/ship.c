@@ -89,5 +89,13 @@ vmm_status vmm_ship_rudder_check(const vmm_ship *ship, const char **field)
             return VMM_EINVAL;
         }
     }
+    {
+        /* the rudder tie's denominator x_r' + a_H x_H' (vmm_model_set_flow): non-zero, x_r''s sign */
+        const vmm_real xr = ship->x_r / ship->L, den = xr + ship->rudder_a_H * ship->rudder_x_H;
+        if (!(den * xr > VMM_R(0.0))) {
+            if (field) *field = name[7];
+            return VMM_ESINGULAR;
+        }
+    }
     return VMM_OK;
 }

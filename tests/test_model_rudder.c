@@ -378,6 +378,47 @@ static void test_rudder_files(void **state)
             assert_non_null(strstr(err.msg, want[i]));
         }
     }
+    /* the tie's denominator x_r' + a_H x_H' must be non-zero and of x_r''s sign: exactly 0
+       (x_r' = -0.5, a_H = 0.5, x_H' = 1) gave flow.tie = 0, Yrudder silently 0; of the other sign
+       a Yrudder of the wrong sign */
+    {
+        vmm_ship s4 = ship;
+        vmm_system sys4;
+        s4.L = VMM_R(5.0);
+        s4.x_r = VMM_R(-2.5);
+        s4.rudder_a_H = VMM_R(0.5);
+        s4.rudder_x_H = VMM_R(1.0);
+        field = NULL;
+        assert_int_equal(vmm_ship_rudder_check(&s4, &field), VMM_ESINGULAR);
+        assert_non_null(field);
+        assert_string_equal(field, "rudder_x_H");
+        assert_int_equal(vmm_model_init(&m, VMM_CUSTOM, &s4), VMM_OK);
+        assert_true(vmm_model_add_term(&m, &s4, "Nrudder") != VMM_OK);
+        rudder_model(&m);
+        assert_int_equal(vmm_system_init(&sys4, &s4, &m, VMM_THRUST_GIVEN), VMM_EINVAL);
+        s4.rudder_a_H = VMM_R(0.6);
+        s4.rudder_x_H = VMM_R(0.99); /* -0.5 + 0.594: the other sign */
+        assert_int_equal(vmm_ship_rudder_check(&s4, NULL), VMM_ESINGULAR);
+        s4.rudder_a_H = VMM_R(0.5);
+        s4.rudder_x_H = VMM_R(0.9); /* -0.5 + 0.45: of x_r''s sign */
+        assert_int_equal(vmm_ship_rudder_check(&s4, NULL), VMM_OK);
+    }
+    {
+        char text[4300], where[64];
+        size_t lines = 0, k;
+        FILE *in = fopen("data/wpcc.ship", "r");
+        assert_non_null(in);
+        n = fread(buf, 1, sizeof buf - 200, in);
+        fclose(in);
+        buf[n] = '\0';
+        for (k = 0; k < n; k++) lines += buf[k] == '\n';
+        snprintf(text, sizeof text, "%srudder_a_H 0.5\nrudder_x_H 0.99\n", buf);
+        assert_int_equal(vmm_ship_parse(&s3, text, strlen(text), "bad.ship", &err), -1);
+        print_message("%s\n", err.msg);
+        snprintf(where, sizeof where, "bad.ship:%zu: field 'rudder_x_H': x_r' + a_H x_H' = ", lines + 2);
+        assert_non_null(strstr(err.msg, where));
+        assert_non_null(strstr(err.msg, "non-zero and of x_r''s sign"));
+    }
     /* a ship built in memory has no rudder inflow: the term is refused, the field named */
     zero = ship;
     zero.rudder_eps = zero.rudder_kappa = zero.rudder_eta = zero.rudder_gamma_p = zero.rudder_gamma_m = 0;

@@ -313,9 +313,18 @@ int vmm_ship_parse(vmm_ship *ship, const char *text, size_t len, const char *nam
     }
     {
         const char *bad = NULL;
-        if (vmm_ship_rudder_check(ship, &bad) != VMM_OK && bad) {
-            char b1[32];
+        const vmm_status rst = vmm_ship_rudder_check(ship, &bad);
+        if (rst != VMM_OK && bad) {
+            char b1[32], b2[32], b3[32];
             for (k = 0; k < NSHIP && strcmp(ship_fields[k].name, bad); k++) {}
+            if (k < NSHIP && rst == VMM_ESINGULAR)
+                return vmm_err_set(
+                    err,
+                    "%s:%zu: field '%s': x_r' + a_H x_H' = %s with x_r' = %s (x_r / L), a_H = %s: the rudder "
+                    "tie Yrudder = Nrudder (1 + a_H) / (x_r' + a_H x_H') needs it non-zero and of x_r''s sign",
+                    name, seen[k] ? seen[k] : (it.line ? it.line : 1), bad,
+                    real_g(b1, ship->x_r / ship->L + ship->rudder_a_H * ship->rudder_x_H),
+                    real_g(b2, ship->x_r / ship->L), real_g(b3, ship->rudder_a_H));
             if (k < NSHIP)
                 return vmm_err_set(
                     err, "%s:%zu: field '%s': out of range (%s): %s", name,
