@@ -378,6 +378,15 @@ static void test_rudder_files(void **state)
             assert_non_null(strstr(err.msg, want[i]));
         }
     }
+    /* a Yrudder that disagrees with its tie: the message states the rudder term's tie, not / x_r' */
+    {
+        static const char txt[] = "model custom\nterms Xu\nterms Yv Nv Yrudder Nrudder\nXu -0.02\nYv -0.02\n"
+                                  "Nv -0.005\nNrudder -0.002\nYrudder 0.5\n";
+        assert_int_equal(vmm_params_parse(&m, &ship, txt, strlen(txt), "tie.params", &err), -1);
+        print_message("%s\n", err.msg);
+        assert_non_null(strstr(err.msg, "tie.params:8: field 'Yrudder': tied term: the file gives 0.5 but "
+                                        "Nrudder (1 + a_H) / (x_r' + a_H x_H') = "));
+    }
     /* the tie's denominator x_r' + a_H x_H' must be non-zero and of x_r''s sign: exactly 0
        (x_r' = -0.5, a_H = 0.5, x_H' = 1) gave flow.tie = 0, Yrudder silently 0; of the other sign
        a Yrudder of the wrong sign */

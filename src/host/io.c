@@ -818,7 +818,8 @@ int vmm_params_parse(vmm_model *model, const vmm_ship *ship, const char *text, s
         }
         free(sy);
     }
-    /* a tied term given in the file must agree with its N counterpart / x_r' */
+    /* a tied term given in the file must agree with its N counterpart's tie (/ x_r'; the rudder
+       term's (1 + a_H) / (x_r' + a_H x_H')) */
     for (k = 0; k < vmm_model_nterms(model, VMM_DOF_Y); k++) {
         if (vmm_model_flags(model, VMM_DOF_Y)[k] != VMM_TERM_TIED || !seen[VMM_DOF_Y][k]) continue;
         if (!agrees(given[VMM_DOF_Y][k], (double)vmm_model_coef_c(model, VMM_DOF_Y)[k])) {
@@ -826,9 +827,12 @@ int vmm_params_parse(vmm_model *model, const vmm_ship *ship, const char *text, s
             vmm_model_term_name(nm, sizeof nm, model, VMM_DOF_Y, k);
             vmm_model_term_name(nn, sizeof nn, model, VMM_DOF_N, k);
             return vmm_err_set(err,
-                               "%s:%zu: field '%s': tied term: the file gives %s but %s / x_r' = %s; "
+                               "%s:%zu: field '%s': tied term: the file gives %s but %s %s = %s; "
                                "remove the line or make it agree",
                                name, seen[VMM_DOF_Y][k], nm, vmm_shortest_g(b1, given[VMM_DOF_Y][k]), nn,
+                               vmm_monomial_is_rudder(&vmm_model_terms(model, VMM_DOF_Y)[k].e)
+                                   ? "(1 + a_H) / (x_r' + a_H x_H')"
+                                   : "/ x_r'",
                                vmm_shortest_g(b2, (double)vmm_model_coef_c(model, VMM_DOF_Y)[k]));
         }
     }

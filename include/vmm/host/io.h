@@ -46,7 +46,8 @@ int vmm_params_read(vmm_model *model, const vmm_ship *ship, const char *path, vm
  * with a positive diagonal and a positive determinant. Errors name the line and field. */
 #define VMM_PARAMS_COEF_MAX 1e3
 /* Parses parameter-file text held in memory; name is used in messages. A tied Y term given in
- * the text must agree with N / x_r' (relative 1e-9; 1e-5 in the float build), a fixed term with
+ * the text must agree with N / x_r' (the rudder term: N (1 + a_H) / (x_r' + a_H x_H')) (relative
+ * 1e-9; 1e-5 in the float build), a fixed term with
  * the ship's value, or it is an error. */
 int vmm_params_parse(vmm_model *model, const vmm_ship *ship, const char *text, size_t len, const char *name,
                      vmm_err *err);
