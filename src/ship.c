@@ -89,6 +89,16 @@ vmm_status vmm_ship_rudder_check(const vmm_ship *ship, const char **field)
             return VMM_EINVAL;
         }
     }
+    /* the slipstream's K = (4/pi) (L/D)^2 / (1 - w_P)^2 and u_R' ~ (1 - w_P) need them, with or
+       without a propeller model */
+    if (!(ship->D > VMM_R(0.0))) {
+        if (field) *field = "D";
+        return VMM_EINVAL;
+    }
+    if (!(ship->w_p0 >= VMM_R(0.0) && ship->w_p0 < VMM_R(1.0))) {
+        if (field) *field = "w_p0";
+        return VMM_EINVAL;
+    }
     {
         /* the rudder tie's denominator x_r' + a_H x_H' (vmm_model_set_flow): non-zero, x_r''s sign */
         const vmm_real xr = ship->x_r / ship->L, den = xr + ship->rudder_a_H * ship->rudder_x_H;

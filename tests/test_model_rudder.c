@@ -387,6 +387,29 @@ static void test_rudder_files(void **state)
         assert_non_null(strstr(err.msg, "tie.params:8: field 'Yrudder': tied term: the file gives 0.5 but "
                                         "Nrudder (1 + a_H) / (x_r' + a_H x_H') = "));
     }
+    /* a ship without a propeller model (has_propeller 0) still needs D > 0 and w_p0 in [0, 1)
+       for the slipstream: with D = 0 K was 0 (the thrust silently ignored), with w_p0 = 1 u_R' 0 */
+    {
+        vmm_ship s5 = ship;
+        vmm_system sys5;
+        s5.has_propeller = 0;
+        s5.D = 0;
+        assert_int_equal(vmm_ship_check(&s5), VMM_OK); /* the other uses of the ship are unaffected */
+        field = NULL;
+        assert_int_equal(vmm_ship_rudder_check(&s5, &field), VMM_EINVAL);
+        assert_non_null(field);
+        assert_string_equal(field, "D");
+        rudder_model(&m);
+        assert_int_equal(vmm_system_init(&sys5, &s5, &m, VMM_THRUST_GIVEN), VMM_EINVAL);
+        s5.D = ship.D;
+        s5.w_p0 = VMM_R(1.0);
+        assert_int_equal(vmm_ship_rudder_check(&s5, &field), VMM_EINVAL);
+        assert_string_equal(field, "w_p0");
+        s5.w_p0 = ship.w_p0;
+        assert_int_equal(vmm_ship_rudder_check(&s5, NULL), VMM_OK);
+        assert_int_equal(vmm_system_init(&sys5, &s5, &m, VMM_THRUST_GIVEN), VMM_OK);
+        assert_true(sys5.model.flow.K > VMM_R(0.0));
+    }
     /* the tie's denominator x_r' + a_H x_H' must be non-zero and of x_r''s sign: exactly 0
        (x_r' = -0.5, a_H = 0.5, x_H' = 1) gave flow.tie = 0, Yrudder silently 0; of the other sign
        a Yrudder of the wrong sign */

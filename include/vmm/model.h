@@ -94,7 +94,7 @@ typedef struct vmm_monomial {
  * (gamma_p + gamma_m)/2 (the straight run, v = r = 0, is exactly there). */
 typedef struct vmm_rudder_flow {
     vmm_real eps, kappa, eta, gamma_p, gamma_m, l_R, w_P;
-    vmm_real K;   /* (4/pi) (L/D)^2 / (1 - w_P)^2; 0 when the ship has no D */
+    vmm_real K;   /* (4/pi) (L/D)^2 / (1 - w_P)^2 (0 for D <= 0, which vmm_ship_rudder_check refuses) */
     vmm_real tie; /* Yrudder = Nrudder * tie, tie = (1 + a_H) / (x_r' + a_H x_H') */
 } vmm_rudder_flow;
 
