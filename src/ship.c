@@ -68,19 +68,24 @@ vmm_status vmm_ship_check(const vmm_ship *ship)
 
 vmm_status vmm_ship_rudder_check(const vmm_ship *ship, const char **field)
 {
-    /* the fields, their ranges [lo, hi] and whether lo is excluded */
-    static const char *const name[8] = {"rudder_eps",     "rudder_kappa", "rudder_eta", "rudder_gamma_p",
-                                        "rudder_gamma_m", "rudder_l_R",   "rudder_a_H", "rudder_x_H"};
-    static const unsigned short off[8] = {
+    /* the fields, their ranges [lo, hi] and whether lo is excluded; D and w_p0 last: the
+       slipstream's K = (4/pi) (L/D)^2 / (1 - w_P)^2 and u_R' ~ (1 - w_P) need them, with or
+       without a propeller model */
+    static const char *const name[10] = {"rudder_eps",     "rudder_kappa", "rudder_eta", "rudder_gamma_p",
+                                         "rudder_gamma_m", "rudder_l_R",   "rudder_a_H", "rudder_x_H",
+                                         "D",              "w_p0"};
+    static const unsigned short off[10] = {
         offsetof(vmm_ship, rudder_eps),     offsetof(vmm_ship, rudder_kappa),
         offsetof(vmm_ship, rudder_eta),     offsetof(vmm_ship, rudder_gamma_p),
         offsetof(vmm_ship, rudder_gamma_m), offsetof(vmm_ship, rudder_l_R),
-        offsetof(vmm_ship, rudder_a_H),     offsetof(vmm_ship, rudder_x_H)};
-    static const signed char lo[8] = {0, 0, 0, 0, 0, -2, 0, -1}, hi[8] = {3, 1, 1, 2, 2, 0, 1, 1};
-    static const unsigned char open_lo[8] = {1, 0, 1, 0, 0, 0, 0, 0}, open_hi[8] = {0, 0, 0, 0, 0, 0, 1, 0};
+        offsetof(vmm_ship, rudder_a_H),     offsetof(vmm_ship, rudder_x_H),
+        offsetof(vmm_ship, D),              offsetof(vmm_ship, w_p0)};
+    static const signed char lo[10] = {0, 0, 0, 0, 0, -2, 0, -1, 0, 0}, hi[10] = {3, 1, 1, 2, 2, 0, 1, 1, 127, 1};
+    static const unsigned char open_lo[10] = {1, 0, 1, 0, 0, 0, 0, 0, 1, 0},
+                               open_hi[10] = {0, 0, 0, 0, 0, 0, 1, 0, 0, 1};
     int i;
     if (!ship) return VMM_EINVAL;
-    for (i = 0; i < 8; i++) {
+    for (i = 0; i < 10; i++) {
         const vmm_real v = *(const vmm_real *)(const void *)((const char *)ship + off[i]);
         const vmm_real a = (vmm_real)lo[i], b = (vmm_real)hi[i];
         /* NaN fails every comparison */
@@ -89,23 +94,11 @@ vmm_status vmm_ship_rudder_check(const vmm_ship *ship, const char **field)
             return VMM_EINVAL;
         }
     }
-    /* the slipstream's K = (4/pi) (L/D)^2 / (1 - w_P)^2 and u_R' ~ (1 - w_P) need them, with or
-       without a propeller model */
-    if (!(ship->D > VMM_R(0.0))) {
-        if (field) *field = "D";
-        return VMM_EINVAL;
-    }
-    if (!(ship->w_p0 >= VMM_R(0.0) && ship->w_p0 < VMM_R(1.0))) {
-        if (field) *field = "w_p0";
-        return VMM_EINVAL;
-    }
-    {
-        /* the rudder tie's denominator x_r' + a_H x_H' (vmm_model_set_flow): non-zero, x_r''s sign */
-        const vmm_real xr = ship->x_r / ship->L, den = xr + ship->rudder_a_H * ship->rudder_x_H;
-        if (!(den * xr > VMM_R(0.0))) {
-            if (field) *field = name[7];
-            return VMM_ESINGULAR;
-        }
+    /* the rudder tie's denominator x_r' + a_H x_H' (vmm_model_set_flow): non-zero, x_r''s sign
+       (times L > 0: x_r + a_H x_H' L) */
+    if (!((ship->x_r + ship->rudder_a_H * ship->rudder_x_H * ship->L) * ship->x_r > VMM_R(0.0))) {
+        if (field) *field = name[7];
+        return VMM_ESINGULAR;
     }
     return VMM_OK;
 }

@@ -55,7 +55,7 @@ typedef struct vmm_ship {
 
 /* Checks the rudder-inflow fields (ranges above): VMM_OK, or VMM_EINVAL (out of
  * its range, or NaN) with *field (may be NULL) the first such field's name (static string, e.g.
- * "rudder_gamma_p"; "D" when D <= 0, "w_p0" outside [0, 1): the slipstream needs them, with or
+ * "rudder_gamma_p"; "D" outside (0, 127] m, "w_p0" outside [0, 1): the slipstream needs them, with or
  * without a propeller model), or VMM_ESINGULAR with *field "rudder_x_H" when the tie's denominator
  * x_r' + a_H x_H' (x_r' = x_r / L) is 0 or of the sign opposite to x_r' (Yrudder would be
  * infinite, 0 or of the wrong sign). */
