@@ -13,11 +13,13 @@
 #   - the M4F filter core's .text (+ .rodata: the models, EKF, RTS and least squares that every
 #     firmware links) exceeds its 32 KiB budget, or the whole M4F core (with the optional online
 #     adaptation and its kinematic estimator, the fixed-lag smoother, LCM codec and inverse dynamics, which a firmware links only
-#     when it calls them: --gc-sections) exceeds 42 KiB (40 KiB until the kinematic estimator's
+#     when it calls them: --gc-sections) exceeds 43 KiB (40 KiB until the kinematic estimator's
 #     gyro-bias state, about 240 B, and the model catalogue's table, about 120 B, took it past
 #     40 960 B; 41 KiB until the MMG rudder term Xrudder/Yrudder/Nrudder -- its feature with
 #     the analytic derivatives, the ship's inflow parameters and their check, about 1.9 KB --
-#     took it from 41 108 B past 41 984 B; the filter core's 32 KiB stays) (frames above 2 KiB
+#     took it from 41 108 B past 41 984 B; 42 KiB until the rudder term's checks -- the tie's
+#     denominator, D and w_p0 for the slipstream -- and its drift going astern, about 110 B, took
+#     it from 42 986 B past 43 008 B; the filter core's 32 KiB stays) (frames above 2 KiB
 #     already fail the compile through -Wframe-larger-than=2048 -Werror).
 # Prints .text/.data/.bss per object and in total (arm-none-eabi-size, Berkeley format:
 # text includes .rodata), the deepest stack frame per build from the .su files, and the
@@ -96,8 +98,8 @@ say "## budgets"
 m4heap=$(total_heap build/m4f)
 m4sub=$(subset_text build/m4f)
 if [ "$m4sub" -gt 32768 ]; then echo "cross: FAIL M4F filter core .text $m4sub bytes exceeds the 32 KiB budget" >&2; fail=1; fi
-if [ "$m4t" -gt 43008 ]; then echo "cross: FAIL M4F core .text $m4t bytes exceeds the 42 KiB budget" >&2; fail=1; fi
-printf 'core .text m4f   %6d bytes (budget 43008: %s)\n' "$m4t" "$([ "$m4t" -le 43008 ] && echo ok || echo OVER)" >> "$tmp"
+if [ "$m4t" -gt 44032 ]; then echo "cross: FAIL M4F core .text $m4t bytes exceeds the 43 KiB budget" >&2; fail=1; fi
+printf 'core .text m4f   %6d bytes (budget 44032: %s)\n' "$m4t" "$([ "$m4t" -le 44032 ] && echo ok || echo OVER)" >> "$tmp"
 printf '  of which the filter core (models + EKF + RTS + least squares: all but lcm_codec.o, invdyn.o, adapt.o, fixlag.o, kinfilt.o) %d bytes (budget 32768: %s)\n' "$m4sub" "$([ "$m4sub" -le 32768 ] && echo ok || echo OVER)" >> "$tmp"
 s4=${m4s%% *}; s7=${m7s%% *}; smax=$s4; [ "$s7" -gt "$smax" ] && smax=$s7
 printf 'deepest frame    %6d bytes (budget 2048: %s)\n' "$smax" "$([ "$smax" -le 2048 ] && echo ok || echo OVER)" >> "$tmp"
