@@ -215,7 +215,8 @@ vmm_status vmm_model_set_flow(vmm_model *model, const vmm_ship *ship);
 /* The rudder features at primed u', v', r', delta [rad], T': phi[0] = phi_YN, phi[1] = phi_X
  * (formulas above), and (dphi may be NULL) dphi[0..4] = d phi_YN / d(u', v', r', delta, T'),
  * dphi[5..9] the same of phi_X. VMM_ENONFINITE when phi is not finite (the derivatives are not
- * checked: vmm_system_f checks the Jacobian). */
+ * checked: vmm_system_f checks the Jacobian); phi and dphi are written then too. phi[2], dphi[10]
+ * and flow must not overlap. */
 vmm_status vmm_rudder_features(vmm_real *phi, vmm_real *dphi, const vmm_rudder_flow *flow, vmm_real u,
                                vmm_real v, vmm_real r, vmm_real delta, vmm_real T);
 /* The value of term e of a dof of the model (a monomial, or the rudder feature of that dof) at
