@@ -282,6 +282,45 @@ static void test_rudder_astern(void **state)
     }
 }
 
+/* The edges of the feature's domain: a NaN or infinite thrust is VMM_ENONFINITE (never a silent
+ * NaN), pure sway (u' = 0) with and without thrust is finite, and a thrust below -u'^2 / K (the
+ * root's argument clamped at 0) gives the value of g = (1 - kappa) u' with a zero T' slope. */
+static void test_rudder_edges(void **state)
+{
+    vmm_model m;
+    vmm_real phi[2], g[10];
+    const vmm_rudder_flow *f;
+    int i;
+    (void)state;
+    load_truth();
+    rudder_model(&m);
+    f = &m.flow;
+    assert_int_equal(vmm_rudder_features(phi, g, f, 1, 0, 0, VMM_R(0.1), (vmm_real)NAN), VMM_ENONFINITE);
+    assert_int_equal(vmm_rudder_features(phi, g, f, 1, 0, 0, VMM_R(0.1), (vmm_real)INFINITY), VMM_ENONFINITE);
+    assert_int_equal(vmm_rudder_features(phi, g, f, (vmm_real)NAN, 0, 0, VMM_R(0.1), 0), VMM_ENONFINITE);
+    /* pure sway: u' = 0, v' = 1; beta = -pi/2, u_R' = eps (1 - w_P) kappa sqrt(eta K T') */
+    for (i = 0; i < 2; i++) {
+        const double T = i ? 0.01 : 0.0;
+        const double uR = (double)f->eps * (1 - (double)f->w_P) * sqrt((double)f->eta) * (double)f->kappa *
+                          sqrt((double)f->K * T);
+        const double betaR = -VMM_PI_D / 2, vR = (double)f->gamma_m * betaR, d = 0.2;
+        const double al = d + atan2(vR, uR);
+        assert_int_equal(vmm_rudder_features(phi, g, f, 0, 1, 0, (vmm_real)d, (vmm_real)T), VMM_OK);
+        assert_close((double)phi[0], (uR * uR + vR * vR) * sin(al) * cos(d), FTOL, 0);
+        for (int j = 0; j < 10; j++) assert_true(isfinite((double)g[j]));
+    }
+    /* astern thrust past the clamp: g = (1 - kappa) u' */
+    {
+        const double u = 0.9, T = -2.0 * u * u / (double)f->K, d = 0.3;
+        const double gg = (1 - (double)f->kappa) * u, eta = (double)f->eta;
+        const double uR = (double)f->eps * (1 - (double)f->w_P) * sqrt(eta * gg * gg + (1 - eta) * u * u);
+        const double al = d + atan2(0.0, uR);
+        assert_int_equal(vmm_rudder_features(phi, g, f, (vmm_real)u, 0, 0, (vmm_real)d, (vmm_real)T), VMM_OK);
+        assert_close((double)phi[0], uR * uR * sin(al) * cos(d), FTOL, 0);
+        assert_true(g[4] == VMM_R(0.0) && g[9] == VMM_R(0.0));
+    }
+}
+
 /* The tie: Yrudder = Nrudder (1 + a_H) / (x_r' + a_H x_H'), not 1 / x_r' (about 1.7 % apart for
  * the KVLCC2 values); with a_H = 0 it is 1 / x_r'. */
 static void test_rudder_tie(void **state)
@@ -666,10 +705,15 @@ static void test_rudder_bridge_refused(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_rudder_feature),  cmocka_unit_test(test_rudder_jacobian),
-        cmocka_unit_test(test_rudder_astern),   cmocka_unit_test(test_rudder_tie),
-        cmocka_unit_test(test_rudder_files),    cmocka_unit_test(test_rudder_recovery),
-        cmocka_unit_test(test_rudder_oem_sens), cmocka_unit_test(test_rudder_bridge_refused),
+        cmocka_unit_test(test_rudder_feature),
+        cmocka_unit_test(test_rudder_jacobian),
+        cmocka_unit_test(test_rudder_astern),
+        cmocka_unit_test(test_rudder_edges),
+        cmocka_unit_test(test_rudder_tie),
+        cmocka_unit_test(test_rudder_files),
+        cmocka_unit_test(test_rudder_recovery),
+        cmocka_unit_test(test_rudder_oem_sens),
+        cmocka_unit_test(test_rudder_bridge_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
