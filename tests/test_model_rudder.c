@@ -216,6 +216,111 @@ static void test_rudder_jacobian(void **state)
     }
 }
 
+/* Going astern (u' < 0) the drift at the rudder is taken from the reversed course,
+ * atan2(-v', |u'|): the feature is continuous across v' = 0 (atan2(-v', u') jumps from +pi to -pi
+ * there, and an integrator going astern with a rudder term spent its step budget at that jump),
+ * and its derivatives match central differences there too. Each value is checked against the
+ * formulas of vmm/model.h written out here with the mirror state (u' -> -u' in the drift only). */
+static void test_rudder_astern(void **state)
+{
+    vmm_model m;
+    vmm_real a[2], b[2], g[10];
+    const vmm_rudder_flow *f;
+    int j;
+    (void)state;
+    load_truth();
+    rudder_model(&m);
+    f = &m.flow;
+    /* across v' = 0 at u' = -0.95: the two sides agree to the step's order */
+    assert_int_equal(
+        vmm_rudder_features(a, NULL, f, VMM_R(-0.95), VMM_R(1e-4), VMM_R(0.02), VMM_R(0.2), VMM_R(0.005)),
+        VMM_OK);
+    assert_int_equal(
+        vmm_rudder_features(b, NULL, f, VMM_R(-0.95), VMM_R(-1e-4), VMM_R(0.02), VMM_R(0.2), VMM_R(0.005)),
+        VMM_OK);
+    print_message("astern across v' = 0: phi_YN %+.8f / %+.8f, phi_X %+.8f / %+.8f\n", (double)a[0],
+                  (double)b[0], (double)a[1], (double)b[1]);
+    assert_true(fabs((double)(a[0] - b[0])) < 1e-3 * (fabs((double)a[0]) + 1e-6));
+    assert_true(fabs((double)(a[1] - b[1])) < 1e-3 * (fabs((double)a[1]) + 1e-6));
+    /* the value against the formulas: beta = atan2(-v', |u'|) */
+    {
+        const double u = -0.9, v = 0.2, r = 0.1, d = 0.25, T = 0.004;
+        const double K = (double)f->K, kap = (double)f->kappa, eta = (double)f->eta, aw = 1 - (double)f->w_P;
+        const double s2 = u * u + K * T > 0 ? u * u + K * T : 0;
+        const double gg = (1 - kap) * u + kap * sqrt(s2);
+        const double uR = (double)f->eps * aw * sqrt(eta * gg * gg + (1 - eta) * u * u);
+        const double betaR = atan2(-v, fabs(u)) - (double)f->l_R * r;
+        const double vR = (betaR > 0 ? (double)f->gamma_p : (double)f->gamma_m) * betaR;
+        const double al = d + atan2(vR, uR);
+        vmm_real q0[5];
+        q0[0] = (vmm_real)u;
+        q0[1] = (vmm_real)v;
+        q0[2] = (vmm_real)r;
+        q0[3] = (vmm_real)d;
+        q0[4] = (vmm_real)T;
+        assert_int_equal(vmm_rudder_features(a, g, f, q0[0], q0[1], q0[2], q0[3], q0[4]), VMM_OK);
+        assert_close((double)a[0], (uR * uR + vR * vR) * sin(al) * cos(d), FTOL, 0);
+        assert_close((double)a[1], (uR * uR + vR * vR) * sin(al) * sin(d), FTOL, 0);
+        /* the five partial derivatives of both features against central differences */
+        for (j = 0; j < 5; j++) {
+            vmm_real qp[5], qm[5], fp[2], fm[2];
+            const vmm_real h = (vmm_real)(JH * 10 * fmax(fabs((double)q0[j]), 0.01));
+            int k;
+            memcpy(qp, q0, sizeof qp);
+            memcpy(qm, q0, sizeof qm);
+            qp[j] += h;
+            qm[j] -= h;
+            assert_int_equal(vmm_rudder_features(fp, NULL, f, qp[0], qp[1], qp[2], qp[3], qp[4]), VMM_OK);
+            assert_int_equal(vmm_rudder_features(fm, NULL, f, qm[0], qm[1], qm[2], qm[3], qm[4]), VMM_OK);
+            for (k = 0; k < 2; k++) {
+                const double fd = ((double)fp[k] - (double)fm[k]) / (2 * (double)h);
+                if (fabs((double)g[5 * k + j] - fd) > JTOL * (fabs(fd) + 1e-3))
+                    fail_msg("astern %s d/dq[%d]: analytic %.10g, central %.10g", k ? "phi_X" : "phi_YN", j,
+                             (double)g[5 * k + j], fd);
+            }
+        }
+    }
+}
+
+/* The edges of the feature's domain: a NaN or infinite thrust is VMM_ENONFINITE (never a silent
+ * NaN), pure sway (u' = 0) with and without thrust is finite, and a thrust below -u'^2 / K (the
+ * root's argument clamped at 0) gives the value of g = (1 - kappa) u' with a zero T' slope. */
+static void test_rudder_edges(void **state)
+{
+    vmm_model m;
+    vmm_real phi[2], g[10];
+    const vmm_rudder_flow *f;
+    int i;
+    (void)state;
+    load_truth();
+    rudder_model(&m);
+    f = &m.flow;
+    assert_int_equal(vmm_rudder_features(phi, g, f, 1, 0, 0, VMM_R(0.1), (vmm_real)NAN), VMM_ENONFINITE);
+    assert_int_equal(vmm_rudder_features(phi, g, f, 1, 0, 0, VMM_R(0.1), (vmm_real)INFINITY), VMM_ENONFINITE);
+    assert_int_equal(vmm_rudder_features(phi, g, f, (vmm_real)NAN, 0, 0, VMM_R(0.1), 0), VMM_ENONFINITE);
+    /* pure sway: u' = 0, v' = 1; beta = -pi/2, u_R' = eps (1 - w_P) kappa sqrt(eta K T') */
+    for (i = 0; i < 2; i++) {
+        const double T = i ? 0.01 : 0.0;
+        const double uR = (double)f->eps * (1 - (double)f->w_P) * sqrt((double)f->eta) * (double)f->kappa *
+                          sqrt((double)f->K * T);
+        const double betaR = -VMM_PI_D / 2, vR = (double)f->gamma_m * betaR, d = 0.2;
+        const double al = d + atan2(vR, uR);
+        assert_int_equal(vmm_rudder_features(phi, g, f, 0, 1, 0, (vmm_real)d, (vmm_real)T), VMM_OK);
+        assert_close((double)phi[0], (uR * uR + vR * vR) * sin(al) * cos(d), FTOL, 0);
+        for (int j = 0; j < 10; j++) assert_true(isfinite((double)g[j]));
+    }
+    /* astern thrust past the clamp: g = (1 - kappa) u' */
+    {
+        const double u = 0.9, T = -2.0 * u * u / (double)f->K, d = 0.3;
+        const double gg = (1 - (double)f->kappa) * u, eta = (double)f->eta;
+        const double uR = (double)f->eps * (1 - (double)f->w_P) * sqrt(eta * gg * gg + (1 - eta) * u * u);
+        const double al = d + atan2(0.0, uR);
+        assert_int_equal(vmm_rudder_features(phi, g, f, (vmm_real)u, 0, 0, (vmm_real)d, (vmm_real)T), VMM_OK);
+        assert_close((double)phi[0], uR * uR * sin(al) * cos(d), FTOL, 0);
+        assert_true(g[4] == VMM_R(0.0) && g[9] == VMM_R(0.0));
+    }
+}
+
 /* The tie: Yrudder = Nrudder (1 + a_H) / (x_r' + a_H x_H'), not 1 / x_r' (about 1.7 % apart for
  * the KVLCC2 values); with a_H = 0 it is 1 / x_r'. */
 static void test_rudder_tie(void **state)
@@ -311,6 +416,79 @@ static void test_rudder_files(void **state)
             assert_non_null(strstr(err.msg, where));
             assert_non_null(strstr(err.msg, want[i]));
         }
+    }
+    /* a Yrudder that disagrees with its tie: the message states the rudder term's tie, not / x_r' */
+    {
+        static const char txt[] = "model custom\nterms Xu\nterms Yv Nv Yrudder Nrudder\nXu -0.02\nYv -0.02\n"
+                                  "Nv -0.005\nNrudder -0.002\nYrudder 0.5\n";
+        assert_int_equal(vmm_params_parse(&m, &ship, txt, strlen(txt), "tie.params", &err), -1);
+        print_message("%s\n", err.msg);
+        assert_non_null(strstr(err.msg, "tie.params:8: field 'Yrudder': tied term: the file gives 0.5 but "
+                                        "Nrudder (1 + a_H) / (x_r' + a_H x_H') = "));
+    }
+    /* a ship without a propeller model (has_propeller 0) still needs D > 0 and w_p0 in [0, 1)
+       for the slipstream: with D = 0 K was 0 (the thrust silently ignored), with w_p0 = 1 u_R' 0 */
+    {
+        vmm_ship s5 = ship;
+        vmm_system sys5;
+        s5.has_propeller = 0;
+        s5.D = 0;
+        assert_int_equal(vmm_ship_check(&s5), VMM_OK); /* the other uses of the ship are unaffected */
+        field = NULL;
+        assert_int_equal(vmm_ship_rudder_check(&s5, &field), VMM_EINVAL);
+        assert_non_null(field);
+        assert_string_equal(field, "D");
+        rudder_model(&m);
+        assert_int_equal(vmm_system_init(&sys5, &s5, &m, VMM_THRUST_GIVEN), VMM_EINVAL);
+        s5.D = ship.D;
+        s5.w_p0 = VMM_R(1.0);
+        assert_int_equal(vmm_ship_rudder_check(&s5, &field), VMM_EINVAL);
+        assert_string_equal(field, "w_p0");
+        s5.w_p0 = ship.w_p0;
+        assert_int_equal(vmm_ship_rudder_check(&s5, NULL), VMM_OK);
+        assert_int_equal(vmm_system_init(&sys5, &s5, &m, VMM_THRUST_GIVEN), VMM_OK);
+        assert_true(sys5.model.flow.K > VMM_R(0.0));
+    }
+    /* the tie's denominator x_r' + a_H x_H' must be non-zero and of x_r''s sign: exactly 0
+       (x_r' = -0.5, a_H = 0.5, x_H' = 1) gave flow.tie = 0, Yrudder silently 0; of the other sign
+       a Yrudder of the wrong sign */
+    {
+        vmm_ship s4 = ship;
+        vmm_system sys4;
+        s4.L = VMM_R(5.0);
+        s4.x_r = VMM_R(-2.5);
+        s4.rudder_a_H = VMM_R(0.5);
+        s4.rudder_x_H = VMM_R(1.0);
+        field = NULL;
+        assert_int_equal(vmm_ship_rudder_check(&s4, &field), VMM_ESINGULAR);
+        assert_non_null(field);
+        assert_string_equal(field, "rudder_x_H");
+        assert_int_equal(vmm_model_init(&m, VMM_CUSTOM, &s4), VMM_OK);
+        assert_true(vmm_model_add_term(&m, &s4, "Nrudder") != VMM_OK);
+        rudder_model(&m);
+        assert_int_equal(vmm_system_init(&sys4, &s4, &m, VMM_THRUST_GIVEN), VMM_EINVAL);
+        s4.rudder_a_H = VMM_R(0.6);
+        s4.rudder_x_H = VMM_R(0.99); /* -0.5 + 0.594: the other sign */
+        assert_int_equal(vmm_ship_rudder_check(&s4, NULL), VMM_ESINGULAR);
+        s4.rudder_a_H = VMM_R(0.5);
+        s4.rudder_x_H = VMM_R(0.9); /* -0.5 + 0.45: of x_r''s sign */
+        assert_int_equal(vmm_ship_rudder_check(&s4, NULL), VMM_OK);
+    }
+    {
+        char text[4300], where[64];
+        size_t lines = 0, k;
+        FILE *in = fopen("data/wpcc.ship", "r");
+        assert_non_null(in);
+        n = fread(buf, 1, sizeof buf - 200, in);
+        fclose(in);
+        buf[n] = '\0';
+        for (k = 0; k < n; k++) lines += buf[k] == '\n';
+        snprintf(text, sizeof text, "%srudder_a_H 0.5\nrudder_x_H 0.99\n", buf);
+        assert_int_equal(vmm_ship_parse(&s3, text, strlen(text), "bad.ship", &err), -1);
+        print_message("%s\n", err.msg);
+        snprintf(where, sizeof where, "bad.ship:%zu: field 'rudder_x_H': x_r' + a_H x_H' = ", lines + 2);
+        assert_non_null(strstr(err.msg, where));
+        assert_non_null(strstr(err.msg, "non-zero and of x_r''s sign"));
     }
     /* a ship built in memory has no rudder inflow: the term is refused, the field named */
     zero = ship;
@@ -529,6 +707,8 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_rudder_feature),
         cmocka_unit_test(test_rudder_jacobian),
+        cmocka_unit_test(test_rudder_astern),
+        cmocka_unit_test(test_rudder_edges),
         cmocka_unit_test(test_rudder_tie),
         cmocka_unit_test(test_rudder_files),
         cmocka_unit_test(test_rudder_recovery),

@@ -82,7 +82,9 @@ typedef struct vmm_monomial {
  *   u_R' = eps (1 - w_P) sqrt(eta g^2 + (1 - eta) u'^2),  g = (1 - kappa) u' + kappa sqrt(u'^2 + K T'),
  *          K = (4/pi) (L/D)^2 / (1 - w_P)^2   (= u' sqrt(1 + C_Th), C_Th = T / (1/2 rho u_P^2 pi D^2/4);
  *          the root's argument is clamped at 0 for a thrust below -u'^2 / K)
- *   beta_R = atan2(-v', u') - l_R' r',  v_R' = gamma_R beta_R (gamma_p for beta_R > 0, gamma_m < 0)
+ *   beta_R = atan2(-v', |u'|) - l_R' r',  v_R' = gamma_R beta_R (gamma_p for beta_R > 0, gamma_m < 0)
+ *          (|u'|: astern the drift from the reversed course, continuous at v' = 0, where
+ *          atan2(-v', u') jumps by 2 pi; ahead the MMG's atan2(-v', u'))
  *   alpha_R = delta + atan2(v_R', u_R')  (= -alpha_R of the MMG),   U_R'^2 = u_R'^2 + v_R'^2
  *   Y/N feature  phi_YN = U_R'^2 sin(alpha_R) cos(delta),   X feature  phi_X = U_R'^2 sin(alpha_R) sin(delta)
  * so that Y = Yrudder phi_YN, N = Nrudder phi_YN, X = Xrudder phi_X, linear in the coefficients
@@ -92,7 +94,7 @@ typedef struct vmm_monomial {
  * (gamma_p + gamma_m)/2 (the straight run, v = r = 0, is exactly there). */
 typedef struct vmm_rudder_flow {
     vmm_real eps, kappa, eta, gamma_p, gamma_m, l_R, w_P;
-    vmm_real K;   /* (4/pi) (L/D)^2 / (1 - w_P)^2; 0 when the ship has no D */
+    vmm_real K;   /* (4/pi) (L/D)^2 / (1 - w_P)^2 (0 for D <= 0, which vmm_ship_rudder_check refuses) */
     vmm_real tie; /* Yrudder = Nrudder * tie, tie = (1 + a_H) / (x_r' + a_H x_H') */
 } vmm_rudder_flow;
 
@@ -213,7 +215,8 @@ vmm_status vmm_model_set_flow(vmm_model *model, const vmm_ship *ship);
 /* The rudder features at primed u', v', r', delta [rad], T': phi[0] = phi_YN, phi[1] = phi_X
  * (formulas above), and (dphi may be NULL) dphi[0..4] = d phi_YN / d(u', v', r', delta, T'),
  * dphi[5..9] the same of phi_X. VMM_ENONFINITE when phi is not finite (the derivatives are not
- * checked: vmm_system_f checks the Jacobian). */
+ * checked: vmm_system_f checks the Jacobian); phi and dphi are written then too. phi[2], dphi[10]
+ * and flow must not overlap. */
 vmm_status vmm_rudder_features(vmm_real *phi, vmm_real *dphi, const vmm_rudder_flow *flow, vmm_real u,
                                vmm_real v, vmm_real r, vmm_real delta, vmm_real T);
 /* The value of term e of a dof of the model (a monomial, or the rudder feature of that dof) at
