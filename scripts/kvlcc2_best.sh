@@ -35,22 +35,22 @@ XFRD="$XF Nvdeltadelta Nrdeltadelta Nrrdelta Nvrdelta Ndeltadeltadelta"
 # output error over 20 s segments: the captive rows (W 10) stay in its objective and hold the
 # static terms, no coefficient prior (weight 0, chosen by cross-validation over 0, 0.1, 1, 10),
 # N_rdot estimated with the coefficients, the heading residuals weighted 5 times their sigma's
-# (--oem-psi-weight 5: the overshoots are a heading quantity) and the captive rows at weight 50
-# in the output error's objective (--oem-captive-weight 50; the regression keeps 10): the
+# (--oem-psi-weight 5: the overshoots are a heading quantity) and the captive rows at weight 40
+# in the output error's objective (--oem-captive-weight 40; the regression keeps 10): the
 # heading pulls N_vv negative, the captive rows positive, the two together leave it within the
-# captive drift tests' |N_vv| < 1e-4. Candidate xf_rrr_oc50 ("The neighbours of xf_rrr"): of
+# captive drift tests' |N_vv| < 1e-4. Candidate xf_rrr_oc40 ("The neighbours of xf_rrr"): of
 # the candidates it meets the most targets, held-out Z_35_05 within 8 m, the captive one and
-# the output error better than its own regression on every cross-validated measure, and then
-# has the smallest overshoot error (2.20 deg; xf_rrr_oc40 2.21, xf_rrr with weight 30 2.33;
-# xf_rrr_oc60 2.198 set aside: N_vv leaves the captive bound and its median RMSE its
-# regression's). The regression alone gives Yrrr Nrrr the opposite signs (-3.5e-3, +0.84e-3);
-# the output error's (+12.3e-3, -1.53e-3) come with a smaller N_r + N_ur u' slope in u'.
+# the output error better than its own regression on every cross-validated measure; its
+# overshoot error (2.21 deg) ties with xf_rrr_oc50's (2.20: overshoot errors within 0.05 deg
+# are a tie, below the scatter of these measures), and the tie goes to the median RMSE (5.62
+# against 6.17 m; N_vv +0.05e-3, where weight 50 puts it at +0.09e-3, next to the bound, and
+# 60 past it). The regression alone gives Yrrr Nrrr the opposite signs (-3.5e-3, +0.84e-3).
 # The AVMM holds 24 Y/N monomials and a model at most 24, so the even terms make it a custom
 # model: the earlier best's terms in the AVMM's order (bit for bit the same model without the
 # even terms), filtered with itself.
-BEST_NAME=xf_rrr_oc50
+BEST_NAME=xf_rrr_oc40
 EVB="Xu Xuu Xvv Xrr Xvr Xdeltadelta Xthrust Yv Nv Yr Nr Yvvv Nvvv Yur Nur Ndelta Nvvdelta Nrdeltadelta Nthrustdelta Ythrust Nthrust Yu Nu"
-BEST="$BASE --model custom --filter-model custom --terms \"$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr\" $HYB --captive-weight 10 --output-error --oem-prior-weight 0 --oem-segment 20 --oem-free-masses Nrdot --oem-psi-weight 5 --oem-captive-weight 50"
+BEST="$BASE --model custom --filter-model custom --terms \"$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr\" $HYB --captive-weight 10 --output-error --oem-prior-weight 0 --oem-segment 20 --oem-free-masses Nrdot --oem-psi-weight 5 --oem-captive-weight 40"
 
 cap() { # NAME SHIP PARAMS
     $VMM captive --ship "$2" --params "$3" "$CAP" --open-water "$OW" --no-table |
