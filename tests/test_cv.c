@@ -95,6 +95,19 @@ static void test_cv_truth_zigzags(void **state)
     assert_int_equal(vmm_test_run(out, 65536, "%s cv --ship data/wpcc.ship%s", vmm_test_prog(), files), 0);
     /* measured advance 15.3 m, tactical diameter 20.5 m */
     assert_true(line_value(out, "cv_turn_max_error_m") < 0.3);
+    {
+        /* a pull-out (the rudder centred before the heading changes by 180 deg) among them: its
+           recorded track has no tactical diameter, so it adds nothing to the turn max (it was inf) */
+        char *o2 = malloc(65536);
+        const char *p = "data/wpcc_sim/pullout_20.csv"; /* make data's pull-out */
+        assert_non_null(o2);
+        assert_int_equal(vmm_test_run(o2, 65536, "%s cv --ship data/wpcc.ship%s %s 2>&1", vmm_test_prog(),
+                                      files, p),
+                         0);
+        assert_non_null(strstr(o2, "pullout_20.csv: measured: tactical diameter not reached"));
+        assert_true(line_value(o2, "cv_turn_max_error_m") < 0.3);
+        free(o2);
+    }
     assert_non_null(strstr(out, "T_25.csv"));
     /* measured: 2.6 .. 6.9 deg overshoots; the truth trained without the run reproduces them */
     assert_true(line_value(out, "cv_overshoot_max_error_deg") < 0.5);

@@ -41,7 +41,9 @@ const char vmm_help_cv[] =
     "    0.1 deg. The zigzag line's manoeuvre field RUDDER/TRIGGER@RATE [deg, deg/s] has no blank.\n"
     "    Prints one line per run, then cv_overshoot_max_error_deg (closed-loop zigzags),\n"
     "    cv_overshoot_replay_max_error_deg, cv_position_rmse_median_m, cv_position_rmse_max_m,\n"
-    "    cv_turn_max_error_m (turn runs only).\n"
+    "    cv_turn_max_error_m (turn runs only). A max is over the runs whose recorded track\n"
+    "    reaches its metrics (a pull-out's never turns by 180 deg: said on stderr); a prediction\n"
+    "    that does not reach one is an infinite error.\n"
     "    A fold whose identification fails (e.g. a filter that diverges) is a comment row\n"
     "    '# RUN failed: ERROR' (also on stderr) and the others go on; then cv_folds,\n"
     "    cv_folds_failed and the metrics over the folds that succeeded; exit status 1 when a\n"
@@ -672,8 +674,13 @@ int vmm_cmd_cv(int argc, char **argv)
             double e1 = fabs(closed.advance - meas.advance),
                    e2 = fabs(closed.tactical_diameter - meas.tactical_diameter);
             double e = isfinite(e1) && isfinite(e2) ? fmax(e1, e2) : INFINITY;
-            if (e > turn_max) turn_max = e;
-            nturn++;
+            /* as for a zigzag: only a recorded run that reaches both metrics has something to
+               compare (a pull-out never turns by 180 deg); a prediction that misses one is an
+               infinite error */
+            if (isfinite(meas.advance) && isfinite(meas.tactical_diameter)) {
+                if (e > turn_max) turn_max = e;
+                nturn++;
+            }
             printf("  %-*s %8.3f %6s %-12.0f %s %s %s %s %s %s\n", nw, names[r], rmse, "turn",
                    cm[r].rudder_deg, cell(b[0], meas.advance), cell(b[1], closed.advance),
                    cell(b[2], meas.tactical_diameter), cell(b[3], closed.tactical_diameter),
