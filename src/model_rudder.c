@@ -5,7 +5,7 @@
 
 int vmm_monomial_is_rudder(const vmm_monomial *e)
 {
-    return e && e->delta == VMM_EXP_RUDDER;
+    return e && VMM_MONOMIAL_IS_RUDDER(e);
 }
 
 vmm_status vmm_model_set_flow(vmm_model *model, const vmm_ship *ship)

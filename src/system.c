@@ -152,7 +152,7 @@ static void hydro_forces(vmm_real *F, const vmm_model *mo, const prime_powers *w
     F[0] = F[1] = F[2] = VMM_R(0.0);
     for (k = 0; k < mo->nX; k++) {
         const vmm_monomial *e = &mo->tX[k].e;
-        if (vmm_monomial_is_rudder(e)) {
+        if (VMM_MONOMIAL_IS_RUDDER(e)) {
             F[0] += mo->X[k] * w->phi[1];
             continue;
         }
@@ -161,7 +161,7 @@ static void hydro_forces(vmm_real *F, const vmm_model *mo, const prime_powers *w
     for (k = 0; k < mo->nYN; k++) {
         const vmm_monomial *e = &mo->tYN[k].e;
         vmm_real val;
-        if (vmm_monomial_is_rudder(e)) {
+        if (VMM_MONOMIAL_IS_RUDDER(e)) {
             F[1] += mo->Y[k] * w->phi[0];
             F[2] += mo->N[k] * w->phi[0];
             continue;
@@ -183,7 +183,7 @@ static void hydro_forces_grad(vmm_real *F, vmm_real G[3][4], const vmm_model *mo
         const vmm_monomial *e = &mo->tX[k].e;
         const vmm_real cf = mo->X[k];
         vmm_real dT_, rdT, vrdT, uv;
-        if (vmm_monomial_is_rudder(e)) { /* the rudder feature: d/d(u', v', r', T'), delta is a control */
+        if (VMM_MONOMIAL_IS_RUDDER(e)) { /* the rudder feature: d/d(u', v', r', T'), delta is a control */
             F[0] += cf * w->phi[1];
             G[0][0] += cf * w->dphi[5];
             G[0][1] += cf * w->dphi[6];
@@ -205,7 +205,7 @@ static void hydro_forces_grad(vmm_real *F, vmm_real G[3][4], const vmm_model *mo
         const vmm_monomial *e = &mo->tYN[k].e;
         const vmm_real cy = mo->Y[k], cn = mo->N[k];
         vmm_real dT_, rdT, vrdT, uv, val, gu, gv, gr, gT;
-        if (vmm_monomial_is_rudder(e)) {
+        if (VMM_MONOMIAL_IS_RUDDER(e)) {
             val = w->phi[0];
             gu = w->dphi[0];
             gv = w->dphi[1];

@@ -76,6 +76,9 @@ typedef struct vmm_monomial {
     unsigned char u, v, r, delta, thrust;
 } vmm_monomial;
 #define VMM_EXP_RUDDER 128u
+/* The same test as vmm_monomial_is_rudder on a non-NULL e, as an expression (no call: the
+ * evaluation loops of vmm/system.h test every term). */
+#define VMM_MONOMIAL_IS_RUDDER(e) ((e)->delta == VMM_EXP_RUDDER)
 
 /* The rudder terms "Xrudder", "Yrudder", "Nrudder" (MMG rudder, Yasukawa & Yoshimura 2015), in
  * vmm's signs (delta > 0 turns to port, the MMG's delta_MMG = -delta; v, r, beta as the MMG's):
