@@ -273,6 +273,19 @@ xf_rrr_oc20|$EV --oem-psi-weight 5 --oem-captive-weight 20 --terms "$EVB Yrr Nrr
 xf_rrr_oc50|$EV --oem-psi-weight 5 --oem-captive-weight 50 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr"
 xf_rrr_psi7_oc40|$EV --oem-psi-weight 7 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr"
 xf_rrr_oc60|$EV --oem-psi-weight 5 --oem-captive-weight 60 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr"
+# "The rudder delay and the added masses under the output error" (docs/kvlcc2-study.md):
+# best.params (xf_rrr_oc40) with a rudder-force delay (its regression alone beside it) and
+# with the added masses free in the output error (the last --oem-free-masses wins; m3 holds
+# N_vdot at its semi-empirical value)
+xf_rrr_oc40_d02|$EV --oem-psi-weight 5 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr" --rudder-delay 0.2
+xf_rrr_oc40_d04|$EV --oem-psi-weight 5 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr" --rudder-delay 0.4
+xf_rrr_oc40_d06|$EV --oem-psi-weight 5 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr" --rudder-delay 0.6
+xf_rrr_reg_d02|$EVR --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr" --rudder-delay 0.2
+xf_rrr_reg_d04|$EVR --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr" --rudder-delay 0.4
+xf_rrr_reg_d06|$EVR --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr" --rudder-delay 0.6
+xf_rrr_oc40_m4|$EV --oem-psi-weight 5 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr" --oem-free-masses Yvdot,Yrdot,Nvdot,Nrdot
+xf_rrr_oc40_m2|$EV --oem-psi-weight 5 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr" --oem-free-masses Yvdot,Nrdot
+xf_rrr_oc40_m3|$EV --oem-psi-weight 5 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr" --oem-free-masses Yvdot,Yrdot,Nrdot
 LIST
 }
 
