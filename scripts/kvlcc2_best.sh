@@ -31,30 +31,26 @@ XFRD="$XF Nvdeltadelta Nrdeltadelta Nrrdelta Nvrdelta Ndeltadeltadelta"
 # rudder angles), the even-degree (port/starboard asymmetric) terms Yrr Nrr Yvv Nvv of a
 # single-screw ship and the cubic yaw-rate terms Yrrr Nrrr, hybrid with the captive tests at
 # weight 10, rudder_delay 0 (the cross-validated scan over 0..0.8 s and the regression's R^2
-# both choose 0: scripts/kvlcc2_lag.sh, "Rudder lag and the tank's reversal"; with the output
-# error 0.2, 0.4, 0.6 s give 2.68, 3.14, 3.56 deg against 2.21), then the hybrid
+# both choose 0: scripts/kvlcc2_lag.sh, "Rudder lag and the tank's reversal"), then the hybrid
 # output error over 20 s segments: the captive rows (W 10) stay in its objective and hold the
 # static terms, no coefficient prior (weight 0, chosen by cross-validation over 0, 0.1, 1, 10),
-# the added masses Y_vdot Y_rdot N_vdot N_rdot estimated with the coefficients (the mass matrix
-# kept positive definite), the heading residuals weighted 5 times their sigma's
+# N_rdot estimated with the coefficients, the heading residuals weighted 5 times their sigma's
 # (--oem-psi-weight 5: the overshoots are a heading quantity) and the captive rows at weight 40
 # in the output error's objective (--oem-captive-weight 40; the regression keeps 10): the
 # heading pulls N_vv negative, the captive rows positive, the two together leave it within the
-# captive drift tests' |N_vv| < 1e-4. Candidate xf_rrr_oc40_m4 ("The rudder delay and the added
-# masses under the output error"): of the candidates it meets the most targets, held-out
-# Z_35_05 within 8 m, the captive one and the output error better than its own regression on
-# every cross-validated measure, with the smallest overshoot error of those (1.97 deg against
-# 2.21 with N_rdot alone, xf_rrr_oc40: beyond the 0.05 deg tie; median RMSE 5.97 against 5.62 m,
-# Z_35_05 4.65 against 3.25 m). The masses are weakly determined: on the 13 runs Y_vdot' -22.6e-3,
-# Y_rdot' -3.07e-3, N_vdot' +0.60e-3 and N_rdot' -0.40e-3 against the semi-empirical -15.8e-3,
-# -1.27e-3, -1.17e-3 and -0.82e-3 (N_vdot's sign reversed, Y_rdot and N_vdot no longer near
-# equal). The regression alone gives Yrrr Nrrr the opposite signs (-3.5e-3, +0.84e-3).
+# captive drift tests' |N_vv| < 1e-4. Candidate xf_rrr_oc40 ("The neighbours of xf_rrr"): of
+# the candidates it meets the most targets, held-out Z_35_05 within 8 m, the captive one and
+# the output error better than its own regression on every cross-validated measure; its
+# overshoot error (2.21 deg) ties with xf_rrr_oc50's (2.20: overshoot errors within 0.05 deg
+# are a tie, below the scatter of these measures), and the tie goes to the median RMSE (5.62
+# against 6.17 m; N_vv +0.05e-3, where weight 50 puts it at +0.09e-3, next to the bound, and
+# 60 past it). The regression alone gives Yrrr Nrrr the opposite signs (-3.5e-3, +0.84e-3).
 # The AVMM holds 24 Y/N monomials and a model at most 24, so the even terms make it a custom
 # model: the earlier best's terms in the AVMM's order (bit for bit the same model without the
 # even terms), filtered with itself.
-BEST_NAME=xf_rrr_oc40_m4
+BEST_NAME=xf_rrr_oc40
 EVB="Xu Xuu Xvv Xrr Xvr Xdeltadelta Xthrust Yv Nv Yr Nr Yvvv Nvvv Yur Nur Ndelta Nvvdelta Nrdeltadelta Nthrustdelta Ythrust Nthrust Yu Nu"
-BEST="$BASE --model custom --filter-model custom --terms \"$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr\" $HYB --captive-weight 10 --output-error --oem-prior-weight 0 --oem-segment 20 --oem-free-masses Yvdot,Yrdot,Nvdot,Nrdot --oem-psi-weight 5 --oem-captive-weight 40"
+BEST="$BASE --model custom --filter-model custom --terms \"$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr\" $HYB --captive-weight 10 --output-error --oem-prior-weight 0 --oem-segment 20 --oem-free-masses Nrdot --oem-psi-weight 5 --oem-captive-weight 40"
 
 cap() { # NAME SHIP PARAMS
     $VMM captive --ship "$2" --params "$3" "$CAP" --open-water "$OW" --no-table |
@@ -80,7 +76,6 @@ rdr_w10_hoem|$BASE --model avmm --terms "$XF Nrdeltadelta" $HYB --captive-weight
 ev_ynrr_ynvv|$BASE --model custom --filter-model custom --terms "$EVB Yrr Nrr Yvv Nvv" $HYB --captive-weight 10 --output-error --oem-prior-weight 0 --oem-segment 20 --oem-free-masses Nrdot
 ev_ynrr_ynvv_psi5_oc30|$BASE --model custom --filter-model custom --terms "$EVB Yrr Nrr Yvv Nvv" $HYB --captive-weight 10 --output-error --oem-prior-weight 0 --oem-segment 20 --oem-free-masses Nrdot --oem-psi-weight 5 --oem-captive-weight 30
 xf_rrr|$BASE --model custom --filter-model custom --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr" $HYB --captive-weight 10 --output-error --oem-prior-weight 0 --oem-segment 20 --oem-free-masses Nrdot --oem-psi-weight 5 --oem-captive-weight 30
-xf_rrr_oc40|$BASE --model custom --filter-model custom --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr" $HYB --captive-weight 10 --output-error --oem-prior-weight 0 --oem-segment 20 --oem-free-masses Nrdot --oem-psi-weight 5 --oem-captive-weight 40
 LIST
 if ! wait $best_pid; then
     echo "make kvlcc2: the identification of best.params failed:" >&2
