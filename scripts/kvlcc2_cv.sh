@@ -286,6 +286,10 @@ xf_rrr_reg_d06|$EVR --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr" --rudder-delay 0.6
 xf_rrr_oc40_m4|$EV --oem-psi-weight 5 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr" --oem-free-masses Yvdot,Yrdot,Nvdot,Nrdot
 xf_rrr_oc40_m2|$EV --oem-psi-weight 5 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr" --oem-free-masses Yvdot,Nrdot
 xf_rrr_oc40_m3|$EV --oem-psi-weight 5 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr" --oem-free-masses Yvdot,Yrdot,Nrdot
+# "The rudder delay and the added masses under the output error", 3. The symmetric masses:
+# xf_rrr_oc40 with Y_rdot = N_vdot one parameter
+xf_rrr_oc40_m4s|$EV --oem-psi-weight 5 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr" --oem-free-masses Yvdot,Yrdot=Nvdot,Nrdot
+xf_rrr_oc40_m3s|$EV --oem-psi-weight 5 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr" --oem-free-masses Yrdot=Nvdot,Nrdot
 LIST
 }
 

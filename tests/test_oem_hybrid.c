@@ -251,6 +251,127 @@ static void test_masses_recovered(void **state)
     vmm_run_free(&tr[1]);
 }
 
+/* The output error's J at a model, every span from its x_init (no iteration: cost_start) */
+static double cost_of(const vmm_model *m, vmm_oem_span *sp, size_t n, const vmm_oem_opts *o0)
+{
+    vmm_oem_opts o = *o0;
+    vmm_oem_result r;
+    vmm_err err = VMM_ERR_INIT;
+    double J;
+    o.max_iter = 0;
+    vmm_oem_result_init(&r);
+    if (vmm_oem_refine(&r, &ship, m, VMM_THRUST_GIVEN, sp, n, &o, &err)) fail_msg("%s", err.msg);
+    J = r.cost_start;
+    vmm_oem_result_free(&r);
+    return J;
+}
+
+/* The tie Y_rdot = N_vdot (--oem-free-masses Yrdot=Nvdot): a truth whose Y_rdot' and N_vdot'
+ * are equal (the wPCC truth's, both set to -0.0012), recovered from its zigzags from a start
+ * with the two apart (-0.0006 and -0.0020: the tied start is their mean -0.0013), N_rdot'
+ * held at the truth's; one parameter for the two (nparam one less than with the two free), both written
+ * equal with one standard error (freed apart the two are not determined by these zigzags). The
+ * tied parameter's gradient: at the refined minimum (on the zigzags of a truth whose two
+ * differ) the central difference of J moving Y_rdot' and N_vdot' together vanishes against J's
+ * second difference (the Newton step to the minimum below 1e-3 of the mass). */
+static void test_mass_tie(void **state)
+{
+    vmm_run tr[2];
+    vmm_oem_span sp[2];
+    vmm_oem_opts o;
+    vmm_oem_result tied, two;
+    vmm_model truth_s, start, mp, mm;
+    vmm_err err = VMM_ERR_INIT;
+    const double tie = -1.2e-3, h = 2e-5;
+    double Jp, Jm, J0, gY, gN, gT, curv;
+    size_t r, j;
+    (void)state;
+    NEED_DOUBLE();
+    load_truth();
+    truth_s = truth;
+    truth_s.Yrdot = truth_s.Nvdot = (vmm_real)tie;
+    oem_zigzag(&tr[0], &truth_s, 20, 20, 0.01);
+    oem_zigzag(&tr[1], &truth_s, -10, 10, 0.01);
+    oem_span_of(&sp[0], &tr[0], "zigzag 20/20");
+    oem_span_of(&sp[1], &tr[1], "zigzag -10/10");
+    oem_perturbed(&start);
+    start.Yrdot = (vmm_real)-0.6e-3;
+    start.Nvdot = (vmm_real)-2.0e-3;
+    vmm_oem_opts_default(&o);
+    vmm_oem_result_init(&tied);
+    vmm_oem_result_init(&two);
+    assert_int_equal(vmm_oem_parse_masses(&o.free_masses, " Yrdot=Nvdot", &err), 0);
+    assert_int_equal(o.free_masses, (1u << 2) | (1u << 3) | VMM_OEM_TIE_YRDOT_NVDOT);
+    if (vmm_oem_refine(&tied, &ship, &start, VMM_THRUST_GIVEN, sp, 2, &o, &err)) fail_msg("%s", err.msg);
+    print_message("tie Yrdot=Nvdot: %d iterations, J %.3e, Yrdot %.6f Nvdot %.6f (truth %.6f, se %.2e), "
+                  "x1000\n",
+                  tied.iterations, tied.cost, 1000 * (double)tied.model.Yrdot, 1000 * (double)tied.model.Nvdot,
+                  1000 * tie, 1000 * tied.mass_se[2]);
+    assert_true(tied.converged);
+    assert_true(tied.model.Yrdot == tied.model.Nvdot);
+    assert_close((double)tied.model.Yrdot, tie, 0, 2e-3);
+    assert_int_equal(tied.free_masses, o.free_masses);
+    assert_true(tied.mass_se[2] > 0 && tied.mass_se[2] == tied.mass_se[3]);
+    assert_true(tied.mass_se[0] == 0 && tied.mass_se[1] == 0 && tied.mass_se[4] == 0);
+    if (!VMM_TEST_SAN) {
+        /* the masses held: one parameter less; the two free apart: these zigzags do not
+           separate them (the Gauss-Newton matrix singular at the second) */
+        o.free_masses = 0;
+        if (vmm_oem_refine(&two, &ship, &start, VMM_THRUST_GIVEN, sp, 2, &o, &err)) fail_msg("%s", err.msg);
+        assert_int_equal(tied.nparam, two.nparam + 1);
+        assert_true(two.cost > 1e3 * tied.cost);
+        assert_int_equal(vmm_oem_parse_masses(&o.free_masses, "Yrdot,Nvdot", &err), 0);
+        assert_int_equal(vmm_oem_refine(&two, &ship, &start, VMM_THRUST_GIVEN, sp, 2, &o, &err), -1);
+        assert_non_null(strstr(err.msg, "not positive definite at 'Nvdot'"));
+    }
+    /* the gradient at the tied minimum on the zigzags of a truth whose two differ (Y_rdot'
+       -0.0006, N_vdot' -0.0020; the free coefficients absorb most of the difference) */
+    vmm_run_free(&tr[0]);
+    vmm_run_free(&tr[1]);
+    truth_s = truth;
+    truth_s.Yrdot = (vmm_real)-0.6e-3;
+    truth_s.Nvdot = (vmm_real)-2.0e-3;
+    oem_zigzag(&tr[0], &truth_s, 20, 20, 0.01);
+    oem_zigzag(&tr[1], &truth_s, -10, 10, 0.01);
+    oem_span_of(&sp[0], &tr[0], "zigzag 20/20");
+    oem_span_of(&sp[1], &tr[1], "zigzag -10/10");
+    assert_int_equal(vmm_oem_parse_masses(&o.free_masses, "Yrdot=Nvdot", &err), 0);
+    vmm_oem_result_free(&tied);
+    vmm_oem_result_init(&tied);
+    if (vmm_oem_refine(&tied, &ship, &start, VMM_THRUST_GIVEN, sp, 2, &o, &err)) fail_msg("%s", err.msg);
+    assert_true(tied.converged);
+    for (r = 0; r < 2; r++)
+        for (j = 0; j < 6; j++) sp[r].x_init[j] = tied.x_init[6 * r + j];
+    o.free_masses = 0;
+    J0 = cost_of(&tied.model, sp, 2, &o);
+    mp = mm = tied.model;
+    mp.Yrdot = (vmm_real)((double)mp.Yrdot + h);
+    mm.Yrdot = (vmm_real)((double)mm.Yrdot - h);
+    gY = (cost_of(&mp, sp, 2, &o) - cost_of(&mm, sp, 2, &o)) / (2 * h);
+    mp = mm = tied.model;
+    mp.Nvdot = (vmm_real)((double)mp.Nvdot + h);
+    mm.Nvdot = (vmm_real)((double)mm.Nvdot - h);
+    gN = (cost_of(&mp, sp, 2, &o) - cost_of(&mm, sp, 2, &o)) / (2 * h);
+    mp = mm = tied.model;
+    mp.Yrdot = mp.Nvdot = (vmm_real)((double)tied.model.Yrdot + h);
+    mm.Yrdot = mm.Nvdot = (vmm_real)((double)tied.model.Yrdot - h);
+    Jp = cost_of(&mp, sp, 2, &o);
+    Jm = cost_of(&mm, sp, 2, &o);
+    gT = (Jp - Jm) / (2 * h);
+    curv = (Jp - 2 * J0 + Jm) / (h * h); /* d2J/dp2 of the tied parameter */
+    print_message("tie gradient at the minimum (Yrdot = Nvdot %.6f x1000, J %.4e): dJ/dYrdot %.4e, dJ/dNvdot "
+                  "%.4e, dJ/dp (both moved) %.4e; d2J/dp2 %.4e: offsets to the minimum dJ/d. / d2J/dp2: "
+                  "tied %.2e, Yrdot's %.2e\n",
+                  1000 * (double)tied.model.Yrdot, J0, gY, gN, gT, curv, gT / curv, gY / curv);
+    assert_true(curv > 0);
+    /* the tied parameter at its minimum: the Newton step to it 3.4e-8, below 1e-3 of the mass */
+    assert_true(fabs(gT / curv) < 1e-3 * fabs((double)tied.model.Yrdot));
+    vmm_oem_result_free(&tied);
+    vmm_oem_result_free(&two);
+    vmm_run_free(&tr[0]);
+    vmm_run_free(&tr[1]);
+}
+
 /* A coefficient by name (0 when the model lacks the term) */
 static double coef(const vmm_model *m, const char *name)
 {
@@ -434,15 +555,38 @@ static void test_bad_input(void **state)
     assert_int_equal(vmm_oem_parse_masses(&bits, "all,Nrdot", &err), -1);
     assert_int_equal(vmm_oem_parse_masses(&bits, "all", &err), 0);
     assert_int_equal(bits, 31u);
+    /* the tie Yrdot=Nvdot, either way round */
+    assert_int_equal(vmm_oem_parse_masses(&bits, "Yvdot,Nvdot=Yrdot", &err), 0);
+    assert_int_equal(bits, (1u << 1) | (1u << 2) | (1u << 3) | VMM_OEM_TIE_YRDOT_NVDOT);
+    assert_int_equal(vmm_oem_parse_masses(&bits, "Yrdot=Nvdot,Nvdot", &err), -1);
+    assert_non_null(strstr(err.msg, "duplicate name 'Nvdot'"));
+    assert_int_equal(vmm_oem_parse_masses(&bits, "Yrdot Yrdot=Nvdot", &err), -1);
+    assert_non_null(strstr(err.msg, "duplicate name 'Yrdot'"));
+    assert_int_equal(vmm_oem_parse_masses(&bits, "Nrdot,Yrdot=Yrdot", &err), -1);
+    assert_non_null(strstr(err.msg, "tie 'Yrdot=Yrdot': a mass tied to itself"));
+    assert_int_equal(vmm_oem_parse_masses(&bits, "Yrdot=Nvdt", &err), -1);
+    assert_non_null(strstr(err.msg, "tie 'Yrdot=Nvdt': unknown name 'Nvdt'"));
+    assert_int_equal(vmm_oem_parse_masses(&bits, "Yrdot=", &err), -1);
+    assert_non_null(strstr(err.msg, "unknown name ''"));
+    assert_int_equal(vmm_oem_parse_masses(&bits, "Yrdt=Nvdot", &err), -1);
+    assert_non_null(strstr(err.msg, "unknown name 'Yrdt'"));
+    assert_int_equal(vmm_oem_parse_masses(&bits, "Yvdot=Nrdot", &err), -1);
+    assert_non_null(strstr(err.msg, "only Yrdot=Nvdot"));
+    assert_int_equal(vmm_oem_parse_masses(&bits, "all,Yrdot=Nvdot", &err), -1);
     oem_zigzag(&tr, &truth, 20, 20, 0.1);
     oem_span_of(&sp, &tr, "zigzag 20/20");
     vmm_oem_opts_default(&o);
     vmm_oem_result_init(&res);
-    /* a bit beyond the five masses */
-    o.free_masses = 1u << 5;
+    /* a bit beyond the five masses and the tie */
+    o.free_masses = 1u << 6;
     assert_int_equal(vmm_oem_refine(&res, &ship, &truth, VMM_THRUST_GIVEN, &sp, 1, &o, &err), -1);
     print_message("%s\n", err.msg);
     assert_non_null(strstr(err.msg, "free_masses"));
+    /* the tie without its two masses */
+    o.free_masses = VMM_OEM_TIE_YRDOT_NVDOT | (1u << 2);
+    assert_int_equal(vmm_oem_refine(&res, &ship, &truth, VMM_THRUST_GIVEN, &sp, 1, &o, &err), -1);
+    print_message("%s\n", err.msg);
+    assert_non_null(strstr(err.msg, "the tie Yrdot=Nvdot without both masses freed"));
     /* a start whose yaw inertia I_z' - Nrdot' is not positive */
     o.free_masses = 1u << 4;
     start = truth;
@@ -635,6 +779,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_hybrid_recovers_truth),
         cmocka_unit_test(test_masses_recovered),
+        cmocka_unit_test(test_mass_tie),
         cmocka_unit_test(test_stability_criterion),
         cmocka_unit_test(test_stability_constraint),
         cmocka_unit_test(test_bad_input),

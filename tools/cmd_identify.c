@@ -83,8 +83,9 @@ const char vmm_help_identify[] =
     "                              alike (run j's residuals weighted N / (R N_j); the total and\n"
     "                              so the captive rows' share unchanged)\n"
     "      --oem-free-masses LIST  the output error also estimates these added masses (Xudot\n"
-    "                              Yvdot Yrdot Nvdot Nrdot, comma separated, or all), the mass\n"
-    "                              matrix kept positive definite (default: held at the initial's)\n"
+    "                              Yvdot Yrdot Nvdot Nrdot, comma separated, or all; Yrdot=Nvdot:\n"
+    "                              the two as one parameter, the added-mass matrix symmetric), the\n"
+    "                              mass matrix kept positive definite (default: held at the initial's)\n"
     "      --oem-stability-min C   the output error keeps the linear course-stability criterion\n"
     "                              C' = Y_v (N_r - m' x_G') - N_v (Y_r - m') (prime, u' = 1;\n"
     "                              > 0: course-stable) at or above C (-1 < C < 1): one more residual\n"
@@ -380,11 +381,14 @@ static void print_results(const identify_cli *c)
             printf("# output error: added masses estimated (x1000, se):");
             for (i = 0; i < VMM_N_ADDED_MASS; i++)
                 if (q->free_masses & (1u << i)) {
+                    const int tied = (q->free_masses & VMM_OEM_TIE_YRDOT_NVDOT) != 0;
                     vmm_real *mp = NULL;
                     vmm_model mm = res->model;
+                    if (tied && !strcmp(vmm_added_mass_name(i), "Nvdot")) continue; /* with Yrdot */
                     (void)vmm_model_added_mass(&mp, &mm, vmm_added_mass_name(i));
-                    printf(" %s %.4f (%.4f)", vmm_added_mass_name(i), 1000.0 * (double)*mp,
-                           1000.0 * q->mass_se[i]);
+                    printf(" %s%s %.4f (%.4f)", vmm_added_mass_name(i),
+                           tied && !strcmp(vmm_added_mass_name(i), "Yrdot") ? "=Nvdot" : "",
+                           1000.0 * (double)*mp, 1000.0 * q->mass_se[i]);
                 }
             printf("\n");
         }

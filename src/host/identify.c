@@ -137,8 +137,10 @@ int vmm_identify_opts_check(const vmm_identify_opts *o, vmm_err *err)
                            "at least %g s",
                            o->oem_segment, VMM_IDENTIFY_OEM_SEGMENT_MIN);
     if (check_int("oem_captive", o->oem_captive, 0, 1, "0 or 1", err)) return -1;
-    if (o->oem_free_masses >> VMM_N_ADDED_MASS)
-        return vmm_err_set(err, "field 'oem_free_masses': 0x%x: bits of the %d added masses only",
+    if (o->oem_free_masses >> (VMM_N_ADDED_MASS + 1))
+        return vmm_err_set(err,
+                           "field 'oem_free_masses': 0x%x: bits of the %d added masses and "
+                           "VMM_OEM_TIE_YRDOT_NVDOT only",
                            o->oem_free_masses, VMM_N_ADDED_MASS);
     if (o->oem_threads > VMM_IDENTIFY_THREADS_MAX)
         return vmm_err_set(err, "field 'oem_threads': %d: at most %d (<= 0: the online processors)",

@@ -75,33 +75,62 @@ double vmm_course_stability(double *deriv, const vmm_system *sys)
     return stability_of(deriv, &sys->model, (double)sys->m_p, (double)sys->xG_p);
 }
 
+/* the two masses the one tie joins, in vmm_added_mass_name order */
+enum { MASS_YRDOT = 2, MASS_NVDOT = 3 };
+
+/* index of the added mass named b[0..n-1], or VMM_N_ADDED_MASS */
+static size_t mass_index(const char *b, size_t n)
+{
+    size_t i;
+    for (i = 0; i < VMM_N_ADDED_MASS; i++)
+        if (strlen(vmm_added_mass_name(i)) == n && !strncmp(b, vmm_added_mass_name(i), n)) break;
+    return i;
+}
+
 int vmm_oem_parse_masses(unsigned *bits, const char *list, vmm_err *err)
 {
     const char *p = list ? list : "";
     *bits = 0;
     for (;;) {
-        const char *b;
+        const char *b, *eq;
         const size_t n = vmm_list_next(&p, &b);
-        size_t i;
+        size_t i, i2, n1;
         if (!n) break;
         if (n == 3 && !strncmp(b, "all", 3)) {
             if (*bits) return vmm_err_set(err, "added-mass list: 'all' together with names");
             *bits = (1u << VMM_N_ADDED_MASS) - 1;
-        } else {
-            for (i = 0; i < VMM_N_ADDED_MASS; i++)
-                if (strlen(vmm_added_mass_name(i)) == n && !strncmp(b, vmm_added_mass_name(i), n)) break;
-            if (i == VMM_N_ADDED_MASS)
-                return vmm_err_set(err,
-                                   "added-mass list: unknown name '%.*s' (expected Xudot Yvdot Yrdot Nvdot "
-                                   "Nrdot or all)",
-                                   (int)(n < 40 ? n : 40), b);
-            if (*bits & (1u << i))
-                return vmm_err_set(err, "added-mass list: duplicate name '%.*s'", (int)n, b);
-            *bits |= 1u << i;
+            continue;
         }
+        eq = memchr(b, '=', n);
+        n1 = eq ? (size_t)(eq - b) : n;
+        i = mass_index(b, n1);
+        if (i == VMM_N_ADDED_MASS)
+            return vmm_err_set(err,
+                               "added-mass list: unknown name '%.*s' (expected Xudot Yvdot Yrdot Nvdot "
+                               "Nrdot, Yrdot=Nvdot or all)",
+                               (int)(n1 < 40 ? n1 : 40), b);
+        if (*bits & (1u << i)) return vmm_err_set(err, "added-mass list: duplicate name '%.*s'", (int)n1, b);
+        *bits |= 1u << i;
+        if (!eq) continue;
+        i2 = mass_index(eq + 1, n - n1 - 1);
+        if (i2 == VMM_N_ADDED_MASS)
+            return vmm_err_set(err,
+                               "added-mass list: tie '%.*s': unknown name '%.*s' (the one tie: Yrdot=Nvdot)",
+                               (int)(n < 40 ? n : 40), b, (int)(n - n1 - 1 < 40 ? n - n1 - 1 : 40), eq + 1);
+        if (i2 == i)
+            return vmm_err_set(err, "added-mass list: tie '%.*s': a mass tied to itself", (int)(n < 40 ? n : 40),
+                               b);
+        if (!((i == MASS_YRDOT && i2 == MASS_NVDOT) || (i == MASS_NVDOT && i2 == MASS_YRDOT)))
+            return vmm_err_set(err,
+                               "added-mass list: tie '%.*s': only Yrdot=Nvdot (the added-mass matrix's "
+                               "symmetry, both over 1/2 rho L^4) can be tied",
+                               (int)(n < 40 ? n : 40), b);
+        if (*bits & (1u << i2)) return vmm_err_set(err, "added-mass list: duplicate name '%.*s'", (int)(n - n1 - 1), eq + 1);
+        *bits |= (1u << i2) | VMM_OEM_TIE_YRDOT_NVDOT;
     }
     if (!*bits)
-        return vmm_err_set(err, "added-mass list: empty (expected Xudot Yvdot Yrdot Nvdot Nrdot or all)");
+        return vmm_err_set(err, "added-mass list: empty (expected Xudot Yvdot Yrdot Nvdot Nrdot, Yrdot=Nvdot "
+                                "or all)");
     return 0;
 }
 
@@ -150,7 +179,8 @@ typedef struct orun {
 } orun;
 
 /* The model parameters (before the initial states): parameter j < ncoef is coefficient k[j]
- * of dof d[j]; ncoef <= j < nc is added mass k[j] (vmm_added_mass_name order, d[j] = PM_MASS). */
+ * of dof d[j]; ncoef <= j < nc is added mass k[j] (vmm_added_mass_name order, d[j] = PM_MASS)
+ * and mass k2[j] too (the tie Yrdot = Nvdot; k2[j] = k[j] untied). */
 enum { PM_MASS = 3, PM_MAX = 3 * VMM_MAX_TERMS + VMM_N_ADDED_MASS };
 typedef struct pmap {
     vmm_model m;
@@ -158,6 +188,7 @@ typedef struct pmap {
     size_t ncoef; /* coefficients */
     int d[PM_MAX];
     size_t k[PM_MAX];
+    size_t k2[PM_MAX];
 } pmap;
 
 /* the model's added mass i (0..4) */
@@ -173,8 +204,10 @@ static void pmap_put(vmm_model *m, const pmap *pm, const double *p)
     size_t j;
     *m = pm->m;
     for (j = 0; j < pm->nc; j++) {
-        if (pm->d[j] == PM_MASS) *mass_of(m, pm->k[j]) = (vmm_real)p[j];
-        else vmm_model_coef(m, (vmm_dof)pm->d[j])[pm->k[j]] = (vmm_real)p[j];
+        if (pm->d[j] == PM_MASS) {
+            *mass_of(m, pm->k[j]) = (vmm_real)p[j];
+            *mass_of(m, pm->k2[j]) = (vmm_real)p[j];
+        } else vmm_model_coef(m, (vmm_dof)pm->d[j])[pm->k[j]] = (vmm_real)p[j];
     }
     (void)vmm_model_apply_ties(m);
 }
@@ -269,7 +302,10 @@ static void param_name(char *buf, size_t size, const pmap *pm, const orun *runs,
 {
     static const char *const st[VMM_NX] = {"x0", "y0", "psi", "u", "v", "r"};
     if (j < pm->nc && pm->d[j] == PM_MASS) {
-        snprintf(buf, size, "%s", vmm_added_mass_name(pm->k[j]));
+        if (pm->k2[j] != pm->k[j])
+            snprintf(buf, size, "%s=%s", vmm_added_mass_name(pm->k[j]), vmm_added_mass_name(pm->k2[j]));
+        else
+            snprintf(buf, size, "%s", vmm_added_mass_name(pm->k[j]));
     } else if (j < pm->nc) {
         if (vmm_model_term_name(buf, size, &pm->m, (vmm_dof)pm->d[j], pm->k[j]) != VMM_OK)
             snprintf(buf, size, "?");
@@ -1224,14 +1260,23 @@ static int oem_load(oem_problem *P, const vmm_ship *ship, const vmm_model *start
     }
     pm0.ncoef = nc;
     /* the freed added masses after the coefficients */
-    if (o->free_masses >> VMM_N_ADDED_MASS)
+    if (o->free_masses >> (VMM_N_ADDED_MASS + 1))
         return vmm_err_set(err,
-                           "output-error refinement: free_masses 0x%x: only bits 0..%d (the %d added masses)",
+                           "output-error refinement: free_masses 0x%x: only bits 0..%d (the %d added masses) "
+                           "and VMM_OEM_TIE_YRDOT_NVDOT",
                            o->free_masses, VMM_N_ADDED_MASS - 1, VMM_N_ADDED_MASS);
+    if ((o->free_masses & VMM_OEM_TIE_YRDOT_NVDOT) &&
+        (~o->free_masses & ((1u << MASS_YRDOT) | (1u << MASS_NVDOT))))
+        return vmm_err_set(err,
+                           "output-error refinement: free_masses 0x%x: the tie Yrdot=Nvdot without both "
+                           "masses freed",
+                           o->free_masses);
     for (j = 0; j < VMM_N_ADDED_MASS; j++)
         if (o->free_masses & (1u << j)) {
+            if (j == MASS_NVDOT && (o->free_masses & VMM_OEM_TIE_YRDOT_NVDOT)) continue; /* with Yrdot */
             pm0.d[nc] = PM_MASS;
             pm0.k[nc] = j;
+            pm0.k2[nc] = j == MASS_YRDOT && (o->free_masses & VMM_OEM_TIE_YRDOT_NVDOT) ? MASS_NVDOT : j;
             nc++;
         }
     pm0.nc = nc;
@@ -1298,8 +1343,9 @@ static int oem_load(oem_problem *P, const vmm_ship *ship, const vmm_model *start
         return vmm_err_set(err, "output-error refinement: %zu observations for %zu parameters", P->nobs,
                            P->np);
     for (j = 0; j < nc; j++)
-        P->p[j] = P->pm->d[j] == PM_MASS
-                      ? (double)*mass_of(&P->pm->m, P->pm->k[j])
+        P->p[j] = P->pm->d[j] == PM_MASS /* a tie: the mean of its two */
+                      ? 0.5 * ((double)*mass_of(&P->pm->m, P->pm->k[j]) +
+                               (double)*mass_of(&P->pm->m, P->pm->k2[j]))
                       : (double)vmm_model_coef(&P->pm->m, (vmm_dof)P->pm->d[j])[P->pm->k[j]];
     if (P->check_mass) {
         vmm_status st = vmm_system_init(P->sys, ship, start, src);
@@ -1563,8 +1609,9 @@ static int oem_covariance(oem_problem *P, vmm_oem_result *out, double J, vmm_err
         for (a = 0; a < np; a++) e[a] = a == j ? 1 : 0;
         vmm_chol_solve_d(M, e, np);
         if (pm->d[j] == PM_MASS) {
-            out->mass_se[pm->k[j]] = sqrt(out->sigma2 * e[j]) * sc[j];
-            out->free_masses |= 1u << pm->k[j];
+            out->mass_se[pm->k[j]] = out->mass_se[pm->k2[j]] = sqrt(out->sigma2 * e[j]) * sc[j];
+            out->free_masses |= (1u << pm->k[j]) | (1u << pm->k2[j]);
+            if (pm->k2[j] != pm->k[j]) out->free_masses |= VMM_OEM_TIE_YRDOT_NVDOT;
             continue;
         }
         for (a = 0; a < pm->ncoef; a++) out->cov[a * pm->ncoef + j] = out->sigma2 * e[a] * sc[a] * sc[j];

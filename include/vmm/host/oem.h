@@ -116,7 +116,11 @@ typedef struct vmm_oem_opts {
     double captive_info[3];
     /* Added masses freed as parameters: bit i set = added mass i of vmm_added_mass_name
        (Xudot Yvdot Yrdot Nvdot Nrdot) is estimated (default 0: all held at the start model's).
-       No prior holds them; the mass matrix stays positive definite. */
+       No prior holds them; the mass matrix stays positive definite. With the bit
+       VMM_OEM_TIE_YRDOT_NVDOT too (and both bits of Yrdot and Nvdot) the two are one parameter,
+       Y_rdot' = N_vdot' (potential flow's symmetric added-mass matrix; both prime over
+       1/2 rho L^4): its start value the mean of the start model's two, its sensitivity the sum
+       of the two masses' (forward differences moving both), both set equal in the result. */
     unsigned free_masses;
     /* Course stability: with stability_min finite, one more residual min(0, C - stability_min)
        / stability_sigma, C the linear criterion of vmm_course_stability (prime): a one-sided
@@ -157,9 +161,13 @@ void vmm_oem_opts_default(vmm_oem_opts *o);
  */
 double vmm_course_stability(double *deriv, const vmm_system *sys);
 
-/* Parses a list of added-mass names (blanks or commas between them; "all": the five) into bits
- * of vmm_oem_opts.free_masses. -1 with err naming an unknown or duplicate name or an empty
- * list. */
+/* vmm_oem_opts.free_masses: Y_rdot and N_vdot estimated as one parameter (bit after the masses') */
+#define VMM_OEM_TIE_YRDOT_NVDOT (1u << VMM_N_ADDED_MASS)
+
+/* Parses a list of added-mass names (blanks or commas between them; "all": the five;
+ * "Yrdot=Nvdot" or "Nvdot=Yrdot": the two tied, one parameter) into bits of
+ * vmm_oem_opts.free_masses (VMM_OEM_TIE_YRDOT_NVDOT with a tie). -1 with err naming an unknown
+ * or duplicate name, a tie of a mass with itself or of any other pair, or an empty list. */
 int vmm_oem_parse_masses(unsigned *bits, const char *list, vmm_err *err);
 
 /* The part of one run the refinement fits: rows with t0 <= time <= t1, the initial state
@@ -207,7 +215,7 @@ typedef struct vmm_oem_result {
     double cost_stability;             /* the course-stability row's part of cost (0 without) */
     double stability_start, stability; /* the course-stability criterion C of the start
                                              and of the refined model (vmm_course_stability) */
-    unsigned free_masses;              /* as in the options */
+    unsigned free_masses;              /* as in the options (VMM_OEM_TIE_YRDOT_NVDOT included) */
     double mass_se[5];                 /* standard errors of the freed added masses
                                              (Xudot Yvdot Yrdot Nvdot Nrdot; 0 when held) */
     size_t ndropped;                   /* spans whose simulation with the start model fails:
