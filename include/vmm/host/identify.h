@@ -109,7 +109,8 @@ typedef struct vmm_identify_opts {
                                      W free-running samples as in the regression; 0: the
                                      refinement sees the trajectories only */
     unsigned oem_free_masses;          /* the output error also estimates these added masses (bits
-                                     of vmm_oem_opts.free_masses, vmm_oem_parse_masses; default 0) */
+                                     of vmm_oem_opts.free_masses, the tie VMM_OEM_TIE_YRDOT_NVDOT
+                                     included; vmm_oem_parse_masses; default 0) */
     int oem_threads;                   /* threads of the refinement's sensitivity pass (<= 0, the
                                      default: the online processors; the result is the same for
                                      any number) */
@@ -175,7 +176,7 @@ void vmm_identify_opts_default(vmm_identify_opts *o);
  * vmm_model_kind, kind custom with free_terms, filter_kind custom only with kind custom;
  * xudot_sign, thrust_source, captive_thrust, run_weight, oem_run_weight one of their values; the
  * flags progress, drop_collinear, output_error, oem_captive 0 or 1; oem_free_masses bits of the
- * VMM_N_ADDED_MASS masses; first and later vmm_filter_settings_check and p0 a vmm_p0_mode; a NaN
+ * VMM_N_ADDED_MASS masses and the tie; first and later vmm_filter_settings_check and p0 a vmm_p0_mode; a NaN
  * or an infinity out of range wherever a number is). The pointers' targets (initial, captive,
  * the term lists, run_weights) are checked where they are used. Returns 0, or -1 with err naming
  * the field ("field 'trim': nan: must be a number 0..1e+06 [s]"; the settings' as "field
