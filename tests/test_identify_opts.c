@@ -228,6 +228,11 @@ static void test_int_fields(void **s)
     expect_bad("kind", VMM_CUSTOM + 1);
     expect_bad("filter_kind", VMM_CUSTOM + 1);
     expect_bad("oem_free_masses", 0x80000000u);
+    /* the tie Yrdot=Nvdot: with both its masses only */
+    expect_ok("oem_free_masses", VMM_OEM_TIE_YRDOT_NVDOT | VMM_OEM_MASSES_YRDOT_NVDOT);
+    expect_ok("oem_free_masses", VMM_OEM_TIE_YRDOT_NVDOT | 0x1fu);                  /* all five */
+    expect_bad("oem_free_masses", VMM_OEM_TIE_YRDOT_NVDOT | (1u << 2) | (1u << 4)); /* Nvdot held */
+    expect_bad("oem_free_masses", VMM_OEM_TIE_YRDOT_NVDOT << 1);
     /* oem_threads: at most the table's 256; <= 0 the online processors */
     expect_ok("oem_threads", VMM_IDENTIFY_THREADS_MAX);
     expect_ok("oem_threads", 1);

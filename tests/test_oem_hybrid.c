@@ -305,8 +305,8 @@ static void test_mass_tie(void **state)
     if (vmm_oem_refine(&tied, &ship, &start, VMM_THRUST_GIVEN, sp, 2, &o, &err)) fail_msg("%s", err.msg);
     print_message("tie Yrdot=Nvdot: %d iterations, J %.3e, Yrdot %.6f Nvdot %.6f (truth %.6f, se %.2e), "
                   "x1000\n",
-                  tied.iterations, tied.cost, 1000 * (double)tied.model.Yrdot, 1000 * (double)tied.model.Nvdot,
-                  1000 * tie, 1000 * tied.mass_se[2]);
+                  tied.iterations, tied.cost, 1000 * (double)tied.model.Yrdot,
+                  1000 * (double)tied.model.Nvdot, 1000 * tie, 1000 * tied.mass_se[2]);
     assert_true(tied.converged);
     assert_true(tied.model.Yrdot == tied.model.Nvdot);
     assert_close((double)tied.model.Yrdot, tie, 0, 2e-3);
@@ -669,6 +669,11 @@ static void test_cli_usage(void **state)
     usage_error(out, dir, runs, "cv", "--output-error --oem-free-masses Nrdot,Nrdot",
                 "duplicate name 'Nrdot'");
     usage_error(out, dir, runs, "cv", "--replay-start middle", NULL);
+    /* the tie Yrdot=Nvdot */
+    usage_error(
+        out, dir, runs, "identify", "--output-error --oem-free-masses Nvdot=Nvdot",
+        "option --oem-free-masses 'Nvdot=Nvdot': added-mass list: tie 'Nvdot=Nvdot': a mass tied to itself");
+    usage_error(out, dir, runs, "cv", "--output-error --oem-free-masses Yvdot=Yrdot", "only Yrdot=Nvdot");
     /* the course-stability constraint: without --output-error, out of range, sigma <= 0 */
     usage_error(out, dir, runs, "identify", "--oem-stability-min 0",
                 "--oem-stability-min needs --output-error");

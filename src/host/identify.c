@@ -142,6 +142,9 @@ int vmm_identify_opts_check(const vmm_identify_opts *o, vmm_err *err)
                            "field 'oem_free_masses': 0x%x: bits of the %d added masses and "
                            "VMM_OEM_TIE_YRDOT_NVDOT only",
                            o->oem_free_masses, VMM_N_ADDED_MASS);
+    if ((o->oem_free_masses & VMM_OEM_TIE_YRDOT_NVDOT) && (~o->oem_free_masses & VMM_OEM_MASSES_YRDOT_NVDOT))
+        return vmm_err_set(err, "field 'oem_free_masses': 0x%x: the tie Yrdot=Nvdot without both masses",
+                           o->oem_free_masses);
     if (o->oem_threads > VMM_IDENTIFY_THREADS_MAX)
         return vmm_err_set(err, "field 'oem_threads': %d: at most %d (<= 0: the online processors)",
                            o->oem_threads, VMM_IDENTIFY_THREADS_MAX);

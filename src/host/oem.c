@@ -118,14 +118,15 @@ int vmm_oem_parse_masses(unsigned *bits, const char *list, vmm_err *err)
                                "added-mass list: tie '%.*s': unknown name '%.*s' (the one tie: Yrdot=Nvdot)",
                                (int)(n < 40 ? n : 40), b, (int)(n - n1 - 1 < 40 ? n - n1 - 1 : 40), eq + 1);
         if (i2 == i)
-            return vmm_err_set(err, "added-mass list: tie '%.*s': a mass tied to itself", (int)(n < 40 ? n : 40),
-                               b);
+            return vmm_err_set(err, "added-mass list: tie '%.*s': a mass tied to itself",
+                               (int)(n < 40 ? n : 40), b);
         if (!((i == MASS_YRDOT && i2 == MASS_NVDOT) || (i == MASS_NVDOT && i2 == MASS_YRDOT)))
             return vmm_err_set(err,
                                "added-mass list: tie '%.*s': only Yrdot=Nvdot (the added-mass matrix's "
                                "symmetry, both over 1/2 rho L^4) can be tied",
                                (int)(n < 40 ? n : 40), b);
-        if (*bits & (1u << i2)) return vmm_err_set(err, "added-mass list: duplicate name '%.*s'", (int)(n - n1 - 1), eq + 1);
+        if (*bits & (1u << i2))
+            return vmm_err_set(err, "added-mass list: duplicate name '%.*s'", (int)(n - n1 - 1), eq + 1);
         *bits |= (1u << i2) | VMM_OEM_TIE_YRDOT_NVDOT;
     }
     if (!*bits)
@@ -304,8 +305,7 @@ static void param_name(char *buf, size_t size, const pmap *pm, const orun *runs,
     if (j < pm->nc && pm->d[j] == PM_MASS) {
         if (pm->k2[j] != pm->k[j])
             snprintf(buf, size, "%s=%s", vmm_added_mass_name(pm->k[j]), vmm_added_mass_name(pm->k2[j]));
-        else
-            snprintf(buf, size, "%s", vmm_added_mass_name(pm->k[j]));
+        else snprintf(buf, size, "%s", vmm_added_mass_name(pm->k[j]));
     } else if (j < pm->nc) {
         if (vmm_model_term_name(buf, size, &pm->m, (vmm_dof)pm->d[j], pm->k[j]) != VMM_OK)
             snprintf(buf, size, "?");
@@ -1265,8 +1265,7 @@ static int oem_load(oem_problem *P, const vmm_ship *ship, const vmm_model *start
                            "output-error refinement: free_masses 0x%x: only bits 0..%d (the %d added masses) "
                            "and VMM_OEM_TIE_YRDOT_NVDOT",
                            o->free_masses, VMM_N_ADDED_MASS - 1, VMM_N_ADDED_MASS);
-    if ((o->free_masses & VMM_OEM_TIE_YRDOT_NVDOT) &&
-        (~o->free_masses & ((1u << MASS_YRDOT) | (1u << MASS_NVDOT))))
+    if ((o->free_masses & VMM_OEM_TIE_YRDOT_NVDOT) && (~o->free_masses & VMM_OEM_MASSES_YRDOT_NVDOT))
         return vmm_err_set(err,
                            "output-error refinement: free_masses 0x%x: the tie Yrdot=Nvdot without both "
                            "masses freed",
@@ -1343,10 +1342,10 @@ static int oem_load(oem_problem *P, const vmm_ship *ship, const vmm_model *start
         return vmm_err_set(err, "output-error refinement: %zu observations for %zu parameters", P->nobs,
                            P->np);
     for (j = 0; j < nc; j++)
-        P->p[j] = P->pm->d[j] == PM_MASS /* a tie: the mean of its two */
-                      ? 0.5 * ((double)*mass_of(&P->pm->m, P->pm->k[j]) +
-                               (double)*mass_of(&P->pm->m, P->pm->k2[j]))
-                      : (double)vmm_model_coef(&P->pm->m, (vmm_dof)P->pm->d[j])[P->pm->k[j]];
+        P->p[j] =
+            P->pm->d[j] == PM_MASS /* a tie: the mean of its two */
+                ? 0.5 * ((double)*mass_of(&P->pm->m, P->pm->k[j]) + (double)*mass_of(&P->pm->m, P->pm->k2[j]))
+                : (double)vmm_model_coef(&P->pm->m, (vmm_dof)P->pm->d[j])[P->pm->k[j]];
     if (P->check_mass) {
         vmm_status st = vmm_system_init(P->sys, ship, start, src);
         if (st != VMM_OK || !mass_pd(P->sys))

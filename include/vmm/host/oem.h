@@ -161,8 +161,10 @@ void vmm_oem_opts_default(vmm_oem_opts *o);
  */
 double vmm_course_stability(double *deriv, const vmm_system *sys);
 
-/* vmm_oem_opts.free_masses: Y_rdot and N_vdot estimated as one parameter (bit after the masses') */
-#define VMM_OEM_TIE_YRDOT_NVDOT (1u << VMM_N_ADDED_MASS)
+/* vmm_oem_opts.free_masses: Y_rdot and N_vdot estimated as one parameter (bit after the masses';
+ * valid with both masses' bits, VMM_OEM_MASSES_YRDOT_NVDOT: added masses 2 and 3) */
+#define VMM_OEM_TIE_YRDOT_NVDOT    (1u << VMM_N_ADDED_MASS)
+#define VMM_OEM_MASSES_YRDOT_NVDOT ((1u << 2) | (1u << 3))
 
 /* Parses a list of added-mass names (blanks or commas between them; "all": the five;
  * "Yrdot=Nvdot" or "Nvdot=Yrdot": the two tied, one parameter) into bits of
