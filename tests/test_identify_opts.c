@@ -395,6 +395,44 @@ static void agree(const char *cmd, const cli_range *c, double v, int accept, int
         fail_msg("%s = %s (%s): %s by the library", c->field, val, c->opt, lib ? "accepted" : "refused");
 }
 
+/* The --terms selection, one function for the library and the CLI: the named terms kept, the
+   others not; an unknown, a duplicate, a too long name, an empty list and an equation left without
+   a free term each named in the message. */
+static void test_term_selection(void **s)
+{
+    vmm_ship ship;
+    vmm_model m;
+    vmm_err err = VMM_ERR_INIT;
+    unsigned char keep[3][VMM_MAX_TERMS];
+    vmm_dof d;
+    size_t k, n = 0;
+    int i;
+    (void)s;
+    assert_int_equal(vmm_ship_read(&ship, "data/wpcc.ship", &err), 0);
+    assert_int_equal(vmm_model_init(&m, VMM_MAVMM, &ship), VMM_OK);
+    assert_int_equal(vmm_identify_term_selection(keep, &m, "Xu,Yv\tNv Nr", "t", NULL, &err), 0);
+    for (i = 0; i < 3; i++)
+        for (k = 0; k < VMM_MAX_TERMS; k++) n += keep[i][k];
+    assert_int_equal(n, 4);
+    assert_int_equal(vmm_model_find_term(&m, "Nr", &d, &k), VMM_OK);
+    assert_int_equal(keep[d][k], 1);
+    assert_int_equal(vmm_model_find_term(&m, "Yr", &d, &k), VMM_OK);
+    assert_int_equal(keep[d][k], 0);
+    assert_int_equal(vmm_identify_term_selection(keep, &m, "Xu Yfoo", "t", NULL, &err), -1);
+    assert_non_null(strstr(err.msg, "t: item 2: field 'Yfoo': not a term of the mavmm"));
+    assert_int_equal(vmm_identify_term_selection(keep, &m, "Xu Yv Nv Xu", "t", "mavmm with x", &err), -1);
+    assert_non_null(strstr(err.msg, "t: item 4: field 'Xu': duplicate term"));
+    assert_int_equal(vmm_identify_term_selection(keep, &m, " ,, ", "t", NULL, &err), -1);
+    assert_non_null(strstr(err.msg, "t: no term named"));
+    assert_int_equal(vmm_identify_term_selection(keep, &m, "Xu Nv Nr", "t", "mavmm with x", &err), -1);
+    assert_non_null(strstr(err.msg, "t: no free Y term of the mavmm with x named"));
+    assert_int_equal(vmm_identify_term_selection(
+                         keep, &m, "Xu Yvvvvvvvvvvvvvvvvvvvvvvvvvvvvvvvvvvvvvvvvvvvvvvvvvvvvvvvvvvvvvvvvvvv", "t",
+                         NULL, &err),
+                     -1);
+    assert_non_null(strstr(err.msg, "(too long)"));
+}
+
 static void test_cli_ranges_are_the_library_s(void **s)
 {
     static const char *const cmds[] = {"identify", "cv"};
@@ -441,6 +479,7 @@ int main(void)
         cmocka_unit_test(test_int_fields),
         cmocka_unit_test(test_filter_settings_and_kinds),
         cmocka_unit_test(test_entry_points_check_first),
+        cmocka_unit_test(test_term_selection),
         cmocka_unit_test(test_cli_ranges_are_the_library_s),
     };
     tmp = vmm_test_tmpdir();

@@ -1,6 +1,7 @@
 /* The term options of vmm identify and vmm cv (tools/term_opts.h). */
 #include "term_opts.h"
 
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -13,45 +14,11 @@
 static int check_selection(const vmm_model *target, const vmm_identify_opts *o, vmm_err *err)
 {
     unsigned char keep[3][VMM_MAX_TERMS];
-    const char *p = o->free_terms, *kind = vmm_model_kind_name(o->kind);
-    const char *with = o->add_terms ? " with --add-terms" : "";
-    size_t item = 0, k;
-    int d;
-    memset(keep, 0, sizeof keep);
-    for (;;) {
-        char name[VMM_NAME_MAX];
-        const char *b;
-        const size_t n = vmm_list_next(&p, &b);
-        vmm_dof dof;
-        if (!n) break;
-        item++;
-        if (n >= sizeof name)
-            return vmm_err_set(
-                err, "option --terms: item %zu: field '%.40s...': not a term of the %s%s (too long)", item, b,
-                kind, with);
-        memcpy(name, b, n);
-        name[n] = '\0';
-        if (vmm_model_find_term(target, name, &dof, &k) != VMM_OK)
-            return vmm_err_set(
-                err,
-                "option --terms: item %zu: field '%s': not a term of the %s%s (--add-terms adds "
-                "catalogue terms; --model custom names its own)",
-                item, name, kind, with);
-        if (keep[dof][k])
-            return vmm_err_set(err, "option --terms: item %zu: field '%s': duplicate term", item, name);
-        keep[dof][k] = 1;
-    }
-    if (item == 0) return vmm_err_set(err, "option --terms: no term named");
-    for (d = 0; d < 3; d++) {
-        const unsigned char *fl = vmm_model_flags_c(target, (vmm_dof)d);
-        size_t nfree = 0;
-        for (k = 0; k < vmm_model_nterms(target, (vmm_dof)d); k++)
-            nfree += fl[k] == VMM_TERM_FREE && keep[d][k];
-        if (nfree == 0)
-            return vmm_err_set(err,
-                               "option --terms: no free %c term of the %s%s named (every equation needs one)",
-                               "XYN"[d], kind, with);
-    }
+    char of[64];
+    const char *p;
+    size_t item, k;
+    snprintf(of, sizeof of, "%s%s", vmm_model_kind_name(o->kind), o->add_terms ? " with --add-terms" : "");
+    if (vmm_identify_term_selection(keep, target, o->free_terms, "option --terms", of, err)) return -1;
     /* a free term --add-terms brings and --terms leaves out would be fixed at 0: added for nothing */
     for (p = o->add_terms, item = 0; p;) {
         char name[VMM_NAME_MAX];

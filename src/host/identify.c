@@ -462,30 +462,54 @@ int vmm_identify_regress(vmm_model *model, vmm_lsq_result *reg, double *r2, size
                                   rank_tol, drop_collinear, note, note_size, NULL, err);
 }
 
-/* Fixes at 0 every free term of tmpl not named in the list (blanks or commas between names);
- * unknown and duplicate names are errors. */
-static int select_terms(vmm_model *tmpl, const char *list, vmm_err *err)
+int vmm_identify_term_selection(unsigned char keep[3][VMM_MAX_TERMS], const vmm_model *model, const char *list,
+                                const char *what, const char *of, vmm_err *err)
 {
-    unsigned char keep[3][VMM_MAX_TERMS];
-    const char *p = list;
-    size_t k;
+    const char *p = list ? list : "";
+    size_t item = 0, k;
     int d;
-    memset(keep, 0, sizeof keep);
+    if (!of) of = vmm_model_kind_name(model->kind);
+    memset(keep, 0, 3 * VMM_MAX_TERMS);
     for (;;) {
         char name[VMM_NAME_MAX];
         const char *b;
         const size_t n = vmm_list_next(&p, &b);
         vmm_dof dof;
         if (!n) break;
-        if (n >= sizeof name) return vmm_err_set(err, "term list: name too long: '%.40s'", b);
+        item++;
+        if (n >= sizeof name)
+            return vmm_err_set(err, "%s: item %zu: field '%.40s...': not a term of the %s (too long)", what, item,
+                               b, of);
         memcpy(name, b, n);
         name[n] = '\0';
-        if (vmm_model_find_term(tmpl, name, &dof, &k) != VMM_OK)
-            return vmm_err_set(err, "term list: unknown term '%s' (the %s has no such term)", name,
-                               vmm_model_kind_name(tmpl->kind));
-        if (keep[dof][k]) return vmm_err_set(err, "term list: duplicate term '%s'", name);
+        if (vmm_model_find_term(model, name, &dof, &k) != VMM_OK)
+            return vmm_err_set(err,
+                               "%s: item %zu: field '%s': not a term of the %s (--add-terms adds catalogue "
+                               "terms; --model custom names its own)",
+                               what, item, name, of);
+        if (keep[dof][k]) return vmm_err_set(err, "%s: item %zu: field '%s': duplicate term", what, item, name);
         keep[dof][k] = 1;
     }
+    if (item == 0) return vmm_err_set(err, "%s: no term named", what);
+    for (d = 0; d < 3; d++) {
+        const unsigned char *fl = vmm_model_flags_c(model, (vmm_dof)d);
+        size_t nfree = 0;
+        for (k = 0; k < vmm_model_nterms(model, (vmm_dof)d); k++) nfree += fl[k] == VMM_TERM_FREE && keep[d][k];
+        if (nfree == 0)
+            return vmm_err_set(err, "%s: no free %c term of the %s named (every equation needs one)", what,
+                               "XYN"[d], of);
+    }
+    return 0;
+}
+
+/* Fixes at 0 every free term of tmpl that the selection list does not name
+ * (vmm_identify_term_selection). */
+static int select_terms(vmm_model *tmpl, const char *list, vmm_err *err)
+{
+    unsigned char keep[3][VMM_MAX_TERMS];
+    size_t k;
+    int d;
+    if (vmm_identify_term_selection(keep, tmpl, list, "free_terms", NULL, err)) return -1;
     for (d = 0; d < 3; d++) {
         unsigned char *fl = vmm_model_flags(tmpl, (vmm_dof)d);
         for (k = 0; k < vmm_model_nterms(tmpl, (vmm_dof)d); k++)

@@ -302,6 +302,16 @@ int vmm_identify_regress_x(vmm_model *model, vmm_lsq_result *reg, double *r2, si
  * of free_terms; then add_terms. -1 with err ("option --terms: item 2: field 'Yfoo': unknown
  * term ..."). */
 int vmm_identify_target(vmm_model *target, const vmm_ship *ship, const vmm_identify_opts *o, vmm_err *err);
+/* The terms of model that a selection list names (free_terms of a kind that is not custom:
+ * names separated by blanks, tabs or commas): keep[d][k] = 1 for each, 0 for the others. what
+ * names the list in messages ("option --terms"), of (may be NULL) the model ("mavmm with
+ * --add-terms"; NULL: the kind's name). Errors "WHAT: item I: field 'NAME': not a term of the
+ * OF ..." (also for a name too long for any term), "WHAT: item I: field 'NAME': duplicate term",
+ * "WHAT: no term named" and "WHAT: no free X term of the OF named (every equation needs one)".
+ * vmm_identify fixes at 0 the free terms not kept; vmm identify and vmm cv check the option with
+ * it before reading any run. -1 with err. */
+int vmm_identify_term_selection(unsigned char keep[3][VMM_MAX_TERMS], const vmm_model *model, const char *list,
+                                const char *what, const char *of, vmm_err *err);
 /* Fixes at 0 (flag VMM_TERM_FIXED) the terms of tmpl that no data can separate (see
  * vmm_identify_regress), their names space separated into note[nsize] (may be NULL). -1 when out
  * of memory. Deterministic: the same template always gives the same result. */
