@@ -31,6 +31,8 @@ const char vmm_help_identify[] =
     "                              custom model's catalogue terms, in evaluation order (e.g.\n"
     "                              Xu,Xuu,Xvvvv,Xthrust,Yv,Nv,Yvvv,Nvvv,...; README, parameter\n"
     "                              files); with the rudder ties a delta term brings its Y/N pair.\n"
+    "                              The catalogue also holds the MMG rudder term Xrudder Yrudder\n"
+    "                              Nrudder (the ship file's rudder_* inflow fields; README).\n"
     "                              Otherwise only these terms of --model are free, the others\n"
     "                              fixed at 0 (e.g. --model avmm --terms \"<the MAVMM's> Yvvv Nvvv\")\n"
     "      --add-terms A,B,...     catalogue terms added to the --model's (e.g. Yvvv,Nvvv); its\n"
