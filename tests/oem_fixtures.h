@@ -11,6 +11,7 @@
 #include "vmm/host/hsva.h"
 #include "vmm/host/io.h"
 #include "vmm/host/manoeuvre.h"
+#include "vmm/host/num.h"
 #include "vmm/host/oem.h"
 #include "vmm/host/sim.h"
 
@@ -234,6 +235,27 @@ static inline void oem_log_rk4_step(double *x, const vmm_system *sys, const doub
     assert_int_equal(vmm_sim_rk4_step(x, k1, 0, vmm_system_f, sys, oem_stage_controls, &sc, t[i], x,
                                       (double)(vmm_real)(t[i + 1] - t[i]), &st, NULL),
                      0);
+}
+
+/* The weighted residuals res[3n] of the RK4 simulation of model m on the wPCC ship from x_init
+ * against a log t[n], z[3n] (x0 y0 psi), c[n], weights w[3]: the refinement's definition written
+ * out again (a NaN measurement has no residual: 0). */
+static inline void oem_log_residuals(double *res, const vmm_model *m, const double *t, const double *z,
+                                     const vmm_controls *c, size_t n, const double *x_init, const double *w)
+{
+    vmm_system sys;
+    double x[6];
+    size_t i;
+    int j;
+    assert_int_equal(vmm_system_init(&sys, &ship, m, VMM_THRUST_GIVEN), VMM_OK);
+    for (j = 0; j < 6; j++) x[j] = x_init[j];
+    for (i = 0; i < n; i++) {
+        for (j = 0; j < 3; j++) {
+            const double e = j == 2 ? vmm_wrap_pi(z[3 * i + 2] - x[2]) : z[3 * i + j] - x[j];
+            res[3 * i + j] = isnan(z[3 * i + j]) ? 0 : e / w[j];
+        }
+        if (i + 1 < n) oem_log_rk4_step(x, &sys, t, c, i);
+    }
 }
 
 #endif

@@ -578,26 +578,6 @@ static void test_rudder_recovery(void **state)
 
 enum { NS = 301 }; /* 3 s at 100 Hz */
 
-/* the weighted residuals res[3n] of the RK4 simulation of model m from x_init (the output error's
- * definition, written out again) */
-static void oem_residuals(double *res, const vmm_model *m, const double *t, const double *z,
-                          const vmm_controls *c, size_t n, const double *x_init, const double *w)
-{
-    vmm_system sys;
-    double x[6];
-    size_t i;
-    int j;
-    assert_int_equal(vmm_system_init(&sys, &ship, m, VMM_THRUST_GIVEN), VMM_OK);
-    for (j = 0; j < 6; j++) x[j] = x_init[j];
-    for (i = 0; i < n; i++) {
-        for (j = 0; j < 3; j++) {
-            const double e = j == 2 ? vmm_wrap_pi(z[3 * i + 2] - x[2]) : z[3 * i + j] - x[j];
-            res[3 * i + j] = e / w[j];
-        }
-        if (i + 1 < n) oem_log_rk4_step(x, &sys, t, c, i);
-    }
-}
-
 /* The output error's sensitivity columns of Nrudder (Yrudder tied) and Xrudder (the rudder
  * features at the stages, vmm_oem_sens) against central differences of the independent RK4
  * simulation, on 3 s of a 20/20 zigzag of the wPCC truth with the rudder terms. */
@@ -649,8 +629,8 @@ static void test_rudder_oem_sens(void **state)
         double xp[6], xm[6], h, cmax = 0, emax = 0;
         vmm_model mp, mm;
         h = oem_cdiff_pair(&mp, &mm, xp, xm, &m, x0, d, k, cf.nc, j);
-        oem_residuals(rp, &mp, t, z, c, NS, xp, w);
-        oem_residuals(rm, &mm, t, z, c, NS, xm, w);
+        oem_log_residuals(rp, &mp, t, z, c, NS, xp, w);
+        oem_log_residuals(rm, &mm, t, z, c, NS, xm, w);
         for (i = 0; i < 3 * NS; i++) {
             const double fd = (rp[i] - rm[i]) / (2 * h), an = cols[j * 3 * NS + i];
             if (fabs(fd) > cmax) cmax = fabs(fd);

@@ -49,26 +49,6 @@ static void short_run(double *t, double *z, vmm_controls *c, double *x0)
     vmm_run_free(&tr);
 }
 
-/* the weighted residuals res[3n] of the RK4 simulation of model m from x_init: the refinement's
- * definition, written out again */
-static void residuals(double *res, const vmm_model *m, const double *t, const double *z,
-                      const vmm_controls *c, size_t n, const double *x_init, const double *w)
-{
-    vmm_system sys;
-    double x[6];
-    size_t i;
-    int j;
-    assert_int_equal(vmm_system_init(&sys, &ship, m, VMM_THRUST_GIVEN), VMM_OK);
-    for (j = 0; j < 6; j++) x[j] = x_init[j];
-    for (i = 0; i < n; i++) {
-        for (j = 0; j < 3; j++) {
-            double e = j == 2 ? vmm_wrap_pi(z[3 * i + 2] - x[2]) : z[3 * i + j] - x[j];
-            res[3 * i + j] = isnan(z[3 * i + j]) ? 0 : e / w[j];
-        }
-        if (i + 1 < n) oem_log_rk4_step(x, &sys, t, c, i);
-    }
-}
-
 /* The setup of both sensitivity tests: the truth, its short run (t[NS], z[3 NS], c[NS], x0[6]),
  * its free coefficients (d, k) and the coefficients cf and the run o over them, weights w[3].
  * Returns nc. */
@@ -126,8 +106,8 @@ static void test_columns_vs_central_differences(void **state)
         double xp[6], xm[6], h, cmax = 0, emax = 0;
         vmm_model mp, mm;
         h = oem_cdiff_pair(&mp, &mm, xp, xm, &truth, x0, d, k, nc, j);
-        residuals(rp, &mp, t, z, c, NS, xp, w);
-        residuals(rm, &mm, t, z, c, NS, xm, w);
+        oem_log_residuals(rp, &mp, t, z, c, NS, xp, w);
+        oem_log_residuals(rm, &mm, t, z, c, NS, xm, w);
         for (i = 0; i < 3 * NS; i++) {
             double fd = (rp[i] - rm[i]) / (2 * h), an = cols[j * 3 * NS + i];
             if (fabs(fd) > cmax) cmax = fabs(fd);
@@ -141,7 +121,7 @@ static void test_columns_vs_central_differences(void **state)
     /* the missing measurement's rows are 0 */
     for (j = 0; j < nl; j++) assert_true(cols[j * 3 * NS + 3 * 50 + 1] == 0);
     /* the normal equations: the columns' products */
-    residuals(rb, &truth, t, z, c, NS, x0, w);
+    oem_log_residuals(rb, &truth, t, z, c, NS, x0, w);
     assert_int_equal(vmm_oem_sens(A, g, NULL, &sys, &cf, &o, rb, work, &tf, &st), 0);
     for (a = 0; a < nl; a++) {
         double s = 0;
@@ -206,7 +186,7 @@ static void test_chunks_chained(void **state)
     Se = Sig + 6 * nl;
     wk = Se + 6 * nl;
     assert_int_equal(vmm_system_init(&sys, &ship, &truth, VMM_THRUST_GIVEN), VMM_OK);
-    residuals(rb, &truth, t, z, c, NS, x0, w);
+    oem_log_residuals(rb, &truth, t, z, c, NS, x0, w);
     assert_int_equal(vmm_oem_sens(A, g, NULL, &sys, &cf, &o, rb, work, &tf, &st), 0);
     memset(Ach, 0, nl * nl * sizeof *Ach);
     memset(gch, 0, nl * sizeof *gch);
