@@ -290,6 +290,28 @@ xf_rrr_oc40_m3|$EV --oem-psi-weight 5 --oem-captive-weight 40 --terms "$EVB Yrr 
 # xf_rrr_oc40 with Y_rdot = N_vdot one parameter
 xf_rrr_oc40_m4s|$EV --oem-psi-weight 5 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr" --oem-free-masses Yvdot,Yrdot=Nvdot,Nrdot
 xf_rrr_oc40_m3s|$EV --oem-psi-weight 5 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr" --oem-free-masses Yrdot=Nvdot,Nrdot
+# "The thrust-loaded drift and yaw terms": xf_rrr_oc40 with the monomials T'v', T'r' (untied)
+ts_r|$EV --oem-psi-weight 5 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr"
+ts_rv|$EV --oem-psi-weight 5 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr Nthrustv"
+ts_yn|$EV --oem-psi-weight 5 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Ythrustr Nthrustr Ythrustv Nthrustv"
+ts_yv|$EV --oem-psi-weight 5 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Ythrustv"
+ts_ynv|$EV --oem-psi-weight 5 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Ythrustv Nthrustv"
+ts_yn_novv|$EV --oem-psi-weight 5 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yrrr Nrrr Ythrustr Nthrustr Ythrustv Nthrustv"
+ts_ynv_novv|$EV --oem-psi-weight 5 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yrrr Nrrr Ythrustv Nthrustv"
+ts_r_norrr|$EV --oem-psi-weight 5 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Nthrustr"
+ts_r_yv|$EV --oem-psi-weight 5 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Ythrustv Nthrustr"
+ts_r_yv_norrr|$EV --oem-psi-weight 5 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Ythrustv Nthrustr"
+ts_r_psi3|$EV --oem-psi-weight 3 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr"
+ts_r_oc20|$EV --oem-psi-weight 5 --oem-captive-weight 20 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr"
+ts_r_oc60|$EV --oem-psi-weight 5 --oem-captive-weight 60 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr"
+ts_r_s30|$EV --oem-psi-weight 5 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr" --oem-segment 30
+ts_r_rw1|$EV --oem-psi-weight 5 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr" --oem-r-weight 1
+ts_r_reg|$EVR --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr"
+ts_rv_reg|$EVR --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr Nthrustv"
+ts_yn_reg|$EVR --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Ythrustr Nthrustr Ythrustv Nthrustv"
+ts_r_yv_reg|$EVR --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Ythrustv Nthrustr"
+ts_yv_reg|$EVR --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Ythrustv"
+ts_ynv_reg|$EVR --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Ythrustv Nthrustv"
 LIST
 }
 

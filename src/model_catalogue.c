@@ -20,7 +20,8 @@ static const vmm_term_def catalogue_X[] = {
 /* Y and N: the AVMM's 24, then the even-degree monomials of (v, r, delta) vv rr vr deltadelta
  * vdelta rdelta: zero for a port/starboard symmetric ship (N(-v,-r,-delta) = -N(v,r,delta)), a
  * single-screw ship's asymmetry growing with the motion (the propeller's swirl at the rudder);
- * in no kind. */
+ * then the thrust-loaded thrustv thrustr (T'v', T'r': the slipstream's drift and yaw damping,
+ * growing as the ship slows at constant rev); in no kind. */
 static const vmm_term_def catalogue_YN[] = {
     {"v", {0, 1, 0, 0, 0}},          {"r", {0, 0, 1, 0, 0}},           {"vvv", {0, 3, 0, 0, 0}},
     {"vvr", {0, 2, 1, 0, 0}},        {"rrr", {0, 0, 3, 0, 0}},         {"vrr", {0, 1, 2, 0, 0}},
@@ -32,7 +33,7 @@ static const vmm_term_def catalogue_YN[] = {
     {"0", {0, 0, 0, 0, 0}},          {"u", {1, 0, 0, 0, 0}},           {"uu", {2, 0, 0, 0, 0}},
     {"vv", {0, 2, 0, 0, 0}},         {"rr", {0, 0, 2, 0, 0}},          {"vr", {0, 1, 1, 0, 0}},
     {"deltadelta", {0, 0, 0, 2, 0}}, {"vdelta", {0, 1, 0, 1, 0}},      {"rdelta", {0, 0, 1, 1, 0}},
-    {"rudder", {0, 0, 0, RUD, 0}}};
+    {"thrustv", {0, 1, 0, 0, 1}},    {"thrustr", {0, 0, 1, 0, 1}},     {"rudder", {0, 0, 0, RUD, 0}}};
 
 /* The X catalogue fits a model (compile-time check: a negative array size otherwise). The Y/N
  * catalogue is larger than one model's maximum: a model holds at most VMM_MAX_TERMS of its

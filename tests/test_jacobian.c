@@ -199,14 +199,17 @@ static void test_mavmm(void **state)
 }
 
 /* A custom model with the cross-flow terms the AVMM lacks (Xvvvv) and those it has (Yvvv Nvvv
- * Yvvr ...), a Y-only and an N-only monomial (the other absent), against central differences. */
+ * Yvvr ...), the thrust-loaded T'v' (a Y/N pair) and T'r' (N only), a Y-only and an N-only
+ * monomial (the other absent), against central differences (with the thrust from rev, T' a
+ * function of u, v, r too). */
 static void test_custom(void **state)
 {
     static const char *const terms[] = {
         "Xu",       "Xuu",          "Xvv",          "Xrr",  "Xvr",  "Xvvvv", "Xdeltadelta",
         "Xthrust",  "Yv",           "Nv",           "Yr",   "Nr",   "Yvvv",  "Nvvv",
         "Yvvr",     "Nvvr",         "Yvrr",         "Nvrr", "Yrrr", "Nrrr",  "Ndelta",
-        "Nvvdelta", "Nvdeltadelta", "Nthrustdelta", "Yur",  "Nuu",  NULL};
+        "Nvvdelta", "Nvdeltadelta", "Nthrustdelta", "Yur",  "Nuu",  "Ythrustv", "Nthrustv",
+        "Nthrustr", NULL};
     vmm_ship s;
     vmm_model m;
     size_t i;

@@ -401,7 +401,7 @@ static void test_catalogue(void **state)
                                            "Nvvr",     "Nvrr",     "Nrrr",         "Xvv",      "Xrr",
                                            "Xvvvv",    "Yvvdelta", "Yvdeltadelta", "Yrrdelta", "Yrdeltadelta",
                                            "Yvrdelta", "Nvvdelta", "Nvdeltadelta", "Nrrdelta", "Nrdeltadelta",
-                                           "Nvrdelta", NULL};
+                                           "Nvrdelta", "Ythrustv", "Ythrustr", "Nthrustv", "Nthrustr", NULL};
     vmm_ship s;
     vmm_model m, kind_m, m2;
     vmm_dof d, d2;
@@ -415,10 +415,10 @@ static void test_catalogue(void **state)
     assert_int_equal(kd, VMM_CUSTOM);
     assert_string_equal(vmm_model_kind_name(VMM_CUSTOM), "custom");
     assert_int_equal(vmm_catalogue_nterms(VMM_DOF_X), 21); /* the 20 monomials and Xrudder */
-    /* Y/N: the AVMM's 24, the 6 even-degree monomials and the rudder term, more than one model
-       holds */
-    assert_int_equal(vmm_catalogue_nterms(VMM_DOF_Y), 31);
-    assert_int_equal(vmm_catalogue_nterms(VMM_DOF_N), 31);
+    /* Y/N: the AVMM's 24, the 6 even-degree monomials, the thrust-loaded thrustv thrustr and the
+       rudder term, more than one model holds */
+    assert_int_equal(vmm_catalogue_nterms(VMM_DOF_Y), 33);
+    assert_int_equal(vmm_catalogue_nterms(VMM_DOF_N), 33);
     assert_int_equal(vmm_model_init(&m, VMM_CUSTOM, &s), VMM_OK);
     assert_int_equal(vmm_model_init(&m2, VMM_CUSTOM, &s), VMM_OK);
     assert_int_equal(m.nX + m.nYN, 0);
@@ -435,14 +435,15 @@ static void test_catalogue(void **state)
             assert_string_equal(buf, nm);
         }
     assert_int_equal(vmm_catalogue_term_name(nm, sizeof nm, VMM_DOF_X, 21), VMM_ERANGE);
-    assert_int_equal(vmm_catalogue_term_name(nm, sizeof nm, VMM_DOF_N, 31), VMM_ERANGE);
+    assert_int_equal(vmm_catalogue_term_name(nm, sizeof nm, VMM_DOF_N, 33), VMM_ERANGE);
     assert_int_equal(m.nX, 21);
     assert_int_equal(m.nYN, VMM_MAX_TERMS);
-    assert_int_equal(m2.nYN, 7);
+    assert_int_equal(m2.nYN, 9);
     check_spelling(&m2);
     check_spelling(&m);
     for (i = 0; families[i]; i++)
-        if (vmm_model_find_term(&m, families[i], &d, &k) != VMM_OK)
+        if (vmm_model_find_term(&m, families[i], &d, &k) != VMM_OK &&
+            vmm_model_find_term(&m2, families[i], &d, &k) != VMM_OK)
             fail_msg("%s not in the catalogue", families[i]);
     /* the fixed and tied rules of the kinds */
     assert_int_equal(vmm_test_flag(&m, "Xthrust"), VMM_TERM_FIXED);
@@ -450,6 +451,8 @@ static void test_catalogue(void **state)
     assert_int_equal(vmm_test_flag(&m, "Ythrust"), VMM_TERM_FIXED); /* twin screw */
     assert_int_equal(vmm_test_flag(&m, "Yvvdelta"), VMM_TERM_TIED);
     assert_int_equal(vmm_test_flag(&m, "Nvvdelta"), VMM_TERM_FREE);
+    assert_int_equal(vmm_test_flag(&m2, "Ythrustv"), VMM_TERM_FREE); /* no delta: not tied */
+    assert_int_equal(vmm_test_flag(&m2, "Ythrustr"), VMM_TERM_FREE);
     /* every kind is in the catalogue */
     for (kd = VMM_LVMM; kd <= VMM_MAVMM; kd = (vmm_model_kind)(kd + 1)) {
         assert_int_equal(vmm_model_init(&kind_m, kd, &s), VMM_OK);

@@ -43,7 +43,7 @@ static void test_even_catalogue(void **state)
     size_t i;
     (void)state;
     load_truth();
-    assert_int_equal(vmm_catalogue_nterms(VMM_DOF_N), 31); /* then the rudder term */
+    assert_int_equal(vmm_catalogue_nterms(VMM_DOF_N), 33); /* then thrustv thrustr, the rudder term */
     for (i = 0; i < 6; i++) {
         assert_int_equal(vmm_catalogue_term_name(nm, sizeof nm, VMM_DOF_N, 24 + i), VMM_OK);
         snprintf(want, sizeof want, "N%s", even_names[i]);
@@ -139,7 +139,7 @@ static void test_even_limits(void **state)
     print_message("%s\n", err.msg);
     assert_non_null(strstr(err.msg, "item 2: field 'Nrrrr': not in the catalogue of terms ("));
     assert_non_null(strstr(
-        err.msg, " Yvv Yrr Yvr Ydeltadelta Yvdelta Yrdelta Yrudder and the same with N")); /* not cut */
+        err.msg, " Yvv Yrr Yvr Ydeltadelta Yvdelta Yrdelta Ythrustv Ythrustr Yrudder and the same with N")); /* not cut */
     assert_int_equal(vmm_model_add_term_list(&m, &ship, "Nuvv", "option --terms", &err), -1);
     assert_non_null(strstr(err.msg, "field 'Nuvv': not in the catalogue"));
     assert_int_equal(vmm_model_add_term_list(&m, &ship, "Nrv", "option --terms", &err), -1);

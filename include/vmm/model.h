@@ -37,7 +37,9 @@
  * cross-flow terms vvv vvr vrr rrr, the rudder-drift couplings vvdelta vdeltadelta rrdelta
  * rdeltadelta vrdelta, ...) and the even-degree monomials vv rr vr deltadelta vdelta rdelta
  * (zero for a port/starboard symmetric ship, N(-v,-r,-delta) = -N(v,r,delta): a single-screw
- * ship's asymmetry that grows with the motion; in no kind), and in X and Y/N the MMG rudder term
+ * ship's asymmetry that grows with the motion; in no kind), the thrust-loaded thrustv thrustr
+ * (T'v', T'r': drift and yaw damping growing with the propeller loading; no delta, so not tied;
+ * in no kind), and in X and Y/N the MMG rudder term
  * "Xrudder" / "Yrudder" "Nrudder" (not a monomial: the rudder normal force's shape from the
  * slipstream and the drift at the rudder, below; in no kind). Every kind is a subset of it.
  * A custom model starts empty
