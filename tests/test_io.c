@@ -848,6 +848,42 @@ static void test_params_and_cov_pair_with_cov_unwritable_replaces_neither(void *
     free(mc);
 }
 
+/* The rudder inflow's check (vmm_ship_rudder_check) applies to a file that gives a rudder_*
+ * field: a ship file that gives none is not refused for the defaults it never wrote (x_r' 0.0714
+ * makes the default tie denominator x_r' + 0.312 * -0.464 negative; D 200 m is beyond the
+ * slipstream's (0, 127]); with one rudder field given the same ship is refused at the line of
+ * the field named (a defaulted one: at the first rudder field's, said so). */
+#define SHIP_XR(xr, d)                                                                                       \
+    "L 7\nB 1.2688\nT .455\nCB 0.81\nvolume 3.27\nm 3272\nI_z 9908.58464288\nx_G 0.2436\nrho 1000\n"     \
+    "n_prop 1\nD " d "\nx_p -3.38\nx_r " xr "\nw_p0 0.4\ntdf 0.245\nlambda 45.7\nspeed 1.18\n"            \
+    "rudder_rate 15.68\n"
+static void test_ship_rudder_defaults_no_error_of_the_file(void **state)
+{
+    static const char *const ok[] = {SHIP_XR("0.5", "0.204"), SHIP_XR("-3.5", "200")};
+    vmm_ship s;
+    vmm_err err = VMM_ERR_INIT;
+    size_t i;
+    (void)state;
+    for (i = 0; i < 2; i++) {
+        if (vmm_ship_parse(&s, ok[i], strlen(ok[i]), "s.ship", &err)) fail_msg("refused: %s", err.msg);
+        assert_int_equal(vmm_ship_check(&s), VMM_OK);
+        assert_true(vmm_ship_rudder_check(&s, NULL) != VMM_OK); /* the rudder term would refuse it */
+    }
+    {
+        const char *f[] = {"s.ship:19: field 'rudder_x_H': x_r' + a_H x_H' = -0.0733", "x_r' = 0.0714",
+                           "(the field not given: its default)", NULL};
+        expect_ship_error(SHIP_XR("0.5", "0.204") "rudder_eps 1.0\n", f);
+    }
+    {
+        const char *f[] = {"s.ship:20: field 'rudder_x_H': x_r' + a_H x_H' = ", NULL};
+        expect_ship_error(SHIP_XR("0.5", "0.204") "rudder_eps 1.0\nrudder_x_H -0.5\n", f);
+    }
+    {
+        const char *f[] = {"s.ship:11: field 'D': out of range", "(0, 127]", "): 200", NULL};
+        expect_ship_error(SHIP_XR("-3.5", "200") "rudder_kappa 0.4\n", f);
+    }
+}
+
 /* A custom model: 'terms' lines, written back in evaluation order and read bit-exactly (also
  * with ties off and with a Y-only and an N-only monomial); term-list errors name file, line,
  * column and field (the files of tests/bad: test_bad_input.c). */
@@ -988,6 +1024,7 @@ int main(void)
         cmocka_unit_test(test_ship_files),
         cmocka_unit_test(test_ship_roundtrip),
         cmocka_unit_test(test_ship_errors),
+        cmocka_unit_test(test_ship_rudder_defaults_no_error_of_the_file),
         cmocka_unit_test(test_params_wpcc),
         cmocka_unit_test(test_params_kvlcc2),
         cmocka_unit_test(test_params_roundtrip),

@@ -210,6 +210,27 @@ int vmm_ship_rudder_defaults(vmm_ship *ship)
     return 0;
 }
 
+/* Why vmm_ship_rudder_check refused a ship (rst, the field bad it names), for messages:
+ * "field 'NAME': ...". */
+static const char *rudder_problem(char *buf, size_t size, const vmm_ship *ship, vmm_status rst, const char *bad)
+{
+    char b1[32], b2[32], b3[32];
+    size_t k;
+    for (k = 0; k < NSHIP && strcmp(ship_fields[k].name, bad); k++) {}
+    if (k == NSHIP) snprintf(buf, size, "field '%s': out of range for the rudder terms", bad);
+    else if (rst == VMM_ESINGULAR)
+        snprintf(buf, size,
+                 "field '%s': x_r' + a_H x_H' = %s with x_r' = %s (x_r / L), a_H = %s: the rudder "
+                 "tie Yrudder = Nrudder (1 + a_H) / (x_r' + a_H x_H') needs it non-zero and of x_r''s sign",
+                 bad, real_g(b1, ship->x_r / ship->L + ship->rudder_a_H * ship->rudder_x_H),
+                 real_g(b2, ship->x_r / ship->L), real_g(b3, ship->rudder_a_H));
+    else
+        snprintf(buf, size, "field '%s': out of range (%s%s): %s", bad, ship_fields[k].what,
+                 !strcmp(bad, "D") ? "; the rudder inflow's slipstream needs it in (0, 127]" : "",
+                 real_g(b1, *(const vmm_real *)(const void *)((const char *)ship + ship_fields[k].off)));
+    return buf;
+}
+
 int vmm_ship_parse(vmm_ship *ship, const char *text, size_t len, const char *name, vmm_err *err)
 {
     lines it;
@@ -312,25 +333,23 @@ int vmm_ship_parse(vmm_ship *ship, const char *text, size_t len, const char *nam
         if (st != VMM_OK) return vmm_err_set(err, "%s: the ship is not usable: %s", name, vmm_status_str(st));
     }
     {
-        const char *bad = NULL;
-        const vmm_status rst = vmm_ship_rudder_check(ship, &bad);
-        if (rst != VMM_OK && bad) {
-            char b1[32], b2[32], b3[32];
-            for (k = 0; k < NSHIP && strcmp(ship_fields[k].name, bad); k++) {}
-            if (k < NSHIP && rst == VMM_ESINGULAR)
-                return vmm_err_set(
-                    err,
-                    "%s:%zu: field '%s': x_r' + a_H x_H' = %s with x_r' = %s (x_r / L), a_H = %s: the rudder "
-                    "tie Yrudder = Nrudder (1 + a_H) / (x_r' + a_H x_H') needs it non-zero and of x_r''s sign",
-                    name, seen[k] ? seen[k] : (it.line ? it.line : 1), bad,
-                    real_g(b1, ship->x_r / ship->L + ship->rudder_a_H * ship->rudder_x_H),
-                    real_g(b2, ship->x_r / ship->L), real_g(b3, ship->rudder_a_H));
-            if (k < NSHIP)
-                return vmm_err_set(
-                    err, "%s:%zu: field '%s': out of range (%s): %s", name,
-                    seen[k] ? seen[k] : (it.line ? it.line : 1), bad, ship_fields[k].what,
-                    real_g(b1, *(const vmm_real *)(const void *)((const char *)ship + ship_fields[k].off)));
-            return vmm_err_set(err, "%s: field '%s': out of range for the rudder terms", name, bad);
+        /* the rudder inflow (vmm_ship_rudder_check) when the file gives one of its fields: the
+           defaults of a file that gives none are no error of the file (a ship with x_r' of 0.1 or
+           D of 200 m is usable without the rudder term; the rudder term refuses it, naming the
+           field: vmm_model_add_term_list) */
+        size_t first = 0;
+        for (k = 0; k < NSHIP; k++)
+            if (ship_fields[k].group == 2 && seen[k] && (!first || seen[k] < first)) first = seen[k];
+        if (first) {
+            const char *bad = NULL;
+            const vmm_status rst = vmm_ship_rudder_check(ship, &bad);
+            if (rst != VMM_OK && bad) {
+                char why[400];
+                for (k = 0; k < NSHIP && strcmp(ship_fields[k].name, bad); k++) {}
+                return vmm_err_set(err, "%s:%zu: %s%s", name, k < NSHIP && seen[k] ? seen[k] : first,
+                                   rudder_problem(why, sizeof why, ship, rst, bad),
+                                   k < NSHIP && !seen[k] ? " (the field not given: its default)" : "");
+            }
         }
     }
     return 0;

@@ -23,7 +23,10 @@ int vmm_ship_write(const vmm_ship *ship, const char *path, vmm_err *err);
  * messages. Required: L B T CB volume m I_z x_G rho n_prop D x_p x_r w_p0 tdf lambda speed
  * rudder_rate (L B T CB volume m I_z rho D lambda speed rudder_rate > 0, n_prop a whole number
  * 1..64, 0 <= w_p0, tdf < 1, x_r != 0). kt0 kt1 kt2 wake_c1_pos..wake_c4_pos
- * wake_c1_neg..wake_c4_neg are all or none; all present sets has_propeller = 1. */
+ * wake_c1_neg..wake_c4_neg are all or none; all present sets has_propeller = 1. The rudder_*
+ * inflow fields are optional (vmm_ship_rudder_defaults); when the text gives one of them the
+ * ship must pass vmm_ship_rudder_check (the error at the named field's line), when it gives
+ * none the defaults are not checked here (a rudder term checks them). */
 /* Sets the rudder-inflow fields of a ship (vmm/ship.h; the ship files' defaults) to the
  * published KVLCC2 values (Yasukawa & Yoshimura 2015, the KVLCC2's table): eps 1.09, kappa 0.50,
  * eta 0.626, gamma_p 0.640, gamma_m 0.395, l_R' -0.710, a_H 0.312, x_H' -0.464. Other fields
