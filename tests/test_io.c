@@ -854,8 +854,8 @@ static void test_params_and_cov_pair_with_cov_unwritable_replaces_neither(void *
  * slipstream's (0, 127]); with one rudder field given the same ship is refused at the line of
  * the field named (a defaulted one: at the first rudder field's, said so). */
 #define SHIP_XR(xr, d)                                                                                       \
-    "L 7\nB 1.2688\nT .455\nCB 0.81\nvolume 3.27\nm 3272\nI_z 9908.58464288\nx_G 0.2436\nrho 1000\n"     \
-    "n_prop 1\nD " d "\nx_p -3.38\nx_r " xr "\nw_p0 0.4\ntdf 0.245\nlambda 45.7\nspeed 1.18\n"            \
+    "L 7\nB 1.2688\nT .455\nCB 0.81\nvolume 3.27\nm 3272\nI_z 9908.58464288\nx_G 0.2436\nrho 1000\n"         \
+    "n_prop 1\nD " d "\nx_p -3.38\nx_r " xr "\nw_p0 0.4\ntdf 0.245\nlambda 45.7\nspeed 1.18\n"               \
     "rudder_rate 15.68\n"
 static void test_ship_rudder_defaults_no_error_of_the_file(void **state)
 {
@@ -882,6 +882,49 @@ static void test_ship_rudder_defaults_no_error_of_the_file(void **state)
         const char *f[] = {"s.ship:11: field 'D': out of range", "(0, 127]", "): 200", NULL};
         expect_ship_error(SHIP_XR("-3.5", "200") "rudder_kappa 0.4\n", f);
     }
+}
+
+/* A rudder term refused for the ship's rudder inflow names the field and its problem (it said
+ * "invalid argument" and listed all eight fields): in a term list, a parameter file's 'terms'
+ * line and for a ship built in memory (no inflow set: rudder_eps 0). */
+static void test_rudder_term_refused_names_the_ship_field(void **state)
+{
+    static const char xr[] = SHIP_XR("0.5", "0.204"), big_d[] = SHIP_XR("-3.5", "200");
+    static const char params[] = "model custom\nterms Xu\nterms Yv Nv Nrudder Yrudder\nXu -0.02\n";
+    vmm_ship s;
+    vmm_model m;
+    vmm_err err = VMM_ERR_INIT;
+    (void)state;
+    assert_int_equal(vmm_ship_parse(&s, xr, strlen(xr), "s.ship", &err), 0);
+    assert_int_equal(vmm_model_init(&m, VMM_CUSTOM, &s), VMM_OK);
+    assert_int_equal(vmm_model_add_term_list(&m, &s, "Nv,Nrudder", "option --terms", &err), -1);
+    print_message("%s\n", err.msg);
+    assert_non_null(strstr(err.msg,
+                           "option --terms: item 2: field 'Nrudder': cannot add it: the ship's rudder "
+                           "inflow: field 'rudder_x_H': x_r' + a_H x_H' = -0.0733"));
+    assert_int_equal(vmm_params_parse(&m, &s, params, strlen(params), "p.params", &err), -1);
+    print_message("%s\n", err.msg);
+    assert_non_null(strstr(err.msg, "p.params:3:"));
+    assert_non_null(
+        strstr(err.msg, "field 'Nrudder': cannot add it: the ship's rudder inflow: field 'rudder_x_H'"));
+    assert_int_equal(vmm_ship_parse(&s, big_d, strlen(big_d), "s.ship", &err), 0);
+    assert_int_equal(vmm_model_init(&m, VMM_CUSTOM, &s), VMM_OK);
+    assert_int_equal(vmm_model_add_term_list(&m, &s, "Xrudder", "option --add-terms", &err), -1);
+    assert_non_null(strstr(err.msg,
+                           "field 'Xrudder': cannot add it: the ship's rudder inflow: field 'D': out of "
+                           "range (propeller diameter [m]; the rudder inflow's slipstream needs it in "
+                           "(0, 127]): 200"));
+    s.rudder_eps = s.rudder_kappa = s.rudder_eta = s.rudder_gamma_p = s.rudder_gamma_m = 0;
+    s.rudder_l_R = s.rudder_a_H = s.rudder_x_H = 0;
+    s.D = VMM_R(0.204);
+    assert_int_equal(vmm_model_init(&m, VMM_CUSTOM, &s), VMM_OK);
+    assert_int_equal(vmm_model_add_term_list(&m, &s, "Yv Nrudder", "terms", &err), -1);
+    assert_non_null(strstr(err.msg,
+                           "field 'Nrudder': cannot add it: the ship's rudder inflow: field "
+                           "'rudder_eps': out of range (rudder flow-speed ratio epsilon, in (0, 3] [-]): 0"));
+    /* a term that is not the rudder's keeps its own message */
+    assert_int_equal(vmm_model_add_term_list(&m, &s, "Yv Nvvq", "terms", &err), -1);
+    assert_null(strstr(err.msg, "rudder"));
 }
 
 /* A custom model: 'terms' lines, written back in evaluation order and read bit-exactly (also
@@ -1025,6 +1068,7 @@ int main(void)
         cmocka_unit_test(test_ship_roundtrip),
         cmocka_unit_test(test_ship_errors),
         cmocka_unit_test(test_ship_rudder_defaults_no_error_of_the_file),
+        cmocka_unit_test(test_rudder_term_refused_names_the_ship_field),
         cmocka_unit_test(test_params_wpcc),
         cmocka_unit_test(test_params_kvlcc2),
         cmocka_unit_test(test_params_roundtrip),

@@ -212,7 +212,8 @@ int vmm_ship_rudder_defaults(vmm_ship *ship)
 
 /* Why vmm_ship_rudder_check refused a ship (rst, the field bad it names), for messages:
  * "field 'NAME': ...". */
-static const char *rudder_problem(char *buf, size_t size, const vmm_ship *ship, vmm_status rst, const char *bad)
+static const char *rudder_problem(char *buf, size_t size, const vmm_ship *ship, vmm_status rst,
+                                  const char *bad)
 {
     char b1[32], b2[32], b3[32];
     size_t k;
@@ -457,10 +458,14 @@ static const char *catalogue_names(char *buf, size_t size)
     return buf;
 }
 
-/* Why vmm_model_add_term refused a name (st != VMM_OK), for messages. */
-static const char *term_problem(char *buf, size_t size, vmm_status st, const vmm_model *model)
+/* Why vmm_model_add_term refused a name (st != VMM_OK), for messages; ship (NULL: not a rudder
+ * term) names the rudder inflow's field vmm_ship_rudder_check refuses. */
+static const char *term_problem(char *buf, size_t size, vmm_status st, const vmm_model *model,
+                                const vmm_ship *ship)
 {
     char cat[1024];
+    const char *bad = NULL;
+    vmm_status rst;
     if (st == VMM_EFORMAT)
         snprintf(buf, size,
                  "unknown term (a term is X, Y or N followed by the monomial's factors in the order "
@@ -472,7 +477,12 @@ static const char *term_problem(char *buf, size_t size, vmm_status st, const vmm
                  VMM_MAX_TERMS, VMM_MAX_TERMS);
     else if (st == VMM_EINVAL && model && model->linear_eom)
         snprintf(buf, size, "the linear model (lvmm) takes no added terms");
-    else if (st == VMM_EINVAL || st == VMM_ENONFINITE)
+    else if ((st == VMM_EINVAL || st == VMM_ENONFINITE || st == VMM_ESINGULAR) && ship &&
+             (rst = vmm_ship_rudder_check(ship, &bad)) != VMM_OK && bad) {
+        char why[400];
+        snprintf(buf, size, "cannot add it: the ship's rudder inflow: %s",
+                 rudder_problem(why, sizeof why, ship, rst, bad));
+    } else if (st == VMM_EINVAL || st == VMM_ENONFINITE)
         snprintf(buf, size,
                  "cannot add it: %s (a rudder term needs the ship's rudder inflow: rudder_eps "
                  "rudder_kappa rudder_eta rudder_gamma_p rudder_gamma_m rudder_l_R rudder_a_H rudder_x_H "
@@ -493,8 +503,13 @@ static int add_named_term(vmm_model *model, const vmm_ship *ship, const char *nm
     vmm_dof dof;
     size_t k;
     vmm_status st = vmm_model_add_term(model, ship, nm);
-    if (st != VMM_OK)
-        return vmm_err_set(err, "%s: field '%s': %s", prefix, nm, term_problem(why, sizeof why, st, model));
+    if (st != VMM_OK) {
+        vmm_monomial e;
+        /* a rudder term's refusal names the ship's field (the ship passed for it only) */
+        const int rudder = vmm_term_parse(&dof, &e, nm) == VMM_OK && vmm_monomial_is_rudder(&e);
+        return vmm_err_set(err, "%s: field '%s': %s", prefix, nm,
+                           term_problem(why, sizeof why, st, model, rudder ? ship : NULL));
+    }
     if (vmm_model_find_term(model, nm, &dof, &k) != VMM_OK)
         return vmm_err_set(err, "%s: field '%s': cannot add it", prefix, nm);
     if (named[dof][k])
@@ -535,7 +550,7 @@ int vmm_model_add_term_list(vmm_model *model, const vmm_ship *ship, const char *
             char qb[QBUF], why[1400];
             vmm_quote(qb, sizeof qb, b, n);
             return vmm_err_set(err, "%s: field '%s': %s", prefix, qb,
-                               term_problem(why, sizeof why, VMM_EFORMAT, model));
+                               term_problem(why, sizeof why, VMM_EFORMAT, model, NULL));
         }
         memcpy(nm, b, n);
         nm[n] = '\0';
@@ -571,7 +586,7 @@ static int params_terms_line(vmm_model *model, const vmm_ship *ship, const tok *
         if (t[i].n > VMM_NAME_MAX) {
             char why[1400];
             return vmm_err_set(err, "%s: field '%s': %s", prefix, tq(qb, &t[i]),
-                               term_problem(why, sizeof why, VMM_EFORMAT, model));
+                               term_problem(why, sizeof why, VMM_EFORMAT, model, NULL));
         }
         memcpy(nm, t[i].s, t[i].n);
         nm[t[i].n] = '\0';
