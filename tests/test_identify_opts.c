@@ -431,6 +431,12 @@ static void test_term_selection(void **s)
                          NULL, &err),
                      -1);
     assert_non_null(strstr(err.msg, "(too long)"));
+    /* the too long item alone, not the items after it (it showed 40 characters from its start:
+       "field 'Yvvvvvvvvvvvvvvvvvvvvvvvvv,Nv,Nr...'") */
+    assert_int_equal(
+        vmm_identify_term_selection(keep, &m, "Xu Yvvvvvvvvvvvvvvvvvvvvvvvvv,Nv,Nr", "t", NULL, &err), -1);
+    assert_non_null(
+        strstr(err.msg, "t: item 2: field 'Yvvvvvvvvvvvvvvvvvvvvvvvvv': not a term of the mavmm"));
 }
 
 static void test_cli_ranges_are_the_library_s(void **s)

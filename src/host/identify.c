@@ -477,9 +477,12 @@ int vmm_identify_term_selection(unsigned char keep[3][VMM_MAX_TERMS], const vmm_
         vmm_dof dof;
         if (!n) break;
         item++;
-        if (n >= sizeof name)
-            return vmm_err_set(err, "%s: item %zu: field '%.40s...': not a term of the %s (too long)", what, item,
-                               b, of);
+        if (n >= sizeof name) {
+            char qb[64];
+            vmm_quote(qb, sizeof qb, b, n); /* the item alone, cut at 40 characters */
+            return vmm_err_set(err, "%s: item %zu: field '%s': not a term of the %s (too long)", what, item,
+                               qb, of);
+        }
         memcpy(name, b, n);
         name[n] = '\0';
         if (vmm_model_find_term(model, name, &dof, &k) != VMM_OK)
