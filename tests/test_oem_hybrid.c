@@ -568,6 +568,13 @@ static void test_bad_input(void **state)
     assert_non_null(strstr(err.msg, "tie 'Yrdot=Nvdt': unknown name 'Nvdt'"));
     assert_int_equal(vmm_oem_parse_masses(&bits, "Yrdot=", &err), -1);
     assert_non_null(strstr(err.msg, "unknown name ''"));
+    /* blanks around '=' make it an item of its own: said so (it was "unknown name ''" alone) */
+    assert_int_equal(vmm_oem_parse_masses(&bits, "Yvdot,Yrdot = Nvdot", &err), -1);
+    assert_non_null(strstr(err.msg,
+                           "added-mass list: item 3 '=': unknown name '' before '=' (the tie is written "
+                           "Yrdot=Nvdot, without blanks)"));
+    assert_int_equal(vmm_oem_parse_masses(&bits, "Yrdot= Nvdot", &err), -1);
+    assert_non_null(strstr(err.msg, "item 1 'Yrdot=': unknown name '' after '='"));
     assert_int_equal(vmm_oem_parse_masses(&bits, "Yrdt=Nvdot", &err), -1);
     assert_non_null(strstr(err.msg, "unknown name 'Yrdt'"));
     assert_int_equal(vmm_oem_parse_masses(&bits, "Yvdot=Nrdot", &err), -1);

@@ -90,6 +90,7 @@ static size_t mass_index(const char *b, size_t n)
 int vmm_oem_parse_masses(unsigned *bits, const char *list, vmm_err *err)
 {
     const char *p = list ? list : "";
+    size_t item = 0;
     *bits = 0;
     for (;;) {
         const char *b, *eq;
@@ -103,6 +104,12 @@ int vmm_oem_parse_masses(unsigned *bits, const char *list, vmm_err *err)
         }
         eq = memchr(b, '=', n);
         n1 = eq ? (size_t)(eq - b) : n;
+        item++;
+        if (eq && (n1 == 0 || n1 + 1 == n)) /* "Yrdot = Nvdot" is three items: "=" names nothing */
+            return vmm_err_set(err,
+                               "added-mass list: item %zu '%.*s': unknown name '' %s '=' (the tie is "
+                               "written Yrdot=Nvdot, without blanks)",
+                               item, (int)(n < 40 ? n : 40), b, n1 == 0 ? "before" : "after");
         i = mass_index(b, n1);
         if (i == VMM_N_ADDED_MASS)
             return vmm_err_set(err,
