@@ -161,6 +161,30 @@ def test_non_finite_and_implausible_values_named(ship):
     assert m["Yv"] == -0.02
 
 
+def test_ship_rudder_inflow_checked_as_a_ship_file(root, tmp_path):
+    """A rudder_* field out of its range is refused where the ship is made, naming it, as a ship
+    file giving it is (it was accepted, and .write() wrote a file Ship.read() refused); a ship
+    whose rudder fields are the defaults is not checked, as a file that gives none."""
+    import vmm
+    d = vmm.Ship.read(os.path.join(root, "data", "kvlcc2.ship")).to_dict()
+    for k, v, msg in (("rudder_eps", -1.0, r"ship field 'rudder_eps': out of range \(rudder flow-speed ratio"),
+                      ("rudder_gamma_p", 1e300, r"field 'rudder_gamma_p': out of range .*1e\+300"),
+                      ("rudder_x_H", 5.0, r"field 'rudder_x_H': out of range"),
+                      ("rudder_a_H", 1.0, r"field 'rudder_a_H': out of range")):
+        with pytest.raises(vmm.UsageError, match=msg) as ei:
+            vmm.Ship(**dict(d, **{k: v}))
+        assert ei.value.field == k
+    with pytest.raises(vmm.UsageError, match=r"field 'rudder_x_H': x_r' \+ a_H x_H' = ") as ei:
+        vmm.Ship(**dict(d, x_r=0.5, rudder_eps=1.0))
+    assert ei.value.field == "rudder_x_H"
+    s = vmm.Ship(**dict(d, x_r=0.5))  # the defaults: usable without the rudder term
+    s.write(tmp_path / "s.ship")
+    assert vmm.Ship.read(tmp_path / "s.ship").to_dict() == s.to_dict()
+    s = vmm.Ship(**dict(d, rudder_gamma_p=0.5))
+    s.write(tmp_path / "g.ship")
+    assert vmm.Ship.read(tmp_path / "g.ship").to_dict() == s.to_dict()
+
+
 def test_run_data_outlives_its_run(root, tmp_path):
     """Run.read(p).data (the Run itself not kept) stays the file's values after the Run object is
     gone and its memory could be reused; run in a child: a dangling view used to crash."""

@@ -52,6 +52,7 @@ typedef struct { vmm_real delta, thrust, rev; ...; } vmm_controls;
 
 /* files */
 int vmm_ship_rudder_defaults(vmm_ship *ship);
+int vmm_ship_rudder_problem(char *buf, size_t size, const vmm_ship *ship, const char **field);
 int vmm_ship_read(vmm_ship *ship, const char *path, vmm_err *err);
 int vmm_ship_write(const vmm_ship *ship, const char *path, vmm_err *err);
 int vmm_params_read(vmm_model *model, const vmm_ship *ship, const char *path, vmm_err *err);

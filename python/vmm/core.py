@@ -140,6 +140,20 @@ class Ship:
                                  "lambda > 0; n_prop >= 0; tdf < 1; speed, rudder_rate >= 0; x_r != 0; with "
                                  "has_propeller: n_prop >= 1, D > 0, 0 <= w_p0 < 1)")
             _status(st, "ship")
+            self._rudder_check()
+
+    def _rudder_check(self) -> None:
+        """The rudder inflow (vmm_ship_rudder_check) when a rudder_* field differs from its default,
+        as a ship file that gives one is checked: what .write() writes, Ship.read() reads back."""
+        d = ffi.new("vmm_ship *")
+        lib.vmm_ship_rudder_defaults(d)
+        if all(getattr(self._c, k) == getattr(d, k) for k in SHIP_FIELDS if k.startswith("rudder_")
+               and k != "rudder_rate"):
+            return
+        buf, field = ffi.new("char[512]"), ffi.new("const char **")
+        if lib.vmm_ship_rudder_problem(buf, 512, self._c, field) != 0:
+            raise UsageError("ship %s" % ffi.string(buf).decode("utf-8", "replace"),
+                             field=ffi.string(field[0]).decode())
 
     @classmethod
     def read(cls, path: PathLike) -> "Ship":

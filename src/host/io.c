@@ -232,6 +232,22 @@ static const char *rudder_problem(char *buf, size_t size, const vmm_ship *ship, 
     return buf;
 }
 
+int vmm_ship_rudder_problem(char *buf, size_t size, const vmm_ship *ship, const char **field)
+{
+    const char *bad = NULL;
+    vmm_status rst;
+    if (!buf || !size) return -1;
+    buf[0] = '\0';
+    if (field) *field = NULL;
+    if (!ship) return -1;
+    rst = vmm_ship_rudder_check(ship, &bad);
+    if (rst == VMM_OK) return 0;
+    if (!bad) bad = "rudder_eps";
+    if (field) *field = bad;
+    rudder_problem(buf, size, ship, rst, bad);
+    return -1;
+}
+
 int vmm_ship_parse(vmm_ship *ship, const char *text, size_t len, const char *name, vmm_err *err)
 {
     lines it;
@@ -464,8 +480,7 @@ static const char *term_problem(char *buf, size_t size, vmm_status st, const vmm
                                 const vmm_ship *ship)
 {
     char cat[1024];
-    const char *bad = NULL;
-    vmm_status rst;
+    char why[400];
     if (st == VMM_EFORMAT)
         snprintf(buf, size,
                  "unknown term (a term is X, Y or N followed by the monomial's factors in the order "
@@ -478,11 +493,9 @@ static const char *term_problem(char *buf, size_t size, vmm_status st, const vmm
     else if (st == VMM_EINVAL && model && model->linear_eom)
         snprintf(buf, size, "the linear model (lvmm) takes no added terms");
     else if ((st == VMM_EINVAL || st == VMM_ENONFINITE || st == VMM_ESINGULAR) && ship &&
-             (rst = vmm_ship_rudder_check(ship, &bad)) != VMM_OK && bad) {
-        char why[400];
-        snprintf(buf, size, "cannot add it: the ship's rudder inflow: %s",
-                 rudder_problem(why, sizeof why, ship, rst, bad));
-    } else if (st == VMM_EINVAL || st == VMM_ENONFINITE)
+             vmm_ship_rudder_problem(why, sizeof why, ship, NULL))
+        snprintf(buf, size, "cannot add it: the ship's rudder inflow: %s", why);
+    else if (st == VMM_EINVAL || st == VMM_ENONFINITE)
         snprintf(buf, size,
                  "cannot add it: %s (a rudder term needs the ship's rudder inflow: rudder_eps "
                  "rudder_kappa rudder_eta rudder_gamma_p rudder_gamma_m rudder_l_R rudder_a_H rudder_x_H "

@@ -32,6 +32,11 @@ int vmm_ship_write(const vmm_ship *ship, const char *path, vmm_err *err);
  * eta 0.626, gamma_p 0.640, gamma_m 0.395, l_R' -0.710, a_H 0.312, x_H' -0.464. Other fields
  * untouched. 0, or -1 for a NULL ship. */
 int vmm_ship_rudder_defaults(vmm_ship *ship);
+/* Why vmm_ship_rudder_check refuses ship, as the ship files' messages say it ("field
+ * 'rudder_eps': out of range (...): -1", "field 'rudder_x_H': x_r' + a_H x_H' = ..."), into
+ * buf[size] (size > 0), *field (may be NULL) the field's name (static string). 0 and buf "" when
+ * the ship passes, -1 otherwise (and for a NULL ship or buf). */
+int vmm_ship_rudder_problem(char *buf, size_t size, const vmm_ship *ship, const char **field);
 int vmm_ship_parse(vmm_ship *ship, const char *text, size_t len, const char *name, vmm_err *err);
 /* Writes the ship in ship-file syntax (%.17g, a comment per value). */
 int vmm_ship_fprint(FILE *f, const vmm_ship *ship);
