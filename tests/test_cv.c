@@ -367,6 +367,76 @@ static void test_cv_failed_fold(void **state)
     free(out);
 }
 
+/* A held-out replay that fails (the model identified on two zigzags diverges when replaying a
+ * turning circle: u beyond 100 x the approach speed) was silent: the row's rmse nan without a
+ * reason and cv_position_rmse_median_m / _max_m over fewer runs than the "folds that
+ * succeeded" they are said to be over. Now its reason is on stderr, the closed-loop metrics of
+ * the run stay, and a comment says over how many runs the RMSE metrics are. The runs: the MMG
+ * rudder model simulated on the KVLCC2 (rev 10 1/s); the options of the output error's tie. */
+static void test_cv_replay_failure_said(void **state)
+{
+    static const char params[] = "model custom\nterms Xu Xuu Xthrust Xrudder\nterms Yv Nv Yr Nr Yrudder "
+                                 "Nrudder\nXu -0.02\nXuu -0.01\nYv -0.02\nNv -0.005\nYr 0.005\nNr -0.003\n"
+                                 "Nrudder -0.002\nXrudder -0.001\n";
+    static const char *const man[3] = {"zigzag:10/10", "zigzag:-20/20", "turning:35 --duration 100"};
+    static const char *const name[3] = {"z1", "z2", "t1"};
+    const char *dir = vmm_test_tmpdir();
+    char files[1024] = "", p[512], want[1024], *out = malloc(65536);
+    const char *row;
+    FILE *f;
+    size_t i;
+    (void)state;
+    assert_non_null(out);
+    if (skipped_in_float(out)) return;
+    snprintf(p, sizeof p, "%s/rudder.params", dir);
+    f = fopen(p, "w");
+    assert_non_null(f);
+    fputs(params, f);
+    fclose(f);
+    for (i = 0; i < 3; i++) {
+        char run[512];
+        snprintf(run, sizeof run, "%s/%s.csv", dir, name[i]);
+        assert_int_equal(
+            vmm_test_run(out, 65536,
+                         "%s simulate --ship data/kvlcc2.ship --params %s --manoeuvre %s --rev 10 "
+                         "--dt 0.1 --out %s",
+                         vmm_test_prog(), p, man[i], run),
+            0);
+        strcat(files, " ");
+        strcat(files, run);
+    }
+    assert_int_equal(
+        vmm_test_run(out, 65536,
+                     "%s cv --ship data/kvlcc2.ship --model custom --terms 'Xu Xuu Xthrust Xrudder Yv "
+                     "Nv Yr Nr Yrudder Nrudder' --output-error --oem-iterations 3 --oem-free-masses "
+                     "Nvdot=Yrdot,Nrdot --oem-run-weight equal --run-weight equal --oem-segment 20%s",
+                     vmm_test_prog(), files),
+        1); /* the fold without z2 fails (its filter diverges on t1) */
+    assert_true(line_value(out, "cv_folds_failed") == 1);
+    snprintf(want, sizeof want,
+             "vmm cv: %s/t1.csv: replay failed: %s/t1.csv (replayed from its first row): "
+             "simulation: the state diverged",
+             dir, dir);
+    assert_non_null(strstr(out, want));
+    snprintf(want, sizeof want, "\n  %s/t1.csv ", dir);
+    row = strstr(out, want);
+    assert_non_null(row);
+    assert_non_null(strstr(row, " nan   turn 35 "));
+    assert_non_null(strstr(out, "# the position RMSE metrics below are over the 1 of 2 held-out runs whose "
+                                "replay succeeded (1 failed: said on stderr)"));
+    /* the replay's metrics are not said "not reached": the replay failed */
+    snprintf(want, sizeof want, "vmm cv: %s/t1.csv: replayed:", dir);
+    assert_null(strstr(out, want));
+    /* the RMSE metrics are z1's alone */
+    snprintf(want, sizeof want, "\n  %s/z1.csv ", dir);
+    row = strstr(out, want);
+    assert_non_null(row);
+    assert_close(line_value(out, "cv_position_rmse_max_m"), strtod(row + strlen(want), NULL), 0, 6e-4);
+    assert_close(line_value(out, "cv_position_rmse_median_m"), line_value(out, "cv_position_rmse_max_m"), 0,
+                 0);
+    free(out);
+}
+
 /* --replay-start: smoothed replays the held-out run from its first state smoothed with the model
  * trained without it. Independent reference: the same chain by separate commands (vmm identify
  * on the other runs, vmm filter with the identification's later-pass settings, the run's first
@@ -676,6 +746,7 @@ int main(void)
         cmocka_unit_test(test_cv_zigzag_field),        cmocka_unit_test(test_cv_kvlcc2_names),
         cmocka_unit_test(test_cv_rudder_delay),        cmocka_unit_test(test_cv_replay_start),
         cmocka_unit_test(test_cv_failed_fold),         cmocka_unit_test(test_cv_refit_wake),
+        cmocka_unit_test(test_cv_replay_failure_said),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -47,7 +47,9 @@ const char vmm_help_cv[] =
     "    A fold whose identification fails (e.g. a filter that diverges) is a comment row\n"
     "    '# RUN failed: ERROR' (also on stderr) and the others go on; then cv_folds,\n"
     "    cv_folds_failed and the metrics over the folds that succeeded; exit status 1 when a\n"
-    "    fold failed (after all of them).\n"
+    "    fold failed (after all of them). A held-out replay that fails (a model that diverges\n"
+    "    on it) has rmse nan, its reason on stderr; the RMSE metrics are then over the other\n"
+    "    runs, said in a comment line above them.\n"
     "      identify options: --model --terms --add-terms --initial --passes --filter-model\n"
     "      --covariances --first --later --thrust-from-rev --xudot --drop-collinear --output-error\n"
     "      --oem-iterations --captive --captive-weight --captive-open-water --trim T\n"
@@ -273,7 +275,7 @@ static const char *cell(char *buf, double v)
 /* Why a cell says not_reached: on stderr, per run and per metric (zigzag: the run's kind, also
  * for a prediction that failed and left its metrics cleared) */
 static void note_unreached(const char *name, int zigzag, const vmm_metrics *meas, const vmm_metrics *closed,
-                           const vmm_metrics *rep)
+                           const vmm_metrics *rep, int replayed)
 {
     static const char *const what[3] = {"measured", "predicted", "replayed"};
     static const char *const where[3] = {"in the recorded run", "in the closed-loop prediction",
@@ -284,7 +286,7 @@ static void note_unreached(const char *name, int zigzag, const vmm_metrics *meas
     ms[0] = meas;
     ms[1] = closed;
     ms[2] = rep;
-    for (k = 0; k < 3; k++) {
+    for (k = 0; k < (replayed ? 3 : 2); k++) { /* a replay that failed: said as such */
         vmm_metrics m = *ms[k];
         m.is_zigzag = zigzag;
         snprintf(who, sizeof who, "vmm cv: %s: %s", name, what[k]);
@@ -325,6 +327,8 @@ static int predict_run(double *rmse, vmm_metrics *closed, vmm_metrics *replayed,
     rep_rc = vmm_replay_rmse(rmse, &tr, sys, run, path, NULL, NULL, err);
     for (j = 0; j < VMM_NX; j++)
         if (x_start && col[j] >= 0) run->data[col[j]] = saved[j];
+    /* its reason on stderr: the row's rmse is nan and the RMSE metrics leave the run out */
+    if (rep_rc) fprintf(stderr, "vmm cv: %s: replay failed: %s\n", path, err->msg);
     if (rep_rc == 0) {
         if (cm->zigzag)
             (void)vmm_zigzag_metrics_track(replayed, &tr, cm->t_exec, cm->rudder_deg, cm->trigger_deg, err);
@@ -424,7 +428,7 @@ int vmm_cmd_cv(int argc, char **argv)
     vmm_captive *cap = NULL;
     cv_man *cm = NULL;
     double *rm = NULL, os_max = 0, osr_max = 0, turn_max = 0;
-    size_t nos = 0, nosr = 0, nturn = 0, nrm = 0, nfailed = 0;
+    size_t nos = 0, nosr = 0, nturn = 0, nrm = 0, nfailed = 0, nrep_failed = 0;
 
     vmm_identify_opts_default(&o);
     {
@@ -651,6 +655,7 @@ int vmm_cmd_cv(int argc, char **argv)
                         reaction_k == 0, start_k == 1 ? VMM_STATE_AT(xs, r) : NULL, &err))
             goto fail;
         if (isfinite(rmse)) rm[nrm++] = rmse;
+        else nrep_failed++;
         if (cm[r].zigzag) {
             double e1 = fabs(closed.first_overshoot - meas.first_overshoot);
             double e2 = fabs(closed.second_overshoot - meas.second_overshoot);
@@ -669,7 +674,7 @@ int vmm_cmd_cv(int argc, char **argv)
                    cell(b[1], closed.first_overshoot), cell(b[2], meas.second_overshoot),
                    cell(b[3], closed.second_overshoot), cell(b[4], rep.first_overshoot),
                    cell(b[5], rep.second_overshoot), reaction_k == 0 ? cm[r].reaction : 0.0);
-            note_unreached(names[r], 1, &meas, &closed, &rep);
+            note_unreached(names[r], 1, &meas, &closed, &rep, isfinite(rmse));
         } else {
             double e1 = fabs(closed.advance - meas.advance),
                    e2 = fabs(closed.tactical_diameter - meas.tactical_diameter);
@@ -685,13 +690,17 @@ int vmm_cmd_cv(int argc, char **argv)
                    cm[r].rudder_deg, cell(b[0], meas.advance), cell(b[1], closed.advance),
                    cell(b[2], meas.tactical_diameter), cell(b[3], closed.tactical_diameter),
                    cell(b[4], rep.advance), cell(b[5], rep.tactical_diameter));
-            note_unreached(names[r], 0, &meas, &closed, &rep);
+            note_unreached(names[r], 0, &meas, &closed, &rep, isfinite(rmse));
         }
         fflush(stdout);
     }
     printf("cv_folds %zu\ncv_folds_failed %zu\n", nruns, nfailed);
     if (nfailed)
         printf("# the metrics below are over the %zu of %zu folds that succeeded\n", nruns - nfailed, nruns);
+    if (nrep_failed) /* the RMSE metrics are over fewer runs than the folds that succeeded */
+        printf("# the position RMSE metrics below are over the %zu of %zu held-out runs whose replay "
+               "succeeded (%zu failed: said on stderr)\n",
+               nrm, nrm + nrep_failed, nrep_failed);
     if (nrm) {
         double mx = 0;
         for (k = 0; k < nrm; k++) mx = fmax(mx, rm[k]);
