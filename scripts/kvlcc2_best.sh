@@ -26,31 +26,32 @@ BASE="--covariances kvlcc2 --thrust-from-rev"
 # the prediction conditions of make kvlcc2 (KVLCC2_PREDICT of mk/kvlcc2.mk)
 PRED=${VMM_KVLCC2_PREDICT:---speed 1.18 --rev 10.3 --rudder-rate 16 --integrator cvode}
 XFRD="$XF Nvdeltadelta Nrdeltadelta Nrrdelta Nvrdelta Ndeltadeltadelta"
-# the recommended procedure (docs/kvlcc2-study.md): cross-flow MAVMM with the rudder-inflow
-# coupling N_rdeltadelta (Y_rdeltadelta tied: the rudder's yaw-rate-induced drift at large
-# rudder angles), the even-degree (port/starboard asymmetric) terms Yrr Nrr Yvv Nvv of a
-# single-screw ship and the cubic yaw-rate terms Yrrr Nrrr, hybrid with the captive tests at
-# weight 10, rudder_delay 0 (the cross-validated scan over 0..0.8 s and the regression's R^2
-# both choose 0: scripts/kvlcc2_lag.sh, "Rudder lag and the tank's reversal"), then the hybrid
-# output error over 20 s segments: the captive rows (W 10) stay in its objective and hold the
-# static terms, no coefficient prior (weight 0, chosen by cross-validation over 0, 0.1, 1, 10),
-# N_rdot estimated with the coefficients, the heading residuals weighted 5 times their sigma's
-# (--oem-psi-weight 5: the overshoots are a heading quantity) and the captive rows at weight 40
-# in the output error's objective (--oem-captive-weight 40; the regression keeps 10): the
-# heading pulls N_vv negative, the captive rows positive, the two together leave it within the
-# captive drift tests' |N_vv| < 1e-4. Candidate xf_rrr_oc40 ("The neighbours of xf_rrr"): of
-# the candidates it meets the most targets, held-out Z_35_05 within 8 m, the captive one and
-# the output error better than its own regression on every cross-validated measure; its
-# overshoot error (2.21 deg) ties with xf_rrr_oc50's (2.20: overshoot errors within 0.05 deg
-# are a tie, below the scatter of these measures), and the tie goes to the median RMSE (5.62
-# against 6.17 m; N_vv +0.05e-3, where weight 50 puts it at +0.09e-3, next to the bound, and
-# 60 past it). The regression alone gives Yrrr Nrrr the opposite signs (-3.5e-3, +0.84e-3).
-# The AVMM holds 24 Y/N monomials and a model at most 24, so the even terms make it a custom
-# model: the earlier best's terms in the AVMM's order (bit for bit the same model without the
-# even terms), filtered with itself.
-BEST_NAME=xf_rrr_oc40
+# the recommended procedure (docs/kvlcc2-study.md, "Why best = ts_r_psi35_oc140"): cross-flow
+# MAVMM with the rudder-inflow coupling N_rdeltadelta (Y_rdeltadelta tied: the rudder's
+# yaw-rate-induced drift at large rudder angles), the even-degree (port/starboard asymmetric)
+# terms Yrr Nrr Yvv Nvv of a single-screw ship, the cubic yaw-rate terms Yrrr Nrrr and the
+# thrust-loaded yaw damping Nthrustr (N_thrustr T' r': the slipstream's part of the yaw damping,
+# which grows as the ship slows at constant rev; with it the held-out Z_35_05 reaches 4.30 deg/s
+# at the second reversal, measured 4.29, where every model without it stayed at 3.78-3.96),
+# hybrid with the captive tests at weight 10, rudder_delay 0 (scripts/kvlcc2_lag.sh, "Rudder lag
+# and the tank's reversal"), then the hybrid output error over 20 s segments: no coefficient
+# prior (weight 0), N_rdot estimated with the coefficients, the heading residuals weighted 35
+# times their sigma's (--oem-psi-weight 35: the overshoots are a heading quantity; with N_thrustr
+# the heading weight improves the held-out tracks too) and the captive rows at weight 140 in the
+# output error's objective (--oem-captive-weight 140; the regression keeps 10): the heading pulls
+# N_vv negative and N_rr towards 0, the captive rows pull N_vv positive and N_rr negative. Chosen
+# by the study's ranking (every target met, then the smallest held-out overshoot error, errors
+# within 0.05 deg a tie decided by the median RMSE; set aside: N_rr >= 0, |N_vv| >= 1e-4, a mass
+# of the wrong sign, a sign change) over a grid of heading weights 5..40 and captive weights
+# 40..160: each held-out overshoot within 1.5 deg (max 1.08), held-out Z_35_05 2.78 m, captive
+# Y' N' 0.040 / 0.055, the output error converged without a sign change and better than its own
+# regression on every cross-validated measure; N_vv +0.09e-3 is near the captive bound (captive
+# weight 160: +0.12e-3, outside). The choice among some 280 candidates on the same 13 folds is
+# optimistic. The AVMM holds 24 Y/N monomials and a model at most 24, so the even terms make it a
+# custom model: the earlier bests' terms in the AVMM's order, filtered with itself.
+BEST_NAME=ts_r_psi35_oc140
 EVB="Xu Xuu Xvv Xrr Xvr Xdeltadelta Xthrust Yv Nv Yr Nr Yvvv Nvvv Yur Nur Ndelta Nvvdelta Nrdeltadelta Nthrustdelta Ythrust Nthrust Yu Nu"
-BEST="$BASE --model custom --filter-model custom --terms \"$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr\" $HYB --captive-weight 10 --output-error --oem-prior-weight 0 --oem-segment 20 --oem-free-masses Nrdot --oem-psi-weight 5 --oem-captive-weight 40"
+BEST="$BASE --model custom --filter-model custom --terms \"$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr\" $HYB --captive-weight 10 --output-error --oem-prior-weight 0 --oem-segment 20 --oem-free-masses Nrdot --oem-psi-weight 35 --oem-captive-weight 140"
 
 cap() { # NAME SHIP PARAMS
     $VMM captive --ship "$2" --params "$3" "$CAP" --open-water "$OW" --no-table |
@@ -76,6 +77,7 @@ rdr_w10_hoem|$BASE --model avmm --terms "$XF Nrdeltadelta" $HYB --captive-weight
 ev_ynrr_ynvv|$BASE --model custom --filter-model custom --terms "$EVB Yrr Nrr Yvv Nvv" $HYB --captive-weight 10 --output-error --oem-prior-weight 0 --oem-segment 20 --oem-free-masses Nrdot
 ev_ynrr_ynvv_psi5_oc30|$BASE --model custom --filter-model custom --terms "$EVB Yrr Nrr Yvv Nvv" $HYB --captive-weight 10 --output-error --oem-prior-weight 0 --oem-segment 20 --oem-free-masses Nrdot --oem-psi-weight 5 --oem-captive-weight 30
 xf_rrr|$BASE --model custom --filter-model custom --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr" $HYB --captive-weight 10 --output-error --oem-prior-weight 0 --oem-segment 20 --oem-free-masses Nrdot --oem-psi-weight 5 --oem-captive-weight 30
+xf_rrr_oc40|$BASE --model custom --filter-model custom --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr" $HYB --captive-weight 10 --output-error --oem-prior-weight 0 --oem-segment 20 --oem-free-masses Nrdot --oem-psi-weight 5 --oem-captive-weight 40
 LIST
 if ! wait $best_pid; then
     echo "make kvlcc2: the identification of best.params failed:" >&2

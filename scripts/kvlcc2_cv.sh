@@ -306,6 +306,63 @@ ts_r_oc20|$EV --oem-psi-weight 5 --oem-captive-weight 20 --terms "$EVB Yrr Nrr Y
 ts_r_oc60|$EV --oem-psi-weight 5 --oem-captive-weight 60 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr"
 ts_r_s30|$EV --oem-psi-weight 5 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr" --oem-segment 30
 ts_r_rw1|$EV --oem-psi-weight 5 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr" --oem-r-weight 1
+ts_r_st31|$EV --oem-psi-weight 5 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr" --oem-stability-min -3.1e-5
+ts_r_st25|$EV --oem-psi-weight 5 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr" --oem-stability-min -2.5e-5
+ts_r_m4|$EV --oem-psi-weight 5 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr" --oem-free-masses Yvdot,Yrdot,Nvdot,Nrdot
+ts_r_m3|$EV --oem-psi-weight 5 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr" --oem-free-masses Yvdot,Yrdot,Nrdot
+ts_r_m2|$EV --oem-psi-weight 5 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr" --oem-free-masses Yvdot,Nrdot
+ts_r_m4s|$EV --oem-psi-weight 5 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr" --oem-free-masses Yvdot,Yrdot=Nvdot,Nrdot
+ts_r_m3_s30|$EV --oem-psi-weight 5 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr" --oem-free-masses Yvdot,Yrdot,Nrdot --oem-segment 30
+ts_r_m3_s25|$EV --oem-psi-weight 5 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr" --oem-free-masses Yvdot,Yrdot,Nrdot --oem-segment 25
+ts_r_m3_psi7|$EV --oem-psi-weight 7 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr" --oem-free-masses Yvdot,Yrdot,Nrdot
+ts_r_m3_oc60|$EV --oem-psi-weight 5 --oem-captive-weight 60 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr" --oem-free-masses Yvdot,Yrdot,Nrdot
+ts_r_m3_yv|$EV --oem-psi-weight 5 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Ythrustv Nthrustr" --oem-free-masses Yvdot,Yrdot,Nrdot
+ts_r_m3_psi10|$EV --oem-psi-weight 10 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr" --oem-free-masses Yvdot,Yrdot,Nrdot
+ts_r_m3_psi7_s25|$EV --oem-psi-weight 7 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr" --oem-free-masses Yvdot,Yrdot,Nrdot --oem-segment 25
+ts_r_m3_psi10_s25|$EV --oem-psi-weight 10 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr" --oem-free-masses Yvdot,Yrdot,Nrdot --oem-segment 25
+ts_r_m3_psi7_oc60|$EV --oem-psi-weight 7 --oem-captive-weight 60 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr" --oem-free-masses Yvdot,Yrdot,Nrdot
+ts_r_m3_psi15|$EV --oem-psi-weight 15 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr" --oem-free-masses Yvdot,Yrdot,Nrdot
+ts_r_m3_psi20|$EV --oem-psi-weight 20 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr" --oem-free-masses Yvdot,Yrdot,Nrdot
+ts_r_m3_psi30|$EV --oem-psi-weight 30 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr" --oem-free-masses Yvdot,Yrdot,Nrdot
+ts_r_m3_psi10_oc30|$EV --oem-psi-weight 10 --oem-captive-weight 30 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr" --oem-free-masses Yvdot,Yrdot,Nrdot
+ts_r_m3_psi12|$EV --oem-psi-weight 12 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr" --oem-free-masses Yvdot,Yrdot,Nrdot
+ts_r_m3_psi15_oc30|$EV --oem-psi-weight 15 --oem-captive-weight 30 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr" --oem-free-masses Yvdot,Yrdot,Nrdot
+ts_r_m3_psi15_oc50|$EV --oem-psi-weight 15 --oem-captive-weight 50 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr" --oem-free-masses Yvdot,Yrdot,Nrdot
+ts_r_m3_psi10_oc20|$EV --oem-psi-weight 10 --oem-captive-weight 20 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr" --oem-free-masses Yvdot,Yrdot,Nrdot
+ts_r_psi15|$EV --oem-psi-weight 15 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr"
+ts_r_m4s_psi15|$EV --oem-psi-weight 15 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr" --oem-free-masses Yvdot,Yrdot=Nvdot,Nrdot
+ts_r_m2_psi15|$EV --oem-psi-weight 15 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr" --oem-free-masses Yvdot,Nrdot
+ts_r_m4_psi15|$EV --oem-psi-weight 15 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr" --oem-free-masses Yvdot,Yrdot,Nvdot,Nrdot
+xf_rrr_m3_psi15|$EV --oem-psi-weight 15 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr" --oem-free-masses Yvdot,Yrdot,Nrdot
+ts_r_m3_nvv0_psi10|$EV --oem-psi-weight 10 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Yrrr Nrrr Nthrustr" --oem-free-masses Yvdot,Yrdot,Nrdot
+ts_r_m3_nvv0_psi12|$EV --oem-psi-weight 12 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Yrrr Nrrr Nthrustr" --oem-free-masses Yvdot,Yrdot,Nrdot
+ts_r_m3_nvv0_psi15|$EV --oem-psi-weight 15 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Yrrr Nrrr Nthrustr" --oem-free-masses Yvdot,Yrdot,Nrdot
+ts_r_m3_nvv0_psi20|$EV --oem-psi-weight 20 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Yrrr Nrrr Nthrustr" --oem-free-masses Yvdot,Yrdot,Nrdot
+ts_r_nvv0_reg|$EVR --terms "$EVB Yrr Nrr Yvv Yrrr Nrrr Nthrustr"
+ts_r_psi10|$EV --oem-psi-weight 10 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr"
+ts_r_psi20|$EV --oem-psi-weight 20 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr"
+ts_r_psi30|$EV --oem-psi-weight 30 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr"
+ts_r_nvv0_psi15|$EV --oem-psi-weight 15 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Yrrr Nrrr Nthrustr"
+ts_r_nvv0_psi20|$EV --oem-psi-weight 20 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Yrrr Nrrr Nthrustr"
+ts_r_psi15_oc60|$EV --oem-psi-weight 15 --oem-captive-weight 60 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr"
+ts_r_psi40|$EV --oem-psi-weight 40 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr"
+ts_r_psi30_oc60|$EV --oem-psi-weight 30 --oem-captive-weight 60 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr"
+ts_r_psi30_oc80|$EV --oem-psi-weight 30 --oem-captive-weight 80 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr"
+ts_r_nvv0_psi30|$EV --oem-psi-weight 30 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Yrrr Nrrr Nthrustr"
+ts_r_nvv0_psi30_oc60|$EV --oem-psi-weight 30 --oem-captive-weight 60 --terms "$EVB Yrr Nrr Yvv Yrrr Nrrr Nthrustr"
+ts_r_nvv0_psi40|$EV --oem-psi-weight 40 --oem-captive-weight 40 --terms "$EVB Yrr Nrr Yvv Yrrr Nrrr Nthrustr"
+ts_r_psi30_oc70|$EV --oem-psi-weight 30 --oem-captive-weight 70 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr"
+ts_r_psi30_oc100|$EV --oem-psi-weight 30 --oem-captive-weight 100 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr"
+ts_r_psi30_oc120|$EV --oem-psi-weight 30 --oem-captive-weight 120 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr"
+ts_r_psi20_oc80|$EV --oem-psi-weight 20 --oem-captive-weight 80 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr"
+ts_r_psi40_oc80|$EV --oem-psi-weight 40 --oem-captive-weight 80 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr"
+ts_r_psi30_oc140|$EV --oem-psi-weight 30 --oem-captive-weight 140 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr"
+ts_r_psi30_oc160|$EV --oem-psi-weight 30 --oem-captive-weight 160 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr"
+ts_r_psi25_oc120|$EV --oem-psi-weight 25 --oem-captive-weight 120 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr"
+ts_r_psi35_oc120|$EV --oem-psi-weight 35 --oem-captive-weight 120 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr"
+ts_r_psi40_oc120|$EV --oem-psi-weight 40 --oem-captive-weight 120 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr"
+ts_r_psi35_oc100|$EV --oem-psi-weight 35 --oem-captive-weight 100 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr"
+ts_r_psi35_oc140|$EV --oem-psi-weight 35 --oem-captive-weight 140 --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr"
 ts_r_reg|$EVR --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr"
 ts_rv_reg|$EVR --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Nthrustr Nthrustv"
 ts_yn_reg|$EVR --terms "$EVB Yrr Nrr Yvv Nvv Yrrr Nrrr Ythrustr Nthrustr Ythrustv Nthrustv"

@@ -528,6 +528,81 @@ static void test_best_procedure(void **state)
     free(buf);
 }
 
+/* The value after "NAME " at the start of a line of out, or NAN. */
+static double out_value(const char *out, const char *name)
+{
+    const size_t n = strlen(name);
+    const char *p = out;
+    while ((p = strstr(p, name)) != NULL) {
+        if ((p == out || p[-1] == '\n') && p[n] == ' ') return strtod(p + n + 1, NULL);
+        p += n;
+    }
+    return NAN;
+}
+
+/* The acceptance of the recommended procedure, against the measured HSVA zigzags: leave one run
+ * out over the 13 (vmm cv, make kvlcc2's procedure of scripts/kvlcc2_best.sh, the measured
+ * reaction), every held-out first and second overshoot within 1.5 deg of the measured one, the
+ * held-out Z_35_05 within 8 m, and the output error no worse than the same procedure's
+ * regression alone (the procedure up to --output-error) on the overshoot error, the median
+ * position RMSE and Z_35_05. Plain suite only (VMM_TEST_SAN: the 13 output errors' time). */
+static void test_best_procedure_cv(void **state)
+{
+    const char *dir = vmm_test_kvlcc2_dir();
+    char *buf, *reg;
+    double os, med, z35, os_r, med_r, z35_r;
+    int rc;
+    (void)state;
+    NEED_DATA(dir);
+    NEED_DOUBLE();
+    if (VMM_TEST_SAN) {
+        print_message("skipped under the sanitizers: 13 output errors take minutes there\n");
+        skip();
+    }
+    assert_non_null(job1);
+    buf = malloc(65536);
+    reg = malloc(65536);
+    assert_non_null(buf);
+    assert_non_null(reg);
+    for (rc = 0; rc < 2; rc++) {
+        /* rc 0: the procedure; 1: its regression alone (BEST up to --output-error) */
+        int r = vmm_test_run(
+            rc ? reg : buf, 65536,
+            "K='%s' VMM='%s' D='%s' CAP=data/kvlcc2/captive/captive.csv "
+            "OW=data/kvlcc2/captive/open_water_characteristics_captive.csv sh -c '"
+            "for f in $D/HSVA_CPMC_KVLCC2_Z_*.dat; do r=${f##*KVLCC2_}; "
+            "$VMM convert --from hsva $f --out $K/${r%%.dat}.csv >/dev/null 2>&1 || exit 4; done; "
+            "eval \"$(sed -n \"/^MAVMM=/p;/^XF=/p;/^HYB=/p;/^BASE=/p;/^EVB=/p;/^BEST=/p\" "
+            "scripts/kvlcc2_best.sh)\"; %s"
+            "eval \"$VMM cv --ship $K/kvlcc2.ship $BEST $(ls $K/Z_*.csv | tr \"\\n\" \" \") "
+            "--out $K/cv_best.params\" 2>/dev/null'",
+            job1_dir, vmm_test_prog(), dir, rc ? "BEST=${BEST%% --output-error*}; " : "");
+        assert_int_equal(r, 0);
+    }
+    os = out_value(buf, "cv_overshoot_max_error_deg");
+    med = out_value(buf, "cv_position_rmse_median_m");
+    os_r = out_value(reg, "cv_overshoot_max_error_deg");
+    med_r = out_value(reg, "cv_position_rmse_median_m");
+    {
+        const char *a = strstr(buf, "Z_35_05.csv "), *b = strstr(reg, "Z_35_05.csv ");
+        assert_non_null(a);
+        assert_non_null(b);
+        z35 = strtod(a + 12, NULL);
+        z35_r = strtod(b + 12, NULL);
+    }
+    print_message("held out: overshoot error %.3f deg (regression %.3f), median RMSE %.3f m (%.3f), "
+                  "Z_35_05 %.3f m (%.3f)\n", os, os_r, med, med_r, z35, z35_r);
+    assert_true(out_value(buf, "cv_folds_failed") == 0);
+    assert_true(out_value(buf, "cv_folds") == 13);
+    assert_true(os <= 1.5);
+    assert_true(z35 <= 8.0);
+    assert_true(os <= os_r);
+    assert_true(med <= med_r);
+    assert_true(z35 <= z35_r);
+    free(buf);
+    free(reg);
+}
+
 static void test_job_absent_data(void **state)
 {
     vmm_kvlcc2_opts o;
@@ -563,6 +638,7 @@ int main(void)
         cmocka_unit_test(test_job),
         cmocka_unit_test(test_deterministic),
         cmocka_unit_test(test_best_procedure),
+        cmocka_unit_test(test_best_procedure_cv),
     };
     return cmocka_run_group_tests(tests, NULL, teardown);
 }
