@@ -45,8 +45,8 @@ XFRD="$XF Nvdeltadelta Nrdeltadelta Nrrdelta Nvrdelta Ndeltadeltadelta"
 # of the wrong sign, a sign change) over a grid of heading weights 5..40 and captive weights
 # 40..160: each held-out overshoot within 1.5 deg (max 1.08), held-out Z_35_05 2.78 m, captive
 # Y' N' 0.040 / 0.055, the output error converged without a sign change and better than its own
-# regression on every cross-validated measure; N_vv +0.09e-3 is near the captive bound (captive
-# weight 160: +0.12e-3, outside). The choice among some 280 candidates on the same 13 folds is
+# regression on every cross-validated measure; N_vv +0.09e-3 is near the captive bound (at
+# heading weight 30 the captive weight 140 gives +0.11e-3, outside; 160 at 35 is not measured). The choice among some 280 candidates on the same 13 folds is
 # optimistic. The AVMM holds 24 Y/N monomials and a model at most 24, so the even terms make it a
 # custom model: the earlier bests' terms in the AVMM's order, filtered with itself.
 BEST_NAME=ts_r_psi35_oc140
@@ -60,11 +60,17 @@ cap() { # NAME SHIP PARAMS
 mkdir -p "$K/candidates"
 # the recommended model in the background (its output error takes most of the time), the
 # candidates meanwhile
-eval "$VMM identify --ship $SHIP $BEST $RUNS --out $K/best.params" > "$K/best.log" 2>&1 &
+# (stdout and stderr to separate files, joined after: the report's stdout is block-buffered into a
+# file, and a warning on stderr would otherwise land inside one of its lines)
+idlog_eval() { # LOG CMDLINE
+    eval "$2" > "$1.out" 2> "$1.err" && rc=0 || rc=$?
+    cat "$1.out" "$1.err" > "$1"; rm -f "$1.out" "$1.err"; return $rc
+}
+idlog_eval "$K/best.log" "$VMM identify --ship $SHIP $BEST $RUNS --out $K/best.params" &
 best_pid=$!
 # other candidate procedures of the study, for the spread of the extrapolated circles
 while IFS='|' read -r name opts; do
-    eval "$VMM identify --ship $SHIP $opts $RUNS --out $K/candidates/$name.params" > "$K/candidates/$name.log" 2>&1 ||
+    idlog_eval "$K/candidates/$name.log" "$VMM identify --ship $SHIP $opts $RUNS --out $K/candidates/$name.params" ||
         echo "  ($name: identification failed, see $K/candidates/$name.log)"
 done <<LIST
 hybrid_w100|$BASE $HYB --captive-weight 100
