@@ -330,11 +330,7 @@ static void test_pipeline_noise_free(void **state)
                                        res->data, res->nruns, 0, 0, NULL, 0, &ex, &err))
                 fail_msg("%s", err.msg);
             assert_int_equal(vmm_model_init(&tmpl, VMM_MAVMM, &ship), VMM_OK);
-            tmpl.Xudot = init.Xudot;
-            tmpl.Yvdot = init.Yvdot;
-            tmpl.Yrdot = init.Yrdot;
-            tmpl.Nvdot = init.Nvdot;
-            tmpl.Nrdot = init.Nrdot;
+            vmm_model_copy_added_masses(&tmpl, &init);
             assert_int_equal(vmm_identify_structural_reduce(&tmpl, NULL, 0), 0);
             assert_int_equal(vmm_system_init(sys, &ship, &tmpl, VMM_THRUST_GIVEN), VMM_OK);
             assert_int_equal(vmm_invdyn_reg_init(id, sys), VMM_OK);

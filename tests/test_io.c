@@ -963,6 +963,19 @@ static void test_list_next_items_and_separators(void **state)
         assert_int_equal(m.nX, 1);
         assert_int_equal(m.nYN, 2);
     }
+    {
+        /* the copying form: the name with its NUL when it fits (length < size), "" otherwise */
+        char nm[5] = "junk";
+        p = " Nvvv,Xvvvv\tY";
+        assert_int_equal(vmm_list_next_name(nm, sizeof nm, &p, &b), 4);
+        assert_string_equal(nm, "Nvvv");
+        assert_int_equal(vmm_list_next_name(nm, sizeof nm, &p, &b), 5); /* 5 characters: too long */
+        assert_string_equal(nm, "");
+        assert_memory_equal(b, "Xvvvv", 5);
+        assert_int_equal(vmm_list_next_name(nm, sizeof nm, &p, &b), 1);
+        assert_string_equal(nm, "Y");
+        assert_int_equal(vmm_list_next_name(nm, sizeof nm, &p, &b), 0);
+    }
 }
 
 static void test_params_custom(void **state)

@@ -305,11 +305,7 @@ static void custom_like(vmm_model *c, const vmm_model *kind_model, const vmm_shi
                             vmm_model_coef_c(kind_model, (vmm_dof)d)[k]);
             vmm_model_coef(c, (vmm_dof)d)[k] = vmm_model_coef_c(kind_model, (vmm_dof)d)[k];
         }
-    c->Xudot = kind_model->Xudot;
-    c->Yvdot = kind_model->Yvdot;
-    c->Yrdot = kind_model->Yrdot;
-    c->Nvdot = kind_model->Nvdot;
-    c->Nrdot = kind_model->Nrdot;
+    vmm_model_copy_added_masses(c, kind_model);
 }
 
 /* f and df/dx of a custom model with exactly a kind's terms are bit-identical to the kind's

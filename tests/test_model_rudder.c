@@ -539,11 +539,7 @@ static void test_rudder_recovery(void **state)
                                            "Yr", "Nr",  "Yu",  "Nu",  "Yur", "Nur"};
         size_t k;
         for (k = 0; k < sizeof copy / sizeof copy[0]; k++) set_coef(&t, copy[k], coef(&truth, copy[k]));
-        t.Xudot = truth.Xudot;
-        t.Yvdot = truth.Yvdot;
-        t.Yrdot = truth.Yrdot;
-        t.Nvdot = truth.Nvdot;
-        t.Nrdot = truth.Nrdot;
+        vmm_model_copy_added_masses(&t, &truth);
     }
     set_coef(&t, "Nrudder", TN);
     set_coef(&t, "Xrudder", TX);

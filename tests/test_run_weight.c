@@ -133,11 +133,7 @@ static void test_weighted_normal_equations(void **state)
         fail_msg("%s", err.msg);
     /* the reference: the template as the regression builds it, the rows of the core */
     assert_int_equal(vmm_model_init(&tmpl, VMM_MAVMM, &ship), VMM_OK);
-    tmpl.Xudot = init.Xudot;
-    tmpl.Yvdot = init.Yvdot;
-    tmpl.Yrdot = init.Yrdot;
-    tmpl.Nvdot = init.Nvdot;
-    tmpl.Nrdot = init.Nrdot;
+    vmm_model_copy_added_masses(&tmpl, &init);
     assert_int_equal(vmm_identify_structural_reduce(&tmpl, NULL, 0), 0);
     assert_int_equal(vmm_system_init(sys, &ship, &tmpl, VMM_THRUST_GIVEN), VMM_OK);
     assert_int_equal(vmm_invdyn_reg_init(id, sys), VMM_OK);

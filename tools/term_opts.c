@@ -23,13 +23,11 @@ static int check_selection(const vmm_model *target, const vmm_identify_opts *o, 
     for (p = o->add_terms, item = 0; p;) {
         char name[VMM_NAME_MAX];
         const char *b;
-        const size_t n = vmm_list_next(&p, &b);
+        const size_t n = vmm_list_next_name(name, sizeof name, &p, &b);
         vmm_dof dof;
         if (!n) break;
         item++;
         if (n < sizeof name) {
-            memcpy(name, b, n);
-            name[n] = '\0';
             if (vmm_model_find_term(target, name, &dof, &k) == VMM_OK &&
                 vmm_model_flags_c(target, dof)[k] == VMM_TERM_FREE && !keep[dof][k])
                 return vmm_err_set(
@@ -57,14 +55,12 @@ static int check_not_present(const vmm_ship *ship, const vmm_identify_opts *o, v
     for (;;) {
         char name[VMM_NAME_MAX + 1];
         const char *b;
-        const size_t n = vmm_list_next(&p, &b);
+        const size_t n = vmm_list_next_name(name, sizeof name, &p, &b);
         size_t k;
         vmm_dof dof;
         if (!n) break;
         item++;
         if (n < sizeof name) {
-            memcpy(name, b, n);
-            name[n] = '\0';
             if (vmm_model_find_term(&base, name, &dof, &k) == VMM_OK) {
                 const unsigned char f = vmm_model_flags_c(&base, dof)[k];
                 return vmm_err_set(err,

@@ -191,6 +191,17 @@ vmm_status vmm_model_set_ties(vmm_model *model, int on);
 const char *vmm_added_mass_name(size_t i);
 /* *p = address of the added mass named name in model (VMM_ENOTFOUND if no such name). */
 vmm_status vmm_model_added_mass(vmm_real **p, vmm_model *model, const char *name);
+/* Copies the five added masses of src onto dst (a regression or filter template built by
+ * vmm_model_init, which sets none); nothing else. dst and src may be the same model. Inline:
+ * the core itself does not use it and pays no size for it. */
+static inline void vmm_model_copy_added_masses(vmm_model *dst, const vmm_model *src)
+{
+    dst->Xudot = src->Xudot;
+    dst->Yvdot = src->Yvdot;
+    dst->Yrdot = src->Yrdot;
+    dst->Nvdot = src->Nvdot;
+    dst->Nrdot = src->Nrdot;
+}
 
 /* Value of a monomial at primed (u, v, r, delta, T) and its partial derivatives
  * d[0..4] with respect to u', v', r', delta, T'. d may be NULL. The rudder pseudo-monomial has

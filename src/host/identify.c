@@ -473,7 +473,7 @@ int vmm_identify_term_selection(unsigned char keep[3][VMM_MAX_TERMS], const vmm_
     for (;;) {
         char name[VMM_NAME_MAX];
         const char *b;
-        const size_t n = vmm_list_next(&p, &b);
+        const size_t n = vmm_list_next_name(name, sizeof name, &p, &b);
         vmm_dof dof;
         if (!n) break;
         item++;
@@ -483,8 +483,6 @@ int vmm_identify_term_selection(unsigned char keep[3][VMM_MAX_TERMS], const vmm_
             return vmm_err_set(err, "%s: item %zu: field '%s': not a term of the %s (too long)", what, item,
                                qb, of);
         }
-        memcpy(name, b, n);
-        name[n] = '\0';
         if (vmm_model_find_term(model, name, &dof, &k) != VMM_OK)
             return vmm_err_set(err,
                                "%s: item %zu: field '%s': not a term of the %s (--add-terms adds catalogue "
@@ -922,11 +920,7 @@ static int regress_impl(vmm_model *model, vmm_lsq_result *reg, double *r2, size_
         st = vmm_model_init(&tmpl, kind, ship);
         if (st != VMM_OK) return vmm_err_set(err, "model init: %s", vmm_status_str(st));
     }
-    tmpl.Xudot = am_model->Xudot;
-    tmpl.Yvdot = am_model->Yvdot;
-    tmpl.Yrdot = am_model->Yrdot;
-    tmpl.Nvdot = am_model->Nvdot;
-    tmpl.Nrdot = am_model->Nrdot;
+    vmm_model_copy_added_masses(&tmpl, am_model);
     if (ex && ex->free_terms && select_terms(&tmpl, ex->free_terms, err))
         return -1; /* the selection first: the structural reduction sees only the chosen terms */
     if (structural_reduce_memo(&tmpl, dropped, sizeof dropped, ws->memo))
@@ -1497,11 +1491,7 @@ int vmm_identify(vmm_identify_result *res, const vmm_ship *ship, const vmm_run *
             vmm_model fk;
             ws.share = NULL;
             if (vmm_model_init(&fk, o->filter_kind, ship) == VMM_OK) {
-                fk.Xudot = init.Xudot;
-                fk.Yvdot = init.Yvdot;
-                fk.Yrdot = init.Yrdot;
-                fk.Nvdot = init.Nvdot;
-                fk.Nrdot = init.Nrdot;
+                vmm_model_copy_added_masses(&fk, &init);
                 if (vmm_system_init(share_sys, ship, &fk, o->thrust_source) == VMM_OK) ws.share = share_sys;
             }
             ws.share_filled = 0;

@@ -543,6 +543,18 @@ size_t vmm_list_next(const char **p, const char **item)
     return n;
 }
 
+size_t vmm_list_next_name(char *name, size_t size, const char **p, const char **item)
+{
+    const size_t n = vmm_list_next(p, item);
+    if (size == 0) return n;
+    if (n < size) {
+        memcpy(name, *item, n);
+        name[n] = '\0';
+    } else
+        name[0] = '\0';
+    return n;
+}
+
 int vmm_model_add_term_list(vmm_model *model, const vmm_ship *ship, const char *list, const char *what,
                             vmm_err *err)
 {
@@ -554,8 +566,8 @@ int vmm_model_add_term_list(vmm_model *model, const vmm_ship *ship, const char *
     memset(named, 0, sizeof named);
     for (;;) {
         const char *b;
-        const size_t n = vmm_list_next(&p, &b);
         char nm[VMM_NAME_MAX + 1];
+        const size_t n = vmm_list_next_name(nm, sizeof nm, &p, &b);
         if (!n) break;
         pos++;
         snprintf(prefix, sizeof prefix, "%s: item %zu", what ? what : "terms", pos);
@@ -565,8 +577,6 @@ int vmm_model_add_term_list(vmm_model *model, const vmm_ship *ship, const char *
             return vmm_err_set(err, "%s: field '%s': %s", prefix, qb,
                                term_problem(why, sizeof why, VMM_EFORMAT, model, NULL));
         }
-        memcpy(nm, b, n);
-        nm[n] = '\0';
         if (add_named_term(model, ship, nm, named, pos, "as item", prefix, err)) return -1;
     }
     if (pos == 0) return vmm_err_set(err, "%s: no term named", what ? what : "terms");

@@ -13,11 +13,7 @@ int vmm_partial_setup_init(vmm_partial_setup *s, const vmm_ship *ship, vmm_model
     vmm_status st = vmm_model_init(&s->tmpl, kind, ship);
     vmm_system *sys;
     if (st != VMM_OK) return vmm_err_set(err, "model init: %s", vmm_status_str(st));
-    s->tmpl.Xudot = am_model->Xudot;
-    s->tmpl.Yvdot = am_model->Yvdot;
-    s->tmpl.Yrdot = am_model->Yrdot;
-    s->tmpl.Nvdot = am_model->Nvdot;
-    s->tmpl.Nrdot = am_model->Nrdot;
+    vmm_model_copy_added_masses(&s->tmpl, am_model);
     if (vmm_identify_structural_reduce(&s->tmpl, s->dropped, sizeof s->dropped))
         return vmm_err_set(err, "out of memory");
     sys = malloc(sizeof *sys);

@@ -91,6 +91,10 @@ int vmm_params_fprint(FILE *f, const vmm_model *model);
  * name's first character, returns its length (0: the list has no more items) and leaves *p just
  * after the name. The list is not modified. */
 size_t vmm_list_next(const char **p, const char **item);
+/* vmm_list_next, the item also copied into name[size] with its NUL when it fits (length < size;
+ * otherwise name is "": the caller says the item is too long, quoting it from *item). Returns the
+ * item's length, 0 when the list has no more items. */
+size_t vmm_list_next_name(char *name, size_t size, const char **p, const char **item);
 /* Adds the catalogue terms of a list ("Yvvv,Nvvv" or blank separated) to model with
  * vmm_model_add_term (the model becomes custom). Errors "WHAT: item I: field 'NAME': ..." for
  * an unknown term, one not in the catalogue, or one named twice; what names the source
