@@ -44,6 +44,17 @@ static void set_coef(vmm_model *m, const char *name, double v)
     vmm_model_coef(m, d)[k] = (vmm_real)v;
 }
 
+/* The truth with the rudder term in X and Y/N (Yrudder tied): the model of the Jacobian and
+ * sensitivity tests. */
+static void truth_with_rudder(vmm_model *m)
+{
+    *m = truth;
+    assert_int_equal(vmm_model_add_term(m, &ship, "Nrudder"), VMM_OK);
+    assert_int_equal(vmm_model_add_term(m, &ship, "Xrudder"), VMM_OK);
+    set_coef(m, "Nrudder", -0.0015);
+    set_coef(m, "Xrudder", -0.0009);
+}
+
 /* The MMG's rudder normal force shape (Yasukawa & Yoshimura 2015) in SI, in the MMG's signs:
  * delta_MMG = -delta (vmm's delta > 0 turns to port), v and r as vmm's. Returns
  * (u_R^2 + v_R^2) / U^2 sin(alpha_R) and *sd_mmg, *cd_mmg the sine and cosine of delta_MMG. */
@@ -163,11 +174,7 @@ static void test_rudder_jacobian(void **state)
     int s, i, j;
     (void)state;
     load_truth();
-    m = truth;
-    assert_int_equal(vmm_model_add_term(&m, &ship, "Nrudder"), VMM_OK);
-    assert_int_equal(vmm_model_add_term(&m, &ship, "Xrudder"), VMM_OK);
-    set_coef(&m, "Nrudder", -0.0015);
-    set_coef(&m, "Xrudder", -0.0009);
+    truth_with_rudder(&m);
     assert_int_equal(vmm_system_init(&sys, &ship, &m, VMM_THRUST_GIVEN), VMM_OK);
     assert_true(sys.has_rudder && sys.uses_thrust);
     for (s = 0; s < 3; s++) {
@@ -594,11 +601,7 @@ static void test_rudder_oem_sens(void **state)
     (void)state;
     NEED_DOUBLE();
     load_truth();
-    m = truth;
-    assert_int_equal(vmm_model_add_term(&m, &ship, "Nrudder"), VMM_OK);
-    assert_int_equal(vmm_model_add_term(&m, &ship, "Xrudder"), VMM_OK);
-    set_coef(&m, "Nrudder", -0.0015);
-    set_coef(&m, "Xrudder", -0.0009);
+    truth_with_rudder(&m);
     assert_int_equal(vmm_model_apply_ties(&m), VMM_OK);
     assert_int_equal(vmm_model_find_term(&m, "Nrudder", &dd, &k[0]), VMM_OK);
     assert_int_equal(vmm_model_find_term(&m, "Xrudder", &dd, &k[1]), VMM_OK);
