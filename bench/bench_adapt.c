@@ -132,8 +132,8 @@ int main(void)
         return 1;
     }
     for (k = 0; k < 3; k++) {
-        memcpy(rows_feat[k], ad.sfeat[k], sizeof rows_feat[k]);
-        memcpy(rows_lab[k], ad.slab[k], sizeof rows_lab[k]);
+        memcpy(rows_feat[k], ad.blk.sfeat[k], sizeof rows_feat[k]);
+        memcpy(rows_lab[k], ad.blk.slab[k], sizeof rows_lab[k]);
     }
 
     /* update: truth states with their true accelerations */

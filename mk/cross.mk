@@ -20,7 +20,7 @@ CROSS_M4F := -mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard -DVMM_RE
 CROSS_M7 := -mcpu=cortex-m7 -mthumb -mfpu=fpv5-d16 -mfloat-abi=hard
 
 # Sources to leave out of the M4F archive (built apart as build/m4f/opt/ for their size), e.g.
-# M4F_OPTIONAL=src/kinfilt.c; none by default: the whole core fits its 43 KiB budget, and the
+# M4F_OPTIONAL="src/kinfilt.c src/kinsplit.c"; none by default: the whole core fits its 44 KiB budget, and the
 # filter core its 32 KiB (scripts/cross-report.sh).
 M4F_OPTIONAL ?=
 M4F_SRC := $(filter-out $(M4F_OPTIONAL),$(CORE_SRC))

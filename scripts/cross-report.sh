@@ -12,8 +12,11 @@
 #   - a .su file lists a "dynamic" (unbounded: VLA, alloca) stack frame;
 #   - the M4F filter core's .text (+ .rodata: the models, EKF, RTS and least squares that every
 #     firmware links) exceeds its 32 KiB budget, or the whole M4F core (with the optional online
-#     adaptation and its kinematic estimator, the fixed-lag smoother, LCM codec and inverse dynamics, which a firmware links only
-#     when it calls them: --gc-sections) exceeds 43 KiB (40 KiB until the kinematic estimator's
+#     adaptation and its kinematic estimators, the fixed-lag smoother, LCM codec and inverse dynamics, which a firmware links only
+#     when it calls them: --gc-sections) exceeds 44 KiB (43 KiB until the split-sample noise
+#     compensation -- its two half-rate estimators' driver, kinsplit.o, about 950 B, and the
+#     adaptation's down-date and block integrator, about 570 B -- took it from 43 197 B past
+#     44 032 B; 40 KiB until the kinematic estimator's
 #     gyro-bias state, about 240 B, and the model catalogue's table, about 120 B, took it past
 #     40 960 B; 41 KiB until the MMG rudder term Xrudder/Yrudder/Nrudder -- its feature with
 #     the analytic derivatives, the ship's inflow parameters and their check, about 1.9 KB --
@@ -66,7 +69,7 @@ size_table() {  # $1 build dir, $2 title
 total_text() { $SIZE -t "$1"/libvmm.a | awk '$6 == "(TOTALS)" { print $1 }'; }
 # the budget's scope: models + EKF + RTS + least squares, i.e. the core without the LCM codec
 # and the inverse-dynamics/regression front end
-subset_text() { $SIZE "$1"/libvmm.a | awk 'NR > 1 && $6 !~ /^(lcm_codec|invdyn|adapt|fixlag|kinfilt)\.o/ { t += $1 } END { print t + 0 }'; }
+subset_text() { $SIZE "$1"/libvmm.a | awk 'NR > 1 && $6 !~ /^(lcm_codec|invdyn|adapt|fixlag|kinfilt|kinsplit)\.o/ { t += $1 } END { print t + 0 }'; }
 total_heap() { $SIZE -t "$1"/libvmm.a | awk '$6 == "(TOTALS)" { print $2 + $3 }'; }
 
 deepest() {  # $1 build dir -> "bytes function file:line"
@@ -98,9 +101,9 @@ say "## budgets"
 m4heap=$(total_heap build/m4f)
 m4sub=$(subset_text build/m4f)
 if [ "$m4sub" -gt 32768 ]; then echo "cross: FAIL M4F filter core .text $m4sub bytes exceeds the 32 KiB budget" >&2; fail=1; fi
-if [ "$m4t" -gt 44032 ]; then echo "cross: FAIL M4F core .text $m4t bytes exceeds the 43 KiB budget" >&2; fail=1; fi
-printf 'core .text m4f   %6d bytes (budget 44032: %s)\n' "$m4t" "$([ "$m4t" -le 44032 ] && echo ok || echo OVER)" >> "$tmp"
-printf '  of which the filter core (models + EKF + RTS + least squares: all but lcm_codec.o, invdyn.o, adapt.o, fixlag.o, kinfilt.o) %d bytes (budget 32768: %s)\n' "$m4sub" "$([ "$m4sub" -le 32768 ] && echo ok || echo OVER)" >> "$tmp"
+if [ "$m4t" -gt 45056 ]; then echo "cross: FAIL M4F core .text $m4t bytes exceeds the 44 KiB budget" >&2; fail=1; fi
+printf 'core .text m4f   %6d bytes (budget 45056: %s)\n' "$m4t" "$([ "$m4t" -le 45056 ] && echo ok || echo OVER)" >> "$tmp"
+printf '  of which the filter core (models + EKF + RTS + least squares: all but lcm_codec.o, invdyn.o, adapt.o, fixlag.o, kinfilt.o, kinsplit.o) %d bytes (budget 32768: %s)\n' "$m4sub" "$([ "$m4sub" -le 32768 ] && echo ok || echo OVER)" >> "$tmp"
 s4=${m4s%% *}; s7=${m7s%% *}; smax=$s4; [ "$s7" -gt "$smax" ] && smax=$s7
 printf 'deepest frame    %6d bytes (budget 2048: %s)\n' "$smax" "$([ "$smax" -le 2048 ] && echo ok || echo OVER)" >> "$tmp"
 printf 'core .data+.bss  %6d bytes m4f; heap symbols: %s\n' "$m4heap" "$([ $fail -eq 0 ] && echo none || echo SEE ERRORS)" >> "$tmp"

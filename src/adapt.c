@@ -155,10 +155,9 @@ vmm_status vmm_adapt_init(vmm_adapt *ad, const vmm_system *sys, const vmm_adapt_
     }
     ad->nwarm_done = 0;
     ad->nis_avg = VMM_R(1.0);
-    ad->bn = 0;
-    ad->formed = 0;
+    (void)vmm_adapt_block_init(&ad->blk);
     ad->n_used = ad->n_warm = ad->n_gated = ad->n_nonfinite = ad->n_slow = ad->n_quiet = 0;
-    ad->n_clamped = ad->n_reset = ad->n_change = ad->n_restart = 0;
+    ad->n_clamped = ad->n_reset = ad->n_change = ad->n_restart = ad->n_split = ad->n_split_skip = 0;
     return VMM_OK;
 }
 
@@ -189,11 +188,45 @@ static int cov_healthy(const vmm_adapt *ad, const vmm_adapt_dof *e, size_t p)
     return 1;
 }
 
+/* The split-sample down-date of one dof (vmm_adapt_update_rows_split): R -= w_d w_d^T,
+ * r -= w_d y_d / sigma with w_d = dphi / sigma, in P form; left out (n_split_skip) when
+ * rho_d = w_d^T P w_d >= 1/2 or not finite. A zero dphi changes nothing. */
+static void dof_downdate(vmm_adapt *ad, vmm_adapt_dof *e, size_t p, const vmm_real *dphi, vmm_real yd)
+{
+    vmm_real g[VMM_MAX_TERMS], pred = VMM_R(0.0), rho = VMM_R(0.0), ed, k;
+    const vmm_real sig = VMM_SQRT(e->sigma2);
+    size_t i, j;
+    for (i = 0; i < p; i++) {
+        vmm_real acc = VMM_R(0.0);
+        for (j = 0; j < p; j++) acc += e->P[i * p + j] * dphi[j];
+        g[i] = acc / sig;
+        rho += g[i] * dphi[i];
+        pred += dphi[i] * e->theta[i];
+    }
+    rho /= sig;
+    if (!(rho > VMM_R(0.0))) return; /* a zero row */
+    if (!(rho < VMM_R(0.5))) {
+        ad->n_split_skip++;
+        return;
+    }
+    ed = (yd - pred) / sig;
+    k = VMM_R(1.0) / (VMM_R(1.0) - rho);
+    for (i = 0; i < p; i++) e->theta[i] -= g[i] * ed * k;
+    for (i = 0; i < p; i++)
+        for (j = i; j < p; j++) {
+            const vmm_real v = e->P[i * p + j] + k * g[i] * g[j];
+            e->P[i * p + j] = v;
+            e->P[j * p + i] = v;
+        }
+    ad->n_split++;
+}
+
 /* The directional-forgetting update of one dof with features phi[p], a-priori residual eps,
- * rho-part r = phi^T P phi, forgetting mu, the excitation ratio; then the health check, the
- * trust band and sigma2. Inputs are finite (checked by the caller). */
+ * rho-part r = phi^T P phi, forgetting mu, the excitation ratio; with dphi (not NULL) the
+ * split-sample down-date with the half-difference row dphi and its label yd; then the health
+ * check, the trust band and sigma2. Inputs are finite (checked by the caller). */
 static void dof_commit(vmm_adapt *ad, vmm_adapt_dof *e, size_t p, const vmm_real *phi, vmm_real eps,
-                       vmm_real r, vmm_real mu, vmm_real alpha)
+                       vmm_real r, vmm_real mu, vmm_real alpha, const vmm_real *dphi, vmm_real yd)
 {
     const vmm_adapt_opts *o = &ad->opts;
     vmm_real g[VMM_MAX_TERMS];
@@ -221,6 +254,7 @@ static void dof_commit(vmm_adapt *ad, vmm_adapt_dof *e, size_t p, const vmm_real
             e->P[i * p + j] = v;
             e->P[j * p + i] = v;
         }
+    if (dphi) dof_downdate(ad, e, p, dphi, yd);
     if (!cov_healthy(ad, e, p)) {
         cov_reset(e, p);
         ad->n_reset++;
@@ -245,14 +279,37 @@ static void dof_commit(vmm_adapt *ad, vmm_adapt_dof *e, size_t p, const vmm_real
     e->eps = eps;
 }
 
+/* The label of dof d's row lab[d] (Y's tied monomials moved over with N's current theta). */
+static vmm_real row_label(const vmm_adapt *ad, int d, const vmm_real *lab)
+{
+    vmm_real y = lab[0];
+    size_t j;
+    if (d == VMM_DOF_Y)
+        for (j = 0; j < ad->ntied; j++) {
+            const size_t k = ad->tied_pos[j];
+            const vmm_real nk =
+                k < VMM_MAX_TERMS ? ad->dof[VMM_DOF_N].theta[k] : ad->sys.model.N[ad->tied_idx[j]];
+            y -= vmm_model_tied_y(&ad->sys.model, ad->tied_idx[j], nk) * lab[1 + j];
+        }
+    return y;
+}
+
 vmm_status vmm_adapt_update_rows(vmm_adapt *ad, const vmm_real feat[3][VMM_MAX_TERMS],
                                  const vmm_real lab[3][VMM_LSQ_MAX_LABELS], vmm_real dt)
 {
+    return vmm_adapt_update_rows_split(ad, feat, lab, NULL, NULL, dt);
+}
+
+vmm_status vmm_adapt_update_rows_split(vmm_adapt *ad, const vmm_real feat[3][VMM_MAX_TERMS],
+                                       const vmm_real lab[3][VMM_LSQ_MAX_LABELS],
+                                       const vmm_real dfeat[3][VMM_MAX_TERMS],
+                                       const vmm_real dlab[3][VMM_LSQ_MAX_LABELS], vmm_real dt)
+{
     static const int order[3] = {VMM_DOF_N, VMM_DOF_Y, VMM_DOF_X};
-    vmm_real eps[3], r[3], mu, alpha;
-    size_t i, j, oi;
+    vmm_real eps[3], r[3], yd[3] = {VMM_R(0.0), VMM_R(0.0), VMM_R(0.0)}, mu, alpha;
+    size_t i, oi;
     int gated = 0;
-    if (!ad || !feat || !lab) return VMM_EINVAL;
+    if (!ad || !feat || !lab || !dfeat != !dlab) return VMM_EINVAL;
     if (!VMM_ISFINITE(dt) || !(dt > VMM_R(0.0))) return VMM_EINVAL;
     /* a broken covariance (it cannot become one through the recursion) is reset first */
     for (i = 0; i < 3; i++)
@@ -265,18 +322,18 @@ vmm_status vmm_adapt_update_rows(vmm_adapt *ad, const vmm_real feat[3][VMM_MAX_T
         const int d = order[oi];
         const vmm_adapt_dof *e = &ad->dof[d];
         const size_t p = ad->nfree[d];
-        vmm_real y = lab[d][0], pred = VMM_R(0.0);
-        if (d == VMM_DOF_Y)
-            for (j = 0; j < ad->ntied; j++) {
-                const size_t k = ad->tied_pos[j];
-                const vmm_real nk =
-                    k < VMM_MAX_TERMS ? ad->dof[VMM_DOF_N].theta[k] : ad->sys.model.N[ad->tied_idx[j]];
-                y -= vmm_model_tied_y(&ad->sys.model, ad->tied_idx[j], nk) * lab[d][1 + j];
-            }
+        const vmm_real y = row_label(ad, d, lab[d]);
+        vmm_real pred = VMM_R(0.0);
+        int fin = 1;
         for (i = 0; i < p; i++) pred += feat[d][i] * e->theta[i];
         eps[d] = y - pred;
         r[d] = quad(e->P, feat[d], p);
-        if (!VMM_ISFINITE(eps[d]) || !VMM_ISFINITE(r[d])) {
+        if (dfeat) {
+            yd[d] = row_label(ad, d, dlab[d]);
+            fin = VMM_ISFINITE(yd[d]);
+            for (i = 0; i < p; i++) fin = fin && VMM_ISFINITE(dfeat[d][i]);
+        }
+        if (!VMM_ISFINITE(eps[d]) || !VMM_ISFINITE(r[d]) || !fin) {
             ad->n_nonfinite++;
             return VMM_ENONFINITE;
         }
@@ -332,7 +389,8 @@ vmm_status vmm_adapt_update_rows(vmm_adapt *ad, const vmm_real feat[3][VMM_MAX_T
     alpha = VMM_R(1.0) - VMM_EXP(-dt / ad->opts.T_sigma);
     for (oi = 0; oi < 3; oi++) {
         const int d = order[oi];
-        dof_commit(ad, &ad->dof[d], ad->nfree[d], feat[d], eps[d], r[d], mu, alpha);
+        dof_commit(ad, &ad->dof[d], ad->nfree[d], feat[d], eps[d], r[d], mu, alpha, dfeat ? dfeat[d] : NULL,
+                   yd[d]);
     }
     ad->n_used++;
     return VMM_OK;
@@ -386,21 +444,22 @@ static size_t nlab(const vmm_adapt *ad, int d)
     return d == VMM_DOF_Y ? 1 + ad->ntied : 1;
 }
 
-/* Starts a block with state x (its q-weighted rows in pfeat/plab already). */
-static void block_start(vmm_adapt *ad, vmm_real t, const vmm_real *x, const vmm_controls *c, vmm_real q)
+/* Starts block b with state x (its q-weighted rows in b->pfeat/plab already). */
+static void block_start(vmm_adapt_block *b, const vmm_adapt *ad, vmm_real t, const vmm_real *x,
+                        const vmm_controls *c, vmm_real q)
 {
     size_t i, j;
     int d;
-    ad->bn = 1;
-    ad->bt0 = ad->bt1 = t;
-    for (i = 0; i < 3; i++) ad->bvel0[i] = x[VMM_U + i];
-    for (i = 0; i < VMM_NX; i++) ad->bx1[i] = x[i];
-    ad->bc1 = *c;
-    ad->bq = VMM_R(0.0);
-    ad->bq1 = q;
+    b->bn = 1;
+    b->bt0 = b->bt1 = t;
+    for (i = 0; i < 3; i++) b->bvel0[i] = x[VMM_U + i];
+    for (i = 0; i < VMM_NX; i++) b->bx1[i] = x[i];
+    b->bc1 = *c;
+    b->bq = VMM_R(0.0);
+    b->bq1 = q;
     for (d = 0; d < 3; d++) {
-        for (j = 0; j < ad->nfree[d]; j++) ad->bfeat[d][j] = VMM_R(0.0);
-        for (j = 0; j < nlab(ad, d); j++) ad->blab[d][j] = VMM_R(0.0);
+        for (j = 0; j < ad->nfree[d]; j++) b->bfeat[d][j] = VMM_R(0.0);
+        for (j = 0; j < nlab(ad, d); j++) b->blab[d][j] = VMM_R(0.0);
     }
 }
 
@@ -428,79 +487,107 @@ static int same_controls(const vmm_controls *a, const vmm_controls *b)
     return a->delta == b->delta && a->thrust == b->thrust && a->rev == b->rev;
 }
 
-/* The block restarts; with (t, x, c) when they are usable. */
-static vmm_status block_restart(vmm_adapt *ad, vmm_real t, const vmm_real *x, const vmm_controls *c)
+/* Block b restarts; with (t, x, c) when they are usable. */
+static vmm_status block_restart(vmm_adapt_block *b, const vmm_adapt *ad, vmm_real t, const vmm_real *x,
+                                const vmm_controls *c)
 {
     vmm_real q;
     vmm_status st;
-    if (ad->bn > 0) ad->n_restart++;
-    ad->bn = 0;
+    if (b->bn > 0) b->n_restart++;
+    b->bn = 0;
     if (!VMM_ISFINITE(t)) return VMM_OK;
-    st = qrows(ad, ad->pfeat, ad->plab, x, c, &q);
-    if (st == VMM_OK) block_start(ad, t, x, c, q);
+    st = qrows(ad, b->pfeat, b->plab, x, c, &q);
+    if (st == VMM_OK) block_start(b, ad, t, x, c, q);
     return st == VMM_OK || st == VMM_ESPEED || st == VMM_ENONFINITE ? VMM_OK : st;
 }
 
-vmm_status vmm_adapt_push(vmm_adapt *ad, vmm_real t, const vmm_real *x, const vmm_controls *c)
+vmm_status vmm_adapt_block_init(vmm_adapt_block *b)
+{
+    if (!b) return VMM_EINVAL;
+    b->bn = 0;
+    b->formed = 0;
+    b->n_restart = 0;
+    return VMM_OK;
+}
+
+vmm_status vmm_adapt_block_push(vmm_adapt_block *b, const vmm_adapt *ad, vmm_real t, const vmm_real *x,
+                                const vmm_controls *c)
 {
     static const vmm_real zero3[3] = {VMM_R(0.0), VMM_R(0.0), VMM_R(0.0)};
     vmm_real feat[3][VMM_MAX_TERMS], lab[3][VMM_LSQ_MAX_LABELS], q, half;
     size_t i, j;
     int d;
     vmm_status st;
-    if (!ad || !x || !c) return VMM_EINVAL;
-    ad->formed = 0;
-    if (ad->bn == 0 || !VMM_ISFINITE(t) || !(t > ad->bt1) || t - ad->bt1 > ad->opts.gap_max)
-        return block_restart(ad, t, x, c);
+    if (!b || !ad || !x || !c) return VMM_EINVAL;
+    b->formed = 0;
+    if (b->bn == 0 || !VMM_ISFINITE(t) || !(t > b->bt1) || t - b->bt1 > ad->opts.gap_max)
+        return block_restart(b, ad, t, x, c);
     /* the segment from the latest state to this one, under the latest state's controls (held) */
-    st = qrows(ad, feat, lab, x, &ad->bc1, &q);
-    if (st != VMM_OK) return block_restart(ad, t, x, c);
-    half = VMM_R(0.5) * (t - ad->bt1);
+    st = qrows(ad, feat, lab, x, &b->bc1, &q);
+    if (st != VMM_OK) return block_restart(b, ad, t, x, c);
+    half = VMM_R(0.5) * (t - b->bt1);
     for (d = 0; d < 3; d++) {
-        for (j = 0; j < ad->nfree[d]; j++) ad->bfeat[d][j] += half * (ad->pfeat[d][j] + feat[d][j]);
-        for (j = 0; j < nlab(ad, d); j++) ad->blab[d][j] += half * (ad->plab[d][j] + lab[d][j]);
+        for (j = 0; j < ad->nfree[d]; j++) b->bfeat[d][j] += half * (b->pfeat[d][j] + feat[d][j]);
+        for (j = 0; j < nlab(ad, d); j++) b->blab[d][j] += half * (b->plab[d][j] + lab[d][j]);
     }
-    ad->bq += half * (ad->bq1 + q);
+    b->bq += half * (b->bq1 + q);
     /* this state under its own controls starts the next segment */
-    if (!same_controls(c, &ad->bc1)) {
+    if (!same_controls(c, &b->bc1)) {
         st = qrows(ad, feat, lab, x, c, &q);
-        if (st != VMM_OK) return block_restart(ad, t, x, c);
+        if (st != VMM_OK) return block_restart(b, ad, t, x, c);
     }
     for (d = 0; d < 3; d++) {
-        for (j = 0; j < ad->nfree[d]; j++) ad->pfeat[d][j] = feat[d][j];
-        for (j = 0; j < nlab(ad, d); j++) ad->plab[d][j] = lab[d][j];
+        for (j = 0; j < ad->nfree[d]; j++) b->pfeat[d][j] = feat[d][j];
+        for (j = 0; j < nlab(ad, d); j++) b->plab[d][j] = lab[d][j];
     }
-    ad->bq1 = q;
-    ad->bt1 = t;
-    for (i = 0; i < VMM_NX; i++) ad->bx1[i] = x[i];
-    ad->bc1 = *c;
-    ad->bn++;
-    if (ad->bn < ad->opts.block) return VMM_OK;
+    b->bq1 = q;
+    b->bt1 = t;
+    for (i = 0; i < VMM_NX; i++) b->bx1[i] = x[i];
+    b->bc1 = *c;
+    b->bn++;
+    if (b->bn < ad->opts.block) return VMM_OK;
     {
         /* the block's sample: the inertial part from the velocity difference */
-        const vmm_real T = t - ad->bt0;
+        const vmm_real T = t - b->bt0;
         vmm_real am[3], F0[3], Fa[3];
-        for (i = 0; i < 3; i++) am[i] = (x[VMM_U + i] - ad->bvel0[i]) / T;
+        for (i = 0; i < 3; i++) am[i] = (x[VMM_U + i] - b->bvel0[i]) / T;
         st = vmm_invdyn(F0, NULL, &ad->sys, x, zero3, c);
         if (st == VMM_OK) st = vmm_invdyn(Fa, NULL, &ad->sys, x, am, c);
-        if (st == VMM_OK && !(ad->bq > VMM_R(0.0))) st = VMM_ENONFINITE;
-        if (st != VMM_OK) return block_restart(ad, t, x, c);
+        if (st == VMM_OK && !(b->bq > VMM_R(0.0))) st = VMM_ENONFINITE;
+        if (st != VMM_OK) return block_restart(b, ad, t, x, c);
         for (d = 0; d < 3; d++) {
-            for (j = 0; j < ad->nfree[d]; j++) ad->sfeat[d][j] = ad->bfeat[d][j] / ad->bq;
-            ad->slab[d][0] = (ad->blab[d][0] + q * (Fa[d] - F0[d]) * T) / ad->bq;
-            for (j = 1; j < nlab(ad, d); j++) ad->slab[d][j] = ad->blab[d][j] / ad->bq;
+            for (j = 0; j < ad->nfree[d]; j++) b->sfeat[d][j] = b->bfeat[d][j] / b->bq;
+            b->slab[d][0] = (b->blab[d][0] + q * (Fa[d] - F0[d]) * T) / b->bq;
+            for (j = 1; j < nlab(ad, d); j++) b->slab[d][j] = b->blab[d][j] / b->bq;
         }
-        ad->sdt = T;
-        ad->formed = 1;
+        b->sdt = T;
+        b->formed = 1;
         /* this state starts the next block (its rows are in pfeat/plab) */
-        block_start(ad, t, x, c, q);
-        for (d = 0; d < 3; d++) {
-            for (j = 0; j < ad->nfree[d]; j++) feat[d][j] = ad->sfeat[d][j];
-            for (j = 0; j < nlab(ad, d); j++) lab[d][j] = ad->slab[d][j];
-        }
-        return vmm_adapt_update_rows(ad, (const vmm_real(*)[VMM_MAX_TERMS])feat,
-                                     (const vmm_real(*)[VMM_LSQ_MAX_LABELS])lab, T);
+        block_start(b, ad, t, x, c, q);
+        return VMM_OK;
     }
+}
+
+vmm_status vmm_adapt_push_split(vmm_adapt *ad, vmm_real t, const vmm_real *x, const vmm_controls *c,
+                                const vmm_real dfeat[3][VMM_MAX_TERMS],
+                                const vmm_real dlab[3][VMM_LSQ_MAX_LABELS])
+{
+    vmm_adapt_block *b;
+    unsigned long r0;
+    vmm_status st;
+    if (!ad || !x || !c) return VMM_EINVAL;
+    b = &ad->blk;
+    r0 = b->n_restart;
+    st = vmm_adapt_block_push(b, ad, t, x, c);
+    ad->n_restart += b->n_restart - r0;
+    if (st != VMM_OK || !b->formed) return st;
+    return vmm_adapt_update_rows_split(ad, (const vmm_real(*)[VMM_MAX_TERMS])b->sfeat,
+                                       (const vmm_real(*)[VMM_LSQ_MAX_LABELS])b->slab, dfeat, dlab, b->sdt);
+}
+
+vmm_status vmm_adapt_push(vmm_adapt *ad, vmm_real t, const vmm_real *x, const vmm_controls *c)
+{
+    return vmm_adapt_push_split(ad, t, x, c, NULL, NULL);
 }
 
 vmm_status vmm_adapt_model(vmm_model *model, const vmm_adapt *ad)

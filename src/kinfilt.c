@@ -341,7 +341,7 @@ vmm_status vmm_kinfilt_adapt_push(vmm_adapt *ad, vmm_kinfilt *kf, vmm_real t, co
     vmm_controls cs;
     vmm_status st;
     if (!ad || !kf || !z || !c) return VMM_EINVAL;
-    ad->formed = 0;
+    ad->blk.formed = 0;
     st = vmm_kinfilt_step(kf, t, z, c);
     if (st != VMM_OK || !kf->ready) return st;
     st = vmm_kinfilt_smoothed(&ts, x, NULL, &cs, kf);

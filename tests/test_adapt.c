@@ -24,6 +24,7 @@
 #include "vmm/ekf.h"
 #include "vmm/invdyn.h"
 #include "vmm/kinfilt.h"
+#include "vmm/kinsplit.h"
 #include "vmm/rk4.h"
 #include "vmm/host/manoeuvre.h"
 #include "ekf_testmodels.h"
@@ -56,6 +57,7 @@ typedef struct voy_opts {
     double st_spike_p, st_spike; /* probability of a v spike [m/s] in a pushed state */
     double st_nan_p;             /* probability of a NaN r in a pushed state */
     int kin_src; /* the measurements through the kinematic estimator (vmm/kinfilt.h) instead of the EKF's states */
+    int kin_split; /* with kin_src: the split-sample noise compensation (vmm/kinsplit.h) */
     vmm_kinfilt_opts kopts;
     double gyro_sd;     /* a yaw-rate gyro among the measurements: white noise [rad/s] (<= 0: no gyro) */
     double gyro_bias;   /* its bias [rad/s] */
@@ -75,6 +77,7 @@ typedef struct voy_out {
     double Bg[HIST_MAX], Bsd[HIST_MAX]; /* the estimator's gyro bias, its sd [rad/s] (NaN: none) */
     unsigned long ekf_rejected, pushed;
     vmm_kinfilt kf;
+    vmm_kinsplit ks;
 } voy_out;
 
 static void voy_default(voy_opts *o)
@@ -99,6 +102,7 @@ static void voy_default(voy_opts *o)
     o->st_spike = 0;
     o->st_nan_p = 0;
     o->kin_src = 0;
+    o->kin_split = 0;
     assert_int_equal(vmm_kinfilt_default_opts(&o->kopts), VMM_OK);
     o->gyro_sd = 0;
     o->gyro_bias = 0;
@@ -133,6 +137,17 @@ static void gyro_driven(voy_opts *o, vmm_adapt_opts *ao)
     ao->info_min = 1;
     o->kopts.q_pos = 3e-5;
     o->kopts.lag = 50;
+}
+
+/* The gyro chain with the split-sample noise compensation of the N equation (vmm/kinsplit.h) and
+ * the prior's spread 0.5 (the wPCC prior has no standard errors; after a detected change the
+ * estimator re-opens at P0 around the old model, whose information otherwise holds the weakly
+ * excited directions back; measured over twelve seeds, docs/adaptation.md). */
+static void gyro_split_driven(voy_opts *o, vmm_adapt_opts *ao)
+{
+    gyro_driven(o, ao);
+    o->kin_split = 1;
+    ao->prior_rel = 0.5;
 }
 
 /* The manoeuvre schedule: a 440 s cycle of zigzags, turns and heading-hold legs. */
@@ -239,6 +254,7 @@ static void voyage(voy_out *out, const vmm_model *prior, const vmm_adapt_opts *a
     assert_int_equal(vmm_adapt_init(&out->ad, &sys_f, aopts), VMM_OK);
     if (o->batch) assert_int_equal(vmm_invdyn_reg_init(&out->reg, &sys_f), VMM_OK);
     assert_int_equal(vmm_kinfilt_init(&out->kf, &o->kopts), VMM_OK);
+    assert_int_equal(vmm_kinsplit_init(&out->ks, &o->kopts), VMM_OK);
     out->nh = 0;
     out->ekf_rejected = out->pushed = 0;
     x[VMM_U] = ship.speed;
@@ -287,13 +303,14 @@ static void voyage(voy_out *out, const vmm_model *prior, const vmm_adapt_opts *a
         }
         if (o->kin_src) {
             /* the measurements (faults and all) through the kinematic estimator */
-            st = vmm_kinfilt_adapt_push(&out->ad, &out->kf, (vmm_real)t, z, &c);
+            st = o->kin_split ? vmm_kinsplit_adapt_push(&out->ad, &out->kf, &out->ks, (vmm_real)t, z, &c)
+                              : vmm_kinfilt_adapt_push(&out->ad, &out->kf, (vmm_real)t, z, &c);
             assert_true(st == VMM_OK || st == VMM_EREJECTED || st == VMM_ESPEED);
             if (out->kf.ready) out->pushed++;
-            if (o->batch && out->ad.formed && st == VMM_OK) {
+            if (o->batch && out->ad.blk.formed && st == VMM_OK) {
                 int d;
                 for (d = 0; d < 3; d++)
-                    assert_int_equal(vmm_lsq_add(&out->reg.acc[d], out->ad.sfeat[d], out->ad.slab[d]),
+                    assert_int_equal(vmm_lsq_add(&out->reg.acc[d], out->ad.blk.sfeat[d], out->ad.blk.slab[d]),
                                      VMM_OK);
             }
         }
@@ -332,11 +349,11 @@ static void voyage(voy_out *out, const vmm_model *prior, const vmm_adapt_opts *a
                 st = vmm_adapt_push(&out->ad, (vmm_real)t, xs, &c);
                 out->pushed++;
                 assert_true(st == VMM_OK || st == VMM_EREJECTED || st == VMM_ESPEED);
-                if (o->batch && out->ad.formed && st == VMM_OK) {
+                if (o->batch && out->ad.blk.formed && st == VMM_OK) {
                     int d;
                     for (d = 0; d < 3; d++)
-                        assert_int_equal(vmm_lsq_add(&out->reg.acc[d], out->ad.sfeat[d], out->ad.slab[d]),
-                                         VMM_OK);
+                        assert_int_equal(
+                            vmm_lsq_add(&out->reg.acc[d], out->ad.blk.sfeat[d], out->ad.blk.slab[d]), VMM_OK);
                 }
             }
         }
@@ -594,6 +611,104 @@ static void test_batch_equivalence(void **state)
 /* Errors leave the estimate exactly as it was; options are checked. */
 /* The prior's conditions, one place (vmm_adapt_check_prior, also behind vmm_adapt_init): the
  * truth passes; each made-up fault is named with its equation and term, and init refuses it. */
+/* The split-sample down-date (vmm_adapt_update_rows_split) against the batch solution of its
+ * normal equations, sum (m m^T - d d^T) theta = sum (m y - d y_d), computed here independently
+ * (the Gram matrices in double, Gauss-Jordan); without forgetting and with a vague prior as
+ * test_batch_equivalence. The X rows, whose half-differences are zero, are bit for bit those of
+ * a second estimator fed the same samples by vmm_adapt_update_rows; a half-difference
+ * whose information rho_d is 1/2 or more is left out and counted (so the first 20 samples, while
+ * P is still the vague prior, have none). */
+static vmm_adapt ad2;
+static void test_split_batch_equivalence(void **state)
+{
+    vmm_system sys;
+    vmm_adapt_opts o;
+    vmm_real feat[3][VMM_MAX_TERMS], lab[3][VMM_LSQ_MAX_LABELS], df[3][VMM_MAX_TERMS],
+        dl[3][VMM_LSQ_MAX_LABELS];
+    double A[VMM_MAX_TERMS * VMM_MAX_TERMS], Ai[VMM_MAX_TERMS * VMM_MAX_TERMS], b[VMM_MAX_TERMS];
+    size_t i, j, k, p;
+    trng g = {4242, 0, 0};
+    const int d = VMM_DOF_N;
+    (void)state;
+    NEED_DOUBLE();
+    truth_system(&sys);
+    assert_int_equal(vmm_adapt_default_opts(&o), VMM_OK);
+    o.n_warm = 1;
+    o.gate = 0;
+    o.change_run = 0;
+    o.trust_rel = 1e6;
+    o.T_forget = 1e30;
+    o.T_sigma = 1e30;
+    for (j = 0; j < VMM_MAX_TERMS; j++) sys.model.seX[j] = sys.model.seY[j] = sys.model.seN[j] = 10;
+    assert_int_equal(vmm_adapt_init(&ad1, &sys, &o), VMM_OK);
+    assert_int_equal(vmm_adapt_init(&ad2, &sys, &o), VMM_OK);
+    p = ad1.nfree[d];
+    for (i = 0; i < p * p; i++) A[i] = 0;
+    for (i = 0; i < p; i++) b[i] = 0;
+    /* both: NULL rows must come in pairs */
+    assert_int_equal(vmm_adapt_update_rows_split(&ad1, (const vmm_real(*)[VMM_MAX_TERMS])feat,
+                                                 (const vmm_real(*)[VMM_LSQ_MAX_LABELS])lab,
+                                                 (const vmm_real(*)[VMM_MAX_TERMS])df, NULL, 0.1),
+                     VMM_EINVAL);
+    for (k = 0; k < 400; k++) {
+        int dd;
+        for (dd = 0; dd < 3; dd++) {
+            for (j = 0; j < VMM_MAX_TERMS; j++) {
+                feat[dd][j] = (vmm_real)trng_normal(&g);
+                df[dd][j] = dd == d ? (vmm_real)(0.3 * trng_normal(&g)) : VMM_R(0.0);
+                if (k < 20) df[dd][j] = VMM_R(0.0); /* P still the vague prior: rho_d >= 1/2 */
+            }
+            for (j = 0; j < VMM_LSQ_MAX_LABELS; j++) {
+                lab[dd][j] = (vmm_real)(0.01 * trng_normal(&g));
+                dl[dd][j] = dd == d ? (vmm_real)(0.01 * trng_normal(&g)) : VMM_R(0.0);
+                if (k < 20) dl[dd][j] = VMM_R(0.0);
+            }
+            lab[dd][0] += feat[dd][0] * VMM_R(0.03) - feat[dd][1] * VMM_R(0.02);
+        }
+        assert_int_equal(vmm_adapt_update_rows_split(&ad1, (const vmm_real(*)[VMM_MAX_TERMS])feat,
+                                                     (const vmm_real(*)[VMM_LSQ_MAX_LABELS])lab,
+                                                     (const vmm_real(*)[VMM_MAX_TERMS])df,
+                                                     (const vmm_real(*)[VMM_LSQ_MAX_LABELS])dl, 0.1),
+                         VMM_OK);
+        assert_int_equal(vmm_adapt_update_rows(&ad2, (const vmm_real(*)[VMM_MAX_TERMS])feat,
+                                               (const vmm_real(*)[VMM_LSQ_MAX_LABELS])lab, 0.1),
+                         VMM_OK);
+        if (k == 0) continue; /* the warm-up sample */
+        for (i = 0; i < p; i++) {
+            for (j = 0; j < p; j++)
+                A[i * p + j] += (double)feat[d][i] * (double)feat[d][j] - (double)df[d][i] * (double)df[d][j];
+            b[i] += (double)feat[d][i] * (double)lab[d][0] - (double)df[d][i] * (double)dl[d][0];
+        }
+    }
+    ref_inverse(Ai, A, p);
+    for (i = 0; i < p; i++) {
+        double th = 0;
+        for (j = 0; j < p; j++) th += Ai[i * p + j] * b[j];
+        if (verbose())
+            fprintf(stderr, "j %zu split rls %.9g batch %.9g (plain rls %.9g)\n", i,
+                    (double)ad1.dof[d].theta[i], th, (double)ad2.dof[d].theta[i]);
+        assert_close(ad1.dof[d].theta[i], th, 2e-5, 1e-9);
+    }
+    /* the compensation moves N's estimate (0.3 noise rows: by far more than the tolerance) */
+    assert_true(fabs((double)ad1.dof[d].theta[0] - (double)ad2.dof[d].theta[0]) > 1e-4);
+    assert_int_equal(ad1.n_split, 380);
+    assert_int_equal(ad1.n_split_skip, 0);
+    /* X bit for bit (Y's label carries N's tied rudder terms, so Y follows N) */
+    for (j = 0; j < ad1.nfree[VMM_DOF_X]; j++)
+        assert_true(ad1.dof[VMM_DOF_X].theta[j] == ad2.dof[VMM_DOF_X].theta[j]);
+    /* a half-difference as large as the sample: left out, counted */
+    {
+        for (j = 0; j < p; j++) df[d][j] = VMM_R(1e3) * feat[d][j];
+        assert_int_equal(vmm_adapt_update_rows_split(&ad1, (const vmm_real(*)[VMM_MAX_TERMS])feat,
+                                                     (const vmm_real(*)[VMM_LSQ_MAX_LABELS])lab,
+                                                     (const vmm_real(*)[VMM_MAX_TERMS])df,
+                                                     (const vmm_real(*)[VMM_LSQ_MAX_LABELS])dl, 0.1),
+                         VMM_OK);
+        assert_int_equal(ad1.n_split_skip, 1);
+        assert_int_equal(ad1.n_split, 380);
+    }
+}
+
 static void test_prior_check(void **state)
 {
     vmm_system sys, bad;
@@ -675,7 +790,7 @@ static void test_errors_and_options(void **state)
     x[VMM_R] = NAN;
     assert_int_equal(vmm_adapt_push(&ad1, 0.1, x, &c), VMM_OK);
     assert_int_equal(ad1.n_restart, 1);
-    assert_int_equal(ad1.bn, 0);
+    assert_int_equal(ad1.blk.bn, 0);
     assert_memory_equal(before, ad1.dof, sizeof before);
     /* the model: free terms from theta, se from P, ties applied */
     assert_int_equal(vmm_adapt_model(&m, &ad1), VMM_OK);
@@ -1036,6 +1151,40 @@ static void test_change_tracking_gyro(void **state)
     assert_true(rel(f.td, f.td1) < 0.01); /* the target; measured 0.33 % */
 }
 
+/* The same voyage, the gyro chain with the split-sample noise compensation (gyro_split_driven):
+ * the errors in the variables of N's features (v and r) no longer attenuate the small yaw-damping
+ * sum. Measured (double): Y_v within 5 % of the new value from 980 s on, N_r + N_ur from 920 s; on
+ * the straight leg Y_v within 1.14 %, N_r + N_ur within 1.24 % (plain chain 4.52 %); the 35 deg
+ * tactical diameter +0.57 % off the new truth's. Over twelve seeds (docs/adaptation.md) N_r + N_ur
+ * is within 2 % on ten (the plain chain: none), mean 1.51 % against 3.85 %. */
+static void test_change_tracking_gyro_split(void **state)
+{
+    voy_opts o;
+    vmm_adapt_opts ao;
+    change_figs f;
+    (void)state;
+    NEED_DOUBLE();
+    voy_default(&o);
+    gyro_split_driven(&o, &ao);
+    change_voyage_meas(&f, &o, &ao, "change (measurements, gyro, split-sample compensation)");
+    if (verbose())
+        fprintf(
+            stderr,
+            "split: paired %lu unpaired %lu, compensated %lu, skipped %lu; halves' gyro samples %lu %lu\n",
+            vout.ks.n_paired, vout.ks.n_unpaired, vout.ad.n_split, vout.ad.n_split_skip,
+            vout.ks.half[0].n_rate, vout.ks.half[1].n_rate);
+    /* every block compensated; each half took every other measurement */
+    assert_true(vout.ks.n_unpaired == 0 && vout.ks.n_paired > 400);
+    assert_true(vout.ad.n_split > 200 && vout.ad.n_split_skip <= 2);
+    assert_true(vout.ks.half[0].n_rate > 10000 && vout.ks.half[1].n_rate > 10000);
+    assert_true(vout.ks.half[0].n_rate + vout.ks.half[1].n_rate < vout.kf.n_rate + 10);
+    assert_true(f.t_yv <= 1000);          /* measured 980 s (the plain chain: 860 s) */
+    assert_true(f.t_nreff <= 1000);       /* measured 920 s (the plain chain: 1305 s) */
+    assert_true(f.wy < 0.02);             /* the target; measured 1.14 % */
+    assert_true(f.wn_rel < 0.02);         /* the target; measured 1.24 % (the plain chain: 4.52 %) */
+    assert_true(rel(f.td, f.td1) < 0.01); /* the target; measured 0.57 % */
+}
+
 /* The gyro with a bias the estimator does not know: a MEMS gyro's 0.05 deg/s (and 0.01), and a
  * step of the bias at 1200 s (0.05 -> -0.03 deg/s, a temperature jump), on the change voyage of
  * test_change_tracking_gyro. The kinematic estimator's bias state (vmm_kinfilt_opts.q_bias,
@@ -1163,10 +1312,15 @@ static void no_drift_1h(int meas)
     o.duration = VMM_TEST_SAN ? (meas ? 2400 : 1200) : 3600;
     o.batch = 1;
     o.refresh = 0;
-    if (meas == 2) gyro_driven(&o, &ao);
+    if (meas == 3) gyro_split_driven(&o, &ao);
+    else if (meas == 2) gyro_driven(&o, &ao);
     else if (meas) meas_driven(&o, &ao);
     voyage(&vout, &truth, meas ? &ao : NULL, &o);
-    print_counters(meas == 2 ? "1 h (measurements, gyro)" : meas ? "1 h (measurements)" : "1 h", &vout);
+    print_counters(meas == 3   ? "1 h (measurements, gyro, split)"
+                   : meas == 2 ? "1 h (measurements, gyro)"
+                   : meas      ? "1 h (measurements)"
+                               : "1 h",
+                   &vout);
     assert_int_equal(vmm_adapt_model(&m, &vout.ad), VMM_OK);
     assert_int_equal(vmm_invdyn_reg_solve(&b, res, NULL, &vout.reg, 0), VMM_OK);
     print_model_vs("adapted vs batch", &m, &b);
@@ -1197,10 +1351,13 @@ static void no_drift_1h(int meas)
             fprintf(stderr,
                     "1 h (measurements%s), 600 s on: Y_v within %.2f %%, N_r + N_ur within %.2f %% of the "
                     "truth\n",
-                    meas == 2 ? ", gyro" : "", 100 * wy, 100 * wn);
+                    meas == 3   ? ", gyro, split"
+                    : meas == 2 ? ", gyro"
+                                : "",
+                    100 * wy, 100 * wn);
         /* measured: Y_v 4.5 %, N_r + N_ur 4.2 %; with the gyro 1.05 %, 0.66 % */
-        assert_true(wy < (meas == 2 ? 0.02 : 0.05));
-        assert_true(wn < (meas == 2 ? 0.02 : 0.3));
+        assert_true(wy < (meas >= 2 ? 0.02 : 0.05));
+        assert_true(wn < (meas >= 2 ? 0.02 : 0.3));
     }
 }
 
@@ -1219,6 +1376,12 @@ static void test_no_drift_1h_meas(void **state)
 }
 
 /* The same with the yaw-rate gyro. */
+static void test_no_drift_1h_gyro_split(void **state)
+{
+    (void)state;
+    no_drift_1h(3);
+}
+
 static void test_no_drift_1h_gyro(void **state)
 {
     (void)state;
@@ -1315,7 +1478,8 @@ static void faults_meas(int gyro)
     NEED_DOUBLE();
     load_truth();
     voy_default(&o);
-    if (gyro) gyro_driven(&o, &ao);
+    if (gyro == 2) gyro_split_driven(&o, &ao);
+    else if (gyro) gyro_driven(&o, &ao);
     else meas_driven(&o, &ao);
     fault_free_run(&o, &ao);
     measurement_faults(&o);
@@ -1325,17 +1489,25 @@ static void faults_meas(int gyro)
     }
     o.batch = 0;
     voyage(&vout, &truth, &ao, &o);
-    print_counters(gyro ? "faults (measurements, gyro)" : "faults (measurements)", &vout);
+    print_counters(gyro == 2 ? "faults (measurements, gyro, split)"
+                   : gyro    ? "faults (measurements, gyro)"
+                             : "faults (measurements)",
+                   &vout);
     assert_true(vout.kf.n_gated > 0);
     assert_true(vout.kf.n_missing > 0);
+    if (gyro == 2) /* the halves gate their own outliers; the faults do not unpair the blocks */
+        assert_true(vout.ks.half[0].n_gated > 0 && vout.ks.half[1].n_gated > 0 && vout.ks.n_unpaired == 0);
     fault_distances(&m, &mref, &dist, &dref);
     if (verbose())
         fprintf(
             stderr,
             "faults (measurements%s): kf gated %lu missing %lu restart %lu rate %lu; force distance to the "
             "truth %.3f %% (fault-free %.3f %%), TD %.4f truth %.4f\n",
-            gyro ? ", gyro" : "", vout.kf.n_gated, vout.kf.n_missing, vout.kf.n_restart, vout.kf.n_rate,
-            100 * dist, 100 * dref, tactical_diameter(&m), tactical_diameter(&truth));
+            gyro == 2 ? ", gyro, split"
+            : gyro    ? ", gyro"
+                      : "",
+            vout.kf.n_gated, vout.kf.n_missing, vout.kf.n_restart, vout.kf.n_rate, 100 * dist, 100 * dref,
+            tactical_diameter(&m), tactical_diameter(&truth));
     assert_true(dist < 1.5 * dref + 0.005);
     assert_true(rel(tactical_diameter(&m), tactical_diameter(&truth)) < 0.01);
     /* the same faults with the estimator's gate off: the outliers reach the adaptation */
@@ -1345,7 +1517,10 @@ static void faults_meas(int gyro)
     if (verbose())
         fprintf(stderr,
                 "faults (measurements%s), no kinematic gate: force distance %.3f %%, adaptation gated %lu\n",
-                gyro ? ", gyro" : "", 100 * force_distance(&m, &truth, &vref.reg), vout.ad.n_gated);
+                gyro == 2 ? ", gyro, split"
+                : gyro    ? ", gyro"
+                          : "",
+                100 * force_distance(&m, &truth, &vref.reg), vout.ad.n_gated);
     assert_true(force_distance(&m, &truth, &vref.reg) > 2 * dist); /* measured 3.6 % */
 }
 
@@ -1356,6 +1531,12 @@ static void test_faults_meas(void **state)
 }
 
 /* The same with the gyro, and gyro faults: 2 % NaN samples, 1 deg/s outliers (1 %). */
+static void test_faults_gyro_split(void **state)
+{
+    (void)state;
+    faults_meas(2);
+}
+
 static void test_faults_gyro(void **state)
 {
     (void)state;
@@ -1521,19 +1702,23 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_step_reference),
         cmocka_unit_test(test_batch_equivalence),
+        cmocka_unit_test(test_split_batch_equivalence),
         cmocka_unit_test(test_prior_check),
         cmocka_unit_test(test_errors_and_options),
         cmocka_unit_test(test_band_gate_resets),
         cmocka_unit_test(test_change_tracking),
         cmocka_unit_test(test_change_tracking_meas),
         cmocka_unit_test(test_change_tracking_gyro),
+        cmocka_unit_test(test_change_tracking_gyro_split),
         cmocka_unit_test(test_change_tracking_gyro_bias),
         cmocka_unit_test(test_no_drift_1h),
         cmocka_unit_test(test_no_drift_1h_meas),
         cmocka_unit_test(test_no_drift_1h_gyro),
+        cmocka_unit_test(test_no_drift_1h_gyro_split),
         cmocka_unit_test(test_faults),
         cmocka_unit_test(test_faults_meas),
         cmocka_unit_test(test_faults_gyro),
+        cmocka_unit_test(test_faults_gyro_split),
         cmocka_unit_test(test_kinfilt_exact),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

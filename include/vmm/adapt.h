@@ -115,6 +115,25 @@ typedef struct vmm_adapt_opts {
     vmm_real gap_max; /* [s] a larger step between pushed states restarts the block (default 1) */
 } vmm_adapt_opts;
 
+/* The running trapezoidal integrals of one block of vmm_adapt_push (one state stream): vmm_adapt
+ * holds one; the split-sample chain (vmm/kinsplit.h) two more, for its half-rate estimators. */
+typedef struct vmm_adapt_block {
+    size_t bn;         /* states in the current block */
+    vmm_real bt0, bt1; /* times of its first and latest state [s] */
+    vmm_real bvel0[3]; /* u, v, r of its first state */
+    vmm_real bq;       /* int q dt so far */
+    vmm_real bq1;      /* q of the latest state */
+    vmm_real bfeat[3][VMM_MAX_TERMS], blab[3][VMM_LSQ_MAX_LABELS]; /* int q phi dt, int q l(x, 0) dt */
+    vmm_real pfeat[3][VMM_MAX_TERMS], plab[3][VMM_LSQ_MAX_LABELS]; /* q phi, q l(x, 0) of the latest state */
+    vmm_real bx1[VMM_NX];                                          /* the latest state */
+    vmm_controls bc1;                                              /* and its controls */
+    int formed; /* 1 when the last vmm_adapt_block_push closed the block (and, in vmm_adapt's
+                   own block, vmm_adapt_push tried its sample) */
+    vmm_real sfeat[3][VMM_MAX_TERMS], slab[3][VMM_LSQ_MAX_LABELS]; /* that block's sample */
+    vmm_real sdt;                                                  /* and its T [s] */
+    unsigned long n_restart; /* restarts (gap, time order, non-finite or slow state) */
+} vmm_adapt_block;
+
 /* The recursive estimate of one dof. */
 typedef struct vmm_adapt_dof {
     vmm_real theta[VMM_MAX_TERMS];             /* current coefficients (prime) */
@@ -138,31 +157,23 @@ typedef struct vmm_adapt {
     vmm_adapt_dof dof[3];           /* X, Y, N */
     size_t nwarm_done;              /* samples averaged into the initial sigma2 so far */
     vmm_real nis_avg;               /* the change test's running mean of max_d min(eps_d^2 / s_d, gate^2) */
-    /* the vmm_adapt_push block (running trapezoidal integrals) */
-    size_t bn;         /* states in the current block */
-    vmm_real bt0, bt1; /* times of its first and latest state [s] */
-    vmm_real bvel0[3]; /* u, v, r of its first state */
-    vmm_real bq;       /* int q dt so far */
-    vmm_real bq1;      /* q of the latest state */
-    vmm_real bfeat[3][VMM_MAX_TERMS], blab[3][VMM_LSQ_MAX_LABELS]; /* int q phi dt, int q l(x, 0) dt */
-    vmm_real pfeat[3][VMM_MAX_TERMS], plab[3][VMM_LSQ_MAX_LABELS]; /* q phi, q l(x, 0) of the latest state */
-    vmm_real bx1[VMM_NX];                                          /* the latest state */
-    vmm_controls bc1;                                              /* and its controls */
-    int formed; /* 1 when the last vmm_adapt_push closed a block (and tried its sample) */
-    vmm_real sfeat[3][VMM_MAX_TERMS], slab[3][VMM_LSQ_MAX_LABELS]; /* that sample (phi_bar, y_bar
-                                 columns), for a batch regression over the same samples */
-    vmm_real sdt;                                                  /* and its T [s] */
+    vmm_adapt_block blk;            /* the vmm_adapt_push block; blk.formed: the last push closed it (and
+                            tried its sample blk.sfeat/slab/sdt: phi_bar, y_bar columns, for a batch
+                            regression over the same samples) */
     /* counters */
-    unsigned long n_used;      /* samples that updated the estimate */
-    unsigned long n_warm;      /* samples used for the initial sigma2 */
-    unsigned long n_gated;     /* samples refused by the residual gate */
-    unsigned long n_nonfinite; /* samples refused as non-finite */
-    unsigned long n_slow;      /* samples refused below VMM_MIN_SPEED */
-    unsigned long n_quiet;     /* dof updates skipped by the quiet-sample test (opts.info_min) */
-    unsigned long n_clamped;   /* coefficient clamps at the trust band */
-    unsigned long n_reset;     /* covariance resets (health) */
-    unsigned long n_change;    /* covariance resets on a persistent change */
-    unsigned long n_restart;   /* window restarts (gap, time order, non-finite state) */
+    unsigned long n_used;       /* samples that updated the estimate */
+    unsigned long n_warm;       /* samples used for the initial sigma2 */
+    unsigned long n_gated;      /* samples refused by the residual gate */
+    unsigned long n_nonfinite;  /* samples refused as non-finite */
+    unsigned long n_slow;       /* samples refused below VMM_MIN_SPEED */
+    unsigned long n_quiet;      /* dof updates skipped by the quiet-sample test (opts.info_min) */
+    unsigned long n_clamped;    /* coefficient clamps at the trust band */
+    unsigned long n_reset;      /* covariance resets (health) */
+    unsigned long n_change;     /* covariance resets on a persistent change */
+    unsigned long n_restart;    /* window restarts (gap, time order, non-finite state) */
+    unsigned long n_split;      /* dof updates with a split-sample noise compensation
+                                  (vmm_adapt_update_rows_split) */
+    unsigned long n_split_skip; /* compensations left out: the half-difference's information rho_d >= 1/2 */
 } vmm_adapt;
 
 /* The defaults above into *opts. */
@@ -208,10 +219,44 @@ vmm_status vmm_adapt_update(vmm_adapt *ad, const vmm_real *x, const vmm_real *a,
 vmm_status vmm_adapt_update_rows(vmm_adapt *ad, const vmm_real feat[3][VMM_MAX_TERMS],
                                  const vmm_real lab[3][VMM_LSQ_MAX_LABELS], vmm_real dt);
 
+/* The same with a split-sample noise compensation (vmm/kinsplit.h): (feat, lab) the sample (the
+ * mean, or a full-rate estimator's), (dfeat, dlab) in the same layout the half-difference d of
+ * two estimates of it whose errors are independent. After each dof's update (not for a dof the
+ * quiet-sample test skips), the half-difference's outer product is taken out of the information:
+ *   R -= w_d w_d^T, r -= w_d y_d / sigma   (w_d = d / sigma, y_d d's label, Y's with its ties),
+ * so that over the samples R = sum (w w^T - w_d w_d^T): E[d d^T] is the Gram matrix of the
+ * sample's noise, which errors in the variables would otherwise add (the attenuation of the
+ * coefficients). In P form, with g = P w_d, rho_d = w_d^T P w_d and e_d = (y_d - d^T theta) / sigma:
+ *   theta -= g e_d / (1 - rho_d),   P += g g^T / (1 - rho_d);
+ * left out when rho_d >= 1/2 (n_split_skip; a d that large is not noise). A zero row of dfeat
+ * and dlab changes nothing (g = 0): the caller compensates the dofs it chooses. n_split counts
+ * the dof updates compensated. dfeat, dlab NULL: vmm_adapt_update_rows. Returns and counts as
+ * vmm_adapt_update_rows (the gate and the change test see (feat, lab) only). Inputs must not
+ * alias *ad. */
+vmm_status vmm_adapt_update_rows_split(vmm_adapt *ad, const vmm_real feat[3][VMM_MAX_TERMS],
+                                       const vmm_real lab[3][VMM_LSQ_MAX_LABELS],
+                                       const vmm_real dfeat[3][VMM_MAX_TERMS],
+                                       const vmm_real dlab[3][VMM_LSQ_MAX_LABELS], vmm_real dt);
+
+/* A block of vmm_adapt_push on its own: one state x[6] at time t [s] with its controls into *b,
+ * with ad's rows, block length and gap (ad is not changed). When the block has `block` states,
+ * b->formed = 1 and its sample is in b->sfeat/slab/sdt (the state starts the next block); else
+ * b->formed = 0. Restarts as vmm_adapt_push (b->n_restart += 1), and returns VMM_OK or, for NULL,
+ * VMM_EINVAL. vmm_adapt_block_init empties a block. */
+vmm_status vmm_adapt_block_init(vmm_adapt_block *b);
+vmm_status vmm_adapt_block_push(vmm_adapt_block *b, const vmm_adapt *ad, vmm_real t, const vmm_real *x,
+                                const vmm_controls *c);
+
+/* vmm_adapt_push with the half-difference rows of vmm_adapt_update_rows_split for the sample its
+ * block closes (NULL: vmm_adapt_push). */
+vmm_status vmm_adapt_push_split(vmm_adapt *ad, vmm_real t, const vmm_real *x, const vmm_controls *c,
+                                const vmm_real dfeat[3][VMM_MAX_TERMS],
+                                const vmm_real dlab[3][VMM_LSQ_MAX_LABELS]);
+
 /* One filtered state x[6] at time t [s] with its controls into the current block; when the block
- * has `block` states, its integrated sample is formed (ad->formed = 1, sfeat/slab/sdt) and passed
+ * has `block` states, its integrated sample is formed (ad->blk.formed = 1, blk.sfeat/slab/sdt) and passed
  * to vmm_adapt_update_rows, whose status is returned; the state also starts the next block.
- * Otherwise VMM_OK, ad->formed = 0. A non-finite or non-increasing t, a step above gap_max, a
+ * Otherwise VMM_OK, ad->blk.formed = 0. A non-finite or non-increasing t, a step above gap_max, a
  * non-finite state or controls or a speed below VMM_MIN_SPEED restart the block (with this state
  * when it is usable, else empty) and return VMM_OK (n_restart += 1). VMM_EINVAL for NULL. */
 vmm_status vmm_adapt_push(vmm_adapt *ad, vmm_real t, const vmm_real *x, const vmm_controls *c);

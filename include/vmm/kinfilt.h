@@ -144,7 +144,7 @@ vmm_status vmm_kinfilt_gyro_bias(vmm_real *b, vmm_real *sd, const vmm_kinfilt *k
 
 /* The measurement-driven adaptation: vmm_kinfilt_step(kf, t, z, c) (z[VMM_KINFILT_NZ]), then, when a smoothed sample
  * is ready, vmm_adapt_push(ad, its t, its x, its controls), whose status is returned
- * (ad->formed tells whether a block closed); VMM_OK while the ring fills (ad->formed = 0). The
+ * (ad->blk.formed tells whether a block closed); VMM_OK while the ring fills (ad->blk.formed = 0). The
  * adapted model thus lags the measurements by lag samples plus half a block. Use 5 s blocks
  * (vmm_adapt_opts.block 51 at 10 Hz); with a gyro also q_pos 3e-5 and lag 50 (the positions
  * smoothed more: the yaw-damping sum is then limited by u, v, not by the heading;
