@@ -16,6 +16,10 @@
  *                         (q_pos 3e-5, lag 50: a longer backward pass; the gyro's bias estimated)
  *   kinfilt_adapt_push_gyro_nobias_ns  the same without the gyro-bias state (q_bias 0)
  *   kinfilt_state_bytes   sizeof(vmm_kinfilt)
+ *   kinsplit_adapt_push_gyro_ns  vmm_kinsplit_adapt_push with the gyro (the full-rate estimator, the
+ *                         two half-rate ones, three blocks and the compensated update)
+ *   kinsplit_over_kinfilt_gyro  its ratio to kinfilt_adapt_push_gyro_ns (the same run)
+ *   kinsplit_state_bytes  sizeof(vmm_kinsplit) (on top of the estimator and the adaptation)
  * Instruction counts (callgrind) and the M4F estimates come from bench/cross_steps.c
  * (adapt_push_*, adapt_update_*: make bench via mk/cross.mk). */
 #include <stdio.h>
@@ -26,6 +30,7 @@
 
 #include "vmm/adapt.h"
 #include "vmm/kinfilt.h"
+#include "vmm/kinsplit.h"
 #include "vmm/host/io.h"
 #include "../tests/zigzag_sim.h"
 
@@ -39,6 +44,7 @@ static double now(void)
 static volatile double sink;
 static vmm_adapt ad, ad0;
 static vmm_kinfilt kf;
+static vmm_kinsplit ks;
 static vmm_real rows_feat[3][VMM_MAX_TERMS], rows_lab[3][VMM_LSQ_MAX_LABELS];
 
 /* The measurements z[VMM_KINFILT_NZ] of sample k: the truth's positions and heading, and with a
@@ -51,23 +57,25 @@ static void truth_meas(vmm_real *z, const zz_run *r, size_t k, int gyro)
     z[VMM_KINFILT_Z_R] = gyro ? (vmm_real)r->xt[VMM_NX * k + VMM_R] : (vmm_real)NAN;
 }
 
-/* One pass of vmm_kinfilt_adapt_push (kf into ad, both initialised) over the run's truth
- * measurements (truth_meas, gyro 0 or 1): the seconds per sample. */
-static double chain_seconds(const zz_run *r, int gyro)
+/* One pass of vmm_kinfilt_adapt_push (kf into ad, both initialised; split: vmm_kinsplit_adapt_push
+ * with ks) over the run's truth measurements (truth_meas, gyro 0 or 1): the seconds per sample. */
+static double chain_seconds(const zz_run *r, int gyro, int split)
 {
     size_t k;
     double t0 = now();
     for (k = 0; k < r->n; k++) {
         vmm_real z[VMM_KINFILT_NZ];
         truth_meas(z, r, k, gyro);
-        (void)vmm_kinfilt_adapt_push(&ad, &kf, (vmm_real)r->t[k], z, &r->c[k]);
+        if (split) (void)vmm_kinsplit_adapt_push(&ad, &kf, &ks, (vmm_real)r->t[k], z, &r->c[k]);
+        else (void)vmm_kinfilt_adapt_push(&ad, &kf, (vmm_real)r->t[k], z, &r->c[k]);
     }
     return (now() - t0) / (double)r->n;
 }
 
-/* The best of 20 chains (chain_seconds with the gyro) with the estimator's settings for a gyro
- * (q_pos 3e-5, lag 50) and q_bias (< 0: its default); -1 when an init fails. */
-static double gyro_chain_best(const zz_run *r, const vmm_system *sys, const vmm_adapt_opts *om, double q_bias)
+/* The best of 20 chains (chain_seconds with the gyro; split as there) with the estimator's
+ * settings for a gyro (q_pos 3e-5, lag 50) and q_bias (< 0: its default); -1 when an init fails. */
+static double gyro_chain_best(const zz_run *r, const vmm_system *sys, const vmm_adapt_opts *om, double q_bias,
+                              int split)
 {
     double best = 1e30, t;
     int rep;
@@ -77,8 +85,10 @@ static double gyro_chain_best(const zz_run *r, const vmm_system *sys, const vmm_
         ko.q_pos = VMM_R(3e-5);
         ko.lag = 50;
         if (q_bias >= 0) ko.q_bias = (vmm_real)q_bias;
-        if (vmm_adapt_init(&ad, sys, om) != VMM_OK || vmm_kinfilt_init(&kf, &ko) != VMM_OK) return -1;
-        t = chain_seconds(r, 1);
+        if (vmm_adapt_init(&ad, sys, om) != VMM_OK || vmm_kinfilt_init(&kf, &ko) != VMM_OK ||
+            vmm_kinsplit_init(&ks, &ko) != VMM_OK)
+            return -1;
+        t = chain_seconds(r, 1, split);
         if (t < best) best = t;
     }
     return best;
@@ -197,7 +207,7 @@ int main(void)
             if (ts_sum < bs) bs = ts_sum;
             if (vmm_adapt_init(&ad, &sys, &om) != VMM_OK) return 1;
             vmm_kinfilt_init(&kf, NULL);
-            t0 = chain_seconds(&r, 0);
+            t0 = chain_seconds(&r, 0, 0);
             if (t0 < bp) bp = t0;
         }
         printf("kinfilt_step_ns %.1f ns\n", bs * 1e9);
@@ -219,11 +229,18 @@ int main(void)
         printf("kinfilt_adapt_push_ns %.1f ns\n", bp * 1e9);
         /* the chain with the gyro and the settings used with one; then the same without the
            gyro-bias state (q_bias 0: the yaw rate taken as measured) */
-        if ((bp = gyro_chain_best(&r, &sys, &om, -1)) < 0) return 1;
+        if ((bp = gyro_chain_best(&r, &sys, &om, -1, 0)) < 0) return 1;
         printf("kinfilt_adapt_push_gyro_ns %.1f ns\n", bp * 1e9);
-        if ((bp = gyro_chain_best(&r, &sys, &om, 0)) < 0) return 1;
+        {
+            const double bg = bp;
+            if ((bp = gyro_chain_best(&r, &sys, &om, -1, 1)) < 0) return 1;
+            printf("kinsplit_adapt_push_gyro_ns %.1f ns\n", bp * 1e9);
+            printf("kinsplit_over_kinfilt_gyro %.2f\n", bp / bg);
+        }
+        if ((bp = gyro_chain_best(&r, &sys, &om, 0, 0)) < 0) return 1;
         printf("kinfilt_adapt_push_gyro_nobias_ns %.1f ns\n", bp * 1e9);
         printf("kinfilt_state_bytes %zu bytes\n", sizeof(vmm_kinfilt));
+        printf("kinsplit_state_bytes %zu bytes\n", sizeof(vmm_kinsplit));
     }
     zz_free(&r);
     return 0;
