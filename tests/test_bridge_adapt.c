@@ -243,10 +243,12 @@ static double pred_error(const vmm_model *m, const vmm_system *ref, const double
  * noise 10 times the defaults, so that the forward filter follows a changed ship closely enough
  * for its states to carry part of the change (with the defaults they keep much of the old
  * model's bias; much more and the NIS no longer tells the models apart). */
+static int kin_split; /* the next bridges with --kin-split */
 static void adapt_options(vmm_bridge_options *opt, int source)
 {
     vmm_bridge_options_default(opt);
     opt->adapt = 1;
+    opt->kin_split = kin_split;
     opt->verbose = 0;
     opt->pred_every = 50;
     opt->adapt_source = source;
@@ -539,6 +541,16 @@ static void test_change_tracking_gyro(void **state)
 {
     (void)state;
     run_change(VMM_BRIDGE_ADAPT_KINEMATIC, 0.01, 0.01, 0.02 * DEG);
+}
+
+/* The same with --kin-split (the split-sample noise compensation of the N equation, two more
+ * smoothers on the even and the odd messages): measured (double), see the assertions. */
+static void test_change_tracking_gyro_split(void **state)
+{
+    (void)state;
+    kin_split = 1;
+    run_change(VMM_BRIDGE_ADAPT_KINEMATIC, 0.01, 0.01, 0.02 * DEG);
+    kin_split = 0;
 }
 
 /* From the filter's states (--adapt-source ekf, --rk4, 10 x Q): within half the old model's
@@ -1016,7 +1028,7 @@ static void test_cli_adapt_checks(void **state)
         {"--outlier-ratio 10", "--outlier-ratio"}, {"--outlier-hold 5", "--outlier-hold"},
         {"--model-out x.params", "--model-out"},   {"--kin-q-pos 1e-4", "--kin-q-pos"},
         {"--kin-q-psi 1e-4", "--kin-q-psi"},       {"--kin-lag 10", "--kin-lag"},
-        {"--kin-q-bias 0", "--kin-q-bias"}};
+        {"--kin-q-bias 0", "--kin-q-bias"},        {"--kin-split", "--kin-split"}};
     const char *dir = vmm_test_tmpdir(), *vmm = vmm_test_prog();
     char in_log[256], out_log[256], bad[256], txt[512], needle[64];
     size_t i;
@@ -1255,7 +1267,8 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_change_tracking),      cmocka_unit_test(test_change_tracking_ekf),
-        cmocka_unit_test(test_change_tracking_gyro), cmocka_unit_test(test_change_tracking_ekf_gyro),
+        cmocka_unit_test(test_change_tracking_gyro), cmocka_unit_test(test_change_tracking_gyro_split),
+        cmocka_unit_test(test_change_tracking_ekf_gyro),
         cmocka_unit_test(test_cli_kin_options),      cmocka_unit_test(test_faults),
         cmocka_unit_test(test_async_predictions),    cmocka_unit_test(test_cli_log_to_log),
         cmocka_unit_test(test_cli_sigusr1),          cmocka_unit_test(test_cli_options),

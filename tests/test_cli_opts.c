@@ -172,6 +172,7 @@ static void test_usage_errors(void **s)
             /* an option of the other sample source would do nothing */
             {"--adapt-source ekf --kin-lag 10", "--kin-lag needs --adapt-source kinematic"},
             {"--adapt-source=ekf --kin-q-bias 0", "--kin-q-bias needs --adapt-source kinematic"},
+            {"--adapt-source ekf --kin-split", "--kin-split needs --adapt-source kinematic"},
             {"--outlier-ratio 5", "--outlier-ratio needs --adapt-source ekf"},
             {"--adapt-source kinematic --outlier-hold 3", "--outlier-hold needs --adapt-source ekf"}};
         size_t k;

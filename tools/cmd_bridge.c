@@ -80,7 +80,7 @@ static const char *const adapt_only[] = {
     "--forgetting",    "--prior",        "--model-channel", "--model-every",   "--adapt-window",
     "--adapt-margin",  "--adapt-source", "--adapt-block",   "--adapt-horizon", "--nis-clip",
     "--outlier-ratio", "--outlier-hold", "--model-out",     "--kin-q-pos",     "--kin-q-psi",
-    "--kin-lag",       "--kin-q-bias"};
+    "--kin-lag",       "--kin-q-bias",   "--kin-split"};
 #define N_ADAPT_ONLY (sizeof adapt_only / sizeof adapt_only[0])
 
 /* The largest --kin-q-pos, --kin-q-psi, --kin-q-bias: at least 1e9 times each default; far larger
@@ -149,6 +149,7 @@ static int parse_options(bridge_cli *c, int argc, char **argv)
             {"--kin-q-psi", OPT_REAL, &c->kin_q_psi, &seen[14], -HUGE_VAL, KIN_Q_MAX, NULL},
             {"--kin-lag", OPT_INT, &c->kin_lag, &seen[15], 0, VMM_KINFILT_MAX_LAG, NULL},
             {"--kin-q-bias", OPT_REAL, &c->gyro_bias_q, &seen[16], -HUGE_VAL, KIN_Q_MAX, NULL},
+            {"--kin-split", OPT_FLAG, &opt->kin_split, &seen[17], 0, 0, NULL},
             OPT_END};
         const opt_spec *const tables[] = {spec, NULL};
         if (pass == 1) {

@@ -34,6 +34,7 @@ typedef struct pred_req {
 typedef struct adapt_state {
     vmm_adapt ad;   /* the recursive estimate (vmm/adapt.h) */
     vmm_kinfilt kf; /* the kinematic estimator of the samples (adapt_source 1) */
+    vmm_kinsplit ks; /* its half-rate pair (kin_split) */
     int kin_gyro;   /* it runs with kin_opt_gyro (a message carried a yaw rate) */
     int64_t t0;     /* utime of time 0 of the pushed states */
     int have_t0;
@@ -143,6 +144,7 @@ void vmm_bridge_options_default(vmm_bridge_options *o)
     o->kin_opt_gyro = o->kin_opt;
     o->kin_opt_gyro.q_pos = VMM_R(3e-5); /* with r measured, u and v limit the yaw damping */
     o->kin_opt_gyro.lag = 50;
+    o->kin_split = 0;
     o->adapt_window = 300;
     o->adapt_margin = 0.0;
     o->nis_clip = 100.0;
@@ -241,6 +243,8 @@ int vmm_bridge_options_check(const vmm_bridge_options *o, vmm_err *err)
         if (o->adapt_source != VMM_BRIDGE_ADAPT_EKF && o->adapt_source != VMM_BRIDGE_ADAPT_KINEMATIC)
             return vmm_err_set(err, "option --adapt-source: ekf or kinematic");
         if (kin_check(&o->kin_opt, err) || kin_check(&o->kin_opt_gyro, err)) return -1;
+        if (o->kin_split && o->adapt_source != VMM_BRIDGE_ADAPT_KINEMATIC)
+            return vmm_err_set(err, "option --kin-split: needs --adapt-source kinematic");
         if (o->adapt_opt.block < 2 || o->adapt_opt.block > VMM_ADAPT_MAX_BLOCK)
             return vmm_err_set(err, "option --adapt-block: %lu outside 2..%d",
                                (unsigned long)o->adapt_opt.block, VMM_ADAPT_MAX_BLOCK);
@@ -276,14 +280,17 @@ static int same_terms(const vmm_model *a, const vmm_model *b)
     return 1;
 }
 
-/* (Re)starts the kinematic estimator with kin_opt, or kin_opt_gyro (gyro 1); sigma_r the
-   bridge's when that is > 0 (the same gyro as the EKF's row). */
+/* (Re)starts the kinematic estimator (and with kin_split its half-rate pair) with kin_opt, or
+   kin_opt_gyro (gyro 1); sigma_r the bridge's when that is > 0 (the same gyro as the EKF's row). */
 static vmm_status kin_start(adapt_state *a, const vmm_bridge_options *opt, int gyro)
 {
     vmm_kinfilt_opts ko = gyro ? opt->kin_opt_gyro : opt->kin_opt;
+    vmm_status st;
     if (opt->sigma_r > 0) ko.sigma_r = (vmm_real)opt->sigma_r;
     a->kin_gyro = gyro;
-    return vmm_kinfilt_init(&a->kf, &ko);
+    st = vmm_kinfilt_init(&a->kf, &ko);
+    if (st == VMM_OK && opt->kin_split) st = vmm_kinsplit_init(&a->ks, &ko);
+    return st;
 }
 /* The adaptation's state from the prior (opt->prior or the system's model). 0, or -1 with err. */
 static int adapt_new(vmm_bridge *b, const vmm_bridge_options *opt, vmm_err *err)
@@ -962,7 +969,8 @@ static void adapt_after(vmm_bridge *b, const sample *s, int32_t status, int allo
         z[VMM_KINFILT_Z_R] = (s->mask & VMM_EKF_MEAS_R) ? s->z[VMM_EKF_Z_R] : (vmm_real)NAN;
         /* the first yaw rate: the estimator restarts with the settings for a gyro (checked) */
         if (!a->kin_gyro && (s->mask & VMM_EKF_MEAS_R)) (void)kin_start(a, &b->opt, 1);
-        (void)vmm_kinfilt_adapt_push(&a->ad, &a->kf, (vmm_real)((double)d / 1e6), z, &s->c);
+        if (b->opt.kin_split) (void)vmm_kinsplit_adapt_push(&a->ad, &a->kf, &a->ks, (vmm_real)((double)d / 1e6), z, &s->c);
+        else (void)vmm_kinfilt_adapt_push(&a->ad, &a->kf, (vmm_real)((double)d / 1e6), z, &s->c);
         b->n.adapt_pushed++;
     } else if ((status & VMM_LCM_STATUS_UPDATED) && adapt_outlier(b, b->ekf.nis)) {
         a->hold = b->opt.outlier_hold;

@@ -98,6 +98,7 @@ extern "C" {
 #include "vmm/lcm_codec.h"
 #include "vmm/adapt.h"
 #include "vmm/kinfilt.h"
+#include "vmm/kinsplit.h"
 #include "vmm/host/err.h"
 #include "vmm/host/filter.h"
 #include "vmm/host/io.h"
@@ -157,6 +158,9 @@ typedef struct vmm_bridge_options {
        with r measured the positions limit the yaw damping, docs/adaptation.md); in both the
        bridge's sigma_r replaces sigma_r when it is > 0 */
     vmm_kinfilt_opts kin_opt_gyro;
+    int kin_split; /* with the kinematic source: the split-sample noise compensation of the N
+                      equation (vmm/kinsplit.h: two more estimators on the even and the odd
+                      messages; --kin-split; default 0) */
     vmm_adapt_opts adapt_opt; /* the estimator's settings (vmm_adapt_default_opts, but block 51:
                                  5 s at 10 Hz; T_forget is --forgetting, block --adapt-block) */
     int adapt_window;         /* N: messages per consistency test, >= 10 (default 300) */
@@ -262,6 +266,8 @@ int vmm_bridge_options_check(const vmm_bridge_options *opt, vmm_err *err);
     "    --kin-q-bias Q     spectral density of the gyro bias's random walk [rad^2/s^3]; 0: no\n"            \
     "                       bias estimated, the yaw rate taken as measured (1e-11)\n"                        \
     "                       (\"with a gyro\": from the first message with a yaw rate on)\n"                  \
+    "    --kin-split        the N equation's noise compensation: two more smoothers on the even\n"          \
+    "                       and the odd messages, their difference taken out (3 times the time)\n"         \
     "    --model-channel C  vmm.model_t channel (VMM_MODEL)\n"                                               \
     "    --model-every K    a vmm.model_t every K filtered states, and at each switch (10)\n"                \
     "    --adapt-window N   messages per consistency test of a candidate model (300)\n"                      \
