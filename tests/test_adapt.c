@@ -556,6 +556,23 @@ static void test_step_reference(void **state)
     assert_int_equal(ad1.n_warm, 1);
 }
 
+/* The truth's system and options under which the recursion is the batch least squares: one
+ * warm-up sample, no gate, no change test, no band, no forgetting (mu = 1), sigma2 fixed at its
+ * warm-up value, a vague prior (sd 10). */
+static void batch_like(vmm_system *sys, vmm_adapt_opts *o)
+{
+    size_t j;
+    truth_system(sys);
+    assert_int_equal(vmm_adapt_default_opts(o), VMM_OK);
+    o->n_warm = 1;
+    o->gate = 0;
+    o->change_run = 0;
+    o->trust_rel = 1e6;
+    o->T_forget = 1e30;
+    o->T_sigma = 1e30;
+    for (j = 0; j < VMM_MAX_TERMS; j++) sys->model.seX[j] = sys->model.seY[j] = sys->model.seN[j] = 10;
+}
+
 /* Without forgetting and with a vague prior the recursion is the batch least squares of the
  * same rows (vmm_lsq). */
 static void test_batch_equivalence(void **state)
@@ -570,16 +587,7 @@ static void test_batch_equivalence(void **state)
     const int d = VMM_DOF_N;
     (void)state;
     NEED_DOUBLE();
-    truth_system(&sys);
-    assert_int_equal(vmm_adapt_default_opts(&o), VMM_OK);
-    o.n_warm = 1;
-    o.gate = 0;
-    o.change_run = 0;
-    o.trust_rel = 1e6;
-    o.T_forget = 1e30; /* mu = 1 */
-    o.T_sigma = 1e30;  /* sigma2 fixed at the warm-up value */
-    for (j = 0; j < VMM_MAX_TERMS; j++)
-        sys.model.seX[j] = sys.model.seY[j] = sys.model.seN[j] = 10; /* a vague prior */
+    batch_like(&sys, &o);
     assert_int_equal(vmm_adapt_init(&ad1, &sys, &o), VMM_OK);
     assert_int_equal(vmm_lsq_init(&acc, ad1.nfree[d], 1), VMM_OK);
     for (k = 0; k < 400; k++) {
@@ -631,15 +639,7 @@ static void test_split_batch_equivalence(void **state)
     const int d = VMM_DOF_N;
     (void)state;
     NEED_DOUBLE();
-    truth_system(&sys);
-    assert_int_equal(vmm_adapt_default_opts(&o), VMM_OK);
-    o.n_warm = 1;
-    o.gate = 0;
-    o.change_run = 0;
-    o.trust_rel = 1e6;
-    o.T_forget = 1e30;
-    o.T_sigma = 1e30;
-    for (j = 0; j < VMM_MAX_TERMS; j++) sys.model.seX[j] = sys.model.seY[j] = sys.model.seN[j] = 10;
+    batch_like(&sys, &o);
     assert_int_equal(vmm_adapt_init(&ad1, &sys, &o), VMM_OK);
     assert_int_equal(vmm_adapt_init(&ad2, &sys, &o), VMM_OK);
     p = ad1.nfree[d];
