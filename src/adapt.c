@@ -204,8 +204,8 @@ static void dof_downdate(vmm_adapt *ad, vmm_adapt_dof *e, size_t p, const vmm_re
         pred += dphi[i] * e->theta[i];
     }
     rho /= sig;
-    if (!(rho > VMM_R(0.0))) return; /* a zero row */
-    if (!(rho < VMM_R(0.5))) {
+    if (rho == VMM_R(0.0)) return;                 /* a zero row */
+    if (!(rho > VMM_R(0.0) && rho < VMM_R(0.5))) { /* also not finite (an overflow) */
         ad->n_split_skip++;
         return;
     }
@@ -575,7 +575,7 @@ vmm_status vmm_adapt_push_split(vmm_adapt *ad, vmm_real t, const vmm_real *x, co
     vmm_adapt_block *b;
     unsigned long r0;
     vmm_status st;
-    if (!ad || !x || !c) return VMM_EINVAL;
+    if (!ad || !x || !c || !dfeat != !dlab) return VMM_EINVAL;
     b = &ad->blk;
     r0 = b->n_restart;
     st = vmm_adapt_block_push(b, ad, t, x, c);

@@ -709,6 +709,84 @@ static void test_split_batch_equivalence(void **state)
     }
 }
 
+/* Hostile input to the split-sample rows: a non-finite half-difference is refused and counted
+ * with the estimate exactly as before; one so large that its information rho_d overflows (not
+ * finite) is left out and counted (n_split_skip), not taken for a zero row; half-difference rows
+ * without their labels are refused by vmm_adapt_push_split before its block moves. */
+static void test_split_errors(void **state)
+{
+    vmm_system sys;
+    vmm_adapt_opts o;
+    vmm_real feat[3][VMM_MAX_TERMS], lab[3][VMM_LSQ_MAX_LABELS], df[3][VMM_MAX_TERMS],
+        dl[3][VMM_LSQ_MAX_LABELS], th[VMM_MAX_TERMS], P[VMM_MAX_TERMS * VMM_MAX_TERMS], s2;
+    const vmm_real big = VMM_R(10.0) * VMM_SQRT(VMM_REAL_MAX);
+    const vmm_real x[VMM_NX] = {0, 0, 0, 1, 0, VMM_R(0.01)};
+    const vmm_controls c = {0, 10, 0};
+    const int d = VMM_DOF_N;
+    size_t i, j, p;
+    int dd;
+    (void)state;
+    batch_like(&sys, &o);
+    assert_int_equal(vmm_adapt_init(&ad1, &sys, &o), VMM_OK);
+    p = ad1.nfree[d];
+    assert_true(p >= 2);
+    for (dd = 0; dd < 3; dd++) {
+        for (j = 0; j < VMM_MAX_TERMS; j++) feat[dd][j] = df[dd][j] = VMM_R(0.0);
+        for (j = 0; j < VMM_LSQ_MAX_LABELS; j++) lab[dd][j] = dl[dd][j] = VMM_R(0.0);
+        lab[dd][0] = VMM_R(0.01);
+    }
+    /* the warm-up sample (sigma 0.01) */
+    assert_int_equal(vmm_adapt_update_rows_split(&ad1, (const vmm_real(*)[VMM_MAX_TERMS])feat,
+                                                 (const vmm_real(*)[VMM_LSQ_MAX_LABELS])lab,
+                                                 (const vmm_real(*)[VMM_MAX_TERMS])df,
+                                                 (const vmm_real(*)[VMM_LSQ_MAX_LABELS])dl, 0.1),
+                     VMM_OK);
+    /* a covariance with correlations (the prior's diagonal, 1/2 between neighbours) */
+    for (i = 0; i < p; i++)
+        for (j = 0; j < p; j++)
+            ad1.dof[d].P[i * p + j] = i == j                     ? VMM_R(100.0)
+                                      : i + 1 == j || j + 1 == i ? VMM_R(50.0)
+                                                                 : VMM_R(0.0);
+    for (i = 0; i < p; i++) th[i] = ad1.dof[d].theta[i];
+    for (i = 0; i < p * p; i++) P[i] = ad1.dof[d].P[i];
+    s2 = ad1.dof[d].sigma2;
+    /* a non-finite half-difference: refused, counted, nothing changed */
+    df[d][1] = (vmm_real)NAN;
+    assert_int_equal(vmm_adapt_update_rows_split(&ad1, (const vmm_real(*)[VMM_MAX_TERMS])feat,
+                                                 (const vmm_real(*)[VMM_LSQ_MAX_LABELS])lab,
+                                                 (const vmm_real(*)[VMM_MAX_TERMS])df,
+                                                 (const vmm_real(*)[VMM_LSQ_MAX_LABELS])dl, 0.1),
+                     VMM_ENONFINITE);
+    assert_int_equal(ad1.n_nonfinite, 1);
+    assert_int_equal(ad1.n_used, 0);
+    assert_true(ad1.dof[d].sigma2 == s2);
+    for (i = 0; i < p; i++) assert_true(ad1.dof[d].theta[i] == th[i]);
+    for (i = 0; i < p * p; i++) assert_true(ad1.dof[d].P[i] == P[i]);
+    /* a finite row whose information overflows with both signs (rho_d NaN); the sample's own
+       features are zero, so that its update changes neither theta nor P */
+    df[d][0] = big;
+    df[d][1] = -big / 10;
+    assert_int_equal(vmm_adapt_update_rows_split(&ad1, (const vmm_real(*)[VMM_MAX_TERMS])feat,
+                                                 (const vmm_real(*)[VMM_LSQ_MAX_LABELS])lab,
+                                                 (const vmm_real(*)[VMM_MAX_TERMS])df,
+                                                 (const vmm_real(*)[VMM_LSQ_MAX_LABELS])dl, 0.1),
+                     VMM_OK);
+    assert_int_equal(ad1.n_used, 1);
+    assert_int_equal(ad1.n_split_skip, 1);
+    assert_int_equal(ad1.n_split, 0);
+    for (i = 0; i < p; i++) assert_true(ad1.dof[d].theta[i] == th[i]);
+    for (i = 0; i < p * p; i++) assert_true(ad1.dof[d].P[i] == P[i]);
+    /* rows without labels (or labels without rows): refused, the block not started */
+    assert_int_equal(ad1.blk.bn, 0);
+    assert_int_equal(vmm_adapt_push_split(&ad1, 0, x, &c, (const vmm_real(*)[VMM_MAX_TERMS])df, NULL),
+                     VMM_EINVAL);
+    assert_int_equal(vmm_adapt_push_split(&ad1, 0, x, &c, NULL, (const vmm_real(*)[VMM_LSQ_MAX_LABELS])dl),
+                     VMM_EINVAL);
+    assert_int_equal(ad1.blk.bn, 0);
+    assert_int_equal(vmm_adapt_push_split(&ad1, 0, x, &c, NULL, NULL), VMM_OK);
+    assert_int_equal(ad1.blk.bn, 1);
+}
+
 static void test_prior_check(void **state)
 {
     vmm_system sys, bad;
@@ -1703,6 +1781,7 @@ int main(void)
         cmocka_unit_test(test_step_reference),
         cmocka_unit_test(test_batch_equivalence),
         cmocka_unit_test(test_split_batch_equivalence),
+        cmocka_unit_test(test_split_errors),
         cmocka_unit_test(test_prior_check),
         cmocka_unit_test(test_errors_and_options),
         cmocka_unit_test(test_band_gate_resets),

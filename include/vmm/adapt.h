@@ -228,11 +228,12 @@ vmm_status vmm_adapt_update_rows(vmm_adapt *ad, const vmm_real feat[3][VMM_MAX_T
  * sample's noise, which errors in the variables would otherwise add (the attenuation of the
  * coefficients). In P form, with g = P w_d, rho_d = w_d^T P w_d and e_d = (y_d - d^T theta) / sigma:
  *   theta -= g e_d / (1 - rho_d),   P += g g^T / (1 - rho_d);
- * left out when rho_d >= 1/2 (n_split_skip; a d that large is not noise). A zero row of dfeat
- * and dlab changes nothing (g = 0): the caller compensates the dofs it chooses. n_split counts
- * the dof updates compensated. dfeat, dlab NULL: vmm_adapt_update_rows. Returns and counts as
- * vmm_adapt_update_rows (the gate and the change test see (feat, lab) only). Inputs must not
- * alias *ad. */
+ * left out when rho_d >= 1/2 or is not finite (n_split_skip; a d that large is not noise). A
+ * zero row of dfeat changes nothing (g = 0): the caller compensates the dofs it chooses. n_split
+ * counts the dof updates compensated. dfeat, dlab both NULL: vmm_adapt_update_rows; one of them
+ * NULL: VMM_EINVAL. Returns and counts as vmm_adapt_update_rows (the gate and the change test see
+ * (feat, lab) only; a non-finite dfeat or dlab entry in use is VMM_ENONFINITE, counted). Inputs
+ * must not alias *ad. */
 vmm_status vmm_adapt_update_rows_split(vmm_adapt *ad, const vmm_real feat[3][VMM_MAX_TERMS],
                                        const vmm_real lab[3][VMM_LSQ_MAX_LABELS],
                                        const vmm_real dfeat[3][VMM_MAX_TERMS],
@@ -248,7 +249,7 @@ vmm_status vmm_adapt_block_push(vmm_adapt_block *b, const vmm_adapt *ad, vmm_rea
                                 const vmm_controls *c);
 
 /* vmm_adapt_push with the half-difference rows of vmm_adapt_update_rows_split for the sample its
- * block closes (NULL: vmm_adapt_push). */
+ * block closes (both NULL: vmm_adapt_push; one of them NULL: VMM_EINVAL, the block unchanged). */
 vmm_status vmm_adapt_push_split(vmm_adapt *ad, vmm_real t, const vmm_real *x, const vmm_controls *c,
                                 const vmm_real dfeat[3][VMM_MAX_TERMS],
                                 const vmm_real dlab[3][VMM_LSQ_MAX_LABELS]);
