@@ -17,6 +17,15 @@ vmm_status vmm_kinsplit_init(vmm_kinsplit *ks, const vmm_kinfilt_opts *opts)
     return VMM_OK;
 }
 
+/* Whether two estimators run with the same options. */
+static int same_opts(const vmm_kinfilt_opts *a, const vmm_kinfilt_opts *b)
+{
+    return a->sigma_pos == b->sigma_pos && a->sigma_psi == b->sigma_psi && a->q_pos == b->q_pos &&
+           a->q_psi == b->q_psi && a->sigma_r == b->sigma_r && a->q_bias == b->q_bias &&
+           a->sigma_bias == b->sigma_bias && a->lag == b->lag && a->gate == b->gate &&
+           a->gap_max == b->gap_max;
+}
+
 /* Whether half block b is at the same point as the full-rate block f. */
 static int aligned(const vmm_adapt_block *b, const vmm_adapt_block *f)
 {
@@ -29,18 +38,25 @@ vmm_status vmm_kinsplit_adapt_push(vmm_adapt *ad, vmm_kinfilt *kf, vmm_kinsplit 
     vmm_real zn[VMM_KINFILT_NZ], ts, x[VMM_NX], th[2], xh[2][VMM_NX];
     vmm_real dfeat[3][VMM_MAX_TERMS], dlab[3][VMM_LSQ_MAX_LABELS];
     vmm_controls cs, ch[2];
-    int ready[2], pre, paired = 0, h;
-    size_t i, j;
+    int ready[2], pre, paired = 0, started, h;
+    size_t i, j, n0;
+    unsigned long r0;
     vmm_status st;
     if (!ad || !kf || !ks || !z || !c) return VMM_EINVAL;
+    if (!same_opts(&kf->opts, &ks->half[0].opts)) return VMM_EINVAL;
     ad->blk.formed = 0;
+    n0 = kf->n;
+    r0 = kf->n_restart;
     st = vmm_kinfilt_step(kf, t, z, c);
     if (st != VMM_OK) return st;
+    /* this measurement (re)started the full-rate estimator (with lag 0 its ring holds one entry
+       all along: its size alone does not tell) */
+    started = kf->n == 1 && (n0 == 0 || kf->n_restart != r0);
     for (i = 0; i < VMM_KINFILT_NZ; i++) zn[i] = (vmm_real)NAN;
     /* the measurement to one half, the other predicts; both take it when the full-rate estimator
        has just (re)started, so that the three start together */
     for (h = 0; h < 2; h++) {
-        const int mine = kf->n < 2 || (ks->n % 2) == (unsigned long)h;
+        const int mine = started || (ks->n % 2) == (unsigned long)h;
         (void)vmm_kinfilt_step(&ks->half[h], t, mine ? z : zn, c);
         ready[h] =
             ks->half[h].ready && vmm_kinfilt_smoothed(&th[h], xh[h], NULL, &ch[h], &ks->half[h]) == VMM_OK;

@@ -787,6 +787,106 @@ static void test_split_errors(void **state)
     assert_int_equal(ad1.blk.bn, 1);
 }
 
+/* The measurements of a steady turn (V 0.9 m/s, r 0.02 rad/s from psi 0 at the origin) at t [s]
+ * with the kinematic estimator's noise: positions 0.0167 m, heading 0.167 deg, a gyro 0.02 deg/s. */
+static void turn_meas(vmm_real *z, double t, trng *g)
+{
+    const double V = 0.9, w = 0.02, R = V / w;
+    z[0] = (vmm_real)(R * sin(w * t) + 0.0167 * trng_normal(g));
+    z[1] = (vmm_real)(R * (1 - cos(w * t)) + 0.0167 * trng_normal(g));
+    z[2] = (vmm_real)(w * t + 0.167 * VMM_DEG_D * trng_normal(g));
+    z[VMM_KINFILT_Z_R] = (vmm_real)(w + 0.02 * VMM_DEG_D * trng_normal(g));
+}
+
+/* Measurements k0 .. k1 - 1 of the turn (10 Hz) through the split-sample chain. */
+static void turn_push(vmm_adapt *ad, vmm_kinfilt *kf, vmm_kinsplit *ks, size_t k0, size_t k1, trng *g)
+{
+    const vmm_controls c = {VMM_R(0.05), 10, 0};
+    vmm_real z[VMM_KINFILT_NZ];
+    size_t k;
+    for (k = k0; k < k1; k++) {
+        const double t = 0.1 * (double)k;
+        turn_meas(z, t, g);
+        assert_int_equal(vmm_kinsplit_adapt_push(ad, kf, ks, (vmm_real)t, z, &c), VMM_OK);
+    }
+}
+
+/* The split-sample chain's estimators and blocks (vmm/kinsplit.h) on a steady turn: after a 3 s
+ * gap in the measurements (above gap_max) the three estimators restart together and the blocks
+ * pair again (n_paired grows at the rate of the blocks, n_unpaired stays 0); with lag 0 the
+ * halves still take alternate measurements (each predicts over the other's) and the
+ * half-difference reaches the N equation; a full-rate estimator started with other options than
+ * the halves' is refused (VMM_EINVAL, nothing changed). */
+static vmm_kinfilt kf1;
+static vmm_kinsplit ks1;
+static void test_kinsplit_restarts(void **state)
+{
+    vmm_system sys;
+    vmm_adapt_opts ao;
+    vmm_kinfilt_opts ko, ko2;
+    vmm_real z[VMM_KINFILT_NZ];
+    const vmm_controls c = {0, 10, 0};
+    unsigned long paired, unpaired;
+    trng g = {99, 0, 0};
+    int h;
+    (void)state;
+    truth_system(&sys);
+    assert_int_equal(vmm_adapt_default_opts(&ao), VMM_OK);
+    ao.block = 51;
+    ao.n_warm = 5;
+    ao.gate = 0;
+    ao.change_run = 0;
+    assert_int_equal(vmm_kinfilt_default_opts(&ko), VMM_OK);
+    ko.q_pos = VMM_R(3e-5);
+    ko.lag = 50;
+    assert_int_equal(vmm_adapt_init(&ad1, &sys, &ao), VMM_OK);
+    assert_int_equal(vmm_kinfilt_init(&kf1, &ko), VMM_OK);
+    assert_int_equal(vmm_kinsplit_init(&ks1, &ko), VMM_OK);
+    turn_push(&ad1, &kf1, &ks1, 0, 1000, &g); /* 100 s */
+    paired = ks1.n_paired;
+    unpaired = ks1.n_unpaired;
+    if (verbose()) fprintf(stderr, "turn, 100 s: paired %lu unpaired %lu\n", paired, unpaired);
+    assert_true(paired >= 17); /* (100 - 5) s / 5.1 s */
+    assert_int_equal(unpaired, 0);
+    turn_push(&ad1, &kf1, &ks1, 1030, 2500, &g); /* a 3 s gap, then 147 s */
+    if (verbose())
+        fprintf(stderr, "after the gap: paired %lu unpaired %lu; restarts kf %lu halves %lu %lu blocks %lu\n",
+                ks1.n_paired, ks1.n_unpaired, kf1.n_restart, ks1.half[0].n_restart, ks1.half[1].n_restart,
+                ad1.n_restart);
+    assert_int_equal(kf1.n_restart, 1);
+    for (h = 0; h < 2; h++) assert_int_equal(ks1.half[h].n_restart, 1);
+    assert_true(ad1.n_restart >= 1);
+    assert_true(ks1.n_paired - paired >= 26); /* (147 - 5) s / 5.1 s, the first block on restart */
+    assert_int_equal(ks1.n_unpaired, 0);
+
+    /* lag 0: the smoothed state is the filtered one, the ring one entry long */
+    ko.lag = 0;
+    assert_int_equal(vmm_adapt_init(&ad1, &sys, &ao), VMM_OK);
+    assert_int_equal(vmm_kinfilt_init(&kf1, &ko), VMM_OK);
+    assert_int_equal(vmm_kinsplit_init(&ks1, &ko), VMM_OK);
+    turn_push(&ad1, &kf1, &ks1, 0, 1000, &g);
+    if (verbose())
+        fprintf(stderr, "lag 0: halves' missing components %lu %lu; paired %lu; split %lu skipped %lu\n",
+                ks1.half[0].n_missing, ks1.half[1].n_missing, ks1.n_paired, ad1.n_split, ad1.n_split_skip);
+    for (h = 0; h < 2; h++) assert_true(ks1.half[h].n_missing >= 3 * 499);
+    assert_true(ks1.n_paired >= 17);
+    assert_true(ad1.n_split + ad1.n_split_skip > 0);
+
+    /* the full-rate estimator with another lag than the halves' */
+    ko2 = ko;
+    ko2.lag = 30;
+    assert_int_equal(vmm_adapt_init(&ad1, &sys, &ao), VMM_OK);
+    assert_int_equal(vmm_kinfilt_init(&kf1, &ko2), VMM_OK);
+    assert_int_equal(vmm_kinsplit_init(&ks1, &ko), VMM_OK);
+    turn_meas(z, 0, &g);
+    assert_int_equal(vmm_kinsplit_adapt_push(&ad1, &kf1, &ks1, 0, z, &c), VMM_EINVAL);
+    assert_int_equal(kf1.n_meas, 0);
+    assert_int_equal(ks1.n, 0);
+    assert_int_equal(ks1.half[0].n_meas, 0);
+    assert_int_equal(vmm_kinsplit_adapt_push(&ad1, &kf1, NULL, 0, z, &c), VMM_EINVAL);
+    assert_int_equal(vmm_kinsplit_init(NULL, &ko), VMM_EINVAL);
+}
+
 static void test_prior_check(void **state)
 {
     vmm_system sys, bad;
@@ -1782,6 +1882,7 @@ int main(void)
         cmocka_unit_test(test_batch_equivalence),
         cmocka_unit_test(test_split_batch_equivalence),
         cmocka_unit_test(test_split_errors),
+        cmocka_unit_test(test_kinsplit_restarts),
         cmocka_unit_test(test_prior_check),
         cmocka_unit_test(test_errors_and_options),
         cmocka_unit_test(test_band_gate_resets),

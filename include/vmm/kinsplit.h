@@ -22,8 +22,8 @@
  * (measured: Y's error is its labels' smoothing bias, which this does not remove, and compensating
  * X and Y changed nothing); d's X and Y rows are zero.
  *
- * The halves. Measurement k goes to half k mod 2 (both halves take it until each has started);
- * the other half predicts over it (a missing sample). Both run with the full-rate estimator's
+ * The halves. Measurement k goes to half k mod 2 (both halves take the one that (re)starts the
+ * full-rate estimator); the other half predicts over it (a missing sample). Both run with the full-rate estimator's
  * options, so every estimator's smoothed state is at the same time; their blocks are integrated
  * alongside the full-rate block and restarted with it, so the three close together. A block whose
  * three samples are not aligned (a restart of one estimator alone) is used without the
@@ -62,8 +62,9 @@ vmm_status vmm_kinsplit_init(vmm_kinsplit *ks, const vmm_kinfilt_opts *opts);
  * predicts); once the estimators are ready, their smoothed samples go into ad's block and the
  * halves' blocks; when ad's block closes, its sample updates ad through vmm_adapt_push_split with
  * the halves' half-difference in the N row (zero X and Y rows), or without it when the halves'
- * blocks did not close with it. Returns as vmm_kinfilt_adapt_push. kf must have been started with
- * the options ks was. ad, kf, ks must not alias each other or z, c. */
+ * blocks did not close with it. Returns as vmm_kinfilt_adapt_push; VMM_EINVAL (nothing changed)
+ * also when kf was not started with the options ks was. ad, kf, ks must not alias each other or
+ * z, c. */
 vmm_status vmm_kinsplit_adapt_push(vmm_adapt *ad, vmm_kinfilt *kf, vmm_kinsplit *ks, vmm_real t,
                                    const vmm_real *z, const vmm_controls *c);
 
