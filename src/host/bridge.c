@@ -32,11 +32,11 @@ typedef struct pred_req {
 
 /* The online adaptation (opt.adapt; allocated only then). */
 typedef struct adapt_state {
-    vmm_adapt ad;   /* the recursive estimate (vmm/adapt.h) */
-    vmm_kinfilt kf; /* the kinematic estimator of the samples (adapt_source 1) */
+    vmm_adapt ad;    /* the recursive estimate (vmm/adapt.h) */
+    vmm_kinfilt kf;  /* the kinematic estimator of the samples (adapt_source 1) */
     vmm_kinsplit ks; /* its half-rate pair (kin_split) */
-    int kin_gyro;   /* it runs with kin_opt_gyro (a message carried a yaw rate) */
-    int64_t t0;     /* utime of time 0 of the pushed states */
+    int kin_gyro;    /* it runs with kin_opt_gyro (a message carried a yaw rate) */
+    int64_t t0;      /* utime of time 0 of the pushed states */
     int have_t0;
     int testing;                /* a candidate is being tested */
     vmm_model cand;             /* the candidate (the estimate when the test started) */
@@ -969,7 +969,8 @@ static void adapt_after(vmm_bridge *b, const sample *s, int32_t status, int allo
         z[VMM_KINFILT_Z_R] = (s->mask & VMM_EKF_MEAS_R) ? s->z[VMM_EKF_Z_R] : (vmm_real)NAN;
         /* the first yaw rate: the estimator restarts with the settings for a gyro (checked) */
         if (!a->kin_gyro && (s->mask & VMM_EKF_MEAS_R)) (void)kin_start(a, &b->opt, 1);
-        if (b->opt.kin_split) (void)vmm_kinsplit_adapt_push(&a->ad, &a->kf, &a->ks, (vmm_real)((double)d / 1e6), z, &s->c);
+        if (b->opt.kin_split)
+            (void)vmm_kinsplit_adapt_push(&a->ad, &a->kf, &a->ks, (vmm_real)((double)d / 1e6), z, &s->c);
         else (void)vmm_kinfilt_adapt_push(&a->ad, &a->kf, (vmm_real)((double)d / 1e6), z, &s->c);
         b->n.adapt_pushed++;
     } else if ((status & VMM_LCM_STATUS_UPDATED) && adapt_outlier(b, b->ekf.nis)) {
