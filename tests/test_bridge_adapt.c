@@ -1122,22 +1122,23 @@ static double last_of(const vmm_run *r, const char *col)
 /* The kinematic smoother's options reach it: the smoothing lag delays the samples (n_updates at
  * the end: one 11-state block less per 10 samples of lag, exactly), q_pos changes the estimate;
  * on a log with a gyro the defaults are q_pos 3e-5 and lag 50 (the same CSV as those given) and
- * --kin-q-bias 0 (no bias state) changes the estimate; each needs --adapt (test_cli_adapt_checks),
- * bad values are bad usage naming the option. */
+ * --kin-q-bias 0 (no bias state) changes the estimate; --kin-split runs on the log and moves N's
+ * estimate, with lag 50 and with lag 0; each needs --adapt (test_cli_adapt_checks), bad values
+ * are bad usage naming the option. */
 static void test_cli_kin_options(void **state)
 {
     enum { N = 1000 };
     static double truth[N * VMM_NX];
     static char out[8192];
     static const char *const bad[][2] = {
-        {"--kin-q-pos 0", "--kin-q-pos"},      {"--kin-q-pos -1e-5", "--kin-q-pos"},
-        {"--kin-q-pos inf", "--kin-q-pos"},    {"--kin-q-psi 0", "--kin-q-psi"},
-        {"--kin-lag 51", "--kin-lag"},         {"--kin-lag -1", "--kin-lag"},
-        {"--kin-lag x", "--kin-lag"},          {"--kin-q-bias -1e-12", "--kin-q-bias"},
+        {"--kin-q-pos 0", "--kin-q-pos"},    {"--kin-q-pos -1e-5", "--kin-q-pos"},
+        {"--kin-q-pos inf", "--kin-q-pos"},  {"--kin-q-psi 0", "--kin-q-psi"},
+        {"--kin-lag 51", "--kin-lag"},       {"--kin-lag -1", "--kin-lag"},
+        {"--kin-lag x", "--kin-lag"},        {"--kin-q-bias -1e-12", "--kin-q-bias"},
         {"--kin-q-bias nan", "--kin-q-bias"}};
     const char *dir = vmm_test_tmpdir(), *vmm = vmm_test_prog();
     char in_log[256], gyro_log[256];
-    vmm_run r0, r50, rq, g, g1, g0;
+    vmm_run r0, r50, rq, g, g1, g0, gs, gs0, g00;
     size_t i, k;
     (void)state;
     rng = 31;
@@ -1170,6 +1171,20 @@ static void test_cli_kin_options(void **state)
         assert_true(g.data[k] == g1.data[k] || (isnan(g.data[k]) && isnan(g1.data[k])));
     assert_true(last_of(&g0, "est_Nr") != last_of(&g, "est_Nr"));
     assert_true(last_of(&g, "n_updates") < last_of(&r0, "n_updates")); /* lag 50 */
+    /* --kin-split on the gyro log: the same updates, N's estimate moved by the compensation; so
+       too with lag 0 (the halves then still take alternate messages) */
+    kin_models(&gs, gyro_log, "--kin-split", "gs");
+    kin_models(&gs0, gyro_log, "--kin-split --kin-lag 0", "gs0");
+    kin_models(&g00, gyro_log, "--kin-lag 0", "g00");
+    fprintf(stderr, "est_Nr at the end: lag 50 %.9g, split %.9g; lag 0 %.9g, split %.9g\n",
+            last_of(&g, "est_Nr"), last_of(&gs, "est_Nr"), last_of(&g00, "est_Nr"), last_of(&gs0, "est_Nr"));
+    assert_true(last_of(&gs, "n_updates") == last_of(&g, "n_updates"));
+    assert_true(last_of(&gs, "est_Nr") != last_of(&g, "est_Nr"));
+    assert_true(last_of(&gs0, "n_updates") == last_of(&g00, "n_updates"));
+    assert_true(last_of(&gs0, "est_Nr") != last_of(&g00, "est_Nr"));
+    vmm_run_free(&gs);
+    vmm_run_free(&gs0);
+    vmm_run_free(&g00);
     vmm_run_free(&r0);
     vmm_run_free(&r50);
     vmm_run_free(&rq);
@@ -1266,13 +1281,19 @@ static int setup(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_change_tracking),      cmocka_unit_test(test_change_tracking_ekf),
-        cmocka_unit_test(test_change_tracking_gyro), cmocka_unit_test(test_change_tracking_gyro_split),
+        cmocka_unit_test(test_change_tracking),
+        cmocka_unit_test(test_change_tracking_ekf),
+        cmocka_unit_test(test_change_tracking_gyro),
+        cmocka_unit_test(test_change_tracking_gyro_split),
         cmocka_unit_test(test_change_tracking_ekf_gyro),
-        cmocka_unit_test(test_cli_kin_options),      cmocka_unit_test(test_faults),
-        cmocka_unit_test(test_async_predictions),    cmocka_unit_test(test_cli_log_to_log),
-        cmocka_unit_test(test_cli_sigusr1),          cmocka_unit_test(test_cli_options),
-        cmocka_unit_test(test_lcm_dump_models),      cmocka_unit_test(test_cli_outputs_not_inputs),
+        cmocka_unit_test(test_cli_kin_options),
+        cmocka_unit_test(test_faults),
+        cmocka_unit_test(test_async_predictions),
+        cmocka_unit_test(test_cli_log_to_log),
+        cmocka_unit_test(test_cli_sigusr1),
+        cmocka_unit_test(test_cli_options),
+        cmocka_unit_test(test_lcm_dump_models),
+        cmocka_unit_test(test_cli_outputs_not_inputs),
         cmocka_unit_test(test_cli_adapt_checks),
     };
     return cmocka_run_group_tests_name("bridge_adapt", tests, setup, NULL);
