@@ -17,13 +17,11 @@ vmm_status vmm_kinsplit_init(vmm_kinsplit *ks, const vmm_kinfilt_opts *opts)
     return VMM_OK;
 }
 
-/* Whether two estimators run with the same options. */
-static int same_opts(const vmm_kinfilt_opts *a, const vmm_kinfilt_opts *b)
+/* Whether two estimators keep the same time line: the same lag (the smoothed state's time) and
+   the same gap_max (the restarts). */
+static int same_timing(const vmm_kinfilt_opts *a, const vmm_kinfilt_opts *b)
 {
-    return a->sigma_pos == b->sigma_pos && a->sigma_psi == b->sigma_psi && a->q_pos == b->q_pos &&
-           a->q_psi == b->q_psi && a->sigma_r == b->sigma_r && a->q_bias == b->q_bias &&
-           a->sigma_bias == b->sigma_bias && a->lag == b->lag && a->gate == b->gate &&
-           a->gap_max == b->gap_max;
+    return a->lag == b->lag && a->gap_max == b->gap_max;
 }
 
 /* Whether half block b is at the same point as the full-rate block f. */
@@ -43,7 +41,7 @@ vmm_status vmm_kinsplit_adapt_push(vmm_adapt *ad, vmm_kinfilt *kf, vmm_kinsplit 
     unsigned long r0;
     vmm_status st;
     if (!ad || !kf || !ks || !z || !c) return VMM_EINVAL;
-    if (!same_opts(&kf->opts, &ks->half[0].opts)) return VMM_EINVAL;
+    if (!same_timing(&kf->opts, &ks->half[0].opts)) return VMM_EINVAL;
     ad->blk.formed = 0;
     n0 = kf->n;
     r0 = kf->n_restart;

@@ -815,8 +815,8 @@ static void turn_push(vmm_adapt *ad, vmm_kinfilt *kf, vmm_kinsplit *ks, size_t k
  * gap in the measurements (above gap_max) the three estimators restart together and the blocks
  * pair again (n_paired grows at the rate of the blocks, n_unpaired stays 0); with lag 0 the
  * halves still take alternate measurements (each predicts over the other's) and the
- * half-difference reaches the N equation; a full-rate estimator started with other options than
- * the halves' is refused (VMM_EINVAL, nothing changed). */
+ * half-difference reaches the N equation; a full-rate estimator started with another lag or
+ * gap_max than the halves' is refused (VMM_EINVAL, nothing changed). */
 static vmm_kinfilt kf1;
 static vmm_kinsplit ks1;
 static void test_kinsplit_restarts(void **state)
@@ -883,6 +883,11 @@ static void test_kinsplit_restarts(void **state)
     assert_int_equal(kf1.n_meas, 0);
     assert_int_equal(ks1.n, 0);
     assert_int_equal(ks1.half[0].n_meas, 0);
+    ko2 = ko;
+    ko2.gap_max = 2;
+    assert_int_equal(vmm_kinfilt_init(&kf1, &ko2), VMM_OK);
+    assert_int_equal(vmm_kinsplit_adapt_push(&ad1, &kf1, &ks1, 0, z, &c), VMM_EINVAL);
+    assert_int_equal(kf1.n_meas, 0);
     assert_int_equal(vmm_kinsplit_adapt_push(&ad1, &kf1, NULL, 0, z, &c), VMM_EINVAL);
     assert_int_equal(vmm_kinsplit_init(NULL, &ko), VMM_EINVAL);
 }

@@ -62,8 +62,9 @@ vmm_status vmm_kinsplit_init(vmm_kinsplit *ks, const vmm_kinfilt_opts *opts);
  * predicts); once the estimators are ready, their smoothed samples go into ad's block and the
  * halves' blocks; when ad's block closes, its sample updates ad through vmm_adapt_push_split with
  * the halves' half-difference in the N row (zero X and Y rows), or without it when the halves'
- * blocks did not close with it. Returns as vmm_kinfilt_adapt_push; VMM_EINVAL (nothing changed)
- * also when kf was not started with the options ks was. ad, kf, ks must not alias each other or
+ * blocks did not close with it. Returns as vmm_kinfilt_adapt_push. kf must have been started with
+ * the options ks was; VMM_EINVAL (nothing changed) when its lag or gap_max are not ks's (its
+ * smoothed states would never be at the halves' times). ad, kf, ks must not alias each other or
  * z, c. */
 vmm_status vmm_kinsplit_adapt_push(vmm_adapt *ad, vmm_kinfilt *kf, vmm_kinsplit *ks, vmm_real t,
                                    const vmm_real *z, const vmm_controls *c);
