@@ -157,7 +157,7 @@ vmm_status vmm_adapt_init(vmm_adapt *ad, const vmm_system *sys, const vmm_adapt_
     ad->nis_avg = VMM_R(1.0);
     (void)vmm_adapt_block_init(&ad->blk);
     ad->n_used = ad->n_warm = ad->n_gated = ad->n_nonfinite = ad->n_slow = ad->n_quiet = 0;
-    ad->n_clamped = ad->n_reset = ad->n_change = ad->n_restart = ad->n_split = ad->n_split_skip = 0;
+    ad->n_clamped = ad->n_reset = ad->n_change = ad->n_split = ad->n_split_skip = 0;
     return VMM_OK;
 }
 
@@ -188,6 +188,17 @@ static int cov_healthy(const vmm_adapt *ad, const vmm_adapt_dof *e, size_t p)
     return 1;
 }
 
+/* g = P w with w = v / sig: the gain direction of a row v (P p x p). */
+static void p_times(vmm_real *g, const vmm_real *P, const vmm_real *v, size_t p, vmm_real sig)
+{
+    size_t i, j;
+    for (i = 0; i < p; i++) {
+        vmm_real acc = VMM_R(0.0);
+        for (j = 0; j < p; j++) acc += P[i * p + j] * v[j];
+        g[i] = acc / sig;
+    }
+}
+
 /* The split-sample down-date of one dof (vmm_adapt_update_rows_split): R -= w_d w_d^T,
  * r -= w_d y_d / sigma with w_d = dphi / sigma, in P form; left out (n_split_skip) when
  * rho_d = w_d^T P w_d >= 1/2 or not finite. A zero dphi changes nothing. */
@@ -196,10 +207,8 @@ static void dof_downdate(vmm_adapt *ad, vmm_adapt_dof *e, size_t p, const vmm_re
     vmm_real g[VMM_MAX_TERMS], pred = VMM_R(0.0), rho = VMM_R(0.0), ed, k;
     const vmm_real sig = VMM_SQRT(e->sigma2);
     size_t i, j;
+    p_times(g, e->P, dphi, p, sig);
     for (i = 0; i < p; i++) {
-        vmm_real acc = VMM_R(0.0);
-        for (j = 0; j < p; j++) acc += e->P[i * p + j] * dphi[j];
-        g[i] = acc / sig;
         rho += g[i] * dphi[i];
         pred += dphi[i] * e->theta[i];
     }
@@ -239,12 +248,7 @@ static void dof_commit(vmm_adapt *ad, vmm_adapt_dof *e, size_t p, const vmm_real
         return;
     }
     if (rho > VMM_R(0.0) && rho >= o->excite * (VMM_R(1.0) - mu)) beta = VMM_R(1.0) - (VMM_R(1.0) - mu) / rho;
-    /* g = P w, w = phi / sigma */
-    for (i = 0; i < p; i++) {
-        vmm_real acc = VMM_R(0.0);
-        for (j = 0; j < p; j++) acc += e->P[i * p + j] * phi[j];
-        g[i] = acc / sig;
-    }
+    p_times(g, e->P, phi, p, sig); /* g = P w, w = phi / sigma */
     c = beta / (VMM_R(1.0) + beta * rho);
     gain = eps / (sig * (VMM_R(1.0) + beta * rho));
     for (i = 0; i < p; i++) e->theta[i] += g[i] * gain;
@@ -573,13 +577,10 @@ vmm_status vmm_adapt_push_split(vmm_adapt *ad, vmm_real t, const vmm_real *x, co
                                 const vmm_real dlab[3][VMM_LSQ_MAX_LABELS])
 {
     vmm_adapt_block *b;
-    unsigned long r0;
     vmm_status st;
     if (!ad || !x || !c || !dfeat != !dlab) return VMM_EINVAL;
     b = &ad->blk;
-    r0 = b->n_restart;
     st = vmm_adapt_block_push(b, ad, t, x, c);
-    ad->n_restart += b->n_restart - r0;
     if (st != VMM_OK || !b->formed) return st;
     return vmm_adapt_update_rows_split(ad, (const vmm_real(*)[VMM_MAX_TERMS])b->sfeat,
                                        (const vmm_real(*)[VMM_LSQ_MAX_LABELS])b->slab, dfeat, dlab, b->sdt);

@@ -409,7 +409,7 @@ static void print_counters(const char *what, const voy_out *v)
         "%s: used %lu warm %lu gated %lu nonfinite %lu slow %lu clamped %lu reset %lu change %lu restart %lu "
         "(pushed %lu, ekf rejected %lu)\n",
         what, v->ad.n_used, v->ad.n_warm, v->ad.n_gated, v->ad.n_nonfinite, v->ad.n_slow, v->ad.n_clamped,
-        v->ad.n_reset, v->ad.n_change, v->ad.n_restart, v->pushed, v->ekf_rejected);
+        v->ad.n_reset, v->ad.n_change, v->ad.blk.n_restart, v->pushed, v->ekf_rejected);
 }
 
 static voy_out vout, vref; /* large: static storage */
@@ -852,10 +852,10 @@ static void test_kinsplit_restarts(void **state)
     if (verbose())
         fprintf(stderr, "after the gap: paired %lu unpaired %lu; restarts kf %lu halves %lu %lu blocks %lu\n",
                 ks1.n_paired, ks1.n_unpaired, kf1.n_restart, ks1.half[0].n_restart, ks1.half[1].n_restart,
-                ad1.n_restart);
+                ad1.blk.n_restart);
     assert_int_equal(kf1.n_restart, 1);
     for (h = 0; h < 2; h++) assert_int_equal(ks1.half[h].n_restart, 1);
-    assert_true(ad1.n_restart >= 1);
+    assert_true(ad1.blk.n_restart >= 1);
     assert_true(ks1.n_paired - paired >= 26); /* (147 - 5) s / 5.1 s, the first block on restart */
     assert_int_equal(ks1.n_unpaired, 0);
 
@@ -972,7 +972,7 @@ static void test_errors_and_options(void **state)
     assert_int_equal(vmm_adapt_push(&ad1, 0.0, x, &c), VMM_OK);
     x[VMM_R] = NAN;
     assert_int_equal(vmm_adapt_push(&ad1, 0.1, x, &c), VMM_OK);
-    assert_int_equal(ad1.n_restart, 1);
+    assert_int_equal(ad1.blk.n_restart, 1);
     assert_int_equal(ad1.blk.bn, 0);
     assert_memory_equal(before, ad1.dof, sizeof before);
     /* the model: free terms from theta, se from P, ties applied */
@@ -1623,7 +1623,7 @@ static void test_faults(void **state)
     voyage(&vout, &truth, NULL, &o);
     print_counters("faults", &vout);
     assert_true(vout.ad.n_gated > 0);
-    assert_true(vout.ad.n_restart > 0);
+    assert_true(vout.ad.blk.n_restart > 0);
     assert_true(vout.ekf_rejected > 0);
     fault_distances(&m, &mref, &dist, &dref);
     if (verbose())

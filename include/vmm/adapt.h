@@ -69,7 +69,7 @@
  * (vmm_kinfilt_adapt_push feeds its fixed-lag smoothed samples here; use 5 s blocks with it).
  * Push only states that followed an accepted measurement update (a state predicted through a
  * dropout is the model's own); a step larger than gap_max, a time that does not increase, a
- * non-finite state or one below VMM_MIN_SPEED restarts the block (n_restart += 1).
+ * non-finite state or one below VMM_MIN_SPEED restarts the block (blk.n_restart += 1).
  *
  * Everything is caller-owned and fixed-size (no allocation, no globals, no stdio). All
  * functions are transactional: on any error (including VMM_EREJECTED) the estimate (theta, P,
@@ -170,7 +170,6 @@ typedef struct vmm_adapt {
     unsigned long n_clamped;    /* coefficient clamps at the trust band */
     unsigned long n_reset;      /* covariance resets (health) */
     unsigned long n_change;     /* covariance resets on a persistent change */
-    unsigned long n_restart;    /* window restarts (gap, time order, non-finite state) */
     unsigned long n_split;      /* dof updates with a split-sample noise compensation
                                   (vmm_adapt_update_rows_split) */
     unsigned long n_split_skip; /* compensations left out: the half-difference's information rho_d >= 1/2 */
@@ -259,7 +258,7 @@ vmm_status vmm_adapt_push_split(vmm_adapt *ad, vmm_real t, const vmm_real *x, co
  * to vmm_adapt_update_rows, whose status is returned; the state also starts the next block.
  * Otherwise VMM_OK, ad->blk.formed = 0. A non-finite or non-increasing t, a step above gap_max, a
  * non-finite state or controls or a speed below VMM_MIN_SPEED restart the block (with this state
- * when it is usable, else empty) and return VMM_OK (n_restart += 1). VMM_EINVAL for NULL. */
+ * when it is usable, else empty) and return VMM_OK (blk.n_restart += 1). VMM_EINVAL for NULL. */
 vmm_status vmm_adapt_push(vmm_adapt *ad, vmm_real t, const vmm_real *x, const vmm_controls *c);
 
 /* The current model: the prior with every free coefficient replaced by its estimate, its
