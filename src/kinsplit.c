@@ -91,7 +91,7 @@ vmm_status vmm_kinsplit_adapt_push(vmm_adapt *ad, vmm_kinfilt *kf, vmm_kinsplit 
     if (ad->blk.bn == 1)
         for (h = 0; h < 2; h++)
             if (ready[h] && th[h] == ts && !aligned(&ks->blk[h], &ad->blk)) {
-                ks->blk[h].bn = 0;
+                (void)vmm_adapt_block_init(&ks->blk[h]);
                 (void)vmm_adapt_block_push(&ks->blk[h], ad, th[h], xh[h], &ch[h]);
             }
     return st;

@@ -23,11 +23,11 @@
  * X and Y changed nothing); d's X and Y rows are zero.
  *
  * The halves. Measurement k goes to half k mod 2 (both halves take the one that (re)starts the
- * full-rate estimator); the other half predicts over it (a missing sample). Both run with the full-rate estimator's
- * options, so every estimator's smoothed state is at the same time; their blocks are integrated
- * alongside the full-rate block and restarted with it, so the three close together. A block whose
- * three samples are not aligned (a restart of one estimator alone) is used without the
- * compensation (n_unpaired).
+ * full-rate estimator); the other half predicts over it (a missing sample). Both run with the
+ * full-rate estimator's options, so every estimator's smoothed state is at the same time; their
+ * blocks are integrated alongside the full-rate block and restarted with it, so the three close
+ * together. A block whose three samples are not aligned (a restart of one estimator alone) is used
+ * without the compensation (n_unpaired).
  *
  * Cost: two more estimators and two block integrators (sizeof(vmm_kinsplit)), about three times the
  * kinematic estimator's time per sample. Everything is caller-owned and fixed-size (no
