@@ -14,9 +14,9 @@
 #     firmware links) exceeds its 32 KiB budget, or the whole M4F core (with the optional online
 #     adaptation and its kinematic estimators, the fixed-lag smoother, LCM codec and inverse dynamics, which a firmware links only
 #     when it calls them: --gc-sections) exceeds 44 KiB (43 KiB until the split-sample noise
-#     compensation -- its two half-rate estimators' driver, kinsplit.o, about 1 010 B, and the
-#     adaptation's down-date and block integrator, about 460 B -- took it from 43 197 B to
-#     44 663 B; 40 KiB until the kinematic estimator's
+#     compensation -- its two half-rate estimators' driver, kinsplit.o, about 1 020 B, and the
+#     adaptation's down-date and block integrator, about 440 B -- took it from 43 197 B to
+#     44 653 B; 40 KiB until the kinematic estimator's
 #     gyro-bias state, about 240 B, and the model catalogue's table, about 120 B, took it past
 #     40 960 B; 41 KiB until the MMG rudder term Xrudder/Yrudder/Nrudder -- its feature with
 #     the analytic derivatives, the ship's inflow parameters and their check, about 1.9 KB --
